@@ -1,0 +1,47 @@
+"""sc_casadi: large-deflection statics of flexure-jointed mechanisms.
+
+The smooth curvature model (Odhner & Dollar) in CasADi: flexures as joints with a few
+Legendre curvature coordinates, composed with rigid links and pins in SE(2) chains;
+equilibrium by IPOPT with exact derivatives, stiffness, buckling, and a YAML runner.
+"""
+
+from .chain import Chain, ChainModel, Point, Pose
+from .equilibrium import (
+    EquilibriumProblem,
+    EquilibriumResult,
+    SolverReport,
+    SweepResult,
+    solve_equilibrium,
+    sweep_equilibrium,
+)
+from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
+from .flexure import FLEXURE_MODELS, Flexure
+from .links import Link, Pin
+from .loads import Force, Moment, Tendon
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Chain",
+    "ChainModel",
+    "EquilibriumProblem",
+    "EquilibriumResult",
+    "FLEXURE_MODELS",
+    "Flexure",
+    "Force",
+    "Link",
+    "LoadError",
+    "ModelError",
+    "Moment",
+    "Pin",
+    "Point",
+    "Pose",
+    "ScCasadiError",
+    "ScenarioError",
+    "SolverReport",
+    "Tendon",
+    "__version__",
+    "SweepResult",
+    "solve_equilibrium",
+    "sweep_equilibrium",
+]
