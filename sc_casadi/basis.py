@@ -24,7 +24,7 @@ Examples
 array([[ 1.,  0., -0.]])
 """
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numpy.polynomial import legendre as npleg
@@ -62,7 +62,7 @@ def energy_weights(n):
     return 1.0 / (2.0 * np.arange(n) + 1.0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def gauss_legendre(m):
     """Gauss-Legendre nodes and weights on ``[-1, 1]`` (read-only arrays)."""
     nodes, weights = npleg.leggauss(m)

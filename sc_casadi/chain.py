@@ -70,7 +70,8 @@ class Point:
         if len(self.at) != 2:
             raise ModelError(f"point on frame {self.frame!r}: 'at' needs two coordinates [x, y]")
         object.__setattr__(
-            self, "at", tuple(check_finite(v, f"point on frame {self.frame!r}: at") for v in self.at)
+            self, "at",
+            tuple(check_finite(v, f"point on frame {self.frame!r}: at") for v in self.at),
         )
 
 
@@ -154,7 +155,8 @@ class Chain:
         for e in self.elements:
             if e.name == name:
                 return e
-        raise ModelError(f"no element named {name!r}; elements are {', '.join(self.frame_names[1:])}")
+        names = ", ".join(self.frame_names[1:])
+        raise ModelError(f"no element named {name!r}; elements are {names}")
 
     def slices(self):
         """``{joint name: slice}`` into the stacked coordinate vector."""
@@ -175,7 +177,7 @@ class Chain:
         return {name: qvec[s].copy() for name, s in self.slices().items()}
 
     def stack(self, per_joint, default=None):
-        """``{joint name: coordinates}`` (missing joints from ``default``, else rest) to a vector."""
+        """``{joint name: coordinates}`` to a vector; missing joints from ``default`` or rest."""
         q = self.rest() if default is None else np.array(default, dtype=float)
         slices = self.slices()
         for name, values in per_joint.items():

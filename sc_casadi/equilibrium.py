@@ -296,14 +296,14 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
     if initial is not None:
         path.q = chain.stack(initial)
         if load_steps is None:
-            path.settle(path.q, load_factor)
+            path.q = path.settle(path.q, load_factor)
             path.steps = 1
             if not path.ok:
                 path.failed = "IPOPT did not converge from the initial guess at full load"
             return path.result(load_factor)
     if load_steps is not None:
         for lam in np.linspace(0.0, load_factor, int(load_steps) + 1)[1:]:
-            path.settle(path.q, lam)
+            path.q = path.settle(path.q, lam)
             path.steps += 1
             if not path.ok:
                 path.failed = f"IPOPT did not converge at load factor {lam:.6g}"

@@ -62,7 +62,7 @@ class Link:
 
 @dataclass(frozen=True)
 class Pin:
-    """A revolute joint; ``stiffness`` (torque per rad) of a spring at rest at ``rest_angle_deg``."""
+    """A revolute joint; a spring of ``stiffness`` (torque/rad) rests at ``rest_angle_deg``."""
 
     name: str
     stiffness: float = 0.0

@@ -85,7 +85,8 @@ class Moment:
     def check(self, chain):
         if self.frame not in chain.frame_names:
             raise LoadError(
-                f"moment on {self.frame!r}: no such frame; frames are {', '.join(chain.frame_names)}"
+                f"moment on {self.frame!r}: no such frame; frames are "
+                f"{', '.join(chain.frame_names)}"
             )
 
     def values(self):
