@@ -5,6 +5,7 @@ Legendre curvature coordinates, composed with rigid links and pins in SE(2) chai
 equilibrium by IPOPT with exact derivatives, stiffness, buckling, and a YAML runner.
 """
 
+from .batch import BatchResult, BatchSolver
 from .chain import Chain, ChainModel, Point, Pose
 from .equilibrium import (
     EquilibriumProblem,
@@ -22,6 +23,8 @@ from .loads import Force, Moment, Tendon
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchResult",
+    "BatchSolver",
     "Chain",
     "ChainModel",
     "EquilibriumProblem",

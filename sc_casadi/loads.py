@@ -28,7 +28,15 @@ import numpy as np
 from .errors import LoadError
 from .validation import check_finite
 
-__all__ = ["Force", "Moment", "Tendon", "load_structure", "load_values", "load_potential"]
+__all__ = [
+    "Force",
+    "Moment",
+    "Tendon",
+    "load_structure",
+    "load_values",
+    "load_potential",
+    "with_values",
+]
 
 
 @dataclass(frozen=True)
@@ -171,6 +179,21 @@ def load_potential(loads, model, v):
         total = total + load.potential(model, v[i:i + load.size])
         i += load.size
     return total
+
+
+def with_values(loads, values):
+    """The same loads with new stacked values (the inverse of :func:`load_values`)."""
+    out, i = [], 0
+    for load in loads:
+        v = [float(x) for x in values[i:i + load.size]]
+        i += load.size
+        if isinstance(load, Force):
+            out.append(Force(load.at, tuple(v)))
+        elif isinstance(load, Moment):
+            out.append(Moment(load.frame, v[0]))
+        else:
+            out.append(Tendon(v[0], load.route))
+    return out
 
 
 def check_loads(loads, chain):
