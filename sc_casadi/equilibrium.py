@@ -234,6 +234,10 @@ class EquilibriumProblem:
         ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
+    def verify(self, q, p, lv, scale):
+        """The post-solve checks (:class:`Verification`)."""
+        return _verify_dense(self, q, p, lv, scale)
+
     def check(self, q, p, lv, scale):
         """Verification: ``(gradient_norm, relative, eigenvalues ascending, eigenvectors)``."""
         g = np.array(self.gradient(q, p, lv)).ravel()
@@ -247,6 +251,31 @@ class EquilibriumProblem:
         return gnorm, gnorm / scale, w, vec
 
 
+@dataclass(frozen=True)
+class Verification:
+    """The post-solve checks of one configuration.
+
+    ``eigenvalues`` are those of the tangent stiffness where they were computed (empty for
+    the sparse formulation, which tests definiteness by a Cholesky factorisation instead);
+    ``mode`` is the most unstable direction when one is known.
+    """
+
+    gradient_norm: float
+    relative: float
+    stable: bool
+    neutral: bool
+    eigenvalues: np.ndarray
+    mode: np.ndarray | None
+
+
+def _verify_dense(problem, q, p, lv, scale):
+    gnorm, rel, w, vec = problem.check(q, p, lv, scale)
+    stable = w.size == 0 or w[0] > -EIGEN_TOL * scale
+    neutral = bool(w.size and abs(w[0]) <= EIGEN_TOL * scale)
+    mode = vec[:, 0] if w.size and not stable else None
+    return Verification(gnorm, rel, bool(stable), neutral, w, mode)
+
+
 def _motion(model, qa, qb, p, length):
     """How far the frames moved between two configurations (rad, or fraction of length)."""
     fa = np.array(model.kinematics(qa, p)[0])
@@ -255,8 +284,28 @@ def _motion(model, qa, qb, p, length):
     return float(max(np.max(d[2]), np.max(d[:2]) / length))
 
 
+FORMULATIONS = ("auto", "nested", "sparse")
+# Above this many elements "auto" picks the sparse formulation (measured crossover, see
+# benchmarks/scaling.py): nested Hessians of long chains are dense.
+SPARSE_ABOVE = 24
+
+
+def problem_for(chain, loads, options=None, formulation="auto"):
+    """The compiled problem of ``chain`` and ``loads`` in the chosen formulation."""
+    if formulation not in FORMULATIONS:
+        raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
+                         f"got {formulation!r}")
+    if formulation == "auto":
+        formulation = "sparse" if len(chain.elements) > SPARSE_ABOVE else "nested"
+    if formulation == "sparse":
+        from .sparse import SparseEquilibriumProblem
+
+        return SparseEquilibriumProblem.of(chain, loads, options)
+    return EquilibriumProblem.of(chain, loads, options)
+
+
 def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_factor=1.0,
-                      options=None):
+                      options=None, formulation="auto"):
     """Find the stable equilibrium of ``chain`` under ``loads``.
 
     Parameters
@@ -272,6 +321,11 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
         Multiplies every load value.
     options : dict, optional
         IPOPT options (without the ``ipopt.`` prefix), e.g. ``{"max_iter": 50}``.
+    formulation : {"auto", "nested", "sparse"}
+        ``"nested"``: frame poses as functions of ``q`` (dense Hessian, best for short
+        chains); ``"sparse"``: poses as variables with joint constraints (banded KKT,
+        linear cost in chain length, see :mod:`sc_casadi.sparse`). ``"auto"`` picks sparse
+        for chains of more than 24 elements.
 
     Returns
     -------
@@ -287,7 +341,7 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
     >>> round(res.frames["beam"].angle_deg, 6)
     90.0
     """
-    path = _Path(chain, loads, options)
+    path = _Path(chain, loads, options, formulation=formulation)
     if load_steps is not None and (isinstance(load_steps, bool) or int(load_steps) != load_steps
                                    or not 1 <= load_steps <= MAX_STEPS):
         raise ModelError(f"load_steps must be a whole number from 1 to {MAX_STEPS}, "
@@ -296,15 +350,13 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
     if initial is not None:
         path.q = chain.stack(initial)
         if load_steps is None:
-            path.q = path.settle(path.q, load_factor)
-            path.steps = 1
+            path.accept(path.settle(path.q, load_factor), load_factor)
             if not path.ok:
                 path.failed = "IPOPT did not converge from the initial guess at full load"
             return path.result(load_factor)
     if load_steps is not None:
         for lam in np.linspace(0.0, load_factor, int(load_steps) + 1)[1:]:
-            path.q = path.settle(path.q, lam)
-            path.steps += 1
+            path.accept(path.settle(path.q, lam), lam)
             if not path.ok:
                 path.failed = f"IPOPT did not converge at load factor {lam:.6g}"
                 break
@@ -316,9 +368,9 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
 class _Path:
     """Equilibria of one chain and load pattern along the load factor (internal state)."""
 
-    def __init__(self, chain, loads, options=None, q=None, lam=0.0):
+    def __init__(self, chain, loads, options=None, q=None, lam=0.0, formulation="auto"):
         self.chain, self.loads = chain, tuple(loads)
-        self.problem = EquilibriumProblem.of(chain, self.loads, options)
+        self.problem = problem_for(chain, self.loads, options, formulation)
         self.p = chain.parameters()
         self.v = load_values(self.loads)
         self.scale = chain.stiffness_scale()
@@ -326,7 +378,7 @@ class _Path:
         self.q = chain.rest() if q is None else np.asarray(q, dtype=float)
         self.lam = float(lam)
         self.events, self.iterations, self.status, self.steps = [], 0, "not started", 0
-        self.failed, self.ok = None, True
+        self.failed, self.ok, self.pending = None, True, None
 
     def settle(self, q, lam):
         """Solve at load factor ``lam`` from ``q``; leave a saddle along its unstable mode.
@@ -334,16 +386,22 @@ class _Path:
         Sets ``self.ok`` and returns the new coordinates (``self.q`` is not changed).
         """
         problem, p, lv, scale = self.problem, self.p, self.v * lam, self.scale
+        self.pending = None
         qn, self.status, it, self.ok = problem.minimise(q, p, lv, scale)
         self.iterations += it
         if not self.ok:
             return qn
-        _, _, w, vec = problem.check(qn, p, lv, scale)
-        if w.size and w[0] < -EIGEN_TOL * scale:
+        check = problem.verify(qn, p, lv, scale)
+        if not check.stable:
             # IPOPT stopped on a saddle (e.g. the straight state above buckling): try both
-            # directions of the unstable mode and keep the lower stable energy.
+            # directions of the unstable mode and keep the lower stable energy. Without a
+            # computed mode (sparse formulation) a fixed pseudo-random direction serves: it
+            # has a component along any unstable mode.
             best = None
-            mode = vec[:, 0] * np.sign(vec[np.argmax(np.abs(vec[:, 0])), 0])
+            mode = check.mode
+            if mode is None:
+                mode = np.random.default_rng(12345).standard_normal(qn.size)
+            mode = mode * np.sign(mode[np.argmax(np.abs(mode))])
             for sign in (1.0, -1.0):
                 trial = qn + sign * 0.1 * mode / max(np.max(np.abs(mode)), 1e-300)
                 qt, st, it, okt = problem.minimise(trial, p, lv, scale)
@@ -353,18 +411,24 @@ class _Path:
                     if best is None or e < best[0] - 1e-12 * scale:
                         best = (e, qt, st)
             if best is not None:
-                self.events.append(f"left a saddle along its unstable mode at load factor "
-                                   f"{lam:.6g}")
+                self.pending = (f"left a saddle along its unstable mode at load factor "
+                                f"{lam:.6g}")
                 qn, self.status = best[1], best[2]
         return qn
+
+    def accept(self, q, lam):
+        """Take ``q`` at ``lam`` as the path's new point, with the note of its solve."""
+        self.q, self.lam, self.steps = q, lam, self.steps + 1
+        if self.pending:
+            self.events.append(self.pending)
+        self.pending = None
 
     def advance(self, target):
         """Follow the branch from ``self.lam`` to ``target`` with adaptive steps."""
         span = target - self.lam
         if span == 0.0:
             if self.steps == 0:  # nothing to step: still solve once, from rest or the guess
-                self.q = self.settle(self.q, target)
-                self.steps = 1
+                self.accept(self.settle(self.q, target), target)
                 if not self.ok:
                     self.failed = f"IPOPT did not converge at load factor {target:.6g}"
             return
@@ -382,7 +446,8 @@ class _Path:
             if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
                 if moved > MAX_STEP_MOTION:
                     self.events.append(f"snap-through near load factor {lam:.6g}")
-                frac, self.q, self.lam, self.steps = trial, qn, lam, self.steps + 1
+                frac = trial
+                self.accept(qn, lam)
                 if moved < MAX_STEP_MOTION / 3:
                     dfrac = min(2 * dfrac, 0.5)
             elif dfrac > MIN_STEP:
@@ -397,7 +462,8 @@ class _Path:
                        list(self.events), self.failed)
 
 
-def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None):
+def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None,
+                      formulation="auto"):
     """Equilibria at a sequence of load factors, following the branch from one to the next.
 
     The path starts from rest (or from ``initial`` at the first factor) and each case is
@@ -420,7 +486,7 @@ def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None)
     factors = [float(f) for f in load_factors]
     if not factors:
         raise ModelError("a sweep needs at least one load factor")
-    path = _Path(chain, loads, options)
+    path = _Path(chain, loads, options, formulation=formulation)
     cases = []
     if initial is not None:
         path.q, path.lam = chain.stack(initial), factors[0]
@@ -461,7 +527,8 @@ class SweepResult:
 
 def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterations, steps,
             events, failed):
-    gnorm, rel, w, _ = problem.check(q, p, lv, scale)
+    check = problem.verify(q, p, lv, scale)
+    gnorm, rel, w = check.gradient_norm, check.relative, check.eigenvalues
     frames, points, _ = problem.model.evaluate(q, p)
     energy, elastic = (float(x) for x in problem.potential(q, p, lv))
     converged = failed is None and rel <= GRADIENT_TOL and np.all(np.isfinite(q))
@@ -469,10 +536,10 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
     if failed is None and not converged:
         message = (f"the gradient norm {rel:.3g} (relative to the stiffness scale) exceeds "
                    f"{GRADIENT_TOL:g}: not an equilibrium")
-    stable = bool(converged and (w.size == 0 or w[0] > -EIGEN_TOL * scale))
+    stable = bool(converged and check.stable)
     if converged and not stable:
         message = "the equilibrium is unstable (a saddle): the Hessian has a negative eigenvalue"
-    elif converged and w.size and w[0] < EIGEN_TOL * scale:
+    elif converged and check.neutral:
         events.append("neutrally stable: the Hessian is singular (a free mechanism or a "
                       "critical point)")
     return EquilibriumResult(
