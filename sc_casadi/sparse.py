@@ -47,6 +47,16 @@ __all__ = ["SparseEquilibriumProblem"]
 RHO = (1e2, 1e4, 1e6, 1e8)
 
 
+def _joint_function(e):
+    """``(P_prev, q, P, p) -> (P - P_prev o T(q), U(q))`` of one element kind (SX)."""
+    prev, pose = ca.SX.sym("P_prev", 3), ca.SX.sym("P", 3)
+    q, p = ca.SX.sym("q", e.nq), ca.SX.sym("p", e.n_parameters)
+    target = compose((prev[0], prev[1], prev[2]), e.transform(q, p))
+    return ca.Function(f"joint_{e.kind}_{e.nq}", [prev, q, pose, p],
+                       [pose - ca.vertcat(*target), e.energy(q, p)],
+                       ["P_prev", "q", "P", "p"], ["residual", "energy"])
+
+
 class _Frames:
     """Frame and point poses as the load potential expects them (``.frames``, ``.points``)."""
 
@@ -89,49 +99,73 @@ class SparseEquilibriumProblem:
         self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
                                     ["grad"])
 
-        # Decision variables interleaved per element, so the KKT matrix is banded.
-        zs, q_index, pose_index, cons = [], [], [], []
-        frames = {"base": (p[0], p[1], p[2])}
-        prev, ip, nz, energy = frames["base"], 3, 0, 0
+        # Decision variables interleaved per element, so the KKT matrix is banded. The graph
+        # is MX: one SX joint function per element *kind*, applied with ``map`` to every
+        # element of that kind, so derivatives are generated once per kind, not per element.
+        q_index, pose_index, offsets, nz = [], [], [], 0
         for e in chain.elements:
-            qe = ca.SX.sym(f"q_{e.name}", e.nq)
-            pose = ca.SX.sym(f"P_{e.name}", 3)
-            pe = p[ip:ip + e.n_parameters]
-            ip += e.n_parameters
-            zs += [qe, pose]
+            offsets.append(nz)
             q_index += list(range(nz, nz + e.nq))
             pose_index += list(range(nz + e.nq, nz + e.nq + 3))
             nz += e.nq + 3
-            target = compose(prev, e.transform(qe, pe))
-            cons.append(pose - ca.vertcat(*target))
-            energy = energy + e.energy(qe, pe)
-            prev = (pose[0], pose[1], pose[2])
-            frames[e.name] = prev
+        z = ca.MX.sym("z", nz)
+        pm = ca.MX.sym("p", p.numel())
+        lvm, scalem = ca.MX.sym("loads", nl), ca.MX.sym("scale")
+        zb = ca.vertcat(pm[:3], z)  # index 0..2: the base pose, then z shifted by 3
+        groups = {}
+        ip = 3
+        for j, e in enumerate(chain.elements):
+            prev = 0 if j == 0 else 3 + offsets[j - 1] + chain.elements[j - 1].nq
+            groups.setdefault(e.structure(), []).append(
+                (j, e, prev, 3 + offsets[j], ip))
+            ip += e.n_parameters
+        residual_parts, order, energy = [], [], 0
+        for members in groups.values():
+            e0 = members[0][1]
+            fun = _joint_function(e0)
+            k = len(members)
+            pick = np.array([[m[2] + i for i in range(3)] for m in members]).T
+            qpick = np.array([[m[3] + i for i in range(e0.nq)] for m in members]).T
+            ppick = np.array([[m[3] + e0.nq + i for i in range(3)] for m in members]).T
+            parpick = np.array([[m[4] + i for i in range(e0.n_parameters)] for m in members]).T
+
+            def take(vec, idx):
+                return ca.reshape(vec[idx.T.ravel().tolist()], idx.shape[0], idx.shape[1])
+
+            res, en = fun.map(k, "serial")(
+                take(zb, pick), take(zb, qpick) if e0.nq else ca.MX(0, k),
+                take(zb, ppick), take(pm, parpick))
+            residual_parts.append(ca.vec(res))
+            order += [m[0] for m in members]
+            energy = energy + ca.sum2(en)
+        # Constraints back in element order: element j's 3 residuals at rows 3j..3j+2.
+        stacked = ca.vertcat(*residual_parts)
+        rank = np.argsort(np.repeat(order, 3) * 3 + np.tile([0, 1, 2], len(order)),
+                          kind="stable")
+        g = stacked[rank.tolist()]
+        frames = {"base": (pm[0], pm[1], pm[2])}
+        for j, e in enumerate(chain.elements):
+            o = offsets[j] + e.nq
+            frames[e.name] = (z[o], z[o + 1], z[o + 2])
         points = {}
         for name, pt in chain.points.items():
-            points[name] = compose(frames[pt.frame], (p[ip], p[ip + 1], 0.0))
+            points[name] = compose(frames[pt.frame], (pm[ip], pm[ip + 1], 0.0))
             ip += 2
-        z = ca.vertcat(*zs)
-        g = ca.vertcat(*cons)
-        f = (energy + load_potential(loads, _Frames(frames, points), lv)) / scale
+        f = (energy + load_potential(loads, _Frames(frames, points), lvm)) / scalem
         self.q_index = np.array(q_index, dtype=int)
         self.pose_index = np.array(pose_index, dtype=int)
         self.nz, self.ng = nz, g.numel()
+        p, lv, scale = pm, lvm, scalem
 
         par = ca.vertcat(p, lv, scale)
         opts = {"ipopt." + k: val for k, val in ipopt_options.items()}
         opts.update({"print_time": False, "error_on_fail": False})
         self.solver = ca.nlpsol("equilibrium_sparse", "ipopt",
                                 {"x": z, "p": par, "f": f, "g": g}, opts)
-        lam = ca.SX.sym("lam_g", self.ng)
-        rho = ca.SX.sym("rho")
-        jac = ca.jacobian(g, z)
-        lagrangian = f + ca.dot(lam, g)
-        hess = ca.hessian(lagrangian, z)[0] + rho * ca.mtimes(jac.T, jac)
-        self.augmented_hessian = ca.Function(
-            "augmented_hessian", [z, par, lam, rho], [hess], ["z", "p", "lam_g", "rho"], ["H"])
-        self.multipliers = ca.Function(
-            "multipliers", [z, par], [ca.gradient(f, z), jac], ["z", "p"], ["grad_f", "A"])
+        # The solver's own derivative functions serve the stability test (built once).
+        self.grad_f = self.solver.get_function("nlp_grad_f")
+        self.jac_g = self.solver.get_function("nlp_jac_g")
+        self.hess_l = self.solver.get_function("nlp_hess_l")  # upper triangle
 
     # -- the interface the load stepping uses ---------------------------------------------
     def _z(self, q, p):
@@ -156,19 +190,17 @@ class SparseEquilibriumProblem:
         grad = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
         z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
-        grad_f, jac = self.multipliers(z, par)
-        jac = _to_scipy(jac)
+        grad_f = np.array(self.grad_f(z, par)[1]).ravel()
+        jac = _to_scipy(self.jac_g(z, par)[1])
         # Multipliers of the exact configuration from the pose rows of A^T lam = -grad f:
         # that block is square and block-bidiagonal (identity on its diagonal), so the sparse
         # solve is O(N); the q rows then hold exactly the nested gradient checked above.
         a_pose = jac[:, self.pose_index].T.tocsc()
-        lam = scipy.sparse.linalg.spsolve(a_pose, -np.array(grad_f).ravel()[self.pose_index])
-        stable = False
-        for rho in RHO:
-            h = self.augmented_hessian(z, par, lam, rho)
-            if _banded_cholesky_ok(h, margin=EIGEN_TOL):
-                stable = True
-                break
+        lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
+        hess = _to_scipy(self.hess_l(z, par, 1.0, lam))
+        hess = hess + scipy.sparse.triu(hess, k=1).T  # the solver gives the upper triangle
+        gram = (jac.T @ jac).tocsc()
+        stable = any(_banded_cholesky_ok(hess + rho * gram, margin=EIGEN_TOL) for rho in RHO)
         return Verification(gnorm, gnorm / scale, stable, False, np.zeros(0), None)
 
 
@@ -180,19 +212,15 @@ def _to_scipy(m):
 
 
 def _banded_cholesky_ok(h, margin):
-    """Is the sparse symmetric ``h`` (casadi DM) positive definite by ``margin``? Banded
-    Cholesky of ``h - margin I`` in the variables' (banded) order."""
-    h = ca.DM(h)
-    rows, cols = h.sparsity().get_triplet()
-    rows, cols = np.asarray(rows), np.asarray(cols)
-    vals = np.array(h.nonzeros())
-    n = h.size1()
+    """Is the sparse symmetric ``h`` positive definite by ``margin``? A banded Cholesky
+    factorisation of ``h - margin I`` in the variables' (banded) order."""
+    h = scipy.sparse.triu(h).tocoo()
+    n = h.shape[0]
     if n == 0:
         return True
-    band = int(np.max(np.abs(rows - cols))) if rows.size else 0
+    band = int(np.max(h.col - h.row)) if h.nnz else 0
     ab = np.zeros((band + 1, n))
-    upper = rows <= cols
-    ab[band + rows[upper] - cols[upper], cols[upper]] = vals[upper]
+    np.add.at(ab, (band + h.row - h.col, h.col), h.data)
     ab[band] -= margin
     try:
         scipy.linalg.cholesky_banded(ab, lower=False, check_finite=True)
