@@ -43,7 +43,7 @@ def test_two_parameter_model_is_clearly_worse_on_cases_b_and_c(case, references)
 
 
 def test_paper_loads_really_hold_the_tip_at_ninety_degrees(references):
-    for (case, theta), ref in references.items():
+    for (case, _theta), ref in references.items():
         assert ref.tip_angle == pytest.approx(math.pi / 2, abs=1e-10)
         if case == "C":
             assert ref.moment == pytest.approx(-math.pi / 2)
