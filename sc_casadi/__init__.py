@@ -6,7 +6,16 @@ equilibrium by IPOPT with exact derivatives, stiffness, buckling, and a YAML run
 """
 
 from .batch import BatchResult, BatchSolver
+from .buckling import (
+    BucklingResult,
+    CriticalPoint,
+    PathResult,
+    buckling_loads,
+    buckling_path,
+    stiffness_curve,
+)
 from .chain import Chain, ChainModel, Point, Pose
+from .elastica import ElasticaError, ElasticaSolution, solve_elastica, solve_elastica_for_tip_angle
 from .equilibrium import (
     EquilibriumProblem,
     EquilibriumResult,
@@ -19,12 +28,25 @@ from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
 from .flexure import FLEXURE_MODELS, Flexure
 from .links import Link, Pin
 from .loads import Force, Moment, Tendon
+from .stiffness import StiffnessResult, tangent_stiffness
 
 __version__ = "0.1.0"
 
 __all__ = [
     "BatchResult",
     "BatchSolver",
+    "BucklingResult",
+    "CriticalPoint",
+    "ElasticaError",
+    "ElasticaSolution",
+    "PathResult",
+    "StiffnessResult",
+    "buckling_loads",
+    "buckling_path",
+    "solve_elastica",
+    "solve_elastica_for_tip_angle",
+    "stiffness_curve",
+    "tangent_stiffness",
     "Chain",
     "ChainModel",
     "EquilibriumProblem",

@@ -219,11 +219,19 @@ class EquilibriumProblem:
         self.stiffness = ca.Function(
             "stiffness", ins, [k_el + k_load, k_el, k_load], names, ["K", "K_elastic", "K_load"]
         )
-        nlp = {"x": q, "p": ca.vertcat(p, lv, scale), "f": v / scale}
-        opts = {"ipopt." + k: val for k, val in ipopt_options.items()}
-        opts.update({"print_time": False, "error_on_fail": False})
-        self.solver = ca.nlpsol("equilibrium", "ipopt", nlp, opts)
+        self._nlp = {"x": q, "p": ca.vertcat(p, lv, scale), "f": v / scale}
+        self._ipopt_options = ipopt_options
+        self._solver = None
         self.nq = chain.nq
+
+    @property
+    def solver(self):
+        """The IPOPT ``nlpsol``, built on first use (stiffness and buckling never need it)."""
+        if self._solver is None:
+            opts = {"ipopt." + k: val for k, val in self._ipopt_options.items()}
+            opts.update({"print_time": False, "error_on_fail": False})
+            self._solver = ca.nlpsol("equilibrium", "ipopt", self._nlp, opts)
+        return self._solver
 
     # -- one solve ---------------------------------------------------------------------
     def minimise(self, q0, p, lv, scale):

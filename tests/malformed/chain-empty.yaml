@@ -1,0 +1,3 @@
+name: finger
+model:
+  chain: []

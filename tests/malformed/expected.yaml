@@ -1,0 +1,347 @@
+# The malformed-scenario corpus: each file, the exit status `sc-casadi validate` and
+# `sc-casadi run` must give, a fragment of the message on stderr, and the key path and
+# line it must name (path '' / line null: the problem is the file as a whole).
+# tests/test_cli.py runs every entry. A fragment pins down that the message says what
+# is wrong and what is expected; 'missing: true' means the file must not exist.
+
+alias-bomb.yaml:
+  exit: 2
+  fragment: more than 200000 values
+  path: f
+  line: 6
+analysis-empty-item.yaml:
+  exit: 2
+  fragment: empty analysis item
+  path: analyses[0]
+  line: 15
+analysis-unknown-kind.yaml:
+  exit: 2
+  fragment: unknown analysis kind 'modal'
+  path: analyses[0].modal
+  line: 15
+base-key-typo.yaml:
+  exit: 2
+  fragment: did you mean 'angle_deg'?
+  path: model.base.angle
+  line: 3
+broken-yaml-bracket.yaml:
+  exit: 2
+  fragment: invalid YAML
+  path: ''
+  line: 6
+broken-yaml-indent.yaml:
+  exit: 2
+  fragment: invalid YAML
+  path: ''
+  line: 8
+buckling-negative-max-factor.yaml:
+  exit: 2
+  fragment: must be greater than 0
+  path: analyses[0].buckling.max_factor
+  line: 15
+chain-empty.yaml:
+  exit: 2
+  fragment: needs at least 1 item
+  path: model.chain
+  line: 3
+chain-not-list.yaml:
+  exit: 2
+  fragment: expected a list
+  path: model.chain
+  line: 3
+comments-only.yaml:
+  exit: 2
+  fragment: the file is empty
+  path: ''
+  line: null
+custom-tag.yaml:
+  exit: 2
+  fragment: the YAML tag !include is not allowed
+  path: analyses[0].equilibrium
+  line: 15
+duplicate-key.yaml:
+  exit: 2
+  fragment: appears twice (first on line 9)
+  path: model.points.t0
+  line: 11
+element-name-base.yaml:
+  exit: 2
+  fragment: '''base'' is reserved'
+  path: model.chain[1].link.name
+  line: 5
+element-name-duplicate.yaml:
+  exit: 2
+  fragment: already used by model.chain[0]
+  path: model.chain[2].flexure.name
+  line: 6
+element-name-with-dot.yaml:
+  exit: 2
+  fragment: the name 'proximal.link' is not allowed
+  path: model.chain[1].link.name
+  line: 5
+element-not-mapping.yaml:
+  exit: 2
+  fragment: expected a mapping
+  path: model.chain[1]
+  line: 5
+element-two-kinds.yaml:
+  exit: 2
+  fragment: one element per list item
+  path: model.chain[1]
+  line: 5
+element-unknown-kind.yaml:
+  exit: 2
+  fragment: unknown element kind 'beam'
+  path: model.chain[1].beam
+  line: 5
+empty.yaml:
+  exit: 2
+  fragment: the file is empty
+  path: ''
+  line: null
+equilibrium-load-steps-zero.yaml:
+  exit: 2
+  fragment: must be from 1 to 2000
+  path: analyses[0].equilibrium.load_steps
+  line: 15
+equilibrium-unknown-option.yaml:
+  exit: 2
+  fragment: did you mean 'load_steps'?
+  path: analyses[0].equilibrium.load_step
+  line: 15
+flexure-E-without-thickness.yaml:
+  exit: 2
+  fragment: either as EI, or as E with width and thickness
+  path: model.chain[2].flexure
+  line: 6
+flexure-EI-and-E.yaml:
+  exit: 2
+  fragment: either as EI, or as E with width and thickness
+  path: model.chain[2].flexure
+  line: 6
+flexure-huge-int.yaml:
+  exit: 2
+  fragment: too large
+  path: model.chain[2].flexure.length
+  line: 6
+flexure-key-typo.yaml:
+  exit: 2
+  fragment: unknown key 'Ei'; did you mean 'EI'?
+  path: model.chain[0].flexure.Ei
+  line: 4
+flexure-length-string.yaml:
+  exit: 2
+  fragment: expected a number
+  path: model.chain[2].flexure.length
+  line: 6
+flexure-n-fraction.yaml:
+  exit: 2
+  fragment: expected a whole number
+  path: model.chain[0].flexure.n
+  line: 4
+flexure-n-too-large.yaml:
+  exit: 2
+  fragment: must be from 1 to 40
+  path: model.chain[0].flexure.n
+  line: 4
+flexure-nan-length.yaml:
+  exit: 2
+  fragment: must be a finite number, got .nan
+  path: model.chain[2].flexure.length
+  line: 6
+flexure-negative-length.yaml:
+  exit: 2
+  fragment: must be greater than 0
+  path: model.chain[2].flexure.length
+  line: 6
+flexure-negative-width.yaml:
+  exit: 2
+  fragment: must be greater than 0
+  path: model.chain[2].flexure.width
+  line: 6
+flexure-quadrature-nodes.yaml:
+  exit: 2
+  fragment: must be from 2 to 2000
+  path: model.chain[0].flexure.quadrature_nodes
+  line: 4
+flexure-segments-zero.yaml:
+  exit: 2
+  fragment: must be from 1 to 4096
+  path: model.chain[0].flexure.segments
+  line: 4
+flexure-unknown-model.yaml:
+  exit: 2
+  fragment: did you mean 'smooth_curvature'?
+  path: model.chain[0].flexure.model
+  line: 4
+flexure-zero-EI.yaml:
+  exit: 2
+  fragment: must be greater than 0
+  path: model.chain[0].flexure.EI
+  line: 4
+force-infinite.yaml:
+  exit: 2
+  fragment: must be a finite number, got .inf
+  path: loads[0].force.value[0]
+  line: 12
+force-unknown-point.yaml:
+  exit: 2
+  fragment: no point named 'pda'; did you mean 'pad'?
+  path: loads[0].force.at
+  line: 12
+initial-on-link.yaml:
+  exit: 2
+  fragment: is a link, which has no coordinates
+  path: analyses[0].equilibrium.initial.proximal_link
+  line: 15
+initial-unknown-joint.yaml:
+  exit: 2
+  fragment: no joint named 'proxmal'
+  path: analyses[0].equilibrium.initial.proxmal
+  line: 15
+initial-wrong-size.yaml:
+  exit: 2
+  fragment: has 2 values; flexure 'proximal' (smooth_curvature, n=3) has 3 coordinates
+  path: analyses[0].equilibrium.initial.proximal
+  line: 15
+load-unknown-kind.yaml:
+  exit: 2
+  fragment: unknown load kind 'torque'
+  path: loads[0].torque
+  line: 12
+missing-model.yaml:
+  exit: 2
+  fragment: missing required key 'model'
+  path: ''
+  line: 1
+missing-name.yaml:
+  exit: 2
+  fragment: missing required key 'name'
+  path: ''
+  line: 1
+moment-unknown-frame.yaml:
+  exit: 2
+  fragment: no frame named 'middle'
+  path: loads[1].moment.frame
+  line: 13
+multiple-documents.yaml:
+  exit: 2
+  fragment: holds one YAML document
+  path: ''
+  line: 16
+name-date.yaml:
+  exit: 2
+  fragment: as a date; quote it
+  path: name
+  line: 1
+name-dotdot.yaml:
+  exit: 2
+  fragment: the scenario name 'a..b' is not allowed
+  path: name
+  line: 1
+name-path-escape.yaml:
+  exit: 2
+  fragment: the scenario name '../../etc/finger' is not allowed
+  path: name
+  line: 1
+name-space.yaml:
+  exit: 2
+  fragment: the scenario name 'my finger' is not allowed
+  path: name
+  line: 1
+not-utf8.yaml:
+  exit: 2
+  fragment: not UTF-8
+  path: ''
+  line: 2
+pin-negative-stiffness.yaml:
+  exit: 2
+  fragment: must be at least 0
+  path: model.chain[2].pin.stiffness
+  line: 6
+point-missing-frame.yaml:
+  exit: 2
+  fragment: missing required key 'frame'
+  path: model.points.pad
+  line: 8
+point-name-boolean.yaml:
+  exit: 2
+  fragment: read by YAML as bool, not text; quote it
+  path: model.points
+  line: 11
+point-three-coordinates.yaml:
+  exit: 2
+  fragment: needs exactly 2 items
+  path: model.points.pad.at
+  line: 8
+point-unknown-frame.yaml:
+  exit: 2
+  fragment: no frame named 'distl'; did you mean 'distal'?
+  path: model.points.pad.frame
+  line: 8
+python-tag.yaml:
+  exit: 2
+  fragment: '!!python/object/apply:os.system is not allowed'
+  path: name
+  line: 1
+stiffness-unknown-at.yaml:
+  exit: 2
+  fragment: no point or frame named 'tip'
+  path: analyses[0].stiffness.at
+  line: 15
+sweep-missing-to.yaml:
+  exit: 2
+  fragment: missing required key 'to'
+  path: analyses[0].sweep.load_factor
+  line: 15
+sweep-num-zero.yaml:
+  exit: 2
+  fragment: must be from 1 to 10000
+  path: analyses[0].sweep.load_factor.num
+  line: 15
+sweep-unknown-point.yaml:
+  exit: 2
+  fragment: no point or frame named 'tip'
+  path: analyses[0].sweep.point
+  line: 15
+tendon-negative-tension.yaml:
+  exit: 2
+  fragment: must be at least 0
+  path: loads[1].tendon.tension
+  line: 13
+tendon-one-point.yaml:
+  exit: 2
+  fragment: needs at least 2 items
+  path: loads[1].tendon.route
+  line: 13
+tendon-repeated-point.yaml:
+  exit: 2
+  fragment: twice in a row
+  path: loads[1].tendon.route[2]
+  line: 13
+tendon-unknown-point.yaml:
+  exit: 2
+  fragment: no point named 't2'
+  path: loads[1].tendon.route[1]
+  line: 13
+top-level-list.yaml:
+  exit: 2
+  fragment: the top level is a list
+  path: ''
+  line: 1
+top-level-scalar.yaml:
+  exit: 2
+  fragment: the top level is a single value
+  path: ''
+  line: 1
+unknown-top-key.yaml:
+  exit: 2
+  fragment: unknown key 'anlyses'; did you mean 'analyses'?
+  path: anlyses
+  line: 14
+does-not-exist.yaml:
+  exit: 2
+  fragment: no such file
+  path: ''
+  line: null
+  missing: true

@@ -1,0 +1,2 @@
+name: finger
+description: café au lait

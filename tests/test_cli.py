@@ -1,0 +1,332 @@
+"""The command line: run, validate, exit codes, results.json, plots, the malformed corpus."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from sc_casadi import __version__
+from sc_casadi.cli import main
+from sc_casadi.scenario_schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "scenarios" / "interface-example.yaml"
+MALFORMED = ROOT / "tests" / "malformed"
+EXPECTED = yaml.safe_load((MALFORMED / "expected.yaml").read_text())
+
+SMALL = """\
+name: small
+model:
+  chain:
+    - flexure: {name: beam, length: 1.0, EI: 1.0}
+    - link: {name: pad, length: 0.1}
+  points:
+    tip: {frame: pad}
+loads:
+  - force: {at: tip, value: [0.0, 0.5]}
+analyses:
+  - equilibrium: {}
+  - stiffness: {at: tip}
+  - buckling: {count: 2}
+  - sweep: {load_factor: {from: 0.0, to: 1.0, num: 4}}
+"""
+
+FREE_PIN = """\
+name: free-pin
+model:
+  chain: [{pin: {name: hinge}}, {link: {name: arm, length: 1.0}}]
+loads: [{moment: {frame: hinge, value: 1.0}}]
+analyses:
+  - equilibrium: {load_factor: 0.0}
+  - equilibrium: {load_steps: 1}
+"""
+
+
+def write(tmp_path, text, name="s.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def no_nan(text):
+    def refuse(token):
+        raise AssertionError(f"{token} in results.json")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.fixture(scope="module")
+def example_run(tmp_path_factory):
+    """The interface example, unchanged, through the CLI in-process (with plots)."""
+    out = tmp_path_factory.mktemp("example")
+    code = main(["run", str(EXAMPLE), "--out", str(out)])
+    return code, out
+
+
+# -- the interface example --------------------------------------------------------------------
+
+def test_example_runs_and_succeeds(example_run):
+    code, out = example_run
+    assert code == 0
+    data = no_nan((out / "results.json").read_text())
+    assert data["scenario"] == "two-link-finger"
+    assert data["sc_casadi_version"] == __version__
+    assert data["converged"] is True and data["failures"] == []
+    assert [a["type"] for a in data["analyses"]] == ["equilibrium", "stiffness", "buckling",
+                                                     "sweep"]
+    eq = data["analyses"][0]
+    assert eq["converged"] and eq["stable"]
+    assert set(eq["frames"]) == {"base", "proximal", "proximal_link", "distal", "distal_link"}
+    assert set(eq["points"]) == {"pad", "tip", "t0", "t1", "t2", "t3", "t4"}
+    assert eq["frames"]["base"] == {"x": 0.0, "y": 0.0, "angle_deg": 90.0}
+    assert eq["points"]["pad"]["angle_deg"] == eq["frames"]["distal"]["angle_deg"]
+    assert set(eq["solver"]) >= {"status", "iterations", "gradient_norm"}
+    assert len(eq["q"]["proximal"]) == 3
+    st = data["analyses"][1]
+    assert st["at"] == "pad" and len(st["cartesian_stiffness"]) == 3
+    assert len(st["joint_stiffness"]) == 6 and len(st["eigenvalues"]) == 6
+    bk = data["analyses"][2]
+    assert bk["critical_load_factor"] == bk["load_factors"][0] > 0
+    assert len(bk["modes"]) == len(bk["load_factors"])
+    sw = data["analyses"][3]
+    assert len(sw["cases"]) == 50 and sw["load_factors"][-1] == 1.0
+    assert all(c["type"] == "equilibrium" for c in sw["cases"])
+    assert sw["cases"][-1]["points"]["pad"] == pytest.approx(eq["points"]["pad"], abs=1e-9)
+
+
+def test_example_results_validate_against_the_results_schema(example_run):
+    _, out = example_run
+    data = json.loads((out / "results.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(RESULTS_SCHEMA)
+    jsonschema.validate(data, RESULTS_SCHEMA)
+
+
+def test_example_plots(example_run):
+    _, out = example_run
+    data = json.loads((out / "results.json").read_text())
+    names = ["01-equilibrium.png", "02-stiffness.png", "03-buckling.png", "04-sweep.png"]
+    assert data["plots"] == names
+    for name in names:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Written atomically: no temporary files left behind.
+    assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
+
+
+def test_example_is_deterministic(example_run, tmp_path):
+    _, out = example_run
+    assert main(["run", str(EXAMPLE), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "results.json").read_bytes() == (out / "results.json").read_bytes()
+
+
+def test_example_summary(tmp_path, capsys):
+    assert main(["run", str(EXAMPLE), "--out", str(tmp_path), "--no-plots"]) == 0
+    out = capsys.readouterr().out
+    assert "scenario two-link-finger: 4 analyses, all succeeded" in out
+    assert "[1] equilibrium: converged, stable; energy" in out
+    assert "pad" in out and "angle [deg]" in out
+    assert "[2] stiffness at pad: converged" in out and "eigenvalues" in out
+    assert "[3] buckling: converged; critical load factor" in out
+    assert "[4] sweep: converged; 50 cases" in out and "pad displacement from rest" in out
+    assert not list(tmp_path.glob("*.png"))
+    assert json.loads((tmp_path / "results.json").read_text())["plots"] == []
+
+
+def test_python_m_sc_casadi_subprocess(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env.pop("SC_CASADI_DEBUG", None)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sc_casadi", "run", str(EXAMPLE), "--out", str(tmp_path),
+         "--no-plots"],
+        capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert "all succeeded" in proc.stdout
+    assert proc.stderr == ""  # not a terminal: no progress bar
+    no_nan((tmp_path / "results.json").read_text())
+    bad = subprocess.run([sys.executable, "-m", "sc_casadi", "validate",
+                          str(MALFORMED / "python-tag.yaml")],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert "!!python/object/apply:os.system is not allowed" in bad.stderr
+
+
+# -- the malformed corpus ----------------------------------------------------------------------
+
+def test_corpus_is_complete():
+    files = {p.name for p in MALFORMED.glob("*.yaml")} - {"expected.yaml"}
+    listed = {name for name, e in EXPECTED.items() if not e.get("missing")}
+    assert files == listed
+    assert len(EXPECTED) >= 30
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_malformed(name, capsys, tmp_path):
+    expected = EXPECTED[name]
+    path = MALFORMED / name
+    assert path.exists() != bool(expected.get("missing"))
+    for command in (["validate", str(path)], ["run", str(path), "--out", str(tmp_path)]):
+        code = main(command)
+        captured = capsys.readouterr()
+        assert code == expected["exit"], captured.err
+        err = captured.err
+        assert "Traceback" not in err
+        assert err.startswith("error: "), err
+        first = err.splitlines()[0]
+        assert expected["fragment"] in first, first
+        assert str(path) in first
+        if expected["path"]:
+            assert f": {expected['path']}: " in first, first
+        if expected["line"] is not None:
+            assert f"{path}:{expected['line']}:" in first, first
+        assert captured.out == ""
+    assert not (tmp_path / "results.json").exists()
+
+
+# -- validate, version, help --------------------------------------------------------------------
+
+def test_validate_does_not_solve(monkeypatch, capsys):
+    import sc_casadi.equilibrium as equilibrium
+    import sc_casadi.scenario as scenario
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("validate must not solve")
+
+    monkeypatch.setattr(scenario, "solve_equilibrium", forbidden)
+    monkeypatch.setattr(scenario, "sweep_equilibrium", forbidden)
+    monkeypatch.setattr(equilibrium.EquilibriumProblem, "of", forbidden)
+    monkeypatch.setattr(scenario, "run_scenario", forbidden)
+    assert main(["validate", str(EXAMPLE)]) == 0
+    out = capsys.readouterr().out
+    assert "valid scenario 'two-link-finger'" in out
+    assert "4 elements, 6 coordinates, 7 points, 3 loads, 4 analyses" in out
+
+
+def test_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"sc-casadi {__version__}"
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--help"], ["run", "validate", "exit status"]),
+    (["run", "--help"], ["--out", "--no-plots", "results/<name>/", "exit status"]),
+    (["validate", "--help"], ["SCENARIO.yaml", "Nothing is solved"]),
+    (["schema", "--help"], ["JSON Schema"]),
+])
+def test_help(argv, words, capsys):
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    for word in words:
+        assert word in out
+
+
+def test_usage_errors_exit_2(capsys):
+    assert main([]) == 2
+    assert main(["frobnicate"]) == 2
+    assert main(["run"]) == 2
+    assert "usage:" in capsys.readouterr().err
+
+
+def test_schema_command(capsys):
+    assert main(["schema"]) == 0
+    assert json.loads(capsys.readouterr().out) == SCENARIO_SCHEMA
+    assert main(["schema", "results"]) == 0
+    assert json.loads(capsys.readouterr().out)["title"] == RESULTS_SCHEMA["title"]
+
+
+# -- run: outputs and exit codes ------------------------------------------------------------------
+
+def test_small_scenario_all_analyses(tmp_path):
+    path = write(tmp_path, SMALL)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    data = no_nan((out / "results.json").read_text())
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    assert data["plots"] == ["01-equilibrium.png", "02-stiffness.png", "03-buckling.png",
+                             "04-sweep.png"]
+
+
+def test_default_output_folder(tmp_path, monkeypatch):
+    path = write(tmp_path, SMALL.split("analyses:")[0])
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(path), "--no-plots"]) == 0
+    assert (tmp_path / "results" / "small" / "results.json").exists()
+
+
+def test_failed_analysis_exits_1(tmp_path, capsys):
+    path = write(tmp_path, FREE_PIN)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert "error: analysis 2 (equilibrium, analyses[1]) failed: IPOPT did not converge" \
+        in captured.err
+    assert "1 of 2 FAILED" in captured.out
+    data = no_nan((tmp_path / "o" / "results.json").read_text())
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    assert data["converged"] is False
+    assert data["failures"] == [{"index": 1, "type": "equilibrium",
+                                 "message": data["analyses"][1]["message"]}]
+    assert data["analyses"][0]["converged"] is True
+
+
+def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
+    import sc_casadi.scenario as scenario
+
+    def boom(self, a):
+        raise RuntimeError("kaput\nsecond line")
+
+    monkeypatch.delenv("SC_CASADI_DEBUG", raising=False)
+    monkeypatch.setattr(scenario._Runner, "run_buckling", boom)
+    path = write(tmp_path, SMALL)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 3
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert "internal error in analyses[2].buckling: RuntimeError: kaput" in err
+    data = json.loads((tmp_path / "o" / "results.json").read_text())
+    assert data["analyses"][0]["converged"] and not data["analyses"][2]["converged"]
+
+
+def test_unexpected_exception_at_top_level_exits_3(tmp_path, capsys, monkeypatch):
+    import sc_casadi.scenario as scenario
+
+    def boom(*args, **kwargs):
+        raise KeyError("unexpected")
+
+    monkeypatch.delenv("SC_CASADI_DEBUG", raising=False)
+    monkeypatch.setattr(scenario, "write_results", boom)
+    path = write(tmp_path, SMALL.split("analyses:")[0])
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 3
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert err.startswith("sc-casadi: internal error: KeyError")
+
+
+def test_out_is_a_file_exits_2(tmp_path, capsys):
+    path = write(tmp_path, SMALL)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["run", str(path), "--out", str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert "error: cannot use --out" in err and "Traceback" not in err
+
+
+def test_quiet(tmp_path, capsys):
+    path = write(tmp_path, SMALL.split("analyses:")[0])
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots", "-q"]) == 0
+    assert capsys.readouterr().out == ""
+
+
+def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
+    from sc_casadi.scenario import parse_scenario, run_scenario
+
+    sc = parse_scenario(SMALL.replace("num: 4", "num: 3"))
+    run_scenario(sc, progress=True)
+    assert "sweep" in capsys.readouterr().err  # tqdm drew a bar
+    path = write(tmp_path, SMALL)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 0
+    assert capsys.readouterr().err == ""  # stderr is not a terminal here
