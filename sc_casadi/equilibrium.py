@@ -471,12 +471,15 @@ class _Path:
 
 
 def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None,
-                      formulation="auto"):
+                      formulation="auto", progress=None):
     """Equilibria at a sequence of load factors, following the branch from one to the next.
 
     The path starts from rest (or from ``initial`` at the first factor) and each case is
     reached from the previous one by adaptive load steps, so a sweep traces the
     force-deflection curve a user sees when loading the mechanism slowly.
+
+    ``progress``, if given, is called as ``progress(index, case)`` after each case (a
+    progress bar, a log line, a cancel check that raises).
 
     Returns
     -------
@@ -498,11 +501,13 @@ def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None,
     cases = []
     if initial is not None:
         path.q, path.lam = chain.stack(initial), factors[0]
-    for lam in factors:
+    for i, lam in enumerate(factors):
         path.events, path.steps, path.iterations = [], 0, 0
         if path.failed is None:
             path.advance(lam)
         cases.append(path.result(lam))
+        if progress is not None:
+            progress(i, cases[-1])
     return SweepResult(tuple(factors), tuple(cases))
 
 

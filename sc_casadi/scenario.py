@@ -841,9 +841,9 @@ class _Runner:
     def run_sweep(self, a):
         o = a.options
         factors = o["load_factors"]
-        with _progress_bar(self.progress, len(factors)):
+        with _progress_bar(self.progress, len(factors)) as progress:
             sw = sweep_equilibrium(self.chain, self.loads, factors, initial=o["initial"],
-                                   **self.solver_kw)
+                                   progress=progress, **self.solver_kw)
         entry = dict(sw.as_dict())
         entry["curve"] = _curve(self.chain, sw, o["point"])
         if not sw.converged:
@@ -857,36 +857,16 @@ class _Runner:
 
 @contextlib.contextmanager
 def _progress_bar(enabled, total):
-    """A tqdm bar on stderr for the cases of a sweep (only when ``enabled``).
-
-    :func:`sweep_equilibrium` has no progress callback; the bar counts the cases by wrapping
-    the internal ``_Path.result`` (called once per case) for the duration of the sweep. The
-    numbers are untouched. Without tqdm, or if the internals change, there is no bar.
-    """
+    """A tqdm bar on stderr for the cases of a sweep; yields the ``progress`` callback."""
     if not enabled:
-        yield
+        yield None
         return
-    try:
-        from tqdm import tqdm
+    from tqdm import tqdm
 
-        from . import equilibrium as eqmod
-
-        original = eqmod._Path.result
-    except (ImportError, AttributeError):
-        yield
-        return
     bar = tqdm(total=total, desc="sweep", unit="case", leave=False, dynamic_ncols=True)
-
-    def counted(self, lam):
-        out = original(self, lam)
-        bar.update(1)
-        return out
-
-    eqmod._Path.result = counted
     try:
-        yield
+        yield lambda i, case: bar.update(1)
     finally:
-        eqmod._Path.result = original
         bar.close()
 
 
