@@ -163,10 +163,11 @@ def _fig_case_shapes(out):
             xs, ys = chain.elements[0].shape(q)
             ax.plot(xs, ys, color=color, lw=1.5, label=rf"SC-3, $\theta$ = {theta:.0f} deg")
             tip = res.points["tip"]
-            ax.annotate("", xy=(tip.x + 0.15 * math.cos(math.radians(90 + theta)),
-                                tip.y + 0.15 * math.sin(math.radians(90 + theta))),
-                        xytext=(tip.x, tip.y),
+            end = (tip.x + 0.15 * math.cos(math.radians(90 + theta)),
+                   tip.y + 0.15 * math.sin(math.radians(90 + theta)))
+            ax.annotate("", xy=end, xytext=(tip.x, tip.y),
                         arrowprops={"arrowstyle": "->", "color": color})
+            ax.plot(*end, alpha=0)  # annotations do not autoscale: keep the arrow in view
         ax.set_title(f"case {case}" + (" (moment reversed)" if case == "C" else ""))
         ax.set_xlabel("x / L")
         ax.set_ylabel("y / L")
