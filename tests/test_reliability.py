@@ -1,0 +1,166 @@
+"""No silently wrong answer: failures are reported, saddles are never called stable, and the
+runner survives any input with an exit code and a message."""
+
+import json
+import math
+
+import numpy as np
+import yaml
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from sc_casadi import Chain, EquilibriumProblem, Flexure, Force, Point
+from sc_casadi.cli import main
+from sc_casadi.loads import load_values
+
+
+def run(tmp_path, doc, *args):
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    out = tmp_path / "out"
+    code = main(["run", str(path), "--out", str(out), "--no-plots", *args])
+    data = json.loads((out / "results.json").read_text()) if (out / "results.json").exists() \
+        else None
+    return code, data
+
+
+def cantilever_doc(force, analyses, **extra):
+    return {
+        "name": "column",
+        "model": {"chain": [{"flexure": {"name": "beam", "length": 1.0, "EI": 1.0, "n": 4}}],
+                  "points": {"tip": {"frame": "beam", "at": [0.0, 0.0]}}},
+        "loads": [{"force": {"at": "tip", "value": list(force)}}],
+        "analyses": analyses,
+        **extra,
+    }
+
+
+def test_an_iteration_limit_of_one_is_reported_as_failed_with_the_reason(tmp_path, capsys):
+    doc = cantilever_doc((0.0, 5.0), [{"equilibrium": {}}], solver={"max_iter": 1})
+    code, data = run(tmp_path, doc)
+    err = capsys.readouterr().err
+    assert code == 1 and "Traceback" not in err
+    entry = data["analyses"][0]
+    assert entry["converged"] is False and entry["stable"] is False
+    assert "IPOPT" in entry["message"] and entry["message"] in err
+
+
+def test_compression_above_critical_never_reports_a_saddle_as_stable(tmp_path):
+    """1.5 x the Euler load from the straight state: the stable buckled shape, checked by the
+    eigenvalues of a Hessian computed here, independently of the runner."""
+    P = 1.5 * math.pi**2 / 4
+    code, data = run(tmp_path, cantilever_doc((-P, 0.0), [{"equilibrium": {}}]))
+    entry = data["analyses"][0]
+    assert code == 0 and entry["converged"] and entry["stable"]
+    q = np.array(entry["q"]["beam"])
+    assert abs(q[0]) > 0.5  # bent, not the straight saddle
+    chain = Chain([Flexure("beam", 1.0, 1.0, n=4)], points={"tip": Point("beam", (0, 0))})
+    loads = [Force("tip", (-P, 0.0))]
+    problem = EquilibriumProblem.of(chain, loads)
+    k = np.array(problem.hessian(q, chain.parameters(), load_values(loads)))
+    assert np.linalg.eigvalsh(k)[0] > 0
+    straight = np.array(problem.hessian(np.zeros(4), chain.parameters(), load_values(loads)))
+    assert np.linalg.eigvalsh(straight)[0] < 0  # the state it left was a saddle
+
+
+# -- the runner against generated scenarios -------------------------------------------------
+bad_numbers = st.sampled_from([math.nan, math.inf, -1.0, 0.0, "1.0", None, [1.0], 1e308])
+
+
+@st.composite
+def valid_scenarios(draw):
+    """A consistent scenario with physically sensible values (a mutation may break it)."""
+    chain = []
+    for i in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["flexure", "flexure", "link", "pin"]))
+        if kind == "flexure":
+            body = {"length": draw(st.floats(0.05, 1.0)), "EI": draw(st.floats(0.1, 5.0)),
+                    "n": draw(st.integers(1, 5)),
+                    "model": draw(st.sampled_from(["smooth_curvature", "discrete", "prbm"]))}
+        elif kind == "link":
+            body = {"length": draw(st.floats(0.05, 1.0))}
+        else:
+            body = {"stiffness": draw(st.floats(0.1, 5.0))}
+        chain.append({kind: {"name": f"e{i}", **body}})
+    last = f"e{len(chain) - 1}"
+    scale = draw(st.floats(0.0, 3.0))
+    loads = [{"force": {"at": "tip", "value": [draw(st.floats(-1, 1)) * scale,
+                                                draw(st.floats(-1, 1)) * scale]}}]
+    if draw(st.booleans()):
+        loads.append({"moment": {"frame": last, "value": draw(st.floats(-1, 1))}})
+    if draw(st.booleans()):
+        loads.append({"tendon": {"tension": draw(st.floats(0, 2)), "route": ["anchor", "tip"]}})
+    return {
+        "name": "generated",
+        "model": {"chain": chain,
+                  "points": {"tip": {"frame": last, "at": [0.0, 0.0]},
+                             "anchor": {"frame": "base", "at": [0.0, 0.1]}}},
+        "loads": loads,
+        "analyses": draw(st.lists(st.sampled_from([
+            {"equilibrium": {}}, {"stiffness": {"at": "tip"}}, {"buckling": {}},
+            {"sweep": {"load_factor": {"from": 0.0, "to": 1.0, "num": 3}}},
+        ]), min_size=1, max_size=3)),
+    }
+
+
+def _paths(node, prefix=()):
+    """Every (path, value) of a nested document."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, prefix + (i,))
+    yield prefix, node
+
+
+@st.composite
+def scenarios(draw):
+    doc = draw(valid_scenarios())
+    mutation = draw(st.sampled_from(["none", "none", "value", "delete", "unknown", "rename"]))
+    if mutation == "none":
+        return doc
+    paths = [p for p, _ in _paths(doc) if p]
+    path = draw(st.sampled_from(paths))
+    parent = doc
+    for key in path[:-1]:
+        parent = parent[key]
+    if mutation == "value":
+        parent[path[-1]] = draw(bad_numbers)
+    elif mutation == "delete":
+        del parent[path[-1]]
+    elif mutation == "unknown" and isinstance(parent, dict):
+        parent[str(path[-1]) + "_x"] = 1
+    elif mutation == "rename":
+        parent[path[-1]] = draw(st.sampled_from(["nowhere", "../up", "base", ""]))
+    return doc
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(scenarios())
+def test_the_runner_never_raises_and_always_explains(tmp_path_factory, doc):
+    tmp = tmp_path_factory.mktemp("h")
+    path = tmp / "s.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
+    out = tmp / "out"
+    import contextlib
+    import io
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["run", str(path), "--out", str(out), "--no-plots"])
+    message = err.getvalue()
+    event(f"exit {code}")
+    assert code in (0, 1, 2), message
+    assert "Traceback" not in message
+    if code == 2:
+        assert str(path) in message and not (out / "results.json").exists()
+    else:
+        data = json.loads((out / "results.json").read_text())  # written, and valid JSON
+        assert data["converged"] is (code == 0)
+        if code == 1:
+            assert message.strip()
+        for entry in data["analyses"]:
+            if entry["type"] == "equilibrium" and entry["converged"]:
+                assert entry["solver"]["relative_gradient_norm"] < 1e-7
