@@ -169,7 +169,23 @@ class EquilibriumResult:
         }
 
 
-class EquilibriumProblem:
+class CachedProblem:
+    """Built once per chain structure, load structure and solver options (``of``)."""
+
+    _cache = {}  # each subclass keeps its own
+
+    @classmethod
+    def of(cls, chain, loads, options=None):
+        """The cached problem for this chain structure, load structure and options."""
+        opts = dict(DEFAULT_IPOPT_OPTIONS)
+        opts.update(options or {})
+        key = (chain.structure(), load_structure(loads), tuple(sorted(opts.items())))
+        if key not in cls._cache:
+            cls._cache[key] = cls(chain, loads, opts)
+        return cls._cache[key]
+
+
+class EquilibriumProblem(CachedProblem):
     """The compiled equilibrium problem of one chain structure under one load structure.
 
     Built once and cached by :meth:`of`; every chain of the same structure (same element
@@ -189,16 +205,6 @@ class EquilibriumProblem:
     """
 
     _cache = {}
-
-    @classmethod
-    def of(cls, chain, loads, options=None):
-        """The cached problem for this chain structure, load structure and options."""
-        opts = dict(DEFAULT_IPOPT_OPTIONS)
-        opts.update(options or {})
-        key = (chain.structure(), load_structure(loads), tuple(sorted(opts.items())))
-        if key not in cls._cache:
-            cls._cache[key] = cls(chain, loads, opts)
-        return cls._cache[key]
 
     def __init__(self, chain, loads, ipopt_options):
         check_loads(loads, chain)

@@ -39,8 +39,8 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .chain import compose
-from .equilibrium import DEFAULT_IPOPT_OPTIONS, EIGEN_TOL, Verification
-from .loads import check_loads, load_potential, load_structure, load_values
+from .equilibrium import EIGEN_TOL, CachedProblem, Verification
+from .loads import check_loads, load_potential, load_values
 
 __all__ = ["SparseEquilibriumProblem"]
 
@@ -64,7 +64,7 @@ class _Frames:
         self.frames, self.points = frames, points
 
 
-class SparseEquilibriumProblem:
+class SparseEquilibriumProblem(CachedProblem):
     """The compiled sparse equilibrium problem of one chain and load structure.
 
     Offers the interface of :class:`~sc_casadi.EquilibriumProblem` that the load stepping
@@ -72,15 +72,6 @@ class SparseEquilibriumProblem:
     """
 
     _cache = {}
-
-    @classmethod
-    def of(cls, chain, loads, options=None):
-        opts = dict(DEFAULT_IPOPT_OPTIONS)
-        opts.update(options or {})
-        key = (chain.structure(), load_structure(loads), tuple(sorted(opts.items())))
-        if key not in cls._cache:
-            cls._cache[key] = cls(chain, loads, opts)
-        return cls._cache[key]
 
     def __init__(self, chain, loads, ipopt_options):
         check_loads(loads, chain)
