@@ -8,6 +8,9 @@ Run ``python -m sc_casadi.paper --out plots`` (or ``sc-casadi paper``). It write
 * ``paper_fig8_finger.png`` and ``paper_table1_finger.md``: the two-link tendon finger, SC-3
   against the 16-segment rotational-link model (paper fig. 8, table I);
 * ``buckling_convergence.png``: the cantilever's buckling load against ``n``;
+* ``buckling_path.png``: the post-buckled cantilever (continuation from rest, the branch
+  found along the critical mode) against the exact elastica, with the smallest eigenvalue
+  and the determinant of the tangent stiffness against the load factor;
 * ``tip_error_vs_coordinates.png``: tip error against the number of generalized coordinates,
   SC against the discrete model, on a log scale (the figure the paper lacks);
 * ``summary.md``: the numbers behind every figure.
@@ -31,8 +34,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .buckling import buckling_loads  # noqa: E402
+from .buckling import buckling_loads, buckling_path, stiffness_curve  # noqa: E402
 from .chain import Chain, Point, Pose  # noqa: E402
+from .elastica import solve_elastica  # noqa: E402
 from .equilibrium import solve_equilibrium  # noqa: E402
 from .flexure import Flexure  # noqa: E402
 from .links import Link  # noqa: E402
@@ -229,6 +233,51 @@ def _fig_buckling(rows, out):
     plt.close(fig)
 
 
+def _fig_buckling_path(out, n=6):
+    """Post-buckling of the axially compressed cantilever, SC-n against the elastica."""
+    chain, loads = cantilever(n=n), [Force("tip", (-1.0, 0.0))]
+    path = buckling_path(chain, loads, max_factor=3.0 * EULER, num=61)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4))
+    lam = path.load_factors / EULER
+    straight = [abs(c.points["tip"].y) for c in path.cases]
+    stable = np.array([c.stable for c in path.cases])
+    ax.plot(np.array(straight)[stable], lam[stable], "-", color="C0", label="straight, stable")
+    ax.plot(np.array(straight)[~stable], lam[~stable], "--", color="C0",
+            label="straight, unstable")
+    # The bent branch leaves the straight one at the bifurcation, with zero deflection.
+    crit = path.critical_load_factor or EULER
+    post_lam = np.r_[crit, path.post_buckled_load_factors] / EULER
+    post = [0.0] + [abs(c.points["tip"].y) for c in path.post_buckled_cases]
+    ax.plot(post, post_lam, "-", color="C3", lw=2, label=f"post-buckled SC-{n} (stable)")
+    ref_lam = np.linspace(1.02, 3.0, 12)
+    ref = [abs(solve_elastica((-f * EULER, 0.0), tip_angle_guess=1.5).tip_y) for f in ref_lam]
+    ax.plot(ref, ref_lam, "ko", mfc="none", label="exact elastica")
+    for cp in path.critical_points:
+        ax.axhline(cp.load_factor / EULER, color="0.5", ls=":", lw=0.8)
+    ax.set_xlabel("lateral tip deflection |y| / L")
+    ax.set_ylabel(r"axial load $P / P_{Euler}$")
+    ax.set_title("Post-buckled cantilever: continuation and branch switching")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    factors = np.linspace(0.0, 3.0 * EULER, 301)
+    _, mins, dets = stiffness_curve(chain, loads, factors)
+    bx.plot(factors / EULER, np.asarray(mins) / chain.stiffness_scale(), label=
+            r"smallest eigenvalue of $K(\lambda)$ / stiffness scale")
+    bx.plot(factors / EULER, dets, label=r"$\det K(\lambda) / \det K_{el}$")
+    bx.plot(path.load_factors / EULER, path.min_eigenvalues / chain.stiffness_scale(), ".",
+            ms=3, label="smallest eigenvalue along the loaded path")
+    bx.axhline(0.0, color="0.5", lw=0.6)
+    bx.set_ylim(-1.5, 1.5)
+    bx.set_xlabel(r"load factor $\lambda / P_{Euler}$")
+    bx.set_ylabel("[-]")
+    bx.set_title(f"Tangent stiffness of the straight SC-{n} cantilever")
+    bx.grid(alpha=0.3)
+    bx.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out / "buckling_path.png", dpi=DPI)
+    plt.close(fig)
+
+
 def _fig_tip_error(study, out):
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     n, e = np.array(study["sc"]).T
@@ -308,6 +357,7 @@ def main(argv=None):
     (out / "paper_table1_finger.md").write_text(_table_one(finger_rows))
     buck_rows = buckling_table()
     _fig_buckling(buck_rows, out)
+    _fig_buckling_path(out)
     study = tip_error_study(force=(0.0, 5.0), ns=range(1, 9),
                             segments=(4, 8, 16, 32, 64, 128, 256))
     _fig_tip_error(study, out)
