@@ -282,6 +282,9 @@ def _refine(s_el, s_l, a, b, j):
     return [float(lam)], [u], ""
 
 
+NEGLIGIBLE_LOAD = 1e-200
+
+
 def _one_side(lin, s_l, want, bound):
     """The first ``want`` positive roots of ``S_el + lam s_l`` (below ``bound`` if given)."""
     s_el = lin.s_el
@@ -396,6 +399,14 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
             f"singular: a free mechanism, joints {names}): load factor 0 is already critical, "
             "so buckling loads about rest are not defined",
             converged=False, max_factor=max_factor)
+    if lin.s_l.size and 0.0 < np.max(np.abs(lin.s_l)) < NEGLIGIBLE_LOAD:
+        # S_el has a unit diagonal, so critical factors would be ~1/|S_load|: beyond floating
+        # point. The pattern is numerically zero.
+        return BucklingResult(
+            None, empty, empty, (),
+            f"the load pattern changes the stiffness by less than {NEGLIGIBLE_LOAD:g} of the "
+            "elastic stiffness: treated as zero, no critical load factor (scale the loads up)",
+            max_factor=max_factor)
     pos, pmodes, ptotal, pbound, pnotes = _one_side(lin, lin.s_l, count, max_factor)
     neg, nmodes, ntotal, nbound, nnotes = _one_side(lin, -lin.s_l, count, max_factor)
     epos, eneg = _eigen_route(lin)

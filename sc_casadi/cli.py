@@ -22,6 +22,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 from pathlib import Path
 
 from .errors import ScenarioError
@@ -125,7 +126,9 @@ def _cmd_validate(args):
           f"{_s(chain.elements)}, {chain.nq} coordinate{_s(range(chain.nq))}, "
           f"{len(chain.points)} point{_s(chain.points)}, {len(sc.loads)} load{_s(sc.loads)}, "
           f"{len(sc.analyses)} analys{'e' if len(sc.analyses) != 1 else 'i'}s "
-          f"({', '.join(a.kind for a in sc.analyses)})")
+          f"({', '.join(a.kind for a in sc.analyses)})"
+          + (f", {len(sc.variants)} variant{_s(sc.variants)} "
+             f"({', '.join(v.name for v in sc.variants)})" if sc.variants else ""))
     return EXIT_OK
 
 
@@ -180,8 +183,9 @@ def _cmd_run(args):
     for f in results["failures"]:
         if f["message"].startswith("internal error"):
             continue  # reported once, below
-        print(f"error: analysis {f['index'] + 1} ({f['type']}, analyses[{f['index']}]) failed: "
-              f"{f['message']}", file=sys.stderr)
+        variant = f"variant {f['variant']!r}: " if "variant" in f else ""
+        print(f"error: {variant}analysis {f['index'] + 1} ({f['type']}, analyses[{f['index']}]) "
+              f"failed: {f['message']}", file=sys.stderr)
     for p in problems:
         print(f"sc-casadi: {p}", file=sys.stderr)
     if problems:
@@ -238,13 +242,104 @@ def _poses_table(entry, length_unit, limit=12):
 
 
 def format_summary(scenario, results, path, out, plots=()):
-    """The human summary printed by ``run``: one block of key numbers per analysis."""
+    """The human summary printed by ``run``: one block of key numbers per analysis.
+
+    With variants: one such block per variant, then tables that compare the variants: per
+    equilibrium analysis the pose of its first point (else its last frame), per buckling
+    analysis the critical load factor.
+    """
     lu, fu = scenario.units["length"], scenario.units["force"]
-    entries = results["analyses"]
-    failed = len(results["failures"])
-    state = "all succeeded" if not failed else f"{failed} of {len(entries)} FAILED"
-    lines = [f"scenario {results['scenario']}: {len(entries)} analys"
-             f"{'e' if len(entries) != 1 else 'i'}s, {state}"]
+    variants = results.get("variants")
+    if not variants:
+        entries = results["analyses"]
+        lines = [f"scenario {results['scenario']}: {_count(entries, results['failures'])}"]
+        lines += _analyses_lines(entries, lu, fu)
+    else:
+        total = sum(len(v["analyses"]) for v in variants)
+        n = len(variants[0]["analyses"]) if variants else 0
+        lines = [f"scenario {results['scenario']}: {len(variants)} variant{_s(variants)} x "
+                 f"{n} analys{'e' if n != 1 else 'i'}s, "
+                 + (f"{len(results['failures'])} of {total} FAILED" if results["failures"]
+                    else "all succeeded")]
+        for v in variants:
+            notes = [v["description"]] if v.get("description") else []
+            if not v["set"]:
+                notes.append("the file as written")
+            lines.append(f"== variant {v['name']}"
+                         + (f" ({'; '.join(notes)})" if notes else "")
+                         + f": {_count(v['analyses'], v['failures'])}")
+            changes = ", ".join(f"{k} = {_value(val)}" for k, val in v["set"].items())
+            if changes:
+                lines += textwrap.wrap(changes, width=96, initial_indent="     set ",
+                                       subsequent_indent="         ", break_long_words=False,
+                                       break_on_hyphens=False)
+            lines += _analyses_lines(v["analyses"], lu, fu)
+        lines += _equilibrium_comparison(variants, lu)
+        lines += _buckling_comparison(variants)
+    lines.append(f"results: {path}")
+    if plots:
+        lines.append(f"plots:   {', '.join(str(Path(out) / p) for p in plots)}")
+    return "\n".join(lines)
+
+
+def _count(entries, failures):
+    state = "all succeeded" if not failures else f"{len(failures)} of {len(entries)} FAILED"
+    return f"{len(entries)} analys{'e' if len(entries) != 1 else 'i'}s, {state}"
+
+
+def _value(value, limit=40):
+    text = json.dumps(value, separators=(", ", ": "))
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _equilibrium_comparison(variants, length_unit):
+    """Per equilibrium analysis: the pose of its first point (else last frame) per variant."""
+    lines = []
+    for i, first in enumerate(variants[0]["analyses"]):
+        if first["type"] != "equilibrium":
+            continue
+        name = None
+        for v in variants:
+            e = v["analyses"][i]
+            source = e.get("points") or e.get("frames") or {}
+            if source:
+                name = next(iter(source)) if e.get("points") else list(source)[-1]
+                break
+        if name is None:
+            continue
+        rows = [("variant", f"x [{length_unit}]", f"y [{length_unit}]", "angle [deg]")]
+        for v in variants:
+            e = v["analyses"][i]
+            pose = (e.get("points") or {}).get(name) or (e.get("frames") or {}).get(name)
+            if not e["converged"] or not pose:
+                rows.append((v["name"], "FAILED" if not e["converged"] else "n/a", "", ""))
+                continue
+            rows.append((v["name"], _g(pose.get("x"), 8), _g(pose.get("y"), 8),
+                         _g(pose.get("angle_deg"), 8)))
+        lines.append(f"equilibrium [{i + 1}] across the variants, {name}:")
+        lines += _table(rows)
+    return lines
+
+
+def _buckling_comparison(variants):
+    """Per buckling analysis: a table variant -> critical load factor (and the next one)."""
+    lines = []
+    for i, first in enumerate(variants[0]["analyses"]):
+        if first["type"] != "buckling":
+            continue
+        rows = [("variant", "critical load factor", "next")]
+        for v in variants:
+            e = v["analyses"][i]
+            lf = e.get("load_factors") or []
+            rows.append((v["name"], _g(e.get("critical_load_factor"), 8) if e["converged"]
+                         else "FAILED", _g(lf[1], 6) if len(lf) > 1 else ""))
+        lines.append(f"buckling [{i + 1}] across the variants:")
+        lines += _table(rows)
+    return lines
+
+
+def _analyses_lines(entries, lu, fu):
+    lines = []
     for i, e in enumerate(entries):
         kind = e["type"]
         ok = "converged" if e["converged"] else "FAILED"
@@ -289,10 +384,7 @@ def format_summary(scenario, results, path, out, plots=()):
             lines.append(f"{head}: {ok}")
         if e.get("message"):
             lines.append(f"     note: {e['message']}")
-    lines.append(f"results: {path}")
-    if plots:
-        lines.append(f"plots:   {', '.join(str(Path(out) / p) for p in plots)}")
-    return "\n".join(lines)
+    return lines
 
 
 # -- entry point ------------------------------------------------------------------------------

@@ -299,9 +299,10 @@ def _motion(model, qa, qb, p, length):
 
 
 FORMULATIONS = ("auto", "nested", "sparse")
-# Above this many elements "auto" picks the sparse formulation (measured crossover, see
-# benchmarks/scaling.py): nested Hessians of long chains are dense.
+# Above this many elements or coordinates "auto" picks the sparse formulation (measured
+# crossover, benchmarks/scaling.py): nested Hessians of long chains are dense.
 SPARSE_ABOVE = 24
+SPARSE_ABOVE_NQ = 64
 
 
 def problem_for(chain, loads, options=None, formulation="auto"):
@@ -310,7 +311,8 @@ def problem_for(chain, loads, options=None, formulation="auto"):
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
     if formulation == "auto":
-        formulation = "sparse" if len(chain.elements) > SPARSE_ABOVE else "nested"
+        long = len(chain.elements) > SPARSE_ABOVE or chain.nq > SPARSE_ABOVE_NQ
+        formulation = "sparse" if long else "nested"
     if formulation == "sparse":
         from .sparse import SparseEquilibriumProblem
 
@@ -339,7 +341,7 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
         ``"nested"``: frame poses as functions of ``q`` (dense Hessian, best for short
         chains); ``"sparse"``: poses as variables with joint constraints (banded KKT,
         linear cost in chain length, see :mod:`sc_casadi.sparse`). ``"auto"`` picks sparse
-        for chains of more than 24 elements.
+        for chains of more than 24 elements or 64 coordinates.
 
     Returns
     -------

@@ -23,6 +23,7 @@ Examples
 
 import io
 import math
+import textwrap
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -103,8 +104,10 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
             if mag == 0:
                 continue
             p = points[f.at]
-            ax.annotate("", xy=(p.x + size * fx / mag, p.y + size * fy / mag), xytext=(p.x, p.y),
+            end = (p.x + size * fx / mag, p.y + size * fy / mag)
+            ax.annotate("", xy=end, xytext=(p.x, p.y),
                         arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 1.5})
+            ax.plot(*end, alpha=0.0)  # annotations do not autoscale: keep the arrow in view
     return frames, points
 
 
@@ -114,7 +117,12 @@ def _setup(ax, scenario, title):
     ax.set_ylabel(f"y [{unit}]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrapped(title), fontsize=10)
+
+
+def _wrapped(title, width=72):
+    """Long titles (a variant's name makes them longer) on several lines, not clipped."""
+    return "\n".join(textwrap.wrap(title, width, break_on_hyphens=False)) or title
 
 
 def _legend_extras(ax, scenario, fontsize=8):
@@ -262,7 +270,7 @@ def _path_panel(ax, scenario, entry, path, title):
     f, u = scenario.units["force"], scenario.units["length"]
     ax.set_xlabel("load factor [-]")
     ax.set_ylabel(f"smallest eigenvalue of K [{f} {u}/rad^2]")
-    ax.set_title(f"{title}: stiffness along the loaded path", fontsize=10)
+    ax.set_title(_wrapped(f"{title}: stiffness along the loaded path"), fontsize=10)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, loc="best")
 
@@ -328,7 +336,7 @@ def _sweep_plot(scenario, entry, title):
                  label="not converged")
     ax2.set_xlabel(f"displacement of {name} from rest [{unit}]")
     ax2.set_ylabel(ylabel)
-    ax2.set_title(f"{title}: force-deflection", fontsize=10)
+    ax2.set_title(_wrapped(f"{title}: force-deflection"), fontsize=10)
     ax2.grid(True, lw=0.4, alpha=0.5)
     ax2.axvline(0.0, color="0.6", lw=0.6)
     ax2.legend(fontsize=7, loc="best")
@@ -345,6 +353,9 @@ def _has_data(entry):
 def plot_results(scenario, results, out_dir):
     """Draw the plots of every analysis into ``out_dir``.
 
+    With variants, every variant's analyses are drawn with its own mechanism, into files
+    named after the variant (``<variant>-01-equilibrium.png``).
+
     Returns
     -------
     files : list of str
@@ -355,12 +366,25 @@ def plot_results(scenario, results, out_dir):
     from pathlib import Path
 
     out_dir = Path(out_dir)
+    if not results.get("variants"):
+        return _plot_entries(scenario, results["analyses"], out_dir, "", scenario.name)
+    by_name = {v.name: v for v in scenario.variants}
     files, problems = [], []
-    entries = results["analyses"]
+    for vres in results["variants"]:
+        variant = by_name[vres["name"]]
+        f, p = _plot_entries(variant.scenario, vres["analyses"], out_dir, variant.name + "-",
+                             f"{scenario.name} / {variant.name}")
+        files += f
+        problems += p
+    return files, problems
+
+
+def _plot_entries(scenario, entries, out_dir, prefix, name):
+    files, problems = [], []
     for i, entry in enumerate(entries):
         kind = entry["type"]
-        title = f"{scenario.name} [{i + 1}] {kind}"
-        fname = f"{i + 1:02d}-{kind}.png"
+        title = f"{name} [{i + 1}] {kind}"
+        fname = f"{prefix}{i + 1:02d}-{kind}.png"
         if not entry.get("converged") and not _has_data(entry):
             continue
         try:

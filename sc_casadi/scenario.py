@@ -1,7 +1,7 @@
 """Scenario files: load, validate, build the mechanism, run the analyses into ``results.json``.
 
 A scenario is one YAML file (the format: ``docs/scenario-format.md``; the schema:
-:data:`sc_casadi.scenario_schema.SCENARIO_SCHEMA`). Loading goes through four gates, each
+:data:`sc_casadi.scenario_schema.SCENARIO_SCHEMA`). Loading goes through five gates, each
 raising :class:`~sc_casadi.errors.ScenarioError` with the file, the key path (for example
 ``model.chain[2].flexure.length``), the line and what is expected:
 
@@ -15,6 +15,10 @@ raising :class:`~sc_casadi.errors.ScenarioError` with the file, the key path (fo
 4. Cross references (points on existing frames, loads on existing points and frames, joint
    names of ``initial`` and their sizes, unique element names) and the core constructors
    (whose :class:`ModelError` / :class:`LoadError` become scenario errors at the key path).
+5. ``variants``: each is the file's data with the overrides of its ``set`` applied (key
+   paths in the syntax of the error messages, parsed by :func:`parse_path`), validated as a
+   whole through gates 3 and 4; a problem in an override is reported at
+   ``variants[K].set.<key path>`` and the override's line.
 
 Examples
 --------
@@ -42,7 +46,7 @@ import os
 import re
 import tempfile
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import jsonschema
@@ -55,11 +59,12 @@ from .errors import ScCasadiError, ScenarioError
 from .flexure import Flexure
 from .links import Link, Pin
 from .loads import Force, Moment, Tendon, check_loads
-from .scenario_schema import SCENARIO_SCHEMA
+from .scenario_schema import KEY_PATH_PATTERN, SCENARIO_SCHEMA
 
 __all__ = [
     "Analysis",
     "Scenario",
+    "Variant",
     "RunResult",
     "load_scenario",
     "parse_scenario",
@@ -69,6 +74,7 @@ __all__ = [
     "atomic_write",
     "jsonable",
     "format_path",
+    "parse_path",
 ]
 
 MAX_FILE_BYTES = 5_000_000
@@ -101,6 +107,21 @@ def format_path(path):
         else:
             out += f".{part}" if out else str(part)
     return out
+
+
+_KEY_PATH = re.compile(KEY_PATH_PATTERN)
+_PATH_PART = re.compile(r"([A-Za-z0-9_][A-Za-z0-9_-]*)|\[([0-9]+)\]")
+
+
+def parse_path(text):
+    """``"model.chain[2].flexure.n"`` -> ``("model", "chain", 2, "flexure", "n")``.
+
+    The inverse of :func:`format_path`; ``None`` if ``text`` is not a key path.
+    """
+    if not isinstance(text, str) or not _KEY_PATH.match(text):
+        return None
+    return tuple(m.group(1) if m.group(1) is not None else int(m.group(2))
+                 for m in _PATH_PART.finditer(text))
 
 
 class _Doc:
@@ -171,7 +192,10 @@ def _yaml_error(exc, file):
     context = getattr(exc, "context", None)
     text = f"{context}, {problem}" if context else problem
     col = f", column {mark.column + 1}" if mark is not None else ""
-    if isinstance(exc, yaml.composer.ComposerError) and "single document" in text:
+    if "flow mapping" in text and "got '['" in text:
+        hint = ("inside {...} a key that contains [ ] must be quoted, as in "
+                "{\"model.chain[0].flexure.n\": 2}; or write the mapping one key per line")
+    elif isinstance(exc, yaml.composer.ComposerError) and "single document" in text:
         hint = "a scenario file holds one YAML document: remove the second '---' and what follows"
     elif isinstance(exc, yaml.composer.ComposerError):
         hint = "define an anchor (&name) before using it as an alias (*name)"
@@ -424,22 +448,42 @@ def _schema_error(err, doc):
         guess = _did_you_mean(str(inst), allowed) if isinstance(inst, str) else None
         hint = f"; did you mean {guess!r}?" if guess else ""
         return doc.error(path, f"must be one of {', '.join(allowed)}, got {inst!r}{hint}"), 2
-    if kind == "pattern" or (kind == "not" and path == ("name",)):
+    if kind == "pattern" or (kind == "not" and _is_scenario_name(path)):
         if "propertyNames" in err.relative_schema_path:
             path = path + (inst,)
         if path == ("name",):
             msg = (f"the scenario name {inst!r} is not allowed: it names the output folder "
                    f"results/<name>/, so use only letters, digits, '.', '_' and '-' (at most "
                    f"100, not starting with '.' or '-', no '..' and no '/')")
+        elif _is_scenario_name(path):
+            msg = (f"the variant name {inst!r} is not allowed: it names plot files, so use "
+                   f"only letters, digits, '.', '_' and '-' (at most 100, not starting with "
+                   f"'.' or '-', no '..' and no '/')")
+        elif _is_set_key(path):
+            msg = (f"{inst!r} is not a key path: write it as the error messages do, names "
+                   f"joined by '.' and list positions in brackets, e.g. "
+                   f"model.chain[2].flexure.n or analyses[0].equilibrium.initial.beam")
         else:
             msg = (f"the name {inst!r} is not allowed: use letters, digits, '_' and '-' only "
                    f"(at most 64, not starting with '-')")
         return doc.error(path, msg), 2
+    if kind == "maxLength" and "propertyNames" in err.relative_schema_path:
+        return doc.error(path + (inst,), "the key path is too long (at most "
+                                         f"{schema['maxLength']} characters)"), 2
     if kind == "maxLength":
         return doc.error(path, f"is too long (at most {schema['maxLength']} characters)"), 2
     if kind in ("oneOf", "anyOf", "not") and schema.get("x-oneOf-message"):
         return doc.error(path, schema["x-oneOf-message"]), 3
     return doc.error(path, f"{err.message}{what}"), 4
+
+
+def _is_scenario_name(path):
+    """The scenario's or a variant's name (both name files and folders)."""
+    return path == ("name",) or (len(path) == 3 and path[0] == "variants" and path[2] == "name")
+
+
+def _is_set_key(path):
+    return len(path) == 4 and path[0] == "variants" and path[2] == "set"
 
 
 def _looks_numeric(text):
@@ -488,7 +532,12 @@ class Analysis:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario: the file's data, the built chain and loads, the analyses."""
+    """A validated scenario: the file's data, the built chain and loads, the analyses.
+
+    ``chain``, ``loads`` and ``analyses`` are those of the file as written; with a
+    ``variants`` key, ``variants`` holds one :class:`Variant` per item, each with its own
+    built scenario (and :func:`run_scenario` runs those instead).
+    """
 
     file: str
     name: str
@@ -499,6 +548,27 @@ class Scenario:
     loads: tuple = field(repr=False)
     analyses: tuple = ()
     lines: dict = field(default_factory=dict, repr=False)
+    variants: tuple = ()
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One item of ``variants``: the scenario with the overrides of ``set`` applied.
+
+    Attributes
+    ----------
+    set : dict
+        The overrides as written, key path text -> value, in file order.
+    scenario : Scenario
+        The variant's own validated scenario (its chain, loads and analyses).
+    """
+
+    index: int
+    name: str
+    description: str
+    set: dict
+    scenario: Scenario = field(repr=False)
+    line: int | None = None
 
 
 def load_scenario(path):
@@ -520,7 +590,180 @@ def parse_scenario(text, file="<scenario>"):
     _check_finite(data, (), doc, errors)
     _raise_all(errors)
     _validate_schema(data, doc)
-    return _build(data, doc)
+    scenario = _build(data, doc)
+    if "variants" not in data:
+        return scenario
+    return replace(scenario, variants=_build_variants(data, doc))
+
+
+# -- variants ---------------------------------------------------------------------------------
+
+def _fresh_copy(value):
+    """A deep copy that shares nothing, also where YAML aliases made the data share objects."""
+    if isinstance(value, Mapping):
+        return {k: _fresh_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_fresh_copy(v) for v in value]
+    return value
+
+
+def _child_schema(schema, key):
+    """The subschema of ``key`` (a mapping key, or an int list index) in ``schema``."""
+    if not isinstance(schema, Mapping):
+        return None
+    if isinstance(key, int):
+        items = schema.get("items")
+        return items if isinstance(items, Mapping) else None
+    props = schema.get("properties", {})
+    if key in props:
+        return props[key]
+    extra = schema.get("additionalProperties")
+    return extra if isinstance(extra, Mapping) else None
+
+
+def _allows_mapping(schema):
+    types = (schema or {}).get("type")
+    return types == "object" or (isinstance(types, list) and "object" in types)
+
+
+def _apply_override(data, path, value):
+    """Set ``path`` of ``data`` to ``value`` in place; ``None``, or why it cannot."""
+    if path[0] in ("name", "variants"):
+        return {"name": "a variant cannot change the scenario's name (a variant has its own "
+                        "'name')",
+                "variants": "a variant cannot change the variants"}[path[0]]
+    parent, pkey = None, None
+    node, schema = data, SCENARIO_SCHEMA
+    for depth, key in enumerate(path):
+        here = format_path(path[:depth]) or "the top level"
+        last = depth == len(path) - 1
+        if (node is None and isinstance(key, str) and _allows_mapping(schema)
+                and parent is not None):
+            node = parent[pkey] = {}          # 'equilibrium:' (no options) is a mapping too
+        if isinstance(key, int):
+            if not isinstance(node, list):
+                return f"{here} is {_describe(node)}, not a list: it has no item [{key}]"
+            if key >= len(node):
+                return (f"{here} has {len(node)} item{'s' if len(node) != 1 else ''}, so "
+                        f"there is no {here}[{key}]; a variant changes items, it does not add "
+                        f"them (set the whole list {here} to add one)")
+        else:
+            if not isinstance(node, Mapping):
+                return f"{here} is {_describe(node)}, not a mapping: it has no key {key!r}"
+            sub = _child_schema(schema, key)
+            item_kind = (schema or {}).get("x-item-kind")
+            if key not in node and item_kind and sub is not None:
+                kinds = ", ".join(map(str, node)) or "nothing"
+                return (f"{here} is a {kinds} item, not a {key}; to change its kind, set the "
+                        f"whole item: {here}: {{{key}: {{...}}}}")
+            if key not in node and sub is None:
+                allowed = list((schema or {}).get("properties", {}))
+                guess = _did_you_mean(key, allowed + [k for k in node if k not in allowed])
+                hint = f"did you mean {guess!r}? " if guess else ""
+                return (f"{here} has no key {key!r} and does not allow it; {hint}"
+                        f"allowed keys there: {', '.join(allowed) or '(none)'}")
+            if key not in node and not last:
+                whole = format_path(path[:depth + 1])
+                return (f"{whole} is not in the file, so a variant cannot set keys inside "
+                        f"it; set {whole} as a whole")
+        if last:
+            node[key] = _fresh_copy(value)
+            return None
+        parent, pkey = node, key
+        node, schema = node[key], _child_schema(schema, key)
+    return None
+
+
+class _VariantDoc(_Doc):
+    """Error locations of a variant: a key its ``set`` changed maps to that ``set`` entry."""
+
+    def __init__(self, doc, index, name, overrides):
+        super().__init__(doc.file, doc.lines)
+        self.base, self.index, self.name = doc, index, name
+        self.overrides = overrides          # [(parsed path, the key as written)]
+
+    def _mapped(self, path):
+        path = tuple(path)
+        for parsed, raw in reversed(self.overrides):
+            if path[:len(parsed)] == parsed:
+                return ("variants", self.index, "set", raw) + path[len(parsed):]
+        # A problem of a mapping (e.g. "EI or E, not both") that one override inside it
+        # caused; not for the whole model or load list, where it could be any override.
+        inside = [raw for parsed, raw in self.overrides
+                  if len(path) >= 3 and parsed[:len(path)] == path]
+        if len(inside) == 1:
+            return ("variants", self.index, "set", inside[0])
+        return None
+
+    def line(self, path):
+        mapped = self._mapped(path)
+        return self.base.line(mapped if mapped is not None else path)
+
+    def error(self, path, message):
+        mapped = self._mapped(path)
+        if mapped is not None:
+            return ScenarioError(message, path=format_path(mapped),
+                                 line=self.base.line(mapped), file=self.file)
+        where = f"variants[{self.index}], line {self.base.line(('variants', self.index))}"
+        return ScenarioError(f"in variant {self.name!r} ({where}), whose set changes "
+                             f"{', '.join(raw for _, raw in self.overrides)}: {message}; "
+                             f"set {format_path(path) or 'it'} in the variant too, or change "
+                             f"its overrides",
+                             path=format_path(path), line=self.base.line(path),
+                             file=self.file)
+
+
+def _build_variants(data, doc):
+    """Validate and build every variant: the file's data with its overrides applied."""
+    base = {k: v for k, v in data.items() if k != "variants"}
+    errors, names, pending = [], {}, []
+    for i, item in enumerate(data["variants"]):
+        vpath = ("variants", i)
+        name = item["name"]
+        if name in names:
+            errors.append(doc.error(vpath + ("name",), f"the variant name {name!r} is already "
+                                                       f"used by variants[{names[name]}]; "
+                                                       f"variant names must be unique (they "
+                                                       f"name the plots and results)"))
+            continue
+        names[name] = i
+        vdata = _fresh_copy(base)
+        overrides, seen, bad = [], {}, False
+        for raw, value in (item.get("set") or {}).items():
+            kpath = vpath + ("set", raw)
+            parsed = parse_path(raw)
+            if parsed in seen:
+                errors.append(doc.error(kpath, f"sets the same key as {seen[parsed]!r}; keep "
+                                               f"one"))
+                bad = True
+                continue
+            seen[parsed] = raw
+            problem = _apply_override(vdata, parsed, value)
+            if problem:
+                errors.append(doc.error(kpath, problem))
+                bad = True
+                continue
+            overrides.append((parsed, raw))
+        if not bad:
+            pending.append((i, item, vdata, overrides))
+    _raise_all(errors)
+
+    variants = []
+    for i, item, vdata, overrides in pending:
+        vdoc = _VariantDoc(doc, i, item["name"], overrides)
+        try:
+            _validate_schema(vdata, vdoc)
+            built = _build(vdata, vdoc)
+        except ScenarioError as exc:
+            errors.append(exc)
+            errors.extend(getattr(exc, "more", []))
+            continue
+        variants.append(Variant(index=i, name=item["name"],
+                                description=item.get("description", ""),
+                                set=dict(item.get("set") or {}), scenario=built,
+                                line=doc.line(("variants", i))))
+    _raise_all(errors)
+    return tuple(variants)
 
 
 def _element_desc(e):
@@ -750,7 +993,7 @@ class RunResult:
         The ``results.json`` content (JSON-ready, no NaN).
     raw : list
         The result objects of the analyses (``EquilibriumResult``, ...), or ``None`` for an
-        analysis that raised.
+        analysis that raised; with variants, one such list per variant.
     internal_errors : list of str
         Unexpected exceptions (bugs), one line each; their analyses count as failed.
     """
@@ -891,7 +1134,7 @@ def _rest_poses(chain):
 
 
 def run_scenario(scenario, *, progress=False):
-    """Run every analysis of ``scenario`` in order.
+    """Run every analysis of ``scenario`` in order (for every variant, if it has variants).
 
     Parameters
     ----------
@@ -905,9 +1148,41 @@ def run_scenario(scenario, *, progress=False):
         ``results`` is the ``results.json`` dict: ``sc_casadi_version``, ``scenario``,
         ``description``, ``units``, ``converged`` (every analysis succeeded), ``failures``
         and ``analyses`` (in file order, each with ``type``, ``converged`` and ``message``).
+        With variants, ``analyses`` is empty and ``variants`` holds per variant its
+        ``name``, ``description``, ``set``, ``converged``, ``failures`` and ``analyses``;
+        the top-level ``converged`` is that of every variant, and each top-level failure
+        names its ``variant``. ``raw`` then holds one list per variant.
         An analysis that raises does not stop the others: a :class:`ScCasadiError` makes
         it a failed entry, any other exception also lands in ``internal_errors``.
     """
+    results = {
+        "sc_casadi_version": _version(),
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "units": dict(scenario.units),
+    }
+    if not scenario.variants:
+        entries, raw, internal = _run_analyses(scenario, progress)
+        failures = _failures(entries)
+        results.update(converged=not failures, failures=failures, analyses=entries)
+        return RunResult(results, raw, internal)
+    variants, raw, internal, failures = [], [], [], []
+    for v in scenario.variants:
+        entries, vraw, vinternal = _run_analyses(v.scenario, progress,
+                                                 where=f"variant {v.name!r}, ")
+        vfailures = _failures(entries)
+        variants.append({"name": v.name, "description": v.description,
+                         "set": jsonable(v.set), "converged": not vfailures,
+                         "failures": vfailures, "analyses": entries})
+        failures += [{"variant": v.name, **f} for f in vfailures]
+        raw.append(vraw)
+        internal += vinternal
+    results.update(converged=not failures, failures=failures, analyses=[], variants=variants)
+    return RunResult(results, raw, internal)
+
+
+def _run_analyses(scenario, progress, where=""):
+    """The entries, result objects and internal errors of ``scenario``'s analyses."""
     runner = _Runner(scenario, progress)
     entries, raw, internal = [], [], []
     for a in scenario.analyses:
@@ -916,7 +1191,7 @@ def run_scenario(scenario, *, progress=False):
         except ScCasadiError as exc:
             obj, entry = None, _failed_entry(a, str(exc))
         except Exception as exc:  # noqa: BLE001 - a bug must not lose the other analyses
-            text = f"internal error in {a.path}: {type(exc).__name__}: {exc}"
+            text = f"internal error in {where}{a.path}: {type(exc).__name__}: {exc}"
             internal.append(text)
             if os.environ.get("SC_CASADI_DEBUG"):
                 raise
@@ -930,18 +1205,12 @@ def run_scenario(scenario, *, progress=False):
                                                  **reasons}.items()))
         entries.append(entry)
         raw.append(obj)
-    failures = [{"index": i, "type": e["type"], "message": e["message"] or "did not converge"}
-                for i, e in enumerate(entries) if not e["converged"]]
-    results = {
-        "sc_casadi_version": _version(),
-        "scenario": scenario.name,
-        "description": scenario.description,
-        "units": dict(scenario.units),
-        "converged": not failures,
-        "failures": failures,
-        "analyses": entries,
-    }
-    return RunResult(results, raw, internal)
+    return entries, raw, internal
+
+
+def _failures(entries):
+    return [{"index": i, "type": e["type"], "message": e["message"] or "did not converge"}
+            for i, e in enumerate(entries) if not e["converged"]]
 
 
 def _failed_entry(a, message):

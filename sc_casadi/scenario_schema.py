@@ -24,7 +24,9 @@ __all__ = [
     "RESULTS_SCHEMA",
     "NAME_PATTERN",
     "SCENARIO_NAME_PATTERN",
+    "KEY_PATH_PATTERN",
     "MAX_SWEEP_CASES",
+    "MAX_VARIANTS",
     "MAX_PATH_POINTS",
     "iter_keys",
     "reference_table",
@@ -37,7 +39,12 @@ DIALECT = "https://json-schema.org/draft/2020-12/schema"
 NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9_-]{0,63}$"
 #: The scenario name becomes a folder ``results/<name>/``: no path separators, no ``..``.
 SCENARIO_NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9._-]{0,99}$"
+#: A key path of ``variants[].set``, written as error messages write them:
+#: ``model.chain[2].flexure.n``, ``analyses[0].equilibrium.initial.beam``.
+KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
+                    r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
 MAX_SWEEP_CASES = 10000
+MAX_VARIANTS = 1000
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
 
@@ -415,6 +422,47 @@ ANALYSIS = _one_of_kinds(
     nullable_options=True,
 )
 
+# -- variants -----------------------------------------------------------------------------------
+
+_SCENARIO_NAME_RULE = ("Letters, digits, '.', '_' and '-', at most 100 characters, not starting "
+                       "with '.' or '-', no '..'.")
+
+VARIANT = _object(
+    "One variant: the scenario with the overrides of 'set' applied. Every analysis runs for "
+    "every variant.",
+    {
+        "name": {
+            "type": "string",
+            "pattern": SCENARIO_NAME_PATTERN,
+            "not": {"pattern": r"\.\."},
+            "description": "Name of the variant, in results.json, the summary and its plot "
+                           "file names (<name>-01-equilibrium.png). Required; unique. "
+                           + _SCENARIO_NAME_RULE,
+        },
+        "description": {
+            "type": "string",
+            "default": "",
+            "description": "Free text, copied to results.json. Default: empty.",
+        },
+        "set": {
+            "type": ["object", "null"],
+            "default": {},
+            "description": "Overrides, key path: new value. A key path is written as error "
+                           "messages write it (model.chain[2].flexure.n, "
+                           "analyses[0].equilibrium.initial.beam); it must exist in the file "
+                           "or name a key allowed in a mapping that exists. Overrides apply in "
+                           "order. Default: none (the file as written).",
+            "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
+            "additionalProperties": {
+                "description": "The value the key path takes in this variant (any value the "
+                               "key accepts: a number, text, a list, a mapping); it replaces "
+                               "the file's value as a whole.",
+            },
+        },
+    },
+    required=["name"],
+)
+
 SCENARIO_SCHEMA = {
     "$schema": DIALECT,
     "$id": "https://sc-casadi.invalid/schema/scenario.json",
@@ -429,9 +477,7 @@ SCENARIO_SCHEMA = {
             "pattern": SCENARIO_NAME_PATTERN,
             "not": {"pattern": r"\.\."},
             "description": "Scenario name, used in results.json and in the default output "
-                           "folder results/<name>/. Required. Letters, digits, '.', '_' and "
-                           "'-', at most 100 characters, not starting with '.' or '-', no "
-                           "'..'.",
+                           "folder results/<name>/. Required. " + _SCENARIO_NAME_RULE,
         },
         "description": {
             "type": "string",
@@ -463,7 +509,8 @@ SCENARIO_SCHEMA = {
                     "description": "How the problem is posed: 'nested' (the coordinates "
                                    "only, poses composed along the chain), 'sparse' (poses "
                                    "as extra variables: cheaper for long chains) or 'auto' "
-                                   "(sparse above 24 elements). Default 'auto'.",
+                                   "(sparse above 24 elements or 64 coordinates). Default "
+                                   "'auto'.",
                 },
             },
         ),
@@ -481,6 +528,16 @@ SCENARIO_SCHEMA = {
             "default": [{"equilibrium": {}}],
             "description": "Analyses, run in this order, each on the loads as given. Default: "
                            "one equilibrium.",
+        },
+        "variants": {
+            "type": "array",
+            "minItems": 1,
+            "maxItems": MAX_VARIANTS,
+            "items": VARIANT,
+            "description": f"Variants of the scenario for a design study: each is the file "
+                           f"with some keys changed (set), and every analysis runs for each. "
+                           f"1 to {MAX_VARIANTS}. Default: none (the file runs once, as "
+                           f"written).",
         },
     },
 }
@@ -528,7 +585,7 @@ def _type_text(sub):
             words.append("mapping")
         elif t is not None:
             words.append(str(t))
-    text = " or ".join(words)
+    text = " or ".join(words) if words else "any value"
     if "enum" in sub:
         text += ": " + " \\| ".join(sub["enum"])
     lo = sub.get("minimum")
@@ -721,6 +778,60 @@ SWEEP_RESULT = _entry(
     ["load_factors", "cases"],
 )
 
+_FAILURES = {
+    "type": "array",
+    "description": "The analyses that failed, in file order (with variants: variant by variant).",
+    "items": {
+        "type": "object",
+        "required": ["index", "type", "message"],
+        "properties": {
+            "variant": {"type": "string", "description": "The variant's name (only in a "
+                                                        "file with variants)."},
+            "index": {"type": "integer", "description": "Position in analyses (0-based)."},
+            "type": {"type": "string", "description": "The analysis kind."},
+            "message": {"type": "string", "description": "Why it failed."},
+        },
+    },
+}
+
+_ANALYSES = {
+    "type": "array",
+    "description": "One entry per analysis, in the scenario's order.",
+    "items": {
+        "type": "object",
+        "required": ["type", "converged"],
+        "allOf": [
+            {"if": {"properties": {"type": {"const": kind}}},
+             "then": schema}
+            for kind, schema in (("equilibrium", EQUILIBRIUM_RESULT),
+                                 ("stiffness", STIFFNESS_RESULT),
+                                 ("buckling", BUCKLING_RESULT),
+                                 ("sweep", SWEEP_RESULT))
+        ],
+        "properties": {"type": {"enum": ["equilibrium", "stiffness", "buckling", "sweep"],
+                                "description": "The analysis kind."}},
+    },
+}
+
+VARIANT_RESULT = {
+    "type": "object",
+    "description": "The results of one variant.",
+    "required": ["name", "set", "converged", "failures", "analyses"],
+    "additionalProperties": False,
+    "properties": {
+        "name": {"type": "string", "description": "The variant's name."},
+        "description": {"type": "string", "description": "The variant's description."},
+        "set": {"type": "object", "description": "Its overrides as written (key path: "
+                                                 "value), in file order."},
+        "converged": {"type": "boolean", "description": "Every analysis of the variant "
+                                                        "succeeded."},
+        "failures": dict(_FAILURES, description="The variant's failed analyses (without "
+                                                "'variant')."),
+        "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
+                                                "order, for this variant."),
+    },
+}
+
 RESULTS_SCHEMA = {
     "$schema": DIALECT,
     "$id": "https://sc-casadi.invalid/schema/results.json",
@@ -741,38 +852,17 @@ RESULTS_SCHEMA = {
                 "force": {"type": "string", "description": "Force unit label."},
             },
         },
-        "converged": {"type": "boolean", "description": "Every analysis succeeded."},
-        "failures": {
+        "converged": {"type": "boolean", "description": "Every analysis succeeded (with "
+                                                        "variants: in every variant)."},
+        "failures": _FAILURES,
+        "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
+                                                "order. Empty in a file with variants: their "
+                                                "entries are in variants[].analyses."),
+        "variants": {
             "type": "array",
-            "description": "The analyses that failed, in file order.",
-            "items": {
-                "type": "object",
-                "required": ["index", "type", "message"],
-                "properties": {
-                    "index": {"type": "integer", "description": "Position in analyses (0-based)."},
-                    "type": {"type": "string", "description": "The analysis kind."},
-                    "message": {"type": "string", "description": "Why it failed."},
-                },
-            },
-        },
-        "analyses": {
-            "type": "array",
-            "description": "One entry per analysis, in the scenario's order.",
-            "items": {
-                "type": "object",
-                "required": ["type", "converged"],
-                "allOf": [
-                    {"if": {"properties": {"type": {"const": kind}}},
-                     "then": schema}
-                    for kind, schema in (("equilibrium", EQUILIBRIUM_RESULT),
-                                         ("stiffness", STIFFNESS_RESULT),
-                                         ("buckling", BUCKLING_RESULT),
-                                         ("sweep", SWEEP_RESULT))
-                ],
-                "properties": {"type": {"enum": ["equilibrium", "stiffness", "buckling",
-                                                 "sweep"],
-                                        "description": "The analysis kind."}},
-            },
+            "description": "Only in a file with variants: one entry per variant, in file "
+                           "order.",
+            "items": VARIANT_RESULT,
         },
         "plots": {"type": "array", "items": {"type": "string"},
                   "description": "PNG files written beside results.json (names, sorted)."},

@@ -392,3 +392,10 @@ def test_curling_under_tension_has_a_limit_point_where_the_loaded_path_snaps():
     assert any("snapped" in e for e in after.events)
     assert all(c.stable for c in path.cases)          # the loaded path is stable throughout
     assert path.post_buckled is None and "no bifurcation" in path.message
+
+
+def test_a_numerically_zero_load_pattern_has_no_critical_factor_and_is_explained():
+    """A subnormal load (1e-318) would put the critical factor beyond floating point."""
+    res = buckling_loads(cantilever(3), [Force("tip", (-1e-318, 0.0))])
+    assert res.critical_load_factor is None and res.converged
+    assert "treated as zero" in res.message

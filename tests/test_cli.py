@@ -330,3 +330,60 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
     path = write(tmp_path, SMALL)
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 0
     assert capsys.readouterr().err == ""  # stderr is not a terminal here
+
+
+# -- variants -----------------------------------------------------------------------------------
+
+VARIANTS = SMALL + """\
+variants:
+  - {name: sc3}
+  - name: discrete8
+    set:
+      model.chain[0].flexure.model: discrete
+      model.chain[0].flexure.segments: 8
+"""
+
+
+def test_variants_run_summary_and_plots(tmp_path, capsys):
+    path = write(tmp_path, VARIANTS)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    text = captured.out
+    assert text.startswith("scenario small: 2 variants x 4 analyses, all succeeded\n")
+    assert "== variant sc3 (the file as written): 4 analyses, all succeeded" in text
+    assert ('== variant discrete8: 4 analyses, all succeeded\n'
+            '     set model.chain[0].flexure.model = "discrete", '
+            'model.chain[0].flexure.segments = 8\n[1] equilibrium') in text
+    assert text.count("[1] equilibrium: converged, stable") == 2
+    assert "equilibrium [1] across the variants, tip:" in text
+    assert "buckling [3] across the variants:" in text
+    data = no_nan((out / "results.json").read_text())
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    assert data["analyses"] == [] and [v["name"] for v in data["variants"]] == ["sc3",
+                                                                                "discrete8"]
+    names = [f"{v}-{i:02d}-{k}.png" for v in ("discrete8", "sc3")
+             for i, k in ((1, "equilibrium"), (2, "stiffness"), (3, "buckling"), (4, "sweep"))]
+    assert data["plots"] == sorted(names)
+    assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
+    assert len(data["variants"][1]["analyses"][0]["q"]["beam"]) == 8
+    assert main(["validate", str(path)]) == 0
+    assert "2 variants (sc3, discrete8)" in capsys.readouterr().out
+
+
+def test_a_failing_variant_exits_1_and_names_the_variant(tmp_path, capsys):
+    path = write(tmp_path, FREE_PIN.replace("  - equilibrium: {load_steps: 1}\n", "") + """\
+  - equilibrium: {load_steps: 1}
+variants:
+  - {name: sprung, set: {"model.chain[0].pin.stiffness": 1.0}}
+  - {name: free}
+""")
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 1
+    captured = capsys.readouterr()
+    assert "error: variant 'free': analysis 2 (equilibrium, analyses[1]) failed" in captured.err
+    assert "scenario free-pin: 2 variants x 2 analyses, 1 of 4 FAILED" in captured.out
+    assert "== variant free (the file as written): 2 analyses, 1 of 2 FAILED" in captured.out
+    data = no_nan((tmp_path / "o" / "results.json").read_text())
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    assert data["converged"] is False
+    assert [f["variant"] for f in data["failures"]] == ["free"]

@@ -455,3 +455,156 @@ analyses: [{buckling: {count: 2, path: {max_factor: 4.0, num: 12}}}]
     crit = entry["path"]["critical_points"][0]
     assert crit["load_factor"] == pytest.approx(entry["critical_load_factor"], rel=1e-4)
     jsonschema.validate(res, RESULTS_SCHEMA)
+
+
+# -- variants ---------------------------------------------------------------------------------
+
+VARIED = CANTILEVER + """\
+  - moment: {frame: beam, value: 0.0}
+analyses:
+  - equilibrium:
+  - buckling: {count: 2}
+variants:
+  - {name: sc3}
+  - name: sc2
+    description: two terms
+    set:
+      model.chain[0].flexure.n: 2
+      analyses[0].equilibrium.load_factor: 0.5
+      loads[0].force.value: [-1.0, 0.0]
+"""
+
+
+def test_parse_path_is_the_inverse_of_format_path():
+    from sc_casadi.scenario import parse_path
+
+    for path in [("model", "chain", 2, "flexure", "n"), ("loads", 0, "force", "value", 1),
+                 ("analyses", 0, "equilibrium", "initial", "beam-1"), ("name",)]:
+        assert parse_path(format_path(path)) == path
+    for bad in ["", "model.", ".model", "model..chain", "model.chain[x]", "chain[-1]",
+                "[0].a", "a b", "model/chain", 3]:
+        assert parse_path(bad) is None, bad
+
+
+def test_variants_apply_their_overrides_to_a_copy():
+    sc = parse_scenario(VARIED)
+    assert sc.chain.element("beam").n == 3              # the file as written is kept
+    assert [v.name for v in sc.variants] == ["sc3", "sc2"]
+    sc3, sc2 = (v.scenario for v in sc.variants)
+    assert sc3.chain.element("beam").n == 3 and sc3.analyses[0].options["load_factor"] == 1.0
+    assert sc2.chain.element("beam").n == 2
+    assert sc2.analyses[0].options["load_factor"] == 0.5   # 'equilibrium:' (null) took a key
+    assert sc2.loads[0].value == (-1.0, 0.0) and sc3.loads[0].value == (0.0, 1e-3)
+    assert sc.variants[1].set == {"model.chain[0].flexure.n": 2,
+                                  "analyses[0].equilibrium.load_factor": 0.5,
+                                  "loads[0].force.value": [-1.0, 0.0]}
+    assert sc.variants[1].description == "two terms" and sc.variants[0].description == ""
+    assert sc.data["analyses"][0]["equilibrium"] is None      # the file's data is untouched
+    assert sc.variants[1].line == 15
+
+
+def test_variants_do_not_leak_through_yaml_aliases():
+    sc = parse_scenario("""\
+name: a
+model:
+  chain:
+    - flexure: &f {length: 1.0, EI: 1.0}
+    - flexure: *f
+variants:
+  - name: x
+    set:
+      model.chain[0].flexure.n: 2
+      model.points: {p: {frame: flexure_1, at: [0.5, 0]}}
+""")
+    chain = sc.variants[0].scenario.chain
+    assert [e.n for e in chain.elements] == [2, 3]
+    assert list(chain.points) == ["p"] and not sc.chain.points
+
+
+@pytest.mark.parametrize("set_text, path, line, fragment", [
+    ('      model.chain[0].flexure.E: 2.0e9\n', "variants[1].set.model.chain[0].flexure.E",
+     17, "either as EI, or as E with width and thickness"),
+    ('      model.chain[0].flexure.model: discret\n',
+     "variants[1].set.model.chain[0].flexure.model", 17, "did you mean 'discrete'?"),
+    ('      model.chain[0].flexure: {length: 1.0}\n', "variants[1].set.model.chain[0].flexure",
+     17, "either as EI, or as E"),
+    ('      model.chain[0].flexure: {length: 1.0, EI: 1.0, n: 0}\n',
+     "variants[1].set.model.chain[0].flexure.n", 17, "must be from 1 to 40"),
+    ('      model.chain[0].flexure.n: 2\n      model.chain[00].flexure.n: 3\n',
+     "variants[1].set.model.chain[00].flexure.n", 18, "sets the same key as"),
+    ('      model.base.x: 1.0\n', "variants[1].set.model.base.x", 17,
+     "model.base is not in the file"),
+    ('      variants[0].name: x\n', "variants[1].set.variants[0].name", 17,
+     "cannot change the variants"),
+    ('      loads[0].force.at: nowhere\n', "variants[1].set.loads[0].force.at", 17,
+     "no point named 'nowhere'"),
+    ('      model.chain[0].flexure.name: bar\n', "model.points.tip.frame", 6,
+     "in variant 'v' (variants[1], line 15), whose set changes "
+     "model.chain[0].flexure.name: no frame named 'beam'; the frames are: base, bar; set "
+     "model.points.tip.frame in the variant too"),
+    ('      analyses[5].buckling.count: 1\n', "variants[1].set.analyses[5].buckling.count", 17,
+     "analyses has 2 items"),
+    ('      model.points.tip.frame.x: 1\n', "variants[1].set.model.points.tip.frame.x", 17,
+     "not a mapping"),
+])
+def test_variant_errors_name_the_override(set_text, path, line, fragment):
+    text = VARIED.split("variants:")[0] + "variants:\n  - {name: sc3}\n  - name: v\n    set:\n" \
+        + set_text
+    e = error_of(text)
+    assert e.path == path, str(e)
+    assert e.line == line, str(e)
+    assert fragment in str(e)
+
+
+def test_variant_names_follow_the_scenario_name_rules():
+    base = VARIED.split("variants:")[0] + "variants:\n"
+    assert parse_scenario(base + "  - {name: a.b_c-1}\n").variants[0].name == "a.b_c-1"
+    for bad in ["../x", "a/b", ".hidden", "-x", "a..b", "a b"]:
+        e = error_of(base + f"  - {{name: '{bad}'}}\n")
+        assert e.path == "variants[0].name" and "variant name" in str(e), bad
+    e = error_of(base + "  - {name: a}\n  - {name: a}\n")
+    assert e.path == "variants[1].name" and "already used by variants[0]" in str(e)
+    assert "needs at least 1 item" in str(error_of(base.replace("variants:\n",
+                                                                "variants: []\n")))
+
+
+def test_run_variants_results_layout():
+    run = run_scenario(parse_scenario(VARIED))
+    res = run.results
+    jsonschema.validate(res, RESULTS_SCHEMA)
+    assert res["analyses"] == [] and res["converged"] and res["failures"] == []
+    assert [v["name"] for v in res["variants"]] == ["sc3", "sc2"]
+    sc3, sc2 = res["variants"]
+    assert sc3["set"] == {} and sc2["set"]["model.chain[0].flexure.n"] == 2
+    assert set(sc2) == {"name", "description", "set", "converged", "failures", "analyses"}
+    assert [e["type"] for e in sc2["analyses"]] == ["equilibrium", "buckling"]
+    assert len(sc2["analyses"][0]["q"]["beam"]) == 2
+    assert sc2["analyses"][0]["load_factor"] == 0.5
+    assert math.isclose(sc3["analyses"][0]["points"]["tip"]["y"], 1e-3 / 3, rel_tol=1e-4)
+    assert sc2["analyses"][1]["critical_load_factor"] == pytest.approx(2.4859617, rel=1e-7)
+    assert len(run.raw) == 2 and len(run.raw[0]) == 2
+    plain = run_scenario(parse_scenario(CANTILEVER)).results
+    assert "variants" not in plain and list(plain) == [
+        "sc_casadi_version", "scenario", "description", "units", "converged", "failures",
+        "analyses"]
+
+
+def test_a_failing_variant_is_reported_with_its_name():
+    sc = parse_scenario("""\
+name: free
+model:
+  chain: [{pin: {name: hinge, stiffness: 1.0}}, {link: {name: arm, length: 1.0}}]
+loads: [{moment: {frame: hinge, value: 0.5}}]
+analyses: [{equilibrium: {load_steps: 1}}]
+variants:
+  - {name: sprung}
+  - {name: free, set: {"model.chain[0].pin.stiffness": 0.0}}
+""")
+    res = run_scenario(sc).results
+    assert not res["converged"]
+    assert [v["converged"] for v in res["variants"]] == [True, False]
+    assert res["failures"] == [{"variant": "free", "index": 0, "type": "equilibrium",
+                                "message": res["variants"][1]["analyses"][0]["message"]}]
+    assert res["variants"][1]["failures"][0]["index"] == 0
+    assert "variant" not in res["variants"][1]["failures"][0]
+    jsonschema.validate(res, RESULTS_SCHEMA)

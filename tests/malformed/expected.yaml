@@ -339,6 +339,61 @@ unknown-top-key.yaml:
   fragment: unknown key 'anlyses'; did you mean 'analyses'?
   path: anlyses
   line: 14
+variant-bad-value.yaml:
+  exit: 2
+  fragment: must be from 1 to 40
+  path: variants[1].set.model.chain[2].flexure.n
+  line: 20
+variant-duplicate-name.yaml:
+  exit: 2
+  fragment: the variant name 'sc3' is already used by variants[0]
+  path: variants[1].name
+  line: 18
+variant-flow-key-unquoted.yaml:
+  exit: 2
+  fragment: "a key that contains [ ] must be quoted"
+  path: ''
+  line: 18
+variant-initial-size.yaml:
+  exit: 2
+  fragment: "in variant 'sc2' (variants[1], line 18), whose set changes model.chain[0].flexure.n: has 3 values"
+  path: analyses[0].equilibrium.initial.proximal
+  line: 15
+variant-kind-mismatch.yaml:
+  exit: 2
+  fragment: model.chain[1] is a link item, not a flexure
+  path: variants[0].set.model.chain[1].flexure.n
+  line: 19
+variant-missing-item.yaml:
+  exit: 2
+  fragment: model.chain has 3 items, so there is no model.chain[7]
+  path: variants[1].set.model.chain[7].flexure.n
+  line: 20
+variant-missing-name.yaml:
+  exit: 2
+  fragment: missing required key 'name'
+  path: variants[0]
+  line: 17
+variant-not-a-path.yaml:
+  exit: 2
+  fragment: "'model/chain/0/flexure/n' is not a key path"
+  path: variants[0].set.model/chain/0/flexure/n
+  line: 19
+variant-sets-name.yaml:
+  exit: 2
+  fragment: a variant cannot change the scenario's name
+  path: variants[0].set.name
+  line: 19
+variant-unknown-key-path.yaml:
+  exit: 2
+  fragment: has no key 'nn' and does not allow it; did you mean 'n'?
+  path: variants[1].set.model.chain[0].flexure.nn
+  line: 20
+variant-unknown-key.yaml:
+  exit: 2
+  fragment: unknown key 'sett'; did you mean 'set'?
+  path: variants[0].sett
+  line: 18
 does-not-exist.yaml:
   exit: 2
   fragment: no such file

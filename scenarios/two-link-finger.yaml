@@ -1,0 +1,56 @@
+# The two-link tendon-driven finger of Odhner & Dollar, "The smooth curvature flexure
+# model", section III.C (fig. 8, table I), case (iv): a 10 N tendon plus a 0.5 N horizontal
+# force on the distal pad. Two flexures joined by rigid links, in the geometry of
+# scenarios/interface-example.yaml (the paper does not give its own), base pointing up (+y).
+#
+# Units: SI (m, N; EI in N m^2). The finger is 0.012 + 0.045 + 0.010 + 0.030 = 0.097 m long.
+#
+# Variants: sc3 (the file as written, 3 smooth-curvature parameters per flexure) and
+# discrete16, the paper's reference model: every flexure split into 16 rigid segments with
+# torsional springs EI/(L/16) at the segment midpoints.
+#
+# Expected (tests/test_shipped_scenarios.py checks these):
+#   sc3 pad         (-0.030788, 0.072447) m, 130.393 deg
+#   discrete16 pad  (-0.030820, 0.072428) m, 130.437 deg
+#   difference      37 um = 0.038 % of the finger's length, 0.043 deg: the paper's claim
+#                   (within 0.1 % and 0.1 deg). Independent reference: the same finger built
+#                   through the Python API (tests/finger.py); with 64 segments its pad lies
+#                   within 2.3 um (0.0024 %) of sc3, i.e. the discrete model converges to
+#                   the smooth curvature answer, not the other way round.
+#   stiffness at pad: the compliance of the pad matches finite differences of the
+#                   equilibrium under a small extra pad force.
+#   sweep: tendon and pad force grow together from 0 to full (20 load factors); its last
+#                   case is the equilibrium above.
+name: two-link-finger
+description: "tendon-driven two-link finger, 10 N tendon + 0.5 N pad force (paper III.C case iv)"
+model:
+  base: {x: 0.0, y: 0.0, angle_deg: 90}
+  chain:
+    - flexure: {name: proximal, length: 0.012, EI: 1.0e-3, n: 3}
+    - link:    {name: proximal_link, length: 0.045}
+    - flexure: {name: distal, length: 0.010, E: 2.0e9, width: 0.01, thickness: 0.00085, n: 3}
+    - link:    {name: distal_link, length: 0.030}
+  points:
+    pad:   {frame: distal, at: [0.015, 0.005]}
+    tip:   {frame: distal_link, at: [0.0, 0.0]}
+    t0:    {frame: base, at: [-0.005, 0.005]}      # tendon guides, base to distal link
+    t1:    {frame: proximal, at: [0.0, 0.005]}
+    t2:    {frame: proximal, at: [0.045, 0.005]}
+    t3:    {frame: distal, at: [0.0, 0.005]}
+    t4:    {frame: distal, at: [0.022, 0.005]}
+loads:
+  - tendon:  {tension: 10.0, route: [t0, t1, t2, t3, t4]}
+  - force:   {at: pad, value: [0.5, 0.0]}
+analyses:
+  - equilibrium: {}
+  - stiffness: {at: pad}
+  - sweep: {load_factor: {from: 0.0, to: 1.0, num: 20}, point: pad}
+variants:
+  - {name: sc3}
+  - name: discrete16
+    description: 16 rotational links per flexure, the paper's reference model
+    set:
+      model.chain[0].flexure.model: discrete
+      model.chain[0].flexure.segments: 16
+      model.chain[2].flexure.model: discrete
+      model.chain[2].flexure.segments: 16

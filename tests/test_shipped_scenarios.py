@@ -1,0 +1,301 @@
+"""The shipped scenarios in scenarios/: each runs through the command line, and its key numbers
+match references computed here independently (exact elastica, closed forms, linear beam theory,
+the same mechanism built through the Python API), never its own earlier output."""
+
+import json
+import math
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+from finger import FINGER_LENGTH, finger, finger_loads
+from numpy.polynomial import Legendre
+
+from sc_casadi import Force, Moment, solve_equilibrium
+from sc_casadi.cli import format_summary, main
+from sc_casadi.elastica import solve_elastica
+from sc_casadi.scenario import load_scenario
+from sc_casadi.scenario_schema import RESULTS_SCHEMA
+from sc_casadi.studies import paper_tip_load
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+EULER = math.pi**2 / 4
+
+# Every shipped file and the test that checks its key numbers.
+CHECKED = {
+    "paper-case-a.yaml": "test_paper_case_a_is_exact_for_every_n",
+    "paper-case-b.yaml": "test_paper_cases_b_and_c",
+    "paper-case-c.yaml": "test_paper_cases_b_and_c",
+    "paper-buckling-study.yaml": "test_buckling_study",
+    "two-link-finger.yaml": "test_finger_sc3_against_rotational_links",
+    "two-link-finger-tendon.yaml": "test_finger_sc3_against_rotational_links",
+    "force-deflection-sweep.yaml": "test_force_deflection_sweep",
+    "interface-example.yaml": "test_interface_example_matches_the_python_api",
+}
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """Run a shipped scenario through ``sc_casadi.cli.main`` once per module (no plots)."""
+    cache = {}
+
+    def go(name):
+        if name not in cache:
+            out = tmp_path_factory.mktemp(name.removesuffix(".yaml"))
+            code = main(["run", str(SCENARIOS / name), "--out", str(out), "--no-plots",
+                         "--quiet"])
+            text = (out / "results.json").read_text()
+            cache[name] = (code, json.loads(text, parse_constant=_refuse), out)
+        return cache[name]
+
+    return go
+
+
+def _refuse(token):
+    raise AssertionError(f"{token} in results.json")
+
+
+def variants(data):
+    return {v["name"]: v for v in data["variants"]}
+
+
+def tip_of(entry, point="tip"):
+    p = entry["points"][point]
+    return p["x"], p["y"], p["angle_deg"]
+
+
+# -- every file ------------------------------------------------------------------------------
+
+def test_every_shipped_scenario_is_checked_by_a_test():
+    shipped = {p.name for p in SCENARIOS.iterdir() if p.is_file()}
+    assert shipped == set(CHECKED)
+    assert set(CHECKED.values()) <= {n for n in globals() if n.startswith("test_")}
+
+
+@pytest.mark.parametrize("name", sorted(CHECKED))
+def test_shipped_scenario_runs_and_explains_itself(name, run):
+    code, data, out = run(name)
+    assert code == 0
+    assert data["converged"] and data["failures"] == []
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    assert sorted(p.name for p in out.iterdir()) == ["results.json"]
+    text = (SCENARIOS / name).read_text()
+    if name != "interface-example.yaml":  # verbatim from interface.md
+        header = text.split("\nname:")[0]
+        assert header.startswith("#") and "Expected" in header
+    if "variants" in data:
+        assert data["analyses"] == []
+        assert all(v["converged"] for v in data["variants"])
+
+
+# -- paper section III.B: tip deflection, theta = 20 deg --------------------------------------
+
+def _check_file_loads(name, ref, n=3):
+    """The numbers written in the file are the elastica's (recomputed here)."""
+    sc = load_scenario(SCENARIOS / name)
+    forces = [ld for ld in sc.loads if isinstance(ld, Force)]
+    moments = [ld for ld in sc.loads if isinstance(ld, Moment)]
+    force = forces[0].value if forces else (0.0, 0.0)
+    moment = moments[0].value if moments else 0.0
+    assert force == pytest.approx(tuple(ref.force), rel=1e-12, abs=1e-12)
+    assert moment == pytest.approx(ref.moment, rel=1e-12, abs=1e-12)
+    initial = sc.analyses[0].options["initial"]["beam"]
+    assert initial == pytest.approx(ref.legendre_coefficients(n).tolist(), abs=1e-9)
+    return sc
+
+
+def _errors(entry, ref):
+    x, y, angle = tip_of(entry)
+    return math.hypot(x - ref.tip_x, y - ref.tip_y), abs(angle - math.degrees(ref.tip_angle))
+
+
+def test_paper_case_a_is_exact_for_every_n(run):
+    ref = paper_tip_load("A", 20.0)
+    sc = _check_file_loads("paper-case-a.yaml", ref)
+    assert [v.scenario.chain.element("beam").n for v in sc.variants] == [3, 2, 1]
+    _, data, _ = run("paper-case-a.yaml")
+    for v in data["variants"]:
+        eq = v["analyses"][0]
+        assert eq["stable"]
+        x, y, angle = tip_of(eq)
+        assert (x, y) == pytest.approx((2 / math.pi, 2 / math.pi), abs=1e-12)  # closed form
+        assert angle == pytest.approx(90.0, abs=1e-9)
+        position, _ = _errors(eq, ref)
+        assert position < 1e-10, v["name"]
+
+
+@pytest.mark.parametrize("case", ["B", "C"])
+def test_paper_cases_b_and_c(case, run):
+    """The paper's claim: 3 parameters within 1 % of L and about 1 deg, 2 clearly worse."""
+    ref = paper_tip_load(case, 20.0)
+    assert ref.tip_angle == pytest.approx(math.pi / 2, abs=1e-10)
+    name = f"paper-case-{case.lower()}.yaml"
+    sc = _check_file_loads(name, ref)
+    assert {v.name: v.scenario.chain.element("beam").n for v in sc.variants} == \
+        {"sc3": 3, "sc2": 2}
+    _, data, _ = run(name)
+    got = {k: v["analyses"][0] for k, v in variants(data).items()}
+    assert got["sc3"]["stable"] and got["sc2"]["stable"]
+    err3, ang3 = _errors(got["sc3"], ref)
+    err2, ang2 = _errors(got["sc2"], ref)
+    assert err3 < 0.01 and ang3 < 1.1              # C at 20 deg is the worst case: 1.05 deg
+    assert err2 > 0.01 and err2 > 3 * err3 and ang2 > ang3
+    expected = {"B": (2.138e-4, 0.01462, 0.01211, 1.0916), "C": (8.540e-3, 1.0463, 0.04573, 5.973)}
+    assert (err3, ang3, err2, ang2) == pytest.approx(expected[case], rel=0.01)
+
+
+# -- paper section IV.B: buckling of the cantilever -------------------------------------------
+
+def _legendre_buckling_loads(n):
+    """Roots of det(A - P B) (model-notes 3), built here from numpy's Legendre series."""
+    phis = []
+    for k in range(n):
+        phis.append(Legendre.basis(k, domain=[0.0, 1.0]).integ(lbnd=0.0))  # dphi/dq_k
+    assert all(abs(p(0.0)) < 1e-14 for p in phis)
+    B = np.array([[(pi * pj).integ(lbnd=0.0)(1.0) for pj in phis] for pi in phis])
+    A = np.diag([1.0 / (2 * k + 1) for k in range(n)])
+    return np.sort(np.linalg.eigvals(np.linalg.solve(B, A)).real)
+
+
+def test_buckling_study(run):
+    _, data, out = run("paper-buckling-study.yaml")
+    got = {v["name"]: v["analyses"][0] for v in data["variants"]}
+    assert list(got) == [f"n{k}" for k in range(1, 9)]
+    crit = {int(k[1:]): e["critical_load_factor"] for k, e in got.items()}
+    assert crit[1] == pytest.approx(3.0, rel=1e-12)                       # K = 1 - P/3
+    assert crit[2] == pytest.approx((52 - 8 * math.sqrt(31)) / 3, rel=1e-10)  # paper eq. 30
+    assert round(crit[2], 4) == 2.4860 and round(crit[3], 4) == 2.4677   # paper eqs. 31, 33
+    for n in range(5, 9):
+        assert crit[n] == pytest.approx(EULER, rel=1e-6), n
+    assert all(crit[n + 1] < crit[n] for n in range(1, 8))               # from above
+    for n in range(1, 9):
+        ref = _legendre_buckling_loads(n)
+        factors = got[f"n{n}"]["load_factors"]
+        assert factors == pytest.approx(ref[:len(factors)].tolist(), rel=1e-9), n
+    assert got["n8"]["load_factors"][1] == pytest.approx(9 * EULER, rel=1e-6)  # 2nd mode
+    summary = format_summary(load_scenario(SCENARIOS / "paper-buckling-study.yaml"), data,
+                             out / "results.json", out)
+    assert "buckling [1] across the variants:" in summary
+    assert any(line.split()[:2] == ["n2", "2.4859617"] for line in summary.splitlines())
+
+
+# -- paper section III.C: the two-link tendon finger ------------------------------------------
+
+def _pad(result):
+    p = result.points["pad"]
+    return p.x, p.y, p.angle_deg
+
+
+@pytest.mark.parametrize("name, pad_force", [("two-link-finger.yaml", True),
+                                             ("two-link-finger-tendon.yaml", False)])
+def test_finger_sc3_against_rotational_links(name, pad_force, run):
+    _, data, _ = run(name)
+    got = variants(data)
+    assert list(got) == ["sc3", "discrete16"]
+    sc3, d16 = (tip_of(got[k]["analyses"][0], "pad") for k in ("sc3", "discrete16"))
+    # The paper's claim: within 0.1 % of the finger's size and 0.1 deg.
+    assert math.dist(sc3[:2], d16[:2]) < 1e-3 * FINGER_LENGTH
+    assert abs(sc3[2] - d16[2]) < 0.1
+    # Independent builds through the Python API (tests/finger.py).
+    loads = finger_loads(pad_force)
+    api = {N: solve_equilibrium(finger("discrete", segments=N), loads) for N in (16, 64)}
+    assert d16 == pytest.approx(_pad(api[16]), abs=1e-9)
+    assert sc3 == pytest.approx(_pad(solve_equilibrium(finger(), loads)), abs=1e-9)
+    # Convergence: 64 rotational links land much closer to SC-3 than 16 do.
+    assert math.dist(_pad(api[64])[:2], sc3[:2]) < 0.1 * math.dist(d16[:2], sc3[:2])
+    assert abs(_pad(api[64])[2] - sc3[2]) < 0.1 * abs(d16[2] - sc3[2])
+    expected = {True: ((-0.0307883, 0.0724466, 130.3932), (-0.0308199, 0.0724277, 130.4367)),
+                False: ((-0.0577520, 0.0507947, 160.4388), (-0.0577802, 0.0507504, 160.4933))}
+    for ours, theirs in zip((sc3, d16), expected[pad_force]):
+        assert ours == pytest.approx(theirs, abs=1e-7, rel=1e-6)
+    for key, chain in (("sc3", finger()), ("discrete16", finger("discrete"))):
+        v = got[key]["analyses"]
+        assert [e["type"] for e in v] == ["equilibrium", "stiffness", "sweep"]
+        # The pad's compliance against central differences of the equilibrium.
+        comp = np.array(v[1]["cartesian_compliance"])
+        h = 1e-3
+        for axis in (0, 1):
+            dpos = []
+            for sign in (1.0, -1.0):
+                extra = [0.0, 0.0]
+                extra[axis] = sign * h
+                pad = _pad(solve_equilibrium(chain, loads + [Force("pad", tuple(extra))]))
+                dpos.append(np.array(pad[:2]))
+            column = (dpos[0] - dpos[1]) / (2 * h)
+            assert column == pytest.approx(comp[:2, axis], rel=1e-4), (key, axis)
+        # The sweep follows the load from rest to the equilibrium.
+        sweep = v[2]
+        assert len(sweep["cases"]) == 20 and sweep["curve"]["point"] == "pad"
+        assert sweep["curve"]["displacement"][0] == pytest.approx(0.0, abs=1e-12)
+        assert tip_of(sweep["cases"][-1], "pad") == pytest.approx(tip_of(v[0], "pad"),
+                                                                  abs=1e-9)
+
+
+def test_finger_summary_compares_the_variants(run):
+    _, data, out = run("two-link-finger.yaml")
+    summary = format_summary(load_scenario(SCENARIOS / "two-link-finger.yaml"), data,
+                             out / "results.json", out)
+    assert summary.startswith("scenario two-link-finger: 2 variants x 3 analyses, all "
+                              "succeeded")
+    assert "== variant sc3 (the file as written): 3 analyses, all succeeded" in summary
+    assert ("== variant discrete16 (16 rotational links per flexure, the paper's reference "
+            "model): 3 analyses, all succeeded\n"
+            "     set model.chain[0].flexure.model = \"discrete\", ") in summary
+    assert "equilibrium [1] across the variants, pad:" in summary
+
+
+def test_finger_plots_per_variant(tmp_path):
+    """Plots once (the other runs skip them): one set per variant, named after it."""
+    assert main(["run", str(SCENARIOS / "two-link-finger-tendon.yaml"), "--out", str(tmp_path),
+                 "--quiet"]) == 0
+    names = [f"{v}-{i:02d}-{kind}.png" for v in ("discrete16", "sc3")
+             for i, kind in ((1, "equilibrium"), (2, "stiffness"), (3, "sweep"))]
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert data["plots"] == sorted(names)
+    for name in names:
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names + ["results.json"])
+
+
+# -- a force-deflection sweep in SI units ----------------------------------------------------
+
+def test_force_deflection_sweep(run):
+    L, E, w, t, P = 0.05, 200.0e9, 0.01, 0.0003, 9.0
+    EI = E * w * t**3 / 12
+    assert P * L**2 / EI == pytest.approx(5.0)
+    sc = load_scenario(SCENARIOS / "force-deflection-sweep.yaml")
+    strip = sc.chain.element("strip")
+    assert strip.length == L and strip.n == 3
+    assert strip.EI == pytest.approx(EI, rel=1e-14)
+    _, data, _ = run("force-deflection-sweep.yaml")
+    sweep = data["analyses"][0]
+    factors, curve = sweep["load_factors"], sweep["curve"]
+    assert len(factors) == 40 and factors[0] == 0.0 and factors[-1] == 1.0
+    assert curve["point"] == "tip" and curve["displacement"][0] == 0.0
+    assert all(b > a for a, b in zip(curve["displacement"], curve["displacement"][1:]))
+    # The first loaded case: linear beam theory (the elastica is 0.19 % below it).
+    p1 = P * factors[1]
+    linear = p1 * L**3 / (3 * EI)
+    assert curve["y"][1] == pytest.approx(linear, rel=3e-3)
+    assert curve["y"][1] == pytest.approx(solve_elastica((0.0, p1), length=L, EI=EI).tip_y,
+                                          rel=1e-6)
+    # The last: the exact elastica, P L^2/EI = 5.
+    ref = solve_elastica((0.0, P), length=L, EI=EI)
+    assert math.hypot(curve["x"][-1] - ref.tip_x, curve["y"][-1] - ref.tip_y) < 2e-4 * L
+    assert curve["angle_deg"][-1] == pytest.approx(math.degrees(ref.tip_angle), abs=0.02)
+
+
+# -- the interface example ---------------------------------------------------------------------
+
+def test_interface_example_matches_the_python_api(run):
+    """Unchanged (tests/test_scenario.py compares it with interface.md); its equilibrium is
+    the finger of tests/finger.py with the example's moment, built through the API."""
+    _, data, _ = run("interface-example.yaml")
+    eq = data["analyses"][0]
+    loads = [Force("pad", (0.5, 0.0)), Moment("distal", 0.001)] + finger_loads(False)
+    res = solve_equilibrium(finger(), loads)
+    for name in ("pad", "tip"):
+        p = res.points[name]
+        assert tip_of(eq, name) == pytest.approx((p.x, p.y, p.angle_deg), abs=1e-9)
