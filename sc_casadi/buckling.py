@@ -61,6 +61,8 @@ from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
 
 from .equilibrium import (
     GRADIENT_TOL,
@@ -68,9 +70,11 @@ from .equilibrium import (
     EquilibriumProblem,
     _motion,
     _Path,
+    is_long,
 )
 from .errors import ModelError
 from .loads import load_structure, load_values
+from .sparse import SparseEquilibriumProblem
 from .validation import check_count, check_finite
 
 __all__ = [
@@ -389,6 +393,8 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         count = check_count(count, "buckling count", 1, 10_000)
     elif max_factor is None:
         count = max(1, min(chain.nq, 5))
+    if is_long(chain):
+        return _sparse_buckling(chain, tuple(loads), count, max_factor)
     lin = _Linear(chain, loads)
     empty = np.zeros(0)
     if lin.free:
@@ -450,6 +456,111 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         converged=converged,
         max_factor=None if bound is None else float(bound),
     )
+
+
+def _det_sign(lu):
+    """Sign of the determinant of a sparse matrix from its SuperLU factors."""
+    diag = lu.U.diagonal()
+    sign = float(np.prod(np.sign(diag)))
+
+    def parity(perm):
+        seen, odd = np.zeros(perm.size, bool), 0
+        for i in range(perm.size):
+            if not seen[i]:
+                j, length = i, 0
+                while not seen[j]:
+                    seen[j], j, length = True, perm[j], length + 1
+                odd ^= (length - 1) & 1
+        return -1.0 if odd else 1.0
+
+    return sign * parity(lu.perm_r) * parity(lu.perm_c)
+
+
+def _bisect_det(k0, k1, a, b, rtol=1e-13):
+    """A root of det(K0 + lam K1) bracketed by a sign change on ``[a, b]``, by bisection."""
+    def sign(lam):
+        return _det_sign(scipy.sparse.linalg.splu(k0 + lam * k1))
+
+    sa = sign(a)
+    if sa == sign(b):
+        return None
+    while b - a > rtol * abs(b):
+        mid = 0.5 * (a + b)
+        if sign(mid) == sa:
+            a = mid
+        else:
+            b = mid
+    return 0.5 * (a + b)
+
+
+def _sparse_buckling(chain, loads, count, max_factor):
+    """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
+
+    Shift-invert Arnoldi on ``-(K0^-1 K1) x = x / lam`` (the eigenvalue route) gives the roots
+    nearest zero and their modes; each root is then bracketed and bisected on the sign of
+    ``det(K0 + lam K1)`` from sparse LU factors (the determinant route), a cross-check that
+    uses no eigen-solver.
+    """
+    problem = SparseEquilibriumProblem.of(chain, loads)
+    k0, k1, q_index = problem.pencil(chain.rest(), chain.parameters(), load_values(loads),
+                                     chain.stiffness_scale())
+    empty = np.zeros(0)
+    try:
+        lu = scipy.sparse.linalg.splu(k0)
+    except RuntimeError:
+        return BucklingResult(
+            None, empty, empty, (),
+            "the unloaded mechanism has no elastic stiffness along some motion (its "
+            "stiffness is singular: a free mechanism): buckling loads about rest are not "
+            "defined", converged=False, max_factor=max_factor)
+    n = k0.shape[0]
+    want = count if count is not None else 5
+    k = int(min(n - 2, 2 * want + 6))
+    op = scipy.sparse.linalg.LinearOperator((n, n), matvec=lambda x: lu.solve(k1 @ x),
+                                            dtype=float)
+    mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    real = np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)
+    top = float(np.max(np.abs(mu))) if mu.size else 0.0
+    keep = real & (np.abs(mu) > LOAD_EIGEN_TOL * max(top, 1e-300))
+    lam = -1.0 / mu.real[keep]
+    vecs = vecs.real[:, keep]
+    notes, converged, sides = [], True, {}
+    for side, sel in (("positive", lam > 0), ("negative", lam < 0)):
+        order = np.argsort(np.abs(lam[sel]))
+        roots, modes = np.abs(lam[sel])[order], vecs[:, sel][:, order]
+        if max_factor is not None:
+            inside = roots <= max_factor
+            roots, modes = roots[inside], modes[:, inside]
+        roots, modes = roots[:want], modes[:, :want]
+        s = 1.0 if side == "positive" else -1.0
+        checked = []
+        for r in roots:
+            root = _bisect_det(k0, s * k1, r * (1 - 1e-7), r * (1 + 1e-7))
+            if root is None:
+                notes.append(f"the {side} root {r:.10g} is not bracketed by a sign change of "
+                             "det K (a multiple root?): kept from the eigenvalue route")
+                root = r
+            checked.append(root)
+        checked = np.array(checked)
+        if roots.size and np.max(np.abs(checked - roots) / roots) > AGREEMENT_TOL:
+            converged = False
+            notes.append(f"the determinant and eigenvalue routes disagree on the {side} roots:"
+                         f" {_floats(checked)} vs {_floats(roots)}")
+        sides[side] = (checked, roots, tuple(_mode_dict(chain, modes[q_index, j])
+                                             for j in range(modes.shape[1])))
+    pos, epos, pmodes = sides["positive"]
+    neg, eneg, nmodes = sides["negative"]
+    if not pos.size:
+        notes.append("no positive load factor buckles the mechanism"
+                     + (f" below max_factor = {max_factor:g}" if max_factor else ""))
+    notes.append("long chain: roots by shift-invert Arnoldi on the sparse KKT pencil, "
+                 "checked by sign changes of its determinant")
+    return BucklingResult(
+        critical_load_factor=float(pos[0]) if pos.size else None,
+        load_factors=pos, eigenvalue_load_factors=epos, modes=pmodes,
+        message="; ".join(notes), negative_load_factors=-neg,
+        eigenvalue_negative_load_factors=-eneg, negative_modes=nmodes,
+        converged=converged, max_factor=max_factor)
 
 
 def _select(lams, k, bound):

@@ -305,14 +305,18 @@ SPARSE_ABOVE = 24
 SPARSE_ABOVE_NQ = 64
 
 
+def is_long(chain):
+    """Whether ``formulation="auto"`` takes the sparse formulation for ``chain``."""
+    return len(chain.elements) > SPARSE_ABOVE or chain.nq > SPARSE_ABOVE_NQ
+
+
 def problem_for(chain, loads, options=None, formulation="auto"):
     """The compiled problem of ``chain`` and ``loads`` in the chosen formulation."""
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
     if formulation == "auto":
-        long = len(chain.elements) > SPARSE_ABOVE or chain.nq > SPARSE_ABOVE_NQ
-        formulation = "sparse" if long else "nested"
+        formulation = "sparse" if is_long(chain) else "nested"
     if formulation == "sparse":
         from .sparse import SparseEquilibriumProblem
 

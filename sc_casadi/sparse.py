@@ -188,11 +188,41 @@ class SparseEquilibriumProblem(CachedProblem):
         # solve is O(N); the q rows then hold exactly the nested gradient checked above.
         a_pose = jac[:, self.pose_index].T.tocsc()
         lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
-        hess = _to_scipy(self.hess_l(z, par, 1.0, lam))
-        hess = hess + scipy.sparse.triu(hess, k=1).T  # the solver gives the upper triangle
+        hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
         gram = (jac.T @ jac).tocsc()
         stable = any(_banded_cholesky_ok(hess + rho * gram, margin=EIGEN_TOL) for rho in RHO)
         return Verification(gnorm, gnorm / scale, stable, False, np.zeros(0), None)
+
+
+    def pencil(self, q, p, v, scale):
+        """The KKT pencil of buckling about ``q`` for the load pattern ``v``.
+
+        ``KKT(lam) = K0 + lam K1`` (scipy CSC), singular exactly where the reduced tangent
+        stiffness :math:`K_{el}(q) + \\lambda K_{load}(q)` of the nested formulation is: the
+        pose rows of the multipliers are solved so the constraint curvature terms reproduce
+        the second derivatives of the nested kinematics. Returns ``(K0, K1, q_index)``.
+        """
+        z = self._z(q, p)
+        par0 = np.concatenate([p, 0.0 * v, [scale]])
+        par1 = np.concatenate([p, v, [scale]])
+        jac = _to_scipy(self.jac_g(z, par0)[1])
+        a_pose = jac[:, self.pose_index].T.tocsc()
+        g0 = np.array(self.grad_f(z, par0)[1]).ravel()
+        g1 = np.array(self.grad_f(z, par1)[1]).ravel() - g0
+        mu0 = scipy.sparse.linalg.spsolve(a_pose, -g0[self.pose_index])
+        mu1 = scipy.sparse.linalg.spsolve(a_pose, -g1[self.pose_index])
+        h0 = _full(_to_scipy(self.hess_l(z, par0, 1.0, mu0)))
+        h1 = _full(_to_scipy(self.hess_l(z, par1, 1.0, mu0 + mu1))) - h0
+        m = self.ng
+        k0 = scipy.sparse.bmat([[h0, jac.T], [jac, None]], format="csc")
+        k1 = scipy.sparse.bmat([[h1, None], [None, scipy.sparse.csc_matrix((m, m))]],
+                               format="csc")
+        return k0, k1, self.q_index
+
+
+def _full(upper):
+    """The symmetric matrix of its upper triangle (as the solver's Hessian gives it)."""
+    return (upper + scipy.sparse.triu(upper, k=1).T).tocsc()
 
 
 def _to_scipy(m):

@@ -62,3 +62,45 @@ def test_sparse_path_leaves_the_straight_saddle_for_the_buckled_minimum():
     sparse = solve_equilibrium(cantilever(n=4), load, formulation="sparse")
     assert sparse.converged and sparse.stable
     assert np.allclose(abs(nested.q_vector), abs(sparse.q_vector), atol=1e-8)
+
+
+def _mixed_chain():
+    from sc_casadi import Link, Pin
+
+    els = [Flexure("a", 0.3, 1.0, n=3), Pin("p", stiffness=2.0), Link("l", 0.2),
+           Flexure("b", 0.4, 0.7, n=4), Flexure("c", 0.2, 1.3, model="discrete", segments=5)]
+    return Chain(els, points={"mid": Point("l", (0.0, 0.0)), "tip": Point("c", (0.0, 0.0))})
+
+
+def test_sparse_buckling_route_agrees_with_the_dense_route_on_a_mixed_chain():
+    from sc_casadi import buckling_loads
+    from sc_casadi.buckling import _sparse_buckling
+
+    chain = _mixed_chain()
+    loads = [Force("tip", (-1.0, 0.2)), Force("mid", (0.3, -0.5))]
+    dense = buckling_loads(chain, loads, count=3)
+    sparse = _sparse_buckling(chain, tuple(loads), 3, None)
+    assert dense.converged and sparse.converged
+    assert np.allclose(sparse.load_factors, dense.load_factors, rtol=1e-9)
+    assert np.allclose(sparse.negative_load_factors, dense.negative_load_factors, rtol=1e-9)
+    for a, b in zip(sparse.modes, dense.modes):
+        assert all(np.allclose(a[k], b[k], atol=1e-7) for k in a)
+
+
+def test_long_column_buckles_at_the_euler_loads():
+    """200 SC-3 flexures in series, axial tip load: (2k-1)^2 pi^2/4 (closed form)."""
+    from sc_casadi import buckling_loads
+
+    res = buckling_loads(segmented_beam(200), [Force("tip", (-1.0, 0.0))], count=3)
+    assert res.converged and "sparse KKT pencil" in res.message
+    euler = [(2 * k - 1) ** 2 * math.pi**2 / 4 for k in (1, 2, 3)]
+    assert np.allclose(res.load_factors, euler, rtol=1e-9)
+
+
+def test_long_free_mechanism_is_reported_not_buckled():
+    from sc_casadi import Pin, buckling_loads
+
+    chain = segmented_beam(30)
+    free = Chain((Pin("free"),) + chain.elements, chain.points)
+    res = buckling_loads(free, [Force("tip", (-1.0, 0.0))])
+    assert not res.converged and "free mechanism" in res.message
