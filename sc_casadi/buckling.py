@@ -78,6 +78,7 @@ from .sparse import SparseEquilibriumProblem
 from .validation import check_count, check_finite
 
 __all__ = [
+    "buckled_guess",
     "BucklingResult",
     "CriticalPoint",
     "PathResult",
@@ -561,6 +562,34 @@ def _sparse_buckling(chain, loads, count, max_factor):
         message="; ".join(notes), negative_load_factors=-neg,
         eigenvalue_negative_load_factors=-eneg, negative_modes=nmodes,
         converged=converged, max_factor=max_factor)
+
+
+def buckled_guess(chain, loads, *, mode=1, amplitude=0.2):
+    """A start guess on the branch a mechanism buckles into: rest displaced along a mode.
+
+    The mode is the null vector of :math:`K(\\lambda_{mode})` about rest
+    (:func:`buckling_loads`), scaled so its largest coordinate is ``amplitude`` (rad); the
+    sign of ``amplitude`` picks the direction. Pass the result as ``initial`` to
+    :func:`~sc_casadi.solve_equilibrium` to reach the post-buckled equilibrium on that side.
+
+    Examples
+    --------
+    >>> import math
+    >>> from sc_casadi import Chain, Flexure, Force, Point, solve_equilibrium
+    >>> beam = Chain([Flexure("beam", 1.0, 1.0)], points={"tip": Point("beam", (0.0, 0.0))})
+    >>> load = [Force("tip", (-1.5 * math.pi**2 / 4, 0.0))]
+    >>> down = solve_equilibrium(beam, load, initial=buckled_guess(beam, load, amplitude=-0.2))
+    >>> down.stable, down.points["tip"].y < 0
+    (True, True)
+    """
+    mode = check_count(mode, "perturbation mode", 1, 10_000)
+    amplitude = check_finite(amplitude, "perturbation amplitude")
+    res = buckling_loads(chain, loads, count=mode)
+    if len(res.modes) < mode:
+        raise ModelError(f"the load pattern has {len(res.modes)} buckling mode(s) about rest, "
+                         f"so mode {mode} does not exist: {res.message or 'no critical load'}")
+    v = chain.stack(res.modes[mode - 1], default=np.zeros(chain.nq))
+    return chain.split(chain.rest() + amplitude * v / np.max(np.abs(v)))
 
 
 def _select(lams, k, bound):

@@ -876,6 +876,14 @@ def _build(data, doc):
         if "initial" in opts:
             full["initial"] = _initial(opts["initial"], joints, by_name, path + ("initial",),
                                        doc, errors)
+        if "perturbation" in opts:
+            if "initial" in opts:
+                errors.append(doc.error(path + ("perturbation",),
+                                        "give initial or perturbation, not both: both choose "
+                                        "where the solver starts"))
+            pert = opts["perturbation"] or {}
+            full["perturbation"] = {"mode": int(pert.get("mode", 1)),
+                                    "amplitude": float(pert.get("amplitude", 0.2))}
         if kind in ("equilibrium", "stiffness"):
             full.setdefault("initial", None)
             full.setdefault("load_steps", None)
@@ -1029,9 +1037,15 @@ class _Runner:
 
     def equilibrium(self, opts):
         initial = opts.get("initial")
-        key = (json.dumps(initial, sort_keys=True), opts.get("load_steps"),
-               opts.get("load_factor", 1.0))
+        pert = opts.get("perturbation")
+        key = (json.dumps(initial, sort_keys=True), json.dumps(pert, sort_keys=True),
+               opts.get("load_steps"), opts.get("load_factor", 1.0))
         if key not in self._equilibria:
+            if pert:
+                from .buckling import buckled_guess
+
+                # A ModelError (no such mode) fails this analysis with its message.
+                initial = buckled_guess(self.chain, self.loads, **pert)
             self._equilibria[key] = solve_equilibrium(
                 self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
                 load_factor=opts.get("load_factor", 1.0), **self.solver_kw)

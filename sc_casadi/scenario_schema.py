@@ -332,11 +332,26 @@ _LOAD_STEPS = _integer(
 )
 _LOAD_FACTOR = _number("Multiplies every load value (dimensionless). Default 1.", default=1)
 
+_PERTURBATION = _object(
+    "Start from rest displaced along a buckling mode of the load pattern (about rest, as the "
+    "'buckling' analysis finds it), to select the branch the mechanism buckles into, e.g. the "
+    "other side of a symmetric column. The solver starts there at full load (or steps up with "
+    "load_steps). Give initial or perturbation, not both. Default: none.",
+    {
+        "mode": _integer("Which buckling mode, 1 being that of the smallest positive critical "
+                         "load factor. Default 1.", 1, 100, default=1),
+        "amplitude": _number("The largest joint coordinate of the displacement [rad]; its "
+                             "sign picks the direction along the mode. Default 0.2.",
+                             default=0.2),
+    },
+)
+
 EQUILIBRIUM = _object(
     "Static equilibrium under the loads: by default the stable configuration reached from the "
     "unloaded mechanism as the loads grow. Write 'equilibrium: {}' (or 'equilibrium:') for the "
     "defaults.",
-    {"initial": _INITIAL, "load_steps": _LOAD_STEPS, "load_factor": _LOAD_FACTOR},
+    {"initial": _INITIAL, "perturbation": _PERTURBATION, "load_steps": _LOAD_STEPS,
+     "load_factor": _LOAD_FACTOR},
 )
 
 STIFFNESS = _object(

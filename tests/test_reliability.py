@@ -5,6 +5,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
@@ -164,3 +165,35 @@ def test_the_runner_never_raises_and_always_explains(tmp_path_factory, doc):
         for entry in data["analyses"]:
             if entry["type"] == "equilibrium" and entry["converged"]:
                 assert entry["solver"]["relative_gradient_norm"] < 1e-7
+
+
+def test_a_buckling_mode_perturbation_selects_the_other_buckled_branch(tmp_path):
+    """Both sides of a compressed column are stable with equal energy (symmetry): the
+    default path and a negative perturbation along mode 1 give mirror images."""
+    P = 1.5 * math.pi**2 / 4
+    analyses = [{"equilibrium": {}},
+                {"equilibrium": {"perturbation": {"mode": 1, "amplitude": -0.2}}},
+                {"equilibrium": {"perturbation": {"amplitude": 0.2}, "load_steps": 4}}]
+    code, data = run(tmp_path, cantilever_doc((-P, 0.0), analyses))
+    a, b, c = (e["points"]["tip"] for e in data["analyses"])
+    assert code == 0 and all(e["stable"] for e in data["analyses"])
+    assert a["y"] == pytest.approx(-b["y"], abs=1e-12) and abs(a["y"]) > 0.5
+    assert a["x"] == pytest.approx(b["x"], abs=1e-12)
+    assert data["analyses"][0]["energy"] == pytest.approx(data["analyses"][1]["energy"])
+    assert c["y"] > 0
+
+
+def test_perturbation_and_initial_together_are_refused(tmp_path, capsys):
+    analyses = [{"equilibrium": {"initial": {"beam": [0.1, 0, 0, 0]},
+                                 "perturbation": {"amplitude": 0.1}}}]
+    code, _ = run(tmp_path, cantilever_doc((-1.0, 0.0), analyses))
+    err = capsys.readouterr().err
+    assert code == 2 and "analyses[0].equilibrium.perturbation" in err and "not both" in err
+
+
+def test_a_perturbation_along_a_missing_mode_fails_the_analysis_with_the_reason(tmp_path,
+                                                                                capsys):
+    """Tension never buckles: there is no mode to perturb along."""
+    code, data = run(tmp_path, cantilever_doc((1.0, 0.0), [
+        {"equilibrium": {"perturbation": {"mode": 1}}}]))
+    assert code == 1 and "mode 1 does not exist" in data["analyses"][0]["message"]
