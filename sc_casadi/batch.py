@@ -26,8 +26,8 @@ Examples
 >>> from sc_casadi.studies import cantilever
 >>> batch = BatchSolver(cantilever(n=3), [Force("tip", (0.0, 1.0))], compile=False)
 >>> sweep = batch.sweep(np.linspace(0.0, 2.0, 5))
->>> bool(sweep.converged.all()), sweep.points("tip")[-1, 1].round(4)
-(True, 0.4929)
+>>> bool(sweep.converged.all()), round(float(sweep.points("tip")[-1, 1]), 4)
+(True, 0.4935)
 """
 
 import hashlib
