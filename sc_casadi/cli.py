@@ -101,7 +101,26 @@ def build_parser():
     )
     sch.add_argument("which", choices=("scenario", "results"), nargs="?", default="scenario",
                      help="which schema (default: scenario)")
+
+    pap = sub.add_parser(
+        "paper",
+        help="regenerate the paper's validation figures (the README's plots/)",
+        description=(
+            "Reproduce Odhner & Dollar's validation studies against the exact elastica: tip "
+            "errors of cases A/B/C (figs. 6-7), the tendon finger against 16 rotational links "
+            "(fig. 8, table I), buckling convergence and post-buckling, and tip error against "
+            "the number of coordinates; writes PNGs and summary.md with the numbers."
+        ),
+    )
+    pap.add_argument("--out", metavar="DIR", default="plots",
+                     help="output folder (default: plots)")
     return parser
+
+
+def _cmd_paper(args):
+    from .paper import main as paper_main
+
+    return paper_main(["--out", args.out])
 
 
 def _print_scenario_error(exc):
@@ -397,8 +416,8 @@ def main(argv=None):
     except SystemExit as exc:  # --help, --version, usage errors (argparse exits 2)
         return exc.code if isinstance(exc.code, int) else EXIT_INVALID
     try:
-        return {"run": _cmd_run, "validate": _cmd_validate, "schema": _cmd_schema}[
-            args.command](args)
+        return {"run": _cmd_run, "validate": _cmd_validate, "schema": _cmd_schema,
+                "paper": _cmd_paper}[args.command](args)
     except KeyboardInterrupt:
         print("sc-casadi: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

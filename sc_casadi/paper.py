@@ -1,6 +1,6 @@
 """Reproduce the paper's validation figures (and one it lacks) into ``plots/``.
 
-Run ``python -m sc_casadi.paper --out plots`` (or ``sc-casadi paper``). It writes
+Run ``sc-casadi paper --out plots`` (or ``python -m sc_casadi.paper``). It writes
 
 * ``paper_fig6_7_tip_errors.png``: tip position and angle error of the 2- and 3-parameter
   models against theta for cases A/B/C (paper figs. 6-7);

@@ -3,13 +3,13 @@
 import re
 from pathlib import Path
 
-from sc_casadi.paper import main
+from sc_casadi.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_paper_command_writes_every_readme_figure_with_the_papers_numbers(tmp_path):
-    assert main(["--out", str(tmp_path)]) == 0
+    assert main(["paper", "--out", str(tmp_path)]) == 0
     readme = (ROOT / "README.md").read_text()
     for fig in re.findall(r"\]\(plots/([^)]+\.png)\)", readme):
         assert (tmp_path / fig).stat().st_size > 10_000, fig
