@@ -152,6 +152,21 @@ def compile_function(f, flags=("-O2",)):
     return ca.external(f.name(), str(lib))
 
 
+_POINT_MAPS = {}
+
+
+def _mapped_points(model, n, compiled):
+    """World poses of every point for ``n`` configurations at once (built once per size)."""
+    key = (id(model), n, compiled)
+    if key not in _POINT_MAPS:
+        points = ca.Function("sc_points", [model.q, model.p], [model.kinematics(model.q,
+                                                                               model.p)[1]])
+        if compiled:
+            points = compile_function(points) or points
+        _POINT_MAPS[key] = points.map(n)
+    return _POINT_MAPS[key]
+
+
 @dataclass(frozen=True)
 class BatchResult:
     """Equilibria of many load cases, each verified.
@@ -180,10 +195,10 @@ class BatchResult:
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
         if name not in self.chain.points:
             raise ModelError(f"no point named {name!r}")
-        model = self.chain.model()
         idx = self.chain.point_names.index(name)
-        kin = model.kinematics.map(self.q.shape[0])
-        pts = np.array(kin(self.q.T, self.chain.parameters())[1])
+        mapped = _mapped_points(self.chain.model(), self.q.shape[0],
+                                self.backend == "compiled")
+        pts = np.array(mapped(self.q.T, self.chain.parameters()))
         return pts[:, idx::len(self.chain.point_names)].T
 
 
