@@ -23,6 +23,8 @@ Examples
 
 import io
 import math
+import os
+import sys
 import textwrap
 
 import numpy as np
@@ -32,7 +34,7 @@ from .flexure import Flexure
 from .links import Pin
 from .loads import Force, Moment, Tendon
 
-__all__ = ["plot_results", "mechanism_figure", "draw_mechanism", "save_figure"]
+__all__ = ["plot_results", "mechanism_figure", "draw_mechanism", "save_figure", "figure_png"]
 
 DPI = 110
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -152,13 +154,19 @@ def mechanism_figure(scenario, qvec, *, title="", label="deformed", extra=None):
     return fig
 
 
-def save_figure(fig, path):
-    """Save ``fig`` as PNG at ``path`` atomically (no timestamp metadata)."""
-    from .scenario import atomic_write
-
+def figure_png(fig):
+    """``fig`` as PNG bytes (no timestamp or software metadata: identical input, identical
+    bytes)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
-    atomic_write(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def save_figure(fig, path):
+    """Save ``fig`` as PNG at ``path`` atomically."""
+    from .scenario import atomic_write
+
+    atomic_write(path, figure_png(fig))
 
 
 def _q_of(chain, q_dict):
@@ -354,7 +362,9 @@ def plot_results(scenario, results, out_dir):
     """Draw the plots of every analysis into ``out_dir``.
 
     With variants, every variant's analyses are drawn with its own mechanism, into files
-    named after the variant (``<variant>-01-equilibrium.png``).
+    named after the variant (``<variant>-01-equilibrium.png``). Figures are rendered in
+    parallel worker processes where the platform forks cheaply (rendering, not solving,
+    dominates a small scenario's run time), and each file is written atomically.
 
     Returns
     -------
@@ -365,43 +375,70 @@ def plot_results(scenario, results, out_dir):
     """
     from pathlib import Path
 
+    from .scenario import atomic_write
+
     out_dir = Path(out_dir)
     if not results.get("variants"):
-        return _plot_entries(scenario, results["analyses"], out_dir, "", scenario.name)
-    by_name = {v.name: v for v in scenario.variants}
+        jobs = _plot_jobs(scenario, results["analyses"], "", scenario.name)
+    else:
+        by_name = {v.name: v for v in scenario.variants}
+        jobs = []
+        for vres in results["variants"]:
+            variant = by_name[vres["name"]]
+            jobs += _plot_jobs(variant.scenario, vres["analyses"], variant.name + "-",
+                               f"{scenario.name} / {variant.name}")
     files, problems = [], []
-    for vres in results["variants"]:
-        variant = by_name[vres["name"]]
-        f, p = _plot_entries(variant.scenario, vres["analyses"], out_dir, variant.name + "-",
-                             f"{scenario.name} / {variant.name}")
-        files += f
-        problems += p
+    for fname, (png, problem) in zip([j[0] for j in jobs], _render_all(jobs)):
+        if problem:
+            problems.append(f"plot {fname}: {problem}")
+        elif png is not None:
+            atomic_write(out_dir / fname, png)
+            files.append(fname)
     return files, problems
 
 
-def _plot_entries(scenario, entries, out_dir, prefix, name):
-    files, problems = [], []
+_JOBS = []  # the figures being rendered; forked workers inherit them
+
+
+def _render(index):
+    """PNG bytes of job ``index`` (or None if it has nothing to draw), and a problem."""
+    try:
+        fig = _JOBS[index][1]()
+        return (None if fig is None else figure_png(fig)), ""
+    except Exception as exc:  # noqa: BLE001 - one bad plot must not lose the others
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def _render_all(jobs):
+    global _JOBS
+    _JOBS = jobs
+    try:
+        workers = min(len(jobs), os.cpu_count() or 1)
+        if workers > 1 and sys.platform.startswith("linux"):
+            import multiprocessing
+
+            try:
+                with multiprocessing.get_context("fork").Pool(workers) as pool:
+                    return pool.map(_render, range(len(jobs)))
+            except OSError:  # no processes to be had: draw them here
+                pass
+        return [_render(i) for i in range(len(jobs))]
+    finally:
+        _JOBS = []
+
+
+def _plot_jobs(scenario, entries, prefix, name):
+    """``(file name, figure maker)`` for every analysis that has something to draw."""
+    jobs = []
+    makers = {"equilibrium": lambda e, t: _equilibrium_plot(scenario, e, t),
+              "stiffness": lambda e, t: _stiffness_plot(scenario, e, e.get("equilibrium"), t),
+              "buckling": lambda e, t: _buckling_plot(scenario, e, t),
+              "sweep": lambda e, t: _sweep_plot(scenario, e, t)}
     for i, entry in enumerate(entries):
         kind = entry["type"]
-        title = f"{name} [{i + 1}] {kind}"
-        fname = f"{prefix}{i + 1:02d}-{kind}.png"
-        if not entry.get("converged") and not _has_data(entry):
+        if kind not in makers or (not entry.get("converged") and not _has_data(entry)):
             continue
-        try:
-            if kind == "equilibrium":
-                fig = _equilibrium_plot(scenario, entry, title)
-            elif kind == "stiffness":
-                fig = _stiffness_plot(scenario, entry, entry.get("equilibrium"), title)
-            elif kind == "buckling":
-                fig = _buckling_plot(scenario, entry, title)
-            elif kind == "sweep":
-                fig = _sweep_plot(scenario, entry, title)
-            else:
-                fig = None
-            if fig is None:
-                continue
-            save_figure(fig, out_dir / fname)
-            files.append(fname)
-        except Exception as exc:  # noqa: BLE001 - one bad plot must not lose the others
-            problems.append(f"plot {fname}: {type(exc).__name__}: {exc}")
-    return files, problems
+        title = f"{name} [{i + 1}] {kind}"
+        jobs.append((f"{prefix}{i + 1:02d}-{kind}.png",
+                     lambda e=entry, t=title, k=kind: makers[k](e, t)))
+    return jobs
