@@ -480,14 +480,22 @@ def _det_sign(lu):
 def _bisect_det(k0, k1, a, b, rtol=1e-13):
     """A root of det(K0 + lam K1) bracketed by a sign change on ``[a, b]``, by bisection."""
     def sign(lam):
-        return _det_sign(scipy.sparse.linalg.splu(k0 + lam * k1))
+        try:
+            return _det_sign(scipy.sparse.linalg.splu((k0 + lam * k1).tocsc()))
+        except RuntimeError:  # exactly singular: lam is the root itself
+            return 0.0
 
-    sa = sign(a)
-    if sa == sign(b):
+    sa, sb = sign(a), sign(b)
+    if 0.0 in (sa, sb):
+        return a if sa == 0.0 else b
+    if sa == sb:
         return None
     while b - a > rtol * abs(b):
         mid = 0.5 * (a + b)
-        if sign(mid) == sa:
+        sm = sign(mid)
+        if sm == 0.0:
+            return mid
+        if sm == sa:
             a = mid
         else:
             b = mid
