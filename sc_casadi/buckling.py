@@ -398,6 +398,11 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         return _sparse_buckling(chain, tuple(loads), count, max_factor)
     lin = _Linear(chain, loads)
     empty = np.zeros(0)
+    if not np.all(np.isfinite(lin.kl)):
+        return BucklingResult(
+            None, empty, empty, (),
+            "the load pattern's stiffness is not finite: the loads overflow floating point "
+            "(scale them down)", converged=False, max_factor=max_factor)
     if lin.free:
         names = _free_joints(chain, lin.free_modes)
         return BucklingResult(

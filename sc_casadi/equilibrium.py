@@ -257,6 +257,9 @@ class EquilibriumProblem(CachedProblem):
         g = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(g))) if g.size else 0.0
         k = np.array(self.hessian(q, p, lv))
+        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
+            # Loads or dimensions beyond floating point: nothing here can be verified.
+            return math.inf, math.inf, np.full(k.shape[0], np.nan), np.zeros_like(k)
         if k.size:
             k = 0.5 * (k + k.T)
             w, vec = np.linalg.eigh(k)
@@ -558,7 +561,12 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
     energy, elastic = (float(x) for x in problem.potential(q, p, lv))
     converged = failed is None and rel <= GRADIENT_TOL and np.all(np.isfinite(q))
     message = failed or ""
-    if failed is None and not converged:
+    if not math.isfinite(rel):
+        converged = False
+        message = ("the potential or its derivatives are not finite at the answer: the loads "
+                   "or dimensions overflow floating point (scale the problem, e.g. to "
+                   "nondimensional units)" + (f"; {failed}" if failed else ""))
+    elif failed is None and not converged:
         message = (f"the gradient norm {rel:.3g} (relative to the stiffness scale) exceeds "
                    f"{GRADIENT_TOL:g}: not an equilibrium")
     stable = bool(converged and check.stable)

@@ -32,6 +32,8 @@ Examples
 (True, True, 0.301721)
 """
 
+import math
+
 import casadi as ca
 import numpy as np
 import scipy.linalg
@@ -180,6 +182,8 @@ class SparseEquilibriumProblem(CachedProblem):
         """Gradient of the nested potential, and the augmented-Hessian Cholesky test."""
         grad = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
+        if not np.all(np.isfinite(grad)):
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
         grad_f = np.array(self.grad_f(z, par)[1]).ravel()
         jac = _to_scipy(self.jac_g(z, par)[1])

@@ -234,6 +234,10 @@ def tangent_stiffness(result, at=None):
     k = 0.5 * (k + k.T)
     jac = _jacobian_at(chain, q, at)
     scale = chain.stiffness_scale()
+    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(jac))):
+        return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
+                               "the tangent stiffness is not finite: the loads or dimensions "
+                               "overflow floating point (scale the problem)", False)
     w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
     notes = []
     converged = bool(getattr(result, "converged", True))
@@ -269,8 +273,13 @@ def tangent_stiffness(result, at=None):
             "compliance over its range (it is zero along the rigid directions, where the "
             "true stiffness is unbounded)"
         )
-    return StiffnessResult(at, k, w, 0.5 * (stiffness + stiffness.T), compliance, False,
-                           "; ".join(notes), converged)
+    with np.errstate(over="ignore", invalid="ignore"):
+        stiffness = 0.5 * (stiffness + stiffness.T)
+    if not np.all(np.isfinite(stiffness)):
+        notes.append("the Cartesian stiffness overflows floating point (a compliance near "
+                     "zero): reported as null")
+        stiffness = None
+    return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged)
 
 
 def _direction(v):

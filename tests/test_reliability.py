@@ -197,3 +197,16 @@ def test_a_perturbation_along_a_missing_mode_fails_the_analysis_with_the_reason(
     code, data = run(tmp_path, cantilever_doc((1.0, 0.0), [
         {"equilibrium": {"perturbation": {"mode": 1}}}]))
     assert code == 1 and "mode 1 does not exist" in data["analyses"][0]["message"]
+
+
+@pytest.mark.parametrize("force", [(1e308, 0.0), (0.0, 1e308), (-1e308, 1e300)])
+def test_loads_that_overflow_floating_point_are_reported_not_crashed(tmp_path, capsys, force):
+    """Finite input whose potential overflows: each analysis ends converged (a straight
+    tension state is a real answer) or failed with the reason, never an internal error."""
+    analyses = [{"equilibrium": {}}, {"stiffness": {"at": "tip"}}, {"buckling": {}}]
+    code, data = run(tmp_path, cantilever_doc(force, analyses))
+    err = capsys.readouterr().err
+    assert code in (0, 1), err
+    assert "internal error" not in err and "Traceback" not in err
+    for entry in data["analyses"]:
+        assert entry["converged"] or entry["message"]
