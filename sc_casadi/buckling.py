@@ -440,9 +440,12 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         elif ptotal == 0:
             notes.append("no positive load factor buckles the mechanism: K_load is positive "
                          "semidefinite at rest (the pattern only stiffens it, e.g. tension)")
-        else:
+        elif max_factor is not None:
             notes.append(f"no root of det K below max_factor = {max_factor:g}; "
                          f"{ptotal} lie{'s' if ptotal == 1 else ''} above it")
+        else:  # the bracket search ran out of floating point before the first root
+            notes.append(f"K_load has {ptotal} destabilising direction(s) but no root of det K "
+                         "was found in floating-point range")
     notes.extend(pnotes + nnotes)
     rel = lin.rest_gradient()
     if rel > GRADIENT_TOL:

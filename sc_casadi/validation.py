@@ -5,15 +5,23 @@ import numbers
 
 from .errors import ModelError
 
-__all__ = ["check_positive", "check_finite", "check_count", "check_name"]
+__all__ = ["check_positive", "check_finite", "check_count", "check_name", "MAGNITUDE"]
+
+# The model forms products like EI/L, P L^2/EI and L^3: inputs beyond this magnitude (or
+# positive ones below its inverse) overflow or underflow them, so they are refused.
+MAGNITUDE = 1e100
 
 
 def check_finite(value, what, error=ModelError):
-    """Return ``value`` as float, or raise ``error`` naming ``what`` if not a finite number."""
+    """Return ``value`` as float, or raise ``error`` naming ``what`` if not a finite number
+    of a magnitude the model can compute with (at most 1e100)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise error(f"{what} must be a number, got {value!r}")
     if not math.isfinite(value):
         raise error(f"{what} must be finite, got {value!r}")
+    if abs(value) > MAGNITUDE:
+        raise error(f"{what} is {value!r}, beyond the {MAGNITUDE:g} the model can compute "
+                    "with; rescale the units (e.g. mm, N, or nondimensional)")
     return float(value)
 
 
@@ -21,6 +29,9 @@ def check_positive(value, what, error=ModelError):
     value = check_finite(value, what, error)
     if value <= 0.0:
         raise error(f"{what} must be > 0, got {value!r}")
+    if value < 1.0 / MAGNITUDE:
+        raise error(f"{what} is {value!r}, below the {1.0 / MAGNITUDE:g} the model can "
+                    "compute with; rescale the units")
     return value
 
 

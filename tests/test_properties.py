@@ -101,8 +101,10 @@ def test_small_loads_give_proportionally_small_deflections(case):
     d1 = np.array([one.points["tip"].x - rest.x, one.points["tip"].y - rest.y])
     d2 = np.array([two.points["tip"].x - rest.x, two.points["tip"].y - rest.y])
     assert np.linalg.norm(d1) < 1e-2 * chain.characteristic_length()
-    # Linear response: twice the load, twice the deflection (up to O(load^2)).
-    assert np.allclose(d2, 2 * d1, atol=1e-3 * np.linalg.norm(d1) + 1e-14)
+    # Linear response: twice the load, twice the deflection, up to O(load^2) and the solver's
+    # absolute resolution (IPOPT converges the scaled gradient to 1e-12: ~1e-10 L here).
+    ell = chain.characteristic_length()
+    assert np.allclose(d2, 2 * d1, atol=1e-3 * np.linalg.norm(d1) + 1e-10 * ell)
 
 
 @SETTINGS

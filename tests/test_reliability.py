@@ -199,14 +199,21 @@ def test_a_perturbation_along_a_missing_mode_fails_the_analysis_with_the_reason(
     assert code == 1 and "mode 1 does not exist" in data["analyses"][0]["message"]
 
 
-@pytest.mark.parametrize("force", [(1e308, 0.0), (0.0, 1e308), (-1e308, 1e300)])
-def test_loads_that_overflow_floating_point_are_reported_not_crashed(tmp_path, capsys, force):
-    """Finite input whose potential overflows: each analysis ends converged (a straight
-    tension state is a real answer) or failed with the reason, never an internal error."""
+@pytest.mark.parametrize("force", [(1e308, 0.0), (0.0, 1e101), (-1e300, 1.0)])
+def test_magnitudes_that_would_overflow_are_refused_before_any_solve(tmp_path, capsys, force):
+    """Finite input whose products (P L^2/EI, ...) overflow floating point: refused with the
+    key path and the fix, never an internal error or an overflowed number."""
     analyses = [{"equilibrium": {}}, {"stiffness": {"at": "tip"}}, {"buckling": {}}]
     code, data = run(tmp_path, cantilever_doc(force, analyses))
     err = capsys.readouterr().err
-    assert code in (0, 1), err
+    assert code == 2 and data is None
+    assert "loads[0].force" in err and "rescale the units" in err
     assert "internal error" not in err and "Traceback" not in err
-    for entry in data["analyses"]:
-        assert entry["converged"] or entry["message"]
+
+
+def test_tiny_and_huge_geometry_is_refused_with_the_fix():
+    from sc_casadi import ModelError
+
+    for kwargs in ({"length": 1e-120, "EI": 1.0}, {"length": 1.0, "EI": 1e308}):
+        with pytest.raises(ModelError, match="rescale the units"):
+            Flexure("f", **kwargs)
