@@ -262,7 +262,10 @@ class EquilibriumProblem(CachedProblem):
             return math.inf, math.inf, np.full(k.shape[0], np.nan), np.zeros_like(k)
         if k.size:
             k = 0.5 * (k + k.T)
-            w, vec = np.linalg.eigh(k)
+            try:
+                w, vec = np.linalg.eigh(k)
+            except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+                return math.inf, math.inf, np.full(k.shape[0], np.nan), np.zeros_like(k)
         else:
             w, vec = np.zeros(0), np.zeros((0, 0))
         return gnorm, gnorm / scale, w, vec
