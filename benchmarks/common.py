@@ -276,6 +276,16 @@ def plot_path(out, name):
     return Path(out) / name
 
 
+def save_plot(study, fig, path):
+    """Lay out, write and close ``fig``; record ``path`` among the study's plots."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    study.plots.append(path)
+
+
 def pyplot():
     import matplotlib
 

@@ -33,6 +33,7 @@ from common import (
     plot_path,
     pyplot,
     repeat,
+    save_plot,
     study_main,
     timed,
 )
@@ -320,10 +321,7 @@ def run(quick=False, out=None):
         ax.set_title("Chain of N flexures, tip force (0, 2): build and solve")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
-        study.plots.append(path)
+        save_plot(study, fig, path)
     return study
 
 

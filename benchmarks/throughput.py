@@ -29,6 +29,7 @@ from common import (
     plot_path,
     pyplot,
     repeat,
+    save_plot,
     study_main,
     timed,
 )
@@ -187,10 +188,7 @@ def run(quick=False, out=None):
         ax.set_xlabel("equilibria per second (median)")
         ax.legend(fontsize=8)
         ax.grid(True, axis="x", which="both", alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
-        study.plots.append(path)
+        save_plot(study, fig, path)
     return study
 
 

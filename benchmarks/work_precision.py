@@ -35,6 +35,7 @@ from common import (
     plot_path,
     pyplot,
     repeat,
+    save_plot,
     study_main,
     time_to_accuracy,
     timed,
@@ -437,10 +438,7 @@ def run(quick=False, out=None, create_env=None):
         ax.set_title(f"Cantilever, tip force P L^2/EI = {FORCE[1]:g}")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-        fig.tight_layout()
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
-        study.plots.append(path)
+        save_plot(study, fig, path)
     return study
 
 
