@@ -47,6 +47,7 @@ from .equilibrium import (
     MAX_STEP_MOTION,
     EquilibriumProblem,
     _Path,
+    coordinate_stiffness,
     solve_equilibrium,
 )
 from .errors import ModelError
@@ -92,8 +93,13 @@ def _kernel(problem, chain, substeps, iterations):
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
                     ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
     motion = ca.Function("sc_motion", [q, q1, p, length], [moved])
-    grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv))) / scale
-    pivot = ca.mmin(_ldl_pivots(problem.hessian(q, p, lv))) / scale
+    # The checks of a single solve, per coordinate: the gradient over each coordinate's own
+    # elastic stiffness d_i, and the LDL pivots of D^-1/2 K D^-1/2.
+    k, k_el, _ = problem.stiffness(q, p, lv)
+    d = coordinate_stiffness(ca.diag(k_el), scale)
+    s = 1.0 / ca.sqrt(d)
+    grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
+    pivot = ca.mmin(_ldl_pivots(k * ca.mtimes(s, s.T)))
     checks = ca.Function("sc_checks", [q, p, lv, scale], [grad, pivot])
 
     mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", model.p.numel())
@@ -177,7 +183,8 @@ class BatchResult:
     converged, stable, fallback : ndarray of bool, shape (cases,)
         ``fallback`` marks cases the compiled Newton path did not pass and IPOPT solved.
     relative_gradient_norm, min_pivot : ndarray, shape (cases,)
-        The verification numbers (pivots of K relative to the stiffness scale).
+        The verification numbers: ``max |g_i| / d_i`` (rad) and the smallest pivot of
+        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own elastic stiffness).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
     """

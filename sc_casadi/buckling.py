@@ -510,6 +510,20 @@ def _bisect_det(k0, k1, a, b, rtol=1e-13):
     return 0.5 * (a + b)
 
 
+DENSE_INERTIA_MAX = 4000
+
+
+def _inertia_changes(k0, k1, lam, rel=1e-6):
+    """Does the number of negative eigenvalues of ``K0 + t K1`` change across ``t = lam``?"""
+    import scipy.linalg
+
+    def negatives(t):
+        _, d, _ = scipy.linalg.ldl((k0 + t * k1).toarray())
+        return int(np.sum(np.linalg.eigvalsh(d) < 0))  # d is block diagonal (1x1, 2x2)
+
+    return negatives(lam * (1 - rel)) != negatives(lam * (1 + rel))
+
+
 def _sparse_buckling(chain, loads, count, max_factor):
     """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
 
@@ -550,15 +564,26 @@ def _sparse_buckling(chain, loads, count, max_factor):
             roots, modes = roots[inside], modes[:, inside]
         roots, modes = roots[:want], modes[:, :want]
         s = 1.0 if side == "positive" else -1.0
-        checked = []
-        for r in roots:
+        checked, kept = [], []
+        for j, r in enumerate(roots):
             root = _bisect_det(k0, s * k1, r * (1 - 1e-7), r * (1 + 1e-7))
             if root is None:
-                notes.append(f"the {side} root {r:.10g} is not bracketed by a sign change of "
-                             "det K (a multiple root?): kept from the eigenvalue route")
+                # No sign change: a multiple root, or a spurious eigenvalue of the pencil.
+                # Sylvester's law decides: the inertia of KKT changes across a real root.
+                change = _inertia_changes(k0, s * k1, r) if n <= DENSE_INERTIA_MAX else None
+                if change is False:
+                    notes.append(f"dropped a spurious {side} eigenvalue {r:.6g} of the KKT "
+                                 "pencil (no change of inertia across it)")
+                    continue
+                if change is None:
+                    converged = False
+                    notes.append(f"the {side} root {r:.10g} is not bracketed by a sign change "
+                                 "of det K and too large to check by inertia: unconfirmed")
                 root = r
             checked.append(root)
+            kept.append(j)
         checked = np.array(checked)
+        roots, modes = roots[kept], modes[:, kept]
         if roots.size and np.max(np.abs(checked - roots) / roots) > AGREEMENT_TOL:
             converged = False
             notes.append(f"the determinant and eigenvalue routes disagree on the {side} roots:"

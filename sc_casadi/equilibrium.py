@@ -58,7 +58,8 @@ DEFAULT_IPOPT_OPTIONS = {
     "sb": "yes",
 }
 
-# Verification thresholds, relative to the mechanism's stiffness scale (energy / rad^2).
+# Verification thresholds, per coordinate: the gradient divided by the coordinate's own
+# elastic stiffness (rad), and eigenvalues of K relative to the elastic diagonal.
 GRADIENT_TOL = 1e-7
 EIGEN_TOL = 1e-9
 # A load step whose frames move more than this (rad, or fraction of the chain length)
@@ -81,7 +82,8 @@ class SolverReport:
     gradient_norm : float
         :math:`\\|\\nabla_q V\\|_\\infty` at the answer, in energy units per coordinate.
     relative_gradient_norm : float
-        The same divided by the stiffness scale (dimensionless); verified below 1e-7.
+        :math:`\\max_i |g_i| / d_i` with :math:`d_i` the coordinate's own elastic stiffness
+        (rad: how far each coordinate is from balance); verified below 1e-7.
     load_steps : int
         Number of accepted load steps.
     """
@@ -225,7 +227,17 @@ class EquilibriumProblem(CachedProblem):
         self.stiffness = ca.Function(
             "stiffness", ins, [k_el + k_load, k_el, k_load], names, ["K", "K_elastic", "K_load"]
         )
-        self._nlp = {"x": q, "p": ca.vertcat(p, lv, scale), "f": v / scale}
+        # Each coordinate's own elastic stiffness d_i = K_el[i, i] (constant for every joint
+        # model here): the yardstick of the checks, and the variable scaling of the solver,
+        # x_i = q_i sqrt(d_i / s), which gives the elastic Hessian a unit diagonal so a soft
+        # joint beside a stiff one converges as tightly as the stiff one.
+        d = coordinate_stiffness(ca.diag(k_el), scale)
+        w = ca.sqrt(d / scale)
+        self.weights = ca.Function("coordinate_weights", [q, p, scale], [w, d],
+                                   ["q", "p", "scale"], ["w", "d"])
+        x = ca.SX.sym("x", chain.nq)
+        v_x = ca.substitute(v, q, x / w)
+        self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale), "f": v_x / scale}
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
@@ -242,15 +254,50 @@ class EquilibriumProblem(CachedProblem):
     # -- one solve ---------------------------------------------------------------------
     def minimise(self, q0, p, lv, scale):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
-        sol = self.solver(x0=q0, p=np.concatenate([p, lv, [scale]]))
+        w = np.array(self.weights(q0, p, scale)[0]).ravel()
+        sol = self.solver(x0=np.asarray(q0, dtype=float) * w,
+                          p=np.concatenate([p, lv, [scale]]))
         stats = self.solver.stats()
-        q = np.array(sol["x"]).ravel()
+        q = np.array(sol["x"]).ravel() / w
         ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
-    def verify(self, q, p, lv, scale):
-        """The post-solve checks (:class:`Verification`)."""
-        return _verify_dense(self, q, p, lv, scale)
+    def verify(self, q, p, lv, scale, eigenvalues=True):
+        """The post-solve checks (:class:`Verification`), per coordinate.
+
+        Without ``eigenvalues`` (the checks after each load step) definiteness is decided by
+        Cholesky factorisations, and the eigen-decomposition runs only to find the mode of a
+        saddle.
+
+        The gradient is measured as ``max |g_i| / d_i`` (rad: how far the coordinate is from
+        balance at its own stiffness) and stability by the eigenvalues of
+        ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
+        stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
+        """
+        g = np.array(self.gradient(q, p, lv)).ravel()
+        k = np.array(self.hessian(q, p, lv))
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        nan = np.full(g.size, np.nan)
+        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
+            # Loads or dimensions beyond floating point: nothing here can be verified.
+            return Verification(math.inf, math.inf, False, False, nan, None)
+        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
+        rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
+        if not g.size:
+            return Verification(gnorm, rel, True, False, np.zeros(0), None)
+        k = 0.5 * (k + k.T)
+        s = 1.0 / np.sqrt(d)
+        ks = k * s[:, None] * s[None, :]
+        if not eigenvalues and _definite(ks, EIGEN_TOL):
+            return Verification(gnorm, rel, True, False, np.zeros(0), None)
+        try:
+            mu, u = np.linalg.eigh(ks)
+            w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
+        except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+            return Verification(math.inf, math.inf, False, False, nan, None)
+        stable = bool(mu[0] > -EIGEN_TOL)
+        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0])
 
     def check(self, q, p, lv, scale):
         """Verification: ``(gradient_norm, relative, eigenvalues ascending, eigenvectors)``."""
@@ -288,12 +335,19 @@ class Verification:
     mode: np.ndarray | None
 
 
-def _verify_dense(problem, q, p, lv, scale):
-    gnorm, rel, w, vec = problem.check(q, p, lv, scale)
-    stable = w.size == 0 or w[0] > -EIGEN_TOL * scale
-    neutral = bool(w.size and abs(w[0]) <= EIGEN_TOL * scale)
-    mode = vec[:, 0] if w.size and not stable else None
-    return Verification(gnorm, rel, bool(stable), neutral, w, mode)
+def _definite(a, margin):
+    """Is the symmetric ``a - margin I`` positive definite (a Cholesky factorisation)?"""
+    try:
+        np.linalg.cholesky(a - margin * np.eye(a.shape[0]))
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def coordinate_stiffness(diag, scale):
+    """Each coordinate's elastic stiffness; a free one (a pin without spring) counts as the
+    chain's stiffness scale, so its checks stay meaningful."""
+    return ca.if_else(diag > 1e-12 * scale, diag, scale)
 
 
 def _motion(model, qa, qb, p, length):
@@ -312,8 +366,11 @@ SPARSE_ABOVE_NQ = 64
 
 
 def is_long(chain):
-    """Whether ``formulation="auto"`` takes the sparse formulation for ``chain``."""
-    return len(chain.elements) > SPARSE_ABOVE or chain.nq > SPARSE_ABOVE_NQ
+    """Whether ``formulation="auto"`` takes the sparse formulation for ``chain``: many
+    elements, or many coordinates spread over several joints (one joint's own Hessian is
+    dense in either formulation, so a single finely divided flexure stays nested)."""
+    return len(chain.elements) > SPARSE_ABOVE or (chain.nq > SPARSE_ABOVE_NQ
+                                                  and len(chain.joints) > 1)
 
 
 def problem_for(chain, loads, options=None, formulation="auto"):
@@ -351,7 +408,7 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
         ``"nested"``: frame poses as functions of ``q`` (dense Hessian, best for short
         chains); ``"sparse"``: poses as variables with joint constraints (banded KKT,
         linear cost in chain length, see :mod:`sc_casadi.sparse`). ``"auto"`` picks sparse
-        for chains of more than 24 elements or 64 coordinates.
+        for chains of more than 24 elements, or more than 64 coordinates in several joints.
 
     Returns
     -------
@@ -417,7 +474,7 @@ class _Path:
         self.iterations += it
         if not self.ok:
             return qn
-        check = problem.verify(qn, p, lv, scale)
+        check = problem.verify(qn, p, lv, scale, eigenvalues=False)
         if not check.stable:
             # IPOPT stopped on a saddle (e.g. the straight state above buckling): try both
             # directions of the unstable mode and keep the lower stable energy. Without a
@@ -570,7 +627,7 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
                    "or dimensions overflow floating point (scale the problem, e.g. to "
                    "nondimensional units)" + (f"; {failed}" if failed else ""))
     elif failed is None and not converged:
-        message = (f"the gradient norm {rel:.3g} (relative to the stiffness scale) exceeds "
+        message = (f"the gradient, {rel:.3g} rad at the coordinates' own stiffness, exceeds "
                    f"{GRADIENT_TOL:g}: not an equilibrium")
     stable = bool(converged and check.stable)
     if converged and not stable:

@@ -335,8 +335,10 @@ _LOAD_FACTOR = _number("Multiplies every load value (dimensionless). Default 1."
 _PERTURBATION = _object(
     "Start from rest displaced along a buckling mode of the load pattern (about rest, as the "
     "'buckling' analysis finds it), to select the branch the mechanism buckles into, e.g. the "
-    "other side of a symmetric column. The solver starts there at full load (or steps up with "
-    "load_steps). Give initial or perturbation, not both. Default: none.",
+    "other side of a symmetric column. The solver starts there at full load. With load_steps "
+    "it steps the load up from that start instead, and below the critical load the start "
+    "relaxes back to rest, so the side is then chosen by the path, not by the sign. Give "
+    "initial or perturbation, not both. Default: none.",
     {
         "mode": _integer("Which buckling mode, 1 being that of the smallest positive critical "
                          "load factor. Default 1.", 1, 100, default=1),
@@ -524,8 +526,8 @@ SCENARIO_SCHEMA = {
                     "description": "How the problem is posed: 'nested' (the coordinates "
                                    "only, poses composed along the chain), 'sparse' (poses "
                                    "as extra variables: cheaper for long chains) or 'auto' "
-                                   "(sparse above 24 elements or 64 coordinates). Default "
-                                   "'auto'.",
+                                   "(sparse above 24 elements, or above 64 coordinates in "
+                                   "several joints). Default 'auto'.",
                 },
             },
         ),

@@ -41,12 +41,16 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .chain import compose
-from .equilibrium import EIGEN_TOL, CachedProblem, Verification
+from .equilibrium import EIGEN_TOL, CachedProblem, Verification, coordinate_stiffness
 from .loads import check_loads, load_potential, load_values
 
 __all__ = ["SparseEquilibriumProblem"]
 
-RHO = (1e2, 1e4, 1e6, 1e8)
+# Augmentation weights of the Finsler test, relative to |H| / |A^T A|: large enough for the
+# constraints to dominate, small enough that rounding cannot hide negative curvature.
+RHO = (1.0, 1e1, 1e2, 1e3, 1e4)
+# Up to this many coordinates the stability check forms the reduced Hessian exactly.
+DENSE_CHECK_MAX = 300
 
 
 def _joint_function(e):
@@ -89,6 +93,12 @@ class SparseEquilibriumProblem(CachedProblem):
         ins, names = [model.q, p, lv], ["q", "p", "loads"]
         self.potential = ca.Function("potential", ins, [v_nested, model.energy], names,
                                      ["V", "U"])
+        # Each coordinate's own elastic stiffness: the energy is separable, so its Hessian is
+        # diagonal and cheap (the yardstick of the checks, as in the nested formulation).
+        scale_sym = ca.SX.sym("scale")
+        d = coordinate_stiffness(ca.diag(ca.hessian(model.energy, model.q)[0]), scale_sym)
+        self.weights = ca.Function("coordinate_weights", [model.q, p, scale_sym], [d, d],
+                                   ["q", "p", "scale"], ["w", "d"])
         self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
                                     ["grad"])
 
@@ -178,12 +188,21 @@ class SparseEquilibriumProblem(CachedProblem):
         ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
-    def verify(self, q, p, lv, scale):
-        """Gradient of the nested potential, and the augmented-Hessian Cholesky test."""
+    def verify(self, q, p, lv, scale, eigenvalues=True):
+        """The checks of the nested formulation, per coordinate, from sparse pieces.
+
+        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: up to
+        ``DENSE_CHECK_MAX`` coordinates the exact reduced Hessian ``Z^T H Z`` (``Z`` the
+        tangent of the joint constraints, by sparse solves) and the eigenvalues of
+        ``D^-1/2 K D^-1/2``, as in the nested formulation; above, the Finsler test on
+        ``H +- eps D + rho A^T A`` (banded Cholesky).
+        """
         grad = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
         if not np.all(np.isfinite(grad)):
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
         z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
         grad_f = np.array(self.grad_f(z, par)[1]).ravel()
         jac = _to_scipy(self.jac_g(z, par)[1])
@@ -193,9 +212,35 @@ class SparseEquilibriumProblem(CachedProblem):
         a_pose = jac[:, self.pose_index].T.tocsc()
         lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
         hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+        if not np.all(np.isfinite(hess.data)):
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+        if self.nq <= DENSE_CHECK_MAX:
+            # Z = dz/dq: identity on q, -A_P^-1 A_q on the poses (sparse solves).
+            a_q = jac[:, self.q_index].tocsc()
+            dpose = scipy.sparse.linalg.spsolve(a_pose.T.tocsc(), -a_q.toarray())
+            zmat = np.zeros((self.nz, self.nq))
+            zmat[self.q_index] = np.eye(self.nq)
+            zmat[self.pose_index] = np.asarray(dpose).reshape(len(self.pose_index), self.nq)
+            k = scale * (zmat.T @ (hess @ zmat))  # the nested tangent stiffness
+            k = 0.5 * (k + k.T)
+            s = 1.0 / np.sqrt(d)
+            mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
+            stable, neutral = bool(mu[0] > -EIGEN_TOL), bool(abs(mu[0]) <= EIGEN_TOL)
+            return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
+                                None if stable else s * u[:, 0])
         gram = (jac.T @ jac).tocsc()
-        stable = any(_banded_cholesky_ok(hess + rho * gram, margin=EIGEN_TOL) for rho in RHO)
-        return Verification(gnorm, gnorm / scale, stable, False, np.zeros(0), None)
+        shift = np.zeros(self.nz)
+        shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
+        top = max(float(np.max(np.abs(hess.diagonal()))), 1e-300)
+        rhos = top / max(float(np.max(gram.diagonal())), 1e-300) * np.array(RHO)
+
+        def definite(sign):
+            h = hess + scipy.sparse.diags(sign * shift)
+            return any(_banded_cholesky_ok(h + rho * gram, margin=0.0) for rho in rhos)
+
+        stable = definite(+1.0)  # K + eps D > 0: no eigenvalue below -eps
+        neutral = stable and not definite(-1.0)
+        return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
 
 
     def pencil(self, q, p, v, scale):

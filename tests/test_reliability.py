@@ -217,3 +217,49 @@ def test_tiny_and_huge_geometry_is_refused_with_the_fix():
     for kwargs in ({"length": 1e-120, "EI": 1.0}, {"length": 1.0, "EI": 1e308}):
         with pytest.raises(ModelError, match="rescale the units"):
             Flexure("f", **kwargs)
+
+
+def _stiff_pin_column():
+    """A stiff pinned link carrying a soft flexure: one stiff joint must not mask the soft
+    one's buckling (Euler load pi^2/4 EI/L^2 of the flexure alone)."""
+    from sc_casadi import Link, Pin
+
+    return Chain([Pin("p", stiffness=1e6), Link("l", 1.0), Flexure("f", 1.0, 1e-3, n=3)],
+                 points={"t": Point("f", (0.0, 0.0))})
+
+
+@pytest.mark.parametrize("formulation", ["nested", "sparse"])
+def test_a_stiff_joint_does_not_mask_a_soft_one_buckling(formulation):
+    from sc_casadi import solve_equilibrium
+
+    chain = _stiff_pin_column()
+    crit = 2.4677381575873153e-3  # SC-3 critical load of the flexure, EI = 1e-3
+    res = solve_equilibrium(chain, [Force("t", (-2 * crit, 0.0))], formulation=formulation)
+    alone = solve_equilibrium(Chain([Flexure("f", 1.0, 1e-3, n=3)],
+                                    points={"t": Point("f", (0.0, 0.0))}),
+                              [Force("t", (-2 * crit, 0.0))])
+    assert res.converged and res.stable
+    assert np.allclose(np.abs(res.q["f"]), np.abs(alone.q["f"]), atol=1e-6)
+    # The stiff pin turns by the base moment over its stiffness: P y_tip / k (closed form).
+    tip = res.points["t"]
+    assert res.q["p"][0] == pytest.approx(2 * crit * tip.y / 1e6, rel=1e-6)
+
+
+def test_sparse_and_nested_checks_agree_near_the_critical_load():
+    """The straight column just below and just above its critical load (relative 1e-7 and
+    3e-8 away): both formulations' checks give the verdict of the exact eigenvalues."""
+    from sc_casadi.equilibrium import EquilibriumProblem as Nested
+    from sc_casadi.sparse import SparseEquilibriumProblem as Sparse
+
+    chain = Chain([Flexure(f"b{i}", 1 / 3, 1.0, n=3) for i in range(3)],
+                  points={"t": Point("b2", (0.0, 0.0))})
+    loads = [Force("t", (-1.0, 0.0))]
+    from sc_casadi import buckling_loads
+
+    crit = buckling_loads(chain, loads).critical_load_factor
+    p, q, scale = chain.parameters(), chain.rest(), chain.stiffness_scale()
+    for rel, stable in ((-1e-6, True), (1e-7, False), (3e-8, False)):
+        v = load_values(loads) * crit * (1 + rel)
+        verdicts = {cls.__name__: cls.of(chain, loads).verify(q, p, v, scale).stable
+                    for cls in (Nested, Sparse)}
+        assert set(verdicts.values()) == {stable}, (rel, verdicts)

@@ -104,3 +104,23 @@ def test_long_free_mechanism_is_reported_not_buckled():
     free = Chain((Pin("free"),) + chain.elements, chain.points)
     res = buckling_loads(free, [Force("tip", (-1.0, 0.0))])
     assert not res.converged and "free mechanism" in res.message
+
+
+def test_sparse_buckling_drops_spurious_pencil_eigenvalues():
+    """A tendon and a moment on a mixed chain: the KKT pencil has near-zero eigenvalues
+    that are not buckling loads; the inertia test drops them, leaving the dense roots."""
+    from sc_casadi import Link, Moment, Pin, Tendon, buckling_loads
+    from sc_casadi.buckling import _sparse_buckling
+
+    els = [Flexure("f1", 0.3, 1.0, n=3), Link("l1", 0.2, angle_deg=20),
+           Pin("pn", stiffness=0.8), Flexure("f2", 0.25, 0.6, model="discrete", segments=6),
+           Link("l2", 0.15, angle_deg=-15), Flexure("f3", 0.2, 1.2, n=4)]
+    pts = {"a": Point("base", (0.0, 0.05)), "g1": Point("l1", (0.0, 0.03)),
+           "g2": Point("l2", (0.0, 0.03)), "g3": Point("f3", (0.0, 0.02)),
+           "tip": Point("f3", (0.0, 0.0))}
+    chain = Chain(els, points=pts)
+    loads = (Tendon(1.0, ("a", "g1", "g2", "g3", "tip")), Moment("f2", 0.2))
+    dense, sparse = buckling_loads(chain, loads), _sparse_buckling(chain, loads, 5, None)
+    assert sparse.converged
+    assert np.allclose(sparse.load_factors, dense.load_factors, rtol=1e-9)
+    assert sparse.negative_load_factors.size == dense.negative_load_factors.size
