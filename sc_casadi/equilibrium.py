@@ -154,7 +154,7 @@ class EquilibriumResult:
 
     def as_dict(self):
         """A JSON-ready dict in the layout of ``results.json``."""
-        return {
+        out = {
             "type": "equilibrium",
             "converged": self.converged,
             "stable": self.stable,
@@ -169,6 +169,11 @@ class EquilibriumResult:
             "events": list(self.events),
             "message": self.message,
         }
+        if not self.eigenvalues.size:
+            why = ("the chain has no joint coordinates" if not self.q_vector.size else
+                   "the tangent stiffness could not be evaluated")
+            out["null_reasons"] = {"min_eigenvalue": why}
+        return out
 
 
 class CachedProblem:
@@ -499,6 +504,20 @@ class _Path:
                 qn, self.status = best[1], best[2]
         return qn
 
+    def _snap(self, lam):
+        """Note a jump at the smallest step; a run of them is one note with its range."""
+        run = getattr(self, "_snap_run", None)
+        if run and run[2] == self.steps and run[3] == len(self.events) - 1:
+            first, count = run[0], run[1] + 1
+            self.events[-1] = (f"jumps at {count} consecutive minimum load steps from load "
+                               f"factor {first:.6g} to {lam:.6g} (a snap-through, or a path "
+                               "that turns faster than the steps can follow)")
+        else:
+            first, count = lam, 1
+            self.events.append(f"snap-through near load factor {lam:.6g}")
+        # The step this jump is accepted as comes next; the note is the last event.
+        self._snap_run = (first, count, self.steps + 1, len(self.events) - 1)
+
     def accept(self, q, lam):
         """Take ``q`` at ``lam`` as the path's new point, with the note of its solve."""
         self.q, self.lam, self.steps = q, lam, self.steps + 1
@@ -528,7 +547,7 @@ class _Path:
                 if self.ok else math.inf
             if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
                 if moved > MAX_STEP_MOTION:
-                    self.events.append(f"snap-through near load factor {lam:.6g}")
+                    self._snap(lam)
                 frac = trial
                 self.accept(qn, lam)
                 if moved < MAX_STEP_MOTION / 3:

@@ -51,7 +51,9 @@ PRBM_GAMMA = 0.85
 PRBM_K_THETA = 2.65
 PRBM_C_THETA = 1.24
 MAX_TERMS = 40
-MAX_SEGMENTS = 4096
+# Beyond this the discrete model is slow (its Hessian is dense) and needless: its error falls
+# as 1/N^2, to ~1e-6 L at 512 segments under a large tip load.
+MAX_SEGMENTS = 512
 
 
 @dataclass(frozen=True)

@@ -91,6 +91,9 @@ class Moment:
         )
 
     def check(self, chain):
+        if self.frame == "base":
+            raise LoadError("a moment on 'base' acts on the fixed ground and moves nothing; "
+                            "name the element whose body it loads (the body after that frame)")
         if self.frame not in chain.frame_names:
             raise LoadError(
                 f"moment on {self.frame!r}: no such frame; frames are "
@@ -138,6 +141,14 @@ class Tendon:
                     f"tendon route point {name!r}: no such point; points are "
                     f"{', '.join(chain.point_names) or '(none)'}"
                 )
+        # A segment of zero length has no direction: its pull (and stiffness) is undefined.
+        _, points, _ = chain.model().evaluate(chain.rest(), chain.parameters())
+        tol = 1e-12 * chain.characteristic_length()
+        for a, b in zip(self.route, self.route[1:]):
+            if abs(points[a].x - points[b].x) + abs(points[a].y - points[b].y) <= tol:
+                raise LoadError(f"tendon route points {a!r} and {b!r} coincide in the "
+                                "unloaded mechanism, so that segment has no direction; move "
+                                "one of the guides")
 
     def values(self):
         return np.array([self.tension])

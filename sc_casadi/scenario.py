@@ -464,7 +464,7 @@ def _schema_error(err, doc):
                    f"joined by '.' and list positions in brackets, e.g. "
                    f"model.chain[2].flexure.n or analyses[0].equilibrium.initial.beam")
         else:
-            msg = (f"the name {inst!r} is not allowed: use letters, digits, '_' and '-' only "
+            msg = (f"the name {inst!r} is not allowed: use ASCII letters, digits, '_' and '-' only "
                    f"(at most 64, not starting with '-')")
         return doc.error(path, msg), 2
     if kind == "maxLength" and "propertyNames" in err.relative_schema_path:

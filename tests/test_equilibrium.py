@@ -12,6 +12,7 @@ from scipy.optimize import brentq
 from sc_casadi import (
     Chain,
     EquilibriumProblem,
+    Flexure,
     Force,
     Link,
     LoadError,
@@ -206,3 +207,29 @@ def test_initial_guess_selects_another_stable_branch():
 def test_meaningless_input_is_refused_before_any_solve(make, error, fragment):
     with pytest.raises(error, match=fragment):
         make()
+
+
+def test_a_moment_on_the_fixed_base_is_refused():
+    with pytest.raises(LoadError, match="fixed ground"):
+        solve_equilibrium(cantilever(), [Moment("base", 1.0)])
+
+
+def test_tendon_guides_that_coincide_at_rest_are_refused():
+    chain = Chain([Pin("p", stiffness=1.0), Link("l", 1.0)],
+                  points={"a": Point("base", (1.0, 0.0)), "b": Point("l", (0.0, 0.0))})
+    with pytest.raises(LoadError, match="coincide in the unloaded mechanism"):
+        solve_equilibrium(chain, [Tendon(1.0, ("a", "b"))])
+
+
+def test_a_run_of_jumps_is_one_event_not_thousands():
+    chain = Chain([Flexure("f", 1.0, 1.0, n=3), Pin("p", stiffness=1.0), Link("l", 1.0)],
+                  points={"t": Point("l", (0.0, 0.0))})
+    res = solve_equilibrium(chain, [Moment("l", 1e3)])
+    assert not res.converged and "more than 2000 steps" in res.message
+    assert len(res.events) <= 3 and "consecutive minimum load steps" in res.events[-1]
+
+
+def test_a_null_minimum_eigenvalue_says_why():
+    entry = solve_equilibrium(Chain([Link("a", 1.0)]), []).as_dict()
+    assert entry["min_eigenvalue"] is None
+    assert entry["null_reasons"]["min_eigenvalue"] == "the chain has no joint coordinates"

@@ -166,7 +166,7 @@ flexure-quadrature-nodes.yaml:
   line: 4
 flexure-segments-zero.yaml:
   exit: 2
-  fragment: must be from 1 to 4096
+  fragment: must be from 1 to 512
   path: model.chain[0].flexure.segments
   line: 4
 flexure-unknown-model.yaml:
