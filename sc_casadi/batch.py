@@ -184,7 +184,8 @@ class BatchResult:
         ``fallback`` marks cases the compiled Newton path did not pass and IPOPT solved.
     relative_gradient_norm, min_pivot : ndarray, shape (cases,)
         The verification numbers: ``max |g_i| / d_i`` (rad) and the smallest pivot of
-        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own elastic stiffness).
+        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own elastic stiffness; for fallback
+        cases its smallest eigenvalue).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
     """
@@ -315,11 +316,18 @@ class BatchSolver:
                     path.advance(factors[i])
                 r = path.result(factors[i])
                 q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
-                grad[i], pivot[i] = r.solver.relative_gradient_norm, r.min_eigenvalue / self.scale
+                grad[i], pivot[i] = self._measured(r, values[i])
             fallback[first:] = True
         elif fallback.any():
             for i in np.flatnonzero(fallback):
                 r = solve_equilibrium(self.chain, with_values(self.loads, values[i]))
                 q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
-                grad[i], pivot[i] = r.solver.relative_gradient_norm, r.min_eigenvalue / self.scale
+                grad[i], pivot[i] = self._measured(r, values[i])
         return BatchResult(self.chain, q, converged, stable, fallback, grad, pivot, self.backend)
+
+    def _measured(self, result, values):
+        """A fallback case's verification numbers on the kernel's yardstick: the relative
+        gradient and the smallest eigenvalue of D^-1/2 K D^-1/2 (where the kernel reports
+        its smallest LDL pivot: the same sign, the same scale)."""
+        check = self.problem.verify(result.q_vector, self.p, values, self.scale)
+        return check.relative, check.margin

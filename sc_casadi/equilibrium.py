@@ -279,18 +279,12 @@ class EquilibriumProblem(CachedProblem):
         ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
         stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
         """
-        g = np.array(self.gradient(q, p, lv)).ravel()
-        k = np.array(self.hessian(q, p, lv))
-        d = np.array(self.weights(q, p, scale)[1]).ravel()
-        nan = np.full(g.size, np.nan)
-        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
-            # Loads or dimensions beyond floating point: nothing here can be verified.
-            return Verification(math.inf, math.inf, False, False, nan, None)
-        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
-        rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
+        m = self._measures(q, p, lv, scale)
+        if m is None:  # loads or dimensions beyond floating point: nothing can be verified
+            return _UNVERIFIABLE
+        g, gnorm, rel, k, d = m
         if not g.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
-        k = 0.5 * (k + k.T)
         s = 1.0 / np.sqrt(d)
         ks = k * s[:, None] * s[None, :]
         if not eigenvalues and _definite(ks, EIGEN_TOL):
@@ -299,37 +293,47 @@ class EquilibriumProblem(CachedProblem):
             mu, u = np.linalg.eigh(ks)
             w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
-            return Verification(math.inf, math.inf, False, False, nan, None)
+            return _UNVERIFIABLE
         stable = bool(mu[0] > -EIGEN_TOL)
         neutral = bool(abs(mu[0]) <= EIGEN_TOL)
-        return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0])
+        return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0],
+                            float(mu[0]))
 
     def check(self, q, p, lv, scale):
-        """Verification: ``(gradient_norm, relative, eigenvalues ascending, eigenvectors)``."""
+        """``(gradient_norm, relative, eigenvalues of K ascending, eigenvectors)``; the
+        relative gradient per coordinate, as in :meth:`verify`."""
+        m = self._measures(q, p, lv, scale)
+        if m is None:
+            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        _, gnorm, rel, k, _ = m
+        if not k.size:
+            return gnorm, rel, np.zeros(0), np.zeros((0, 0))
+        try:
+            w, vec = np.linalg.eigh(k)
+        except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        return gnorm, rel, w, vec
+
+    def _measures(self, q, p, lv, scale):
+        """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""
         g = np.array(self.gradient(q, p, lv)).ravel()
-        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
         k = np.array(self.hessian(q, p, lv))
         if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
-            # Loads or dimensions beyond floating point: nothing here can be verified.
-            return math.inf, math.inf, np.full(k.shape[0], np.nan), np.zeros_like(k)
-        if k.size:
-            k = 0.5 * (k + k.T)
-            try:
-                w, vec = np.linalg.eigh(k)
-            except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
-                return math.inf, math.inf, np.full(k.shape[0], np.nan), np.zeros_like(k)
-        else:
-            w, vec = np.zeros(0), np.zeros((0, 0))
-        return gnorm, gnorm / scale, w, vec
+            return None
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
+        rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
+        return g, gnorm, rel, 0.5 * (k + k.T), d
 
 
 @dataclass(frozen=True)
 class Verification:
     """The post-solve checks of one configuration.
 
-    ``eigenvalues`` are those of the tangent stiffness where they were computed (empty for
-    the sparse formulation, which tests definiteness by a Cholesky factorisation instead);
-    ``mode`` is the most unstable direction when one is known.
+    ``eigenvalues`` are those of the tangent stiffness where they were computed (empty when
+    definiteness was decided by a Cholesky factorisation instead); ``mode`` is the most
+    unstable direction when one is known; ``margin`` the smallest eigenvalue of
+    ``D^-1/2 K D^-1/2`` (each coordinate's elastic stiffness ``d_i``) where computed.
     """
 
     gradient_norm: float
@@ -338,6 +342,10 @@ class Verification:
     neutral: bool
     eigenvalues: np.ndarray
     mode: np.ndarray | None
+    margin: float = math.nan  # smallest eigenvalue of D^-1/2 K D^-1/2, where computed
+
+
+_UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
 
 
 def _definite(a, margin):

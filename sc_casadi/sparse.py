@@ -97,8 +97,8 @@ class SparseEquilibriumProblem(CachedProblem):
         # diagonal and cheap (the yardstick of the checks, as in the nested formulation).
         scale_sym = ca.SX.sym("scale")
         d = coordinate_stiffness(ca.diag(ca.hessian(model.energy, model.q)[0]), scale_sym)
-        self.weights = ca.Function("coordinate_weights", [model.q, p, scale_sym], [d, d],
-                                   ["q", "p", "scale"], ["w", "d"])
+        self.weights = ca.Function("coordinate_weights", [model.q, p, scale_sym],
+                                   [ca.sqrt(d / scale_sym), d], ["q", "p", "scale"], ["w", "d"])
         self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
                                     ["grad"])
 
@@ -227,7 +227,7 @@ class SparseEquilibriumProblem(CachedProblem):
             mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
             stable, neutral = bool(mu[0] > -EIGEN_TOL), bool(abs(mu[0]) <= EIGEN_TOL)
             return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
-                                None if stable else s * u[:, 0])
+                                None if stable else s * u[:, 0], float(mu[0]))
         gram = (jac.T @ jac).tocsc()
         shift = np.zeros(self.nz)
         shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
