@@ -138,6 +138,10 @@ class Chain:
     def point_names(self):
         return tuple(self.points)
 
+    def proximal_frames(self):
+        """The frame each element starts from, in element order."""
+        return self.frame_names[:-1]
+
     @property
     def joints(self):
         """The elements that carry generalized coordinates."""
@@ -243,7 +247,7 @@ def compose(a, b):
 
 
 class ChainModel:
-    """The symbolic model of one chain structure.
+    r"""The symbolic model of one chain structure.
 
     Attributes
     ----------
@@ -253,6 +257,9 @@ class ChainModel:
         World poses ``(x, y, angle)`` of every frame and point.
     energy : casadi.SX
         Total elastic energy.
+    mass, first_moment : casadi.SX
+        Total mass and its world first moment :math:`(\sum m x_c, \sum m y_c)`, the lever of
+        :class:`~sc_casadi.loads.Gravity`.
     kinematics : casadi.Function
         ``kinematics(q, p) -> (frames 3 x n_frames, points 3 x n_points, energy)``.
     """
@@ -264,39 +271,13 @@ class ChainModel:
         self.nq = chain.nq
         self.q = ca.SX.sym("q", chain.nq)
         self.p = ca.SX.sym("p", chain.parameters().size)
-        p, q = self.p, self.q
-        pose = (p[0], p[1], p[2])
-        self.frames = {"base": pose}
-        energy = 0
-        ip, iq = 3, 0
-        for e in chain.elements:
-            pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
-            ip, iq = ip + e.n_parameters, iq + e.nq
-            pose = compose(pose, e.transform(qe, pe))
-            self.frames[e.name] = pose
-            energy = energy + e.energy(qe, pe)
+        p = self.p
+        self.frames = {"base": (p[0], p[1], p[2])}
+        serial = build_serial(chain, "base", self.q, p, 0, 3, self.frames)
+        self.energy, self.mass, self.first_moment = serial.energy, serial.mass, serial.moment
         self.points = {}
-        for name, pt in chain.points.items():
-            f = self.frames[pt.frame]
-            local = (p[ip], p[ip + 1], 0.0)
-            ip += 2
-            self.points[name] = compose(f, local)
-        self.energy = energy
-
-        def stack(poses, names):
-            if not names:
-                return ca.SX(3, 0)
-            return ca.horzcat(*[ca.vertcat(*poses[n]) for n in names])
-
-        self.kinematics = ca.Function(
-            "kinematics",
-            [self.q, self.p],
-            [stack(self.frames, self.frame_names), stack(self.points, self.point_names),
-             self.energy],
-            ["q", "p"],
-            ["frames", "points", "energy"],
-        )
-
+        build_points(chain.points, p, serial.ip, self.frames, self.points)
+        self.kinematics = kinematics_function(self)
     def evaluate(self, qvec, pvec):
         """Numeric world poses: ``({frame: Pose}, {point: Pose}, energy)``."""
         fr, pt, en = self.kinematics(qvec, pvec)
@@ -304,6 +285,68 @@ class ChainModel:
         frames = {n: Pose(*map(float, fr[:, i])) for i, n in enumerate(self.frame_names)}
         points = {n: Pose(*map(float, pt[:, i])) for i, n in enumerate(self.point_names)}
         return frames, points, float(en)
+
+
+@dataclass
+class Serial:
+    """What :func:`build_serial` adds up along one serial chain."""
+
+    energy: object
+    mass: object
+    moment: tuple
+    iq: int
+    ip: int
+
+
+def build_serial(chain, base, q, p, iq, ip, frames):
+    r"""Add the world poses of ``chain``'s element frames to ``frames`` (a dict).
+
+    The chain starts at the frame named ``base`` (already in ``frames``); its elements read
+    coordinates from ``q[iq:]`` and parameters from ``p[ip:]``. Returns the elastic energy,
+    the mass and its world first moment :math:`\sum m_i c_i` (gravity's lever), and where
+    ``q`` and ``p`` continue.
+    """
+    pose = frames[base]
+    energy = mass = 0
+    mx = my = 0
+    for e in chain.elements:
+        pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+        ip, iq = ip + e.n_parameters, iq + e.nq
+        m, sx, sy = e.first_moment(qe, pe)
+        c, s = ca.cos(pose[2]), ca.sin(pose[2])
+        mass = mass + m
+        mx = mx + m * pose[0] + c * sx - s * sy
+        my = my + m * pose[1] + s * sx + c * sy
+        pose = compose(pose, e.transform(qe, pe))
+        frames[e.name] = pose
+        energy = energy + e.energy(qe, pe)
+    return Serial(energy, mass, (mx, my), iq, ip)
+
+
+def build_points(points, p, ip, frames, out):
+    """World poses of named points (their local ``at`` read from ``p[ip:]``) into ``out``."""
+    for name, pt in points.items():
+        out[name] = compose(frames[pt.frame], (p[ip], p[ip + 1], 0.0))
+        ip += 2
+    return ip
+
+
+def kinematics_function(model):
+    """The named Function ``kinematics(q, p) -> (frames, points, energy)`` of a model."""
+
+    def stack(poses, names):
+        if not names:
+            return ca.SX(3, 0)
+        return ca.horzcat(*[ca.vertcat(*poses[n]) for n in names])
+
+    return ca.Function(
+        "kinematics",
+        [model.q, model.p],
+        [stack(model.frames, model.frame_names), stack(model.points, model.point_names),
+         model.energy],
+        ["q", "p"],
+        ["frames", "points", "energy"],
+    )
 
 
 # Symbolic models by chain structure: one graph serves every chain of the same shape.

@@ -42,7 +42,7 @@ import numpy as np
 
 from .basis import angle_basis, default_quadrature_nodes, energy_weights, gauss_legendre
 from .errors import ModelError
-from .validation import check_count, check_positive
+from .validation import check_count, check_nonnegative, check_positive
 
 __all__ = ["Flexure", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
 
@@ -77,6 +77,8 @@ class Flexure:
     quadrature_nodes : int, optional
         Gauss nodes of the smooth-curvature tip integrals; default
         :func:`sc_casadi.basis.default_quadrature_nodes`.
+    mass_per_length : float, default 0
+        Mass per unit length, for self weight under :class:`~sc_casadi.loads.Gravity`.
     """
 
     name: str
@@ -86,10 +88,12 @@ class Flexure:
     model: str = "smooth_curvature"
     segments: int = 16
     quadrature_nodes: int | None = None
+    mass_per_length: float = 0.0
 
     def __post_init__(self):
         where = f"flexure {self.name!r}"
         check_positive(self.length, f"{where}: length")
+        check_nonnegative(self.mass_per_length, f"{where}: mass_per_length")
         check_positive(self.EI, f"{where}: EI")
         if self.model not in FLEXURE_MODELS:
             raise ModelError(
@@ -128,10 +132,11 @@ class Flexure:
         return ("flexure", self.model, self.nq, detail[self.model])
 
     def parameters(self):
-        """Numeric parameters, in the order :meth:`transform` reads them: ``[L, EI]``."""
-        return np.array([self.length, self.EI], dtype=float)
+        """Numeric parameters, in the order :meth:`transform` reads them:
+        ``[L, EI, mass per length]``."""
+        return np.array([self.length, self.EI, self.mass_per_length], dtype=float)
 
-    n_parameters = 2
+    n_parameters = 3
 
     def rest(self):
         """Generalized coordinates of the unloaded flexure (straight)."""
@@ -164,6 +169,36 @@ class Flexure:
         if self.model == "discrete":
             return ei * self.segments / (2 * length) * ca.sumsqr(q)
         return PRBM_GAMMA * PRBM_K_THETA * ei / (2 * length) * q[0] ** 2
+
+    def first_moment(self, q, p):
+        r"""``(mass, S_x, S_y)``: mass and first moment of mass in the proximal frame.
+
+        Self weight needs :math:`\rho\int_0^L r(s)\,ds`; swapping the order of the double
+        integral :math:`r(s) = \int_0^s e(\varphi(t))\,dt` gives the single integral
+        :math:`\rho\int_0^L (L - t)\, e(\varphi(t))\,dt`, on the tip's Gauss rule.
+        """
+        length, rho = p[0], p[2]
+        if self.model == "smooth_curvature":
+            nodes, weights = gauss_legendre(self.nodes)
+            phi = ca.mtimes(ca.DM(angle_basis(self.n, nodes)), q)
+            w = ca.DM(weights * (1.0 - nodes)).T
+            lever = rho * length**2 / 4
+            return (rho * length, lever * ca.mtimes(w, ca.cos(phi)),
+                    lever * ca.mtimes(w, ca.sin(phi)))
+        if self.model == "discrete":
+            h = length / self.segments
+            pieces = [(h / 2, 0.0)] + [(h, a) for a in ca.vertsplit(ca.cumsum(q))[:-1]]
+            pieces.append((h / 2, ca.sum1(q)))
+        else:
+            arm = PRBM_GAMMA * length
+            pieces = [(length - arm, 0.0), (arm, q[0])]
+        # Rigid pieces: each one's mass at its middle.
+        sx = sy = x = y = 0.0
+        for size, angle in pieces:
+            c, s = ca.cos(angle), ca.sin(angle)
+            sx, sy = sx + rho * size * (x + size / 2 * c), sy + rho * size * (y + size / 2 * s)
+            x, y = x + size * c, y + size * s
+        return rho * length, sx, sy
 
     def shape(self, q, num=101):
         """Sampled centre line in the proximal frame: arrays ``x, y`` (numeric ``q``)."""

@@ -20,32 +20,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import check_finite, check_positive
+from .errors import ModelError
+from .validation import check_finite, check_nonnegative, check_positive
 
 __all__ = ["Link", "Pin"]
 
 
 @dataclass(frozen=True)
 class Link:
-    """A rigid link of ``length`` along its local x axis, turning by ``angle_deg`` at its end."""
+    """A rigid link of ``length`` along its local x axis, turning by ``angle_deg`` at its end.
+
+    ``mass`` sits at ``com`` (local coordinates of the link's proximal frame, default the
+    middle ``(length / 2, 0)``); it matters only under :class:`~sc_casadi.loads.Gravity`.
+    """
 
     name: str
     length: float
     angle_deg: float = 0.0
+    mass: float = 0.0
+    com: tuple | None = None
 
     def __post_init__(self):
         check_positive(self.length, f"link {self.name!r}: length")
         check_finite(self.angle_deg, f"link {self.name!r}: angle_deg")
+        check_nonnegative(self.mass, f"link {self.name!r}: mass")
+        if self.com is not None:
+            if len(self.com) != 2:
+                raise ModelError(f"link {self.name!r}: com needs two coordinates [x, y]")
+            object.__setattr__(self, "com", tuple(
+                check_finite(v, f"link {self.name!r}: com") for v in self.com))
 
     kind = "link"
     nq = 0
-    n_parameters = 2
+    n_parameters = 5
 
     def structure(self):
         return ("link",)
 
     def parameters(self):
-        return np.array([self.length, math.radians(self.angle_deg)])
+        com = self.com if self.com is not None else (self.length / 2, 0.0)
+        return np.array([self.length, math.radians(self.angle_deg), self.mass, *com])
 
     def rest(self):
         return np.zeros(0)
@@ -55,6 +69,10 @@ class Link:
 
     def energy(self, q, p):
         return 0.0
+
+    def first_moment(self, q, p):
+        """``(mass, m x_c, m y_c)`` in the proximal frame (gravity's lever)."""
+        return p[2], p[2] * p[3], p[2] * p[4]
 
     def shape(self, q, num=2):
         return np.array([0.0, self.length]), np.zeros(2)
@@ -69,11 +87,7 @@ class Pin:
     rest_angle_deg: float = 0.0
 
     def __post_init__(self):
-        k = check_finite(self.stiffness, f"pin {self.name!r}: stiffness")
-        if k < 0:
-            from .errors import ModelError
-
-            raise ModelError(f"pin {self.name!r}: stiffness must be >= 0, got {k!r}")
+        check_nonnegative(self.stiffness, f"pin {self.name!r}: stiffness")
         check_finite(self.rest_angle_deg, f"pin {self.name!r}: rest_angle_deg")
 
     kind = "pin"
@@ -94,6 +108,9 @@ class Pin:
 
     def energy(self, q, p):
         return 0.5 * p[0] * (q[0] - p[1]) ** 2
+
+    def first_moment(self, q, p):
+        return 0.0, 0.0, 0.0
 
     def shape(self, q, num=2):
         return np.zeros(1), np.zeros(1)

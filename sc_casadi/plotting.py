@@ -57,12 +57,12 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
     """Draw ``chain`` at coordinates ``qvec`` on ``ax``; return its frames and points."""
     frames, points = _configuration(chain, qvec)
     split = chain.split(qvec)
-    names = chain.frame_names
+    proximal = chain.proximal_frames()
     style = {"color": "0.55", "ls": "--", "lw": 1.2} if rest else \
         {"color": color, "lw": lw, "alpha": alpha}
     first = True
     for k, e in enumerate(chain.elements):
-        prox = frames[names[k]]
+        prox = frames[proximal[k]]
         if isinstance(e, Pin):
             ax.plot([prox.x], [prox.y], "o", ms=6, mfc="white", mec=style["color"],
                     alpha=alpha, zorder=4)

@@ -5,7 +5,8 @@ import numbers
 
 from .errors import ModelError
 
-__all__ = ["check_positive", "check_finite", "check_count", "check_name", "MAGNITUDE"]
+__all__ = ["check_positive", "check_nonnegative", "check_finite", "check_count", "check_name",
+           "MAGNITUDE"]
 
 # The model forms products like EI/L, P L^2/EI and L^3: inputs beyond this magnitude (or
 # positive ones below its inverse) overflow or underflow them, so they are refused.
@@ -32,6 +33,14 @@ def check_positive(value, what, error=ModelError):
     if value < 1.0 / MAGNITUDE:
         raise error(f"{what} is {value!r}, below the {1.0 / MAGNITUDE:g} the model can "
                     "compute with; rescale the units")
+    return value
+
+
+def check_nonnegative(value, what, error=ModelError):
+    """A finite value >= 0 (a mass, a spring constant that may be zero)."""
+    value = check_finite(value, what, error)
+    if value < 0.0:
+        raise error(f"{what} must be >= 0, got {value!r}")
     return value
 
 
