@@ -36,7 +36,7 @@ from .flexure import Flexure
 from .links import Link, Pin
 from .validation import check_finite, check_name
 
-__all__ = ["Pose", "Point", "Chain", "ChainModel"]
+__all__ = ["Pose", "Point", "Chain", "ChainModel", "Assembly"]
 
 
 @dataclass(frozen=True)
@@ -78,69 +78,13 @@ class Point:
 ELEMENT_TYPES = (Flexure, Link, Pin)
 
 
-@dataclass(frozen=True)
-class Chain:
-    """A serial chain from a base pose: the immutable description of a mechanism.
-
-    Parameters
-    ----------
-    elements : sequence of Flexure, Link, Pin
-        Base to tip. Each element's ``name`` names the frame at its far end.
-    points : mapping of str to Point, optional
-        Named points, each fixed in one frame (``"base"`` or an element name).
-    base : Pose, optional
-        Pose of the base frame in the world; default origin, along +x.
-    """
-
-    elements: tuple
-    points: Mapping = field(default_factory=dict)
-    base: Pose = Pose()
-
-    def __post_init__(self):
-        elements = tuple(self.elements)
-        if not elements:
-            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
-        seen = {"base"}
-        for i, e in enumerate(elements):
-            if not isinstance(e, ELEMENT_TYPES):
-                raise ModelError(
-                    f"chain element {i} is a {type(e).__name__}; use Flexure, Link or Pin"
-                )
-            check_name(e.name, f"chain element {i}: name")
-            if e.name in seen:
-                raise ModelError(
-                    f"chain element {i}: the name {e.name!r} is used twice; frame names are unique"
-                )
-            seen.add(e.name)
-        points = dict(self.points)
-        for pname, pt in points.items():
-            check_name(pname, "point name")
-            if not isinstance(pt, Point):
-                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
-            if pt.frame not in seen:
-                raise ModelError(
-                    f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
-                    f"frames are {', '.join(sorted(seen))}"
-                )
-        if not isinstance(self.base, Pose):
-            raise ModelError("base must be a Pose")
-        for key in ("x", "y", "angle"):
-            check_finite(getattr(self.base, key), f"base.{key}")
-        object.__setattr__(self, "elements", elements)
-        object.__setattr__(self, "points", MappingProxyType(points))
-
-    # -- names and coordinates ----------------------------------------------------------
-    @property
-    def frame_names(self):
-        return ("base",) + tuple(e.name for e in self.elements)
+class Assembly:
+    """Names and stacked coordinates shared by :class:`Chain` and
+    :class:`~sc_casadi.mechanism.Mechanism` (both have ``elements`` and ``points``)."""
 
     @property
     def point_names(self):
         return tuple(self.points)
-
-    def proximal_frames(self):
-        """The frame each element starts from, in element order."""
-        return self.frame_names[:-1]
 
     @property
     def joints(self):
@@ -202,6 +146,88 @@ class Chain:
             q[s] = values
         return q
 
+    def stiffness_scale(self):
+        """A characteristic stiffness (energy per rad^2) used to scale the solver's objective."""
+        scale = 0.0
+        for e in self.elements:
+            if isinstance(e, Flexure):
+                scale += e.EI / e.length
+            elif isinstance(e, Pin):
+                scale += e.stiffness
+        return scale if scale > 0 else 1.0
+
+    def characteristic_length(self):
+        """Sum of the element lengths (pins count zero); 1 if the chain has none."""
+        total = sum(getattr(e, "length", 0.0) for e in self.elements)
+        return total if total > 0 else 1.0
+
+    def model(self):
+        """The compiled symbolic model of this structure (cached: one graph per shape)."""
+        key = self.structure()
+        if key not in _MODELS:
+            _MODELS[key] = self._model_class()(self)
+        return _MODELS[key]
+
+
+@dataclass(frozen=True)
+class Chain(Assembly):
+    """A serial chain from a base pose: the immutable description of a mechanism.
+
+    Parameters
+    ----------
+    elements : sequence of Flexure, Link, Pin
+        Base to tip. Each element's ``name`` names the frame at its far end.
+    points : mapping of str to Point, optional
+        Named points, each fixed in one frame (``"base"`` or an element name).
+    base : Pose, optional
+        Pose of the base frame in the world; default origin, along +x.
+    """
+
+    elements: tuple
+    points: Mapping = field(default_factory=dict)
+    base: Pose = Pose()
+
+    def __post_init__(self):
+        elements = tuple(self.elements)
+        if not elements:
+            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
+        seen = {"base"}
+        for i, e in enumerate(elements):
+            if not isinstance(e, ELEMENT_TYPES):
+                raise ModelError(
+                    f"chain element {i} is a {type(e).__name__}; use Flexure, Link or Pin"
+                )
+            check_name(e.name, f"chain element {i}: name")
+            if e.name in seen:
+                raise ModelError(
+                    f"chain element {i}: the name {e.name!r} is used twice; frame names are unique"
+                )
+            seen.add(e.name)
+        points = dict(self.points)
+        for pname, pt in points.items():
+            check_name(pname, "point name")
+            if not isinstance(pt, Point):
+                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
+            if pt.frame not in seen:
+                raise ModelError(
+                    f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
+                    f"frames are {', '.join(sorted(seen))}"
+                )
+        if not isinstance(self.base, Pose):
+            raise ModelError("base must be a Pose")
+        for key in ("x", "y", "angle"):
+            check_finite(getattr(self.base, key), f"base.{key}")
+        object.__setattr__(self, "elements", elements)
+        object.__setattr__(self, "points", MappingProxyType(points))
+
+    @property
+    def frame_names(self):
+        return ("base",) + tuple(e.name for e in self.elements)
+
+    def proximal_frames(self):
+        """The frame each element starts from, in element order."""
+        return self.frame_names[:-1]
+
     # -- parameters and structure ---------------------------------------------------------
     def structure(self):
         """Hashable key of everything that shapes the symbolic graph."""
@@ -217,27 +243,8 @@ class Chain:
         parts += [np.asarray(pt.at, dtype=float) for pt in self.points.values()]
         return np.concatenate(parts)
 
-    def model(self):
-        """The compiled symbolic model of this chain's structure (cached)."""
-        key = self.structure()
-        if key not in _MODELS:
-            _MODELS[key] = ChainModel(self)
-        return _MODELS[key]
-
-    def stiffness_scale(self):
-        """A characteristic stiffness (energy per rad^2) used to scale the solver's objective."""
-        scale = 0.0
-        for e in self.elements:
-            if isinstance(e, Flexure):
-                scale += e.EI / e.length
-            elif isinstance(e, Pin):
-                scale += e.stiffness
-        return scale if scale > 0 else 1.0
-
-    def characteristic_length(self):
-        """Sum of the element lengths (pins count zero); 1 if the chain has none."""
-        total = sum(getattr(e, "length", 0.0) for e in self.elements)
-        return total if total > 0 else 1.0
+    def _model_class(self):
+        return ChainModel
 
 
 def compose(a, b):

@@ -61,6 +61,9 @@ DEFAULT_IPOPT_OPTIONS = {
 # Verification thresholds, per coordinate: the gradient divided by the coordinate's own
 # elastic stiffness (rad), and eigenvalues of K relative to the elastic diagonal.
 GRADIENT_TOL = 1e-7
+# Largest constraint violation of a converged constrained answer (fraction of the
+# mechanism's length for positions, rad for angles).
+FEASIBILITY_TOL = 1e-8
 EIGEN_TOL = 1e-9
 # A load step whose frames move more than this (rad, or fraction of the chain length)
 # is retried with a smaller step: it may have jumped to another branch.
@@ -130,6 +133,11 @@ class EquilibriumResult:
         Notes on the path: snap-throughs, saddles left along a mode, step cuts.
     message : str
         Empty when all is well; otherwise why the answer is not to be trusted.
+    reactions : mapping of str to dict
+        Per constraint of a :class:`~sc_casadi.mechanism.Mechanism`, the force it applies,
+        from IPOPT's multipliers (see :mod:`sc_casadi.constrained`); empty without
+        constraints. For a constrained equilibrium ``eigenvalues`` are those of the Hessian
+        of the Lagrangian on the constraints' null space.
     """
 
     chain: object = field(repr=False)
@@ -147,6 +155,7 @@ class EquilibriumResult:
     solver: SolverReport
     events: tuple = ()
     message: str = ""
+    reactions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def min_eigenvalue(self):
@@ -169,6 +178,8 @@ class EquilibriumResult:
             "events": list(self.events),
             "message": self.message,
         }
+        if self.reactions:
+            out["reactions"] = {k: dict(v) for k, v in self.reactions.items()}
         if not self.eigenvalues.size:
             why = ("the chain has no joint coordinates" if not self.q_vector.size else
                    "the tangent stiffness could not be evaluated")
@@ -240,9 +251,13 @@ class EquilibriumProblem(CachedProblem):
         w = ca.sqrt(d / scale)
         self.weights = ca.Function("coordinate_weights", [q, p, scale], [w, d],
                                    ["q", "p", "scale"], ["w", "d"])
-        x = ca.SX.sym("x", chain.nq)
-        v_x = ca.substitute(v, q, x / w)
-        self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale), "f": v_x / scale}
+        # The weights enter as parameters, taken at the start point: a spring's stiffness
+        # varies with q, and the NLP must be a function of x alone.
+        x, wp = ca.SX.sym("x", chain.nq), ca.SX.sym("w", chain.nq)
+        self._x_to_q = x / wp
+        v_x = ca.substitute(v, q, self._x_to_q)
+        self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale, wp), "f": v_x / scale}
+        self._v, self._lv = v, lv
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
@@ -259,13 +274,30 @@ class EquilibriumProblem(CachedProblem):
     # -- one solve ---------------------------------------------------------------------
     def minimise(self, q0, p, lv, scale):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
+        q0 = np.asarray(q0, dtype=float)
         w = np.array(self.weights(q0, p, scale)[0]).ravel()
-        sol = self.solver(x0=np.asarray(q0, dtype=float) * w,
-                          p=np.concatenate([p, lv, [scale]]))
+        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w]),
+                          **self._bounds())
         stats = self.solver.stats()
         q = np.array(sol["x"]).ravel() / w
         ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
+        self._solved(q, sol, scale)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
+
+    def _bounds(self):
+        """Constraint bounds of the NLP (none here; see the constrained problem)."""
+        return {}
+
+    def _solved(self, q, sol, scale):
+        """Hook after each solve (the constrained problem keeps its multipliers)."""
+
+    def reactions(self, q, p, lv, scale):
+        """Constraint forces at ``q`` (none without constraints)."""
+        return {}
+
+    def projection(self, q, p, lv, scale):
+        """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
+        return np.array(self.hessian(q, p, lv), dtype=float), None
 
     def verify(self, q, p, lv, scale, eigenvalues=True):
         """The post-solve checks (:class:`Verification`), per coordinate.
@@ -343,6 +375,9 @@ class Verification:
     eigenvalues: np.ndarray
     mode: np.ndarray | None
     margin: float = math.nan  # smallest eigenvalue of D^-1/2 K D^-1/2, where computed
+    violation: float = 0.0  # largest constraint violation (fraction of length, or rad)
+    note: str = ""  # what else the constrained checks found wrong
+    warning: str = ""  # a doubt that does not void the answer (becomes an event)
 
 
 _UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
@@ -381,7 +416,10 @@ SPARSE_ABOVE_NQ = 64
 def is_long(chain):
     """Whether ``formulation="auto"`` takes the sparse formulation for ``chain``: many
     elements, or many coordinates spread over several joints (one joint's own Hessian is
-    dense in either formulation, so a single finely divided flexure stays nested)."""
+    dense in either formulation, so a single finely divided flexure stays nested). Only
+    serial chains have a sparse formulation."""
+    if getattr(chain, "constraints", None) is not None:  # a Mechanism
+        return False
     return len(chain.elements) > SPARSE_ABOVE or (chain.nq > SPARSE_ABOVE_NQ
                                                   and len(chain.joints) > 1)
 
@@ -391,12 +429,23 @@ def problem_for(chain, loads, options=None, formulation="auto"):
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
+    gravity = any(getattr(load, "kind", "") == "gravity" for load in loads)
     if formulation == "auto":
-        formulation = "sparse" if is_long(chain) else "nested"
+        formulation = "sparse" if is_long(chain) and not gravity else "nested"
     if formulation == "sparse":
+        if getattr(chain, "constraints", None) is not None:
+            raise ModelError("the sparse formulation takes a serial Chain; a Mechanism (tree, "
+                             "springs, constraints) is solved nested: use formulation='auto'")
+        if gravity:
+            raise ModelError("the sparse formulation has no gravity yet; use "
+                             "formulation='nested' (or 'auto') with a Gravity load")
         from .sparse import SparseEquilibriumProblem
 
         return SparseEquilibriumProblem.of(chain, loads, options)
+    if getattr(chain, "constraints", None):
+        from .constrained import ConstrainedProblem
+
+        return ConstrainedProblem.of(chain, loads, options)
     return EquilibriumProblem.of(chain, loads, options)
 
 
@@ -656,10 +705,20 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
     elif failed is None and not converged:
         message = (f"the gradient, {rel:.3g} rad at the coordinates' own stiffness, exceeds "
                    f"{GRADIENT_TOL:g}: not an equilibrium")
+    elif failed is None and check.violation > FEASIBILITY_TOL:
+        converged = False
+        message = (f"the constraints are violated by {check.violation:.3g} (fraction of the "
+                   f"mechanism's length, or rad), above {FEASIBILITY_TOL:g}: the closures "
+                   "cannot all be met (an over-constrained or unassemblable loop?)")
+    elif failed is None and check.note:
+        converged = False
+        message = check.note
     stable = bool(converged and check.stable)
     if converged and not stable:
         message = "the equilibrium is unstable (a saddle): the Hessian has a negative eigenvalue"
-    elif converged and check.neutral:
+    if converged and check.warning:
+        events.append(check.warning)
+    if converged and stable and check.neutral:
         events.append("neutrally stable: the Hessian is singular (a free mechanism or a "
                       "critical point)")
     return EquilibriumResult(
@@ -678,4 +737,5 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
         solver=SolverReport(status, iterations, gnorm, rel, steps),
         events=tuple(events),
         message=message,
+        reactions=MappingProxyType(problem.reactions(q, p, lv, scale)),
     )

@@ -4,12 +4,15 @@ The total potential of a loaded chain is
 
 .. math::
 
-    V(q) = U(q) - \sum_i f_i \cdot p_i(q) - \sum_j M_j\, \theta_j(q) + \sum_t T_t\, \ell_t(q),
+    V(q) = U(q) - \sum_i f_i \cdot p_i(q) - \sum_j M_j\, \theta_j(q) + \sum_t T_t\, \ell_t(q)
+           - g \cdot \sum_b m_b\, c_b(q),
 
 with world-fixed forces :math:`f_i` at points :math:`p_i` (:class:`Force`), moments
 :math:`M_j` on the body that starts at frame :math:`j` (:class:`Moment`), and tendons of
 constant tension :math:`T_t` whose length :math:`\ell_t` runs straight between route points
-(:class:`Tendon`). Load values enter the compiled problem as parameters, scaled together by a
+(:class:`Tendon`), and gravity :math:`g` on every mass :math:`m_b` with centre
+:math:`c_b` (:class:`Gravity`: link masses, flexure self weight). Load values enter the
+compiled problem as parameters, scaled together by a
 load factor :math:`\lambda`.
 
 Examples
@@ -32,6 +35,7 @@ __all__ = [
     "Force",
     "Moment",
     "Tendon",
+    "Gravity",
     "load_structure",
     "load_values",
     "load_potential",
@@ -169,7 +173,41 @@ class Tendon:
         return v[0] * self.length(model)
 
 
-LOAD_TYPES = (Force, Moment, Tendon)
+@dataclass(frozen=True)
+class Gravity:
+    """A uniform gravity field ``g = (gx, gy)`` (acceleration, world frame) on every mass:
+    links with ``mass``, flexures with ``mass_per_length`` (self weight by quadrature)."""
+
+    g: tuple
+
+    kind = "gravity"
+    size = 2
+
+    def __post_init__(self):
+        if len(self.g) != 2:
+            raise LoadError("gravity g needs two components [gx, gy]")
+        object.__setattr__(self, "g", tuple(check_finite(v, "gravity g", LoadError)
+                                            for v in self.g))
+
+    def check(self, chain):
+        masses = [getattr(e, "mass", 0.0) + getattr(e, "mass_per_length", 0.0)
+                  for e in chain.elements]
+        if not any(m > 0 for m in masses):
+            raise LoadError("gravity acts on no mass: give links a mass (and com) or "
+                            "flexures a mass_per_length")
+
+    def values(self):
+        return np.array(self.g)
+
+    def structure(self):
+        return ("gravity",)
+
+    def potential(self, model, v):
+        sx, sy = model.first_moment
+        return -(v[0] * sx + v[1] * sy)
+
+
+LOAD_TYPES = (Force, Moment, Tendon, Gravity)
 
 
 def load_structure(loads):
@@ -202,6 +240,8 @@ def with_values(loads, values):
             out.append(Force(load.at, tuple(v)))
         elif isinstance(load, Moment):
             out.append(Moment(load.frame, v[0]))
+        elif isinstance(load, Gravity):
+            out.append(Gravity(tuple(v)))
         else:
             out.append(Tendon(v[0], load.route))
     return out
@@ -211,5 +251,6 @@ def check_loads(loads, chain):
     """Raise :class:`LoadError` if a load is not a load or names a missing point or frame."""
     for i, load in enumerate(loads):
         if not isinstance(load, LOAD_TYPES):
-            raise LoadError(f"load {i} is a {type(load).__name__}; use Force, Moment or Tendon")
+            raise LoadError(f"load {i} is a {type(load).__name__}; use Force, Moment, Tendon "
+                            "or Gravity")
         load.check(chain)

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .equilibrium import EIGEN_TOL, EquilibriumProblem
+from .equilibrium import EIGEN_TOL, problem_for
 from .errors import ModelError
 from .loads import load_values
 
@@ -82,6 +82,8 @@ class StiffnessResult:
         The point (or frame) the Cartesian quantities refer to.
     joint_stiffness : ndarray, shape (nq, nq)
         :math:`K = \nabla^2_q V` at the equilibrium (energy per rad^2 in the coordinates).
+        For a constrained mechanism, :math:`Z^T H Z`: the Hessian of the Lagrangian on an
+        orthonormal basis :math:`Z` of the constraints' null space (the motions they allow).
     eigenvalues : ndarray
         Eigenvalues of ``joint_stiffness``, ascending.
     cartesian_stiffness : ndarray, shape (3, 3), or None
@@ -228,12 +230,18 @@ def tangent_stiffness(result, at=None):
     elif not isinstance(at, str):
         raise ModelError(f"stiffness 'at' must be a point or frame name, got {at!r}")
     q = np.asarray(result.q_vector, dtype=float)
-    problem = EquilibriumProblem.of(chain, loads)
+    problem = problem_for(chain, loads, formulation="nested")
     lv = load_values(loads) * float(result.load_factor)
-    k = np.array(problem.hessian(q, chain.parameters(), lv), dtype=float).reshape(q.size, q.size)
+    scale = chain.stiffness_scale()
+    # A constrained equilibrium moves on the constraints' null space Z: K is then the
+    # Hessian of the Lagrangian there, and the compliance J Z (Z^T H Z)^-1 Z^T J^T.
+    k, z = problem.projection(q, chain.parameters(), lv, scale)
+    k = np.asarray(k, dtype=float).reshape(q.size, q.size)
     k = 0.5 * (k + k.T)
     jac = _jacobian_at(chain, q, at)
-    scale = chain.stiffness_scale()
+    if z is not None:
+        k = 0.5 * (z.T @ k @ z + (z.T @ k @ z).T)
+        jac = jac @ z
     if not (np.all(np.isfinite(k)) and np.all(np.isfinite(jac))):
         return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
                                "the tangent stiffness is not finite: the loads or dimensions "
