@@ -202,6 +202,10 @@ class CachedProblem:
             cls._cache[key] = cls(chain, loads, opts)
         return cls._cache[key]
 
+    def reactions(self, q, p, lv, scale):
+        """Constraint forces at ``q`` (none without constraints)."""
+        return {}
+
 
 class EquilibriumProblem(CachedProblem):
     """The compiled equilibrium problem of one chain structure under one load structure.
@@ -290,10 +294,6 @@ class EquilibriumProblem(CachedProblem):
 
     def _solved(self, q, sol, scale):
         """Hook after each solve (the constrained problem keeps its multipliers)."""
-
-    def reactions(self, q, p, lv, scale):
-        """Constraint forces at ``q`` (none without constraints)."""
-        return {}
 
     def projection(self, q, p, lv, scale):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
