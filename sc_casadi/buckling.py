@@ -65,6 +65,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .equilibrium import (
+    FEASIBILITY_TOL,
     GRADIENT_TOL,
     MAX_STEP_MOTION,
     EquilibriumProblem,
@@ -182,8 +183,15 @@ class _Linear:
         self.scale = chain.stiffness_scale()
         n = chain.nq
         _, kel, kl = self.problem.stiffness(self.q, self.p, self.v)
-        self.kel = _sym(np.array(kel, dtype=float).reshape(n, n))
-        self.kl = _sym(np.array(kl, dtype=float).reshape(n, n))
+        self.z = None
+        self._finish(np.array(kel, dtype=float).reshape(n, n),
+                     np.array(kl, dtype=float).reshape(n, n))
+
+    def _finish(self, kel, kl):
+        """Scale the pencil ``kel + lambda kl`` (in whatever coordinates it is given)."""
+        n = kel.shape[0]
+        self.n = n
+        self.kel, self.kl = _sym(kel), _sym(kl)
         w = np.linalg.eigvalsh(self.kel) if n else np.zeros(0)
         top = float(np.max(np.abs(w))) if n else 0.0
         self.free = bool(n and (top <= 0.0 or w[0] <= ELASTIC_SINGULAR_TOL * top))
@@ -202,6 +210,56 @@ class _Linear:
         g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
         g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
         return float(np.max(np.abs(g - g0))) / self.scale if g.size else 0.0
+
+    def mode(self, u):
+        """A mode of the pencil as joint coordinates."""
+        return u if self.z is None else self.z @ u
+
+
+class _ConstrainedLinear(_Linear):
+    r"""The pencil of a constrained mechanism at rest, on the constraints' null space.
+
+    At rest :math:`q_r` (which must meet the constraints) the multipliers are affine in the
+    load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
+    :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
+    orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
+    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`.
+    """
+
+    def __init__(self, chain, loads):
+        from .constrained import ConstrainedProblem, _null_space
+
+        self.chain, self.loads = chain, tuple(loads)
+        self.problem = problem = ConstrainedProblem.of(chain, self.loads)
+        self.q, self.p = chain.rest(), chain.parameters()
+        self.v = load_values(self.loads)
+        self.scale = chain.stiffness_scale()
+        q, p, v = self.q, self.p, self.v
+        r, jac = (np.array(a, dtype=float) for a in problem.constraint(q, p))
+        jac = jac.reshape(problem.nc, chain.nq)
+        size = np.where(problem.angle, 1.0, problem.length)
+        self.violation = float(np.max(np.where(problem.equality, np.abs(r.ravel()),
+                                               np.maximum(-r.ravel(), 0.0)) / size,
+                                      initial=0.0))
+        # Contacts touching at rest act as constraints; the others are inactive.
+        active = problem.equality | (r.ravel() <= 1e-7 * size)
+        ja = jac[active]
+        g0 = np.array(problem.gradient(q, p, 0 * v)).ravel()
+        g1 = np.array(problem.gradient(q, p, v)).ravel() - g0
+        nu0, nu1 = np.zeros(problem.nc), np.zeros(problem.nc)
+        if ja.size:
+            nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
+            nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
+        self.residual1 = g1 - jac.T @ nu1
+        h0 = np.array(problem.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
+        h1 = np.array(problem.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
+        self.z = z = _null_space(ja)
+        self._finish(z.T @ h0 @ z, z.T @ h1 @ z)
+
+    def rest_gradient(self):
+        """Relative generalised load of the unit pattern at rest that no constraint carries."""
+        r = self.residual1
+        return float(np.max(np.abs(r))) / self.scale if r.size else 0.0
 
 
 def _sym(a):
@@ -324,7 +382,7 @@ def _one_side(lin, s_l, want, bound):
 
 def _eigen_route(lin):
     """Roots from the eigenvalues mu of -solve(K_el, K_load): (positive, negative)."""
-    if lin.chain.nq == 0:
+    if lin.n == 0:
         return np.zeros(0), np.zeros(0)
     mu = np.linalg.eigvals(-np.linalg.solve(lin.kel, lin.kl))
     mu = mu.real[np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)]
@@ -396,8 +454,18 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         count = max(1, min(chain.nq, 5))
     if is_long(chain):
         return _sparse_buckling(chain, tuple(loads), count, max_factor)
-    lin = _Linear(chain, loads)
     empty = np.zeros(0)
+    if getattr(chain, "constraints", None):
+        lin = _ConstrainedLinear(chain, loads)
+        if lin.violation > FEASIBILITY_TOL:
+            return BucklingResult(
+                None, empty, empty, (),
+                f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
+                "(fraction of its length, or rad): it is stressed at assembly, so buckling "
+                "about rest is not defined; place the closures where the parts meet at rest",
+                converged=False, max_factor=max_factor)
+    else:
+        lin = _Linear(chain, loads)
     if not np.all(np.isfinite(lin.kl)):
         return BucklingResult(
             None, empty, empty, (),
@@ -457,11 +525,11 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         critical_load_factor=float(pos[0]) if pos else None,
         load_factors=np.array(pos, dtype=float),
         eigenvalue_load_factors=np.asarray(epos, dtype=float),
-        modes=tuple(_mode_dict(chain, v) for v in pmodes),
+        modes=tuple(_mode_dict(chain, lin.mode(v)) for v in pmodes),
         message="; ".join(notes),
         negative_load_factors=-np.array(neg, dtype=float),
         eigenvalue_negative_load_factors=-np.asarray(eneg, dtype=float),
-        negative_modes=tuple(_mode_dict(chain, v) for v in nmodes),
+        negative_modes=tuple(_mode_dict(chain, lin.mode(v)) for v in nmodes),
         converged=converged,
         max_factor=None if bound is None else float(bound),
     )
