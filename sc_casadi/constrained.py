@@ -60,6 +60,7 @@ PUSH_TOL = 1e-9
 RANK_TOL = 1e-10
 DEGENERATE_TOL = 1e-8
 MULTIPLIER_MEMORY = 16
+CONSTRAINED_IPOPT_OPTIONS = {"bound_relax_factor": 0.0, "constr_viol_tol": 1e-12}
 
 
 class ConstrainedProblem(EquilibriumProblem):
@@ -77,13 +78,26 @@ class ConstrainedProblem(EquilibriumProblem):
 
     _cache = {}
 
+    @classmethod
+    def of(cls, chain, loads, options=None):
+        # IPOPT relaxes bounds by 1e-8 by default: a contact would sink that deep.
+        return super().of(chain, loads, {**CONSTRAINED_IPOPT_OPTIONS, **(options or {})})
+
     def __init__(self, chain, loads, ipopt_options):
         super().__init__(chain, loads, ipopt_options)
         model = self.model
         q, p = model.q, model.p
         r = model.residual
         self.nc = m = r.size1()
-        self._nlp["g"] = ca.substitute(r, q, self._x_to_q)
+        # Residuals in the NLP are divided by the mechanism's length (positions; angles as
+        # they are), a parameter: IPOPT's feasibility tolerance is then relative.
+        ell = ca.SX.sym("length")
+        self._nlp["p"] = ca.vertcat(self._nlp["p"], ell)
+        angle_rows = []
+        for _, con, _, _, _ in model.constraints:
+            angle_rows += con.is_angle()
+        rsize = ca.vertcat(*[1.0 if a else ell for a in angle_rows]) if m else ca.SX(0, 1)
+        self._nlp["g"] = ca.substitute(r / rsize, q, self._x_to_q)
         self.constraint = ca.Function("constraint", [q, p], [r, ca.jacobian(r, q)],
                                       ["q", "p"], ["residual", "jacobian"])
         nu = ca.SX.sym("nu", m)
@@ -104,11 +118,15 @@ class ConstrainedProblem(EquilibriumProblem):
     def _bounds(self):
         return {"lbg": self.lbg, "ubg": self.ubg}
 
+    def _extra(self):
+        return np.array([self.length])
+
     def _solved(self, q, sol, scale):
         # Remember IPOPT's multipliers by configuration: the reactions are reported from them.
         if len(self._multipliers) >= MULTIPLIER_MEMORY:
             self._multipliers.pop(next(iter(self._multipliers)))
-        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel()
+        size = np.where(self.angle, 1.0, self.length)
+        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel() / size
 
     def ipopt_multipliers(self, q):
         """IPOPT's :math:`\\nu` of the solve that returned ``q``, or None."""

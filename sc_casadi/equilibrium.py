@@ -280,7 +280,7 @@ class EquilibriumProblem(CachedProblem):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
         q0 = np.asarray(q0, dtype=float)
         w = np.array(self.weights(q0, p, scale)[0]).ravel()
-        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w]),
+        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w, self._extra()]),
                           **self._bounds())
         stats = self.solver.stats()
         q = np.array(sol["x"]).ravel() / w
@@ -291,6 +291,10 @@ class EquilibriumProblem(CachedProblem):
     def _bounds(self):
         """Constraint bounds of the NLP (none here; see the constrained problem)."""
         return {}
+
+    def _extra(self):
+        """Further NLP parameters after the weights (none here)."""
+        return np.zeros(0)
 
     def _solved(self, q, sol, scale):
         """Hook after each solve (the constrained problem keeps its multipliers)."""
@@ -709,7 +713,8 @@ def _result(chain, loads, problem, q, p, lv, scale, load_factor, status, iterati
         converged = False
         message = (f"the constraints are violated by {check.violation:.3g} (fraction of the "
                    f"mechanism's length, or rad), above {FEASIBILITY_TOL:g}: the closures "
-                   "cannot all be met (an over-constrained or unassemblable loop?)")
+                   "cannot all be met (an over-constrained or unassemblable loop?) or a "
+                   "contact is penetrated")
     elif failed is None and check.note:
         converged = False
         message = check.note
