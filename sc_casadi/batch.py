@@ -228,6 +228,10 @@ class BatchSolver:
 
     def __init__(self, chain, loads, *, substeps=8, iterations=4, warm_iterations=3,
                  compile="auto"):
+        if getattr(chain, "constraints", None):
+            raise ModelError("BatchSolver takes mechanisms without constraints; solve "
+                             "closures and contacts with solve_equilibrium or "
+                             "sweep_equilibrium (IPOPT)")
         self.chain, self.loads = chain, tuple(loads)
         self.problem = EquilibriumProblem.of(chain, self.loads)
         self.p = chain.parameters()

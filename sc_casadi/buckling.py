@@ -749,6 +749,10 @@ def stiffness_curve(chain, loads, factors):
     >>> [round(float(x), 12) for x in dets]          # 1 - lambda l / k
     [1.0, 0.0, -1.0]
     """
+    if getattr(chain, "constraints", None):
+        raise ModelError("stiffness_curve does not take constraints yet (it follows the "
+                         "unconstrained potential); use buckling_loads (the constrained "
+                         "pencil at rest), or sweep_equilibrium along the load")
     factors = np.array([check_finite(f, "stiffness_curve factor") for f in factors], float)
     lin = _Linear(chain, loads)
     n = chain.nq
@@ -1102,6 +1106,10 @@ def buckling_path(chain, loads, *, max_factor, num=50, perturbation=DEFAULT_PERT
     >>> post.stable, round(post.frames["beam"].angle_deg, 1)
     (True, 106.7)
     """
+    if getattr(chain, "constraints", None):
+        raise ModelError("buckling_path does not take constraints yet (it follows the "
+                         "unconstrained potential); use buckling_loads (the constrained "
+                         "pencil at rest), or sweep_equilibrium along the load")
     max_factor = check_finite(max_factor, "buckling_path max_factor")
     if max_factor == 0:
         raise ModelError("buckling_path max_factor must be nonzero (the last load factor)")

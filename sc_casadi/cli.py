@@ -357,6 +357,24 @@ def _buckling_comparison(variants):
     return lines
 
 
+def _reactions_table(reactions, lu, fu):
+    """Constraint forces: what each closure or contact applies on its first point."""
+    if not reactions:
+        return []
+    rows = [("reaction", "on point", f"fx [{fu}]", f"fy [{fu}]", f"moment [{fu} {lu}]",
+             "contact")]
+    for name, r in reactions.items():
+        force = r.get("force") or [None, None]
+        if r.get("kind") == "contact":
+            state = (f"touching, {_g(r.get('normal_force'), 4)} {fu}" if r.get("active")
+                     else f"open, gap {_g(r.get('gap'), 3)} {lu}")
+        else:
+            state = ""
+        rows.append((name, str(r.get("point", "")), _g(force[0]), _g(force[1]),
+                     _g(r.get("moment")), state))
+    return _table(rows)
+
+
 def _analyses_lines(entries, lu, fu):
     lines = []
     for i, e in enumerate(entries):
@@ -370,6 +388,7 @@ def _analyses_lines(entries, lu, fu):
                          f"load factor {_g(e.get('load_factor'))}"
                          + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else ""))
             lines += _poses_table(e, lu)
+            lines += _reactions_table(e.get("reactions") or {}, lu, fu)
         elif kind == "stiffness" and "eigenvalues" in e:
             lines.append(f"{head} at {e.get('at')}: {ok}"
                          + ("" if (e.get("equilibrium") or {}).get("stable", True)

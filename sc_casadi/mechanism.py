@@ -9,7 +9,8 @@ a frame of another chain or on the fixed ground ``"base"`` (a palm with fingers)
   guiding stage, a four-bar, a clamped-pinned flexure) and contacts with rigid surfaces
   (a grasped object).
 
-Frame names: ``"base"`` is the ground (the world frame). A chain's own ``"base"`` frame
+Frame names: ``"base"`` is the ground (at the mechanism's ``base`` pose, default the world
+origin). A chain's own ``"base"`` frame
 takes the chain's name; its pose is the mount frame's pose times the chain's ``base``
 pose, so a finger's ``base`` places it on the palm. Element, chain and point names are
 unique across the mechanism, so loads and constraints refer to them plainly. Everything
@@ -41,6 +42,7 @@ from .chain import (
     Chain,
     ChainModel,
     Point,
+    Pose,
     build_points,
     build_serial,
     compose,
@@ -111,6 +113,9 @@ class Mechanism(Assembly):
         Further named points on any frame (ground anchors, stage corners...).
     springs : mapping of str to Spring, optional
     constraints : mapping of str to Closure or Contact, optional
+    base : Pose, optional
+        Pose of the ground frame ``"base"`` in the world (default the origin): chains and
+        points on ``"base"`` are placed in it, as a :class:`Chain`'s are in its base.
     """
 
     chains: Mapping
@@ -118,8 +123,11 @@ class Mechanism(Assembly):
     points: Mapping = field(default_factory=dict)
     springs: Mapping = field(default_factory=dict)
     constraints: Mapping = field(default_factory=dict)
+    base: Pose = Pose()
 
     def __post_init__(self):
+        if not isinstance(self.base, Pose):
+            raise ModelError("base must be a Pose")
         chains = _named(self.chains, "chain", (Chain,))
         if not chains:
             raise ModelError("the mechanism has no chains; give at least one")
@@ -246,7 +254,7 @@ class Mechanism(Assembly):
     def parameters(self, default_rest=None):
         """Numeric parameters: per chain its base pose and elements, then the points,
         springs and constraints."""
-        parts, own = [], set()
+        parts, own = [np.array([self.base.x, self.base.y, self.base.angle])], set()
         for chain in self.chains.values():
             b = chain.base
             parts += [np.array([b.x, b.y, b.angle])] + [e.parameters() for e in chain.elements]
@@ -297,10 +305,10 @@ class MechanismModel:
         self.nq = mech.nq
         self.q = q = ca.SX.sym("q", mech.nq)
         self.p = p = ca.SX.sym("p", mech.parameters(default_rest=0.0).size)
-        self.frames = {"base": (0.0, 0.0, 0.0)}
+        self.frames = {"base": (p[0], p[1], p[2])}
         energy = mass = 0
         moment = (0, 0)
-        ip = iq = 0
+        ip, iq = 3, 0
         chain_points = {}
         for cname, chain in mech.chains.items():
             base = (p[ip], p[ip + 1], p[ip + 2])

@@ -29,7 +29,9 @@ import textwrap
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.patches import Circle as MplCircle
 
+from .constraints import Circle, Contact
 from .flexure import Flexure
 from .links import Pin
 from .loads import Force, Moment, Tendon
@@ -77,6 +79,8 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
             kw["lw"] = kw["lw"] * 1.8
         ax.plot(wx, wy, label=label if first else None, solid_capstyle="round", **kw)
         first = False
+    if not rest:
+        _draw_constraints(ax, chain, frames, points, alpha)
     base = frames["base"]
     if rest or show_points:
         ax.plot([base.x], [base.y], marker="s", ms=7, color="0.2", ls="none", zorder=5)
@@ -111,6 +115,43 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
                         arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 1.5})
             ax.plot(*end, alpha=0.0)  # annotations do not autoscale: keep the arrow in view
     return frames, points
+
+
+def _draw_constraints(ax, chain, frames, points, alpha=1.0):
+    """Springs (zig-zag), closures (a ring on the joined points) and contact surfaces."""
+    for spring in getattr(chain, "springs", {}).values():
+        a, b = points[spring.a], points[spring.b]
+        t = np.linspace(0.0, 1.0, 41)
+        dx, dy = b.x - a.x, b.y - a.y
+        size = math.hypot(dx, dy) or 1.0
+        wiggle = 0.04 * size * np.where((t > 0.15) & (t < 0.85), np.sign(np.sin(t * 40)), 0)
+        ax.plot(a.x + t * dx - wiggle * dy / size, a.y + t * dy + wiggle * dx / size,
+                color="#8c564b", lw=1.0, alpha=alpha, zorder=3)
+    for con in getattr(chain, "constraints", {}).values():
+        if isinstance(con, Contact):
+            f = frames[con.surface.frame]
+            surf = con.surface
+            if isinstance(surf, Circle):
+                cx, cy = _to_world(f, [surf.center[0]], [surf.center[1]])
+                ax.add_patch(MplCircle((float(cx[0]), float(cy[0])), surf.radius,
+                                       color="0.75", alpha=0.6 * alpha, zorder=1))
+                ax.plot([cx[0] - surf.radius, cx[0] + surf.radius], [cy[0], cy[0]],
+                        alpha=0.0)  # patches do not autoscale
+            else:
+                ext = 0.3 * chain.characteristic_length()
+                nx, ny = surf.normal
+                px, py = _to_world(f, [surf.through[0] - ny * ext, surf.through[0] + ny * ext],
+                                   [surf.through[1] + nx * ext, surf.through[1] - nx * ext])
+                c, s_ = math.cos(f.angle), math.sin(f.angle)
+                wx, wy = c * nx - s_ * ny, s_ * nx + c * ny
+                ax.fill([px[0], px[1], px[1] - 0.05 * ext * wx, px[0] - 0.05 * ext * wx],
+                        [py[0], py[1], py[1] - 0.05 * ext * wy, py[0] - 0.05 * ext * wy],
+                        color="0.7", alpha=0.7 * alpha, zorder=1)
+                ax.plot(px, py, color="0.3", lw=1.0, zorder=2)
+        else:
+            p = points[con.a]
+            ax.plot([p.x], [p.y], "o", ms=9, mfc="none", mec="#e377c2", mew=1.5,
+                    alpha=alpha, zorder=6)
 
 
 def _setup(ax, scenario, title):

@@ -54,11 +54,13 @@ import numpy as np
 import yaml
 
 from .chain import Chain, Point, Pose
+from .constraints import Circle, Closure, Contact, HalfPlane
 from .equilibrium import solve_equilibrium, sweep_equilibrium
 from .errors import ScCasadiError, ScenarioError
 from .flexure import Flexure
 from .links import Link, Pin
-from .loads import Force, Moment, Tendon, check_loads
+from .loads import Force, Gravity, Moment, Tendon, check_loads
+from .mechanism import Mechanism, Spring
 from .scenario_schema import KEY_PATH_PATTERN, SCENARIO_SCHEMA
 
 __all__ = [
@@ -788,30 +790,54 @@ def _build(data, doc):
     model = data["model"]
     errors = []
 
-    # Elements and names.
-    elements, names = [], {}
-    for i, kind, opts in _items(model["chain"]):
-        path = ("model", "chain", i, kind)
-        name = opts.get("name", f"{kind}_{i}")
-        npath = path + ("name",) if "name" in opts else path
-        if name == "base":
-            errors.append(doc.error(npath, "the name 'base' is reserved for the base frame; "
-                                           "choose another name"))
+    # Elements and names: the main chain, then the branches (a tree).
+    names = {}  # frame name -> key path of where it is defined
+    chains = [("main", None, ("model", "chain"), model["chain"], None)]
+    for b, spec in enumerate(model.get("branches") or []):
+        path = ("model", "branches", b)
+        bname = spec["name"]
+        if bname in ("base", "main") or bname in names:
+            errors.append(doc.error(path + ("name",), f"the name {bname!r} is already used "
+                                    f"{'(reserved)' if bname in ('base', 'main') else ''}; "
+                                    "branch and element names must be unique"))
             continue
-        if name in names:
-            first = names[name]
-            errors.append(doc.error(npath, f"the name {name!r} is already used by "
-                                           f"model.chain[{first}]; element names must be "
-                                           f"unique (they name frames)"))
-            continue
-        names[name] = i
-        elements.append((i, kind, name, opts, path))
+        names[bname] = path
+        mount = spec.get("mount", "base")
+        chains.append((bname, mount, path + ("chain",), spec["chain"], spec.get("base", {})))
+    built_chains = []
+    for cname, mount, cpath, items, cbase in chains:
+        elements = []
+        for i, kind, opts in _items(items):
+            path = cpath + (i, kind)
+            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+            npath = path + ("name",) if "name" in opts else path
+            if name in ("base", "main"):
+                errors.append(doc.error(npath, f"the name {name!r} is reserved for the base "
+                                               "frame; choose another name"))
+                continue
+            if name in names:
+                errors.append(doc.error(npath, f"the name {name!r} is already used by "
+                                               f"{format_path(names[name])}; element names "
+                                               f"must be unique (they name frames)"))
+                continue
+            names[name] = cpath + (i,)
+            elements.append((i, kind, name, opts, path))
+        built_chains.append((cname, mount, cpath, elements, cbase))
     _raise_all(errors)
 
-    built = []
-    for _, kind, name, opts, path in elements:
-        built.append(_wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o)))
-    frames = ["base"] + [e.name for e in built]
+    built, per_chain = [], []
+    for cname, mount, cpath, elements, cbase in built_chains:
+        mine = [_wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o))
+                for _, kind, name, opts, path in elements]
+        built += mine
+        per_chain.append((cname, mount, cpath, mine, cbase))
+    frames = ["base"] + [e.name for e in built[:len(per_chain[0][3])]]
+    for cname, _, _, mine, _ in per_chain[1:]:
+        frames += [cname] + [e.name for e in mine]
+    for _, mount, cpath, _, _ in per_chain[1:]:
+        if mount not in frames:
+            errors.append(doc.error(cpath[:-1] + ("mount",), _unknown("frame", mount, frames)))
+    _raise_all(errors)
     joints = {e.name: e for e in built if e.nq > 0}
     by_name = {e.name: e for e in built}
 
@@ -828,10 +854,12 @@ def _build(data, doc):
     point_names = list(points)
 
     base = model.get("base", {})
-    chain = _wrap(doc, ("model",), lambda: Chain(
-        [e for e in built], points=points,
-        base=Pose.from_deg(base.get("x", 0.0), base.get("y", 0.0), base.get("angle_deg", 0.0))))
-
+    base_pose = Pose.from_deg(base.get("x", 0.0), base.get("y", 0.0), base.get("angle_deg", 0.0))
+    if not any(model.get(k) for k in MECHANISM_KEYS):
+        chain = _wrap(doc, ("model",), lambda: Chain(
+            [e for e in built], points=points, base=base_pose))
+    else:
+        chain = _mechanism(model, per_chain, points, base_pose, doc, errors)
     # Loads.
     loads = []
     for i, kind, opts in _items(data.get("loads") or []):
@@ -842,6 +870,8 @@ def _build(data, doc):
                                                                  point_names)))
                 continue
             loads.append(_wrap(doc, path, lambda o=opts: Force(o["at"], tuple(o["value"]))))
+        elif kind == "gravity":
+            loads.append(_wrap(doc, path, lambda o=opts: Gravity(tuple(o["g"]))))
         elif kind == "moment":
             if opts["frame"] not in frames:
                 errors.append(doc.error(path + ("frame",), _unknown("frame", opts["frame"],
@@ -932,6 +962,82 @@ def _build(data, doc):
     )
 
 
+MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
+
+
+def _mechanism(model, per_chain, points, base_pose, doc, errors):
+    """The model as a :class:`Mechanism`: the main chain, branches, springs, constraints."""
+    chains, mounts = {}, {}
+    for cname, mount, cpath, elements, cbase in per_chain:
+        pose = Pose() if cbase is None else Pose.from_deg(
+            cbase.get("x", 0.0), cbase.get("y", 0.0), cbase.get("angle_deg", 0.0))
+        chains[cname] = _wrap(doc, cpath, lambda e=elements, p=pose: Chain(e, base=p))
+        mounts[cname] = mount or "base"
+    names = set(points)
+
+    def named(i, spec, prefix):
+        return spec.get("name", f"{prefix}_{i}")
+
+    def check_points(path, pnames):
+        ok = True
+        for j, pname in enumerate(pnames):
+            if pname not in names:
+                where = path + (j,) if len(pnames) > 1 else path
+                errors.append(doc.error(where, _unknown("point", pname, sorted(names))))
+                ok = False
+        return ok
+
+    springs, constraints, used = {}, {}, set()
+
+    def claim(path, name):
+        if name in used:
+            errors.append(doc.error(path, f"the name {name!r} is used by another spring, "
+                                          "closure or contact; give each its own name"))
+            return False
+        used.add(name)
+        return True
+
+    for i, spec in enumerate(model.get("springs") or []):
+        path = ("model", "springs", i)
+        name = named(i, spec, "spring")
+        if check_points(path + ("between",), spec["between"]) and claim(path, name):
+            a, b = spec["between"]
+            springs[name] = _wrap(doc, path, lambda a=a, b=b, s=spec: Spring(
+                a, b, float(s["stiffness"]), s.get("rest_length")))
+    for i, spec in enumerate(model.get("closures") or []):
+        path = ("model", "closures", i)
+        name = named(i, spec, "closure")
+        if check_points(path + ("between",), spec["between"]) and claim(path, name):
+            a, b = spec["between"]
+            constraints[name] = _wrap(doc, path, lambda a=a, b=b, s=spec: Closure(
+                a, b, s.get("kind", "pin"), float(s.get("angle_deg", 0.0))))
+    frames = {"base"} | set(chains) | {e.name for c in chains.values()
+                                                    for e in c.elements}
+    for i, spec in enumerate(model.get("contacts") or []):
+        path = ("model", "contacts", i)
+        name = named(i, spec, "contact")
+        if not (check_points(path + ("point",), [spec["point"]]) and claim(path, name)):
+            continue
+        shape = "circle" if "circle" in spec else "half_plane"
+        surf = spec[shape]
+        if surf.get("frame", "base") not in frames:
+            errors.append(doc.error(path + (shape, "frame"),
+                                    _unknown("frame", surf["frame"], sorted(frames))))
+            continue
+        frame = surf.get("frame", "base")
+        if shape == "circle":
+            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: Circle(
+                tuple(s["center"]), float(s["radius"]), f))
+        else:
+            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: HalfPlane(
+                tuple(s["through"]), tuple(s["normal"]), f))
+        constraints[name] = Contact(spec["point"], surface)
+    _raise_all(errors)
+    return _wrap(doc, ("model",), lambda: Mechanism(
+        chains, mounts={c: m for c, m in mounts.items() if c != "main"}, points=points,
+        springs=springs, constraints=constraints, base=base_pose))
+
+
 def _element(kind, name, o):
     if kind == "flexure":
         kw = {}
@@ -940,12 +1046,16 @@ def _element(kind, name, o):
                 kw[key] = int(o[key])
         if "model" in o:
             kw["model"] = o["model"]
+        if "mass_per_length" in o:
+            kw["mass_per_length"] = float(o["mass_per_length"])
         if "EI" in o:
             return Flexure(name, float(o["length"]), float(o["EI"]), **kw)
         return Flexure.from_section(name, float(o["length"]), float(o["E"]), float(o["width"]),
                                     float(o["thickness"]), **kw)
     if kind == "link":
-        return Link(name, float(o["length"]), float(o.get("angle_deg", 0.0)))
+        com = tuple(float(v) for v in o["com"]) if "com" in o else None
+        return Link(name, float(o["length"]), float(o.get("angle_deg", 0.0)),
+                    float(o.get("mass", 0.0)), com)
     return Pin(name, float(o.get("stiffness", 0.0)), float(o.get("rest_angle_deg", 0.0)))
 
 

@@ -16,6 +16,7 @@ quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scen
 Export either schema with ``sc-casadi schema scenario`` or ``sc-casadi schema results``.
 """
 
+from .constraints import CLOSURE_KINDS
 from .equilibrium import FORMULATIONS, MAX_STEPS
 from .flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS
 
@@ -152,6 +153,10 @@ FLEXURE = _object(
             f"Used by model discrete only.",
             1, MAX_SEGMENTS, default=16,
         ),
+        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
+                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           "Default 0. Used by a gravity load only (self "
+                                           "weight, integrated along the flexure)."},
         "quadrature_nodes": _integer(
             "Gauss-Legendre nodes of the smooth-curvature tip-position integrals, 2 to 2000. "
             "Default: chosen from n (accurate to machine precision for tip angles of several "
@@ -177,6 +182,11 @@ LINK = _object(
         "length": _positive("Length along the link's x axis [length, m]. Required; > 0."),
         "angle_deg": _number("Fixed turn of the end frame relative to the link's axis "
                              "[degrees], counter-clockwise positive. Default 0.", default=0),
+        "mass": {"type": "number", "minimum": 0, "default": 0,
+                 "description": "Mass of the link [mass, kg]; >= 0. Default 0. Used by a "
+                                "gravity load only."},
+        "com": _xy("Centre of mass [x, y] in the link's proximal frame [length, m]. Default "
+                   "the link's middle [length / 2, 0]."),
     },
     required=["length"],
 )
@@ -230,16 +240,124 @@ BASE = _object(
     },
 )
 
+_CHAIN = {
+    "type": "array",
+    "minItems": 1,
+    "items": ELEMENT,
+    "description": "The elements, base to tip, one per item. Required; at least one.",
+}
+
+BRANCH = _object(
+    "A further serial chain mounted on a frame of the mechanism (a finger on a palm), making "
+    "the mechanism a tree.",
+    {
+        "name": _name("Names the branch and its base frame. Required; unique among frame "
+                      "names."),
+        "mount": {"type": "string", "default": "base",
+                  "description": "The frame the branch starts from: 'base' or an element or "
+                                 "branch name of a branch listed before it. Default 'base'."},
+        "base": dict(BASE, description="Pose of the branch's base frame in the mount frame. "
+                                       "Default: the mount frame itself."),
+        "chain": dict(_CHAIN, description="The branch's elements, base to tip. Required; "
+                                          "element names are unique across the mechanism."),
+    },
+    required=["name", "chain"],
+)
+
+_BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
+            "description": "The two point names it joins [a, b]. Required."}
+
+SPRING = _object(
+    "A linear spring between two points, U = stiffness * (distance - rest_length)^2 / 2; "
+    "part of the elastic energy (not scaled by the load factor).",
+    {
+        "name": _name("Names the spring. Default 'spring_<index>'."),
+        "between": _BETWEEN,
+        "stiffness": {"type": "number", "minimum": 0,
+                      "description": "Spring constant [force/length, N/m]; >= 0. Required."},
+        "rest_length": {"type": "number", "minimum": 0,
+                        "description": "Length at which it is relaxed [length, m]. Default: "
+                                       "the points' distance in the unloaded mechanism."},
+    },
+    required=["between", "stiffness"],
+)
+
+CLOSURE = _object(
+    "A loop closure between two points, an equality constraint of the energy minimum: 'pin' "
+    "(the points coincide), 'weld' (coincide, and their frames keep the angle angle_deg), "
+    "'slider' (a moves on the x axis of b's frame through b), 'guide' (slider with the angle "
+    "kept) or 'angle' (the angle kept, positions free). Its reaction is reported.",
+    {
+        "name": _name("Names the closure in results (reactions). Default "
+                      "'closure_<index>'."),
+        "between": _BETWEEN,
+        "kind": {"type": "string", "enum": list(CLOSURE_KINDS), "default": "pin",
+                 "description": "pin, weld, slider, guide or angle. Default pin."},
+        "angle_deg": _number("For weld, guide and angle: the kept angle of a's frame minus "
+                             "b's [degrees]. Default 0.", default=0),
+    },
+    required=["between"],
+)
+
+_SURFACE_FRAME = {"type": "string", "default": "base",
+                  "description": "The frame the surface is fixed in (its coordinates are "
+                                 "local to it). Default 'base'."}
+
+CIRCLE = _object(
+    "A rigid disc (a round object): the point stays outside it.",
+    {
+        "center": _xy("Centre [x, y] in the surface's frame [length, m]. Required."),
+        "radius": _positive("Radius [length, m]; > 0. Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["center", "radius"],
+)
+
+HALF_PLANE = _object(
+    "A rigid half-plane (a wall, a floor): the point stays on the side the normal points to.",
+    {
+        "through": _xy("A point [x, y] of its boundary line in the surface's frame [length, "
+                       "m]. Required."),
+        "normal": _xy("Direction [nx, ny] from the solid to the free side (need not be unit "
+                      "length, not zero). Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["through", "normal"],
+)
+
+CONTACT = _object(
+    "Unilateral frictionless contact of a point with a rigid surface, an inequality "
+    "constraint of the energy minimum; give exactly one of circle or half_plane. Its normal "
+    "force (the multiplier), gap and whether it is active are reported.",
+    {
+        "name": _name("Names the contact in results (reactions). Default 'contact_<index>'."),
+        "point": {"type": "string", "description": "The point that touches. Required."},
+        "circle": CIRCLE,
+        "half_plane": HALF_PLANE,
+    },
+    required=["point"],
+    oneOf=[{"required": ["circle"], "not": {"required": ["half_plane"]}},
+           {"required": ["half_plane"], "not": {"required": ["circle"]}}],
+    **{"x-oneOf-message": "give the surface as exactly one of circle or half_plane"},
+)
+
 MODEL = _object(
-    "The mechanism: a serial chain of elements from a fixed base, and named points.",
+    "The mechanism: a serial chain of elements from a fixed base and named points; "
+    "optionally branches (a tree), springs, closures (closed loops) and contacts.",
     {
         "base": BASE,
-        "chain": {
-            "type": "array",
-            "minItems": 1,
-            "items": ELEMENT,
-            "description": "The elements, base to tip, one per item. Required; at least one.",
-        },
+        "chain": _CHAIN,
+        "branches": {"type": "array", "items": BRANCH,
+                     "description": "Further chains mounted on frames (a palm with "
+                                    "fingers). Default none."},
+        "springs": {"type": "array", "items": SPRING,
+                    "description": "Linear springs between points. Default none."},
+        "closures": {"type": "array", "items": CLOSURE,
+                     "description": "Loop-closure constraints between points (parallel "
+                                    "stages, four-bars, pinned or guided ends). Default none."},
+        "contacts": {"type": "array", "items": CONTACT,
+                     "description": "Contacts of points with rigid circles or half-planes (a "
+                                    "grasped object, a floor). Default none."},
         "points": {
             "type": ["object", "null"],
             "description": "Named points, each fixed in one frame (name: {frame, at}). "
@@ -296,10 +414,17 @@ TENDON = _object(
     required=["tension", "route"],
 )
 
+GRAVITY = _object(
+    "Uniform gravity on every mass: links with mass, flexures with mass_per_length.",
+    {"g": _xy("Acceleration [gx, gy] in the world frame [length/time^2, m/s^2], e.g. "
+              "[0, -9.81]. Required.")},
+    required=["g"],
+)
+
 LOAD = _one_of_kinds(
-    "One load: a mapping with exactly one key, the load kind (force, moment or tendon). All "
-    "loads are conservative and scale together with the load factor.",
-    {"force": FORCE, "moment": MOMENT, "tendon": TENDON},
+    "One load: a mapping with exactly one key, the load kind (force, moment, tendon or "
+    "gravity). All loads are conservative and scale together with the load factor.",
+    {"force": FORCE, "moment": MOMENT, "tendon": TENDON, "gravity": GRAVITY},
     "load",
 )
 
@@ -729,6 +854,14 @@ EQUILIBRIUM_RESULT = _entry(
         },
         "events": {"type": "array", "items": {"type": "string"},
                    "description": "Notes on the load path (snap-throughs, saddles)."},
+        "reactions": {
+            "type": "object",
+            "description": "Per closure and contact (mechanisms with constraints only): "
+                           "kind, point (its first point), force [fx, fy] and moment it "
+                           "applies there (from IPOPT's multipliers), multipliers, and for "
+                           "contacts gap, normal_force and active.",
+            "additionalProperties": {"type": "object"},
+        },
     },
     ["stable", "energy", "q", "frames", "points", "solver"],
 )
