@@ -7,7 +7,16 @@ import math
 import numpy as np
 import pytest
 from finger import FINGER_LENGTH, TENSION, finger, finger_loads
-from mechanisms import OBJECT, STAGE_EI, STAGE_GAP, STAGE_LENGTH, column, grasp, stage
+from mechanisms import (
+    OBJECT,
+    STAGE_EI,
+    STAGE_GAP,
+    STAGE_LENGTH,
+    column,
+    grasp,
+    stage,
+    stage_elastica,
+)
 
 from sc_casadi import (
     Chain,
@@ -25,7 +34,6 @@ from sc_casadi import (
 )
 from sc_casadi.constrained import ConstrainedProblem
 from sc_casadi.constraints import Circle, Closure, Contact, HalfPlane
-from sc_casadi.elastica import solve_elastica
 from sc_casadi.loads import Gravity, load_values
 from sc_casadi.mechanism import Mechanism, Spring
 
@@ -48,39 +56,6 @@ def test_parallel_guiding_stage_small_deflection_stiffness_is_24_EI_over_L3():
     assert abs(res.frames["lower"].angle) < 1e-12
 
 
-def _stage_elastica(force, length=STAGE_LENGTH, gap=STAGE_GAP):
-    """The stage by the exact elastica: each flexure a cantilever under the tip wrench the
-    stage applies, ``(N, V, M1)`` on the lower and ``(-N, F - V, M2)`` on the upper one, with
-    the stage rotation ``phi``; five unknowns for the two tip angles (= phi), the upper tip
-    where the rigid stage puts it (two), and the stage's moment balance."""
-    from scipy.optimize import fsolve
-
-    def tips(u):
-        n, v, m1, m2, phi = u
-        # The tip angles are near phi: Newton from there (no load continuation).
-        lo = solve_elastica((n, v), m1, length=length, tip_angle_guess=phi)
-        up = solve_elastica((-n, force - v), m2, length=length, tip_angle_guess=phi)
-        return lo, up
-
-    def residual(u):
-        n, v, m1, m2, phi = u
-        lo, up = tips(u)
-        c, s = math.cos(phi), math.sin(phi)
-        arm = np.array([-s * gap, c * gap])  # lower tip to upper tip, on the stage
-        # Stage: minus the beams' tip wrenches, plus the load at its middle, balance.
-        moment = (-m1 - m2 + (arm[0] * -(force - v) - arm[1] * n)
-                  + 0.5 * arm[0] * force)
-        return [lo.tip_angle - phi, up.tip_angle - phi,
-                up.tip_x - (lo.tip_x + arm[0]), gap + up.tip_y - (lo.tip_y + arm[1]), moment]
-
-    u0 = [0.0, force / 2, -force * length / 4, -force * length / 4, 0.0]
-    u = fsolve(residual, u0, xtol=1e-13)
-    assert max(abs(r) for r in residual(u)) < 1e-10
-    lo, _ = tips(u)
-    c, s = math.cos(u[4]), math.sin(u[4])
-    return lo.tip_x - s * gap / 2, lo.tip_y + c * gap / 2, u
-
-
 @pytest.mark.parametrize("force", [2.0, 6.0])
 def test_parallel_guiding_stage_parasitic_motion_matches_the_exact_elastica(force):
     # Large deflection: the flexures carry opposite axial forces whose couple balances their
@@ -88,7 +63,7 @@ def test_parallel_guiding_stage_parasitic_motion_matches_the_exact_elastica(forc
     # coupled through the rigid stage.
     res = solve_equilibrium(stage(n=10), [Force("stage_mid", (0.0, force))])
     assert res.converged and res.stable
-    x_ref, y_ref, u = _stage_elastica(force)
+    x_ref, y_ref, u = stage_elastica(force)
     mid = res.points["stage_mid"]
     assert mid.y == pytest.approx(y_ref, abs=1e-7)
     parasitic = mid.x - STAGE_LENGTH

@@ -244,7 +244,7 @@ def test_unknown_keys_everywhere_are_errors():
 def test_core_constructor_errors_become_scenario_errors(monkeypatch):
     import sc_casadi.scenario as scenario
 
-    def broken(name, length, angle_deg=0.0):
+    def broken(name, length, angle_deg=0.0, mass=0.0, com=None):
         raise ModelError(f"link {name!r}: the core refuses this")
 
     monkeypatch.setattr(scenario, "Link", broken)

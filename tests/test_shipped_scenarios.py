@@ -10,9 +10,10 @@ import jsonschema
 import numpy as np
 import pytest
 from finger import FINGER_LENGTH, finger, finger_loads
+from mechanisms import grasp, stage_elastica
 from numpy.polynomial import Legendre
 
-from sc_casadi import Force, Moment, solve_equilibrium
+from sc_casadi import Chain, Force, Moment, Pose, solve_equilibrium
 from sc_casadi.cli import format_summary, main
 from sc_casadi.elastica import solve_elastica
 from sc_casadi.scenario import load_scenario
@@ -33,6 +34,11 @@ CHECKED = {
     "two-link-finger-tendon.yaml": "test_finger_sc3_against_rotational_links",
     "force-deflection-sweep.yaml": "test_force_deflection_sweep",
     "interface-example.yaml": "test_interface_example_matches_the_python_api",
+    "parallel-guiding-stage.yaml": "test_parallel_guiding_stage",
+    "compliant-four-bar.yaml": "test_compliant_four_bar",
+    "finger-grasp.yaml": "test_finger_grasp",
+    "constrained-buckling.yaml": "test_constrained_buckling",
+    "palm-two-fingers.yaml": "test_palm_two_fingers",
 }
 
 
@@ -299,3 +305,84 @@ def test_interface_example_matches_the_python_api(run):
     for name in ("pad", "tip"):
         p = res.points[name]
         assert tip_of(eq, name) == pytest.approx((p.x, p.y, p.angle_deg), abs=1e-9)
+
+
+# -- mechanisms: closed loops, contact, trees ------------------------------------------------
+
+def test_parallel_guiding_stage(run):
+    code, data, _ = run("parallel-guiding-stage.yaml")
+    eq, st, sweep = data["analyses"]
+    assert st["cartesian_compliance"][1][1] == pytest.approx(1 / 24, rel=1e-9)
+    x_ref, y_ref, u = stage_elastica(6.0)
+    mid = eq["points"]["stage_mid"]
+    assert (mid["x"], mid["y"]) == pytest.approx((x_ref, y_ref), abs=1e-7)
+    assert eq["reactions"]["stage"]["force"][0] == pytest.approx(u[0], rel=1e-7)
+    assert len(sweep["cases"]) == 13 and sweep["converged"]
+
+
+def test_compliant_four_bar(run):
+    code, data, _ = run("compliant-four-bar.yaml")
+    eq = data["analyses"][0]
+    crank = math.radians(eq["frames"]["crank"]["angle_deg"])  # crank body angle - 90 deg
+    turn = crank
+    assert 0.002 / turn == pytest.approx(4 * 1e-4 / 0.001, rel=0.04)
+    coupler = math.radians(eq["frames"]["coupler"]["angle_deg"]) + math.pi / 2
+    assert abs(coupler) < 0.02 * abs(turn)
+    rocker = math.radians(eq["points"]["rocker_end"]["angle_deg"]) + math.pi / 2
+    assert rocker == pytest.approx(turn, rel=0.02)
+    a, b = eq["points"]["rocker_end"], eq["points"]["hinge_d_tip"]
+    assert math.hypot(a["x"] - b["x"], a["y"] - b["y"]) < 1e-12
+
+
+def test_finger_grasp(run):
+    code, data, _ = run("finger-grasp.yaml")
+    eq, sweep = data["analyses"]
+    api = solve_equilibrium(grasp(), finger_loads(pad_force=False))
+    contact = eq["reactions"]["object"]
+    assert contact["active"] and 0 <= contact["gap"] < 1e-9
+    assert contact["normal_force"] == pytest.approx(api.reactions["grasp"]["normal_force"],
+                                                    rel=1e-8)
+    assert contact["normal_force"] == pytest.approx(0.5347, abs=1e-4)
+    assert eq["points"]["pad"]["x"] == pytest.approx(api.points["pad"].x, abs=1e-12)
+    gaps = [c["reactions"]["object"]["gap"] for c in sweep["cases"]]
+    forces = [c["reactions"]["object"]["normal_force"] for c in sweep["cases"]]
+    assert gaps[3] > 1e-4 and abs(forces[3]) < 1e-9  # 3 N: not yet touching
+    assert gaps[4] < 1e-9 and forces[4] > 0          # 4 N: touching
+    assert min(gaps) > -1e-10
+
+
+def test_constrained_buckling(run):
+    code, data, _ = run("constrained-buckling.yaml")
+    v = variants(data)
+    pinned, guided = 4.493409457909064**2, math.pi**2
+    crit = {k: v[k]["analyses"][0]["critical_load_factor"] for k in v}
+    assert 0 < crit["pinned-n3"] / pinned - 1 < 0.04
+    assert 0 < crit["pinned-n6"] / pinned - 1 < 4e-5
+    assert 0 < crit["guided-n3"] / guided - 1 < 0.014
+    assert 0 <= crit["guided-n6"] / guided - 1 < 1e-8
+    for k in v:
+        entry = v[k]["analyses"][0]
+        assert entry["eigenvalue_load_factors"][0] == pytest.approx(crit[k], rel=1e-8)
+
+
+def test_palm_two_fingers(run):
+    code, data, _ = run("palm-two-fingers.yaml")
+    eq = data["analyses"][0]
+    sc = load_scenario(SCENARIOS / "palm-two-fingers.yaml")
+    hand = sc.chain
+    gravity = [ld for ld in sc.loads if ld.kind == "gravity"]
+    frames = solve_equilibrium(hand, sc.loads, load_steps=1).frames
+    for name, tip, mount in (("index", "index_tip", "base"), ("thumb", "thumb_tip", "palm")):
+        branch = hand.chains[name]
+        m = frames[mount]
+        pose = Pose(m.x + math.cos(m.angle) * branch.base.x - math.sin(m.angle) * branch.base.y,
+                    m.y + math.sin(m.angle) * branch.base.x + math.cos(m.angle) * branch.base.y,
+                    m.angle + branch.base.angle)
+        alone = Chain(branch.elements, points={tip: hand.points[tip]}, base=pose)
+        loads = [ld for ld in sc.loads if getattr(ld, "at", None) == tip] + gravity
+        res = solve_equilibrium(alone, loads)
+        for joint in res.q:
+            assert eq["q"][joint] == pytest.approx(res.q[joint].tolist(), abs=1e-10)
+        assert eq["points"][tip]["x"] == pytest.approx(res.points[tip].x, abs=1e-12)
+    assert eq["points"]["index_tip"]["x"] == pytest.approx(-0.0272, abs=1e-4)
+    assert eq["points"]["thumb_tip"]["x"] == pytest.approx(0.0401, abs=1e-4)
