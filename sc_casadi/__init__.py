@@ -16,6 +16,7 @@ from .buckling import (
     stiffness_curve,
 )
 from .chain import Chain, ChainModel, Point, Pose
+from .constraints import Circle, Closure, Contact, HalfPlane
 from .elastica import ElasticaError, ElasticaSolution, solve_elastica, solve_elastica_for_tip_angle
 from .equilibrium import (
     EquilibriumProblem,
@@ -28,7 +29,8 @@ from .equilibrium import (
 from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
 from .flexure import FLEXURE_MODELS, Flexure
 from .links import Link, Pin
-from .loads import Force, Moment, Tendon
+from .loads import Force, Gravity, Moment, Tendon
+from .mechanism import Mechanism, Spring
 from .stiffness import StiffnessResult, tangent_stiffness
 
 __version__ = "0.1.0"
@@ -51,6 +53,13 @@ __all__ = [
     "tangent_stiffness",
     "Chain",
     "ChainModel",
+    "Circle",
+    "Closure",
+    "Contact",
+    "Gravity",
+    "HalfPlane",
+    "Mechanism",
+    "Spring",
     "EquilibriumProblem",
     "EquilibriumResult",
     "FLEXURE_MODELS",
