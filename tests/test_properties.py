@@ -101,10 +101,16 @@ def test_small_loads_give_proportionally_small_deflections(case):
     d1 = np.array([one.points["tip"].x - rest.x, one.points["tip"].y - rest.y])
     d2 = np.array([two.points["tip"].x - rest.x, two.points["tip"].y - rest.y])
     assert np.linalg.norm(d1) < 1e-2 * chain.characteristic_length()
-    # Linear response: twice the load, twice the deflection, up to O(load^2) and the solver's
-    # absolute resolution (IPOPT converges the scaled gradient to 1e-12: ~1e-10 L here).
+    # Linear response: twice the load, twice the deflection, up to the second-order terms and
+    # the solver's absolute resolution (IPOPT converges the scaled gradient to 1e-12: ~1e-10
+    # L here). The second-order part of a displacement is at most ~ length x rotation^2 (a
+    # point offset L from a bent flexure's tip moves along the axis by L theta^2 / 3, even
+    # where force and moment cancel most of the linear part), and d2 - 2 d1 is twice it.
     ell = chain.characteristic_length()
-    assert np.allclose(d2, 2 * d1, atol=1e-3 * np.linalg.norm(d1) + 1e-10 * ell)
+    turn = max(abs(f.angle - r.angle) for f, r in
+               zip(one.frames.values(), solve_equilibrium(chain, []).frames.values()))
+    bound = 1e-3 * np.linalg.norm(d1) + 2 * ell * turn**2 + 1e-10 * ell
+    assert np.allclose(d2, 2 * d1, atol=bound)
 
 
 @SETTINGS
