@@ -176,16 +176,28 @@ class _Linear:
 
     def __init__(self, chain, loads):
         self.chain, self.loads = chain, tuple(loads)
-        self.problem = EquilibriumProblem.of(chain, self.loads)
+        self.problem = self._problem()
         self.q = chain.rest()
         self.p = chain.parameters()
         self.v = load_values(self.loads)
         self.scale = chain.stiffness_scale()
-        n = chain.nq
+        g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
+        g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
+        kel, kl, self.z = self._pencil(g0, g - g0)
+        self._finish(kel, kl)
+
+    def _problem(self):
+        return EquilibriumProblem.of(self.chain, self.loads)
+
+    def _pencil(self, g0, g1):
+        """``(K_el, K_load, Z)`` at rest, given the gradient at rest and its part per unit
+        load factor; Z is the basis of the coordinates (None: the joint coordinates).
+        Sets ``unbalanced``, the generalised load of the pattern that rest does not carry."""
+        n = self.chain.nq
         _, kel, kl = self.problem.stiffness(self.q, self.p, self.v)
-        self.z = None
-        self._finish(np.array(kel, dtype=float).reshape(n, n),
-                     np.array(kl, dtype=float).reshape(n, n))
+        self.unbalanced = g1
+        return (np.array(kel, dtype=float).reshape(n, n),
+                np.array(kl, dtype=float).reshape(n, n), None)
 
     def _finish(self, kel, kl):
         """Scale the pencil ``kel + lambda kl`` (in whatever coordinates it is given)."""
@@ -207,9 +219,8 @@ class _Linear:
 
     def rest_gradient(self):
         """Relative generalised load of the unit pattern at rest (0 if rest is loaded-free)."""
-        g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
-        g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
-        return float(np.max(np.abs(g - g0))) / self.scale if g.size else 0.0
+        g = self.unbalanced
+        return float(np.max(np.abs(g))) / self.scale if g.size else 0.0
 
     def mode(self, u):
         """A mode of the pencil as joint coordinates."""
@@ -223,43 +234,33 @@ class _ConstrainedLinear(_Linear):
     load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
     :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
     orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
-    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`.
+    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`. The load the constraints do
+    not carry at rest is ``unbalanced``.
     """
 
-    def __init__(self, chain, loads):
-        from .constrained import ConstrainedProblem, _null_space
+    def _problem(self):
+        from .constrained import ConstrainedProblem
 
-        self.chain, self.loads = chain, tuple(loads)
-        self.problem = problem = ConstrainedProblem.of(chain, self.loads)
-        self.q, self.p = chain.rest(), chain.parameters()
-        self.v = load_values(self.loads)
-        self.scale = chain.stiffness_scale()
-        q, p, v = self.q, self.p, self.v
+        return ConstrainedProblem.of(self.chain, self.loads)
+
+    def _pencil(self, g0, g1):
+        from .constrained import _null_space
+
+        problem, q, p, v = self.problem, self.q, self.p, self.v
         r, jac = (np.array(a, dtype=float) for a in problem.constraint(q, p))
-        jac = jac.reshape(problem.nc, chain.nq)
-        size = np.where(problem.angle, 1.0, problem.length)
-        self.violation = float(np.max(np.where(problem.equality, np.abs(r.ravel()),
-                                               np.maximum(-r.ravel(), 0.0)) / size,
-                                      initial=0.0))
+        jac = jac.reshape(problem.nc, self.chain.nq)
         # Contacts touching at rest act as constraints; the others are inactive.
-        active = problem.equality | (r.ravel() <= 1e-7 * size)
+        self.violation, active = problem.feasibility(r.ravel(), p)
         ja = jac[active]
-        g0 = np.array(problem.gradient(q, p, 0 * v)).ravel()
-        g1 = np.array(problem.gradient(q, p, v)).ravel() - g0
         nu0, nu1 = np.zeros(problem.nc), np.zeros(problem.nc)
         if ja.size:
             nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
             nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
-        self.residual1 = g1 - jac.T @ nu1
+        self.unbalanced = g1 - jac.T @ nu1
         h0 = np.array(problem.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
         h1 = np.array(problem.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
-        self.z = z = _null_space(ja)
-        self._finish(z.T @ h0 @ z, z.T @ h1 @ z)
-
-    def rest_gradient(self):
-        """Relative generalised load of the unit pattern at rest that no constraint carries."""
-        r = self.residual1
-        return float(np.max(np.abs(r))) / self.scale if r.size else 0.0
+        z = _null_space(ja)
+        return z.T @ h0 @ z, z.T @ h1 @ z, z
 
 
 def _sym(a):

@@ -154,7 +154,11 @@ class Assembly:
                 scale += e.EI / e.length
             elif isinstance(e, Pin):
                 scale += e.stiffness
-        return scale if scale > 0 else 1.0
+        return scale if scale > 0 else self._spare_stiffness()
+
+    def _spare_stiffness(self):
+        """The scale of a structure without elastic elements."""
+        return 1.0
 
     def characteristic_length(self):
         """Sum of the element lengths (pins count zero); 1 if the chain has none."""

@@ -60,6 +60,8 @@ PUSH_TOL = 1e-9
 RANK_TOL = 1e-10
 DEGENERATE_TOL = 1e-8
 MULTIPLIER_MEMORY = 16
+# Generalised forces below this count as zero when judging a contact's push.
+GRADIENT_FLOOR = 1e-300
 CONSTRAINED_IPOPT_OPTIONS = {"bound_relax_factor": 0.0, "constr_viol_tol": 1e-12}
 
 
@@ -86,17 +88,16 @@ class ConstrainedProblem(EquilibriumProblem):
     def __init__(self, chain, loads, ipopt_options):
         super().__init__(chain, loads, ipopt_options)
         model = self.model
-        q, p = model.q, model.p
-        r = model.residual
+        q, p, r = model.q, model.p, model.residual
         self.nc = m = r.size1()
+        self.equality, self.angle = model.equality, model.angle
+        self.length = ca.Function("characteristic_length", [p], [model.length], ["p"],
+                                  ["length"])
         # Residuals in the NLP are divided by the mechanism's length (positions; angles as
         # they are), a parameter: IPOPT's feasibility tolerance is then relative.
         ell = ca.SX.sym("length")
         self._nlp["p"] = ca.vertcat(self._nlp["p"], ell)
-        angle_rows = []
-        for _, con, _, _, _ in model.constraints:
-            angle_rows += con.is_angle()
-        rsize = ca.vertcat(*[1.0 if a else ell for a in angle_rows]) if m else ca.SX(0, 1)
+        rsize = ca.vertcat(*[1.0 if a else ell for a in self.angle]) if m else ca.SX(0, 1)
         self._nlp["g"] = ca.substitute(r / rsize, q, self._x_to_q)
         self.constraint = ca.Function("constraint", [q, p], [r, ca.jacobian(r, q)],
                                       ["q", "p"], ["residual", "jacobian"])
@@ -104,35 +105,38 @@ class ConstrainedProblem(EquilibriumProblem):
         h = ca.hessian(self._v - ca.dot(nu, r), q)[0]
         self.lagrangian_hessian = ca.Function(
             "lagrangian_hessian", [q, p, self._lv, nu], [h], ["q", "p", "loads", "nu"], ["H"])
-        equality, angle = [], []
-        for _, con, _, _, _ in model.constraints:
-            equality += [con.equality] * con.size
-            angle += con.is_angle()
-        self.equality = np.array(equality, dtype=bool)
-        self.angle = np.array(angle, dtype=bool)
         self.lbg = np.zeros(m)
         self.ubg = np.where(self.equality, 0.0, np.inf)
-        self.length = chain.characteristic_length()
         self._multipliers = {}
 
     def _bounds(self):
         return {"lbg": self.lbg, "ubg": self.ubg}
 
-    def _extra(self):
-        return np.array([self.length])
+    def _sizes(self, p):
+        """Per residual its yardstick: the mechanism's length, or 1 for an angle."""
+        return np.where(self.angle, 1.0, float(self.length(p)))
 
-    def _solved(self, q, sol, scale):
+    def _extra(self, p):
+        return np.array([float(self.length(p))])
+
+    def _solved(self, q, sol, scale, p):
         # Remember IPOPT's multipliers by configuration: the reactions are reported from them.
         if len(self._multipliers) >= MULTIPLIER_MEMORY:
             self._multipliers.pop(next(iter(self._multipliers)))
-        size = np.where(self.angle, 1.0, self.length)
-        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel() / size
+        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
 
     def ipopt_multipliers(self, q):
         """IPOPT's :math:`\\nu` of the solve that returned ``q``, or None."""
         return self._multipliers.get(np.asarray(q, dtype=float).tobytes())
 
     # -- verification ---------------------------------------------------------------------
+    def feasibility(self, r, p):
+        """``(violation, active)`` of residuals ``r``: the largest violation (fraction of
+        the length, or rad) and which constraints act (equalities, touching contacts)."""
+        size = self._sizes(p)
+        violation = np.where(self.equality, np.abs(r), np.maximum(-r, 0.0)) / size
+        return float(np.max(violation, initial=0.0)), self.equality | (r <= ACTIVE_TOL * size)
+
     def _state(self, q, p, lv, scale):
         """Measures of one configuration, or None if not finite."""
         g = np.array(self.gradient(q, p, lv)).ravel()
@@ -142,9 +146,7 @@ class ConstrainedProblem(EquilibriumProblem):
         d = np.array(self.weights(q, p, scale)[1]).ravel()
         if not all(np.all(np.isfinite(a)) for a in (g, r, jac, d)):
             return None
-        size = np.where(self.angle, 1.0, self.length)
-        violation = np.where(self.equality, np.abs(r), np.maximum(-r, 0.0)) / size
-        active = self.equality | (r <= ACTIVE_TOL * size)
+        violation, active = self.feasibility(r, p)
         # Multipliers by least squares weighted per coordinate: min |D^-1 (g - J_A^T nu)|.
         ja = jac[active]
         nu = np.zeros(self.nc)
@@ -152,7 +154,7 @@ class ConstrainedProblem(EquilibriumProblem):
             sol = np.linalg.lstsq((ja / d[None, :]).T, g / d, rcond=None)[0]
             nu[active] = sol
         residual = g - jac.T @ nu
-        return g, r, jac, d, nu, residual, float(np.max(violation, initial=0.0)), active
+        return g, r, jac, d, nu, residual, violation, active
 
     def verify(self, q, p, lv, scale, eigenvalues=True):
         """Constraint violation, KKT residual per coordinate and projected stability."""
@@ -177,7 +179,12 @@ class ConstrainedProblem(EquilibriumProblem):
         if not np.all(np.isfinite(h)):
             return _UNVERIFIABLE
         s = 1.0 / np.sqrt(d)
-        zs = _null_space(jac[strong] * s[None, :])
+        zs, sv = _null_space(jac[strong] * s[None, :], values=True)
+        warning = ""
+        if sv.size and sv[-1] <= DEGENERATE_TOL * sv[0]:
+            warning = ("the active constraints are degenerate (their Jacobian loses rank: "
+                       "redundant closures, or a loop locked straight, e.g. an inextensible "
+                       "flexure pinned at both ends): the reactions are not determined")
         if zs.shape[1] == 0:  # the constraints fix every coordinate
             return Verification(gnorm, rel, True, False, np.zeros(0), None, violation=violation,
                                 note=note)
@@ -188,12 +195,6 @@ class ConstrainedProblem(EquilibriumProblem):
         stable = bool(mu[0] > -EIGEN_TOL)
         neutral = bool(abs(mu[0]) <= EIGEN_TOL)
         mode = None if stable else s * (zs @ u[:, 0])
-        sv = np.linalg.svd(jac[strong] * s[None, :], compute_uv=False)
-        warning = ""
-        if sv.size and sv[-1] <= DEGENERATE_TOL * sv[0]:
-            warning = ("the active constraints are degenerate (their Jacobian loses rank: "
-                       "redundant closures, or a loop locked straight, e.g. an inextensible "
-                       "flexure pinned at both ends): the reactions are not determined")
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
                             violation=violation, note=note, warning=warning)
 
@@ -204,8 +205,8 @@ class ConstrainedProblem(EquilibriumProblem):
         if state is None:
             n = self.nq
             return np.full((n, n), np.nan), np.eye(n)
-        g, r, jac, d, nu, _, _, active = state
-        nu = self.multipliers(q, p, lv, scale)
+        g, _, jac, d, _, _, _, active = state
+        nu = self.multipliers(q, p, lv, scale, state)
         h = np.array(self.lagrangian_hessian(q, p, lv, nu), dtype=float)
         return h, _null_space(jac[self._strong(g, d, nu, active)])
 
@@ -215,15 +216,12 @@ class ConstrainedProblem(EquilibriumProblem):
         return self.equality | (~self.equality & active
                                 & (nu > PUSH_TOL * max(top, GRADIENT_FLOOR)))
 
-    def check(self, q, p, lv, scale):
-        v = self.verify(q, p, lv, scale)
-        return v.gradient_norm, v.relative, v.eigenvalues, np.zeros((self.nq, 0))
-
-    def multipliers(self, q, p, lv, scale):
-        """:math:`\\nu` at ``q``: IPOPT's from the solve that returned it, else recomputed."""
+    def multipliers(self, q, p, lv, scale, state=None):
+        """:math:`\\nu` at ``q``: IPOPT's from the solve that returned it, else recomputed
+        (from ``state``, the measures of ``q``, when given)."""
         nu = self.ipopt_multipliers(q)
         if nu is None:
-            state = self._state(q, p, lv, scale)
+            state = self._state(q, p, lv, scale) if state is None else state
             nu = state[4] if state is not None else np.full(self.nc, np.nan)
         return nu
 
@@ -231,37 +229,29 @@ class ConstrainedProblem(EquilibriumProblem):
         """Per constraint: the wrench on its first point and, for a contact, gap and force."""
         nu = self.multipliers(q, p, lv, scale)
         r = np.array(self.constraint(q, p)[0]).ravel()
-        fr, pt, _ = (np.array(a) for a in self.model.kinematics(q, p))
-        frames = dict(zip(self.model.frame_names, fr.T))
-        points = dict(zip(self.model.point_names, pt.T))
+        wrench = np.array(self.model.constraint_wrench(q, p, nu)).reshape(3, -1)
+        _, active = self.feasibility(r, p)
         out, i = {}, 0
-        for name, con, _, wrench, (a, b) in self.model.constraints:
-            n = con.size
-            pa = points[con.points_used[0]]
-            pb = frames[con.surface.frame] if isinstance(con, Contact) else points[con.b]
-            w = np.array(wrench(pa, pb, p[a:b], nu[i:i + n])).ravel()
+        for k, (name, con) in enumerate(self.model.constraints):
+            n, w = con.size, wrench[:, k]
             entry = {"kind": "contact" if isinstance(con, Contact) else "closure",
                      "point": con.points_used[0],
                      "force": [float(w[0]), float(w[1])], "moment": float(w[2]),
                      "multipliers": [float(x) for x in nu[i:i + n]]}
             if isinstance(con, Contact):
-                gap = float(r[i])
-                entry.update({"gap": gap, "normal_force": float(nu[i]),
-                              "active": bool(gap <= ACTIVE_TOL * self.length)})
+                entry.update({"gap": float(r[i]), "normal_force": float(nu[i]),
+                              "active": bool(active[i])})
             out[name] = entry
             i += n
         return out
 
 
-# Generalised forces below this count as zero when judging a contact's push.
-GRADIENT_FLOOR = 1e-300
-
-
-def _null_space(a):
-    """Orthonormal basis of the null space of ``a`` (columns), by SVD."""
+def _null_space(a, values=False):
+    """Orthonormal basis of the null space of ``a`` (columns), by SVD; with ``values``
+    also the singular values."""
     n = a.shape[1]
     if a.shape[0] == 0:
-        return np.eye(n)
+        return (np.eye(n), np.zeros(0)) if values else np.eye(n)
     _, sv, vt = np.linalg.svd(a)
     rank = int(np.sum(sv > RANK_TOL * sv[0])) if sv.size and sv[0] > 0 else 0
-    return vt[rank:].T
+    return (vt[rank:].T, sv) if values else vt[rank:].T

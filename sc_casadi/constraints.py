@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .chain import compose
 from .errors import ModelError
 from .validation import check_finite, check_positive
 
@@ -103,6 +104,10 @@ class Closure:
     def parameters(self):
         return np.array([math.radians(self.angle_deg)])
 
+    def partner(self, frames, points):
+        """The pose the first point is held against: the second point's."""
+        return points[self.b]
+
     def residual(self, pa, pb, p):
         """Residual of world poses ``pa``, ``pb`` (each ``(x, y, angle)``)."""
         position, angle = CLOSURE_KINDS[self.kind]
@@ -147,9 +152,8 @@ class HalfPlane:
         return np.array([*self.through, *self.normal])
 
     def gap(self, pose, frame, p):
+        x0, y0, _ = compose(frame, (p[0], p[1], 0.0))
         c, s = ca.cos(frame[2]), ca.sin(frame[2])
-        x0 = frame[0] + c * p[0] - s * p[1]
-        y0 = frame[1] + s * p[0] + c * p[1]
         nx, ny = c * p[2] - s * p[3], s * p[2] + c * p[3]
         return nx * (pose[0] - x0) + ny * (pose[1] - y0)
 
@@ -174,9 +178,7 @@ class Circle:
         return np.array([*self.center, self.radius])
 
     def gap(self, pose, frame, p):
-        c, s = ca.cos(frame[2]), ca.sin(frame[2])
-        cx = frame[0] + c * p[0] - s * p[1]
-        cy = frame[1] + s * p[0] + c * p[1]
+        cx, cy, _ = compose(frame, (p[0], p[1], 0.0))
         # The tiny term keeps the derivative defined at the centre (never reached in use).
         return ca.sqrt((pose[0] - cx) ** 2 + (pose[1] - cy) ** 2 + 1e-300) - p[2]
 
@@ -212,6 +214,10 @@ class Contact:
 
     def parameters(self):
         return self.surface.parameters()
+
+    def partner(self, frames, points):
+        """The pose the point is held against: the frame its surface is fixed in."""
+        return frames[self.surface.frame]
 
     def residual(self, pa, frame, p):
         return [self.surface.gap(pa, frame, p)]

@@ -280,23 +280,23 @@ class EquilibriumProblem(CachedProblem):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
         q0 = np.asarray(q0, dtype=float)
         w = np.array(self.weights(q0, p, scale)[0]).ravel()
-        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w, self._extra()]),
+        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w, self._extra(p)]),
                           **self._bounds())
         stats = self.solver.stats()
         q = np.array(sol["x"]).ravel() / w
         ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
-        self._solved(q, sol, scale)
+        self._solved(q, sol, scale, p)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
     def _bounds(self):
         """Constraint bounds of the NLP (none here; see the constrained problem)."""
         return {}
 
-    def _extra(self):
+    def _extra(self, p):
         """Further NLP parameters after the weights (none here)."""
         return np.zeros(0)
 
-    def _solved(self, q, sol, scale):
+    def _solved(self, q, sol, scale, p):
         """Hook after each solve (the constrained problem keeps its multipliers)."""
 
     def projection(self, q, p, lv, scale):

@@ -195,7 +195,7 @@ class Mechanism(Assembly):
         object.__setattr__(self, "springs", MappingProxyType(springs))
         if any(s.rest_length is None for s in springs.values()):
             # A spring without rest length is relaxed in the unloaded mechanism.
-            _, pts, _ = self.model().evaluate(self.rest(), self.parameters(default_rest=0.0))
+            _, pts, _ = self.model().evaluate(self.rest(), self.parameters())
             springs = {n: s if s.rest_length is not None else
                        Spring(s.a, s.b, s.stiffness,
                               math.hypot(pts[s.a].x - pts[s.b].x, pts[s.a].y - pts[s.b].y))
@@ -235,13 +235,6 @@ class Mechanism(Assembly):
             out += [cname] + [e.name for e in chain.elements[:-1]]
         return tuple(out)
 
-    def chain_of(self, frame):
-        """The name of the chain a frame belongs to (None for the ground)."""
-        for cname, chain in self.chains.items():
-            if frame == cname or any(e.name == frame for e in chain.elements):
-                return cname
-        return None
-
     def structure(self):
         return (
             "mechanism",
@@ -251,9 +244,9 @@ class Mechanism(Assembly):
             tuple((name, c.structure()) for name, c in self.constraints.items()),
         )
 
-    def parameters(self, default_rest=None):
-        """Numeric parameters: per chain its base pose and elements, then the points,
-        springs and constraints."""
+    def parameters(self):
+        """Numeric parameters: the ground pose, per chain its base pose, elements and
+        points, then the other points, springs and constraints."""
         parts, own = [np.array([self.base.x, self.base.y, self.base.angle])], set()
         for chain in self.chains.values():
             b = chain.base
@@ -263,7 +256,8 @@ class Mechanism(Assembly):
         parts += [np.asarray(pt.at, dtype=float) for n, pt in self.points.items()
                   if n not in own]
         for s in self.springs.values():
-            rest = s.rest_length if s.rest_length is not None else default_rest
+            # No rest length only while __post_init__ measures it (points need none).
+            rest = 0.0 if s.rest_length is None else s.rest_length
             parts.append(np.array([s.stiffness, rest], dtype=float))
         parts += [c.parameters() for c in self.constraints.values()]
         return np.concatenate(parts)
@@ -271,14 +265,10 @@ class Mechanism(Assembly):
     def _model_class(self):
         return MechanismModel
 
-    def stiffness_scale(self):
-        scale = super().stiffness_scale()
-        if scale == 1.0 and not any(getattr(e, "EI", 0) or getattr(e, "stiffness", 0)
-                                    for e in self.elements):
-            ell = self.characteristic_length()
-            springs = sum(s.stiffness for s in self.springs.values()) * ell**2
-            return springs if springs > 0 else 1.0
-        return scale
+    def _spare_stiffness(self):
+        # Springs alone (no flexure, no pin spring): their stiffness times length^2.
+        springs = sum(s.stiffness for s in self.springs.values())
+        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
 
     @property
     def constraint_size(self):
@@ -291,11 +281,17 @@ class MechanismModel:
 
     Attributes
     ----------
-    constraints : list of (name, constraint, residual list, wrench Function)
-        Per constraint its residual (SX) and ``wrench(pa, pb, p, nu) -> (fx, fy, m)``, the
-        wrench on its first point for multipliers ``nu``.
+    constraints : tuple of (name, constraint)
     residual : casadi.SX
         All constraint residuals stacked (closures and contacts, in order).
+    equality, angle : ndarray of bool
+        Per residual: an equality (closure) rather than a contact; an angle (rad) rather
+        than a length.
+    constraint_wrench : casadi.Function
+        ``(q, p, nu) -> wrench`` (3 x constraints): the force and moment each constraint
+        applies on its first point for multipliers ``nu``.
+    length : casadi.SX
+        The characteristic length (sum of element lengths) of ``p``.
     """
 
     def __init__(self, mech):
@@ -304,13 +300,18 @@ class MechanismModel:
         self.joint_names = mech.joint_names
         self.nq = mech.nq
         self.q = q = ca.SX.sym("q", mech.nq)
-        self.p = p = ca.SX.sym("p", mech.parameters(default_rest=0.0).size)
+        self.p = p = ca.SX.sym("p", mech.parameters().size)
         self.frames = {"base": (p[0], p[1], p[2])}
         energy = mass = 0
         moment = (0, 0)
         ip, iq = 3, 0
-        chain_points = {}
+        chain_points, lengths = {}, []
         for cname, chain in mech.chains.items():
+            jp = ip + 3
+            for e in chain.elements:
+                if hasattr(e, "length"):
+                    lengths.append(p[jp])
+                jp += e.n_parameters
             base = (p[ip], p[ip + 1], p[ip + 2])
             self.frames[cname] = compose(self.frames[mech.mounts[cname]], base)
             serial = build_serial(chain, cname, q, p, iq, ip + 3, self.frames)
@@ -327,26 +328,31 @@ class MechanismModel:
             energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])
             ip += 2
         self.energy, self.mass, self.first_moment = energy, mass, moment
-        self.constraints, residuals = [], []
-        for name, con in mech.constraints.items():
+        self.constraints = tuple(mech.constraints.items())
+        nu = ca.SX.sym("nu", mech.constraint_size)
+        residuals, wrenches, equality, angle = [], [], [], []
+        for _, con in self.constraints:
             pc = p[ip:ip + con.n_parameters]
             ip += con.n_parameters
-            pa = self.points[con.points_used[0]]
-            if isinstance(con, Contact):
-                pb = self.frames[con.surface.frame]
-            else:
-                pb = self.points[con.b]
-            r = con.residual(pa, pb, pc)
-            residuals += r
-            # The wrench on point a: (d r / d P_a)^T nu, from symbols standing in for P_a.
-            sa, sb = ca.SX.sym("pa", 3), ca.SX.sym("pb", 3)
-            sp, nu = ca.SX.sym("pc", con.n_parameters), ca.SX.sym("nu", con.size)
-            ra = ca.vertcat(*con.residual(ca.vertsplit(sa), ca.vertsplit(sb), sp))
-            wrench = ca.Function(f"wrench_{name}", [sa, sb, sp, nu],
-                                 [ca.mtimes(ca.jacobian(ra, sa).T, nu)],
-                                 ["pa", "pb", "p", "nu"], ["wrench"])
-            self.constraints.append((name, con, r, wrench, (ip - con.n_parameters, ip)))
+            pa, pb = self.points[con.points_used[0]], con.partner(self.frames, self.points)
+            # The wrench on point a, (d r / d P_a)^T nu, with a symbol standing in for P_a.
+            sa = ca.SX.sym("pa", 3)
+            ra = ca.vertcat(*con.residual(ca.vertsplit(sa), pb, pc))
+            w = ca.mtimes(ca.jacobian(ra, sa).T, nu[len(residuals):len(residuals) + con.size])
+            wrenches.append(ca.substitute(w, sa, ca.vertcat(*pa)))
+            residuals += con.residual(pa, pb, pc)
+            equality += [con.equality] * con.size
+            angle += con.is_angle()
         self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
+        self.equality = np.array(equality, dtype=bool)
+        self.angle = np.array(angle, dtype=bool)
+        self.constraint_wrench = ca.Function(
+            "constraint_wrench", [q, p, nu], [ca.horzcat(*wrenches) if wrenches else ca.SX(3, 0)],
+            ["q", "p", "nu"], ["wrench"])
+        # Assembly.characteristic_length as a function of the parameters (a cached model
+        # serves mechanisms of other sizes): every element's length is its first parameter.
+        total = ca.sum1(ca.vertcat(0, *lengths))
+        self.length = ca.if_else(total > 0, total, 1.0)
         self.kinematics = kinematics_function(self)
 
     evaluate = ChainModel.evaluate

@@ -280,3 +280,18 @@ def test_spring_at_the_tip_adds_its_stiffness_to_the_beams_3_EI_over_L3():
     assert mech.springs["s"].rest_length == pytest.approx(1.0)  # relaxed at rest
     res = solve_equilibrium(mech, [Force("tip", (0.0, 1e-6))])
     assert res.points["tip"].y == pytest.approx(1e-6 / (3.0 + 5.0), rel=1e-6)
+
+
+def test_a_cached_constrained_problem_measures_each_mechanism_by_its_own_length():
+    # Problems are cached by structure: a stage 1000 times larger (mm instead of m) reuses
+    # the unit stage's compiled problem, but its tolerances scale with its own length.
+    unit, big = stage(), stage(length=1000.0, gap=300.0, EI=1e6)
+    assert ConstrainedProblem.of(unit, []) is ConstrainedProblem.of(big, [])
+    problem = ConstrainedProblem.of(big, [])
+    assert float(problem.length(big.parameters())) == pytest.approx(big.characteristic_length())
+    assert big.characteristic_length() == pytest.approx(2000.0)  # the two flexures
+    small = solve_equilibrium(unit, [Force("stage_mid", (0.0, 1e-6))])
+    large = solve_equilibrium(big, [Force("stage_mid", (0.0, 1e-6))])
+    assert small.converged and large.converged
+    assert (large.points["stage_mid"].y - 150.0) / 1000.0 == pytest.approx(
+        small.points["stage_mid"].y - STAGE_GAP / 2, rel=1e-8)
