@@ -831,9 +831,9 @@ def _build(data, doc):
                 for _, kind, name, opts, path in elements]
         built += mine
         per_chain.append((cname, mount, cpath, mine, cbase))
-    frames = ["base"] + [e.name for e in built[:len(per_chain[0][3])]]
-    for cname, _, _, mine, _ in per_chain[1:]:
-        frames += [cname] + [e.name for e in mine]
+    frames = ["base"]  # then each chain's: a branch's base frame takes the branch's name
+    for k, (cname, _, _, mine, _) in enumerate(per_chain):
+        frames += ([cname] if k else []) + [e.name for e in mine]
     for _, mount, cpath, _, _ in per_chain[1:]:
         if mount not in frames:
             errors.append(doc.error(cpath[:-1] + ("mount",), _unknown("frame", mount, frames)))
@@ -859,7 +859,7 @@ def _build(data, doc):
         chain = _wrap(doc, ("model",), lambda: Chain(
             [e for e in built], points=points, base=base_pose))
     else:
-        chain = _mechanism(model, per_chain, points, base_pose, doc, errors)
+        chain = _mechanism(model, per_chain, points, frames, base_pose, doc, errors)
     # Loads.
     loads = []
     for i, kind, opts in _items(data.get("loads") or []):
@@ -871,7 +871,9 @@ def _build(data, doc):
                 continue
             loads.append(_wrap(doc, path, lambda o=opts: Force(o["at"], tuple(o["value"]))))
         elif kind == "gravity":
-            loads.append(_wrap(doc, path, lambda o=opts: Gravity(tuple(o["g"]))))
+            gravity = _wrap(doc, path, lambda o=opts: Gravity(tuple(o["g"])))
+            _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
+            loads.append(gravity)
         elif kind == "moment":
             if opts["frame"] not in frames:
                 errors.append(doc.error(path + ("frame",), _unknown("frame", opts["frame"],
@@ -965,8 +967,9 @@ def _build(data, doc):
 MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
 
 
-def _mechanism(model, per_chain, points, base_pose, doc, errors):
-    """The model as a :class:`Mechanism`: the main chain, branches, springs, constraints."""
+def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
+    """The model as a :class:`Mechanism`: the main chain, branches, springs, constraints
+    (``frames``: the frame names a scenario may refer to)."""
     chains, mounts = {}, {}
     for cname, mount, cpath, elements, cbase in per_chain:
         pose = Pose() if cbase is None else Pose.from_deg(
@@ -974,9 +977,6 @@ def _mechanism(model, per_chain, points, base_pose, doc, errors):
         chains[cname] = _wrap(doc, cpath, lambda e=elements, p=pose: Chain(e, base=p))
         mounts[cname] = mount or "base"
     names = set(points)
-
-    def named(i, spec, prefix):
-        return spec.get("name", f"{prefix}_{i}")
 
     def check_points(path, pnames):
         ok = True
@@ -997,34 +997,30 @@ def _mechanism(model, per_chain, points, base_pose, doc, errors):
         used.add(name)
         return True
 
-    for i, spec in enumerate(model.get("springs") or []):
-        path = ("model", "springs", i)
-        name = named(i, spec, "spring")
-        if check_points(path + ("between",), spec["between"]) and claim(path, name):
-            a, b = spec["between"]
-            springs[name] = _wrap(doc, path, lambda a=a, b=b, s=spec: Spring(
-                a, b, float(s["stiffness"]), s.get("rest_length")))
-    for i, spec in enumerate(model.get("closures") or []):
-        path = ("model", "closures", i)
-        name = named(i, spec, "closure")
-        if check_points(path + ("between",), spec["between"]) and claim(path, name):
-            a, b = spec["between"]
-            constraints[name] = _wrap(doc, path, lambda a=a, b=b, s=spec: Closure(
-                a, b, s.get("kind", "pin"), float(s.get("angle_deg", 0.0))))
-    frames = {"base"} | set(chains) | {e.name for c in chains.values()
-                                                    for e in c.elements}
+    # Springs and closures both join two points: [a, b] under 'between'.
+    pairs = (
+        ("springs", "spring", springs,
+         lambda a, b, s: Spring(a, b, float(s["stiffness"]), s.get("rest_length"))),
+        ("closures", "closure", constraints,
+         lambda a, b, s: Closure(a, b, s.get("kind", "pin"), float(s.get("angle_deg", 0.0)))),
+    )
+    for key, prefix, into, make in pairs:
+        for i, spec in enumerate(model.get(key) or []):
+            path = ("model", key, i)
+            name = spec.get("name", f"{prefix}_{i}")
+            if check_points(path + ("between",), spec["between"]) and claim(path, name):
+                into[name] = _wrap(doc, path, lambda s=spec, m=make: m(*s["between"], s))
     for i, spec in enumerate(model.get("contacts") or []):
         path = ("model", "contacts", i)
-        name = named(i, spec, "contact")
+        name = spec.get("name", f"contact_{i}")
         if not (check_points(path + ("point",), [spec["point"]]) and claim(path, name)):
             continue
         shape = "circle" if "circle" in spec else "half_plane"
         surf = spec[shape]
-        if surf.get("frame", "base") not in frames:
-            errors.append(doc.error(path + (shape, "frame"),
-                                    _unknown("frame", surf["frame"], sorted(frames))))
-            continue
         frame = surf.get("frame", "base")
+        if frame not in frames:
+            errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
+            continue
         if shape == "circle":
             surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: Circle(
                 tuple(s["center"]), float(s["radius"]), f))

@@ -400,3 +400,48 @@ does-not-exist.yaml:
   path: ''
   line: null
   missing: true
+closure-unknown-point.yaml:
+  exit: 2
+  fragment: no point named 'tip2'; did you mean 'tip'?
+  path: model.closures[0].between[1]
+  line: 10
+closure-unknown-kind.yaml:
+  exit: 2
+  fragment: must be one of pin, weld, slider, guide, angle, got 'hinge'
+  path: model.closures[0].kind
+  line: 10
+contact-two-surfaces.yaml:
+  exit: 2
+  fragment: exactly one of circle or half_plane
+  path: model.contacts[0]
+  line: 10
+contact-zero-normal.yaml:
+  exit: 2
+  fragment: half-plane 'normal' is zero
+  path: model.contacts[0].half_plane
+  line: 11
+branch-unknown-mount.yaml:
+  exit: 2
+  fragment: no frame named 'palm'
+  path: model.branches[0].mount
+  line: 11
+branch-duplicate-name.yaml:
+  exit: 2
+  fragment: the name 'beam' is already used by model.chain[0]
+  path: model.branches[0].chain[0].flexure.name
+  line: 12
+spring-negative-stiffness.yaml:
+  exit: 2
+  fragment: must be at least 0
+  path: model.springs[0].stiffness
+  line: 10
+constraint-name-clash.yaml:
+  exit: 2
+  fragment: the name 's' is used by another spring, closure or contact
+  path: model.closures[0]
+  line: 12
+gravity-no-mass.yaml:
+  exit: 2
+  fragment: gravity acts on no mass
+  path: loads[0].gravity
+  line: 10
