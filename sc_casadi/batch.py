@@ -228,7 +228,7 @@ class BatchSolver:
 
     def __init__(self, chain, loads, *, substeps=8, iterations=4, warm_iterations=3,
                  compile="auto"):
-        if getattr(chain, "constraints", None):
+        if chain.constraints:
             raise ModelError("BatchSolver takes mechanisms without constraints; solve "
                              "closures and contacts with solve_equilibrium or "
                              "sweep_equilibrium (IPOPT)")

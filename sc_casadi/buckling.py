@@ -456,7 +456,7 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
     if is_long(chain):
         return _sparse_buckling(chain, tuple(loads), count, max_factor)
     empty = np.zeros(0)
-    if getattr(chain, "constraints", None):
+    if chain.constraints:
         lin = _ConstrainedLinear(chain, loads)
         if lin.violation > FEASIBILITY_TOL:
             return BucklingResult(
@@ -750,7 +750,7 @@ def stiffness_curve(chain, loads, factors):
     >>> [round(float(x), 12) for x in dets]          # 1 - lambda l / k
     [1.0, 0.0, -1.0]
     """
-    if getattr(chain, "constraints", None):
+    if chain.constraints:
         raise ModelError("stiffness_curve does not take constraints yet (it follows the "
                          "unconstrained potential); use buckling_loads (the constrained "
                          "pencil at rest), or sweep_equilibrium along the load")
@@ -1107,7 +1107,7 @@ def buckling_path(chain, loads, *, max_factor, num=50, perturbation=DEFAULT_PERT
     >>> post.stable, round(post.frames["beam"].angle_deg, 1)
     (True, 106.7)
     """
-    if getattr(chain, "constraints", None):
+    if chain.constraints:
         raise ModelError("buckling_path does not take constraints yet (it follows the "
                          "unconstrained potential); use buckling_loads (the constrained "
                          "pencil at rest), or sweep_equilibrium along the load")

@@ -80,7 +80,15 @@ ELEMENT_TYPES = (Flexure, Link, Pin)
 
 class Assembly:
     """Names and stacked coordinates shared by :class:`Chain` and
-    :class:`~sc_casadi.mechanism.Mechanism` (both have ``elements`` and ``points``)."""
+    :class:`~sc_casadi.mechanism.Mechanism` (both have ``elements`` and ``points``).
+
+    ``serial`` says whether it is one serial chain (the sparse formulation and the batch
+    kernel take only those); a chain has no ``springs`` and no ``constraints``.
+    """
+
+    serial = True
+    springs = MappingProxyType({})
+    constraints = MappingProxyType({})
 
     @property
     def point_names(self):

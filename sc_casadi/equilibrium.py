@@ -422,7 +422,7 @@ def is_long(chain):
     elements, or many coordinates spread over several joints (one joint's own Hessian is
     dense in either formulation, so a single finely divided flexure stays nested). Only
     serial chains have a sparse formulation."""
-    if getattr(chain, "constraints", None) is not None:  # a Mechanism
+    if not chain.serial:
         return False
     return len(chain.elements) > SPARSE_ABOVE or (chain.nq > SPARSE_ABOVE_NQ
                                                   and len(chain.joints) > 1)
@@ -437,7 +437,7 @@ def problem_for(chain, loads, options=None, formulation="auto"):
     if formulation == "auto":
         formulation = "sparse" if is_long(chain) and not gravity else "nested"
     if formulation == "sparse":
-        if getattr(chain, "constraints", None) is not None:
+        if not chain.serial:
             raise ModelError("the sparse formulation takes a serial Chain; a Mechanism (tree, "
                              "springs, constraints) is solved nested: use formulation='auto'")
         if gravity:
@@ -446,7 +446,7 @@ def problem_for(chain, loads, options=None, formulation="auto"):
         from .sparse import SparseEquilibriumProblem
 
         return SparseEquilibriumProblem.of(chain, loads, options)
-    if getattr(chain, "constraints", None):
+    if chain.constraints:
         from .constrained import ConstrainedProblem
 
         return ConstrainedProblem.of(chain, loads, options)

@@ -125,6 +125,8 @@ class Mechanism(Assembly):
     constraints: Mapping = field(default_factory=dict)
     base: Pose = Pose()
 
+    serial = False
+
     def __post_init__(self):
         if not isinstance(self.base, Pose):
             raise ModelError("base must be a Pose")

@@ -119,7 +119,7 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
 
 def _draw_constraints(ax, chain, frames, points, alpha=1.0):
     """Springs (zig-zag), closures (a ring on the joined points) and contact surfaces."""
-    for spring in getattr(chain, "springs", {}).values():
+    for spring in chain.springs.values():
         a, b = points[spring.a], points[spring.b]
         t = np.linspace(0.0, 1.0, 41)
         dx, dy = b.x - a.x, b.y - a.y
@@ -127,7 +127,7 @@ def _draw_constraints(ax, chain, frames, points, alpha=1.0):
         wiggle = 0.04 * size * np.where((t > 0.15) & (t < 0.85), np.sign(np.sin(t * 40)), 0)
         ax.plot(a.x + t * dx - wiggle * dy / size, a.y + t * dy + wiggle * dx / size,
                 color="#8c564b", lw=1.0, alpha=alpha, zorder=3)
-    for con in getattr(chain, "constraints", {}).values():
+    for con in chain.constraints.values():
         if isinstance(con, Contact):
             f = frames[con.surface.frame]
             surf = con.surface

@@ -240,7 +240,8 @@ def tangent_stiffness(result, at=None):
     k = 0.5 * (k + k.T)
     jac = _jacobian_at(chain, q, at)
     if z is not None:
-        k = 0.5 * (z.T @ k @ z + (z.T @ k @ z).T)
+        k = z.T @ k @ z
+        k = 0.5 * (k + k.T)
         jac = jac @ z
     if not (np.all(np.isfinite(k)) and np.all(np.isfinite(jac))):
         return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
