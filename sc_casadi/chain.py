@@ -34,7 +34,7 @@ import numpy as np
 from .errors import ModelError
 from .flexure import Flexure
 from .links import Link, Pin
-from .validation import check_finite, check_name
+from .validation import check_finite, check_name, check_pair
 
 __all__ = ["Pose", "Point", "Chain", "ChainModel", "Assembly"]
 
@@ -67,12 +67,9 @@ class Point:
     at: tuple = (0.0, 0.0)
 
     def __post_init__(self):
-        if len(self.at) != 2:
-            raise ModelError(f"point on frame {self.frame!r}: 'at' needs two coordinates [x, y]")
-        object.__setattr__(
-            self, "at",
-            tuple(check_finite(v, f"point on frame {self.frame!r}: at") for v in self.at),
-        )
+        where = f"point on frame {self.frame!r}"
+        object.__setattr__(self, "at", check_pair(
+            self.at, f"{where}: at", f"{where}: 'at' needs two coordinates [x, y]"))
 
 
 ELEMENT_TYPES = (Flexure, Link, Pin)

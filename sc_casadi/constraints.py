@@ -49,7 +49,7 @@ import numpy as np
 
 from .chain import compose
 from .errors import ModelError
-from .validation import check_finite, check_positive
+from .validation import check_finite, check_pair, check_positive
 
 __all__ = ["Closure", "Contact", "HalfPlane", "Circle", "CLOSURE_KINDS"]
 
@@ -64,9 +64,7 @@ CLOSURE_KINDS = {
 
 
 def _pair(value, what):
-    if len(value) != 2:
-        raise ModelError(f"{what} needs two coordinates [x, y]")
-    return tuple(check_finite(v, what) for v in value)
+    return check_pair(value, what, f"{what} needs two coordinates [x, y]")
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError
-from .validation import check_finite, check_nonnegative, check_positive
+from .validation import check_finite, check_nonnegative, check_pair, check_positive
 
 __all__ = ["Link", "Pin"]
 
@@ -45,10 +44,9 @@ class Link:
         check_finite(self.angle_deg, f"link {self.name!r}: angle_deg")
         check_nonnegative(self.mass, f"link {self.name!r}: mass")
         if self.com is not None:
-            if len(self.com) != 2:
-                raise ModelError(f"link {self.name!r}: com needs two coordinates [x, y]")
-            object.__setattr__(self, "com", tuple(
-                check_finite(v, f"link {self.name!r}: com") for v in self.com))
+            where = f"link {self.name!r}: com"
+            object.__setattr__(self, "com", check_pair(
+                self.com, where, f"{where} needs two coordinates [x, y]"))
 
     kind = "link"
     nq = 0

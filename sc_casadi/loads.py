@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import LoadError
-from .validation import check_finite
+from .validation import check_finite, check_pair
 
 __all__ = [
     "Force",
@@ -54,12 +54,9 @@ class Force:
     size = 2
 
     def __post_init__(self):
-        if len(self.value) != 2:
-            raise LoadError(f"force at {self.at!r}: value needs two components [fx, fy]")
-        object.__setattr__(
-            self, "value", tuple(check_finite(v, f"force at {self.at!r}", LoadError)
-                                 for v in self.value)
-        )
+        object.__setattr__(self, "value", check_pair(
+            self.value, f"force at {self.at!r}",
+            f"force at {self.at!r}: value needs two components [fx, fy]", LoadError))
 
     def check(self, chain):
         if self.at not in chain.points:
@@ -184,10 +181,8 @@ class Gravity:
     size = 2
 
     def __post_init__(self):
-        if len(self.g) != 2:
-            raise LoadError("gravity g needs two components [gx, gy]")
-        object.__setattr__(self, "g", tuple(check_finite(v, "gravity g", LoadError)
-                                            for v in self.g))
+        object.__setattr__(self, "g", check_pair(
+            self.g, "gravity g", "gravity g needs two components [gx, gy]", LoadError))
 
     def check(self, chain):
         masses = [getattr(e, "mass", 0.0) + getattr(e, "mass_per_length", 0.0)

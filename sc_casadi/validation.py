@@ -5,8 +5,8 @@ import numbers
 
 from .errors import ModelError
 
-__all__ = ["check_positive", "check_nonnegative", "check_finite", "check_count", "check_name",
-           "MAGNITUDE"]
+__all__ = ["check_positive", "check_nonnegative", "check_finite", "check_pair", "check_count",
+           "check_name", "MAGNITUDE"]
 
 # The model forms products like EI/L, P L^2/EI and L^3: inputs beyond this magnitude (or
 # positive ones below its inverse) overflow or underflow them, so they are refused.
@@ -42,6 +42,18 @@ def check_nonnegative(value, what, error=ModelError):
     if value < 0.0:
         raise error(f"{what} must be >= 0, got {value!r}")
     return value
+
+
+def check_pair(value, what, message, error=ModelError):
+    """Two finite numbers (a point, a vector) as a tuple; ``message`` if not two of them,
+    ``what`` names them in the finiteness check."""
+    try:
+        size = len(value)
+    except TypeError:
+        size = None
+    if size != 2:
+        raise error(message)
+    return tuple(check_finite(v, what, error) for v in value)
 
 
 def check_count(value, what, lo, hi, error=ModelError):
