@@ -262,7 +262,69 @@ def compose(a, b):
     return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
 
 
-class ChainModel:
+@dataclass
+class Serial:
+    """What :func:`build_serial` adds up along one serial chain."""
+
+    energy: object
+    bodies: list  # (element, proximal pose, its q, its p): for gravity, on demand
+    iq: int
+    ip: int
+
+
+def build_serial(chain, base, q, p, iq, ip, frames):
+    r"""Add the world poses of ``chain``'s element frames to ``frames`` (a dict).
+
+    The chain starts at the frame named ``base`` (already in ``frames``); its elements read
+    coordinates from ``q[iq:]`` and parameters from ``p[ip:]``. Returns the elastic energy,
+    the bodies (for :func:`mass_moment`), and where ``q`` and ``p`` continue.
+    """
+    pose = frames[base]
+    energy, bodies = 0, []
+    for e in chain.elements:
+        pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+        ip, iq = ip + e.n_parameters, iq + e.nq
+        bodies.append((e, pose, qe, pe))
+        pose = compose(pose, e.transform(qe, pe))
+        frames[e.name] = pose
+        energy = energy + e.energy(qe, pe)
+    return Serial(energy, bodies, iq, ip)
+
+
+def mass_moment(bodies):
+    r"""Total mass and its world first moment :math:`\sum m_i c_i` (gravity's lever) of
+    ``(element, proximal pose, q, p)`` bodies."""
+    mass = mx = my = 0
+    for e, pose, qe, pe in bodies:
+        m, sx, sy = e.first_moment(qe, pe)
+        c, s = ca.cos(pose[2]), ca.sin(pose[2])
+        mass = mass + m
+        mx = mx + m * pose[0] + c * sx - s * sy
+        my = my + m * pose[1] + s * sx + c * sy
+    return mass, (mx, my)
+
+
+class Weighed:
+    """``mass`` and ``first_moment`` of a model's ``_bodies``, built on first use: only a
+    gravity load needs them, and they would double the cost of building a long chain."""
+
+    _weighed = None
+
+    @property
+    def mass(self):
+        return self._mass_moment()[0]
+
+    @property
+    def first_moment(self):
+        return self._mass_moment()[1]
+
+    def _mass_moment(self):
+        if self._weighed is None:
+            self._weighed = mass_moment(self._bodies)
+        return self._weighed
+
+
+class ChainModel(Weighed):
     r"""The symbolic model of one chain structure.
 
     Attributes
@@ -275,7 +337,7 @@ class ChainModel:
         Total elastic energy.
     mass, first_moment : casadi.SX
         Total mass and its world first moment :math:`(\sum m x_c, \sum m y_c)`, the lever of
-        :class:`~sc_casadi.loads.Gravity`.
+        :class:`~sc_casadi.loads.Gravity` (built on first use).
     kinematics : casadi.Function
         ``kinematics(q, p) -> (frames 3 x n_frames, points 3 x n_points, energy)``.
     """
@@ -290,10 +352,11 @@ class ChainModel:
         p = self.p
         self.frames = {"base": (p[0], p[1], p[2])}
         serial = build_serial(chain, "base", self.q, p, 0, 3, self.frames)
-        self.energy, self.mass, self.first_moment = serial.energy, serial.mass, serial.moment
+        self.energy, self._bodies = serial.energy, serial.bodies
         self.points = {}
         build_points(chain.points, p, serial.ip, self.frames, self.points)
         self.kinematics = kinematics_function(self)
+
     def evaluate(self, qvec, pvec):
         """Numeric world poses: ``({frame: Pose}, {point: Pose}, energy)``."""
         fr, pt, en = self.kinematics(qvec, pvec)
@@ -301,42 +364,6 @@ class ChainModel:
         frames = {n: Pose(*map(float, fr[:, i])) for i, n in enumerate(self.frame_names)}
         points = {n: Pose(*map(float, pt[:, i])) for i, n in enumerate(self.point_names)}
         return frames, points, float(en)
-
-
-@dataclass
-class Serial:
-    """What :func:`build_serial` adds up along one serial chain."""
-
-    energy: object
-    mass: object
-    moment: tuple
-    iq: int
-    ip: int
-
-
-def build_serial(chain, base, q, p, iq, ip, frames):
-    r"""Add the world poses of ``chain``'s element frames to ``frames`` (a dict).
-
-    The chain starts at the frame named ``base`` (already in ``frames``); its elements read
-    coordinates from ``q[iq:]`` and parameters from ``p[ip:]``. Returns the elastic energy,
-    the mass and its world first moment :math:`\sum m_i c_i` (gravity's lever), and where
-    ``q`` and ``p`` continue.
-    """
-    pose = frames[base]
-    energy = mass = 0
-    mx = my = 0
-    for e in chain.elements:
-        pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
-        ip, iq = ip + e.n_parameters, iq + e.nq
-        m, sx, sy = e.first_moment(qe, pe)
-        c, s = ca.cos(pose[2]), ca.sin(pose[2])
-        mass = mass + m
-        mx = mx + m * pose[0] + c * sx - s * sy
-        my = my + m * pose[1] + s * sx + c * sy
-        pose = compose(pose, e.transform(qe, pe))
-        frames[e.name] = pose
-        energy = energy + e.energy(qe, pe)
-    return Serial(energy, mass, (mx, my), iq, ip)
 
 
 def build_points(points, p, ip, frames, out):

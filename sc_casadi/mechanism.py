@@ -43,6 +43,7 @@ from .chain import (
     ChainModel,
     Point,
     Pose,
+    Weighed,
     build_points,
     build_serial,
     compose,
@@ -76,6 +77,10 @@ class Spring:
             raise ModelError(f"spring joins point {self.a!r} to itself; name two points")
 
     n_parameters = 2
+
+    @property
+    def points_used(self):
+        return (self.a, self.b)
 
     def structure(self):
         return ("spring", self.a, self.b)
@@ -179,8 +184,7 @@ class Mechanism(Assembly):
         constraints = _named(self.constraints, "constraint", CONSTRAINT_TYPES)
         for what, items in (("spring", springs), ("constraint", constraints)):
             for name, item in items.items():
-                used = (item.a, item.b) if what == "spring" else item.points_used
-                for pname in used:
+                for pname in item.points_used:
                     if pname not in points:
                         raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
                                          f"are {', '.join(points) or '(none)'}")
@@ -277,7 +281,7 @@ class Mechanism(Assembly):
         return sum(c.size for c in self.constraints.values())
 
 
-class MechanismModel:
+class MechanismModel(Weighed):
     """The symbolic model of one mechanism structure: the :class:`ChainModel` interface
     (``q, p, frames, points, energy, mass, first_moment, kinematics, evaluate``) plus
 
@@ -304,8 +308,7 @@ class MechanismModel:
         self.q = q = ca.SX.sym("q", mech.nq)
         self.p = p = ca.SX.sym("p", mech.parameters().size)
         self.frames = {"base": (p[0], p[1], p[2])}
-        energy = mass = 0
-        moment = (0, 0)
+        energy, self._bodies = 0, []
         ip, iq = 3, 0
         chain_points, lengths = {}, []
         for cname, chain in mech.chains.items():
@@ -317,8 +320,8 @@ class MechanismModel:
             base = (p[ip], p[ip + 1], p[ip + 2])
             self.frames[cname] = compose(self.frames[mech.mounts[cname]], base)
             serial = build_serial(chain, cname, q, p, iq, ip + 3, self.frames)
-            energy, mass = energy + serial.energy, mass + serial.mass
-            moment = (moment[0] + serial.moment[0], moment[1] + serial.moment[1])
+            energy = energy + serial.energy
+            self._bodies += serial.bodies
             ip, iq = serial.ip, serial.iq
             ip = build_points({n: mech.points[n] for n in chain.points}, p, ip, self.frames,
                               chain_points)
@@ -329,7 +332,7 @@ class MechanismModel:
         for s in mech.springs.values():
             energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])
             ip += 2
-        self.energy, self.mass, self.first_moment = energy, mass, moment
+        self.energy = energy
         self.constraints = tuple(mech.constraints.items())
         nu = ca.SX.sym("nu", mech.constraint_size)
         residuals, wrenches, equality, angle = [], [], [], []
