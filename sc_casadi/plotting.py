@@ -31,6 +31,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as MplCircle
 
+from .chain import Pose
 from .constraints import Circle, Contact
 from .flexure import Flexure
 from .links import Pin
@@ -135,15 +136,12 @@ def _draw_constraints(ax, chain, frames, points, alpha=1.0):
                 cx, cy = _to_world(f, [surf.center[0]], [surf.center[1]])
                 ax.add_patch(MplCircle((float(cx[0]), float(cy[0])), surf.radius,
                                        color="0.75", alpha=0.6 * alpha, zorder=1))
-                ax.plot([cx[0] - surf.radius, cx[0] + surf.radius], [cy[0], cy[0]],
-                        alpha=0.0)  # patches do not autoscale
             else:
                 ext = 0.3 * chain.characteristic_length()
                 nx, ny = surf.normal
                 px, py = _to_world(f, [surf.through[0] - ny * ext, surf.through[0] + ny * ext],
                                    [surf.through[1] + nx * ext, surf.through[1] - nx * ext])
-                c, s_ = math.cos(f.angle), math.sin(f.angle)
-                wx, wy = c * nx - s_ * ny, s_ * nx + c * ny
+                wx, wy = _to_world(Pose(0.0, 0.0, f.angle), nx, ny)  # the normal, rotated
                 ax.fill([px[0], px[1], px[1] - 0.05 * ext * wx, px[0] - 0.05 * ext * wx],
                         [py[0], py[1], py[1] - 0.05 * ext * wy, py[0] - 0.05 * ext * wy],
                         color="0.7", alpha=0.7 * alpha, zorder=1)

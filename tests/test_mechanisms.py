@@ -4,9 +4,10 @@ finite differences of the potential and the same mechanism solved alone."""
 
 import math
 
+import casadi as ca
 import numpy as np
 import pytest
-from finger import FINGER_LENGTH, TENSION, finger, finger_loads
+from finger import FINGER_LENGTH, finger, finger_loads
 from mechanisms import (
     OBJECT,
     STAGE_EI,
@@ -154,7 +155,7 @@ def test_finger_closing_on_a_round_object_balances_tendon_by_the_contact_force()
     dist = np.hypot(pad.x - centre[0], pad.y - centre[1])
     assert dist - OBJECT.radius >= -1e-10 * FINGER_LENGTH
     assert dist - OBJECT.radius <= 1e-9 * FINGER_LENGTH
-    assert contact["active"] and contact["normal_force"] > 0.1 * TENSION / 100
+    assert contact["active"] and contact["normal_force"] > 0.01  # N, against a 10 N tendon
     # The force is the multiplier times the outward normal at the pad.
     normal = (np.array([pad.x, pad.y]) - centre) / dist
     assert np.allclose(contact["force"], contact["normal_force"] * normal, atol=1e-12)
@@ -257,8 +258,6 @@ def test_self_weight_of_the_other_flexure_models_lies_at_their_middle_when_strai
     beam = Chain([Flexure("beam", 2.0, 3.0, model=model, segments=8, mass_per_length=0.5)])
     m = beam.model()
     mass, (sx, sy) = m.mass, m.first_moment
-    import casadi as ca
-
     f = ca.Function("f", [m.q, m.p], [mass, sx, sy])
     out = [float(v) for v in f(beam.rest(), beam.parameters())]
     assert out == pytest.approx([1.0, 1.0, 0.0])  # mass 1 at x = L/2

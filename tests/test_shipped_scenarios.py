@@ -323,8 +323,9 @@ def test_parallel_guiding_stage(run):
 def test_compliant_four_bar(run):
     code, data, _ = run("compliant-four-bar.yaml")
     eq = data["analyses"][0]
-    crank = math.radians(eq["frames"]["crank"]["angle_deg"])  # crank body angle - 90 deg
-    turn = crank
+    # The crank's end frame is turned -90 deg from the crank, so its angle is the crank's
+    # rotation from rest.
+    turn = math.radians(eq["frames"]["crank"]["angle_deg"])
     assert 0.002 / turn == pytest.approx(4 * 1e-4 / 0.001, rel=0.04)
     coupler = math.radians(eq["frames"]["coupler"]["angle_deg"]) + math.pi / 2
     assert abs(coupler) < 0.02 * abs(turn)
