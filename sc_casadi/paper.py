@@ -13,6 +13,11 @@ Run ``sc-casadi paper --out plots`` (or ``python -m sc_casadi.paper``). It write
   and the determinant of the tangent stiffness against the load factor;
 * ``tip_error_vs_coordinates.png``: tip error against the number of generalized coordinates,
   SC against the discrete model, on a log scale (the figure the paper lacks);
+* ``mechanisms.png``: beyond serial chains: the parallel-guiding stage (shapes; lateral and
+  parasitic motion of SC-10 against the exact elastica of both flexures coupled through
+  the stage, and the linear 24 EI/L^3), the tendon finger closing on a round object (shape
+  and contact force against the tension), and the buckling loads of clamped-pinned and
+  clamped-guided flexures against ``n`` (the paper's "constrained flexure" future work);
 * ``summary.md``: the numbers behind every figure.
 
 Examples
@@ -36,21 +41,30 @@ import numpy as np  # noqa: E402
 
 from .buckling import buckling_loads, buckling_path, stiffness_curve  # noqa: E402
 from .chain import Chain, Point, Pose  # noqa: E402
+from .constraints import Circle, Contact  # noqa: E402
 from .elastica import solve_elastica  # noqa: E402
-from .equilibrium import solve_equilibrium  # noqa: E402
+from .equilibrium import (
+    solve_equilibrium,  # noqa: E402
+    sweep_equilibrium,  # noqa: E402
+)
 from .flexure import Flexure  # noqa: E402
 from .links import Link  # noqa: E402
 from .loads import Force, Tendon  # noqa: E402
+from .mechanism import Mechanism  # noqa: E402
 from .plotting import draw_mechanism  # noqa: E402
 from .studies import (  # noqa: E402
     TIP_CASES,
     cantilever,
     compare_tip_case,
+    constrained_column,
     paper_tip_load,
+    parallel_stage,
+    parallel_stage_elastica,
     tip_error_study,  # noqa: E402
 )
 
-__all__ = ["tip_case_table", "finger", "finger_table", "buckling_table", "main"]
+__all__ = ["tip_case_table", "finger", "finger_table", "buckling_table", "mechanism_tables",
+           "main"]
 
 THETAS = tuple(float(t) for t in range(20, 106, 5))
 EULER = math.pi**2 / 4
@@ -295,6 +309,132 @@ def _fig_tip_error(study, out):
     plt.close(fig)
 
 
+STAGE_FORCES = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+CONSTRAINED_EXACT = {"slider": 4.493409457909064**2, "angle": math.pi**2}
+
+
+def mechanism_tables():
+    """The numbers of ``mechanisms.png``: stage rows ``{force, y, x, y_ref, x_ref}`` (SC-10
+    against :func:`~sc_casadi.studies.parallel_stage_elastica`), grasp rows ``{tension,
+    normal_force, gap}`` and constrained buckling rows ``{kind, n, critical, error}``."""
+    mech = parallel_stage(n=10)
+    sweep = sweep_equilibrium(mech, [Force("stage_mid", (0.0, 1.0))], STAGE_FORCES)
+    stage = []
+    for f, case in zip(STAGE_FORCES, sweep.cases):
+        ref = parallel_stage_elastica(f)
+        mid = case.points["stage_mid"]
+        stage.append({"force": f, "x": mid.x, "y": mid.y, "x_ref": ref.x, "y_ref": ref.y,
+                      "result": case})
+    hand = Mechanism({"finger": finger()}, constraints={
+        "object": Contact("pad", Circle(GRASP_OBJECT[0], GRASP_OBJECT[1]))})
+    tensions = np.linspace(0.0, 1.0, 21)
+    grasp = [{"tension": 10.0 * lam, "normal_force": c.reactions["object"]["normal_force"],
+              "gap": c.reactions["object"]["gap"], "result": c}
+             for lam, c in zip(tensions, sweep_equilibrium(hand, finger_loads(False),
+                                                           tensions).cases)]
+    buck = []
+    for kind, exact in CONSTRAINED_EXACT.items():
+        for n in range(2, 11):
+            crit = buckling_loads(constrained_column(kind, n),
+                                  [Force("tip", (-1.0, 0.0))]).critical_load_factor
+            buck.append({"kind": kind, "n": n, "critical": crit, "error": crit / exact - 1})
+    return stage, grasp, buck
+
+
+# The finger's round object (world coordinates), as in scenarios/finger-grasp.yaml.
+GRASP_OBJECT = ((-0.0391, 0.0718), 0.015)
+
+
+def _fig_mechanisms(stage, grasp, buck, out):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 9))
+    ax = axes[0, 0]
+    mech = stage[-1]["result"].chain
+    draw_mechanism(ax, mech, mech.rest(), rest=True, show_points=False)
+    for row, color in zip(stage[2::2], ("#9ecae1", "#4292c6", "#08519c")):
+        res = row["result"]
+        draw_mechanism(ax, mech, res.q_vector, color=color, show_points=False,
+                       label=f"F = {row['force']:g} EI/L^2")
+        tip, weld = res.frames["lower"], res.points["stage_lower"]
+        ax.plot([tip.x, weld.x], [tip.y, weld.y], color=color, lw=5, solid_capstyle="butt")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("Parallel-guiding stage: two flexures welded to a rigid stage")
+    ax.set_xlabel("x / L")
+    ax.set_ylabel("y / L")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    bx = axes[0, 1]
+    f = np.array([r["force"] for r in stage])
+    y0 = mech.points["stage_mid"].at[1]
+    bx.plot(f, [r["y"] - y0 for r in stage], "-", color="C0", label="lateral, SC-10")
+    bx.plot(f, [r["y_ref"] - y0 for r in stage], "o", color="C0", mfc="none",
+            label="lateral, coupled exact elastica")
+    bx.plot(f, f / 24.0, ":", color="0.4", label=r"linear $F L^3 / 24 EI$")
+    bx.plot(f, [1.0 - r["x"] for r in stage], "-", color="C3", label="parasitic (axial), SC-10")
+    bx.plot(f, [1.0 - r["x_ref"] for r in stage], "s", color="C3", mfc="none",
+            label="parasitic, coupled exact elastica")
+    bx.set_xlabel(r"lateral force $F L^2 / EI$")
+    bx.set_ylabel("stage motion / L")
+    bx.set_title("Stage motion: SC-10 vs the exact elastica")
+    bx.grid(alpha=0.3)
+    bx.legend(fontsize=8)
+    cx = axes[1, 0]
+    hand = grasp[-1]["result"].chain
+    draw_mechanism(cx, hand, hand.rest(), rest=True, show_points=False)
+    for row, color in ((grasp[6], "#9ecae1"), (grasp[-1], "#08519c")):
+        res = row["result"]
+        draw_mechanism(cx, hand, res.q_vector, color=color, show_points=False,
+                       loads=res.loads if row is grasp[-1] else (),
+                       label=f"tendon {row['tension']:g} N")
+    pad = grasp[-1]["result"].points["pad"]
+    cx.plot([pad.x], [pad.y], "k*", ms=9, label="pad (in contact)")
+    cx.set_aspect("equal", adjustable="datalim")
+    cx.set_title("Tendon finger closing on a round object (contact)")
+    cx.set_xlabel("x [m]")
+    cx.set_ylabel("y [m]")
+    cx.grid(alpha=0.3)
+    cx.legend(fontsize=8, loc="lower right")
+    inset = cx.inset_axes([0.08, 0.55, 0.36, 0.36])
+    inset.plot([r["tension"] for r in grasp], [r["normal_force"] for r in grasp], "o-", ms=3)
+    inset.set_xlabel("tension [N]", fontsize=7)
+    inset.set_ylabel("contact force [N]", fontsize=7)
+    inset.tick_params(labelsize=6)
+    inset.grid(alpha=0.3)
+    dx = axes[1, 1]
+    for kind, label in (("slider", r"clamped-pinned, $2.0457\,\pi^2 EI/L^2$"),
+                        ("angle", r"clamped-guided, $\pi^2 EI/L^2$")):
+        sel = [r for r in buck if r["kind"] == kind and r["error"] > 1e-14]
+        dx.semilogy([r["n"] for r in sel], [r["error"] for r in sel], "o-", label=label)
+    dx.set_xlabel("smooth-curvature parameters n")
+    dx.set_ylabel(r"$P_{cr} / P_{exact} - 1$")
+    dx.set_title("Buckling of constrained flexures (closed loops)")
+    dx.grid(alpha=0.3, which="both")
+    dx.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "mechanisms.png", dpi=DPI)
+    plt.close(fig)
+
+
+def _mechanism_summary(stage, grasp, buck):
+    lines = ["", "## Parallel-guiding stage (two flexures, L = 1, gap 0.3, SC-10)", "",
+             "| F L^2/EI | lateral y - y0 | parasitic 1 - x | coupled elastica y - y0 | "
+             "coupled elastica 1 - x |", "| --- | --- | --- | --- | --- |"]
+    for r in stage:
+        lines.append(f"| {r['force']:g} | {r['y'] - 0.15:.7f} | {1 - r['x']:.7f} | "
+                     f"{r['y_ref'] - 0.15:.7f} | {1 - r['x_ref']:.7f} |")
+    touching = [r for r in grasp if r["normal_force"] > 1e-9]
+    lines += ["", "## Finger closing on a round object", "",
+              f"First contact between tension {touching[0]['tension'] - 0.5:g} and "
+              f"{touching[0]['tension']:g} N; contact force at 10 N: "
+              f"{grasp[-1]['normal_force']:.4f} N; smallest gap "
+              f"{min(r['gap'] for r in grasp):.2e} m.",
+              "", "## Buckling of constrained flexures", "",
+              "| end | n | P_cr L^2/EI | vs exact |", "| --- | --- | --- | --- |"]
+    for r in buck:
+        end = "pinned (slider)" if r["kind"] == "slider" else "guided (angle)"
+        lines.append(f"| {end} | {r['n']} | {r['critical']:.7f} | {r['error']:+.2e} |")
+    return lines
+
+
 def _summary(tip_rows, finger_rows, buck_rows, study):
     lines = ["# Validation numbers behind plots/", "",
              "Regenerated by `sc-casadi paper --out plots`. Nondimensional: L = 1, EI = 1.", "",
@@ -361,7 +501,11 @@ def main(argv=None):
     study = tip_error_study(force=(0.0, 5.0), ns=range(1, 9),
                             segments=(4, 8, 16, 32, 64, 128, 256))
     _fig_tip_error(study, out)
-    (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study))
+    stage, grasp, constrained = mechanism_tables()
+    _fig_mechanisms(stage, grasp, constrained, out)
+    (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study)
+                                    + "\n".join(_mechanism_summary(stage, grasp, constrained))
+                                    + "\n")
     print(f"wrote the validation figures and summary.md to {out}/")
     return 0
 

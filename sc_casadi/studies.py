@@ -27,11 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chain import Chain, Point
-from .elastica import solve_elastica, solve_elastica_for_tip_angle
+from .chain import Chain, Point, Pose
+from .constraints import Closure
+from .elastica import ElasticaError, solve_elastica, solve_elastica_for_tip_angle
 from .equilibrium import solve_equilibrium
 from .flexure import Flexure
 from .loads import Force, Moment
+from .mechanism import Mechanism
 
 __all__ = [
     "TIP_CASES",
@@ -39,6 +41,10 @@ __all__ = [
     "paper_tip_load",
     "compare_tip_case",
     "tip_error_study",
+    "parallel_stage",
+    "StageElastica",
+    "parallel_stage_elastica",
+    "constrained_column",
 ]
 
 TIP_CASES = ("A", "B", "C")
@@ -144,3 +150,100 @@ def tip_error_study(force=(0.0, 5.0), moment=0.0, ns=range(1, 9), segments=()):
         tip = solve_equilibrium(cantilever(model="discrete", segments=N), loads).points["tip"]
         out["discrete"].append((N, math.hypot(tip.x - ref.tip_x, tip.y - ref.tip_y)))
     return out
+
+
+# -- mechanisms with constraints ------------------------------------------------------------
+
+def parallel_stage(n=6, length=1.0, gap=0.3, EI=1.0):
+    """A parallel-guiding stage: two flexures clamped ``gap`` apart, their tips welded to a
+    rigid stage; points ``stage_lower`` (the weld), ``stage_mid`` (the stage's middle) and
+    ``upper_tip``."""
+    lower = Chain([Flexure("lower", length, EI, n=n)],
+                  points={"stage_lower": Point("lower", (0.0, gap)),
+                          "stage_mid": Point("lower", (0.0, gap / 2))})
+    upper = Chain([Flexure("upper", length, EI, n=n)], points={"upper_tip": Point("upper")},
+                  base=Pose(0.0, gap, 0.0))
+    return Mechanism({"lower_chain": lower, "upper_chain": upper},
+                     constraints={"stage": Closure("stage_lower", "upper_tip", kind="weld")})
+
+
+@dataclass(frozen=True)
+class StageElastica:
+    """The parallel-guiding stage under a lateral force, by the exact elastica.
+
+    Attributes
+    ----------
+    x, y : float
+        The stage's middle (where the force acts).
+    rotation : float
+        The stage's rotation (rad).
+    axial, shear : float
+        The tip force ``(N, V)`` on the lower flexure; the upper carries ``(-N, F - V)``.
+    moments : tuple of float
+        The tip moments on the lower and the upper flexure.
+    """
+
+    x: float
+    y: float
+    rotation: float
+    axial: float
+    shear: float
+    moments: tuple
+
+
+def parallel_stage_elastica(force, length=1.0, gap=0.3, EI=1.0):
+    r"""The stage of :func:`parallel_stage` under a lateral ``force`` at its middle, with
+    each flexure an exact elastica (:func:`~sc_casadi.elastica.solve_elastica`), independent
+    of the smooth curvature model and of the constraint solver.
+
+    Each flexure is a cantilever under the tip wrench the stage applies, ``(N, V, M1)`` on
+    the lower and ``(-N, F - V, M2)`` on the upper one; with the stage rotation
+    :math:`\phi` these five unknowns meet five conditions: both tip angles equal
+    :math:`\phi`, the upper tip lies where the rigid stage puts it (two), and the stage's
+    moments balance. Solved by ``scipy.optimize.fsolve`` from the linear solution.
+
+    Examples
+    --------
+    >>> ref = parallel_stage_elastica(1e-3)     # small force: y = F L^3 / (24 EI)
+    >>> round((ref.y - 0.15) * 24 / 1e-3, 6), abs(ref.rotation) < 1e-9
+    (1.0, True)
+    """
+    from scipy.optimize import fsolve
+
+    def tips(u):
+        n, v, m1, m2, phi = u
+        # The tip angles are near phi: Newton from there (no load continuation).
+        lo = solve_elastica((n, v), m1, length=length, EI=EI, tip_angle_guess=phi)
+        up = solve_elastica((-n, force - v), m2, length=length, EI=EI, tip_angle_guess=phi)
+        return lo, up
+
+    def residual(u):
+        n, v, m1, m2, phi = u
+        lo, up = tips(u)
+        arm = (-math.sin(phi) * gap, math.cos(phi) * gap)  # lower tip to upper tip
+        # Stage: minus the flexures' tip wrenches, plus the load at its middle, balance.
+        moment = -m1 - m2 + (arm[0] * -(force - v) - arm[1] * n) + 0.5 * arm[0] * force
+        return [lo.tip_angle - phi, up.tip_angle - phi,
+                up.tip_x - (lo.tip_x + arm[0]), gap + up.tip_y - (lo.tip_y + arm[1]), moment]
+
+    u0 = [0.0, force / 2, -force * length / 4, -force * length / 4, 0.0]
+    # full_output: fsolve's own progress note is not the judge; the residual below is.
+    u = fsolve(residual, u0, xtol=1e-13, full_output=True)[0]
+    worst = max(abs(r) for r in residual(u))
+    if not worst < 1e-10:
+        raise ElasticaError(f"the coupled stage elastica did not converge (residual "
+                            f"{worst:.3g}) at force {force!r}")
+    lo, _ = tips(u)
+    phi = float(u[4])
+    return StageElastica(lo.tip_x - math.sin(phi) * gap / 2,
+                         lo.tip_y + math.cos(phi) * gap / 2, phi, float(u[0]), float(u[1]),
+                         (float(u[2]), float(u[3])))
+
+
+def constrained_column(kind, n, length=1.0, EI=1.0):
+    """A flexure clamped at the base with its tip point ``tip`` held by a closure to the
+    ground point ``axis`` at ``(length, 0)``: ``"slider"`` (on a roller along the axis:
+    clamped-pinned) or ``"angle"`` (at zero angle: clamped-guided)."""
+    beam = Chain([Flexure("beam", length, EI, n=n)], points={"tip": Point("beam")})
+    return Mechanism({"column": beam}, points={"axis": Point("base", (length, 0.0))},
+                     constraints={"end": Closure("tip", "axis", kind=kind)})

@@ -64,19 +64,19 @@ def test_parallel_guiding_stage_parasitic_motion_matches_the_exact_elastica(forc
     # coupled through the rigid stage.
     res = solve_equilibrium(stage(n=10), [Force("stage_mid", (0.0, force))])
     assert res.converged and res.stable
-    x_ref, y_ref, u = stage_elastica(force)
+    ref = stage_elastica(force)
     mid = res.points["stage_mid"]
-    assert mid.y == pytest.approx(y_ref, abs=1e-7)
+    assert mid.y == pytest.approx(ref.y, abs=1e-7)
     parasitic = mid.x - STAGE_LENGTH
-    assert parasitic == pytest.approx(x_ref - STAGE_LENGTH, rel=1e-5)
+    assert parasitic == pytest.approx(ref.x - STAGE_LENGTH, rel=1e-5)
     assert parasitic < -0.004 * STAGE_LENGTH  # large deflection: a real effect
-    assert res.frames["lower"].angle == pytest.approx(u[4], abs=1e-7)
+    assert res.frames["lower"].angle == pytest.approx(ref.rotation, abs=1e-7)
     # The lower flexure's tip carries the load (applied on its stage point) and the weld's
     # reaction: together its elastica tip wrench (N, V, M1). N is several times F here.
     weld = res.reactions["stage"]
-    assert weld["force"][0] == pytest.approx(u[0], rel=1e-7)
-    assert weld["force"][1] + force == pytest.approx(u[1], rel=1e-7)
-    assert abs(u[0]) > force / 2
+    assert weld["force"][0] == pytest.approx(ref.axial, rel=1e-7)
+    assert weld["force"][1] + force == pytest.approx(ref.shear, rel=1e-7)
+    assert abs(ref.axial) > force / 2
 
 
 def test_four_bar_of_pins_closes_its_loop_and_transmits_along_the_coupler():

@@ -18,3 +18,11 @@ def test_paper_command_writes_every_readme_figure_with_the_papers_numbers(tmp_pa
     worst_c3 = re.search(r"\| C \| 3 \| ([0-9.]+) \| ([0-9.]+) \|", summary)
     assert float(worst_c3.group(1)) < 1.0 and float(worst_c3.group(2)) < 1.1
     assert (tmp_path / "paper_table1_finger.md").exists()
+    # Mechanisms: the stage against the coupled exact elastica, the constrained columns.
+    rows = re.findall(r"^\| ([0-9.]+) \| ([0-9.]+) \| ([0-9.]+) \| ([0-9.]+) \| ([0-9.]+) \|$",
+                      summary, flags=re.M)
+    assert len(rows) == 7
+    for _, y, x, y_ref, x_ref in rows:
+        assert abs(float(y) - float(y_ref)) < 2e-7 and abs(float(x) - float(x_ref)) < 2e-7
+    pinned_n10 = re.search(r"\| pinned \(slider\) \| 10 \| ([0-9.]+) \|", summary)
+    assert abs(float(pinned_n10.group(1)) / 4.493409457909064**2 - 1) < 1e-6

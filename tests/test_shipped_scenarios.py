@@ -313,10 +313,10 @@ def test_parallel_guiding_stage(run):
     code, data, _ = run("parallel-guiding-stage.yaml")
     eq, st, sweep = data["analyses"]
     assert st["cartesian_compliance"][1][1] == pytest.approx(1 / 24, rel=1e-9)
-    x_ref, y_ref, u = stage_elastica(6.0)
+    ref = stage_elastica(6.0)
     mid = eq["points"]["stage_mid"]
-    assert (mid["x"], mid["y"]) == pytest.approx((x_ref, y_ref), abs=1e-7)
-    assert eq["reactions"]["stage"]["force"][0] == pytest.approx(u[0], rel=1e-7)
+    assert (mid["x"], mid["y"]) == pytest.approx((ref.x, ref.y), abs=1e-7)
+    assert eq["reactions"]["stage"]["force"][0] == pytest.approx(ref.axial, rel=1e-7)
     assert len(sweep["cases"]) == 13 and sweep["converged"]
 
 
