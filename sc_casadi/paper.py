@@ -103,9 +103,14 @@ def finger(model="smooth_curvature", n=3, segments=16):
     )
 
 
+FINGER_TENSION = 10.0  # N, the paper's tendon
+FINGER_PAD_FORCE = (0.5, 0.0)  # N, its pad force (case iv)
+
+
 def finger_loads(pad_force):
-    loads = [Tendon(10.0, ("t0", "t1", "t2", "t3", "t4"))]
-    return loads + [Force("pad", (0.5, 0.0))] if pad_force else loads
+    """The paper's loads on :func:`finger`: the tendon, with the pad force if asked."""
+    loads = [Tendon(FINGER_TENSION, ("t0", "t1", "t2", "t3", "t4"))]
+    return loads + [Force("pad", FINGER_PAD_FORCE)] if pad_force else loads
 
 
 def finger_table():

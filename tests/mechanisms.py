@@ -5,12 +5,14 @@ from finger import finger
 
 from sc_casadi.constraints import Circle, Contact
 from sc_casadi.mechanism import Mechanism
+from sc_casadi.paper import GRASP_OBJECT
 from sc_casadi.studies import constrained_column, parallel_stage
 from sc_casadi.studies import parallel_stage_elastica as stage_elastica  # noqa: F401
 
 STAGE_LENGTH, STAGE_GAP, STAGE_EI = 1.0, 0.3, 1.0
-# A round object in the path of the finger's pad (it meets it at ~35 % of the 10 N tendon).
-OBJECT = Circle((-0.0391, 0.0718), 0.015)
+# A round object in the path of the finger's pad (it meets it at ~35 % of the 10 N tendon),
+# the one of plots/mechanisms.png and scenarios/finger-grasp.yaml.
+OBJECT = Circle(*GRASP_OBJECT)
 
 
 def stage(n=6, length=STAGE_LENGTH, gap=STAGE_GAP, EI=STAGE_EI):
