@@ -53,18 +53,14 @@ def chain_of(N, n=3):
 
 
 def clear_caches():
-    import sc_casadi.chain
-    from sc_casadi import EquilibriumProblem
-    from sc_casadi.sparse import SparseEquilibriumProblem
+    import sc_casadi
 
-    sc_casadi.chain._MODELS.clear()
-    EquilibriumProblem._cache.clear()
-    SparseEquilibriumProblem._cache.clear()
+    sc_casadi.clear_caches()
 
 
 def measure(N, formulation, repeats, ref):
     from sc_casadi import EquilibriumProblem, Force, solve_equilibrium
-    from sc_casadi.sparse import SparseEquilibriumProblem
+    from sc_casadi.solve.sparse import SparseEquilibriumProblem
 
     chain = chain_of(N)
     loads = [Force("tip", TIP_FORCE)]
@@ -95,7 +91,7 @@ def buckling_worker(N):
     import signal
 
     try:
-        from sc_casadi.buckling import buckling_loads
+        from sc_casadi.analysis.buckling import buckling_loads
     except Exception as err:  # noqa: BLE001 - any import failure means "not available"
         print(json.dumps({"unavailable": f"{type(err).__name__}: {err}"}))
         return
@@ -110,7 +106,7 @@ def buckling_worker(N):
     med, times, res2 = repeat(lambda: buckling_loads(chain, loads), repeats=reps, warmup=0)
     import hashlib
 
-    import sc_casadi.buckling as module
+    import sc_casadi.analysis.buckling as module
 
     source = Path(module.__file__).read_bytes()
     print(json.dumps({"N": N, "first": t_first, "repeat": med, "times": times,
@@ -176,7 +172,7 @@ def buckling_worker_with_limit(N):
 
 # -- the study ----------------------------------------------------------------------------
 def run(quick=False, out=None):
-    from sc_casadi.elastica import solve_elastica
+    from sc_casadi.reference.elastica import solve_elastica
 
     study = Study("scaling", "Scaling: chains of N SC-3 flexures, tip force (0, 2)")
     Ns = (10, 30) if quick else (10, 30, 100, 300, 1000)
@@ -244,7 +240,7 @@ def run(quick=False, out=None):
                       "factor", "vs Euler pi^2/4", "notes"])
     if b_unavailable:
         bt.add("-", "not available", "not available", "-", "-",
-               f"sc_casadi.buckling does not import: {b_unavailable}")
+               f"sc_casadi.analysis.buckling does not import: {b_unavailable}")
     for r in brows:
         if "skipped" in r:
             bt.add(r["N"], r["skipped"], "-", "-", "-", "")
@@ -259,7 +255,7 @@ def run(quick=False, out=None):
                     "median of the following calls.")
     hashes = sorted({r["module_sha256"] for r in brows if "module_sha256" in r})
     if hashes:
-        bt.notes.append(f"sc_casadi/buckling.py measured: sha256 {', '.join(hashes)}"
+        bt.notes.append(f"sc_casadi/analysis/buckling.py measured: sha256 {', '.join(hashes)}"
                         + (" (the module changed during the run: sizes are not comparable)"
                            if len(hashes) > 1 else "") + ".")
     study.data["buckling_module_sha256"] = hashes
@@ -284,8 +280,8 @@ def run(quick=False, out=None):
     done = [r for r in brows if "first" in r]
     skipped = [r for r in brows if "skipped" in r]
     if b_unavailable:
-        study.headlines.append("buckling_loads: not available (sc_casadi.buckling does not "
-                               "import).")
+        study.headlines.append("buckling_loads: not available (sc_casadi.analysis.buckling "
+                               "does not import).")
     elif done:
         msg = (f"buckling_loads up to N = {done[-1]['N']}: first call "
                f"{fmt_time(done[-1]['first'])}")

@@ -40,7 +40,7 @@ TARGET = 100_000  # equilibria per second, SC-3 sweep
 def _batch_rows(label, chain, loads, factors, ipopt_every, repeats, vm_cases=None,
                 cold=True):
     from sc_casadi import BatchSolver, sweep_equilibrium
-    from sc_casadi.loads import load_values
+    from sc_casadi.model.loads import load_values
 
     rows = []
     n = factors.size
@@ -105,7 +105,7 @@ def _batch_rows(label, chain, loads, factors, ipopt_every, repeats, vm_cases=Non
 
 def run(quick=False, out=None):
     from sc_casadi import Force
-    from sc_casadi.studies import cantilever
+    from sc_casadi.reference.studies import cantilever
 
     finger_mod = import_tests_module("finger")
     study = Study("throughput", "Sweep throughput: equilibria per second")

@@ -75,13 +75,9 @@ def scipy_elastica(force, tip_angle_guess):
 
 def clear_caches():
     """Forget every compiled problem, so the next use measures its build."""
-    import sc_casadi.chain
-    from sc_casadi import EquilibriumProblem
-    from sc_casadi.sparse import SparseEquilibriumProblem
+    import sc_casadi
 
-    sc_casadi.chain._MODELS.clear()
-    EquilibriumProblem._cache.clear()
-    SparseEquilibriumProblem._cache.clear()
+    sc_casadi.clear_caches()
 
 
 def tip_error(tip, ref):
@@ -121,8 +117,8 @@ def batch_curve(ns, loads, ref, cases, repeats):
     """``BatchSolver`` per n: a sweep of ``cases`` load factors to the full load, and
     ``cases`` independent cold starts at the full load; time per equilibrium (amortised)."""
     from sc_casadi import BatchSolver
-    from sc_casadi.loads import load_values
-    from sc_casadi.studies import cantilever
+    from sc_casadi.model.loads import load_values
+    from sc_casadi.reference.studies import cantilever
 
     sweep_rows, cold_rows = [], []
     factors = np.linspace(0.0, 1.0, cases)
@@ -154,10 +150,10 @@ def batch_curve(ns, loads, ref, cases, repeats):
 
 
 def elastica_row(ref_check, repeats):
-    from sc_casadi.elastica import _integrator, _shooting, solve_elastica
+    import sc_casadi
+    from sc_casadi.reference.elastica import solve_elastica
 
-    _shooting.cache_clear()
-    _integrator.cache_clear()
+    sc_casadi.clear_caches()
     t_first, _ = timed(solve_elastica, FORCE)
     med, times, sol = repeat(lambda: solve_elastica(FORCE), repeats=repeats, warmup=0)
     err = math.hypot(sol.tip_x - ref_check[0], sol.tip_y - ref_check[1])
@@ -254,8 +250,8 @@ def pyelastica_curve(ref, quick, create_env):
 # -- the study ----------------------------------------------------------------------------
 def run(quick=False, out=None, create_env=None):
     from sc_casadi import Force
-    from sc_casadi.elastica import solve_elastica
-    from sc_casadi.studies import cantilever
+    from sc_casadi.reference.elastica import solve_elastica
+    from sc_casadi.reference.studies import cantilever
 
     if create_env is None:
         create_env = not quick

@@ -5,8 +5,7 @@ Legendre curvature coordinates, composed with rigid links and pins in SE(2) chai
 equilibrium by IPOPT with exact derivatives, stiffness, buckling, and a YAML runner.
 """
 
-from .batch import BatchResult, BatchSolver
-from .buckling import (
+from .analysis.buckling import (
     BucklingResult,
     CriticalPoint,
     PathResult,
@@ -15,25 +14,29 @@ from .buckling import (
     buckling_path,
     stiffness_curve,
 )
-from .chain import Chain, ChainModel, Point, Pose
-from .constraints import Circle, Closure, Contact, HalfPlane
-from .elastica import ElasticaError, ElasticaSolution, solve_elastica, solve_elastica_for_tip_angle
-from .equilibrium import (
-    EquilibriumProblem,
-    EquilibriumResult,
-    SolverReport,
-    SweepResult,
-    solve_equilibrium,
-    sweep_equilibrium,
-)
+from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
+from .analysis.stiffness import StiffnessResult, tangent_stiffness
+from .cache import clear_caches
 from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
-from .flexure import FLEXURE_MODELS, Flexure
-from .links import Link, Pin
-from .loads import Force, Gravity, Moment, Tendon
-from .mechanism import Mechanism, Spring
-from .stiffness import StiffnessResult, tangent_stiffness
-
-__version__ = "0.1.0"
+from .model.assembly import Chain, Point
+from .model.constraints import Circle, Closure, Contact, HalfPlane
+from .model.flexure import FLEXURE_MODELS, Flexure
+from .model.links import Link, Pin
+from .model.loads import Force, Gravity, Moment, Tendon
+from .model.mechanism import Mechanism, Spring
+from .model.se2 import Pose
+from .model.symbolic import SymbolicModel
+from .reference.elastica import (
+    ElasticaError,
+    ElasticaSolution,
+    solve_elastica,
+    solve_elastica_for_tip_angle,
+)
+from .solve.batch import BatchResult, BatchSolver
+from .solve.nested import EquilibriumProblem
+from .solve.path import LoadPath
+from .solve.result import EquilibriumResult, SolverReport, SweepResult
+from .version import __version__
 
 __all__ = [
     "BatchResult",
@@ -52,7 +55,9 @@ __all__ = [
     "stiffness_curve",
     "tangent_stiffness",
     "Chain",
-    "ChainModel",
+    "SymbolicModel",
+    "LoadPath",
+    "clear_caches",
     "Circle",
     "Closure",
     "Contact",

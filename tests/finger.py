@@ -1,7 +1,7 @@
 """The two-link tendon finger of the paper's section III.C, in the geometry of interface.md
-(built by sc_casadi.paper, which draws it in plots/)."""
+(built by sc_casadi.validation.paper, which draws it in plots/)."""
 
-from sc_casadi import paper
+from sc_casadi.validation import paper
 
 PAD_FORCE = paper.FINGER_PAD_FORCE
 TENSION = paper.FINGER_TENSION

@@ -1,13 +1,13 @@
 """Mechanisms shared by the tests: the library's parallel stage and constrained columns
-(sc_casadi.studies) in the tests' units, and the finger's grasp of a round object."""
+(sc_casadi.reference.studies) in the tests' units, and the finger's grasp of a round object."""
 
 from finger import finger
 
-from sc_casadi.constraints import Circle, Contact
-from sc_casadi.mechanism import Mechanism
-from sc_casadi.paper import GRASP_OBJECT
-from sc_casadi.studies import constrained_column, parallel_stage
-from sc_casadi.studies import parallel_stage_elastica as stage_elastica  # noqa: F401
+from sc_casadi.model.constraints import Circle, Contact
+from sc_casadi.model.mechanism import Mechanism
+from sc_casadi.reference.studies import constrained_column, parallel_stage
+from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica  # noqa: F401
+from sc_casadi.validation.paper import GRASP_OBJECT
 
 STAGE_LENGTH, STAGE_GAP, STAGE_EI = 1.0, 0.3, 1.0
 # A round object in the path of the finger's pad (it meets it at ~35 % of the 10 N tendon),

@@ -8,7 +8,7 @@ from conftest import cantilever
 from finger import finger, finger_loads
 
 from sc_casadi import BatchSolver, Force, Moment, solve_equilibrium, sweep_equilibrium
-from sc_casadi.loads import load_values, with_values
+from sc_casadi.model.loads import load_values, with_values
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -22,7 +22,7 @@ from sc_casadi import (
     solve_equilibrium,
     sweep_equilibrium,
 )
-from sc_casadi.buckling import (
+from sc_casadi.analysis.buckling import (
     BucklingResult,
     PathResult,
     buckling_loads,
@@ -30,7 +30,7 @@ from sc_casadi.buckling import (
     stiffness_curve,
 )
 from sc_casadi.errors import LoadError, ModelError
-from sc_casadi.loads import load_values
+from sc_casadi.model.loads import load_values
 
 EULER = math.pi**2 / 4  # P L^2 / EI of the clamped-free column
 AXIAL = [Force("tip", (-1.0, 0.0))]

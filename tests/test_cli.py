@@ -12,7 +12,7 @@ import yaml
 
 from sc_casadi import __version__
 from sc_casadi.cli import main
-from sc_casadi.scenario_schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
+from sc_casadi.scenario.schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "scenarios" / "interface-example.yaml"
@@ -190,8 +190,8 @@ def test_malformed(name, capsys, tmp_path):
 # -- validate, version, help --------------------------------------------------------------------
 
 def test_validate_does_not_solve(monkeypatch, capsys):
-    import sc_casadi.equilibrium as equilibrium
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
+    import sc_casadi.solve.nested as equilibrium
 
     def forbidden(*args, **kwargs):
         raise AssertionError("validate must not solve")
@@ -274,7 +274,7 @@ def test_failed_analysis_exits_1(tmp_path, capsys):
 
 
 def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     def boom(self, a):
         raise RuntimeError("kaput\nsecond line")
@@ -291,7 +291,7 @@ def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
 
 
 def test_unexpected_exception_at_top_level_exits_3(tmp_path, capsys, monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     def boom(*args, **kwargs):
         raise KeyError("unexpected")
@@ -322,7 +322,7 @@ def test_quiet(tmp_path, capsys):
 
 
 def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
-    from sc_casadi.scenario import parse_scenario, run_scenario
+    from sc_casadi.scenario.core import parse_scenario, run_scenario
 
     sc = parse_scenario(SMALL.replace("num: 4", "num: 3"))
     run_scenario(sc, progress=True)

@@ -14,7 +14,7 @@ from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipeinc, ellipj, ellipk, ellipkinc, eval_legendre
 
-from sc_casadi.elastica import (
+from sc_casadi.reference.elastica import (
     ElasticaError,
     ElasticaSolution,
     solve_elastica,

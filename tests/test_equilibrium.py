@@ -25,7 +25,7 @@ from sc_casadi import (
     solve_equilibrium,
     sweep_equilibrium,
 )
-from sc_casadi.loads import load_values
+from sc_casadi.model.loads import load_values
 
 
 @pytest.mark.parametrize("n", [2, 3, 5])

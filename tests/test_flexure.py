@@ -8,7 +8,7 @@ import pytest
 from conftest import cantilever
 
 from sc_casadi import Flexure, ModelError, Moment, solve_equilibrium
-from sc_casadi.basis import angle_basis, energy_weights, gauss_legendre, legendre_values
+from sc_casadi.model.basis import angle_basis, energy_weights, gauss_legendre, legendre_values
 
 
 def tip_pose(flexure, q):

@@ -33,10 +33,10 @@ from sc_casadi import (
     solve_equilibrium,
     tangent_stiffness,
 )
-from sc_casadi.constrained import ConstrainedProblem
-from sc_casadi.constraints import Circle, Closure, Contact, HalfPlane
-from sc_casadi.loads import Gravity, load_values
-from sc_casadi.mechanism import Mechanism, Spring
+from sc_casadi.model.constraints import Circle, Closure, Contact, HalfPlane
+from sc_casadi.model.loads import Gravity, load_values
+from sc_casadi.model.mechanism import Mechanism, Spring
+from sc_casadi.solve.constrained import ConstrainedProblem
 
 # Clamped-pinned: the first root of tan(x) = x, (4.4934...)^2 = 2.0457 pi^2 (EI/L^2).
 CLAMPED_PINNED = 4.493409457909064**2

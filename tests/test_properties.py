@@ -17,7 +17,7 @@ from sc_casadi import (
     Point,
     solve_equilibrium,
 )
-from sc_casadi.loads import load_values
+from sc_casadi.model.loads import load_values
 
 SETTINGS = settings(max_examples=50, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from sc_casadi import Chain, EquilibriumProblem, Flexure, Force, Point
 from sc_casadi.cli import main
-from sc_casadi.loads import load_values
+from sc_casadi.model.loads import load_values
 
 
 def run(tmp_path, doc, *args):
@@ -248,8 +248,8 @@ def test_a_stiff_joint_does_not_mask_a_soft_one_buckling(formulation):
 def test_sparse_and_nested_checks_agree_near_the_critical_load():
     """The straight column just below and just above its critical load (relative 1e-7 and
     3e-8 away): both formulations' checks give the verdict of the exact eigenvalues."""
-    from sc_casadi.equilibrium import EquilibriumProblem as Nested
-    from sc_casadi.sparse import SparseEquilibriumProblem as Sparse
+    from sc_casadi.solve.nested import EquilibriumProblem as Nested
+    from sc_casadi.solve.sparse import SparseEquilibriumProblem as Sparse
 
     chain = Chain([Flexure(f"b{i}", 1 / 3, 1.0, n=3) for i in range(3)],
                   points={"t": Point("b2", (0.0, 0.0))})

@@ -11,7 +11,7 @@ import pytest
 
 from sc_casadi import Flexure, Force, ModelError, Moment, Tendon
 from sc_casadi.errors import ScenarioError
-from sc_casadi.scenario import (
+from sc_casadi.scenario.core import (
     format_path,
     jsonable,
     load_scenario,
@@ -19,7 +19,7 @@ from sc_casadi.scenario import (
     results_json,
     run_scenario,
 )
-from sc_casadi.scenario_schema import (
+from sc_casadi.scenario.schema import (
     RESULTS_SCHEMA,
     SCENARIO_SCHEMA,
     iter_keys,
@@ -242,7 +242,7 @@ def test_unknown_keys_everywhere_are_errors():
 
 
 def test_core_constructor_errors_become_scenario_errors(monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     def broken(name, length, angle_deg=0.0, mass=0.0, com=None):
         raise ModelError(f"link {name!r}: the core refuses this")
@@ -315,7 +315,7 @@ def test_every_key_is_documented():
     for path, _ in iter_keys():
         assert f"`{path}`" in docs, f"{path} is not in docs/scenario-format.md"
     # The generated key reference is in the docs verbatim (regenerate it when the schema
-    # changes: python -c "from sc_casadi.scenario_schema import reference_table as r;
+    # changes: python -c "from sc_casadi.scenario.schema import reference_table as r;
     # print(r())").
     assert reference_table() in docs
     # Every leaf key name also appears in the prose tables.
@@ -371,7 +371,7 @@ analyses: [{equilibrium: {load_steps: 1}}, {equilibrium: {load_factor: 0.0}}]
 
 
 def test_internal_error_does_not_lose_other_analyses(monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     def boom(self, a):
         raise RuntimeError("kaput")
@@ -404,7 +404,7 @@ def test_results_json_is_deterministic_and_repr_floats():
 
 
 def test_null_reasons_in_entries(monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     original = scenario._Runner.run_equilibrium
 
@@ -422,7 +422,7 @@ def test_null_reasons_in_entries(monkeypatch):
 
 
 def test_solver_settings_reach_the_solver(monkeypatch):
-    import sc_casadi.scenario as scenario
+    import sc_casadi.scenario.core as scenario
 
     seen = []
     original = scenario.solve_equilibrium
@@ -476,7 +476,7 @@ variants:
 
 
 def test_parse_path_is_the_inverse_of_format_path():
-    from sc_casadi.scenario import parse_path
+    from sc_casadi.scenario.core import parse_path
 
     for path in [("model", "chain", 2, "flexure", "n"), ("loads", 0, "force", "value", 1),
                  ("analyses", 0, "equilibrium", "initial", "beam-1"), ("name",)]:

@@ -7,8 +7,8 @@ import pytest
 from conftest import cantilever
 
 from sc_casadi import Chain, Flexure, Force, Point, buckling_loads, solve_equilibrium
-from sc_casadi.elastica import solve_elastica
-from sc_casadi.studies import compare_tip_case, tip_error_study
+from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.reference.studies import compare_tip_case, tip_error_study
 
 pytestmark = pytest.mark.slow
 

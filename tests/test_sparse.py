@@ -8,9 +8,9 @@ from conftest import cantilever
 from finger import finger, finger_loads
 
 from sc_casadi import Chain, Flexure, Force, Point, solve_equilibrium
-from sc_casadi.elastica import solve_elastica
-from sc_casadi.loads import load_values
-from sc_casadi.sparse import SparseEquilibriumProblem
+from sc_casadi.model.loads import load_values
+from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.solve.sparse import SparseEquilibriumProblem
 
 
 def segmented_beam(N, n=3, total=1.0):
@@ -37,7 +37,7 @@ def test_a_chain_of_short_flexures_reproduces_the_elastica_of_one_beam():
 
 
 def test_auto_formulation_is_sparse_for_long_chains():
-    from sc_casadi.equilibrium import problem_for
+    from sc_casadi.solve.formulation import problem_for
 
     assert isinstance(problem_for(segmented_beam(30), [Force("tip", (0, 1))]),
                       SparseEquilibriumProblem)
@@ -74,7 +74,7 @@ def _mixed_chain():
 
 def test_sparse_buckling_route_agrees_with_the_dense_route_on_a_mixed_chain():
     from sc_casadi import buckling_loads
-    from sc_casadi.buckling import _sparse_buckling
+    from sc_casadi.analysis.buckling import _sparse_buckling
 
     chain = _mixed_chain()
     loads = [Force("tip", (-1.0, 0.2)), Force("mid", (0.3, -0.5))]
@@ -110,7 +110,7 @@ def test_sparse_buckling_drops_spurious_pencil_eigenvalues():
     """A tendon and a moment on a mixed chain: the KKT pencil has near-zero eigenvalues
     that are not buckling loads; the inertia test drops them, leaving the dense roots."""
     from sc_casadi import Link, Moment, Pin, Tendon, buckling_loads
-    from sc_casadi.buckling import _sparse_buckling
+    from sc_casadi.analysis.buckling import _sparse_buckling
 
     els = [Flexure("f1", 0.3, 1.0, n=3), Link("l1", 0.2, angle_deg=20),
            Pin("pn", stiffness=0.8), Flexure("f2", 0.25, 0.6, model="discrete", segments=6),

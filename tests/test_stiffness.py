@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from sc_casadi import Chain, Flexure, Force, Link, Moment, Pin, Point, solve_equilibrium
-from sc_casadi.buckling import buckling_loads
+from sc_casadi.analysis.buckling import buckling_loads
+from sc_casadi.analysis.stiffness import StiffnessResult, pose_jacobian_function, tangent_stiffness
 from sc_casadi.errors import ModelError
-from sc_casadi.stiffness import StiffnessResult, pose_jacobian_function, tangent_stiffness
 
 
 def cantilever(n=3, length=1.0, EI=1.0, **kw):

@@ -1,0 +1,1 @@
+"""Analyses on top of the solver layer: equilibrium, stiffness, buckling."""

@@ -1,0 +1,1234 @@
+r"""Buckling: critical load factors about rest, and critical points along the loaded path.
+
+**Linear (eigenvalue) buckling about rest.** At the unloaded configuration
+:math:`q_r` (:meth:`Chain.rest`) the tangent stiffness under the load pattern scaled by
+:math:`\lambda` is, because the load potential is linear in the load values,
+
+.. math::
+
+    K(\lambda) = K_{el}(q_r) + \lambda\, K_{load}(q_r), \qquad
+    K_{el} = \nabla^2 U, \quad K_{load} = \nabla^2 W_{loads},
+
+(exact CasADi Hessians, :attr:`EquilibriumProblem.stiffness`). Critical load factors are
+the roots of :math:`\det K(\lambda) = 0`. With :math:`K_{el}` positive definite, Sylvester's
+law of inertia makes the number of negative eigenvalues of :math:`K(\lambda)` equal to the
+number of roots in :math:`(0, \lambda)`, so the roots are bracketed by bisection on that
+count, evaluated on the Jacobi-scaled :math:`S(\lambda) = D^{-1/2} K(\lambda) D^{-1/2}`,
+:math:`D = \mathrm{diag}\,K_{el}` (eigenvalues stay O(1)), and refined by
+:func:`casadi.rootfinder` (Newton) on the extended system
+
+.. math::
+
+    S(\lambda)\, u = 0, \qquad c^T u = 1 ,
+
+whose solution is the root and its mode :math:`v = D^{-1/2} u` (the null vector of
+:math:`K`). The generalized eigenvalue problem
+:math:`K_{el} v = -\lambda K_{load} v` (eigenvalues :math:`\mu` of
+:math:`-K_{el}^{-1} K_{load}`, :math:`\lambda = 1/\mu`) is solved alongside as a cross-check.
+Negative roots (the pattern buckles when reversed) are found the same way with
+:math:`-K_{load}`.
+
+If the loads do work at rest (e.g. a lateral force), :math:`q_r` is not an equilibrium
+under load and these factors are the classical linearised estimate that ignores the
+pre-buckling deformation; :func:`buckling_path` follows the real loaded path.
+
+**Along the loaded path.** :func:`buckling_path` follows the stationary points of
+:math:`V(q; \lambda)` by Newton continuation (:func:`casadi.rootfinder` on
+:math:`\nabla_q V / s = 0`, which, unlike a minimiser, stays on a branch that turns
+unstable), records the eigenvalues of :math:`K` along it, and classifies every critical
+point: where the count of negative eigenvalues changes it refines the crossing of that
+eigenvalue (regula falsi along the path); where the branch ends it solves the extended
+system :math:`\nabla_q V = 0,\; K v = 0,\; c^T v = 1` for the fold. A critical point is a
+*bifurcation* when the load's generalised force is orthogonal to the mode,
+:math:`v \cdot \partial_\lambda \nabla_q V = 0` (the symmetric case), else a *limit point*
+(snap-through). Past a bifurcation the stable post-buckled branch is found by stepping
+along the mode and minimising.
+
+Examples
+--------
+>>> from sc_casadi import Chain, Flexure, Point, Force
+>>> from sc_casadi.analysis.buckling import buckling_loads
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)],
+...               points={"tip": Point("beam", (0.0, 0.0))})
+>>> res = buckling_loads(chain, [Force("tip", (-1.0, 0.0))])
+>>> round(res.critical_load_factor, 4)        # pi^2 / 4 = 2.4674 (Euler), +0.014 %
+2.4677
+"""
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+
+from ..cache import cached
+from ..errors import ModelError
+from ..model.checks import check_count, check_finite
+from ..model.loads import load_structure, load_values
+from ..solve.constrained import ConstrainedProblem
+from ..solve.formulation import is_long
+from ..solve.linalg import null_space
+from ..solve.nested import EquilibriumProblem
+from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
+from ..solve.sparse import SparseEquilibriumProblem
+from ..solve.verify import FEASIBILITY_TOL, GRADIENT_TOL
+
+__all__ = [
+    "buckled_guess",
+    "BucklingResult",
+    "CriticalPoint",
+    "PathResult",
+    "buckling_loads",
+    "buckling_path",
+    "stiffness_curve",
+]
+
+# K_elastic is "singular" (a free mechanism) below this fraction of its largest eigenvalue.
+ELASTIC_SINGULAR_TOL = 1e-12
+# An eigenvalue of the scaled K_load below -this (relative to its largest) is a real root.
+LOAD_EIGEN_TOL = 1e-12
+# Relative agreement demanded of the root-find and eigenvalue routes.
+AGREEMENT_TOL = 1e-9
+# Bisection isolates a root to this relative width before Newton refines it; a bracket that
+# shrinks below MULTIPLE_ROOT_WIDTH still holding two roots is a multiple root.
+ISOLATE_WIDTH = 1e-3
+MULTIPLE_ROOT_WIDTH = 1e-13
+# A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
+# |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
+ORTHOGONALITY_TOL = 1e-6
+DEFAULT_PERTURBATION = 0.05
+
+
+def _plain_modes(modes):
+    return [{k: np.asarray(v, dtype=float).tolist() for k, v in m.items()} for m in modes]
+
+
+def _floats(a):
+    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
+
+
+@dataclass(frozen=True)
+class BucklingResult:
+    r"""Critical load factors of a load pattern about the unloaded configuration.
+
+    Attributes
+    ----------
+    critical_load_factor : float or None
+        The smallest positive root of :math:`\det K(\lambda) = 0`; None if there is none
+        below the bound (``message`` says why).
+    load_factors : ndarray
+        Positive roots found below the bound, ascending (a multiple root is repeated).
+    eigenvalue_load_factors : ndarray
+        The same roots from the generalized eigenvalue problem (cross-check).
+    modes : tuple of dict
+        Per positive root, ``{joint name: ndarray}``: the null vector of :math:`K`,
+        normalised to unit max-norm with its largest component positive.
+    message : str
+        Empty, or notes: no root below the bound, loads doing work at rest, disagreement.
+    negative_load_factors : ndarray
+        Negative roots (the reversed pattern buckles), nearest to zero first.
+    eigenvalue_negative_load_factors : ndarray
+        The same from the eigenvalue route.
+    negative_modes : tuple of dict
+        Per negative root, as ``modes``.
+    converged : bool
+        Both routes ran and agree; False for a free mechanism (:math:`K_{el}` singular).
+    max_factor : float or None
+        The bound on :math:`|\lambda|` that was searched.
+    """
+
+    critical_load_factor: float | None
+    load_factors: np.ndarray
+    eigenvalue_load_factors: np.ndarray
+    modes: tuple
+    message: str = ""
+    negative_load_factors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    eigenvalue_negative_load_factors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    negative_modes: tuple = ()
+    converged: bool = True
+    max_factor: float | None = None
+
+    def as_dict(self):
+        """A JSON-ready dict (plain lists and floats; None where no value exists)."""
+        return {
+            "type": "buckling",
+            "converged": bool(self.converged),
+            "critical_load_factor": (None if self.critical_load_factor is None
+                                     else float(self.critical_load_factor)),
+            "load_factors": _floats(self.load_factors),
+            "negative_load_factors": _floats(self.negative_load_factors),
+            "eigenvalue_load_factors": _floats(self.eigenvalue_load_factors),
+            "modes": _plain_modes(self.modes),
+            "message": self.message,
+        }
+
+
+# --------------------------------------------------------------------------------------
+# linearised buckling about rest
+# --------------------------------------------------------------------------------------
+class _Linear:
+    """The pencil ``K_el + lambda K_load`` of one chain and load pattern at rest."""
+
+    def __init__(self, chain, loads):
+        self.chain, self.loads = chain, tuple(loads)
+        self.problem = self._problem()
+        self.q = chain.rest()
+        self.p = chain.parameters()
+        self.v = load_values(self.loads)
+        self.scale = chain.stiffness_scale()
+        g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
+        g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
+        kel, kl, self.z = self._pencil(g0, g - g0)
+        self._finish(kel, kl)
+
+    def _problem(self):
+        return EquilibriumProblem.of(self.chain, self.loads)
+
+    def _pencil(self, g0, g1):
+        """``(K_el, K_load, Z)`` at rest, given the gradient at rest and its part per unit
+        load factor; Z is the basis of the coordinates (None: the joint coordinates).
+        Sets ``unbalanced``, the generalised load of the pattern that rest does not carry."""
+        n = self.chain.nq
+        _, kel, kl = self.problem.stiffness(self.q, self.p, self.v)
+        self.unbalanced = g1
+        return (np.array(kel, dtype=float).reshape(n, n),
+                np.array(kl, dtype=float).reshape(n, n), None)
+
+    def _finish(self, kel, kl):
+        """Scale the pencil ``kel + lambda kl`` (in whatever coordinates it is given)."""
+        n = kel.shape[0]
+        self.n = n
+        self.kel, self.kl = _sym(kel), _sym(kl)
+        w = np.linalg.eigvalsh(self.kel) if n else np.zeros(0)
+        top = float(np.max(np.abs(w))) if n else 0.0
+        self.free = bool(n and (top <= 0.0 or w[0] <= ELASTIC_SINGULAR_TOL * top))
+        self.free_modes = None
+        if self.free:
+            _, vec = np.linalg.eigh(self.kel)
+            self.free_modes = vec[:, np.abs(w) <= ELASTIC_SINGULAR_TOL * max(top, 1e-300)]
+            return
+        d = 1.0 / np.sqrt(np.diag(self.kel))
+        self.d = d
+        self.s_el = _sym(self.kel * d[:, None] * d[None, :])
+        self.s_l = _sym(self.kl * d[:, None] * d[None, :])
+
+    def rest_gradient(self):
+        """Relative generalised load of the unit pattern at rest (0 if rest is loaded-free)."""
+        g = self.unbalanced
+        return float(np.max(np.abs(g))) / self.scale if g.size else 0.0
+
+    def mode(self, u):
+        """A mode of the pencil as joint coordinates."""
+        return u if self.z is None else self.z @ u
+
+
+class _ConstrainedLinear(_Linear):
+    r"""The pencil of a constrained mechanism at rest, on the constraints' null space.
+
+    At rest :math:`q_r` (which must meet the constraints) the multipliers are affine in the
+    load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
+    :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
+    orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
+    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`. The load the constraints do
+    not carry at rest is ``unbalanced``.
+    """
+
+    def _problem(self):
+        return ConstrainedProblem.of(self.chain, self.loads)
+
+    def _pencil(self, g0, g1):
+        problem, q, p, v = self.problem, self.q, self.p, self.v
+        r, jac = (np.array(a, dtype=float) for a in problem.constraint(q, p))
+        jac = jac.reshape(problem.nc, self.chain.nq)
+        # Contacts touching at rest act as constraints; the others are inactive.
+        self.violation, active = problem.feasibility(r.ravel(), p)
+        ja = jac[active]
+        nu0, nu1 = np.zeros(problem.nc), np.zeros(problem.nc)
+        if ja.size:
+            nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
+            nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
+        self.unbalanced = g1 - jac.T @ nu1
+        h0 = np.array(problem.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
+        h1 = np.array(problem.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
+        z = null_space(ja)
+        return z.T @ h0 @ z, z.T @ h1 @ z, z
+
+
+def _sym(a):
+    return 0.5 * (a + a.T)
+
+
+def _negatives(s_el, s_l, lam):
+    return int(np.sum(np.linalg.eigvalsh(s_el + lam * s_l) < 0.0))
+
+
+def _pencil_root_solver(n):
+    """``rootfinder`` for ``(S_el + lam_ref t S_l) u = 0, c . u = 1`` in ``z = [u; t]``
+    (Newton on the extended system, one per number of coordinates, cached)."""
+    return cached("buckling.pencil_root", n, lambda: _build_pencil_root_solver(n))
+
+
+def _build_pencil_root_solver(n):
+    z = ca.SX.sym("z", n + 1)
+    par = ca.SX.sym("par", 2 * n * n + n + 1)
+    s_el = ca.reshape(par[:n * n], n, n)
+    s_l = ca.reshape(par[n * n:2 * n * n], n, n)
+    c = par[2 * n * n:2 * n * n + n]
+    lam = par[-1] * z[n]
+    u = z[:n]
+    res = ca.vertcat(ca.mtimes(s_el + lam * s_l, u), ca.dot(c, u) - 1.0)
+    f = ca.Function("buckling_residual", [z, par], [res], ["z", "par"], ["residual"])
+    return ca.rootfinder(
+        "buckling_root", "newton", f,
+        {"abstol": 1e-14, "abstolStep": 1e-16, "max_iter": 50, "error_on_fail": False},
+    )
+
+
+def _null_vector(s, index):
+    """Eigenvector of the eigenvalue nearest zero (or of ``index``) of symmetric ``s``."""
+    w, vec = np.linalg.eigh(s)
+    i = int(np.argmin(np.abs(w))) if index is None else index
+    return vec[:, i]
+
+
+def _refine(s_el, s_l, a, b, j):
+    """Root ``j`` (1-based) of ``det S(lambda)`` in a bracket with count(a) < j <= count(b).
+
+    Returns ``(roots, modes_u, note)``: one root, or several equal roots for a multiple one.
+    """
+    ca_, cb = _negatives(s_el, s_l, a), _negatives(s_el, s_l, b)
+    while True:
+        width = b - a
+        if cb - ca_ == 1 and width <= ISOLATE_WIDTH * b:
+            break
+        if width <= MULTIPLE_ROOT_WIDTH * b:
+            break
+        m = 0.5 * (a + b)
+        cm = _negatives(s_el, s_l, m)
+        if cm >= j:
+            b, cb = m, cm
+        else:
+            a, ca_ = m, cm
+    n = s_el.shape[0]
+    if cb - ca_ > 1:  # a multiple root: every mode of the (near-)null space
+        lam = 0.5 * (a + b)
+        w, vec = np.linalg.eigh(s_el + lam * s_l)
+        k = cb - ca_
+        idx = np.argsort(np.abs(w))[:k]
+        return [lam] * k, [vec[:, i] for i in idx], f"a root of multiplicity {k} near {lam:.10g}"
+    lam0 = 0.5 * (a + b)
+    u0 = _null_vector(s_el + lam0 * s_l, None)
+    solver = _pencil_root_solver(n)
+    par = np.concatenate([s_el.ravel(order="F"), s_l.ravel(order="F"), u0, [lam0]])
+    z = np.array(solver(np.r_[u0, 1.0], par)).ravel()
+    lam, u = lam0 * z[n], z[:n]
+    ok = (np.all(np.isfinite(z)) and a <= lam <= b
+          and np.linalg.norm((s_el + lam * s_l) @ u) <= 1e-10 * max(np.linalg.norm(u), 1e-300))
+    if not ok:  # safeguard: finish by bisection on the inertia count
+        while b - a > 4 * np.finfo(float).eps * b:
+            m = 0.5 * (a + b)
+            if _negatives(s_el, s_l, m) >= j:
+                b = m
+            else:
+                a = m
+        lam = 0.5 * (a + b)
+        u = _null_vector(s_el + lam * s_l, None)
+    return [float(lam)], [u], ""
+
+
+NEGLIGIBLE_LOAD = 1e-200
+
+
+def _one_side(lin, s_l, want, bound):
+    """The first ``want`` positive roots of ``S_el + lam s_l`` (below ``bound`` if given)."""
+    s_el = lin.s_el
+    n = s_el.shape[0]
+    wl = np.linalg.eigvalsh(s_l) if n else np.zeros(0)
+    top = float(np.max(np.abs(wl))) if n else 0.0
+    total = int(np.sum(wl < -LOAD_EIGEN_TOL * top)) if top > 0 else 0
+    want = total if want is None else min(want, total)
+    if want == 0:
+        return [], [], total, bound, []
+    if bound is None:
+        hi = 1.0 / top
+        while _negatives(s_el, s_l, hi) < want and hi < 1e300:
+            hi *= 2.0
+    else:
+        hi = bound
+    roots, modes, notes = [], [], []
+    have = min(want, _negatives(s_el, s_l, hi))
+    a = 0.0
+    while len(roots) < have:
+        j = len(roots) + 1
+        rs, us, note = _refine(s_el, s_l, a, hi, j)
+        if note:
+            notes.append(note)
+        for lam, u in zip(rs, us):
+            if len(roots) < have:
+                roots.append(lam)
+                modes.append(u * lin.d)
+        a = max(a, roots[-1] * (1 - 1e-12))  # the count there is below the next root's
+    return roots, modes, total, (hi if bound is None else bound), notes
+
+
+def _eigen_route(lin):
+    """Roots from the eigenvalues mu of -solve(K_el, K_load): (positive, negative)."""
+    if lin.n == 0:
+        return np.zeros(0), np.zeros(0)
+    mu = np.linalg.eigvals(-np.linalg.solve(lin.kel, lin.kl))
+    mu = mu.real[np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)]
+    top = float(np.max(np.abs(mu))) if mu.size else 0.0
+    keep = np.abs(mu) > LOAD_EIGEN_TOL * top if top > 0 else np.zeros(mu.size, bool)
+    lam = 1.0 / mu[keep]
+    return np.sort(lam[lam > 0]), np.sort(-lam[lam < 0])
+
+
+def _mode_dict(chain, v):
+    v = np.asarray(v, dtype=float).ravel()
+    i = int(np.argmax(np.abs(v)))
+    if v[i] != 0:
+        v = v / v[i]
+    v[np.abs(v) < 1e-14] = 0.0  # rounding noise where symmetry makes a component vanish
+    return MappingProxyType(chain.split(v))
+
+
+def buckling_loads(chain, loads, *, max_factor=None, count=None):
+    r"""Critical load factors of a load pattern about the unloaded configuration.
+
+    Solves :math:`\det\big(K_{el}(q_r) + \lambda K_{load}(q_r)\big) = 0` by an inertia-count
+    bracket and a Newton refinement of the extended system (:func:`casadi.rootfinder`),
+    cross-checked against the generalized eigenvalue problem
+    :math:`K_{el} v = -\lambda K_{load} v`.
+
+    Parameters
+    ----------
+    chain : Chain
+    loads : sequence of Force, Moment, Tendon
+        The load pattern; every value is scaled by the load factor :math:`\lambda`.
+    max_factor : float, optional
+        Search bound on :math:`|\lambda|`. Default: large enough for the first ``count``
+        roots on each side.
+    count : int, optional
+        How many roots to return on each side. Default ``min(nq, 5)``, or every root below
+        ``max_factor`` when that is given.
+
+    Returns
+    -------
+    BucklingResult
+        ``critical_load_factor`` is None (and ``converged`` True) when no positive root lies
+        below the bound, e.g. for a pattern that only stretches the mechanism.
+
+    Raises
+    ------
+    ModelError
+        For a bad ``max_factor`` or ``count``; :class:`LoadError` for loads that do not fit
+        the chain.
+
+    Examples
+    --------
+    >>> import math
+    >>> from sc_casadi import Chain, Pin, Link, Point, Force
+    >>> chain = Chain([Pin("hinge", stiffness=3.0), Link("arm", length=2.0)],
+    ...               points={"end": Point("arm", (0.0, 0.0))})
+    >>> res = buckling_loads(chain, [Force("end", (-1.0, 0.0))])   # pin column: P = k / l
+    >>> round(res.critical_load_factor, 12), res.negative_load_factors.size
+    (1.5, 0)
+    """
+    if max_factor is not None:
+        max_factor = check_finite(max_factor, "buckling max_factor")
+        if max_factor <= 0:
+            raise ModelError(f"buckling max_factor bounds |load factor| and must be > 0, "
+                             f"got {max_factor!r}")
+    if count is not None:
+        count = check_count(count, "buckling count", 1, 10_000)
+    elif max_factor is None:
+        count = max(1, min(chain.nq, 5))
+    if is_long(chain):
+        return _sparse_buckling(chain, tuple(loads), count, max_factor)
+    empty = np.zeros(0)
+    if chain.constraints:
+        lin = _ConstrainedLinear(chain, loads)
+        if lin.violation > FEASIBILITY_TOL:
+            return BucklingResult(
+                None, empty, empty, (),
+                f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
+                "(fraction of its length, or rad): it is stressed at assembly, so buckling "
+                "about rest is not defined; place the closures where the parts meet at rest",
+                converged=False, max_factor=max_factor)
+    else:
+        lin = _Linear(chain, loads)
+    if not np.all(np.isfinite(lin.kl)):
+        return BucklingResult(
+            None, empty, empty, (),
+            "the load pattern's stiffness is not finite: the loads overflow floating point "
+            "(scale them down)", converged=False, max_factor=max_factor)
+    if lin.free:
+        names = _free_joints(chain, lin.free_modes)
+        return BucklingResult(
+            None, empty, empty, (),
+            "the unloaded mechanism has no elastic stiffness along some motion (K_elastic is "
+            f"singular: a free mechanism, joints {names}): load factor 0 is already critical, "
+            "so buckling loads about rest are not defined",
+            converged=False, max_factor=max_factor)
+    if lin.s_l.size and 0.0 < np.max(np.abs(lin.s_l)) < NEGLIGIBLE_LOAD:
+        # S_el has a unit diagonal, so critical factors would be ~1/|S_load|: beyond floating
+        # point. The pattern is numerically zero.
+        return BucklingResult(
+            None, empty, empty, (),
+            f"the load pattern changes the stiffness by less than {NEGLIGIBLE_LOAD:g} of the "
+            "elastic stiffness: treated as zero, no critical load factor (scale the loads up)",
+            max_factor=max_factor)
+    pos, pmodes, ptotal, pbound, pnotes = _one_side(lin, lin.s_l, count, max_factor)
+    neg, nmodes, ntotal, nbound, nnotes = _one_side(lin, -lin.s_l, count, max_factor)
+    epos, eneg = _eigen_route(lin)
+    notes, converged = [], True
+    bound = max_factor if max_factor is not None else max([b for b in (pbound, nbound)
+                                                          if b is not None], default=None)
+    epos = _select(epos, len(pos), max_factor if max_factor is not None else pbound)
+    eneg = _select(eneg, len(neg), max_factor if max_factor is not None else nbound)
+    for what, a, b in (("positive", pos, epos), ("negative", neg, eneg)):
+        if len(a) != len(b) or (len(a) and np.max(np.abs(np.subtract(a, b)) / np.abs(a))
+                                > AGREEMENT_TOL):
+            converged = False
+            notes.append(f"the root-find and eigenvalue routes disagree on the {what} roots: "
+                         f"{_floats(a)} vs {_floats(b)}")
+    if not pos:
+        if chain.nq == 0:
+            notes.append("the chain has no joint coordinates (only rigid links): nothing can "
+                         "buckle")
+        elif ptotal == 0:
+            notes.append("no positive load factor buckles the mechanism: K_load is positive "
+                         "semidefinite at rest (the pattern only stiffens it, e.g. tension)")
+        elif max_factor is not None:
+            notes.append(f"no root of det K below max_factor = {max_factor:g}; "
+                         f"{ptotal} lie{'s' if ptotal == 1 else ''} above it")
+        else:  # the bracket search ran out of floating point before the first root
+            notes.append(f"K_load has {ptotal} destabilising direction(s) but no root of det K "
+                         "was found in floating-point range")
+    notes.extend(pnotes + nnotes)
+    rel = lin.rest_gradient()
+    if rel > GRADIENT_TOL:
+        notes.append(f"the loads do work at rest (generalised load {rel:.3g} x the stiffness "
+                     "scale per unit load factor), so rest is not an equilibrium under load: "
+                     "these are linearised estimates that ignore the pre-buckling deformation; "
+                     "buckling_path follows the loaded path")
+    return BucklingResult(
+        critical_load_factor=float(pos[0]) if pos else None,
+        load_factors=np.array(pos, dtype=float),
+        eigenvalue_load_factors=np.asarray(epos, dtype=float),
+        modes=tuple(_mode_dict(chain, lin.mode(v)) for v in pmodes),
+        message="; ".join(notes),
+        negative_load_factors=-np.array(neg, dtype=float),
+        eigenvalue_negative_load_factors=-np.asarray(eneg, dtype=float),
+        negative_modes=tuple(_mode_dict(chain, lin.mode(v)) for v in nmodes),
+        converged=converged,
+        max_factor=None if bound is None else float(bound),
+    )
+
+
+def _det_sign(lu):
+    """Sign of the determinant of a sparse matrix from its SuperLU factors."""
+    diag = lu.U.diagonal()
+    sign = float(np.prod(np.sign(diag)))
+
+    def parity(perm):
+        seen, odd = np.zeros(perm.size, bool), 0
+        for i in range(perm.size):
+            if not seen[i]:
+                j, length = i, 0
+                while not seen[j]:
+                    seen[j], j, length = True, perm[j], length + 1
+                odd ^= (length - 1) & 1
+        return -1.0 if odd else 1.0
+
+    return sign * parity(lu.perm_r) * parity(lu.perm_c)
+
+
+def _bisect_det(k0, k1, a, b, rtol=1e-13):
+    """A root of det(K0 + lam K1) bracketed by a sign change on ``[a, b]``, by bisection."""
+    def sign(lam):
+        try:
+            return _det_sign(scipy.sparse.linalg.splu((k0 + lam * k1).tocsc()))
+        except RuntimeError:  # exactly singular: lam is the root itself
+            return 0.0
+
+    sa, sb = sign(a), sign(b)
+    if 0.0 in (sa, sb):
+        return a if sa == 0.0 else b
+    if sa == sb:
+        return None
+    while b - a > rtol * abs(b):
+        mid = 0.5 * (a + b)
+        sm = sign(mid)
+        if sm == 0.0:
+            return mid
+        if sm == sa:
+            a = mid
+        else:
+            b = mid
+    return 0.5 * (a + b)
+
+
+DENSE_INERTIA_MAX = 4000
+
+
+def _inertia_changes(k0, k1, lam, rel=1e-6):
+    """Does the number of negative eigenvalues of ``K0 + t K1`` change across ``t = lam``?"""
+    import scipy.linalg
+
+    def negatives(t):
+        _, d, _ = scipy.linalg.ldl((k0 + t * k1).toarray())
+        return int(np.sum(np.linalg.eigvalsh(d) < 0))  # d is block diagonal (1x1, 2x2)
+
+    return negatives(lam * (1 - rel)) != negatives(lam * (1 + rel))
+
+
+def _sparse_buckling(chain, loads, count, max_factor):
+    """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
+
+    Shift-invert Arnoldi on ``-(K0^-1 K1) x = x / lam`` (the eigenvalue route) gives the roots
+    nearest zero and their modes; each root is then bracketed and bisected on the sign of
+    ``det(K0 + lam K1)`` from sparse LU factors (the determinant route), a cross-check that
+    uses no eigen-solver.
+    """
+    problem = SparseEquilibriumProblem.of(chain, loads)
+    k0, k1, q_index = problem.pencil(chain.rest(), chain.parameters(), load_values(loads),
+                                     chain.stiffness_scale())
+    empty = np.zeros(0)
+    try:
+        lu = scipy.sparse.linalg.splu(k0)
+    except RuntimeError:
+        return BucklingResult(
+            None, empty, empty, (),
+            "the unloaded mechanism has no elastic stiffness along some motion (its "
+            "stiffness is singular: a free mechanism): buckling loads about rest are not "
+            "defined", converged=False, max_factor=max_factor)
+    n = k0.shape[0]
+    want = count if count is not None else 5
+    k = int(min(n - 2, 2 * want + 6))
+    op = scipy.sparse.linalg.LinearOperator((n, n), matvec=lambda x: lu.solve(k1 @ x),
+                                            dtype=float)
+    mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    real = np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)
+    top = float(np.max(np.abs(mu))) if mu.size else 0.0
+    keep = real & (np.abs(mu) > LOAD_EIGEN_TOL * max(top, 1e-300))
+    lam = -1.0 / mu.real[keep]
+    vecs = vecs.real[:, keep]
+    notes, converged, sides = [], True, {}
+    for side, sel in (("positive", lam > 0), ("negative", lam < 0)):
+        order = np.argsort(np.abs(lam[sel]))
+        roots, modes = np.abs(lam[sel])[order], vecs[:, sel][:, order]
+        if max_factor is not None:
+            inside = roots <= max_factor
+            roots, modes = roots[inside], modes[:, inside]
+        roots, modes = roots[:want], modes[:, :want]
+        s = 1.0 if side == "positive" else -1.0
+        checked, kept = [], []
+        for j, r in enumerate(roots):
+            root = _bisect_det(k0, s * k1, r * (1 - 1e-7), r * (1 + 1e-7))
+            if root is None:
+                # No sign change: a multiple root, or a spurious eigenvalue of the pencil.
+                # Sylvester's law decides: the inertia of KKT changes across a real root.
+                change = _inertia_changes(k0, s * k1, r) if n <= DENSE_INERTIA_MAX else None
+                if change is False:
+                    notes.append(f"dropped a spurious {side} eigenvalue {r:.6g} of the KKT "
+                                 "pencil (no change of inertia across it)")
+                    continue
+                if change is None:
+                    converged = False
+                    notes.append(f"the {side} root {r:.10g} is not bracketed by a sign change "
+                                 "of det K and too large to check by inertia: unconfirmed")
+                root = r
+            checked.append(root)
+            kept.append(j)
+        checked = np.array(checked)
+        roots, modes = roots[kept], modes[:, kept]
+        if roots.size and np.max(np.abs(checked - roots) / roots) > AGREEMENT_TOL:
+            converged = False
+            notes.append(f"the determinant and eigenvalue routes disagree on the {side} roots:"
+                         f" {_floats(checked)} vs {_floats(roots)}")
+        sides[side] = (checked, roots, tuple(_mode_dict(chain, modes[q_index, j])
+                                             for j in range(modes.shape[1])))
+    pos, epos, pmodes = sides["positive"]
+    neg, eneg, nmodes = sides["negative"]
+    if not pos.size:
+        notes.append("no positive load factor buckles the mechanism"
+                     + (f" below max_factor = {max_factor:g}" if max_factor else ""))
+    notes.append("long chain: roots by shift-invert Arnoldi on the sparse KKT pencil, "
+                 "checked by sign changes of its determinant")
+    return BucklingResult(
+        critical_load_factor=float(pos[0]) if pos.size else None,
+        load_factors=pos, eigenvalue_load_factors=epos, modes=pmodes,
+        message="; ".join(notes), negative_load_factors=-neg,
+        eigenvalue_negative_load_factors=-eneg, negative_modes=nmodes,
+        converged=converged, max_factor=max_factor)
+
+
+def buckled_guess(chain, loads, *, mode=1, amplitude=0.2):
+    """A start guess on the branch a mechanism buckles into: rest displaced along a mode.
+
+    The mode is the null vector of :math:`K(\\lambda_{mode})` about rest
+    (:func:`buckling_loads`), scaled so its largest coordinate is ``amplitude`` (rad); the
+    sign of ``amplitude`` picks the direction. Pass the result as ``initial`` to
+    :func:`~sc_casadi.solve_equilibrium` to reach the post-buckled equilibrium on that side.
+
+    Examples
+    --------
+    >>> import math
+    >>> from sc_casadi import Chain, Flexure, Force, Point, solve_equilibrium
+    >>> beam = Chain([Flexure("beam", 1.0, 1.0)], points={"tip": Point("beam", (0.0, 0.0))})
+    >>> load = [Force("tip", (-1.5 * math.pi**2 / 4, 0.0))]
+    >>> down = solve_equilibrium(beam, load, initial=buckled_guess(beam, load, amplitude=-0.2))
+    >>> down.stable, down.points["tip"].y < 0
+    (True, True)
+    """
+    mode = check_count(mode, "perturbation mode", 1, 10_000)
+    amplitude = check_finite(amplitude, "perturbation amplitude")
+    res = buckling_loads(chain, loads, count=mode)
+    if len(res.modes) < mode:
+        raise ModelError(f"the load pattern has {len(res.modes)} buckling mode(s) about rest, "
+                         f"so mode {mode} does not exist: {res.message or 'no critical load'}")
+    v = chain.stack(res.modes[mode - 1], default=np.zeros(chain.nq))
+    return chain.split(chain.rest() + amplitude * v / np.max(np.abs(v)))
+
+
+def _select(lams, k, bound):
+    lams = np.asarray(lams, dtype=float)
+    if bound is not None:
+        lams = lams[lams <= bound * (1 + 1e-9)]
+    return lams[:k]
+
+
+def _free_joints(chain, modes):
+    names = set()
+    for v in modes.T:
+        for name, part in chain.split(v).items():
+            if np.max(np.abs(part)) > 1e-6:
+                names.add(name)
+    return ", ".join(n for n in chain.joint_names if n in names)
+
+
+def stiffness_curve(chain, loads, factors):
+    r"""Smallest eigenvalue and scaled determinant of :math:`K(\lambda)` about rest.
+
+    For plots of the linearised stability of a load pattern:
+    :math:`K(\lambda) = K_{el}(q_r) + \lambda K_{load}(q_r)`.
+
+    Parameters
+    ----------
+    chain : Chain
+    loads : sequence of loads
+    factors : sequence of float
+        Load factors :math:`\lambda`.
+
+    Returns
+    -------
+    factors : ndarray
+    min_eigenvalues : ndarray
+        Smallest eigenvalue of :math:`K(\lambda)` (energy per rad^2).
+    dets : ndarray
+        :math:`\det K(\lambda) / \det K_{el}` (dimensionless, 1 at :math:`\lambda = 0`, zero at
+        every critical factor); :math:`\det K(\lambda) / s^{n_q}` with the stiffness scale
+        :math:`s` for a free mechanism.
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Pin, Link, Point, Force
+    >>> chain = Chain([Pin("hinge", stiffness=3.0), Link("arm", length=2.0)],
+    ...               points={"end": Point("arm", (0.0, 0.0))})
+    >>> lam, mins, dets = stiffness_curve(chain, [Force("end", (-1.0, 0.0))], [0.0, 1.5, 3.0])
+    >>> [round(float(x), 12) for x in dets]          # 1 - lambda l / k
+    [1.0, 0.0, -1.0]
+    """
+    if chain.constraints:
+        raise ModelError("stiffness_curve does not take constraints yet (it follows the "
+                         "unconstrained potential); use buckling_loads (the constrained "
+                         "pencil at rest), or sweep_equilibrium along the load")
+    factors = np.array([check_finite(f, "stiffness_curve factor") for f in factors], float)
+    lin = _Linear(chain, loads)
+    n = chain.nq
+    mins, dets = np.empty(factors.size), np.empty(factors.size)
+    if lin.free:
+        ref_sign, ref_log = 1.0, n * math.log(lin.scale)
+    else:
+        ref_sign, ref_log = np.linalg.slogdet(lin.kel)
+    for i, lam in enumerate(factors):
+        k = lin.kel + lam * lin.kl
+        mins[i] = np.linalg.eigvalsh(k)[0] if n else math.inf
+        sign, logdet = np.linalg.slogdet(k) if n else (1.0, 0.0)
+        dets[i] = sign * ref_sign * math.exp(logdet - ref_log) if sign != 0 else 0.0
+    return factors, mins, dets
+
+
+# --------------------------------------------------------------------------------------
+# critical points along the loaded path
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CriticalPoint:
+    r"""A critical point of the loaded path: :math:`K` singular at an equilibrium.
+
+    Attributes
+    ----------
+    load_factor : float
+    kind : {"bifurcation", "limit point"}
+        Bifurcation when the load's generalised force is orthogonal to the mode
+        (``load_sensitivity`` ~ 0), else a limit point (snap-through).
+    mode : mapping of str to ndarray
+        The null vector of :math:`K` per joint, unit max-norm, largest component positive.
+    load_sensitivity : float
+        :math:`|\hat v \cdot \partial_\lambda \nabla_q V| / \|\partial_\lambda \nabla_q V\|`
+        (0 when the loads do no first-order work along the path).
+    equilibrium : EquilibriumResult
+        The equilibrium at the critical point.
+    refined : bool
+        The crossing was refined to solver tolerance (False: bracketed only, see the path's
+        message).
+    """
+
+    load_factor: float
+    kind: str
+    mode: MappingProxyType
+    load_sensitivity: float = 0.0
+    equilibrium: object = field(default=None, repr=False)
+    refined: bool = True
+
+    def as_dict(self):
+        return {
+            "load_factor": float(self.load_factor),
+            "kind": self.kind,
+            "mode": {k: np.asarray(v, dtype=float).tolist() for k, v in self.mode.items()},
+            "load_sensitivity": float(self.load_sensitivity),
+            "refined": bool(self.refined),
+        }
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """Equilibria and critical points along the load factor from rest.
+
+    Attributes
+    ----------
+    load_factors : ndarray
+        The grid, from 0 to ``max_factor``.
+    cases : tuple of EquilibriumResult
+        The path followed from rest by Newton continuation: it stays on a branch that turns
+        unstable (``stable`` False past a bifurcation) and, where the branch ends at a limit
+        point, continues on the equilibrium it snaps to.
+    min_eigenvalues : ndarray
+        Smallest eigenvalue of :math:`K` at each case (energy per rad^2).
+    negative_counts : ndarray of int
+        Number of negative eigenvalues of :math:`K` at each case.
+    critical_points : tuple of CriticalPoint
+        In order of load factor.
+    post_buckled : EquilibriumResult or None
+        The stable post-buckled equilibrium at the last load factor, reached by stepping
+        along the mode of the first bifurcation; None without a bifurcation (or with
+        ``perturbation=0``).
+    post_buckled_load_factors : ndarray
+        The grid factors past the first bifurcation.
+    post_buckled_cases : tuple of EquilibriumResult
+        The post-buckled branch at those factors.
+    message : str
+    """
+
+    load_factors: np.ndarray
+    cases: tuple
+    min_eigenvalues: np.ndarray
+    critical_points: tuple
+    post_buckled: object = None
+    post_buckled_load_factors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    post_buckled_cases: tuple = ()
+    negative_counts: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    message: str = ""
+
+    @property
+    def converged(self):
+        return (all(c.converged for c in self.cases)
+                and all(c.converged for c in self.post_buckled_cases)
+                and all(cp.refined for cp in self.critical_points))
+
+    @property
+    def critical_load_factor(self):
+        """The first critical load factor on the path, or None."""
+        return self.critical_points[0].load_factor if self.critical_points else None
+
+    def as_dict(self):
+        return {
+            "type": "buckling_path",
+            "converged": bool(self.converged),
+            "load_factors": _floats(self.load_factors),
+            "min_eigenvalues": _floats(self.min_eigenvalues),
+            "negative_counts": [int(c) for c in self.negative_counts],
+            "critical_points": [cp.as_dict() for cp in self.critical_points],
+            "cases": [c.as_dict() for c in self.cases],
+            "post_buckled": None if self.post_buckled is None else self.post_buckled.as_dict(),
+            "post_buckled_load_factors": _floats(self.post_buckled_load_factors),
+            "post_buckled_cases": [c.as_dict() for c in self.post_buckled_cases],
+            "message": self.message,
+        }
+
+
+# Newton solvers of the path, by (chain structure, load structure).
+def _branch_solvers(chain, loads, problem):
+    """``(equilibrium_root, fold_root)`` rootfinders of one chain and load structure.
+
+    ``equilibrium_root(q0, [p; loads; scale]) -> q`` solves :math:`\\nabla_q V / s = 0`;
+    ``fold_root(z0, [p; loads; scale; lam_ref; c]) -> z`` solves the extended system
+    :math:`\\nabla_q V = 0, K v = 0, c^T v = 1` in ``z = [q; v; t]``,
+    :math:`\\lambda = t \\lambda_{ref}`.
+    """
+    key = (chain.structure(), load_structure(loads))
+    return cached("buckling.branch_roots", key, lambda: _build_branch_solvers(chain, loads,
+                                                                              problem))
+
+
+def _build_branch_solvers(chain, loads, problem):
+    n, npar, nl = chain.nq, chain.parameters().size, load_values(loads).size
+    opts = {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False}
+    q = ca.SX.sym("q", n)
+    par = ca.SX.sym("par", npar + nl + 1)
+    p, lv, scale = par[:npar], par[npar:npar + nl], par[-1]
+    g = problem.gradient(q, p, lv) / scale
+    eq = ca.Function("equilibrium_residual", [q, par], [g], ["q", "par"], ["residual"])
+    z = ca.SX.sym("z", 2 * n + 1)
+    fpar = ca.SX.sym("par", npar + nl + 2 + n)
+    p, lv, scale = fpar[:npar], fpar[npar:npar + nl], fpar[npar + nl]
+    lam_ref, c = fpar[npar + nl + 1], fpar[npar + nl + 2:]
+    qz, vz, lam = z[:n], z[n:2 * n], z[2 * n] * lam_ref
+    res = ca.vertcat(problem.gradient(qz, p, lam * lv) / scale,
+                     ca.mtimes(problem.hessian(qz, p, lam * lv), vz) / scale,
+                     ca.dot(c, vz) - 1.0)
+    fold = ca.Function("fold_residual", [z, fpar], [res], ["z", "par"], ["residual"])
+    return (ca.rootfinder("equilibrium_root", "newton", eq, opts),
+            ca.rootfinder("fold_root", "newton", fold, opts))
+
+
+class _Follower:
+    """Newton continuation of the stationary points of one chain and load pattern."""
+
+    def __init__(self, chain, loads):
+        # Dense Hessians along the path: the nested formulation, whatever the chain length.
+        self.path = LoadPath(chain, loads, formulation="nested")
+        self.chain, self.loads = chain, self.path.loads
+        self.problem, self.p, self.v = self.path.problem, self.path.p, self.path.v
+        self.scale, self.length = self.path.scale, self.path.length
+        self.eq_root, self.fold_root = _branch_solvers(chain, self.loads, self.problem)
+
+    def newton(self, q0, lam):
+        """``(q, ok, iterations)``: the stationary point reached by Newton from ``q0``."""
+        q = np.array(self.eq_root(q0, np.r_[self.p, self.v * lam, self.scale])).ravel()
+        it = int(self.eq_root.stats().get("iter_count", 0))
+        if not np.all(np.isfinite(q)):
+            return q0, False, it
+        rel = self.problem.check(q, self.p, self.v * lam, self.scale)[1]
+        return q, bool(rel <= 1e-3 * GRADIENT_TOL), it
+
+    def eig(self, q, lam):
+        _, _, w, vec = self.problem.check(q, self.p, self.v * lam, self.scale)
+        return w, vec
+
+    def load_gradient(self, q):
+        """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
+        g1 = np.array(self.problem.gradient(q, self.p, self.v)).ravel()
+        g0 = np.array(self.problem.gradient(q, self.p, 0 * self.v)).ravel()
+        return g1 - g0
+
+    def tangent(self, q, lam):
+        """:math:`dq/d\\lambda = -K^{-1} \\partial_\\lambda \\nabla V`, or 0 near singular K."""
+        w, vec = self.eig(q, lam)
+        if not w.size or np.min(np.abs(w)) < 1e-6 * self.scale:
+            return np.zeros_like(q)
+        return -(vec @ ((vec.T @ self.load_gradient(q)) / w))
+
+    def moved(self, qa, qb):
+        return motion(self.problem.model, qa, qb, self.p, self.length)
+
+    def negatives(self, w):
+        return int(np.sum(w < -1e-12 * self.scale))
+
+    def step(self, q, a, b):
+        """Follow the branch from ``(q, a)`` to ``b``: ``(q_b, ok, q_last, lam_last, its)``.
+
+        A step is refused (and cut) if Newton lands far away, or if an eigenvalue changes
+        sign along a mode the load works on: that is a jump across a fold onto the branch's
+        unstable half, not a crossing of the branch. ``ok`` False means the branch ends.
+        """
+        span, lam, h, its = b - a, a, b - a, 0
+        count = self.negatives(self.eig(q, a)[0])
+        while (lam - b) * np.sign(span) < 0:
+            t = b if abs(h) >= abs(b - lam) else lam + h
+            best = None
+            for guess in (q + (t - lam) * self.tangent(q, lam), q):
+                qn, ok, it = self.newton(guess, t)
+                its += it
+                if not ok or self.moved(q, qn) > MAX_STEP_MOTION:
+                    continue
+                w, vec = self.eig(qn, t)
+                n_new = self.negatives(w)
+                if n_new != count:
+                    kind, _ = self.classify(qn, t, vec[:, min(n_new, count)])
+                    if kind != "bifurcation":
+                        continue
+                best, count = qn, n_new
+                break
+            if best is not None:
+                q, lam = best, t
+                h = min(abs(2 * h), abs(span)) * np.sign(span)
+            else:
+                h /= 2
+                if abs(h) < 1e-7 * max(abs(span), 1e-300):
+                    return q, False, q, lam, its
+        return q, True, q, lam, its
+
+    def result(self, q, lam, status, iterations, events=(), failed=None):
+        path = self.path
+        path.q, path.status, path.iterations, path.steps = q, status, iterations, 1
+        path.events, path.failed = list(events), failed
+        return path.result(lam)
+
+    def classify(self, q, lam, v):
+        """``(kind, sensitivity)`` of a critical point with null vector ``v``."""
+        gl = self.load_gradient(q)
+        vh = v / max(np.max(np.abs(v)), 1e-300)
+        a, b = abs(float(vh @ gl)), float(np.linalg.norm(gl))
+        sens = a / b if b > 0 else 0.0
+        if b == 0 or sens <= ORTHOGONALITY_TOL or a * abs(lam) <= 1e-12 * self.scale:
+            return "bifurcation", sens
+        return "limit point", sens
+
+    def crossing(self, qa, a, wa, qb, b, wb, k):
+        """Refine where eigenvalue ``k`` changes sign between ``a`` and ``b`` (regula falsi)."""
+        fa, fb = wa[k], wb[k]
+        side = 0
+        ok = True
+        for _ in range(200):
+            if abs(b - a) <= 1e-13 * max(abs(a), abs(b)):
+                break
+            m = b - fb * (b - a) / (fb - fa)
+            if not (min(a, b) < m < max(a, b)):
+                m = 0.5 * (a + b)
+            qm, okm, _ = self.newton(qa if abs(m - a) < abs(m - b) else qb, m)
+            if not okm:
+                ok = False
+                break
+            fm = self.eig(qm, m)[0][k]
+            if fm == 0.0:
+                a = b = m
+                qa = qb = qm
+                break
+            if np.sign(fm) == np.sign(fa):
+                a, fa, qa = m, fm, qm
+                if side == -1:
+                    fb /= 2
+                side = -1
+            else:
+                b, fb, qb = m, fm, qm
+                if side == 1:
+                    fa /= 2
+                side = 1
+        lam = b if abs(fb) < abs(fa) else a
+        q = qb if abs(fb) < abs(fa) else qa
+        w, vec = self.eig(q, lam)
+        return q, lam, vec[:, k], ok
+
+    def fold(self, q, lam, lam_fail):
+        """Solve the extended system from the last point of a branch that ends."""
+        w, vec = self.eig(q, lam)
+        v0 = vec[:, int(np.argmin(np.abs(w)))]
+        c = v0 / float(v0 @ v0)
+        ref = lam if lam != 0 else lam_fail
+        z = np.array(self.fold_root(np.r_[q, v0, lam / ref],
+                                    np.r_[self.p, self.v, self.scale, ref, c])).ravel()
+        n = q.size
+        qf, vf, lf = z[:n], z[n:2 * n], z[2 * n] * ref
+        ok = bool(np.all(np.isfinite(z)))
+        if ok:
+            rel = self.problem.check(qf, self.p, self.v * lf, self.scale)[1]
+            wf = self.eig(qf, lf)[0]
+            ok = (rel <= GRADIENT_TOL and np.min(np.abs(wf)) <= 1e-7 * self.scale
+                  and self.moved(q, qf) <= 2 * MAX_STEP_MOTION
+                  and min(lam, lam_fail) - 1e-9 * abs(ref) <= lf
+                  <= max(lam, lam_fail) + 1e-9 * abs(ref))
+        if not ok:
+            return q, lam, v0, False
+        return qf, lf, vf, True
+
+
+def buckling_path(chain, loads, *, max_factor, num=50, perturbation=DEFAULT_PERTURBATION):
+    r"""Follow the equilibrium from rest and find its critical points (buckling, snapping).
+
+    The load factor runs over ``linspace(0, max_factor, num)``. Stationary points of
+    :math:`V(q;\lambda)` are followed by Newton continuation (so the path stays on a branch
+    that turns unstable, e.g. the straight column past buckling) with the eigenvalues of
+    :math:`K = \nabla_q^2 V` tracked at each factor. A change in the number of negative
+    eigenvalues is refined to the crossing :math:`\mu_k(\lambda^*) = 0`; a branch that ends
+    is a fold, refined by Newton on :math:`\nabla_q V = 0,\ K v = 0,\ c^T v = 1`. The point
+    is a bifurcation if :math:`v \cdot \partial_\lambda \nabla_q V = 0`, else a limit point;
+    past a limit point the path continues on the equilibrium it snaps to.
+
+    Parameters
+    ----------
+    chain : Chain
+    loads : sequence of loads
+        The load pattern, scaled by the load factor.
+    max_factor : float
+        Last load factor (nonzero; negative reverses the pattern).
+    num : int, default 50
+        Number of load factors on the grid (>= 2).
+    perturbation : float, default 0.05
+        Size (max-norm of ``q``, rad) of the step along the first bifurcation mode from which
+        the stable post-buckled branch is found by minimisation; 0 or None skips it.
+
+    Returns
+    -------
+    PathResult
+
+    Examples
+    --------
+    >>> import math
+    >>> from sc_casadi import Chain, Flexure, Point, Force
+    >>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)],
+    ...               points={"tip": Point("beam", (0.0, 0.0))})
+    >>> path = buckling_path(chain, [Force("tip", (-1.0, 0.0))], max_factor=4.0, num=9)
+    >>> cp = path.critical_points[0]
+    >>> cp.kind, round(cp.load_factor / (math.pi ** 2 / 4), 9)
+    ('bifurcation', 1.0)
+    >>> post = path.post_buckled                 # at 4.0: elastica tip angle 106.72 deg
+    >>> post.stable, round(post.frames["beam"].angle_deg, 1)
+    (True, 106.7)
+    """
+    if chain.constraints:
+        raise ModelError("buckling_path does not take constraints yet (it follows the "
+                         "unconstrained potential); use buckling_loads (the constrained "
+                         "pencil at rest), or sweep_equilibrium along the load")
+    max_factor = check_finite(max_factor, "buckling_path max_factor")
+    if max_factor == 0:
+        raise ModelError("buckling_path max_factor must be nonzero (the last load factor)")
+    num = check_count(num, "buckling_path num", 2, 100_000)
+    if perturbation is None:
+        perturbation = 0.0
+    perturbation = check_finite(perturbation, "buckling_path perturbation")
+    if perturbation < 0:
+        raise ModelError(f"buckling_path perturbation must be >= 0, got {perturbation!r}")
+    if chain.nq == 0:
+        raise ModelError("buckling_path: the chain has no joint coordinates (only rigid "
+                         "links), so there is no path to follow")
+    fol = _Follower(chain, tuple(loads))
+    factors = np.linspace(0.0, max_factor, num)
+    q = chain.rest()
+    cases, mins, counts, crits, notes = [], [], [], [], []
+    w_prev = None
+    lam_prev = 0.0
+    for lam in factors:
+        events = []
+        if lam == 0.0:
+            qn, ok, its = fol.newton(q, 0.0)
+            last_q, last_lam = qn, 0.0
+        else:
+            qn, ok, last_q, last_lam, its = fol.step(q, lam_prev, lam)
+        if not ok and lam != 0.0:
+            # The branch ends between last_lam and lam: a fold (limit point).
+            qf, lf, vf, refined = fol.fold(last_q, last_lam, lam)
+            kind, sens = fol.classify(qf, lf, vf)
+            if not refined:
+                notes.append(f"a branch ends near load factor {last_lam:.6g} but the fold "
+                             "could not be refined")
+            crit_case = fol.result(qf, lf, "fold (extended system)", 0)
+            crits.append(CriticalPoint(float(lf), kind, _mode_dict(chain, vf), sens,
+                                       crit_case, refined))
+            # Snap: minimise from the fold at this load factor (core stepping logic).
+            settled = fol.path.settle(qf + 1e-3 * _unit(vf) * _downhill(fol, qf, lam, vf),
+                                      lam)
+            if fol.path.ok:
+                qn, ok, its2 = fol.newton(settled, lam)
+                its += its2
+                events.append(f"snapped at the limit point near load factor {lf:.6g}")
+            else:
+                ok = False
+        if not ok:
+            cases.append(fol.result(qn, lam, "newton continuation failed", its, events,
+                                    f"the path could not be followed to load factor "
+                                    f"{lam:.6g}"))
+            notes.append(f"the path stops at load factor {lam:.6g}")
+            w, _ = fol.eig(qn, lam)
+            mins.append(float(w[0]) if w.size else math.inf)
+            counts.append(int(np.sum(w < 0)))
+            break
+        w, _ = fol.eig(qn, lam)
+        n_neg = fol.negatives(w)
+        if w_prev is not None and n_neg != counts[-1] and not events:
+            k = min(n_neg, counts[-1])
+            qc, lc, vc, refined = fol.crossing(q, lam_prev, w_prev, qn, lam, w, k)
+            kind, sens = fol.classify(qc, lc, vc)
+            if abs(n_neg - counts[-1]) > 1:
+                notes.append(f"{abs(n_neg - counts[-1])} eigenvalues change sign between "
+                             f"load factors {lam_prev:.6g} and {lam:.6g}; only the first is "
+                             "refined (use a finer grid)")
+            crits.append(CriticalPoint(float(lc), kind, _mode_dict(chain, vc), sens,
+                                       fol.result(qc, lc, "critical (regula falsi)", 0),
+                                       refined))
+        cases.append(fol.result(qn, lam, "newton continuation", its, events))
+        mins.append(float(w[0]) if w.size else math.inf)
+        counts.append(n_neg)
+        q, lam_prev, w_prev = qn, lam, w
+    factors = factors[:len(cases)]
+    post, post_f, post_cases = None, np.zeros(0), ()
+    first = next((cp for cp in crits if cp.kind == "bifurcation"), None)
+    if first is not None and perturbation > 0:
+        post_f, post_cases, note = _post_buckled(fol, first, factors, perturbation)
+        post = post_cases[-1] if post_cases else None
+        if note:
+            notes.append(note)
+    elif first is None:
+        notes.append(f"no bifurcation between load factors 0 and {factors[-1]:.6g}")
+    return PathResult(
+        load_factors=factors,
+        cases=tuple(cases),
+        min_eigenvalues=np.array(mins, dtype=float),
+        critical_points=tuple(sorted(crits, key=lambda cp: abs(cp.load_factor))),
+        post_buckled=post,
+        post_buckled_load_factors=np.asarray(post_f, dtype=float),
+        post_buckled_cases=tuple(post_cases),
+        negative_counts=np.array(counts, dtype=int),
+        message="; ".join(notes),
+    )
+
+
+def _unit(v):
+    return v / max(np.max(np.abs(v)), 1e-300)
+
+
+def _downhill(fol, q, lam, v):
+    """+1 or -1: the direction along ``v`` in which the potential at ``lam`` decreases."""
+    vh = _unit(v)
+    vp = [float(fol.problem.potential(q + s * 1e-3 * vh, fol.p, fol.v * lam)[0])
+          for s in (1.0, -1.0)]
+    return 1.0 if vp[0] <= vp[1] else -1.0
+
+
+def _post_buckled(fol, crit, factors, perturbation):
+    """The stable branch past a bifurcation: step along the mode, minimise, follow."""
+    lam_c = crit.load_factor
+    beyond = factors[(factors - lam_c) * np.sign(factors[-1]) > 0]
+    if beyond.size == 0:
+        return np.zeros(0), (), "the grid ends at the bifurcation: no post-buckled case"
+    qc = np.asarray(crit.equilibrium.q_vector, dtype=float)
+    mode = fol.chain.stack(crit.mode, default=np.zeros_like(qc))
+    best = None
+    for sign in (1.0, -1.0):
+        path = LoadPath(fol.chain, fol.loads, q=qc + sign * perturbation * mode, lam=lam_c,
+                     formulation="nested")
+        path.advance(float(beyond[0]))
+        res = path.result(float(beyond[0]))
+        if res.converged and res.stable and (best is None or res.energy < best[1].energy):
+            best = (path, res)
+    if best is None:
+        return np.zeros(0), (), ("no stable post-buckled equilibrium was found by stepping "
+                                 f"{perturbation:g} along the mode")
+    path, res = best
+    cases = [res]
+    cases += path.sweep([float(lam) for lam in beyond[1:]])
+    return beyond, tuple(cases), ""

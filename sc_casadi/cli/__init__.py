@@ -1,0 +1,5 @@
+"""The ``sc-casadi`` command line."""
+
+from .main import main
+
+__all__ = ["main"]

@@ -1,0 +1,238 @@
+r"""Serial chains of flexures, links and pins in SE(2), with named frames and points.
+
+Each element maps its proximal frame to the frame at its far end (named after the element);
+the pose of frame :math:`j` is the product of the transforms before it,
+
+.. math::
+
+    T_j(q) = T_{base}\, T_1(q_1)\, T_2(q_2) \cdots T_j(q_j),
+
+kept as ``(x, y, angle)`` triples: composing :math:`(x_1, y_1, a_1)` with
+:math:`(x_2, y_2, a_2)` gives :math:`(x_1 + x_2\cos a_1 - y_2 \sin a_1,\;
+y_1 + x_2 \sin a_1 + y_2\cos a_1,\; a_1 + a_2)`. A :class:`Point` sits at fixed local
+coordinates of one frame. The symbolic graph is built once per chain *structure*
+(element kinds and sizes, names, point frames): lengths, stiffnesses, the base pose and
+point coordinates are CasADi parameters, so changing a number rebuilds nothing.
+
+Examples
+--------
+>>> from sc_casadi import Chain, Flexure, Link, Point
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0), Link("pad", length=0.1)],
+...               points={"tip": Point("pad", (0.0, 0.0))})
+>>> chain.frame_names, chain.joint_names, chain.nq
+(('base', 'beam', 'pad'), ('beam',), 3)
+"""
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from ..cache import cached
+from ..errors import ModelError
+from .checks import check_finite, check_name, check_pair
+from .flexure import Flexure
+from .links import Link, Pin
+from .protocols import Element
+from .se2 import Pose
+from .symbolic import SymbolicModel
+
+__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES"]
+
+
+@dataclass(frozen=True)
+class Point:
+    """A point at local coordinates ``at = (x, y)`` of the frame named ``frame``."""
+
+    frame: str
+    at: tuple = (0.0, 0.0)
+
+    def __post_init__(self):
+        where = f"point on frame {self.frame!r}"
+        object.__setattr__(self, "at", check_pair(
+            self.at, f"{where}: at", f"{where}: 'at' needs two coordinates [x, y]"))
+
+
+
+ELEMENT_TYPES = (Flexure, Link, Pin)
+
+
+class Assembly:
+    """Names and stacked coordinates shared by :class:`Chain` and
+    :class:`~sc_casadi.model.mechanism.Mechanism` (both have ``elements`` and ``points``).
+
+    ``serial`` says whether it is one serial chain (the sparse formulation and the batch
+    kernel take only those); a chain has no ``springs`` and no ``constraints``.
+    """
+
+    serial = True
+    springs = MappingProxyType({})
+    constraints = MappingProxyType({})
+
+    @property
+    def point_names(self):
+        return tuple(self.points)
+
+    @property
+    def joints(self):
+        """The elements that carry generalized coordinates."""
+        return tuple(e for e in self.elements if e.nq > 0)
+
+    @property
+    def joint_names(self):
+        return tuple(e.name for e in self.joints)
+
+    @property
+    def nq(self):
+        return sum(e.nq for e in self.elements)
+
+    def element(self, name):
+        for e in self.elements:
+            if e.name == name:
+                return e
+        names = ", ".join(self.frame_names[1:])
+        raise ModelError(f"no element named {name!r}; elements are {names}")
+
+    def slices(self):
+        """``{joint name: slice}`` into the stacked coordinate vector."""
+        out, start = {}, 0
+        for e in self.joints:
+            out[e.name] = slice(start, start + e.nq)
+            start += e.nq
+        return out
+
+    def rest(self):
+        """Stacked coordinates of the unloaded mechanism."""
+        parts = [e.rest() for e in self.joints]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def split(self, qvec):
+        """Stacked vector to ``{joint name: array}``."""
+        qvec = np.asarray(qvec, dtype=float).ravel()
+        return {name: qvec[s].copy() for name, s in self.slices().items()}
+
+    def stack(self, per_joint, default=None):
+        """``{joint name: coordinates}`` to a vector; missing joints from ``default`` or rest."""
+        q = self.rest() if default is None else np.array(default, dtype=float)
+        slices = self.slices()
+        for name, values in per_joint.items():
+            if name not in slices:
+                raise ModelError(
+                    f"initial guess for {name!r}: no such joint; joints are "
+                    f"{', '.join(slices) or '(none)'}"
+                )
+            values = np.atleast_1d(np.asarray(values, dtype=float))
+            s = slices[name]
+            if values.size != s.stop - s.start:
+                raise ModelError(
+                    f"initial guess for {name!r} has {values.size} values; the joint has "
+                    f"{s.stop - s.start} coordinates"
+                )
+            if not np.all(np.isfinite(values)):
+                raise ModelError(f"initial guess for {name!r} must be finite")
+            q[s] = values
+        return q
+
+    def stiffness_scale(self):
+        """A characteristic stiffness (energy per rad^2) used to scale the solver's objective."""
+        scale = sum(e.elastic_scale() for e in self.elements)
+        return scale if scale > 0 else self.spare_stiffness()
+
+    def spare_stiffness(self):
+        """The scale of a structure without elastic elements."""
+        return 1.0
+
+    def characteristic_length(self):
+        """Sum of the element lengths (pins count zero); 1 if the chain has none."""
+        total = sum(e.extent() for e in self.elements)
+        return total if total > 0 else 1.0
+
+    def model(self):
+        """The compiled symbolic model of this structure (cached: one graph per shape)."""
+        return cached("model", self.structure(), lambda: SymbolicModel(self))
+
+    def subchains(self):
+        """``(frame, mount, chain)`` per serial chain, parents first: the chain's base frame
+        is ``frame`` placed on ``mount`` by the chain's base pose (``frame`` None: the chain
+        starts at the ground ``"base"`` itself)."""
+        raise NotImplementedError
+
+
+
+@dataclass(frozen=True)
+class Chain(Assembly):
+    """A serial chain from a base pose: the immutable description of a mechanism.
+
+    Parameters
+    ----------
+    elements : sequence of Flexure, Link, Pin
+        Base to tip. Each element's ``name`` names the frame at its far end.
+    points : mapping of str to Point, optional
+        Named points, each fixed in one frame (``"base"`` or an element name).
+    base : Pose, optional
+        Pose of the base frame in the world; default origin, along +x.
+    """
+
+    elements: tuple
+    points: Mapping = field(default_factory=dict)
+    base: Pose = Pose()
+
+    def __post_init__(self):
+        elements = tuple(self.elements)
+        if not elements:
+            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
+        seen = {"base"}
+        for i, e in enumerate(elements):
+            if not isinstance(e, Element):
+                raise ModelError(
+                    f"chain element {i} is a {type(e).__name__}; use Flexure, Link or Pin"
+                )
+            check_name(e.name, f"chain element {i}: name")
+            if e.name in seen:
+                raise ModelError(
+                    f"chain element {i}: the name {e.name!r} is used twice; frame names are unique"
+                )
+            seen.add(e.name)
+        points = dict(self.points)
+        for pname, pt in points.items():
+            check_name(pname, "point name")
+            if not isinstance(pt, Point):
+                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
+            if pt.frame not in seen:
+                raise ModelError(
+                    f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
+                    f"frames are {', '.join(sorted(seen))}"
+                )
+        if not isinstance(self.base, Pose):
+            raise ModelError("base must be a Pose")
+        for key in ("x", "y", "angle"):
+            check_finite(getattr(self.base, key), f"base.{key}")
+        object.__setattr__(self, "elements", elements)
+        object.__setattr__(self, "points", MappingProxyType(points))
+
+    @property
+    def frame_names(self):
+        return ("base",) + tuple(e.name for e in self.elements)
+
+    def proximal_frames(self):
+        """The frame each element starts from, in element order."""
+        return self.frame_names[:-1]
+
+    # -- parameters and structure ---------------------------------------------------------
+    def structure(self):
+        """Hashable key of everything that shapes the symbolic graph."""
+        return (
+            tuple((e.name, e.structure()) for e in self.elements),
+            tuple((name, pt.frame) for name, pt in self.points.items()),
+        )
+
+    def parameters(self):
+        """Numeric geometry/stiffness parameter vector: base pose, elements, points."""
+        parts = [np.array([self.base.x, self.base.y, self.base.angle])]
+        parts += [e.parameters() for e in self.elements]
+        parts += [np.asarray(pt.at, dtype=float) for pt in self.points.values()]
+        return np.concatenate(parts)
+
+    def subchains(self):
+        return ((None, "base", self),)

@@ -1,0 +1,242 @@
+r"""Constraints between bodies: loop closures (equalities) and unilateral contacts.
+
+A constrained equilibrium is the minimum of the total potential :math:`V(q)` subject to
+
+.. math::
+
+    c_E(q) = 0 \quad\text{(closures)}, \qquad c_I(q) \ge 0 \quad\text{(contacts)},
+
+solved by IPOPT as one nonlinear program. At the answer
+:math:`\nabla V = J_E^T \nu_E + J_I^T \nu_I` with :math:`\nu_I \ge 0`,
+:math:`\nu_I \cdot c_I = 0`: the multipliers :math:`\nu` are the constraint forces. Each
+constraint is written as a residual :math:`r(P_a, P_b)` of the world poses
+:math:`P = (x, y, \theta)` of the points it joins, so the wrench it applies on point ``a``
+(world force and moment on ``a``'s body) is :math:`w_a = (\partial r / \partial P_a)^T \nu`.
+
+:class:`Closure` kinds (``a`` and ``b`` are point names; a point's angle is its frame's):
+
+========== ========================================== ===================================
+kind        residual                                   meaning
+========== ========================================== ===================================
+``pin``     :math:`p_a - p_b`                          revolute joint: points coincide
+``weld``    :math:`p_a - p_b,\ \theta_a-\theta_b-\alpha`  rigid joint: coincide, fixed angle
+``slider``  :math:`n_b \cdot (p_a - p_b)`              ``a`` slides on ``b``'s x axis
+``guide``   slider and :math:`\theta_a-\theta_b-\alpha`   prismatic joint on ``b``'s x axis
+``angle``   :math:`\theta_a-\theta_b-\alpha`           orientation lock, position free
+========== ========================================== ===================================
+
+with :math:`n_b = (-\sin\theta_b, \cos\theta_b)` the normal of ``b``'s x axis and
+:math:`\alpha` = ``angle_deg``.
+
+:class:`Contact` keeps a point on the free side of a rigid surface fixed in a frame
+(default the ground ``"base"``): a :class:`HalfPlane` (gap
+:math:`n \cdot (p - p_0) \ge 0`) or a :class:`Circle` (a round object, gap
+:math:`|p - c| - r \ge 0`). Contacts are frictionless: the contact force is normal to the
+surface and pushes only.
+
+Examples
+--------
+>>> from sc_casadi.model.constraints import Closure, Contact, Circle
+>>> Closure("tip", "anchor", kind="weld").size, Contact("pad", Circle((0.0, 1.0), 0.2)).size
+(3, 1)
+"""
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from .checks import check_finite, check_pair, check_positive
+from .se2 import compose
+
+__all__ = ["Closure", "Contact", "HalfPlane", "Circle", "CLOSURE_KINDS"]
+
+# kind -> (position residual: None, "both" or "normal"; with an angle residual)
+CLOSURE_KINDS = {
+    "pin": ("both", False),
+    "weld": ("both", True),
+    "slider": ("normal", False),
+    "guide": ("normal", True),
+    "angle": (None, True),
+}
+
+
+def _pair(value, what):
+    return check_pair(value, what, f"{what} needs two coordinates [x, y]")
+
+
+@dataclass(frozen=True)
+class Closure:
+    """A loop closure between points ``a`` and ``b`` (see the module table of ``kind``)."""
+
+    a: str
+    b: str
+    kind: str = "pin"
+    angle_deg: float = 0.0
+
+    def __post_init__(self):
+        if self.kind not in CLOSURE_KINDS:
+            raise ModelError(f"closure {self.a!r}-{self.b!r}: unknown kind {self.kind!r}; "
+                             f"use one of {', '.join(CLOSURE_KINDS)}")
+        if self.a == self.b:
+            raise ModelError(f"closure joins point {self.a!r} to itself; name two points")
+        check_finite(self.angle_deg, f"closure {self.a!r}-{self.b!r}: angle_deg")
+
+    @property
+    def size(self):
+        position, angle = CLOSURE_KINDS[self.kind]
+        return {None: 0, "both": 2, "normal": 1}[position] + int(angle)
+
+    equality = True
+    n_parameters = 1
+    frames_used = ()
+
+    @property
+    def points_used(self):
+        return (self.a, self.b)
+
+    def structure(self):
+        return ("closure", self.kind, self.a, self.b)
+
+    def parameters(self):
+        return np.array([math.radians(self.angle_deg)])
+
+    def partner(self, frames, points):
+        """The pose the first point is held against: the second point's."""
+        return points[self.b]
+
+    def residual(self, pa, pb, p):
+        """Residual of world poses ``pa``, ``pb`` (each ``(x, y, angle)``)."""
+        position, angle = CLOSURE_KINDS[self.kind]
+        out = []
+        if position == "both":
+            out += [pa[0] - pb[0], pa[1] - pb[1]]
+        elif position == "normal":
+            out.append(-ca.sin(pb[2]) * (pa[0] - pb[0]) + ca.cos(pb[2]) * (pa[1] - pb[1]))
+        if angle:
+            out.append(pa[2] - pb[2] - p[0])
+        return out
+
+    def reaction_entry(self, residual, force, active):
+        """The kind-specific part of the ``reactions`` entry (a closure has none)."""
+        return {"kind": "closure"}
+
+    def is_angle(self):
+        """Which residuals are angles (rad), the others lengths."""
+        position, angle = CLOSURE_KINDS[self.kind]
+        n = {None: 0, "both": 2, "normal": 1}[position]
+        return [False] * n + [True] * int(angle)
+
+
+@dataclass(frozen=True)
+class HalfPlane:
+    """The rigid solid behind the line through ``through`` with outward unit ``normal``:
+    the free side is :math:`n \\cdot (p - p_0) \\ge 0` (coordinates in ``frame``)."""
+
+    through: tuple
+    normal: tuple
+    frame: str = "base"
+
+    shape = "half_plane"
+    n_parameters = 4
+
+    def __post_init__(self):
+        object.__setattr__(self, "through", _pair(self.through, "half-plane 'through'"))
+        n = _pair(self.normal, "half-plane 'normal'")
+        size = math.hypot(*n)
+        if size == 0:
+            raise ModelError("half-plane 'normal' is zero; give the direction the free side "
+                             "lies in, e.g. [0, 1] for a floor")
+        object.__setattr__(self, "normal", (n[0] / size, n[1] / size))
+
+    def parameters(self):
+        return np.array([*self.through, *self.normal])
+
+    def gap(self, pose, frame, p):
+        x0, y0, _ = compose(frame, (p[0], p[1], 0.0))
+        c, s = ca.cos(frame[2]), ca.sin(frame[2])
+        nx, ny = c * p[2] - s * p[3], s * p[2] + c * p[3]
+        return nx * (pose[0] - x0) + ny * (pose[1] - y0)
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A rigid disc of ``radius`` about ``center`` (coordinates in ``frame``): a round object
+    the mechanism may touch but not enter."""
+
+    center: tuple
+    radius: float
+    frame: str = "base"
+
+    shape = "circle"
+    n_parameters = 3
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", _pair(self.center, "circle 'center'"))
+        object.__setattr__(self, "radius", check_positive(self.radius, "circle 'radius'"))
+
+    def parameters(self):
+        return np.array([*self.center, self.radius])
+
+    def gap(self, pose, frame, p):
+        cx, cy, _ = compose(frame, (p[0], p[1], 0.0))
+        # The tiny term keeps the derivative defined at the centre (never reached in use).
+        return ca.sqrt((pose[0] - cx) ** 2 + (pose[1] - cy) ** 2 + 1e-300) - p[2]
+
+
+SURFACES = (HalfPlane, Circle)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Unilateral, frictionless contact of the named ``point`` with a rigid ``surface``."""
+
+    point: str
+    surface: object
+
+    size = 1
+    equality = False
+
+    def __post_init__(self):
+        if not isinstance(self.surface, SURFACES):
+            raise ModelError(f"contact of {self.point!r}: the surface is a "
+                             f"{type(self.surface).__name__}; use HalfPlane or Circle")
+
+    @property
+    def n_parameters(self):
+        return self.surface.n_parameters
+
+    @property
+    def points_used(self):
+        return (self.point,)
+
+    @property
+    def frames_used(self):
+        """The frames it needs besides its points' (its surface's)."""
+        return (self.surface.frame,)
+
+    def structure(self):
+        return ("contact", self.surface.shape, self.point, self.surface.frame)
+
+    def parameters(self):
+        return self.surface.parameters()
+
+    def partner(self, frames, points):
+        """The pose the point is held against: the frame its surface is fixed in."""
+        return frames[self.surface.frame]
+
+    def residual(self, pa, frame, p):
+        return [self.surface.gap(pa, frame, p)]
+
+    def reaction_entry(self, residual, force, active):
+        """Gap, normal force and whether the contact touches (one residual: the gap)."""
+        return {"kind": "contact", "gap": float(residual[0]), "normal_force": float(force[0]),
+                "active": bool(active[0])}
+
+    def is_angle(self):
+        return [False]
+
+
+CONSTRAINT_TYPES = (Closure, Contact)

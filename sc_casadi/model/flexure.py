@@ -1,0 +1,234 @@
+r"""Flexure joints: the smooth curvature model and the models users compare it with.
+
+A flexure is a planar Euler-Bernoulli strip of length :math:`L` and bending stiffness
+:math:`EI`, clamped in its proximal frame and straight along that frame's x axis when
+unloaded. As a joint it has generalized coordinates ``q`` and gives
+
+* the pose of its tip frame in its proximal frame, :math:`(x_{tip}, y_{tip}, \theta_{tip})`,
+  i.e. the planar DH transform
+  :math:`T(q) = [[\cos\theta, -\sin\theta, x], [\sin\theta, \cos\theta, y], [0, 0, 1]]`;
+* its elastic energy :math:`U(q)`.
+
+Models (``model=``):
+
+``"smooth_curvature"`` (default)
+    Odhner & Dollar: curvature is an ``n``-term Legendre series (:mod:`sc_casadi.model.basis`),
+    :math:`\theta_{tip} = q_0`, :math:`U = \frac{EI}{2L}\sum_k q_k^2/(2k+1)`, and
+    :math:`x_{tip} = \int_0^L \cos\varphi\,ds`, :math:`y_{tip} = \int_0^L \sin\varphi\,ds`
+    by Gauss-Legendre quadrature (exact symbolic functions, no angle limit).
+``"discrete"``
+    ``segments = N`` rigid segments of length :math:`h = L/N` with torsional springs
+    :math:`EI/h` at the segment midpoints (half a segment at each end), so it converges to the
+    elastica as :math:`1/N^2`. ``q`` are the ``N`` spring angles.
+``"prbm"``
+    Howell's pseudo-rigid-body 1R model: a pin at :math:`(1-\gamma)L` with spring constant
+    :math:`\gamma K_\Theta EI/L`, :math:`\gamma = 0.85`, :math:`K_\Theta = 2.65`, tip angle
+    :math:`c_\theta \Theta` with :math:`c_\theta = 1.24` (the constants for tip-force loading).
+
+Examples
+--------
+>>> from sc_casadi import Flexure
+>>> f = Flexure("beam", length=1.0, EI=1.0, n=3)
+>>> f.nq
+3
+>>> Flexure.from_section("strip", length=0.01, E=2e9, width=0.01, thickness=0.001).EI
+0.0016666666666666668
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from .basis import angle_basis, default_quadrature_nodes, energy_weights, gauss_legendre
+from .checks import check_count, check_nonnegative, check_positive
+
+__all__ = ["Flexure", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
+
+FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
+PRBM_GAMMA = 0.85
+PRBM_K_THETA = 2.65
+PRBM_C_THETA = 1.24
+MAX_TERMS = 40
+# Beyond this the discrete model is slow (its Hessian is dense) and needless: its error falls
+# as 1/N^2, to ~1e-6 L at 512 segments under a large tip load.
+MAX_SEGMENTS = 512
+
+
+@dataclass(frozen=True)
+class Flexure:
+    """A flexure joint (immutable description).
+
+    Parameters
+    ----------
+    name : str
+        Names the flexure's tip frame and its generalized coordinates.
+    length : float
+        Length ``L`` (any consistent unit, e.g. m).
+    EI : float
+        Bending stiffness (force x length^2, e.g. N m^2).
+    n : int, default 3
+        Number of smooth-curvature parameters (``model="smooth_curvature"``).
+    model : {"smooth_curvature", "discrete", "prbm"}
+        Joint model, see the module docstring.
+    segments : int, default 16
+        Number of rigid segments of the ``"discrete"`` model.
+    quadrature_nodes : int, optional
+        Gauss nodes of the smooth-curvature tip integrals; default
+        :func:`sc_casadi.model.basis.default_quadrature_nodes`.
+    mass_per_length : float, default 0
+        Mass per unit length, for self weight under :class:`~sc_casadi.model.loads.Gravity`.
+    """
+
+    name: str
+    length: float
+    EI: float
+    n: int = 3
+    model: str = "smooth_curvature"
+    segments: int = 16
+    quadrature_nodes: int | None = None
+    mass_per_length: float = 0.0
+
+    def __post_init__(self):
+        where = f"flexure {self.name!r}"
+        check_positive(self.length, f"{where}: length")
+        check_nonnegative(self.mass_per_length, f"{where}: mass_per_length")
+        check_positive(self.EI, f"{where}: EI")
+        if self.model not in FLEXURE_MODELS:
+            raise ModelError(
+                f"{where}: unknown model {self.model!r}; use one of {', '.join(FLEXURE_MODELS)}"
+            )
+        check_count(self.n, f"{where}: n", 1, MAX_TERMS)
+        check_count(self.segments, f"{where}: segments", 1, MAX_SEGMENTS)
+        if self.quadrature_nodes is not None:
+            check_count(self.quadrature_nodes, f"{where}: quadrature_nodes", 2, 2000)
+
+    @classmethod
+    def from_section(cls, name, length, E, width, thickness, **kwargs):
+        """A flexure of rectangular section: ``EI = E * width * thickness**3 / 12``."""
+        where = f"flexure {name!r}"
+        for key, value in (("E", E), ("width", width), ("thickness", thickness)):
+            check_positive(value, f"{where}: {key}")
+        return cls(name, length, E * width * thickness**3 / 12.0, **kwargs)
+
+    # -- the joint interface shared by every chain element ------------------------------
+    @property
+    def kind(self):
+        return "flexure"
+
+    @property
+    def nq(self):
+        """Number of generalized coordinates."""
+        return {"smooth_curvature": self.n, "discrete": self.segments, "prbm": 1}[self.model]
+
+    @property
+    def nodes(self):
+        return self.quadrature_nodes or default_quadrature_nodes(self.n)
+
+    def structure(self):
+        """Hashable key of what shapes the symbolic graph (not the numbers)."""
+        detail = {"smooth_curvature": self.nodes, "discrete": self.segments, "prbm": 0}
+        return ("flexure", self.model, self.nq, detail[self.model])
+
+    def parameters(self):
+        """Numeric parameters, in the order :meth:`transform` reads them:
+        ``[L, EI, mass per length]``."""
+        return np.array([self.length, self.EI, self.mass_per_length], dtype=float)
+
+    n_parameters = 3
+    has_length = True
+
+    def elastic_scale(self):
+        """``EI / L``: the energy per rad^2 of the tip angle."""
+        return self.EI / self.length
+
+    def extent(self):
+        return self.length
+
+    def rest(self):
+        """Generalized coordinates of the unloaded flexure (straight)."""
+        return np.zeros(self.nq)
+
+    def transform(self, q, p):
+        """Tip pose ``(x, y, theta)`` in the proximal frame, as CasADi expressions."""
+        length = p[0]
+        if self.model == "smooth_curvature":
+            nodes, weights = gauss_legendre(self.nodes)
+            phi = ca.mtimes(ca.DM(angle_basis(self.n, nodes)), q)
+            w = ca.DM(weights).T
+            return (length / 2 * ca.mtimes(w, ca.cos(phi)),
+                    length / 2 * ca.mtimes(w, ca.sin(phi)), q[0])
+        if self.model == "discrete":
+            h = length / self.segments
+            theta = ca.cumsum(q)
+            arm = ca.DM(np.r_[np.ones(self.segments - 1), 0.5])
+            x = h / 2 + h * ca.dot(arm, ca.cos(theta))
+            y = h * ca.dot(arm, ca.sin(theta))
+            return x, y, theta[-1]
+        arm = PRBM_GAMMA * length
+        return (length - arm + arm * ca.cos(q[0]), arm * ca.sin(q[0]), PRBM_C_THETA * q[0])
+
+    def energy(self, q, p):
+        """Elastic energy ``U(q)`` as a CasADi expression."""
+        length, ei = p[0], p[1]
+        if self.model == "smooth_curvature":
+            return ei / (2 * length) * ca.dot(ca.DM(energy_weights(self.n)), q**2)
+        if self.model == "discrete":
+            return ei * self.segments / (2 * length) * ca.sumsqr(q)
+        return PRBM_GAMMA * PRBM_K_THETA * ei / (2 * length) * q[0] ** 2
+
+    def first_moment(self, q, p):
+        r"""``(mass, S_x, S_y)``: mass and first moment of mass in the proximal frame.
+
+        Self weight needs :math:`\rho\int_0^L r(s)\,ds`; swapping the order of the double
+        integral :math:`r(s) = \int_0^s e(\varphi(t))\,dt` gives the single integral
+        :math:`\rho\int_0^L (L - t)\, e(\varphi(t))\,dt`, on the tip's Gauss rule.
+        """
+        length, rho = p[0], p[2]
+        if self.model == "smooth_curvature":
+            nodes, weights = gauss_legendre(self.nodes)
+            phi = ca.mtimes(ca.DM(angle_basis(self.n, nodes)), q)
+            w = ca.DM(weights * (1.0 - nodes)).T
+            lever = rho * length**2 / 4
+            return (rho * length, lever * ca.mtimes(w, ca.cos(phi)),
+                    lever * ca.mtimes(w, ca.sin(phi)))
+        if self.model == "discrete":
+            h = length / self.segments
+            pieces = [(h / 2, 0.0)] + [(h, a) for a in ca.vertsplit(ca.cumsum(q))[:-1]]
+            pieces.append((h / 2, ca.sum1(q)))
+        else:
+            arm = PRBM_GAMMA * length
+            pieces = [(length - arm, 0.0), (arm, q[0])]
+        # Rigid pieces: each one's mass at its middle.
+        sx = sy = x = y = 0.0
+        for size, angle in pieces:
+            c, s = ca.cos(angle), ca.sin(angle)
+            sx, sy = sx + rho * size * (x + size / 2 * c), sy + rho * size * (y + size / 2 * s)
+            x, y = x + size * c, y + size * s
+        return rho * length, sx, sy
+
+    def shape(self, q, num=101):
+        """Sampled centre line in the proximal frame: arrays ``x, y`` (numeric ``q``)."""
+        q = np.asarray(q, dtype=float).ravel()
+        length = self.length
+        if self.model == "discrete":
+            h = length / self.segments
+            theta = np.r_[0.0, np.cumsum(q)]
+            steps = np.r_[h / 2, np.full(self.segments - 1, h), h / 2]
+            return (np.r_[0.0, np.cumsum(steps * np.cos(theta))],
+                    np.r_[0.0, np.cumsum(steps * np.sin(theta))])
+        if self.model == "prbm":
+            arm = PRBM_GAMMA * length
+            return (np.array([0.0, length - arm, length - arm + arm * np.cos(q[0])]),
+                    np.array([0.0, 0.0, arm * np.sin(q[0])]))
+        # Smooth curvature: Gauss rule on each sub-interval of the sampling grid.
+        edges = np.linspace(-1.0, 1.0, num)
+        gx, gw = gauss_legendre(8)
+        half = np.diff(edges) / 2
+        xi = (edges[:-1] + edges[1:])[:, None] / 2 + half[:, None] * gx[None, :]
+        phi = angle_basis(self.n, xi.ravel()) @ q
+        ds = (length / 2) * (half[:, None] * gw[None, :]).ravel()
+        dx = (ds * np.cos(phi)).reshape(xi.shape).sum(axis=1)
+        dy = (ds * np.sin(phi)).reshape(xi.shape).sum(axis=1)
+        return np.r_[0.0, np.cumsum(dx)], np.r_[0.0, np.cumsum(dy)]

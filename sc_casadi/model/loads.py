@@ -1,0 +1,251 @@
+r"""Conservative loads and their potential.
+
+The total potential of a loaded chain is
+
+.. math::
+
+    V(q) = U(q) - \sum_i f_i \cdot p_i(q) - \sum_j M_j\, \theta_j(q) + \sum_t T_t\, \ell_t(q)
+           - g \cdot \sum_b m_b\, c_b(q),
+
+with world-fixed forces :math:`f_i` at points :math:`p_i` (:class:`Force`), moments
+:math:`M_j` on the body that starts at frame :math:`j` (:class:`Moment`), and tendons of
+constant tension :math:`T_t` whose length :math:`\ell_t` runs straight between route points
+(:class:`Tendon`), and gravity :math:`g` on every mass :math:`m_b` with centre
+:math:`c_b` (:class:`Gravity`: link masses, flexure self weight). Load values enter the
+compiled problem as parameters, scaled together by a
+load factor :math:`\lambda`.
+
+Examples
+--------
+>>> from sc_casadi import Force, Moment, Tendon
+>>> loads = [Force("tip", (0.0, -1.0)), Moment("beam", 0.5), Tendon(10.0, ("a", "b", "c"))]
+>>> [load.kind for load in loads]
+['force', 'moment', 'tendon']
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import LoadError
+from .checks import check_finite, check_pair
+
+__all__ = [
+    "Force",
+    "Moment",
+    "Tendon",
+    "Gravity",
+    "load_structure",
+    "load_values",
+    "load_potential",
+    "with_values",
+]
+
+
+@dataclass(frozen=True)
+class Force:
+    """A force ``value = (fx, fy)`` fixed in the world frame, applied at the named point."""
+
+    at: str
+    value: tuple
+
+    kind = "force"
+    size = 2
+
+    def __post_init__(self):
+        object.__setattr__(self, "value", check_pair(
+            self.value, f"force at {self.at!r}",
+            f"force at {self.at!r}: value needs two components [fx, fy]", LoadError))
+
+    def check(self, chain):
+        if self.at not in chain.points:
+            raise LoadError(
+                f"force at {self.at!r}: no such point; points are "
+                f"{', '.join(chain.point_names) or '(none)'}"
+            )
+
+    def values(self):
+        return np.array(self.value)
+
+    def structure(self):
+        return ("force", self.at)
+
+    def potential(self, model, v):
+        px, py, _ = model.points[self.at]
+        return -(v[0] * px + v[1] * py)
+
+
+@dataclass(frozen=True)
+class Moment:
+    """A moment ``value`` (counter-clockwise positive) on the body that starts at ``frame``."""
+
+    frame: str
+    value: float
+
+    kind = "moment"
+    size = 1
+
+    def __post_init__(self):
+        object.__setattr__(
+            self, "value", check_finite(self.value, f"moment on {self.frame!r}", LoadError)
+        )
+
+    def check(self, chain):
+        if self.frame == "base":
+            raise LoadError("a moment on 'base' acts on the fixed ground and moves nothing; "
+                            "name the element whose body it loads (the body after that frame)")
+        if self.frame not in chain.frame_names:
+            raise LoadError(
+                f"moment on {self.frame!r}: no such frame; frames are "
+                f"{', '.join(chain.frame_names)}"
+            )
+
+    def values(self):
+        return np.array([self.value])
+
+    def structure(self):
+        return ("moment", self.frame)
+
+    def potential(self, model, v):
+        return -v[0] * model.frames[self.frame][2]
+
+
+@dataclass(frozen=True)
+class Tendon:
+    """A tendon of constant ``tension`` running straight through the named ``route`` points."""
+
+    tension: float
+    route: tuple
+
+    kind = "tendon"
+    size = 1
+
+    def __post_init__(self):
+        object.__setattr__(self, "route", tuple(self.route))
+        object.__setattr__(
+            self, "tension", check_finite(self.tension, "tendon tension", LoadError)
+        )
+        if len(self.route) < 2:
+            raise LoadError(
+                f"tendon route {list(self.route)} needs at least two points (where it is "
+                "anchored and where it is tied)"
+            )
+        for a, b in zip(self.route, self.route[1:]):
+            if a == b:
+                raise LoadError(f"tendon route repeats point {a!r} back to back; remove one")
+
+    def check(self, chain):
+        for name in self.route:
+            if name not in chain.points:
+                raise LoadError(
+                    f"tendon route point {name!r}: no such point; points are "
+                    f"{', '.join(chain.point_names) or '(none)'}"
+                )
+        # A segment of zero length has no direction: its pull (and stiffness) is undefined.
+        _, points, _ = chain.model().evaluate(chain.rest(), chain.parameters())
+        tol = 1e-12 * chain.characteristic_length()
+        for a, b in zip(self.route, self.route[1:]):
+            if abs(points[a].x - points[b].x) + abs(points[a].y - points[b].y) <= tol:
+                raise LoadError(f"tendon route points {a!r} and {b!r} coincide in the "
+                                "unloaded mechanism, so that segment has no direction; move "
+                                "one of the guides")
+
+    def values(self):
+        return np.array([self.tension])
+
+    def structure(self):
+        return ("tendon", self.route)
+
+    def length(self, model):
+        """Routed length as a CasADi expression."""
+        total = 0
+        for a, b in zip(self.route, self.route[1:]):
+            pa, pb = model.points[a], model.points[b]
+            # sqrt(d.d + tiny) keeps the derivative defined if two guides ever coincide.
+            total = total + ca.sqrt((pb[0] - pa[0]) ** 2 + (pb[1] - pa[1]) ** 2 + 1e-300)
+        return total
+
+    def potential(self, model, v):
+        return v[0] * self.length(model)
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """A uniform gravity field ``g = (gx, gy)`` (acceleration, world frame) on every mass:
+    links with ``mass``, flexures with ``mass_per_length`` (self weight by quadrature)."""
+
+    g: tuple
+
+    kind = "gravity"
+    size = 2
+
+    def __post_init__(self):
+        object.__setattr__(self, "g", check_pair(
+            self.g, "gravity g", "gravity g needs two components [gx, gy]", LoadError))
+
+    def check(self, chain):
+        masses = [getattr(e, "mass", 0.0) + getattr(e, "mass_per_length", 0.0)
+                  for e in chain.elements]
+        if not any(m > 0 for m in masses):
+            raise LoadError("gravity acts on no mass: give links a mass (and com) or "
+                            "flexures a mass_per_length")
+
+    def values(self):
+        return np.array(self.g)
+
+    def structure(self):
+        return ("gravity",)
+
+    def potential(self, model, v):
+        sx, sy = model.first_moment
+        return -(v[0] * sx + v[1] * sy)
+
+
+LOAD_TYPES = (Force, Moment, Tendon, Gravity)
+
+
+def load_structure(loads):
+    """Hashable key of a load list (kinds and attachments, not values)."""
+    return tuple(load.structure() for load in loads)
+
+
+def load_values(loads):
+    """Stacked numeric load values."""
+    parts = [load.values() for load in loads]
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def load_potential(loads, model, v):
+    """Potential of ``loads`` on ``model`` with stacked symbolic values ``v``."""
+    total, i = 0, 0
+    for load in loads:
+        total = total + load.potential(model, v[i:i + load.size])
+        i += load.size
+    return total
+
+
+def with_values(loads, values):
+    """The same loads with new stacked values (the inverse of :func:`load_values`)."""
+    out, i = [], 0
+    for load in loads:
+        v = [float(x) for x in values[i:i + load.size]]
+        i += load.size
+        if isinstance(load, Force):
+            out.append(Force(load.at, tuple(v)))
+        elif isinstance(load, Moment):
+            out.append(Moment(load.frame, v[0]))
+        elif isinstance(load, Gravity):
+            out.append(Gravity(tuple(v)))
+        else:
+            out.append(Tendon(v[0], load.route))
+    return out
+
+
+def check_loads(loads, chain):
+    """Raise :class:`LoadError` if a load is not a load or names a missing point or frame."""
+    for i, load in enumerate(loads):
+        if not isinstance(load, LOAD_TYPES):
+            raise LoadError(f"load {i} is a {type(load).__name__}; use Force, Moment, Tendon "
+                            "or Gravity")
+        load.check(chain)

@@ -1,0 +1,271 @@
+r"""Mechanisms beyond one serial chain: trees of chains, springs, closures and contacts.
+
+A :class:`Mechanism` is a set of named :class:`~sc_casadi.model.assembly.Chain`\ s, each mounted on
+a frame of another chain or on the fixed ground ``"base"`` (a palm with fingers), plus
+
+* linear springs between points, :math:`U_s = \tfrac12 k (|p_a - p_b| - \ell_0)^2`
+  (:class:`Spring`), part of the elastic energy;
+* constraints (:mod:`sc_casadi.model.constraints`): loop closures between points (a parallel
+  guiding stage, a four-bar, a clamped-pinned flexure) and contacts with rigid surfaces
+  (a grasped object).
+
+Frame names: ``"base"`` is the ground (at the mechanism's ``base`` pose, default the world
+origin). A chain's own ``"base"`` frame
+takes the chain's name; its pose is the mount frame's pose times the chain's ``base``
+pose, so a finger's ``base`` places it on the palm. Element, chain and point names are
+unique across the mechanism, so loads and constraints refer to them plainly. Everything
+a :class:`Chain` offers (``nq``, ``split``, ``model``...) works the same, so every solver
+takes a mechanism where it takes a chain.
+
+Examples
+--------
+>>> from sc_casadi import Chain, Flexure, Link, Point
+>>> from sc_casadi import Mechanism
+>>> palm = Chain([Link("palm", length=0.04)])
+>>> finger = Chain([Flexure("index_flex", length=0.01, EI=1e-3)],
+...                points={"index_tip": Point("index_flex")})
+>>> hand = Mechanism({"palm_chain": palm, "index": finger}, mounts={"index": "palm"})
+>>> hand.frame_names
+('base', 'palm_chain', 'palm', 'index', 'index_flex')
+"""
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from .assembly import Assembly, Chain, Point
+from .checks import check_name, check_nonnegative
+from .protocols import Constraint
+from .se2 import Pose
+
+__all__ = ["Mechanism", "Spring"]
+
+
+@dataclass(frozen=True)
+class Spring:
+    r"""A linear spring of ``stiffness`` (force per length) between points ``a`` and ``b``.
+
+    :math:`U = \tfrac12 k\,(|p_a - p_b| - \ell_0)^2`; ``rest_length`` :math:`\ell_0`
+    defaults to the distance of the points in the unloaded mechanism.
+    """
+
+    a: str
+    b: str
+    stiffness: float
+    rest_length: float | None = None
+
+    def __post_init__(self):
+        check_nonnegative(self.stiffness, f"spring {self.a!r}-{self.b!r}: stiffness")
+        if self.rest_length is not None:
+            check_nonnegative(self.rest_length, f"spring {self.a!r}-{self.b!r}: rest_length")
+        if self.a == self.b:
+            raise ModelError(f"spring joins point {self.a!r} to itself; name two points")
+
+    n_parameters = 2
+
+    @property
+    def points_used(self):
+        return (self.a, self.b)
+
+    def structure(self):
+        return ("spring", self.a, self.b)
+
+    def parameters(self):
+        return np.array([self.stiffness, self.rest_length])
+
+    def energy(self, pa, pb, p):
+        d = ca.sqrt((pa[0] - pb[0]) ** 2 + (pa[1] - pb[1]) ** 2 + 1e-300)
+        return 0.5 * p[0] * (d - p[1]) ** 2
+
+
+def _named(mapping, what, kind, allowed):
+    out = dict(mapping or {})
+    for name, item in out.items():
+        check_name(name, f"{what} name")
+        if not isinstance(item, kind):
+            raise ModelError(f"{what} {name!r} is a {type(item).__name__}; use {allowed}")
+    return out
+
+
+@dataclass(frozen=True)
+class Mechanism(Assembly):
+    """A tree of chains with springs and constraints (immutable description).
+
+    Parameters
+    ----------
+    chains : mapping of str to Chain
+        Named chains; each chain's base frame takes its name.
+    mounts : mapping of str to str, optional
+        ``{chain name: frame name}``: the frame a chain's base pose is measured from.
+        Chains not listed are mounted on the ground ``"base"``.
+    points : mapping of str to Point, optional
+        Further named points on any frame (ground anchors, stage corners...).
+    springs : mapping of str to Spring, optional
+    constraints : mapping of str to Closure or Contact, optional
+    base : Pose, optional
+        Pose of the ground frame ``"base"`` in the world (default the origin): chains and
+        points on ``"base"`` are placed in it, as a :class:`Chain`'s are in its base.
+    """
+
+    chains: Mapping
+    mounts: Mapping = field(default_factory=dict)
+    points: Mapping = field(default_factory=dict)
+    springs: Mapping = field(default_factory=dict)
+    constraints: Mapping = field(default_factory=dict)
+    base: Pose = Pose()
+
+    serial = False
+
+    def __post_init__(self):
+        if not isinstance(self.base, Pose):
+            raise ModelError("base must be a Pose")
+        chains = _named(self.chains, "chain", Chain, "Chain")
+        if not chains:
+            raise ModelError("the mechanism has no chains; give at least one")
+        mounts = dict(self.mounts or {})
+        for cname in mounts:
+            if cname not in chains:
+                raise ModelError(f"mount of {cname!r}: no such chain; chains are "
+                                 f"{', '.join(chains)}")
+        owner = {"base": None}  # frame -> chain it belongs to
+        for cname, chain in chains.items():
+            if cname in owner:
+                raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
+                                 "element names must be unique across the mechanism")
+            owner[cname] = cname
+            for e in chain.elements:
+                if e.name in owner:
+                    raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
+                                     "already used; element names must be unique across the "
+                                     "mechanism (they name frames)")
+                owner[e.name] = cname
+        for cname, frame in mounts.items():
+            if frame not in owner:
+                raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
+                                 f"frame; frames are {', '.join(owner)}")
+        order = self._order(chains, mounts, owner)
+        points = {}
+
+        def add_point(pname, pt, where):
+            check_name(pname, "point name")
+            if pname in points:
+                raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
+                                 "must be unique across the mechanism")
+            if not isinstance(pt, Point):
+                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
+            points[pname] = pt
+
+        for cname in order:
+            for pname, pt in chains[cname].points.items():
+                frame = cname if pt.frame == "base" else pt.frame
+                add_point(pname, Point(frame, pt.at), f"chain {cname!r}")
+        for pname, pt in dict(self.points or {}).items():
+            if isinstance(pt, Point) and pt.frame not in owner:
+                raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does not "
+                                 f"exist; frames are {', '.join(owner)}")
+            add_point(pname, pt, "mechanism")
+        springs = _named(self.springs, "spring", Spring, "Spring")
+        constraints = _named(self.constraints, "constraint", Constraint, "Closure or Contact")
+        for what, items in (("spring", springs), ("constraint", constraints)):
+            for name, item in items.items():
+                for pname in item.points_used:
+                    if pname not in points:
+                        raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
+                                         f"are {', '.join(points) or '(none)'}")
+        for name, con in constraints.items():
+            for frame in con.frames_used:
+                if frame not in owner:
+                    raise ModelError(f"contact {name!r}: the surface is fixed in frame "
+                                     f"{frame!r}, which does not exist; frames are "
+                                     f"{', '.join(owner)}")
+        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
+        object.__setattr__(self, "mounts", MappingProxyType(
+            {c: mounts.get(c, "base") for c in order}))
+        object.__setattr__(self, "points", MappingProxyType(points))
+        object.__setattr__(self, "constraints", MappingProxyType(constraints))
+        object.__setattr__(self, "springs", MappingProxyType(springs))
+        if any(s.rest_length is None for s in springs.values()):
+            # A spring without rest length is relaxed in the unloaded mechanism.
+            _, pts, _ = self.model().evaluate(self.rest(), self.parameters())
+            springs = {n: s if s.rest_length is not None else
+                       Spring(s.a, s.b, s.stiffness,
+                              math.hypot(pts[s.a].x - pts[s.b].x, pts[s.a].y - pts[s.b].y))
+                       for n, s in springs.items()}
+            object.__setattr__(self, "springs", MappingProxyType(springs))
+
+    @staticmethod
+    def _order(chains, mounts, owner):
+        """Chains with every parent before its children (a cycle is an error)."""
+        order, placed = [], set()
+        while len(order) < len(chains):
+            ready = [c for c in chains if c not in placed
+                     and owner[mounts.get(c, "base")] in placed | {None}]
+            if not ready:
+                stuck = [c for c in chains if c not in placed]
+                raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
+                                 "cycle; a closed loop is a Closure constraint, not a mount")
+            order.extend(ready)
+            placed.update(ready)
+        return order
+
+    # -- the Assembly interface -----------------------------------------------------------
+    @property
+    def elements(self):
+        return tuple(e for chain in self.chains.values() for e in chain.elements)
+
+    @property
+    def frame_names(self):
+        names = ["base"]
+        for cname, chain in self.chains.items():
+            names += [cname] + [e.name for e in chain.elements]
+        return tuple(names)
+
+    def proximal_frames(self):
+        out = []
+        for cname, chain in self.chains.items():
+            out += [cname] + [e.name for e in chain.elements[:-1]]
+        return tuple(out)
+
+    def structure(self):
+        return (
+            "mechanism",
+            tuple((c, self.mounts[c], chain.structure()[0]) for c, chain in self.chains.items()),
+            tuple((name, pt.frame) for name, pt in self.points.items()),
+            tuple((name, s.structure()) for name, s in self.springs.items()),
+            tuple((name, c.structure()) for name, c in self.constraints.items()),
+        )
+
+    def parameters(self):
+        """Numeric parameters: the ground pose, per chain its base pose, elements and
+        points, then the other points, springs and constraints."""
+        parts, own = [np.array([self.base.x, self.base.y, self.base.angle])], set()
+        for chain in self.chains.values():
+            b = chain.base
+            parts += [np.array([b.x, b.y, b.angle])] + [e.parameters() for e in chain.elements]
+            parts += [np.asarray(pt.at, dtype=float) for pt in chain.points.values()]
+            own.update(chain.points)
+        parts += [np.asarray(pt.at, dtype=float) for n, pt in self.points.items()
+                  if n not in own]
+        for s in self.springs.values():
+            # No rest length only while __post_init__ measures it (points need none).
+            rest = 0.0 if s.rest_length is None else s.rest_length
+            parts.append(np.array([s.stiffness, rest], dtype=float))
+        parts += [c.parameters() for c in self.constraints.values()]
+        return np.concatenate(parts)
+
+    def subchains(self):
+        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
+
+    def spare_stiffness(self):
+        # Springs alone (no flexure, no pin spring): their stiffness times length^2.
+        springs = sum(s.stiffness for s in self.springs.values())
+        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
+
+    @property
+    def constraint_size(self):
+        return sum(c.size for c in self.constraints.values())

@@ -1,0 +1,1 @@
+"""Figures: mechanism drawings and the plots of each analysis kind."""

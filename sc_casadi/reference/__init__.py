@@ -1,0 +1,1 @@
+"""Independent references: the exact elastica and the studies that compare the model with it."""

@@ -1,0 +1,1021 @@
+"""JSON Schemas (Draft 2020-12) of scenario files and of ``results.json``.
+
+:data:`SCENARIO_SCHEMA` is the single source of truth for the scenario format: every key is
+typed, unknown keys are refused (``additionalProperties: false``), and every key carries a
+``description`` that states its meaning, unit and default (also given as ``default``).
+:func:`reference_table` renders it as the Markdown key reference of
+``docs/scenario-format.md`` (the tests check that the docs carry it verbatim).
+
+:data:`RESULTS_SCHEMA` documents ``results.json``. Result entries may gain keys in later
+versions, so they allow additional properties; the documented ones are required.
+
+Units: the toolbox is unit-agnostic, any consistent set works. The descriptions name the
+quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scenario's
+``units`` are the defaults (m, N).
+
+Export either schema with ``sc-casadi schema scenario`` or ``sc-casadi schema results``.
+"""
+
+from ..model.constraints import CLOSURE_KINDS
+from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS
+from ..solve.formulation import FORMULATIONS
+from ..solve.path import MAX_STEPS
+
+__all__ = [
+    "SCENARIO_SCHEMA",
+    "RESULTS_SCHEMA",
+    "NAME_PATTERN",
+    "SCENARIO_NAME_PATTERN",
+    "KEY_PATH_PATTERN",
+    "MAX_SWEEP_CASES",
+    "MAX_VARIANTS",
+    "MAX_PATH_POINTS",
+    "iter_keys",
+    "reference_table",
+]
+
+DIALECT = "https://json-schema.org/draft/2020-12/schema"
+
+#: Element, point and joint names: letters, digits, ``_`` and ``-`` (no dots, no spaces,
+#: so that key paths like ``model.points.pad.frame`` stay unambiguous).
+NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9_-]{0,63}$"
+#: The scenario name becomes a folder ``results/<name>/``: no path separators, no ``..``.
+SCENARIO_NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9._-]{0,99}$"
+#: A key path of ``variants[].set``, written as error messages write them:
+#: ``model.chain[2].flexure.n``, ``analyses[0].equilibrium.initial.beam``.
+KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
+                    r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
+MAX_SWEEP_CASES = 10000
+MAX_VARIANTS = 1000
+MAX_PATH_POINTS = 10000
+MAX_BUCKLING_COUNT = 100
+
+
+def _number(description, **kw):
+    return {"type": "number", "description": description, **kw}
+
+
+def _positive(description, **kw):
+    return {"type": "number", "exclusiveMinimum": 0, "description": description, **kw}
+
+
+def _integer(description, lo, hi, **kw):
+    return {"type": "integer", "minimum": lo, "maximum": hi, "description": description, **kw}
+
+
+def _name(description, **kw):
+    return {"type": "string", "pattern": NAME_PATTERN, "description": description, **kw}
+
+
+def _xy(description):
+    return {
+        "type": "array",
+        "items": {"type": "number"},
+        "minItems": 2,
+        "maxItems": 2,
+        "description": description,
+    }
+
+
+def _object(description, properties, required=(), **kw):
+    out = {
+        "type": "object",
+        "description": description,
+        "properties": properties,
+        "additionalProperties": False,
+    }
+    if required:
+        out["required"] = list(required)
+    out.update(kw)
+    return out
+
+
+def _one_of_kinds(description, kinds, what, *, nullable_options=False):
+    """An item that is a mapping with exactly one key, its kind (``{flexure: {...}}``)."""
+    props = {}
+    for kind, schema in kinds.items():
+        if nullable_options:
+            schema = dict(schema, type=["object", "null"])
+        props[kind] = schema
+    return {
+        "type": "object",
+        "description": description,
+        "properties": props,
+        "additionalProperties": False,
+        "minProperties": 1,
+        "maxProperties": 1,
+        "x-item-kind": what,
+    }
+
+
+# -- the mechanism ----------------------------------------------------------------------------
+
+_element_name = (
+    "Names the frame at the element's far end (a flexure's tip frame, a link's end frame, a "
+    "pin's rotated frame) and, for flexures and pins, its generalized coordinates. Letters, "
+    "digits, '_' and '-'; unique in the chain; 'base' is reserved. Default: the kind and the "
+    "chain index, e.g. 'flexure_0' for model.chain[0]."
+)
+
+FLEXURE = _object(
+    "A flexure joint: a planar Euler-Bernoulli strip clamped in the previous frame, straight "
+    "along its x axis when unloaded. Give its bending stiffness either as EI or as E, width "
+    "and thickness (rectangular section, I = width * thickness^3 / 12).",
+    {
+        "name": _name(_element_name),
+        "length": _positive("Length L of the strip [length, m]. Required; > 0."),
+        "EI": _positive(
+            "Bending stiffness E*I [force*length^2, N m^2]; > 0. Give EI, or E with width "
+            "and thickness, not both."
+        ),
+        "E": _positive("Young's modulus [force/length^2, Pa]; > 0. Needs width and thickness."),
+        "width": _positive("Section width (out of plane) [length, m]; > 0. Needs E."),
+        "thickness": _positive("Section thickness (in the bending plane) [length, m]; > 0. "
+                               "Needs E."),
+        "n": _integer(
+            f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
+            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default 3. "
+            f"Used by model smooth_curvature only.",
+            1, MAX_TERMS, default=3,
+        ),
+        "model": {
+            "type": "string",
+            "enum": list(FLEXURE_MODELS),
+            "default": "smooth_curvature",
+            "description": (
+                "Joint model: 'smooth_curvature' (Odhner & Dollar, n coordinates, default), "
+                "'discrete' (segments rigid segments with torsional springs EI/(L/segments) "
+                "at the segment midpoints) or 'prbm' (Howell's pseudo-rigid-body 1R model, "
+                "one coordinate)."
+            ),
+        },
+        "segments": _integer(
+            f"Number of rigid segments of model discrete, 1 to {MAX_SEGMENTS}. Default 16. "
+            f"Used by model discrete only.",
+            1, MAX_SEGMENTS, default=16,
+        ),
+        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
+                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           "Default 0. Used by a gravity load only (self "
+                                           "weight, integrated along the flexure)."},
+        "quadrature_nodes": _integer(
+            "Gauss-Legendre nodes of the smooth-curvature tip-position integrals, 2 to 2000. "
+            "Default: chosen from n (accurate to machine precision for tip angles of several "
+            "turns). Used by model smooth_curvature only.",
+            2, 2000,
+        ),
+    },
+    required=["length"],
+    oneOf=[
+        {"required": ["EI"], "not": {"anyOf": [{"required": [k]} for k in
+                                                ("E", "width", "thickness")]}},
+        {"required": ["E", "width", "thickness"], "not": {"required": ["EI"]}},
+    ],
+    **{"x-oneOf-message": "give the bending stiffness either as EI, or as E with width and "
+                          "thickness (not both)"},
+)
+
+LINK = _object(
+    "A rigid link: a body of the given length along its local x axis, with an optional fixed "
+    "turn at its end.",
+    {
+        "name": _name(_element_name),
+        "length": _positive("Length along the link's x axis [length, m]. Required; > 0."),
+        "angle_deg": _number("Fixed turn of the end frame relative to the link's axis "
+                             "[degrees], counter-clockwise positive. Default 0.", default=0),
+        "mass": {"type": "number", "minimum": 0, "default": 0,
+                 "description": "Mass of the link [mass, kg]; >= 0. Default 0. Used by a "
+                                "gravity load only."},
+        "com": _xy("Centre of mass [x, y] in the link's proximal frame [length, m]. Default "
+                   "the link's middle [length / 2, 0]."),
+    },
+    required=["length"],
+)
+
+PIN = _object(
+    "A revolute joint with one coordinate, its angle [rad], and an optional torsional spring "
+    "U = stiffness * (angle - rest_angle)^2 / 2. Without a spring a pin is free: load it or "
+    "the equilibrium is neutrally stable.",
+    {
+        "name": _name(_element_name),
+        "stiffness": {
+            "type": "number",
+            "minimum": 0,
+            "default": 0,
+            "description": "Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
+                           "Default 0 (free pin).",
+        },
+        "rest_angle_deg": _number("Angle at which the spring is relaxed, and the unloaded "
+                                  "configuration [degrees]. Default 0.", default=0),
+    },
+)
+
+ELEMENT = _one_of_kinds(
+    "One chain element, base to tip: a mapping with exactly one key, the element kind "
+    "(flexure, link or pin).",
+    {"flexure": FLEXURE, "link": LINK, "pin": PIN},
+    "element",
+)
+
+POINT = _object(
+    "A named point fixed at local coordinates of one frame; it moves with that frame.",
+    {
+        "frame": {
+            "type": "string",
+            "description": "The frame the point is fixed in: 'base' or an element name. "
+                           "Required.",
+        },
+        "at": dict(_xy("Local coordinates [x, y] in that frame [length, m]. Default "
+                       "[0, 0] (the frame's origin)."), default=[0, 0]),
+    },
+    required=["frame"],
+)
+
+BASE = _object(
+    "Pose of the base frame in the world. Default: the origin, x axis along +x.",
+    {
+        "x": _number("Base origin x [length, m]. Default 0.", default=0),
+        "y": _number("Base origin y [length, m]. Default 0.", default=0),
+        "angle_deg": _number("Direction of the base x axis [degrees], counter-clockwise from "
+                             "world +x. Default 0.", default=0),
+    },
+)
+
+_CHAIN = {
+    "type": "array",
+    "minItems": 1,
+    "items": ELEMENT,
+    "description": "The elements, base to tip, one per item. Required; at least one.",
+}
+
+BRANCH = _object(
+    "A further serial chain mounted on a frame of the mechanism (a finger on a palm), making "
+    "the mechanism a tree.",
+    {
+        "name": _name("Names the branch and its base frame. Required; unique among frame "
+                      "names."),
+        "mount": {"type": "string", "default": "base",
+                  "description": "The frame the branch starts from: 'base' or an element or "
+                                 "branch name of a branch listed before it. Default 'base'."},
+        "base": dict(BASE, description="Pose of the branch's base frame in the mount frame. "
+                                       "Default: the mount frame itself."),
+        "chain": dict(_CHAIN, description="The branch's elements, base to tip. Required; "
+                                          "element names are unique across the mechanism."),
+    },
+    required=["name", "chain"],
+)
+
+_BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
+            "description": "The two point names it joins [a, b]. Required."}
+
+SPRING = _object(
+    "A linear spring between two points, U = stiffness * (distance - rest_length)^2 / 2; "
+    "part of the elastic energy (not scaled by the load factor).",
+    {
+        "name": _name("Names the spring. Default 'spring_<index>'."),
+        "between": _BETWEEN,
+        "stiffness": {"type": "number", "minimum": 0,
+                      "description": "Spring constant [force/length, N/m]; >= 0. Required."},
+        "rest_length": {"type": "number", "minimum": 0,
+                        "description": "Length at which it is relaxed [length, m]. Default: "
+                                       "the points' distance in the unloaded mechanism."},
+    },
+    required=["between", "stiffness"],
+)
+
+CLOSURE = _object(
+    "A loop closure between two points, an equality constraint of the energy minimum: 'pin' "
+    "(the points coincide), 'weld' (coincide, and their frames keep the angle angle_deg), "
+    "'slider' (a moves on the x axis of b's frame through b), 'guide' (slider with the angle "
+    "kept) or 'angle' (the angle kept, positions free). Its reaction is reported.",
+    {
+        "name": _name("Names the closure in results (reactions). Default "
+                      "'closure_<index>'."),
+        "between": _BETWEEN,
+        "kind": {"type": "string", "enum": list(CLOSURE_KINDS), "default": "pin",
+                 "description": "pin, weld, slider, guide or angle. Default pin."},
+        "angle_deg": _number("For weld, guide and angle: the kept angle of a's frame minus "
+                             "b's [degrees]. Default 0.", default=0),
+    },
+    required=["between"],
+)
+
+_SURFACE_FRAME = {"type": "string", "default": "base",
+                  "description": "The frame the surface is fixed in (its coordinates are "
+                                 "local to it). Default 'base'."}
+
+CIRCLE = _object(
+    "A rigid disc (a round object): the point stays outside it.",
+    {
+        "center": _xy("Centre [x, y] in the surface's frame [length, m]. Required."),
+        "radius": _positive("Radius [length, m]; > 0. Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["center", "radius"],
+)
+
+HALF_PLANE = _object(
+    "A rigid half-plane (a wall, a floor): the point stays on the side the normal points to.",
+    {
+        "through": _xy("A point [x, y] of its boundary line in the surface's frame [length, "
+                       "m]. Required."),
+        "normal": _xy("Direction [nx, ny] from the solid to the free side (need not be unit "
+                      "length, not zero). Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["through", "normal"],
+)
+
+CONTACT = _object(
+    "Unilateral frictionless contact of a point with a rigid surface, an inequality "
+    "constraint of the energy minimum; give exactly one of circle or half_plane. Its normal "
+    "force (the multiplier), gap and whether it is active are reported.",
+    {
+        "name": _name("Names the contact in results (reactions). Default 'contact_<index>'."),
+        "point": {"type": "string", "description": "The point that touches. Required."},
+        "circle": CIRCLE,
+        "half_plane": HALF_PLANE,
+    },
+    required=["point"],
+    oneOf=[{"required": ["circle"], "not": {"required": ["half_plane"]}},
+           {"required": ["half_plane"], "not": {"required": ["circle"]}}],
+    **{"x-oneOf-message": "give the surface as exactly one of circle or half_plane"},
+)
+
+MODEL = _object(
+    "The mechanism: a serial chain of elements from a fixed base and named points; "
+    "optionally branches (a tree), springs, closures (closed loops) and contacts.",
+    {
+        "base": BASE,
+        "chain": _CHAIN,
+        "branches": {"type": "array", "items": BRANCH,
+                     "description": "Further chains mounted on frames (a palm with "
+                                    "fingers). Default none."},
+        "springs": {"type": "array", "items": SPRING,
+                    "description": "Linear springs between points. Default none."},
+        "closures": {"type": "array", "items": CLOSURE,
+                     "description": "Loop-closure constraints between points (parallel "
+                                    "stages, four-bars, pinned or guided ends). Default none."},
+        "contacts": {"type": "array", "items": CONTACT,
+                     "description": "Contacts of points with rigid circles or half-planes (a "
+                                    "grasped object, a floor). Default none."},
+        "points": {
+            "type": ["object", "null"],
+            "description": "Named points, each fixed in one frame (name: {frame, at}). "
+                           "Point names: letters, digits, '_' and '-'. Default: none (an "
+                           "empty 'points:' is the same).",
+            "propertyNames": {"pattern": NAME_PATTERN},
+            "additionalProperties": POINT,
+            "default": {},
+        },
+    },
+    required=["chain"],
+)
+
+# -- loads ------------------------------------------------------------------------------------
+
+FORCE = _object(
+    "A force of fixed direction in the base (world) frame, applied at a named point.",
+    {
+        "at": {"type": "string", "description": "The point it acts on. Required."},
+        "value": _xy("Force components [fx, fy] in the world frame [force, N]. Required."),
+    },
+    required=["at", "value"],
+)
+
+MOMENT = _object(
+    "A pure moment on the body that starts at a frame (the body after that frame in the "
+    "chain).",
+    {
+        "frame": {"type": "string", "description": "The frame whose body it acts on "
+                                                   "(an element name). Required."},
+        "value": _number("Moment [force*length, N m], counter-clockwise positive. Required."),
+    },
+    required=["frame", "value"],
+)
+
+TENDON = _object(
+    "A tendon of constant tension running straight between consecutive route points; its "
+    "potential is tension * routed length (it pulls the route points together).",
+    {
+        "tension": {
+            "type": "number",
+            "minimum": 0,
+            "description": "Tension [force, N]; >= 0 (a tendon can only pull). Required.",
+        },
+        "route": {
+            "type": "array",
+            "minItems": 2,
+            "items": {"type": "string"},
+            "description": "Names of the points it passes through, in order, from where it "
+                           "is anchored to where it is tied. Required; at least two, no point "
+                           "twice in a row.",
+        },
+    },
+    required=["tension", "route"],
+)
+
+GRAVITY = _object(
+    "Uniform gravity on every mass: links with mass, flexures with mass_per_length.",
+    {"g": _xy("Acceleration [gx, gy] in the world frame [length/time^2, m/s^2], e.g. "
+              "[0, -9.81]. Required.")},
+    required=["g"],
+)
+
+LOAD = _one_of_kinds(
+    "One load: a mapping with exactly one key, the load kind (force, moment, tendon or "
+    "gravity). All loads are conservative and scale together with the load factor.",
+    {"force": FORCE, "moment": MOMENT, "tendon": TENDON, "gravity": GRAVITY},
+    "load",
+)
+
+# -- analyses ---------------------------------------------------------------------------------
+
+_INITIAL = {
+    "type": "object",
+    "description": (
+        "Start guess of the solver per joint name: a flexure's coordinates (smooth_curvature: "
+        "its n curvature coefficients, dimensionless, q_0 being the tip angle [rad]; discrete: "
+        "its segment angles [rad]; prbm: its pin angle [rad]) or a pin's angle [rad] (a "
+        "number or a one-item list). Joints not named start at rest. With initial and no "
+        "load_steps the solver starts there at full load. Default: none (load from rest)."
+    ),
+    "propertyNames": {"pattern": NAME_PATTERN},
+    "additionalProperties": {
+        "type": ["array", "number"],
+        "items": {"type": "number"},
+        "minItems": 1,
+        "description": "The coordinates of the joint <name> (a flexure or pin name): as many "
+                       "numbers as it has coordinates (smooth_curvature: n; discrete: "
+                       "segments; prbm and pins: 1, which may be given as a bare number).",
+    },
+}
+_LOAD_STEPS = _integer(
+    f"Number of equal load increments from rest (or from initial) to the load factor, 1 to "
+    f"{MAX_STEPS}. Default: adaptive load stepping from rest, or a single solve at full load "
+    f"when initial is given.",
+    1, MAX_STEPS,
+)
+_LOAD_FACTOR = _number("Multiplies every load value (dimensionless). Default 1.", default=1)
+
+_PERTURBATION = _object(
+    "Start from rest displaced along a buckling mode of the load pattern (about rest, as the "
+    "'buckling' analysis finds it), to select the branch the mechanism buckles into, e.g. the "
+    "other side of a symmetric column. The solver starts there at full load. With load_steps "
+    "it steps the load up from that start instead, and below the critical load the start "
+    "relaxes back to rest, so the side is then chosen by the path, not by the sign. Give "
+    "initial or perturbation, not both. Default: none.",
+    {
+        "mode": _integer("Which buckling mode, 1 being that of the smallest positive critical "
+                         "load factor. Default 1.", 1, 100, default=1),
+        "amplitude": _number("The largest joint coordinate of the displacement [rad]; its "
+                             "sign picks the direction along the mode. Default 0.2.",
+                             default=0.2),
+    },
+)
+
+EQUILIBRIUM = _object(
+    "Static equilibrium under the loads: by default the stable configuration reached from the "
+    "unloaded mechanism as the loads grow. Write 'equilibrium: {}' (or 'equilibrium:') for the "
+    "defaults.",
+    {"initial": _INITIAL, "perturbation": _PERTURBATION, "load_steps": _LOAD_STEPS,
+     "load_factor": _LOAD_FACTOR},
+)
+
+STIFFNESS = _object(
+    "Tangent stiffness at the equilibrium (solved as by 'equilibrium' with the same initial, "
+    "load_steps and load_factor): the joint-space Hessian of the total potential and the "
+    "Cartesian stiffness and compliance of a point or frame (x, y, angle).",
+    {
+        "at": {
+            "type": ["string", "null"],
+            "description": "The point or frame (a point if both have the name) whose "
+                           "Cartesian stiffness is reported. Default: the last frame of the "
+                           "chain (its distal end).",
+        },
+        "initial": _INITIAL,
+        "load_steps": _LOAD_STEPS,
+        "load_factor": _LOAD_FACTOR,
+    },
+)
+
+BUCKLING_PATH = _object(
+    "Also follow the equilibrium path of the scaled loads from rest to max_factor "
+    "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates.",
+    {
+        "max_factor": _positive("Largest load factor of the path (dimensionless). Required; "
+                                "> 0."),
+        "num": _integer(f"Number of load factors on the path, 2 to {MAX_PATH_POINTS}. "
+                        f"Default 50.", 2, MAX_PATH_POINTS, default=50),
+    },
+    required=["max_factor"],
+)
+
+BUCKLING = _object(
+    "Linear buckling about the unloaded configuration: the load factors at which the tangent "
+    "stiffness of the scaled load pattern becomes singular (smallest positive first), with "
+    "mode shapes.",
+    {
+        "max_factor": _positive("Search bound on the magnitude of the critical load factors "
+                                "(dimensionless); > 0. Default: large enough for the first "
+                                "count factors on each side (loads as given and reversed)."),
+        "count": _integer(f"How many critical load factors to report on each side (loads as "
+                          f"given, and reversed), 1 to {MAX_BUCKLING_COUNT}. Default: the "
+                          f"smaller of 5 and the number of coordinates, or every factor "
+                          f"below max_factor when that is given.", 1, MAX_BUCKLING_COUNT),
+        "path": BUCKLING_PATH,
+    },
+)
+
+SWEEP_RANGE = _object(
+    "The load factors of the sweep: num values evenly spaced from 'from' to 'to' "
+    "(inclusive).",
+    {
+        "from": _number("First load factor (dimensionless). Required."),
+        "to": _number("Last load factor (dimensionless). Required."),
+        "num": _integer(f"Number of load factors, 1 to {MAX_SWEEP_CASES} (1 gives 'from' "
+                        f"only). Default 50.", 1, MAX_SWEEP_CASES, default=50),
+    },
+    required=["from", "to"],
+)
+
+SWEEP = _object(
+    "Equilibria at a sequence of load factors, each reached from the previous one (path "
+    "following): the force-deflection curve of slow loading.",
+    {
+        "load_factor": SWEEP_RANGE,
+        "initial": dict(_INITIAL, description=(
+            "Start guess at the first load factor, per joint name, as for equilibrium. "
+            "Default: start from rest at load factor 0.")),
+        "point": {
+            "type": "string",
+            "description": "Point or frame whose displacement is summarised and plotted. "
+                           "Default: the point of the first force, else the last point, else "
+                           "the last frame.",
+        },
+    },
+    required=["load_factor"],
+)
+
+ANALYSIS = _one_of_kinds(
+    "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
+    "buckling or sweep), whose value holds its options ({} or nothing for the defaults).",
+    {"equilibrium": EQUILIBRIUM, "stiffness": STIFFNESS, "buckling": BUCKLING, "sweep": SWEEP},
+    "analysis",
+    nullable_options=True,
+)
+
+# -- variants -----------------------------------------------------------------------------------
+
+_SCENARIO_NAME_RULE = ("Letters, digits, '.', '_' and '-', at most 100 characters, not starting "
+                       "with '.' or '-', no '..'.")
+
+VARIANT = _object(
+    "One variant: the scenario with the overrides of 'set' applied. Every analysis runs for "
+    "every variant.",
+    {
+        "name": {
+            "type": "string",
+            "pattern": SCENARIO_NAME_PATTERN,
+            "not": {"pattern": r"\.\."},
+            "description": "Name of the variant, in results.json, the summary and its plot "
+                           "file names (<name>-01-equilibrium.png). Required; unique. "
+                           + _SCENARIO_NAME_RULE,
+        },
+        "description": {
+            "type": "string",
+            "default": "",
+            "description": "Free text, copied to results.json. Default: empty.",
+        },
+        "set": {
+            "type": ["object", "null"],
+            "default": {},
+            "description": "Overrides, key path: new value. A key path is written as error "
+                           "messages write it (model.chain[2].flexure.n, "
+                           "analyses[0].equilibrium.initial.beam); it must exist in the file "
+                           "or name a key allowed in a mapping that exists. Overrides apply in "
+                           "order. Default: none (the file as written).",
+            "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
+            "additionalProperties": {
+                "description": "The value the key path takes in this variant (any value the "
+                               "key accepts: a number, text, a list, a mapping); it replaces "
+                               "the file's value as a whole.",
+            },
+        },
+    },
+    required=["name"],
+)
+
+SCENARIO_SCHEMA = {
+    "$schema": DIALECT,
+    "$id": "https://sc-casadi.invalid/schema/scenario.json",
+    "title": "sc_casadi scenario",
+    "description": "A flexure mechanism, its loads and the analyses to run on it.",
+    "type": "object",
+    "additionalProperties": False,
+    "required": ["name", "model"],
+    "properties": {
+        "name": {
+            "type": "string",
+            "pattern": SCENARIO_NAME_PATTERN,
+            "not": {"pattern": r"\.\."},
+            "description": "Scenario name, used in results.json and in the default output "
+                           "folder results/<name>/. Required. " + _SCENARIO_NAME_RULE,
+        },
+        "description": {
+            "type": "string",
+            "description": "Free text, copied to results.json. Default: empty.",
+            "default": "",
+        },
+        "units": _object(
+            "Names of the units the numbers are in, used for the labels of the summary and "
+            "the plots only (the solver is unit-agnostic: use any consistent set). Default "
+            "{length: m, force: N}.",
+            {
+                "length": {"type": "string", "maxLength": 16, "default": "m",
+                           "description": "Length unit label. Default 'm'."},
+                "force": {"type": "string", "maxLength": 16, "default": "N",
+                          "description": "Force unit label. Default 'N'."},
+            },
+        ),
+        "model": MODEL,
+        "solver": _object(
+            "Settings of the equilibrium solver (IPOPT with exact derivatives), used by "
+            "equilibrium, stiffness and sweep. Default: the toolbox's defaults.",
+            {
+                "max_iter": _integer("IPOPT iteration limit per solve, 1 to 100000. "
+                                     "Default 200.", 1, 100000, default=200),
+                "formulation": {
+                    "type": "string",
+                    "enum": list(FORMULATIONS),
+                    "default": "auto",
+                    "description": "How the problem is posed: 'nested' (the coordinates "
+                                   "only, poses composed along the chain), 'sparse' (poses "
+                                   "as extra variables: cheaper for long chains) or 'auto' "
+                                   "(sparse above 24 elements, or above 64 coordinates in "
+                                   "several joints). Default 'auto'.",
+                },
+            },
+        ),
+        "loads": {
+            "type": ["array", "null"],
+            "items": LOAD,
+            "default": [],
+            "description": "The loads, all scaled together by the load factor. Default: none "
+                           "(an empty 'loads:' is the same).",
+        },
+        "analyses": {
+            "type": "array",
+            "minItems": 1,
+            "items": ANALYSIS,
+            "default": [{"equilibrium": {}}],
+            "description": "Analyses, run in this order, each on the loads as given. Default: "
+                           "one equilibrium.",
+        },
+        "variants": {
+            "type": "array",
+            "minItems": 1,
+            "maxItems": MAX_VARIANTS,
+            "items": VARIANT,
+            "description": f"Variants of the scenario for a design study: each is the file "
+                           f"with some keys changed (set), and every analysis runs for each. "
+                           f"1 to {MAX_VARIANTS}. Default: none (the file runs once, as "
+                           f"written).",
+        },
+    },
+}
+
+
+# -- iteration and the Markdown reference ----------------------------------------------------
+
+def iter_keys(schema=None, prefix=""):
+    """Yield ``(key path, subschema)`` of every property, depth first.
+
+    Array items add ``[]`` (``model.chain[].flexure.length``), mapping values with free names
+    add ``.<name>`` (``model.points.<name>.frame``).
+    """
+    schema = SCENARIO_SCHEMA if schema is None else schema
+    for key, sub in schema.get("properties", {}).items():
+        path = f"{prefix}.{key}" if prefix else key
+        yield path, sub
+        yield from _iter_children(sub, path)
+
+
+def _iter_children(sub, path):
+    if isinstance(sub.get("items"), dict):
+        yield from iter_keys(sub["items"], path + "[]")
+    if "properties" in sub and sub.get("type") in ("object", ["object", "null"]):
+        yield from iter_keys(sub, path)
+    extra = sub.get("additionalProperties")
+    if isinstance(extra, dict):
+        yield path + ".<name>", extra
+        yield from _iter_children(extra, path + ".<name>")
+
+
+def _type_text(sub):
+    types = sub.get("type")
+    types = types if isinstance(types, list) else [types]
+    words = []
+    for t in types:
+        if t == "array":
+            item = sub.get("items", {}).get("type", "value")
+            item = "mapping" if item == "object" else item
+            if sub.get("minItems") == sub.get("maxItems") == 2:
+                words.append(f"[{item}, {item}]")
+            else:
+                words.append(f"list of {item}")
+        elif t == "object":
+            words.append("mapping")
+        elif t is not None:
+            words.append(str(t))
+    text = " or ".join(words) if words else "any value"
+    if "enum" in sub:
+        text += ": " + " \\| ".join(sub["enum"])
+    lo = sub.get("minimum")
+    hi = sub.get("maximum")
+    if "exclusiveMinimum" in sub:
+        text += f" > {sub['exclusiveMinimum']}"
+    elif lo is not None and hi is not None:
+        text += f" {lo}..{hi}"
+    elif lo is not None:
+        text += f" >= {lo}"
+    return text
+
+
+def reference_table(schema=None):
+    """The Markdown table of every scenario key: path, type, default, description."""
+    schema = SCENARIO_SCHEMA if schema is None else schema
+    rows = ["| key | type | default | description |", "| --- | --- | --- | --- |"]
+    required = _required_paths(schema)
+    for path, sub in iter_keys(schema):
+        if path in required:
+            default = "required"
+        elif "default" in sub:
+            default = "`" + _compact(sub["default"]) + "`"
+        else:
+            default = "optional"
+        desc = sub.get("description", "").replace("|", "\\|")
+        rows.append(f"| `{path}` | {_type_text(sub)} | {default} | {desc} |")
+    return "\n".join(rows) + "\n"
+
+
+def _required_paths(schema, prefix=""):
+    out = set()
+    for key in schema.get("required", []):
+        out.add(f"{prefix}.{key}" if prefix else key)
+    for key, sub in schema.get("properties", {}).items():
+        path = f"{prefix}.{key}" if prefix else key
+        if isinstance(sub.get("items"), dict):
+            out |= _required_paths(sub["items"], path + "[]")
+        if "properties" in sub:
+            out |= _required_paths(sub, path)
+        if isinstance(sub.get("additionalProperties"), dict):
+            out |= _required_paths(sub["additionalProperties"], path + ".<name>")
+    return out
+
+
+def _compact(value):
+    import json
+
+    return json.dumps(value, separators=(", ", ": "))
+
+
+# -- results.json -------------------------------------------------------------------------------
+
+_NUM = {"type": ["number", "null"]}
+_POSE = {
+    "type": "object",
+    "description": "A pose in the world (base) frame.",
+    "required": ["x", "y", "angle_deg"],
+    "properties": {
+        "x": dict(_NUM, description="x [length]."),
+        "y": dict(_NUM, description="y [length]."),
+        "angle_deg": dict(_NUM, description="Angle of the frame's x axis [degrees]."),
+    },
+}
+_MATRIX = {
+    "type": ["array", "null"],
+    "items": {"type": "array", "items": _NUM},
+}
+_NUM_LIST = {"type": ["array", "null"], "items": _NUM}
+_Q = {
+    "type": "object",
+    "description": "Generalized coordinates per joint name.",
+    "additionalProperties": {"type": "array", "items": _NUM},
+}
+
+
+def _entry(kind, description, properties, required):
+    props = {
+        "type": {"const": kind, "description": "The analysis kind."},
+        "converged": {"type": "boolean", "description": "The analysis succeeded."},
+        "message": {"type": "string", "description": "Empty when all is well, else why not."},
+        "null_reasons": {
+            "type": "object",
+            "description": "For every value reported as null because it is not a finite "
+                           "number: its key path within this entry and the reason.",
+            "additionalProperties": {"type": "string"},
+        },
+    }
+    props.update(properties)
+    return {
+        "type": "object",
+        "description": description,
+        "required": ["type", "converged", *required],
+        "properties": props,
+    }
+
+
+EQUILIBRIUM_RESULT = _entry(
+    "equilibrium",
+    "An equilibrium (solve_equilibrium).",
+    {
+        "stable": {"type": "boolean", "description": "A local minimum of the total potential."},
+        "load_factor": dict(_NUM, description="The load factor solved at."),
+        "energy": dict(_NUM, description="Total potential V [force*length]."),
+        "elastic_energy": dict(_NUM, description="Elastic energy U [force*length]."),
+        "min_eigenvalue": dict(_NUM, description="Smallest eigenvalue of the Hessian."),
+        "q": _Q,
+        "frames": {"type": "object", "description": "Every frame's pose.",
+                   "additionalProperties": _POSE},
+        "points": {"type": "object", "description": "Every named point's pose.",
+                   "additionalProperties": _POSE},
+        "solver": {
+            "type": "object",
+            "description": "IPOPT's report and the verification.",
+            "required": ["status", "iterations", "gradient_norm"],
+            "properties": {
+                "status": {"type": "string", "description": "IPOPT return status."},
+                "iterations": {"type": "integer", "description": "IPOPT iterations."},
+                "gradient_norm": dict(_NUM, description="Max-norm of the potential's gradient."),
+                "relative_gradient_norm": dict(_NUM, description="The same over the "
+                                                                 "stiffness scale."),
+                "load_steps": {"type": "integer", "description": "Accepted load steps."},
+            },
+        },
+        "events": {"type": "array", "items": {"type": "string"},
+                   "description": "Notes on the load path (snap-throughs, saddles)."},
+        "reactions": {
+            "type": "object",
+            "description": "Per closure and contact (mechanisms with constraints only): "
+                           "kind, point (its first point), force [fx, fy] and moment it "
+                           "applies there (from IPOPT's multipliers), multipliers, and for "
+                           "contacts gap, normal_force and active.",
+            "additionalProperties": {"type": "object"},
+        },
+    },
+    ["stable", "energy", "q", "frames", "points", "solver"],
+)
+
+STIFFNESS_RESULT = _entry(
+    "stiffness",
+    "Tangent stiffness at an equilibrium (tangent_stiffness).",
+    {
+        "at": {"type": ["string", "null"], "description": "Point or frame of the Cartesian "
+                                                          "stiffness."},
+        "joint_stiffness": dict(_MATRIX, description="Hessian of the total potential in the "
+                                                     "generalized coordinates."),
+        "eigenvalues": dict(_NUM_LIST, description="Its eigenvalues, ascending."),
+        "cartesian_stiffness": dict(_MATRIX, description="3x3 stiffness of (x, y, angle)."),
+        "cartesian_compliance": dict(_MATRIX, description="3x3 compliance of (x, y, angle)."),
+        "singular": {"type": ["boolean", "null"], "description": "The joint stiffness is "
+                                                                 "singular."},
+        "equilibrium": {"type": "object", "description": "Summary of the equilibrium the "
+                                                         "stiffness is taken at."},
+    },
+    ["joint_stiffness", "eigenvalues"],
+)
+
+BUCKLING_RESULT = _entry(
+    "buckling",
+    "Critical load factors about the unloaded configuration (buckling_loads).",
+    {
+        "critical_load_factor": dict(_NUM, description="Smallest positive critical factor, "
+                                                       "null if none."),
+        "load_factors": dict(_NUM_LIST, description="Positive critical factors, ascending."),
+        "negative_load_factors": dict(_NUM_LIST, description="Critical factors of the "
+                                                             "reversed loads."),
+        "eigenvalue_load_factors": dict(_NUM_LIST, description="All eigenvalues of the "
+                                                               "pencil."),
+        "modes": {"type": ["array", "null"], "items": _Q,
+                  "description": "Mode shape per critical factor, per joint name."},
+        "path": {"type": "object", "description": "The load path (buckling_path), if asked."},
+    },
+    ["critical_load_factor", "load_factors", "modes"],
+)
+
+SWEEP_RESULT = _entry(
+    "sweep",
+    "Equilibria along a load-factor sweep (sweep_equilibrium).",
+    {
+        "load_factors": {"type": "array", "items": _NUM, "description": "The load factors."},
+        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
+                  "description": "One equilibrium per load factor."},
+        "curve": {
+            "type": "object",
+            "description": "The tracked point's path, one value per case.",
+            "required": ["point", "rest", "x", "y", "angle_deg", "displacement"],
+            "properties": {
+                "point": {"type": "string", "description": "Point or frame tracked."},
+                "rest": dict(_POSE, description="Its pose in the unloaded mechanism."),
+                "x": dict(_NUM_LIST, description="x [length]."),
+                "y": dict(_NUM_LIST, description="y [length]."),
+                "angle_deg": dict(_NUM_LIST, description="Angle [degrees]."),
+                "displacement": dict(_NUM_LIST, description="Distance from the unloaded "
+                                                            "position [length]."),
+            },
+        },
+    },
+    ["load_factors", "cases"],
+)
+
+_FAILURES = {
+    "type": "array",
+    "description": "The analyses that failed, in file order (with variants: variant by variant).",
+    "items": {
+        "type": "object",
+        "required": ["index", "type", "message"],
+        "properties": {
+            "variant": {"type": "string", "description": "The variant's name (only in a "
+                                                        "file with variants)."},
+            "index": {"type": "integer", "description": "Position in analyses (0-based)."},
+            "type": {"type": "string", "description": "The analysis kind."},
+            "message": {"type": "string", "description": "Why it failed."},
+        },
+    },
+}
+
+_ANALYSES = {
+    "type": "array",
+    "description": "One entry per analysis, in the scenario's order.",
+    "items": {
+        "type": "object",
+        "required": ["type", "converged"],
+        "allOf": [
+            {"if": {"properties": {"type": {"const": kind}}},
+             "then": schema}
+            for kind, schema in (("equilibrium", EQUILIBRIUM_RESULT),
+                                 ("stiffness", STIFFNESS_RESULT),
+                                 ("buckling", BUCKLING_RESULT),
+                                 ("sweep", SWEEP_RESULT))
+        ],
+        "properties": {"type": {"enum": ["equilibrium", "stiffness", "buckling", "sweep"],
+                                "description": "The analysis kind."}},
+    },
+}
+
+VARIANT_RESULT = {
+    "type": "object",
+    "description": "The results of one variant.",
+    "required": ["name", "set", "converged", "failures", "analyses"],
+    "additionalProperties": False,
+    "properties": {
+        "name": {"type": "string", "description": "The variant's name."},
+        "description": {"type": "string", "description": "The variant's description."},
+        "set": {"type": "object", "description": "Its overrides as written (key path: "
+                                                 "value), in file order."},
+        "converged": {"type": "boolean", "description": "Every analysis of the variant "
+                                                        "succeeded."},
+        "failures": dict(_FAILURES, description="The variant's failed analyses (without "
+                                                "'variant')."),
+        "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
+                                                "order, for this variant."),
+    },
+}
+
+RESULTS_SCHEMA = {
+    "$schema": DIALECT,
+    "$id": "https://sc-casadi.invalid/schema/results.json",
+    "title": "sc_casadi results.json",
+    "description": "The answers of 'sc-casadi run'.",
+    "type": "object",
+    "required": ["sc_casadi_version", "scenario", "converged", "analyses"],
+    "additionalProperties": False,
+    "properties": {
+        "sc_casadi_version": {"type": "string", "description": "Version that wrote the file."},
+        "scenario": {"type": "string", "description": "The scenario name."},
+        "description": {"type": "string", "description": "The scenario description."},
+        "units": {
+            "type": "object",
+            "description": "The unit labels of the scenario.",
+            "properties": {
+                "length": {"type": "string", "description": "Length unit label."},
+                "force": {"type": "string", "description": "Force unit label."},
+            },
+        },
+        "converged": {"type": "boolean", "description": "Every analysis succeeded (with "
+                                                        "variants: in every variant)."},
+        "failures": _FAILURES,
+        "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
+                                                "order. Empty in a file with variants: their "
+                                                "entries are in variants[].analyses."),
+        "variants": {
+            "type": "array",
+            "description": "Only in a file with variants: one entry per variant, in file "
+                           "order.",
+            "items": VARIANT_RESULT,
+        },
+        "plots": {"type": "array", "items": {"type": "string"},
+                  "description": "PNG files written beside results.json (names, sorted)."},
+    },
+}

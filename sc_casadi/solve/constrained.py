@@ -1,0 +1,242 @@
+r"""Constrained equilibrium: closures and contacts as constraints of the energy minimum.
+
+The equilibrium of a :class:`~sc_casadi.model.mechanism.Mechanism` with constraints
+:math:`c(q)` (:mod:`sc_casadi.model.constraints`) is the nonlinear program
+
+.. math::
+
+    \min_q V(q;\lambda) \quad\text{s.t.}\quad c_E(q) = 0,\; c_I(q) \ge 0,
+
+solved by IPOPT with exact derivatives (one ``nlpsol`` per structure, every number a
+parameter). Its KKT conditions are the statics of the constrained mechanism:
+
+.. math::
+
+    \nabla V = J^T \nu, \qquad \nu_I \ge 0, \qquad \nu_I\, c_I = 0,
+
+so the multipliers :math:`\nu = -s\,\lambda_g` (IPOPT's :math:`\lambda_g` on the objective
+:math:`V/s`) are the constraint forces: the wrench a constraint applies on its first point is
+:math:`(\partial c/\partial P_a)^T \nu`.
+
+Verification, independent of IPOPT's multipliers: the constraint violation; the multipliers
+recomputed by weighted least squares on the active set (a contact must push, never pull);
+the residual :math:`\max_i |(\nabla V - J_A^T \nu)_i| / d_i` per coordinate; and stability
+from the Hessian of the Lagrangian :math:`H = \nabla^2 V - \sum_i \nu_i \nabla^2 c_i`
+projected on the null space :math:`Z` of the strongly active constraints,
+:math:`Z^T H Z \succ 0` (in the coordinates scaled by their own stiffness).
+
+Examples
+--------
+A propped cantilever: the tip of a flexure rides on a roller (a slider closure along the
+ground's x axis) and carries a tip moment; linear beam theory gives the roller reaction
+:math:`3M/2L` and the tip rotation :math:`ML/4EI`.
+
+>>> from sc_casadi import Chain, Flexure, Point, Moment, solve_equilibrium
+>>> from sc_casadi import Closure, Mechanism
+>>> beam = Chain([Flexure("beam", length=1.0, EI=1.0, n=4)], points={"tip": Point("beam")})
+>>> mech = Mechanism({"c": beam}, points={"anchor": Point("base", (1.0, 0.0))},
+...                  constraints={"roller": Closure("tip", "anchor", kind="slider")})
+>>> res = solve_equilibrium(mech, [Moment("beam", 1e-4)])
+>>> res.converged, res.stable, round(res.reactions["roller"]["force"][1] / 1.5e-4, 6)
+(True, True, -1.0)
+>>> round(res.frames["beam"].angle / 0.25e-4, 6)
+1.0
+"""
+
+import casadi as ca
+import numpy as np
+
+from .linalg import null_space
+from .nested import EquilibriumProblem
+from .verify import EIGEN_TOL, UNVERIFIABLE, Verification
+
+__all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
+
+# A contact is active when its gap is below this fraction of the mechanism's length.
+ACTIVE_TOL = 1e-7
+# A contact force below this fraction of the largest generalised force counts as zero
+# (weakly active: it takes no part in the stability test).
+PUSH_TOL = 1e-9
+DEGENERATE_TOL = 1e-8
+MULTIPLIER_MEMORY = 16
+# Generalised forces below this count as zero when judging a contact's push.
+GRADIENT_FLOOR = 1e-300
+CONSTRAINED_IPOPT_OPTIONS = {"bound_relax_factor": 0.0, "constr_viol_tol": 1e-12}
+
+
+class ConstrainedProblem(EquilibriumProblem):
+    """The equilibrium NLP of a mechanism with constraints (built once per structure).
+
+    Adds to :class:`~sc_casadi.analysis.equilibrium.EquilibriumProblem`
+
+    Attributes
+    ----------
+    constraint : casadi.Function
+        ``(q, p) -> (residual, jacobian)`` of every constraint, stacked.
+    lagrangian_hessian : casadi.Function
+        ``(q, p, loads, nu) -> H``, :math:`\\nabla^2 V - \\sum \\nu_i \\nabla^2 c_i`.
+    """
+
+    name = "problem.constrained"
+
+    @classmethod
+    def of(cls, chain, loads, options=None):
+        # IPOPT relaxes bounds by 1e-8 by default: a contact would sink that deep.
+        return super().of(chain, loads, {**CONSTRAINED_IPOPT_OPTIONS, **(options or {})})
+
+    def __init__(self, chain, loads, ipopt_options):
+        super().__init__(chain, loads, ipopt_options)
+        model = self.model
+        q, p, r = model.q, model.p, model.residual
+        self.nc = m = r.size1()
+        self.equality, self.angle = model.equality, model.angle
+        self.length = ca.Function("characteristic_length", [p], [model.length], ["p"],
+                                  ["length"])
+        # Residuals in the NLP are divided by the mechanism's length (positions; angles as
+        # they are), a parameter: IPOPT's feasibility tolerance is then relative.
+        ell = ca.SX.sym("length")
+        self._nlp["p"] = ca.vertcat(self._nlp["p"], ell)
+        rsize = ca.vertcat(*[1.0 if a else ell for a in self.angle]) if m else ca.SX(0, 1)
+        self._nlp["g"] = ca.substitute(r / rsize, q, self._x_to_q)
+        self.constraint = ca.Function("constraint", [q, p], [r, ca.jacobian(r, q)],
+                                      ["q", "p"], ["residual", "jacobian"])
+        nu = ca.SX.sym("nu", m)
+        h = ca.hessian(self._v - ca.dot(nu, r), q)[0]
+        self.lagrangian_hessian = ca.Function(
+            "lagrangian_hessian", [q, p, self._lv, nu], [h], ["q", "p", "loads", "nu"], ["H"])
+        self.lbg = np.zeros(m)
+        self.ubg = np.where(self.equality, 0.0, np.inf)
+        self._multipliers = {}
+
+    def _bounds(self):
+        return {"lbg": self.lbg, "ubg": self.ubg}
+
+    def _sizes(self, p):
+        """Per residual its yardstick: the mechanism's length, or 1 for an angle."""
+        return np.where(self.angle, 1.0, float(self.length(p)))
+
+    def _extra(self, p):
+        return np.array([float(self.length(p))])
+
+    def _solved(self, q, sol, scale, p):
+        # Remember IPOPT's multipliers by configuration: the reactions are reported from them.
+        if len(self._multipliers) >= MULTIPLIER_MEMORY:
+            self._multipliers.pop(next(iter(self._multipliers)))
+        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
+
+    def ipopt_multipliers(self, q):
+        """IPOPT's :math:`\\nu` of the solve that returned ``q``, or None."""
+        return self._multipliers.get(np.asarray(q, dtype=float).tobytes())
+
+    # -- verification ---------------------------------------------------------------------
+    def feasibility(self, r, p):
+        """``(violation, active)`` of residuals ``r``: the largest violation (fraction of
+        the length, or rad) and which constraints act (equalities, touching contacts)."""
+        size = self._sizes(p)
+        violation = np.where(self.equality, np.abs(r), np.maximum(-r, 0.0)) / size
+        return float(np.max(violation, initial=0.0)), self.equality | (r <= ACTIVE_TOL * size)
+
+    def _state(self, q, p, lv, scale):
+        """Measures of one configuration, or None if not finite."""
+        g = np.array(self.gradient(q, p, lv)).ravel()
+        r, jac = (np.array(a, dtype=float) for a in self.constraint(q, p))
+        r = r.ravel()
+        jac = jac.reshape(self.nc, self.nq)
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        if not all(np.all(np.isfinite(a)) for a in (g, r, jac, d)):
+            return None
+        violation, active = self.feasibility(r, p)
+        # Multipliers by least squares weighted per coordinate: min |D^-1 (g - J_A^T nu)|.
+        ja = jac[active]
+        nu = np.zeros(self.nc)
+        if ja.size:
+            sol = np.linalg.lstsq((ja / d[None, :]).T, g / d, rcond=None)[0]
+            nu[active] = sol
+        residual = g - jac.T @ nu
+        return g, r, jac, d, nu, residual, violation, active
+
+    def verify(self, q, p, lv, scale, eigenvalues=True):
+        """Constraint violation, KKT residual per coordinate and projected stability."""
+        state = self._state(q, p, lv, scale)
+        if state is None:
+            return UNVERIFIABLE
+        g, r, jac, d, nu, residual, violation, active = state
+        if not g.size:
+            return Verification(0.0, 0.0, True, False, np.zeros(0), None, violation=violation)
+        gnorm = float(np.max(np.abs(residual)))
+        rel = float(np.max(np.abs(residual) / d))
+        top = float(np.max(np.abs(g) / d, initial=0.0))
+        contact = ~self.equality & active
+        note = ""
+        pulling = contact & (nu < -max(PUSH_TOL * top, GRADIENT_FLOOR))
+        if np.any(pulling):
+            note = (f"a contact pulls (force {float(np.min(nu[pulling])):.3g}): the point "
+                    "would leave the surface, so this is not a contact equilibrium")
+        strong = self._strong(g, d, nu, active)
+        h = np.array(self.lagrangian_hessian(q, p, lv, nu), dtype=float)
+        h = 0.5 * (h + h.T)
+        if not np.all(np.isfinite(h)):
+            return UNVERIFIABLE
+        s = 1.0 / np.sqrt(d)
+        zs, sv = null_space(jac[strong] * s[None, :], values=True)
+        warning = ""
+        if sv.size and sv[-1] <= DEGENERATE_TOL * sv[0]:
+            warning = ("the active constraints are degenerate (their Jacobian loses rank: "
+                       "redundant closures, or a loop locked straight, e.g. an inextensible "
+                       "flexure pinned at both ends): the reactions are not determined")
+        if zs.shape[1] == 0:  # the constraints fix every coordinate
+            return Verification(gnorm, rel, True, False, np.zeros(0), None, violation=violation,
+                                note=note)
+        hs = h * s[:, None] * s[None, :]
+        mu, u = np.linalg.eigh(zs.T @ hs @ zs)
+        zq = null_space(jac[strong])
+        w = np.linalg.eigvalsh(zq.T @ h @ zq) if eigenvalues else np.zeros(0)
+        stable = bool(mu[0] > -EIGEN_TOL)
+        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        mode = None if stable else s * (zs @ u[:, 0])
+        return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
+                            violation=violation, note=note, warning=warning)
+
+    def projection(self, q, p, lv, scale):
+        """``(H, Z)``: the Hessian of the Lagrangian and an orthonormal null-space basis of
+        the strongly active constraints (the motions they allow)."""
+        state = self._state(q, p, lv, scale)
+        if state is None:
+            n = self.nq
+            return np.full((n, n), np.nan), np.eye(n)
+        g, _, jac, d, _, _, _, active = state
+        nu = self.multipliers(q, p, lv, scale, state)
+        h = np.array(self.lagrangian_hessian(q, p, lv, nu), dtype=float)
+        return h, null_space(jac[self._strong(g, d, nu, active)])
+
+    def _strong(self, g, d, nu, active):
+        """Equalities and the contacts that push (a weakly active contact may open)."""
+        top = float(np.max(np.abs(g) / d, initial=0.0))
+        return self.equality | (~self.equality & active
+                                & (nu > PUSH_TOL * max(top, GRADIENT_FLOOR)))
+
+    def multipliers(self, q, p, lv, scale, state=None):
+        """:math:`\\nu` at ``q``: IPOPT's from the solve that returned it, else recomputed
+        (from ``state``, the measures of ``q``, when given)."""
+        nu = self.ipopt_multipliers(q)
+        if nu is None:
+            state = self._state(q, p, lv, scale) if state is None else state
+            nu = state[4] if state is not None else np.full(self.nc, np.nan)
+        return nu
+
+    def reactions(self, q, p, lv, scale):
+        """Per constraint: the wrench on its first point and, for a contact, gap and force."""
+        nu = self.multipliers(q, p, lv, scale)
+        r = np.array(self.constraint(q, p)[0]).ravel()
+        wrench = np.array(self.model.constraint_wrench(q, p, nu)).reshape(3, -1)
+        _, active = self.feasibility(r, p)
+        out, i = {}, 0
+        for k, (name, con) in enumerate(self.model.constraints):
+            n, w = con.size, wrench[:, k]
+            extra = con.reaction_entry(r[i:i + n], nu[i:i + n], active[i:i + n])
+            entry = {"kind": extra.pop("kind"), "point": con.points_used[0],
+                     "force": [float(w[0]), float(w[1])], "moment": float(w[2]),
+                     "multipliers": [float(x) for x in nu[i:i + n]], **extra}
+            out[name] = entry
+            i += n
+        return out

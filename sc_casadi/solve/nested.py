@@ -1,0 +1,220 @@
+r"""The nested formulation: frame poses as functions of ``q``, one IPOPT ``nlpsol`` per structure.
+
+Equilibrium is a stationary point of the total potential (see :mod:`sc_casadi.model.loads`)
+
+.. math::
+
+    \nabla_q V(q; \lambda) = \nabla U(q) - J(q)^T f\,\lambda - \ldots = 0 ,
+
+and a *stable* one is a local minimum, :math:`\nabla^2_q V \succ 0`. The problem is built
+once per chain and load *structure* as an ``nlpsol`` with CasADi's exact gradient and
+Hessian; geometry, stiffness and load values (scaled by the load factor :math:`\lambda`)
+are parameters, so every load case reuses the same compiled solver. IPOPT works on the
+coordinates scaled by their own stiffness, so a soft joint beside a stiff one converges as
+tightly as the stiff one.
+
+Examples
+--------
+>>> import numpy as np
+>>> from sc_casadi import Chain, Flexure, Force, Point
+>>> from sc_casadi.solve.nested import EquilibriumProblem
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)], points={"tip": Point("beam")})
+>>> problem = EquilibriumProblem.of(chain, [Force("tip", (0.0, 1e-3))])
+>>> q, status, iterations, ok = problem.minimise(chain.rest(), chain.parameters(),
+...                                              np.array([0.0, 1e-3]), 1.0)
+>>> bool(ok), round(problem.model.evaluate(q, chain.parameters())[1]["tip"].y * 3e3, 6)
+(True, 1.0)
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ..cache import cached
+from ..model.loads import check_loads, load_potential, load_structure, load_values
+from .verify import EIGEN_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, definite
+
+__all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS"]
+
+DEFAULT_IPOPT_OPTIONS = {
+    "tol": 1e-12,
+    "acceptable_tol": 1e-9,
+    "max_iter": 200,
+    "print_level": 0,
+    "sb": "yes",
+}
+
+
+class CachedProblem:
+    """Built once per chain structure, load structure and solver options (``of``), kept in
+    the one cache (:func:`sc_casadi.clear_caches`) under the formulation's ``name``."""
+
+    name = "problem"
+
+    @classmethod
+    def of(cls, chain, loads, options=None):
+        """The cached problem for this chain structure, load structure and options."""
+        opts = dict(DEFAULT_IPOPT_OPTIONS)
+        opts.update(options or {})
+        key = (chain.structure(), load_structure(loads), tuple(sorted(opts.items())))
+        return cached(cls.name, key, lambda: cls(chain, loads, opts))
+
+    def reactions(self, q, p, lv, scale):
+        """Constraint forces at ``q`` (none without constraints)."""
+        return {}
+
+
+class EquilibriumProblem(CachedProblem):
+    """The compiled equilibrium problem of one chain structure under one load structure.
+
+    Built once and cached by :meth:`of`; every chain of the same structure (same element
+    kinds, sizes and names) and every load list of the same kinds and attachments reuse it.
+
+    Attributes
+    ----------
+    potential, gradient, hessian : casadi.Function
+        ``(q, p, loads) -> V``, ``-> grad``, ``-> K``: total potential, its gradient and
+        the tangent stiffness (Hessian). ``p`` is :meth:`Chain.parameters`, ``loads`` the
+        stacked load values (already multiplied by the load factor).
+    stiffness : casadi.Function
+        ``(q, p, loads) -> (K, K_elastic, K_load)``, the tangent stiffness split into its
+        elastic part and the part linear in the loads.
+    solver : casadi.Function
+        The IPOPT ``nlpsol`` minimising ``V / scale`` over ``q``.
+    """
+
+    name = "problem.nested"
+
+    def __init__(self, chain, loads, ipopt_options):
+        check_loads(loads, chain)
+        self.model = model = chain.model()
+        nl = load_values(loads).size
+        q, p = model.q, model.p
+        lv = ca.SX.sym("loads", nl)
+        scale = ca.SX.sym("scale")
+        work = load_potential(loads, model, lv)
+        v = model.energy + work
+        grad = ca.gradient(v, q)
+        k_el = ca.hessian(model.energy, q)[0]
+        k_load = ca.hessian(work, q)[0] if nl else ca.SX(chain.nq, chain.nq)
+        ins, names = [q, p, lv], ["q", "p", "loads"]
+        self.potential = ca.Function("potential", ins, [v, model.energy], names, ["V", "U"])
+        self.gradient = ca.Function("gradient", ins, [grad], names, ["grad"])
+        self.hessian = ca.Function("hessian", ins, [k_el + k_load], names, ["K"])
+        self.stiffness = ca.Function(
+            "stiffness", ins, [k_el + k_load, k_el, k_load], names, ["K", "K_elastic", "K_load"]
+        )
+        # Each coordinate's own elastic stiffness d_i = K_el[i, i] (constant for every joint
+        # model here): the yardstick of the checks, and the variable scaling of the solver,
+        # x_i = q_i sqrt(d_i / s), which gives the elastic Hessian a unit diagonal so a soft
+        # joint beside a stiff one converges as tightly as the stiff one.
+        d = coordinate_stiffness(ca.diag(k_el), scale)
+        w = ca.sqrt(d / scale)
+        self.weights = ca.Function("coordinate_weights", [q, p, scale], [w, d],
+                                   ["q", "p", "scale"], ["w", "d"])
+        # The weights enter as parameters, taken at the start point: a spring's stiffness
+        # varies with q, and the NLP must be a function of x alone.
+        x, wp = ca.SX.sym("x", chain.nq), ca.SX.sym("w", chain.nq)
+        self._x_to_q = x / wp
+        v_x = ca.substitute(v, q, self._x_to_q)
+        self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale, wp), "f": v_x / scale}
+        self._v, self._lv = v, lv
+        self._ipopt_options = ipopt_options
+        self._solver = None
+        self.nq = chain.nq
+
+    @property
+    def solver(self):
+        """The IPOPT ``nlpsol``, built on first use (stiffness and buckling never need it)."""
+        if self._solver is None:
+            opts = {"ipopt." + k: val for k, val in self._ipopt_options.items()}
+            opts.update({"print_time": False, "error_on_fail": False})
+            self._solver = ca.nlpsol("equilibrium", "ipopt", self._nlp, opts)
+        return self._solver
+
+    # -- one solve ---------------------------------------------------------------------
+    def minimise(self, q0, p, lv, scale):
+        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
+        q0 = np.asarray(q0, dtype=float)
+        w = np.array(self.weights(q0, p, scale)[0]).ravel()
+        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w, self._extra(p)]),
+                          **self._bounds())
+        stats = self.solver.stats()
+        q = np.array(sol["x"]).ravel() / w
+        ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
+        self._solved(q, sol, scale, p)
+        return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
+
+    def _bounds(self):
+        """Constraint bounds of the NLP (none here; see the constrained problem)."""
+        return {}
+
+    def _extra(self, p):
+        """Further NLP parameters after the weights (none here)."""
+        return np.zeros(0)
+
+    def _solved(self, q, sol, scale, p):
+        """Hook after each solve (the constrained problem keeps its multipliers)."""
+
+    def projection(self, q, p, lv, scale):
+        """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
+        return np.array(self.hessian(q, p, lv), dtype=float), None
+
+    def verify(self, q, p, lv, scale, eigenvalues=True):
+        """The post-solve checks (:class:`Verification`), per coordinate.
+
+        Without ``eigenvalues`` (the checks after each load step) definiteness is decided by
+        Cholesky factorisations, and the eigen-decomposition runs only to find the mode of a
+        saddle.
+
+        The gradient is measured as ``max |g_i| / d_i`` (rad: how far the coordinate is from
+        balance at its own stiffness) and stability by the eigenvalues of
+        ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
+        stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
+        """
+        m = self._measures(q, p, lv, scale)
+        if m is None:  # loads or dimensions beyond floating point: nothing can be verified
+            return UNVERIFIABLE
+        g, gnorm, rel, k, d = m
+        if not g.size:
+            return Verification(gnorm, rel, True, False, np.zeros(0), None)
+        s = 1.0 / np.sqrt(d)
+        ks = k * s[:, None] * s[None, :]
+        if not eigenvalues and definite(ks, EIGEN_TOL):
+            return Verification(gnorm, rel, True, False, np.zeros(0), None)
+        try:
+            mu, u = np.linalg.eigh(ks)
+            w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
+        except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+            return UNVERIFIABLE
+        stable = bool(mu[0] > -EIGEN_TOL)
+        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0],
+                            float(mu[0]))
+
+    def check(self, q, p, lv, scale):
+        """``(gradient_norm, relative, eigenvalues of K ascending, eigenvectors)``; the
+        relative gradient per coordinate, as in :meth:`verify`."""
+        m = self._measures(q, p, lv, scale)
+        if m is None:
+            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        _, gnorm, rel, k, _ = m
+        if not k.size:
+            return gnorm, rel, np.zeros(0), np.zeros((0, 0))
+        try:
+            w, vec = np.linalg.eigh(k)
+        except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        return gnorm, rel, w, vec
+
+    def _measures(self, q, p, lv, scale):
+        """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""
+        g = np.array(self.gradient(q, p, lv)).ravel()
+        k = np.array(self.hessian(q, p, lv))
+        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
+            return None
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
+        rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
+        return g, gnorm, rel, 0.5 * (k + k.T), d

@@ -1,0 +1,247 @@
+r"""The load path: equilibria followed along the load factor, the one implementation of
+load stepping, saddle escape and sweeps.
+
+By default an answer is the branch reached by *loading the mechanism from rest*: the load
+factor :math:`\lambda` grows from 0 to the target in steps that adapt (halved when IPOPT
+fails or the frames jump by more than ``MAX_STEP_MOTION``, doubled when a step goes
+smoothly). A step that lands on a saddle (:math:`\nabla^2 V` indefinite) is left along its
+unstable mode, both ways, keeping the lower stable energy. :func:`sc_casadi.solve_equilibrium`,
+:func:`sc_casadi.sweep_equilibrium`, the batch solver's fallback and the post-buckling branch
+of :func:`sc_casadi.buckling_path` all walk a :class:`LoadPath`.
+
+Examples
+--------
+>>> from sc_casadi import Chain, Flexure, Force, Point
+>>> from sc_casadi.solve.path import LoadPath
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0)], points={"tip": Point("beam")})
+>>> path = LoadPath(chain, [Force("tip", (0.0, 1.0))])
+>>> [round(c.points["tip"].y, 4) for c in path.sweep([0.5, 1.0])]
+[0.1621, 0.3017]
+"""
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model.loads import load_values
+from .formulation import problem_for
+from .result import EquilibriumResult, SolverReport
+from .verify import verdict
+
+__all__ = ["LoadPath", "equilibrium_result", "motion", "MAX_STEP_MOTION", "MIN_STEP",
+           "MAX_STEPS"]
+
+# A load step whose frames move more than this (rad, or fraction of the chain length)
+# is retried with a smaller step: it may have jumped to another branch.
+MAX_STEP_MOTION = 0.35
+MIN_STEP = 1.0 / 4096
+MAX_STEPS = 2000
+
+
+def motion(model, qa, qb, p, length):
+    """How far the frames moved between two configurations (rad, or fraction of length)."""
+    fa = np.array(model.kinematics(qa, p)[0])
+    fb = np.array(model.kinematics(qb, p)[0])
+    d = np.abs(fa - fb)
+    return float(max(np.max(d[2]), np.max(d[:2]) / length))
+
+
+class LoadPath:
+    """Equilibria of one assembly and load pattern along the load factor.
+
+    The state of a path being followed: the current coordinates ``q`` at load factor
+    ``lam``, the notes (``events``), the IPOPT iterations and accepted ``steps`` since the
+    last :meth:`result`, and ``failed``, the reason it stopped (None while it goes on).
+
+    Parameters
+    ----------
+    chain : Chain or Mechanism
+    loads : sequence of loads
+    options : dict, optional
+        IPOPT options.
+    q : array, optional
+        The start configuration (default rest).
+    lam : float
+        Its load factor.
+    formulation : {"auto", "nested", "sparse"}
+    """
+
+    def __init__(self, chain, loads, options=None, q=None, lam=0.0, formulation="auto"):
+        self.chain, self.loads = chain, tuple(loads)
+        self.problem = problem_for(chain, self.loads, options, formulation)
+        self.p = chain.parameters()
+        self.v = load_values(self.loads)
+        self.scale = chain.stiffness_scale()
+        self.length = chain.characteristic_length()
+        self.q = chain.rest() if q is None else np.asarray(q, dtype=float)
+        self.lam = float(lam)
+        self.events, self.iterations, self.status, self.steps = [], 0, "not started", 0
+        self.failed, self.ok, self.pending = None, True, None
+
+    def settle(self, q, lam):
+        """Solve at load factor ``lam`` from ``q``; leave a saddle along its unstable mode.
+
+        Sets ``self.ok`` and returns the new coordinates (``self.q`` is not changed).
+        """
+        problem, p, lv, scale = self.problem, self.p, self.v * lam, self.scale
+        self.pending = None
+        qn, self.status, it, self.ok = problem.minimise(q, p, lv, scale)
+        self.iterations += it
+        if not self.ok:
+            return qn
+        check = problem.verify(qn, p, lv, scale, eigenvalues=False)
+        if not check.stable:
+            # IPOPT stopped on a saddle (e.g. the straight state above buckling): try both
+            # directions of the unstable mode and keep the lower stable energy. Without a
+            # computed mode (sparse formulation) a fixed pseudo-random direction serves: it
+            # has a component along any unstable mode.
+            best = None
+            mode = check.mode
+            if mode is None:
+                mode = np.random.default_rng(12345).standard_normal(qn.size)
+            mode = mode * np.sign(mode[np.argmax(np.abs(mode))])
+            for sign in (1.0, -1.0):
+                trial = qn + sign * 0.1 * mode / max(np.max(np.abs(mode)), 1e-300)
+                qt, st, it, okt = problem.minimise(trial, p, lv, scale)
+                self.iterations += it
+                if okt:
+                    e = float(problem.potential(qt, p, lv)[0])
+                    if best is None or e < best[0] - 1e-12 * scale:
+                        best = (e, qt, st)
+            if best is not None:
+                self.pending = (f"left a saddle along its unstable mode at load factor "
+                                f"{lam:.6g}")
+                qn, self.status = best[1], best[2]
+        return qn
+
+    def _snap(self, lam):
+        """Note a jump at the smallest step; a run of them is one note with its range."""
+        run = getattr(self, "_snap_run", None)
+        if run and run[2] == self.steps and run[3] == len(self.events) - 1:
+            first, count = run[0], run[1] + 1
+            self.events[-1] = (f"jumps at {count} consecutive minimum load steps from load "
+                               f"factor {first:.6g} to {lam:.6g} (a snap-through, or a path "
+                               "that turns faster than the steps can follow)")
+        else:
+            first, count = lam, 1
+            self.events.append(f"snap-through near load factor {lam:.6g}")
+        # The step this jump is accepted as comes next; the note is the last event.
+        self._snap_run = (first, count, self.steps + 1, len(self.events) - 1)
+
+    def accept(self, q, lam):
+        """Take ``q`` at ``lam`` as the path's new point, with the note of its solve."""
+        self.q, self.lam, self.steps = q, lam, self.steps + 1
+        if self.pending:
+            self.events.append(self.pending)
+        self.pending = None
+
+    def advance(self, target):
+        """Follow the branch from ``self.lam`` to ``target`` with adaptive steps."""
+        span = target - self.lam
+        if span == 0.0:
+            if self.steps == 0:  # nothing to step: still solve once, from rest or the guess
+                self.accept(self.settle(self.q, target), target)
+                if not self.ok:
+                    self.failed = f"IPOPT did not converge at load factor {target:.6g}"
+            return
+        frac, dfrac = 0.0, 0.25
+        start = self.lam
+        while frac < 1.0 and self.failed is None:
+            if self.steps >= MAX_STEPS:
+                self.failed = f"load stepping needed more than {MAX_STEPS} steps"
+                break
+            trial = min(1.0, frac + dfrac)
+            lam = start + trial * span
+            qn = self.settle(self.q, lam)
+            moved = motion(self.problem.model, self.q, qn, self.p, self.length) \
+                if self.ok else math.inf
+            if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
+                if moved > MAX_STEP_MOTION:
+                    self._snap(lam)
+                frac = trial
+                self.accept(qn, lam)
+                if moved < MAX_STEP_MOTION / 3:
+                    dfrac = min(2 * dfrac, 0.5)
+            elif dfrac > MIN_STEP:
+                dfrac /= 2
+            else:
+                self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
+                               f"({self.status}) could not take a step of {dfrac * span:.2g}")
+
+    def restart(self):
+        """Begin a new case: forget the notes, steps and iterations of the last one."""
+        self.events, self.steps, self.iterations = [], 0, 0
+
+    def result(self, lam):
+        """The verified :class:`~sc_casadi.solve.result.EquilibriumResult` at ``self.q``."""
+        return equilibrium_result(self.chain, self.loads, self.problem, self.q, self.p,
+                                  self.v * lam, self.scale, lam, self.status, self.iterations,
+                                  self.steps, list(self.events), self.failed)
+
+    # -- the ways a user reaches an equilibrium ------------------------------------------
+    def solve(self, *, initial=None, load_steps=None, load_factor=1.0):
+        """Solve once at ``load_factor``: see :func:`sc_casadi.solve_equilibrium`."""
+        if load_steps is not None and (isinstance(load_steps, bool)
+                                       or int(load_steps) != load_steps
+                                       or not 1 <= load_steps <= MAX_STEPS):
+            raise ModelError(f"load_steps must be a whole number from 1 to {MAX_STEPS}, "
+                             f"got {load_steps!r}")
+        load_factor = float(load_factor)
+        if initial is not None:
+            self.q = self.chain.stack(initial)
+            if load_steps is None:
+                self.accept(self.settle(self.q, load_factor), load_factor)
+                if not self.ok:
+                    self.failed = "IPOPT did not converge from the initial guess at full load"
+                return self.result(load_factor)
+        if load_steps is not None:
+            for lam in np.linspace(0.0, load_factor, int(load_steps) + 1)[1:]:
+                self.accept(self.settle(self.q, lam), lam)
+                if not self.ok:
+                    self.failed = f"IPOPT did not converge at load factor {lam:.6g}"
+                    break
+            return self.result(load_factor)
+        self.advance(load_factor)
+        return self.result(load_factor)
+
+    def sweep(self, load_factors, *, progress=None, start=0):
+        """The verified equilibria at ``load_factors[start:]`` in turn, each reached from
+        the last by :meth:`advance`; once the path fails the rest repeat the failure."""
+        cases = []
+        for i, lam in enumerate(load_factors[start:], start):
+            self.restart()
+            if self.failed is None:
+                self.advance(lam)
+            cases.append(self.result(lam))
+            if progress is not None:
+                progress(i, cases[-1])
+        return cases
+
+
+def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
+                       iterations, steps, events, failed):
+    """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
+    check = problem.verify(q, p, lv, scale)
+    v = verdict(check, failed, q)
+    frames, points, _ = problem.model.evaluate(q, p)
+    energy, elastic = (float(x) for x in problem.potential(q, p, lv))
+    return EquilibriumResult(
+        chain=chain,
+        loads=loads,
+        load_factor=float(load_factor),
+        q=MappingProxyType(chain.split(q)),
+        q_vector=q,
+        frames=MappingProxyType(frames),
+        points=MappingProxyType(points),
+        energy=energy,
+        elastic_energy=elastic,
+        converged=v.converged,
+        stable=v.stable,
+        eigenvalues=check.eigenvalues,
+        solver=SolverReport(status, iterations, check.gradient_norm, check.relative, steps),
+        events=tuple(events) + v.events,
+        message=v.message,
+        reactions=MappingProxyType(problem.reactions(q, p, lv, scale)),
+    )

@@ -1,0 +1,192 @@
+"""Result objects of equilibria, and the one result contract every result class keeps.
+
+Every result class of sc_casadi (equilibrium, sweep, stiffness, buckling, buckling path,
+batch) has the same three attributes, with the same meaning:
+
+``converged`` : bool
+    The computation finished *and* its answer passed verification (gradient, constraints,
+    root residuals): the numbers can be used. An unstable equilibrium is converged (it is
+    a true equilibrium); its ``stable`` says it is not a minimum.
+``status`` : str
+    One word for the outcome: ``"ok"``, ``"unstable"`` (converged to a saddle or a
+    maximum), or ``"failed"`` (not converged; ``message`` says why).
+``message`` : str
+    Empty when all is well; otherwise why the answer is not to be trusted or what is odd.
+
+Solver trouble is reported in a result, never raised; exceptions are for invalid input only
+(:class:`~sc_casadi.errors.ModelError`, :class:`~sc_casadi.errors.LoadError`, ...).
+"""
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+__all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES"]
+
+STATUSES = ("ok", "unstable", "failed")
+
+
+class Outcome:
+    """The ``status`` word of the result contract, from ``converged`` and ``stable``."""
+
+    @property
+    def status(self):
+        if not self.converged:
+            return "failed"
+        return "ok" if getattr(self, "stable", True) else "unstable"
+
+
+@dataclass(frozen=True)
+class SolverReport:
+    """What the solver said, and what the verification found.
+
+    Attributes
+    ----------
+    status : str
+        IPOPT's return status of the last solve (``"Solve_Succeeded"``, ...).
+    iterations : int
+        IPOPT iterations, summed over all load steps.
+    gradient_norm : float
+        :math:`\\|\\nabla_q V\\|_\\infty` at the answer, in energy units per coordinate.
+    relative_gradient_norm : float
+        :math:`\\max_i |g_i| / d_i` with :math:`d_i` the coordinate's own elastic stiffness
+        (rad: how far each coordinate is from balance); verified below 1e-7.
+    load_steps : int
+        Number of accepted load steps.
+    """
+
+    status: str
+    iterations: int
+    gradient_norm: float
+    relative_gradient_norm: float
+    load_steps: int = 1
+
+    def as_dict(self):
+        return {
+            "status": self.status,
+            "iterations": self.iterations,
+            "gradient_norm": self.gradient_norm,
+            "relative_gradient_norm": self.relative_gradient_norm,
+            "load_steps": self.load_steps,
+        }
+
+
+@dataclass(frozen=True)
+class EquilibriumResult(Outcome):
+    """An equilibrium of a loaded chain, verified.
+
+    Attributes
+    ----------
+    q : mapping of str to ndarray
+        Generalized coordinates per joint name.
+    q_vector : ndarray
+        The same, stacked in chain order.
+    frames, points : mapping of str to Pose
+        World pose of every frame and named point (a point's angle is its frame's).
+    energy, elastic_energy : float
+        Total potential :math:`V` and elastic energy :math:`U`.
+    converged : bool
+        IPOPT succeeded and the verified gradient norm is below tolerance.
+    stable : bool
+        Every eigenvalue of the Hessian is positive (relative to the stiffness scale).
+    eigenvalues : ndarray
+        Eigenvalues of the tangent stiffness :math:`\\nabla^2_q V`, ascending.
+    solver : SolverReport
+    load_factor : float
+    events : tuple of str
+        Notes on the path: snap-throughs, saddles left along a mode, step cuts.
+    message : str
+        Empty when all is well; otherwise why the answer is not to be trusted.
+    reactions : mapping of str to dict
+        Per constraint of a :class:`~sc_casadi.model.mechanism.Mechanism`, the force it applies,
+        from IPOPT's multipliers (see :mod:`sc_casadi.solve.constrained`); empty without
+        constraints. For a constrained equilibrium ``eigenvalues`` are those of the Hessian
+        of the Lagrangian on the constraints' null space.
+    """
+
+    chain: object = field(repr=False)
+    loads: tuple = field(repr=False)
+    load_factor: float
+    q: MappingProxyType
+    q_vector: np.ndarray = field(repr=False)
+    frames: MappingProxyType = field(repr=False)
+    points: MappingProxyType
+    energy: float
+    elastic_energy: float
+    converged: bool
+    stable: bool
+    eigenvalues: np.ndarray = field(repr=False)
+    solver: SolverReport
+    events: tuple = ()
+    message: str = ""
+    reactions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def min_eigenvalue(self):
+        return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
+
+    def as_dict(self):
+        """A JSON-ready dict in the layout of ``results.json``."""
+        out = {
+            "type": "equilibrium",
+            "converged": self.converged,
+            "stable": self.stable,
+            "load_factor": self.load_factor,
+            "energy": self.energy,
+            "elastic_energy": self.elastic_energy,
+            "min_eigenvalue": self.min_eigenvalue if self.eigenvalues.size else None,
+            "q": {k: v.tolist() for k, v in self.q.items()},
+            "frames": {k: v.as_dict() for k, v in self.frames.items()},
+            "points": {k: v.as_dict() for k, v in self.points.items()},
+            "solver": self.solver.as_dict(),
+            "events": list(self.events),
+            "message": self.message,
+        }
+        if self.reactions:
+            out["reactions"] = {k: dict(v) for k, v in self.reactions.items()}
+        if not self.eigenvalues.size:
+            why = ("the chain has no joint coordinates" if not self.q_vector.size else
+                   "the tangent stiffness could not be evaluated")
+            out["null_reasons"] = {"min_eigenvalue": why}
+        return out
+
+
+@dataclass(frozen=True)
+class SweepResult(Outcome):
+    """Equilibria along a load-factor sweep.
+
+    Attributes
+    ----------
+    load_factors : tuple of float
+    cases : tuple of EquilibriumResult
+        One per load factor; once a case fails the rest report the same failure.
+    """
+
+    load_factors: tuple
+    cases: tuple
+
+    @property
+    def converged(self):
+        return all(c.converged for c in self.cases)
+
+    @property
+    def stable(self):
+        return all(c.stable for c in self.cases)
+
+    @property
+    def message(self):
+        """The first failing case's reason (empty when every case converged)."""
+        bad = next((c for c in self.cases if not c.converged), None)
+        if bad is None:
+            return ""
+        return f"load factor {bad.load_factor:.6g}: {bad.message or 'did not converge'}"
+
+    def as_dict(self):
+        return {
+            "type": "sweep",
+            "converged": self.converged,
+            "load_factors": list(self.load_factors),
+            "cases": [c.as_dict() for c in self.cases],
+        }

@@ -1,0 +1,299 @@
+r"""The sparse formulation of equilibrium: body poses as variables, joints as constraints.
+
+In the nested formulation every frame pose is a product of all the transforms before it,
+so the Hessian of a tip load is dense and its cost grows like :math:`N^2` or worse in the
+number of joints. Here the unknowns are every joint's coordinates *and* every frame's
+pose :math:`z = (q_1, P_1, q_2, P_2, \ldots)`, tied by the joint equations
+
+.. math::
+
+    \min_z\; \frac{1}{s}\Big(\sum_j U_j(q_j) + W(P)\Big)
+    \quad\text{s.t.}\quad P_j = P_{j-1} \circ T_j(q_j), \qquad j = 1 \ldots N,
+
+where :math:`W` is the load potential written in the frames it acts on. Each constraint
+touches one joint and two neighbouring frames, so IPOPT's KKT system is banded and each
+iteration costs :math:`O(N)`.
+
+Verification stays exact and linear in :math:`N`: the configuration is rebuilt from ``q``
+by forward kinematics (no constraint violation left), the gradient of the *nested*
+potential (reverse-mode AD, :math:`O(N)`) must vanish, and stability is tested by a
+banded Cholesky factorisation of :math:`\nabla^2 L + \rho A^T A` (Lagrangian Hessian plus
+an augmented term on the constraint Jacobian :math:`A`): if it is positive definite for
+some :math:`\rho`, the Hessian is positive definite on the constraints' null space
+(Finsler's lemma), i.e. the equilibrium is a strict local minimum.
+
+Examples
+--------
+>>> from sc_casadi import Chain, Flexure, Point, Force, solve_equilibrium
+>>> chain = Chain([Flexure(f"f{i}", length=0.1, EI=1.0) for i in range(10)],
+...               points={"tip": Point("f9", (0.0, 0.0))})
+>>> res = solve_equilibrium(chain, [Force("tip", (0.0, 1.0))], formulation="sparse")
+>>> res.converged, res.stable, round(res.points["tip"].y, 6)
+(True, True, 0.301721)
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+from ..model.loads import check_loads, load_potential, load_values
+from ..model.se2 import compose
+from ..model.symbolic import build_points
+from .nested import CachedProblem
+from .verify import EIGEN_TOL, Verification, coordinate_stiffness
+
+__all__ = ["SparseEquilibriumProblem"]
+
+# Augmentation weights of the Finsler test, relative to |H| / |A^T A|: large enough for the
+# constraints to dominate, small enough that rounding cannot hide negative curvature.
+RHO = (1.0, 1e1, 1e2, 1e3, 1e4)
+# Up to this many coordinates the stability check forms the reduced Hessian exactly.
+DENSE_CHECK_MAX = 300
+
+
+def _joint_function(e):
+    """``(P_prev, q, P, p) -> (P - P_prev o T(q), U(q))`` of one element kind (SX)."""
+    prev, pose = ca.SX.sym("P_prev", 3), ca.SX.sym("P", 3)
+    q, p = ca.SX.sym("q", e.nq), ca.SX.sym("p", e.n_parameters)
+    target = compose((prev[0], prev[1], prev[2]), e.transform(q, p))
+    return ca.Function(f"joint_{e.kind}_{e.nq}", [prev, q, pose, p],
+                       [pose - ca.vertcat(*target), e.energy(q, p)],
+                       ["P_prev", "q", "P", "p"], ["residual", "energy"])
+
+
+class _Frames:
+    """Frame and point poses as the load potential expects them (``.frames``, ``.points``)."""
+
+    def __init__(self, frames, points):
+        self.frames, self.points = frames, points
+
+
+class SparseEquilibriumProblem(CachedProblem):
+    """The compiled sparse equilibrium problem of one chain and load structure.
+
+    Offers the interface of :class:`~sc_casadi.EquilibriumProblem` that the load stepping
+    uses (``minimise``, ``verify``, ``potential``, ``gradient``, ``model``).
+    """
+
+    name = "problem.sparse"
+
+    def __init__(self, chain, loads, ipopt_options):
+        check_loads(loads, chain)
+        self.model = model = chain.model()
+        self.nq = chain.nq
+        p = model.p
+        nl = load_values(loads).size
+        lv = ca.SX.sym("loads", nl)
+        scale = ca.SX.sym("scale")
+
+        # Nested potential and gradient: O(N) graphs (no Hessian), for the checks.
+        v_nested = model.energy + load_potential(loads, model, lv)
+        ins, names = [model.q, p, lv], ["q", "p", "loads"]
+        self.potential = ca.Function("potential", ins, [v_nested, model.energy], names,
+                                     ["V", "U"])
+        # Each coordinate's own elastic stiffness: the energy is separable, so its Hessian is
+        # diagonal and cheap (the yardstick of the checks, as in the nested formulation).
+        scale_sym = ca.SX.sym("scale")
+        d = coordinate_stiffness(ca.diag(ca.hessian(model.energy, model.q)[0]), scale_sym)
+        self.weights = ca.Function("coordinate_weights", [model.q, p, scale_sym],
+                                   [ca.sqrt(d / scale_sym), d], ["q", "p", "scale"], ["w", "d"])
+        self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
+                                    ["grad"])
+
+        # Decision variables interleaved per element, so the KKT matrix is banded. The graph
+        # is MX: one SX joint function per element *kind*, applied with ``map`` to every
+        # element of that kind, so derivatives are generated once per kind, not per element.
+        q_index, pose_index, offsets, nz = [], [], [], 0
+        for e in chain.elements:
+            offsets.append(nz)
+            q_index += list(range(nz, nz + e.nq))
+            pose_index += list(range(nz + e.nq, nz + e.nq + 3))
+            nz += e.nq + 3
+        z = ca.MX.sym("z", nz)
+        pm = ca.MX.sym("p", p.numel())
+        lvm, scalem = ca.MX.sym("loads", nl), ca.MX.sym("scale")
+        zb = ca.vertcat(pm[:3], z)  # index 0..2: the base pose, then z shifted by 3
+        groups = {}
+        ip = 3
+        for j, e in enumerate(chain.elements):
+            prev = 0 if j == 0 else 3 + offsets[j - 1] + chain.elements[j - 1].nq
+            groups.setdefault(e.structure(), []).append(
+                (j, e, prev, 3 + offsets[j], ip))
+            ip += e.n_parameters
+        residual_parts, order, energy = [], [], 0
+        for members in groups.values():
+            e0 = members[0][1]
+            fun = _joint_function(e0)
+            k = len(members)
+            pick = np.array([[m[2] + i for i in range(3)] for m in members]).T
+            qpick = np.array([[m[3] + i for i in range(e0.nq)] for m in members]).T
+            ppick = np.array([[m[3] + e0.nq + i for i in range(3)] for m in members]).T
+            parpick = np.array([[m[4] + i for i in range(e0.n_parameters)] for m in members]).T
+
+            def take(vec, idx):
+                return ca.reshape(vec[idx.T.ravel().tolist()], idx.shape[0], idx.shape[1])
+
+            res, en = fun.map(k, "serial")(
+                take(zb, pick), take(zb, qpick) if e0.nq else ca.MX(0, k),
+                take(zb, ppick), take(pm, parpick))
+            residual_parts.append(ca.vec(res))
+            order += [m[0] for m in members]
+            energy = energy + ca.sum2(en)
+        # Constraints back in element order: element j's 3 residuals at rows 3j..3j+2.
+        stacked = ca.vertcat(*residual_parts)
+        rank = np.argsort(np.repeat(order, 3) * 3 + np.tile([0, 1, 2], len(order)),
+                          kind="stable")
+        g = stacked[rank.tolist()]
+        frames = {"base": (pm[0], pm[1], pm[2])}
+        for j, e in enumerate(chain.elements):
+            o = offsets[j] + e.nq
+            frames[e.name] = (z[o], z[o + 1], z[o + 2])
+        points = {}
+        build_points(chain.points, pm, ip, frames, points)
+        f = (energy + load_potential(loads, _Frames(frames, points), lvm)) / scalem
+        self.q_index = np.array(q_index, dtype=int)
+        self.pose_index = np.array(pose_index, dtype=int)
+        self.nz, self.ng = nz, g.numel()
+        p, lv, scale = pm, lvm, scalem
+
+        par = ca.vertcat(p, lv, scale)
+        opts = {"ipopt." + k: val for k, val in ipopt_options.items()}
+        opts.update({"print_time": False, "error_on_fail": False})
+        self.solver = ca.nlpsol("equilibrium_sparse", "ipopt",
+                                {"x": z, "p": par, "f": f, "g": g}, opts)
+        # The solver's own derivative functions serve the stability test (built once).
+        self.grad_f = self.solver.get_function("nlp_grad_f")
+        self.jac_g = self.solver.get_function("nlp_jac_g")
+        self.hess_l = self.solver.get_function("nlp_hess_l")  # upper triangle
+
+    # -- the interface the load stepping uses ---------------------------------------------
+    def _z(self, q, p):
+        """Full variable vector of configuration ``q`` (poses by forward kinematics)."""
+        frames = np.array(self.model.kinematics(q, p)[0])[:, 1:]
+        z = np.empty(self.nz)
+        z[self.q_index] = q
+        z[self.pose_index] = frames.T.ravel()
+        return z
+
+    def minimise(self, q0, p, lv, scale):
+        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
+        sol = self.solver(x0=self._z(q0, p), p=np.concatenate([p, lv, [scale]]), lbg=0, ubg=0)
+        stats = self.solver.stats()
+        z = np.array(sol["x"]).ravel()
+        q = z[self.q_index]
+        ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
+        return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
+
+    def verify(self, q, p, lv, scale, eigenvalues=True):
+        """The checks of the nested formulation, per coordinate, from sparse pieces.
+
+        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: up to
+        ``DENSE_CHECK_MAX`` coordinates the exact reduced Hessian ``Z^T H Z`` (``Z`` the
+        tangent of the joint constraints, by sparse solves) and the eigenvalues of
+        ``D^-1/2 K D^-1/2``, as in the nested formulation; above, the Finsler test on
+        ``H +- eps D + rho A^T A`` (banded Cholesky).
+        """
+        grad = np.array(self.gradient(q, p, lv)).ravel()
+        gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
+        if not np.all(np.isfinite(grad)):
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
+        z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
+        grad_f = np.array(self.grad_f(z, par)[1]).ravel()
+        jac = _to_scipy(self.jac_g(z, par)[1])
+        # Multipliers of the exact configuration from the pose rows of A^T lam = -grad f:
+        # that block is square and block-bidiagonal (identity on its diagonal), so the sparse
+        # solve is O(N); the q rows then hold exactly the nested gradient checked above.
+        a_pose = jac[:, self.pose_index].T.tocsc()
+        lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
+        hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+        if not np.all(np.isfinite(hess.data)):
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+        if self.nq <= DENSE_CHECK_MAX:
+            # Z = dz/dq: identity on q, -A_P^-1 A_q on the poses (sparse solves).
+            a_q = jac[:, self.q_index].tocsc()
+            dpose = scipy.sparse.linalg.spsolve(a_pose.T.tocsc(), -a_q.toarray())
+            zmat = np.zeros((self.nz, self.nq))
+            zmat[self.q_index] = np.eye(self.nq)
+            zmat[self.pose_index] = np.asarray(dpose).reshape(len(self.pose_index), self.nq)
+            k = scale * (zmat.T @ (hess @ zmat))  # the nested tangent stiffness
+            k = 0.5 * (k + k.T)
+            s = 1.0 / np.sqrt(d)
+            mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
+            stable, neutral = bool(mu[0] > -EIGEN_TOL), bool(abs(mu[0]) <= EIGEN_TOL)
+            return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
+                                None if stable else s * u[:, 0], float(mu[0]))
+        gram = (jac.T @ jac).tocsc()
+        shift = np.zeros(self.nz)
+        shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
+        top = max(float(np.max(np.abs(hess.diagonal()))), 1e-300)
+        rhos = top / max(float(np.max(gram.diagonal())), 1e-300) * np.array(RHO)
+
+        def definite(sign):
+            h = hess + scipy.sparse.diags(sign * shift)
+            return any(_banded_cholesky_ok(h + rho * gram, margin=0.0) for rho in rhos)
+
+        stable = definite(+1.0)  # K + eps D > 0: no eigenvalue below -eps
+        neutral = stable and not definite(-1.0)
+        return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
+
+
+    def pencil(self, q, p, v, scale):
+        """The KKT pencil of buckling about ``q`` for the load pattern ``v``.
+
+        ``KKT(lam) = K0 + lam K1`` (scipy CSC), singular exactly where the reduced tangent
+        stiffness :math:`K_{el}(q) + \\lambda K_{load}(q)` of the nested formulation is: the
+        pose rows of the multipliers are solved so the constraint curvature terms reproduce
+        the second derivatives of the nested kinematics. Returns ``(K0, K1, q_index)``.
+        """
+        z = self._z(q, p)
+        par0 = np.concatenate([p, 0.0 * v, [scale]])
+        par1 = np.concatenate([p, v, [scale]])
+        jac = _to_scipy(self.jac_g(z, par0)[1])
+        a_pose = jac[:, self.pose_index].T.tocsc()
+        g0 = np.array(self.grad_f(z, par0)[1]).ravel()
+        g1 = np.array(self.grad_f(z, par1)[1]).ravel() - g0
+        mu0 = scipy.sparse.linalg.spsolve(a_pose, -g0[self.pose_index])
+        mu1 = scipy.sparse.linalg.spsolve(a_pose, -g1[self.pose_index])
+        h0 = _full(_to_scipy(self.hess_l(z, par0, 1.0, mu0)))
+        h1 = _full(_to_scipy(self.hess_l(z, par1, 1.0, mu0 + mu1))) - h0
+        m = self.ng
+        k0 = scipy.sparse.bmat([[h0, jac.T], [jac, None]], format="csc")
+        k1 = scipy.sparse.bmat([[h1, None], [None, scipy.sparse.csc_matrix((m, m))]],
+                               format="csc")
+        return k0, k1, self.q_index
+
+
+def _full(upper):
+    """The symmetric matrix of its upper triangle (as the solver's Hessian gives it)."""
+    return (upper + scipy.sparse.triu(upper, k=1).T).tocsc()
+
+
+def _to_scipy(m):
+    """A casadi DM as a scipy CSC matrix (structural zeros kept out)."""
+    m = ca.DM(m)
+    rows, cols = m.sparsity().get_triplet()
+    return scipy.sparse.csc_matrix((np.array(m.nonzeros()), (rows, cols)), shape=m.shape)
+
+
+def _banded_cholesky_ok(h, margin):
+    """Is the sparse symmetric ``h`` positive definite by ``margin``? A banded Cholesky
+    factorisation of ``h - margin I`` in the variables' (banded) order."""
+    h = scipy.sparse.triu(h).tocoo()
+    n = h.shape[0]
+    if n == 0:
+        return True
+    band = int(np.max(h.col - h.row)) if h.nnz else 0
+    ab = np.zeros((band + 1, n))
+    np.add.at(ab, (band + h.row - h.col, h.col), h.data)
+    ab[band] -= margin
+    try:
+        scipy.linalg.cholesky_banded(ab, lower=False, check_finite=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return False
+    return True

@@ -1,0 +1,128 @@
+r"""Verification: the one verdict on every equilibrium, whichever formulation produced it.
+
+A configuration :math:`q` is accepted as an equilibrium when, per coordinate,
+
+.. math::
+
+    \max_i |g_i| / d_i \le 10^{-7} \quad(\text{rad}), \qquad
+    g = \nabla_q V(q) - J_A^T \nu ,
+
+with :math:`d_i` the coordinate's own elastic stiffness (:func:`coordinate_stiffness`), the
+constraints met within ``FEASIBILITY_TOL`` of the mechanism's length, and (for contacts) no
+contact pulling. It is *stable* when the smallest eigenvalue of the scaled (reduced) Hessian
+:math:`D^{-1/2} Z^T K Z D^{-1/2}` exceeds ``-EIGEN_TOL``. Each formulation computes these
+measures its own way (:class:`Verification`); :func:`verdict` turns them into
+``converged``, ``stable``, the message and the events, identically for all.
+
+Examples
+--------
+>>> import numpy as np
+>>> from sc_casadi.solve.verify import Verification, verdict
+>>> v = verdict(Verification(1e-12, 1e-12, True, False, np.ones(2), None), None, np.zeros(2))
+>>> v.converged, v.stable, v.message
+(True, True, '')
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite",
+           "coordinate_stiffness", "GRADIENT_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
+
+# Verification thresholds, per coordinate: the gradient divided by the coordinate's own
+# elastic stiffness (rad), and eigenvalues of K relative to the elastic diagonal.
+GRADIENT_TOL = 1e-7
+# Largest constraint violation of a converged constrained answer (fraction of the
+# mechanism's length for positions, rad for angles).
+FEASIBILITY_TOL = 1e-8
+EIGEN_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The post-solve checks of one configuration.
+
+    ``eigenvalues`` are those of the tangent stiffness where they were computed (empty when
+    definiteness was decided by a Cholesky factorisation instead); ``mode`` is the most
+    unstable direction when one is known; ``margin`` the smallest eigenvalue of
+    ``D^-1/2 K D^-1/2`` (each coordinate's elastic stiffness ``d_i``) where computed.
+    """
+
+    gradient_norm: float
+    relative: float
+    stable: bool
+    neutral: bool
+    eigenvalues: np.ndarray
+    mode: np.ndarray | None
+    margin: float = math.nan  # smallest eigenvalue of D^-1/2 K D^-1/2, where computed
+    violation: float = 0.0  # largest constraint violation (fraction of length, or rad)
+    note: str = ""  # what else the constrained checks found wrong
+    warning: str = ""  # a doubt that does not void the answer (becomes an event)
+
+
+UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+
+
+def definite(a, margin):
+    """Is the symmetric ``a - margin I`` positive definite (a Cholesky factorisation)?"""
+    try:
+        np.linalg.cholesky(a - margin * np.eye(a.shape[0]))
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def coordinate_stiffness(diag, scale):
+    """Each coordinate's elastic stiffness; a free one (a pin without spring) counts as the
+    chain's stiffness scale, so its checks stay meaningful."""
+    return ca.if_else(diag > 1e-12 * scale, diag, scale)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What the checks of one answer conclude: ``converged`` (an equilibrium, within the
+    tolerances), ``stable`` (and a local minimum), the ``message`` (empty when all is well)
+    and notes to add to the path's ``events``."""
+
+    converged: bool
+    stable: bool
+    message: str
+    events: tuple = field(default=())
+
+
+def verdict(check, failed, q):
+    """The verdict on configuration ``q`` from its checks ``check`` (a :class:`Verification`)
+    and ``failed``, the reason the solver path gave up (None if it did not)."""
+    rel = check.relative
+    converged = failed is None and rel <= GRADIENT_TOL and bool(np.all(np.isfinite(q)))
+    message = failed or ""
+    if not math.isfinite(rel):
+        converged = False
+        message = ("the potential or its derivatives are not finite at the answer: the loads "
+                   "or dimensions overflow floating point (scale the problem, e.g. to "
+                   "nondimensional units)" + (f"; {failed}" if failed else ""))
+    elif failed is None and not converged:
+        message = (f"the gradient, {rel:.3g} rad at the coordinates' own stiffness, exceeds "
+                   f"{GRADIENT_TOL:g}: not an equilibrium")
+    elif failed is None and check.violation > FEASIBILITY_TOL:
+        converged = False
+        message = (f"the constraints are violated by {check.violation:.3g} (fraction of the "
+                   f"mechanism's length, or rad), above {FEASIBILITY_TOL:g}: the closures "
+                   "cannot all be met (an over-constrained or unassemblable loop?) or a "
+                   "contact is penetrated")
+    elif failed is None and check.note:
+        converged = False
+        message = check.note
+    stable = bool(converged and check.stable)
+    if converged and not stable:
+        message = "the equilibrium is unstable (a saddle): the Hessian has a negative eigenvalue"
+    events = []
+    if converged and check.warning:
+        events.append(check.warning)
+    if converged and stable and check.neutral:
+        events.append("neutrally stable: the Hessian is singular (a free mechanism or a "
+                      "critical point)")
+    return Verdict(bool(converged), stable, message, tuple(events))

@@ -1,0 +1,2 @@
+"""The paper's figures and validation studies (``sc-casadi paper``), outside the core
+import path."""
