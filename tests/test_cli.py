@@ -190,7 +190,7 @@ def test_malformed(name, capsys, tmp_path):
 # -- validate, version, help --------------------------------------------------------------------
 
 def test_validate_does_not_solve(monkeypatch, capsys):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.run as scenario
     import sc_casadi.solve.nested as equilibrium
 
     def forbidden(*args, **kwargs):
@@ -274,13 +274,13 @@ def test_failed_analysis_exits_1(tmp_path, capsys):
 
 
 def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.run as scenario
 
     def boom(self, a):
         raise RuntimeError("kaput\nsecond line")
 
     monkeypatch.delenv("SC_CASADI_DEBUG", raising=False)
-    monkeypatch.setattr(scenario._Runner, "run_buckling", boom)
+    monkeypatch.setattr(scenario.Runner, "run_buckling", boom)
     path = write(tmp_path, SMALL)
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 3
     err = capsys.readouterr().err
@@ -291,7 +291,7 @@ def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
 
 
 def test_unexpected_exception_at_top_level_exits_3(tmp_path, capsys, monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario as scenario
 
     def boom(*args, **kwargs):
         raise KeyError("unexpected")
@@ -322,7 +322,7 @@ def test_quiet(tmp_path, capsys):
 
 
 def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
-    from sc_casadi.scenario.core import parse_scenario, run_scenario
+    from sc_casadi.scenario import parse_scenario, run_scenario
 
     sc = parse_scenario(SMALL.replace("num: 4", "num: 3"))
     run_scenario(sc, progress=True)

@@ -11,7 +11,7 @@ import pytest
 
 from sc_casadi import Flexure, Force, ModelError, Moment, Tendon
 from sc_casadi.errors import ScenarioError
-from sc_casadi.scenario.core import (
+from sc_casadi.scenario import (
     format_path,
     jsonable,
     load_scenario,
@@ -242,7 +242,7 @@ def test_unknown_keys_everywhere_are_errors():
 
 
 def test_core_constructor_errors_become_scenario_errors(monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.build as scenario
 
     def broken(name, length, angle_deg=0.0, mass=0.0, com=None):
         raise ModelError(f"link {name!r}: the core refuses this")
@@ -371,12 +371,12 @@ analyses: [{equilibrium: {load_steps: 1}}, {equilibrium: {load_factor: 0.0}}]
 
 
 def test_internal_error_does_not_lose_other_analyses(monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.run as scenario
 
     def boom(self, a):
         raise RuntimeError("kaput")
 
-    monkeypatch.setattr(scenario._Runner, "run_sweep", boom)
+    monkeypatch.setattr(scenario.Runner, "run_sweep", boom)
     sc = parse_scenario(CANTILEVER + "analyses:\n  - sweep: {load_factor: {from: 0, to: 1}}\n"
                         "  - equilibrium: {}\n")
     run = run_scenario(sc)
@@ -404,16 +404,16 @@ def test_results_json_is_deterministic_and_repr_floats():
 
 
 def test_null_reasons_in_entries(monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.run as scenario
 
-    original = scenario._Runner.run_equilibrium
+    original = scenario.Runner.run_equilibrium
 
     def with_nan(self, a):
         res, entry = original(self, a)
         entry["energy"] = float("nan")
         return res, entry
 
-    monkeypatch.setattr(scenario._Runner, "run_equilibrium", with_nan)
+    monkeypatch.setattr(scenario.Runner, "run_equilibrium", with_nan)
     res = run_scenario(parse_scenario(CANTILEVER)).results
     entry = res["analyses"][0]
     assert entry["energy"] is None
@@ -422,7 +422,7 @@ def test_null_reasons_in_entries(monkeypatch):
 
 
 def test_solver_settings_reach_the_solver(monkeypatch):
-    import sc_casadi.scenario.core as scenario
+    import sc_casadi.scenario.run as scenario
 
     seen = []
     original = scenario.solve_equilibrium
@@ -476,7 +476,7 @@ variants:
 
 
 def test_parse_path_is_the_inverse_of_format_path():
-    from sc_casadi.scenario.core import parse_path
+    from sc_casadi.scenario import parse_path
 
     for path in [("model", "chain", 2, "flexure", "n"), ("loads", 0, "force", "value", 1),
                  ("analyses", 0, "equilibrium", "initial", "beam-1"), ("name",)]:

@@ -17,7 +17,7 @@ from sc_casadi import Chain, Force, Moment, Pose, solve_equilibrium
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
-from sc_casadi.scenario.core import load_scenario
+from sc_casadi.scenario import load_scenario
 from sc_casadi.scenario.schema import RESULTS_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]

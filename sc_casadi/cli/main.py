@@ -129,7 +129,7 @@ def _print_scenario_error(exc):
 
 
 def _cmd_validate(args):
-    from ..scenario.core import load_scenario
+    from ..scenario import load_scenario
 
     try:
         sc = load_scenario(args.scenario)
@@ -167,7 +167,7 @@ def _prepare_out(out):
 
 
 def _cmd_run(args):
-    from ..scenario.core import load_scenario, run_scenario, write_results
+    from ..scenario import load_scenario, run_scenario, write_results
 
     try:
         sc = load_scenario(args.scenario)

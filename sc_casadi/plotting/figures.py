@@ -13,7 +13,7 @@ frame (the previous frame in chain order), so what is drawn is the model, not a 
 
 Examples
 --------
->>> from sc_casadi.scenario.core import parse_scenario, run_scenario
+>>> from sc_casadi.scenario import parse_scenario, run_scenario
 >>> from sc_casadi.plotting.figures import mechanism_figure
 >>> sc = parse_scenario("name: b\\nmodel: {chain: [{flexure: {length: 1.0, EI: 1.0}}]}")
 >>> fig = mechanism_figure(sc, sc.chain.rest(), title="at rest")

@@ -1,0 +1,414 @@
+"""Gate 4: cross references and construction: a validated file becomes the model objects.
+
+Cross references (points on existing frames, loads on existing points and frames, joint names
+of ``initial``) are checked by the model constructors; their
+:class:`~sc_casadi.errors.ModelError` and :class:`~sc_casadi.errors.LoadError` become scenario
+errors at the key path and line.
+"""
+
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ScCasadiError, ScenarioError
+from ..model.assembly import Chain, Point
+from ..model.constraints import Circle, Closure, Contact, HalfPlane
+from ..model.flexure import Flexure
+from ..model.links import Link, Pin
+from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
+from ..model.mechanism import Mechanism, Spring
+from ..model.se2 import Pose
+from .messages import did_you_mean
+from .yamlio import format_path, raise_all
+
+__all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario"]
+
+
+# -- gate 4: cross references and construction ----------------------------------------------
+
+def _items(seq):
+    """``(index, kind, options)`` of a list of single-key items."""
+    for i, item in enumerate(seq):
+        (kind, options), = item.items()
+        yield i, kind, ({} if options is None else options)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """One analysis of a scenario, with its options completed by the defaults."""
+
+    index: int
+    kind: str
+    options: dict
+    path: str
+    line: int | None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: the file's data, the built chain and loads, the analyses.
+
+    ``chain``, ``loads`` and ``analyses`` are those of the file as written; with a
+    ``variants`` key, ``variants`` holds one :class:`Variant` per item, each with its own
+    built scenario (and :func:`run_scenario` runs those instead).
+    """
+
+    file: str
+    name: str
+    description: str
+    units: dict
+    data: dict = field(repr=False)
+    chain: Chain = field(repr=False)
+    loads: tuple = field(repr=False)
+    analyses: tuple = ()
+    lines: dict = field(default_factory=dict, repr=False)
+    variants: tuple = ()
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One item of ``variants``: the scenario with the overrides of ``set`` applied.
+
+    Attributes
+    ----------
+    set : dict
+        The overrides as written, key path text -> value, in file order.
+    scenario : Scenario
+        The variant's own validated scenario (its chain, loads and analyses).
+    """
+
+    index: int
+    name: str
+    description: str
+    set: dict
+    scenario: Scenario = field(repr=False)
+    line: int | None = None
+
+
+
+def _element_desc(e):
+    if isinstance(e, Flexure):
+        detail = {"smooth_curvature": f"n={e.n}", "discrete": f"segments={e.segments}",
+                  "prbm": "1 coordinate"}[e.model]
+        return f"flexure {e.name!r} ({e.model}, {detail})"
+    return f"{e.kind} {e.name!r}"
+
+
+def _wrap(doc, path, make):
+    """Call a core constructor; its errors become scenario errors at ``path``."""
+    try:
+        return make()
+    except ScenarioError:
+        raise
+    except (ScCasadiError, ValueError, TypeError) as exc:
+        raise doc.error(path, str(exc)) from None
+
+
+def build_scenario(data, doc):
+    model = data["model"]
+    errors = []
+
+    # Elements and names: the main chain, then the branches (a tree).
+    names = {}  # frame name -> key path of where it is defined
+    chains = [("main", None, ("model", "chain"), model["chain"], None)]
+    for b, spec in enumerate(model.get("branches") or []):
+        path = ("model", "branches", b)
+        bname = spec["name"]
+        if bname in ("base", "main") or bname in names:
+            errors.append(doc.error(path + ("name",), f"the name {bname!r} is already used "
+                                    f"{'(reserved)' if bname in ('base', 'main') else ''}; "
+                                    "branch and element names must be unique"))
+            continue
+        names[bname] = path
+        mount = spec.get("mount", "base")
+        chains.append((bname, mount, path + ("chain",), spec["chain"], spec.get("base", {})))
+    built_chains = []
+    for cname, mount, cpath, items, cbase in chains:
+        elements = []
+        for i, kind, opts in _items(items):
+            path = cpath + (i, kind)
+            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+            npath = path + ("name",) if "name" in opts else path
+            if name in ("base", "main"):
+                errors.append(doc.error(npath, f"the name {name!r} is reserved for the base "
+                                               "frame; choose another name"))
+                continue
+            if name in names:
+                errors.append(doc.error(npath, f"the name {name!r} is already used by "
+                                               f"{format_path(names[name])}; element names "
+                                               f"must be unique (they name frames)"))
+                continue
+            names[name] = cpath + (i,)
+            elements.append((i, kind, name, opts, path))
+        built_chains.append((cname, mount, cpath, elements, cbase))
+    raise_all(errors)
+
+    built, per_chain = [], []
+    for cname, mount, cpath, elements, cbase in built_chains:
+        mine = [_wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o))
+                for _, kind, name, opts, path in elements]
+        built += mine
+        per_chain.append((cname, mount, cpath, mine, cbase))
+    frames = ["base"]  # then each chain's: a branch's base frame takes the branch's name
+    for k, (cname, _, _, mine, _) in enumerate(per_chain):
+        frames += ([cname] if k else []) + [e.name for e in mine]
+    for _, mount, cpath, _, _ in per_chain[1:]:
+        if mount not in frames:
+            errors.append(doc.error(cpath[:-1] + ("mount",), _unknown("frame", mount, frames)))
+    raise_all(errors)
+    joints = {e.name: e for e in built if e.nq > 0}
+    by_name = {e.name: e for e in built}
+
+    # Points.
+    points = {}
+    for pname, spec in (model.get("points") or {}).items():
+        path = ("model", "points", pname)
+        if spec["frame"] not in frames:
+            errors.append(doc.error(path + ("frame",), _unknown("frame", spec["frame"], frames)))
+            continue
+        at = spec.get("at", [0.0, 0.0])
+        points[pname] = _wrap(doc, path, lambda s=spec, a=at: Point(s["frame"], tuple(a)))
+    raise_all(errors)
+    point_names = list(points)
+
+    base = model.get("base", {})
+    base_pose = Pose.from_deg(base.get("x", 0.0), base.get("y", 0.0), base.get("angle_deg", 0.0))
+    if not any(model.get(k) for k in MECHANISM_KEYS):
+        chain = _wrap(doc, ("model",), lambda: Chain(
+            [e for e in built], points=points, base=base_pose))
+    else:
+        chain = _mechanism(model, per_chain, points, frames, base_pose, doc, errors)
+    # Loads.
+    loads = []
+    for i, kind, opts in _items(data.get("loads") or []):
+        path = ("loads", i, kind)
+        if kind == "force":
+            if opts["at"] not in points:
+                errors.append(doc.error(path + ("at",), _unknown("point", opts["at"],
+                                                                 point_names)))
+                continue
+            loads.append(_wrap(doc, path, lambda o=opts: Force(o["at"], tuple(o["value"]))))
+        elif kind == "gravity":
+            gravity = _wrap(doc, path, lambda o=opts: Gravity(tuple(o["g"])))
+            _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
+            loads.append(gravity)
+        elif kind == "moment":
+            if opts["frame"] not in frames:
+                errors.append(doc.error(path + ("frame",), _unknown("frame", opts["frame"],
+                                                                    frames)))
+                continue
+            loads.append(_wrap(doc, path, lambda o=opts: Moment(o["frame"], o["value"])))
+        else:
+            route = opts["route"]
+            bad = False
+            for j, pt in enumerate(route):
+                if pt not in points:
+                    errors.append(doc.error(path + ("route", j),
+                                            _unknown("point", pt, point_names)))
+                    bad = True
+                elif j and route[j - 1] == pt:
+                    errors.append(doc.error(path + ("route", j),
+                                            f"the route passes {pt!r} twice in a row; "
+                                            f"remove one"))
+                    bad = True
+            if not bad:
+                loads.append(_wrap(doc, path, lambda o=opts: Tendon(o["tension"],
+                                                                    tuple(o["route"]))))
+    raise_all(errors)
+    _wrap(doc, ("loads",), lambda: check_loads(loads, chain))
+
+    # Analyses.
+    analyses = []
+    specs = data.get("analyses", [{"equilibrium": {}}])
+    for i, kind, opts in _items(specs):
+        path = ("analyses", i, kind)
+        full = dict(opts)
+        if "initial" in opts:
+            full["initial"] = _initial(opts["initial"], joints, by_name, path + ("initial",),
+                                       doc, errors)
+        if "perturbation" in opts:
+            if "initial" in opts:
+                errors.append(doc.error(path + ("perturbation",),
+                                        "give initial or perturbation, not both: both choose "
+                                        "where the solver starts"))
+            pert = opts["perturbation"] or {}
+            full["perturbation"] = {"mode": int(pert.get("mode", 1)),
+                                    "amplitude": float(pert.get("amplitude", 0.2))}
+        if kind in ("equilibrium", "stiffness"):
+            full.setdefault("initial", None)
+            full.setdefault("load_steps", None)
+            full["load_factor"] = float(opts.get("load_factor", 1.0))
+        if kind == "stiffness":
+            at = opts.get("at")
+            if at is not None and at not in points and at not in frames:
+                errors.append(doc.error(path + ("at",), _unknown("point or frame", at,
+                                                                 point_names + frames)))
+            full["at"] = at
+        elif kind == "buckling":
+            full.setdefault("max_factor", None)
+            full.setdefault("count", None)
+            if "path" in opts:
+                full["path"] = {"max_factor": float(opts["path"]["max_factor"]),
+                                "num": int(opts["path"].get("num", 50))}
+            else:
+                full["path"] = None
+        elif kind == "sweep":
+            lf = opts["load_factor"]
+            full["load_factors"] = np.linspace(float(lf["from"]), float(lf["to"]),
+                                               int(lf.get("num", 50))).tolist()
+            full.setdefault("initial", None)
+            point = opts.get("point")
+            if point is None:
+                point = _default_point(data.get("loads") or [], point_names, frames)
+            elif point not in points and point not in frames:
+                errors.append(doc.error(path + ("point",), _unknown("point or frame", point,
+                                                                    point_names + frames)))
+            full["point"] = point
+        analyses.append(Analysis(i, kind, full, format_path(path), doc.line(path)))
+    raise_all(errors)
+
+    units = {"length": "m", "force": "N"}
+    units.update(data.get("units", {}))
+    return Scenario(
+        file=doc.file,
+        name=data["name"],
+        description=data.get("description", ""),
+        units=units,
+        data=data,
+        chain=chain,
+        loads=tuple(loads),
+        analyses=tuple(analyses),
+        lines=dict(doc.lines),
+    )
+
+
+MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
+
+
+def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
+    """The model as a :class:`Mechanism`: the main chain, branches, springs, constraints
+    (``frames``: the frame names a scenario may refer to)."""
+    chains, mounts = {}, {}
+    for cname, mount, cpath, elements, cbase in per_chain:
+        pose = Pose() if cbase is None else Pose.from_deg(
+            cbase.get("x", 0.0), cbase.get("y", 0.0), cbase.get("angle_deg", 0.0))
+        chains[cname] = _wrap(doc, cpath, lambda e=elements, p=pose: Chain(e, base=p))
+        mounts[cname] = mount or "base"
+    names = set(points)
+
+    def check_points(path, pnames):
+        ok = True
+        for j, pname in enumerate(pnames):
+            if pname not in names:
+                where = path + (j,) if len(pnames) > 1 else path
+                errors.append(doc.error(where, _unknown("point", pname, sorted(names))))
+                ok = False
+        return ok
+
+    springs, constraints, used = {}, {}, set()
+
+    def claim(path, name):
+        if name in used:
+            errors.append(doc.error(path, f"the name {name!r} is used by another spring, "
+                                          "closure or contact; give each its own name"))
+            return False
+        used.add(name)
+        return True
+
+    # Springs and closures both join two points: [a, b] under 'between'.
+    pairs = (
+        ("springs", "spring", springs,
+         lambda a, b, s: Spring(a, b, float(s["stiffness"]), s.get("rest_length"))),
+        ("closures", "closure", constraints,
+         lambda a, b, s: Closure(a, b, s.get("kind", "pin"), float(s.get("angle_deg", 0.0)))),
+    )
+    for key, prefix, into, make in pairs:
+        for i, spec in enumerate(model.get(key) or []):
+            path = ("model", key, i)
+            name = spec.get("name", f"{prefix}_{i}")
+            if check_points(path + ("between",), spec["between"]) and claim(path, name):
+                into[name] = _wrap(doc, path, lambda s=spec, m=make: m(*s["between"], s))
+    for i, spec in enumerate(model.get("contacts") or []):
+        path = ("model", "contacts", i)
+        name = spec.get("name", f"contact_{i}")
+        if not (check_points(path + ("point",), [spec["point"]]) and claim(path, name)):
+            continue
+        shape = "circle" if "circle" in spec else "half_plane"
+        surf = spec[shape]
+        frame = surf.get("frame", "base")
+        if frame not in frames:
+            errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
+            continue
+        if shape == "circle":
+            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: Circle(
+                tuple(s["center"]), float(s["radius"]), f))
+        else:
+            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: HalfPlane(
+                tuple(s["through"]), tuple(s["normal"]), f))
+        constraints[name] = Contact(spec["point"], surface)
+    raise_all(errors)
+    return _wrap(doc, ("model",), lambda: Mechanism(
+        chains, mounts={c: m for c, m in mounts.items() if c != "main"}, points=points,
+        springs=springs, constraints=constraints, base=base_pose))
+
+
+def _element(kind, name, o):
+    if kind == "flexure":
+        kw = {}
+        for key in ("n", "segments", "quadrature_nodes"):
+            if key in o:
+                kw[key] = int(o[key])
+        if "model" in o:
+            kw["model"] = o["model"]
+        if "mass_per_length" in o:
+            kw["mass_per_length"] = float(o["mass_per_length"])
+        if "EI" in o:
+            return Flexure(name, float(o["length"]), float(o["EI"]), **kw)
+        return Flexure.from_section(name, float(o["length"]), float(o["E"]), float(o["width"]),
+                                    float(o["thickness"]), **kw)
+    if kind == "link":
+        com = tuple(float(v) for v in o["com"]) if "com" in o else None
+        return Link(name, float(o["length"]), float(o.get("angle_deg", 0.0)),
+                    float(o.get("mass", 0.0)), com)
+    return Pin(name, float(o.get("stiffness", 0.0)), float(o.get("rest_angle_deg", 0.0)))
+
+
+def _unknown(what, name, choices):
+    guess = did_you_mean(str(name), choices)
+    hint = f"did you mean {guess!r}? " if guess else ""
+    listing = ", ".join(choices) if choices else "(none defined)"
+    plural = "points and frames" if what == "point or frame" else what + "s"
+    return f"no {what} named {name!r}; {hint}the {plural} are: {listing}"
+
+
+def _initial(spec, joints, by_name, path, doc, errors):
+    out = {}
+    for jname, values in spec.items():
+        jpath = path + (jname,)
+        if jname not in joints:
+            if jname in by_name:
+                errors.append(doc.error(jpath, f"{jname!r} is a {by_name[jname].kind}, which "
+                                               f"has no coordinates; joints are: "
+                                               f"{', '.join(joints) or '(none)'}"))
+            else:
+                errors.append(doc.error(jpath, _unknown("joint", jname, list(joints))))
+            continue
+        values = [float(values)] if isinstance(values, numbers.Real) else \
+            [float(v) for v in values]
+        size = joints[jname].nq
+        if len(values) != size:
+            errors.append(doc.error(jpath, f"has {len(values)} value"
+                                           f"{'s' if len(values) != 1 else ''}; "
+                                           f"{_element_desc(joints[jname])} has {size} "
+                                           f"coordinate{'s' if size != 1 else ''}"))
+            continue
+        out[jname] = values
+    return out
+
+
+def _default_point(loads, point_names, frames):
+    for item in loads:
+        if "force" in item:
+            return item["force"]["at"]
+    return point_names[-1] if point_names else frames[-1]

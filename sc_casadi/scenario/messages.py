@@ -1,0 +1,198 @@
+"""Gate 3: the JSON Schema, and its errors as messages that name the key path, the line and
+the fix."""
+
+import difflib
+import numbers
+from collections.abc import Mapping
+
+import jsonschema
+
+from .schema import SCENARIO_SCHEMA
+from .yamlio import raise_all
+
+__all__ = ["describe", "did_you_mean", "validate_schema"]
+
+
+# -- gate 3: the schema ----------------------------------------------------------------------
+
+_VALIDATOR = jsonschema.Draft202012Validator(SCENARIO_SCHEMA)
+
+_TYPE_WORDS = {
+    "number": "a number",
+    "integer": "a whole number",
+    "string": "text",
+    "object": "a mapping (key: value)",
+    "array": "a list",
+    "boolean": "true or false",
+    "null": "nothing (null)",
+}
+
+
+def describe(value):
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"the text {value!r}"
+    if isinstance(value, numbers.Integral):
+        return f"the whole number {value}"
+    if isinstance(value, numbers.Real):
+        return f"the number {value!r}"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, Mapping):
+        return "a mapping"
+    return repr(value)
+
+
+def _first_sentence(text):
+    return text.split(". ")[0].rstrip(".") if text else ""
+
+
+def did_you_mean(key, allowed):
+    lower = {a.lower(): a for a in allowed}
+    if key.lower() in lower:
+        return lower[key.lower()]
+    starts = [a for a in allowed if key and a.lower().startswith(key.lower())]
+    if len(starts) == 1:
+        return starts[0]
+    close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
+def _schema_error(err, doc):
+    """A :class:`ScenarioError` (and a sort priority) for one jsonschema error."""
+    path = tuple(err.absolute_path)
+    inst, schema, kind = err.instance, err.schema, err.validator
+    desc = _first_sentence(schema.get("description", ""))
+    what = f" ({desc})" if desc else ""
+    if kind == "additionalProperties" and isinstance(inst, Mapping):
+        allowed = list(schema.get("properties", {}))
+        extras = [k for k in inst if k not in allowed]
+        extras.sort(key=lambda k: doc.line(path + (k,)) or 0)
+        key = extras[0]
+        item = schema.get("x-item-kind")
+        guess = did_you_mean(str(key), allowed)
+        hint = f"; did you mean {guess!r}?" if guess else ""
+        if item:
+            article = "an" if item[0] in "aeiou" else "a"
+            msg = (f"unknown {item} kind {key!r}{hint}; {article} {item} item is one of "
+                   f"{', '.join(allowed)}")
+        else:
+            msg = f"unknown key {key!r}{hint}; allowed keys here: {', '.join(allowed)}"
+        return doc.error(path + (key,), msg), 0
+    if kind == "type":
+        expected = err.validator_value
+        expected = expected if isinstance(expected, list) else [expected]
+        words = " or ".join(_TYPE_WORDS.get(t, t) for t in expected)
+        hint = ""
+        if isinstance(inst, str) and ("number" in expected or "integer" in expected):
+            hint = "; remove the quotes" if _looks_numeric(inst) else ""
+        elif isinstance(inst, bool) and "string" in expected:
+            hint = "; YAML reads yes/no/on/off/true/false as booleans, quote it"
+        elif "integer" in expected and isinstance(inst, float):
+            hint = "; write it without a fractional part"
+        return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"), 1
+    if kind == "required":
+        missing = [k for k in err.validator_value if not (isinstance(inst, Mapping) and k in inst)]
+        key = missing[0]
+        sub = schema.get("properties", {}).get(key, {})
+        sdesc = _first_sentence(sub.get("description", ""))
+        return doc.error(path, f"missing required key {key!r}"
+                               + (f": {sdesc}" if sdesc else "")), 3
+    if kind in ("exclusiveMinimum", "minimum", "maximum", "exclusiveMaximum"):
+        lo, hi = schema.get("minimum"), schema.get("maximum")
+        if "exclusiveMinimum" in schema:
+            rule = f"must be greater than {schema['exclusiveMinimum']}"
+        elif lo is not None and hi is not None:
+            rule = f"must be from {lo} to {hi}"
+        elif lo is not None:
+            rule = f"must be at least {lo}"
+        else:
+            rule = f"must be at most {hi}"
+        return doc.error(path, f"{rule}{what}, got {inst!r}"), 2
+    if kind in ("minItems", "maxItems"):
+        lo, hi = schema.get("minItems"), schema.get("maxItems")
+        if lo == hi:
+            rule = f"needs exactly {lo} items"
+        elif kind == "minItems":
+            rule = f"needs at least {lo} item{'s' if lo != 1 else ''}"
+        else:
+            rule = f"takes at most {hi} items"
+        return doc.error(path, f"{rule}{what}, got {len(inst)}"), 2
+    if kind in ("minProperties", "maxProperties") and schema.get("x-item-kind"):
+        item = schema["x-item-kind"]
+        kinds = ", ".join(schema.get("properties", {}))
+        if kind == "minProperties":
+            first = next(iter(schema["properties"]))
+            msg = f"empty {item} item; write one of {kinds}, e.g. {{{first}: {{...}}}}"
+        else:
+            msg = (f"one {item} per list item, got {len(inst)} keys "
+                   f"({', '.join(map(str, inst))}); start a new item with '-' for each")
+        return doc.error(path, msg), 2
+    if kind == "enum":
+        allowed = [str(v) for v in err.validator_value]
+        guess = did_you_mean(str(inst), allowed) if isinstance(inst, str) else None
+        hint = f"; did you mean {guess!r}?" if guess else ""
+        return doc.error(path, f"must be one of {', '.join(allowed)}, got {inst!r}{hint}"), 2
+    if kind == "pattern" or (kind == "not" and _is_scenario_name(path)):
+        if "propertyNames" in err.relative_schema_path:
+            path = path + (inst,)
+        if path == ("name",):
+            msg = (f"the scenario name {inst!r} is not allowed: it names the output folder "
+                   f"results/<name>/, so use only letters, digits, '.', '_' and '-' (at most "
+                   f"100, not starting with '.' or '-', no '..' and no '/')")
+        elif _is_scenario_name(path):
+            msg = (f"the variant name {inst!r} is not allowed: it names plot files, so use "
+                   f"only letters, digits, '.', '_' and '-' (at most 100, not starting with "
+                   f"'.' or '-', no '..' and no '/')")
+        elif _is_set_key(path):
+            msg = (f"{inst!r} is not a key path: write it as the error messages do, names "
+                   f"joined by '.' and list positions in brackets, e.g. "
+                   f"model.chain[2].flexure.n or analyses[0].equilibrium.initial.beam")
+        else:
+            msg = (f"the name {inst!r} is not allowed: use ASCII letters, digits, '_' and '-' only "
+                   f"(at most 64, not starting with '-')")
+        return doc.error(path, msg), 2
+    if kind == "maxLength" and "propertyNames" in err.relative_schema_path:
+        return doc.error(path + (inst,), "the key path is too long (at most "
+                                         f"{schema['maxLength']} characters)"), 2
+    if kind == "maxLength":
+        return doc.error(path, f"is too long (at most {schema['maxLength']} characters)"), 2
+    if kind in ("oneOf", "anyOf", "not") and schema.get("x-oneOf-message"):
+        return doc.error(path, schema["x-oneOf-message"]), 3
+    return doc.error(path, f"{err.message}{what}"), 4
+
+
+def _is_scenario_name(path):
+    """The scenario's or a variant's name (both name files and folders)."""
+    return path == ("name",) or (len(path) == 3 and path[0] == "variants" and path[2] == "name")
+
+
+def _is_set_key(path):
+    return len(path) == 4 and path[0] == "variants" and path[2] == "set"
+
+
+def _looks_numeric(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def validate_schema(data, doc):
+    found = []
+    for err in _VALIDATOR.iter_errors(data):
+        found.append(_schema_error(err, doc))
+    if not found:
+        return
+    # One message per key path: the most specific kind of problem first.
+    best = {}
+    for e, prio in found:
+        if e.path not in best or prio < best[e.path][1]:
+            best[e.path] = (e, prio)
+    for e, prio in best.values():
+        e.priority = prio
+    raise_all([e for e, _ in best.values()])

@@ -1,0 +1,246 @@
+"""Running a scenario: every analysis in order, for every variant, into the results dict."""
+
+import contextlib
+import json
+import math
+import os
+from dataclasses import dataclass
+
+from ..analysis.buckling import buckled_guess, buckling_loads, buckling_path
+from ..analysis.equilibrium import solve_equilibrium, sweep_equilibrium
+from ..analysis.stiffness import tangent_stiffness
+from ..errors import ScCasadiError
+from ..version import __version__
+from .results import jsonable
+
+__all__ = ["RunResult", "Runner", "run_scenario"]
+
+
+# -- running ----------------------------------------------------------------------------------
+
+@dataclass
+class RunResult:
+    """What :func:`run_scenario` returns.
+
+    Attributes
+    ----------
+    results : dict
+        The ``results.json`` content (JSON-ready, no NaN).
+    raw : list
+        The result objects of the analyses (``EquilibriumResult``, ...), or ``None`` for an
+        analysis that raised; with variants, one such list per variant.
+    internal_errors : list of str
+        Unexpected exceptions (bugs), one line each; their analyses count as failed.
+    """
+
+    results: dict
+    raw: list
+    internal_errors: list
+
+    @property
+    def converged(self):
+        return self.results["converged"]
+
+
+class Runner:
+    def __init__(self, scenario, progress):
+        self.scenario = scenario
+        self.chain, self.loads = scenario.chain, scenario.loads
+        self.progress = progress
+        self._equilibria = {}
+        # Only the settings the scenario gives are passed on (the core's defaults otherwise).
+        solver = scenario.data.get("solver") or {}
+        self.solver_kw = {}
+        if "max_iter" in solver:
+            self.solver_kw["options"] = {"max_iter": int(solver["max_iter"])}
+        if "formulation" in solver:
+            self.solver_kw["formulation"] = solver["formulation"]
+
+    def equilibrium(self, opts):
+        initial = opts.get("initial")
+        pert = opts.get("perturbation")
+        key = (json.dumps(initial, sort_keys=True), json.dumps(pert, sort_keys=True),
+               opts.get("load_steps"), opts.get("load_factor", 1.0))
+        if key not in self._equilibria:
+            if pert:
+                # A ModelError (no such mode) fails this analysis with its message.
+                initial = buckled_guess(self.chain, self.loads, **pert)
+            self._equilibria[key] = solve_equilibrium(
+                self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
+                load_factor=opts.get("load_factor", 1.0), **self.solver_kw)
+        return self._equilibria[key]
+
+    def run_equilibrium(self, a):
+        res = self.equilibrium(a.options)
+        return res, res.as_dict()
+
+    def run_stiffness(self, a):
+        eq = self.equilibrium(a.options)
+        summary = {"converged": eq.converged, "stable": eq.stable, "energy": eq.energy,
+                   "load_factor": eq.load_factor, "message": eq.message,
+                   "q": {k: v.tolist() for k, v in eq.q.items()}}
+        st = tangent_stiffness(eq, a.options["at"])
+        entry = dict(st.as_dict())
+        entry["type"] = "stiffness"
+        entry["equilibrium"] = summary
+        if not eq.converged:
+            entry["converged"] = False
+            entry["message"] = "; ".join(m for m in (
+                f"the equilibrium did not converge: {eq.message or 'no reason given'}",
+                entry.get("message")) if m)
+        return st, entry
+
+    def run_buckling(self, a):
+        o = a.options
+        res = buckling_loads(self.chain, self.loads, max_factor=o["max_factor"],
+                             count=o["count"])
+        entry = dict(res.as_dict())
+        entry["type"] = "buckling"
+        raw = {"buckling": res}
+        if o["path"] is not None:
+            path = buckling_path(self.chain, self.loads, max_factor=o["path"]["max_factor"],
+                                 num=o["path"]["num"])
+            pd = dict(path.as_dict())
+            entry["path"] = pd
+            raw["path"] = path
+            if not pd.get("converged", True):
+                entry["converged"] = False
+                msg = pd.get("message") or "the load path did not converge"
+                entry["message"] = "; ".join(m for m in (entry.get("message"), f"path: {msg}")
+                                             if m)
+        return raw, entry
+
+    def run_sweep(self, a):
+        o = a.options
+        factors = o["load_factors"]
+        with _progress_bar(self.progress, len(factors)) as progress:
+            sw = sweep_equilibrium(self.chain, self.loads, factors, initial=o["initial"],
+                                   progress=progress, **self.solver_kw)
+        entry = dict(sw.as_dict())
+        entry["curve"] = _curve(self.chain, sw, o["point"])
+        if not sw.converged:
+            bad = next(c for c in sw.cases if not c.converged)
+            entry["message"] = (f"load factor {bad.load_factor:.6g}: "
+                                f"{bad.message or 'did not converge'}")
+        else:
+            entry.setdefault("message", "")
+        return sw, entry
+
+
+@contextlib.contextmanager
+def _progress_bar(enabled, total):
+    """A tqdm bar on stderr for the cases of a sweep; yields the ``progress`` callback."""
+    if not enabled:
+        yield None
+        return
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc="sweep", unit="case", leave=False, dynamic_ncols=True)
+    try:
+        yield lambda i, case: bar.update(1)
+    finally:
+        bar.close()
+
+
+def _curve(chain, sweep, name):
+    rest = _rest_poses(chain)
+    r = rest.get(name)
+    out = {"point": name, "rest": r.as_dict(), "x": [], "y": [], "angle_deg": [],
+           "displacement": []}
+    for case in sweep.cases:
+        pose = case.points.get(name) or case.frames.get(name)
+        out["x"].append(pose.x)
+        out["y"].append(pose.y)
+        out["angle_deg"].append(pose.angle_deg)
+        out["displacement"].append(math.hypot(pose.x - r.x, pose.y - r.y))
+    return out
+
+
+def _rest_poses(chain):
+    """World poses of every frame and point of the unloaded chain (points win on a clash)."""
+    frames, points, _ = chain.model().evaluate(chain.rest(), chain.parameters())
+    return {**frames, **points}
+
+
+def run_scenario(scenario, *, progress=False):
+    """Run every analysis of ``scenario`` in order (for every variant, if it has variants).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    progress : bool
+        Show a tqdm progress bar on stderr during sweeps.
+
+    Returns
+    -------
+    RunResult
+        ``results`` is the ``results.json`` dict: ``sc_casadi_version``, ``scenario``,
+        ``description``, ``units``, ``converged`` (every analysis succeeded), ``failures``
+        and ``analyses`` (in file order, each with ``type``, ``converged`` and ``message``).
+        With variants, ``analyses`` is empty and ``variants`` holds per variant its
+        ``name``, ``description``, ``set``, ``converged``, ``failures`` and ``analyses``;
+        the top-level ``converged`` is that of every variant, and each top-level failure
+        names its ``variant``. ``raw`` then holds one list per variant.
+        An analysis that raises does not stop the others: a :class:`ScCasadiError` makes
+        it a failed entry, any other exception also lands in ``internal_errors``.
+    """
+    results = {
+        "sc_casadi_version": __version__,
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "units": dict(scenario.units),
+    }
+    if not scenario.variants:
+        entries, raw, internal = _run_analyses(scenario, progress)
+        failures = _failures(entries)
+        results.update(converged=not failures, failures=failures, analyses=entries)
+        return RunResult(results, raw, internal)
+    variants, raw, internal, failures = [], [], [], []
+    for v in scenario.variants:
+        entries, vraw, vinternal = _run_analyses(v.scenario, progress,
+                                                 where=f"variant {v.name!r}, ")
+        vfailures = _failures(entries)
+        variants.append({"name": v.name, "description": v.description,
+                         "set": jsonable(v.set), "converged": not vfailures,
+                         "failures": vfailures, "analyses": entries})
+        failures += [{"variant": v.name, **f} for f in vfailures]
+        raw.append(vraw)
+        internal += vinternal
+    results.update(converged=not failures, failures=failures, analyses=[], variants=variants)
+    return RunResult(results, raw, internal)
+
+
+def _run_analyses(scenario, progress, where=""):
+    """The entries, result objects and internal errors of ``scenario``'s analyses."""
+    runner = Runner(scenario, progress)
+    entries, raw, internal = [], [], []
+    for a in scenario.analyses:
+        try:
+            obj, entry = getattr(runner, "run_" + a.kind)(a)
+        except ScCasadiError as exc:
+            obj, entry = None, _failed_entry(a, str(exc))
+        except Exception as exc:  # noqa: BLE001 - a bug must not lose the other analyses
+            text = f"internal error in {where}{a.path}: {type(exc).__name__}: {exc}"
+            internal.append(text)
+            if os.environ.get("SC_CASADI_DEBUG"):
+                raise
+            obj, entry = None, _failed_entry(a, text)
+        entry.setdefault("message", "")
+        entry["converged"] = bool(entry.get("converged", False))
+        reasons = {}
+        entry = jsonable(entry, "", reasons)
+        if reasons:
+            entry["null_reasons"] = dict(sorted({**entry.get("null_reasons", {}),
+                                                 **reasons}.items()))
+        entries.append(entry)
+        raw.append(obj)
+    return entries, raw, internal
+
+
+def _failures(entries):
+    return [{"index": i, "type": e["type"], "message": e["message"] or "did not converge"}
+            for i, e in enumerate(entries) if not e["converged"]]
+
+
+def _failed_entry(a, message):
+    return {"type": a.kind, "converged": False, "message": message}

@@ -1,0 +1,269 @@
+"""Gates 1 and 2 of a scenario file: plain YAML with the line of every key, finite numbers.
+
+YAML: plain data only (``yaml.SafeLoader``; tags such as ``!!python/object`` are refused),
+one document, a mapping at the top, text keys, no duplicate keys. The node tree keeps the line
+of every key, so every key path maps to a line (:class:`Doc`). One extension of PyYAML's
+YAML 1.1: numbers with an exponent and no sign or no dot (``2.0e9``, ``1e-3``) are numbers, as
+in YAML 1.2. Numbers must be finite (``.nan`` and ``.inf`` are refused).
+"""
+
+import math
+import re
+from collections.abc import Mapping
+from pathlib import Path
+
+import yaml
+
+from ..errors import ScenarioError
+from .schema import KEY_PATH_PATTERN
+
+__all__ = ["Doc", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_NODES", "MAX_REPORTED", "check_numbers",
+           "format_path", "parse_path", "parse_yaml", "raise_all", "read_file"]
+
+
+MAX_FILE_BYTES = 5_000_000
+MAX_NODES = 200_000
+MAX_DEPTH = 64
+MAX_REPORTED = 10
+
+_TAG = "tag:yaml.org,2002:"
+_PLAIN_TAGS = {_TAG + t for t in ("str", "int", "float", "bool", "null", "seq", "map")}
+_MERGE = _TAG + "merge"
+
+
+class _Loader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that also reads ``2.0e9`` and ``1e-3`` as numbers (YAML 1.2)."""
+
+
+_Loader.add_implicit_resolver(
+    _TAG + "float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"),
+)
+
+
+def format_path(path):
+    """``("model", "chain", 2, "flexure", "length")`` -> ``"model.chain[2].flexure.length"``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+_KEY_PATH = re.compile(KEY_PATH_PATTERN)
+_PATH_PART = re.compile(r"([A-Za-z0-9_][A-Za-z0-9_-]*)|\[([0-9]+)\]")
+
+
+def parse_path(text):
+    """``"model.chain[2].flexure.n"`` -> ``("model", "chain", 2, "flexure", "n")``.
+
+    The inverse of :func:`format_path`; ``None`` if ``text`` is not a key path.
+    """
+    if not isinstance(text, str) or not _KEY_PATH.match(text):
+        return None
+    return tuple(m.group(1) if m.group(1) is not None else int(m.group(2))
+                 for m in _PATH_PART.finditer(text))
+
+
+class Doc:
+    """A parsed document: its file name and the line of every key path."""
+
+    def __init__(self, file, lines=None):
+        self.file = file
+        self.lines = lines or {}
+
+    def line(self, path):
+        path = tuple(path)
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            path = path[:-1]
+        return self.lines.get((), None)
+
+    def error(self, path, message):
+        return ScenarioError(message, path=format_path(path), line=self.line(path), file=self.file)
+
+
+def raise_all(errors):
+    """Raise the first of ``errors`` (in file order); the others ride along in ``.more``."""
+    if not errors:
+        return
+    errors = sorted(errors, key=lambda e: (e.line or 0, getattr(e, "priority", 0), e.path))
+    seen, unique = set(), []
+    for e in errors:
+        if str(e) not in seen:
+            seen.add(str(e))
+            unique.append(e)
+    first = unique[0]
+    first.more = unique[1:]
+    raise first
+
+
+# -- gate 1: YAML ---------------------------------------------------------------------------------
+
+def read_file(path):
+    p = Path(path)
+    file = str(path)
+    if not p.exists():
+        raise ScenarioError("no such file; give the path of a scenario .yaml file", file=file)
+    if p.is_dir():
+        raise ScenarioError("is a directory; give the path of a scenario .yaml file", file=file)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", file=file) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(f"the file is {len(raw)} bytes; a scenario is at most "
+                            f"{MAX_FILE_BYTES} bytes", file=file)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ScenarioError("the file is not UTF-8 text; save it as UTF-8", file=file,
+                            line=line) from None
+
+
+def _yaml_error(exc, file):
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    line = mark.line + 1 if mark is not None else None
+    if isinstance(exc, yaml.reader.ReaderError):
+        return ScenarioError(f"the file contains a character YAML does not allow "
+                             f"({exc.character!r}); remove it", file=file)
+    problem = getattr(exc, "problem", None) or str(exc)
+    context = getattr(exc, "context", None)
+    text = f"{context}, {problem}" if context else problem
+    col = f", column {mark.column + 1}" if mark is not None else ""
+    if "flow mapping" in text and "got '['" in text:
+        hint = ("inside {...} a key that contains [ ] must be quoted, as in "
+                "{\"model.chain[0].flexure.n\": 2}; or write the mapping one key per line")
+    elif isinstance(exc, yaml.composer.ComposerError) and "single document" in text:
+        hint = "a scenario file holds one YAML document: remove the second '---' and what follows"
+    elif isinstance(exc, yaml.composer.ComposerError):
+        hint = "define an anchor (&name) before using it as an alias (*name)"
+    else:
+        hint = "check the indentation, colons, quotes and brackets there"
+    return ScenarioError(f"invalid YAML: {text} (line {line}{col}); {hint}", file=file,
+                         line=line)
+
+
+def _kind_of_tag(tag):
+    return tag[len(_TAG):] if tag.startswith(_TAG) else tag
+
+
+def _walk(node, path, lines, doc, budget):
+    """Record the line of every key path; refuse tags, non-text and duplicate keys."""
+    budget[0] -= 1
+    if len(path) > MAX_DEPTH:
+        raise doc.error(path[:1], f"the document nests deeper than {MAX_DEPTH} levels (or a "
+                                  f"YAML alias refers to itself)")
+    if budget[0] < 0:
+        raise doc.error(path[:1], f"the document expands to more than {MAX_NODES} values (YAML "
+                              f"aliases nest too deeply or refer to themselves)")
+    line = node.start_mark.line + 1
+    if node.tag not in _PLAIN_TAGS:
+        kind = _kind_of_tag(node.tag)
+        if kind == "timestamp":
+            raise ScenarioError(f"YAML reads {node.value!r} as a date; quote it if it is text",
+                                path=format_path(path), line=line, file=doc.file)
+        tag = "!!" + kind if node.tag.startswith(_TAG) else node.tag
+        raise ScenarioError(f"the YAML tag {tag} is not allowed: a scenario holds plain data "
+                            f"(mappings, lists, numbers, text, true/false, null)",
+                            path=format_path(path), line=line, file=doc.file)
+    if isinstance(node, yaml.MappingNode):
+        seen = {}
+        merged = []
+        for knode, vnode in node.value:
+            kline = knode.start_mark.line + 1
+            if knode.tag == _MERGE:
+                merged.append(vnode)
+                continue
+            if not isinstance(knode, yaml.ScalarNode):
+                raise ScenarioError("a key must be text, not a list or mapping",
+                                    path=format_path(path), line=kline, file=doc.file)
+            if knode.tag != _TAG + "str":
+                kind = _kind_of_tag(knode.tag)
+                raise ScenarioError(
+                    f"the key {knode.value!r} is read by YAML as {kind}, not text; quote it: "
+                    f"\"{knode.value}\"", path=format_path(path), line=kline, file=doc.file)
+            key = knode.value
+            if key in seen:
+                raise ScenarioError(
+                    f"the key {key!r} appears twice (first on line {seen[key]}); keep one",
+                    path=format_path(path + (key,)), line=kline, file=doc.file)
+            seen[key] = kline
+            lines[path + (key,)] = kline
+            _walk(vnode, path + (key,), lines, doc, budget)
+        for m in merged:
+            sources = m.value if isinstance(m, yaml.SequenceNode) else [m]
+            for src in sources:
+                if not isinstance(src, yaml.MappingNode):
+                    raise ScenarioError("a YAML merge key '<<' needs a mapping",
+                                        path=format_path(path), line=line, file=doc.file)
+                sub = {}
+                _walk(src, path, sub, doc, budget)
+                for k, v in sub.items():
+                    if len(k) > len(path) and k[len(path)] not in seen:
+                        lines.setdefault(k, v)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            lines[path + (i,)] = item.start_mark.line + 1
+            _walk(item, path + (i,), lines, doc, budget)
+
+
+def parse_yaml(text, file):
+    doc = Doc(file, {(): 1})
+    loader = _Loader(text)
+    try:
+        try:
+            node = loader.get_single_node()
+        except yaml.YAMLError as exc:
+            raise _yaml_error(exc, file) from None
+        except RecursionError:
+            raise ScenarioError(f"the document nests deeper than {MAX_DEPTH} levels",
+                                file=file) from None
+        if node is None:
+            raise ScenarioError("the file is empty; a scenario is a mapping with at least "
+                                "'name' and 'model' (see docs/scenario-format.md)", file=file)
+        if not isinstance(node, yaml.MappingNode):
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else "a single value"
+            raise ScenarioError(f"the top level is {kind}; a scenario is a mapping with keys "
+                                f"name, model, loads, analyses",
+                                file=file, line=node.start_mark.line + 1)
+        _walk(node, (), doc.lines, doc, [MAX_NODES])
+        try:
+            data = loader.construct_document(node)
+        except yaml.YAMLError as exc:
+            raise _yaml_error(exc, file) from None
+        except RecursionError:
+            raise ScenarioError(f"the document nests deeper than {MAX_DEPTH} levels",
+                                file=file) from None
+    finally:
+        loader.dispose()
+    return data, doc
+
+
+# -- gate 2: finite numbers -----------------------------------------------------------------------
+
+def check_numbers(value, path, doc, errors):
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            check_numbers(v, path + (k,), doc, errors)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            check_numbers(v, path + (i,), doc, errors)
+    elif isinstance(value, float) and not math.isfinite(value):
+        errors.append(doc.error(path, f"must be a finite number, got {_yaml_repr(value)} "
+                                      f"(.nan and .inf are not allowed)"))
+    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+        errors.append(doc.error(path, "the number is too large; write a finite number"))
+
+
+def _yaml_repr(value):
+    if isinstance(value, float) and math.isnan(value):
+        return ".nan"
+    if isinstance(value, float) and math.isinf(value):
+        return ".inf" if value > 0 else "-.inf"
+    return repr(value)
