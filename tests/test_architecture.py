@@ -1,0 +1,148 @@
+"""The layout is the architecture: layers import downward only, no cycles, no private names
+across modules, no function-level imports to dodge a cycle (CONTRIBUTING.md draws the layers)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "sc_casadi"
+
+# Bottom to top: a module may import from its own layer or the layers below it.
+LAYERS = (
+    ("errors", "version", "cache", "fileio"),
+    ("model",),
+    ("solve",),
+    ("analysis",),
+    ("reference",),
+    ("plotting",),
+    ("scenario",),
+    ("validation",),  # the paper's figures: run by ``sc-casadi paper`` only
+    ("cli",),
+)
+# The public facade re-exports every layer; ``python -m sc_casadi`` runs the CLI.
+FACADES = ("sc_casadi", "sc_casadi.__main__")
+# The CLI imports each command's machinery when that command runs (start-up time).
+LAZY_IMPORTS_ALLOWED = ("cli",)
+
+
+def layer_of(module):
+    """The layer index of a dotted module name inside the package."""
+    top = module.split(".")[1]
+    for i, names in enumerate(LAYERS):
+        if top in names:
+            return i
+    raise AssertionError(f"{module}: its folder {top!r} is in no layer; add it to LAYERS")
+
+
+def modules():
+    out = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE.parent).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        out[".".join(parts)] = path
+    return out
+
+
+def resolve(module, node):
+    """The absolute names imported by an ``Import``/``ImportFrom`` node, with the names."""
+    if isinstance(node, ast.Import):
+        return [(a.name, None) for a in node.names if a.name.startswith("sc_casadi")]
+    if node.level == 0:
+        if not (node.module or "").startswith("sc_casadi"):
+            return []
+        base = node.module
+    else:
+        package = module.split(".")
+        is_package = MODULES[module].name == "__init__.py"
+        keep = len(package) - node.level + (1 if is_package else 0)
+        base = ".".join(package[:keep] + ([node.module] if node.module else []))
+    out = []
+    for alias in node.names:
+        candidate = f"{base}.{alias.name}"
+        out.append((candidate if candidate in MODULES else base, alias.name))
+    return out
+
+
+MODULES = modules()
+
+
+def imports_of(module):
+    """``(target module, imported name, lineno, at top level)`` of one module."""
+    tree = ast.parse(MODULES[module].read_text())
+    top = {id(n) for n in tree.body}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import | ast.ImportFrom):
+            for target, name in resolve(module, node):
+                found.append((target, name, node.lineno, id(node) in top))
+    return found
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if m not in FACADES))
+def test_layers_import_downward_only(module):
+    mine = layer_of(module)
+    for target, _, line, _ in imports_of(module):
+        if target == "sc_casadi":
+            raise AssertionError(f"{module}:{line} imports the facade sc_casadi; import the "
+                                 "defining module instead")
+        assert layer_of(target) <= mine, (
+            f"{module}:{line} imports {target}, a higher layer ({LAYERS[layer_of(target)]} "
+            f"above {LAYERS[mine]})")
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_no_private_name_is_used_outside_its_module(module):
+    tree = ast.parse(MODULES[module].read_text())
+    imported_modules = set()
+    for target, name, line, _ in imports_of(module):
+        if name is not None and name.startswith("_") and not name.startswith("__"):
+            raise AssertionError(f"{module}:{line} imports the private {name} from {target}")
+        if name is None or target.endswith("." + name):
+            imported_modules.add(name or target.split(".")[-1])
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                and node.value.id in imported_modules and node.attr.startswith("_")
+                and not node.attr.startswith("__")):
+            raise AssertionError(f"{module}:{node.lineno} uses {node.value.id}.{node.attr}, "
+                                 "a private name of another module")
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if m not in FACADES))
+def test_no_function_level_import_outside_the_cli(module):
+    if module.split(".")[1] in LAZY_IMPORTS_ALLOWED:
+        return
+    for target, _, line, top in imports_of(module):
+        assert top, (f"{module}:{line} imports {target} inside a function; import at the top "
+                     "(a cycle it would dodge is a layering error)")
+
+
+def test_the_module_import_graph_has_no_cycle():
+    graph = {m: {t for t, _, _, _ in imports_of(m) if t in MODULES and t != m}
+             for m in MODULES if m not in FACADES}
+    # A package's __init__ importing its own modules is not an edge back into the package.
+    done, stack = set(), []
+
+    def visit(m):
+        if m in stack:
+            cycle = stack[stack.index(m):] + [m]
+            raise AssertionError("import cycle: " + " -> ".join(cycle))
+        if m in done or m not in graph:
+            return
+        stack.append(m)
+        for t in sorted(graph[m]):
+            visit(t)
+        stack.pop()
+        done.add(m)
+
+    for m in sorted(graph):
+        visit(m)
+
+
+def test_the_checker_sees_an_upward_import():
+    """The layer test is not vacuous: a model module importing the scenario layer fails."""
+    assert layer_of("sc_casadi.scenario.run") > layer_of("sc_casadi.model.flexure")
+    assert any(t.startswith("sc_casadi.model") for t, _, _, _ in
+               imports_of("sc_casadi.solve.nested"))
