@@ -3,13 +3,15 @@ one source."""
 
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
+
+import pytest
 
 import sc_casadi
 from sc_casadi.version import __version__
 
 ROOT = Path(__file__).resolve().parents[1]
+tomllib = pytest.importorskip("tomllib")  # the standard library's from Python 3.11
 
 BLOCK = """
 import sys
