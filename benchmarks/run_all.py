@@ -6,7 +6,8 @@
 
 Full mode writes ``results/<study>.md``, ``.json`` and ``.png`` for each study, plus
 ``results/summary.md`` / ``summary.json`` (the machine and the headline numbers), and
-refreshes the results section of ``benchmarks/README.md``. The full mode also creates the
+refreshes the results block of ``benchmarks/README.md`` and of the top-level README
+(``headline.py``). The full mode also creates the
 peer environment ``benchmarks/.venv-peers`` (PyElastica, by pip) when it is missing; the quick
 mode only uses it if it is already there.
 """
@@ -19,10 +20,11 @@ import traceback
 from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
+import headline
 import scaling
 import throughput
 import work_precision
-from common import HERE, RESULTS, machine, machine_line
+from common import RESULTS, machine, machine_line
 
 STUDIES = {
     "work_precision": work_precision,
@@ -31,8 +33,6 @@ STUDIES = {
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2)}
-README = HERE / "README.md"
-BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 
 
 def summary_markdown(studies, info, total, quick):
@@ -53,24 +53,6 @@ def summary_markdown(studies, info, total, quick):
             if i < len(st.tables):
                 lines.append(st.tables[i].markdown())
     return "\n".join(lines)
-
-
-def refresh_readme(studies, info, total):
-    text = README.read_text() if README.exists() else ""
-    if BEGIN not in text or END not in text:
-        return
-    block = [BEGIN, "",
-             f"Last full run: {info['date']}, {total:.0f} s, on {machine_line(info)}.", ""]
-    for name, st in studies.items():
-        if isinstance(st, str):
-            block.append(f"- **{name}**: FAILED ({st})")
-            continue
-        for h in st.headlines:
-            block.append(f"- **{name}**: {h}")
-    block += ["", "Full tables: [results/summary.md](results/summary.md).", "", END]
-    head, rest = text.split(BEGIN, 1)
-    tail = rest.split(END, 1)[1]
-    README.write_text(head + "\n".join(block) + tail)
 
 
 def main(argv=None):
@@ -106,12 +88,12 @@ def main(argv=None):
     if out and not args.only:  # the summary (and the README block) need every study
         out.mkdir(parents=True, exist_ok=True)
         (out / "summary.md").write_text(summary_markdown(studies, info, total, args.quick))
-        (out / "summary.json").write_text(json.dumps({
-            "machine": info, "total_wall_time": total, "quick": args.quick,
-            "headlines": {k: (v if isinstance(v, str) else v.headlines)
-                          for k, v in studies.items()}}, indent=2) + "\n")
+        summary = {"machine": info, "total_wall_time": total, "quick": args.quick,
+                   "headlines": {k: (v if isinstance(v, str) else v.headlines)
+                                 for k, v in studies.items()}}
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         if not args.quick and out.resolve() == RESULTS.resolve():
-            refresh_readme(studies, info, total)
+            headline.refresh(summary)  # both READMEs' result blocks
     print(f"Total wall time: {total:.1f} s")
     return 1 if failed else 0
 
