@@ -9,6 +9,8 @@ in YAML 1.2. Numbers must be finite (``.nan`` and ``.inf`` are refused).
 
 import math
 import re
+import stat
+import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -29,6 +31,15 @@ MAX_REPORTED = 10
 _TAG = "tag:yaml.org,2002:"
 _PLAIN_TAGS = {_TAG + t for t in ("str", "int", "float", "bool", "null", "seq", "map")}
 _MERGE = _TAG + "merge"
+# Scalars YAML constructs by a tag's rules; an explicit tag can give them text they cannot read.
+_TYPED = {_TAG + t for t in ("int", "float", "bool", "null")}
+# YAML 1.1 reads these silently as numbers users rarely mean: 1:30 is 90 (base 60), 010 is 8.
+_SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?$")
+_OCTAL = re.compile(r"^[-+]?0[0-9_]+$")
+_SURROGATE = re.compile("[\ud800-\udfff]")
+_KIND_WORDS = {"int": "a whole number", "float": "a number", "bool": "true or false",
+               "null": "null"}
+_CONTROL_NAMES = {0: "NUL", 7: "BEL", 8: "BACKSPACE", 27: "ESCAPE", 127: "DELETE"}
 
 
 class _Loader(yaml.SafeLoader):
@@ -105,19 +116,36 @@ def raise_all(errors):
 # -- gate 1: YAML ---------------------------------------------------------------------------------
 
 def read_file(path):
+    """The text of scenario file ``path``; a :class:`ScenarioError` for anything that is not a
+    readable UTF-8 regular file of at most ``MAX_FILE_BYTES``. Only a regular file is read, and
+    never more than the limit, so a device (``/dev/zero``) or a FIFO cannot hang or exhaust
+    memory."""
     p = Path(path)
     file = str(path)
-    if not p.exists():
-        raise ScenarioError("no such file; give the path of a scenario .yaml file", file=file)
-    if p.is_dir():
-        raise ScenarioError("is a directory; give the path of a scenario .yaml file", file=file)
     try:
-        raw = p.read_bytes()
+        info = p.stat()
+    except FileNotFoundError:
+        raise ScenarioError("no such file; give the path of a scenario .yaml file",
+                            file=file) from None
+    except OSError as exc:  # a name too long, a loop of links, no permission on a folder
+        raise ScenarioError(f"cannot open the file: {exc.strerror or exc}; give the path of a "
+                            "scenario .yaml file", file=file) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ScenarioError("is a directory; give the path of a scenario .yaml file", file=file)
+    if not stat.S_ISREG(info.st_mode):
+        raise ScenarioError("is not a regular file (a device, a FIFO or a socket); give the path "
+                            "of a scenario .yaml file", file=file)
+    if info.st_size > MAX_FILE_BYTES:
+        raise ScenarioError(f"the file is {info.st_size} bytes; a scenario is at most "
+                            f"{MAX_FILE_BYTES} bytes", file=file)
+    try:
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ScenarioError(f"cannot read the file: {exc.strerror or exc}", file=file) from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise ScenarioError(f"the file is {len(raw)} bytes; a scenario is at most "
-                            f"{MAX_FILE_BYTES} bytes", file=file)
+    if len(raw) > MAX_FILE_BYTES:  # it grew while being read
+        raise ScenarioError(f"the file is more than {MAX_FILE_BYTES} bytes; a scenario is at "
+                            f"most {MAX_FILE_BYTES} bytes", file=file)
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -126,12 +154,16 @@ def read_file(path):
                             line=line) from None
 
 
-def _yaml_error(exc, file):
+def _yaml_error(exc, file, text=""):
     mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
     line = mark.line + 1 if mark is not None else None
     if isinstance(exc, yaml.reader.ReaderError):
-        return ScenarioError(f"the file contains a character YAML does not allow "
-                             f"({exc.character!r}); remove it", file=file)
+        code = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        name = unicodedata.name(chr(code), _CONTROL_NAMES.get(code, "a control character"))
+        line = text[:exc.position].count("\n") + 1 if text else None
+        return ScenarioError(f"the file contains U+{code:04X} ({name}), a character YAML does "
+                             f"not allow; remove it (or, if it is meant, write the escape "
+                             f"\"\\x{code:02x}\" inside double quotes)", file=file, line=line)
     problem = getattr(exc, "problem", None) or str(exc)
     context = getattr(exc, "context", None)
     text = f"{context}, {problem}" if context else problem
@@ -153,7 +185,35 @@ def _kind_of_tag(tag):
     return tag[len(_TAG):] if tag.startswith(_TAG) else tag
 
 
-def _walk(node, path, lines, doc, budget):
+def _check_scalar(node, path, doc, loader):
+    """Refuse a typed scalar its tag cannot read, and YAML 1.1's silent base-60 and octal."""
+    line = node.start_mark.line + 1
+    kind = _kind_of_tag(node.tag)
+    try:
+        value = loader.construct_object(node)
+    except (ValueError, TypeError, IndexError, KeyError) as exc:
+        if "digits" in str(exc):
+            problem = (f"the number has {len(node.value)} digits, more than Python reads; "
+                       "write it with an exponent (1e300 is the largest magnitude allowed)")
+        else:
+            problem = (f"{node.value!r} is not a valid {kind} for the tag !!{kind}; remove "
+                       f"the tag, or write {_KIND_WORDS.get(kind, kind)}")
+        raise ScenarioError(problem, path=format_path(path), line=line, file=doc.file) from None
+    if node.style is None and kind in ("int", "float"):
+        if _SEXAGESIMAL.match(node.value):
+            raise ScenarioError(
+                f"YAML 1.1 reads {node.value!r} as the number {value!r} (base 60); quote it if "
+                f"it is text, or write the number plainly", path=format_path(path),
+                line=line, file=doc.file)
+        if kind == "int" and _OCTAL.match(node.value):
+            raise ScenarioError(
+                f"YAML 1.1 reads {node.value!r} as the number {value!r} (octal: a leading "
+                f"zero); write {node.value.lstrip('+-').lstrip('0_') or '0'} without the "
+                f"leading zero, or quote it if it is text", path=format_path(path),
+                line=line, file=doc.file)
+
+
+def _walk(node, path, lines, doc, budget, loader):
     """Record the line of every key path; refuse tags, non-text and duplicate keys."""
     budget[0] -= 1
     if len(path) > MAX_DEPTH:
@@ -172,6 +232,8 @@ def _walk(node, path, lines, doc, budget):
         raise ScenarioError(f"the YAML tag {tag} is not allowed: a scenario holds plain data "
                             f"(mappings, lists, numbers, text, true/false, null)",
                             path=format_path(path), line=line, file=doc.file)
+    if isinstance(node, yaml.ScalarNode) and node.tag in _TYPED:
+        _check_scalar(node, path, doc, loader)
     if isinstance(node, yaml.MappingNode):
         seen = {}
         merged = []
@@ -195,7 +257,7 @@ def _walk(node, path, lines, doc, budget):
                     path=format_path(path + (key,)), line=kline, file=doc.file)
             seen[key] = kline
             lines[path + (key,)] = kline
-            _walk(vnode, path + (key,), lines, doc, budget)
+            _walk(vnode, path + (key,), lines, doc, budget, loader)
         for m in merged:
             sources = m.value if isinstance(m, yaml.SequenceNode) else [m]
             for src in sources:
@@ -203,24 +265,27 @@ def _walk(node, path, lines, doc, budget):
                     raise ScenarioError("a YAML merge key '<<' needs a mapping",
                                         path=format_path(path), line=line, file=doc.file)
                 sub = {}
-                _walk(src, path, sub, doc, budget)
+                _walk(src, path, sub, doc, budget, loader)
                 for k, v in sub.items():
                     if len(k) > len(path) and k[len(path)] not in seen:
                         lines.setdefault(k, v)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
             lines[path + (i,)] = item.start_mark.line + 1
-            _walk(item, path + (i,), lines, doc, budget)
+            _walk(item, path + (i,), lines, doc, budget, loader)
 
 
 def parse_yaml(text, file):
     doc = Doc(file, {(): 1})
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)  # the reader refuses control characters here
+    except yaml.YAMLError as exc:
+        raise _yaml_error(exc, file, text) from None
     try:
         try:
             node = loader.get_single_node()
         except yaml.YAMLError as exc:
-            raise _yaml_error(exc, file) from None
+            raise _yaml_error(exc, file, text) from None
         except RecursionError:
             raise ScenarioError(f"the document nests deeper than {MAX_DEPTH} levels",
                                 file=file) from None
@@ -232,11 +297,11 @@ def parse_yaml(text, file):
             raise ScenarioError(f"the top level is {kind}; a scenario is a mapping with keys "
                                 f"name, model, loads, analyses",
                                 file=file, line=node.start_mark.line + 1)
-        _walk(node, (), doc.lines, doc, [MAX_NODES])
+        _walk(node, (), doc.lines, doc, [MAX_NODES], loader)
         try:
             data = loader.construct_document(node)
         except yaml.YAMLError as exc:
-            raise _yaml_error(exc, file) from None
+            raise _yaml_error(exc, file, text) from None
         except RecursionError:
             raise ScenarioError(f"the document nests deeper than {MAX_DEPTH} levels",
                                 file=file) from None
@@ -245,11 +310,18 @@ def parse_yaml(text, file):
     return data, doc
 
 
-# -- gate 2: finite numbers -----------------------------------------------------------------------
+# -- gate 2: finite numbers, writable text ------------------------------------------------------
 
 def check_numbers(value, path, doc, errors):
+    """Gate 2: every number finite, every text writable (no lone surrogates, which no UTF-8
+    file, results.json included, can hold)."""
     if isinstance(value, Mapping):
         for k, v in value.items():
+            if isinstance(k, str) and _SURROGATE.search(k):
+                errors.append(doc.error(path, f"the key {k!r} contains a lone surrogate "
+                                              f"({_SURROGATE.search(k).group()!r}), which no "
+                                              "file can hold; remove it"))
+                continue
             check_numbers(v, path + (k,), doc, errors)
     elif isinstance(value, list):
         for i, v in enumerate(value):
@@ -259,6 +331,10 @@ def check_numbers(value, path, doc, errors):
                                       f"(.nan and .inf are not allowed)"))
     elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
         errors.append(doc.error(path, "the number is too large; write a finite number"))
+    elif isinstance(value, str) and _SURROGATE.search(value):
+        errors.append(doc.error(path, f"the text contains a lone surrogate "
+                                      f"({_SURROGATE.search(value).group()!r}), which no file "
+                                      "can hold; remove it"))
 
 
 def _yaml_repr(value):

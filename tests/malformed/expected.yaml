@@ -445,3 +445,48 @@ gravity-no-mass.yaml:
   fragment: gravity acts on no mass
   path: loads[0].gravity
   line: 10
+tag-float-empty.yaml:
+  exit: 2
+  fragment: "'' is not a valid float for the tag !!float"
+  path: model.chain[0].flexure.length
+  line: 4
+tag-int-text.yaml:
+  exit: 2
+  fragment: "'abc' is not a valid int for the tag !!int"
+  path: model.chain[0].flexure.length
+  line: 4
+tag-bool-maybe.yaml:
+  exit: 2
+  fragment: "'maybe' is not a valid bool for the tag !!bool; remove the tag, or write true or false"
+  path: model.chain[0].flexure.EI
+  line: 4
+int-too-many-digits.yaml:
+  exit: 2
+  fragment: the number has 5000 digits
+  path: model.chain[0].flexure.length
+  line: 4
+raw-nul-byte.yaml:
+  exit: 2
+  fragment: U+0000 (NUL), a character YAML does not allow; remove it
+  path: ''
+  line: 5
+raw-bel-byte.yaml:
+  exit: 2
+  fragment: U+0007 (BEL), a character YAML does not allow
+  path: ''
+  line: 2
+lone-surrogate.yaml:
+  exit: 2
+  fragment: lone surrogate
+  path: description
+  line: 3
+yaml11-sexagesimal.yaml:
+  exit: 2
+  fragment: YAML 1.1 reads '1:30' as the number 90 (base 60); quote it if it is text
+  path: model.chain[0].flexure.length
+  line: 4
+yaml11-octal.yaml:
+  exit: 2
+  fragment: YAML 1.1 reads '010' as the number 8 (octal
+  path: model.chain[0].flexure.n
+  line: 4

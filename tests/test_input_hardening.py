@@ -1,0 +1,68 @@
+"""Input that used to crash (exit 3) or hang the command line is refused with exit 2, the file,
+the reason and the fix (issue 15); the malformed corpus covers the file contents, these the
+file system."""
+
+import os
+from pathlib import Path
+
+import pytest
+
+from sc_casadi.cli import main
+
+VALID = ("name: t\nmodel:\n  chain: [{flexure: {name: beam, length: 1.0, EI: 1.0}}]\n")
+
+
+def run_validate(path, capsys):
+    code = main(["validate", str(path)])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this platform")
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path, capsys):
+    fifo = tmp_path / "scenario.yaml"
+    os.mkfifo(fifo)
+    code, err = run_validate(fifo, capsys)
+    assert code == 2 and "is not a regular file" in err and str(fifo) in err
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero")
+def test_an_endless_device_is_refused_without_reading_it(capsys):
+    code, err = run_validate("/dev/zero", capsys)
+    assert code == 2 and "is not a regular file" in err
+
+
+def test_a_path_too_long_for_the_file_system_is_an_input_error(tmp_path, capsys):
+    code, err = run_validate(tmp_path / ("a" * 300 + ".yaml"), capsys)
+    assert code == 2 and "cannot open the file" in err and "File name too long" in err
+
+
+def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, capsys):
+    from sc_casadi.scenario.yamlio import MAX_FILE_BYTES
+
+    big = tmp_path / "big.yaml"
+    with big.open("wb") as fh:
+        fh.write(VALID.encode())
+        fh.seek(MAX_FILE_BYTES + 10)
+        fh.write(b"\n")
+    code, err = run_validate(big, capsys)
+    assert code == 2 and f"a scenario is at most {MAX_FILE_BYTES} bytes" in err
+
+
+def test_a_lone_surrogate_never_reaches_the_run(tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text('name: t\ndescription: "\\ud800"\n' + VALID.split("\n", 1)[1])
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 2 and "lone surrogate" in err
+    assert not (tmp_path / "out" / "results.json").exists()
+
+
+def test_plain_numbers_and_quoted_look_alikes_are_still_accepted(tmp_path, capsys):
+    """The YAML 1.1 traps are refused only where YAML would silently read a number."""
+    path = tmp_path / "ok.yaml"
+    path.write_text("name: t\ndescription: '1:30 and 010'\nmodel:\n  chain: "
+                    "[{flexure: {name: beam, length: 10, EI: 0.5, n: 10}}]\n")
+    code, err = run_validate(path, capsys)
+    assert code == 0, err
