@@ -66,3 +66,15 @@ def test_plain_numbers_and_quoted_look_alikes_are_still_accepted(tmp_path, capsy
                     "[{flexure: {name: beam, length: 10, EI: 0.5, n: 10}}]\n")
     code, err = run_validate(path, capsys)
     assert code == 0, err
+
+
+def test_a_contact_penetrated_at_rest_is_refused_with_its_depth_and_a_touching_one_is_not():
+    from sc_casadi import Chain, Contact, Flexure, HalfPlane, Mechanism, ModelError, Point
+
+    beam = Chain([Flexure("beam", 1.0, 1.0)], points={"tip": Point("beam")})
+    with pytest.raises(ModelError, match=r"contact 'floor': point 'tip' is 0.25 inside"):
+        Mechanism({"c": beam},
+                  constraints={"floor": Contact("tip", HalfPlane((0.0, 0.25), (0.0, 1.0)))})
+    touching = Mechanism({"c": beam}, constraints={
+        "floor": Contact("tip", HalfPlane((1.0, 0.0), (0.0, 1.0)))})
+    assert "floor" in touching.constraints

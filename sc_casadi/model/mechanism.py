@@ -43,7 +43,10 @@ from .checks import check_name, check_nonnegative
 from .protocols import Constraint
 from .se2 import Pose
 
-__all__ = ["Mechanism", "Spring"]
+__all__ = ["Mechanism", "Spring", "PENETRATION_TOL"]
+
+# A contact penetrated deeper than this fraction of the mechanism's length at rest is refused.
+PENETRATION_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -197,6 +200,25 @@ class Mechanism(Assembly):
                               math.hypot(pts[s.a].x - pts[s.b].x, pts[s.a].y - pts[s.b].y))
                        for n, s in springs.items()}
             object.__setattr__(self, "springs", MappingProxyType(springs))
+        self._check_contacts_open_at_rest()
+
+    def _check_contacts_open_at_rest(self):
+        """A contact must start open or touching: one penetrated in the unloaded mechanism
+        would be pushed out on an arbitrary side, with a spurious force."""
+        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
+        if not contacts:
+            return
+        model = self.model()
+        r = np.array(model.constraint_residual(self.rest(), self.parameters())).ravel()
+        tol = PENETRATION_TOL * self.characteristic_length()
+        i = 0
+        for name, con in self.constraints.items():
+            if not con.equality and r[i] < -tol:
+                raise ModelError(
+                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
+                    "the surface in the unloaded mechanism; a contact must start open or "
+                    "touching: move the surface or the point by at least that much")
+            i += con.size
 
     @staticmethod
     def _order(chains, mounts, owner):

@@ -115,6 +115,8 @@ class SymbolicModel:
     equality, angle : ndarray of bool
         Per residual: an equality (closure) rather than a contact; an angle (rad) rather
         than a length.
+    constraint_residual : casadi.Function
+        ``(q, p) -> residual``: the stacked residuals (a contact's is its gap).
     constraint_wrench : casadi.Function
         ``(q, p, nu) -> wrench`` (3 x constraints): the force and moment each constraint
         applies on its first point for multipliers ``nu``.
@@ -183,6 +185,8 @@ class SymbolicModel:
         self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
         self.equality = np.array(equality, dtype=bool)
         self.angle = np.array(angle, dtype=bool)
+        self.constraint_residual = ca.Function(
+            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
         self.constraint_wrench = ca.Function(
             "constraint_wrench", [self.q, p, nu],
             [ca.horzcat(*wrenches) if wrenches else ca.SX(3, 0)], ["q", "p", "nu"], ["wrench"])

@@ -490,3 +490,8 @@ yaml11-octal.yaml:
   fragment: YAML 1.1 reads '010' as the number 8 (octal
   path: model.chain[0].flexure.n
   line: 4
+contact-penetrated-at-rest.yaml:
+  exit: 2
+  fragment: "contact 'floor': point 'tip' is 0.1 inside the surface in the unloaded mechanism"
+  path: model
+  line: 4
