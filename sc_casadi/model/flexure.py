@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.polynomial import legendre as npleg
 
 from ..errors import ModelError
 from .basis import angle_basis, default_quadrature_nodes, energy_weights, gauss_legendre
@@ -79,6 +80,15 @@ class Flexure:
         :func:`sc_casadi.model.basis.default_quadrature_nodes`.
     mass_per_length : float, default 0
         Mass per unit length, for self weight under :class:`~sc_casadi.model.loads.Gravity`.
+    E : float, optional
+        Young's modulus, for stress (:mod:`sc_casadi.model.stress`); set by
+        :meth:`from_section`.
+    c : float, optional
+        Outer-fibre distance from the neutral axis (``thickness / 2`` of a rectangular
+        section), for strain and stress; set by :meth:`from_section`.
+    allowable_stress : float, optional
+        The stress the material may carry: results report the safety factor against it and
+        flag a flexure above it.
     """
 
     name: str
@@ -89,10 +99,17 @@ class Flexure:
     segments: int = 16
     quadrature_nodes: int | None = None
     mass_per_length: float = 0.0
+    E: float | None = None
+    c: float | None = None
+    allowable_stress: float | None = None
 
     def __post_init__(self):
         where = f"flexure {self.name!r}"
         check_positive(self.length, f"{where}: length")
+        for key in ("E", "c", "allowable_stress"):
+            if getattr(self, key) is not None:
+                object.__setattr__(self, key, check_positive(getattr(self, key),
+                                                             f"{where}: {key}"))
         check_nonnegative(self.mass_per_length, f"{where}: mass_per_length")
         check_positive(self.EI, f"{where}: EI")
         if self.model not in FLEXURE_MODELS:
@@ -110,7 +127,8 @@ class Flexure:
         where = f"flexure {name!r}"
         for key, value in (("E", E), ("width", width), ("thickness", thickness)):
             check_positive(value, f"{where}: {key}")
-        return cls(name, length, E * width * thickness**3 / 12.0, **kwargs)
+        return cls(name, length, E * width * thickness**3 / 12.0, E=E, c=thickness / 2,
+                   **kwargs)
 
     # -- the joint interface shared by every chain element ------------------------------
     @property
@@ -207,6 +225,64 @@ class Flexure:
             sx, sy = sx + rho * size * (x + size / 2 * c), sy + rho * size * (y + size / 2 * s)
             x, y = x + size * c, y + size * s
         return rho * length, sx, sy
+
+    # -- curvature: what strain and stress follow from ------------------------------------
+    def curvature(self, q, s):
+        r"""Curvature :math:`\kappa(s)` (1/length) at arc lengths ``s`` for numeric ``q``.
+
+        Smooth curvature: exact, :math:`\kappa = \frac1L \sum_k q_k P_k(2s/L - 1)`. The
+        discrete and PRBM models have no continuous curvature; they report the equivalent
+        one, the bending moment over ``EI`` at their springs (:attr:`curvature_note`),
+        piecewise constant: for the discrete model :math:`q_i / h` over segment ``i``'s
+        spring cell, for the PRBM :math:`\gamma K_\Theta \Theta / L` along the whole strip.
+        """
+        q = np.asarray(q, dtype=float).ravel()
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        if self.model == "smooth_curvature":
+            return npleg.legval(2.0 * s / self.length - 1.0, q) / self.length
+        if self.model == "discrete":
+            h = self.length / self.segments
+            cell = np.clip(np.floor(s / h).astype(int), 0, self.segments - 1)
+            return q[cell] / h
+        return np.full(s.shape, PRBM_GAMMA * PRBM_K_THETA * q[0] / self.length)
+
+    def peak_curvature(self, q):
+        r"""``(|kappa|_max, s)``: the largest curvature magnitude and its arc length.
+
+        Smooth curvature: exact, over the ends and the real roots of
+        :math:`d\kappa/ds` in ``[0, L]`` (a polynomial of degree ``n - 2``); the equivalent
+        models: over their springs (the first where several tie).
+        """
+        q = np.asarray(q, dtype=float).ravel()
+        if self.model == "smooth_curvature":
+            xi = [-1.0, 1.0]
+            if self.n > 2 and np.any(q[2:] != 0.0):
+                roots = npleg.legroots(npleg.legder(q))
+                xi += [float(r.real) for r in np.atleast_1d(roots)
+                       if abs(r.imag) < 1e-12 and -1.0 <= r.real <= 1.0]
+            xi = np.sort(np.array(xi))
+            kappa = np.abs(npleg.legval(xi, q)) / self.length
+            i = int(np.argmax(kappa))
+            return float(kappa[i]), float((xi[i] + 1.0) * self.length / 2.0)
+        if self.model == "discrete":
+            h = self.length / self.segments
+            i = int(np.argmax(np.abs(q)))
+            return float(abs(q[i]) / h), float((i + 0.5) * h)
+        return (float(abs(PRBM_GAMMA * PRBM_K_THETA * q[0]) / self.length),
+                float((1.0 - PRBM_GAMMA) * self.length))
+
+    @property
+    def curvature_note(self):
+        """Empty for the smooth curvature model (its curvature is the model's own); else how
+        the reported curvature is an equivalent."""
+        if self.model == "discrete":
+            return ("the discrete model's equivalent curvature: each spring's moment over EI "
+                    "(its angle over the segment length), constant over the spring's segment")
+        if self.model == "prbm":
+            return ("the PRBM's equivalent curvature: its pivot spring's moment over EI, "
+                    "gamma K_theta Theta / L, taken as uniform (an estimate; its tip-force "
+                    "calibration does not resolve the curvature along the strip)")
+        return ""
 
     def shape(self, q, num=101):
         """Sampled centre line in the proximal frame: arrays ``x, y`` (numeric ``q``)."""

@@ -1,0 +1,114 @@
+r"""Bending strain and stress in the flexures of an assembly, from their exact curvature.
+
+The smooth curvature model's curvature :math:`\kappa(s)` is its own unknown (a Legendre
+series), so the surface strain and stress of an Euler-Bernoulli strip follow exactly:
+
+.. math::
+
+    \varepsilon(s) = c\,|\kappa(s)|, \qquad \sigma(s) = E\,c\,|\kappa(s)|,
+
+with :math:`c` the outer-fibre distance (half the thickness of a rectangular section) and
+:math:`E` Young's modulus; the safety factor is :math:`\sigma_{allow} / \sigma_{max}`. Strain
+needs ``c``, stress ``E`` and ``c`` (:meth:`Flexure.from_section` sets both); without them
+those entries are ``None``. The discrete and PRBM models report their equivalent curvature
+(the moment over ``EI`` at their springs) with a note.
+
+Examples
+--------
+A cantilever bent into an arc by a tip moment ``M`` carries the uniform stress
+:math:`M c / I` (here ``M = 0.01`` N m on a 10 x 0.5 mm steel strip):
+
+>>> import numpy as np
+>>> from sc_casadi import Flexure
+>>> from sc_casadi.model.stress import flexure_stress
+>>> f = Flexure.from_section("strip", length=0.05, E=2e11, width=0.01, thickness=5e-4)
+>>> q = np.array([0.01 * 0.05 / f.EI, 0.0, 0.0])   # the arc: q0 = M L / EI
+>>> st = flexure_stress(f, q)
+>>> I = 0.01 * 5e-4**3 / 12
+>>> round(st.max_stress / (0.01 * 2.5e-4 / I), 12)
+1.0
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["FlexureStress", "flexure_stress", "flexure_stresses", "PROFILE_SAMPLES"]
+
+# Points of the sampled curvature profile along each flexure (ends included).
+PROFILE_SAMPLES = 41
+
+
+@dataclass(frozen=True)
+class FlexureStress:
+    """Curvature, strain and stress of one flexure in one configuration.
+
+    Attributes
+    ----------
+    max_curvature : float
+        :math:`\\max_s |\\kappa(s)|` (1/length), exact for the smooth curvature model.
+    at_s : float
+        Its arc length from the flexure's base.
+    max_strain, max_stress : float or None
+        :math:`c\\,|\\kappa|_{max}` and :math:`E c\\,|\\kappa|_{max}`; None without ``c``
+        (strain) or ``E`` and ``c`` (stress).
+    safety_factor : float or None
+        ``allowable_stress / max_stress``; None without an allowable (or a stress).
+    over_allowable : bool
+        ``max_stress > allowable_stress``.
+    s, curvature : ndarray
+        The sampled profile: arc lengths and :math:`\\kappa(s)` there (signed).
+    note : str
+        Empty, or how an equivalent model's curvature is to be read.
+    """
+
+    name: str
+    max_curvature: float
+    at_s: float
+    max_strain: float | None
+    max_stress: float | None
+    safety_factor: float | None
+    over_allowable: bool
+    s: np.ndarray = field(repr=False)
+    curvature: np.ndarray = field(repr=False)
+    note: str = ""
+
+    @property
+    def stress(self):
+        """The sampled stress profile :math:`E c \\kappa(s)` (signed), or None."""
+        if self.max_stress is None:
+            return None
+        return self.curvature * (self.max_stress / self.max_curvature
+                                 if self.max_curvature > 0 else 0.0)
+
+    def as_dict(self):
+        """The ``flexures`` entry of results.json (see docs/scenario-format.md)."""
+        out = {"max_curvature": self.max_curvature, "at_s": self.at_s,
+               "max_strain": self.max_strain, "max_stress": self.max_stress,
+               "safety_factor": self.safety_factor, "over_allowable": self.over_allowable}
+        if self.note:
+            out["note"] = self.note
+        return out
+
+
+def flexure_stress(flexure, q, samples=PROFILE_SAMPLES):
+    """The :class:`FlexureStress` of ``flexure`` at its coordinates ``q``."""
+    kmax, at_s = flexure.peak_curvature(q)
+    s = np.linspace(0.0, flexure.length, samples)
+    strain = flexure.c * kmax if flexure.c is not None else None
+    stress = flexure.E * strain if strain is not None and flexure.E is not None else None
+    allow = flexure.allowable_stress
+    safety = None
+    if allow is not None and stress is not None:
+        safety = allow / stress if stress > 0 else None
+    return FlexureStress(
+        name=flexure.name, max_curvature=kmax, at_s=at_s, max_strain=strain,
+        max_stress=stress, safety_factor=safety,
+        over_allowable=bool(allow is not None and stress is not None and stress > allow),
+        s=s, curvature=flexure.curvature(q, s), note=flexure.curvature_note)
+
+
+def flexure_stresses(assembly, q_by_joint, samples=PROFILE_SAMPLES):
+    """``{flexure name: FlexureStress}`` of every flexure of ``assembly`` (chain order)."""
+    return {e.name: flexure_stress(e, q_by_joint[e.name], samples)
+            for e in assembly.elements if e.kind == "flexure"}
