@@ -38,20 +38,63 @@ from .protocols import Element
 from .se2 import Pose
 from .symbolic import SymbolicModel
 
-__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES"]
+__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along"]
 
 
 @dataclass(frozen=True)
 class Point:
-    """A point at local coordinates ``at = (x, y)`` of the frame named ``frame``."""
+    """A point at local coordinates ``at = (x, y)`` of the frame named ``frame``.
+
+    With ``s`` (a length, ``0 <= s <= L``) ``frame`` names a flexure and the point sits at arc
+    length ``s`` from the flexure's base, ``at`` in the section frame there (x along the
+    tangent, y across it): a load, a tendon guide or a spring anchor anywhere along the strip,
+    at its exact pose (:meth:`Flexure.pose_at`). Without ``s`` it is fixed in the frame at the
+    element's far end.
+    """
 
     frame: str
     at: tuple = (0.0, 0.0)
+    s: float | None = None
 
     def __post_init__(self):
         where = f"point on frame {self.frame!r}"
         object.__setattr__(self, "at", check_pair(
             self.at, f"{where}: at", f"{where}: 'at' needs two coordinates [x, y]"))
+        if self.s is not None:
+            value = check_finite(self.s, f"{where}: s")
+            if value < 0.0:
+                raise ModelError(f"{where}: s (arc length from the flexure's base) must be "
+                                 f">= 0, got {value!r}")
+            object.__setattr__(self, "s", value)
+
+    def structure(self):
+        """What shapes the graph: the frame, and whether the point sits along a flexure."""
+        return (self.frame,) if self.s is None else (self.frame, "along")
+
+    def parameters(self):
+        """``[x, y]`` of ``at``, then ``s`` for a point along a flexure."""
+        return np.array(self.at if self.s is None else (*self.at, self.s), dtype=float)
+
+    @property
+    def n_parameters(self):
+        return 2 if self.s is None else 3
+
+
+def check_points_along(points, elements):
+    """A point with ``s`` must sit on a flexure, within its length (a ModelError if not)."""
+    by_name = {e.name: e for e in elements}
+    for pname, pt in points.items():
+        if pt.s is None:
+            continue
+        e = by_name.get(pt.frame)
+        if e is None or not hasattr(e, "pose_at"):
+            what = "the base frame" if e is None else f"a {e.kind}"
+            raise ModelError(f"point {pname!r} has s (an arc length), so its frame must be a "
+                             f"flexure; {pt.frame!r} is {what}: drop s to fix the point in "
+                             "that frame, or name a flexure")
+        if pt.s > e.length * (1 + 1e-12):
+            raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
+                             f"{e.length!r} of flexure {pt.frame!r}; use 0 <= s <= L")
 
 
 
@@ -204,6 +247,7 @@ class Chain(Assembly):
                     f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
                     f"frames are {', '.join(sorted(seen))}"
                 )
+        check_points_along(points, elements)
         if not isinstance(self.base, Pose):
             raise ModelError("base must be a Pose")
         for key in ("x", "y", "angle"):
@@ -224,14 +268,14 @@ class Chain(Assembly):
         """Hashable key of everything that shapes the symbolic graph."""
         return (
             tuple((e.name, e.structure()) for e in self.elements),
-            tuple((name, pt.frame) for name, pt in self.points.items()),
+            tuple((name, pt.structure()) for name, pt in self.points.items()),
         )
 
     def parameters(self):
         """Numeric geometry/stiffness parameter vector: base pose, elements, points."""
         parts = [np.array([self.base.x, self.base.y, self.base.angle])]
         parts += [e.parameters() for e in self.elements]
-        parts += [np.asarray(pt.at, dtype=float) for pt in self.points.values()]
+        parts += [pt.parameters() for pt in self.points.values()]
         return np.concatenate(parts)
 
     def subchains(self):

@@ -57,6 +57,19 @@ MAX_TERMS = 40
 MAX_SEGMENTS = 512
 
 
+def _angle(q, n, xi):
+    r"""Symbolic :math:`\varphi = \sum_k q_k A_k(\xi)`, :math:`A_0 = (\xi + 1)/2`,
+    :math:`A_k = (P_{k+1} - P_{k-1}) / (2(2k+1))`, with the Legendre three-term recurrence
+    (elementwise in ``xi``)."""
+    legendre = [1.0 + 0.0 * xi, xi]
+    for k in range(1, n):
+        legendre.append(((2 * k + 1) * xi * legendre[k] - k * legendre[k - 1]) / (k + 1))
+    phi = q[0] * (xi + 1.0) / 2.0
+    for k in range(1, n):
+        phi = phi + q[k] * (legendre[k + 1] - legendre[k - 1]) / (2 * (2 * k + 1))
+    return phi
+
+
 @dataclass(frozen=True)
 class Flexure:
     """A flexure joint (immutable description).
@@ -186,6 +199,42 @@ class Flexure:
             return x, y, theta[-1]
         arm = PRBM_GAMMA * length
         return (length - arm + arm * ca.cos(q[0]), arm * ca.sin(q[0]), PRBM_C_THETA * q[0])
+
+    def pose_at(self, q, p, s):
+        r"""Pose ``(x, y, angle)`` of the section at arc length ``s`` in the proximal frame.
+
+        ``s`` may be symbolic (a parameter). Smooth curvature: the exact angle
+        :math:`\varphi(s) = \sum_k q_k A_k(\xi(s))` (the Legendre recurrence, stable for every
+        ``n``) and the position :math:`\int_0^s (\cos\varphi, \sin\varphi)\,dt` by the tip's
+        Gauss rule mapped onto :math:`[0, s]`; at ``s = L`` it is :meth:`transform`. The
+        discrete and PRBM models: along their rigid pieces, the angle of the piece that holds
+        ``s`` (the tip frame's at ``s = L``).
+        """
+        length = p[0]
+        if self.model == "smooth_curvature":
+            nodes, weights = gauss_legendre(self.nodes)
+            t = s * (1.0 + ca.DM(nodes)) / 2.0
+            phi = _angle(q, self.n, 2.0 * t / length - 1.0)
+            w = ca.DM(weights).T
+            return (s / 2 * ca.mtimes(w, ca.cos(phi)), s / 2 * ca.mtimes(w, ca.sin(phi)),
+                    _angle(q, self.n, 2.0 * s / length - 1.0))
+        if self.model == "discrete":
+            h = length / self.segments
+            theta = ca.vertcat(0.0, ca.cumsum(q))
+            starts = [0.0] + [h / 2 + i * h for i in range(self.segments)]
+            sizes = [h / 2] + [h] * (self.segments - 1) + [h / 2]
+        else:
+            arm = PRBM_GAMMA * length
+            theta = ca.vertcat(0.0, q[0])
+            starts, sizes = [0.0, length - arm], [length - arm, arm]
+        x = y = angle = 0.0
+        for i, (a, size) in enumerate(zip(starts, sizes)):
+            run = ca.fmin(ca.fmax(s - a, 0.0), size)  # how much of this piece lies before s
+            x, y = x + run * ca.cos(theta[i]), y + run * ca.sin(theta[i])
+            angle = ca.if_else(s > a, theta[i], angle) if i else theta[0]
+        if self.model == "prbm":  # the tip frame turns by c_theta Theta, not Theta
+            angle = ca.if_else(s >= length, PRBM_C_THETA * q[0], angle)
+        return x, y, angle
 
     def energy(self, q, p):
         """Elastic energy ``U(q)`` as a CasADi expression."""

@@ -38,7 +38,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .assembly import Assembly, Chain, Point
+from .assembly import Assembly, Chain, Point, check_points_along
 from .checks import check_name, check_nonnegative
 from .protocols import Constraint
 from .se2 import Pose
@@ -166,12 +166,13 @@ class Mechanism(Assembly):
         for cname in order:
             for pname, pt in chains[cname].points.items():
                 frame = cname if pt.frame == "base" else pt.frame
-                add_point(pname, Point(frame, pt.at), f"chain {cname!r}")
+                add_point(pname, Point(frame, pt.at, pt.s), f"chain {cname!r}")
         for pname, pt in dict(self.points or {}).items():
             if isinstance(pt, Point) and pt.frame not in owner:
                 raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does not "
                                  f"exist; frames are {', '.join(owner)}")
             add_point(pname, pt, "mechanism")
+        check_points_along(points, [e for c in chains.values() for e in c.elements])
         springs = _named(self.springs, "spring", Spring, "Spring")
         constraints = _named(self.constraints, "constraint", Constraint, "Closure or Contact")
         for what, items in (("spring", springs), ("constraint", constraints)):
@@ -257,7 +258,7 @@ class Mechanism(Assembly):
         return (
             "mechanism",
             tuple((c, self.mounts[c], chain.structure()[0]) for c, chain in self.chains.items()),
-            tuple((name, pt.frame) for name, pt in self.points.items()),
+            tuple((name, pt.structure()) for name, pt in self.points.items()),
             tuple((name, s.structure()) for name, s in self.springs.items()),
             tuple((name, c.structure()) for name, c in self.constraints.items()),
         )
@@ -269,10 +270,9 @@ class Mechanism(Assembly):
         for chain in self.chains.values():
             b = chain.base
             parts += [np.array([b.x, b.y, b.angle])] + [e.parameters() for e in chain.elements]
-            parts += [np.asarray(pt.at, dtype=float) for pt in chain.points.values()]
+            parts += [pt.parameters() for pt in chain.points.values()]
             own.update(chain.points)
-        parts += [np.asarray(pt.at, dtype=float) for n, pt in self.points.items()
-                  if n not in own]
+        parts += [pt.parameters() for n, pt in self.points.items() if n not in own]
         for s in self.springs.values():
             # No rest length only while __post_init__ measures it (points need none).
             rest = 0.0 if s.rest_length is None else s.rest_length

@@ -80,11 +80,21 @@ def mass_moment(bodies):
     return mass, (mx, my)
 
 
-def build_points(points, p, ip, frames, out):
-    """World poses of named points (their local ``at`` read from ``p[ip:]``) into ``out``."""
+def build_points(points, p, ip, frames, out, bodies=None):
+    """World poses of named points (their local ``at`` read from ``p[ip:]``) into ``out``.
+
+    A point along a flexure (``s`` set) starts from the flexure's section frame at arc length
+    ``s`` (also a parameter), which needs the flexure's proximal pose, coordinates and
+    parameters: ``bodies`` maps element names to ``(element, proximal pose, q, p)``.
+    """
     for name, pt in points.items():
-        out[name] = compose(frames[pt.frame], (p[ip], p[ip + 1], 0.0))
-        ip += 2
+        if pt.s is None:
+            frame = frames[pt.frame]
+        else:
+            e, pose, qe, pe = bodies[pt.frame]
+            frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]))
+        out[name] = compose(frame, (p[ip], p[ip + 1], 0.0))
+        ip += pt.n_parameters
     return ip
 
 
@@ -135,6 +145,7 @@ class SymbolicModel:
         self.p = p = ca.SX.sym("p", assembly.parameters().size)
         self.frames = {"base": (p[0], p[1], p[2])}
         energy, self._bodies, lengths = 0, [], []
+        self._along = {}  # element name -> its body, for points along flexures
         ip, iq = 3, 0
         points = {}
         for frame, mount, chain in assembly.subchains():
@@ -145,12 +156,13 @@ class SymbolicModel:
             serial = build_serial(chain.elements, start, q, p, iq, ip, self.frames)
             energy = energy + serial.energy
             self._bodies += serial.bodies
+            self._along.update({b[0].name: b for b in serial.bodies})
             lengths += serial.lengths
             ip, iq = serial.ip, serial.iq
             ip = build_points({n: assembly.points[n] for n in chain.points}, p, ip,
-                              self.frames, points)
+                              self.frames, points, self._along)
         extra = {n: pt for n, pt in assembly.points.items() if n not in points}
-        ip = build_points(extra, p, ip, self.frames, points)
+        ip = build_points(extra, p, ip, self.frames, points, self._along)
         self.points = {n: points[n] for n in assembly.point_names}
         for s in assembly.springs.values():
             energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])

@@ -149,11 +149,15 @@ class SparseEquilibriumProblem(CachedProblem):
                           kind="stable")
         g = stacked[rank.tolist()]
         frames = {"base": (pm[0], pm[1], pm[2])}
+        bodies, prev, jp = {}, "base", 3  # (element, proximal pose, q, p) for points along
         for j, e in enumerate(chain.elements):
             o = offsets[j] + e.nq
             frames[e.name] = (z[o], z[o + 1], z[o + 2])
+            bodies[e.name] = (e, frames[prev], z[offsets[j]:offsets[j] + e.nq],
+                              pm[jp:jp + e.n_parameters])
+            prev, jp = e.name, jp + e.n_parameters
         points = {}
-        build_points(chain.points, pm, ip, frames, points)
+        build_points(chain.points, pm, ip, frames, points, bodies)
         f = (energy + load_potential(loads, _Frames(frames, points), lvm)) / scalem
         self.q_index = np.array(q_index, dtype=int)
         self.pose_index = np.array(pose_index, dtype=int)

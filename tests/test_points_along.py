@@ -1,0 +1,130 @@
+"""Points anywhere along a flexure (issue 13): their exact pose, loads and tendon guides on
+them, against linear beam theory, the exact elastica and the same flexure split at the
+points."""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from sc_casadi import (
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    ModelError,
+    Point,
+    Tendon,
+    solve_equilibrium,
+    tangent_stiffness,
+)
+from sc_casadi.reference.elastica import solve_elastica
+
+
+@pytest.mark.parametrize("model", ["smooth_curvature", "discrete", "prbm"])
+def test_a_point_at_the_full_length_is_the_tip_frame(model):
+    f = Flexure("b", 1.3, 1.0, n=6, model=model, segments=8)
+    q = np.random.default_rng(1).standard_normal(f.nq) * 0.6
+    tip = f.transform(ca.DM(q), ca.DM(f.parameters()))
+    at = f.pose_at(ca.DM(q), ca.DM(f.parameters()), 1.3)
+    assert np.allclose([float(v) for v in at], [float(v) for v in tip], atol=1e-14)
+
+
+def test_the_pose_along_a_smooth_flexure_is_its_integrated_centre_line():
+    f = Flexure("b", 2.0, 1.0, n=8)
+    q = np.array([2.5, -1.0, 0.7, 0.3, -0.2, 0.1, 0.05, -0.02])
+    xs, ys = f.shape(q, num=101)
+    for i in (10, 37, 50, 99):
+        x, y, angle = (float(v) for v in f.pose_at(ca.DM(q), ca.DM(f.parameters()), i / 50))
+        assert (x, y) == pytest.approx((xs[i], ys[i]), abs=1e-13)
+
+
+@pytest.mark.parametrize("formulation", ["nested", "sparse"])
+def test_a_mid_span_force_deflects_the_tip_by_linear_beam_theory_exactly(formulation):
+    """Tip deflection P a^2 (3L - a) / (6 EI) is a linear functional of a curvature weight
+    (L - s) in every basis from n = 2, so the Galerkin answer is exact; the point's own
+    P a^3 / (3 EI) has a kinked weight and converges as n grows."""
+    length, ei, force, a = 1.0, 1.0, 1e-6, 0.6
+    errors = []
+    for n in (4, 8, 16):
+        chain = Chain([Flexure("beam", length, ei, n=n)],
+                      points={"mid": Point("beam", s=a), "tip": Point("beam")})
+        eq = solve_equilibrium(chain, [Force("mid", (0.0, force))], formulation=formulation)
+        assert eq.converged and eq.stable
+        tip = force * a**2 * (3 * length - a) / (6 * ei)
+        assert eq.points["tip"].y == pytest.approx(tip, rel=1e-9)
+        errors.append(abs(eq.points["mid"].y / (force * a**3 / (3 * ei)) - 1))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-4
+
+
+def test_a_large_mid_span_force_matches_the_exact_elastica_of_the_loaded_part():
+    """Beyond the load the strip is straight, so the exact answer is the elastica of length a
+    under a tip force, extended along its tip tangent."""
+    length, a, force = 1.0, 0.5, (0.0, 8.0)
+    ref = solve_elastica(force, length=a)
+    expect = (ref.tip_x + (length - a) * math.cos(ref.tip_angle),
+              ref.tip_y + (length - a) * math.sin(ref.tip_angle))
+    chain = Chain([Flexure("beam", length, 1.0, n=16)],
+                  points={"load": Point("beam", s=a), "tip": Point("beam")})
+    eq = solve_equilibrium(chain, [Force("load", force)])
+    assert eq.converged and eq.stable
+    assert eq.points["load"].x == pytest.approx(ref.tip_x, abs=2e-4)
+    assert eq.points["load"].y == pytest.approx(ref.tip_y, abs=2e-4)
+    assert math.hypot(eq.points["tip"].x - expect[0], eq.points["tip"].y - expect[1]) < 5e-4
+    assert eq.points["tip"].angle == pytest.approx(ref.tip_angle, abs=1e-3)
+
+
+def guided(n):
+    return Chain([Flexure("f", 1.0, 1.0, n=n)],
+                 points={"a": Point("base", (0.0, 0.05)), "g1": Point("f", (0.0, 0.05), s=0.3),
+                         "g2": Point("f", (0.0, 0.05), s=0.7), "t": Point("f", (0.0, 0.05)),
+                         "tip": Point("f")})
+
+
+def split():
+    return Chain([Flexure("f1", 0.3, 1.0), Flexure("f2", 0.4, 1.0), Flexure("f3", 0.3, 1.0)],
+                 points={"a": Point("base", (0.0, 0.05)), "g1": Point("f1", (0.0, 0.05)),
+                         "g2": Point("f2", (0.0, 0.05)), "t": Point("f3", (0.0, 0.05)),
+                         "tip": Point("f3")})
+
+
+def test_a_tendon_guided_along_a_flexure_agrees_with_the_flexure_split_at_the_guides():
+    """The split flexures carry the guides at their ends; the single flexure with the guides
+    along it converges to the same pose (the guide forces kink its curvature)."""
+    route = ["a", "g1", "g2", "t"]
+    ref = solve_equilibrium(split(), [Tendon(1.0, route)])
+    errors = []
+    for n in (6, 12, 24):
+        eq = solve_equilibrium(guided(n), [Tendon(1.0, route)])
+        assert eq.converged and eq.stable
+        errors.append(math.hypot(eq.points["tip"].x - ref.points["tip"].x,
+                                 eq.points["tip"].y - ref.points["tip"].y))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-8
+
+
+def test_the_stiffness_at_a_point_along_a_flexure_converges_to_the_linear_beams():
+    """Compliance at arc length a = L/2 of a cantilever: lateral a^3 / (3 EI) (a kinked
+    curvature: fast convergence), rotational a / EI (a moment there makes the curvature jump,
+    which a polynomial series approaches only as 1/n: the error halves as n doubles)."""
+    lateral, rotational = [], []
+    for n in (6, 12, 24):
+        chain = Chain([Flexure("beam", 1.0, 1.0, n=n)], points={"mid": Point("beam", s=0.5)})
+        c = tangent_stiffness(solve_equilibrium(chain), at="mid").cartesian_compliance
+        lateral.append(abs(c[1, 1] / (0.5**3 / 3) - 1))
+        rotational.append(abs(c[2, 2] / 0.5 - 1))
+    assert lateral[2] < lateral[1] < lateral[0] and lateral[1] < 1e-3
+    assert rotational[2] < rotational[1] < rotational[0] and rotational[2] < 0.02
+    assert rotational[1] / rotational[2] == pytest.approx(2.0, rel=0.25)
+
+
+def test_a_point_along_needs_a_flexure_and_an_arc_length_within_it():
+    beam = Flexure("beam", 1.0, 1.0)
+    with pytest.raises(ModelError, match="frame must be a flexure; 'arm' is a link"):
+        Chain([beam, Link("arm", 0.5)], points={"p": Point("arm", s=0.2)})
+    with pytest.raises(ModelError, match="beyond the length 1.0 of flexure 'beam'"):
+        Chain([beam], points={"p": Point("beam", s=1.5)})
+    with pytest.raises(ModelError, match="must be >= 0"):
+        Point("beam", s=-0.1)
