@@ -20,6 +20,7 @@ from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
 from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from .messages import did_you_mean
+from .schema import default
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario"]
@@ -121,7 +122,7 @@ def build_scenario(data, doc):
                                     "branch and element names must be unique"))
             continue
         names[bname] = path
-        mount = spec.get("mount", "base")
+        mount = spec.get("mount", default("model.branches[].mount"))
         chains.append((bname, mount, path + ("chain",), spec["chain"], spec.get("base", {})))
     built_chains = []
     for cname, mount, cpath, items, cbase in chains:
@@ -167,13 +168,12 @@ def build_scenario(data, doc):
         if spec["frame"] not in frames:
             errors.append(doc.error(path + ("frame",), _unknown("frame", spec["frame"], frames)))
             continue
-        at = spec.get("at", [0.0, 0.0])
+        at = spec["at"] if "at" in spec else [float(v) for v in default("model.points.<name>.at")]
         points[pname] = _wrap(doc, path, lambda s=spec, a=at: Point(s["frame"], tuple(a)))
     raise_all(errors)
     point_names = list(points)
 
-    base = model.get("base", {})
-    base_pose = Pose.from_deg(base.get("x", 0.0), base.get("y", 0.0), base.get("angle_deg", 0.0))
+    base_pose = _pose(model.get("base", {}), "model.base")
     if not any(model.get(k) for k in MECHANISM_KEYS):
         chain = _wrap(doc, ("model",), lambda: Chain(
             [e for e in built], points=points, base=base_pose))
@@ -220,7 +220,7 @@ def build_scenario(data, doc):
 
     # Analyses.
     analyses = []
-    specs = data.get("analyses", [{"equilibrium": {}}])
+    specs = data.get("analyses", default("analyses"))
     for i, kind, opts in _items(specs):
         path = ("analyses", i, kind)
         full = dict(opts)
@@ -233,12 +233,15 @@ def build_scenario(data, doc):
                                         "give initial or perturbation, not both: both choose "
                                         "where the solver starts"))
             pert = opts["perturbation"] or {}
-            full["perturbation"] = {"mode": int(pert.get("mode", 1)),
-                                    "amplitude": float(pert.get("amplitude", 0.2))}
+            pdef = f"analyses[].{kind}.perturbation."
+            full["perturbation"] = {
+                "mode": int(pert.get("mode", default(pdef + "mode"))),
+                "amplitude": float(pert.get("amplitude", default(pdef + "amplitude")))}
         if kind in ("equilibrium", "stiffness"):
             full.setdefault("initial", None)
             full.setdefault("load_steps", None)
-            full["load_factor"] = float(opts.get("load_factor", 1.0))
+            full["load_factor"] = float(opts.get("load_factor",
+                                                 default(f"analyses[].{kind}.load_factor")))
         if kind == "stiffness":
             at = opts.get("at")
             if at is not None and at not in points and at not in frames:
@@ -250,13 +253,16 @@ def build_scenario(data, doc):
             full.setdefault("count", None)
             if "path" in opts:
                 full["path"] = {"max_factor": float(opts["path"]["max_factor"]),
-                                "num": int(opts["path"].get("num", 50))}
+                                "num": int(opts["path"].get(
+                                    "num", default("analyses[].buckling.path.num")))}
             else:
                 full["path"] = None
         elif kind == "sweep":
             lf = opts["load_factor"]
             full["load_factors"] = np.linspace(float(lf["from"]), float(lf["to"]),
-                                               int(lf.get("num", 50))).tolist()
+                                               int(lf.get("num", default(
+                                                   "analyses[].sweep.load_factor.num")))
+                                               ).tolist()
             full.setdefault("initial", None)
             point = opts.get("point")
             if point is None:
@@ -268,12 +274,12 @@ def build_scenario(data, doc):
         analyses.append(Analysis(i, kind, full, format_path(path), doc.line(path)))
     raise_all(errors)
 
-    units = {"length": "m", "force": "N"}
+    units = {key: default("units." + key) for key in ("length", "force")}
     units.update(data.get("units", {}))
     return Scenario(
         file=doc.file,
         name=data["name"],
-        description=data.get("description", ""),
+        description=data.get("description", default("description")),
         units=units,
         data=data,
         chain=chain,
@@ -291,8 +297,7 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
     (``frames``: the frame names a scenario may refer to)."""
     chains, mounts = {}, {}
     for cname, mount, cpath, elements, cbase in per_chain:
-        pose = Pose() if cbase is None else Pose.from_deg(
-            cbase.get("x", 0.0), cbase.get("y", 0.0), cbase.get("angle_deg", 0.0))
+        pose = Pose() if cbase is None else _pose(cbase, "model.branches[].base")
         chains[cname] = _wrap(doc, cpath, lambda e=elements, p=pose: Chain(e, base=p))
         mounts[cname] = mount or "base"
     names = set(points)
@@ -321,7 +326,9 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
         ("springs", "spring", springs,
          lambda a, b, s: Spring(a, b, float(s["stiffness"]), s.get("rest_length"))),
         ("closures", "closure", constraints,
-         lambda a, b, s: Closure(a, b, s.get("kind", "pin"), float(s.get("angle_deg", 0.0)))),
+         lambda a, b, s: Closure(
+             a, b, s.get("kind", default("model.closures[].kind")),
+             float(s.get("angle_deg", default("model.closures[].angle_deg"))))),
     )
     for key, prefix, into, make in pairs:
         for i, spec in enumerate(model.get(key) or []):
@@ -336,7 +343,7 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
             continue
         shape = "circle" if "circle" in spec else "half_plane"
         surf = spec[shape]
-        frame = surf.get("frame", "base")
+        frame = surf.get("frame", default(f"model.contacts[].{shape}.frame"))
         if frame not in frames:
             errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
             continue
@@ -369,9 +376,17 @@ def _element(kind, name, o):
                                     float(o["thickness"]), **kw)
     if kind == "link":
         com = tuple(float(v) for v in o["com"]) if "com" in o else None
-        return Link(name, float(o["length"]), float(o.get("angle_deg", 0.0)),
-                    float(o.get("mass", 0.0)), com)
-    return Pin(name, float(o.get("stiffness", 0.0)), float(o.get("rest_angle_deg", 0.0)))
+        return Link(name, float(o["length"]),
+                    float(o.get("angle_deg", default("model.chain[].link.angle_deg"))),
+                    float(o.get("mass", default("model.chain[].link.mass"))), com)
+    return Pin(name, float(o.get("stiffness", default("model.chain[].pin.stiffness"))),
+               float(o.get("rest_angle_deg", default("model.chain[].pin.rest_angle_deg"))))
+
+
+def _pose(spec, path):
+    """The pose of a ``base`` mapping at key path ``path``, missing keys at their defaults."""
+    return Pose.from_deg(*(float(spec.get(k, default(f"{path}.{k}")))
+                           for k in ("x", "y", "angle_deg")))
 
 
 def _unknown(what, name, choices):

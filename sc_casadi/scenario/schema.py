@@ -16,8 +16,19 @@ quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scen
 Export either schema with ``sc-casadi schema scenario`` or ``sc-casadi schema results``.
 """
 
+import argparse
+import copy
+import dataclasses
+import inspect
+import json
+import re
+import sys
+from pathlib import Path
+
+from ..analysis.buckling import buckled_guess, buckling_path
 from ..model.constraints import CLOSURE_KINDS
-from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS
+from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
+from ..model.links import Link, Pin
 from ..solve.formulation import FORMULATIONS
 from ..solve.path import MAX_STEPS
 
@@ -30,6 +41,8 @@ __all__ = [
     "MAX_SWEEP_CASES",
     "MAX_VARIANTS",
     "MAX_PATH_POINTS",
+    "core_default",
+    "default",
     "iter_keys",
     "reference_table",
 ]
@@ -49,6 +62,39 @@ MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
+
+
+def _plain(value):
+    """A default as the file would write it: ``0`` rather than ``0.0``."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def core_default(owner, name):
+    """The default of field or keyword ``name`` of a core dataclass or function.
+
+    The schema takes the defaults the core already defines from there, so that a scenario
+    and a Python call mean the same thing without the number being written twice.
+    """
+    if dataclasses.is_dataclass(owner):
+        value = {f.name: f.default for f in dataclasses.fields(owner)}[name]
+    else:
+        value = inspect.signature(owner).parameters[name].default
+    return _plain(value)
+
+
+_FLEXURE_N = core_default(Flexure, "n")
+_FLEXURE_SEGMENTS = core_default(Flexure, "segments")
+_FLEXURE_MODEL = core_default(Flexure, "model")
+_FLEXURE_MASS = core_default(Flexure, "mass_per_length")
+_LINK_ANGLE = core_default(Link, "angle_deg")
+_LINK_MASS = core_default(Link, "mass")
+_PIN_STIFFNESS = core_default(Pin, "stiffness")
+_PIN_REST = core_default(Pin, "rest_angle_deg")
+_PERTURBATION_MODE = core_default(buckled_guess, "mode")
+_PERTURBATION_AMPLITUDE = core_default(buckled_guess, "amplitude")
+_PATH_NUM = core_default(buckling_path, "num")
 
 
 def _number(description, **kw):
@@ -134,14 +180,14 @@ FLEXURE = _object(
                                "Needs E."),
         "n": _integer(
             f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
-            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default 3. "
-            f"Used by model smooth_curvature only.",
-            1, MAX_TERMS, default=3,
+            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default "
+            f"{_FLEXURE_N}. Used by model smooth_curvature only.",
+            1, MAX_TERMS, default=_FLEXURE_N,
         ),
         "model": {
             "type": "string",
             "enum": list(FLEXURE_MODELS),
-            "default": "smooth_curvature",
+            "default": _FLEXURE_MODEL,
             "description": (
                 "Joint model: 'smooth_curvature' (Odhner & Dollar, n coordinates, default), "
                 "'discrete' (segments rigid segments with torsional springs EI/(L/segments) "
@@ -150,14 +196,15 @@ FLEXURE = _object(
             ),
         },
         "segments": _integer(
-            f"Number of rigid segments of model discrete, 1 to {MAX_SEGMENTS}. Default 16. "
-            f"Used by model discrete only.",
-            1, MAX_SEGMENTS, default=16,
+            f"Number of rigid segments of model discrete, 1 to {MAX_SEGMENTS}. Default "
+            f"{_FLEXURE_SEGMENTS}. Used by model discrete only.",
+            1, MAX_SEGMENTS, default=_FLEXURE_SEGMENTS,
         ),
-        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
-                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
-                                           "Default 0. Used by a gravity load only (self "
-                                           "weight, integrated along the flexure)."},
+        "mass_per_length": {"type": "number", "minimum": 0, "default": _FLEXURE_MASS,
+                            "description": f"Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           f"Default {_FLEXURE_MASS}. Used by a gravity load "
+                                           f"only (self weight, integrated along the "
+                                           f"flexure)."},
         "quadrature_nodes": _integer(
             "Gauss-Legendre nodes of the smooth-curvature tip-position integrals, 2 to 2000. "
             "Default: chosen from n (accurate to machine precision for tip angles of several "
@@ -181,11 +228,12 @@ LINK = _object(
     {
         "name": _name(_element_name),
         "length": _positive("Length along the link's x axis [length, m]. Required; > 0."),
-        "angle_deg": _number("Fixed turn of the end frame relative to the link's axis "
-                             "[degrees], counter-clockwise positive. Default 0.", default=0),
-        "mass": {"type": "number", "minimum": 0, "default": 0,
-                 "description": "Mass of the link [mass, kg]; >= 0. Default 0. Used by a "
-                                "gravity load only."},
+        "angle_deg": _number(f"Fixed turn of the end frame relative to the link's axis "
+                             f"[degrees], counter-clockwise positive. Default {_LINK_ANGLE}.",
+                             default=_LINK_ANGLE),
+        "mass": {"type": "number", "minimum": 0, "default": _LINK_MASS,
+                 "description": f"Mass of the link [mass, kg]; >= 0. Default {_LINK_MASS}. "
+                                f"Used by a gravity load only."},
         "com": _xy("Centre of mass [x, y] in the link's proximal frame [length, m]. Default "
                    "the link's middle [length / 2, 0]."),
     },
@@ -201,12 +249,13 @@ PIN = _object(
         "stiffness": {
             "type": "number",
             "minimum": 0,
-            "default": 0,
-            "description": "Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
-                           "Default 0 (free pin).",
+            "default": _PIN_STIFFNESS,
+            "description": f"Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
+                           f"Default {_PIN_STIFFNESS} (free pin).",
         },
-        "rest_angle_deg": _number("Angle at which the spring is relaxed, and the unloaded "
-                                  "configuration [degrees]. Default 0.", default=0),
+        "rest_angle_deg": _number(f"Angle at which the spring is relaxed, and the unloaded "
+                                  f"configuration [degrees]. Default {_PIN_REST}.",
+                                  default=_PIN_REST),
     },
 )
 
@@ -466,11 +515,12 @@ _PERTURBATION = _object(
     "relaxes back to rest, so the side is then chosen by the path, not by the sign. Give "
     "initial or perturbation, not both. Default: none.",
     {
-        "mode": _integer("Which buckling mode, 1 being that of the smallest positive critical "
-                         "load factor. Default 1.", 1, 100, default=1),
-        "amplitude": _number("The largest joint coordinate of the displacement [rad]; its "
-                             "sign picks the direction along the mode. Default 0.2.",
-                             default=0.2),
+        "mode": _integer(f"Which buckling mode, 1 being that of the smallest positive critical "
+                         f"load factor. Default {_PERTURBATION_MODE}.", 1, 100,
+                         default=_PERTURBATION_MODE),
+        "amplitude": _number(f"The largest joint coordinate of the displacement [rad]; its "
+                             f"sign picks the direction along the mode. Default "
+                             f"{_PERTURBATION_AMPLITUDE}.", default=_PERTURBATION_AMPLITUDE),
     },
 )
 
@@ -506,7 +556,7 @@ BUCKLING_PATH = _object(
         "max_factor": _positive("Largest load factor of the path (dimensionless). Required; "
                                 "> 0."),
         "num": _integer(f"Number of load factors on the path, 2 to {MAX_PATH_POINTS}. "
-                        f"Default 50.", 2, MAX_PATH_POINTS, default=50),
+                        f"Default {_PATH_NUM}.", 2, MAX_PATH_POINTS, default=_PATH_NUM),
     },
     required=["max_factor"],
 )
@@ -686,7 +736,7 @@ SCENARIO_SCHEMA = {
 }
 
 
-# -- iteration and the Markdown reference ----------------------------------------------------
+# -- iteration, the defaults and the Markdown reference ---------------------------------------
 
 def iter_keys(schema=None, prefix=""):
     """Yield ``(key path, subschema)`` of every property, depth first.
@@ -699,6 +749,20 @@ def iter_keys(schema=None, prefix=""):
         path = f"{prefix}.{key}" if prefix else key
         yield path, sub
         yield from _iter_children(sub, path)
+
+
+def default(path):
+    """The default of the scenario key ``path``, written as :func:`iter_keys` writes it.
+
+    Construction (:mod:`sc_casadi.scenario.build`) takes every default from here, so the
+    schema, the docs and the objects built agree by construction.
+
+    >>> default("analyses[].equilibrium.load_factor")
+    1
+    >>> default("model.contacts[].circle.frame")
+    'base'
+    """
+    return copy.deepcopy(_DEFAULTS[path])  # a mutable default stays the schema's own
 
 
 def _iter_children(sub, path):
@@ -742,20 +806,30 @@ def _type_text(sub):
     return text
 
 
-def reference_table(schema=None):
-    """The Markdown table of every scenario key: path, type, default, description."""
+def reference_table(schema=None, *, deep=True):
+    """The Markdown table of scenario keys: path, type, default, description.
+
+    Parameters
+    ----------
+    schema : dict, optional
+        The (sub)schema whose keys to list, paths relative to it; default the whole format.
+    deep : bool, default True
+        Also list nested keys (``path.num``); False lists the direct keys only.
+    """
     schema = SCENARIO_SCHEMA if schema is None else schema
     rows = ["| key | type | default | description |", "| --- | --- | --- | --- |"]
     required = _required_paths(schema)
     for path, sub in iter_keys(schema):
+        if not deep and ("." in path or "[]" in path):
+            continue
         if path in required:
-            default = "required"
+            default_text = "required"
         elif "default" in sub:
-            default = "`" + _compact(sub["default"]) + "`"
+            default_text = "`" + _compact(sub["default"]) + "`"
         else:
-            default = "optional"
+            default_text = "optional"
         desc = sub.get("description", "").replace("|", "\\|")
-        rows.append(f"| `{path}` | {_type_text(sub)} | {default} | {desc} |")
+        rows.append(f"| `{path}` | {_type_text(sub)} | {default_text} | {desc} |")
     return "\n".join(rows) + "\n"
 
 
@@ -774,9 +848,10 @@ def _required_paths(schema, prefix=""):
     return out
 
 
-def _compact(value):
-    import json
+_DEFAULTS = {p: sub["default"] for p, sub in iter_keys() if "default" in sub}
 
+
+def _compact(value):
     return json.dumps(value, separators=(", ", ": "))
 
 
@@ -1019,3 +1094,82 @@ RESULTS_SCHEMA = {
                   "description": "PNG files written beside results.json (names, sorted)."},
     },
 }
+
+
+# -- the generated tables of docs/scenario-format.md ------------------------------------------
+
+#: The documentation this module generates tables of.
+DOCS_PATH = Path(__file__).resolve().parents[2] / "docs" / "scenario-format.md"
+
+#: Every generated table of the docs: its marker name and how to render it. Each section of
+#: the format documents its keys with a table generated from the schema, so that the tables
+#: cannot drift from what the validator accepts (the prose around them is written by hand).
+DOC_TABLES = {
+    "top-level": lambda: reference_table(SCENARIO_SCHEMA, deep=False),
+    "solver": lambda: reference_table(SCENARIO_SCHEMA["properties"]["solver"]),
+    "flexure": lambda: reference_table(FLEXURE),
+    "link": lambda: reference_table(LINK),
+    "pin": lambda: reference_table(PIN),
+    "points": lambda: reference_table(POINT),
+    "base": lambda: reference_table(BASE),
+    "branches": lambda: reference_table(BRANCH, deep=False),
+    "springs": lambda: reference_table(SPRING),
+    "closures": lambda: reference_table(CLOSURE),
+    "contacts": lambda: reference_table(CONTACT),
+    "force": lambda: reference_table(FORCE),
+    "moment": lambda: reference_table(MOMENT),
+    "tendon": lambda: reference_table(TENDON),
+    "gravity": lambda: reference_table(GRAVITY),
+    "equilibrium": lambda: reference_table(EQUILIBRIUM),
+    "stiffness": lambda: reference_table(STIFFNESS),
+    "buckling": lambda: reference_table(BUCKLING),
+    "sweep": lambda: reference_table(SWEEP),
+    "variants": lambda: reference_table(VARIANT),
+    "reference": lambda: reference_table(),
+}
+
+_GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"
+                        r"(<!-- END GENERATED: \2 -->)", re.S)
+
+
+def render_docs(text):
+    """``text`` (the docs) with every generated table replaced by its current rendering.
+
+    A table sits between ``<!-- BEGIN GENERATED: <name> ... -->`` and
+    ``<!-- END GENERATED: <name> -->``, ``<name>`` a key of :data:`DOC_TABLES`.
+    """
+    def table(match):
+        return match.group(1) + DOC_TABLES[match.group(2)]() + match.group(4)
+
+    return _GENERATED.sub(table, text)
+
+
+def generated_names(text):
+    """The names of the generated tables in ``text``, in order."""
+    return [m.group(2) for m in _GENERATED.finditer(text)]
+
+
+def main(argv=None):
+    """``python -m sc_casadi.scenario.schema --docs``: regenerate the docs' tables.
+
+    ``--check`` only reports (exit status 1) whether they are out of date.
+    """
+    parser = argparse.ArgumentParser(prog="python -m sc_casadi.scenario.schema",
+                                     description=main.__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="rewrite the generated tables")
+    parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
+    parser.add_argument("--path", type=Path, default=DOCS_PATH, help="the docs file")
+    args = parser.parse_args(argv)
+    text = args.path.read_text(encoding="utf-8")
+    new = render_docs(text)
+    if args.check or not args.docs:
+        print("up to date" if new == text else f"{args.path} is out of date")
+        return 0 if new == text else 1
+    if new != text:
+        args.path.write_text(new, encoding="utf-8")
+    print(f"{args.path}: {len(generated_names(new))} tables generated")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

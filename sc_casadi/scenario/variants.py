@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from ..errors import ScenarioError
 from .build import Variant, build_scenario
 from .messages import describe, did_you_mean, validate_schema
-from .schema import SCENARIO_SCHEMA
+from .schema import SCENARIO_SCHEMA, default
 from .yamlio import Doc, format_path, parse_path, raise_all
 
 __all__ = ["build_variants"]
@@ -177,7 +177,8 @@ def build_variants(data, doc):
             errors.extend(getattr(exc, "more", []))
             continue
         variants.append(Variant(index=i, name=item["name"],
-                                description=item.get("description", ""),
+                                description=item.get("description",
+                                                     default("variants[].description")),
                                 set=dict(item.get("set") or {}), scenario=built,
                                 line=doc.line(("variants", i))))
     raise_all(errors)
