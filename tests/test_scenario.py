@@ -314,15 +314,10 @@ def test_every_key_is_documented():
     docs = DOCS.read_text()
     for path, _ in iter_keys():
         assert f"`{path}`" in docs, f"{path} is not in docs/scenario-format.md"
-    # The generated key reference is in the docs verbatim (regenerate it when the schema
-    # changes: python -c "from sc_casadi.scenario.schema import reference_table as r;
-    # print(r())").
+    # The generated key reference is in the docs verbatim (regenerate every generated table
+    # when the schema changes: python -m sc_casadi.scenario.schema --docs; see
+    # tests/test_scenario_spec.py for the per-section tables).
     assert reference_table() in docs
-    # Every leaf key name also appears in the prose tables.
-    for path, _ in iter_keys():
-        leaf = path.split(".")[-1].replace("[]", "")
-        if leaf != "<name>":
-            assert f"`{leaf}`" in docs, leaf
 
 
 def test_defaults_and_units_in_descriptions():

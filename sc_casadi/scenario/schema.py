@@ -961,6 +961,44 @@ STIFFNESS_RESULT = _entry(
     ["joint_stiffness", "eigenvalues"],
 )
 
+CRITICAL_POINT_RESULT = {
+    "type": "object",
+    "description": "A critical point of the load path.",
+    "required": ["load_factor", "kind", "mode", "load_sensitivity", "refined"],
+    "properties": {
+        "load_factor": dict(_NUM, description="Its load factor."),
+        "kind": {"type": "string", "description": "'bifurcation' or 'limit point'."},
+        "mode": dict(_Q, description="The critical mode per joint name."),
+        "load_sensitivity": dict(_NUM, description="|v . dgrad/dlambda| of the mode."),
+        "refined": {"type": "boolean", "description": "Newton refined it on the extended "
+                                                      "system."},
+    },
+}
+
+PATH_RESULT = _entry(
+    "buckling_path",
+    "The equilibrium path of the scaled loads from rest (buckling_path).",
+    {
+        "load_factors": dict(_NUM_LIST, description="The grid, from 0 to max_factor."),
+        "min_eigenvalues": dict(_NUM_LIST, description="Smallest stiffness eigenvalue per "
+                                                       "case."),
+        "negative_counts": {"type": "array", "items": {"type": "integer"},
+                            "description": "Negative stiffness eigenvalues per case."},
+        "critical_points": {"type": "array", "items": CRITICAL_POINT_RESULT,
+                            "description": "Critical points, in order of load factor."},
+        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
+                  "description": "One equilibrium per load factor of the grid."},
+        "post_buckled": {"anyOf": [{"type": "null"}, EQUILIBRIUM_RESULT],
+                         "description": "The stable post-buckled equilibrium at the last "
+                                        "factor, null without a bifurcation."},
+        "post_buckled_load_factors": dict(_NUM_LIST, description="The grid factors past the "
+                                                                 "first bifurcation."),
+        "post_buckled_cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
+                               "description": "The post-buckled branch at those factors."},
+    },
+    ["load_factors", "min_eigenvalues", "critical_points", "cases"],
+)
+
 BUCKLING_RESULT = _entry(
     "buckling",
     "Critical load factors about the unloaded configuration (buckling_loads).",
@@ -974,7 +1012,7 @@ BUCKLING_RESULT = _entry(
                                                                "pencil."),
         "modes": {"type": ["array", "null"], "items": _Q,
                   "description": "Mode shape per critical factor, per joint name."},
-        "path": {"type": "object", "description": "The load path (buckling_path), if asked."},
+        "path": dict(PATH_RESULT, description="The load path (buckling_path), if asked."),
     },
     ["critical_load_factor", "load_factors", "modes"],
 )
