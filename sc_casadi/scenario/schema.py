@@ -1,10 +1,14 @@
 """JSON Schemas (Draft 2020-12) of scenario files and of ``results.json``.
 
-:data:`SCENARIO_SCHEMA` is the single source of truth for the scenario format: every key is
+:data:`SCENARIO_SCHEMA` is the single definition of the scenario format: every key is
 typed, unknown keys are refused (``additionalProperties: false``), and every key carries a
-``description`` that states its meaning, unit and default (also given as ``default``).
-:func:`reference_table` renders it as the Markdown key reference of
-``docs/scenario-format.md`` (the tests check that the docs carry it verbatim).
+``description`` that states its meaning, unit and default (also given as ``default``). From
+it come the validation (``jsonschema``, messages in :mod:`.messages`), the defaults that
+construction uses (:func:`default`; where the core defines a default, :func:`core_default`
+reads it from there), and every key table of ``docs/scenario-format.md``
+(:data:`DOC_TABLES`, rewritten by ``python -m sc_casadi.scenario.schema --docs``; the tests
+check that regenerating them changes nothing). Why JSON Schema dictionaries and not pydantic:
+see "One definition of the format" in the docs.
 
 :data:`RESULTS_SCHEMA` documents ``results.json``. Result entries may gain keys in later
 versions, so they allow additional properties; the documented ones are required.
@@ -45,6 +49,12 @@ __all__ = [
     "default",
     "iter_keys",
     "reference_table",
+    "DOC_TABLES",
+    "DOCS_PATH",
+    "PATH_RESULT",
+    "render_docs",
+    "generated_names",
+    "main",
 ]
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
