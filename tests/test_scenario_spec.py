@@ -42,14 +42,13 @@ def test_every_generated_table_is_in_the_docs_once():
     assert sorted(names) == sorted(DOC_TABLES)
 
 
-def test_every_docs_table_of_scenario_keys_is_generated():
-    # A hand-written table of keys outside the markers would drift again.
+def test_every_docs_table_of_keys_is_generated():
+    # A hand-written table of keys (of the scenario or of results.json) would drift again.
     text = DOCS.read_text(encoding="utf-8")
     outside = re.sub(r"<!-- BEGIN GENERATED: .*?<!-- END GENERATED: [a-z-]+ -->", "", text,
                      flags=re.S)
-    headers = [line for line in outside.splitlines() if line.startswith("| key |")]
-    # The remaining key tables are those of results.json.
-    assert all("meaning" in h and "default" not in h for h in headers), headers
+    headers = [line for line in outside.splitlines() if line.startswith("| key")]
+    assert not headers, headers
 
 
 def test_the_docs_command_checks_and_rewrites(tmp_path, capsys):

@@ -53,6 +53,7 @@ __all__ = [
     "DOCS_PATH",
     "PATH_RESULT",
     "render_docs",
+    "results_table",
     "generated_names",
     "main",
 ]
@@ -803,6 +804,8 @@ def _type_text(sub):
         elif t is not None:
             words.append(str(t))
     text = " or ".join(words) if words else "any value"
+    if "const" in sub:
+        text = "`" + _compact(sub["const"]) + "`"
     if "enum" in sub:
         text += ": " + " \\| ".join(sub["enum"])
     lo = sub.get("minimum")
@@ -840,6 +843,20 @@ def reference_table(schema=None, *, deep=True):
             default_text = "optional"
         desc = sub.get("description", "").replace("|", "\\|")
         rows.append(f"| `{path}` | {_type_text(sub)} | {default_text} | {desc} |")
+    return "\n".join(rows) + "\n"
+
+
+def results_table(schema):
+    """The Markdown table of the direct keys of a ``results.json`` (sub)schema.
+
+    ``written`` says whether the key is always there (required) or only when it applies.
+    """
+    rows = ["| key | type | written | description |", "| --- | --- | --- | --- |"]
+    required = set(schema.get("required", ()))
+    for key, sub in schema["properties"].items():
+        written = "always" if key in required else "when it applies"
+        desc = sub.get("description", "").replace("|", "\\|")
+        rows.append(f"| `{key}` | {_type_text(sub)} | {written} | {desc} |")
     return "\n".join(rows) + "\n"
 
 
@@ -915,15 +932,24 @@ EQUILIBRIUM_RESULT = _entry(
     "equilibrium",
     "An equilibrium (solve_equilibrium).",
     {
-        "stable": {"type": "boolean", "description": "A local minimum of the total potential."},
+        "stable": {"type": "boolean", "description": (
+            "A local minimum of the total potential: no Hessian eigenvalue below -1e-9 times "
+            "the coordinates' own elastic stiffness; a singular Hessian (a free mechanism, a "
+            "critical point) counts as stable and events says 'neutrally stable'.")},
         "load_factor": dict(_NUM, description="The load factor solved at."),
-        "energy": dict(_NUM, description="Total potential V [force*length]."),
+        "energy": dict(_NUM, description="Total potential V (elastic energy minus the work of "
+                                          "the loads) [force*length]."),
         "elastic_energy": dict(_NUM, description="Elastic energy U [force*length]."),
-        "min_eigenvalue": dict(_NUM, description="Smallest eigenvalue of the Hessian."),
-        "q": _Q,
-        "frames": {"type": "object", "description": "Every frame's pose.",
+        "min_eigenvalue": dict(_NUM, description="Smallest eigenvalue of the tangent stiffness "
+                                                  "[force*length/rad^2]."),
+        "q": dict(_Q, description="Generalized coordinates per joint (flexures and pins) "
+                                  "[rad / dimensionless]."),
+        "frames": {"type": "object", "description": "Every frame's pose {x, y, angle_deg} in "
+                                                    "the world frame, base first, in chain "
+                                                    "order.",
                    "additionalProperties": _POSE},
-        "points": {"type": "object", "description": "Every named point's pose.",
+        "points": {"type": "object", "description": "Every named point's pose, in file "
+                                                    "order.",
                    "additionalProperties": _POSE},
         "solver": {
             "type": "object",
@@ -939,13 +965,15 @@ EQUILIBRIUM_RESULT = _entry(
             },
         },
         "events": {"type": "array", "items": {"type": "string"},
-                   "description": "Notes on the load path (snap-throughs, saddles)."},
+                   "description": "Notes on the load path: snap-throughs, saddles left, "
+                                  "neutral stability."},
         "reactions": {
             "type": "object",
-            "description": "Per closure and contact (mechanisms with constraints only): "
-                           "kind, point (its first point), force [fx, fy] and moment it "
-                           "applies there (from IPOPT's multipliers), multipliers, and for "
-                           "contacts gap, normal_force and active.",
+            "description": "Only for a model with closures or contacts: per constraint "
+                           "name its kind (closure or contact), point (its first point), "
+                           "force [fx, fy] [N] and moment [N m] it applies there (from "
+                           "IPOPT's multipliers), multipliers, and for a contact gap "
+                           "[length], normal_force (>= 0) and active (touching).",
             "additionalProperties": {"type": "object"},
         },
     },
@@ -1054,7 +1082,9 @@ SWEEP_RESULT = _entry(
 
 _FAILURES = {
     "type": "array",
-    "description": "The analyses that failed, in file order (with variants: variant by variant).",
+    "description": "The analyses that failed, in file order: index (0-based position in "
+                   "analyses), type, message; with variants also variant (its name), index "
+                   "being the position in that variant's analyses.",
     "items": {
         "type": "object",
         "required": ["index", "type", "message"],
@@ -1116,8 +1146,8 @@ RESULTS_SCHEMA = {
     "additionalProperties": False,
     "properties": {
         "sc_casadi_version": {"type": "string", "description": "Version that wrote the file."},
-        "scenario": {"type": "string", "description": "The scenario name."},
-        "description": {"type": "string", "description": "The scenario description."},
+        "scenario": {"type": "string", "description": "The scenario's name."},
+        "description": {"type": "string", "description": "The scenario's description."},
         "units": {
             "type": "object",
             "description": "The unit labels of the scenario.",
@@ -1126,8 +1156,9 @@ RESULTS_SCHEMA = {
                 "force": {"type": "string", "description": "Force unit label."},
             },
         },
-        "converged": {"type": "boolean", "description": "Every analysis succeeded (with "
-                                                        "variants: in every variant)."},
+        "converged": {"type": "boolean", "description": "Every analysis succeeded (exit code "
+                                                        "0); with variants: in every "
+                                                        "variant."},
         "failures": _FAILURES,
         "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
                                                 "order. Empty in a file with variants: their "
@@ -1139,7 +1170,8 @@ RESULTS_SCHEMA = {
             "items": VARIANT_RESULT,
         },
         "plots": {"type": "array", "items": {"type": "string"},
-                  "description": "PNG files written beside results.json (names, sorted)."},
+                  "description": "PNG files written beside results.json (names, sorted; "
+                                 "empty with --no-plots)."},
     },
 }
 
@@ -1174,6 +1206,9 @@ DOC_TABLES = {
     "sweep": lambda: reference_table(SWEEP),
     "variants": lambda: reference_table(VARIANT),
     "reference": lambda: reference_table(),
+    "results": lambda: results_table(RESULTS_SCHEMA),
+    "results-variant": lambda: results_table(VARIANT_RESULT),
+    "results-equilibrium": lambda: results_table(EQUILIBRIUM_RESULT),
 }
 
 _GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"
