@@ -4,6 +4,10 @@ Cross references (points on existing frames, loads on existing points and frames
 of ``initial``) are checked by the model constructors; their
 :class:`~sc_casadi.errors.ModelError` and :class:`~sc_casadi.errors.LoadError` become scenario
 errors at the key path and line.
+
+Every default of a key the file leaves out is :func:`~sc_casadi.scenario.schema.default` of its
+key path: the schema is the one place the format's defaults are written (keys a core
+constructor defaults itself, like a flexure's ``n``, are passed only when given).
 """
 
 import numbers
