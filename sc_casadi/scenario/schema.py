@@ -1,10 +1,14 @@
 """JSON Schemas (Draft 2020-12) of scenario files and of ``results.json``.
 
-:data:`SCENARIO_SCHEMA` is the single source of truth for the scenario format: every key is
+:data:`SCENARIO_SCHEMA` is the single definition of the scenario format: every key is
 typed, unknown keys are refused (``additionalProperties: false``), and every key carries a
-``description`` that states its meaning, unit and default (also given as ``default``).
-:func:`reference_table` renders it as the Markdown key reference of
-``docs/scenario-format.md`` (the tests check that the docs carry it verbatim).
+``description`` that states its meaning, unit and default (also given as ``default``). From
+it come the validation (``jsonschema``, messages in :mod:`.messages`), the defaults that
+construction uses (:func:`default`; where the core defines a default, :func:`core_default`
+reads it from there), and every key table of ``docs/scenario-format.md``
+(:data:`DOC_TABLES`, rewritten by ``python -m sc_casadi.scenario.schema --docs``; the tests
+check that regenerating them changes nothing). Why JSON Schema dictionaries and not pydantic:
+see "One definition of the format" in the docs.
 
 :data:`RESULTS_SCHEMA` documents ``results.json``. Result entries may gain keys in later
 versions, so they allow additional properties; the documented ones are required.
@@ -16,8 +20,19 @@ quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scen
 Export either schema with ``sc-casadi schema scenario`` or ``sc-casadi schema results``.
 """
 
+import argparse
+import copy
+import dataclasses
+import inspect
+import json
+import re
+import sys
+from pathlib import Path
+
+from ..analysis.buckling import buckled_guess, buckling_path
 from ..model.constraints import CLOSURE_KINDS
-from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS
+from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
+from ..model.links import Link, Pin
 from ..solve.formulation import FORMULATIONS
 from ..solve.path import MAX_STEPS
 
@@ -30,8 +45,17 @@ __all__ = [
     "MAX_SWEEP_CASES",
     "MAX_VARIANTS",
     "MAX_PATH_POINTS",
+    "core_default",
+    "default",
     "iter_keys",
     "reference_table",
+    "DOC_TABLES",
+    "DOCS_PATH",
+    "PATH_RESULT",
+    "render_docs",
+    "results_table",
+    "generated_names",
+    "main",
 ]
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -49,6 +73,39 @@ MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
+
+
+def _plain(value):
+    """A default as the file would write it: ``0`` rather than ``0.0``."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def core_default(owner, name):
+    """The default of field or keyword ``name`` of a core dataclass or function.
+
+    The schema takes the defaults the core already defines from there, so that a scenario
+    and a Python call mean the same thing without the number being written twice.
+    """
+    if dataclasses.is_dataclass(owner):
+        value = {f.name: f.default for f in dataclasses.fields(owner)}[name]
+    else:
+        value = inspect.signature(owner).parameters[name].default
+    return _plain(value)
+
+
+_FLEXURE_N = core_default(Flexure, "n")
+_FLEXURE_SEGMENTS = core_default(Flexure, "segments")
+_FLEXURE_MODEL = core_default(Flexure, "model")
+_FLEXURE_MASS = core_default(Flexure, "mass_per_length")
+_LINK_ANGLE = core_default(Link, "angle_deg")
+_LINK_MASS = core_default(Link, "mass")
+_PIN_STIFFNESS = core_default(Pin, "stiffness")
+_PIN_REST = core_default(Pin, "rest_angle_deg")
+_PERTURBATION_MODE = core_default(buckled_guess, "mode")
+_PERTURBATION_AMPLITUDE = core_default(buckled_guess, "amplitude")
+_PATH_NUM = core_default(buckling_path, "num")
 
 
 def _number(description, **kw):
@@ -134,14 +191,14 @@ FLEXURE = _object(
                                "Needs E."),
         "n": _integer(
             f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
-            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default 3. "
-            f"Used by model smooth_curvature only.",
-            1, MAX_TERMS, default=3,
+            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default "
+            f"{_FLEXURE_N}. Used by model smooth_curvature only.",
+            1, MAX_TERMS, default=_FLEXURE_N,
         ),
         "model": {
             "type": "string",
             "enum": list(FLEXURE_MODELS),
-            "default": "smooth_curvature",
+            "default": _FLEXURE_MODEL,
             "description": (
                 "Joint model: 'smooth_curvature' (Odhner & Dollar, n coordinates, default), "
                 "'discrete' (segments rigid segments with torsional springs EI/(L/segments) "
@@ -150,14 +207,15 @@ FLEXURE = _object(
             ),
         },
         "segments": _integer(
-            f"Number of rigid segments of model discrete, 1 to {MAX_SEGMENTS}. Default 16. "
-            f"Used by model discrete only.",
-            1, MAX_SEGMENTS, default=16,
+            f"Number of rigid segments of model discrete, 1 to {MAX_SEGMENTS}. Default "
+            f"{_FLEXURE_SEGMENTS}. Used by model discrete only.",
+            1, MAX_SEGMENTS, default=_FLEXURE_SEGMENTS,
         ),
-        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
-                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
-                                           "Default 0. Used by a gravity load only (self "
-                                           "weight, integrated along the flexure)."},
+        "mass_per_length": {"type": "number", "minimum": 0, "default": _FLEXURE_MASS,
+                            "description": f"Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           f"Default {_FLEXURE_MASS}. Used by a gravity load "
+                                           f"only (self weight, integrated along the "
+                                           f"flexure)."},
         "quadrature_nodes": _integer(
             "Gauss-Legendre nodes of the smooth-curvature tip-position integrals, 2 to 2000. "
             "Default: chosen from n (accurate to machine precision for tip angles of several "
@@ -181,11 +239,12 @@ LINK = _object(
     {
         "name": _name(_element_name),
         "length": _positive("Length along the link's x axis [length, m]. Required; > 0."),
-        "angle_deg": _number("Fixed turn of the end frame relative to the link's axis "
-                             "[degrees], counter-clockwise positive. Default 0.", default=0),
-        "mass": {"type": "number", "minimum": 0, "default": 0,
-                 "description": "Mass of the link [mass, kg]; >= 0. Default 0. Used by a "
-                                "gravity load only."},
+        "angle_deg": _number(f"Fixed turn of the end frame relative to the link's axis "
+                             f"[degrees], counter-clockwise positive. Default {_LINK_ANGLE}.",
+                             default=_LINK_ANGLE),
+        "mass": {"type": "number", "minimum": 0, "default": _LINK_MASS,
+                 "description": f"Mass of the link [mass, kg]; >= 0. Default {_LINK_MASS}. "
+                                f"Used by a gravity load only."},
         "com": _xy("Centre of mass [x, y] in the link's proximal frame [length, m]. Default "
                    "the link's middle [length / 2, 0]."),
     },
@@ -201,12 +260,13 @@ PIN = _object(
         "stiffness": {
             "type": "number",
             "minimum": 0,
-            "default": 0,
-            "description": "Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
-                           "Default 0 (free pin).",
+            "default": _PIN_STIFFNESS,
+            "description": f"Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
+                           f"Default {_PIN_STIFFNESS} (free pin).",
         },
-        "rest_angle_deg": _number("Angle at which the spring is relaxed, and the unloaded "
-                                  "configuration [degrees]. Default 0.", default=0),
+        "rest_angle_deg": _number(f"Angle at which the spring is relaxed, and the unloaded "
+                                  f"configuration [degrees]. Default {_PIN_REST}.",
+                                  default=_PIN_REST),
     },
 )
 
@@ -466,11 +526,12 @@ _PERTURBATION = _object(
     "relaxes back to rest, so the side is then chosen by the path, not by the sign. Give "
     "initial or perturbation, not both. Default: none.",
     {
-        "mode": _integer("Which buckling mode, 1 being that of the smallest positive critical "
-                         "load factor. Default 1.", 1, 100, default=1),
-        "amplitude": _number("The largest joint coordinate of the displacement [rad]; its "
-                             "sign picks the direction along the mode. Default 0.2.",
-                             default=0.2),
+        "mode": _integer(f"Which buckling mode, 1 being that of the smallest positive critical "
+                         f"load factor. Default {_PERTURBATION_MODE}.", 1, 100,
+                         default=_PERTURBATION_MODE),
+        "amplitude": _number(f"The largest joint coordinate of the displacement [rad]; its "
+                             f"sign picks the direction along the mode. Default "
+                             f"{_PERTURBATION_AMPLITUDE}.", default=_PERTURBATION_AMPLITUDE),
     },
 )
 
@@ -506,7 +567,7 @@ BUCKLING_PATH = _object(
         "max_factor": _positive("Largest load factor of the path (dimensionless). Required; "
                                 "> 0."),
         "num": _integer(f"Number of load factors on the path, 2 to {MAX_PATH_POINTS}. "
-                        f"Default 50.", 2, MAX_PATH_POINTS, default=50),
+                        f"Default {_PATH_NUM}.", 2, MAX_PATH_POINTS, default=_PATH_NUM),
     },
     required=["max_factor"],
 )
@@ -686,7 +747,7 @@ SCENARIO_SCHEMA = {
 }
 
 
-# -- iteration and the Markdown reference ----------------------------------------------------
+# -- iteration, the defaults and the Markdown reference ---------------------------------------
 
 def iter_keys(schema=None, prefix=""):
     """Yield ``(key path, subschema)`` of every property, depth first.
@@ -699,6 +760,20 @@ def iter_keys(schema=None, prefix=""):
         path = f"{prefix}.{key}" if prefix else key
         yield path, sub
         yield from _iter_children(sub, path)
+
+
+def default(path):
+    """The default of the scenario key ``path``, written as :func:`iter_keys` writes it.
+
+    Construction (:mod:`sc_casadi.scenario.build`) takes every default from here, so the
+    schema, the docs and the objects built agree by construction.
+
+    >>> default("analyses[].equilibrium.load_factor")
+    1
+    >>> default("model.contacts[].circle.frame")
+    'base'
+    """
+    return copy.deepcopy(_DEFAULTS[path])  # a mutable default stays the schema's own
 
 
 def _iter_children(sub, path):
@@ -729,6 +804,8 @@ def _type_text(sub):
         elif t is not None:
             words.append(str(t))
     text = " or ".join(words) if words else "any value"
+    if "const" in sub:
+        text = "`" + _compact(sub["const"]) + "`"
     if "enum" in sub:
         text += ": " + " \\| ".join(sub["enum"])
     lo = sub.get("minimum")
@@ -742,20 +819,44 @@ def _type_text(sub):
     return text
 
 
-def reference_table(schema=None):
-    """The Markdown table of every scenario key: path, type, default, description."""
+def reference_table(schema=None, *, deep=True):
+    """The Markdown table of scenario keys: path, type, default, description.
+
+    Parameters
+    ----------
+    schema : dict, optional
+        The (sub)schema whose keys to list, paths relative to it; default the whole format.
+    deep : bool, default True
+        Also list nested keys (``path.num``); False lists the direct keys only.
+    """
     schema = SCENARIO_SCHEMA if schema is None else schema
     rows = ["| key | type | default | description |", "| --- | --- | --- | --- |"]
     required = _required_paths(schema)
     for path, sub in iter_keys(schema):
+        if not deep and ("." in path or "[]" in path):
+            continue
         if path in required:
-            default = "required"
+            default_text = "required"
         elif "default" in sub:
-            default = "`" + _compact(sub["default"]) + "`"
+            default_text = "`" + _compact(sub["default"]) + "`"
         else:
-            default = "optional"
+            default_text = "optional"
         desc = sub.get("description", "").replace("|", "\\|")
-        rows.append(f"| `{path}` | {_type_text(sub)} | {default} | {desc} |")
+        rows.append(f"| `{path}` | {_type_text(sub)} | {default_text} | {desc} |")
+    return "\n".join(rows) + "\n"
+
+
+def results_table(schema):
+    """The Markdown table of the direct keys of a ``results.json`` (sub)schema.
+
+    ``written`` says whether the key is always there (required) or only when it applies.
+    """
+    rows = ["| key | type | written | description |", "| --- | --- | --- | --- |"]
+    required = set(schema.get("required", ()))
+    for key, sub in schema["properties"].items():
+        written = "always" if key in required else "when it applies"
+        desc = sub.get("description", "").replace("|", "\\|")
+        rows.append(f"| `{key}` | {_type_text(sub)} | {written} | {desc} |")
     return "\n".join(rows) + "\n"
 
 
@@ -774,9 +875,10 @@ def _required_paths(schema, prefix=""):
     return out
 
 
-def _compact(value):
-    import json
+_DEFAULTS = {p: sub["default"] for p, sub in iter_keys() if "default" in sub}
 
+
+def _compact(value):
     return json.dumps(value, separators=(", ", ": "))
 
 
@@ -830,15 +932,24 @@ EQUILIBRIUM_RESULT = _entry(
     "equilibrium",
     "An equilibrium (solve_equilibrium).",
     {
-        "stable": {"type": "boolean", "description": "A local minimum of the total potential."},
+        "stable": {"type": "boolean", "description": (
+            "A local minimum of the total potential: no Hessian eigenvalue below -1e-9 times "
+            "the coordinates' own elastic stiffness; a singular Hessian (a free mechanism, a "
+            "critical point) counts as stable and events says 'neutrally stable'.")},
         "load_factor": dict(_NUM, description="The load factor solved at."),
-        "energy": dict(_NUM, description="Total potential V [force*length]."),
+        "energy": dict(_NUM, description="Total potential V (elastic energy minus the work of "
+                                          "the loads) [force*length]."),
         "elastic_energy": dict(_NUM, description="Elastic energy U [force*length]."),
-        "min_eigenvalue": dict(_NUM, description="Smallest eigenvalue of the Hessian."),
-        "q": _Q,
-        "frames": {"type": "object", "description": "Every frame's pose.",
+        "min_eigenvalue": dict(_NUM, description="Smallest eigenvalue of the tangent stiffness "
+                                                  "[force*length/rad^2]."),
+        "q": dict(_Q, description="Generalized coordinates per joint (flexures and pins) "
+                                  "[rad / dimensionless]."),
+        "frames": {"type": "object", "description": "Every frame's pose {x, y, angle_deg} in "
+                                                    "the world frame, base first, in chain "
+                                                    "order.",
                    "additionalProperties": _POSE},
-        "points": {"type": "object", "description": "Every named point's pose.",
+        "points": {"type": "object", "description": "Every named point's pose, in file "
+                                                    "order.",
                    "additionalProperties": _POSE},
         "solver": {
             "type": "object",
@@ -854,13 +965,15 @@ EQUILIBRIUM_RESULT = _entry(
             },
         },
         "events": {"type": "array", "items": {"type": "string"},
-                   "description": "Notes on the load path (snap-throughs, saddles)."},
+                   "description": "Notes on the load path: snap-throughs, saddles left, "
+                                  "neutral stability."},
         "reactions": {
             "type": "object",
-            "description": "Per closure and contact (mechanisms with constraints only): "
-                           "kind, point (its first point), force [fx, fy] and moment it "
-                           "applies there (from IPOPT's multipliers), multipliers, and for "
-                           "contacts gap, normal_force and active.",
+            "description": "Only for a model with closures or contacts: per constraint "
+                           "name its kind (closure or contact), point (its first point), "
+                           "force [fx, fy] [N] and moment [N m] it applies there (from "
+                           "IPOPT's multipliers), multipliers, and for a contact gap "
+                           "[length], normal_force (>= 0) and active (touching).",
             "additionalProperties": {"type": "object"},
         },
     },
@@ -886,6 +999,44 @@ STIFFNESS_RESULT = _entry(
     ["joint_stiffness", "eigenvalues"],
 )
 
+CRITICAL_POINT_RESULT = {
+    "type": "object",
+    "description": "A critical point of the load path.",
+    "required": ["load_factor", "kind", "mode", "load_sensitivity", "refined"],
+    "properties": {
+        "load_factor": dict(_NUM, description="Its load factor."),
+        "kind": {"type": "string", "description": "'bifurcation' or 'limit point'."},
+        "mode": dict(_Q, description="The critical mode per joint name."),
+        "load_sensitivity": dict(_NUM, description="|v . dgrad/dlambda| of the mode."),
+        "refined": {"type": "boolean", "description": "Newton refined it on the extended "
+                                                      "system."},
+    },
+}
+
+PATH_RESULT = _entry(
+    "buckling_path",
+    "The equilibrium path of the scaled loads from rest (buckling_path).",
+    {
+        "load_factors": dict(_NUM_LIST, description="The grid, from 0 to max_factor."),
+        "min_eigenvalues": dict(_NUM_LIST, description="Smallest stiffness eigenvalue per "
+                                                       "case."),
+        "negative_counts": {"type": "array", "items": {"type": "integer"},
+                            "description": "Negative stiffness eigenvalues per case."},
+        "critical_points": {"type": "array", "items": CRITICAL_POINT_RESULT,
+                            "description": "Critical points, in order of load factor."},
+        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
+                  "description": "One equilibrium per load factor of the grid."},
+        "post_buckled": {"anyOf": [{"type": "null"}, EQUILIBRIUM_RESULT],
+                         "description": "The stable post-buckled equilibrium at the last "
+                                        "factor, null without a bifurcation."},
+        "post_buckled_load_factors": dict(_NUM_LIST, description="The grid factors past the "
+                                                                 "first bifurcation."),
+        "post_buckled_cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
+                               "description": "The post-buckled branch at those factors."},
+    },
+    ["load_factors", "min_eigenvalues", "critical_points", "cases"],
+)
+
 BUCKLING_RESULT = _entry(
     "buckling",
     "Critical load factors about the unloaded configuration (buckling_loads).",
@@ -899,7 +1050,7 @@ BUCKLING_RESULT = _entry(
                                                                "pencil."),
         "modes": {"type": ["array", "null"], "items": _Q,
                   "description": "Mode shape per critical factor, per joint name."},
-        "path": {"type": "object", "description": "The load path (buckling_path), if asked."},
+        "path": dict(PATH_RESULT, description="The load path (buckling_path), if asked."),
     },
     ["critical_load_factor", "load_factors", "modes"],
 )
@@ -931,7 +1082,9 @@ SWEEP_RESULT = _entry(
 
 _FAILURES = {
     "type": "array",
-    "description": "The analyses that failed, in file order (with variants: variant by variant).",
+    "description": "The analyses that failed, in file order: index (0-based position in "
+                   "analyses), type, message; with variants also variant (its name), index "
+                   "being the position in that variant's analyses.",
     "items": {
         "type": "object",
         "required": ["index", "type", "message"],
@@ -993,8 +1146,8 @@ RESULTS_SCHEMA = {
     "additionalProperties": False,
     "properties": {
         "sc_casadi_version": {"type": "string", "description": "Version that wrote the file."},
-        "scenario": {"type": "string", "description": "The scenario name."},
-        "description": {"type": "string", "description": "The scenario description."},
+        "scenario": {"type": "string", "description": "The scenario's name."},
+        "description": {"type": "string", "description": "The scenario's description."},
         "units": {
             "type": "object",
             "description": "The unit labels of the scenario.",
@@ -1003,8 +1156,9 @@ RESULTS_SCHEMA = {
                 "force": {"type": "string", "description": "Force unit label."},
             },
         },
-        "converged": {"type": "boolean", "description": "Every analysis succeeded (with "
-                                                        "variants: in every variant)."},
+        "converged": {"type": "boolean", "description": "Every analysis succeeded (exit code "
+                                                        "0); with variants: in every "
+                                                        "variant."},
         "failures": _FAILURES,
         "analyses": dict(_ANALYSES, description="One entry per analysis, in the scenario's "
                                                 "order. Empty in a file with variants: their "
@@ -1016,6 +1170,89 @@ RESULTS_SCHEMA = {
             "items": VARIANT_RESULT,
         },
         "plots": {"type": "array", "items": {"type": "string"},
-                  "description": "PNG files written beside results.json (names, sorted)."},
+                  "description": "PNG files written beside results.json (names, sorted; "
+                                 "empty with --no-plots)."},
     },
 }
+
+
+# -- the generated tables of docs/scenario-format.md ------------------------------------------
+
+#: The documentation this module generates tables of.
+DOCS_PATH = Path(__file__).resolve().parents[2] / "docs" / "scenario-format.md"
+
+#: Every generated table of the docs: its marker name and how to render it. Each section of
+#: the format documents its keys with a table generated from the schema, so that the tables
+#: cannot drift from what the validator accepts (the prose around them is written by hand).
+DOC_TABLES = {
+    "top-level": lambda: reference_table(SCENARIO_SCHEMA, deep=False),
+    "solver": lambda: reference_table(SCENARIO_SCHEMA["properties"]["solver"]),
+    "flexure": lambda: reference_table(FLEXURE),
+    "link": lambda: reference_table(LINK),
+    "pin": lambda: reference_table(PIN),
+    "points": lambda: reference_table(POINT),
+    "base": lambda: reference_table(BASE),
+    "branches": lambda: reference_table(BRANCH, deep=False),
+    "springs": lambda: reference_table(SPRING),
+    "closures": lambda: reference_table(CLOSURE),
+    "contacts": lambda: reference_table(CONTACT),
+    "force": lambda: reference_table(FORCE),
+    "moment": lambda: reference_table(MOMENT),
+    "tendon": lambda: reference_table(TENDON),
+    "gravity": lambda: reference_table(GRAVITY),
+    "equilibrium": lambda: reference_table(EQUILIBRIUM),
+    "stiffness": lambda: reference_table(STIFFNESS),
+    "buckling": lambda: reference_table(BUCKLING),
+    "sweep": lambda: reference_table(SWEEP),
+    "variants": lambda: reference_table(VARIANT),
+    "reference": lambda: reference_table(),
+    "results": lambda: results_table(RESULTS_SCHEMA),
+    "results-variant": lambda: results_table(VARIANT_RESULT),
+    "results-equilibrium": lambda: results_table(EQUILIBRIUM_RESULT),
+}
+
+_GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"
+                        r"(<!-- END GENERATED: \2 -->)", re.S)
+
+
+def render_docs(text):
+    """``text`` (the docs) with every generated table replaced by its current rendering.
+
+    A table sits between ``<!-- BEGIN GENERATED: <name> ... -->`` and
+    ``<!-- END GENERATED: <name> -->``, ``<name>`` a key of :data:`DOC_TABLES`.
+    """
+    def table(match):
+        return match.group(1) + DOC_TABLES[match.group(2)]() + match.group(4)
+
+    return _GENERATED.sub(table, text)
+
+
+def generated_names(text):
+    """The names of the generated tables in ``text``, in order."""
+    return [m.group(2) for m in _GENERATED.finditer(text)]
+
+
+def main(argv=None):
+    """``python -m sc_casadi.scenario.schema --docs``: regenerate the docs' tables.
+
+    ``--check`` only reports (exit status 1) whether they are out of date.
+    """
+    parser = argparse.ArgumentParser(prog="python -m sc_casadi.scenario.schema",
+                                     description=main.__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="rewrite the generated tables")
+    parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
+    parser.add_argument("--path", type=Path, default=DOCS_PATH, help="the docs file")
+    args = parser.parse_args(argv)
+    text = args.path.read_text(encoding="utf-8")
+    new = render_docs(text)
+    if args.check or not args.docs:
+        print("up to date" if new == text else f"{args.path} is out of date")
+        return 0 if new == text else 1
+    if new != text:
+        args.path.write_text(new, encoding="utf-8")
+    print(f"{args.path}: {len(generated_names(new))} tables generated")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
