@@ -224,6 +224,22 @@ def test_help(argv, words, capsys):
         assert word in out
 
 
+@pytest.mark.parametrize("argv", [["--help"], ["run", "--help"], ["validate", "--help"]])
+def test_help_and_docstring_list_every_exit_code(argv, capsys):
+    """The epilog and the module docstring come from one table: every code in both."""
+    import importlib
+
+    from sc_casadi.cli.exitcodes import EXIT_CODES
+
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    doc = importlib.import_module("sc_casadi.cli.main").__doc__
+    for c in EXIT_CODES:
+        assert f"  {c.code:<4} {c.meaning[:40]}" in out
+        assert f"\n{c.code:<4} {c.meaning[:40]}" in doc
+    assert "130" in out
+
+
 def test_usage_errors_exit_2(capsys):
     assert main([]) == 2
     assert main(["frobnicate"]) == 2

@@ -9,12 +9,6 @@
 
 Exit status
 -----------
-0  every analysis succeeded (``validate``: the file is valid)
-1  the input is valid but an analysis failed (results.json and stderr say which and why)
-2  invalid input: the scenario file, or a command-line argument (message on stderr)
-3  internal error: a bug in sc_casadi (one line on stderr; ``SC_CASADI_DEBUG=1`` shows the
-   traceback). results.json is still written when the analyses ran.
-130 interrupted (Ctrl-C)
 """
 
 import argparse
@@ -27,22 +21,27 @@ from pathlib import Path
 
 from ..errors import ScenarioError
 from ..version import __version__
+from .exitcodes import (
+    EXIT_FAILED,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_INVALID,
+    EXIT_OK,
+    exit_status_text,
+)
 
 __all__ = ["main", "build_parser", "format_summary", "EXIT_OK", "EXIT_FAILED", "EXIT_INVALID",
-           "EXIT_INTERNAL"]
+           "EXIT_INTERNAL", "EXIT_INTERRUPTED"]
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+# The docstring's exit status and the --help epilog: one table, in exitcodes.py.
+__doc__ += exit_status_text() + "\n"
 
-_EPILOG = """\
+_EPILOG = f"""\
 exit status:
-  0  every analysis succeeded (validate: the file is valid)
-  1  the input is valid but an analysis failed (results.json and the message say which, why)
-  2  invalid input (the message names the file, the key path, the line and what is expected)
-  3  internal error (a bug; set SC_CASADI_DEBUG=1 for a traceback)
+{exit_status_text(indent="  ")}
 
 The scenario format: docs/scenario-format.md, or `sc-casadi schema scenario`.
 """
-
 
 
 def build_parser():
