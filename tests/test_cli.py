@@ -190,6 +190,7 @@ def test_malformed(name, capsys, tmp_path):
 # -- validate, version, help --------------------------------------------------------------------
 
 def test_validate_does_not_solve(monkeypatch, capsys):
+    import sc_casadi.scenario.analyses.sweep as sweep
     import sc_casadi.scenario.run as scenario
     import sc_casadi.solve.nested as equilibrium
 
@@ -197,7 +198,7 @@ def test_validate_does_not_solve(monkeypatch, capsys):
         raise AssertionError("validate must not solve")
 
     monkeypatch.setattr(scenario, "solve_equilibrium", forbidden)
-    monkeypatch.setattr(scenario, "sweep_equilibrium", forbidden)
+    monkeypatch.setattr(sweep, "sweep_equilibrium", forbidden)
     monkeypatch.setattr(equilibrium.EquilibriumProblem, "of", forbidden)
     monkeypatch.setattr(scenario, "run_scenario", forbidden)
     assert main(["validate", str(EXAMPLE)]) == 0
@@ -290,13 +291,13 @@ def test_failed_analysis_exits_1(tmp_path, capsys):
 
 
 def test_internal_error_exits_3(tmp_path, capsys, monkeypatch):
-    import sc_casadi.scenario.run as scenario
+    from sc_casadi.scenario.analyses import BucklingKind
 
-    def boom(self, a):
+    def boom(self, runner, a):
         raise RuntimeError("kaput\nsecond line")
 
     monkeypatch.delenv("SC_CASADI_DEBUG", raising=False)
-    monkeypatch.setattr(scenario.Runner, "run_buckling", boom)
+    monkeypatch.setattr(BucklingKind, "run", boom)
     path = write(tmp_path, SMALL)
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 3
     err = capsys.readouterr().err

@@ -371,12 +371,12 @@ analyses: [{equilibrium: {load_steps: 1}}, {equilibrium: {load_factor: 0.0}}]
 
 
 def test_internal_error_does_not_lose_other_analyses(monkeypatch):
-    import sc_casadi.scenario.run as scenario
+    from sc_casadi.scenario.analyses import SweepKind
 
-    def boom(self, a):
+    def boom(self, runner, a):
         raise RuntimeError("kaput")
 
-    monkeypatch.setattr(scenario.Runner, "run_sweep", boom)
+    monkeypatch.setattr(SweepKind, "run", boom)
     sc = parse_scenario(CANTILEVER + "analyses:\n  - sweep: {load_factor: {from: 0, to: 1}}\n"
                         "  - equilibrium: {}\n")
     run = run_scenario(sc)
@@ -404,16 +404,16 @@ def test_results_json_is_deterministic_and_repr_floats():
 
 
 def test_null_reasons_in_entries(monkeypatch):
-    import sc_casadi.scenario.run as scenario
+    from sc_casadi.scenario.analyses import EquilibriumKind
 
-    original = scenario.Runner.run_equilibrium
+    original = EquilibriumKind.run
 
-    def with_nan(self, a):
-        res, entry = original(self, a)
+    def with_nan(self, runner, a):
+        res, entry = original(self, runner, a)
         entry["energy"] = float("nan")
         return res, entry
 
-    monkeypatch.setattr(scenario.Runner, "run_equilibrium", with_nan)
+    monkeypatch.setattr(EquilibriumKind, "run", with_nan)
     res = run_scenario(parse_scenario(CANTILEVER)).results
     entry = res["analyses"][0]
     assert entry["energy"] is None

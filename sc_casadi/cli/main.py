@@ -13,7 +13,6 @@ Exit status
 
 import argparse
 import json
-import math
 import os
 import sys
 import textwrap
@@ -185,7 +184,7 @@ def _cmd_run(args):
     problems = list(run.internal_errors)
     plots = []
     if not args.no_plots:
-        from ..plotting.figures import plot_results
+        from ..scenario.plots import plot_results
 
         plots, plot_problems = plot_results(sc, results, out)
         problems += [f"internal error: {p}" for p in plot_problems]
@@ -217,50 +216,13 @@ def _cmd_schema(args):
 
 # -- the human summary --------------------------------------------------------------------------
 
-def _g(value, digits=6):
-    if value is None:
-        return "n/a"
-    if isinstance(value, float) and not math.isfinite(value):
-        return "n/a"
-    return f"{value:.{digits}g}"
-
-
-def _table(rows, indent="     "):
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = []
-    for r in rows:
-        cells = [r[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(r[1:], widths[1:])]
-        lines.append(indent + "  ".join(cells).rstrip())
-    return lines
-
-
-def _matrix(m, indent="       "):
-    if not m:
-        return [indent + "n/a"]
-    rows = [[_g(v, 5) for v in row] for row in m]
-    width = max(len(c) for r in rows for c in r)
-    return [indent + "[" + "  ".join(c.rjust(width) for c in r) + "]" for r in rows]
-
-
-def _poses_table(entry, length_unit, limit=12):
-    points = entry.get("points") or {}
-    source = points if points else (entry.get("frames") or {})
-    rows = [("point" if points else "frame", f"x [{length_unit}]", f"y [{length_unit}]",
-             "angle [deg]")]
-    for name, p in list(source.items())[:limit]:
-        rows.append((name, _g(p.get("x")), _g(p.get("y")), _g(p.get("angle_deg"))))
-    lines = _table(rows)
-    if len(source) > limit:
-        lines.append(f"     ... and {len(source) - limit} more in results.json")
-    return lines
-
-
 def format_summary(scenario, results, path, out, plots=()):
     """The human summary printed by ``run``: one block of key numbers per analysis.
 
-    With variants: one such block per variant, then tables that compare the variants: per
-    equilibrium analysis the pose of its first point (else its last frame), per buckling
-    analysis the critical load factor.
+    Each analysis kind writes its entry's block (:meth:`AnalysisKind.summary_lines`). With
+    variants: one such block per variant, then the kinds' tables that compare the variants
+    (:meth:`AnalysisKind.comparison_lines`: per equilibrium analysis the pose of its first
+    point, else its last frame; per buckling analysis the critical load factor).
     """
     lu, fu = scenario.units["length"], scenario.units["force"]
     variants = results.get("variants")
@@ -288,8 +250,7 @@ def format_summary(scenario, results, path, out, plots=()):
                                        subsequent_indent="         ", break_long_words=False,
                                        break_on_hyphens=False)
             lines += _analyses_lines(v["analyses"], lu, fu)
-        lines += _equilibrium_comparison(variants, lu)
-        lines += _buckling_comparison(variants)
+        lines += _comparison_lines(variants, lu, fu)
     lines.append(f"results: {path}")
     if plots:
         lines.append(f"plots:   {', '.join(str(Path(out) / p) for p in plots)}")
@@ -306,117 +267,27 @@ def _value(value, limit=40):
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
-def _equilibrium_comparison(variants, length_unit):
-    """Per equilibrium analysis: the pose of its first point (else last frame) per variant."""
-    lines = []
-    for i, first in enumerate(variants[0]["analyses"]):
-        if first["type"] != "equilibrium":
-            continue
-        name = None
-        for v in variants:
-            e = v["analyses"][i]
-            source = e.get("points") or e.get("frames") or {}
-            if source:
-                name = next(iter(source)) if e.get("points") else list(source)[-1]
-                break
-        if name is None:
-            continue
-        rows = [("variant", f"x [{length_unit}]", f"y [{length_unit}]", "angle [deg]")]
-        for v in variants:
-            e = v["analyses"][i]
-            pose = (e.get("points") or {}).get(name) or (e.get("frames") or {}).get(name)
-            if not e["converged"] or not pose:
-                rows.append((v["name"], "FAILED" if not e["converged"] else "n/a", "", ""))
-                continue
-            rows.append((v["name"], _g(pose.get("x"), 8), _g(pose.get("y"), 8),
-                         _g(pose.get("angle_deg"), 8)))
-        lines.append(f"equilibrium [{i + 1}] across the variants, {name}:")
-        lines += _table(rows)
-    return lines
-
-
-def _buckling_comparison(variants):
-    """Per buckling analysis: a table variant -> critical load factor (and the next one)."""
-    lines = []
-    for i, first in enumerate(variants[0]["analyses"]):
-        if first["type"] != "buckling":
-            continue
-        rows = [("variant", "critical load factor", "next")]
-        for v in variants:
-            e = v["analyses"][i]
-            lf = e.get("load_factors") or []
-            rows.append((v["name"], _g(e.get("critical_load_factor"), 8) if e["converged"]
-                         else "FAILED", _g(lf[1], 6) if len(lf) > 1 else ""))
-        lines.append(f"buckling [{i + 1}] across the variants:")
-        lines += _table(rows)
-    return lines
-
-
-def _reactions_table(reactions, lu, fu):
-    """Constraint forces: what each closure or contact applies on its first point."""
-    if not reactions:
-        return []
-    rows = [("reaction", "on point", f"fx [{fu}]", f"fy [{fu}]", f"moment [{fu} {lu}]",
-             "contact")]
-    for name, r in reactions.items():
-        force = r.get("force") or [None, None]
-        if r.get("kind") == "contact":
-            state = (f"touching, {_g(r.get('normal_force'), 4)} {fu}" if r.get("active")
-                     else f"open, gap {_g(r.get('gap'), 3)} {lu}")
-        else:
-            state = ""
-        rows.append((name, str(r.get("point", "")), _g(force[0]), _g(force[1]),
-                     _g(r.get("moment")), state))
-    return _table(rows)
-
-
 def _analyses_lines(entries, lu, fu):
+    """Each entry's summary lines, as its analysis kind writes them."""
+    from ..scenario.analyses import REGISTRY, AnalysisKind
+
     lines = []
     for i, e in enumerate(entries):
-        kind = e["type"]
-        ok = "converged" if e["converged"] else "FAILED"
-        head = f"[{i + 1}] {kind}"
-        if kind == "equilibrium" and "q" in e:
-            stable = (", stable" if e.get("stable") else ", UNSTABLE") if e["converged"] else ""
-            steps = (e.get("solver") or {}).get("load_steps")
-            lines.append(f"{head}: {ok}{stable}; energy {_g(e.get('energy'))} {fu} {lu}; "
-                         f"load factor {_g(e.get('load_factor'))}"
-                         + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else ""))
-            lines += _poses_table(e, lu)
-            lines += _reactions_table(e.get("reactions") or {}, lu, fu)
-        elif kind == "stiffness" and "eigenvalues" in e:
-            lines.append(f"{head} at {e.get('at')}: {ok}"
-                         + ("" if (e.get("equilibrium") or {}).get("stable", True)
-                            else " (at an UNSTABLE equilibrium)"))
-            eig = e.get("eigenvalues") or []
-            lines.append("     joint stiffness eigenvalues: "
-                         + (", ".join(_g(v, 5) for v in eig) if eig else "n/a"))
-            lines.append(f"     cartesian stiffness of (x, y, angle) [{fu}/{lu}, {fu}/rad, "
-                         f"{fu} {lu}/rad]:")
-            lines += _matrix(e.get("cartesian_stiffness"))
-            if e.get("singular"):
-                lines.append("     the joint stiffness is singular")
-        elif kind == "buckling" and "load_factors" in e:
-            lf = e.get("load_factors") or []
-            nxt = ", ".join(_g(v, 5) for v in lf[1:4])
-            lines.append(f"{head}: {ok}; critical load factor "
-                         f"{_g(e.get('critical_load_factor'), 6)}"
-                         + (f" (next: {nxt})" if nxt else ""))
-        elif kind == "sweep" and "cases" in e:
-            cases = e["cases"]
-            good = sum(1 for c in cases if c.get("converged"))
-            lf = e.get("load_factors") or [None]
-            curve = e.get("curve") or {}
-            disp = [d for d in curve.get("displacement") or [] if d is not None]
-            lines.append(f"{head}: {ok}; {len(cases)} cases, load factor {_g(lf[0])} to "
-                         f"{_g(lf[-1])}, {good} converged")
-            if disp:
-                lines.append(f"     {curve.get('point')} displacement from rest: "
-                             f"{_g(min(disp), 5)} to {_g(max(disp), 5)} {lu}")
-        else:
-            lines.append(f"{head}: {ok}")
-        if e.get("message"):
-            lines.append(f"     note: {e['message']}")
+        # An entry of an unknown kind (none today) still gets its state and note.
+        kind = REGISTRY.get(e["type"]) or AnalysisKind()
+        lines += kind.summary_lines(e, lu, fu, label=f"[{i + 1}] {e['type']}")
+    return lines
+
+
+def _comparison_lines(variants, lu, fu):
+    """Per analysis kind (in the registry's order), per analysis: lines comparing variants."""
+    from ..scenario.analyses import REGISTRY
+
+    lines = []
+    for kind in REGISTRY.values():
+        for i, first in enumerate(variants[0]["analyses"]):
+            if first["type"] == kind.name:
+                lines += kind.comparison_lines(variants, i, lu, fu)
     return lines
 
 

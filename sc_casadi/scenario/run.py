@@ -1,16 +1,14 @@
 """Running a scenario: every analysis in order, for every variant, into the results dict."""
 
-import contextlib
 import json
-import math
 import os
 from dataclasses import dataclass
 
-from ..analysis.buckling import buckled_guess, buckling_loads, buckling_path
-from ..analysis.equilibrium import solve_equilibrium, sweep_equilibrium
-from ..analysis.stiffness import tangent_stiffness
+from ..analysis.buckling import buckled_guess
+from ..analysis.equilibrium import solve_equilibrium
 from ..errors import ScCasadiError
 from ..version import __version__
+from .analyses import kind
 from .results import jsonable
 
 __all__ = ["RunResult", "Runner", "run_scenario"]
@@ -43,6 +41,12 @@ class RunResult:
 
 
 class Runner:
+    """What the analyses of one scenario share: its chain and loads, the solver settings, the
+    progress flag, and the equilibria solved so far (a stiffness analysis reuses the
+    equilibrium analysis's solution). Each analysis runs through its kind's
+    :meth:`AnalysisKind.run`.
+    """
+
     def __init__(self, scenario, progress):
         self.scenario = scenario
         self.chain, self.loads = scenario.chain, scenario.loads
@@ -57,6 +61,7 @@ class Runner:
             self.solver_kw["formulation"] = solver["formulation"]
 
     def equilibrium(self, opts):
+        """The equilibrium for the options ``opts`` (solved once per distinct options)."""
         initial = opts.get("initial")
         pert = opts.get("perturbation")
         key = (json.dumps(initial, sort_keys=True), json.dumps(pert, sort_keys=True),
@@ -69,97 +74,6 @@ class Runner:
                 self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
                 load_factor=opts.get("load_factor", 1.0), **self.solver_kw)
         return self._equilibria[key]
-
-    def run_equilibrium(self, a):
-        res = self.equilibrium(a.options)
-        return res, res.as_dict()
-
-    def run_stiffness(self, a):
-        eq = self.equilibrium(a.options)
-        summary = {"converged": eq.converged, "stable": eq.stable, "energy": eq.energy,
-                   "load_factor": eq.load_factor, "message": eq.message,
-                   "q": {k: v.tolist() for k, v in eq.q.items()}}
-        st = tangent_stiffness(eq, a.options["at"])
-        entry = dict(st.as_dict())
-        entry["type"] = "stiffness"
-        entry["equilibrium"] = summary
-        if not eq.converged:
-            entry["converged"] = False
-            entry["message"] = "; ".join(m for m in (
-                f"the equilibrium did not converge: {eq.message or 'no reason given'}",
-                entry.get("message")) if m)
-        return st, entry
-
-    def run_buckling(self, a):
-        o = a.options
-        res = buckling_loads(self.chain, self.loads, max_factor=o["max_factor"],
-                             count=o["count"])
-        entry = dict(res.as_dict())
-        entry["type"] = "buckling"
-        raw = {"buckling": res}
-        if o["path"] is not None:
-            path = buckling_path(self.chain, self.loads, max_factor=o["path"]["max_factor"],
-                                 num=o["path"]["num"])
-            pd = dict(path.as_dict())
-            entry["path"] = pd
-            raw["path"] = path
-            if not pd.get("converged", True):
-                entry["converged"] = False
-                msg = pd.get("message") or "the load path did not converge"
-                entry["message"] = "; ".join(m for m in (entry.get("message"), f"path: {msg}")
-                                             if m)
-        return raw, entry
-
-    def run_sweep(self, a):
-        o = a.options
-        factors = o["load_factors"]
-        with _progress_bar(self.progress, len(factors)) as progress:
-            sw = sweep_equilibrium(self.chain, self.loads, factors, initial=o["initial"],
-                                   progress=progress, **self.solver_kw)
-        entry = dict(sw.as_dict())
-        entry["curve"] = _curve(self.chain, sw, o["point"])
-        if not sw.converged:
-            bad = next(c for c in sw.cases if not c.converged)
-            entry["message"] = (f"load factor {bad.load_factor:.6g}: "
-                                f"{bad.message or 'did not converge'}")
-        else:
-            entry.setdefault("message", "")
-        return sw, entry
-
-
-@contextlib.contextmanager
-def _progress_bar(enabled, total):
-    """A tqdm bar on stderr for the cases of a sweep; yields the ``progress`` callback."""
-    if not enabled:
-        yield None
-        return
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, desc="sweep", unit="case", leave=False, dynamic_ncols=True)
-    try:
-        yield lambda i, case: bar.update(1)
-    finally:
-        bar.close()
-
-
-def _curve(chain, sweep, name):
-    rest = _rest_poses(chain)
-    r = rest.get(name)
-    out = {"point": name, "rest": r.as_dict(), "x": [], "y": [], "angle_deg": [],
-           "displacement": []}
-    for case in sweep.cases:
-        pose = case.points.get(name) or case.frames.get(name)
-        out["x"].append(pose.x)
-        out["y"].append(pose.y)
-        out["angle_deg"].append(pose.angle_deg)
-        out["displacement"].append(math.hypot(pose.x - r.x, pose.y - r.y))
-    return out
-
-
-def _rest_poses(chain):
-    """World poses of every frame and point of the unloaded chain (points win on a clash)."""
-    frames, points, _ = chain.model().evaluate(chain.rest(), chain.parameters())
-    return {**frames, **points}
 
 
 def run_scenario(scenario, *, progress=False):
@@ -216,7 +130,7 @@ def _run_analyses(scenario, progress, where=""):
     entries, raw, internal = [], [], []
     for a in scenario.analyses:
         try:
-            obj, entry = getattr(runner, "run_" + a.kind)(a)
+            obj, entry = kind(a.kind).run(runner, a)
         except ScCasadiError as exc:
             obj, entry = None, _failed_entry(a, str(exc))
         except Exception as exc:  # noqa: BLE001 - a bug must not lose the other analyses

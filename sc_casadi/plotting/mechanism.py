@@ -1,0 +1,225 @@
+"""Drawing the mechanism (headless matplotlib: no pyplot, no display needed), the pieces every
+analysis kind's figure shares, and PNG output.
+
+Flexure shapes come from :meth:`Flexure.shape` placed at the pose of the element's proximal
+frame (the previous frame in chain order), so what is drawn is the model, not a sketch.
+
+Examples
+--------
+>>> from sc_casadi.scenario import parse_scenario
+>>> from sc_casadi.plotting.mechanism import mechanism_figure
+>>> sc = parse_scenario("name: b\\nmodel: {chain: [{flexure: {length: 1.0, EI: 1.0}}]}")
+>>> fig = mechanism_figure(sc, sc.chain.rest(), title="at rest")
+>>> fig.axes[0].get_xlabel()
+'x [m]'
+"""
+
+import io
+import math
+import textwrap
+
+import numpy as np
+
+from ..fileio import atomic_write
+from ..model.constraints import Circle, Contact
+from ..model.flexure import Flexure
+from ..model.links import Pin
+from ..model.loads import Force, Moment, Tendon
+from ..model.se2 import Pose
+
+__all__ = ["DPI", "COLORS", "new_figure", "configuration", "draw_mechanism", "mechanism_figure",
+           "setup_axes", "wrapped_title", "legend_extras", "figure_png", "save_figure", "q_of",
+           "finite_q"]
+
+DPI = 110
+COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+
+
+def new_figure(figsize):
+    """An empty matplotlib Figure of ``figsize`` inches at :data:`DPI`.
+
+    matplotlib is imported here, when a figure is made, so that loading the scenario layer
+    (which names the figure functions) costs ``validate`` and ``--no-plots`` runs nothing.
+    """
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, dpi=DPI)
+
+
+def configuration(chain, qvec):
+    """World frames and points of ``chain`` at coordinates ``qvec``."""
+    frames, points, _ = chain.model().evaluate(np.asarray(qvec, dtype=float),
+                                               chain.parameters())
+    return frames, points
+
+
+def _to_world(pose, xs, ys):
+    c, s = math.cos(pose.angle), math.sin(pose.angle)
+    xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    return pose.x + c * xs - s * ys, pose.y + s * xs + c * ys
+
+
+def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
+                   show_points=True, loads=(), lw=2.0, alpha=1.0):
+    """Draw ``chain`` at coordinates ``qvec`` on ``ax``; return its frames and points."""
+    frames, points = configuration(chain, qvec)
+    split = chain.split(qvec)
+    proximal = chain.proximal_frames()
+    style = {"color": "0.55", "ls": "--", "lw": 1.2} if rest else \
+        {"color": color, "lw": lw, "alpha": alpha}
+    first = True
+    for k, e in enumerate(chain.elements):
+        prox = frames[proximal[k]]
+        if isinstance(e, Pin):
+            ax.plot([prox.x], [prox.y], "o", ms=6, mfc="white", mec=style["color"],
+                    alpha=alpha, zorder=4)
+            continue
+        q = split.get(e.name, np.zeros(0))
+        xs, ys = e.shape(q)
+        wx, wy = _to_world(prox, xs, ys)
+        kw = dict(style)
+        if isinstance(e, Flexure):
+            kw["lw"] = kw["lw"] * 0.75
+        else:
+            kw["lw"] = kw["lw"] * 1.8
+        ax.plot(wx, wy, label=label if first else None, solid_capstyle="round", **kw)
+        first = False
+    if not rest:
+        _draw_constraints(ax, chain, frames, points, alpha)
+    base = frames["base"]
+    if rest or show_points:
+        ax.plot([base.x], [base.y], marker="s", ms=7, color="0.2", ls="none", zorder=5)
+    if show_points and points:
+        px = [p.x for p in points.values()]
+        py = [p.y for p in points.values()]
+        ax.plot(px, py, ".", color="0.15", ms=5, zorder=5)
+        for name, p in points.items():
+            ax.annotate(name, (p.x, p.y), textcoords="offset points", xytext=(4, 3),
+                        fontsize=7, color="0.15")
+    for load in loads:
+        if isinstance(load, Tendon):
+            tx = [points[n].x for n in load.route]
+            ty = [points[n].y for n in load.route]
+            ax.plot(tx, ty, ":", color="#ff7f0e", lw=1.2, zorder=3)
+    for load in loads:
+        if isinstance(load, Moment) and load.value != 0:
+            f = frames[load.frame]
+            sym = r"$\circlearrowleft$" if load.value > 0 else r"$\circlearrowright$"
+            ax.plot([f.x], [f.y], marker=sym, ms=16, color="#9467bd", ls="none", zorder=6)
+    forces = [ld for ld in loads if isinstance(ld, Force)]
+    if forces:
+        size = 0.12 * chain.characteristic_length()
+        for f in forces:
+            fx, fy = f.value
+            mag = math.hypot(fx, fy)
+            if mag == 0:
+                continue
+            p = points[f.at]
+            end = (p.x + size * fx / mag, p.y + size * fy / mag)
+            ax.annotate("", xy=end, xytext=(p.x, p.y),
+                        arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 1.5})
+            ax.plot(*end, alpha=0.0)  # annotations do not autoscale: keep the arrow in view
+    return frames, points
+
+
+def _draw_constraints(ax, chain, frames, points, alpha=1.0):
+    """Springs (zig-zag), closures (a ring on the joined points) and contact surfaces."""
+    for spring in chain.springs.values():
+        a, b = points[spring.a], points[spring.b]
+        t = np.linspace(0.0, 1.0, 41)
+        dx, dy = b.x - a.x, b.y - a.y
+        size = math.hypot(dx, dy) or 1.0
+        wiggle = 0.04 * size * np.where((t > 0.15) & (t < 0.85), np.sign(np.sin(t * 40)), 0)
+        ax.plot(a.x + t * dx - wiggle * dy / size, a.y + t * dy + wiggle * dx / size,
+                color="#8c564b", lw=1.0, alpha=alpha, zorder=3)
+    for con in chain.constraints.values():
+        if isinstance(con, Contact):
+            f = frames[con.surface.frame]
+            surf = con.surface
+            if isinstance(surf, Circle):
+                cx, cy = _to_world(f, [surf.center[0]], [surf.center[1]])
+                from matplotlib.patches import Circle as MplCircle  # see new_figure
+
+                ax.add_patch(MplCircle((float(cx[0]), float(cy[0])), surf.radius,
+                                       color="0.75", alpha=0.6 * alpha, zorder=1))
+            else:
+                ext = 0.3 * chain.characteristic_length()
+                nx, ny = surf.normal
+                px, py = _to_world(f, [surf.through[0] - ny * ext, surf.through[0] + ny * ext],
+                                   [surf.through[1] + nx * ext, surf.through[1] - nx * ext])
+                wx, wy = _to_world(Pose(0.0, 0.0, f.angle), nx, ny)  # the normal, rotated
+                ax.fill([px[0], px[1], px[1] - 0.05 * ext * wx, px[0] - 0.05 * ext * wx],
+                        [py[0], py[1], py[1] - 0.05 * ext * wy, py[0] - 0.05 * ext * wy],
+                        color="0.7", alpha=0.7 * alpha, zorder=1)
+                ax.plot(px, py, color="0.3", lw=1.0, zorder=2)
+        else:
+            p = points[con.a]
+            ax.plot([p.x], [p.y], "o", ms=9, mfc="none", mec="#e377c2", mew=1.5,
+                    alpha=alpha, zorder=6)
+
+
+def setup_axes(ax, scenario, title):
+    """Labels in the scenario's length unit, equal aspect, grid and a wrapped title."""
+    unit = scenario.units["length"]
+    ax.set_xlabel(f"x [{unit}]")
+    ax.set_ylabel(f"y [{unit}]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.set_title(wrapped_title(title), fontsize=10)
+
+
+def wrapped_title(title, width=72):
+    """Long titles (a variant's name makes them longer) on several lines, not clipped."""
+    return "\n".join(textwrap.wrap(title, width, break_on_hyphens=False)) or title
+
+
+def legend_extras(ax, scenario, fontsize=8):
+    """The legend, with entries for the kinds of load drawn (tendon, force, moment)."""
+    kinds = {type(ld).__name__ for ld in scenario.loads}
+    if "Tendon" in kinds:
+        ax.plot([], [], ":", color="#ff7f0e", lw=1.2, label="tendon route")
+    if "Force" in kinds:
+        ax.plot([], [], color="#2ca02c", lw=1.5, label="force direction")
+    if "Moment" in kinds:
+        ax.plot([], [], marker=r"$\circlearrowleft$", ms=12, color="#9467bd", ls="none",
+                label="moment (on the body after the frame)")
+    ax.legend(fontsize=fontsize, loc="best")
+
+
+def mechanism_figure(scenario, qvec, *, title="", label="deformed", extra=None):
+    """A figure of the mechanism at ``qvec`` over the undeformed one."""
+    fig = new_figure((6.4, 5.6))
+    ax = fig.add_subplot()
+    chain = scenario.chain
+    draw_mechanism(ax, chain, chain.rest(), rest=True, label="undeformed", show_points=False)
+    draw_mechanism(ax, chain, qvec, label=label, loads=scenario.loads)
+    if extra is not None:
+        extra(ax)
+    setup_axes(ax, scenario, title)
+    legend_extras(ax, scenario)
+    fig.tight_layout()
+    return fig
+
+
+def figure_png(fig):
+    """``fig`` as PNG bytes (no timestamp or software metadata: identical input, identical
+    bytes)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()
+
+
+def save_figure(fig, path):
+    """Save ``fig`` as PNG at ``path`` atomically."""
+
+    atomic_write(path, figure_png(fig))
+
+
+def q_of(chain, q_dict):
+    """The coordinate vector of a results.json ``q`` mapping."""
+    return chain.stack({k: v for k, v in q_dict.items()})
+
+
+def finite_q(q_dict):
+    """No coordinate of a results.json ``q`` mapping is null (non-finite)."""
+    return all(v is not None for vals in q_dict.values() for v in vals)

@@ -1,0 +1,94 @@
+"""The ``equilibrium`` analysis: the deformed configuration under the loads."""
+
+from ...plotting.equilibrium import equilibrium_figure
+from ..schema import EQUILIBRIUM, EQUILIBRIUM_RESULT
+from ..text import number, table
+from .base import AnalysisKind, note_lines, register, state_word
+
+__all__ = ["EquilibriumKind", "poses_table", "reactions_table"]
+
+
+class EquilibriumKind(AnalysisKind):
+    name = "equilibrium"
+    spec = EQUILIBRIUM
+    result_schema = EQUILIBRIUM_RESULT
+    plot_data_key = "q"
+
+    def run(self, runner, analysis):
+        res = runner.equilibrium(analysis.options)
+        return res, res.as_dict()
+
+    def summary_lines(self, entry, length_unit, force_unit, label=None):
+        label = self.name if label is None else label
+        if "q" not in entry:
+            return super().summary_lines(entry, length_unit, force_unit, label)
+        lu, fu = length_unit, force_unit
+        stable = ((", stable" if entry.get("stable") else ", UNSTABLE") if entry["converged"]
+                  else "")
+        steps = (entry.get("solver") or {}).get("load_steps")
+        lines = [f"{label}: {state_word(entry)}{stable}; energy {number(entry.get('energy'))} "
+                 f"{fu} {lu}; load factor {number(entry.get('load_factor'))}"
+                 + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else "")]
+        lines += poses_table(entry, lu)
+        lines += reactions_table(entry.get("reactions") or {}, lu, fu)
+        return lines + note_lines(entry)
+
+    def comparison_lines(self, variants, index, length_unit, force_unit):
+        """The pose of the analysis's first point (else its last frame) per variant."""
+        name = None
+        for v in variants:
+            e = v["analyses"][index]
+            source = e.get("points") or e.get("frames") or {}
+            if source:
+                name = next(iter(source)) if e.get("points") else list(source)[-1]
+                break
+        if name is None:
+            return []
+        rows = [("variant", f"x [{length_unit}]", f"y [{length_unit}]", "angle [deg]")]
+        for v in variants:
+            e = v["analyses"][index]
+            pose = (e.get("points") or {}).get(name) or (e.get("frames") or {}).get(name)
+            if not e["converged"] or not pose:
+                rows.append((v["name"], "FAILED" if not e["converged"] else "n/a", "", ""))
+                continue
+            rows.append((v["name"], number(pose.get("x"), 8), number(pose.get("y"), 8),
+                         number(pose.get("angle_deg"), 8)))
+        return [f"equilibrium [{index + 1}] across the variants, {name}:"] + table(rows)
+
+    def figure(self, scenario, entry, title):
+        return equilibrium_figure(scenario, entry, title)
+
+
+def poses_table(entry, length_unit, limit=12):
+    """The entry's points (else its frames): x, y and angle, at most ``limit`` rows."""
+    points = entry.get("points") or {}
+    source = points if points else (entry.get("frames") or {})
+    rows = [("point" if points else "frame", f"x [{length_unit}]", f"y [{length_unit}]",
+             "angle [deg]")]
+    for name, p in list(source.items())[:limit]:
+        rows.append((name, number(p.get("x")), number(p.get("y")), number(p.get("angle_deg"))))
+    lines = table(rows)
+    if len(source) > limit:
+        lines.append(f"     ... and {len(source) - limit} more in results.json")
+    return lines
+
+
+def reactions_table(reactions, lu, fu):
+    """Constraint forces: what each closure or contact applies on its first point."""
+    if not reactions:
+        return []
+    rows = [("reaction", "on point", f"fx [{fu}]", f"fy [{fu}]", f"moment [{fu} {lu}]",
+             "contact")]
+    for name, r in reactions.items():
+        force = r.get("force") or [None, None]
+        if r.get("kind") == "contact":
+            state = (f"touching, {number(r.get('normal_force'), 4)} {fu}" if r.get("active")
+                     else f"open, gap {number(r.get('gap'), 3)} {lu}")
+        else:
+            state = ""
+        rows.append((name, str(r.get("point", "")), number(force[0]), number(force[1]),
+                     number(r.get("moment")), state))
+    return table(rows)
+
+
+register(EquilibriumKind())

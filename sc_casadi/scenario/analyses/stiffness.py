@@ -1,0 +1,56 @@
+"""The ``stiffness`` analysis: the tangent stiffness at an equilibrium, joint and cartesian."""
+
+from ...analysis.stiffness import tangent_stiffness
+from ...plotting.stiffness import stiffness_figure
+from ..schema import STIFFNESS, STIFFNESS_RESULT
+from ..text import matrix, number
+from .base import AnalysisKind, note_lines, register, state_word
+
+__all__ = ["StiffnessKind"]
+
+
+class StiffnessKind(AnalysisKind):
+    name = "stiffness"
+    spec = STIFFNESS
+    result_schema = STIFFNESS_RESULT
+    plot_data_key = "equilibrium"
+
+    def run(self, runner, analysis):
+        eq = runner.equilibrium(analysis.options)
+        summary = {"converged": eq.converged, "stable": eq.stable, "energy": eq.energy,
+                   "load_factor": eq.load_factor, "message": eq.message,
+                   "q": {k: v.tolist() for k, v in eq.q.items()}}
+        st = tangent_stiffness(eq, analysis.options["at"])
+        entry = dict(st.as_dict())
+        entry["type"] = "stiffness"
+        entry["equilibrium"] = summary
+        if not eq.converged:
+            entry["converged"] = False
+            entry["message"] = "; ".join(m for m in (
+                f"the equilibrium did not converge: {eq.message or 'no reason given'}",
+                entry.get("message")) if m)
+        return st, entry
+
+    def summary_lines(self, entry, length_unit, force_unit, label=None):
+        label = self.name if label is None else label
+        if "eigenvalues" not in entry:
+            return super().summary_lines(entry, length_unit, force_unit, label)
+        lu, fu = length_unit, force_unit
+        lines = [f"{label} at {entry.get('at')}: {state_word(entry)}"
+                 + ("" if (entry.get("equilibrium") or {}).get("stable", True)
+                    else " (at an UNSTABLE equilibrium)")]
+        eig = entry.get("eigenvalues") or []
+        lines.append("     joint stiffness eigenvalues: "
+                     + (", ".join(number(v, 5) for v in eig) if eig else "n/a"))
+        lines.append(f"     cartesian stiffness of (x, y, angle) [{fu}/{lu}, {fu}/rad, "
+                     f"{fu} {lu}/rad]:")
+        lines += matrix(entry.get("cartesian_stiffness"))
+        if entry.get("singular"):
+            lines.append("     the joint stiffness is singular")
+        return lines + note_lines(entry)
+
+    def figure(self, scenario, entry, title):
+        return stiffness_figure(scenario, entry, entry.get("equilibrium"), title)
+
+
+register(StiffnessKind())

@@ -1,0 +1,63 @@
+"""The PNG plots of a scenario's results: each entry's figures, as its analysis kind draws them
+(:meth:`AnalysisKind.plots`), written beside results.json."""
+
+from pathlib import Path
+
+from ..fileio import atomic_write
+from ..plotting.render import render_pngs
+from .analyses import REGISTRY
+
+__all__ = ["plot_results", "plot_jobs"]
+
+
+def plot_results(scenario, results, out_dir):
+    """Draw the plots of every analysis into ``out_dir``.
+
+    With variants, every variant's analyses are drawn with its own mechanism, into files
+    named after the variant (``<variant>-01-equilibrium.png``). Figures are rendered in
+    parallel worker processes where the platform forks cheaply, and each file is written
+    atomically.
+
+    Returns
+    -------
+    files : list of str
+        Names of the PNG files written (``01-equilibrium.png``, ...), in analysis order.
+    problems : list of str
+        One line per plot that could not be drawn (the others are still written).
+    """
+    out_dir = Path(out_dir)
+    if not results.get("variants"):
+        jobs = plot_jobs(scenario, results["analyses"], "", scenario.name)
+    else:
+        by_name = {v.name: v for v in scenario.variants}
+        jobs = []
+        for vres in results["variants"]:
+            variant = by_name[vres["name"]]
+            jobs += plot_jobs(variant.scenario, vres["analyses"], variant.name + "-",
+                              f"{scenario.name} / {variant.name}")
+    files, problems = [], []
+    for (fname, _), (png, problem) in zip(jobs, render_pngs([j[1] for j in jobs])):
+        if problem:
+            problems.append(f"plot {fname}: {problem}")
+        elif png is not None:
+            atomic_write(out_dir / fname, png)
+            files.append(fname)
+    return files, problems
+
+
+def plot_jobs(scenario, entries, prefix, name):
+    """``(file name, figure maker)`` for every figure the entries' kinds draw.
+
+    The file is ``<prefix><index>-<kind>.png``; a kind's second and later figures of one
+    entry add ``-2``, ``-3``, ... An entry of an unregistered kind is not drawn.
+    """
+    jobs = []
+    for i, entry in enumerate(entries):
+        kind = REGISTRY.get(entry["type"])
+        if kind is None:
+            continue
+        makers = kind.plots(scenario, entry, f"{name} [{i + 1}] {kind.name}")
+        for j, maker in enumerate(makers):
+            suffix = f"-{j + 1}" if j else ""
+            jobs.append((f"{prefix}{i + 1:02d}-{kind.name}{suffix}.png", maker))
+    return jobs
