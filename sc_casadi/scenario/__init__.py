@@ -5,7 +5,8 @@ Loading goes through five gates, each raising :class:`~sc_casadi.errors.Scenario
 file, the key path, the line and what is expected: YAML (:mod:`.yamlio`), finite numbers,
 the JSON Schema (:mod:`.schema`, messages in :mod:`.messages`), cross references and
 construction (:mod:`.build`), and variants (:mod:`.variants`). :mod:`.run` runs the analyses,
-:mod:`.results` writes results.json.
+each through its kind in :mod:`.analyses` (one class per kind: options, run, results entry,
+summary lines, plots), :mod:`.results` writes results.json and :mod:`.plots` the PNG plots.
 """
 
 from .build import Analysis, Scenario, Variant

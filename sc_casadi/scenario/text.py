@@ -3,7 +3,7 @@ matrices); the command line prints what they produce."""
 
 import math
 
-__all__ = ["number", "table", "matrix", "plural"]
+__all__ = ["number", "table", "matrix"]
 
 
 def number(value, digits=6):
@@ -33,7 +33,3 @@ def matrix(m, indent="       "):
     width = max(len(c) for r in rows for c in r)
     return [indent + "[" + "  ".join(c.rjust(width) for c in r) + "]" for r in rows]
 
-
-def plural(seq):
-    """``"s"`` unless ``seq`` has exactly one item."""
-    return "" if len(seq) == 1 else "s"
