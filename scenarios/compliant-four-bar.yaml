@@ -13,6 +13,20 @@
 #             the coupler translates (it turns < 2 % of the crank) and the rocker follows
 #             the crank, as a parallelogram's does; the weld closes to 1e-12 m.
 #   sweep: the moment grows from 0 to 20 mN m (crank ~2.8 deg).
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md). The crank's end frame turns with the crank; the
+# coupler and the rocker end are -90 deg from it at rest.
+#   let eq = analyses[0]
+#   let turn = radians(eq.frames.crank.angle_deg)
+#   check: eq.frames.crank.angle_deg = 0.278
+#   check: 0.002 / turn = 0.412
+#   check: abs(0.002 / turn / 0.4 - 1) < 0.04
+#   check: abs((radians(eq.frames.coupler.angle_deg) + pi / 2) / turn) < 0.02
+#   check: (radians(eq.points.rocker_end.angle_deg) + pi / 2) / turn = 1 ~ 0.02
+#   check: hypot(eq.points.rocker_end.x - eq.points.hinge_d_tip.x, eq.points.rocker_end.y - eq.points.hinge_d_tip.y) < 1e-12
+#   check: analyses[1].load_factors[-1] * 0.002 = 0.020 ~ 1e-15
+#   check: analyses[1].cases[-1].frames.crank.angle_deg = 2.8
 name: compliant-four-bar
 description: "four living hinges on a parallelogram, a moment on the crank"
 model:

@@ -10,8 +10,20 @@
 #             multiplier recomputed in the test, and the tendon, the flexures and the
 #             contact balance in every virtual motion (finite differences of the potential,
 #             tests/test_mechanisms.py); the same as the Python API's grasp (tests/mechanisms.py).
-#   sweep: tension 0 to 10 N; the contact opens below ~3.5 N (gap > 0, zero force) and
-#             carries the rest above.
+#   sweep: tension 0 to 10 N in steps of 1 N; the contact is open at 3 N (gap > 0, zero
+#             force) and closed from 4 N on.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   let contact = analyses[0].reactions.object
+#   check: contact.normal_force = 0.535
+#   check: contact.gap < 1e-9
+#   check: contact.gap >= 0
+#   check: analyses[1].load_factors[3] * 10 = 3 ~ 1e-12
+#   check: analyses[1].cases[3].reactions.object.gap > 1e-4
+#   check: abs(analyses[1].cases[3].reactions.object.normal_force) < 1e-9
+#   check: analyses[1].cases[4].reactions.object.gap < 1e-9
+#   check: analyses[1].cases[4].reactions.object.normal_force > 0
 name: finger-grasp
 description: "tendon finger closing its pad on a round object (contact)"
 model:

@@ -9,6 +9,13 @@
 #             those of the same finger solved alone as a serial chain on its mount pose
 #             (to 1e-10), under its own tip force and gravity.
 #   index tip  (-0.0272, 0.0585) m, thumb tip (0.0401, 0.0534) m.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   check: analyses[0].points.index_tip.x = -0.0272
+#   check: analyses[0].points.index_tip.y = 0.0585
+#   check: analyses[0].points.thumb_tip.x = 0.0401
+#   check: analyses[0].points.thumb_tip.y = 0.0534
 name: palm-two-fingers
 description: "palm with an index finger and a thumb (tree), tip forces and gravity"
 model:

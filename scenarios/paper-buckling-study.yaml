@@ -15,6 +15,25 @@
 #   n5..n8                 Euler's pi^2/4 = 2.4674011 within 1e-8 relative
 # The next critical factors approach the higher Euler modes (2k-1)^2 pi^2/4: 22.2066 ...
 # (n8: 22.2066 within 1e-6).
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   let euler = pi ** 2 / 4
+#   check: euler = 2.4674011
+#   check: variants[name=n1].analyses[0].critical_load_factor = 3 ~ 1e-12
+#   check: variants[name=n2].analyses[0].critical_load_factor = 2.4860
+#   check: 100 * (variants[name=n2].analyses[0].critical_load_factor / euler - 1) = 0.75
+#   check: variants[name=n3].analyses[0].critical_load_factor = 2.4677
+#   check: 100 * (variants[name=n3].analyses[0].critical_load_factor / euler - 1) = 0.014
+#   check: variants[name=n4].analyses[0].critical_load_factor = 2.467404
+#   check: variants[name=n4].analyses[0].critical_load_factor / euler - 1 = 1.4e-6
+#   check: abs(variants[name=n5].analyses[0].critical_load_factor / euler - 1) < 1e-8
+#   check: abs(variants[name=n6].analyses[0].critical_load_factor / euler - 1) < 1e-8
+#   check: abs(variants[name=n7].analyses[0].critical_load_factor / euler - 1) < 1e-8
+#   check: abs(variants[name=n8].analyses[0].critical_load_factor / euler - 1) < 1e-8
+#   check: 9 * euler = 22.2066
+#   check: variants[name=n8].analyses[0].load_factors[1] = 22.2066
+#   check: abs(variants[name=n8].analyses[0].load_factors[1] / (9 * euler) - 1) < 1e-6
 name: paper-buckling-study
 description: "clamped-free cantilever under axial compression: critical load vs number of smooth-curvature parameters"
 units: {length: L, force: EI/L^2}

@@ -16,6 +16,25 @@
 # against the numerically integrated elastica):
 #   exact tip               (2/pi, 2/pi) = (0.636620, 0.636620), 90 deg
 #   sc3, sc2, sc1 tips      the same to about 1e-15 (1e-11 from the numerical elastica).
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   let exact = paper_tip("A", 20.0)
+#   check: 2 / pi = 0.636620
+#   check: hypot(exact.tip_x - 2 / pi, exact.tip_y - 2 / pi) < 1e-11
+#   check: exact.tip_angle_deg = 90 ~ 1e-9
+#   let sc3 = variants[name=sc3].analyses[0].points.tip
+#   check: hypot(sc3.x - 2 / pi, sc3.y - 2 / pi) < 1e-15
+#   check: sc3.angle_deg = 90 ~ 1e-12
+#   check: hypot(sc3.x - exact.tip_x, sc3.y - exact.tip_y) < 1e-11
+#   let sc2 = variants[name=sc2].analyses[0].points.tip
+#   check: hypot(sc2.x - 2 / pi, sc2.y - 2 / pi) < 1e-15
+#   check: sc2.angle_deg = 90 ~ 1e-12
+#   check: hypot(sc2.x - exact.tip_x, sc2.y - exact.tip_y) < 1e-11
+#   let sc1 = variants[name=sc1].analyses[0].points.tip
+#   check: hypot(sc1.x - 2 / pi, sc1.y - 2 / pi) < 1e-15
+#   check: sc1.angle_deg = 90 ~ 1e-12
+#   check: hypot(sc1.x - exact.tip_x, sc1.y - exact.tip_y) < 1e-11
 name: paper-case-a
 description: "paper III.B case A: pure tip moment bending the tip to 90 deg (an arc)"
 units: {length: L, force: EI/L^2}

@@ -19,6 +19,26 @@
 #   sc2 (n = 2) tip         (0.391347, 0.803433), 88.908 deg: 1.2 % of L, 1.09 deg off
 # i.e. the paper's claim: the 3-parameter model within 1 % of L and ~1 deg, the
 # 2-parameter model clearly worse.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   let exact = paper_tip("B", 20.0)
+#   check: exact.force_magnitude = 6.1945
+#   check: exact.tip_x = 0.387921
+#   check: exact.tip_y = 0.815054
+#   check: exact.tip_angle_deg = 90 ~ 1e-9
+#   let sc3 = variants[name=sc3].analyses[0].points.tip
+#   check: sc3.x = 0.387909
+#   check: sc3.y = 0.814840
+#   check: sc3.angle_deg = 90.015
+#   check: 100 * hypot(sc3.x - exact.tip_x, sc3.y - exact.tip_y) = 0.021
+#   check: abs(sc3.angle_deg - 90) = 0.015
+#   let sc2 = variants[name=sc2].analyses[0].points.tip
+#   check: sc2.x = 0.391347
+#   check: sc2.y = 0.803433
+#   check: sc2.angle_deg = 88.908
+#   check: 100 * hypot(sc2.x - exact.tip_x, sc2.y - exact.tip_y) = 1.2
+#   check: abs(sc2.angle_deg - 90) = 1.09
 name: paper-case-b
 description: "paper III.B case B, theta = 20 deg: pure tip force bending the tip to 90 deg"
 units: {length: L, force: EI/L^2}

@@ -19,6 +19,26 @@
 #   sc2 (n = 2) tip         (0.118137, 0.866513), 84.027 deg: 4.6 % of L, 5.97 deg off
 # i.e. the paper's claim: the 3-parameter model within 1 % of L and about 1 deg (1.05 deg
 # here, the worst case), the 2-parameter model clearly worse.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   let exact = paper_tip("C", 20.0)
+#   check: exact.force_magnitude = 24.487
+#   check: exact.tip_x = 0.090605
+#   check: exact.tip_y = 0.903023
+#   check: exact.tip_angle_deg = 90 ~ 1e-9
+#   let sc3 = variants[name=sc3].analyses[0].points.tip
+#   check: sc3.x = 0.093630
+#   check: sc3.y = 0.895037
+#   check: sc3.angle_deg = 91.046
+#   check: 100 * hypot(sc3.x - exact.tip_x, sc3.y - exact.tip_y) = 0.85
+#   check: abs(sc3.angle_deg - 90) = 1.05
+#   let sc2 = variants[name=sc2].analyses[0].points.tip
+#   check: sc2.x = 0.118137
+#   check: sc2.y = 0.866513
+#   check: sc2.angle_deg = 84.027
+#   check: 100 * hypot(sc2.x - exact.tip_x, sc2.y - exact.tip_y) = 4.6
+#   check: abs(sc2.angle_deg - 90) = 5.97
 name: paper-case-c
 description: "paper III.B case C, theta = 20 deg: reversed tip moment plus the force that keeps the tip at 90 deg"
 units: {length: L, force: EI/L^2}

@@ -4,14 +4,31 @@
 #
 # Nondimensional units: L = 1, EI = 1, force in EI/L^2.
 #
-# Expected (tests/test_shipped_scenarios.py checks these):
+# Expected (tests/test_shipped_scenarios.py checks these against the references):
 #   stiffness at rest (load_factor 0): the stage's lateral compliance is L^3 / (24 EI), the
 #             closed form for two clamped-guided beams in parallel (24 EI / L^3).
-#   equilibrium at F = 6: the stage moves 0.227 sideways and 0.0348 back (parasitic
-#             motion), matching the exact elastica of the two flexures coupled through the
-#             rigid stage (solved in the test with scipy) to 1e-7; the flexures carry axial
-#             forces of +-9.6, whose couple balances their tip moments (the weld reports it).
-#   sweep: force 0 to 6, the force-deflection curve of the stage.
+#   equilibrium at F = 6: the stage's middle moves 0.2408 sideways and 0.0355 back
+#             (parasitic motion), matching the exact elastica of the two flexures coupled
+#             through the rigid stage (solved with scipy) to 1e-7; the flexures carry axial
+#             forces of +-9.60, whose couple balances their tip moments (the weld reports it);
+#             the stage turns 0.33 deg.
+#   sweep: force 0 to 6 in 13 cases, the force-deflection curve of the stage; its last case
+#             is the equilibrium above.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md):
+#   check: 24 * analyses[1].cartesian_compliance[1][1] = 1 ~ 1e-9
+#   let mid = analyses[0].points.stage_mid
+#   let exact = stage_elastica(6.0)
+#   check: mid.y - 0.15 = 0.2408
+#   check: mid.x - 1 = -0.0355
+#   check: exact.y - 0.15 = 0.2408
+#   check: exact.x - 1 = -0.0355
+#   check: hypot(mid.x - exact.x, mid.y - exact.y) < 1e-7
+#   check: analyses[0].reactions.stage.force[0] = 9.60
+#   check: exact.axial = 9.60
+#   check: mid.angle_deg = 0.33
+#   check: analyses[2].curve.y[-1] - mid.y = 0 ~ 1e-9
 name: parallel-guiding-stage
 description: "two parallel flexures welded to a rigid stage, lateral force"
 units: {length: "L", force: "EI/L^2"}

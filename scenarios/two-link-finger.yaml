@@ -21,6 +21,34 @@
 #                   equilibrium under a small extra pad force.
 #   sweep: tendon and pad force grow together from 0 to full (20 load factors); its last
 #                   case is the equilibrium above.
+#
+# Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
+# quotes; the syntax is in docs/claims.md). finger_pad(N, pad_force) is the pad of the same
+# finger built through the Python API (tests/finger.py) with N rotational links per flexure,
+# or SC-3 for N = None.
+#   let sc3 = variants[name=sc3].analyses[0].points.pad
+#   let d16 = variants[name=discrete16].analyses[0].points.pad
+#   check: sc3.x = -0.030788
+#   check: sc3.y = 0.072447
+#   check: sc3.angle_deg = 130.393
+#   check: d16.x = -0.030820
+#   check: d16.y = 0.072428
+#   check: d16.angle_deg = 130.437
+#   check: 0.012 + 0.045 + 0.010 + 0.030 = 0.097 ~ 1e-15
+#   check: 1e6 * hypot(sc3.x - d16.x, sc3.y - d16.y) = 37
+#   check: 100 * hypot(sc3.x - d16.x, sc3.y - d16.y) / 0.097 = 0.038
+#   check: abs(sc3.angle_deg - d16.angle_deg) = 0.043
+#   let api = finger_pad(None, True)
+#   let api16 = finger_pad(16, True)
+#   let api64 = finger_pad(64, True)
+#   check: hypot(api.x - sc3.x, api.y - sc3.y) < 1e-9
+#   check: hypot(api16.x - d16.x, api16.y - d16.y) < 1e-9
+#   check: 1e6 * hypot(api64.x - sc3.x, api64.y - sc3.y) = 2.3
+#   check: 100 * hypot(api64.x - sc3.x, api64.y - sc3.y) / 0.097 = 0.0024
+#   check: len(variants[name=sc3].analyses[2].cases) = 20 ~ 0
+#   check: variants[name=sc3].analyses[2].load_factors[-1] = 1 ~ 0
+#   let last = variants[name=sc3].analyses[2].cases[-1].points.pad
+#   check: hypot(last.x - sc3.x, last.y - sc3.y) < 1e-9
 name: two-link-finger
 description: "tendon-driven two-link finger, 10 N tendon + 0.5 N pad force (paper III.C case iv)"
 model:

@@ -1,0 +1,97 @@
+"""Every scenario header's ``check:`` lines hold for a run of the file, to the digits they
+quote (the convention: docs/claims.md, "Numbers in prose"; the parser: tests/claims.py)."""
+
+import json
+from pathlib import Path
+
+import pytest
+from claims import Claim, check, evaluate, matches_digits, parse_claims
+
+from sc_casadi.scenario import load_scenario, results_json, run_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+# interface-example.yaml is verbatim from interface.md and quotes no result.
+UNCHECKED = {"interface-example.yaml"}
+FILES = sorted(p.name for p in SCENARIOS.glob("*.yaml") if p.name not in UNCHECKED)
+
+
+@pytest.fixture(scope="module")
+def results():
+    """The results.json dict of a scenario, run once in-process."""
+    cache = {}
+
+    def go(name):
+        if name not in cache:
+            run = run_scenario(load_scenario(SCENARIOS / name))
+            assert run.internal_errors == []
+            cache[name] = json.loads(results_json(run.results))
+        return cache[name]
+
+    return go
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_header_claims_hold(name, results):
+    text = (SCENARIOS / name).read_text()
+    lines = parse_claims(text)
+    claims = [c for kind, _, *rest in lines if kind == "check" for c in rest]
+    assert claims, f"{name}: the header has no 'check:' line"
+    data = results(name)
+    assert data["converged"], data["failures"]
+    lets, failed = {}, []
+    for kind, _, *rest in lines:
+        if kind == "let":
+            lets[rest[0]] = evaluate(rest[1], data, lets)
+            continue
+        claim = rest[0]
+        why = check(claim, evaluate(claim.expr, data, lets))
+        if why:
+            failed.append(why)
+    assert not failed, f"{name}:\n" + "\n".join(failed)
+
+
+def test_every_scenario_but_the_verbatim_example_has_claims():
+    assert UNCHECKED | set(FILES) == {p.name for p in SCENARIOS.iterdir() if p.is_file()}
+    for name in UNCHECKED:
+        assert "check:" not in (SCENARIOS / name).read_text()
+
+
+# -- the convention itself --------------------------------------------------------------------
+
+def test_digits_set_the_tolerance():
+    assert matches_digits(0.24084695, "0.2408")
+    assert not matches_digits(0.24084695, "0.2409")
+    assert matches_digits(0.24084695, "0.24") and not matches_digits(0.2451, "0.24")
+    assert matches_digits(1.357e-7, "1.4e-7") and not matches_digits(1.357e-7, "1.3e-7")
+    assert matches_digits(-0.0355253, "-0.0355")
+    assert matches_digits(3.0000000001, "3") and not matches_digits(3.6, "3")
+
+
+def test_claim_lines_parse_and_compare():
+    text = ("# Header\n#   let tip = analyses[0].points.tip\n"
+            "#   check: tip.x - 1 = -0.25\n"
+            "#   check: variants[name=b].analyses[-1].v = 2 ~ 1e-9\n"
+            "#   check: abs(analyses[0].points.tip.y) < 1e-12\n"
+            "name: x\n#   check: not in the header = 1\n")
+    lines = parse_claims(text)
+    assert [line[0] for line in lines] == ["let", "check", "check", "check"]
+    data = {"analyses": [{"points": {"tip": {"x": 0.7501, "y": 0.0}}}],
+            "variants": [{"name": "a", "analyses": [{"v": 0}]},
+                         {"name": "b", "analyses": [{"v": 5}, {"v": 2.0}]}]}
+    lets = {"tip": evaluate(lines[0][3], data)}
+    values = [evaluate(c.expr, data, lets) for _, _, c in lines[1:]]
+    assert values == pytest.approx([-0.2499, 2.0, 0.0])
+    assert [check(c, v) for (_, _, c), v in zip(lines[1:], values)] == [None, None, None]
+    assert "the run gives" in check(Claim(1, "x", "=", "-0.26"), -0.2499)
+
+
+def test_a_malformed_claim_is_an_error_not_a_pass():
+    with pytest.raises(ValueError, match="not 'check: EXPR = VALUE"):
+        parse_claims("#   check: analyses[0].x == 1\n")
+    with pytest.raises(NameError, match="unknown name '__import__'"):
+        evaluate("__import__('os')", {"analyses": []})
+    with pytest.raises(ValueError, match="not allowed"):
+        evaluate("[analyses[0].x for _ in ()]", {"analyses": [{"x": 1}]})
+    with pytest.raises(KeyError, match="no key 'nope'"):
+        evaluate("analyses[0].nope", {"analyses": [{"x": 1}]})
