@@ -21,11 +21,13 @@
 #   let turn = radians(eq.frames.crank.angle_deg)
 #   check: eq.frames.crank.angle_deg = 0.278
 #   check: 0.002 / turn = 0.412
-#   check: abs(0.002 / turn / 0.4 - 1) < 0.04
-#   check: abs((radians(eq.frames.coupler.angle_deg) + pi / 2) / turn) < 0.02
+#   check: 1e-4 / 0.001 = 0.1 ~ 1e-12
+#   check: 4 * 1e-4 / 0.001 = 0.4 ~ 1e-12
+#   check: 100 * abs(0.002 / turn / 0.4 - 1) < 4
+#   check: 100 * abs((radians(eq.frames.coupler.angle_deg) + pi / 2) / turn) < 2
 #   check: (radians(eq.points.rocker_end.angle_deg) + pi / 2) / turn = 1 ~ 0.02
 #   check: hypot(eq.points.rocker_end.x - eq.points.hinge_d_tip.x, eq.points.rocker_end.y - eq.points.hinge_d_tip.y) < 1e-12
-#   check: analyses[1].load_factors[-1] * 0.002 = 0.020 ~ 1e-15
+#   check: 1000 * analyses[1].load_factors[-1] * 0.002 = 20 ~ 1e-12
 #   check: analyses[1].cases[-1].frames.crank.angle_deg = 2.8
 name: compliant-four-bar
 description: "four living hinges on a parallelogram, a moment on the crank"

@@ -2,10 +2,11 @@
 quote (the convention: docs/claims.md, "Numbers in prose"; the parser: tests/claims.py)."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
-from claims import Claim, check, evaluate, matches_digits, parse_claims
+from claims import Claim, check, evaluate, header, matches_digits, parse_claims
 
 from sc_casadi.scenario import load_scenario, results_json, run_scenario
 
@@ -49,6 +50,45 @@ def test_header_claims_hold(name, results):
         if why:
             failed.append(why)
     assert not failed, f"{name}:\n" + "\n".join(failed)
+
+
+# Phrases of a header whose numbers are inputs, references to the paper or tolerances of
+# tests/test_shipped_scenarios.py, not results; each must occur in its header.
+NOT_RESULTS = {
+    "compliant-four-bar.yaml": ["30 x 40 mm"],
+    "finger-grasp.yaml": ["radius 15 mm"],
+    "force-deflection-sweep.yaml": ["E = 200 GPa"],
+    "palm-two-fingers.yaml": ["m/s^2", "(to 1e-10)"],
+    "paper-buckling-study.yaml": ["eqs. 29-33"],
+    "paper-case-a.yaml": ["figs. 6-7"],
+    "paper-case-b.yaml": ["figs. 6-7", "90 + 20 = 110 deg"],
+    "paper-case-c.yaml": ["figs. 6-7", "(110 deg in the base frame)"],
+    "parallel-guiding-stage.yaml": ["L^3 / (24 EI)", "(24 EI / L^3)"],
+    "two-link-finger.yaml": ["fig. 8", "(within 0.1 % and 0.1 deg)"],
+    "two-link-finger-tendon.yaml": ["fig. 8", "(within 0.1 % and 0.1 deg)"],
+}
+_NUMBER = r"(?<![\w.])[-+]?[0-9]+(?:\.[0-9]+)?(?:e[-+]?[0-9]+)?(?![\w])"
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_every_number_in_the_header_prose_is_checked(name):
+    """A number in the header's prose is the value of a number in a check line or in the
+    file's YAML (an input), or inside a NOT_RESULTS phrase. A heuristic guard (it matches
+    values, not meanings) against a result quoted in prose and never checked."""
+    text = (SCENARIOS / name).read_text()
+    claim_lines = {number for _, number, *_ in parse_claims(text)}
+    known = set()
+    for number, line in header(text):
+        if number in claim_lines:
+            known |= {abs(float(x)) for x in re.findall(_NUMBER, line)}
+    known |= {abs(float(x)) for x in re.findall(_NUMBER, text.split("\nname:", 1)[1])}
+    prose = "\n".join(line for number, line in header(text) if number not in claim_lines)
+    for phrase in NOT_RESULTS.get(name, []):
+        assert phrase in prose, f"{name}: NOT_RESULTS lists {phrase!r}, no longer in the header"
+        prose = prose.replace(phrase, " ")
+    loose = [x for x in re.findall(_NUMBER, prose) if abs(float(x)) not in known]
+    assert not loose, (f"{name}: numbers in the header's prose that no check line states "
+                       f"(add a check, or a NOT_RESULTS phrase if it is not a result): {loose}")
 
 
 def test_every_scenario_but_the_verbatim_example_has_claims():
