@@ -78,3 +78,31 @@ def test_a_contact_penetrated_at_rest_is_refused_with_its_depth_and_a_touching_o
     touching = Mechanism({"c": beam}, constraints={
         "floor": Contact("tip", HalfPlane((1.0, 0.0), (0.0, 1.0)))})
     assert "floor" in touching.constraints
+
+
+def test_an_empty_out_is_an_error_not_the_default_folder(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "ok.yaml"
+    path.write_text(VALID)
+    assert main(["run", str(path), "--out", "", "--no-plots"]) == 2
+    assert "--out needs a folder name" in capsys.readouterr().err
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize("target", ["/dev/null", "file/x"])
+def test_the_paper_command_refuses_an_out_that_cannot_be_a_folder(target, tmp_path, capsys,
+                                                                    monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file").write_text("a file, not a folder")
+    if target == "/dev/null" and not Path("/dev/null").exists():
+        pytest.skip("no /dev/null")
+    assert main(["paper", "--out", target]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: cannot ") and "Traceback" not in err
+
+
+def test_terminal_control_characters_are_escaped_in_what_the_command_prints():
+    from sc_casadi.cli.main import printable
+
+    assert printable("pad \x1b[2J moved\x07\nnext line") == "pad \\x1b[2J moved\\x07\nnext line"
+    assert printable("plain text, umlaut \u00e4") == "plain text, umlaut \u00e4"

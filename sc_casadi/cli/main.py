@@ -14,6 +14,7 @@ Exit status
 import argparse
 import json
 import os
+import re
 import sys
 import textwrap
 from pathlib import Path
@@ -114,7 +115,27 @@ def build_parser():
 def _cmd_paper(args):
     from ..validation.paper import main as paper_main
 
+    problem = _out_argument(args.out) or _prepare_out(Path(args.out))
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return EXIT_INVALID
     return paper_main(["--out", args.out])
+
+
+def _out_argument(text):
+    """An error message if ``--out`` was given as empty text (it is not "the default")."""
+    if text is not None and not text.strip():
+        return "--out needs a folder name, got an empty string; leave --out out for the default"
+    return None
+
+
+def printable(text):
+    """``text`` with control characters other than newlines escaped (``\\x1b``, ``\\x07``):
+    a description or a message from a file must not drive the user's terminal."""
+    return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
+_CONTROL = re.compile("[\x00-\x09\x0b-\x1f\x7f-\x9f]")
 
 
 def _print_scenario_error(exc):
@@ -172,8 +193,9 @@ def _cmd_run(args):
     except ScenarioError as exc:
         _print_scenario_error(exc)
         return EXIT_INVALID
-    out = Path(args.out) if args.out else Path("results") / sc.name
-    problem = _prepare_out(out)
+    problem = _out_argument(args.out)
+    out = Path(args.out) if args.out is not None else Path("results") / sc.name
+    problem = problem or _prepare_out(out)
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return EXIT_INVALID
@@ -192,13 +214,13 @@ def _cmd_run(args):
     path = write_results(results, out)
 
     if not args.quiet:
-        print(format_summary(sc, results, path, out, plots))
+        print(printable(format_summary(sc, results, path, out, plots)))
     for f in results["failures"]:
         if f["message"].startswith("internal error"):
             continue  # reported once, below
         variant = f"variant {f['variant']!r}: " if "variant" in f else ""
-        print(f"error: {variant}analysis {f['index'] + 1} ({f['type']}, analyses[{f['index']}]) "
-              f"failed: {f['message']}", file=sys.stderr)
+        print(printable(f"error: {variant}analysis {f['index'] + 1} ({f['type']}, "
+                        f"analyses[{f['index']}]) failed: {f['message']}"), file=sys.stderr)
     for p in problems:
         print(f"sc-casadi: {p}", file=sys.stderr)
     if problems:

@@ -3,10 +3,12 @@ the fix."""
 
 import difflib
 import numbers
+import re
 from collections.abc import Mapping
 
 import jsonschema
 
+from ..model.checks import MAGNITUDE
 from .schema import SCENARIO_SCHEMA
 from .yamlio import raise_all
 
@@ -15,7 +17,18 @@ __all__ = ["describe", "did_you_mean", "validate_schema"]
 
 # -- gate 3: the schema ----------------------------------------------------------------------
 
-_VALIDATOR = jsonschema.Draft202012Validator(SCENARIO_SCHEMA)
+def _pattern(validator, pattern, instance, schema):
+    """``pattern`` with ECMA 262's ``$`` (the end of the text), as JSON Schema means it:
+    Python's ``$`` also matches before a final newline, which would accept ``"name\\n"`` and
+    write files and folders whose names end in a newline."""
+    if not validator.is_type(instance, "string"):
+        return
+    if not re.search(pattern, instance) or (pattern.endswith("$") and instance.endswith("\n")):
+        yield jsonschema.ValidationError(f"{instance!r} does not match {pattern!r}")
+
+
+_VALIDATOR = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator, {"pattern": _pattern})(SCENARIO_SCHEMA)
 
 _TYPE_WORDS = {
     "number": "a number",
@@ -93,6 +106,9 @@ def _schema_error(err, doc):
             hint = "; YAML reads yes/no/on/off/true/false as booleans, quote it"
         elif "integer" in expected and isinstance(inst, float):
             hint = "; write it without a fractional part"
+        elif inst is None and schema.get("required"):
+            needed = ", ".join(schema["required"])
+            hint = f"; it needs its options ({needed}): write them after the colon"
         return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"), 1
     if kind == "required":
         missing = [k for k in err.validator_value if not (isinstance(inst, Mapping) and k in inst)]
@@ -103,14 +119,18 @@ def _schema_error(err, doc):
                                + (f": {sdesc}" if sdesc else "")), 3
     if kind in ("exclusiveMinimum", "minimum", "maximum", "exclusiveMaximum"):
         lo, hi = schema.get("minimum"), schema.get("maximum")
-        if "exclusiveMinimum" in schema:
+        if "exclusiveMinimum" in schema and hi is not None:
+            rule = f"must be greater than {schema['exclusiveMinimum']} and at most {hi:g}"
+        elif "exclusiveMinimum" in schema:
             rule = f"must be greater than {schema['exclusiveMinimum']}"
         elif lo is not None and hi is not None:
-            rule = f"must be from {lo} to {hi}"
+            rule = f"must be from {lo:g} to {hi:g}"
         elif lo is not None:
             rule = f"must be at least {lo}"
         else:
             rule = f"must be at most {hi}"
+        if hi == MAGNITUDE or lo == -MAGNITUDE:
+            rule += " (beyond that the model's products overflow; rescale the loads instead)"
         return doc.error(path, f"{rule}{what}, got {inst!r}"), 2
     if kind in ("minItems", "maxItems"):
         lo, hi = schema.get("minItems"), schema.get("maxItems")

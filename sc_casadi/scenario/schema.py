@@ -30,6 +30,7 @@ import sys
 from pathlib import Path
 
 from ..analysis.buckling import buckled_guess, buckling_path
+from ..model.checks import MAGNITUDE
 from ..model.constraints import CLOSURE_KINDS
 from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
 from ..model.links import Link, Pin
@@ -116,6 +117,18 @@ def _positive(description, **kw):
     return {"type": "number", "exclusiveMinimum": 0, "description": description, **kw}
 
 
+# Load factors multiply the load values, which the model bounds by MAGNITUDE: a factor beyond
+# it overflows the model's products (a 'load factor nan' at run time), so it is refused here.
+def _factor(description, **kw):
+    return {"type": "number", "minimum": -MAGNITUDE, "maximum": MAGNITUDE,
+            "description": description, **kw}
+
+
+def _positive_factor(description, **kw):
+    return {"type": "number", "exclusiveMinimum": 0, "maximum": MAGNITUDE,
+            "description": description, **kw}
+
+
 def _integer(description, lo, hi, **kw):
     return {"type": "integer", "minimum": lo, "maximum": hi, "description": description, **kw}
 
@@ -151,7 +164,7 @@ def _one_of_kinds(description, kinds, what, *, nullable_options=False):
     """An item that is a mapping with exactly one key, its kind (``{flexure: {...}}``)."""
     props = {}
     for kind, schema in kinds.items():
-        if nullable_options:
+        if nullable_options and not schema.get("required"):  # nothing needed: null is {}
             schema = dict(schema, type=["object", "null"])
         props[kind] = schema
     return {
@@ -516,7 +529,7 @@ _LOAD_STEPS = _integer(
     f"when initial is given.",
     1, MAX_STEPS,
 )
-_LOAD_FACTOR = _number("Multiplies every load value (dimensionless). Default 1.", default=1)
+_LOAD_FACTOR = _factor("Multiplies every load value (dimensionless). Default 1.", default=1)
 
 _PERTURBATION = _object(
     "Start from rest displaced along a buckling mode of the load pattern (about rest, as the "
@@ -529,7 +542,7 @@ _PERTURBATION = _object(
         "mode": _integer(f"Which buckling mode, 1 being that of the smallest positive critical "
                          f"load factor. Default {_PERTURBATION_MODE}.", 1, 100,
                          default=_PERTURBATION_MODE),
-        "amplitude": _number(f"The largest joint coordinate of the displacement [rad]; its "
+        "amplitude": _factor(f"The largest joint coordinate of the displacement [rad]; its "
                              f"sign picks the direction along the mode. Default "
                              f"{_PERTURBATION_AMPLITUDE}.", default=_PERTURBATION_AMPLITUDE),
     },
@@ -564,7 +577,7 @@ BUCKLING_PATH = _object(
     "Also follow the equilibrium path of the scaled loads from rest to max_factor "
     "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates.",
     {
-        "max_factor": _positive("Largest load factor of the path (dimensionless). Required; "
+        "max_factor": _positive_factor("Largest load factor of the path (dimensionless). Required; "
                                 "> 0."),
         "num": _integer(f"Number of load factors on the path, 2 to {MAX_PATH_POINTS}. "
                         f"Default {_PATH_NUM}.", 2, MAX_PATH_POINTS, default=_PATH_NUM),
@@ -577,7 +590,7 @@ BUCKLING = _object(
     "stiffness of the scaled load pattern becomes singular (smallest positive first), with "
     "mode shapes.",
     {
-        "max_factor": _positive("Search bound on the magnitude of the critical load factors "
+        "max_factor": _positive_factor("Search bound on the magnitude of the critical load factors "
                                 "(dimensionless); > 0. Default: large enough for the first "
                                 "count factors on each side (loads as given and reversed)."),
         "count": _integer(f"How many critical load factors to report on each side (loads as "
@@ -592,8 +605,8 @@ SWEEP_RANGE = _object(
     "The load factors of the sweep: num values evenly spaced from 'from' to 'to' "
     "(inclusive).",
     {
-        "from": _number("First load factor (dimensionless). Required."),
-        "to": _number("Last load factor (dimensionless). Required."),
+        "from": _factor("First load factor (dimensionless). Required."),
+        "to": _factor("Last load factor (dimensionless). Required."),
         "num": _integer(f"Number of load factors, 1 to {MAX_SWEEP_CASES} (1 gives 'from' "
                         f"only). Default 50.", 1, MAX_SWEEP_CASES, default=50),
     },

@@ -7,6 +7,7 @@ YAML 1.1: numbers with an exponent and no sign or no dot (``2.0e9``, ``1e-3``) a
 in YAML 1.2. Numbers must be finite (``.nan`` and ``.inf`` are refused).
 """
 
+import json
 import math
 import re
 import stat
@@ -59,6 +60,8 @@ def format_path(path):
     for part in path:
         if isinstance(part, int):
             out += f"[{part}]"
+        elif not str(part).isprintable():  # a newline or an escape code: shown, not acted on
+            out += f"[{json.dumps(str(part))}]"
         else:
             out += f".{part}" if out else str(part)
     return out

@@ -495,3 +495,38 @@ contact-penetrated-at-rest.yaml:
   fragment: "contact 'floor': point 'tip' is 0.1 inside the surface in the unloaded mechanism"
   path: model
   line: 4
+sweep-no-options.yaml:
+  exit: 2
+  fragment: "got nothing (null); it needs its options (load_factor): write them after the colon"
+  path: analyses[0].sweep
+  line: 8
+variant-sets-sweep-null.yaml:
+  exit: 2
+  fragment: "it needs its options (load_factor)"
+  path: variants[0].set.analyses[0].sweep
+  line: 10
+name-ends-in-newline.yaml:
+  exit: 2
+  fragment: "the scenario name 't\\n' is not allowed"
+  path: name
+  line: 2
+element-name-ends-in-newline.yaml:
+  exit: 2
+  fragment: "the name 'beam\\n' is not allowed"
+  path: model.chain[0].flexure.name
+  line: 4
+buckling-max-factor-huge.yaml:
+  exit: 2
+  fragment: "must be greater than 0 and at most 1e+100 (beyond that the model's products overflow"
+  path: analyses[0].buckling.max_factor
+  line: 8
+equilibrium-load-factor-huge.yaml:
+  exit: 2
+  fragment: must be from -1e+100 to 1e+100
+  path: analyses[0].equilibrium.load_factor
+  line: 8
+sweep-from-huge.yaml:
+  exit: 2
+  fragment: must be from -1e+100 to 1e+100
+  path: analyses[0].sweep.load_factor.from
+  line: 8
