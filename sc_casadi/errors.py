@@ -16,7 +16,18 @@ class ModelError(ScCasadiError, ValueError):
     """A mechanism description is physically meaningless or inconsistent.
 
     The message names the offending element or point, the value, and what is expected.
+
+    Attributes
+    ----------
+    subject : tuple
+        What it is about, when that is one named item: ``(kind, name, key...)``, e.g.
+        ``("point", "mid", "s")`` or ``("constraint", "floor")``, so the scenario layer can
+        report it at that item's key path and line; empty otherwise.
     """
+
+    def __init__(self, message, *, subject=()):
+        super().__init__(message)
+        self.subject = tuple(subject)
 
 
 class LoadError(ScCasadiError, ValueError):

@@ -91,10 +91,11 @@ def check_points_along(points, elements):
             what = "the base frame" if e is None else f"a {e.kind}"
             raise ModelError(f"point {pname!r} has s (an arc length), so its frame must be a "
                              f"flexure; {pt.frame!r} is {what}: drop s to fix the point in "
-                             "that frame, or name a flexure")
+                             "that frame, or name a flexure", subject=("point", pname, "s"))
         if pt.s > e.length * (1 + 1e-12):
             raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
-                             f"{e.length!r} of flexure {pt.frame!r}; use 0 <= s <= L")
+                             f"{e.length!r} of flexure {pt.frame!r}; use 0 <= s <= L",
+                             subject=("point", pname, "s"))
 
 
 

@@ -218,7 +218,8 @@ class Mechanism(Assembly):
                 raise ModelError(
                     f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
                     "the surface in the unloaded mechanism; a contact must start open or "
-                    "touching: move the surface or the point by at least that much")
+                    "touching: move the surface or the point by at least that much",
+                    subject=("constraint", name))
             i += con.size
 
     @staticmethod

@@ -100,13 +100,17 @@ def _element_desc(e):
     return f"{e.kind} {e.name!r}"
 
 
-def _wrap(doc, path, make):
-    """Call a core constructor; its errors become scenario errors at ``path``."""
+def _wrap(doc, path, make, subjects=None):
+    """Call a core constructor; its errors become scenario errors at ``path``, or at the key
+    path of the item a :class:`ModelError` is about (``subjects``: ``(kind, name) -> path``)."""
     try:
         return make()
     except ScenarioError:
         raise
     except (ScCasadiError, ValueError, TypeError) as exc:
+        subject = getattr(exc, "subject", ())
+        if subjects and subject[:2] in subjects:
+            path = subjects[subject[:2]] + subject[2:]
         raise doc.error(path, str(exc)) from None
 
 
@@ -173,14 +177,15 @@ def build_scenario(data, doc):
             errors.append(doc.error(path + ("frame",), _unknown("frame", spec["frame"], frames)))
             continue
         at = spec["at"] if "at" in spec else [float(v) for v in default("model.points.<name>.at")]
-        points[pname] = _wrap(doc, path, lambda s=spec, a=at: Point(s["frame"], tuple(a)))
+        points[pname] = _wrap(doc, path, lambda s=spec, a=at: Point(
+            s["frame"], tuple(a), float(s["s"]) if "s" in s else None))
     raise_all(errors)
     point_names = list(points)
 
     base_pose = _pose(model.get("base", {}), "model.base")
     if not any(model.get(k) for k in MECHANISM_KEYS):
         chain = _wrap(doc, ("model",), lambda: Chain(
-            [e for e in built], points=points, base=base_pose))
+            [e for e in built], points=points, base=base_pose), _point_paths(points))
     else:
         chain = _mechanism(model, per_chain, points, frames, base_pose, doc, errors)
     # Loads.
@@ -359,9 +364,18 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
                 tuple(s["through"]), tuple(s["normal"]), f))
         constraints[name] = Contact(spec["point"], surface)
     raise_all(errors)
+    subjects = _point_paths(points)
+    for key in ("springs", "closures", "contacts"):
+        for i, spec in enumerate(model.get(key) or []):
+            prefix = {"springs": "spring", "closures": "closure", "contacts": "contact"}[key]
+            subjects[("constraint", spec.get("name", f"{prefix}_{i}"))] = ("model", key, i)
     return _wrap(doc, ("model",), lambda: Mechanism(
         chains, mounts={c: m for c, m in mounts.items() if c != "main"}, points=points,
-        springs=springs, constraints=constraints, base=base_pose))
+        springs=springs, constraints=constraints, base=base_pose), subjects)
+
+
+def _point_paths(points):
+    return {("point", name): ("model", "points", name) for name in points}
 
 
 def _element(kind, name, o):
@@ -374,7 +388,12 @@ def _element(kind, name, o):
             kw["model"] = o["model"]
         if "mass_per_length" in o:
             kw["mass_per_length"] = float(o["mass_per_length"])
+        if "allowable_stress" in o:
+            kw["allowable_stress"] = float(o["allowable_stress"])
         if "EI" in o:
+            for key in ("E", "c"):
+                if key in o:
+                    kw[key] = float(o[key])
             return Flexure(name, float(o["length"]), float(o["EI"]), **kw)
         return Flexure.from_section(name, float(o["length"]), float(o["E"]), float(o["width"]),
                                     float(o["thickness"]), **kw)

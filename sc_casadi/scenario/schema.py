@@ -198,10 +198,18 @@ FLEXURE = _object(
             "Bending stiffness E*I [force*length^2, N m^2]; > 0. Give EI, or E with width "
             "and thickness, not both."
         ),
-        "E": _positive("Young's modulus [force/length^2, Pa]; > 0. Needs width and thickness."),
+        "E": _positive("Young's modulus [force/length^2, Pa]; > 0. With width and thickness it "
+                       "gives EI; with EI and c it gives the stress."),
         "width": _positive("Section width (out of plane) [length, m]; > 0. Needs E."),
         "thickness": _positive("Section thickness (in the bending plane) [length, m]; > 0. "
-                               "Needs E."),
+                               "Needs E. The outer fibre is at c = thickness / 2."),
+        "c": _positive("Outer-fibre distance from the neutral axis [length, m]; > 0. With EI: "
+                       "strain c kappa, and with E the stress E c kappa (a section given by "
+                       "width and thickness has c = thickness / 2)."),
+        "allowable_stress": _positive(
+            "The stress the material may carry [force/length^2, Pa]; > 0. Results report the "
+            "safety factor allowable / max_stress and flag a flexure above it (not an error). "
+            "Needs a stress: E with width and thickness, or EI with E and c."),
         "n": _integer(
             f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
             f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default "
@@ -239,11 +247,12 @@ FLEXURE = _object(
     required=["length"],
     oneOf=[
         {"required": ["EI"], "not": {"anyOf": [{"required": [k]} for k in
-                                                ("E", "width", "thickness")]}},
-        {"required": ["E", "width", "thickness"], "not": {"required": ["EI"]}},
+                                                ("width", "thickness")]}},
+        {"required": ["E", "width", "thickness"],
+         "not": {"anyOf": [{"required": [k]} for k in ("EI", "c")]}},
     ],
-    **{"x-oneOf-message": "give the bending stiffness either as EI, or as E with width and "
-                          "thickness (not both)"},
+    **{"x-oneOf-message": "give the bending stiffness either as EI (optionally with E and c "
+                          "for the stress), or as E with width and thickness (not both)"},
 )
 
 LINK = _object(
@@ -300,6 +309,11 @@ POINT = _object(
         },
         "at": dict(_xy("Local coordinates [x, y] in that frame [length, m]. Default "
                        "[0, 0] (the frame's origin)."), default=[0, 0]),
+        "s": {"type": "number", "minimum": 0,
+              "description": "Arc length along the flexure named by frame, from its base "
+                             "[length, m], 0 <= s <= its length: the point sits on the strip "
+                             "there, 'at' in the section frame (x along the tangent). Default: "
+                             "none, the point is fixed in the frame at the element's end."},
     },
     required=["frame"],
 )

@@ -493,8 +493,18 @@ yaml11-octal.yaml:
 contact-penetrated-at-rest.yaml:
   exit: 2
   fragment: "contact 'floor': point 'tip' is 0.1 inside the surface in the unloaded mechanism"
-  path: model
-  line: 4
+  path: model.contacts[0]
+  line: 8
+point-along-beyond-the-flexure.yaml:
+  exit: 2
+  fragment: "s = 1.5 is beyond the length 1.0 of flexure 'beam'; use 0 <= s <= L"
+  path: model.points.mid.s
+  line: 5
+point-along-a-link.yaml:
+  exit: 2
+  fragment: "so its frame must be a flexure; 'arm' is a link"
+  path: model.points.mid.s
+  line: 5
 sweep-no-options.yaml:
   exit: 2
   fragment: "got nothing (null); it needs its options (load_factor): write them after the colon"
