@@ -246,13 +246,13 @@ FLEXURE = _object(
     },
     required=["length"],
     oneOf=[
-        {"required": ["EI"], "not": {"anyOf": [{"required": [k]} for k in
-                                                ("width", "thickness")]}},
+        {"required": ["EI"], "dependentRequired": {"E": ["c"]},
+         "not": {"anyOf": [{"required": [k]} for k in ("width", "thickness")]}},
         {"required": ["E", "width", "thickness"],
          "not": {"anyOf": [{"required": [k]} for k in ("EI", "c")]}},
     ],
-    **{"x-oneOf-message": "give the bending stiffness either as EI (optionally with E and c "
-                          "for the stress), or as E with width and thickness (not both)"},
+    **{"x-oneOf-message": "give the bending stiffness either as EI, or as E with width and "
+                          "thickness (not both); with EI, E and c together give the stress"},
 )
 
 LINK = _object(
