@@ -74,7 +74,7 @@ from ..solve.linalg import null_space
 from ..solve.nested import EquilibriumProblem
 from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
 from ..solve.sparse import SparseEquilibriumProblem
-from ..solve.verify import FEASIBILITY_TOL, GRADIENT_TOL
+from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
 
 __all__ = [
     "buckled_guess",
@@ -923,12 +923,11 @@ class _Follower:
         it = int(self.eq_root.stats().get("iter_count", 0))
         if not np.all(np.isfinite(q)):
             return q0, False, it
-        rel = self.problem.check(q, self.p, self.v * lam, self.scale)[1]
-        return q, bool(rel <= 1e-3 * GRADIENT_TOL), it
+        rel = self.problem.relative_gradient(q, self.p, self.v * lam, self.scale)
+        return q, bool(balanced(rel, CONTINUATION_TOL)), it
 
     def eig(self, q, lam):
-        _, _, w, vec = self.problem.check(q, self.p, self.v * lam, self.scale)
-        return w, vec
+        return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
 
     def load_gradient(self, q):
         """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
@@ -1046,9 +1045,9 @@ class _Follower:
         qf, vf, lf = z[:n], z[n:2 * n], z[2 * n] * ref
         ok = bool(np.all(np.isfinite(z)))
         if ok:
-            rel = self.problem.check(qf, self.p, self.v * lf, self.scale)[1]
+            rel = self.problem.relative_gradient(qf, self.p, self.v * lf, self.scale)
             wf = self.eig(qf, lf)[0]
-            ok = (rel <= GRADIENT_TOL and np.min(np.abs(wf)) <= 1e-7 * self.scale
+            ok = (bool(balanced(rel)) and np.min(np.abs(wf)) <= 1e-7 * self.scale
                   and self.moved(q, qf) <= 2 * MAX_STEP_MOTION
                   and min(lam, lam_fail) - 1e-9 * abs(ref) <= lf
                   <= max(lam, lam_fail) + 1e-9 * abs(ref))

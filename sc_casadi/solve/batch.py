@@ -46,7 +46,7 @@ from ..errors import ModelError
 from ..model.loads import load_values, with_values
 from .nested import EquilibriumProblem
 from .path import MAX_STEP_MOTION, LoadPath
-from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
+from .verify import balanced, coordinate_stiffness, definite_margin
 
 __all__ = ["BatchSolver", "BatchResult", "compile_function"]
 
@@ -272,8 +272,9 @@ class BatchSolver:
         return out
 
     def _verdict(self, grad, pivot, jump):
-        ok = np.isfinite(grad) & np.isfinite(pivot) & (grad <= GRADIENT_TOL)
-        return ok & (pivot > EIGEN_TOL) & (jump <= MAX_STEP_MOTION)
+        """Per case, the verdict of a single solve on the kernel's measures (verify.py's
+        thresholds): balanced, definite by margin, and no jump between increments."""
+        return balanced(grad) & definite_margin(pivot) & (jump <= MAX_STEP_MOTION)
 
     def solve(self, values):
         """Equilibria for load values ``values`` (shape ``(cases, n_load_values)``), from rest.

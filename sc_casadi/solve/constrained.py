@@ -48,7 +48,7 @@ import numpy as np
 
 from .linalg import null_space
 from .nested import EquilibriumProblem
-from .verify import EIGEN_TOL, UNVERIFIABLE, Verification
+from .verify import UNVERIFIABLE, Verification, stability
 
 __all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
 
@@ -191,8 +191,7 @@ class ConstrainedProblem(EquilibriumProblem):
         mu, u = np.linalg.eigh(zs.T @ hs @ zs)
         zq = null_space(jac[strong])
         w = np.linalg.eigvalsh(zq.T @ h @ zq) if eigenvalues else np.zeros(0)
-        stable = bool(mu[0] > -EIGEN_TOL)
-        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        stable, neutral = stability(mu[0])
         mode = None if stable else s * (zs @ u[:, 0])
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
                             violation=violation, note=note, warning=warning)

@@ -33,7 +33,14 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
-from .verify import EIGEN_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, definite
+from .verify import (
+    EIGEN_TOL,
+    UNVERIFIABLE,
+    Verification,
+    coordinate_stiffness,
+    definite,
+    stability,
+)
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS"]
 
@@ -188,25 +195,29 @@ class EquilibriumProblem(CachedProblem):
             w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
-        stable = bool(mu[0] > -EIGEN_TOL)
-        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        stable, neutral = stability(mu[0])
         return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0],
                             float(mu[0]))
 
-    def check(self, q, p, lv, scale):
-        """``(gradient_norm, relative, eigenvalues of K ascending, eigenvectors)``; the
-        relative gradient per coordinate, as in :meth:`verify`."""
+    def relative_gradient(self, q, p, lv, scale):
+        """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`
+        (inf where the potential or its derivatives are not finite)."""
+        m = self._measures(q, p, lv, scale)
+        return math.inf if m is None else m[2]
+
+    def spectrum(self, q, p, lv, scale):
+        """``(eigenvalues of K ascending, eigenvectors)`` of the tangent stiffness at ``q``
+        (NaN eigenvalues where it is not finite)."""
         m = self._measures(q, p, lv, scale)
         if m is None:
-            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-        _, gnorm, rel, k, _ = m
+            return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        k = m[3]
         if not k.size:
-            return gnorm, rel, np.zeros(0), np.zeros((0, 0))
+            return np.zeros(0), np.zeros((0, 0))
         try:
-            w, vec = np.linalg.eigh(k)
+            return np.linalg.eigh(k)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
-            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-        return gnorm, rel, w, vec
+            return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
 
     def _measures(self, q, p, lv, scale):
         """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""

@@ -44,7 +44,7 @@ from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points
 from .nested import CachedProblem
-from .verify import EIGEN_TOL, Verification, coordinate_stiffness
+from .verify import EIGEN_TOL, Verification, coordinate_stiffness, stability
 
 __all__ = ["SparseEquilibriumProblem"]
 
@@ -225,7 +225,7 @@ class SparseEquilibriumProblem(CachedProblem):
             k = 0.5 * (k + k.T)
             s = 1.0 / np.sqrt(d)
             mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
-            stable, neutral = bool(mu[0] > -EIGEN_TOL), bool(abs(mu[0]) <= EIGEN_TOL)
+            stable, neutral = stability(mu[0])
             return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
                                 None if stable else s * u[:, 0], float(mu[0]))
         gram = (jac.T @ jac).tocsc()

@@ -29,12 +29,16 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite",
-           "coordinate_stiffness", "GRADIENT_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
+__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite", "balanced",
+           "definite_margin", "stability", "coordinate_stiffness", "GRADIENT_TOL",
+           "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
 
 # Verification thresholds, per coordinate: the gradient divided by the coordinate's own
 # elastic stiffness (rad), and eigenvalues of K relative to the elastic diagonal.
 GRADIENT_TOL = 1e-7
+# A point on a branch followed by Newton continuation is accepted tighter, so the crossings
+# refined along it are taken on true equilibria.
+CONTINUATION_TOL = 1e-3 * GRADIENT_TOL
 # Largest constraint violation of a converged constrained answer (fraction of the
 # mechanism's length for positions, rad for angles).
 FEASIBILITY_TOL = 1e-8
@@ -75,6 +79,29 @@ def definite(a, margin):
     return True
 
 
+def balanced(relative, tol=GRADIENT_TOL):
+    """The gradient test of every verdict: ``max |g_i| / d_i`` finite and at most ``tol``.
+
+    Works elementwise on arrays (the batch kernel's cases) and returns numpy booleans.
+    """
+    relative = np.asarray(relative, dtype=float)
+    return np.isfinite(relative) & (relative <= tol)
+
+
+def definite_margin(smallest):
+    """The definiteness test by margin: the smallest eigenvalue (or LDL pivot) of
+    ``D^-1/2 K D^-1/2`` finite and above ``EIGEN_TOL`` (as :func:`definite` decides it by a
+    Cholesky factorisation). Elementwise on arrays."""
+    smallest = np.asarray(smallest, dtype=float)
+    return np.isfinite(smallest) & (smallest > EIGEN_TOL)
+
+
+def stability(smallest):
+    """``(stable, neutral)`` from the smallest eigenvalue of the scaled (reduced) Hessian:
+    stable above ``-EIGEN_TOL``, neutral within ``EIGEN_TOL`` of zero."""
+    return bool(smallest > -EIGEN_TOL), bool(abs(smallest) <= EIGEN_TOL)
+
+
 def coordinate_stiffness(diag, scale):
     """Each coordinate's elastic stiffness; a free one (a pin without spring) counts as the
     chain's stiffness scale, so its checks stay meaningful."""
@@ -97,7 +124,7 @@ def verdict(check, failed, q):
     """The verdict on configuration ``q`` from its checks ``check`` (a :class:`Verification`)
     and ``failed``, the reason the solver path gave up (None if it did not)."""
     rel = check.relative
-    converged = failed is None and rel <= GRADIENT_TOL and bool(np.all(np.isfinite(q)))
+    converged = failed is None and bool(balanced(rel)) and bool(np.all(np.isfinite(q)))
     message = failed or ""
     if not math.isfinite(rel):
         converged = False
