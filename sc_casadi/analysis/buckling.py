@@ -68,12 +68,8 @@ from ..cache import cached
 from ..errors import ModelError
 from ..model.checks import check_count, check_finite
 from ..model.loads import load_structure, load_values
-from ..solve.constrained import ConstrainedProblem
-from ..solve.formulation import is_long
-from ..solve.linalg import null_space
-from ..solve.nested import EquilibriumProblem
+from ..solve.formulation import problem_for
 from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
-from ..solve.sparse import SparseEquilibriumProblem
 from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
 
 __all__ = [
@@ -170,32 +166,17 @@ class BucklingResult:
 # linearised buckling about rest
 # --------------------------------------------------------------------------------------
 class _Linear:
-    """The pencil ``K_el + lambda K_load`` of one chain and load pattern at rest."""
+    """The dense pencil ``K0 + lambda K1`` of one chain and load pattern at rest, scaled.
 
-    def __init__(self, chain, loads):
-        self.chain, self.loads = chain, tuple(loads)
-        self.problem = self._problem()
-        self.q = chain.rest()
-        self.p = chain.parameters()
-        self.v = load_values(self.loads)
+    ``pencil`` is the formulation's :class:`~sc_casadi.solve.pencil.RestPencil`: in the joint
+    coordinates (nested) or on the constraints' null space ``Z`` (constrained).
+    """
+
+    def __init__(self, chain, pencil):
+        self.chain, self.pencil = chain, pencil
         self.scale = chain.stiffness_scale()
-        g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
-        g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
-        kel, kl, self.z = self._pencil(g0, g - g0)
-        self._finish(kel, kl)
-
-    def _problem(self):
-        return EquilibriumProblem.of(self.chain, self.loads)
-
-    def _pencil(self, g0, g1):
-        """``(K_el, K_load, Z)`` at rest, given the gradient at rest and its part per unit
-        load factor; Z is the basis of the coordinates (None: the joint coordinates).
-        Sets ``unbalanced``, the generalised load of the pattern that rest does not carry."""
-        n = self.chain.nq
-        _, kel, kl = self.problem.stiffness(self.q, self.p, self.v)
-        self.unbalanced = g1
-        return (np.array(kel, dtype=float).reshape(n, n),
-                np.array(kl, dtype=float).reshape(n, n), None)
+        self.unbalanced, self.violation = pencil.unbalanced, pencil.violation
+        self._finish(pencil.k0, pencil.k1)
 
     def _finish(self, kel, kl):
         """Scale the pencil ``kel + lambda kl`` (in whatever coordinates it is given)."""
@@ -222,39 +203,17 @@ class _Linear:
 
     def mode(self, u):
         """A mode of the pencil as joint coordinates."""
-        return u if self.z is None else self.z @ u
+        return self.pencil.mode(u)
 
 
-class _ConstrainedLinear(_Linear):
-    r"""The pencil of a constrained mechanism at rest, on the constraints' null space.
-
-    At rest :math:`q_r` (which must meet the constraints) the multipliers are affine in the
-    load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
-    :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
-    orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
-    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`. The load the constraints do
-    not carry at rest is ``unbalanced``.
-    """
-
-    def _problem(self):
-        return ConstrainedProblem.of(self.chain, self.loads)
-
-    def _pencil(self, g0, g1):
-        problem, q, p, v = self.problem, self.q, self.p, self.v
-        r, jac = (np.array(a, dtype=float) for a in problem.constraint(q, p))
-        jac = jac.reshape(problem.nc, self.chain.nq)
-        # Contacts touching at rest act as constraints; the others are inactive.
-        self.violation, active = problem.feasibility(r.ravel(), p)
-        ja = jac[active]
-        nu0, nu1 = np.zeros(problem.nc), np.zeros(problem.nc)
-        if ja.size:
-            nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
-            nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
-        self.unbalanced = g1 - jac.T @ nu1
-        h0 = np.array(problem.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
-        h1 = np.array(problem.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
-        z = null_space(ja)
-        return z.T @ h0 @ z, z.T @ h1 @ z, z
+def rest_pencil(chain, loads, formulation="auto", hessian=False):
+    """The pencil about rest of ``chain`` under the pattern ``loads``, from the formulation
+    :func:`~sc_casadi.solve.formulation.problem_for` picks (``hessian``: the caller needs it
+    dense in the joint coordinates)."""
+    loads = tuple(loads)
+    problem = problem_for(chain, loads, formulation=formulation, hessian=hessian)
+    return problem.rest_pencil(chain.rest(), chain.parameters(), load_values(loads),
+                               chain.stiffness_scale())
 
 
 def _sym(a):
@@ -446,20 +405,18 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         count = check_count(count, "buckling count", 1, 10_000)
     elif max_factor is None:
         count = max(1, min(chain.nq, 5))
-    if is_long(chain):
-        return _sparse_buckling(chain, tuple(loads), count, max_factor)
+    pencil = rest_pencil(chain, loads)
+    if pencil.sparse:
+        return _sparse_roots(chain, pencil, count, max_factor)
     empty = np.zeros(0)
-    if chain.constraints:
-        lin = _ConstrainedLinear(chain, loads)
-        if lin.violation > FEASIBILITY_TOL:
-            return BucklingResult(
-                None, empty, empty, (),
-                f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
-                "(fraction of its length, or rad): it is stressed at assembly, so buckling "
-                "about rest is not defined; place the closures where the parts meet at rest",
-                converged=False, max_factor=max_factor)
-    else:
-        lin = _Linear(chain, loads)
+    lin = _Linear(chain, pencil)
+    if lin.violation > FEASIBILITY_TOL:
+        return BucklingResult(
+            None, empty, empty, (),
+            f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
+            "(fraction of its length, or rad): it is stressed at assembly, so buckling "
+            "about rest is not defined; place the closures where the parts meet at rest",
+            converged=False, max_factor=max_factor)
     if not np.all(np.isfinite(lin.kl)):
         return BucklingResult(
             None, empty, empty, (),
@@ -587,6 +544,12 @@ def _inertia_changes(k0, k1, lam, rel=1e-6):
 
 
 def _sparse_buckling(chain, loads, count, max_factor):
+    """Buckling about rest in the sparse formulation, whatever the chain's length."""
+    return _sparse_roots(chain, rest_pencil(chain, loads, formulation="sparse"), count,
+                         max_factor)
+
+
+def _sparse_roots(chain, pencil, count, max_factor):
     """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
 
     Shift-invert Arnoldi on ``-(K0^-1 K1) x = x / lam`` (the eigenvalue route) gives the roots
@@ -594,9 +557,7 @@ def _sparse_buckling(chain, loads, count, max_factor):
     ``det(K0 + lam K1)`` from sparse LU factors (the determinant route), a cross-check that
     uses no eigen-solver.
     """
-    problem = SparseEquilibriumProblem.of(chain, loads)
-    k0, k1, q_index = problem.pencil(chain.rest(), chain.parameters(), load_values(loads),
-                                     chain.stiffness_scale())
+    k0, k1, q_index = pencil.k0, pencil.k1, pencil.q_index
     empty = np.zeros(0)
     try:
         lu = scipy.sparse.linalg.splu(k0)
@@ -748,7 +709,8 @@ def stiffness_curve(chain, loads, factors):
                          "unconstrained potential); use buckling_loads (the constrained "
                          "pencil at rest), or sweep_equilibrium along the load")
     factors = np.array([check_finite(f, "stiffness_curve factor") for f in factors], float)
-    lin = _Linear(chain, loads)
+    # Determinants along lambda need the dense pencil, however long the chain.
+    lin = _Linear(chain, rest_pencil(chain, loads, hessian=True))
     n = chain.nq
     mins, dets = np.empty(factors.size), np.empty(factors.size)
     if lin.free:
@@ -910,8 +872,8 @@ class _Follower:
     """Newton continuation of the stationary points of one chain and load pattern."""
 
     def __init__(self, chain, loads):
-        # Dense Hessians along the path: the nested formulation, whatever the chain length.
-        self.path = LoadPath(chain, loads, formulation="nested")
+        # Newton on the gradient and the fold's extended system need the dense Hessian.
+        self.path = LoadPath(chain, loads, problem=problem_for(chain, loads, hessian=True))
         self.chain, self.loads = chain, self.path.loads
         self.problem, self.p, self.v = self.path.problem, self.path.p, self.path.v
         self.scale, self.length = self.path.scale, self.path.length
@@ -1219,7 +1181,7 @@ def _post_buckled(fol, crit, factors, perturbation):
     best = None
     for sign in (1.0, -1.0):
         path = LoadPath(fol.chain, fol.loads, q=qc + sign * perturbation * mode, lam=lam_c,
-                     formulation="nested")
+                        problem=fol.problem)
         path.advance(float(beyond[0]))
         res = path.result(float(beyond[0]))
         if res.converged and res.stable and (best is None or res.energy < best[1].energy):

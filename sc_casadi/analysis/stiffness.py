@@ -231,7 +231,9 @@ def tangent_stiffness(result, at=None):
     elif not isinstance(at, str):
         raise ModelError(f"stiffness 'at' must be a point or frame name, got {at!r}")
     q = np.asarray(result.q_vector, dtype=float)
-    problem = problem_for(chain, loads, formulation="nested")
+    # The formulation the equilibrium was solved in: a long chain's K is reduced from the
+    # sparse problem's pieces, never from the nested Hessian's dense graph.
+    problem = problem_for(chain, loads)
     lv = load_values(loads) * float(result.load_factor)
     scale = chain.stiffness_scale()
     # A constrained equilibrium moves on the constraints' null space Z: K is then the

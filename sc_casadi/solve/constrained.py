@@ -48,6 +48,7 @@ import numpy as np
 
 from .linalg import null_space
 from .nested import EquilibriumProblem
+from .pencil import RestPencil
 from .verify import UNVERIFIABLE, Verification, stability
 
 __all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
@@ -207,6 +208,32 @@ class ConstrainedProblem(EquilibriumProblem):
         nu = self.multipliers(q, p, lv, scale, state)
         h = np.array(self.lagrangian_hessian(q, p, lv, nu), dtype=float)
         return h, null_space(jac[self._strong(g, d, nu, active)])
+
+    def rest_pencil(self, q, p, v, scale):
+        r"""The pencil about rest on the constraints' null space.
+
+        At rest :math:`q_r` (which must meet the constraints) the multipliers are affine in
+        the load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
+        :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
+        orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
+        are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`. The load the constraints
+        do not carry at rest is ``unbalanced``; contacts touching at rest act as constraints.
+        """
+        g = np.array(self.gradient(q, p, v)).ravel()
+        g0 = np.array(self.gradient(q, p, 0 * v)).ravel()
+        g1 = g - g0
+        r, jac = (np.array(a, dtype=float) for a in self.constraint(q, p))
+        jac = jac.reshape(self.nc, self.nq)
+        violation, active = self.feasibility(r.ravel(), p)
+        ja = jac[active]
+        nu0, nu1 = np.zeros(self.nc), np.zeros(self.nc)
+        if ja.size:
+            nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
+            nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
+        h0 = np.array(self.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
+        h1 = np.array(self.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
+        z = null_space(ja)
+        return RestPencil(z.T @ h0 @ z, z.T @ h1 @ z, z, g1 - jac.T @ nu1, violation)
 
     def _strong(self, g, d, nu, active):
         """Equalities and the contacts that push (a weakly active contact may open)."""

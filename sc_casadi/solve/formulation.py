@@ -1,11 +1,13 @@
-"""The one place that picks the formulation of a problem: nested, sparse or constrained.
+r"""The one place that picks the formulation of a problem: nested, sparse or constrained.
 
 Every analysis (equilibrium, sweeps, stiffness, buckling, the batch kernel) asks
 :func:`problem_for` for its compiled problem, so a long chain solved sparse is also
-verified, stiffened and buckled sparse. Each formulation offers the same interface:
-``minimise``, ``verify`` (a :class:`~sc_casadi.solve.verify.Verification`), ``projection``
-(the reduced Hessian and the allowed motions), ``potential``, ``gradient``, ``model`` and
-``reactions``.
+verified, stiffened and buckled sparse. Each formulation offers the same interface, the
+:class:`Formulation` protocol: ``minimise``, ``verify`` (a
+:class:`~sc_casadi.solve.verify.Verification`), ``projection`` (the reduced Hessian
+:math:`K` with :math:`Z^T K Z` the stiffness on the allowed motions :math:`Z`),
+``rest_pencil`` (:math:`K_0 + \lambda K_1` about rest, for buckling), ``potential``,
+``gradient``, ``model`` and ``reactions``.
 
 Examples
 --------
@@ -17,18 +19,69 @@ Examples
 ('EquilibriumProblem', 'SparseEquilibriumProblem')
 """
 
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
 from ..errors import ModelError
 from .constrained import ConstrainedProblem
 from .nested import EquilibriumProblem
+from .pencil import RestPencil
 from .sparse import SparseEquilibriumProblem
+from .verify import Verification
 
-__all__ = ["problem_for", "is_long", "FORMULATIONS", "SPARSE_ABOVE", "SPARSE_ABOVE_NQ"]
+__all__ = ["Formulation", "problem_for", "is_long", "FORMULATIONS", "SPARSE_ABOVE",
+           "SPARSE_ABOVE_NQ"]
 
 FORMULATIONS = ("auto", "nested", "sparse")
 # Above this many elements or coordinates "auto" picks the sparse formulation (measured
 # crossover, benchmarks/scaling.py): nested Hessians of long chains are dense.
 SPARSE_ABOVE = 24
 SPARSE_ABOVE_NQ = 64
+
+
+@runtime_checkable
+class Formulation(Protocol):
+    """What every compiled equilibrium problem offers, whichever way it is formulated.
+
+    ``q`` are the joint coordinates, ``p`` :meth:`Chain.parameters`, ``lv`` the load values
+    already multiplied by the load factor, ``scale`` :meth:`Chain.stiffness_scale`.
+
+    Attributes
+    ----------
+    model : the chain's symbolic model (kinematics, energy, ``evaluate``)
+    potential : casadi.Function
+        ``(q, p, loads) -> (V, U)``, the total potential and the elastic energy.
+    gradient : casadi.Function
+        ``(q, p, loads) -> grad V`` in the joint coordinates.
+    """
+
+    model: object
+    potential: object
+    gradient: object
+
+    def minimise(self, q0: np.ndarray, p: np.ndarray, lv: np.ndarray,
+                 scale: float) -> tuple[np.ndarray, str, int, bool]:
+        """One solve from ``q0``: ``(q, status, iterations, success)``."""
+
+    def verify(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
+               eigenvalues: bool = True) -> Verification:
+        """The post-solve checks of ``q``, turned into a verdict by
+        :func:`~sc_casadi.solve.verify.verdict`."""
+
+    def projection(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray,
+                   scale: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(K, Z)``: the (Lagrangian) Hessian in the joint coordinates and an orthonormal
+        basis of the motions the constraints allow (None: every motion); the tangent
+        stiffness is :math:`Z^T K Z`."""
+
+    def rest_pencil(self, q: np.ndarray, p: np.ndarray, v: np.ndarray,
+                    scale: float) -> RestPencil:
+        """The pencil :math:`K_0 + \\lambda K_1` of buckling about rest ``q`` for the load
+        pattern ``v``."""
+
+    def reactions(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float) -> dict:
+        """Per constraint, the force it applies at ``q`` (empty without constraints)."""
 
 
 def is_long(chain):
@@ -42,15 +95,38 @@ def is_long(chain):
                                                   and len(chain.joints) > 1)
 
 
-def problem_for(chain, loads, options=None, formulation="auto"):
-    """The compiled problem of ``chain`` and ``loads`` in the chosen formulation."""
+def problem_for(chain, loads, options=None, formulation="auto", *,
+                hessian=False) -> Formulation:
+    """The compiled problem of ``chain`` and ``loads`` in the chosen formulation.
+
+    Parameters
+    ----------
+    chain : Chain or Mechanism
+    loads : sequence of loads
+    options : dict, optional
+        IPOPT options.
+    formulation : {"auto", "nested", "sparse"}
+        ``"auto"``: sparse for a long serial chain without gravity (:func:`is_long`), the
+        constrained problem for a mechanism with constraints, else nested.
+    hessian : bool
+        The caller needs the dense Hessian of the potential as a CasADi Function (Newton
+        continuation on :math:`\\nabla V = 0`, determinants along the load factor):
+        ``"auto"`` then never takes the sparse formulation.
+
+    Returns
+    -------
+    Formulation
+    """
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
     gravity = any(getattr(load, "kind", "") == "gravity" for load in loads)
     if formulation == "auto":
-        formulation = "sparse" if is_long(chain) and not gravity else "nested"
+        formulation = "sparse" if is_long(chain) and not gravity and not hessian else "nested"
     if formulation == "sparse":
+        if hessian:
+            raise ModelError("this analysis needs the dense Hessian of the nested "
+                             "formulation; use formulation='nested' (or 'auto')")
         if not chain.serial:
             raise ModelError("the sparse formulation takes a serial Chain; a Mechanism (tree, "
                              "springs, constraints) is solved nested: use formulation='auto'")

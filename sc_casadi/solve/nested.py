@@ -33,6 +33,7 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
+from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
     UNVERIFIABLE,
@@ -167,6 +168,16 @@ class EquilibriumProblem(CachedProblem):
     def projection(self, q, p, lv, scale):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
         return np.array(self.hessian(q, p, lv), dtype=float), None
+
+    def rest_pencil(self, q, p, v, scale):
+        """The pencil ``K_el(q) + lam K_load(q)`` about rest ``q`` for the load pattern ``v``
+        (:class:`~sc_casadi.solve.pencil.RestPencil`), with the load rest does not carry."""
+        n = self.nq
+        g = np.array(self.gradient(q, p, v)).ravel()
+        g0 = np.array(self.gradient(q, p, 0 * v)).ravel()
+        _, kel, kl = self.stiffness(q, p, v)
+        return RestPencil(np.array(kel, dtype=float).reshape(n, n),
+                          np.array(kl, dtype=float).reshape(n, n), None, g - g0)
 
     def verify(self, q, p, lv, scale, eigenvalues=True):
         """The post-solve checks (:class:`Verification`), per coordinate.

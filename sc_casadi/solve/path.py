@@ -66,11 +66,17 @@ class LoadPath:
     lam : float
         Its load factor.
     formulation : {"auto", "nested", "sparse"}
+    problem : Formulation, optional
+        The compiled problem, when the caller already has it from
+        :func:`~sc_casadi.solve.formulation.problem_for` (``options`` and ``formulation``
+        are then not used).
     """
 
-    def __init__(self, chain, loads, options=None, q=None, lam=0.0, formulation="auto"):
+    def __init__(self, chain, loads, options=None, q=None, lam=0.0, formulation="auto",
+                 problem=None):
         self.chain, self.loads = chain, tuple(loads)
-        self.problem = problem_for(chain, self.loads, options, formulation)
+        self.problem = (problem_for(chain, self.loads, options, formulation) if problem is None
+                        else problem)
         self.p = chain.parameters()
         self.v = load_values(self.loads)
         self.scale = chain.stiffness_scale()

@@ -44,6 +44,7 @@ from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points
 from .nested import CachedProblem
+from .pencil import RestPencil
 from .verify import EIGEN_TOL, Verification, coordinate_stiffness, stability
 
 __all__ = ["SparseEquilibriumProblem"]
@@ -203,26 +204,11 @@ class SparseEquilibriumProblem(CachedProblem):
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         d = np.array(self.weights(q, p, scale)[1]).ravel()
         rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
-        z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
-        grad_f = np.array(self.grad_f(z, par)[1]).ravel()
-        jac = _to_scipy(self.jac_g(z, par)[1])
-        # Multipliers of the exact configuration from the pose rows of A^T lam = -grad f:
-        # that block is square and block-bidiagonal (identity on its diagonal), so the sparse
-        # solve is O(N); the q rows then hold exactly the nested gradient checked above.
-        a_pose = jac[:, self.pose_index].T.tocsc()
-        lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
-        hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
         if not np.all(np.isfinite(hess.data)):
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         if self.nq <= DENSE_CHECK_MAX:
-            # Z = dz/dq: identity on q, -A_P^-1 A_q on the poses (sparse solves).
-            a_q = jac[:, self.q_index].tocsc()
-            dpose = scipy.sparse.linalg.spsolve(a_pose.T.tocsc(), -a_q.toarray())
-            zmat = np.zeros((self.nz, self.nq))
-            zmat[self.q_index] = np.eye(self.nq)
-            zmat[self.pose_index] = np.asarray(dpose).reshape(len(self.pose_index), self.nq)
-            k = scale * (zmat.T @ (hess @ zmat))  # the nested tangent stiffness
-            k = 0.5 * (k + k.T)
+            k = self._reduced(jac, a_pose, hess, scale)
             s = 1.0 / np.sqrt(d)
             mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
             stable, neutral = stability(mu[0])
@@ -243,13 +229,50 @@ class SparseEquilibriumProblem(CachedProblem):
         return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
 
 
-    def pencil(self, q, p, v, scale):
+    def _lagrangian(self, q, p, lv, scale):
+        """``(A, A_P^T, H)`` at configuration ``q``: the joint constraints' Jacobian, its pose
+        columns transposed, and the Hessian of the Lagrangian with the multipliers of ``q``."""
+        z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
+        grad_f = np.array(self.grad_f(z, par)[1]).ravel()
+        jac = _to_scipy(self.jac_g(z, par)[1])
+        # Multipliers of the exact configuration from the pose rows of A^T lam = -grad f:
+        # that block is square and block-bidiagonal (identity on its diagonal), so the sparse
+        # solve is O(N); the q rows then hold exactly the nested gradient.
+        a_pose = jac[:, self.pose_index].T.tocsc()
+        lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
+        return jac, a_pose, _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+
+    def _reduced(self, jac, a_pose, hess, scale):
+        """The nested tangent stiffness ``K = s Z^T H Z`` (dense, ``nq x nq``) from the sparse
+        pieces, with ``Z = dz/dq`` the tangent of the joint constraints."""
+        # Z: identity on q, -A_P^-1 A_q on the poses (sparse solves).
+        a_q = jac[:, self.q_index].tocsc()
+        dpose = scipy.sparse.linalg.spsolve(a_pose.T.tocsc(), -a_q.toarray())
+        zmat = np.zeros((self.nz, self.nq))
+        zmat[self.q_index] = np.eye(self.nq)
+        zmat[self.pose_index] = np.asarray(dpose).reshape(len(self.pose_index), self.nq)
+        k = scale * (zmat.T @ (hess @ zmat))
+        return 0.5 * (k + k.T)
+
+    def projection(self, q, p, lv, scale):
+        """``(K, None)``: the tangent stiffness of the nested formulation, reduced from the
+        sparse Hessian of the Lagrangian, :math:`K = s\\, Z^T H Z` (``Z`` the tangent of the
+        joint constraints); every joint motion is allowed. Dense ``nq x nq``, formed in
+        :math:`O(N^2)` memory without the nested Hessian's :math:`O(N^3)` graph."""
+        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
+        if not np.all(np.isfinite(hess.data)):
+            return np.full((self.nq, self.nq), np.nan), None
+        return self._reduced(jac, a_pose, hess, scale), None
+
+    def rest_pencil(self, q, p, v, scale):
         """The KKT pencil of buckling about ``q`` for the load pattern ``v``.
 
         ``KKT(lam) = K0 + lam K1`` (scipy CSC), singular exactly where the reduced tangent
         stiffness :math:`K_{el}(q) + \\lambda K_{load}(q)` of the nested formulation is: the
         pose rows of the multipliers are solved so the constraint curvature terms reproduce
-        the second derivatives of the nested kinematics. Returns ``(K0, K1, q_index)``.
+        the second derivatives of the nested kinematics. A
+        :class:`~sc_casadi.solve.pencil.RestPencil` whose ``q_index`` picks the joint
+        coordinates out of its vectors.
         """
         z = self._z(q, p)
         par0 = np.concatenate([p, 0.0 * v, [scale]])
@@ -266,7 +289,9 @@ class SparseEquilibriumProblem(CachedProblem):
         k0 = scipy.sparse.bmat([[h0, jac.T], [jac, None]], format="csc")
         k1 = scipy.sparse.bmat([[h1, None], [None, scipy.sparse.csc_matrix((m, m))]],
                                format="csc")
-        return k0, k1, self.q_index
+        unbalanced = (np.array(self.gradient(q, p, v)).ravel()
+                      - np.array(self.gradient(q, p, 0 * v)).ravel())
+        return RestPencil(k0, k1, None, unbalanced, q_index=self.q_index)
 
 
 def _full(upper):
