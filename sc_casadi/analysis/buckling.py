@@ -70,6 +70,7 @@ from ..model.checks import check_count, check_finite
 from ..model.loads import load_structure, load_values
 from ..solve.formulation import problem_for
 from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
+from ..solve.result import Outcome
 from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
 
 __all__ = [
@@ -107,7 +108,7 @@ def _floats(a):
 
 
 @dataclass(frozen=True)
-class BucklingResult:
+class BucklingResult(Outcome):
     r"""Critical load factors of a load pattern about the unloaded configuration.
 
     Attributes
@@ -132,6 +133,9 @@ class BucklingResult:
         Per negative root, as ``modes``.
     converged : bool
         Both routes ran and agree; False for a free mechanism (:math:`K_{el}` singular).
+    status : str
+        ``"ok"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`): buckling loads are never
+        "unstable".
     max_factor : float or None
         The bound on :math:`|\lambda|` that was searched.
     """
@@ -572,7 +576,13 @@ def _sparse_roots(chain, pencil, count, max_factor):
     k = int(min(n - 2, 2 * want + 6))
     op = scipy.sparse.linalg.LinearOperator((n, n), matvec=lambda x: lu.solve(k1 @ x),
                                             dtype=float)
-    mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    try:
+        mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    except scipy.sparse.linalg.ArpackError as err:  # solver trouble: reported, not raised
+        return BucklingResult(
+            None, empty, empty, (),
+            f"shift-invert Arnoldi on the sparse KKT pencil did not converge ({err})",
+            converged=False, max_factor=max_factor)
     real = np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)
     top = float(np.max(np.abs(mu))) if mu.size else 0.0
     keep = real & (np.abs(mu) > LOAD_EIGEN_TOL * max(top, 1e-300))
@@ -729,7 +739,7 @@ def stiffness_curve(chain, loads, factors):
 # critical points along the loaded path
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class CriticalPoint:
+class CriticalPoint(Outcome):
     r"""A critical point of the loaded path: :math:`K` singular at an equilibrium.
 
     Attributes
@@ -748,6 +758,9 @@ class CriticalPoint:
     refined : bool
         The crossing was refined to solver tolerance (False: bracketed only, see the path's
         message).
+    converged, status, message
+        The result contract (:mod:`sc_casadi.solve.result`): converged when ``refined``;
+        ``"ok"`` or ``"failed"``; why not, when not.
     """
 
     load_factor: float
@@ -756,6 +769,17 @@ class CriticalPoint:
     load_sensitivity: float = 0.0
     equilibrium: object = field(default=None, repr=False)
     refined: bool = True
+
+    @property
+    def converged(self):
+        return bool(self.refined)
+
+    @property
+    def message(self):
+        if self.refined:
+            return ""
+        return (f"the {self.kind} near load factor {self.load_factor:.6g} is bracketed, not "
+                "refined to solver tolerance")
 
     def as_dict(self):
         return {
@@ -768,7 +792,7 @@ class CriticalPoint:
 
 
 @dataclass(frozen=True)
-class PathResult:
+class PathResult(Outcome):
     """Equilibria and critical points along the load factor from rest.
 
     Attributes
@@ -794,6 +818,12 @@ class PathResult:
     post_buckled_cases : tuple of EquilibriumResult
         The post-buckled branch at those factors.
     message : str
+        Notes on the path: where it stops, critical points not refined, no bifurcation.
+    converged : bool
+        Every case and post-buckled case converged and every critical point was refined.
+    status : str
+        ``"ok"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`); a path is not "unstable"
+        for passing a bifurcation (its cases' ``stable`` say where it is).
     """
 
     load_factors: np.ndarray

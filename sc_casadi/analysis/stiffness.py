@@ -56,6 +56,7 @@ import numpy as np
 from ..errors import ModelError
 from ..model.loads import load_values
 from ..solve.formulation import problem_for
+from ..solve.result import Outcome
 from ..solve.verify import EIGEN_TOL
 
 __all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function", "SINGULAR_TOL"]
@@ -74,7 +75,7 @@ def _plain(a):
 
 
 @dataclass(frozen=True)
-class StiffnessResult:
+class StiffnessResult(Outcome):
     r"""Tangent stiffness of an equilibrium, in joint coordinates and at one point.
 
     Attributes
@@ -99,7 +100,11 @@ class StiffnessResult:
     message : str
         Empty, or why something is None, approximate or not to be trusted.
     converged : bool
-        The equilibrium the stiffness was taken at converged.
+        The equilibrium the stiffness was taken at converged, and its stiffness is finite.
+    stable : bool
+        That equilibrium is stable (its verdict); ``status`` is ``"unstable"`` otherwise.
+    status : str
+        ``"ok"``, ``"unstable"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`).
     """
 
     at: str | None
@@ -110,6 +115,7 @@ class StiffnessResult:
     singular: bool
     message: str = ""
     converged: bool = True
+    stable: bool = True
 
     def as_dict(self):
         """A JSON-ready dict (plain lists and floats; None where a value does not exist)."""
@@ -249,10 +255,11 @@ def tangent_stiffness(result, at=None):
     if not (np.all(np.isfinite(k)) and np.all(np.isfinite(jac))):
         return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
                                "the tangent stiffness is not finite: the loads or dimensions "
-                               "overflow floating point (scale the problem)", False)
+                               "overflow floating point (scale the problem)", False, False)
     w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
     notes = []
     converged = bool(getattr(result, "converged", True))
+    stable = converged and bool(getattr(result, "stable", True))  # the equilibrium's verdict
     if not converged:
         notes.append("the equilibrium did not converge: this is the stiffness of an "
                      "unverified configuration")
@@ -264,7 +271,7 @@ def tangent_stiffness(result, at=None):
             f"below {SINGULAR_TOL:g} x {top:.3g}): a free mechanism or a critical (buckling) "
             "point; the Cartesian compliance and stiffness do not exist"
         )
-        return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged)
+        return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged, stable)
     if w.size and w[0] < 0:
         notes.append("K has a negative eigenvalue: the equilibrium is unstable and the "
                      "compliance is that of its linearisation")
@@ -291,7 +298,8 @@ def tangent_stiffness(result, at=None):
         notes.append("the Cartesian stiffness overflows floating point (a compliance near "
                      "zero): reported as null")
         stiffness = None
-    return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged)
+    return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged,
+                           stable)
 
 
 def _direction(v):

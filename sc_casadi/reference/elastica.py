@@ -61,6 +61,7 @@ from numpy.polynomial import legendre as _npleg
 from ..cache import memoized
 from ..errors import ScCasadiError
 from ..model.checks import check_finite, check_positive
+from ..solve.result import Outcome
 
 __all__ = [
     "ElasticaError",
@@ -428,7 +429,7 @@ def _continuation(p_full: np.ndarray, steps: int) -> float:
 
 
 @dataclass(frozen=True)
-class ElasticaSolution:
+class ElasticaSolution(Outcome):
     r"""An equilibrium of the tip-loaded elastica cantilever.
 
     The shape solves :math:`\varphi' = \kappa`,
@@ -449,6 +450,10 @@ class ElasticaSolution:
         Tip tangent angle :math:`\varphi(L)`, radians.
     base_curvature : float
         :math:`\kappa(0)`, so the base bending moment is ``EI * base_curvature``.
+    converged, status, message
+        The result contract (:mod:`sc_casadi.solve.result`): always True, ``"ok"`` and
+        empty, because a shooting residual above ``1e-8`` rad raises :class:`ElasticaError`
+        instead of returning a solution (the branch's stability is not checked).
 
     Examples
     --------
@@ -466,6 +471,15 @@ class ElasticaSolution:
     tip_y: float
     tip_angle: float
     base_curvature: float
+
+    @property
+    def converged(self) -> bool:
+        """Every solution returned met the shooting residual (failures raise)."""
+        return True
+
+    @property
+    def message(self) -> str:
+        return ""
 
     @property
     def force_magnitude(self) -> float:

@@ -44,8 +44,9 @@ import numpy as np
 from ..cache import cached
 from ..errors import ModelError
 from ..model.loads import load_values, with_values
-from .nested import EquilibriumProblem
+from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath
+from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
 __all__ = ["BatchSolver", "BatchResult", "compile_function"]
@@ -182,6 +183,12 @@ class BatchResult:
         cases its smallest eigenvalue).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
+    status : ndarray of str, shape (cases,)
+        Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
+        ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
+    message : str
+        Empty when every case converged to a stable equilibrium; otherwise how many did not,
+        and the first of them.
     """
 
     chain: object
@@ -192,6 +199,23 @@ class BatchResult:
     relative_gradient_norm: np.ndarray
     min_pivot: np.ndarray
     backend: str
+
+    @property
+    def status(self):
+        words = np.array(STATUSES)
+        return words[np.where(self.converged, np.where(self.stable, 0, 1), 2)]
+
+    @property
+    def message(self):
+        """Why some cases are not to be trusted (empty when all are ok)."""
+        notes = []
+        for word, what in (("failed", "did not converge"),
+                           ("unstable", "converged to an unstable equilibrium")):
+            bad = np.flatnonzero(self.status == word)
+            if bad.size:
+                notes.append(f"{bad.size} of {self.status.size} cases {what} "
+                             f"(first: case {int(bad[0])})")
+        return "; ".join(notes)
 
     def points(self, name):
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
@@ -227,7 +251,8 @@ class BatchSolver:
                              "closures and contacts with solve_equilibrium or "
                              "sweep_equilibrium (IPOPT)")
         self.chain, self.loads = chain, tuple(loads)
-        self.problem = EquilibriumProblem.of(chain, self.loads)
+        # The kernel is dense Newton on the nested Hessian, however long the chain.
+        self.problem = problem_for(chain, self.loads, hessian=True)
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
         self.length = chain.characteristic_length()

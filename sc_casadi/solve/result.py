@@ -1,7 +1,8 @@
 """Result objects of equilibria, and the one result contract every result class keeps.
 
-Every result class of sc_casadi (equilibrium, sweep, stiffness, buckling, buckling path,
-batch) has the same three attributes, with the same meaning:
+Every result class of sc_casadi (:class:`EquilibriumResult`, :class:`SweepResult`,
+``StiffnessResult``, ``BucklingResult``, ``CriticalPoint``, ``PathResult``, ``BatchResult``,
+``ElasticaSolution``) has the same three attributes, with the same meaning:
 
 ``converged`` : bool
     The computation finished *and* its answer passed verification (gradient, constraints,
@@ -13,8 +14,17 @@ batch) has the same three attributes, with the same meaning:
 ``message`` : str
     Empty when all is well; otherwise why the answer is not to be trusted or what is odd.
 
+A class whose answers cannot be unstable (buckling loads, a critical point) only says
+``"ok"`` or ``"failed"``. A batch (``BatchResult``) holds many cases: its ``converged`` and
+``status`` are arrays with one entry per case, and its ``message`` summarises the cases that
+are not ``"ok"``. Classes derive ``status`` from ``converged`` and ``stable`` through
+:class:`Outcome`, so the word can never contradict the flags.
+
 Solver trouble is reported in a result, never raised; exceptions are for invalid input only
-(:class:`~sc_casadi.errors.ModelError`, :class:`~sc_casadi.errors.LoadError`, ...).
+(:class:`~sc_casadi.errors.ModelError`, :class:`~sc_casadi.errors.LoadError`, ...). The one
+exception is the exact elastica (:mod:`sc_casadi.reference.elastica`), a reference that
+either solves the shooting equation or raises ``ElasticaError``: every ``ElasticaSolution``
+is converged.
 """
 
 import math
@@ -29,10 +39,11 @@ STATUSES = ("ok", "unstable", "failed")
 
 
 class Outcome:
-    """The ``status`` word of the result contract, from ``converged`` and ``stable``."""
+    """The ``status`` word of the result contract, from ``converged`` and ``stable`` (a class
+    without ``stable`` is never ``"unstable"``)."""
 
     @property
-    def status(self):
+    def status(self) -> str:
         if not self.converged:
             return "failed"
         return "ok" if getattr(self, "stable", True) else "unstable"
