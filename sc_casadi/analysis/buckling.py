@@ -56,6 +56,7 @@ Examples
 """
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -66,10 +67,13 @@ import scipy.sparse.linalg
 
 from ..cache import cached
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.checks import check_count, check_finite
 from ..model.loads import load_structure, load_values
+from ..model.protocols import Load
 from ..solve.formulation import problem_for
 from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
+from ..solve.pencil import RestPencil
 from ..solve.result import Outcome
 from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
 
@@ -210,7 +214,8 @@ class _Linear:
         return self.pencil.mode(u)
 
 
-def rest_pencil(chain, loads, formulation="auto", hessian=False):
+def rest_pencil(chain: Assembly, loads: Sequence[Load], formulation: str = "auto",
+                hessian: bool = False) -> RestPencil:
     """The pencil about rest of ``chain`` under the pattern ``loads``, from the formulation
     :func:`~sc_casadi.solve.formulation.problem_for` picks (``hessian``: the caller needs it
     dense in the joint coordinates)."""
@@ -358,7 +363,8 @@ def _mode_dict(chain, v):
     return MappingProxyType(chain.split(v))
 
 
-def buckling_loads(chain, loads, *, max_factor=None, count=None):
+def buckling_loads(chain: Assembly, loads: Sequence[Load], *, max_factor: float | None = None,
+                   count: int | None = None) -> BucklingResult:
     r"""Critical load factors of a load pattern about the unloaded configuration.
 
     Solves :math:`\det\big(K_{el}(q_r) + \lambda K_{load}(q_r)\big) = 0` by an inertia-count
@@ -638,7 +644,8 @@ def _sparse_roots(chain, pencil, count, max_factor):
         converged=converged, max_factor=max_factor)
 
 
-def buckled_guess(chain, loads, *, mode=1, amplitude=0.2):
+def buckled_guess(chain: Assembly, loads: Sequence[Load], *, mode: int = 1,
+                  amplitude: float = 0.2) -> dict[str, np.ndarray]:
     """A start guess on the branch a mechanism buckles into: rest displaced along a mode.
 
     The mode is the null vector of :math:`K(\\lambda_{mode})` about rest
@@ -682,7 +689,8 @@ def _free_joints(chain, modes):
     return ", ".join(n for n in chain.joint_names if n in names)
 
 
-def stiffness_curve(chain, loads, factors):
+def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[float],
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Smallest eigenvalue and scaled determinant of :math:`K(\lambda)` about rest.
 
     For plots of the linearised stability of a load pattern:
@@ -1048,7 +1056,8 @@ class _Follower:
         return qf, lf, vf, True
 
 
-def buckling_path(chain, loads, *, max_factor, num=50, perturbation=DEFAULT_PERTURBATION):
+def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float, num: int = 50,
+                  perturbation: float | None = DEFAULT_PERTURBATION) -> "PathResult":
     r"""Follow the equilibrium from rest and find its critical points (buckling, snapping).
 
     The load factor runs over ``linspace(0, max_factor, num)``. Stationary points of

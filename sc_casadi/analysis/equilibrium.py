@@ -24,7 +24,11 @@ Examples
 (True, True, 1.0)
 """
 
+from collections.abc import Callable, Iterable, Mapping, Sequence
+
 from ..errors import ModelError
+from ..model.assembly import Assembly
+from ..model.protocols import Load
 from ..solve.path import LoadPath
 from ..solve.result import EquilibriumResult, SolverReport, SweepResult
 
@@ -32,8 +36,11 @@ __all__ = ["solve_equilibrium", "sweep_equilibrium", "EquilibriumResult", "Solve
            "SweepResult"]
 
 
-def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_factor=1.0,
-                      options=None, formulation="auto"):
+def solve_equilibrium(chain: Assembly, loads: Sequence[Load] = (), *,
+                      initial: Mapping[str, Sequence[float]] | None = None,
+                      load_steps: int | None = None, load_factor: float = 1.0,
+                      options: Mapping[str, object] | None = None,
+                      formulation: str = "auto") -> EquilibriumResult:
     """Find the stable equilibrium of ``chain`` under ``loads``.
 
     Parameters
@@ -73,8 +80,11 @@ def solve_equilibrium(chain, loads=(), *, initial=None, load_steps=None, load_fa
     return path.solve(initial=initial, load_steps=load_steps, load_factor=load_factor)
 
 
-def sweep_equilibrium(chain, loads, load_factors, *, initial=None, options=None,
-                      formulation="auto", progress=None):
+def sweep_equilibrium(chain: Assembly, loads: Sequence[Load], load_factors: Iterable[float], *,
+                      initial: Mapping[str, Sequence[float]] | None = None,
+                      options: Mapping[str, object] | None = None, formulation: str = "auto",
+                      progress: Callable[[int, EquilibriumResult], object] | None = None,
+                      ) -> SweepResult:
     """Equilibria at a sequence of load factors, following the branch from one to the next.
 
     The path starts from rest (or from ``initial`` at the first factor) and each case is

@@ -54,9 +54,10 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.loads import load_values
 from ..solve.formulation import problem_for
-from ..solve.result import Outcome
+from ..solve.result import EquilibriumResult, Outcome
 from ..solve.verify import EIGEN_TOL
 
 __all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function", "SINGULAR_TOL"]
@@ -136,7 +137,7 @@ class StiffnessResult(Outcome):
 _JACOBIANS = {}
 
 
-def pose_jacobian_function(chain):
+def pose_jacobian_function(chain: Assembly) -> ca.Function:
     r"""The named Function ``pose_jacobian(q, p) -> (frames, points)`` of a chain structure.
 
     ``frames`` stacks :math:`\partial (x, y, \theta)/\partial q` of every frame (rows
@@ -189,7 +190,7 @@ def _jacobian_at(chain, q, name):
     )
 
 
-def tangent_stiffness(result, at=None):
+def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> StiffnessResult:
     r"""Tangent stiffness of an equilibrium, and the Cartesian stiffness at a point.
 
     Parameters

@@ -630,13 +630,13 @@ def _make_solution(tip_angle, p, force, moment, length, EI) -> ElasticaSolution:
 
 
 def solve_elastica(
-    force=(0.0, 0.0),
-    moment=0.0,
+    force: tuple[float, float] = (0.0, 0.0),
+    moment: float = 0.0,
     *,
-    length=1.0,
-    EI=1.0,
-    tip_angle_guess=None,
-    steps=None,
+    length: float = 1.0,
+    EI: float = 1.0,
+    tip_angle_guess: float | None = None,
+    steps: int | None = None,
 ) -> ElasticaSolution:
     r"""Equilibrium of a cantilever with a tip force of fixed direction and a tip moment.
 
@@ -713,13 +713,13 @@ def solve_elastica(
 
 
 def solve_elastica_for_tip_angle(
-    tip_angle,
-    force_direction,
-    moment=0.0,
+    tip_angle: float,
+    force_direction: float,
+    moment: float = 0.0,
     *,
-    length=1.0,
-    EI=1.0,
-    max_force=None,
+    length: float = 1.0,
+    EI: float = 1.0,
+    max_force: float | None = None,
 ) -> ElasticaSolution:
     r"""The smallest tip force of a given direction that, with a tip moment, gives a tip angle.
 

@@ -35,15 +35,19 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..cache import cached
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.loads import load_values, with_values
+from ..model.protocols import Load
 from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath
 from .result import STATUSES
@@ -126,7 +130,7 @@ def _cache_dir():
         return path
 
 
-def compile_function(f, flags=("-O2",)):
+def compile_function(f: ca.Function, flags: Sequence[str] = ("-O2",)) -> ca.Function | None:
     """C code of ``f`` compiled into a shared library (cached by the code's hash).
 
     Returns the compiled ``casadi.external`` Function, or ``None`` when no C compiler is
@@ -201,12 +205,12 @@ class BatchResult:
     backend: str
 
     @property
-    def status(self):
+    def status(self) -> np.ndarray:
         words = np.array(STATUSES)
         return words[np.where(self.converged, np.where(self.stable, 0, 1), 2)]
 
     @property
-    def message(self):
+    def message(self) -> str:
         """Why some cases are not to be trusted (empty when all are ok)."""
         notes = []
         for word, what in (("failed", "did not converge"),
@@ -217,7 +221,7 @@ class BatchResult:
                              f"(first: case {int(bad[0])})")
         return "; ".join(notes)
 
-    def points(self, name):
+    def points(self, name: str) -> np.ndarray:
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
         if name not in self.chain.points:
             raise ModelError(f"no point named {name!r}")
@@ -244,8 +248,9 @@ class BatchSolver:
         Generate and compile C (``"auto"``: when a compiler is found).
     """
 
-    def __init__(self, chain, loads, *, substeps=8, iterations=4, warm_iterations=3,
-                 compile="auto"):
+    def __init__(self, chain: Assembly, loads: Sequence[Load], *, substeps: int = 8,
+                 iterations: int = 4, warm_iterations: int = 3,
+                 compile: bool | str = "auto") -> None:
         if chain.constraints:
             raise ModelError("BatchSolver takes mechanisms without constraints; solve "
                              "closures and contacts with solve_equilibrium or "
@@ -301,7 +306,7 @@ class BatchSolver:
         thresholds): balanced, definite by margin, and no jump between increments."""
         return balanced(grad) & definite_margin(pivot) & (jump <= MAX_STEP_MOTION)
 
-    def solve(self, values):
+    def solve(self, values: ArrayLike) -> BatchResult:
         """Equilibria for load values ``values`` (shape ``(cases, n_load_values)``), from rest.
 
         Each case follows the load from rest in ``substeps`` increments, like a single
@@ -316,7 +321,7 @@ class BatchSolver:
         ok = self._verdict(grad, pivot, jump)
         return self._finish(q, grad, pivot, ok, values, sweep=False)
 
-    def sweep(self, load_factors):
+    def sweep(self, load_factors: ArrayLike) -> BatchResult:
         """Equilibria along ``load_factors`` of the load pattern, each warm-started."""
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]

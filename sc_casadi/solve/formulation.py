@@ -19,11 +19,14 @@ Examples
 ('EquilibriumProblem', 'SparseEquilibriumProblem')
 """
 
+from collections.abc import Mapping, Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from ..errors import ModelError
+from ..model.assembly import Assembly
+from ..model.protocols import Load
 from .constrained import ConstrainedProblem
 from .nested import EquilibriumProblem
 from .pencil import RestPencil
@@ -95,8 +98,9 @@ def is_long(chain):
                                                   and len(chain.joints) > 1)
 
 
-def problem_for(chain, loads, options=None, formulation="auto", *,
-                hessian=False) -> Formulation:
+def problem_for(chain: Assembly, loads: Sequence[Load],
+                options: Mapping[str, object] | None = None, formulation: str = "auto", *,
+                hessian: bool = False) -> Formulation:
     """The compiled problem of ``chain`` and ``loads`` in the chosen formulation.
 
     Parameters
