@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly
 from ..model.loads import load_values
@@ -175,8 +176,11 @@ def pose_jacobian_function(chain: Assembly) -> ca.Function:
     return _JACOBIANS[key]
 
 
-def _jacobian_at(chain, q, name):
-    """``J`` (3 x nq) of the named point, else of the named frame."""
+def _jacobian_at(chain, q, name, one_pose=False):
+    """``J`` (3 x nq) of the named point, else of the named frame; ``one_pose``: from that
+    pose's own Jacobian (for a long chain: O(N), where every frame's stacked is O(N^2))."""
+    if one_pose and (name in chain.points or name in chain.frame_names):
+        return np.array(_one_pose_jacobian(chain, name)(q, chain.parameters()))
     frames, points = pose_jacobian_function(chain)(q, chain.parameters())
     if name in chain.points:
         i = chain.point_names.index(name)
@@ -248,7 +252,7 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     k, z = problem.projection(q, chain.parameters(), lv, scale)
     k = np.asarray(k, dtype=float).reshape(q.size, q.size)
     k = 0.5 * (k + k.T)
-    jac = _jacobian_at(chain, q, at)
+    jac = _jacobian_at(chain, q, at, one_pose=problem.sparse)
     if z is not None:
         k = z.T @ k @ z
         k = 0.5 * (k + k.T)
@@ -301,6 +305,18 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
         stiffness = None
     return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged,
                            stable)
+
+
+def _one_pose_jacobian(chain, name):
+    """``(q, p) -> d(x, y, angle)/dq`` of one point (else frame) ``name``, cached."""
+
+    def build():
+        model = chain.model()
+        pose = model.points[name] if name in chain.points else model.frames[name]
+        return ca.Function("pose_jacobian_of", [model.q, model.p],
+                           [ca.jacobian(ca.vertcat(*pose), model.q)], ["q", "p"], ["J"])
+
+    return cached("stiffness.pose_jacobian", (chain.structure(), name), build)
 
 
 def _direction(v):

@@ -57,11 +57,15 @@ class Formulation(Protocol):
         ``(q, p, loads) -> (V, U)``, the total potential and the elastic energy.
     gradient : casadi.Function
         ``(q, p, loads) -> grad V`` in the joint coordinates.
+    sparse : bool
+        Frame poses are variables (the sparse formulation): an analysis on top avoids
+        dense symbolic graphs in ``q`` (the nested Hessian, every frame's stacked Jacobian).
     """
 
     model: object
     potential: object
     gradient: object
+    sparse: bool
 
     def minimise(self, q0: np.ndarray, p: np.ndarray, lv: np.ndarray,
                  scale: float) -> tuple[np.ndarray, str, int, bool]:

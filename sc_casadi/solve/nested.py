@@ -59,6 +59,9 @@ class CachedProblem:
     the one cache (:func:`sc_casadi.clear_caches`) under the formulation's ``name``."""
 
     name = "problem"
+    # Poses as variables (the sparse formulation): analyses on top then avoid building dense
+    # symbolic graphs in q (a long chain's nested Hessian, every frame's stacked Jacobian).
+    sparse = False
 
     @classmethod
     def of(cls, chain, loads, options=None):

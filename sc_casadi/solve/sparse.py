@@ -81,6 +81,7 @@ class SparseEquilibriumProblem(CachedProblem):
     """
 
     name = "problem.sparse"
+    sparse = True
 
     def __init__(self, chain, loads, ipopt_options):
         check_loads(loads, chain)
