@@ -6,10 +6,12 @@ from types import MappingProxyType
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg
 
 from sc_casadi import (
     BatchSolver,
     Chain,
+    Flexure,
     Force,
     Link,
     Pin,
@@ -107,3 +109,27 @@ def test_a_batch_names_its_failed_cases_in_its_message():
                    ok.backend)
     assert bad.status.tolist() == ["ok", "failed"]
     assert bad.message == "1 of 2 cases did not converge (first: case 1)"
+
+
+def test_arnoldi_trouble_on_the_sparse_pencil_is_reported_not_raised(monkeypatch):
+    def no_convergence(*args, **kwargs):
+        raise scipy.sparse.linalg.ArpackNoConvergence("no convergence", np.zeros(0),
+                                                      np.zeros((0, 0)))
+
+    chain = Chain([Flexure(f"f{i}", 1.0 / 30, 1.0) for i in range(30)],
+                  points={"tip": Point("f29")})
+    monkeypatch.setattr(scipy.sparse.linalg, "eigs", no_convergence)
+    res = buckling_loads(chain, PUSH)
+    assert keeps_the_contract(res) == "failed" and "Arnoldi" in res.message
+    assert res.critical_load_factor is None
+
+
+def test_lapack_trouble_in_the_stiffness_is_reported_not_raised(monkeypatch):
+    res = solve_equilibrium(cantilever(n=3), [Force("tip", (0.0, 1.0))])
+
+    def no_convergence(*args, **kwargs):
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+
+    monkeypatch.setattr(np.linalg, "eigvalsh", no_convergence)
+    st = tangent_stiffness(res, at="tip")
+    assert keeps_the_contract(st) == "failed" and "did not converge" in st.message

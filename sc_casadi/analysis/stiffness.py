@@ -261,7 +261,12 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
         return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
                                "the tangent stiffness is not finite: the loads or dimensions "
                                "overflow floating point (scale the problem)", False, False)
-    w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
+    try:
+        w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
+    except np.linalg.LinAlgError:  # solver trouble, reported: LAPACK did not converge
+        return StiffnessResult(at, k, np.full(k.shape[0], np.nan), None, None, True,
+                               "the eigenvalues of the tangent stiffness did not converge "
+                               "(LAPACK)", False, False)
     notes = []
     converged = bool(getattr(result, "converged", True))
     stable = converged and bool(getattr(result, "stable", True))  # the equilibrium's verdict
