@@ -370,7 +370,11 @@ def buckling_loads(chain: Assembly, loads: Sequence[Load], *, max_factor: float 
     Solves :math:`\det\big(K_{el}(q_r) + \lambda K_{load}(q_r)\big) = 0` by an inertia-count
     bracket and a Newton refinement of the extended system (:func:`casadi.rootfinder`),
     cross-checked against the generalized eigenvalue problem
-    :math:`K_{el} v = -\lambda K_{load} v`.
+    :math:`K_{el} v = -\lambda K_{load} v`. The pencil is the one of the formulation
+    :func:`~sc_casadi.solve.formulation.problem_for` picks (``rest_pencil``): in the joint
+    coordinates, on the constraints' null space for a constrained mechanism, or for a long
+    chain the sparse KKT pencil (roots by shift-invert Arnoldi, checked by sign changes of
+    its determinant).
 
     Parameters
     ----------
