@@ -56,6 +56,7 @@ Examples
 """
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -66,15 +67,15 @@ import scipy.sparse.linalg
 
 from ..cache import cached
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.checks import check_count, check_finite
 from ..model.loads import load_structure, load_values
-from ..solve.constrained import ConstrainedProblem
-from ..solve.formulation import is_long
-from ..solve.linalg import null_space
-from ..solve.nested import EquilibriumProblem
+from ..model.protocols import Load
+from ..solve.formulation import problem_for
 from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
-from ..solve.sparse import SparseEquilibriumProblem
-from ..solve.verify import FEASIBILITY_TOL, GRADIENT_TOL
+from ..solve.pencil import RestPencil
+from ..solve.result import Outcome
+from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
 
 __all__ = [
     "buckled_guess",
@@ -111,7 +112,7 @@ def _floats(a):
 
 
 @dataclass(frozen=True)
-class BucklingResult:
+class BucklingResult(Outcome):
     r"""Critical load factors of a load pattern about the unloaded configuration.
 
     Attributes
@@ -136,6 +137,9 @@ class BucklingResult:
         Per negative root, as ``modes``.
     converged : bool
         Both routes ran and agree; False for a free mechanism (:math:`K_{el}` singular).
+    status : str
+        ``"ok"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`): buckling loads are never
+        "unstable".
     max_factor : float or None
         The bound on :math:`|\lambda|` that was searched.
     """
@@ -170,32 +174,17 @@ class BucklingResult:
 # linearised buckling about rest
 # --------------------------------------------------------------------------------------
 class _Linear:
-    """The pencil ``K_el + lambda K_load`` of one chain and load pattern at rest."""
+    """The dense pencil ``K0 + lambda K1`` of one chain and load pattern at rest, scaled.
 
-    def __init__(self, chain, loads):
-        self.chain, self.loads = chain, tuple(loads)
-        self.problem = self._problem()
-        self.q = chain.rest()
-        self.p = chain.parameters()
-        self.v = load_values(self.loads)
+    ``pencil`` is the formulation's :class:`~sc_casadi.solve.pencil.RestPencil`: in the joint
+    coordinates (nested) or on the constraints' null space ``Z`` (constrained).
+    """
+
+    def __init__(self, chain, pencil):
+        self.chain, self.pencil = chain, pencil
         self.scale = chain.stiffness_scale()
-        g = np.array(self.problem.gradient(self.q, self.p, self.v)).ravel()
-        g0 = np.array(self.problem.gradient(self.q, self.p, 0 * self.v)).ravel()
-        kel, kl, self.z = self._pencil(g0, g - g0)
-        self._finish(kel, kl)
-
-    def _problem(self):
-        return EquilibriumProblem.of(self.chain, self.loads)
-
-    def _pencil(self, g0, g1):
-        """``(K_el, K_load, Z)`` at rest, given the gradient at rest and its part per unit
-        load factor; Z is the basis of the coordinates (None: the joint coordinates).
-        Sets ``unbalanced``, the generalised load of the pattern that rest does not carry."""
-        n = self.chain.nq
-        _, kel, kl = self.problem.stiffness(self.q, self.p, self.v)
-        self.unbalanced = g1
-        return (np.array(kel, dtype=float).reshape(n, n),
-                np.array(kl, dtype=float).reshape(n, n), None)
+        self.unbalanced, self.violation = pencil.unbalanced, pencil.violation
+        self._finish(pencil.k0, pencil.k1)
 
     def _finish(self, kel, kl):
         """Scale the pencil ``kel + lambda kl`` (in whatever coordinates it is given)."""
@@ -222,39 +211,18 @@ class _Linear:
 
     def mode(self, u):
         """A mode of the pencil as joint coordinates."""
-        return u if self.z is None else self.z @ u
+        return self.pencil.mode(u)
 
 
-class _ConstrainedLinear(_Linear):
-    r"""The pencil of a constrained mechanism at rest, on the constraints' null space.
-
-    At rest :math:`q_r` (which must meet the constraints) the multipliers are affine in the
-    load factor, :math:`\nu(\lambda) = \nu_0 + \lambda \nu_1` (least squares of
-    :math:`J^T \nu = \nabla V`), so the Hessian of the Lagrangian is too, and with an
-    orthonormal basis :math:`Z` of the null space of :math:`J(q_r)` the critical factors
-    are the roots of :math:`\det Z^T (H_0 + \lambda H_1) Z`. The load the constraints do
-    not carry at rest is ``unbalanced``.
-    """
-
-    def _problem(self):
-        return ConstrainedProblem.of(self.chain, self.loads)
-
-    def _pencil(self, g0, g1):
-        problem, q, p, v = self.problem, self.q, self.p, self.v
-        r, jac = (np.array(a, dtype=float) for a in problem.constraint(q, p))
-        jac = jac.reshape(problem.nc, self.chain.nq)
-        # Contacts touching at rest act as constraints; the others are inactive.
-        self.violation, active = problem.feasibility(r.ravel(), p)
-        ja = jac[active]
-        nu0, nu1 = np.zeros(problem.nc), np.zeros(problem.nc)
-        if ja.size:
-            nu0[active] = np.linalg.lstsq(ja.T, g0, rcond=None)[0]
-            nu1[active] = np.linalg.lstsq(ja.T, g1, rcond=None)[0]
-        self.unbalanced = g1 - jac.T @ nu1
-        h0 = np.array(problem.lagrangian_hessian(q, p, 0 * v, nu0), dtype=float)
-        h1 = np.array(problem.lagrangian_hessian(q, p, v, nu0 + nu1), dtype=float) - h0
-        z = null_space(ja)
-        return z.T @ h0 @ z, z.T @ h1 @ z, z
+def rest_pencil(chain: Assembly, loads: Sequence[Load], formulation: str = "auto",
+                hessian: bool = False) -> RestPencil:
+    """The pencil about rest of ``chain`` under the pattern ``loads``, from the formulation
+    :func:`~sc_casadi.solve.formulation.problem_for` picks (``hessian``: the caller needs it
+    dense in the joint coordinates)."""
+    loads = tuple(loads)
+    problem = problem_for(chain, loads, formulation=formulation, hessian=hessian)
+    return problem.rest_pencil(chain.rest(), chain.parameters(), load_values(loads),
+                               chain.stiffness_scale())
 
 
 def _sym(a):
@@ -395,13 +363,18 @@ def _mode_dict(chain, v):
     return MappingProxyType(chain.split(v))
 
 
-def buckling_loads(chain, loads, *, max_factor=None, count=None):
+def buckling_loads(chain: Assembly, loads: Sequence[Load], *, max_factor: float | None = None,
+                   count: int | None = None) -> BucklingResult:
     r"""Critical load factors of a load pattern about the unloaded configuration.
 
     Solves :math:`\det\big(K_{el}(q_r) + \lambda K_{load}(q_r)\big) = 0` by an inertia-count
     bracket and a Newton refinement of the extended system (:func:`casadi.rootfinder`),
     cross-checked against the generalized eigenvalue problem
-    :math:`K_{el} v = -\lambda K_{load} v`.
+    :math:`K_{el} v = -\lambda K_{load} v`. The pencil is the one of the formulation
+    :func:`~sc_casadi.solve.formulation.problem_for` picks (``rest_pencil``): in the joint
+    coordinates, on the constraints' null space for a constrained mechanism, or for a long
+    chain the sparse KKT pencil (roots by shift-invert Arnoldi, checked by sign changes of
+    its determinant).
 
     Parameters
     ----------
@@ -446,20 +419,18 @@ def buckling_loads(chain, loads, *, max_factor=None, count=None):
         count = check_count(count, "buckling count", 1, 10_000)
     elif max_factor is None:
         count = max(1, min(chain.nq, 5))
-    if is_long(chain):
-        return _sparse_buckling(chain, tuple(loads), count, max_factor)
+    pencil = rest_pencil(chain, loads)
+    if pencil.sparse:
+        return _sparse_roots(chain, pencil, count, max_factor)
     empty = np.zeros(0)
-    if chain.constraints:
-        lin = _ConstrainedLinear(chain, loads)
-        if lin.violation > FEASIBILITY_TOL:
-            return BucklingResult(
-                None, empty, empty, (),
-                f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
-                "(fraction of its length, or rad): it is stressed at assembly, so buckling "
-                "about rest is not defined; place the closures where the parts meet at rest",
-                converged=False, max_factor=max_factor)
-    else:
-        lin = _Linear(chain, loads)
+    lin = _Linear(chain, pencil)
+    if lin.violation > FEASIBILITY_TOL:
+        return BucklingResult(
+            None, empty, empty, (),
+            f"the unloaded mechanism violates its constraints by {lin.violation:.3g} "
+            "(fraction of its length, or rad): it is stressed at assembly, so buckling "
+            "about rest is not defined; place the closures where the parts meet at rest",
+            converged=False, max_factor=max_factor)
     if not np.all(np.isfinite(lin.kl)):
         return BucklingResult(
             None, empty, empty, (),
@@ -587,6 +558,12 @@ def _inertia_changes(k0, k1, lam, rel=1e-6):
 
 
 def _sparse_buckling(chain, loads, count, max_factor):
+    """Buckling about rest in the sparse formulation, whatever the chain's length."""
+    return _sparse_roots(chain, rest_pencil(chain, loads, formulation="sparse"), count,
+                         max_factor)
+
+
+def _sparse_roots(chain, pencil, count, max_factor):
     """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
 
     Shift-invert Arnoldi on ``-(K0^-1 K1) x = x / lam`` (the eigenvalue route) gives the roots
@@ -594,9 +571,7 @@ def _sparse_buckling(chain, loads, count, max_factor):
     ``det(K0 + lam K1)`` from sparse LU factors (the determinant route), a cross-check that
     uses no eigen-solver.
     """
-    problem = SparseEquilibriumProblem.of(chain, loads)
-    k0, k1, q_index = problem.pencil(chain.rest(), chain.parameters(), load_values(loads),
-                                     chain.stiffness_scale())
+    k0, k1, q_index = pencil.k0, pencil.k1, pencil.q_index
     empty = np.zeros(0)
     try:
         lu = scipy.sparse.linalg.splu(k0)
@@ -611,7 +586,13 @@ def _sparse_buckling(chain, loads, count, max_factor):
     k = int(min(n - 2, 2 * want + 6))
     op = scipy.sparse.linalg.LinearOperator((n, n), matvec=lambda x: lu.solve(k1 @ x),
                                             dtype=float)
-    mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    try:
+        mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
+    except scipy.sparse.linalg.ArpackError as err:  # solver trouble: reported, not raised
+        return BucklingResult(
+            None, empty, empty, (),
+            f"shift-invert Arnoldi on the sparse KKT pencil did not converge ({err})",
+            converged=False, max_factor=max_factor)
     real = np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)
     top = float(np.max(np.abs(mu))) if mu.size else 0.0
     keep = real & (np.abs(mu) > LOAD_EIGEN_TOL * max(top, 1e-300))
@@ -667,7 +648,8 @@ def _sparse_buckling(chain, loads, count, max_factor):
         converged=converged, max_factor=max_factor)
 
 
-def buckled_guess(chain, loads, *, mode=1, amplitude=0.2):
+def buckled_guess(chain: Assembly, loads: Sequence[Load], *, mode: int = 1,
+                  amplitude: float = 0.2) -> dict[str, np.ndarray]:
     """A start guess on the branch a mechanism buckles into: rest displaced along a mode.
 
     The mode is the null vector of :math:`K(\\lambda_{mode})` about rest
@@ -711,7 +693,8 @@ def _free_joints(chain, modes):
     return ", ".join(n for n in chain.joint_names if n in names)
 
 
-def stiffness_curve(chain, loads, factors):
+def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[float],
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Smallest eigenvalue and scaled determinant of :math:`K(\lambda)` about rest.
 
     For plots of the linearised stability of a load pattern:
@@ -748,7 +731,8 @@ def stiffness_curve(chain, loads, factors):
                          "unconstrained potential); use buckling_loads (the constrained "
                          "pencil at rest), or sweep_equilibrium along the load")
     factors = np.array([check_finite(f, "stiffness_curve factor") for f in factors], float)
-    lin = _Linear(chain, loads)
+    # Determinants along lambda need the dense pencil, however long the chain.
+    lin = _Linear(chain, rest_pencil(chain, loads, hessian=True))
     n = chain.nq
     mins, dets = np.empty(factors.size), np.empty(factors.size)
     if lin.free:
@@ -767,7 +751,7 @@ def stiffness_curve(chain, loads, factors):
 # critical points along the loaded path
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class CriticalPoint:
+class CriticalPoint(Outcome):
     r"""A critical point of the loaded path: :math:`K` singular at an equilibrium.
 
     Attributes
@@ -786,6 +770,9 @@ class CriticalPoint:
     refined : bool
         The crossing was refined to solver tolerance (False: bracketed only, see the path's
         message).
+    converged, status, message
+        The result contract (:mod:`sc_casadi.solve.result`): converged when ``refined``;
+        ``"ok"`` or ``"failed"``; why not, when not.
     """
 
     load_factor: float
@@ -794,6 +781,17 @@ class CriticalPoint:
     load_sensitivity: float = 0.0
     equilibrium: object = field(default=None, repr=False)
     refined: bool = True
+
+    @property
+    def converged(self):
+        return bool(self.refined)
+
+    @property
+    def message(self):
+        if self.refined:
+            return ""
+        return (f"the {self.kind} near load factor {self.load_factor:.6g} is bracketed, not "
+                "refined to solver tolerance")
 
     def as_dict(self):
         return {
@@ -806,7 +804,7 @@ class CriticalPoint:
 
 
 @dataclass(frozen=True)
-class PathResult:
+class PathResult(Outcome):
     """Equilibria and critical points along the load factor from rest.
 
     Attributes
@@ -832,6 +830,12 @@ class PathResult:
     post_buckled_cases : tuple of EquilibriumResult
         The post-buckled branch at those factors.
     message : str
+        Notes on the path: where it stops, critical points not refined, no bifurcation.
+    converged : bool
+        Every case and post-buckled case converged and every critical point was refined.
+    status : str
+        ``"ok"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`); a path is not "unstable"
+        for passing a bifurcation (its cases' ``stable`` say where it is).
     """
 
     load_factors: np.ndarray
@@ -910,8 +914,8 @@ class _Follower:
     """Newton continuation of the stationary points of one chain and load pattern."""
 
     def __init__(self, chain, loads):
-        # Dense Hessians along the path: the nested formulation, whatever the chain length.
-        self.path = LoadPath(chain, loads, formulation="nested")
+        # Newton on the gradient and the fold's extended system need the dense Hessian.
+        self.path = LoadPath(chain, loads, problem=problem_for(chain, loads, hessian=True))
         self.chain, self.loads = chain, self.path.loads
         self.problem, self.p, self.v = self.path.problem, self.path.p, self.path.v
         self.scale, self.length = self.path.scale, self.path.length
@@ -923,12 +927,11 @@ class _Follower:
         it = int(self.eq_root.stats().get("iter_count", 0))
         if not np.all(np.isfinite(q)):
             return q0, False, it
-        rel = self.problem.check(q, self.p, self.v * lam, self.scale)[1]
-        return q, bool(rel <= 1e-3 * GRADIENT_TOL), it
+        rel = self.problem.relative_gradient(q, self.p, self.v * lam, self.scale)
+        return q, bool(balanced(rel, CONTINUATION_TOL)), it
 
     def eig(self, q, lam):
-        _, _, w, vec = self.problem.check(q, self.p, self.v * lam, self.scale)
-        return w, vec
+        return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
 
     def load_gradient(self, q):
         """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
@@ -1046,9 +1049,9 @@ class _Follower:
         qf, vf, lf = z[:n], z[n:2 * n], z[2 * n] * ref
         ok = bool(np.all(np.isfinite(z)))
         if ok:
-            rel = self.problem.check(qf, self.p, self.v * lf, self.scale)[1]
+            rel = self.problem.relative_gradient(qf, self.p, self.v * lf, self.scale)
             wf = self.eig(qf, lf)[0]
-            ok = (rel <= GRADIENT_TOL and np.min(np.abs(wf)) <= 1e-7 * self.scale
+            ok = (bool(balanced(rel)) and np.min(np.abs(wf)) <= 1e-7 * self.scale
                   and self.moved(q, qf) <= 2 * MAX_STEP_MOTION
                   and min(lam, lam_fail) - 1e-9 * abs(ref) <= lf
                   <= max(lam, lam_fail) + 1e-9 * abs(ref))
@@ -1057,7 +1060,8 @@ class _Follower:
         return qf, lf, vf, True
 
 
-def buckling_path(chain, loads, *, max_factor, num=50, perturbation=DEFAULT_PERTURBATION):
+def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float, num: int = 50,
+                  perturbation: float | None = DEFAULT_PERTURBATION) -> "PathResult":
     r"""Follow the equilibrium from rest and find its critical points (buckling, snapping).
 
     The load factor runs over ``linspace(0, max_factor, num)``. Stationary points of
@@ -1220,7 +1224,7 @@ def _post_buckled(fol, crit, factors, perturbation):
     best = None
     for sign in (1.0, -1.0):
         path = LoadPath(fol.chain, fol.loads, q=qc + sign * perturbation * mode, lam=lam_c,
-                     formulation="nested")
+                        problem=fol.problem)
         path.advance(float(beyond[0]))
         res = path.result(float(beyond[0]))
         if res.converged and res.stable and (best is None or res.energy < best[1].energy):

@@ -53,9 +53,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..cache import cached
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.loads import load_values
 from ..solve.formulation import problem_for
+from ..solve.result import EquilibriumResult, Outcome
 from ..solve.verify import EIGEN_TOL
 
 __all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function", "SINGULAR_TOL"]
@@ -74,7 +77,7 @@ def _plain(a):
 
 
 @dataclass(frozen=True)
-class StiffnessResult:
+class StiffnessResult(Outcome):
     r"""Tangent stiffness of an equilibrium, in joint coordinates and at one point.
 
     Attributes
@@ -99,7 +102,11 @@ class StiffnessResult:
     message : str
         Empty, or why something is None, approximate or not to be trusted.
     converged : bool
-        The equilibrium the stiffness was taken at converged.
+        The equilibrium the stiffness was taken at converged, and its stiffness is finite.
+    stable : bool
+        That equilibrium is stable (its verdict); ``status`` is ``"unstable"`` otherwise.
+    status : str
+        ``"ok"``, ``"unstable"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`).
     """
 
     at: str | None
@@ -110,6 +117,7 @@ class StiffnessResult:
     singular: bool
     message: str = ""
     converged: bool = True
+    stable: bool = True
 
     def as_dict(self):
         """A JSON-ready dict (plain lists and floats; None where a value does not exist)."""
@@ -130,7 +138,7 @@ class StiffnessResult:
 _JACOBIANS = {}
 
 
-def pose_jacobian_function(chain):
+def pose_jacobian_function(chain: Assembly) -> ca.Function:
     r"""The named Function ``pose_jacobian(q, p) -> (frames, points)`` of a chain structure.
 
     ``frames`` stacks :math:`\partial (x, y, \theta)/\partial q` of every frame (rows
@@ -168,8 +176,11 @@ def pose_jacobian_function(chain):
     return _JACOBIANS[key]
 
 
-def _jacobian_at(chain, q, name):
-    """``J`` (3 x nq) of the named point, else of the named frame."""
+def _jacobian_at(chain, q, name, one_pose=False):
+    """``J`` (3 x nq) of the named point, else of the named frame; ``one_pose``: from that
+    pose's own Jacobian (for a long chain: O(N), where every frame's stacked is O(N^2))."""
+    if one_pose and (name in chain.points or name in chain.frame_names):
+        return np.array(_one_pose_jacobian(chain, name)(q, chain.parameters()))
     frames, points = pose_jacobian_function(chain)(q, chain.parameters())
     if name in chain.points:
         i = chain.point_names.index(name)
@@ -183,7 +194,7 @@ def _jacobian_at(chain, q, name):
     )
 
 
-def tangent_stiffness(result, at=None):
+def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> StiffnessResult:
     r"""Tangent stiffness of an equilibrium, and the Cartesian stiffness at a point.
 
     Parameters
@@ -231,7 +242,9 @@ def tangent_stiffness(result, at=None):
     elif not isinstance(at, str):
         raise ModelError(f"stiffness 'at' must be a point or frame name, got {at!r}")
     q = np.asarray(result.q_vector, dtype=float)
-    problem = problem_for(chain, loads, formulation="nested")
+    # The formulation the equilibrium was solved in: a long chain's K is reduced from the
+    # sparse problem's pieces, never from the nested Hessian's dense graph.
+    problem = problem_for(chain, loads)
     lv = load_values(loads) * float(result.load_factor)
     scale = chain.stiffness_scale()
     # A constrained equilibrium moves on the constraints' null space Z: K is then the
@@ -239,7 +252,7 @@ def tangent_stiffness(result, at=None):
     k, z = problem.projection(q, chain.parameters(), lv, scale)
     k = np.asarray(k, dtype=float).reshape(q.size, q.size)
     k = 0.5 * (k + k.T)
-    jac = _jacobian_at(chain, q, at)
+    jac = _jacobian_at(chain, q, at, one_pose=problem.sparse)
     if z is not None:
         k = z.T @ k @ z
         k = 0.5 * (k + k.T)
@@ -247,10 +260,16 @@ def tangent_stiffness(result, at=None):
     if not (np.all(np.isfinite(k)) and np.all(np.isfinite(jac))):
         return StiffnessResult(at, k, np.full(q.size, np.nan), None, None, True,
                                "the tangent stiffness is not finite: the loads or dimensions "
-                               "overflow floating point (scale the problem)", False)
-    w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
+                               "overflow floating point (scale the problem)", False, False)
+    try:
+        w = np.linalg.eigvalsh(k) if k.size else np.zeros(0)
+    except np.linalg.LinAlgError:  # solver trouble, reported: LAPACK did not converge
+        return StiffnessResult(at, k, np.full(k.shape[0], np.nan), None, None, True,
+                               "the eigenvalues of the tangent stiffness did not converge "
+                               "(LAPACK)", False, False)
     notes = []
     converged = bool(getattr(result, "converged", True))
+    stable = converged and bool(getattr(result, "stable", True))  # the equilibrium's verdict
     if not converged:
         notes.append("the equilibrium did not converge: this is the stiffness of an "
                      "unverified configuration")
@@ -262,7 +281,7 @@ def tangent_stiffness(result, at=None):
             f"below {SINGULAR_TOL:g} x {top:.3g}): a free mechanism or a critical (buckling) "
             "point; the Cartesian compliance and stiffness do not exist"
         )
-        return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged)
+        return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged, stable)
     if w.size and w[0] < 0:
         notes.append("K has a negative eigenvalue: the equilibrium is unstable and the "
                      "compliance is that of its linearisation")
@@ -289,7 +308,20 @@ def tangent_stiffness(result, at=None):
         notes.append("the Cartesian stiffness overflows floating point (a compliance near "
                      "zero): reported as null")
         stiffness = None
-    return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged)
+    return StiffnessResult(at, k, w, stiffness, compliance, False, "; ".join(notes), converged,
+                           stable)
+
+
+def _one_pose_jacobian(chain, name):
+    """``(q, p) -> d(x, y, angle)/dq`` of one point (else frame) ``name``, cached."""
+
+    def build():
+        model = chain.model()
+        pose = model.points[name] if name in chain.points else model.frames[name]
+        return ca.Function("pose_jacobian_of", [model.q, model.p],
+                           [ca.jacobian(ca.vertcat(*pose), model.q)], ["q", "p"], ["J"])
+
+    return cached("stiffness.pose_jacobian", (chain.structure(), name), build)
 
 
 def _direction(v):

@@ -35,18 +35,23 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..cache import cached
 from ..errors import ModelError
+from ..model.assembly import Assembly
 from ..model.loads import load_values, with_values
-from .nested import EquilibriumProblem
+from ..model.protocols import Load
+from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath
-from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
+from .result import STATUSES
+from .verify import balanced, coordinate_stiffness, definite_margin
 
 __all__ = ["BatchSolver", "BatchResult", "compile_function"]
 
@@ -125,7 +130,7 @@ def _cache_dir():
         return path
 
 
-def compile_function(f, flags=("-O2",)):
+def compile_function(f: ca.Function, flags: Sequence[str] = ("-O2",)) -> ca.Function | None:
     """C code of ``f`` compiled into a shared library (cached by the code's hash).
 
     Returns the compiled ``casadi.external`` Function, or ``None`` when no C compiler is
@@ -182,6 +187,12 @@ class BatchResult:
         cases its smallest eigenvalue).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
+    status : ndarray of str, shape (cases,)
+        Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
+        ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
+    message : str
+        Empty when every case converged to a stable equilibrium; otherwise how many did not,
+        and the first of them.
     """
 
     chain: object
@@ -193,7 +204,24 @@ class BatchResult:
     min_pivot: np.ndarray
     backend: str
 
-    def points(self, name):
+    @property
+    def status(self) -> np.ndarray:
+        words = np.array(STATUSES)
+        return words[np.where(self.converged, np.where(self.stable, 0, 1), 2)]
+
+    @property
+    def message(self) -> str:
+        """Why some cases are not to be trusted (empty when all are ok)."""
+        notes = []
+        for word, what in (("failed", "did not converge"),
+                           ("unstable", "converged to an unstable equilibrium")):
+            bad = np.flatnonzero(self.status == word)
+            if bad.size:
+                notes.append(f"{bad.size} of {self.status.size} cases {what} "
+                             f"(first: case {int(bad[0])})")
+        return "; ".join(notes)
+
+    def points(self, name: str) -> np.ndarray:
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
         if name not in self.chain.points:
             raise ModelError(f"no point named {name!r}")
@@ -220,14 +248,16 @@ class BatchSolver:
         Generate and compile C (``"auto"``: when a compiler is found).
     """
 
-    def __init__(self, chain, loads, *, substeps=8, iterations=4, warm_iterations=3,
-                 compile="auto"):
+    def __init__(self, chain: Assembly, loads: Sequence[Load], *, substeps: int = 8,
+                 iterations: int = 4, warm_iterations: int = 3,
+                 compile: bool | str = "auto") -> None:
         if chain.constraints:
             raise ModelError("BatchSolver takes mechanisms without constraints; solve "
                              "closures and contacts with solve_equilibrium or "
                              "sweep_equilibrium (IPOPT)")
         self.chain, self.loads = chain, tuple(loads)
-        self.problem = EquilibriumProblem.of(chain, self.loads)
+        # The kernel is dense Newton on the nested Hessian, however long the chain.
+        self.problem = problem_for(chain, self.loads, hessian=True)
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
         self.length = chain.characteristic_length()
@@ -272,10 +302,11 @@ class BatchSolver:
         return out
 
     def _verdict(self, grad, pivot, jump):
-        ok = np.isfinite(grad) & np.isfinite(pivot) & (grad <= GRADIENT_TOL)
-        return ok & (pivot > EIGEN_TOL) & (jump <= MAX_STEP_MOTION)
+        """Per case, the verdict of a single solve on the kernel's measures (verify.py's
+        thresholds): balanced, definite by margin, and no jump between increments."""
+        return balanced(grad) & definite_margin(pivot) & (jump <= MAX_STEP_MOTION)
 
-    def solve(self, values):
+    def solve(self, values: ArrayLike) -> BatchResult:
         """Equilibria for load values ``values`` (shape ``(cases, n_load_values)``), from rest.
 
         Each case follows the load from rest in ``substeps`` increments, like a single
@@ -290,7 +321,7 @@ class BatchSolver:
         ok = self._verdict(grad, pivot, jump)
         return self._finish(q, grad, pivot, ok, values, sweep=False)
 
-    def sweep(self, load_factors):
+    def sweep(self, load_factors: ArrayLike) -> BatchResult:
         """Equilibria along ``load_factors`` of the load pattern, each warm-started."""
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]

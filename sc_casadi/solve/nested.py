@@ -33,7 +33,15 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
-from .verify import EIGEN_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, definite
+from .pencil import RestPencil
+from .verify import (
+    EIGEN_TOL,
+    UNVERIFIABLE,
+    Verification,
+    coordinate_stiffness,
+    definite,
+    stability,
+)
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS"]
 
@@ -51,6 +59,9 @@ class CachedProblem:
     the one cache (:func:`sc_casadi.clear_caches`) under the formulation's ``name``."""
 
     name = "problem"
+    # Poses as variables (the sparse formulation): analyses on top then avoid building dense
+    # symbolic graphs in q (a long chain's nested Hessian, every frame's stacked Jacobian).
+    sparse = False
 
     @classmethod
     def of(cls, chain, loads, options=None):
@@ -161,6 +172,16 @@ class EquilibriumProblem(CachedProblem):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
         return np.array(self.hessian(q, p, lv), dtype=float), None
 
+    def rest_pencil(self, q, p, v, scale):
+        """The pencil ``K_el(q) + lam K_load(q)`` about rest ``q`` for the load pattern ``v``
+        (:class:`~sc_casadi.solve.pencil.RestPencil`), with the load rest does not carry."""
+        n = self.nq
+        g = np.array(self.gradient(q, p, v)).ravel()
+        g0 = np.array(self.gradient(q, p, 0 * v)).ravel()
+        _, kel, kl = self.stiffness(q, p, v)
+        return RestPencil(np.array(kel, dtype=float).reshape(n, n),
+                          np.array(kl, dtype=float).reshape(n, n), None, g - g0)
+
     def verify(self, q, p, lv, scale, eigenvalues=True):
         """The post-solve checks (:class:`Verification`), per coordinate.
 
@@ -188,25 +209,29 @@ class EquilibriumProblem(CachedProblem):
             w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
-        stable = bool(mu[0] > -EIGEN_TOL)
-        neutral = bool(abs(mu[0]) <= EIGEN_TOL)
+        stable, neutral = stability(mu[0])
         return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0],
                             float(mu[0]))
 
-    def check(self, q, p, lv, scale):
-        """``(gradient_norm, relative, eigenvalues of K ascending, eigenvectors)``; the
-        relative gradient per coordinate, as in :meth:`verify`."""
+    def relative_gradient(self, q, p, lv, scale):
+        """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`
+        (inf where the potential or its derivatives are not finite)."""
+        m = self._measures(q, p, lv, scale)
+        return math.inf if m is None else m[2]
+
+    def spectrum(self, q, p, lv, scale):
+        """``(eigenvalues of K ascending, eigenvectors)`` of the tangent stiffness at ``q``
+        (NaN eigenvalues where it is not finite)."""
         m = self._measures(q, p, lv, scale)
         if m is None:
-            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-        _, gnorm, rel, k, _ = m
+            return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
+        k = m[3]
         if not k.size:
-            return gnorm, rel, np.zeros(0), np.zeros((0, 0))
+            return np.zeros(0), np.zeros((0, 0))
         try:
-            w, vec = np.linalg.eigh(k)
+            return np.linalg.eigh(k)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
-            return math.inf, math.inf, np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-        return gnorm, rel, w, vec
+            return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
 
     def _measures(self, q, p, lv, scale):
         """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""
