@@ -315,7 +315,7 @@ def test_every_key_is_documented():
     for path, _ in iter_keys():
         assert f"`{path}`" in docs, f"{path} is not in docs/scenario-format.md"
     # The generated key reference is in the docs verbatim (regenerate every generated table
-    # when the schema changes: python -m sc_casadi.scenario.schema --docs; see
+    # when the schema changes: python -m sc_casadi.scenario.docs --docs; see
     # tests/test_scenario_spec.py for the per-section tables).
     assert reference_table() in docs
 

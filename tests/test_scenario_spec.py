@@ -14,7 +14,8 @@ from sc_casadi.model.assembly import Chain, Point
 from sc_casadi.model.flexure import Flexure
 from sc_casadi.model.links import Link, Pin
 from sc_casadi.model.loads import Force
-from sc_casadi.scenario import schema
+from sc_casadi.scenario import docs, schema
+from sc_casadi.scenario.docs import TABLES, render_docs
 from sc_casadi.scenario.schema import (
     DOC_TABLES,
     RESULTS_SCHEMA,
@@ -22,7 +23,6 @@ from sc_casadi.scenario.schema import (
     default,
     generated_names,
     iter_keys,
-    render_docs,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,14 +32,16 @@ BUILD = ROOT / "sc_casadi" / "scenario" / "build.py"
 
 # -- the docs ------------------------------------------------------------------------------
 
-def test_regenerating_the_docs_tables_changes_nothing():
+def test_regenerating_the_docs_changes_nothing():
+    # The key tables and the results.json example (a run of the interface example).
     text = DOCS.read_text(encoding="utf-8")
-    assert render_docs(text) == text, "run: python -m sc_casadi.scenario.schema --docs"
+    assert render_docs(text) == text, "run: python -m sc_casadi.scenario.docs --docs"
 
 
-def test_every_generated_table_is_in_the_docs_once():
+def test_every_generated_part_is_in_the_docs_once():
     names = generated_names(DOCS.read_text(encoding="utf-8"))
-    assert sorted(names) == sorted(DOC_TABLES)
+    assert sorted(names) == sorted(TABLES)
+    assert set(DOC_TABLES) < set(TABLES)
 
 
 def test_every_docs_table_of_keys_is_generated():
@@ -54,11 +56,11 @@ def test_every_docs_table_of_keys_is_generated():
 def test_the_docs_command_checks_and_rewrites(tmp_path, capsys):
     stale = tmp_path / "format.md"
     stale.write_text("intro\n<!-- BEGIN GENERATED: pin -->\nold\n<!-- END GENERATED: pin -->\n")
-    assert schema.main(["--check", "--path", str(stale)]) == 1
-    assert schema.main(["--docs", "--path", str(stale)]) == 0
+    assert docs.main(["--check", "--path", str(stale)]) == 1
+    assert docs.main(["--docs", "--path", str(stale)]) == 0
     assert "`rest_angle_deg`" in stale.read_text()
-    assert schema.main(["--check", "--path", str(stale)]) == 0
-    assert schema.main(["--check"]) == 0
+    assert docs.main(["--check", "--path", str(stale)]) == 0
+    assert docs.main(["--check"]) == 0
     capsys.readouterr()
 
 

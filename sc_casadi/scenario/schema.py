@@ -6,7 +6,7 @@ typed, unknown keys are refused (``additionalProperties: false``), and every key
 it come the validation (``jsonschema``, messages in :mod:`.messages`), the defaults that
 construction uses (:func:`default`; where the core defines a default, :func:`core_default`
 reads it from there), and every key table of ``docs/scenario-format.md``
-(:data:`DOC_TABLES`, rewritten by ``python -m sc_casadi.scenario.schema --docs``; the tests
+(:data:`DOC_TABLES`, rewritten by ``python -m sc_casadi.scenario.docs --docs``; the tests
 check that regenerating them changes nothing). Why JSON Schema dictionaries and not pydantic:
 see "One definition of the format" in the docs.
 
@@ -20,13 +20,11 @@ quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scen
 Export either schema with ``sc-casadi schema scenario`` or ``sc-casadi schema results``.
 """
 
-import argparse
 import copy
 import dataclasses
 import inspect
 import json
 import re
-import sys
 from pathlib import Path
 
 from ..analysis.buckling import buckled_guess, buckling_path
@@ -52,10 +50,9 @@ __all__ = [
     "DOC_TABLES",
     "DOCS_PATH",
     "PATH_RESULT",
-    "render_docs",
+    "render_generated",
     "results_table",
     "generated_names",
-    "main",
 ]
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -1181,9 +1178,10 @@ RESULTS_SCHEMA = {
 #: The documentation this module generates tables of.
 DOCS_PATH = Path(__file__).resolve().parents[2] / "docs" / "scenario-format.md"
 
-#: Every generated table of the docs: its marker name and how to render it. Each section of
-#: the format documents its keys with a table generated from the schema, so that the tables
-#: cannot drift from what the validator accepts (the prose around them is written by hand).
+#: Every generated key table of the docs: its marker name and how to render it. Each section
+#: of the format documents its keys with a table generated from the schema, so that the
+#: tables cannot drift from what the validator accepts (the prose around them is written by
+#: hand). :mod:`sc_casadi.scenario.docs` adds the results.json example and renders the docs.
 DOC_TABLES = {
     "top-level": lambda: reference_table(SCENARIO_SCHEMA, deep=False),
     "solver": lambda: reference_table(SCENARIO_SCHEMA["properties"]["solver"]),
@@ -1215,44 +1213,20 @@ _GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"
                         r"(<!-- END GENERATED: \2 -->)", re.S)
 
 
-def render_docs(text):
-    """``text`` (the docs) with every generated table replaced by its current rendering.
+def render_generated(text, tables):
+    """``text`` (the docs) with every generated part replaced by its current rendering.
 
-    A table sits between ``<!-- BEGIN GENERATED: <name> ... -->`` and
-    ``<!-- END GENERATED: <name> -->``, ``<name>`` a key of :data:`DOC_TABLES`.
+    A part sits between ``<!-- BEGIN GENERATED: <name> ... -->`` and
+    ``<!-- END GENERATED: <name> -->``, ``<name>`` a key of ``tables`` (name: a function
+    returning the part's text). The docs' parts, these tables and the ``results.json``
+    example, are rendered by :mod:`sc_casadi.scenario.docs`.
     """
-    def table(match):
-        return match.group(1) + DOC_TABLES[match.group(2)]() + match.group(4)
+    def part(match):
+        return match.group(1) + tables[match.group(2)]() + match.group(4)
 
-    return _GENERATED.sub(table, text)
+    return _GENERATED.sub(part, text)
 
 
 def generated_names(text):
-    """The names of the generated tables in ``text``, in order."""
+    """The names of the generated parts in ``text``, in order."""
     return [m.group(2) for m in _GENERATED.finditer(text)]
-
-
-def main(argv=None):
-    """``python -m sc_casadi.scenario.schema --docs``: regenerate the docs' tables.
-
-    ``--check`` only reports (exit status 1) whether they are out of date.
-    """
-    parser = argparse.ArgumentParser(prog="python -m sc_casadi.scenario.schema",
-                                     description=main.__doc__.splitlines()[0])
-    parser.add_argument("--docs", action="store_true", help="rewrite the generated tables")
-    parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
-    parser.add_argument("--path", type=Path, default=DOCS_PATH, help="the docs file")
-    args = parser.parse_args(argv)
-    text = args.path.read_text(encoding="utf-8")
-    new = render_docs(text)
-    if args.check or not args.docs:
-        print("up to date" if new == text else f"{args.path} is out of date")
-        return 0 if new == text else 1
-    if new != text:
-        args.path.write_text(new, encoding="utf-8")
-    print(f"{args.path}: {len(generated_names(new))} tables generated")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,248 @@
+"""The generated parts of ``docs/scenario-format.md``: the key tables (from the schema,
+:data:`~.schema.DOC_TABLES`) and the ``results.json`` example (from a run).
+
+``python -m sc_casadi.scenario.docs --docs`` rewrites every part between
+``<!-- BEGIN GENERATED: <name> ... -->`` and ``<!-- END GENERATED: <name> -->``;
+``--check`` only reports (exit status 1) whether one is out of date. The tests check that
+regenerating changes nothing, so a number of the example cannot go stale: it is what
+``scenarios/interface-example.yaml`` gives, rounded (docs/claims.md, "Numbers in prose").
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .loading import load_scenario
+from .plots import plot_jobs
+from .results import jsonable
+from .run import run_scenario
+from .schema import DOC_TABLES, DOCS_PATH, generated_names, render_generated
+
+__all__ = ["EXAMPLE_PATH", "TABLES", "main", "render_docs", "results_example",
+           "results_excerpt"]
+
+#: The scenario whose results.json the docs show.
+EXAMPLE_PATH = Path(__file__).resolve().parents[2] / "scenarios" / "interface-example.yaml"
+
+#: Significant digits of the example's numbers; values below TINY in magnitude (round-off:
+#: gradient norms) get SMALL_DIGITS, since further digits say nothing.
+DIGITS, SMALL_DIGITS, TINY = 4, 2, 1e-10
+#: The width the example's lines are wrapped to.
+WIDTH = 96
+#: A list longer than this shows its first two items and "...".
+SHORT_LIST = 3
+#: A string longer than this (a long message) is shown as "...".
+SHORT_TEXT = 40
+
+
+class _Raw(str):
+    """Text written into the example as it is (``...``, ``[...]``, ``{...}``)."""
+
+
+_MORE = _Raw("...")
+
+
+def _first_item(mapping):
+    """The first item of ``mapping``, then ``"...": {}`` if there are more."""
+    items = list(mapping.items())
+    out = dict(items[:1])
+    if len(items) > 1:
+        out["..."] = {}
+    return out
+
+
+def _folded(value):
+    """``[...]``, ``[[...]]`` or ``{...}``: a container shown without its contents."""
+    if isinstance(value, dict):
+        return _Raw("{...}")
+    if isinstance(value, list) and value and isinstance(value[0], list):
+        return _Raw("[[...]]")
+    return _Raw("[...]")
+
+
+def _summary(mapping, keep):
+    """The ``keep`` keys of ``mapping``, then ``"...": "..."``."""
+    out = {k: mapping[k] for k in keep if k in mapping}
+    out["..."] = "..."
+    return out
+
+
+def _first_shown(items, show):
+    """The first item of a list, shown by ``show``, then ``...`` if there are more."""
+    return [show(items[0])] + ([_MORE] if len(items) > 1 else []) if items else []
+
+
+#: How a key of an analysis entry is excerpted (keys not listed: every item, with lists
+#: longer than SHORT_LIST cut and long strings elided).
+EXCERPT = {
+    "frames": _first_item,
+    "points": _first_item,
+    "joint_stiffness": _folded,
+    "cartesian_stiffness": _folded,
+    "cartesian_compliance": _folded,
+    "eigenvalues": _folded,
+    "eigenvalue_load_factors": _folded,
+    "modes": lambda modes: _first_shown(modes, lambda m: {k: _folded(v) for k, v in m.items()}),
+    "cases": lambda cases: _first_shown(cases, lambda c: _summary(c, ["type"])),
+    "equilibrium": lambda eq: _summary(eq, ["converged"]),
+    "curve": lambda curve: {k: v if isinstance(v, str) else _folded(v)
+                            for k, v in curve.items()},
+}
+
+
+def _round(x):
+    digits = SMALL_DIGITS if 0 < abs(x) < TINY else DIGITS
+    text = f"{x:.{digits}g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    elif "." not in text:
+        text += ".0"
+    return text
+
+
+def _generic(value):
+    """A value of the excerpt: numbers rounded, long lists cut, long strings elided."""
+    if isinstance(value, dict):
+        return {k: _generic(v) for k, v in value.items()}
+    if isinstance(value, list):
+        if len(value) > SHORT_LIST:
+            return [_generic(v) for v in value[:2]] + [_MORE]
+        return [_generic(v) for v in value]
+    if isinstance(value, str) and not isinstance(value, _Raw) and len(value) > SHORT_TEXT:
+        return "..."
+    return value
+
+
+def results_excerpt(results):
+    """The excerpt of a results.json dict that the docs show: every key, in order, with each
+    analysis entry's keys excerpted by :data:`EXCERPT` (else cut by :func:`_generic`)."""
+    out = {}
+    for key, value in results.items():
+        if key == "analyses":
+            value = [{k: _generic(EXCERPT[k](v) if k in EXCERPT else v)
+                      for k, v in entry.items()} for entry in value]
+        out[key] = value
+    return out
+
+
+def _inline(value):
+    if isinstance(value, _Raw):
+        return str(value)
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return _round(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(k)}: {_inline(v)}" for k, v in value.items()) + "}"
+    return "[" + ", ".join(_inline(v) for v in value) + "]"
+
+
+def _wrapped(value, col):
+    """``value`` written from column ``col``, its items wrapped to WIDTH and aligned one
+    column right of the opening bracket."""
+    text = _inline(value)
+    if col + len(text) <= WIDTH or not isinstance(value, dict | list) or not value:
+        return text
+    if isinstance(value, dict):
+        items = [(f"{json.dumps(k)}: ", v) for k, v in value.items()]
+        opening, closing = "{", "}"
+    else:
+        items = [("", v) for v in value]
+        opening, closing = "[", "]"
+    indent = col + 1
+    out = opening
+
+    def column():
+        return col + len(out) if "\n" not in out else len(out.rsplit("\n", 1)[1])
+
+    for i, (prefix, item) in enumerate(items):
+        end = "," if i < len(items) - 1 else closing
+        piece = prefix + _inline(item) + end
+        first = i == 0
+        if not first and column() + 1 + len(piece) > WIDTH:
+            out += "\n" + " " * indent
+            first = True
+        if not first:
+            out += " "
+        if column() + len(piece) > WIDTH:
+            piece = prefix + _wrapped(item, column() + len(prefix)) + end
+        out += piece
+    return out
+
+
+def format_excerpt(excerpt):
+    """The text of an excerpt: top-level keys one per line, one analysis entry per item."""
+    lines = ["{"]
+    keys = list(excerpt)
+    for i, key in enumerate(keys):
+        end = "," if i < len(keys) - 1 else ""
+        head = f"  {json.dumps(key)}: "
+        value = excerpt[key]
+        if key == "analyses" and value:
+            lines.append(head + "[")
+            for j, entry in enumerate(value):
+                comma = "," if j < len(value) - 1 else ""
+                lines.append("    " + _wrapped(entry, 4) + comma)
+            lines.append("  ]" + end)
+        else:
+            lines.append(head + _wrapped(value, len(head)) + end)
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def example_results(path=EXAMPLE_PATH):
+    """The results.json dict ``sc-casadi run`` writes for ``path`` (with its plots' names)."""
+    scenario = load_scenario(path)
+    run = run_scenario(scenario)
+    if run.internal_errors or not run.converged:
+        raise RuntimeError(f"{path}: the example did not run cleanly: "
+                           f"{run.internal_errors or run.results['failures']}")
+    results = jsonable(run.results)
+    results["plots"] = sorted(name for name, _ in
+                              plot_jobs(scenario, results["analyses"], "", scenario.name))
+    return results
+
+
+def results_example():
+    """The ``results-example`` block: the interface example's results.json, excerpted."""
+    return "```json\n" + format_excerpt(results_excerpt(example_results())) + "```\n"
+
+
+#: Every generated part of the docs: its marker name and how to render it.
+TABLES = {**DOC_TABLES, "results-example": results_example}
+
+
+def render_docs(text):
+    """``text`` (the docs) with every generated part replaced by its current rendering."""
+    return render_generated(text, TABLES)
+
+
+def main(argv=None):
+    """``python -m sc_casadi.scenario.docs``: regenerate the docs' generated parts.
+
+    ``--docs`` rewrites them; ``--check`` (or no option) only reports, with exit status 1,
+    whether they are out of date.
+    """
+    parser = argparse.ArgumentParser(prog="python -m sc_casadi.scenario.docs",
+                                     description=main.__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="rewrite the generated parts")
+    parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
+    parser.add_argument("--path", type=Path, default=DOCS_PATH, help="the docs file")
+    args = parser.parse_args(argv)
+    text = args.path.read_text(encoding="utf-8")
+    new = render_docs(text)
+    if args.check or not args.docs:
+        print("up to date" if new == text else f"{args.path} is out of date")
+        return 0 if new == text else 1
+    if new != text:
+        args.path.write_text(new, encoding="utf-8")
+    print(f"{args.path}: {len(generated_names(new))} parts generated")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
