@@ -19,8 +19,8 @@ from .results import jsonable
 from .run import run_scenario
 from .schema import DOC_TABLES, DOCS_PATH, generated_names, render_generated
 
-__all__ = ["EXAMPLE_PATH", "TABLES", "main", "render_docs", "results_example",
-           "results_excerpt"]
+__all__ = ["EXAMPLE_PATH", "EXCERPT", "TABLES", "example_results", "format_excerpt", "main",
+           "render_docs", "results_example", "results_excerpt"]
 
 #: The scenario whose results.json the docs show.
 EXAMPLE_PATH = Path(__file__).resolve().parents[2] / "scenarios" / "interface-example.yaml"
