@@ -62,7 +62,7 @@ PROSE = {
         "default 0",
     ],
     "claims.md": [
-        "within 1e-9", "within 4 %", "within 1 %", "SC-3",
+        "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],
 }
 # Results in the prose of docs/, each checked below: (file, phrase, its number).
