@@ -88,7 +88,11 @@ EXCERPT = {
     "equilibrium": lambda eq: _summary(eq, ["converged"]),
     "curve": lambda curve: {k: v if isinstance(v, str) else _folded(v)
                             for k, v in curve.items()},
+    # Iteration counts and round-off-level gradient norms depend on the machine's BLAS and
+    # the solver's path, not on the mechanism: shown as "..." so the docs stay current.
+    "solver": lambda rep: {k: (_MORE if k in _MACHINE_DEPENDENT else v) for k, v in rep.items()},
 }
+_MACHINE_DEPENDENT = ("iterations", "gradient_norm", "relative_gradient_norm")
 
 
 def _round(x):
