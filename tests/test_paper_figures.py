@@ -3,11 +3,16 @@
 import re
 from pathlib import Path
 
+import pytest
+
 from sc_casadi.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+# Slow (it draws every figure): the numbers it prints are asserted by the default run, in
+# tests/test_paper_validation.py, test_buckling.py and test_mechanisms.py.
+@pytest.mark.slow
 def test_paper_command_writes_every_readme_figure_with_the_papers_numbers(tmp_path):
     assert main(["paper", "--out", str(tmp_path)]) == 0
     readme = (ROOT / "README.md").read_text()
