@@ -1,5 +1,37 @@
-"""Shared test helpers: unit cantilevers in the paper's nondimensional form (L = 1, EI = 1)."""
+"""Shared test fixtures. Plain library objects (the unit cantilever, the paper's finger and
+its loads, the parallel stage, the constrained columns) are imported from the library where
+they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 
-from sc_casadi.reference.studies import cantilever
+import pytest
 
-__all__ = ["cantilever"]
+from sc_casadi.model.constraints import Circle, Contact
+from sc_casadi.model.mechanism import Mechanism
+from sc_casadi.validation.paper import GRASP_OBJECT, finger
+
+
+@pytest.fixture(scope="session", autouse=True)
+def private_kernel_cache(tmp_path_factory):
+    """Compiled batch kernels go to a folder of this test run, never to ~/.cache (the
+    variable is inherited by the subprocesses the CLI tests start)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SC_CASADI_CACHE", str(tmp_path_factory.mktemp("kernel-cache")))
+        yield
+
+
+@pytest.fixture(scope="session")
+def finger_length():
+    """The finger's length along its links and flexures (m): 12 + 45 + 10 + 30 mm."""
+    return 0.012 + 0.045 + 0.010 + 0.030
+
+
+@pytest.fixture(scope="session")
+def grasp_object():
+    """The round object in the path of the finger's pad (it meets it at ~35 % of the 10 N
+    tendon), the one of plots/mechanisms.png and scenarios/finger-grasp.yaml."""
+    return Circle(*GRASP_OBJECT)
+
+
+@pytest.fixture
+def grasp(grasp_object):
+    """The two-link tendon finger closing its pad on the round object."""
+    return Mechanism({"finger": finger()}, constraints={"grasp": Contact("pad", grasp_object)})

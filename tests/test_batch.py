@@ -1,14 +1,22 @@
 """The compiled batch path gives the answers of the reference IPOPT path."""
 
 import math
+import os
+import shutil
 
 import numpy as np
 import pytest
-from conftest import cantilever
-from finger import finger, finger_loads
 
 from sc_casadi import BatchSolver, Force, Moment, solve_equilibrium, sweep_equilibrium
 from sc_casadi.model.loads import load_values, with_values
+from sc_casadi.reference.studies import cantilever
+from sc_casadi.validation.paper import finger, finger_loads
+
+# The compiler sc_casadi.solve.batch.compile_function looks for.
+C_COMPILER = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+needs_c_compiler = pytest.mark.skipif(
+    C_COMPILER is None, reason="no C compiler ($CC, cc or gcc): the batch kernel stays in "
+                               "CasADi's virtual machine")
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -25,6 +33,7 @@ def beam_batch():
     return BatchSolver(cantilever(n=3), [Force("tip", (0.0, 1.0)), Moment("beam", 0.0)])
 
 
+@needs_c_compiler
 def test_batch_kernel_is_compiled_where_a_c_compiler_exists(beam_batch):
     assert beam_batch.backend == "compiled"
 
@@ -57,6 +66,7 @@ def test_random_load_cases_match_ipopt_including_cases_that_fall_back(beam_batch
         assert fast.relative_gradient_norm[i] < 1e-7
 
 
+@needs_c_compiler
 def test_virtual_machine_and_compiled_code_agree():
     loads = [Force("tip", (0.3, 1.0))]
     vm = BatchSolver(cantilever(n=4), loads, compile=False)
@@ -67,7 +77,7 @@ def test_virtual_machine_and_compiled_code_agree():
 
 
 def test_batch_finger_sweep_matches_ipopt():
-    chain, loads = finger(), finger_loads()
+    chain, loads = finger(), finger_loads(pad_force=True)
     fast = BatchSolver(chain, loads).sweep(np.linspace(0, 1, 41))
     assert fast.converged.all() and fast.stable.all()
     ref = solve_equilibrium(chain, loads)

@@ -5,8 +5,6 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from conftest import cantilever
-from finger import FINGER_LENGTH, finger, finger_loads
 from scipy.optimize import brentq
 
 from sc_casadi import (
@@ -26,6 +24,8 @@ from sc_casadi import (
     sweep_equilibrium,
 )
 from sc_casadi.model.loads import load_values
+from sc_casadi.reference.studies import cantilever
+from sc_casadi.validation.paper import finger, finger_loads
 
 
 @pytest.mark.parametrize("n", [2, 3, 5])
@@ -93,7 +93,7 @@ def test_results_do_not_depend_on_units():
 
 def test_gradient_and_hessian_agree_with_finite_differences():
     chain = finger()
-    loads = finger_loads()
+    loads = finger_loads(pad_force=True)
     problem = EquilibriumProblem.of(chain, loads)
     p, lv = chain.parameters(), load_values(loads)
     rng = np.random.default_rng(0)
@@ -130,22 +130,24 @@ def test_point_jacobian_agrees_with_finite_differences():
 
 
 @pytest.mark.parametrize("pad_force", [False, True], ids=["tendon", "tendon+pad"])
-def test_three_parameter_finger_agrees_with_sixteen_segment_model_within_paper_bounds(pad_force):
+def test_three_parameter_finger_agrees_with_sixteen_segment_model_within_paper_bounds(
+        pad_force, finger_length):
     """Paper III.C: pad within 0.1 % of the finger's length and 0.1 deg of the 16-link model."""
     sc = solve_equilibrium(finger(n=3), finger_loads(pad_force))
     rl = solve_equilibrium(finger(model="discrete", segments=16), finger_loads(pad_force))
     assert sc.converged and sc.stable and rl.converged and rl.stable
     a, b = sc.points["pad"], rl.points["pad"]
-    assert math.hypot(a.x - b.x, a.y - b.y) < 1e-3 * FINGER_LENGTH
+    assert math.hypot(a.x - b.x, a.y - b.y) < 1e-3 * finger_length
     assert abs(a.angle_deg - b.angle_deg) < 0.1
     assert a.angle_deg > 120  # the tendon really curls the finger
 
 
-def test_finger_converges_as_both_models_are_refined():
+def test_finger_converges_as_both_models_are_refined(finger_length):
     """SC-8 and the 128-segment model agree far more tightly than SC-3 and 16 segments."""
-    sc = solve_equilibrium(finger(n=8), finger_loads()).points["pad"]
-    rl = solve_equilibrium(finger(model="discrete", segments=128), finger_loads()).points["pad"]
-    assert math.hypot(sc.x - rl.x, sc.y - rl.y) < 1e-5 * FINGER_LENGTH * 10
+    sc = solve_equilibrium(finger(n=8), finger_loads(pad_force=True)).points["pad"]
+    rl = solve_equilibrium(finger(model="discrete", segments=128),
+                           finger_loads(pad_force=True)).points["pad"]
+    assert math.hypot(sc.x - rl.x, sc.y - rl.y) < 1e-5 * finger_length * 10
     assert abs(sc.angle_deg - rl.angle_deg) < 2e-3
 
 

@@ -5,10 +5,10 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from conftest import cantilever
 
 from sc_casadi import Flexure, ModelError, Moment, solve_equilibrium
 from sc_casadi.model.basis import angle_basis, energy_weights, gauss_legendre, legendre_values
+from sc_casadi.reference.studies import cantilever
 
 
 def tip_pose(flexure, q):

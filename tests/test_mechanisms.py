@@ -7,17 +7,6 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from finger import FINGER_LENGTH, finger, finger_loads
-from mechanisms import (
-    OBJECT,
-    STAGE_EI,
-    STAGE_GAP,
-    STAGE_LENGTH,
-    column,
-    grasp,
-    stage,
-    stage_elastica,
-)
 
 from sc_casadi import (
     Chain,
@@ -36,7 +25,18 @@ from sc_casadi import (
 from sc_casadi.model.constraints import Circle, Closure, Contact, HalfPlane
 from sc_casadi.model.loads import Gravity, load_values
 from sc_casadi.model.mechanism import Mechanism, Spring
+from sc_casadi.reference.studies import constrained_column as column
+from sc_casadi.reference.studies import parallel_stage
+from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.solve.constrained import ConstrainedProblem
+from sc_casadi.validation.paper import finger, finger_loads
+
+# The parallel stage of sc_casadi.reference.studies, in its default (unit) dimensions.
+STAGE_LENGTH, STAGE_GAP, STAGE_EI = 1.0, 0.3, 1.0
+
+
+def stage(n=6, length=STAGE_LENGTH, gap=STAGE_GAP, EI=STAGE_EI):
+    return parallel_stage(n=n, length=length, gap=gap, EI=EI)
 
 # Clamped-pinned: the first root of tan(x) = x, (4.4934...)^2 = 2.0457 pi^2 (EI/L^2).
 CLAMPED_PINNED = 4.493409457909064**2
@@ -143,18 +143,19 @@ def _fd_gradient(f, q, h=1e-7):
     return np.array([(f(q + h * e) - f(q - h * e)) / (2 * h) for e in np.eye(q.size)])
 
 
-def test_finger_closing_on_a_round_object_balances_tendon_by_the_contact_force():
-    mech = grasp()
+def test_finger_closing_on_a_round_object_balances_tendon_by_the_contact_force(
+        grasp, grasp_object, finger_length):
+    mech, obj = grasp, grasp_object
     loads = finger_loads(pad_force=False)
     res = solve_equilibrium(mech, loads)
     assert res.converged and res.stable, res.message
     contact = res.reactions["grasp"]
     pad = res.points["pad"]
-    centre = np.array(OBJECT.center)
+    centre = np.array(obj.center)
     # No penetration, and the pad is on the object.
     dist = np.hypot(pad.x - centre[0], pad.y - centre[1])
-    assert dist - OBJECT.radius >= -1e-10 * FINGER_LENGTH
-    assert dist - OBJECT.radius <= 1e-9 * FINGER_LENGTH
+    assert dist - obj.radius >= -1e-10 * finger_length
+    assert dist - obj.radius <= 1e-9 * finger_length
     assert contact["active"] and contact["normal_force"] > 0.01  # N, against a 10 N tendon
     # The force is the multiplier times the outward normal at the pad.
     normal = (np.array([pad.x, pad.y]) - centre) / dist
@@ -174,7 +175,7 @@ def test_finger_closing_on_a_round_object_balances_tendon_by_the_contact_force()
 
     def gap(q):
         pt = model.evaluate(q, p)[1]["pad"]
-        return math.hypot(pt.x - centre[0], pt.y - centre[1]) - OBJECT.radius
+        return math.hypot(pt.x - centre[0], pt.y - centre[1]) - obj.radius
 
     q = res.q_vector
     g_v, g_gap = _fd_gradient(potential, q), _fd_gradient(gap, q)
@@ -211,9 +212,9 @@ def test_palm_with_two_fingers_gives_each_finger_its_own_answer():
                   points={"o_tip": Point("o_link")}, base=Pose.from_deg(0.0, 0.0, 90.0))
     hand = Mechanism({"palm_chain": palm, "index": finger(), "thumb": other},
                      mounts={"index": "palm_chain", "thumb": "palm"})
-    loads = finger_loads() + [Force("o_tip", (0.3, -0.1))]
+    loads = finger_loads(pad_force=True) + [Force("o_tip", (0.3, -0.1))]
     res = solve_equilibrium(hand, loads)
-    alone = solve_equilibrium(finger(), finger_loads())
+    alone = solve_equilibrium(finger(), finger_loads(pad_force=True))
     assert res.converged and res.stable
     for joint in alone.q:
         assert np.allclose(res.q[joint], alone.q[joint], atol=1e-10)

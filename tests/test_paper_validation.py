@@ -4,11 +4,15 @@ import math
 
 import numpy as np
 import pytest
-from conftest import cantilever
 
 from sc_casadi import Force, solve_equilibrium
 from sc_casadi.reference.elastica import solve_elastica
-from sc_casadi.reference.studies import compare_tip_case, paper_tip_load, tip_error_study
+from sc_casadi.reference.studies import (
+    cantilever,
+    compare_tip_case,
+    paper_tip_load,
+    tip_error_study,
+)
 
 THETAS = [20, 35, 50, 65, 80, 95, 105]
 

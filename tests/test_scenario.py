@@ -29,6 +29,7 @@ from sc_casadi.scenario.schema import (
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "scenarios" / "interface-example.yaml"
 DOCS = ROOT / "docs" / "scenario-format.md"
+INTERFACE = Path(__file__).parent / "data" / "interface.md"
 
 CANTILEVER = """\
 name: cantilever
@@ -51,10 +52,9 @@ def error_of(text):
 # -- the interface example --------------------------------------------------------------------
 
 def test_interface_example_is_verbatim():
-    interface = Path("/work/shared/interface.md")
-    if not interface.exists():
-        pytest.skip("interface.md not available")
-    text = interface.read_text()
+    """scenarios/interface-example.yaml is the first YAML block of interface.md (the tests
+    carry their copy of the document, tests/data/interface.md)."""
+    text = INTERFACE.read_text()
     block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
     assert EXAMPLE.read_text() == block
 

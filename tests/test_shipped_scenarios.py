@@ -9,16 +9,16 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
-from finger import FINGER_LENGTH, finger, finger_loads
-from mechanisms import grasp, stage_elastica
 from numpy.polynomial import Legendre
 
 from sc_casadi import Chain, Force, Moment, Pose, solve_equilibrium
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
+from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.scenario import load_scenario
 from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.validation.paper import finger, finger_loads
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -196,13 +196,13 @@ def _pad(result):
 
 @pytest.mark.parametrize("name, pad_force", [("two-link-finger.yaml", True),
                                              ("two-link-finger-tendon.yaml", False)])
-def test_finger_sc3_against_rotational_links(name, pad_force, run):
+def test_finger_sc3_against_rotational_links(name, pad_force, run, finger_length):
     _, data, _ = run(name)
     got = variants(data)
     assert list(got) == ["sc3", "discrete16"]
     sc3, d16 = (tip_of(got[k]["analyses"][0], "pad") for k in ("sc3", "discrete16"))
     # The paper's claim: within 0.1 % of the finger's size and 0.1 deg.
-    assert math.dist(sc3[:2], d16[:2]) < 1e-3 * FINGER_LENGTH
+    assert math.dist(sc3[:2], d16[:2]) < 1e-3 * finger_length
     assert abs(sc3[2] - d16[2]) < 0.1
     # Independent builds through the Python API (tests/finger.py).
     loads = finger_loads(pad_force)
@@ -335,10 +335,10 @@ def test_compliant_four_bar(run):
     assert math.hypot(a["x"] - b["x"], a["y"] - b["y"]) < 1e-12
 
 
-def test_finger_grasp(run):
+def test_finger_grasp(run, grasp):
     code, data, _ = run("finger-grasp.yaml")
     eq, sweep = data["analyses"]
-    api = solve_equilibrium(grasp(), finger_loads(pad_force=False))
+    api = solve_equilibrium(grasp, finger_loads(pad_force=False))
     contact = eq["reactions"]["object"]
     assert contact["active"] and 0 <= contact["gap"] < 1e-9
     assert contact["normal_force"] == pytest.approx(api.reactions["grasp"]["normal_force"],

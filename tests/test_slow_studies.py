@@ -4,11 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import cantilever
 
 from sc_casadi import Chain, Flexure, Force, Point, buckling_loads, solve_equilibrium
 from sc_casadi.reference.elastica import solve_elastica
-from sc_casadi.reference.studies import compare_tip_case, tip_error_study
+from sc_casadi.reference.studies import cantilever, compare_tip_case, tip_error_study
 
 pytestmark = pytest.mark.slow
 

@@ -4,13 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from conftest import cantilever
-from finger import finger, finger_loads
 
 from sc_casadi import Chain, Flexure, Force, Point, solve_equilibrium
 from sc_casadi.model.loads import load_values
 from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.reference.studies import cantilever
 from sc_casadi.solve.sparse import SparseEquilibriumProblem
+from sc_casadi.validation.paper import finger, finger_loads
 
 
 def segmented_beam(N, n=3, total=1.0):
