@@ -2,11 +2,20 @@
 its loads, the parallel stage, the constrained columns) are imported from the library where
 they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 
-import pytest
+import os
+import sys
 
-from sc_casadi.model.constraints import Circle, Contact
-from sc_casadi.model.mechanism import Mechanism
-from sc_casadi.validation.paper import GRASP_OBJECT, finger
+# One BLAS thread. OpenBLAS's workers spin while they wait: on this 2-core machine, shared
+# with other test runs, numpy's eigh of a 130 x 130 Hessian took 0.3 s instead of 4 ms.
+# The models' matrices are small, so threads cannot help them. Set before numpy is loaded.
+assert "numpy" not in sys.modules, "tests/conftest.py must run before numpy is imported"
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
+
+from sc_casadi.model.constraints import Circle, Contact  # noqa: E402
+from sc_casadi.model.mechanism import Mechanism  # noqa: E402
+from sc_casadi.validation.paper import GRASP_OBJECT, finger  # noqa: E402
 
 
 @pytest.fixture(scope="session", autouse=True)
