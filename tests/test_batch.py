@@ -67,10 +67,12 @@ def test_random_load_cases_match_ipopt_including_cases_that_fall_back(beam_batch
 
 
 @needs_c_compiler
-def test_virtual_machine_and_compiled_code_agree():
-    loads = [Force("tip", (0.3, 1.0))]
-    vm = BatchSolver(cantilever(n=4), loads, compile=False)
-    cc = BatchSolver(cantilever(n=4), loads, compile=True)
+def test_virtual_machine_and_compiled_code_agree(beam_batch):
+    # The model and load kinds of beam_batch (load values are kernel inputs), so compile=True
+    # finds its library in the cache instead of compiling the same C code again.
+    loads = [Force("tip", (0.3, 1.0)), Moment("beam", 0.0)]
+    vm = BatchSolver(cantilever(n=3), loads, compile=False)
+    cc = BatchSolver(cantilever(n=3), loads, compile=True)
     assert vm.backend == "vm" and cc.backend == "compiled"
     f = np.linspace(0, 3, 50)
     assert np.allclose(vm.sweep(f).q, cc.sweep(f).q, atol=1e-12)
@@ -78,7 +80,10 @@ def test_virtual_machine_and_compiled_code_agree():
 
 def test_batch_finger_sweep_matches_ipopt():
     chain, loads = finger(), finger_loads(pad_force=True)
-    fast = BatchSolver(chain, loads).sweep(np.linspace(0, 1, 41))
+    # A sweep runs only the warm-start kernel (its defaults kept); the smallest cold-start
+    # kernel, which a sweep never calls, halves the C the compiler is given.
+    batch = BatchSolver(chain, loads, substeps=1, iterations=1)
+    fast = batch.sweep(np.linspace(0, 1, 41))
     assert fast.converged.all() and fast.stable.all()
     ref = solve_equilibrium(chain, loads)
     assert np.allclose(fast.q[-1], ref.q_vector, atol=1e-8)
