@@ -4,6 +4,7 @@ they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 
 import os
 import sys
+import tempfile
 
 # One BLAS thread. OpenBLAS's workers spin while they wait: on this 2-core machine, shared
 # with other test runs, numpy's eigh of a 130 x 130 Hessian took 0.3 s instead of 4 ms.
@@ -11,11 +12,22 @@ import sys
 assert "numpy" not in sys.modules, "tests/conftest.py must run before numpy is imported"
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+# Hypothesis writes its storage (.hypothesis/ in the working folder) while the test modules
+# are collected, before any fixture runs: point it at a folder removed at exit.
+_HYPOTHESIS_HOME = tempfile.TemporaryDirectory(prefix="sc_casadi-hypothesis-")
+os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_HOME.name
+
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 from sc_casadi.model.constraints import Circle, Contact  # noqa: E402
 from sc_casadi.model.mechanism import Mechanism  # noqa: E402
 from sc_casadi.validation.paper import GRASP_OBJECT, finger  # noqa: E402
+
+# No example database (kept in that folder it would not outlive the run): a failure prints
+# its reproduce_failure blob instead.
+settings.register_profile("sc_casadi", database=None, print_blob=True)
+settings.load_profile("sc_casadi")
 
 
 @pytest.fixture(scope="session", autouse=True)
