@@ -1,5 +1,7 @@
 """The command line: run, validate, exit codes, results.json, plots, the malformed corpus."""
 
+import contextlib
+import io
 import json
 import os
 import subprocess
@@ -68,6 +70,33 @@ def example_run(tmp_path_factory):
     return code, out
 
 
+@pytest.fixture(scope="module")
+def example_no_plots(tmp_path_factory):
+    """The interface example in-process without plots: exit status, stdout, output folder."""
+    out = tmp_path_factory.mktemp("example-no-plots")
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        code = main(["run", str(EXAMPLE), "--out", str(out), "--no-plots"])
+    return code, stdout.getvalue(), out
+
+
+def _env():
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env.pop("SC_CASADI_DEBUG", None)
+    return env
+
+
+@pytest.fixture(scope="module")
+def example_subprocess(tmp_path_factory):
+    """The interface example through ``python -m sc_casadi`` in a fresh process."""
+    out = tmp_path_factory.mktemp("example-subprocess")
+    proc = subprocess.run(
+        [sys.executable, "-m", "sc_casadi", "run", str(EXAMPLE), "--out", str(out),
+         "--no-plots"],
+        capture_output=True, text=True, env=_env(), timeout=300)
+    return proc, out
+
+
 # -- the interface example --------------------------------------------------------------------
 
 def test_example_runs_and_succeeds(example_run):
@@ -117,37 +146,36 @@ def test_example_plots(example_run):
     assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
 
 
-def test_example_is_deterministic(example_run, tmp_path):
-    _, out = example_run
-    assert main(["run", str(EXAMPLE), "--out", str(tmp_path)]) == 0
-    assert (tmp_path / "results.json").read_bytes() == (out / "results.json").read_bytes()
+def test_example_is_deterministic(example_no_plots, example_subprocess):
+    """A fresh process and this one (its caches warm from the other runs) write the same
+    bytes."""
+    code, _, here = example_no_plots
+    proc, fresh = example_subprocess
+    assert code == 0 and proc.returncode == 0, proc.stderr
+    assert (fresh / "results.json").read_bytes() == (here / "results.json").read_bytes()
 
 
-def test_example_summary(tmp_path, capsys):
-    assert main(["run", str(EXAMPLE), "--out", str(tmp_path), "--no-plots"]) == 0
-    out = capsys.readouterr().out
+def test_example_summary(example_no_plots):
+    code, out, folder = example_no_plots
+    assert code == 0
     assert "scenario two-link-finger: 4 analyses, all succeeded" in out
     assert "[1] equilibrium: converged, stable; energy" in out
     assert "pad" in out and "angle [deg]" in out
     assert "[2] stiffness at pad: converged" in out and "eigenvalues" in out
     assert "[3] buckling: converged; critical load factor" in out
     assert "[4] sweep: converged; 50 cases" in out and "pad displacement from rest" in out
-    assert not list(tmp_path.glob("*.png"))
-    assert json.loads((tmp_path / "results.json").read_text())["plots"] == []
+    assert not list(folder.glob("*.png"))
+    assert json.loads((folder / "results.json").read_text())["plots"] == []
 
 
-def test_python_m_sc_casadi_subprocess(tmp_path):
-    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    env.pop("SC_CASADI_DEBUG", None)
-    proc = subprocess.run(
-        [sys.executable, "-m", "sc_casadi", "run", str(EXAMPLE), "--out", str(tmp_path),
-         "--no-plots"],
-        capture_output=True, text=True, env=env, timeout=300)
+def test_python_m_sc_casadi_subprocess(example_subprocess):
+    proc, folder = example_subprocess
+    env = _env()
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
     assert "all succeeded" in proc.stdout
     assert proc.stderr == ""  # not a terminal: no progress bar
-    no_nan((tmp_path / "results.json").read_text())
+    no_nan((folder / "results.json").read_text())
     bad = subprocess.run([sys.executable, "-m", "sc_casadi", "validate",
                           str(MALFORMED / "python-tag.yaml")],
                          capture_output=True, text=True, env=env, timeout=300)
