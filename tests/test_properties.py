@@ -94,7 +94,8 @@ def test_every_converged_equilibrium_passes_independent_checks(case):
 @given(loaded_chains(max_load=1e-4))
 def test_small_loads_give_proportionally_small_deflections(case):
     chain, loads = case
-    rest = solve_equilibrium(chain, []).points["tip"]
+    unloaded = solve_equilibrium(chain, [])
+    rest = unloaded.points["tip"]
     one = solve_equilibrium(chain, loads)
     two = solve_equilibrium(chain, loads, load_factor=2.0)
     assert one.converged and two.converged and one.stable
@@ -108,7 +109,7 @@ def test_small_loads_give_proportionally_small_deflections(case):
     # where force and moment cancel most of the linear part), and d2 - 2 d1 is twice it.
     ell = chain.characteristic_length()
     turn = max(abs(f.angle - r.angle) for f, r in
-               zip(one.frames.values(), solve_equilibrium(chain, []).frames.values()))
+               zip(one.frames.values(), unloaded.frames.values()))
     bound = 1e-3 * np.linalg.norm(d1) + 2 * ell * turn**2 + 1e-10 * ell
     assert np.allclose(d2, 2 * d1, atol=bound)
 
