@@ -2,9 +2,12 @@
 its loads, the parallel stage, the constrained columns) are imported from the library where
 they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 
+import contextlib
+import io
 import os
 import sys
 import tempfile
+from pathlib import Path
 
 # One BLAS thread. OpenBLAS's workers spin while they wait: on this 2-core machine, shared
 # with other test runs, numpy's eigh of a 130 x 130 Hessian took 0.3 s instead of 4 ms.
@@ -20,6 +23,7 @@ os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_HOME.name
 import pytest  # noqa: E402
 from hypothesis import settings  # noqa: E402
 
+from sc_casadi.cli import main  # noqa: E402
 from sc_casadi.model.constraints import Circle, Contact  # noqa: E402
 from sc_casadi.model.mechanism import Mechanism  # noqa: E402
 from sc_casadi.validation.paper import GRASP_OBJECT, finger  # noqa: E402
@@ -37,6 +41,26 @@ def private_kernel_cache(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SC_CASADI_CACHE", str(tmp_path_factory.mktemp("kernel-cache")))
         yield
+
+
+@pytest.fixture(scope="session")
+def scenario_run(tmp_path_factory):
+    """``scenario_run(path)``: the scenario file run through ``sc_casadi.cli.main`` without
+    plots, once per test session (the CLI and shipped-scenario tests share the runs): its
+    exit status, what it printed and its output folder."""
+    runs = {}
+
+    def go(path):
+        path = Path(path).resolve()
+        if path not in runs:
+            out = tmp_path_factory.mktemp(path.stem)
+            stdout = io.StringIO()
+            with contextlib.redirect_stdout(stdout):
+                code = main(["run", str(path), "--out", str(out), "--no-plots"])
+            runs[path] = code, stdout.getvalue(), out
+        return runs[path]
+
+    return go
 
 
 @pytest.fixture(scope="session")

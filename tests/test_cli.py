@@ -1,7 +1,5 @@
 """The command line: run, validate, exit codes, results.json, plots, the malformed corpus."""
 
-import contextlib
-import io
 import json
 import os
 import subprocess
@@ -71,13 +69,9 @@ def example_run(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def example_no_plots(tmp_path_factory):
+def example_no_plots(scenario_run):
     """The interface example in-process without plots: exit status, stdout, output folder."""
-    out = tmp_path_factory.mktemp("example-no-plots")
-    stdout = io.StringIO()
-    with contextlib.redirect_stdout(stdout):
-        code = main(["run", str(EXAMPLE), "--out", str(out), "--no-plots"])
-    return code, stdout.getvalue(), out
+    return scenario_run(EXAMPLE)
 
 
 def _env():

@@ -43,18 +43,14 @@ CHECKED = {
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    """Run a shipped scenario through ``sc_casadi.cli.main`` once per module (no plots)."""
-    cache = {}
+def run(scenario_run):
+    """A shipped scenario run through ``sc_casadi.cli.main`` (once per session, no plots):
+    its exit status, results.json (refusing NaN and infinities) and output folder."""
 
     def go(name):
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name.removesuffix(".yaml"))
-            code = main(["run", str(SCENARIOS / name), "--out", str(out), "--no-plots",
-                         "--quiet"])
-            text = (out / "results.json").read_text()
-            cache[name] = (code, json.loads(text, parse_constant=_refuse), out)
-        return cache[name]
+        code, _, out = scenario_run(SCENARIOS / name)
+        text = (out / "results.json").read_text()
+        return code, json.loads(text, parse_constant=_refuse), out
 
     return go
 
