@@ -200,7 +200,7 @@ def test_finger_sc3_against_rotational_links(name, pad_force, run, finger_length
     # The paper's claim: within 0.1 % of the finger's size and 0.1 deg.
     assert math.dist(sc3[:2], d16[:2]) < 1e-3 * finger_length
     assert abs(sc3[2] - d16[2]) < 0.1
-    # Independent builds through the Python API (tests/finger.py).
+    # Independent builds through the Python API (sc_casadi.validation.paper.finger).
     loads = finger_loads(pad_force)
     api = {N: solve_equilibrium(finger("discrete", segments=N), loads) for N in (16, 64)}
     assert d16 == pytest.approx(_pad(api[16]), abs=1e-9)
@@ -293,7 +293,7 @@ def test_force_deflection_sweep(run):
 
 def test_interface_example_matches_the_python_api(run):
     """Unchanged (tests/test_scenario.py compares it with interface.md); its equilibrium is
-    the finger of tests/finger.py with the example's moment, built through the API."""
+    the finger of sc_casadi.validation.paper with the example's moment, built through the API."""
     _, data, _ = run("interface-example.yaml")
     eq = data["analyses"][0]
     loads = [Force("pad", (0.5, 0.0)), Moment("distal", 0.001)] + finger_loads(False)
