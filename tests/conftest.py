@@ -5,14 +5,14 @@ they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 import contextlib
 import io
 import os
-import sys
 import tempfile
 from pathlib import Path
 
 # One BLAS thread. OpenBLAS's workers spin while they wait: on this 2-core machine, shared
 # with other test runs, numpy's eigh of a 130 x 130 Hessian took 0.3 s instead of 4 ms.
-# The models' matrices are small, so threads cannot help them. Set before numpy is loaded.
-assert "numpy" not in sys.modules, "tests/conftest.py must run before numpy is imported"
+# The models' matrices are small, so threads cannot help them. Read when numpy is loaded,
+# which pytest and its plugins do not do before this file (a plugin that did would only
+# cost speed).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 # Hypothesis writes its storage (.hypothesis/ in the working folder) while the test modules

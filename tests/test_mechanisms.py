@@ -36,7 +36,9 @@ STAGE_LENGTH, STAGE_GAP, STAGE_EI = 1.0, 0.3, 1.0
 
 
 def stage(n=6, length=STAGE_LENGTH, gap=STAGE_GAP, EI=STAGE_EI):
+    """The library's parallel stage, unit-sized unless told otherwise."""
     return parallel_stage(n=n, length=length, gap=gap, EI=EI)
+
 
 # Clamped-pinned: the first root of tan(x) = x, (4.4934...)^2 = 2.0457 pi^2 (EI/L^2).
 CLAMPED_PINNED = 4.493409457909064**2
