@@ -1,5 +1,82 @@
-"""Shared test helpers: unit cantilevers in the paper's nondimensional form (L = 1, EI = 1)."""
+"""Shared test fixtures. Plain library objects (the unit cantilever, the paper's finger and
+its loads, the parallel stage, the constrained columns) are imported from the library where
+they are used: sc_casadi.reference.studies and sc_casadi.validation.paper."""
 
-from sc_casadi.reference.studies import cantilever
+import contextlib
+import io
+import os
+import tempfile
+from pathlib import Path
 
-__all__ = ["cantilever"]
+# One BLAS thread. OpenBLAS's workers spin while they wait: on this 2-core machine, shared
+# with other test runs, numpy's eigh of a 130 x 130 Hessian took 0.3 s instead of 4 ms.
+# The models' matrices are small, so threads cannot help them. Read when numpy is loaded,
+# which pytest and its plugins do not do before this file (a plugin that did would only
+# cost speed).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+# Hypothesis writes its storage (.hypothesis/ in the working folder) while the test modules
+# are collected, before any fixture runs: point it at a folder removed at exit.
+_HYPOTHESIS_HOME = tempfile.TemporaryDirectory(prefix="sc_casadi-hypothesis-")
+os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_HOME.name
+
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+from sc_casadi.cli import main  # noqa: E402
+from sc_casadi.model.constraints import Circle, Contact  # noqa: E402
+from sc_casadi.model.mechanism import Mechanism  # noqa: E402
+from sc_casadi.validation.paper import GRASP_OBJECT, finger  # noqa: E402
+
+# No example database (kept in that folder it would not outlive the run): a failure prints
+# its reproduce_failure blob instead.
+settings.register_profile("sc_casadi", database=None, print_blob=True)
+settings.load_profile("sc_casadi")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def private_kernel_cache(tmp_path_factory):
+    """Compiled batch kernels go to a folder of this test run, never to ~/.cache (the
+    variable is inherited by the subprocesses the CLI tests start)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SC_CASADI_CACHE", str(tmp_path_factory.mktemp("kernel-cache")))
+        yield
+
+
+@pytest.fixture(scope="session")
+def scenario_run(tmp_path_factory):
+    """``scenario_run(path)``: the scenario file run through ``sc_casadi.cli.main`` without
+    plots, once per test session (the CLI and shipped-scenario tests share the runs): its
+    exit status, what it printed and its output folder."""
+    runs = {}
+
+    def go(path):
+        path = Path(path).resolve()
+        if path not in runs:
+            out = tmp_path_factory.mktemp(path.stem)
+            stdout = io.StringIO()
+            with contextlib.redirect_stdout(stdout):
+                code = main(["run", str(path), "--out", str(out), "--no-plots"])
+            runs[path] = code, stdout.getvalue(), out
+        return runs[path]
+
+    return go
+
+
+@pytest.fixture(scope="session")
+def finger_length():
+    """The finger's length along its links and flexures (m): 12 + 45 + 10 + 30 mm."""
+    return 0.012 + 0.045 + 0.010 + 0.030
+
+
+@pytest.fixture(scope="session")
+def grasp_object():
+    """The round object in the path of the finger's pad (it meets it at ~35 % of the 10 N
+    tendon), the one of plots/mechanisms.png and scenarios/finger-grasp.yaml."""
+    return Circle(*GRASP_OBJECT)
+
+
+@pytest.fixture
+def grasp(grasp_object):
+    """The two-link tendon finger closing its pad on the round object."""
+    return Mechanism({"finger": finger()}, constraints={"grasp": Contact("pad", grasp_object)})

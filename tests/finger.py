@@ -1,15 +1,13 @@
-"""The two-link tendon finger of the paper's section III.C, in the geometry of interface.md
-(built by sc_casadi.validation.paper, which draws it in plots/)."""
+"""Kept only for benchmarks/throughput.py, which imports it from tests/ (through
+benchmarks/common.import_tests_module): the tests themselves take the finger from
+sc_casadi.validation.paper. Remove it once the benchmark imports the library."""
 
 from sc_casadi.validation import paper
+from sc_casadi.validation.paper import finger
 
-PAD_FORCE = paper.FINGER_PAD_FORCE
-TENSION = paper.FINGER_TENSION
-finger = paper.finger
+__all__ = ["finger", "finger_loads"]
 
 
 def finger_loads(pad_force=True):
+    """The paper's tendon and, by default, its pad force (paper.finger_loads)."""
     return paper.finger_loads(pad_force)
-
-
-FINGER_LENGTH = 0.012 + 0.045 + 0.010 + 0.030

@@ -9,16 +9,16 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
-from finger import FINGER_LENGTH, finger, finger_loads
-from mechanisms import grasp, stage_elastica
 from numpy.polynomial import Legendre
 
 from sc_casadi import Chain, Force, Moment, Pose, solve_equilibrium
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
+from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.scenario import load_scenario
 from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.validation.paper import finger, finger_loads
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -43,18 +43,14 @@ CHECKED = {
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    """Run a shipped scenario through ``sc_casadi.cli.main`` once per module (no plots)."""
-    cache = {}
+def run(scenario_run):
+    """A shipped scenario run through ``sc_casadi.cli.main`` (once per session, no plots):
+    its exit status, results.json (refusing NaN and infinities) and output folder."""
 
     def go(name):
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name.removesuffix(".yaml"))
-            code = main(["run", str(SCENARIOS / name), "--out", str(out), "--no-plots",
-                         "--quiet"])
-            text = (out / "results.json").read_text()
-            cache[name] = (code, json.loads(text, parse_constant=_refuse), out)
-        return cache[name]
+        code, _, out = scenario_run(SCENARIOS / name)
+        text = (out / "results.json").read_text()
+        return code, json.loads(text, parse_constant=_refuse), out
 
     return go
 
@@ -196,15 +192,15 @@ def _pad(result):
 
 @pytest.mark.parametrize("name, pad_force", [("two-link-finger.yaml", True),
                                              ("two-link-finger-tendon.yaml", False)])
-def test_finger_sc3_against_rotational_links(name, pad_force, run):
+def test_finger_sc3_against_rotational_links(name, pad_force, run, finger_length):
     _, data, _ = run(name)
     got = variants(data)
     assert list(got) == ["sc3", "discrete16"]
     sc3, d16 = (tip_of(got[k]["analyses"][0], "pad") for k in ("sc3", "discrete16"))
     # The paper's claim: within 0.1 % of the finger's size and 0.1 deg.
-    assert math.dist(sc3[:2], d16[:2]) < 1e-3 * FINGER_LENGTH
+    assert math.dist(sc3[:2], d16[:2]) < 1e-3 * finger_length
     assert abs(sc3[2] - d16[2]) < 0.1
-    # Independent builds through the Python API (tests/finger.py).
+    # Independent builds through the Python API (sc_casadi.validation.paper.finger).
     loads = finger_loads(pad_force)
     api = {N: solve_equilibrium(finger("discrete", segments=N), loads) for N in (16, 64)}
     assert d16 == pytest.approx(_pad(api[16]), abs=1e-9)
@@ -297,7 +293,7 @@ def test_force_deflection_sweep(run):
 
 def test_interface_example_matches_the_python_api(run):
     """Unchanged (tests/test_scenario.py compares it with interface.md); its equilibrium is
-    the finger of tests/finger.py with the example's moment, built through the API."""
+    the finger of sc_casadi.validation.paper with the example's moment, built through the API."""
     _, data, _ = run("interface-example.yaml")
     eq = data["analyses"][0]
     loads = [Force("pad", (0.5, 0.0)), Moment("distal", 0.001)] + finger_loads(False)
@@ -335,10 +331,10 @@ def test_compliant_four_bar(run):
     assert math.hypot(a["x"] - b["x"], a["y"] - b["y"]) < 1e-12
 
 
-def test_finger_grasp(run):
+def test_finger_grasp(run, grasp):
     code, data, _ = run("finger-grasp.yaml")
     eq, sweep = data["analyses"]
-    api = solve_equilibrium(grasp(), finger_loads(pad_force=False))
+    api = solve_equilibrium(grasp, finger_loads(pad_force=False))
     contact = eq["reactions"]["object"]
     assert contact["active"] and 0 <= contact["gap"] < 1e-9
     assert contact["normal_force"] == pytest.approx(api.reactions["grasp"]["normal_force"],
