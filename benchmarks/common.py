@@ -9,7 +9,6 @@ import math
 import os
 import platform
 import statistics
-import sys
 import time
 from pathlib import Path
 
@@ -19,14 +18,6 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 RESULTS = HERE / "results"
-
-
-def import_tests_module(name):
-    """Import a helper module of ``tests/`` (e.g. the finger), which is not a package."""
-    tests = str(REPO / "tests")
-    if tests not in sys.path:
-        sys.path.insert(0, tests)
-    return __import__(name)
 
 
 # -- the machine --------------------------------------------------------------------------

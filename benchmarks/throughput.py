@@ -4,8 +4,8 @@
   10,000-case ``BatchSolver.sweep`` (compiled C kernel), the same through the CasADi
   virtual machine (``compile=False``), 10,000 independent cold starts
   (``BatchSolver.solve``), and, on fewer cases, the IPOPT path ``sweep_equilibrium``;
-* the two-link tendon finger of the paper (``tests/finger.py``): ``BatchSolver.sweep`` over
-  the tendon-plus-pad load, and ``sweep_equilibrium`` on fewer cases.
+* the two-link tendon finger of the paper (``sc_casadi.validation.paper.finger``):
+  ``BatchSolver.sweep`` over the tendon-plus-pad load, and ``sweep_equilibrium`` on fewer cases.
 
 Every batch answer is checked: the fallback count (cases the Newton kernel did not pass and
 IPOPT re-solved), all converged and stable, and the largest difference to the IPOPT answers
@@ -25,7 +25,6 @@ from common import (
     Study,
     fmt_num,
     fmt_time,
-    import_tests_module,
     plot_path,
     pyplot,
     repeat,
@@ -106,8 +105,8 @@ def _batch_rows(label, chain, loads, factors, ipopt_every, repeats, vm_cases=Non
 def run(quick=False, out=None):
     from sc_casadi import Force
     from sc_casadi.reference.studies import cantilever
+    from sc_casadi.validation.paper import finger, finger_loads
 
-    finger_mod = import_tests_module("finger")
     study = Study("throughput", "Sweep throughput: equilibria per second")
     cases = 2048 if quick else 10_000
     repeats = 3 if quick else 5
@@ -120,7 +119,7 @@ def run(quick=False, out=None):
                               np.linspace(0.0, 5.0, cases), 100 if quick else 50, repeats,
                               vm_cases=cases)
         print("throughput: finger", flush=True)
-        fg_rows = _batch_rows("two-link finger", finger_mod.finger(), finger_mod.finger_loads(),
+        fg_rows = _batch_rows("two-link finger", finger(), finger_loads(True),
                               np.linspace(0.0, 1.0, cases), 200 if quick else 100, repeats,
                               vm_cases=None, cold=False)
     finally:

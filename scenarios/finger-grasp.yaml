@@ -9,7 +9,7 @@
 #             with 0.535 N along the disc's normal; the contact force equals the KKT
 #             multiplier recomputed in the test, and the tendon, the flexures and the
 #             contact balance in every virtual motion (finite differences of the potential,
-#             tests/test_mechanisms.py); the same as the Python API's grasp (tests/mechanisms.py).
+#             tests/test_mechanisms.py); the same as the Python API's grasp (the grasp fixture of tests/conftest.py).
 #   sweep: tension 0 to 10 N in steps of 1 N; the contact is open at 3 N (gap > 0, zero
 #             force) and closed from 4 N on.
 #

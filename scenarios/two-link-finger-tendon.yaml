@@ -15,7 +15,7 @@
 #   discrete16 pad  (-0.057780, 0.050750) m, 160.493 deg
 #   difference      52.5 um = 0.054 % of the finger's length, 0.055 deg: the paper's claim
 #                   (within 0.1 % and 0.1 deg). Independent reference: the same finger built
-#                   through the Python API (tests/finger.py); with 64 segments its pad lies
+#                   through the Python API (sc_casadi.validation.paper.finger); with 64 segments its pad lies
 #                   within 3.6 um (0.0037 %) of sc3, i.e. the discrete model converges to
 #                   the smooth curvature answer.
 #   stiffness at pad: the compliance of the pad matches finite differences of the
@@ -25,7 +25,7 @@
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md). finger_pad(N, pad_force) is the pad of the same
-# finger built through the Python API (tests/finger.py) with N rotational links per flexure,
+# finger built through the Python API (sc_casadi.validation.paper.finger) with N rotational links per flexure,
 # or SC-3 for N = None.
 #   let sc3 = variants[name=sc3].analyses[0].points.pad
 #   let d16 = variants[name=discrete16].analyses[0].points.pad

@@ -14,7 +14,7 @@
 #   discrete16 pad  (-0.030820, 0.072428) m, 130.437 deg
 #   difference      37 um = 0.038 % of the finger's length, 0.043 deg: the paper's claim
 #                   (within 0.1 % and 0.1 deg). Independent reference: the same finger built
-#                   through the Python API (tests/finger.py); with 64 segments its pad lies
+#                   through the Python API (sc_casadi.validation.paper.finger); with 64 segments its pad lies
 #                   within 2.3 um (0.0024 %) of sc3, i.e. the discrete model converges to
 #                   the smooth curvature answer, not the other way round.
 #   stiffness at pad: the compliance of the pad matches finite differences of the
@@ -24,7 +24,7 @@
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md). finger_pad(N, pad_force) is the pad of the same
-# finger built through the Python API (tests/finger.py) with N rotational links per flexure,
+# finger built through the Python API (sc_casadi.validation.paper.finger) with N rotational links per flexure,
 # or SC-3 for N = None.
 #   let sc3 = variants[name=sc3].analyses[0].points.pad
 #   let d16 = variants[name=discrete16].analyses[0].points.pad

@@ -209,11 +209,10 @@ def stage_elastica(force):
 
 @cache
 def finger_pad(segments=None, pad_force=True):
-    """The finger of tests/finger.py built through the Python API: its pad's x, y,
-    angle_deg; ``segments`` rotational links per flexure, or SC-3 if None."""
-    from finger import finger, finger_loads
-
+    """The paper's finger (sc_casadi.validation.paper) built through the Python API: its
+    pad's x, y, angle_deg; ``segments`` rotational links per flexure, or SC-3 if None."""
     from sc_casadi import solve_equilibrium
+    from sc_casadi.validation.paper import finger, finger_loads
 
     chain = finger() if segments is None else finger("discrete", segments=segments)
     pad = solve_equilibrium(chain, finger_loads(pad_force)).points["pad"]

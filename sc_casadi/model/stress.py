@@ -82,12 +82,19 @@ class FlexureStress:
                                  if self.max_curvature > 0 else 0.0)
 
     def as_dict(self):
-        """The ``flexures`` entry of results.json (see docs/scenario-format.md)."""
+        """The ``flexures`` entry of results.json (see docs/scenario-format.md); ``note``
+        says why a value is null or how an equivalent model's curvature is to be read."""
         out = {"max_curvature": self.max_curvature, "at_s": self.at_s,
                "max_strain": self.max_strain, "max_stress": self.max_stress,
                "safety_factor": self.safety_factor, "over_allowable": self.over_allowable}
-        if self.note:
-            out["note"] = self.note
+        notes = [self.note] if self.note else []
+        if self.max_strain is None:
+            notes.append("no section: give E with width and thickness (or EI with E and c) "
+                         "for strain and stress")
+        elif self.max_stress is None:
+            notes.append("no modulus: give E for the stress")
+        if notes:
+            out["note"] = "; ".join(notes)
         return out
 
 

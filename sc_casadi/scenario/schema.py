@@ -952,6 +952,18 @@ def _entry(kind, description, properties, required):
     }
 
 
+_FLEXURE_STRESS = {
+    "type": "object",
+    "required": ["max_curvature", "at_s", "max_strain", "max_stress", "safety_factor",
+                 "over_allowable"],
+    "additionalProperties": False,
+    "properties": {
+        "max_curvature": _NUM, "at_s": _NUM, "max_strain": _NUM, "max_stress": _NUM,
+        "safety_factor": _NUM, "over_allowable": {"type": "boolean"},
+        "note": {"type": "string"},
+    },
+}
+
 EQUILIBRIUM_RESULT = _entry(
     "equilibrium",
     "An equilibrium (solve_equilibrium).",
@@ -975,6 +987,15 @@ EQUILIBRIUM_RESULT = _entry(
         "points": {"type": "object", "description": "Every named point's pose, in file "
                                                     "order.",
                    "additionalProperties": _POSE},
+        "flexures": {"type": "object", "description": (
+            "Per flexure, in chain order: max_curvature (the largest |kappa(s)| [1/length], "
+            "exact in the smooth curvature model), at_s (its arc length from the flexure's "
+            "base [length]), max_strain (c |kappa|, null without a section), max_stress "
+            "(E c |kappa| [force/length^2], null without E and c), safety_factor "
+            "(allowable_stress / max_stress, null without an allowable), over_allowable "
+            "(max_stress above allowable_stress: flagged, not an error) and note (why a "
+            "value is null; how the discrete and PRBM models' equivalent curvature reads)."),
+                     "additionalProperties": _FLEXURE_STRESS},
         "solver": {
             "type": "object",
             "description": "IPOPT's report and the verification.",
@@ -1001,7 +1022,7 @@ EQUILIBRIUM_RESULT = _entry(
             "additionalProperties": {"type": "object"},
         },
     },
-    ["stable", "energy", "q", "frames", "points", "solver"],
+    ["stable", "energy", "q", "frames", "points", "flexures", "solver"],
 )
 
 STIFFNESS_RESULT = _entry(

@@ -33,6 +33,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..model.stress import flexure_stresses
+
 __all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES"]
 
 STATUSES = ("ok", "unstable", "failed")
@@ -135,6 +137,12 @@ class EquilibriumResult(Outcome):
     reactions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
     @property
+    def flexures(self):
+        """``{flexure name: FlexureStress}``: curvature, strain, stress and safety factor of
+        every flexure (:mod:`sc_casadi.model.stress`)."""
+        return flexure_stresses(self.chain, self.q)
+
+    @property
     def min_eigenvalue(self):
         return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
@@ -151,6 +159,7 @@ class EquilibriumResult(Outcome):
             "q": {k: v.tolist() for k, v in self.q.items()},
             "frames": {k: v.as_dict() for k, v in self.frames.items()},
             "points": {k: v.as_dict() for k, v in self.points.items()},
+            "flexures": {k: v.as_dict() for k, v in self.flexures.items()},
             "solver": self.solver.as_dict(),
             "events": list(self.events),
             "message": self.message,
