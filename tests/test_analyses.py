@@ -65,8 +65,9 @@ def test_plot_jobs_name_files_after_index_and_kind():
                {"type": "buckling", "converged": False, "message": "x"},
                {"type": "unknown-kind", "converged": True}]
     jobs = plot_jobs(sc, entries, "v-", "b")
-    assert [name for name, _ in jobs] == ["v-01-equilibrium.png"]
+    assert [name for name, _ in jobs] == ["v-01-equilibrium.png", "v-01-equilibrium-2.png"]
     assert jobs[0][1]().axes[0].get_title().startswith("b [1] equilibrium: load factor")
+    assert "|curvature| along the flexures" in jobs[1][1]().axes[0].get_title()
 
 
 def test_variant_comparisons_come_in_the_registry_order():

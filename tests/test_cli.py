@@ -132,7 +132,8 @@ def test_example_results_validate_against_the_results_schema(example_run):
 def test_example_plots(example_run):
     _, out = example_run
     data = json.loads((out / "results.json").read_text())
-    names = ["01-equilibrium.png", "02-stiffness.png", "03-buckling.png", "04-sweep.png"]
+    names = ["01-equilibrium-2.png", "01-equilibrium.png", "02-stiffness.png",
+             "03-buckling.png", "04-sweep.png"]
     assert data["plots"] == names
     for name in names:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -285,8 +286,8 @@ def test_small_scenario_all_analyses(tmp_path):
     assert main(["run", str(path), "--out", str(out)]) == 0
     data = no_nan((out / "results.json").read_text())
     jsonschema.validate(data, RESULTS_SCHEMA)
-    assert data["plots"] == ["01-equilibrium.png", "02-stiffness.png", "03-buckling.png",
-                             "04-sweep.png"]
+    assert data["plots"] == ["01-equilibrium-2.png", "01-equilibrium.png", "02-stiffness.png",
+                             "03-buckling.png", "04-sweep.png"]
 
 
 def test_default_output_folder(tmp_path, monkeypatch):
@@ -402,7 +403,8 @@ def test_variants_run_summary_and_plots(tmp_path, capsys):
     assert data["analyses"] == [] and [v["name"] for v in data["variants"]] == ["sc3",
                                                                                 "discrete8"]
     names = [f"{v}-{i:02d}-{k}.png" for v in ("discrete8", "sc3")
-             for i, k in ((1, "equilibrium"), (2, "stiffness"), (3, "buckling"), (4, "sweep"))]
+             for i, k in ((1, "equilibrium"), (1, "equilibrium-2"), (2, "stiffness"),
+                          (3, "buckling"), (4, "sweep"))]
     assert data["plots"] == sorted(names)
     assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
     assert len(data["variants"][1]["analyses"][0]["q"]["beam"]) == 8

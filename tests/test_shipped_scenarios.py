@@ -249,11 +249,13 @@ def test_finger_summary_compares_the_variants(run):
 
 
 def test_finger_plots_per_variant(tmp_path):
-    """Plots once (the other runs skip them): one set per variant, named after it."""
+    """Plots once (the other runs skip them): one set per variant, named after it; an
+    equilibrium draws the mechanism and, second, its flexures' stress."""
     assert main(["run", str(SCENARIOS / "two-link-finger-tendon.yaml"), "--out", str(tmp_path),
                  "--quiet"]) == 0
     names = [f"{v}-{i:02d}-{kind}.png" for v in ("discrete16", "sc3")
-             for i, kind in ((1, "equilibrium"), (2, "stiffness"), (3, "sweep"))]
+             for i, kind in ((1, "equilibrium"), (1, "equilibrium-2"), (2, "stiffness"),
+                             (3, "sweep"))]
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["plots"] == sorted(names)
     for name in names:

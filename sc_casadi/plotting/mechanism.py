@@ -29,7 +29,7 @@ from ..model.se2 import Pose
 
 __all__ = ["DPI", "COLORS", "new_figure", "configuration", "draw_mechanism", "mechanism_figure",
            "setup_axes", "wrapped_title", "legend_extras", "figure_png", "save_figure", "q_of",
-           "finite_q"]
+           "finite_q", "to_world"]
 
 DPI = 110
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -53,7 +53,8 @@ def configuration(chain, qvec):
     return frames, points
 
 
-def _to_world(pose, xs, ys):
+def to_world(pose, xs, ys):
+    """Local coordinates ``xs, ys`` of a frame at ``pose`` in the world."""
     c, s = math.cos(pose.angle), math.sin(pose.angle)
     xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
     return pose.x + c * xs - s * ys, pose.y + s * xs + c * ys
@@ -76,7 +77,7 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
             continue
         q = split.get(e.name, np.zeros(0))
         xs, ys = e.shape(q)
-        wx, wy = _to_world(prox, xs, ys)
+        wx, wy = to_world(prox, xs, ys)
         kw = dict(style)
         if isinstance(e, Flexure):
             kw["lw"] = kw["lw"] * 0.75
@@ -137,7 +138,7 @@ def _draw_constraints(ax, chain, frames, points, alpha=1.0):
             f = frames[con.surface.frame]
             surf = con.surface
             if isinstance(surf, Circle):
-                cx, cy = _to_world(f, [surf.center[0]], [surf.center[1]])
+                cx, cy = to_world(f, [surf.center[0]], [surf.center[1]])
                 from matplotlib.patches import Circle as MplCircle  # see new_figure
 
                 ax.add_patch(MplCircle((float(cx[0]), float(cy[0])), surf.radius,
@@ -145,9 +146,9 @@ def _draw_constraints(ax, chain, frames, points, alpha=1.0):
             else:
                 ext = 0.3 * chain.characteristic_length()
                 nx, ny = surf.normal
-                px, py = _to_world(f, [surf.through[0] - ny * ext, surf.through[0] + ny * ext],
+                px, py = to_world(f, [surf.through[0] - ny * ext, surf.through[0] + ny * ext],
                                    [surf.through[1] + nx * ext, surf.through[1] - nx * ext])
-                wx, wy = _to_world(Pose(0.0, 0.0, f.angle), nx, ny)  # the normal, rotated
+                wx, wy = to_world(Pose(0.0, 0.0, f.angle), nx, ny)  # the normal, rotated
                 ax.fill([px[0], px[1], px[1] - 0.05 * ext * wx, px[0] - 0.05 * ext * wx],
                         [py[0], py[1], py[1] - 0.05 * ext * wy, py[0] - 0.05 * ext * wy],
                         color="0.7", alpha=0.7 * alpha, zorder=1)

@@ -1,11 +1,12 @@
 """The ``equilibrium`` analysis: the deformed configuration under the loads."""
 
 from ...plotting.equilibrium import equilibrium_figure
+from ...plotting.stress import stress_figure
 from ..schema import EQUILIBRIUM, EQUILIBRIUM_RESULT
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 
-__all__ = ["EquilibriumKind", "poses_table", "reactions_table"]
+__all__ = ["EquilibriumKind", "flexures_table", "poses_table", "reactions_table"]
 
 
 class EquilibriumKind(AnalysisKind):
@@ -30,6 +31,7 @@ class EquilibriumKind(AnalysisKind):
                  f"{fu} {lu}; load factor {number(entry.get('load_factor'))}"
                  + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else "")]
         lines += poses_table(entry, lu)
+        lines += flexures_table(entry.get("flexures") or {}, lu, fu)
         lines += reactions_table(entry.get("reactions") or {}, lu, fu)
         return lines + note_lines(entry)
 
@@ -58,6 +60,13 @@ class EquilibriumKind(AnalysisKind):
     def figure(self, scenario, entry, title):
         return equilibrium_figure(scenario, entry, title)
 
+    def plots(self, scenario, entry, title):
+        """The deformed mechanism, then its flexures' stress (file ``NN-equilibrium-2``)."""
+        makers = super().plots(scenario, entry, title)
+        if makers and any(e.kind == "flexure" for e in scenario.chain.elements):
+            makers.append(lambda: stress_figure(scenario, entry, title))
+        return makers
+
 
 def poses_table(entry, length_unit, limit=12):
     """The entry's points (else its frames): x, y and angle, at most ``limit`` rows."""
@@ -71,6 +80,24 @@ def poses_table(entry, length_unit, limit=12):
     if len(source) > limit:
         lines.append(f"     ... and {len(source) - limit} more in results.json")
     return lines
+
+
+def flexures_table(flexures, lu, fu):
+    """One row per flexure: the largest curvature, where, the strain and stress there, and
+    the safety factor, flagged when the stress is above the allowable."""
+    if not flexures:
+        return []
+    rows = [("flexure", f"max |kappa| [1/{lu}]", f"at s [{lu}]", "strain",
+             f"stress [{fu}/{lu}^2]", "safety")]
+    for name, f in flexures.items():
+        safety = number(f.get("safety_factor"), 3) if f.get("safety_factor") is not None else "-"
+        if f.get("over_allowable"):
+            safety += " ABOVE THE ALLOWABLE"
+        rows.append((name, number(f.get("max_curvature"), 4), number(f.get("at_s"), 4),
+                     number(f.get("max_strain"), 4) if f.get("max_strain") is not None else "-",
+                     number(f.get("max_stress"), 4) if f.get("max_stress") is not None else "-",
+                     safety))
+    return table(rows)
 
 
 def reactions_table(reactions, lu, fu):
