@@ -233,10 +233,29 @@ def cantilever_tip(n, fx, fy, moment=0.0):
     return SimpleNamespace(x=tip.x, y=tip.y, angle_deg=tip.angle_deg)
 
 
+@cache
+def split_strip_tip(tension, pieces=4, n=3):
+    """scenarios/tendon-guided-strip.yaml's strip built through the Python API as ``pieces``
+    flexures with the tendon guides at their ends (each piece carries no load along it, so
+    n = 3 converges): its tip's x, y, angle_deg."""
+    from sc_casadi import Chain, Flexure, Point, Pose, Tendon, solve_equilibrium
+
+    piece = 0.08 / pieces
+    flexures = [Flexure.from_section(f"f{i}", piece, 3.6e9, 0.01, 0.0006, n=n)
+                for i in range(pieces)]
+    points = {f"g{i}": Point(f"f{i}", (0.0, 0.004)) for i in range(pieces)}
+    points.update(anchor=Point("base", (0.0, 0.004)), tip=Point(f"f{pieces - 1}"))
+    chain = Chain(flexures, points=points, base=Pose.from_deg(0.0, 0.0, 90.0))
+    route = ["anchor"] + [f"g{i}" for i in range(pieces)]
+    tip = solve_equilibrium(chain, [Tendon(tension, route)]).points["tip"]
+    return SimpleNamespace(x=tip.x, y=tip.y, angle_deg=tip.angle_deg)
+
+
 FUNCTIONS = {
     "pi": math.pi, "abs": abs, "len": len, "min": min, "max": max, "sqrt": math.sqrt,
     "hypot": math.hypot, "degrees": math.degrees, "radians": math.radians,
     "sin": math.sin, "cos": math.cos, "tan": math.tan, "atan2": math.atan2,
     "elastica": elastica, "paper_tip": paper_tip, "stage_elastica": stage_elastica,
     "finger_pad": finger_pad, "cantilever_tip": cantilever_tip,
+    "split_strip_tip": split_strip_tip,
 }

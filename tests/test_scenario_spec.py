@@ -115,10 +115,11 @@ def test_build_writes_no_literal_default():
 # -- results.json against the result classes ----------------------------------------------
 
 # Keys of a results entry that scenario/run.py adds beside the result class's as_dict()
-# (curve, equilibrium summary, path; a sweep's message, which SweepResult.as_dict() does not
-# write although SweepResult.message exists) or that as_dict() writes only when they apply.
+# (curve, equilibrium summary, path, an equilibrium's truncation estimate; a sweep's message,
+# which SweepResult.as_dict() does not write although SweepResult.message exists) or that
+# as_dict() writes only when they apply.
 ADDED_BY_RUN = {"sweep": {"curve", "message"}, "stiffness": {"equilibrium"},
-                "buckling": {"path"}}
+                "buckling": {"path"}, "equilibrium": {"accuracy"}}
 CONDITIONAL = {"null_reasons", "reactions"}
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import Legendre
 
-from sc_casadi import Chain, Force, Moment, Pose, solve_equilibrium
+from sc_casadi import Chain, Flexure, Force, Moment, Point, Pose, Tendon, solve_equilibrium
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
@@ -39,6 +39,8 @@ CHECKED = {
     "finger-grasp.yaml": "test_finger_grasp",
     "constrained-buckling.yaml": "test_constrained_buckling",
     "palm-two-fingers.yaml": "test_palm_two_fingers",
+    "s-shaped-guided-flexure.yaml": "test_s_shaped_guided_flexure",
+    "tendon-guided-strip.yaml": "test_tendon_guided_strip",
 }
 
 
@@ -316,6 +318,45 @@ def test_parallel_guiding_stage(run):
     assert (mid["x"], mid["y"]) == pytest.approx((ref.x, ref.y), abs=1e-7)
     assert eq["reactions"]["stage"]["force"][0] == pytest.approx(ref.axial, rel=1e-7)
     assert len(sweep["cases"]) == 13 and sweep["converged"]
+
+
+def test_s_shaped_guided_flexure(run):
+    """Against the exact elastica (two cantilevers of L/2 under the force): n = 3 is 1.5 % of
+    L off and warned about; n: auto meets its 1e-6 and says which n it took."""
+    code, data, _ = run("s-shaped-guided-flexure.yaml")
+    assert code == 0
+    half = solve_elastica((0.0, 20.0), length=0.5)
+    exact = (2 * half.tip_x, 2 * half.tip_y)
+    by = {v["name"]: v["analyses"][0] for v in data["variants"]}
+    for name, entry in by.items():
+        tip = entry["points"]["tip"]
+        true = math.hypot(tip["x"] - exact[0], tip["y"] - exact[1])
+        assert entry["accuracy"]["max_position"] == pytest.approx(true, rel=0.02), name
+    assert by["auto"]["accuracy"]["within_tolerance"] and len(by["auto"]["q"]["beam"]) > 3
+    assert math.hypot(by["auto"]["points"]["tip"]["x"] - exact[0],
+                      by["auto"]["points"]["tip"]["y"] - exact[1]) < 1e-6
+    assert any(e.startswith("truncation:") for e in by["n3"]["events"])
+
+
+def test_tendon_guided_strip(run):
+    """The tendon guided along one flexure against the same strip split at the guides (no
+    load along a piece: converged), and its stress against E c kappa."""
+    code, data, _ = run("tendon-guided-strip.yaml")
+    assert code == 0
+    pieces = [Flexure.from_section(f"f{i}", 0.02, 3.6e9, 0.01, 0.0006) for i in range(4)]
+    points = {f"g{i}": Point(f"f{i}", (0.0, 0.004)) for i in range(4)}
+    points.update(anchor=Point("base", (0.0, 0.004)), tip=Point("f3"))
+    split = solve_equilibrium(
+        Chain(pieces, points=points, base=Pose.from_deg(0.0, 0.0, 90.0)),
+        [Tendon(3.0, ["anchor", "g0", "g1", "g2", "g3"])]).points["tip"]
+    by = {v["name"]: v["analyses"][0] for v in data["variants"]}
+    auto, n3 = by["auto"], by["n3"]
+    tip = auto["points"]["tip"]
+    assert math.hypot(tip["x"] - split.x, tip["y"] - split.y) < 1e-3 * 0.08  # its tolerance
+    st = auto["flexures"]["strip"]
+    assert st["max_stress"] == pytest.approx(3.6e9 * 0.0003 * st["max_curvature"], rel=1e-12)
+    assert "may be several times too small" in n3["accuracy"]["message"]
+    assert not n3["accuracy"]["within_tolerance"]
 
 
 def test_compliant_four_bar(run):

@@ -281,3 +281,8 @@ class Chain(Assembly):
 
     def subchains(self):
         return ((None, "base", self),)
+
+    def with_elements(self, change):
+        """The same chain with every element ``e`` replaced by ``change(e)`` (a refined
+        flexure, another model): names, points and base unchanged."""
+        return Chain([change(e) for e in self.elements], points=self.points, base=self.base)

@@ -284,6 +284,15 @@ class Mechanism(Assembly):
     def subchains(self):
         return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
 
+    def with_elements(self, change):
+        """The same mechanism with every element ``e`` replaced by ``change(e)``."""
+        own = {n for chain in self.chains.values() for n in chain.points}
+        return Mechanism({c: chain.with_elements(change) for c, chain in self.chains.items()},
+                         mounts=dict(self.mounts),
+                         points={n: p for n, p in self.points.items() if n not in own},
+                         springs=dict(self.springs), constraints=dict(self.constraints),
+                         base=self.base)
+
     def spare_stiffness(self):
         # Springs alone (no flexure, no pin spring): their stiffness times length^2.
         springs = sum(s.stiffness for s in self.springs.values())

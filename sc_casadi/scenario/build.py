@@ -69,6 +69,7 @@ class Scenario:
     analyses: tuple = ()
     lines: dict = field(default_factory=dict, repr=False)
     variants: tuple = ()
+    auto_n: dict = field(default_factory=dict)  # flexure name -> tolerance, for n: auto
 
 
 @dataclass(frozen=True)
@@ -295,7 +296,23 @@ def build_scenario(data, doc):
         loads=tuple(loads),
         analyses=tuple(analyses),
         lines=dict(doc.lines),
+        auto_n=_auto_n(model),
     )
+
+
+def _auto_n(model):
+    """``{flexure name: tolerance}`` of the flexures given ``n: auto``."""
+    out = {}
+    chains = [("main", model["chain"])] + [(b["name"], b["chain"])
+                                           for b in model.get("branches") or []]
+    for cname, items in chains:
+        for i, kind, opts in _items(items):
+            if kind == "flexure" and opts.get("n") == "auto":
+                name = opts.get("name", f"flexure_{i}" if cname == "main"
+                                else f"{cname}_flexure_{i}")  # as build_scenario names it
+                out[name] = float(opts.get("tolerance",
+                                           default("model.chain[].flexure.tolerance")))
+    return out
 
 
 MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
@@ -382,7 +399,7 @@ def _element(kind, name, o):
     if kind == "flexure":
         kw = {}
         for key in ("n", "segments", "quadrature_nodes"):
-            if key in o:
+            if key in o and o[key] != "auto":  # n: auto starts at the default n
                 kw[key] = int(o[key])
         if "model" in o:
             kw["model"] = o["model"]

@@ -4,12 +4,14 @@ import json
 import os
 from dataclasses import dataclass
 
+from ..analysis.accuracy import estimate_truncation, prbm_warning, solve_to_tolerance
 from ..analysis.buckling import buckled_guess
 from ..analysis.equilibrium import solve_equilibrium
 from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
 from .results import jsonable
+from .schema import default
 
 __all__ = ["RunResult", "Runner", "run_scenario"]
 
@@ -59,6 +61,11 @@ class Runner:
             self.solver_kw["options"] = {"max_iter": int(solver["max_iter"])}
         if "formulation" in solver:
             self.solver_kw["formulation"] = solver["formulation"]
+        accuracy = scenario.data.get("accuracy") or {}
+        self.estimate = bool(accuracy.get("estimate", default("accuracy.estimate")))
+        self.tolerance = float(accuracy.get("tolerance", default("accuracy.tolerance")))
+        self.auto_n = dict(scenario.auto_n)
+        self._estimates = {}  # id(result) -> (result, AccuracyEstimate)
 
     def equilibrium(self, opts):
         """The equilibrium for the options ``opts`` (solved once per distinct options)."""
@@ -70,10 +77,45 @@ class Runner:
             if pert:
                 # A ModelError (no such mode) fails this analysis with its message.
                 initial = buckled_guess(self.chain, self.loads, **pert)
-            self._equilibria[key] = solve_equilibrium(
+            res = solve_equilibrium(
                 self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
                 load_factor=opts.get("load_factor", 1.0), **self.solver_kw)
+            if self.auto_n and res.converged:
+                # n: auto: the flexures that need it gain terms until the estimate is met.
+                res, est = solve_to_tolerance(res, set(self.auto_n),
+                                              tolerance=min(self.auto_n.values()),
+                                              **self.solver_kw)
+                self._estimates[id(res)] = (res, est)
+            self._equilibria[key] = res
         return self._equilibria[key]
+
+    def auto_chain(self, load_factor):
+        """The chain whose ``n: auto`` flexures have the terms the largest load of a sweep
+        needs (the chain as given without ``n: auto``)."""
+        if not self.auto_n:
+            return self.chain
+        return self.equilibrium({"load_factor": load_factor}).chain
+
+    def accuracy(self, result):
+        """The truncation estimate of ``result`` (None when the scenario turns it off)."""
+        if id(result) in self._estimates:
+            return self._estimates[id(result)][1]
+        if not self.estimate:
+            return None
+        est = estimate_truncation(result, tolerance=self.tolerance, **self.solver_kw)
+        self._estimates[id(result)] = (result, est)  # the result keeps its id alive
+        return est
+
+    def annotate(self, result, entry):
+        """Add the truncation estimate and its warning, and the PRBM's, to ``entry``."""
+        est = self.accuracy(result)
+        notes = []
+        if est is not None:
+            entry["accuracy"] = est.as_dict()
+            notes.append(est.warning)
+        notes.append(prbm_warning(result.chain, result.loads))
+        entry["events"] = list(entry.get("events", [])) + [n for n in notes if n]
+        return entry
 
 
 def run_scenario(scenario, *, progress=False):

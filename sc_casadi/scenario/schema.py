@@ -27,6 +27,7 @@ import json
 import re
 from pathlib import Path
 
+from ..analysis.accuracy import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
 from ..analysis.buckling import buckled_guess, buckling_path
 from ..model.checks import MAGNITUDE
 from ..model.constraints import CLOSURE_KINDS
@@ -207,12 +208,23 @@ FLEXURE = _object(
             "The stress the material may carry [force/length^2, Pa]; > 0. Results report the "
             "safety factor allowable / max_stress and flag a flexure above it (not an error). "
             "Needs a stress: E with width and thickness, or EI with E and c."),
-        "n": _integer(
-            f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
-            f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc. Default "
-            f"{_FLEXURE_N}. Used by model smooth_curvature only.",
-            1, MAX_TERMS, default=_FLEXURE_N,
-        ),
+        "n": {
+            "type": ["integer", "string"], "minimum": 1, "maximum": MAX_TERMS,
+            "if": {"type": "string"}, "then": {"enum": ["auto"]},
+            "default": _FLEXURE_N,
+            "description": (
+                f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
+                f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc; or "
+                f"'auto': start at {_FLEXURE_N} and add two terms at a time, per flexure, "
+                f"until the truncation estimate meets the flexure's tolerance (at most "
+                f"{MAX_AUTO_TERMS}). Default {_FLEXURE_N}. Used by model smooth_curvature "
+                f"only."),
+        },
+        "tolerance": _positive(
+            f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
+            f"flexure's tip position as a fraction of its length, and of its tip angle in "
+            f"rad (and of every point, as a fraction of the mechanism's length). Default "
+            f"{DEFAULT_TOLERANCE:g}.", default=DEFAULT_TOLERANCE),
         "model": {
             "type": "string",
             "enum": list(FLEXURE_MODELS),
@@ -724,6 +736,20 @@ SCENARIO_SCHEMA = {
             },
         ),
         "model": MODEL,
+        "accuracy": _object(
+            "The truncation estimate of every equilibrium (also of each sweep case): the "
+            "answer solved again with n + 2 terms in every smooth-curvature flexure; "
+            "results.json reports the difference per flexure and per point, and a warning "
+            "when it exceeds the tolerance.",
+            {
+                "estimate": {"type": "boolean", "default": True,
+                             "description": "Compute the estimate. Default true."},
+                "tolerance": _positive(
+                    f"The estimate's tolerance [dimensionless]: positions as a fraction of "
+                    f"the mechanism's length, angles in rad. Default {DEFAULT_TOLERANCE:g}.",
+                    default=DEFAULT_TOLERANCE),
+            },
+        ),
         "solver": _object(
             "Settings of the equilibrium solver (IPOPT with exact derivatives), used by "
             "equilibrium, stiffness and sweep. Default: the toolbox's defaults.",
@@ -996,6 +1022,13 @@ EQUILIBRIUM_RESULT = _entry(
             "(max_stress above allowable_stress: flagged, not an error) and note (why a "
             "value is null; how the discrete and PRBM models' equivalent curvature reads)."),
                      "additionalProperties": _FLEXURE_STRESS},
+        "accuracy": {"type": "object", "description": (
+            "The truncation estimate (unless accuracy.estimate is false): the answer solved "
+            "again with n + 2 terms in every smooth-curvature flexure. converged (the refined "
+            "solve succeeded), method, tolerance, within_tolerance, max_position [length] "
+            "and max_angle_deg over the points, flexures (per smooth flexure: n, "
+            "tip_position, tip_angle_deg: its own tip in its own base frame), points (per "
+            "point: position, angle_deg) and message. Above the tolerance, events says so.")},
         "solver": {
             "type": "object",
             "description": "IPOPT's report and the verification.",

@@ -1,12 +1,15 @@
 """The ``equilibrium`` analysis: the deformed configuration under the loads."""
 
+import dataclasses
+
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
 from ..schema import EQUILIBRIUM, EQUILIBRIUM_RESULT
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 
-__all__ = ["EquilibriumKind", "flexures_table", "poses_table", "reactions_table"]
+__all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "flexures_table", "poses_table",
+           "reactions_table"]
 
 
 class EquilibriumKind(AnalysisKind):
@@ -17,7 +20,7 @@ class EquilibriumKind(AnalysisKind):
 
     def run(self, runner, analysis):
         res = runner.equilibrium(analysis.options)
-        return res, res.as_dict()
+        return res, runner.annotate(res, res.as_dict())
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
         label = self.name if label is None else label
@@ -32,6 +35,7 @@ class EquilibriumKind(AnalysisKind):
                  + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else "")]
         lines += poses_table(entry, lu)
         lines += flexures_table(entry.get("flexures") or {}, lu, fu)
+        lines += accuracy_lines(entry.get("accuracy"), lu)
         lines += reactions_table(entry.get("reactions") or {}, lu, fu)
         return lines + note_lines(entry)
 
@@ -62,6 +66,7 @@ class EquilibriumKind(AnalysisKind):
 
     def plots(self, scenario, entry, title):
         """The deformed mechanism, then its flexures' stress (file ``NN-equilibrium-2``)."""
+        scenario = as_solved(scenario, entry.get("q"))
         makers = super().plots(scenario, entry, title)
         if makers and any(e.kind == "flexure" for e in scenario.chain.elements):
             makers.append(lambda: stress_figure(scenario, entry, title))
@@ -80,6 +85,32 @@ def poses_table(entry, length_unit, limit=12):
     if len(source) > limit:
         lines.append(f"     ... and {len(source) - limit} more in results.json")
     return lines
+
+
+def as_solved(scenario, q):
+    """``scenario`` with its chain at the number of terms the entry's ``q`` has (``n: auto``
+    may have raised them), so the figures draw what was solved."""
+    if not q:
+        return scenario
+    chain = scenario.chain.with_elements(
+        lambda e: dataclasses.replace(e, n=len(q[e.name]))
+        if e.kind == "flexure" and e.model == "smooth_curvature" and e.name in q
+        and len(q[e.name]) != e.nq else e)
+    return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
+
+
+def accuracy_lines(accuracy, lu):
+    """One line: the truncation estimate's bound on the points, and the n it is for."""
+    if not accuracy or not accuracy.get("converged"):
+        return [f"     accuracy: not estimated ({accuracy['message']})"] if accuracy else []
+    ns = sorted({f["n"] for f in (accuracy.get("flexures") or {}).values()})
+    if not ns:
+        return []
+    verdict = "within" if accuracy.get("within_tolerance") else "ABOVE"
+    return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
+            f"{number(accuracy.get('max_position'), 2)} {lu} and "
+            f"{number(accuracy.get('max_angle_deg'), 2)} deg, {verdict} the tolerance "
+            f"{number(accuracy.get('tolerance'))}"]
 
 
 def flexures_table(flexures, lu, fu):

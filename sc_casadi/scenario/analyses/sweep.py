@@ -9,6 +9,7 @@ from ...plotting.sweep import sweep_figure
 from ..schema import SWEEP, SWEEP_RESULT
 from ..text import number
 from .base import AnalysisKind, note_lines, register, state_word
+from .equilibrium import as_solved
 
 __all__ = ["SweepKind"]
 
@@ -22,11 +23,14 @@ class SweepKind(AnalysisKind):
     def run(self, runner, analysis):
         o = analysis.options
         factors = o["load_factors"]
+        chain = runner.auto_chain(max(factors, key=abs))
         with _progress_bar(runner.progress, len(factors)) as progress:
-            sw = sweep_equilibrium(runner.chain, runner.loads, factors, initial=o["initial"],
+            sw = sweep_equilibrium(chain, runner.loads, factors, initial=o["initial"],
                                    progress=progress, **runner.solver_kw)
         entry = dict(sw.as_dict())
-        entry["curve"] = _curve(runner.chain, sw, o["point"])
+        for case, case_entry in zip(sw.cases, entry["cases"]):
+            runner.annotate(case, case_entry)
+        entry["curve"] = _curve(chain, sw, o["point"])
         if not sw.converged:
             bad = next(c for c in sw.cases if not c.converged)
             entry["message"] = (f"load factor {bad.load_factor:.6g}: "
@@ -52,7 +56,8 @@ class SweepKind(AnalysisKind):
         return lines + note_lines(entry)
 
     def figure(self, scenario, entry, title):
-        return sweep_figure(scenario, entry, title)
+        cases = entry.get("cases") or [{}]
+        return sweep_figure(as_solved(scenario, cases[-1].get("q")), entry, title)
 
 
 @contextlib.contextmanager
