@@ -2,7 +2,7 @@
 
 ::
 
-    sc-casadi run SCENARIO.yaml [--out DIR] [--no-plots] [--quiet]
+    sc-casadi run SCENARIO.yaml [--out DIR] [--no-plots] [--shapes] [--quiet]
     sc-casadi validate SCENARIO.yaml
     sc-casadi schema {scenario,results}
     sc-casadi --version
@@ -73,6 +73,9 @@ def build_parser():
                      help="output folder (created if missing); default results/<name>/ in the "
                           "current folder, <name> being the scenario's name")
     run.add_argument("--no-plots", action="store_true", help="write results.json only")
+    run.add_argument("--shapes", action="store_true",
+                     help="add every flexure's sampled centre line to each equilibrium in "
+                          "results.json and write them as CSV files beside it")
     run.add_argument("-q", "--quiet", action="store_true",
                      help="no summary on stdout (errors still go to stderr)")
 
@@ -201,7 +204,7 @@ def _cmd_run(args):
         return EXIT_INVALID
 
     progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
-    run = run_scenario(sc, progress=progress)
+    run = run_scenario(sc, progress=progress, shapes=args.shapes)
     results = run.results
     problems = list(run.internal_errors)
     plots = []
@@ -211,6 +214,10 @@ def _cmd_run(args):
         plots, plot_problems = plot_results(sc, results, out)
         problems += [f"internal error: {p}" for p in plot_problems]
     results["plots"] = sorted(plots)
+    if args.shapes:
+        from ..scenario.shapes import write_shapes
+
+        results["shapes"] = write_shapes(results, out)
     path = write_results(results, out)
 
     if not args.quiet:

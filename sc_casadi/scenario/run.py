@@ -4,6 +4,8 @@ import json
 import os
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..analysis.accuracy import estimate_truncation, prbm_warning, solve_to_tolerance
 from ..analysis.buckling import buckled_guess
 from ..analysis.equilibrium import solve_equilibrium
@@ -49,8 +51,9 @@ class Runner:
     :meth:`AnalysisKind.run`.
     """
 
-    def __init__(self, scenario, progress):
+    def __init__(self, scenario, progress, shapes=False):
         self.scenario = scenario
+        self.shapes = shapes
         self.chain, self.loads = scenario.chain, scenario.loads
         self.progress = progress
         self._equilibria = {}
@@ -115,10 +118,17 @@ class Runner:
             notes.append(est.warning)
         notes.append(prbm_warning(result.chain, result.loads))
         entry["events"] = list(entry.get("events", [])) + [n for n in notes if n]
+        if self.shapes:
+            entry["shapes"] = {
+                name: {"s": c["s"].tolist(), "x": c["x"].tolist(), "y": c["y"].tolist(),
+                       "angle_deg": np.degrees(c["angle"]).tolist(),
+                       "curvature": c["curvature"].tolist(),
+                       "stress": None if c["stress"] is None else c["stress"].tolist()}
+                for name, c in result.shapes().items()}
         return entry
 
 
-def run_scenario(scenario, *, progress=False):
+def run_scenario(scenario, *, progress=False, shapes=False):
     """Run every analysis of ``scenario`` in order (for every variant, if it has variants).
 
     Parameters
@@ -126,6 +136,9 @@ def run_scenario(scenario, *, progress=False):
     scenario : Scenario
     progress : bool
         Show a tqdm progress bar on stderr during sweeps.
+    shapes : bool
+        Add every flexure's sampled centre line to each equilibrium entry (and sweep case)
+        as ``shapes`` (see :meth:`EquilibriumResult.shapes`).
 
     Returns
     -------
@@ -147,13 +160,13 @@ def run_scenario(scenario, *, progress=False):
         "units": dict(scenario.units),
     }
     if not scenario.variants:
-        entries, raw, internal = _run_analyses(scenario, progress)
+        entries, raw, internal = _run_analyses(scenario, progress, shapes=shapes)
         failures = _failures(entries)
         results.update(converged=not failures, failures=failures, analyses=entries)
         return RunResult(results, raw, internal)
     variants, raw, internal, failures = [], [], [], []
     for v in scenario.variants:
-        entries, vraw, vinternal = _run_analyses(v.scenario, progress,
+        entries, vraw, vinternal = _run_analyses(v.scenario, progress, shapes=shapes,
                                                  where=f"variant {v.name!r}, ")
         vfailures = _failures(entries)
         variants.append({"name": v.name, "description": v.description,
@@ -166,9 +179,9 @@ def run_scenario(scenario, *, progress=False):
     return RunResult(results, raw, internal)
 
 
-def _run_analyses(scenario, progress, where=""):
+def _run_analyses(scenario, progress, where="", shapes=False):
     """The entries, result objects and internal errors of ``scenario``'s analyses."""
-    runner = Runner(scenario, progress)
+    runner = Runner(scenario, progress, shapes)
     entries, raw, internal = [], [], []
     for a in scenario.analyses:
         try:

@@ -1029,6 +1029,10 @@ EQUILIBRIUM_RESULT = _entry(
             "and max_angle_deg over the points, flexures (per smooth flexure: n, "
             "tip_position, tip_angle_deg: its own tip in its own base frame), points (per "
             "point: position, angle_deg) and message. Above the tolerance, events says so.")},
+        "shapes": {"type": "object", "description": (
+            "Only with --shapes: per flexure its sampled centre line in the world frame, "
+            "lists s (arc length from its base), x, y, angle_deg, curvature and stress "
+            "(null without a section).")},
         "solver": {
             "type": "object",
             "description": "IPOPT's report and the verification.",
@@ -1250,6 +1254,11 @@ RESULTS_SCHEMA = {
         "plots": {"type": "array", "items": {"type": "string"},
                   "description": "PNG files written beside results.json (names, sorted; "
                                  "empty with --no-plots)."},
+        "shapes": {"type": "array", "items": {"type": "string"},
+                   "description": "Only with --shapes: the CSV files of the flexures' centre "
+                                  "lines written beside results.json (names, sorted; columns "
+                                  "load_factor, flexure, s, x, y, angle_deg, curvature, "
+                                  "stress)."},
     },
 }
 

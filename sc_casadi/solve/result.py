@@ -33,11 +33,14 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..model.basis import angle_basis
 from ..model.stress import flexure_stresses
 
 __all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES"]
 
 STATUSES = ("ok", "unstable", "failed")
+# Points along each flexure of EquilibriumResult.shapes (ends included).
+SHAPE_SAMPLES = 41
 
 
 class Outcome:
@@ -141,6 +144,37 @@ class EquilibriumResult(Outcome):
         """``{flexure name: FlexureStress}``: curvature, strain, stress and safety factor of
         every flexure (:mod:`sc_casadi.model.stress`)."""
         return flexure_stresses(self.chain, self.q)
+
+    def shapes(self, num=SHAPE_SAMPLES):
+        """The sampled centre line of every flexure in the world frame, for CAD and plots.
+
+        Returns ``{flexure name: {"s", "x", "y", "angle", "curvature", "stress"}}`` of arrays
+        (arc length from the flexure's base, position, tangent angle [rad], signed curvature,
+        signed stress ``E c kappa`` or None without a section); the smooth curvature model
+        at ``num`` points evenly spaced in ``s``, the discrete and PRBM models at the ends of
+        their rigid pieces.
+        """
+        out = {}
+        for e, prox in zip(self.chain.elements, self.chain.proximal_frames()):
+            if e.kind != "flexure":
+                continue
+            q = np.asarray(self.q[e.name], dtype=float)
+            base = self.frames[prox]
+            xs, ys = e.shape(q, num)
+            if e.model == "smooth_curvature":
+                s = np.linspace(0.0, e.length, len(xs))
+                local = angle_basis(e.n, 2.0 * s / e.length - 1.0) @ q
+            else:
+                s = np.r_[0.0, np.cumsum(np.hypot(np.diff(xs), np.diff(ys)))]
+                seg = np.arctan2(np.diff(ys), np.diff(xs))
+                local = np.r_[seg, seg[-1:]]  # each vertex takes the piece after it
+            c, sn = math.cos(base.angle), math.sin(base.angle)
+            kappa = e.curvature(q, s)
+            stress = e.E * e.c * kappa if e.E is not None and e.c is not None else None
+            out[e.name] = {"s": s, "x": base.x + c * xs - sn * ys,
+                           "y": base.y + sn * xs + c * ys, "angle": base.angle + local,
+                           "curvature": kappa, "stress": stress}
+        return out
 
     @property
     def min_eigenvalue(self):
