@@ -174,7 +174,7 @@ INPUTS = [
     "pi^2/4", "(P L^2/EI = 5)", "1/N^2", "1e-6 L", "n = 6", "n = 8", "(n = 2)", "(n = 5)",
     "`24 EI/L^3`", "pi^2 EI/L^2", "(SC-10, lines)", "F = 6 EI/L^2", "EI/L^2",
     "Exit status 0", "; 1: valid", "; 2: invalid", "model.chain[2].flexure.length",
-    '[1.57, 0, 0]', "6 parameters",
+    '[1.57, 0, 0]', "6 parameters", "`n + 2`",
     # performance, from benchmarks/results/summary.json (test_fast_claims_are_benchmarked)
     "100,000 equilibria per second", "1,000\n  flexures", "under 3 s",
     # the architecture: quadrature nodes (a setting) and its accuracy (tests/test_flexure.py)

@@ -40,7 +40,8 @@ def test_regenerating_the_docs_changes_nothing():
 
 def test_every_generated_part_is_in_the_docs_once():
     names = generated_names(DOCS.read_text(encoding="utf-8"))
-    assert sorted(names) == sorted(TABLES)
+    readme = generated_names((DOCS.parents[1] / "README.md").read_text(encoding="utf-8"))
+    assert sorted(names + readme) == sorted(TABLES)
     assert set(DOC_TABLES) < set(TABLES)
 
 
@@ -179,3 +180,14 @@ def schema_ready(value):
     if isinstance(value, float) and value != value or value in (float("inf"), float("-inf")):
         return None
     return value
+
+
+def test_the_readme_shows_the_finger_summary_as_the_command_prints_it():
+    """The README's summary block is generated from a run of the shipped finger, so its
+    numbers cannot go stale."""
+    from sc_casadi.scenario import docs
+
+    text = docs.README_PATH.read_text(encoding="utf-8")
+    assert "finger-summary" in docs.generated_names(text)
+    assert docs.render_docs(text) == text, "run python -m sc_casadi.scenario.docs --docs"
+    assert "     proximal" in docs.finger_summary() and "safety" in docs.finger_summary()

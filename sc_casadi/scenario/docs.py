@@ -13,14 +13,16 @@ import json
 import sys
 from pathlib import Path
 
+from .analyses import kind
 from .loading import load_scenario
 from .plots import plot_jobs
 from .results import jsonable
 from .run import run_scenario
 from .schema import DOC_TABLES, DOCS_PATH, generated_names, render_generated
 
-__all__ = ["EXAMPLE_PATH", "EXCERPT", "TABLES", "example_results", "format_excerpt", "main",
-           "render_docs", "results_example", "results_excerpt"]
+__all__ = ["EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH", "TABLES", "example_results",
+           "finger_summary", "format_excerpt", "main", "render_docs", "results_example",
+           "results_excerpt"]
 
 #: The scenario whose results.json the docs show.
 EXAMPLE_PATH = Path(__file__).resolve().parents[2] / "scenarios" / "interface-example.yaml"
@@ -216,8 +218,25 @@ def results_example():
     return "```json\n" + format_excerpt(results_excerpt(example_results())) + "```\n"
 
 
-#: Every generated part of the docs: its marker name and how to render it.
-TABLES = {**DOC_TABLES, "results-example": results_example}
+#: The shipped finger, whose equilibrium summary the README shows.
+FINGER_PATH = EXAMPLE_PATH.parent / "two-link-finger.yaml"
+README_PATH = EXAMPLE_PATH.parents[1] / "README.md"
+
+
+def finger_summary():
+    """The ``finger-summary`` block of the README: what ``sc-casadi run`` prints for the
+    finger's first equilibrium (variant sc3), stress and accuracy lines included."""
+    scenario = load_scenario(FINGER_PATH)
+    run = run_scenario(scenario)
+    variant = run.results["variants"][0]
+    entry = variant["analyses"][0]
+    lines = kind("equilibrium").summary_lines(entry, scenario.units["length"],
+                                              scenario.units["force"], label="[1] equilibrium")
+    return "```text\n" + "\n".join(lines) + "\n```\n"
+
+
+#: Every generated part of the docs and the README: its marker name and how to render it.
+TABLES = {**DOC_TABLES, "results-example": results_example, "finger-summary": finger_summary}
 
 
 def render_docs(text):
@@ -235,17 +254,21 @@ def main(argv=None):
                                      description=main.__doc__.splitlines()[0])
     parser.add_argument("--docs", action="store_true", help="rewrite the generated parts")
     parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
-    parser.add_argument("--path", type=Path, default=DOCS_PATH, help="the docs file")
+    parser.add_argument("--path", type=Path, action="append",
+                        help="a file with generated parts (default: the docs and the README)")
     args = parser.parse_args(argv)
-    text = args.path.read_text(encoding="utf-8")
-    new = render_docs(text)
-    if args.check or not args.docs:
-        print("up to date" if new == text else f"{args.path} is out of date")
-        return 0 if new == text else 1
-    if new != text:
-        args.path.write_text(new, encoding="utf-8")
-    print(f"{args.path}: {len(generated_names(new))} parts generated")
-    return 0
+    stale = 0
+    for path in args.path or (DOCS_PATH, README_PATH):
+        text = path.read_text(encoding="utf-8")
+        new = render_docs(text)
+        if args.check or not args.docs:
+            print("up to date" if new == text else f"{path} is out of date")
+            stale += new != text
+            continue
+        if new != text:
+            path.write_text(new, encoding="utf-8")
+        print(f"{path}: {len(generated_names(new))} parts generated")
+    return 1 if stale else 0
 
 
 if __name__ == "__main__":

@@ -49,6 +49,8 @@ from ..model.loads import Force, Moment, Tendon  # noqa: E402
 from ..model.mechanism import Mechanism  # noqa: E402
 from ..model.se2 import Pose  # noqa: E402
 from ..plotting.figures import draw_mechanism  # noqa: E402
+from ..plotting.mechanism import save_figure  # noqa: E402
+from ..plotting.stress import stress_figure  # noqa: E402
 from ..reference.elastica import solve_elastica  # noqa: E402
 from ..reference.studies import (  # noqa: E402
     TIP_CASES,
@@ -60,6 +62,7 @@ from ..reference.studies import (  # noqa: E402
     parallel_stage_elastica,
     tip_error_study,  # noqa: E402
 )
+from ..scenario import load_scenario, run_scenario  # noqa: E402
 
 __all__ = ["tip_case_table", "finger", "finger_table", "buckling_table", "mechanism_tables",
            "main"]
@@ -483,6 +486,20 @@ def _table_one(finger_rows):
     return "\n".join(lines) + "\n"
 
 
+FINGER_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "two-link-finger.yaml"
+
+
+def _fig_finger_stress(out):
+    """The README's stress figure: the shipped finger scenario's first equilibrium (sc3),
+    its flexures coloured by stress and the stress along them (as ``sc-casadi run`` draws
+    it)."""
+    scenario = load_scenario(FINGER_SCENARIO)
+    variant = scenario.variants[0]
+    entry = run_scenario(variant.scenario).results["analyses"][0]
+    fig = stress_figure(variant.scenario, entry, f"{scenario.name} / {variant.name}")
+    save_figure(fig, out / "finger_stress.png")
+
+
 def main(argv=None):
     """Regenerate every validation figure into ``--out`` (default ``plots``)."""
     parser = argparse.ArgumentParser(prog="sc-casadi paper", description=__doc__.split("\n")[0])
@@ -504,6 +521,7 @@ def main(argv=None):
     _fig_tip_error(study, out)
     stage, grasp, constrained = mechanism_tables()
     _fig_mechanisms(stage, grasp, constrained, out)
+    _fig_finger_stress(out)
     (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study)
                                     + "\n".join(_mechanism_summary(stage, grasp, constrained))
                                     + "\n")
