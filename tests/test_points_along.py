@@ -14,6 +14,7 @@ from sc_casadi import (
     Force,
     Link,
     ModelError,
+    Moment,
     Point,
     Tendon,
     solve_equilibrium,
@@ -128,3 +129,45 @@ def test_a_point_along_needs_a_flexure_and_an_arc_length_within_it():
         Chain([beam], points={"p": Point("beam", s=1.5)})
     with pytest.raises(ModelError, match="must be >= 0"):
         Point("beam", s=-0.1)
+
+
+def test_a_moment_at_a_point_along_bends_only_the_part_before_it():
+    """A moment M at arc length a: the strip is an arc of radius EI/M up to a and straight
+    beyond, so the tip angle is M a / EI exactly (a constant curvature jump converges slowly:
+    here checked at the point, where the angle is exact in every n >= 1... as the energy's
+    Galerkin projection of a step; the tip angle is a linear functional of the curvature)."""
+    m, a = 0.8, 0.4
+    for n in (4, 12):
+        chain = Chain([Flexure("beam", 1.0, 1.0, n=n)],
+                      points={"mid": Point("beam", s=a), "tip": Point("beam")})
+        eq = solve_equilibrium(chain, [Moment("mid", m)])
+        assert eq.converged and eq.stable
+        assert eq.points["tip"].angle == pytest.approx(m * a, rel=1e-9)
+
+
+def test_springs_closures_and_contacts_take_points_along_a_flexure():
+    """A cantilever propped at mid-span by a roller (a slider closure on the ground's x axis)
+    deflects at its tip by 7 P L^3 / (96 EI) (linear beam theory; the prop kinks the
+    curvature, so n = 16 is 3e-4 off); a stiff vertical spring there, long enough to leave
+    the axial motion free, props it alike; a disc touching the strip there carries the load
+    as a contact."""
+    from sc_casadi import Circle, Closure, Contact, Mechanism, Spring
+
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=16)],
+                 points={"mid": Point("beam", s=0.5), "tip": Point("beam")})
+    anchor = {"ground": Point("base", (0.5, 0.0))}
+    propped = Mechanism({"c": beam}, points=anchor,
+                        constraints={"prop": Closure("mid", "ground", kind="slider")})
+    eq = solve_equilibrium(propped, [Force("tip", (0.0, 1e-3))])
+    assert eq.converged and abs(eq.points["mid"].y) < 1e-10
+    assert eq.points["tip"].y == pytest.approx(7e-3 / 96, rel=5e-4)
+    sprung = Mechanism({"c": beam}, points={"far": Point("base", (0.5, -100.0))},
+                       springs={"s": Spring("mid", "far", 1e6)})
+    eq2 = solve_equilibrium(sprung, [Force("tip", (0.0, 1e-3))])
+    assert eq2.converged
+    assert eq2.points["tip"].y == pytest.approx(eq.points["tip"].y, rel=1e-4)
+    touching = Mechanism({"c": beam}, constraints={
+        "disc": Contact("mid", Circle((0.5, 0.2), 0.2))})
+    eq3 = solve_equilibrium(touching, [Force("tip", (0.0, 1e-2))])
+    assert eq3.converged and eq3.reactions["disc"]["active"]
+    assert eq3.points["mid"].y == pytest.approx(0.0, abs=1e-9)

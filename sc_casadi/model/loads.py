@@ -78,7 +78,12 @@ class Force:
 
 @dataclass(frozen=True)
 class Moment:
-    """A moment ``value`` (counter-clockwise positive) on the body that starts at ``frame``."""
+    """A moment ``value`` (counter-clockwise positive) on the body that starts at ``frame``.
+
+    ``frame`` may also name a point: the moment then acts where the point is, which for a
+    point along a flexure (``Point(..., s=...)``) is the strip's section there (its work is
+    ``M`` times the section's angle).
+    """
 
     frame: str
     value: float
@@ -95,9 +100,9 @@ class Moment:
         if self.frame == "base":
             raise LoadError("a moment on 'base' acts on the fixed ground and moves nothing; "
                             "name the element whose body it loads (the body after that frame)")
-        if self.frame not in chain.frame_names:
+        if self.frame not in chain.frame_names and self.frame not in chain.points:
             raise LoadError(
-                f"moment on {self.frame!r}: no such frame; frames are "
+                f"moment on {self.frame!r}: no such frame or point; frames are "
                 f"{', '.join(chain.frame_names)}"
             )
 
@@ -108,7 +113,8 @@ class Moment:
         return ("moment", self.frame)
 
     def potential(self, model, v):
-        return -v[0] * model.frames[self.frame][2]
+        pose = model.frames.get(self.frame) or model.points[self.frame]
+        return -v[0] * pose[2]
 
 
 @dataclass(frozen=True)

@@ -204,7 +204,7 @@ def build_scenario(data, doc):
             _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
             loads.append(gravity)
         elif kind == "moment":
-            if opts["frame"] not in frames:
+            if opts["frame"] not in frames and opts["frame"] not in points:
                 errors.append(doc.error(path + ("frame",), _unknown("frame", opts["frame"],
                                                                     frames)))
                 continue

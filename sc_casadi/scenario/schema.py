@@ -484,7 +484,10 @@ MOMENT = _object(
     "chain).",
     {
         "frame": {"type": "string", "description": "The frame whose body it acts on "
-                                                   "(an element name). Required."},
+                                                   "(an element name), or a named point: "
+                                                   "at a point along a flexure (one with "
+                                                   "s) it acts on the strip there. "
+                                                   "Required."},
         "value": _number("Moment [force*length, N m], counter-clockwise positive. Required."),
     },
     required=["frame", "value"],
