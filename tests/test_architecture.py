@@ -146,3 +146,24 @@ def test_the_checker_sees_an_upward_import():
     assert layer_of("sc_casadi.scenario.run") > layer_of("sc_casadi.model.flexure")
     assert any(t.startswith("sc_casadi.model") for t, _, _, _ in
                imports_of("sc_casadi.solve.nested"))
+
+
+def test_no_module_keeps_its_own_cache_of_built_objects():
+    """Built functions live in sc_casadi.cache (bounded, cleared by clear_caches): a module
+    dict or functools cache of them would grow without bound and survive clear_caches."""
+    allowed = {"sc_casadi.scenario.analyses.base": {"REGISTRY"}}  # the kinds, not a cache
+    for module, path in MODULES.items():
+        tree = ast.parse(path.read_text())
+        for node in tree.body:
+            if isinstance(node, ast.Assign) and isinstance(node.value, ast.Dict):
+                for target in node.targets:
+                    name = getattr(target, "id", "")
+                    if not node.value.keys and name not in allowed.get(module, set()):
+                        raise AssertionError(f"{module}:{node.lineno}: an empty module-level "
+                                             f"dict {name} (a cache?); use sc_casadi.cache")
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef):
+                for deco in node.decorator_list:
+                    text = ast.unparse(deco)
+                    assert not text.startswith(("cache", "lru_cache", "functools.")), (
+                        f"{module}:{node.lineno}: @{text}; use sc_casadi.cache.memoized")

@@ -134,10 +134,6 @@ class StiffnessResult(Outcome):
         }
 
 
-# Pose Jacobian Functions by chain structure (one graph serves every chain of a shape).
-_JACOBIANS = {}
-
-
 def pose_jacobian_function(chain: Assembly) -> ca.Function:
     r"""The named Function ``pose_jacobian(q, p) -> (frames, points)`` of a chain structure.
 
@@ -155,25 +151,27 @@ def pose_jacobian_function(chain: Assembly) -> ca.Function:
     >>> [float(v) + 0.0 for v in f([0.0], chain.parameters())[0].full()[-3:, 0]]  # d(x,y,a)/dq
     [0.0, 2.0, 1.0]
     """
-    key = chain.structure()
-    if key not in _JACOBIANS:
-        model = chain.model()
-        q = model.q
+    return cached("stiffness.pose_jacobian", chain.structure(),
+                  lambda: _build_pose_jacobian(chain))
 
-        def stacked(poses, names):
-            if not names:
-                return ca.SX(0, chain.nq)
-            pose = ca.vertcat(*[ca.vertcat(*poses[n]) for n in names])
-            return ca.jacobian(pose, q)
 
-        _JACOBIANS[key] = ca.Function(
-            "pose_jacobian",
-            [q, model.p],
-            [stacked(model.frames, model.frame_names), stacked(model.points, model.point_names)],
-            ["q", "p"],
-            ["frames", "points"],
-        )
-    return _JACOBIANS[key]
+def _build_pose_jacobian(chain):
+    model = chain.model()
+    q = model.q
+
+    def stacked(poses, names):
+        if not names:
+            return ca.SX(0, chain.nq)
+        pose = ca.vertcat(*[ca.vertcat(*poses[n]) for n in names])
+        return ca.jacobian(pose, q)
+
+    return ca.Function(
+        "pose_jacobian",
+        [q, model.p],
+        [stacked(model.frames, model.frame_names), stacked(model.points, model.point_names)],
+        ["q", "p"],
+        ["frames", "points"],
+    )
 
 
 def _jacobian_at(chain, q, name, one_pose=False):
