@@ -165,5 +165,6 @@ def test_no_module_keeps_its_own_cache_of_built_objects():
             if isinstance(node, ast.FunctionDef):
                 for deco in node.decorator_list:
                     text = ast.unparse(deco)
-                    assert not text.startswith(("cache", "lru_cache", "functools.")), (
+                    assert not text.startswith(("cache", "lru_cache", "functools.cache",
+                                                "functools.lru_cache")), (
                         f"{module}:{node.lineno}: @{text}; use sc_casadi.cache.memoized")
