@@ -787,13 +787,29 @@ SCENARIO_SCHEMA = {
                            "one equilibrium.",
         },
         "variants": {
-            "type": "array",
+            "type": ["array", "object"],
             "minItems": 1,
             "maxItems": MAX_VARIANTS,
             "items": VARIANT,
-            "description": f"Variants of the scenario for a design study: each is the file "
-                           f"with some keys changed (set), and every analysis runs for each. "
-                           f"1 to {MAX_VARIANTS}. Default: none (the file runs once, as "
+            # The grid form: {grid: {key path: [values]}}.
+            "properties": {"grid": {
+                "type": "object",
+                "minProperties": 1,
+                "description": "A grid of variants: key path: list of values; every "
+                               "combination (their Cartesian product, the last key varying "
+                               "fastest) is a variant, named after its values "
+                               "(thickness0.0005-tension10.0).",
+                "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
+                "additionalProperties": {"type": "array", "minItems": 1,
+                                         "maxItems": MAX_VARIANTS,
+                                         "description": "The values the key path takes."},
+            }},
+            "required": ["grid"],
+            "additionalProperties": False,
+            "description": f"Variants of the scenario for a design study: a list, each the "
+                           f"file with some keys changed (set), or a grid ({{grid: {{key "
+                           f"path: [values]}}}}, every combination); every analysis runs for "
+                           f"each. 1 to {MAX_VARIANTS}. Default: none (the file runs once, as "
                            f"written).",
         },
     },

@@ -3,12 +3,15 @@ in the syntax of the error messages, parsed by :func:`~sc_casadi.scenario.yamlio
 validated as a whole; a problem in an override is reported at ``variants[K].set.<key path>``
 and the override's line."""
 
+import itertools
+import json
+import re
 from collections.abc import Mapping
 
 from ..errors import ScenarioError
 from .build import Variant, build_scenario
 from .messages import describe, did_you_mean, validate_schema
-from .schema import SCENARIO_SCHEMA, default
+from .schema import MAX_VARIANTS, SCENARIO_SCHEMA, default
 from .yamlio import Doc, format_path, parse_path, raise_all
 
 __all__ = ["build_variants"]
@@ -95,22 +98,25 @@ def _apply_override(data, path, value):
 class _VariantDoc(Doc):
     """Error locations of a variant: a key its ``set`` changed maps to that ``set`` entry."""
 
-    def __init__(self, doc, index, name, overrides):
+    def __init__(self, doc, index, name, overrides, where=None, label=None):
         super().__init__(doc.file, doc.lines)
         self.base, self.index, self.name = doc, index, name
         self.overrides = overrides          # [(parsed path, the key as written)]
+        # Where an override is written: a list variant's set entry, or a grid's value.
+        self.where = where or (lambda raw: ("variants", index, "set", raw))
+        self.label = label or f"variants[{index}]"
 
     def _mapped(self, path):
         path = tuple(path)
         for parsed, raw in reversed(self.overrides):
             if path[:len(parsed)] == parsed:
-                return ("variants", self.index, "set", raw) + path[len(parsed):]
+                return self.where(raw) + path[len(parsed):]
         # A problem of a mapping (e.g. "EI or E, not both") that one override inside it
         # caused; not for the whole model or load list, where it could be any override.
         inside = [raw for parsed, raw in self.overrides
                   if len(path) >= 3 and parsed[:len(path)] == path]
         if len(inside) == 1:
-            return ("variants", self.index, "set", inside[0])
+            return self.where(inside[0])
         return None
 
     def line(self, path):
@@ -122,7 +128,8 @@ class _VariantDoc(Doc):
         if mapped is not None:
             return ScenarioError(message, path=format_path(mapped),
                                  line=self.base.line(mapped), file=self.file)
-        where = f"variants[{self.index}], line {self.base.line(('variants', self.index))}"
+        where = f"{self.label}, line {self.base.line(self.where(self.overrides[0][1])[:2])}" \
+            if self.overrides else self.label
         return ScenarioError(f"in variant {self.name!r} ({where}), whose set changes "
                              f"{', '.join(raw for _, raw in self.overrides)}: {message}; "
                              f"set {format_path(path) or 'it'} in the variant too, or change "
@@ -131,12 +138,49 @@ class _VariantDoc(Doc):
                              file=self.file)
 
 
+def grid_items(grid):
+    """The variants of ``{key path: [values]}``: their Cartesian product, in file order (the
+    last key varying fastest), each named after its values (``thickness0.0005-tension10``),
+    with, per variant, the index of each key's value (for the error locations)."""
+    keys = list(grid)
+    items = []
+    for picks in itertools.product(*(range(len(grid[k])) for k in keys)):
+        parts, overrides = [], {}
+        for key, j in zip(keys, picks):
+            value = grid[key][j]
+            overrides[key] = value
+            short = (parse_path(key) or (key,))[-1]
+            short = short if isinstance(short, str) else key
+            parts.append(f"{short}{_name_part(value)}")
+        name = "-".join(parts)[:100].strip(".-") or "variant"
+        items.append(({"name": name, "description": "", "set": overrides},
+                      dict(zip(keys, picks))))
+    return items
+
+
+def _name_part(value):
+    text = repr(value) if isinstance(value, float) else json.dumps(value, sort_keys=True)
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_") or "x"
+
+
 def build_variants(data, doc):
-    """Validate and build every variant: the file's data with its overrides applied."""
+    """Validate and build every variant: the file's data with its overrides applied (a list
+    of variants, or a grid: ``{grid: {key path: [values]}}``, their Cartesian product)."""
     base = {k: v for k, v in data.items() if k != "variants"}
     errors, names, pending = [], {}, []
-    for i, item in enumerate(data["variants"]):
-        vpath = ("variants", i)
+    spec = data["variants"]
+    if isinstance(spec, dict):
+        entries = []
+        for i, (item, picks) in enumerate(grid_items(spec["grid"])):
+            entries.append((i, item, lambda raw, p=picks: ("variants", "grid", raw, p[raw]),
+                            f"variants.grid (variant {i})"))
+        if len(entries) > MAX_VARIANTS:
+            raise doc.error(("variants", "grid"), f"the grid makes {len(entries)} variants; "
+                                                  f"at most {MAX_VARIANTS}: give fewer values")
+    else:
+        entries = [(i, item, None, None) for i, item in enumerate(spec)]
+    for i, item, where, label in entries:
+        vpath = ("variants", i) if where is None else ("variants", "grid")
         name = item["name"]
         if name in names:
             errors.append(doc.error(vpath + ("name",), f"the variant name {name!r} is already "
@@ -148,7 +192,7 @@ def build_variants(data, doc):
         vdata = _fresh_copy(base)
         overrides, seen, bad = [], {}, False
         for raw, value in (item.get("set") or {}).items():
-            kpath = vpath + ("set", raw)
+            kpath = vpath + ("set", raw) if where is None else where(raw)
             parsed = parse_path(raw)
             if parsed in seen:
                 errors.append(doc.error(kpath, f"sets the same key as {seen[parsed]!r}; keep "
@@ -163,12 +207,12 @@ def build_variants(data, doc):
                 continue
             overrides.append((parsed, raw))
         if not bad:
-            pending.append((i, item, vdata, overrides))
+            pending.append((i, item, vdata, overrides, where, label, vpath))
     raise_all(errors)
 
     variants = []
-    for i, item, vdata, overrides in pending:
-        vdoc = _VariantDoc(doc, i, item["name"], overrides)
+    for i, item, vdata, overrides, where, label, vpath in pending:
+        vdoc = _VariantDoc(doc, i, item["name"], overrides, where, label)
         try:
             validate_schema(vdata, vdoc)
             built = build_scenario(vdata, vdoc)
@@ -180,6 +224,6 @@ def build_variants(data, doc):
                                 description=item.get("description",
                                                      default("variants[].description")),
                                 set=dict(item.get("set") or {}), scenario=built,
-                                line=doc.line(("variants", i))))
+                                line=doc.line(vpath)))
     raise_all(errors)
     return tuple(variants)
