@@ -5,6 +5,7 @@
     sc-casadi run SCENARIO.yaml [--out DIR] [--no-plots] [--quiet]
     sc-casadi validate SCENARIO.yaml
     sc-casadi schema {scenario,results}
+    sc-casadi cache {info,clear}
     sc-casadi --version
 
 Exit status
@@ -96,6 +97,19 @@ def build_parser():
     )
     sch.add_argument("which", choices=("scenario", "results"), nargs="?", default="scenario",
                      help="which schema (default: scenario)")
+
+    cache = sub.add_parser(
+        "cache",
+        help="show or empty the disk cache of compiled kernels",
+        description=(
+            "Compiled C kernels (the batch solver's) are kept in the user cache folder, or "
+            "$SC_CASADI_CACHE if set, so that later processes load them without compiling. "
+            "'info' prints the folder, the number of libraries and their size, and the C "
+            "compiler; 'clear' deletes the libraries."
+        ),
+    )
+    cache.add_argument("action", choices=("info", "clear"), nargs="?", default="info",
+                       help="what to do (default: info)")
 
     pap = sub.add_parser(
         "paper",
@@ -236,6 +250,35 @@ def _cmd_schema(args):
     return EXIT_OK
 
 
+def _cmd_cache(args):
+    from ..solve.compile import cache_info, clear_disk_cache
+
+    if args.action == "clear":
+        removed = clear_disk_cache()
+        info = cache_info()
+        print(f"removed {removed} compiled librar{'y' if removed == 1 else 'ies'} from "
+              f"{info['folder']}")
+        return EXIT_OK
+    info = cache_info()
+    print(f"folder:    {info['folder']}")
+    print(f"libraries: {info['libraries']} ({_size(info['bytes'])})")
+    compiler = info["compiler"] or "none"
+    if info["compiler_version"]:
+        compiler += f" ({info['compiler_version']})"
+    print(f"compiler:  {compiler}")
+    if info["note"]:
+        print(f"note:      {info['note']}")
+    return EXIT_OK
+
+
+def _size(n):
+    for unit in ("bytes", "KiB", "MiB"):
+        if n < 1024 or unit == "MiB":
+            return f"{n} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} GiB"
+
+
 # -- the human summary --------------------------------------------------------------------------
 
 def format_summary(scenario, results, path, out, plots=()):
@@ -324,7 +367,7 @@ def main(argv=None):
         return exc.code if isinstance(exc.code, int) else EXIT_INVALID
     try:
         return {"run": _cmd_run, "validate": _cmd_validate, "schema": _cmd_schema,
-                "paper": _cmd_paper}[args.command](args)
+                "cache": _cmd_cache, "paper": _cmd_paper}[args.command](args)
     except KeyboardInterrupt:
         print("sc-casadi: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

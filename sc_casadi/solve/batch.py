@@ -14,7 +14,8 @@ the same verification as a single solve: the relative gradient norm, the pivots 
 :math:`LDL^T` factorisation of :math:`K` (all positive :math:`\Leftrightarrow` stable),
 and how far the frames moved between increments (a jump means another branch may have been
 reached). The kernel is generated as C, compiled once with the system compiler into a
-cache folder (``$SC_CASADI_CACHE``, default ``~/.cache/sc_casadi``) and evaluated with
+disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or ``$SC_CASADI_CACHE``,
+shared by every process) and evaluated with
 ``map`` (independent cases) or ``mapaccum`` (sweeps, each case warm-started from the last).
 Every case that fails a check is solved again by the IPOPT path of
 :func:`sc_casadi.solve_equilibrium` and flagged in ``fallback``.
@@ -30,14 +31,8 @@ Examples
 (True, 0.4935)
 """
 
-import hashlib
-import os
-import shutil
-import subprocess
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -48,12 +43,13 @@ from ..errors import ModelError
 from ..model.assembly import Assembly
 from ..model.loads import load_values, with_values
 from ..model.protocols import Load
+from .compile import compile_function, compiler_note
 from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
-__all__ = ["BatchSolver", "BatchResult", "compile_function"]
+__all__ = ["BatchSolver", "BatchResult"]
 
 CHUNK = 2048
 MAX_NEWTON_STEP = 0.5
@@ -116,46 +112,6 @@ def _kernel(problem, chain, substeps, iterations):
         [x, g, piv, jump], ["q0", "p", "loads", "scale", "length"],
         ["q", "gradient", "pivot", "jump"],
     )
-
-
-def _cache_dir():
-    root = os.environ.get("SC_CASADI_CACHE") or os.path.join(
-        os.path.expanduser("~"), ".cache", "sc_casadi")
-    try:
-        os.makedirs(root, exist_ok=True)
-        return Path(root)
-    except OSError:
-        path = Path(tempfile.gettempdir()) / "sc_casadi_cache"
-        path.mkdir(exist_ok=True)
-        return path
-
-
-def compile_function(f: ca.Function, flags: Sequence[str] = ("-O2",)) -> ca.Function | None:
-    """C code of ``f`` compiled into a shared library (cached by the code's hash).
-
-    Returns the compiled ``casadi.external`` Function, or ``None`` when no C compiler is
-    available (the caller then keeps the CasADi virtual machine).
-    """
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        return None
-    cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False})
-    cg.add(f)
-    code = cg.dump()
-    tag = hashlib.sha256((code + " ".join(flags) + ca.__version__).encode()).hexdigest()[:20]
-    cache = _cache_dir()
-    lib = cache / f"{f.name()}_{tag}.so"
-    if not lib.exists():
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            src = Path(tmp) / f"{f.name()}.c"
-            src.write_text(code)
-            out = Path(tmp) / lib.name
-            cmd = [compiler, *flags, "-shared", "-fPIC", str(src), "-o", str(out), "-lm"]
-            done = subprocess.run(cmd, capture_output=True, text=True)
-            if done.returncode != 0:
-                return None
-            os.replace(out, lib)  # atomic: concurrent builders never see half a library
-    return ca.external(f.name(), str(lib))
 
 
 def _mapped_points(chain, n, compiled):
@@ -245,7 +201,15 @@ class BatchSolver:
     warm_iterations : int
         Newton steps per case of a sweep, started from the previous case.
     compile : bool or "auto"
-        Generate and compile C (``"auto"``: when a compiler is found).
+        Generate and compile C (``"auto"``: when a compiler is found; without one the
+        kernels run in CasADi's virtual machine and :attr:`note` says so).
+
+    Attributes
+    ----------
+    backend : str
+        ``"compiled"`` or ``"vm"``.
+    note : str
+        Empty, or why the kernels are not compiled.
     """
 
     def __init__(self, chain: Assembly, loads: Sequence[Load], *, substeps: int = 8,
@@ -267,13 +231,15 @@ class BatchSolver:
         cold = _kernel(self.problem, chain, substeps, iterations).map(CHUNK)
         warm = _kernel(self.problem, chain, 1, warm_iterations)
         warm = warm.mapaccum(f"sc_sweep_{warm_iterations}", CHUNK, [0], [0], {})
-        self.backend = "vm"
+        self.backend, self.note = "vm", ""
         if compile:
             compiled = [compile_function(f) for f in (cold, warm)]
             if all(c is not None for c in compiled):
                 cold, warm = compiled
                 self.backend = "compiled"
-            elif compile is True:
+            else:
+                self.note = compiler_note() or "the C compiler failed on the kernel"
+            if compile is True and self.backend == "vm":
                 raise ModelError("compile=True but no working C compiler was found; "
                                  "set CC or use compile='auto'")
         self.cold, self.warm = cold, warm

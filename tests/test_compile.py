@@ -1,0 +1,107 @@
+"""The persistent compile cache: keyed, shared between processes, safe when they race, and
+the virtual machine (with a note) when there is no C compiler."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi as ca
+import pytest
+
+from sc_casadi.cli import main
+from sc_casadi.model.loads import Force
+from sc_casadi.reference.studies import cantilever
+from sc_casadi.solve.batch import BatchSolver
+from sc_casadi.solve.compile import (
+    cache_dir,
+    cache_info,
+    clear_disk_cache,
+    compile_function,
+    compiler_note,
+    find_compiler,
+    library_key,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+needs_c_compiler = pytest.mark.skipif(find_compiler() is None,
+                                      reason="no C compiler ($CC, cc, gcc or clang)")
+
+
+@pytest.fixture
+def empty_cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("SC_CASADI_CACHE", str(folder))
+    return folder
+
+
+def square():
+    x = ca.SX.sym("x")
+    return ca.Function("sc_test_square", [x], [x * x + 1])
+
+
+def test_the_key_changes_with_the_code_the_compiler_its_version_and_the_flags():
+    base = library_key("int f;", ["/usr/bin/cc"], "cc 12", ["-O2"])
+    assert base == library_key("int f;", ["/usr/bin/cc"], "cc 12", ["-O2"])
+    for other in (library_key("int g;", ["/usr/bin/cc"], "cc 12", ["-O2"]),
+                  library_key("int f;", ["/usr/bin/clang"], "cc 12", ["-O2"]),
+                  library_key("int f;", ["/usr/bin/cc"], "cc 13", ["-O2"]),
+                  library_key("int f;", ["/usr/bin/cc"], "cc 12", ["-O3"])):
+        assert other != base
+
+
+def test_sc_casadi_cache_overrides_the_user_cache_folder(empty_cache):
+    assert cache_dir() == empty_cache and empty_cache.is_dir()
+
+
+@needs_c_compiler
+def test_a_compiled_function_is_kept_on_disk_and_reused(empty_cache):
+    f = compile_function(square())
+    assert float(f(3.0)) == 10.0
+    libs = sorted(empty_cache.glob("*.so"))
+    assert len(libs) == 1
+    stamp = libs[0].stat().st_mtime_ns
+    assert float(compile_function(square())(2.0)) == 5.0
+    assert libs[0].stat().st_mtime_ns == stamp  # loaded, not compiled again
+    info = cache_info()
+    assert info["folder"] == str(empty_cache) and info["libraries"] == 1
+    assert info["bytes"] == libs[0].stat().st_size and info["note"] == ""
+
+
+@needs_c_compiler
+def test_processes_compiling_the_same_kernel_at_once_all_get_it(empty_cache):
+    code = ("import casadi as ca\nfrom sc_casadi.solve.compile import compile_function\n"
+            "x = ca.SX.sym('x')\n"
+            "f = compile_function(ca.Function('sc_test_race', [x], [ca.sin(x) + x]))\n"
+            "print(float(f(0.5)))\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    procs = [subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(4)]
+    outs = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [e for _, e in outs]
+    assert {float(o) for o, _ in outs} == {float(ca.sin(0.5)) + 0.5}
+    assert len(list(empty_cache.glob("*.so"))) == 1
+    assert not [p for p in empty_cache.iterdir() if p.name.startswith("sc-build-")]
+
+
+def test_without_a_c_compiler_the_vm_is_used_with_a_note(empty_cache, monkeypatch):
+    monkeypatch.setenv("CC", str(empty_cache / "no-such-compiler"))
+    assert find_compiler() is None
+    assert compile_function(square()) is None
+    assert "no C compiler" in compiler_note()
+    batch = BatchSolver(cantilever(n=2), [Force("tip", (0.0, 1.0))])
+    assert batch.backend == "vm" and "no C compiler" in batch.note
+    assert batch.solve([[0.0, 0.5]]).converged.all()
+
+
+@needs_c_compiler
+def test_cache_info_and_clear_on_the_command_line(empty_cache, capsys):
+    compile_function(square())
+    (empty_cache / "notes.txt").write_text("not ours")
+    assert main(["cache", "info"]) == 0
+    out = capsys.readouterr().out
+    assert f"folder:    {empty_cache}" in out and "libraries: 1 (" in out
+    assert main(["cache", "clear"]) == 0
+    assert "removed 1 compiled library" in capsys.readouterr().out
+    assert not list(empty_cache.glob("*.so")) and (empty_cache / "notes.txt").exists()
+    assert clear_disk_cache() == 0
