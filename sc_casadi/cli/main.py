@@ -6,6 +6,7 @@
     sc-casadi validate SCENARIO.yaml
     sc-casadi schema {scenario,results}
     sc-casadi cache {info,clear}
+    sc-casadi export SCENARIO.yaml --c DIR [--at POINT]
     sc-casadi --version
 
 Exit status
@@ -110,6 +111,31 @@ def build_parser():
     )
     cache.add_argument("action", choices=("info", "clear"), nargs="?", default="info",
                        help="what to do (default: info)")
+
+    exp = sub.add_parser(
+        "export",
+        help="write self-contained C of a scenario's solver, poses and stiffness",
+        description=(
+            "Generate DIR/<name>.c and DIR/<name>.h (<name>: the scenario's name as a C "
+            "identifier) for a controller: the chain's equilibrium solver (warm-started "
+            "Newton with its verification flags), tip, frame and point poses, and the "
+            "Cartesian stiffness at a point, with the parameter vector and the load values "
+            "as inputs. Plain C99, no CasADi at run time; the header comment lists the "
+            "inputs, outputs and the parameter layout. See docs/export.md."
+        ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    exp.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
+    exp.add_argument("--c", metavar="DIR", required=True, dest="c_dir",
+                     help="output folder of the C source and header (created if missing)")
+    exp.add_argument("--at", metavar="POINT",
+                     help="point or frame of the Cartesian stiffness (default: the scenario's "
+                          "first stiffness analysis's point, else the last frame)")
+    exp.add_argument("--substeps", type=int, default=16, metavar="N",
+                     help="homotopy increments of the equilibrium solver (default 16)")
+    exp.add_argument("--iterations", type=int, default=4, metavar="N",
+                     help="Newton steps per increment (default 4)")
 
     pap = sub.add_parser(
         "paper",
@@ -250,6 +276,36 @@ def _cmd_schema(args):
     return EXIT_OK
 
 
+def _cmd_export(args):
+    from ..errors import ScCasadiError
+    from ..scenario import load_scenario
+    from ..solve.export import export_c
+
+    try:
+        sc = load_scenario(args.scenario)
+    except ScenarioError as exc:
+        _print_scenario_error(exc)
+        return EXIT_INVALID
+    problem = _out_argument(args.c_dir) or _prepare_out(Path(args.c_dir))
+    if problem:
+        print(f"error: {problem.replace('--out', '--c')}", file=sys.stderr)
+        return EXIT_INVALID
+    at = args.at
+    if at is None:
+        at = next((a.options.get("at") for a in sc.analyses if a.kind == "stiffness"), None)
+    try:
+        out = export_c(sc.chain, sc.loads, args.c_dir, sc.name, at=at,
+                       substeps=args.substeps, iterations=args.iterations,
+                       description=sc.description or "")
+    except ScCasadiError as exc:
+        print(f"error: {args.scenario}: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    print(f"{args.scenario}: wrote {', '.join(str(p) for p in out.files)}: "
+          f"{', '.join(f.name() for f in out.functions)} (nq = {sc.chain.nq}, "
+          f"np = {out.parameters.size}, nl = {out.load_values.size}; stiffness at {out.at!r})")
+    return EXIT_OK
+
+
 def _cmd_cache(args):
     from ..solve.compile import cache_info, clear_disk_cache
 
@@ -367,7 +423,7 @@ def main(argv=None):
         return exc.code if isinstance(exc.code, int) else EXIT_INVALID
     try:
         return {"run": _cmd_run, "validate": _cmd_validate, "schema": _cmd_schema,
-                "cache": _cmd_cache, "paper": _cmd_paper}[args.command](args)
+                "cache": _cmd_cache, "export": _cmd_export, "paper": _cmd_paper}[args.command](args)
     except KeyboardInterrupt:
         print("sc-casadi: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -49,13 +49,13 @@ from .path import MAX_STEP_MOTION, LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
-__all__ = ["BatchSolver", "BatchResult"]
+__all__ = ["BatchSolver", "BatchResult", "ldl_pivots", "MAX_NEWTON_STEP"]
 
 CHUNK = 2048
 MAX_NEWTON_STEP = 0.5
 
 
-def _ldl_pivots(k):
+def ldl_pivots(k):
     """Pivots ``D`` of ``K = L D L^T`` (no pivoting): ``K`` is positive definite iff all > 0."""
     n = k.shape[0]
     lower = [[None] * n for _ in range(n)]
@@ -95,7 +95,7 @@ def _kernel(problem, chain, substeps, iterations):
     d = coordinate_stiffness(ca.diag(k_el), scale)
     s = 1.0 / ca.sqrt(d)
     grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
-    pivot = ca.mmin(_ldl_pivots(k * ca.mtimes(s, s.T)))
+    pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T)))
     checks = ca.Function("sc_checks", [q, p, lv, scale], [grad, pivot])
 
     mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", model.p.numel())

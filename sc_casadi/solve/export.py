@@ -1,0 +1,356 @@
+r"""Self-contained C of one chain's solver, poses and stiffness, for a robot's controller.
+
+:func:`export_c` generates, for one chain structure and load pattern, three C functions
+that need neither Python nor CasADi at run time (CasADi's code generator writes plain C99;
+link with ``-lm``):
+
+``<name>_equilibrium(q0, p, loads) -> (q, relative_gradient, min_pivot, jump, ok)``
+    Damped Newton on the exact gradient and Hessian of the total potential, started at
+    ``q0`` (the last control cycle's answer, or the rest configuration), along the
+    *Newton homotopy*
+
+    .. math::
+
+        \nabla V(q; p, \ell) - (1 - t)\,\nabla V(q_0; p, \ell) = 0, \qquad t = 0 \to 1,
+
+    in ``substeps`` increments of ``iterations`` steps each (the start ``q0`` solves it at
+    ``t = 0`` whatever it is; at ``t = 1`` it is the equilibrium), each step
+    :math:`q \leftarrow q - \alpha K^{-1} r` with :math:`\alpha` capping the largest
+    coordinate change at 0.5 rad. Then the checks of :func:`sc_casadi.solve_equilibrium`
+    (:mod:`sc_casadi.solve.verify`'s thresholds): ``relative_gradient`` = max over
+    coordinates of :math:`|g_i| / d_i` (:math:`d_i` its own elastic stiffness),
+    ``min_pivot`` the smallest pivot of the :math:`LDL^T` factorisation of
+    :math:`D^{-1/2} K D^{-1/2}` (positive: stable), ``jump`` the largest frame motion within
+    one increment (rad, or fraction of the chain's length), and ``ok`` = 1 when
+    ``relative_gradient <= 1e-7``, ``min_pivot > 1e-9`` and ``jump <= 0.35`` (else 0: do
+    not use ``q``; solve again from a better start or with more substeps).
+``<name>_poses(q, p) -> (tip, frames, points)``
+    World poses ``(x, y, angle)``: the last frame, every frame, every named point.
+``<name>_stiffness(q, p, loads) -> (compliance, stiffness)``
+    At one point (or frame): :math:`C = J K^{-1} J^T` and :math:`C^{-1}` (3 x 3), as
+    :func:`sc_casadi.analysis.stiffness.tangent_stiffness` (which also handles the singular
+    cases this function does not: there the outputs are not finite).
+
+Every number of the chain is an entry of the parameter vector ``p`` (``Chain.parameters()``
+order, listed in the header with its values), so one generated file serves every
+dimension and stiffness of the structure. ``loads`` holds the load pattern's values
+(``load_values`` order, listed likewise). Matrices are column-major, as CasADi stores them.
+
+Examples
+--------
+>>> import tempfile
+>>> from sc_casadi import Force
+>>> from sc_casadi.reference.studies import cantilever
+>>> out = export_c(cantilever(n=3), [Force("tip", (0.0, 1.0))], tempfile.mkdtemp(), "beam")
+>>> [f.name() for f in out.functions]
+['beam_equilibrium', 'beam_poses', 'beam_stiffness']
+>>> out.parameter_names[:5]
+('base.x', 'base.y', 'base.angle', 'beam.length', 'beam.EI')
+>>> sorted(p.name for p in out.files)
+['beam.c', 'beam.h']
+"""
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from ..model.assembly import Assembly, Chain
+from ..model.flexure import Flexure
+from ..model.links import Link, Pin
+from ..model.loads import Force, Gravity, Moment, Tendon, load_values
+from ..model.protocols import Load
+from .batch import MAX_NEWTON_STEP, ldl_pivots
+from .formulation import problem_for
+from .path import MAX_STEP_MOTION
+from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
+
+__all__ = ["CExport", "export_c", "c_identifier", "parameter_names", "load_names"]
+
+# Names of each element kind's entries of the parameter vector (Chain.parameters() order).
+_ELEMENT_PARAMETERS = {
+    Flexure: ("length", "EI", "mass_per_length"),
+    Link: ("length", "angle_rad", "mass", "com_x", "com_y"),
+    Pin: ("stiffness", "rest_angle_rad"),
+}
+
+
+def c_identifier(text: str) -> str:
+    """``text`` as a C identifier: other characters become ``_``, a leading digit gets one."""
+    name = re.sub(r"\W", "_", text, flags=re.ASCII)
+    return ("_" + name if not name or name[0].isdigit() else name).lower()
+
+
+def parameter_names(chain: Chain) -> tuple[str, ...]:
+    """One name per entry of ``chain.parameters()``: ``base.x``, ``<element>.<field>``,
+    ``<point>.at_x``..."""
+    names = ["base.x", "base.y", "base.angle"]
+    for e in chain.elements:
+        fields = _ELEMENT_PARAMETERS.get(type(e))
+        if fields is None or len(fields) != e.parameters().size:
+            fields = tuple(f"p{k}" for k in range(e.parameters().size))
+        names += [f"{e.name}.{f}" for f in fields]
+    for pname, pt in chain.points.items():
+        names += [f"{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.parameters().size]]
+    return tuple(names)
+
+
+def load_names(loads: Sequence[Load]) -> tuple[str, ...]:
+    """One name per entry of ``load_values(loads)``."""
+    names = []
+    for i, load in enumerate(loads):
+        if isinstance(load, Force):
+            names += [f"force at {load.at}: fx", f"force at {load.at}: fy"]
+        elif isinstance(load, Moment):
+            names.append(f"moment on {load.frame}")
+        elif isinstance(load, Tendon):
+            names.append(f"tendon {i} tension")
+        elif isinstance(load, Gravity):
+            names += ["gravity gx", "gravity gy"]
+        else:
+            names += [f"load {i}[{k}]" for k in range(load.values().size)]
+    return tuple(names)
+
+
+def _stiffness_scale(chain, p):
+    """``chain.stiffness_scale()`` as a function of the parameter vector ``p`` (SX)."""
+    total, o = 0, 3
+    for e in chain.elements:
+        if isinstance(e, Flexure):
+            total = total + p[o + 1] / p[o]  # EI / L
+        elif isinstance(e, Pin):
+            total = total + p[o]
+        elif not isinstance(e, Link):
+            total = total + e.elastic_scale()  # an element kind without a known layout
+        o += e.parameters().size
+    return ca.if_else(total > 0, total, chain.spare_stiffness())
+
+
+def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equilibrium", *,
+                         substeps: int = 16, iterations: int = 4) -> ca.Function:
+    """The warm-started Newton solver ``(q0, p, loads) -> (q, relative_gradient, min_pivot,
+    jump, ok)`` (see the module docstring)."""
+    problem = problem_for(chain, loads, hessian=True)
+    model = problem.model
+    nq, n_p, nl = chain.nq, model.p.numel(), load_values(loads).size
+    q, r = ca.SX.sym("q", nq), ca.SX.sym("r", nq)
+    p, lv = model.p, ca.SX.sym("loads", nl)  # model.p: the chain's length is an SX of it
+    # One damped Newton step on grad V(q) - r (r: the homotopy's constant residual).
+    step = ca.solve(problem.hessian(q, p, lv), problem.gradient(q, p, lv) - r)
+    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (ca.mmax(ca.fabs(step)) + 1e-300))
+    newton = ca.Function(f"{name}_step", [q, p, lv, r], [q - alpha * step])
+    q1 = ca.SX.sym("q1", nq)
+    fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
+    moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
+                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / model.length)
+    motion = ca.Function(f"{name}_motion", [q, q1, p], [moved])
+    scale = _stiffness_scale(chain, p)
+    k, k_el, _ = problem.stiffness(q, p, lv)
+    d = coordinate_stiffness(ca.diag(k_el), scale)
+    s = 1.0 / ca.sqrt(d)
+    grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
+    pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T))) if nq else ca.SX(np.inf)
+    checks = ca.Function(f"{name}_checks", [q, p, lv], [grad, pivot])
+
+    mq, mp, ml = ca.MX.sym("q0", nq), ca.MX.sym("p", n_p), ca.MX.sym("loads", nl)
+    g0 = problem.gradient(mq, mp, ml)
+    x, jump = mq, 0
+    for j in range(1, substeps + 1):
+        start = x
+        for _ in range(iterations):
+            x = newton(x, mp, ml, (1.0 - j / substeps) * g0)
+        jump = ca.fmax(jump, motion(start, x, mp))
+    g, piv = checks(x, mp, ml)
+    ok = ca.logic_and(ca.logic_and(g <= GRADIENT_TOL, piv > EIGEN_TOL), jump <= MAX_STEP_MOTION)
+    return ca.Function(name, [mq, mp, ml], [x, g, piv, jump, ok],
+                       ["q0", "p", "loads"],
+                       ["q", "relative_gradient", "min_pivot", "jump", "ok"])
+
+
+def poses_function(chain: Assembly, name: str = "poses") -> ca.Function:
+    """``(q, p) -> (tip 3x1, frames 3 x n_frames, points 3 x n_points)``."""
+    model = chain.model()
+    frames, points, _ = model.kinematics(model.q, model.p)
+    return ca.Function(name, [model.q, model.p], [frames[:, -1], frames, points],
+                       ["q", "p"], ["tip", "frames", "points"])
+
+
+def stiffness_function(chain: Chain, loads: Sequence[Load], at: str,
+                       name: str = "stiffness") -> ca.Function:
+    """``(q, p, loads) -> (compliance, stiffness)`` at the point (else frame) ``at``."""
+    model = chain.model()
+    if at in chain.points:
+        pose = model.points[at]
+    elif at in chain.frame_names:
+        pose = model.frames[at]
+    else:
+        raise ModelError(f"stiffness at {at!r}: no such point or frame; points are "
+                         f"{', '.join(chain.point_names) or '(none)'}, frames are "
+                         f"{', '.join(chain.frame_names)}")
+    problem = problem_for(chain, loads, hessian=True)
+    q, p = model.q, model.p
+    lv = ca.SX.sym("loads", load_values(loads).size)
+    k = problem.hessian(q, p, lv)
+    k = 0.5 * (k + k.T)
+    jac = ca.jacobian(ca.vertcat(*pose), q)
+    compliance = ca.mtimes(jac, ca.solve(k, jac.T))
+    compliance = 0.5 * (compliance + compliance.T)
+    stiffness = ca.inv(compliance)
+    stiffness = 0.5 * (stiffness + stiffness.T)
+    return ca.Function(name, [q, p, lv], [compliance, stiffness], ["q", "p", "loads"],
+                       ["compliance", "stiffness"])
+
+
+@dataclass(frozen=True)
+class CExport:
+    """What :func:`export_c` wrote.
+
+    Attributes
+    ----------
+    name : str
+        The C prefix of every function.
+    files : tuple of Path
+        ``<name>.c`` and ``<name>.h``.
+    functions : tuple of casadi.Function
+        The generated functions (equilibrium, poses, stiffness), evaluable in Python too.
+    parameter_names, load_names, frame_names, point_names : tuple of str
+        The layout of ``p``, of ``loads`` and of the pose outputs' columns.
+    parameters, load_values : ndarray
+        The chain's parameter vector and the load pattern's values.
+    at : str
+        Where the stiffness is taken.
+    """
+
+    name: str
+    files: tuple
+    functions: tuple
+    parameter_names: tuple
+    load_names: tuple
+    frame_names: tuple
+    point_names: tuple
+    parameters: np.ndarray
+    load_values: np.ndarray
+    at: str
+
+
+def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str, *,
+             at: str | None = None, substeps: int = 16, iterations: int = 4,
+             description: str = "") -> CExport:
+    """Write ``folder/<name>.c`` and ``folder/<name>.h``: the chain's equilibrium solver,
+    poses and Cartesian stiffness as self-contained C (see the module docstring).
+
+    Parameters
+    ----------
+    chain : Chain
+        A serial chain without constraints.
+    loads : sequence of Force, Moment, Tendon, Gravity
+        The load pattern; its values are an input of the C functions.
+    folder : path
+        Created if missing.
+    name : str
+        The C prefix (made a C identifier by :func:`c_identifier`).
+    at : str, optional
+        The point or frame of the stiffness (default: the last frame).
+    substeps, iterations : int
+        Homotopy increments and Newton steps per increment of the equilibrium solver.
+    description : str
+        A line for the header comment.
+    """
+    if not isinstance(chain, Chain):
+        raise ModelError(f"export takes a serial Chain; got a {type(chain).__name__} (a "
+                         "mechanism of several chains or with constraints is solved by IPOPT, "
+                         "which has no self-contained C form)")
+    if chain.nq == 0:
+        raise ModelError("export needs a chain with at least one coordinate (a flexure or pin)")
+    for label, v in (("substeps", substeps), ("iterations", iterations)):
+        if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1000:
+            raise ModelError(f"export {label} must be a whole number from 1 to 1000, got {v!r}")
+    loads = tuple(loads)
+    name = c_identifier(name)
+    at = chain.frame_names[-1] if at is None else at
+    functions = (
+        equilibrium_function(chain, loads, f"{name}_equilibrium", substeps=substeps,
+                             iterations=iterations),
+        poses_function(chain, f"{name}_poses"),
+        stiffness_function(chain, loads, at, f"{name}_stiffness"),
+    )
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    cg = ca.CodeGenerator(name, {"with_header": True})
+    for f in functions:
+        cg.add(f)
+    cg.generate(str(folder) + "/")
+    out = CExport(name, (folder / f"{name}.c", folder / f"{name}.h"), functions,
+                  parameter_names(chain), load_names(loads), tuple(chain.frame_names),
+                  tuple(chain.point_names), chain.parameters(), load_values(loads), at)
+    comment = _comment(out, chain, substeps, iterations, description)
+    for path in out.files:
+        path.write_text(comment + path.read_text())
+    return out
+
+
+def _numbers(values):
+    return ", ".join(repr(float(v)) for v in values)
+
+
+def _comment(out, chain, substeps, iterations, description):
+    """The README of the generated files, as a C comment."""
+    n, upper = out.name, out.name.upper()
+    lines = [
+        f"{n}: generated by sc_casadi (the smooth curvature model) with CasADi "
+        f"{ca.__version__}.",
+        *([description] if description else []),
+        "Self-contained C99: no CasADi or Python at run time; compile this file with your",
+        "controller and link with -lm. Do not edit: regenerate with sc-casadi export.",
+        "",
+        f"Sizes: nq = {chain.nq} coordinates, np = {out.parameters.size} parameters, "
+        f"nl = {out.load_values.size} load values,",
+        f"       {len(out.frame_names)} frames, {len(out.point_names)} points.",
+        "",
+        "Functions (CasADi's calling convention: int f(const casadi_real** arg,",
+        "casadi_real** res, casadi_int* iw, casadi_real* w, int mem); size the work arrays",
+        "with f_work(&n_arg, &n_res, &n_iw, &n_w); returns 0 on success):",
+        "",
+        f"  {n}_equilibrium(q0[nq], p[np], loads[nl])",
+        "      -> q[nq], relative_gradient, min_pivot, jump, ok",
+        f"      Damped Newton from q0 along the Newton homotopy, {substeps} increments x "
+        f"{iterations} steps.",
+        f"      ok = 1.0 when relative_gradient <= {GRADIENT_TOL:g}, min_pivot > "
+        f"{EIGEN_TOL:g} (stable)",
+        f"      and jump <= {MAX_STEP_MOTION:g} (no branch jump); else 0.0: do not use q.",
+        f"  {n}_poses(q[nq], p[np]) -> tip[3], frames[3 x {len(out.frame_names)}], "
+        f"points[3 x {len(out.point_names)}]",
+        "      World poses (x, y, angle), column-major: frame i at frames[3*i .. 3*i+2].",
+        f"  {n}_stiffness(q[nq], p[np], loads[nl]) -> compliance[3x3], stiffness[3x3]",
+        f"      Cartesian compliance C = J K^-1 J^T and stiffness C^-1 at {out.at!r},",
+        "      for (x, y, angle); not finite where K or C is singular.",
+        "",
+        f"Frames: {', '.join(out.frame_names)}.",
+        f"Points: {', '.join(out.point_names) or '(none)'}.",
+        "",
+        "Parameter vector p (Chain.parameters() order; lengths in the scenario's units,",
+        "angles in rad) with this model's values:",
+        *[f"  p[{i}] {nm} = {v!r}" for i, (nm, v) in
+          enumerate(zip(out.parameter_names, map(float, out.parameters)))],
+        "Load values (load_values order) with the scenario's values:",
+        *([f"  loads[{i}] {nm} = {v!r}" for i, (nm, v) in
+           enumerate(zip(out.load_names, map(float, out.load_values)))] or ["  (none)"]),
+        "Rest configuration (a cold start's q0):",
+        f"  {_numbers(chain.rest())}",
+    ]
+    body = "\n".join((" * " + line).rstrip() for line in lines)
+    defines = "\n".join([
+        f"#define {upper}_NQ {chain.nq}",
+        f"#define {upper}_NP {out.parameters.size}",
+        f"#define {upper}_NL {out.load_values.size}",
+        f"#define {upper}_NFRAMES {len(out.frame_names)}",
+        f"#define {upper}_NPOINTS {len(out.point_names)}",
+        f"#define {upper}_PARAMETERS {{{_numbers(out.parameters)}}}",
+        f"#define {upper}_LOADS {{{_numbers(out.load_values) or '0'}}}",
+        f"#define {upper}_REST {{{_numbers(chain.rest())}}}",
+    ])
+    return f"/*\n{body}\n */\n{defines}\n\n"
