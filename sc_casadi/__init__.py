@@ -3,40 +3,98 @@
 The smooth curvature model (Odhner & Dollar) in CasADi: flexures as joints with a few
 Legendre curvature coordinates, composed with rigid links and pins in SE(2) chains;
 equilibrium by IPOPT with exact derivatives, stiffness, buckling, and a YAML runner.
+
+Names are loaded on first use (PEP 562): ``import sc_casadi`` and the ``sc-casadi`` command
+import only the layers a call needs (``sc-casadi validate`` never imports the solvers).
 """
 
-from .analysis.buckling import (
-    BucklingResult,
-    CriticalPoint,
-    PathResult,
-    buckled_guess,
-    buckling_loads,
-    buckling_path,
-    stiffness_curve,
-)
-from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
-from .analysis.stiffness import StiffnessResult, tangent_stiffness
-from .cache import clear_caches
-from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
-from .model.assembly import Chain, Point
-from .model.constraints import Circle, Closure, Contact, HalfPlane
-from .model.flexure import FLEXURE_MODELS, Flexure
-from .model.links import Link, Pin
-from .model.loads import Force, Gravity, Moment, Tendon
-from .model.mechanism import Mechanism, Spring
-from .model.se2 import Pose
-from .model.symbolic import SymbolicModel
-from .reference.elastica import (
-    ElasticaError,
-    ElasticaSolution,
-    solve_elastica,
-    solve_elastica_for_tip_angle,
-)
-from .solve.batch import BatchResult, BatchSolver
-from .solve.nested import EquilibriumProblem
-from .solve.path import LoadPath
-from .solve.result import EquilibriumResult, SolverReport, SweepResult
+import importlib
+from typing import TYPE_CHECKING
+
 from .version import __version__
+
+if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
+    from .analysis.buckling import (
+        BucklingResult,
+        CriticalPoint,
+        PathResult,
+        buckled_guess,
+        buckling_loads,
+        buckling_path,
+        stiffness_curve,
+    )
+    from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
+    from .analysis.stiffness import StiffnessResult, tangent_stiffness
+    from .cache import clear_caches
+    from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
+    from .model.assembly import Chain, Point
+    from .model.constraints import Circle, Closure, Contact, HalfPlane
+    from .model.flexure import FLEXURE_MODELS, Flexure
+    from .model.links import Link, Pin
+    from .model.loads import Force, Gravity, Moment, Tendon
+    from .model.mechanism import Mechanism, Spring
+    from .model.se2 import Pose
+    from .model.symbolic import SymbolicModel
+    from .reference.elastica import (
+        ElasticaError,
+        ElasticaSolution,
+        solve_elastica,
+        solve_elastica_for_tip_angle,
+    )
+    from .solve.batch import BatchResult, BatchSolver
+    from .solve.nested import EquilibriumProblem
+    from .solve.path import LoadPath
+    from .solve.result import EquilibriumResult, SolverReport, SweepResult
+
+# Public name -> its defining module (tests/test_architecture.py checks it against the
+# TYPE_CHECKING imports above).
+_LAZY = {
+    "BucklingResult": "analysis.buckling",
+    "CriticalPoint": "analysis.buckling",
+    "PathResult": "analysis.buckling",
+    "buckled_guess": "analysis.buckling",
+    "buckling_loads": "analysis.buckling",
+    "buckling_path": "analysis.buckling",
+    "stiffness_curve": "analysis.buckling",
+    "solve_equilibrium": "analysis.equilibrium",
+    "sweep_equilibrium": "analysis.equilibrium",
+    "StiffnessResult": "analysis.stiffness",
+    "tangent_stiffness": "analysis.stiffness",
+    "clear_caches": "cache",
+    "LoadError": "errors",
+    "ModelError": "errors",
+    "ScCasadiError": "errors",
+    "ScenarioError": "errors",
+    "Chain": "model.assembly",
+    "Point": "model.assembly",
+    "Circle": "model.constraints",
+    "Closure": "model.constraints",
+    "Contact": "model.constraints",
+    "HalfPlane": "model.constraints",
+    "FLEXURE_MODELS": "model.flexure",
+    "Flexure": "model.flexure",
+    "Link": "model.links",
+    "Pin": "model.links",
+    "Force": "model.loads",
+    "Gravity": "model.loads",
+    "Moment": "model.loads",
+    "Tendon": "model.loads",
+    "Mechanism": "model.mechanism",
+    "Spring": "model.mechanism",
+    "Pose": "model.se2",
+    "SymbolicModel": "model.symbolic",
+    "ElasticaError": "reference.elastica",
+    "ElasticaSolution": "reference.elastica",
+    "solve_elastica": "reference.elastica",
+    "solve_elastica_for_tip_angle": "reference.elastica",
+    "BatchResult": "solve.batch",
+    "BatchSolver": "solve.batch",
+    "EquilibriumProblem": "solve.nested",
+    "LoadPath": "solve.path",
+    "EquilibriumResult": "solve.result",
+    "SolverReport": "solve.result",
+    "SweepResult": "solve.result",
+}
 
 __all__ = [
     "BatchResult",
@@ -86,3 +144,16 @@ __all__ = [
     "solve_equilibrium",
     "sweep_equilibrium",
 ]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sc_casadi' has no attribute {name!r}")
+    value = getattr(importlib.import_module("." + module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -2,6 +2,7 @@
 across modules, no function-level imports to dodge a cycle (CONTRIBUTING.md draws the layers)."""
 
 import ast
+import importlib
 from pathlib import Path
 
 import pytest
@@ -69,10 +70,20 @@ def resolve(module, node):
 MODULES = modules()
 
 
+def type_checking_block(tree):
+    """The module-level ``if TYPE_CHECKING:`` block's statements (a lazy facade's imports)."""
+    for node in tree.body:
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) \
+                and node.test.id == "TYPE_CHECKING":
+            return node.body
+    return []
+
+
 def imports_of(module):
-    """``(target module, imported name, lineno, at top level)`` of one module."""
+    """``(target module, imported name, lineno, at top level)`` of one module; the imports
+    of a module-level ``if TYPE_CHECKING:`` block count as top level (a lazy facade's)."""
     tree = ast.parse(MODULES[module].read_text())
-    top = {id(n) for n in tree.body}
+    top = {id(n) for n in tree.body} | {id(n) for n in type_checking_block(tree)}
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import | ast.ImportFrom):
@@ -146,3 +157,27 @@ def test_the_checker_sees_an_upward_import():
     assert layer_of("sc_casadi.scenario.run") > layer_of("sc_casadi.model.flexure")
     assert any(t.startswith("sc_casadi.model") for t, _, _, _ in
                imports_of("sc_casadi.solve.nested"))
+
+
+# Packages whose public names are loaded on first use (PEP 562), for start-up time.
+LAZY_FACADES = ("sc_casadi", "sc_casadi.scenario")
+
+
+@pytest.mark.parametrize("package", LAZY_FACADES)
+def test_a_lazy_facade_loads_exactly_the_names_its_type_checking_imports_declare(package):
+    """The ``_LAZY`` table (name -> module) and the ``if TYPE_CHECKING:`` imports say the same,
+    and every name of ``__all__`` resolves to the object its defining module has."""
+    tree = ast.parse(MODULES[package].read_text())
+    declared = {}
+    for node in type_checking_block(tree):
+        assert isinstance(node, ast.ImportFrom) and node.level == 1, ast.dump(node)
+        declared.update({a.name: node.module for a in node.names})
+    facade = importlib.import_module(package)
+    assert facade._LAZY == declared
+    assert set(facade.__all__) - {"__version__"} == set(declared)
+    for name in facade.__all__:
+        if name in declared:
+            defining = importlib.import_module(f"{package}.{declared[name]}")
+            assert getattr(facade, name) is getattr(defining, name), name
+    with pytest.raises(AttributeError):
+        facade.no_such_name  # noqa: B018

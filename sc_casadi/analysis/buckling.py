@@ -76,6 +76,7 @@ from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
 from ..solve.pencil import RestPencil
 from ..solve.result import Outcome
 from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
+from .defaults import PATH_NUM, PERTURBATION_AMPLITUDE, PERTURBATION_MODE
 
 __all__ = [
     "buckled_guess",
@@ -648,8 +649,8 @@ def _sparse_roots(chain, pencil, count, max_factor):
         converged=converged, max_factor=max_factor)
 
 
-def buckled_guess(chain: Assembly, loads: Sequence[Load], *, mode: int = 1,
-                  amplitude: float = 0.2) -> dict[str, np.ndarray]:
+def buckled_guess(chain: Assembly, loads: Sequence[Load], *, mode: int = PERTURBATION_MODE,
+                  amplitude: float = PERTURBATION_AMPLITUDE) -> dict[str, np.ndarray]:
     """A start guess on the branch a mechanism buckles into: rest displaced along a mode.
 
     The mode is the null vector of :math:`K(\\lambda_{mode})` about rest
@@ -1060,7 +1061,8 @@ class _Follower:
         return qf, lf, vf, True
 
 
-def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float, num: int = 50,
+def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
+                  num: int = PATH_NUM,
                   perturbation: float | None = DEFAULT_PERTURBATION) -> "PathResult":
     r"""Follow the equilibrium from rest and find its critical points (buckling, snapping).
 

@@ -7,14 +7,51 @@ the JSON Schema (:mod:`.schema`, messages in :mod:`.messages`), cross references
 construction (:mod:`.build`), and variants (:mod:`.variants`). :mod:`.run` runs the analyses,
 each through its kind in :mod:`.analyses` (one class per kind: options, run, results entry,
 summary lines, plots), :mod:`.results` writes results.json and :mod:`.plots` the PNG plots.
+
+Names are loaded on first use (PEP 562), so that loading and validating a file does not
+import the solvers (``sc-casadi validate``'s start-up time).
 """
 
-from .build import Analysis, Scenario, Variant
-from .loading import load_scenario, parse_scenario
-from .results import jsonable, results_json, write_results
-from .run import RunResult, run_scenario
-from .yamlio import format_path, parse_path
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
+    from .build import Analysis, Scenario, Variant
+    from .loading import load_scenario, parse_scenario
+    from .results import jsonable, results_json, write_results
+    from .run import RunResult, run_scenario
+    from .yamlio import format_path, parse_path
+
+# Public name -> its defining module (tests/test_architecture.py checks it against the
+# TYPE_CHECKING imports above).
+_LAZY = {
+    "Analysis": "build",
+    "Scenario": "build",
+    "Variant": "build",
+    "load_scenario": "loading",
+    "parse_scenario": "loading",
+    "jsonable": "results",
+    "results_json": "results",
+    "write_results": "results",
+    "RunResult": "run",
+    "run_scenario": "run",
+    "format_path": "yamlio",
+    "parse_path": "yamlio",
+}
 
 __all__ = ["Analysis", "Scenario", "Variant", "RunResult", "load_scenario", "parse_scenario",
            "run_scenario", "results_json", "write_results", "jsonable", "format_path",
            "parse_path"]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sc_casadi.scenario' has no attribute {name!r}")
+    value = getattr(importlib.import_module("." + module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

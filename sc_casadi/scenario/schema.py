@@ -27,13 +27,12 @@ import json
 import re
 from pathlib import Path
 
-from ..analysis.buckling import buckled_guess, buckling_path
+from ..analysis.defaults import PATH_NUM, PERTURBATION_AMPLITUDE, PERTURBATION_MODE
 from ..model.checks import MAGNITUDE
 from ..model.constraints import CLOSURE_KINDS
 from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
 from ..model.links import Link, Pin
-from ..solve.formulation import FORMULATIONS
-from ..solve.path import MAX_STEPS
+from ..solve.settings import FORMULATIONS, MAX_STEPS
 
 __all__ = [
     "SCENARIO_SCHEMA",
@@ -101,9 +100,10 @@ _LINK_ANGLE = core_default(Link, "angle_deg")
 _LINK_MASS = core_default(Link, "mass")
 _PIN_STIFFNESS = core_default(Pin, "stiffness")
 _PIN_REST = core_default(Pin, "rest_angle_deg")
-_PERTURBATION_MODE = core_default(buckled_guess, "mode")
-_PERTURBATION_AMPLITUDE = core_default(buckled_guess, "amplitude")
-_PATH_NUM = core_default(buckling_path, "num")
+# The analyses' defaults (their keyword defaults, from analysis/defaults.py).
+_PERTURBATION_MODE = _plain(PERTURBATION_MODE)
+_PERTURBATION_AMPLITUDE = _plain(PERTURBATION_AMPLITUDE)
+_PATH_NUM = _plain(PATH_NUM)
 
 
 def _number(description, **kw):

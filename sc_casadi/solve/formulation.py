@@ -30,13 +30,13 @@ from ..model.protocols import Load
 from .constrained import ConstrainedProblem
 from .nested import EquilibriumProblem
 from .pencil import RestPencil
+from .settings import FORMULATIONS
 from .sparse import SparseEquilibriumProblem
 from .verify import Verification
 
 __all__ = ["Formulation", "problem_for", "is_long", "FORMULATIONS", "SPARSE_ABOVE",
            "SPARSE_ABOVE_NQ"]
 
-FORMULATIONS = ("auto", "nested", "sparse")
 # Above this many elements or coordinates "auto" picks the sparse formulation (measured
 # crossover, benchmarks/scaling.py): nested Hessians of long chains are dense.
 SPARSE_ABOVE = 24
