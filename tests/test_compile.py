@@ -4,6 +4,7 @@ the virtual machine (with a note) when there is no C compiler."""
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import casadi as ca
@@ -92,6 +93,18 @@ def test_without_a_c_compiler_the_vm_is_used_with_a_note(empty_cache, monkeypatc
     batch = BatchSolver(cantilever(n=2), [Force("tip", (0.0, 1.0))])
     assert batch.backend == "vm" and "no C compiler" in batch.note
     assert batch.solve([[0.0, 0.5]]).converged.all()
+
+
+@needs_c_compiler
+def test_a_cache_folder_that_cannot_be_written_means_the_vm_not_a_failure(empty_cache,
+                                                                          monkeypatch):
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "TemporaryDirectory", refuse)
+    assert compile_function(square()) is None
+    batch = BatchSolver(cantilever(n=2), [Force("tip", (0.0, 1.0))])
+    assert batch.backend == "vm" and "compiling the kernel failed" in batch.note
 
 
 @needs_c_compiler

@@ -238,7 +238,9 @@ class BatchSolver:
                 cold, warm = compiled
                 self.backend = "compiled"
             else:
-                self.note = compiler_note() or "the C compiler failed on the kernel"
+                self.note = compiler_note() or (
+                    "compiling the kernel failed (the C compiler or the cache folder, see "
+                    "sc-casadi cache info): it runs in CasADi's virtual machine instead")
             if compile is True and self.backend == "vm":
                 raise ModelError("compile=True but no working C compiler was found; "
                                  "set CC or use compile='auto'")

@@ -158,14 +158,17 @@ def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False})
     cg.add(f)
     code = cg.dump()
-    folder = cache_dir()
-    lib = folder / f"{f.name()}_{library_key(code, compiler, version, flags)}{SUFFIX}"
-    if not lib.exists():
-        with _locked(lib.with_name(lib.name + ".lock")):
-            if not lib.exists():  # another process may have built it while we waited
-                if not _build(code, f.name(), lib, compiler, flags):
-                    return None
-    return ca.external(f.name(), str(lib))
+    try:
+        folder = cache_dir()
+        lib = folder / f"{f.name()}_{library_key(code, compiler, version, flags)}{SUFFIX}"
+        if not lib.exists():
+            with _locked(lib.with_name(lib.name + ".lock")):
+                if not lib.exists():  # another process may have built it while we waited
+                    if not _build(code, f.name(), lib, compiler, flags):
+                        return None
+        return ca.external(f.name(), str(lib))
+    except (OSError, RuntimeError):  # an unwritable folder, a library that does not load
+        return None
 
 
 def _build(code, name, lib, compiler, flags):
