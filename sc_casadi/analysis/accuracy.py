@@ -41,18 +41,12 @@ from ..errors import ModelError
 from ..model.flexure import MAX_TERMS
 from ..solve.path import LoadPath
 from ..solve.result import Outcome
+from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
            "solve_to_tolerance", "prbm_warning", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY"]
 
-# Positions as a fraction of the mechanism's length, angles in rad: 1e-3 is 0.1 % of the
-# length and 0.057 deg, the accuracy a designer reads a deflection to.
-DEFAULT_TOLERANCE = 1e-3
-# The terms added for the estimate (see the module docstring: one odd, one even).
-REFINE_BY = 2
-# n: auto stops here (each step adds REFINE_BY terms to the flexures that need them).
-MAX_AUTO_TERMS = 24
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,23 @@
+"""Default options of the analyses, importable without the solvers.
+
+The analysis functions use them as their keyword defaults and the scenario format
+(:mod:`sc_casadi.scenario.schema`) states them, so that a scenario and a Python call mean
+the same thing without the number being written twice, and validating a file does not
+import the solvers.
+"""
+
+__all__ = ["PERTURBATION_MODE", "PERTURBATION_AMPLITUDE", "PATH_NUM", "DEFAULT_TOLERANCE",
+           "MAX_AUTO_TERMS", "REFINE_BY"]
+
+# buckled_guess: the buckling mode to displace rest along, and its amplitude (rad).
+PERTURBATION_MODE = 1
+PERTURBATION_AMPLITUDE = 0.2
+# buckling_path: load factors along the path.
+PATH_NUM = 50
+# The truncation estimate (analysis/accuracy.py): positions as a fraction of the mechanism's
+# length, angles in rad: 1e-3 is 0.1 % of the length and 0.057 deg, the accuracy a designer
+# reads a deflection to; the terms added for the estimate (one odd, one even); where n: auto
+# stops.
+DEFAULT_TOLERANCE = 1e-3
+REFINE_BY = 2
+MAX_AUTO_TERMS = 24
