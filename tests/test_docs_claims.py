@@ -64,6 +64,12 @@ PROSE = {
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],
+    # the exported kernel's options, exit status, homotopy and thresholds (settings), and
+    # the example's inputs; its output is checked by tests/test_export.py, which runs it
+    "export.md": [
+        "(default 16 and 4)", "status 2", "from 0\n  to 1", "is 1.0 when", "1e-7, pivot > 1e-9",
+        "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
+    ],
 }
 # Results in the prose of docs/, each checked below: (file, phrase, its number).
 PROSE_RESULTS = [
@@ -177,14 +183,14 @@ def prose(text):
     return re.sub(r"(?m)^[0-9]+\. ", "", text)
 
 
-@pytest.mark.parametrize("name", sorted(PROSE))
+@pytest.mark.parametrize("name", sorted(p.name for p in DOCS.glob("*.md")))
 def test_the_prose_of_docs_states_no_unchecked_result(name):
     text = (DOCS / name).read_text(encoding="utf-8")
     for where, phrase, _ in PROSE_RESULTS:
         if where == name:
             assert phrase in text, f"docs/{name}: {phrase!r} is listed but no longer there"
             text = text.replace(phrase, " ")
-    text = prose(without(text, PROSE[name], name))
+    text = prose(without(text, PROSE.get(name, []), name))
     loose = numbers(text)
     assert not loose, (f"docs/{name}: numbers in prose that are neither generated, checked "
                        f"(PROSE_RESULTS) nor listed in PROSE as settings or names: {loose}")
