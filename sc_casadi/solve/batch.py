@@ -95,8 +95,9 @@ def _kernel(problem, chain, substeps, iterations):
     motion = ca.Function("sc_motion", [q, q1, p, length], [moved])
     # The checks of a single solve, per coordinate: the gradient over each coordinate's own
     # elastic stiffness d_i, and the LDL pivots of D^-1/2 K D^-1/2.
-    k, k_el, _ = problem.stiffness(q, p, lv)
-    d = coordinate_stiffness(ca.diag(k_el), scale)
+    k, k_el, k_load = problem.stiffness(q, p, lv)
+    gw = problem.gradient(q, p, lv) - problem.gradient(q, p, 0 * lv)
+    d = coordinate_stiffness(ca.diag(k_el), ca.sqrt(gw ** 2 + ca.diag(k_load) ** 2))
     s = 1.0 / ca.sqrt(d)
     grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
     pivot = ca.mmin(_ldl_pivots(k * ca.mtimes(s, s.T)))

@@ -49,7 +49,7 @@ import numpy as np
 from .linalg import null_space
 from .nested import EquilibriumProblem
 from .pencil import RestPencil
-from .verify import UNVERIFIABLE, Verification, stability
+from .verify import UNVERIFIABLE, Verification, coordinate_stiffness, stability
 
 __all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
 
@@ -79,6 +79,7 @@ class ConstrainedProblem(EquilibriumProblem):
     """
 
     name = "problem.constrained"
+    polish = False  # the gradient is balanced by the constraint forces, not zero
 
     @classmethod
     def of(cls, chain, loads, options=None):
@@ -108,6 +109,13 @@ class ConstrainedProblem(EquilibriumProblem):
         self.lbg = np.zeros(m)
         self.ubg = np.where(self.equality, 0.0, np.inf)
         self._multipliers = {}
+
+    def yardstick(self, diag, load, scale):
+        """As for a chain, except that a free coordinate (no elastic stiffness of its own)
+        keeps the mechanism's stiffness scale: the constraints hold it, and the loads on it
+        alone do not measure the constraint forces that balance it."""
+        free = diag <= 1e-12 * scale
+        return ca.if_else(free, scale * ca.SX.ones(diag.shape), coordinate_stiffness(diag, load))
 
     def _bounds(self):
         return {"lbg": self.lbg, "ubg": self.ubg}
@@ -143,7 +151,7 @@ class ConstrainedProblem(EquilibriumProblem):
         r, jac = (np.array(a, dtype=float) for a in self.constraint(q, p))
         r = r.ravel()
         jac = jac.reshape(self.nc, self.nq)
-        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        d = np.array(self.weights(q, p, lv, scale)[1]).ravel()
         if not all(np.all(np.isfinite(a)) for a in (g, r, jac, d)):
             return None
         violation, active = self.feasibility(r, p)

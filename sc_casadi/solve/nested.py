@@ -33,17 +33,32 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
+from .interrupt import check as check_interrupt
+from .interrupt import deferred
 from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
+    GRADIENT_TOL,
     UNVERIFIABLE,
     Verification,
     coordinate_stiffness,
     definite,
+    objective_scale,
+    on_box,
     stability,
+    step_box,
 )
 
-__all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS"]
+__all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS", "solver_stats",
+           "INTERRUPTED_STATUSES"]
+
+# CasADi's IPOPT interface catches Ctrl-C (SIGINT) inside a solve and returns it as this
+# or as an exception inside a callback (see interrupt_guard); either way the KeyboardInterrupt
+# is raised again.
+INTERRUPTED_STATUSES = ("User_Requested_Stop", "SOLVER_RET_USER_REQUESTED_STOP")
+
+# Newton steps at most after an IPOPT answer that fails the gradient test (_polish).
+POLISH_STEPS = 4
 
 DEFAULT_IPOPT_OPTIONS = {
     "tol": 1e-12,
@@ -52,6 +67,18 @@ DEFAULT_IPOPT_OPTIONS = {
     "print_level": 0,
     "sb": "yes",
 }
+
+
+def solver_stats(solver):
+    """``solver.stats()`` after a solve, raising KeyboardInterrupt where IPOPT reports that
+    the user stopped it (IPOPT's status) or pressed Ctrl-C during the solve
+    (:mod:`~sc_casadi.solve.interrupt`)."""
+    check_interrupt()
+    stats = solver.stats()
+    if (stats.get("return_status") in INTERRUPTED_STATUSES
+            or stats.get("unified_return_status") in INTERRUPTED_STATUSES):
+        raise KeyboardInterrupt
+    return stats
 
 
 class CachedProblem:
@@ -75,6 +102,30 @@ class CachedProblem:
         """Constraint forces at ``q`` (none without constraints)."""
         return {}
 
+    def _polish(self, q, p, lv, scale):
+        """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
+        each step shrinks it: IPOPT's tolerance is on the objective scaled by the stiffest
+        joint, which leaves a coordinate a trillion times softer short of balance at its own
+        yardstick (a free pin beside a stiff flexure). An answer that passes is untouched.
+        ``_measures`` gives ``(g, max |g|, max |g_i| / d_i, K, d)`` or None (no polish)."""
+        m = self._measures(q, p, lv, scale)
+        for _ in range(POLISH_STEPS):
+            if m is None or m[2] <= GRADIENT_TOL:
+                break
+            g, _, rel, k, d = m
+            s = 1.0 / np.sqrt(d)
+            if not definite(k * s[:, None] * s[None, :], EIGEN_TOL):
+                break  # Newton would head for a saddle as readily: leave it to the path
+            try:
+                step = s * np.linalg.solve(k * s[:, None] * s[None, :], g * s)
+            except np.linalg.LinAlgError:
+                break
+            trial = self._measures(q - step, p, lv, scale)
+            if trial is None or not trial[2] < rel:
+                break
+            q, m = q - step, trial
+        return q
+
 
 class EquilibriumProblem(CachedProblem):
     """The compiled equilibrium problem of one chain structure under one load structure.
@@ -96,6 +147,7 @@ class EquilibriumProblem(CachedProblem):
     """
 
     name = "problem.nested"
+    polish = True  # Newton steps after IPOPT (not for the constrained problem: see there)
 
     def __init__(self, chain, loads, ipopt_options):
         check_loads(loads, chain)
@@ -116,14 +168,17 @@ class EquilibriumProblem(CachedProblem):
         self.stiffness = ca.Function(
             "stiffness", ins, [k_el + k_load, k_el, k_load], names, ["K", "K_elastic", "K_load"]
         )
-        # Each coordinate's own elastic stiffness d_i = K_el[i, i] (constant for every joint
-        # model here): the yardstick of the checks, and the variable scaling of the solver,
-        # x_i = q_i sqrt(d_i / s), which gives the elastic Hessian a unit diagonal so a soft
-        # joint beside a stiff one converges as tightly as the stiff one.
-        d = coordinate_stiffness(ca.diag(k_el), scale)
+        # Each coordinate's own stiffness d_i (coordinate_stiffness): its elastic stiffness
+        # K_el[i, i], or for a free or soft coordinate the load it carries. The yardstick of
+        # the checks, and the variable scaling of the solver, x_i = q_i sqrt(d_i / s), which
+        # gives the Hessian a unit diagonal so a soft joint beside a stiff one converges as
+        # tightly as the stiff one.
+        gw = ca.gradient(work, q) if nl else ca.SX(chain.nq, 1)
+        d = self.yardstick(ca.diag(k_el), ca.sqrt(gw ** 2 + ca.diag(k_load) ** 2), scale)
         w = ca.sqrt(d / scale)
-        self.weights = ca.Function("coordinate_weights", [q, p, scale], [w, d],
-                                   ["q", "p", "scale"], ["w", "d"])
+        self.weights = ca.Function("coordinate_weights", [q, p, lv, scale],
+                                   [w, d, ca.diag(k_el)], ["q", "p", "loads", "scale"],
+                                   ["w", "d", "K_el"])
         # The weights enter as parameters, taken at the start point: a spring's stiffness
         # varies with q, and the NLP must be a function of x alone.
         x, wp = ca.SX.sym("x", chain.nq), ca.SX.sym("w", chain.nq)
@@ -134,6 +189,11 @@ class EquilibriumProblem(CachedProblem):
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
+
+    def yardstick(self, diag, load, scale):
+        """Each coordinate's yardstick ``d_i`` (symbolic) from its elastic diagonal, the
+        load's measure on it and the chain's scale: :func:`coordinate_stiffness`."""
+        return coordinate_stiffness(diag, load)
 
     @property
     def solver(self):
@@ -148,12 +208,20 @@ class EquilibriumProblem(CachedProblem):
     def minimise(self, q0, p, lv, scale):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
         q0 = np.asarray(q0, dtype=float)
-        w = np.array(self.weights(q0, p, scale)[0]).ravel()
-        sol = self.solver(x0=q0 * w, p=np.concatenate([p, lv, [scale], w, self._extra(p)]),
-                          **self._bounds())
-        stats = self.solver.stats()
+        _, d, k_el = (np.array(a).ravel() for a in self.weights(q0, p, lv, scale))
+        scale = objective_scale(scale, d, k_el)
+        w = np.sqrt(d / scale)
+        lo, hi = step_box(q0, d, k_el)
+        with deferred():
+            sol = self.solver(x0=q0 * w,
+                              p=np.concatenate([p, lv, [scale], w, self._extra(p)]),
+                              lbx=lo * w, ubx=hi * w, **self._bounds())
+        stats = solver_stats(self.solver)
         q = np.array(sol["x"]).ravel() / w
-        ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
+        ok = (bool(stats.get("success", False)) and bool(np.all(np.isfinite(q)))
+              and not on_box(q, lo, hi))
+        if ok and self.polish:
+            q = self._polish(q, p, lv, scale)
         self._solved(q, sol, scale, p)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
@@ -239,7 +307,7 @@ class EquilibriumProblem(CachedProblem):
         k = np.array(self.hessian(q, p, lv))
         if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
             return None
-        d = np.array(self.weights(q, p, scale)[1]).ravel()
+        d = np.array(self.weights(q, p, lv, scale)[1]).ravel()
         gnorm = float(np.max(np.abs(g))) if g.size else 0.0
         rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
         return g, gnorm, rel, 0.5 * (k + k.T), d

@@ -27,10 +27,12 @@ import numpy as np
 from ..errors import ModelError
 from ..model.loads import load_values
 from .formulation import problem_for
+from .interrupt import check as check_interrupt
+from .interrupt import deferred
 from .result import EquilibriumResult, SolverReport
 from .verify import verdict
 
-__all__ = ["LoadPath", "equilibrium_result", "motion", "MAX_STEP_MOTION", "MIN_STEP",
+__all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION", "MIN_STEP",
            "MAX_STEPS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length)
@@ -155,6 +157,7 @@ class LoadPath:
         frac, dfrac = 0.0, 0.25
         start = self.lam
         while frac < 1.0 and self.failed is None:
+            check_interrupt()
             if self.steps >= MAX_STEPS:
                 self.failed = f"load stepping needed more than {MAX_STEPS} steps"
                 break
@@ -189,6 +192,10 @@ class LoadPath:
     # -- the ways a user reaches an equilibrium ------------------------------------------
     def solve(self, *, initial=None, load_steps=None, load_factor=1.0):
         """Solve once at ``load_factor``: see :func:`sc_casadi.solve_equilibrium`."""
+        with deferred():
+            return self._solve(initial, load_steps, load_factor)
+
+    def _solve(self, initial, load_steps, load_factor):
         if load_steps is not None and (isinstance(load_steps, bool)
                                        or int(load_steps) != load_steps
                                        or not 1 <= load_steps <= MAX_STEPS):
@@ -215,8 +222,13 @@ class LoadPath:
     def sweep(self, load_factors, *, progress=None, start=0):
         """The verified equilibria at ``load_factors[start:]`` in turn, each reached from
         the last by :meth:`advance`; once the path fails the rest repeat the failure."""
+        with deferred():
+            return self._sweep(load_factors, progress, start)
+
+    def _sweep(self, load_factors, progress, start):
         cases = []
         for i, lam in enumerate(load_factors[start:], start):
+            check_interrupt()
             self.restart()
             if self.failed is None:
                 self.advance(lam)
@@ -226,9 +238,31 @@ class LoadPath:
         return cases
 
 
+# Loads whose potential repeats when a pin turns a whole turn (a moment's does not: its work
+# grows with the angle; nor a tendon's, whose routing may wind).
+PERIODIC_LOADS = ("force", "gravity")
+
+
+def wound_back(chain, loads, q):
+    """``q`` with the angle of every free pin (no spring) wound back into (-pi, pi], where a
+    whole turn means nothing: no constraint (an angle closure counts turns) and only loads
+    whose potential repeats with a turn. The pose of every frame is unchanged."""
+    if getattr(chain, "constraints", ()) or any(
+            getattr(load, "kind", "") not in PERIODIC_LOADS for load in loads):
+        return q
+    q = np.array(q, dtype=float)
+    slices = chain.slices()
+    for e in chain.joints:
+        if e.kind == "pin" and e.stiffness == 0.0:
+            a = q[slices[e.name]]
+            q[slices[e.name]] = a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
+    return q
+
+
 def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
                        iterations, steps, events, failed):
     """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
+    q = wound_back(chain, loads, q)
     check = problem.verify(q, p, lv, scale)
     v = verdict(check, failed, q)
     frames, points, _ = problem.model.evaluate(q, p)

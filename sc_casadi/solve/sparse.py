@@ -43,9 +43,18 @@ import scipy.sparse.linalg
 from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points
-from .nested import CachedProblem
+from .interrupt import deferred
+from .nested import CachedProblem, solver_stats
 from .pencil import RestPencil
-from .verify import EIGEN_TOL, Verification, coordinate_stiffness, stability
+from .verify import (
+    EIGEN_TOL,
+    Verification,
+    coordinate_stiffness,
+    objective_scale,
+    on_box,
+    stability,
+    step_box,
+)
 
 __all__ = ["SparseEquilibriumProblem"]
 
@@ -97,12 +106,19 @@ class SparseEquilibriumProblem(CachedProblem):
         ins, names = [model.q, p, lv], ["q", "p", "loads"]
         self.potential = ca.Function("potential", ins, [v_nested, model.energy], names,
                                      ["V", "U"])
-        # Each coordinate's own elastic stiffness: the energy is separable, so its Hessian is
-        # diagonal and cheap (the yardstick of the checks, as in the nested formulation).
+        # Each coordinate's own stiffness (coordinate_stiffness): the energy is separable, so
+        # its Hessian is diagonal and cheap; the load's measure is its gradient here (O(N)),
+        # with the load Hessian's diagonal added by the dense check below DENSE_CHECK_MAX.
         scale_sym = ca.SX.sym("scale")
-        d = coordinate_stiffness(ca.diag(ca.hessian(model.energy, model.q)[0]), scale_sym)
-        self.weights = ca.Function("coordinate_weights", [model.q, p, scale_sym],
-                                   [ca.sqrt(d / scale_sym), d], ["q", "p", "scale"], ["w", "d"])
+        work = load_potential(loads, model, lv)
+        k_el = ca.diag(ca.hessian(model.energy, model.q)[0])
+        gw = ca.fabs(ca.gradient(work, model.q)) if nl else ca.SX(chain.nq, 1)
+        d = coordinate_stiffness(k_el, gw)
+        self.weights = ca.Function("coordinate_weights", [model.q, p, lv, scale_sym],
+                                   [ca.sqrt(d / scale_sym), d, k_el],
+                                   ["q", "p", "loads", "scale"], ["w", "d", "K_el"])
+        self.load_measure = ca.Function("load_measure", [model.q, p, lv], [k_el, gw],
+                                        ["q", "p", "loads"], ["K_el", "g_load"])
         self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
                                     ["grad"])
 
@@ -166,11 +182,18 @@ class SparseEquilibriumProblem(CachedProblem):
         self.nz, self.ng = nz, g.numel()
         p, lv, scale = pm, lvm, scalem
 
-        par = ca.vertcat(p, lv, scale)
+        # Variables scaled as the nested formulation's, x = w z, with w = 1 except for the
+        # coordinates the loads dominate (free and soft pins: see minimise), so IPOPT's
+        # absolute tolerance means the same at a soft coordinate as at a stiff one. The
+        # derivative functions below, called with w = 1, are those of z.
+        wz = ca.MX.sym("w", nz)
+        x = ca.MX.sym("x", nz)
+        f, g = ca.substitute([f, g], [z], [x / wz])
+        par = ca.vertcat(p, lv, scale, wz)
         opts = {"ipopt." + k: val for k, val in ipopt_options.items()}
         opts.update({"print_time": False, "error_on_fail": False})
         self.solver = ca.nlpsol("equilibrium_sparse", "ipopt",
-                                {"x": z, "p": par, "f": f, "g": g}, opts)
+                                {"x": x, "p": par, "f": f, "g": g}, opts)
         # The solver's own derivative functions serve the stability test (built once).
         self.grad_f = self.solver.get_function("nlp_grad_f")
         self.jac_g = self.solver.get_function("nlp_jac_g")
@@ -187,11 +210,23 @@ class SparseEquilibriumProblem(CachedProblem):
 
     def minimise(self, q0, p, lv, scale):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
-        sol = self.solver(x0=self._z(q0, p), p=np.concatenate([p, lv, [scale]]), lbg=0, ubg=0)
-        stats = self.solver.stats()
-        z = np.array(sol["x"]).ravel()
+        d, k_el, _ = self._yardstick(q0, p, lv, scale)
+        scale = objective_scale(scale, d, k_el)
+        lo, hi = np.full(self.nz, -np.inf), np.full(self.nz, np.inf)
+        lo[self.q_index], hi[self.q_index] = step_box(q0, d, k_el)
+        w = np.ones(self.nz)
+        loose = d > k_el
+        w[self.q_index[loose]] = np.sqrt(d[loose] / scale)
+        with deferred():
+            sol = self.solver(x0=self._z(q0, p) * w, p=np.concatenate([p, lv, [scale], w]),
+                              lbg=0, ubg=0, lbx=lo * w, ubx=hi * w)
+        stats = solver_stats(self.solver)
+        z = np.array(sol["x"]).ravel() / w
         q = z[self.q_index]
-        ok = bool(stats.get("success", False)) and np.all(np.isfinite(q))
+        ok = (bool(stats.get("success", False)) and bool(np.all(np.isfinite(q)))
+              and not on_box(q, lo[self.q_index], hi[self.q_index]))
+        if ok:
+            q = self._polish(q, p, lv, scale)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
     def verify(self, q, p, lv, scale, eigenvalues=True):
@@ -207,18 +242,20 @@ class SparseEquilibriumProblem(CachedProblem):
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
         if not np.all(np.isfinite(grad)):
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
-        d = np.array(self.weights(q, p, scale)[1]).ravel()
-        rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
-        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
-        if not np.all(np.isfinite(hess.data)):
+        d, k_el, k = self._yardstick(q, p, lv, scale)
+        if d is None:
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
-        if self.nq <= DENSE_CHECK_MAX:
-            k = self._reduced(jac, a_pose, hess, scale)
+        rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
+        if k is not None:
             s = 1.0 / np.sqrt(d)
             mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
             stable, neutral = stability(mu[0])
             return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
                                 None if stable else s * u[:, 0], float(mu[0]))
+        scale = objective_scale(scale, d, k_el)
+        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
+        if not np.all(np.isfinite(hess.data)):
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         gram = (jac.T @ jac).tocsc()
         shift = np.zeros(self.nz)
         shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
@@ -233,11 +270,38 @@ class SparseEquilibriumProblem(CachedProblem):
         neutral = stable and not definite(-1.0)
         return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
 
+    def _measures(self, q, p, lv, scale):
+        """``(g, max |g|, max |g_i| / d_i, K, d)`` of the polish, up to ``DENSE_CHECK_MAX``
+        coordinates (None above, or where not finite)."""
+        if self.nq > DENSE_CHECK_MAX:
+            return None
+        g = np.array(self.gradient(q, p, lv)).ravel()
+        if not np.all(np.isfinite(g)):
+            return None
+        d, _, k = self._yardstick(q, p, lv, scale)
+        if d is None or not g.size:
+            return None
+        return g, float(np.max(np.abs(g))), float(np.max(np.abs(g) / d)), k, d
+
+    def _yardstick(self, q, p, lv, scale):
+        """``(d, K_el diagonal, K or None)`` at ``q``: each coordinate's yardstick
+        (:func:`~sc_casadi.solve.verify.coordinate_stiffness`). Up to ``DENSE_CHECK_MAX``
+        coordinates the load's measure takes the load Hessian's diagonal from the exact
+        reduced Hessian ``K``; above, the load's gradient alone (O(N))."""
+        k_el, gw = (np.array(a).ravel() for a in self.load_measure(q, p, lv))
+        if self.nq > DENSE_CHECK_MAX:
+            return coordinate_stiffness(k_el, gw), k_el, None
+        s = objective_scale(scale, coordinate_stiffness(k_el, gw), k_el)
+        jac, a_pose, hess = self._lagrangian(q, p, lv, s)
+        if not np.all(np.isfinite(hess.data)):
+            return None, k_el, None
+        k = self._reduced(jac, a_pose, hess, s)
+        return coordinate_stiffness(k_el, np.hypot(gw, np.diag(k) - k_el)), k_el, k
 
     def _lagrangian(self, q, p, lv, scale):
         """``(A, A_P^T, H)`` at configuration ``q``: the joint constraints' Jacobian, its pose
         columns transposed, and the Hessian of the Lagrangian with the multipliers of ``q``."""
-        z, par = self._z(q, p), np.concatenate([p, lv, [scale]])
+        z, par = self._z(q, p), np.concatenate([p, lv, [scale], np.ones(self.nz)])
         grad_f = np.array(self.grad_f(z, par)[1]).ravel()
         jac = _to_scipy(self.jac_g(z, par)[1])
         # Multipliers of the exact configuration from the pose rows of A^T lam = -grad f:
@@ -280,8 +344,8 @@ class SparseEquilibriumProblem(CachedProblem):
         coordinates out of its vectors.
         """
         z = self._z(q, p)
-        par0 = np.concatenate([p, 0.0 * v, [scale]])
-        par1 = np.concatenate([p, v, [scale]])
+        par0 = np.concatenate([p, 0.0 * v, [scale], np.ones(self.nz)])
+        par1 = np.concatenate([p, v, [scale], np.ones(self.nz)])
         jac = _to_scipy(self.jac_g(z, par0)[1])
         a_pose = jac[:, self.pose_index].T.tocsc()
         g0 = np.array(self.grad_f(z, par0)[1]).ravel()

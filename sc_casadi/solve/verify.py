@@ -7,7 +7,8 @@ A configuration :math:`q` is accepted as an equilibrium when, per coordinate,
     \max_i |g_i| / d_i \le 10^{-7} \quad(\text{rad}), \qquad
     g = \nabla_q V(q) - J_A^T \nu ,
 
-with :math:`d_i` the coordinate's own elastic stiffness (:func:`coordinate_stiffness`), the
+with :math:`d_i` the coordinate's own stiffness (:func:`coordinate_stiffness`: its elastic
+stiffness, or for a free or soft coordinate the load it carries), the
 constraints met within ``FEASIBILITY_TOL`` of the mechanism's length, and (for contacts) no
 contact pulling. It is *stable* when the smallest eigenvalue of the scaled (reduced) Hessian
 :math:`D^{-1/2} Z^T K Z D^{-1/2}` exceeds ``-EIGEN_TOL``. Each formulation computes these
@@ -30,7 +31,8 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite", "balanced",
-           "definite_margin", "stability", "coordinate_stiffness", "GRADIENT_TOL",
+           "definite_margin", "stability", "coordinate_stiffness", "objective_scale",
+           "step_box", "on_box", "GRADIENT_TOL",
            "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
 
 # Verification thresholds, per coordinate: the gradient divided by the coordinate's own
@@ -43,6 +45,19 @@ CONTINUATION_TOL = 1e-3 * GRADIENT_TOL
 # mechanism's length for positions, rad for angles).
 FEASIBILITY_TOL = 1e-8
 EIGEN_TOL = 1e-9
+# The coordinate yardstick (coordinate_stiffness): the share of the load's own measure that
+# a coordinate's stiffness is at least (a free or soft pin is measured against its load), the
+# floor relative to the largest load measure (a coordinate the loads do not reach) and an
+# absolute floor (no load at all).
+SOFT = 1e-2
+LOAD_FLOOR = 1e-12
+TINY = 1e-300
+# How far (rad) one solve may move a coordinate the loads dominate (step_box): beyond half a
+# turn, short of the whole turn to the next copy of the same local minimum.
+BOX = 1.5 * math.pi
+# The widest ratio of the objective's scale to the softest coordinate's yardstick
+# (objective_scale): IPOPT's tolerance 1e-12 then still means 1e-7 at that coordinate.
+SPREAD = 1e10
 
 
 @dataclass(frozen=True)
@@ -102,10 +117,73 @@ def stability(smallest):
     return bool(smallest > -EIGEN_TOL), bool(abs(smallest) <= EIGEN_TOL)
 
 
-def coordinate_stiffness(diag, scale):
-    """Each coordinate's elastic stiffness; a free one (a pin without spring) counts as the
-    chain's stiffness scale, so its checks stay meaningful."""
-    return ca.if_else(diag > 1e-12 * scale, diag, scale)
+def coordinate_stiffness(diag, load):
+    r"""Each coordinate's own stiffness :math:`d_i`, the yardstick of every check.
+
+    ``diag`` is the elastic diagonal :math:`K^{el}_{ii}`, ``load`` the load's own measure on
+    the coordinate, :math:`\ell_i = \sqrt{g^{W}_i{}^2 + (K^{W}_{ii})^2}` (the gradient and
+    the Hessian diagonal of the load potential alone; for a pin under one force it is the
+    force times its lever, whatever the angle). Then
+
+    .. math:: d_i = \max\big(K^{el}_{ii},\; \texttt{SOFT}\,\ell_i,\;
+              \texttt{LOAD_FLOOR} \max_j \ell_j,\; \texttt{TINY}\big) ,
+
+    so a flexure or spring keeps its elastic stiffness, and a free or soft coordinate that
+    the loads dominate is measured against the load it carries, never against an unrelated
+    stiff joint: the verdict does not change with the units (every term scales with the
+    energy unit) or with stiff joints elsewhere. Symbolic (CasADi) or numeric (numpy).
+    """
+    if isinstance(diag, (ca.SX, ca.MX, ca.DM)):
+        d = ca.if_else(diag >= SOFT * load, diag, load)
+        top = ca.mmax(load) if load.numel() else 0.0
+        return ca.fmax(d, ca.fmax(LOAD_FLOOR * top, TINY))
+    diag, load = np.asarray(diag, dtype=float), np.asarray(load, dtype=float)
+    top = float(np.max(load, initial=0.0))
+    return np.maximum(np.where(diag >= SOFT * load, diag, load), max(LOAD_FLOOR * top, TINY))
+
+
+def step_box(q0, d, elastic):
+    """Bounds ``(lo, hi)`` on one solve from ``q0``: a coordinate the loads dominate (its
+    yardstick above its elastic stiffness: a free or soft pin) stays within ``BOX`` of where
+    it starts, so the solver cannot wind it round to another local minimum a whole
+    number of turns away (the load path takes steps far smaller than that); the others are
+    free."""
+    q0 = np.asarray(q0, dtype=float)
+    loose = np.asarray(d) > np.asarray(elastic)
+    lo, hi = np.full(q0.size, -np.inf), np.full(q0.size, np.inf)
+    lo[loose], hi[loose] = q0[loose] - BOX, q0[loose] + BOX
+    return lo, hi
+
+
+def on_box(q, lo, hi):
+    """Whether ``q`` ended on the bounds of :func:`step_box`: the solve found no minimum
+    within them (an unbounded load, a free pin driven round by a moment), so it failed."""
+    margin = 1e-6 * BOX
+    return bool(np.any(q <= lo + margin) or np.any(q >= hi - margin))
+
+
+def objective_scale(scale, d, elastic):
+    """The scale of the solver's objective from the chain's ``scale``, the coordinates'
+    yardsticks ``d`` and their elastic diagonal ``elastic``.
+
+    The solver works on ``x_i = q_i sqrt(d_i / s)`` (a unit Hessian diagonal whatever ``s``)
+    and stops on an absolute tolerance on ``dV/dx / s``, which is ``|g_i| / d_i`` times
+    ``sqrt(d_i / s)``: a coordinate far softer than ``s`` would stop short of balance at its
+    own yardstick. So ``s`` is raised to the largest yardstick where the loads dominate (a
+    chain of soft pins; without any elastic stiffness, free pins, whose ``scale`` is an
+    arbitrary 1, it is the largest yardstick), and lowered to ``SPREAD`` times the softest
+    (a free pin beside a stiff flexure). Ordinary chains keep their elastic ``scale``.
+    """
+    d = np.asarray(d, dtype=float)
+    top = float(np.max(d, initial=0.0))
+    if top <= 0.0:
+        return float(scale)
+    s = max(float(scale), top) if float(np.max(elastic, initial=0.0)) > 0.0 else top
+    elastic = np.asarray(elastic, dtype=float)
+    loose = d > elastic
+    # not the floor of a free coordinate that no load reaches
+    reached = (elastic > 0) | (loose & (d > 1e-11 * float(np.max(d[loose], initial=0.0))))
+    return min(s, SPREAD * float(np.min(d[reached]))) if np.any(reached) else s
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,56 @@
+"""Ctrl-C during a solve: deferred to a safe point, then raised as KeyboardInterrupt.
+
+CasADi's IPOPT interface catches the KeyboardInterrupt that SIGINT raises inside a solve and
+only returns a failed status (``NonIpopt_Exception_Thrown``), so a sweep would go on and the
+run end as if nothing had happened; and a KeyboardInterrupt raised inside one of CasADi's
+conversions comes out as a ``SystemError``. So while a solve or a load path runs
+(:func:`deferred`), SIGINT only notes itself, and :func:`check` (after every IPOPT solve and
+every load step) raises the KeyboardInterrupt. Only in the main thread, and only over
+Python's own handler (a program that installed its own keeps it).
+
+Examples
+--------
+>>> from sc_casadi.solve.interrupt import check, deferred
+>>> with deferred():
+...     check()  # nothing pending: returns
+"""
+
+import contextlib
+import signal
+import threading
+
+__all__ = ["deferred", "check"]
+
+
+class _Pending:
+    """Whether a SIGINT arrived inside :func:`deferred` and has not been raised yet."""
+
+    signalled = False
+
+
+def _note(signum, frame):
+    _Pending.signalled = True
+
+
+def check():
+    """Raise KeyboardInterrupt if Ctrl-C was pressed since the last check."""
+    if _Pending.signalled:
+        _Pending.signalled = False
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def deferred():
+    """Within, SIGINT is noted rather than raised where it lands; :func:`check` raises it,
+    and so does leaving the block."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield  # not ours to change (or already deferred by an enclosing block)
+        return
+    _Pending.signalled = False
+    signal.signal(signal.SIGINT, _note)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    check()
