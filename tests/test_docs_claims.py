@@ -61,6 +61,7 @@ PROSE = {
         "4 significant digits", "4\nsignificant digits", "below 1e-10, to 2", "(3 × 3",
         "default 0",
     ],
+    "stability.md": [],
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],

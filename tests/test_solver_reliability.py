@@ -188,3 +188,39 @@ def test_ctrl_c_stops_a_long_sweep_within_a_second_and_writes_nothing(tmp_path):
     assert "interrupted" in err
     assert not (out / "results.json").exists()
     assert not any(out.glob("*.tmp*")) if out.exists() else True
+
+
+# -- item 7: a closure open at rest -------------------------------------------------------------
+
+OPEN_LOOP = {
+    "name": "open-loop",
+    "model": {
+        "chain": [{"pin": {"name": "p1", "stiffness": 1.0}},
+                  {"link": {"name": "l1", "length": 1.0}},
+                  {"pin": {"name": "p2", "stiffness": 1.0}},
+                  {"link": {"name": "l2", "length": 1.0}}],
+        # the anchor on the line of the straight chain, short of its tip: the loop must fold
+        "branches": [{"name": "ground", "base": {"x": 1.5, "y": 0.0},
+                      "chain": [{"pin": {"name": "p3", "stiffness": 1.0}}]}],
+        "points": {"tip": {"frame": "l2"}, "anchor": {"frame": "p3"}},
+        "closures": [{"name": "c", "between": ["tip", "anchor"], "kind": "pin"}],
+    },
+    "loads": [{"moment": {"frame": "l1", "value": 0.1}}],
+    "analyses": [{"equilibrium": {}}],
+}
+
+
+def test_a_closure_open_at_rest_is_assembled_by_the_first_solve(tmp_path):
+    import json
+
+    from sc_casadi.cli import main
+
+    path = tmp_path / "open.yaml"
+    path.write_text(yaml.safe_dump(OPEN_LOOP, sort_keys=False))
+    assert main(["run", str(path), "--no-plots", "--out", str(tmp_path / "o")]) == 0
+    data = json.loads((tmp_path / "o" / "results.json").read_text())
+    entry = data["variants"][0]["analyses"][0] if "variants" in data else data["analyses"][0]
+    assert entry["converged"] and entry["stable"]
+    tip = entry["points"]["tip"]
+    assert abs(tip["x"] - 1.5) < 1e-8 and abs(tip["y"]) < 1e-8
+    assert any("assembled the loop" in e for e in entry["events"])

@@ -45,11 +45,12 @@ ground's x axis) and carries a tip moment; linear beam theory gives the roller r
 
 import casadi as ca
 import numpy as np
+import scipy.optimize
 
 from .linalg import null_space
 from .nested import EquilibriumProblem
 from .pencil import RestPencil
-from .verify import UNVERIFIABLE, Verification, coordinate_stiffness, stability
+from .verify import FEASIBILITY_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, stability
 
 __all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
 
@@ -136,6 +137,35 @@ class ConstrainedProblem(EquilibriumProblem):
     def ipopt_multipliers(self, q):
         """IPOPT's :math:`\\nu` of the solve that returned ``q``, or None."""
         return self._multipliers.get(np.asarray(q, dtype=float).tobytes())
+
+    def assemble(self, q, p):
+        """A configuration near ``q`` that meets the closures (equalities), or None.
+
+        For a loop open at rest: the least-squares minimum of the closure residuals (each
+        over its yardstick, the mechanism's length or 1 rad), from ``q`` nudged by a fixed
+        pseudo-random 1e-3 rad (a chain straight at rest sits on a stationary point of the
+        residual, where a loop must fold one way or the other). Returns ``q`` itself where it
+        already meets them, and None where no such configuration is found (the loop cannot
+        close: too short, or over-constrained)."""
+        q = np.asarray(q, dtype=float)
+        eq = self.equality
+        size = self._sizes(p)[eq]
+
+        def residual(x):
+            return np.array(self.constraint(x, p)[0]).ravel()[eq] / size
+
+        def jacobian(x):
+            return np.array(self.constraint(x, p)[1]).reshape(self.nc, self.nq)[eq] \
+                / size[:, None]
+
+        if not eq.any() or float(np.max(np.abs(residual(q)))) <= FEASIBILITY_TOL:
+            return q
+        start = q + 1e-3 * np.random.default_rng(12345).standard_normal(q.size)
+        sol = scipy.optimize.least_squares(residual, start, jac=jacobian, method="trf",
+                                           xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                                           max_nfev=200 * max(q.size, 1))
+        return sol.x if float(np.max(np.abs(residual(sol.x)))) <= 0.1 * FEASIBILITY_TOL \
+            else None
 
     # -- verification ---------------------------------------------------------------------
     def feasibility(self, r, p):

@@ -87,6 +87,22 @@ class LoadPath:
         self.lam = float(lam)
         self.events, self.iterations, self.status, self.steps = [], 0, "not started", 0
         self.failed, self.ok, self.pending = None, True, None
+        if q is None:
+            self.assemble()
+
+    def assemble(self):
+        """Close a loop that is open at rest before the first load step: the nearest
+        configuration meeting the closures (``assemble`` of the constrained problem), noted
+        in ``events``; where none is found the solve goes ahead from rest and reports what
+        IPOPT finds (give ``initial`` then)."""
+        assemble = getattr(self.problem, "assemble", None)
+        if assemble is None:
+            return
+        q = assemble(self.q, self.p)
+        if q is not None and q is not self.q:
+            self.q = q
+            self.events.append("the closures are open at rest: assembled the loop first "
+                               "(the least-squares closest configuration that meets them)")
 
     def settle(self, q, lam):
         """Solve at load factor ``lam`` from ``q``; leave a saddle along its unstable mode.
