@@ -224,3 +224,52 @@ def test_a_closure_open_at_rest_is_assembled_by_the_first_solve(tmp_path):
     tip = entry["points"]["tip"]
     assert abs(tip["x"] - 1.5) < 1e-8 and abs(tip["y"]) < 1e-8
     assert any("assembled the loop" in e for e in entry["events"])
+
+
+# -- item 10: very long chains ----------------------------------------------------------------
+
+def test_the_banded_newton_polish_brings_a_long_chain_back_to_balance():
+    # Above the dense check (300 coordinates) the sparse formulation finishes an answer that
+    # IPOPT's absolute tolerance leaves short (a chain of 20,000 flexures) by Newton steps on
+    # the banded KKT system: here an answer disturbed by 1e-7 rad comes back to round-off.
+    n = 400
+    chain = Chain([Flexure(f"f{i}", length=1.0 / n, EI=1.0) for i in range(n)],
+                  points={"tip": Point(f"f{n - 1}")})
+    loads = [Force("tip", (0.0, 1.0))]
+    res = solve_equilibrium(chain, loads)
+    assert res.converged and res.stable
+    problem = problem_for(chain, loads)
+    assert problem.sparse and chain.nq > 300
+    p, v, s = chain.parameters(), load_vector(loads), chain.stiffness_scale()
+    q = res.q_vector + 1e-7 * np.random.default_rng(1).standard_normal(chain.nq)
+    assert problem.relative_gradient(q, p, v, s) > 1e-7
+    assert problem.relative_gradient(problem.polish_answer(q, p, v, s), p, v, s) < 1e-12
+
+
+def test_a_chain_beyond_the_measured_limit_is_refused_with_the_limit_and_the_fix(tmp_path):
+    from sc_casadi.errors import ModelError
+    from sc_casadi.model.assembly import MAX_ELEMENTS
+
+    flexures = [Flexure(f"f{i}", length=1.0, EI=1.0) for i in range(MAX_ELEMENTS + 1)]
+    with pytest.raises(ModelError, match=f"at most {MAX_ELEMENTS}.*fewer, longer flexures"):
+        Chain(flexures)
+    # the scenario format refuses it at validation, before any build (exit 2)
+    from sc_casadi.cli import main
+
+    doc = {"name": "too-long",
+           "model": {"chain": [{"link": {"name": f"l{i}", "length": 1.0}}
+                               for i in range(MAX_ELEMENTS + 1)]},
+           "loads": [], "analyses": [{"equilibrium": {}}]}
+    path = tmp_path / "long.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    assert main(["validate", str(path)]) == 2
+
+
+@pytest.mark.slow
+def test_a_chain_of_5000_flexures_solves():
+    n = 5000
+    chain = Chain([Flexure(f"f{i}", length=1.0 / n, EI=1.0) for i in range(n)],
+                  points={"tip": Point(f"f{n - 1}")})
+    res = solve_equilibrium(chain, [Force("tip", (0.0, 1.0))])
+    assert res.converged and res.stable
+    assert abs(res.points["tip"].y - 0.301721) < 1e-6

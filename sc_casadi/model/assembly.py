@@ -38,7 +38,22 @@ from .protocols import Element
 from .se2 import Pose
 from .symbolic import SymbolicModel
 
-__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along"]
+__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along", "check_size",
+           "MAX_ELEMENTS"]
+
+# The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
+# flexures builds and solves in about 2 minutes and 4 GB with the sparse formulation; 5,000
+# in 1 minute and 1.1 GB; memory grows linearly with the count).
+MAX_ELEMENTS = 20000
+
+
+def check_size(count, what):
+    """Refuse more than ``MAX_ELEMENTS`` elements, with the limit and the fix."""
+    if count > MAX_ELEMENTS:
+        raise ModelError(
+            f"{what} has {count} elements; at most {MAX_ELEMENTS} are supported (a chain that "
+            f"long takes minutes and gigabytes to build and solve): model it with fewer, longer "
+            f"flexures (each flexure's curvature series, n, follows large deflections)")
 
 
 @dataclass(frozen=True)
@@ -226,6 +241,7 @@ class Chain(Assembly):
         elements = tuple(self.elements)
         if not elements:
             raise ModelError("the chain has no elements; add at least one flexure, link or pin")
+        check_size(len(elements), "the chain")
         seen = {"base"}
         for i, e in enumerate(elements):
             if not isinstance(e, Element):

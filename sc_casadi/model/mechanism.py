@@ -38,7 +38,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .assembly import Assembly, Chain, Point, check_points_along
+from .assembly import Assembly, Chain, Point, check_points_along, check_size
 from .checks import check_name, check_nonnegative
 from .protocols import Constraint
 from .se2 import Pose
@@ -130,6 +130,7 @@ class Mechanism(Assembly):
         chains = _named(self.chains, "chain", Chain, "Chain")
         if not chains:
             raise ModelError("the mechanism has no chains; give at least one")
+        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
         mounts = dict(self.mounts or {})
         for cname in mounts:
             if cname not in chains:

@@ -50,6 +50,7 @@ from .verify import (
 )
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS", "solver_stats",
+           "POLISH_STEPS",
            "INTERRUPTED_STATUSES"]
 
 # CasADi's IPOPT interface catches Ctrl-C (SIGINT) inside a solve and returns it as this
@@ -57,7 +58,7 @@ __all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS", "solv
 # is raised again.
 INTERRUPTED_STATUSES = ("User_Requested_Stop", "SOLVER_RET_USER_REQUESTED_STOP")
 
-# Newton steps at most after an IPOPT answer that fails the gradient test (_polish).
+# Newton steps at most after an IPOPT answer that fails the gradient test (polish_answer).
 POLISH_STEPS = 4
 
 DEFAULT_IPOPT_OPTIONS = {
@@ -102,7 +103,7 @@ class CachedProblem:
         """Constraint forces at ``q`` (none without constraints)."""
         return {}
 
-    def _polish(self, q, p, lv, scale):
+    def polish_answer(self, q, p, lv, scale):
         """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
         each step shrinks it: IPOPT's tolerance is on the objective scaled by the stiffest
         joint, which leaves a coordinate a trillion times softer short of balance at its own
@@ -221,7 +222,7 @@ class EquilibriumProblem(CachedProblem):
         ok = (bool(stats.get("success", False)) and bool(np.all(np.isfinite(q)))
               and not on_box(q, lo, hi))
         if ok and self.polish:
-            q = self._polish(q, p, lv, scale)
+            q = self.polish_answer(q, p, lv, scale)
         self._solved(q, sol, scale, p)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 

@@ -44,10 +44,11 @@ from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points
 from .interrupt import deferred
-from .nested import CachedProblem, solver_stats
+from .nested import POLISH_STEPS, CachedProblem, solver_stats
 from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
+    GRADIENT_TOL,
     Verification,
     coordinate_stiffness,
     objective_scale,
@@ -226,7 +227,7 @@ class SparseEquilibriumProblem(CachedProblem):
         ok = (bool(stats.get("success", False)) and bool(np.all(np.isfinite(q)))
               and not on_box(q, lo[self.q_index], hi[self.q_index]))
         if ok:
-            q = self._polish(q, p, lv, scale)
+            q = self.polish_answer(q, p, lv, scale)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
 
     def verify(self, q, p, lv, scale, eigenvalues=True):
@@ -269,6 +270,45 @@ class SparseEquilibriumProblem(CachedProblem):
         stable = definite(+1.0)  # K + eps D > 0: no eigenvalue below -eps
         neutral = stable and not definite(-1.0)
         return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
+
+    def polish_answer(self, q, p, lv, scale):
+        """Newton steps after IPOPT while the gradient test fails (see the nested
+        formulation's): up to ``DENSE_CHECK_MAX`` coordinates on the reduced Hessian, above
+        on the banded KKT system ``[H A^T; A 0]`` (a sparse solve, O(N)), whose round-off
+        IPOPT's absolute tolerance leaves behind in a chain of many thousand elements."""
+        if self.nq <= DENSE_CHECK_MAX:
+            return super().polish_answer(q, p, lv, scale)
+        rel = self.relative_gradient(q, p, lv, scale)
+        for _ in range(POLISH_STEPS):
+            if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
+                break
+            s = objective_scale(scale, *self._yardstick(q, p, lv, scale)[:2])
+            z, par = self._z(q, p), np.concatenate([p, lv, [s], np.ones(self.nz)])
+            grad_f = np.array(self.grad_f(z, par)[1]).ravel()
+            jac = _to_scipy(self.jac_g(z, par)[1])
+            a_pose = jac[:, self.pose_index].T.tocsc()
+            lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
+            hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+            kkt = scipy.sparse.bmat([[hess, jac.T], [jac, None]], format="csc")
+            rhs = np.concatenate([-(grad_f + jac.T @ lam), np.zeros(self.ng)])
+            try:
+                step = scipy.sparse.linalg.spsolve(kkt, rhs)[:self.nz]
+            except RuntimeError:  # a singular KKT matrix
+                break
+            trial = q + step[self.q_index]
+            rel_trial = self.relative_gradient(trial, p, lv, scale)
+            if not rel_trial < rel:
+                break
+            q, rel = trial, rel_trial
+        return q
+
+    def relative_gradient(self, q, p, lv, scale):
+        """``max |g_i| / d_i`` at ``q`` (inf where not finite)."""
+        g = np.array(self.gradient(q, p, lv)).ravel()
+        d = self._yardstick(q, p, lv, scale)[0]
+        if d is None or not np.all(np.isfinite(g)):
+            return math.inf
+        return float(np.max(np.abs(g) / d, initial=0.0))
 
     def _measures(self, q, p, lv, scale):
         """``(g, max |g|, max |g_i| / d_i, K, d)`` of the polish, up to ``DENSE_CHECK_MAX``

@@ -169,18 +169,22 @@ def objective_scale(scale, d, elastic):
     The solver works on ``x_i = q_i sqrt(d_i / s)`` (a unit Hessian diagonal whatever ``s``)
     and stops on an absolute tolerance on ``dV/dx / s``, which is ``|g_i| / d_i`` times
     ``sqrt(d_i / s)``: a coordinate far softer than ``s`` would stop short of balance at its
-    own yardstick. So ``s`` is raised to the largest yardstick where the loads dominate (a
-    chain of soft pins; without any elastic stiffness, free pins, whose ``scale`` is an
-    arbitrary 1, it is the largest yardstick), and lowered to ``SPREAD`` times the softest
-    (a free pin beside a stiff flexure). Ordinary chains keep their elastic ``scale``.
+    own yardstick. So ``s`` is raised to the largest yardstick of a coordinate the loads
+    dominate (a chain of soft pins; without any elastic stiffness, free pins, whose
+    ``scale`` is an arbitrary 1, it is the largest yardstick), and lowered to ``SPREAD``
+    times the softest (a free pin beside a stiff flexure). Ordinary chains keep their
+    elastic ``scale``.
     """
     d = np.asarray(d, dtype=float)
     top = float(np.max(d, initial=0.0))
     if top <= 0.0:
         return float(scale)
-    s = max(float(scale), top) if float(np.max(elastic, initial=0.0)) > 0.0 else top
     elastic = np.asarray(elastic, dtype=float)
     loose = d > elastic
+    if float(np.max(elastic, initial=0.0)) > 0.0:
+        s = max(float(scale), float(np.max(d[loose], initial=0.0)))
+    else:
+        s = top
     # not the floor of a free coordinate that no load reaches
     reached = (elastic > 0) | (loose & (d > 1e-11 * float(np.max(d[loose], initial=0.0))))
     return min(s, SPREAD * float(np.min(d[reached]))) if np.any(reached) else s
