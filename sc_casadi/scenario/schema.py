@@ -969,9 +969,11 @@ EQUILIBRIUM_RESULT = _entry(
     "An equilibrium (solve_equilibrium).",
     {
         "stable": {"type": "boolean", "description": (
-            "A local minimum of the total potential: no Hessian eigenvalue below -1e-9 times "
-            "the coordinates' own elastic stiffness; a singular Hessian (a free mechanism, a "
-            "critical point) counts as stable and events says 'neutrally stable'.")},
+            "A local minimum of the total potential: no eigenvalue of the Hessian scaled by "
+            "each coordinate's own stiffness (its elastic stiffness, or for a free or soft pin "
+            "the load it carries; docs/stability.md) below -1e-9; a singular Hessian (a free "
+            "mechanism, a critical point) counts as stable and events says 'neutrally "
+            "stable'.")},
         "load_factor": dict(_NUM, description="The load factor solved at."),
         "energy": dict(_NUM, description="Total potential V (elastic energy minus the work of "
                                           "the loads) [force*length]."),

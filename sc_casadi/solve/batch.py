@@ -184,7 +184,8 @@ class BatchResult:
         ``fallback`` marks cases the compiled Newton path did not pass and IPOPT solved.
     relative_gradient_norm, min_pivot : ndarray, shape (cases,)
         The verification numbers: ``max |g_i| / d_i`` (rad) and the smallest pivot of
-        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own elastic stiffness; for fallback
+        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own stiffness, elastic or the
+        load's; for fallback
         cases its smallest eigenvalue).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).

@@ -64,7 +64,8 @@ class SolverReport:
     gradient_norm : float
         :math:`\\|\\nabla_q V\\|_\\infty` at the answer, in energy units per coordinate.
     relative_gradient_norm : float
-        :math:`\\max_i |g_i| / d_i` with :math:`d_i` the coordinate's own elastic stiffness
+        :math:`\\max_i |g_i| / d_i` with :math:`d_i` the coordinate's own stiffness (elastic, or
+        the load's for a free or soft pin)
         (rad: how far each coordinate is from balance); verified below 1e-7.
     load_steps : int
         Number of accepted load steps.

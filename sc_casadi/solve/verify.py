@@ -8,12 +8,13 @@ A configuration :math:`q` is accepted as an equilibrium when, per coordinate,
     g = \nabla_q V(q) - J_A^T \nu ,
 
 with :math:`d_i` the coordinate's own stiffness (:func:`coordinate_stiffness`: its elastic
-stiffness, or for a free or soft coordinate the load it carries), the
-constraints met within ``FEASIBILITY_TOL`` of the mechanism's length, and (for contacts) no
-contact pulling. It is *stable* when the smallest eigenvalue of the scaled (reduced) Hessian
+stiffness, or for a free or soft coordinate the load it carries), the constraints met
+within ``FEASIBILITY_TOL`` of the mechanism's length, and (for contacts) no contact
+pulling. It is *stable* when the smallest eigenvalue of the scaled (reduced) Hessian
 :math:`D^{-1/2} Z^T K Z D^{-1/2}` exceeds ``-EIGEN_TOL``. Each formulation computes these
 measures its own way (:class:`Verification`); :func:`verdict` turns them into
-``converged``, ``stable``, the message and the events, identically for all.
+``converged``, ``stable``, the message and the events, identically for all. What the
+verdict means and how it scales: ``docs/stability.md``.
 
 Examples
 --------
@@ -125,13 +126,16 @@ def coordinate_stiffness(diag, load):
     the Hessian diagonal of the load potential alone; for a pin under one force it is the
     force times its lever, whatever the angle). Then
 
-    .. math:: d_i = \max\big(K^{el}_{ii},\; \texttt{SOFT}\,\ell_i,\;
-              \texttt{LOAD_FLOOR} \max_j \ell_j,\; \texttt{TINY}\big) ,
+    .. math:: d_i = \max\big(e_i,\; \texttt{LOAD_FLOOR} \max_j \ell_j,\;
+              \texttt{TINY}\big), \qquad
+              e_i = K^{el}_{ii} \text{ if } K^{el}_{ii} \ge \texttt{SOFT}\,\ell_i
+              \text{ else } \ell_i ,
 
     so a flexure or spring keeps its elastic stiffness, and a free or soft coordinate that
-    the loads dominate is measured against the load it carries, never against an unrelated
-    stiff joint: the verdict does not change with the units (every term scales with the
-    energy unit) or with stiff joints elsewhere. Symbolic (CasADi) or numeric (numpy).
+    the loads dominate (its spring below ``SOFT`` of the load's measure) is measured against
+    the load it carries, never against an unrelated stiff joint: the verdict does not change
+    with the units (every term scales with the energy unit) or with stiff joints elsewhere.
+    Symbolic (CasADi) or numeric (numpy).
     """
     if isinstance(diag, (ca.SX, ca.MX, ca.DM)):
         d = ca.if_else(diag >= SOFT * load, diag, load)
