@@ -221,7 +221,9 @@ class EquilibriumProblem(CachedProblem):
         q = np.array(sol["x"]).ravel() / w
         ok = (bool(stats.get("success", False)) and bool(np.all(np.isfinite(q)))
               and not on_box(q, lo, hi))
-        if ok and self.polish:
+        # Only a coordinate the loads dominate (d above its elastic stiffness) can be left
+        # short of balance by IPOPT's tolerance: elastic ones are scaled to a unit diagonal.
+        if ok and self.polish and np.any(d > k_el):
             q = self.polish_answer(q, p, lv, scale)
         self._solved(q, sol, scale, p)
         return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
