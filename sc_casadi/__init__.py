@@ -23,6 +23,14 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         buckling_path,
         stiffness_curve,
     )
+    from .analysis.design import (
+        DesignResult,
+        Target,
+        TargetReport,
+        Variable,
+        optimize_design,
+        solve_inverse,
+    )
     from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
     from .analysis.stiffness import StiffnessResult, tangent_stiffness
     from .cache import clear_caches
@@ -56,6 +64,12 @@ _LAZY = {
     "buckling_loads": "analysis.buckling",
     "buckling_path": "analysis.buckling",
     "stiffness_curve": "analysis.buckling",
+    "DesignResult": "analysis.design",
+    "Target": "analysis.design",
+    "TargetReport": "analysis.design",
+    "Variable": "analysis.design",
+    "optimize_design": "analysis.design",
+    "solve_inverse": "analysis.design",
     "solve_equilibrium": "analysis.equilibrium",
     "sweep_equilibrium": "analysis.equilibrium",
     "StiffnessResult": "analysis.stiffness",
@@ -101,10 +115,14 @@ __all__ = [
     "BatchSolver",
     "BucklingResult",
     "CriticalPoint",
+    "DesignResult",
     "ElasticaError",
     "ElasticaSolution",
     "PathResult",
     "StiffnessResult",
+    "Target",
+    "TargetReport",
+    "Variable",
     "buckled_guess",
     "buckling_loads",
     "buckling_path",
@@ -141,7 +159,9 @@ __all__ = [
     "Tendon",
     "__version__",
     "SweepResult",
+    "optimize_design",
     "solve_equilibrium",
+    "solve_inverse",
     "sweep_equilibrium",
 ]
 

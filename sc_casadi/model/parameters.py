@@ -14,7 +14,7 @@ name                                         entry
 ``elements.K.length`` ``.angle``             link ``K`` (angle in rad); ``.mass``,
                                              ``.com_x``, ``.com_y``
 ``elements.P.stiffness`` ``.rest_angle``     pin ``P`` (rest angle in rad)
-``points.N.x`` ``.y`` (``.s``)               point ``N``'s local coordinates (arc length)
+``points.N.at_x`` ``.at_y`` (``.s``)         point ``N``'s local ``at`` (its arc length)
 ``springs.S.stiffness`` ``.rest_length``     spring ``S`` of a mechanism
 ``constraints.C.0`` ...                      constraint ``C``'s parameters, in order
 ``loads.I.fx`` ``.fy``                       force ``I`` (its index in the load list)
@@ -69,7 +69,7 @@ def _chain_names(chain, base):
     for e in chain.elements:
         names += [f"elements.{e.name}.{f}" for f in _ELEMENT_FIELDS[e.kind]]
     for pname, pt in chain.points.items():
-        names += [f"points.{pname}.{f}" for f in ("x", "y", "s")[:pt.n_parameters]]
+        names += [f"points.{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.n_parameters]]
     return names
 
 
@@ -83,7 +83,7 @@ def parameter_names(assembly):
         own.update(chain.points)
     for pname, pt in assembly.points.items():
         if pname not in own:
-            names += [f"points.{pname}.{f}" for f in ("x", "y", "s")[:pt.n_parameters]]
+            names += [f"points.{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.n_parameters]]
     for sname in assembly.springs:
         names += [f"springs.{sname}.stiffness", f"springs.{sname}.rest_length"]
     for cname, con in assembly.constraints.items():

@@ -1,0 +1,1042 @@
+r"""Optimal statics: design and inverse problems, solved by IPOPT with exact derivatives.
+
+A *design problem* chooses numbers of the model or the loads -- the design vector
+:math:`d` (flexure lengths, ``EI`` or section thickness and width, link lengths, point
+coordinates such as tendon guide offsets, spring stiffnesses, load magnitudes and tendon
+tensions), each within bounds -- so that the equilibria of one or several load cases meet
+targets and minimise an objective. It is solved in the *full space*: the coordinates
+:math:`q_k` of every load case :math:`k` are unknowns beside :math:`d`, and equilibrium is a
+set of equality constraints,
+
+.. math::
+
+    \min_{d,\;q_1..q_K,\;\nu_1..\nu_K} \; f(d, q_1, \ldots, q_K)
+    \quad\text{s.t.}\quad
+    \nabla_q V(q_k; p(d), v_k(d)) + A_k^T \nu_k = 0,\;\; r(q_k; p(d)) = 0,\;\;
+    g_{lo} \le g(d, q_k) \le g_{hi},\;\; d_{lo} \le d \le d_{hi},
+
+with :math:`V` the total potential (:mod:`sc_casadi.model.loads`), :math:`r` the closure
+residuals of a mechanism and :math:`A_k = \partial r / \partial q` at case :math:`k` (its
+multipliers :math:`\nu_k` the constraint forces). :math:`p(d)` is the numeric parameter
+vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Assembly.parameters`) with the entries
+the variables touch replaced by them (a section variable sets :math:`EI = E w t^3 / 12` and
+the outer fibre :math:`c = t/2`); :math:`v_k(d)` are case :math:`k`'s load values likewise.
+CasADi gives the exact Jacobian and Hessian of the Lagrangian; each case adds its own block,
+so the KKT matrix stays sparse as cases grow. The NLP is built once per *structure* (the
+assembly's and loads' structure, the variable names, the targets' quantities) and kept in the
+one cache: the numbers (the model's values, bounds, target values) are its parameters.
+
+**Quantities.** Targets and objectives are written in one vocabulary, the results' key
+paths:
+
+* ``points.N.x`` / ``.y`` / ``.angle``, ``frames.F.x`` / ``.y`` / ``.angle``: world poses;
+* ``energy`` (total potential :math:`V`), ``elastic_energy`` (:math:`U`);
+* ``compliance.N.ab`` (``a, b`` in ``x, y, angle``): the Cartesian compliance
+  :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism the KKT solve
+  :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the Hessian of the
+  Lagrangian --, and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along ``a`` with
+  the other components of the wrench zero (the stage stiffness of a guide);
+* ``stress.F``: the bending stress of flexure ``F`` (smooth curvature model, with ``E`` and
+  ``c``), as an upper bound only: :math:`|\sigma| = E c\,|\kappa(s)|` with
+  :math:`\kappa(s) = \frac1L \sum_k q_k P_k(2s/L - 1)` is smooth at fixed sections, so
+  the bound is the :data:`STRESS_SAMPLES` = 33 pairs :math:`\pm E c\,\kappa(s_j) \le \sigma`
+  at equally spaced :math:`s_j` (ends included; the peak between samples may exceed the
+  bound by the curvature's variation over :math:`L/32`);
+* a parameter or load value by its name (:mod:`sc_casadi.model.parameters`:
+  ``elements.beam.EI``, ``points.t1.at_y``, ``loads.0.tension``), or a section variable
+  ``elements.F.thickness`` / ``.width``;
+* a callable ``fun(q, p, v)`` of CasADi symbols returning a scalar, for anything else.
+
+Per-case quantities are taken in every case unless the name starts ``cases.K.`` (case
+``K`` only). A :class:`Target` is an equality, a bound or a least-squares fit over the load
+cases (a force-deflection curve to match).
+
+**Verification.** At the optimum each case is solved again with the plain equilibrium solver
+(:func:`~sc_casadi.analysis.equilibrium.solve_equilibrium`: loading from rest, the branch the
+real device reaches) at the optimal values; the result is ``verified`` only if every case lands
+on the optimiser's equilibrium (coordinates within :data:`BRANCH_TOL`) and is stable, with
+the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a mechanism) at least
+``stability_margin``; ``message`` names the cases that do not.
+
+Examples
+--------
+The ``EI`` that gives a cantilever the tip deflection ``delta`` under a small tip force
+``P`` (linear beam theory: :math:`EI = P L^3 / (3\delta)`):
+
+>>> from sc_casadi import Force, Target, optimize_design
+>>> from sc_casadi.reference.studies import cantilever
+>>> res = optimize_design(cantilever(), [Force("tip", (0.0, 1e-4))],
+...                       {"elements.beam.EI": (0.01, 100.0)},
+...                       [Target.equal("points.tip.y", 1e-4 / 6)])
+>>> res.converged, res.verified, round(res.values["elements.beam.EI"], 6)
+(True, True, 2.0)
+"""
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+from numpy.polynomial import legendre as npleg
+
+from ..cache import cached
+from ..errors import ModelError
+from ..model.assembly import Assembly
+from ..model.loads import check_loads, load_potential, load_structure, load_values, with_values
+from ..model.parameters import (
+    load_value_index,
+    parameter_index,
+    parameter_names,
+    with_parameters,
+)
+from ..solve.formulation import problem_for
+from ..solve.path import equilibrium_result
+from ..solve.result import Outcome
+from .equilibrium import solve_equilibrium
+
+__all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
+           "optimize_design", "solve_inverse", "STRESS_SAMPLES", "BRANCH_TOL",
+           "DESIGN_IPOPT_OPTIONS"]
+
+# Sections along a flexure where a stress bound is imposed (ends included).
+STRESS_SAMPLES = 33
+# A re-solved case is on the optimiser's branch if no coordinate differs by more (rad).
+BRANCH_TOL = 1e-6
+# No bound relaxation: a bound (a stress limit, a tension limit) holds to the last digit.
+DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
+                        "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
+_AXES = {"x": 0, "y": 1, "angle": 2}
+_TINY = 1e-300
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: the number ``name`` (a parameter, a load value, or a section's
+    ``elements.F.thickness`` / ``.width``) within ``[lower, upper]``, starting at ``initial``
+    (default: its value in the model or the loads). ``tied`` names further numbers that
+    take the same value (both flexures of a parallel guide: one length)."""
+
+    name: str
+    lower: float = -math.inf
+    upper: float = math.inf
+    initial: float | None = None
+    tied: tuple = ()
+
+    def __post_init__(self):
+        if not isinstance(self.name, str):
+            raise ModelError(f"a design variable's name must be a str, got {self.name!r}")
+        lo, hi = float(self.lower), float(self.upper)
+        if math.isnan(lo) or math.isnan(hi) or lo > hi:
+            raise ModelError(f"variable {self.name!r}: bounds [{lo}, {hi}] are empty; "
+                             "give lower <= upper")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        object.__setattr__(self, "tied", tuple(self.tied))
+        if not all(isinstance(n, str) for n in self.tied):
+            raise ModelError(f"variable {self.name!r}: tied names must be str")
+
+    @property
+    def names(self):
+        """The variable's own name and the names tied to it."""
+        return (self.name,) + self.tied
+
+
+@dataclass(frozen=True)
+class Target:
+    """A goal on a quantity (see the module docstring): ``kind`` is ``"equal"`` (``value``),
+    ``"bound"`` (``lower`` and/or ``upper``) or ``"fit"`` (``values``, one per load case: the
+    sum of squared misses, relative to the largest ``|value|``, joins the objective times
+    ``weight``). ``case`` selects one load case (default every case)."""
+
+    quantity: object
+    kind: str = "equal"
+    value: float | None = None
+    lower: float | None = None
+    upper: float | None = None
+    values: tuple | None = None
+    case: int | None = None
+    weight: float = 1.0
+    label: str | None = None
+
+    @classmethod
+    def equal(cls, quantity, value, case=None, label=None):
+        """``quantity == value``."""
+        return cls(quantity, "equal", value=float(value), case=case, label=label)
+
+    @classmethod
+    def bound(cls, quantity, lower=None, upper=None, case=None, label=None):
+        """``lower <= quantity <= upper`` (either may be None)."""
+        if lower is None and upper is None:
+            raise ModelError(f"bound on {quantity!r}: give lower, upper or both")
+        return cls(quantity, "bound", lower=None if lower is None else float(lower),
+                   upper=None if upper is None else float(upper), case=case, label=label)
+
+    @classmethod
+    def fit(cls, quantity, values, weight=1.0, label=None):
+        """Least squares of ``quantity`` in case ``k`` against ``values[k]``."""
+        return cls(quantity, "fit", values=tuple(float(v) for v in values), weight=weight,
+                   label=label)
+
+    @property
+    def name(self):
+        if self.label is not None:
+            return self.label
+        q = self.quantity if isinstance(self.quantity, str) else getattr(
+            self.quantity, "__name__", "callable")
+        return q if self.case is None else f"cases.{self.case}.{q}"
+
+
+@dataclass(frozen=True)
+class TargetReport:
+    """What the optimum gives a target: ``achieved`` (per load case it applies to),
+    ``multiplier`` (IPOPT's, per row, in objective units per unit of the quantity: the
+    objective's sensitivity to the goal, with sign; None for a fit), ``active`` (a bound
+    met with equality, or an equality) and ``miss`` (the largest distance to the goal)."""
+
+    name: str
+    kind: str
+    goal: object
+    cases: tuple
+    achieved: tuple
+    multiplier: tuple | None
+    active: bool
+    miss: float
+
+    def as_dict(self):
+        return {"name": self.name, "kind": self.kind, "goal": self.goal,
+                "cases": list(self.cases), "achieved": list(self.achieved),
+                "multiplier": None if self.multiplier is None else list(self.multiplier),
+                "active": self.active, "miss": self.miss}
+
+
+@dataclass(frozen=True)
+class DesignResult(Outcome):
+    """The answer of :func:`optimize_design` or :func:`solve_inverse`.
+
+    Attributes
+    ----------
+    values : mapping of str to float
+        The optimal value of every variable.
+    assembly : Assembly
+        The chain or mechanism with the optimal numbers.
+    loads : tuple of tuple of Load
+        Every load case with the optimal load values.
+    equilibria : tuple of EquilibriumResult
+        The optimiser's equilibrium of every case at the optimum (itself verified as an
+        equilibrium).
+    resolved : tuple of EquilibriumResult
+        Every case solved again from rest by the plain solver at the optimum.
+    objective : float
+        The objective at the optimum (unscaled; 0 without one).
+    targets : tuple of TargetReport
+    ipopt_status : str
+    iterations : int
+    history : mapping of str to tuple
+        IPOPT's iterates: ``objective`` (scaled), ``infeasibility``, ``dual_infeasibility``.
+    solved : bool
+        IPOPT reported success.
+    verified : bool
+        Every case re-solved from rest is the optimiser's equilibrium and stable, with the
+        required margin.
+    converged : bool
+        ``solved and verified`` (the result contract).
+    stable : bool
+        Every re-solved case is stable.
+    reachable : bool
+        False when :func:`solve_inverse` could not meet the targets and gives the closest
+        reachable configuration instead.
+    message : str
+    """
+
+    values: Mapping
+    assembly: Assembly
+    loads: tuple
+    equilibria: tuple
+    resolved: tuple
+    objective: float
+    targets: tuple
+    ipopt_status: str
+    iterations: int
+    history: Mapping
+    solved: bool
+    verified: bool
+    converged: bool
+    stable: bool
+    message: str
+    reachable: bool = True
+
+    def target(self, name):
+        """The :class:`TargetReport` named ``name``."""
+        for t in self.targets:
+            if t.name == name:
+                return t
+        raise ModelError(f"no target named {name!r}; targets are "
+                         f"{', '.join(t.name for t in self.targets) or '(none)'}")
+
+
+# -- the parts of a problem -----------------------------------------------------------------
+
+def _variables(variables):
+    if isinstance(variables, Mapping):
+        out = []
+        for name, spec in variables.items():
+            spec = tuple(spec) if isinstance(spec, (tuple, list)) else (spec,)
+            if not 1 <= len(spec) <= 3:
+                raise ModelError(f"variable {name!r}: give (lower, upper) or "
+                                 "(lower, upper, initial)")
+            if isinstance(name, tuple):  # (name, tied, ...): one value for several numbers
+                out.append(Variable(name[0], *spec, tied=name[1:]))
+            else:
+                out.append(Variable(name, *spec))
+        return out
+    out = [v if isinstance(v, Variable) else Variable(v) for v in variables]
+    names = [v.name for v in out]
+    if len(set(names)) != len(names):
+        raise ModelError("a design variable is listed twice")
+    return out
+
+
+def _case_prefix(name, ncases):
+    """``cases.K.rest`` -> (K, rest); else (None, name)."""
+    if isinstance(name, str) and name.startswith("cases."):
+        parts = name.split(".", 2)
+        if len(parts) < 3 or not parts[1].isdigit() or int(parts[1]) >= ncases:
+            raise ModelError(f"{name!r}: 'cases.K.' needs a case index below {ncases}")
+        return int(parts[1]), parts[2]
+    return None, name
+
+
+def _resolve_variable(var, assembly, cases):
+    """``(((kind, detail), ...), start)``: per name of the variable ``("p", index)``,
+    ``("v", ((case, index), ...))`` or ``("section", (flexure, which))``; the start is the
+    first name's value."""
+    parts = [_resolve_name(name, assembly, cases) for name in var.names]
+    return tuple(p[0] for p in parts), parts[0][1]
+
+
+def _resolve_name(name, assembly, cases):
+    case, rest = _case_prefix(name, len(cases))
+    if rest.startswith("loads."):
+        chosen = range(len(cases)) if case is None else (case,)
+        where = tuple((k, load_value_index(cases[k], rest)) for k in chosen)
+        start = load_values(cases[where[0][0]])[where[0][1]]
+        return ("v", where), float(start)
+    if case is not None:
+        raise ModelError(f"{name!r}: only load values belong to one case")
+    parts = rest.split(".")
+    if len(parts) == 3 and parts[0] == "elements" and parts[2] in ("thickness", "width"):
+        e = assembly.element(parts[1])
+        if e.kind != "flexure" or e.E is None or e.c is None:
+            raise ModelError(f"{name!r}: a section variable needs a flexure with E and c "
+                             "(Flexure.from_section)")
+        t0 = 2.0 * e.c
+        w0 = 12.0 * e.EI / (e.E * t0**3)
+        return ("section", (e.name, parts[2])), (t0 if parts[2] == "thickness" else w0)
+    i = parameter_index(assembly, rest)
+    return ("p", i), float(assembly.parameters()[i])
+
+
+def _scale_of(var, start):
+    if start != 0.0 and math.isfinite(start):
+        return abs(start)
+    span = [abs(b) for b in (var.lower, var.upper) if math.isfinite(b) and b != 0.0]
+    return max(span) if span else 1.0
+
+
+
+class _Params:
+    """The NLP's parameter vector as named SX pieces; :meth:`pack` fills in the numbers."""
+
+    def __init__(self):
+        self.parts = []
+
+    def add(self, name, n):
+        sym = ca.SX.sym(name, n)
+        self.parts.append((name, n, sym))
+        return sym
+
+    def vector(self):
+        return ca.vertcat(*[s for _, n, s in self.parts if n]) if self.parts else ca.SX(0, 1)
+
+    def pack(self, values):
+        out = []
+        for name, n, _ in self.parts:
+            if n:
+                out.append(np.broadcast_to(np.asarray(values[name], dtype=float).ravel(), (n,)))
+        return np.concatenate(out) if out else np.zeros(0)
+
+
+def _scalar(expr, what):
+    expr = ca.SX(expr) if not isinstance(expr, (ca.SX, ca.MX)) else expr
+    if expr.numel() != 1:
+        raise ModelError(f"the callable quantity {what!r} must return one scalar, got "
+                         f"{expr.shape}")
+    return expr
+
+
+def _pose_of(model, name):
+    if name in model.points:
+        return model.points[name]
+    if name in model.frames:
+        return model.frames[name]
+    raise ModelError(f"{name!r} is neither a point nor a frame; points are "
+                     f"{', '.join(model.point_names) or '(none)'}, frames "
+                     f"{', '.join(model.frame_names)}")
+
+
+def _axis(name, what):
+    if name not in _AXES:
+        raise ModelError(f"{what}: unknown component {name!r}; use x, y or angle")
+    return _AXES[name]
+
+
+class _CaseFunctions:
+    """The symbolic pieces of one assembly structure under one load structure: equilibrium
+    rows and the named quantities as functions of ``(q, p, v, nu)`` (cached)."""
+
+    @classmethod
+    def of(cls, assembly, loads):
+        key = (assembly.structure(), load_structure(loads))
+        return cached("design.case", key, lambda: cls(assembly, loads))
+
+    def __init__(self, assembly, loads):
+        self.model = model = assembly.model()
+        self.loads = tuple(loads)
+        self.q, self.p = model.q, model.p
+        self.v = ca.SX.sym("v", load_values(loads).size)
+        self.nu = ca.SX.sym("nu", int(model.residual.numel()))
+        self.V = model.energy + load_potential(loads, model, self.v)
+        self.A = ca.jacobian(model.residual, self.q)
+        lagrangian = self.V + ca.dot(self.nu, model.residual) if self.nu.numel() else self.V
+        self.H = ca.hessian(lagrangian, self.q)[0]
+        ins = [self.q, self.p, self.v, self.nu]
+        self.equilibrium = ca.Function("equilibrium", ins,
+                                       [ca.gradient(lagrangian, self.q), model.residual])
+        self.numeric = ca.Function("pieces", [self.q, self.p, self.v],
+                                   [ca.gradient(self.V, self.q), self.A])
+        self._functions = {}
+
+    def quantity(self, name, q, p, v, nu):
+        if name not in self._functions:
+            self._functions[name] = ca.Function(
+                "quantity", [self.q, self.p, self.v, self.nu], [self._expr(name)])
+        return self._functions[name](q, p, v, nu)
+
+    def _expr(self, name):
+        model, parts = self.model, name.split(".")
+        if name == "energy":
+            return self.V
+        if name == "elastic_energy":
+            return model.energy
+        if parts[0] in ("points", "frames") and len(parts) == 3:
+            poses = model.points if parts[0] == "points" else model.frames
+            if parts[1] not in poses:
+                raise ModelError(f"{name!r}: no {parts[0][:-1]} named {parts[1]!r}; "
+                                 f"{parts[0]} are {', '.join(poses) or '(none)'}")
+            return poses[parts[1]][_axis(parts[2], name)]
+        if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
+            pose = ca.vertcat(*_pose_of(model, parts[1]))
+            c = self._compliance(pose)
+            if parts[0] == "stiffness":
+                a = _axis(parts[2], name)
+                return 1.0 / c[a, a]
+            if len(parts[2]) < 2:
+                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
+                                 "compliance.tip.x_angle")
+            ab = parts[2].split("_") if "_" in parts[2] else list(parts[2])
+            if len(ab) != 2:
+                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
+                                 "compliance.tip.x_angle")
+            return c[_axis(ab[0], name), _axis(ab[1], name)]
+        if parts[0] == "loads":
+            return self.v[load_value_index(self.loads, name)]
+        raise ModelError(
+            f"unknown quantity {name!r}; use points.N.x|y|angle, frames.F.x|y|angle, energy, "
+            "elastic_energy, compliance.N.ab, stiffness.N.a, stress.F (a bound), a parameter "
+            "or load value name (sc_casadi.model.parameters), or a callable (q, p, v)")
+
+    def _compliance(self, pose):
+        jac = ca.jacobian(pose, self.q)
+        nq, nc = self.q.numel(), self.nu.numel()
+        if not nc:
+            return ca.mtimes(jac, ca.solve(self.H, jac.T))
+        kkt = ca.blockcat([[self.H, self.A.T], [self.A, ca.SX(nc, nc)]])
+        rhs = ca.vertcat(jac.T, ca.SX(nc, 3))
+        return ca.mtimes(jac, ca.solve(kkt, rhs)[:nq, :])
+
+
+def _stress_kappa(assembly, fname):
+    """``(flexure, B)``: ``kappa(s_j) = B q / L`` at the stress samples."""
+    e = assembly.element(fname)
+    if e.kind != "flexure" or e.model != "smooth_curvature":
+        raise ModelError(f"stress.{fname}: a stress bound needs a smooth-curvature flexure")
+    if e.E is None or e.c is None:
+        raise ModelError(f"stress.{fname}: the flexure needs E and c for its stress "
+                         "(Flexure.from_section)")
+    xi = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
+    return e, npleg.legvander(xi, e.n - 1)
+
+
+def _is_stress(quantity):
+    return isinstance(quantity, str) and (quantity.startswith("stress.") or (
+        quantity.startswith("cases.") and ".stress." in quantity))
+
+
+def _objective_terms(minimize):
+    if minimize is None:
+        return []
+    if isinstance(minimize, str) or callable(minimize):
+        return [(minimize, 1.0)]
+    out = []
+    for term in minimize:
+        what, weight = term if isinstance(term, tuple) else (term, 1.0)
+        out.append((what, float(weight)))
+    return out
+
+
+def _key(what):
+    return what if isinstance(what, str) else ("callable", what)
+
+
+class DesignProblem:
+    """The compiled full-space NLP of one design structure (see the module docstring).
+
+    Built by :meth:`of` and kept in the one cache: the assembly's and load cases'
+    structures, the variables' names, the targets' quantities and the objective's terms
+    shape it; every number is a parameter. ``nlp`` is the dict given to ``nlpsol`` (``x``:
+    the scaled design variables, then every case's ``q``, then every case's scaled
+    multipliers; ``g``: every case's equilibrium rows, then the targets' rows),
+    ``functions`` the ``ca.Function`` ``(x, p) -> (f, g)``, ``solver`` the IPOPT ``nlpsol``.
+    """
+
+    @classmethod
+    def of(cls, assembly, cases, kinds, targets, objective, options):
+        key = (assembly.structure(), tuple(load_structure(c) for c in cases), kinds,
+               tuple((t.kind, _key(t.quantity), t.case) for t in targets),
+               tuple((_key(w), t) for w, t in objective), tuple(sorted(options.items())))
+        return cached("design", key,
+                      lambda: cls(assembly, cases, kinds, targets, objective, options))
+
+    def __init__(self, assembly, cases, kinds, targets, objective, options):
+        model = assembly.model()
+        if not np.all(model.equality):
+            raise ModelError("design problems take closures, not contacts (a contact's "
+                             "complementarity is not in the full-space formulation); drop "
+                             "the contact or replace it by a closure")
+        self.ncases, self.nq = len(cases), assembly.nq
+        self.nc = nc = int(model.residual.numel())
+        P = _Params()
+        nd = len(kinds)
+        xd = ca.SX.sym("d", nd)
+        d = xd * P.add("sd", nd)
+        p0 = P.add("p0", assembly.parameters().size)
+        pl = [p0[i] for i in range(p0.numel())]
+        vl = []
+        for k, c in enumerate(cases):
+            vk = P.add(f"v{k}", load_values(c).size)
+            vl.append([vk[i] for i in range(vk.numel())])
+        sections = {}
+        for j, (_name, where) in enumerate(kinds):
+            for kind, detail in where:
+                if kind == "p":
+                    pl[detail] = d[j]
+                elif kind == "v":
+                    for k, i in detail:
+                        vl[k][i] = d[j]
+                else:
+                    sections.setdefault(detail[0], {})[detail[1]] = d[j]
+        self.section_names = tuple(sorted(sections))
+        sec = P.add("sections", 3 * len(sections))  # E, t0, w0 of each section flexure
+        self.c_of = {}
+        for i, fname in enumerate(self.section_names):
+            e_mod, t0, w0 = sec[3 * i], sec[3 * i + 1], sec[3 * i + 2]
+            t = sections[fname].get("thickness", t0)
+            w = sections[fname].get("width", w0)
+            pl[parameter_index(assembly, f"elements.{fname}.EI")] = e_mod * w * t**3 / 12.0
+            self.c_of[fname] = t / 2.0
+        p = ca.vertcat(*pl)
+        v = [ca.vertcat(*vk) if vk else ca.SX(0, 1) for vk in vl]
+        plain = {name: d[j] for j, (name, _) in enumerate(kinds)}
+        for i, name in enumerate(parameter_names(assembly)):
+            plain.setdefault(name, p[i])
+
+        qs = [ca.SX.sym(f"q{k}", self.nq) for k in range(self.ncases)]
+        nus = [ca.SX.sym(f"nu{k}", nc) for k in range(self.ncases)]
+        eqw = P.add("eqw", self.nq * self.ncases)
+        nuscale = P.add("nuscale", 1)
+        fns = [_CaseFunctions.of(assembly, c) for c in cases]
+        g = []
+        for k in range(self.ncases):
+            grad, res = fns[k].equilibrium(qs[k], p, v[k], nus[k] * nuscale)
+            g.append(grad * eqw[k * self.nq:(k + 1) * self.nq])
+            if nc:
+                g.append(res)
+        self.n_equilibrium = (self.nq + nc) * self.ncases
+
+        def quantity(name, k):
+            if callable(name):
+                return _scalar(name(qs[k], p, v[k]), name)
+            if name in plain:
+                return plain[name]
+            if name.startswith("stress."):
+                raise ModelError(f"{name!r} is a bound only (Target.bound(..., upper=...)): "
+                                 "the maximum stress is not smooth")
+            return fns[k].quantity(name, qs[k], p, v[k], nus[k] * nuscale)
+
+        def selected(what, case):
+            """``(quantity, cases)`` of a target or objective term."""
+            prefix, qname = _case_prefix(what, self.ncases) if isinstance(what, str) else (
+                None, what)
+            if prefix is not None and case is not None and prefix != case:
+                raise ModelError(f"{what!r}: the prefix and case={case} disagree")
+            one = prefix if prefix is not None else case
+            if isinstance(qname, str) and qname in plain:
+                return qname, (0,)
+            return qname, tuple(range(self.ncases)) if one is None else (one,)
+
+        raw, self.target_rows, self.stress_flexures = [], [], []
+        stressed = [t for t in targets if t.kind != "fit" and _is_stress(t.quantity)]
+        ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
+        for i, t in enumerate(targets):
+            if t.kind == "fit":
+                continue
+            qname, ks = selected(t.quantity, t.case)
+            if _is_stress(qname):
+                fname = qname.split(".", 1)[1]
+                _, basis = _stress_kappa(assembly, fname)
+                j = len(self.stress_flexures)
+                self.stress_flexures.append(fname)
+                c = self.c_of.get(fname, ec[2 * j + 1])
+                length = p[parameter_index(assembly, f"elements.{fname}.length")]
+                sl = assembly.slices()[fname]
+                expr = ca.vertcat(*[ec[2 * j] * c * ca.mtimes(ca.DM(basis), qs[k][sl])
+                                    / length for k in ks])
+            else:
+                expr = ca.vertcat(*[quantity(qname, k) for k in ks])
+            self.target_rows.append((i, ks, sum(int(r.numel()) for r in raw),
+                                     int(expr.numel())))
+            raw.append(expr)
+        self.raw_targets = ca.vertcat(*raw) if raw else ca.SX(0, 1)
+        self.n_targets = int(self.raw_targets.numel())
+        tscale = P.add("tscale", self.n_targets)
+        g.append(self.raw_targets * tscale)
+
+        objscale = P.add("objscale", 1)
+        total, effort = 0, 0
+        for what, weight in objective:
+            if isinstance(what, str) and what == "effort":
+                effort = effort + weight * ca.sumsqr(xd)
+                continue
+            qname, ks = selected(what, None)
+            total = total + weight * sum(quantity(qname, k) for k in ks)
+        fits = [t for t in targets if t.kind == "fit"]
+        self.fits = [i for i, t in enumerate(targets) if t.kind == "fit"]
+        fitv = P.add("fitv", self.ncases * len(fits))
+        fitref = P.add("fitref", len(fits))
+        fit_exprs, misfit = [], 0
+        for j, t in enumerate(fits):
+            if len(t.values) != self.ncases:
+                raise ModelError(f"fit of {t.name!r}: {len(t.values)} values for "
+                                 f"{self.ncases} load cases; give one per case")
+            qname, ks = selected(t.quantity, t.case)
+            expr = ca.vertcat(*[quantity(qname, ks[0] if len(ks) == 1 else k)
+                                for k in range(self.ncases)])
+            miss = (expr - fitv[j * self.ncases:(j + 1) * self.ncases]) * fitref[j]
+            misfit = misfit + t.weight * ca.sumsqr(miss) / self.ncases
+            fit_exprs.append(expr)
+        f = total * objscale + misfit + effort
+        x = ca.vertcat(xd, *qs, *nus)
+        self.P, self.nd = P, nd
+        pv = P.vector()
+        self.nlp = {"x": x, "p": pv, "f": f, "g": ca.vertcat(*g)}
+        self.functions = ca.Function("design", [x, pv], [f, self.nlp["g"]], ["x", "p"],
+                                     ["f", "g"])
+        self.measures = ca.Function(
+            "design_measures", [x, pv],
+            [self.raw_targets, ca.SX(total), ca.vertcat(*fit_exprs) if fit_exprs
+             else ca.SX(0, 1), ca.SX(misfit), ca.SX(effort), p, *v])
+        self.case_functions = fns
+        self.slices = assembly.slices()
+        opts = {"ipopt." + k: val for k, val in options.items()}
+        opts.update({"print_time": False, "error_on_fail": False})
+        self.solver = ca.nlpsol("design", "ipopt", self.nlp, opts)
+
+    def evaluate(self, x, pvec):
+        """``(raw targets, objective, fit values, misfit, effort, p, [v_k])`` at ``x``."""
+        out = self.measures(x, pvec)
+        arr = [np.array(o, dtype=float).ravel() for o in out]
+        return arr[0], float(arr[1][0]), arr[2], float(arr[3][0]), float(arr[4][0]), arr[5], \
+            arr[6:]
+
+
+# -- the driver --------------------------------------------------------------------------
+
+def _cases_of(loads, cases):
+    if cases is None:
+        return [tuple(loads or ())]
+    if loads:
+        raise ModelError("give the loads or the load cases, not both (cases=[loads_1, ...])")
+    cases = [tuple(c) for c in cases]
+    if not cases:
+        raise ModelError("cases is empty; give at least one load case")
+    return cases
+
+
+def _rebuild(assembly, problem, p, values):
+    """The assembly with parameters ``p`` and the section flexures' ``c = t / 2``."""
+    out = with_parameters(assembly, p)
+    if not problem.section_names:
+        return out
+    c = {}
+    for fname in problem.section_names:
+        e = assembly.element(fname)
+        c[fname] = values.get(f"elements.{fname}.thickness", 2.0 * e.c) / 2.0
+    return out.with_elements(lambda e: replace(e, c=c[e.name]) if e.name in c else e)
+
+
+def _expanded(variables, values):
+    """``{name: value}`` of every name of every variable (tied names included)."""
+    return {n: float(val) for var, val in zip(variables, values) for n in var.names}
+
+
+def _goal_of(t):
+    if t.kind == "equal":
+        return t.value
+    if t.kind == "bound":
+        return (t.lower, t.upper)
+    return list(t.values)
+
+
+def _miss(t, achieved):
+    a = np.asarray(achieved, dtype=float)
+    if t.kind == "equal":
+        return float(np.max(np.abs(a - t.value)))
+    if t.kind == "fit":
+        return float(np.max(np.abs(a - np.asarray(t.values))))
+    lo = -math.inf if t.lower is None else t.lower
+    hi = math.inf if t.upper is None else t.upper
+    if _is_stress(t.quantity):
+        a = np.abs(a)
+    return float(np.max(np.maximum(lo - a, a - hi).clip(min=0.0)))
+
+
+def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0,
+         options=None):
+    if not isinstance(assembly, Assembly):
+        raise ModelError(f"a design needs a Chain or Mechanism, got {type(assembly).__name__}")
+    for c in cases:
+        check_loads(c, assembly)
+    variables = _variables(variables)
+    if not variables:
+        raise ModelError("a design needs at least one variable")
+    targets = list(targets or ())
+    for t in targets:
+        if not isinstance(t, Target):
+            raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
+                             f"{t!r}")
+        if _is_stress(t.quantity) and (t.kind != "bound" or t.lower is not None
+                                       or t.upper is None or t.upper <= 0):
+            raise ModelError(f"{t.name!r}: stress is a bound with a positive upper value "
+                             "only (Target.bound('stress.F', upper=sigma)): the maximum "
+                             "stress is not smooth")
+    opts = dict(DESIGN_IPOPT_OPTIONS)
+    opts.update(options or {})
+    resolved = [(var,) + _resolve_variable(var, assembly, cases) for var in variables]
+    kinds = tuple((var.name, where) for var, where, _ in resolved)
+    problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts)
+
+    # The start: the variables' initial values, each case's equilibrium there (the loading
+    # branch), multipliers by least squares.
+    starts = np.array([var.initial if var.initial is not None else start
+                       for var, _, start in resolved], dtype=float)
+    for var, s in zip(variables, starts):
+        if not var.lower <= s <= var.upper:
+            raise ModelError(f"variable {var.name!r}: its start {s!r} is outside its bounds "
+                             f"[{var.lower}, {var.upper}]; give initial= inside them")
+    sd = np.array([_scale_of(var, s) for var, s in zip(variables, starts)])
+    e_sec = []
+    for fname in problem.section_names:
+        e = assembly.element(fname)
+        t0 = 2.0 * e.c
+        e_sec += [e.E, t0, 12.0 * e.EI / (e.E * t0**3)]
+    nq, nc, ncases = problem.nq, problem.nc, problem.ncases
+    nt = problem.n_targets
+    values = {"sd": sd, "p0": assembly.parameters(), "sections": e_sec,
+              "eqw": np.ones(nq * ncases), "nuscale": 1.0, "tscale": np.ones(nt),
+              "objscale": 1.0, "fitv": [v for i in problem.fits for v in targets[i].values],
+              "fitref": [1.0 / max(max(abs(v) for v in t.values), _TINY)
+                         if any(t.values) else 1.0 for t in (targets[i] for i in problem.fits)],
+              "stress_Ec": [x for f in problem.stress_flexures
+                            for x in (assembly.element(f).E, assembly.element(f).c)]}
+    for k, c in enumerate(cases):
+        values[f"v{k}"] = load_values(c)
+    x_design = starts / sd
+    x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases)])
+    *_, p_start, v_start = problem.evaluate(x0, problem.P.pack(values))
+    names = [var.name for var in variables]
+    start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
+    scale = start_assembly.stiffness_scale()
+    nuscale = scale / start_assembly.characteristic_length()
+    qs, nus, eqw, notes = [], [], [], []
+    for k, c in enumerate(cases):
+        loads_k = with_values(c, v_start[k])
+        res = solve_equilibrium(start_assembly, loads_k)
+        if not res.converged:
+            notes.append(f"case {k}: the equilibrium at the start did not converge "
+                         f"({res.message}); the optimiser starts from it anyway")
+        q = np.asarray(res.q_vector, dtype=float)
+        qs.append(q)
+        weights = problem_for(start_assembly, loads_k).weights(q, p_start, scale)
+        eqw.append(1.0 / np.array(weights[1], dtype=float).ravel())
+        if nc:
+            grad, jac = problem.case_functions[k].numeric(q, p_start, v_start[k])
+            nu = -np.linalg.lstsq(np.array(jac, dtype=float).T,
+                                  np.array(grad, dtype=float).ravel(), rcond=None)[0]
+            nus.append(nu / nuscale)
+    values.update({"eqw": np.concatenate(eqw) if eqw else np.zeros(0), "nuscale": nuscale})
+    x0 = np.concatenate([x_design, *qs, *nus]) if qs else x_design
+    raw0, obj0, *_ = problem.evaluate(x0, problem.P.pack(values))
+    lbg, ubg = [np.zeros(problem.n_equilibrium)], [np.zeros(problem.n_equilibrium)]
+    tscale = np.ones(nt)
+    for i, _, row, n in problem.target_rows:
+        t = targets[i]
+        goal = [abs(b) for b in (t.value, t.lower, t.upper) if b is not None]
+        ref = max(goal + [float(np.max(np.abs(raw0[row:row + n])))])
+        tscale[row:row + n] = 1.0 / ref if ref > 0 else 1.0
+        s = tscale[row:row + n]
+        if t.kind == "equal":
+            lo = hi = t.value * s
+        elif _is_stress(t.quantity):
+            lo, hi = -t.upper * s, t.upper * s
+        else:
+            lo = -np.inf * s if t.lower is None else t.lower * s
+            hi = np.inf * s if t.upper is None else t.upper * s
+        lbg.append(np.broadcast_to(lo, (n,)))
+        ubg.append(np.broadcast_to(hi, (n,)))
+    values["tscale"] = tscale
+    values["objscale"] = 1.0 / abs(obj0) if abs(obj0) > 0 else 1.0
+    pvec = problem.P.pack(values)
+    lbx = np.concatenate([[v.lower for v in variables] / sd, np.full(x0.size - sd.size,
+                                                                     -np.inf)])
+    ubx = np.concatenate([[v.upper for v in variables] / sd, np.full(x0.size - sd.size,
+                                                                     np.inf)])
+    sol = problem.solver(x0=x0, p=pvec, lbx=lbx, ubx=ubx, lbg=np.concatenate(lbg),
+                         ubg=np.concatenate(ubg))
+    stats = problem.solver.stats()
+    x = np.array(sol["x"], dtype=float).ravel()
+    lam = np.array(sol["lam_g"], dtype=float).ravel()
+    solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(x)))
+    its = stats.get("iterations", {}) or {}
+    history = MappingProxyType({
+        "objective": tuple(float(a) for a in its.get("obj", ())),
+        "infeasibility": tuple(float(a) for a in its.get("inf_pr", ())),
+        "dual_infeasibility": tuple(float(a) for a in its.get("inf_du", ()))})
+    raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
+    objscale = values["objscale"]
+    optimum = dict(zip(names, (x[:len(names)] * sd).tolist()))
+    best = _rebuild(assembly, problem, p_opt, _expanded(variables, x[:len(names)] * sd))
+    loads_opt = tuple(tuple(with_values(c, v_opt[k])) for k, c in enumerate(cases))
+
+    # The optimiser's equilibria, and each case again from rest by the plain solver.
+    equilibria, resolved_eq, bad, stable = [], [], [], True
+    best_scale = best.stiffness_scale()
+    for k in range(ncases):
+        q = x[len(names) + k * nq:len(names) + (k + 1) * nq]
+        prob = problem_for(best, loads_opt[k])
+        equilibria.append(equilibrium_result(best, loads_opt[k], prob, q, p_opt, v_opt[k],
+                                             best_scale, 1.0, stats.get("return_status", ""),
+                                             int(stats.get("iter_count", 0)), 1, [], None))
+        again = solve_equilibrium(best, loads_opt[k])
+        resolved_eq.append(again)
+        stable = stable and again.converged and again.stable
+        gap = float(np.max(np.abs(again.q_vector - q))) if q.size else 0.0
+        if not again.converged:
+            bad.append(f"case {k}: the plain solver did not converge at the optimum "
+                       f"({again.message})")
+        elif gap > BRANCH_TOL * max(1.0, float(np.max(np.abs(q))) if q.size else 1.0):
+            bad.append(f"case {k}: loading from rest at the optimum reaches another branch "
+                       f"(coordinates differ by {gap:.3g} rad)")
+        elif not again.stable:
+            bad.append(f"case {k}: the equilibrium at the optimum is unstable")
+        elif stability_margin > 0:
+            margin = prob.verify(again.q_vector, p_opt, v_opt[k], best_scale).margin
+            if not margin >= stability_margin:
+                bad.append(f"case {k}: stability margin {margin:.3g} below the required "
+                           f"{stability_margin:g} (smallest eigenvalue of D^-1/2 K D^-1/2)")
+    verified = solved and not bad
+    reports = []
+    for i, ks, row, n in problem.target_rows:
+        t = targets[i]
+        a = raw[row:row + n]
+        s = values["tscale"][row:row + n]
+        mult = -lam[problem.n_equilibrium + row:problem.n_equilibrium + row + n] * s / objscale
+        if _is_stress(t.quantity):  # report the peak sample per case, its multiplier summed
+            a = np.abs(a.reshape(len(ks), -1)).max(axis=1)
+            # d objective / d sigma: both bounds +-sigma move with it.
+            mult = -np.abs(mult.reshape(len(ks), -1)).sum(axis=1)
+        miss = _miss(t, a)
+        tol = 1e-6 * max(1.0, *(abs(b) for b in (t.value, t.lower, t.upper) if b is not None))
+        active = t.kind == "equal" or bool(np.any([
+            b is not None and np.any(np.abs(a - b) <= tol) for b in (t.lower, t.upper)]))
+        reports.append(TargetReport(t.name, t.kind, _goal_of(t), ks, tuple(a.tolist()),
+                                    tuple(float(m) for m in mult), active, miss))
+    for j, t in enumerate(targets[i] for i in problem.fits):
+        a = fitvals[j * ncases:(j + 1) * ncases]
+        reports.append(TargetReport(t.name, "fit", _goal_of(t), tuple(range(ncases)),
+                                    tuple(a.tolist()), None, False, _miss(t, a)))
+    if not solved:
+        notes.insert(0, f"IPOPT did not solve the design problem: "
+                        f"{stats.get('return_status', 'unknown')}")
+    notes += bad
+    return DesignResult(
+        values=MappingProxyType(optimum), assembly=best, loads=loads_opt,
+        equilibria=tuple(equilibria), resolved=tuple(resolved_eq),
+        objective=float(obj + (misfit + effort) / objscale), targets=tuple(reports),
+        ipopt_status=str(stats.get("return_status", "unknown")),
+        iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
+        verified=verified, converged=verified, stable=stable, message="; ".join(notes))
+
+
+def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
+                    targets: Sequence[Target] = (), minimize=None, *,
+                    cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
+                    options: Mapping[str, object] | None = None) -> DesignResult:
+    r"""Choose numbers of a mechanism and its loads to meet targets at a minimum objective.
+
+    Parameters
+    ----------
+    mechanism : Chain or Mechanism
+        The design at its start values (closures allowed, contacts not).
+    loads : sequence of Load
+        The one load case (or give ``cases``).
+    variables : mapping of str to (lower, upper[, initial]), or sequence of Variable
+        The numbers to choose, by name (:mod:`sc_casadi.model.parameters`: ``elements.F.EI``,
+        ``elements.F.length``, ``points.N.at_y``, ``springs.S.stiffness``,
+        ``loads.I.tension``, ``cases.K.loads.I.fx``; ``elements.F.thickness`` / ``.width``
+        for a rectangular section, :math:`EI = E w t^3 / 12`, :math:`c = t/2`). A load
+        value without a ``cases.K.`` prefix is the same in every case.
+    targets : sequence of Target
+        Equalities, bounds and fits on quantities (module docstring).
+    minimize : str, callable or sequence of (quantity, weight), optional
+        The objective: a quantity (a per-case one summed over the cases, or ``cases.K.``
+        for one), a callable ``(q, p, v) -> SX`` summed over cases, or a weighted sum of
+        them. Without one (and without fits) the problem is a feasibility problem.
+    cases : sequence of load lists, optional
+        Several load cases (all with the same assembly); each gets its own ``q``.
+    stability_margin : float, default 0
+        Required smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (each coordinate's share
+        of its own elastic stiffness that is left) in every case, checked at verification.
+    options : dict, optional
+        IPOPT options (default :data:`DESIGN_IPOPT_OPTIONS`).
+
+    Returns
+    -------
+    DesignResult
+        ``values``, ``equilibria``, ``targets`` (each achieved value and multiplier),
+        ``objective``, ``ipopt_status``, ``history``, ``solved``, ``verified``,
+        ``converged``; ``message`` says what failed.
+
+    Examples
+    --------
+    The thinnest strip that carries a tip force within a stress limit (the root stress of
+    a cantilever, :math:`6 P x_{tip} / (w t^2) = \sigma` with the deflected tip's lever
+    arm :math:`x_{tip}`):
+
+    >>> from sc_casadi import Chain, Flexure, Force, Point, Target, optimize_design
+    >>> beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3,
+    ...                             n=8)
+    >>> chain = Chain([beam], points={"tip": Point("beam")})
+    >>> res = optimize_design(chain, [Force("tip", (0.0, 1.0))],
+    ...                       {"elements.beam.thickness": (1e-4, 2e-3)},
+    ...                       [Target.bound("stress.beam", upper=3e8)],
+    ...                       minimize="elements.beam.thickness")
+    >>> t = res.values["elements.beam.thickness"]
+    >>> x_tip = res.equilibria[0].points["tip"].x
+    >>> res.converged, res.targets[0].active, round(6 * 1.0 * x_tip / (0.01 * t**2) / 3e8, 6)
+    (True, True, 1.0)
+    """
+    return _run(mechanism, _cases_of(loads, cases), variables, targets,
+                _objective_terms(minimize), stability_margin=stability_margin,
+                options=options)
+
+
+def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=(), *,
+                  cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
+                  options: Mapping[str, object] | None = None) -> DesignResult:
+    r"""Inverse statics: the load magnitudes that bring the mechanism to target poses.
+
+    The free load values (tendon tensions, force components, moments: ``loads.I.FIELD``
+    with bounds) are the variables; the targets are equalities. Among the loads that reach
+    them the answer has the least effort :math:`\sum_i (u_i / s_i)^2` (:math:`s_i` each
+    value's scale: its start, or its largest bound). If IPOPT finds the targets
+    unreachable within the bounds, the problem is solved again as least squares,
+    :math:`\min \sum_j ((y_j - y_j^*) / s_j)^2` plus a small effort term, and the result has
+    ``reachable`` False and a message naming each target, its goal and the closest
+    reachable value.
+
+    Parameters
+    ----------
+    mechanism : Chain or Mechanism
+    loads : sequence of Load
+        The loads, at their start values.
+    free : mapping of str to (lower, upper[, initial]), or sequence of Variable
+    targets : mapping of quantity to value, or sequence of Target
+        E.g. ``{"points.pad.angle": 1.2}``.
+
+    Returns
+    -------
+    DesignResult
+
+    Examples
+    --------
+    The tip force that bends a cantilever tip to a given height, and an unreachable one:
+
+    >>> from sc_casadi import Force, solve_inverse
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))],
+    ...                     {"loads.0.fy": (0.0, 1.0)}, {"points.tip.y": 0.1621})
+    >>> res.converged, res.reachable, round(res.values["loads.0.fy"], 3)
+    (True, True, 0.5)
+    >>> far = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))],
+    ...                     {"loads.0.fy": (0.0, 1.0)}, {"points.tip.y": 0.9})
+    >>> far.reachable, round(far.values["loads.0.fy"], 6), round(far.targets[0].achieved[0], 4)
+    (False, 1.0, 0.3017)
+    """
+    if isinstance(targets, Mapping):
+        targets = [Target.equal(q, v) for q, v in targets.items()]
+    targets = list(targets)
+    for t in targets:
+        if not isinstance(t, Target) or t.kind != "equal":
+            raise ModelError("solve_inverse takes equality targets ({quantity: value}); use "
+                             "optimize_design for bounds and fits")
+    cases = _cases_of(loads, cases)
+    for var in _variables(free):
+        if not _case_prefix(var.name, len(cases))[1].startswith("loads."):
+            raise ModelError(f"solve_inverse frees load values (loads.I.FIELD); {var.name!r} "
+                             "is not one: use optimize_design")
+    res = _run(mechanism, cases, free, targets, [("effort", 1.0)],
+               stability_margin=stability_margin, options=options)
+    if res.solved:
+        return res
+    fits = [Target.fit(t.quantity if t.case is None else f"cases.{t.case}.{t.quantity}",
+                       [t.value] * len(cases), label=t.name) for t in targets]
+    closest = _run(mechanism, cases, free, fits, [("effort", 1e-8)],
+                   stability_margin=stability_margin, options=options)
+    misses = []
+    for t, r in zip(targets, closest.targets):
+        ref = max(abs(t.value), 1e-12)
+        if r.miss > 1e-6 * max(ref, 1.0):
+            got = ", ".join(f"{a:.6g}" for a in r.achieved)
+            misses.append(f"target {t.name} = {t.value:.6g} is not reachable with the free "
+                          f"loads in their bounds; the closest reachable: {got}")
+    if not misses:
+        return replace(closest, message=("; ".join(
+            m for m in ("the equality form failed; the targets were reached by least squares",
+                        closest.message) if m)))
+    bounds = ", ".join(f"{v.name} = {closest.values[v.name]:.6g}" for v in _variables(free))
+    message = "; ".join(misses) + f" (at {bounds})"
+    if closest.message:
+        message += "; " + closest.message
+    return replace(closest, reachable=False, message=message)
