@@ -4,18 +4,32 @@ Each test is named after the claim it checks.
 """
 
 
+import math
+
+import casadi as ca
+import numpy as np
 import pytest
 
 from sc_casadi import (
     Chain,
     Flexure,
     Force,
+    ModelError,
+    Moment,
     Point,
     Target,
+    Variable,
     optimize_design,
+    solve_equilibrium,
+    solve_inverse,
 )
+from sc_casadi.model.constraints import Contact, HalfPlane
+from sc_casadi.model.loads import Tendon
+from sc_casadi.model.mechanism import Mechanism
+from sc_casadi.model.parameters import parameter_names, with_parameters
 from sc_casadi.model.stress import flexure_stress
-from sc_casadi.reference.studies import cantilever
+from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.validation.paper import finger, finger_loads
 
 
 def test_ei_for_a_target_small_load_tip_deflection_is_PL3_over_3delta():
@@ -48,3 +62,212 @@ def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_acti
     assert best.c == pytest.approx(t / 2) and best.EI == pytest.approx(2e11 * w * t**3 / 12)
     exact = flexure_stress(best, res.resolved[0].q["beam"])
     assert exact.max_stress == pytest.approx(sigma, rel=1e-8) and exact.at_s == 0.0
+
+
+def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():
+    chain, route = finger(), finger_loads(False)[0].route
+    goal = math.radians(140.0)
+
+    def pad_angle(tension):
+        return solve_equilibrium(chain, [Tendon(tension, route)]).points["pad"].angle
+
+    lo, hi = 0.0, 10.0                       # 90 deg at rest, 160 deg at 10 N
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if pad_angle(mid) < goal else (lo, mid)
+    res = solve_inverse(chain, finger_loads(False), {"loads.0.tension": (0.0, 30.0)},
+                        {"points.pad.angle": goal})
+    assert res.converged and res.reachable and res.message == ""
+    assert res.values["loads.0.tension"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
+    assert res.loads[0][0].tension == res.values["loads.0.tension"]
+    assert res.resolved[0].points["pad"].angle == pytest.approx(goal, abs=1e-9)
+
+
+def test_flexure_length_for_a_target_stage_stiffness_is_the_cube_root_of_24EI_over_k():
+    k, EI = 30.0, 1.0
+    res = optimize_design(parallel_stage(EI=EI), [],
+                          {("elements.lower.length", "elements.upper.length"): (0.3, 3.0)},
+                          [Target.equal("stiffness.stage_mid.y", k)])
+    assert res.converged
+    L = res.values["elements.lower.length"]
+    assert L == pytest.approx((24 * EI / k) ** (1 / 3), rel=1e-9)
+    assert res.assembly.element("upper").length == L          # tied: one length
+    assert res.target("stiffness.stage_mid.y").achieved[0] == pytest.approx(k, rel=1e-9)
+
+
+def _finger_misfit(chain, loads, goal):
+    pad = solve_equilibrium(chain, loads).points["pad"]
+    return sum(((a - g) / abs(g)) ** 2 for a, g in zip((pad.x, pad.y, pad.angle), goal))
+
+
+def test_two_variable_finger_design_is_no_worse_than_a_grid_search_and_near_its_best():
+    # Fit the pad pose of another finger (a thicker distal flexure, 8 N): three targets,
+    # two variables (the tension and the proximal EI), so the best fit misses.
+    other = finger().with_elements(lambda e: Flexure.from_section(
+        "distal", length=0.010, E=2.0e9, width=0.01, thickness=0.0009)
+        if e.name == "distal" else e)
+    route = finger_loads(False)[0].route
+    pad = solve_equilibrium(other, [Tendon(8.0, route)]).points["pad"]
+    goal = (pad.x, pad.y, pad.angle)
+    targets = [Target.fit(f"points.pad.{a}", [g]) for a, g in zip(("x", "y", "angle"), goal)]
+    res = optimize_design(finger(), finger_loads(False),
+                          {"loads.0.tension": (4.0, 12.0), "elements.proximal.EI":
+                           (5e-4, 2e-3)}, targets)
+    assert res.converged
+    tensions, stiffnesses = np.linspace(4.0, 12.0, 9), np.linspace(5e-4, 2e-3, 9)
+    grid = np.array([[_finger_misfit(with_parameters(finger(), _with_ei(ei)),
+                                     [Tendon(t, route)], goal) for ei in stiffnesses]
+                     for t in tensions])
+    # The objective is that misfit (each target relative to its goal, one case).
+    assert res.objective == pytest.approx(_finger_misfit(res.assembly, res.loads[0], goal),
+                                          rel=1e-6)
+    assert res.objective <= grid.min() * (1 + 1e-9)
+    assert res.objective > 0                                    # the targets cannot all be met
+    i, j = np.unravel_index(np.argmin(grid), grid.shape)
+    assert abs(res.values["loads.0.tension"] - tensions[i]) <= tensions[1] - tensions[0]
+    assert abs(res.values["elements.proximal.EI"] - stiffnesses[j]) <= (
+        stiffnesses[1] - stiffnesses[0])
+
+
+def _with_ei(ei):
+    p = finger().parameters()
+    p[parameter_names(finger()).index("elements.proximal.EI")] = ei
+    return p
+
+
+def test_target_multiplier_is_the_derivative_of_the_optimum_against_finite_differences():
+    P, L, delta = 1e-5, 1.0, 2e-6
+
+    def best_ei(d):
+        res = optimize_design(cantilever(length=L), [Force("tip", (0.0, P))],
+                              {"elements.beam.EI": (1e-3, 1e3)},
+                              [Target.equal("points.tip.y", d)], minimize="elements.beam.EI")
+        return res
+
+    res = best_ei(delta)
+    h = 1e-4 * delta
+    fd = (best_ei(delta + h).objective - best_ei(delta - h).objective) / (2 * h)
+    mult = res.targets[0].multiplier[0]
+    assert mult == pytest.approx(fd, rel=1e-6)
+    assert mult == pytest.approx(-P * L**3 / (3 * delta**2), rel=1e-6)
+
+
+def test_stress_bound_multiplier_is_the_derivative_of_the_thinnest_section():
+    def thinnest(sigma):
+        beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01,
+                                    thickness=1e-3, n=6)
+        return optimize_design(Chain([beam], points={"tip": Point("beam")}),
+                               [Force("tip", (0.0, 1.0))],
+                               {"elements.beam.thickness": (5e-5, 2e-3)},
+                               [Target.bound("stress.beam", upper=sigma)],
+                               minimize="elements.beam.thickness")
+
+    sigma, h = 3e8, 3e4
+    fd = (thinnest(sigma + h).objective - thinnest(sigma - h).objective) / (2 * h)
+    assert thinnest(sigma).targets[0].multiplier[0] == pytest.approx(fd, rel=1e-5)
+
+
+def test_full_space_derivatives_match_finite_differences():
+    res = optimize_design(finger(), finger_loads(True),
+                          {"loads.0.tension": (1.0, 20.0), "elements.distal.thickness":
+                           (4e-4, 2e-3), "points.t1.at_y": (0.002, 0.008)},
+                          [Target.equal("points.pad.angle", 2.5),
+                           Target.bound("stress.distal", upper=1e8),
+                           Target.bound("compliance.tip.yy", upper=0.05)],
+                          minimize=[("elements.distal.thickness", 1.0), ("energy", 1.0)])
+    assert res.converged
+    nlp, x, pv = res.problem.nlp, res.nlp_point["x"], res.nlp_point["p"]
+    exact = ca.Function("derivatives", [nlp["x"], nlp["p"]],
+                        [ca.jacobian(nlp["g"], nlp["x"]), ca.gradient(nlp["f"], nlp["x"])])
+    jac, grad = (np.array(a, dtype=float) for a in exact(x, pv))
+    fun = res.problem.functions
+    rng = np.random.default_rng(1)
+    for i in rng.choice(x.size, size=min(12, x.size), replace=False):
+        h = 1e-6 * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] += h
+        down[i] -= h
+        (fu, gu), (fd, gd) = fun(up, pv), fun(down, pv)
+        dg = (np.array(gu) - np.array(gd)).ravel() / (2 * h)
+        df = float(fu - fd) / (2 * h)
+        assert np.allclose(dg, jac[:, i], rtol=1e-5, atol=1e-6 * max(1.0, np.abs(jac).max()))
+        assert df == pytest.approx(grad[i], rel=1e-5, abs=1e-8)
+
+
+def test_force_deflection_curve_fit_over_load_cases_recovers_the_stiffness():
+    forces = (0.2, 0.5, 1.0)                              # large deflection: not linear
+    truth = cantilever(EI=2.0)
+    curve = [solve_equilibrium(truth, [Force("tip", (0.0, f))]).points["tip"].y
+             for f in forces]
+    res = optimize_design(cantilever(EI=1.0), variables={"elements.beam.EI": (0.1, 10.0)},
+                          targets=[Target.fit("points.tip.y", curve)],
+                          cases=[[Force("tip", (0.0, f))] for f in forces])
+    assert res.converged and len(res.equilibria) == len(res.resolved) == 3
+    assert res.values["elements.beam.EI"] == pytest.approx(2.0, rel=1e-8)
+    assert res.objective == pytest.approx(0.0, abs=1e-14)
+    assert res.targets[0].achieved == pytest.approx(curve, rel=1e-8)
+
+
+def test_inverse_statics_takes_the_least_effort_when_the_loads_are_redundant():
+    # A tip force and a tip moment, both free, one target: linear beam theory
+    # y = a fy + b M, a = L^3/3EI, b = L^2/2EI; least effort (unit scales) fy:M = a:b.
+    y, a, b = 1e-5, 1 / 3, 1 / 2
+    res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.0)), Moment("beam", 0.0)],
+                        {"loads.0.fy": (-1.0, 1.0), "loads.1.value": (-1.0, 1.0)},
+                        {"points.tip.y": y})
+    assert res.converged and res.reachable
+    assert res.values["loads.0.fy"] == pytest.approx(a * y / (a * a + b * b), rel=1e-6)
+    assert res.values["loads.1.value"] == pytest.approx(b * y / (a * a + b * b), rel=1e-6)
+
+
+def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
+    res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))], {"loads.0.fy": (0.0, 1.0)},
+                        {"points.tip.y": 0.9})
+    assert not res.reachable
+    assert "points.tip.y" in res.message and "not reachable" in res.message
+    assert res.values["loads.0.fy"] == pytest.approx(1.0, abs=1e-9)   # at its bound
+    closest = solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))]).points["tip"].y
+    assert res.targets[0].achieved[0] == pytest.approx(closest, rel=1e-8)
+    assert res.converged                     # the closest pose itself is verified
+
+
+def test_required_stability_margin_is_checked_at_verification():
+    loads = [Force("tip", (-1.0, 1e-3))]      # axial compression, 0.4 of Euler's load
+    kw = {"variables": {"elements.beam.EI": (0.5, 10.0)},
+          "targets": [Target.bound("points.tip.y", upper=1e-3)],
+          "minimize": "elements.beam.EI"}
+    ok = optimize_design(cantilever(), loads, stability_margin=0.05, **kw)
+    assert ok.converged and ok.verified
+    strict = optimize_design(cantilever(), loads, stability_margin=0.99, **kw)
+    assert strict.solved and not strict.verified and not strict.converged
+    assert "stability margin" in strict.message and strict.status == "failed"
+
+
+def test_with_parameters_is_the_inverse_of_parameters():
+    for assembly in (finger(), parallel_stage()):
+        p = assembly.parameters() * 1.01
+        rebuilt = with_parameters(assembly, p)
+        assert np.allclose(rebuilt.parameters(), p)
+        assert rebuilt.structure() == assembly.structure()
+        assert len(parameter_names(assembly)) == p.size
+
+
+def test_invalid_designs_raise_model_errors_that_name_the_fix():
+    with pytest.raises(ModelError, match="elements.beam.E'"):
+        optimize_design(cantilever(), [], {"elements.beam.E": (1, 2)}, [])
+    with pytest.raises(ModelError, match="stress is a bound"):
+        beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+        optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
+                        {"elements.beam.thickness": (1e-4, 1e-3)},
+                        [Target.equal("stress.beam", 1e8)])
+    with pytest.raises(ModelError, match="section variable"):
+        optimize_design(cantilever(), [], {"elements.beam.thickness": (1e-4, 1e-3)}, [])
+    with pytest.raises(ModelError, match="outside its bounds"):
+        optimize_design(cantilever(), [], [Variable("elements.beam.EI", 2.0, 3.0)], [])
+    with pytest.raises(ModelError, match="unknown quantity"):
+        optimize_design(cantilever(), [], {"elements.beam.EI": (0.5, 2.0)},
+                        [Target.equal("tip.y", 0.1)])
+    contact = Mechanism({"arm": cantilever()},
+                        constraints={"floor": Contact("tip", HalfPlane((0.0, -0.5), (0, 1)))})
+    with pytest.raises(ModelError, match="contacts"):
+        optimize_design(contact, [], {"elements.beam.EI": (0.5, 2.0)}, [])

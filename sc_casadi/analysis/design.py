@@ -74,7 +74,7 @@ The ``EI`` that gives a cantilever the tip deflection ``delta`` under a small ti
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -248,6 +248,9 @@ class DesignResult(Outcome):
         False when :func:`solve_inverse` could not meet the targets and gives the closest
         reachable configuration instead.
     message : str
+    problem : DesignProblem
+        The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
+        variables and the NLP's parameters), for inspection.
     """
 
     values: Mapping
@@ -266,6 +269,8 @@ class DesignResult(Outcome):
     stable: bool
     message: str
     reachable: bool = True
+    problem: object = field(default=None, repr=False, compare=False)
+    nlp_point: Mapping = field(default_factory=dict, repr=False, compare=False)
 
     def target(self, name):
         """The :class:`TargetReport` named ``name``."""
@@ -896,7 +901,8 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         objective=float(obj + (misfit + effort) / objscale), targets=tuple(reports),
         ipopt_status=str(stats.get("return_status", "unknown")),
         iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
-        verified=verified, converged=verified, stable=stable, message="; ".join(notes))
+        verified=verified, converged=verified, stable=stable, message="; ".join(notes),
+        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec}))
 
 
 def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
