@@ -243,6 +243,23 @@ def test_required_stability_margin_is_checked_at_verification():
     assert "stability margin" in strict.message and strict.status == "failed"
 
 
+def test_an_optimum_on_a_branch_loading_does_not_reach_is_not_verified_and_names_the_case():
+    # A post-buckled column (2.4 x Euler's load): the optimiser keeps case 0 on the upper
+    # branch while pushing its lateral force down to -0.5; loaded from rest with that force
+    # the column buckles the other way. Case 1 (below Euler's load) has one equilibrium.
+    cases = [[Force("tip", (-6.0, 0.01))], [Force("tip", (-1.0, 0.01))]]
+    res = optimize_design(cantilever(n=4), variables={"cases.0.loads.0.fy": (-0.5, 0.5)},
+                          targets=[Target.bound("points.tip.y", lower=0.7, case=0)],
+                          minimize="cases.0.loads.0.fy", cases=cases)
+    assert res.solved and res.equilibria[0].converged and res.equilibria[0].stable
+    assert res.values["cases.0.loads.0.fy"] == pytest.approx(-0.5)
+    assert not res.verified and not res.converged and res.status == "failed"
+    assert "case 0: loading from rest at the optimum reaches another branch" in res.message
+    assert "case 1" not in res.message
+    assert res.resolved[0].points["tip"].y < 0 < res.equilibria[0].points["tip"].y
+    assert res.loads[1][0].value == (-1.0, 0.01)
+
+
 def test_with_parameters_is_the_inverse_of_parameters():
     for assembly in (finger(), parallel_stage()):
         p = assembly.parameters() * 1.01
@@ -271,3 +288,8 @@ def test_invalid_designs_raise_model_errors_that_name_the_fix():
                         constraints={"floor": Contact("tip", HalfPlane((0.0, -0.5), (0, 1)))})
     with pytest.raises(ModelError, match="contacts"):
         optimize_design(contact, [], {"elements.beam.EI": (0.5, 2.0)}, [])
+    with pytest.raises(ModelError, match="set the same number"):
+        beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+        optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
+                        {"elements.beam.thickness": (1e-4, 2e-3),
+                         "elements.beam.EI": (1e-3, 1.0)}, [])

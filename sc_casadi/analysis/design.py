@@ -339,8 +339,27 @@ def _resolve_name(name, assembly, cases):
         t0 = 2.0 * e.c
         w0 = 12.0 * e.EI / (e.E * t0**3)
         return ("section", (e.name, parts[2])), (t0 if parts[2] == "thickness" else w0)
+    if rest.startswith("constraints."):
+        raise ModelError(f"{name!r}: constraint parameters are not design variables here "
+                         "(move the points the constraint joins instead)")
     i = parameter_index(assembly, rest)
     return ("p", i), float(assembly.parameters()[i])
+
+
+def _check_distinct(assembly, resolved):
+    """Each number is set by one variable: no name twice, no EI beside its own section."""
+    seen = {}
+    for var, where, _ in resolved:
+        for name, (kind, detail) in zip(var.names, where):
+            keys = [detail] if kind == "p" else list(detail) if kind == "v" else [detail]
+            if kind == "section":
+                keys.append(parameter_index(assembly, f"elements.{detail[0]}.EI"))
+            for key in keys:
+                if key in seen and not (kind == "section" and seen[key][1] == "section"
+                                        and isinstance(key, int)):
+                    raise ModelError(f"{name!r} and {seen[key][0]!r} set the same number; "
+                                     "give each number one variable (tie names instead)")
+                seen[key] = (name, kind)
 
 
 def _scale_of(var, start):
@@ -749,6 +768,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
     resolved = [(var,) + _resolve_variable(var, assembly, cases) for var in variables]
+    _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
     problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts)
 
