@@ -17,12 +17,14 @@ from sc_casadi import (
     ModelError,
     Moment,
     Point,
+    Spring,
     Target,
     Variable,
     optimize_design,
     solve_equilibrium,
     solve_inverse,
 )
+from sc_casadi.analysis.design import STRESS_SAMPLES
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon
 from sc_casadi.model.mechanism import Mechanism
@@ -62,6 +64,7 @@ def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_acti
     assert best.c == pytest.approx(t / 2) and best.EI == pytest.approx(2e11 * w * t**3 / 12)
     exact = flexure_stress(best, res.resolved[0].q["beam"])
     assert exact.max_stress == pytest.approx(sigma, rel=1e-8) and exact.at_s == 0.0
+    assert STRESS_SAMPLES == 33                            # the module docstring says so
 
 
 def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():
@@ -93,6 +96,17 @@ def test_flexure_length_for_a_target_stage_stiffness_is_the_cube_root_of_24EI_ov
     assert L == pytest.approx((24 * EI / k) ** (1 / 3), rel=1e-9)
     assert res.assembly.element("upper").length == L          # tied: one length
     assert res.target("stiffness.stage_mid.y").achieved[0] == pytest.approx(k, rel=1e-9)
+
+
+def test_spring_stiffness_for_a_target_tip_stiffness_adds_to_the_beams_3EI_over_L3():
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
+    mech = Mechanism({"cantilever": beam}, points={"anchor": Point("base", (1.0, -1.0))},
+                     springs={"s": Spring("tip", "anchor", 5.0)})
+    res = optimize_design(mech, [], {"springs.s.stiffness": (0.0, 100.0)},
+                          [Target.equal("stiffness.tip.y", 10.0)])
+    assert res.converged
+    assert res.values["springs.s.stiffness"] == pytest.approx(10.0 - 3.0, rel=1e-9)
+    assert res.assembly.springs["s"].stiffness == res.values["springs.s.stiffness"]
 
 
 def _finger_misfit(chain, loads, goal):
@@ -159,7 +173,7 @@ def test_stress_bound_multiplier_is_the_derivative_of_the_thinnest_section():
         return optimize_design(Chain([beam], points={"tip": Point("beam")}),
                                [Force("tip", (0.0, 1.0))],
                                {"elements.beam.thickness": (5e-5, 2e-3)},
-                               [Target.bound("stress.beam", upper=sigma)],
+                               [Target.bound("flexures.beam.max_stress", upper=sigma)],
                                minimize="elements.beam.thickness")
 
     sigma, h = 3e8, 3e4

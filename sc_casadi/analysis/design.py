@@ -36,8 +36,9 @@ paths:
   :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the Hessian of the
   Lagrangian --, and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along ``a`` with
   the other components of the wrench zero (the stage stiffness of a guide);
-* ``stress.F``: the bending stress of flexure ``F`` (smooth curvature model, with ``E`` and
-  ``c``), as an upper bound only: :math:`|\sigma| = E c\,|\kappa(s)|` with
+* ``stress.F`` (or ``flexures.F.max_stress``): the bending stress of flexure ``F`` (smooth
+  curvature model, with ``E`` and ``c``), as an upper bound only:
+  :math:`|\sigma| = E c\,|\kappa(s)|` with
   :math:`\kappa(s) = \frac1L \sum_k q_k P_k(2s/L - 1)` is smooth at fixed sections, so
   the bound is the :data:`STRESS_SAMPLES` = 33 pairs :math:`\pm E c\,\kappa(s_j) \le \sigma`
   at equally spaced :math:`s_j` (ends included; the peak between samples may exceed the
@@ -503,9 +504,23 @@ def _stress_kappa(assembly, fname):
     return e, npleg.legvander(xi, e.n - 1)
 
 
+def _stressed_flexure(quantity):
+    """The flexure of a stress quantity (``stress.F``, or the results' key path
+    ``flexures.F.max_stress``, either after a ``cases.K.`` prefix), else None."""
+    if not isinstance(quantity, str):
+        return None
+    if quantity.startswith("cases."):
+        quantity = quantity.split(".", 2)[-1]
+    parts = quantity.split(".")
+    if len(parts) == 2 and parts[0] == "stress":
+        return parts[1]
+    if len(parts) == 3 and parts[0] == "flexures" and parts[2] == "max_stress":
+        return parts[1]
+    return None
+
+
 def _is_stress(quantity):
-    return isinstance(quantity, str) and (quantity.startswith("stress.") or (
-        quantity.startswith("cases.") and ".stress." in quantity))
+    return _stressed_flexure(quantity) is not None
 
 
 def _objective_terms(minimize):
@@ -604,7 +619,7 @@ class DesignProblem:
                 return _scalar(name(qs[k], p, v[k]), name)
             if name in plain:
                 return plain[name]
-            if name.startswith("stress."):
+            if _is_stress(name):
                 raise ModelError(f"{name!r} is a bound only (Target.bound(..., upper=...)): "
                                  "the maximum stress is not smooth")
             return fns[k].quantity(name, qs[k], p, v[k], nus[k] * nuscale)
@@ -628,7 +643,7 @@ class DesignProblem:
                 continue
             qname, ks = selected(t.quantity, t.case)
             if _is_stress(qname):
-                fname = qname.split(".", 1)[1]
+                fname = _stressed_flexure(qname)
                 _, basis = _stress_kappa(assembly, fname)
                 j = len(self.stress_flexures)
                 self.stress_flexures.append(fname)
