@@ -26,11 +26,12 @@ from sc_casadi import (
 )
 from sc_casadi.analysis.design import STRESS_SAMPLES
 from sc_casadi.model.constraints import Contact, HalfPlane
-from sc_casadi.model.loads import Tendon
+from sc_casadi.model.loads import Tendon, load_values
 from sc_casadi.model.mechanism import Mechanism
 from sc_casadi.model.parameters import parameter_names, with_parameters
 from sc_casadi.model.stress import flexure_stress
 from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.solve.formulation import problem_for
 from sc_casadi.validation.paper import finger, finger_loads
 
 
@@ -245,16 +246,45 @@ def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
     assert res.converged                     # the closest pose itself is verified
 
 
-def test_required_stability_margin_is_checked_at_verification():
-    loads = [Force("tip", (-1.0, 1e-3))]      # axial compression, 0.4 of Euler's load
-    kw = {"variables": {"elements.beam.EI": (0.5, 10.0)},
-          "targets": [Target.bound("points.tip.y", upper=1e-3)],
-          "minimize": "elements.beam.EI"}
-    ok = optimize_design(cantilever(), loads, stability_margin=0.05, **kw)
-    assert ok.converged and ok.verified
-    strict = optimize_design(cantilever(), loads, stability_margin=0.99, **kw)
-    assert strict.solved and not strict.verified and not strict.converged
-    assert "stability margin" in strict.message and strict.status == "failed"
+def test_required_stability_margin_caps_a_column_load_at_its_closed_form():
+    # n = 1: the tip angle q, V = EI q^2 / 2L + P L (1 - q^2 / 6) + ..., so
+    # K = EI/L - P L / 3 and the margin K / (EI/L) = 1 - P L^2 / (3 EI) >= 0.5: P <= 1.5.
+    res = optimize_design(cantilever(n=1), [Force("tip", (-0.1, 0.0))],
+                          {"loads.0.fx": (-5.0, 0.0)}, [], minimize="loads.0.fx",
+                          stability_margin=0.5)
+    assert res.converged and res.verified
+    assert res.values["loads.0.fx"] == pytest.approx(-1.5, rel=1e-9)
+
+
+def _margin(chain, loads):
+    eq = solve_equilibrium(chain, loads)
+    return problem_for(chain, loads).verify(eq.q_vector, chain.parameters(),
+                                            load_values(loads), chain.stiffness_scale()).margin
+
+
+def test_required_stability_margin_matches_bisection_on_the_plain_solvers_margin():
+    chain = cantilever(n=3)
+    res = optimize_design(chain, [Force("tip", (-0.1, 0.0))], {"loads.0.fx": (-5.0, 0.0)},
+                          [], minimize="loads.0.fx", stability_margin=0.5)
+    assert res.converged
+    lo, hi = -2.4, 0.0          # straight column: margin near 0 below Euler's load, 1 at 0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if _margin(chain, [Force("tip", (mid, 0.0))]) >= 0.5 else (mid, hi)
+    assert res.values["loads.0.fx"] == pytest.approx(hi, rel=1e-7)
+
+
+def test_stability_margin_of_a_constrained_mechanism_is_checked_at_verification():
+    # Closures: the margin is not a constraint of the NLP but is checked at the optimum.
+    # The stage moves by F / (12 EI_lower / L^3 + 12 EI_upper / L^3): 1e-3 at EI_lower = 1.5.
+    kw = {"variables": {"elements.lower.EI": (0.5, 2.0)},
+          "targets": [Target.equal("points.stage_mid.y", 0.15 + 1e-3)]}
+    loads = [Force("stage_mid", (0.0, 0.03))]
+    ok = optimize_design(parallel_stage(), loads, stability_margin=1e-3, **kw)
+    assert ok.verified and ok.values["elements.lower.EI"] == pytest.approx(1.5, rel=1e-5)
+    strict = optimize_design(parallel_stage(), loads, stability_margin=0.999, **kw)
+    assert strict.solved and not strict.verified and strict.status == "failed"
+    assert "stability margin" in strict.message
 
 
 def test_an_optimum_on_a_branch_loading_does_not_reach_is_not_verified_and_names_the_case():

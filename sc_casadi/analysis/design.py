@@ -56,8 +56,9 @@ cases (a force-deflection curve to match).
 (:func:`~sc_casadi.analysis.equilibrium.solve_equilibrium`: loading from rest, the branch the
 real device reaches) at the optimal values; the result is ``verified`` only if every case lands
 on the optimiser's equilibrium (coordinates within :data:`BRANCH_TOL`) and is stable, with
-the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a mechanism) at least
-``stability_margin``; ``message`` names the cases that do not.
+the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a mechanism with closures)
+at least ``stability_margin``; ``message`` names the cases that do not. Without closures the
+margin is also a constraint of the NLP (:func:`optimize_design`).
 
 Examples
 --------
@@ -95,6 +96,7 @@ from ..model.parameters import (
 from ..solve.formulation import problem_for
 from ..solve.path import equilibrium_result
 from ..solve.result import Outcome
+from ..solve.verify import coordinate_stiffness
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
@@ -442,6 +444,18 @@ class _CaseFunctions:
         self.numeric = ca.Function("pieces", [self.q, self.p, self.v],
                                    [ca.gradient(self.V, self.q), self.A])
         self._functions = {}
+        self._scaled = None
+
+    def scaled_hessian(self, q, p, v, scale):
+        """:math:`D^{-1/2} K D^{-1/2}` (each coordinate's own elastic stiffness ``d_i``, as
+        the equilibrium checks measure stability) of a structure without constraints."""
+        if self._scaled is None:
+            s = ca.SX.sym("scale")
+            d = coordinate_stiffness(ca.diag(ca.hessian(self.model.energy, self.q)[0]), s)
+            w = 1.0 / ca.sqrt(d)
+            self._scaled = ca.Function("scaled_hessian", [self.q, self.p, self.v, s],
+                                       [self.H * ca.mtimes(w, w.T)])
+        return self._scaled(q, p, v, scale)
 
     def quantity(self, name, q, p, v, nu):
         if name not in self._functions:
@@ -490,6 +504,20 @@ class _CaseFunctions:
         kkt = ca.blockcat([[self.H, self.A.T], [self.A, ca.SX(nc, nc)]])
         rhs = ca.vertcat(jac.T, ca.SX(nc, 3))
         return ca.mtimes(jac, ca.solve(kkt, rhs)[:nq, :])
+
+
+def _ldl_pivots(m):
+    """The pivots of the symmetric ``m = L diag(d) L^T`` (no square roots): all positive
+    exactly where ``m`` is positive definite, and smooth there."""
+    n = m.shape[0]
+    low = [[None] * n for _ in range(n)]
+    d = []
+    for j in range(n):
+        dj = m[j, j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
+        d.append(dj)
+        for i in range(j + 1, n):
+            low[i][j] = (m[i, j] - sum(low[i][k] * low[j][k] * d[k] for k in range(j))) / dj
+    return ca.vertcat(*d)
 
 
 def _stress_kappa(assembly, fname):
@@ -551,14 +579,15 @@ class DesignProblem:
     """
 
     @classmethod
-    def of(cls, assembly, cases, kinds, targets, objective, options):
+    def of(cls, assembly, cases, kinds, targets, objective, options, margin=False):
         key = (assembly.structure(), tuple(load_structure(c) for c in cases), kinds,
                tuple((t.kind, _key(t.quantity), t.case) for t in targets),
-               tuple((_key(w), t) for w, t in objective), tuple(sorted(options.items())))
-        return cached("design", key,
-                      lambda: cls(assembly, cases, kinds, targets, objective, options))
+               tuple((_key(w), t) for w, t in objective), tuple(sorted(options.items())),
+               margin)
+        return cached("design", key, lambda: cls(assembly, cases, kinds, targets, objective,
+                                                 options, margin))
 
-    def __init__(self, assembly, cases, kinds, targets, objective, options):
+    def __init__(self, assembly, cases, kinds, targets, objective, options, margin=False):
         model = assembly.model()
         if not np.all(model.equality):
             raise ModelError("design problems take closures, not contacts (a contact's "
@@ -661,6 +690,15 @@ class DesignProblem:
         self.n_targets = int(self.raw_targets.numel())
         tscale = P.add("tscale", self.n_targets)
         g.append(self.raw_targets * tscale)
+        # The stability margin as constraints (no closures): the LDL pivots of
+        # D^-1/2 K D^-1/2 - m I, each >= 0, in every case.
+        self.n_margin = 0
+        if margin and not nc:
+            m, s_ref = P.add("margin", 1), P.add("scale", 1)
+            for k in range(self.ncases):
+                scaled = fns[k].scaled_hessian(qs[k], p, v[k], s_ref)
+                g.append(_ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
+            self.n_margin = self.nq * self.ncases
 
         objscale = P.add("objscale", 1)
         total, effort = 0, 0
@@ -785,7 +823,8 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     resolved = [(var,) + _resolve_variable(var, assembly, cases) for var in variables]
     _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
-    problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts)
+    problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts,
+                               margin=stability_margin > 0)
 
     # The start: the variables' initial values, each case's equilibrium there (the loading
     # branch), multipliers by least squares.
@@ -804,6 +843,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     nq, nc, ncases = problem.nq, problem.nc, problem.ncases
     nt = problem.n_targets
     values = {"sd": sd, "p0": assembly.parameters(), "sections": e_sec,
+              "margin": stability_margin, "scale": 1.0,
               "eqw": np.ones(nq * ncases), "nuscale": 1.0, "tscale": np.ones(nt),
               "objscale": 1.0, "fitv": [v for i in problem.fits for v in targets[i].values],
               "fitref": [1.0 / max(max(abs(v) for v in t.values), _TINY)
@@ -856,6 +896,9 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         lbg.append(np.broadcast_to(lo, (n,)))
         ubg.append(np.broadcast_to(hi, (n,)))
     values["tscale"] = tscale
+    values["margin"], values["scale"] = stability_margin, scale
+    lbg.append(np.zeros(problem.n_margin))
+    ubg.append(np.full(problem.n_margin, np.inf))
     values["objscale"] = 1.0 / abs(obj0) if abs(obj0) > 0 else 1.0
     pvec = problem.P.pack(values)
     lbx = np.concatenate([[v.lower for v in variables] / sd, np.full(x0.size - sd.size,
@@ -967,8 +1010,12 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     cases : sequence of load lists, optional
         Several load cases (all with the same assembly); each gets its own ``q``.
     stability_margin : float, default 0
-        Required smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (each coordinate's share
-        of its own elastic stiffness that is left) in every case, checked at verification.
+        Required smallest eigenvalue :math:`m` of :math:`D^{-1/2} K D^{-1/2}` (each
+        coordinate's share of its own elastic stiffness that is left) in every case. Without
+        closures it is a constraint of the NLP -- the pivots of the factorisation
+        :math:`D^{-1/2} K D^{-1/2} - m I = L\,\mathrm{diag}(\delta)\,L^T`, all
+        :math:`\delta_i \ge 0`, smooth where the matrix is positive definite --; with
+        closures (a reduced Hessian) it is checked at verification only.
     options : dict, optional
         IPOPT options (default :data:`DESIGN_IPOPT_OPTIONS`).
 
