@@ -14,6 +14,7 @@ from sc_casadi import (
     Chain,
     Flexure,
     Force,
+    Link,
     ModelError,
     Moment,
     Point,
@@ -108,6 +109,19 @@ def test_spring_stiffness_for_a_target_tip_stiffness_adds_to_the_beams_3EI_over_
     assert res.converged
     assert res.values["springs.s.stiffness"] == pytest.approx(10.0 - 3.0, rel=1e-9)
     assert res.assembly.springs["s"].stiffness == res.values["springs.s.stiffness"]
+
+
+def test_link_length_for_a_target_tip_deflection_solves_the_linear_beam_quadratic():
+    # A flexure (L, EI) then a rigid link a, a small force P at the link's end:
+    # y = P / EI (L^3 / 3 + a L^2 + a^2 L); y = 1.08333 P gives a = 0.5 for L = EI = 1.
+    P = 1e-5
+    chain = Chain([Flexure("beam", 1.0, 1.0, n=3), Link("arm", 0.2)],
+                  points={"tip": Point("arm")})
+    res = optimize_design(chain, [Force("tip", (0.0, P))], {"elements.arm.length": (0.05, 2)},
+                          [Target.equal("points.tip.y", P * (1 / 3 + 0.5 + 0.25))])
+    assert res.converged
+    assert res.values["elements.arm.length"] == pytest.approx(0.5, rel=1e-7)
+    assert res.assembly.element("arm").length == res.values["elements.arm.length"]
 
 
 def _finger_misfit(chain, loads, goal):
