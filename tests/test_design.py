@@ -239,14 +239,15 @@ def test_force_deflection_curve_fit_over_load_cases_recovers_the_stiffness():
 
 def test_inverse_statics_takes_the_least_effort_when_the_loads_are_redundant():
     # A tip force and a tip moment, both free, one target: linear beam theory
-    # y = a fy + b M, a = L^3/3EI, b = L^2/2EI; least effort (unit scales) fy:M = a:b.
+    # y = a fy + b M, a = L^3/3EI, b = L^2/2EI. The least effort (fy/2)^2 + M^2 (each load
+    # over its largest bound) subject to it: fy = 4 a y / (4 a^2 + b^2), M = b y / (...).
     y, a, b = 1e-5, 1 / 3, 1 / 2
     res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.0)), Moment("beam", 0.0)],
-                        {"loads.0.fy": (-1.0, 1.0), "loads.1.value": (-1.0, 1.0)},
+                        {"loads.0.fy": (-2.0, 2.0), "loads.1.value": (-1.0, 1.0)},
                         {"points.tip.y": y})
     assert res.converged and res.reachable
-    assert res.values["loads.0.fy"] == pytest.approx(a * y / (a * a + b * b), rel=1e-6)
-    assert res.values["loads.1.value"] == pytest.approx(b * y / (a * a + b * b), rel=1e-6)
+    assert res.values["loads.0.fy"] == pytest.approx(4 * a * y / (4 * a * a + b * b), rel=1e-6)
+    assert res.values["loads.1.value"] == pytest.approx(b * y / (4 * a * a + b * b), rel=1e-6)
 
 
 def test_unreachable_target_is_reported_with_the_closest_reachable_pose():

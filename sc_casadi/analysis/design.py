@@ -373,6 +373,14 @@ def _scale_of(var, start):
 
 
 
+def _effort_scale(var, start):
+    """The yardstick of a load's effort: its largest finite bound, else its start, else 1."""
+    span = [abs(b) for b in (var.lower, var.upper) if math.isfinite(b) and b != 0.0]
+    if span:
+        return max(span)
+    return abs(start) if start != 0.0 and math.isfinite(start) else 1.0
+
+
 class _Params:
     """The NLP's parameter vector as named SX pieces; :meth:`pack` fills in the numbers."""
 
@@ -701,10 +709,11 @@ class DesignProblem:
             self.n_margin = self.nq * self.ncases
 
         objscale = P.add("objscale", 1)
+        effort_ref = P.add("effort_ref", nd)  # 1 / the scale of each variable's effort
         total, effort = 0, 0
         for what, weight in objective:
             if isinstance(what, str) and what == "effort":
-                effort = effort + weight * ca.sumsqr(xd)
+                effort = effort + weight * ca.sumsqr(d * effort_ref)
                 continue
             qname, ks = selected(what, None)
             total = total + weight * sum(quantity(qname, k) for k in ks)
@@ -835,6 +844,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
             raise ModelError(f"variable {var.name!r}: its start {s!r} is outside its bounds "
                              f"[{var.lower}, {var.upper}]; give initial= inside them")
     sd = np.array([_scale_of(var, s) for var, s in zip(variables, starts)])
+    effort_ref = [1.0 / _effort_scale(var, s) for var, s in zip(variables, starts)]
     e_sec = []
     for fname in problem.section_names:
         e = assembly.element(fname)
@@ -842,7 +852,8 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         e_sec += [e.E, t0, 12.0 * e.EI / (e.E * t0**3)]
     nq, nc, ncases = problem.nq, problem.nc, problem.ncases
     nt = problem.n_targets
-    values = {"sd": sd, "p0": assembly.parameters(), "sections": e_sec,
+    values = {"sd": sd, "effort_ref": effort_ref, "p0": assembly.parameters(),
+              "sections": e_sec,
               "margin": stability_margin, "scale": 1.0,
               "eqw": np.ones(nq * ncases), "nuscale": 1.0, "tscale": np.ones(nt),
               "objscale": 1.0, "fitv": [v for i in problem.fits for v in targets[i].values],
@@ -1058,8 +1069,9 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
     The free load values (tendon tensions, force components, moments: ``loads.I.FIELD``
     with bounds) are the variables; the targets are equalities. Among the loads that reach
     them the answer has the least effort :math:`\sum_i (u_i / s_i)^2` (:math:`s_i` each
-    value's scale: its start, or its largest bound). If IPOPT finds the targets
-    unreachable within the bounds, the problem is solved again as least squares,
+    value's yardstick: its largest finite bound, else its start value, else 1). If IPOPT
+    finds the targets unreachable within the bounds, the problem is solved again as least
+    squares,
     :math:`\min \sum_j ((y_j - y_j^*) / s_j)^2` plus a small effort term, and the result has
     ``reachable`` False and a message naming each target, its goal and the closest
     reachable value.
