@@ -237,6 +237,23 @@ def test_force_deflection_curve_fit_over_load_cases_recovers_the_stiffness():
     assert res.targets[0].achieved == pytest.approx(curve, rel=1e-8)
 
 
+def test_the_full_space_jacobian_grows_linearly_with_the_load_cases():
+    def nonzeros(ncases):
+        forces = np.linspace(0.2, 1.0, ncases)
+        res = optimize_design(cantilever(n=6), variables={"elements.beam.EI": (0.1, 10.0)},
+                              targets=[Target.fit("points.tip.y", 0.1 * forces)],
+                              cases=[[Force("tip", (0.0, f))] for f in forces])
+        nlp = res.problem.nlp
+        lam = ca.SX.sym("lam", nlp["g"].numel())
+        lagrangian = nlp["f"] + ca.dot(lam, nlp["g"])
+        hess = ca.hessian(lagrangian, nlp["x"])[0]
+        return ca.jacobian(nlp["g"], nlp["x"]).nnz(), hess.nnz(), int(hess[0, 0].nnz())
+
+    (j1, h1, dd), (j4, h4, _) = nonzeros(1), nonzeros(4)
+    assert j4 == 4 * j1           # each case's block and its column of the shared variable
+    assert h4 == 4 * (h1 - dd) + dd   # block arrow: no case couples to another
+
+
 def test_inverse_statics_takes_the_least_effort_when_the_loads_are_redundant():
     # A tip force and a tip moment, both free, one target: linear beam theory
     # y = a fy + b M, a = L^3/3EI, b = L^2/2EI. The least effort (fy/2)^2 + M^2 (each load
