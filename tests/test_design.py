@@ -4,6 +4,7 @@ Each test is named after the claim it checks.
 """
 
 
+import json
 import math
 
 import casadi as ca
@@ -46,6 +47,9 @@ def test_ei_for_a_target_small_load_tip_deflection_is_PL3_over_3delta():
     report = res.target("points.tip.y")
     assert report.achieved[0] == pytest.approx(delta, rel=1e-10) and report.active
     assert res.resolved[0].points["tip"].y == pytest.approx(delta, rel=1e-8)
+    summary = json.loads(json.dumps(res.as_dict()))
+    assert summary["status"] == "ok" and summary["targets"][0]["name"] == "points.tip.y"
+    assert len(res.history["objective"]) == res.iterations + 1
 
 
 def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_active():

@@ -275,6 +275,21 @@ class DesignResult(Outcome):
     problem: object = field(default=None, repr=False, compare=False)
     nlp_point: Mapping = field(default_factory=dict, repr=False, compare=False)
 
+    def as_dict(self):
+        """A JSON-ready summary: values, objective, targets, the solver's word, the
+        verdict, and each case's re-solved equilibrium (its pose of every point)."""
+        return {
+            "values": dict(self.values), "objective": self.objective,
+            "targets": [t.as_dict() for t in self.targets],
+            "ipopt_status": self.ipopt_status, "iterations": self.iterations,
+            "solved": self.solved, "verified": self.verified, "converged": self.converged,
+            "stable": self.stable, "status": self.status, "reachable": self.reachable,
+            "message": self.message,
+            "cases": [{"points": {n: [p.x, p.y, p.angle] for n, p in eq.points.items()},
+                       "converged": eq.converged, "stable": eq.stable}
+                      for eq in self.resolved],
+        }
+
     def target(self, name):
         """The :class:`TargetReport` named ``name``."""
         for t in self.targets:
