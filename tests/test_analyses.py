@@ -54,7 +54,7 @@ def test_register_and_kind_refuse_what_they_cannot_use():
         register(type(kind("sweep"))())
     with pytest.raises(TypeError):
         register(object())
-    with pytest.raises(KeyError, match="known: equilibrium, stiffness, buckling, sweep"):
+    with pytest.raises(KeyError, match="known: equilibrium, stiffness, buckling, sweep, design"):
         kind("relaxation")
 
 

@@ -8,6 +8,7 @@ import json
 import math
 
 import casadi as ca
+import jsonschema
 import numpy as np
 import pytest
 
@@ -33,6 +34,9 @@ from sc_casadi.model.mechanism import Mechanism
 from sc_casadi.model.parameters import parameter_names, with_parameters
 from sc_casadi.model.stress import flexure_stress
 from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.scenario import parse_scenario, results_json, run_scenario
+from sc_casadi.scenario.analyses import kind
+from sc_casadi.scenario.schema import RESULTS_SCHEMA
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.validation.paper import finger, finger_loads
 
@@ -373,3 +377,46 @@ def test_invalid_designs_raise_model_errors_that_name_the_fix():
         optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
                         {"elements.beam.thickness": (1e-4, 2e-3),
                          "elements.beam.EI": (1e-3, 1.0)}, [])
+
+
+DESIGN_SCENARIO = """name: thinnest-strip
+model:
+  chain:
+    - flexure: {name: beam, length: 0.04, E: 2.0e+11, width: 0.01, thickness: 0.001, n: 8}
+  points:
+    tip: {frame: beam}
+loads:
+  - force: {at: tip, value: [0.0, 2.0]}
+analyses:
+  - design:
+      variables:
+        elements.beam.thickness: {lower: 5.0e-05, upper: 0.002}
+      targets:
+        - {quantity: stress.beam, upper: 4.0e+08}
+      minimize: elements.beam.thickness
+"""
+
+
+def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results():
+    run = run_scenario(parse_scenario(DESIGN_SCENARIO))
+    data = json.loads(results_json(run.results))
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    (entry,) = data["analyses"]
+    beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01, thickness=1e-3, n=8)
+    api = optimize_design(Chain([beam], points={"tip": Point("beam")}),
+                          [Force("tip", (0.0, 2.0))], {"elements.beam.thickness": (5e-5, 2e-3)},
+                          [Target.bound("stress.beam", upper=4e8)],
+                          minimize="elements.beam.thickness")
+    assert entry["converged"] and entry["verified"] and entry["targets"][0]["active"]
+    assert entry["values"]["elements.beam.thickness"] == pytest.approx(
+        api.values["elements.beam.thickness"], rel=1e-12)
+    lines = kind("design").summary_lines(entry, "m", "N")
+    assert lines[0].startswith("design: converged") and "verified" in lines[0]
+    assert any("elements.beam.thickness" in line for line in lines)
+
+
+def test_a_design_target_with_both_equal_and_bounds_fails_its_analysis_with_the_fix():
+    text = DESIGN_SCENARIO.replace("{quantity: stress.beam, upper: 4.0e+08}",
+                                   "{quantity: points.tip.y, equal: 0.001, upper: 0.002}")
+    (entry,) = run_scenario(parse_scenario(text)).results["analyses"]
+    assert not entry["converged"] and "give equal, or lower and/or upper" in entry["message"]

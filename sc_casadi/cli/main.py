@@ -63,9 +63,9 @@ def build_parser():
         help="run the analyses of a scenario and write results.json and plots",
         description=(
             "Validate SCENARIO.yaml, run its analyses in order (equilibrium, stiffness, "
-            "buckling, sweep), print a summary, and write DIR/results.json (atomically) and, "
-            "unless --no-plots, one PNG plot per analysis beside it. A sweep shows a progress "
-            "bar when stderr is a terminal."
+            "buckling, sweep, design), print a summary, and write DIR/results.json "
+            "(atomically) and, unless --no-plots, one PNG plot per analysis beside it. A sweep "
+            "shows a progress bar when stderr is a terminal."
         ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -662,10 +662,74 @@ SWEEP = _object(
     required=["load_factor"],
 )
 
+_DESIGN_NUMBER = {"type": "number"}
+DESIGN_VARIABLE = _object(
+    "The bounds and start of one design variable.",
+    {
+        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [the variable's unit]. "
+                                                  "Required."),
+        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [the variable's unit]. "
+                                                  "Required; >= lower."),
+        "initial": dict(_DESIGN_NUMBER, description="Where the optimiser starts [the "
+                                                    "variable's unit]. Default: its value in "
+                                                    "the model or the loads."),
+    },
+    required=["lower", "upper"],
+)
+
+DESIGN_TARGET = _object(
+    "One target: the quantity equal to a value, or within bounds (give equal, or lower "
+    "and/or upper).",
+    {
+        "quantity": {"type": "string", "description": (
+            "What the target is on, a results key path: points.NAME.x|y|angle, "
+            "frames.NAME.x|y|angle, energy, elastic_energy, compliance.NAME.ab and "
+            "stiffness.NAME.a (a, b among x, y, angle), stress.FLEXURE (an upper bound only: "
+            "sampled at 33 sections), or a variable's name. Required.")},
+        "equal": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
+                                                 "unit]."),
+        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
+        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
+    },
+    required=["quantity"],
+)
+
+DESIGN = _object(
+    "Optimal statics (optimize_design): choose numbers of the model or the loads within "
+    "bounds so that the equilibrium meets the targets and minimises an objective, by IPOPT "
+    "on the full-space problem (the variables and the coordinates, equilibrium as equality "
+    "constraints) with exact derivatives; the optimum is verified by loading the optimal "
+    "design from rest.",
+    {
+        "variables": {
+            "type": "object",
+            "minProperties": 1,
+            "description": (
+                "The variables, by name: elements.NAME.length, .EI, .thickness or .width (a "
+                "flexure with a section), a link's elements.NAME.length, points.NAME.at_x or "
+                ".at_y (a point's local coordinates, e.g. a tendon guide), "
+                "springs.NAME.stiffness, and load values loads.I.fx|fy|value|tension|gx|gy "
+                "(I: the load's position in loads, from 0). Required."),
+            "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
+            "additionalProperties": DESIGN_VARIABLE,
+        },
+        "targets": {"type": "array", "items": DESIGN_TARGET,
+                    "description": "The targets. Default: none."},
+        "minimize": {"type": "string", "description": (
+            "The quantity to minimise (as for a target). Default: none (meet the targets).")},
+        "stability_margin": {"type": "number", "minimum": 0, "maximum": 1, "description": (
+            "Required smallest eigenvalue of the stiffness scaled by each coordinate's own "
+            "elastic stiffness [dimensionless]. Default 0.")},
+    },
+    required=["variables"],
+)
+
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
-    "buckling or sweep), whose value holds its options ({} or nothing for the defaults).",
-    {"equilibrium": EQUILIBRIUM, "stiffness": STIFFNESS, "buckling": BUCKLING, "sweep": SWEEP},
+    "buckling, sweep or design), whose value holds its options ({} or nothing for the "
+    "defaults).",
+    {"equilibrium": EQUILIBRIUM, "stiffness": STIFFNESS, "buckling": BUCKLING, "sweep": SWEEP,
+     "design": DESIGN},
     "analysis",
     nullable_options=True,
 )
@@ -1105,6 +1169,32 @@ STIFFNESS_RESULT = _entry(
     ["joint_stiffness", "eigenvalues"],
 )
 
+DESIGN_RESULT = _entry(
+    "design",
+    "An optimal design (optimize_design): the variables' values, the targets met, and the "
+    "verification.",
+    {
+        "values": {"type": "object", "additionalProperties": _NUM,
+                   "description": "The optimal value of every variable."},
+        "objective": dict(_NUM, description="The objective at the optimum (0 without one)."),
+        "targets": {"type": "array", "items": {"type": "object"}, "description": (
+            "Per target: name, kind, goal, achieved, multiplier (d objective / d goal), "
+            "active and miss.")},
+        "ipopt_status": {"type": "string", "description": "IPOPT's return status."},
+        "iterations": {"type": "integer", "description": "IPOPT's iterations."},
+        "solved": {"type": "boolean", "description": "IPOPT reported success."},
+        "verified": {"type": "boolean", "description": (
+            "Loading the optimal design from rest lands on the optimiser's equilibrium, "
+            "stable (and with the margin).")},
+        "stable": {"type": "boolean", "description": "That equilibrium is stable."},
+        "status": {"type": "string", "description": "ok, unstable or failed."},
+        "reachable": {"type": "boolean", "description": "Always true here."},
+        "cases": {"type": "array", "items": {"type": "object"}, "description": (
+            "The verified equilibrium: points [x, y, angle], converged, stable.")},
+    },
+    ["values", "targets", "solved", "verified"],
+)
+
 CRITICAL_POINT_RESULT = {
     "type": "object",
     "description": "A critical point of the load path.",
@@ -1216,9 +1306,11 @@ _ANALYSES = {
             for kind, schema in (("equilibrium", EQUILIBRIUM_RESULT),
                                  ("stiffness", STIFFNESS_RESULT),
                                  ("buckling", BUCKLING_RESULT),
-                                 ("sweep", SWEEP_RESULT))
+                                 ("sweep", SWEEP_RESULT),
+                                 ("design", DESIGN_RESULT))
         ],
-        "properties": {"type": {"enum": ["equilibrium", "stiffness", "buckling", "sweep"],
+        "properties": {"type": {"enum": ["equilibrium", "stiffness", "buckling", "sweep",
+                                         "design"],
                                 "description": "The analysis kind."}},
     },
 }

@@ -5,17 +5,18 @@ Examples
 --------
 >>> from sc_casadi.scenario.analyses import REGISTRY, kind
 >>> list(REGISTRY)
-['equilibrium', 'stiffness', 'buckling', 'sweep']
+['equilibrium', 'stiffness', 'buckling', 'sweep', 'design']
 >>> kind("buckling").result_schema["properties"]["type"]["const"]
 'buckling'
 """
 
-from . import buckling, equilibrium, stiffness, sweep  # noqa: F401 - each registers its kind
+from . import buckling, design, equilibrium, stiffness, sweep  # noqa: F401 - each registers
 from .base import REGISTRY, AnalysisKind, kind, note_lines, register, state_word
 from .buckling import BucklingKind
+from .design import DesignKind
 from .equilibrium import EquilibriumKind
 from .stiffness import StiffnessKind
 from .sweep import SweepKind
 
 __all__ = ["AnalysisKind", "REGISTRY", "register", "kind", "state_word", "note_lines",
-           "EquilibriumKind", "StiffnessKind", "BucklingKind", "SweepKind"]
+           "EquilibriumKind", "StiffnessKind", "BucklingKind", "SweepKind", "DesignKind"]
