@@ -1,0 +1,422 @@
+"""Design and inverse statics (sc_casadi.analysis.design) against closed forms and brute force.
+
+Each test is named after the claim it checks.
+"""
+
+
+import json
+import math
+
+import casadi as ca
+import jsonschema
+import numpy as np
+import pytest
+
+from sc_casadi import (
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    ModelError,
+    Moment,
+    Point,
+    Spring,
+    Target,
+    Variable,
+    optimize_design,
+    solve_equilibrium,
+    solve_inverse,
+)
+from sc_casadi.analysis.design import STRESS_SAMPLES
+from sc_casadi.model.constraints import Contact, HalfPlane
+from sc_casadi.model.loads import Tendon, load_values
+from sc_casadi.model.mechanism import Mechanism
+from sc_casadi.model.parameters import parameter_names, with_parameters
+from sc_casadi.model.stress import flexure_stress
+from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.scenario import parse_scenario, results_json, run_scenario
+from sc_casadi.scenario.analyses import kind
+from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.solve.formulation import problem_for
+from sc_casadi.validation.paper import finger, finger_loads
+
+
+def test_ei_for_a_target_small_load_tip_deflection_is_PL3_over_3delta():
+    P, L, delta = 1e-5, 1.5, 2e-6
+    res = optimize_design(cantilever(length=L), [Force("tip", (0.0, P))],
+                          {"elements.beam.EI": (1e-3, 1e3)},
+                          [Target.equal("points.tip.y", delta)])
+    assert res.converged and res.verified and res.solved and res.status == "ok"
+    assert res.values["elements.beam.EI"] == pytest.approx(P * L**3 / (3 * delta), rel=1e-8)
+    report = res.target("points.tip.y")
+    assert report.achieved[0] == pytest.approx(delta, rel=1e-10) and report.active
+    assert res.resolved[0].points["tip"].y == pytest.approx(delta, rel=1e-8)
+    summary = json.loads(json.dumps(res.as_dict()))
+    assert summary["status"] == "ok" and summary["targets"][0]["name"] == "points.tip.y"
+    assert len(res.history["objective"]) == res.iterations + 1
+
+
+def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_active():
+    P, w, sigma = 2.0, 0.01, 4e8
+    beam = Flexure.from_section("beam", length=0.04, E=2e11, width=w, thickness=1e-3, n=8)
+    chain = Chain([beam], points={"tip": Point("beam")})
+    res = optimize_design(chain, [Force("tip", (0.0, P))],
+                          {"elements.beam.thickness": (5e-5, 2e-3)},
+                          [Target.bound("stress.beam", upper=sigma)],
+                          minimize="elements.beam.thickness")
+    assert res.converged
+    t = res.values["elements.beam.thickness"]
+    x_tip = res.equilibria[0].points["tip"].x          # the root moment's lever, deflected
+    assert 6 * P * x_tip / (w * t**2) == pytest.approx(sigma, rel=1e-6)
+    report = res.targets[0]
+    assert report.active and report.achieved[0] == pytest.approx(sigma, rel=1e-9)
+    best = res.assembly.element("beam")
+    assert best.c == pytest.approx(t / 2) and best.EI == pytest.approx(2e11 * w * t**3 / 12)
+    exact = flexure_stress(best, res.resolved[0].q["beam"])
+    assert exact.max_stress == pytest.approx(sigma, rel=1e-8) and exact.at_s == 0.0
+    assert STRESS_SAMPLES == 33                            # the module docstring says so
+
+
+def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():
+    chain, route = finger(), finger_loads(False)[0].route
+    goal = math.radians(140.0)
+
+    def pad_angle(tension):
+        return solve_equilibrium(chain, [Tendon(tension, route)]).points["pad"].angle
+
+    lo, hi = 0.0, 10.0                       # 90 deg at rest, 160 deg at 10 N
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if pad_angle(mid) < goal else (lo, mid)
+    res = solve_inverse(chain, finger_loads(False), {"loads.0.tension": (0.0, 30.0)},
+                        {"points.pad.angle": goal})
+    assert res.converged and res.reachable and res.message == ""
+    assert res.values["loads.0.tension"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
+    assert res.loads[0][0].tension == res.values["loads.0.tension"]
+    assert res.resolved[0].points["pad"].angle == pytest.approx(goal, abs=1e-9)
+
+
+def test_flexure_length_for_a_target_stage_stiffness_is_the_cube_root_of_24EI_over_k():
+    k, EI = 30.0, 1.0
+    res = optimize_design(parallel_stage(EI=EI), [],
+                          {("elements.lower.length", "elements.upper.length"): (0.3, 3.0)},
+                          [Target.equal("stiffness.stage_mid.y", k)])
+    assert res.converged
+    L = res.values["elements.lower.length"]
+    assert L == pytest.approx((24 * EI / k) ** (1 / 3), rel=1e-9)
+    assert res.assembly.element("upper").length == L          # tied: one length
+    assert res.target("stiffness.stage_mid.y").achieved[0] == pytest.approx(k, rel=1e-9)
+
+
+def test_spring_stiffness_for_a_target_tip_stiffness_adds_to_the_beams_3EI_over_L3():
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
+    mech = Mechanism({"cantilever": beam}, points={"anchor": Point("base", (1.0, -1.0))},
+                     springs={"s": Spring("tip", "anchor", 5.0)})
+    res = optimize_design(mech, [], {"springs.s.stiffness": (0.0, 100.0)},
+                          [Target.equal("stiffness.tip.y", 10.0)])
+    assert res.converged
+    assert res.values["springs.s.stiffness"] == pytest.approx(10.0 - 3.0, rel=1e-9)
+    assert res.assembly.springs["s"].stiffness == res.values["springs.s.stiffness"]
+
+
+def test_link_length_for_a_target_tip_deflection_solves_the_linear_beam_quadratic():
+    # A flexure (L, EI) then a rigid link a, a small force P at the link's end:
+    # y = P / EI (L^3 / 3 + a L^2 + a^2 L); y = 1.08333 P gives a = 0.5 for L = EI = 1.
+    P = 1e-5
+    chain = Chain([Flexure("beam", 1.0, 1.0, n=3), Link("arm", 0.2)],
+                  points={"tip": Point("arm")})
+    res = optimize_design(chain, [Force("tip", (0.0, P))], {"elements.arm.length": (0.05, 2)},
+                          [Target.equal("points.tip.y", P * (1 / 3 + 0.5 + 0.25))])
+    assert res.converged
+    assert res.values["elements.arm.length"] == pytest.approx(0.5, rel=1e-7)
+    assert res.assembly.element("arm").length == res.values["elements.arm.length"]
+
+
+def _finger_misfit(chain, loads, goal):
+    pad = solve_equilibrium(chain, loads).points["pad"]
+    return sum(((a - g) / abs(g)) ** 2 for a, g in zip((pad.x, pad.y, pad.angle), goal))
+
+
+def test_two_variable_finger_design_is_no_worse_than_a_grid_search_and_near_its_best():
+    # Fit the pad pose of another finger (a thicker distal flexure, 8 N): three targets,
+    # two variables (the tension and the proximal EI), so the best fit misses.
+    other = finger().with_elements(lambda e: Flexure.from_section(
+        "distal", length=0.010, E=2.0e9, width=0.01, thickness=0.0009)
+        if e.name == "distal" else e)
+    route = finger_loads(False)[0].route
+    pad = solve_equilibrium(other, [Tendon(8.0, route)]).points["pad"]
+    goal = (pad.x, pad.y, pad.angle)
+    targets = [Target.fit(f"points.pad.{a}", [g]) for a, g in zip(("x", "y", "angle"), goal)]
+    res = optimize_design(finger(), finger_loads(False),
+                          {"loads.0.tension": (4.0, 12.0), "elements.proximal.EI":
+                           (5e-4, 2e-3)}, targets)
+    assert res.converged
+    tensions, stiffnesses = np.linspace(4.0, 12.0, 9), np.linspace(5e-4, 2e-3, 9)
+    grid = np.array([[_finger_misfit(with_parameters(finger(), _with_ei(ei)),
+                                     [Tendon(t, route)], goal) for ei in stiffnesses]
+                     for t in tensions])
+    # The objective is that misfit (each target relative to its goal, one case).
+    assert res.objective == pytest.approx(_finger_misfit(res.assembly, res.loads[0], goal),
+                                          rel=1e-6)
+    assert res.objective <= grid.min() * (1 + 1e-9)
+    assert res.objective > 0                                    # the targets cannot all be met
+    i, j = np.unravel_index(np.argmin(grid), grid.shape)
+    assert abs(res.values["loads.0.tension"] - tensions[i]) <= tensions[1] - tensions[0]
+    assert abs(res.values["elements.proximal.EI"] - stiffnesses[j]) <= (
+        stiffnesses[1] - stiffnesses[0])
+
+
+def _with_ei(ei):
+    p = finger().parameters()
+    p[parameter_names(finger()).index("elements.proximal.EI")] = ei
+    return p
+
+
+def test_target_multiplier_is_the_derivative_of_the_optimum_against_finite_differences():
+    P, L, delta = 1e-5, 1.0, 2e-6
+
+    def best_ei(d):
+        res = optimize_design(cantilever(length=L), [Force("tip", (0.0, P))],
+                              {"elements.beam.EI": (1e-3, 1e3)},
+                              [Target.equal("points.tip.y", d)], minimize="elements.beam.EI")
+        return res
+
+    res = best_ei(delta)
+    h = 1e-4 * delta
+    fd = (best_ei(delta + h).objective - best_ei(delta - h).objective) / (2 * h)
+    mult = res.targets[0].multiplier[0]
+    assert mult == pytest.approx(fd, rel=1e-6)
+    assert mult == pytest.approx(-P * L**3 / (3 * delta**2), rel=1e-6)
+
+
+def test_stress_bound_multiplier_is_the_derivative_of_the_thinnest_section():
+    def thinnest(sigma):
+        beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01,
+                                    thickness=1e-3, n=6)
+        return optimize_design(Chain([beam], points={"tip": Point("beam")}),
+                               [Force("tip", (0.0, 1.0))],
+                               {"elements.beam.thickness": (5e-5, 2e-3)},
+                               [Target.bound("flexures.beam.max_stress", upper=sigma)],
+                               minimize="elements.beam.thickness")
+
+    sigma, h = 3e8, 3e4
+    fd = (thinnest(sigma + h).objective - thinnest(sigma - h).objective) / (2 * h)
+    assert thinnest(sigma).targets[0].multiplier[0] == pytest.approx(fd, rel=1e-5)
+
+
+def test_full_space_derivatives_match_finite_differences():
+    res = optimize_design(finger(), finger_loads(True),
+                          {"loads.0.tension": (1.0, 20.0), "elements.distal.thickness":
+                           (4e-4, 2e-3), "points.t1.at_y": (0.002, 0.008)},
+                          [Target.equal("points.pad.angle", 2.5),
+                           Target.bound("stress.distal", upper=1e8),
+                           Target.bound("compliance.tip.yy", upper=0.05)],
+                          minimize=[("elements.distal.thickness", 1.0), ("energy", 1.0)])
+    assert res.converged
+    nlp, x, pv = res.problem.nlp, res.nlp_point["x"], res.nlp_point["p"]
+    exact = ca.Function("derivatives", [nlp["x"], nlp["p"]],
+                        [ca.jacobian(nlp["g"], nlp["x"]), ca.gradient(nlp["f"], nlp["x"])])
+    jac, grad = (np.array(a, dtype=float) for a in exact(x, pv))
+    fun = res.problem.functions
+    rng = np.random.default_rng(1)
+    for i in rng.choice(x.size, size=min(12, x.size), replace=False):
+        h = 1e-6 * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] += h
+        down[i] -= h
+        (fu, gu), (fd, gd) = fun(up, pv), fun(down, pv)
+        dg = (np.array(gu) - np.array(gd)).ravel() / (2 * h)
+        df = float(fu - fd) / (2 * h)
+        assert np.allclose(dg, jac[:, i], rtol=1e-5, atol=1e-6 * max(1.0, np.abs(jac).max()))
+        assert df == pytest.approx(grad[i], rel=1e-5, abs=1e-8)
+
+
+def test_force_deflection_curve_fit_over_load_cases_recovers_the_stiffness():
+    forces = (0.2, 0.5, 1.0)                              # large deflection: not linear
+    truth = cantilever(EI=2.0)
+    curve = [solve_equilibrium(truth, [Force("tip", (0.0, f))]).points["tip"].y
+             for f in forces]
+    res = optimize_design(cantilever(EI=1.0), variables={"elements.beam.EI": (0.1, 10.0)},
+                          targets=[Target.fit("points.tip.y", curve)],
+                          cases=[[Force("tip", (0.0, f))] for f in forces])
+    assert res.converged and len(res.equilibria) == len(res.resolved) == 3
+    assert res.values["elements.beam.EI"] == pytest.approx(2.0, rel=1e-8)
+    assert res.objective == pytest.approx(0.0, abs=1e-14)
+    assert res.targets[0].achieved == pytest.approx(curve, rel=1e-8)
+
+
+def test_the_full_space_jacobian_grows_linearly_with_the_load_cases():
+    def nonzeros(ncases):
+        forces = np.linspace(0.2, 1.0, ncases)
+        res = optimize_design(cantilever(n=6), variables={"elements.beam.EI": (0.1, 10.0)},
+                              targets=[Target.fit("points.tip.y", 0.1 * forces)],
+                              cases=[[Force("tip", (0.0, f))] for f in forces])
+        nlp = res.problem.nlp
+        lam = ca.SX.sym("lam", nlp["g"].numel())
+        lagrangian = nlp["f"] + ca.dot(lam, nlp["g"])
+        hess = ca.hessian(lagrangian, nlp["x"])[0]
+        return ca.jacobian(nlp["g"], nlp["x"]).nnz(), hess.nnz(), int(hess[0, 0].nnz())
+
+    (j1, h1, dd), (j4, h4, _) = nonzeros(1), nonzeros(4)
+    assert j4 == 4 * j1           # each case's block and its column of the shared variable
+    assert h4 == 4 * (h1 - dd) + dd   # block arrow: no case couples to another
+
+
+def test_inverse_statics_takes_the_least_effort_when_the_loads_are_redundant():
+    # A tip force and a tip moment, both free, one target: linear beam theory
+    # y = a fy + b M, a = L^3/3EI, b = L^2/2EI. The least effort (fy/2)^2 + M^2 (each load
+    # over its largest bound) subject to it: fy = 4 a y / (4 a^2 + b^2), M = b y / (...).
+    y, a, b = 1e-5, 1 / 3, 1 / 2
+    res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.0)), Moment("beam", 0.0)],
+                        {"loads.0.fy": (-2.0, 2.0), "loads.1.value": (-1.0, 1.0)},
+                        {"points.tip.y": y})
+    assert res.converged and res.reachable
+    assert res.values["loads.0.fy"] == pytest.approx(4 * a * y / (4 * a * a + b * b), rel=1e-6)
+    assert res.values["loads.1.value"] == pytest.approx(b * y / (4 * a * a + b * b), rel=1e-6)
+
+
+def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
+    res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))], {"loads.0.fy": (0.0, 1.0)},
+                        {"points.tip.y": 0.9})
+    assert not res.reachable
+    assert "points.tip.y" in res.message and "not reachable" in res.message
+    assert res.values["loads.0.fy"] == pytest.approx(1.0, abs=1e-9)   # at its bound
+    closest = solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))]).points["tip"].y
+    assert res.targets[0].achieved[0] == pytest.approx(closest, rel=1e-8)
+    assert res.converged                     # the closest pose itself is verified
+
+
+def test_required_stability_margin_caps_a_column_load_at_its_closed_form():
+    # n = 1: the tip angle q, V = EI q^2 / 2L + P L (1 - q^2 / 6) + ..., so
+    # K = EI/L - P L / 3 and the margin K / (EI/L) = 1 - P L^2 / (3 EI) >= 0.5: P <= 1.5.
+    res = optimize_design(cantilever(n=1), [Force("tip", (-0.1, 0.0))],
+                          {"loads.0.fx": (-5.0, 0.0)}, [], minimize="loads.0.fx",
+                          stability_margin=0.5)
+    assert res.converged and res.verified
+    assert res.values["loads.0.fx"] == pytest.approx(-1.5, rel=1e-9)
+
+
+def _margin(chain, loads):
+    eq = solve_equilibrium(chain, loads)
+    return problem_for(chain, loads).verify(eq.q_vector, chain.parameters(),
+                                            load_values(loads), chain.stiffness_scale()).margin
+
+
+def test_required_stability_margin_matches_bisection_on_the_plain_solvers_margin():
+    chain = cantilever(n=3)
+    res = optimize_design(chain, [Force("tip", (-0.1, 0.0))], {"loads.0.fx": (-5.0, 0.0)},
+                          [], minimize="loads.0.fx", stability_margin=0.5)
+    assert res.converged
+    lo, hi = -2.4, 0.0          # straight column: margin near 0 below Euler's load, 1 at 0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if _margin(chain, [Force("tip", (mid, 0.0))]) >= 0.5 else (mid, hi)
+    assert res.values["loads.0.fx"] == pytest.approx(hi, rel=1e-7)
+
+
+def test_stability_margin_of_a_constrained_mechanism_is_checked_at_verification():
+    # Closures: the margin is not a constraint of the NLP but is checked at the optimum.
+    # The stage moves by F / (12 EI_lower / L^3 + 12 EI_upper / L^3): 1e-3 at EI_lower = 1.5.
+    kw = {"variables": {"elements.lower.EI": (0.5, 2.0)},
+          "targets": [Target.equal("points.stage_mid.y", 0.15 + 1e-3)]}
+    loads = [Force("stage_mid", (0.0, 0.03))]
+    ok = optimize_design(parallel_stage(), loads, stability_margin=1e-3, **kw)
+    assert ok.verified and ok.values["elements.lower.EI"] == pytest.approx(1.5, rel=1e-5)
+    strict = optimize_design(parallel_stage(), loads, stability_margin=0.999, **kw)
+    assert strict.solved and not strict.verified and strict.status == "failed"
+    assert "stability margin" in strict.message
+
+
+def test_an_optimum_on_a_branch_loading_does_not_reach_is_not_verified_and_names_the_case():
+    # A post-buckled column (2.4 x Euler's load): the optimiser keeps case 0 on the upper
+    # branch while pushing its lateral force down to -0.5; loaded from rest with that force
+    # the column buckles the other way. Case 1 (below Euler's load) has one equilibrium.
+    cases = [[Force("tip", (-6.0, 0.01))], [Force("tip", (-1.0, 0.01))]]
+    res = optimize_design(cantilever(n=4), variables={"cases.0.loads.0.fy": (-0.5, 0.5)},
+                          targets=[Target.bound("points.tip.y", lower=0.7, case=0)],
+                          minimize="cases.0.loads.0.fy", cases=cases)
+    assert res.solved and res.equilibria[0].converged and res.equilibria[0].stable
+    assert res.values["cases.0.loads.0.fy"] == pytest.approx(-0.5)
+    assert not res.verified and not res.converged and res.status == "failed"
+    assert "case 0: loading from rest at the optimum reaches another branch" in res.message
+    assert "case 1" not in res.message
+    assert res.resolved[0].points["tip"].y < 0 < res.equilibria[0].points["tip"].y
+    assert res.loads[1][0].value == (-1.0, 0.01)
+
+
+def test_with_parameters_is_the_inverse_of_parameters():
+    for assembly in (finger(), parallel_stage()):
+        p = assembly.parameters() * 1.01
+        rebuilt = with_parameters(assembly, p)
+        assert np.allclose(rebuilt.parameters(), p)
+        assert rebuilt.structure() == assembly.structure()
+        assert len(parameter_names(assembly)) == p.size
+
+
+def test_invalid_designs_raise_model_errors_that_name_the_fix():
+    with pytest.raises(ModelError, match="elements.beam.E'"):
+        optimize_design(cantilever(), [], {"elements.beam.E": (1, 2)}, [])
+    with pytest.raises(ModelError, match="stress is a bound"):
+        beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+        optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
+                        {"elements.beam.thickness": (1e-4, 1e-3)},
+                        [Target.equal("stress.beam", 1e8)])
+    with pytest.raises(ModelError, match="section variable"):
+        optimize_design(cantilever(), [], {"elements.beam.thickness": (1e-4, 1e-3)}, [])
+    with pytest.raises(ModelError, match="outside its bounds"):
+        optimize_design(cantilever(), [], [Variable("elements.beam.EI", 2.0, 3.0)], [])
+    with pytest.raises(ModelError, match="unknown quantity"):
+        optimize_design(cantilever(), [], {"elements.beam.EI": (0.5, 2.0)},
+                        [Target.equal("tip.y", 0.1)])
+    contact = Mechanism({"arm": cantilever()},
+                        constraints={"floor": Contact("tip", HalfPlane((0.0, -0.5), (0, 1)))})
+    with pytest.raises(ModelError, match="contacts"):
+        optimize_design(contact, [], {"elements.beam.EI": (0.5, 2.0)}, [])
+    with pytest.raises(ModelError, match="set the same number"):
+        beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+        optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
+                        {"elements.beam.thickness": (1e-4, 2e-3),
+                         "elements.beam.EI": (1e-3, 1.0)}, [])
+
+
+DESIGN_SCENARIO = """name: thinnest-strip
+model:
+  chain:
+    - flexure: {name: beam, length: 0.04, E: 2.0e+11, width: 0.01, thickness: 0.001, n: 8}
+  points:
+    tip: {frame: beam}
+loads:
+  - force: {at: tip, value: [0.0, 2.0]}
+analyses:
+  - design:
+      variables:
+        elements.beam.thickness: {lower: 5.0e-05, upper: 0.002}
+      targets:
+        - {quantity: stress.beam, upper: 4.0e+08}
+      minimize: elements.beam.thickness
+"""
+
+
+def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results():
+    run = run_scenario(parse_scenario(DESIGN_SCENARIO))
+    data = json.loads(results_json(run.results))
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    (entry,) = data["analyses"]
+    beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01, thickness=1e-3, n=8)
+    api = optimize_design(Chain([beam], points={"tip": Point("beam")}),
+                          [Force("tip", (0.0, 2.0))], {"elements.beam.thickness": (5e-5, 2e-3)},
+                          [Target.bound("stress.beam", upper=4e8)],
+                          minimize="elements.beam.thickness")
+    assert entry["converged"] and entry["verified"] and entry["targets"][0]["active"]
+    assert entry["values"]["elements.beam.thickness"] == pytest.approx(
+        api.values["elements.beam.thickness"], rel=1e-12)
+    lines = kind("design").summary_lines(entry, "m", "N")
+    assert lines[0].startswith("design: converged") and "verified" in lines[0]
+    assert any("elements.beam.thickness" in line for line in lines)
+
+
+def test_a_design_target_with_both_equal_and_bounds_fails_its_analysis_with_the_fix():
+    text = DESIGN_SCENARIO.replace("{quantity: stress.beam, upper: 4.0e+08}",
+                                   "{quantity: points.tip.y, equal: 0.001, upper: 0.002}")
+    (entry,) = run_scenario(parse_scenario(text)).results["analyses"]
+    assert not entry["converged"] and "give equal, or lower and/or upper" in entry["message"]
