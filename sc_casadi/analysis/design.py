@@ -473,8 +473,11 @@ class _CaseFunctions:
         """:math:`D^{-1/2} K D^{-1/2}` (each coordinate's own elastic stiffness ``d_i``, as
         the equilibrium checks measure stability) of a structure without constraints."""
         if self._scaled is None:
-            s = ca.SX.sym("scale")
-            d = coordinate_stiffness(ca.diag(ca.hessian(self.model.energy, self.q)[0]), s)
+            s = ca.SX.sym("scale")  # kept in the signature: the yardstick needs none now
+            work = self.V - self.model.energy
+            load = ca.sqrt(ca.gradient(work, self.q) ** 2
+                           + ca.diag(ca.hessian(work, self.q)[0]) ** 2)
+            d = coordinate_stiffness(ca.diag(ca.hessian(self.model.energy, self.q)[0]), load)
             w = 1.0 / ca.sqrt(d)
             self._scaled = ca.Function("scaled_hessian", [self.q, self.p, self.v, s],
                                        [self.H * ca.mtimes(w, w.T)])
@@ -894,7 +897,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
                          f"({res.message}); the optimiser starts from it anyway")
         q = np.asarray(res.q_vector, dtype=float)
         qs.append(q)
-        weights = problem_for(start_assembly, loads_k).weights(q, p_start, scale)
+        weights = problem_for(start_assembly, loads_k).weights(q, p_start, v_start[k], scale)
         eqw.append(1.0 / np.array(weights[1], dtype=float).ravel())
         if nc:
             grad, jac = problem.case_functions[k].numeric(q, p_start, v_start[k])
