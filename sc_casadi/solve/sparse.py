@@ -113,14 +113,18 @@ class SparseEquilibriumProblem(CachedProblem):
         scale_sym = ca.SX.sym("scale")
         work = load_potential(loads, model, lv)
         k_el = ca.diag(ca.hessian(model.energy, model.q)[0])
-        gw = ca.fabs(ca.gradient(work, model.q)) if nl else ca.SX(chain.nq, 1)
+        grad_work = ca.gradient(work, model.q) if nl else ca.SX(chain.nq, 1)
+        gw = ca.fabs(grad_work)
         d = coordinate_stiffness(k_el, gw)
         self.weights = ca.Function("coordinate_weights", [model.q, p, lv, scale_sym],
                                    [ca.sqrt(d / scale_sym), d, k_el],
                                    ["q", "p", "loads", "scale"], ["w", "d", "K_el"])
         self.load_measure = ca.Function("load_measure", [model.q, p, lv], [k_el, gw],
                                         ["q", "p", "loads"], ["K_el", "g_load"])
-        self.gradient = ca.Function("gradient", ins, [ca.gradient(v_nested, model.q)], names,
+        # grad V = grad U + grad W: the load's gradient is already built (reverse mode over
+        # the whole chain, the expensive one), the energy's is separable and cheap.
+        self.gradient = ca.Function("gradient", ins,
+                                    [ca.gradient(model.energy, model.q) + grad_work], names,
                                     ["grad"])
 
         # Decision variables interleaved per element, so the KKT matrix is banded. The graph
