@@ -8,9 +8,9 @@ Names are loaded on first use (PEP 562): ``import sc_casadi`` and the ``sc-casad
 import only the layers a call needs (``sc-casadi validate`` never imports the solvers).
 """
 
-import importlib
 from typing import TYPE_CHECKING
 
+from .lazy import lazy_facade
 from .version import __version__
 
 if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
@@ -166,14 +166,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sc_casadi' has no attribute {name!r}")
-    value = getattr(importlib.import_module("." + module, __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_facade(__name__, _LAZY, globals(), __all__)

@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "sc_casadi"
 
 # Bottom to top: a module may import from its own layer or the layers below it.
 LAYERS = (
-    ("errors", "version", "cache", "fileio"),
+    ("errors", "version", "cache", "fileio", "lazy"),
     ("model",),
     ("solve",),
     ("analysis",),

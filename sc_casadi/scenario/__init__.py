@@ -12,8 +12,9 @@ Names are loaded on first use (PEP 562), so that loading and validating a file d
 import the solvers (``sc-casadi validate``'s start-up time).
 """
 
-import importlib
 from typing import TYPE_CHECKING
+
+from ..lazy import lazy_facade
 
 if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .build import Analysis, Scenario, Variant
@@ -44,14 +45,4 @@ __all__ = ["Analysis", "Scenario", "Variant", "RunResult", "load_scenario", "par
            "parse_path"]
 
 
-def __getattr__(name):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sc_casadi.scenario' has no attribute {name!r}")
-    value = getattr(importlib.import_module("." + module, __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_facade(__name__, _LAZY, globals(), __all__)
