@@ -78,6 +78,7 @@ def test_virtual_machine_and_compiled_code_agree(beam_batch):
     assert np.allclose(vm.sweep(f).q, cc.sweep(f).q, atol=1e-12)
 
 
+@pytest.mark.slow  # compiles the finger's kernel (4 s); random cases are checked by default
 def test_batch_finger_sweep_matches_ipopt():
     chain, loads = finger(), finger_loads(pad_force=True)
     # A sweep runs only the warm-start kernel (its defaults kept); the smallest cold-start

@@ -223,6 +223,7 @@ def test_tendon_guides_that_coincide_at_rest_are_refused():
         solve_equilibrium(chain, [Tendon(1.0, ("a", "b"))])
 
 
+@pytest.mark.slow  # 2000 minimum load steps (3.6 s)
 def test_a_run_of_jumps_is_one_event_not_thousands():
     chain = Chain([Flexure("f", 1.0, 1.0, n=3), Pin("p", stiffness=1.0), Link("l", 1.0)],
                   points={"t": Point("l", (0.0, 0.0))})

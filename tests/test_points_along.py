@@ -91,6 +91,7 @@ def split():
                          "tip": Point("f3")})
 
 
+@pytest.mark.slow  # n up to 24 (2.6 s); test_tendon_guided_strip checks it by default
 def test_a_tendon_guided_along_a_flexure_agrees_with_the_flexure_split_at_the_guides():
     """The split flexures carry the guides at their ends; the single flexure with the guides
     along it converges to the same pose (the guide forces kink its curvature)."""

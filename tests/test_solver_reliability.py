@@ -163,6 +163,7 @@ LONG_SWEEP = {
 }
 
 
+@pytest.mark.slow  # a subprocess sweep interrupted after seconds (6 s)
 def test_ctrl_c_stops_a_long_sweep_within_a_second_and_writes_nothing(tmp_path):
     path = tmp_path / "long.yaml"
     path.write_text(yaml.safe_dump(LONG_SWEEP, sort_keys=False))
@@ -246,6 +247,7 @@ def test_the_banded_newton_polish_brings_a_long_chain_back_to_balance():
     assert problem.relative_gradient(problem.polish_answer(q, p, v, s), p, v, s) < 1e-12
 
 
+@pytest.mark.slow  # builds 20,001 elements twice (7 s)
 def test_a_chain_beyond_the_measured_limit_is_refused_with_the_limit_and_the_fix(tmp_path):
     from sc_casadi.errors import ModelError
     from sc_casadi.model.assembly import MAX_ELEMENTS
