@@ -158,18 +158,36 @@ def build_parser():
 def _cmd_paper(args):
     from ..validation.paper import main as paper_main
 
-    problem = _out_argument(args.out) or _prepare_out(Path(args.out))
-    if problem:
-        print(f"error: {problem}", file=sys.stderr)
+    if _output_folder(args.out) is None:
         return EXIT_INVALID
     return paper_main(["--out", args.out])
 
 
-def _out_argument(text):
-    """An error message if ``--out`` was given as empty text (it is not "the default")."""
+def _output_folder(text, default=None, option="--out"):
+    """The output folder ``text`` names (``default`` when the option was not given),
+    created and writable; else None, with the reason printed. Empty text is an error, not
+    "the default"."""
     if text is not None and not text.strip():
-        return "--out needs a folder name, got an empty string; leave --out out for the default"
-    return None
+        problem = (f"{option} needs a folder name, got an empty string; leave {option} out "
+                   "for the default")
+    else:
+        out = Path(text) if text is not None else default
+        problem = _prepare_out(out, option)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return None
+    return out
+
+
+def _load(path):
+    """The scenario in ``path``, or None with its errors printed."""
+    from ..scenario import load_scenario
+
+    try:
+        return load_scenario(path)
+    except ScenarioError as exc:
+        _print_scenario_error(exc)
+        return None
 
 
 def printable(text):
@@ -191,12 +209,8 @@ def _print_scenario_error(exc):
 
 
 def _cmd_validate(args):
-    from ..scenario import load_scenario
-
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        _print_scenario_error(exc)
+    sc = _load(args.scenario)
+    if sc is None:
         return EXIT_INVALID
     chain = sc.chain
     print(f"{args.scenario}: valid scenario {sc.name!r}: {len(chain.elements)} element"
@@ -213,34 +227,29 @@ def _s(seq):
     return "" if len(seq) == 1 else "s"
 
 
-def _prepare_out(out):
+def _prepare_out(out, option="--out"):
     """Create the output folder and check it is writable; an error message or None."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
-        return f"cannot use --out {out}: it exists and is not a folder"
+        return f"cannot use {option} {out}: it exists and is not a folder"
     except OSError as exc:
         return f"cannot create the output folder {out}: {exc.strerror or exc}"
     if not out.is_dir():
-        return f"cannot use --out {out}: it is not a folder"
+        return f"cannot use {option} {out}: it is not a folder"
     if not os.access(out, os.W_OK | os.X_OK):
         return f"cannot write to the output folder {out}: permission denied"
     return None
 
 
 def _cmd_run(args):
-    from ..scenario import load_scenario, run_scenario, write_results
+    from ..scenario import run_scenario, write_results
 
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        _print_scenario_error(exc)
+    sc = _load(args.scenario)
+    if sc is None:
         return EXIT_INVALID
-    problem = _out_argument(args.out)
-    out = Path(args.out) if args.out is not None else Path("results") / sc.name
-    problem = problem or _prepare_out(out)
-    if problem:
-        print(f"error: {problem}", file=sys.stderr)
+    out = _output_folder(args.out, Path("results") / sc.name)
+    if out is None:
         return EXIT_INVALID
 
     progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
@@ -285,17 +294,10 @@ def _cmd_schema(args):
 
 def _cmd_export(args):
     from ..errors import ScCasadiError
-    from ..scenario import load_scenario
     from ..solve.export import export_c
 
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        _print_scenario_error(exc)
-        return EXIT_INVALID
-    problem = _out_argument(args.c_dir) or _prepare_out(Path(args.c_dir))
-    if problem:
-        print(f"error: {problem.replace('--out', '--c')}", file=sys.stderr)
+    sc = _load(args.scenario)
+    if sc is None or _output_folder(args.c_dir, option="--c") is None:
         return EXIT_INVALID
     at = args.at
     if at is None:

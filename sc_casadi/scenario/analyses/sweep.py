@@ -31,12 +31,7 @@ class SweepKind(AnalysisKind):
         for case, case_entry in zip(sw.cases, entry["cases"]):
             runner.annotate(case, case_entry)
         entry["curve"] = _curve(chain, sw, o["point"])
-        if not sw.converged:
-            bad = next(c for c in sw.cases if not c.converged)
-            entry["message"] = (f"load factor {bad.load_factor:.6g}: "
-                                f"{bad.message or 'did not converge'}")
-        else:
-            entry.setdefault("message", "")
+        entry["message"] = sw.message  # the first failing case's reason, or empty
         return sw, entry
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
