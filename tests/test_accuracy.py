@@ -98,3 +98,14 @@ def test_models_without_truncation_in_n_report_none_and_prbm_under_a_moment_warn
     assert est.converged and est.max_position == 0.0 and "no smooth-curvature" in est.message
     assert prbm_warning(prbm, [Moment("p", 0.3)]).startswith("PRBM flexure 'p' under a moment")
     assert prbm_warning(prbm, [Force("tip", (0.0, 0.5))]) == ""
+
+
+def test_a_moment_along_a_flexure_carries_the_note_that_the_estimate_may_be_too_small():
+    """A moment at a point along the strip makes its curvature jump there, like a force or a
+    tendon guide does: the estimate says it may understate the error."""
+    chain = Chain([Flexure("b", 1.0, 1.0, n=4)],
+                  points={"mid": Point("b", s=0.4), "tip": Point("b")})
+    est = estimate_truncation(solve_equilibrium(chain, [Moment("mid", 0.8)]))
+    assert "loads act along flexure 'b'" in est.message
+    at_tip = estimate_truncation(solve_equilibrium(chain, [Moment("b", 0.8)]))
+    assert at_tip.message == ""

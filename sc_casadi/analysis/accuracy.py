@@ -222,16 +222,12 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
 
 
 def _jump_note(result):
-    """Why the estimate may be too small: loads at points along a smooth flexure make its
-    curvature jump or kink there, which a Legendre series approaches only algebraically, and
-    n against n + 2 then understates the error (up to several times, tests/test_accuracy.py).
-    """
+    """Why the estimate may be too small: loads (forces, moments, tendon guides) at points
+    along a smooth flexure make its curvature jump or kink there, which a Legendre series
+    approaches only algebraically, and n against n + 2 then understates the error (up to
+    several times, tests/test_accuracy.py)."""
     chain = result.chain
-    used = set()
-    for load in result.loads:
-        used.update(getattr(load, "route", ()) or ())
-        if getattr(load, "at", None):
-            used.add(load.at)
+    used = {name for load in result.loads for name in load.points_used}
     along = sorted({chain.points[n].frame for n in used if n in chain.points
                     and chain.points[n].s is not None
                     and 0.0 < chain.points[n].s < chain.element(chain.points[n].frame).length

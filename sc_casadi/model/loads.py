@@ -51,6 +51,11 @@ class Force:
     value: tuple
 
     kind = "force"
+
+    @property
+    def points_used(self):
+        """The named points it acts at."""
+        return (self.at,)
     size = 2
 
     def __post_init__(self):
@@ -89,6 +94,11 @@ class Moment:
     value: float
 
     kind = "moment"
+
+    @property
+    def points_used(self):
+        """The named point it acts at (none when ``frame`` names a frame)."""
+        return (self.frame,)
     size = 1
 
     def __post_init__(self):
@@ -125,6 +135,10 @@ class Tendon:
     route: tuple
 
     kind = "tendon"
+
+    @property
+    def points_used(self):
+        return tuple(self.route)
     size = 1
 
     def __post_init__(self):
@@ -184,6 +198,7 @@ class Gravity:
     g: tuple
 
     kind = "gravity"
+    points_used = ()
     size = 2
 
     def __post_init__(self):

@@ -52,6 +52,10 @@ class Load(Protocol):
 
     kind: str
 
+    @property
+    def points_used(self):
+        """Names it refers to that may be points (a moment's frame may name one)."""
+
     def check(self, assembly): ...
 
     def values(self): ...
