@@ -124,3 +124,21 @@ def test_sparse_buckling_drops_spurious_pencil_eigenvalues():
     assert sparse.converged
     assert np.allclose(sparse.load_factors, dense.load_factors, rtol=1e-9)
     assert sparse.negative_load_factors.size == dense.negative_load_factors.size
+
+
+def test_determinant_sign_from_sparse_lu_factors_matches_the_dense_determinant():
+    """The bisection's sign of det(K0 + lam K1) from SuperLU (pivots and both permutations'
+    parities) against numpy's dense determinant, on random indefinite sparse matrices."""
+    import scipy.sparse
+    import scipy.sparse.linalg
+
+    from sc_casadi.analysis.buckling import _det_sign
+
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 5, 17, 60, 150):
+        for _ in range(5):
+            a = scipy.sparse.random(n, n, density=min(1.0, 4.0 / n), random_state=rng)
+            a = (a + a.T + scipy.sparse.diags(rng.normal(size=n))).tocsc()
+            sign = np.sign(np.linalg.slogdet(a.toarray())[0])
+            if sign != 0.0:
+                assert _det_sign(scipy.sparse.linalg.splu(a)) == sign

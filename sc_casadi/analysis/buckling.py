@@ -507,14 +507,14 @@ def _det_sign(lu):
     sign = float(np.prod(np.sign(diag)))
 
     def parity(perm):
-        seen, odd = np.zeros(perm.size, bool), 0
-        for i in range(perm.size):
-            if not seen[i]:
-                j, length = i, 0
-                while not seen[j]:
-                    seen[j], j, length = True, perm[j], length + 1
-                odd ^= (length - 1) & 1
-        return -1.0 if odd else 1.0
+        # (-1)^(n - cycles). Each cycle is labelled by its smallest index through pointer
+        # doubling (log2 n vectorised rounds instead of a Python loop over n entries).
+        label, jump = np.arange(perm.size), np.asarray(perm)
+        for _ in range(max(1, int(perm.size).bit_length())):
+            label = np.minimum(label, label[jump])
+            jump = jump[jump]
+        cycles = int(np.count_nonzero(label == np.arange(perm.size)))
+        return -1.0 if (perm.size - cycles) & 1 else 1.0
 
     return sign * parity(lu.perm_r) * parity(lu.perm_c)
 
