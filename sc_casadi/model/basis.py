@@ -25,6 +25,7 @@ array([[ 1.,  0., -0.]])
 """
 
 
+import casadi as ca
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
@@ -35,6 +36,7 @@ __all__ = [
     "angle_basis",
     "energy_weights",
     "gauss_legendre",
+    "quadrature_basis",
     "default_quadrature_nodes",
 ]
 
@@ -70,6 +72,16 @@ def gauss_legendre(m):
     nodes.flags.writeable = False
     weights.flags.writeable = False
     return nodes, weights
+
+
+@memoized("basis.quadrature_basis")
+def quadrature_basis(n, m):
+    """``angle_basis(n, nodes)`` at the ``m`` Gauss-Legendre nodes, as a CasADi matrix.
+
+    Every flexure of ``n`` terms and ``m`` nodes shares it, so a chain of a thousand
+    flexures evaluates the Legendre integrals once, not once per flexure and per use.
+    """
+    return ca.DM(angle_basis(n, gauss_legendre(m)[0]))
 
 
 def default_quadrature_nodes(n):

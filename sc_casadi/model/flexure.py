@@ -42,7 +42,13 @@ import numpy as np
 from numpy.polynomial import legendre as npleg
 
 from ..errors import ModelError
-from .basis import angle_basis, default_quadrature_nodes, energy_weights, gauss_legendre
+from .basis import (
+    angle_basis,
+    default_quadrature_nodes,
+    energy_weights,
+    gauss_legendre,
+    quadrature_basis,
+)
 from .checks import check_count, check_nonnegative, check_positive
 
 __all__ = ["Flexure", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
@@ -186,7 +192,7 @@ class Flexure:
         length = p[0]
         if self.model == "smooth_curvature":
             nodes, weights = gauss_legendre(self.nodes)
-            phi = ca.mtimes(ca.DM(angle_basis(self.n, nodes)), q)
+            phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
             w = ca.DM(weights).T
             return (length / 2 * ca.mtimes(w, ca.cos(phi)),
                     length / 2 * ca.mtimes(w, ca.sin(phi)), q[0])
@@ -255,7 +261,7 @@ class Flexure:
         length, rho = p[0], p[2]
         if self.model == "smooth_curvature":
             nodes, weights = gauss_legendre(self.nodes)
-            phi = ca.mtimes(ca.DM(angle_basis(self.n, nodes)), q)
+            phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
             w = ca.DM(weights * (1.0 - nodes)).T
             lever = rho * length**2 / 4
             return (rho * length, lever * ca.mtimes(w, ca.cos(phi)),
