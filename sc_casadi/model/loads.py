@@ -23,6 +23,7 @@ Examples
 ['force', 'moment', 'tendon']
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -73,6 +74,10 @@ class Force:
     def values(self):
         return np.array(self.value)
 
+    def with_values(self, v):
+        """The same force with the value ``v``."""
+        return dataclasses.replace(self, value=tuple(float(x) for x in v))
+
     def structure(self):
         return ("force", self.at)
 
@@ -118,6 +123,10 @@ class Moment:
 
     def values(self):
         return np.array([self.value])
+
+    def with_values(self, v):
+        """The same moment with the value ``v[0]``."""
+        return dataclasses.replace(self, value=float(v[0]))
 
     def structure(self):
         return ("moment", self.frame)
@@ -174,6 +183,10 @@ class Tendon:
     def values(self):
         return np.array([self.tension])
 
+    def with_values(self, v):
+        """The same tendon with the tension ``v[0]``."""
+        return dataclasses.replace(self, tension=float(v[0]))
+
     def structure(self):
         return ("tendon", self.route)
 
@@ -215,6 +228,10 @@ class Gravity:
     def values(self):
         return np.array(self.g)
 
+    def with_values(self, v):
+        """The same field with the acceleration ``v``."""
+        return dataclasses.replace(self, g=tuple(float(x) for x in v))
+
     def structure(self):
         return ("gravity",)
 
@@ -250,16 +267,8 @@ def with_values(loads, values):
     """The same loads with new stacked values (the inverse of :func:`load_values`)."""
     out, i = [], 0
     for load in loads:
-        v = [float(x) for x in values[i:i + load.size]]
+        out.append(load.with_values(values[i:i + load.size]))
         i += load.size
-        if isinstance(load, Force):
-            out.append(Force(load.at, tuple(v)))
-        elif isinstance(load, Moment):
-            out.append(Moment(load.frame, v[0]))
-        elif isinstance(load, Gravity):
-            out.append(Gravity(tuple(v)))
-        else:
-            out.append(Tendon(v[0], load.route))
     return out
 
 

@@ -60,6 +60,9 @@ class Load(Protocol):
 
     def values(self): ...
 
+    def with_values(self, v):
+        """The same load with new values ``v`` (the inverse of :meth:`values`)."""
+
     def structure(self): ...
 
     def potential(self, model, v): ...
