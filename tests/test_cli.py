@@ -12,6 +12,7 @@ import yaml
 
 from sc_casadi import __version__
 from sc_casadi.cli import main
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.scenario.schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -126,7 +127,7 @@ def test_example_results_validate_against_the_results_schema(example_run):
     _, out = example_run
     data = json.loads((out / "results.json").read_text())
     jsonschema.Draft202012Validator.check_schema(RESULTS_SCHEMA)
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
 
 
 def test_example_plots(example_run):
@@ -285,7 +286,7 @@ def test_small_scenario_all_analyses(tmp_path):
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out)]) == 0
     data = no_nan((out / "results.json").read_text())
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert data["plots"] == ["01-equilibrium-2.png", "01-equilibrium.png", "02-stiffness.png",
                              "03-buckling.png", "04-sweep.png"]
 
@@ -306,7 +307,7 @@ def test_failed_analysis_exits_1(tmp_path, capsys):
         in captured.err
     assert "1 of 2 FAILED" in captured.out
     data = no_nan((tmp_path / "o" / "results.json").read_text())
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert data["converged"] is False
     assert data["failures"] == [{"index": 1, "type": "equilibrium",
                                  "message": data["analyses"][1]["message"]}]
@@ -399,7 +400,7 @@ def test_variants_run_summary_and_plots(tmp_path, capsys):
     assert "equilibrium [1] across the variants, tip:" in text
     assert "buckling [3] across the variants:" in text
     data = no_nan((out / "results.json").read_text())
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert data["analyses"] == [] and [v["name"] for v in data["variants"]] == ["sc3",
                                                                                 "discrete8"]
     names = [f"{v}-{i:02d}-{k}.png" for v in ("discrete8", "sc3")
@@ -425,6 +426,6 @@ variants:
     assert "scenario free-pin: 2 variants x 2 analyses, 1 of 4 FAILED" in captured.out
     assert "== variant free (the file as written): 2 analyses, 1 of 2 FAILED" in captured.out
     data = no_nan((tmp_path / "o" / "results.json").read_text())
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert data["converged"] is False
     assert [f["variant"] for f in data["failures"]] == ["free"]

@@ -8,7 +8,6 @@ import json
 import math
 
 import casadi as ca
-import jsonschema
 import numpy as np
 import pytest
 
@@ -36,7 +35,7 @@ from sc_casadi.model.stress import flexure_stress
 from sc_casadi.reference.studies import cantilever, parallel_stage
 from sc_casadi.scenario import parse_scenario, results_json, run_scenario
 from sc_casadi.scenario.analyses import kind
-from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.validation.paper import finger, finger_loads
 
@@ -400,7 +399,7 @@ analyses:
 def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results():
     run = run_scenario(parse_scenario(DESIGN_SCENARIO))
     data = json.loads(results_json(run.results))
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     (entry,) = data["analyses"]
     beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01, thickness=1e-3, n=8)
     api = optimize_design(Chain([beam], points={"tip": Point("beam")}),

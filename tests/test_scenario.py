@@ -19,6 +19,7 @@ from sc_casadi.scenario import (
     results_json,
     run_scenario,
 )
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.scenario.schema import (
     RESULTS_SCHEMA,
     SCENARIO_SCHEMA,
@@ -346,7 +347,7 @@ def test_run_cantilever():
     assert math.isclose(st["cartesian_compliance"][1][1], 1.0 / 3.0, rel_tol=1e-3)
     assert st["equilibrium"]["converged"]
     assert sw["curve"]["point"] == "tip" and len(sw["curve"]["displacement"]) == 3
-    jsonschema.validate(res, RESULTS_SCHEMA)
+    validate_results(res)
 
 
 def test_failed_analysis_is_reported_not_raised():
@@ -413,7 +414,7 @@ def test_null_reasons_in_entries(monkeypatch):
     entry = res["analyses"][0]
     assert entry["energy"] is None
     assert "energy" in entry["null_reasons"]
-    jsonschema.validate(res, RESULTS_SCHEMA)
+    validate_results(res)
 
 
 def test_solver_settings_reach_the_solver(monkeypatch):
@@ -449,7 +450,7 @@ analyses: [{buckling: {count: 2, path: {max_factor: 4.0, num: 12}}}]
     assert len(entry["load_factors"]) == 2
     crit = entry["path"]["critical_points"][0]
     assert crit["load_factor"] == pytest.approx(entry["critical_load_factor"], rel=1e-4)
-    jsonschema.validate(res, RESULTS_SCHEMA)
+    validate_results(res)
 
 
 # -- variants ---------------------------------------------------------------------------------
@@ -566,7 +567,7 @@ def test_variant_names_follow_the_scenario_name_rules():
 def test_run_variants_results_layout():
     run = run_scenario(parse_scenario(VARIED))
     res = run.results
-    jsonschema.validate(res, RESULTS_SCHEMA)
+    validate_results(res)
     assert res["analyses"] == [] and res["converged"] and res["failures"] == []
     assert [v["name"] for v in res["variants"]] == ["sc3", "sc2"]
     sc3, sc2 = res["variants"]
@@ -602,4 +603,4 @@ variants:
                                 "message": res["variants"][1]["analyses"][0]["message"]}]
     assert res["variants"][1]["failures"][0]["index"] == 0
     assert "variant" not in res["variants"][1]["failures"][0]
-    jsonschema.validate(res, RESULTS_SCHEMA)
+    validate_results(res)

@@ -4,13 +4,12 @@ import csv
 import json
 import math
 
-import jsonschema
 import numpy as np
 import pytest
 
 from sc_casadi import Chain, Flexure, Link, Moment, Point, solve_equilibrium
 from sc_casadi.cli import main
-from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.scenario.shapes import COLUMNS
 
 
@@ -50,7 +49,7 @@ def test_the_shapes_flag_writes_csv_and_the_json_entries(tmp_path):
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--no-plots", "--shapes"]) == 0
     data = json.loads((out / "results.json").read_text())
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert data["shapes"] == ["01-equilibrium-shapes.csv", "02-sweep-shapes.csv"]
     eq = data["analyses"][0]
     with open(out / "01-equilibrium-shapes.csv") as fh:

@@ -6,7 +6,6 @@ import json
 import math
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 import pytest
 from numpy.polynomial import Legendre
@@ -17,7 +16,7 @@ from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
 from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.scenario import load_scenario
-from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.validation.paper import finger, finger_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,7 +82,7 @@ def test_shipped_scenario_runs_and_explains_itself(name, run):
     code, data, out = run(name)
     assert code == 0
     assert data["converged"] and data["failures"] == []
-    jsonschema.validate(data, RESULTS_SCHEMA)
+    validate_results(data)
     assert sorted(p.name for p in out.iterdir()) == ["results.json"]
     text = (SCENARIOS / name).read_text()
     if name != "interface-example.yaml":  # verbatim from interface.md

@@ -1,4 +1,17 @@
-"""results.json: plain JSON (no NaN), deterministic, written atomically."""
+"""results.json: plain JSON (no NaN), deterministic, written atomically, and checked against
+its schema (:data:`~sc_casadi.scenario.schema.RESULTS_SCHEMA`).
+
+Examples
+--------
+>>> from sc_casadi.scenario.results import validate_results
+>>> validate_results({"sc_casadi_version": "0", "scenario": "demo", "converged": True,
+...                   "analyses": []})
+>>> try:
+...     validate_results({"scenario": "demo"})
+... except Exception as err:
+...     print(type(err).__name__, err.message)
+ValidationError 'sc_casadi_version' is a required property
+"""
 
 import json
 import math
@@ -6,11 +19,14 @@ import numbers
 from collections.abc import Mapping
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 
+from ..cache import cached
 from ..fileio import atomic_write
+from .schema import RESULTS_SCHEMA
 
-__all__ = ["jsonable", "results_json", "write_results"]
+__all__ = ["jsonable", "results_json", "write_results", "validate_results"]
 
 
 # -- JSON -------------------------------------------------------------------------------------
@@ -55,3 +71,13 @@ def results_json(results):
 def write_results(results, out_dir):
     """Write ``out_dir/results.json`` atomically; return its path."""
     return atomic_write(Path(out_dir) / "results.json", results_json(results))
+
+
+def validate_results(data):
+    """Check ``data``, a parsed ``results.json``, against the results schema.
+
+    Raises :class:`jsonschema.ValidationError` naming the first key that does not fit. The
+    validator is built once (checking the schema itself costs far more than one document).
+    """
+    cached("results.validator", (), lambda: jsonschema.Draft202012Validator(
+        RESULTS_SCHEMA, format_checker=None)).validate(data)
