@@ -13,7 +13,7 @@ Examples
 'built'
 >>> cache_info()["example"]
 1
->>> clear_caches()
+>>> clear_caches("example")          # one kind; clear_caches() forgets every kind
 >>> cache_info().get("example", 0)
 0
 """
@@ -75,14 +75,16 @@ def memoized(kind, *, max_entries=MAX_ENTRIES):
     return wrap
 
 
-def clear_caches():
+def clear_caches(*kinds):
     """Forget every cached model, problem and solver (the next use rebuilds it).
 
+    With ``kinds``, only the stores of those kinds (the names :func:`cache_info` lists).
     Compiled shared libraries on disk are not touched.
     """
     with _LOCK:
-        for store in _STORES.values():
-            store.clear()
+        for kind, store in _STORES.items():
+            if not kinds or kind in kinds:
+                store.clear()
 
 
 def cache_info():
