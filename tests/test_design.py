@@ -27,7 +27,7 @@ from sc_casadi import (
     solve_equilibrium,
     solve_inverse,
 )
-from sc_casadi.analysis.design import STRESS_SAMPLES
+from sc_casadi.analysis.design import STRESS_SAMPLES, with_design
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon, load_values
 from sc_casadi.model.mechanism import Mechanism
@@ -36,7 +36,9 @@ from sc_casadi.model.stress import flexure_stress
 from sc_casadi.reference.studies import cantilever, parallel_stage
 from sc_casadi.scenario import parse_scenario, results_json, run_scenario
 from sc_casadi.scenario.analyses import kind
+from sc_casadi.scenario.results import write_outputs
 from sc_casadi.scenario.schema import RESULTS_SCHEMA
+from sc_casadi.scenario.yamlio import edit_yaml
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.validation.paper import finger, finger_loads
 
@@ -420,3 +422,139 @@ def test_a_design_target_with_both_equal_and_bounds_fails_its_analysis_with_the_
                                    "{quantity: points.tip.y, equal: 0.001, upper: 0.002}")
     (entry,) = run_scenario(parse_scenario(text)).results["analyses"]
     assert not entry["converged"] and "give equal, or lower and/or upper" in entry["message"]
+
+
+# -- load factors as cases, callables, the YAML kind's cases, fits and output ---------------
+
+def test_load_factor_cases_scale_a_load_value_variable_and_recover_the_curve_force():
+    # The curve of a tip force 1.0 at factors 0.2, 0.5, 1 (large deflection); the variable is
+    # the force at factor 1, each case taking its factor times it.
+    factors = (0.2, 0.5, 1.0)
+    curve = [solve_equilibrium(cantilever(), [Force("tip", (0.0, f))]).points["tip"].y
+             for f in factors]
+    res = optimize_design(cantilever(), [Force("tip", (0.0, 0.4))],
+                          {"loads.0.fy": (0.0, 5.0)}, [Target.fit("points.tip.y", curve)],
+                          cases=factors)
+    assert res.converged and res.load_factors == factors
+    assert res.values["loads.0.fy"] == pytest.approx(1.0, rel=1e-8)
+    assert [ld[0].value[1] for ld in res.loads] == pytest.approx(list(factors), rel=1e-8)
+    assert res.targets[0].achieved == pytest.approx(curve, rel=1e-8)
+    assert res.start_values["loads.0.fy"] == 0.4 and len(res.initial) == 3
+    with pytest.raises(ModelError, match="not a mix"):
+        optimize_design(cantilever(), [], {"elements.beam.EI": (0.1, 10.0)},
+                        cases=[0.5, [Force("tip", (0.0, 1.0))]])
+
+
+def test_a_callable_target_gives_the_linear_beam_EI_as_the_named_quantity_does():
+    P, L, delta = 1e-5, 1.5, 2e-6
+    model = cantilever(length=L).model()
+    tip_y = ca.Function("tip_y", [model.q, model.p], [model.points["tip"][1]])
+    res = optimize_design(cantilever(length=L), [Force("tip", (0.0, P))],
+                          {"elements.beam.EI": (1e-3, 1e3)},
+                          [Target.equal(lambda q, p, v: tip_y(q, p), delta)])
+    assert res.converged
+    assert res.values["elements.beam.EI"] == pytest.approx(P * L**3 / (3 * delta), rel=1e-8)
+
+
+def test_with_design_rebuilds_the_optimum_from_its_values():
+    beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01, thickness=1e-3, n=8)
+    chain = Chain([beam], points={"tip": Point("beam")})
+    res = optimize_design(chain, [Force("tip", (0.0, 2.0))],
+                          {"elements.beam.thickness": (5e-5, 2e-3), "loads.0.fy": (1.0, 3.0)},
+                          [Target.bound("stress.beam", upper=4e8)],
+                          minimize=[("elements.beam.thickness", 1.0), ("loads.0.fy", -1e-3)])
+    again, loads = with_design(chain, [Force("tip", (0.0, 2.0))], res.values)
+    assert np.allclose(again.parameters(), res.assembly.parameters(), rtol=1e-14)
+    assert again.element("beam").c == pytest.approx(res.assembly.element("beam").c, rel=1e-14)
+    assert load_values(loads) == pytest.approx(load_values(res.loads[0]), rel=1e-14)
+
+
+CURVE_SCENARIO = """name: curve-fit
+# a comment kept in the optimised file
+model:
+  chain:
+    - flexure: {name: beam, length: 1.0, EI: 1.0, n: 6}
+  points:
+    tip: {frame: beam}
+loads:
+  - force: {at: tip, value: [0.0, 1.0]}
+analyses:
+  - design:
+      variables:
+        elements.beam.EI: {lower: 0.1, upper: 10.0}
+      cases: [0.2, 0.5, 1.0]
+      targets:
+        - {quantity: points.tip.y, fit: FIT}
+        - {quantity: points.tip.angle_deg, upper: 60.0, case: 2}
+"""
+
+
+def test_a_yaml_design_over_load_factors_fits_the_force_deflection_curve_of_the_api():
+    factors = (0.2, 0.5, 1.0)
+    truth = cantilever(EI=2.0, n=6)
+    curve = [solve_equilibrium(truth, [Force("tip", (0.0, f))]).points["tip"].y
+             for f in factors]
+    sc = parse_scenario(CURVE_SCENARIO.replace("FIT", json.dumps(curve)))
+    run = run_scenario(sc)
+    data = json.loads(results_json(run.results))
+    jsonschema.validate(data, RESULTS_SCHEMA)
+    (entry,) = data["analyses"]
+    assert entry["converged"] and entry["load_factors"] == list(factors)
+    assert entry["values"]["elements.beam.EI"] == pytest.approx(2.0, rel=1e-8)
+    assert [c["load_factor"] for c in entry["cases"]] == list(factors)
+    assert [c["points"]["tip"]["y"] for c in entry["cases"]] == pytest.approx(curve, rel=1e-8)
+    bound = entry["targets"][0]
+    assert bound["name"] == "cases.2.points.tip.angle_deg" and bound["cases"] == [2]
+    lines = kind("design").summary_lines(entry, "m", "N")
+    assert any("elements.beam.EI" in ln and "1" in ln and "2" in ln for ln in lines)
+    assert any("fit" in ln for ln in lines) and any("<= 60" in ln for ln in lines)
+
+
+def test_the_optimised_scenario_keeps_the_file_and_reruns_to_the_optimum(tmp_path):
+    sc = parse_scenario(CURVE_SCENARIO.replace("FIT", "[0.05, 0.12, 0.22]"))
+    results = run_scenario(sc).results
+    assert write_outputs(sc, results, tmp_path) == ["01-design.yaml"]
+    (entry,) = results["analyses"]
+    text = (tmp_path / entry["scenario_out"]).read_text()
+    assert "# a comment kept in the optimised file" in text and "design" not in text.split(
+        "\nname:")[1]
+    again = run_scenario(parse_scenario(text)).results["analyses"]
+    assert [a["load_factor"] for a in again] == [0.2, 0.5, 1.0]
+    for a, c in zip(again, entry["cases"]):
+        assert a["points"]["tip"]["y"] == pytest.approx(c["points"]["tip"]["y"], abs=1e-12)
+
+
+def test_a_variable_the_file_cannot_hold_is_noted_and_no_file_is_written(tmp_path):
+    text = CURVE_SCENARIO.replace("FIT", "[0.05, 0.12, 0.22]").replace(
+        "elements.beam.EI:", "cases.1.loads.0.fy: {lower: 0.0, upper: 2.0}\n        "
+                             "elements.beam.EI:")
+    sc = parse_scenario(text)
+    results = run_scenario(sc).results
+    assert write_outputs(sc, results, tmp_path) == []
+    assert "the optimised scenario is not written: cases.1.loads.0.fy" in results[
+        "analyses"][0]["message"]
+
+
+def test_edit_yaml_changes_the_values_and_keeps_every_other_character():
+    text = ("# head\nmodel:\n  base: {x: 0.0}   # keep\n  chain:\n    - flexure: {EI: 1.0}\n"
+            "analyses:\n  - design:\n      variables: {a: 1}\n  - stiffness: {}\n")
+    out = edit_yaml(text, sets=[(("model", "base", "x"), 0.25), (("model", "base", "y"), 1.5),
+                                (("model", "chain", 0, "flexure", "EI"), 2.0)],
+                    items=[(("analyses", 0), [{"equilibrium": {}},
+                                              {"equilibrium": {"load_factor": 0.5}}])])
+    assert out == ("# head\nmodel:\n  base: {x: 0.25, y: 1.5}   # keep\n  chain:\n"
+                   "    - flexure: {EI: 2.0}\nanalyses:\n  - equilibrium: {}\n"
+                   "  - equilibrium: {load_factor: 0.5}\n  - stiffness: {}\n")
+    with pytest.raises(ValueError, match=r"model.chain\[3\]"):
+        edit_yaml(text, sets=[(("model", "chain", 3, "flexure"), 1.0)])
+
+
+def test_the_design_figures_draw_both_shapes_and_the_iterations():
+    sc = parse_scenario(CURVE_SCENARIO.replace("FIT", "[0.05, 0.12, 0.22]"))
+    (entry,) = run_scenario(sc).results["analyses"]
+    shapes, history = [make() for make in kind("design").plots(sc, entry, "t")]
+    # undeformed + per case: start and optimum (one flexure each)
+    assert len(shapes.axes[0].lines) >= 1 + 2 * 3
+    top, bottom = history.axes
+    assert len(top.lines[0].get_xdata()) == len(entry["history"]["objective"])
+    assert bottom.get_yscale() == "log"

@@ -16,7 +16,7 @@ from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
 from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
-from sc_casadi.scenario import load_scenario
+from sc_casadi.scenario import load_scenario, run_scenario
 from sc_casadi.scenario.schema import RESULTS_SCHEMA
 from sc_casadi.validation.paper import finger, finger_loads
 
@@ -41,6 +41,7 @@ CHECKED = {
     "palm-two-fingers.yaml": "test_palm_two_fingers",
     "s-shaped-guided-flexure.yaml": "test_s_shaped_guided_flexure",
     "tendon-guided-strip.yaml": "test_tendon_guided_strip",
+    "designed-finger.yaml": "test_designed_finger",
 }
 
 
@@ -84,7 +85,8 @@ def test_shipped_scenario_runs_and_explains_itself(name, run):
     assert code == 0
     assert data["converged"] and data["failures"] == []
     jsonschema.validate(data, RESULTS_SCHEMA)
-    assert sorted(p.name for p in out.iterdir()) == ["results.json"]
+    written = [e["scenario_out"] for e in data.get("analyses", []) if "scenario_out" in e]
+    assert sorted(p.name for p in out.iterdir()) == sorted(["results.json"] + written)
     text = (SCENARIOS / name).read_text()
     if name != "interface-example.yaml":  # verbatim from interface.md
         header = text.split("\nname:")[0]
@@ -426,3 +428,28 @@ def test_palm_two_fingers(run):
         assert eq["points"][tip]["x"] == pytest.approx(res.points[tip].x, abs=1e-12)
     assert eq["points"]["index_tip"]["x"] == pytest.approx(-0.0272, abs=1e-4)
     assert eq["points"]["thumb_tip"]["x"] == pytest.approx(0.0401, abs=1e-4)
+
+
+# -- design: the finger designed for a grasp pose within its allowable stress -----------------
+
+def test_designed_finger(run):
+    code, data, out = run("designed-finger.yaml")
+    start, design = data["analyses"]
+    assert code == 0 and design["converged"] and design["verified"] and design["solved"]
+    # The start is above the allowable; the optimum is below it in every flexure, at the pose.
+    assert all(f["over_allowable"] for f in start["flexures"].values())
+    (case,) = design["cases"]
+    assert all(not f["over_allowable"] and f["safety_factor"] > 1.0
+               for f in case["flexures"].values())
+    pad = case["points"]["pad"]
+    assert (pad["x"], pad["y"], pad["angle_deg"]) == pytest.approx((-0.0446, 0.0645, 142.0),
+                                                                   abs=1e-9)
+    assert all(t["active"] for t in design["targets"])
+    # The optimised scenario beside results.json runs as is and reproduces the optimum.
+    assert design["scenario_out"] == "02-design.yaml"
+    again = run_scenario(load_scenario(out / design["scenario_out"])).results
+    assert again["converged"] and [e["type"] for e in again["analyses"]] == ["equilibrium"] * 2
+    for name, p in case["points"].items():
+        q = again["analyses"][1]["points"][name]
+        assert (q["x"], q["y"], q["angle_deg"]) == pytest.approx(
+            (p["x"], p["y"], p["angle_deg"]), abs=1e-9)

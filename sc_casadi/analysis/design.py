@@ -29,7 +29,8 @@ one cache: the numbers (the model's values, bounds, target values) are its param
 **Quantities.** Targets and objectives are written in one vocabulary, the results' key
 paths:
 
-* ``points.N.x`` / ``.y`` / ``.angle``, ``frames.F.x`` / ``.y`` / ``.angle``: world poses;
+* ``points.N.x`` / ``.y`` / ``.angle`` (or ``.angle_deg``, degrees, as the results write
+  it), ``frames.F.x`` / ``.y`` / ``.angle``: world poses;
 * ``energy`` (total potential :math:`V`), ``elastic_energy`` (:math:`U`);
 * ``compliance.N.ab`` (``a, b`` in ``x, y, angle``): the Cartesian compliance
   :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism the KKT solve
@@ -100,7 +101,7 @@ from ..solve.verify import coordinate_stiffness
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
-           "optimize_design", "solve_inverse", "STRESS_SAMPLES", "BRANCH_TOL",
+           "optimize_design", "solve_inverse", "with_design", "STRESS_SAMPLES", "BRANCH_TOL",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -237,7 +238,9 @@ class DesignResult(Outcome):
     ipopt_status : str
     iterations : int
     history : mapping of str to tuple
-        IPOPT's iterates: ``objective`` (scaled), ``infeasibility``, ``dual_infeasibility``.
+        IPOPT's iterates, from the start (iteration 0): ``objective`` (in the objective's
+        units, as ``objective``), ``infeasibility`` (the largest violation of a constraint,
+        equilibrium rows and targets as IPOPT sees them, scaled) and ``dual_infeasibility``.
     solved : bool
         IPOPT reported success.
     verified : bool
@@ -254,6 +257,12 @@ class DesignResult(Outcome):
     problem : DesignProblem
         The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
         variables and the NLP's parameters), for inspection.
+    load_factors : tuple of float
+        Each case's load factor (1 for cases given as load lists).
+    start_values : mapping of str to float
+        Every variable's start.
+    initial : tuple of EquilibriumResult
+        Every case's equilibrium at the start (the design before optimising).
     """
 
     values: Mapping
@@ -274,20 +283,29 @@ class DesignResult(Outcome):
     reachable: bool = True
     problem: object = field(default=None, repr=False, compare=False)
     nlp_point: Mapping = field(default_factory=dict, repr=False, compare=False)
+    load_factors: tuple = ()
+    start_values: Mapping = field(default_factory=dict)
+    initial: tuple = field(default=(), repr=False)
 
     def as_dict(self):
-        """A JSON-ready summary: values, objective, targets, the solver's word, the
-        verdict, and each case's re-solved equilibrium (its pose of every point)."""
+        """A JSON-ready summary: values (and their starts), objective, targets, the solver's
+        word and iteration history, the verdict, and each case's re-solved equilibrium (an
+        equilibrium entry, as :meth:`EquilibriumResult.as_dict`) and its start (``q`` and
+        ``points``)."""
         return {
-            "values": dict(self.values), "objective": self.objective,
+            "values": dict(self.values), "start_values": dict(self.start_values),
+            "objective": self.objective,
             "targets": [t.as_dict() for t in self.targets],
             "ipopt_status": self.ipopt_status, "iterations": self.iterations,
             "solved": self.solved, "verified": self.verified, "converged": self.converged,
             "stable": self.stable, "status": self.status, "reachable": self.reachable,
             "message": self.message,
-            "cases": [{"points": {n: [p.x, p.y, p.angle] for n, p in eq.points.items()},
-                       "converged": eq.converged, "stable": eq.stable}
-                      for eq in self.resolved],
+            "history": {k: list(v) for k, v in self.history.items()},
+            "load_factors": list(self.load_factors),
+            "cases": [eq.as_dict() for eq in self.resolved],
+            "start_cases": [{"q": {k: v.tolist() for k, v in eq.q.items()},
+                             "points": {k: v.as_dict() for k, v in eq.points.items()},
+                             "converged": eq.converged} for eq in self.initial],
         }
 
     def target(self, name):
@@ -331,20 +349,20 @@ def _case_prefix(name, ncases):
     return None, name
 
 
-def _resolve_variable(var, assembly, cases):
+def _resolve_variable(var, assembly, cases, bases):
     """``(((kind, detail), ...), start)``: per name of the variable ``("p", index)``,
     ``("v", ((case, index), ...))`` or ``("section", (flexure, which))``; the start is the
-    first name's value."""
-    parts = [_resolve_name(name, assembly, cases) for name in var.names]
+    first name's value (a load value's at load factor 1, ``bases``)."""
+    parts = [_resolve_name(name, assembly, cases, bases) for name in var.names]
     return tuple(p[0] for p in parts), parts[0][1]
 
 
-def _resolve_name(name, assembly, cases):
+def _resolve_name(name, assembly, cases, bases):
     case, rest = _case_prefix(name, len(cases))
     if rest.startswith("loads."):
         chosen = range(len(cases)) if case is None else (case,)
         where = tuple((k, load_value_index(cases[k], rest)) for k in chosen)
-        start = load_values(cases[where[0][0]])[where[0][1]]
+        start = bases[where[0][0]][where[0][1]]
         return ("v", where), float(start)
     if case is not None:
         raise ModelError(f"{name!r}: only load values belong to one case")
@@ -500,6 +518,8 @@ class _CaseFunctions:
             if parts[1] not in poses:
                 raise ModelError(f"{name!r}: no {parts[0][:-1]} named {parts[1]!r}; "
                                  f"{parts[0]} are {', '.join(poses) or '(none)'}")
+            if parts[2] == "angle_deg":  # the results' spelling, in degrees
+                return poses[parts[1]][2] * (180.0 / math.pi)
             return poses[parts[1]][_axis(parts[2], name)]
         if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
             pose = ca.vertcat(*_pose_of(model, parts[1]))
@@ -627,6 +647,7 @@ class DesignProblem:
         d = xd * P.add("sd", nd)
         p0 = P.add("p0", assembly.parameters().size)
         pl = [p0[i] for i in range(p0.numel())]
+        cf = P.add("case_factor", len(cases))  # a load value variable times the case's factor
         vl = []
         for k, c in enumerate(cases):
             vk = P.add(f"v{k}", load_values(c).size)
@@ -638,7 +659,7 @@ class DesignProblem:
                     pl[detail] = d[j]
                 elif kind == "v":
                     for k, i in detail:
-                        vl[k][i] = d[j]
+                        vl[k][i] = d[j] * cf[k]
                 else:
                     sections.setdefault(detail[0], {})[detail[1]] = d[j]
         self.section_names = tuple(sorted(sections))
@@ -777,15 +798,34 @@ class DesignProblem:
 
 # -- the driver --------------------------------------------------------------------------
 
+def _is_factor(c):
+    return isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool)
+
+
 def _cases_of(loads, cases):
+    """``(cases, factors, bases)``: the load lists, each case's load factor, and each
+    case's load values at factor 1 (what a load value variable sets)."""
     if cases is None:
-        return [tuple(loads or ())]
-    if loads:
-        raise ModelError("give the loads or the load cases, not both (cases=[loads_1, ...])")
-    cases = [tuple(c) for c in cases]
+        cases = [tuple(loads or ())]
+        return cases, [1.0], [load_values(cases[0])]
+    cases = list(cases)
     if not cases:
         raise ModelError("cases is empty; give at least one load case")
-    return cases
+    if all(_is_factor(c) for c in cases):
+        factors = [float(c) for c in cases]
+        if not all(math.isfinite(f) for f in factors):
+            raise ModelError(f"the load factors of the cases must be finite, got {factors}")
+        base = load_values(tuple(loads or ()))
+        return ([tuple(with_values(tuple(loads or ()), f * base)) for f in factors], factors,
+                [base] * len(factors))
+    if loads:
+        raise ModelError("give the loads and their load factors (cases=[0.5, 1.0]), or the "
+                         "load cases alone (cases=[loads_1, ...]), not loads beside load lists")
+    if any(_is_factor(c) for c in cases):
+        raise ModelError("cases are all load factors of the loads or all load lists, not a "
+                         "mix")
+    cases = [tuple(c) for c in cases]
+    return cases, [1.0] * len(cases), [load_values(c) for c in cases]
 
 
 def _rebuild(assembly, problem, p, values):
@@ -826,8 +866,50 @@ def _miss(t, achieved):
     return float(np.max(np.maximum(lo - a, a - hi).clip(min=0.0)))
 
 
-def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0,
+def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
+    r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
+    :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
+
+    A section variable sets :math:`EI = E w t^3 / 12` and :math:`c = t / 2` (the other
+    dimension kept); a load value without a ``cases.K.`` prefix is the value of ``loads``.
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure, Point
+    >>> from sc_casadi.analysis.design import with_design
+    >>> beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+    >>> chain, _ = with_design(Chain([beam], points={"tip": Point("beam")}), [],
+    ...                        {"elements.beam.thickness": 2e-3})
+    >>> round(chain.element("beam").EI / beam.EI, 12), chain.element("beam").c
+    (8.0, 0.001)
+    """
+    loads = tuple(loads)
+    p, v = np.array(assembly.parameters(), dtype=float), np.array(load_values(loads))
+    sections = {}
+    for name, value in values.items():
+        (kind, detail), _ = _resolve_name(name, assembly, [loads], [v])
+        if kind == "p":
+            p[detail] = value
+        elif kind == "v":
+            v[detail[0][1]] = value
+        else:
+            sections.setdefault(detail[0], {})[detail[1]] = float(value)
+    c = {}
+    for fname, dims in sections.items():
+        e = assembly.element(fname)
+        t0 = 2.0 * e.c
+        t, w = dims.get("thickness", t0), dims.get("width", 12.0 * e.EI / (e.E * t0**3))
+        p[parameter_index(assembly, f"elements.{fname}.EI")] = e.E * w * t**3 / 12.0
+        c[fname] = t / 2.0
+    out = with_parameters(assembly, p)
+    if c:
+        out = out.with_elements(lambda e: replace(e, c=c[e.name]) if e.name in c else e)
+    return out, tuple(with_values(loads, v))
+
+
+def _run(assembly, case_spec, variables, targets, objective, *, stability_margin=0.0,
          options=None):
+    cases, factors, bases = case_spec
     if not isinstance(assembly, Assembly):
         raise ModelError(f"a design needs a Chain or Mechanism, got {type(assembly).__name__}")
     for c in cases:
@@ -847,7 +929,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
                              "stress is not smooth")
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
-    resolved = [(var,) + _resolve_variable(var, assembly, cases) for var in variables]
+    resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
     _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
     problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts,
@@ -874,7 +956,8 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
               "sections": e_sec,
               "margin": stability_margin, "scale": 1.0,
               "eqw": np.ones(nq * ncases), "nuscale": 1.0, "tscale": np.ones(nt),
-              "objscale": 1.0, "fitv": [v for i in problem.fits for v in targets[i].values],
+              "objscale": 1.0, "case_factor": factors,
+              "fitv": [v for i in problem.fits for v in targets[i].values],
               "fitref": [1.0 / max(max(abs(v) for v in t.values), _TINY)
                          if any(t.values) else 1.0 for t in (targets[i] for i in problem.fits)],
               "stress_Ec": [x for f in problem.stress_flexures
@@ -888,10 +971,11 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
     scale = start_assembly.stiffness_scale()
     nuscale = scale / start_assembly.characteristic_length()
-    qs, nus, eqw, notes = [], [], [], []
+    qs, nus, eqw, notes, initial = [], [], [], [], []
     for k, c in enumerate(cases):
         loads_k = with_values(c, v_start[k])
         res = solve_equilibrium(start_assembly, loads_k)
+        initial.append(res)
         if not res.converged:
             notes.append(f"case {k}: the equilibrium at the start did not converge "
                          f"({res.message}); the optimiser starts from it anyway")
@@ -942,7 +1026,7 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(x)))
     its = stats.get("iterations", {}) or {}
     history = MappingProxyType({
-        "objective": tuple(float(a) for a in its.get("obj", ())),
+        "objective": tuple(float(a) / values["objscale"] for a in its.get("obj", ())),
         "infeasibility": tuple(float(a) for a in its.get("inf_pr", ())),
         "dual_infeasibility": tuple(float(a) for a in its.get("inf_du", ()))})
     raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
@@ -1009,7 +1093,10 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         ipopt_status=str(stats.get("return_status", "unknown")),
         iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
         verified=verified, converged=verified, stable=stable, message="; ".join(notes),
-        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec}))
+        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec}),
+        load_factors=tuple(factors), start_values=MappingProxyType(dict(zip(names,
+                                                                         starts.tolist()))),
+        initial=tuple(initial))
 
 
 def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
@@ -1130,8 +1217,9 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
             raise ModelError("solve_inverse takes equality targets ({quantity: value}); use "
                              "optimize_design for bounds and fits")
     cases = _cases_of(loads, cases)
+    ncases = len(cases[0])
     for var in _variables(free):
-        if not _case_prefix(var.name, len(cases))[1].startswith("loads."):
+        if not _case_prefix(var.name, ncases)[1].startswith("loads."):
             raise ModelError(f"solve_inverse frees load values (loads.I.FIELD); {var.name!r} "
                              "is not one: use optimize_design")
     res = _run(mechanism, cases, free, targets, [("effort", 1.0)],
@@ -1139,7 +1227,7 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
     if res.solved:
         return res
     fits = [Target.fit(t.quantity if t.case is None else f"cases.{t.case}.{t.quantity}",
-                       [t.value] * len(cases), label=t.name) for t in targets]
+                       [t.value] * ncases, label=t.name) for t in targets]
     closest = _run(mechanism, cases, free, fits, [("effort", 1e-8)],
                    stability_margin=stability_margin, options=options)
     misses = []

@@ -256,6 +256,9 @@ def _cmd_run(args):
     run = run_scenario(sc, progress=progress, shapes=args.shapes)
     results = run.results
     problems = list(run.internal_errors)
+    from ..scenario.results import write_outputs
+
+    write_outputs(sc, results, out)  # a design's optimised scenario, named in its entry
     plots = []
     if not args.no_plots:
         from ..scenario.plots import plot_results

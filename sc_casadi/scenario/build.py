@@ -27,7 +27,8 @@ from .messages import did_you_mean
 from .schema import default
 from .yamlio import format_path, raise_all
 
-__all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario"]
+__all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
+           "element_paths"]
 
 
 # -- gate 4: cross references and construction ----------------------------------------------
@@ -70,6 +71,7 @@ class Scenario:
     lines: dict = field(default_factory=dict, repr=False)
     variants: tuple = ()
     auto_n: dict = field(default_factory=dict)  # flexure name -> tolerance, for n: auto
+    text: str = field(default="", repr=False)  # the file's text (a variant: its base file's)
 
 
 @dataclass(frozen=True)
@@ -300,19 +302,25 @@ def build_scenario(data, doc):
     )
 
 
+def element_paths(model):
+    """``{element name: (key path of its options, kind, options)}`` of a file's ``model``,
+    every element named as :func:`build_scenario` names it."""
+    out = {}
+    chains = [("main", ("model", "chain"), model["chain"])] + [
+        (b["name"], ("model", "branches", j, "chain"), b["chain"])
+        for j, b in enumerate(model.get("branches") or [])]
+    for cname, cpath, items in chains:
+        for i, kind, opts in _items(items):
+            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+            out[name] = (cpath + (i, kind), kind, opts)
+    return out
+
+
 def _auto_n(model):
     """``{flexure name: tolerance}`` of the flexures given ``n: auto``."""
-    out = {}
-    chains = [("main", model["chain"])] + [(b["name"], b["chain"])
-                                           for b in model.get("branches") or []]
-    for cname, items in chains:
-        for i, kind, opts in _items(items):
-            if kind == "flexure" and opts.get("n") == "auto":
-                name = opts.get("name", f"flexure_{i}" if cname == "main"
-                                else f"{cname}_flexure_{i}")  # as build_scenario names it
-                out[name] = float(opts.get("tolerance",
-                                           default("model.chain[].flexure.tolerance")))
-    return out
+    return {name: float(opts.get("tolerance", default("model.chain[].flexure.tolerance")))
+            for name, (_, kind, opts) in element_paths(model).items()
+            if kind == "flexure" and opts.get("n") == "auto"}
 
 
 MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")

@@ -66,7 +66,7 @@ def parse_scenario(text, file="<scenario>"):
     check_numbers(data, (), doc, errors)
     raise_all(errors)
     validate_schema(data, doc)
-    scenario = build_scenario(data, doc)
+    scenario = replace(build_scenario(data, doc), text=text)
     if "variants" not in data:
         return scenario
     return replace(scenario, variants=build_variants(data, doc))

@@ -4,13 +4,16 @@ import json
 import math
 import numbers
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..fileio import atomic_write
+from .analyses import REGISTRY
+from .yamlio import edit_yaml, parse_path
 
-__all__ = ["jsonable", "results_json", "write_results"]
+__all__ = ["jsonable", "results_json", "write_results", "write_outputs"]
 
 
 # -- JSON -------------------------------------------------------------------------------------
@@ -55,3 +58,47 @@ def results_json(results):
 def write_results(results, out_dir):
     """Write ``out_dir/results.json`` atomically; return its path."""
     return atomic_write(Path(out_dir) / "results.json", results_json(results))
+
+
+def write_outputs(scenario, results, out_dir):
+    """Write the files the analyses make beside results.json (a design's optimised scenario,
+    :meth:`AnalysisKind.outputs`) into ``out_dir``, and name each in its entry (the key the
+    kind gives, e.g. ``scenario_out``). With variants, each variant's file is written from
+    the file's text with the variant's ``set`` applied and ``variants`` removed, and named
+    after the variant (``<variant>-02-design.yaml``).
+
+    Returns
+    -------
+    list of str
+        The names of the files written.
+    """
+    jobs = []
+    if not results.get("variants"):
+        jobs.append((scenario, results["analyses"], ""))
+    else:
+        by_name = {v.name: v for v in scenario.variants}
+        for vres in results["variants"]:
+            variant = by_name[vres["name"]]
+            text = scenario.text
+            if text:
+                try:
+                    text = edit_yaml(text, sets=[(parse_path(k), v) for k, v in
+                                                 variant.set.items()], deletes=[("variants",)])
+                except ValueError:
+                    text = ""  # the kind then writes nothing
+            jobs.append((replace(variant.scenario, text=text), vres["analyses"],
+                         variant.name + "-"))
+    written = []
+    for sc, entries, prefix in jobs:
+        for i, entry in enumerate(entries):
+            kind = REGISTRY.get(entry["type"])
+            if kind is None:
+                continue
+            files, note = kind.outputs(sc, entry, i, f"{prefix}{i + 1:02d}-{kind.name}")
+            if note:
+                entry["message"] = "; ".join(m for m in (entry.get("message"), note) if m)
+            for key, (name, text) in files.items():
+                atomic_write(Path(out_dir) / name, text.encode("utf-8"))
+                entry[key] = name
+                written.append(name)
+    return written

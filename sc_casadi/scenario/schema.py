@@ -678,8 +678,8 @@ DESIGN_VARIABLE = _object(
 )
 
 DESIGN_TARGET = _object(
-    "One target: the quantity equal to a value, or within bounds (give equal, or lower "
-    "and/or upper).",
+    "One target: the quantity equal to a value, within bounds, or fitted in least squares "
+    "to one value per load case (give equal, lower and/or upper, or fit).",
     {
         "quantity": {"type": "string", "description": (
             "What the target is on, a results key path: points.NAME.x|y|angle, "
@@ -690,6 +690,16 @@ DESIGN_TARGET = _object(
                                                  "unit]."),
         "lower": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
         "upper": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
+        "fit": {"type": "array", "items": _DESIGN_NUMBER, "minItems": 1, "description": (
+            "One value per load case (in the order of cases) that the quantity is fitted to "
+            "in least squares, relative to the largest |value|: a force-deflection curve to "
+            "match [its unit]. The sum of squared misses, divided by the number of cases and "
+            "times weight, joins the objective.")},
+        "weight": {"type": "number", "exclusiveMinimum": 0, "description": (
+            "The fit's weight in the objective [dimensionless]. Default 1.")},
+        "case": {"type": "integer", "minimum": 0, "description": (
+            "The load case (an index into cases, from 0) the target holds in. Default: every "
+            "case. Not with fit.")},
     },
     required=["quantity"],
 )
@@ -713,6 +723,11 @@ DESIGN = _object(
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },
+        "cases": {"type": "array", "items": {"type": "number"}, "minItems": 1,
+                  "maxItems": MAX_SWEEP_CASES, "description": (
+                      "The load cases, as load factors of the scenario's loads (each case "
+                      "its own equilibrium; a load value variable is the value at load "
+                      "factor 1). Default [1.0].")},
         "targets": {"type": "array", "items": DESIGN_TARGET,
                     "description": "The targets. Default: none."},
         "minimize": {"type": "string", "description": (
@@ -1191,8 +1206,22 @@ DESIGN_RESULT = _entry(
         "stable": {"type": "boolean", "description": "That equilibrium is stable."},
         "status": {"type": "string", "description": "ok, unstable or failed."},
         "reachable": {"type": "boolean", "description": "Always true here."},
-        "cases": {"type": "array", "items": {"type": "object"}, "description": (
-            "The verified equilibrium: points [x, y, angle], converged, stable.")},
+        "start_values": {"type": "object", "additionalProperties": _NUM,
+                         "description": "Every variable's start (the design before)."},
+        "history": {"type": "object", "description": (
+            "IPOPT's iterates from iteration 0: objective (its units), infeasibility (the "
+            "largest constraint violation, scaled) and dual_infeasibility, lists.")},
+        "load_factors": {"type": "array", "items": _NUM,
+                         "description": "The load factor of each case."},
+        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT, "description": (
+            "Each case at the optimum, loaded from rest by the plain solver (the verified "
+            "equilibrium): an equilibrium entry.")},
+        "start_cases": {"type": "array", "items": {"type": "object"}, "description": (
+            "Each case's equilibrium at the start: q, points, converged.")},
+        "scenario_out": {"type": "string", "description": (
+            "The optimised scenario, a YAML file beside results.json (the variables at their "
+            "optima, this analysis replaced by an equilibrium per case) that runs as it is; "
+            "written by sc-casadi run.")},
     },
     ["values", "targets", "solved", "verified"],
 )
@@ -1410,11 +1439,13 @@ DOC_TABLES = {
     "stiffness": lambda: reference_table(STIFFNESS),
     "buckling": lambda: reference_table(BUCKLING),
     "sweep": lambda: reference_table(SWEEP),
+    "design": lambda: reference_table(DESIGN),
     "variants": lambda: reference_table(VARIANT),
     "reference": lambda: reference_table(),
     "results": lambda: results_table(RESULTS_SCHEMA),
     "results-variant": lambda: results_table(VARIANT_RESULT),
     "results-equilibrium": lambda: results_table(EQUILIBRIUM_RESULT),
+    "results-design": lambda: results_table(DESIGN_RESULT),
 }
 
 _GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"

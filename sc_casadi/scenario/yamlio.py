@@ -21,7 +21,8 @@ from ..errors import ScenarioError
 from .schema import KEY_PATH_PATTERN
 
 __all__ = ["Doc", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_NODES", "MAX_REPORTED", "check_numbers",
-           "format_path", "parse_path", "parse_yaml", "raise_all", "read_file"]
+           "edit_yaml", "flow_yaml", "format_path", "parse_path", "parse_yaml", "raise_all",
+           "read_file"]
 
 
 MAX_FILE_BYTES = 5_000_000
@@ -346,3 +347,155 @@ def _yaml_repr(value):
     if isinstance(value, float) and math.isinf(value):
         return ".inf" if value > 0 else "-.inf"
     return repr(value)
+
+
+# -- editing a file's text by key path (comments and layout kept) ---------------------------------
+
+_PLAIN_TEXT = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
+_YAML_WORDS = {"true", "false", "yes", "no", "on", "off", "null", "~"}  # as PyYAML reads
+
+
+def flow_yaml(value):
+    """``value`` (numbers, text, lists, mappings) as one-line flow YAML that reads back
+    equal (floats by ``repr``: every digit kept)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, str):
+        plain = _PLAIN_TEXT.match(value) and value.lower() not in _YAML_WORDS
+        return value if plain else json.dumps(value)
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{flow_yaml(str(k))}: {flow_yaml(v)}"
+                               for k, v in value.items()) + "}"
+    return "[" + ", ".join(flow_yaml(v) for v in value) + "]"
+
+
+def _content_end(node):
+    """Where ``node``'s own text ends (a block collection's end mark lies past the comments
+    and blank lines after it: take its last child's end)."""
+    if isinstance(node, yaml.MappingNode) and not node.flow_style and node.value:
+        return _content_end(node.value[-1][1])
+    if isinstance(node, yaml.SequenceNode) and not node.flow_style and node.value:
+        return _content_end(node.value[-1])
+    return node.end_mark.index
+
+
+def _child(node, part):
+    """``(key node or None, value node)`` of ``part`` in ``node``, or None."""
+    if isinstance(node, yaml.MappingNode) and isinstance(part, str):
+        for k, v in node.value:
+            if isinstance(k, yaml.ScalarNode) and k.value == part:
+                return k, v
+    if isinstance(node, yaml.SequenceNode) and isinstance(part, int) and part < len(node.value):
+        return None, node.value[part]
+    return None
+
+
+def _block_item(value):
+    """A block list item's text: ``key: {...}`` for a one-key mapping, else flow YAML."""
+    if isinstance(value, Mapping) and len(value) == 1:
+        (k, v), = value.items()
+        return f"{flow_yaml(str(k))}: {flow_yaml(v)}"
+    return flow_yaml(value)
+
+
+def _line_end(text, index):
+    end = text.find("\n", index)
+    return len(text) if end < 0 else end
+
+
+def edit_yaml(text, sets=(), deletes=(), items=()):
+    """``text`` (a scenario file) with values changed by key path, every other character --
+    comments, order, layout -- as it was.
+
+    Parameters
+    ----------
+    sets : iterable of (path, value)
+        Set the value at the key path (a tuple, :func:`parse_path`'s form), written as
+        :func:`flow_yaml`; missing mapping keys are added (a missing list index is not).
+    deletes : iterable of path
+        Remove the mapping key at the path and its value.
+    items : iterable of (path, values)
+        Replace the list item at the path by the items ``values`` (each a mapping).
+
+    Raises
+    ------
+    ValueError
+        A path that cannot be edited (it names a missing list item, or lies inside a
+        value another edit replaces); the message names it.
+    """
+    root = yaml.compose(text, Loader=yaml.SafeLoader)
+    splices = []
+
+    def walk(path):
+        node, trail = root, []
+        for part in path:
+            hit = _child(node, part)
+            if hit is None:
+                return trail, node, path[len(trail):]
+            trail.append(hit)
+            node = hit[1]
+        return trail, node, ()
+
+    for path, value in sets:
+        path = tuple(path)
+        trail, node, missing = walk(path)
+        if not missing:
+            splices.append((node.start_mark.index, _content_end(node), flow_yaml(value),
+                            path))
+            continue
+        if not isinstance(node, yaml.MappingNode) or not all(isinstance(p, str)
+                                                             for p in missing):
+            raise ValueError(f"{format_path(path)}: not in the file, and "
+                             f"{format_path(path[:len(path) - len(missing)]) or 'the top'} "
+                             "takes no new key there")
+        for part in reversed(missing[1:]):
+            value = {part: value}
+        entry = f"{flow_yaml(missing[0])}: {flow_yaml(value)}"
+        if node.flow_style:
+            at = node.end_mark.index - 1
+            splices.append((at, at, (", " if node.value else "") + entry, path))
+        else:
+            first = node.value[0][0]
+            at = _line_end(text, _content_end(node))
+            splices.append((at, at, "\n" + " " * first.start_mark.column + entry, path))
+    for path in deletes:
+        path = tuple(path)
+        trail, node, missing = walk(path)
+        if missing or trail[-1][0] is None:
+            raise ValueError(f"{format_path(path)}: no such key to remove")
+        key = trail[-1][0]
+        start = text.rfind("\n", 0, key.start_mark.index) + 1
+        if text[start:key.start_mark.index].strip():
+            start = key.start_mark.index  # in a flow mapping: from the key itself
+        splices.append((start, _line_end(text, _content_end(node)) + 1, "", path))
+    for path, values in items:
+        path = tuple(path)
+        trail, node, missing = walk(path)
+        seq = trail[-2][1] if len(trail) > 1 else root
+        if missing or not isinstance(seq, yaml.SequenceNode):
+            raise ValueError(f"{format_path(path)}: no such list item")
+        texts = [flow_yaml(v) for v in values]
+        if seq.flow_style:
+            new = ", ".join(texts)
+        else:
+            start = text.rfind("\n", 0, node.start_mark.index) + 1
+            prefix = text[start:node.start_mark.index]
+            if prefix.strip() != "-":
+                prefix = " " * max(node.start_mark.column - 2, 0) + "- "
+            texts = [_block_item(v) for v in values]
+            new = ("\n" + prefix).join(texts)
+        splices.append((node.start_mark.index, _content_end(node), new, path))
+    splices.sort(key=lambda s: (s[0], s[1]))
+    for (_, a1, _, pa), (b0, _, _, pb) in zip(splices, splices[1:]):
+        if b0 < a1:
+            raise ValueError(f"{format_path(pb)} lies inside {format_path(pa)}, which is "
+                             "replaced; edit one of them")
+    for start, end, new, _ in reversed(splices):
+        text = text[:start] + new + text[end:]
+    return text

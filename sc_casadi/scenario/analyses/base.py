@@ -71,6 +71,13 @@ class AnalysisKind:
             return []
         return [lambda: self.figure(scenario, entry, title)]
 
+    def outputs(self, scenario, entry, analysis_index, stem):
+        """Files to write beside results.json: ``({entry key: (file name, text)}, note)``,
+        the file name starting ``stem`` (``02-design``); the runner's writer
+        (:func:`~sc_casadi.scenario.results.write_outputs`) writes them and puts each name
+        in the entry under its key; a note joins the entry's message. Default: none."""
+        return {}, ""
+
     def figure(self, scenario, entry, title):
         """The figure of ``entry`` (a matplotlib Figure), or None if there is nothing to draw."""
         return None
