@@ -20,6 +20,7 @@ import traceback
 from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
+import design
 import headline
 import scaling
 import throughput
@@ -30,6 +31,7 @@ STUDIES = {
     "work_precision": work_precision,
     "throughput": throughput,
     "scaling": scaling,
+    "design": design,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2)}

@@ -256,7 +256,9 @@ class DesignResult(Outcome):
     message : str
     problem : DesignProblem
         The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
-        variables and the NLP's parameters), for inspection.
+        variables and the NLP's parameters), its start ``x0`` and bounds ``lbx``, ``ubx``,
+        ``lbg``, ``ubg``, for inspection (``problem.solver(p=..., x0=..., lbx=..., ...)``
+        solves it again).
     load_factors : tuple of float
         Each case's load factor (1 for cases given as load lists).
     start_values : mapping of str to float
@@ -1018,8 +1020,8 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
                                                                      -np.inf)])
     ubx = np.concatenate([[v.upper for v in variables] / sd, np.full(x0.size - sd.size,
                                                                      np.inf)])
-    sol = problem.solver(x0=x0, p=pvec, lbx=lbx, ubx=ubx, lbg=np.concatenate(lbg),
-                         ubg=np.concatenate(ubg))
+    bounds = {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
+    sol = problem.solver(x0=x0, p=pvec, **bounds)
     stats = problem.solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
     lam = np.array(sol["lam_g"], dtype=float).ravel()
@@ -1093,7 +1095,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         ipopt_status=str(stats.get("return_status", "unknown")),
         iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
         verified=verified, converged=verified, stable=stable, message="; ".join(notes),
-        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec}),
+        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec, "x0": x0, **bounds}),
         load_factors=tuple(factors), start_values=MappingProxyType(dict(zip(names,
                                                                          starts.tolist()))),
         initial=tuple(initial))

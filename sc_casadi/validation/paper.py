@@ -18,6 +18,8 @@ Run ``sc-casadi paper --out plots`` (or ``python -m sc_casadi.validation.paper``
   the stage, and the linear 24 EI/L^3), the tendon finger closing on a round object (shape
   and contact force against the tension), and the buckling loads of clamped-pinned and
   clamped-guided flexures against ``n`` (the paper's "constrained flexure" future work);
+* ``finger_stress.png`` and ``designed_finger.png``: the shipped finger's stress, and the
+  shipped designed finger (``scenarios/designed-finger.yaml``) before and after its design;
 * ``summary.md``: the numbers behind every figure.
 
 Examples
@@ -48,6 +50,7 @@ from ..model.links import Link  # noqa: E402
 from ..model.loads import Force, Moment, Tendon  # noqa: E402
 from ..model.mechanism import Mechanism  # noqa: E402
 from ..model.se2 import Pose  # noqa: E402
+from ..plotting.design import design_shapes_figure  # noqa: E402
 from ..plotting.figures import draw_mechanism  # noqa: E402
 from ..plotting.mechanism import save_figure  # noqa: E402
 from ..plotting.stress import stress_figure  # noqa: E402
@@ -500,6 +503,18 @@ def _fig_finger_stress(out):
     save_figure(fig, out / "finger_stress.png")
 
 
+DESIGNED_FINGER = FINGER_SCENARIO.parent / "designed-finger.yaml"
+
+
+def _fig_designed_finger(out):
+    """The README's design figure: the shipped designed finger's ``design`` analysis, the
+    start and the optimum at 10 N (as ``sc-casadi run`` draws it)."""
+    scenario = load_scenario(DESIGNED_FINGER)
+    entry = run_scenario(scenario).results["analyses"][1]
+    fig = design_shapes_figure(scenario, entry, scenario.name)
+    save_figure(fig, out / "designed_finger.png")
+
+
 def main(argv=None):
     """Regenerate every validation figure into ``--out`` (default ``plots``)."""
     parser = argparse.ArgumentParser(prog="sc-casadi paper", description=__doc__.split("\n")[0])
@@ -522,6 +537,7 @@ def main(argv=None):
     stage, grasp, constrained = mechanism_tables()
     _fig_mechanisms(stage, grasp, constrained, out)
     _fig_finger_stress(out)
+    _fig_designed_finger(out)
     (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study)
                                     + "\n".join(_mechanism_summary(stage, grasp, constrained))
                                     + "\n")
