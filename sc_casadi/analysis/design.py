@@ -18,7 +18,7 @@ set of equality constraints,
 with :math:`V` the total potential (:mod:`sc_casadi.model.loads`), :math:`r` the closure
 residuals of a mechanism and :math:`A_k = \partial r / \partial q` at case :math:`k` (its
 multipliers :math:`\nu_k` the constraint forces). :math:`p(d)` is the numeric parameter
-vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Assembly.parameters`) with the entries
+vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Chain.parameters`) with the entries
 the variables touch replaced by them (a section variable sets :math:`EI = E w t^3 / 12` and
 the outer fibre :math:`c = t/2`); :math:`v_k(d)` are case :math:`k`'s load values likewise.
 CasADi gives the exact Jacobian and Hessian of the Lagrangian; each case adds its own block,

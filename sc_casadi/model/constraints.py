@@ -15,15 +15,15 @@ constraint is written as a residual :math:`r(P_a, P_b)` of the world poses
 
 :class:`Closure` kinds (``a`` and ``b`` are point names; a point's angle is its frame's):
 
-========== ========================================== ===================================
-kind        residual                                   meaning
-========== ========================================== ===================================
-``pin``     :math:`p_a - p_b`                          revolute joint: points coincide
-``weld``    :math:`p_a - p_b,\ \theta_a-\theta_b-\alpha`  rigid joint: coincide, fixed angle
-``slider``  :math:`n_b \cdot (p_a - p_b)`              ``a`` slides on ``b``'s x axis
-``guide``   slider and :math:`\theta_a-\theta_b-\alpha`   prismatic joint on ``b``'s x axis
-``angle``   :math:`\theta_a-\theta_b-\alpha`           orientation lock, position free
-========== ========================================== ===================================
+========== ============================================ ==================================
+kind       residual                                     meaning
+========== ============================================ ==================================
+``pin``    :math:`p_a - p_b`                            revolute joint: points coincide
+``weld``   :math:`p_a - p_b,\ \theta_a-\theta_b-\alpha` rigid joint: coincide, fixed angle
+``slider`` :math:`n_b \cdot (p_a - p_b)`                ``a`` slides on ``b``'s x axis
+``guide``  slider and :math:`\theta_a-\theta_b-\alpha`  prismatic joint on ``b``'s x axis
+``angle``  :math:`\theta_a-\theta_b-\alpha`             orientation lock, position free
+========== ============================================ ==================================
 
 with :math:`n_b = (-\sin\theta_b, \cos\theta_b)` the normal of ``b``'s x axis and
 :math:`\alpha` = ``angle_deg``.

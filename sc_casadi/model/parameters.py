@@ -1,7 +1,7 @@
 r"""Named entries of the parameter vector and of the load values: the design vocabulary.
 
 Every number of an assembly is an entry of its parameter vector ``p``
-(:meth:`~sc_casadi.model.assembly.Assembly.parameters`) and every number of a load list an
+(:meth:`~sc_casadi.model.assembly.Chain.parameters`) and every number of a load list an
 entry of its stacked values (:func:`~sc_casadi.model.loads.load_values`). This module names
 them with the key paths of the results,
 

@@ -11,7 +11,7 @@ frame :math:`j` is the product of the element transforms before it,
 
 and the elastic energy is the sum of the elements' energies plus the springs'. Lengths,
 stiffnesses, poses and point coordinates are entries of the parameter vector ``p``
-(:meth:`~sc_casadi.model.assembly.Assembly.parameters`), never constants of the graph, so
+(:meth:`~sc_casadi.model.assembly.Chain.parameters`), never constants of the graph, so
 one compiled model serves every assembly of the same shape.
 
 Examples

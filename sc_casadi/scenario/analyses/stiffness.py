@@ -5,6 +5,7 @@ from ...plotting.stiffness import stiffness_figure
 from ..schema import STIFFNESS, STIFFNESS_RESULT
 from ..text import matrix, number
 from .base import AnalysisKind, note_lines, register, state_word
+from .equilibrium import as_solved
 
 __all__ = ["StiffnessKind"]
 
@@ -48,6 +49,12 @@ class StiffnessKind(AnalysisKind):
         if entry.get("singular"):
             lines.append("     the joint stiffness is singular")
         return lines + note_lines(entry)
+
+    def plots(self, scenario, entry, title):
+        """The mechanism at the entry's equilibrium, with the terms it was solved with
+        (``n: auto`` may have raised them)."""
+        solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("q"))
+        return super().plots(solved, entry, title)
 
     def figure(self, scenario, entry, title):
         return stiffness_figure(scenario, entry, entry.get("equilibrium"), title)
