@@ -1,6 +1,7 @@
 """The headline block that the READMEs show, rendered from ``results/summary.json`` only.
 
-Performance figures in prose are claims: the top-level README and benchmarks/README.md carry
+Performance figures in prose are claims: benchmarks/README.md and the site's performance page
+(docs/performance.md) carry
 this block between ``<!-- results:begin -->`` and ``<!-- results:end -->``, written by the
 full benchmark run (``run_all.py``) and checked by ``tests/test_benchmark_headlines.py``
 against the committed summary.json, so no number there is typed by hand.
@@ -15,7 +16,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 SUMMARY = HERE / "results" / "summary.json"
-READMES = (HERE / "README.md", HERE.parent / "README.md")
+READMES = (HERE / "README.md", HERE.parent / "docs" / "performance.md")
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 
 
@@ -42,8 +43,9 @@ def render(summary, link="results/summary.md"):
 
 
 def link_for(readme):
-    """The summary's path as seen from ``readme``."""
-    return "results/summary.md" if readme.parent == HERE else "benchmarks/results/summary.md"
+    """The summary's path as seen from ``readme`` (the site copies results/ into
+    docs/benchmarks/ when it is built)."""
+    return "results/summary.md" if readme.parent == HERE else "benchmarks/summary.md"
 
 
 def current_block(readme):

@@ -6,8 +6,8 @@
 
 Full mode writes ``results/<study>.md``, ``.json`` and ``.png`` for each study, plus
 ``results/summary.md`` / ``summary.json`` (the machine and the headline numbers), and
-refreshes the results block of ``benchmarks/README.md`` and of the top-level README
-(``headline.py``). The full mode also creates the
+refreshes the results block of ``benchmarks/README.md`` and of the site's performance page
+``docs/performance.md`` (``headline.py``). The full mode also creates the
 peer environment ``benchmarks/.venv-peers`` (PyElastica, by pip) when it is missing; the quick
 mode only uses it if it is already there.
 """

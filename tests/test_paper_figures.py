@@ -15,8 +15,10 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.slow
 def test_paper_command_writes_every_readme_figure_with_the_papers_numbers(tmp_path):
     assert main(["paper", "--out", str(tmp_path)]) == 0
-    readme = (ROOT / "README.md").read_text()
-    for fig in re.findall(r"\]\(plots/([^)]+\.png)\)", readme):
+    shown = (ROOT / "README.md").read_text() + (ROOT / "docs" / "theory.md").read_text()
+    figures = re.findall(r"\]\((?:\.\./)?plots/([^)]+\.png)\)", shown)
+    assert len(set(figures)) >= 8
+    for fig in figures:
         assert (tmp_path / fig).stat().st_size > 10_000, fig
     summary = (tmp_path / "summary.md").read_text()
     assert "| 2 | 2.4859617 |" in summary and "| 3 | 2.4677382 |" in summary

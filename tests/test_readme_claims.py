@@ -1,5 +1,7 @@
-"""Every result number of README.md (outside "Performance", which benchmarks/run_all.py
-writes) matches what the project computes, to the digits it quotes (docs/claims.md).
+"""Every result number of README.md and of the site pages that took its prose over
+(docs/theory.md, docs/getting-started.md: PAGES) matches what the project computes, to the
+digits it quotes (docs/claims.md). (Performance figures are generated: docs/performance.md's
+block is benchmarks/headline.py's, tests/test_benchmark_headlines.py.)
 
 The sources: plots/summary.md (written by ``sc-casadi paper``; checked here against fast
 computations, and regenerated in full by the slow test) and fast computations. A number in
@@ -19,6 +21,10 @@ from sc_casadi.reference.studies import cantilever
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+#: The README and the site pages its prose moved to; each claim below is found in one of them
+#: and every number in their prose is a claim or an input.
+PAGES = {name: (ROOT / name).read_text(encoding="utf-8")
+         for name in ("README.md", "docs/theory.md", "docs/getting-started.md")}
 SUMMARY = (ROOT / "plots" / "summary.md").read_text()
 EULER = math.pi**2 / 4
 PINNED_ROOT = 4.493409457909064  # the first root of tan x = x
@@ -26,9 +32,16 @@ PINNED_ROOT = 4.493409457909064  # the first root of tan x = x
 
 # -- reading the files ------------------------------------------------------------------------
 
-def prose(text=README):
-    """The README without code blocks and without its "## Performance" section."""
+def prose(text=None):
+    """The pages (README first) without code blocks, generated parts, math (notation, not
+    results: ``$...$``, ``$$...$$``) and any "## Performance" section."""
+    if text is None:
+        return "\n\n".join(prose(page) for page in PAGES.values())
+    text = re.sub(r"<!-- BEGIN GENERATED: ([a-z-]+).*?<!-- END GENERATED: \1 -->", "", text,
+                  flags=re.S)
     text = re.sub(r"```.*?```", "", text, flags=re.S)
+    text = re.sub(r"\$\$.*?\$\$", "", text, flags=re.S)
+    text = re.sub(r"\$[^$\n]+\$", "", text)
     parts = re.split(r"(?m)^(## .*)$", text)
     out, skip = [], False
     for part in parts:
@@ -40,7 +53,9 @@ def prose(text=README):
 
 
 def code_blocks(lang="python"):
-    return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
+    """The pages' code blocks, README first."""
+    return [b for page in PAGES.values()
+            for b in re.findall(rf"```{lang}\n(.*?)```", page, flags=re.S)]
 
 
 def summary_rows(section):
@@ -148,7 +163,8 @@ def _phrase_regex(phrase):
 @pytest.mark.parametrize("phrase, source, kind", CLAIMS, ids=[c[0][:40] for c in CLAIMS])
 def test_readme_number_matches_its_source(phrase, source, kind):
     m = _phrase_regex(phrase).search(prose())
-    assert m, f"README.md no longer says {phrase!r}: update the claim with the text"
+    assert m, (f"neither README.md nor {list(PAGES)[1:]} says {phrase!r} any more: update "
+               "the claim with the text")
     value = source()
     if kind is None:       # the phrase's number is an input; the source is checked below
         assert matches_digits(value, "2.4674011") and matches_digits(EULER, "2.4674011")
@@ -165,8 +181,8 @@ def test_readme_number_matches_its_source(phrase, source, kind):
         assert matches_digits(value, quoted), (phrase, quoted, value)
 
 
-# Numbers in the README's prose that are inputs, names or settings, not results; each phrase
-# must occur in the README (a stale entry fails too).
+# Numbers in the pages' prose that are inputs, names or settings, not results; each phrase
+# must occur in one of them (a stale entry fails too).
 INPUTS = [
     "(SE(2))", "3-parameter model", "figs. 6-7", "held at 90 deg", "1 %", "1 deg",
     "2-parameter model", "fig. 8", "SC-3 against 16", "the paper: 0.1 %, 0.1 deg",
@@ -179,6 +195,9 @@ INPUTS = [
     "100,000 equilibria per second", "1,000\n  flexures", "under 3 s",
     # the architecture: quadrature nodes (a setting) and its accuracy (tests/test_flexure.py)
     "24 + 4n nodes", "~1e-13 for bends of three turns",
+    # getting started: the Python version, the plots' file names
+    "Python 3.10", "`01-equilibrium.png`", "`01-equilibrium-2.png`", "`02-stiffness.png`",
+    "`03-buckling.png`", "`04-sweep.png`",
 ]
 
 
@@ -190,7 +209,7 @@ def test_every_number_in_the_readme_prose_is_a_claim_or_an_input():
     for phrase in INPUTS:
         rx = re.compile(re.escape(phrase).replace("\\\n", r"\s+").replace(r"\ ", r"\s+"))
         spans = [m.span() for m in rx.finditer(text)]
-        assert spans, f"INPUTS lists {phrase!r}, which README.md no longer says"
+        assert spans, f"INPUTS lists {phrase!r}, which none of {list(PAGES)} says"
         covered += spans
     loose = []
     for m in re.finditer(r"(?<![\w.])[0-9]+(?:,[0-9]{3})*(?:\.[0-9]+)?(?:e[-+]?[0-9]+)?(?![\w])",
@@ -198,7 +217,7 @@ def test_every_number_in_the_readme_prose_is_a_claim_or_an_input():
         if not any(a <= m.start() and m.end() <= b for a, b in covered):
             line = text[:m.start()].count("\n")
             loose.append(f"{m[0]!r} in: {text.splitlines()[line].strip()}")
-    assert not loose, ("numbers in README.md that no claim checks (add them to CLAIMS with "
+    assert not loose, (f"numbers in {list(PAGES)} that no claim checks (add them to CLAIMS with "
                        "their source, or to INPUTS if they are not results):\n"
                        + "\n".join(loose))
 
@@ -229,7 +248,8 @@ def _run_block(block):
 
 
 def test_printed_values_in_the_examples_match_their_comments():
-    api, mech = code_blocks()[:2]
+    api = re.findall(r"```python\n(.*?)```", PAGES["README.md"], flags=re.S)[0]
+    (mech,) = re.findall(r"```python\n(.*?)```", PAGES["docs/theory.md"], flags=re.S)
     pad, _, crit = _run_block(api)
     m = re.search(rf"# Pose\(x=({NUMBER}), y=({NUMBER}), angle=({NUMBER})\)", api)
     p = pad[0]

@@ -20,6 +20,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import yaml
 from sphinx.util import logging
 
 LOG = logging.getLogger(__name__)
@@ -90,8 +91,7 @@ def summary_text(printed, results):
 
 
 def title(path, text):
-    m = re.search(r"^description:\s*(.+)$", text, flags=re.M)
-    description = m.group(1).strip().strip("\"'") if m else ""
+    description = str((yaml.safe_load(text) or {}).get("description") or "").strip()
     return f"{path.stem}: {description}" if description else path.stem
 
 
@@ -151,6 +151,30 @@ def generate(app):
     (PAGES / "index.md").write_text(index(paths), encoding="utf-8")
 
 
+BENCH = ROOT / "benchmarks" / "results"
+BENCH_PAGES = DOCS / "benchmarks"
+
+
+def copy_benchmarks(app):
+    """The benchmark results (tables, plots) copied into the site's sources, so the
+    performance page includes summary.md and its links to each study resolve."""
+    if BENCH_PAGES.exists():
+        shutil.rmtree(BENCH_PAGES)
+    BENCH_PAGES.mkdir()
+    for path in sorted(BENCH.glob("*")):
+        if path.suffix in (".png", ".json"):
+            shutil.copyfile(path, BENCH_PAGES / path.name)
+        elif path.suffix == ".md":
+            text = path.read_text(encoding="utf-8")
+            # a plot is shown as an image; a link to a study's tables is its page
+            text = re.sub(r"\[([^\]]+)\]\(([\w.-]+)\.png\)", r"`\1`", text)
+            if path.name != "summary.md":
+                text = (f"# Benchmark: {path.stem}\n\n![{path.stem}]({path.stem}.png)\n\n"
+                        + text)
+            (BENCH_PAGES / path.name).write_text(text, encoding="utf-8")
+
+
 def setup(app):
+    app.connect("builder-inited", copy_benchmarks)
     app.connect("builder-inited", generate)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,0 +1,116 @@
+"""The documentation site: every public name is in the API reference, the scenario gallery's
+plots can all be drawn, and (marked ``docs``, after the build) the built pages render in
+headless Chromium with a title, a figure and no error box.
+
+Build the site first: ``python -m sphinx -W --keep-going -b html docs docs/_build/html``,
+then ``python -m pytest -m docs``; the screenshots are kept in ``docs/_build/screenshots/``.
+"""
+
+import importlib
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from sc_casadi.scenario import load_scenario, run_scenario
+from sc_casadi.scenario.plots import plot_results
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+HTML = DOCS / "_build" / "html"
+SHOTS = DOCS / "_build" / "screenshots"
+PACKAGES = ("sc_casadi", "sc_casadi.scenario", "sc_casadi.cli")
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def documented_names():
+    """The dotted names the API reference's sources document (``.. autoX:: NAME``)."""
+    text = "\n".join(p.read_text() for p in (DOCS / "api").glob("*.rst"))
+    return set(re.findall(r"^\.\. auto(?:class|function|data|exception):: (\S+)$", text,
+                          flags=re.M))
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_every_public_name_is_in_the_api_reference(package):
+    names = {f"{package}.{n}" for n in importlib.import_module(package).__all__}
+    missing = sorted(names - documented_names())
+    assert not missing, f"add to docs/api/*.rst: {missing}"
+
+
+def test_the_api_reference_documents_only_names_that_exist():
+    for dotted in documented_names():
+        module, name = dotted.rsplit(".", 1)
+        assert hasattr(importlib.import_module(module), name), dotted
+
+
+def test_every_tutorial_step_named_in_the_issue_has_a_script():
+    steps = sorted(p.name for p in (DOCS / "tutorial_src").glob("step_*.py"))
+    assert len(steps) == 7, steps
+    for words in ("one_flexure", "two_link_finger", "stiffness_and_buckling",
+                  "parallel_stage", "grasp", "stress_and_error", "design"):
+        assert any(words in s for s in steps), words
+
+
+def test_the_stiffness_plot_of_an_auto_n_scenario_draws_what_was_solved(tmp_path):
+    """``n: auto`` raises a flexure's terms; the stiffness plot used to draw the chain as
+    written and failed ("initial guess for 'strip' has 13 values"), which the gallery
+    build surfaced on tendon-guided-strip.yaml."""
+    scenario = load_scenario(ROOT / "scenarios" / "tendon-guided-strip.yaml")
+    run = run_scenario(scenario)
+    files, problems = plot_results(scenario, run.results, tmp_path)
+    assert not problems, problems
+    assert "auto-02-stiffness.png" in files
+
+
+# -- the built site in headless Chromium (marked docs: run after the build) ------------------
+
+def _chromium(args, timeout=120):
+    """Run headless Chromium (flags that keep it off the network) on a fresh profile."""
+    if CHROMIUM is None:
+        pytest.skip("chromium is not installed (apt-get install -y chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+               "--no-first-run", "--disable-background-networking",
+               "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
+               *args]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def _page(relative):
+    page = HTML / relative
+    if not page.exists():
+        pytest.skip(f"the site is not built ({page} is missing): run "
+                    "python -m sphinx -W --keep-going -b html docs docs/_build/html")
+    return page
+
+
+@pytest.mark.docs
+@pytest.mark.parametrize("relative, title, figures", [
+    ("index.html", "sc_casadi", 0),
+    ("gallery/two-link-finger.html", "two-link-finger", 1),
+    ("tutorial/step_2_two_link_finger.html", "The two-link finger", 1),
+])
+def test_the_built_page_renders_with_its_title_a_figure_and_no_error_box(relative, title,
+                                                                         figures):
+    page = _page(relative)
+    dom = _chromium(["--dump-dom", page.as_uri()])
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    html = dom.stdout
+    m = re.search(r"<title>(.*?)</title>", html, flags=re.S)
+    assert m and title in m[1], (m and m[1])
+    assert re.search(r"<h1[^>]*>.*?" + re.escape(title.split(":")[0]), html, flags=re.S)
+    # pydata-sphinx-theme's and docutils' error boxes, sphinx-gallery's failed-example box
+    for box in ('class="admonition error"', 'class="system-message"', "sphx-glr-script-out\""
+                " class=\"highlight-pytb", "Traceback (most recent call last)"):
+        assert box not in html, f"{relative}: an error box ({box}) in the page"
+    images = re.findall(r"<img [^>]*src=\"([^\"]+\.png)\"", html)
+    assert len(images) >= figures, images
+    for src in images:
+        assert (page.parent / src).resolve().exists(), src
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    shot = SHOTS / (relative.replace("/", "_").removesuffix(".html") + ".png")
+    out = _chromium([f"--screenshot={shot}", "--window-size=1280,1600", page.as_uri()])
+    assert out.returncode == 0 and shot.stat().st_size > 10_000, out.stderr[-2000:]
