@@ -76,6 +76,7 @@ sphinx_gallery_conf = {
     "image_scrapers": ("matplotlib",),
     "reset_modules": ("matplotlib",),
     "capture_repr": (),
+    "write_computation_times": False,
 }
 
 # -- HTML -----------------------------------------------------------------------------------
