@@ -29,7 +29,7 @@
 #   check: start.points.pad.angle_deg = 160.439
 #   check: start.flexures.proximal.max_stress / 1e6 = 54.6
 #   check: start.flexures.distal.max_stress / 1e6 = 45.6
-#   check: len(opt.values) = 6 ~ 0
+#   check: len(opt.variables) = 6 ~ 0
 #   check: pad.x = -0.0446 ~ 1e-9
 #   check: pad.y = 0.0645 ~ 1e-9
 #   check: pad.angle_deg = 142 ~ 1e-7
@@ -63,17 +63,17 @@ loads:
 analyses:
   - equilibrium: {}                # the start design
   - design:
-      variables:
-        elements.proximal.thickness: {lower: 3.0e-4, upper: 2.0e-3}
-        elements.distal.thickness:   {lower: 3.0e-4, upper: 2.0e-3}
-        points.t0.at_y: {lower: 0.002, upper: 0.008}
-        points.t1.at_y: {lower: 0.002, upper: 0.008}
-        points.t2.at_y: {lower: 0.002, upper: 0.008}
-        points.t3.at_y: {lower: 0.002, upper: 0.008}
+      variables:                   # key paths into this file, with their bounds
+        model.chain[0].flexure.thickness: {min: 3.0e-4, max: 2.0e-3}   # proximal
+        model.chain[2].flexure.thickness: {min: 3.0e-4, max: 2.0e-3}   # distal
+        model.points.t0.at[1]: {min: 0.002, max: 0.008}
+        model.points.t1.at[1]: {min: 0.002, max: 0.008}
+        model.points.t2.at[1]: {min: 0.002, max: 0.008}
+        model.points.t3.at[1]: {min: 0.002, max: 0.008}
       targets:
-        - {quantity: points.pad.x, equal: -0.0446}
-        - {quantity: points.pad.y, equal: 0.0645}
-        - {quantity: points.pad.angle_deg, equal: 142.0}
-        - {quantity: stress.proximal, upper: 3.99e7}   # sampled at 33 sections: a margin
-        - {quantity: stress.distal, upper: 3.99e7}     # of 0.25 % for the peak between them
-      minimize: compliance.pad.yy
+        - {quantity: points.pad.x, value: -0.0446}
+        - {quantity: points.pad.y, value: 0.0645}
+        - {quantity: points.pad.angle_deg, value: 142.0}
+        - {quantity: flexures.proximal.max_stress, max: 3.99e7}   # sampled at 33 sections:
+        - {quantity: flexures.distal.max_stress, max: 3.99e7}     # 0.25 % for the peak between
+      minimize: compliance.pad.y   # the pad's compliance along y, the diagonal entry

@@ -6,6 +6,8 @@ Each test is named after the claim it checks.
 
 import json
 import math
+import re
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -19,6 +21,7 @@ from sc_casadi import (
     ModelError,
     Moment,
     Point,
+    ScenarioError,
     Spring,
     Target,
     Variable,
@@ -52,7 +55,8 @@ def test_ei_for_a_target_small_load_tip_deflection_is_PL3_over_3delta():
     assert report.achieved[0] == pytest.approx(delta, rel=1e-10) and report.active
     assert res.resolved[0].points["tip"].y == pytest.approx(delta, rel=1e-8)
     summary = json.loads(json.dumps(res.as_dict()))
-    assert summary["status"] == "ok" and summary["targets"][0]["name"] == "points.tip.y"
+    assert summary["status"] == "ok" and summary["targets"][0]["quantity"] == "points.tip.y"
+    assert summary["targets"][0]["case"] is None and summary["targets"][0]["value"] == delta
     assert len(res.history["objective"]) == res.iterations + 1
 
 
@@ -62,7 +66,7 @@ def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_acti
     chain = Chain([beam], points={"tip": Point("beam")})
     res = optimize_design(chain, [Force("tip", (0.0, P))],
                           {"elements.beam.thickness": (5e-5, 2e-3)},
-                          [Target.bound("stress.beam", upper=sigma)],
+                          [Target.bound("flexures.beam.max_stress", upper=sigma)],
                           minimize="elements.beam.thickness")
     assert res.converged
     t = res.values["elements.beam.thickness"]
@@ -89,7 +93,7 @@ def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_so
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if pad_angle(mid) < goal else (lo, mid)
     res = solve_inverse(chain, finger_loads(False), {"loads.0.tension": (0.0, 30.0)},
-                        {"points.pad.angle": goal})
+                        {"points.pad.angle_deg": math.degrees(goal)})
     assert res.converged and res.reachable and res.message == ""
     assert res.values["loads.0.tension"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
     assert res.loads[0][0].tension == res.values["loads.0.tension"]
@@ -146,7 +150,9 @@ def test_two_variable_finger_design_is_no_worse_than_a_grid_search_and_near_its_
     route = finger_loads(False)[0].route
     pad = solve_equilibrium(other, [Tendon(8.0, route)]).points["pad"]
     goal = (pad.x, pad.y, pad.angle)
-    targets = [Target.fit(f"points.pad.{a}", [g]) for a, g in zip(("x", "y", "angle"), goal)]
+    # The same relative misfit in the results' units: the angle in degrees.
+    targets = [Target.fit(f"points.pad.{a}", [g]) for a, g in
+               zip(("x", "y", "angle_deg"), (pad.x, pad.y, math.degrees(pad.angle)))]
     res = optimize_design(finger(), finger_loads(False),
                           {"loads.0.tension": (4.0, 12.0), "elements.proximal.EI":
                            (5e-4, 2e-3)}, targets)
@@ -208,9 +214,9 @@ def test_full_space_derivatives_match_finite_differences():
     res = optimize_design(finger(), finger_loads(True),
                           {"loads.0.tension": (1.0, 20.0), "elements.distal.thickness":
                            (4e-4, 2e-3), "points.t1.at_y": (0.002, 0.008)},
-                          [Target.equal("points.pad.angle", 2.5),
-                           Target.bound("stress.distal", upper=1e8),
-                           Target.bound("compliance.tip.yy", upper=0.05)],
+                          [Target.equal("points.pad.angle_deg", math.degrees(2.5)),
+                           Target.bound("flexures.distal.max_stress", upper=1e8),
+                           Target.bound("compliance.tip.y", upper=0.05)],
                           minimize=[("elements.distal.thickness", 1.0), ("energy", 1.0)])
     assert res.converged
     nlp, x, pv = res.problem.nlp, res.nlp_point["x"], res.nlp_point["p"]
@@ -356,11 +362,14 @@ def test_with_parameters_is_the_inverse_of_parameters():
 def test_invalid_designs_raise_model_errors_that_name_the_fix():
     with pytest.raises(ModelError, match="elements.beam.E'"):
         optimize_design(cantilever(), [], {"elements.beam.E": (1, 2)}, [])
-    with pytest.raises(ModelError, match="stress is a bound"):
-        beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
-        optimize_design(Chain([beam], points={"tip": Point("beam")}), [],
-                        {"elements.beam.thickness": (1e-4, 1e-3)},
-                        [Target.equal("stress.beam", 1e8)])
+    with pytest.raises(ModelError, match="a stress is a bound"):
+        Target.equal("flexures.beam.max_stress", 1e8)
+    for old, new in (("stress.beam", "flexures.beam.max_stress"),
+                     ("points.tip.angle", "points.tip.angle_deg"),
+                     ("compliance.tip.yy", "compliance.tip.y")):
+        with pytest.raises(ModelError, match=f"write {new}"):
+            optimize_design(cantilever(), [], {"elements.beam.EI": (0.5, 2.0)},
+                            [Target.equal(old, 0.1)])
     with pytest.raises(ModelError, match="section variable"):
         optimize_design(cantilever(), [], {"elements.beam.thickness": (1e-4, 1e-3)}, [])
     with pytest.raises(ModelError, match="outside its bounds"):
@@ -390,10 +399,10 @@ loads:
 analyses:
   - design:
       variables:
-        elements.beam.thickness: {lower: 5.0e-05, upper: 0.002}
+        model.chain[0].flexure.thickness: {min: 5.0e-05, max: 0.002}
       targets:
-        - {quantity: stress.beam, upper: 4.0e+08}
-      minimize: elements.beam.thickness
+        - {quantity: flexures.beam.max_stress, max: 4.0e+08}
+      minimize: model.chain[0].flexure.thickness
 """
 
 
@@ -405,21 +414,22 @@ def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results
     beam = Flexure.from_section("beam", length=0.04, E=2e11, width=0.01, thickness=1e-3, n=8)
     api = optimize_design(Chain([beam], points={"tip": Point("beam")}),
                           [Force("tip", (0.0, 2.0))], {"elements.beam.thickness": (5e-5, 2e-3)},
-                          [Target.bound("stress.beam", upper=4e8)],
+                          [Target.bound("flexures.beam.max_stress", upper=4e8)],
                           minimize="elements.beam.thickness")
     assert entry["converged"] and entry["verified"] and entry["targets"][0]["active"]
-    assert entry["values"]["elements.beam.thickness"] == pytest.approx(
+    assert entry["variables"]["model.chain[0].flexure.thickness"] == pytest.approx(
         api.values["elements.beam.thickness"], rel=1e-12)
     lines = kind("design").summary_lines(entry, "m", "N")
     assert lines[0].startswith("design: converged") and "verified" in lines[0]
-    assert any("elements.beam.thickness" in line for line in lines)
+    assert any("model.chain[0].flexure.thickness" in line for line in lines)
 
 
-def test_a_design_target_with_both_equal_and_bounds_fails_its_analysis_with_the_fix():
-    text = DESIGN_SCENARIO.replace("{quantity: stress.beam, upper: 4.0e+08}",
-                                   "{quantity: points.tip.y, equal: 0.001, upper: 0.002}")
+def test_a_design_target_with_both_value_and_bounds_fails_its_analysis_with_the_fix():
+    text = DESIGN_SCENARIO.replace("{quantity: flexures.beam.max_stress, max: 4.0e+08}",
+                                   "{quantity: points.tip.y, value: 0.001, max: 0.002}")
     (entry,) = run_scenario(parse_scenario(text)).results["analyses"]
-    assert not entry["converged"] and "give equal, or lower and/or upper" in entry["message"]
+    assert not entry["converged"] and "give value, or min and/or max" in entry["message"]
+    assert "analyses[0].design.targets[0]" in entry["message"] and ":14:" in entry["message"]
 
 
 # -- load factors as cases, callables, the YAML kind's cases, fits and output ---------------
@@ -459,7 +469,7 @@ def test_with_design_rebuilds_the_optimum_from_its_values():
     chain = Chain([beam], points={"tip": Point("beam")})
     res = optimize_design(chain, [Force("tip", (0.0, 2.0))],
                           {"elements.beam.thickness": (5e-5, 2e-3), "loads.0.fy": (1.0, 3.0)},
-                          [Target.bound("stress.beam", upper=4e8)],
+                          [Target.bound("flexures.beam.max_stress", upper=4e8)],
                           minimize=[("elements.beam.thickness", 1.0), ("loads.0.fy", -1e-3)])
     again, loads = with_design(chain, [Force("tip", (0.0, 2.0))], res.values)
     assert np.allclose(again.parameters(), res.assembly.parameters(), rtol=1e-14)
@@ -479,11 +489,11 @@ loads:
 analyses:
   - design:
       variables:
-        elements.beam.EI: {lower: 0.1, upper: 10.0}
+        model.chain[0].flexure.EI: {min: 0.1, max: 10.0}
       cases: [0.2, 0.5, 1.0]
       targets:
         - {quantity: points.tip.y, fit: FIT}
-        - {quantity: points.tip.angle_deg, upper: 60.0, case: 2}
+        - {quantity: points.tip.angle_deg, max: 60.0, case: 2}
 """
 
 
@@ -498,13 +508,15 @@ def test_a_yaml_design_over_load_factors_fits_the_force_deflection_curve_of_the_
     validate_results(data)
     (entry,) = data["analyses"]
     assert entry["converged"] and entry["load_factors"] == list(factors)
-    assert entry["values"]["elements.beam.EI"] == pytest.approx(2.0, rel=1e-8)
+    assert entry["variables"]["model.chain[0].flexure.EI"] == pytest.approx(2.0, rel=1e-8)
     assert [c["load_factor"] for c in entry["cases"]] == list(factors)
     assert [c["points"]["tip"]["y"] for c in entry["cases"]] == pytest.approx(curve, rel=1e-8)
-    bound = entry["targets"][0]
-    assert bound["name"] == "cases.2.points.tip.angle_deg" and bound["cases"] == [2]
+    fit, bound = entry["targets"]                      # in file order
+    assert fit["kind"] == "fit" and fit["fit"] == pytest.approx(curve)
+    assert bound["quantity"] == "points.tip.angle_deg" and bound["case"] == 2
+    assert bound["cases"] == [2] and bound["max"] == 60.0 and bound["min"] is None
     lines = kind("design").summary_lines(entry, "m", "N")
-    assert any("elements.beam.EI" in ln and "1" in ln and "2" in ln for ln in lines)
+    assert any("model.chain[0].flexure.EI" in ln and "1" in ln and "2" in ln for ln in lines)
     assert any("fit" in ln for ln in lines) and any("<= 60" in ln for ln in lines)
 
 
@@ -522,15 +534,99 @@ def test_the_optimised_scenario_keeps_the_file_and_reruns_to_the_optimum(tmp_pat
         assert a["points"]["tip"]["y"] == pytest.approx(c["points"]["tip"]["y"], abs=1e-12)
 
 
-def test_a_variable_the_file_cannot_hold_is_noted_and_no_file_is_written(tmp_path):
-    text = CURVE_SCENARIO.replace("FIT", "[0.05, 0.12, 0.22]").replace(
-        "elements.beam.EI:", "cases.1.loads.0.fy: {lower: 0.0, upper: 2.0}\n        "
-                             "elements.beam.EI:")
+def _design_message(text):
+    """The message of the (failed) design analysis of scenario ``text``."""
+    (entry,) = run_scenario(parse_scenario(text)).results["analyses"]
+    assert not entry["converged"]
+    return entry["message"]
+
+
+def test_a_design_variable_that_is_no_key_path_of_the_file_names_the_nearest_ones():
+    typo = _design_message(DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                   "model.chain[0].flexure.thicknes: {"))
+    assert "analyses[0].design.variables.model.chain[0].flexure.thicknes" in typo
+    assert ":12:" in typo and "did you mean 'thickness'?" in typo
+    assert "the nearest variables: model.chain[0].flexure.thickness" in typo
+    old = _design_message(DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                  "elements.beam.thickness: {"))
+    assert "write its key path in this scenario, model.chain[0].flexure.thickness" in old
+    fixed = _design_message(DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                    "model.chain[0].flexure.n: {"))
+    assert "not a number of the model or the loads that a design can vary" in fixed
+    assert "the nearest variables: model.chain[0].flexure." in fixed
+    missing = _design_message(DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                      "model.chain[3].flexure.thickness: {"))
+    assert "model.chain has 1 item, so there is no model.chain[3]" in missing
+
+
+def test_the_old_spellings_of_a_design_say_what_to_write():
+    for old, new in (("{min: 5.0e-05, max: 0.002}", "{lower: 5.0e-05, max: 0.002}"),
+                     ("{quantity: flexures.beam.max_stress, max: 4.0e+08}",
+                      "{quantity: flexures.beam.max_stress, upper: 4.0e+08}"),
+                     ("{quantity: flexures.beam.max_stress, max: 4.0e+08}",
+                      "{quantity: points.tip.y, equal: 0.001}")):
+        with pytest.raises(ScenarioError) as err:
+            parse_scenario(DESIGN_SCENARIO.replace(old, new))
+        word = {"lower": "min", "upper": "max", "equal": "value"}[
+            next(w for w in ("lower", "upper", "equal") if w in new)]
+        assert f"write {word}: instead" in str(err.value) and err.value.line in (12, 14)
+    stress = _design_message(DESIGN_SCENARIO.replace("flexures.beam.max_stress",
+                                                     "stress.beam"))
+    assert "targets[0].quantity" in stress and "write flexures.beam.max_stress" in stress
+    value = _design_message(DESIGN_SCENARIO.replace("flexures.beam.max_stress, max:",
+                                                    "flexures.beam.max_stress, value:"))
+    assert "a stress is a bound" in value and "max:" in value
+
+
+INTERFACE = Path(__file__).parent / "data" / "interface.md"
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def test_the_interface_design_snippet_runs_as_written_on_the_finger(tmp_path):
+    # interface.md's Design block, verbatim, under the shipped designed finger's model and
+    # loads (a proximal flexure by its section, a tendon). Minimising the proximal thickness
+    # drives it to its bound (the stress bound stays inactive there), and the tension is the
+    # one that turns the pad to 120 deg at that thickness: bisection on the plain solver.
+    snippet = re.search(r"### Design\n```yaml\n(.*?)```", INTERFACE.read_text(), re.S).group(1)
+    finger = (SCENARIOS / "designed-finger.yaml").read_text()
+    text = ("name: interface-design\n" + finger[finger.index("model:"):
+                                                 finger.index("analyses:")] + snippet)
     sc = parse_scenario(text)
     results = run_scenario(sc).results
-    assert write_outputs(sc, results, tmp_path) == []
-    assert "the optimised scenario is not written: cases.1.loads.0.fy" in results[
-        "analyses"][0]["message"]
+    assert write_outputs(sc, results, tmp_path) == ["01-design.yaml"]
+    data = json.loads(results_json(results))
+    validate_results(data)
+    (entry,) = data["analyses"]
+    assert {"type", "converged", "verified", "variables", "targets", "objective", "cases",
+            "scenario_out", "message"} <= set(entry)
+    assert entry["type"] == "design" and entry["converged"] and entry["verified"]
+    assert entry["message"] == ""
+    thickness, tension = (entry["variables"][k] for k in (
+        "model.chain[0].flexure.thickness", "loads[0].tendon.tension"))
+    assert len(entry["variables"]) == 2 and thickness == pytest.approx(1.0e-4, rel=1e-9)
+    assert entry["objective"] == pytest.approx(thickness, rel=1e-12)
+    angle, stress = entry["targets"]
+    assert (angle["quantity"], angle["case"], angle["value"]) == ("points.pad.angle_deg",
+                                                                  None, 120.0)
+    assert angle["achieved"] == pytest.approx([120.0], abs=1e-9)
+    assert stress["quantity"] == "flexures.proximal.max_stress" and stress["max"] == 1.0e8
+    assert stress["achieved"][0] < 1.0e8 and not stress["active"]
+    (case,) = entry["cases"]
+    assert case["points"]["pad"]["angle_deg"] == pytest.approx(120.0, abs=1e-9)
+    thin = sc.chain.with_elements(lambda e: Flexure.from_section(
+        e.name, length=e.length, E=e.E, width=0.01, thickness=1.0e-4, n=e.n)
+        if e.name == "proximal" else e)
+    route = sc.loads[0].route
+    lo, hi = 0.0, 1.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        pad = solve_equilibrium(thin, [Tendon(mid, route)]).points["pad"]
+        lo, hi = (mid, hi) if pad.angle_deg < 120.0 else (lo, mid)
+    assert tension == pytest.approx(0.5 * (lo + hi), rel=1e-7)
+    # The optimised scenario runs as is: the pad at 120 deg.
+    again = run_scenario(parse_scenario((tmp_path / entry["scenario_out"]).read_text()))
+    (eq,) = again.results["analyses"]
+    assert eq["points"]["pad"]["angle_deg"] == pytest.approx(120.0, abs=1e-9)
 
 
 def test_edit_yaml_changes_the_values_and_keeps_every_other_character():

@@ -444,6 +444,9 @@ def test_designed_finger(run):
     assert (pad["x"], pad["y"], pad["angle_deg"]) == pytest.approx((-0.0446, 0.0645, 142.0),
                                                                    abs=1e-9)
     assert all(t["active"] for t in design["targets"])
+    assert set(design["variables"]) == {"model.chain[0].flexure.thickness",
+                                        "model.chain[2].flexure.thickness"} | {
+        f"model.points.t{i}.at[1]" for i in range(4)}
     # The optimised scenario beside results.json runs as is and reproduces the optimum.
     assert design["scenario_out"] == "02-design.yaml"
     again = run_scenario(load_scenario(out / design["scenario_out"])).results

@@ -26,19 +26,20 @@ so the KKT matrix stays sparse as cases grow. The NLP is built once per *structu
 assembly's and loads' structure, the variable names, the targets' quantities) and kept in the
 one cache: the numbers (the model's values, bounds, target values) are its parameters.
 
-**Quantities.** Targets and objectives are written in one vocabulary, the results' key
-paths:
+**Quantities.** Targets and objectives are written in one vocabulary, the key paths of
+the results (of an equilibrium entry, and of a stiffness at a point):
 
-* ``points.N.x`` / ``.y`` / ``.angle`` (or ``.angle_deg``, degrees, as the results write
-  it), ``frames.F.x`` / ``.y`` / ``.angle``: world poses;
+* ``points.N.x`` / ``.y`` / ``.angle_deg`` (degrees, as the results write it),
+  ``frames.F.x`` / ``.y`` / ``.angle_deg``: world poses;
 * ``energy`` (total potential :math:`V`), ``elastic_energy`` (:math:`U`);
-* ``compliance.N.ab`` (``a, b`` in ``x, y, angle``): the Cartesian compliance
-  :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism the KKT solve
-  :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the Hessian of the
-  Lagrangian --, and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along ``a`` with
-  the other components of the wrench zero (the stage stiffness of a guide);
-* ``stress.F`` (or ``flexures.F.max_stress``): the bending stress of flexure ``F`` (smooth
-  curvature model, with ``E`` and ``c``), as an upper bound only:
+* ``compliance.N.a`` (``a`` one of ``x``, ``y``, ``angle``): the diagonal entry of the
+  Cartesian compliance :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism
+  the KKT solve :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the
+  Hessian of the Lagrangian --, ``compliance.N.a_b`` an off-diagonal one (``x_y``,
+  ``x_angle``, ``y_angle``), and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along
+  ``a`` with the other components of the wrench zero (the stage stiffness of a guide);
+* ``flexures.F.max_stress``: the bending stress of flexure ``F`` (smooth curvature model,
+  with ``E`` and ``c``), as an upper bound only:
   :math:`|\sigma| = E c\,|\kappa(s)|` with
   :math:`\kappa(s) = \frac1L \sum_k q_k P_k(2s/L - 1)` is smooth at fixed sections, so
   the bound is the :data:`STRESS_SAMPLES` = 33 pairs :math:`\pm E c\,\kappa(s_j) \le \sigma`
@@ -101,7 +102,8 @@ from ..solve.verify import coordinate_stiffness
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
-           "optimize_design", "solve_inverse", "with_design", "STRESS_SAMPLES", "BRANCH_TOL",
+           "optimize_design", "solve_inverse", "with_design", "check_quantity",
+           "STRESS_SAMPLES", "BRANCH_TOL",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -112,6 +114,7 @@ BRANCH_TOL = 1e-6
 DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
                         "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
 _AXES = {"x": 0, "y": 1, "angle": 2}
+_OFF_DIAGONAL = {"x_y": (0, 1), "x_angle": (0, 2), "y_angle": (1, 2)}
 _TINY = 1e-300
 
 
@@ -164,6 +167,13 @@ class Target:
     weight: float = 1.0
     label: str | None = None
 
+    def __post_init__(self):
+        if _is_stress(self.quantity) and (self.kind != "bound" or self.lower is not None
+                                          or self.upper is None or self.upper <= 0):
+            raise ModelError(f"{self.name!r}: a stress is a bound with a positive upper value "
+                             "only (Target.bound('flexures.F.max_stress', upper=sigma); in a "
+                             "scenario max:): the maximum stress is not smooth")
+
     @classmethod
     def equal(cls, quantity, value, case=None, label=None):
         """``quantity == value``."""
@@ -194,10 +204,11 @@ class Target:
 
 @dataclass(frozen=True)
 class TargetReport:
-    """What the optimum gives a target: ``achieved`` (per load case it applies to),
-    ``multiplier`` (IPOPT's, per row, in objective units per unit of the quantity: the
-    objective's sensitivity to the goal, with sign; None for a fit), ``active`` (a bound
-    met with equality, or an equality) and ``miss`` (the largest distance to the goal)."""
+    """What the optimum gives a target: ``achieved`` (per load case it applies to,
+    ``cases``), ``multiplier`` (IPOPT's, per row, in objective units per unit of the
+    quantity: the objective's sensitivity to the goal, with sign; None for a fit),
+    ``active`` (a bound met with equality, or an equality) and ``miss`` (the largest
+    distance to the goal); ``target`` is the :class:`Target` itself."""
 
     name: str
     kind: str
@@ -207,12 +218,27 @@ class TargetReport:
     multiplier: tuple | None
     active: bool
     miss: float
+    target: Target | None = None
 
     def as_dict(self):
-        return {"name": self.name, "kind": self.kind, "goal": self.goal,
-                "cases": list(self.cases), "achieved": list(self.achieved),
-                "multiplier": None if self.multiplier is None else list(self.multiplier),
-                "active": self.active, "miss": self.miss}
+        """The results' form: ``quantity``, ``case`` (None: every case), ``kind``, the goal
+        as the scenario format writes it (``value``; ``min`` and ``max``; or ``fit`` and
+        ``weight``), then ``cases``, ``achieved``, ``multiplier``, ``active``, ``miss``."""
+        t = self.target
+        quantity = self.name if t is None else t.quantity
+        out = {"quantity": quantity if isinstance(quantity, str) else getattr(
+            quantity, "__name__", "callable"), "case": None if t is None else t.case,
+            "kind": self.kind}
+        if self.kind == "equal":
+            out["value"] = self.goal
+        elif self.kind == "bound":
+            out["min"], out["max"] = self.goal
+        else:
+            out["fit"], out["weight"] = list(self.goal), 1.0 if t is None else t.weight
+        out.update({"cases": list(self.cases), "achieved": list(self.achieved),
+                    "multiplier": None if self.multiplier is None else list(self.multiplier),
+                    "active": self.active, "miss": self.miss})
+        return out
 
 
 @dataclass(frozen=True)
@@ -290,12 +316,13 @@ class DesignResult(Outcome):
     initial: tuple = field(default=(), repr=False)
 
     def as_dict(self):
-        """A JSON-ready summary: values (and their starts), objective, targets, the solver's
+        """A JSON-ready summary: ``variables`` (each variable's optimum, by name) and
+        ``start_variables`` (their starts), objective, targets, the solver's
         word and iteration history, the verdict, and each case's re-solved equilibrium (an
         equilibrium entry, as :meth:`EquilibriumResult.as_dict`) and its start (``q`` and
         ``points``)."""
         return {
-            "values": dict(self.values), "start_values": dict(self.start_values),
+            "variables": dict(self.values), "start_variables": dict(self.start_values),
             "objective": self.objective,
             "targets": [t.as_dict() for t in self.targets],
             "ipopt_status": self.ipopt_status, "iterations": self.iterations,
@@ -456,12 +483,6 @@ def _pose_of(model, name):
                      f"{', '.join(model.frame_names)}")
 
 
-def _axis(name, what):
-    if name not in _AXES:
-        raise ModelError(f"{what}: unknown component {name!r}; use x, y or angle")
-    return _AXES[name]
-
-
 class _CaseFunctions:
     """The symbolic pieces of one assembly structure under one load structure: equilibrium
     rows and the named quantities as functions of ``(q, p, v, nu)`` (cached)."""
@@ -522,26 +543,39 @@ class _CaseFunctions:
                                  f"{parts[0]} are {', '.join(poses) or '(none)'}")
             if parts[2] == "angle_deg":  # the results' spelling, in degrees
                 return poses[parts[1]][2] * (180.0 / math.pi)
-            return poses[parts[1]][_axis(parts[2], name)]
+            if parts[2] == "angle":
+                raise ModelError(f"{name!r}: write {'.'.join(parts[:2])}.angle_deg (degrees, "
+                                 "as the results write a pose's angle)")
+            if parts[2] not in ("x", "y"):
+                raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y or "
+                                 "angle_deg")
+            return poses[parts[1]][_AXES[parts[2]]]
         if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
             pose = ca.vertcat(*_pose_of(model, parts[1]))
             c = self._compliance(pose)
-            if parts[0] == "stiffness":
-                a = _axis(parts[2], name)
-                return 1.0 / c[a, a]
-            if len(parts[2]) < 2:
-                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
-                                 "compliance.tip.x_angle")
-            ab = parts[2].split("_") if "_" in parts[2] else list(parts[2])
-            if len(ab) != 2:
-                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
-                                 "compliance.tip.x_angle")
-            return c[_axis(ab[0], name), _axis(ab[1], name)]
+            if parts[2] in _AXES:
+                a = _AXES[parts[2]]
+                return 1.0 / c[a, a] if parts[0] == "stiffness" else c[a, a]
+            off = _OFF_DIAGONAL.get(parts[2]) if parts[0] == "compliance" else None
+            if off is not None:
+                return c[off]
+            doubled = {"xx": "x", "yy": "y", "angleangle": "angle", "angle_angle": "angle"}
+            if parts[0] == "compliance" and parts[2] in doubled:
+                raise ModelError(f"{name!r}: write compliance.{parts[1]}."
+                                 f"{doubled[parts[2]]} (a diagonal entry names its component "
+                                 "once)")
+            rest = ", ".join(_OFF_DIAGONAL) if parts[0] == "compliance" else ""
+            raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y or angle"
+                             + (f" (an off-diagonal entry: {rest})" if rest else ""))
+        if parts[0] == "stress" and len(parts) == 2:
+            raise ModelError(f"{name!r}: write flexures.{parts[1]}.max_stress (the results' "
+                             "key path; an upper bound only)")
         if parts[0] == "loads":
             return self.v[load_value_index(self.loads, name)]
         raise ModelError(
-            f"unknown quantity {name!r}; use points.N.x|y|angle, frames.F.x|y|angle, energy, "
-            "elastic_energy, compliance.N.ab, stiffness.N.a, stress.F (a bound), a parameter "
+            f"unknown quantity {name!r}; use points.N.x|y|angle_deg, frames.F.x|y|angle_deg, "
+            "energy, elastic_energy, compliance.N.x|y|angle (x_y, x_angle, y_angle off the "
+            "diagonal), stiffness.N.x|y|angle, flexures.F.max_stress (a bound), a parameter "
             "or load value name (sc_casadi.model.parameters), or a callable (q, p, v)")
 
     def _compliance(self, pose):
@@ -572,24 +606,24 @@ def _stress_kappa(assembly, fname):
     """``(flexure, B)``: ``kappa(s_j) = B q / L`` at the stress samples."""
     e = assembly.element(fname)
     if e.kind != "flexure" or e.model != "smooth_curvature":
-        raise ModelError(f"stress.{fname}: a stress bound needs a smooth-curvature flexure")
+        raise ModelError(f"flexures.{fname}.max_stress: a stress bound needs a "
+                         "smooth-curvature flexure")
     if e.E is None or e.c is None:
-        raise ModelError(f"stress.{fname}: the flexure needs E and c for its stress "
+        raise ModelError(f"flexures.{fname}.max_stress: the flexure needs E and c for its "
+                         "stress "
                          "(Flexure.from_section)")
     xi = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
     return e, npleg.legvander(xi, e.n - 1)
 
 
 def _stressed_flexure(quantity):
-    """The flexure of a stress quantity (``stress.F``, or the results' key path
-    ``flexures.F.max_stress``, either after a ``cases.K.`` prefix), else None."""
+    """The flexure of a stress quantity (the results' key path ``flexures.F.max_stress``,
+    maybe after a ``cases.K.`` prefix), else None."""
     if not isinstance(quantity, str):
         return None
     if quantity.startswith("cases."):
         quantity = quantity.split(".", 2)[-1]
     parts = quantity.split(".")
-    if len(parts) == 2 and parts[0] == "stress":
-        return parts[1]
     if len(parts) == 3 and parts[0] == "flexures" and parts[2] == "max_stress":
         return parts[1]
     return None
@@ -868,6 +902,43 @@ def _miss(t, achieved):
     return float(np.max(np.maximum(lo - a, a - hi).clip(min=0.0)))
 
 
+def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
+    """Raise a :class:`ModelError` that names the fix if ``quantity`` is not a quantity of
+    the vocabulary (module docstring) for ``assembly`` under ``loads``.
+
+    Examples
+    --------
+    >>> from sc_casadi import ModelError
+    >>> from sc_casadi.analysis.design import check_quantity
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_quantity(cantilever(), [], "points.tip.angle_deg")
+    >>> try:
+    ...     check_quantity(cantilever(), [], "points.tip.angle")
+    ... except ModelError as exc:
+    ...     print(exc)
+    'points.tip.angle': write points.tip.angle_deg (degrees, as the results write a pose's angle)
+    """
+    if callable(quantity):
+        return
+    if not isinstance(quantity, str):
+        raise ModelError(f"a quantity is a name or a callable, got {quantity!r}")
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    fname = _stressed_flexure(name)
+    if fname is not None:
+        _stress_kappa(assembly, fname)
+        return
+    if name in parameter_names(assembly):
+        return
+    parts = name.split(".")
+    if len(parts) == 3 and parts[0] == "elements" and parts[2] in ("thickness", "width"):
+        _resolve_name(name, assembly, [tuple(loads)], [load_values(tuple(loads))])
+        return
+    _CaseFunctions.of(assembly, tuple(loads)).quantity(
+        name, *[np.zeros(n) for n in (assembly.nq, assembly.parameters().size,
+                                      load_values(tuple(loads)).size,
+                                      int(assembly.model().residual.numel()))])
+
+
 def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
     r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
     :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
@@ -924,11 +995,6 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
-        if _is_stress(t.quantity) and (t.kind != "bound" or t.lower is not None
-                                       or t.upper is None or t.upper <= 0):
-            raise ModelError(f"{t.name!r}: stress is a bound with a positive upper value "
-                             "only (Target.bound('stress.F', upper=sigma)): the maximum "
-                             "stress is not smooth")
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
     resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
@@ -1079,11 +1145,11 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         active = t.kind == "equal" or bool(np.any([
             b is not None and np.any(np.abs(a - b) <= tol) for b in (t.lower, t.upper)]))
         reports.append(TargetReport(t.name, t.kind, _goal_of(t), ks, tuple(a.tolist()),
-                                    tuple(float(m) for m in mult), active, miss))
+                                    tuple(float(m) for m in mult), active, miss, t))
     for j, t in enumerate(targets[i] for i in problem.fits):
         a = fitvals[j * ncases:(j + 1) * ncases]
         reports.append(TargetReport(t.name, "fit", _goal_of(t), tuple(range(ncases)),
-                                    tuple(a.tolist()), None, False, _miss(t, a)))
+                                    tuple(a.tolist()), None, False, _miss(t, a), t))
     if not solved:
         notes.insert(0, f"IPOPT did not solve the design problem: "
                         f"{stats.get('return_status', 'unknown')}")
@@ -1156,7 +1222,7 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     >>> chain = Chain([beam], points={"tip": Point("beam")})
     >>> res = optimize_design(chain, [Force("tip", (0.0, 1.0))],
     ...                       {"elements.beam.thickness": (1e-4, 2e-3)},
-    ...                       [Target.bound("stress.beam", upper=3e8)],
+    ...                       [Target.bound("flexures.beam.max_stress", upper=3e8)],
     ...                       minimize="elements.beam.thickness")
     >>> t = res.values["elements.beam.thickness"]
     >>> x_tip = res.equilibria[0].points["tip"].x
@@ -1190,7 +1256,7 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
         The loads, at their start values.
     free : mapping of str to (lower, upper[, initial]), or sequence of Variable
     targets : mapping of quantity to value, or sequence of Target
-        E.g. ``{"points.pad.angle": 1.2}``.
+        E.g. ``{"points.pad.angle_deg": 120.0}``.
 
     Returns
     -------

@@ -18,12 +18,13 @@ from .mechanism import (
 __all__ = ["design_shapes_figure", "design_history_figure", "draw_design"]
 
 
-def draw_design(ax, scenario, entry, *, label_cases=True):
+def draw_design(ax, scenario, entry, values, *, label_cases=True):
     """Draw the design ``entry`` of ``scenario`` on ``ax``: the start chain at rest (dashed),
     each case at the start (faint) and at the optimum (solid), one colour per case.
-    Return the number of cases drawn."""
+    ``values`` are the optimal variables as ``optimize_design`` names them
+    (:func:`~sc_casadi.analysis.design.with_design`). Return the number of cases drawn."""
     start = scenario.chain
-    best, loads = with_design(start, scenario.loads, entry["values"])
+    best, loads = with_design(start, scenario.loads, values)
     factors = entry.get("load_factors") or [1.0] * len(entry["cases"])
     draw_mechanism(ax, start, start.rest(), rest=True, label="undeformed (start)",
                    show_points=False)
@@ -44,14 +45,14 @@ def draw_design(ax, scenario, entry, *, label_cases=True):
     return drawn
 
 
-def design_shapes_figure(scenario, entry, title):
-    """The shapes before and after of a results.json design ``entry``, or None without
-    equilibria."""
+def design_shapes_figure(scenario, entry, title, values):
+    """The shapes before and after of a results.json design ``entry`` (``values``: its
+    variables as ``optimize_design`` names them), or None without equilibria."""
     if not entry.get("cases"):
         return None
     fig = new_figure((6.4, 5.6))
     ax = fig.add_subplot()
-    if not draw_design(ax, scenario, entry, label_cases=len(entry["cases"]) > 1):
+    if not draw_design(ax, scenario, entry, values, label_cases=len(entry["cases"]) > 1):
         return None
     state = "verified" if entry.get("verified") else "NOT verified"
     setup_axes(ax, scenario, f"{title}: start (faint) and optimum, {state}")

@@ -88,7 +88,11 @@ def _schema_error(err, doc):
         item = schema.get("x-item-kind")
         guess = did_you_mean(str(key), allowed)
         hint = f"; did you mean {guess!r}?" if guess else ""
-        if item:
+        renamed = schema.get("x-renamed", {}).get(key)
+        if renamed:
+            msg = (f"{key!r} is not a key here: write {renamed}: instead (allowed keys here: "
+                   f"{', '.join(allowed)})")
+        elif item:
             article = "an" if item[0] in "aeiou" else "a"
             msg = (f"unknown {item} kind {key!r}{hint}; {article} {item} item is one of "
                    f"{', '.join(allowed)}")

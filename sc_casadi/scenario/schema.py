@@ -664,44 +664,48 @@ SWEEP = _object(
 
 _DESIGN_NUMBER = {"type": "number"}
 DESIGN_VARIABLE = _object(
-    "The bounds and start of one design variable.",
+    "The bounds and start of one design variable, in the unit its key is written in "
+    "(degrees for an *_deg key).",
     {
-        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [the variable's unit]. "
-                                                  "Required."),
-        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [the variable's unit]. "
-                                                  "Required; >= lower."),
-        "initial": dict(_DESIGN_NUMBER, description="Where the optimiser starts [the "
-                                                    "variable's unit]. Default: its value in "
-                                                    "the model or the loads."),
+        "min": dict(_DESIGN_NUMBER, description="Its lower bound [the key's unit]. Required."),
+        "max": dict(_DESIGN_NUMBER, description="Its upper bound [the key's unit]. Required; "
+                                                ">= min."),
+        "initial": dict(_DESIGN_NUMBER, description="Where the optimiser starts [the key's "
+                                                    "unit]. Default: its value in the file "
+                                                    "(or its default)."),
     },
-    required=["lower", "upper"],
+    required=["min", "max"],
+    **{"x-renamed": {"lower": "min", "upper": "max"}},
 )
 
 DESIGN_TARGET = _object(
     "One target: the quantity equal to a value, within bounds, or fitted in least squares "
-    "to one value per load case (give equal, lower and/or upper, or fit).",
+    "to one value per load case (give value, min and/or max, or fit).",
     {
         "quantity": {"type": "string", "description": (
-            "What the target is on, a results key path: points.NAME.x|y|angle, "
-            "frames.NAME.x|y|angle, energy, elastic_energy, compliance.NAME.ab and "
-            "stiffness.NAME.a (a, b among x, y, angle), stress.FLEXURE (an upper bound only: "
-            "sampled at 33 sections), or a variable's name. Required.")},
-        "equal": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
+            "What the target is on: a key path of an equilibrium entry of the results "
+            "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
+            "flexures.FLEXURE.max_stress: a max only, imposed at 33 sections), "
+            "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
+            "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
+            ".x_angle, .y_angle off it), or a variable's key path. Required.")},
+        "value": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
                                                  "unit]."),
-        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
-        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
+        "min": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
+        "max": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
         "fit": {"type": "array", "items": _DESIGN_NUMBER, "minItems": 1, "description": (
             "One value per load case (in the order of cases) that the quantity is fitted to "
             "in least squares, relative to the largest |value|: a force-deflection curve to "
             "match [its unit]. The sum of squared misses, divided by the number of cases and "
             "times weight, joins the objective.")},
         "weight": {"type": "number", "exclusiveMinimum": 0, "description": (
-            "The fit's weight in the objective [dimensionless]. Default 1.")},
+            "The fit's weight in the objective [dimensionless]. Default 1. With fit only.")},
         "case": {"type": "integer", "minimum": 0, "description": (
             "The load case (an index into cases, from 0) the target holds in. Default: every "
             "case. Not with fit.")},
     },
     required=["quantity"],
+    **{"x-renamed": {"equal": "value", "lower": "min", "upper": "max"}},
 )
 
 DESIGN = _object(
@@ -715,11 +719,15 @@ DESIGN = _object(
             "type": "object",
             "minProperties": 1,
             "description": (
-                "The variables, by name: elements.NAME.length, .EI, .thickness or .width (a "
-                "flexure with a section), a link's elements.NAME.length, points.NAME.at_x or "
-                ".at_y (a point's local coordinates, e.g. a tendon guide), "
-                "springs.NAME.stiffness, and load values loads.I.fx|fy|value|tension|gx|gy "
-                "(I: the load's position in loads, from 0). Required."),
+                "The variables, by their key paths in this scenario, each with its bounds: "
+                "a flexure's model.chain[I].flexure.length, .EI, or .thickness or .width "
+                "(given by its section), .mass_per_length; a link's .length, .angle_deg, "
+                ".mass, .com[0|1]; a pin's .stiffness, .rest_angle_deg (also in "
+                "model.branches[J].chain[I]); a point's model.points.NAME.at[0|1] and .s; "
+                "model.springs[I].stiffness, .rest_length; model.base.x|y|angle_deg and "
+                "model.branches[J].base.x|y|angle_deg; load values loads[I].force.value[0|1], "
+                "loads[I].moment.value, loads[I].tendon.tension, loads[I].gravity.g[0|1]. "
+                "Required."),
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },
@@ -731,7 +739,9 @@ DESIGN = _object(
         "targets": {"type": "array", "items": DESIGN_TARGET,
                     "description": "The targets. Default: none."},
         "minimize": {"type": "string", "description": (
-            "The quantity to minimise (as for a target). Default: none (meet the targets).")},
+            "The quantity to minimise (as for a target; a per-case one is summed over the "
+            "cases), e.g. a variable's key path or compliance.pad.y. Default: none (meet the "
+            "targets).")},
         "stability_margin": {"type": "number", "minimum": 0, "maximum": 1, "description": (
             "Required smallest eigenvalue of the stiffness scaled by each coordinate's own "
             "elastic stiffness [dimensionless]. Default 0.")},
@@ -1186,17 +1196,47 @@ STIFFNESS_RESULT = _entry(
     ["joint_stiffness", "eigenvalues"],
 )
 
+_DESIGN_TARGET_RESULT = {
+    "type": "object",
+    "description": "What the optimum gives one target, in the order of targets.",
+    "required": ["quantity", "case", "kind", "achieved"],
+    "properties": {
+        "quantity": {"type": "string", "description": "Its quantity, as written."},
+        "case": {"type": ["integer", "null"], "description": (
+            "The load case it holds in, as written (null: every case).")},
+        "kind": {"type": "string", "enum": ["equal", "bound", "fit"], "description": (
+            "equal (value), bound (min and/or max) or fit.")},
+        "value": dict(_NUM, description="Its value (an equal target)."),
+        "min": dict(_NUM, description="Its lower bound (a bound; null: none)."),
+        "max": dict(_NUM, description="Its upper bound (a bound; null: none)."),
+        "fit": {"type": "array", "items": _NUM, "description": "Its values per case (a fit)."},
+        "weight": dict(_NUM, description="The fit's weight."),
+        "cases": {"type": "array", "items": {"type": "integer"},
+                  "description": "The load cases it was taken in."},
+        "achieved": {"type": "array", "items": _NUM, "description": (
+            "The quantity at the optimum, per case of cases (a stress: the largest of its "
+            "sections).")},
+        "multiplier": {"type": ["array", "null"], "items": _NUM, "description": (
+            "IPOPT's multiplier per case: d objective / d goal (null for a fit).")},
+        "active": {"type": "boolean", "description": (
+            "A bound met with equality, or an equality.")},
+        "miss": dict(_NUM, description="The largest distance to the goal."),
+    },
+}
+
 DESIGN_RESULT = _entry(
     "design",
     "An optimal design (optimize_design): the variables' values, the targets met, and the "
     "verification.",
     {
-        "values": {"type": "object", "additionalProperties": _NUM,
-                   "description": "The optimal value of every variable."},
+        "variables": {"type": "object", "additionalProperties": _NUM, "description": (
+            "The optimal value of every variable, by its key path as written, in the file's "
+            "unit (degrees for an *_deg key).")},
         "objective": dict(_NUM, description="The objective at the optimum (0 without one)."),
-        "targets": {"type": "array", "items": {"type": "object"}, "description": (
-            "Per target: name, kind, goal, achieved, multiplier (d objective / d goal), "
-            "active and miss.")},
+        "targets": {"type": "array", "items": _DESIGN_TARGET_RESULT, "description": (
+            "Per target, in file order: quantity, case, kind, its goal (value; min and max; "
+            "or fit and weight), the cases it was taken in, achieved, multiplier (d "
+            "objective / d goal), active and miss.")},
         "ipopt_status": {"type": "string", "description": "IPOPT's return status."},
         "iterations": {"type": "integer", "description": "IPOPT's iterations."},
         "solved": {"type": "boolean", "description": "IPOPT reported success."},
@@ -1206,8 +1246,8 @@ DESIGN_RESULT = _entry(
         "stable": {"type": "boolean", "description": "That equilibrium is stable."},
         "status": {"type": "string", "description": "ok, unstable or failed."},
         "reachable": {"type": "boolean", "description": "Always true here."},
-        "start_values": {"type": "object", "additionalProperties": _NUM,
-                         "description": "Every variable's start (the design before)."},
+        "start_variables": {"type": "object", "additionalProperties": _NUM, "description": (
+            "Every variable's start (the design before), as variables.")},
         "history": {"type": "object", "description": (
             "IPOPT's iterates from iteration 0: objective (its units), infeasibility (the "
             "largest constraint violation, scaled) and dual_infeasibility, lists.")},
@@ -1223,7 +1263,7 @@ DESIGN_RESULT = _entry(
             "optima, this analysis replaced by an equilibrium per case) that runs as it is; "
             "written by sc-casadi run.")},
     },
-    ["values", "targets", "solved", "verified"],
+    ["variables", "targets", "solved", "verified"],
 )
 
 CRITICAL_POINT_RESULT = {

@@ -14,7 +14,7 @@ from .messages import describe, did_you_mean, validate_schema
 from .schema import MAX_VARIANTS, SCENARIO_SCHEMA, default
 from .yamlio import Doc, format_path, parse_path, raise_all
 
-__all__ = ["build_variants"]
+__all__ = ["build_variants", "apply_override"]
 
 
 # -- variants ---------------------------------------------------------------------------------
@@ -47,8 +47,9 @@ def _allows_mapping(schema):
     return types == "object" or (isinstance(types, list) and "object" in types)
 
 
-def _apply_override(data, path, value):
-    """Set ``path`` of ``data`` to ``value`` in place; ``None``, or why it cannot."""
+def apply_override(data, path, value, who="a variant"):
+    """Set ``path`` (a parsed key path) of ``data`` to ``value`` in place; ``None``, or why
+    it cannot (``who`` names what sets it in the message: a variant, a design variable)."""
     if path[0] in ("name", "variants"):
         return {"name": "a variant cannot change the scenario's name (a variant has its own "
                         "'name')",
@@ -66,7 +67,7 @@ def _apply_override(data, path, value):
                 return f"{here} is {describe(node)}, not a list: it has no item [{key}]"
             if key >= len(node):
                 return (f"{here} has {len(node)} item{'s' if len(node) != 1 else ''}, so "
-                        f"there is no {here}[{key}]; a variant changes items, it does not add "
+                        f"there is no {here}[{key}]; {who} changes items, it does not add "
                         f"them (set the whole list {here} to add one)")
         else:
             if not isinstance(node, Mapping):
@@ -85,7 +86,7 @@ def _apply_override(data, path, value):
                         f"allowed keys there: {', '.join(allowed) or '(none)'}")
             if key not in node and not last:
                 whole = format_path(path[:depth + 1])
-                return (f"{whole} is not in the file, so a variant cannot set keys inside "
+                return (f"{whole} is not in the file, so {who} cannot set keys inside "
                         f"it; set {whole} as a whole")
         if last:
             node[key] = _fresh_copy(value)
@@ -200,7 +201,7 @@ def build_variants(data, doc):
                 bad = True
                 continue
             seen[parsed] = raw
-            problem = _apply_override(vdata, parsed, value)
+            problem = apply_override(vdata, parsed, value)
             if problem:
                 errors.append(doc.error(kpath, problem))
                 bad = True

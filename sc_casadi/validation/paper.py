@@ -50,7 +50,6 @@ from ..model.links import Link  # noqa: E402
 from ..model.loads import Force, Moment, Tendon  # noqa: E402
 from ..model.mechanism import Mechanism  # noqa: E402
 from ..model.se2 import Pose  # noqa: E402
-from ..plotting.design import design_shapes_figure  # noqa: E402
 from ..plotting.figures import draw_mechanism  # noqa: E402
 from ..plotting.mechanism import save_figure  # noqa: E402
 from ..plotting.stress import stress_figure  # noqa: E402
@@ -66,6 +65,7 @@ from ..reference.studies import (  # noqa: E402
     tip_error_study,  # noqa: E402
 )
 from ..scenario import load_scenario, run_scenario  # noqa: E402
+from ..scenario.analyses import kind as analysis_kind  # noqa: E402
 
 __all__ = ["tip_case_table", "finger", "finger_table", "buckling_table", "mechanism_tables",
            "main"]
@@ -511,7 +511,7 @@ def _fig_designed_finger(out):
     start and the optimum at 10 N (as ``sc-casadi run`` draws it)."""
     scenario = load_scenario(DESIGNED_FINGER)
     entry = run_scenario(scenario).results["analyses"][1]
-    fig = design_shapes_figure(scenario, entry, scenario.name)
+    fig = analysis_kind("design").figure(scenario, entry, scenario.name)
     save_figure(fig, out / "designed_finger.png")
 
 

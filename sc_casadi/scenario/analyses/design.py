@@ -1,165 +1,305 @@
 """The ``design`` analysis: optimal statics (:func:`~sc_casadi.analysis.design.optimize_design`)
 of the scenario's mechanism under its load cases (load factors of its loads), verified by
 loading the optimum from rest; its figures (the shapes before and after, the iterations) and
-the optimised scenario, written beside results.json (:meth:`DesignKind.outputs`)."""
+the optimised scenario, written beside results.json (:meth:`DesignKind.outputs`).
 
+The variables are key paths into the scenario (``model.chain[0].flexure.thickness``,
+``model.points.t0.at[1]``, ``loads[0].tendon.tension``), checked as a variant's ``set`` is
+(:func:`~sc_casadi.scenario.variants.apply_override`) and mapped to the numbers of the model
+they set (:func:`design_keys`: the names of :mod:`sc_casadi.model.parameters`, which
+``optimize_design`` takes); the quantities are the results' key paths, or a variable's key
+path."""
+
+import copy
+import difflib
 import math
+from dataclasses import dataclass
 
-from ...analysis.design import Target, optimize_design
+from ...analysis.design import Target, check_quantity, optimize_design
 from ...errors import ModelError
 from ...plotting.design import design_history_figure, design_shapes_figure
 from ..build import element_paths
-from ..schema import DESIGN, DESIGN_RESULT, default
+from ..schema import DESIGN, DESIGN_RESULT
 from ..text import number, table
-from ..yamlio import edit_yaml
+from ..variants import apply_override
+from ..yamlio import Doc, edit_yaml, format_path, parse_path
 from .base import AnalysisKind, note_lines, register, state_word
 
-__all__ = ["DesignKind", "targets_of", "variables_of", "scenario_sets", "optimised_text"]
+__all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
+           "scenario_sets", "optimised_text"]
+
+# The numbers of an element's options a design can vary: key -> the model's name for it.
+_ELEMENT_KEYS = {
+    "flexure": {"length": "length", "EI": "EI", "thickness": "thickness", "width": "width",
+                "mass_per_length": "mass_per_length"},
+    "link": {"length": "length", "angle_deg": "angle", "mass": "mass"},
+    "pin": {"stiffness": "stiffness", "rest_angle_deg": "rest_angle"},
+}
+_SECTION = ("thickness", "width")
+# A load's numbers: (kind, key) -> the load value's field, or its fields per list index.
+_LOAD_KEYS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
+              ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
+_BASE_KEYS = {"x": "x", "y": "y", "angle_deg": "angle"}
+_DEG = math.pi / 180.0
 
 
-def variables_of(options):
-    """``{name: (lower, upper[, initial])}`` of the scenario's ``variables``."""
+def design_keys(data):
+    """``{key path: (name, in degrees)}``: every number of the scenario file's ``data`` that
+    a design variable can be, by its key path (as :func:`~sc_casadi.scenario.yamlio.
+    format_path` writes it), with the model's name for it (:mod:`sc_casadi.model.
+    parameters`, as ``optimize_design`` takes it) and whether the file writes it in degrees.
+    A key the file leaves out is included where the file could give it (a link's ``mass``);
+    a list component only where the file gives the list (a point's ``at``)."""
     out = {}
-    for name, v in options["variables"].items():
-        out[name] = (v["lower"], v["upper"]) + ((v["initial"],) if "initial" in v else ())
+    model = data["model"]
+    for name, (path, kind, opts) in element_paths(model).items():
+        for key, field in _ELEMENT_KEYS[kind].items():
+            if kind == "flexure" and ((key == "EI" and "EI" not in opts)
+                                      or (key in _SECTION and "thickness" not in opts)):
+                continue
+            out[format_path(path + (key,))] = (f"elements.{name}.{field}",
+                                               key.endswith("_deg"))
+        if kind == "link" and "com" in opts:
+            for j, axis in enumerate("xy"):
+                out[format_path(path + ("com", j))] = (f"elements.{name}.com_{axis}", False)
+    for pname, popts in (model.get("points") or {}).items():
+        path = ("model", "points", pname)
+        if "at" in popts:
+            for j, axis in enumerate("xy"):
+                out[format_path(path + ("at", j))] = (f"points.{pname}.at_{axis}", False)
+        if "s" in popts:
+            out[format_path(path + ("s",))] = (f"points.{pname}.s", False)
+    for i, spec in enumerate(model.get("springs") or []):
+        sname = spec.get("name", f"spring_{i}")
+        for key in ("stiffness", "rest_length"):
+            out[format_path(("model", "springs", i, key))] = (f"springs.{sname}.{key}", False)
+    bases = [(("model", "base"), model.get("base"), "base")] + [
+        (("model", "branches", j, "base"), b.get("base"), f"chains.{b['name']}")
+        for j, b in enumerate(model.get("branches") or [])]
+    for path, base, prefix in bases:
+        if base is not None:
+            for key, field in _BASE_KEYS.items():
+                out[format_path(path + (key,))] = (f"{prefix}.{field}", key == "angle_deg")
+    for i, item in enumerate(data.get("loads") or []):
+        (kind, _), = item.items()
+        for (lkind, key), fields in _LOAD_KEYS.items():
+            if lkind != kind:
+                continue
+            path = ("loads", i, kind, key)
+            if isinstance(fields, tuple):
+                for j, field in enumerate(fields):
+                    out[format_path(path + (j,))] = (f"loads.{i}.{field}", False)
+            else:
+                out[format_path(path)] = (f"loads.{i}.{fields}", False)
     return out
 
 
-def factors_of(options):
-    """The load factors of the design's load cases (``cases``, default ``[1.0]``)."""
-    return [float(f) for f in options.get("cases") or [1.0]]
+@dataclass(frozen=True)
+class DesignSpec:
+    """A ``design`` analysis resolved for :func:`optimize_design`: ``variables`` (by the
+    model's names, bounds in its units: radians), ``keys`` (each such name's key path in
+    the file), ``degrees`` (the names the file writes in degrees), ``targets`` (the
+    :class:`Target` list, in file order), ``quantities`` (each target's quantity as written)
+    and ``scales`` (the file's unit per the model's: 1, or 180/pi for a degree variable),
+    ``minimize`` (the objective terms) and ``factors`` (the load factors of the cases)."""
+
+    variables: dict
+    keys: dict
+    degrees: frozenset
+    targets: tuple
+    quantities: tuple
+    scales: tuple
+    minimize: tuple
+    factors: tuple
 
 
-def targets_of(options):
-    """The :class:`~sc_casadi.analysis.design.Target` list of the scenario's ``targets``."""
-    out, ncases = [], len(factors_of(options))
-    for i, t in enumerate(options.get("targets") or []):
-        where = f"design target {i} ({t['quantity']})"
-        bounds = [k for k in ("lower", "upper") if k in t]
-        given = (["equal"] if "equal" in t else []) + (["lower/upper"] if bounds else []) + (
-            ["fit"] if "fit" in t else [])
-        if len(given) > 1:
-            raise ModelError(f"{where}: give equal, or lower and/or upper, or fit, not "
-                             f"{' and '.join(given)}")
+def _nearest(text, candidates, n=3):
+    close = difflib.get_close_matches(text, candidates, n=n, cutoff=0.5)
+    if not close:  # the same ending (a thickness elsewhere), else the first few
+        tail = text.rsplit(".", 1)[-1]
+        close = [c for c in candidates if c.endswith("." + tail)][:n] or candidates[:n]
+    return ", ".join(close)
+
+
+def _variable(data, keys, by_name, text, doc, where):
+    """``(key path, name, in degrees)`` of the variable written ``text``, or a
+    ScenarioError at ``where`` naming the nearest valid key paths."""
+    path = parse_path(text)
+    norm = format_path(path) if path else text
+    if norm in keys:
+        return norm, *keys[norm]
+    candidates = list(keys)
+    if text in by_name:  # the model's name of a number: its key path in this file
+        fix = f"write its key path in this scenario, {by_name[text]}"
+    else:
+        problem = apply_override(copy.deepcopy(data), path, 0.0, who="a design variable") \
+            if path else "not a key path"
+        what = (f"{problem}" if problem else "not a number of the model or the loads that a "
+                "design can vary")
+        fix = f"{what}; the nearest variables: {_nearest(norm, candidates)}"
+    raise doc.error(where, f"design variable {text}: {fix}")
+
+
+def design_spec(scenario, analysis):
+    """The :class:`DesignSpec` of ``analysis`` (a design of ``scenario``), or a
+    ScenarioError at the key path (and line) of what is wrong, with the fix."""
+    opts = analysis.options
+    doc = Doc(scenario.file, scenario.lines)
+    here = ("analyses", analysis.index, "design")
+    keys = design_keys(scenario.data)
+    by_name = {name: key for key, (name, _) in keys.items()}
+    variables, names_of, degrees = {}, {}, set()
+    for text, bounds in opts["variables"].items():
+        where = here + ("variables", text)
+        key, name, deg = _variable(scenario.data, keys, by_name, text, doc, where)
+        if name in names_of.values():
+            raise doc.error(where, f"design variable {text}: the same number as "
+                                   f"{[k for k, n in names_of.items() if n == name][0]}; "
+                                   "keep one")
+        if bounds["min"] > bounds["max"]:
+            raise doc.error(where, f"design variable {text}: min {bounds['min']!r} is above "
+                                   f"max {bounds['max']!r}; give min <= max")
+        unit = _DEG if deg else 1.0
+        spec = (bounds["min"] * unit, bounds["max"] * unit)
+        if "initial" in bounds:
+            spec += (bounds["initial"] * unit,)
+        variables[name] = spec
+        names_of[key] = name
+        if deg:
+            degrees.add(name)
+    factors = tuple(float(f) for f in opts.get("cases") or [1.0])
+    chain, loads = scenario.chain, scenario.loads
+
+    def quantity(text, where):
+        """``(name for optimize_design, file unit per model unit)``."""
+        path = parse_path(text)
+        norm = format_path(path) if path else text
+        if norm in names_of:
+            name = names_of[norm]
+            return name, (1.0 / _DEG if name in degrees else 1.0)
+        if norm in keys:
+            raise doc.error(where, f"{text} is a number of the file, not a variable of this "
+                                   "design: make it a variable (under variables, with min "
+                                   "and max) or name a results key path")
+        try:
+            check_quantity(chain, loads, text)
+        except ModelError as exc:
+            raise doc.error(where, f"{exc}; or a variable's key path "
+                                   f"({', '.join(names_of) or 'none'})") from None
+        return text, 1.0
+
+    targets, quantities, scales = [], [], []
+    for i, t in enumerate(opts.get("targets") or []):
+        where = here + ("targets", i)
+        given = (["value"] if "value" in t else []) + (
+            [" and ".join(k for k in ("min", "max") if k in t)] if "min" in t or "max" in t
+            else []) + (["fit"] if "fit" in t else [])
+        if len(given) != 1:
+            raise doc.error(where, "give value, or min and/or max, or fit" + (
+                f", not {' and '.join(given)}" if given else ""))
         case = t.get("case")
-        if case is not None and case >= ncases:
-            raise ModelError(f"{where}: case {case} is not a load case; cases has {ncases} "
-                             f"(indices 0 to {ncases - 1})")
+        if case is not None and case >= len(factors):
+            raise doc.error(where + ("case",), f"case {case} is not a load case; cases has "
+                                               f"{len(factors)} (indices 0 to "
+                                               f"{len(factors) - 1})")
         if "weight" in t and "fit" not in t:
-            raise ModelError(f"{where}: weight belongs to a fit; remove it or give fit")
-        if "equal" in t:
-            out.append(Target.equal(t["quantity"], t["equal"], case=case))
-        elif bounds:
-            out.append(Target.bound(t["quantity"], t.get("lower"), t.get("upper"), case=case))
-        elif "fit" in t:
-            if case is not None:
-                raise ModelError(f"{where}: a fit spans the load cases (one value each); "
-                                 "remove case")
-            if len(t["fit"]) != ncases:
-                raise ModelError(f"{where}: fit has {len(t['fit'])} values for {ncases} load "
-                                 "cases; give one value per entry of cases")
-            out.append(Target.fit(t["quantity"], t["fit"], weight=float(t.get("weight", 1.0))))
-        else:
-            raise ModelError(f"{where}: give equal, lower, upper or fit")
+            raise doc.error(where + ("weight",), "weight belongs to a fit; remove it or give "
+                                                 "fit")
+        name, scale = quantity(t["quantity"], where + ("quantity",))
+        try:
+            if "value" in t:
+                target = Target.equal(name, t["value"] / scale, case=case)
+            elif "fit" in t:
+                if case is not None:
+                    raise doc.error(where + ("case",), "a fit spans the load cases (one value "
+                                                       "each); remove case")
+                if len(t["fit"]) != len(factors):
+                    raise doc.error(where + ("fit",), f"fit has {len(t['fit'])} values for "
+                                                      f"{len(factors)} load cases; give one "
+                                                      "value per entry of cases")
+                target = Target.fit(name, [v / scale for v in t["fit"]],
+                                    weight=float(t.get("weight", 1.0)))
+            else:
+                target = Target.bound(name, None if "min" not in t else t["min"] / scale,
+                                      None if "max" not in t else t["max"] / scale, case=case)
+        except ModelError as exc:
+            raise doc.error(where, str(exc)) from None
+        targets.append(target)
+        quantities.append(t["quantity"])
+        scales.append(scale)
+    minimize = ()
+    if opts.get("minimize") is not None:
+        name, scale = quantity(opts["minimize"], here + ("minimize",))
+        minimize = ((name, scale),)
+    return DesignSpec(variables, {n: k for k, n in names_of.items()}, frozenset(degrees),
+                      tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
+
+
+def _file_units(spec, values):
+    """``{name: value}`` (the model's units) -> ``{key path: value}`` (the file's)."""
+    return {spec.keys[n]: (v / _DEG if n in spec.degrees else v) for n, v in values.items()}
+
+
+def engine_values(data, variables):
+    """The design ``variables`` of a results entry (``{key path: value}``, the file's units)
+    as ``optimize_design`` names them (``{name: value}``, radians for an angle), for
+    :func:`~sc_casadi.analysis.design.with_design`."""
+    keys = design_keys(data)
+    out = {}
+    for text, value in variables.items():
+        name, deg = keys[format_path(parse_path(text))]
+        out[name] = value * _DEG if deg else value
+    return out
+
+
+def _target_entry(report, quantity, scale):
+    """A target's results entry in the file's units, its quantity as written."""
+    out = report.as_dict()
+    out["quantity"] = quantity
+    if scale != 1.0:
+        for key in ("value", "min", "max", "miss"):
+            if out.get(key) is not None:
+                out[key] *= scale
+        for key in ("fit", "achieved"):
+            if out.get(key) is not None:
+                out[key] = [a * scale for a in out[key]]
+        if out.get("multiplier") is not None:
+            out["multiplier"] = [m / scale for m in out["multiplier"]]
     return out
 
 
 # -- the optimised scenario ------------------------------------------------------------------
 
-_FLEXURE_KEYS = {"length": "length", "EI": "EI", "thickness": "thickness", "width": "width",
-                 "mass_per_length": "mass_per_length"}
-_LINK_KEYS = {"length": "length", "mass": "mass", "angle": "angle_deg"}
-_PIN_KEYS = {"stiffness": "stiffness", "rest_angle": "rest_angle_deg"}
-_LOAD_KEYS = {("force", "fx"): ("value", 0), ("force", "fy"): ("value", 1),
-              ("moment", "value"): ("value",), ("tendon", "tension"): ("tension",),
-              ("gravity", "gx"): ("g", 0), ("gravity", "gy"): ("g", 1)}
-_DEGREES = {"angle", "rest_angle"}
-
-
-def _variable_path(data, name):
-    """``(key path, index or None, in degrees)`` of a design variable in the file's data."""
-    parts = name.split(".")
-    model = data["model"]
-    if parts[0] == "elements" and len(parts) == 3:
-        path, kind, opts = element_paths(model).get(parts[1], (None, None, None))
-        keys = {"flexure": _FLEXURE_KEYS, "link": _LINK_KEYS, "pin": _PIN_KEYS}.get(kind, {})
-        if parts[2] in ("com_x", "com_y") and kind == "link" and "com" in opts:
-            return path + ("com",), "xy".index(parts[2][-1]), False
-        if parts[2] in keys:
-            key = keys[parts[2]]
-            if kind == "flexure" and key == "EI" and "EI" not in opts:
-                raise ValueError(f"{name}: the flexure is given by its section (E, width, "
-                                 "thickness); make the thickness or width the variable")
-            return path + (key,), None, parts[2] in _DEGREES
-    elif parts[0] == "points" and len(parts) == 3 and parts[1] in (model.get("points") or {}):
-        if parts[2] in ("at_x", "at_y"):
-            return ("model", "points", parts[1], "at"), "xy".index(parts[2][-1]), False
-        if parts[2] == "s":
-            return ("model", "points", parts[1], "s"), None, False
-    elif parts[0] == "springs" and len(parts) == 3 and parts[2] in ("stiffness", "rest_length"):
-        for i, spec in enumerate(model.get("springs") or []):
-            if spec.get("name", f"spring_{i}") == parts[1]:
-                return ("model", "springs", i, parts[2]), None, False
-    elif parts[0] in ("base", "chains") and parts[-1] in ("x", "y", "angle"):
-        where = ("model", "base") if parts[0] == "base" else next(
-            (("model", "branches", j, "base") for j, b in enumerate(model.get("branches") or [])
-             if b["name"] == parts[1]), None)
-        if where is not None and len(parts) == (2 if parts[0] == "base" else 3):
-            key = "angle_deg" if parts[-1] == "angle" else parts[-1]
-            return where + (key,), None, parts[-1] == "angle"
-    elif parts[0] == "loads" and len(parts) == 3 and parts[1].isdigit():
-        items = data.get("loads") or []
-        i = int(parts[1])
-        if i < len(items):
-            (kind, _), = items[i].items()
-            if (kind, parts[2]) in _LOAD_KEYS:
-                key = _LOAD_KEYS[(kind, parts[2])]
-                return ("loads", i, kind, key[0]), (key[1] if len(key) > 1 else None), False
-    raise ValueError(f"{name}: no key of the scenario file holds it (a per-case load value "
-                     "or a name the file does not spell)")
-
-
-def _lookup(data, path):
-    for part in path:
-        if isinstance(data, dict) and part in data:
-            data = data[part]
-        elif isinstance(data, list) and isinstance(part, int) and part < len(data):
-            data = data[part]
-        else:
-            return None
-    return data
-
-
-def scenario_sets(data, values):
-    """``[(key path, value)]`` that set the design variables ``values`` (``{name: value}``,
-    SI and radians as the model takes them) in the file's ``data`` (degrees where the file
-    writes degrees; a point's ``at`` as the pair). A ValueError names a variable the file
-    cannot hold."""
-    sets = {}
-    for name, value in values.items():
-        path, index, degrees = _variable_path(data, name)
-        value = math.degrees(value) if degrees else float(value)
-        if index is None:
-            sets[path] = value
-            continue
-        if path not in sets:
-            current = _lookup(data, path)
-            if current is None and path[-1] == "at":
-                current = default("model.points.<name>.at")
-            sets[path] = [float(c) for c in current]
-        sets[path][index] = value
-    return list(sets.items())
+def scenario_sets(data, variables):
+    """``[(key path, value)]`` that set the design ``variables`` (``{key path: value}``, as
+    the results write them) in the file's ``data``; a list component sets the whole list (a
+    point's ``at`` as the pair). A ValueError names a variable the file cannot hold."""
+    work, sets = copy.deepcopy(data), {}
+    for text, value in variables.items():
+        path = parse_path(text)
+        problem = apply_override(work, path, float(value), who="a design variable") \
+            if path else "not a key path"
+        if problem:
+            raise ValueError(f"{text}: {problem}")
+        sets[path[:-1] if isinstance(path[-1], int) else path] = None
+    out = []
+    for path in sets:
+        node = work
+        for part in path:
+            node = node[part]
+        out.append((path, [float(v) for v in node] if isinstance(node, list) else node))
+    return out
 
 
 def optimised_text(text, data, analysis_index, entry, source="the scenario"):
     """The scenario file ``text`` with the design's optimal values and analysis
     ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
     not 1), every other line as written, headed by a comment that says so."""
-    sets = scenario_sets(data, entry["values"])
+    sets = scenario_sets(data, entry["variables"])
     cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
              for f in entry.get("load_factors") or [1.0]]
     out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
-    names = ", ".join(f"{n} = {number(v, 6)}" for n, v in entry["values"].items())
+    names = ", ".join(f"{n} = {number(v, 6)}" for n, v in entry["variables"].items())
     head = (f"# The optimised design of {source} (sc-casadi run, its design analysis "
             f"analyses[{analysis_index}]):\n# {names};\n# the design analysis replaced by "
             f"an equilibrium of each load case. Verified: {bool(entry.get('verified'))}.\n")
@@ -173,21 +313,27 @@ class DesignKind(AnalysisKind):
     plot_data_key = "cases"
 
     def run(self, runner, analysis):
+        spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
-        factors = factors_of(opts)
-        res = optimize_design(runner.chain, runner.loads, variables_of(opts), targets_of(opts),
-                              minimize=opts.get("minimize"), cases=factors,
+        res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
+                              minimize=list(spec.minimize) or None, cases=spec.factors,
                               stability_margin=float(opts.get("stability_margin", 0.0)),
                               options=runner.solver_kw.get("options"))
         entry = res.as_dict()
         entry["type"] = "design"
-        for case, f in zip(entry["cases"], factors):
+        entry["variables"] = _file_units(spec, res.values)
+        entry["start_variables"] = _file_units(spec, res.start_values)
+        order = {id(t): i for i, t in enumerate(spec.targets)}
+        reports = sorted(res.targets, key=lambda r: order[id(r.target)])
+        entry["targets"] = [_target_entry(r, spec.quantities[order[id(r.target)]],
+                                          spec.scales[order[id(r.target)]]) for r in reports]
+        for case, f in zip(entry["cases"], spec.factors):
             case["load_factor"] = f  # the scenario's loads at this factor
         return res, entry
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
         label = self.name if label is None else label
-        if "values" not in entry:
+        if "variables" not in entry:
             return super().summary_lines(entry, length_unit, force_unit, label)
         verdict = "verified" if entry.get("verified") else "NOT verified"
         ncases = len(entry.get("load_factors") or [1])
@@ -195,9 +341,10 @@ class DesignKind(AnalysisKind):
                  f"{entry.get('iterations')} iterations; {verdict}; {ncases} load "
                  f"case{'s' if ncases != 1 else ''}); objective "
                  f"{number(entry.get('objective'), 6)}"]
-        start = entry.get("start_values") or {}
+        start = entry.get("start_variables") or {}
         rows = [("variable", "start", "optimum")]
-        rows += [(n, number(start.get(n), 6), number(v, 6)) for n, v in entry["values"].items()]
+        rows += [(n, number(start.get(n), 6), number(v, 6))
+                 for n, v in entry["variables"].items()]
         lines += table(rows)
         if entry.get("targets"):
             rows = [("target", "goal", "achieved", "")]
@@ -205,14 +352,16 @@ class DesignKind(AnalysisKind):
                 got = ", ".join(number(a, 6) for a in t.get("achieved") or [])
                 state = ("active" if t.get("active") and t["kind"] == "bound" else
                          f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit" else "")
-                rows.append((t["name"], _goal_text(t), got, state))
+                where = "" if t.get("case") is None else f" (case {t['case']})"
+                rows.append((t["quantity"] + where, _goal_text(t), got, state))
             lines += table(rows)
         if entry.get("scenario_out"):
             lines.append(f"     optimised scenario: {entry['scenario_out']}")
         return lines + note_lines(entry)
 
     def figure(self, scenario, entry, title):
-        return design_shapes_figure(scenario, entry, title)
+        return design_shapes_figure(scenario, entry, title,
+                                    engine_values(scenario.data, entry["variables"]))
 
     def plots(self, scenario, entry, title):
         """The shapes before and after (every case), then the iterations (``-2``)."""
@@ -223,8 +372,8 @@ class DesignKind(AnalysisKind):
 
     def outputs(self, scenario, entry, analysis_index, stem):
         """The optimised scenario, ``{"scenario_out": (file name, text)}``, or a note on why
-        it cannot be written (a variable no key of the file holds)."""
-        if "values" not in entry or not scenario.text:
+        it cannot be written."""
+        if "variables" not in entry or not scenario.text:
             return {}, ""
         try:
             text = optimised_text(scenario.text, scenario.data, analysis_index, entry,
@@ -235,15 +384,14 @@ class DesignKind(AnalysisKind):
 
 
 def _goal_text(t):
-    goal = t.get("goal")
     if t["kind"] == "equal":
-        return f"= {number(goal, 6)}"
+        return f"= {number(t['value'], 6)}"
     if t["kind"] == "bound":
-        lo, hi = goal
+        lo, hi = t.get("min"), t.get("max")
         if lo is None:
             return f"<= {number(hi, 6)}"
         return f">= {number(lo, 6)}" if hi is None else f"in [{number(lo, 6)}, {number(hi, 6)}]"
-    return "fit " + ", ".join(number(g, 4) for g in goal)
+    return "fit " + ", ".join(number(g, 4) for g in t["fit"])
 
 
 register(DesignKind())
