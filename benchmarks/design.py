@@ -19,6 +19,7 @@ the square root of the tolerance).
 Run: ``python benchmarks/design.py [--quick] [--out DIR]``.
 """
 
+import math
 import sys
 import time
 
@@ -67,10 +68,10 @@ def problem(ncases):
     curve = []
     for f in factors:
         res = solve_equilibrium(truth, tloads, load_factor=float(f))
-        curve.append(res.points["pad"].angle)
-    targets = [Target.fit("points.pad.angle", curve),
-               Target.bound("stress.proximal", upper=ALLOWABLE),
-               Target.bound("stress.distal", upper=ALLOWABLE)]
+        curve.append(res.points["pad"].angle_deg)
+    targets = [Target.fit("points.pad.angle_deg", curve),
+               Target.bound("flexures.proximal.max_stress", upper=ALLOWABLE),
+               Target.bound("flexures.distal.max_stress", upper=ALLOWABLE)]
     return chain, loads, [float(f) for f in factors], targets
 
 
@@ -81,7 +82,7 @@ def solve(ncases):
 
 def _check(res, ncases):
     fit = res.targets[-1]
-    ok = res.converged and res.verified and fit.miss < 1e-4  # rad: least squares to tol
+    ok = res.converged and res.verified and fit.miss < math.degrees(1e-4)  # least squares
     if not ok:
         raise RuntimeError(f"{ncases} cases: converged {res.converged}, verified "
                            f"{res.verified}, fit miss {fit.miss:.3g}: {res.message}")

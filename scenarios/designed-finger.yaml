@@ -76,4 +76,5 @@ analyses:
         - {quantity: points.pad.angle_deg, value: 142.0}
         - {quantity: flexures.proximal.max_stress, max: 3.99e7}   # sampled at 33 sections:
         - {quantity: flexures.distal.max_stress, max: 3.99e7}     # 0.25 % for the peak between
-      minimize: compliance.pad.y   # the pad's compliance along y, the diagonal entry
+      # the pad's compliance along y (the diagonal entry): the stiffest pad there
+      minimize: compliance.pad.y
