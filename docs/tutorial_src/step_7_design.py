@@ -26,12 +26,12 @@ from sc_casadi.validation.paper import finger, finger_loads
 res = optimize_design(finger(), finger_loads(True),
                       {"elements.distal.thickness": (3e-4, 2e-3),
                        "loads.0.tension": (0.0, 30.0)},
-                      [Target.equal("points.pad.angle", math.radians(140.0)),
-                       Target.bound("stress.distal", upper=4e7)],
+                      [Target.equal("points.pad.angle_deg", 140.0),
+                       Target.bound("flexures.distal.max_stress", upper=4e7)],
                       minimize="elements.distal.thickness")
 assert res.converged, res.message
 print("optimum:", {k: round(v, 6) for k, v in res.values.items()})
-stress = res.target("stress.distal")
+stress = res.target("flexures.distal.max_stress")
 print(f"stress bound active: {stress.active}; its multiplier (d thickness / d stress "
       f"limit): {stress.multiplier}")
 assert stress.active
