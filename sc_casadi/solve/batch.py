@@ -20,6 +20,15 @@ shared by every process) and evaluated with
 Every case that fails a check is solved again by the IPOPT path of
 :func:`sc_casadi.solve_equilibrium` and flagged in ``fallback``.
 
+The numbers of the model are kernel inputs like the load values, so one compiled kernel
+serves cases that differ in any number: :meth:`BatchSolver.solve` takes per-case parameter
+vectors (``parameters``, shape ``(cases, np)``, :mod:`sc_casadi.model.parameters` names
+the entries), each a column of the mapped call. Kernels are built and compiled on first
+use only (a sweep never builds the cold-start kernel) and kept by :mod:`sc_casadi.cache`.
+:meth:`BatchResult.measures` evaluates, for every case in one mapped call, what a single
+solve reports: frame and point poses, the energies, the gradient norm and the smallest
+eigenvalue of the tangent stiffness.
+
 Examples
 --------
 >>> import numpy as np
@@ -31,8 +40,10 @@ Examples
 (True, 0.4935)
 """
 
+import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
@@ -41,9 +52,10 @@ from numpy.typing import ArrayLike
 from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly
-from ..model.loads import load_values, with_values
+from ..model.loads import load_structure, load_values, with_values
+from ..model.parameters import with_parameters
 from ..model.protocols import Load
-from .compile import compile_function, compiler_note
+from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath
 from .result import STATUSES
@@ -115,18 +127,59 @@ def _kernel(problem, chain, substeps, iterations):
     )
 
 
-def _mapped_points(chain, n, compiled):
-    """World poses of every point for ``n`` configurations at once (built once per size)."""
+_FAILED = ("compiling the kernel failed (the C compiler or the cache folder, see sc-casadi "
+           "cache info): it runs in CasADi's virtual machine instead")
+
+
+def _compiles():
+    """Whether a C function can be compiled and loaded here (a one-line probe, compiled once
+    per machine and loaded once per process)."""
+    def build():
+        x = ca.SX.sym("x")
+        return compile_function(ca.Function("sc_batch_probe", [x], [2 * x])) is not None
+
+    return cached("batch.probe", (str(cache_dir(create=False)), os.environ.get("CC")), build)
+
+
+def _outputs(problem, chain):
+    """``(q, p, loads) -> (frames, points, V, U, |g|max, K)`` of one case, for ``map``."""
+    model = problem.model
+    q = ca.SX.sym("q", chain.nq)
+    p = ca.SX.sym("p", model.p.numel())
+    lv = ca.SX.sym("loads", problem.gradient.size1_in(2))
+    frames, points, _ = model.kinematics(q, p)
+    v, u = problem.potential(q, p, lv)
+    g = problem.gradient(q, p, lv)
+    gmax = ca.mmax(ca.fabs(g)) if chain.nq else ca.SX(0)
+    k = problem.hessian(q, p, lv) if chain.nq else ca.SX(0, 0)
+    return ca.Function("sc_batch_outputs", [q, p, lv],
+                       [ca.vec(frames), ca.vec(points), v, u, gmax, ca.vec(k)],
+                       ["q", "p", "loads"],
+                       ["frames", "points", "energy", "elastic_energy", "gradient_norm", "K"])
+
+
+def _kernels(chain, loads, kind, substeps, iterations, compile):
+    """The mapped function ``kind`` (``"cold"``, ``"start"``, ``"warm"`` or ``"outputs"``) of
+    this structure, built and compiled once per process (:mod:`sc_casadi.cache`) and once
+    per machine (:mod:`sc_casadi.solve.compile`): ``(function, compiled?)``."""
 
     def build():
-        model = chain.model()
-        points = ca.Function("sc_points", [model.q, model.p], [model.kinematics(model.q,
-                                                                               model.p)[1]])
-        if compiled:
-            points = compile_function(points) or points
-        return points.map(n)
+        problem = problem_for(chain, loads, hessian=True)
+        if kind == "outputs":
+            f = _outputs(problem, chain).map(CHUNK)
+        elif kind == "warm":
+            f = _kernel(problem, chain, 1, iterations)
+            f = f.mapaccum(f"sc_sweep_{iterations}", CHUNK, [0], [0], {})
+        else:
+            f = _kernel(problem, chain, substeps, iterations).map(CHUNK)
+        if compile:
+            fc = compile_function(f)
+            if fc is not None:
+                return fc, True
+        return f, False
 
-    return cached("batch.points", (chain.structure(), n, compiled), build)
+    key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile))
+    return cached("batch.kernel", key, build)
 
 
 @dataclass(frozen=True)
@@ -145,6 +198,14 @@ class BatchResult:
         cases its smallest eigenvalue).
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
+    values : ndarray, shape (cases, n_load_values)
+        Each case's load values (already scaled by its load factor).
+    parameters : ndarray, shape (cases, np)
+        Each case's parameter vector.
+    ipopt : mapping of int to EquilibriumResult
+        The IPOPT answer of every fallback case, by case index.
+    iterations : int
+        Newton steps per case of the compiled path.
     status : ndarray of str, shape (cases,)
         Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
         ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
@@ -161,6 +222,11 @@ class BatchResult:
     relative_gradient_norm: np.ndarray
     min_pivot: np.ndarray
     backend: str
+    loads: tuple = ()
+    values: np.ndarray = None
+    parameters: np.ndarray = None
+    ipopt: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    iterations: int = 0
 
     @property
     def status(self) -> np.ndarray:
@@ -179,15 +245,55 @@ class BatchResult:
                              f"(first: case {int(bad[0])})")
         return "; ".join(notes)
 
+    def measures(self) -> dict:
+        r"""What a single solve reports, for every case at once (one mapped call).
+
+        Returns
+        -------
+        dict of ndarray
+            ``frames`` (cases, frames, 3) and ``points`` (cases, points, 3): world poses
+            ``(x, y, angle)`` in the order of ``chain.model().frame_names`` and
+            ``point_names``; ``energy`` and ``elastic_energy`` (cases,): :math:`V` and
+            :math:`U`; ``gradient_norm`` (cases,): :math:`\|\nabla V\|_\infty`;
+            ``min_eigenvalue`` (cases,): the smallest eigenvalue of :math:`K = \nabla^2 V`
+            (NaN where not finite, or with no coordinates).
+        """
+        cases, nq = self.q.shape
+        model = self.chain.model()
+        nf, npt = len(model.frame_names), len(model.point_names)
+        f, _ = _kernels(self.chain, self.loads, "outputs", 0, 0, self.backend == "compiled")
+        out = [np.zeros((cases, n)) for n in (3 * nf, 3 * npt, 1, 1, 1, nq * nq)]
+        for a in range(0, cases, CHUNK):
+            b = min(cases, a + CHUNK)
+            res = f(_padded(self.q[a:b], CHUNK).T, _padded(self.parameters[a:b], CHUNK).T,
+                    _padded(self.values[a:b], CHUNK).T)
+            for o, r in zip(out, res):
+                o[a:b] = np.array(r).T[: b - a]
+        k = out[5].reshape(cases, nq, nq)
+        eig = np.full(cases, np.nan)
+        finite = np.isfinite(k).all(axis=(1, 2))
+        if nq and finite.any():
+            eig[finite] = np.linalg.eigvalsh(k[finite])[:, 0]
+        return {"frames": out[0].reshape(cases, nf, 3), "points": out[1].reshape(cases, npt, 3),
+                "energy": out[2][:, 0], "elastic_energy": out[3][:, 0],
+                "gradient_norm": out[4][:, 0], "min_eigenvalue": eig}
+
     def points(self, name: str) -> np.ndarray:
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
         if name not in self.chain.points:
             raise ModelError(f"no point named {name!r}")
-        idx = self.chain.point_names.index(name)
-        mapped = _mapped_points(self.chain, self.q.shape[0],
-                                self.backend == "compiled")
-        pts = np.array(mapped(self.q.T, self.chain.parameters()))
-        return pts[:, idx::len(self.chain.point_names)].T
+        idx = self.chain.model().point_names.index(name)
+        return self.measures()["points"][:, idx, :]
+
+
+def _padded(rows, n):
+    """``rows`` (shape (m, k), m <= n) padded to n rows with copies of the last row."""
+    if rows.shape[0] == n:
+        return rows
+    out = np.empty((n, rows.shape[1]))
+    out[: rows.shape[0]] = rows
+    out[rows.shape[0]:] = rows[-1]
+    return out
 
 
 class BatchSolver:
@@ -201,7 +307,8 @@ class BatchSolver:
     substeps, iterations : int
         Load increments of a cold start (:meth:`solve`) and Newton steps per increment.
     warm_iterations : int
-        Newton steps per case of a sweep, started from the previous case.
+        Newton steps per case of a sweep, started from the previous case (and of a
+        :meth:`solve` from given start guesses).
     compile : bool or "auto"
         Generate and compile C (``"auto"``: when a compiler is found; without one the
         kernels run in CasADi's virtual machine and :attr:`note` says so).
@@ -228,43 +335,50 @@ class BatchSolver:
         self.scale = chain.stiffness_scale()
         self.length = chain.characteristic_length()
         self.nl = load_values(self.loads).size
-        # Chunks of CHUNK cases: map for independent cases, mapaccum for a sweep (each case
-        # starts from the previous answer). The whole chunk loop is generated as C.
-        cold = _kernel(self.problem, chain, substeps, iterations).map(CHUNK)
-        warm = _kernel(self.problem, chain, 1, warm_iterations)
-        warm = warm.mapaccum(f"sc_sweep_{warm_iterations}", CHUNK, [0], [0], {})
+        self.substeps, self.iterations = substeps, iterations
+        self.warm_iterations = warm_iterations
+        self.compile = compile
+        # Which backend the kernels get is decided before any is built (they are built on
+        # first use): a tiny probe function shows whether compiling works at all.
         self.backend, self.note = "vm", ""
         if compile:
-            compiled = [compile_function(f) for f in (cold, warm)]
-            if all(c is not None for c in compiled):
-                cold, warm = compiled
+            if _compiles():
                 self.backend = "compiled"
             else:
-                self.note = compiler_note() or (
-                    "compiling the kernel failed (the C compiler or the cache folder, see "
-                    "sc-casadi cache info): it runs in CasADi's virtual machine instead")
+                self.note = compiler_note() or _FAILED
             if compile is True and self.backend == "vm":
                 raise ModelError("compile=True but no working C compiler was found; "
                                  "set CC or use compile='auto'")
-        self.cold, self.warm = cold, warm
 
-    def _run(self, kernel, q0, values):
-        """Evaluate ``kernel`` chunk by chunk; a sweep chains each chunk onto the last."""
+    def _kernel(self, kind):
+        """The mapped kernel ``kind`` (``"cold"``: from rest in ``substeps``; ``"start"``:
+        from given guesses at full load; ``"warm"``: the sweep's mapaccum)."""
+        substeps, iterations = {"cold": (self.substeps, self.iterations),
+                                "start": (1, self.warm_iterations),
+                                "warm": (0, self.warm_iterations)}[kind]
+        f, compiled = _kernels(self.chain, self.loads, kind, substeps, iterations,
+                               self.backend == "compiled")
+        if self.backend == "compiled" and not compiled:
+            self.backend, self.note = "vm", _FAILED
+        return f
+
+    def _run(self, kind, q0, values, parameters, scale, length):
+        """Evaluate the kernel ``kind`` chunk by chunk; a sweep chains each chunk onto the last.
+
+        ``q0`` is (nq, cases) for independent cases, (nq,) for a sweep's start;
+        ``parameters`` (cases, np), ``scale`` and ``length`` (cases,).
+        """
+        kernel = self._kernel(kind)
         n = values.shape[0]
         out = [np.zeros((self.chain.nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
         start = q0
         for a in range(0, n, CHUNK):
             b = min(n, a + CHUNK)
-            chunk = np.empty((CHUNK, self.nl))
-            chunk[: b - a] = values[a:b]
-            chunk[b - a:] = values[b - 1]  # pad with the last case; discarded below
-            if kernel is self.cold:
-                init = np.empty((self.chain.nq, CHUNK))
-                init[:, : b - a] = q0[:, a:b]
-                init[:, b - a:] = q0[:, b - 1:b]
-            else:
-                init = start
-            res = kernel(init, self.p, chunk.T, self.scale, self.length)
+            init = start if kind == "warm" else _padded(q0[:, a:b].T, CHUNK).T
+            res = kernel(init, _padded(parameters[a:b], CHUNK).T,
+                         _padded(values[a:b], CHUNK).T,
+                         _padded(scale[a:b, None], CHUNK).T,
+                         _padded(length[a:b, None], CHUNK).T)
             out[0][:, a:b] = np.array(res[0])[:, : b - a]
             for k in (1, 2, 3):
                 out[k][a:b] = np.array(res[k]).ravel()[: b - a]
@@ -276,54 +390,110 @@ class BatchSolver:
         thresholds): balanced, definite by margin, and no jump between increments."""
         return balanced(grad) & definite_margin(pivot) & (jump <= MAX_STEP_MOTION)
 
-    def solve(self, values: ArrayLike) -> BatchResult:
+    def _case_numbers(self, parameters, n):
+        """Per case ``(parameters (n, np), scale (n,), length (n,), assemblies or None)``."""
+        if parameters is None:
+            return (np.repeat(self.p[None, :], n, axis=0), np.full(n, self.scale),
+                    np.full(n, self.length), None)
+        p = np.asarray(parameters, dtype=float)
+        if p.ndim == 1:
+            p = np.repeat(p[None, :], n, axis=0)
+        if p.shape != (n, self.p.size):
+            raise ModelError(f"parameters must have shape ({n}, {self.p.size}) (one "
+                             f"parameter vector per case) or ({self.p.size},), got "
+                             f"{np.shape(parameters)}")
+        chains = [with_parameters(self.chain, row) for row in p]
+        return (p, np.array([c.stiffness_scale() for c in chains]),
+                np.array([c.characteristic_length() for c in chains]), chains)
+
+    def solve(self, values: ArrayLike, parameters: ArrayLike | None = None,
+              initial: ArrayLike | None = None) -> BatchResult:
         """Equilibria for load values ``values`` (shape ``(cases, n_load_values)``), from rest.
 
         Each case follows the load from rest in ``substeps`` increments, like a single
         :func:`~sc_casadi.solve_equilibrium`; cases failing a check go to IPOPT.
+
+        Parameters
+        ----------
+        values : array, shape (cases, n_load_values)
+        parameters : array, shape (cases, np) or (np,), optional
+            Each case's parameter vector (default: the chain's own). Cases then differ in
+            any number of the model (lengths, stiffnesses, poses) under one compiled kernel.
+        initial : array, shape (cases, nq), optional
+            Start guesses: each case then starts there at full load (``warm_iterations``
+            Newton steps, no load increments), as ``solve_equilibrium(initial=...)``.
         """
         values = np.atleast_2d(np.asarray(values, dtype=float))
         if values.shape[1] != self.nl:
             raise ModelError(f"each case needs {self.nl} load values, got {values.shape[1]}")
         n = values.shape[0]
-        q0 = np.repeat(self.chain.rest()[:, None], n, axis=1)
-        q, grad, pivot, jump = self._run(self.cold, q0, values)
+        p, scale, length, chains = self._case_numbers(parameters, n)
+        if initial is None:
+            kind, q0 = "cold", np.repeat(self.chain.rest()[:, None], n, axis=1)
+        else:
+            q0 = np.atleast_2d(np.asarray(initial, dtype=float))
+            if q0.shape != (n, self.chain.nq):
+                raise ModelError(f"initial must have shape ({n}, {self.chain.nq}), got "
+                                 f"{q0.shape}")
+            kind, q0 = "start", q0.T
+        q, grad, pivot, jump = self._run(kind, q0, values, p, scale, length)
         ok = self._verdict(grad, pivot, jump)
-        return self._finish(q, grad, pivot, ok, values, sweep=False)
+        return self._finish(q, grad, pivot, ok, values, p, chains, sweep=False,
+                            initial=None if initial is None else q0.T)
 
-    def sweep(self, load_factors: ArrayLike) -> BatchResult:
-        """Equilibria along ``load_factors`` of the load pattern, each warm-started."""
+    def sweep(self, load_factors: ArrayLike, initial: ArrayLike | None = None) -> BatchResult:
+        """Equilibria along ``load_factors`` of the load pattern, each warm-started.
+
+        ``initial`` (shape (nq,)): the start of the first case instead of rest, as
+        ``sweep_equilibrium(initial=...)``.
+        """
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]
-        q, grad, pivot, jump = self._run(self.warm, self.chain.rest(), values)
+        n = factors.size
+        p, scale, length, _ = self._case_numbers(None, n)
+        q0 = self.chain.rest() if initial is None else np.asarray(initial, float).ravel()
+        q, grad, pivot, jump = self._run("warm", q0, values, p, scale, length)
         ok = self._verdict(grad, pivot, jump)
-        return self._finish(q, grad, pivot, ok, values, sweep=True, factors=factors)
+        return self._finish(q, grad, pivot, ok, values, p, None, sweep=True, factors=factors,
+                            initial=None if initial is None else q0)
 
-    def _finish(self, q, grad, pivot, ok, values, *, sweep, factors=None):
+    def _finish(self, q, grad, pivot, ok, values, p, chains, *, sweep, factors=None,
+                initial=None):
         q = q.T.copy()
         fallback = ~ok
         converged, stable = ok.copy(), ok.copy()
+        redone = {}
         if sweep and fallback.any():
-            # Re-trace the sweep from the last good case before the first failure.
+            # Re-trace the sweep from the last good case before the first failure (from the
+            # sweep's start, at its first factor, when that is the first failure).
             first = int(np.argmax(fallback))
-            qs = self.chain.rest() if first == 0 else q[first - 1]
-            path = LoadPath(self.chain, self.loads, q=qs,
-                            lam=0.0 if first == 0 else factors[first - 1])
-            redone = path.sweep(list(factors), start=first)
-            for i, r in enumerate(redone, first):
-                q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
-                grad[i], pivot[i] = self._measured(r, values[i])
+            if first == 0:
+                path = LoadPath(self.chain, self.loads)
+                if initial is not None:
+                    path.q, path.lam = np.array(initial, dtype=float), factors[0]
+            else:
+                path = LoadPath(self.chain, self.loads, q=q[first - 1], lam=factors[first - 1])
+            for i, r in enumerate(path.sweep(list(factors), start=first), first):
+                redone[i] = r
             fallback[first:] = True
         elif fallback.any():
             for i in np.flatnonzero(fallback):
-                r = LoadPath(self.chain, with_values(self.loads, values[i])).solve()
-                q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
-                grad[i], pivot[i] = self._measured(r, values[i])
-        return BatchResult(self.chain, q, converged, stable, fallback, grad, pivot, self.backend)
+                chain = self.chain if chains is None else chains[i]
+                init = None if initial is None else chain.split(initial[i])
+                redone[int(i)] = LoadPath(chain, with_values(self.loads, values[i])).solve(
+                    initial=init)
+        for i, r in redone.items():
+            q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
+            grad[i], pivot[i] = self._measured(r, values[i], p[i])
+        return BatchResult(self.chain, q, converged, stable, fallback, grad, pivot, self.backend,
+                           self.loads, values, p, MappingProxyType(redone),
+                           self.warm_iterations if sweep or initial is not None
+                           else self.substeps * self.iterations)
 
-    def _measured(self, result, values):
+    def _measured(self, result, values, p):
         """A fallback case's verification numbers on the kernel's yardstick: the relative
         gradient and the smallest eigenvalue of D^-1/2 K D^-1/2 (where the kernel reports
         its smallest LDL pivot: the same sign, the same scale)."""
-        check = self.problem.verify(result.q_vector, self.p, values, self.scale)
+        check = self.problem.verify(result.q_vector, p, values,
+                                    result.chain.stiffness_scale())
         return check.relative, check.margin
