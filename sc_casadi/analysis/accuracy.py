@@ -44,7 +44,8 @@ from ..solve.result import Outcome
 from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
-           "solve_to_tolerance", "prbm_warning", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
+           "solve_to_tolerance", "prbm_warning", "truncation_note", "refined",
+           "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY"]
 
 
@@ -138,7 +139,13 @@ def _smooth(e):
     return e.kind == "flexure" and e.model == "smooth_curvature"
 
 
-def _refined(assembly, names, by):
+# The estimate's message for a mechanism without a smooth-curvature flexure.
+NO_TRUNCATION = ("no smooth-curvature flexure: the model has no truncation in n (discrete and "
+                 "PRBM models converge in their own way)")
+
+
+def refined(assembly, names, by=REFINE_BY):
+    """``assembly`` with the smooth-curvature flexures ``names`` given ``by`` more terms."""
     return assembly.with_elements(
         lambda e: dataclasses.replace(e, n=min(e.n + by, MAX_TERMS))
         if _smooth(e) and e.name in names else e)
@@ -168,7 +175,7 @@ def _local_tips(result):
 
 def _resolve(result, names, by, options=None, formulation="auto"):
     """``result``'s equilibrium with the flexures ``names`` refined by ``by`` terms."""
-    fine = _refined(result.chain, names, by)
+    fine = refined(result.chain, names, by)
     path = LoadPath(fine, result.loads, options, formulation=formulation)
     return path.solve(initial=_padded(result, fine), load_factor=result.load_factor)
 
@@ -196,9 +203,7 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
                                 empty, empty, math.nan, math.nan, tolerance, length)
     if not smooth:
         zero = {n: PoseError(0.0, 0.0) for n in (result.points or result.frames)}
-        return AccuracyEstimate(True, "no smooth-curvature flexure: the model has no "
-                                      "truncation in n (discrete and PRBM models converge in "
-                                      "their own way)", empty, MappingProxyType(zero), 0.0,
+        return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero), 0.0,
                                 0.0, tolerance, length, result)
     fine = _resolve(result, set(smooth), REFINE_BY, options, formulation)
     if not fine.converged:
@@ -216,18 +221,18 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     points = {n: PoseError(math.hypot(p.x - refined[n].x, p.y - refined[n].y),
                            abs(p.angle - refined[n].angle)) for n, p in poses.items()}
     return AccuracyEstimate(
-        True, _jump_note(result), MappingProxyType(flexures), MappingProxyType(points),
+        True, truncation_note(result.chain, result.loads), MappingProxyType(flexures),
+        MappingProxyType(points),
         max((p.position for p in points.values()), default=0.0),
         max((p.angle for p in points.values()), default=0.0), tolerance, length, fine)
 
 
-def _jump_note(result):
+def truncation_note(chain, loads):
     """Why the estimate may be too small: loads (forces, moments, tendon guides) at points
     along a smooth flexure make its curvature jump or kink there, which a Legendre series
     approaches only algebraically, and n against n + 2 then understates the error (up to
-    several times, tests/test_accuracy.py)."""
-    chain = result.chain
-    used = {name for load in result.loads for name in load.points_used}
+    several times, tests/test_accuracy.py). Empty when no load acts along one."""
+    used = {name for load in loads for name in load.points_used}
     along = sorted({chain.points[n].frame for n in used if n in chain.points
                     and chain.points[n].s is not None
                     and 0.0 < chain.points[n].s < chain.element(chain.points[n].frame).length

@@ -1,16 +1,21 @@
 """results.json: plain JSON (no NaN), deterministic, written atomically."""
 
 import json
-import math
 import numbers
+import re
+import uuid
 from collections.abc import Mapping
+from math import isfinite
 from pathlib import Path
 
 import numpy as np
 
 from ..fileio import atomic_write
 
-__all__ = ["jsonable", "results_json", "write_results"]
+__all__ = ["jsonable", "results_json", "write_results", "JsonReady", "LONG_LIST"]
+
+# Lists longer than this are written one compact item per line (results_json).
+LONG_LIST = 100
 
 
 # -- JSON -------------------------------------------------------------------------------------
@@ -20,36 +25,113 @@ def jsonable(value, path="", reasons=None):
 
     Every replaced value's key path (``points.pad.x``, ``eigenvalues[2]``) is recorded in
     ``reasons`` with why it is null.
+
+    Examples
+    --------
+    >>> reasons = {}
+    >>> jsonable({"a": [1.0, float("nan")], "b": (True, None)}, "", reasons), reasons
+    ({'a': [1.0, None], 'b': [True, None]}, {'a[1]': 'not a finite number (nan): it could \
+not be computed'})
     """
     reasons = {} if reasons is None else reasons
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v, f"{path}.{k}" if path else str(k), reasons)
+    return _clean(value, path, reasons)
+
+
+def _where(where):
+    """The key path text of ``where``: the root's text, or ``(parent, key)`` pairs."""
+    keys = []
+    while isinstance(where, tuple):
+        where, key = where
+        keys.append(key)
+    text = where
+    for key in reversed(keys):
+        if isinstance(key, int):
+            text = f"{text}[{key}]"
+        else:
+            text = f"{text}.{key}" if text else str(key)
+    return text
+
+
+def _clean(value, where, reasons):
+    """:func:`jsonable` with the key path kept as ``(parent, key)`` pairs, made text only
+    for a value it replaces: results of 10,000 sweep cases are cleaned in a fraction of a
+    second (plain Python types take the first branches)."""
+    t = type(value)
+    if t is float:
+        if isfinite(value):
+            return value
+        reasons[_where(where)] = f"not a finite number ({value!r}): it could not be computed"
+        return None
+    if t is str or t is int or t is bool or value is None:
+        return value
+    if t is dict:
+        return {(k if type(k) is str else str(k)): _clean(v, (where, k), reasons)
                 for k, v in value.items()}
+    if t is list or t is tuple:
+        if all(type(v) is float for v in value) and isfinite(sum(value)):
+            return list(value)
+        return [_clean(v, (where, i), reasons) for i, v in enumerate(value)]
+    if isinstance(value, Mapping):
+        return {str(k): _clean(v, (where, str(k)), reasons) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [jsonable(v, f"{path}[{i}]", reasons) for i, v in enumerate(value)]
+        return [_clean(v, (where, i), reasons) for i, v in enumerate(value)]
     if isinstance(value, np.ndarray):
-        return jsonable(value.tolist(), path, reasons)
+        return _clean(value.tolist(), where, reasons)
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (numbers.Integral, np.integer)):
         return int(value)
     if isinstance(value, (numbers.Real, np.floating)):
-        value = float(value)
-        if not math.isfinite(value):
-            reasons[path] = f"not a finite number ({value!r}): it could not be computed"
-            return None
-        return value
-    if value is None or isinstance(value, str):
-        return value
+        return _clean(float(value), where, reasons)
     if hasattr(value, "as_dict"):
-        return jsonable(value.as_dict(), path, reasons)
+        return _clean(value.as_dict(), where, reasons)
     return str(value)
 
 
 def results_json(results):
-    """The bytes of ``results.json``: deterministic, indented, no NaN, newline-terminated."""
-    text = json.dumps(jsonable(results), indent=2, allow_nan=False, ensure_ascii=False)
+    """The bytes of ``results.json``: deterministic, indented, no NaN, newline-terminated.
+
+    A list of more than :data:`LONG_LIST` items (a long sweep's cases, a grid's rows) is
+    written one item per line, each item compact: the same JSON, written at the speed of
+    the C encoder, one case per line for a diff or ``grep`` (a number per line, as before).
+    """
+    long_lists = []
+    token = f"sc-casadi-long-list-{uuid.uuid4().hex}-"  # stands in for a long list
+
+    def mark(value):
+        if isinstance(value, dict):
+            return {k: mark(v) for k, v in value.items()}
+        if isinstance(value, list):
+            if len(value) > LONG_LIST:
+                long_lists.append(value)
+                return f"{token}{len(long_lists) - 1}"
+            return [mark(v) for v in value]
+        return value
+
+    text = json.dumps(jsonable(mark(results)), indent=2, allow_nan=False, ensure_ascii=False)
+
+    def expand(match):
+        indent, key, items = match.group(1), match.group(2), long_lists[int(match.group(3))]
+        lines = ",\n".join(f"{indent}  {_compact(v)}" for v in items)
+        return f"{indent}{key}[\n{lines}\n{indent}]"
+
+    text = re.sub(rf'(?m)^( *)(.*?)"{token}(\d+)"', expand, text)
     return (text + "\n").encode("utf-8")
+
+
+def _compact(value):
+    """One item of a long list as compact JSON: by the C encoder directly when it is plain
+    data already (the batch path's entries), else after :func:`jsonable`."""
+    try:
+        return json.dumps(value, allow_nan=False, ensure_ascii=False)
+    except (TypeError, ValueError):
+        return json.dumps(jsonable(value), allow_nan=False, ensure_ascii=False)
+
+
+class JsonReady(dict):
+    """An analysis entry whose builder made it JSON-ready already (plain Python values, no
+    NaN, its ``null_reasons`` recorded): the runner takes it as it is instead of walking
+    it with :func:`jsonable` (what a 10,000-case sweep's entry would cost most)."""
 
 
 def write_results(results, out_dir):

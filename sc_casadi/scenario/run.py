@@ -12,10 +12,15 @@ from ..analysis.equilibrium import solve_equilibrium
 from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
-from .results import jsonable
+from .batchrun import presolve_variants, shared_structure
+from .grid import grid_table
+from .results import JsonReady, jsonable
 from .schema import default
 
-__all__ = ["RunResult", "Runner", "run_scenario"]
+__all__ = ["RunResult", "Runner", "run_scenario", "BATCHED_KINDS"]
+
+# The analysis kinds whose equilibria the variants of a numbers-only grid share in one batch.
+BATCHED_KINDS = ("equilibrium", "stiffness")
 
 
 # -- running ----------------------------------------------------------------------------------
@@ -64,18 +69,34 @@ class Runner:
             self.solver_kw["options"] = {"max_iter": int(solver["max_iter"])}
         if "formulation" in solver:
             self.solver_kw["formulation"] = solver["formulation"]
+        # auto: sweeps (and variants that change numbers only) on the compiled batch path
+        # where it applies; ipopt: every equilibrium by IPOPT (the robust path).
+        self.method = solver.get("method", default("solver.method"))
         accuracy = scenario.data.get("accuracy") or {}
         self.estimate = bool(accuracy.get("estimate", default("accuracy.estimate")))
         self.tolerance = float(accuracy.get("tolerance", default("accuracy.tolerance")))
         self.auto_n = dict(scenario.auto_n)
         self._estimates = {}  # id(result) -> (result, AccuracyEstimate)
 
+    @staticmethod
+    def _key(opts):
+        return (json.dumps(opts.get("initial"), sort_keys=True),
+                json.dumps(opts.get("perturbation"), sort_keys=True), opts.get("load_steps"),
+                opts.get("load_factor", 1.0))
+
+    def seed(self, opts, result):
+        """Take ``result`` as the equilibrium for ``opts`` (solved elsewhere, in a batch)."""
+        self._equilibria[self._key(opts)] = result
+
+    def seed_estimate(self, result, estimate):
+        """Take ``estimate`` as the truncation estimate of ``result`` (batched elsewhere)."""
+        self._estimates[id(result)] = (result, estimate)
+
     def equilibrium(self, opts):
         """The equilibrium for the options ``opts`` (solved once per distinct options)."""
         initial = opts.get("initial")
         pert = opts.get("perturbation")
-        key = (json.dumps(initial, sort_keys=True), json.dumps(pert, sort_keys=True),
-               opts.get("load_steps"), opts.get("load_factor", 1.0))
+        key = self._key(opts)
         if key not in self._equilibria:
             if pert:
                 # A ModelError (no such mode) fails this analysis with its message.
@@ -165,9 +186,11 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         results.update(converged=not failures, failures=failures, analyses=entries)
         return RunResult(results, raw, internal)
     variants, raw, internal, failures = [], [], [], []
-    for v in scenario.variants:
+    runners = [Runner(v.scenario, progress, shapes) for v in scenario.variants]
+    method = _presolve(scenario.variants, runners)
+    for v, runner in zip(scenario.variants, runners):
         entries, vraw, vinternal = _run_analyses(v.scenario, progress, shapes=shapes,
-                                                 where=f"variant {v.name!r}, ")
+                                                 where=f"variant {v.name!r}, ", runner=runner)
         vfailures = _failures(entries)
         variants.append({"name": v.name, "description": v.description,
                          "set": jsonable(v.set), "converged": not vfailures,
@@ -176,12 +199,41 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         raw.append(vraw)
         internal += vinternal
     results.update(converged=not failures, failures=failures, analyses=[], variants=variants)
+    spec = scenario.data.get("variants")
+    if isinstance(spec, dict):
+        results["grid"] = grid_table(spec["grid"], variants, method)
     return RunResult(results, raw, internal)
 
 
-def _run_analyses(scenario, progress, where="", shapes=False):
+def _presolve(variants, runners):
+    """Solve the equilibria that the variants' analyses share as one batch per distinct
+    options, when the variants change numbers only (:func:`shared_structure`); the
+    ``method`` note: which path ran, and why."""
+    if not shared_structure(variants):
+        return {"method": "per-variant", "note": "the variants differ in structure (or in "
+                                                 "their analyses): each is solved on its own",
+                "fallback": []}
+    seen, method = [], {"method": "per-variant", "note": "", "fallback": []}
+    for a in variants[0].scenario.analyses:
+        if a.kind not in BATCHED_KINDS or a.options in seen:
+            continue
+        seen.append(a.options)
+        solved = presolve_variants(variants, runners, a.options)
+        if solved is None:
+            method["note"] = "the batch path does not apply to the equilibrium options or model"
+            return method
+        batch, note = solved
+        method = {"method": "batch", "note": note, "backend": batch.backend,
+                  "fallback": sorted(set(method["fallback"])
+                                     | {int(i) for i in np.flatnonzero(batch.fallback)})}
+    if not seen:
+        method["note"] = "no equilibrium or stiffness analysis to batch"
+    return method
+
+
+def _run_analyses(scenario, progress, where="", shapes=False, runner=None):
     """The entries, result objects and internal errors of ``scenario``'s analyses."""
-    runner = Runner(scenario, progress, shapes)
+    runner = Runner(scenario, progress, shapes) if runner is None else runner
     entries, raw, internal = [], [], []
     for a in scenario.analyses:
         try:
@@ -197,7 +249,7 @@ def _run_analyses(scenario, progress, where="", shapes=False):
         entry.setdefault("message", "")
         entry["converged"] = bool(entry.get("converged", False))
         reasons = {}
-        entry = jsonable(entry, "", reasons)
+        entry = dict(entry) if isinstance(entry, JsonReady) else jsonable(entry, "", reasons)
         if reasons:
             entry["null_reasons"] = dict(sorted({**entry.get("null_reasons", {}),
                                                  **reasons}.items()))

@@ -74,6 +74,8 @@ KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
                     r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
 MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
+# solver.method: the batch path where it applies, or IPOPT throughout.
+SOLVE_METHODS = ("auto", "ipopt")
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
 
@@ -838,6 +840,20 @@ SCENARIO_SCHEMA = {
                                    "(sparse above 24 elements, or above 64 coordinates in "
                                    "several joints). Default 'auto'.",
                 },
+                "method": {
+                    "type": "string",
+                    "enum": list(SOLVE_METHODS),
+                    "default": "auto",
+                    "description": "Which path solves many equilibria: 'auto' runs a sweep, "
+                                   "and the equilibria of variants that change numbers only, "
+                                   "on the compiled batch path (warm-started Newton in C, "
+                                   "every case verified, a case that fails a check solved by "
+                                   "IPOPT) where it applies: no closures or contacts, no "
+                                   "free pin, not a long chain, no --shapes; 'ipopt' solves "
+                                   "every equilibrium by IPOPT (the robust path). The sweep "
+                                   "entry's solve_path and the grid table's method say "
+                                   "which ran. Default 'auto'.",
+                },
             },
         ),
         "loads": {
@@ -1128,8 +1144,10 @@ EQUILIBRIUM_RESULT = _entry(
             "description": "IPOPT's report and the verification.",
             "required": ["status", "iterations", "gradient_norm"],
             "properties": {
-                "status": {"type": "string", "description": "IPOPT return status."},
-                "iterations": {"type": "integer", "description": "IPOPT iterations."},
+                "status": {"type": "string", "description": "IPOPT return status, or "
+                                                            "batch_newton (the batch path)."},
+                "iterations": {"type": "integer", "description": "IPOPT iterations (Newton "
+                                                                 "steps on the batch path)."},
                 "gradient_norm": dict(_NUM, description="Max-norm of the potential's gradient."),
                 "relative_gradient_norm": dict(_NUM, description="The same over the "
                                                                  "stiffness scale."),
@@ -1253,6 +1271,53 @@ BUCKLING_RESULT = _entry(
     ["critical_load_factor", "load_factors", "modes"],
 )
 
+SOLVE_PATH = {
+    "type": "object",
+    "description": "Which path solved the equilibria (solver.method): method 'batch' (the "
+                   "compiled Newton kernel; its cases' solver.status is 'batch_newton'), "
+                   "'ipopt' or, for a grid, 'per-variant'; note (why not the batch path, or "
+                   "why its kernel is not compiled; empty otherwise), backend ('compiled' or "
+                   "'vm'; null for IPOPT) and fallback (the cases, or variants, that the "
+                   "kernel did not pass and IPOPT solved: a sweep's from its first failure "
+                   "on).",
+    "properties": {
+        "method": {"type": "string", "enum": ["batch", "ipopt", "per-variant"],
+                   "description": "The path that ran."},
+        "note": {"type": "string", "description": "Why, where it is not the batch path."},
+        "backend": {"type": ["string", "null"], "description": "compiled or vm."},
+        "fallback": {"type": "array", "items": {"type": "integer"},
+                     "description": "Indices solved by IPOPT instead."},
+    },
+}
+
+GRID_RESULT = {
+    "type": "object",
+    "description": "Only with a grid of variants: the summary table, one row per variant in "
+                   "grid order (the last key fastest). keys (the grid's key paths), values "
+                   "(each key's values), shape (values per key), method (see solve_path), "
+                   "columns ('variant', 'converged', the keys, then per analysis its outputs: "
+                   "equilibrium: its first point's (else last frame's) x, y, angle_deg; "
+                   "stiffness: the diagonal of cartesian_stiffness; sweep: the last case's "
+                   "displacement; buckling: critical_load_factor; each named by its key path "
+                   "in the variant's entries, e.g. analyses[0].points.pad.x) and rows (lists "
+                   "in the order of columns; null where the variant's analysis failed). With "
+                   "two keys the plots have a heat map per output (grid.png), with one a line "
+                   "per output, with more none.",
+    "required": ["keys", "values", "shape", "method", "columns", "rows"],
+    "properties": {
+        "keys": {"type": "array", "items": {"type": "string"}, "description": "Key paths."},
+        "values": {"type": "array", "items": {"type": "array"},
+                   "description": "Each key's values."},
+        "shape": {"type": "array", "items": {"type": "integer"},
+                  "description": "Values per key."},
+        "method": SOLVE_PATH,
+        "columns": {"type": "array", "items": {"type": "string"},
+                    "description": "Column names."},
+        "rows": {"type": "array", "items": {"type": "array"},
+                 "description": "One row per variant."},
+    },
+}
+
 SWEEP_RESULT = _entry(
     "sweep",
     "Equilibria along a load-factor sweep (sweep_equilibrium).",
@@ -1274,6 +1339,7 @@ SWEEP_RESULT = _entry(
                                                             "position [length]."),
             },
         },
+        "solve_path": SOLVE_PATH,
     },
     ["load_factors", "cases"],
 )
@@ -1369,6 +1435,7 @@ RESULTS_SCHEMA = {
                            "order.",
             "items": VARIANT_RESULT,
         },
+        "grid": GRID_RESULT,
         "plots": {"type": "array", "items": {"type": "string"},
                   "description": "PNG files written beside results.json (names, sorted; "
                                  "empty with --no-plots)."},

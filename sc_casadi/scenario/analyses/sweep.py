@@ -1,11 +1,17 @@
 """The ``sweep`` analysis: equilibria along a range of load factors, each from the last, and
-the force-deflection curve of one point."""
+the force-deflection curve of one point; on the compiled batch path where it applies
+(:mod:`sc_casadi.scenario.batchrun`), else by IPOPT, the entry's ``solve_path`` says which."""
 
 import contextlib
 import math
 
-from ...analysis.equilibrium import sweep_equilibrium
+import numpy as np
+
+from ...analysis.equilibrium import SweepResult, sweep_equilibrium
 from ...plotting.sweep import sweep_figure
+from ...solve.batch import BatchSolver
+from ..batchrun import annotate_cases, batch_reason, sweep_cases
+from ..results import JsonReady, jsonable
 from ..schema import SWEEP, SWEEP_RESULT
 from ..text import number
 from .base import AnalysisKind, note_lines, register, state_word
@@ -24,15 +30,49 @@ class SweepKind(AnalysisKind):
         o = analysis.options
         factors = o["load_factors"]
         chain = runner.auto_chain(max(factors, key=abs))
+        reason = batch_reason(chain, runner.loads, method=runner.method, shapes=runner.shapes,
+                              formulation=runner.solver_kw.get("formulation", "auto"))
+        if not reason:
+            return self._batch(runner, chain, o)
         with _progress_bar(runner.progress, len(factors)) as progress:
             sw = sweep_equilibrium(chain, runner.loads, factors, initial=o["initial"],
                                    progress=progress, **runner.solver_kw)
         entry = dict(sw.as_dict())
         for case, case_entry in zip(sw.cases, entry["cases"]):
             runner.annotate(case, case_entry)
-        entry["curve"] = _curve(chain, sw, o["point"])
+        entry["curve"] = _curve(chain, entry["cases"], o["point"])
         entry["message"] = sw.message  # the first failing case's reason, or empty
+        entry["solve_path"] = {"method": "ipopt", "note": reason, "backend": None,
+                               "fallback": []}
         return sw, entry
+
+    def _batch(self, runner, chain, o):
+        """The sweep on the compiled batch path (:mod:`sc_casadi.scenario.batchrun`)."""
+        factors = o["load_factors"]
+        initial = None if o["initial"] is None else chain.stack(o["initial"])
+        solver = BatchSolver(chain, runner.loads)
+        batch = solver.sweep(factors, initial=initial)
+        m = batch.measures()
+        cases = annotate_cases(batch, sweep_cases(batch, factors, m), runner, m)
+        failed = SweepResult(tuple(factors), tuple(batch.ipopt[i] for i in sorted(batch.ipopt)))
+        # The cases the kernel solved are plain data from their arrays; IPOPT's cases and
+        # estimates that failed (NaN) are made JSON-ready here, so the runner need not walk
+        # every case again.
+        reasons = {}
+        for i, case in enumerate(cases):
+            if i in batch.ipopt or not (case.get("accuracy") or {}).get("converged", True):
+                cases[i] = jsonable(case, f"cases[{i}]", reasons)
+        entry = {"type": "sweep", "converged": bool(batch.converged.all()),
+                 "load_factors": list(factors), "cases": cases,
+                 "curve": _curve(chain, cases, o["point"]), "message": failed.message,
+                 "solve_path": {"method": "batch", "note": solver.note,
+                                "backend": batch.backend,
+                                "fallback": np.flatnonzero(batch.fallback).tolist()}}
+        ready = JsonReady((k, v if k == "cases" else jsonable(v, k, reasons))
+                          for k, v in entry.items())
+        if reasons:
+            ready["null_reasons"] = dict(sorted(reasons.items()))
+        return batch, ready
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
         label = self.name if label is None else label
@@ -48,11 +88,24 @@ class SweepKind(AnalysisKind):
         if disp:
             lines.append(f"     {curve.get('point')} displacement from rest: "
                          f"{number(min(disp), 5)} to {number(max(disp), 5)} {length_unit}")
+        lines += _path_lines(entry.get("solve_path"))
         return lines + note_lines(entry)
 
     def figure(self, scenario, entry, title):
         cases = entry.get("cases") or [{}]
         return sweep_figure(as_solved(scenario, cases[-1].get("q")), entry, title)
+
+
+def _path_lines(path):
+    """One line: which path solved the sweep (batch: how many cases fell back to IPOPT)."""
+    if not path:
+        return []
+    if path.get("method") == "batch":
+        back = path.get("fallback") or []
+        tail = (f"; {len(back)} case{'s' if len(back) != 1 else ''} from case {back[0]} on "
+                f"by IPOPT" if back else "")
+        return [f"     solved on the batch path ({path.get('backend')} Newton){tail}"]
+    return [f"     solved by IPOPT ({path['note']})"] if path.get("note") else []
 
 
 @contextlib.contextmanager
@@ -70,17 +123,18 @@ def _progress_bar(enabled, total):
         bar.close()
 
 
-def _curve(chain, sweep, name):
+def _curve(chain, cases, name):
+    """The force-deflection curve of point (or frame) ``name`` from the case entries."""
     rest = _rest_poses(chain)
     r = rest.get(name)
     out = {"point": name, "rest": r.as_dict(), "x": [], "y": [], "angle_deg": [],
            "displacement": []}
-    for case in sweep.cases:
-        pose = case.points.get(name) or case.frames.get(name)
-        out["x"].append(pose.x)
-        out["y"].append(pose.y)
-        out["angle_deg"].append(pose.angle_deg)
-        out["displacement"].append(math.hypot(pose.x - r.x, pose.y - r.y))
+    for case in cases:
+        pose = case["points"].get(name) or case["frames"].get(name)
+        out["x"].append(pose["x"])
+        out["y"].append(pose["y"])
+        out["angle_deg"].append(pose["angle_deg"])
+        out["displacement"].append(math.hypot(pose["x"] - r.x, pose["y"] - r.y))
     return out
 
 

@@ -1,0 +1,343 @@
+r"""The runner's batch path: sweeps and numbers-only variants on the compiled Newton kernel.
+
+A ``sweep`` of a scenario runs on :class:`~sc_casadi.solve.batch.BatchSolver` (C Newton,
+warm-started from case to case, every case verified as a single solve is) whenever that
+applies (:func:`batch_reason`: no closures or contacts, no free pin, not a long chain for
+the sparse formulation, no ``--shapes``, ``solver.method`` not ``ipopt``); a case the
+kernel does not pass is solved by IPOPT, and from it on the rest of the sweep. The entry
+has the keys of the IPOPT path's entry (:func:`sweep_cases` builds them for all cases at
+once: a results entry per case of a 10,000-case sweep must cost microseconds), and
+``solve_path`` says which path ran and which cases fell back.
+
+The truncation estimate of every case (``accuracy``: :math:`n` against :math:`n + 2`
+terms, :mod:`sc_casadi.analysis.accuracy`) is batched too: the refined model's kernel
+starts each case from its :math:`n`-term answer padded with zeros, at full load, as the
+single estimate does.
+
+Variants that change numbers only (every variant's model and loads have the structure of
+the first, :func:`shared_structure`) have their equilibria solved as one batch with a
+parameter vector per variant (:func:`presolve_variants`); each variant's analyses then run
+as usual on its solved equilibrium.
+"""
+
+import dataclasses
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from ..analysis.accuracy import (
+    NO_TRUNCATION,
+    REFINE_BY,
+    AccuracyEstimate,
+    FlexureAccuracy,
+    PoseError,
+    prbm_warning,
+    refined,
+    truncation_note,
+)
+from ..model.loads import load_structure, load_values
+from ..model.stress import flexure_stress
+from ..solve.batch import BatchSolver
+from ..solve.formulation import is_long
+from ..solve.path import equilibrium_result
+
+__all__ = ["batch_reason", "sweep_cases", "batch_accuracy", "peak_curvatures",
+           "shared_structure", "presolve_variants", "BATCH_STATUS"]
+
+# The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
+BATCH_STATUS = "batch_newton"
+
+
+def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=False):
+    """Why the batch path does not apply to ``chain`` and ``loads`` (empty: it does)."""
+    if method == "ipopt":
+        return "solver.method is ipopt"
+    if chain.constraints:
+        return "the model has closures or contacts (constraints): IPOPT solves those"
+    if not chain.nq:
+        return "the model has no joint coordinates"
+    if any(e.kind == "pin" and e.stiffness == 0.0 for e in chain.joints):
+        return "the model has a free pin (no spring): IPOPT winds its angle"
+    if formulation == "sparse" or (formulation == "auto" and is_long(chain)):
+        return "a long chain: the sparse formulation (IPOPT) is cheaper than dense Newton"
+    if shapes:
+        return "--shapes asks for every case's centre line"
+    if not loads:
+        return "no loads"
+    return ""
+
+
+def _smooth(e):
+    return e.kind == "flexure" and e.model == "smooth_curvature"
+
+
+def peak_curvatures(flexure, q):
+    r"""``(|kappa|_max, s)`` of ``flexure`` for every row of ``q`` (shape (cases, nq)):
+    :meth:`~sc_casadi.model.flexure.Flexure.peak_curvature`, vectorised.
+
+    Smooth curvature: the largest of :math:`|\kappa|` over the ends and the real roots in
+    :math:`[-1, 1]` of :math:`d\kappa/d\xi` (a polynomial of degree ``n - 2``, its roots
+    the eigenvalues of its companion matrices, all cases at once).
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    cases = q.shape[0]
+    length = flexure.length
+    if flexure.model != "smooth_curvature":
+        out = [flexure.peak_curvature(row) for row in q] if cases else []
+        return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+    cand = [np.full(cases, -1.0), np.full(cases, 1.0)]
+    if flexure.n > 2:
+        # d kappa / d xi in the power basis, highest degree first, for every case.
+        power = np.zeros((flexure.n, flexure.n - 1))
+        for k in range(flexure.n):
+            c = np.polynomial.legendre.leg2poly(np.polynomial.legendre.legder(np.eye(flexure.n)[k]))
+            power[k, :c.size] = c
+        coef = q @ power  # (cases, n - 1): ascending powers
+        deg = coef.shape[1] - 1
+        lead = coef[:, -1]
+        live = np.any(q[:, 2:] != 0.0, axis=1) & (lead != 0.0)
+        if deg >= 1 and live.any():
+            c = coef[live] / lead[live, None]
+            comp = np.zeros((c.shape[0], deg, deg))
+            comp[:, 1:, :-1] = np.eye(deg - 1) if deg > 1 else 0.0
+            comp[:, :, -1] = -c[:, :-1]
+            roots = np.linalg.eigvals(comp)
+            ok = (np.abs(roots.imag) < 1e-12) & (roots.real >= -1.0) & (roots.real <= 1.0)
+            r = np.where(ok, roots.real, -1.0)  # a rejected root repeats an end
+            full = np.full((cases, deg), -1.0)
+            full[live] = r
+            cand += list(full.T)
+    xi = np.sort(np.stack(cand, axis=1), axis=1)
+    kappa = np.abs(np.polynomial.legendre.legval(xi.T, q.T, tensor=False).T) / length
+    i = np.argmax(kappa, axis=1)
+    rows = np.arange(cases)
+    return kappa[rows, i], (xi[rows, i] + 1.0) * length / 2.0
+
+
+def _flexure_entries(chain, q, slices):
+    """Per flexure, the list of every case's ``flexures`` entry (FlexureStress.as_dict)."""
+    out = {}
+    for e in chain.elements:
+        if e.kind != "flexure":
+            continue
+        qe = q[:, slices[e.name]]
+        template = flexure_stress(e, qe[0]).as_dict()  # the keys and the note
+        kmax, at_s = peak_curvatures(e, qe)
+        strain = e.c * kmax if e.c is not None else None
+        stress = e.E * strain if strain is not None and e.E is not None else None
+        allow = e.allowable_stress
+        rows = []
+        for j in range(q.shape[0]):
+            s = None if stress is None else float(stress[j])
+            row = dict(template)
+            row.update(max_curvature=float(kmax[j]), at_s=float(at_s[j]),
+                       max_strain=None if strain is None else float(strain[j]),
+                       max_stress=s,
+                       safety_factor=allow / s if allow is not None and s else None,
+                       over_allowable=bool(allow is not None and s is not None and s > allow))
+            rows.append(row)
+        out[e.name] = rows
+    return out
+
+
+def _poses(names, arr):
+    """``[{name: {x, y, angle_deg}}]`` per case from poses of shape (cases, len(names), 3)."""
+    x, y, a = arr[:, :, 0].tolist(), arr[:, :, 1].tolist(), np.degrees(arr[:, :, 2]).tolist()
+    return [{n: {"x": xi[k], "y": yi[k], "angle_deg": ai[k]} for k, n in enumerate(names)}
+            for xi, yi, ai in zip(x, y, a)]
+
+
+def sweep_cases(batch, factors, measures=None):
+    """The ``cases`` entries of a batch sweep, keys as :meth:`EquilibriumResult.as_dict`.
+
+    A fallback case's entry is its IPOPT result's own (``batch.ipopt``); ``measures`` is
+    ``batch.measures()`` if already evaluated.
+    """
+    chain = batch.chain
+    m = batch.measures() if measures is None else measures
+    model = chain.model()
+    slices = chain.slices()
+    q = batch.q
+    qs = {name: q[:, s].tolist() for name, s in slices.items()}
+    frames = _poses(model.frame_names, m["frames"])
+    points = _poses(model.point_names, m["points"])
+    flex = _flexure_entries(chain, q, slices)
+    energy, elastic = m["energy"].tolist(), m["elastic_energy"].tolist()
+    eig, gnorm = m["min_eigenvalue"].tolist(), m["gradient_norm"].tolist()
+    rel = batch.relative_gradient_norm.tolist()
+    factors = [float(f) for f in factors]
+    cases = []
+    for i in range(q.shape[0]):
+        if i in batch.ipopt:
+            cases.append(batch.ipopt[i].as_dict())
+            continue
+        cases.append({
+            "type": "equilibrium", "converged": True, "stable": True,
+            "load_factor": factors[i], "energy": energy[i], "elastic_energy": elastic[i],
+            "min_eigenvalue": eig[i],
+            "q": {name: v[i] for name, v in qs.items()},
+            "frames": frames[i], "points": points[i],
+            "flexures": {name: rows[i] for name, rows in flex.items()},
+            "solver": {"status": BATCH_STATUS, "iterations": batch.iterations,
+                       "gradient_norm": gnorm[i], "relative_gradient_norm": rel[i],
+                       "load_steps": 1},
+            "events": [], "message": ""})
+    return cases
+
+
+def _padded(chain, fine, q):
+    """Coordinates ``q`` (cases, nq) of ``chain`` for the refined ``fine``: new terms zero."""
+    out = np.zeros((q.shape[0], fine.nq))
+    coarse = chain.slices()
+    for name, s in fine.slices().items():
+        c = coarse[name]
+        out[:, s.start:s.start + (c.stop - c.start)] = q[:, c]
+    return out
+
+
+def _local_tips(chain, frames):
+    """Each smooth flexure's tip pose in its own base frame: ``{name: (x, y, angle)}`` of
+    arrays, from world frame poses (cases, frames, 3)."""
+    names = list(chain.model().frame_names)
+    out = {}
+    for e, prox in zip(chain.elements, chain.proximal_frames()):
+        if _smooth(e):
+            b, t = frames[:, names.index(prox)], frames[:, names.index(e.name)]
+            c, s = np.cos(b[:, 2]), np.sin(b[:, 2])
+            dx, dy = t[:, 0] - b[:, 0], t[:, 1] - b[:, 1]
+            out[e.name] = (c * dx + s * dy, -s * dx + c * dy, t[:, 2] - b[:, 2])
+    return out
+
+
+def batch_accuracy(batch, tolerance, measures=None):
+    """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
+    refined solves batched (see the module docstring); a list, one per case."""
+    chain, loads = batch.chain, batch.loads
+    length = chain.characteristic_length()
+    smooth = {e.name for e in chain.elements if _smooth(e)}
+    empty = MappingProxyType({})
+    cases = batch.q.shape[0]
+    if not smooth:
+        names = chain.point_names or chain.frame_names
+        zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
+        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance, length)
+                for _ in range(cases)]
+    fine = refined(chain, smooth)
+    solver = BatchSolver(fine, loads)
+    fb = solver.solve(batch.values, initial=_padded(chain, fine, batch.q))
+    m = batch.measures() if measures is None else measures
+    mf = fb.measures()
+    coarse_tips, fine_tips = _local_tips(chain, m["frames"]), _local_tips(fine, mf["frames"])
+    flex = {}
+    for name in smooth:
+        a, b = coarse_tips[name], fine_tips[name]
+        flex[name] = (np.hypot(a[0] - b[0], a[1] - b[1]).tolist(),
+                      np.abs(a[2] - b[2]).tolist(), chain.element(name).n)
+    model = chain.model()
+    if chain.point_names:
+        names, key = list(model.point_names), "points"
+    else:
+        names, key = list(model.frame_names), "frames"
+    pc, pf = m[key], mf[key]
+    pos = np.hypot(pc[:, :, 0] - pf[:, :, 0], pc[:, :, 1] - pf[:, :, 1])
+    ang = np.abs(pc[:, :, 2] - pf[:, :, 2])
+    maxp = pos.max(axis=1) if names else np.zeros(cases)
+    maxa = ang.max(axis=1) if names else np.zeros(cases)
+    pos, ang, maxp, maxa = pos.tolist(), ang.tolist(), maxp.tolist(), maxa.tolist()
+    note = truncation_note(chain, loads)
+    out = []
+    for i in range(cases):
+        if not fb.converged[i]:
+            why = fb.ipopt[i].message if i in fb.ipopt else "did not converge"
+            out.append(AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
+                                               f"converge: {why}", empty, empty, math.nan,
+                                        math.nan, tolerance, length))
+            continue
+        flexures = {n: FlexureAccuracy(n, f[2], PoseError(f[0][i], f[1][i]))
+                    for n, f in flex.items()}
+        pts = {n: PoseError(pos[i][k], ang[i][k]) for k, n in enumerate(names)}
+        out.append(AccuracyEstimate(True, note, MappingProxyType(flexures),
+                                    MappingProxyType(pts), maxp[i], maxa[i], tolerance,
+                                    length))
+    return out
+
+
+def annotate_cases(batch, cases, runner, measures=None):
+    """Add to each batch-solved case entry what :meth:`Runner.annotate` adds to an IPOPT one
+    (the truncation estimate and its warning, the PRBM's warning); a fallback case gets the
+    runner's own annotation."""
+    own = [i for i in range(len(cases)) if i not in batch.ipopt]
+    estimates = batch_accuracy(batch, runner.tolerance, measures) if runner.estimate else None
+    prbm = prbm_warning(batch.chain, batch.loads)
+    for i in own:
+        entry = cases[i]
+        notes = []
+        if estimates is not None:
+            est = estimates[i]
+            entry["accuracy"] = est.as_dict()
+            notes.append(est.warning)
+        notes.append(prbm)
+        entry["events"] = [n for n in notes if n]
+    for i, result in batch.ipopt.items():
+        runner.annotate(result, cases[i])
+    return cases
+
+
+# -- variants that change numbers only --------------------------------------------------------
+
+def shared_structure(variants):
+    """Whether every variant's model and loads have the structure of the first (numbers
+    differ only: one compiled kernel serves them all) and their analyses and solver
+    settings are the same."""
+    if len(variants) < 2:
+        return False
+    first = variants[0].scenario
+    key = (first.chain.structure(), load_structure(first.loads))
+    same = [(v.scenario.chain.structure(), load_structure(v.scenario.loads)) == key
+            and v.scenario.analyses == first.analyses
+            and (v.scenario.data.get("solver") or {}) == (first.data.get("solver") or {})
+            and v.scenario.auto_n == first.auto_n
+            for v in variants[1:]]
+    return all(same)
+
+
+def presolve_variants(variants, runners, options):
+    """Solve the equilibrium ``options`` (an equilibrium analysis's options) of every
+    variant as one batch and hand each variant's :class:`Runner` its answer and estimate.
+
+    Returns the :class:`~sc_casadi.solve.batch.BatchResult` and the solver's note (why the
+    kernel is not compiled, or empty), or None when the batch does not apply
+    (see :func:`batch_reason`).
+    """
+    first = variants[0].scenario
+    r0 = runners[0]
+    if options.get("initial") or options.get("perturbation") or options.get("load_steps"):
+        return None
+    if r0.auto_n or batch_reason(first.chain, first.loads, method=r0.method,
+                                 formulation=r0.solver_kw.get("formulation", "auto")):
+        return None
+    lf = float(options.get("load_factor", 1.0))
+    values = np.array([lf * load_values(v.scenario.loads) for v in variants])
+    params = np.array([v.scenario.chain.parameters() for v in variants])
+    solver = BatchSolver(first.chain, first.loads)
+    batch = solver.solve(values, parameters=params)
+    problem = solver.problem
+    results = []
+    for i, (v, runner) in enumerate(zip(variants, runners)):
+        chain, loads = v.scenario.chain, v.scenario.loads
+        if i in batch.ipopt:
+            res = batch.ipopt[i]
+        else:
+            res = equilibrium_result(chain, tuple(loads), problem, batch.q[i], params[i],
+                                     values[i], chain.stiffness_scale(), lf, BATCH_STATUS,
+                                     batch.iterations, 1, (), None)
+        runner.seed(options, res)
+        results.append(res)
+    if r0.estimate:
+        fine_batch = dataclasses.replace(
+            batch, q=np.array([r.q_vector for r in results]))
+        for runner, res, est in zip(runners, results,
+                                    batch_accuracy(fine_batch, r0.tolerance)):
+            runner.seed_estimate(res, est)
+    return batch, solver.note
