@@ -57,6 +57,7 @@ def test_header_claims_hold(name, results):
 NOT_RESULTS = {
     "compliant-four-bar.yaml": ["30 x 40 mm"],
     "finger-grasp.yaml": ["radius 15 mm"],
+    "finger-design-grid.yaml": ["40 x 25 grid"],
     "force-deflection-sweep.yaml": ["E = 200 GPa"],
     "palm-two-fingers.yaml": ["m/s^2", "(to 1e-10)"],
     "paper-buckling-study.yaml": ["eqs. 29-33"],

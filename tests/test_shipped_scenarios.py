@@ -41,6 +41,7 @@ CHECKED = {
     "palm-two-fingers.yaml": "test_palm_two_fingers",
     "s-shaped-guided-flexure.yaml": "test_s_shaped_guided_flexure",
     "tendon-guided-strip.yaml": "test_tendon_guided_strip",
+    "finger-design-grid.yaml": "test_finger_design_grid",
 }
 
 
@@ -426,3 +427,19 @@ def test_palm_two_fingers(run):
         assert eq["points"][tip]["x"] == pytest.approx(res.points[tip].x, abs=1e-12)
     assert eq["points"]["index_tip"]["x"] == pytest.approx(-0.0272, abs=1e-4)
     assert eq["points"]["thumb_tip"]["x"] == pytest.approx(0.0401, abs=1e-4)
+
+
+def test_finger_design_grid(run):
+    # The 4 x 5 grid runs as one batch; the corner variants' pads against IPOPT's
+    # solve_equilibrium of their own chain and tension (the full comparison, every variant
+    # and key, is tests/test_batch_runner.py's on a grid of its own).
+    code, data, _ = run("finger-design-grid.yaml")
+    assert code == 0
+    grid = data["grid"]
+    assert grid["method"]["method"] == "batch" and grid["method"]["fallback"] == []
+    sc = load_scenario(SCENARIOS / "finger-design-grid.yaml")
+    by_name = {v.name: v for v in sc.variants}
+    for row in (grid["rows"][0], grid["rows"][4], grid["rows"][15], grid["rows"][19]):
+        v = by_name[row[0]]
+        ref = solve_equilibrium(v.scenario.chain, v.scenario.loads).points["pad"]
+        assert row[4:7] == pytest.approx([ref.x, ref.y, ref.angle_deg], abs=1e-9)

@@ -1,8 +1,8 @@
 """PNG plots of scenario results: the drawing of the mechanism (:mod:`.mechanism`) and one
 module per analysis kind's figure (:mod:`.equilibrium`, :mod:`.stiffness`, :mod:`.buckling`,
-:mod:`.sweep`). The scenario layer's analysis kinds choose which figure an entry gets
-(:func:`sc_casadi.scenario.plots.plot_results` writes them); this module keeps the drawing's
-public names where they were.
+:mod:`.sweep`; a grid study's table, :mod:`.grid`). The scenario layer's analysis kinds
+choose which figure an entry gets (:func:`sc_casadi.scenario.plots.plot_results` writes
+them); this module keeps the drawing's public names where they were.
 
 Examples
 --------
@@ -16,10 +16,12 @@ Examples
 
 from .buckling import buckling_figure
 from .equilibrium import equilibrium_figure
+from .grid import grid_figure
 from .mechanism import draw_mechanism, figure_png, mechanism_figure, save_figure
 from .render import render_pngs
 from .stiffness import stiffness_figure
 from .sweep import sweep_figure
 
 __all__ = ["mechanism_figure", "draw_mechanism", "save_figure", "figure_png", "render_pngs",
-           "equilibrium_figure", "stiffness_figure", "buckling_figure", "sweep_figure"]
+           "equilibrium_figure", "stiffness_figure", "buckling_figure", "sweep_figure",
+           "grid_figure"]

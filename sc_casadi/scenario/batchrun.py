@@ -20,7 +20,6 @@ parameter vector per variant (:func:`presolve_variants`); each variant's analyse
 as usual on its solved equilibrium.
 """
 
-import dataclasses
 import math
 from types import MappingProxyType
 
@@ -210,22 +209,26 @@ def _local_tips(chain, frames):
     return out
 
 
-def batch_accuracy(batch, tolerance, measures=None):
+def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
-    refined solves batched (see the module docstring); a list, one per case."""
+    refined solves batched (see the module docstring); a list, one per case. ``lengths``:
+    each case's characteristic length, where the cases' parameters differ."""
     chain, loads = batch.chain, batch.loads
     length = chain.characteristic_length()
+    lengths = [length] * batch.q.shape[0] if lengths is None else list(lengths)
     smooth = {e.name for e in chain.elements if _smooth(e)}
     empty = MappingProxyType({})
     cases = batch.q.shape[0]
     if not smooth:
         names = chain.point_names or chain.frame_names
         zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
-        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance, length)
-                for _ in range(cases)]
+        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
+                                 lengths[i]) for i in range(cases)]
     fine = refined(chain, smooth)
     solver = BatchSolver(fine, loads)
-    fb = solver.solve(batch.values, initial=_padded(chain, fine, batch.q))
+    p = batch.parameters
+    fb = solver.solve(batch.values, parameters=None if (p == p[0]).all() else p,
+                      initial=_padded(chain, fine, batch.q))
     m = batch.measures() if measures is None else measures
     mf = fb.measures()
     coarse_tips, fine_tips = _local_tips(chain, m["frames"]), _local_tips(fine, mf["frames"])
@@ -252,14 +255,14 @@ def batch_accuracy(batch, tolerance, measures=None):
             why = fb.ipopt[i].message if i in fb.ipopt else "did not converge"
             out.append(AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                                f"converge: {why}", empty, empty, math.nan,
-                                        math.nan, tolerance, length))
+                                        math.nan, tolerance, lengths[i]))
             continue
         flexures = {n: FlexureAccuracy(n, f[2], PoseError(f[0][i], f[1][i]))
                     for n, f in flex.items()}
         pts = {n: PoseError(pos[i][k], ang[i][k]) for k, n in enumerate(names)}
         out.append(AccuracyEstimate(True, note, MappingProxyType(flexures),
                                     MappingProxyType(pts), maxp[i], maxa[i], tolerance,
-                                    length))
+                                    lengths[i]))
     return out
 
 
@@ -335,9 +338,8 @@ def presolve_variants(variants, runners, options):
         runner.seed(options, res)
         results.append(res)
     if r0.estimate:
-        fine_batch = dataclasses.replace(
-            batch, q=np.array([r.q_vector for r in results]))
+        lengths = [v.scenario.chain.characteristic_length() for v in variants]
         for runner, res, est in zip(runners, results,
-                                    batch_accuracy(fine_batch, r0.tolerance)):
+                                    batch_accuracy(batch, r0.tolerance, lengths=lengths)):
             runner.seed_estimate(res, est)
     return batch, solver.note

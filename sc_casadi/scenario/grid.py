@@ -18,10 +18,11 @@ A value is null where that variant's analysis failed.
 Examples
 --------
 >>> table = grid_table({"a": [1, 2]}, [
-...     {"name": "a1", "converged": True, "analyses": [{"type": "buckling", "converged": True,
-...      "critical_load_factor": 2.5}]},
-...     {"name": "a2", "converged": False, "analyses": [{"type": "buckling",
-...      "converged": False}]}], {"method": "per-variant", "note": "", "fallback": []})
+...     {"name": "a1", "set": {"a": 1}, "converged": True, "analyses": [
+...         {"type": "buckling", "converged": True, "critical_load_factor": 2.5}]},
+...     {"name": "a2", "set": {"a": 2}, "converged": False, "analyses": [
+...         {"type": "buckling", "converged": False}]}],
+...     {"method": "per-variant", "note": "", "fallback": []})
 >>> table["columns"], table["rows"][1]
 (['variant', 'converged', 'a', 'analyses[0].critical_load_factor'], ['a2', False, 2, None])
 """

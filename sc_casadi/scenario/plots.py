@@ -4,19 +4,28 @@
 from pathlib import Path
 
 from ..fileio import atomic_write
+from ..plotting.grid import grid_figure
 from ..plotting.render import render_pngs
 from .analyses import REGISTRY
 
-__all__ = ["plot_results", "plot_jobs"]
+__all__ = ["plot_results", "plot_jobs", "MAX_VARIANT_PLOTS", "GRID_VARIANT_PLOTS"]
+
+# A study of many variants draws the first ones' figures only; a grid draws its first
+# variant's and its summary (grid.png): a thousand variants' PNGs would take minutes and
+# say less than the heat map.
+MAX_VARIANT_PLOTS = 24
+GRID_VARIANT_PLOTS = 1
 
 
 def plot_results(scenario, results, out_dir):
     """Draw the plots of every analysis into ``out_dir``.
 
     With variants, every variant's analyses are drawn with its own mechanism, into files
-    named after the variant (``<variant>-01-equilibrium.png``). Figures are rendered in
-    parallel worker processes where the platform forks cheaply, and each file is written
-    atomically.
+    named after the variant (``<variant>-01-equilibrium.png``), for the first
+    :data:`MAX_VARIANT_PLOTS` variants; a grid draws its first :data:`GRID_VARIANT_PLOTS`
+    and its summary, ``grid.png`` (:func:`~sc_casadi.plotting.grid.grid_figure`). Figures
+    are rendered in parallel worker processes where the platform forks cheaply, and each
+    file is written atomically.
 
     Returns
     -------
@@ -31,10 +40,15 @@ def plot_results(scenario, results, out_dir):
     else:
         by_name = {v.name: v for v in scenario.variants}
         jobs = []
-        for vres in results["variants"]:
+        drawn = GRID_VARIANT_PLOTS if results.get("grid") else MAX_VARIANT_PLOTS
+        for vres in results["variants"][:drawn]:
             variant = by_name[vres["name"]]
             jobs += plot_jobs(variant.scenario, vres["analyses"], variant.name + "-",
                               f"{scenario.name} / {variant.name}")
+        if results.get("grid"):
+            table = results["grid"]
+            jobs.append(("grid.png", lambda: grid_figure(table, f"{scenario.name}: grid of "
+                                                                f"{len(table['rows'])} variants")))
     files, problems = [], []
     for (fname, _), (png, problem) in zip(jobs, render_pngs([j[1] for j in jobs])):
         if problem:
