@@ -5,7 +5,12 @@
   virtual machine (``compile=False``), 10,000 independent cold starts
   (``BatchSolver.solve``), and, on fewer cases, the IPOPT path ``sweep_equilibrium``;
 * the two-link tendon finger of the paper (``sc_casadi.validation.paper.finger``):
-  ``BatchSolver.sweep`` over the tendon-plus-pad load, and ``sweep_equilibrium`` on fewer cases.
+  ``BatchSolver.sweep`` over the tendon-plus-pad load, and ``sweep_equilibrium`` on fewer cases;
+* the scenario runner (``sc-casadi run``): scenarios/force-deflection-sweep.yaml at 10,000
+  load factors (its sweep on the batch path: analysis time of ``run_scenario``, and the whole
+  ``sc-casadi run --no-plots`` in a subprocess, start-up included), and the finger's design
+  grid scenarios/finger-design-grid.yaml at 40 x 25 = 1,000 variants (thickness x tension,
+  one batch: ``run_scenario`` and the whole command).
 
 Every batch answer is checked: the fallback count (cases the Newton kernel did not pass and
 IPOPT re-solved), all converged and stable, and the largest difference to the IPOPT answers
@@ -16,8 +21,10 @@ Run: ``python benchmarks/throughput.py [--quick] [--out DIR]``.
 """
 
 import os
+import subprocess
 import sys
 import tempfile
+import time
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import numpy as np
@@ -34,6 +41,67 @@ from common import (
 )
 
 TARGET = 100_000  # equilibria per second, SC-3 sweep
+RUNNER_TARGET = 50_000  # equilibria per second of a scenario sweep's analysis time
+COMMAND_TARGET = 3.0  # s, the whole sc-casadi run --no-plots of the 10,000-case sweep
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _scenario_file(folder, name, edit):
+    """A shipped scenario with ``edit`` applied to its text, written into ``folder``."""
+    with open(os.path.join(ROOT, "scenarios", name)) as f:
+        text = edit(f.read())
+    path = os.path.join(folder, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def _command(path, out):
+    """The whole ``sc-casadi run --no-plots`` of ``path`` in a fresh interpreter (s)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([ROOT] + [p for p in [env.get("PYTHONPATH")] if p])
+    cmd = [sys.executable, "-m", "sc_casadi", "run", path, "--out", out, "--no-plots", "-q"]
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    elapsed = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed: {done.stderr[-2000:]}")
+    return elapsed
+
+
+def _runner_rows(quick, repeats, folder):
+    """The scenario runner: a long sweep and a design grid, in-process and as a command."""
+    from sc_casadi.scenario import load_scenario, run_scenario
+
+    cases = 2000 if quick else 10_000
+    nt, nf = (8, 5) if quick else (40, 25)
+    sweep = _scenario_file(folder, "force-deflection-sweep.yaml", lambda t: t.replace(
+        "num: 40}", f"num: {cases}}}"))
+    thick = ", ".join(f"{x:.6g}" for x in np.linspace(0.0006, 0.0011, nt))
+    tension = ", ".join(f"{x:.6g}" for x in np.linspace(2.0, 10.0, nf))
+    grid = _scenario_file(folder, "finger-design-grid.yaml", lambda t: t.replace(
+        "[0.0006, 0.00075, 0.0009, 0.0011]", f"[{thick}]").replace(
+        "[2.0, 4.0, 6.0, 8.0, 10.0]", f"[{tension}]"))
+    rows = []
+    for label, path, n, unit in (("10,000-case sweep" if not quick else f"{cases}-case sweep",
+                                  sweep, cases, "equilibria"),
+                                 (f"{nt} x {nf} design grid", grid, nt * nf, "variants")):
+        sc = load_scenario(path)
+        t_first, first = timed(run_scenario, sc)  # compiles the kernels into the cache
+        med, times, res = repeat(lambda sc=sc: run_scenario(sc), repeats=repeats)
+        results = res.results
+        if results.get("grid"):
+            method = results["grid"]["method"]
+        else:
+            method = results["analyses"][0]["solve_path"]
+        out = os.path.join(folder, "out-" + os.path.basename(path))
+        cmd = sorted(_command(path, out) for _ in range(repeats))
+        rows.append({"case": label, "cases": n, "unit": unit, "first_run": t_first,
+                     "time": med, "times": times, "per_s": n / med,
+                     "command": cmd[len(cmd) // 2], "commands": cmd,
+                     "method": method["method"], "fallback": len(method["fallback"]),
+                     "ok": bool(results["converged"])})
+    return rows
 
 
 def _batch_rows(label, chain, loads, factors, ipopt_every, repeats, vm_cases=None,
@@ -122,13 +190,17 @@ def run(quick=False, out=None):
         fg_rows = _batch_rows("two-link finger", finger(), finger_loads(True),
                               np.linspace(0.0, 1.0, cases), 200 if quick else 100, repeats,
                               vm_cases=None, cold=False)
+        print("throughput: the scenario runner", flush=True)
+        runner_rows = _runner_rows(quick, repeats, own_cache)
     finally:
         if old_cache is None:
             os.environ.pop("SC_CASADI_CACHE", None)
         else:
             os.environ["SC_CASADI_CACHE"] = old_cache
     rows = sc_rows + fg_rows
-    study.data = {"rows": rows, "target_eq_per_s": TARGET}
+    study.data = {"rows": rows, "target_eq_per_s": TARGET, "runner": runner_rows,
+                  "runner_target_eq_per_s": RUNNER_TARGET,
+                  "command_target_s": COMMAND_TARGET}
 
     t = study.table(
         "Equilibria per second",
@@ -156,6 +228,36 @@ def run(quick=False, out=None):
         "The '+ .points' rows time the sweep and the read-out of one point for every case "
         "(BatchResult.points evaluates the chain's kinematics over all cases).",
     ]
+    rt = study.table(
+        "The scenario runner (sc-casadi run)",
+        ["scenario", "cases", "path", "fallback", "run_scenario (median)", "per second",
+         "whole command --no-plots (median)", "first run (compiles)", "all converged"])
+    for r in runner_rows:
+        rt.add(r["case"], r["cases"], r["method"], r["fallback"], fmt_time(r["time"]),
+               f"{r['per_s']:,.0f} {r['unit']}/s", fmt_time(r["command"]),
+               fmt_time(r["first_run"]), "yes" if r["ok"] else "NO")
+    rt.notes += [
+        "Sweep: scenarios/force-deflection-sweep.yaml with num = the cases (results.json "
+        "entries, stress and n against n + 2 accuracy estimates of every case included); "
+        "grid: scenarios/finger-design-grid.yaml with linspace(0.0006, 0.0011) x "
+        "linspace(2, 10) (equilibrium, estimate and stiffness of every variant).",
+        "run_scenario: in-process after a first run that compiled the kernels; the whole "
+        "command: a fresh interpreter (start-up, imports, loading the compiled kernels from "
+        "the disk cache, writing results.json).",
+    ]
+    sweep_row = runner_rows[0]
+    met_runner = (sweep_row["per_s"] >= RUNNER_TARGET and sweep_row["command"] < COMMAND_TARGET
+                  and sweep_row["ok"])
+    study.data["runner_target_met"] = met_runner
+    study.headlines.append(
+        f"Scenario sweep ({sweep_row['case']}, sc-casadi run): {sweep_row['per_s']:,.0f} "
+        f"equilibria/s of analysis time, the whole command {sweep_row['command']:.2f} s "
+        f"(path {sweep_row['method']}, fallback {sweep_row['fallback']}); targets >= "
+        f"{RUNNER_TARGET:,}/s and < {COMMAND_TARGET:g} s {'MET' if met_runner else 'MISSED'}.")
+    grid_row = runner_rows[1]
+    study.headlines.append(
+        f"Design grid ({grid_row['case']} of the finger, path {grid_row['method']}): "
+        f"run_scenario {grid_row['time']:.2f} s, the whole command {grid_row['command']:.2f} s.")
     sc = sc_rows[0]
     met = sc["eq_per_s"] >= TARGET and sc["fallback"] == 0 and sc["ok"]
     study.data["target_met"] = met
