@@ -59,7 +59,7 @@ PROSE = {
         "1 coordinate", "(>= 0)", "more than 1e-8 of the mechanism's length",
         "from 0", "3 smooth-curvature parameters against 16", "stages 3 and 4",
         "4 significant digits", "4\nsignificant digits", "below 1e-10, to 2", "(3 × 3",
-        "default 0",
+        "default 0", "more than 100 items", "is a 4 x 5 example",
     ],
     "stability.md": [],
     "claims.md": [

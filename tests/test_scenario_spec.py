@@ -119,7 +119,7 @@ def test_build_writes_no_literal_default():
 # (curve, equilibrium summary, path, an equilibrium's truncation estimate; a sweep's message,
 # which SweepResult.as_dict() does not write although SweepResult.message exists) or that
 # as_dict() writes only when they apply.
-ADDED_BY_RUN = {"sweep": {"curve", "message"}, "stiffness": {"equilibrium"},
+ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equilibrium"},
                 "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
 CONDITIONAL = {"null_reasons", "reactions"}
 

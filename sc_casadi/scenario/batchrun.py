@@ -216,7 +216,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     chain, loads = batch.chain, batch.loads
     length = chain.characteristic_length()
     lengths = [length] * batch.q.shape[0] if lengths is None else list(lengths)
-    smooth = {e.name for e in chain.elements if _smooth(e)}
+    smooth = [e.name for e in chain.elements if _smooth(e)]  # chain order, as a single estimate
     empty = MappingProxyType({})
     cases = batch.q.shape[0]
     if not smooth:
@@ -224,7 +224,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
         zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
         return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
                                  lengths[i]) for i in range(cases)]
-    fine = refined(chain, smooth)
+    fine = refined(chain, set(smooth))
     solver = BatchSolver(fine, loads)
     p = batch.parameters
     fb = solver.solve(batch.values, parameters=None if (p == p[0]).all() else p,

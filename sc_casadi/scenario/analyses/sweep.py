@@ -51,7 +51,11 @@ class SweepKind(AnalysisKind):
         factors = o["load_factors"]
         initial = None if o["initial"] is None else chain.stack(o["initial"])
         solver = BatchSolver(chain, runner.loads)
-        batch = solver.sweep(factors, initial=initial)
+        with _progress_bar(runner.progress, len(factors)) as progress:
+            batch = solver.sweep(factors, initial=initial)
+            if progress is not None:  # the batch solves every case at once
+                for i in range(len(factors)):
+                    progress(i, None)
         m = batch.measures()
         cases = annotate_cases(batch, sweep_cases(batch, factors, m), runner, m)
         failed = SweepResult(tuple(factors), tuple(batch.ipopt[i] for i in sorted(batch.ipopt)))
