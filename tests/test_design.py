@@ -38,7 +38,8 @@ from sc_casadi.model.stress import flexure_stress
 from sc_casadi.reference.studies import cantilever, parallel_stage
 from sc_casadi.scenario import parse_scenario, results_json, run_scenario
 from sc_casadi.scenario.analyses import kind
-from sc_casadi.scenario.results import validate_results, write_outputs
+from sc_casadi.scenario.outputs import write_outputs
+from sc_casadi.scenario.results import validate_results
 from sc_casadi.scenario.yamlio import edit_yaml
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.validation.paper import finger, finger_loads

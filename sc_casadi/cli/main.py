@@ -256,7 +256,7 @@ def _cmd_run(args):
     run = run_scenario(sc, progress=progress, shapes=args.shapes)
     results = run.results
     problems = list(run.internal_errors)
-    from ..scenario.results import write_outputs
+    from ..scenario.outputs import write_outputs
 
     write_outputs(sc, results, out)  # a design's optimised scenario, named in its entry
     plots = []

@@ -74,7 +74,7 @@ class AnalysisKind:
     def outputs(self, scenario, entry, analysis_index, stem):
         """Files to write beside results.json: ``({entry key: (file name, text)}, note)``,
         the file name starting ``stem`` (``02-design``); the runner's writer
-        (:func:`~sc_casadi.scenario.results.write_outputs`) writes them and puts each name
+        (:func:`~sc_casadi.scenario.outputs.write_outputs`) writes them and puts each name
         in the entry under its key; a note joins the entry's message. Default: none."""
         return {}, ""
 
