@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -429,3 +430,36 @@ variants:
     validate_results(data)
     assert data["converged"] is False
     assert [f["variant"] for f in data["failures"]] == ["free"]
+
+
+def test_a_grid_prints_its_first_variant_and_one_table_row_per_variant(scenario_run):
+    code, printed, _ = scenario_run(ROOT / "scenarios" / "finger-design-grid.yaml")
+    assert code == 0
+    assert printed.count("== variant ") == 1  # the first variant in full, not twenty blocks
+    assert "== grid 4 x 5 of model.chain[2].flexure.thickness, loads[0].tendon.tension: " \
+           "20 variants, on the batch path" in printed
+    rows = [line for line in printed.splitlines() if line.startswith("     thickness0.")]
+    assert len(rows) == 20 and rows[0].split()[:3] == ["thickness0.0006-tension2.0", "0.0006", "2"]
+
+
+def test_a_long_grid_table_shows_its_first_and_last_rows_and_says_where_the_rest_is():
+    from sc_casadi.cli.main import GRID_ROWS_SHOWN, format_summary
+    from sc_casadi.scenario import parse_scenario
+
+    sc = parse_scenario("name: g\nmodel:\n  chain:\n    - flexure: {name: b, length: 1.0, "
+                        "EI: 1.0}\nanalyses:\n  - equilibrium: {}\n")
+    n = 100
+    rows = [[f"v{i}", i != 7, float(i), 0.5 * i] for i in range(n)]
+    variant = {"name": "v0", "set": {"a": 0.0}, "analyses": [], "failures": []}
+    results = {"scenario": "g", "failures": ["variant v7: equilibrium"],
+               "variants": [variant] * n,
+               "grid": {"keys": ["a"], "shape": [n], "values": [list(range(n))],
+                        "columns": ["variant", "converged", "a", "analyses[0].points.tip.y"],
+                        "rows": rows, "method": {"method": "batch", "fallback": [7]}}}
+    text = format_summary(sc, results, "results.json", "out")
+    shown = [line.split()[0] for line in text.splitlines() if re.match(r"     v\d", line)]
+    assert shown == [f"v{i}" for i in range(GRID_ROWS_SHOWN - 5)] + [f"v{i}" for i in
+                                                                     range(n - 5, n)]
+    assert f"({n - GRID_ROWS_SHOWN + 1} rows not shown" in text
+    assert "(1 fell back to IPOPT)" in text and "failed: variant v7" in text
+    assert "tip.y" in text

@@ -370,7 +370,9 @@ def format_summary(scenario, results, path, out, plots=()):
                  f"{n} analys{'e' if n != 1 else 'i'}s, "
                  + (f"{len(results['failures'])} of {total} FAILED" if results["failures"]
                     else "all succeeded")]
-        for v in variants:
+        grid = results.get("grid")
+        shown = variants[:1] if grid else variants  # a grid: its first variant, then its table
+        for v in shown:
             notes = [v["description"]] if v.get("description") else []
             if not v["set"]:
                 notes.append("the file as written")
@@ -383,11 +385,67 @@ def format_summary(scenario, results, path, out, plots=()):
                                        subsequent_indent="         ", break_long_words=False,
                                        break_on_hyphens=False)
             lines += _analyses_lines(v["analyses"], lu, fu)
-        lines += _comparison_lines(variants, lu, fu)
+        lines += _grid_lines(grid, results["failures"]) if grid else _comparison_lines(
+            variants, lu, fu)
     lines.append(f"results: {path}")
     if plots:
         lines.append(f"plots:   {', '.join(str(Path(out) / p) for p in plots)}")
     return "\n".join(lines)
+
+
+# A grid's table on screen: all rows up to this many, else the first and last few (the whole
+# table is results.json's "grid" and the heat map grid.png).
+GRID_ROWS_SHOWN = 40
+
+
+def _grid_lines(grid, failures):
+    """The grid's table (results.json ``grid``): a row per variant, its values and outputs."""
+    from ..scenario.text import number, table
+
+    def head(column):
+        # Short headers: "analyses[0].points.pad.x" -> "pad.x", a key path's last part,
+        # "analyses[1].cartesian_stiffness[0][1]" -> "K_xy" (the legend below says which).
+        rest = column.split("].", 1)[1] if column.startswith("analyses[") else column
+        if rest.startswith("cartesian_stiffness["):
+            a, b = (int(x) for x in rest[len("cartesian_stiffness["):-1].split("]["))
+            return "K_" + ("x", "y", "t")[a] + ("x", "y", "t")[b]
+        if rest.startswith(("points.", "frames.")):
+            return rest.split(".", 1)[1]
+        return re.sub(r"^.*\.", "", rest) or rest
+
+    columns = grid["columns"]
+    value = [i for i, c in enumerate(columns) if c not in ("variant", "converged")]
+    rows = grid["rows"]
+    picked = (list(enumerate(rows)) if len(rows) <= GRID_ROWS_SHOWN else
+              list(enumerate(rows))[:GRID_ROWS_SHOWN - 5] + [None]
+              + list(enumerate(rows))[-5:])
+    cells = [tuple(["variant"] + [head(columns[i]) for i in value])]
+    for item in picked:
+        if item is None:
+            cells.append(tuple(["..."] + ["" for _ in value]))
+            continue
+        _, row = item
+        mark = "" if row[columns.index("converged")] else " FAILED"
+        cells.append(tuple([f"{row[0]}{mark}"] + [number(row[i], 6) if isinstance(
+            row[i], (int, float)) and not isinstance(row[i], bool) else str(row[i])
+            for i in value]))
+    method = grid.get("method", {})
+    lines = [f"== grid {' x '.join(str(n) for n in grid['shape'])} of "
+             f"{', '.join(grid['keys'])}: {len(rows)} variants"
+             + (f", on the {method['method']} path" if method.get("method") else "")
+             + (f" ({len(method['fallback'])} fell back to IPOPT)"
+                if method.get("fallback") else "")]
+    lines += table(cells)
+    if any(columns[i].split("].", 1)[-1].startswith("cartesian_stiffness") for i in value):
+        lines.append("     K_ab: the Cartesian stiffness at the stiffness analysis's point "
+                     "(a, b of x, y, t = angle)")
+    if len(rows) > GRID_ROWS_SHOWN:
+        lines.append(f"     ({len(rows) - GRID_ROWS_SHOWN + 1} rows not shown: results.json "
+                     "\"grid\" has them all)")
+    if failures:
+        lines.append(f"     failed: {', '.join(str(f) for f in failures[:10])}"
+                     + (" ..." if len(failures) > 10 else ""))
+    return lines
 
 
 def _count(entries, failures):
