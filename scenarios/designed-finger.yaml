@@ -1,10 +1,12 @@
 # The two-link tendon finger of two-link-finger-tendon.yaml (Odhner & Dollar, section
 # III.C), designed: the thicknesses of both its flexures and the lateral offsets of its
 # tendon guides t0 to t3 chosen so that, pulled with the 10 N tendon, the pad reaches a
-# grasp pose -- (-0.0446, 0.0645) m at 142 deg -- with every flexure below its allowable
+# grasp pose -- (-0.0446, 0.0645) m at 142 deg -- with every flexure within its allowable
 # stress of 40 MPa, and the pad as stiff as it can be there (the least compliance along y).
-# The stress bound is imposed at sections along each flexure, 0.25 % below the allowable
-# (39.9 MPa), so that the peak between the sections stays below it too. Guide t4 lies on
+# The stress bound is the allowable itself and holds at the exact peak of each flexure's
+# curvature, not only at sampled sections: here both peaks lie inside their strips, where
+# the exchange rounds of the design (docs/design.md) hold a section at the stationary point
+# of the curvature. Guide t4 lies on
 # the same body as t3 (the distal link), so its offset does nothing and is not a variable.
 # Both flexures are of one material (E = 2.0e9 Pa) and 0.01 m wide; the proximal one
 # starts at the thickness that gives the paper's EI of 1e-3 N m².
@@ -17,8 +19,10 @@
 #   design: IPOPT solves the full-space problem (6 variables and the 6 coordinates, the
 #             equilibrium as constraints) and the optimum is verified: loading it from rest
 #             with the plain solver lands on the same equilibrium, stable. The pad meets the
-#             pose, both stress bounds are active (safety factors 1.002 and 1.003 against the
-#             allowable). sc-casadi run writes the optimised scenario beside results.json,
+#             pose, both stress bounds are active: each flexure's peak stress is the
+#             allowable to 1e-9 (safety factor 1, not over the allowable), the proximal one's
+#             at 5.71 mm of its 12 mm, the distal one's at 3.94 mm of its 10 mm. sc-casadi run
+#             writes the optimised scenario beside results.json,
 #             which runs as is and reproduces the pose.
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
@@ -35,12 +39,14 @@
 #   check: pad.angle_deg = 142 ~ 1e-7
 #   let prox = opt.cases[0].flexures.proximal
 #   let dist = opt.cases[0].flexures.distal
-#   check: prox.safety_factor = 1.002
-#   check: dist.safety_factor = 1.003
-#   check: prox.max_stress / 1e6 = 39.9
+#   check: prox.max_stress / 4.0e7 = 1 ~ 1e-9
+#   check: dist.max_stress / 4.0e7 = 1 ~ 1e-9
+#   check: prox.safety_factor = 1 ~ 1e-9
+#   check: dist.safety_factor = 1 ~ 1e-9
+#   check: prox.at_s * 1000 = 5.71
+#   check: dist.at_s * 1000 = 3.94
 #   check: 2.0e9 * 0.01 * 0.00084343**3 / 12 = 1e-3 ~ 1e-8
 #   check: 4.0e7 / 1e6 = 40 ~ 0
-#   check: 100 * (1 - 3.99e7 / 4.0e7) = 0.25
 name: designed-finger
 description: "the tendon finger designed to reach a grasp pose at 10 N within its allowable stress"
 model:
@@ -74,7 +80,7 @@ analyses:
         - {quantity: points.pad.x, value: -0.0446}
         - {quantity: points.pad.y, value: 0.0645}
         - {quantity: points.pad.angle_deg, value: 142.0}
-        - {quantity: flexures.proximal.max_stress, max: 3.99e7}   # sampled at 33 sections:
-        - {quantity: flexures.distal.max_stress, max: 3.99e7}     # 0.25 % for the peak between
+        - {quantity: flexures.proximal.max_stress, max: 4.0e7}    # the allowable: the exact
+        - {quantity: flexures.distal.max_stress, max: 4.0e7}      # peak holds it
       # the pad's compliance along y (the diagonal entry): the stiffest pad there
       minimize: compliance.pad.y

@@ -29,6 +29,7 @@ from sc_casadi import (
     solve_equilibrium,
     solve_inverse,
 )
+from sc_casadi.analysis import design as design_module
 from sc_casadi.analysis.design import STRESS_SAMPLES, with_design
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon, load_values
@@ -77,8 +78,42 @@ def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_acti
     best = res.assembly.element("beam")
     assert best.c == pytest.approx(t / 2) and best.EI == pytest.approx(2e11 * w * t**3 / 12)
     exact = flexure_stress(best, res.resolved[0].q["beam"])
-    assert exact.max_stress == pytest.approx(sigma, rel=1e-8) and exact.at_s == 0.0
+    assert exact.max_stress == pytest.approx(sigma, rel=1e-9) and exact.at_s == 0.0
+    assert res.exchange_rounds == 0                        # the root is a fixed sample
     assert STRESS_SAMPLES == 33                            # the module docstring says so
+
+
+def _distal_design(stress_limit):
+    """The thinnest distal strip of the finger within ``stress_limit`` with the tension that
+    turns the pad to 140 deg (the tutorial's design): its stress peaks inside the strip."""
+    return optimize_design(finger(), finger_loads(True),
+                           {"elements.distal.thickness": (3e-4, 2e-3),
+                            "loads.0.tension": (0.0, 30.0)},
+                           [Target.equal("points.pad.angle_deg", 140.0),
+                            Target.bound("flexures.distal.max_stress", upper=stress_limit)],
+                           minimize="elements.distal.thickness")
+
+
+def test_an_interior_stress_peak_holds_the_bound_exactly_where_the_samples_alone_exceed_it(
+        monkeypatch):
+    sigma = 4e7
+    res = _distal_design(sigma)
+    assert res.converged and res.exchange_rounds >= 1
+    distal = res.assembly.element("distal")
+    exact = flexure_stress(distal, res.resolved[0].q["distal"])   # ends and d kappa/ds = 0
+    xi = 2 * exact.at_s / distal.length - 1
+    samples = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
+    assert -1 < xi < 1 and np.min(np.abs(samples - xi)) > 1e-2   # not an end, not a sample
+    assert exact.max_stress == pytest.approx(sigma, rel=1e-9)
+    report = res.target("flexures.distal.max_stress")
+    assert report.active and report.achieved[0] == pytest.approx(exact.max_stress, rel=1e-9)
+    # The same design with the samples alone (no exchange round): the peak between them is
+    # over the bound -- what the exchanged section removes.
+    monkeypatch.setattr(design_module, "EXCHANGE_ROUNDS", 0)
+    sampled = _distal_design(sigma)
+    peak = flexure_stress(sampled.assembly.element("distal"), sampled.resolved[0].q["distal"])
+    assert sampled.exchange_rounds == 0 and peak.max_stress > sigma * (1 + 1e-5)
+    assert not sampled.converged and "exceeds the bound" in sampled.message
 
 
 def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():

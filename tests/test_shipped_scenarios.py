@@ -435,10 +435,11 @@ def test_designed_finger(run):
     code, data, out = run("designed-finger.yaml")
     start, design = data["analyses"]
     assert code == 0 and design["converged"] and design["verified"] and design["solved"]
-    # The start is above the allowable; the optimum is below it in every flexure, at the pose.
+    # The start is above the allowable; the optimum is at it in every flexure (the exact
+    # peak, to rounding: not over it), at the pose.
     assert all(f["over_allowable"] for f in start["flexures"].values())
     (case,) = design["cases"]
-    assert all(not f["over_allowable"] and f["safety_factor"] > 1.0
+    assert all(not f["over_allowable"] and f["safety_factor"] == pytest.approx(1.0, abs=1e-9)
                for f in case["flexures"].values())
     pad = case["points"]["pad"]
     assert (pad["x"], pad["y"], pad["angle_deg"]) == pytest.approx((-0.0446, 0.0645, 142.0),

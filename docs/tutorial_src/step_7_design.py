@@ -42,7 +42,11 @@ check = solve_equilibrium(res.assembly, res.loads[0])
 print(f"pad angle {math.degrees(check.points['pad'].angle):.4f} deg, distal stress "
       f"{check.flexures['distal'].max_stress / 1e6:.4f} MPa")
 assert abs(math.degrees(check.points["pad"].angle) - 140.0) < 1e-4
-print("the optimiser's own value of the stress target:", stress.achieved)
-# The re-solved finger's reported stress (sampled along the strip) may differ from the
-# optimiser's value in the last digits; both sit at the bound.
-assert abs(check.flexures["distal"].max_stress / 4e7 - 1) < 1e-3
+print("the optimiser's exact peak stress:", stress.achieved, "after",
+      res.exchange_rounds, "exchange round(s)")
+# The bound holds at the exact peak of the strip's curvature (its ends and the roots of
+# d kappa / ds, as the results compute it), here inside the strip, not at a sample: the
+# re-solved finger's stress is the allowable to rounding, and not over it.
+distal = check.flexures["distal"]
+assert 0.0 < distal.at_s < res.assembly.element("distal").length
+assert abs(distal.max_stress / 4e7 - 1) < 1e-9 and not distal.over_allowable

@@ -38,13 +38,8 @@ the results (of an equilibrium entry, and of a stiffness at a point):
   Hessian of the Lagrangian --, ``compliance.N.a_b`` an off-diagonal one (``x_y``,
   ``x_angle``, ``y_angle``), and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along
   ``a`` with the other components of the wrench zero (the stage stiffness of a guide);
-* ``flexures.F.max_stress``: the bending stress of flexure ``F`` (smooth curvature model,
-  with ``E`` and ``c``), as an upper bound only:
-  :math:`|\sigma| = E c\,|\kappa(s)|` with
-  :math:`\kappa(s) = \frac1L \sum_k q_k P_k(2s/L - 1)` is smooth at fixed sections, so
-  the bound is the :data:`STRESS_SAMPLES` = 33 pairs :math:`\pm E c\,\kappa(s_j) \le \sigma`
-  at equally spaced :math:`s_j` (ends included; the peak between samples may exceed the
-  bound by the curvature's variation over :math:`L/32`);
+* ``flexures.F.max_stress``: the peak bending stress of flexure ``F`` (smooth curvature
+  model, with ``E`` and ``c``), as an upper bound only, held exactly (below);
 * a parameter or load value by its name (:mod:`sc_casadi.model.parameters`:
   ``elements.beam.EI``, ``points.t1.at_y``, ``loads.0.tension``), or a section variable
   ``elements.F.thickness`` / ``.width``;
@@ -53,6 +48,36 @@ the results (of an equilibrium entry, and of a stiffness at a point):
 Per-case quantities are taken in every case unless the name starts ``cases.K.`` (case
 ``K`` only). A :class:`Target` is an equality, a bound or a least-squares fit over the load
 cases (a force-deflection curve to match).
+
+**The stress bound, exact.** :math:`|\sigma(s)| = E c\,|\kappa(s)|` with
+:math:`\kappa(\xi) = \frac1L \sum_k q_k P_k(\xi)`, :math:`\xi = 2s/L - 1`, a polynomial
+whose peak is at an end or at a root of :math:`d\kappa/d\xi` (as
+:mod:`sc_casadi.model.stress` finds it). :math:`\max_\xi |\kappa| \le \sigma/(E c)` is a
+semi-infinite constraint, and not smooth where the peak jumps between stationary points;
+it is imposed as
+
+.. math::
+
+    -\sigma \le E c\,\kappa(\xi_j) \le \sigma \quad (j = 1..S), \qquad
+    -\sigma \le E c\,\kappa(\eta_i) \le \sigma,\;\;
+    w_i\,\frac{d\kappa}{d\xi}(\eta_i) + (1 - w_i)(\eta_i - \bar\eta_i) = 0
+    \quad (i = 1..n-2),
+
+the :data:`STRESS_SAMPLES` = :math:`S` fixed sections :math:`\xi_j` (ends included), and
+:math:`n - 2` *exchanged sections* :math:`\eta_i` per flexure and case, unknowns of the NLP
+in :math:`[-1, 1]`: pinned at :math:`\bar\eta_i` (:math:`w_i = 0`) or held at a stationary
+point of the curvature (:math:`w_i = 1`); :math:`w` and :math:`\bar\eta` are parameters, so
+the NLP is built once. After a solve the exact peak of every stressed flexure
+(:func:`~sc_casadi.model.stress.flexure_stress`) is compared with its bound; where it exceeds
+it by more than :data:`STRESS_RTOL` (the rounding ``over_allowable`` forgives) it lies
+between the samples at a stationary point, so a pinned :math:`\eta_i` is released there
+(:math:`w_i = 1`, started at the peak) and the NLP solved again warm-started
+(:data:`WARM_START_OPTIONS`), at most :data:`EXCHANGE_ROUNDS` times. The equality keeps
+:math:`\eta_i` on the moving stationary point, so the bound holds at the exact peak, smoothly
+(the exchange method of semi-infinite programming with the new point a smooth function of
+the design rather than a fixed section, which the optimiser would only move the peak away
+from: fixed exchanged sections stall at the sampled excess). ``DesignResult.exchange_rounds``
+counts the rounds.
 
 **Verification.** At the optimum each case is solved again with the plain equilibrium solver
 (:func:`~sc_casadi.analysis.equilibrium.solve_equilibrium`: loading from rest, the branch the
@@ -95,6 +120,7 @@ from ..model.parameters import (
     parameter_names,
     with_parameters,
 )
+from ..model.stress import ALLOWABLE_RTOL, flexure_stress
 from ..solve.formulation import problem_for
 from ..solve.path import equilibrium_result
 from ..solve.result import Outcome
@@ -103,16 +129,24 @@ from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
            "optimize_design", "solve_inverse", "with_design", "check_quantity",
-           "STRESS_SAMPLES", "BRANCH_TOL",
+           "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
 STRESS_SAMPLES = 33
+# Exchange rounds of a stress bound at most; they end when no exact peak exceeds its bound
+# by more than STRESS_RTOL of it, the rounding a flexure's over_allowable forgives.
+EXCHANGE_ROUNDS = 3
+STRESS_RTOL = ALLOWABLE_RTOL
 # A re-solved case is on the optimiser's branch if no coordinate differs by more (rad).
 BRANCH_TOL = 1e-6
 # No bound relaxation: a bound (a stress limit, a tension limit) holds to the last digit.
 DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
                         "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
+# IPOPT from a previous solution (its multipliers kept, barely pushed off its bounds).
+WARM_START_OPTIONS = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+                      "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                      "mu_init": 1e-7}
 _AXES = {"x": 0, "y": 1, "angle": 2}
 _OFF_DIAGONAL = {"x_y": (0, 1), "x_angle": (0, 2), "y_angle": (1, 2)}
 _TINY = 1e-300
@@ -276,6 +310,10 @@ class DesignResult(Outcome):
         ``solved and verified`` (the result contract).
     stable : bool
         Every re-solved case is stable.
+    exchange_rounds : int
+        How many times the NLP was solved again with a stress bound's exchanged sections
+        moved to the exact peaks (module docstring); 0 without stress bounds or when the
+        first solution already holds them.
     reachable : bool
         False when :func:`solve_inverse` could not meet the targets and gives the closest
         reachable configuration instead.
@@ -309,6 +347,7 @@ class DesignResult(Outcome):
     stable: bool
     message: str
     reachable: bool = True
+    exchange_rounds: int = 0
     problem: object = field(default=None, repr=False, compare=False)
     nlp_point: Mapping = field(default_factory=dict, repr=False, compare=False)
     load_factors: tuple = ()
@@ -616,6 +655,40 @@ def _stress_kappa(assembly, fname):
     return e, npleg.legvander(xi, e.n - 1)
 
 
+def _exchange_slots(flexure):
+    """How many exchanged sections a stress bound on ``flexure`` gets per case: one per
+    possible interior stationary point of its curvature (``n - 2``; none when the curvature
+    is linear, whose peak is at an end, a fixed sample)."""
+    return max(flexure.n - 2, 0)
+
+
+def _legendre_rows(xi, n):
+    """The rows :math:`[P_0(\\xi_i), \\ldots, P_{n-1}(\\xi_i)]` at the symbolic sections
+    ``xi`` (Bonnet's recursion :math:`(k+1) P_{k+1} = (2k+1)\\,\\xi P_k - k P_{k-1}`)."""
+    cols = [ca.SX.ones(xi.numel(), 1), xi]
+    for k in range(1, n - 1):
+        cols.append(((2 * k + 1) * xi * cols[k] - k * cols[k - 1]) / (k + 1))
+    return ca.horzcat(*cols[:n])
+
+
+def _pinned_sections(m):
+    """Where ``m`` exchanged sections wait, pinned (xi): the midpoints of the first
+    samples' gaps (extra sections of the bound, distinct from every sample)."""
+    return -1.0 + (2.0 * np.arange(m) + 1.0) / (STRESS_SAMPLES - 1)
+
+
+def _exact_peaks(problem, assembly, q_cases, nq):
+    """``{(target index, case): (peak stress, its xi)}``: every stress target's exact peak
+    by :func:`~sc_casadi.model.stress.flexure_stress` (over the ends and the roots of
+    :math:`d\\kappa/ds`) at the cases' coordinates ``q_cases`` (stacked) of ``assembly``."""
+    out = {}
+    for i, fname, k, *_ in problem.stress_slots:
+        e = assembly.element(fname)
+        st = flexure_stress(e, q_cases[k * nq:(k + 1) * nq][problem.slices[fname]])
+        out[i, k] = (st.max_stress, 2.0 * st.at_s / e.length - 1.0)
+    return out
+
+
 def _stressed_flexure(quantity):
     """The flexure of a stress quantity (the results' key path ``flexures.F.max_stress``,
     maybe after a ``cases.K.`` prefix), else None."""
@@ -748,22 +821,48 @@ class DesignProblem:
             return qname, tuple(range(self.ncases)) if one is None else (one,)
 
         raw, self.target_rows, self.stress_flexures = [], [], []
+        # Per stress target and case: (target index, flexure, case, first slot, slots).
+        self.stress_slots = []
         stressed = [t for t in targets if t.kind != "fit" and _is_stress(t.quantity)]
         ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
+        nslots = 0
+        for t in stressed:
+            qname, ks = selected(t.quantity, t.case)
+            nslots += len(ks) * _exchange_slots(assembly.element(_stressed_flexure(qname)))
+        # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
+        # stress_xi (stress_on 0) or held at a stationary point of the curvature,
+        # d kappa / d xi = 0 (stress_on 1).
+        self.xi = xi_slot = ca.SX.sym("xi", nslots)
+        pin, on = P.add("stress_xi", nslots), P.add("stress_on", nslots)
+        stationary = []
+        nslots = 0
         for i, t in enumerate(targets):
             if t.kind == "fit":
                 continue
             qname, ks = selected(t.quantity, t.case)
             if _is_stress(qname):
                 fname = _stressed_flexure(qname)
-                _, basis = _stress_kappa(assembly, fname)
+                e, basis = _stress_kappa(assembly, fname)
                 j = len(self.stress_flexures)
                 self.stress_flexures.append(fname)
                 c = self.c_of.get(fname, ec[2 * j + 1])
                 length = p[parameter_index(assembly, f"elements.{fname}.length")]
                 sl = assembly.slices()[fname]
-                expr = ca.vertcat(*[ec[2 * j] * c * ca.mtimes(ca.DM(basis), qs[k][sl])
-                                    / length for k in ks])
+                m = _exchange_slots(e)
+                rows = []
+                for k in ks:
+                    self.stress_slots.append((i, fname, k, nslots, m))
+                    kappa = ca.mtimes(ca.DM(basis), qs[k][sl])
+                    if m:
+                        xs, ons = xi_slot[nslots:nslots + m], on[nslots:nslots + m]
+                        at = ca.mtimes(_legendre_rows(xs, e.n), qs[k][sl])
+                        slope = ca.diag(ca.jacobian(at, xs))
+                        stationary.append(ons * slope
+                                          + (1 - ons) * (xs - pin[nslots:nslots + m]))
+                        kappa = ca.vertcat(kappa, at)
+                    nslots += m
+                    rows.append(ec[2 * j] * c * kappa / length)
+                expr = ca.vertcat(*rows)
             else:
                 expr = ca.vertcat(*[quantity(qname, k) for k in ks])
             self.target_rows.append((i, ks, sum(int(r.numel()) for r in raw),
@@ -782,6 +881,8 @@ class DesignProblem:
                 scaled = fns[k].scaled_hessian(qs[k], p, v[k], s_ref)
                 g.append(_ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
             self.n_margin = self.nq * self.ncases
+        g += stationary
+        self.n_slots = nslots
 
         objscale = P.add("objscale", 1)
         effort_ref = P.add("effort_ref", nd)  # 1 / the scale of each variable's effort
@@ -808,7 +909,7 @@ class DesignProblem:
             misfit = misfit + t.weight * ca.sumsqr(miss) / self.ncases
             fit_exprs.append(expr)
         f = total * objscale + misfit + effort
-        x = ca.vertcat(xd, *qs, *nus)
+        x = ca.vertcat(xd, *qs, *nus, xi_slot)
         self.P, self.nd = P, nd
         pv = P.vector()
         self.nlp = {"x": x, "p": pv, "f": f, "g": ca.vertcat(*g)}
@@ -822,7 +923,19 @@ class DesignProblem:
         self.slices = assembly.slices()
         opts = {"ipopt." + k: val for k, val in options.items()}
         opts.update({"print_time": False, "error_on_fail": False})
+        self.options = opts
         self.solver = ca.nlpsol("design", "ipopt", self.nlp, opts)
+        self._warm = None
+
+    def warm_solver(self):
+        """The same NLP's IPOPT started from a previous solution's primal and dual point
+        (``warm_start_init_point``: the exchange rounds of a stress bound), built on first
+        use."""
+        if self._warm is None:
+            opts = dict(self.options)
+            opts.update({"ipopt." + k: v for k, v in WARM_START_OPTIONS.items()})
+            self._warm = ca.nlpsol("design_warm", "ipopt", self.nlp, opts)
+        return self._warm
 
     def evaluate(self, x, pvec):
         """``(raw targets, objective, fit values, misfit, effort, p, [v_k])`` at ``x``."""
@@ -1028,12 +1141,15 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
               "fitv": [v for i in problem.fits for v in targets[i].values],
               "fitref": [1.0 / max(max(abs(v) for v in t.values), _TINY)
                          if any(t.values) else 1.0 for t in (targets[i] for i in problem.fits)],
+              "stress_xi": np.concatenate([np.zeros(0)] + [
+                  _pinned_sections(m) for *_, m in problem.stress_slots]),
+              "stress_on": np.zeros(problem.n_slots),
               "stress_Ec": [x for f in problem.stress_flexures
                             for x in (assembly.element(f).E, assembly.element(f).c)]}
     for k, c in enumerate(cases):
         values[f"v{k}"] = load_values(c)
     x_design = starts / sd
-    x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases)])
+    x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases), values["stress_xi"]])
     *_, p_start, v_start = problem.evaluate(x0, problem.P.pack(values))
     names = [var.name for var in variables]
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
@@ -1057,7 +1173,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
                                   np.array(grad, dtype=float).ravel(), rcond=None)[0]
             nus.append(nu / nuscale)
     values.update({"eqw": np.concatenate(eqw) if eqw else np.zeros(0), "nuscale": nuscale})
-    x0 = np.concatenate([x_design, *qs, *nus]) if qs else x_design
+    x0 = np.concatenate([x_design, *qs, *nus, values["stress_xi"]])
     raw0, obj0, *_ = problem.evaluate(x0, problem.P.pack(values))
     lbg, ubg = [np.zeros(problem.n_equilibrium)], [np.zeros(problem.n_equilibrium)]
     tscale = np.ones(nt)
@@ -1080,27 +1196,66 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     values["margin"], values["scale"] = stability_margin, scale
     lbg.append(np.zeros(problem.n_margin))
     ubg.append(np.full(problem.n_margin, np.inf))
+    lbg.append(np.zeros(problem.n_slots))
+    ubg.append(np.zeros(problem.n_slots))
     values["objscale"] = 1.0 / abs(obj0) if abs(obj0) > 0 else 1.0
     pvec = problem.P.pack(values)
-    lbx = np.concatenate([[v.lower for v in variables] / sd, np.full(x0.size - sd.size,
-                                                                     -np.inf)])
-    ubx = np.concatenate([[v.upper for v in variables] / sd, np.full(x0.size - sd.size,
-                                                                     np.inf)])
+    free = x0.size - sd.size - problem.n_slots
+    lbx = np.concatenate([[v.lower for v in variables] / sd, np.full(free, -np.inf),
+                          np.full(problem.n_slots, -1.0)])
+    ubx = np.concatenate([[v.upper for v in variables] / sd, np.full(free, np.inf),
+                          np.full(problem.n_slots, 1.0)])
     bounds = {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-    sol = problem.solver(x0=x0, p=pvec, **bounds)
-    stats = problem.solver.stats()
-    x = np.array(sol["x"], dtype=float).ravel()
-    lam = np.array(sol["lam_g"], dtype=float).ravel()
-    solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(x)))
-    its = stats.get("iterations", {}) or {}
+    # Solve; then the exchange rounds of a stress bound (module docstring): the exact peaks
+    # of the optimiser's curvature, and again from there with the exchanged sections moved
+    # to its stationary points, until no peak exceeds its bound.
+    nd = len(names)
+    solver, start, hist, iterations, rounds = problem.solver, {"x0": x0}, [], 0, 0
+    while True:
+        sol = solver(p=pvec, **start, **bounds)
+        stats = solver.stats()
+        x = np.array(sol["x"], dtype=float).ravel()
+        lam = np.array(sol["lam_g"], dtype=float).ravel()
+        solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(x)))
+        its = stats.get("iterations", {}) or {}
+        hist.append({k: list(its.get(k, ()))[0 if not hist else 1:]
+                     for k in ("obj", "inf_pr", "inf_du")})
+        iterations += int(stats.get("iter_count", 0))
+        raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
+        best = _rebuild(assembly, problem, p_opt, _expanded(variables, x[:nd] * sd))
+        peaks = _exact_peaks(problem, best, x[nd:nd + nq * ncases], nq)
+        over = [(i, k, sig) for (i, k), (sig, _) in peaks.items()
+                if sig > targets[i].upper * (1.0 + STRESS_RTOL)]
+        if not solved or not over or rounds == EXCHANGE_ROUNDS:
+            break
+        # Each peak over its bound: a pinned section of its target and case is moved there
+        # and held at the stationary point it is.
+        x, moved = x.copy(), False
+        for i, _, k, first, m in problem.stress_slots:
+            sig, at = peaks.get((i, k), (0.0, 0.0))
+            free = [j for j in range(first, first + m) if values["stress_on"][j] == 0.0]
+            if sig > targets[i].upper * (1.0 + STRESS_RTOL) and free:
+                values["stress_on"][free[0]] = 1.0
+                x[x.size - problem.n_slots + free[0]] = at
+                moved = True
+        if not moved:
+            break
+        rounds += 1
+        pvec = problem.P.pack(values)
+        solver = problem.warm_solver()
+        start = {"x0": x, "lam_g0": sol["lam_g"], "lam_x0": sol["lam_x"]}
+    if solved and over:
+        notes.append("; ".join(
+            f"cases.{k}.{targets[i].name}: the exact peak {sig:.10g} exceeds the bound "
+            f"{targets[i].upper:.10g} after {rounds} exchange round{'s' if rounds != 1 else ''}"
+            for i, k, sig in over))
     history = MappingProxyType({
-        "objective": tuple(float(a) / values["objscale"] for a in its.get("obj", ())),
-        "infeasibility": tuple(float(a) for a in its.get("inf_pr", ())),
-        "dual_infeasibility": tuple(float(a) for a in its.get("inf_du", ()))})
-    raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
+        name: tuple(float(a) * f for h in hist for a in h[key])
+        for name, key, f in (("objective", "obj", 1.0 / values["objscale"]),
+                             ("infeasibility", "inf_pr", 1.0),
+                             ("dual_infeasibility", "inf_du", 1.0))})
     objscale = values["objscale"]
-    optimum = dict(zip(names, (x[:len(names)] * sd).tolist()))
-    best = _rebuild(assembly, problem, p_opt, _expanded(variables, x[:len(names)] * sd))
+    optimum = dict(zip(names, (x[:nd] * sd).tolist()))
     loads_opt = tuple(tuple(with_values(c, v_opt[k])) for k, c in enumerate(cases))
 
     # The optimiser's equilibria, and each case again from rest by the plain solver.
@@ -1111,7 +1266,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         prob = problem_for(best, loads_opt[k])
         equilibria.append(equilibrium_result(best, loads_opt[k], prob, q, p_opt, v_opt[k],
                                              best_scale, 1.0, stats.get("return_status", ""),
-                                             int(stats.get("iter_count", 0)), 1, [], None))
+                                             iterations, 1, [], None))
         again = solve_equilibrium(best, loads_opt[k])
         resolved_eq.append(again)
         stable = stable and again.converged and again.stable
@@ -1129,15 +1284,15 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
             if not margin >= stability_margin:
                 bad.append(f"case {k}: stability margin {margin:.3g} below the required "
                            f"{stability_margin:g} (smallest eigenvalue of D^-1/2 K D^-1/2)")
-    verified = solved and not bad
+    verified = solved and not bad and not over
     reports = []
     for i, ks, row, n in problem.target_rows:
         t = targets[i]
         a = raw[row:row + n]
         s = values["tscale"][row:row + n]
         mult = -lam[problem.n_equilibrium + row:problem.n_equilibrium + row + n] * s / objscale
-        if _is_stress(t.quantity):  # report the peak sample per case, its multiplier summed
-            a = np.abs(a.reshape(len(ks), -1)).max(axis=1)
+        if _is_stress(t.quantity):  # report the exact peak per case, its multiplier summed
+            a = np.array([peaks[i, k][0] for k in ks])
             # d objective / d sigma: both bounds +-sigma move with it.
             mult = -np.abs(mult.reshape(len(ks), -1)).sum(axis=1)
         miss = _miss(t, a)
@@ -1159,7 +1314,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         equilibria=tuple(equilibria), resolved=tuple(resolved_eq),
         objective=float(obj + (misfit + effort) / objscale), targets=tuple(reports),
         ipopt_status=str(stats.get("return_status", "unknown")),
-        iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
+        iterations=iterations, history=history, exchange_rounds=rounds, solved=solved,
         verified=verified, converged=verified, stable=stable, message="; ".join(notes),
         problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec, "x0": x0, **bounds}),
         load_factors=tuple(factors), start_values=MappingProxyType(dict(zip(names,

@@ -310,12 +310,7 @@ class Flexure:
         """
         q = np.asarray(q, dtype=float).ravel()
         if self.model == "smooth_curvature":
-            xi = [-1.0, 1.0]
-            if self.n > 2 and np.any(q[2:] != 0.0):
-                roots = npleg.legroots(npleg.legder(q))
-                xi += [float(r.real) for r in np.atleast_1d(roots)
-                       if abs(r.imag) < 1e-12 and -1.0 <= r.real <= 1.0]
-            xi = np.sort(np.array(xi))
+            xi = np.sort(np.concatenate([[-1.0, 1.0], self.curvature_stationary_xi(q)]))
             kappa = np.abs(npleg.legval(xi, q)) / self.length
             i = int(np.argmax(kappa))
             return float(kappa[i]), float((xi[i] + 1.0) * self.length / 2.0)
@@ -325,6 +320,17 @@ class Flexure:
             return float(abs(q[i]) / h), float((i + 0.5) * h)
         return (float(abs(PRBM_GAMMA * PRBM_K_THETA * q[0]) / self.length),
                 float((1.0 - PRBM_GAMMA) * self.length))
+
+    def curvature_stationary_xi(self, q):
+        r"""The real roots of :math:`d\kappa/d\xi` in :math:`[-1, 1]` (:math:`\xi = 2s/L - 1`)
+        of the smooth curvature model at ``q``: where :math:`|\kappa|` may peak between
+        the ends (a polynomial of degree ``n - 2``; none when it is linear or zero)."""
+        q = np.asarray(q, dtype=float).ravel()
+        if self.n <= 2 or not np.any(q[2:] != 0.0):
+            return np.zeros(0)
+        roots = np.atleast_1d(npleg.legroots(npleg.legder(q)))
+        return np.array([float(r.real) for r in roots
+                         if abs(r.imag) < 1e-12 and -1.0 <= r.real <= 1.0])
 
     @property
     def curvature_note(self):

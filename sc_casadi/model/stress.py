@@ -33,10 +33,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["FlexureStress", "flexure_stress", "flexure_stresses", "PROFILE_SAMPLES"]
+__all__ = ["FlexureStress", "flexure_stress", "flexure_stresses", "PROFILE_SAMPLES",
+           "ALLOWABLE_RTOL"]
 
 # Points of the sampled curvature profile along each flexure (ends included).
 PROFILE_SAMPLES = 41
+# A stress above the allowable by at most this share of it is equal to it to rounding, not
+# over it: a design's active stress bound holds to the solver's tolerance
+# (sc_casadi.analysis.design), and its optimum is not flagged for the last digits.
+ALLOWABLE_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -55,7 +60,9 @@ class FlexureStress:
     safety_factor : float or None
         ``allowable_stress / max_stress``; None without an allowable (or a stress).
     over_allowable : bool
-        ``max_stress > allowable_stress``.
+        ``max_stress > allowable_stress * (1 + ALLOWABLE_RTOL)``: a stress equal to the
+        allowable to rounding (:data:`ALLOWABLE_RTOL` = 1e-9 of it, as a designed flexure's
+        active stress bound leaves it) is not over.
     s, curvature : ndarray
         The sampled profile: arc lengths and :math:`\\kappa(s)` there (signed).
     note : str
@@ -111,7 +118,8 @@ def flexure_stress(flexure, q, samples=PROFILE_SAMPLES):
     return FlexureStress(
         name=flexure.name, max_curvature=kmax, at_s=at_s, max_strain=strain,
         max_stress=stress, safety_factor=safety,
-        over_allowable=bool(allow is not None and stress is not None and stress > allow),
+        over_allowable=bool(allow is not None and stress is not None
+                            and stress > allow * (1.0 + ALLOWABLE_RTOL)),
         s=s, curvature=flexure.curvature(q, s), note=flexure.curvature_note)
 
 

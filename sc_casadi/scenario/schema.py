@@ -685,7 +685,7 @@ DESIGN_TARGET = _object(
         "quantity": {"type": "string", "description": (
             "What the target is on: a key path of an equilibrium entry of the results "
             "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
-            "flexures.FLEXURE.max_stress: a max only, imposed at 33 sections), "
+            "flexures.FLEXURE.max_stress: a max only, held at the exact peak), "
             "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
             "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
             ".x_angle, .y_angle off it), or a variable's key path. Required.")},
