@@ -658,8 +658,11 @@ def test_the_interface_design_snippet_runs_as_written_on_the_finger(tmp_path):
         pad = solve_equilibrium(thin, [Tendon(mid, route)]).points["pad"]
         lo, hi = (mid, hi) if pad.angle_deg < 120.0 else (lo, mid)
     assert tension == pytest.approx(0.5 * (lo + hi), rel=1e-7)
-    # The optimised scenario runs as is: the pad at 120 deg.
-    again = run_scenario(parse_scenario((tmp_path / entry["scenario_out"]).read_text()))
+    # The optimised scenario runs as is: the pad at 120 deg; the design's last comment
+    # went with it.
+    optimised = (tmp_path / entry["scenario_out"]).read_text()
+    assert "  - equilibrium: {}\n" in optimised and "minimise" not in optimised
+    again = run_scenario(parse_scenario(optimised))
     (eq,) = again.results["analyses"]
     assert eq["points"]["pad"]["angle_deg"] == pytest.approx(120.0, abs=1e-9)
 
@@ -676,6 +679,19 @@ def test_edit_yaml_changes_the_values_and_keeps_every_other_character():
                    "  - equilibrium: {load_factor: 0.5}\n  - stiffness: {}\n")
     with pytest.raises(ValueError, match=r"model.chain\[3\]"):
         edit_yaml(text, sets=[(("model", "chain", 3, "flexure"), 1.0)])
+
+
+def test_a_replaced_list_item_takes_the_comment_of_its_last_line_with_it():
+    # interface.md's design block ends on `minimize: ...  # optional: ...`: that comment
+    # speaks of the design, not of the equilibrium that replaces it.
+    text = ("analyses:\n  - design:\n      variables: {a: 1}\n"
+            "      minimize: a  # optional: a quantity to minimise\n"
+            "  - stiffness: {}   # kept\n")
+    out = edit_yaml(text, items=[(("analyses", 0), [{"equilibrium": {}}])])
+    assert out == "analyses:\n  - equilibrium: {}\n  - stiffness: {}   # kept\n"
+    one = edit_yaml("analyses:\n  - design: {a: 1}  # the design\n",
+                    items=[(("analyses", 0), [{"equilibrium": {}}])])
+    assert one == "analyses:\n  - equilibrium: {}\n"
 
 
 def test_the_design_figures_draw_both_shapes_and_the_iterations():

@@ -421,7 +421,9 @@ def edit_yaml(text, sets=(), deletes=(), items=()):
     deletes : iterable of path
         Remove the mapping key at the path and its value.
     items : iterable of (path, values)
-        Replace the list item at the path by the items ``values`` (each a mapping).
+        Replace the list item at the path by the items ``values`` (each a mapping); in a
+        block list the item's text goes, with the comment that ends its last line (it
+        speaks of the item, not of its replacement).
 
     Raises
     ------
@@ -481,16 +483,20 @@ def edit_yaml(text, sets=(), deletes=(), items=()):
         if missing or not isinstance(seq, yaml.SequenceNode):
             raise ValueError(f"{format_path(path)}: no such list item")
         texts = [flow_yaml(v) for v in values]
+        end = _content_end(node)
         if seq.flow_style:
             new = ", ".join(texts)
         else:
+            # The item's own trailing comment (after its last line) goes with it.
+            if text[end:_line_end(text, end)].lstrip().startswith("#"):
+                end = _line_end(text, end)
             start = text.rfind("\n", 0, node.start_mark.index) + 1
             prefix = text[start:node.start_mark.index]
             if prefix.strip() != "-":
                 prefix = " " * max(node.start_mark.column - 2, 0) + "- "
             texts = [_block_item(v) for v in values]
             new = ("\n" + prefix).join(texts)
-        splices.append((node.start_mark.index, _content_end(node), new, path))
+        splices.append((node.start_mark.index, end, new, path))
     splices.sort(key=lambda s: (s[0], s[1]))
     for (_, a1, _, pa), (b0, _, _, pb) in zip(splices, splices[1:]):
         if b0 < a1:
