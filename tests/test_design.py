@@ -320,11 +320,32 @@ def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
     res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))], {"loads.0.fy": (0.0, 1.0)},
                         {"points.tip.y": 0.9})
     assert not res.reachable
-    assert "points.tip.y" in res.message and "not reachable" in res.message
+    assert "points.tip.y = 0.9 missed by" in res.message and "cannot all be met" in res.message
     assert res.values["loads.0.fy"] == pytest.approx(1.0, abs=1e-9)   # at its bound
     closest = solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))]).points["tip"].y
     assert res.targets[0].achieved[0] == pytest.approx(closest, rel=1e-8)
     assert res.converged                     # the closest pose itself is verified
+
+
+def test_contradictory_targets_without_an_objective_meet_in_the_least_squares_compromise():
+    # Two goals a and b for the one tip height: least squares of the relative misses,
+    # ((y - a)/a)^2 + ((y - b)/b)^2, is least at y = (1/a + 1/b) / (1/a^2 + 1/b^2).
+    a, b = 0.10, 0.15
+    y = (1 / a + 1 / b) / (1 / a**2 + 1 / b**2)
+    res = optimize_design(cantilever(), [Force("tip", (0.0, 0.3))],
+                          {"elements.beam.EI": (0.1, 10.0)},
+                          [Target.equal("points.tip.y", a),
+                           Target.equal("points.tip.y", b, label="again")])
+    assert res.converged and res.verified and not res.reachable and res.status == "ok"
+    first, second = res.targets
+    assert (first.kind, first.goal, second.name, second.goal) == ("equal", a, "again", b)
+    assert first.achieved[0] == pytest.approx(y, rel=1e-9)
+    assert res.resolved[0].points["tip"].y == pytest.approx(y, rel=1e-9)
+    assert first.miss == pytest.approx(y - a, rel=1e-8) and not first.active
+    assert second.miss == pytest.approx(b - y, rel=1e-8)
+    assert "cannot all be met" in res.message
+    assert f"points.tip.y = 0.1 missed by {y - a:.3g}" in res.message
+    assert f"again = 0.15 missed by {b - y:.3g}" in res.message
 
 
 def test_required_stability_margin_caps_a_column_load_at_its_closed_form():
@@ -457,6 +478,29 @@ def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results
     lines = kind("design").summary_lines(entry, "m", "N")
     assert lines[0].startswith("design: converged") and "verified" in lines[0]
     assert any("model.chain[0].flexure.thickness" in line for line in lines)
+
+
+def test_a_yaml_design_with_contradictory_value_targets_reports_each_miss():
+    text = DESIGN_SCENARIO.replace(
+        "        - {quantity: flexures.beam.max_stress, max: 4.0e+08}\n"
+        "      minimize: model.chain[0].flexure.thickness\n",
+        "        - {quantity: points.tip.y, value: 0.010}\n"
+        "        - {quantity: points.tip.y, value: 0.015}\n")
+    data = json.loads(results_json(run_scenario(parse_scenario(text)).results))
+    validate_results(data)
+    (entry,) = data["analyses"]
+    a, b = 0.010, 0.015
+    y = (1 / a + 1 / b) / (1 / a**2 + 1 / b**2)
+    assert entry["converged"] and entry["verified"] and not entry["reachable"]
+    first, second = entry["targets"]
+    assert (first["kind"], first["value"], second["value"]) == ("equal", a, b)
+    assert first["achieved"][0] == pytest.approx(y, rel=1e-9)
+    assert first["miss"] == pytest.approx(y - a, rel=1e-8)
+    assert second["miss"] == pytest.approx(b - y, rel=1e-8)
+    assert entry["cases"][0]["points"]["tip"]["y"] == pytest.approx(y, rel=1e-9)
+    assert "cannot all be met" in entry["message"] and "missed by" in entry["message"]
+    lines = kind("design").summary_lines(entry, "m", "N")
+    assert any("note: the targets cannot all be met" in line for line in lines)
 
 
 def test_a_design_target_with_both_value_and_bounds_fails_its_analysis_with_the_fix():

@@ -1345,7 +1345,12 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     minimize : str, callable or sequence of (quantity, weight), optional
         The objective: a quantity (a per-case one summed over the cases, or ``cases.K.``
         for one), a callable ``(q, p, v) -> SX`` summed over cases, or a weighted sum of
-        them. Without one (and without fits) the problem is a feasibility problem.
+        them. Without one (and without fits) the problem is a feasibility problem: the
+        equality targets are met together, or, when IPOPT cannot meet them (infeasible
+        within the bounds), in least squares -- :math:`\min \sum_j w_j ((y_j - y_j^*) /
+        s_j)^2` with :math:`s_j = |y_j^*|` (1 for a goal of 0), the bounds still hard --
+        with ``reachable`` False, each equality target's ``miss`` in ``targets``, and a
+        ``message`` that names each missed target, its goal, the value reached and the miss.
     cases : sequence of load lists, optional
         Several load cases (all with the same assembly); each gets its own ``q``.
     stability_margin : float, default 0
@@ -1384,9 +1389,73 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     >>> res.converged, res.targets[0].active, round(6 * 1.0 * x_tip / (0.01 * t**2) / 3e8, 6)
     (True, True, 1.0)
     """
-    return _run(mechanism, _cases_of(loads, cases), variables, targets,
-                _objective_terms(minimize), stability_margin=stability_margin,
-                options=options)
+    case_spec = _cases_of(loads, cases)
+    res = _run(mechanism, case_spec, variables, targets, _objective_terms(minimize),
+               stability_margin=stability_margin, options=options)
+    if res.solved or minimize is not None or not any(
+            isinstance(t, Target) and t.kind == "equal" for t in targets):
+        return res
+    return _least_squares(mechanism, case_spec, variables, targets, res,
+                          stability_margin=stability_margin, options=options)
+
+
+def _least_squares(mechanism, case_spec, variables, targets, failed, *, stability_margin,
+                   options):
+    r"""The closest the design comes to equality targets it cannot meet together.
+
+    ``failed`` is the equality form's result (IPOPT did not solve it). The problem is solved
+    again with every equality target a least-squares term,
+    :math:`\min \sum_j w_j\,((y_j - y_j^*) / s_j)^2` (:math:`s_j = |y_j^*|`, or 1 for a goal
+    of 0; a fit's weight and scaling, :meth:`Target.fit`) plus a small effort term
+    :math:`10^{-8} \sum_i (d_i / s_i)^2` that picks one among equal compromises; bounds (a
+    stress, a tension limit) stay hard. The result reports each equality target with its
+    ``miss``; ``reachable`` is False when one is missed, and ``message`` names each target,
+    its goal, the value reached and the miss.
+    """
+    ncases = len(case_spec[0])
+    original = {}
+    lsq = []
+    for t in targets:
+        if t.kind != "equal":
+            lsq.append(t)
+            continue
+        fit = Target.fit(t.quantity if t.case is None or not isinstance(t.quantity, str)
+                         else f"cases.{t.case}.{t.quantity}", [t.value] * ncases,
+                         weight=t.weight, label=t.name)
+        original[id(fit)] = t
+        lsq.append(fit)
+    closest = _run(mechanism, case_spec, variables, lsq, [("effort", 1e-8)],
+                   stability_margin=stability_margin, options=options)
+    reports, misses = [], []
+    for r in closest.targets:
+        t = original.get(id(r.target))
+        if t is None:
+            reports.append(r)
+            continue
+        one = _case_prefix(t.quantity, ncases)[0] if isinstance(t.quantity, str) else None
+        one = t.case if one is None else one
+        cases_t = r.cases if one is None else (one,)
+        achieved = r.achieved if one is None else (r.achieved[one],)
+        miss = _miss(t, achieved)
+        met = miss <= 1e-6 * max(abs(t.value), *(abs(a) for a in achieved))
+        reports.append(TargetReport(t.name, "equal", t.value, tuple(cases_t), tuple(achieved),
+                                    None, met, miss, t))
+        if not met:
+            got = ", ".join(f"{a:.6g}" for a in achieved)
+            misses.append(f"{t.name} = {t.value:.6g} missed by {miss:.3g} (reached {got})")
+    status = failed.ipopt_status
+    if not misses:
+        message = (f"the equality form failed ({status}); the targets were met by least "
+                   "squares")
+        reachable = True
+    else:
+        at = ", ".join(f"{n} = {v:.6g}" for n, v in closest.values.items())
+        message = (f"the targets cannot all be met (IPOPT on the equalities: {status}); "
+                   f"least squares, the bounds held: {'; '.join(misses)} (at {at})")
+        reachable = False
+    if closest.message:
+        message += "; " + closest.message
+    return replace(closest, targets=tuple(reports), reachable=reachable, message=message)
 
 
 def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=(), *,
@@ -1398,11 +1467,11 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
     with bounds) are the variables; the targets are equalities. Among the loads that reach
     them the answer has the least effort :math:`\sum_i (u_i / s_i)^2` (:math:`s_i` each
     value's yardstick: its largest finite bound, else its start value, else 1). If IPOPT
-    finds the targets unreachable within the bounds, the problem is solved again as least
-    squares,
-    :math:`\min \sum_j ((y_j - y_j^*) / s_j)^2` plus a small effort term, and the result has
-    ``reachable`` False and a message naming each target, its goal and the closest
-    reachable value.
+    finds the targets unreachable within the bounds, the problem is solved again in least
+    squares, :math:`\min \sum_j ((y_j - y_j^*) / s_j)^2` plus a small effort term (the
+    fallback of :func:`optimize_design` without an objective), and the result has
+    ``reachable`` False and a message naming each target, its goal, the closest reachable
+    value and the miss.
 
     Parameters
     ----------
@@ -1449,23 +1518,5 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
                stability_margin=stability_margin, options=options)
     if res.solved:
         return res
-    fits = [Target.fit(t.quantity if t.case is None else f"cases.{t.case}.{t.quantity}",
-                       [t.value] * ncases, label=t.name) for t in targets]
-    closest = _run(mechanism, cases, free, fits, [("effort", 1e-8)],
-                   stability_margin=stability_margin, options=options)
-    misses = []
-    for t, r in zip(targets, closest.targets):
-        ref = max(abs(t.value), 1e-12)
-        if r.miss > 1e-6 * max(ref, 1.0):
-            got = ", ".join(f"{a:.6g}" for a in r.achieved)
-            misses.append(f"target {t.name} = {t.value:.6g} is not reachable with the free "
-                          f"loads in their bounds; the closest reachable: {got}")
-    if not misses:
-        return replace(closest, message=("; ".join(
-            m for m in ("the equality form failed; the targets were reached by least squares",
-                        closest.message) if m)))
-    bounds = ", ".join(f"{v.name} = {closest.values[v.name]:.6g}" for v in _variables(free))
-    message = "; ".join(misses) + f" (at {bounds})"
-    if closest.message:
-        message += "; " + closest.message
-    return replace(closest, reachable=False, message=message)
+    return _least_squares(mechanism, cases, free, targets, res,
+                          stability_margin=stability_margin, options=options)

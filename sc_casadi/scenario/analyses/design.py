@@ -351,7 +351,8 @@ class DesignKind(AnalysisKind):
             for t in entry["targets"]:
                 got = ", ".join(number(a, 6) for a in t.get("achieved") or [])
                 state = ("active" if t.get("active") and t["kind"] == "bound" else
-                         f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit" else "")
+                         f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit"
+                         or (t["kind"] == "equal" and not t.get("active")) else "")
                 where = "" if t.get("case") is None else f" (case {t['case']})"
                 rows.append((t["quantity"] + where, _goal_text(t), got, state))
             lines += table(rows)
