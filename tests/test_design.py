@@ -31,6 +31,7 @@ from sc_casadi import (
 )
 from sc_casadi.analysis import design as design_module
 from sc_casadi.analysis.design import STRESS_SAMPLES, with_design
+from sc_casadi.cli.main import main as cli_main
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon, load_values
 from sc_casadi.model.mechanism import Mechanism
@@ -636,6 +637,31 @@ def test_a_design_variable_that_is_no_key_path_of_the_file_names_the_nearest_one
     missing = _design_message(DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
                                                       "model.chain[3].flexure.thickness: {"))
     assert "model.chain has 1 item, so there is no model.chain[3]" in missing
+
+
+def test_validate_names_a_design_variable_that_is_no_key_path_and_an_unknown_quantity(
+        tmp_path, capsys):
+    # sc-casadi validate catches them (exit 2) with the file, line, key path and fix, the
+    # messages the analysis fails with when run; the file as written is valid.
+    for name, text, line, path, fix in (
+            ("variable.yaml", DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                      "model.chain[0].flexure.thicknes: {"),
+             12, "analyses[0].design.variables.model.chain[0].flexure.thicknes",
+             "the nearest variables: model.chain[0].flexure.thickness"),
+            ("quantity.yaml", DESIGN_SCENARIO.replace("{quantity: flexures.beam.max_stress,",
+                                                      "{quantity: tip.y,"),
+             14, "analyses[0].design.targets[0].quantity",
+             "unknown quantity 'tip.y'; use points.N.x|y|angle_deg")):
+        file = tmp_path / name
+        file.write_text(text)
+        assert cli_main(["validate", str(file)]) == 2
+        err = capsys.readouterr().err
+        assert f"{file}:{line}: {path}" in err and fix in err
+        assert err.splitlines()[0] == "error: " + _design_message(text).replace(
+            "<scenario>", str(file))
+    good = tmp_path / "good.yaml"
+    good.write_text(DESIGN_SCENARIO)
+    assert cli_main(["validate", str(good)]) == 0
 
 
 def test_the_old_spellings_of_a_design_say_what_to_write():

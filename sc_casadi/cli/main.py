@@ -209,9 +209,19 @@ def _print_scenario_error(exc):
 
 
 def _cmd_validate(args):
+    from ..scenario.schema import has_check
+
     sc = _load(args.scenario)
     if sc is None:
         return EXIT_INVALID
+    if any(has_check(a.kind) for a in sc.analyses):  # a kind's own checks (its key paths)
+        from ..scenario.analyses import check_analyses
+
+        try:
+            check_analyses(sc)
+        except ScenarioError as exc:
+            _print_scenario_error(exc)
+            return EXIT_INVALID
     chain = sc.chain
     print(f"{args.scenario}: valid scenario {sc.name!r}: {len(chain.elements)} element"
           f"{_s(chain.elements)}, {chain.nq} coordinate{_s(range(chain.nq))}, "

@@ -42,6 +42,7 @@ from ..solve.settings import FORMULATIONS, MAX_STEPS
 
 __all__ = [
     "SCENARIO_SCHEMA",
+    "has_check",
     "RESULTS_SCHEMA",
     "NAME_PATTERN",
     "SCENARIO_NAME_PATTERN",
@@ -748,6 +749,9 @@ DESIGN = _object(
     },
     required=["variables"],
 )
+# The kind's AnalysisKind.check finds more at validation than the schema and the builder:
+# its variables are key paths into the file, its quantities names of the model.
+DESIGN["x-check"] = True
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
@@ -758,6 +762,13 @@ ANALYSIS = _one_of_kinds(
     "analysis",
     nullable_options=True,
 )
+
+
+
+def has_check(kind):
+    """Whether the analysis ``kind`` checks more at validation than the schema says (its
+    fragment's ``"x-check"``; the check is its ``AnalysisKind.check``)."""
+    return bool((ANALYSIS["properties"].get(kind) or {}).get("x-check"))
 
 # -- variants -----------------------------------------------------------------------------------
 

@@ -11,7 +11,15 @@ Examples
 """
 
 from . import buckling, design, equilibrium, stiffness, sweep  # noqa: F401 - each registers
-from .base import REGISTRY, AnalysisKind, kind, note_lines, register, state_word
+from .base import (
+    REGISTRY,
+    AnalysisKind,
+    check_analyses,
+    kind,
+    note_lines,
+    register,
+    state_word,
+)
 from .buckling import BucklingKind
 from .design import DesignKind
 from .equilibrium import EquilibriumKind
@@ -19,4 +27,5 @@ from .stiffness import StiffnessKind
 from .sweep import SweepKind
 
 __all__ = ["AnalysisKind", "REGISTRY", "register", "kind", "state_word", "note_lines",
+           "check_analyses",
            "EquilibriumKind", "StiffnessKind", "BucklingKind", "SweepKind", "DesignKind"]

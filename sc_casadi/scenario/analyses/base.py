@@ -5,9 +5,12 @@ the command line's summary lines of its entry, its lines comparing variants, and
 The runner, the summary and the plots look kinds up here by the entry's ``type``.
 """
 
+from ...errors import ScenarioError
 from ..schema import ANALYSIS
+from ..yamlio import raise_all
 
-__all__ = ["AnalysisKind", "REGISTRY", "register", "kind", "state_word", "note_lines"]
+__all__ = ["AnalysisKind", "REGISTRY", "register", "kind", "state_word", "note_lines",
+           "check_analyses"]
 
 # name -> AnalysisKind instance, in the order of the schema's ANALYSIS one-of (the summary's
 # tables comparing variants come in this order), then any other kind in registration order.
@@ -33,6 +36,18 @@ class AnalysisKind:
     spec = None
     result_schema = None
     plot_data_key = None
+
+    def check(self, scenario, analysis):
+        """Check ``analysis`` of ``scenario`` beyond what the schema and the builder check,
+        without running anything (``sc-casadi validate``): raise a
+        :class:`~sc_casadi.errors.ScenarioError` at the key path and line, with the fix --
+        the message the analysis would fail with when run. Default: nothing to check.
+
+        A kind that implements it marks its schema fragment ``"x-check": True``
+        (:func:`~sc_casadi.scenario.schema.has_check`): ``sc-casadi validate`` imports no
+        analysis machinery unless a file has such an analysis.
+        """
+        return None
 
     def run(self, runner, analysis):
         """Run ``analysis`` with ``runner`` (a :class:`~sc_casadi.scenario.run.Runner`).
@@ -114,3 +129,15 @@ def state_word(entry):
 def note_lines(entry):
     """The entry's message as an indented note line, if it has one."""
     return [f"     note: {entry['message']}"] if entry.get("message") else []
+
+
+def check_analyses(scenario):
+    """Every analysis of ``scenario`` checked by its kind (:meth:`AnalysisKind.check`): the
+    first problem in file order raised as a ScenarioError, the others in its ``more``."""
+    errors = []
+    for analysis in scenario.analyses:
+        try:
+            kind(analysis.kind).check(scenario, analysis)
+        except ScenarioError as exc:
+            errors.append(exc)
+    raise_all(errors)

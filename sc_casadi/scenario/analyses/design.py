@@ -312,6 +312,11 @@ class DesignKind(AnalysisKind):
     result_schema = DESIGN_RESULT
     plot_data_key = "cases"
 
+    def check(self, scenario, analysis):
+        """The design's variables (key paths of the file, numbers a design can vary) and
+        quantities (names of the results), as :func:`design_spec` resolves them."""
+        design_spec(scenario, analysis)
+
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
