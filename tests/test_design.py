@@ -29,7 +29,9 @@ from sc_casadi import (
     solve_equilibrium,
     solve_inverse,
 )
+from sc_casadi.analysis import design as design_module
 from sc_casadi.analysis.design import STRESS_SAMPLES, with_design
+from sc_casadi.cli.main import main as cli_main
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon, load_values
 from sc_casadi.model.mechanism import Mechanism
@@ -78,8 +80,42 @@ def test_thinnest_section_meets_the_stress_limit_with_the_stress_constraint_acti
     best = res.assembly.element("beam")
     assert best.c == pytest.approx(t / 2) and best.EI == pytest.approx(2e11 * w * t**3 / 12)
     exact = flexure_stress(best, res.resolved[0].q["beam"])
-    assert exact.max_stress == pytest.approx(sigma, rel=1e-8) and exact.at_s == 0.0
+    assert exact.max_stress == pytest.approx(sigma, rel=1e-9) and exact.at_s == 0.0
+    assert res.exchange_rounds == 0                        # the root is a fixed sample
     assert STRESS_SAMPLES == 33                            # the module docstring says so
+
+
+def _distal_design(stress_limit):
+    """The thinnest distal strip of the finger within ``stress_limit`` with the tension that
+    turns the pad to 140 deg (the tutorial's design): its stress peaks inside the strip."""
+    return optimize_design(finger(), finger_loads(True),
+                           {"elements.distal.thickness": (3e-4, 2e-3),
+                            "loads.0.tension": (0.0, 30.0)},
+                           [Target.equal("points.pad.angle_deg", 140.0),
+                            Target.bound("flexures.distal.max_stress", upper=stress_limit)],
+                           minimize="elements.distal.thickness")
+
+
+def test_an_interior_stress_peak_holds_the_bound_exactly_where_the_samples_alone_exceed_it(
+        monkeypatch):
+    sigma = 4e7
+    res = _distal_design(sigma)
+    assert res.converged and res.exchange_rounds >= 1
+    distal = res.assembly.element("distal")
+    exact = flexure_stress(distal, res.resolved[0].q["distal"])   # ends and d kappa/ds = 0
+    xi = 2 * exact.at_s / distal.length - 1
+    samples = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
+    assert -1 < xi < 1 and np.min(np.abs(samples - xi)) > 1e-2   # not an end, not a sample
+    assert exact.max_stress == pytest.approx(sigma, rel=1e-9)
+    report = res.target("flexures.distal.max_stress")
+    assert report.active and report.achieved[0] == pytest.approx(exact.max_stress, rel=1e-9)
+    # The same design with the samples alone (no exchange round): the peak between them is
+    # over the bound -- what the exchanged section removes.
+    monkeypatch.setattr(design_module, "EXCHANGE_ROUNDS", 0)
+    sampled = _distal_design(sigma)
+    peak = flexure_stress(sampled.assembly.element("distal"), sampled.resolved[0].q["distal"])
+    assert sampled.exchange_rounds == 0 and peak.max_stress > sigma * (1 + 1e-5)
+    assert not sampled.converged and "exceeds the bound" in sampled.message
 
 
 def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():
@@ -286,11 +322,32 @@ def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
     res = solve_inverse(cantilever(), [Force("tip", (0.0, 0.1))], {"loads.0.fy": (0.0, 1.0)},
                         {"points.tip.y": 0.9})
     assert not res.reachable
-    assert "points.tip.y" in res.message and "not reachable" in res.message
+    assert "points.tip.y = 0.9 missed by" in res.message and "cannot all be met" in res.message
     assert res.values["loads.0.fy"] == pytest.approx(1.0, abs=1e-9)   # at its bound
     closest = solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))]).points["tip"].y
     assert res.targets[0].achieved[0] == pytest.approx(closest, rel=1e-8)
     assert res.converged                     # the closest pose itself is verified
+
+
+def test_contradictory_targets_without_an_objective_meet_in_the_least_squares_compromise():
+    # Two goals a and b for the one tip height: least squares of the relative misses,
+    # ((y - a)/a)^2 + ((y - b)/b)^2, is least at y = (1/a + 1/b) / (1/a^2 + 1/b^2).
+    a, b = 0.10, 0.15
+    y = (1 / a + 1 / b) / (1 / a**2 + 1 / b**2)
+    res = optimize_design(cantilever(), [Force("tip", (0.0, 0.3))],
+                          {"elements.beam.EI": (0.1, 10.0)},
+                          [Target.equal("points.tip.y", a),
+                           Target.equal("points.tip.y", b, label="again")])
+    assert res.converged and res.verified and not res.reachable and res.status == "ok"
+    first, second = res.targets
+    assert (first.kind, first.goal, second.name, second.goal) == ("equal", a, "again", b)
+    assert first.achieved[0] == pytest.approx(y, rel=1e-9)
+    assert res.resolved[0].points["tip"].y == pytest.approx(y, rel=1e-9)
+    assert first.miss == pytest.approx(y - a, rel=1e-8) and not first.active
+    assert second.miss == pytest.approx(b - y, rel=1e-8)
+    assert "cannot all be met" in res.message
+    assert f"points.tip.y = 0.1 missed by {y - a:.3g}" in res.message
+    assert f"again = 0.15 missed by {b - y:.3g}" in res.message
 
 
 def test_required_stability_margin_caps_a_column_load_at_its_closed_form():
@@ -423,6 +480,29 @@ def test_a_design_analysis_in_a_scenario_gives_the_api_optimum_and_valid_results
     lines = kind("design").summary_lines(entry, "m", "N")
     assert lines[0].startswith("design: converged") and "verified" in lines[0]
     assert any("model.chain[0].flexure.thickness" in line for line in lines)
+
+
+def test_a_yaml_design_with_contradictory_value_targets_reports_each_miss():
+    text = DESIGN_SCENARIO.replace(
+        "        - {quantity: flexures.beam.max_stress, max: 4.0e+08}\n"
+        "      minimize: model.chain[0].flexure.thickness\n",
+        "        - {quantity: points.tip.y, value: 0.010}\n"
+        "        - {quantity: points.tip.y, value: 0.015}\n")
+    data = json.loads(results_json(run_scenario(parse_scenario(text)).results))
+    validate_results(data)
+    (entry,) = data["analyses"]
+    a, b = 0.010, 0.015
+    y = (1 / a + 1 / b) / (1 / a**2 + 1 / b**2)
+    assert entry["converged"] and entry["verified"] and not entry["reachable"]
+    first, second = entry["targets"]
+    assert (first["kind"], first["value"], second["value"]) == ("equal", a, b)
+    assert first["achieved"][0] == pytest.approx(y, rel=1e-9)
+    assert first["miss"] == pytest.approx(y - a, rel=1e-8)
+    assert second["miss"] == pytest.approx(b - y, rel=1e-8)
+    assert entry["cases"][0]["points"]["tip"]["y"] == pytest.approx(y, rel=1e-9)
+    assert "cannot all be met" in entry["message"] and "missed by" in entry["message"]
+    lines = kind("design").summary_lines(entry, "m", "N")
+    assert any("note: the targets cannot all be met" in line for line in lines)
 
 
 def test_a_design_target_with_both_value_and_bounds_fails_its_analysis_with_the_fix():
@@ -560,6 +640,31 @@ def test_a_design_variable_that_is_no_key_path_of_the_file_names_the_nearest_one
     assert "model.chain has 1 item, so there is no model.chain[3]" in missing
 
 
+def test_validate_names_a_design_variable_that_is_no_key_path_and_an_unknown_quantity(
+        tmp_path, capsys):
+    # sc-casadi validate catches them (exit 2) with the file, line, key path and fix, the
+    # messages the analysis fails with when run; the file as written is valid.
+    for name, text, line, path, fix in (
+            ("variable.yaml", DESIGN_SCENARIO.replace("model.chain[0].flexure.thickness: {",
+                                                      "model.chain[0].flexure.thicknes: {"),
+             12, "analyses[0].design.variables.model.chain[0].flexure.thicknes",
+             "the nearest variables: model.chain[0].flexure.thickness"),
+            ("quantity.yaml", DESIGN_SCENARIO.replace("{quantity: flexures.beam.max_stress,",
+                                                      "{quantity: tip.y,"),
+             14, "analyses[0].design.targets[0].quantity",
+             "unknown quantity 'tip.y'; use points.N.x|y|angle_deg")):
+        file = tmp_path / name
+        file.write_text(text)
+        assert cli_main(["validate", str(file)]) == 2
+        err = capsys.readouterr().err
+        assert f"{file}:{line}: {path}" in err and fix in err
+        assert err.splitlines()[0] == "error: " + _design_message(text).replace(
+            "<scenario>", str(file))
+    good = tmp_path / "good.yaml"
+    good.write_text(DESIGN_SCENARIO)
+    assert cli_main(["validate", str(good)]) == 0
+
+
 def test_the_old_spellings_of_a_design_say_what_to_write():
     for old, new in (("{min: 5.0e-05, max: 0.002}", "{lower: 5.0e-05, max: 0.002}"),
                      ("{quantity: flexures.beam.max_stress, max: 4.0e+08}",
@@ -624,8 +729,11 @@ def test_the_interface_design_snippet_runs_as_written_on_the_finger(tmp_path):
         pad = solve_equilibrium(thin, [Tendon(mid, route)]).points["pad"]
         lo, hi = (mid, hi) if pad.angle_deg < 120.0 else (lo, mid)
     assert tension == pytest.approx(0.5 * (lo + hi), rel=1e-7)
-    # The optimised scenario runs as is: the pad at 120 deg.
-    again = run_scenario(parse_scenario((tmp_path / entry["scenario_out"]).read_text()))
+    # The optimised scenario runs as is: the pad at 120 deg; the design's last comment
+    # went with it.
+    optimised = (tmp_path / entry["scenario_out"]).read_text()
+    assert "  - equilibrium: {}\n" in optimised and "minimise" not in optimised
+    again = run_scenario(parse_scenario(optimised))
     (eq,) = again.results["analyses"]
     assert eq["points"]["pad"]["angle_deg"] == pytest.approx(120.0, abs=1e-9)
 
@@ -642,6 +750,19 @@ def test_edit_yaml_changes_the_values_and_keeps_every_other_character():
                    "  - equilibrium: {load_factor: 0.5}\n  - stiffness: {}\n")
     with pytest.raises(ValueError, match=r"model.chain\[3\]"):
         edit_yaml(text, sets=[(("model", "chain", 3, "flexure"), 1.0)])
+
+
+def test_a_replaced_list_item_takes_the_comment_of_its_last_line_with_it():
+    # interface.md's design block ends on `minimize: ...  # optional: ...`: that comment
+    # speaks of the design, not of the equilibrium that replaces it.
+    text = ("analyses:\n  - design:\n      variables: {a: 1}\n"
+            "      minimize: a  # optional: a quantity to minimise\n"
+            "  - stiffness: {}   # kept\n")
+    out = edit_yaml(text, items=[(("analyses", 0), [{"equilibrium": {}}])])
+    assert out == "analyses:\n  - equilibrium: {}\n  - stiffness: {}   # kept\n"
+    one = edit_yaml("analyses:\n  - design: {a: 1}  # the design\n",
+                    items=[(("analyses", 0), [{"equilibrium": {}}])])
+    assert one == "analyses:\n  - equilibrium: {}\n"
 
 
 def test_the_design_figures_draw_both_shapes_and_the_iterations():

@@ -42,6 +42,7 @@ from ..solve.settings import FORMULATIONS, MAX_STEPS
 
 __all__ = [
     "SCENARIO_SCHEMA",
+    "has_check",
     "RESULTS_SCHEMA",
     "NAME_PATTERN",
     "SCENARIO_NAME_PATTERN",
@@ -687,7 +688,7 @@ DESIGN_TARGET = _object(
         "quantity": {"type": "string", "description": (
             "What the target is on: a key path of an equilibrium entry of the results "
             "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
-            "flexures.FLEXURE.max_stress: a max only, imposed at 33 sections), "
+            "flexures.FLEXURE.max_stress: a max only, held at the exact peak), "
             "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
             "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
             ".x_angle, .y_angle off it), or a variable's key path. Required.")},
@@ -750,6 +751,9 @@ DESIGN = _object(
     },
     required=["variables"],
 )
+# The kind's AnalysisKind.check finds more at validation than the schema and the builder:
+# its variables are key paths into the file, its quantities names of the model.
+DESIGN["x-check"] = True
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
@@ -760,6 +764,13 @@ ANALYSIS = _one_of_kinds(
     "analysis",
     nullable_options=True,
 )
+
+
+
+def has_check(kind):
+    """Whether the analysis ``kind`` checks more at validation than the schema says (its
+    fragment's ``"x-check"``; the check is its ``AnalysisKind.check``)."""
+    return bool((ANALYSIS["properties"].get(kind) or {}).get("x-check"))
 
 # -- variants -----------------------------------------------------------------------------------
 

@@ -312,6 +312,11 @@ class DesignKind(AnalysisKind):
     result_schema = DESIGN_RESULT
     plot_data_key = "cases"
 
+    def check(self, scenario, analysis):
+        """The design's variables (key paths of the file, numbers a design can vary) and
+        quantities (names of the results), as :func:`design_spec` resolves them."""
+        design_spec(scenario, analysis)
+
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
@@ -351,7 +356,8 @@ class DesignKind(AnalysisKind):
             for t in entry["targets"]:
                 got = ", ".join(number(a, 6) for a in t.get("achieved") or [])
                 state = ("active" if t.get("active") and t["kind"] == "bound" else
-                         f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit" else "")
+                         f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit"
+                         or (t["kind"] == "equal" and not t.get("active")) else "")
                 where = "" if t.get("case") is None else f" (case {t['case']})"
                 rows.append((t["quantity"] + where, _goal_text(t), got, state))
             lines += table(rows)
