@@ -40,7 +40,7 @@ def solve_equilibrium(chain: Assembly, loads: Sequence[Load] = (), *,
                       initial: Mapping[str, Sequence[float]] | None = None,
                       load_steps: int | None = None, load_factor: float = 1.0,
                       options: Mapping[str, object] | None = None,
-                      formulation: str = "auto") -> EquilibriumResult:
+                      formulation: str = "auto", method: str = "auto") -> EquilibriumResult:
     """Find the stable equilibrium of ``chain`` under ``loads``.
 
     Parameters
@@ -55,12 +55,19 @@ def solve_equilibrium(chain: Assembly, loads: Sequence[Load] = (), *,
     load_factor : float, default 1
         Multiplies every load value.
     options : dict, optional
-        IPOPT options (without the ``ipopt.`` prefix), e.g. ``{"max_iter": 50}``.
+        IPOPT options (without the ``ipopt.`` prefix), e.g. ``{"max_iter": 50}``;
+        ``max_iter`` also bounds the iterations of each Newton try.
     formulation : {"auto", "nested", "sparse"}
         ``"nested"``: frame poses as functions of ``q`` (dense Hessian, best for short
         chains); ``"sparse"``: poses as variables with joint constraints (banded KKT,
         linear cost in chain length, see :mod:`sc_casadi.solve.sparse`). ``"auto"`` picks sparse
         for chains of more than 24 elements, or more than 64 coordinates in several joints.
+    method : {"auto", "ipopt"}
+        ``"auto"``: each load step is tried first by a compiled, damped Newton method on the
+        exact gradient and Hessian (:mod:`sc_casadi.solve.newton`; the KKT system for
+        closures), with IPOPT as the fallback; ``"ipopt"``: IPOPT alone. The answer is the
+        same branch and passes the same verification either way; ``solver.method`` says
+        which answered.
 
     Returns
     -------
@@ -76,7 +83,7 @@ def solve_equilibrium(chain: Assembly, loads: Sequence[Load] = (), *,
     >>> round(res.frames["beam"].angle_deg, 6)
     90.0
     """
-    path = LoadPath(chain, loads, options, formulation=formulation)
+    path = LoadPath(chain, loads, options, formulation=formulation, method=method)
     return path.solve(initial=initial, load_steps=load_steps, load_factor=load_factor)
 
 
@@ -84,7 +91,7 @@ def sweep_equilibrium(chain: Assembly, loads: Sequence[Load], load_factors: Iter
                       initial: Mapping[str, Sequence[float]] | None = None,
                       options: Mapping[str, object] | None = None, formulation: str = "auto",
                       progress: Callable[[int, EquilibriumResult], object] | None = None,
-                      ) -> SweepResult:
+                      method: str = "auto") -> SweepResult:
     """Equilibria at a sequence of load factors, following the branch from one to the next.
 
     The path starts from rest (or from ``initial`` at the first factor) and each case is
@@ -92,7 +99,8 @@ def sweep_equilibrium(chain: Assembly, loads: Sequence[Load], load_factors: Iter
     force-deflection curve a user sees when loading the mechanism slowly.
 
     ``progress``, if given, is called as ``progress(index, case)`` after each case (a
-    progress bar, a log line, a cancel check that raises).
+    progress bar, a log line, a cancel check that raises). ``method`` as for
+    :func:`solve_equilibrium`.
 
     Returns
     -------
@@ -110,7 +118,7 @@ def sweep_equilibrium(chain: Assembly, loads: Sequence[Load], load_factors: Iter
     factors = [float(f) for f in load_factors]
     if not factors:
         raise ModelError("a sweep needs at least one load factor")
-    path = LoadPath(chain, loads, options, formulation=formulation)
+    path = LoadPath(chain, loads, options, formulation=formulation, method=method)
     if initial is not None:
         path.q, path.lam = chain.stack(initial), factors[0]
     return SweepResult(tuple(factors), tuple(path.sweep(factors, progress=progress)))

@@ -49,6 +49,7 @@ import scipy.optimize
 
 from .linalg import null_space
 from .nested import EquilibriumProblem
+from .newton import NEWTON_MAX_NQ, NewtonSolver, kkt_step
 from .pencil import RestPencil
 from .verify import FEASIBILITY_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, stability
 
@@ -130,13 +131,33 @@ class ConstrainedProblem(EquilibriumProblem):
 
     def _solved(self, q, sol, scale, p):
         # Remember IPOPT's multipliers by configuration: the reactions are reported from them.
+        self._remember(q, -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p))
+
+    def _remember(self, q, nu):
         if len(self._multipliers) >= MULTIPLIER_MEMORY:
             self._multipliers.pop(next(iter(self._multipliers)))
-        self._multipliers[q.tobytes()] = -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
+        self._multipliers[np.asarray(q, dtype=float).tobytes()] = nu
 
     def ipopt_multipliers(self, q):
-        """IPOPT's :math:`\\nu` of the solve that returned ``q``, or None."""
+        """The solver's :math:`\\nu` (IPOPT's, or the Newton path's) of the solve that
+        returned ``q``, or None."""
         return self._multipliers.get(np.asarray(q, dtype=float).tobytes())
+
+    # -- the Newton path on the KKT system (closures only) --------------------------------
+    def _build_newton(self):
+        """Newton on the KKT system (:func:`~sc_casadi.solve.newton.kkt_step`) where every
+        constraint is an equality (closures); with a contact (an inequality) IPOPT alone."""
+        if not self.nc or not np.all(self.equality) or self.nq + self.nc > NEWTON_MAX_NQ:
+            return None
+        model = self.model
+        step = kkt_step(model.q, model.p, self._lv, self._v, model.residual)
+        return NewtonSolver(step, self.nq, *self._motion_functions())
+
+    def _multipliers_at(self, q):
+        return self.ipopt_multipliers(q)
+
+    def _newton_solved(self, q, nu):
+        self._remember(q, nu)
 
     def assemble(self, q, p):
         """A configuration near ``q`` that meets the closures (equalities), or None.

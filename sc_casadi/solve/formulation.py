@@ -7,7 +7,8 @@ verified, stiffened and buckled sparse. Each formulation offers the same interfa
 :class:`~sc_casadi.solve.verify.Verification`), ``projection`` (the reduced Hessian
 :math:`K` with :math:`Z^T K Z` the stiffness on the allowed motions :math:`Z`),
 ``rest_pencil`` (:math:`K_0 + \lambda K_1` about rest, for buckling), ``potential``,
-``gradient``, ``model`` and ``reactions``.
+``gradient``, ``model``, ``reactions``, ``newton_path`` (the compiled Newton fast path,
+:mod:`~sc_casadi.solve.newton`, where the formulation has one) and ``configuration``.
 
 Examples
 --------
@@ -67,9 +68,21 @@ class Formulation(Protocol):
     gradient: object
     sparse: bool
 
-    def minimise(self, q0: np.ndarray, p: np.ndarray, lv: np.ndarray,
-                 scale: float) -> tuple[np.ndarray, str, int, bool]:
-        """One solve from ``q0``: ``(q, status, iterations, success)``."""
+    def minimise(self, q0: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
+                 method: str = "auto") -> tuple[np.ndarray, str, int, bool]:
+        """One solve from ``q0``: ``(q, status, iterations, success)``; ``method="auto"``
+        tries the Newton path first where there is one, ``"ipopt"`` IPOPT alone."""
+
+    def newton_path(self, q0: np.ndarray, p: np.ndarray, lv0: np.ndarray, lv1: np.ndarray,
+                    scale: float, warm: bool = False) -> tuple[np.ndarray, bool, int]:
+        """The compiled Newton path (:mod:`~sc_casadi.solve.newton`) from ``q0`` at loads
+        ``lv0`` to ``lv1``: ``(q, ok, iterations)``, ``ok`` False where it failed or the
+        formulation has none (the sparse one, contacts)."""
+
+    def configuration(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray,
+                      scale: float) -> tuple[dict, dict, float, float]:
+        """``(frames, points, V, U)`` at ``q``: world poses by name, total and elastic
+        energy."""
 
     def verify(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
                eigenvalues: bool = True) -> Verification:

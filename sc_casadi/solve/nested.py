@@ -33,8 +33,10 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
+from ..model.se2 import Pose
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
+from .newton import NEWTON_MAX_NQ, NEWTON_STATUS, Kernel, NewtonSolver, newton_step
 from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
@@ -47,11 +49,16 @@ from .verify import (
     on_box,
     stability,
     step_box,
+    verdict,
 )
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS", "solver_stats",
-           "POLISH_STEPS",
+           "POLISH_STEPS", "METHODS",
            "INTERRUPTED_STATUSES"]
+
+# How a solve may go: "auto" tries the compiled Newton path first (solve.newton) where the
+# formulation has one, with IPOPT as the fallback; "ipopt" solves by IPOPT alone.
+METHODS = ("auto", "ipopt")
 
 # CasADi's IPOPT interface catches Ctrl-C (SIGINT) inside a solve and returns it as this
 # or as an exception inside a callback (see interrupt_guard); either way the KeyboardInterrupt
@@ -102,6 +109,21 @@ class CachedProblem:
     def reactions(self, q, p, lv, scale):
         """Constraint forces at ``q`` (none without constraints)."""
         return {}
+
+    # The Newton fast path (solve.newton), or None where the formulation has none.
+    newton = None
+
+    def newton_path(self, q0, p, lv0, lv1, scale, warm=False):
+        """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``: ``(q, ok,
+        iterations)``; ``ok`` False (and ``q0`` back) where there is no Newton path."""
+        return np.asarray(q0, dtype=float), False, 0
+
+    def configuration(self, q, p, lv, scale):
+        """``(frames, points, V, U)`` at ``q``: world poses by name, total and elastic
+        energy."""
+        frames, points, _ = self.model.evaluate(q, p)
+        energy, elastic = (float(x) for x in self.potential(q, p, lv))
+        return frames, points, energy, elastic
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
@@ -190,6 +212,90 @@ class EquilibriumProblem(CachedProblem):
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
+        frames, points, _ = model.kinematics(q, p)
+        # What the verification and the result need at an answer, in one evaluation.
+        self._answer_function = ca.Function(
+            "sc_answer", [q, p, lv, scale],
+            [ca.densify(x) for x in ca.cse([grad, k_el + k_load, d, ca.diag(k_el),
+                                             frames, points, v, model.energy])],
+            ["q", "p", "loads", "scale"],
+            ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])
+        self._answer, self._newton, self._last = None, False, None
+
+    @property
+    def newton(self):
+        """The Newton fast path (:class:`~sc_casadi.solve.newton.NewtonSolver`), built on
+        first use; None for a chain without coordinates or with more than
+        ``NEWTON_MAX_NQ``."""
+        if self._newton is False:
+            self._newton = self._build_newton()
+        return self._newton
+
+    def _build_newton(self):
+        model = self.model
+        if not 0 < self.nq <= NEWTON_MAX_NQ:
+            return None
+        step = newton_step(model.q, model.p, self._lv, self._v)
+        return NewtonSolver(step, self.nq, *self._motion_functions())
+
+    def _motion_functions(self):
+        """``(q, p) -> frames`` and ``p -> length``, the motion check's pieces."""
+        model = self.model
+        frames = ca.Function("sc_frames", [model.q, model.p],
+                             [model.kinematics(model.q, model.p)[0]])
+        return frames, ca.Function("sc_length", [model.p], [model.length])
+
+    def newton_path(self, q0, p, lv0, lv1, scale, warm=False):
+        """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``
+        (:meth:`NewtonSolver.path <sc_casadi.solve.newton.NewtonSolver.path>`):
+        ``(q, ok, iterations)``, ``ok`` only where the kernel trusts its answer, took no
+        more iterations than the options' ``max_iter`` (the limit of every solve, IPOPT's
+        or Newton's), *and* the one verification passes it as a stable equilibrium."""
+        newton = self.newton
+        if newton is None:
+            return np.asarray(q0, dtype=float), False, 0
+        q, nu, ok, its = newton.path(q0, p, lv0, lv1, nu0=self._multipliers_at(q0),
+                                     warm=warm)
+        # The iteration limit of the options (IPOPT's max_iter) bounds every solve's.
+        ok = ok and its <= self._ipopt_options.get("max_iter", math.inf)
+        if ok:
+            self._newton_solved(q, nu)
+            check = self.verify(q, p, lv1, scale, eigenvalues=False)
+            ok = check.stable and verdict(check, None, q).converged
+        return q, ok, its
+
+    def _multipliers_at(self, q):
+        """The multipliers to start Newton from at ``q`` (none here: see constrained)."""
+        return None
+
+    def _newton_solved(self, q, nu):
+        """Hook after a Newton answer (the constrained problem keeps its multipliers)."""
+
+    def answer(self, q, p, lv, scale):
+        """``(g, K, d, K_el, frames, points, V, U)`` at ``q`` from one evaluation of
+        ``sc_answer`` (the last one is remembered: the verification and the result share
+        it)."""
+        key = (np.asarray(q, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes(),
+               np.asarray(lv, dtype=float).tobytes(), float(scale))
+        last = self._last
+        if last is not None and last[0] == key:
+            return last[1]
+        if self._answer is None:
+            self._answer = Kernel(self._answer_function)
+        n = self.nq
+        g, k, d, kel, fr, pt, v, u = self._answer(q, p, lv, scale)
+        out = (g, k.reshape(n, n, order="F"), d, kel, fr.reshape(3, -1, order="F"),
+               pt.reshape(3, -1, order="F"), float(v[0]), float(u[0]))
+        self._last = (key, out)
+        return out
+
+    def configuration(self, q, p, lv, scale):
+        """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
+        _, _, _, _, fr, pt, v, u = self.answer(q, p, lv, scale)
+        model = self.model
+        frames = {n: Pose(*fr[:, i].tolist()) for i, n in enumerate(model.frame_names)}
+        points = {n: Pose(*pt[:, i].tolist()) for i, n in enumerate(model.point_names)}
+        return frames, points, v, u
 
     def yardstick(self, diag, load, scale):
         """Each coordinate's yardstick ``d_i`` (symbolic) from its elastic diagonal, the
@@ -206,9 +312,18 @@ class EquilibriumProblem(CachedProblem):
         return self._solver
 
     # -- one solve ---------------------------------------------------------------------
-    def minimise(self, q0, p, lv, scale):
-        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
+    def minimise(self, q0, p, lv, scale, method="auto"):
+        """One solve from ``q0``: ``(q, status, iterations, success)``.
+
+        With ``method="auto"`` the compiled Newton path first (:meth:`newton_path`, the
+        status then ``"Newton_Succeeded"``), IPOPT where Newton does not converge to a
+        stable point within ``MAX_STEP_MOTION`` of ``q0``; ``"ipopt"``: IPOPT alone.
+        """
         q0 = np.asarray(q0, dtype=float)
+        if method == "auto":
+            q, ok, its = self.newton_path(q0, p, lv, lv, scale)
+            if ok:
+                return q, NEWTON_STATUS, its, True
         _, d, k_el = (np.array(a).ravel() for a in self.weights(q0, p, lv, scale))
         scale = objective_scale(scale, d, k_el)
         w = np.sqrt(d / scale)
@@ -306,11 +421,9 @@ class EquilibriumProblem(CachedProblem):
 
     def _measures(self, q, p, lv, scale):
         """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""
-        g = np.array(self.gradient(q, p, lv)).ravel()
-        k = np.array(self.hessian(q, p, lv))
+        g, k, d = self.answer(q, p, lv, scale)[:3]
         if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
             return None
-        d = np.array(self.weights(q, p, lv, scale)[1]).ravel()
         gnorm = float(np.max(np.abs(g))) if g.size else 0.0
         rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
         return g, gnorm, rel, 0.5 * (k + k.T), d

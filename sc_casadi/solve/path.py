@@ -29,17 +29,19 @@ from ..model.loads import load_values
 from .formulation import problem_for
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
+from .nested import METHODS
+from .newton import MAX_STEP_MOTION, NEWTON_STATUS
 from .result import EquilibriumResult, SolverReport
 from .verify import verdict
 
 __all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION", "MIN_STEP",
-           "MAX_STEPS"]
+           "MAX_STEPS", "NEWTON_MIN_FRACTION"]
 
-# A load step whose frames move more than this (rad, or fraction of the chain length)
-# is retried with a smaller step: it may have jumped to another branch.
-MAX_STEP_MOTION = 0.35
 MIN_STEP = 1.0 / 4096
 MAX_STEPS = 2000
+# The Newton phase of a load step halves its span at most down to this fraction (then the
+# adaptive IPOPT stepping takes over).
+NEWTON_MIN_FRACTION = 1.0 / 8
 
 
 def motion(model, qa, qb, p, length):
@@ -72,10 +74,17 @@ class LoadPath:
         The compiled problem, when the caller already has it from
         :func:`~sc_casadi.solve.formulation.problem_for` (``options`` and ``formulation``
         are then not used).
+    method : {"auto", "ipopt"}
+        ``"auto"``: every step tries the compiled Newton path first
+        (:mod:`~sc_casadi.solve.newton`), IPOPT where it fails; ``"ipopt"``: IPOPT alone.
+        The result's ``solver.method`` says which answered.
     """
 
     def __init__(self, chain, loads, options=None, q=None, lam=0.0, formulation="auto",
-                 problem=None):
+                 problem=None, method="auto"):
+        if method not in METHODS:
+            raise ModelError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+        self.method = method
         self.chain, self.loads = chain, tuple(loads)
         self.problem = (problem_for(chain, self.loads, options, formulation) if problem is None
                         else problem)
@@ -87,6 +96,7 @@ class LoadPath:
         self.lam = float(lam)
         self.events, self.iterations, self.status, self.steps = [], 0, "not started", 0
         self.failed, self.ok, self.pending = None, True, None
+        self.used = set()  # which solvers answered since the last result: newton, ipopt
         if q is None:
             self.assemble()
 
@@ -104,14 +114,29 @@ class LoadPath:
             self.events.append("the closures are open at rest: assembled the loop first "
                                "(the least-squares closest configuration that meets them)")
 
-    def settle(self, q, lam):
+    def settle(self, q, lam, start=None, fallback=True):
         """Solve at load factor ``lam`` from ``q``; leave a saddle along its unstable mode.
 
-        Sets ``self.ok`` and returns the new coordinates (``self.q`` is not changed).
+        With ``start``, the load factor ``q`` is an equilibrium at: Newton follows the loads
+        from there (:meth:`Formulation.newton_path`); without, Newton starts from the guess
+        ``q`` at ``lam``. Where Newton fails (or ``method="ipopt"``) IPOPT solves, unless
+        ``fallback`` is False. Sets ``self.ok`` and returns the new coordinates (``self.q``
+        is not changed).
         """
         problem, p, lv, scale = self.problem, self.p, self.v * lam, self.scale
         self.pending = None
-        qn, self.status, it, self.ok = problem.minimise(q, p, lv, scale)
+        if self.method == "auto":
+            lv0 = lv if start is None else self.v * start
+            qn, self.ok, it = problem.newton_path(q, p, lv0, lv, scale, warm=start is not None)
+            self.iterations += it
+            if self.ok:
+                self.status = NEWTON_STATUS
+                self.used.add("newton")
+                return qn
+            if not fallback:
+                return qn
+        qn, self.status, it, self.ok = problem.minimise(q, p, lv, scale, method="ipopt")
+        self.used.add("ipopt")
         self.iterations += it
         if not self.ok:
             return qn
@@ -128,7 +153,8 @@ class LoadPath:
             mode = mode * np.sign(mode[np.argmax(np.abs(mode))])
             for sign in (1.0, -1.0):
                 trial = qn + sign * 0.1 * mode / max(np.max(np.abs(mode)), 1e-300)
-                qt, st, it, okt = problem.minimise(trial, p, lv, scale)
+                qt, st, it, okt = problem.minimise(trial, p, lv, scale, method=self.method)
+                self.used.add("newton" if st == NEWTON_STATUS else "ipopt")
                 self.iterations += it
                 if okt:
                     e = float(problem.potential(qt, p, lv)[0])
@@ -162,7 +188,14 @@ class LoadPath:
         self.pending = None
 
     def advance(self, target):
-        """Follow the branch from ``self.lam`` to ``target`` with adaptive steps."""
+        """Follow the branch from ``self.lam`` to ``target`` with adaptive steps.
+
+        With the Newton path (``method="auto"``) the whole span is tried first, each try one
+        call of the compiled kernel (``SUBSTEPS`` increments, the motion checked per
+        increment), halved where it fails down to ``NEWTON_MIN_FRACTION`` of the span; from
+        there on the steps adapt as IPOPT's always did (a quarter of the span first), each
+        step still tried by Newton before IPOPT.
+        """
         span = target - self.lam
         if span == 0.0:
             if self.steps == 0:  # nothing to step: still solve once, from rest or the guess
@@ -170,7 +203,8 @@ class LoadPath:
                 if not self.ok:
                     self.failed = f"IPOPT did not converge at load factor {target:.6g}"
             return
-        frac, dfrac = 0.0, 0.25
+        newton = self.method == "auto" and self.problem.newton is not None
+        frac, dfrac = 0.0, 1.0 if newton else 0.25
         start = self.lam
         while frac < 1.0 and self.failed is None:
             check_interrupt()
@@ -179,15 +213,25 @@ class LoadPath:
                 break
             trial = min(1.0, frac + dfrac)
             lam = start + trial * span
-            qn = self.settle(self.q, lam)
-            moved = motion(self.problem.model, self.q, qn, self.p, self.length) \
-                if self.ok else math.inf
+            qn = self.settle(self.q, lam, start=self.lam, fallback=not newton)
+            if newton and not self.ok:
+                dfrac /= 2
+                if dfrac < NEWTON_MIN_FRACTION:  # the fallback: adaptive IPOPT steps
+                    newton, dfrac = False, 0.25 * (1.0 - frac)
+                continue
+            if self.ok and self.status == NEWTON_STATUS:
+                moved = 0.0  # the kernel checked the motion of every increment
+            else:
+                moved = motion(self.problem.model, self.q, qn, self.p, self.length) \
+                    if self.ok else math.inf
             if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
                 if moved > MAX_STEP_MOTION:
                     self._snap(lam)
                 frac = trial
                 self.accept(qn, lam)
-                if moved < MAX_STEP_MOTION / 3:
+                if newton:
+                    dfrac = 2 * dfrac
+                elif moved < MAX_STEP_MOTION / 3:
                     dfrac = min(2 * dfrac, 0.5)
             elif dfrac > MIN_STEP:
                 dfrac /= 2
@@ -198,12 +242,14 @@ class LoadPath:
     def restart(self):
         """Begin a new case: forget the notes, steps and iterations of the last one."""
         self.events, self.steps, self.iterations = [], 0, 0
+        self.used = set()
 
     def result(self, lam):
         """The verified :class:`~sc_casadi.solve.result.EquilibriumResult` at ``self.q``."""
         return equilibrium_result(self.chain, self.loads, self.problem, self.q, self.p,
                                   self.v * lam, self.scale, lam, self.status, self.iterations,
-                                  self.steps, list(self.events), self.failed)
+                                  self.steps, list(self.events), self.failed,
+                                  answered_by(self.used))
 
     # -- the ways a user reaches an equilibrium ------------------------------------------
     def solve(self, *, initial=None, load_steps=None, load_factor=1.0):
@@ -227,7 +273,7 @@ class LoadPath:
                 return self.result(load_factor)
         if load_steps is not None:
             for lam in np.linspace(0.0, load_factor, int(load_steps) + 1)[1:]:
-                self.accept(self.settle(self.q, lam), lam)
+                self.accept(self.settle(self.q, lam, start=self.lam), lam)
                 if not self.ok:
                     self.failed = f"IPOPT did not converge at load factor {lam:.6g}"
                     break
@@ -275,14 +321,22 @@ def wound_back(chain, loads, q):
     return q
 
 
+def answered_by(used):
+    """The ``method`` of a result from the solvers a path used: ``"newton"`` when the Newton
+    path alone answered, ``"ipopt"`` when IPOPT took part, ``"none"`` when nothing was
+    solved (a failed sweep's later cases)."""
+    if not used:
+        return "none"
+    return "newton" if used == {"newton"} else "ipopt"
+
+
 def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
-                       iterations, steps, events, failed):
+                       iterations, steps, events, failed, method="ipopt"):
     """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
     q = wound_back(chain, loads, q)
     check = problem.verify(q, p, lv, scale)
     v = verdict(check, failed, q)
-    frames, points, _ = problem.model.evaluate(q, p)
-    energy, elastic = (float(x) for x in problem.potential(q, p, lv))
+    frames, points, energy, elastic = problem.configuration(q, p, lv, scale)
     return EquilibriumResult(
         chain=chain,
         loads=loads,
@@ -296,7 +350,8 @@ def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, stat
         converged=v.converged,
         stable=v.stable,
         eigenvalues=check.eigenvalues,
-        solver=SolverReport(status, iterations, check.gradient_norm, check.relative, steps),
+        solver=SolverReport(status, iterations, check.gradient_norm, check.relative, steps,
+                            method),
         events=tuple(events) + v.events,
         message=v.message,
         reactions=MappingProxyType(problem.reactions(q, p, lv, scale)),

@@ -61,9 +61,11 @@ class SolverReport:
     Attributes
     ----------
     status : str
-        IPOPT's return status of the last solve (``"Solve_Succeeded"``, ...).
+        The return status of the last solve: ``"Newton_Succeeded"`` where the compiled
+        Newton path answered (:mod:`~sc_casadi.solve.newton`), else IPOPT's
+        (``"Solve_Succeeded"``, ...).
     iterations : int
-        IPOPT iterations, summed over all load steps.
+        Newton and IPOPT iterations, summed over all load steps (and tries).
     gradient_norm : float
         :math:`\\|\\nabla_q V\\|_\\infty` at the answer, in energy units per coordinate.
     relative_gradient_norm : float
@@ -71,7 +73,12 @@ class SolverReport:
         the load's for a free or soft pin)
         (rad: how far each coordinate is from balance); verified below 1e-7.
     load_steps : int
-        Number of accepted load steps.
+        Number of accepted load steps (a Newton kernel call counts as one).
+    method : str
+        Which solver answered: ``"newton"`` (the compiled Newton path alone, every step),
+        ``"ipopt"`` (IPOPT solved at least one step: asked for with ``method="ipopt"``, or
+        the fallback where Newton failed) or ``"none"`` (nothing was solved: a failed
+        sweep's later cases). The verification is the same whichever answered.
     """
 
     status: str
@@ -79,6 +86,7 @@ class SolverReport:
     gradient_norm: float
     relative_gradient_norm: float
     load_steps: int = 1
+    method: str = "ipopt"
 
     def as_dict(self):
         return {
@@ -87,6 +95,7 @@ class SolverReport:
             "gradient_norm": self.gradient_norm,
             "relative_gradient_norm": self.relative_gradient_norm,
             "load_steps": self.load_steps,
+            "method": self.method,
         }
 
 

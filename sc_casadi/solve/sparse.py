@@ -213,8 +213,10 @@ class SparseEquilibriumProblem(CachedProblem):
         z[self.pose_index] = frames.T.ravel()
         return z
 
-    def minimise(self, q0, p, lv, scale):
-        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)``."""
+    def minimise(self, q0, p, lv, scale, method="auto"):
+        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)`` (no Newton path
+        here: IPOPT's banded KKT is already linear in the chain's length, whatever
+        ``method``)."""
         d, k_el, _ = self._yardstick(q0, p, lv, scale)
         scale = objective_scale(scale, d, k_el)
         lo, hi = np.full(self.nz, -np.inf), np.full(self.nz, np.inf)

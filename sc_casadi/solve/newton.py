@@ -1,0 +1,247 @@
+r"""The compiled Newton fast path: damped Newton on the exact gradient and Hessian, in C.
+
+Every equilibrium solve first tries Newton; IPOPT is the fallback (:mod:`~sc_casadi.solve.path`).
+For the potential :math:`V(q)` of a chain (:mod:`~sc_casadi.solve.nested`) one step is
+
+.. math::
+
+    K = R^T R \ \text{(Cholesky)}, \qquad \delta = K^{-1} \nabla V, \qquad
+    q \leftarrow q - \alpha\,\delta, \qquad
+    \alpha = \min\Big(1, \frac{\delta_{max}}{\|\delta\|_\infty}\Big),
+
+so a step is taken only where the Hessian is positive definite (a Cholesky factorisation
+that fails makes the step NaN: Newton never heads for a saddle), and no step moves a
+coordinate more than ``MAX_NEWTON_STEP`` rad. With equality constraints :math:`c(q) = 0`
+(closures, :mod:`~sc_casadi.solve.constrained`) Newton works on the KKT system of the
+Lagrangian :math:`L = V - \nu^T c` in :math:`x = (q, \nu)`,
+
+.. math::
+
+    \begin{bmatrix} H & -A^T \\ A & 0 \end{bmatrix}
+    \begin{bmatrix} \delta_q \\ \delta_\nu \end{bmatrix} =
+    \begin{bmatrix} \nabla V - A^T \nu \\ c \end{bmatrix}, \qquad
+    H = \nabla^2 V - \textstyle\sum_i \nu_i \nabla^2 c_i, \quad A = \partial c / \partial q,
+
+whose multipliers :math:`\nu` are the constraint forces (the reactions).
+
+The *path kernel* (:func:`newton_path`) walks the load values from ``loads0`` to ``loads1`` in
+``SUBSTEPS`` equal increments, a secant predictor and at most ``ITERATIONS`` steps each (an
+increment stops once its step is below ``STEP_TOL``; a failed one skips the rest), and
+returns the answer with what decides whether to trust it: every increment converged, no
+failed factorisation (for a chain: the Cholesky pivots of :math:`K` over its diagonal above
+``EIGEN_TOL``), and how far the frames moved in one increment (as in the load path: a jump of
+more than ``MAX_STEP_MOTION`` may be another branch). An answer the kernel trusts still goes
+through the one verification (:func:`~sc_casadi.solve.verify.verdict`).
+
+Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
+numeric buffers (no conversion of arguments) and compiles them to C
+(:func:`~sc_casadi.solve.compile.compile_function`) on their ``COMPILE_AFTER``-th use, so a
+structure solved once never waits for a compiler, and a structure solved in a loop runs in C.
+
+Examples
+--------
+>>> import numpy as np
+>>> from sc_casadi import Chain, Flexure, Force, Point
+>>> from sc_casadi.solve.formulation import problem_for
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)], points={"tip": Point("beam")})
+>>> problem = problem_for(chain, [Force("tip", (0.0, 1.0))])
+>>> q, nu, ok, iterations = problem.newton.path(chain.rest(), chain.parameters(),
+...                                             np.zeros(2), np.array([0.0, 1.0]))
+>>> bool(ok), round(problem.model.evaluate(q, chain.parameters())[1]["tip"].y, 4)
+(True, 0.3017)
+"""
+
+import threading
+
+import casadi as ca
+import numpy as np
+
+from .compile import compile_function
+from .verify import EIGEN_TOL
+
+__all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
+           "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
+           "ITERATIONS", "COMPILE_AFTER", "NEWTON_MAX_NQ", "NEWTON_STATUS"]
+
+# A load step whose frames move more than this (rad, or fraction of the chain length) may
+# have jumped to another branch: the load path (solve.path) retries it smaller, and the
+# Newton kernel does not trust it.
+MAX_STEP_MOTION = 0.35
+# The largest Newton step on any coordinate (rad).
+MAX_NEWTON_STEP = 0.5
+# An increment has converged once its Newton step is below this (rad; the last increment),
+# or below LOOSE_STEP_TOL (the increments before it: points the predictor starts from).
+STEP_TOL = 1e-10
+LOOSE_STEP_TOL = 1e-6
+# Load increments of one kernel call, and Newton steps at most per increment.
+SUBSTEPS = 8
+ITERATIONS = 10
+# Kernel calls in the virtual machine before the kernel is compiled to C.
+COMPILE_AFTER = 20
+# Above this many coordinates (or coordinates and multipliers) there is no Newton kernel:
+# the symbolic factorisation grows as n^3.
+NEWTON_MAX_NQ = 40
+# The status word of a solve that Newton answered (IPOPT's words otherwise).
+NEWTON_STATUS = "Newton_Succeeded"
+
+
+class Kernel:
+    """A ``casadi.Function`` evaluated through its numeric buffer, compiled on repeated use.
+
+    Inputs are copied into numpy arrays bound to the function once (dense, column-major);
+    :meth:`__call__` returns copies of the dense outputs as flat arrays. After
+    ``compile_after`` calls the function is compiled to C (where a compiler works) and the
+    buffer rebound. Thread-safe (one lock per kernel).
+    """
+
+    def __init__(self, function, compile_after=COMPILE_AFTER):
+        self.function = function
+        self.compiled = False
+        self._calls, self._compile_after = 0, compile_after
+        self._lock = threading.Lock()
+        self._bind(function)
+
+    def _bind(self, f):
+        self._buffer, self._trigger = f.buffer()  # the buffer must outlive its trigger
+        self._ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        self._outs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+        for i, a in enumerate(self._ins):
+            self._buffer.set_arg(i, memoryview(a))
+        for i, a in enumerate(self._outs):
+            self._buffer.set_res(i, memoryview(a))
+
+    def __call__(self, *args):
+        with self._lock:
+            self._calls += 1
+            if self._calls == self._compile_after and not self.compiled:
+                self.compiled = True  # tried once: without a compiler it stays in the VM
+                fast = compile_function(self.function)
+                if fast is not None:
+                    self._bind(fast)
+            for a, x in zip(self._ins, args):
+                a[:] = x
+            self._trigger()
+            return tuple(o.copy() for o in self._outs)
+
+
+def _cholesky_step(k, g):
+    """``(K^-1 g, min pivot of K over its diagonal)`` by a symbolic Cholesky factorisation
+    (NaN where ``K`` is not positive definite)."""
+    r = ca.chol(k)  # upper triangular, R^T R = K
+    step = ca.solve(r, ca.solve(r.T, g))
+    return step, ca.mmin(ca.diag(r) ** 2 / ca.diag(k))
+
+
+def newton_step(q, p, loads, potential):
+    """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
+    ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
+    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` over its diagonal."""
+    k, g = ca.hessian(potential, q)
+    step, pivot = _cholesky_step(k, g)
+    size = ca.mmax(ca.fabs(step))
+    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
+    out = ca.cse([q - alpha * step, size, pivot])
+    return ca.Function("sc_newton_step", [q, p, loads], out, ["x", "p", "loads"],
+                       ["x_next", "step", "pivot"])
+
+
+def kkt_step(q, p, loads, potential, residual):
+    """The Newton step on the KKT system of ``min V s.t. residual = 0`` in ``x = (q, nu)``,
+    ``sc_kkt_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
+    undamped step in ``q`` (rad), ``pivot`` 1 (the reduced Hessian is checked afterwards)."""
+    m = residual.numel()
+    nu = ca.SX.sym("nu", m)
+    jac = ca.jacobian(residual, q)
+    lag = potential - ca.dot(nu, residual)
+    h, g = ca.hessian(lag, q)
+    kkt = ca.blockcat([[h, -jac.T], [jac, ca.SX(m, m)]])
+    step = ca.solve(kkt, ca.vertcat(g, residual))
+    nq = q.numel()
+    size = ca.mmax(ca.fabs(step[:nq]))
+    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
+    x = ca.vertcat(q, nu)
+    out = ca.cse([x - alpha * step, size, ca.SX(1.0)])
+    return ca.Function("sc_kkt_step", [x, p, loads], out, ["x", "p", "loads"],
+                       ["x_next", "step", "pivot"])
+
+
+def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS):
+    """The path kernel ``sc_newton_path: (x0, p, loads0, loads1, warm) -> (x, ok, iterations,
+    motion)`` from a step Function (:func:`newton_step` or :func:`kkt_step`).
+
+    ``frames(q, p)`` (SX Function) gives the frame poses (3 x n), ``length(p)`` the
+    characteristic length; ``warm`` is 1 when ``x0`` is an equilibrium at ``loads0`` (the
+    secant predictor may then start from it) and 0 for a guess. ``ok`` is 1 when every
+    increment converged with positive pivots and moved its frames by at most
+    ``MAX_STEP_MOTION``; ``motion`` is the largest such move.
+    """
+    nx, npar = step.nnz_in(0), step.nnz_in(1)
+    nl = step.nnz_in(2)
+    x, p, lv = ca.SX.sym("x", nx), ca.SX.sym("p", npar), ca.SX.sym("loads", nl)
+    tol, alive, done = ca.SX.sym("tol"), ca.SX.sym("alive"), ca.SX.sym("done")
+    xn, size, pivot = step(x, p, lv)
+    finite = ca.logic_and(size == size, pivot == pivot)  # NaN: K not positive definite
+    good = ca.logic_and(finite, pivot > EIGEN_TOL)
+    work = ca.Function("sc_newton_work", [x, p, lv, tol, alive, done],
+                       [ca.if_else(good, xn, x), size <= tol, good, ca.SX(1.0)])
+    skip = ca.Function("sc_newton_skip", [x, p, lv, tol, alive, done],
+                       [x, done, alive, ca.SX(0.0)])
+    iterate = ca.Function.if_else("sc_newton_iterate", work, skip)
+    qa, qb = ca.SX.sym("qa", nq), ca.SX.sym("qb", nq)
+    fa, fb = frames(qa, p), frames(qb, p)
+    moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
+                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length(p))
+    motion = ca.Function("sc_frame_motion", [qa, qb, p], [moved])
+
+    mx, mp = ca.MX.sym("x0", nx), ca.MX.sym("p", npar)
+    l0, l1, warm = ca.MX.sym("loads0", nl), ca.MX.sym("loads1", nl), ca.MX.sym("warm")
+    x_now, x_before, ok, count, worst = mx, mx, ca.MX(1.0), ca.MX(0.0), ca.MX(0.0)
+    for j in range(1, substeps + 1):
+        lj = l0 + (j / substeps) * (l1 - l0)
+        start = x_now
+        if j == 2:
+            x_now = x_now + warm * (x_now - x_before)
+        elif j > 2:
+            x_now = 2 * x_now - x_before
+        x_before = start
+        tol_j = STEP_TOL if j == substeps else LOOSE_STEP_TOL
+        converged = ca.MX(0.0)
+        for _ in range(iterations):
+            run = ca.logic_and(ok, ca.logic_not(converged))
+            x_now, converged, ok, used = iterate(run, x_now, mp, lj, tol_j, ok, converged)
+            count = count + used
+        moved_j = motion(start[:nq], x_now[:nq], mp)
+        worst = ca.fmax(worst, moved_j)
+        ok = ca.logic_and(ok, ca.logic_and(converged, moved_j <= MAX_STEP_MOTION))
+    return ca.Function(f"sc_newton_path_{substeps}x{iterations}", [mx, mp, l0, l1, warm],
+                       [x_now, ok, count, worst], ["x0", "p", "loads0", "loads1", "warm"],
+                       ["x", "ok", "iterations", "motion"])
+
+
+class NewtonSolver:
+    """The Newton fast path of one compiled problem (see the module docstring).
+
+    Parameters
+    ----------
+    step : casadi.Function
+        :func:`newton_step` or :func:`kkt_step`.
+    nq : int
+        Joint coordinates (the first ``nq`` entries of the state; the rest are multipliers).
+    frames, length : casadi.Function
+        ``(q, p) -> frames`` (3 x n) and ``p -> length``, for the motion check.
+    """
+
+    def __init__(self, step, nq, frames, length):
+        self.nq, self.nx = nq, step.nnz_in(0)
+        self.kernel = Kernel(newton_path(step, nq, frames, length))
+
+    def path(self, q0, p, loads0, loads1, nu0=None, warm=False):
+        """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
+        ``(q, nu, ok, iterations)``, ``nu`` the multipliers (empty without constraints)."""
+        x0 = np.asarray(q0, dtype=float)
+        if self.nx > self.nq:
+            x0 = np.concatenate([x0, np.zeros(self.nx - self.nq) if nu0 is None else nu0])
+        x, ok, count, _ = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0)
+        ok = bool(ok[0] > 0.5) and bool(np.all(np.isfinite(x)))
+        return x[:self.nq], x[self.nq:], ok, int(count[0])
+
