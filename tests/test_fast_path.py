@@ -1,0 +1,202 @@
+"""Issue 12 item 1: every solve on the compiled Newton fast path where it applies, IPOPT as
+the fallback, the same answers either way (the forced IPOPT path is the reference)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sc_casadi import (
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    Moment,
+    Pin,
+    Point,
+    solve_equilibrium,
+    sweep_equilibrium,
+    tangent_stiffness,
+)
+from sc_casadi.errors import ModelError
+from sc_casadi.model.constraints import Contact, HalfPlane
+from sc_casadi.model.mechanism import Mechanism
+from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.solve.formulation import problem_for
+from sc_casadi.solve.newton import NEWTON_STATUS, Kernel
+from sc_casadi.validation.paper import finger, finger_loads
+
+AGREE = 1e-10
+
+
+def both(chain, loads, **kw):
+    """The default (Newton first) and the forced IPOPT answer of one case."""
+    return (solve_equilibrium(chain, loads, **kw),
+            solve_equilibrium(chain, loads, method="ipopt", **kw))
+
+
+def assert_same_answer(fast, slow, length=1.0, force=1.0):
+    assert fast.converged and slow.converged, (fast.message, slow.message)
+    assert fast.stable == slow.stable
+    assert np.max(np.abs(fast.q_vector - slow.q_vector)) < AGREE
+    for name, pose in slow.points.items():
+        other = fast.points[name]
+        assert abs(other.x - pose.x) < AGREE * length and abs(other.y - pose.y) < AGREE * length
+        assert abs(other.angle - pose.angle) < AGREE
+    assert abs(fast.energy - slow.energy) < AGREE * max(1.0, abs(slow.energy))
+    for name, r in slow.reactions.items():
+        assert np.max(np.abs(np.subtract(fast.reactions[name]["force"], r["force"]))) \
+            < AGREE * force
+
+
+def random_cases(rng, count, scale):
+    return [scale * rng.uniform(-1.0, 1.0, 2) for _ in range(count)]
+
+
+def test_newton_answers_the_sc3_cantilever_and_agrees_with_ipopt_within_1e_10_on_random_loads():
+    rng = np.random.default_rng(1)
+    chain = cantilever(n=3)
+    methods = []
+    for force in random_cases(rng, 12, 6.0):
+        moment = float(rng.uniform(-1.0, 1.0))
+        fast, slow = both(chain, [Force("tip", tuple(force)), Moment("beam", moment)])
+        assert_same_answer(fast, slow)
+        assert slow.solver.method == "ipopt"
+        methods.append(fast.solver.method)
+    assert methods.count("newton") == len(methods)
+
+
+def test_the_sc3_cantilever_at_p_l2_over_ei_5_from_rest_is_answered_by_newton():
+    fast, slow = both(cantilever(n=3), [Force("tip", (0.0, 5.0))])
+    assert fast.solver.method == "newton" and fast.solver.status == NEWTON_STATUS
+    assert fast.converged and fast.stable and fast.solver.relative_gradient_norm < 1e-12
+    assert_same_answer(fast, slow)
+
+
+def test_newton_answers_the_two_link_finger_and_agrees_with_ipopt_on_random_pad_forces():
+    rng = np.random.default_rng(2)
+    chain = finger()
+    tendon = finger_loads(False)
+    for pad in random_cases(rng, 6, 1.0):
+        fast, slow = both(chain, [*tendon, Force("pad", tuple(pad))])
+        assert fast.solver.method == "newton"
+        assert_same_answer(fast, slow, length=0.1, force=10.0)
+
+
+def test_a_welded_parallel_stage_goes_through_kkt_newton_with_the_same_reactions_as_ipopt():
+    rng = np.random.default_rng(3)
+    mech = parallel_stage(n=6)
+    for force in random_cases(rng, 6, 4.0):
+        fast, slow = both(mech, [Force("stage_mid", tuple(force))])
+        assert fast.solver.method == "newton"
+        assert_same_answer(fast, slow, force=max(1.0, float(np.max(np.abs(force)))))
+        assert fast.reactions["stage"]["kind"] == slow.reactions["stage"]["kind"]
+
+
+def test_a_free_pin_singular_at_rest_falls_back_to_ipopt_and_says_so():
+    # A free pin carries nothing at rest: its Hessian is singular there, so Newton cannot
+    # start and IPOPT answers (the compressed straight state is a saddle it leaves).
+    chain = Chain([Flexure("f", length=1.0, EI=1e3), Pin("p"), Link("l", length=1.0)],
+                  points={"tip": Point("l")})
+    fast, slow = both(chain, [Force("tip", (-1e-3, 1e-4))])
+    assert fast.solver.method == "ipopt"
+    assert_same_answer(fast, slow)
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.3, 2.0])
+def test_a_column_past_buckling_falls_back_where_newton_meets_the_saddle_and_agrees(factor):
+    # Below the Euler load Newton answers; above it the straight state turns into a saddle
+    # that Newton's Cholesky test refuses, and the IPOPT steps leave it along its mode.
+    euler = math.pi ** 2 / 4
+    loads = [Force("tip", (-factor * euler, 0.0))]
+    fast, slow = both(cantilever(n=4), loads)
+    assert fast.solver.method == ("newton" if factor < 1 else "ipopt")
+    assert_same_answer(fast, slow)
+    assert fast.events == slow.events
+
+
+def test_random_load_cases_agree_including_the_ones_that_fall_back():
+    rng = np.random.default_rng(4)
+    chain = cantilever(n=4)
+    seen = set()
+    for i in range(8):
+        axial = float(rng.uniform(-3.0, 0.5)) * math.pi ** 2 / 4
+        lateral = float(rng.uniform(-0.05, 0.05)) if i % 2 else 0.0  # pure: a bifurcation
+        fast, slow = both(chain, [Force("tip", (axial, lateral))])
+        assert_same_answer(fast, slow)
+        seen.add(fast.solver.method)
+    assert seen == {"newton", "ipopt"}
+
+
+def test_a_contact_stays_on_ipopt():
+    beam = Chain([Flexure("beam", length=1.0, EI=1.0, n=4)], points={"tip": Point("beam")})
+    mech = Mechanism({"c": beam}, constraints={
+        "floor": Contact("tip", HalfPlane((0.0, -1e-3), (0.0, 1.0)))})
+    assert problem_for(mech, [Force("tip", (0.0, -0.01))]).newton is None
+    res = solve_equilibrium(mech, [Force("tip", (0.0, -0.01))])
+    assert res.converged and res.solver.method == "ipopt"
+
+
+def test_a_closure_only_mechanism_has_a_kkt_newton_path_and_a_long_chain_none():
+    assert problem_for(parallel_stage(), [Force("stage_mid", (0.0, 1.0))]).newton is not None
+    long = Chain([Flexure(f"f{i}", length=0.1, EI=1.0) for i in range(30)],
+                 points={"tip": Point("f29")})
+    res = solve_equilibrium(long, [Force("tip", (0.0, 1.0))])
+    assert res.converged and res.solver.method == "ipopt"  # sparse: IPOPT's banded KKT
+
+
+def test_sweeps_follow_the_branch_by_newton_and_agree_with_ipopt():
+    chain = cantilever(n=3)
+    loads = [Force("tip", (0.0, 1.0))]
+    factors = np.linspace(0.0, 8.0, 9)
+    fast = sweep_equilibrium(chain, loads, factors)
+    slow = sweep_equilibrium(chain, loads, factors, method="ipopt")
+    assert {c.solver.method for c in fast.cases} == {"newton"}
+    for a, b in zip(fast.cases, slow.cases):
+        assert_same_answer(a, b)
+
+
+def test_the_stiffness_of_a_newton_answer_equals_that_of_the_ipopt_answer():
+    fast, slow = both(cantilever(n=3), [Force("tip", (1.0, 3.0))])
+    assert fast.solver.method == "newton"
+    kf = tangent_stiffness(fast, at="tip").cartesian_stiffness
+    ks = tangent_stiffness(slow, at="tip").cartesian_stiffness
+    assert np.max(np.abs(kf - ks)) < AGREE * np.max(np.abs(ks))
+    fast, slow = both(parallel_stage(), [Force("stage_mid", (0.0, 2.0))])
+    kf = tangent_stiffness(fast, at="stage_mid").cartesian_stiffness
+    ks = tangent_stiffness(slow, at="stage_mid").cartesian_stiffness
+    assert np.max(np.abs(kf - ks)) < 1e-8 * np.max(np.abs(ks))
+
+
+def test_an_initial_guess_and_fixed_load_steps_go_through_newton_too():
+    chain = cantilever(n=3)
+    loads = [Force("tip", (0.0, 2.0))]
+    ref = solve_equilibrium(chain, loads, method="ipopt")
+    near = {"beam": ref.q_vector + 1e-3}
+    fast, slow = both(chain, loads, initial=near)
+    assert fast.solver.method == "newton"
+    assert_same_answer(fast, slow)
+    fast, slow = both(chain, loads, load_steps=3)
+    assert fast.solver.method == "newton" and fast.solver.load_steps == 3
+    assert_same_answer(fast, slow)
+
+
+def test_the_iteration_limit_of_the_options_bounds_newton_too():
+    res = solve_equilibrium(cantilever(), [Force("tip", (0.0, 5.0))], options={"max_iter": 3})
+    assert res.solver.method == "ipopt"
+
+
+def test_an_unknown_method_is_refused_with_the_choices():
+    with pytest.raises(ModelError, match="auto, ipopt"):
+        solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))], method="newtonish")
+
+
+def test_a_compiled_kernel_gives_the_answers_of_the_virtual_machine():
+    problem = problem_for(cantilever(n=2), [Force("tip", (0.0, 1.0))])
+    function = problem.newton.kernel.function
+    vm, c = Kernel(function, compile_after=10 ** 9), Kernel(function, compile_after=1)
+    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    out_c = c(*args)
+    assert c.compiled
+    for a, b in zip(vm(*args), out_c):
+        assert np.max(np.abs(a - b)) < 1e-13
