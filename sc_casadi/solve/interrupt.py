@@ -15,11 +15,14 @@ Examples
 ...     check()  # nothing pending: returns
 """
 
+import _signal  # signal's C module: the same calls without the enum conversions (~10 us)
 import contextlib
 import signal
 import threading
 
 __all__ = ["deferred", "check"]
+
+SIGINT = int(signal.SIGINT)
 
 
 class _Pending:
@@ -44,13 +47,13 @@ def deferred():
     """Within, SIGINT is noted rather than raised where it lands; :func:`check` raises it,
     and so does leaving the block."""
     if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+            or _signal.getsignal(SIGINT) is not signal.default_int_handler):
         yield  # not ours to change (or already deferred by an enclosing block)
         return
     _Pending.signalled = False
-    signal.signal(signal.SIGINT, _note)
+    _signal.signal(SIGINT, _note)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        _signal.signal(SIGINT, signal.default_int_handler)
     check()

@@ -220,7 +220,7 @@ class EquilibriumProblem(CachedProblem):
                                              frames, points, v, model.energy])],
             ["q", "p", "loads", "scale"],
             ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])
-        self._answer, self._newton, self._last = None, False, None
+        self._answer, self._newton, self._last, self._checked = None, False, None, None
 
     @property
     def newton(self):
@@ -260,7 +260,7 @@ class EquilibriumProblem(CachedProblem):
         ok = ok and its <= self._ipopt_options.get("max_iter", math.inf)
         if ok:
             self._newton_solved(q, nu)
-            check = self.verify(q, p, lv1, scale, eigenvalues=False)
+            check = self.verify(q, p, lv1, scale)  # with eigenvalues: the result's, too
             ok = check.stable and verdict(check, None, q).converged
         return q, ok, its
 
@@ -275,8 +275,7 @@ class EquilibriumProblem(CachedProblem):
         """``(g, K, d, K_el, frames, points, V, U)`` at ``q`` from one evaluation of
         ``sc_answer`` (the last one is remembered: the verification and the result share
         it)."""
-        key = (np.asarray(q, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes(),
-               np.asarray(lv, dtype=float).tobytes(), float(scale))
+        key = self._key(q, p, lv, scale)
         last = self._last
         if last is not None and last[0] == key:
             return last[1]
@@ -288,6 +287,12 @@ class EquilibriumProblem(CachedProblem):
                pt.reshape(3, -1, order="F"), float(v[0]), float(u[0]))
         self._last = (key, out)
         return out
+
+    @staticmethod
+    def _key(q, p, lv, scale):
+        """What an answer's measures depend on, as a dictionary key."""
+        return (np.asarray(q, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes(),
+                np.asarray(lv, dtype=float).tobytes(), float(scale))
 
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
@@ -380,6 +385,15 @@ class EquilibriumProblem(CachedProblem):
         ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
         stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
         """
+        key = self._key(q, p, lv, scale)
+        done = self._checked
+        if done is not None and done[0] == key and (done[1] or not eigenvalues):
+            return done[2]  # the checks of this very answer (Newton's, then the result's)
+        check = self._verify(q, p, lv, scale, eigenvalues)
+        self._checked = (key, eigenvalues, check)
+        return check
+
+    def _verify(self, q, p, lv, scale, eigenvalues):
         m = self._measures(q, p, lv, scale)
         if m is None:  # loads or dimensions beyond floating point: nothing can be verified
             return UNVERIFIABLE
@@ -387,7 +401,7 @@ class EquilibriumProblem(CachedProblem):
         if not g.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         s = 1.0 / np.sqrt(d)
-        ks = k * s[:, None] * s[None, :]
+        ks = k * np.outer(s, s)
         if not eigenvalues and definite(ks, EIGEN_TOL):
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         try:

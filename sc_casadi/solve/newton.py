@@ -69,10 +69,12 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
 MAX_STEP_MOTION = 0.35
 # The largest Newton step on any coordinate (rad).
 MAX_NEWTON_STEP = 0.5
-# An increment has converged once its Newton step is below this (rad; the last increment),
-# or below LOOSE_STEP_TOL (the increments before it: points the predictor starts from).
-STEP_TOL = 1e-10
-LOOSE_STEP_TOL = 1e-6
+# An increment has converged once the Newton step just taken was below this (rad; the last
+# increment: Newton converges quadratically, so the error left is of order its square), or
+# below LOOSE_STEP_TOL (the increments before it: points the predictor starts from, within
+# about 1e-6 rad of the branch).
+STEP_TOL = 1e-8
+LOOSE_STEP_TOL = 1e-3
 # Load increments of one kernel call, and Newton steps at most per increment.
 SUBSTEPS = 8
 ITERATIONS = 10
@@ -187,15 +189,18 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     skip = ca.Function("sc_newton_skip", [x, p, lv, tol, alive, done],
                        [x, done, alive, ca.SX(0.0)])
     iterate = ca.Function.if_else("sc_newton_iterate", work, skip)
-    qa, qb = ca.SX.sym("qa", nq), ca.SX.sym("qb", nq)
-    fa, fb = frames(qa, p), frames(qb, p)
+    qb = ca.SX.sym("qb", nq)
+    fb = frames(qb, p)
+    fa = ca.SX.sym("fa", fb.shape)
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
                     ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length(p))
-    motion = ca.Function("sc_frame_motion", [qa, qb, p], [moved])
+    motion = ca.Function("sc_frame_motion", [fa, qb, p], [moved, fb],
+                         ["frames_a", "q_b", "p"], ["motion", "frames_b"])
 
     mx, mp = ca.MX.sym("x0", nx), ca.MX.sym("p", npar)
     l0, l1, warm = ca.MX.sym("loads0", nl), ca.MX.sym("loads1", nl), ca.MX.sym("warm")
     x_now, x_before, ok, count, worst = mx, mx, ca.MX(1.0), ca.MX(0.0), ca.MX(0.0)
+    f_now = frames(mx[:nq], mp)
     for j in range(1, substeps + 1):
         lj = l0 + (j / substeps) * (l1 - l0)
         start = x_now
@@ -210,7 +215,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
             run = ca.logic_and(ok, ca.logic_not(converged))
             x_now, converged, ok, used = iterate(run, x_now, mp, lj, tol_j, ok, converged)
             count = count + used
-        moved_j = motion(start[:nq], x_now[:nq], mp)
+        moved_j, f_now = motion(f_now, x_now[:nq], mp)
         worst = ca.fmax(worst, moved_j)
         ok = ca.logic_and(ok, ca.logic_and(converged, moved_j <= MAX_STEP_MOTION))
     return ca.Function(f"sc_newton_path_{substeps}x{iterations}", [mx, mp, l0, l1, warm],

@@ -312,12 +312,14 @@ def wound_back(chain, loads, q):
     if getattr(chain, "constraints", ()) or any(
             getattr(load, "kind", "") not in PERIODIC_LOADS for load in loads):
         return q
+    free = [e.name for e in chain.joints if e.kind == "pin" and e.stiffness == 0.0]
+    if not free:
+        return q
     q = np.array(q, dtype=float)
     slices = chain.slices()
-    for e in chain.joints:
-        if e.kind == "pin" and e.stiffness == 0.0:
-            a = q[slices[e.name]]
-            q[slices[e.name]] = a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
+    for name in free:
+        a = q[slices[name]]
+        q[slices[name]] = a - 2 * math.pi * np.ceil((a - math.pi) / (2 * math.pi))
     return q
 
 

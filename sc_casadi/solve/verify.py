@@ -100,6 +100,8 @@ def balanced(relative, tol=GRADIENT_TOL):
 
     Works elementwise on arrays (the batch kernel's cases) and returns numpy booleans.
     """
+    if isinstance(relative, float):  # one answer: the same test without numpy's overhead
+        return np.bool_(math.isfinite(relative) and relative <= tol)
     relative = np.asarray(relative, dtype=float)
     return np.isfinite(relative) & (relative <= tol)
 
@@ -210,7 +212,7 @@ def verdict(check, failed, q):
     """The verdict on configuration ``q`` from its checks ``check`` (a :class:`Verification`)
     and ``failed``, the reason the solver path gave up (None if it did not)."""
     rel = check.relative
-    converged = failed is None and bool(balanced(rel)) and bool(np.all(np.isfinite(q)))
+    converged = failed is None and bool(balanced(rel)) and bool(np.isfinite(q).all())
     message = failed or ""
     if not math.isfinite(rel):
         converged = False
