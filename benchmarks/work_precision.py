@@ -3,16 +3,20 @@
 Tip position error against the exact elastica versus wall time per solve, for
 
 * the smooth curvature (SC) model, n = 1..8, through ``solve_equilibrium`` (nested
-  formulation, the default adaptive load stepping from rest) and with one load step;
+  formulation, loading from rest) on its default path (the compiled Newton kernel, IPOPT as
+  the fallback; timed with warm caches, i.e. after the kernel was compiled), with
+  ``method="ipopt"`` (the adaptive IPOPT load stepping alone) and with one load step;
 * the same SC models through ``BatchSolver`` (amortised time per equilibrium of a sweep of
   many cases, and of many independent cold-start cases);
 * the discrete rotational-link model, N = 4 .. 512 segments (``solve_equilibrium``);
-* the exact-elastica shooting itself (``solve_elastica``);
+* the exact-elastica shooting itself (``solve_elastica``) and an independent shooting with
+  scipy (DOP853 and brentq, the yardstick of the fast path's speed-up);
 * PyElastica (Cosserat rod, damped dynamics to rest), run in its own virtual environment
   ``benchmarks/.venv-peers`` as a subprocess (see ``peers/pyelastica_cantilever.py``).
 
 Times are medians over repeats after a warm-up; one-off build times (symbolic graph, IPOPT
-set-up, C code generation and compilation, numba JIT) are reported apart.
+set-up, C code generation and compilation of the Newton kernel on its repeated use, numba
+JIT) are reported apart.
 
 Run: ``python benchmarks/work_precision.py [--quick] [--out DIR]``.
 """
@@ -42,6 +46,10 @@ from common import (
 )
 
 FORCE = (0.0, 5.0)
+# Timed calls of a solve the Newton kernel answers (fractions of a millisecond each).
+FAST_REPEATS = 1000
+# Integration tolerances of the scipy shooting's work-precision curve.
+SCIPY_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10, 1e-13)
 TARGETS = (1e-2, 1e-3, 1e-4, 1e-6)  # tip error / L
 HEADLINE_TARGETS = (1e-2, 1e-4, 1e-6)
 PEER_ENV = HERE / ".venv-peers"
@@ -50,8 +58,9 @@ PYELASTICA_VERSION = "1.0.0"
 
 
 # -- the reference ------------------------------------------------------------------------
-def scipy_elastica(force, tip_angle_guess):
-    """Independent check of the reference: shooting with scipy's DOP853 (rtol 1e-13)."""
+def scipy_elastica(force, tip_angle_guess, rtol=1e-13):
+    """Independent check of the reference: shooting with scipy's DOP853 (rtol 1e-13; looser
+    ``rtol`` for its work-precision curve)."""
     from scipy.integrate import solve_ivp
     from scipy.optimize import brentq
 
@@ -64,11 +73,11 @@ def scipy_elastica(force, tip_angle_guess):
                     -math.sin(phi)]
 
         sol = solve_ivp(rhs, (0.0, 1.0), [phi_tip, 0.0, 0.0, 0.0], method="DOP853",
-                        rtol=1e-13, atol=1e-14)
+                        rtol=rtol, atol=0.1 * rtol)
         return sol.y[:, -1]
 
     phi = brentq(lambda a: shoot(a)[0], tip_angle_guess - 0.05, tip_angle_guess + 0.05,
-                 xtol=1e-15, rtol=4 * np.finfo(float).eps)
+                 xtol=max(1e-15, 1e-2 * rtol), rtol=4 * np.finfo(float).eps)
     end = shoot(phi)
     return -end[2], -end[3], phi
 
@@ -85,9 +94,11 @@ def tip_error(tip, ref):
 
 
 # -- one method at a time -----------------------------------------------------------------
-def ipopt_curve(chains, loads, ref, repeats, label, **solve_kwargs):
-    """``solve_equilibrium`` per chain: build (model + problem), first solve, median solve."""
+def solve_curve(chains, loads, ref, repeats, label, **solve_kwargs):
+    """``solve_equilibrium`` per chain: build (model + problem), first solve, the warm-up
+    that compiles the Newton kernel (``COMPILE_AFTER`` calls), median solve."""
     from sc_casadi import EquilibriumProblem, solve_equilibrium
+    from sc_casadi.solve.newton import COMPILE_AFTER
 
     rows = []
     for size, chain in chains:
@@ -98,18 +109,26 @@ def ipopt_curve(chains, loads, ref, repeats, label, **solve_kwargs):
         def solve(chain=chain):
             return solve_equilibrium(chain, loads, formulation="nested", **solve_kwargs)
 
-        t_first, _ = timed(solve)
+        t_first, res = timed(solve)
+        newton = res.solver.method == "newton"
+        t_warm = 0.0
+        if newton:  # warm caches: the kernel compiles on its COMPILE_AFTER-th call
+            t_warm, _ = timed(lambda: [solve() for _ in range(COMPILE_AFTER)])
         reps = repeats if chain.nq <= 128 else max(3, repeats // 2)
+        if newton:
+            reps = max(reps, FAST_REPEATS)
         med, times, res = repeat(solve, repeats=reps, warmup=0)
         tip = res.points["tip"]
         rows.append({
             "method": label, "size": size, "nq": chain.nq,
             "error": tip_error((tip.x, tip.y), ref), "time": med, "times": times,
             "build": t_model + t_problem, "first_solve_extra": max(0.0, t_first - med),
-            "converged": bool(res.converged and res.stable),
+            "warm_up": t_warm, "converged": bool(res.converged and res.stable),
             "load_steps": res.solver.load_steps, "iterations": res.solver.iterations,
+            "solver": res.solver.method,
         })
-        print(f"  {label} {size}: err {rows[-1]['error']:.3g}, {fmt_time(med)}", flush=True)
+        print(f"  {label} {size}: err {rows[-1]['error']:.3g}, {fmt_time(med)} "
+              f"({res.solver.method})", flush=True)
     return rows
 
 
@@ -147,6 +166,20 @@ def batch_curve(ns, loads, ref, cases, repeats):
         print(f"  batch n={n}: err {sweep_rows[-1]['error']:.3g}, sweep "
               f"{fmt_time(med / cases)}/eq, cold {fmt_time(medc / cases)}/eq", flush=True)
     return sweep_rows, cold_rows
+
+
+def scipy_curve(ref, repeats):
+    """The independent scipy shooting (:func:`scipy_elastica`) as a work-precision curve over
+    its integration tolerance: its error is its difference to ``solve_elastica``."""
+    rows = []
+    for rtol in SCIPY_RTOLS:
+        med, times, tip = repeat(lambda r=rtol: scipy_elastica(FORCE, ref.tip_angle, r),
+                                 repeats=repeats)
+        rows.append({"method": "scipy shooting (DOP853 + brentq)", "size": f"rtol {rtol:g}",
+                     "nq": 1, "error": tip_error(tip[:2], ref), "time": med, "times": times,
+                     "build": 0.0, "converged": True,
+                     "note": "error = difference to solve_elastica; the bracket is given"})
+    return rows
 
 
 def elastica_row(ref_check, repeats):
@@ -269,17 +302,20 @@ def run(quick=False, out=None, create_env=None):
         cases = 2048 if quick else 10_000
 
         print("work precision: SC through solve_equilibrium", flush=True)
-        sc = ipopt_curve([(n, cantilever(n=n)) for n in ns], loads, ref, reps,
+        sc = solve_curve([(n, cantilever(n=n)) for n in ns], loads, ref, reps,
                          "SC solve_equilibrium")
-        sc1 = ipopt_curve([(n, cantilever(n=n)) for n in ns], loads, ref, reps,
+        sci = solve_curve([(n, cantilever(n=n)) for n in ns], loads, ref, reps,
+                          "SC solve_equilibrium, method=ipopt", method="ipopt")
+        sc1 = solve_curve([(n, cantilever(n=n)) for n in ns], loads, ref, reps,
                           "SC solve_equilibrium, load_steps=1", load_steps=1)
         print("work precision: SC through BatchSolver", flush=True)
         bsweep, bcold = batch_curve(ns, loads, ref, cases, 3 if quick else 5)
         print("work precision: discrete rotational-link model", flush=True)
-        disc = ipopt_curve([(N, cantilever(model="discrete", segments=N)) for N in segs],
+        disc = solve_curve([(N, cantilever(model="discrete", segments=N)) for N in segs],
                            loads, ref, reps, "discrete N solve_equilibrium")
         print("work precision: exact elastica", flush=True)
         ela = [elastica_row(check, reps)]
+        shoot = scipy_curve(ref, reps)
         print("work precision: PyElastica (own venv)", flush=True)
         pye, pmeta = pyelastica_curve(ref, quick, create_env)
     finally:
@@ -288,11 +324,12 @@ def run(quick=False, out=None, create_env=None):
         else:
             os.environ["SC_CASADI_CACHE"] = old_cache
 
-    methods = {"SC solve_equilibrium": sc, "SC solve_equilibrium, load_steps=1": sc1,
+    methods = {"SC solve_equilibrium": sc, "SC solve_equilibrium, method=ipopt": sci,
+               "SC solve_equilibrium, load_steps=1": sc1,
                "SC BatchSolver.sweep (amortised)": bsweep,
                "SC BatchSolver.solve cold (amortised)": bcold,
                "discrete N solve_equilibrium": disc, "exact elastica shooting": ela,
-               "PyElastica": pye}
+               "scipy shooting": shoot, "PyElastica": pye}
     study.data = {"force": FORCE, "reference": {"tip_x": ref.tip_x, "tip_y": ref.tip_y,
                                                 "tip_angle": ref.tip_angle},
                   "scipy_check": check, "methods": methods, "pyelastica": pmeta}
@@ -306,7 +343,8 @@ def run(quick=False, out=None, create_env=None):
         for r in rows:
             notes = []
             if "load_steps" in r:
-                notes.append(f"{r['load_steps']} load steps, {r['iterations']} IPOPT it")
+                notes.append(f"{r['solver']}: {r['load_steps']} load steps, "
+                             f"{r['iterations']} it")
             if "fallback" in r:
                 notes.append(f"{r['cases']} cases, {r['backend']}, fallback {r['fallback']}, "
                              f"cached build {fmt_time(r['cached_build'])}")
@@ -319,6 +357,8 @@ def run(quick=False, out=None, create_env=None):
             build = fmt_time(r["build"])
             if r.get("first_solve_extra"):
                 build += f" + first solve {fmt_time(r['first_solve_extra'])}"
+            if r.get("warm_up"):
+                build += f" + kernel compile {fmt_time(r['warm_up'])}"
             t.add(name, r["size"], r["nq"], fmt_num(r["error"]), fmt_time(r["time"]), build,
                   "; ".join(notes))
     if not pye:
@@ -328,8 +368,12 @@ def run(quick=False, out=None, create_env=None):
         f"Reference: solve_elastica{FORCE}: tip ({ref.tip_x:.12f}, {ref.tip_y:.12f}); an "
         f"independent scipy DOP853 shooting agrees to "
         f"{math.hypot(ref.tip_x - check[0], ref.tip_y - check[1]):.1e} L.",
-        "SC and discrete: solve_equilibrium(formulation='nested') from rest with the default "
-        "adaptive load stepping (or load_steps=1); time per call including verification.",
+        "SC and discrete: solve_equilibrium(formulation='nested') from rest on the default "
+        "path (the compiled Newton kernel where it answers, IPOPT as the fallback; the notes "
+        "say which answered), with method='ipopt' (IPOPT's adaptive load stepping alone) or "
+        "load_steps=1; time per call including verification and the result, median of "
+        f"{FAST_REPEATS} calls with warm caches where Newton answers (the kernel compiled on "
+        "its repeated use: that one-off time is in the build column).",
         "BatchSolver times are amortised: the wall time of one call over many cases "
         f"({cases}) divided by the number of cases; its build includes C code generation "
         "and compilation into an empty cache.",
@@ -403,6 +447,23 @@ def run(quick=False, out=None, create_env=None):
         if sct:
             study.headlines.append(f"Tip error {tgt:g} L: SC solve_equilibrium "
                                    f"{fmt_time(sct)}; " + "; ".join(parts) + ".")
+    sc3 = next((r for r in sc if r["size"] == 3), None)
+    sc3i = next((r for r in sci if r["size"] == 3), None)
+    if sc3 and sc3i:
+        # scipy shooting at SC-3's accuracy: its curve at that error (or its cheapest point
+        # where even that is more accurate: then the ratio is a lower bound).
+        tt, how = time_to_accuracy([(r["time"], r["error"]) for r in shoot], sc3["error"])
+        study.data["sc3_vs_scipy"] = {"sc3_time": sc3["time"], "sc3_error": sc3["error"],
+                                      "scipy_time": tt, "how": how,
+                                      "ratio": tt / sc3["time"] if tt else None}
+        study.headlines.append(
+            f"One verified SC-3 solve_equilibrium from rest (default path, "
+            f"{sc3['solver']}): {fmt_time(sc3['time'])}, tip error {sc3['error']:.1e} L; "
+            + (f"scipy exact-elastica shooting at that error {fmt_time(tt)} "
+               f"({marks.get(how, '').strip() or how}), "
+               f"{tt / sc3['time']:.3g}x slower; " if tt else "")
+            + f"method=ipopt {fmt_time(sc3i['time'])}, {sc3i['time'] / sc3['time']:.3g}x "
+            "slower.")
     if not pye:
         study.headlines.append(f"PyElastica not available: {pmeta.get('unavailable')}")
 
@@ -411,18 +472,22 @@ def run(quick=False, out=None, create_env=None):
     if path:
         plt = pyplot()
         fig, ax = plt.subplots(figsize=(8, 5.5))
-        styles = {"SC solve_equilibrium": "o-", "SC solve_equilibrium, load_steps=1": "o--",
+        styles = {"SC solve_equilibrium": "o-", "SC solve_equilibrium, method=ipopt": "o:",
+                  "SC solve_equilibrium, load_steps=1": "o--",
                   "SC BatchSolver.sweep (amortised)": "s-",
                   "SC BatchSolver.solve cold (amortised)": "s--",
                   "discrete N solve_equilibrium": "^-", "exact elastica shooting": "*",
+                  "scipy shooting": "P",
                   "PyElastica": "D-"}
         for name, rows in methods.items():
             pts = [(r["time"], r["error"], r["size"]) for r in rows if r["error"] > 0]
             if not pts:
                 continue
             x, y, s = zip(*pts)
-            label = name + (" (error vs scipy check)" if name.startswith("exact") else "")
-            ax.loglog(x, y, styles[name], label=label, ms=9 if name.startswith("exact") else 5)
+            label = name + (" (error vs scipy check)" if name.startswith("exact") else
+                            " (error vs solve_elastica)" if name.startswith("scipy") else "")
+            single = name.startswith(("exact", "scipy"))
+            ax.loglog(x, y, styles[name], label=label, ms=9 if single else 5)
             if len(pts) > 1:
                 for xi, yi, si in (pts[0], pts[-1]):
                     ax.annotate(str(si), (xi, yi), textcoords="offset points", xytext=(4, 3),

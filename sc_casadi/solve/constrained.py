@@ -18,7 +18,11 @@ so the multipliers :math:`\nu = -s\,\lambda_g` (IPOPT's :math:`\lambda_g` on the
 :math:`V/s`) are the constraint forces: the wrench a constraint applies on its first point is
 :math:`(\partial c/\partial P_a)^T \nu`.
 
-Verification, independent of IPOPT's multipliers: the constraint violation; the multipliers
+With closures only (every constraint an equality) each solve first tries Newton on the KKT
+system of these conditions (:func:`~sc_casadi.solve.newton.kkt_step`), whose multipliers are
+the same constraint forces; with any contact (an inequality) IPOPT alone solves.
+
+Verification, independent of the solver's multipliers: the constraint violation; the multipliers
 recomputed by weighted least squares on the active set (a contact must push, never pull);
 the residual :math:`\max_i |(\nabla V - J_A^T \nu)_i| / d_i` per coordinate; and stability
 from the Hessian of the Lagrangian :math:`H = \nabla^2 V - \sum_i \nu_i \nabla^2 c_i`

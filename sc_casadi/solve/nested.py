@@ -13,6 +13,12 @@ are parameters, so every load case reuses the same compiled solver. IPOPT works 
 coordinates scaled by their own stiffness, so a soft joint beside a stiff one converges as
 tightly as the stiff one.
 
+Before IPOPT, :meth:`EquilibriumProblem.minimise` and the load path try the compiled Newton
+path (:mod:`~sc_casadi.solve.newton`: Cholesky-guarded, damped Newton on the same exact
+gradient and Hessian); its answer counts only where it passes the same verification.
+The verification and the result read the gradient, the Hessian, the yardsticks, the poses
+and the energies of an answer from one evaluation, ``sc_answer``.
+
 Examples
 --------
 >>> import numpy as np
@@ -361,7 +367,7 @@ class EquilibriumProblem(CachedProblem):
 
     def projection(self, q, p, lv, scale):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
-        return np.array(self.hessian(q, p, lv), dtype=float), None
+        return self.answer(q, p, lv, scale)[1].copy(), None
 
     def rest_pencil(self, q, p, v, scale):
         """The pencil ``K_el(q) + lam K_load(q)`` about rest ``q`` for the load pattern ``v``

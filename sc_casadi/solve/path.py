@@ -2,12 +2,19 @@ r"""The load path: equilibria followed along the load factor, the one implementa
 load stepping, saddle escape and sweeps.
 
 By default an answer is the branch reached by *loading the mechanism from rest*: the load
-factor :math:`\lambda` grows from 0 to the target in steps that adapt (halved when IPOPT
-fails or the frames jump by more than ``MAX_STEP_MOTION``, doubled when a step goes
-smoothly). A step that lands on a saddle (:math:`\nabla^2 V` indefinite) is left along its
-unstable mode, both ways, keeping the lower stable energy. :func:`sc_casadi.solve_equilibrium`,
-:func:`sc_casadi.sweep_equilibrium`, the batch solver's fallback and the post-buckling branch
-of :func:`sc_casadi.buckling_path` all walk a :class:`LoadPath`.
+factor :math:`\lambda` grows from 0 to the target in steps that adapt. The whole span is
+tried first by the compiled Newton kernel (:mod:`~sc_casadi.solve.newton`: equal load
+increments inside one call, each checked for convergence, a positive definite Hessian and
+frames that move by at most ``MAX_STEP_MOTION``), halved only where that fails; below
+``NEWTON_MIN_FRACTION`` of the span the steps adapt as IPOPT's (a quarter of the span first,
+halved when the solve fails or the frames jump by more than ``MAX_STEP_MOTION``, doubled
+when a step goes smoothly), each step still tried by Newton before IPOPT. A step that lands
+on a saddle (:math:`\nabla^2 V` indefinite) is left along its unstable mode, both ways,
+keeping the lower stable energy. ``method="ipopt"`` walks the same path by IPOPT alone;
+``solver.method`` of a result says which answered, and the verification is the same.
+:func:`sc_casadi.solve_equilibrium`, :func:`sc_casadi.sweep_equilibrium`, the batch solver's
+fallback and the post-buckling branch of :func:`sc_casadi.buckling_path` all walk a
+:class:`LoadPath`.
 
 Examples
 --------
