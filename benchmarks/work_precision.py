@@ -48,6 +48,8 @@ from common import (
 FORCE = (0.0, 5.0)
 # Timed calls of a solve the Newton kernel answers (fractions of a millisecond each).
 FAST_REPEATS = 1000
+# Warm-up calls of a single-solve timing (more than solve.newton.COMPILE_AFTER).
+COMPILE_WARM = 22
 # Integration tolerances of the scipy shooting's work-precision curve.
 SCIPY_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10, 1e-13)
 TARGETS = (1e-2, 1e-3, 1e-4, 1e-6)  # tip error / L
@@ -166,6 +168,35 @@ def batch_curve(ns, loads, ref, cases, repeats):
         print(f"  batch n={n}: err {sweep_rows[-1]['error']:.3g}, sweep "
               f"{fmt_time(med / cases)}/eq, cold {fmt_time(medc / cases)}/eq", flush=True)
     return sweep_rows, cold_rows
+
+
+def single_solves(repeats):
+    """One verified ``solve_equilibrium`` from Python with warm caches, default path and
+    ``method="ipopt"``: the SC-3 cantilever (P L^2/EI = 5, from rest) and the two-link
+    finger (tendon and pad force), against the issue's targets."""
+    from sc_casadi import Force, solve_equilibrium
+    from sc_casadi.reference.studies import cantilever
+    from sc_casadi.solve.newton import COMPILE_AFTER
+    from sc_casadi.validation.paper import finger, finger_loads
+
+    rows = []
+    for label, chain, loads, target in (
+            ("SC-3 cantilever, P L^2/EI = 5", cantilever(n=3), [Force("tip", FORCE)], 100e-6),
+            ("two-link finger, tendon + pad", finger(), finger_loads(True), 300e-6)):
+        row = {"case": label, "target": target}
+        for method in ("auto", "ipopt"):
+            def solve(chain=chain, loads=loads, method=method):
+                return solve_equilibrium(chain, loads, method=method)
+
+            for _ in range(max(COMPILE_WARM, COMPILE_AFTER + 2)):  # the kernel compiled
+                res = solve()
+            med, times, res = repeat(solve, repeats=repeats if method == "auto" else 7)
+            row[method] = {"time": med, "times": times, "solver": res.solver.method,
+                           "converged": bool(res.converged and res.stable)}
+        rows.append(row)
+        print(f"  {label}: {fmt_time(row['auto']['time'])} ({row['auto']['solver']}), "
+              f"ipopt {fmt_time(row['ipopt']['time'])}", flush=True)
+    return rows
 
 
 def scipy_curve(ref, repeats):
@@ -313,6 +344,8 @@ def run(quick=False, out=None, create_env=None):
         print("work precision: discrete rotational-link model", flush=True)
         disc = solve_curve([(N, cantilever(model="discrete", segments=N)) for N in segs],
                            loads, ref, reps, "discrete N solve_equilibrium")
+        print("work precision: single solves from Python", flush=True)
+        singles = single_solves(200 if quick else FAST_REPEATS)
         print("work precision: exact elastica", flush=True)
         ela = [elastica_row(check, reps)]
         shoot = scipy_curve(ref, reps)
@@ -332,7 +365,8 @@ def run(quick=False, out=None, create_env=None):
                "scipy shooting": shoot, "PyElastica": pye}
     study.data = {"force": FORCE, "reference": {"tip_x": ref.tip_x, "tip_y": ref.tip_y,
                                                 "tip_angle": ref.tip_angle},
-                  "scipy_check": check, "methods": methods, "pyelastica": pmeta}
+                  "scipy_check": check, "methods": methods, "pyelastica": pmeta,
+                  "single_solves": singles}
 
     # -- tables ---------------------------------------------------------------------------
     t = study.table(
@@ -395,6 +429,21 @@ def run(quick=False, out=None, create_env=None):
                 f"{pmeta['model_difference']:.1e} L: the residual modelling difference "
                 f"(stretch and shear, max strain {strain:.1e}), a floor its error cannot go "
                 f"below at this cross-section.")
+
+    one = study.table("One verified solve_equilibrium from Python, warm caches (median)",
+                      ["case", "default path", "answered by", "target", "method=ipopt",
+                       "ratio"])
+    for r in singles:
+        a, i = r["auto"], r["ipopt"]
+        one.add(r["case"], fmt_time(a["time"]), a["solver"]
+                + ("" if a["converged"] else " NOT CONVERGED"),
+                f"<= {fmt_time(r['target'])}" + (" met" if a["time"] <= r["target"] else
+                                                 " NOT met"),
+                fmt_time(i["time"]), f"{i['time'] / a['time']:.3g}x")
+    one.notes.append(
+        f"Each: solve_equilibrium(chain, loads) from rest after {COMPILE_WARM} warm-up calls "
+        "(the Newton kernel is compiled on its repeated use), including the verification "
+        "and the result object; method=ipopt: IPOPT's adaptive load stepping alone.")
 
     eq = study.table(
         "Time to reach a tip accuracy (on each work-precision curve), and x SC "
@@ -459,9 +508,8 @@ def run(quick=False, out=None, create_env=None):
         study.headlines.append(
             f"One verified SC-3 solve_equilibrium from rest (default path, "
             f"{sc3['solver']}): {fmt_time(sc3['time'])}, tip error {sc3['error']:.1e} L; "
-            + (f"scipy exact-elastica shooting at that error {fmt_time(tt)} "
-               f"({marks.get(how, '').strip() or how}), "
-               f"{tt / sc3['time']:.3g}x slower; " if tt else "")
+            + (f"scipy exact-elastica shooting at that error {fmt_time(tt)}"
+               f"{marks.get(how, '')}, {tt / sc3['time']:.3g}x slower; " if tt else "")
             + f"method=ipopt {fmt_time(sc3i['time'])}, {sc3i['time'] / sc3['time']:.3g}x "
             "slower.")
     if not pye:
