@@ -200,3 +200,12 @@ def test_a_compiled_kernel_gives_the_answers_of_the_virtual_machine():
     assert c.compiled
     for a, b in zip(vm(*args), out_c):
         assert np.max(np.abs(a - b)) < 1e-13
+
+
+def test_a_kernel_too_large_for_the_compiler_stays_in_the_virtual_machine():
+    problem = problem_for(cantilever(n=2), [Force("tip", (0.0, 1.0))])
+    kernel = Kernel(problem.newton.kernel.function, compile_after=1, size=10 ** 9)
+    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    kernel(*args)
+    kernel(*args)
+    assert not kernel.compiled

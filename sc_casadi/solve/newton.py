@@ -61,7 +61,8 @@ from .verify import EIGEN_TOL
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
-           "ITERATIONS", "COMPILE_AFTER", "NEWTON_MAX_NQ", "NEWTON_STATUS"]
+           "ITERATIONS", "COMPILE_AFTER", "COMPILE_MAX_INSTRUCTIONS", "NEWTON_MAX_NQ",
+           "NEWTON_STATUS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
 # have jumped to another branch: the load path (solve.path) retries it smaller, and the
@@ -78,8 +79,11 @@ LOOSE_STEP_TOL = 1e-3
 # Load increments of one kernel call, and Newton steps at most per increment.
 SUBSTEPS = 8
 ITERATIONS = 10
-# Kernel calls in the virtual machine before the kernel is compiled to C.
+# Kernel calls in the virtual machine before the kernel is compiled to C; a kernel of more
+# SX instructions than COMPILE_MAX_INSTRUCTIONS stays in the VM (its C would take the
+# compiler minutes).
 COMPILE_AFTER = 20
+COMPILE_MAX_INSTRUCTIONS = 50_000
 # Above this many coordinates (or coordinates and multipliers) there is no Newton kernel:
 # the symbolic factorisation grows as n^3.
 NEWTON_MAX_NQ = 40
@@ -92,12 +96,16 @@ class Kernel:
 
     Inputs are copied into numpy arrays bound to the function once (dense, column-major);
     :meth:`__call__` returns copies of the dense outputs as flat arrays. After
-    ``compile_after`` calls the function is compiled to C (where a compiler works) and the
-    buffer rebound. Thread-safe (one lock per kernel).
+    ``compile_after`` calls the function is compiled to C (where a compiler works and its
+    ``size``, SX instructions, is at most ``COMPILE_MAX_INSTRUCTIONS``; default the
+    function's own count) and the buffer rebound. Thread-safe (one lock per kernel).
     """
 
-    def __init__(self, function, compile_after=COMPILE_AFTER):
+    def __init__(self, function, compile_after=COMPILE_AFTER, size=None):
         self.function = function
+        size = function.n_instructions() if size is None else size
+        if size > COMPILE_MAX_INSTRUCTIONS:
+            compile_after = 0  # never: the count starts at 1
         self.compiled = False
         self._calls, self._compile_after = 0, compile_after
         self._lock = threading.Lock()
@@ -238,7 +246,8 @@ class NewtonSolver:
 
     def __init__(self, step, nq, frames, length):
         self.nq, self.nx = nq, step.nnz_in(0)
-        self.kernel = Kernel(newton_path(step, nq, frames, length))
+        self.kernel = Kernel(newton_path(step, nq, frames, length),
+                             size=step.n_instructions())
 
     def path(self, q0, p, loads0, loads1, nu0=None, warm=False):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
