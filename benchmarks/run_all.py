@@ -6,8 +6,8 @@
 
 Full mode writes ``results/<study>.md``, ``.json`` and ``.png`` for each study, plus
 ``results/summary.md`` / ``summary.json`` (the machine and the headline numbers), and
-refreshes the results block of ``benchmarks/README.md`` and of the top-level README
-(``headline.py``). The full mode also creates the
+refreshes the results block of ``benchmarks/README.md`` and of the site's performance page
+``docs/performance.md`` (``headline.py``). The full mode also creates the
 peer environment ``benchmarks/.venv-peers`` (PyElastica, by pip) when it is missing; the quick
 mode only uses it if it is already there.
 """
@@ -20,6 +20,7 @@ import traceback
 from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
+import design
 import headline
 import scaling
 import throughput
@@ -30,6 +31,7 @@ STUDIES = {
     "work_precision": work_precision,
     "throughput": throughput,
     "scaling": scaling,
+    "design": design,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2)}

@@ -18,7 +18,7 @@ set of equality constraints,
 with :math:`V` the total potential (:mod:`sc_casadi.model.loads`), :math:`r` the closure
 residuals of a mechanism and :math:`A_k = \partial r / \partial q` at case :math:`k` (its
 multipliers :math:`\nu_k` the constraint forces). :math:`p(d)` is the numeric parameter
-vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Assembly.parameters`) with the entries
+vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Chain.parameters`) with the entries
 the variables touch replaced by them (a section variable sets :math:`EI = E w t^3 / 12` and
 the outer fibre :math:`c = t/2`); :math:`v_k(d)` are case :math:`k`'s load values likewise.
 CasADi gives the exact Jacobian and Hessian of the Lagrangian; each case adds its own block,
@@ -26,18 +26,20 @@ so the KKT matrix stays sparse as cases grow. The NLP is built once per *structu
 assembly's and loads' structure, the variable names, the targets' quantities) and kept in the
 one cache: the numbers (the model's values, bounds, target values) are its parameters.
 
-**Quantities.** Targets and objectives are written in one vocabulary, the results' key
-paths:
+**Quantities.** Targets and objectives are written in one vocabulary, the key paths of
+the results (of an equilibrium entry, and of a stiffness at a point):
 
-* ``points.N.x`` / ``.y`` / ``.angle``, ``frames.F.x`` / ``.y`` / ``.angle``: world poses;
+* ``points.N.x`` / ``.y`` / ``.angle_deg`` (degrees, as the results write it),
+  ``frames.F.x`` / ``.y`` / ``.angle_deg``: world poses;
 * ``energy`` (total potential :math:`V`), ``elastic_energy`` (:math:`U`);
-* ``compliance.N.ab`` (``a, b`` in ``x, y, angle``): the Cartesian compliance
-  :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism the KKT solve
-  :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the Hessian of the
-  Lagrangian --, and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along ``a`` with
-  the other components of the wrench zero (the stage stiffness of a guide);
-* ``stress.F`` (or ``flexures.F.max_stress``): the bending stress of flexure ``F`` (smooth
-  curvature model, with ``E`` and ``c``), as an upper bound only:
+* ``compliance.N.a`` (``a`` one of ``x``, ``y``, ``angle``): the diagonal entry of the
+  Cartesian compliance :math:`C = J H^{-1} J^T` at point (or frame) ``N`` -- on a mechanism
+  the KKT solve :math:`C = [J\;0]\,[[H, A^T], [A, 0]]^{-1} [J\;0]^T` with :math:`H` the
+  Hessian of the Lagrangian --, ``compliance.N.a_b`` an off-diagonal one (``x_y``,
+  ``x_angle``, ``y_angle``), and ``stiffness.N.a`` :math:`= 1 / C_{aa}`, the stiffness along
+  ``a`` with the other components of the wrench zero (the stage stiffness of a guide);
+* ``flexures.F.max_stress``: the bending stress of flexure ``F`` (smooth curvature model,
+  with ``E`` and ``c``), as an upper bound only:
   :math:`|\sigma| = E c\,|\kappa(s)|` with
   :math:`\kappa(s) = \frac1L \sum_k q_k P_k(2s/L - 1)` is smooth at fixed sections, so
   the bound is the :data:`STRESS_SAMPLES` = 33 pairs :math:`\pm E c\,\kappa(s_j) \le \sigma`
@@ -100,7 +102,8 @@ from ..solve.verify import coordinate_stiffness
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
-           "optimize_design", "solve_inverse", "STRESS_SAMPLES", "BRANCH_TOL",
+           "optimize_design", "solve_inverse", "with_design", "check_quantity",
+           "STRESS_SAMPLES", "BRANCH_TOL",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -111,6 +114,7 @@ BRANCH_TOL = 1e-6
 DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
                         "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
 _AXES = {"x": 0, "y": 1, "angle": 2}
+_OFF_DIAGONAL = {"x_y": (0, 1), "x_angle": (0, 2), "y_angle": (1, 2)}
 _TINY = 1e-300
 
 
@@ -163,6 +167,13 @@ class Target:
     weight: float = 1.0
     label: str | None = None
 
+    def __post_init__(self):
+        if _is_stress(self.quantity) and (self.kind != "bound" or self.lower is not None
+                                          or self.upper is None or self.upper <= 0):
+            raise ModelError(f"{self.name!r}: a stress is a bound with a positive upper value "
+                             "only (Target.bound('flexures.F.max_stress', upper=sigma); in a "
+                             "scenario max:): the maximum stress is not smooth")
+
     @classmethod
     def equal(cls, quantity, value, case=None, label=None):
         """``quantity == value``."""
@@ -193,10 +204,11 @@ class Target:
 
 @dataclass(frozen=True)
 class TargetReport:
-    """What the optimum gives a target: ``achieved`` (per load case it applies to),
-    ``multiplier`` (IPOPT's, per row, in objective units per unit of the quantity: the
-    objective's sensitivity to the goal, with sign; None for a fit), ``active`` (a bound
-    met with equality, or an equality) and ``miss`` (the largest distance to the goal)."""
+    """What the optimum gives a target: ``achieved`` (per load case it applies to,
+    ``cases``), ``multiplier`` (IPOPT's, per row, in objective units per unit of the
+    quantity: the objective's sensitivity to the goal, with sign; None for a fit),
+    ``active`` (a bound met with equality, or an equality) and ``miss`` (the largest
+    distance to the goal); ``target`` is the :class:`Target` itself."""
 
     name: str
     kind: str
@@ -206,12 +218,27 @@ class TargetReport:
     multiplier: tuple | None
     active: bool
     miss: float
+    target: Target | None = None
 
     def as_dict(self):
-        return {"name": self.name, "kind": self.kind, "goal": self.goal,
-                "cases": list(self.cases), "achieved": list(self.achieved),
-                "multiplier": None if self.multiplier is None else list(self.multiplier),
-                "active": self.active, "miss": self.miss}
+        """The results' form: ``quantity``, ``case`` (None: every case), ``kind``, the goal
+        as the scenario format writes it (``value``; ``min`` and ``max``; or ``fit`` and
+        ``weight``), then ``cases``, ``achieved``, ``multiplier``, ``active``, ``miss``."""
+        t = self.target
+        quantity = self.name if t is None else t.quantity
+        out = {"quantity": quantity if isinstance(quantity, str) else getattr(
+            quantity, "__name__", "callable"), "case": None if t is None else t.case,
+            "kind": self.kind}
+        if self.kind == "equal":
+            out["value"] = self.goal
+        elif self.kind == "bound":
+            out["min"], out["max"] = self.goal
+        else:
+            out["fit"], out["weight"] = list(self.goal), 1.0 if t is None else t.weight
+        out.update({"cases": list(self.cases), "achieved": list(self.achieved),
+                    "multiplier": None if self.multiplier is None else list(self.multiplier),
+                    "active": self.active, "miss": self.miss})
+        return out
 
 
 @dataclass(frozen=True)
@@ -237,7 +264,9 @@ class DesignResult(Outcome):
     ipopt_status : str
     iterations : int
     history : mapping of str to tuple
-        IPOPT's iterates: ``objective`` (scaled), ``infeasibility``, ``dual_infeasibility``.
+        IPOPT's iterates, from the start (iteration 0): ``objective`` (in the objective's
+        units, as ``objective``), ``infeasibility`` (the largest violation of a constraint,
+        equilibrium rows and targets as IPOPT sees them, scaled) and ``dual_infeasibility``.
     solved : bool
         IPOPT reported success.
     verified : bool
@@ -253,7 +282,15 @@ class DesignResult(Outcome):
     message : str
     problem : DesignProblem
         The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
-        variables and the NLP's parameters), for inspection.
+        variables and the NLP's parameters), its start ``x0`` and bounds ``lbx``, ``ubx``,
+        ``lbg``, ``ubg``, for inspection (``problem.solver(p=..., x0=..., lbx=..., ...)``
+        solves it again).
+    load_factors : tuple of float
+        Each case's load factor (1 for cases given as load lists).
+    start_values : mapping of str to float
+        Every variable's start.
+    initial : tuple of EquilibriumResult
+        Every case's equilibrium at the start (the design before optimising).
     """
 
     values: Mapping
@@ -274,20 +311,30 @@ class DesignResult(Outcome):
     reachable: bool = True
     problem: object = field(default=None, repr=False, compare=False)
     nlp_point: Mapping = field(default_factory=dict, repr=False, compare=False)
+    load_factors: tuple = ()
+    start_values: Mapping = field(default_factory=dict)
+    initial: tuple = field(default=(), repr=False)
 
     def as_dict(self):
-        """A JSON-ready summary: values, objective, targets, the solver's word, the
-        verdict, and each case's re-solved equilibrium (its pose of every point)."""
+        """A JSON-ready summary: ``variables`` (each variable's optimum, by name) and
+        ``start_variables`` (their starts), objective, targets, the solver's
+        word and iteration history, the verdict, and each case's re-solved equilibrium (an
+        equilibrium entry, as :meth:`EquilibriumResult.as_dict`) and its start (``q`` and
+        ``points``)."""
         return {
-            "values": dict(self.values), "objective": self.objective,
+            "variables": dict(self.values), "start_variables": dict(self.start_values),
+            "objective": self.objective,
             "targets": [t.as_dict() for t in self.targets],
             "ipopt_status": self.ipopt_status, "iterations": self.iterations,
             "solved": self.solved, "verified": self.verified, "converged": self.converged,
             "stable": self.stable, "status": self.status, "reachable": self.reachable,
             "message": self.message,
-            "cases": [{"points": {n: [p.x, p.y, p.angle] for n, p in eq.points.items()},
-                       "converged": eq.converged, "stable": eq.stable}
-                      for eq in self.resolved],
+            "history": {k: list(v) for k, v in self.history.items()},
+            "load_factors": list(self.load_factors),
+            "cases": [eq.as_dict() for eq in self.resolved],
+            "start_cases": [{"q": {k: v.tolist() for k, v in eq.q.items()},
+                             "points": {k: v.as_dict() for k, v in eq.points.items()},
+                             "converged": eq.converged} for eq in self.initial],
         }
 
     def target(self, name):
@@ -331,20 +378,20 @@ def _case_prefix(name, ncases):
     return None, name
 
 
-def _resolve_variable(var, assembly, cases):
+def _resolve_variable(var, assembly, cases, bases):
     """``(((kind, detail), ...), start)``: per name of the variable ``("p", index)``,
     ``("v", ((case, index), ...))`` or ``("section", (flexure, which))``; the start is the
-    first name's value."""
-    parts = [_resolve_name(name, assembly, cases) for name in var.names]
+    first name's value (a load value's at load factor 1, ``bases``)."""
+    parts = [_resolve_name(name, assembly, cases, bases) for name in var.names]
     return tuple(p[0] for p in parts), parts[0][1]
 
 
-def _resolve_name(name, assembly, cases):
+def _resolve_name(name, assembly, cases, bases):
     case, rest = _case_prefix(name, len(cases))
     if rest.startswith("loads."):
         chosen = range(len(cases)) if case is None else (case,)
         where = tuple((k, load_value_index(cases[k], rest)) for k in chosen)
-        start = load_values(cases[where[0][0]])[where[0][1]]
+        start = bases[where[0][0]][where[0][1]]
         return ("v", where), float(start)
     if case is not None:
         raise ModelError(f"{name!r}: only load values belong to one case")
@@ -436,12 +483,6 @@ def _pose_of(model, name):
                      f"{', '.join(model.frame_names)}")
 
 
-def _axis(name, what):
-    if name not in _AXES:
-        raise ModelError(f"{what}: unknown component {name!r}; use x, y or angle")
-    return _AXES[name]
-
-
 class _CaseFunctions:
     """The symbolic pieces of one assembly structure under one load structure: equilibrium
     rows and the named quantities as functions of ``(q, p, v, nu)`` (cached)."""
@@ -500,26 +541,41 @@ class _CaseFunctions:
             if parts[1] not in poses:
                 raise ModelError(f"{name!r}: no {parts[0][:-1]} named {parts[1]!r}; "
                                  f"{parts[0]} are {', '.join(poses) or '(none)'}")
-            return poses[parts[1]][_axis(parts[2], name)]
+            if parts[2] == "angle_deg":  # the results' spelling, in degrees
+                return poses[parts[1]][2] * (180.0 / math.pi)
+            if parts[2] == "angle":
+                raise ModelError(f"{name!r}: write {'.'.join(parts[:2])}.angle_deg (degrees, "
+                                 "as the results write a pose's angle)")
+            if parts[2] not in ("x", "y"):
+                raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y or "
+                                 "angle_deg")
+            return poses[parts[1]][_AXES[parts[2]]]
         if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
             pose = ca.vertcat(*_pose_of(model, parts[1]))
             c = self._compliance(pose)
-            if parts[0] == "stiffness":
-                a = _axis(parts[2], name)
-                return 1.0 / c[a, a]
-            if len(parts[2]) < 2:
-                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
-                                 "compliance.tip.x_angle")
-            ab = parts[2].split("_") if "_" in parts[2] else list(parts[2])
-            if len(ab) != 2:
-                raise ModelError(f"{name!r}: name two components, e.g. compliance.tip.yy or "
-                                 "compliance.tip.x_angle")
-            return c[_axis(ab[0], name), _axis(ab[1], name)]
+            if parts[2] in _AXES:
+                a = _AXES[parts[2]]
+                return 1.0 / c[a, a] if parts[0] == "stiffness" else c[a, a]
+            off = _OFF_DIAGONAL.get(parts[2]) if parts[0] == "compliance" else None
+            if off is not None:
+                return c[off]
+            doubled = {"xx": "x", "yy": "y", "angleangle": "angle", "angle_angle": "angle"}
+            if parts[0] == "compliance" and parts[2] in doubled:
+                raise ModelError(f"{name!r}: write compliance.{parts[1]}."
+                                 f"{doubled[parts[2]]} (a diagonal entry names its component "
+                                 "once)")
+            rest = ", ".join(_OFF_DIAGONAL) if parts[0] == "compliance" else ""
+            raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y or angle"
+                             + (f" (an off-diagonal entry: {rest})" if rest else ""))
+        if parts[0] == "stress" and len(parts) == 2:
+            raise ModelError(f"{name!r}: write flexures.{parts[1]}.max_stress (the results' "
+                             "key path; an upper bound only)")
         if parts[0] == "loads":
             return self.v[load_value_index(self.loads, name)]
         raise ModelError(
-            f"unknown quantity {name!r}; use points.N.x|y|angle, frames.F.x|y|angle, energy, "
-            "elastic_energy, compliance.N.ab, stiffness.N.a, stress.F (a bound), a parameter "
+            f"unknown quantity {name!r}; use points.N.x|y|angle_deg, frames.F.x|y|angle_deg, "
+            "energy, elastic_energy, compliance.N.x|y|angle (x_y, x_angle, y_angle off the "
+            "diagonal), stiffness.N.x|y|angle, flexures.F.max_stress (a bound), a parameter "
             "or load value name (sc_casadi.model.parameters), or a callable (q, p, v)")
 
     def _compliance(self, pose):
@@ -550,24 +606,24 @@ def _stress_kappa(assembly, fname):
     """``(flexure, B)``: ``kappa(s_j) = B q / L`` at the stress samples."""
     e = assembly.element(fname)
     if e.kind != "flexure" or e.model != "smooth_curvature":
-        raise ModelError(f"stress.{fname}: a stress bound needs a smooth-curvature flexure")
+        raise ModelError(f"flexures.{fname}.max_stress: a stress bound needs a "
+                         "smooth-curvature flexure")
     if e.E is None or e.c is None:
-        raise ModelError(f"stress.{fname}: the flexure needs E and c for its stress "
+        raise ModelError(f"flexures.{fname}.max_stress: the flexure needs E and c for its "
+                         "stress "
                          "(Flexure.from_section)")
     xi = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
     return e, npleg.legvander(xi, e.n - 1)
 
 
 def _stressed_flexure(quantity):
-    """The flexure of a stress quantity (``stress.F``, or the results' key path
-    ``flexures.F.max_stress``, either after a ``cases.K.`` prefix), else None."""
+    """The flexure of a stress quantity (the results' key path ``flexures.F.max_stress``,
+    maybe after a ``cases.K.`` prefix), else None."""
     if not isinstance(quantity, str):
         return None
     if quantity.startswith("cases."):
         quantity = quantity.split(".", 2)[-1]
     parts = quantity.split(".")
-    if len(parts) == 2 and parts[0] == "stress":
-        return parts[1]
     if len(parts) == 3 and parts[0] == "flexures" and parts[2] == "max_stress":
         return parts[1]
     return None
@@ -627,6 +683,7 @@ class DesignProblem:
         d = xd * P.add("sd", nd)
         p0 = P.add("p0", assembly.parameters().size)
         pl = [p0[i] for i in range(p0.numel())]
+        cf = P.add("case_factor", len(cases))  # a load value variable times the case's factor
         vl = []
         for k, c in enumerate(cases):
             vk = P.add(f"v{k}", load_values(c).size)
@@ -638,7 +695,7 @@ class DesignProblem:
                     pl[detail] = d[j]
                 elif kind == "v":
                     for k, i in detail:
-                        vl[k][i] = d[j]
+                        vl[k][i] = d[j] * cf[k]
                 else:
                     sections.setdefault(detail[0], {})[detail[1]] = d[j]
         self.section_names = tuple(sorted(sections))
@@ -777,15 +834,34 @@ class DesignProblem:
 
 # -- the driver --------------------------------------------------------------------------
 
+def _is_factor(c):
+    return isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool)
+
+
 def _cases_of(loads, cases):
+    """``(cases, factors, bases)``: the load lists, each case's load factor, and each
+    case's load values at factor 1 (what a load value variable sets)."""
     if cases is None:
-        return [tuple(loads or ())]
-    if loads:
-        raise ModelError("give the loads or the load cases, not both (cases=[loads_1, ...])")
-    cases = [tuple(c) for c in cases]
+        cases = [tuple(loads or ())]
+        return cases, [1.0], [load_values(cases[0])]
+    cases = list(cases)
     if not cases:
         raise ModelError("cases is empty; give at least one load case")
-    return cases
+    if all(_is_factor(c) for c in cases):
+        factors = [float(c) for c in cases]
+        if not all(math.isfinite(f) for f in factors):
+            raise ModelError(f"the load factors of the cases must be finite, got {factors}")
+        base = load_values(tuple(loads or ()))
+        return ([tuple(with_values(tuple(loads or ()), f * base)) for f in factors], factors,
+                [base] * len(factors))
+    if loads:
+        raise ModelError("give the loads and their load factors (cases=[0.5, 1.0]), or the "
+                         "load cases alone (cases=[loads_1, ...]), not loads beside load lists")
+    if any(_is_factor(c) for c in cases):
+        raise ModelError("cases are all load factors of the loads or all load lists, not a "
+                         "mix")
+    cases = [tuple(c) for c in cases]
+    return cases, [1.0] * len(cases), [load_values(c) for c in cases]
 
 
 def _rebuild(assembly, problem, p, values):
@@ -826,8 +902,87 @@ def _miss(t, achieved):
     return float(np.max(np.maximum(lo - a, a - hi).clip(min=0.0)))
 
 
-def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0,
+def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
+    """Raise a :class:`ModelError` that names the fix if ``quantity`` is not a quantity of
+    the vocabulary (module docstring) for ``assembly`` under ``loads``.
+
+    Examples
+    --------
+    >>> from sc_casadi import ModelError
+    >>> from sc_casadi.analysis.design import check_quantity
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_quantity(cantilever(), [], "points.tip.angle_deg")
+    >>> try:
+    ...     check_quantity(cantilever(), [], "points.tip.angle")
+    ... except ModelError as exc:
+    ...     print(exc)
+    'points.tip.angle': write points.tip.angle_deg (degrees, as the results write a pose's angle)
+    """
+    if callable(quantity):
+        return
+    if not isinstance(quantity, str):
+        raise ModelError(f"a quantity is a name or a callable, got {quantity!r}")
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    fname = _stressed_flexure(name)
+    if fname is not None:
+        _stress_kappa(assembly, fname)
+        return
+    if name in parameter_names(assembly):
+        return
+    parts = name.split(".")
+    if len(parts) == 3 and parts[0] == "elements" and parts[2] in ("thickness", "width"):
+        _resolve_name(name, assembly, [tuple(loads)], [load_values(tuple(loads))])
+        return
+    _CaseFunctions.of(assembly, tuple(loads)).quantity(
+        name, *[np.zeros(n) for n in (assembly.nq, assembly.parameters().size,
+                                      load_values(tuple(loads)).size,
+                                      int(assembly.model().residual.numel()))])
+
+
+def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
+    r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
+    :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
+
+    A section variable sets :math:`EI = E w t^3 / 12` and :math:`c = t / 2` (the other
+    dimension kept); a load value without a ``cases.K.`` prefix is the value of ``loads``.
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure, Point
+    >>> from sc_casadi.analysis.design import with_design
+    >>> beam = Flexure.from_section("beam", length=0.05, E=2e11, width=0.01, thickness=1e-3)
+    >>> chain, _ = with_design(Chain([beam], points={"tip": Point("beam")}), [],
+    ...                        {"elements.beam.thickness": 2e-3})
+    >>> round(chain.element("beam").EI / beam.EI, 12), chain.element("beam").c
+    (8.0, 0.001)
+    """
+    loads = tuple(loads)
+    p, v = np.array(assembly.parameters(), dtype=float), np.array(load_values(loads))
+    sections = {}
+    for name, value in values.items():
+        (kind, detail), _ = _resolve_name(name, assembly, [loads], [v])
+        if kind == "p":
+            p[detail] = value
+        elif kind == "v":
+            v[detail[0][1]] = value
+        else:
+            sections.setdefault(detail[0], {})[detail[1]] = float(value)
+    c = {}
+    for fname, dims in sections.items():
+        e = assembly.element(fname)
+        t0 = 2.0 * e.c
+        t, w = dims.get("thickness", t0), dims.get("width", 12.0 * e.EI / (e.E * t0**3))
+        p[parameter_index(assembly, f"elements.{fname}.EI")] = e.E * w * t**3 / 12.0
+        c[fname] = t / 2.0
+    out = with_parameters(assembly, p)
+    if c:
+        out = out.with_elements(lambda e: replace(e, c=c[e.name]) if e.name in c else e)
+    return out, tuple(with_values(loads, v))
+
+
+def _run(assembly, case_spec, variables, targets, objective, *, stability_margin=0.0,
          options=None):
+    cases, factors, bases = case_spec
     if not isinstance(assembly, Assembly):
         raise ModelError(f"a design needs a Chain or Mechanism, got {type(assembly).__name__}")
     for c in cases:
@@ -840,14 +995,9 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
-        if _is_stress(t.quantity) and (t.kind != "bound" or t.lower is not None
-                                       or t.upper is None or t.upper <= 0):
-            raise ModelError(f"{t.name!r}: stress is a bound with a positive upper value "
-                             "only (Target.bound('stress.F', upper=sigma)): the maximum "
-                             "stress is not smooth")
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
-    resolved = [(var,) + _resolve_variable(var, assembly, cases) for var in variables]
+    resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
     _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
     problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts,
@@ -874,7 +1024,8 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
               "sections": e_sec,
               "margin": stability_margin, "scale": 1.0,
               "eqw": np.ones(nq * ncases), "nuscale": 1.0, "tscale": np.ones(nt),
-              "objscale": 1.0, "fitv": [v for i in problem.fits for v in targets[i].values],
+              "objscale": 1.0, "case_factor": factors,
+              "fitv": [v for i in problem.fits for v in targets[i].values],
               "fitref": [1.0 / max(max(abs(v) for v in t.values), _TINY)
                          if any(t.values) else 1.0 for t in (targets[i] for i in problem.fits)],
               "stress_Ec": [x for f in problem.stress_flexures
@@ -888,10 +1039,11 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
     scale = start_assembly.stiffness_scale()
     nuscale = scale / start_assembly.characteristic_length()
-    qs, nus, eqw, notes = [], [], [], []
+    qs, nus, eqw, notes, initial = [], [], [], [], []
     for k, c in enumerate(cases):
         loads_k = with_values(c, v_start[k])
         res = solve_equilibrium(start_assembly, loads_k)
+        initial.append(res)
         if not res.converged:
             notes.append(f"case {k}: the equilibrium at the start did not converge "
                          f"({res.message}); the optimiser starts from it anyway")
@@ -934,15 +1086,15 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
                                                                      -np.inf)])
     ubx = np.concatenate([[v.upper for v in variables] / sd, np.full(x0.size - sd.size,
                                                                      np.inf)])
-    sol = problem.solver(x0=x0, p=pvec, lbx=lbx, ubx=ubx, lbg=np.concatenate(lbg),
-                         ubg=np.concatenate(ubg))
+    bounds = {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
+    sol = problem.solver(x0=x0, p=pvec, **bounds)
     stats = problem.solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
     lam = np.array(sol["lam_g"], dtype=float).ravel()
     solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(x)))
     its = stats.get("iterations", {}) or {}
     history = MappingProxyType({
-        "objective": tuple(float(a) for a in its.get("obj", ())),
+        "objective": tuple(float(a) / values["objscale"] for a in its.get("obj", ())),
         "infeasibility": tuple(float(a) for a in its.get("inf_pr", ())),
         "dual_infeasibility": tuple(float(a) for a in its.get("inf_du", ()))})
     raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
@@ -993,11 +1145,11 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         active = t.kind == "equal" or bool(np.any([
             b is not None and np.any(np.abs(a - b) <= tol) for b in (t.lower, t.upper)]))
         reports.append(TargetReport(t.name, t.kind, _goal_of(t), ks, tuple(a.tolist()),
-                                    tuple(float(m) for m in mult), active, miss))
+                                    tuple(float(m) for m in mult), active, miss, t))
     for j, t in enumerate(targets[i] for i in problem.fits):
         a = fitvals[j * ncases:(j + 1) * ncases]
         reports.append(TargetReport(t.name, "fit", _goal_of(t), tuple(range(ncases)),
-                                    tuple(a.tolist()), None, False, _miss(t, a)))
+                                    tuple(a.tolist()), None, False, _miss(t, a), t))
     if not solved:
         notes.insert(0, f"IPOPT did not solve the design problem: "
                         f"{stats.get('return_status', 'unknown')}")
@@ -1009,7 +1161,10 @@ def _run(assembly, cases, variables, targets, objective, *, stability_margin=0.0
         ipopt_status=str(stats.get("return_status", "unknown")),
         iterations=int(stats.get("iter_count", 0)), history=history, solved=solved,
         verified=verified, converged=verified, stable=stable, message="; ".join(notes),
-        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec}))
+        problem=problem, nlp_point=MappingProxyType({"x": x, "p": pvec, "x0": x0, **bounds}),
+        load_factors=tuple(factors), start_values=MappingProxyType(dict(zip(names,
+                                                                         starts.tolist()))),
+        initial=tuple(initial))
 
 
 def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
@@ -1067,7 +1222,7 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     >>> chain = Chain([beam], points={"tip": Point("beam")})
     >>> res = optimize_design(chain, [Force("tip", (0.0, 1.0))],
     ...                       {"elements.beam.thickness": (1e-4, 2e-3)},
-    ...                       [Target.bound("stress.beam", upper=3e8)],
+    ...                       [Target.bound("flexures.beam.max_stress", upper=3e8)],
     ...                       minimize="elements.beam.thickness")
     >>> t = res.values["elements.beam.thickness"]
     >>> x_tip = res.equilibria[0].points["tip"].x
@@ -1101,7 +1256,7 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
         The loads, at their start values.
     free : mapping of str to (lower, upper[, initial]), or sequence of Variable
     targets : mapping of quantity to value, or sequence of Target
-        E.g. ``{"points.pad.angle": 1.2}``.
+        E.g. ``{"points.pad.angle_deg": 120.0}``.
 
     Returns
     -------
@@ -1130,8 +1285,9 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
             raise ModelError("solve_inverse takes equality targets ({quantity: value}); use "
                              "optimize_design for bounds and fits")
     cases = _cases_of(loads, cases)
+    ncases = len(cases[0])
     for var in _variables(free):
-        if not _case_prefix(var.name, len(cases))[1].startswith("loads."):
+        if not _case_prefix(var.name, ncases)[1].startswith("loads."):
             raise ModelError(f"solve_inverse frees load values (loads.I.FIELD); {var.name!r} "
                              "is not one: use optimize_design")
     res = _run(mechanism, cases, free, targets, [("effort", 1.0)],
@@ -1139,7 +1295,7 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
     if res.solved:
         return res
     fits = [Target.fit(t.quantity if t.case is None else f"cases.{t.case}.{t.quantity}",
-                       [t.value] * len(cases), label=t.name) for t in targets]
+                       [t.value] * ncases, label=t.name) for t in targets]
     closest = _run(mechanism, cases, free, fits, [("effort", 1e-8)],
                    stability_margin=stability_margin, options=options)
     misses = []

@@ -74,6 +74,8 @@ KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
                     r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
 MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
+# solver.method: the batch path where it applies, or IPOPT throughout.
+SOLVE_METHODS = ("auto", "ipopt")
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
 
@@ -664,34 +666,48 @@ SWEEP = _object(
 
 _DESIGN_NUMBER = {"type": "number"}
 DESIGN_VARIABLE = _object(
-    "The bounds and start of one design variable.",
+    "The bounds and start of one design variable, in the unit its key is written in "
+    "(degrees for an *_deg key).",
     {
-        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [the variable's unit]. "
-                                                  "Required."),
-        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [the variable's unit]. "
-                                                  "Required; >= lower."),
-        "initial": dict(_DESIGN_NUMBER, description="Where the optimiser starts [the "
-                                                    "variable's unit]. Default: its value in "
-                                                    "the model or the loads."),
+        "min": dict(_DESIGN_NUMBER, description="Its lower bound [the key's unit]. Required."),
+        "max": dict(_DESIGN_NUMBER, description="Its upper bound [the key's unit]. Required; "
+                                                ">= min."),
+        "initial": dict(_DESIGN_NUMBER, description="Where the optimiser starts [the key's "
+                                                    "unit]. Default: its value in the file "
+                                                    "(or its default)."),
     },
-    required=["lower", "upper"],
+    required=["min", "max"],
+    **{"x-renamed": {"lower": "min", "upper": "max"}},
 )
 
 DESIGN_TARGET = _object(
-    "One target: the quantity equal to a value, or within bounds (give equal, or lower "
-    "and/or upper).",
+    "One target: the quantity equal to a value, within bounds, or fitted in least squares "
+    "to one value per load case (give value, min and/or max, or fit).",
     {
         "quantity": {"type": "string", "description": (
-            "What the target is on, a results key path: points.NAME.x|y|angle, "
-            "frames.NAME.x|y|angle, energy, elastic_energy, compliance.NAME.ab and "
-            "stiffness.NAME.a (a, b among x, y, angle), stress.FLEXURE (an upper bound only: "
-            "sampled at 33 sections), or a variable's name. Required.")},
-        "equal": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
+            "What the target is on: a key path of an equilibrium entry of the results "
+            "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
+            "flexures.FLEXURE.max_stress: a max only, imposed at 33 sections), "
+            "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
+            "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
+            ".x_angle, .y_angle off it), or a variable's key path. Required.")},
+        "value": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
                                                  "unit]."),
-        "lower": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
-        "upper": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
+        "min": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
+        "max": dict(_DESIGN_NUMBER, description="Its upper bound [its unit]."),
+        "fit": {"type": "array", "items": _DESIGN_NUMBER, "minItems": 1, "description": (
+            "One value per load case (in the order of cases) that the quantity is fitted to "
+            "in least squares, relative to the largest |value|: a force-deflection curve to "
+            "match [its unit]. The sum of squared misses, divided by the number of cases and "
+            "times weight, joins the objective.")},
+        "weight": {"type": "number", "exclusiveMinimum": 0, "description": (
+            "The fit's weight in the objective [dimensionless]. Default 1. With fit only.")},
+        "case": {"type": "integer", "minimum": 0, "description": (
+            "The load case (an index into cases, from 0) the target holds in. Default: every "
+            "case. Not with fit.")},
     },
     required=["quantity"],
+    **{"x-renamed": {"equal": "value", "lower": "min", "upper": "max"}},
 )
 
 DESIGN = _object(
@@ -705,18 +721,29 @@ DESIGN = _object(
             "type": "object",
             "minProperties": 1,
             "description": (
-                "The variables, by name: elements.NAME.length, .EI, .thickness or .width (a "
-                "flexure with a section), a link's elements.NAME.length, points.NAME.at_x or "
-                ".at_y (a point's local coordinates, e.g. a tendon guide), "
-                "springs.NAME.stiffness, and load values loads.I.fx|fy|value|tension|gx|gy "
-                "(I: the load's position in loads, from 0). Required."),
+                "The variables, by their key paths in this scenario, each with its bounds: "
+                "a flexure's model.chain[I].flexure.length, .EI, or .thickness or .width "
+                "(given by its section), .mass_per_length; a link's .length, .angle_deg, "
+                ".mass, .com[0|1]; a pin's .stiffness, .rest_angle_deg (also in "
+                "model.branches[J].chain[I]); a point's model.points.NAME.at[0|1] and .s; "
+                "model.springs[I].stiffness, .rest_length; model.base.x|y|angle_deg and "
+                "model.branches[J].base.x|y|angle_deg; load values loads[I].force.value[0|1], "
+                "loads[I].moment.value, loads[I].tendon.tension, loads[I].gravity.g[0|1]. "
+                "Required."),
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },
+        "cases": {"type": "array", "items": {"type": "number"}, "minItems": 1,
+                  "maxItems": MAX_SWEEP_CASES, "description": (
+                      "The load cases, as load factors of the scenario's loads (each case "
+                      "its own equilibrium; a load value variable is the value at load "
+                      "factor 1). Default [1.0].")},
         "targets": {"type": "array", "items": DESIGN_TARGET,
                     "description": "The targets. Default: none."},
         "minimize": {"type": "string", "description": (
-            "The quantity to minimise (as for a target). Default: none (meet the targets).")},
+            "The quantity to minimise (as for a target; a per-case one is summed over the "
+            "cases), e.g. a variable's key path or compliance.pad.y. Default: none (meet the "
+            "targets).")},
         "stability_margin": {"type": "number", "minimum": 0, "maximum": 1, "description": (
             "Required smallest eigenvalue of the stiffness scaled by each coordinate's own "
             "elastic stiffness [dimensionless]. Default 0.")},
@@ -837,6 +864,20 @@ SCENARIO_SCHEMA = {
                                    "as extra variables: cheaper for long chains) or 'auto' "
                                    "(sparse above 24 elements, or above 64 coordinates in "
                                    "several joints). Default 'auto'.",
+                },
+                "method": {
+                    "type": "string",
+                    "enum": list(SOLVE_METHODS),
+                    "default": "auto",
+                    "description": "Which path solves many equilibria: 'auto' runs a sweep, "
+                                   "and the equilibria of variants that change numbers only, "
+                                   "on the compiled batch path (warm-started Newton in C, "
+                                   "every case verified, a case that fails a check solved by "
+                                   "IPOPT) where it applies: no closures or contacts, no "
+                                   "free pin, not a long chain, no --shapes; 'ipopt' solves "
+                                   "every equilibrium by IPOPT (the robust path). The sweep "
+                                   "entry's solve_path and the grid table's method say "
+                                   "which ran. Default 'auto'.",
                 },
             },
         ),
@@ -1128,8 +1169,10 @@ EQUILIBRIUM_RESULT = _entry(
             "description": "IPOPT's report and the verification.",
             "required": ["status", "iterations", "gradient_norm"],
             "properties": {
-                "status": {"type": "string", "description": "IPOPT return status."},
-                "iterations": {"type": "integer", "description": "IPOPT iterations."},
+                "status": {"type": "string", "description": "IPOPT return status, or "
+                                                            "batch_newton (the batch path)."},
+                "iterations": {"type": "integer", "description": "IPOPT iterations (Newton "
+                                                                 "steps on the batch path)."},
                 "gradient_norm": dict(_NUM, description="Max-norm of the potential's gradient."),
                 "relative_gradient_norm": dict(_NUM, description="The same over the "
                                                                  "stiffness scale."),
@@ -1171,17 +1214,47 @@ STIFFNESS_RESULT = _entry(
     ["joint_stiffness", "eigenvalues"],
 )
 
+_DESIGN_TARGET_RESULT = {
+    "type": "object",
+    "description": "What the optimum gives one target, in the order of targets.",
+    "required": ["quantity", "case", "kind", "achieved"],
+    "properties": {
+        "quantity": {"type": "string", "description": "Its quantity, as written."},
+        "case": {"type": ["integer", "null"], "description": (
+            "The load case it holds in, as written (null: every case).")},
+        "kind": {"type": "string", "enum": ["equal", "bound", "fit"], "description": (
+            "equal (value), bound (min and/or max) or fit.")},
+        "value": dict(_NUM, description="Its value (an equal target)."),
+        "min": dict(_NUM, description="Its lower bound (a bound; null: none)."),
+        "max": dict(_NUM, description="Its upper bound (a bound; null: none)."),
+        "fit": {"type": "array", "items": _NUM, "description": "Its values per case (a fit)."},
+        "weight": dict(_NUM, description="The fit's weight."),
+        "cases": {"type": "array", "items": {"type": "integer"},
+                  "description": "The load cases it was taken in."},
+        "achieved": {"type": "array", "items": _NUM, "description": (
+            "The quantity at the optimum, per case of cases (a stress: the largest of its "
+            "sections).")},
+        "multiplier": {"type": ["array", "null"], "items": _NUM, "description": (
+            "IPOPT's multiplier per case: d objective / d goal (null for a fit).")},
+        "active": {"type": "boolean", "description": (
+            "A bound met with equality, or an equality.")},
+        "miss": dict(_NUM, description="The largest distance to the goal."),
+    },
+}
+
 DESIGN_RESULT = _entry(
     "design",
     "An optimal design (optimize_design): the variables' values, the targets met, and the "
     "verification.",
     {
-        "values": {"type": "object", "additionalProperties": _NUM,
-                   "description": "The optimal value of every variable."},
+        "variables": {"type": "object", "additionalProperties": _NUM, "description": (
+            "The optimal value of every variable, by its key path as written, in the file's "
+            "unit (degrees for an *_deg key).")},
         "objective": dict(_NUM, description="The objective at the optimum (0 without one)."),
-        "targets": {"type": "array", "items": {"type": "object"}, "description": (
-            "Per target: name, kind, goal, achieved, multiplier (d objective / d goal), "
-            "active and miss.")},
+        "targets": {"type": "array", "items": _DESIGN_TARGET_RESULT, "description": (
+            "Per target, in file order: quantity, case, kind, its goal (value; min and max; "
+            "or fit and weight), the cases it was taken in, achieved, multiplier (d "
+            "objective / d goal), active and miss.")},
         "ipopt_status": {"type": "string", "description": "IPOPT's return status."},
         "iterations": {"type": "integer", "description": "IPOPT's iterations."},
         "solved": {"type": "boolean", "description": "IPOPT reported success."},
@@ -1191,10 +1264,24 @@ DESIGN_RESULT = _entry(
         "stable": {"type": "boolean", "description": "That equilibrium is stable."},
         "status": {"type": "string", "description": "ok, unstable or failed."},
         "reachable": {"type": "boolean", "description": "Always true here."},
-        "cases": {"type": "array", "items": {"type": "object"}, "description": (
-            "The verified equilibrium: points [x, y, angle], converged, stable.")},
+        "start_variables": {"type": "object", "additionalProperties": _NUM, "description": (
+            "Every variable's start (the design before), as variables.")},
+        "history": {"type": "object", "description": (
+            "IPOPT's iterates from iteration 0: objective (its units), infeasibility (the "
+            "largest constraint violation, scaled) and dual_infeasibility, lists.")},
+        "load_factors": {"type": "array", "items": _NUM,
+                         "description": "The load factor of each case."},
+        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT, "description": (
+            "Each case at the optimum, loaded from rest by the plain solver (the verified "
+            "equilibrium): an equilibrium entry.")},
+        "start_cases": {"type": "array", "items": {"type": "object"}, "description": (
+            "Each case's equilibrium at the start: q, points, converged.")},
+        "scenario_out": {"type": "string", "description": (
+            "The optimised scenario, a YAML file beside results.json (the variables at their "
+            "optima, this analysis replaced by an equilibrium per case) that runs as it is; "
+            "written by sc-casadi run.")},
     },
-    ["values", "targets", "solved", "verified"],
+    ["variables", "targets", "solved", "verified"],
 )
 
 CRITICAL_POINT_RESULT = {
@@ -1253,6 +1340,53 @@ BUCKLING_RESULT = _entry(
     ["critical_load_factor", "load_factors", "modes"],
 )
 
+SOLVE_PATH = {
+    "type": "object",
+    "description": "Which path solved the equilibria (solver.method): method 'batch' (the "
+                   "compiled Newton kernel; its cases' solver.status is 'batch_newton'), "
+                   "'ipopt' or, for a grid, 'per-variant'; note (why not the batch path, or "
+                   "why its kernel is not compiled; empty otherwise), backend ('compiled' or "
+                   "'vm'; null for IPOPT) and fallback (the cases, or variants, that the "
+                   "kernel did not pass and IPOPT solved: a sweep's from its first failure "
+                   "on).",
+    "properties": {
+        "method": {"type": "string", "enum": ["batch", "ipopt", "per-variant"],
+                   "description": "The path that ran."},
+        "note": {"type": "string", "description": "Why, where it is not the batch path."},
+        "backend": {"type": ["string", "null"], "description": "compiled or vm."},
+        "fallback": {"type": "array", "items": {"type": "integer"},
+                     "description": "Indices solved by IPOPT instead."},
+    },
+}
+
+GRID_RESULT = {
+    "type": "object",
+    "description": "Only with a grid of variants: the summary table, one row per variant in "
+                   "grid order (the last key fastest). keys (the grid's key paths), values "
+                   "(each key's values), shape (values per key), method (see solve_path), "
+                   "columns ('variant', 'converged', the keys, then per analysis its outputs: "
+                   "equilibrium: its first point's (else last frame's) x, y, angle_deg; "
+                   "stiffness: the diagonal of cartesian_stiffness; sweep: the last case's "
+                   "displacement; buckling: critical_load_factor; each named by its key path "
+                   "in the variant's entries, e.g. analyses[0].points.pad.x) and rows (lists "
+                   "in the order of columns; null where the variant's analysis failed). With "
+                   "two keys the plots have a heat map per output (grid.png), with one a line "
+                   "per output, with more none.",
+    "required": ["keys", "values", "shape", "method", "columns", "rows"],
+    "properties": {
+        "keys": {"type": "array", "items": {"type": "string"}, "description": "Key paths."},
+        "values": {"type": "array", "items": {"type": "array"},
+                   "description": "Each key's values."},
+        "shape": {"type": "array", "items": {"type": "integer"},
+                  "description": "Values per key."},
+        "method": SOLVE_PATH,
+        "columns": {"type": "array", "items": {"type": "string"},
+                    "description": "Column names."},
+        "rows": {"type": "array", "items": {"type": "array"},
+                 "description": "One row per variant."},
+    },
+}
+
 SWEEP_RESULT = _entry(
     "sweep",
     "Equilibria along a load-factor sweep (sweep_equilibrium).",
@@ -1274,6 +1408,7 @@ SWEEP_RESULT = _entry(
                                                             "position [length]."),
             },
         },
+        "solve_path": SOLVE_PATH,
     },
     ["load_factors", "cases"],
 )
@@ -1369,6 +1504,7 @@ RESULTS_SCHEMA = {
                            "order.",
             "items": VARIANT_RESULT,
         },
+        "grid": GRID_RESULT,
         "plots": {"type": "array", "items": {"type": "string"},
                   "description": "PNG files written beside results.json (names, sorted; "
                                  "empty with --no-plots)."},
@@ -1410,11 +1546,13 @@ DOC_TABLES = {
     "stiffness": lambda: reference_table(STIFFNESS),
     "buckling": lambda: reference_table(BUCKLING),
     "sweep": lambda: reference_table(SWEEP),
+    "design": lambda: reference_table(DESIGN),
     "variants": lambda: reference_table(VARIANT),
     "reference": lambda: reference_table(),
     "results": lambda: results_table(RESULTS_SCHEMA),
     "results-variant": lambda: results_table(VARIANT_RESULT),
     "results-equilibrium": lambda: results_table(EQUILIBRIUM_RESULT),
+    "results-design": lambda: results_table(DESIGN_RESULT),
 }
 
 _GENERATED = re.compile(r"(<!-- BEGIN GENERATED: ([a-z-]+)[^\n]*-->\n)(.*?)"

@@ -18,6 +18,8 @@ Run ``sc-casadi paper --out plots`` (or ``python -m sc_casadi.validation.paper``
   the stage, and the linear 24 EI/L^3), the tendon finger closing on a round object (shape
   and contact force against the tension), and the buckling loads of clamped-pinned and
   clamped-guided flexures against ``n`` (the paper's "constrained flexure" future work);
+* ``finger_stress.png`` and ``designed_finger.png``: the shipped finger's stress, and the
+  shipped designed finger (``scenarios/designed-finger.yaml``) before and after its design;
 * ``summary.md``: the numbers behind every figure.
 
 Examples
@@ -63,6 +65,7 @@ from ..reference.studies import (  # noqa: E402
     tip_error_study,  # noqa: E402
 )
 from ..scenario import load_scenario, run_scenario  # noqa: E402
+from ..scenario.analyses import kind as analysis_kind  # noqa: E402
 
 __all__ = ["tip_case_table", "finger", "finger_table", "buckling_table", "mechanism_tables",
            "main"]
@@ -500,6 +503,18 @@ def _fig_finger_stress(out):
     save_figure(fig, out / "finger_stress.png")
 
 
+DESIGNED_FINGER = FINGER_SCENARIO.parent / "designed-finger.yaml"
+
+
+def _fig_designed_finger(out):
+    """The README's design figure: the shipped designed finger's ``design`` analysis, the
+    start and the optimum at 10 N (as ``sc-casadi run`` draws it)."""
+    scenario = load_scenario(DESIGNED_FINGER)
+    entry = run_scenario(scenario).results["analyses"][1]
+    fig = analysis_kind("design").figure(scenario, entry, scenario.name)
+    save_figure(fig, out / "designed_finger.png")
+
+
 def main(argv=None):
     """Regenerate every validation figure into ``--out`` (default ``plots``)."""
     parser = argparse.ArgumentParser(prog="sc-casadi paper", description=__doc__.split("\n")[0])
@@ -522,6 +537,7 @@ def main(argv=None):
     stage, grasp, constrained = mechanism_tables()
     _fig_mechanisms(stage, grasp, constrained, out)
     _fig_finger_stress(out)
+    _fig_designed_finger(out)
     (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study)
                                     + "\n".join(_mechanism_summary(stage, grasp, constrained))
                                     + "\n")
