@@ -79,7 +79,9 @@ def test_cases_the_kernel_does_not_pass_fall_back_to_ipopt_and_are_reported():
     assert sweep["solve_path"]["method"] == "batch"
     assert sweep["solve_path"]["fallback"] == [0, 1, 2, 3, 4, 5]
     assert sweep["converged"]
-    assert {c["solver"]["status"] for c in sweep["cases"]} == {"Solve_Succeeded"}
+    # Solved by the single-solve path (Newton first there, IPOPT behind it), not the kernel.
+    assert {c["solver"]["status"] for c in sweep["cases"]} <= {"Newton_Succeeded",
+                                                                 "Solve_Succeeded"}
     assert differences(auto, robust) == []
 
 

@@ -180,7 +180,7 @@ def sweep_cases(batch, factors, measures=None):
             "flexures": {name: rows[i] for name, rows in flex.items()},
             "solver": {"status": BATCH_STATUS, "iterations": batch.iterations,
                        "gradient_norm": gnorm[i], "relative_gradient_norm": rel[i],
-                       "load_steps": 1},
+                       "load_steps": 1, "method": "newton"},
             "events": [], "message": ""})
     return cases
 
@@ -334,7 +334,7 @@ def presolve_variants(variants, runners, options):
         else:
             res = equilibrium_result(chain, tuple(loads), problem, batch.q[i], params[i],
                                      values[i], chain.stiffness_scale(), lf, BATCH_STATUS,
-                                     batch.iterations, 1, (), None)
+                                     batch.iterations, 1, (), None, "newton")
         runner.seed(options, res)
         results.append(res)
     if r0.estimate:

@@ -103,7 +103,8 @@ class Runner:
                 initial = buckled_guess(self.chain, self.loads, **pert)
             res = solve_equilibrium(
                 self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
-                load_factor=opts.get("load_factor", 1.0), **self.solver_kw)
+                load_factor=opts.get("load_factor", 1.0), method=self.method,
+                **self.solver_kw)
             if self.auto_n and res.converged:
                 # n: auto: the flexures that need it gain terms until the estimate is met.
                 res, est = solve_to_tolerance(res, set(self.auto_n),

@@ -36,7 +36,8 @@ class SweepKind(AnalysisKind):
             return self._batch(runner, chain, o)
         with _progress_bar(runner.progress, len(factors)) as progress:
             sw = sweep_equilibrium(chain, runner.loads, factors, initial=o["initial"],
-                                   progress=progress, **runner.solver_kw)
+                                   progress=progress, method=runner.method,
+                                   **runner.solver_kw)
         entry = dict(sw.as_dict())
         for case, case_entry in zip(sw.cases, entry["cases"]):
             runner.annotate(case, case_entry)
