@@ -2,8 +2,10 @@
 # tendon.yaml): the distal flexure's thickness against the tendon tension, every
 # combination a variant (a grid). The variants change numbers only (a thickness is the
 # flexure's EI and stress section, a tension a load value), so they share one compiled model
-# and their equilibria are solved as one batch on the compiled Newton path, each verified
-# as a single solve is (results.json: grid.method). results.json's grid table has per
+# and their equilibria are solved as one batch on the Newton kernel, each verified as a
+# single solve is (results.json: grid.method). solver.method batch asks for the batch path
+# however few the variants (auto takes it for large studies only: a few single solves cost
+# no more than one batch). results.json's grid table has per
 # variant the pad's pose and the diagonal of the pad's Cartesian stiffness; grid.png draws
 # a heat map of each. benchmarks/throughput.py runs the same study on a 40 x 25 grid.
 #
@@ -44,6 +46,7 @@ loads:
 analyses:
   - equilibrium: {}
   - stiffness: {at: pad}
+solver: {method: batch}
 variants:
   grid:
     model.chain[2].flexure.thickness: [0.0006, 0.00075, 0.0009, 0.0011]

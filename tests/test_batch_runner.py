@@ -48,8 +48,9 @@ def differences(a, b, path="", rtol=1e-6, atol=1e-9):
 
 
 def run_both(text):
-    """``text`` (a scenario) run as written and with ``solver: {method: ipopt}``."""
-    auto = run_scenario(parse_scenario(text)).results
+    """``text`` (a scenario) run on the batch path (``solver: {method: batch}``: the shipped
+    sweeps are shorter than the cases ``auto`` takes it from) and with ``method: ipopt``."""
+    auto = run_scenario(parse_scenario(text + "\nsolver: {method: batch}\n")).results
     robust = run_scenario(parse_scenario(text + "\nsolver: {method: ipopt}\n")).results
     return auto, robust
 
@@ -93,6 +94,26 @@ def test_what_the_batch_path_does_not_take_runs_by_ipopt_with_the_reason():
     assert batch_reason(leaf.chain, leaf.loads, method="ipopt") == "solver.method is ipopt"
     assert "--shapes" in batch_reason(leaf.chain, leaf.loads, shapes=True)
     assert "long chain" in batch_reason(leaf.chain, leaf.loads, formulation="sparse")
+
+
+def test_auto_takes_the_batch_path_from_its_case_count_on_and_compiles_from_its_own():
+    from sc_casadi.scenario.batchrun import batch_compile
+    from sc_casadi.scenario.schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
+
+    leaf = load_scenario(SCENARIOS / "force-deflection-sweep.yaml")
+    few = batch_reason(leaf.chain, leaf.loads, cases=BATCH_MIN_CASES - 1)
+    assert "single-solve path" in few and "solver.method: batch" in few
+    assert batch_reason(leaf.chain, leaf.loads, cases=BATCH_MIN_CASES) == ""
+    assert batch_reason(leaf.chain, leaf.loads, method="batch", cases=2) == ""
+    assert batch_compile(BATCH_COMPILE_MIN_CASES - 1) is False
+    assert batch_compile(BATCH_COMPILE_MIN_CASES) == "auto"
+    docs = (SCENARIOS.parent / "docs" / "scenario-format.md").read_text()
+    assert f"`BATCH_MIN_CASES = {BATCH_MIN_CASES}`" in docs
+    assert f"`BATCH_COMPILE_MIN_CASES = {BATCH_COMPILE_MIN_CASES}`" in docs
+    # The shipped sweep as written (fewer cases) runs each case by the single-solve path.
+    sweep = run_scenario(leaf).results["analyses"][0]
+    assert sweep["solve_path"]["method"] == "single"
+    assert {c["solver"]["method"] for c in sweep["cases"]} == {"newton"}
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 6, 9])

@@ -40,18 +40,25 @@ from ..model.stress import flexure_stress
 from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long
 from ..solve.path import equilibrium_result
+from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
-__all__ = ["batch_reason", "sweep_cases", "batch_accuracy", "peak_curvatures",
+__all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "peak_curvatures",
            "shared_structure", "presolve_variants", "BATCH_STATUS"]
 
 # The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
 BATCH_STATUS = "batch_newton"
 
 
-def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=False):
-    """Why the batch path does not apply to ``chain`` and ``loads`` (empty: it does)."""
+def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=False,
+                 cases=None):
+    """Why the batch path does not apply to ``chain`` and ``loads`` (empty: it does), for
+    ``cases`` equilibria (``solver.method: auto`` takes it from ``BATCH_MIN_CASES`` on)."""
     if method == "ipopt":
         return "solver.method is ipopt"
+    if method == "auto" and cases is not None and cases < BATCH_MIN_CASES:
+        return (f"{cases} case{'s' if cases != 1 else ''}: the single-solve path (Newton, "
+                f"IPOPT behind it) answers them; the batch path takes {BATCH_MIN_CASES} or "
+                "more (or solver.method: batch)")
     if chain.constraints:
         return "the model has closures or contacts (constraints): IPOPT solves those"
     if not chain.nq:
@@ -65,6 +72,12 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
     if not loads:
         return "no loads"
     return ""
+
+
+def batch_compile(cases):
+    """The batch solver's ``compile`` for ``cases`` equilibria: C (where a compiler works)
+    from ``BATCH_COMPILE_MIN_CASES`` cases on, CasADi's virtual machine below."""
+    return "auto" if cases >= BATCH_COMPILE_MIN_CASES else False
 
 
 def _smooth(e):
@@ -225,7 +238,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
         return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
                                  lengths[i]) for i in range(cases)]
     fine = refined(chain, set(smooth))
-    solver = BatchSolver(fine, loads)
+    solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
     fb = solver.solve(batch.values, parameters=None if (p == p[0]).all() else p,
                       initial=_padded(chain, fine, batch.q))
@@ -317,13 +330,13 @@ def presolve_variants(variants, runners, options):
     r0 = runners[0]
     if options.get("initial") or options.get("perturbation") or options.get("load_steps"):
         return None
-    if r0.auto_n or batch_reason(first.chain, first.loads, method=r0.method,
+    if r0.auto_n or batch_reason(first.chain, first.loads, method=r0.method, cases=len(variants),
                                  formulation=r0.solver_kw.get("formulation", "auto")):
         return None
     lf = float(options.get("load_factor", 1.0))
     values = np.array([lf * load_values(v.scenario.loads) for v in variants])
     params = np.array([v.scenario.chain.parameters() for v in variants])
-    solver = BatchSolver(first.chain, first.loads)
+    solver = BatchSolver(first.chain, first.loads, compile=batch_compile(len(variants)))
     batch = solver.solve(values, parameters=params)
     problem = solver.problem
     results = []

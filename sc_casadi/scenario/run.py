@@ -72,6 +72,8 @@ class Runner:
         # auto: sweeps (and variants that change numbers only) on the compiled batch path
         # where it applies; ipopt: every equilibrium by IPOPT (the robust path).
         self.method = solver.get("method", default("solver.method"))
+        # What a single solve takes: 'batch' is a choice between many-case paths.
+        self.solve_method = "ipopt" if self.method == "ipopt" else "auto"
         accuracy = scenario.data.get("accuracy") or {}
         self.estimate = bool(accuracy.get("estimate", default("accuracy.estimate")))
         self.tolerance = float(accuracy.get("tolerance", default("accuracy.tolerance")))
@@ -103,7 +105,7 @@ class Runner:
                 initial = buckled_guess(self.chain, self.loads, **pert)
             res = solve_equilibrium(
                 self.chain, self.loads, initial=initial, load_steps=opts.get("load_steps"),
-                load_factor=opts.get("load_factor", 1.0), method=self.method,
+                load_factor=opts.get("load_factor", 1.0), method=self.solve_method,
                 **self.solver_kw)
             if self.auto_n and res.converged:
                 # n: auto: the flexures that need it gain terms until the estimate is met.

@@ -75,8 +75,16 @@ KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
                     r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
 MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
-# solver.method: the batch path where it applies, or IPOPT throughout.
-SOLVE_METHODS = ("auto", "ipopt")
+# solver.method: 'auto' the batch path for many cases (BATCH_MIN_CASES or more: below that
+# the single-solve Newton path answers each case in well under a millisecond, and the batch
+# kernel's compilation, seconds on a machine's first run, would not pay), 'batch' the batch
+# path wherever it applies, 'ipopt' IPOPT throughout.
+SOLVE_METHODS = ("auto", "batch", "ipopt")
+BATCH_MIN_CASES = 500
+# The batch kernels are compiled to C from this many cases on (below it they run in CasADi's
+# virtual machine: compiling a kernel takes seconds, a large model's a minute, once per
+# machine; the VM answers a few thousand cases in less).
+BATCH_COMPILE_MIN_CASES = 2000
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
 
@@ -880,15 +888,19 @@ SCENARIO_SCHEMA = {
                     "type": "string",
                     "enum": list(SOLVE_METHODS),
                     "default": "auto",
-                    "description": "Which path solves many equilibria: 'auto' runs a sweep, "
-                                   "and the equilibria of variants that change numbers only, "
-                                   "on the compiled batch path (warm-started Newton in C, "
-                                   "every case verified, a case that fails a check solved by "
-                                   "IPOPT) where it applies: no closures or contacts, no "
-                                   "free pin, not a long chain, no --shapes; 'ipopt' solves "
-                                   "every equilibrium by IPOPT (the robust path). The sweep "
-                                   "entry's solve_path and the grid table's method say "
-                                   "which ran. Default 'auto'.",
+                    "description": "Which path solves the equilibria. 'auto': a sweep of at "
+                                   f"least {BATCH_MIN_CASES} cases, and the equilibria of at "
+                                   f"least {BATCH_MIN_CASES} variants that change numbers "
+                                   "only, on the compiled batch path (warm-started Newton in "
+                                   "C, every case verified, a case that fails a check solved "
+                                   "by IPOPT) where it applies: no closures or contacts, no "
+                                   "free pin, not a long chain, no --shapes; fewer cases, "
+                                   "and every single equilibrium, by the single-solve path "
+                                   "(compiled Newton, IPOPT where Newton fails). 'batch': "
+                                   "the batch path wherever it applies, however few the "
+                                   "cases. 'ipopt': every equilibrium by IPOPT (the robust "
+                                   "path). The sweep entry's solve_path and the grid table's "
+                                   "method say which ran. Default 'auto'.",
                 },
             },
         ),
@@ -1355,13 +1367,15 @@ SOLVE_PATH = {
     "type": "object",
     "description": "Which path solved the equilibria (solver.method): method 'batch' (the "
                    "compiled Newton kernel; its cases' solver.status is 'batch_newton'), "
-                   "'ipopt' or, for a grid, 'per-variant'; note (why not the batch path, or "
-                   "why its kernel is not compiled; empty otherwise), backend ('compiled' or "
-                   "'vm'; null for IPOPT) and fallback (the cases, or variants, that the "
-                   "kernel did not pass and IPOPT solved: a sweep's from its first failure "
-                   "on).",
+                   "'single' (each case by the single-solve path: compiled Newton, IPOPT "
+                   "where Newton fails; its cases' solver.method says which answered), "
+                   "'ipopt' (solver.method: ipopt) or, for a grid, 'per-variant'; note "
+                   "(why not the batch path, or why its kernel is not compiled; empty "
+                   "otherwise), backend ('compiled' or 'vm'; null for IPOPT) and fallback "
+                   "(the cases, or variants, that the kernel did not pass and IPOPT solved: "
+                   "a sweep's from its first failure on).",
     "properties": {
-        "method": {"type": "string", "enum": ["batch", "ipopt", "per-variant"],
+        "method": {"type": "string", "enum": ["batch", "single", "ipopt", "per-variant"],
                    "description": "The path that ran."},
         "note": {"type": "string", "description": "Why, where it is not the batch path."},
         "backend": {"type": ["string", "null"], "description": "compiled or vm."},

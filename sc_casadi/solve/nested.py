@@ -42,7 +42,14 @@ from ..model.loads import check_loads, load_potential, load_structure, load_valu
 from ..model.se2 import Pose
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
-from .newton import NEWTON_MAX_NQ, NEWTON_STATUS, Kernel, NewtonSolver, newton_step
+from .newton import (
+    NEWTON_MAX_NQ,
+    NEWTON_STATUS,
+    Kernel,
+    NewtonSolver,
+    common_subexpressions,
+    newton_step,
+)
 from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
@@ -222,7 +229,7 @@ class EquilibriumProblem(CachedProblem):
         # What the verification and the result need at an answer, in one evaluation.
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
-            [ca.densify(x) for x in ca.cse([grad, k_el + k_load, d, ca.diag(k_el),
+            [ca.densify(x) for x in common_subexpressions([grad, k_el + k_load, d, ca.diag(k_el),
                                              frames, points, v, model.energy])],
             ["q", "p", "loads", "scale"],
             ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])

@@ -36,7 +36,8 @@ through the one verification (:func:`~sc_casadi.solve.verify.verdict`).
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
 numeric buffers (no conversion of arguments) and compiles them to C
 (:func:`~sc_casadi.solve.compile.compile_function`) on their ``COMPILE_AFTER``-th use, so a
-structure solved once never waits for a compiler, and a structure solved in a loop runs in C.
+structure solved a few hundred times (a scenario's sweep, a design's re-solves) never waits
+for a compiler, and a structure solved in a loop (a study, a controller) runs in C.
 
 Examples
 --------
@@ -61,7 +62,8 @@ from .verify import EIGEN_TOL
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
-           "ITERATIONS", "COMPILE_AFTER", "COMPILE_MAX_INSTRUCTIONS", "NEWTON_MAX_NQ",
+           "ITERATIONS", "COMPILE_AFTER", "COMPILE_MAX_INSTRUCTIONS", "CSE_MAX_NODES",
+           "common_subexpressions", "NEWTON_MAX_NQ",
            "NEWTON_STATUS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
@@ -79,11 +81,17 @@ LOOSE_STEP_TOL = 1e-3
 # Load increments of one kernel call, and Newton steps at most per increment.
 SUBSTEPS = 8
 ITERATIONS = 10
-# Kernel calls in the virtual machine before the kernel is compiled to C; a kernel of more
-# SX instructions than COMPILE_MAX_INSTRUCTIONS stays in the VM (its C would take the
-# compiler minutes).
-COMPILE_AFTER = 20
+# Kernel calls in the virtual machine before the kernel is compiled to C: about where the
+# compiler's seconds (once per machine: the disk cache keeps the library) are paid back by
+# the tenths of a millisecond C saves per call. A kernel of more SX instructions than
+# COMPILE_MAX_INSTRUCTIONS stays in the VM (its C would take the compiler minutes).
+COMPILE_AFTER = 1000
 COMPILE_MAX_INSTRUCTIONS = 50_000
+# Common subexpressions are merged (casadi.cse: fewer instructions per call, a quarter of a
+# small kernel's time) in graphs of up to this many nodes; cse takes about 3 us a node, so
+# above it (a long tendon route over points along a flexure of many terms: 0.5 M nodes,
+# 1.5 s) the build would cost more than the calls it speeds up.
+CSE_MAX_NODES = 100_000
 # Above this many coordinates (or coordinates and multipliers) there is no Newton kernel:
 # the symbolic factorisation grows as n^3.
 NEWTON_MAX_NQ = 40
@@ -142,6 +150,15 @@ def _cholesky_step(k, g):
     return step, ca.mmin(ca.diag(r) ** 2 / ca.diag(k))
 
 
+def common_subexpressions(exprs):
+    """``exprs`` (SX) with common subexpressions merged (``casadi.cse``), where their graph
+    has at most ``CSE_MAX_NODES`` nodes; otherwise as they are (the same values)."""
+    exprs = [ca.SX(e) for e in exprs]  # constants (a chain with no coordinates) as SX too
+    if sum(ca.n_nodes(e) for e in exprs) > CSE_MAX_NODES:
+        return exprs
+    return ca.cse(exprs)
+
+
 def newton_step(q, p, loads, potential):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
     ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
@@ -150,7 +167,7 @@ def newton_step(q, p, loads, potential):
     step, pivot = _cholesky_step(k, g)
     size = ca.mmax(ca.fabs(step))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
-    out = ca.cse([q - alpha * step, size, pivot])
+    out = common_subexpressions([q - alpha * step, size, pivot])
     return ca.Function("sc_newton_step", [q, p, loads], out, ["x", "p", "loads"],
                        ["x_next", "step", "pivot"])
 
@@ -170,7 +187,7 @@ def kkt_step(q, p, loads, potential, residual):
     size = ca.mmax(ca.fabs(step[:nq]))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
     x = ca.vertcat(q, nu)
-    out = ca.cse([x - alpha * step, size, ca.SX(1.0)])
+    out = common_subexpressions([x - alpha * step, size, ca.SX(1.0)])
     return ca.Function("sc_kkt_step", [x, p, loads], out, ["x", "p", "loads"],
                        ["x_next", "step", "pivot"])
 

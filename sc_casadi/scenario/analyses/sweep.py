@@ -10,7 +10,7 @@ import numpy as np
 from ...analysis.equilibrium import SweepResult, sweep_equilibrium
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
-from ..batchrun import annotate_cases, batch_reason, sweep_cases
+from ..batchrun import annotate_cases, batch_compile, batch_reason, sweep_cases
 from ..results import JsonReady, jsonable
 from ..schema import SWEEP, SWEEP_RESULT
 from ..text import number
@@ -31,19 +31,21 @@ class SweepKind(AnalysisKind):
         factors = o["load_factors"]
         chain = runner.auto_chain(max(factors, key=abs))
         reason = batch_reason(chain, runner.loads, method=runner.method, shapes=runner.shapes,
+                              cases=len(factors),
                               formulation=runner.solver_kw.get("formulation", "auto"))
         if not reason:
             return self._batch(runner, chain, o)
         with _progress_bar(runner.progress, len(factors)) as progress:
             sw = sweep_equilibrium(chain, runner.loads, factors, initial=o["initial"],
-                                   progress=progress, method=runner.method,
+                                   progress=progress, method=runner.solve_method,
                                    **runner.solver_kw)
         entry = dict(sw.as_dict())
         for case, case_entry in zip(sw.cases, entry["cases"]):
             runner.annotate(case, case_entry)
         entry["curve"] = _curve(chain, entry["cases"], o["point"])
         entry["message"] = sw.message  # the first failing case's reason, or empty
-        entry["solve_path"] = {"method": "ipopt", "note": reason, "backend": None,
+        entry["solve_path"] = {"method": runner.solve_method.replace("auto", "single"),
+                               "note": reason, "backend": None,
                                "fallback": []}
         return sw, entry
 
@@ -51,7 +53,7 @@ class SweepKind(AnalysisKind):
         """The sweep on the compiled batch path (:mod:`sc_casadi.scenario.batchrun`)."""
         factors = o["load_factors"]
         initial = None if o["initial"] is None else chain.stack(o["initial"])
-        solver = BatchSolver(chain, runner.loads)
+        solver = BatchSolver(chain, runner.loads, compile=batch_compile(len(factors)))
         with _progress_bar(runner.progress, len(factors)) as progress:
             batch = solver.sweep(factors, initial=initial)
             if progress is not None:  # the batch solves every case at once
@@ -108,8 +110,10 @@ def _path_lines(path):
     if path.get("method") == "batch":
         back = path.get("fallback") or []
         tail = (f"; {len(back)} case{'s' if len(back) != 1 else ''} from case {back[0]} on "
-                f"by IPOPT" if back else "")
+                f"by the single-solve path" if back else "")
         return [f"     solved on the batch path ({path.get('backend')} Newton){tail}"]
+    if path.get("method") == "single":
+        return ["     solved case by case (Newton on the exact Hessian, IPOPT where it fails)"]
     return [f"     solved by IPOPT ({path['note']})"] if path.get("note") else []
 
 
