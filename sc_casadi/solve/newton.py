@@ -91,7 +91,7 @@ COMPILE_MAX_INSTRUCTIONS = 50_000
 # small kernel's time) in graphs of up to this many nodes; cse takes about 3 us a node, so
 # above it (a long tendon route over points along a flexure of many terms: 0.5 M nodes,
 # 1.5 s) the build would cost more than the calls it speeds up.
-CSE_MAX_NODES = 100_000
+CSE_MAX_NODES = 25_000
 # Above this many coordinates (or coordinates and multipliers) there is no Newton kernel:
 # the symbolic factorisation grows as n^3.
 NEWTON_MAX_NQ = 40
