@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..fileio import atomic_write
-from .analyses import REGISTRY
+from .analyses import REGISTRY, AnalysisKind
 from .yamlio import edit_yaml, parse_path
 
 __all__ = ["write_outputs"]
@@ -26,12 +26,19 @@ def write_outputs(scenario, results, out_dir):
     list of str
         The names of the files written.
     """
+    def writes(entries):
+        # Only kinds that override outputs write files (a design); the others need no text.
+        return any(type(REGISTRY.get(e["type"])).outputs is not AnalysisKind.outputs
+                   for e in entries if e["type"] in REGISTRY)
+
     jobs = []
     if not results.get("variants"):
         jobs.append((scenario, results["analyses"], ""))
     else:
         by_name = {v.name: v for v in scenario.variants}
         for vres in results["variants"]:
+            if not writes(vres["analyses"]):
+                continue  # a 1,000-variant grid of equilibria re-edits no file
             variant = by_name[vres["name"]]
             text = scenario.text
             if text:

@@ -84,7 +84,7 @@ BATCH_MIN_CASES = 500
 # The batch kernels are compiled to C from this many cases on (below it they run in CasADi's
 # virtual machine: compiling a kernel takes seconds, a large model's a minute, once per
 # machine; the VM answers a few thousand cases in less).
-BATCH_COMPILE_MIN_CASES = 2000
+BATCH_COMPILE_MIN_CASES = 1000
 MAX_PATH_POINTS = 10000
 MAX_BUCKLING_COUNT = 100
 
