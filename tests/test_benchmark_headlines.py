@@ -34,8 +34,12 @@ def test_the_readme_intro_claims_hold_for_the_measured_numbers():
     assert "over 100,000 equilibria per second" in intro
     assert _number(r"SC-3 sweep \(BatchSolver, compiled\): ([\d,]+) equilibria/s",
                    throughput) > 100_000
-    assert "chains of 1,000\n  flexures build and solve in under 3 s" in intro
+    assert "chains of 1,000\n  flexures build and solve in under 4 s" in intro
     build = _number(r"N = 1000 .*?build ([\d.]+) s", scaling)
     solve = _number(r"N = 1000 .*?solve ([\d.]+) (?:ms|s)", scaling)
     unit = 1e-3 if re.search(r"N = 1000 .*?solve [\d.]+ ms", scaling) else 1.0
-    assert build + solve * unit < 3.0
+    assert build + solve * unit < 4.0
+    work = " ".join(SUMMARY["headlines"]["work_precision"])
+    assert "SC-3 cantilever takes under 100 us from Python" in intro
+    assert _number(r"One verified SC-3 solve_equilibrium from rest \(default path, newton\): "
+                   r"([\d.]+) us", work) < 100

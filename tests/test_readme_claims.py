@@ -7,7 +7,6 @@ The sources: plots/summary.md (written by ``sc-casadi paper``; checked here agai
 computations, and regenerated in full by the slow test) and fast computations. A number in
 the README's prose that is neither a claim below nor an input listed in INPUTS fails."""
 
-import json
 import math
 import re
 from pathlib import Path
@@ -191,8 +190,9 @@ INPUTS = [
     "`24 EI/L^3`", "pi^2 EI/L^2", "(SC-10, lines)", "F = 6 EI/L^2", "EI/L^2",
     "Exit status 0", "; 1: valid", "; 2: invalid", "model.chain[2].flexure.length",
     '[1.57, 0, 0]', "6 parameters", "`n + 2`",
-    # performance, from benchmarks/results/summary.json (test_fast_claims_are_benchmarked)
-    "100,000 equilibria per second", "1,000\n  flexures", "under 3 s",
+    # performance, from benchmarks/results/summary.json (tests/test_benchmark_headlines.py)
+    "100,000 equilibria per second", "1,000\n  flexures", "under 4 s", "under 100 us",
+    "SC-3 cantilever",
     # the architecture: quadrature nodes (a setting) and its accuracy (tests/test_flexure.py)
     "24 + 4n nodes", "~1e-13 for bends of three turns",
     # getting started: the Python version, the plots' file names
@@ -228,17 +228,6 @@ def test_quadrature_claim_is_tested():
     text = (ROOT / "tests" / "test_flexure.py").read_text()
     assert "def test_tip_quadrature_is_converged_for_bends_of_three_turns" in text
     assert "to ~1e-13 for |phi| up to 6 pi" in text and "atol=2e-13" in text
-
-
-def test_fast_claims_are_benchmarked():
-    """The opening list's speed figures against the generated benchmark summary."""
-    heads = json.loads((ROOT / "benchmarks" / "results" / "summary.json").read_text())
-    heads = heads["headlines"]
-    rate = re.search(r"SC-3 sweep \(BatchSolver, compiled\): ([0-9,]+) equilibria/s",
-                     heads["throughput"][0])
-    assert int(rate[1].replace(",", "")) > 100_000
-    n1000 = re.search(r"N = 1000 .*build ([0-9.]+) s, solve ([0-9.]+) ms", heads["scaling"][1])
-    assert float(n1000[1]) + float(n1000[2]) / 1000 < 3.0
 
 
 # -- the README's code comments: printed values ----------------------------------------------
