@@ -246,14 +246,15 @@ def run(quick=False, out=None):
         "the disk cache, writing results.json).",
     ]
     sweep_row = runner_rows[0]
-    met_runner = (sweep_row["per_s"] >= RUNNER_TARGET and sweep_row["command"] < COMMAND_TARGET
-                  and sweep_row["ok"])
-    study.data["runner_target_met"] = met_runner
+    met_rate = sweep_row["per_s"] >= RUNNER_TARGET and sweep_row["ok"]
+    met_command = sweep_row["command"] < COMMAND_TARGET and sweep_row["ok"]
+    study.data["runner_target_met"] = met_rate and met_command
     study.headlines.append(
         f"Scenario sweep ({sweep_row['case']}, sc-casadi run): {sweep_row['per_s']:,.0f} "
-        f"equilibria/s of analysis time, the whole command {sweep_row['command']:.2f} s "
-        f"(path {sweep_row['method']}, fallback {sweep_row['fallback']}); targets >= "
-        f"{RUNNER_TARGET:,}/s and < {COMMAND_TARGET:g} s {'MET' if met_runner else 'MISSED'}.")
+        f"equilibria/s of analysis time (target >= {RUNNER_TARGET:,}/s "
+        f"{'MET' if met_rate else 'MISSED'}), the whole command {sweep_row['command']:.2f} s "
+        f"(target < {COMMAND_TARGET:g} s {'MET' if met_command else 'MISSED'}; path "
+        f"{sweep_row['method']}, fallback {sweep_row['fallback']}).")
     grid_row = runner_rows[1]
     study.headlines.append(
         f"Design grid ({grid_row['case']} of the finger, path {grid_row['method']}): "
