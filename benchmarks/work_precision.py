@@ -316,6 +316,7 @@ def run(quick=False, out=None, create_env=None):
     from sc_casadi import Force
     from sc_casadi.reference.elastica import solve_elastica
     from sc_casadi.reference.studies import cantilever
+    from sc_casadi.solve.newton import COMPILE_AFTER
 
     if create_env is None:
         create_env = not quick
@@ -441,8 +442,9 @@ def run(quick=False, out=None, create_env=None):
                                                  " NOT met"),
                 fmt_time(i["time"]), f"{i['time'] / a['time']:.3g}x")
     one.notes.append(
-        f"Each: solve_equilibrium(chain, loads) from rest after {COMPILE_WARM} warm-up calls "
-        "(the Newton kernel is compiled on its repeated use), including the verification "
+        f"Each: solve_equilibrium(chain, loads) from rest after "
+        f"{max(COMPILE_WARM, COMPILE_AFTER + 2)} warm-up calls (the Newton kernel is "
+        f"compiled on its {COMPILE_AFTER}th use), including the verification "
         "and the result object; method=ipopt: IPOPT's adaptive load stepping alone.")
 
     eq = study.table(

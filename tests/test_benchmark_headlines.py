@@ -39,7 +39,8 @@ def test_the_readme_intro_claims_hold_for_the_measured_numbers():
     solve = _number(r"N = 1000 .*?solve ([\d.]+) (?:ms|s)", scaling)
     unit = 1e-3 if re.search(r"N = 1000 .*?solve [\d.]+ ms", scaling) else 1.0
     assert build + solve * unit < 4.0
-    work = " ".join(SUMMARY["headlines"]["work_precision"])
+    # The single verified solve, warm caches: the study's table of it (1000 timed calls).
     assert "SC-3 cantilever takes under 100 us from Python" in intro
-    assert _number(r"One verified SC-3 solve_equilibrium from rest \(default path, newton\): "
-                   r"([\d.]+) us", work) < 100
+    work = json.loads((ROOT / "benchmarks" / "results" / "work_precision.json").read_text())
+    (sc3,) = [r for r in work["data"]["single_solves"] if r["case"].startswith("SC-3")]
+    assert sc3["auto"]["time"] < 100e-6 and sc3["target"] == 100e-6
