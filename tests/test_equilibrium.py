@@ -227,9 +227,25 @@ def test_tendon_guides_that_coincide_at_rest_are_refused():
 def test_a_run_of_jumps_is_one_event_not_thousands():
     chain = Chain([Flexure("f", 1.0, 1.0, n=3), Pin("p", stiffness=1.0), Link("l", 1.0)],
                   points={"t": Point("l", (0.0, 0.0))})
-    res = solve_equilibrium(chain, [Moment("l", 1e3)])
+    # IPOPT's adaptive stepping: every minimum step turns the frames by more than
+    # MAX_STEP_MOTION, so it stops at the step limit, with the run of jumps as one note.
+    res = solve_equilibrium(chain, [Moment("l", 1e3)], method="ipopt")
     assert not res.converged and "more than 2000 steps" in res.message
     assert len(res.events) <= 3 and "consecutive minimum load steps" in res.events[-1]
+
+
+@pytest.mark.slow
+def test_the_newton_path_follows_a_moment_winding_the_chain_to_its_linear_answer():
+    """The same 1000 N m moment: U is quadratic and the moment's work linear in q, so the
+    equilibrium is exactly q = M L / EI (the flexure's q_0) and M / k (the pin), 159 turns;
+    the Newton kernel's increments are small enough to follow the winding continuously."""
+    chain = Chain([Flexure("f", 1.0, 1.0, n=3), Pin("p", stiffness=1.0), Link("l", 1.0)],
+                  points={"t": Point("l", (0.0, 0.0))})
+    res = solve_equilibrium(chain, [Moment("l", 1e3)])
+    assert res.converged and res.stable and res.solver.status == "Newton_Succeeded"
+    assert res.q["f"] == pytest.approx([1e3, 0.0, 0.0], abs=1e-9)
+    assert res.q["p"] == pytest.approx([1e3], rel=1e-12)
+    assert not res.events  # no step jumped
 
 
 def test_a_null_minimum_eigenvalue_says_why():
