@@ -57,14 +57,14 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
-from .path import MAX_STEP_MOTION, LoadPath
+from .newton import MAX_NEWTON_STEP, MAX_STEP_MOTION
+from .path import LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
-__all__ = ["BatchSolver", "BatchResult", "ldl_pivots", "MAX_NEWTON_STEP"]
+__all__ = ["BatchSolver", "BatchResult", "ldl_pivots"]
 
 CHUNK = 2048
-MAX_NEWTON_STEP = 0.5
 
 
 def ldl_pivots(k):

@@ -64,9 +64,9 @@ from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, load_values
 from ..model.protocols import Load
-from .batch import MAX_NEWTON_STEP, ldl_pivots
+from .batch import ldl_pivots
 from .formulation import problem_for
-from .path import MAX_STEP_MOTION
+from .newton import MAX_NEWTON_STEP, MAX_STEP_MOTION
 from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
 
 __all__ = ["CExport", "export_c", "c_identifier", "parameter_names", "load_names"]
