@@ -45,6 +45,7 @@ from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
            "solve_to_tolerance", "prbm_warning", "truncation_note", "refined",
+           "estimate_entries", "within_tolerance", "truncation_warning",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY"]
 
@@ -57,9 +58,6 @@ class PoseError:
     position: float
     angle: float
 
-    def as_dict(self):
-        return {"position": self.position, "angle_deg": math.degrees(self.angle)}
-
 
 @dataclass(frozen=True)
 class FlexureAccuracy:
@@ -69,10 +67,6 @@ class FlexureAccuracy:
     name: str
     n: int
     tip: PoseError
-
-    def as_dict(self):
-        return {"n": self.n, "tip_position": self.tip.position,
-                "tip_angle_deg": math.degrees(self.tip.angle)}
 
 
 @dataclass(frozen=True)
@@ -109,8 +103,8 @@ class AccuracyEstimate(Outcome):
 
     @property
     def within_tolerance(self):
-        return bool(self.converged and self.max_position <= self.tolerance * self.length
-                    and self.max_angle <= self.tolerance)
+        return within_tolerance(self.converged, self.max_position, self.max_angle,
+                                self.tolerance, self.length)
 
     @property
     def warning(self):
@@ -118,21 +112,65 @@ class AccuracyEstimate(Outcome):
         if not self.converged or self.within_tolerance:
             return ""
         worst = max(self.flexures.values(), key=lambda f: f.tip.position, default=None)
-        which = f" (most from flexure {worst.name!r}, n = {worst.n})" if worst else ""
-        return (f"truncation: the answer may be off by {self.max_position:.3g} in position "
-                f"({self.max_position / self.length:.2g} of the mechanism's length) and "
-                f"{math.degrees(self.max_angle):.3g} deg{which}, above the tolerance "
-                f"{self.tolerance:g}: raise n, or give n: auto")
+        return truncation_warning(self.max_position, self.max_angle, self.tolerance,
+                                  self.length, None if worst is None else worst.name,
+                                  None if worst is None else worst.n)
 
     def as_dict(self):
         """The ``accuracy`` entry of results.json."""
-        return {"converged": self.converged, "method": f"n against n + {REFINE_BY}",
-                "tolerance": self.tolerance, "within_tolerance": self.within_tolerance,
-                "max_position": self.max_position,
-                "max_angle_deg": math.degrees(self.max_angle),
-                "flexures": {k: v.as_dict() for k, v in self.flexures.items()},
-                "points": {k: v.as_dict() for k, v in self.points.items()},
-                "message": self.message}
+        flexures = {k: (v.n, [v.tip.position], [v.tip.angle]) for k, v in self.flexures.items()}
+        points = {k: ([v.position], [v.angle]) for k, v in self.points.items()}
+        return estimate_entries([self.converged], [self.message], flexures, points,
+                                [self.max_position], [self.max_angle], self.tolerance,
+                                [self.length])[0]
+
+
+def within_tolerance(converged, max_position, max_angle, tolerance, length):
+    """Whether an estimate is within ``tolerance`` (positions as a fraction of ``length``,
+    angles in rad); NaN errors (no estimate) are not."""
+    return bool(converged and max_position <= tolerance * length and max_angle <= tolerance)
+
+
+def truncation_warning(max_position, max_angle, tolerance, length, worst=None, worst_n=None):
+    """The line of an estimate above its tolerance (``worst``: the flexure whose tip moved
+    most with the refinement, and its ``n``)."""
+    which = f" (most from flexure {worst!r}, n = {worst_n})" if worst is not None else ""
+    return (f"truncation: the answer may be off by {max_position:.3g} in position "
+            f"({max_position / length:.2g} of the mechanism's length) and "
+            f"{math.degrees(max_angle):.3g} deg{which}, above the tolerance "
+            f"{tolerance:g}: raise n, or give n: auto")
+
+
+def estimate_entries(converged, messages, flexures, points, max_position, max_angle,
+                     tolerance, length):
+    """The ``accuracy`` entries of results.json of many estimates, from columns (one entry
+    per case; :meth:`AccuracyEstimate.as_dict` is the one-case call).
+
+    ``converged``, ``messages``, ``max_position``, ``max_angle`` (rad), ``length``: one per
+    case; ``flexures``: ``{name: (n, tip positions, tip angles)}``; ``points``:
+    ``{name: (positions, angles)}``; a case that did not converge lists neither.
+    """
+    method = f"n against n + {REFINE_BY}"
+    cases = len(converged)
+    # Per name, every case's inner dict; then a dict of names per case (fewer Python
+    # operations per case than nested comprehensions: 10,000 cases in milliseconds).
+    flex = [[{"n": n, "tip_position": p, "tip_angle_deg": a}
+             for p, a in zip(pos, np.degrees(ang).tolist())]
+            for n, pos, ang in flexures.values()]
+    pts = [[{"position": p, "angle_deg": a} for p, a in zip(pos, np.degrees(ang).tolist())]
+           for pos, ang in points.values()]
+    fnames, pnames = list(flexures), list(points)
+    fl = [dict(zip(fnames, row)) for row in zip(*flex)] if flex else [{}] * cases
+    pt = [dict(zip(pnames, row)) for row in zip(*pts)] if pts else [{}] * cases
+    # (an empty mapping is shared where there are no names: copied below, as every entry's own)
+    return [{"converged": ok, "method": method, "tolerance": tolerance,
+             "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln),
+             "max_position": mp, "max_angle_deg": ma_deg,
+             "flexures": f if ok and f else {}, "points": q if ok and q else {},
+             "message": msg}
+            for ok, msg, mp, ma, ma_deg, ln, f, q in zip(
+                converged, messages, max_position, max_angle,
+                np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt)]
 
 
 def _smooth(e):

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["FlexureStress", "flexure_stress", "flexure_stresses", "PROFILE_SAMPLES",
-           "ALLOWABLE_RTOL"]
+           "ALLOWABLE_RTOL", "section_stress"]
 
 # Points of the sampled curvature profile along each flexure (ends included).
 PROFILE_SAMPLES = 41
@@ -109,18 +109,30 @@ def flexure_stress(flexure, q, samples=PROFILE_SAMPLES):
     """The :class:`FlexureStress` of ``flexure`` at its coordinates ``q``."""
     kmax, at_s = flexure.peak_curvature(q)
     s = np.linspace(0.0, flexure.length, samples)
-    strain = flexure.c * kmax if flexure.c is not None else None
-    stress = flexure.E * strain if strain is not None and flexure.E is not None else None
-    allow = flexure.allowable_stress
-    safety = None
-    if allow is not None and stress is not None:
-        safety = allow / stress if stress > 0 else None
+    strain, stress, safety, over = section_stress(flexure, [kmax])
     return FlexureStress(
-        name=flexure.name, max_curvature=kmax, at_s=at_s, max_strain=strain,
-        max_stress=stress, safety_factor=safety,
-        over_allowable=bool(allow is not None and stress is not None
-                            and stress > allow * (1.0 + ALLOWABLE_RTOL)),
+        name=flexure.name, max_curvature=kmax, at_s=at_s,
+        max_strain=None if strain is None else strain[0],
+        max_stress=None if stress is None else stress[0],
+        safety_factor=None if safety is None else safety[0], over_allowable=over[0],
         s=s, curvature=flexure.curvature(q, s), note=flexure.curvature_note)
+
+
+def section_stress(flexure, kmax):
+    r"""``(strain, stress, safety_factor, over_allowable)`` lists for the peak curvatures
+    ``kmax`` (one per case) of ``flexure``: :math:`\varepsilon = c\,|\kappa|_{max}`,
+    :math:`\sigma = E\,\varepsilon`, :math:`\sigma_{allow}/\sigma` (None at zero stress)
+    and :math:`\sigma > \sigma_{allow} (1 + \text{ALLOWABLE\_RTOL})`; a list is None where
+    the section, the modulus or the allowable stress is not given."""
+    kmax = [float(k) for k in kmax]
+    c, modulus, allow = flexure.c, flexure.E, flexure.allowable_stress
+    strain = None if c is None else [c * k for k in kmax]
+    stress = None if strain is None or modulus is None else [modulus * e for e in strain]
+    if allow is None or stress is None:
+        return strain, stress, None, [False] * len(kmax)
+    limit = allow * (1.0 + ALLOWABLE_RTOL)
+    return (strain, stress, [allow / x if x > 0 else None for x in stress],
+            [x > limit for x in stress])
 
 
 def flexure_stresses(assembly, q_by_joint, samples=PROFILE_SAMPLES):

@@ -20,6 +20,8 @@ parameter vector per variant (:func:`presolve_variants`); each variant's analyse
 as usual on its solved equilibrium.
 """
 
+import contextlib
+import gc
 import math
 from types import MappingProxyType
 
@@ -31,22 +33,42 @@ from ..analysis.accuracy import (
     AccuracyEstimate,
     FlexureAccuracy,
     PoseError,
+    estimate_entries,
     prbm_warning,
     refined,
     truncation_note,
+    truncation_warning,
 )
 from ..model.loads import load_structure, load_values
-from ..model.stress import flexure_stress
+from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long
 from ..solve.path import equilibrium_result
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
-__all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "peak_curvatures",
-           "shared_structure", "presolve_variants", "BATCH_STATUS"]
+__all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "accuracy_entries",
+           "annotate_cases", "peak_curvatures", "shared_structure", "presolve_variants",
+           "paused_gc", "BATCH_STATUS"]
 
 # The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
 BATCH_STATUS = "batch_newton"
+
+
+@contextlib.contextmanager
+def paused_gc():
+    """Python's cyclic garbage collector paused while a block runs (and restored after).
+
+    The entries of a 10,000-case sweep are some 200,000 small dicts and lists, none in a
+    cycle: the collector, triggered every few hundred allocations, would walk the growing
+    heap again and again (half the time of building them) for nothing to collect.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=False,
@@ -128,36 +150,35 @@ def peak_curvatures(flexure, q):
 
 
 def _flexure_entries(chain, q, slices):
-    """Per flexure, the list of every case's ``flexures`` entry (FlexureStress.as_dict)."""
+    """Per flexure, the list of every case's ``flexures`` entry (the keys and note of
+    FlexureStress.as_dict, the numbers of :func:`~sc_casadi.model.stress.section_stress`)."""
     out = {}
+    cases = q.shape[0]
     for e in chain.elements:
         if e.kind != "flexure":
             continue
         qe = q[:, slices[e.name]]
-        template = flexure_stress(e, qe[0]).as_dict()  # the keys and the note
+        template = flexure_stress(e, qe[0]).as_dict()  # the keys, their order and the note
         kmax, at_s = peak_curvatures(e, qe)
-        strain = e.c * kmax if e.c is not None else None
-        stress = e.E * strain if strain is not None and e.E is not None else None
-        allow = e.allowable_stress
-        rows = []
-        for j in range(q.shape[0]):
-            s = None if stress is None else float(stress[j])
-            row = dict(template)
-            row.update(max_curvature=float(kmax[j]), at_s=float(at_s[j]),
-                       max_strain=None if strain is None else float(strain[j]),
-                       max_stress=s,
-                       safety_factor=allow / s if allow is not None and s else None,
-                       over_allowable=bool(allow is not None and s is not None and s > allow))
-            rows.append(row)
-        out[e.name] = rows
+        strain, stress, safety, over = section_stress(e, kmax)
+        none = [None] * cases
+        columns = {"max_curvature": kmax.tolist(), "at_s": at_s.tolist(),
+                   "max_strain": strain or none, "max_stress": stress or none,
+                   "safety_factor": safety or none, "over_allowable": over}
+        keys = list(template)
+        values = [columns[k] if k in columns else [template[k]] * cases for k in keys]
+        out[e.name] = [dict(zip(keys, row)) for row in zip(*values)]
     return out
 
 
 def _poses(names, arr):
     """``[{name: {x, y, angle_deg}}]`` per case from poses of shape (cases, len(names), 3)."""
-    x, y, a = arr[:, :, 0].tolist(), arr[:, :, 1].tolist(), np.degrees(arr[:, :, 2]).tolist()
-    return [{n: {"x": xi[k], "y": yi[k], "angle_deg": ai[k]} for k, n in enumerate(names)}
-            for xi, yi, ai in zip(x, y, a)]
+    x, y, a = arr[:, :, 0].T.tolist(), arr[:, :, 1].T.tolist(), np.degrees(arr[:, :, 2]).T.tolist()
+    per_name = [[{"x": xi, "y": yi, "angle_deg": ai} for xi, yi, ai in zip(*cols)]
+                for cols in zip(x, y, a)]
+    if not per_name:
+        return [{} for _ in range(arr.shape[0])]
+    return [dict(zip(names, poses)) for poses in zip(*per_name)]
 
 
 def sweep_cases(batch, factors, measures=None):
@@ -171,30 +192,29 @@ def sweep_cases(batch, factors, measures=None):
     model = chain.model()
     slices = chain.slices()
     q = batch.q
-    qs = {name: q[:, s].tolist() for name, s in slices.items()}
+    names = list(slices)
+    qs = [dict(zip(names, row)) for row in zip(*(q[:, s].tolist() for s in slices.values()))]
     frames = _poses(model.frame_names, m["frames"])
     points = _poses(model.point_names, m["points"])
     flex = _flexure_entries(chain, q, slices)
-    energy, elastic = m["energy"].tolist(), m["elastic_energy"].tolist()
-    eig, gnorm = m["min_eigenvalue"].tolist(), m["gradient_norm"].tolist()
-    rel = batch.relative_gradient_norm.tolist()
-    factors = [float(f) for f in factors]
-    cases = []
-    for i in range(q.shape[0]):
-        if i in batch.ipopt:
-            cases.append(batch.ipopt[i].as_dict())
-            continue
-        cases.append({
-            "type": "equilibrium", "converged": True, "stable": True,
-            "load_factor": factors[i], "energy": energy[i], "elastic_energy": elastic[i],
-            "min_eigenvalue": eig[i],
-            "q": {name: v[i] for name, v in qs.items()},
-            "frames": frames[i], "points": points[i],
-            "flexures": {name: rows[i] for name, rows in flex.items()},
-            "solver": {"status": BATCH_STATUS, "iterations": batch.iterations,
-                       "gradient_norm": gnorm[i], "relative_gradient_norm": rel[i],
-                       "load_steps": 1, "method": "newton"},
-            "events": [], "message": ""})
+    fnames = list(flex)
+    flexures = [dict(zip(fnames, row)) for row in zip(*flex.values())] if flex else \
+        [{} for _ in range(q.shape[0])]
+    its = batch.iterations
+    columns = zip([float(f) for f in factors], m["energy"].tolist(),
+                  m["elastic_energy"].tolist(), m["min_eigenvalue"].tolist(), qs, frames,
+                  points, flexures, m["gradient_norm"].tolist(),
+                  batch.relative_gradient_norm.tolist())
+    cases = [{
+        "type": "equilibrium", "converged": True, "stable": True,
+        "load_factor": lf, "energy": v, "elastic_energy": u, "min_eigenvalue": eig,
+        "q": qi, "frames": fr, "points": pt, "flexures": fl,
+        "solver": {"status": BATCH_STATUS, "iterations": its, "gradient_norm": g,
+                   "relative_gradient_norm": rel, "load_steps": 1, "method": "newton"},
+        "events": [], "message": ""}
+        for lf, v, u, eig, qi, fr, pt, fl, g, rel in columns]
+    for i, result in batch.ipopt.items():
+        cases[i] = result.as_dict()
     return cases
 
 
@@ -222,34 +242,30 @@ def _local_tips(chain, frames):
     return out
 
 
-def batch_accuracy(batch, tolerance, measures=None, lengths=None):
-    """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
-    refined solves batched (see the module docstring); a list, one per case. ``lengths``:
-    each case's characteristic length, where the cases' parameters differ."""
+def _refined_errors(batch, measures=None):
+    """The refined solve of every case of ``batch`` and the differences it shows: a dict
+    with ``converged`` and ``messages`` (per case), ``flexures`` ``{name: (n, tip
+    positions, tip angles)}``, ``points`` ``{name: (positions, angles)}`` (named points, or
+    frames if there are none), ``max_position`` and ``max_angle`` (lists, one per case);
+    None without a smooth-curvature flexure."""
     chain, loads = batch.chain, batch.loads
-    length = chain.characteristic_length()
-    lengths = [length] * batch.q.shape[0] if lengths is None else list(lengths)
     smooth = [e.name for e in chain.elements if _smooth(e)]  # chain order, as a single estimate
-    empty = MappingProxyType({})
-    cases = batch.q.shape[0]
     if not smooth:
-        names = chain.point_names or chain.frame_names
-        zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
-        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
-                                 lengths[i]) for i in range(cases)]
+        return None
+    cases = batch.q.shape[0]
     fine = refined(chain, set(smooth))
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
     fb = solver.solve(batch.values, parameters=None if (p == p[0]).all() else p,
                       initial=_padded(chain, fine, batch.q))
     m = batch.measures() if measures is None else measures
-    mf = fb.measures()
+    mf = fb.poses()
     coarse_tips, fine_tips = _local_tips(chain, m["frames"]), _local_tips(fine, mf["frames"])
     flex = {}
     for name in smooth:
         a, b = coarse_tips[name], fine_tips[name]
-        flex[name] = (np.hypot(a[0] - b[0], a[1] - b[1]).tolist(),
-                      np.abs(a[2] - b[2]).tolist(), chain.element(name).n)
+        flex[name] = (chain.element(name).n, np.hypot(a[0] - b[0], a[1] - b[1]).tolist(),
+                      np.abs(a[2] - b[2]).tolist())
     model = chain.model()
     if chain.point_names:
         names, key = list(model.point_names), "points"
@@ -260,39 +276,87 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     ang = np.abs(pc[:, :, 2] - pf[:, :, 2])
     maxp = pos.max(axis=1) if names else np.zeros(cases)
     maxa = ang.max(axis=1) if names else np.zeros(cases)
-    pos, ang, maxp, maxa = pos.tolist(), ang.tolist(), maxp.tolist(), maxa.tolist()
     note = truncation_note(chain, loads)
+    converged = fb.converged.tolist()
+    messages = [note if ok else
+                f"the refined solve (n + {REFINE_BY}) did not converge: "
+                f"{fb.ipopt[i].message if i in fb.ipopt else 'did not converge'}"
+                for i, ok in enumerate(converged)]
+    nan = [math.nan] * cases
+    return {"converged": converged, "messages": messages, "flexures": flex,
+            "points": {n: (pos[:, k].tolist(), ang[:, k].tolist()) for k, n in enumerate(names)},
+            "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)]
+            if cases else nan,
+            "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)]
+            if cases else nan}
+
+
+def batch_accuracy(batch, tolerance, measures=None, lengths=None):
+    """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
+    refined solves batched (see the module docstring); a list, one per case. ``lengths``:
+    each case's characteristic length, where the cases' parameters differ."""
+    chain = batch.chain
+    cases = batch.q.shape[0]
+    lengths = [chain.characteristic_length()] * cases if lengths is None else list(lengths)
+    empty = MappingProxyType({})
+    err = _refined_errors(batch, measures)
+    if err is None:
+        names = chain.point_names or chain.frame_names
+        zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
+        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
+                                 lengths[i]) for i in range(cases)]
     out = []
-    for i in range(cases):
-        if not fb.converged[i]:
-            why = fb.ipopt[i].message if i in fb.ipopt else "did not converge"
-            out.append(AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
-                                               f"converge: {why}", empty, empty, math.nan,
-                                        math.nan, tolerance, lengths[i]))
-            continue
-        flexures = {n: FlexureAccuracy(n, f[2], PoseError(f[0][i], f[1][i]))
-                    for n, f in flex.items()}
-        pts = {n: PoseError(pos[i][k], ang[i][k]) for k, n in enumerate(names)}
-        out.append(AccuracyEstimate(True, note, MappingProxyType(flexures),
-                                    MappingProxyType(pts), maxp[i], maxa[i], tolerance,
-                                    lengths[i]))
+    for i, ok in enumerate(err["converged"]):
+        flexures = {n: FlexureAccuracy(n, f[0], PoseError(f[1][i], f[2][i]))
+                    for n, f in err["flexures"].items()} if ok else {}
+        pts = {n: PoseError(f[0][i], f[1][i]) for n, f in err["points"].items()} if ok else {}
+        out.append(AccuracyEstimate(ok, err["messages"][i], MappingProxyType(flexures),
+                                    MappingProxyType(pts), err["max_position"][i],
+                                    err["max_angle"][i], tolerance, lengths[i]))
     return out
+
+
+def accuracy_entries(batch, tolerance, measures=None):
+    """The ``accuracy`` entry (:meth:`AccuracyEstimate.as_dict`) and warning of every case of
+    ``batch``, built from columns (:func:`estimate_entries`): 10,000 cases in milliseconds."""
+    chain = batch.chain
+    cases = batch.q.shape[0]
+    length = chain.characteristic_length()
+    err = _refined_errors(batch, measures)
+    if err is None:
+        names = chain.point_names or chain.frame_names
+        err = {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
+               "flexures": {}, "points": {n: ([0.0] * cases, [0.0] * cases) for n in names},
+               "max_position": [0.0] * cases, "max_angle": [0.0] * cases}
+    lengths = [length] * cases
+    entries = estimate_entries(err["converged"], err["messages"], err["flexures"],
+                               err["points"], err["max_position"], err["max_angle"],
+                               tolerance, lengths)
+    warnings = [""] * cases
+    flex = list(err["flexures"].items())
+    for i, entry in enumerate(entries):
+        if entry["converged"] and not entry["within_tolerance"]:
+            worst = max(flex, key=lambda f: f[1][1][i], default=None)
+            warnings[i] = truncation_warning(
+                err["max_position"][i], err["max_angle"][i], tolerance, length,
+                None if worst is None else worst[0], None if worst is None else worst[1][0])
+    return entries, warnings
 
 
 def annotate_cases(batch, cases, runner, measures=None):
     """Add to each batch-solved case entry what :meth:`Runner.annotate` adds to an IPOPT one
     (the truncation estimate and its warning, the PRBM's warning); a fallback case gets the
     runner's own annotation."""
-    own = [i for i in range(len(cases)) if i not in batch.ipopt]
-    estimates = batch_accuracy(batch, runner.tolerance, measures) if runner.estimate else None
+    if runner.estimate:
+        entries, warnings = accuracy_entries(batch, runner.tolerance, measures)
     prbm = prbm_warning(batch.chain, batch.loads)
-    for i in own:
-        entry = cases[i]
+    for i, entry in enumerate(cases):
+        if i in batch.ipopt:
+            continue
         notes = []
-        if estimates is not None:
-            est = estimates[i]
-            entry["accuracy"] = est.as_dict()
-            notes.append(est.warning)
+        if runner.estimate:
+            entry["accuracy"] = entries[i]
+            notes.append(warnings[i])
         notes.append(prbm)
         entry["events"] = [n for n in notes if n]
     for i, result in batch.ipopt.items():

@@ -57,14 +57,23 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
-from .newton import MAX_NEWTON_STEP, MAX_STEP_MOTION
+from .newton import MAX_STEP_MOTION, Kernel, newton_step
 from .path import LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
 __all__ = ["BatchSolver", "BatchResult", "ldl_pivots"]
 
+# Cases per mapped call: the next power of two up to CHUNK (a call costs its columns); a
+# compiled sweep is one library of CHUNK cases (its mapaccum is compiled, not mapped after).
 CHUNK = 2048
+
+
+def _chunk(cases, compiled, kind="cold"):
+    """The columns of the mapped call of ``kind`` for ``cases`` cases (see ``CHUNK``)."""
+    if compiled and kind == "warm":
+        return CHUNK
+    return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
 
 
 def ldl_pivots(k):
@@ -92,10 +101,9 @@ def _kernel(problem, chain, substeps, iterations):
     lv = ca.SX.sym("loads", problem.gradient.size1_in(2))
     scale = ca.SX.sym("scale")
     length = ca.SX.sym("length")
-    step = ca.solve(problem.hessian(q, p, lv), problem.gradient(q, p, lv))
-    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (ca.mmax(ca.fabs(step)) + 1e-300))
-    newton = ca.Function("sc_newton_step", [q, p, lv], [q - alpha * step],
-                         ["q", "p", "loads"], ["q_next"])
+    # The single solve's damped Newton step (Cholesky: NaN where K is not positive definite,
+    # which the checks then reject).
+    newton = newton_step(q, p, lv, problem.potential(q, p, lv)[0])
     q1 = ca.SX.sym("q1", chain.nq)
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
@@ -117,12 +125,12 @@ def _kernel(problem, chain, substeps, iterations):
     for j in range(1, substeps + 1):
         start = x
         for _ in range(iterations):
-            x = newton(x, mp, mlv * (j / substeps))
+            x = newton(x, mp, mlv * (j / substeps))[0]
         jump = ca.fmax(jump, motion(start, x, mp, mlen))
     g, piv = checks(x, mp, mlv, mscale)
     return ca.Function(
         f"sc_newton_kernel_{substeps}x{iterations}", [mq, mp, mlv, mscale, mlen],
-        [x, g, piv, jump], ["q0", "p", "loads", "scale", "length"],
+        [ca.densify(y) for y in (x, g, piv, jump)], ["q0", "p", "loads", "scale", "length"],
         ["q", "gradient", "pivot", "jump"],
     )
 
@@ -141,45 +149,84 @@ def _compiles():
     return cached("batch.probe", (str(cache_dir(create=False)), os.environ.get("CC")), build)
 
 
-def _outputs(problem, chain):
-    """``(q, p, loads) -> (frames, points, V, U, |g|max, K)`` of one case, for ``map``."""
+def _outputs(problem, chain, full=True):
+    """``(q, p, loads) -> (frames, points, V, U, |g|max, K)`` of one case, for ``map``
+    (``full=False``: the poses only)."""
     model = problem.model
     q = ca.SX.sym("q", chain.nq)
     p = ca.SX.sym("p", model.p.numel())
     lv = ca.SX.sym("loads", problem.gradient.size1_in(2))
     frames, points, _ = model.kinematics(q, p)
+    if not full:
+        return ca.Function("sc_batch_poses", [q, p, lv],
+                           [ca.densify(ca.vec(frames)), ca.densify(ca.vec(points))],
+                           ["q", "p", "loads"], ["frames", "points"])
     v, u = problem.potential(q, p, lv)
     g = problem.gradient(q, p, lv)
     gmax = ca.mmax(ca.fabs(g)) if chain.nq else ca.SX(0)
     k = problem.hessian(q, p, lv) if chain.nq else ca.SX(0, 0)
     return ca.Function("sc_batch_outputs", [q, p, lv],
-                       [ca.vec(frames), ca.vec(points), v, u, gmax, ca.vec(k)],
+                       [ca.densify(ca.vec(x)) for x in (frames, points, v, u, gmax, k)],
                        ["q", "p", "loads"],
                        ["frames", "points", "energy", "elastic_energy", "gradient_norm", "K"])
 
 
-def _kernels(chain, loads, kind, substeps, iterations, compile):
-    """The mapped function ``kind`` (``"cold"``, ``"start"``, ``"warm"`` or ``"outputs"``) of
-    this structure, built and compiled once per process (:mod:`sc_casadi.cache`) and once
-    per machine (:mod:`sc_casadi.solve.compile`): ``(function, compiled?)``."""
+def _threads():
+    """Threads of a mapped call: the cores this process may use, at most ``MAX_THREADS``."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on every platform
+        cores = os.cpu_count() or 1
+    return max(1, min(MAX_THREADS, cores))
+
+
+# Independent Newton solves are spread over this many threads at most (CasADi's "thread"
+# map); a sweep, each case from the last, runs in one.
+MAX_THREADS = 4
+
+
+def _base(chain, loads, kind, substeps, iterations, compile, chunk):
+    """The one-case function ``kind`` (the sweep's: its mapaccum over ``chunk`` cases),
+    compiled where ``compile``: ``(function, compiled?)``, once per process and machine."""
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
-        if kind == "outputs":
-            f = _outputs(problem, chain).map(CHUNK)
+        if kind in ("outputs", "poses"):
+            f = _outputs(problem, chain, full=kind == "outputs")
         elif kind == "warm":
             f = _kernel(problem, chain, 1, iterations)
-            f = f.mapaccum(f"sc_sweep_{iterations}", CHUNK, [0], [0], {})
+            f = f.mapaccum(f"sc_sweep_{iterations}", chunk, [0], [0], {})
         else:
-            f = _kernel(problem, chain, substeps, iterations).map(CHUNK)
-        if compile:
-            fc = compile_function(f)
-            if fc is not None:
-                return fc, True
-        return f, False
+            f = _kernel(problem, chain, substeps, iterations)
+        compiled = compile_function(f) if compile else None
+        return (f, False) if compiled is None else (compiled, True)
 
-    key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile))
+    key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
+           chunk if kind == "warm" else None)
     return cached("batch.kernel", key, build)
+
+
+def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
+    """The mapped function ``kind`` (``"cold"``, ``"start"``, ``"warm"``, ``"outputs"`` or
+    ``"poses"``) of this structure for ``chunk`` cases a call, built and compiled once per
+    process (:mod:`sc_casadi.cache`) and once per machine (:mod:`sc_casadi.solve.compile`):
+    ``(kernel, compiled?)``, the kernel a :class:`~sc_casadi.solve.newton.Kernel` (flat
+    arrays in and out through CasADi's buffers: a column of a mapped input is a case, so a
+    (cases, n) array's rows, C order, are its (n, cases) matrix, column-major).
+    Independent cases are mapped over threads (``MAX_THREADS``)."""
+
+    def build():
+        f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk)
+        if kind != "warm":
+            # Threads pay off on the Newton kernels; a pose read-out is too short a call.
+            threads = _threads() if kind in ("cold", "start") else 1
+            f = f.map(chunk, "thread", threads) if threads > 1 else f.map(chunk)
+        # compile_after=0: compiled here or never (the Kernel's own compile is for VM calls).
+        return Kernel(f, compile_after=0, size=0), compiled
+
+    key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
+           chunk)
+    return cached("batch.mapped", key, build)
 
 
 @dataclass(frozen=True)
@@ -261,14 +308,7 @@ class BatchResult:
         cases, nq = self.q.shape
         model = self.chain.model()
         nf, npt = len(model.frame_names), len(model.point_names)
-        f, _ = _kernels(self.chain, self.loads, "outputs", 0, 0, self.backend == "compiled")
-        out = [np.zeros((cases, n)) for n in (3 * nf, 3 * npt, 1, 1, 1, nq * nq)]
-        for a in range(0, cases, CHUNK):
-            b = min(cases, a + CHUNK)
-            res = f(_padded(self.q[a:b], CHUNK).T, _padded(self.parameters[a:b], CHUNK).T,
-                    _padded(self.values[a:b], CHUNK).T)
-            for o, r in zip(out, res):
-                o[a:b] = np.array(r).T[: b - a]
+        out = self._evaluate("outputs", (3 * nf, 3 * npt, 1, 1, 1, nq * nq))
         k = out[5].reshape(cases, nq, nq)
         eig = np.full(cases, np.nan)
         finite = np.isfinite(k).all(axis=(1, 2))
@@ -278,6 +318,30 @@ class BatchResult:
                 "energy": out[2][:, 0], "elastic_energy": out[3][:, 0],
                 "gradient_norm": out[4][:, 0], "min_eigenvalue": eig}
 
+    def poses(self) -> dict:
+        """``frames`` and ``points`` of :meth:`measures` alone (a smaller mapped call)."""
+        cases = self.q.shape[0]
+        model = self.chain.model()
+        nf, npt = len(model.frame_names), len(model.point_names)
+        out = self._evaluate("poses", (3 * nf, 3 * npt))
+        return {"frames": out[0].reshape(cases, nf, 3), "points": out[1].reshape(cases, npt, 3)}
+
+    def _evaluate(self, kind, sizes):
+        """The mapped output kernel ``kind`` over every case, chunk by chunk: one array
+        (cases, size) per output."""
+        cases = self.q.shape[0]
+        compiled = self.backend == "compiled"
+        chunk = _chunk(cases, compiled)
+        f, _ = _kernels(self.chain, self.loads, kind, 0, 0, compiled, chunk)
+        out = [np.zeros((cases, n)) for n in sizes]
+        for a in range(0, cases, chunk):
+            b = min(cases, a + chunk)
+            res = f(_flat(self.q[a:b], chunk), _flat(self.parameters[a:b], chunk),
+                    _flat(self.values[a:b], chunk))
+            for o, r in zip(out, res):
+                o[a:b] = r.reshape(chunk, -1)[: b - a]
+        return out
+
     def points(self, name: str) -> np.ndarray:
         """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
         if name not in self.chain.points:
@@ -286,14 +350,15 @@ class BatchResult:
         return self.measures()["points"][:, idx, :]
 
 
-def _padded(rows, n):
-    """``rows`` (shape (m, k), m <= n) padded to n rows with copies of the last row."""
+def _flat(rows, n):
+    """``rows`` (shape (m, k), m <= n) padded to n rows with copies of the last row, flat in
+    C order: the (k, n) matrix of a mapped input, column-major."""
     if rows.shape[0] == n:
-        return rows
+        return rows.ravel()
     out = np.empty((n, rows.shape[1]))
     out[: rows.shape[0]] = rows
     out[rows.shape[0]:] = rows[-1]
-    return out
+    return out.ravel()
 
 
 class BatchSolver:
@@ -350,17 +415,19 @@ class BatchSolver:
                 raise ModelError("compile=True but no working C compiler was found; "
                                  "set CC or use compile='auto'")
 
-    def _kernel(self, kind):
+    def _kernel(self, kind, cases):
         """The mapped kernel ``kind`` (``"cold"``: from rest in ``substeps``; ``"start"``:
-        from given guesses at full load; ``"warm"``: the sweep's mapaccum)."""
+        from given guesses at full load; ``"warm"``: the sweep's mapaccum) for ``cases``
+        cases, and its columns per call."""
         substeps, iterations = {"cold": (self.substeps, self.iterations),
                                 "start": (1, self.warm_iterations),
                                 "warm": (0, self.warm_iterations)}[kind]
-        f, compiled = _kernels(self.chain, self.loads, kind, substeps, iterations,
-                               self.backend == "compiled")
-        if self.backend == "compiled" and not compiled:
+        compiled = self.backend == "compiled"
+        chunk = _chunk(cases, compiled, kind)
+        f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk)
+        if compiled and not built:
             self.backend, self.note = "vm", _FAILED
-        return f
+        return f, chunk
 
     def _run(self, kind, q0, values, parameters, scale, length):
         """Evaluate the kernel ``kind`` chunk by chunk; a sweep chains each chunk onto the last.
@@ -368,20 +435,18 @@ class BatchSolver:
         ``q0`` is (nq, cases) for independent cases, (nq,) for a sweep's start;
         ``parameters`` (cases, np), ``scale`` and ``length`` (cases,).
         """
-        kernel = self._kernel(kind)
-        n = values.shape[0]
-        out = [np.zeros((self.chain.nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
+        n, nq = values.shape[0], self.chain.nq
+        kernel, chunk = self._kernel(kind, n)
+        out = [np.zeros((nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
         start = q0
-        for a in range(0, n, CHUNK):
-            b = min(n, a + CHUNK)
-            init = start if kind == "warm" else _padded(q0[:, a:b].T, CHUNK).T
-            res = kernel(init, _padded(parameters[a:b], CHUNK).T,
-                         _padded(values[a:b], CHUNK).T,
-                         _padded(scale[a:b, None], CHUNK).T,
-                         _padded(length[a:b, None], CHUNK).T)
-            out[0][:, a:b] = np.array(res[0])[:, : b - a]
+        for a in range(0, n, chunk):
+            b = min(n, a + chunk)
+            init = start if kind == "warm" else _flat(q0[:, a:b].T, chunk)
+            res = kernel(init, _flat(parameters[a:b], chunk), _flat(values[a:b], chunk),
+                         _flat(scale[a:b, None], chunk), _flat(length[a:b, None], chunk))
+            out[0][:, a:b] = res[0].reshape(chunk, nq)[: b - a].T
             for k in (1, 2, 3):
-                out[k][a:b] = np.array(res[k]).ravel()[: b - a]
+                out[k][a:b] = res[k][: b - a]
             start = out[0][:, b - 1]
         return out
 

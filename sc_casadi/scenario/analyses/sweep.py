@@ -10,7 +10,7 @@ import numpy as np
 from ...analysis.equilibrium import SweepResult, sweep_equilibrium
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
-from ..batchrun import annotate_cases, batch_compile, batch_reason, sweep_cases
+from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
 from ..results import JsonReady, jsonable
 from ..schema import SWEEP, SWEEP_RESULT
 from ..text import number
@@ -60,7 +60,12 @@ class SweepKind(AnalysisKind):
                 for i in range(len(factors)):
                     progress(i, None)
         m = batch.measures()
-        cases = annotate_cases(batch, sweep_cases(batch, factors, m), runner, m)
+        with paused_gc():
+            cases = annotate_cases(batch, sweep_cases(batch, factors, m), runner, m)
+            return batch, self._batch_entry(batch, chain, cases, factors, o, solver)
+
+    def _batch_entry(self, batch, chain, cases, factors, o, solver):
+        """The sweep's entry from the batch path's case entries."""
         failed = SweepResult(tuple(factors), tuple(batch.ipopt[i] for i in sorted(batch.ipopt)))
         # The cases the kernel solved are plain data from their arrays; IPOPT's cases and
         # estimates that failed (NaN) are made JSON-ready here, so the runner need not walk
@@ -79,7 +84,7 @@ class SweepKind(AnalysisKind):
                           for k, v in entry.items())
         if reasons:
             ready["null_reasons"] = dict(sorted(reasons.items()))
-        return batch, ready
+        return ready
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
         label = self.name if label is None else label
