@@ -3,6 +3,7 @@ the fallback, the same answers either way (the forced IPOPT path is the referenc
 
 import math
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -23,7 +24,13 @@ from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.mechanism import Mechanism
 from sc_casadi.reference.studies import cantilever, parallel_stage
 from sc_casadi.solve.formulation import problem_for
-from sc_casadi.solve.newton import NEWTON_STATUS, Kernel
+from sc_casadi.solve.newton import (
+    NEWTON_STATUS,
+    OPTIMISE_AFTER,
+    Kernel,
+    newton_step,
+    with_common_subexpressions,
+)
 from sc_casadi.validation.paper import finger, finger_loads
 
 AGREE = 1e-10
@@ -204,8 +211,38 @@ def test_a_compiled_kernel_gives_the_answers_of_the_virtual_machine():
 
 def test_a_kernel_too_large_for_the_compiler_stays_in_the_virtual_machine():
     problem = problem_for(cantilever(n=2), [Force("tip", (0.0, 1.0))])
-    kernel = Kernel(problem.newton.kernel.function, compile_after=1, size=10 ** 9)
+    function = problem.newton.kernel.function
+    kernel = Kernel(function, compile_after=1, optimise=lambda: (function, 10 ** 9))
     args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
     kernel(*args)
     kernel(*args)
     assert not kernel.compiled
+
+
+def test_merging_common_subexpressions_changes_no_answer_and_shortens_the_graph():
+    # What a kernel is rebound to on its OPTIMISE_AFTER-th call (and what is compiled).
+    chain = cantilever(n=4)
+    model = chain.model()
+    q, p, lv = model.q, model.p, ca.SX.sym("loads", 2)
+    v = model.energy - ca.dot(lv, model.kinematics(q, p)[1][:2, 0])
+    step = newton_step(q, p, lv, v)
+    merged = with_common_subexpressions(step)
+    assert merged.n_instructions() < step.n_instructions()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        args = (rng.normal(size=4) * 0.3, chain.parameters(), rng.normal(size=2))
+        for a, b in zip(step(*args), merged(*args)):
+            assert np.max(np.abs(np.array(a) - np.array(b))) < 1e-13
+
+
+def test_a_kernel_switches_to_the_merged_graph_after_some_calls_with_the_same_answers():
+    problem = problem_for(cantilever(n=3), [Force("tip", (0.0, 1.0))])
+    function = problem.newton.kernel.function
+    kernel = Kernel(function, compile_after=10 ** 9)
+    args = (np.zeros(3), cantilever(n=3).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    first = kernel(*args)
+    for _ in range(OPTIMISE_AFTER):
+        last = kernel(*args)
+    assert kernel.optimised and not kernel.compiled
+    for a, b in zip(first, last):
+        assert np.max(np.abs(a - b)) < 1e-13

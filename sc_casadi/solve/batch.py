@@ -57,7 +57,7 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
-from .newton import MAX_STEP_MOTION, Kernel, newton_step
+from .newton import MAX_STEP_MOTION, Kernel, newton_step, with_common_subexpressions
 from .path import LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
@@ -103,7 +103,7 @@ def _kernel(problem, chain, substeps, iterations):
     length = ca.SX.sym("length")
     # The single solve's damped Newton step (Cholesky: NaN where K is not positive definite,
     # which the checks then reject).
-    newton = newton_step(q, p, lv, problem.potential(q, p, lv)[0])
+    newton = with_common_subexpressions(newton_step(q, p, lv, problem.potential(q, p, lv)[0]))
     q1 = ca.SX.sym("q1", chain.nq)
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
@@ -222,7 +222,7 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
             threads = _threads() if kind in ("cold", "start") else 1
             f = f.map(chunk, "thread", threads) if threads > 1 else f.map(chunk)
         # compile_after=0: compiled here or never (the Kernel's own compile is for VM calls).
-        return Kernel(f, compile_after=0, size=0), compiled
+        return Kernel(f, compile_after=0), compiled
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
            chunk)

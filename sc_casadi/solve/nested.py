@@ -47,7 +47,6 @@ from .newton import (
     NEWTON_STATUS,
     Kernel,
     NewtonSolver,
-    common_subexpressions,
     newton_step,
 )
 from .pencil import RestPencil
@@ -229,8 +228,8 @@ class EquilibriumProblem(CachedProblem):
         # What the verification and the result need at an answer, in one evaluation.
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
-            [ca.densify(x) for x in common_subexpressions([grad, k_el + k_load, d, ca.diag(k_el),
-                                             frames, points, v, model.energy])],
+            [ca.densify(x) for x in (grad, k_el + k_load, d, ca.diag(k_el), frames, points, v,
+                                     model.energy)],
             ["q", "p", "loads", "scale"],
             ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])
         self._answer, self._newton, self._last, self._checked = None, False, None, None

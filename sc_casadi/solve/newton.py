@@ -34,8 +34,9 @@ more than ``MAX_STEP_MOTION`` may be another branch). An answer the kernel trust
 through the one verification (:func:`~sc_casadi.solve.verify.verdict`).
 
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
-numeric buffers (no conversion of arguments) and compiles them to C
-(:func:`~sc_casadi.solve.compile.compile_function`) on their ``COMPILE_AFTER``-th use, so a
+numeric buffers (no conversion of arguments), merges their common subexpressions on their
+``OPTIMISE_AFTER``-th use and compiles them to C
+(:func:`~sc_casadi.solve.compile.compile_function`) on their ``COMPILE_AFTER``-th, so a
 structure solved a few hundred times (a scenario's sweep, a design's re-solves) never waits
 for a compiler, and a structure solved in a loop (a study, a controller) runs in C.
 
@@ -62,8 +63,9 @@ from .verify import EIGEN_TOL
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
-           "ITERATIONS", "COMPILE_AFTER", "COMPILE_MAX_INSTRUCTIONS", "CSE_MAX_NODES",
-           "common_subexpressions", "NEWTON_MAX_NQ",
+           "ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER", "COMPILE_MAX_INSTRUCTIONS",
+           "CSE_MAX_NODES",
+           "common_subexpressions", "with_common_subexpressions", "NEWTON_MAX_NQ",
            "NEWTON_STATUS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
@@ -87,6 +89,10 @@ ITERATIONS = 10
 # COMPILE_MAX_INSTRUCTIONS stays in the VM (its C would take the compiler minutes).
 COMPILE_AFTER = 1000
 COMPILE_MAX_INSTRUCTIONS = 50_000
+# Kernel calls before the graph is optimised (common subexpressions merged, for the VM and
+# for the compiler): the merge costs about a finger's first solve, and pays off after some
+# tens of calls.
+OPTIMISE_AFTER = 64
 # Common subexpressions are merged (casadi.cse: fewer instructions per call, a quarter of a
 # small kernel's time) in graphs of up to this many nodes; cse takes about 3 us a node, so
 # above it (a long tendon route over points along a flexure of many terms: 0.5 M nodes,
@@ -100,24 +106,33 @@ NEWTON_STATUS = "Newton_Succeeded"
 
 
 class Kernel:
-    """A ``casadi.Function`` evaluated through its numeric buffer, compiled on repeated use.
+    """A ``casadi.Function`` evaluated through its numeric buffer, optimised and compiled on
+    repeated use.
 
     Inputs are copied into numpy arrays bound to the function once (dense, column-major);
-    :meth:`__call__` returns copies of the dense outputs as flat arrays. After
-    ``compile_after`` calls the function is compiled to C (where a compiler works and its
-    ``size``, SX instructions, is at most ``COMPILE_MAX_INSTRUCTIONS``; default the
-    function's own count) and the buffer rebound. Thread-safe (one lock per kernel).
+    :meth:`__call__` returns copies of the dense outputs as flat arrays. A structure solved
+    a few times should not pay for optimising its graph, one solved often should not run
+    an unoptimised one: on the ``OPTIMISE_AFTER``-th call the buffer is rebound to the
+    function ``optimise()`` gives (default: an SX function with its common subexpressions
+    merged, :func:`with_common_subexpressions`), and on the ``compile_after``-th that one is
+    compiled to C, where a compiler works and its size, SX instructions, is at most
+    ``COMPILE_MAX_INSTRUCTIONS`` (``optimise`` returns ``(function, size)``). Thread-safe
+    (one lock per kernel).
     """
 
-    def __init__(self, function, compile_after=COMPILE_AFTER, size=None):
+    def __init__(self, function, compile_after=COMPILE_AFTER, optimise=None):
         self.function = function
-        size = function.n_instructions() if size is None else size
-        if size > COMPILE_MAX_INSTRUCTIONS:
-            compile_after = 0  # never: the count starts at 1
-        self.compiled = False
+        self._optimise = optimise or (lambda: _optimised(function))
+        self._merged = None
+        self.compiled, self._tried = False, False
         self._calls, self._compile_after = 0, compile_after
         self._lock = threading.Lock()
         self._bind(function)
+
+    @property
+    def optimised(self):
+        """Whether the kernel runs its optimised graph (from the ``OPTIMISE_AFTER``-th call)."""
+        return self._merged is not None
 
     def _bind(self, f):
         self._buffer, self._trigger = f.buffer()  # the buffer must outlive its trigger
@@ -128,18 +143,37 @@ class Kernel:
         for i, a in enumerate(self._outs):
             self._buffer.set_res(i, memoryview(a))
 
+    def _step_up(self):
+        """Optimise on the ``OPTIMISE_AFTER``-th call, compile on the ``compile_after``-th
+        (once: without a compiler, or too large, the kernel stays in the VM)."""
+        if self._merged is None and self._calls >= min(OPTIMISE_AFTER, self._compile_after):
+            self._merged = self._optimise()
+            self._bind(self._merged[0])
+        if self._calls == self._compile_after and not self._tried:
+            self._tried = True
+            target, size = self._merged
+            fast = compile_function(target) if size <= COMPILE_MAX_INSTRUCTIONS else None
+            if fast is not None:
+                self._bind(fast)
+                self.compiled = True
+
     def __call__(self, *args):
         with self._lock:
             self._calls += 1
-            if self._calls == self._compile_after and not self.compiled:
-                self.compiled = True  # tried once: without a compiler it stays in the VM
-                fast = compile_function(self.function)
-                if fast is not None:
-                    self._bind(fast)
+            if self._compile_after and not self._tried:
+                self._step_up()
             for a, x in zip(self._ins, args):
                 a[:] = x
             self._trigger()
             return tuple(o.copy() for o in self._outs)
+
+
+def _optimised(f):
+    """``(f with common subexpressions merged, its SX instructions)`` for an SX function;
+    ``(f, its instructions)`` otherwise."""
+    if f.is_a("SXFunction"):
+        f = with_common_subexpressions(f)
+    return f, f.n_instructions()
 
 
 def _cholesky_step(k, g):
@@ -159,6 +193,14 @@ def common_subexpressions(exprs):
     return ca.cse(exprs)
 
 
+def with_common_subexpressions(f):
+    """The SX function ``f`` rebuilt with :func:`common_subexpressions` (same names, same
+    values, fewer instructions: what is compiled to C)."""
+    ins = f.sx_in()
+    outs = common_subexpressions(f.call(ins))
+    return ca.Function(f.name(), ins, outs, f.name_in(), f.name_out())
+
+
 def newton_step(q, p, loads, potential):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
     ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
@@ -167,7 +209,7 @@ def newton_step(q, p, loads, potential):
     step, pivot = _cholesky_step(k, g)
     size = ca.mmax(ca.fabs(step))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
-    out = common_subexpressions([q - alpha * step, size, pivot])
+    out = [q - alpha * step, size, pivot]
     return ca.Function("sc_newton_step", [q, p, loads], out, ["x", "p", "loads"],
                        ["x_next", "step", "pivot"])
 
@@ -187,7 +229,7 @@ def kkt_step(q, p, loads, potential, residual):
     size = ca.mmax(ca.fabs(step[:nq]))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
     x = ca.vertcat(q, nu)
-    out = common_subexpressions([x - alpha * step, size, ca.SX(1.0)])
+    out = [x - alpha * step, size, ca.SX(1.0)]
     return ca.Function("sc_kkt_step", [x, p, loads], out, ["x", "p", "loads"],
                        ["x_next", "step", "pivot"])
 
@@ -263,8 +305,11 @@ class NewtonSolver:
 
     def __init__(self, step, nq, frames, length):
         self.nq, self.nx = nq, step.nnz_in(0)
-        self.kernel = Kernel(newton_path(step, nq, frames, length),
-                             size=step.n_instructions())
+        def optimise():  # the path of the step with its common subexpressions merged
+            fast = with_common_subexpressions(step)
+            return newton_path(fast, nq, frames, length), fast.n_instructions()
+
+        self.kernel = Kernel(newton_path(step, nq, frames, length), optimise=optimise)
 
     def path(self, q0, p, loads0, loads1, nu0=None, warm=False):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
