@@ -110,6 +110,7 @@ class ConstrainedProblem(EquilibriumProblem):
                                       ["q", "p"], ["residual", "jacobian"])
         nu = ca.SX.sym("nu", m)
         h = ca.hessian(self._v - ca.dot(nu, r), q)[0]
+        self._lagrangian = (nu, h)  # the KKT Newton step's too
         self.lagrangian_hessian = ca.Function(
             "lagrangian_hessian", [q, p, self._lv, nu], [h], ["q", "p", "loads", "nu"], ["H"])
         self.lbg = np.zeros(m)
@@ -154,7 +155,8 @@ class ConstrainedProblem(EquilibriumProblem):
         if not self.nc or not np.all(self.equality) or self.nq + self.nc > NEWTON_MAX_NQ:
             return None
         model = self.model
-        step = kkt_step(model.q, model.p, self._lv, self._v, model.residual)
+        step = kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
+                        self._derivatives[1])
         return NewtonSolver(step, self.nq, *self._motion_functions())
 
     def _multipliers_at(self, q):

@@ -32,6 +32,7 @@ Examples
 (True, 1.0)
 """
 
+import functools
 import math
 
 import casadi as ca
@@ -193,27 +194,24 @@ class EquilibriumProblem(CachedProblem):
         scale = ca.SX.sym("scale")
         work = load_potential(loads, model, lv)
         v = model.energy + work
-        grad = ca.gradient(v, q)
-        k_el = ca.hessian(model.energy, q)[0]
-        k_load = ca.hessian(work, q)[0] if nl else ca.SX(chain.nq, chain.nq)
-        ins, names = [q, p, lv], ["q", "p", "loads"]
-        self.potential = ca.Function("potential", ins, [v, model.energy], names, ["V", "U"])
-        self.gradient = ca.Function("gradient", ins, [grad], names, ["grad"])
-        self.hessian = ca.Function("hessian", ins, [k_el + k_load], names, ["K"])
-        self.stiffness = ca.Function(
-            "stiffness", ins, [k_el + k_load, k_el, k_load], names, ["K", "K_elastic", "K_load"]
-        )
+        # ca.hessian gives the gradient with the Hessian: one pass per part.
+        k_el, g_el = ca.hessian(model.energy, q)
+        if nl:
+            k_load, gw = ca.hessian(work, q)
+        else:
+            k_load, gw = ca.SX(chain.nq, chain.nq), ca.SX(chain.nq, 1)
+        grad, k = g_el + gw, k_el + k_load
         # Each coordinate's own stiffness d_i (coordinate_stiffness): its elastic stiffness
         # K_el[i, i], or for a free or soft coordinate the load it carries. The yardstick of
         # the checks, and the variable scaling of the solver, x_i = q_i sqrt(d_i / s), which
         # gives the Hessian a unit diagonal so a soft joint beside a stiff one converges as
         # tightly as the stiff one.
-        gw = ca.gradient(work, q) if nl else ca.SX(chain.nq, 1)
         d = self.yardstick(ca.diag(k_el), ca.sqrt(gw ** 2 + ca.diag(k_load) ** 2), scale)
         w = ca.sqrt(d / scale)
-        self.weights = ca.Function("coordinate_weights", [q, p, lv, scale],
-                                   [w, d, ca.diag(k_el)], ["q", "p", "loads", "scale"],
-                                   ["w", "d", "K_el"])
+        # The Functions of the formulation protocol are made on first use (properties
+        # below): a solve that Newton answers needs none of them.
+        self._exprs = {"v": v, "u": model.energy, "grad": grad, "k": k, "k_el": k_el,
+                       "k_load": k_load, "w": w, "d": d, "lv": lv, "scale": scale}
         # The weights enter as parameters, taken at the start point: a spring's stiffness
         # varies with q, and the NLP must be a function of x alone.
         x, wp = ca.SX.sym("x", chain.nq), ca.SX.sym("w", chain.nq)
@@ -221,6 +219,7 @@ class EquilibriumProblem(CachedProblem):
         v_x = ca.substitute(v, q, self._x_to_q)
         self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale, wp), "f": v_x / scale}
         self._v, self._lv = v, lv
+        self._derivatives = (k, grad)  # of v: the Newton step's, built once
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
@@ -228,11 +227,43 @@ class EquilibriumProblem(CachedProblem):
         # What the verification and the result need at an answer, in one evaluation.
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
-            [ca.densify(x) for x in (grad, k_el + k_load, d, ca.diag(k_el), frames, points, v,
+            [ca.densify(x) for x in (grad, k, d, ca.diag(k_el), frames, points, v,
                                      model.energy)],
             ["q", "p", "loads", "scale"],
             ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])
         self._answer, self._newton, self._last, self._checked = None, False, None, None
+
+    def _function(self, name, outs, out_names, scaled=False):
+        e, model = self._exprs, self.model
+        ins, names = [model.q, model.p, e["lv"]], ["q", "p", "loads"]
+        if scaled:
+            ins, names = ins + [e["scale"]], names + ["scale"]
+        return ca.Function(name, ins, outs, names, out_names)
+
+    @functools.cached_property
+    def potential(self):
+        return self._function("potential", [self._exprs["v"], self._exprs["u"]], ["V", "U"])
+
+    @functools.cached_property
+    def gradient(self):
+        return self._function("gradient", [self._exprs["grad"]], ["grad"])
+
+    @functools.cached_property
+    def hessian(self):
+        e = self._exprs
+        return self._function("hessian", [e["k"]], ["K"])
+
+    @functools.cached_property
+    def stiffness(self):
+        e = self._exprs
+        return self._function("stiffness", [e["k"], e["k_el"], e["k_load"]],
+                              ["K", "K_elastic", "K_load"])
+
+    @functools.cached_property
+    def weights(self):
+        e = self._exprs
+        return self._function("coordinate_weights", [e["w"], e["d"], ca.diag(e["k_el"])],
+                              ["w", "d", "K_el"], scaled=True)
 
     @property
     def newton(self):
@@ -247,7 +278,7 @@ class EquilibriumProblem(CachedProblem):
         model = self.model
         if not 0 < self.nq <= NEWTON_MAX_NQ:
             return None
-        step = newton_step(model.q, model.p, self._lv, self._v)
+        step = newton_step(model.q, model.p, self._lv, self._v, *self._derivatives)
         return NewtonSolver(step, self.nq, *self._motion_functions())
 
     def _motion_functions(self):

@@ -201,11 +201,15 @@ def with_common_subexpressions(f):
     return ca.Function(f.name(), ins, outs, f.name_in(), f.name_out())
 
 
-def newton_step(q, p, loads, potential):
+def newton_step(q, p, loads, potential, hessian=None, gradient=None):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
     ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` over its diagonal."""
-    k, g = ca.hessian(potential, q)
+    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` over its diagonal.
+    ``hessian`` and ``gradient``: the potential's, where the caller has them already (the
+    symbolic Hessian of a long tendon route is most of a structure's build)."""
+    if hessian is None or gradient is None:
+        hessian, gradient = ca.hessian(potential, q)
+    k, g = hessian, gradient
     step, pivot = _cholesky_step(k, g)
     size = ca.mmax(ca.fabs(step))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
@@ -214,15 +218,19 @@ def newton_step(q, p, loads, potential):
                        ["x_next", "step", "pivot"])
 
 
-def kkt_step(q, p, loads, potential, residual):
+def kkt_step(q, p, loads, potential, residual, lagrangian=None, gradient=None):
     """The Newton step on the KKT system of ``min V s.t. residual = 0`` in ``x = (q, nu)``,
     ``sc_kkt_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step in ``q`` (rad), ``pivot`` 1 (the reduced Hessian is checked afterwards)."""
+    undamped step in ``q`` (rad), ``pivot`` 1 (the reduced Hessian is checked afterwards).
+    ``lagrangian`` ``(nu, H)`` and ``gradient`` (of ``potential``): the multipliers' symbols
+    and the Lagrangian's Hessian in them, where the caller has them already."""
     m = residual.numel()
-    nu = ca.SX.sym("nu", m)
     jac = ca.jacobian(residual, q)
-    lag = potential - ca.dot(nu, residual)
-    h, g = ca.hessian(lag, q)
+    if lagrangian is None or gradient is None:
+        nu = ca.SX.sym("nu", m)
+        h, g = ca.hessian(potential - ca.dot(nu, residual), q)
+    else:
+        (nu, h), g = lagrangian, gradient - ca.mtimes(jac.T, lagrangian[0])
     kkt = ca.blockcat([[h, -jac.T], [jac, ca.SX(m, m)]])
     step = ca.solve(kkt, ca.vertcat(g, residual))
     nq = q.numel()
