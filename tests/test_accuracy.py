@@ -47,7 +47,10 @@ def stage_case(n, force=4.0):
     return res, "stage_mid", (ref.x, ref.y)
 
 
-@pytest.mark.parametrize("case", [cantilever_case, guided_case, stage_case])
+# The parallel stage (two flexures refined up to n = 12, its exact elastica a shooting
+# solve per n) is the study's long case: in the slow run.
+@pytest.mark.parametrize("case", [cantilever_case, guided_case,
+                                  pytest.param(stage_case, marks=pytest.mark.slow)])
 def test_the_estimate_is_within_a_factor_of_two_of_the_true_error_for_n_2_to_10(case):
     checked = 0
     for n in range(2, 11):

@@ -723,11 +723,17 @@ def test_the_interface_design_snippet_runs_as_written_on_the_finger(tmp_path):
         e.name, length=e.length, E=e.E, width=0.01, thickness=1.0e-4, n=e.n)
         if e.name == "proximal" else e)
     route = sc.loads[0].route
-    lo, hi = 0.0, 1.0
+
+    def pad_angle(tension):
+        solved = solve_equilibrium(thin, [Tendon(tension, route)])
+        assert solved.converged  # (from about 0.1 N the 0.1 mm strip curls past 228 deg)
+        return solved.points["pad"].angle_deg
+
+    lo, hi = 0.0, 0.05
+    assert pad_angle(lo) < 120.0 < pad_angle(hi)
     for _ in range(50):
         mid = 0.5 * (lo + hi)
-        pad = solve_equilibrium(thin, [Tendon(mid, route)]).points["pad"]
-        lo, hi = (mid, hi) if pad.angle_deg < 120.0 else (lo, mid)
+        lo, hi = (mid, hi) if pad_angle(mid) < 120.0 else (lo, mid)
     assert tension == pytest.approx(0.5 * (lo + hi), rel=1e-7)
     # The optimised scenario runs as is: the pad at 120 deg; the design's last comment
     # went with it.

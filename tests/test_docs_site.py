@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from sc_casadi.scenario import load_scenario, run_scenario
+from sc_casadi.scenario import parse_scenario, run_scenario
 from sc_casadi.scenario.plots import plot_results
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,8 +58,31 @@ def test_the_stiffness_plot_of_an_auto_n_scenario_draws_what_was_solved(tmp_path
     """``n: auto`` raises a flexure's terms; the stiffness plot used to draw the chain as
     written and failed ("initial guess for 'strip' has 13 values"), which the gallery
     build surfaced on tendon-guided-strip.yaml."""
-    scenario = load_scenario(ROOT / "scenarios" / "tendon-guided-strip.yaml")
+    # The shape of tendon-guided-strip.yaml (variants auto and n3, equilibrium then
+    # stiffness) on a cantilever whose n = 3 misses the tolerance: the same plots in
+    # a fifth of the time.
+    scenario = parse_scenario("""
+name: auto-n-stiffness
+model:
+  chain:
+    - flexure: {name: strip, length: 1.0, EI: 1.0, n: auto}
+  points:
+    tip: {frame: strip}
+loads:
+  - force: {at: tip, value: [0.0, 20.0]}
+analyses:
+  - equilibrium: {}
+  - stiffness: {at: tip}
+variants:
+  - name: auto
+  - name: n3
+    set:
+      model.chain[0].flexure.n: 3
+""")
     run = run_scenario(scenario)
+    auto, n3 = run.results["variants"]
+    assert auto["analyses"][0]["q"]["strip"] != n3["analyses"][0]["q"]["strip"]
+    assert len(auto["analyses"][0]["q"]["strip"]) > 3  # n was raised
     files, problems = plot_results(scenario, run.results, tmp_path)
     assert not problems, problems
     assert "auto-02-stiffness.png" in files

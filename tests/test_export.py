@@ -44,7 +44,9 @@ def built(exported):
     if COMPILER is None:
         pytest.skip("no C compiler")
     obj = exported / "two_link_finger.o"
-    run = [*COMPILER, "-O1", "-std=c99", "-fPIC", "-c", str(exported / "two_link_finger.c"),
+    # -O0: the answers are the same at any level, and the 0.7 MB of generated C compiles in
+    # a third of -O1's time (benchmarks/ time the exported kernel optimised).
+    run = [*COMPILER, "-O0", "-std=c99", "-fPIC", "-c", str(exported / "two_link_finger.c"),
            "-o", str(obj)]
     subprocess.run(run, check=True)
     lib = exported / "libfinger.so"

@@ -8,8 +8,6 @@ from pathlib import Path
 import pytest
 from claims import Claim, check, evaluate, header, matches_digits, parse_claims
 
-from sc_casadi.scenario import load_scenario, results_json, run_scenario
-
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 # interface-example.yaml is verbatim from interface.md and quotes no result.
@@ -18,16 +16,14 @@ FILES = sorted(p.name for p in SCENARIOS.glob("*.yaml") if p.name not in UNCHECK
 
 
 @pytest.fixture(scope="module")
-def results():
-    """The results.json dict of a scenario, run once in-process."""
-    cache = {}
+def results(scenario_run):
+    """The results.json dict of a scenario: the session's one CLI run of the file (which
+    tests/test_shipped_scenarios.py checks too)."""
 
     def go(name):
-        if name not in cache:
-            run = run_scenario(load_scenario(SCENARIOS / name))
-            assert run.internal_errors == []
-            cache[name] = json.loads(results_json(run.results))
-        return cache[name]
+        code, printed, out = scenario_run(SCENARIOS / name)
+        assert code == 0, printed
+        return json.loads((out / "results.json").read_text())
 
     return go
 
