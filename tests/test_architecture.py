@@ -2,6 +2,7 @@
 across modules, no function-level imports to dodge a cycle (CONTRIBUTING.md draws the layers)."""
 
 import ast
+import functools
 import importlib
 from pathlib import Path
 
@@ -70,6 +71,12 @@ def resolve(module, node):
 MODULES = modules()
 
 
+@functools.cache
+def tree_of(module):
+    """The parsed source of one module (parsed once: every check of this file reads it)."""
+    return ast.parse(MODULES[module].read_text())
+
+
 def type_checking_block(tree):
     """The module-level ``if TYPE_CHECKING:`` block's statements (a lazy facade's imports)."""
     for node in tree.body:
@@ -79,17 +86,18 @@ def type_checking_block(tree):
     return []
 
 
+@functools.cache
 def imports_of(module):
     """``(target module, imported name, lineno, at top level)`` of one module; the imports
     of a module-level ``if TYPE_CHECKING:`` block count as top level (a lazy facade's)."""
-    tree = ast.parse(MODULES[module].read_text())
+    tree = tree_of(module)
     top = {id(n) for n in tree.body} | {id(n) for n in type_checking_block(tree)}
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import | ast.ImportFrom):
             for target, name in resolve(module, node):
                 found.append((target, name, node.lineno, id(node) in top))
-    return found
+    return tuple(found)
 
 
 @pytest.mark.parametrize("module", sorted(m for m in MODULES if m not in FACADES))
@@ -106,7 +114,7 @@ def test_layers_import_downward_only(module):
 
 @pytest.mark.parametrize("module", sorted(MODULES))
 def test_no_private_name_is_used_outside_its_module(module):
-    tree = ast.parse(MODULES[module].read_text())
+    tree = tree_of(module)
     imported_modules = set()
     for target, name, line, _ in imports_of(module):
         if name is not None and name.startswith("_") and not name.startswith("__"):
@@ -163,8 +171,8 @@ def test_no_module_keeps_its_own_cache_of_built_objects():
     """Built functions live in sc_casadi.cache (bounded, cleared by clear_caches): a module
     dict or functools cache of them would grow without bound and survive clear_caches."""
     allowed = {"sc_casadi.scenario.analyses.base": {"REGISTRY"}}  # the kinds, not a cache
-    for module, path in MODULES.items():
-        tree = ast.parse(path.read_text())
+    for module in MODULES:
+        tree = tree_of(module)
         for node in tree.body:
             if isinstance(node, ast.Assign) and isinstance(node.value, ast.Dict):
                 for target in node.targets:
@@ -192,7 +200,7 @@ LAZY_FACADES = ("sc_casadi", "sc_casadi.scenario")
 def test_a_lazy_facade_loads_exactly_the_names_its_type_checking_imports_declare(package):
     """The ``_LAZY`` table (name -> module) and the ``if TYPE_CHECKING:`` imports say the same,
     and every name of ``__all__`` resolves to the object its defining module has."""
-    tree = ast.parse(MODULES[package].read_text())
+    tree = tree_of(package)
     declared = {}
     for node in type_checking_block(tree):
         assert isinstance(node, ast.ImportFrom) and node.level == 1, ast.dump(node)
