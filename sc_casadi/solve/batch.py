@@ -9,14 +9,18 @@ guess, the parameters and one case's load values and returns the equilibrium:
     q \leftarrow q - \alpha\, K(q)^{-1} \nabla V(q), \qquad
     \alpha = \min\left(1, \frac{\delta_{max}}{\|K^{-1}\nabla V\|_\infty}\right),
 
-unrolled over ``substeps`` load increments of ``iterations`` Newton steps each, followed by
+the step of a single solve (:func:`~sc_casadi.solve.newton.newton_step`: a Cholesky
+factorisation, so no step is taken where :math:`K` is not positive definite), unrolled over
+``substeps`` load increments of ``iterations`` Newton steps each, followed by
 the same verification as a single solve: the relative gradient norm, the pivots of an
 :math:`LDL^T` factorisation of :math:`K` (all positive :math:`\Leftrightarrow` stable),
 and how far the frames moved between increments (a jump means another branch may have been
-reached). The kernel is generated as C, compiled once with the system compiler into a
-disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or ``$SC_CASADI_CACHE``,
-shared by every process) and evaluated with
-``map`` (independent cases) or ``mapaccum`` (sweeps, each case warm-started from the last).
+reached). The kernel of one case is generated as C, compiled once with the system compiler
+into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
+``$SC_CASADI_CACHE``, shared by every process) and evaluated through CasADi's numeric
+buffers with ``map`` (independent cases, over threads on the cores this process may use) or
+``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
+``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``.
 Every case that fails a check is solved again by the IPOPT path of
 :func:`sc_casadi.solve_equilibrium` and flagged in ``fallback``.
 
