@@ -122,6 +122,7 @@ from ..model.parameters import (
 )
 from ..model.stress import ALLOWABLE_RTOL, flexure_stress
 from ..solve.formulation import problem_for
+from ..solve.linalg import ldl_pivots
 from ..solve.path import equilibrium_result
 from ..solve.result import Outcome
 from ..solve.verify import coordinate_stiffness
@@ -627,20 +628,6 @@ class _CaseFunctions:
         return ca.mtimes(jac, ca.solve(kkt, rhs)[:nq, :])
 
 
-def _ldl_pivots(m):
-    """The pivots of the symmetric ``m = L diag(d) L^T`` (no square roots): all positive
-    exactly where ``m`` is positive definite, and smooth there."""
-    n = m.shape[0]
-    low = [[None] * n for _ in range(n)]
-    d = []
-    for j in range(n):
-        dj = m[j, j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
-        d.append(dj)
-        for i in range(j + 1, n):
-            low[i][j] = (m[i, j] - sum(low[i][k] * low[j][k] * d[k] for k in range(j))) / dj
-    return ca.vertcat(*d)
-
-
 def _stress_kappa(assembly, fname):
     """``(flexure, B)``: ``kappa(s_j) = B q / L`` at the stress samples."""
     e = assembly.element(fname)
@@ -879,7 +866,7 @@ class DesignProblem:
             m, s_ref = P.add("margin", 1), P.add("scale", 1)
             for k in range(self.ncases):
                 scaled = fns[k].scaled_hessian(qs[k], p, v[k], s_ref)
-                g.append(_ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
+                g.append(ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
             self.n_margin = self.nq * self.ncases
         g += stationary
         self.n_slots = nslots

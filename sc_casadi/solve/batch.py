@@ -61,12 +61,13 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
+from .linalg import ldl_pivots
 from .newton import MAX_STEP_MOTION, Kernel, newton_step, with_common_subexpressions
 from .path import LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
 
-__all__ = ["BatchSolver", "BatchResult", "ldl_pivots"]
+__all__ = ["BatchSolver", "BatchResult"]
 
 # Cases per mapped call: the next power of two up to CHUNK (a call costs its columns); a
 # compiled sweep is one library of CHUNK cases (its mapaccum is compiled, not mapped after).
@@ -78,19 +79,6 @@ def _chunk(cases, compiled, kind="cold"):
     if compiled and kind == "warm":
         return CHUNK
     return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
-
-
-def ldl_pivots(k):
-    """Pivots ``D`` of ``K = L D L^T`` (no pivoting): ``K`` is positive definite iff all > 0."""
-    n = k.shape[0]
-    lower = [[None] * n for _ in range(n)]
-    d = []
-    for j in range(n):
-        dj = k[j, j] - sum(lower[j][m] ** 2 * d[m] for m in range(j))
-        d.append(dj)
-        for i in range(j + 1, n):
-            lower[i][j] = (k[i, j] - sum(lower[i][m] * lower[j][m] * d[m] for m in range(j))) / dj
-    return ca.vertcat(*d)
 
 
 def _kernel(problem, chain, substeps, iterations):

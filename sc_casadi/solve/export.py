@@ -64,8 +64,8 @@ from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, load_values
 from ..model.protocols import Load
-from .batch import ldl_pivots
 from .formulation import problem_for
+from .linalg import ldl_pivots
 from .newton import MAX_NEWTON_STEP, MAX_STEP_MOTION
 from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
 
