@@ -23,6 +23,7 @@ import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import design
 import headline
 import scaling
+import startup
 import throughput
 import work_precision
 from common import RESULTS, machine, machine_line
@@ -32,9 +33,11 @@ STUDIES = {
     "throughput": throughput,
     "scaling": scaling,
     "design": design,
+    "startup": startup,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
-SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2)}
+SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2),
+                  "startup": (0, 1, 2)}
 
 
 def summary_markdown(studies, info, total, quick):
