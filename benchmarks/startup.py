@@ -493,7 +493,7 @@ def run(quick=False, out=None):
         "alternating; cold: a fresh, empty SC_CASADI_CACHE folder each time (code generation "
         "and the C compiler); warm: the folder the first cold run filled (the libraries "
         "loaded, nothing compiled). Every run's results.json is the same.",
-        "Libraries: " + ", ".join(sweep["libraries"]) + ".",
+        "Libraries: " + (", ".join(sweep["libraries"]) or "none") + ".",
     ]
     kt = study.table("The exported equilibrium kernel of the finger, per solve",
                      ["export", "start", "C (-O2) median", "C mean", "C min",
@@ -556,11 +556,17 @@ def run(quick=False, out=None):
         f"finger {fmt_time(fin['time'])} (target < {RUN_TARGET:g} s {_met(fin['met'])}); "
         f"`import sc_casadi` {fmt_time(by['import sc_casadi']['time'])}, the interpreter "
         f"alone {fmt_time(by['interpreter alone']['time'])}.")
-    study.headlines.append(
-        f"Compile cache: a {cases:,}-case sweep's `sc-casadi run --no-plots` takes "
-        f"{fmt_time(sweep['cold'])} with an empty cache (compiling "
-        f"{len(sweep['libraries'])} kernels) and {fmt_time(sweep['warm'])} with it filled: "
-        f"the cache saves a second process {sweep['ratio']:.1f}x.")
+    if sweep["libraries"]:
+        study.headlines.append(
+            f"Compile cache: a {cases:,}-case sweep's `sc-casadi run --no-plots` takes "
+            f"{fmt_time(sweep['cold'])} with an empty cache (compiling "
+            f"{len(sweep['libraries'])} kernels) and {fmt_time(sweep['warm'])} with it "
+            f"filled: the cache saves a second process {sweep['ratio']:.1f}x.")
+    else:
+        study.headlines.append(
+            f"Compile cache not exercised: the {cases:,}-case sweep compiled no kernel (no "
+            f"working C compiler: CasADi's virtual machine); its run took "
+            f"{fmt_time(sweep['cold'])} / {fmt_time(sweep['warm'])}.")
     if c:
         d, ctl = c["default"], c.get("controller")
         rest_c, warm_c = d["rest"]["median_ns"] * 1e-9, d["warm"]["median_ns"] * 1e-9
