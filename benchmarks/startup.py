@@ -517,9 +517,9 @@ def run(quick=False, out=None):
         "C: `sc-casadi export scenarios/two-link-finger.yaml --c DIR [options]`, compiled at "
         "-O2 with a driver that times each call of `two_link_finger_equilibrium` with "
         "clock_gettime(CLOCK_MONOTONIC) (no Python in the number); "
-        f"{c_calls:,} timed calls after {max(50, c_calls // 20)} untimed ones per start. The "
-        "kernel always runs all its increments x Newton steps (straight-line code), so a warm "
-        "start costs what a cold one does; fewer of them make a warm start cheaper.",
+        f"{c_calls:,} timed calls after {max(50, c_calls // 20)} untimed ones per start. Each "
+        "increment of the kernel stops once a Newton step is below the tolerance, so a warm "
+        "start takes about one step an increment; fewer increments make it cheaper still.",
         f"Python: `solve_equilibrium` on the same chain and loads (the verified result object "
         f"included), {py_calls:,} timed calls after {py['warmup_calls']} untimed ones per "
         f"start (its Newton kernels compiled to C: from rest "

@@ -70,6 +70,7 @@ PROSE = {
     "export.md": [
         "(default 16 and 4)", "status 2", "from 0\n  to 1", "is 1.0 when", "1e-7, pivot > 1e-9",
         "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
+        "below 1e-3 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
     ],
 }
 # Pages whose every prose number tests/test_readme_claims.py checks (its PAGES: the README's

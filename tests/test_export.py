@@ -17,6 +17,7 @@ from sc_casadi.model.assembly import Chain
 from sc_casadi.model.loads import with_values
 from sc_casadi.scenario import load_scenario
 from sc_casadi.solve.compile import find_compiler
+from sc_casadi.solve.newton import LOOSE_STEP_TOL, STEP_TOL
 
 ROOT = Path(__file__).resolve().parents[1]
 FINGER = ROOT / "scenarios" / "two-link-finger.yaml"
@@ -175,3 +176,9 @@ def test_export_refuses_bad_input_with_exit_status_2(tmp_path, capsys):
     assert main(["export", str(FINGER), "--c", str(tmp_path / "file")]) == 2
     assert "cannot use --c" in capsys.readouterr().err
     assert main(["export", str(tmp_path / "missing.yaml"), "--c", str(tmp_path)]) == 2
+
+
+def test_the_export_step_tolerances_are_the_single_solves_the_docs_state():
+    doc = (ROOT / "docs" / "export.md").read_text()
+    assert (LOOSE_STEP_TOL, STEP_TOL) == (1e-3, 1e-8)
+    assert "below 1e-3 rad (the last one:\n  1e-8)" in doc

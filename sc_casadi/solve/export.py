@@ -13,8 +13,10 @@ link with ``-lm``):
 
         \nabla V(q; p, \ell) - (1 - t)\,\nabla V(q_0; p, \ell) = 0, \qquad t = 0 \to 1,
 
-    in ``substeps`` increments of ``iterations`` steps each (the start ``q0`` solves it at
-    ``t = 0`` whatever it is; at ``t = 1`` it is the equilibrium), each step
+    in ``substeps`` increments of at most ``iterations`` steps each (an increment stops
+    once a step is below 1e-3 rad, the last below 1e-8: a warm start near its answer takes
+    about one step an increment; the start ``q0`` solves the homotopy at ``t = 0`` whatever
+    it is, at ``t = 1`` it is the equilibrium), each step
     :math:`q \leftarrow q - \alpha K^{-1} r` with :math:`\alpha` capping the largest
     coordinate change at 0.5 rad. Then the checks of :func:`sc_casadi.solve_equilibrium`
     (:mod:`sc_casadi.solve.verify`'s thresholds): ``relative_gradient`` = max over
@@ -66,7 +68,13 @@ from ..model.loads import Force, Gravity, Moment, Tendon, load_values
 from ..model.protocols import Load
 from .formulation import problem_for
 from .linalg import ldl_pivots
-from .newton import MAX_NEWTON_STEP, MAX_STEP_MOTION
+from .newton import (
+    LOOSE_STEP_TOL,
+    MAX_NEWTON_STEP,
+    MAX_STEP_MOTION,
+    STEP_TOL,
+    with_common_subexpressions,
+)
 from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
 
 __all__ = ["CExport", "export_c", "c_identifier", "parameter_names", "load_names"]
@@ -142,7 +150,10 @@ def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equil
     # One damped Newton step on grad V(q) - r (r: the homotopy's constant residual).
     step = ca.solve(problem.hessian(q, p, lv), problem.gradient(q, p, lv) - r)
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (ca.mmax(ca.fabs(step)) + 1e-300))
-    newton = ca.Function(f"{name}_step", [q, p, lv, r], [q - alpha * step])
+    # Common subexpressions merged (with_common_subexpressions) in the step and the checks:
+    # C a fraction of the size and time.
+    newton = with_common_subexpressions(
+        ca.Function(f"{name}_step", [q, p, lv, r], [q - alpha * step]))
     q1 = ca.SX.sym("q1", nq)
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
@@ -154,15 +165,26 @@ def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equil
     s = 1.0 / ca.sqrt(d)
     grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
     pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T))) if nq else ca.SX(np.inf)
-    checks = ca.Function(f"{name}_checks", [q, p, lv], [grad, pivot])
+    checks = with_common_subexpressions(ca.Function(f"{name}_checks", [q, p, lv], [grad, pivot]))
+
+    # An increment's remaining steps are skipped once a step is below the tolerance (a real
+    # branch in the C: a warm start, near its answer, takes one step per increment).
+    tol = ca.SX.sym("tol")
+    x_next = newton(q, p, lv, r)
+    work = ca.Function(f"{name}_work", [q, p, lv, r, tol],
+                       [x_next, ca.mmax(ca.fabs(x_next - q)) <= tol])
+    skip = ca.Function(f"{name}_skip", [q, p, lv, r, tol], [q, ca.SX(1.0)])
+    iterate = ca.Function.if_else(f"{name}_iterate", skip, work)
 
     mq, mp, ml = ca.MX.sym("q0", nq), ca.MX.sym("p", n_p), ca.MX.sym("loads", nl)
     g0 = problem.gradient(mq, mp, ml)
     x, jump = mq, 0
     for j in range(1, substeps + 1):
-        start = x
+        start, converged = x, ca.MX(0.0)
+        tol_j = STEP_TOL if j == substeps else LOOSE_STEP_TOL
         for _ in range(iterations):
-            x = newton(x, mp, ml, (1.0 - j / substeps) * g0)
+            x, done = iterate(converged, x, mp, ml, (1.0 - j / substeps) * g0, tol_j)
+            converged = ca.logic_or(converged, done)
         jump = ca.fmax(jump, motion(start, x, mp))
     g, piv = checks(x, mp, ml)
     ok = ca.logic_and(ca.logic_and(g <= GRADIENT_TOL, piv > EIGEN_TOL), jump <= MAX_STEP_MOTION)

@@ -313,19 +313,40 @@ class NewtonSolver:
 
     def __init__(self, step, nq, frames, length):
         self.nq, self.nx = nq, step.nnz_in(0)
+        self._parts = (step, nq, frames, length)
+        self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
+        self._fixed = None
+
+    def _kernel(self, substeps, iterations):
+        step, nq, frames, length = self._parts
+
         def optimise():  # the path of the step with its common subexpressions merged
             fast = with_common_subexpressions(step)
-            return newton_path(fast, nq, frames, length), fast.n_instructions()
+            return (newton_path(fast, nq, frames, length, substeps, iterations),
+                    fast.n_instructions())
 
-        self.kernel = Kernel(newton_path(step, nq, frames, length), optimise=optimise)
+        return Kernel(newton_path(step, nq, frames, length, substeps, iterations),
+                      optimise=optimise)
 
     def path(self, q0, p, loads0, loads1, nu0=None, warm=False):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
-        ``(q, nu, ok, iterations)``, ``nu`` the multipliers (empty without constraints)."""
+        ``(q, nu, ok, iterations)``, ``nu`` the multipliers (empty without constraints).
+
+        At one load (``loads0 == loads1``: a guess, or the last answer, at the loads to
+        solve) one increment of up to ``2 * ITERATIONS`` steps is tried first (the
+        ``SUBSTEPS`` increments at one load would each take a step, and extrapolate); where
+        it fails, the path kernel."""
         x0 = np.asarray(q0, dtype=float)
         if self.nx > self.nq:
             x0 = np.concatenate([x0, np.zeros(self.nx - self.nq) if nu0 is None else nu0])
+        used = 0
+        if np.array_equal(loads0, loads1):
+            if self._fixed is None:
+                self._fixed = self._kernel(1, 2 * ITERATIONS)
+            x, ok, count, _ = self._fixed(x0, p, loads0, loads1, 0.0)
+            if ok[0] > 0.5 and np.all(np.isfinite(x)):
+                return x[:self.nq], x[self.nq:], True, int(count[0])
+            used = int(count[0])
         x, ok, count, _ = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0)
         ok = bool(ok[0] > 0.5) and bool(np.all(np.isfinite(x)))
-        return x[:self.nq], x[self.nq:], ok, int(count[0])
-
+        return x[:self.nq], x[self.nq:], ok, used + int(count[0])
