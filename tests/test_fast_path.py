@@ -246,3 +246,17 @@ def test_a_kernel_switches_to_the_merged_graph_after_some_calls_with_the_same_an
     assert kernel.optimised and not kernel.compiled
     for a, b in zip(first, last):
         assert np.max(np.abs(a - b)) < 1e-13
+
+
+def test_a_start_at_the_answer_is_confirmed_in_one_step_and_a_nearby_one_in_a_few():
+    # solve_equilibrium(initial=...) at the loads to solve: one increment of Newton steps
+    # (the load-stepping path kernel would take a step in each of its increments).
+    chain, loads = finger(), finger_loads((0.0, -2.0))
+    rest = solve_equilibrium(chain, loads)
+    again = solve_equilibrium(chain, loads, initial=rest.q)
+    assert again.solver.method == "newton" and again.solver.iterations == 1
+    assert np.max(np.abs(again.q_vector - rest.q_vector)) < 1e-12
+    near = solve_equilibrium(chain, finger_loads((0.0, -2.1)), initial=rest.q)
+    far = solve_equilibrium(chain, finger_loads((0.0, -2.1)))
+    assert near.solver.method == "newton" and near.solver.iterations <= 4
+    assert np.max(np.abs(near.q_vector - far.q_vector)) < 1e-10
