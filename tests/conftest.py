@@ -34,6 +34,20 @@ settings.register_profile("sc_casadi", database=None, print_blob=True)
 settings.load_profile("sc_casadi")
 
 
+# Test files that share the session's scenario runs (scenario_run): one worker runs them
+# all (pytest-xdist's loadgroup, pyproject.toml), so each shipped scenario runs once.
+SHARED_RUNS = {"test_shipped_scenarios.py", "test_scenario_claims.py", "test_cli.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Each test file is one xdist group (its module fixtures made once, on one worker),
+    except the files of SHARED_RUNS, which are one group together."""
+    for item in items:
+        name = item.path.name
+        group = "scenario-runs" if name in SHARED_RUNS else str(item.path)
+        item.add_marker(pytest.mark.xdist_group(group))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def private_kernel_cache(tmp_path_factory):
     """Compiled batch kernels go to a folder of this test run, never to ~/.cache (the
