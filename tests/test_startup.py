@@ -45,7 +45,9 @@ def test_run_without_plots_imports_no_plotting_library(tmp_path):
                          f"main(['run', {FINGER!r}, '--no-plots', '-q', '--out', "
                          f"{str(tmp_path)!r}])")
     assert "sc_casadi.solve.path" in mods
-    for heavy in ("matplotlib", "tqdm", "sc_casadi.validation.paper", "sc_casadi.solve.export"):
+    # scipy.optimize (a third of a second) only for a loop open at rest: the finger has none.
+    for heavy in ("matplotlib", "tqdm", "sc_casadi.validation.paper", "sc_casadi.solve.export",
+                  "scipy.optimize"):
         assert heavy not in mods, heavy
 
 

@@ -49,7 +49,6 @@ ground's x axis) and carries a tip moment; linear beam theory gives the roller r
 
 import casadi as ca
 import numpy as np
-import scipy.optimize
 
 from .linalg import null_space
 from .nested import EquilibriumProblem
@@ -187,6 +186,10 @@ class ConstrainedProblem(EquilibriumProblem):
 
         if not eq.any() or float(np.max(np.abs(residual(q)))) <= FEASIBILITY_TOL:
             return q
+        # Imported here: scipy.optimize takes a third of a second to import, and only a loop
+        # open at rest needs it (start-up of every command, issue 12).
+        import scipy.optimize
+
         start = q + 1e-3 * np.random.default_rng(12345).standard_normal(q.size)
         sol = scipy.optimize.least_squares(residual, start, jac=jacobian, method="trf",
                                            xtol=1e-15, ftol=1e-15, gtol=1e-15,

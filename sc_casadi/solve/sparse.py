@@ -36,7 +36,6 @@ import math
 
 import casadi as ca
 import numpy as np
-import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
@@ -424,6 +423,10 @@ def _to_scipy(m):
 def _banded_cholesky_ok(h, margin):
     """Is the sparse symmetric ``h`` positive definite by ``margin``? A banded Cholesky
     factorisation of ``h - margin I`` in the variables' (banded) order."""
+    # Imported here: scipy.linalg takes a fifth of a second to import, and only a long
+    # chain's check needs it (start-up of every command, issue 12).
+    import scipy.linalg
+
     h = scipy.sparse.triu(h).tocoo()
     n = h.shape[0]
     if n == 0:
