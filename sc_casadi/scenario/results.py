@@ -127,22 +127,34 @@ def results_json(results):
 
     text = json.dumps(jsonable(mark(results)), indent=2, allow_nan=False, ensure_ascii=False)
 
-    def expand(match):
-        indent, key, items = match.group(1), match.group(2), long_lists[int(match.group(3))]
+    # Each stand-in becomes its list, one item a line under the key's indent (found from
+    # the stand-in back to its line's start: a regex anchored at every line was a tenth of
+    # a second on a large file).
+    pieces, last = [], 0
+    for match in re.finditer(rf'"{token}(\d+)"', text):
+        start = text.rfind("\n", 0, match.start()) + 1
+        head = text[start:match.start()]
+        indent = head[:len(head) - len(head.lstrip(" "))]
+        items = long_lists[int(match.group(1))]
         lines = ",\n".join(f"{indent}  {_compact(v)}" for v in items)
-        return f"{indent}{key}[\n{lines}\n{indent}]"
-
-    text = re.sub(rf'(?m)^( *)(.*?)"{token}(\d+)"', expand, text)
-    return (text + "\n").encode("utf-8")
+        pieces += [text[last:start], f"{head}[\n{lines}\n{indent}]"]
+        last = match.end()
+    pieces.append(text[last:])
+    return ("".join(pieces) + "\n").encode("utf-8")
 
 
 def _compact(value):
     """One item of a long list as compact JSON: by the C encoder directly when it is plain
     data already (the batch path's entries), else after :func:`jsonable`."""
     try:
-        return json.dumps(value, allow_nan=False, ensure_ascii=False)
+        return _ENCODER.encode(value)
     except (TypeError, ValueError):
-        return json.dumps(jsonable(value), allow_nan=False, ensure_ascii=False)
+        return _ENCODER.encode(jsonable(value))
+
+
+# One encoder for every compact item (json.dumps with options makes one a call: a tenth of
+# the time of a 10,000-case sweep's file).
+_ENCODER = json.JSONEncoder(allow_nan=False, ensure_ascii=False)
 
 
 class JsonReady(dict):
