@@ -70,17 +70,28 @@ HEAVY = ("casadi", "numpy", "scipy", "matplotlib", "yaml", "jsonschema", "platfo
 
 
 # -- fresh processes ----------------------------------------------------------------------
-def _env(cache):
+def _env(cache, bytecode=True):
+    """The children's environment. Byte code as Python caches it by default (written in the
+    untimed round, into a folder of the study: PYTHONPYCACHEPREFIX), whatever this shell's
+    PYTHONDONTWRITEBYTECODE says; ``bytecode=False``: PYTHONDONTWRITEBYTECODE=1 and no
+    prefix (the installed packages' .pyc files are read, the tree's modules compiled from
+    their source each run unless it has .pyc files of its own)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [p for p in [env.get("PYTHONPATH")] if p])
     env["SC_CASADI_CACHE"] = str(cache)
+    if bytecode:
+        env["PYTHONPYCACHEPREFIX"] = str(Path(cache).parent / "pycache")
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    else:
+        env.pop("PYTHONPYCACHEPREFIX", None)
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
     return env
 
 
-def _process(cmd, cache):
+def _process(cmd, cache, bytecode=True):
     """Wall time (s) of ``cmd`` in a fresh process, from start to exit; fails loudly."""
     t0 = time.perf_counter()
-    done = subprocess.run(cmd, env=_env(cache), capture_output=True, text=True)
+    done = subprocess.run(cmd, env=_env(cache, bytecode), capture_output=True, text=True)
     elapsed = time.perf_counter() - t0
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(map(str, cmd))} exited with {done.returncode}: "
@@ -125,11 +136,15 @@ def startup_rows(folder, repeats):
          "sc-casadi run scenarios/two-link-finger.yaml --no-plots -q --out DIR",
          [py, "-m", "sc_casadi", "run", str(FINGER), "--no-plots", "-q", "--out", str(out)],
          RUN_TARGET),
+        ("run the finger --no-plots, no byte-code cache",
+         "the same with PYTHONDONTWRITEBYTECODE=1 (as this machine's shell sets it)",
+         [py, "-m", "sc_casadi", "run", str(FINGER), "--no-plots", "-q", "--out", str(out)],
+         None),
     ]
     times = {label: [] for label, *_ in commands}
     for round_ in range(repeats + 1):  # round 0 untimed (byte code, the OS's file cache)
         for label, _, cmd, _ in commands:
-            dt = _process(cmd, cache)
+            dt = _process(cmd, cache, bytecode="no byte-code" not in label)
             if round_:
                 times[label].append(dt)
     rows = []
@@ -471,7 +486,11 @@ def run(quick=False, out=None):
                 ("casadi", "numpy", "matplotlib")))
     t.notes += [
         f"Medians of {repeats} runs, round-robin over the commands after one untimed round; "
-        "each a fresh `sys.executable` with this tree on PYTHONPATH.",
+        "each a fresh `sys.executable` with this tree on PYTHONPATH. Byte code is cached as "
+        "Python does by default (the untimed round writes it, into a folder of the study: "
+        "PYTHONPYCACHEPREFIX), whether or not the shell sets PYTHONDONTWRITEBYTECODE; the "
+        "'no byte-code cache' row sets it (the installed packages' .pyc files are read, "
+        "sc_casadi's modules compiled from their source each run).",
         "The import columns come from one more run of each command under `python -X "
         "importtime` (which slows imports a little): the modules loaded, the import time of "
         "the top-level imports, and that of each heavy package including what it was the "
@@ -555,7 +574,9 @@ def run(quick=False, out=None):
         f"< {VALIDATE_TARGET:g} s {_met(val['met'])}), `sc-casadi run --no-plots` of the "
         f"finger {fmt_time(fin['time'])} (target < {RUN_TARGET:g} s {_met(fin['met'])}); "
         f"`import sc_casadi` {fmt_time(by['import sc_casadi']['time'])}, the interpreter "
-        f"alone {fmt_time(by['interpreter alone']['time'])}.")
+        f"alone {fmt_time(by['interpreter alone']['time'])} (byte code cached, Python's "
+        f"default; without it the run takes "
+        f"{fmt_time(by['run the finger --no-plots, no byte-code cache']['time'])}).")
     if sweep["libraries"]:
         study.headlines.append(
             f"Compile cache: a {cases:,}-case sweep's `sc-casadi run --no-plots` takes "
