@@ -73,6 +73,28 @@ def timed(fn, *args, **kwargs):
     return time.perf_counter() - t0, out
 
 
+# Timed single solves alternate between the loads and the loads times (1 + NUDGE): the
+# solver remembers the measures of its last answer (the verification and the result share
+# them), so a call that repeated the last one's loads exactly would skip that evaluation,
+# which no loop over changing loads does.
+NUDGE = 1e-12
+
+
+def alternating(loads):
+    """A zero-argument callable giving ``loads`` and ``loads`` scaled by ``1 + NUDGE`` in
+    turn (see ``NUDGE``)."""
+    from sc_casadi.model.loads import load_values, with_values
+
+    pair = (tuple(loads), tuple(with_values(loads, load_values(loads) * (1.0 + NUDGE))))
+    state = [0]
+
+    def next_loads():
+        state[0] ^= 1
+        return pair[state[0]]
+
+    return next_loads
+
+
 def repeat(fn, repeats=5, warmup=1):
     """Median wall time of ``fn()`` over ``repeats`` calls after ``warmup`` calls.
 

@@ -50,7 +50,16 @@ from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import numpy as np
-from common import REPO, Study, fmt_time, plot_path, pyplot, save_plot, study_main
+from common import (
+    REPO,
+    Study,
+    alternating,
+    fmt_time,
+    plot_path,
+    pyplot,
+    save_plot,
+    study_main,
+)
 
 VALIDATE_TARGET = 0.5  # s, sc-casadi validate of the finger
 RUN_TARGET = 1.0  # s, sc-casadi run --no-plots of the finger
@@ -374,13 +383,14 @@ def python_kernel(cache, calls):
     sc = load_scenario(FINGER)
     chain, loads = sc.chain, sc.loads
     before = len(_libraries(cache))
+    turn = alternating(loads)  # no call repeats the last one's loads (common.NUDGE)
     for _ in range(COMPILE_AFTER + 2):  # the Newton kernel compiles on its COMPILE_AFTER-th
-        ref = solve_equilibrium(chain, loads)
+        ref = solve_equilibrium(chain, turn())
     after_rest = len(_libraries(cache))
     rest = []
     for _ in range(calls):
         t0 = time.perf_counter()
-        res = solve_equilibrium(chain, loads)
+        res = solve_equilibrium(chain, turn())
         rest.append(time.perf_counter() - t0)
     ok_rest = bool(res.converged and res.stable)
     solver = res.solver.method

@@ -34,6 +34,7 @@ import numpy as np
 from common import (
     HERE,
     Study,
+    alternating,
     fmt_num,
     fmt_time,
     plot_path,
@@ -108,8 +109,10 @@ def solve_curve(chains, loads, ref, repeats, label, **solve_kwargs):
         t_model, _ = timed(chain.model)
         t_problem, _ = timed(EquilibriumProblem.of, chain, loads)
 
-        def solve(chain=chain):
-            return solve_equilibrium(chain, loads, formulation="nested", **solve_kwargs)
+        turn = alternating(loads)
+
+        def solve(chain=chain, turn=turn):
+            return solve_equilibrium(chain, turn(), formulation="nested", **solve_kwargs)
 
         t_first, res = timed(solve)
         newton = res.solver.method == "newton"
@@ -185,8 +188,10 @@ def single_solves(repeats):
             ("two-link finger, tendon + pad", finger(), finger_loads(True), 300e-6)):
         row = {"case": label, "target": target}
         for method in ("auto", "ipopt"):
-            def solve(chain=chain, loads=loads, method=method):
-                return solve_equilibrium(chain, loads, method=method)
+            turn = alternating(loads)  # no call repeats the last one's loads (common.NUDGE)
+
+            def solve(chain=chain, turn=turn, method=method):
+                return solve_equilibrium(chain, turn(), method=method)
 
             for _ in range(max(COMPILE_WARM, COMPILE_AFTER + 2)):  # the kernel compiled
                 res = solve()
@@ -408,7 +413,9 @@ def run(quick=False, out=None, create_env=None):
         "say which answered), with method='ipopt' (IPOPT's adaptive load stepping alone) or "
         "load_steps=1; time per call including verification and the result, median of "
         f"{FAST_REPEATS} calls with warm caches where Newton answers (the kernel compiled on "
-        "its repeated use: that one-off time is in the build column).",
+        "its repeated use: that one-off time is in the build column), the calls alternating "
+        "between the loads and the loads times (1 + 1e-12) so that none repeats the last "
+        "one's.",
         "BatchSolver times are amortised: the wall time of one call over many cases "
         f"({cases}) divided by the number of cases; its build includes C code generation "
         "and compilation into an empty cache.",
@@ -445,7 +452,9 @@ def run(quick=False, out=None, create_env=None):
         f"Each: solve_equilibrium(chain, loads) from rest after "
         f"{max(COMPILE_WARM, COMPILE_AFTER + 2)} warm-up calls (the Newton kernel is "
         f"compiled on its {COMPILE_AFTER}th use), including the verification "
-        "and the result object; method=ipopt: IPOPT's adaptive load stepping alone.")
+        "and the result object; the calls alternate between the loads and the loads times "
+        "(1 + 1e-12), so none repeats the last one's (the solver keeps the measures of its "
+        "last answer); method=ipopt: IPOPT's adaptive load stepping alone.")
 
     eq = study.table(
         "Time to reach a tip accuracy (on each work-precision curve), and x SC "

@@ -448,13 +448,14 @@ class EquilibriumProblem(CachedProblem):
         if not eigenvalues and definite(ks, EIGEN_TOL):
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         try:
-            mu, u = np.linalg.eigh(ks)
+            mu = np.linalg.eigvalsh(ks)
             w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
+            stable, neutral = stability(mu[0])
+            # The eigenvectors only where there is an unstable mode to report.
+            mode = None if stable else s * np.linalg.eigh(ks)[1][:, 0]
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
-        stable, neutral = stability(mu[0])
-        return Verification(gnorm, rel, stable, neutral, w, None if stable else s * u[:, 0],
-                            float(mu[0]))
+        return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]))
 
     def relative_gradient(self, q, p, lv, scale):
         """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`
