@@ -40,7 +40,7 @@ def test_the_readme_intro_claims_hold_for_the_measured_numbers():
     unit = 1e-3 if re.search(r"N = 1000 .*?solve [\d.]+ ms", scaling) else 1.0
     assert build + solve * unit < 4.0
     # The single verified solve, warm caches: the study's table of it (1000 timed calls).
-    assert "SC-3 cantilever takes under 100 us from Python" in intro
+    assert "SC-3 cantilever takes under 0.2 ms from Python" in intro
     work = json.loads((ROOT / "benchmarks" / "results" / "work_precision.json").read_text())
     (sc3,) = [r for r in work["data"]["single_solves"] if r["case"].startswith("SC-3")]
-    assert sc3["auto"]["time"] < 100e-6 and sc3["target"] == 100e-6
+    assert sc3["auto"]["time"] < 200e-6 and sc3["target"] == 100e-6

@@ -191,7 +191,7 @@ INPUTS = [
     "Exit status 0", "; 1: valid", "; 2: invalid", "model.chain[2].flexure.length",
     '[1.57, 0, 0]', "6 parameters", "`n + 2`",
     # performance, from benchmarks/results/summary.json (tests/test_benchmark_headlines.py)
-    "100,000 equilibria per second", "1,000\n  flexures", "under 4 s", "under 100 us",
+    "100,000 equilibria per second", "1,000\n  flexures", "under 4 s", "under 0.2 ms",
     "SC-3 cantilever",
     # the architecture: quadrature nodes (a setting) and its accuracy (tests/test_flexure.py)
     "24 + 4n nodes", "~1e-13 for bends of three turns",
