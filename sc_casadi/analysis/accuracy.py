@@ -111,10 +111,9 @@ class AccuracyEstimate(Outcome):
         """Empty within the tolerance; else a line that says what to do."""
         if not self.converged or self.within_tolerance:
             return ""
-        worst = max(self.flexures.values(), key=lambda f: f.tip.position, default=None)
         return truncation_warning(self.max_position, self.max_angle, self.tolerance,
-                                  self.length, None if worst is None else worst.name,
-                                  None if worst is None else worst.n)
+                                  self.length, [(f.name, f.n, f.tip.position)
+                                                for f in self.flexures.values()])
 
     def as_dict(self):
         """The ``accuracy`` entry of results.json."""
@@ -131,10 +130,11 @@ def within_tolerance(converged, max_position, max_angle, tolerance, length):
     return bool(converged and max_position <= tolerance * length and max_angle <= tolerance)
 
 
-def truncation_warning(max_position, max_angle, tolerance, length, worst=None, worst_n=None):
-    """The line of an estimate above its tolerance (``worst``: the flexure whose tip moved
-    most with the refinement, and its ``n``)."""
-    which = f" (most from flexure {worst!r}, n = {worst_n})" if worst is not None else ""
+def truncation_warning(max_position, max_angle, tolerance, length, flexures=()):
+    """The line of an estimate above its tolerance; ``flexures``: ``(name, n, tip position
+    error)`` of each smooth flexure, the one whose tip moved most named in the line."""
+    worst = max(flexures, key=lambda f: f[2], default=None)
+    which = f" (most from flexure {worst[0]!r}, n = {worst[1]})" if worst else ""
     return (f"truncation: the answer may be off by {max_position:.3g} in position "
             f"({max_position / length:.2g} of the mechanism's length) and "
             f"{math.degrees(max_angle):.3g} deg{which}, above the tolerance "

@@ -246,13 +246,18 @@ def _refined_errors(batch, measures=None):
     """The refined solve of every case of ``batch`` and the differences it shows: a dict
     with ``converged`` and ``messages`` (per case), ``flexures`` ``{name: (n, tip
     positions, tip angles)}``, ``points`` ``{name: (positions, angles)}`` (named points, or
-    frames if there are none), ``max_position`` and ``max_angle`` (lists, one per case);
-    None without a smooth-curvature flexure."""
+    frames if there are none), ``max_position`` and ``max_angle`` (lists, one per case).
+    Without a smooth-curvature flexure there is nothing to refine: every error zero, the
+    message ``NO_TRUNCATION``."""
     chain, loads = batch.chain, batch.loads
     smooth = [e.name for e in chain.elements if _smooth(e)]  # chain order, as a single estimate
-    if not smooth:
-        return None
     cases = batch.q.shape[0]
+    if not smooth:
+        zero = [0.0] * cases
+        return {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
+                "flexures": {}, "points": {n: (zero, zero)
+                                           for n in chain.point_names or chain.frame_names},
+                "max_position": zero, "max_angle": zero}
     fine = refined(chain, set(smooth))
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
@@ -282,13 +287,10 @@ def _refined_errors(batch, measures=None):
                 f"the refined solve (n + {REFINE_BY}) did not converge: "
                 f"{fb.ipopt[i].message if i in fb.ipopt else 'did not converge'}"
                 for i, ok in enumerate(converged)]
-    nan = [math.nan] * cases
     return {"converged": converged, "messages": messages, "flexures": flex,
             "points": {n: (pos[:, k].tolist(), ang[:, k].tolist()) for k, n in enumerate(names)},
-            "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)]
-            if cases else nan,
-            "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)]
-            if cases else nan}
+            "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)],
+            "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)]}
 
 
 def batch_accuracy(batch, tolerance, measures=None, lengths=None):
@@ -298,13 +300,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     chain = batch.chain
     cases = batch.q.shape[0]
     lengths = [chain.characteristic_length()] * cases if lengths is None else list(lengths)
-    empty = MappingProxyType({})
     err = _refined_errors(batch, measures)
-    if err is None:
-        names = chain.point_names or chain.frame_names
-        zero = MappingProxyType({n: PoseError(0.0, 0.0) for n in names})
-        return [AccuracyEstimate(True, NO_TRUNCATION, empty, zero, 0.0, 0.0, tolerance,
-                                 lengths[i]) for i in range(cases)]
     out = []
     for i, ok in enumerate(err["converged"]):
         flexures = {n: FlexureAccuracy(n, f[0], PoseError(f[1][i], f[2][i]))
@@ -323,23 +319,17 @@ def accuracy_entries(batch, tolerance, measures=None):
     cases = batch.q.shape[0]
     length = chain.characteristic_length()
     err = _refined_errors(batch, measures)
-    if err is None:
-        names = chain.point_names or chain.frame_names
-        err = {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
-               "flexures": {}, "points": {n: ([0.0] * cases, [0.0] * cases) for n in names},
-               "max_position": [0.0] * cases, "max_angle": [0.0] * cases}
     lengths = [length] * cases
     entries = estimate_entries(err["converged"], err["messages"], err["flexures"],
                                err["points"], err["max_position"], err["max_angle"],
                                tolerance, lengths)
     warnings = [""] * cases
-    flex = list(err["flexures"].items())
+    flex = err["flexures"].items()
     for i, entry in enumerate(entries):
         if entry["converged"] and not entry["within_tolerance"]:
-            worst = max(flex, key=lambda f: f[1][1][i], default=None)
             warnings[i] = truncation_warning(
                 err["max_position"][i], err["max_angle"][i], tolerance, length,
-                None if worst is None else worst[0], None if worst is None else worst[1][0])
+                [(name, n, pos[i]) for name, (n, pos, _) in flex])
     return entries, warnings
 
 

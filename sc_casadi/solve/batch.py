@@ -72,6 +72,9 @@ __all__ = ["BatchSolver", "BatchResult"]
 # Cases per mapped call: the next power of two up to CHUNK (a call costs its columns); a
 # compiled sweep is one library of CHUNK cases (its mapaccum is compiled, not mapped after).
 CHUNK = 2048
+# Independent Newton solves are spread over this many threads at most (CasADi's "thread"
+# map); a sweep, each case from the last, runs in one.
+MAX_THREADS = 4
 
 
 def _chunk(cases, compiled, kind="cold"):
@@ -170,11 +173,6 @@ def _threads():
     except AttributeError:  # not on every platform
         cores = os.cpu_count() or 1
     return max(1, min(MAX_THREADS, cores))
-
-
-# Independent Newton solves are spread over this many threads at most (CasADi's "thread"
-# map); a sweep, each case from the last, runs in one.
-MAX_THREADS = 4
 
 
 def _base(chain, loads, kind, substeps, iterations, compile, chunk):

@@ -155,7 +155,7 @@ class ConstrainedProblem(EquilibriumProblem):
             return None
         model = self.model
         step = kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
-                        self._derivatives[1])
+                        self._exprs["grad"])
         return NewtonSolver(step, self.nq, *self._motion_functions())
 
     def _multipliers_at(self, q):

@@ -219,7 +219,6 @@ class EquilibriumProblem(CachedProblem):
         v_x = ca.substitute(v, q, self._x_to_q)
         self._nlp = {"x": x, "p": ca.vertcat(p, lv, scale, wp), "f": v_x / scale}
         self._v, self._lv = v, lv
-        self._derivatives = (k, grad)  # of v: the Newton step's, built once
         self._ipopt_options = ipopt_options
         self._solver = None
         self.nq = chain.nq
@@ -278,7 +277,8 @@ class EquilibriumProblem(CachedProblem):
         model = self.model
         if not 0 < self.nq <= NEWTON_MAX_NQ:
             return None
-        step = newton_step(model.q, model.p, self._lv, self._v, *self._derivatives)
+        e = self._exprs  # v's Hessian and gradient, built once: the step's too
+        step = newton_step(model.q, model.p, self._lv, self._v, e["k"], e["grad"])
         return NewtonSolver(step, self.nq, *self._motion_functions())
 
     def _motion_functions(self):
