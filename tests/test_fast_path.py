@@ -202,7 +202,8 @@ def test_a_compiled_kernel_gives_the_answers_of_the_virtual_machine():
     problem = problem_for(cantilever(n=2), [Force("tip", (0.0, 1.0))])
     function = problem.newton.kernel.function
     vm, c = Kernel(function, compile_after=10 ** 9), Kernel(function, compile_after=1)
-    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0,
+            1.0)
     out_c = c(*args)
     assert c.compiled
     for a, b in zip(vm(*args), out_c):
@@ -213,7 +214,8 @@ def test_a_kernel_too_large_for_the_compiler_stays_in_the_virtual_machine():
     problem = problem_for(cantilever(n=2), [Force("tip", (0.0, 1.0))])
     function = problem.newton.kernel.function
     kernel = Kernel(function, compile_after=1, optimise=lambda: (function, 10 ** 9))
-    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    args = (np.zeros(2), cantilever(n=2).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0,
+            1.0)
     kernel(*args)
     kernel(*args)
     assert not kernel.compiled
@@ -239,7 +241,8 @@ def test_a_kernel_switches_to_the_merged_graph_after_some_calls_with_the_same_an
     problem = problem_for(cantilever(n=3), [Force("tip", (0.0, 1.0))])
     function = problem.newton.kernel.function
     kernel = Kernel(function, compile_after=10 ** 9)
-    args = (np.zeros(3), cantilever(n=3).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0)
+    args = (np.zeros(3), cantilever(n=3).parameters(), np.zeros(2), np.array([0.3, 2.0]), 1.0,
+            1.0)
     first = kernel(*args)
     for _ in range(OPTIMISE_AFTER):
         last = kernel(*args)
@@ -260,3 +263,36 @@ def test_a_start_at_the_answer_is_confirmed_in_one_step_and_a_nearby_one_in_a_fe
     far = solve_equilibrium(chain, finger_loads((0.0, -2.1)))
     assert near.solver.method == "newton" and near.solver.iterations <= 4
     assert np.max(np.abs(near.q_vector - far.q_vector)) < 1e-10
+
+
+def test_the_newton_kernel_returns_the_measures_of_the_answer_function_at_its_answer():
+    # The path kernel evaluates sc_answer at its own answer (one call answers and measures):
+    # the same numbers as the answer function called on that answer.
+    chain, loads = finger(), finger_loads((0.3, -2.0))
+    problem = problem_for(chain, loads)
+    p, lv, scale = chain.parameters(), np.concatenate([load.values() for load in loads]), 0.7
+    q, _, ok, _, measures = problem.newton.path(chain.rest(), p, 0.0 * lv, lv, warm=True,
+                                                scale=scale)
+    assert ok
+    direct = problem.answer(q, p, lv, scale)  # sc_answer evaluated on its own
+    g, pair, d, frames, points, scalars = measures
+    assert np.max(np.abs(g - direct.gradient)) < 1e-12
+    assert np.max(np.abs(pair.reshape(2, q.size, q.size) - direct.pair)) < 1e-9
+    assert np.max(np.abs(d - direct.yardsticks)) < 1e-9
+    assert np.max(np.abs(frames.reshape(3, -1, order="F") - direct.frames)) < 1e-12
+    assert np.max(np.abs(points.reshape(3, -1, order="F") - direct.points)) < 1e-12
+    assert scalars.tolist()[:4] == pytest.approx(
+        [direct.energy, direct.elastic_energy, direct.gradient_norm, direct.relative],
+        rel=1e-9, abs=1e-15)
+    assert direct.finite and scalars[4] == 1.0
+
+
+def test_a_configuration_beyond_floating_point_is_unverifiable_not_verified():
+    # sc_answer's finite flag: an infinite coordinate makes the measures not finite, and
+    # the verification says so instead of passing NaN on.
+    chain, loads = cantilever(n=3), [Force("tip", (0.0, 1.0))]
+    problem = problem_for(chain, loads)
+    p, lv = chain.parameters(), np.array([0.0, 1.0])
+    check = problem.verify(np.array([np.inf, 0.0, 0.0]), p, lv, chain.stiffness_scale())
+    assert not math.isfinite(check.relative) and not check.stable
+    assert problem.verify(chain.rest(), p, lv, chain.stiffness_scale()).relative > 0.0

@@ -297,3 +297,17 @@ def test_a_cached_constrained_problem_measures_each_mechanism_by_its_own_length(
     assert small.converged and large.converged
     assert (large.points["stage_mid"].y - 150.0) / 1000.0 == pytest.approx(
         small.points["stage_mid"].y - STAGE_GAP / 2, rel=1e-8)
+
+
+def test_a_descriptions_derived_numbers_are_its_own_and_changing_a_copy_changes_nothing():
+    # Parameters, rest and slices are computed once per (immutable) chain and handed out as
+    # copies: a caller that edits its vector (a design study's p[i] = ...) edits only that.
+    chain = Chain([Flexure("beam", 1.0, 2.0, n=3)], points={"tip": Point("beam")})
+    p, rest, slices = chain.parameters(), chain.rest(), chain.slices()
+    p[:] = -1.0
+    rest[:] = 7.0
+    slices["beam"] = slice(0, 0)
+    assert np.array_equal(chain.parameters(), Chain(chain.elements, chain.points).parameters())
+    assert np.array_equal(chain.rest(), np.zeros(3)) and chain.slices()["beam"] == slice(0, 3)
+    res = solve_equilibrium(chain, [Force("tip", (0.0, 1e-6))])
+    assert res.points["tip"].y == pytest.approx(1e-6 / 3.0 / 2.0, rel=1e-5)

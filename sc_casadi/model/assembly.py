@@ -23,6 +23,7 @@ Examples
 (('base', 'beam', 'pad'), ('beam',), 3)
 """
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -39,7 +40,7 @@ from .se2 import Pose
 from .symbolic import SymbolicModel
 
 __all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along", "check_size",
-           "MAX_ELEMENTS"]
+           "derived", "forget_derived", "MAX_ELEMENTS"]
 
 # The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
 # flexures builds and solves in about 2 minutes and 4 GB with the sparse formulation; 5,000
@@ -54,6 +55,44 @@ def check_size(count, what):
             f"{what} has {count} elements; at most {MAX_ELEMENTS} are supported (a chain that "
             f"long takes minutes and gigabytes to build and solve): model it with fewer, longer "
             f"flexures (each flexure's curvature series, n, follows large deflections)")
+
+
+# Where derived() keeps an instance's answers (in its __dict__, beside the fields).
+DERIVED = "_derived"
+
+
+def derived(method):
+    """A method (no arguments) of an immutable description whose answer is computed once
+    per instance: a solve reads a chain's parameters, rest and structure on every call, and
+    they cannot change. An array answer comes back as a copy (the caller may change its own),
+    a dict as a new dict.
+
+    Kept in the instance's ``__dict__`` as :func:`functools.cached_property` does (so a frozen
+    dataclass keeps it); :func:`forget_derived` drops them while ``__post_init__`` still
+    changes a field.
+    """
+    name = method.__name__
+
+    @functools.wraps(method)
+    def inner(self):
+        memo = self.__dict__.get(DERIVED)
+        if memo is None:
+            memo = self.__dict__[DERIVED] = {}
+        try:
+            value = memo[name]
+        except KeyError:
+            value = memo[name] = method(self)
+        if isinstance(value, np.ndarray):
+            return value.copy()
+        return dict(value) if isinstance(value, dict) else value
+
+    return inner
+
+
+def forget_derived(description):
+    """Drop what :func:`derived` kept of ``description`` (for its own ``__post_init__``, which
+    may read derived numbers before it sets its last field)."""
+    description.__dict__.pop(DERIVED, None)
 
 
 @dataclass(frozen=True)
@@ -134,15 +173,18 @@ class Assembly:
         return tuple(self.points)
 
     @property
+    @derived
     def joints(self):
         """The elements that carry generalized coordinates."""
         return tuple(e for e in self.elements if e.nq > 0)
 
     @property
+    @derived
     def joint_names(self):
         return tuple(e.name for e in self.joints)
 
     @property
+    @derived
     def nq(self):
         return sum(e.nq for e in self.elements)
 
@@ -153,6 +195,7 @@ class Assembly:
         names = ", ".join(self.frame_names[1:])
         raise ModelError(f"no element named {name!r}; elements are {names}")
 
+    @derived
     def slices(self):
         """``{joint name: slice}`` into the stacked coordinate vector."""
         out, start = {}, 0
@@ -161,6 +204,7 @@ class Assembly:
             start += e.nq
         return out
 
+    @derived
     def rest(self):
         """Stacked coordinates of the unloaded mechanism."""
         parts = [e.rest() for e in self.joints]
@@ -193,6 +237,7 @@ class Assembly:
             q[s] = values
         return q
 
+    @derived
     def stiffness_scale(self):
         """A characteristic stiffness (energy per rad^2) used to scale the solver's objective."""
         scale = sum(e.elastic_scale() for e in self.elements)
@@ -202,6 +247,7 @@ class Assembly:
         """The scale of a structure without elastic elements."""
         return 1.0
 
+    @derived
     def characteristic_length(self):
         """Sum of the element lengths (pins count zero); 1 if the chain has none."""
         total = sum(e.extent() for e in self.elements)
@@ -281,6 +327,7 @@ class Chain(Assembly):
         return self.frame_names[:-1]
 
     # -- parameters and structure ---------------------------------------------------------
+    @derived
     def structure(self):
         """Hashable key of everything that shapes the symbolic graph."""
         return (
@@ -288,6 +335,7 @@ class Chain(Assembly):
             tuple((name, pt.structure()) for name, pt in self.points.items()),
         )
 
+    @derived
     def parameters(self):
         """Numeric geometry/stiffness parameter vector: base pose, elements, points."""
         parts = [np.array([self.base.x, self.base.y, self.base.angle])]

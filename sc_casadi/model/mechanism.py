@@ -38,7 +38,15 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .assembly import Assembly, Chain, Point, check_points_along, check_size
+from .assembly import (
+    Assembly,
+    Chain,
+    Point,
+    check_points_along,
+    check_size,
+    derived,
+    forget_derived,
+)
 from .checks import check_name, check_nonnegative
 from .protocols import Constraint
 from .se2 import Pose
@@ -202,6 +210,7 @@ class Mechanism(Assembly):
                               math.hypot(pts[s.a].x - pts[s.b].x, pts[s.a].y - pts[s.b].y))
                        for n, s in springs.items()}
             object.__setattr__(self, "springs", MappingProxyType(springs))
+            forget_derived(self)  # the parameters read above had no rest lengths
         self._check_contacts_open_at_rest()
 
     def _check_contacts_open_at_rest(self):
@@ -240,6 +249,7 @@ class Mechanism(Assembly):
 
     # -- the Assembly interface -----------------------------------------------------------
     @property
+    @derived
     def elements(self):
         return tuple(e for chain in self.chains.values() for e in chain.elements)
 
@@ -256,6 +266,7 @@ class Mechanism(Assembly):
             out += [cname] + [e.name for e in chain.elements[:-1]]
         return tuple(out)
 
+    @derived
     def structure(self):
         return (
             "mechanism",
@@ -265,6 +276,7 @@ class Mechanism(Assembly):
             tuple((name, c.structure()) for name, c in self.constraints.items()),
         )
 
+    @derived
     def parameters(self):
         """Numeric parameters: the ground pose, per chain its base pose, elements and
         points, then the other points, springs and constraints."""

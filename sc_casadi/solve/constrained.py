@@ -156,7 +156,7 @@ class ConstrainedProblem(EquilibriumProblem):
         model = self.model
         step = kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
                         self._exprs["grad"])
-        return NewtonSolver(step, self.nq, *self._motion_functions())
+        return NewtonSolver(step, self.nq, *self._motion_functions(), self._answer_function)
 
     def _multipliers_at(self, q):
         return self.ipopt_multipliers(q)

@@ -16,7 +16,6 @@ Examples
 """
 
 import _signal  # signal's C module: the same calls without the enum conversions (~10 us)
-import contextlib
 import signal
 import threading
 
@@ -42,18 +41,26 @@ def check():
         raise KeyboardInterrupt
 
 
-@contextlib.contextmanager
-def deferred():
+class deferred:  # noqa: N801 - used as a function: ``with deferred():``
     """Within, SIGINT is noted rather than raised where it lands; :func:`check` raises it,
-    and so does leaving the block."""
-    if (threading.current_thread() is not threading.main_thread()
-            or _signal.getsignal(SIGINT) is not signal.default_int_handler):
-        yield  # not ours to change (or already deferred by an enclosing block)
-        return
-    _Pending.signalled = False
-    _signal.signal(SIGINT, _note)
-    try:
-        yield
-    finally:
-        _signal.signal(SIGINT, signal.default_int_handler)
-    check()
+    and so does leaving the block (a class, not a generator: it wraps every solve, and
+    contextlib's machinery cost more than the rest of it)."""
+
+    __slots__ = ("owned",)
+
+    def __enter__(self):
+        # Not ours to change outside the main thread, over another program's handler, or
+        # inside an enclosing block (the handler is already ours).
+        self.owned = (threading.current_thread() is threading.main_thread()
+                      and _signal.getsignal(SIGINT) is signal.default_int_handler)
+        if self.owned:
+            _Pending.signalled = False
+            _signal.signal(SIGINT, _note)
+        return self
+
+    def __exit__(self, kind, value, traceback):
+        if self.owned:
+            _signal.signal(SIGINT, signal.default_int_handler)
+            if kind is None:
+                check()
+        return False

@@ -17,7 +17,8 @@ Before IPOPT, :meth:`EquilibriumProblem.minimise` and the load path try the comp
 path (:mod:`~sc_casadi.solve.newton`: Cholesky-guarded, damped Newton on the same exact
 gradient and Hessian); its answer counts only where it passes the same verification.
 The verification and the result read the gradient, the Hessian, the yardsticks, the poses
-and the energies of an answer from one evaluation, ``sc_answer``.
+and the energies of an answer from one evaluation, ``sc_answer`` (an :class:`Answer`); the
+Newton kernel evaluates it at its own answer, so a solve Newton answers calls C once.
 
 Examples
 --------
@@ -34,6 +35,7 @@ Examples
 
 import functools
 import math
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -65,8 +67,8 @@ from .verify import (
     verdict,
 )
 
-__all__ = ["EquilibriumProblem", "CachedProblem", "DEFAULT_IPOPT_OPTIONS", "solver_stats",
-           "POLISH_STEPS", "METHODS",
+__all__ = ["EquilibriumProblem", "CachedProblem", "Answer", "DEFAULT_IPOPT_OPTIONS",
+           "solver_stats", "POLISH_STEPS", "METHODS",
            "INTERRUPTED_STATUSES"]
 
 # How a solve may go: "auto" tries the compiled Newton path first (solve.newton) where the
@@ -80,6 +82,25 @@ INTERRUPTED_STATUSES = ("User_Requested_Stop", "SOLVER_RET_USER_REQUESTED_STOP")
 
 # Newton steps at most after an IPOPT answer that fails the gradient test (polish_answer).
 POLISH_STEPS = 4
+
+
+class Answer(NamedTuple):
+    """What one evaluation of ``sc_answer`` gives of a configuration: the gradient, the
+    symmetric tangent stiffness ``K``, each coordinate's yardstick ``d``, ``pair`` the stack
+    ``[D^-1/2 K D^-1/2, K]`` (one eigvalsh call takes both), frame and point poses (3 x n),
+    the energies, ``max |g|``, ``max |g_i| / d_i`` and whether all of it is finite."""
+
+    gradient: np.ndarray
+    stiffness: np.ndarray
+    yardsticks: np.ndarray
+    pair: np.ndarray
+    frames: np.ndarray
+    points: np.ndarray
+    energy: float
+    elastic_energy: float
+    gradient_norm: float
+    relative: float
+    finite: bool
 
 DEFAULT_IPOPT_OPTIONS = {
     "tol": 1e-12,
@@ -143,17 +164,18 @@ class CachedProblem:
         each step shrinks it: IPOPT's tolerance is on the objective scaled by the stiffest
         joint, which leaves a coordinate a trillion times softer short of balance at its own
         yardstick (a free pin beside a stiff flexure). An answer that passes is untouched.
-        ``_measures`` gives ``(g, max |g|, max |g_i| / d_i, K, d)`` or None (no polish)."""
+        ``_measures`` gives ``(g, max |g|, max |g_i| / d_i, K, d, KK)`` or None (no
+        polish)."""
         m = self._measures(q, p, lv, scale)
         for _ in range(POLISH_STEPS):
             if m is None or m[2] <= GRADIENT_TOL:
                 break
-            g, _, rel, k, d = m
+            g, _, rel, _, d, kk = m
             s = 1.0 / np.sqrt(d)
-            if not definite(k * s[:, None] * s[None, :], EIGEN_TOL):
+            if not definite(kk[0], EIGEN_TOL):
                 break  # Newton would head for a saddle as readily: leave it to the path
             try:
-                step = s * np.linalg.solve(k * s[:, None] * s[None, :], g * s)
+                step = s * np.linalg.solve(kk[0], g * s)
             except np.linalg.LinAlgError:
                 break
             trial = self._measures(q - step, p, lv, scale)
@@ -223,13 +245,24 @@ class EquilibriumProblem(CachedProblem):
         self._solver = None
         self.nq = chain.nq
         frames, points, _ = model.kinematics(q, p)
-        # What the verification and the result need at an answer, in one evaluation.
+        # What the verification and the result need at an answer, in one evaluation: the
+        # stiffness symmetric, beside it scaled by the yardsticks, D^-1/2 K D^-1/2 (its
+        # eigenvalues are the fraction of each coordinate's stiffness left; one eigvalsh
+        # call takes both).
+        ksym = 0.5 * (k + k.T)
+        s = 1.0 / ca.sqrt(d)
+        pair = ca.horzcat(ksym * ca.mtimes(s, s.T), ksym)
+        # |x| < inf is 0 for an infinite or NaN entry (max and min skip NaN).
+        finite = ca.mmin(ca.vertcat(ca.vec(ca.fabs(ca.vertcat(grad, d)) < math.inf),
+                                    ca.vec(ca.fabs(k) < math.inf), 1.0))
+        gmax = ca.mmax(ca.fabs(grad)) if chain.nq else ca.SX(0.0)
+        rel = ca.mmax(ca.fabs(grad) / d) if chain.nq else ca.SX(0.0)
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
-            [ca.densify(x) for x in (grad, k, d, ca.diag(k_el), frames, points, v,
-                                     model.energy)],
+            [ca.densify(x) for x in (grad, pair, d, frames, points,
+                                     ca.vertcat(v, model.energy, gmax, rel, finite))],
             ["q", "p", "loads", "scale"],
-            ["grad", "K", "d", "K_el", "frames", "points", "V", "U"])
+            ["grad", "K_scaled_K", "d", "frames", "points", "measures"])
         self._answer, self._newton, self._last, self._checked = None, False, None, None
 
     def _function(self, name, outs, out_names, scaled=False):
@@ -279,7 +312,7 @@ class EquilibriumProblem(CachedProblem):
             return None
         e = self._exprs  # v's Hessian and gradient, built once: the step's too
         step = newton_step(model.q, model.p, self._lv, self._v, e["k"], e["grad"])
-        return NewtonSolver(step, self.nq, *self._motion_functions())
+        return NewtonSolver(step, self.nq, *self._motion_functions(), self._answer_function)
 
     def _motion_functions(self):
         """``(q, p) -> frames`` and ``p -> length``, the motion check's pieces."""
@@ -297,11 +330,12 @@ class EquilibriumProblem(CachedProblem):
         newton = self.newton
         if newton is None:
             return np.asarray(q0, dtype=float), False, 0
-        q, nu, ok, its = newton.path(q0, p, lv0, lv1, nu0=self._multipliers_at(q0),
-                                     warm=warm)
+        q, nu, ok, its, measures = newton.path(q0, p, lv0, lv1, nu0=self._multipliers_at(q0),
+                                               warm=warm, scale=scale)
         # The iteration limit of the options (IPOPT's max_iter) bounds every solve's.
         ok = ok and its <= self._ipopt_options.get("max_iter", math.inf)
         if ok:
+            self._keep(self._key(q, p, lv1, scale), measures)  # the kernel's sc_answer
             self._newton_solved(q, nu)
             check = self.verify(q, p, lv1, scale)  # with eigenvalues: the result's, too
             ok = check.stable and verdict(check, None, q).converged
@@ -314,20 +348,27 @@ class EquilibriumProblem(CachedProblem):
     def _newton_solved(self, q, nu):
         """Hook after a Newton answer (the constrained problem keeps its multipliers)."""
 
-    def answer(self, q, p, lv, scale):
-        """``(g, K, d, K_el, frames, points, V, U)`` at ``q`` from one evaluation of
-        ``sc_answer`` (the last one is remembered: the verification and the result share
-        it)."""
-        key = self._key(q, p, lv, scale)
+    def answer(self, q, p, lv, scale, key=None):
+        """The :class:`Answer` at ``q``, from one evaluation of ``sc_answer`` (the last one
+        is remembered: the Newton kernel's, the verification's and the result's are one).
+        ``key``: :meth:`_key` of the arguments, where the caller has it."""
+        key = self._key(q, p, lv, scale) if key is None else key
         last = self._last
         if last is not None and last[0] == key:
             return last[1]
         if self._answer is None:
             self._answer = Kernel(self._answer_function)
+        return self._keep(key, self._answer(q, p, lv, scale))
+
+    def _keep(self, key, measures):
+        """Remember ``sc_answer``'s flat outputs ``measures`` under ``key``, shaped."""
         n = self.nq
-        g, k, d, kel, fr, pt, v, u = self._answer(q, p, lv, scale)
-        out = (g, k.reshape(n, n, order="F"), d, kel, fr.reshape(3, -1, order="F"),
-               pt.reshape(3, -1, order="F"), float(v[0]), float(u[0]))
+        g, pair, d, fr, pt, m = measures
+        v, u, gmax, rel, finite = m.tolist()
+        # Column-major (n, 2n) -> (2, n, n): each block is symmetric, so no transpose.
+        kk = pair.reshape(2, n, n)
+        out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
+                     pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5)
         self._last = (key, out)
         return out
 
@@ -339,10 +380,11 @@ class EquilibriumProblem(CachedProblem):
 
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
-        _, _, _, _, fr, pt, v, u = self.answer(q, p, lv, scale)
+        a = self.answer(q, p, lv, scale)
+        fr, pt, v, u = a.frames, a.points, a.energy, a.elastic_energy
         model = self.model
-        frames = {n: Pose(*fr[:, i].tolist()) for i, n in enumerate(model.frame_names)}
-        points = {n: Pose(*pt[:, i].tolist()) for i, n in enumerate(model.point_names)}
+        frames = {n: Pose(*f) for n, f in zip(model.frame_names, fr.T.tolist())}
+        points = {n: Pose(*f) for n, f in zip(model.point_names, pt.T.tolist())}
         return frames, points, v, u
 
     def yardstick(self, diag, load, scale):
@@ -404,7 +446,7 @@ class EquilibriumProblem(CachedProblem):
 
     def projection(self, q, p, lv, scale):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
-        return self.answer(q, p, lv, scale)[1].copy(), None
+        return self.answer(q, p, lv, scale).stiffness.copy(), None
 
     def rest_pencil(self, q, p, v, scale):
         """The pencil ``K_el(q) + lam K_load(q)`` about rest ``q`` for the load pattern ``v``
@@ -432,27 +474,28 @@ class EquilibriumProblem(CachedProblem):
         done = self._checked
         if done is not None and done[0] == key and (done[1] or not eigenvalues):
             return done[2]  # the checks of this very answer (Newton's, then the result's)
-        check = self._verify(q, p, lv, scale, eigenvalues)
+        check = self._verify(q, p, lv, scale, eigenvalues, key)
         self._checked = (key, eigenvalues, check)
         return check
 
-    def _verify(self, q, p, lv, scale, eigenvalues):
-        m = self._measures(q, p, lv, scale)
+    def _verify(self, q, p, lv, scale, eigenvalues, key=None):
+        m = self._measures(q, p, lv, scale, key)
         if m is None:  # loads or dimensions beyond floating point: nothing can be verified
             return UNVERIFIABLE
-        g, gnorm, rel, k, d = m
+        g, gnorm, rel, k, d, kk = m
         if not g.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
-        s = 1.0 / np.sqrt(d)
-        ks = k * np.outer(s, s)
+        ks = kk[0]
         if not eigenvalues and definite(ks, EIGEN_TOL):
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         try:
-            mu = np.linalg.eigvalsh(ks)
-            w = np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0)
+            if eigenvalues:  # of D^-1/2 K D^-1/2 and of K, in one call
+                mu, w = np.linalg.eigvalsh(kk)
+            else:
+                mu, w = np.linalg.eigvalsh(ks), np.zeros(0)
             stable, neutral = stability(mu[0])
             # The eigenvectors only where there is an unstable mode to report.
-            mode = None if stable else s * np.linalg.eigh(ks)[1][:, 0]
+            mode = None if stable else np.linalg.eigh(ks)[1][:, 0] / np.sqrt(d)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]))
@@ -477,11 +520,10 @@ class EquilibriumProblem(CachedProblem):
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
 
-    def _measures(self, q, p, lv, scale):
-        """``(g, max |g|, max |g_i| / d_i, symmetric K, d)``, or None if not finite."""
-        g, k, d = self.answer(q, p, lv, scale)[:3]
-        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(k))):
+    def _measures(self, q, p, lv, scale, key=None):
+        """``(g, max |g|, max |g_i| / d_i, symmetric K, d, [D^-1/2 K D^-1/2, K])``, or None
+        if not finite."""
+        a = self.answer(q, p, lv, scale, key)
+        if not a.finite:
             return None
-        gnorm = float(np.max(np.abs(g))) if g.size else 0.0
-        rel = float(np.max(np.abs(g) / d)) if g.size else 0.0
-        return g, gnorm, rel, 0.5 * (k + k.T), d
+        return a.gradient, a.gradient_norm, a.relative, a.stiffness, a.yardsticks, a.pair

@@ -47,8 +47,8 @@ Examples
 >>> from sc_casadi.solve.formulation import problem_for
 >>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)], points={"tip": Point("beam")})
 >>> problem = problem_for(chain, [Force("tip", (0.0, 1.0))])
->>> q, nu, ok, iterations = problem.newton.path(chain.rest(), chain.parameters(),
-...                                             np.zeros(2), np.array([0.0, 1.0]))
+>>> q, nu, ok, iterations, _ = problem.newton.path(chain.rest(), chain.parameters(),
+...                                                np.zeros(2), np.array([0.0, 1.0]))
 >>> bool(ok), round(problem.model.evaluate(q, chain.parameters())[1]["tip"].y, 4)
 (True, 0.3017)
 """
@@ -165,7 +165,7 @@ class Kernel:
             for a, x in zip(self._ins, args):
                 a[:] = x
             self._trigger()
-            return tuple(o.copy() for o in self._outs)
+            return tuple([o.copy() for o in self._outs])
 
 
 def _optimised(f):
@@ -242,7 +242,8 @@ def kkt_step(q, p, loads, potential, residual, lagrangian=None, gradient=None):
                        ["x_next", "step", "pivot"])
 
 
-def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS):
+def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS,
+                answer=None):
     """The path kernel ``sc_newton_path: (x0, p, loads0, loads1, warm) -> (x, ok, iterations,
     motion)`` from a step Function (:func:`newton_step` or :func:`kkt_step`).
 
@@ -251,6 +252,11 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     secant predictor may then start from it) and 0 for a guess. ``ok`` is 1 when every
     increment converged with positive pivots and moved its frames by at most
     ``MAX_STEP_MOTION``; ``motion`` is the largest such move.
+
+    With ``answer``, a Function ``(q, p, loads, scale) -> ...`` (the measures the
+    verification and the result read of an answer), the kernel takes ``scale`` as a sixth
+    input and returns ``answer``'s outputs at its ``x`` and ``loads1`` after its own: one
+    call gives the answer and its measures.
     """
     nx, npar = step.nnz_in(0), step.nnz_in(1)
     nl = step.nnz_in(2)
@@ -293,9 +299,16 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
         moved_j, f_now = motion(f_now, x_now[:nq], mp)
         worst = ca.fmax(worst, moved_j)
         ok = ca.logic_and(ok, ca.logic_and(converged, moved_j <= MAX_STEP_MOTION))
-    return ca.Function(f"sc_newton_path_{substeps}x{iterations}", [mx, mp, l0, l1, warm],
-                       [x_now, ok, count, worst], ["x0", "p", "loads0", "loads1", "warm"],
-                       ["x", "ok", "iterations", "motion"])
+    ins, outs = [mx, mp, l0, l1, warm], [x_now, ok, count, worst]
+    in_names, out_names = ["x0", "p", "loads0", "loads1", "warm"], ["x", "ok", "iterations",
+                                                                   "motion"]
+    if answer is not None:
+        scale = ca.MX.sym("scale")
+        ins, in_names = ins + [scale], in_names + ["scale"]
+        outs += answer(x_now[:nq], mp, l1, scale)
+        out_names += answer.name_out()
+    return ca.Function(f"sc_newton_path_{substeps}x{iterations}", ins, outs, in_names,
+                       out_names)
 
 
 class NewtonSolver:
@@ -309,28 +322,35 @@ class NewtonSolver:
         Joint coordinates (the first ``nq`` entries of the state; the rest are multipliers).
     frames, length : casadi.Function
         ``(q, p) -> frames`` (3 x n) and ``p -> length``, for the motion check.
+    answer : casadi.Function, optional
+        ``(q, p, loads, scale) -> measures`` of an answer, evaluated by the kernels at theirs
+        (:func:`newton_path`): :meth:`path` returns them, so a solve Newton answers needs
+        no other evaluation.
     """
 
-    def __init__(self, step, nq, frames, length):
+    def __init__(self, step, nq, frames, length, answer=None):
         self.nq, self.nx = nq, step.nnz_in(0)
-        self._parts = (step, nq, frames, length)
+        self._parts = (step, nq, frames, length, answer)
         self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
         self._fixed = None
 
     def _kernel(self, substeps, iterations):
-        step, nq, frames, length = self._parts
+        step, nq, frames, length, answer = self._parts
 
         def optimise():  # the path of the step with its common subexpressions merged
             fast = with_common_subexpressions(step)
-            return (newton_path(fast, nq, frames, length, substeps, iterations),
+            measures = None if answer is None else with_common_subexpressions(answer)
+            return (newton_path(fast, nq, frames, length, substeps, iterations, measures),
                     fast.n_instructions())
 
-        return Kernel(newton_path(step, nq, frames, length, substeps, iterations),
+        return Kernel(newton_path(step, nq, frames, length, substeps, iterations, answer),
                       optimise=optimise)
 
-    def path(self, q0, p, loads0, loads1, nu0=None, warm=False):
+    def path(self, q0, p, loads0, loads1, nu0=None, warm=False, scale=1.0):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
-        ``(q, nu, ok, iterations)``, ``nu`` the multipliers (empty without constraints).
+        ``(q, nu, ok, iterations, measures)``, ``nu`` the multipliers (empty without
+        constraints), ``measures`` the outputs of ``answer`` at ``q`` (flat arrays; empty
+        without ``answer``).
 
         At one load (``loads0 == loads1``: a guess, or the last answer, at the loads to
         solve) one increment of up to ``2 * ITERATIONS`` steps is tried first (the
@@ -340,13 +360,14 @@ class NewtonSolver:
         if self.nx > self.nq:
             x0 = np.concatenate([x0, np.zeros(self.nx - self.nq) if nu0 is None else nu0])
         used = 0
-        if np.array_equal(loads0, loads1):
+        if loads0 is loads1 or np.asarray(loads0).tobytes() == np.asarray(loads1).tobytes():
             if self._fixed is None:
                 self._fixed = self._kernel(1, 2 * ITERATIONS)
-            x, ok, count, _ = self._fixed(x0, p, loads0, loads1, 0.0)
-            if ok[0] > 0.5 and np.all(np.isfinite(x)):
-                return x[:self.nq], x[self.nq:], True, int(count[0])
+            x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, scale)
+            if ok[0] > 0.5 and np.isfinite(x).all():
+                return x[:self.nq], x[self.nq:], True, int(count[0]), measures
             used = int(count[0])
-        x, ok, count, _ = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0)
-        ok = bool(ok[0] > 0.5) and bool(np.all(np.isfinite(x)))
-        return x[:self.nq], x[self.nq:], ok, used + int(count[0])
+        x, ok, count, _, *measures = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0,
+                                                 scale)
+        ok = bool(ok[0] > 0.5) and bool(np.isfinite(x).all())
+        return x[:self.nq], x[self.nq:], ok, used + int(count[0]), measures

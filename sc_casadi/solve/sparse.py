@@ -316,8 +316,8 @@ class SparseEquilibriumProblem(CachedProblem):
         return float(np.max(np.abs(g) / d, initial=0.0))
 
     def _measures(self, q, p, lv, scale):
-        """``(g, max |g|, max |g_i| / d_i, K, d)`` of the polish, up to ``DENSE_CHECK_MAX``
-        coordinates (None above, or where not finite)."""
+        """``(g, max |g|, max |g_i| / d_i, K, d, [D^-1/2 K D^-1/2, K])`` of the polish, up
+        to ``DENSE_CHECK_MAX`` coordinates (None above, or where not finite)."""
         if self.nq > DENSE_CHECK_MAX:
             return None
         g = np.array(self.gradient(q, p, lv)).ravel()
@@ -326,7 +326,9 @@ class SparseEquilibriumProblem(CachedProblem):
         d, _, k = self._yardstick(q, p, lv, scale)
         if d is None or not g.size:
             return None
-        return g, float(np.max(np.abs(g))), float(np.max(np.abs(g) / d)), k, d
+        s = 1.0 / np.sqrt(d)
+        kk = np.stack((k * s[:, None] * s[None, :], k))
+        return g, float(np.max(np.abs(g))), float(np.max(np.abs(g) / d)), k, d, kk
 
     def _yardstick(self, q, p, lv, scale):
         """``(d, K_el diagonal, K or None)`` at ``q``: each coordinate's yardstick
