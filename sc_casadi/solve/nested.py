@@ -109,6 +109,8 @@ DEFAULT_IPOPT_OPTIONS = {
     "print_level": 0,
     "sb": "yes",
 }
+# The cache key part of the default options.
+DEFAULT_SETTINGS = tuple(sorted(DEFAULT_IPOPT_OPTIONS.items()))
 
 
 def solver_stats(solver):
@@ -135,9 +137,12 @@ class CachedProblem:
     @classmethod
     def of(cls, chain, loads, options=None):
         """The cached problem for this chain structure, load structure and options."""
-        opts = dict(DEFAULT_IPOPT_OPTIONS)
-        opts.update(options or {})
-        key = (chain.structure(), load_structure(loads), tuple(sorted(opts.items())))
+        if options:
+            opts = {**DEFAULT_IPOPT_OPTIONS, **options}
+            settings = tuple(sorted(opts.items()))
+        else:  # the common call: its key part made once
+            opts, settings = dict(DEFAULT_IPOPT_OPTIONS), DEFAULT_SETTINGS
+        key = (chain.structure(), load_structure(loads), settings)
         return cached(cls.name, key, lambda: cls(chain, loads, opts))
 
     def reactions(self, q, p, lv, scale):
