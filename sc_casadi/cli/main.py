@@ -208,20 +208,30 @@ def _print_scenario_error(exc):
         print(f"  ... and {len(more) - 5} more", file=sys.stderr)
 
 
-def _cmd_validate(args):
+def _load_checked(path):
+    """:func:`_load`, then each analysis kind's own checks (a design's variables and
+    quantities, at their key paths): the scenario, or None with the errors printed. One
+    check for ``validate`` and ``run``: a file ``validate`` refuses is never half run."""
     from ..scenario.schema import has_check
 
-    sc = _load(args.scenario)
+    sc = _load(path)
     if sc is None:
-        return EXIT_INVALID
-    if any(has_check(a.kind) for a in sc.analyses):  # a kind's own checks (its key paths)
+        return None
+    if any(has_check(a.kind) for a in sc.analyses):  # imports analysis code only then
         from ..scenario.analyses import check_analyses
 
         try:
             check_analyses(sc)
         except ScenarioError as exc:
             _print_scenario_error(exc)
-            return EXIT_INVALID
+            return None
+    return sc
+
+
+def _cmd_validate(args):
+    sc = _load_checked(args.scenario)
+    if sc is None:
+        return EXIT_INVALID
     chain = sc.chain
     print(f"{args.scenario}: valid scenario {sc.name!r}: {len(chain.elements)} element"
           f"{_s(chain.elements)}, {chain.nq} coordinate{_s(range(chain.nq))}, "
@@ -255,7 +265,7 @@ def _prepare_out(out, option="--out"):
 def _cmd_run(args):
     from ..scenario import run_scenario, write_results
 
-    sc = _load(args.scenario)
+    sc = _load_checked(args.scenario)
     if sc is None:
         return EXIT_INVALID
     out = _output_folder(args.out, Path("results") / sc.name)

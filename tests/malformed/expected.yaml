@@ -59,6 +59,11 @@ custom-tag.yaml:
   fragment: the YAML tag !include is not allowed
   path: analyses[0].equilibrium
   line: 15
+design-variable-typo.yaml:
+  exit: 2
+  fragment: "the nearest variables: model.chain[0].flexure.thickness"
+  path: analyses[1].design.variables.model.chain[0].flexure.thicknes
+  line: 15
 duplicate-key.yaml:
   exit: 2
   fragment: appears twice (first on line 9)
