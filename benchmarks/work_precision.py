@@ -24,6 +24,7 @@ Run: ``python benchmarks/work_precision.py [--quick] [--out DIR]``.
 import json
 import math
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -49,8 +50,12 @@ from common import (
 FORCE = (0.0, 5.0)
 # Timed calls of a solve the Newton kernel answers (fractions of a millisecond each).
 FAST_REPEATS = 1000
+# Timed calls of each single-solve case (over BLOCKS blocks: some seconds in all).
+SINGLE_REPEATS = 10_000
 # Warm-up calls of a single-solve timing (more than solve.newton.COMPILE_AFTER).
 COMPILE_WARM = 22
+# Blocks the single solves' timed calls are spread over (see single_solves).
+BLOCKS = 20
 # Integration tolerances of the scipy shooting's work-precision curve.
 SCIPY_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10, 1e-13)
 TARGETS = (1e-2, 1e-3, 1e-4, 1e-6)  # tip error / L
@@ -173,33 +178,56 @@ def batch_curve(ns, loads, ref, cases, repeats):
     return sweep_rows, cold_rows
 
 
-def single_solves(repeats):
+def single_solves(repeats, blocks=BLOCKS):
     """One verified ``solve_equilibrium`` from Python with warm caches, default path and
     ``method="ipopt"``: the SC-3 cantilever (P L^2/EI = 5, from rest) and the two-link
-    finger (tendon and pad force), against the issue's targets."""
+    finger (tendon and pad force), against the issue's targets.
+
+    The default path's ``repeats`` calls per case are timed in ``blocks`` blocks, the cases'
+    blocks taking turns: this machine runs the same code at two speeds that alternate every
+    few seconds, and a run of calls shorter than that would report whichever speed it fell
+    in. The median is over every call; each block's median gives the range."""
     from sc_casadi import Force, solve_equilibrium
     from sc_casadi.reference.studies import cantilever
     from sc_casadi.solve.newton import COMPILE_AFTER
     from sc_casadi.validation.paper import finger, finger_loads
 
-    rows = []
-    for label, chain, loads, target in (
-            ("SC-3 cantilever, P L^2/EI = 5", cantilever(n=3), [Force("tip", FORCE)], 100e-6),
-            ("two-link finger, tendon + pad", finger(), finger_loads(True), 300e-6)):
+    cases = (("SC-3 cantilever, P L^2/EI = 5", cantilever(n=3), [Force("tip", FORCE)], 100e-6),
+             ("two-link finger, tendon + pad", finger(), finger_loads(True), 300e-6))
+    rows, solvers = [], []
+    for label, chain, loads, target in cases:
         row = {"case": label, "target": target}
-        for method in ("auto", "ipopt"):
+        for method in ("ipopt", "auto"):
             turn = alternating(loads)  # no call repeats the last one's loads (common.NUDGE)
 
             def solve(chain=chain, turn=turn, method=method):
                 return solve_equilibrium(chain, turn(), method=method)
 
-            for _ in range(max(COMPILE_WARM, COMPILE_AFTER + 2)):  # the kernel compiled
+            # The default path's Newton kernel compiles on its COMPILE_AFTER-th call.
+            warm = COMPILE_WARM if method == "ipopt" else max(COMPILE_WARM, COMPILE_AFTER + 2)
+            for _ in range(warm):
                 res = solve()
-            med, times, res = repeat(solve, repeats=repeats if method == "auto" else 7)
-            row[method] = {"time": med, "times": times, "solver": res.solver.method,
-                           "converged": bool(res.converged and res.stable)}
+            if method == "ipopt":
+                med, times, res = repeat(solve, repeats=7)
+                row[method] = {"time": med, "times": times, "solver": res.solver.method,
+                               "converged": bool(res.converged and res.stable)}
         rows.append(row)
-        print(f"  {label}: {fmt_time(row['auto']['time'])} ({row['auto']['solver']}), "
+        solvers.append(solve)
+    per_block = max(1, repeats // blocks)
+    times = [[] for _ in cases]
+    medians = [[] for _ in cases]
+    for _ in range(blocks):
+        for i, solve in enumerate(solvers):
+            _, block, res = repeat(solve, repeats=per_block, warmup=0)
+            times[i] += block
+            medians[i].append(statistics.median(block))
+    for row, t, m, solve in zip(rows, times, medians, solvers):
+        res = solve()
+        row["auto"] = {"time": statistics.median(t), "times": t, "block_medians": m,
+                       "solver": res.solver.method,
+                       "converged": bool(res.converged and res.stable)}
+        print(f"  {row['case']}: {fmt_time(row['auto']['time'])} ({row['auto']['solver']}; "
+              f"blocks {fmt_time(min(m))} - {fmt_time(max(m))}), "
               f"ipopt {fmt_time(row['ipopt']['time'])}", flush=True)
     return rows
 
@@ -351,7 +379,7 @@ def run(quick=False, out=None, create_env=None):
         disc = solve_curve([(N, cantilever(model="discrete", segments=N)) for N in segs],
                            loads, ref, reps, "discrete N solve_equilibrium")
         print("work precision: single solves from Python", flush=True)
-        singles = single_solves(200 if quick else FAST_REPEATS)
+        singles = single_solves(200 if quick else SINGLE_REPEATS, 4 if quick else BLOCKS)
         print("work precision: exact elastica", flush=True)
         ela = [elastica_row(check, reps)]
         shoot = scipy_curve(ref, reps)
@@ -443,7 +471,9 @@ def run(quick=False, out=None, create_env=None):
                        "ratio"])
     for r in singles:
         a, i = r["auto"], r["ipopt"]
-        one.add(r["case"], fmt_time(a["time"]), a["solver"]
+        spread = (f" (blocks {fmt_time(min(a['block_medians']))} - "
+                  f"{fmt_time(max(a['block_medians']))})" if a.get("block_medians") else "")
+        one.add(r["case"], fmt_time(a["time"]) + spread, a["solver"]
                 + ("" if a["converged"] else " NOT CONVERGED"),
                 f"<= {fmt_time(r['target'])}" + (" met" if a["time"] <= r["target"] else
                                                  " NOT met"),
@@ -455,6 +485,12 @@ def run(quick=False, out=None, create_env=None):
         "and the result object; the calls alternate between the loads and the loads times "
         "(1 + 1e-12), so none repeats the last one's (the solver keeps the measures of its "
         "last answer); method=ipopt: IPOPT's adaptive load stepping alone.")
+    one.notes.append(
+        f"The default path's calls ({SINGLE_REPEATS} per case) are timed in {BLOCKS} blocks, "
+        "the two cases' blocks taking turns over some seconds: this machine runs the same "
+        "code at two speeds (about 1.6x apart) that alternate every few seconds, so the "
+        "median is over all calls and the range gives the slowest and fastest block's "
+        "median.")
 
     eq = study.table(
         "Time to reach a tip accuracy (on each work-precision curve), and x SC "
@@ -510,6 +546,10 @@ def run(quick=False, out=None, create_env=None):
     sc3 = next((r for r in sc if r["size"] == 3), None)
     sc3i = next((r for r in sci if r["size"] == 3), None)
     if sc3 and sc3i:
+        # The single-solve table's time (spread over blocks) where it was measured.
+        one3 = next((r["auto"] for r in singles if r["case"].startswith("SC-3")), None)
+        if one3:
+            sc3 = {**sc3, "time": one3["time"]}
         # scipy shooting at SC-3's accuracy: its curve at that error (or its cheapest point
         # where even that is more accurate: then the ratio is a lower bound).
         tt, how = time_to_accuracy([(r["time"], r["error"]) for r in shoot], sc3["error"])
@@ -523,6 +563,24 @@ def run(quick=False, out=None, create_env=None):
                f"{marks.get(how, '')}, {tt / sc3['time']:.3g}x slower; " if tt else "")
             + f"method=ipopt {fmt_time(sc3i['time'])}, {sc3i['time'] / sc3['time']:.3g}x "
             "slower.")
+    # scipy shooting against SC at equal accuracy, one call and amortised in a sweep (the
+    # issue's >= 100x target): where scipy's curve reaches the error, against each SC curve.
+    versus = {}
+    for tgt in TARGETS:
+        st, how = reach[("scipy shooting", tgt)]
+        one = reach[("SC solve_equilibrium", tgt)][0]
+        sweep = reach[("SC BatchSolver.sweep (amortised)", tgt)][0]
+        if st and one and sweep:
+            versus[tgt] = {"scipy": st, "how": how, "single": one, "batch": sweep,
+                           "single_ratio": st / one, "batch_ratio": st / sweep}
+    study.data["scipy_vs_sc"] = {f"{k:g}": v for k, v in versus.items()}
+    if versus:
+        study.headlines.append(
+            "scipy exact-elastica shooting against SC at equal tip accuracy (>= 100x is the "
+            "target): " + "; ".join(
+                f"{tgt:g} L: scipy {fmt_time(v['scipy'])}{marks.get(v['how'], '')}, "
+                f"{v['single_ratio']:.3g}x one solve_equilibrium, {v['batch_ratio']:.3g}x "
+                "the batch sweep" for tgt, v in versus.items()) + ".")
     if not pye:
         study.headlines.append(f"PyElastica not available: {pmeta.get('unavailable')}")
 
