@@ -103,7 +103,7 @@ def _kernel(problem, chain, substeps, iterations):
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
     moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
                     ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
-    motion = ca.Function("sc_motion", [q, q1, p, length], [moved])
+    motion = with_common_subexpressions(ca.Function("sc_motion", [q, q1, p, length], [moved]))
     # The checks of a single solve, per coordinate: the gradient over each coordinate's own
     # elastic stiffness d_i, and the LDL pivots of D^-1/2 K D^-1/2.
     k, k_el, k_load = problem.stiffness(q, p, lv)
@@ -112,7 +112,9 @@ def _kernel(problem, chain, substeps, iterations):
     s = 1.0 / ca.sqrt(d)
     grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
     pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T)))
-    checks = ca.Function("sc_checks", [q, p, lv, scale], [grad, pivot])
+    # Merged: the stiffness split, the gradients at the loads and at none share most terms.
+    checks = with_common_subexpressions(ca.Function("sc_checks", [q, p, lv, scale],
+                                                    [grad, pivot]))
 
     mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", model.p.numel())
     mlv, mscale, mlen = ca.MX.sym("loads", lv.numel()), ca.MX.sym("scale"), ca.MX.sym("length")
