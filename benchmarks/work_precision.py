@@ -488,9 +488,9 @@ def run(quick=False, out=None, create_env=None):
     one.notes.append(
         f"The default path's calls ({SINGLE_REPEATS} per case) are timed in {BLOCKS} blocks, "
         "the two cases' blocks taking turns over some seconds: this machine runs the same "
-        "code at two speeds (about 1.6x apart) that alternate every few seconds, so the "
-        "median is over all calls and the range gives the slowest and fastest block's "
-        "median.")
+        "code at two speeds that alternate every few seconds, so the median is over all "
+        "calls and the range gives the slowest and fastest block's median (how far apart "
+        "the two speeds are).")
 
     eq = study.table(
         "Time to reach a tip accuracy (on each work-precision curve), and x SC "
@@ -568,11 +568,11 @@ def run(quick=False, out=None, create_env=None):
     versus = {}
     for tgt in TARGETS:
         st, how = reach[("scipy shooting", tgt)]
-        one = reach[("SC solve_equilibrium", tgt)][0]
+        single = reach[("SC solve_equilibrium", tgt)][0]
         sweep = reach[("SC BatchSolver.sweep (amortised)", tgt)][0]
-        if st and one and sweep:
-            versus[tgt] = {"scipy": st, "how": how, "single": one, "batch": sweep,
-                           "single_ratio": st / one, "batch_ratio": st / sweep}
+        if st and single and sweep:
+            versus[tgt] = {"scipy": st, "how": how, "single": single, "batch": sweep,
+                           "single_ratio": st / single, "batch_ratio": st / sweep}
     study.data["scipy_vs_sc"] = {f"{k:g}": v for k, v in versus.items()}
     if versus:
         study.headlines.append(

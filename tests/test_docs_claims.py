@@ -72,6 +72,9 @@ PROSE = {
         "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
         "below 1e-3 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
     ],
+    # a model's name, the target and the single-solve timing's settings
+    # (SINGLE_REPEATS and BLOCKS of benchmarks/work_precision.py, checked below)
+    "performance.md": ["SC-3", "the 100x target", "10,000 calls per case\n  in 20 blocks"],
 }
 # Pages whose every prose number tests/test_readme_claims.py checks (its PAGES: the README's
 # claims moved there), so the rule here would only repeat it.
@@ -231,3 +234,9 @@ def test_the_header_quoted_in_claims_md_is_the_stage_files():
             assert any(x.startswith(line[:-4]) for x in lines), line
         else:
             assert line in lines, line
+
+
+def test_the_performance_page_states_the_single_solve_timings_settings():
+    text = (ROOT / "benchmarks" / "work_precision.py").read_text()
+    assert "SINGLE_REPEATS = 10_000" in text and "BLOCKS = 20" in text
+    assert "10,000 calls per case\n  in 20 blocks" in (DOCS / "performance.md").read_text()

@@ -296,3 +296,24 @@ def test_a_configuration_beyond_floating_point_is_unverifiable_not_verified():
     check = problem.verify(np.array([np.inf, 0.0, 0.0]), p, lv, chain.stiffness_scale())
     assert not math.isfinite(check.relative) and not check.stable
     assert problem.verify(chain.rest(), p, lv, chain.stiffness_scale()).relative > 0.0
+
+
+def test_a_structure_too_large_to_carry_the_answer_in_its_kernel_gives_the_same_answer(
+        monkeypatch):
+    # Above COMPILE_MAX_INSTRUCTIONS for the step and sc_answer together the kernel does not
+    # carry the answer's measures; the verification then evaluates sc_answer on its own.
+    import sc_casadi.solve.newton as newton
+    from sc_casadi import clear_caches
+
+    chain, loads = cantilever(n=4), [Force("tip", (0.3, 2.0))]
+    fused = solve_equilibrium(chain, loads)
+    assert problem_for(chain, loads).newton.measures
+    monkeypatch.setattr(newton, "COMPILE_MAX_INSTRUCTIONS", 100)
+    clear_caches()
+    apart = solve_equilibrium(chain, loads)
+    assert not problem_for(chain, loads).newton.measures
+    assert apart.solver.method == fused.solver.method == "newton"
+    assert np.array_equal(apart.q_vector, fused.q_vector)
+    assert apart.converged and apart.stable
+    assert np.allclose(apart.eigenvalues, fused.eigenvalues, rtol=1e-12, atol=0.0)
+    clear_caches()  # the next test builds the kernels with the real bound

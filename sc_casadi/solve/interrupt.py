@@ -4,7 +4,7 @@ CasADi's IPOPT interface catches the KeyboardInterrupt that SIGINT raises inside
 only returns a failed status (``NonIpopt_Exception_Thrown``), so a sweep would go on and the
 run end as if nothing had happened; and a KeyboardInterrupt raised inside one of CasADi's
 conversions comes out as a ``SystemError``. So while a solve or a load path runs
-(:func:`deferred`), SIGINT only notes itself, and :func:`check` (after every IPOPT solve and
+(:class:`deferred`), SIGINT only notes itself, and :func:`check` (after every IPOPT solve and
 every load step) raises the KeyboardInterrupt. Only in the main thread, and only over
 Python's own handler (a program that installed its own keeps it).
 
@@ -25,7 +25,7 @@ SIGINT = int(signal.SIGINT)
 
 
 class _Pending:
-    """Whether a SIGINT arrived inside :func:`deferred` and has not been raised yet."""
+    """Whether a SIGINT arrived inside :class:`deferred` and has not been raised yet."""
 
     signalled = False
 

@@ -18,7 +18,8 @@ path (:mod:`~sc_casadi.solve.newton`: Cholesky-guarded, damped Newton on the sam
 gradient and Hessian); its answer counts only where it passes the same verification.
 The verification and the result read the gradient, the Hessian, the yardsticks, the poses
 and the energies of an answer from one evaluation, ``sc_answer`` (an :class:`Answer`); the
-Newton kernel evaluates it at its own answer, so a solve Newton answers calls C once.
+Newton kernel evaluates it at its own answer, so a solve from rest that Newton answers
+calls C once.
 
 Examples
 --------
@@ -35,6 +36,7 @@ Examples
 
 import functools
 import math
+from types import MappingProxyType
 from typing import NamedTuple
 
 import casadi as ca
@@ -102,13 +104,14 @@ class Answer(NamedTuple):
     relative: float
     finite: bool
 
-DEFAULT_IPOPT_OPTIONS = {
+
+DEFAULT_IPOPT_OPTIONS = MappingProxyType({
     "tol": 1e-12,
     "acceptable_tol": 1e-9,
     "max_iter": 200,
     "print_level": 0,
     "sb": "yes",
-}
+})
 # The cache key part of the default options.
 DEFAULT_SETTINGS = tuple(sorted(DEFAULT_IPOPT_OPTIONS.items()))
 
@@ -340,7 +343,8 @@ class EquilibriumProblem(CachedProblem):
         # The iteration limit of the options (IPOPT's max_iter) bounds every solve's.
         ok = ok and its <= self._ipopt_options.get("max_iter", math.inf)
         if ok:
-            self._keep(self._key(q, p, lv1, scale), measures)  # the kernel's sc_answer
+            if measures:  # the kernel's sc_answer (a large structure evaluates it apart)
+                self._keep(self._key(q, p, lv1, scale), measures)
             self._newton_solved(q, nu)
             check = self.verify(q, p, lv1, scale)  # with eigenvalues: the result's, too
             ok = check.stable and verdict(check, None, q).converged
@@ -370,7 +374,8 @@ class EquilibriumProblem(CachedProblem):
         n = self.nq
         g, pair, d, fr, pt, m = measures
         v, u, gmax, rel, finite = m.tolist()
-        # Column-major (n, 2n) -> (2, n, n): each block is symmetric, so no transpose.
+        # Column-major (n, 2n) -> (2, n, n) gives each block transposed: K is symmetric
+        # bit for bit, its scaled form to rounding (eigvalsh and Cholesky read one triangle).
         kk = pair.reshape(2, n, n)
         out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
                      pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5)

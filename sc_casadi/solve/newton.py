@@ -158,6 +158,9 @@ class Kernel:
                 self.compiled = True
 
     def __call__(self, *args):
+        if len(args) != len(self._ins):  # a missing input would keep the last call's value
+            raise TypeError(f"{self.function.name()} takes {len(self._ins)} inputs, got "
+                            f"{len(args)}")
         with self._lock:
             self._calls += 1
             if self._compile_after and not self._tried:
@@ -325,11 +328,18 @@ class NewtonSolver:
     answer : casadi.Function, optional
         ``(q, p, loads, scale) -> measures`` of an answer, evaluated by the kernels at theirs
         (:func:`newton_path`): :meth:`path` returns them, so a solve Newton answers needs
-        no other evaluation.
+        no other evaluation. Only where the step and the answer together are at most
+        ``COMPILE_MAX_INSTRUCTIONS`` SX instructions (their C is generated into each
+        kernel); a larger structure keeps the answer apart (:meth:`path` then returns no
+        measures), so each piece still compiles.
     """
 
     def __init__(self, step, nq, frames, length, answer=None):
         self.nq, self.nx = nq, step.nnz_in(0)
+        if answer is not None and (step.n_instructions() + answer.n_instructions()
+                                   > COMPILE_MAX_INSTRUCTIONS):
+            answer = None
+        self.measures = answer is not None  # whether path() returns the answer's measures
         self._parts = (step, nq, frames, length, answer)
         self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
         self._fixed = None
@@ -340,8 +350,11 @@ class NewtonSolver:
         def optimise():  # the path of the step with its common subexpressions merged
             fast = with_common_subexpressions(step)
             measures = None if answer is None else with_common_subexpressions(answer)
+            # Its size for the compiler: the step's and the answer's, each generated once.
+            size = fast.n_instructions() + (0 if measures is None else
+                                            measures.n_instructions())
             return (newton_path(fast, nq, frames, length, substeps, iterations, measures),
-                    fast.n_instructions())
+                    size)
 
         return Kernel(newton_path(step, nq, frames, length, substeps, iterations, answer),
                       optimise=optimise)
@@ -350,7 +363,7 @@ class NewtonSolver:
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
         ``(q, nu, ok, iterations, measures)``, ``nu`` the multipliers (empty without
         constraints), ``measures`` the outputs of ``answer`` at ``q`` (flat arrays; empty
-        without ``answer``).
+        where the kernels do not carry it, :attr:`measures`).
 
         At one load (``loads0 == loads1``: a guess, or the last answer, at the loads to
         solve) one increment of up to ``2 * ITERATIONS`` steps is tried first (the
@@ -359,15 +372,18 @@ class NewtonSolver:
         x0 = np.asarray(q0, dtype=float)
         if self.nx > self.nq:
             x0 = np.concatenate([x0, np.zeros(self.nx - self.nq) if nu0 is None else nu0])
+        extra = (scale,) if self.measures else ()  # the answer's input, where it is carried
         used = 0
+        # Equal bytes (the callers pass one array, or two made by one expression): a -0.0
+        # against a 0.0 only takes the path kernel, with the same answer.
         if loads0 is loads1 or np.asarray(loads0).tobytes() == np.asarray(loads1).tobytes():
             if self._fixed is None:
                 self._fixed = self._kernel(1, 2 * ITERATIONS)
-            x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, scale)
+            x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, *extra)
             if ok[0] > 0.5 and np.isfinite(x).all():
                 return x[:self.nq], x[self.nq:], True, int(count[0]), measures
             used = int(count[0])
         x, ok, count, _, *measures = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0,
-                                                 scale)
+                                                 *extra)
         ok = bool(ok[0] > 0.5) and bool(np.isfinite(x).all())
         return x[:self.nq], x[self.nq:], ok, used + int(count[0]), measures
