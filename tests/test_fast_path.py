@@ -317,3 +317,21 @@ def test_a_structure_too_large_to_carry_the_answer_in_its_kernel_gives_the_same_
     assert apart.converged and apart.stable
     assert np.allclose(apart.eigenvalues, fused.eigenvalues, rtol=1e-12, atol=0.0)
     clear_caches()  # the next test builds the kernels with the real bound
+
+
+def test_a_solve_from_rest_that_newton_answers_makes_one_call_into_c(monkeypatch):
+    # The path kernel answers and measures at once (sc_answer inside it): the verification
+    # and the result read what it returned, with no second evaluation.
+    chain, loads = cantilever(n=3), [Force("tip", (0.0, 5.0))]
+    solve_equilibrium(chain, loads)  # kernels built
+    calls = []
+    original = Kernel.__call__
+
+    def counted(self, *args):
+        calls.append(self.function.name())
+        return original(self, *args)
+
+    monkeypatch.setattr(Kernel, "__call__", counted)
+    res = solve_equilibrium(chain, [Force("tip", (0.0, 5.0 * (1 + 1e-9)))])
+    assert res.converged and res.stable and res.solver.method == "newton"
+    assert calls == ["sc_newton_path_8x10"]
