@@ -44,3 +44,16 @@ def test_the_readme_intro_claims_hold_for_the_measured_numbers():
     work = json.loads((ROOT / "benchmarks" / "results" / "work_precision.json").read_text())
     (sc3,) = [r for r in work["data"]["single_solves"] if r["case"].startswith("SC-3")]
     assert sc3["auto"]["time"] < 200e-6 and sc3["target"] == 100e-6
+
+
+def test_the_readme_intro_scipy_comparison_holds_for_the_measured_ratios():
+    # scipy shooting against SC at equal tip accuracy, every accuracy of the headline: one
+    # solve_equilibrium over ten times faster, the batch sweep over 100 times.
+    intro = (ROOT / "README.md").read_text().split("## The Python API")[0]
+    assert "over ten times faster than a scipy shooting solve of\n  the exact elastica" in intro
+    assert "over 100 times faster per equilibrium than that\n  scipy solve" in intro
+    work = json.loads((ROOT / "benchmarks" / "results" / "work_precision.json").read_text())
+    versus = work["data"]["scipy_vs_sc"]
+    assert versus
+    for row in versus.values():
+        assert row["single_ratio"] > 10 and row["batch_ratio"] > 100

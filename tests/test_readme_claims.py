@@ -192,7 +192,7 @@ INPUTS = [
     '[1.57, 0, 0]', "6 parameters", "`n + 2`",
     # performance, from benchmarks/results/summary.json (tests/test_benchmark_headlines.py)
     "100,000 equilibria per second", "1,000\n  flexures", "under 4 s", "under 0.2 ms",
-    "SC-3 cantilever",
+    "SC-3 cantilever", "over 100 times faster per equilibrium",
     # the architecture: quadrature nodes (a setting) and its accuracy (tests/test_flexure.py)
     "24 + 4n nodes", "~1e-13 for bends of three turns",
     # getting started: the Python version, the plots' file names
