@@ -70,6 +70,15 @@ def derived(method):
     Kept in the instance's ``__dict__`` as :func:`functools.cached_property` does (so a frozen
     dataclass keeps it); :func:`forget_derived` drops them while ``__post_init__`` still
     changes a field.
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure
+    >>> chain = Chain([Flexure("beam", length=1.0, EI=2.0, n=3)])
+    >>> p = chain.parameters()      # computed once, handed out as a copy
+    >>> p[:] = 0.0                  # changes this copy only
+    >>> chain.parameters()[3:5].tolist()
+    [1.0, 2.0]
     """
     name = method.__name__
 
