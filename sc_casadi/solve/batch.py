@@ -62,7 +62,13 @@ from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
 from .linalg import ldl_pivots
-from .newton import MAX_STEP_MOTION, Kernel, newton_step, with_common_subexpressions
+from .newton import (
+    MAX_STEP_MOTION,
+    Kernel,
+    frame_motion,
+    newton_step,
+    with_common_subexpressions,
+)
 from .path import LoadPath
 from .result import STATUSES
 from .verify import balanced, coordinate_stiffness, definite_margin
@@ -101,9 +107,8 @@ def _kernel(problem, chain, substeps, iterations):
     newton = with_common_subexpressions(newton_step(q, p, lv, problem.potential(q, p, lv)[0]))
     q1 = ca.SX.sym("q1", chain.nq)
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
-    moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
-                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
-    motion = with_common_subexpressions(ca.Function("sc_motion", [q, q1, p, length], [moved]))
+    motion = with_common_subexpressions(ca.Function("sc_motion", [q, q1, p, length],
+                                                    [frame_motion(fa, fb, length)]))
     # The checks of a single solve, per coordinate: the gradient over each coordinate's own
     # elastic stiffness d_i, and the LDL pivots of D^-1/2 K D^-1/2.
     k, k_el, k_load = problem.stiffness(q, p, lv)

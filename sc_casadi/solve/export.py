@@ -73,6 +73,7 @@ from .newton import (
     MAX_NEWTON_STEP,
     MAX_STEP_MOTION,
     STEP_TOL,
+    frame_motion,
     with_common_subexpressions,
 )
 from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
@@ -156,9 +157,7 @@ def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equil
         ca.Function(f"{name}_step", [q, p, lv, r], [q - alpha * step]))
     q1 = ca.SX.sym("q1", nq)
     fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
-    moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
-                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / model.length)
-    motion = ca.Function(f"{name}_motion", [q, q1, p], [moved])
+    motion = ca.Function(f"{name}_motion", [q, q1, p], [frame_motion(fa, fb, model.length)])
     scale = _stiffness_scale(chain, p)
     k, k_el, _ = problem.stiffness(q, p, lv)
     d = coordinate_stiffness(ca.diag(k_el), scale)

@@ -65,8 +65,8 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
            "ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER", "COMPILE_MAX_INSTRUCTIONS",
            "CSE_MAX_NODES",
-           "common_subexpressions", "with_common_subexpressions", "NEWTON_MAX_NQ",
-           "NEWTON_STATUS"]
+           "common_subexpressions", "with_common_subexpressions", "frame_motion",
+           "NEWTON_MAX_NQ", "NEWTON_STATUS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
 # have jumped to another branch: the load path (solve.path) retries it smaller, and the
@@ -179,6 +179,14 @@ def _optimised(f):
     return f, f.n_instructions()
 
 
+def frame_motion(fa, fb, length):
+    """How far the frames moved between two configurations, frame poses ``fa`` and ``fb``
+    (3 x n, rows x, y, angle): the largest turn (rad) or shift (fraction of ``length``),
+    the measure every load step is checked by against ``MAX_STEP_MOTION``. SX, MX or DM."""
+    return ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
+                   ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
+
+
 def _cholesky_step(k, g):
     """``(K^-1 g, min pivot of K over its diagonal)`` by a symbolic Cholesky factorisation
     (NaN where ``K`` is not positive definite)."""
@@ -276,9 +284,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     qb = ca.SX.sym("qb", nq)
     fb = frames(qb, p)
     fa = ca.SX.sym("fa", fb.shape)
-    moved = ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
-                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length(p))
-    motion = ca.Function("sc_frame_motion", [fa, qb, p], [moved, fb],
+    motion = ca.Function("sc_frame_motion", [fa, qb, p], [frame_motion(fa, fb, length(p)), fb],
                          ["frames_a", "q_b", "p"], ["motion", "frames_b"])
 
     mx, mp = ca.MX.sym("x0", nx), ca.MX.sym("p", npar)

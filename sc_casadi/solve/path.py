@@ -29,6 +29,7 @@ Examples
 import math
 from types import MappingProxyType
 
+import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
@@ -37,7 +38,7 @@ from .formulation import problem_for
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
 from .nested import METHODS
-from .newton import MAX_STEP_MOTION, NEWTON_STATUS
+from .newton import MAX_STEP_MOTION, NEWTON_STATUS, frame_motion
 from .result import EquilibriumResult, SolverReport
 from .verify import verdict
 
@@ -52,11 +53,10 @@ NEWTON_MIN_FRACTION = 1.0 / 8
 
 
 def motion(model, qa, qb, p, length):
-    """How far the frames moved between two configurations (rad, or fraction of length)."""
-    fa = np.array(model.kinematics(qa, p)[0])
-    fb = np.array(model.kinematics(qb, p)[0])
-    d = np.abs(fa - fb)
-    return float(max(np.max(d[2]), np.max(d[:2]) / length))
+    """How far the frames moved between two configurations (rad, or fraction of length):
+    :func:`~sc_casadi.solve.newton.frame_motion` of their frame poses."""
+    fa, fb = (ca.DM(model.kinematics(q, p)[0]) for q in (qa, qb))
+    return float(frame_motion(fa, fb, length))
 
 
 class LoadPath:
