@@ -53,6 +53,7 @@ Examples
 (True, 0.3017)
 """
 
+import functools
 import threading
 
 import casadi as ca
@@ -350,15 +351,22 @@ class NewtonSolver:
         self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
         self._fixed = None
 
+    @functools.cached_property
+    def _merged(self):
+        """``(step, answer, size)`` with their common subexpressions merged, made once for
+        every kernel of this solver (the path kernel's and the one-increment one's); the
+        size for the compiler is the step's and the answer's, each generated once."""
+        step, _, _, _, answer = self._parts
+        fast = with_common_subexpressions(step)
+        measures = None if answer is None else with_common_subexpressions(answer)
+        return fast, measures, fast.n_instructions() + (0 if measures is None else
+                                                        measures.n_instructions())
+
     def _kernel(self, substeps, iterations):
         step, nq, frames, length, answer = self._parts
 
         def optimise():  # the path of the step with its common subexpressions merged
-            fast = with_common_subexpressions(step)
-            measures = None if answer is None else with_common_subexpressions(answer)
-            # Its size for the compiler: the step's and the answer's, each generated once.
-            size = fast.n_instructions() + (0 if measures is None else
-                                            measures.n_instructions())
+            fast, measures, size = self._merged
             return (newton_path(fast, nq, frames, length, substeps, iterations, measures),
                     size)
 
