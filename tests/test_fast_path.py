@@ -284,7 +284,7 @@ def test_the_newton_kernel_returns_the_measures_of_the_answer_function_at_its_an
     assert scalars.tolist()[:4] == pytest.approx(
         [direct.energy, direct.elastic_energy, direct.gradient_norm, direct.relative],
         rel=1e-9, abs=1e-15)
-    assert direct.finite and scalars[4] == 1.0
+    assert direct.finite and scalars[4] == 1.0 and direct.definite and scalars[5] == 1.0
 
 
 def test_a_configuration_beyond_floating_point_is_unverifiable_not_verified():
@@ -335,3 +335,59 @@ def test_a_solve_from_rest_that_newton_answers_makes_one_call_into_c(monkeypatch
     res = solve_equilibrium(chain, [Force("tip", (0.0, 5.0 * (1 + 1e-9)))])
     assert res.converged and res.stable and res.solver.method == "newton"
     assert calls == ["sc_newton_path_8x10"]
+
+
+def test_the_answer_pivots_decide_definiteness_as_the_smallest_scaled_eigenvalue_does():
+    # sc_answer's LDL pivots of D^-1/2 K D^-1/2 - EIGEN_TOL I are all positive exactly where
+    # its smallest eigenvalue exceeds EIGEN_TOL: a compressed column, straight (a saddle past
+    # the Euler load, a minimum below it) and at random bent configurations.
+    from sc_casadi.solve.verify import EIGEN_TOL
+
+    chain = cantilever(n=4)
+    p, scale = chain.parameters(), chain.stiffness_scale()
+    problem = problem_for(chain, [Force("tip", (-1.0, 0.0))])
+    rng = np.random.default_rng(8)
+    seen = set()
+    for factor in (0.5, 1.5, 3.0, 8.0):
+        lv = np.array([-factor * math.pi ** 2 / 4, 0.0])
+        for q in [chain.rest()] + [rng.normal(0.0, 0.6, chain.nq) for _ in range(12)]:
+            a = problem.answer(q, p, lv, scale)
+            smallest = np.linalg.eigvalsh(a.pair[0])[0]
+            if abs(smallest - EIGEN_TOL) > 1e-9:  # away from the tie, to rounding
+                assert a.definite == (smallest > EIGEN_TOL)
+                seen.add(a.definite)
+    assert seen == {True, False}
+
+
+def test_the_eigenvalues_a_result_computes_when_asked_are_those_of_the_tangent_stiffness():
+    # A solve decides stability by the pivots and leaves the eigenvalues to the result: on
+    # first read they are those of K (a chain) or of the reduced Hessian (a closure), the
+    # same numbers the eager verification gives.
+    chain, loads = cantilever(n=3), [Force("tip", (0.4, 3.0))]
+    res = solve_equilibrium(chain, loads)
+    problem = problem_for(chain, loads)
+    k = np.array(problem.hessian(res.q_vector, chain.parameters(), [0.4, 3.0]))
+    assert res.solver.method == "newton" and res.stable
+    assert np.max(np.abs(res.eigenvalues - np.linalg.eigvalsh(k))) < 1e-12 * np.abs(k).max()
+    assert res.eigenvalues is res.eigenvalues  # computed once
+    stage = parallel_stage(n=4)
+    welded = [Force("stage_mid", (0.5, -1.0))]
+    fast, slow = both(stage, welded)
+    eager = problem_for(stage, welded).verify(
+        fast.q_vector, stage.parameters(), np.array([0.5, -1.0]), stage.stiffness_scale())
+    assert fast.solver.method == "newton"
+    assert np.allclose(fast.eigenvalues, eager.eigenvalues, rtol=1e-12, atol=0.0)
+    assert np.allclose(fast.eigenvalues, slow.eigenvalues, rtol=1e-6)
+
+
+def test_a_result_reads_its_poses_as_a_read_only_mapping_of_the_answer():
+    chain, loads = finger(), finger_loads(True)
+    res = solve_equilibrium(chain, loads)
+    frames, points, _ = chain.model().evaluate(res.q_vector, chain.parameters())
+    assert dict(res.frames) == frames and dict(res.points) == points
+    assert list(res.frames) == list(frames) and len(res.points) == len(points)
+    assert res.frames[next(iter(frames))] is res.frames[next(iter(frames))]
+    with pytest.raises(TypeError):
+        res.points["tip"] = None
+    with pytest.raises(KeyError):
+        res.frames["no such frame"]

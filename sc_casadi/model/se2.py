@@ -19,11 +19,12 @@ Examples
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import casadi as ca
 
-__all__ = ["Pose", "compose"]
+__all__ = ["Pose", "PoseMap", "compose"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,47 @@ class Pose:
     def as_dict(self):
         return {"x": self.x, "y": self.y, "angle_deg": self.angle_deg}
 
+
+
+class PoseMap(Mapping):
+    """A read-only mapping of names to :class:`Pose` over the columns of a 3 x n array of
+    ``(x, y, angle)``: a result's frames and points, each :class:`Pose` made when first
+    read (a solve in a loop reads one or two of them).
+
+    Parameters
+    ----------
+    index : mapping of str to int
+        The column of each name, in order (shared by every map of one model).
+    values : ndarray, shape (3, n)
+        Rows x, y and angle (rad); the map keeps it, so it must not change afterwards.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> poses = PoseMap({"base": 0, "tip": 1}, np.array([[0.0, 1.0], [0.0, 0.5], [0.0, 0.2]]))
+    >>> poses["tip"], list(poses)
+    (Pose(x=1.0, y=0.5, angle=0.2), ['base', 'tip'])
+    """
+
+    __slots__ = ("_index", "_values", "_made")
+
+    def __init__(self, index, values):
+        self._index, self._values, self._made = index, values, {}
+
+    def __getitem__(self, name):
+        pose = self._made.get(name)
+        if pose is None:
+            pose = self._made[name] = Pose(*self._values[:, self._index[name]].tolist())
+        return pose
+
+    def __iter__(self):
+        return iter(self._index)
+
+    def __len__(self):
+        return len(self._index)
+
+    def __repr__(self):
+        return f"PoseMap({dict(self)!r})"
 
 
 def compose(a, b):

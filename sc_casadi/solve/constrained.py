@@ -259,11 +259,14 @@ class ConstrainedProblem(EquilibriumProblem):
         hs = h * s[:, None] * s[None, :]
         mu, u = np.linalg.eigh(zs.T @ hs @ zs)
         zq = null_space(jac[strong])
-        w = np.linalg.eigvalsh(zq.T @ h @ zq) if eigenvalues else np.zeros(0)
+        reduced = zq.T @ h @ zq
+        # Without eigenvalues they are left to Verification.spectrum, of the reduced Hessian.
+        w = np.linalg.eigvalsh(reduced) if eigenvalues else np.zeros(0)
         stable, neutral = stability(mu[0])
         mode = None if stable else s * (zs @ u[:, 0])
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
-                            violation=violation, note=note, warning=warning)
+                            violation=violation, note=note, warning=warning,
+                            stiffness=None if eigenvalues else reduced)
 
     def projection(self, q, p, lv, scale):
         """``(H, Z)``: the Hessian of the Lagrangian and an orthonormal null-space basis of

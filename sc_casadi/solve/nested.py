@@ -44,9 +44,10 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
-from ..model.se2 import Pose
+from ..model.se2 import PoseMap
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
+from .linalg import ldl_pivots
 from .newton import (
     NEWTON_MAX_NQ,
     NEWTON_STATUS,
@@ -90,7 +91,8 @@ class Answer(NamedTuple):
     """What one evaluation of ``sc_answer`` gives of a configuration: the gradient, the
     symmetric tangent stiffness ``K``, each coordinate's yardstick ``d``, ``pair`` the stack
     ``[D^-1/2 K D^-1/2, K]`` (one eigvalsh call takes both), frame and point poses (3 x n),
-    the energies, ``max |g|``, ``max |g_i| / d_i`` and whether all of it is finite."""
+    the energies, ``max |g|``, ``max |g_i| / d_i``, whether all of it is finite and whether
+    ``D^-1/2 K D^-1/2 - EIGEN_TOL I`` is positive definite (its LDL pivots)."""
 
     gradient: np.ndarray
     stiffness: np.ndarray
@@ -103,6 +105,7 @@ class Answer(NamedTuple):
     gradient_norm: float
     relative: float
     finite: bool
+    definite: bool
 
 
 DEFAULT_IPOPT_OPTIONS = MappingProxyType({
@@ -253,6 +256,8 @@ class EquilibriumProblem(CachedProblem):
         self._solver = None
         self.nq = chain.nq
         frames, points, _ = model.kinematics(q, p)
+        self._frame_index = {n: i for i, n in enumerate(model.frame_names)}
+        self._point_index = {n: i for i, n in enumerate(model.point_names)}
         # What the verification and the result need at an answer, in one evaluation: the
         # stiffness symmetric, beside it scaled by the yardsticks, D^-1/2 K D^-1/2 (its
         # eigenvalues are the fraction of each coordinate's stiffness left; one eigvalsh
@@ -265,10 +270,16 @@ class EquilibriumProblem(CachedProblem):
                                     ca.vec(ca.fabs(k) < math.inf), 1.0))
         gmax = ca.mmax(ca.fabs(grad)) if chain.nq else ca.SX(0.0)
         rel = ca.mmax(ca.fabs(grad) / d) if chain.nq else ca.SX(0.0)
+        # Stable, and not neutral, exactly where D^-1/2 K D^-1/2 - EIGEN_TOL I is positive
+        # definite: all its LDL pivots positive (a NaN pivot compares false). Most answers
+        # are decided here, without an eigen-decomposition.
+        margin = pair[:, :chain.nq] - EIGEN_TOL * ca.SX.eye(chain.nq)
+        positive = ca.mmin(ca.vertcat(ldl_pivots(margin) > 0, 1.0))
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
             [ca.densify(x) for x in (grad, pair, d, frames, points,
-                                     ca.vertcat(v, model.energy, gmax, rel, finite))],
+                                     ca.vertcat(v, model.energy, gmax, rel, finite,
+                                                positive))],
             ["q", "p", "loads", "scale"],
             ["grad", "K_scaled_K", "d", "frames", "points", "measures"])
         self._answer, self._newton, self._last, self._checked = None, False, None, None
@@ -346,7 +357,8 @@ class EquilibriumProblem(CachedProblem):
             if measures:  # the kernel's sc_answer (a large structure evaluates it apart)
                 self._keep(self._key(q, p, lv1, scale), measures)
             self._newton_solved(q, nu)
-            check = self.verify(q, p, lv1, scale)  # with eigenvalues: the result's, too
+            # Definiteness from the answer's pivots; the result's eigenvalues when asked.
+            check = self.verify(q, p, lv1, scale, eigenvalues=False)
             ok = check.stable and verdict(check, None, q).converged
         return q, ok, its
 
@@ -373,12 +385,13 @@ class EquilibriumProblem(CachedProblem):
         """Remember ``sc_answer``'s flat outputs ``measures`` under ``key``, shaped."""
         n = self.nq
         g, pair, d, fr, pt, m = measures
-        v, u, gmax, rel, finite = m.tolist()
+        v, u, gmax, rel, finite, positive = m.tolist()
         # Column-major (n, 2n) -> (2, n, n) gives each block transposed: K is symmetric
         # bit for bit, its scaled form to rounding (eigvalsh and Cholesky read one triangle).
         kk = pair.reshape(2, n, n)
         out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
-                     pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5)
+                     pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5,
+                     positive > 0.5)
         self._last = (key, out)
         return out
 
@@ -391,11 +404,8 @@ class EquilibriumProblem(CachedProblem):
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
         a = self.answer(q, p, lv, scale)
-        fr, pt, v, u = a.frames, a.points, a.energy, a.elastic_energy
-        model = self.model
-        frames = {n: Pose(*f) for n, f in zip(model.frame_names, fr.T.tolist())}
-        points = {n: Pose(*f) for n, f in zip(model.point_names, pt.T.tolist())}
-        return frames, points, v, u
+        return (PoseMap(self._frame_index, a.frames), PoseMap(self._point_index, a.points),
+                a.energy, a.elastic_energy)
 
     def yardstick(self, diag, load, scale):
         """Each coordinate's yardstick ``d_i`` (symbolic) from its elastic diagonal, the
@@ -471,9 +481,10 @@ class EquilibriumProblem(CachedProblem):
     def verify(self, q, p, lv, scale, eigenvalues=True):
         """The post-solve checks (:class:`Verification`), per coordinate.
 
-        Without ``eigenvalues`` (the checks after each load step) definiteness is decided by
-        Cholesky factorisations, and the eigen-decomposition runs only to find the mode of a
-        saddle.
+        Without ``eigenvalues`` (the checks of each load step, and of a result) definiteness
+        is decided by the LDL pivots of the answer, and the eigen-decomposition runs only to
+        find the mode of a saddle; the eigenvalues of ``K`` are left to
+        :meth:`Verification.spectrum <sc_casadi.solve.verify.Verification.spectrum>`.
 
         The gradient is measured as ``max |g_i| / d_i`` (rad: how far the coordinate is from
         balance at its own stiffness) and stability by the eigenvalues of
@@ -489,15 +500,17 @@ class EquilibriumProblem(CachedProblem):
         return check
 
     def _verify(self, q, p, lv, scale, eigenvalues, key=None):
-        m = self._measures(q, p, lv, scale, key)
-        if m is None:  # loads or dimensions beyond floating point: nothing can be verified
+        a = self.answer(q, p, lv, scale, key)
+        if not a.finite:  # loads or dimensions beyond floating point: nothing to verify
             return UNVERIFIABLE
-        g, gnorm, rel, k, d, kk = m
-        if not g.size:
+        gnorm, rel, kk = a.gradient_norm, a.relative, a.pair
+        if not a.gradient.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
+        # Without eigenvalues they are left to Verification.spectrum, of K.
+        later = None if eigenvalues else a.stiffness
+        if later is not None and a.definite:
+            return Verification(gnorm, rel, True, False, np.zeros(0), None, stiffness=later)
         ks = kk[0]
-        if not eigenvalues and definite(ks, EIGEN_TOL):
-            return Verification(gnorm, rel, True, False, np.zeros(0), None)
         try:
             if eigenvalues:  # of D^-1/2 K D^-1/2 and of K, in one call
                 mu, w = np.linalg.eigvalsh(kk)
@@ -505,10 +518,11 @@ class EquilibriumProblem(CachedProblem):
                 mu, w = np.linalg.eigvalsh(ks), np.zeros(0)
             stable, neutral = stability(mu[0])
             # The eigenvectors only where there is an unstable mode to report.
-            mode = None if stable else np.linalg.eigh(ks)[1][:, 0] / np.sqrt(d)
+            mode = None if stable else np.linalg.eigh(ks)[1][:, 0] / np.sqrt(a.yardsticks)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
-        return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]))
+        return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
+                            stiffness=later)
 
     def relative_gradient(self, q, p, lv, scale):
         """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`

@@ -138,11 +138,14 @@ class Kernel:
     def _bind(self, f):
         self._buffer, self._trigger = f.buffer()  # the buffer must outlive its trigger
         self._ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
-        self._outs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+        # The outputs share one array: a call copies it once and hands out views of the copy.
+        ends = np.cumsum([0] + [f.nnz_out(i) for i in range(f.n_out())]).tolist()
+        self._out = np.zeros(ends[-1])
+        self._spans = [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
         for i, a in enumerate(self._ins):
             self._buffer.set_arg(i, memoryview(a))
-        for i, a in enumerate(self._outs):
-            self._buffer.set_res(i, memoryview(a))
+        for i, s in enumerate(self._spans):
+            self._buffer.set_res(i, memoryview(self._out[s]))
 
     def _step_up(self):
         """Optimise on the ``OPTIMISE_AFTER``-th call, compile on the ``compile_after``-th
@@ -169,7 +172,8 @@ class Kernel:
             for a, x in zip(self._ins, args):
                 a[:] = x
             self._trigger()
-            return tuple([o.copy() for o in self._outs])
+            flat = self._out.copy()
+        return tuple([flat[s] for s in self._spans])
 
 
 def _optimised(f):

@@ -339,11 +339,17 @@ def answered_by(used):
     return "newton" if used == {"newton"} else "ipopt"
 
 
+def _read_only(poses):
+    """``poses`` as a read-only mapping (a dict behind a proxy; a PoseMap is one)."""
+    return MappingProxyType(poses) if isinstance(poses, dict) else poses
+
+
 def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
                        iterations, steps, events, failed, method="ipopt"):
     """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
     q = wound_back(chain, loads, q)
-    check = problem.verify(q, p, lv, scale)
+    # Definiteness by factorisation: the result computes its eigenvalues when asked.
+    check = problem.verify(q, p, lv, scale, eigenvalues=False)
     v = verdict(check, failed, q)
     frames, points, energy, elastic = problem.configuration(q, p, lv, scale)
     return EquilibriumResult(
@@ -352,13 +358,13 @@ def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, stat
         load_factor=float(load_factor),
         q=MappingProxyType(chain.split(q)),
         q_vector=q,
-        frames=MappingProxyType(frames),
-        points=MappingProxyType(points),
+        frames=_read_only(frames),
+        points=_read_only(points),
         energy=energy,
         elastic_energy=elastic,
         converged=v.converged,
         stable=v.stable,
-        eigenvalues=check.eigenvalues,
+        verification=check,
         solver=SolverReport(status, iterations, check.gradient_norm, check.relative, steps,
                             method),
         events=tuple(events) + v.events,

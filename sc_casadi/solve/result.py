@@ -27,6 +27,7 @@ either solves the shooting equation or raises ``ElasticaError``: every ``Elastic
 is converged.
 """
 
+import functools
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -118,7 +119,11 @@ class EquilibriumResult(Outcome):
     stable : bool
         Every eigenvalue of the Hessian is positive (relative to the stiffness scale).
     eigenvalues : ndarray
-        Eigenvalues of the tangent stiffness :math:`\\nabla^2_q V`, ascending.
+        Eigenvalues of the tangent stiffness :math:`\\nabla^2_q V`, ascending (computed on
+        first use: a solve decides ``stable`` by a factorisation).
+    verification : Verification
+        The post-solve checks the verdict was drawn from
+        (:class:`~sc_casadi.solve.verify.Verification`).
     solver : SolverReport
     load_factor : float
     events : tuple of str
@@ -143,7 +148,7 @@ class EquilibriumResult(Outcome):
     elastic_energy: float
     converged: bool
     stable: bool
-    eigenvalues: np.ndarray = field(repr=False)
+    verification: object = field(repr=False)
     solver: SolverReport
     events: tuple = ()
     message: str = ""
@@ -185,6 +190,10 @@ class EquilibriumResult(Outcome):
                            "y": base.y + sn * xs + c * ys, "angle": base.angle + local,
                            "curvature": kappa, "stress": stress}
         return out
+
+    @functools.cached_property
+    def eigenvalues(self):
+        return self.verification.spectrum()
 
     @property
     def min_eigenvalue(self):

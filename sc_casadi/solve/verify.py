@@ -26,7 +26,8 @@ Examples
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -66,9 +67,12 @@ class Verification:
     """The post-solve checks of one configuration.
 
     ``eigenvalues`` are those of the tangent stiffness where they were computed (empty when
-    definiteness was decided by a Cholesky factorisation instead); ``mode`` is the most
-    unstable direction when one is known; ``margin`` the smallest eigenvalue of
-    ``D^-1/2 K D^-1/2`` (each coordinate's elastic stiffness ``d_i``) where computed.
+    definiteness was decided by a factorisation instead); ``stiffness`` is then the
+    symmetric matrix they are of, where the formulation has it, so :meth:`spectrum` can
+    compute them when asked (a solve's result, whose eigenvalues most callers never read);
+    ``mode`` is the most unstable direction when one is known; ``margin`` the smallest
+    eigenvalue of ``D^-1/2 K D^-1/2`` (each coordinate's elastic stiffness ``d_i``) where
+    computed.
     """
 
     gradient_norm: float
@@ -81,6 +85,18 @@ class Verification:
     violation: float = 0.0  # largest constraint violation (fraction of length, or rad)
     note: str = ""  # what else the constrained checks found wrong
     warning: str = ""  # a doubt that does not void the answer (becomes an event)
+    stiffness: np.ndarray | None = None  # what eigenvalues are of, where left uncomputed
+
+    def spectrum(self):
+        """The eigenvalues of the tangent stiffness, ascending: :attr:`eigenvalues`, or
+        those of :attr:`stiffness` where they were left to be computed (empty where the
+        decomposition fails: entries near overflow)."""
+        if self.stiffness is None or self.eigenvalues.size:
+            return self.eigenvalues
+        try:
+            return np.linalg.eigvalsh(self.stiffness)
+        except np.linalg.LinAlgError:
+            return np.zeros(0)
 
 
 UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
@@ -196,8 +212,7 @@ def objective_scale(scale, d, elastic):
     return min(s, SPREAD * float(np.min(d[reached]))) if np.any(reached) else s
 
 
-@dataclass(frozen=True)
-class Verdict:
+class Verdict(NamedTuple):
     """What the checks of one answer conclude: ``converged`` (an equilibrium, within the
     tolerances), ``stable`` (and a local minimum), the ``message`` (empty when all is well)
     and notes to add to the path's ``events``."""
@@ -205,7 +220,7 @@ class Verdict:
     converged: bool
     stable: bool
     message: str
-    events: tuple = field(default=())
+    events: tuple = ()
 
 
 def verdict(check, failed, q):
