@@ -29,6 +29,7 @@ __all__ = ["cached", "memoized", "clear_caches", "cache_info", "MAX_ENTRIES"]
 MAX_ENTRIES = 128
 
 _STORES: dict = {}
+_MISSING = object()  # a key not in a store (a built object may be None)
 _LOCK = threading.RLock()
 
 
@@ -47,10 +48,12 @@ def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
         The bound of this kind's store.
     """
     with _LOCK:
-        store = _STORES.setdefault(kind, OrderedDict())
-        if key in store:
-            store.move_to_end(key)
-            return store[key]
+        store = _STORES.get(kind)
+        if store is not None:
+            value = store.get(key, _MISSING)
+            if value is not _MISSING:
+                store.move_to_end(key)
+                return value
     value = build()
     with _LOCK:
         store = _STORES.setdefault(kind, OrderedDict())

@@ -70,7 +70,7 @@ PROSE = {
     "export.md": [
         "(default 16 and 4)", "status 2", "from 0\n  to 1", "is 1.0 when", "1e-7, pivot > 1e-9",
         "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
-        "below 1e-3 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
+        "below 0.05 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
     ],
     # a model's name, the target and the single-solve timing's settings
     # (SINGLE_REPEATS and BLOCKS of benchmarks/work_precision.py, checked below)

@@ -180,5 +180,5 @@ def test_export_refuses_bad_input_with_exit_status_2(tmp_path, capsys):
 
 def test_the_export_step_tolerances_are_the_single_solves_the_docs_state():
     doc = (ROOT / "docs" / "export.md").read_text()
-    assert (LOOSE_STEP_TOL, STEP_TOL) == (1e-3, 1e-8)
-    assert "below 1e-3 rad (the last one:\n  1e-8)" in doc
+    assert (LOOSE_STEP_TOL, STEP_TOL) == (5e-2, 1e-8)
+    assert "below 0.05 rad (the last one:\n  1e-8)" in doc

@@ -359,6 +359,26 @@ def test_the_answer_pivots_decide_definiteness_as_the_smallest_scaled_eigenvalue
     assert seen == {True, False}
 
 
+def test_above_the_pivot_bound_numpy_decides_definiteness_with_the_same_verdict():
+    # Past PIVOTS_MAX_NQ coordinates sc_answer carries no factor (its n^3 graph would
+    # outgrow the rest); the verification factorises with numpy, the same test.
+    from sc_casadi.solve.nested import PIVOTS_MAX_NQ
+
+    chain = cantilever(n=PIVOTS_MAX_NQ + 2)
+    p, scale = chain.parameters(), chain.stiffness_scale()
+    for force, stable in (((0.0, 3.0), True), ((-2.0 * math.pi ** 2 / 4, 0.0), False)):
+        loads = [Force("tip", force)]
+        problem = problem_for(chain, loads)
+        answer = problem.answer(chain.rest(), p, np.array(force), scale)
+        assert answer.definite is None
+        check = problem.verify(chain.rest(), p, np.array(force), scale, eigenvalues=False)
+        eager = problem.verify(chain.rest(), p, np.array(force), scale)
+        assert check.stable == eager.stable == stable == (eager.margin > -1e-9)
+        assert np.array_equal(check.spectrum(), eager.eigenvalues)
+    res = solve_equilibrium(chain, [Force("tip", (0.0, 3.0))])
+    assert res.converged and res.stable and res.eigenvalues[0] > 0.0
+
+
 def test_the_eigenvalues_a_result_computes_when_asked_are_those_of_the_tangent_stiffness():
     # A solve decides stability by the pivots and leaves the eigenvalues to the result: on
     # first read they are those of K (a chain) or of the reduced Hessian (a closure), the

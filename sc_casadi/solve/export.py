@@ -14,7 +14,7 @@ link with ``-lm``):
         \nabla V(q; p, \ell) - (1 - t)\,\nabla V(q_0; p, \ell) = 0, \qquad t = 0 \to 1,
 
     in ``substeps`` increments of at most ``iterations`` steps each (an increment stops
-    once a step is below 1e-3 rad, the last below 1e-8: a warm start near its answer takes
+    once a step is below 0.05 rad, the last below 1e-8: a warm start near its answer takes
     about one step an increment; the start ``q0`` solves the homotopy at ``t = 0`` whatever
     it is, at ``t = 1`` it is the equilibrium), each step
     :math:`q \leftarrow q - \alpha K^{-1} r` with :math:`\alpha` capping the largest

@@ -35,7 +35,7 @@ from .settings import FORMULATIONS
 from .sparse import SparseEquilibriumProblem
 from .verify import Verification
 
-__all__ = ["Formulation", "problem_for", "is_long", "FORMULATIONS", "SPARSE_ABOVE",
+__all__ = ["Formulation", "problem_for", "is_long", "has_gravity", "FORMULATIONS", "SPARSE_ABOVE",
            "SPARSE_ABOVE_NQ"]
 
 # Above this many elements or coordinates "auto" picks the sparse formulation (measured
@@ -115,6 +115,11 @@ def is_long(chain):
                                                   and len(chain.joints) > 1)
 
 
+def has_gravity(loads):
+    """Whether a load of ``loads`` is gravity (the sparse formulation has none yet)."""
+    return any(getattr(load, "kind", "") == "gravity" for load in loads)
+
+
 def problem_for(chain: Assembly, loads: Sequence[Load],
                 options: Mapping[str, object] | None = None, formulation: str = "auto", *,
                 hessian: bool = False) -> Formulation:
@@ -141,10 +146,11 @@ def problem_for(chain: Assembly, loads: Sequence[Load],
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
-    gravity = any(getattr(load, "kind", "") == "gravity" for load in loads)
     if formulation == "auto":
-        formulation = "sparse" if is_long(chain) and not gravity and not hessian else "nested"
+        formulation = "sparse" if not hessian and is_long(chain) and not has_gravity(loads) \
+            else "nested"
     if formulation == "sparse":
+        gravity = has_gravity(loads)
         if hessian:
             raise ModelError("this analysis needs the dense Hessian of the nested "
                              "formulation; use formulation='nested' (or 'auto')")

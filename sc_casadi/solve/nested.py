@@ -47,7 +47,6 @@ from ..model.loads import check_loads, load_potential, load_structure, load_valu
 from ..model.se2 import PoseMap
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
-from .linalg import ldl_pivots
 from .newton import (
     NEWTON_MAX_NQ,
     NEWTON_STATUS,
@@ -71,7 +70,7 @@ from .verify import (
 )
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "Answer", "DEFAULT_IPOPT_OPTIONS",
-           "solver_stats", "POLISH_STEPS", "METHODS",
+           "solver_stats", "POLISH_STEPS", "PIVOTS_MAX_NQ", "METHODS",
            "INTERRUPTED_STATUSES"]
 
 # How a solve may go: "auto" tries the compiled Newton path first (solve.newton) where the
@@ -85,6 +84,10 @@ INTERRUPTED_STATUSES = ("User_Requested_Stop", "SOLVER_RET_USER_REQUESTED_STOP")
 
 # Newton steps at most after an IPOPT answer that fails the gradient test (polish_answer).
 POLISH_STEPS = 4
+# Up to this many coordinates sc_answer decides definiteness itself (a symbolic Cholesky
+# factor, about n^3 / 3 operations: 1,600 at 16, where the rest of a typical answer is some
+# thousands); above, numpy's factorisation does, the same test.
+PIVOTS_MAX_NQ = 16
 
 
 class Answer(NamedTuple):
@@ -92,7 +95,8 @@ class Answer(NamedTuple):
     symmetric tangent stiffness ``K``, each coordinate's yardstick ``d``, ``pair`` the stack
     ``[D^-1/2 K D^-1/2, K]`` (one eigvalsh call takes both), frame and point poses (3 x n),
     the energies, ``max |g|``, ``max |g_i| / d_i``, whether all of it is finite and whether
-    ``D^-1/2 K D^-1/2 - EIGEN_TOL I`` is positive definite (its LDL pivots)."""
+    ``D^-1/2 K D^-1/2 - EIGEN_TOL I`` is positive definite (its Cholesky factor; None above
+    ``PIVOTS_MAX_NQ`` coordinates, where numpy's factorisation decides)."""
 
     gradient: np.ndarray
     stiffness: np.ndarray
@@ -105,7 +109,7 @@ class Answer(NamedTuple):
     gradient_norm: float
     relative: float
     finite: bool
-    definite: bool
+    definite: bool | None
 
 
 DEFAULT_IPOPT_OPTIONS = MappingProxyType({
@@ -271,10 +275,15 @@ class EquilibriumProblem(CachedProblem):
         gmax = ca.mmax(ca.fabs(grad)) if chain.nq else ca.SX(0.0)
         rel = ca.mmax(ca.fabs(grad) / d) if chain.nq else ca.SX(0.0)
         # Stable, and not neutral, exactly where D^-1/2 K D^-1/2 - EIGEN_TOL I is positive
-        # definite: all its LDL pivots positive (a NaN pivot compares false). Most answers
-        # are decided here, without an eigen-decomposition.
-        margin = pair[:, :chain.nq] - EIGEN_TOL * ca.SX.eye(chain.nq)
-        positive = ca.mmin(ca.vertcat(ldl_pivots(margin) > 0, 1.0))
+        # definite: its Cholesky factor's diagonal all positive (a NaN compares false), so
+        # most answers are decided without an eigen-decomposition. Above PIVOTS_MAX_NQ
+        # coordinates the symbolic factor (n^3 / 3 operations) would outgrow the rest:
+        # -1 then leaves the same test to numpy (verify.definite).
+        if 0 < chain.nq <= PIVOTS_MAX_NQ:
+            margin = pair[:, :chain.nq] - EIGEN_TOL * ca.SX.eye(chain.nq)
+            positive = ca.mmin(ca.vertcat(ca.diag(ca.chol(margin)) > 0, 1.0))
+        else:
+            positive = ca.SX(1.0 if not chain.nq else -1.0)
         self._answer_function = ca.Function(
             "sc_answer", [q, p, lv, scale],
             [ca.densify(x) for x in (grad, pair, d, frames, points,
@@ -391,7 +400,7 @@ class EquilibriumProblem(CachedProblem):
         kk = pair.reshape(2, n, n)
         out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
                      pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5,
-                     positive > 0.5)
+                     None if positive < 0.0 else positive > 0.5)
         self._last = (key, out)
         return out
 
@@ -508,9 +517,10 @@ class EquilibriumProblem(CachedProblem):
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         # Without eigenvalues they are left to Verification.spectrum, of K.
         later = None if eigenvalues else a.stiffness
-        if later is not None and a.definite:
-            return Verification(gnorm, rel, True, False, np.zeros(0), None, stiffness=later)
         ks = kk[0]
+        if later is not None and (a.definite if a.definite is not None
+                                  else definite(ks, EIGEN_TOL)):
+            return Verification(gnorm, rel, True, False, np.zeros(0), None, stiffness=later)
         try:
             if eigenvalues:  # of D^-1/2 K D^-1/2 and of K, in one call
                 mu, w = np.linalg.eigvalsh(kk)

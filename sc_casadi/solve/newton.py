@@ -78,9 +78,11 @@ MAX_NEWTON_STEP = 0.5
 # An increment has converged once the Newton step just taken was below this (rad; the last
 # increment: Newton converges quadratically, so the error left is of order its square), or
 # below LOOSE_STEP_TOL (the increments before it: points the predictor starts from, within
-# about 1e-6 rad of the branch).
+# about 2.5e-3 rad of the branch, which the next increment's steps correct: a tighter
+# tolerance costs every increment a second step, 18 against 12 steps for SC-3 from rest at
+# P L^2/EI = 5, and changes no answer beyond rounding).
 STEP_TOL = 1e-8
-LOOSE_STEP_TOL = 1e-3
+LOOSE_STEP_TOL = 5e-2
 # Load increments of one kernel call, and Newton steps at most per increment.
 SUBSTEPS = 8
 ITERATIONS = 10

@@ -26,7 +26,6 @@ Examples
 """
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import casadi as ca
@@ -62,8 +61,7 @@ BOX = 1.5 * math.pi
 SPREAD = 1e10
 
 
-@dataclass(frozen=True)
-class Verification:
+class Verification(NamedTuple):
     """The post-solve checks of one configuration.
 
     ``eigenvalues`` are those of the tangent stiffness where they were computed (empty when
