@@ -161,6 +161,8 @@ class CachedProblem:
 
     # The Newton fast path (solve.newton), or None where the formulation has none.
     newton = None
+    # Closing an open loop before the first load step (the constrained problem's method).
+    assemble = None
 
     def newton_path(self, q0, p, lv0, lv1, scale, warm=False):
         """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``: ``(q, ok,

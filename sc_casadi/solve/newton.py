@@ -60,7 +60,7 @@ import casadi as ca
 import numpy as np
 
 from .compile import compile_function
-from .verify import EIGEN_TOL
+from .verify import EIGEN_TOL, all_finite
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
@@ -140,6 +140,7 @@ class Kernel:
     def _bind(self, f):
         self._buffer, self._trigger = f.buffer()  # the buffer must outlive its trigger
         self._ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        self._single = [a.size == 1 for a in self._ins]  # a float goes in as a[0] = x
         # The outputs share one array: a call copies it once and hands out views of the copy.
         ends = np.cumsum([0] + [f.nnz_out(i) for i in range(f.n_out())]).tolist()
         self._out = np.zeros(ends[-1])
@@ -171,8 +172,11 @@ class Kernel:
             self._calls += 1
             if self._compile_after and not self._tried:
                 self._step_up()
-            for a, x in zip(self._ins, args):
-                a[:] = x
+            for a, x, single in zip(self._ins, args, self._single):
+                if single and x.__class__ is float:
+                    a[0] = x  # a fifth of a[:] = x
+                else:
+                    a[:] = x
             self._trigger()
             flat = self._out.copy()
         return tuple([flat[s] for s in self._spans])
@@ -400,10 +404,10 @@ class NewtonSolver:
             if self._fixed is None:
                 self._fixed = self._kernel(1, 2 * ITERATIONS)
             x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, *extra)
-            if ok[0] > 0.5 and np.isfinite(x).all():
+            if ok[0] > 0.5 and all_finite(x):
                 return x[:self.nq], x[self.nq:], True, int(count[0]), measures
             used = int(count[0])
         x, ok, count, _, *measures = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0,
                                                  *extra)
-        ok = bool(ok[0] > 0.5) and bool(np.isfinite(x).all())
+        ok = bool(ok[0] > 0.5) and all_finite(x)
         return x[:self.nq], x[self.nq:], ok, used + int(count[0]), measures

@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite", "balanced",
+           "all_finite",
            "definite_margin", "stability", "coordinate_stiffness", "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
            "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
@@ -107,6 +108,14 @@ def definite(a, margin):
     except np.linalg.LinAlgError:
         return False
     return True
+
+
+def all_finite(x):
+    """Whether every entry of the float array ``x`` is finite (a few entries, a solve's
+    coordinates, without numpy's per-call overhead: a third of the time)."""
+    if x.size <= 32:
+        return all(map(math.isfinite, x.ravel().tolist()))
+    return bool(np.isfinite(x).all())
 
 
 def balanced(relative, tol=GRADIENT_TOL):
@@ -225,7 +234,7 @@ def verdict(check, failed, q):
     """The verdict on configuration ``q`` from its checks ``check`` (a :class:`Verification`)
     and ``failed``, the reason the solver path gave up (None if it did not)."""
     rel = check.relative
-    converged = failed is None and bool(balanced(rel)) and bool(np.isfinite(q).all())
+    converged = failed is None and bool(balanced(rel)) and all_finite(np.asarray(q, dtype=float))
     message = failed or ""
     if not math.isfinite(rel):
         converged = False
