@@ -251,6 +251,8 @@ def load_structure(loads):
 def load_values(loads):
     """Stacked numeric load values."""
     parts = [load.values() for load in loads]
+    if len(parts) == 1:  # values() made it: what concatenate would copy (a solve's one load)
+        return parts[0]
     return np.concatenate(parts) if parts else np.zeros(0)
 
 

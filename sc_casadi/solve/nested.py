@@ -147,13 +147,11 @@ class CachedProblem:
     @classmethod
     def of(cls, chain, loads, options=None):
         """The cached problem for this chain structure, load structure and options."""
-        if options:
-            opts = {**DEFAULT_IPOPT_OPTIONS, **options}
-            settings = tuple(sorted(opts.items()))
-        else:  # the common call: its key part made once
-            opts, settings = dict(DEFAULT_IPOPT_OPTIONS), DEFAULT_SETTINGS
+        # The common call's key part is made once; the options dict only for a build.
+        settings = (tuple(sorted({**DEFAULT_IPOPT_OPTIONS, **options}.items())) if options
+                    else DEFAULT_SETTINGS)
         key = (chain.structure(), load_structure(loads), settings)
-        return cached(cls.name, key, lambda: cls(chain, loads, opts))
+        return cached(cls.name, key, lambda: cls(chain, loads, dict(settings)))
 
     def reactions(self, q, p, lv, scale):
         """Constraint forces at ``q`` (none without constraints)."""
