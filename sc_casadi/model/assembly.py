@@ -189,6 +189,12 @@ class Assembly:
 
     @property
     @derived
+    def free_pins(self):
+        """The names of the pins without a spring (an angle no elastic element holds)."""
+        return tuple(e.name for e in self.joints if e.kind == "pin" and e.stiffness == 0.0)
+
+    @property
+    @derived
     def joint_names(self):
         return tuple(e.name for e in self.joints)
 

@@ -316,11 +316,9 @@ def wound_back(chain, loads, q):
     """``q`` with the angle of every free pin (no spring) wound back into (-pi, pi], where a
     whole turn means nothing: no constraint (an angle closure counts turns) and only loads
     whose potential repeats with a turn. The pose of every frame is unchanged."""
-    if getattr(chain, "constraints", ()) or any(
+    free = chain.free_pins
+    if not free or getattr(chain, "constraints", ()) or any(
             getattr(load, "kind", "") not in PERIODIC_LOADS for load in loads):
-        return q
-    free = [e.name for e in chain.joints if e.kind == "pin" and e.stiffness == 0.0]
-    if not free:
         return q
     q = np.array(q, dtype=float)
     slices = chain.slices()
