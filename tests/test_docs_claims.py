@@ -72,9 +72,11 @@ PROSE = {
         "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
         "below 0.05 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
     ],
-    # a model's name, the target and the single-solve timing's settings
-    # (SINGLE_REPEATS and BLOCKS of benchmarks/work_precision.py, checked below)
-    "performance.md": ["SC-3", "the 100x target", "10,000 calls per case\n  in 20 blocks"],
+    # a model's name, the target, the single-solve timing's settings
+    # (SINGLE_REPEATS and BLOCKS of benchmarks/work_precision.py) and PIVOTS_MAX_NQ of
+    # sc_casadi.solve.nested, checked below
+    "performance.md": ["SC-3", "the 100x target", "10,000 calls per case\n  in 20 blocks",
+                       "above 16 coordinates"],
 }
 # Pages whose every prose number tests/test_readme_claims.py checks (its PAGES: the README's
 # claims moved there), so the rule here would only repeat it.
@@ -240,3 +242,11 @@ def test_the_performance_page_states_the_single_solve_timings_settings():
     text = (ROOT / "benchmarks" / "work_precision.py").read_text()
     assert "SINGLE_REPEATS = 10_000" in text and "BLOCKS = 20" in text
     assert "10,000 calls per case\n  in 20 blocks" in (DOCS / "performance.md").read_text()
+
+
+def test_the_performance_page_states_where_numpy_takes_the_stability_factor_over():
+    from sc_casadi.solve.nested import PIVOTS_MAX_NQ
+
+    assert PIVOTS_MAX_NQ == 16
+    assert "for one compiled kernel evaluates the answer in a second call; above 16 " \
+        "coordinates\n  numpy factorises" in (DOCS / "performance.md").read_text()
