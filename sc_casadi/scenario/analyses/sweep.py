@@ -141,15 +141,11 @@ def _curve(chain, cases, name):
     """The force-deflection curve of point (or frame) ``name`` from the case entries."""
     rest = _rest_poses(chain)
     r = rest.get(name)
-    out = {"point": name, "rest": r.as_dict(), "x": [], "y": [], "angle_deg": [],
-           "displacement": []}
-    for case in cases:
-        pose = case["points"].get(name) or case["frames"].get(name)
-        out["x"].append(pose["x"])
-        out["y"].append(pose["y"])
-        out["angle_deg"].append(pose["angle_deg"])
-        out["displacement"].append(math.hypot(pose["x"] - r.x, pose["y"] - r.y))
-    return out
+    poses = [case["points"].get(name) or case["frames"].get(name) for case in cases]
+    x, y = [pose["x"] for pose in poses], [pose["y"] for pose in poses]
+    return {"point": name, "rest": r.as_dict(), "x": x, "y": y,
+            "angle_deg": [pose["angle_deg"] for pose in poses],
+            "displacement": [math.hypot(xi - r.x, yi - r.y) for xi, yi in zip(x, y)]}
 
 
 def _rest_poses(chain):
