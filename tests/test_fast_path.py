@@ -15,6 +15,7 @@ from sc_casadi import (
     Moment,
     Pin,
     Point,
+    buckling_loads,
     solve_equilibrium,
     sweep_equilibrium,
     tangent_stiffness,
@@ -411,3 +412,26 @@ def test_a_result_reads_its_poses_as_a_read_only_mapping_of_the_answer():
         res.points["tip"] = None
     with pytest.raises(KeyError):
         res.frames["no such frame"]
+
+
+def test_just_past_the_euler_load_newton_finds_the_pitchfork_branch_of_the_elastica():
+    # Load factor 1 + d above the model's own critical load: the straight column is a
+    # saddle, and the buckled branch has the elastica's tip rotation sqrt(8 d) (P / P_cr =
+    # 1 + theta^2 / 8 + ...). The trial leaving the saddle starts 0.1 rad away from a
+    # minimum whose Hessian is nearly singular (eigenvalue ~ d): Newton needs some 30 steps
+    # there, and IPOPT, taking over, stopped at an imprecise point that still passed the
+    # gradient test.
+    chain = cantilever(n=4)
+    critical = buckling_loads(chain, [Force("tip", (-1.0, 0.0))]).load_factors[0]
+    for d in (1e-9, 2.15e-9, 1e-8):
+        res = solve_equilibrium(chain, [Force("tip", (-critical * (1 + d), 0.0))])
+        assert res.converged and res.stable and res.solver.status == NEWTON_STATUS
+        assert abs(res.points["tip"].angle) == pytest.approx(math.sqrt(8 * d), rel=1e-3)
+
+
+def test_a_kept_result_owns_its_arrays_not_the_kernel_output_behind_them():
+    # The kernel's outputs are views of one array per call (its matrices included): what a
+    # result keeps is copied out, so a list of results does not keep every call's output.
+    res = solve_equilibrium(cantilever(n=6), [Force("tip", (0.2, 2.0))])
+    assert res.solver.method == "newton"
+    assert res.q_vector.base is None and res.verification.stiffness.base is None

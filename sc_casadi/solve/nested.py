@@ -413,8 +413,10 @@ class EquilibriumProblem(CachedProblem):
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
         a = self.answer(q, p, lv, scale)
-        return (PoseMap(self._frame_index, a.frames), PoseMap(self._point_index, a.points),
-                a.energy, a.elastic_energy)
+        # Copies: the answer's arrays are views of one kernel output, which a result would
+        # otherwise keep whole (its matrices too).
+        return (PoseMap(self._frame_index, a.frames.copy()),
+                PoseMap(self._point_index, a.points.copy()), a.energy, a.elastic_energy)
 
     def yardstick(self, diag, load, scale):
         """Each coordinate's yardstick ``d_i`` (symbolic) from its elastic diagonal, the
@@ -516,7 +518,7 @@ class EquilibriumProblem(CachedProblem):
         if not a.gradient.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         # Without eigenvalues they are left to Verification.spectrum, of K.
-        later = None if eigenvalues else a.stiffness
+        later = None if eigenvalues else a.stiffness.copy()  # (its own: see configuration)
         ks = kk[0]
         if later is not None and (a.definite if a.definite is not None
                                   else definite(ks, EIGEN_TOL)):

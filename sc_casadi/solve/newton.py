@@ -64,7 +64,8 @@ from .verify import EIGEN_TOL, all_finite
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
-           "ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER", "COMPILE_MAX_INSTRUCTIONS",
+           "ITERATIONS", "FIXED_ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER",
+           "COMPILE_MAX_INSTRUCTIONS",
            "CSE_MAX_NODES",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
            "NEWTON_MAX_NQ", "NEWTON_STATUS"]
@@ -86,6 +87,11 @@ LOOSE_STEP_TOL = 5e-2
 # Load increments of one kernel call, and Newton steps at most per increment.
 SUBSTEPS = 8
 ITERATIONS = 10
+# Steps at most of a solve at one load (a guess, a warm start, a trial leaving a saddle):
+# near a minimum whose Hessian is nearly singular (just past a bifurcation) Newton gains
+# only about a third of the error a step until it is close, so a trial 0.1 rad from a
+# buckled state of amplitude 1e-6 needs some 30 steps (each stops once converged).
+FIXED_ITERATIONS = 40
 # Kernel calls in the virtual machine before the kernel is compiled to C: about where the
 # compiler's seconds (once per machine: the disk cache keeps the library) are paid back by
 # the tenths of a millisecond C saves per call. A kernel of more SX instructions than
@@ -390,7 +396,7 @@ class NewtonSolver:
         where the kernels do not carry it, :attr:`measures`).
 
         At one load (``loads0 == loads1``: a guess, or the last answer, at the loads to
-        solve) one increment of up to ``2 * ITERATIONS`` steps is tried first (the
+        solve) one increment of up to ``FIXED_ITERATIONS`` steps is tried first (the
         ``SUBSTEPS`` increments at one load would each take a step, and extrapolate); where
         it fails, the path kernel."""
         x0 = np.asarray(q0, dtype=float)
@@ -402,12 +408,14 @@ class NewtonSolver:
         # against a 0.0 only takes the path kernel, with the same answer.
         if loads0 is loads1 or np.asarray(loads0).tobytes() == np.asarray(loads1).tobytes():
             if self._fixed is None:
-                self._fixed = self._kernel(1, 2 * ITERATIONS)
+                self._fixed = self._kernel(1, FIXED_ITERATIONS)
+            # (q and nu are copied out: the outputs are views of one array, which a result
+            # keeping q would keep whole)
             x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, *extra)
             if ok[0] > 0.5 and all_finite(x):
-                return x[:self.nq], x[self.nq:], True, int(count[0]), measures
+                return x[:self.nq].copy(), x[self.nq:].copy(), True, int(count[0]), measures
             used = int(count[0])
         x, ok, count, _, *measures = self.kernel(x0, p, loads0, loads1, 1.0 if warm else 0.0,
                                                  *extra)
         ok = bool(ok[0] > 0.5) and all_finite(x)
-        return x[:self.nq], x[self.nq:], ok, used + int(count[0]), measures
+        return x[:self.nq].copy(), x[self.nq:].copy(), ok, used + int(count[0]), measures
