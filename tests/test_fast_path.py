@@ -406,6 +406,7 @@ def test_a_result_reads_its_poses_as_a_read_only_mapping_of_the_answer():
     res = solve_equilibrium(chain, loads)
     frames, points, _ = chain.model().evaluate(res.q_vector, chain.parameters())
     assert dict(res.frames) == frames and dict(res.points) == points
+    assert res.frames.copy() == frames and (res.points | {}) == points  # as a mappingproxy
     assert list(res.frames) == list(frames) and len(res.points) == len(points)
     assert res.frames[next(iter(frames))] is res.frames[next(iter(frames))]
     with pytest.raises(TypeError):

@@ -66,6 +66,8 @@ class PoseMap(Mapping):
     >>> poses = PoseMap({"base": 0, "tip": 1}, np.array([[0.0, 1.0], [0.0, 0.5], [0.0, 0.2]]))
     >>> poses["tip"], list(poses)
     (Pose(x=1.0, y=0.5, angle=0.2), ['base', 'tip'])
+    >>> sorted(poses | {"hub": Pose()})
+    ['base', 'hub', 'tip']
     """
 
     __slots__ = ("_index", "_values", "_made")
@@ -87,6 +89,16 @@ class PoseMap(Mapping):
 
     def __repr__(self):
         return f"PoseMap({dict(self)!r})"
+
+    # As a result's mappingproxy did: a plain dict copy, and a merge into a new dict.
+    def copy(self):
+        return dict(self)
+
+    def __or__(self, other):
+        return {**self, **other} if isinstance(other, Mapping) else NotImplemented
+
+    def __ror__(self, other):
+        return {**other, **self} if isinstance(other, Mapping) else NotImplemented
 
 
 def compose(a, b):
