@@ -431,8 +431,9 @@ def test_just_past_the_euler_load_newton_finds_the_pitchfork_branch_of_the_elast
 
 
 def test_a_kept_result_owns_its_arrays_not_the_kernel_output_behind_them():
-    # The kernel's outputs are views of one array per call (its matrices included): what a
-    # result keeps is copied out, so a list of results does not keep every call's output.
+    # What a result keeps is its own: q split out of the kernel's state (q and multipliers),
+    # the stiffness its eigenvalues come from out of the stacked [D^-1/2 K D^-1/2, K], so a
+    # list of results keeps no more than it needs.
     res = solve_equilibrium(cantilever(n=6), [Force("tip", (0.2, 2.0))])
     assert res.solver.method == "newton"
     assert res.q_vector.base is None and res.verification.stiffness.base is None

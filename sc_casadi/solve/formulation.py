@@ -80,9 +80,9 @@ class Formulation(Protocol):
         formulation has none (the sparse one, contacts)."""
 
     def configuration(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray,
-                      scale: float) -> tuple[dict, dict, float, float]:
-        """``(frames, points, V, U)`` at ``q``: world poses by name, total and elastic
-        energy."""
+                      scale: float) -> tuple[Mapping, Mapping, float, float]:
+        """``(frames, points, V, U)`` at ``q``: world poses by name (read-only mappings,
+        the result's own), total and elastic energy."""
 
     def verify(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
                eigenvalues: bool = True) -> Verification:

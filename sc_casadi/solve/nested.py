@@ -168,11 +168,11 @@ class CachedProblem:
         return np.asarray(q0, dtype=float), False, 0
 
     def configuration(self, q, p, lv, scale):
-        """``(frames, points, V, U)`` at ``q``: world poses by name, total and elastic
-        energy."""
+        """``(frames, points, V, U)`` at ``q``: world poses by name (read-only mappings),
+        total and elastic energy."""
         frames, points, _ = self.model.evaluate(q, p)
         energy, elastic = (float(x) for x in self.potential(q, p, lv))
-        return frames, points, energy, elastic
+        return MappingProxyType(frames), MappingProxyType(points), energy, elastic
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
@@ -413,10 +413,8 @@ class EquilibriumProblem(CachedProblem):
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
         a = self.answer(q, p, lv, scale)
-        # Copies: the answer's arrays are views of one kernel output, which a result would
-        # otherwise keep whole (its matrices too).
-        return (PoseMap(self._frame_index, a.frames.copy()),
-                PoseMap(self._point_index, a.points.copy()), a.energy, a.elastic_energy)
+        return (PoseMap(self._frame_index, a.frames), PoseMap(self._point_index, a.points),
+                a.energy, a.elastic_energy)
 
     def yardstick(self, diag, load, scale):
         """Each coordinate's yardstick ``d_i`` (symbolic) from its elastic diagonal, the
@@ -518,7 +516,8 @@ class EquilibriumProblem(CachedProblem):
         if not a.gradient.size:
             return Verification(gnorm, rel, True, False, np.zeros(0), None)
         # Without eigenvalues they are left to Verification.spectrum, of K.
-        later = None if eigenvalues else a.stiffness.copy()  # (its own: see configuration)
+        # (A copy: K is a view of the pair, which a result keeping it would keep whole.)
+        later = None if eigenvalues else a.stiffness.copy()
         ks = kk[0]
         if later is not None and (a.definite if a.definite is not None
                                   else definite(ks, EIGEN_TOL)):
@@ -556,10 +555,10 @@ class EquilibriumProblem(CachedProblem):
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
 
-    def _measures(self, q, p, lv, scale, key=None):
+    def _measures(self, q, p, lv, scale):
         """``(g, max |g|, max |g_i| / d_i, symmetric K, d, [D^-1/2 K D^-1/2, K])``, or None
         if not finite."""
-        a = self.answer(q, p, lv, scale, key)
+        a = self.answer(q, p, lv, scale)
         if not a.finite:
             return None
         return a.gradient, a.gradient_norm, a.relative, a.stiffness, a.yardsticks, a.pair

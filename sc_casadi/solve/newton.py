@@ -147,14 +147,11 @@ class Kernel:
         self._buffer, self._trigger = f.buffer()  # the buffer must outlive its trigger
         self._ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
         self._single = [a.size == 1 for a in self._ins]  # a float goes in as a[0] = x
-        # The outputs share one array: a call copies it once and hands out views of the copy.
-        ends = np.cumsum([0] + [f.nnz_out(i) for i in range(f.n_out())]).tolist()
-        self._out = np.zeros(ends[-1])
-        self._spans = [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
+        self._outs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
         for i, a in enumerate(self._ins):
             self._buffer.set_arg(i, memoryview(a))
-        for i, s in enumerate(self._spans):
-            self._buffer.set_res(i, memoryview(self._out[s]))
+        for i, a in enumerate(self._outs):
+            self._buffer.set_res(i, memoryview(a))
 
     def _step_up(self):
         """Optimise on the ``OPTIMISE_AFTER``-th call, compile on the ``compile_after``-th
@@ -184,8 +181,7 @@ class Kernel:
                 else:
                     a[:] = x
             self._trigger()
-            flat = self._out.copy()
-        return tuple([flat[s] for s in self._spans])
+            return tuple([o.copy() for o in self._outs])
 
 
 def _optimised(f):
@@ -392,8 +388,9 @@ class NewtonSolver:
     def path(self, q0, p, loads0, loads1, nu0=None, warm=False, scale=1.0):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
         ``(q, nu, ok, iterations, measures)``, ``nu`` the multipliers (empty without
-        constraints), ``measures`` the outputs of ``answer`` at ``q`` (flat arrays; empty
-        where the kernels do not carry it, :attr:`measures`).
+        constraints; q and nu arrays of their own, not views of the state), ``measures``
+        the outputs of ``answer`` at ``q`` (flat arrays; empty where the kernels do not
+        carry it, :attr:`measures`).
 
         At one load (``loads0 == loads1``: a guess, or the last answer, at the loads to
         solve) one increment of up to ``FIXED_ITERATIONS`` steps is tried first (the
@@ -409,8 +406,6 @@ class NewtonSolver:
         if loads0 is loads1 or np.asarray(loads0).tobytes() == np.asarray(loads1).tobytes():
             if self._fixed is None:
                 self._fixed = self._kernel(1, FIXED_ITERATIONS)
-            # (q and nu are copied out: the outputs are views of one array, which a result
-            # keeping q would keep whole)
             x, ok, count, _, *measures = self._fixed(x0, p, loads0, loads1, 0.0, *extra)
             if ok[0] > 0.5 and all_finite(x):
                 return x[:self.nq].copy(), x[self.nq:].copy(), True, int(count[0]), measures

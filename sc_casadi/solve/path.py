@@ -337,11 +337,6 @@ def answered_by(used):
     return "newton" if used == {"newton"} else "ipopt"
 
 
-def _read_only(poses):
-    """``poses`` as a read-only mapping (a dict behind a proxy; a PoseMap is one)."""
-    return MappingProxyType(poses) if isinstance(poses, dict) else poses
-
-
 def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
                        iterations, steps, events, failed, method="ipopt"):
     """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
@@ -356,8 +351,8 @@ def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, stat
         load_factor=float(load_factor),
         q=MappingProxyType(chain.split(q)),
         q_vector=q,
-        frames=_read_only(frames),
-        points=_read_only(points),
+        frames=frames,
+        points=points,
         energy=energy,
         elastic_energy=elastic,
         converged=v.converged,
