@@ -238,7 +238,7 @@ static double *res[SZ_RES];
 static casadi_int iw[SZ_IW + 1];
 static double w[SZ_W + 1];
 static double p[] = UPPER_PARAMETERS, base_loads[] = UPPER_LOADS, rest[] = UPPER_REST;
-static double q[UPPER_NQ], gradient, pivot, jump, ok;
+static double q[UPPER_NQ], gradient, pivot, jump, ok, iterations, warm = 1.0;
 
 static double now_ns(void) {
     struct timespec t;
@@ -251,9 +251,10 @@ static int by_value(const void *a, const void *b) {
     return (x > y) - (x < y);
 }
 
-static int solve(const double *q0, const double *loads) {
-    arg[0] = q0; arg[1] = p; arg[2] = loads;
+static int solve(const double *q0, const double *loads0, const double *loads) {
+    arg[0] = q0; arg[1] = p; arg[2] = loads; arg[3] = loads0; arg[4] = &warm;
     res[0] = q; res[1] = &gradient; res[2] = &pivot; res[3] = &jump; res[4] = &ok;
+    res[5] = &iterations;
     return F(equilibrium)(arg, res, iw, w, 0);
 }
 
@@ -284,14 +285,15 @@ int main(int argc, char **argv) {
     n += n % 2;  /* even: the last warm call is at the full load */
     double factor = argc > 3 ? atof(argv[3]) : 0.95;
     double *t = malloc(sizeof(double) * (n > 0 ? n : 1));
-    double q0[UPPER_NQ], loads[UPPER_NL + 1];
+    double q0[UPPER_NQ], loads[UPPER_NL + 1], before[UPPER_NL + 1], none[UPPER_NL + 1];
     int not_ok = 0, failed = 0;
     if (!t || n < 2) return 2;
+    for (int i = 0; i < UPPER_NL; i++) { none[i] = 0.0; before[i] = base_loads[i]; }
     printf("{");
     /* from rest, at the scenario's loads */
     for (int k = -warmup; k < n; k++) {
         double t0 = now_ns();
-        int status = solve(rest, base_loads);
+        int status = solve(rest, none, base_loads);
         double t1 = now_ns();
         if (k >= 0) { t[k] = t1 - t0; failed += status != 0; not_ok += ok != 1.0; }
     }
@@ -305,10 +307,11 @@ int main(int argc, char **argv) {
         double lam = (k % 2 == 0) ? factor : 1.0;  /* the last call (k = n - 1, n even): 1 */
         for (int i = 0; i < UPPER_NL; i++) loads[i] = lam * base_loads[i];
         double t0 = now_ns();
-        int status = solve(q0, loads);
+        int status = solve(q0, before, loads);
         double t1 = now_ns();
         if (k >= 0) { t[k] = t1 - t0; failed += status != 0; not_ok += ok != 1.0; }
         for (int i = 0; i < UPPER_NQ; i++) q0[i] = q[i];
+        for (int i = 0; i < UPPER_NL; i++) before[i] = loads[i];
         if (k == n - 2) { printf(", "); print_answer("warm_answer_factor", lam); }
     }
     printf(", ");

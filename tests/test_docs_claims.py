@@ -65,10 +65,11 @@ PROSE = {
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],
-    # the exported kernel's options, exit status, homotopy and thresholds (settings), and
+    # the exported kernel's options, exit status, load walk and thresholds (settings), and
     # the example's inputs; its output is checked by tests/test_export.py, which runs it
     "export.md": [
-        "(default 16 and 4)", "status 2", "from 0\n  to 1", "is 1.0 when", "1e-7, pivot > 1e-9",
+        "(default 16 and 4)", "status 2", "`loads0` = 0", "`warm` = 1", "`warm` = 0", "`warm` 0",
+        "above 1e-9 means", "0.5 rad", "is 1.0 when", "1e-7, pivot > 1e-9",
         "jump <= 0.35", "else 0.0", "return 0", "for 8 N", "9 N",
         "below 0.05 rad", "1e-8)",  # LOOSE_STEP_TOL and STEP_TOL (sc_casadi.solve.newton)
     ],

@@ -96,7 +96,7 @@ class C:
 
 def test_the_header_documents_the_functions_and_the_parameter_layout(exported, finger):
     header = (exported / "two_link_finger.h").read_text()
-    assert "two_link_finger_equilibrium(q0[nq], p[np], loads[nl])" in header
+    assert "two_link_finger_equilibrium(q0[nq], p[np], loads[nl], loads0[nl], warm)" in header
     assert "p[12] distal.EI = 0.0010235416666666665" in header
     assert "loads[0] tendon 0 tension = 10.0" in header
     assert f"#define TWO_LINK_FINGER_NP {finger.chain.parameters().size}" in header
@@ -118,13 +118,14 @@ def test_random_load_cases_in_c_match_solve_equilibrium(built, finger):
         # controller's case: a nearby load, warm-started from that answer.
         values = np.array([rng.uniform(0.0, 10.0), rng.uniform(-0.5, 0.5),
                            rng.uniform(-0.5, 0.5)])
-        cold, _, _, _, ok = equilibrium(chain.rest(), p, values)
+        cold, _, _, _, ok, _ = equilibrium(chain.rest(), p, values, np.zeros(3), [1.0])
         ref = solve_equilibrium(chain, with_values(loads, values))
         assert ok[0, 0] == 1.0 and np.max(np.abs(cold.ravel() - ref.q_vector)) <= 1e-9
-        values = values + rng.normal(0.0, [0.5, 0.05, 0.05])
+        step = rng.normal(0.0, [0.5, 0.05, 0.05])
+        values = values + step
         ref = solve_equilibrium(chain, with_values(loads, values))
         assert ref.converged and ref.stable
-        q, grad, pivot, jump, ok = equilibrium(cold, p, values)
+        q, grad, pivot, jump, ok, _ = equilibrium(cold, p, values, values - step, [1.0])
         assert ok[0, 0] == 1.0 and grad[0, 0] <= 1e-7 and pivot[0, 0] > 0
         assert jump[0, 0] <= 0.35
         assert np.max(np.abs(q.ravel() - ref.q_vector)) <= 1e-9
@@ -148,7 +149,8 @@ def test_the_parameters_are_inputs_of_the_c(built, finger):
                if e.name == "proximal" else e for e in finger.chain.elements]
     chain = Chain(stiffer, finger.chain.points, finger.chain.base)
     ref = solve_equilibrium(chain, finger.loads)
-    q, *_, ok = equilibrium(chain.rest(), chain.parameters(), [10.0, 0.5, 0.0])
+    q, _, _, _, ok, _ = equilibrium(chain.rest(), chain.parameters(), [10.0, 0.5, 0.0],
+                                    np.zeros(3), [1.0])
     assert ok[0, 0] == 1.0 and np.max(np.abs(q.ravel() - ref.q_vector)) <= 1e-9
 
 

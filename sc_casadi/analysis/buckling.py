@@ -69,13 +69,14 @@ from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly
 from ..model.checks import check_count, check_finite
-from ..model.loads import load_structure, load_values
+from ..model.loads import load_values
 from ..model.protocols import Load
+from ..solve.continuation import Branch, unit
 from ..solve.formulation import problem_for
-from ..solve.path import MAX_STEP_MOTION, LoadPath, motion
+from ..solve.path import LoadPath
 from ..solve.pencil import RestPencil
 from ..solve.result import Outcome
-from ..solve.verify import CONTINUATION_TOL, FEASIBILITY_TOL, GRADIENT_TOL, balanced
+from ..solve.verify import FEASIBILITY_TOL, GRADIENT_TOL
 from .defaults import PATH_NUM, PERTURBATION_AMPLITUDE, PERTURBATION_MODE
 
 __all__ = [
@@ -98,9 +99,6 @@ AGREEMENT_TOL = 1e-9
 # shrinks below MULTIPLE_ROOT_WIDTH still holding two roots is a multiple root.
 ISOLATE_WIDTH = 1e-3
 MULTIPLE_ROOT_WIDTH = 1e-13
-# A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
-# |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
-ORTHOGONALITY_TOL = 1e-6
 DEFAULT_PERTURBATION = 0.05
 
 
@@ -876,191 +874,6 @@ class PathResult(Outcome):
         }
 
 
-# Newton solvers of the path, by (chain structure, load structure).
-def _branch_solvers(chain, loads, problem):
-    """``(equilibrium_root, fold_root)`` rootfinders of one chain and load structure.
-
-    ``equilibrium_root(q0, [p; loads; scale]) -> q`` solves :math:`\\nabla_q V / s = 0`;
-    ``fold_root(z0, [p; loads; scale; lam_ref; c]) -> z`` solves the extended system
-    :math:`\\nabla_q V = 0, K v = 0, c^T v = 1` in ``z = [q; v; t]``,
-    :math:`\\lambda = t \\lambda_{ref}`.
-    """
-    key = (chain.structure(), load_structure(loads))
-    return cached("buckling.branch_roots", key, lambda: _build_branch_solvers(chain, loads,
-                                                                              problem))
-
-
-def _build_branch_solvers(chain, loads, problem):
-    n, npar, nl = chain.nq, chain.parameters().size, load_values(loads).size
-    opts = {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False}
-    q = ca.SX.sym("q", n)
-    par = ca.SX.sym("par", npar + nl + 1)
-    p, lv, scale = par[:npar], par[npar:npar + nl], par[-1]
-    g = problem.gradient(q, p, lv) / scale
-    eq = ca.Function("equilibrium_residual", [q, par], [g], ["q", "par"], ["residual"])
-    z = ca.SX.sym("z", 2 * n + 1)
-    fpar = ca.SX.sym("par", npar + nl + 2 + n)
-    p, lv, scale = fpar[:npar], fpar[npar:npar + nl], fpar[npar + nl]
-    lam_ref, c = fpar[npar + nl + 1], fpar[npar + nl + 2:]
-    qz, vz, lam = z[:n], z[n:2 * n], z[2 * n] * lam_ref
-    res = ca.vertcat(problem.gradient(qz, p, lam * lv) / scale,
-                     ca.mtimes(problem.hessian(qz, p, lam * lv), vz) / scale,
-                     ca.dot(c, vz) - 1.0)
-    fold = ca.Function("fold_residual", [z, fpar], [res], ["z", "par"], ["residual"])
-    return (ca.rootfinder("equilibrium_root", "newton", eq, opts),
-            ca.rootfinder("fold_root", "newton", fold, opts))
-
-
-class _Follower:
-    """Newton continuation of the stationary points of one chain and load pattern."""
-
-    def __init__(self, chain, loads):
-        # Newton on the gradient and the fold's extended system need the dense Hessian.
-        self.path = LoadPath(chain, loads, problem=problem_for(chain, loads, hessian=True))
-        self.chain, self.loads = chain, self.path.loads
-        self.problem, self.p, self.v = self.path.problem, self.path.p, self.path.v
-        self.scale, self.length = self.path.scale, self.path.length
-        self.eq_root, self.fold_root = _branch_solvers(chain, self.loads, self.problem)
-
-    def newton(self, q0, lam):
-        """``(q, ok, iterations)``: the stationary point reached by Newton from ``q0``."""
-        q = np.array(self.eq_root(q0, np.r_[self.p, self.v * lam, self.scale])).ravel()
-        it = int(self.eq_root.stats().get("iter_count", 0))
-        if not np.all(np.isfinite(q)):
-            return q0, False, it
-        rel = self.problem.relative_gradient(q, self.p, self.v * lam, self.scale)
-        return q, bool(balanced(rel, CONTINUATION_TOL)), it
-
-    def eig(self, q, lam):
-        return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
-
-    def load_gradient(self, q):
-        """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
-        g1 = np.array(self.problem.gradient(q, self.p, self.v)).ravel()
-        g0 = np.array(self.problem.gradient(q, self.p, 0 * self.v)).ravel()
-        return g1 - g0
-
-    def tangent(self, q, lam):
-        """:math:`dq/d\\lambda = -K^{-1} \\partial_\\lambda \\nabla V`, or 0 near singular K."""
-        w, vec = self.eig(q, lam)
-        if not w.size or np.min(np.abs(w)) < 1e-6 * self.scale:
-            return np.zeros_like(q)
-        return -(vec @ ((vec.T @ self.load_gradient(q)) / w))
-
-    def moved(self, qa, qb):
-        return motion(self.problem.model, qa, qb, self.p, self.length)
-
-    def negatives(self, w):
-        return int(np.sum(w < -1e-12 * self.scale))
-
-    def step(self, q, a, b):
-        """Follow the branch from ``(q, a)`` to ``b``: ``(q_b, ok, q_last, lam_last, its)``.
-
-        A step is refused (and cut) if Newton lands far away, or if an eigenvalue changes
-        sign along a mode the load works on: that is a jump across a fold onto the branch's
-        unstable half, not a crossing of the branch. ``ok`` False means the branch ends.
-        """
-        span, lam, h, its = b - a, a, b - a, 0
-        count = self.negatives(self.eig(q, a)[0])
-        while (lam - b) * np.sign(span) < 0:
-            t = b if abs(h) >= abs(b - lam) else lam + h
-            best = None
-            for guess in (q + (t - lam) * self.tangent(q, lam), q):
-                qn, ok, it = self.newton(guess, t)
-                its += it
-                if not ok or self.moved(q, qn) > MAX_STEP_MOTION:
-                    continue
-                w, vec = self.eig(qn, t)
-                n_new = self.negatives(w)
-                if n_new != count:
-                    kind, _ = self.classify(qn, t, vec[:, min(n_new, count)])
-                    if kind != "bifurcation":
-                        continue
-                best, count = qn, n_new
-                break
-            if best is not None:
-                q, lam = best, t
-                h = min(abs(2 * h), abs(span)) * np.sign(span)
-            else:
-                h /= 2
-                if abs(h) < 1e-7 * max(abs(span), 1e-300):
-                    return q, False, q, lam, its
-        return q, True, q, lam, its
-
-    def result(self, q, lam, status, iterations, events=(), failed=None):
-        path = self.path
-        path.q, path.status, path.iterations, path.steps = q, status, iterations, 1
-        path.events, path.failed = list(events), failed
-        return path.result(lam)
-
-    def classify(self, q, lam, v):
-        """``(kind, sensitivity)`` of a critical point with null vector ``v``."""
-        gl = self.load_gradient(q)
-        vh = v / max(np.max(np.abs(v)), 1e-300)
-        a, b = abs(float(vh @ gl)), float(np.linalg.norm(gl))
-        sens = a / b if b > 0 else 0.0
-        if b == 0 or sens <= ORTHOGONALITY_TOL or a * abs(lam) <= 1e-12 * self.scale:
-            return "bifurcation", sens
-        return "limit point", sens
-
-    def crossing(self, qa, a, wa, qb, b, wb, k):
-        """Refine where eigenvalue ``k`` changes sign between ``a`` and ``b`` (regula falsi)."""
-        fa, fb = wa[k], wb[k]
-        side = 0
-        ok = True
-        for _ in range(200):
-            if abs(b - a) <= 1e-13 * max(abs(a), abs(b)):
-                break
-            m = b - fb * (b - a) / (fb - fa)
-            if not (min(a, b) < m < max(a, b)):
-                m = 0.5 * (a + b)
-            qm, okm, _ = self.newton(qa if abs(m - a) < abs(m - b) else qb, m)
-            if not okm:
-                ok = False
-                break
-            fm = self.eig(qm, m)[0][k]
-            if fm == 0.0:
-                a = b = m
-                qa = qb = qm
-                break
-            if np.sign(fm) == np.sign(fa):
-                a, fa, qa = m, fm, qm
-                if side == -1:
-                    fb /= 2
-                side = -1
-            else:
-                b, fb, qb = m, fm, qm
-                if side == 1:
-                    fa /= 2
-                side = 1
-        lam = b if abs(fb) < abs(fa) else a
-        q = qb if abs(fb) < abs(fa) else qa
-        w, vec = self.eig(q, lam)
-        return q, lam, vec[:, k], ok
-
-    def fold(self, q, lam, lam_fail):
-        """Solve the extended system from the last point of a branch that ends."""
-        w, vec = self.eig(q, lam)
-        v0 = vec[:, int(np.argmin(np.abs(w)))]
-        c = v0 / float(v0 @ v0)
-        ref = lam if lam != 0 else lam_fail
-        z = np.array(self.fold_root(np.r_[q, v0, lam / ref],
-                                    np.r_[self.p, self.v, self.scale, ref, c])).ravel()
-        n = q.size
-        qf, vf, lf = z[:n], z[n:2 * n], z[2 * n] * ref
-        ok = bool(np.all(np.isfinite(z)))
-        if ok:
-            rel = self.problem.relative_gradient(qf, self.p, self.v * lf, self.scale)
-            wf = self.eig(qf, lf)[0]
-            ok = (bool(balanced(rel)) and np.min(np.abs(wf)) <= 1e-7 * self.scale
-                  and self.moved(q, qf) <= 2 * MAX_STEP_MOTION
-                  and min(lam, lam_fail) - 1e-9 * abs(ref) <= lf
-                  <= max(lam, lam_fail) + 1e-9 * abs(ref))
-        if not ok:
-            return q, lam, v0, False
-        return qf, lf, vf, True
-
-
 def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
                   num: int = PATH_NUM,
                   perturbation: float | None = DEFAULT_PERTURBATION) -> "PathResult":
@@ -1122,7 +935,7 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
     if chain.nq == 0:
         raise ModelError("buckling_path: the chain has no joint coordinates (only rigid "
                          "links), so there is no path to follow")
-    fol = _Follower(chain, tuple(loads))
+    fol = Branch(chain, tuple(loads))
     factors = np.linspace(0.0, max_factor, num)
     q = chain.rest()
     cases, mins, counts, crits, notes = [], [], [], [], []
@@ -1146,14 +959,10 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
             crits.append(CriticalPoint(float(lf), kind, _mode_dict(chain, vf), sens,
                                        crit_case, refined))
             # Snap: minimise from the fold at this load factor (core stepping logic).
-            settled = fol.path.settle(qf + 1e-3 * _unit(vf) * _downhill(fol, qf, lam, vf),
-                                      lam)
-            if fol.path.ok:
-                qn, ok, its2 = fol.newton(settled, lam)
-                its += its2
+            qn, ok, its2 = fol.settle(qf + 1e-3 * unit(vf) * fol.downhill(qf, lam, vf), lam)
+            its += its2
+            if ok:
                 events.append(f"snapped at the limit point near load factor {lf:.6g}")
-            else:
-                ok = False
         if not ok:
             cases.append(fol.result(qn, lam, "newton continuation failed", its, events,
                                     f"the path could not be followed to load factor "
@@ -1161,10 +970,10 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
             notes.append(f"the path stops at load factor {lam:.6g}")
             w, _ = fol.eig(qn, lam)
             mins.append(float(w[0]) if w.size else math.inf)
-            counts.append(int(np.sum(w < 0)))
+            counts.append(fol.unstable(qn, lam))
             break
         w, _ = fol.eig(qn, lam)
-        n_neg = fol.negatives(w)
+        n_neg = fol.unstable(qn, lam)
         if w_prev is not None and n_neg != counts[-1] and not events:
             k = min(n_neg, counts[-1])
             qc, lc, vc, refined = fol.crossing(q, lam_prev, w_prev, qn, lam, w, k)
@@ -1201,18 +1010,6 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
         negative_counts=np.array(counts, dtype=int),
         message="; ".join(notes),
     )
-
-
-def _unit(v):
-    return v / max(np.max(np.abs(v)), 1e-300)
-
-
-def _downhill(fol, q, lam, v):
-    """+1 or -1: the direction along ``v`` in which the potential at ``lam`` decreases."""
-    vh = _unit(v)
-    vp = [float(fol.problem.potential(q + s * 1e-3 * vh, fol.p, fol.v * lam)[0])
-          for s in (1.0, -1.0)]
-    return 1.0 if vp[0] <= vp[1] else -1.0
 
 
 def _post_buckled(fol, crit, factors, perturbation):

@@ -59,7 +59,7 @@ from ..model.assembly import Assembly
 from ..model.loads import load_values
 from ..solve.formulation import problem_for
 from ..solve.result import EquilibriumResult, Outcome
-from ..solve.verify import EIGEN_TOL
+from ..solve.verify import EIGEN_TOL, Known, answer_key
 
 __all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function", "SINGULAR_TOL"]
 
@@ -247,7 +247,13 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     scale = chain.stiffness_scale()
     # A constrained equilibrium moves on the constraints' null space Z: K is then the
     # Hessian of the Lagrangian there, and the compliance J Z (Z^T H Z)^-1 Z^T J^T.
-    k, z = problem.projection(q, chain.parameters(), lv, scale)
+    # The multipliers of the solve that found it (its reactions' entries, in constraint
+    # order), not ones recomputed: the Lagrangian's Hessian is taken with them.
+    reactions = getattr(result, "reactions", None) or {}
+    nu = [x for entry in reactions.values() for x in entry.get("multipliers", ())]
+    known = Known(answer_key(q, chain.parameters(), lv, scale),
+                  nu=np.array(nu, dtype=float)) if nu else None
+    k, z = problem.projection(q, chain.parameters(), lv, scale, known)
     k = np.asarray(k, dtype=float).reshape(q.size, q.size)
     k = 0.5 * (k + k.T)
     jac = _jacobian_at(chain, q, at, one_pose=problem.sparse)

@@ -1,21 +1,23 @@
 r"""Many load cases of one model at compiled speed: Newton in C, IPOPT as the fallback.
 
 Design studies and force-deflection sweeps solve the same structure thousands of times.
-The batch path builds, once per chain and load structure, a *kernel* that takes a start
-guess, the parameters and one case's load values and returns the equilibrium:
+The batch path is the single solve's compiled path ``map``-ped over the cases: the kernel
+of one case is :func:`~sc_casadi.solve.newton.newton_path` strung from the formulation's
+one increment (``problem.increment``, :func:`~sc_casadi.solve.newton.newton_step`: a
+Cholesky factorisation, so no step is taken where :math:`K` is not positive definite),
 
 .. math::
 
     q \leftarrow q - \alpha\, K(q)^{-1} \nabla V(q), \qquad
     \alpha = \min\left(1, \frac{\delta_{max}}{\|K^{-1}\nabla V\|_\infty}\right),
 
-the step of a single solve (:func:`~sc_casadi.solve.newton.newton_step`: a Cholesky
-factorisation, so no step is taken where :math:`K` is not positive definite), unrolled over
-``substeps`` load increments of ``iterations`` Newton steps each, followed by
-the same verification as a single solve: the relative gradient norm, the pivots of an
-:math:`LDL^T` factorisation of :math:`K` (all positive :math:`\Leftrightarrow` stable),
-and how far the frames moved between increments (a jump means another branch may have been
-reached). The kernel of one case is generated as C, compiled once with the system compiler
+over ``substeps`` load increments of at most ``iterations`` Newton steps each, carrying the
+formulation's compiled verdict (``problem.answer_verdict``: the relative gradient against
+the one yardstick and the Cholesky definiteness pivot of :math:`D^{-1/2} K D^{-1/2}`) and
+how far the frames moved in one increment (a jump means another branch may have been
+reached); :func:`~sc_casadi.solve.verify.accepted` decides on them, as the single solve's
+:func:`~sc_casadi.solve.verify.verdict` does on the same numbers. The kernel of one case is
+generated as C, compiled once with the system compiler
 into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 ``$SC_CASADI_CACHE``, shared by every process) and evaluated through CasADi's numeric
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
@@ -61,17 +63,10 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
-from .linalg import ldl_pivots
-from .newton import (
-    MAX_STEP_MOTION,
-    Kernel,
-    frame_motion,
-    newton_step,
-    with_common_subexpressions,
-)
+from .newton import MAX_STEP_MOTION, Kernel, newton_path, with_common_subexpressions
 from .path import LoadPath
 from .result import STATUSES
-from .verify import balanced, coordinate_stiffness, definite_margin
+from .verify import accepted
 
 __all__ = ["BatchSolver", "BatchResult"]
 
@@ -90,51 +85,16 @@ def _chunk(cases, compiled, kind="cold"):
     return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
 
 
-def _kernel(problem, chain, substeps, iterations):
-    """The Newton kernel ``(q0, p, loads, scale, length) -> (q, gradient, pivot, jump)``.
-
-    One damped Newton step and the checks are SX functions; the kernel strings calls to
-    them together in MX, so the generated C stays small however many steps it takes.
-    """
-    model = problem.model
-    q = ca.SX.sym("q", chain.nq)
-    p = ca.SX.sym("p", model.p.numel())
-    lv = ca.SX.sym("loads", problem.gradient.size1_in(2))
-    scale = ca.SX.sym("scale")
-    length = ca.SX.sym("length")
-    # The single solve's damped Newton step (Cholesky: NaN where K is not positive definite,
-    # which the checks then reject).
-    newton = with_common_subexpressions(newton_step(q, p, lv, problem.potential(q, p, lv)[0]))
-    q1 = ca.SX.sym("q1", chain.nq)
-    fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
-    motion = with_common_subexpressions(ca.Function("sc_motion", [q, q1, p, length],
-                                                    [frame_motion(fa, fb, length)]))
-    # The checks of a single solve, per coordinate: the gradient over each coordinate's own
-    # elastic stiffness d_i, and the LDL pivots of D^-1/2 K D^-1/2.
-    k, k_el, k_load = problem.stiffness(q, p, lv)
-    gw = problem.gradient(q, p, lv) - problem.gradient(q, p, 0 * lv)
-    d = coordinate_stiffness(ca.diag(k_el), ca.sqrt(gw ** 2 + ca.diag(k_load) ** 2))
-    s = 1.0 / ca.sqrt(d)
-    grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
-    pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T)))
-    # Merged: the stiffness split, the gradients at the loads and at none share most terms.
-    checks = with_common_subexpressions(ca.Function("sc_checks", [q, p, lv, scale],
-                                                    [grad, pivot]))
-
-    mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", model.p.numel())
-    mlv, mscale, mlen = ca.MX.sym("loads", lv.numel()), ca.MX.sym("scale"), ca.MX.sym("length")
-    x, jump = mq, 0
-    for j in range(1, substeps + 1):
-        start = x
-        for _ in range(iterations):
-            x = newton(x, mp, mlv * (j / substeps))[0]
-        jump = ca.fmax(jump, motion(start, x, mp, mlen))
-    g, piv = checks(x, mp, mlv, mscale)
-    return ca.Function(
-        f"sc_newton_kernel_{substeps}x{iterations}", [mq, mp, mlv, mscale, mlen],
-        [ca.densify(y) for y in (x, g, piv, jump)], ["q0", "p", "loads", "scale", "length"],
-        ["q", "gradient", "pivot", "jump"],
-    )
+def _kernel(problem, substeps, iterations):
+    """The single solve's path kernel (:func:`~sc_casadi.solve.newton.newton_path`) of one
+    case, strung from the formulation's one increment and carrying its compiled verdict
+    (``answer_verdict``): ``(x0, p, loads0, loads1, warm, scale) -> (x, ok, iterations,
+    motion, relative, pivot)``. Common subexpressions merged, as the single solve's kernels
+    once optimised: the C is a fraction of the size."""
+    frames, length = problem.motion_functions()
+    return newton_path(with_common_subexpressions(problem.increment), problem.nq, frames,
+                       length, substeps, iterations,
+                       with_common_subexpressions(problem.answer_verdict))
 
 
 _FAILED = ("compiling the kernel failed (the C compiler or the cache folder, see sc-casadi "
@@ -191,10 +151,10 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk):
         if kind in ("outputs", "poses"):
             f = _outputs(problem, chain, full=kind == "outputs")
         elif kind == "warm":
-            f = _kernel(problem, chain, 1, iterations)
+            f = _kernel(problem, 1, iterations)
             f = f.mapaccum(f"sc_sweep_{iterations}", chunk, [0], [0], {})
         else:
-            f = _kernel(problem, chain, substeps, iterations)
+            f = _kernel(problem, substeps, iterations)
         compiled = compile_function(f) if compile else None
         return (f, False) if compiled is None else (compiled, True)
 
@@ -236,10 +196,11 @@ class BatchResult:
     converged, stable, fallback : ndarray of bool, shape (cases,)
         ``fallback`` marks cases the compiled Newton path did not pass and IPOPT solved.
     relative_gradient_norm, min_pivot : ndarray, shape (cases,)
-        The verification numbers: ``max |g_i| / d_i`` (rad) and the smallest pivot of
-        ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own stiffness, elastic or the
-        load's; for fallback
-        cases its smallest eigenvalue).
+        The verification numbers: ``max |g_i| / d_i`` (rad) and the definiteness margin
+        of ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own stiffness, elastic or the
+        load's): :func:`~sc_casadi.solve.verify.definite_pivot`'s pivot, above
+        ``EIGEN_TOL`` exactly where definite; for fallback cases the smallest
+        eigenvalue.
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
     values : ndarray, shape (cases, n_load_values)
@@ -395,7 +356,6 @@ class BatchSolver:
         self.problem = problem_for(chain, self.loads, hessian=True)
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
-        self.length = chain.characteristic_length()
         self.nl = load_values(self.loads).size
         self.substeps, self.iterations = substeps, iterations
         self.warm_iterations = warm_iterations
@@ -426,37 +386,42 @@ class BatchSolver:
             self.backend, self.note = "vm", _FAILED
         return f, chunk
 
-    def _run(self, kind, q0, values, parameters, scale, length):
+    def _run(self, kind, q0, values, parameters, scale):
         """Evaluate the kernel ``kind`` chunk by chunk; a sweep chains each chunk onto the last.
 
         ``q0`` is (nq, cases) for independent cases, (nq,) for a sweep's start;
-        ``parameters`` (cases, np), ``scale`` and ``length`` (cases,).
+        ``parameters`` (cases, np), ``scale`` (cases,). A case from rest walks the loads
+        from none (``loads0`` zero, the secant predictor on), as a single solve does; one
+        from a start guess, or the sweep's last answer, solves at its own loads
+        (``loads0 = loads1``, as a single solve from ``initial``). Returns ``(q (nq,
+        cases), motion, relative, pivot)``: the largest frame motion of an increment and the
+        compiled verdict's measures. (The kernel's own ``ok`` also asks every increment to
+        end on a step below ``STEP_TOL``; a case of a few fixed steps, a sweep's, is judged
+        by its gradient instead, as an IPOPT answer is.)
         """
         n, nq = values.shape[0], self.chain.nq
         kernel, chunk = self._kernel(kind, n)
         out = [np.zeros((nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
+        cold = kind == "cold"
+        warm = _flat(np.full((n, 1), 1.0 if cold else 0.0), chunk)
         start = q0
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
             init = start if kind == "warm" else _flat(q0[:, a:b].T, chunk)
-            res = kernel(init, _flat(parameters[a:b], chunk), _flat(values[a:b], chunk),
-                         _flat(scale[a:b, None], chunk), _flat(length[a:b, None], chunk))
+            loads = _flat(values[a:b], chunk)
+            res = kernel(init, _flat(parameters[a:b], chunk),
+                         np.zeros_like(loads) if cold else loads, loads, warm,
+                         _flat(scale[a:b, None], chunk))
             out[0][:, a:b] = res[0].reshape(chunk, nq)[: b - a].T
-            for k in (1, 2, 3):
-                out[k][a:b] = res[k][: b - a]
+            for k, r in ((1, res[3]), (2, res[4]), (3, res[5])):
+                out[k][a:b] = r[: b - a]
             start = out[0][:, b - 1]
         return out
 
-    def _verdict(self, grad, pivot, jump):
-        """Per case, the verdict of a single solve on the kernel's measures (verify.py's
-        thresholds): balanced, definite by margin, and no jump between increments."""
-        return balanced(grad) & definite_margin(pivot) & (jump <= MAX_STEP_MOTION)
-
     def _case_numbers(self, parameters, n):
-        """Per case ``(parameters (n, np), scale (n,), length (n,), assemblies or None)``."""
+        """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
         if parameters is None:
-            return (np.repeat(self.p[None, :], n, axis=0), np.full(n, self.scale),
-                    np.full(n, self.length), None)
+            return np.repeat(self.p[None, :], n, axis=0), np.full(n, self.scale), None
         p = np.asarray(parameters, dtype=float)
         if p.ndim == 1:
             p = np.repeat(p[None, :], n, axis=0)
@@ -465,8 +430,7 @@ class BatchSolver:
                              f"parameter vector per case) or ({self.p.size},), got "
                              f"{np.shape(parameters)}")
         chains = [with_parameters(self.chain, row) for row in p]
-        return (p, np.array([c.stiffness_scale() for c in chains]),
-                np.array([c.characteristic_length() for c in chains]), chains)
+        return p, np.array([c.stiffness_scale() for c in chains]), chains
 
     def solve(self, values: ArrayLike, parameters: ArrayLike | None = None,
               initial: ArrayLike | None = None) -> BatchResult:
@@ -489,7 +453,7 @@ class BatchSolver:
         if values.shape[1] != self.nl:
             raise ModelError(f"each case needs {self.nl} load values, got {values.shape[1]}")
         n = values.shape[0]
-        p, scale, length, chains = self._case_numbers(parameters, n)
+        p, scale, chains = self._case_numbers(parameters, n)
         if initial is None:
             kind, q0 = "cold", np.repeat(self.chain.rest()[:, None], n, axis=1)
         else:
@@ -498,8 +462,8 @@ class BatchSolver:
                 raise ModelError(f"initial must have shape ({n}, {self.chain.nq}), got "
                                  f"{q0.shape}")
             kind, q0 = "start", q0.T
-        q, grad, pivot, jump = self._run(kind, q0, values, p, scale, length)
-        ok = self._verdict(grad, pivot, jump)
+        q, motion, grad, pivot = self._run(kind, q0, values, p, scale)
+        ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
         return self._finish(q, grad, pivot, ok, values, p, chains, sweep=False,
                             initial=None if initial is None else q0.T)
 
@@ -512,10 +476,10 @@ class BatchSolver:
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]
         n = factors.size
-        p, scale, length, _ = self._case_numbers(None, n)
+        p, scale, _ = self._case_numbers(None, n)
         q0 = self.chain.rest() if initial is None else np.asarray(initial, float).ravel()
-        q, grad, pivot, jump = self._run("warm", q0, values, p, scale, length)
-        ok = self._verdict(grad, pivot, jump)
+        q, motion, grad, pivot = self._run("warm", q0, values, p, scale)
+        ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
         return self._finish(q, grad, pivot, ok, values, p, None, sweep=True, factors=factors,
                             initial=None if initial is None else q0)
 

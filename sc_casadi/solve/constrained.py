@@ -47,6 +47,8 @@ ground's x axis) and carries a tip moment; linear beam theory gives the roller r
 1.0
 """
 
+import functools
+
 import casadi as ca
 import numpy as np
 
@@ -64,7 +66,6 @@ ACTIVE_TOL = 1e-7
 # (weakly active: it takes no part in the stability test).
 PUSH_TOL = 1e-9
 DEGENERATE_TOL = 1e-8
-MULTIPLIER_MEMORY = 16
 # Generalised forces below this count as zero when judging a contact's push.
 GRADIENT_FLOOR = 1e-300
 CONSTRAINED_IPOPT_OPTIONS = {"bound_relax_factor": 0.0, "constr_viol_tol": 1e-12}
@@ -114,7 +115,6 @@ class ConstrainedProblem(EquilibriumProblem):
             "lagrangian_hessian", [q, p, self._lv, nu], [h], ["q", "p", "loads", "nu"], ["H"])
         self.lbg = np.zeros(m)
         self.ubg = np.where(self.equality, 0.0, np.inf)
-        self._multipliers = {}
 
     def yardstick(self, diag, load, scale):
         """As for a chain, except that a free coordinate (no elastic stiffness of its own)
@@ -133,36 +133,27 @@ class ConstrainedProblem(EquilibriumProblem):
     def _extra(self, p):
         return np.array([float(self.length(p))])
 
-    def _solved(self, q, sol, scale, p):
-        # Remember IPOPT's multipliers by configuration: the reactions are reported from them.
-        self._remember(q, -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p))
-
-    def _remember(self, q, nu):
-        if len(self._multipliers) >= MULTIPLIER_MEMORY:
-            self._multipliers.pop(next(iter(self._multipliers)))
-        self._multipliers[np.asarray(q, dtype=float).tobytes()] = nu
-
-    def ipopt_multipliers(self, q):
-        """The solver's :math:`\\nu` (IPOPT's, or the Newton path's) of the solve that
-        returned ``q``, or None."""
-        return self._multipliers.get(np.asarray(q, dtype=float).tobytes())
+    def _multipliers_of(self, sol, scale, p):
+        # IPOPT's multipliers, in the units of nu: the reactions are reported from them.
+        return -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
 
     # -- the Newton path on the KKT system (closures only) --------------------------------
-    def _build_newton(self):
-        """Newton on the KKT system (:func:`~sc_casadi.solve.newton.kkt_step`) where every
-        constraint is an equality (closures); with a contact (an inequality) IPOPT alone."""
-        if not self.nc or not np.all(self.equality) or self.nq + self.nc > NEWTON_MAX_NQ:
+    @functools.cached_property
+    def increment(self):
+        """The formulation's one Newton step: on the KKT system
+        (:func:`~sc_casadi.solve.newton.kkt_step`) where every constraint is an equality
+        (closures); None with a contact (an inequality: IPOPT alone)."""
+        if not self.nc or not np.all(self.equality):
             return None
         model = self.model
-        step = kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
+        return kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
                         self._exprs["grad"])
-        return NewtonSolver(step, self.nq, *self._motion_functions(), self._answer_function)
 
-    def _multipliers_at(self, q):
-        return self.ipopt_multipliers(q)
-
-    def _newton_solved(self, q, nu):
-        self._remember(q, nu)
+    def _build_newton(self):
+        if self.increment is None or self.nq + self.nc > NEWTON_MAX_NQ:
+            return None
+        return NewtonSolver(self.increment, self.nq, *self.motion_functions(),
+                            self._answer_function)
 
     def assemble(self, q, p):
         """A configuration near ``q`` that meets the closures (equalities), or None.
@@ -224,7 +215,7 @@ class ConstrainedProblem(EquilibriumProblem):
         residual = g - jac.T @ nu
         return g, r, jac, d, nu, residual, violation, active
 
-    def verify(self, q, p, lv, scale, eigenvalues=True):
+    def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """Constraint violation, KKT residual per coordinate and projected stability."""
         state = self._state(q, p, lv, scale)
         if state is None:
@@ -268,15 +259,16 @@ class ConstrainedProblem(EquilibriumProblem):
                             violation=violation, note=note, warning=warning,
                             stiffness=None if eigenvalues else reduced)
 
-    def projection(self, q, p, lv, scale):
+    def projection(self, q, p, lv, scale, known=None):
         """``(H, Z)``: the Hessian of the Lagrangian and an orthonormal null-space basis of
-        the strongly active constraints (the motions they allow)."""
+        the strongly active constraints (the motions they allow); the multipliers
+        ``known``'s where it has them of ``q``."""
         state = self._state(q, p, lv, scale)
         if state is None:
             n = self.nq
             return np.full((n, n), np.nan), np.eye(n)
         g, _, jac, d, _, _, _, active = state
-        nu = self.multipliers(q, p, lv, scale, state)
+        nu = self.multipliers(q, p, lv, scale, state, known)
         h = np.array(self.lagrangian_hessian(q, p, lv, nu), dtype=float)
         return h, null_space(jac[self._strong(g, d, nu, active)])
 
@@ -312,18 +304,20 @@ class ConstrainedProblem(EquilibriumProblem):
         return self.equality | (~self.equality & active
                                 & (nu > PUSH_TOL * max(top, GRADIENT_FLOOR)))
 
-    def multipliers(self, q, p, lv, scale, state=None):
-        """:math:`\\nu` at ``q``: IPOPT's from the solve that returned it, else recomputed
-        (from ``state``, the measures of ``q``, when given)."""
-        nu = self.ipopt_multipliers(q)
+    def multipliers(self, q, p, lv, scale, state=None, known=None):
+        """:math:`\\nu` at ``q``: those of the solve that returned it (IPOPT's or Newton's,
+        ``known``, a :class:`~sc_casadi.solve.verify.Known` of ``q``), else recomputed (from
+        ``state``, the measures of ``q``, when given)."""
+        nu = known.nu if known is not None and known.of_q(q) else None
         if nu is None:
             state = self._state(q, p, lv, scale) if state is None else state
             nu = state[4] if state is not None else np.full(self.nc, np.nan)
         return nu
 
-    def reactions(self, q, p, lv, scale):
-        """Per constraint: the wrench on its first point and, for a contact, gap and force."""
-        nu = self.multipliers(q, p, lv, scale)
+    def reactions(self, q, p, lv, scale, known=None):
+        """Per constraint: the wrench on its first point and, for a contact, gap and force
+        (from the multipliers of ``known``, the solve's, where it has them)."""
+        nu = self.multipliers(q, p, lv, scale, known=known)
         r = np.array(self.constraint(q, p)[0]).ravel()
         wrench = np.array(self.model.constraint_wrench(q, p, nu)).reshape(3, -1)
         _, active = self.feasibility(r, p)

@@ -4,28 +4,28 @@ r"""Self-contained C of one chain's solver, poses and stiffness, for a robot's c
 that need neither Python nor CasADi at run time (CasADi's code generator writes plain C99;
 link with ``-lm``):
 
-``<name>_equilibrium(q0, p, loads) -> (q, relative_gradient, min_pivot, jump, ok)``
-    Damped Newton on the exact gradient and Hessian of the total potential, started at
-    ``q0`` (the last control cycle's answer, or the rest configuration), along the
-    *Newton homotopy*
-
-    .. math::
-
-        \nabla V(q; p, \ell) - (1 - t)\,\nabla V(q_0; p, \ell) = 0, \qquad t = 0 \to 1,
-
-    in ``substeps`` increments of at most ``iterations`` steps each (an increment stops
-    once a step is below 0.05 rad, the last below 1e-8: a warm start near its answer takes
-    about one step an increment; the start ``q0`` solves the homotopy at ``t = 0`` whatever
-    it is, at ``t = 1`` it is the equilibrium), each step
-    :math:`q \leftarrow q - \alpha K^{-1} r` with :math:`\alpha` capping the largest
-    coordinate change at 0.5 rad. Then the checks of :func:`sc_casadi.solve_equilibrium`
-    (:mod:`sc_casadi.solve.verify`'s thresholds): ``relative_gradient`` = max over
-    coordinates of :math:`|g_i| / d_i` (:math:`d_i` its own elastic stiffness),
-    ``min_pivot`` the smallest pivot of the :math:`LDL^T` factorisation of
-    :math:`D^{-1/2} K D^{-1/2}` (positive: stable), ``jump`` the largest frame motion within
-    one increment (rad, or fraction of the chain's length), and ``ok`` = 1 when
-    ``relative_gradient <= 1e-7``, ``min_pivot > 1e-9`` and ``jump <= 0.35`` (else 0: do
-    not use ``q``; solve again from a better start or with more substeps).
+``<name>_equilibrium(q0, p, loads, loads0, warm) -> (q, relative_gradient, min_pivot, jump,
+ok, iterations)``
+    The single solve's compiled Newton path (:mod:`~sc_casadi.solve.newton`), the very
+    kernel :func:`sc_casadi.solve_equilibrium` and the batch path evaluate: from ``q0``, an
+    equilibrium at the load values ``loads0`` (``warm`` = 1; the rest configuration at
+    ``loads0`` = 0, or the last control cycle's answer at its loads) or a guess at
+    ``loads0 = loads`` (``warm`` = 0), the loads walk to ``loads`` in ``substeps`` equal
+    increments, a secant predictor and at most ``iterations`` damped, Cholesky-guarded
+    Newton steps each (:math:`q \leftarrow q - \alpha K^{-1} \nabla V`, no step where
+    :math:`K` is not positive definite, none moving a coordinate more than 0.5 rad; an
+    increment stops once a step is below 0.05 rad, the last below 1e-8). A caller that
+    leaves ``loads0`` and ``warm`` unset (null) walks from no load. Then the one verdict
+    (:func:`~sc_casadi.solve.verify.accepted`): ``relative_gradient`` = max over
+    coordinates of :math:`|g_i| / d_i` (:math:`d_i` each coordinate's own stiffness, the
+    yardstick of :func:`~sc_casadi.solve.verify.coordinate_stiffness`: elastic, or the
+    load's for a free or soft pin), ``min_pivot`` the definiteness margin of
+    :math:`D^{-1/2} K D^{-1/2}` (:func:`~sc_casadi.solve.verify.definite_pivot`: above
+    1e-9 exactly where stable, NaN otherwise), ``jump`` the largest frame motion within one
+    increment (rad, or fraction of the chain's length), and ``ok`` = 1 when every
+    increment converged with ``jump <= 0.35``, ``relative_gradient <= 1e-7`` and
+    ``min_pivot > 1e-9`` (else 0: do not use ``q``; solve again from rest, or with more
+    substeps); ``iterations`` the Newton steps taken.
 ``<name>_poses(q, p) -> (tip, frames, points)``
     World poses ``(x, y, angle)``: the last frame, every frame, every named point.
 ``<name>_stiffness(q, p, loads) -> (compliance, stiffness)``
@@ -67,16 +67,12 @@ from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, load_values
 from ..model.protocols import Load
 from .formulation import problem_for
-from .linalg import ldl_pivots
 from .newton import (
-    LOOSE_STEP_TOL,
-    MAX_NEWTON_STEP,
     MAX_STEP_MOTION,
-    STEP_TOL,
-    frame_motion,
+    newton_path,
     with_common_subexpressions,
 )
-from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
+from .verify import EIGEN_TOL, GRADIENT_TOL, accepted
 
 __all__ = ["CExport", "export_c", "c_identifier", "parameter_names", "load_names"]
 
@@ -141,55 +137,25 @@ def _stiffness_scale(chain, p):
 
 def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equilibrium", *,
                          substeps: int = 16, iterations: int = 4) -> ca.Function:
-    """The warm-started Newton solver ``(q0, p, loads) -> (q, relative_gradient, min_pivot,
-    jump, ok)`` (see the module docstring)."""
+    """The single solve's path kernel with its verdict, ``(q0, p, loads, loads0, warm) ->
+    (q, relative_gradient, min_pivot, jump, ok, iterations)`` (see the module docstring):
+    the formulation's one increment strung by :func:`~sc_casadi.solve.newton.newton_path`
+    and its compiled verdict (``answer_verdict``, decided by
+    :func:`~sc_casadi.solve.verify.accepted`), the very Functions the single solve and the
+    batch path evaluate."""
     problem = problem_for(chain, loads, hessian=True)
-    model = problem.model
-    nq, n_p, nl = chain.nq, model.p.numel(), load_values(loads).size
-    q, r = ca.SX.sym("q", nq), ca.SX.sym("r", nq)
-    p, lv = model.p, ca.SX.sym("loads", nl)  # model.p: the chain's length is an SX of it
-    # One damped Newton step on grad V(q) - r (r: the homotopy's constant residual).
-    step = ca.solve(problem.hessian(q, p, lv), problem.gradient(q, p, lv) - r)
-    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (ca.mmax(ca.fabs(step)) + 1e-300))
-    # Common subexpressions merged (with_common_subexpressions) in the step and the checks:
-    # C a fraction of the size and time.
-    newton = with_common_subexpressions(
-        ca.Function(f"{name}_step", [q, p, lv, r], [q - alpha * step]))
-    q1 = ca.SX.sym("q1", nq)
-    fa, fb = model.kinematics(q, p)[0], model.kinematics(q1, p)[0]
-    motion = ca.Function(f"{name}_motion", [q, q1, p], [frame_motion(fa, fb, model.length)])
-    scale = _stiffness_scale(chain, p)
-    k, k_el, _ = problem.stiffness(q, p, lv)
-    d = coordinate_stiffness(ca.diag(k_el), scale)
-    s = 1.0 / ca.sqrt(d)
-    grad = ca.mmax(ca.fabs(problem.gradient(q, p, lv)) / d)
-    pivot = ca.mmin(ldl_pivots(k * ca.mtimes(s, s.T))) if nq else ca.SX(np.inf)
-    checks = with_common_subexpressions(ca.Function(f"{name}_checks", [q, p, lv], [grad, pivot]))
-
-    # An increment's remaining steps are skipped once a step is below the tolerance (a real
-    # branch in the C: a warm start, near its answer, takes one step per increment).
-    tol = ca.SX.sym("tol")
-    x_next = newton(q, p, lv, r)
-    work = ca.Function(f"{name}_work", [q, p, lv, r, tol],
-                       [x_next, ca.mmax(ca.fabs(x_next - q)) <= tol])
-    skip = ca.Function(f"{name}_skip", [q, p, lv, r, tol], [q, ca.SX(1.0)])
-    iterate = ca.Function.if_else(f"{name}_iterate", skip, work)
-
-    mq, mp, ml = ca.MX.sym("q0", nq), ca.MX.sym("p", n_p), ca.MX.sym("loads", nl)
-    g0 = problem.gradient(mq, mp, ml)
-    x, jump = mq, 0
-    for j in range(1, substeps + 1):
-        start, converged = x, ca.MX(0.0)
-        tol_j = STEP_TOL if j == substeps else LOOSE_STEP_TOL
-        for _ in range(iterations):
-            x, done = iterate(converged, x, mp, ml, (1.0 - j / substeps) * g0, tol_j)
-            converged = ca.logic_or(converged, done)
-        jump = ca.fmax(jump, motion(start, x, mp))
-    g, piv = checks(x, mp, ml)
-    ok = ca.logic_and(ca.logic_and(g <= GRADIENT_TOL, piv > EIGEN_TOL), jump <= MAX_STEP_MOTION)
-    return ca.Function(name, [mq, mp, ml], [x, g, piv, jump, ok],
-                       ["q0", "p", "loads"],
-                       ["q", "relative_gradient", "min_pivot", "jump", "ok"])
+    frames, length = problem.motion_functions()
+    kernel = newton_path(with_common_subexpressions(problem.increment), chain.nq, frames,
+                         length, substeps, iterations,
+                         with_common_subexpressions(problem.answer_verdict))
+    n_p, nl = problem.model.p.numel(), load_values(loads).size
+    mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", n_p)
+    ml, ml0, warm = ca.MX.sym("loads", nl), ca.MX.sym("loads0", nl), ca.MX.sym("warm")
+    x, ok, count, jump, rel, pivot = kernel(mq, mp, ml0, ml, warm, _stiffness_scale(chain, mp))
+    return ca.Function(name, [mq, mp, ml, ml0, warm],
+                       [x, rel, pivot, jump, accepted(ok, rel, pivot), count],
+                       ["q0", "p", "loads", "loads0", "warm"],
+                       ["q", "relative_gradient", "min_pivot", "jump", "ok", "iterations"])
 
 
 def poses_function(chain: Assembly, name: str = "poses") -> ca.Function:
@@ -336,9 +302,11 @@ def _comment(out, chain, substeps, iterations, description):
         "casadi_real** res, casadi_int* iw, casadi_real* w, int mem); size the work arrays",
         "with f_work(&n_arg, &n_res, &n_iw, &n_w); returns 0 on success):",
         "",
-        f"  {n}_equilibrium(q0[nq], p[np], loads[nl])",
-        "      -> q[nq], relative_gradient, min_pivot, jump, ok",
-        f"      Damped Newton from q0 along the Newton homotopy, {substeps} increments x "
+        f"  {n}_equilibrium(q0[nq], p[np], loads[nl], loads0[nl], warm)",
+        "      -> q[nq], relative_gradient, min_pivot, jump, ok, iterations",
+        "      Guarded Newton from q0 (an equilibrium at loads0 with warm = 1, rest at "
+        "loads0 = 0;",
+        f"      or a guess at loads0 = loads, warm = 0) to loads, {substeps} increments x "
         f"{iterations} steps.",
         f"      ok = 1.0 when relative_gradient <= {GRADIENT_TOL:g}, min_pivot > "
         f"{EIGEN_TOL:g} (stable)",

@@ -28,8 +28,8 @@ Examples
 >>> from sc_casadi.solve.nested import EquilibriumProblem
 >>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)], points={"tip": Point("beam")})
 >>> problem = EquilibriumProblem.of(chain, [Force("tip", (0.0, 1e-3))])
->>> q, status, iterations, ok = problem.minimise(chain.rest(), chain.parameters(),
-...                                              np.array([0.0, 1e-3]), 1.0)
+>>> q, status, iterations, ok, known = problem.minimise(chain.rest(), chain.parameters(),
+...                                                     np.array([0.0, 1e-3]), 1.0)
 >>> bool(ok), round(problem.model.evaluate(q, chain.parameters())[1]["tip"].y * 3e3, 6)
 (True, 1.0)
 """
@@ -59,9 +59,12 @@ from .verify import (
     EIGEN_TOL,
     GRADIENT_TOL,
     UNVERIFIABLE,
+    Known,
     Verification,
+    answer_key,
     coordinate_stiffness,
     definite,
+    definite_pivot,
     objective_scale,
     on_box,
     stability,
@@ -153,7 +156,7 @@ class CachedProblem:
         key = (chain.structure(), load_structure(loads), settings)
         return cached(cls.name, key, lambda: cls(chain, loads, dict(settings)))
 
-    def reactions(self, q, p, lv, scale):
+    def reactions(self, q, p, lv, scale, known=None):
         """Constraint forces at ``q`` (none without constraints)."""
         return {}
 
@@ -162,42 +165,18 @@ class CachedProblem:
     # Closing an open loop before the first load step (the constrained problem's method).
     assemble = None
 
-    def newton_path(self, q0, p, lv0, lv1, scale, warm=False):
+    def newton_path(self, q0, p, lv0, lv1, scale, warm=False, known=None):
         """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``: ``(q, ok,
-        iterations)``; ``ok`` False (and ``q0`` back) where there is no Newton path."""
-        return np.asarray(q0, dtype=float), False, 0
+        iterations, known)``; ``ok`` False (and ``q0`` back) where there is no Newton
+        path."""
+        return np.asarray(q0, dtype=float), False, 0, None
 
-    def configuration(self, q, p, lv, scale):
+    def configuration(self, q, p, lv, scale, known=None):
         """``(frames, points, V, U)`` at ``q``: world poses by name (read-only mappings),
         total and elastic energy."""
         frames, points, _ = self.model.evaluate(q, p)
         energy, elastic = (float(x) for x in self.potential(q, p, lv))
         return MappingProxyType(frames), MappingProxyType(points), energy, elastic
-
-    def polish_answer(self, q, p, lv, scale):
-        """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
-        each step shrinks it: IPOPT's tolerance is on the objective scaled by the stiffest
-        joint, which leaves a coordinate a trillion times softer short of balance at its own
-        yardstick (a free pin beside a stiff flexure). An answer that passes is untouched.
-        ``_measures`` gives ``(g, max |g|, max |g_i| / d_i, K, d, KK)`` or None (no
-        polish)."""
-        m = self._measures(q, p, lv, scale)
-        for _ in range(POLISH_STEPS):
-            if m is None or m[2] <= GRADIENT_TOL:
-                break
-            g, _, rel, _, d, kk = m
-            s = 1.0 / np.sqrt(d)
-            if not definite(kk[0], EIGEN_TOL):
-                break  # Newton would head for a saddle as readily: leave it to the path
-            try:
-                step = s * np.linalg.solve(kk[0], g * s)
-            except np.linalg.LinAlgError:
-                break
-            trial = self._measures(q - step, p, lv, scale)
-            if trial is None or not trial[2] < rel:
-                break
-            q, m = q - step, trial
-        return q
 
 
 class EquilibriumProblem(CachedProblem):
@@ -279,9 +258,11 @@ class EquilibriumProblem(CachedProblem):
         # most answers are decided without an eigen-decomposition. Above PIVOTS_MAX_NQ
         # coordinates the symbolic factor (n^3 / 3 operations) would outgrow the rest:
         # -1 then leaves the same test to numpy (verify.definite).
+        # The compiled verdict of the batch path and the export (answer_verdict) decides it
+        # by the same factor for every size, with the same relative gradient.
+        self._verdict_exprs = (rel, pair[:, :chain.nq])
         if 0 < chain.nq <= PIVOTS_MAX_NQ:
-            margin = pair[:, :chain.nq] - EIGEN_TOL * ca.SX.eye(chain.nq)
-            positive = ca.mmin(ca.vertcat(ca.diag(ca.chol(margin)) > 0, 1.0))
+            positive = definite_pivot(pair[:, :chain.nq])[0]
         else:
             positive = ca.SX(1.0 if not chain.nq else -1.0)
         self._answer_function = ca.Function(
@@ -291,7 +272,7 @@ class EquilibriumProblem(CachedProblem):
                                                 positive))],
             ["q", "p", "loads", "scale"],
             ["grad", "K_scaled_K", "d", "frames", "points", "measures"])
-        self._answer, self._newton, self._last, self._checked = None, False, None, None
+        self._answer, self._newton = None, False
 
     def _function(self, name, outs, out_names, scaled=False):
         e, model = self._exprs, self.model
@@ -334,85 +315,93 @@ class EquilibriumProblem(CachedProblem):
             self._newton = self._build_newton()
         return self._newton
 
+    # -- the formulation's compiled pair: its increment and its answer -------------------
+    @functools.cached_property
+    def increment(self):
+        """The formulation's one Newton step, ``sc_newton_step: (x, p, loads) -> (x_next,
+        step, pivot)`` (:func:`~sc_casadi.solve.newton.newton_step`: Cholesky-guarded,
+        damped), from which every compiled path is strung (:func:`~sc_casadi.solve.newton.\
+newton_path`: the single solve's kernels, the batch path's ``map``, the C export)."""
+        model, e = self.model, self._exprs  # v's Hessian and gradient, built once
+        return newton_step(model.q, model.p, self._lv, self._v, e["k"], e["grad"])
+
+    @functools.cached_property
+    def answer_verdict(self):
+        """``sc_verdict: (q, p, loads, scale) -> (relative, pivot)``: the part of the answer
+        (``sc_answer``) a compiled verdict reads, the relative gradient against the one
+        yardstick and the definiteness pivot (:func:`~sc_casadi.solve.verify.definite_pivot`),
+        for every size (:func:`~sc_casadi.solve.verify.accepted` decides on them)."""
+        model, e = self.model, self._exprs
+        rel, scaled = self._verdict_exprs
+        pivot = definite_pivot(scaled)[1]
+        return ca.Function("sc_verdict", [model.q, model.p, e["lv"], e["scale"]],
+                           [rel, pivot], ["q", "p", "loads", "scale"], ["relative", "pivot"])
+
     def _build_newton(self):
-        model = self.model
         if not 0 < self.nq <= NEWTON_MAX_NQ:
             return None
-        e = self._exprs  # v's Hessian and gradient, built once: the step's too
-        step = newton_step(model.q, model.p, self._lv, self._v, e["k"], e["grad"])
-        return NewtonSolver(step, self.nq, *self._motion_functions(), self._answer_function)
+        return NewtonSolver(self.increment, self.nq, *self.motion_functions(),
+                            self._answer_function)
 
-    def _motion_functions(self):
+    def motion_functions(self):
         """``(q, p) -> frames`` and ``p -> length``, the motion check's pieces."""
         model = self.model
         frames = ca.Function("sc_frames", [model.q, model.p],
                              [model.kinematics(model.q, model.p)[0]])
         return frames, ca.Function("sc_length", [model.p], [model.length])
 
-    def newton_path(self, q0, p, lv0, lv1, scale, warm=False):
+    def newton_path(self, q0, p, lv0, lv1, scale, warm=False, known=None):
         """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``
         (:meth:`NewtonSolver.path <sc_casadi.solve.newton.NewtonSolver.path>`):
-        ``(q, ok, iterations)``, ``ok`` only where the kernel trusts its answer, took no
-        more iterations than the options' ``max_iter`` (the limit of every solve, IPOPT's
-        or Newton's), *and* the one verification passes it as a stable equilibrium."""
+        ``(q, ok, iterations, known)``, ``ok`` only where the kernel trusts its answer, took
+        no more iterations than the options' ``max_iter`` (the limit of every solve,
+        IPOPT's or Newton's), *and* the one verification passes it as a stable
+        equilibrium; ``known`` (:class:`~sc_casadi.solve.verify.Known`) what the solve
+        learned of its answer (its evaluation, checks and multipliers), None where it
+        failed. ``known``, of ``q0``: its multipliers start the KKT steps."""
         newton = self.newton
         if newton is None:
-            return np.asarray(q0, dtype=float), False, 0
-        q, nu, ok, its, measures = newton.path(q0, p, lv0, lv1, nu0=self._multipliers_at(q0),
-                                               warm=warm, scale=scale)
+            return np.asarray(q0, dtype=float), False, 0, None
+        nu0 = known.nu if known is not None and known.of_q(q0) else None
+        q, nu, ok, its, measures = newton.path(q0, p, lv0, lv1, nu0=nu0, warm=warm,
+                                               scale=scale)
         # The iteration limit of the options (IPOPT's max_iter) bounds every solve's.
         ok = ok and its <= self._ipopt_options.get("max_iter", math.inf)
-        if ok:
-            if measures:  # the kernel's sc_answer (a large structure evaluates it apart)
-                self._keep(self._key(q, p, lv1, scale), measures)
-            self._newton_solved(q, nu)
-            # Definiteness from the answer's pivots; the result's eigenvalues when asked.
-            check = self.verify(q, p, lv1, scale, eigenvalues=False)
-            ok = check.stable and verdict(check, None, q).converged
-        return q, ok, its
+        if not ok:
+            return q, False, its, None
+        # The kernel's sc_answer (a large structure evaluates it apart).
+        learned = Known(answer_key(q, p, lv1, scale), self.shaped(measures) if measures
+                        else self.answer(q, p, lv1, scale), None, nu if nu.size else None)
+        # Definiteness from the answer's pivots; the result's eigenvalues when asked.
+        check = self.verify(q, p, lv1, scale, eigenvalues=False, known=learned)
+        ok = check.stable and verdict(check, None, q).converged
+        return q, ok, its, learned._replace(check=check)
 
-    def _multipliers_at(self, q):
-        """The multipliers to start Newton from at ``q`` (none here: see constrained)."""
-        return None
-
-    def _newton_solved(self, q, nu):
-        """Hook after a Newton answer (the constrained problem keeps its multipliers)."""
-
-    def answer(self, q, p, lv, scale, key=None):
-        """The :class:`Answer` at ``q``, from one evaluation of ``sc_answer`` (the last one
-        is remembered: the Newton kernel's, the verification's and the result's are one).
-        ``key``: :meth:`_key` of the arguments, where the caller has it."""
-        key = self._key(q, p, lv, scale) if key is None else key
-        last = self._last
-        if last is not None and last[0] == key:
-            return last[1]
+    def answer(self, q, p, lv, scale, known=None):
+        """The :class:`Answer` at ``q``: ``known``'s where it is of these arguments, else one
+        evaluation of ``sc_answer``."""
+        if known is not None and known.answer is not None and known.about(
+                answer_key(q, p, lv, scale)):
+            return known.answer
         if self._answer is None:
             self._answer = Kernel(self._answer_function)
-        return self._keep(key, self._answer(q, p, lv, scale))
+        return self.shaped(self._answer(q, p, lv, scale))
 
-    def _keep(self, key, measures):
-        """Remember ``sc_answer``'s flat outputs ``measures`` under ``key``, shaped."""
+    def shaped(self, measures):
+        """``sc_answer``'s flat outputs ``measures`` as an :class:`Answer`."""
         n = self.nq
         g, pair, d, fr, pt, m = measures
         v, u, gmax, rel, finite, positive = m.tolist()
         # Column-major (n, 2n) -> (2, n, n) gives each block transposed: K is symmetric
         # bit for bit, its scaled form to rounding (eigvalsh and Cholesky read one triangle).
         kk = pair.reshape(2, n, n)
-        out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
-                     pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5,
-                     None if positive < 0.0 else positive > 0.5)
-        self._last = (key, out)
-        return out
+        return Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
+                      pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5,
+                      None if positive < 0.0 else positive > 0.5)
 
-    @staticmethod
-    def _key(q, p, lv, scale):
-        """What an answer's measures depend on, as a dictionary key."""
-        return (np.asarray(q, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes(),
-                np.asarray(lv, dtype=float).tobytes(), float(scale))
-
-    def configuration(self, q, p, lv, scale):
+    def configuration(self, q, p, lv, scale, known=None):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
-        a = self.answer(q, p, lv, scale)
+        a = self.answer(q, p, lv, scale, known)
         return (PoseMap(self._frame_index, a.frames), PoseMap(self._point_index, a.points),
                 a.energy, a.elastic_energy)
 
@@ -430,19 +419,21 @@ class EquilibriumProblem(CachedProblem):
             self._solver = ca.nlpsol("equilibrium", "ipopt", self._nlp, opts)
         return self._solver
 
-    # -- one solve ---------------------------------------------------------------------
-    def minimise(self, q0, p, lv, scale, method="auto"):
-        """One solve from ``q0``: ``(q, status, iterations, success)``.
+    # -- one solve ----------------------------------------------------------------------
+    def minimise(self, q0, p, lv, scale, method="auto", known=None):
+        """One solve from ``q0``: ``(q, status, iterations, success, known)``, ``known``
+        (:class:`~sc_casadi.solve.verify.Known`) what the solve learned of ``q``.
 
         With ``method="auto"`` the compiled Newton path first (:meth:`newton_path`, the
         status then ``"Newton_Succeeded"``), IPOPT where Newton does not converge to a
         stable point within ``MAX_STEP_MOTION`` of ``q0``; ``"ipopt"``: IPOPT alone.
+        ``known``: of ``q0`` (its multipliers start Newton's KKT steps).
         """
         q0 = np.asarray(q0, dtype=float)
         if method == "auto":
-            q, ok, its = self.newton_path(q0, p, lv, lv, scale)
+            q, ok, its, learned = self.newton_path(q0, p, lv, lv, scale, known=known)
             if ok:
-                return q, NEWTON_STATUS, its, True
+                return q, NEWTON_STATUS, its, True, learned
         _, d, k_el = (np.array(a).ravel() for a in self.weights(q0, p, lv, scale))
         scale = objective_scale(scale, d, k_el)
         w = np.sqrt(d / scale)
@@ -459,8 +450,35 @@ class EquilibriumProblem(CachedProblem):
         # short of balance by IPOPT's tolerance: elastic ones are scaled to a unit diagonal.
         if ok and self.polish and np.any(d > k_el):
             q = self.polish_answer(q, p, lv, scale)
-        self._solved(q, sol, scale, p)
-        return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
+        learned = Known(answer_key(q, p, lv, scale), nu=self._multipliers_of(sol, scale, p))
+        return (q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok,
+                learned)
+
+    def polish_answer(self, q, p, lv, scale):
+        """Newton steps on the exact gradient after IPOPT, while the gradient test fails and
+        each step shrinks it: IPOPT's tolerance is on the objective scaled by the stiffest
+        joint, which leaves a coordinate a trillion times softer short of balance at its own
+        yardstick (a free pin beside a stiff flexure). An answer that passes is untouched.
+        The steps are the formulation's one increment (:attr:`increment`, guarded: none
+        where it finds no positive definite factor); the measure, :meth:`relative_gradient`.
+        """
+        rel = self.relative_gradient(q, p, lv, scale)
+        for _ in range(POLISH_STEPS):
+            if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
+                break
+            x, _, pivot = self._increment_kernel(q, p, lv)
+            if not pivot[0] > EIGEN_TOL:
+                break  # Newton would head for a saddle as readily: leave it to the path
+            trial = self.relative_gradient(x, p, lv, scale)
+            if not trial < rel:
+                break
+            q, rel = x, trial
+        return q
+
+    @functools.cached_property
+    def _increment_kernel(self):
+        """:attr:`increment` evaluated through its buffers (:class:`Kernel`)."""
+        return Kernel(self.increment)
 
     def _bounds(self):
         """Constraint bounds of the NLP (none here; see the constrained problem)."""
@@ -470,12 +488,13 @@ class EquilibriumProblem(CachedProblem):
         """Further NLP parameters after the weights (none here)."""
         return np.zeros(0)
 
-    def _solved(self, q, sol, scale, p):
-        """Hook after each solve (the constrained problem keeps its multipliers)."""
+    def _multipliers_of(self, sol, scale, p):
+        """The multipliers of IPOPT's solution ``sol`` (none here; see constrained)."""
+        return None
 
-    def projection(self, q, p, lv, scale):
+    def projection(self, q, p, lv, scale, known=None):
         """``(K, Z)``: the tangent stiffness and a basis of the allowed motions (None: all)."""
-        return self.answer(q, p, lv, scale).stiffness.copy(), None
+        return self.answer(q, p, lv, scale, known).stiffness.copy(), None
 
     def rest_pencil(self, q, p, v, scale):
         """The pencil ``K_el(q) + lam K_load(q)`` about rest ``q`` for the load pattern ``v``
@@ -487,7 +506,7 @@ class EquilibriumProblem(CachedProblem):
         return RestPencil(np.array(kel, dtype=float).reshape(n, n),
                           np.array(kl, dtype=float).reshape(n, n), None, g - g0)
 
-    def verify(self, q, p, lv, scale, eigenvalues=True):
+    def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """The post-solve checks (:class:`Verification`), per coordinate.
 
         Without ``eigenvalues`` (the checks of each load step, and of a result) definiteness
@@ -500,16 +519,13 @@ class EquilibriumProblem(CachedProblem):
         ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
         stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
         """
-        key = self._key(q, p, lv, scale)
-        done = self._checked
-        if done is not None and done[0] == key and (done[1] or not eigenvalues):
-            return done[2]  # the checks of this very answer (Newton's, then the result's)
-        check = self._verify(q, p, lv, scale, eigenvalues, key)
-        self._checked = (key, eigenvalues, check)
-        return check
+        if known is not None and known.check is not None and not eigenvalues and \
+                known.about(answer_key(q, p, lv, scale)):
+            return known.check  # the checks of this very answer (Newton's, the result's)
+        return self._verify(q, p, lv, scale, eigenvalues, self.answer(q, p, lv, scale, known))
 
-    def _verify(self, q, p, lv, scale, eigenvalues, key=None):
-        a = self.answer(q, p, lv, scale, key)
+    def _verify(self, q, p, lv, scale, eigenvalues, a):
+        """The checks of :meth:`verify` from the :class:`Answer` ``a`` at ``q``."""
         if not a.finite:  # loads or dimensions beyond floating point: nothing to verify
             return UNVERIFIABLE
         gnorm, rel, kk = a.gradient_norm, a.relative, a.pair
@@ -538,27 +554,19 @@ class EquilibriumProblem(CachedProblem):
     def relative_gradient(self, q, p, lv, scale):
         """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`
         (inf where the potential or its derivatives are not finite)."""
-        m = self._measures(q, p, lv, scale)
-        return math.inf if m is None else m[2]
+        a = self.answer(q, p, lv, scale)
+        return a.relative if a.finite else math.inf
 
     def spectrum(self, q, p, lv, scale):
         """``(eigenvalues of K ascending, eigenvectors)`` of the tangent stiffness at ``q``
         (NaN eigenvalues where it is not finite)."""
-        m = self._measures(q, p, lv, scale)
-        if m is None:
+        a = self.answer(q, p, lv, scale)
+        if not a.finite:
             return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-        k = m[3]
+        k = a.stiffness
         if not k.size:
             return np.zeros(0), np.zeros((0, 0))
         try:
             return np.linalg.eigh(k)
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return np.full(self.nq, np.nan), np.zeros((self.nq, self.nq))
-
-    def _measures(self, q, p, lv, scale):
-        """``(g, max |g|, max |g_i| / d_i, symmetric K, d, [D^-1/2 K D^-1/2, K])``, or None
-        if not finite."""
-        a = self.answer(q, p, lv, scale)
-        if not a.finite:
-            return None
-        return a.gradient, a.gradient_norm, a.relative, a.stiffness, a.yardsticks, a.pair

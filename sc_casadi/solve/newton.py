@@ -43,9 +43,10 @@ for a compiler, and a structure solved in a loop (a study, a controller) runs in
 Examples
 --------
 >>> import numpy as np
->>> from sc_casadi import Chain, Flexure, Force, Point
+>>> from sc_casadi import Force
+>>> from sc_casadi.reference.studies import cantilever
 >>> from sc_casadi.solve.formulation import problem_for
->>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=3)], points={"tip": Point("beam")})
+>>> chain = cantilever(n=3)
 >>> problem = problem_for(chain, [Force("tip", (0.0, 1.0))])
 >>> q, nu, ok, iterations, _ = problem.newton.path(chain.rest(), chain.parameters(),
 ...                                                np.zeros(2), np.array([0.0, 1.0]))

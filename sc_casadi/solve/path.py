@@ -68,10 +68,9 @@ class LoadPath:
 
     Parameters
     ----------
-    chain : Chain or Mechanism
-    loads : sequence of loads
-    options : dict, optional
-        IPOPT options.
+    chain, loads, options
+        The assembly, its load pattern and IPOPT's options, as for
+        :func:`~sc_casadi.solve.formulation.problem_for`.
     q : array, optional
         The start configuration (default rest).
     lam : float
@@ -103,6 +102,9 @@ class LoadPath:
         self.lam = float(lam)
         self.events, self.iterations, self.status, self.steps = [], 0, "not started", 0
         self.failed, self.ok, self.pending = None, True, None
+        # What the solve that reached q learned of it (solve.verify.Known: the answer's
+        # evaluation, checks, multipliers), and that of the last settle's answer.
+        self.known, self.found = None, None
         self.used = set()  # which solvers answered since the last result: newton, ipopt
         if q is None:
             self.assemble()
@@ -131,10 +133,13 @@ class LoadPath:
         is not changed).
         """
         problem, p, lv, scale = self.problem, self.p, self.v * lam, self.scale
-        self.pending = None
+        self.pending, self.found = None, None
+        known = self.known if q is self.q else None  # what is known of the start
         if self.method == "auto":
             lv0 = lv if start is None else self.v * start
-            qn, self.ok, it = problem.newton_path(q, p, lv0, lv, scale, warm=start is not None)
+            qn, self.ok, it, self.found = problem.newton_path(q, p, lv0, lv, scale,
+                                                              warm=start is not None,
+                                                              known=known)
             self.iterations += it
             if self.ok:
                 self.status = NEWTON_STATUS
@@ -142,12 +147,13 @@ class LoadPath:
                 return qn
             if not fallback:
                 return qn
-        qn, self.status, it, self.ok = problem.minimise(q, p, lv, scale, method="ipopt")
+        qn, self.status, it, self.ok, self.found = problem.minimise(q, p, lv, scale,
+                                                                    method="ipopt", known=known)
         self.used.add("ipopt")
         self.iterations += it
         if not self.ok:
             return qn
-        check = problem.verify(qn, p, lv, scale, eigenvalues=False)
+        check = problem.verify(qn, p, lv, scale, eigenvalues=False, known=self.found)
         if not check.stable:
             # IPOPT stopped on a saddle (e.g. the straight state above buckling): try both
             # directions of the unstable mode and keep the lower stable energy. Without a
@@ -160,17 +166,18 @@ class LoadPath:
             mode = mode * np.sign(mode[np.argmax(np.abs(mode))])
             for sign in (1.0, -1.0):
                 trial = qn + sign * 0.1 * mode / max(np.max(np.abs(mode)), 1e-300)
-                qt, st, it, okt = problem.minimise(trial, p, lv, scale, method=self.method)
+                qt, st, it, okt, learned = problem.minimise(trial, p, lv, scale,
+                                                            method=self.method)
                 self.used.add("newton" if st == NEWTON_STATUS else "ipopt")
                 self.iterations += it
                 if okt:
                     e = float(problem.potential(qt, p, lv)[0])
                     if best is None or e < best[0] - 1e-12 * scale:
-                        best = (e, qt, st)
+                        best = (e, qt, st, learned)
             if best is not None:
                 self.pending = (f"left a saddle along its unstable mode at load factor "
                                 f"{lam:.6g}")
-                qn, self.status = best[1], best[2]
+                qn, self.status, self.found = best[1], best[2], best[3]
         return qn
 
     def _snap(self, lam):
@@ -188,8 +195,10 @@ class LoadPath:
         self._snap_run = (first, count, self.steps + 1, len(self.events) - 1)
 
     def accept(self, q, lam):
-        """Take ``q`` at ``lam`` as the path's new point, with the note of its solve."""
+        """Take ``q`` at ``lam`` as the path's new point, with the note of its solve and
+        what that solve learned of it."""
         self.q, self.lam, self.steps = q, lam, self.steps + 1
+        self.known, self.found = self.found, None
         if self.pending:
             self.events.append(self.pending)
         self.pending = None
@@ -246,6 +255,14 @@ class LoadPath:
                 self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
                                f"({self.status}) could not take a step of {dfrac * span:.2g}")
 
+    def point(self, q, lam, status, iterations, events=(), failed=None):
+        """The verified result at ``(q, lam)``, a point of this path's problem that another
+        engine reached (:class:`~sc_casadi.solve.continuation.Branch`: one step of
+        ``iterations`` Newton steps); the path's own state is left as it is."""
+        return equilibrium_result(self.chain, self.loads, self.problem, q, self.p,
+                                  self.v * lam, self.scale, lam, status, iterations, 1,
+                                  list(events), failed, answered_by(self.used))
+
     def restart(self):
         """Begin a new case: forget the notes, steps and iterations of the last one."""
         self.events, self.steps, self.iterations = [], 0, 0
@@ -256,7 +273,7 @@ class LoadPath:
         return equilibrium_result(self.chain, self.loads, self.problem, self.q, self.p,
                                   self.v * lam, self.scale, lam, self.status, self.iterations,
                                   self.steps, list(self.events), self.failed,
-                                  answered_by(self.used))
+                                  answered_by(self.used), self.known)
 
     # -- the ways a user reaches an equilibrium ------------------------------------------
     def solve(self, *, initial=None, load_steps=None, load_factor=1.0):
@@ -338,13 +355,14 @@ def answered_by(used):
 
 
 def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
-                       iterations, steps, events, failed, method="ipopt"):
-    """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it."""
+                       iterations, steps, events, failed, method="ipopt", known=None):
+    """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it;
+    ``known`` (:class:`~sc_casadi.solve.verify.Known`): what its solve learned of it."""
     q = wound_back(chain, loads, q)
     # Definiteness by factorisation: the result computes its eigenvalues when asked.
-    check = problem.verify(q, p, lv, scale, eigenvalues=False)
+    check = problem.verify(q, p, lv, scale, eigenvalues=False, known=known)
     v = verdict(check, failed, q)
-    frames, points, energy, elastic = problem.configuration(q, p, lv, scale)
+    frames, points, energy, elastic = problem.configuration(q, p, lv, scale, known)
     return EquilibriumResult(
         chain=chain,
         loads=loads,
@@ -362,5 +380,5 @@ def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, stat
                             method),
         events=tuple(events) + v.events,
         message=v.message,
-        reactions=MappingProxyType(problem.reactions(q, p, lv, scale)),
+        reactions=MappingProxyType(problem.reactions(q, p, lv, scale, known)),
     )

@@ -212,10 +212,10 @@ class SparseEquilibriumProblem(CachedProblem):
         z[self.pose_index] = frames.T.ravel()
         return z
 
-    def minimise(self, q0, p, lv, scale, method="auto"):
-        """One IPOPT solve from ``q0``: ``(q, status, iterations, success)`` (no Newton path
-        here: IPOPT's banded KKT is already linear in the chain's length, whatever
-        ``method``)."""
+    def minimise(self, q0, p, lv, scale, method="auto", known=None):
+        """One IPOPT solve from ``q0``: ``(q, status, iterations, success, None)`` (no
+        Newton path here: IPOPT's banded KKT is already linear in the chain's length,
+        whatever ``method``; nothing learned to hand on)."""
         d, k_el, _ = self._yardstick(q0, p, lv, scale)
         scale = objective_scale(scale, d, k_el)
         lo, hi = np.full(self.nz, -np.inf), np.full(self.nz, np.inf)
@@ -233,9 +233,10 @@ class SparseEquilibriumProblem(CachedProblem):
               and not on_box(q, lo[self.q_index], hi[self.q_index]))
         if ok:
             q = self.polish_answer(q, p, lv, scale)
-        return q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok
+        return (q, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)), ok,
+                None)
 
-    def verify(self, q, p, lv, scale, eigenvalues=True):
+    def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """The checks of the nested formulation, per coordinate, from sparse pieces.
 
         Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: up to
@@ -278,22 +279,16 @@ class SparseEquilibriumProblem(CachedProblem):
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps after IPOPT while the gradient test fails (see the nested
-        formulation's): up to ``DENSE_CHECK_MAX`` coordinates on the reduced Hessian, above
-        on the banded KKT system ``[H A^T; A 0]`` (a sparse solve, O(N)), whose round-off
-        IPOPT's absolute tolerance leaves behind in a chain of many thousand elements."""
-        if self.nq <= DENSE_CHECK_MAX:
-            return super().polish_answer(q, p, lv, scale)
+        formulation's): the formulation's one Newton step, on the banded KKT system
+        ``[H A^T; A 0]`` of :meth:`_lagrangian`'s pieces (a sparse solve, O(N)), for every
+        size (IPOPT's absolute tolerance leaves round-off behind in a chain of many thousand
+        elements, and a soft pin short of balance in a short one)."""
         rel = self.relative_gradient(q, p, lv, scale)
         for _ in range(POLISH_STEPS):
             if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
                 break
             s = objective_scale(scale, *self._yardstick(q, p, lv, scale)[:2])
-            z, par = self._z(q, p), np.concatenate([p, lv, [s], np.ones(self.nz)])
-            grad_f = np.array(self.grad_f(z, par)[1]).ravel()
-            jac = _to_scipy(self.jac_g(z, par)[1])
-            a_pose = jac[:, self.pose_index].T.tocsc()
-            lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
-            hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+            jac, _, hess, grad_f, lam = self._lagrangian(q, p, lv, s, full=True)
             kkt = scipy.sparse.bmat([[hess, jac.T], [jac, None]], format="csc")
             rhs = np.concatenate([-(grad_f + jac.T @ lam), np.zeros(self.ng)])
             try:
@@ -315,21 +310,6 @@ class SparseEquilibriumProblem(CachedProblem):
             return math.inf
         return float(np.max(np.abs(g) / d, initial=0.0))
 
-    def _measures(self, q, p, lv, scale):
-        """``(g, max |g|, max |g_i| / d_i, K, d, [D^-1/2 K D^-1/2, K])`` of the polish, up
-        to ``DENSE_CHECK_MAX`` coordinates (None above, or where not finite)."""
-        if self.nq > DENSE_CHECK_MAX:
-            return None
-        g = np.array(self.gradient(q, p, lv)).ravel()
-        if not np.all(np.isfinite(g)):
-            return None
-        d, _, k = self._yardstick(q, p, lv, scale)
-        if d is None or not g.size:
-            return None
-        s = 1.0 / np.sqrt(d)
-        kk = np.stack((k * s[:, None] * s[None, :], k))
-        return g, float(np.max(np.abs(g))), float(np.max(np.abs(g) / d)), k, d, kk
-
     def _yardstick(self, q, p, lv, scale):
         """``(d, K_el diagonal, K or None)`` at ``q``: each coordinate's yardstick
         (:func:`~sc_casadi.solve.verify.coordinate_stiffness`). Up to ``DENSE_CHECK_MAX``
@@ -345,9 +325,10 @@ class SparseEquilibriumProblem(CachedProblem):
         k = self._reduced(jac, a_pose, hess, s)
         return coordinate_stiffness(k_el, np.hypot(gw, np.diag(k) - k_el)), k_el, k
 
-    def _lagrangian(self, q, p, lv, scale):
+    def _lagrangian(self, q, p, lv, scale, full=False):
         """``(A, A_P^T, H)`` at configuration ``q``: the joint constraints' Jacobian, its pose
-        columns transposed, and the Hessian of the Lagrangian with the multipliers of ``q``."""
+        columns transposed, and the Hessian of the Lagrangian with the multipliers of ``q``;
+        with ``full`` also the objective's gradient and those multipliers."""
         z, par = self._z(q, p), np.concatenate([p, lv, [scale], np.ones(self.nz)])
         grad_f = np.array(self.grad_f(z, par)[1]).ravel()
         jac = _to_scipy(self.jac_g(z, par)[1])
@@ -356,7 +337,8 @@ class SparseEquilibriumProblem(CachedProblem):
         # solve is O(N); the q rows then hold exactly the nested gradient.
         a_pose = jac[:, self.pose_index].T.tocsc()
         lam = scipy.sparse.linalg.spsolve(a_pose, -grad_f[self.pose_index])
-        return jac, a_pose, _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+        hess = _full(_to_scipy(self.hess_l(z, par, 1.0, lam)))
+        return (jac, a_pose, hess, grad_f, lam) if full else (jac, a_pose, hess)
 
     def _reduced(self, jac, a_pose, hess, scale):
         """The nested tangent stiffness ``K = s Z^T H Z`` (dense, ``nq x nq``) from the sparse
@@ -370,7 +352,7 @@ class SparseEquilibriumProblem(CachedProblem):
         k = scale * (zmat.T @ (hess @ zmat))
         return 0.5 * (k + k.T)
 
-    def projection(self, q, p, lv, scale):
+    def projection(self, q, p, lv, scale, known=None):
         """``(K, None)``: the tangent stiffness of the nested formulation, reduced from the
         sparse Hessian of the Lagrangian, :math:`K = s\\, Z^T H Z` (``Z`` the tangent of the
         joint constraints); every joint motion is allowed. Dense ``nq x nq``, formed in

@@ -31,9 +31,11 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "definite", "balanced",
+__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "Known", "answer_key",
+           "definite", "definite_pivot", "accepted", "balanced",
            "all_finite",
-           "definite_margin", "stability", "coordinate_stiffness", "objective_scale",
+           "definite_margin", "stability", "unstable_directions", "coordinate_stiffness",
+           "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
            "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
 
@@ -101,6 +103,43 @@ class Verification(NamedTuple):
 UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
 
 
+def answer_key(q, p, lv, scale):
+    """What the measures of an answer depend on, as a comparable key: the bytes of ``q``,
+    ``p`` and the load values, and the scale."""
+    return (np.asarray(q, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes(),
+            np.asarray(lv, dtype=float).tobytes(), float(scale))
+
+
+class Known(NamedTuple):
+    """What one call learned of the configuration it returned, handed on by the caller.
+
+    A compiled problem is shared by every caller (the one cache), so it keeps nothing of a
+    call: a solve returns what it found out about its answer here, and the caller (a
+    :class:`~sc_casadi.solve.path.LoadPath`, one per walk) passes it back to the problem's
+    ``verify``, ``configuration``, ``reactions`` and the next ``newton_path`` so nothing is
+    evaluated twice. Each reader uses an entry only where ``key`` (:func:`answer_key` of
+    the configuration, its parameters, loads and scale) is its own arguments'.
+
+    ``answer``: the formulation's evaluation of the answer (the nested ``Answer``), or None;
+    ``check``: its :class:`Verification` without eigenvalues, or None; ``nu``: the
+    multipliers of the solve that returned it (constrained problems), or None.
+    """
+
+    key: tuple
+    answer: object = None
+    check: Verification | None = None
+    nu: np.ndarray | None = None
+
+    def about(self, key):
+        """Whether this is known of the arguments with :func:`answer_key` ``key``."""
+        return self.key == key
+
+    def of_q(self, q):
+        """Whether this is known of the configuration ``q`` (whatever its loads: the
+        multipliers a Newton path starts from)."""
+        return self.key[0] == np.asarray(q, dtype=float).tobytes()
+
+
 def definite(a, margin):
     """Is the symmetric ``a - margin I`` positive definite (a Cholesky factorisation)?"""
     try:
@@ -108,6 +147,33 @@ def definite(a, margin):
     except np.linalg.LinAlgError:
         return False
     return True
+
+
+def definite_pivot(scaled):
+    r"""The one definiteness test, symbolic: ``(positive, pivot)`` of the symmetric
+    ``scaled`` :math:`= D^{-1/2} K D^{-1/2}` (SX), by the Cholesky factor :math:`R` of
+    ``scaled - EIGEN_TOL I`` (the test :func:`definite` makes in numpy): ``positive`` is 1
+    where every :math:`R_{jj} > 0` (a NaN compares false), ``pivot`` then
+    :math:`\min_j R_{jj}^2 + 	exttt{EIGEN_TOL}` (above ``EIGEN_TOL`` exactly where
+    definite: the margin :func:`definite_margin` reads), NaN otherwise."""
+    n = scaled.shape[0]
+    if not n:
+        return ca.SX(1.0), ca.SX(math.inf)
+    diag = ca.diag(ca.chol(scaled - EIGEN_TOL * ca.SX.eye(n)))
+    positive = ca.mmin(ca.vertcat(diag > 0, 1.0))
+    return positive, ca.if_else(positive > 0.5, ca.mmin(diag ** 2) + EIGEN_TOL, math.nan)
+
+
+def accepted(ok, relative, pivot):
+    """The verdict of a compiled answer, elementwise (numpy, or CasADi inside a kernel):
+    the kernel's own checks ``ok`` (every increment converged, no frame jumped), the
+    gradient balanced at the one yardstick (:func:`balanced`) and definite by the one test
+    (:func:`definite_pivot`'s ``pivot``, :func:`definite_margin`). What the batch path
+    and the exported C decide; the single solve decides the same from the same numbers
+    through :func:`verdict`."""
+    if isinstance(relative, (ca.SX, ca.MX)):
+        return ca.logic_and(ca.logic_and(ok, relative <= GRADIENT_TOL), pivot > EIGEN_TOL)
+    return (np.asarray(ok) > 0.5) & balanced(relative) & definite_margin(pivot)
 
 
 def all_finite(x):
@@ -135,6 +201,13 @@ def definite_margin(smallest):
     Cholesky factorisation). Elementwise on arrays."""
     smallest = np.asarray(smallest, dtype=float)
     return np.isfinite(smallest) & (smallest > EIGEN_TOL)
+
+
+def unstable_directions(scaled):
+    """How many directions are unstable: the eigenvalues ``scaled`` of the scaled (reduced)
+    Hessian :math:`D^{-1/2} Z^T K Z D^{-1/2}` below ``-EIGEN_TOL``, the threshold of
+    :func:`stability` (none exactly where it calls the point stable)."""
+    return int(np.sum(np.asarray(scaled, dtype=float) < -EIGEN_TOL))
 
 
 def stability(smallest):

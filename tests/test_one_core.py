@@ -1,0 +1,210 @@
+"""Issue 26: one compiled, stateless pair per formulation (the increment and the answer)
+that every path is built from. The single solve, the batch path, IPOPT and the exported C
+solve the same problems to the same answer with the same verdict; the verdict of a state
+is one (one yardstick, one definiteness test); a cached problem keeps nothing of a call."""
+
+import ctypes
+import dataclasses
+import subprocess
+
+import numpy as np
+import pytest
+
+from sc_casadi import (
+    BatchSolver,
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    Moment,
+    Pin,
+    Point,
+    solve_equilibrium,
+    tangent_stiffness,
+)
+from sc_casadi.errors import ModelError
+from sc_casadi.model.loads import load_values
+from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.solve.compile import find_compiler
+from sc_casadi.solve.export import export_c
+from sc_casadi.solve.formulation import problem_for
+from sc_casadi.solve.verify import accepted, verdict
+from sc_casadi.validation.paper import finger, finger_loads
+
+AGREE = 1e-10
+COMPILER = find_compiler()
+needs_c_compiler = pytest.mark.skipif(
+    COMPILER is None, reason="no C compiler ($CC, cc, gcc or clang) to compile the export")
+
+
+def sc3(EI=1.0, length=1.0):
+    """SC-3 under a tip force and moment of fixed nondimensional size (F L^2 / EI = 2)."""
+    chain = cantilever(n=3, length=length, EI=EI)
+    return chain, [Force("tip", (0.5 * EI / length ** 2, 2.0 * EI / length ** 2)),
+                   Moment("beam", 0.3 * EI / length)]
+
+
+def free_pin():
+    """A flexure, a free pin (no spring) and a link pulled at its end, off its axis."""
+    chain = Chain([Flexure("f", length=1.0, EI=1.0), Pin("p"), Link("l", length=1.0)],
+                  points={"tip": Point("l")})
+    return chain, [Force("tip", (1.0, 0.3))]
+
+
+def the_finger():
+    return finger(), [*finger_loads(False), Force("pad", (0.2, -0.3))]
+
+
+CHAINS = {"sc3": sc3, "finger": the_finger, "free pin": free_pin}
+# EI from 1e-6 to 1e6 and lengths from 1e-3 to 1e3: one structure, one compiled kernel.
+SCALES = [(1e-6, 1e-3), (1e-6, 1e3), (1.0, 1.0), (1e6, 1e-3), (1e6, 1e3)]
+
+
+class CFunction:
+    """One exported C function of a shared library, called through ctypes."""
+
+    def __init__(self, lib, name, function):
+        self.f = getattr(lib, name)
+        self.shapes = [function.size_out(i) for i in range(function.n_out())]
+        self.n_in = function.n_in()
+
+    def __call__(self, *inputs):
+        inputs = [np.ascontiguousarray(x, dtype=float).ravel() for x in inputs]
+        outputs = [np.zeros(r * c) for r, c in self.shapes]
+        dp = ctypes.POINTER(ctypes.c_double)
+        arg = (dp * 64)(*(x.ctypes.data_as(dp) for x in inputs))
+        res = (dp * 64)(*(y.ctypes.data_as(dp) for y in outputs))
+        iw = (ctypes.c_longlong * 4096)()
+        w = (ctypes.c_double * 1_000_000)()
+        assert self.f(arg, res, iw, w, 0) == 0
+        return outputs
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """Each structure's equilibrium kernel, exported and compiled once (-O0: the same
+    answers at any level)."""
+    if COMPILER is None:
+        pytest.skip("no C compiler")
+    out = {}
+    for key, make in CHAINS.items():
+        chain, loads = make()
+        folder = tmp_path_factory.mktemp(key.replace(" ", "_"))
+        name = key.replace(" ", "_")
+        export = export_c(chain, loads, folder, name)
+        lib = folder / f"lib{name}.so"
+        subprocess.run([*COMPILER, "-O0", "-std=c99", "-fPIC", "-shared",
+                        str(folder / f"{name}.c"), "-o", str(lib), "-lm"], check=True)
+        out[key] = CFunction(ctypes.CDLL(str(lib)), f"{name}_equilibrium",
+                             export.functions[0])
+    return out
+
+
+def four_answers(chain, loads, c_equilibrium):
+    """``(single, batch, ipopt, c)``: each path's ``(verified and stable, q)``."""
+    single = solve_equilibrium(chain, loads)
+    ipopt = solve_equilibrium(chain, loads, method="ipopt")
+    values = load_values(loads)
+    batch = BatchSolver(chain, loads).solve(values[None, :])
+    q, _, _, _, ok, _ = c_equilibrium(chain.rest(), chain.parameters(), values,
+                                      np.zeros_like(values), [1.0])
+    return ((single.converged and single.stable, single.q_vector),
+            (bool(batch.converged[0] and batch.stable[0] and not batch.fallback[0]),
+             batch.q[0]),
+            (ipopt.converged and ipopt.stable, ipopt.q_vector),
+            (ok[0] == 1.0, q))
+
+
+@needs_c_compiler
+@pytest.mark.parametrize("key", list(CHAINS))
+def test_single_batch_ipopt_and_exported_c_give_one_verdict_and_one_answer(key, exported):
+    chain, loads = CHAINS[key]()
+    answers = four_answers(chain, loads, exported[key])
+    reference = answers[0][1]
+    for ok, q in answers:
+        assert ok
+        assert np.max(np.abs(q - reference)) <= AGREE * max(1.0, np.max(np.abs(reference)))
+
+
+@needs_c_compiler
+@pytest.mark.parametrize("EI, length", SCALES)
+def test_the_four_paths_agree_on_sc3_for_ei_1e_minus_6_to_1e6_lengths_1e_minus_3_to_1e3(
+        EI, length, exported):
+    chain, loads = sc3(EI, length)
+    answers = four_answers(chain, loads, exported["sc3"])  # one kernel: numbers are inputs
+    unit = four_answers(*sc3(), exported["sc3"])[0][1]
+    for ok, q in answers:
+        assert ok
+        # The curvature coefficients are nondimensional: every scale has the same answer.
+        assert np.max(np.abs(q - unit)) <= AGREE
+
+
+def test_a_welded_stage_single_and_ipopt_agree_and_the_chain_only_paths_refuse_it():
+    mech = parallel_stage(n=6)
+    loads = [Force("stage_mid", (0.5, -1.0))]
+    single = solve_equilibrium(mech, loads)
+    ipopt = solve_equilibrium(mech, loads, method="ipopt")
+    assert single.solver.method == "newton" and ipopt.solver.method == "ipopt"
+    assert single.converged and single.stable and ipopt.converged and ipopt.stable
+    assert np.max(np.abs(single.q_vector - ipopt.q_vector)) <= AGREE
+    with pytest.raises(ModelError, match="constraints"):
+        BatchSolver(mech, loads)
+    with pytest.raises(ModelError, match="serial Chain"):
+        export_c(mech, loads, "/nonexistent", "stage")
+
+
+@pytest.mark.parametrize("key", list(CHAINS))
+def test_the_compiled_verdict_is_the_single_solves_on_perturbed_states(key):
+    # One yardstick and one definiteness test: on states near and off the equilibrium the
+    # compiled verdict (what the batch path and the C decide) is verify.verdict's.
+    chain, loads = CHAINS[key]()
+    res = solve_equilibrium(chain, loads)
+    problem = problem_for(chain, loads, hessian=True)
+    p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
+    rng = np.random.default_rng(26)
+    seen = set()
+    for size in (0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3, 0.3, 3.0):
+        for _ in range(3):
+            q = res.q_vector + size * rng.standard_normal(chain.nq)
+            check = problem.verify(q, p, lv, scale, eigenvalues=False)
+            single = verdict(check, None, q)
+            rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
+            compiled = bool(accepted(1.0, rel, pivot))
+            if single.converged and not check.neutral:
+                assert compiled == single.stable, (size, rel, pivot)
+            else:
+                assert not compiled, (size, rel, pivot)
+            assert rel == check.relative  # the same yardstick, the same number
+            seen.add(compiled)
+    assert seen == {True, False}
+
+
+def test_a_cached_problem_keeps_nothing_of_a_call():
+    # The one cache hands a problem to every caller: after solves by several callers its
+    # attributes are the objects they were after the first (compiled functions built on
+    # first use aside), so no call's answer, checks or multipliers can reach another.
+    stage = parallel_stage(n=6)
+    for chain, case in ((cantilever(n=3), [Force("tip", (0.0, 1.0))]),
+                        (stage, [Force("stage_mid", (0.5, -1.0))])):
+        first = solve_equilibrium(chain, case)
+        solve_equilibrium(chain, case, method="ipopt")
+        stiffness = tangent_stiffness(first).cartesian_stiffness
+        problem = problem_for(chain, case)
+
+        def attributes(problem):
+            return {k: (v, repr(v) if isinstance(v, (dict, list, tuple, np.ndarray)) else None)
+                    for k, v in vars(problem).items()}
+
+        before = attributes(problem)
+        for factor in (0.3, 0.7, 1.1):
+            other = [dataclasses.replace(load, value=tuple(factor * np.asarray(load.value)))
+                     for load in case]
+            tangent_stiffness(solve_equilibrium(chain, other))
+            solve_equilibrium(chain, other, method="ipopt")
+        after = attributes(problem)
+        assert after.keys() == before.keys()
+        for k, (v, text) in before.items():
+            assert after[k][0] is v and after[k][1] == text, k
+        # ...and the first answer's stiffness and reactions are still its own.
+        assert np.array_equal(tangent_stiffness(first).cartesian_stiffness, stiffness)
+        assert solve_equilibrium(chain, case).reactions == first.reactions
