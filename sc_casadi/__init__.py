@@ -16,13 +16,11 @@ from .version import __version__
 if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .analysis.buckling import (
         BucklingResult,
-        CriticalPoint,
-        PathResult,
         buckled_guess,
         buckling_loads,
-        buckling_path,
         stiffness_curve,
     )
+    from .analysis.buckling_path import CriticalPoint, PathResult, buckling_path
     from .analysis.design import (
         DesignResult,
         Target,
@@ -58,11 +56,11 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
 # TYPE_CHECKING imports above).
 _LAZY = {
     "BucklingResult": "analysis.buckling",
-    "CriticalPoint": "analysis.buckling",
-    "PathResult": "analysis.buckling",
+    "CriticalPoint": "analysis.buckling_path",
+    "PathResult": "analysis.buckling_path",
     "buckled_guess": "analysis.buckling",
     "buckling_loads": "analysis.buckling",
-    "buckling_path": "analysis.buckling",
+    "buckling_path": "analysis.buckling_path",
     "stiffness_curve": "analysis.buckling",
     "DesignResult": "analysis.design",
     "Target": "analysis.design",

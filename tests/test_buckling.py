@@ -24,11 +24,10 @@ from sc_casadi import (
 )
 from sc_casadi.analysis.buckling import (
     BucklingResult,
-    PathResult,
     buckling_loads,
-    buckling_path,
     stiffness_curve,
 )
+from sc_casadi.analysis.buckling_path import PathResult, buckling_path
 from sc_casadi.errors import LoadError, ModelError
 from sc_casadi.model.loads import load_values
 

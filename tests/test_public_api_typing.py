@@ -10,9 +10,9 @@ import pytest
 from sc_casadi.analysis.buckling import (
     buckled_guess,
     buckling_loads,
-    buckling_path,
     stiffness_curve,
 )
+from sc_casadi.analysis.buckling_path import buckling_path
 from sc_casadi.analysis.equilibrium import solve_equilibrium, sweep_equilibrium
 from sc_casadi.analysis.stiffness import tangent_stiffness
 from sc_casadi.reference.elastica import solve_elastica, solve_elastica_for_tip_angle

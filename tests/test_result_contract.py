@@ -20,7 +20,7 @@ from sc_casadi import (
     solve_equilibrium,
     sweep_equilibrium,
 )
-from sc_casadi.analysis.buckling import CriticalPoint, buckling_path
+from sc_casadi.analysis.buckling_path import CriticalPoint, buckling_path
 from sc_casadi.analysis.stiffness import tangent_stiffness
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import cantilever

@@ -7,7 +7,8 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from sc_casadi.analysis.buckling import buckled_guess, buckling_loads, buckling_path
+from sc_casadi.analysis.buckling import buckled_guess, buckling_loads
+from sc_casadi.analysis.buckling_path import buckling_path
 from sc_casadi.analysis.equilibrium import solve_equilibrium, sweep_equilibrium
 from sc_casadi.analysis.stiffness import tangent_stiffness
 from sc_casadi.model.assembly import Chain, Point

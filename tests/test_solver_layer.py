@@ -9,9 +9,11 @@ import pytest
 from sc_casadi import Chain, Flexure, Force, Point, buckling_loads, solve_equilibrium
 from sc_casadi.analysis import buckling as buckling_module
 from sc_casadi.analysis import stiffness as stiffness_module
-from sc_casadi.analysis.buckling import buckling_path, stiffness_curve
+from sc_casadi.analysis.buckling import stiffness_curve
+from sc_casadi.analysis.buckling_path import buckling_path
 from sc_casadi.analysis.stiffness import tangent_stiffness
 from sc_casadi.reference.studies import cantilever, constrained_column
+from sc_casadi.solve import continuation as continuation_module
 from sc_casadi.solve.batch import BatchSolver
 from sc_casadi.solve.constrained import ConstrainedProblem
 from sc_casadi.solve.formulation import Formulation, problem_for
@@ -86,8 +88,10 @@ def test_buckling_asks_problem_for_its_formulation(spy):
                                             "ConstrainedProblem"]
     s.calls.clear()
     stiffness_curve(long_beam(), push, [0.0, 1.0])
-    buckling_path(cantilever(n=3), push, max_factor=1.5 * EULER, num=4)
     assert s.calls and all(kw.get("hessian") for kw, _ in s.calls)
+    branch = spy(continuation_module)  # buckling_path walks the solver layer's Branch
+    buckling_path(cantilever(n=3), push, max_factor=1.5 * EULER, num=4)
+    assert branch.calls and all(kw.get("hessian") for kw, _ in branch.calls)
     assert all(name == "EquilibriumProblem" for _, name in s.calls)
 
 

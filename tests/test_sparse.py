@@ -132,7 +132,7 @@ def test_determinant_sign_from_sparse_lu_factors_matches_the_dense_determinant()
     import scipy.sparse
     import scipy.sparse.linalg
 
-    from sc_casadi.analysis.buckling import _det_sign
+    from sc_casadi.analysis.buckling_sparse import det_sign as _det_sign
 
     rng = np.random.default_rng(7)
     for n in (1, 2, 5, 17, 60, 150):

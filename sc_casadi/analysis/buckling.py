@@ -1,4 +1,4 @@
-r"""Buckling: critical load factors about rest, and critical points along the loaded path.
+r"""Buckling about rest: the critical load factors of the pencil K_el + lambda K_load.
 
 **Linear (eigenvalue) buckling about rest.** At the unloaded configuration
 :math:`q_r` (:meth:`Chain.rest`) the tangent stiffness under the load pattern scaled by
@@ -32,17 +32,8 @@ If the loads do work at rest (e.g. a lateral force), :math:`q_r` is not an equil
 under load and these factors are the classical linearised estimate that ignores the
 pre-buckling deformation; :func:`buckling_path` follows the real loaded path.
 
-**Along the loaded path.** :func:`buckling_path` follows the stationary points of
-:math:`V(q; \lambda)` by Newton continuation (:func:`casadi.rootfinder` on
-:math:`\nabla_q V / s = 0`, which, unlike a minimiser, stays on a branch that turns
-unstable), records the eigenvalues of :math:`K` along it, and classifies every critical
-point: where the count of negative eigenvalues changes it refines the crossing of that
-eigenvalue (regula falsi along the path); where the branch ends it solves the extended
-system :math:`\nabla_q V = 0,\; K v = 0,\; c^T v = 1` for the fold. A critical point is a
-*bifurcation* when the load's generalised force is orthogonal to the mode,
-:math:`v \cdot \partial_\lambda \nabla_q V = 0` (the symmetric case), else a *limit point*
-(snap-through). Past a bifurcation the stable post-buckled branch is found by stepping
-along the mode and minimising.
+**Along the loaded path** see :mod:`~sc_casadi.analysis.buckling_path`; a long chain's
+roots come from its sparse KKT pencil, :mod:`~sc_casadi.analysis.buckling_sparse`.
 
 Examples
 --------
@@ -62,8 +53,6 @@ from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 
 from ..cache import cached
 from ..errors import ModelError
@@ -71,42 +60,36 @@ from ..model.assembly import Assembly
 from ..model.checks import check_count, check_finite
 from ..model.loads import load_values
 from ..model.protocols import Load
-from ..solve.continuation import Branch, unit
 from ..solve.formulation import problem_for
-from ..solve.path import LoadPath
 from ..solve.pencil import RestPencil
 from ..solve.result import Outcome
 from ..solve.verify import FEASIBILITY_TOL, GRADIENT_TOL
-from .defaults import PATH_NUM, PERTURBATION_AMPLITUDE, PERTURBATION_MODE
+from .buckling_sparse import AGREEMENT_TOL, LOAD_EIGEN_TOL, sparse_roots
+from .defaults import PERTURBATION_AMPLITUDE, PERTURBATION_MODE
 
 __all__ = [
     "buckled_guess",
     "BucklingResult",
-    "CriticalPoint",
-    "PathResult",
     "buckling_loads",
-    "buckling_path",
+    "rest_pencil",
     "stiffness_curve",
+    "mode_dict",
+    "floats",
 ]
 
 # K_elastic is "singular" (a free mechanism) below this fraction of its largest eigenvalue.
 ELASTIC_SINGULAR_TOL = 1e-12
-# An eigenvalue of the scaled K_load below -this (relative to its largest) is a real root.
-LOAD_EIGEN_TOL = 1e-12
-# Relative agreement demanded of the root-find and eigenvalue routes.
-AGREEMENT_TOL = 1e-9
 # Bisection isolates a root to this relative width before Newton refines it; a bracket that
 # shrinks below MULTIPLE_ROOT_WIDTH still holding two roots is a multiple root.
 ISOLATE_WIDTH = 1e-3
 MULTIPLE_ROOT_WIDTH = 1e-13
-DEFAULT_PERTURBATION = 0.05
 
 
 def _plain_modes(modes):
     return [{k: np.asarray(v, dtype=float).tolist() for k, v in m.items()} for m in modes]
 
 
-def _floats(a):
+def floats(a):
     return [float(x) for x in np.asarray(a, dtype=float).ravel()]
 
 
@@ -161,9 +144,9 @@ class BucklingResult(Outcome):
             "converged": bool(self.converged),
             "critical_load_factor": (None if self.critical_load_factor is None
                                      else float(self.critical_load_factor)),
-            "load_factors": _floats(self.load_factors),
-            "negative_load_factors": _floats(self.negative_load_factors),
-            "eigenvalue_load_factors": _floats(self.eigenvalue_load_factors),
+            "load_factors": floats(self.load_factors),
+            "negative_load_factors": floats(self.negative_load_factors),
+            "eigenvalue_load_factors": floats(self.eigenvalue_load_factors),
             "modes": _plain_modes(self.modes),
             "message": self.message,
         }
@@ -353,7 +336,7 @@ def _eigen_route(lin):
     return np.sort(lam[lam > 0]), np.sort(-lam[lam < 0])
 
 
-def _mode_dict(chain, v):
+def mode_dict(chain, v):
     v = np.asarray(v, dtype=float).ravel()
     i = int(np.argmax(np.abs(v)))
     if v[i] != 0:
@@ -464,7 +447,7 @@ def buckling_loads(chain: Assembly, loads: Sequence[Load], *, max_factor: float 
                                 > AGREEMENT_TOL):
             converged = False
             notes.append(f"the root-find and eigenvalue routes disagree on the {what} roots: "
-                         f"{_floats(a)} vs {_floats(b)}")
+                         f"{floats(a)} vs {floats(b)}")
     if not pos:
         if chain.nq == 0:
             notes.append("the chain has no joint coordinates (only rigid links): nothing can "
@@ -489,71 +472,14 @@ def buckling_loads(chain: Assembly, loads: Sequence[Load], *, max_factor: float 
         critical_load_factor=float(pos[0]) if pos else None,
         load_factors=np.array(pos, dtype=float),
         eigenvalue_load_factors=np.asarray(epos, dtype=float),
-        modes=tuple(_mode_dict(chain, lin.mode(v)) for v in pmodes),
+        modes=tuple(mode_dict(chain, lin.mode(v)) for v in pmodes),
         message="; ".join(notes),
         negative_load_factors=-np.array(neg, dtype=float),
         eigenvalue_negative_load_factors=-np.asarray(eneg, dtype=float),
-        negative_modes=tuple(_mode_dict(chain, lin.mode(v)) for v in nmodes),
+        negative_modes=tuple(mode_dict(chain, lin.mode(v)) for v in nmodes),
         converged=converged,
         max_factor=None if bound is None else float(bound),
     )
-
-
-def _det_sign(lu):
-    """Sign of the determinant of a sparse matrix from its SuperLU factors."""
-    diag = lu.U.diagonal()
-    sign = float(np.prod(np.sign(diag)))
-
-    def parity(perm):
-        # (-1)^(n - cycles). Each cycle is labelled by its smallest index through pointer
-        # doubling (log2 n vectorised rounds instead of a Python loop over n entries).
-        label, jump = np.arange(perm.size), np.asarray(perm)
-        for _ in range(max(1, int(perm.size).bit_length())):
-            label = np.minimum(label, label[jump])
-            jump = jump[jump]
-        cycles = int(np.count_nonzero(label == np.arange(perm.size)))
-        return -1.0 if (perm.size - cycles) & 1 else 1.0
-
-    return sign * parity(lu.perm_r) * parity(lu.perm_c)
-
-
-def _bisect_det(k0, k1, a, b, rtol=1e-13):
-    """A root of det(K0 + lam K1) bracketed by a sign change on ``[a, b]``, by bisection."""
-    def sign(lam):
-        try:
-            return _det_sign(scipy.sparse.linalg.splu((k0 + lam * k1).tocsc()))
-        except RuntimeError:  # exactly singular: lam is the root itself
-            return 0.0
-
-    sa, sb = sign(a), sign(b)
-    if 0.0 in (sa, sb):
-        return a if sa == 0.0 else b
-    if sa == sb:
-        return None
-    while b - a > rtol * abs(b):
-        mid = 0.5 * (a + b)
-        sm = sign(mid)
-        if sm == 0.0:
-            return mid
-        if sm == sa:
-            a = mid
-        else:
-            b = mid
-    return 0.5 * (a + b)
-
-
-DENSE_INERTIA_MAX = 4000
-
-
-def _inertia_changes(k0, k1, lam, rel=1e-6):
-    """Does the number of negative eigenvalues of ``K0 + t K1`` change across ``t = lam``?"""
-    import scipy.linalg
-
-    def negatives(t):
-        _, d, _ = scipy.linalg.ldl((k0 + t * k1).toarray())
-        return int(np.sum(np.linalg.eigvalsh(d) < 0))  # d is block diagonal (1x1, 2x2)
-
-    return negatives(lam * (1 - rel)) != negatives(lam * (1 + rel))
 
 
 def _sparse_buckling(chain, loads, count, max_factor):
@@ -563,88 +489,20 @@ def _sparse_buckling(chain, loads, count, max_factor):
 
 
 def _sparse_roots(chain, pencil, count, max_factor):
-    """Buckling about rest for long chains: the sparse KKT pencil, O(N) per operation.
-
-    Shift-invert Arnoldi on ``-(K0^-1 K1) x = x / lam`` (the eigenvalue route) gives the roots
-    nearest zero and their modes; each root is then bracketed and bisected on the sign of
-    ``det(K0 + lam K1)`` from sparse LU factors (the determinant route), a cross-check that
-    uses no eigen-solver.
-    """
-    k0, k1, q_index = pencil.k0, pencil.k1, pencil.q_index
-    empty = np.zeros(0)
-    try:
-        lu = scipy.sparse.linalg.splu(k0)
-    except RuntimeError:
-        return BucklingResult(
-            None, empty, empty, (),
-            "the unloaded mechanism has no elastic stiffness along some motion (its "
-            "stiffness is singular: a free mechanism): buckling loads about rest are not "
-            "defined", converged=False, max_factor=max_factor)
-    n = k0.shape[0]
-    want = count if count is not None else 5
-    k = int(min(n - 2, 2 * want + 6))
-    op = scipy.sparse.linalg.LinearOperator((n, n), matvec=lambda x: lu.solve(k1 @ x),
-                                            dtype=float)
-    try:
-        mu, vecs = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=0)
-    except scipy.sparse.linalg.ArpackError as err:  # solver trouble: reported, not raised
-        return BucklingResult(
-            None, empty, empty, (),
-            f"shift-invert Arnoldi on the sparse KKT pencil did not converge ({err})",
-            converged=False, max_factor=max_factor)
-    real = np.abs(mu.imag) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)
-    top = float(np.max(np.abs(mu))) if mu.size else 0.0
-    keep = real & (np.abs(mu) > LOAD_EIGEN_TOL * max(top, 1e-300))
-    lam = -1.0 / mu.real[keep]
-    vecs = vecs.real[:, keep]
-    notes, converged, sides = [], True, {}
-    for side, sel in (("positive", lam > 0), ("negative", lam < 0)):
-        order = np.argsort(np.abs(lam[sel]))
-        roots, modes = np.abs(lam[sel])[order], vecs[:, sel][:, order]
-        if max_factor is not None:
-            inside = roots <= max_factor
-            roots, modes = roots[inside], modes[:, inside]
-        roots, modes = roots[:want], modes[:, :want]
-        s = 1.0 if side == "positive" else -1.0
-        checked, kept = [], []
-        for j, r in enumerate(roots):
-            root = _bisect_det(k0, s * k1, r * (1 - 1e-7), r * (1 + 1e-7))
-            if root is None:
-                # No sign change: a multiple root, or a spurious eigenvalue of the pencil.
-                # Sylvester's law decides: the inertia of KKT changes across a real root.
-                change = _inertia_changes(k0, s * k1, r) if n <= DENSE_INERTIA_MAX else None
-                if change is False:
-                    notes.append(f"dropped a spurious {side} eigenvalue {r:.6g} of the KKT "
-                                 "pencil (no change of inertia across it)")
-                    continue
-                if change is None:
-                    converged = False
-                    notes.append(f"the {side} root {r:.10g} is not bracketed by a sign change "
-                                 "of det K and too large to check by inertia: unconfirmed")
-                root = r
-            checked.append(root)
-            kept.append(j)
-        checked = np.array(checked)
-        roots, modes = roots[kept], modes[:, kept]
-        if roots.size and np.max(np.abs(checked - roots) / roots) > AGREEMENT_TOL:
-            converged = False
-            notes.append(f"the determinant and eigenvalue routes disagree on the {side} roots:"
-                         f" {_floats(checked)} vs {_floats(roots)}")
-        sides[side] = (checked, roots, tuple(_mode_dict(chain, modes[q_index, j])
-                                             for j in range(modes.shape[1])))
-    pos, epos, pmodes = sides["positive"]
-    neg, eneg, nmodes = sides["negative"]
-    if not pos.size:
-        notes.append("no positive load factor buckles the mechanism"
-                     + (f" below max_factor = {max_factor:g}" if max_factor else ""))
-    notes.append("long chain: roots by shift-invert Arnoldi on the sparse KKT pencil, "
-                 "checked by sign changes of its determinant")
+    """Buckling about rest for long chains
+    (:func:`~sc_casadi.analysis.buckling_sparse.sparse_roots`), as a :class:`BucklingResult`."""
+    r = sparse_roots(pencil, count, max_factor)
+    if r.failure:
+        empty = np.zeros(0)
+        return BucklingResult(None, empty, empty, (), r.failure, converged=False,
+                              max_factor=max_factor)
     return BucklingResult(
-        critical_load_factor=float(pos[0]) if pos.size else None,
-        load_factors=pos, eigenvalue_load_factors=epos, modes=pmodes,
-        message="; ".join(notes), negative_load_factors=-neg,
-        eigenvalue_negative_load_factors=-eneg, negative_modes=nmodes,
-        converged=converged, max_factor=max_factor)
+        critical_load_factor=float(r.pos[0]) if r.pos.size else None,
+        load_factors=r.pos, eigenvalue_load_factors=r.epos,
+        modes=tuple(mode_dict(chain, v) for v in r.pmodes), message="; ".join(r.notes),
+        negative_load_factors=-r.neg, eigenvalue_negative_load_factors=-r.eneg,
+        negative_modes=tuple(mode_dict(chain, v) for v in r.nmodes),
+        converged=r.converged, max_factor=max_factor)
 
 
 def buckled_guess(chain: Assembly, loads: Sequence[Load], *, mode: int = PERTURBATION_MODE,
@@ -744,294 +602,3 @@ def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[fl
         sign, logdet = np.linalg.slogdet(k) if n else (1.0, 0.0)
         dets[i] = sign * ref_sign * math.exp(logdet - ref_log) if sign != 0 else 0.0
     return factors, mins, dets
-
-
-# --------------------------------------------------------------------------------------
-# critical points along the loaded path
-# --------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class CriticalPoint(Outcome):
-    r"""A critical point of the loaded path: :math:`K` singular at an equilibrium.
-
-    Attributes
-    ----------
-    load_factor : float
-    kind : {"bifurcation", "limit point"}
-        Bifurcation when the load's generalised force is orthogonal to the mode
-        (``load_sensitivity`` ~ 0), else a limit point (snap-through).
-    mode : mapping of str to ndarray
-        The null vector of :math:`K` per joint, unit max-norm, largest component positive.
-    load_sensitivity : float
-        :math:`|\hat v \cdot \partial_\lambda \nabla_q V| / \|\partial_\lambda \nabla_q V\|`
-        (0 when the loads do no first-order work along the path).
-    equilibrium : EquilibriumResult
-        The equilibrium at the critical point.
-    refined : bool
-        The crossing was refined to solver tolerance (False: bracketed only, see the path's
-        message).
-    converged, status, message
-        The result contract (:mod:`sc_casadi.solve.result`): converged when ``refined``;
-        ``"ok"`` or ``"failed"``; why not, when not.
-    """
-
-    load_factor: float
-    kind: str
-    mode: MappingProxyType
-    load_sensitivity: float = 0.0
-    equilibrium: object = field(default=None, repr=False)
-    refined: bool = True
-
-    @property
-    def converged(self):
-        return bool(self.refined)
-
-    @property
-    def message(self):
-        if self.refined:
-            return ""
-        return (f"the {self.kind} near load factor {self.load_factor:.6g} is bracketed, not "
-                "refined to solver tolerance")
-
-    def as_dict(self):
-        return {
-            "load_factor": float(self.load_factor),
-            "kind": self.kind,
-            "mode": {k: np.asarray(v, dtype=float).tolist() for k, v in self.mode.items()},
-            "load_sensitivity": float(self.load_sensitivity),
-            "refined": bool(self.refined),
-        }
-
-
-@dataclass(frozen=True)
-class PathResult(Outcome):
-    """Equilibria and critical points along the load factor from rest.
-
-    Attributes
-    ----------
-    load_factors : ndarray
-        The grid, from 0 to ``max_factor``.
-    cases : tuple of EquilibriumResult
-        The path followed from rest by Newton continuation: it stays on a branch that turns
-        unstable (``stable`` False past a bifurcation) and, where the branch ends at a limit
-        point, continues on the equilibrium it snaps to.
-    min_eigenvalues : ndarray
-        Smallest eigenvalue of :math:`K` at each case (energy per rad^2).
-    negative_counts : ndarray of int
-        Number of negative eigenvalues of :math:`K` at each case.
-    critical_points : tuple of CriticalPoint
-        In order of load factor.
-    post_buckled : EquilibriumResult or None
-        The stable post-buckled equilibrium at the last load factor, reached by stepping
-        along the mode of the first bifurcation; None without a bifurcation (or with
-        ``perturbation=0``).
-    post_buckled_load_factors : ndarray
-        The grid factors past the first bifurcation.
-    post_buckled_cases : tuple of EquilibriumResult
-        The post-buckled branch at those factors.
-    message : str
-        Notes on the path: where it stops, critical points not refined, no bifurcation.
-    converged : bool
-        Every case and post-buckled case converged and every critical point was refined.
-    status : str
-        ``"ok"`` or ``"failed"`` (:mod:`sc_casadi.solve.result`); a path is not "unstable"
-        for passing a bifurcation (its cases' ``stable`` say where it is).
-    """
-
-    load_factors: np.ndarray
-    cases: tuple
-    min_eigenvalues: np.ndarray
-    critical_points: tuple
-    post_buckled: object = None
-    post_buckled_load_factors: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    post_buckled_cases: tuple = ()
-    negative_counts: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    message: str = ""
-
-    @property
-    def converged(self):
-        return (all(c.converged for c in self.cases)
-                and all(c.converged for c in self.post_buckled_cases)
-                and all(cp.refined for cp in self.critical_points))
-
-    @property
-    def critical_load_factor(self):
-        """The first critical load factor on the path, or None."""
-        return self.critical_points[0].load_factor if self.critical_points else None
-
-    def as_dict(self):
-        return {
-            "type": "buckling_path",
-            "converged": bool(self.converged),
-            "load_factors": _floats(self.load_factors),
-            "min_eigenvalues": _floats(self.min_eigenvalues),
-            "negative_counts": [int(c) for c in self.negative_counts],
-            "critical_points": [cp.as_dict() for cp in self.critical_points],
-            "cases": [c.as_dict() for c in self.cases],
-            "post_buckled": None if self.post_buckled is None else self.post_buckled.as_dict(),
-            "post_buckled_load_factors": _floats(self.post_buckled_load_factors),
-            "post_buckled_cases": [c.as_dict() for c in self.post_buckled_cases],
-            "message": self.message,
-        }
-
-
-def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
-                  num: int = PATH_NUM,
-                  perturbation: float | None = DEFAULT_PERTURBATION) -> "PathResult":
-    r"""Follow the equilibrium from rest and find its critical points (buckling, snapping).
-
-    The load factor runs over ``linspace(0, max_factor, num)``. Stationary points of
-    :math:`V(q;\lambda)` are followed by Newton continuation (so the path stays on a branch
-    that turns unstable, e.g. the straight column past buckling) with the eigenvalues of
-    :math:`K = \nabla_q^2 V` tracked at each factor. A change in the number of negative
-    eigenvalues is refined to the crossing :math:`\mu_k(\lambda^*) = 0`; a branch that ends
-    is a fold, refined by Newton on :math:`\nabla_q V = 0,\ K v = 0,\ c^T v = 1`. The point
-    is a bifurcation if :math:`v \cdot \partial_\lambda \nabla_q V = 0`, else a limit point;
-    past a limit point the path continues on the equilibrium it snaps to.
-
-    Parameters
-    ----------
-    chain : Chain
-    loads : sequence of loads
-        The load pattern, scaled by the load factor.
-    max_factor : float
-        Last load factor (nonzero; negative reverses the pattern).
-    num : int, default 50
-        Number of load factors on the grid (>= 2).
-    perturbation : float, default 0.05
-        Size (max-norm of ``q``, rad) of the step along the first bifurcation mode from which
-        the stable post-buckled branch is found by minimisation; 0 or None skips it.
-
-    Returns
-    -------
-    PathResult
-
-    Examples
-    --------
-    >>> import math
-    >>> from sc_casadi import Chain, Flexure, Point, Force
-    >>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)],
-    ...               points={"tip": Point("beam", (0.0, 0.0))})
-    >>> path = buckling_path(chain, [Force("tip", (-1.0, 0.0))], max_factor=4.0, num=9)
-    >>> cp = path.critical_points[0]
-    >>> cp.kind, round(cp.load_factor / (math.pi ** 2 / 4), 9)
-    ('bifurcation', 1.0)
-    >>> post = path.post_buckled                 # at 4.0: elastica tip angle 106.72 deg
-    >>> post.stable, round(post.frames["beam"].angle_deg, 1)
-    (True, 106.7)
-    """
-    if chain.constraints:
-        raise ModelError("buckling_path does not take constraints yet (it follows the "
-                         "unconstrained potential); use buckling_loads (the constrained "
-                         "pencil at rest), or sweep_equilibrium along the load")
-    max_factor = check_finite(max_factor, "buckling_path max_factor")
-    if max_factor == 0:
-        raise ModelError("buckling_path max_factor must be nonzero (the last load factor)")
-    num = check_count(num, "buckling_path num", 2, 100_000)
-    if perturbation is None:
-        perturbation = 0.0
-    perturbation = check_finite(perturbation, "buckling_path perturbation")
-    if perturbation < 0:
-        raise ModelError(f"buckling_path perturbation must be >= 0, got {perturbation!r}")
-    if chain.nq == 0:
-        raise ModelError("buckling_path: the chain has no joint coordinates (only rigid "
-                         "links), so there is no path to follow")
-    fol = Branch(chain, tuple(loads))
-    factors = np.linspace(0.0, max_factor, num)
-    q = chain.rest()
-    cases, mins, counts, crits, notes = [], [], [], [], []
-    w_prev = None
-    lam_prev = 0.0
-    for lam in factors:
-        events = []
-        if lam == 0.0:
-            qn, ok, its = fol.newton(q, 0.0)
-            last_q, last_lam = qn, 0.0
-        else:
-            qn, ok, last_q, last_lam, its = fol.step(q, lam_prev, lam)
-        if not ok and lam != 0.0:
-            # The branch ends between last_lam and lam: a fold (limit point).
-            qf, lf, vf, refined = fol.fold(last_q, last_lam, lam)
-            kind, sens = fol.classify(qf, lf, vf)
-            if not refined:
-                notes.append(f"a branch ends near load factor {last_lam:.6g} but the fold "
-                             "could not be refined")
-            crit_case = fol.result(qf, lf, "fold (extended system)", 0)
-            crits.append(CriticalPoint(float(lf), kind, _mode_dict(chain, vf), sens,
-                                       crit_case, refined))
-            # Snap: minimise from the fold at this load factor (core stepping logic).
-            qn, ok, its2 = fol.settle(qf + 1e-3 * unit(vf) * fol.downhill(qf, lam, vf), lam)
-            its += its2
-            if ok:
-                events.append(f"snapped at the limit point near load factor {lf:.6g}")
-        if not ok:
-            cases.append(fol.result(qn, lam, "newton continuation failed", its, events,
-                                    f"the path could not be followed to load factor "
-                                    f"{lam:.6g}"))
-            notes.append(f"the path stops at load factor {lam:.6g}")
-            w, _ = fol.eig(qn, lam)
-            mins.append(float(w[0]) if w.size else math.inf)
-            counts.append(fol.unstable(qn, lam))
-            break
-        w, _ = fol.eig(qn, lam)
-        n_neg = fol.unstable(qn, lam)
-        if w_prev is not None and n_neg != counts[-1] and not events:
-            k = min(n_neg, counts[-1])
-            qc, lc, vc, refined = fol.crossing(q, lam_prev, w_prev, qn, lam, w, k)
-            kind, sens = fol.classify(qc, lc, vc)
-            if abs(n_neg - counts[-1]) > 1:
-                notes.append(f"{abs(n_neg - counts[-1])} eigenvalues change sign between "
-                             f"load factors {lam_prev:.6g} and {lam:.6g}; only the first is "
-                             "refined (use a finer grid)")
-            crits.append(CriticalPoint(float(lc), kind, _mode_dict(chain, vc), sens,
-                                       fol.result(qc, lc, "critical (regula falsi)", 0),
-                                       refined))
-        cases.append(fol.result(qn, lam, "newton continuation", its, events))
-        mins.append(float(w[0]) if w.size else math.inf)
-        counts.append(n_neg)
-        q, lam_prev, w_prev = qn, lam, w
-    factors = factors[:len(cases)]
-    post, post_f, post_cases = None, np.zeros(0), ()
-    first = next((cp for cp in crits if cp.kind == "bifurcation"), None)
-    if first is not None and perturbation > 0:
-        post_f, post_cases, note = _post_buckled(fol, first, factors, perturbation)
-        post = post_cases[-1] if post_cases else None
-        if note:
-            notes.append(note)
-    elif first is None:
-        notes.append(f"no bifurcation between load factors 0 and {factors[-1]:.6g}")
-    return PathResult(
-        load_factors=factors,
-        cases=tuple(cases),
-        min_eigenvalues=np.array(mins, dtype=float),
-        critical_points=tuple(sorted(crits, key=lambda cp: abs(cp.load_factor))),
-        post_buckled=post,
-        post_buckled_load_factors=np.asarray(post_f, dtype=float),
-        post_buckled_cases=tuple(post_cases),
-        negative_counts=np.array(counts, dtype=int),
-        message="; ".join(notes),
-    )
-
-
-def _post_buckled(fol, crit, factors, perturbation):
-    """The stable branch past a bifurcation: step along the mode, minimise, follow."""
-    lam_c = crit.load_factor
-    beyond = factors[(factors - lam_c) * np.sign(factors[-1]) > 0]
-    if beyond.size == 0:
-        return np.zeros(0), (), "the grid ends at the bifurcation: no post-buckled case"
-    qc = np.asarray(crit.equilibrium.q_vector, dtype=float)
-    mode = fol.chain.stack(crit.mode, default=np.zeros_like(qc))
-    best = None
-    for sign in (1.0, -1.0):
-        path = LoadPath(fol.chain, fol.loads, q=qc + sign * perturbation * mode, lam=lam_c,
-                        problem=fol.problem)
-        path.advance(float(beyond[0]))
-        res = path.result(float(beyond[0]))
-        if res.converged and res.stable and (best is None or res.energy < best[1].energy):
-            best = (path, res)
-    if best is None:
-        return np.zeros(0), (), ("no stable post-buckled equilibrium was found by stepping "
-                                 f"{perturbation:g} along the mode")
-    path, res = best
-    cases = [res]
-    cases += path.sweep([float(lam) for lam in beyond[1:]])
-    return beyond, tuple(cases), ""

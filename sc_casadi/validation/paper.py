@@ -41,7 +41,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.buckling import buckling_loads, buckling_path, stiffness_curve  # noqa: E402
+from ..analysis.buckling import buckling_loads, stiffness_curve  # noqa: E402
+from ..analysis.buckling_path import buckling_path  # noqa: E402
 from ..analysis.equilibrium import solve_equilibrium, sweep_equilibrium  # noqa: E402
 from ..model.assembly import Chain, Point  # noqa: E402
 from ..model.constraints import Circle, Contact  # noqa: E402

@@ -1,7 +1,8 @@
 """The ``buckling`` analysis: critical load factors and modes about rest, optionally the
 stiffness along the loaded path."""
 
-from ...analysis.buckling import buckling_loads, buckling_path
+from ...analysis.buckling import buckling_loads
+from ...analysis.buckling_path import buckling_path
 from ...plotting.buckling import buckling_figure
 from ..schema import BUCKLING, BUCKLING_RESULT
 from ..text import number, table
