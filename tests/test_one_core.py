@@ -208,3 +208,18 @@ def test_a_cached_problem_keeps_nothing_of_a_call():
         # ...and the first answer's stiffness and reactions are still its own.
         assert np.array_equal(tangent_stiffness(first).cartesian_stiffness, stiffness)
         assert solve_equilibrium(chain, case).reactions == first.reactions
+
+
+@pytest.mark.parametrize("compile", [False, "auto"])
+def test_a_batch_longer_than_one_chunk_gives_the_single_solves_answers(compile):
+    # 5000 cases: three mapped calls of 2048 (and a sweep chaining each onto the last).
+    chain, loads = sc3()
+    batch = BatchSolver(chain, loads, compile=compile)
+    factors = np.linspace(0.0, 1.0, 5000)
+    sweep = batch.sweep(factors)
+    cold = batch.solve(factors[:, None] * load_values(loads)[None, :])
+    assert sweep.converged.all() and cold.converged.all() and not cold.fallback.any()
+    for i in (0, 2047, 2048, 4095, 4999):
+        ref = solve_equilibrium(chain, loads, load_factor=factors[i]).q_vector
+        assert np.max(np.abs(sweep.q[i] - ref)) <= AGREE
+        assert np.max(np.abs(cold.q[i] - ref)) <= AGREE

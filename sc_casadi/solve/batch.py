@@ -403,7 +403,7 @@ class BatchSolver:
         kernel, chunk = self._kernel(kind, n)
         out = [np.zeros((nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
         cold = kind == "cold"
-        warm = _flat(np.full((n, 1), 1.0 if cold else 0.0), chunk)
+        warm = np.full(chunk, 1.0 if cold else 0.0)
         start = q0
         for a in range(0, n, chunk):
             b = min(n, a + chunk)

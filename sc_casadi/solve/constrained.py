@@ -215,6 +215,9 @@ class ConstrainedProblem(EquilibriumProblem):
         residual = g - jac.T @ nu
         return g, r, jac, d, nu, residual, violation, active
 
+    def _verify_answer(self, q, p, lv, scale, a, nu):
+        return self.verify(q, p, lv, scale, eigenvalues=False)
+
     def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """Constraint violation, KKT residual per coordinate and projected stability."""
         state = self._state(q, p, lv, scale)

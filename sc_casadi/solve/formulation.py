@@ -10,6 +10,27 @@ verified, stiffened and buckled sparse. Each formulation offers the same interfa
 ``gradient``, ``model``, ``reactions``, ``newton_path`` (the compiled Newton fast path,
 :mod:`~sc_casadi.solve.newton`, where the formulation has one) and ``configuration``.
 
+A formulation with a compiled Newton path is built from one compiled, stateless pair:
+
+``increment``
+    Its one Newton step, a ``casadi.Function`` ``(x, p, loads) -> (x_next, step, pivot)``
+    (guarded: Cholesky, :func:`~sc_casadi.solve.newton.newton_step`, or the KKT system of
+    its closures, :func:`~sc_casadi.solve.newton.kkt_step`). Every compiled path is strung
+    from it by :func:`~sc_casadi.solve.newton.newton_path`: the single solve's kernels, the
+    batch path's ``map`` (:mod:`~sc_casadi.solve.batch`), the C export's ``generate``
+    (:mod:`~sc_casadi.solve.export`); IPOPT's answer is polished by it.
+the answer
+    What the verification reads of a configuration in one evaluation (the nested
+    ``sc_answer``: gradient against the one yardstick, stiffness, poses, energies,
+    definiteness), and its compiled verdict part, ``answer_verdict: (q, p, loads, scale)
+    -> (relative, pivot)``, which :func:`~sc_casadi.solve.verify.accepted` decides on as
+    :func:`~sc_casadi.solve.verify.verdict` does for a single solve.
+
+A problem is cached and shared (:mod:`sc_casadi.cache`), so it keeps nothing of a call: what
+a solve learns of its answer is a :class:`~sc_casadi.solve.verify.Known` that ``minimise``
+and ``newton_path`` return and the caller hands back (``known=``) to ``verify``,
+``configuration``, ``reactions``, ``projection`` and the next ``newton_path``.
+
 Examples
 --------
 >>> from sc_casadi import Chain, Flexure
@@ -33,7 +54,7 @@ from .nested import EquilibriumProblem
 from .pencil import RestPencil
 from .settings import FORMULATIONS
 from .sparse import SparseEquilibriumProblem
-from .verify import Verification
+from .verify import Known, Verification
 
 __all__ = ["Formulation", "problem_for", "is_long", "has_gravity", "FORMULATIONS", "SPARSE_ABOVE",
            "SPARSE_ABOVE_NQ"]
@@ -69,28 +90,33 @@ class Formulation(Protocol):
     sparse: bool
 
     def minimise(self, q0: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
-                 method: str = "auto") -> tuple[np.ndarray, str, int, bool]:
-        """One solve from ``q0``: ``(q, status, iterations, success)``; ``method="auto"``
-        tries the Newton path first where there is one, ``"ipopt"`` IPOPT alone."""
+                 method: str = "auto", known: Known | None = None
+                 ) -> tuple[np.ndarray, str, int, bool, Known | None]:
+        """One solve from ``q0``: ``(q, status, iterations, success, known)``;
+        ``method="auto"`` tries the Newton path first where there is one, ``"ipopt"``
+        IPOPT alone; ``known`` what the solve learned of ``q`` (the argument: of ``q0``)."""
 
     def newton_path(self, q0: np.ndarray, p: np.ndarray, lv0: np.ndarray, lv1: np.ndarray,
-                    scale: float, warm: bool = False) -> tuple[np.ndarray, bool, int]:
+                    scale: float, warm: bool = False, known: Known | None = None
+                    ) -> tuple[np.ndarray, bool, int, Known | None]:
         """The compiled Newton path (:mod:`~sc_casadi.solve.newton`) from ``q0`` at loads
-        ``lv0`` to ``lv1``: ``(q, ok, iterations)``, ``ok`` False where it failed or the
-        formulation has none (the sparse one, contacts)."""
+        ``lv0`` to ``lv1``: ``(q, ok, iterations, known)``, ``ok`` False where it failed or
+        the formulation has none (the sparse one, contacts)."""
 
     def configuration(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray,
-                      scale: float) -> tuple[Mapping, Mapping, float, float]:
+                      scale: float, known: Known | None = None
+                      ) -> tuple[Mapping, Mapping, float, float]:
         """``(frames, points, V, U)`` at ``q``: world poses by name (read-only mappings,
         the result's own), total and elastic energy."""
 
     def verify(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
-               eigenvalues: bool = True) -> Verification:
+               eigenvalues: bool = True, known: Known | None = None) -> Verification:
         """The post-solve checks of ``q``, turned into a verdict by
         :func:`~sc_casadi.solve.verify.verdict`."""
 
     def projection(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray,
-                   scale: float) -> tuple[np.ndarray, np.ndarray | None]:
+                   scale: float, known: Known | None = None
+                   ) -> tuple[np.ndarray, np.ndarray | None]:
         """``(K, Z)``: the (Lagrangian) Hessian in the joint coordinates and an orthonormal
         basis of the motions the constraints allow (None: every motion); the tangent
         stiffness is :math:`Z^T K Z`."""
@@ -100,7 +126,8 @@ class Formulation(Protocol):
         """The pencil :math:`K_0 + \\lambda K_1` of buckling about rest ``q`` for the load
         pattern ``v``."""
 
-    def reactions(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float) -> dict:
+    def reactions(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
+                  known: Known | None = None) -> dict:
         """Per constraint, the force it applies at ``q`` (empty without constraints)."""
 
 

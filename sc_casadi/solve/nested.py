@@ -370,12 +370,17 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         if not ok:
             return q, False, its, None
         # The kernel's sc_answer (a large structure evaluates it apart).
-        learned = Known(answer_key(q, p, lv1, scale), self.shaped(measures) if measures
-                        else self.answer(q, p, lv1, scale), None, nu if nu.size else None)
+        a = self.shaped(measures) if measures else self.answer(q, p, lv1, scale)
+        nu = nu if nu.size else None
         # Definiteness from the answer's pivots; the result's eigenvalues when asked.
-        check = self.verify(q, p, lv1, scale, eigenvalues=False, known=learned)
+        check = self._verify_answer(q, p, lv1, scale, a, nu)
         ok = check.stable and verdict(check, None, q).converged
-        return q, ok, its, learned._replace(check=check)
+        return q, ok, its, Known(answer_key(q, p, lv1, scale), a, check, nu)
+
+    def _verify_answer(self, q, p, lv, scale, a, nu):
+        """:meth:`verify` (without eigenvalues) of the Newton path's answer ``q``, whose
+        :class:`Answer` is ``a`` and multipliers ``nu``."""
+        return self._verify(q, p, lv, scale, False, a)
 
     def answer(self, q, p, lv, scale, known=None):
         """The :class:`Answer` at ``q``: ``known``'s where it is of these arguments, else one
@@ -519,10 +524,12 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         ``D^-1/2 K D^-1/2`` (the fraction of each coordinate's elastic stiffness left), so a
         stiff joint cannot mask a soft one; the reported eigenvalues are those of ``K``.
         """
-        if known is not None and known.check is not None and not eigenvalues and \
-                known.about(answer_key(q, p, lv, scale)):
-            return known.check  # the checks of this very answer (Newton's, the result's)
-        return self._verify(q, p, lv, scale, eigenvalues, self.answer(q, p, lv, scale, known))
+        if known is not None and known.about(answer_key(q, p, lv, scale)):
+            if known.check is not None and not eigenvalues:
+                return known.check  # the checks of this very answer (Newton's, the result's)
+            if known.answer is not None:
+                return self._verify(q, p, lv, scale, eigenvalues, known.answer)
+        return self._verify(q, p, lv, scale, eigenvalues, self.answer(q, p, lv, scale))
 
     def _verify(self, q, p, lv, scale, eigenvalues, a):
         """The checks of :meth:`verify` from the :class:`Answer` ``a`` at ``q``."""
