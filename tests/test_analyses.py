@@ -8,7 +8,8 @@ from sc_casadi.cli.main import format_summary
 from sc_casadi.scenario import parse_scenario
 from sc_casadi.scenario.analyses import REGISTRY, AnalysisKind, kind, register
 from sc_casadi.scenario.plots import plot_jobs
-from sc_casadi.scenario.schema import ANALYSIS, RESULTS_SCHEMA
+from sc_casadi.scenario.results_schema import RESULTS_SCHEMA
+from sc_casadi.scenario.schema import ANALYSIS
 
 KINDS = list(ANALYSIS["properties"])
 

@@ -14,7 +14,8 @@ import yaml
 from sc_casadi import __version__
 from sc_casadi.cli import main
 from sc_casadi.scenario.results import validate_results
-from sc_casadi.scenario.schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
+from sc_casadi.scenario.results_schema import RESULTS_SCHEMA
+from sc_casadi.scenario.schema import SCENARIO_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "scenarios" / "interface-example.yaml"

@@ -19,13 +19,10 @@ from sc_casadi.scenario import (
     results_json,
     run_scenario,
 )
+from sc_casadi.scenario.reference import reference_table
 from sc_casadi.scenario.results import validate_results
-from sc_casadi.scenario.schema import (
-    RESULTS_SCHEMA,
-    SCENARIO_SCHEMA,
-    iter_keys,
-    reference_table,
-)
+from sc_casadi.scenario.results_schema import RESULTS_SCHEMA
+from sc_casadi.scenario.schema import SCENARIO_SCHEMA, iter_keys
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "scenarios" / "interface-example.yaml"

@@ -15,16 +15,11 @@ from sc_casadi.model.assembly import Chain, Point
 from sc_casadi.model.flexure import Flexure
 from sc_casadi.model.links import Link, Pin
 from sc_casadi.model.loads import Force
-from sc_casadi.scenario import docs, schema
+from sc_casadi.scenario import docs, results_schema
 from sc_casadi.scenario.docs import TABLES, render_docs
-from sc_casadi.scenario.schema import (
-    DOC_TABLES,
-    RESULTS_SCHEMA,
-    core_default,
-    default,
-    generated_names,
-    iter_keys,
-)
+from sc_casadi.scenario.reference import DOC_TABLES, generated_names
+from sc_casadi.scenario.results_schema import RESULTS_SCHEMA
+from sc_casadi.scenario.schema import core_default, default, iter_keys
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "scenario-format.md"
@@ -140,9 +135,10 @@ def results():
 
 
 def _entry_schema(kind):
-    return {"equilibrium": schema.EQUILIBRIUM_RESULT, "sweep": schema.SWEEP_RESULT,
-            "stiffness": schema.STIFFNESS_RESULT, "buckling": schema.BUCKLING_RESULT,
-            "buckling_path": schema.PATH_RESULT}[kind]
+    r = results_schema
+    return {"equilibrium": r.EQUILIBRIUM_RESULT, "sweep": r.SWEEP_RESULT,
+            "stiffness": r.STIFFNESS_RESULT, "buckling": r.BUCKLING_RESULT,
+            "buckling_path": r.PATH_RESULT}[kind]
 
 
 @pytest.mark.parametrize("kind", ["equilibrium", "sweep", "stiffness", "buckling",
@@ -162,7 +158,7 @@ def test_conditional_keys_are_written_when_they_apply():
     chain = Chain([Link("arm", 1.0)], points={"tip": Point("arm", (1.0, 0.0))})
     data = solve_equilibrium(chain, []).as_dict()
     assert "null_reasons" in data  # no coordinates: no eigenvalue
-    assert set(data) <= set(schema.EQUILIBRIUM_RESULT["properties"])
+    assert set(data) <= set(results_schema.EQUILIBRIUM_RESULT["properties"])
 
 
 def test_result_classes_validate_against_their_entries(results):
@@ -192,3 +188,13 @@ def test_the_readme_shows_the_finger_summary_as_the_command_prints_it():
     assert "finger-summary" in docs.generated_names(text)
     assert docs.render_docs(text) == text, "run python -m sc_casadi.scenario.docs --docs"
     assert "     proximal" in docs.finger_summary() and "safety" in docs.finger_summary()
+
+
+def test_the_docs_command_outside_a_source_checkout_exits_2_naming_what_is_missing(
+        monkeypatch, tmp_path, capsys):
+    # An installed package has no docs or scenarios beside it: the command says so; the
+    # tables themselves (scenario.reference) are rendered from the schemas alone.
+    monkeypatch.setattr(docs, "EXAMPLE_PATH", tmp_path / "scenarios" / "interface-example.yaml")
+    assert docs.main(["--check"]) == 2
+    assert "source checkout" in capsys.readouterr().err
+    assert "| `model.chain[].flexure.length` |" in DOC_TABLES["reference"]()

@@ -308,7 +308,8 @@ def _cmd_run(args):
 
 
 def _cmd_schema(args):
-    from ..scenario.schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
+    from ..scenario.results_schema import RESULTS_SCHEMA
+    from ..scenario.schema import SCENARIO_SCHEMA
 
     schema = SCENARIO_SCHEMA if args.which == "scenario" else RESULTS_SCHEMA
     print(json.dumps(schema, indent=2))

@@ -1,5 +1,5 @@
 """The generated parts of ``docs/scenario-format.md``: the key tables (from the schema,
-:data:`~.schema.DOC_TABLES`) and the ``results.json`` example (from a run).
+:data:`~.reference.DOC_TABLES`) and the ``results.json`` example (from a run).
 
 ``python -m sc_casadi.scenario.docs --docs`` rewrites every part between
 ``<!-- BEGIN GENERATED: <name> ... -->`` and ``<!-- END GENERATED: <name> -->``;
@@ -16,16 +16,23 @@ from pathlib import Path
 from .analyses import kind
 from .loading import load_scenario
 from .plots import plot_jobs
+from .reference import DOC_TABLES, generated_names, render_generated
 from .results import jsonable
 from .run import run_scenario
-from .schema import DOC_TABLES, DOCS_PATH, generated_names, render_generated
 
-__all__ = ["EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH", "TABLES", "example_results",
+__all__ = ["CHECKOUT", "DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
+           "TABLES", "example_results",
            "finger_summary", "format_excerpt", "main", "render_docs", "results_example",
            "results_excerpt"]
 
+#: The source checkout this command regenerates (the package's parent folder): its docs,
+#: README and scenarios. An installed wheel has none of them; the rendering itself
+#: (:mod:`~sc_casadi.scenario.reference`) reads no file.
+CHECKOUT = Path(__file__).resolve().parents[2]
 #: The scenario whose results.json the docs show.
-EXAMPLE_PATH = Path(__file__).resolve().parents[2] / "scenarios" / "interface-example.yaml"
+EXAMPLE_PATH = CHECKOUT / "scenarios" / "interface-example.yaml"
+#: The documentation whose key tables are generated.
+DOCS_PATH = CHECKOUT / "docs" / "scenario-format.md"
 
 #: Significant digits of the example's numbers; values below TINY in magnitude (round-off:
 #: gradient norms) get SMALL_DIGITS, since further digits say nothing.
@@ -219,8 +226,8 @@ def results_example():
 
 
 #: The shipped finger, whose equilibrium summary the README shows.
-FINGER_PATH = EXAMPLE_PATH.parent / "two-link-finger.yaml"
-README_PATH = EXAMPLE_PATH.parents[1] / "README.md"
+FINGER_PATH = CHECKOUT / "scenarios" / "two-link-finger.yaml"
+README_PATH = CHECKOUT / "README.md"
 
 
 def finger_summary():
@@ -258,6 +265,14 @@ def main(argv=None):
                         help="a file with generated parts (default: the docs and the README)")
     args = parser.parse_args(argv)
     stale = 0
+    missing = [str(p) for p in (EXAMPLE_PATH, FINGER_PATH, *(args.path or (DOCS_PATH,
+                                                                           README_PATH)))
+               if not p.is_file()]
+    if missing:
+        print(f"error: {', '.join(missing)} not found: the docs are regenerated in a source "
+              "checkout of sc_casadi (an installed package has no docs or scenarios)",
+              file=sys.stderr)
+        return 2
     for path in args.path or (DOCS_PATH, README_PATH):
         text = path.read_text(encoding="utf-8")
         new = render_docs(text)

@@ -1,5 +1,5 @@
 """results.json: plain JSON (no NaN), deterministic, written atomically, and checked against
-its schema (:data:`~sc_casadi.scenario.schema.RESULTS_SCHEMA`).
+its schema (:data:`~sc_casadi.scenario.results_schema.RESULTS_SCHEMA`).
 
 Examples
 --------
@@ -26,7 +26,7 @@ import numpy as np
 
 from ..cache import cached
 from ..fileio import atomic_write
-from .schema import RESULTS_SCHEMA
+from .results_schema import RESULTS_SCHEMA
 
 __all__ = ["jsonable", "results_json", "write_results", "validate_results", "JsonReady",
            "LONG_LIST"]

@@ -4,7 +4,8 @@ stiffness along the loaded path."""
 from ...analysis.buckling import buckling_loads
 from ...analysis.buckling_path import buckling_path
 from ...plotting.buckling import buckling_figure
-from ..schema import BUCKLING, BUCKLING_RESULT
+from ..results_schema import BUCKLING_RESULT
+from ..schema import BUCKLING
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 

@@ -19,7 +19,8 @@ from ...analysis.design import Target, check_quantity, optimize_design
 from ...errors import ModelError
 from ...plotting.design import design_history_figure, design_shapes_figure
 from ..build import element_paths
-from ..schema import DESIGN, DESIGN_RESULT
+from ..results_schema import DESIGN_RESULT
+from ..schema import DESIGN
 from ..text import number, table
 from ..variants import apply_override
 from ..yamlio import Doc, edit_yaml, format_path, parse_path

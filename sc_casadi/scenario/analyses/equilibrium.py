@@ -4,7 +4,8 @@ import dataclasses
 
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
-from ..schema import EQUILIBRIUM, EQUILIBRIUM_RESULT
+from ..results_schema import EQUILIBRIUM_RESULT
+from ..schema import EQUILIBRIUM
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 

@@ -2,7 +2,8 @@
 
 from ...analysis.stiffness import tangent_stiffness
 from ...plotting.stiffness import stiffness_figure
-from ..schema import STIFFNESS, STIFFNESS_RESULT
+from ..results_schema import STIFFNESS_RESULT
+from ..schema import STIFFNESS
 from ..text import matrix, number
 from .base import AnalysisKind, note_lines, register, state_word
 from .equilibrium import as_solved

@@ -12,7 +12,8 @@ from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
 from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
 from ..results import JsonReady, jsonable
-from ..schema import SWEEP, SWEEP_RESULT
+from ..results_schema import SWEEP_RESULT
+from ..schema import SWEEP
 from ..text import number
 from .base import AnalysisKind, note_lines, register, state_word
 from .equilibrium import as_solved
