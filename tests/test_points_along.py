@@ -107,19 +107,17 @@ def test_a_tendon_guided_along_a_flexure_agrees_with_the_flexure_split_at_the_gu
     assert errors[2] < 1e-8
 
 
-def test_the_stiffness_at_a_point_along_a_flexure_converges_to_the_linear_beams():
-    """Compliance at arc length a = L/2 of a cantilever: lateral a^3 / (3 EI) (a kinked
-    curvature: fast convergence), rotational a / EI (a moment there makes the curvature jump,
-    which a polynomial series approaches only as 1/n: the error halves as n doubles)."""
-    lateral, rotational = [], []
-    for n in (6, 12, 24):
+def test_the_stiffness_at_a_point_along_a_flexure_is_the_linear_beams_exactly():
+    """Compliance at arc length a = L/2 of a cantilever: lateral a^3 / (3 EI), rotational
+    a / EI. The point splits the strip (issue 24): the part before it carries a linear
+    (force) or constant (moment) curvature, in the span of every stretch's series from n = 2,
+    and the part after it none, so both are exact to rounding at every n (unsplit, the
+    moment's curvature jump converged as 1/n)."""
+    for n in (2, 6, 12):
         chain = Chain([Flexure("beam", 1.0, 1.0, n=n)], points={"mid": Point("beam", s=0.5)})
         c = tangent_stiffness(solve_equilibrium(chain), at="mid").cartesian_compliance
-        lateral.append(abs(c[1, 1] / (0.5**3 / 3) - 1))
-        rotational.append(abs(c[2, 2] / 0.5 - 1))
-    assert lateral[2] < lateral[1] < lateral[0] and lateral[1] < 1e-3
-    assert rotational[2] < rotational[1] < rotational[0] and rotational[2] < 0.02
-    assert rotational[1] / rotational[2] == pytest.approx(2.0, rel=0.25)
+        assert c[1, 1] == pytest.approx(0.5**3 / 3, rel=1e-11)
+        assert c[2, 2] == pytest.approx(0.5, rel=1e-11)
 
 
 def test_a_point_along_needs_a_flexure_and_an_arc_length_within_it():

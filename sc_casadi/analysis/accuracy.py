@@ -190,12 +190,10 @@ def refined(assembly, names, by=REFINE_BY):
 
 
 def _padded(result, fine):
-    """The coordinates of ``result`` for the refined assembly: new terms start at zero."""
-    out = {}
-    for name, q in result.q.items():
-        size = fine.element(name).nq
-        out[name] = np.r_[q, np.zeros(size - q.size)]
-    return out
+    """The coordinates of ``result`` for the refined assembly: new terms (of each stretch of
+    a split flexure) start at zero."""
+    chain = result.chain
+    return fine.split(chain.padded(chain.stack(result.q), fine))
 
 
 def _local_tips(result):

@@ -634,6 +634,11 @@ def _stress_kappa(assembly, fname):
     if e.kind != "flexure" or e.model != "smooth_curvature":
         raise ModelError(f"flexures.{fname}.max_stress: a stress bound needs a "
                          "smooth-curvature flexure")
+    if e.splits:
+        raise ModelError(f"flexures.{fname}.max_stress: a stress bound on a flexure split at "
+                         "the points along it is not supported yet; bound the stress of a "
+                         "flexure without points along it, or check the stress of the "
+                         "design's result")
     if e.E is None or e.c is None:
         raise ModelError(f"flexures.{fname}.max_stress: the flexure needs E and c for its "
                          "stress "

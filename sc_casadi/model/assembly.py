@@ -25,7 +25,7 @@ Examples
 
 import functools
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -33,14 +33,15 @@ import numpy as np
 from ..cache import cached
 from ..errors import ModelError
 from .checks import check_finite, check_name, check_pair
-from .flexure import Flexure
+from .flexure import SPLIT_TOL, Flexure
 from .links import Link, Pin
 from .protocols import Element
 from .se2 import Pose
 from .symbolic import SymbolicModel
 
 __all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along", "check_size",
-           "derived", "forget_derived", "MAX_ELEMENTS"]
+           "derived", "forget_derived", "MAX_ELEMENTS", "SPLIT_TOL", "split_layout",
+           "with_splits"]
 
 # The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
 # flexures builds and solves in about 2 minutes and 4 GB with the sparse formulation; 5,000
@@ -162,6 +163,46 @@ def check_points_along(points, elements):
 
 
 
+def split_layout(points, elements):
+    """Where the points along smooth-curvature flexures split them.
+
+    Every point with ``s`` strictly inside a smooth flexure (more than ``SPLIT_TOL`` of its
+    length from an end) splits the strip there; points at the same arc length (to
+    ``SPLIT_TOL``) share one split, led by the first of them in ``points``. Returns
+    ``(leaders, stretch)``: ``{flexure name: (point names leading its splits, by s)}`` and
+    ``{point name: the stretch of its flexure that holds it}`` (a split point starts the
+    stretch after it, at its own pose exactly).
+    """
+    smooth = {e.name: e for e in elements
+              if e.kind == "flexure" and e.model == "smooth_curvature"}
+    leaders, stretch = {}, {}
+    for name, e in smooth.items():
+        tol = SPLIT_TOL * e.length
+        along = sorted(((pt.s, pname) for pname, pt in points.items()
+                        if pt.frame == name and pt.s is not None), key=lambda t: t[0])
+        lead = []
+        for s, pname in along:
+            if tol < s < e.length - tol and not any(abs(s - points[o].s) <= tol
+                                                   for o in lead):
+                lead.append(pname)
+        lead.sort(key=lambda o: points[o].s)
+        leaders[name] = tuple(lead)
+        cuts = [points[o].s for o in lead]
+        for s, pname in along:
+            stretch[pname] = sum(1 for c in cuts if c <= s + tol)
+    return leaders, stretch
+
+
+def with_splits(elements, points):
+    """``elements`` with every smooth flexure split at the points along it
+    (:func:`split_layout`): a flexure's ``splits`` are always those of the points, whatever
+    it brought."""
+    leaders, _ = split_layout(points, elements)
+    cuts = {name: tuple(points[o].s for o in lead) for name, lead in leaders.items()}
+    return tuple(replace(e, splits=cuts[e.name]) if e.name in cuts and e.splits != cuts[e.name]
+                 else e for e in elements)
+
+
 ELEMENT_TYPES = (Flexure, Link, Pin)
 
 
@@ -225,10 +266,49 @@ class Assembly:
         parts = [e.rest() for e in self.joints]
         return np.concatenate(parts) if parts else np.zeros(0)
 
+    @property
+    @derived
+    def splits(self):
+        """``(leaders, stretch)`` of :func:`split_layout`: the points that split each smooth
+        flexure, and the stretch holding each point along one."""
+        return split_layout(self.points, self.elements)
+
+    def split_structure(self):
+        """The split layout as part of the structure key (empty when nothing is split, so
+        an unsplit assembly keeps its key)."""
+        leaders, stretch = self.splits
+        lead = tuple((f, names) for f, names in leaders.items() if names)
+        if not lead:
+            return ()
+        return (("splits", lead, tuple(sorted(stretch.items()))),)
+
     def split(self, qvec):
         """Stacked vector to ``{joint name: array}``."""
         qvec = np.asarray(qvec, dtype=float).ravel()
         return {name: qvec[s].copy() for name, s in self.slices().items()}
+
+    def padded(self, q, fine):
+        """Coordinates ``q`` (``(nq,)`` or ``(cases, nq)``) of this assembly for ``fine``, the
+        same assembly with more terms: each joint's (each stretch's of a split flexure)
+        terms first, the new ones zero, so the refined model starts on the same shape."""
+        q = np.asarray(q, dtype=float)
+        rows = np.atleast_2d(q)
+        out = np.zeros((rows.shape[0], fine.nq))
+        coarse = self.slices()
+        for name, s in fine.slices().items():
+            c = coarse[name]
+            a, b = self.element(name), fine.element(name)
+            parts = getattr(a, "stretches", 1)
+            if parts > 1 and getattr(b, "stretches", 1) == parts:
+                na, nb = (c.stop - c.start) // parts, (s.stop - s.start) // parts
+                block = out[:, s].reshape(rows.shape[0], parts, nb)
+                block[:, :, :min(na, nb)] = rows[:, c].reshape(rows.shape[0], parts, na)[
+                    :, :, :min(na, nb)]
+                out[:, s] = block.reshape(rows.shape[0], -1)
+            else:
+                size = min(c.stop - c.start, s.stop - s.start)
+                out[:, s.start:s.start + size] = rows[:, c.start:c.start + size]
+        return out if q.ndim > 1 else out[0]
 
     def stack(self, per_joint, default=None):
         """``{joint name: coordinates}`` to a vector; missing joints from ``default`` or rest."""
@@ -242,10 +322,19 @@ class Assembly:
                 )
             values = np.atleast_1d(np.asarray(values, dtype=float))
             s = slices[name]
+            e = self.element(name)
+            split = getattr(e, "splits", ())
+            if split and values.size == e.n:  # the user's terms: the whole strip's series
+                if not np.all(np.isfinite(values)):
+                    raise ModelError(f"initial guess for {name!r} must be finite")
+                values = e.stretch_coordinates(values)
             if values.size != s.stop - s.start:
+                also = (f" (or its {e.n} whole-strip terms: the flexure is split into "
+                        f"{e.stretches} stretches of {e.n} terms at the points along it)"
+                        if split else "")
                 raise ModelError(
                     f"initial guess for {name!r} has {values.size} values; the joint has "
-                    f"{s.stop - s.start} coordinates"
+                    f"{s.stop - s.start} coordinates{also}"
                 )
             if not np.all(np.isfinite(values)):
                 raise ModelError(f"initial guess for {name!r} must be finite")
@@ -330,7 +419,7 @@ class Chain(Assembly):
             raise ModelError("base must be a Pose")
         for key in ("x", "y", "angle"):
             check_finite(getattr(self.base, key), f"base.{key}")
-        object.__setattr__(self, "elements", elements)
+        object.__setattr__(self, "elements", with_splits(elements, points))
         object.__setattr__(self, "points", MappingProxyType(points))
 
     @property
@@ -348,7 +437,7 @@ class Chain(Assembly):
         return (
             tuple((e.name, e.structure()) for e in self.elements),
             tuple((name, pt.structure()) for name, pt in self.points.items()),
-        )
+        ) + self.split_structure()
 
     @derived
     def parameters(self):

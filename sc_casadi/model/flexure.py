@@ -25,6 +25,35 @@ Models (``model=``):
     :math:`\gamma K_\Theta EI/L`, :math:`\gamma = 0.85`, :math:`K_\Theta = 2.65`, tip angle
     :math:`c_\theta \Theta` with :math:`c_\theta = 1.24` (the constants for tip-force loading).
 
+Strips split where loads act along them
+---------------------------------------
+A point along a smooth-curvature flexure (:class:`~sc_casadi.model.assembly.Point` with
+``s``: a force, a moment, a tendon guide, a spring end, a closure or contact point) splits
+the strip there: the assembly sets ``splits`` to those arc lengths
+(:func:`~sc_casadi.model.assembly.split_layout`) and each *stretch*
+:math:`[s_j, s_{j+1}]` of length :math:`l_j` carries its own ``n``-term series,
+
+.. math::
+
+    \kappa(s) = \frac{1}{l_j}\sum_{k=0}^{n-1} q^{(j)}_k P_k(\xi_j), \qquad
+    \xi_j = 2\frac{s - s_j}{l_j} - 1, \qquad
+    U = \sum_j \frac{EI}{2 l_j}\sum_k \frac{(q^{(j)}_k)^2}{2k+1},
+
+the tip pose the product of the stretches' (each by its Gauss rule), so a point load, whose
+curvature kinks or jumps at the point, is smooth on every stretch and the answer converges
+spectrally in ``n`` as for loads at the tip. The curvature may jump at a split: where a point
+moment acts, or a force at a point off the centre line (a tendon guide's ``at``), the jump
+is the section's concentrated moment over ``EI``; where a force acts on the centre line the
+exact curvature is continuous, and so is the model's to its truncation error (the continuity
+is the natural condition of the energy's minimum; tests/test_loads_along_flexures.py). The
+split arc lengths are the points' ``s`` entries of the parameter vector, so one compiled
+graph serves every arc length.
+
+``q`` of a split flexure is the stretches' coefficients, base to tip: ``n`` per stretch,
+``n * stretches`` in all (:attr:`nq`); :math:`q^{(j)}_0` is the turn of stretch ``j`` and the
+tip angle their sum. An initial guess may also give the ``n`` coefficients of the whole
+strip's series (an unsplit flexure's ``q``), converted by :meth:`stretch_coordinates`.
+
 Examples
 --------
 >>> from sc_casadi import Flexure
@@ -33,8 +62,13 @@ Examples
 3
 >>> Flexure.from_section("strip", length=0.01, E=2e9, width=0.01, thickness=0.001).EI
 0.0016666666666666668
+>>> from sc_casadi import Chain, Point
+>>> chain = Chain([f], points={"mid": Point("beam", s=0.4)})
+>>> chain.element("beam").splits, chain.element("beam").nq      # two stretches of n = 3
+((0.4,), 6)
 """
 
+import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -47,9 +81,11 @@ from .basis import (
     default_quadrature_nodes,
     energy_weights,
     gauss_legendre,
+    legendre_values,
     quadrature_basis,
 )
 from .checks import check_count, check_nonnegative, check_positive
+from .se2 import compose
 
 __all__ = ["Flexure", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
 
@@ -58,6 +94,9 @@ PRBM_GAMMA = 0.85
 PRBM_K_THETA = 2.65
 PRBM_C_THETA = 1.24
 MAX_TERMS = 40
+# A point closer than this fraction of its flexure's length to an end, or to another point,
+# sits there: it splits the strip nowhere new (sc_casadi.model.assembly.split_layout).
+SPLIT_TOL = 1e-9
 # Beyond this the discrete model is slow (its Hessian is dense) and needless: its error falls
 # as 1/N^2, to ~1e-6 L at 512 segments under a large tip load.
 MAX_SEGMENTS = 512
@@ -108,6 +147,11 @@ class Flexure:
     allowable_stress : float, optional
         The stress the material may carry: results report the safety factor against it and
         flag a flexure above it.
+    splits : tuple of float, default ()
+        Interior arc lengths where the strip is split into *stretches*, each with its own
+        ``n``-term series (see the module docstring). Set by the
+        assembly from the points along the flexure (:class:`~sc_casadi.model.assembly.Point`
+        with ``s``); a chain replaces whatever a flexure brings.
     """
 
     name: str
@@ -121,6 +165,7 @@ class Flexure:
     E: float | None = None
     c: float | None = None
     allowable_stress: float | None = None
+    splits: tuple = ()
 
     def __post_init__(self):
         where = f"flexure {self.name!r}"
@@ -139,6 +184,15 @@ class Flexure:
         check_count(self.segments, f"{where}: segments", 1, MAX_SEGMENTS)
         if self.quadrature_nodes is not None:
             check_count(self.quadrature_nodes, f"{where}: quadrature_nodes", 2, 2000)
+        splits = tuple(float(v) for v in self.splits)
+        if splits and self.model != "smooth_curvature":
+            raise ModelError(f"{where}: only a smooth-curvature flexure is split at points "
+                             f"along it (the {self.model} model has its own pieces)")
+        if any(not 0.0 < v < self.length for v in splits) or any(
+                b <= a for a, b in zip(splits, splits[1:])):
+            raise ModelError(f"{where}: splits {list(splits)} must increase strictly inside "
+                             f"(0, {self.length!r})")
+        object.__setattr__(self, "splits", splits)
 
     @classmethod
     def from_section(cls, name, length, E, width, thickness, **kwargs):
@@ -156,8 +210,21 @@ class Flexure:
 
     @property
     def nq(self):
-        """Number of generalized coordinates."""
-        return {"smooth_curvature": self.n, "discrete": self.segments, "prbm": 1}[self.model]
+        """Number of generalized coordinates (``n`` per stretch for the smooth model)."""
+        return {"smooth_curvature": self.n * self.stretches, "discrete": self.segments,
+                "prbm": 1}[self.model]
+
+    @property
+    def stretches(self):
+        """How many stretches the splits make (1 for a strip without splits)."""
+        return len(self.splits) + 1
+
+    @property
+    def n_inputs(self):
+        """How many numbers :meth:`transform` reads from ``p``: :meth:`parameters`, then the
+        split arc lengths (entries of the parameter vector that the assembly passes: the
+        ``s`` of the points that split the strip)."""
+        return self.n_parameters + len(self.splits)
 
     @property
     def nodes(self):
@@ -166,7 +233,8 @@ class Flexure:
     def structure(self):
         """Hashable key of what shapes the symbolic graph (not the numbers)."""
         detail = {"smooth_curvature": self.nodes, "discrete": self.segments, "prbm": 0}
-        return ("flexure", self.model, self.nq, detail[self.model])
+        split = (("stretches", self.stretches),) if self.splits else ()
+        return ("flexure", self.model, self.nq, detail[self.model]) + split
 
     def parameters(self):
         """Numeric parameters, in the order :meth:`transform` reads them:
@@ -188,14 +256,18 @@ class Flexure:
         return np.zeros(self.nq)
 
     def transform(self, q, p):
-        """Tip pose ``(x, y, theta)`` in the proximal frame, as CasADi expressions."""
+        """Tip pose ``(x, y, theta)`` in the proximal frame, as CasADi expressions.
+
+        ``p`` holds :meth:`parameters` and, for a split strip, its split arc lengths
+        (:attr:`n_inputs` numbers)."""
         length = p[0]
         if self.model == "smooth_curvature":
-            nodes, weights = gauss_legendre(self.nodes)
-            phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
-            w = ca.DM(weights).T
-            return (length / 2 * ca.mtimes(w, ca.cos(phi)),
-                    length / 2 * ca.mtimes(w, ca.sin(phi)), q[0])
+            if self.splits:
+                pose = (0.0, 0.0, 0.0)
+                for qk, _, lk in self._pieces(q, p):
+                    pose = compose(pose, self._stretch_tip(qk, lk))
+                return pose
+            return self._stretch_tip(q, length)
         if self.model == "discrete":
             h = length / self.segments
             theta = ca.cumsum(q)
@@ -206,24 +278,64 @@ class Flexure:
         arm = PRBM_GAMMA * length
         return (length - arm + arm * ca.cos(q[0]), arm * ca.sin(q[0]), PRBM_C_THETA * q[0])
 
-    def pose_at(self, q, p, s):
+    # -- stretches of a split strip --------------------------------------------------------
+    def _pieces(self, q, p):
+        """``[(q_k, start_k, length_k)]`` of the stretches (symbolic): the splits are
+        ``p[3:]``, each stretch's length kept above 1e-12 of the strip's (a split moved onto
+        another or an end leaves a vanishing stretch, not a division by zero)."""
+        n, length = self.n, p[0]
+        bounds = [0.0] + [p[self.n_parameters + i] for i in range(len(self.splits))] + [length]
+        return [(q[k * n:(k + 1) * n], bounds[k],
+                 ca.fmax(bounds[k + 1] - bounds[k], 1e-12 * length))
+                for k in range(self.stretches)]
+
+    def _stretch_tip(self, q, length):
+        """The tip pose of one ``n``-term stretch of ``length`` in its own base frame."""
+        nodes, weights = gauss_legendre(self.nodes)
+        phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
+        w = ca.DM(weights).T
+        return (length / 2 * ca.mtimes(w, ca.cos(phi)),
+                length / 2 * ca.mtimes(w, ca.sin(phi)), q[0])
+
+    def _stretch_pose_at(self, q, length, s):
+        """The pose at arc length ``s`` of one stretch of ``length`` (its base frame)."""
+        nodes, weights = gauss_legendre(self.nodes)
+        t = s * (1.0 + ca.DM(nodes)) / 2.0
+        phi = _angle(q, self.n, 2.0 * t / length - 1.0)
+        w = ca.DM(weights).T
+        return (s / 2 * ca.mtimes(w, ca.cos(phi)), s / 2 * ca.mtimes(w, ca.sin(phi)),
+                _angle(q, self.n, 2.0 * s / length - 1.0))
+
+    def stretch_of(self, s):
+        """The stretch that holds arc length ``s``: how many splits lie at or before it (to
+        ``SPLIT_TOL`` of the length: a split point starts the stretch after it); 0 without
+        splits."""
+        tol = SPLIT_TOL * self.length
+        return sum(1 for c in self.splits if c <= float(s) + tol)
+
+    def pose_at(self, q, p, s, stretch=None):
         r"""Pose ``(x, y, angle)`` of the section at arc length ``s`` in the proximal frame.
 
         ``s`` may be symbolic (a parameter). Smooth curvature: the exact angle
         :math:`\varphi(s) = \sum_k q_k A_k(\xi(s))` (the Legendre recurrence, stable for every
         ``n``) and the position :math:`\int_0^s (\cos\varphi, \sin\varphi)\,dt` by the tip's
-        Gauss rule mapped onto :math:`[0, s]`; at ``s = L`` it is :meth:`transform`. The
-        discrete and PRBM models: along their rigid pieces, the angle of the piece that holds
-        ``s`` (the tip frame's at ``s = L``).
+        Gauss rule mapped onto :math:`[0, s]`; at ``s = L`` it is :meth:`transform`. On a
+        split strip the same inside the stretch ``stretch`` (default :meth:`stretch_of`),
+        from the pose where that stretch starts: at a split point itself that pose, exactly.
+        The discrete and PRBM models: along their rigid pieces, the angle of the piece that
+        holds ``s`` (the tip frame's at ``s = L``).
         """
         length = p[0]
         if self.model == "smooth_curvature":
-            nodes, weights = gauss_legendre(self.nodes)
-            t = s * (1.0 + ca.DM(nodes)) / 2.0
-            phi = _angle(q, self.n, 2.0 * t / length - 1.0)
-            w = ca.DM(weights).T
-            return (s / 2 * ca.mtimes(w, ca.cos(phi)), s / 2 * ca.mtimes(w, ca.sin(phi)),
-                    _angle(q, self.n, 2.0 * s / length - 1.0))
+            if not self.splits:
+                return self._stretch_pose_at(q, length, s)
+            k = self.stretch_of(float(s)) if stretch is None else stretch
+            pieces = self._pieces(q, p)
+            pose = (0.0, 0.0, 0.0)
+            for qk, _, lk in pieces[:k]:
+                pose = compose(pose, self._stretch_tip(qk, lk))
+            qk, start, lk = pieces[k]
+            return compose(pose, self._stretch_pose_at(qk, lk, s - start))
         if self.model == "discrete":
             h = length / self.segments
             theta = ca.vertcat(0.0, ca.cumsum(q))
@@ -243,29 +355,47 @@ class Flexure:
         return x, y, angle
 
     def energy(self, q, p):
-        """Elastic energy ``U(q)`` as a CasADi expression."""
+        """Elastic energy ``U(q)`` as a CasADi expression (the stretches' sum)."""
         length, ei = p[0], p[1]
         if self.model == "smooth_curvature":
-            return ei / (2 * length) * ca.dot(ca.DM(energy_weights(self.n)), q**2)
+            weights = ca.DM(energy_weights(self.n))
+            if self.splits:
+                return sum(ei / (2 * lk) * ca.dot(weights, qk**2)
+                           for qk, _, lk in self._pieces(q, p))
+            return ei / (2 * length) * ca.dot(weights, q**2)
         if self.model == "discrete":
             return ei * self.segments / (2 * length) * ca.sumsqr(q)
         return PRBM_GAMMA * PRBM_K_THETA * ei / (2 * length) * q[0] ** 2
+
+    def _stretch_moment(self, q, length, rho):
+        nodes, weights = gauss_legendre(self.nodes)
+        phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
+        w = ca.DM(weights * (1.0 - nodes)).T
+        lever = rho * length**2 / 4
+        return (rho * length, lever * ca.mtimes(w, ca.cos(phi)),
+                lever * ca.mtimes(w, ca.sin(phi)))
 
     def first_moment(self, q, p):
         r"""``(mass, S_x, S_y)``: mass and first moment of mass in the proximal frame.
 
         Self weight needs :math:`\rho\int_0^L r(s)\,ds`; swapping the order of the double
         integral :math:`r(s) = \int_0^s e(\varphi(t))\,dt` gives the single integral
-        :math:`\rho\int_0^L (L - t)\, e(\varphi(t))\,dt`, on the tip's Gauss rule.
+        :math:`\rho\int_0^L (L - t)\, e(\varphi(t))\,dt`, on the tip's Gauss rule (per
+        stretch of a split strip, each placed at the pose where it starts).
         """
         length, rho = p[0], p[2]
         if self.model == "smooth_curvature":
-            nodes, weights = gauss_legendre(self.nodes)
-            phi = ca.mtimes(quadrature_basis(self.n, self.nodes), q)
-            w = ca.DM(weights * (1.0 - nodes)).T
-            lever = rho * length**2 / 4
-            return (rho * length, lever * ca.mtimes(w, ca.cos(phi)),
-                    lever * ca.mtimes(w, ca.sin(phi)))
+            if not self.splits:
+                return self._stretch_moment(q, length, rho)
+            sx = sy = 0.0
+            pose = (0.0, 0.0, 0.0)
+            for qk, _, lk in self._pieces(q, p):
+                m, ax, ay = self._stretch_moment(qk, lk, rho)
+                c, s = ca.cos(pose[2]), ca.sin(pose[2])
+                sx = sx + m * pose[0] + c * ax - s * ay
+                sy = sy + m * pose[1] + s * ax + c * ay
+                pose = compose(pose, self._stretch_tip(qk, lk))
+            return rho * length, sx, sy
         if self.model == "discrete":
             h = length / self.segments
             pieces = [(h / 2, 0.0)] + [(h, a) for a in ca.vertsplit(ca.cumsum(q))[:-1]]
@@ -281,11 +411,44 @@ class Flexure:
             x, y = x + size * c, y + size * s
         return rho * length, sx, sy
 
+    # -- numeric stretches -------------------------------------------------------------------
+    def stretch_bounds(self):
+        """The arc lengths where the stretches start and end: ``[0, splits..., L]``."""
+        return np.r_[0.0, np.asarray(self.splits, dtype=float), self.length]
+
+    def stretch_coordinates(self, whole):
+        r"""The coordinates of this (split) strip whose curvature is the whole-strip series
+        :math:`\kappa(s) = \frac1L\sum_j w_j P_j(2s/L - 1)` of ``whole`` (the user's terms:
+        ``n`` coefficients, as an unsplit flexure's ``q``): each stretch's Legendre
+        projection of it, exact when ``whole`` has at most ``n`` terms (a polynomial of
+        degree ``n - 1`` on a stretch is one of its own degree). Without splits: ``whole``
+        padded with zeros (or cut) to ``n`` terms."""
+        whole = np.asarray(whole, dtype=float).ravel()
+        n = self.n
+        if not self.splits:
+            return np.r_[whole, np.zeros(max(n - whole.size, 0))][:n]
+        xg, wg = gauss_legendre(n + whole.size + 2)
+        vander = legendre_values(n, xg)
+        out = []
+        bounds = self.stretch_bounds()
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            s = a + (xg + 1.0) * (b - a) / 2.0
+            kappa = npleg.legval(2.0 * s / self.length - 1.0, whole) / self.length
+            out.append((b - a) * (2.0 * np.arange(n) + 1.0) / 2.0 * (vander.T @ (wg * kappa)))
+        return np.concatenate(out)
+
+    def _numeric_pieces(self, q):
+        q = np.asarray(q, dtype=float).ravel()
+        b = self.stretch_bounds()
+        return [(q[k * self.n:(k + 1) * self.n], b[k], b[k + 1] - b[k])
+                for k in range(self.stretches)]
+
     # -- curvature: what strain and stress follow from ------------------------------------
     def curvature(self, q, s):
         r"""Curvature :math:`\kappa(s)` (1/length) at arc lengths ``s`` for numeric ``q``.
 
-        Smooth curvature: exact, :math:`\kappa = \frac1L \sum_k q_k P_k(2s/L - 1)`. The
+        Smooth curvature: exact, :math:`\kappa = \frac1L \sum_k q_k P_k(2s/L - 1)` (on a
+        split strip each stretch's own series; at a split point the stretch after it). The
         discrete and PRBM models have no continuous curvature; they report the equivalent
         one, the bending moment over ``EI`` at their springs (:attr:`curvature_note`),
         piecewise constant: for the discrete model :math:`q_i / h` over segment ``i``'s
@@ -294,6 +457,13 @@ class Flexure:
         q = np.asarray(q, dtype=float).ravel()
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
         if self.model == "smooth_curvature":
+            if self.splits:
+                out = np.empty(s.shape)
+                k = np.searchsorted(np.asarray(self.splits), s, side="right")
+                for j, (qk, a, lk) in enumerate(self._numeric_pieces(q)):
+                    here = k == j
+                    out[here] = npleg.legval(2.0 * (s[here] - a) / lk - 1.0, qk) / lk
+                return out
             return npleg.legval(2.0 * s / self.length - 1.0, q) / self.length
         if self.model == "discrete":
             h = self.length / self.segments
@@ -305,15 +475,20 @@ class Flexure:
         r"""``(|kappa|_max, s)``: the largest curvature magnitude and its arc length.
 
         Smooth curvature: exact, over the ends and the real roots of
-        :math:`d\kappa/ds` in ``[0, L]`` (a polynomial of degree ``n - 2``); the equivalent
+        :math:`d\kappa/ds` in ``[0, L]`` (a polynomial of degree ``n - 2``), per stretch of
+        a split strip (both sides of a split, where the curvature may jump); the equivalent
         models: over their springs (the first where several tie).
         """
         q = np.asarray(q, dtype=float).ravel()
         if self.model == "smooth_curvature":
-            xi = np.sort(np.concatenate([[-1.0, 1.0], self.curvature_stationary_xi(q)]))
-            kappa = np.abs(npleg.legval(xi, q)) / self.length
-            i = int(np.argmax(kappa))
-            return float(kappa[i]), float((xi[i] + 1.0) * self.length / 2.0)
+            best = (-1.0, 0.0)
+            for qk, a, lk in self._numeric_pieces(q):
+                xi = np.sort(np.concatenate([[-1.0, 1.0], _stationary_xi(qk)]))
+                kappa = np.abs(npleg.legval(xi, qk)) / lk
+                i = int(np.argmax(kappa))
+                if kappa[i] > best[0]:
+                    best = (float(kappa[i]), float(a + (xi[i] + 1.0) * lk / 2.0))
+            return best
         if self.model == "discrete":
             h = self.length / self.segments
             i = int(np.argmax(np.abs(q)))
@@ -325,12 +500,22 @@ class Flexure:
         r"""The real roots of :math:`d\kappa/d\xi` in :math:`[-1, 1]` (:math:`\xi = 2s/L - 1`)
         of the smooth curvature model at ``q``: where :math:`|\kappa|` may peak between
         the ends (a polynomial of degree ``n - 2``; none when it is linear or zero)."""
+        return _stationary_xi(np.asarray(q, dtype=float).ravel()[:self.n])
+
+    def angle(self, q, s):
+        r"""The tangent angle :math:`\varphi(s)` (rad, proximal frame) of the smooth
+        curvature model at arc lengths ``s`` for numeric ``q``: the angle at the start of the
+        stretch holding ``s`` plus its own series' integral."""
         q = np.asarray(q, dtype=float).ravel()
-        if self.n <= 2 or not np.any(q[2:] != 0.0):
-            return np.zeros(0)
-        roots = np.atleast_1d(npleg.legroots(npleg.legder(q)))
-        return np.array([float(r.real) for r in roots
-                         if abs(r.imag) < 1e-12 and -1.0 <= r.real <= 1.0])
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        out = np.empty(s.shape)
+        k = np.searchsorted(np.asarray(self.splits), s, side="right")
+        turned = 0.0
+        for j, (qk, a, lk) in enumerate(self._numeric_pieces(q)):
+            here = k == j
+            out[here] = turned + angle_basis(self.n, 2.0 * (s[here] - a) / lk - 1.0) @ qk
+            turned += qk[0]
+        return out
 
     @property
     def curvature_note(self):
@@ -359,13 +544,42 @@ class Flexure:
             arm = PRBM_GAMMA * length
             return (np.array([0.0, length - arm, length - arm + arm * np.cos(q[0])]),
                     np.array([0.0, 0.0, arm * np.sin(q[0])]))
-        # Smooth curvature: Gauss rule on each sub-interval of the sampling grid.
-        edges = np.linspace(-1.0, 1.0, num)
-        gx, gw = gauss_legendre(8)
-        half = np.diff(edges) / 2
-        xi = (edges[:-1] + edges[1:])[:, None] / 2 + half[:, None] * gx[None, :]
-        phi = angle_basis(self.n, xi.ravel()) @ q
-        ds = (length / 2) * (half[:, None] * gw[None, :]).ravel()
-        dx = (ds * np.cos(phi)).reshape(xi.shape).sum(axis=1)
-        dy = (ds * np.sin(phi)).reshape(xi.shape).sum(axis=1)
-        return np.r_[0.0, np.cumsum(dx)], np.r_[0.0, np.cumsum(dy)]
+        if not self.splits:
+            return _centre_line(q, self.n, length, np.linspace(-1.0, 1.0, num))
+        # A split strip: each stretch's samples (the grid's points inside it) from the pose
+        # where it starts.
+        s = np.linspace(0.0, length, num)
+        k = np.searchsorted(np.asarray(self.splits), s, side="right")
+        xs, ys = np.empty(num), np.empty(num)
+        x0 = y0 = a0 = 0.0
+        for j, (qk, a, lk) in enumerate(self._numeric_pieces(q)):
+            here = k == j
+            edges = np.r_[-1.0, 2.0 * (s[here] - a) / lk - 1.0, 1.0]
+            cx, cy = _centre_line(qk, self.n, lk, edges)
+            c, sn = math.cos(a0), math.sin(a0)
+            xs[here] = x0 + c * cx[1:-1] - sn * cy[1:-1]
+            ys[here] = y0 + sn * cx[1:-1] + c * cy[1:-1]
+            x0, y0, a0 = x0 + c * cx[-1] - sn * cy[-1], y0 + sn * cx[-1] + c * cy[-1], a0 + qk[0]
+        return xs, ys
+
+
+def _centre_line(q, n, length, edges):
+    """``(x, y)`` of an ``n``-term series of ``length`` at the ``edges`` in ``xi`` (the first
+    -1, increasing), from its base: a Gauss rule on each interval between edges."""
+    gx, gw = gauss_legendre(8)
+    half = np.diff(edges) / 2
+    xi = (edges[:-1] + edges[1:])[:, None] / 2 + half[:, None] * gx[None, :]
+    phi = angle_basis(n, xi.ravel()) @ q
+    ds = (length / 2) * (half[:, None] * gw[None, :]).ravel()
+    dx = (ds * np.cos(phi)).reshape(xi.shape).sum(axis=1)
+    dy = (ds * np.sin(phi)).reshape(xi.shape).sum(axis=1)
+    return np.r_[0.0, np.cumsum(dx)], np.r_[0.0, np.cumsum(dy)]
+
+
+def _stationary_xi(q):
+    """The real roots in ``[-1, 1]`` of the derivative of the Legendre series ``q``."""
+    if q.size <= 2 or not np.any(q[2:] != 0.0):
+        return np.zeros(0)
+    roots = np.atleast_1d(npleg.legroots(npleg.legder(q)))
+    return np.array([float(r.real) for r in roots
+                     if abs(r.imag) < 1e-12 and -1.0 <= r.real <= 1.0])

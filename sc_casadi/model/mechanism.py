@@ -182,6 +182,16 @@ class Mechanism(Assembly):
                                  f"exist; frames are {', '.join(owner)}")
             add_point(pname, pt, "mechanism")
         check_points_along(points, [e for c in chains.values() for e in c.elements])
+        # A point of the mechanism along a chain's flexure splits it: it joins that chain's
+        # points (parameters() and parameter_names() list it there), so the chain's
+        # flexure carries the split (sc_casadi.model.assembly.split_layout).
+        along = {}
+        for pname, pt in dict(self.points or {}).items():
+            if pt.s is not None:
+                along.setdefault(owner[pt.frame], {})[pname] = pt
+        for cname, extra in along.items():
+            c = chains[cname]
+            chains[cname] = Chain(c.elements, points={**c.points, **extra}, base=c.base)
         springs = _named(self.springs, "spring", Spring, "Spring")
         constraints = _named(self.constraints, "constraint", Constraint, "Closure or Contact")
         for what, items in (("spring", springs), ("constraint", constraints)):
@@ -274,7 +284,7 @@ class Mechanism(Assembly):
             tuple((name, pt.structure()) for name, pt in self.points.items()),
             tuple((name, s.structure()) for name, s in self.springs.items()),
             tuple((name, c.structure()) for name, c in self.constraints.items()),
-        )
+        ) + self.split_structure()
 
     @derived
     def parameters(self):

@@ -124,7 +124,8 @@ def _rebuild_chain(chain, p, i):
         v = [float(x) for x in p[i:i + e.n_parameters]]
         i += e.n_parameters
         if isinstance(e, Flexure):
-            elements.append(replace(e, length=v[0], EI=v[1], mass_per_length=v[2]))
+            # The splits follow the points: the rebuilt chain sets them (split_layout).
+            elements.append(replace(e, length=v[0], EI=v[1], mass_per_length=v[2], splits=()))
         elif isinstance(e, Link):
             com = None if e.com is None and v[3:] == [v[0] / 2, 0.0] else (v[3], v[4])
             elements.append(replace(e, length=v[0], angle_deg=math.degrees(v[1]), mass=v[2],

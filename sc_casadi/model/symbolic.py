@@ -31,7 +31,8 @@ import numpy as np
 
 from .se2 import Pose, compose
 
-__all__ = ["SymbolicModel", "build_serial", "build_points", "mass_moment", "Serial"]
+__all__ = ["SymbolicModel", "build_serial", "build_points", "mass_moment", "Serial",
+           "element_inputs", "point_offsets"]
 
 
 @dataclass
@@ -45,18 +46,52 @@ class Serial:
     ip: int
 
 
-def build_serial(elements, base, q, p, iq, ip, frames):
+def point_offsets(assembly):
+    """``{point name: index of its first entry in assembly.parameters()}`` (the layout of
+    :meth:`~sc_casadi.model.assembly.Chain.parameters` and of a mechanism's)."""
+    ip, out = 3, {}
+    for frame, _, chain in assembly.subchains():
+        ip += (3 if frame is not None else 0) + sum(e.n_parameters for e in chain.elements)
+        for name, pt in chain.points.items():
+            out[name], ip = ip, ip + pt.n_parameters
+    for name, pt in assembly.points.items():
+        if name not in out:
+            out[name], ip = ip, ip + pt.n_parameters
+    return out
+
+
+def element_inputs(assembly):
+    """``{element name: indices into p}`` of what each element's ``transform`` reads: its
+    own parameters, then (a split flexure) the ``s`` of the points leading its splits, so
+    that a split moves with its point and one compiled graph serves every arc length."""
+    leaders, _ = assembly.splits
+    offsets = point_offsets(assembly) if any(leaders.values()) else {}
+    ip, out = 3, {}
+    for frame, _, chain in assembly.subchains():
+        ip += 3 if frame is not None else 0
+        for e in chain.elements:
+            out[e.name] = list(range(ip, ip + e.n_parameters)) + [
+                offsets[o] + 2 for o in leaders.get(e.name, ())]
+            ip += e.n_parameters
+        ip += sum(pt.n_parameters for pt in chain.points.values())
+    return out
+
+
+def build_serial(elements, base, q, p, iq, ip, frames, inputs=None):
     r"""Add the world poses of the element frames of one serial chain to ``frames``.
 
     The chain starts at the frame named ``base`` (already in ``frames``); its elements read
-    coordinates from ``q[iq:]`` and parameters from ``p[ip:]``. Returns the elastic energy,
-    the bodies (for :func:`mass_moment`), the length parameters and where ``q`` and ``p``
-    continue.
+    coordinates from ``q[iq:]`` and parameters from ``p[ip:]`` (a split flexure also its
+    split arc lengths, at the indices ``inputs[name]`` of :func:`element_inputs`). Returns
+    the elastic energy, the bodies (for :func:`mass_moment`), the length parameters and
+    where ``q`` and ``p`` continue.
     """
     pose = frames[base]
     energy, bodies, lengths = 0, [], []
     for e in elements:
         pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+        if getattr(e, "splits", ()):
+            pe = ca.vertcat(pe, *[p[i] for i in inputs[e.name][e.n_parameters:]])
         if e.has_length:
             lengths.append(pe[0])
         ip, iq = ip + e.n_parameters, iq + e.nq
@@ -92,7 +127,10 @@ def build_points(points, p, ip, frames, out, bodies=None):
             frame = frames[pt.frame]
         else:
             e, pose, qe, pe = bodies[pt.frame]
-            frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]))
+            if getattr(e, "splits", ()):  # inside the stretch that holds it
+                frame = compose(pose, e.pose_at(qe, pe, p[ip + 2], e.stretch_of(pt.s)))
+            else:
+                frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]))
         out[name] = compose(frame, (p[ip], p[ip + 1], 0.0))
         ip += pt.n_parameters
     return ip
@@ -148,12 +186,13 @@ class SymbolicModel:
         self._along = {}  # element name -> its body, for points along flexures
         ip, iq = 3, 0
         points = {}
+        inputs = element_inputs(assembly) if any(assembly.splits[0].values()) else None
         for frame, mount, chain in assembly.subchains():
             start = "base"
             if frame is not None:
                 self.frames[frame] = compose(self.frames[mount], (p[ip], p[ip + 1], p[ip + 2]))
                 ip, start = ip + 3, frame
-            serial = build_serial(chain.elements, start, q, p, iq, ip, self.frames)
+            serial = build_serial(chain.elements, start, q, p, iq, ip, self.frames, inputs)
             energy = energy + serial.energy
             self._bodies += serial.bodies
             self._along.update({b[0].name: b for b in serial.bodies})

@@ -117,7 +117,7 @@ def peak_curvatures(flexure, q):
     q = np.atleast_2d(np.asarray(q, dtype=float))
     cases = q.shape[0]
     length = flexure.length
-    if flexure.model != "smooth_curvature":
+    if flexure.model != "smooth_curvature" or flexure.splits:
         out = [flexure.peak_curvature(row) for row in q] if cases else []
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
     cand = [np.full(cases, -1.0), np.full(cases, 1.0)]
@@ -219,13 +219,9 @@ def sweep_cases(batch, factors, measures=None):
 
 
 def _padded(chain, fine, q):
-    """Coordinates ``q`` (cases, nq) of ``chain`` for the refined ``fine``: new terms zero."""
-    out = np.zeros((q.shape[0], fine.nq))
-    coarse = chain.slices()
-    for name, s in fine.slices().items():
-        c = coarse[name]
-        out[:, s.start:s.start + (c.stop - c.start)] = q[:, c]
-    return out
+    """Coordinates ``q`` (cases, nq) of ``chain`` for the refined ``fine``: new terms zero
+    (per stretch of a split flexure: :meth:`~sc_casadi.model.assembly.Assembly.padded`)."""
+    return chain.padded(np.atleast_2d(q), fine)
 
 
 def _local_tips(chain, frames):

@@ -34,7 +34,6 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..model.basis import angle_basis
 from ..model.stress import flexure_stresses
 
 __all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES"]
@@ -178,7 +177,7 @@ class EquilibriumResult(Outcome):
             xs, ys = e.shape(q, num)
             if e.model == "smooth_curvature":
                 s = np.linspace(0.0, e.length, len(xs))
-                local = angle_basis(e.n, 2.0 * s / e.length - 1.0) @ q
+                local = e.angle(q, s)
             else:
                 s = np.r_[0.0, np.cumsum(np.hypot(np.diff(xs), np.diff(ys)))]
                 seg = np.arctan2(np.diff(ys), np.diff(xs))

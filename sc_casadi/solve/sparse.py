@@ -41,7 +41,7 @@ import scipy.sparse.linalg
 
 from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
-from ..model.symbolic import build_points
+from ..model.symbolic import build_points, element_inputs
 from .interrupt import deferred
 from .nested import POLISH_STEPS, CachedProblem, solver_stats
 from .pencil import RestPencil
@@ -68,7 +68,7 @@ DENSE_CHECK_MAX = 300
 def _joint_function(e):
     """``(P_prev, q, P, p) -> (P - P_prev o T(q), U(q))`` of one element kind (SX)."""
     prev, pose = ca.SX.sym("P_prev", 3), ca.SX.sym("P", 3)
-    q, p = ca.SX.sym("q", e.nq), ca.SX.sym("p", e.n_parameters)
+    q, p = ca.SX.sym("q", e.nq), ca.SX.sym("p", getattr(e, "n_inputs", e.n_parameters))
     target = compose((prev[0], prev[1], prev[2]), e.transform(q, p))
     return ca.Function(f"joint_{e.kind}_{e.nq}", [prev, q, pose, p],
                        [pose - ca.vertcat(*target), e.energy(q, p)],
@@ -141,6 +141,7 @@ class SparseEquilibriumProblem(CachedProblem):
         zb = ca.vertcat(pm[:3], z)  # index 0..2: the base pose, then z shifted by 3
         groups = {}
         ip = 3
+        inputs = element_inputs(chain)  # a split flexure also reads its split arc lengths
         for j, e in enumerate(chain.elements):
             prev = 0 if j == 0 else 3 + offsets[j - 1] + chain.elements[j - 1].nq
             groups.setdefault(e.structure(), []).append(
@@ -154,7 +155,7 @@ class SparseEquilibriumProblem(CachedProblem):
             pick = np.array([[m[2] + i for i in range(3)] for m in members]).T
             qpick = np.array([[m[3] + i for i in range(e0.nq)] for m in members]).T
             ppick = np.array([[m[3] + e0.nq + i for i in range(3)] for m in members]).T
-            parpick = np.array([[m[4] + i for i in range(e0.n_parameters)] for m in members]).T
+            parpick = np.array([inputs[m[1].name] for m in members]).T
 
             def take(vec, idx):
                 return ca.reshape(vec[idx.T.ravel().tolist()], idx.shape[0], idx.shape[1])
@@ -176,7 +177,7 @@ class SparseEquilibriumProblem(CachedProblem):
             o = offsets[j] + e.nq
             frames[e.name] = (z[o], z[o + 1], z[o + 2])
             bodies[e.name] = (e, frames[prev], z[offsets[j]:offsets[j] + e.nq],
-                              pm[jp:jp + e.n_parameters])
+                              pm[inputs[e.name]])
             prev, jp = e.name, jp + e.n_parameters
         points = {}
         build_points(chain.points, pm, ip, frames, points, bodies)

@@ -93,7 +93,7 @@ def as_solved(scenario, q):
     if not q:
         return scenario
     chain = scenario.chain.with_elements(
-        lambda e: dataclasses.replace(e, n=len(q[e.name]))
+        lambda e: dataclasses.replace(e, n=len(q[e.name]) // e.stretches)
         if e.kind == "flexure" and e.model == "smooth_curvature" and e.name in q
         and len(q[e.name]) != e.nq else e)
     return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
