@@ -14,7 +14,10 @@
 # inflection at mid-length carries the force only), tip (0.612372, 0.713792).
 #   n3:   tip (0.613824, 0.699318), 0.0145 of L off; its truncation estimate says 0.0145
 #         and the result warns (above the 0.001 default tolerance).
-#   auto: n = 9, tip within 3.6e-8 of the exact one; the estimate says 3.6e-8.
+#   auto: n = 15: the peak stress (at the clamp) converges more slowly than the tip, and the
+#         estimate holds it to the tolerance too (with its factor 2 margin); the tip within
+#         1e-9 of the exact one, the peak curvature 6.123715 against the exact 6.123716 (the
+#         clamp's of each half), 2.3e-7 off, and the estimate says 3.2e-7.
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md).
@@ -28,9 +31,12 @@
 #   check: hypot(n3.points.tip.x - 2 * exact.tip_x, n3.points.tip.y - 2 * exact.tip_y) = 0.0145
 #   check: n3.accuracy.max_position = 0.0145
 #   check: n3.accuracy.tolerance = 0.001
-#   check: len(auto.q.beam) = 9
-#   check: hypot(auto.points.tip.x - 2 * exact.tip_x, auto.points.tip.y - 2 * exact.tip_y) = 3.6e-8
-#   check: auto.accuracy.max_position = 3.6e-8
+#   check: len(auto.q.beam) = 15
+#   check: hypot(auto.points.tip.x - 2 * exact.tip_x, auto.points.tip.y - 2 * exact.tip_y) < 1e-9
+#   check: auto.flexures.beam.max_curvature = 6.123715
+#   check: exact.base_curvature = 6.123716
+#   check: 1 - auto.flexures.beam.max_curvature / exact.base_curvature = 2.3e-7
+#   check: auto.accuracy.max_stress = 3.2e-7
 name: s-shaped-guided-flexure
 description: a guided (S-shaped) flexure, n = 3 against n auto
 units: {length: L, force: EI/L^2}

@@ -5,47 +5,49 @@
 # Units: SI (m, N; E in Pa). The strip: 0.08 m long, E = 3.6e9 Pa, width 0.01 m, thickness
 # 0.0006 m, so EI = 6.48e-4 N m^2 and the outer fibre is 0.0003 m from the centre line.
 #
-# Each guide turns the tendon, so the curvature jumps there, and a polynomial series approaches
-# a jump only slowly: the flexure has n: auto, terms added two at a time until the truncation
-# estimate meets the default tolerance 0.001 of the length. The estimate (n against n + 2) is
-# reliable where the series converges fast; here it is not, and the accuracy entry says so.
+# Each guide turns the tendon, and pulls off the centre line (0.004 m), so the curvature jumps
+# there: the strip is split at the guides into four stretches, each its own series of n terms
+# (q lists 4 n), so the answer converges as fast as a strip loaded at its tip. The flexure has
+# n: auto: terms added two at a time until the truncation estimate (tip, angle and peak
+# stress) meets the default tolerance 0.001 with its factor 2 margin.
 #
-# Expected (tests/test_points_along.py checks the same construction converging to the split
-# flexure; tests/test_scenario_claims.py checks these):
-#   equilibrium: n: auto settles at n = 13; the tip at (-0.053387, 0.046005) m, 188.495 deg
-#       (the strip curls past a half turn). The same strip split at the guides into four
-#       flexures (a guide at each end, no load along a piece) puts the tip at (-0.053399,
-#       0.045970) m, 188.551 deg: 3.7e-5 m (0.00046 of the length, within the tolerance) and
-#       0.056 deg apart; the estimate said 1.9e-5 m.
-#   stress: at most 25.8 MPa, safety factor 3.49 against the allowable_stress 9.0e7 Pa.
-#   n3 variant: the tip is 3.5e-4 m from the split strip's; the estimate says 5.8e-5 m and
-#       0.19 deg, above the tolerance, so the result warns (and notes it may be too small).
+# Expected (tests/test_shipped_scenarios.py and tests/test_loads_along_flexures.py check the
+# same construction against the exact elastica and the strip built as four flexures):
+#   equilibrium: n: auto settles at n = 5 per stretch (20 terms); the tip at (-0.053399,
+#       0.045970) m, 188.551 deg (the strip curls past a half turn), the same as the strip
+#       built as four flexures joined at the guides with n = 5 each.
+#   stress: at most 25.1 MPa (at s = 0.03 m), safety factor 3.58 against the allowable_stress
+#       9.0e7 Pa.
+#   n3 variant: 5.5e-8 m from the n = 5 answer, as its estimate says; its peak stress 8.3e-4
+#       off, which with the factor 2 margin is above the tolerance, so the result warns. Its
+#       peak sits at s = 0.07 m (a peak of nearly the same stress as the one at 0.03 m: the
+#       estimate's at_s, 0.5 of the length, says it moved).
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
-# quotes; the syntax is in docs/claims.md). split_strip_tip(T) is the split strip's tip,
-# built through the Python API.
+# quotes; the syntax is in docs/claims.md). split_strip_tip(T, pieces, n) is the strip built
+# as four flexures through the Python API.
 #   let eq = variants[name=auto].analyses[0]
 #   let tip = eq.points.tip
 #   let n3 = variants[name=n3].analyses[0]
-#   let split = split_strip_tip(3.0)
-#   check: len(eq.q.strip) = 13
-#   check: tip.x = -0.053387
-#   check: tip.y = 0.046005
-#   check: tip.angle_deg = 188.495
+#   let split = split_strip_tip(3.0, 4, 5)
+#   check: len(eq.q.strip) = 20
+#   check: eq.accuracy.flexures.strip.n = 5
+#   check: tip.x = -0.053399
+#   check: tip.y = 0.045970
+#   check: tip.angle_deg = 188.551
 #   check: split.x = -0.053399
 #   check: split.y = 0.045970
 #   check: split.angle_deg = 188.551
-#   check: hypot(tip.x - split.x, tip.y - split.y) = 3.7e-5
-#   check: hypot(tip.x - split.x, tip.y - split.y) / 0.08 = 0.00046
-#   check: abs(tip.angle_deg - split.angle_deg) = 0.056
-#   check: eq.accuracy.max_position = 1.9e-5
-#   check: eq.flexures.strip.max_stress / 1e6 = 25.8
-#   check: eq.flexures.strip.safety_factor = 3.49
+#   check: eq.flexures.strip.max_stress / 1e6 = 25.1
+#   check: eq.flexures.strip.at_s = 0.03
+#   check: eq.flexures.strip.safety_factor = 3.58
 #   check: 3.6e9 * 0.01 * 0.0006 ** 3 / 12 = 6.48e-4
 #   check: 0.0006 / 2 = 0.0003
-#   check: hypot(n3.points.tip.x - split.x, n3.points.tip.y - split.y) = 3.5e-4
-#   check: n3.accuracy.max_position = 5.8e-5
-#   check: n3.accuracy.max_angle_deg = 0.19
+#   check: hypot(n3.points.tip.x - tip.x, n3.points.tip.y - tip.y) = 5.5e-8
+#   check: n3.accuracy.max_position = 5.5e-8
+#   check: n3.accuracy.max_stress = 8.3e-4
+#   check: n3.flexures.strip.at_s = 0.07
+#   check: n3.accuracy.flexures.strip.at_s = 0.5
 #   check: eq.accuracy.tolerance = 0.001
 name: tendon-guided-strip
 description: a tendon guided along one flexure (points at arc lengths), n auto

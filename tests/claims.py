@@ -179,12 +179,14 @@ def check(claim, value):
 
 @cache
 def elastica(fx, fy, moment=0.0, length=1.0, EI=1.0):
-    """The exact elastica cantilever: tip_x, tip_y, tip_angle_deg."""
+    """The exact elastica cantilever: tip_x, tip_y, tip_angle_deg, base_curvature (its peak
+    under a tip force)."""
     from sc_casadi.reference.elastica import solve_elastica
 
     sol = solve_elastica((fx, fy), moment, length=length, EI=EI)
     return SimpleNamespace(tip_x=sol.tip_x, tip_y=sol.tip_y,
-                           tip_angle_deg=math.degrees(sol.tip_angle))
+                           tip_angle_deg=math.degrees(sol.tip_angle),
+                           base_curvature=sol.base_curvature)
 
 
 @cache

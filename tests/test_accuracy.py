@@ -86,11 +86,12 @@ def test_n_auto_meets_its_tolerance_against_the_exact_elastica(tolerance):
 
 def test_n_auto_raises_only_the_flexure_that_needs_it():
     """A long soft flexure bent hard and a short stiff one barely loaded: only the first
-    gains terms."""
+    gains terms (the stiff one's stress moves with the soft one's tip: 4.7e-4 when the soft
+    one has n = 5, its own truncation 6.7e-7)."""
     chain = Chain([Flexure("soft", 1.0, 1.0, n=3), Flexure("stiff", 0.2, 1e4, n=3)],
                   points={"tip": Point("stiff")})
     res = solve_equilibrium(chain, [Force("tip", (0.0, 20.0))])
-    res, est = solve_to_tolerance(res, tolerance=1e-6)
+    res, est = solve_to_tolerance(res, tolerance=1e-5)
     assert est.within_tolerance
     assert res.chain.element("soft").n > 3 and res.chain.element("stiff").n == 3
 
@@ -103,12 +104,12 @@ def test_models_without_truncation_in_n_report_none_and_prbm_under_a_moment_warn
     assert prbm_warning(prbm, [Force("tip", (0.0, 0.5))]) == ""
 
 
-def test_a_moment_along_a_flexure_carries_the_note_that_the_estimate_may_be_too_small():
-    """A moment at a point along the strip makes its curvature jump there, like a force or a
-    tendon guide does: the estimate says it may understate the error."""
+def test_a_moment_along_a_flexure_is_exact_at_every_n_and_its_estimate_says_so():
+    """A moment at a point along the strip makes its curvature jump there; the strip is split
+    at the point (issue 24), so the arc before it and the straight part after it are in
+    every stretch's span: no truncation, no note, the estimate zero to rounding."""
     chain = Chain([Flexure("b", 1.0, 1.0, n=4)],
                   points={"mid": Point("b", s=0.4), "tip": Point("b")})
     est = estimate_truncation(solve_equilibrium(chain, [Moment("mid", 0.8)]))
-    assert "loads act along flexure 'b'" in est.message
-    at_tip = estimate_truncation(solve_equilibrium(chain, [Moment("b", 0.8)]))
-    assert at_tip.message == ""
+    assert est.message == "" and est.within_tolerance
+    assert est.max_position < 1e-13 and est.max_stress < 1e-12

@@ -13,6 +13,7 @@ from numpy.polynomial import Legendre
 from sc_casadi import Chain, Flexure, Force, Moment, Point, Pose, Tendon, solve_equilibrium
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.reference.studies import paper_tip_load
 from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.scenario import load_scenario, run_scenario
@@ -333,7 +334,10 @@ def test_s_shaped_guided_flexure(run):
     for name, entry in by.items():
         tip = entry["points"]["tip"]
         true = math.hypot(tip["x"] - exact[0], tip["y"] - exact[1])
-        assert entry["accuracy"]["max_position"] == pytest.approx(true, rel=0.02), name
+        if true > 1e-9:  # above the reference's and the solver's rounding
+            assert entry["accuracy"]["max_position"] == pytest.approx(true, rel=0.02), name
+        else:
+            assert entry["accuracy"]["max_position"] < 1e-9, name
     assert by["auto"]["accuracy"]["within_tolerance"] and len(by["auto"]["q"]["beam"]) > 3
     assert math.hypot(by["auto"]["points"]["tip"]["x"] - exact[0],
                       by["auto"]["points"]["tip"]["y"] - exact[1]) < 1e-6
@@ -341,24 +345,34 @@ def test_s_shaped_guided_flexure(run):
 
 
 def test_tendon_guided_strip(run):
-    """The tendon guided along one flexure against the same strip split at the guides (no
-    load along a piece: converged), and its stress against E c kappa."""
+    """The tendon guided along one flexure (split at the guides) is, term for term, the strip
+    built as four flexures joined at the guides, and within its tolerance of the exact
+    elastica with the guides along the strip; its stress is E c kappa; n = 3 warns."""
     code, data, _ = run("tendon-guided-strip.yaml")
     assert code == 0
-    pieces = [Flexure.from_section(f"f{i}", 0.02, 3.6e9, 0.01, 0.0006) for i in range(4)]
+    by = {v["name"]: v["analyses"][0] for v in data["variants"]}
+    auto, n3 = by["auto"], by["n3"]
+    n = auto["accuracy"]["flexures"]["strip"]["n"]
+    assert len(auto["q"]["strip"]) == 4 * n
+    pieces = [Flexure.from_section(f"f{i}", 0.02, 3.6e9, 0.01, 0.0006, n=n) for i in range(4)]
     points = {f"g{i}": Point(f"f{i}", (0.0, 0.004)) for i in range(4)}
     points.update(anchor=Point("base", (0.0, 0.004)), tip=Point("f3"))
     split = solve_equilibrium(
         Chain(pieces, points=points, base=Pose.from_deg(0.0, 0.0, 90.0)),
         [Tendon(3.0, ["anchor", "g0", "g1", "g2", "g3"])]).points["tip"]
-    by = {v["name"]: v["analyses"][0] for v in data["variants"]}
-    auto, n3 = by["auto"], by["n3"]
     tip = auto["points"]["tip"]
-    assert math.hypot(tip["x"] - split.x, tip["y"] - split.y) < 1e-3 * 0.08  # its tolerance
+    assert math.hypot(tip["x"] - split.x, tip["y"] - split.y) < 1e-12
+    guide = (0.0, 0.004)
+    exact = solve_loaded_strip(0.08, 3.6e9 * 0.01 * 0.0006**3 / 12, tendons=[(3.0, [
+        ("ground", guide), (0.02, guide), (0.04, guide), (0.06, guide), (0.08, guide)])])
+    # The base is turned 90 deg: world (x, y) = (-y, x) of the base frame's.
+    true = math.hypot(tip["x"] + exact.tip_y, tip["y"] - exact.tip_x)
+    assert auto["accuracy"]["within_tolerance"] and true <= 1e-3 * 0.08
     st = auto["flexures"]["strip"]
     assert st["max_stress"] == pytest.approx(3.6e9 * 0.0003 * st["max_curvature"], rel=1e-12)
-    assert "may be several times too small" in n3["accuracy"]["message"]
-    assert not n3["accuracy"]["within_tolerance"]
+    assert abs(st["max_curvature"] / exact.peak_curvature - 1) <= 1e-3
+    assert not n3["accuracy"]["within_tolerance"] and n3["accuracy"]["message"] == ""
+    assert any(e.startswith("truncation:") for e in n3["events"])
 
 
 def test_compliant_four_bar(run):

@@ -2,23 +2,47 @@ r"""How wrong is n here? Truncation estimates of the smooth curvature model, and
 meet a tolerance.
 
 The smooth curvature model is exact for curvatures in the span of its ``n`` Legendre terms and
-converges as terms are added: spectrally for smooth loadings (a tip force: each pair of terms
-divides the error by a large factor), algebraically where a load along the strip kinks or
-breaks the curvature. The estimate solves the same equilibrium once more with every
-smooth-curvature flexure refined from ``n`` to ``n + 2`` terms, started from the ``n``-term
+converges spectrally as terms are added (each pair of terms divides the error by a large
+factor): for loads at the tips, and for loads along a strip too, which splits the strip at
+the load points (:mod:`sc_casadi.model.flexure`) so that every stretch's curvature is
+smooth. The estimate solves the same equilibrium once more with every smooth-curvature
+flexure refined from ``n`` to ``n + 2`` terms (per stretch), started from the ``n``-term
 answer padded with zeros at full load (so it stays on the same branch), and takes the
-difference as the error of the ``n``-term answer:
+difference as the error of the ``n``-term answer, for every number an equilibrium reports:
 
 .. math::
 
-    e_{pos} \approx |p_{n}(s) - p_{n+2}(s)|, \qquad e_{ang} \approx |\theta_n - \theta_{n+2}| .
+    e_{pos} \approx |p_{n}(s) - p_{n+2}(s)|, \qquad e_{ang} \approx |\theta_n - \theta_{n+2}|,
+    \qquad e_{\sigma} \approx \frac{\big|\,|\kappa|_{max,n} - |\kappa|_{max,n+2}\big|}
+    {|\kappa|_{max,n+2}},
+
+the last the relative error of each flexure's peak curvature, and so of its peak strain
+:math:`c|\kappa|_{max}` and stress :math:`E c|\kappa|_{max}` (``max_stress``; relative to a
+floor of ``PEAK_FLOOR`` times the mechanism's largest bend, so that a flexure the loads
+leave straight reports no error), and the change of the peak's arc length over the
+flexure's length (``at_s``). ``within_tolerance`` holds when the positions (as a fraction
+of the length), the angles (rad) and the stresses (relative) are all within the tolerance
+with the estimate's factor as a margin: ``ESTIMATE_FACTOR`` times each estimate, a bound
+on the true error, meets it.
+The peak's location is reported, not held to the tolerance: where two sections carry
+nearly the same peak it may jump between them with no error in the peak itself.
+
+How close the estimate is to the true error (tests/test_loads_along_flexures.py and
+tests/test_accuracy.py, against the exact elastica with loads along the strip,
+:mod:`sc_casadi.reference.loaded_strip`): where the error falls spectrally the ratio
+estimate / true error lies within ``[1/ESTIMATE_FACTOR, ESTIMATE_FACTOR]`` with
+``ESTIMATE_FACTOR = 2``, for positions and for the peak stress, in every case the audit of
+issue 24 looked at (a tip force F L^2/EI = 10, a force and a moment at mid-span, a tendon
+guided along the strip, a kinked chain), from the n where the true error first exceeds
+the reference's own accuracy.
 
 Two terms, not one: one odd and one even polynomial, so both a symmetric and an antisymmetric
 shape gain a term (an S-shaped, guided flexure gains nothing from an even one). Where the
 error falls fast, :math:`e_{n+2} \ll e_n` and the difference is the error itself (tested
 against the exact elastica: within a few per cent for a cantilever and a guided flexure);
-where it falls algebraically, it is a fair fraction of it. Each flexure also reports the
-change of its own tip in its own base frame, which says which flexure needs more terms.
+where it falls algebraically (no longer the case for any load the model takes), it would be a
+fair fraction of it. Each flexure also reports the change of its own tip in its own base
+frame, and of its own peak stress, which say which flexure needs more terms.
 
 Examples
 --------
@@ -26,8 +50,10 @@ Examples
 >>> from sc_casadi.analysis.accuracy import estimate_truncation
 >>> chain = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
 >>> est = estimate_truncation(solve_equilibrium(chain, [Force("tip", (0.0, 5.0))]))
->>> est.converged, f"{est.points['tip'].position:.1e}", est.within_tolerance  # true 1.8e-4
-(True, '1.8e-04', True)
+>>> est.converged, f"{est.points['tip'].position:.1e}"          # true 1.8e-4
+(True, '1.8e-04')
+>>> f"{est.max_stress:.3f}", est.within_tolerance    # the peak stress is 1.2 % off at n = 3
+('0.012', False)
 """
 
 import dataclasses
@@ -44,10 +70,18 @@ from ..solve.result import Outcome
 from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
-           "solve_to_tolerance", "prbm_warning", "truncation_note", "refined",
+           "solve_to_tolerance", "prbm_warning", "refined", "peak_errors",
            "estimate_entries", "within_tolerance", "truncation_warning",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
-           "REFINE_BY"]
+           "REFINE_BY", "PEAK_FLOOR", "ESTIMATE_FACTOR"]
+
+# The relative stress error is taken against a flexure's own peak curvature, but at least
+# this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
+# own length): a flexure the loads leave straight has a round-off-sized peak, and its
+# relative change means nothing.
+PEAK_FLOOR = 1e-9
+# The documented bound of estimate / true error where the error falls spectrally (tested).
+ESTIMATE_FACTOR = 2.0
 
 
 
@@ -61,12 +95,16 @@ class PoseError:
 
 @dataclass(frozen=True)
 class FlexureAccuracy:
-    """One smooth-curvature flexure: its ``n`` and the estimated error of its own tip in its
-    own base frame (``tip``)."""
+    """One smooth-curvature flexure: its ``n`` (per stretch), the estimated error of its own
+    tip in its own base frame (``tip``), the relative error of its peak curvature, strain
+    and stress (``max_stress``) and the change of the peak's arc length over its length
+    (``at_s``)."""
 
     name: str
     n: int
     tip: PoseError
+    max_stress: float = 0.0
+    at_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -82,13 +120,16 @@ class AccuracyEstimate(Outcome):
     max_position, max_angle : float
         The largest of ``points`` [length], [rad].
     tolerance : float
-        Positions as a fraction of ``length``, angles in rad.
+        Positions as a fraction of ``length``, angles in rad, stresses relative.
     within_tolerance : bool
+        Positions, angles and stresses all within ``tolerance``.
     length : float
         The mechanism's characteristic length.
     refined : EquilibriumResult
         The equilibrium with ``n + 2`` terms (more accurate; what :func:`solve_to_tolerance`
         steps to).
+    max_stress : float
+        The largest relative error of a flexure's peak stress (``FlexureAccuracy.max_stress``).
     """
 
     converged: bool
@@ -100,11 +141,12 @@ class AccuracyEstimate(Outcome):
     tolerance: float
     length: float
     refined: object = field(repr=False, default=None)
+    max_stress: float = 0.0
 
     @property
     def within_tolerance(self):
         return within_tolerance(self.converged, self.max_position, self.max_angle,
-                                self.tolerance, self.length)
+                                self.tolerance, self.length, self.max_stress)
 
     @property
     def warning(self):
@@ -112,51 +154,88 @@ class AccuracyEstimate(Outcome):
         if not self.converged or self.within_tolerance:
             return ""
         return truncation_warning(self.max_position, self.max_angle, self.tolerance,
-                                  self.length, [(f.name, f.n, f.tip.position)
-                                                for f in self.flexures.values()])
+                                  self.length, [(f.name, f.n, f.tip.position, f.max_stress)
+                                                for f in self.flexures.values()],
+                                  self.max_stress)
 
     def as_dict(self):
         """The ``accuracy`` entry of results.json."""
-        flexures = {k: (v.n, [v.tip.position], [v.tip.angle]) for k, v in self.flexures.items()}
+        flexures = {k: (v.n, [v.tip.position], [v.tip.angle], [v.max_stress], [v.at_s])
+                    for k, v in self.flexures.items()}
         points = {k: ([v.position], [v.angle]) for k, v in self.points.items()}
         return estimate_entries([self.converged], [self.message], flexures, points,
                                 [self.max_position], [self.max_angle], self.tolerance,
-                                [self.length])[0]
+                                [self.length], [self.max_stress])[0]
 
 
-def within_tolerance(converged, max_position, max_angle, tolerance, length):
+def within_tolerance(converged, max_position, max_angle, tolerance, length, max_stress=0.0):
     """Whether an estimate is within ``tolerance`` (positions as a fraction of ``length``,
-    angles in rad); NaN errors (no estimate) are not."""
-    return bool(converged and max_position <= tolerance * length and max_angle <= tolerance)
+    angles in rad, the peak stresses relative): the bound on the true error,
+    ``ESTIMATE_FACTOR`` times each estimate, meets it, so that an answer said to be within
+    its tolerance is (the estimate may be up to that factor below the true error); NaN
+    errors (no estimate) are not."""
+    f = ESTIMATE_FACTOR
+    return bool(converged and f * max_position <= tolerance * length
+                and f * max_angle <= tolerance and f * max_stress <= tolerance)
 
 
-def truncation_warning(max_position, max_angle, tolerance, length, flexures=()):
+def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
+                       max_stress=0.0):
     """The line of an estimate above its tolerance; ``flexures``: ``(name, n, tip position
-    error)`` of each smooth flexure, the one whose tip moved most named in the line."""
-    worst = max(flexures, key=lambda f: f[2], default=None)
+    error[, relative stress error])`` of each smooth flexure, the one furthest off named in
+    the line (its tip against the mechanism's length, or its stress)."""
+    def off(f):
+        return max(f[2] / length, f[3] if len(f) > 3 else 0.0)
+
+    worst = max(flexures, key=off, default=None)
     which = f" (most from flexure {worst[0]!r}, n = {worst[1]})" if worst else ""
     return (f"truncation: the answer may be off by {max_position:.3g} in position "
-            f"({max_position / length:.2g} of the mechanism's length) and "
-            f"{math.degrees(max_angle):.3g} deg{which}, above the tolerance "
-            f"{tolerance:g}: raise n, or give n: auto")
+            f"({max_position / length:.2g} of the mechanism's length), "
+            f"{math.degrees(max_angle):.3g} deg and {max_stress:.2g} of the peak stress"
+            f"{which}, above the tolerance {tolerance:g}: raise n, or give n: auto")
+
+
+def peak_errors(coarse, fine, lengths):
+    """The stress estimate from the peak curvatures of the ``n``- and ``n + 2``-term
+    answers: ``coarse``, ``fine``: ``{flexure: (|kappa|_max, at_s)}`` of arrays (one entry
+    per case), ``lengths``: ``{flexure: L}``. Returns ``{flexure: (relative error of the
+    peak, change of its arc length / L)}`` of arrays (the floor: ``PEAK_FLOOR``)."""
+    if not coarse:
+        return {}
+    bend = np.max([np.asarray(fine[n][0], dtype=float) * lengths[n] for n in fine], axis=0)
+    out = {}
+    for name, (kc, sc) in coarse.items():
+        kc, sc = np.asarray(kc, dtype=float), np.asarray(sc, dtype=float)
+        kf, sf = (np.asarray(v, dtype=float) for v in fine[name])
+        floor = PEAK_FLOOR * bend / lengths[name]
+        scale = np.maximum(kf, floor)
+        rel = np.divide(np.abs(kc - kf), scale, out=np.zeros_like(kf), where=scale > 0)
+        out[name] = (rel, np.abs(sc - sf) / lengths[name])
+    return out
 
 
 def estimate_entries(converged, messages, flexures, points, max_position, max_angle,
-                     tolerance, length):
+                     tolerance, length, max_stress=None):
     """The ``accuracy`` entries of results.json of many estimates, from columns (one entry
     per case; :meth:`AccuracyEstimate.as_dict` is the one-case call).
 
-    ``converged``, ``messages``, ``max_position``, ``max_angle`` (rad), ``length``: one per
-    case; ``flexures``: ``{name: (n, tip positions, tip angles)}``; ``points``:
+    ``converged``, ``messages``, ``max_position``, ``max_angle`` (rad), ``length``,
+    ``max_stress`` (relative; default none): one per case; ``flexures``: ``{name: (n, tip
+    positions, tip angles[, relative stress errors, at_s changes])}``; ``points``:
     ``{name: (positions, angles)}``; a case that did not converge lists neither.
     """
     method = f"n against n + {REFINE_BY}"
     cases = len(converged)
+    stress = [0.0] * cases if max_stress is None else list(max_stress)
     # Per name, every case's inner dict; then a dict of names per case (fewer Python
     # operations per case than nested comprehensions: 10,000 cases in milliseconds).
-    flex = [[{"n": n, "tip_position": p, "tip_angle_deg": a}
-             for p, a in zip(pos, np.degrees(ang).tolist())]
-            for n, pos, ang in flexures.values()]
+    flex = []
+    for n, pos, ang, *peak in flexures.values():
+        rel, moved = peak if peak else ([0.0] * len(pos), [0.0] * len(pos))
+        flex.append([{"n": n, "tip_position": p, "tip_angle_deg": a, "max_stress": r,
+                      "at_s": m} for p, a, r, m in zip(
+                          pos, np.degrees(ang).tolist(), np.asarray(rel, float).tolist(),
+                          np.asarray(moved, float).tolist())])
     pts = [[{"position": p, "angle_deg": a} for p, a in zip(pos, np.degrees(ang).tolist())]
            for pos, ang in points.values()]
     fnames, pnames = list(flexures), list(points)
@@ -164,13 +243,14 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
     pt = [dict(zip(pnames, row)) for row in zip(*pts)] if pts else [{}] * cases
     # (an empty mapping is shared where there are no names: copied below, as every entry's own)
     return [{"converged": ok, "method": method, "tolerance": tolerance,
-             "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln),
-             "max_position": mp, "max_angle_deg": ma_deg,
+             "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln, ms),
+             "max_position": mp, "max_angle_deg": ma_deg, "max_stress": ms,
              "flexures": f if ok and f else {}, "points": q if ok and q else {},
              "message": msg}
-            for ok, msg, mp, ma, ma_deg, ln, f, q in zip(
+            for ok, msg, mp, ma, ma_deg, ln, f, q, ms in zip(
                 converged, messages, max_position, max_angle,
-                np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt)]
+                np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt,
+                stress)]
 
 
 def _smooth(e):
@@ -236,7 +316,8 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     empty = MappingProxyType({})
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
-                                empty, empty, math.nan, math.nan, tolerance, length)
+                                empty, empty, math.nan, math.nan, tolerance, length,
+                                max_stress=math.nan)
     if not smooth:
         zero = {n: PoseError(0.0, 0.0) for n in (result.points or result.frames)}
         return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero), 0.0,
@@ -245,40 +326,27 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,
-                                math.nan, tolerance, length, fine)
+                                math.nan, tolerance, length, fine, max_stress=math.nan)
     coarse_tips, fine_tips = _local_tips(result), _local_tips(fine)
+    peaks = peak_errors(
+        {n: result.chain.element(n).peak_curvature(result.q[n]) for n in smooth},
+        {n: fine.chain.element(n).peak_curvature(fine.q[n]) for n in smooth},
+        {n: result.chain.element(n).length for n in smooth})
     flexures = {}
     for name in smooth:
         a, b = coarse_tips[name], fine_tips[name]
+        rel, moved = peaks[name]
         flexures[name] = FlexureAccuracy(name, result.chain.element(name).n, PoseError(
-            math.hypot(a[0] - b[0], a[1] - b[1]), abs(a[2] - b[2])))
+            math.hypot(a[0] - b[0], a[1] - b[1]), abs(a[2] - b[2])), float(rel), float(moved))
     poses, refined = (result.points, fine.points) if result.points else (result.frames,
                                                                          fine.frames)
     points = {n: PoseError(math.hypot(p.x - refined[n].x, p.y - refined[n].y),
                            abs(p.angle - refined[n].angle)) for n, p in poses.items()}
     return AccuracyEstimate(
-        True, truncation_note(result.chain, result.loads), MappingProxyType(flexures),
-        MappingProxyType(points),
+        True, "", MappingProxyType(flexures), MappingProxyType(points),
         max((p.position for p in points.values()), default=0.0),
-        max((p.angle for p in points.values()), default=0.0), tolerance, length, fine)
-
-
-def truncation_note(chain, loads):
-    """Why the estimate may be too small: loads (forces, moments, tendon guides) at points
-    along a smooth flexure make its curvature jump or kink there, which a Legendre series
-    approaches only algebraically, and n against n + 2 then understates the error (up to
-    several times, tests/test_accuracy.py). Empty when no load acts along one."""
-    used = {name for load in loads for name in load.points_used}
-    along = sorted({chain.points[n].frame for n in used if n in chain.points
-                    and chain.points[n].s is not None
-                    and 0.0 < chain.points[n].s < chain.element(chain.points[n].frame).length
-                    and _smooth(chain.element(chain.points[n].frame))})
-    if not along:
-        return ""
-    return (f"loads act along flexure{'s' if len(along) > 1 else ''} "
-            f"{', '.join(map(repr, along))}: the curvature jumps or kinks at those points, "
-            "the series converges slowly there and this estimate may be several times too "
-            "small; split the flexure at the load points for an exact representation")
+        max((p.angle for p in points.values()), default=0.0), tolerance, length, fine,
+        max((f.max_stress for f in flexures.values()), default=0.0))
 
 
 def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
@@ -287,9 +355,14 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
     time until the truncation estimate meets ``tolerance`` (or ``max_terms``).
 
     Starts from ``result`` (the branch it is on is kept: each step starts from the last
-    answer padded with zeros). A flexure is refined while its own tip estimate exceeds the
-    tolerance (its tip position against its length, its tip angle in rad), or, when the
-    mechanism's estimate does and no single flexure is to blame, together with the others.
+    answer padded with zeros). A flexure is refined while its own estimate exceeds the
+    tolerance (its tip position against its length, its tip angle in rad; once every tip
+    is within, its peak stress relative, the flexures within a factor of ten of the worst),
+    or, when the mechanism's estimate does and no single flexure is to blame, together
+    with the others. No flexure goes beyond ``max_terms`` (per stretch): a flexure
+    at ``n`` is raised only while ``n + 2 <= max_terms``. Where the steps end above the
+    tolerance (``max_terms`` reached, or a refined solve failed) the estimate returned says
+    so: ``within_tolerance`` is false and its ``warning`` gives the numbers.
 
     Returns
     -------
@@ -304,11 +377,18 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
                               formulation=formulation)
     while est.converged and not est.within_tolerance:
         chain = result.chain
-        grow = {n for n in auto if chain.element(n).n < max_terms
-                and (est.flexures[n].tip.position > tolerance * chain.element(n).length
-                     or est.flexures[n].tip.angle > tolerance)}
+        room = {n for n in auto if chain.element(n).n + REFINE_BY <= max_terms}
+        # A flexure whose own tip is off first; then those whose stress is, within a factor
+        # of ten of the worst (a flexure's peak stress also moves with the loads the others
+        # pass on, its tip in its own frame much less); then all together.
+        grow = {n for n in room if not within_tolerance(
+            True, est.flexures[n].tip.position, est.flexures[n].tip.angle, tolerance,
+            chain.element(n).length)}
+        worst = max((est.flexures[n].max_stress for n in room), default=0.0)
+        grow = grow or {n for n in room if ESTIMATE_FACTOR * est.flexures[n].max_stress
+                        > tolerance and est.flexures[n].max_stress >= worst / 10}
         if not grow:
-            grow = {n for n in auto if chain.element(n).n < max_terms}
+            grow = room
         if not grow:
             break
         # The estimate already solved every smooth flexure at n + 2: reuse it when that is

@@ -34,9 +34,9 @@ from ..analysis.accuracy import (
     FlexureAccuracy,
     PoseError,
     estimate_entries,
+    peak_errors,
     prbm_warning,
     refined,
-    truncation_note,
     truncation_warning,
 )
 from ..model.loads import load_structure, load_values
@@ -241,8 +241,9 @@ def _local_tips(chain, frames):
 def _refined_errors(batch, measures=None):
     """The refined solve of every case of ``batch`` and the differences it shows: a dict
     with ``converged`` and ``messages`` (per case), ``flexures`` ``{name: (n, tip
-    positions, tip angles)}``, ``points`` ``{name: (positions, angles)}`` (named points, or
-    frames if there are none), ``max_position`` and ``max_angle`` (lists, one per case).
+    positions, tip angles, relative peak stress errors, at_s changes)}``, ``points``
+    ``{name: (positions, angles)}`` (named points, or frames if there are none),
+    ``max_position``, ``max_angle`` and ``max_stress`` (lists, one per case).
     Without a smooth-curvature flexure there is nothing to refine: every error zero, the
     message ``NO_TRUNCATION``."""
     chain, loads = batch.chain, batch.loads
@@ -253,7 +254,7 @@ def _refined_errors(batch, measures=None):
         return {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
                 "flexures": {}, "points": {n: (zero, zero)
                                            for n in chain.point_names or chain.frame_names},
-                "max_position": zero, "max_angle": zero}
+                "max_position": zero, "max_angle": zero, "max_stress": zero}
     fine = refined(chain, set(smooth))
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
@@ -262,11 +263,17 @@ def _refined_errors(batch, measures=None):
     m = batch.measures() if measures is None else measures
     mf = fb.poses()
     coarse_tips, fine_tips = _local_tips(chain, m["frames"]), _local_tips(fine, mf["frames"])
+    cs, fs = chain.slices(), fine.slices()
+    peaks = peak_errors(
+        {n: peak_curvatures(chain.element(n), batch.q[:, cs[n]]) for n in smooth},
+        {n: peak_curvatures(fine.element(n), np.atleast_2d(fb.q)[:, fs[n]]) for n in smooth},
+        {n: chain.element(n).length for n in smooth})
     flex = {}
     for name in smooth:
         a, b = coarse_tips[name], fine_tips[name]
         flex[name] = (chain.element(name).n, np.hypot(a[0] - b[0], a[1] - b[1]).tolist(),
-                      np.abs(a[2] - b[2]).tolist())
+                      np.abs(a[2] - b[2]).tolist(), peaks[name][0].tolist(),
+                      peaks[name][1].tolist())
     model = chain.model()
     if chain.point_names:
         names, key = list(model.point_names), "points"
@@ -277,16 +284,17 @@ def _refined_errors(batch, measures=None):
     ang = np.abs(pc[:, :, 2] - pf[:, :, 2])
     maxp = pos.max(axis=1) if names else np.zeros(cases)
     maxa = ang.max(axis=1) if names else np.zeros(cases)
-    note = truncation_note(chain, loads)
     converged = fb.converged.tolist()
-    messages = [note if ok else
+    stress = np.max([f[3] for f in flex.values()], axis=0).tolist()
+    messages = ["" if ok else
                 f"the refined solve (n + {REFINE_BY}) did not converge: "
                 f"{fb.ipopt[i].message if i in fb.ipopt else 'did not converge'}"
                 for i, ok in enumerate(converged)]
     return {"converged": converged, "messages": messages, "flexures": flex,
             "points": {n: (pos[:, k].tolist(), ang[:, k].tolist()) for k, n in enumerate(names)},
             "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)],
-            "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)]}
+            "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)],
+            "max_stress": [v if ok else math.nan for v, ok in zip(stress, converged)]}
 
 
 def batch_accuracy(batch, tolerance, measures=None, lengths=None):
@@ -299,12 +307,13 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     err = _refined_errors(batch, measures)
     out = []
     for i, ok in enumerate(err["converged"]):
-        flexures = {n: FlexureAccuracy(n, f[0], PoseError(f[1][i], f[2][i]))
+        flexures = {n: FlexureAccuracy(n, f[0], PoseError(f[1][i], f[2][i]), f[3][i], f[4][i])
                     for n, f in err["flexures"].items()} if ok else {}
         pts = {n: PoseError(f[0][i], f[1][i]) for n, f in err["points"].items()} if ok else {}
         out.append(AccuracyEstimate(ok, err["messages"][i], MappingProxyType(flexures),
                                     MappingProxyType(pts), err["max_position"][i],
-                                    err["max_angle"][i], tolerance, lengths[i]))
+                                    err["max_angle"][i], tolerance, lengths[i],
+                                    max_stress=err["max_stress"][i]))
     return out
 
 
@@ -318,14 +327,15 @@ def accuracy_entries(batch, tolerance, measures=None):
     lengths = [length] * cases
     entries = estimate_entries(err["converged"], err["messages"], err["flexures"],
                                err["points"], err["max_position"], err["max_angle"],
-                               tolerance, lengths)
+                               tolerance, lengths, err["max_stress"])
     warnings = [""] * cases
     flex = err["flexures"].items()
     for i, entry in enumerate(entries):
         if entry["converged"] and not entry["within_tolerance"]:
             warnings[i] = truncation_warning(
                 err["max_position"][i], err["max_angle"][i], tolerance, length,
-                [(name, n, pos[i]) for name, (n, pos, _) in flex])
+                [(name, n, pos[i], rel[i]) for name, (n, pos, _, rel, _) in flex],
+                err["max_stress"][i])
     return entries, warnings
 
 

@@ -232,14 +232,19 @@ FLEXURE = _object(
                 f"Number of smooth-curvature parameters (Legendre terms of the curvature), "
                 f"dimensionless, 1 to {MAX_TERMS}; n = 1 is a constant-curvature arc; or "
                 f"'auto': start at {_FLEXURE_N} and add two terms at a time, per flexure, "
-                f"until the truncation estimate meets the flexure's tolerance (at most "
-                f"{MAX_AUTO_TERMS}). Default {_FLEXURE_N}. Used by model smooth_curvature "
-                f"only."),
+                f"until the truncation estimate (positions, angles and the peak stress) "
+                f"meets the flexure's tolerance, never beyond {MAX_AUTO_TERMS} terms "
+                f"({MAX_AUTO_TERMS - (MAX_AUTO_TERMS - _FLEXURE_N) % 2} from "
+                f"{_FLEXURE_N}); where that is not enough the accuracy entry says so "
+                f"(within_tolerance false, a warning). A flexure split at points along "
+                f"it has n terms per stretch. Default {_FLEXURE_N}. Used by model "
+                f"smooth_curvature only."),
         },
         "tolerance": _positive(
             f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
-            f"flexure's tip position as a fraction of its length, and of its tip angle in "
-            f"rad (and of every point, as a fraction of the mechanism's length). Default "
+            f"flexure's tip position as a fraction of its length, of its tip angle in "
+            f"rad and of its peak stress (relative), and of every point, as a fraction of "
+            f"the mechanism's length, each with the estimate's factor 2 as a margin. Default "
             f"{DEFAULT_TOLERANCE:g}.", default=DEFAULT_TOLERANCE),
         "model": {
             "type": "string",
@@ -864,7 +869,8 @@ SCENARIO_SCHEMA = {
                              "description": "Compute the estimate. Default true."},
                 "tolerance": _positive(
                     f"The estimate's tolerance [dimensionless]: positions as a fraction of "
-                    f"the mechanism's length, angles in rad. Default {DEFAULT_TOLERANCE:g}.",
+                    f"the mechanism's length, angles in rad, peak stresses relative; within "
+                    f"it when twice each estimate is. Default {DEFAULT_TOLERANCE:g}.",
                     default=DEFAULT_TOLERANCE),
             },
         ),
@@ -1179,9 +1185,13 @@ EQUILIBRIUM_RESULT = _entry(
         "accuracy": {"type": "object", "description": (
             "The truncation estimate (unless accuracy.estimate is false): the answer solved "
             "again with n + 2 terms in every smooth-curvature flexure. converged (the refined "
-            "solve succeeded), method, tolerance, within_tolerance, max_position [length] "
-            "and max_angle_deg over the points, flexures (per smooth flexure: n, "
-            "tip_position, tip_angle_deg: its own tip in its own base frame), points (per "
+            "solve succeeded), method, tolerance, within_tolerance (positions, angles and "
+            "stresses all within the tolerance), max_position [length] and max_angle_deg "
+            "over the points, max_stress (the largest relative error of a flexure's peak "
+            "stress), flexures (per smooth flexure: n (per stretch), tip_position, "
+            "tip_angle_deg: its own tip in its own base frame; max_stress: the relative "
+            "error of its peak curvature, strain and stress; at_s: the change of the peak's "
+            "arc length over its length, reported, not held to the tolerance), points (per "
             "point: position, angle_deg) and message. Above the tolerance, events says so.")},
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "

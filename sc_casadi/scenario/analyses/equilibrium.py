@@ -107,9 +107,11 @@ def accuracy_lines(accuracy, lu):
     if not ns:
         return []
     verdict = "within" if accuracy.get("within_tolerance") else "ABOVE"
+    stress = accuracy.get("max_stress")
+    peak = f", peak stress within {number(stress, 2)}" if stress is not None else ""
     return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
             f"{number(accuracy.get('max_position'), 2)} {lu} and "
-            f"{number(accuracy.get('max_angle_deg'), 2)} deg, {verdict} the tolerance "
+            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}, {verdict} the tolerance "
             f"{number(accuracy.get('tolerance'))}"]
 
 
