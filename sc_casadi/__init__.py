@@ -49,6 +49,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         solve_elastica,
         solve_elastica_for_tip_angle,
     )
+    from .reference.loaded_strip import LoadedStrip, LoadedStripError, solve_loaded_strip
     from .solve.batch import BatchResult, BatchSolver
     from .solve.nested import EquilibriumProblem
     from .solve.path import LoadPath
@@ -101,6 +102,9 @@ _LAZY = {
     "ElasticaSolution": "reference.elastica",
     "solve_elastica": "reference.elastica",
     "solve_elastica_for_tip_angle": "reference.elastica",
+    "LoadedStrip": "reference.loaded_strip",
+    "LoadedStripError": "reference.loaded_strip",
+    "solve_loaded_strip": "reference.loaded_strip",
     "BatchResult": "solve.batch",
     "BatchSolver": "solve.batch",
     "EquilibriumProblem": "solve.nested",
@@ -128,6 +132,9 @@ __all__ = [
     "buckling_path",
     "solve_elastica",
     "solve_elastica_for_tip_angle",
+    "LoadedStrip",
+    "LoadedStripError",
+    "solve_loaded_strip",
     "stiffness_curve",
     "tangent_stiffness",
     "Chain",

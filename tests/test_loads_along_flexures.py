@@ -17,9 +17,12 @@ from sc_casadi import (
     Flexure,
     Force,
     Mechanism,
+    ModelError,
     Moment,
     Point,
+    Target,
     Tendon,
+    optimize_design,
     solve_equilibrium,
 )
 from sc_casadi.analysis.accuracy import (
@@ -30,6 +33,7 @@ from sc_casadi.analysis.accuracy import (
 )
 from sc_casadi.model.parameters import parameter_index, parameter_names, with_parameters
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
+from sc_casadi.scenario import parse_scenario, run_scenario
 
 # Below these the reference's integration (1e-13) and the solver's rounding are the "truth".
 POSITION_FLOOR = 1e-10
@@ -238,7 +242,7 @@ def test_a_split_flexure_is_one_flexure_in_results_and_takes_initial_in_the_user
     shape = eq.shapes(num=11)["b"]
     assert shape["x"][-1] == pytest.approx(eq.points["tip"].x, abs=1e-12)
     assert shape["angle"][-1] == pytest.approx(eq.points["tip"].angle, abs=1e-12)
-    with pytest.raises(Exception, match="whole-strip terms"):
+    with pytest.raises(ModelError, match="whole-strip terms"):
         solve_equilibrium(chain, [], initial={"b": [0.0, 0.0, 0.0]})
 
 
@@ -318,3 +322,60 @@ def test_points_at_the_ends_or_at_one_arc_length_split_nothing_new():
     eq = solve_equilibrium(chain, [Force("m2", (0.0, 1.0))])
     assert eq.points["end"].x == pytest.approx(eq.frames["b"].x, abs=1e-14)
     assert math.hypot(eq.points["root"].x, eq.points["root"].y) < 1e-15
+
+
+SPLIT_SWEEP = """
+name: split-sweep
+model:
+  chain:
+    - flexure: {name: strip, length: 0.05, E: 200.0e9, width: 0.01, thickness: 0.0003, n: 4}
+  points:
+    mid: {frame: strip, s: 0.02, at: [0.0, 0.001]}
+    tip: {frame: strip}
+loads:
+  - force: {at: mid, value: [0.0, 12.0]}
+  - moment: {frame: tip, value: -0.05}
+analyses:
+  - sweep: {load_factor: {from: 0.0, to: 1.0, num: 6}, point: tip}
+"""
+
+
+def _close(a, b, path=""):
+    """Key paths where two results.json trees differ (numbers to 1e-7 relative), solver
+    reports aside."""
+    own = {"status", "iterations", "load_steps", "gradient_norm", "relative_gradient_norm",
+           "solve_path", "method"}
+    if isinstance(a, dict):
+        return [d for k in a if k not in own for d in _close(a[k], b.get(k), f"{path}.{k}")] \
+            + ([path] if set(a) != set(b) else [])
+    if isinstance(a, list):
+        return [d for i, (x, y) in enumerate(zip(a, b)) for d in _close(x, y, f"{path}[{i}]")] \
+            + ([path] if len(a) != len(b) else [])
+    if isinstance(a, float) and isinstance(b, float):
+        return [] if math.isclose(a, b, rel_tol=1e-7, abs_tol=1e-12) else [path]
+    return [] if a == b else [path]
+
+
+def test_the_batch_path_gives_a_split_flexures_answer_stress_and_estimate():
+    """A sweep of a strip with a force off its centre line at a point along it: the batch
+    kernel's cases (their q per stretch, peak stress, and stress estimate) equal the
+    single solves', key by key."""
+    batch = run_scenario(parse_scenario(SPLIT_SWEEP + "\nsolver: {method: batch}\n")).results
+    single = run_scenario(parse_scenario(SPLIT_SWEEP + "\nsolver: {method: ipopt}\n")).results
+    sweep = batch["analyses"][0]
+    assert sweep["solve_path"]["method"] == "batch" and not sweep["solve_path"]["fallback"]
+    last = sweep["cases"][-1]
+    assert len(last["q"]["strip"]) == 8 and last["accuracy"]["flexures"]["strip"]["max_stress"] > 0
+    assert _close(batch, single) == []
+
+
+def test_a_design_bounding_the_stress_of_a_split_flexure_is_refused_with_the_reason():
+    """The design's stress bound is written for one series along the whole strip; on a split
+    flexure it would read the wrong coefficients, so it is refused up front."""
+    chain = Chain([Flexure.from_section("b", 0.05, 2e9, 0.01, 5e-4)],
+                  points={"mid": Point("b", s=0.02), "tip": Point("b")})
+    with pytest.raises(ModelError, match="split at the points along it is not supported"):
+        optimize_design(chain, [Force("mid", (0.0, 0.5))],
+                        {"elements.b.length": (0.04, 0.06)},
+                        [Target.bound("flexures.b.max_stress", upper=4e7)],
+                        minimize="elements.b.length")

@@ -220,6 +220,9 @@ def solve_loaded_strip(length=1.0, EI=1.0, *, forces=(), moments=(), tendons=(),
         ``(s, (ax, ay))`` (on the strip's section at ``s``); the last is where it is tied.
     steps : int
         Equal load increments of the continuation from rest.
+    tol : float
+        The step tolerance of :func:`scipy.optimize.root`; a solution is accepted when every
+        residual (nondimensional) is below 1e-10.
 
     Returns
     -------
