@@ -109,9 +109,13 @@ EQUILIBRIUM_RESULT = _entry(
         "accuracy": {"type": "object", "description": (
             "The truncation estimate (unless accuracy.estimate is false): the answer solved "
             "again with n + 2 terms in every smooth-curvature flexure. converged (the refined "
-            "solve succeeded), method, tolerance, within_tolerance, max_position [length] "
-            "and max_angle_deg over the points, flexures (per smooth flexure: n, "
-            "tip_position, tip_angle_deg: its own tip in its own base frame), points (per "
+            "solve succeeded), method, tolerance, within_tolerance (positions, angles and "
+            "stresses all within the tolerance), max_position [length] and max_angle_deg "
+            "over the points, max_stress (the largest relative error of a flexure's peak "
+            "stress), flexures (per smooth flexure: n (per stretch), tip_position, "
+            "tip_angle_deg: its own tip in its own base frame; max_stress: the relative "
+            "error of its peak curvature, strain and stress; at_s: the change of the peak's "
+            "arc length over its length, reported, not held to the tolerance), points (per "
             "point: position, angle_deg) and message. Above the tolerance, events says so.")},
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "

@@ -94,7 +94,7 @@ def as_solved(scenario, q):
     if not q:
         return scenario
     chain = scenario.chain.with_elements(
-        lambda e: dataclasses.replace(e, n=len(q[e.name]))
+        lambda e: dataclasses.replace(e, n=len(q[e.name]) // e.stretches)
         if e.kind == "flexure" and e.model == "smooth_curvature" and e.name in q
         and len(q[e.name]) != e.nq else e)
     return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
@@ -108,9 +108,11 @@ def accuracy_lines(accuracy, lu):
     if not ns:
         return []
     verdict = "within" if accuracy.get("within_tolerance") else "ABOVE"
+    stress = accuracy.get("max_stress")
+    peak = f", peak stress within {number(stress, 2)}" if stress is not None else ""
     return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
             f"{number(accuracy.get('max_position'), 2)} {lu} and "
-            f"{number(accuracy.get('max_angle_deg'), 2)} deg, {verdict} the tolerance "
+            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}, {verdict} the tolerance "
             f"{number(accuracy.get('tolerance'))}"]
 
 
