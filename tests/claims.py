@@ -26,10 +26,19 @@ from functools import cache
 from types import SimpleNamespace
 
 __all__ = ["Claim", "header", "parse_claims", "evaluate", "check", "matches_digits",
-           "FUNCTIONS"]
+           "matches_order", "matches_relative", "ROUNDOFF", "NOISE_FLOOR", "FUNCTIONS"]
+
+#: A relative number (an error over its reference's scale) below this is at round-off level:
+#: its last digits are the solver's and the reference's round-off (their tolerances reach
+#: 1e-12 to 1e-14), they change with the platform and the library versions, and a quoted
+#: value of it claims its order of magnitude only (docs/claims.md, "Round-off level").
+ROUNDOFF = 1e-9
+#: Below this a number is double-precision noise of sums of order 1 (a few hundred ulps of
+#: 1): its order-of-magnitude claim is an upper bound only (the run may give 0).
+NOISE_FLOOR = 1e-13
 
 NUMBER = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
-_CHECK = re.compile(rf"^(?P<expr>.+)\s(?P<op><=|>=|=|<|>)\s+(?P<value>{NUMBER})"
+_CHECK = re.compile(rf"^(?P<expr>.+)\s(?P<op><=|>=|~=|=|<|>)\s+(?P<value>{NUMBER})"
                     rf"(?:\s+~\s+(?P<tol>{NUMBER}))?\s*$")
 _LET = re.compile(r"^(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s+=\s+(?P<expr>.+?)\s*$")
 _STEP = r"(?:\.[A-Za-z_][A-Za-z0-9_]*|\[-?[0-9]+\]|\[name=[^\]]+\])"
@@ -160,6 +169,26 @@ def matches_digits(value, quoted):
     return got == q
 
 
+def matches_order(value, quoted):
+    """Whether ``value`` has the order of magnitude of ``quoted``: ``|value|`` within a factor
+    of 10 of ``|quoted|``, the sign not claimed (round-off has none); for ``|quoted|`` below
+    :data:`NOISE_FLOOR` only ``|value| <= 10 |quoted|`` (noise may vanish)."""
+    q, v = abs(float(quoted)), abs(float(value))
+    if not math.isfinite(v) or q == 0.0:
+        return v == q
+    low = 0.0 if q < NOISE_FLOOR else q / 10.0
+    return low <= v <= 10.0 * q
+
+
+def matches_relative(value, quoted):
+    """A relative number (an error over its reference's scale, a ratio minus 1) against its
+    quoted value: to its digits (:func:`matches_digits`), or, quoted below :data:`ROUNDOFF`,
+    to its order of magnitude (:func:`matches_order`)."""
+    if abs(float(quoted)) < ROUNDOFF:
+        return matches_order(value, quoted)
+    return matches_digits(value, quoted)
+
+
 def check(claim, value):
     """None if ``value`` bears out ``claim``, else why not."""
     if not isinstance(value, (int, float)) or isinstance(value, bool) or \
@@ -168,6 +197,8 @@ def check(claim, value):
     q = float(claim.value)
     if claim.op in _BOUNDS:
         ok = _BOUNDS[claim.op](value, q)
+    elif claim.op == "~=":
+        ok = matches_order(value, claim.value)
     elif claim.tol is not None:
         ok = abs(value - q) <= float(claim.tol)
     else:

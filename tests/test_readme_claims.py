@@ -12,7 +12,7 @@ import re
 from pathlib import Path
 
 import pytest
-from claims import NUMBER, finger_pad, matches_digits
+from claims import NUMBER, finger_pad, matches_digits, matches_relative
 
 from sc_casadi import Force, buckling_loads, solve_equilibrium
 from sc_casadi.reference.elastica import solve_elastica
@@ -281,7 +281,8 @@ def test_summary_tip_error_table_is_the_computed_one_for_sc():
     for n in range(1, 9):
         t = solve_equilibrium(cantilever(n=n), [Force("tip", (0.0, 5.0))]).points["tip"]
         err = math.hypot(t.x - ref.tip_x, t.y - ref.tip_y)
-        assert matches_digits(err, f"{sc_error(n):.3e}"), (n, err)
+        # error / L: relative, so at round-off level (n = 8: 4.4e-11) an order of magnitude
+        assert matches_relative(err, f"{sc_error(n):.3e}"), (n, err)
 
 
 def test_summary_stage_row_at_full_load_is_the_coupled_elastica():
@@ -308,4 +309,44 @@ def test_committed_summary_is_what_the_paper_command_writes(tmp_path):
         for a, b in zip(ours, committed):
             if a.startswith("First contact"):   # the smallest gap is round-off (~1e-14 m)
                 a, b = (re.sub(r"smallest gap .*", "", s) for s in (a, b))
-            assert a == b, f"{name}: regenerated {a!r}, committed {b!r}"
+            assert same_line(a, b), f"{name}: regenerated {a!r}, committed {b!r}"
+
+
+def same_line(ours, committed):
+    """A regenerated summary line says what the committed one says: the same text and the
+    same numbers, those at round-off level (below claims.ROUNDOFF: the tables' relative
+    errors, error / L and the buckling loads' relative error) to their order of magnitude
+    (docs/claims.md, "Round-off level")."""
+    split = re.compile(rf"({NUMBER})")
+    a, b = split.split(ours), split.split(committed)
+    if len(a) != len(b):
+        return False
+    return all(x == y if i % 2 == 0 else (x == y or matches_relative(x, y))
+               for i, (x, y) in enumerate(zip(a, b)))
+
+
+@pytest.mark.parametrize(("ours", "committed", "same"), [
+    ("| 8 | 4.436e-11 |", "| 8 | 4.435e-11 |", True),          # round-off: the order
+    ("| 10 | 9.8696044 | -1.44e-15 |", "| 10 | 9.8696044 | -1.67e-15 |", True),
+    ("| 8 | 5.0e-10 |", "| 8 | 4.435e-11 |", False),           # over a decade off
+    ("| 7 | 2.777e-09 |", "| 7 | 2.776e-09 |", False),          # above round-off: digits
+    ("| 7 | 9.8696045 |", "| 7 | 9.8696044 |", False),
+])
+def test_round_off_level_summary_numbers_are_compared_to_their_order_only(ours, committed,
+                                                                          same):
+    assert same_line(ours, committed) is same
+
+
+@pytest.mark.parametrize(("line", "value", "holds"), [
+    ("x ~= 4.435e-11", 4.4355e-11, True),
+    ("x ~= 4.435e-11", -4.4355e-12, True),      # the sign of round-off is not claimed
+    ("x ~= 4.435e-11", 3.9e-12, False),         # more than a decade below
+    ("x ~= 1.67e-15", 0.0, True),               # below the noise floor: an upper bound
+    ("x ~= 1.67e-15", 2e-14, False),
+    ("x = 4.435e-11", 4.4362e-11, False),       # "=" still claims the digits
+])
+def test_order_of_magnitude_claim_holds_to_a_decade(line, value, holds):
+    from claims import check, parse_claims
+
+    (_, _, claim), = parse_claims(f"#   check: {line}\n")
+    assert (check(claim, value) is None) is holds
