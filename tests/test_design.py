@@ -326,7 +326,8 @@ def test_unreachable_target_is_reported_with_the_closest_reachable_pose():
     assert res.values["loads.0.fy"] == pytest.approx(1.0, abs=1e-9)   # at its bound
     closest = solve_equilibrium(cantilever(), [Force("tip", (0.0, 1.0))]).points["tip"].y
     assert res.targets[0].achieved[0] == pytest.approx(closest, rel=1e-8)
-    assert res.converged                     # the closest pose itself is verified
+    # the closest pose is an equilibrium, but a missed target is not a verified design
+    assert res.resolved[0].converged and not res.verified and not res.converged
 
 
 def test_contradictory_targets_without_an_objective_meet_in_the_least_squares_compromise():
@@ -338,7 +339,8 @@ def test_contradictory_targets_without_an_objective_meet_in_the_least_squares_co
                           {"elements.beam.EI": (0.1, 10.0)},
                           [Target.equal("points.tip.y", a),
                            Target.equal("points.tip.y", b, label="again")])
-    assert res.converged and res.verified and not res.reachable and res.status == "ok"
+    # a compromise misses both targets: solved, not reachable, not verified
+    assert res.solved and not res.verified and not res.converged and not res.reachable
     first, second = res.targets
     assert (first.kind, first.goal, second.name, second.goal) == ("equal", a, "again", b)
     assert first.achieved[0] == pytest.approx(y, rel=1e-9)
@@ -493,7 +495,8 @@ def test_a_yaml_design_with_contradictory_value_targets_reports_each_miss():
     (entry,) = data["analyses"]
     a, b = 0.010, 0.015
     y = (1 / a + 1 / b) / (1 / a**2 + 1 / b**2)
-    assert entry["converged"] and entry["verified"] and not entry["reachable"]
+    assert entry["solved"] and not entry["converged"] and not entry["verified"]
+    assert not entry["reachable"]
     first, second = entry["targets"]
     assert (first["kind"], first["value"], second["value"]) == ("equal", a, b)
     assert first["achieved"][0] == pytest.approx(y, rel=1e-9)

@@ -101,6 +101,7 @@ The ``EI`` that gives a cantilever the tip deflection ``delta`` under a small ti
 (True, True, 2.0)
 """
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -126,11 +127,14 @@ from ..solve.linalg import ldl_pivots
 from ..solve.path import equilibrium_result
 from ..solve.result import Outcome
 from ..solve.verify import coordinate_stiffness
+from .accuracy import estimate_truncation, refined
+from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
            "optimize_design", "solve_inverse", "with_design", "check_quantity",
-           "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL",
+           "check_target_varies",
+           "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL", "TARGET_RTOL",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -141,6 +145,9 @@ EXCHANGE_ROUNDS = 3
 STRESS_RTOL = ALLOWABLE_RTOL
 # A re-solved case is on the optimiser's branch if no coordinate differs by more (rad).
 BRANCH_TOL = 1e-6
+# A target is met if it misses by at most this fraction of its yardstick (the larger of its
+# goal's size and its value at the start: the scale IPOPT sees it in).
+TARGET_RTOL = 1e-6
 # No bound relaxation: a bound (a stress limit, a tension limit) holds to the last digit.
 DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
                         "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
@@ -330,6 +337,15 @@ class DesignResult(Outcome):
         Every variable's start.
     initial : tuple of EquilibriumResult
         Every case's equilibrium at the start (the design before optimising).
+    accuracy : mapping
+        Whether the optimum is accurate at its ``n`` (:func:`optimize_design`, "Accuracy"):
+        ``tolerance``, ``within_tolerance``, ``n`` (each smooth flexure's final terms),
+        ``refinements`` (how many times ``n`` was raised and the design optimised again)
+        and ``targets`` (per target its ``quantity``, per case the ``estimate`` -- the
+        change of the quantity from ``n`` to ``n + 2`` -- and the ``allowed`` change).
+    estimates : tuple of AccuracyEstimate
+        Every re-solved case's truncation estimate (:func:`~sc_casadi.analysis.accuracy.
+        estimate_truncation`).
     """
 
     values: Mapping
@@ -354,6 +370,8 @@ class DesignResult(Outcome):
     load_factors: tuple = ()
     start_values: Mapping = field(default_factory=dict)
     initial: tuple = field(default=(), repr=False)
+    accuracy: Mapping = field(default_factory=dict)
+    estimates: tuple = field(default=(), repr=False)
 
     def as_dict(self):
         """A JSON-ready summary: ``variables`` (each variable's optimum, by name) and
@@ -371,7 +389,10 @@ class DesignResult(Outcome):
             "message": self.message,
             "history": {k: list(v) for k, v in self.history.items()},
             "load_factors": list(self.load_factors),
-            "cases": [eq.as_dict() for eq in self.resolved],
+            "accuracy": _jsonable_accuracy(self.accuracy),
+            "cases": [dict(eq.as_dict(), **({"accuracy": est.as_dict()} if est is not None
+                                             else {}))
+                      for eq, est in itertools.zip_longest(self.resolved, self.estimates)],
             "start_cases": [{"q": {k: v.tolist() for k, v in eq.q.items()},
                              "points": {k: v.as_dict() for k, v in eq.points.items()},
                              "converged": eq.converged} for eq in self.initial],
@@ -981,6 +1002,17 @@ def _expanded(variables, values):
     return {n: float(val) for var, val in zip(variables, values) for n in var.names}
 
 
+def _goal_text(t):
+    """A target's goal in words, plain numbers: ``= 30``, ``<= 4e+07``, ``in [a, b]``."""
+    if t.kind == "equal":
+        return f"= {t.value:.6g}"
+    if t.kind == "bound":
+        if t.lower is None:
+            return f"<= {t.upper:.6g}"
+        return f">= {t.lower:.6g}" if t.upper is None else f"in [{t.lower:.6g}, {t.upper:.6g}]"
+    return "a fit"
+
+
 def _goal_of(t):
     if t.kind == "equal":
         return t.value
@@ -1039,6 +1071,71 @@ def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
                                       int(assembly.model().residual.numel()))])
 
 
+def check_target_varies(assembly: Assembly, loads: Sequence, quantity, variables) -> None:
+    """Raise a :class:`ModelError` if a target on ``quantity`` would be on a constant of the
+    design: a quantity that neither the equilibrium coordinates nor any of the ``variables``
+    (names, or :class:`Variable`) move -- a base frame's pose, a number of the model that is
+    not a variable, the compliance (zero) or stiffness (infinite) at a point fixed to the
+    base. Such a target is met or missed whatever the optimiser does.
+
+    Examples
+    --------
+    >>> from sc_casadi import ModelError
+    >>> from sc_casadi.analysis.design import check_target_varies
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_target_varies(cantilever(), [], "points.tip.y", ["elements.beam.EI"])
+    >>> try:
+    ...     check_target_varies(cantilever(), [], "frames.base.x", ["elements.beam.EI"])
+    ... except ModelError as exc:
+    ...     print(str(exc).split(";")[0])
+    'frames.base.x' is a constant of this design (0 whatever the variables)
+    """
+    if not isinstance(quantity, str):
+        return
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    if _is_stress(name):
+        return
+    names = set()
+    for v in variables:
+        names.update(v.names if isinstance(v, Variable) else (v if isinstance(v, tuple)
+                                                              else (v,)))
+    names = {n.split(".", 2)[-1] if n.startswith("cases.") else n for n in names}
+    if _plain_quantity(name, assembly):
+        if name in names:
+            return
+        raise ModelError(f"{quantity!r} is a number of the model or the loads that is not a "
+                         "variable of this design: a target on it is a constant; make it a "
+                         "variable or remove the target")
+    loads = tuple(loads)
+    fns = _CaseFunctions.of(assembly, loads)
+    expr = fns._expr(name)
+    if ca.depends_on(expr, fns.q):
+        return
+    pidx, vidx = [], []
+    for n in names:
+        parts = n.split(".")
+        if parts[0] == "loads":
+            vidx.append(load_value_index(loads, n))
+        elif len(parts) == 3 and parts[0] == "elements" and parts[2] in _SECTION_KEYS:
+            pidx.append(parameter_index(assembly, f"elements.{parts[1]}.EI"))
+        elif n in parameter_names(assembly):
+            pidx.append(parameter_index(assembly, n))
+    for sym, idx in ((fns.p, pidx), (fns.v, vidx)):
+        if idx and sym.numel():
+            jac = ca.jacobian(expr, sym)
+            if any(jac[:, i].nnz() for i in idx):
+                return
+    value = float(fns.quantity(name, np.zeros(assembly.nq), assembly.parameters(),
+                               load_values(loads), np.zeros(int(fns.nu.numel()))))
+    why = ""
+    if name.split(".")[0] in ("compliance", "stiffness"):
+        why = (f": {name.split('.')[1]!r} does not move with the coordinates (fixed to the "
+               "base), so its compliance is zero and its stiffness infinite")
+    raise ModelError(f"{quantity!r} is a constant of this design ({value:.6g} whatever the "
+                     f"variables){why}; target a point or frame that the equilibrium moves, "
+                     "or make the number it depends on a variable")
+
+
 def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
     r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
     :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
@@ -1095,6 +1192,8 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
+    for t in targets:
+        check_target_varies(assembly, cases[0], t.quantity, variables)
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
     resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
@@ -1271,8 +1370,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
             if not margin >= stability_margin:
                 bad.append(f"case {k}: stability margin {margin:.3g} below the required "
                            f"{stability_margin:g} (smallest eigenvalue of D^-1/2 K D^-1/2)")
-    verified = solved and not bad and not over
-    reports = []
+    reports, missed = [], []
     for i, ks, row, n in problem.target_rows:
         t = targets[i]
         a = raw[row:row + n]
@@ -1283,6 +1381,12 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
             # d objective / d sigma: both bounds +-sigma move with it.
             mult = -np.abs(mult.reshape(len(ks), -1)).sum(axis=1)
         miss = _miss(t, a)
+        # met within TARGET_RTOL of its yardstick (the goal's size, or the start's value)
+        ref = 1.0 / float(np.min(s)) if s.size else 1.0
+        if not _is_stress(t.quantity) and not miss <= TARGET_RTOL * ref:
+            got = ", ".join(f"{v:.6g}" for v in a)
+            missed.append(f"{t.name}: missed by {miss:.3g} (goal {_goal_text(t)}, reached "
+                          f"{got})")
         tol = 1e-6 * max(1.0, *(abs(b) for b in (t.value, t.lower, t.upper) if b is not None))
         active = t.kind == "equal" or bool(np.any([
             b is not None and np.any(np.abs(a - b) <= tol) for b in (t.lower, t.upper)]))
@@ -1292,10 +1396,13 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         a = fitvals[j * ncases:(j + 1) * ncases]
         reports.append(TargetReport(t.name, "fit", _goal_of(t), tuple(range(ncases)),
                                     tuple(a.tolist()), None, False, _miss(t, a), t))
+    verified = solved and not bad and not over and not missed
     if not solved:
         notes.insert(0, f"IPOPT did not solve the design problem: "
                         f"{stats.get('return_status', 'unknown')}")
     notes += bad
+    if solved:
+        notes += [f"a target is not met: {m}" for m in missed]
     return DesignResult(
         values=MappingProxyType(optimum), assembly=best, loads=loads_opt,
         equilibria=tuple(equilibria), resolved=tuple(resolved_eq),
@@ -1309,10 +1416,154 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         initial=tuple(initial))
 
 
+# -- accuracy: the optimum's truncation estimate, and n raised until it is met -------------------
+
+def _jsonable_accuracy(acc):
+    return {k: ([dict(t) for t in v] if k == "targets" else dict(v) if isinstance(v, Mapping)
+                else v) for k, v in acc.items()}
+
+
+def _plain_quantity(name, assembly):
+    """Whether the quantity ``name`` is a number of the model or the loads (a variable, a
+    parameter, a load value), which no truncation changes."""
+    if not isinstance(name, str):
+        return False
+    parts = name.split(".")
+    return (name in parameter_names(assembly) or parts[0] == "loads"
+            or (len(parts) == 3 and parts[0] == "elements" and parts[2] in _SECTION_KEYS))
+
+
+_SECTION_KEYS = ("thickness", "width")
+
+
+def _value_at(result, quantity):
+    """The quantity (of the vocabulary, without a ``cases.K.`` prefix; not a plain number)
+    at the equilibrium ``result``, of whatever ``n`` its flexures have."""
+    fname = _stressed_flexure(quantity)
+    if fname is not None:
+        return float(result.flexures[fname].max_stress)
+    assembly, loads = result.chain, tuple(result.loads)
+    fns = _CaseFunctions.of(assembly, loads)
+    q = np.asarray(result.q_vector, dtype=float)
+    p, v = np.asarray(assembly.parameters(), dtype=float), load_values(loads)
+    nu = np.zeros(int(fns.nu.numel()))
+    if nu.size:
+        grad, jac = fns.numeric(q, p, v)
+        nu = -np.linalg.lstsq(np.array(jac, dtype=float).T, np.array(grad, dtype=float).ravel(),
+                              rcond=None)[0]
+    return float(fns.quantity(quantity, q, p, v, nu))
+
+
+def _allowed_change(quantity, values, tolerance, length):
+    """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
+    ``tolerance`` times the mechanism's length, an angle (degrees) ``tolerance`` rad, anything
+    else ``tolerance`` of its size."""
+    if isinstance(quantity, str) and quantity.split(".")[0] in ("points", "frames"):
+        if quantity.endswith(".angle_deg"):
+            return math.degrees(tolerance)
+        return tolerance * length
+    return tolerance * max(max((abs(a) for a in values), default=0.0), _TINY)
+
+
+def _design_accuracy(res, tolerance):
+    """``(within, accuracy, estimates, notes)`` of a design result: every re-solved case's
+    truncation estimate and every target quantity at ``n`` against ``n + 2`` (the
+    estimate's refined equilibrium)."""
+    estimates, notes, ok = [], [], True
+    for k, eq in enumerate(res.resolved):
+        est = estimate_truncation(eq, tolerance=tolerance) if eq.converged else None
+        estimates.append(est)
+        if est is None:
+            ok = False
+            continue
+        if not est.converged:
+            ok = False
+            notes.append(f"case {k}: no truncation estimate ({est.message})")
+        elif not est.within_tolerance:
+            ok = False
+            notes.append(f"case {k}: {est.warning}")
+    assembly = res.assembly
+    length = assembly.characteristic_length()
+    rows = []
+    for r in res.targets:
+        t = r.target
+        quantity = t.quantity if t is not None else r.name
+        if isinstance(quantity, str):
+            quantity = _case_prefix(quantity, len(res.resolved))[1]
+        row = {"quantity": quantity if isinstance(quantity, str)
+               else getattr(quantity, "__name__", "callable"),
+               "cases": list(r.cases), "estimate": [], "allowed": [], "within_tolerance": True}
+        rows.append(row)
+        if _plain_quantity(quantity, assembly):
+            row["estimate"] = [0.0] * len(r.cases)
+            row["allowed"] = [0.0] * len(r.cases)
+            continue
+        if callable(quantity):  # a function of one n's coordinates: the pose estimate only
+            row["estimate"] = row["allowed"] = None
+            continue
+        for k in r.cases:
+            est = estimates[k]
+            if est is None or not est.converged or est.refined is None:
+                row["within_tolerance"] = False
+                row["estimate"].append(math.nan)
+                row["allowed"].append(math.nan)
+                continue
+            a, b = _value_at(res.resolved[k], quantity), _value_at(est.refined, quantity)
+            change, allowed = abs(a - b), _allowed_change(quantity, (a, b), tolerance, length)
+            row["estimate"].append(change)
+            row["allowed"].append(allowed)
+            if not change <= allowed:
+                row["within_tolerance"] = False
+                notes.append(f"{r.name}: {a:.6g} at the design's n changes by {change:.3g} "
+                             f"with two terms more (case {k}), above the {allowed:.3g} the "
+                             f"tolerance {tolerance:g} allows")
+        ok = ok and row["within_tolerance"]
+    n = {e.name: e.n for e in assembly.elements
+         if e.kind == "flexure" and e.model == "smooth_curvature"}
+    acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
+           "targets": rows}
+    return ok, acc, tuple(estimates), notes
+
+
+def _accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
+    """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
+    its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
+    and the design optimised again from the last optimum, up to ``max_terms``. The result
+    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why."""
+    variables = _variables(variables)
+    first = res = solve(mechanism, variables)
+    assembly, rounds = mechanism, 0
+    while True:
+        ok, acc, estimates, notes = _design_accuracy(res, tolerance)
+        grow = {e.name for e in assembly.elements if e.kind == "flexure"
+                and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
+        if ok or not refine or not res.solved or not grow:
+            break
+        assembly = refined(assembly, grow)
+        rounds += 1
+        start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
+                 for var in variables]
+        res = solve(assembly, start)
+    acc["refinements"] = rounds
+    message = res.message
+    verified = res.verified
+    if not ok:
+        verified = False
+        why = "; ".join(notes) or "the truncation estimate could not be taken"
+        limit = (f" (n raised {rounds} time{'s' if rounds != 1 else ''}, to at most "
+                 f"{max_terms})" if refine and rounds else "")
+        message = "; ".join(m for m in (message, f"not accurate at its n{limit}: {why}") if m)
+    return replace(res, accuracy=MappingProxyType(acc), estimates=estimates,
+                   verified=verified, converged=verified and res.solved,
+                   message=message, start_values=first.start_values, initial=first.initial)
+
+
 def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
                     targets: Sequence[Target] = (), minimize=None, *,
                     cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
-                    options: Mapping[str, object] | None = None) -> DesignResult:
+                    options: Mapping[str, object] | None = None,
+                    tolerance: float = DEFAULT_TOLERANCE, refine: bool = True,
+                    max_terms: int = MAX_AUTO_TERMS) -> DesignResult:
     r"""Choose numbers of a mechanism and its loads to meet targets at a minimum objective.
 
     Parameters
@@ -1377,13 +1628,18 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     (True, True, 1.0)
     """
     case_spec = _cases_of(loads, cases)
-    res = _run(mechanism, case_spec, variables, targets, _objective_terms(minimize),
-               stability_margin=stability_margin, options=options)
-    if res.solved or minimize is not None or not any(
-            isinstance(t, Target) and t.kind == "equal" for t in targets):
-        return res
-    return _least_squares(mechanism, case_spec, variables, targets, res,
-                          stability_margin=stability_margin, options=options)
+
+    def solve(assembly, variables):
+        res = _run(assembly, case_spec, variables, targets, _objective_terms(minimize),
+                   stability_margin=stability_margin, options=options)
+        if res.solved or minimize is not None or not any(
+                isinstance(t, Target) and t.kind == "equal" for t in targets):
+            return res
+        return _least_squares(assembly, case_spec, variables, targets, res,
+                              stability_margin=stability_margin, options=options)
+
+    return _accurate(solve, mechanism, variables, tolerance=tolerance, refine=refine,
+                     max_terms=max_terms)
 
 
 def _least_squares(mechanism, case_spec, variables, targets, failed, *, stability_margin,
@@ -1442,12 +1698,17 @@ def _least_squares(mechanism, case_spec, variables, targets, failed, *, stabilit
         reachable = False
     if closest.message:
         message += "; " + closest.message
-    return replace(closest, targets=tuple(reports), reachable=reachable, message=message)
+    # verified means every target met: a compromise between targets is not
+    verified = closest.verified and reachable
+    return replace(closest, targets=tuple(reports), reachable=reachable, message=message,
+                   verified=verified, converged=verified)
 
 
 def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=(), *,
                   cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
-                  options: Mapping[str, object] | None = None) -> DesignResult:
+                  options: Mapping[str, object] | None = None,
+                  tolerance: float = DEFAULT_TOLERANCE, refine: bool = True,
+                  max_terms: int = MAX_AUTO_TERMS) -> DesignResult:
     r"""Inverse statics: the load magnitudes that bring the mechanism to target poses.
 
     The free load values (tendon tensions, force components, moments: ``loads.I.FIELD``
@@ -1501,9 +1762,14 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
         if not _case_prefix(var.name, ncases)[1].startswith("loads."):
             raise ModelError(f"solve_inverse frees load values (loads.I.FIELD); {var.name!r} "
                              "is not one: use optimize_design")
-    res = _run(mechanism, cases, free, targets, [("effort", 1.0)],
-               stability_margin=stability_margin, options=options)
-    if res.solved:
-        return res
-    return _least_squares(mechanism, cases, free, targets, res,
-                          stability_margin=stability_margin, options=options)
+
+    def solve(assembly, variables):
+        res = _run(assembly, cases, variables, targets, [("effort", 1.0)],
+                   stability_margin=stability_margin, options=options)
+        if res.solved:
+            return res
+        return _least_squares(assembly, cases, variables, targets, res,
+                              stability_margin=stability_margin, options=options)
+
+    return _accurate(solve, mechanism, free, tolerance=tolerance, refine=refine,
+                     max_terms=max_terms)

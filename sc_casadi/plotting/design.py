@@ -2,6 +2,8 @@
 (the optimum, solid) in every load case, and IPOPT's iterations (objective and constraint
 violation)."""
 
+import dataclasses
+
 import numpy as np
 
 from ..analysis.design import with_design
@@ -25,6 +27,10 @@ def draw_design(ax, scenario, entry, values, *, label_cases=True):
     (:func:`~sc_casadi.analysis.design.with_design`). Return the number of cases drawn."""
     start = scenario.chain
     best, loads = with_design(start, scenario.loads, values)
+    final_n = (entry.get("accuracy") or {}).get("n") or {}  # n raised to be accurate
+    if final_n:
+        best = best.with_elements(lambda e: dataclasses.replace(e, n=final_n[e.name])
+                                  if e.name in final_n else e)
     factors = entry.get("load_factors") or [1.0] * len(entry["cases"])
     draw_mechanism(ax, start, start.rest(), rest=True, label="undeformed (start)",
                    show_points=False)

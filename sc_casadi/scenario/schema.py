@@ -1282,11 +1282,21 @@ DESIGN_RESULT = _entry(
         "iterations": {"type": "integer", "description": "IPOPT's iterations."},
         "solved": {"type": "boolean", "description": "IPOPT reported success."},
         "verified": {"type": "boolean", "description": (
-            "Loading the optimal design from rest lands on the optimiser's equilibrium, "
-            "stable (and with the margin).")},
+            "Every target met within its tolerance at an accurate, stable equilibrium: "
+            "loading the optimal design from rest lands on the optimiser's equilibrium, "
+            "stable (and with the margin), and its truncation estimate and every target's "
+            "meet the tolerance (accuracy).")},
         "stable": {"type": "boolean", "description": "That equilibrium is stable."},
         "status": {"type": "string", "description": "ok, unstable or failed."},
-        "reachable": {"type": "boolean", "description": "Always true here."},
+        "reachable": {"type": "boolean", "description": (
+            "False when the value targets cannot all be met and the design is the closest "
+            "in least squares (then not verified, and the message lists each miss).")},
+        "accuracy": {"type": "object", "description": (
+            "Whether the optimum is accurate at its n: tolerance, within_tolerance, n (each "
+            "smooth flexure's terms at the end), refinements (how often n was raised by two "
+            "and the design optimised again from the last optimum) and targets (per target "
+            "its quantity, cases, the estimate of each case -- the change of the quantity "
+            "from n to n + 2 -- the allowed change and within_tolerance).")},
         "start_variables": {"type": "object", "additionalProperties": _NUM, "description": (
             "Every variable's start (the design before), as variables.")},
         "history": {"type": "object", "description": (

@@ -15,18 +15,18 @@ import difflib
 import math
 from dataclasses import dataclass
 
-from ...analysis.design import Target, check_quantity, optimize_design
+from ...analysis.design import Target, check_quantity, check_target_varies, optimize_design
 from ...errors import ModelError
 from ...plotting.design import design_history_figure, design_shapes_figure
 from ..build import element_paths
-from ..schema import DESIGN, DESIGN_RESULT
+from ..schema import DESIGN, DESIGN_RESULT, default
 from ..text import number, table
 from ..variants import apply_override
 from ..yamlio import Doc, edit_yaml, format_path, parse_path
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
-           "scenario_sets", "optimised_text"]
+           "scenario_sets", "refined_n_sets", "optimised_text"]
 
 # The numbers of an element's options a design can vary: key -> the model's name for it.
 _ELEMENT_KEYS = {
@@ -207,6 +207,10 @@ def design_spec(scenario, analysis):
                                                  "fit")
         name, scale = quantity(t["quantity"], where + ("quantity",))
         try:
+            check_target_varies(chain, loads, name, list(variables))
+        except ModelError as exc:
+            raise doc.error(where + ("quantity",), str(exc)) from None
+        try:
             if "value" in t:
                 target = Target.equal(name, t["value"] / scale, case=case)
             elif "fit" in t:
@@ -291,11 +295,23 @@ def scenario_sets(data, variables):
     return out
 
 
+def refined_n_sets(data, entry):
+    """``[(key path, n)]``: the ``n`` of each flexure the design raised to be accurate
+    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays)."""
+    final = (entry.get("accuracy") or {}).get("n") or {}
+    out = []
+    for name, (path, kind, opts) in element_paths(data["model"]).items():
+        given = opts.get("n", default("model.chain[].flexure.n"))
+        if kind == "flexure" and name in final and given != "auto" and given != final[name]:
+            out.append((tuple(path) + ("n",), int(final[name])))
+    return out
+
+
 def optimised_text(text, data, analysis_index, entry, source="the scenario"):
     """The scenario file ``text`` with the design's optimal values and analysis
     ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
     not 1), every other line as written, headed by a comment that says so."""
-    sets = scenario_sets(data, entry["variables"])
+    sets = scenario_sets(data, entry["variables"]) + refined_n_sets(data, entry)
     cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
              for f in entry.get("load_factors") or [1.0]]
     out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
@@ -320,10 +336,13 @@ class DesignKind(AnalysisKind):
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
+        # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
+        # else the scenario's accuracy tolerance (n raised until it is, or not verified).
+        tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
         res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
                               minimize=list(spec.minimize) or None, cases=spec.factors,
                               stability_margin=float(opts.get("stability_margin", 0.0)),
-                              options=runner.solver_kw.get("options"))
+                              options=runner.solver_kw.get("options"), tolerance=tolerance)
         entry = res.as_dict()
         entry["type"] = "design"
         entry["variables"] = _file_units(spec, res.values)
@@ -361,6 +380,15 @@ class DesignKind(AnalysisKind):
                 where = "" if t.get("case") is None else f" (case {t['case']})"
                 rows.append((t["quantity"] + where, _goal_text(t), got, state))
             lines += table(rows)
+        acc = entry.get("accuracy") or {}
+        if acc:
+            grown = acc.get("refinements") or 0
+            ns = ", ".join(f"{k} {v}" for k, v in (acc.get("n") or {}).items())
+            word = "within" if acc.get("within_tolerance") else "NOT within"
+            tol = number(acc.get("tolerance"))
+            lines.append(f"     accuracy: {word} the tolerance {tol} (n: {ns or 'none'}"
+                         + (f"; raised {grown} time{'s' if grown != 1 else ''} and optimised "
+                            "again" if grown else "") + ")")
         if entry.get("scenario_out"):
             lines.append(f"     optimised scenario: {entry['scenario_out']}")
         return lines + note_lines(entry)
