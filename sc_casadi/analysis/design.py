@@ -135,6 +135,7 @@ __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem"
            "optimize_design", "solve_inverse", "with_design", "check_quantity",
            "check_target_varies",
            "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL", "TARGET_RTOL",
+           "DESIGN_WORK_LIMIT", "check_design_size",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -145,6 +146,12 @@ EXCHANGE_ROUNDS = 3
 STRESS_RTOL = ALLOWABLE_RTOL
 # A re-solved case is on the optimiser's branch if no coordinate differs by more (rad).
 BRANCH_TOL = 1e-6
+# The largest design built, in units of its symbolic work: per load case, (nq + nc)^3 for
+# each compliance or stiffness quantity (a symbolic solve with the KKT matrix, whose exact
+# second derivatives IPOPT then needs) and for the stability margin's factorisation. Measured
+# on one core: 15 coordinates and one compliance 4 s; 30 coordinates 32 s and 1.3 GB, three
+# cases 76 s and 3.6 GB (the work grows as its cube and per case): refused above this.
+DESIGN_WORK_LIMIT = 3.0e4
 # A target is met if it misses by at most this fraction of its yardstick (the larger of its
 # goal's size and its value at the start: the scale IPOPT sees it in).
 TARGET_RTOL = 1e-6
@@ -1136,6 +1143,40 @@ def check_target_varies(assembly: Assembly, loads: Sequence, quantity, variables
                      "or make the number it depends on a variable")
 
 
+def _solves_kkt(quantity):
+    if not isinstance(quantity, str):
+        return False
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    return name.split(".")[0] in ("compliance", "stiffness")
+
+
+def check_design_size(assembly: Assembly, ncases: int, quantities, margin: bool = False) -> int:
+    r"""The symbolic work of a design, or a :class:`ModelError` before it is built when it
+    exceeds :data:`DESIGN_WORK_LIMIT`: per load case, :math:`(n_q + n_c)^3` for each
+    compliance or stiffness quantity among ``quantities`` (targets and objective terms) and
+    for the stability margin's factorisation (``margin``).
+
+    Examples
+    --------
+    >>> from sc_casadi.analysis.design import check_design_size
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_design_size(cantilever(), 2, ["compliance.tip.y"])
+    54
+    """
+    size = assembly.nq + int(assembly.model().residual.numel())
+    terms = sum(1 for q in quantities if _solves_kkt(q)) + (1 if margin else 0)
+    work = int(ncases * terms * size**3)
+    if work > DESIGN_WORK_LIMIT:
+        raise ModelError(
+            f"the design is too large to build: {ncases} load case{'s' if ncases != 1 else ''}"
+            f" x {terms} compliance, stiffness or stability-margin term"
+            f"{'s' if terms != 1 else ''} x ({size} coordinates and closure rows)^3 = {work} "
+            f"units of symbolic work, above the limit {DESIGN_WORK_LIMIT:g} (about half a "
+            "minute and 1.5 GB): use fewer cases, fewer coordinates (a lower n, fewer "
+            "flexures), or a pose target instead of a compliance")
+    return work
+
+
 def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
     r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
     :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
@@ -1192,6 +1233,8 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
+    check_design_size(assembly, len(cases), [t.quantity for t in targets]
+                      + [w for w, _ in objective], stability_margin > 0)
     for t in targets:
         check_target_varies(assembly, cases[0], t.quantity, variables)
     opts = dict(DESIGN_IPOPT_OPTIONS)
@@ -1532,18 +1575,23 @@ def _accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
     is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why."""
     variables = _variables(variables)
     first = res = solve(mechanism, variables)
-    assembly, rounds = mechanism, 0
+    assembly, rounds, stopped = mechanism, 0, ""
     while True:
         ok, acc, estimates, notes = _design_accuracy(res, tolerance)
         grow = {e.name for e in assembly.elements if e.kind == "flexure"
                 and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
         if ok or not refine or not res.solved or not grow:
             break
-        assembly = refined(assembly, grow)
-        rounds += 1
         start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
                  for var in variables]
-        res = solve(assembly, start)
+        try:
+            nxt = solve(refined(assembly, grow), start)
+        except ModelError as exc:  # the refined design too large to build
+            stopped = f"n not raised further: {exc}"
+            break
+        assembly, res, rounds = refined(assembly, grow), nxt, rounds + 1
+    if stopped:
+        notes.append(stopped)
     acc["refinements"] = rounds
     message = res.message
     verified = res.verified

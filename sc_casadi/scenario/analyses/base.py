@@ -140,4 +140,12 @@ def check_analyses(scenario):
             kind(analysis.kind).check(scenario, analysis)
         except ScenarioError as exc:
             errors.append(exc)
+    # Every variant runs the analyses on its own data: checked as run will check it.
+    for v in scenario.variants if not errors else ():
+        for analysis in v.scenario.analyses:
+            try:
+                kind(analysis.kind).check(v.scenario, analysis)
+            except ScenarioError as exc:
+                errors.append(ScenarioError(f"in variant {v.name!r}: {exc.reason}",
+                                            path=exc.path, line=exc.line, file=exc.file))
     raise_all(errors)

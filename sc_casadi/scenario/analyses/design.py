@@ -15,10 +15,17 @@ import difflib
 import math
 from dataclasses import dataclass
 
-from ...analysis.design import Target, check_quantity, check_target_varies, optimize_design
-from ...errors import ModelError
+from ...analysis.design import (
+    Target,
+    check_design_size,
+    check_quantity,
+    check_target_varies,
+    optimize_design,
+)
+from ...errors import ModelError, ScenarioError
 from ...plotting.design import design_history_figure, design_shapes_figure
-from ..build import element_paths
+from ..build import build_scenario, element_paths
+from ..messages import validate_schema
 from ..schema import DESIGN, DESIGN_RESULT, default
 from ..text import number, table
 from ..variants import apply_override
@@ -140,6 +147,65 @@ def _variable(data, keys, by_name, text, doc, where):
     raise doc.error(where, f"design variable {text}: {fix}")
 
 
+def _builds(data, doc):
+    """None if ``data`` is a valid scenario (the schema and the builder), else the first
+    ScenarioError."""
+    try:
+        validate_schema(data, doc)
+        build_scenario(data, doc)
+    except ScenarioError as exc:
+        return exc
+    return None
+
+
+def _check_domains(scenario, variables, doc, here):
+    """Each variable's ``min``, ``max`` and ``initial`` within the key's own domain: the
+    file with the variable at that value must be a valid scenario (a length, thickness or
+    EI > 0, a mass >= 0, a tension >= 0, an ``s`` on its strip, every number within the
+    range the format allows), and ``initial`` (or the file's value) within ``[min, max]``;
+    else a ScenarioError at the variable's key path that names the bound and the fix."""
+    parsed = {text: parse_path(text) for text in variables}
+    for text, bounds in variables.items():
+        where = here + ("variables", text)
+        lo, hi = bounds["min"], bounds["max"]
+        start = bounds.get("initial")
+        if start is None:
+            node = scenario.data
+            try:
+                for part in parsed[text]:
+                    node = node[part]
+                start = node if isinstance(node, (int, float)) else None
+            except (KeyError, IndexError, TypeError):
+                start = None
+            label = "its value in the file"
+        else:
+            label = "initial"
+        if isinstance(start, (int, float)) and not lo <= start <= hi:
+            raise doc.error(where, f"design variable {text}: {label} {number(start)} is "
+                                   f"outside its bounds [{number(lo)}, {number(hi)}]; give "
+                                   "initial inside them, or widen min and max")
+    for which in ("min", "max", "initial"):
+        given = {t: b[which] for t, b in variables.items() if which in b}
+        if not given:
+            continue
+        work = copy.deepcopy(scenario.data)
+        for t, v in given.items():
+            if apply_override(work, parsed[t], v, who="a design variable"):
+                given = {}  # not a variable of the file: design_spec says so
+                break
+        if not given or _builds(work, doc) is None:
+            continue
+        for t, v in given.items():  # the one (or the first) whose value the key refuses
+            one = copy.deepcopy(scenario.data)
+            apply_override(one, parsed[t], v, who="a design variable")
+            exc = _builds(one, doc)
+            if exc is not None:
+                raise doc.error(here + ("variables", t, which),
+                                f"design variable {t}: {which} {number(v)} is outside what "
+                                f"the key can be ({exc.path or 'the model'}: {exc.reason}); "
+                                "give bounds inside its domain")
+
+
 def design_spec(scenario, analysis):
     """The :class:`DesignSpec` of ``analysis`` (a design of ``scenario``), or a
     ScenarioError at the key path (and line) of what is wrong, with the fix."""
@@ -167,8 +233,21 @@ def design_spec(scenario, analysis):
         names_of[key] = name
         if deg:
             degrees.add(name)
+    _check_domains(scenario, opts["variables"], doc, here)
+    if scenario.data["model"].get("contacts"):
+        raise doc.error(("model", "contacts"), "a design takes closures, not contacts (a "
+                                               "contact's complementarity is not in the "
+                                               "design's full-space problem): remove the "
+                                               "contacts, or replace them by closures, for "
+                                               "the design")
     factors = tuple(float(f) for f in opts.get("cases") or [1.0])
     chain, loads = scenario.chain, scenario.loads
+    try:  # before anything is built: the size from the counts alone
+        check_design_size(chain, len(factors), [t["quantity"] for t in opts.get("targets")
+                                                or []] + [opts.get("minimize")],
+                          opts.get("stability_margin", 0) > 0)
+    except ModelError as exc:
+        raise doc.error(here, str(exc)) from None
 
     def quantity(text, where):
         """``(name for optimize_design, file unit per model unit)``."""
