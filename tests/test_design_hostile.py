@@ -161,3 +161,49 @@ def test_design_with_a_missed_target_exits_1_not_verified(case, tmp_path, capsys
     assert entry["reachable"] is False
     assert "missed by" in entry["message"]
     assert "np.float64" not in entry["message"]
+
+
+MESSAGE = """name: msg
+model:
+  chain:
+    - flexure: {name: beam, length: 0.05, E: 2.0e9, width: 0.01, thickness: 0.001}
+    - link: {name: arm, length: 0.02, angle_deg: 10.0}
+  points:
+    tip: {frame: arm}
+loads:
+  - force: {at: tip, value: [0.0, 0.05]}
+analyses:
+  - design:
+      variables:
+        model.chain[0].flexure.thickness: {min: 5.0e-4, max: 2.0e-3}
+        model.chain[1].link.angle_deg: {min: 0.0, max: 20.0}
+      targets:
+        - {quantity: points.tip.angle_deg, value: 80.0}
+        - {quantity: points.tip.x, value: 0.0}
+"""
+
+
+def test_design_messages_use_the_files_key_paths_and_plain_numbers(tmp_path):
+    from sc_casadi.scenario import run_scenario
+
+    (entry,) = run_scenario(parse_scenario(MESSAGE)).results["analyses"]
+    message = entry["message"]
+    assert not entry["verified"]
+    # the closest design at its bounds, named as the file names it, in the file's units
+    assert "model.chain[0].flexure.thickness = 0.0005" in message, message
+    assert "model.chain[1].link.angle_deg = 20" in message, message
+    assert "elements." not in message and "np.float64" not in message
+
+
+def test_api_start_outside_bounds_message_has_plain_numbers():
+    import numpy as np
+
+    from sc_casadi import Force, ModelError, Target, Variable, optimize_design
+    from sc_casadi.reference.studies import cantilever
+
+    with pytest.raises(ModelError) as exc:
+        optimize_design(cantilever(), [Force("tip", (0.0, 0.1))],
+                        [Variable("elements.beam.EI", 2.0, 3.0, initial=np.float64(5e-4))],
+                        [Target.equal("points.tip.y", 0.01)])
+    assert "its start 0.0005 is outside its bounds [2, 3]" in str(exc.value)
+    assert "np.float64" not in str(exc.value)

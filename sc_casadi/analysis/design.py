@@ -185,7 +185,7 @@ class Variable:
             raise ModelError(f"a design variable's name must be a str, got {self.name!r}")
         lo, hi = float(self.lower), float(self.upper)
         if math.isnan(lo) or math.isnan(hi) or lo > hi:
-            raise ModelError(f"variable {self.name!r}: bounds [{lo}, {hi}] are empty; "
+            raise ModelError(f"variable {self.name!r}: bounds [{lo:.6g}, {hi:.6g}] are empty; "
                              "give lower <= upper")
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
@@ -1251,8 +1251,9 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
                        for var, _, start in resolved], dtype=float)
     for var, s in zip(variables, starts):
         if not var.lower <= s <= var.upper:
-            raise ModelError(f"variable {var.name!r}: its start {s!r} is outside its bounds "
-                             f"[{var.lower}, {var.upper}]; give initial= inside them")
+            raise ModelError(f"variable {var.name!r}: its start {float(s):.6g} is outside "
+                             f"its bounds [{var.lower:.6g}, {var.upper:.6g}]; give initial= "
+                             "inside them")
     sd = np.array([_scale_of(var, s) for var, s in zip(variables, starts)])
     effort_ref = [1.0 / _effort_scale(var, s) for var, s in zip(variables, starts)]
     e_sec = []

@@ -13,6 +13,7 @@ path."""
 import copy
 import difflib
 import math
+import re
 from dataclasses import dataclass
 
 from ...analysis.design import (
@@ -33,7 +34,7 @@ from ..yamlio import Doc, edit_yaml, format_path, parse_path
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
-           "scenario_sets", "refined_n_sets", "optimised_text"]
+           "scenario_sets", "refined_n_sets", "optimised_text", "file_words"]
 
 # The numbers of an element's options a design can vary: key -> the model's name for it.
 _ELEMENT_KEYS = {
@@ -318,6 +319,20 @@ def design_spec(scenario, analysis):
                       tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
 
 
+def file_words(text, spec):
+    """``text`` (a message of :func:`optimize_design`) with the model's name of every
+    variable (``elements.beam.thickness``) replaced by its key path in the file
+    (``model.chain[0].flexure.thickness``)."""
+    for name in sorted(spec.keys, key=len, reverse=True):
+        here = rf"(?<![\w.\[]){re.escape(name)}(?![\w\[])"
+        if name in spec.degrees:  # "name = 0.5" (rad) -> "key_deg = 28.6479" (degrees)
+            key = spec.keys[name]
+            text = re.sub(here + r" = ([-+0-9.eE]+)",
+                          lambda m, key=key: f"{key} = {number(float(m[1]) / _DEG, 6)}", text)
+        text = re.sub(here, spec.keys[name], text)
+    return text
+
+
 def _file_units(spec, values):
     """``{name: value}`` (the model's units) -> ``{key path: value}`` (the file's)."""
     return {spec.keys[n]: (v / _DEG if n in spec.degrees else v) for n, v in values.items()}
@@ -418,11 +433,18 @@ class DesignKind(AnalysisKind):
         # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
         # else the scenario's accuracy tolerance (n raised until it is, or not verified).
         tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
-        res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
-                              minimize=list(spec.minimize) or None, cases=spec.factors,
-                              stability_margin=float(opts.get("stability_margin", 0.0)),
-                              options=runner.solver_kw.get("options"), tolerance=tolerance)
+        try:
+            res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
+                                  minimize=list(spec.minimize) or None, cases=spec.factors,
+                                  stability_margin=float(opts.get("stability_margin", 0.0)),
+                                  options=runner.solver_kw.get("options"),
+                                  tolerance=tolerance)
+        except ModelError as exc:  # in the file's words
+            raise ModelError(file_words(str(exc), spec)) from None
         entry = res.as_dict()
+        entry["message"] = file_words(entry["message"], spec)
+        for row in (entry.get("accuracy") or {}).get("targets") or []:
+            row["quantity"] = spec.keys.get(row["quantity"], row["quantity"])
         entry["type"] = "design"
         entry["variables"] = _file_units(spec, res.values)
         entry["start_variables"] = _file_units(spec, res.start_values)
