@@ -783,3 +783,61 @@ def test_the_design_figures_draw_both_shapes_and_the_iterations():
     top, bottom = history.axes
     assert len(top.lines[0].get_xdata()) == len(entry["history"]["objective"])
     assert bottom.get_yscale() == "log"
+
+
+# -- the file's key paths in the Python API (issue 26, one vocabulary) -------------------------
+
+def _two_flexure_finger():
+    from sc_casadi import Link, Tendon
+
+    prox = Flexure.from_section("proximal", 0.012, 2e9, 0.01, 8.5e-4)
+    dist = Flexure.from_section("distal", 0.010, 2e9, 0.01, 8.5e-4)
+    chain = Chain([prox, Link("proximal_link", 0.045), dist, Link("distal_link", 0.03)],
+                  points={"pad": Point("distal_link"), "t0": Point("base", (-0.005, 0.005)),
+                          "t1": Point("proximal", (0.0, 0.005)),
+                          "t4": Point("distal", (0.022, 0.005))})
+    return chain, [Tendon(2.0, ["t0", "t1", "t4"])]
+
+
+@pytest.mark.parametrize(("key_path", "name"), [
+    ("model.chain[2].flexure.thickness", "elements.distal.thickness"),
+    ("model.chain[0].flexure.EI", "elements.proximal.EI"),
+    ("model.chain[1].link.length", "elements.proximal_link.length"),
+    ("model.points.t1.at[1]", "points.t1.at_y"),
+    ("loads[0].tendon.tension", "loads.0.tension"),
+])
+def test_a_design_variable_by_its_file_key_path_is_the_same_design_as_by_its_name(key_path,
+                                                                                  name):
+    from sc_casadi.analysis.design import model_name
+
+    chain, loads = _two_flexure_finger()
+    assert model_name(key_path, chain, loads) == name
+    start = {"elements.distal.thickness": 8.5e-4,
+             "elements.proximal.EI": 2e9 * 0.01 * 8.5e-4**3 / 12,
+             "elements.proximal_link.length": 0.045, "points.t1.at_y": 0.005,
+             "loads.0.tension": 2.0}[name]
+    bounds = (0.5 * start, 2.0 * start)
+    target = [Target.equal("points.pad.angle_deg", 60.0)]
+    by_path = optimize_design(chain, loads, {key_path: bounds}, target)
+    by_name = optimize_design(chain, loads, {name: bounds}, target)
+    assert list(by_path.values) == [key_path] and list(by_name.values) == [name]
+    assert by_path.values[key_path] == pytest.approx(by_name.values[name], rel=1e-10)
+    assert by_path.verified == by_name.verified
+
+
+@pytest.mark.parametrize(("key_path", "words"), [
+    ("model.chain[1].flexure.thickness", "element 1 is the link 'proximal_link'"),
+    ("model.chain[9].flexure.EI", "the chain has 4 elements"),
+    ("model.chain[1].link.angle_deg", "in degrees in a file"),
+    ("loads[0].force.value[0]", "load 0 is a tendon"),
+    ("loads[3].tendon.tension", "no load"),
+    ("model.chain[0].flexure.thickness]", "not a key path"),
+])
+def test_a_wrong_key_path_in_the_api_names_the_fix(key_path, words):
+    from sc_casadi import ModelError
+
+    chain, loads = _two_flexure_finger()
+    with pytest.raises(ModelError) as exc:
+        optimize_design(chain, loads, {key_path: (1e-4, 1.0)},
+                        [Target.equal("points.pad.angle_deg", 60.0)])
+    assert words in str(exc.value)

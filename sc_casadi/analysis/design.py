@@ -84,8 +84,14 @@ counts the rounds.
 real device reaches) at the optimal values; the result is ``verified`` only if every case lands
 on the optimiser's equilibrium (coordinates within :data:`BRANCH_TOL`) and is stable, with
 the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a mechanism with closures)
-at least ``stability_margin``; ``message`` names the cases that do not. Without closures the
-margin is also a constraint of the NLP (:func:`optimize_design`).
+at least ``stability_margin``, every target is met (within :data:`TARGET_RTOL` of its
+yardstick; a least-squares compromise is not), and the optimum is accurate at its ``n``: each
+case's truncation estimate and each target quantity's change from ``n`` to ``n + 2`` meet the
+``tolerance`` -- else ``n`` is raised by two and the design optimised again from the last
+optimum (``refine``); ``message`` names what fails. Without closures the margin is also a
+constraint of the NLP (:func:`optimize_design`). Before anything is built, a target on a
+constant of the design is refused (:func:`check_target_varies`), and so is a design too large
+to build (:func:`check_design_size`).
 
 Examples
 --------
@@ -103,6 +109,7 @@ The ``EI`` that gives a cantilever the tip deflection ``delta`` under a small ti
 
 import itertools
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -113,7 +120,7 @@ from numpy.polynomial import legendre as npleg
 
 from ..cache import cached
 from ..errors import ModelError
-from ..model.assembly import Assembly
+from ..model.assembly import Assembly, Chain
 from ..model.loads import check_loads, load_potential, load_structure, load_values, with_values
 from ..model.parameters import (
     load_value_index,
@@ -133,7 +140,7 @@ from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
            "optimize_design", "solve_inverse", "with_design", "check_quantity",
-           "check_target_varies",
+           "check_target_varies", "model_name",
            "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL", "TARGET_RTOL",
            "DESIGN_WORK_LIMIT", "check_design_size",
            "DESIGN_IPOPT_OPTIONS"]
@@ -446,6 +453,116 @@ def _case_prefix(name, ncases):
     return None, name
 
 
+_STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[([0-9]+)\]")
+# A key path's element keys -> the model's field, per element kind (None: in degrees).
+_PATH_FIELDS = {
+    "flexure": {"length": "length", "EI": "EI", "thickness": "thickness", "width": "width",
+                "mass_per_length": "mass_per_length"},
+    "link": {"length": "length", "mass": "mass", "angle_deg": None},
+    "pin": {"stiffness": "stiffness", "rest_angle_deg": None},
+}
+_PATH_LOADS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
+               ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
+
+
+def _path_steps(text):
+    """``model.chain[2].flexure.thickness`` -> ``["model", "chain", 2, "flexure", ...]``,
+    or None if ``text`` is not a key path."""
+    first = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text)
+    if not first:
+        return None
+    steps, at = [first[0]], first.end()
+    for m in _STEP.finditer(text, at):
+        if m.start() != at:
+            return None
+        steps.append(m[1] if m[1] is not None else int(m[2]))
+        at = m.end()
+    return steps if at == len(text) else None
+
+
+def model_name(name, assembly, loads=()):
+    """The model's name (:mod:`sc_casadi.model.parameters`) of a number written as the
+    scenario file's key path -- ``model.chain[2].flexure.thickness`` ->
+    ``elements.distal.thickness``, ``model.points.t1.at[1]`` -> ``points.t1.at_y``,
+    ``loads[0].tendon.tension`` -> ``loads.0.tension``, ``model.springs[0].stiffness`` --,
+    so that the Python API takes the file's key paths; any other name is returned as it is.
+    A key the file writes in degrees (``angle_deg``) is refused: give the model's name, in
+    radians.
+
+    Examples
+    --------
+    >>> from sc_casadi.analysis.design import model_name
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> model_name("model.chain[0].flexure.EI", cantilever())
+    'elements.beam.EI'
+    """
+    if not isinstance(name, str):
+        return name
+    prefix, rest = "", name
+    if rest.startswith("cases.") and rest.count(".") >= 2:
+        head, k, tail = rest.split(".", 2)
+        prefix, rest = f"{head}.{k}.", tail
+    if not (rest.startswith("model.") or rest.startswith("loads[")):
+        return name
+    steps = _path_steps(rest)
+
+    def bad(why):
+        return ModelError(f"{name!r}: {why}")
+
+    if steps is None:
+        raise bad("not a key path (model.chain[I].KIND.KEY, model.points.NAME.at[0|1], "
+                  "loads[I].KIND.KEY)")
+    if steps[0] == "loads":
+        if len(steps) < 4 or not isinstance(steps[1], int) or steps[1] >= len(loads):
+            raise bad(f"no load {steps[1:2]} among the {len(loads)} loads")
+        load = loads[steps[1]]
+        fields = _PATH_LOADS.get((steps[2], steps[3]))
+        if steps[2] != load.kind or fields is None:
+            raise bad(f"load {steps[1]} is a {load.kind}: its number is "
+                      f"{', '.join(f'{k}.{v}' for k, v in _PATH_LOADS if k == load.kind)}")
+        if isinstance(fields, tuple):
+            if len(steps) != 5 or steps[4] not in (0, 1):
+                raise bad("give the component, [0] or [1]")
+            return f"{prefix}loads.{steps[1]}.{fields[steps[4]]}"
+        return f"{prefix}loads.{steps[1]}.{fields}"
+    if prefix:
+        raise bad("only load values belong to one case")
+    chains = [assembly] if isinstance(assembly, Chain) else list(assembly.chains.values())
+    if steps[1] in ("chain", "branches"):
+        j = 0 if steps[1] == "chain" else (steps[2] + 1 if isinstance(steps[2], int) else -1)
+        tail = steps[2:] if steps[1] == "chain" else steps[4:]
+        if not 0 <= j < len(chains) or (steps[1] == "branches" and steps[3:4] != ["chain"]):
+            raise bad("no such chain")
+        elements = chains[j].elements
+        if len(tail) != 3 or not isinstance(tail[0], int) or tail[0] >= len(elements):
+            raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
+                      "with I below that")
+        e = elements[tail[0]]
+        fields = _PATH_FIELDS.get(e.kind, {})
+        if tail[1] != e.kind or tail[2] not in fields:
+            raise bad(f"element {tail[0]} is the {e.kind} {e.name!r}: its numbers are "
+                      f"{', '.join(f'{e.kind}.{k}' for k in fields)}")
+        if fields[tail[2]] is None:
+            raise bad(f"{tail[2]} is in degrees in a file; give the model's name "
+                      f"(elements.{e.name}.{'angle' if e.kind == 'link' else 'rest_angle'}, "
+                      "radians)")
+        return f"elements.{e.name}.{fields[tail[2]]}"
+    if steps[1] == "points" and len(steps) >= 4:
+        if steps[3] == "at" and len(steps) == 5 and steps[4] in (0, 1):
+            return f"points.{steps[2]}.at_{'xy'[steps[4]]}"
+        if steps[3] == "s" and len(steps) == 4:
+            return f"points.{steps[2]}.s"
+    if steps[1] == "springs" and len(steps) == 4 and isinstance(steps[2], int):
+        springs = list(getattr(assembly, "springs", {}) or {})
+        if steps[2] < len(springs) and steps[3] in ("stiffness", "rest_length"):
+            return f"springs.{springs[steps[2]]}.{steps[3]}"
+    if steps[1] == "base" and len(steps) == 3 and steps[2] in ("x", "y"):
+        return f"base.{steps[2]}"
+    raise bad("not a number a design can vary (model.chain[I].KIND.KEY, "
+              "model.points.NAME.at[0|1] or .s, model.springs[I].stiffness, model.base.x|y, "
+              "loads[I].KIND.KEY)")
+
+
 def _resolve_variable(var, assembly, cases, bases):
     """``(((kind, detail), ...), start)``: per name of the variable ``("p", index)``,
     ``("v", ((case, index), ...))`` or ``("section", (flexure, which))``; the start is the
@@ -455,6 +572,7 @@ def _resolve_variable(var, assembly, cases, bases):
 
 
 def _resolve_name(name, assembly, cases, bases):
+    name = model_name(name, assembly, cases[0] if cases else ())
     case, rest = _case_prefix(name, len(cases))
     if rest.startswith("loads."):
         chosen = range(len(cases)) if case is None else (case,)
@@ -1228,11 +1346,20 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     variables = _variables(variables)
     if not variables:
         raise ModelError("a design needs at least one variable")
+    # The file's key paths are names too: the model's names inside, the given ones outside.
+    given = [var.name for var in variables]
+    variables = [replace(var, name=model_name(var.name, assembly, cases[0]),
+                         tied=tuple(model_name(n, assembly, cases[0]) for n in var.tied))
+                 for var in variables]
     targets = list(targets or ())
     for t in targets:
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
+    targets = [t if model_name(t.quantity, assembly, cases[0]) == t.quantity else
+               replace(t, quantity=model_name(t.quantity, assembly, cases[0]),
+                       label=t.label or t.name) for t in targets]
+    objective = [(model_name(w, assembly, cases[0]), weight) for w, weight in objective]
     check_design_size(assembly, len(cases), [t.quantity for t in targets]
                       + [w for w, _ in objective], stability_margin > 0)
     for t in targets:
@@ -1281,7 +1408,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     x_design = starts / sd
     x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases), values["stress_xi"]])
     *_, p_start, v_start = problem.evaluate(x0, problem.P.pack(values))
-    names = [var.name for var in variables]
+    names = given
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
     scale = start_assembly.stiffness_scale()
     nuscale = scale / start_assembly.characteristic_length()
@@ -1625,8 +1752,11 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         The numbers to choose, by name (:mod:`sc_casadi.model.parameters`: ``elements.F.EI``,
         ``elements.F.length``, ``points.N.at_y``, ``springs.S.stiffness``,
         ``loads.I.tension``, ``cases.K.loads.I.fx``; ``elements.F.thickness`` / ``.width``
-        for a rectangular section, :math:`EI = E w t^3 / 12`, :math:`c = t/2`). A load
-        value without a ``cases.K.`` prefix is the same in every case.
+        for a rectangular section, :math:`EI = E w t^3 / 12`, :math:`c = t/2`), or by the
+        scenario file's key path (``model.chain[2].flexure.thickness``,
+        ``model.points.t1.at[1]``, ``loads[0].tendon.tension``: :func:`model_name`), the
+        result's ``values`` keyed as given. A load value without a ``cases.K.`` prefix is
+        the same in every case.
     targets : sequence of Target
         Equalities, bounds and fits on quantities (module docstring).
     minimize : str, callable or sequence of (quantity, weight), optional
@@ -1649,6 +1779,19 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         closures (a reduced Hessian) it is checked at verification only.
     options : dict, optional
         IPOPT options (default :data:`DESIGN_IPOPT_OPTIONS`).
+    tolerance : float, default 1e-3
+        The accuracy the optimum must have at its ``n`` (positions as a fraction of the
+        mechanism's length, angles in rad, any other target quantity as a fraction of its
+        size): every case's truncation estimate
+        (:func:`~sc_casadi.analysis.accuracy.estimate_truncation`) and every target
+        quantity's change from ``n`` to ``n + 2`` within it.
+    refine : bool, default True
+        Where the optimum is not accurate, give every smooth-curvature flexure two terms more
+        and optimise again from the last optimum, until it is (or ``max_terms``); without,
+        an inaccurate optimum is only reported (``verified`` False, the reason in
+        ``message``).
+    max_terms : int, default 24
+        The most terms a flexure gets by ``refine``.
 
     Returns
     -------
