@@ -15,7 +15,7 @@ BASE = """name: hostile
 model:
   chain:
     - flexure: {name: strip, length: 0.05, E: 2.0e9, width: 0.01, thickness: 0.001}
-    - link: {name: arm, length: 0.02, mass: 0.001}
+    - link: {name: arm, length: 0.02, mass: 0.001, com: [0.01, 0.0]}
   points:
     tip: {frame: arm}
     a0: {frame: base, at: [0.0, 0.004]}
@@ -207,3 +207,26 @@ def test_api_start_outside_bounds_message_has_plain_numbers():
                         [Target.equal("points.tip.y", 0.01)])
     assert "its start 0.0005 is outside its bounds [2, 3]" in str(exc.value)
     assert "np.float64" not in str(exc.value)
+
+
+@pytest.mark.parametrize(("variable", "bounds", "words"), [
+    ("elements.strip.thickness", (-1e-3, 2e-3), "> 0"),
+    ("elements.strip.EI", (0.0, 1.0), "> 0"),
+    ("elements.arm.length", (-0.01, 0.03), "> 0"),
+    ("elements.arm.mass", (-1.0, 1.0), ">= 0"),
+    ("loads.0.tension", (-5.0, 5.0), "a tendon only pulls"),
+    ("points.g1.s", (-0.01, 0.04), "on its strip"),
+    ("points.g1.s", (0.01, 0.06), "on its strip"),
+    ("elements.arm.com_x", (-1e200, 1.0), "the range the model computes with"),
+])
+def test_api_design_variable_bounds_outside_the_numbers_domain_are_refused(variable, bounds,
+                                                                          words):
+    from sc_casadi import ModelError, Target, optimize_design
+
+    sc = parse_scenario(scenario())
+    t0 = time.perf_counter()
+    with pytest.raises(ModelError) as exc:
+        optimize_design(sc.chain, sc.loads, {variable: bounds},
+                        [Target.equal("points.tip.angle_deg", 20.0)])
+    assert time.perf_counter() - t0 < 1.0
+    assert words in str(exc.value) and variable in str(exc.value)

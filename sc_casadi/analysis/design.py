@@ -121,6 +121,7 @@ from numpy.polynomial import legendre as npleg
 from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly, Chain
+from ..model.checks import MAGNITUDE
 from ..model.loads import check_loads, load_potential, load_structure, load_values, with_values
 from ..model.parameters import (
     load_value_index,
@@ -595,6 +596,37 @@ def _resolve_name(name, assembly, cases, bases):
                          "(move the points the constraint joins instead)")
     i = parameter_index(assembly, rest)
     return ("p", i), float(assembly.parameters()[i])
+
+
+# The numbers' own domains: > 0 (a length, a stiffness of a section), >= 0 (a mass, a spring,
+# a tendon's tension: a tendon only pulls).
+_POSITIVE = ("length", "EI", "thickness", "width")
+_NONNEGATIVE = ("mass", "mass_per_length", "stiffness", "rest_length", "tension")
+
+
+def _check_domain(var, assembly):
+    """A ModelError if the bounds of ``var`` leave the domain of the number it sets (a
+    negative length, thickness or EI, a negative mass, spring constant or tension, an
+    ``s`` off its strip), or the range the model computes with (1e100)."""
+    for name in var.names:
+        rest = _case_prefix(name, 1 << 30)[1] if name.startswith("cases.") else name
+        field_name, what = rest.rsplit(".", 1)[-1], None
+        if field_name in _POSITIVE and not var.lower > 0:
+            what = "> 0"
+        elif field_name in _NONNEGATIVE and not var.lower >= 0:
+            what = ">= 0" + (" (a tendon only pulls)" if field_name == "tension" else "")
+        elif field_name == "s" and rest.startswith("points."):
+            pt = assembly.points[rest.split(".")[1]]
+            length = assembly.element(pt.frame).length
+            if not (var.lower >= 0 and var.upper <= length):
+                what = f"within [0, {length:.6g}] (on its strip)"
+        if what is None and max(abs(var.lower), abs(var.upper)) > MAGNITUDE:
+            if math.isfinite(var.lower) and math.isfinite(var.upper):
+                what = f"within +-{MAGNITUDE:g}, the range the model computes with"
+        if what is not None:
+            raise ModelError(f"variable {var.name!r}: bounds [{var.lower:.6g}, "
+                             f"{var.upper:.6g}] leave the domain of {name} ({what}); give "
+                             "bounds inside it")
 
 
 def _check_distinct(assembly, resolved):
@@ -1367,6 +1399,8 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
     resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
+    for var in variables:
+        _check_domain(var, assembly)
     _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
     problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts,
