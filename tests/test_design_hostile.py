@@ -230,3 +230,44 @@ def test_api_design_variable_bounds_outside_the_numbers_domain_are_refused(varia
                         [Target.equal("points.tip.angle_deg", 20.0)])
     assert time.perf_counter() - t0 < 1.0
     assert words in str(exc.value) and variable in str(exc.value)
+
+
+AMBIGUOUS = """name: ambiguous
+model:
+  chain:
+    - flexure: {name: beam, length: 1.0, EI: 1.0}
+    - flexure: {name: outer, length: 1.0, EI: 1.0}
+  points:
+    tip: {frame: outer}
+    beam: {frame: outer, at: [0.5, 0.0]}
+loads:
+  - LOAD
+analyses:
+  - ANALYSIS
+"""
+AMBIGUOUS_KEYS = {
+    "moment.frame": ("moment: {frame: beam, value: 0.5}", "equilibrium: {}",
+                     "loads[0].moment.frame"),
+    "stiffness.at": ("force: {at: tip, value: [0.0, 0.1]}", "stiffness: {at: beam}",
+                     "analyses[0].stiffness.at"),
+    "sweep.point": ("force: {at: tip, value: [0.0, 0.1]}",
+                    "sweep: {load_factor: {from: 0.0, to: 1.0, num: 3}, point: beam}",
+                    "analyses[0].sweep.point"),
+    "design compliance": (
+        "force: {at: tip, value: [0.0, 0.1]}",
+        "design:\n      variables:\n        model.chain[0].flexure.EI: {min: 0.5, max: 2.0}\n"
+        "      minimize: compliance.beam.y", "analyses[0].design.minimize"),
+}
+
+
+@pytest.mark.parametrize("key", list(AMBIGUOUS_KEYS))
+def test_every_key_that_takes_a_point_or_frame_refuses_a_name_that_is_both(key, tmp_path,
+                                                                           capsys):
+    load, analysis, where = AMBIGUOUS_KEYS[key]
+    path = tmp_path / "ambiguous.yaml"
+    path.write_text(AMBIGUOUS.replace("LOAD", load).replace("ANALYSIS", analysis))
+    for command in (["validate", str(path)],
+                    ["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]):
+        assert main(command) == 2
+        err = capsys.readouterr().err
+        assert where in err and "names both a point and a frame" in err, err

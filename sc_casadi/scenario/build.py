@@ -28,7 +28,7 @@ from .schema import default
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
-           "element_paths"]
+           "element_paths", "point_or_frame"]
 
 
 # -- gate 4: cross references and construction ----------------------------------------------
@@ -206,9 +206,8 @@ def build_scenario(data, doc):
             _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
             loads.append(gravity)
         elif kind == "moment":
-            if opts["frame"] not in frames and opts["frame"] not in points:
-                errors.append(doc.error(path + ("frame",), _unknown("frame", opts["frame"],
-                                                                    frames)))
+            if not point_or_frame(opts["frame"], points, frames, path + ("frame",), doc,
+                                  errors, "frame"):
                 continue
             loads.append(_wrap(doc, path, lambda o=opts: Moment(o["frame"], o["value"])))
         else:
@@ -256,9 +255,8 @@ def build_scenario(data, doc):
                                                  default(f"analyses[].{kind}.load_factor")))
         if kind == "stiffness":
             at = opts.get("at")
-            if at is not None and at not in points and at not in frames:
-                errors.append(doc.error(path + ("at",), _unknown("point or frame", at,
-                                                                 point_names + frames)))
+            if at is not None:
+                point_or_frame(at, points, frames, path + ("at",), doc, errors)
             full["at"] = at
         elif kind == "buckling":
             full.setdefault("max_factor", None)
@@ -279,9 +277,8 @@ def build_scenario(data, doc):
             point = opts.get("point")
             if point is None:
                 point = _default_point(data.get("loads") or [], point_names, frames)
-            elif point not in points and point not in frames:
-                errors.append(doc.error(path + ("point",), _unknown("point or frame", point,
-                                                                    point_names + frames)))
+            else:
+                point_or_frame(point, points, frames, path + ("point",), doc, errors)
             full["point"] = point
         analyses.append(Analysis(i, kind, full, format_path(path), doc.line(path)))
     raise_all(errors)
@@ -435,6 +432,26 @@ def _pose(spec, path):
     """The pose of a ``base`` mapping at key path ``path``, missing keys at their defaults."""
     return Pose.from_deg(*(float(spec.get(k, default(f"{path}.{k}")))
                            for k in ("x", "y", "angle_deg")))
+
+
+def point_or_frame(name, points, frames, path, doc, errors, what="point or frame"):
+    """The one rule of every key that takes a point or a frame (``moment.frame``,
+    ``stiffness.at``, ``sweep.point``, a design's ``compliance.NAME`` / ``stiffness.NAME``):
+    ``name`` is one of them, and not both -- a name that is both a point and a frame is
+    refused there (the models would read it differently: a moment on the frame's body, a
+    stiffness at the point), with the fix: rename the point. True if the name is good,
+    else an error is appended at ``path``."""
+    if name in points and name in frames:
+        errors.append(doc.error(path, f"{name!r} names both a point and a frame, so this key "
+                                      "would be ambiguous; rename the point (point and frame "
+                                      "names are separate, but a key that takes either "
+                                      "needs one of them)"))
+        return False
+    if name not in points and name not in frames:
+        choices = frames if what == "frame" else list(points) + list(frames)
+        errors.append(doc.error(path, _unknown(what, name, choices)))
+        return False
+    return True
 
 
 def _unknown(what, name, choices):

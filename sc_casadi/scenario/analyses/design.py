@@ -25,7 +25,7 @@ from ...analysis.design import (
 )
 from ...errors import ModelError, ScenarioError
 from ...plotting.design import design_history_figure, design_shapes_figure
-from ..build import build_scenario, element_paths
+from ..build import build_scenario, element_paths, point_or_frame
 from ..messages import validate_schema
 from ..schema import DESIGN, DESIGN_RESULT, default
 from ..text import number, table
@@ -266,6 +266,13 @@ def design_spec(scenario, analysis):
         except ModelError as exc:
             raise doc.error(where, f"{exc}; or a variable's key path "
                                    f"({', '.join(names_of) or 'none'})") from None
+        parts = text.split(".", 2)[-1].split(".") if text.startswith("cases.") else \
+            text.split(".")
+        if parts[0] in ("compliance", "stiffness"):  # a key that takes a point or a frame
+            errors = []
+            if not point_or_frame(parts[1], chain.points, chain.frame_names, where, doc,
+                                  errors):
+                raise errors[0]
         return text, 1.0
 
     targets, quantities, scales = [], [], []
