@@ -135,3 +135,30 @@ def test_every_design_case_reports_its_truncation_estimate():
     assert [c["accuracy"]["within_tolerance"] for c in d["cases"]] == [True, True]
     assert len(res.estimates) == 2
     assert np.isfinite(d["accuracy"]["targets"][0]["estimate"]).all()
+
+
+def elastica_tip_force(tip_angle_deg):
+    r"""The tip force (unit strip, ``L = EI = 1``, normal to the clamp) that turns the tip to
+    ``tip_angle_deg``: :math:`P L^2/EI = I(\alpha)^2/2` with :math:`I` the quadrature of
+    :func:`elastica_peak_stress`."""
+    a = math.radians(tip_angle_deg)
+    c = 2.0 * math.sin((math.pi / 2 - a) / 2) ** 2
+    integral = quad(lambda u: 2.0 / math.sqrt((c + u * u) * (2.0 - c - u * u)), 0.0,
+                    math.sqrt(math.sin(a)), epsabs=0.0, epsrel=1e-13)[0]
+    return integral**2 / 2.0
+
+
+def test_inverse_statics_at_n3_is_refined_to_the_exact_elastica_force():
+    from sc_casadi import solve_inverse
+    from sc_casadi.reference.studies import cantilever
+
+    args = (cantilever(n=3), [Force("tip", (0.0, 0.1))], {"loads.0.fy": (0.0, 50.0)},
+            {"points.tip.angle_deg": 80.0})
+    exact = elastica_tip_force(80.0)
+    res = solve_inverse(*args)
+    assert res.verified and res.accuracy["n"]["beam"] > 3, res.message
+    assert res.values["loads.0.fy"] == pytest.approx(exact, rel=1e-3)
+    coarse = solve_inverse(*args, refine=False)
+    # n = 3 is 0.45 % off: its own estimate says so, and it is not verified
+    assert abs(coarse.values["loads.0.fy"] / exact - 1) > 1e-3
+    assert not coarse.verified and "not accurate at its n" in coarse.message
