@@ -253,6 +253,11 @@ def verdict(check, failed, q):
     elif failed is None and check.note:
         converged = False
         message = check.note
+    elif failed is None and check.warning:  # degenerate closures: the reactions are not
+        converged = False                   # determined, the ones reported meaningless
+        message = (f"{check.warning}; the answer's reactions cannot be trusted: remove the "
+                   "redundant closure, or free what it locks (a pin or weld along an "
+                   "inextensible strip at its straight span)")
     stable = bool(converged and check.stable)
     if converged and not stable:
         message = "the equilibrium is unstable (a saddle): the Hessian has a negative eigenvalue"
