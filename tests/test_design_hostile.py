@@ -105,6 +105,10 @@ REFUSED = {
         scenario(extra='variants:\n  - {name: thick, set: {"model.chain[0].flexure.thickness":'
                        ' 0.003}}\n'), "flexure.thickness", "in variant 'thick'"),
     "a size bomb": ("name: bomb\n" + MANY, "analyses[0].design", "too large to build"),
+    "a design in a grid of many variants": (
+        scenario(extra="variants:\n  grid:\n    loads[0].tendon.tension: ["
+                       + ", ".join(f"{0.5 + 0.01 * i:.2f}" for i in range(21)) + "]\n"),
+        "analyses[0].design", "at most 20 variants with a design"),
 }
 
 

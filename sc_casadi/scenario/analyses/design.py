@@ -34,7 +34,8 @@ from ..yamlio import Doc, edit_yaml, format_path, parse_path
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
-           "scenario_sets", "refined_n_sets", "optimised_text", "file_words"]
+           "scenario_sets", "refined_n_sets", "optimised_text", "file_words",
+           "DESIGN_VARIANTS_LIMIT"]
 
 # The numbers of an element's options a design can vary: key -> the model's name for it.
 _ELEMENT_KEYS = {
@@ -49,6 +50,8 @@ _LOAD_KEYS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
               ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
 _BASE_KEYS = {"x": "x", "y": "y", "angle_deg": "angle"}
 _DEG = math.pi / 180.0
+#: The most variants a scenario with a design may have (each variant optimises again).
+DESIGN_VARIANTS_LIMIT = 20
 
 
 def design_keys(data):
@@ -431,7 +434,15 @@ class DesignKind(AnalysisKind):
 
     def check(self, scenario, analysis):
         """The design's variables (key paths of the file, numbers a design can vary) and
-        quantities (names of the results), as :func:`design_spec` resolves them."""
+        quantities (names of the results), as :func:`design_spec` resolves them; and at
+        most :data:`DESIGN_VARIANTS_LIMIT` variants, each of which runs the design."""
+        if len(scenario.variants) > DESIGN_VARIANTS_LIMIT:
+            doc = Doc(scenario.file, scenario.lines)
+            raise doc.error(("analyses", analysis.index, "design"),
+                            f"each of the {len(scenario.variants)} variants runs this design "
+                            f"(an optimisation each, seconds to minutes): at most "
+                            f"{DESIGN_VARIANTS_LIMIT} variants with a design; give fewer "
+                            "variants, or run the design on the variants you need")
         design_spec(scenario, analysis)
 
     def run(self, runner, analysis):
