@@ -327,8 +327,10 @@ class DesignResult(Outcome):
     solved : bool
         IPOPT reported success.
     verified : bool
-        Every case re-solved from rest is the optimiser's equilibrium and stable, with the
-        required margin.
+        Every target met within its tolerance at an accurate, stable equilibrium: every case
+        re-solved from rest is the optimiser's equilibrium and stable, with the required
+        margin, every target is met (:data:`TARGET_RTOL`; a least-squares compromise is
+        not) and the optimum is accurate at its ``n`` (``accuracy``).
     converged : bool
         ``solved and verified`` (the result contract).
     stable : bool
@@ -338,8 +340,8 @@ class DesignResult(Outcome):
         moved to the exact peaks (module docstring); 0 without stress bounds or when the
         first solution already holds them.
     reachable : bool
-        False when :func:`solve_inverse` could not meet the targets and gives the closest
-        reachable configuration instead.
+        False when the targets cannot all be met and the result is the closest design in
+        least squares instead (then not ``verified``).
     message : str
     problem : DesignProblem
         The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
