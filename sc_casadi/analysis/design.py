@@ -84,8 +84,14 @@ counts the rounds.
 real device reaches) at the optimal values; the result is ``verified`` only if every case lands
 on the optimiser's equilibrium (coordinates within :data:`BRANCH_TOL`) and is stable, with
 the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a mechanism with closures)
-at least ``stability_margin``; ``message`` names the cases that do not. Without closures the
-margin is also a constraint of the NLP (:func:`optimize_design`).
+at least ``stability_margin``, every target is met (within :data:`TARGET_RTOL` of its
+yardstick; a least-squares compromise is not), and the optimum is accurate at its ``n``: each
+case's truncation estimate and each target quantity's change from ``n`` to ``n + 2`` meet the
+``tolerance`` -- else ``n`` is raised by two and the design optimised again from the last
+optimum (``refine``); ``message`` names what fails. Without closures the margin is also a
+constraint of the NLP (:func:`optimize_design`). Before anything is built, a target on a
+constant of the design is refused (:func:`check_target_varies`), and so is a design too large
+to build (:func:`check_design_size`).
 
 Examples
 --------
@@ -101,7 +107,9 @@ The ``EI`` that gives a cantilever the tip deflection ``delta`` under a small ti
 (True, True, 2.0)
 """
 
+import itertools
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -112,7 +120,8 @@ from numpy.polynomial import legendre as npleg
 
 from ..cache import cached
 from ..errors import ModelError
-from ..model.assembly import Assembly
+from ..model.assembly import Assembly, Chain
+from ..model.checks import MAGNITUDE
 from ..model.loads import check_loads, load_potential, load_structure, load_values, with_values
 from ..model.parameters import (
     load_value_index,
@@ -126,11 +135,15 @@ from ..solve.linalg import ldl_pivots
 from ..solve.path import equilibrium_result
 from ..solve.result import Outcome
 from ..solve.verify import coordinate_stiffness
+from .accuracy import estimate_truncation, refined
+from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 from .equilibrium import solve_equilibrium
 
 __all__ = ["Variable", "Target", "TargetReport", "DesignResult", "DesignProblem",
            "optimize_design", "solve_inverse", "with_design", "check_quantity",
-           "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL",
+           "check_target_varies", "model_name",
+           "STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "BRANCH_TOL", "TARGET_RTOL",
+           "DESIGN_WORK_LIMIT", "check_design_size",
            "DESIGN_IPOPT_OPTIONS"]
 
 # Sections along a flexure where a stress bound is imposed (ends included).
@@ -141,6 +154,15 @@ EXCHANGE_ROUNDS = 3
 STRESS_RTOL = ALLOWABLE_RTOL
 # A re-solved case is on the optimiser's branch if no coordinate differs by more (rad).
 BRANCH_TOL = 1e-6
+# The largest design built, in units of its symbolic work: per load case, (nq + nc)^3 for
+# each compliance or stiffness quantity (a symbolic solve with the KKT matrix, whose exact
+# second derivatives IPOPT then needs) and for the stability margin's factorisation. Measured
+# on one core: 15 coordinates and one compliance 4 s; 30 coordinates 32 s and 1.3 GB, three
+# cases 76 s and 3.6 GB (the work grows as its cube and per case): refused above this.
+DESIGN_WORK_LIMIT = 3.0e4
+# A target is met if it misses by at most this fraction of its yardstick (the larger of its
+# goal's size and its value at the start: the scale IPOPT sees it in).
+TARGET_RTOL = 1e-6
 # No bound relaxation: a bound (a stress limit, a tension limit) holds to the last digit.
 DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
                         "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
@@ -171,7 +193,7 @@ class Variable:
             raise ModelError(f"a design variable's name must be a str, got {self.name!r}")
         lo, hi = float(self.lower), float(self.upper)
         if math.isnan(lo) or math.isnan(hi) or lo > hi:
-            raise ModelError(f"variable {self.name!r}: bounds [{lo}, {hi}] are empty; "
+            raise ModelError(f"variable {self.name!r}: bounds [{lo:.6g}, {hi:.6g}] are empty; "
                              "give lower <= upper")
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
@@ -305,8 +327,10 @@ class DesignResult(Outcome):
     solved : bool
         IPOPT reported success.
     verified : bool
-        Every case re-solved from rest is the optimiser's equilibrium and stable, with the
-        required margin.
+        Every target met within its tolerance at an accurate, stable equilibrium: every case
+        re-solved from rest is the optimiser's equilibrium and stable, with the required
+        margin, every target is met (:data:`TARGET_RTOL`; a least-squares compromise is
+        not) and the optimum is accurate at its ``n`` (``accuracy``).
     converged : bool
         ``solved and verified`` (the result contract).
     stable : bool
@@ -316,8 +340,8 @@ class DesignResult(Outcome):
         moved to the exact peaks (module docstring); 0 without stress bounds or when the
         first solution already holds them.
     reachable : bool
-        False when :func:`solve_inverse` could not meet the targets and gives the closest
-        reachable configuration instead.
+        False when the targets cannot all be met and the result is the closest design in
+        least squares instead (then not ``verified``).
     message : str
     problem : DesignProblem
         The compiled NLP, and ``nlp_point`` its solution ``{"x": ..., "p": ...}`` (scaled
@@ -330,6 +354,15 @@ class DesignResult(Outcome):
         Every variable's start.
     initial : tuple of EquilibriumResult
         Every case's equilibrium at the start (the design before optimising).
+    accuracy : mapping
+        Whether the optimum is accurate at its ``n`` (:func:`optimize_design`, "Accuracy"):
+        ``tolerance``, ``within_tolerance``, ``n`` (each smooth flexure's final terms),
+        ``refinements`` (how many times ``n`` was raised and the design optimised again)
+        and ``targets`` (per target its ``quantity``, per case the ``estimate`` -- the
+        change of the quantity from ``n`` to ``n + 2`` -- and the ``allowed`` change).
+    estimates : tuple of AccuracyEstimate
+        Every re-solved case's truncation estimate (:func:`~sc_casadi.analysis.accuracy.
+        estimate_truncation`).
     """
 
     values: Mapping
@@ -354,6 +387,8 @@ class DesignResult(Outcome):
     load_factors: tuple = ()
     start_values: Mapping = field(default_factory=dict)
     initial: tuple = field(default=(), repr=False)
+    accuracy: Mapping = field(default_factory=dict)
+    estimates: tuple = field(default=(), repr=False)
 
     def as_dict(self):
         """A JSON-ready summary: ``variables`` (each variable's optimum, by name) and
@@ -371,7 +406,10 @@ class DesignResult(Outcome):
             "message": self.message,
             "history": {k: list(v) for k, v in self.history.items()},
             "load_factors": list(self.load_factors),
-            "cases": [eq.as_dict() for eq in self.resolved],
+            "accuracy": _jsonable_accuracy(self.accuracy),
+            "cases": [dict(eq.as_dict(), **({"accuracy": est.as_dict()} if est is not None
+                                             else {}))
+                      for eq, est in itertools.zip_longest(self.resolved, self.estimates)],
             "start_cases": [{"q": {k: v.tolist() for k, v in eq.q.items()},
                              "points": {k: v.as_dict() for k, v in eq.points.items()},
                              "converged": eq.converged} for eq in self.initial],
@@ -418,6 +456,116 @@ def _case_prefix(name, ncases):
     return None, name
 
 
+_STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[([0-9]+)\]")
+# A key path's element keys -> the model's field, per element kind (None: in degrees).
+_PATH_FIELDS = {
+    "flexure": {"length": "length", "EI": "EI", "thickness": "thickness", "width": "width",
+                "mass_per_length": "mass_per_length"},
+    "link": {"length": "length", "mass": "mass", "angle_deg": None},
+    "pin": {"stiffness": "stiffness", "rest_angle_deg": None},
+}
+_PATH_LOADS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
+               ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
+
+
+def _path_steps(text):
+    """``model.chain[2].flexure.thickness`` -> ``["model", "chain", 2, "flexure", ...]``,
+    or None if ``text`` is not a key path."""
+    first = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text)
+    if not first:
+        return None
+    steps, at = [first[0]], first.end()
+    for m in _STEP.finditer(text, at):
+        if m.start() != at:
+            return None
+        steps.append(m[1] if m[1] is not None else int(m[2]))
+        at = m.end()
+    return steps if at == len(text) else None
+
+
+def model_name(name, assembly, loads=()):
+    """The model's name (:mod:`sc_casadi.model.parameters`) of a number written as the
+    scenario file's key path -- ``model.chain[2].flexure.thickness`` ->
+    ``elements.distal.thickness``, ``model.points.t1.at[1]`` -> ``points.t1.at_y``,
+    ``loads[0].tendon.tension`` -> ``loads.0.tension``, ``model.springs[0].stiffness`` --,
+    so that the Python API takes the file's key paths; any other name is returned as it is.
+    A key the file writes in degrees (``angle_deg``) is refused: give the model's name, in
+    radians.
+
+    Examples
+    --------
+    >>> from sc_casadi.analysis.design import model_name
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> model_name("model.chain[0].flexure.EI", cantilever())
+    'elements.beam.EI'
+    """
+    if not isinstance(name, str):
+        return name
+    prefix, rest = "", name
+    if rest.startswith("cases.") and rest.count(".") >= 2:
+        head, k, tail = rest.split(".", 2)
+        prefix, rest = f"{head}.{k}.", tail
+    if not (rest.startswith("model.") or rest.startswith("loads[")):
+        return name
+    steps = _path_steps(rest)
+
+    def bad(why):
+        return ModelError(f"{name!r}: {why}")
+
+    if steps is None:
+        raise bad("not a key path (model.chain[I].KIND.KEY, model.points.NAME.at[0|1], "
+                  "loads[I].KIND.KEY)")
+    if steps[0] == "loads":
+        if len(steps) < 4 or not isinstance(steps[1], int) or steps[1] >= len(loads):
+            raise bad(f"no load {steps[1:2]} among the {len(loads)} loads")
+        load = loads[steps[1]]
+        fields = _PATH_LOADS.get((steps[2], steps[3]))
+        if steps[2] != load.kind or fields is None:
+            raise bad(f"load {steps[1]} is a {load.kind}: its number is "
+                      f"{', '.join(f'{k}.{v}' for k, v in _PATH_LOADS if k == load.kind)}")
+        if isinstance(fields, tuple):
+            if len(steps) != 5 or steps[4] not in (0, 1):
+                raise bad("give the component, [0] or [1]")
+            return f"{prefix}loads.{steps[1]}.{fields[steps[4]]}"
+        return f"{prefix}loads.{steps[1]}.{fields}"
+    if prefix:
+        raise bad("only load values belong to one case")
+    chains = [assembly] if isinstance(assembly, Chain) else list(assembly.chains.values())
+    if steps[1] in ("chain", "branches"):
+        j = 0 if steps[1] == "chain" else (steps[2] + 1 if isinstance(steps[2], int) else -1)
+        tail = steps[2:] if steps[1] == "chain" else steps[4:]
+        if not 0 <= j < len(chains) or (steps[1] == "branches" and steps[3:4] != ["chain"]):
+            raise bad("no such chain")
+        elements = chains[j].elements
+        if len(tail) != 3 or not isinstance(tail[0], int) or tail[0] >= len(elements):
+            raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
+                      "with I below that")
+        e = elements[tail[0]]
+        fields = _PATH_FIELDS.get(e.kind, {})
+        if tail[1] != e.kind or tail[2] not in fields:
+            raise bad(f"element {tail[0]} is the {e.kind} {e.name!r}: its numbers are "
+                      f"{', '.join(f'{e.kind}.{k}' for k in fields)}")
+        if fields[tail[2]] is None:
+            raise bad(f"{tail[2]} is in degrees in a file; give the model's name "
+                      f"(elements.{e.name}.{'angle' if e.kind == 'link' else 'rest_angle'}, "
+                      "radians)")
+        return f"elements.{e.name}.{fields[tail[2]]}"
+    if steps[1] == "points" and len(steps) >= 4:
+        if steps[3] == "at" and len(steps) == 5 and steps[4] in (0, 1):
+            return f"points.{steps[2]}.at_{'xy'[steps[4]]}"
+        if steps[3] == "s" and len(steps) == 4:
+            return f"points.{steps[2]}.s"
+    if steps[1] == "springs" and len(steps) == 4 and isinstance(steps[2], int):
+        springs = list(getattr(assembly, "springs", {}) or {})
+        if steps[2] < len(springs) and steps[3] in ("stiffness", "rest_length"):
+            return f"springs.{springs[steps[2]]}.{steps[3]}"
+    if steps[1] == "base" and len(steps) == 3 and steps[2] in ("x", "y"):
+        return f"base.{steps[2]}"
+    raise bad("not a number a design can vary (model.chain[I].KIND.KEY, "
+              "model.points.NAME.at[0|1] or .s, model.springs[I].stiffness, model.base.x|y, "
+              "loads[I].KIND.KEY)")
+
+
 def _resolve_variable(var, assembly, cases, bases):
     """``(((kind, detail), ...), start)``: per name of the variable ``("p", index)``,
     ``("v", ((case, index), ...))`` or ``("section", (flexure, which))``; the start is the
@@ -427,6 +575,7 @@ def _resolve_variable(var, assembly, cases, bases):
 
 
 def _resolve_name(name, assembly, cases, bases):
+    name = model_name(name, assembly, cases[0] if cases else ())
     case, rest = _case_prefix(name, len(cases))
     if rest.startswith("loads."):
         chosen = range(len(cases)) if case is None else (case,)
@@ -449,6 +598,37 @@ def _resolve_name(name, assembly, cases, bases):
                          "(move the points the constraint joins instead)")
     i = parameter_index(assembly, rest)
     return ("p", i), float(assembly.parameters()[i])
+
+
+# The numbers' own domains: > 0 (a length, a stiffness of a section), >= 0 (a mass, a spring,
+# a tendon's tension: a tendon only pulls).
+_POSITIVE = ("length", "EI", "thickness", "width")
+_NONNEGATIVE = ("mass", "mass_per_length", "stiffness", "rest_length", "tension")
+
+
+def _check_domain(var, assembly):
+    """A ModelError if the bounds of ``var`` leave the domain of the number it sets (a
+    negative length, thickness or EI, a negative mass, spring constant or tension, an
+    ``s`` off its strip), or the range the model computes with (1e100)."""
+    for name in var.names:
+        rest = _case_prefix(name, 1 << 30)[1] if name.startswith("cases.") else name
+        field_name, what = rest.rsplit(".", 1)[-1], None
+        if field_name in _POSITIVE and not var.lower > 0:
+            what = "> 0"
+        elif field_name in _NONNEGATIVE and not var.lower >= 0:
+            what = ">= 0" + (" (a tendon only pulls)" if field_name == "tension" else "")
+        elif field_name == "s" and rest.startswith("points."):
+            pt = assembly.points[rest.split(".")[1]]
+            length = assembly.element(pt.frame).length
+            if not (var.lower >= 0 and var.upper <= length):
+                what = f"within [0, {length:.6g}] (on its strip)"
+        if what is None and max(abs(var.lower), abs(var.upper)) > MAGNITUDE:
+            if math.isfinite(var.lower) and math.isfinite(var.upper):
+                what = f"within +-{MAGNITUDE:g}, the range the model computes with"
+        if what is not None:
+            raise ModelError(f"variable {var.name!r}: bounds [{var.lower:.6g}, "
+                             f"{var.upper:.6g}] leave the domain of {name} ({what}); give "
+                             "bounds inside it")
 
 
 def _check_distinct(assembly, resolved):
@@ -986,6 +1166,17 @@ def _expanded(variables, values):
     return {n: float(val) for var, val in zip(variables, values) for n in var.names}
 
 
+def _goal_text(t):
+    """A target's goal in words, plain numbers: ``= 30``, ``<= 4e+07``, ``in [a, b]``."""
+    if t.kind == "equal":
+        return f"= {t.value:.6g}"
+    if t.kind == "bound":
+        if t.lower is None:
+            return f"<= {t.upper:.6g}"
+        return f">= {t.lower:.6g}" if t.upper is None else f"in [{t.lower:.6g}, {t.upper:.6g}]"
+    return "a fit"
+
+
 def _goal_of(t):
     if t.kind == "equal":
         return t.value
@@ -1044,6 +1235,105 @@ def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
                                       int(assembly.model().residual.numel()))])
 
 
+def check_target_varies(assembly: Assembly, loads: Sequence, quantity, variables) -> None:
+    """Raise a :class:`ModelError` if a target on ``quantity`` would be on a constant of the
+    design: a quantity that neither the equilibrium coordinates nor any of the ``variables``
+    (names, or :class:`Variable`) move -- a base frame's pose, a number of the model that is
+    not a variable, the compliance (zero) or stiffness (infinite) at a point fixed to the
+    base. Such a target is met or missed whatever the optimiser does.
+
+    Examples
+    --------
+    >>> from sc_casadi import ModelError
+    >>> from sc_casadi.analysis.design import check_target_varies
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_target_varies(cantilever(), [], "points.tip.y", ["elements.beam.EI"])
+    >>> try:
+    ...     check_target_varies(cantilever(), [], "frames.base.x", ["elements.beam.EI"])
+    ... except ModelError as exc:
+    ...     print(str(exc).split(";")[0])
+    'frames.base.x' is a constant of this design (0 whatever the variables)
+    """
+    if not isinstance(quantity, str):
+        return
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    if _is_stress(name):
+        return
+    names = set()
+    for v in variables:
+        names.update(v.names if isinstance(v, Variable) else (v if isinstance(v, tuple)
+                                                              else (v,)))
+    names = {n.split(".", 2)[-1] if n.startswith("cases.") else n for n in names}
+    if _plain_quantity(name, assembly):
+        if name in names:
+            return
+        raise ModelError(f"{quantity!r} is a number of the model or the loads that is not a "
+                         "variable of this design: a target on it is a constant; make it a "
+                         "variable or remove the target")
+    loads = tuple(loads)
+    fns = _CaseFunctions.of(assembly, loads)
+    expr = fns._expr(name)
+    if ca.depends_on(expr, fns.q):
+        return
+    pidx, vidx = [], []
+    for n in names:
+        parts = n.split(".")
+        if parts[0] == "loads":
+            vidx.append(load_value_index(loads, n))
+        elif len(parts) == 3 and parts[0] == "elements" and parts[2] in _SECTION_KEYS:
+            pidx.append(parameter_index(assembly, f"elements.{parts[1]}.EI"))
+        elif n in parameter_names(assembly):
+            pidx.append(parameter_index(assembly, n))
+    for sym, idx in ((fns.p, pidx), (fns.v, vidx)):
+        if idx and sym.numel():
+            jac = ca.jacobian(expr, sym)
+            if any(jac[:, i].nnz() for i in idx):
+                return
+    value = float(fns.quantity(name, np.zeros(assembly.nq), assembly.parameters(),
+                               load_values(loads), np.zeros(int(fns.nu.numel()))))
+    why = ""
+    if name.split(".")[0] in ("compliance", "stiffness"):
+        why = (f": {name.split('.')[1]!r} does not move with the coordinates (fixed to the "
+               "base), so its compliance is zero and its stiffness infinite")
+    raise ModelError(f"{quantity!r} is a constant of this design ({value:.6g} whatever the "
+                     f"variables){why}; target a point or frame that the equilibrium moves, "
+                     "or make the number it depends on a variable")
+
+
+def _solves_kkt(quantity):
+    if not isinstance(quantity, str):
+        return False
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    return name.split(".")[0] in ("compliance", "stiffness")
+
+
+def check_design_size(assembly: Assembly, ncases: int, quantities, margin: bool = False) -> int:
+    r"""The symbolic work of a design, or a :class:`ModelError` before it is built when it
+    exceeds :data:`DESIGN_WORK_LIMIT`: per load case, :math:`(n_q + n_c)^3` for each
+    compliance or stiffness quantity among ``quantities`` (targets and objective terms) and
+    for the stability margin's factorisation (``margin``).
+
+    Examples
+    --------
+    >>> from sc_casadi.analysis.design import check_design_size
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_design_size(cantilever(), 2, ["compliance.tip.y"])
+    54
+    """
+    size = assembly.nq + int(assembly.model().residual.numel())
+    terms = sum(1 for q in quantities if _solves_kkt(q)) + (1 if margin else 0)
+    work = int(ncases * terms * size**3)
+    if work > DESIGN_WORK_LIMIT:
+        raise ModelError(
+            f"the design is too large to build: {ncases} load case{'s' if ncases != 1 else ''}"
+            f" x {terms} compliance, stiffness or stability-margin term"
+            f"{'s' if terms != 1 else ''} x ({size} coordinates and closure rows)^3 = {work} "
+            f"units of symbolic work, above the limit {DESIGN_WORK_LIMIT:g} (about half a "
+            "minute and 1.5 GB): use fewer cases, fewer coordinates (a lower n, fewer "
+            "flexures), or a pose target instead of a compliance")
+    return work
+
+
 def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
     r"""The assembly and loads with the design variables ``values`` (``{name: value}``, as
     :attr:`DesignResult.values`) set: the optimum of a design rebuilt from its numbers.
@@ -1095,14 +1385,29 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     variables = _variables(variables)
     if not variables:
         raise ModelError("a design needs at least one variable")
+    # The file's key paths are names too: the model's names inside, the given ones outside.
+    given = [var.name for var in variables]
+    variables = [replace(var, name=model_name(var.name, assembly, cases[0]),
+                         tied=tuple(model_name(n, assembly, cases[0]) for n in var.tied))
+                 for var in variables]
     targets = list(targets or ())
     for t in targets:
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound, .fit); got "
                              f"{t!r}")
+    targets = [t if model_name(t.quantity, assembly, cases[0]) == t.quantity else
+               replace(t, quantity=model_name(t.quantity, assembly, cases[0]),
+                       label=t.label or t.name) for t in targets]
+    objective = [(model_name(w, assembly, cases[0]), weight) for w, weight in objective]
+    check_design_size(assembly, len(cases), [t.quantity for t in targets]
+                      + [w for w, _ in objective], stability_margin > 0)
+    for t in targets:
+        check_target_varies(assembly, cases[0], t.quantity, variables)
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
     resolved = [(var,) + _resolve_variable(var, assembly, cases, bases) for var in variables]
+    for var in variables:
+        _check_domain(var, assembly)
     _check_distinct(assembly, resolved)
     kinds = tuple((var.name, where) for var, where, _ in resolved)
     problem = DesignProblem.of(assembly, cases, kinds, targets, objective, opts,
@@ -1114,8 +1419,9 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
                        for var, _, start in resolved], dtype=float)
     for var, s in zip(variables, starts):
         if not var.lower <= s <= var.upper:
-            raise ModelError(f"variable {var.name!r}: its start {s!r} is outside its bounds "
-                             f"[{var.lower}, {var.upper}]; give initial= inside them")
+            raise ModelError(f"variable {var.name!r}: its start {float(s):.6g} is outside "
+                             f"its bounds [{var.lower:.6g}, {var.upper:.6g}]; give initial= "
+                             "inside them")
     sd = np.array([_scale_of(var, s) for var, s in zip(variables, starts)])
     effort_ref = [1.0 / _effort_scale(var, s) for var, s in zip(variables, starts)]
     e_sec = []
@@ -1143,7 +1449,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     x_design = starts / sd
     x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases), values["stress_xi"]])
     *_, p_start, v_start = problem.evaluate(x0, problem.P.pack(values))
-    names = [var.name for var in variables]
+    names = given
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
     scale = start_assembly.stiffness_scale()
     nuscale = scale / start_assembly.characteristic_length()
@@ -1276,8 +1582,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
             if not margin >= stability_margin:
                 bad.append(f"case {k}: stability margin {margin:.3g} below the required "
                            f"{stability_margin:g} (smallest eigenvalue of D^-1/2 K D^-1/2)")
-    verified = solved and not bad and not over
-    reports = []
+    reports, missed = [], []
     for i, ks, row, n in problem.target_rows:
         t = targets[i]
         a = raw[row:row + n]
@@ -1288,6 +1593,12 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
             # d objective / d sigma: both bounds +-sigma move with it.
             mult = -np.abs(mult.reshape(len(ks), -1)).sum(axis=1)
         miss = _miss(t, a)
+        # met within TARGET_RTOL of its yardstick (the goal's size, or the start's value)
+        ref = 1.0 / float(np.min(s)) if s.size else 1.0
+        if not _is_stress(t.quantity) and not miss <= TARGET_RTOL * ref:
+            got = ", ".join(f"{v:.6g}" for v in a)
+            missed.append(f"{t.name}: missed by {miss:.3g} (goal {_goal_text(t)}, reached "
+                          f"{got})")
         tol = 1e-6 * max(1.0, *(abs(b) for b in (t.value, t.lower, t.upper) if b is not None))
         active = t.kind == "equal" or bool(np.any([
             b is not None and np.any(np.abs(a - b) <= tol) for b in (t.lower, t.upper)]))
@@ -1297,10 +1608,13 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         a = fitvals[j * ncases:(j + 1) * ncases]
         reports.append(TargetReport(t.name, "fit", _goal_of(t), tuple(range(ncases)),
                                     tuple(a.tolist()), None, False, _miss(t, a), t))
+    verified = solved and not bad and not over and not missed
     if not solved:
         notes.insert(0, f"IPOPT did not solve the design problem: "
                         f"{stats.get('return_status', 'unknown')}")
     notes += bad
+    if solved:
+        notes += [f"a target is not met: {m}" for m in missed]
     return DesignResult(
         values=MappingProxyType(optimum), assembly=best, loads=loads_opt,
         equilibria=tuple(equilibria), resolved=tuple(resolved_eq),
@@ -1314,10 +1628,159 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         initial=tuple(initial))
 
 
+# -- accuracy: the optimum's truncation estimate, and n raised until it is met -------------------
+
+def _jsonable_accuracy(acc):
+    return {k: ([dict(t) for t in v] if k == "targets" else dict(v) if isinstance(v, Mapping)
+                else v) for k, v in acc.items()}
+
+
+def _plain_quantity(name, assembly):
+    """Whether the quantity ``name`` is a number of the model or the loads (a variable, a
+    parameter, a load value), which no truncation changes."""
+    if not isinstance(name, str):
+        return False
+    parts = name.split(".")
+    return (name in parameter_names(assembly) or parts[0] == "loads"
+            or (len(parts) == 3 and parts[0] == "elements" and parts[2] in _SECTION_KEYS))
+
+
+_SECTION_KEYS = ("thickness", "width")
+
+
+def _value_at(result, quantity):
+    """The quantity (of the vocabulary, without a ``cases.K.`` prefix; not a plain number)
+    at the equilibrium ``result``, of whatever ``n`` its flexures have."""
+    fname = _stressed_flexure(quantity)
+    if fname is not None:
+        return float(result.flexures[fname].max_stress)
+    assembly, loads = result.chain, tuple(result.loads)
+    fns = _CaseFunctions.of(assembly, loads)
+    q = np.asarray(result.q_vector, dtype=float)
+    p, v = np.asarray(assembly.parameters(), dtype=float), load_values(loads)
+    nu = np.zeros(int(fns.nu.numel()))
+    if nu.size:
+        grad, jac = fns.numeric(q, p, v)
+        nu = -np.linalg.lstsq(np.array(jac, dtype=float).T, np.array(grad, dtype=float).ravel(),
+                              rcond=None)[0]
+    return float(fns.quantity(quantity, q, p, v, nu))
+
+
+def _allowed_change(quantity, values, tolerance, length):
+    """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
+    ``tolerance`` times the mechanism's length, an angle (degrees) ``tolerance`` rad, anything
+    else ``tolerance`` of its size."""
+    if isinstance(quantity, str) and quantity.split(".")[0] in ("points", "frames"):
+        if quantity.endswith(".angle_deg"):
+            return math.degrees(tolerance)
+        return tolerance * length
+    return tolerance * max(max((abs(a) for a in values), default=0.0), _TINY)
+
+
+def _design_accuracy(res, tolerance):
+    """``(within, accuracy, estimates, notes)`` of a design result: every re-solved case's
+    truncation estimate and every target quantity at ``n`` against ``n + 2`` (the
+    estimate's refined equilibrium)."""
+    estimates, notes, ok = [], [], True
+    for k, eq in enumerate(res.resolved):
+        est = estimate_truncation(eq, tolerance=tolerance) if eq.converged else None
+        estimates.append(est)
+        if est is None:
+            ok = False
+            continue
+        if not est.converged:
+            ok = False
+            notes.append(f"case {k}: no truncation estimate ({est.message})")
+        elif not est.within_tolerance:
+            ok = False
+            notes.append(f"case {k}: {est.warning}")
+    assembly = res.assembly
+    length = assembly.characteristic_length()
+    rows = []
+    for r in res.targets:
+        t = r.target
+        quantity = t.quantity if t is not None else r.name
+        if isinstance(quantity, str):
+            quantity = _case_prefix(quantity, len(res.resolved))[1]
+        row = {"quantity": quantity if isinstance(quantity, str)
+               else getattr(quantity, "__name__", "callable"),
+               "cases": list(r.cases), "estimate": [], "allowed": [], "within_tolerance": True}
+        rows.append(row)
+        if _plain_quantity(quantity, assembly):
+            row["estimate"] = [0.0] * len(r.cases)
+            row["allowed"] = [0.0] * len(r.cases)
+            continue
+        if callable(quantity):  # a function of one n's coordinates: the pose estimate only
+            row["estimate"] = row["allowed"] = None
+            continue
+        for k in r.cases:
+            est = estimates[k]
+            if est is None or not est.converged or est.refined is None:
+                row["within_tolerance"] = False
+                row["estimate"].append(math.nan)
+                row["allowed"].append(math.nan)
+                continue
+            a, b = _value_at(res.resolved[k], quantity), _value_at(est.refined, quantity)
+            change, allowed = abs(a - b), _allowed_change(quantity, (a, b), tolerance, length)
+            row["estimate"].append(change)
+            row["allowed"].append(allowed)
+            if not change <= allowed:
+                row["within_tolerance"] = False
+                notes.append(f"{r.name}: {a:.6g} at the design's n changes by {change:.3g} "
+                             f"with two terms more (case {k}), above the {allowed:.3g} the "
+                             f"tolerance {tolerance:g} allows")
+        ok = ok and row["within_tolerance"]
+    n = {e.name: e.n for e in assembly.elements
+         if e.kind == "flexure" and e.model == "smooth_curvature"}
+    acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
+           "targets": rows}
+    return ok, acc, tuple(estimates), notes
+
+
+def _accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
+    """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
+    its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
+    and the design optimised again from the last optimum, up to ``max_terms``. The result
+    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why."""
+    variables = _variables(variables)
+    first = res = solve(mechanism, variables)
+    assembly, rounds, stopped = mechanism, 0, ""
+    while True:
+        ok, acc, estimates, notes = _design_accuracy(res, tolerance)
+        grow = {e.name for e in assembly.elements if e.kind == "flexure"
+                and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
+        if ok or not refine or not res.solved or not grow:
+            break
+        start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
+                 for var in variables]
+        try:
+            nxt = solve(refined(assembly, grow), start)
+        except ModelError as exc:  # the refined design too large to build
+            stopped = f"n not raised further: {exc}"
+            break
+        assembly, res, rounds = refined(assembly, grow), nxt, rounds + 1
+    if stopped:
+        notes.append(stopped)
+    acc["refinements"] = rounds
+    message = res.message
+    verified = res.verified
+    if not ok:
+        verified = False
+        why = "; ".join(notes) or "the truncation estimate could not be taken"
+        limit = (f" (n raised {rounds} time{'s' if rounds != 1 else ''}, to at most "
+                 f"{max_terms})" if refine and rounds else "")
+        message = "; ".join(m for m in (message, f"not accurate at its n{limit}: {why}") if m)
+    return replace(res, accuracy=MappingProxyType(acc), estimates=estimates,
+                   verified=verified, converged=verified and res.solved,
+                   message=message, start_values=first.start_values, initial=first.initial)
+
+
 def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
                     targets: Sequence[Target] = (), minimize=None, *,
                     cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
-                    options: Mapping[str, object] | None = None) -> DesignResult:
+                    options: Mapping[str, object] | None = None,
+                    tolerance: float = DEFAULT_TOLERANCE, refine: bool = True,
+                    max_terms: int = MAX_AUTO_TERMS) -> DesignResult:
     r"""Choose numbers of a mechanism and its loads to meet targets at a minimum objective.
 
     Parameters
@@ -1330,8 +1793,11 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         The numbers to choose, by name (:mod:`sc_casadi.model.parameters`: ``elements.F.EI``,
         ``elements.F.length``, ``points.N.at_y``, ``springs.S.stiffness``,
         ``loads.I.tension``, ``cases.K.loads.I.fx``; ``elements.F.thickness`` / ``.width``
-        for a rectangular section, :math:`EI = E w t^3 / 12`, :math:`c = t/2`). A load
-        value without a ``cases.K.`` prefix is the same in every case.
+        for a rectangular section, :math:`EI = E w t^3 / 12`, :math:`c = t/2`), or by the
+        scenario file's key path (``model.chain[2].flexure.thickness``,
+        ``model.points.t1.at[1]``, ``loads[0].tendon.tension``: :func:`model_name`), the
+        result's ``values`` keyed as given. A load value without a ``cases.K.`` prefix is
+        the same in every case.
     targets : sequence of Target
         Equalities, bounds and fits on quantities (module docstring).
     minimize : str, callable or sequence of (quantity, weight), optional
@@ -1354,6 +1820,19 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         closures (a reduced Hessian) it is checked at verification only.
     options : dict, optional
         IPOPT options (default :data:`DESIGN_IPOPT_OPTIONS`).
+    tolerance : float, default 1e-3
+        The accuracy the optimum must have at its ``n`` (positions as a fraction of the
+        mechanism's length, angles in rad, any other target quantity as a fraction of its
+        size): every case's truncation estimate
+        (:func:`~sc_casadi.analysis.accuracy.estimate_truncation`) and every target
+        quantity's change from ``n`` to ``n + 2`` within it.
+    refine : bool, default True
+        Where the optimum is not accurate, give every smooth-curvature flexure two terms more
+        and optimise again from the last optimum, until it is (or ``max_terms``); without,
+        an inaccurate optimum is only reported (``verified`` False, the reason in
+        ``message``).
+    max_terms : int, default 24
+        The most terms a flexure gets by ``refine``.
 
     Returns
     -------
@@ -1382,13 +1861,18 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     (True, True, 1.0)
     """
     case_spec = _cases_of(loads, cases)
-    res = _run(mechanism, case_spec, variables, targets, _objective_terms(minimize),
-               stability_margin=stability_margin, options=options)
-    if res.solved or minimize is not None or not any(
-            isinstance(t, Target) and t.kind == "equal" for t in targets):
-        return res
-    return _least_squares(mechanism, case_spec, variables, targets, res,
-                          stability_margin=stability_margin, options=options)
+
+    def solve(assembly, variables):
+        res = _run(assembly, case_spec, variables, targets, _objective_terms(minimize),
+                   stability_margin=stability_margin, options=options)
+        if res.solved or minimize is not None or not any(
+                isinstance(t, Target) and t.kind == "equal" for t in targets):
+            return res
+        return _least_squares(assembly, case_spec, variables, targets, res,
+                              stability_margin=stability_margin, options=options)
+
+    return _accurate(solve, mechanism, variables, tolerance=tolerance, refine=refine,
+                     max_terms=max_terms)
 
 
 def _least_squares(mechanism, case_spec, variables, targets, failed, *, stability_margin,
@@ -1447,12 +1931,17 @@ def _least_squares(mechanism, case_spec, variables, targets, failed, *, stabilit
         reachable = False
     if closest.message:
         message += "; " + closest.message
-    return replace(closest, targets=tuple(reports), reachable=reachable, message=message)
+    # verified means every target met: a compromise between targets is not
+    verified = closest.verified and reachable
+    return replace(closest, targets=tuple(reports), reachable=reachable, message=message,
+                   verified=verified, converged=verified)
 
 
 def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=(), *,
                   cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
-                  options: Mapping[str, object] | None = None) -> DesignResult:
+                  options: Mapping[str, object] | None = None,
+                  tolerance: float = DEFAULT_TOLERANCE, refine: bool = True,
+                  max_terms: int = MAX_AUTO_TERMS) -> DesignResult:
     r"""Inverse statics: the load magnitudes that bring the mechanism to target poses.
 
     The free load values (tendon tensions, force components, moments: ``loads.I.FIELD``
@@ -1506,9 +1995,14 @@ def solve_inverse(mechanism: Assembly, loads: Sequence = (), free=(), targets=()
         if not _case_prefix(var.name, ncases)[1].startswith("loads."):
             raise ModelError(f"solve_inverse frees load values (loads.I.FIELD); {var.name!r} "
                              "is not one: use optimize_design")
-    res = _run(mechanism, cases, free, targets, [("effort", 1.0)],
-               stability_margin=stability_margin, options=options)
-    if res.solved:
-        return res
-    return _least_squares(mechanism, cases, free, targets, res,
-                          stability_margin=stability_margin, options=options)
+
+    def solve(assembly, variables):
+        res = _run(assembly, cases, variables, targets, [("effort", 1.0)],
+                   stability_margin=stability_margin, options=options)
+        if res.solved:
+            return res
+        return _least_squares(assembly, cases, variables, targets, res,
+                              stability_margin=stability_margin, options=options)
+
+    return _accurate(solve, mechanism, free, tolerance=tolerance, refine=refine,
+                     max_terms=max_terms)

@@ -13,21 +13,30 @@ path."""
 import copy
 import difflib
 import math
+import re
 from dataclasses import dataclass
 
-from ...analysis.design import Target, check_quantity, optimize_design
-from ...errors import ModelError
+from ...analysis.design import (
+    Target,
+    check_design_size,
+    check_quantity,
+    check_target_varies,
+    optimize_design,
+)
+from ...errors import ModelError, ScenarioError
 from ...plotting.design import design_history_figure, design_shapes_figure
-from ..build import element_paths
+from ..build import build_scenario, element_paths, point_or_frame
+from ..messages import validate_schema
 from ..results_schema import DESIGN_RESULT
-from ..schema import DESIGN
+from ..schema import DESIGN, default
 from ..text import number, table
 from ..variants import apply_override
 from ..yamlio import Doc, edit_yaml, format_path, parse_path
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
-           "scenario_sets", "optimised_text"]
+           "scenario_sets", "refined_n_sets", "optimised_text", "file_words",
+           "DESIGN_VARIANTS_LIMIT"]
 
 # The numbers of an element's options a design can vary: key -> the model's name for it.
 _ELEMENT_KEYS = {
@@ -42,6 +51,8 @@ _LOAD_KEYS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
               ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
 _BASE_KEYS = {"x": "x", "y": "y", "angle_deg": "angle"}
 _DEG = math.pi / 180.0
+#: The most variants a scenario with a design may have (each variant optimises again).
+DESIGN_VARIANTS_LIMIT = 20
 
 
 def design_keys(data):
@@ -141,6 +152,65 @@ def _variable(data, keys, by_name, text, doc, where):
     raise doc.error(where, f"design variable {text}: {fix}")
 
 
+def _builds(data, doc):
+    """None if ``data`` is a valid scenario (the schema and the builder), else the first
+    ScenarioError."""
+    try:
+        validate_schema(data, doc)
+        build_scenario(data, doc)
+    except ScenarioError as exc:
+        return exc
+    return None
+
+
+def _check_domains(scenario, variables, doc, here):
+    """Each variable's ``min``, ``max`` and ``initial`` within the key's own domain: the
+    file with the variable at that value must be a valid scenario (a length, thickness or
+    EI > 0, a mass >= 0, a tension >= 0, an ``s`` on its strip, every number within the
+    range the format allows), and ``initial`` (or the file's value) within ``[min, max]``;
+    else a ScenarioError at the variable's key path that names the bound and the fix."""
+    parsed = {text: parse_path(text) for text in variables}
+    for text, bounds in variables.items():
+        where = here + ("variables", text)
+        lo, hi = bounds["min"], bounds["max"]
+        start = bounds.get("initial")
+        if start is None:
+            node = scenario.data
+            try:
+                for part in parsed[text]:
+                    node = node[part]
+                start = node if isinstance(node, (int, float)) else None
+            except (KeyError, IndexError, TypeError):
+                start = None
+            label = "its value in the file"
+        else:
+            label = "initial"
+        if isinstance(start, (int, float)) and not lo <= start <= hi:
+            raise doc.error(where, f"design variable {text}: {label} {number(start)} is "
+                                   f"outside its bounds [{number(lo)}, {number(hi)}]; give "
+                                   "initial inside them, or widen min and max")
+    for which in ("min", "max", "initial"):
+        given = {t: b[which] for t, b in variables.items() if which in b}
+        if not given:
+            continue
+        work = copy.deepcopy(scenario.data)
+        for t, v in given.items():
+            if apply_override(work, parsed[t], v, who="a design variable"):
+                given = {}  # not a variable of the file: design_spec says so
+                break
+        if not given or _builds(work, doc) is None:
+            continue
+        for t, v in given.items():  # the one (or the first) whose value the key refuses
+            one = copy.deepcopy(scenario.data)
+            apply_override(one, parsed[t], v, who="a design variable")
+            exc = _builds(one, doc)
+            if exc is not None:
+                raise doc.error(here + ("variables", t, which),
+                                f"design variable {t}: {which} {number(v)} is outside what "
+                                f"the key can be ({exc.path or 'the model'}: {exc.reason}); "
+                                "give bounds inside its domain")
+
+
 def design_spec(scenario, analysis):
     """The :class:`DesignSpec` of ``analysis`` (a design of ``scenario``), or a
     ScenarioError at the key path (and line) of what is wrong, with the fix."""
@@ -168,8 +238,21 @@ def design_spec(scenario, analysis):
         names_of[key] = name
         if deg:
             degrees.add(name)
+    _check_domains(scenario, opts["variables"], doc, here)
+    if scenario.data["model"].get("contacts"):
+        raise doc.error(("model", "contacts"), "a design takes closures, not contacts (a "
+                                               "contact's complementarity is not in the "
+                                               "design's full-space problem): remove the "
+                                               "contacts, or replace them by closures, for "
+                                               "the design")
     factors = tuple(float(f) for f in opts.get("cases") or [1.0])
     chain, loads = scenario.chain, scenario.loads
+    try:  # before anything is built: the size from the counts alone
+        check_design_size(chain, len(factors), [t["quantity"] for t in opts.get("targets")
+                                                or []] + [opts.get("minimize")],
+                          opts.get("stability_margin", 0) > 0)
+    except ModelError as exc:
+        raise doc.error(here, str(exc)) from None
 
     def quantity(text, where):
         """``(name for optimize_design, file unit per model unit)``."""
@@ -187,6 +270,13 @@ def design_spec(scenario, analysis):
         except ModelError as exc:
             raise doc.error(where, f"{exc}; or a variable's key path "
                                    f"({', '.join(names_of) or 'none'})") from None
+        parts = text.split(".", 2)[-1].split(".") if text.startswith("cases.") else \
+            text.split(".")
+        if parts[0] in ("compliance", "stiffness"):  # a key that takes a point or a frame
+            errors = []
+            if not point_or_frame(parts[1], chain.points, chain.frame_names, where, doc,
+                                  errors):
+                raise errors[0]
         return text, 1.0
 
     targets, quantities, scales = [], [], []
@@ -207,6 +297,10 @@ def design_spec(scenario, analysis):
             raise doc.error(where + ("weight",), "weight belongs to a fit; remove it or give "
                                                  "fit")
         name, scale = quantity(t["quantity"], where + ("quantity",))
+        try:
+            check_target_varies(chain, loads, name, list(variables))
+        except ModelError as exc:
+            raise doc.error(where + ("quantity",), str(exc)) from None
         try:
             if "value" in t:
                 target = Target.equal(name, t["value"] / scale, case=case)
@@ -234,6 +328,20 @@ def design_spec(scenario, analysis):
         minimize = ((name, scale),)
     return DesignSpec(variables, {n: k for k, n in names_of.items()}, frozenset(degrees),
                       tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
+
+
+def file_words(text, spec):
+    """``text`` (a message of :func:`optimize_design`) with the model's name of every
+    variable (``elements.beam.thickness``) replaced by its key path in the file
+    (``model.chain[0].flexure.thickness``)."""
+    for name in sorted(spec.keys, key=len, reverse=True):
+        here = rf"(?<![\w.\[]){re.escape(name)}(?![\w\[])"
+        if name in spec.degrees:  # "name = 0.5" (rad) -> "key_deg = 28.6479" (degrees)
+            key = spec.keys[name]
+            text = re.sub(here + r" = ([-+0-9.eE]+)",
+                          lambda m, key=key: f"{key} = {number(float(m[1]) / _DEG, 6)}", text)
+        text = re.sub(here, spec.keys[name], text)
+    return text
 
 
 def _file_units(spec, values):
@@ -292,11 +400,23 @@ def scenario_sets(data, variables):
     return out
 
 
+def refined_n_sets(data, entry):
+    """``[(key path, n)]``: the ``n`` of each flexure the design raised to be accurate
+    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays)."""
+    final = (entry.get("accuracy") or {}).get("n") or {}
+    out = []
+    for name, (path, kind, opts) in element_paths(data["model"]).items():
+        given = opts.get("n", default("model.chain[].flexure.n"))
+        if kind == "flexure" and name in final and given != "auto" and given != final[name]:
+            out.append((tuple(path) + ("n",), int(final[name])))
+    return out
+
+
 def optimised_text(text, data, analysis_index, entry, source="the scenario"):
     """The scenario file ``text`` with the design's optimal values and analysis
     ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
     not 1), every other line as written, headed by a comment that says so."""
-    sets = scenario_sets(data, entry["variables"])
+    sets = scenario_sets(data, entry["variables"]) + refined_n_sets(data, entry)
     cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
              for f in entry.get("load_factors") or [1.0]]
     out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
@@ -315,17 +435,35 @@ class DesignKind(AnalysisKind):
 
     def check(self, scenario, analysis):
         """The design's variables (key paths of the file, numbers a design can vary) and
-        quantities (names of the results), as :func:`design_spec` resolves them."""
+        quantities (names of the results), as :func:`design_spec` resolves them; and at
+        most :data:`DESIGN_VARIANTS_LIMIT` variants, each of which runs the design."""
+        if len(scenario.variants) > DESIGN_VARIANTS_LIMIT:
+            doc = Doc(scenario.file, scenario.lines)
+            raise doc.error(("analyses", analysis.index, "design"),
+                            f"each of the {len(scenario.variants)} variants runs this design "
+                            f"(an optimisation each, seconds to minutes): at most "
+                            f"{DESIGN_VARIANTS_LIMIT} variants with a design; give fewer "
+                            "variants, or run the design on the variants you need")
         design_spec(scenario, analysis)
 
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
-        res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
-                              minimize=list(spec.minimize) or None, cases=spec.factors,
-                              stability_margin=float(opts.get("stability_margin", 0.0)),
-                              options=runner.solver_kw.get("options"))
+        # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
+        # else the scenario's accuracy tolerance (n raised until it is, or not verified).
+        tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
+        try:
+            res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
+                                  minimize=list(spec.minimize) or None, cases=spec.factors,
+                                  stability_margin=float(opts.get("stability_margin", 0.0)),
+                                  options=runner.solver_kw.get("options"),
+                                  tolerance=tolerance)
+        except ModelError as exc:  # in the file's words
+            raise ModelError(file_words(str(exc), spec)) from None
         entry = res.as_dict()
+        entry["message"] = file_words(entry["message"], spec)
+        for row in (entry.get("accuracy") or {}).get("targets") or []:
+            row["quantity"] = spec.keys.get(row["quantity"], row["quantity"])
         entry["type"] = "design"
         entry["variables"] = _file_units(spec, res.values)
         entry["start_variables"] = _file_units(spec, res.start_values)
@@ -362,6 +500,15 @@ class DesignKind(AnalysisKind):
                 where = "" if t.get("case") is None else f" (case {t['case']})"
                 rows.append((t["quantity"] + where, _goal_text(t), got, state))
             lines += table(rows)
+        acc = entry.get("accuracy") or {}
+        if acc:
+            grown = acc.get("refinements") or 0
+            ns = ", ".join(f"{k} {v}" for k, v in (acc.get("n") or {}).items())
+            word = "within" if acc.get("within_tolerance") else "NOT within"
+            tol = number(acc.get("tolerance"))
+            lines.append(f"     accuracy: {word} the tolerance {tol} (n: {ns or 'none'}"
+                         + (f"; raised {grown} time{'s' if grown != 1 else ''} and optimised "
+                            "again" if grown else "") + ")")
         if entry.get("scenario_out"):
             lines.append(f"     optimised scenario: {entry['scenario_out']}")
         return lines + note_lines(entry)
