@@ -52,20 +52,20 @@ def test_the_key_changes_with_the_code_the_compiler_its_version_and_the_flags():
 
 
 def test_sc_casadi_cache_overrides_the_user_cache_folder(empty_cache):
-    assert cache_dir() == empty_cache and empty_cache.is_dir()
+    assert cache_dir() == empty_cache / "v2" and empty_cache.is_dir()
 
 
 @needs_c_compiler
 def test_a_compiled_function_is_kept_on_disk_and_reused(empty_cache):
     f = compile_function(square())
     assert float(f(3.0)) == 10.0
-    libs = sorted(empty_cache.glob("*.so"))
+    libs = sorted((empty_cache / "v2").glob("*.so"))
     assert len(libs) == 1
     stamp = libs[0].stat().st_mtime_ns
     assert float(compile_function(square())(2.0)) == 5.0
     assert libs[0].stat().st_mtime_ns == stamp  # loaded, not compiled again
     info = cache_info()
-    assert info["folder"] == str(empty_cache) and info["libraries"] == 1
+    assert info["folder"] == str(empty_cache / "v2") and info["libraries"] == 1
     assert info["bytes"] == libs[0].stat().st_size and info["note"] == ""
 
 
@@ -81,8 +81,8 @@ def test_processes_compiling_the_same_kernel_at_once_all_get_it(empty_cache):
     outs = [p.communicate(timeout=120) for p in procs]
     assert all(p.returncode == 0 for p in procs), [e for _, e in outs]
     assert {float(o) for o, _ in outs} == {float(ca.sin(0.5)) + 0.5}
-    assert len(list(empty_cache.glob("*.so"))) == 1
-    assert not [p for p in empty_cache.iterdir() if p.name.startswith("sc-build-")]
+    assert len(list((empty_cache / "v2").glob("*.so"))) == 1
+    assert not [p for p in (empty_cache / "v2").iterdir() if p.name.startswith("sc-build-")]
 
 
 def test_without_a_c_compiler_the_vm_is_used_with_a_note(empty_cache, monkeypatch):
@@ -113,8 +113,8 @@ def test_cache_info_and_clear_on_the_command_line(empty_cache, capsys):
     (empty_cache / "notes.txt").write_text("not ours")
     assert main(["cache", "info"]) == 0
     out = capsys.readouterr().out
-    assert f"folder:    {empty_cache}" in out and "libraries: 1 (" in out
+    assert f"folder:    {empty_cache / 'v2'}" in out and "libraries: 1 (" in out
     assert main(["cache", "clear"]) == 0
     assert "removed 1 compiled library" in capsys.readouterr().out
-    assert not list(empty_cache.glob("*.so")) and (empty_cache / "notes.txt").exists()
+    assert not list(empty_cache.rglob("*.so")) and (empty_cache / "notes.txt").exists()
     assert clear_disk_cache() == 0

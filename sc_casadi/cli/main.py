@@ -354,6 +354,8 @@ def _cmd_cache(args):
     if info["compiler_version"]:
         compiler += f" ({info['compiler_version']})"
     print(f"compiler:  {compiler}")
+    if info["refused"]:
+        print(f"refused:   {info['refused']} (kernels go to a private folder of each process)")
     if info["note"]:
         print(f"note:      {info['note']}")
     return EXIT_OK

@@ -3,15 +3,31 @@
 :func:`compile_function` generates the C code of a ``casadi.Function``, compiles it with the
 system C compiler into a shared library and loads it with ``casadi.external``. The library is
 kept in the user cache folder (``platformdirs.user_cache_dir("sc_casadi")``, e.g.
-``~/.cache/sc_casadi`` on Linux; ``$SC_CASADI_CACHE`` overrides it), named by a hash of
-everything the binary depends on: the generated code, the CasADi version, the compiler's
-path and ``--version`` text, and the flags. A second process that needs the same kernel
-loads it at once, without compiling.
+``~/.cache/sc_casadi`` on Linux; ``$SC_CASADI_CACHE`` overrides it), in the subfolder of
+this layout (:data:`LAYOUT`: libraries of older layouts are ignored), named by a hash of
+everything the binary depends on (:func:`library_key`): the generated code, the CasADi
+version, the compiler's path and ``--version`` text, and the flags. A second process that
+needs the same kernel loads it at once, without compiling.
+
+The cache trusts nothing it did not write (``docs/security.md``):
+
+- **The folder**: used only if it and every folder above it is owned by this user (or
+  root) and not writable by others (a shared folder above it needs the sticky bit, as
+  ``/tmp`` has). A folder that fails this is refused with a :class:`CacheWarning` and never
+  read; kernels then go to a private folder of this process (``tempfile.mkdtemp``: mode
+  0700, a fresh random name, removed at exit), never to a fixed name others could create.
+- **Each library**: when it is written, a record ``<library>.json`` beside it holds its
+  SHA-256 and the key it was built for; before a library is loaded, its bytes are hashed
+  and must match the record, the record's key must be this function's key and both files
+  must be regular files of this user that no one else may write. A library that fails
+  (planted, swapped for another model's, truncated, edited) is never loaded: the function
+  is compiled anew (and the pair rewritten), else it runs in CasADi's virtual machine.
 
 Several processes may compile at once: each writes its own uniquely named temporary files
-and moves the finished library into place with one atomic rename, under a per-library lock
-file where the platform has ``fcntl`` (so the second process waits for the first rather
-than compiling again). A reader never sees half a library.
+and moves the finished library and then its record into place with atomic renames, under a
+per-library lock file where the platform has ``fcntl`` (so the second process waits for the
+first rather than compiling again). A reader that sees a library without its record (or a
+record of an older library) waits for the lock and checks again.
 
 Without a working C compiler nothing fails: :func:`compile_function` returns ``None`` and
 the caller keeps CasADi's virtual machine; :func:`compiler_note` says why.
@@ -23,19 +39,24 @@ Examples
 --------
 >>> from sc_casadi.solve.compile import cache_info
 >>> sorted(cache_info())
-['bytes', 'compiler', 'compiler_version', 'folder', 'libraries', 'note']
+['bytes', 'compiler', 'compiler_version', 'folder', 'libraries', 'note', 'refused']
 """
 
+import atexit
 import contextlib
 import hashlib
+import json
 import os
 import re
 import shlex
 import shutil
+import stat
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -50,32 +71,112 @@ except ImportError:  # pragma: no cover - Windows: unique names and the atomic r
     fcntl = None
 
 __all__ = ["compile_function", "cache_dir", "cache_info", "clear_disk_cache", "find_compiler",
-           "compiler_version", "compiler_note", "library_key", "DEFAULT_FLAGS", "ENV"]
+           "compiler_version", "compiler_note", "library_key", "library_path", "folder_problem",
+           "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT"]
 
 ENV = "SC_CASADI_CACHE"
+#: The subfolder of this cache layout (libraries with their SHA-256 records): a library of
+#: an older layout (no record) is never loaded, and ``cache clear`` removes it.
+LAYOUT = "v2"
 DEFAULT_FLAGS = ("-O2",)
 SUFFIX = ".dll" if sys.platform == "win32" else ".so"
-# What this module writes: <function name>_<20 hex digits>.so, its .lock, and temporaries.
+# What this module writes: <function name>_<20 hex digits>.so, its .json record, its .lock,
+# and temporaries.
 _LIBRARY = re.compile(r"^.+_[0-9a-f]{20}\.(so|dylib|dll)$")
-_SCRATCH = re.compile(r"^(.+_[0-9a-f]{20}\.(so|dylib|dll)\.lock|sc-build-.+)$")
+_SCRATCH = re.compile(r"^(.+_[0-9a-f]{20}\.(so|dylib|dll)\.(lock|json)|sc-build-.+)$")
+_RECORD_FORMAT = "sc_casadi compiled library 2"
+
+
+class CacheWarning(UserWarning):
+    """A cache folder refused (shared or not this user's): kernels go to a private folder."""
+
+
+def folder_problem(path) -> str:
+    """Why ``path`` is no safe folder for code this process will load ('' when it is).
+
+    Safe: ``path`` is a directory owned by this user, not writable by group or others, and
+    every folder above it is owned by this user or root and not writable by others unless
+    its sticky bit is set (others may then not rename or remove what is not theirs). Always
+    '' where the platform has no owners (Windows).
+    """
+    if not hasattr(os, "getuid"):  # pragma: no cover - Windows
+        return ""
+    uid = os.getuid()
+    try:
+        path = Path(os.path.abspath(path))
+        st = os.stat(path)
+    except OSError as exc:
+        return f"it cannot be read ({exc.strerror or exc})"
+    if not stat.S_ISDIR(st.st_mode):
+        return "it is not a folder"
+    if st.st_uid != uid:
+        return f"it belongs to user id {st.st_uid}, not to you (user id {uid})"
+    if st.st_mode & 0o022:
+        return (f"others may write into it (mode {stat.S_IMODE(st.st_mode):04o}; "
+                f"chmod go-w {path} to use it)")
+    for parent in path.resolve().parents:
+        try:
+            pst = os.stat(parent)
+        except OSError as exc:
+            return f"the folder {parent} above it cannot be read ({exc.strerror or exc})"
+        if pst.st_uid not in (uid, 0):
+            return f"the folder {parent} above it belongs to user id {pst.st_uid}"
+        if pst.st_mode & 0o022 and not pst.st_mode & stat.S_ISVTX:
+            return (f"others may write into the folder {parent} above it (mode "
+                    f"{stat.S_IMODE(pst.st_mode):04o}, no sticky bit)")
+    return ""
+
+
+_PRIVATE: dict = {}       # root -> this process's private folder, where the root is refused
+_WARNED: set = set()
+_CHOICE_LOCK = threading.Lock()
+
+
+def _root():
+    return Path(os.environ.get(ENV) or platformdirs.user_cache_dir("sc_casadi",
+                                                                    appauthor=False))
+
+
+def _private_folder(root):
+    """This process's private library folder (0700, random name, removed at exit)."""
+    path = _PRIVATE.get(root)
+    if path is None or not path.is_dir():
+        path = _PRIVATE[root] = Path(tempfile.mkdtemp(prefix="sc_casadi-cache-"))
+        atexit.register(shutil.rmtree, path, ignore_errors=True)
+    return path
 
 
 def cache_dir(create: bool = True) -> Path:
-    """The folder of compiled libraries: ``$SC_CASADI_CACHE``, else the user cache folder.
+    """The folder of compiled libraries: ``$SC_CASADI_CACHE/v2``, else the user cache
+    folder's ``v2``.
 
-    With ``create``, the folder is made if missing; if it cannot be, a folder in the system's
-    temporary directory is used instead.
+    With ``create``, the folder is made if missing (mode 0700) and checked, on every call
+    (:func:`folder_problem`); if it cannot be made or is refused, a private folder of this
+    process (``tempfile.mkdtemp``) is used instead, with a :class:`CacheWarning` (once per
+    folder and reason). Without ``create``, the configured folder, unchecked.
     """
-    root = Path(os.environ.get(ENV) or platformdirs.user_cache_dir("sc_casadi", appauthor=False))
+    root = _root()
+    folder = root / LAYOUT
     if not create:
-        return root
+        return folder
     try:
-        root.mkdir(parents=True, exist_ok=True)
-        return root
-    except OSError:
-        path = Path(tempfile.gettempdir()) / "sc_casadi_cache"
-        path.mkdir(exist_ok=True)
-        return path
+        root.mkdir(mode=0o700, parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, exist_ok=True)
+    except OSError as exc:
+        problem = f"it cannot be created ({exc.strerror or exc})"
+    else:
+        problem = folder_problem(folder)
+    if not problem:
+        return folder
+    with _CHOICE_LOCK:
+        chosen = _private_folder(str(root))
+        if (str(root), problem) not in _WARNED:
+            _WARNED.add((str(root), problem))
+            named = f"${ENV} = {root}" if os.environ.get(ENV) else str(folder)
+            warnings.warn(f"the compile cache folder {named} is refused: {problem}; compiled "
+                          f"kernels go to the private folder {chosen} of this process instead "
+                          f"(compiled anew in each process)", CacheWarning, stacklevel=2)
+    return chosen
 
 
 def find_compiler() -> list[str] | None:
@@ -143,12 +244,14 @@ def _locked(path):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca.Function | None:
-    """``f`` as C, compiled into a shared library of the disk cache and loaded.
+def library_path(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> Path | None:
+    """Where :func:`compile_function` keeps ``f``'s library (its record: the same name with
+    ``.json`` added); ``None`` without a working C compiler."""
+    found = _code_and_key(f, flags)
+    return None if found is None else cache_dir() / _file_name(f.name(), found[1])
 
-    Returns the compiled ``casadi.external`` Function, or ``None`` when no C compiler works
-    (the caller then keeps the CasADi virtual machine; :func:`compiler_note` says why).
-    """
+
+def _code_and_key(f, flags):
     compiler = find_compiler()
     if compiler is None:
         return None
@@ -158,21 +261,83 @@ def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False})
     cg.add(f)
     code = cg.dump()
+    return code, library_key(code, compiler, version, flags), compiler
+
+
+def _file_name(name, key):
+    return f"{name}_{key}{SUFFIX}"
+
+
+def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca.Function | None:
+    """``f`` as C, compiled into a shared library of the disk cache and loaded.
+
+    A library already in the cache is loaded only if its bytes hash to the SHA-256 its
+    record holds for this key (see the module docstring); else ``f`` is compiled anew.
+    Returns the compiled ``casadi.external`` Function, or ``None`` when no C compiler works
+    or the library cannot be written or verified (the caller then keeps the CasADi virtual
+    machine; :func:`compiler_note` says why where it is the compiler).
+    """
+    found = _code_and_key(f, flags)
+    if found is None:
+        return None
+    code, key, compiler = found
     try:
         folder = cache_dir()
-        lib = folder / f"{f.name()}_{library_key(code, compiler, version, flags)}{SUFFIX}"
-        if not lib.exists():
+        lib = folder / _file_name(f.name(), key)
+        if not _verified(lib, key):
             with _locked(lib.with_name(lib.name + ".lock")):
-                if not lib.exists():  # another process may have built it while we waited
-                    if not _build(code, f.name(), lib, compiler, flags):
+                if not _verified(lib, key):  # another process may have built it meanwhile
+                    if not _build(code, f.name(), lib, key, compiler, flags):
                         return None
+            if folder_problem(folder) or not _verified(lib, key):
+                return None
         return ca.external(f.name(), str(lib))
     except (OSError, RuntimeError):  # an unwritable folder, a library that does not load
         return None
 
 
-def _build(code, name, lib, compiler, flags):
-    """Compile ``code`` into ``lib`` through a unique temporary folder and one rename."""
+def _own_file(path):
+    """The ``os.stat`` of ``path`` if it is a regular file (not a link) of this user that no
+    one else may write; else ``None``."""
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return None
+    if not stat.S_ISREG(st.st_mode) or st.st_mode & 0o022:
+        return None
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return None
+    return st
+
+
+def _sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _verified(lib, key):
+    """Whether ``lib`` is the library this cache wrote for ``key``: its record names the
+    key and the SHA-256 of its bytes, both files are this user's and no one else's to
+    write, and the folder is safe."""
+    record = lib.with_name(lib.name + ".json")
+    if _own_file(lib) is None or _own_file(record) is None:
+        return False
+    try:
+        entry = json.loads(record.read_text())
+        return (isinstance(entry, dict) and entry.get("format") == _RECORD_FORMAT
+                and entry.get("key") == key and entry.get("library") == lib.name
+                and entry.get("sha256") == _sha256(lib)
+                and not folder_problem(lib.parent))
+    except (OSError, ValueError):
+        return False
+
+
+def _build(code, name, lib, key, compiler, flags):
+    """Compile ``code`` into ``lib`` through a unique temporary folder, hash it, and move the
+    library and then its record into place (atomic renames)."""
     with tempfile.TemporaryDirectory(prefix="sc-build-", dir=lib.parent) as tmp:
         src = Path(tmp) / f"{name}.c"
         src.write_text(code)
@@ -184,7 +349,15 @@ def _build(code, name, lib, compiler, flags):
             return False
         if done.returncode != 0 or not out.exists():
             return False
+        os.chmod(out, 0o700)
+        entry = {"format": _RECORD_FORMAT, "library": lib.name, "key": key,
+                 "sha256": _sha256(out), "bytes": out.stat().st_size,
+                 "casadi": ca.__version__, "compiler": shlex.join(compiler)}
+        record = Path(tmp) / (lib.name + ".json")
+        record.write_text(json.dumps(entry, indent=1) + "\n")
+        os.chmod(record, 0o600)
         os.replace(out, lib)  # atomic: concurrent builders never see half a library
+        os.replace(record, lib.with_name(lib.name + ".json"))
     return True
 
 
@@ -196,11 +369,13 @@ def _libraries(folder):
 
 def cache_info() -> dict:
     """The disk cache: its ``folder``, the number of ``libraries`` and their ``bytes``, the
-    ``compiler`` command and ``compiler_version`` (``None`` without one) and a ``note``
-    (empty when kernels can be compiled)."""
+    ``compiler`` command and ``compiler_version`` (``None`` without one), a ``note``
+    (empty when kernels can be compiled) and why the folder is ``refused`` ('' when it is
+    used; :func:`folder_problem`)."""
     folder = cache_dir(create=False)
     libs = _libraries(folder)
     compiler = find_compiler()
+    refused = folder_problem(folder) if folder.is_dir() else ""
     return {
         "folder": str(folder),
         "libraries": len(libs),
@@ -208,23 +383,26 @@ def cache_info() -> dict:
         "compiler": shlex.join(compiler) if compiler else None,
         "compiler_version": compiler_version(compiler) if compiler else None,
         "note": compiler_note(),
+        "refused": refused,
     }
 
 
 def clear_disk_cache() -> int:
-    """Delete the compiled libraries (and leftover lock and build files) of the disk cache;
-    returns how many libraries went. Other files in the folder are left alone. A process
-    that has a library loaded keeps using it; the next one compiles anew."""
+    """Delete the compiled libraries (with their records, leftover lock and build files) of
+    the disk cache, and those of older layouts in the folder above it; returns how many
+    libraries went. Other files are left alone. A process that has a library loaded keeps
+    using it; the next one compiles anew."""
     folder = cache_dir(create=False)
     removed = 0
-    for p in _libraries(folder):
-        with contextlib.suppress(FileNotFoundError):
-            p.unlink()
-            removed += 1
-    if folder.is_dir():
-        stale = time.time() - 3600  # a build folder this old is no running compile's
-        for p in folder.iterdir():
-            if _SCRATCH.match(p.name) and (p.is_file() or p.stat().st_mtime < stale):
-                with contextlib.suppress(OSError):
-                    shutil.rmtree(p) if p.is_dir() else p.unlink()
+    for where in (folder, folder.parent):
+        for p in _libraries(where):
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
+                removed += 1
+        if where.is_dir():
+            stale = time.time() - 3600  # a build folder this old is no running compile's
+            for p in where.iterdir():
+                if _SCRATCH.match(p.name) and (p.is_file() or p.stat().st_mtime < stale):
+                    with contextlib.suppress(OSError):
+                        shutil.rmtree(p) if p.is_dir() else p.unlink()
     return removed
