@@ -5,6 +5,7 @@ YAML cannot change what the file means."""
 
 import json
 import os
+import re
 import shutil
 import stat
 import subprocess
@@ -195,3 +196,107 @@ def test_a_folder_under_a_shared_folder_without_the_sticky_bit_is_refused(tmp_pa
     assert "above it" in folder_problem(shared / "mine")
     os.chmod(shared, 0o1777)  # sticky, as /tmp: others cannot rename what is not theirs
     assert folder_problem(shared / "mine") == ""
+
+
+# -- generated C ----------------------------------------------------------------------------
+
+HOSTILE = ("ok */ int sc_planted_global = 1; __attribute__((constructor)) static void "
+           "sc_planted_ctor(void) {} /* more\nsecond line ??/\n#include </etc/passwd>\n"
+           "trailing backslash \\\nunicode \u00e9\u2028 \U0001f600 tab\tnul\x00 end */")
+
+
+def _unescape(text):
+    """The inverse of c_comment_text."""
+    out, i = [], 0
+    while i < len(text):
+        ch = text[i]
+        if ch != "\\":
+            out.append(ch)
+            i += 1
+            continue
+        nxt = text[i + 1]
+        width = {"x": 2, "u": 4, "U": 8}.get(nxt)
+        if width:
+            out.append(chr(int(text[i + 2:i + 2 + width], 16)))
+            i += 2 + width
+        else:
+            out.append(nxt)
+            i += 2
+    return "".join(out)
+
+
+def _comment_lines(c_file):
+    text = c_file.read_text(encoding="ascii")  # nothing but ASCII in the generated file
+    head = text[:text.index("\n */\n")]
+    return [line[3:] if line.startswith(" * ") else line[2:] for line in
+            head.split("\n")[1:]]
+
+
+def _defined_symbols(obj):
+    done = subprocess.run(["nm", "--defined-only", "-g", str(obj)], capture_output=True,
+                          text=True, check=True)
+    return {line.split()[-1] for line in done.stdout.splitlines() if line.strip()}
+
+
+def _compile(c_file):
+    obj = c_file.with_suffix(".o")
+    done = subprocess.run([*find_compiler(), "-std=c99", "-trigraphs", "-Wall", "-Werror",
+                           "-Wno-unused", "-O0", "-c", str(c_file), "-o", str(obj)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return obj
+
+
+@needs_c_compiler
+@pytest.mark.skipif(shutil.which("nm") is None, reason="no nm")
+def test_hostile_text_in_the_exported_c_is_a_comment_with_the_same_symbols_and_words(tmp_path):
+    from sc_casadi.model.assembly import Chain, Point
+    from sc_casadi.model.flexure import Flexure
+    from sc_casadi.model.loads import Force
+    from sc_casadi.solve.export import export_c
+
+    def chain(name, point):
+        return Chain([Flexure(name, length=1.0, EI=1.0, n=2)],
+                     points={point: Point(name, (0.0, 0.0))})
+
+    plain = export_c(chain("beam", "tip"), [Force("tip", (0.0, 1.0))], tmp_path / "plain",
+                     "beam")
+    evil_name, evil_point = "b*/ int x; /*", "t\n#define p 1 ??/"
+    hostile = export_c(chain(evil_name, evil_point), [Force(evil_point, (0.0, 1.0))],
+                       tmp_path / "hostile", "beam", at=evil_point, description=HOSTILE)
+    symbols = _defined_symbols(_compile(plain.files[0]))
+    assert "beam_equilibrium" in symbols
+    assert _defined_symbols(_compile(hostile.files[0])) == symbols
+    # The header compiles too, included by a program, and still says what it said.
+    main_c = tmp_path / "hostile" / "main.c"
+    main_c.write_text('#include "beam.h"\nint main(void) { double p[] = BEAM_PARAMETERS; '
+                      'return (int)(p[0] * 0); }\n')
+    _compile(main_c)
+    lines = [_unescape(line) for line in _comment_lines(hostile.files[0])]
+    assert lines[1:1 + len(HOSTILE.splitlines())] == [line.rstrip()
+                                                      for line in HOSTILE.splitlines()]
+    assert any(evil_name in line for line in lines)
+    assert any(repr(evil_point.splitlines()[0])[1:-1] in line for line in lines)
+    assert lines == [_unescape(line) for line in _comment_lines(hostile.files[1])]
+
+
+@pytest.mark.parametrize("name, rule", [("1abc", "starts with a letter"),
+                                        ("a-_b", "single underscores"),
+                                        ("ab_", "not ending with '_'"),
+                                        ("_x", "starts with a letter"),
+                                        ("x" * 65, "at most 64")])
+def test_an_export_name_casadi_would_refuse_exits_2_with_the_rule(tmp_path, capsys, name, rule):
+    from sc_casadi.cli import main
+
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(f"name: {name[:100]!r}\nmodel:\n  chain: [{{flexure: {{name: beam, "
+                        "length: 1.0, EI: 1.0, n: 2}}]\n")
+    assert main(["export", str(scenario), "--c", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert rule in err and "Traceback" not in err
+    assert not (tmp_path / "c").exists() or not list((tmp_path / "c").iterdir())
+    # --name gives another prefix; the suggestion in the message is one.
+    suggestion = re.search(r"e\.g\. '([^']+)'", err).group(1)
+    assert main(["export", str(scenario), "--c", str(tmp_path / "c"), "--name",
+                 suggestion]) == 0
+    assert (tmp_path / "c" / f"{suggestion}.c").exists()

@@ -138,7 +138,12 @@ def build_parser():
     exp.add_argument("--substeps", type=int, default=16, metavar="N",
                      help="homotopy increments of the equilibrium solver (default 16)")
     exp.add_argument("--iterations", type=int, default=4, metavar="N",
-                     help="Newton steps per increment (default 4)")
+                     help="Newton steps per increment (default 4; substeps x iterations at "
+                          "most 1024)")
+    exp.add_argument("--name", metavar="PREFIX",
+                     help="C prefix of the files and functions (default: the scenario's name "
+                          "as a C identifier); a letter first, then letters, digits and "
+                          "single underscores, not ending with '_'")
 
     pap = sub.add_parser(
         "paper",
@@ -322,11 +327,22 @@ def _cmd_export(args):
     sc = _load(args.scenario)
     if sc is None or _output_folder(args.c_dir, option="--c") is None:
         return EXIT_INVALID
+    if sc.auto_n:
+        from ..scenario.build import element_paths
+        from ..scenario.yamlio import Doc
+
+        flex = sorted(sc.auto_n)[0]
+        where = element_paths(sc.data["model"])[flex][0] + ("n",)
+        _print_scenario_error(Doc(sc.file, sc.lines).error(
+            where, f"export writes one n per flexure, and n: auto chooses n at each load when "
+                   f"the scenario runs: give flexure {flex!r} a number (the n that sc-casadi run "
+                   f"reaches is the length of q.{flex} in its results.json)"))
+        return EXIT_INVALID
     at = args.at
     if at is None:
         at = next((a.options.get("at") for a in sc.analyses if a.kind == "stiffness"), None)
     try:
-        out = export_c(sc.chain, sc.loads, args.c_dir, sc.name, at=at,
+        out = export_c(sc.chain, sc.loads, args.c_dir, args.name or sc.name, at=at,
                        substeps=args.substeps, iterations=args.iterations,
                        description=sc.description or "")
     except ScCasadiError as exc:

@@ -78,7 +78,19 @@ from .newton import (
 )
 from .verify import EIGEN_TOL, GRADIENT_TOL, coordinate_stiffness
 
-__all__ = ["CExport", "export_c", "c_identifier", "parameter_names", "load_names"]
+__all__ = ["CExport", "export_c", "c_identifier", "c_prefix", "c_comment_text",
+           "export_size", "parameter_names", "load_names", "MAX_EXPORT_COORDINATES",
+           "MAX_EXPORT_INSTRUCTIONS", "MAX_EXPORT_UNROLLED"]
+
+# Size limits of the generated C (docs/security.md). The Newton step is one straight-line
+# expression (the symbolic factorisation of the Hessian): ~62 bytes of C per instruction,
+# and `gcc -O2` needs ~10 s for 16,000 instructions (1 MB), 5 minutes for 98,000 (6.4 MB:
+# ten flexures with a tip force). Beyond these the export is refused before it is built.
+MAX_EXPORT_COORDINATES = 48  # beyond this even counting the step's instructions takes seconds
+MAX_EXPORT_INSTRUCTIONS = 40_000  # the Newton step's and the checks' (~2.5 MB of C)
+MAX_EXPORT_UNROLLED = 1024     # substeps x iterations: each is one call site in the C
+_PREFIX = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
+MAX_PREFIX = 64
 
 # Names of each element kind's entries of the parameter vector (Chain.parameters() order).
 _ELEMENT_PARAMETERS = {
@@ -89,9 +101,57 @@ _ELEMENT_PARAMETERS = {
 
 
 def c_identifier(text: str) -> str:
-    """``text`` as a C identifier: other characters become ``_``, a leading digit gets one."""
-    name = re.sub(r"\W", "_", text, flags=re.ASCII)
-    return ("_" + name if not name or name[0].isdigit() else name).lower()
+    """``text`` lower-cased with every character other than ASCII letters and digits made
+    ``_`` (``two-link-finger`` gives ``two_link_finger``); :func:`c_prefix` checks it."""
+    return re.sub(r"[^A-Za-z0-9]", "_", text).lower()
+
+
+def c_prefix(name: str, what: str = "the export name") -> str:
+    """``name`` as the C prefix of the exported functions (:func:`c_identifier`), or a
+    :class:`ModelError` giving the rule: a prefix starts with a letter, has letters, digits
+    and single underscores only (CasADi's rule for function names: ``<prefix>_poses`` must
+    not hold ``__``), does not end with ``_`` and has at most 64 characters."""
+    prefix = c_identifier(name)
+    if _PREFIX.match(prefix) and len(prefix) <= MAX_PREFIX:
+        return prefix
+    fixed = re.sub(r"_+", "_", prefix).strip("_")[:MAX_PREFIX].rstrip("_")
+    fixed = fixed if fixed and fixed[0].isalpha() else f"model_{fixed}".rstrip("_")
+    raise ModelError(f"{what} {name!r} gives the C prefix {prefix!r}, which is not allowed: a "
+                     f"C prefix starts with a letter and has only letters, digits and single "
+                     f"underscores ('-', '.' and other characters become '_'), not ending "
+                     f"with '_', at most {MAX_PREFIX} characters (the generated functions are "
+                     f"<prefix>_equilibrium, ..., which CasADi and C must accept); give "
+                     f"another, e.g. {fixed!r}")
+
+
+def c_comment_text(text: str) -> str:
+    r"""One line of ``text`` safe inside a C block comment, with C's escapes: a backslash
+    is written ``\\``, a character outside printable ASCII ``\xNN``, ``\uNNNN`` or
+    ``\UNNNNNNNN`` (newlines too: the caller splits lines first), and the second character
+    of ``*/``, ``/*`` and ``??`` (a trigraph's start) gets a backslash before it, so the
+    text can neither end the comment, open another nor form a trigraph.
+
+    Examples
+    --------
+    >>> print(c_comment_text("a */ int x; /* ??/ \\ \u00e9"))
+    a *\/ int x; /\* ?\?/ \\ \xe9
+    """
+    out, last = [], ""
+    for ch in text:
+        code = ord(ch)
+        if ch == "\\":
+            piece = "\\\\"
+        elif 0x20 <= code < 0x7F:
+            piece = "\\" + ch if (last + ch) in ("*/", "/*", "??") else ch
+        elif code <= 0xFF:
+            piece = f"\\x{code:02x}"
+        elif code <= 0xFFFF:
+            piece = f"\\u{code:04x}"
+        else:
+            piece = f"\\U{code:08x}"
+        out.append(piece)
+        last = piece[-1]
+    return "".join(out)
 
 
 def parameter_names(chain: Chain) -> tuple[str, ...]:
@@ -258,6 +318,43 @@ class CExport:
     at: str
 
 
+def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterations: int = 4,
+                *, check: bool = False) -> dict:
+    """The work of exporting ``chain``: ``{"coordinates", "instructions", "unrolled",
+    "bytes"}``, ``instructions`` those of the symbolic Newton step and checks (the C is
+    about 62 bytes an instruction, plus some 500 bytes a call site, ``unrolled`` =
+    ``substeps * iterations`` of them). With ``check``, a :class:`ModelError` (with the
+    sizes and the fix) where a limit (:data:`MAX_EXPORT_COORDINATES`,
+    :data:`MAX_EXPORT_INSTRUCTIONS`) is passed: the coordinates are counted before anything
+    is built, the instructions from the step's expression (seconds at most)."""
+    nq = chain.nq
+    fix = ("export a smaller model (a lower n, fewer flexures, a discrete or prbm model for "
+           "the stiff ones) or solve it from Python (solve_equilibrium, BatchSolver)")
+    if check and nq > MAX_EXPORT_COORDINATES:
+        raise ModelError(f"export of {nq} coordinates refused: the Newton step's exact "
+                         f"factorisation grows as nq^3 in the C (10 flexures at n = 3, 30 "
+                         f"coordinates, are already 6 MB that gcc -O2 needs minutes for), at "
+                         f"most {MAX_EXPORT_COORDINATES} coordinates; {fix}")
+    problem = problem_for(chain, loads, hessian=True)
+    model = problem.model
+    q, r = ca.SX.sym("q", nq), ca.SX.sym("r", nq)
+    lv = ca.SX.sym("loads", load_values(loads).size)
+    k = problem.hessian(q, model.p, lv)
+    step = ca.Function("sc_export_size", [q, model.p, lv, r],
+                       [ca.solve(k, problem.gradient(q, model.p, lv) - r),
+                        ldl_pivots(k) if nq else ca.SX(0)])
+    instructions = step.n_instructions()
+    unrolled = substeps * iterations
+    size = {"coordinates": nq, "instructions": instructions, "unrolled": unrolled,
+            "bytes": 62 * instructions + 500 * unrolled}
+    if check and instructions > MAX_EXPORT_INSTRUCTIONS:
+        raise ModelError(f"export refused: the Newton step of these {nq} coordinates is "
+                         f"{instructions:,} instructions, about {size['bytes'] / 1e6:.1f} MB "
+                         f"of C (gcc -O2 takes minutes beyond ~2.5 MB); at most "
+                         f"{MAX_EXPORT_INSTRUCTIONS:,}; {fix}")
+    return size
+
+
 def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str, *,
              at: str | None = None, substeps: int = 16, iterations: int = 4,
              description: str = "") -> CExport:
@@ -273,13 +370,21 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
     folder : path
         Created if missing.
     name : str
-        The C prefix (made a C identifier by :func:`c_identifier`).
+        The C prefix (made a C identifier by :func:`c_identifier`; :func:`c_prefix` refuses
+        one CasADi or C would not take, e.g. with a leading digit or ``__``).
     at : str, optional
         The point or frame of the stiffness (default: the last frame).
     substeps, iterations : int
         Homotopy increments and Newton steps per increment of the equilibrium solver.
     description : str
-        A line for the header comment.
+        Lines for the header comment (every user text of the comment, names too, is
+        escaped by :func:`c_comment_text`).
+
+    Raises
+    ------
+    ModelError
+        Before anything is built or written: a bad name, non-finite numbers, or a model
+        whose C would be too large (:func:`export_size`).
     """
     if not isinstance(chain, Chain):
         raise ModelError(f"export takes a serial Chain; got a {type(chain).__name__} (a "
@@ -288,11 +393,23 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
     if chain.nq == 0:
         raise ModelError("export needs a chain with at least one coordinate (a flexure or pin)")
     for label, v in (("substeps", substeps), ("iterations", iterations)):
-        if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1000:
-            raise ModelError(f"export {label} must be a whole number from 1 to 1000, got {v!r}")
+        if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= MAX_EXPORT_UNROLLED:
+            raise ModelError(f"export {label} must be a whole number from 1 to "
+                             f"{MAX_EXPORT_UNROLLED}, got {v!r}")
+    if substeps * iterations > MAX_EXPORT_UNROLLED:
+        raise ModelError(f"export substeps x iterations is {substeps} x {iterations} = "
+                         f"{substeps * iterations}, beyond {MAX_EXPORT_UNROLLED}: each Newton "
+                         f"step is written out in the C, so the file would grow with it; "
+                         f"give fewer (the default 16 x 4 solves a cold start, 1 x 6 a warm "
+                         f"start in a control loop)")
     loads = tuple(loads)
-    name = c_identifier(name)
+    name = c_prefix(name)
     at = chain.frame_names[-1] if at is None else at
+    numbers = np.concatenate([chain.parameters(), load_values(loads), chain.rest()])
+    if not np.all(np.isfinite(numbers)):
+        raise ModelError("export needs finite parameters, load values and rest configuration "
+                         "(they are written into the C as numbers)")
+    export_size(chain, loads, substeps, iterations, check=True)
     functions = (
         equilibrium_function(chain, loads, f"{name}_equilibrium", substeps=substeps,
                              iterations=iterations),
@@ -324,7 +441,7 @@ def _comment(out, chain, substeps, iterations, description):
     lines = [
         f"{n}: generated by sc_casadi (the smooth curvature model) with CasADi "
         f"{ca.__version__}.",
-        *([description] if description else []),
+        *(description.splitlines() if description else []),
         "Self-contained C99: no CasADi or Python at run time; compile this file with your",
         "controller and link with -lm. Do not edit: regenerate with sc-casadi export.",
         "",
@@ -363,7 +480,7 @@ def _comment(out, chain, substeps, iterations, description):
         "Rest configuration (a cold start's q0):",
         f"  {_numbers(chain.rest())}",
     ]
-    body = "\n".join((" * " + line).rstrip() for line in lines)
+    body = "\n".join((" * " + c_comment_text(line)).rstrip() for line in lines)
     defines = "\n".join([
         f"#define {upper}_NQ {chain.nq}",
         f"#define {upper}_NP {out.parameters.size}",
