@@ -54,5 +54,5 @@ def test_a_grid_beyond_the_variant_limit_is_refused_before_building():
     values = ", ".join(str(1.0 + i) for i in range(40))
     text = (BEAM + f"variants:\n  grid:\n    model.chain[0].flexure.EI: [{values}]\n"
             f"    model.chain[0].flexure.length: [{values}]\n")
-    with pytest.raises(ScenarioError, match="the grid makes 1600 variants; at most 1000"):
+    with pytest.raises(ScenarioError, match="the grid makes 40 x 40 = 1,600 variants; at most"):
         parse_scenario(text)

@@ -61,3 +61,71 @@ def test_export_of_an_n_auto_flexure_is_refused_at_its_key_not_written_at_n_3(tm
     err = capsys.readouterr().err
     assert f"{scenario}:4: model.chain[0].flexure.n:" in err and "give flexure 'f0' a number" in err
     assert not (tmp_path / "c" / "chain.c").exists()
+
+
+# -- variants x cases x poses ---------------------------------------------------------------
+
+BEAM = """name: w
+model:
+  chain: [{flexure: {name: beam, length: 1.0, EI: 1.0}}]
+  points: {tip: {frame: beam}}
+loads: [{force: {at: tip, value: [0.0, 0.1]}}]
+"""
+
+
+def grid(keys, values):
+    paths = ["model.chain[0].flexure.length", "model.chain[0].flexure.EI",
+             "loads[0].force.value[1]", "loads[0].force.value[0]",
+             "model.chain[0].flexure.mass_per_length", "model.base.x", "model.base.y",
+             "model.points.tip.at[0]", "model.points.tip.at[1]", "model.chain[0].flexure.n"]
+    body = "\n".join(f"    {p}: [{', '.join(str(1 + i) for i in range(values))}]"
+                     for p in paths[:keys])
+    return f"variants:\n  grid:\n{body}\n"
+
+
+def refused_in_validate_and_run(tmp_path, capsys, text, *words):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(text)
+    for args in (["validate", str(scenario)],
+                 ["run", str(scenario), "--out", str(tmp_path / "out"), "--no-plots"]):
+        code, seconds = timed(args)
+        err = capsys.readouterr().err
+        assert code == 2, err
+        assert seconds < 1.0, (args[0], seconds)
+        assert all(w in err for w in words), err
+        assert "Traceback" not in err
+    assert not (tmp_path / "out" / "results.json").exists()
+    return err
+
+
+@pytest.mark.parametrize("keys", [6, 10])  # 1e6 and 1e10 variants: enumerated took 45-120 s
+def test_a_grid_of_millions_of_variants_is_refused_from_its_sizes(tmp_path, capsys, keys):
+    err = refused_in_validate_and_run(tmp_path, capsys, BEAM + grid(keys, 10),
+                                      "variants.grid", "at most 1000")
+    assert f"= {10 ** keys:,} variants" in err and ":7: variants.grid:" in err
+
+
+def test_variants_times_sweep_cases_past_the_limit_are_refused_before_the_variants_are_built(
+        tmp_path, capsys):
+    text = (BEAM + "analyses:\n  - sweep: {load_factor: {from: 0, to: 1, num: 10000}}\n"
+            + grid(3, 10)[:-1].replace("[1, 2, 3, 4, 5, 6, 7, 8, 9, 10]", "[1, 2, 3, 4, 5]")
+            + "\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, "125 variants", "1,250,000 equilibria",
+                                "at most 100,000", ": variants:")
+
+
+def test_a_variant_that_raises_a_sweeps_cases_is_counted_too(tmp_path, capsys):
+    text = (BEAM + "analyses:\n  - sweep: {load_factor: {from: 0, to: 1, num: 10}}\n"
+            "variants:\n" + "".join(
+                f'  - {{name: v{i}, set: {{"analyses[0].sweep.load_factor.num": 10000}}}}\n'
+                for i in range(11)))
+    refused_in_validate_and_run(tmp_path, capsys, text, "110,000 equilibria")
+
+
+def test_many_points_times_many_cases_past_the_pose_limit_are_refused(tmp_path, capsys):
+    points = "\n".join(f"    p{i}: {{frame: beam, at: [0.0, {i * 1e-3}]}}" for i in range(200))
+    text = BEAM.replace("  points: {tip: {frame: beam}}\n",
+                        f"  points:\n    tip: {{frame: beam}}\n{points}\n") + (
+        "analyses:\n  - sweep: {load_factor: {from: 0, to: 1, num: 10000}}\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, "poses", "at most 1,000,000",
+                                "name fewer points")

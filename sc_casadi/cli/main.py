@@ -244,7 +244,9 @@ def _cmd_validate(args):
           f"{len(sc.analyses)} analys{'e' if len(sc.analyses) != 1 else 'i'}s "
           f"({', '.join(a.kind for a in sc.analyses)})"
           + (f", {len(sc.variants)} variant{_s(sc.variants)} "
-             f"({', '.join(v.name for v in sc.variants)})" if sc.variants else ""))
+             f"({', '.join(v.name for v in sc.variants[:10])}"
+             f"{f', ... {len(sc.variants) - 10} more' if len(sc.variants) > 10 else ''})"
+             if sc.variants else ""))
     return EXIT_OK
 
 

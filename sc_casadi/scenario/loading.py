@@ -37,14 +37,16 @@ Examples
 (True, 1.0)
 """
 
+import math
 from dataclasses import replace
 
 from .build import build_scenario
 from .messages import validate_schema
+from .schema import MAX_TOTAL_CASES, MAX_TOTAL_POSES, MAX_VARIANTS
 from .variants import build_variants
 from .yamlio import check_numbers, parse_yaml, raise_all, read_file
 
-__all__ = ["load_scenario", "parse_scenario"]
+__all__ = ["load_scenario", "parse_scenario", "check_work", "work", "analysis_cases"]
 
 
 def load_scenario(path):
@@ -68,5 +70,81 @@ def parse_scenario(text, file="<scenario>"):
     validate_schema(data, doc)
     scenario = replace(build_scenario(data, doc), text=text)
     if "variants" not in data:
+        check_work(scenario, doc)
         return scenario
-    return replace(scenario, variants=build_variants(data, doc))
+    _check_work_before_variants(scenario, data["variants"], doc)
+    scenario = replace(scenario, variants=build_variants(data, doc))
+    check_work(scenario, doc)
+    return scenario
+
+
+def _check_work_before_variants(scenario, spec, doc):
+    """:func:`check_work` from the number of variants and the file's own analyses, before
+    the variants are built (seconds for a thousand), where no override can change the
+    counts (none sets analyses, points or whole element lists)."""
+    if isinstance(spec, dict):
+        keys = list(spec.get("grid") or {})
+        count = math.prod(len(v) for v in (spec.get("grid") or {}).values())
+    else:
+        keys = [k for item in spec for k in (item.get("set") or {})]
+        count = len(spec)
+    if count > MAX_VARIANTS or any(k.startswith(("analyses", "model.points", "model.branches"))
+                                   or k in ("model", "model.chain") for k in keys):
+        return  # too many variants: build_variants says so at once, from the sizes
+    cases, poses = work(scenario)
+    if cases * count > MAX_TOTAL_CASES or poses * count > MAX_TOTAL_POSES:
+        check_work(replace(scenario, variants=(_Same(scenario),) * count), doc)
+
+
+class _Same:
+    """A stand-in variant with the file's own counts (for the check before building)."""
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+
+
+def analysis_cases(analysis):
+    """The equilibria one analysis solves (at least): a sweep's load factors, a buckling
+    path's points and the solve about rest, an equilibrium's or stiffness's load steps."""
+    o = analysis.options
+    if analysis.kind == "sweep":
+        return len(o.get("load_factors") or ()) or 1
+    if analysis.kind == "buckling":
+        return 1 + ((o.get("path") or {}).get("num") or 0)
+    if analysis.kind in ("equilibrium", "stiffness"):
+        return o.get("load_steps") or 1
+    return 1
+
+
+def work(scenario):
+    """``(equilibria, poses)`` the scenario asks for: over its variants (else the file) and
+    their analyses, the equilibria (:func:`analysis_cases`) and the poses reported (each
+    equilibrium reports every frame and point)."""
+    runs = [v.scenario for v in scenario.variants] or [scenario]
+    cases = poses = 0
+    for sc in runs:
+        n = sum(analysis_cases(a) for a in sc.analyses)
+        cases += n
+        poses += n * (len(sc.chain.frame_names) + len(sc.chain.points))
+    return cases, poses
+
+
+def check_work(scenario, doc):
+    """Refuse a file whose work multiplies past :data:`MAX_TOTAL_CASES` equilibria or
+    :data:`MAX_TOTAL_POSES` reported poses (variants x analyses' cases x frames and points),
+    from the sizes, before anything is solved."""
+    cases, poses = work(scenario)
+    nv = len(scenario.variants)
+    where = ("variants",) if nv else (("analyses",) if scenario.analyses else ())
+    each = ", ".join(f"{a.kind} {analysis_cases(a):,}" for a in scenario.analyses)
+    asked = (f"{nv:,} variants x the equilibria of their analyses (the file's: {each})"
+             if nv else f"the equilibria of its analyses ({each})")
+    fix = ("give fewer variants (or grid values), a smaller sweep num or path num, or split "
+           "the study into several files")
+    if cases > MAX_TOTAL_CASES:
+        raise doc.error(where, f"the file asks for {asked}: {cases:,} equilibria in all, at "
+                               f"most {MAX_TOTAL_CASES:,}; {fix}")
+    if poses > MAX_TOTAL_POSES:
+        raise doc.error(where, f"the file asks for {asked}, {cases:,} equilibria each "
+                               f"reporting every frame and point: {poses:,} poses in all, at "
+                               f"most {MAX_TOTAL_POSES:,}; {fix}, or name fewer points")

@@ -49,6 +49,8 @@ __all__ = [
     "KEY_PATH_PATTERN",
     "MAX_SWEEP_CASES",
     "MAX_VARIANTS",
+    "MAX_TOTAL_CASES",
+    "MAX_TOTAL_POSES",
     "MAX_PATH_POINTS",
     "core_default",
     "default",
@@ -75,6 +77,10 @@ KEY_PATH_PATTERN = (r"^[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*"
                     r"(\.[A-Za-z0-9_][A-Za-z0-9_-]*(\[[0-9]+\])*)*$")
 MAX_SWEEP_CASES = 10000
 MAX_VARIANTS = 1000
+# The work of one file, from its sizes (scenario.loading.check_work): the equilibria of all
+# its variants' analyses, and the poses they report (equilibria x (frames + points)).
+MAX_TOTAL_CASES = 100_000
+MAX_TOTAL_POSES = 1_000_000
 # solver.method: 'auto' the batch path for many cases (BATCH_MIN_CASES or more: below that
 # the single-solve Newton path answers each case in well under a millisecond, and the batch
 # kernel's compilation, seconds on a machine's first run, would not pay), 'batch' the batch

@@ -5,6 +5,7 @@ and the override's line."""
 
 import itertools
 import json
+import math
 import re
 from collections.abc import Mapping
 
@@ -171,13 +172,17 @@ def build_variants(data, doc):
     errors, names, pending = [], {}, []
     spec = data["variants"]
     if isinstance(spec, dict):
+        sizes = [len(v) for v in spec["grid"].values()]
+        count = math.prod(sizes)
+        if count > MAX_VARIANTS:  # from the sizes, before a single variant is made
+            raise doc.error(("variants", "grid"),
+                            f"the grid makes {' x '.join(map(str, sizes))} = {count:,} "
+                            f"variants; at most {MAX_VARIANTS}: give fewer values (or split "
+                            f"the study into several files)")
         entries = []
         for i, (item, picks) in enumerate(grid_items(spec["grid"])):
             entries.append((i, item, lambda raw, p=picks: ("variants", "grid", raw, p[raw]),
                             f"variants.grid (variant {i})"))
-        if len(entries) > MAX_VARIANTS:
-            raise doc.error(("variants", "grid"), f"the grid makes {len(entries)} variants; "
-                                                  f"at most {MAX_VARIANTS}: give fewer values")
     else:
         entries = [(i, item, None, None) for i, item in enumerate(spec)]
     for i, item, where, label in entries:
