@@ -129,3 +129,68 @@ def test_many_points_times_many_cases_past_the_pose_limit_are_refused(tmp_path, 
         "analyses:\n  - sweep: {load_factor: {from: 0, to: 1, num: 10000}}\n")
     refused_in_validate_and_run(tmp_path, capsys, text, "poses", "at most 1,000,000",
                                 "name fewer points")
+
+
+# -- magnitudes and sections ----------------------------------------------------------------
+
+ONE = """name: m
+model:
+  chain: [{flexure: {name: beam, length: LENGTH, EI: EI}}]
+  points: {tip: {frame: beam}}
+loads: [{force: {at: tip, value: [0.0, FORCE]}}]
+"""
+
+
+@pytest.mark.parametrize("length, ei, force", [("1.0e99", "1.0", "1.0e99"),
+                                               ("1.0e50", "1.0e-50", "1.0"),
+                                               ("1.0", "1.0e-90", "1.0e90")])
+def test_non_physical_magnitudes_are_refused_before_they_reach_the_solver(
+        tmp_path, capsys, length, ei, force):
+    # These reached IPOPT as NaN bounds (exit 3), or stalled after minutes.
+    text = ONE.replace("LENGTH", length).replace("EI: EI", f"EI: {ei}").replace("FORCE", force)
+    refused_in_validate_and_run(tmp_path, capsys, text, ":5: loads:", "times the chain's "
+                                "elastic stiffness", "rescale the units")
+
+
+def test_a_huge_gravity_is_refused_before_it_reaches_the_solver(tmp_path, capsys):
+    text = ("name: g\nmodel:\n  chain:\n    - flexure: {name: beam, length: 1.0, EI: 1.0}\n"
+            "    - link: {name: l, length: 1.0, mass: 1.0}\n  points: {tip: {frame: l}}\n"
+            "loads: [{gravity: {g: [0.0, -1.0e99]}}]\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, ":7: loads:", "gravity")
+
+
+def test_a_load_factor_that_multiplies_a_load_past_the_range_is_refused(tmp_path, capsys):
+    text = (ONE.replace("LENGTH", "1.0").replace("EI: EI", "EI: 1.0").replace("FORCE", "1.0")
+            + "analyses: [{sweep: {load_factor: {from: 0, to: 1.0e30, num: 5}}}]\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, "largest load factor 1e+30")
+
+
+def test_a_solver_given_overflowing_numbers_reports_a_failure_instead_of_crashing():
+    from sc_casadi import Force, solve_equilibrium
+    from sc_casadi.model.assembly import Chain, Point
+    from sc_casadi.model.links import Link, Pin
+
+    chain = Chain([Pin("p", 1.0), Link("l", 1e99)], points={"tip": Point("l", (0.0, 0.0))})
+    result = solve_equilibrium(chain, [Force("tip", (1e99, 1e99))])
+    assert not result.converged and "not finite" in result.message
+
+
+def test_an_allowable_stress_without_a_section_is_refused_with_the_fix(tmp_path, capsys):
+    text = ("name: s\nmodel:\n  chain:\n"
+            "    - flexure: {name: beam, length: 1.0, EI: 1.0, allowable_stress: 1.0e8}\n")
+    refused_in_validate_and_run(tmp_path, capsys, text,
+                                ":4: model.chain[0].flexure.allowable_stress:",
+                                "give E with width and thickness")
+    # With E and c beside EI the stress exists, and the file is valid.
+    (tmp_path / "ok.yaml").write_text(text.replace("allowable_stress", "E: 2.0e9, c: 1.0e-4, "
+                                                   "allowable_stress"))
+    assert main(["validate", str(tmp_path / "ok.yaml")]) == 0
+
+
+def test_an_allowable_stress_a_variant_strips_of_its_section_is_refused_at_the_variant(
+        tmp_path, capsys):
+    text = ("name: s\nmodel:\n  chain:\n    - flexure: {name: beam, length: 1.0, E: 2.0e9, "
+            "width: 0.01, thickness: 0.001, allowable_stress: 1.0e8}\nvariants:\n"
+            "  - {name: v, set: {\"model.chain[0]\": {flexure: {name: beam, length: 1.0, "
+            "EI: 1.0, allowable_stress: 1.0e8}}}}\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, "allowable_stress", "variants[0]")

@@ -152,6 +152,12 @@ def build_scenario(data, doc):
                                                f"must be unique (they name frames)"))
                 continue
             names[name] = cpath + (i,)
+            if (kind == "flexure" and "allowable_stress" in opts and "EI" in opts
+                    and not ("E" in opts and "c" in opts)):
+                errors.append(doc.error(path + ("allowable_stress",), (
+                    "an allowable stress needs the flexure's stress, and EI alone gives none: "
+                    "give E with width and thickness instead of EI, or E and c (the outer-fibre "
+                    "distance) beside EI, or remove allowable_stress")))
             elements.append((i, kind, name, opts, path))
         built_chains.append((cname, mount, cpath, elements, cbase))
     raise_all(errors)
@@ -285,6 +291,7 @@ def build_scenario(data, doc):
             full["point"] = point
         analyses.append(Analysis(i, kind, full, format_path(path), doc.line(path)))
     raise_all(errors)
+    _check_load_scale(chain, loads, analyses, doc)
 
     units = {key: default("units." + key) for key in ("length", "force")}
     units.update(data.get("units", {}))
@@ -300,6 +307,57 @@ def build_scenario(data, doc):
         lines=dict(doc.lines),
         auto_n=_auto_n(model),
     )
+
+
+#: The largest dimensionless load a file may ask for: the loads' work over the chain's
+#: length (times the largest load factor of its analyses) per unit of its elastic stiffness
+#: (``Chain.stiffness_scale``). A strip at F L^2/EI = 1e3 already winds a few turns; beyond
+#: this the products of the model's numbers reach the overflow of floating point (NaN bounds
+#: in IPOPT) long before anything physical is computed.
+MAX_LOAD_SCALE = 1e20
+
+
+def load_scale(chain, loads, factor=1.0):
+    """``sum |load| x lever / stiffness_scale``: forces and tendons times the chain's length
+    (its elements' and its points' offsets), moments as they are, gravity times the chain's
+    mass and length; all times ``factor``."""
+    points = getattr(chain, "points", {}) or {}
+    length = chain.characteristic_length() + max(
+        (float(np.hypot(*getattr(pt, "at", (0.0, 0.0)))) for pt in points.values()),
+        default=0.0)
+    mass = sum(float(getattr(e, "mass", 0.0) or 0.0)
+               + float(getattr(e, "mass_per_length", 0.0) or 0.0) * e.extent()
+               for e in chain.elements)
+    work = 0.0
+    for load in loads:
+        if isinstance(load, Force):
+            work += float(np.hypot(*load.value)) * length
+        elif isinstance(load, Moment):
+            work += abs(float(load.value))
+        elif isinstance(load, Tendon):
+            work += abs(float(load.tension)) * length
+        elif isinstance(load, Gravity):
+            work += float(np.hypot(*load.g)) * mass * length
+    return work * abs(factor) / chain.stiffness_scale()
+
+
+def _check_load_scale(chain, loads, analyses, doc):
+    factors = [1.0]
+    for a in analyses:
+        o = a.options
+        factors += list(o.get("load_factors") or ()) + [(o.get("path") or {}).get("max_factor")]
+        if a.kind in ("equilibrium", "stiffness"):
+            factors.append(o.get("load_factor"))
+    factor = max(abs(float(f)) for f in factors if f is not None)
+    with np.errstate(over="ignore", invalid="ignore"):
+        scale = load_scale(chain, loads, factor)
+    if not scale <= MAX_LOAD_SCALE:  # nan included
+        raise doc.error(("loads",) if loads else ("model",), (
+            f"the loads are {scale:.3g} times the chain's elastic stiffness (load x length / "
+            f"(EI/L), at the largest load factor {factor:g}), beyond the {MAX_LOAD_SCALE:g} "
+            f"the model computes with: no material bends that far, and the products of these "
+            f"numbers overflow floating point; check the magnitudes (lengths, EI, forces, "
+            f"gravity, masses and load factors), or rescale the units (e.g. mm and N)"))
 
 
 def element_paths(model):

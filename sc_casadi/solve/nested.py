@@ -69,6 +69,10 @@ from .verify import (
     verdict,
 )
 
+# The status of a solve whose scaling or bounds are not finite (overflowed numbers): IPOPT
+# is not called (it asserts on NaN bounds); the caller reports the failure.
+_NON_FINITE = "Invalid_Number_Detected"
+
 __all__ = ["EquilibriumProblem", "CachedProblem", "Answer", "DEFAULT_IPOPT_OPTIONS",
            "solver_stats", "POLISH_STEPS", "PIVOTS_MAX_NQ", "METHODS",
            "INTERRUPTED_STATUSES"]
@@ -445,8 +449,12 @@ class EquilibriumProblem(CachedProblem):
                 return q, NEWTON_STATUS, its, True
         _, d, k_el = (np.array(a).ravel() for a in self.weights(q0, p, lv, scale))
         scale = objective_scale(scale, d, k_el)
-        w = np.sqrt(d / scale)
-        lo, hi = step_box(q0, d, k_el)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            w = np.sqrt(d / scale)
+            lo, hi = step_box(q0, d, k_el)
+        if not (np.all(np.isfinite(w)) and np.all(w > 0) and not np.any(np.isnan(lo * w))
+                and not np.any(np.isnan(hi * w)) and np.all(np.isfinite(q0 * w))):
+            return q0, _NON_FINITE, 0, False  # IPOPT would assert on NaN bounds
         with deferred():
             sol = self.solver(x0=q0 * w,
                               p=np.concatenate([p, lv, [scale], w, self._extra(p)]),
