@@ -300,3 +300,49 @@ def test_an_export_name_casadi_would_refuse_exits_2_with_the_rule(tmp_path, caps
     assert main(["export", str(scenario), "--c", str(tmp_path / "c"), "--name",
                  suggestion]) == 0
     assert (tmp_path / "c" / f"{suggestion}.c").exists()
+
+
+# -- generated YAML -------------------------------------------------------------------------
+
+HOSTILE_PATH = ("/tmp/a.yaml\nsolver: {method: ipopt}\nunits: {length: mm}\r\n- item\x85"
+                "accuracy: {estimate: false}\u2028name: other\u2029--- \n...\n# \U0001f600")
+
+
+def test_an_optimised_scenario_from_a_hostile_path_parses_to_the_files_keys_and_values():
+    import yaml
+
+    from sc_casadi.scenario import load_scenario
+    from sc_casadi.scenario.analyses.design import optimised_text
+
+    source = ROOT / "scenarios" / "designed-finger.yaml"
+    sc = load_scenario(source)
+    index = next(a.index for a in sc.analyses if a.kind == "design")
+    entry = {"variables": {"model.chain[0].flexure.thickness": 0.0009,
+                           "model.points.t1.at[1]": 0.004}, "verified": True}
+    text = optimised_text(sc.text, sc.data, index, entry, source=HOSTILE_PATH)
+    assert all(line.isascii() and line.startswith("# ") for line in text.split("\n")[:3])
+    data = yaml.safe_load(text)
+    assert set(data) == set(sc.data)
+    for key in set(sc.data) - {"model", "analyses"}:
+        assert data[key] == sc.data[key], key
+    assert data["model"]["chain"][0]["flexure"]["thickness"] == 0.0009
+    assert data["model"]["points"]["t1"]["at"] == [0.0, 0.004]
+    expected = [a for i, a in enumerate(sc.data["analyses"]) if i != index]
+    assert [a for a in data["analyses"] if "design" not in a][-len(expected):] == expected
+    # The path is in the head comment, escaped, on one line.
+    head = text.split("\n")[0]
+    assert head.startswith("# ") and "\\nsolver: {method: ipopt}\\nunits" in head
+
+
+@pytest.mark.parametrize("value", [
+    "a\nb: c", "x: [1]\n- y", "\u2028z: 1", "\x85k: v", "quote\" and \\ back", "\U0001f600",
+    "--- \n...", "#not a comment", "yes", "1e5", "null", " lead", "tab\there", "\x00\x07",
+])
+def test_text_written_into_yaml_reads_back_as_the_same_one_value(value):
+    import yaml
+
+    from sc_casadi.scenario.yamlio import edit_yaml, flow_yaml
+
+    assert yaml.safe_load(flow_yaml({"k": value, "n": [value]})) == {"k": value, "n": [value]}
+    edited = edit_yaml("name: x\nd: old  # note\nz: 1\n", sets=[(("d",), value)])
+    assert yaml.safe_load(edited) == {"name": "x", "d": value, "z": 1}

@@ -20,9 +20,11 @@ def chain_yaml(flexures, n=3, extra=""):
 
 
 def timed(args):
-    start = time.perf_counter()
+    """``main(args)`` and the CPU seconds it took (this process's: the machine is shared, so
+    wall time measures the neighbours too)."""
+    start = time.process_time()
     code = main(args)
-    return code, time.perf_counter() - start
+    return code, time.process_time() - start
 
 
 # -- export ---------------------------------------------------------------------------------

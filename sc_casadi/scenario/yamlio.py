@@ -21,8 +21,8 @@ from ..errors import ScenarioError
 from .schema import KEY_PATH_PATTERN
 
 __all__ = ["Doc", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_NODES", "MAX_REPORTED", "check_numbers",
-           "edit_yaml", "flow_yaml", "format_path", "parse_path", "parse_yaml", "raise_all",
-           "read_file"]
+           "edit_yaml", "flow_yaml", "format_path", "parse_path", "parse_yaml", "quoted_yaml",
+           "raise_all", "read_file", "yaml_comment"]
 
 
 MAX_FILE_BYTES = 5_000_000
@@ -355,6 +355,43 @@ _PLAIN_TEXT = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 _YAML_WORDS = {"true", "false", "yes", "no", "on", "off", "null", "~"}  # as PyYAML reads
 
 
+def quoted_yaml(text):
+    r"""``text`` as one double-quoted YAML scalar in ASCII that reads back equal, whatever
+    it holds: quotes, backslashes, line breaks (``\n``, and the ``\x85``, ``\u2028``,
+    ``\u2029`` YAML also breaks lines at) and every other character outside printable ASCII
+    are escapes, so the text can add no key, item or document.
+
+    Examples
+    --------
+    >>> print(quoted_yaml('x"\nunits: {length: mm}'))
+    "x\"\nunits: {length: mm}"
+    """
+    out = yaml.safe_dump(str(text), default_style='"', width=float("inf"),
+                         allow_unicode=False, explicit_end=False)
+    return out.rstrip("\n")
+
+
+def yaml_comment(text):
+    r"""``text`` as one YAML comment line (``# ...``, with its newline) of printable ASCII
+    only: a line break (``\n``, ``\r``, and the ``\x85``, ``\u2028``, ``\u2029`` YAML also
+    breaks lines at), a tab or another character outside printable ASCII is written as an
+    escape (``\\n``, ``\\xNN``, ``\\uNNNN``...), so user text in the comment (a file's path)
+    cannot end it and start a key.
+
+    Examples
+    --------
+    >>> print(yaml_comment("a.yaml\nsolver: {method: ipopt}"), end="")
+    # a.yaml\nsolver: {method: ipopt}
+    """
+    named = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+    out = "".join(
+        ch if 0x20 <= ord(ch) < 0x7F else named.get(ch) or (
+            f"\\x{ord(ch):02x}" if ord(ch) <= 0xFF else
+            f"\\u{ord(ch):04x}" if ord(ch) <= 0xFFFF else f"\\U{ord(ch):08x}")
+        for ch in str(text))
+    return f"# {out}".rstrip() + "\n"
+
+
 def flow_yaml(value):
     """``value`` (numbers, text, lists, mappings) as one-line flow YAML that reads back
     equal (floats by ``repr``: every digit kept)."""
@@ -368,7 +405,7 @@ def flow_yaml(value):
         return str(value)
     if isinstance(value, str):
         plain = _PLAIN_TEXT.match(value) and value.lower() not in _YAML_WORDS
-        return value if plain else json.dumps(value)
+        return value if plain else quoted_yaml(value)
     if isinstance(value, Mapping):
         return "{" + ", ".join(f"{flow_yaml(str(k))}: {flow_yaml(v)}"
                                for k, v in value.items()) + "}"

@@ -187,6 +187,34 @@ class LoadPath:
         # The step this jump is accepted as comes next; the note is the last event.
         self._snap_run = (first, count, self.steps + 1, len(self.events) - 1)
 
+    def _unwound(self, qn, lam, moved):
+        """``(q, motion)`` of a jump at the smallest load step, with every pin that turned
+        whole turns in the step (a soft pin spun by the solver's step, not by the load: the
+        load path is continuous, so the angle it reaches is the one nearest the last) set
+        back to its turn count, re-solved, and kept where that converges and moves the
+        frames less; else ``qn`` as it was. A pin under a moment may still wind turns, one
+        load step at a time."""
+        slices = self.chain.slices()
+        shifted, changed = np.array(qn, dtype=float), False
+        for e in self.chain.joints:
+            if getattr(e, "kind", "") != "pin":
+                continue
+            i = slices[e.name]
+            turns = np.round((shifted[i] - self.q[i]) / (2 * math.pi))
+            if np.any(turns):
+                shifted[i] -= 2 * math.pi * turns
+                changed = True
+        if not changed:
+            return qn, moved
+        saved = (self.ok, self.status, self.pending)
+        qt = self.settle(shifted, lam)
+        if self.ok:
+            mt = motion(self.problem.model, self.q, qt, self.p, self.length)
+            if mt < moved:
+                return qt, mt
+        self.ok, self.status, self.pending = saved
+        return qn, moved
+
     def accept(self, q, lam):
         """Take ``q`` at ``lam`` as the path's new point, with the note of its solve."""
         self.q, self.lam, self.steps = q, lam, self.steps + 1
@@ -233,6 +261,7 @@ class LoadPath:
                     if self.ok else math.inf
             if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
                 if moved > MAX_STEP_MOTION:
+                    qn, moved = self._unwound(qn, lam, moved)
                     self._snap(lam)
                 frac = trial
                 self.accept(qn, lam)

@@ -22,7 +22,7 @@ from ..build import element_paths
 from ..schema import DESIGN, DESIGN_RESULT
 from ..text import number, table
 from ..variants import apply_override
-from ..yamlio import Doc, edit_yaml, format_path, parse_path
+from ..yamlio import Doc, edit_yaml, format_path, parse_path, yaml_comment
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
@@ -300,9 +300,10 @@ def optimised_text(text, data, analysis_index, entry, source="the scenario"):
              for f in entry.get("load_factors") or [1.0]]
     out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
     names = ", ".join(f"{n} = {number(v, 6)}" for n, v in entry["variables"].items())
-    head = (f"# The optimised design of {source} (sc-casadi run, its design analysis "
-            f"analyses[{analysis_index}]):\n# {names};\n# the design analysis replaced by "
-            f"an equilibrium of each load case. Verified: {bool(entry.get('verified'))}.\n")
+    head = "".join(yaml_comment(line) for line in (  # user text (the path) escaped
+        f"The optimised design of {source} (sc-casadi run, its design analysis "
+        f"analyses[{analysis_index}]):", f"{names};", f"the design analysis replaced by an "
+        f"equilibrium of each load case. Verified: {bool(entry.get('verified'))}."))
     return head + out
 
 
