@@ -62,6 +62,8 @@ PROSE = {
         "default 0", "more than 100 items", "is a 4 x 5 example",
     ],
     "stability.md": [],
+    # the hash's name; its limits are in a table, which tests/test_size_limits.py checks
+    "security.md": ["SHA-256"],
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],

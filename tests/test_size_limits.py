@@ -196,3 +196,33 @@ def test_an_allowable_stress_a_variant_strips_of_its_section_is_refused_at_the_v
             "  - {name: v, set: {\"model.chain[0]\": {flexure: {name: beam, length: 1.0, "
             "EI: 1.0, allowable_stress: 1.0e8}}}}\n")
     refused_in_validate_and_run(tmp_path, capsys, text, "allowable_stress", "variants[0]")
+
+
+def test_the_security_page_states_the_limits_the_code_applies():
+    import re
+
+    from sc_casadi.scenario import build, schema
+    from sc_casadi.solve import export
+
+    page = (ROOT / "docs" / "security.md").read_text()
+    rows = dict(re.findall(r"^\| `(\w+)` \| ([0-9e.,]+) \|", page, re.M))
+    limits = {"MAX_VARIANTS": schema.MAX_VARIANTS, "MAX_TOTAL_CASES": schema.MAX_TOTAL_CASES,
+              "MAX_TOTAL_POSES": schema.MAX_TOTAL_POSES, "MAX_LOAD_SCALE": build.MAX_LOAD_SCALE,
+              "MAX_EXPORT_UNROLLED": export.MAX_EXPORT_UNROLLED,
+              "MAX_EXPORT_COORDINATES": export.MAX_EXPORT_COORDINATES,
+              "MAX_EXPORT_INSTRUCTIONS": export.MAX_EXPORT_INSTRUCTIONS}
+    assert {k: float(v.replace(",", "")) for k, v in rows.items()} == limits
+
+
+def test_ten_coupled_flexures_make_a_step_of_over_a_hundred_thousand_instructions():
+    # docs/security.md's measure of the export limit.
+    from sc_casadi.model.assembly import Chain, Point
+    from sc_casadi.model.flexure import Flexure
+    from sc_casadi.model.loads import Force
+    from sc_casadi.solve.export import MAX_EXPORT_INSTRUCTIONS, export_size
+
+    chain = Chain([Flexure(f"f{i}", 0.01, 0.01) for i in range(10)],
+                  points={"tip": Point("f9", (0.0, 0.0))})
+    size = export_size(chain, [Force("tip", (0.0, 1.0))])
+    assert size["instructions"] > 100_000 > MAX_EXPORT_INSTRUCTIONS
+    assert "over a hundred thousand\ninstructions" in (ROOT / "docs" / "security.md").read_text()

@@ -948,8 +948,11 @@ SCENARIO_SCHEMA = {
             "description": f"Variants of the scenario for a design study: a list, each the "
                            f"file with some keys changed (set), or a grid ({{grid: {{key "
                            f"path: [values]}}}}, every combination); every analysis runs for "
-                           f"each. 1 to {MAX_VARIANTS}. Default: none (the file runs once, as "
-                           f"written).",
+                           f"each. 1 to {MAX_VARIANTS} (a grid: the product of its value "
+                           f"counts), and at most {MAX_TOTAL_CASES:,} equilibria in all "
+                           f"(variants x the cases of their analyses) reporting at most "
+                           f"{MAX_TOTAL_POSES:,} poses (x their frames and points). Default: "
+                           f"none (the file runs once, as written).",
         },
     },
 }
