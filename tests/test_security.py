@@ -14,6 +14,7 @@ import warnings
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 import pytest
 
 from sc_casadi.solve.compile import (
@@ -293,7 +294,7 @@ def test_an_export_name_casadi_would_refuse_exits_2_with_the_rule(tmp_path, caps
                         "length: 1.0, EI: 1.0, n: 2}}]\n")
     assert main(["export", str(scenario), "--c", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
-    assert rule in err and "Traceback" not in err
+    assert rule in err and "Traceback" not in err and f"{scenario}:1: name:" in err
     assert not (tmp_path / "c").exists() or not list((tmp_path / "c").iterdir())
     # --name gives another prefix; the suggestion in the message is one.
     suggestion = re.search(r"e\.g\. '([^']+)'", err).group(1)
@@ -346,3 +347,56 @@ def test_text_written_into_yaml_reads_back_as_the_same_one_value(value):
     assert yaml.safe_load(flow_yaml({"k": value, "n": [value]})) == {"k": value, "n": [value]}
     edited = edit_yaml("name: x\nd: old  # note\nz: 1\n", sets=[(("d",), value)])
     assert yaml.safe_load(edited) == {"name": "x", "d": value, "z": 1}
+
+
+_BATCH = """
+import json, sys
+import numpy as np
+from sc_casadi.model.loads import Force
+from sc_casadi.reference.studies import cantilever
+from sc_casadi.solve.batch import BatchSolver
+n = int(sys.argv[1])
+batch = BatchSolver(cantilever(n=n), [Force("tip", (0.0, 1.0))])
+out = batch.solve([[0.0, 0.5], [0.0, 1.5]])
+print(json.dumps({"backend": batch.backend, "q": np.asarray(out.q).tolist(),
+                  "converged": bool(np.all(out.converged))}))
+"""
+
+
+@needs_c_compiler
+@pytest.mark.slow
+def test_another_models_compiled_kernels_under_this_models_names_never_run(cache, tmp_path):
+    """End to end: the batch kernels of the n = 2 cantilever, with their records, copied
+    under the names of the n = 3 cantilever's kernels (the kernels' function names are the
+    same for both): the n = 3 solve compiles its own and answers as the VM does."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "SC_CASADI_CACHE": str(cache)}
+
+    def solve(n, vm=False):
+        code = _BATCH.replace('BatchSolver(cantilever(n=n), [Force("tip", (0.0, 1.0))])',
+                              'BatchSolver(cantilever(n=n), [Force("tip", (0.0, 1.0))], '
+                              'compile=False)') if vm else _BATCH
+        done = subprocess.run([sys.executable, "-c", code, str(n)], env=env,
+                              capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    folder = cache / LAYOUT
+    assert solve(2)["backend"] == "compiled"
+    theirs = {p.name for p in folder.glob("*.so")}
+    assert solve(3)["backend"] == "compiled"
+    mine = {p.name for p in folder.glob("*.so")} - theirs
+    swapped = 0
+    for name in mine:
+        stem = name.rsplit("_", 1)[0]
+        other = next((t for t in theirs if t.rsplit("_", 1)[0] == stem), None)
+        if other:
+            shutil.copy(folder / other, folder / name)
+            shutil.copy(record_of(folder / other), record_of(folder / name))
+            swapped += 1
+    assert swapped >= 1
+    again, reference = solve(3), solve(3, vm=True)
+    assert again["backend"] == "compiled" and again["converged"]
+    assert np.allclose(again["q"], reference["q"], rtol=0, atol=1e-12)
+    for name in mine:  # compiled anew: each library is again the one its record names
+        record = json.loads(record_of(folder / name).read_text())
+        assert record["key"] in name

@@ -340,6 +340,16 @@ def _cmd_export(args):
                    f"the scenario runs: give flexure {flex!r} a number (the n that sc-casadi run "
                    f"reaches is the length of q.{flex} in its results.json)"))
         return EXIT_INVALID
+    if args.name is None:  # the prefix from the file's name: refused at its key and line
+        from ..scenario.yamlio import Doc
+        from ..solve.export import c_prefix
+
+        try:
+            c_prefix(sc.name, "the scenario name")
+        except ScCasadiError as exc:
+            _print_scenario_error(Doc(sc.file, sc.lines).error(
+                ("name",), f"{exc} (or keep the name and give the prefix with --name)"))
+            return EXIT_INVALID
     at = args.at
     if at is None:
         at = next((a.options.get("at") for a in sc.analyses if a.kind == "stiffness"), None)
