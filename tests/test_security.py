@@ -400,3 +400,12 @@ def test_another_models_compiled_kernels_under_this_models_names_never_run(cache
     for name in mine:  # compiled anew: each library is again the one its record names
         record = json.loads(record_of(folder / name).read_text())
         assert record["key"] in name
+
+
+def test_cache_info_says_why_a_folder_is_refused(cache, capsys):
+    from sc_casadi.cli import main
+
+    _shared_folder(cache, mode=0o777)
+    assert main(["cache", "info"]) == 0
+    out = capsys.readouterr().out
+    assert "refused:   others may write into it (mode 0777" in out

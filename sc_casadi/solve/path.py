@@ -190,17 +190,24 @@ class LoadPath:
     def _unwound(self, qn, lam, moved):
         """``(q, motion)`` of a jump at the smallest load step, with every pin that turned
         whole turns in the step (a soft pin spun by the solver's step, not by the load: the
-        load path is continuous, so the angle it reaches is the one nearest the last) set
-        back to its turn count, re-solved, and kept where that converges and moves the
-        frames less; else ``qn`` as it was. A pin under a moment may still wind turns, one
-        load step at a time."""
+        load path is continuous, so the pin turns less than a turn, the way the load's
+        torque first turns it) set back by those turns, re-solved, and kept where that
+        converges and moves the frames less; else ``qn`` as it was. A pin under a moment may
+        still wind turns, one load step at a time."""
         slices = self.chain.slices()
         shifted, changed = np.array(qn, dtype=float), False
+        gradient = getattr(self.problem, "gradient", None)
+        torque = (-np.array(gradient(self.q, self.p, self.v * lam)).ravel()
+                  if gradient is not None else np.zeros(self.q.size))
         for e in self.chain.joints:
             if getattr(e, "kind", "") != "pin":
                 continue
             i = slices[e.name]
-            turns = np.round((shifted[i] - self.q[i]) / (2 * math.pi))
+            turned = (shifted[i] - self.q[i]) / (2 * math.pi)
+            # Less than a turn, the way the load first turns the pin (its torque at the
+            # last configuration under the new load): the way the load path goes.
+            turns = np.where(torque[i] > 0, np.floor(turned),
+                             np.where(torque[i] < 0, np.ceil(turned), np.round(turned)))
             if np.any(turns):
                 shifted[i] -= 2 * math.pi * turns
                 changed = True
