@@ -1,4 +1,4 @@
-name: two-link-finger            # required; used in output file names
+name: interface-example        # required; used in output file names
 description: tendon-driven finger, 2 flexures       # optional
 model:
   base: {x: 0.0, y: 0.0, angle_deg: 90}   # optional pose of the base frame, default origin along +x

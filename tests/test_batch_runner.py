@@ -134,7 +134,7 @@ def test_long_lists_in_results_json_are_the_same_json():
             "factors": [i / 7 for i in range(120)], "short": [{"a": 1}]}
     text = results_json(data).decode()
     assert json.loads(text) == jsonable(data)
-    assert '    {"x": 3.0, "q": [1.0, null]},\n' in text  # one case per line
+    assert '    {"x":3.0,"q":[1.0,null]},\n' in text  # one case per line
 
 
 # -- grid variants -----------------------------------------------------------------------------

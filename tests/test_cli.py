@@ -13,6 +13,7 @@ import yaml
 
 from sc_casadi import __version__
 from sc_casadi.cli import main
+from sc_casadi.scenario.outputs import MANIFEST
 from sc_casadi.scenario.results import validate_results
 from sc_casadi.scenario.schema import RESULTS_SCHEMA, SCENARIO_SCHEMA
 
@@ -99,7 +100,7 @@ def test_example_runs_and_succeeds(example_run):
     code, out = example_run
     assert code == 0
     data = no_nan((out / "results.json").read_text())
-    assert data["scenario"] == "two-link-finger"
+    assert data["scenario"] == "interface-example"
     assert data["sc_casadi_version"] == __version__
     assert data["converged"] is True and data["failures"] == []
     assert [a["type"] for a in data["analyses"]] == ["equilibrium", "stiffness", "buckling",
@@ -139,8 +140,12 @@ def test_example_plots(example_run):
     assert data["plots"] == names
     for name in names:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    # Written atomically: no temporary files left behind.
-    assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
+    # Written atomically: no temporary files left behind; the folder's manifest lists
+    # what the run wrote.
+    ours = names + ["results.json", "table.csv"]  # the sweep's table
+    assert data["tables"] == ["table.csv"]
+    assert sorted(p.name for p in out.iterdir()) == sorted(ours + [MANIFEST])
+    assert json.loads((out / MANIFEST).read_text())["files"] == sorted(ours)
 
 
 def test_example_is_deterministic(example_no_plots, example_subprocess):
@@ -155,7 +160,7 @@ def test_example_is_deterministic(example_no_plots, example_subprocess):
 def test_example_summary(example_no_plots):
     code, out, folder = example_no_plots
     assert code == 0
-    assert "scenario two-link-finger: 4 analyses, all succeeded" in out
+    assert "scenario interface-example: 4 analyses, all succeeded" in out
     assert "[1] equilibrium: converged, stable; energy" in out
     assert "pad" in out and "angle [deg]" in out
     assert "[2] stiffness at pad: converged" in out and "eigenvalues" in out
@@ -228,7 +233,7 @@ def test_validate_does_not_solve(monkeypatch, capsys):
     monkeypatch.setattr(scenario, "run_scenario", forbidden)
     assert main(["validate", str(EXAMPLE)]) == 0
     out = capsys.readouterr().out
-    assert "valid scenario 'two-link-finger'" in out
+    assert "valid scenario 'interface-example'" in out
     assert "4 elements, 6 coordinates, 7 points, 3 loads, 4 analyses" in out
 
 
@@ -408,7 +413,10 @@ def test_variants_run_summary_and_plots(tmp_path, capsys):
              for i, k in ((1, "equilibrium"), (1, "equilibrium-2"), (2, "stiffness"),
                           (3, "buckling"), (4, "sweep"))]
     assert data["plots"] == sorted(names)
-    assert sorted(p.name for p in out.iterdir()) == sorted(names + ["results.json"])
+    tables = [f"{v}-04-sweep-table.csv" for v in ("discrete8", "sc3")]  # a sweep each
+    assert data["tables"] == tables
+    assert sorted(p.name for p in out.iterdir()) == sorted(names + tables + [
+        "results.json", MANIFEST])
     assert len(data["variants"][1]["analyses"][0]["q"]["beam"]) == 8
     assert main(["validate", str(path)]) == 0
     assert "2 variants (sc3, discrete8)" in capsys.readouterr().out

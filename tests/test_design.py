@@ -607,9 +607,13 @@ def test_the_optimised_scenario_keeps_the_file_and_reruns_to_the_optimum(tmp_pat
     assert write_outputs(sc, results, tmp_path) == ["01-design.yaml"]
     (entry,) = results["analyses"]
     text = (tmp_path / entry["scenario_out"]).read_text()
-    assert "# a comment kept in the optimised file" in text and "design" not in text.split(
-        "\nname:")[1]
-    again = run_scenario(parse_scenario(text)).results["analyses"]
+    head, rest = text.split("\nname:")[1].split("\n", 1)
+    assert "# a comment kept in the optimised file" in text and "design" not in rest
+    # Its own name, so that its run writes its own folder, not its parent's.
+    assert head.split("#")[0].strip() == f"{sc.name}-01-design"
+    optimised = parse_scenario(text)
+    assert optimised.name == f"{sc.name}-01-design"
+    again = run_scenario(optimised).results["analyses"]
     assert [a["load_factor"] for a in again] == [0.2, 0.5, 1.0]
     for a, c in zip(again, entry["cases"]):
         assert a["points"]["tip"]["y"] == pytest.approx(c["points"]["tip"]["y"], abs=1e-12)

@@ -54,16 +54,21 @@ def error_of(text):
 
 def test_interface_example_is_verbatim():
     """scenarios/interface-example.yaml is the first YAML block of interface.md (the tests
-    carry their copy of the document, tests/data/interface.md)."""
+    carry their copy of the document, tests/data/interface.md), but for its name: the
+    document's example is named after the finger, and the shipped file must not write into
+    the main job's folder, results/two-link-finger/ (a run owns its folder)."""
     text = INTERFACE.read_text()
     block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
-    assert EXAMPLE.read_text() == block
+    head = "name: two-link-finger            # required"
+    assert block.startswith(head)
+    assert EXAMPLE.read_text() == block.replace(head, "name: interface-example        "
+                                                      "# required", 1)
 
 
 def test_interface_example_builds():
     sc = load_scenario(EXAMPLE)
     chain = sc.chain
-    assert sc.name == "two-link-finger"
+    assert sc.name == "interface-example"
     assert sc.description == "tendon-driven finger, 2 flexures"
     assert chain.frame_names == ("base", "proximal", "proximal_link", "distal", "distal_link")
     assert chain.joint_names == ("proximal", "distal")

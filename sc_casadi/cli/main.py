@@ -272,25 +272,47 @@ def _cmd_run(args):
     if out is None:
         return EXIT_INVALID
 
+    target = out / "results.json"
+    if target.exists() and not target.is_file():
+        print(f"error: cannot write {target}: it is a folder, not a file; remove it or "
+              f"choose another --out", file=sys.stderr)
+        return EXIT_INVALID
+
     progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
     run = run_scenario(sc, progress=progress, shapes=args.shapes)
     results = run.results
     problems = list(run.internal_errors)
-    from ..scenario.outputs import write_outputs
+    from ..scenario import outputs
 
-    write_outputs(sc, results, out)  # a design's optimised scenario, named in its entry
-    plots = []
-    if not args.no_plots:
-        from ..scenario.plots import plot_results
+    previous = outputs.previous_run(out)  # what the last run here wrote: replaced below
+    try:
+        written = outputs.write_outputs(sc, results, out)  # a design's optimised scenario
+        plots = []
+        if not args.no_plots:
+            from ..scenario.plots import plot_results
 
-        plots, plot_problems = plot_results(sc, results, out)
-        problems += [f"internal error: {p}" for p in plot_problems]
-    results["plots"] = sorted(plots)
-    if args.shapes:
-        from ..scenario.shapes import write_shapes
+            plots, plot_problems = plot_results(sc, results, out)
+            problems += [f"internal error: {p}" for p in plot_problems]
+        results["plots"] = sorted(plots)
+        if args.shapes:
+            from ..scenario.shapes import write_shapes
 
-        results["shapes"] = write_shapes(results, out)
-    path = write_results(results, out)
+            results["shapes"] = write_shapes(results, out)
+        from ..scenario.tables import write_tables
+
+        results["tables"] = write_tables(results, out, sc.units)
+        path = write_results(results, out)
+        written = ["results.json", *written, *plots, *results.get("shapes", []),
+                   *results["tables"]]
+        outputs.remove_stale(out, previous["files"], written)  # nothing stale left
+        outputs.write_manifest(out, sc, written)
+    except OSError as exc:
+        print(f"error: cannot write the results into {out}: {exc.strerror or exc}"
+              + (f" ({exc.filename})" if exc.filename else ""), file=sys.stderr)
+        return EXIT_INVALID
+    note = outputs.other_scenario_note(out, sc, previous)
+    if note:
+        print(printable(f"note: {note}"), file=sys.stderr)
 
     if not args.quiet:
         print(printable(format_summary(sc, results, path, out, plots)))
@@ -408,6 +430,8 @@ def format_summary(scenario, results, path, out, plots=()):
         lines += _grid_lines(grid, results["failures"]) if grid else _comparison_lines(
             variants, lu, fu)
     lines.append(f"results: {path}")
+    if results.get("tables"):
+        lines.append(f"tables:  {', '.join(str(Path(out) / t) for t in results['tables'])}")
     if plots:
         lines.append(f"plots:   {', '.join(str(Path(out) / p) for p in plots)}")
     return "\n".join(lines)

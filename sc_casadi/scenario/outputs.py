@@ -4,6 +4,7 @@ Each analysis kind may offer files through :meth:`AnalysisKind.outputs`; :func:`
 writes them and names each in its results entry.
 """
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -11,7 +12,8 @@ from ..fileio import atomic_write
 from .analyses import REGISTRY, AnalysisKind
 from .yamlio import edit_yaml, parse_path
 
-__all__ = ["write_outputs"]
+__all__ = ["write_outputs", "previous_run", "remove_stale", "write_manifest",
+           "other_scenario_note", "MANIFEST"]
 
 
 def write_outputs(scenario, results, out_dir):
@@ -63,3 +65,89 @@ def write_outputs(scenario, results, out_dir):
                 entry[key] = name
                 written.append(name)
     return written
+
+
+# -- the output folder: what a run wrote, and nothing stale ---------------------------------
+
+#: The file in an output folder that lists what the last run wrote there (hidden: it is the
+#: folder's bookkeeping, not a result).
+MANIFEST = ".sc-casadi-files.json"
+
+
+def previous_run(out_dir):
+    """What the last run wrote into ``out_dir``: ``{"scenario", "file", "files"}`` from its
+    manifest (:data:`MANIFEST`); for a folder written before manifests, from its
+    results.json (the files it names: plots, shapes, tables, a design's scenario). Empty
+    files when neither is ours."""
+    out_dir = Path(out_dir)
+    try:
+        data = json.loads((out_dir / MANIFEST).read_text(encoding="utf-8"))
+        if isinstance(data, dict) and isinstance(data.get("files"), list):
+            return {"scenario": data.get("scenario"), "file": data.get("file"),
+                    "files": [f for f in data["files"] if isinstance(f, str)]}
+    except (OSError, ValueError):
+        pass
+    try:
+        data = json.loads((out_dir / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {"scenario": None, "file": None, "files": []}
+    if not isinstance(data, dict) or "sc_casadi_version" not in data:
+        return {"scenario": None, "file": None, "files": []}  # not ours: keep everything
+    files = ["results.json"]
+    for key in ("plots", "shapes", "tables"):
+        files += [f for f in data.get(key) or [] if isinstance(f, str)]
+    groups = [data.get("analyses") or []] + [v.get("analyses") or [] for v in
+                                             data.get("variants") or [] if isinstance(v, dict)]
+    for entries in groups:
+        files += [e["scenario_out"] for e in entries
+                  if isinstance(e, dict) and isinstance(e.get("scenario_out"), str)]
+    return {"scenario": data.get("scenario"), "file": None, "files": files}
+
+
+def remove_stale(out_dir, previous, written):
+    """Delete the files the previous run wrote (``previous["files"]``) that this run did not
+    (``written``): a plot of an analysis since removed, a variant's files. Only plain file
+    names directly in ``out_dir``, regular files (never a folder, a link, or a file the
+    manifest does not name). Returns the names removed, sorted."""
+    out_dir = Path(out_dir)
+    removed = []
+    for name in sorted(set(previous) - set(written)):
+        if not name or name != Path(name).name or name in (".", "..", MANIFEST):
+            continue  # a path, not a name in this folder: not ours to touch
+        path = out_dir / name
+        try:
+            if path.is_symlink() or not path.is_file():
+                continue
+            path.unlink()
+            removed.append(name)
+        except OSError:
+            continue
+    return removed
+
+
+def write_manifest(out_dir, scenario, written):
+    """Record in ``out_dir`` what this run wrote (the scenario's name and file, the file
+    names), for the next run's :func:`remove_stale`."""
+    data = {"written_by": "sc-casadi run", "scenario": scenario.name,
+            "file": _source(scenario), "files": sorted(set(written))}
+    atomic_write(Path(out_dir) / MANIFEST,
+                 (json.dumps(data, indent=2) + "\n").encode("utf-8"))
+
+
+def _source(scenario):
+    file = getattr(scenario, "file", None)
+    if not file or file.startswith("<"):
+        return None
+    return str(Path(file).resolve())
+
+
+def other_scenario_note(out_dir, scenario, previous):
+    """A note when ``out_dir`` held another scenario file's results (two files of one
+    name), else empty."""
+    mine = _source(scenario)
+    theirs = previous.get("file")
+    if mine and theirs and theirs != mine:
+        return (f"{out_dir} held the results of {theirs} (scenario "
+                f"{previous.get('scenario')!r}); they are replaced by those of {mine}: give "
+                f"the scenarios different names, or run with --out")
+    return ""

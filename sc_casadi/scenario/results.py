@@ -23,6 +23,7 @@ from pathlib import Path
 
 import jsonschema
 import numpy as np
+import orjson
 
 from ..cache import cached
 from ..fileio import atomic_write
@@ -108,9 +109,11 @@ def _clean(value, where, reasons):
 def results_json(results):
     """The bytes of ``results.json``: deterministic, indented, no NaN, newline-terminated.
 
-    A list of more than :data:`LONG_LIST` items (a long sweep's cases, a grid's rows) is
-    written one item per line, each item compact: the same JSON, written at the speed of
-    the C encoder, one case per line for a diff or ``grep`` (a number per line, as before).
+    Encoded by orjson (a maintained C JSON library, some five times the standard library's
+    speed on a sweep's numbers; a float is written as the shortest text that reads back to
+    it, ``1e-05`` as ``1e-5``). A list of more than :data:`LONG_LIST` items (a long sweep's
+    cases, a grid's rows) is written one item per line, each item compact: the same JSON,
+    one case per line for a diff or ``grep`` (not a number per line).
     """
     long_lists = []
     token = f"sc-casadi-long-list-{uuid.uuid4().hex}-"  # stands in for a long list
@@ -125,36 +128,43 @@ def results_json(results):
             return [mark(v) for v in value]
         return value
 
-    text = json.dumps(jsonable(mark(results)), indent=2, allow_nan=False, ensure_ascii=False)
+    text = _dumps(jsonable(mark(results)), orjson.OPT_INDENT_2)
 
     # Each stand-in becomes its list, one item a line under the key's indent (found from
     # the stand-in back to its line's start: a regex anchored at every line was a tenth of
     # a second on a large file).
     pieces, last = [], 0
-    for match in re.finditer(rf'"{token}(\d+)"', text):
-        start = text.rfind("\n", 0, match.start()) + 1
+    for match in re.finditer(rb'"' + token.encode() + rb'(\d+)"', text):
+        start = text.rfind(b"\n", 0, match.start()) + 1
         head = text[start:match.start()]
-        indent = head[:len(head) - len(head.lstrip(" "))]
+        indent = head[:len(head) - len(head.lstrip(b" "))] + b"  "
         items = long_lists[int(match.group(1))]
-        lines = ",\n".join(f"{indent}  {_compact(v)}" for v in items)
-        pieces += [text[last:start], f"{head}[\n{lines}\n{indent}]"]
+        lines = b",\n".join([indent + _compact(v) for v in items])
+        pieces += [text[last:start], head, b"[\n", lines, b"\n", indent[:-2], b"]"]
         last = match.end()
     pieces.append(text[last:])
-    return ("".join(pieces) + "\n").encode("utf-8")
+    pieces.append(b"\n")
+    return b"".join(pieces)
+
+
+def _dumps(value, option=0):
+    """``value`` (plain JSON data) as JSON bytes; an integer orjson cannot hold (beyond 64
+    bits) by the standard library instead."""
+    try:
+        return orjson.dumps(value, option=option)
+    except orjson.JSONEncodeError:
+        return json.dumps(value, indent=2 if option else None, allow_nan=False,
+                          ensure_ascii=False).encode("utf-8")
 
 
 def _compact(value):
-    """One item of a long list as compact JSON: by the C encoder directly when it is plain
-    data already (the batch path's entries), else after :func:`jsonable`."""
+    """One item of a long list as compact JSON: directly when it is plain data already (the
+    batch path's entries), else after :func:`jsonable` (orjson writes a non-finite float as
+    null, as :func:`jsonable` makes it)."""
     try:
-        return _ENCODER.encode(value)
-    except (TypeError, ValueError):
-        return _ENCODER.encode(jsonable(value))
-
-
-# One encoder for every compact item (json.dumps with options makes one a call: a tenth of
-# the time of a 10,000-case sweep's file).
-_ENCODER = json.JSONEncoder(allow_nan=False, ensure_ascii=False)
+        return orjson.dumps(value)
+    except orjson.JSONEncodeError:
+        return _dumps(jsonable(value))
 
 
 class JsonReady(dict):

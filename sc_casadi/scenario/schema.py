@@ -1538,6 +1538,10 @@ RESULTS_SCHEMA = {
                                   "lines written beside results.json (names, sorted; columns "
                                   "load_factor, flexure, s, x, y, angle_deg, curvature, "
                                   "stress)."},
+        "tables": {"type": "array", "items": {"type": "string"},
+                   "description": "The CSV tables of the studies written beside results.json "
+                                  "(a sweep's, a grid's, a design's cases, one row each; "
+                                  "table.csv, or one file per study; names, sorted)."},
     },
 }
 

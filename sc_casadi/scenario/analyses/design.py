@@ -291,11 +291,14 @@ def scenario_sets(data, variables):
     return out
 
 
-def optimised_text(text, data, analysis_index, entry, source="the scenario"):
+def optimised_text(text, data, analysis_index, entry, source="the scenario", name=None):
     """The scenario file ``text`` with the design's optimal values and analysis
     ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
-    not 1), every other line as written, headed by a comment that says so."""
+    not 1), every other line as written, headed by a comment that says so; named ``name``
+    when given (its own output folder, not its parent's)."""
     sets = scenario_sets(data, entry["variables"])
+    if name:
+        sets = [*sets, (("name",), name)]
     cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
              for f in entry.get("load_factors") or [1.0]]
     out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
@@ -383,7 +386,8 @@ class DesignKind(AnalysisKind):
             return {}, ""
         try:
             text = optimised_text(scenario.text, scenario.data, analysis_index, entry,
-                                  source=scenario.file)
+                                  source=scenario.file,
+                                  name=f"{scenario.name[:100 - len(stem) - 1]}-{stem}")
         except ValueError as exc:
             return {}, f"the optimised scenario is not written: {exc}"
         return {"scenario_out": (f"{stem}.yaml", text)}, ""

@@ -1,0 +1,186 @@
+"""Names and units of key paths: a scenario key (``model.chain[2].flexure.thickness``) read
+from the format's definition (:data:`~sc_casadi.scenario.schema.SCENARIO_SCHEMA`, whose
+descriptions state each key's quantity as ``[force/length^2, Pa]``), and a results.json
+quantity (``points.pad.x``, ``flexures.distal.max_stress``, ``cartesian_stiffness[1][1]``)
+from the table of reported quantities below. The tables (``table.csv``), the grid's heat map
+and the plots label their columns and axes with them.
+
+A dimension is written in the format's words (``length``, ``force*length``,
+``force/length^2``, ``deg``, ``rad``, ``-`` for a dimensionless number) and rendered in the
+scenario's unit labels by :func:`unit_text` (``N/m^2`` is written ``Pa`` for the default
+units).
+
+Examples
+--------
+>>> units = {"length": "m", "force": "N"}
+>>> scenario_quantity("model.chain[2].flexure.thickness")
+('Section thickness', 'length')
+>>> label("model.chain[2].flexure.thickness", units, names={2: "distal"})
+'distal thickness [m]'
+>>> label("analyses[1].cartesian_stiffness[1][1]", units, names={2: "distal"})
+'stiffness K_yy [N/m]'
+>>> result_dimension(("flexures", "distal", "max_stress")), unit_text("force/length^2", units)
+('force/length^2', 'Pa')
+>>> column_name(("points", "pad", "angle_deg"), units)
+'points.pad.angle_deg [deg]'
+"""
+
+import re
+
+from .schema import SCENARIO_SCHEMA
+from .yamlio import format_path, parse_path
+
+__all__ = ["scenario_quantity", "result_dimension", "unit_text", "column_name", "label",
+           "quantity_name", "DIMENSIONLESS"]
+
+DIMENSIONLESS = "-"
+
+# The dimension of a results.json number by its key (the last key of its path that is not
+# an index or a free name); cartesian_stiffness and compliance by their indices (below).
+_LEAF = {
+    "x": "length", "y": "length", "z": "length", "angle_deg": "deg",
+    "energy": "force*length", "elastic_energy": "force*length",
+    "min_eigenvalue": "force*length", "eigenvalues": "force*length",
+    "joint_stiffness": "force*length", "q": "rad", "mode": "rad", "modes": "rad",
+    "load_factor": DIMENSIONLESS, "load_factors": DIMENSIONLESS,
+    "critical_load_factor": DIMENSIONLESS, "stalled_at": DIMENSIONLESS,
+    "max_curvature": "1/length", "at_s": "length", "max_strain": DIMENSIONLESS,
+    "max_stress": "force/length^2", "safety_factor": DIMENSIONLESS,
+    "iterations": DIMENSIONLESS, "load_steps": DIMENSIONLESS,
+    "gradient_norm": "force*length", "relative_gradient_norm": DIMENSIONLESS,
+    "tolerance": DIMENSIONLESS, "max_position": "length", "max_angle_deg": "deg",
+    "tip_position": "length", "tip_angle_deg": "deg", "position": "length", "n": DIMENSIONLESS,
+    "displacement": "length", "gap": "length", "normal_force": "force", "force": "force",
+    "moment": "force*length", "multipliers": DIMENSIONLESS, "objective": DIMENSIONLESS,
+    "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS,
+}
+# Per index of (x, y, angle): the dimension of K[i][j] (N/m, N/rad, N m/rad) and of its
+# inverse, the compliance.
+_XY_ANGLE = ("length", "length", "rad")
+_NAMES = ("x", "y", "t")
+
+
+def _matrix_dimension(key, i, j):
+    a, b = _XY_ANGLE[i], _XY_ANGLE[j]
+    if key == "cartesian_stiffness":
+        return {("length", "length"): "force/length", ("rad", "rad"): "force*length"}.get(
+            (a, b), "force")
+    return {("length", "length"): "length/force", ("rad", "rad"): "1/(force*length)"}.get(
+        (a, b), "1/force")
+
+
+def result_dimension(path):
+    """The dimension of the results.json number at ``path`` (a tuple of keys and indices
+    within an entry, e.g. ``("points", "pad", "x")``), or None if it is not a reported
+    quantity with a known unit."""
+    path = tuple(path)
+    for k, key in enumerate(path):
+        if key in ("cartesian_stiffness", "compliance") and len(path) >= k + 3 and all(
+                isinstance(i, int) and 0 <= i < 3 for i in path[k + 1:k + 3]):
+            return _matrix_dimension(key, path[k + 1], path[k + 2])
+    # A point's or frame's pose, q per joint: the leaf key names the quantity.
+    for key in reversed(path):
+        if isinstance(key, str) and key in _LEAF:
+            if key in ("x", "y", "z") and path[-1] != key:
+                continue  # a free name that happens to be "x"
+            return _LEAF[key]
+    return None
+
+
+def scenario_quantity(path):
+    """``(name, dimension)`` of the scenario key ``path`` (text or tuple) from its
+    description in the format's definition: the description's first phrase, and the
+    bracket that states its quantity (None where it states none, e.g. a count)."""
+    parts = parse_path(path) if isinstance(path, str) else tuple(path)
+    node = SCENARIO_SCHEMA
+    for key in parts or ():
+        if isinstance(key, int):
+            node = node.get("items") if isinstance(node.get("items"), dict) else None
+        else:
+            props = node.get("properties", {})
+            if key in props:
+                node = props[key]
+            elif isinstance(node.get("additionalProperties"), dict):
+                node = node["additionalProperties"]
+            else:
+                node = None
+        if node is None:
+            return None, None
+    text = node.get("description", "")
+    match = re.search(r"\[([^\]]*)\]", text)
+    dimension = None
+    if match:
+        word = match.group(1).split(",")[0].strip()
+        dimension = {"degrees": "deg", "dimensionless": DIMENSIONLESS}.get(word, word)
+    name = re.split(r" \[|[.;(]", text, maxsplit=1)[0].strip() or str(parts[-1])
+    return name, dimension
+
+
+def unit_text(dimension, units):
+    """``dimension`` in the scenario's unit labels ``units`` (``{"length": "m", "force":
+    "N"}``): ``force*length`` -> ``N m``, ``force/length^2`` -> ``Pa`` (SI) or ``N/mm^2``."""
+    if dimension is None:
+        return None
+    lu, fu = units.get("length", "m"), units.get("force", "N")
+    if dimension == "force/length^2" and (lu, fu) == ("m", "N"):
+        return "Pa"
+    text = dimension.replace("force", fu).replace("length", lu).replace("*", " ")
+    return text
+
+
+def column_name(path, units, prefix=""):
+    """A table column's header: the key path (after ``prefix``) and its unit in brackets
+    (none for a flag, e.g. ``converged``)."""
+    key = format_path(tuple(path))
+    dimension = result_dimension(path)
+    unit = unit_text(dimension, units)
+    return f"{prefix}{key} [{unit}]" if unit else f"{prefix}{key}"
+
+
+def quantity_name(path, names=None):
+    """A short readable name of a results.json quantity: ``points.pad.x`` -> ``pad x``,
+    ``cartesian_stiffness[1][1]`` -> ``stiffness K_yy`` (the point's name added from
+    ``names``, analysis index -> its ``at``, when given), ``flexures.distal.max_stress`` ->
+    ``distal max stress``."""
+    parts = parse_path(path) if isinstance(path, str) else tuple(path)
+    parts = tuple(parts or ())
+    index = None
+    if parts[:1] == ("analyses",) and len(parts) > 1 and isinstance(parts[1], int):
+        index, parts = parts[1], parts[2:]
+    for key in ("cartesian_stiffness", "compliance"):
+        if key in parts:
+            k = parts.index(key)
+            i, j = parts[k + 1:k + 3]
+            at = (names or {}).get(index)
+            word = "stiffness K_" if key == "cartesian_stiffness" else "compliance C_"
+            return (f"{at} " if at else "") + word + _NAMES[i] + _NAMES[j]
+    if parts[:1] in (("points",), ("frames",)) and len(parts) == 3:
+        return f"{parts[1]} {parts[2].replace('angle_deg', 'angle')}"
+    if parts[:1] == ("curve",):
+        return "displacement from rest (last case)"
+    words = [p.replace("_", " ") for p in parts if isinstance(p, str)]
+    return " ".join(words) if words else format_path(parts)
+
+
+def label(path, units, names=None):
+    """An axis label ``name [unit]`` of a key path: a scenario key (``model...``,
+    ``loads...``) named from the format's definition (a chain element by its ``name``
+    where ``names`` gives it, element index -> name), a results.json quantity
+    (``analyses[1].points.pad.x``) from the table above."""
+    parts = parse_path(path) if isinstance(path, str) else tuple(path)
+    parts = tuple(parts or ())
+    if parts[:1] == ("analyses",) and len(parts) > 2 and isinstance(parts[1], int):
+        rest = parts[2:]
+        name, dimension = quantity_name(parts, names), result_dimension(rest)
+    else:
+        name, dimension = scenario_quantity(parts)
+        if name is None:
+            name = format_path(parts)
+        elif parts[:2] == ("model", "chain") and len(parts) > 2:
+            owner = (names or {}).get(parts[2]) if isinstance(parts[2], int) else None
+            leaf = str(parts[-1])
+            name = f"{owner} {leaf}" if owner else f"{name} ({format_path(parts)})"
+        elif parts[:1] == ("loads",) and len(parts) > 2:
+            name = f"{parts[2]} {parts[-1]}" if isinstance(parts[2], str) else name
+    unit = unit_text(dimension, units)
+    return f"{name} [{unit}]" if unit else name
