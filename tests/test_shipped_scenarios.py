@@ -16,6 +16,7 @@ from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
 from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastica
 from sc_casadi.scenario import load_scenario, run_scenario
+from sc_casadi.scenario.outputs import MANIFEST
 from sc_casadi.scenario.results import validate_results
 from sc_casadi.validation.paper import finger, finger_loads
 
@@ -86,7 +87,9 @@ def test_shipped_scenario_runs_and_explains_itself(name, run):
     assert data["converged"] and data["failures"] == []
     validate_results(data)
     written = [e["scenario_out"] for e in data.get("analyses", []) if "scenario_out" in e]
-    assert sorted(p.name for p in out.iterdir()) == sorted(["results.json"] + written)
+    written += data["tables"]  # a study's table.csv
+    assert sorted(p.name for p in out.iterdir()) == sorted(["results.json", MANIFEST]
+                                                           + written)
     text = (SCENARIOS / name).read_text()
     if name != "interface-example.yaml":  # verbatim from interface.md
         header = text.split("\nname:")[0]
@@ -264,7 +267,8 @@ def test_finger_plots_per_variant(tmp_path):
     assert data["plots"] == sorted(names)
     for name in names:
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names + ["results.json"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        names + data["tables"] + ["results.json", MANIFEST])
 
 
 # -- a force-deflection sweep in SI units ----------------------------------------------------

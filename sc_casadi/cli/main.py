@@ -316,6 +316,9 @@ def _cmd_run(args):
 
     if not args.quiet:
         print(printable(format_summary(sc, results, path, out, plots)))
+    else:
+        for w in results.get("warnings") or []:
+            print(printable(f"warning: {w}"), file=sys.stderr)
     for f in results["failures"]:
         if f["message"].startswith("internal error"):
             continue  # reported once, below
@@ -404,6 +407,7 @@ def format_summary(scenario, results, path, out, plots=()):
     if not variants:
         entries = results["analyses"]
         lines = [f"scenario {results['scenario']}: {_count(entries, results['failures'])}"]
+        lines += [f"warning: {w}" for w in results.get("warnings") or []]
         lines += _analyses_lines(entries, lu, fu)
     else:
         total = sum(len(v["analyses"]) for v in variants)
@@ -412,6 +416,7 @@ def format_summary(scenario, results, path, out, plots=()):
                  f"{n} analys{'e' if n != 1 else 'i'}s, "
                  + (f"{len(results['failures'])} of {total} FAILED" if results["failures"]
                     else "all succeeded")]
+        lines += [f"warning: {w}" for w in results.get("warnings") or []]
         grid = results.get("grid")
         shown = variants[:1] if grid else variants  # a grid: its first variant, then its table
         for v in shown:

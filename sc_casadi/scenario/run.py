@@ -7,12 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.accuracy import estimate_truncation, prbm_warning, solve_to_tolerance
-from ..analysis.buckling import buckled_guess
+from ..analysis.buckling import buckled_guess, buckling_loads
 from ..analysis.equilibrium import solve_equilibrium
 from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
 from .batchrun import presolve_variants, shared_structure
+from .diagnosis import limited, section_warnings, stall_cause, strain_warnings
 from .grid import grid_table
 from .results import JsonReady, jsonable
 from .schema import default
@@ -133,6 +134,33 @@ class Runner:
         self._estimates[id(result)] = (result, est)  # the result keeps its id alive
         return est
 
+    def critical_load_factor(self):
+        """The load pattern's first positive critical load factor about the unloaded
+        mechanism (None: none found, or it could not be computed); computed once."""
+        if not hasattr(self, "_critical"):
+            try:
+                res = buckling_loads(self.chain, self.loads, count=1)
+                self._critical = res.critical_load_factor if res.converged else None
+            except ScCasadiError:
+                self._critical = None
+        return self._critical
+
+    def diagnose(self, result, entry, requested):
+        """For a failed solve: the load factor asked for and reached, and the likely
+        cause (a buckling load of the pattern near or below where it stalled), in
+        ``entry`` and its message."""
+        if result.converged or not getattr(result, "loads", None):
+            return entry
+        reached = float(result.load_factor)
+        entry["requested_load_factor"] = float(requested)
+        cause = stall_cause(reached, float(requested),
+                            self.critical_load_factor() if reached < requested else None)
+        if cause:
+            entry["likely_cause"] = cause
+            entry["message"] = "; ".join(m for m in (entry.get("message"),
+                                                     f"likely cause: {cause}") if m)
+        return entry
+
     def annotate(self, result, entry):
         """Add the truncation estimate and its warning, and the PRBM's, to ``entry``."""
         est = self.accuracy(result)
@@ -187,6 +215,7 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         entries, raw, internal = _run_analyses(scenario, progress, shapes=shapes)
         failures = _failures(entries)
         results.update(converged=not failures, failures=failures, analyses=entries)
+        _warn(results, section_warnings(scenario.data) + strain_warnings(entries))
         return RunResult(results, raw, internal)
     variants, raw, internal, failures = [], [], [], []
     runners = [Runner(v.scenario, progress, shapes) for v in scenario.variants]
@@ -202,10 +231,27 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         raw.append(vraw)
         internal += vinternal
     results.update(converged=not failures, failures=failures, analyses=[], variants=variants)
+    # One line per warning, naming the variants it holds for (a grid repeats them).
+    found = {}
+    for v, vres in zip(scenario.variants, variants):
+        for w in section_warnings(v.scenario.data) + strain_warnings(vres["analyses"]):
+            found.setdefault(w, []).append(v.name)
+    _warn(results, [("every variant" if len(names) == len(variants) else
+                     f"variant{'s' if len(names) > 1 else ''} "
+                     + ", ".join(repr(n) for n in names[:5])
+                     + (f" and {len(names) - 5} more" if len(names) > 5 else "")) + f": {w}"
+                    for w, names in found.items()])
     spec = scenario.data.get("variants")
     if isinstance(spec, dict):
         results["grid"] = grid_table(spec["grid"], variants, method)
     return RunResult(results, raw, internal)
+
+
+def _warn(results, warnings):
+    """Add ``warnings`` (answers outside the model's range: :mod:`.diagnosis`) to the
+    results as ``warnings``, when there are any."""
+    if warnings:
+        results["warnings"] = limited(warnings)
 
 
 def _presolve(variants, runners):

@@ -1538,6 +1538,11 @@ RESULTS_SCHEMA = {
                                   "lines written beside results.json (names, sorted; columns "
                                   "load_factor, flexure, s, x, y, angle_deg, curvature, "
                                   "stress)."},
+        "warnings": {"type": "array", "items": {"type": "string"},
+                     "description": "Only when there are any: answers outside the model's "
+                                    "range, each naming its key path or analysis (a section "
+                                    "that is not slender, length / thickness below 5, the "
+                                    "mark of a unit slip; a bending strain above 5 %)."},
         "tables": {"type": "array", "items": {"type": "string"},
                    "description": "The CSV tables of the studies written beside results.json "
                                   "(a sweep's, a grid's, a design's cases, one row each; "

@@ -284,9 +284,11 @@ class LoadPath:
                 if not self.ok:
                     self.failed = f"IPOPT did not converge at load factor {lam:.6g}"
                     break
-            return self.result(load_factor)
+            return self.result(self.lam if self.failed else load_factor)
         self.advance(load_factor)
-        return self.result(load_factor)
+        # Failed: the result is the configuration reached, at the load factor reached (its
+        # poses and energy there), not that of the load asked for.
+        return self.result(self.lam if self.failed else load_factor)
 
     def sweep(self, load_factors, *, progress=None, start=0):
         """The verified equilibria at ``load_factors[start:]`` in turn, each reached from

@@ -20,7 +20,8 @@ class EquilibriumKind(AnalysisKind):
 
     def run(self, runner, analysis):
         res = runner.equilibrium(analysis.options)
-        return res, runner.annotate(res, res.as_dict())
+        entry = runner.annotate(res, res.as_dict())
+        return res, runner.diagnose(res, entry, analysis.options.get("load_factor", 1.0))
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
         label = self.name if label is None else label
@@ -30,9 +31,16 @@ class EquilibriumKind(AnalysisKind):
         stable = ((", stable" if entry.get("stable") else ", UNSTABLE") if entry["converged"]
                   else "")
         steps = (entry.get("solver") or {}).get("load_steps")
+        asked = entry.get("requested_load_factor")
+        reached = (f"load factor {number(entry.get('load_factor'))}" if asked is None else
+                   f"stopped at load factor {number(entry.get('load_factor'))} of "
+                   f"{number(asked)} asked for")
         lines = [f"{label}: {state_word(entry)}{stable}; energy {number(entry.get('energy'))} "
-                 f"{fu} {lu}; load factor {number(entry.get('load_factor'))}"
+                 f"{fu} {lu}; {reached}"
                  + (f", {steps} load step{'s' if steps != 1 else ''}" if steps else "")]
+        if not entry["converged"]:
+            lines.append(f"     not an equilibrium: the configuration where the solve "
+                         f"stopped (load factor {number(entry.get('load_factor'))}):")
         lines += poses_table(entry, lu)
         lines += flexures_table(entry.get("flexures") or {}, lu, fu)
         lines += accuracy_lines(entry.get("accuracy"), lu)

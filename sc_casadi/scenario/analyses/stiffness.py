@@ -39,7 +39,10 @@ class StiffnessKind(AnalysisKind):
         lu, fu = length_unit, force_unit
         lines = [f"{label} at {entry.get('at')}: {state_word(entry)}"
                  + ("" if (entry.get("equilibrium") or {}).get("stable", True)
-                    else " (at an UNSTABLE equilibrium)")]
+                    else " (at an UNSTABLE equilibrium)"
+                    if (entry.get("equilibrium") or {}).get("converged", True)
+                    else " (at the configuration where the equilibrium solve stopped, not an "
+                         "equilibrium)")]
         eig = entry.get("eigenvalues") or []
         lines.append("     joint stiffness eigenvalues: "
                      + (", ".join(number(v, 5) for v in eig) if eig else "n/a"))

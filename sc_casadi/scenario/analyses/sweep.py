@@ -11,6 +11,7 @@ from ...analysis.equilibrium import SweepResult, sweep_equilibrium
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
 from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
+from ..diagnosis import stall_cause
 from ..results import JsonReady, jsonable
 from ..schema import SWEEP, SWEEP_RESULT
 from ..text import number
@@ -44,6 +45,15 @@ class SweepKind(AnalysisKind):
             runner.annotate(case, case_entry)
         entry["curve"] = _curve(chain, entry["cases"], o["point"])
         entry["message"] = sw.message  # the first failing case's reason, or empty
+        bad = [i for i, c in enumerate(sw.cases) if not c.converged]
+        if bad:  # where the path stopped, and why it may have
+            reached = factors[bad[0] - 1] if bad[0] > 0 else 0.0
+            cause = stall_cause(reached, max(factors, key=abs),
+                                runner.critical_load_factor(), before=factors[bad[0]])
+            if cause:
+                entry["likely_cause"] = cause
+                entry["message"] = "; ".join(m for m in (entry["message"],
+                                                         f"likely cause: {cause}") if m)
         entry["solve_path"] = {"method": runner.solve_method.replace("auto", "single"),
                                "note": reason, "backend": None,
                                "fallback": []}
