@@ -22,6 +22,7 @@ from pathlib import Path
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import design
 import headline
+import results_writing
 import scaling
 import startup
 import throughput
@@ -34,6 +35,7 @@ STUDIES = {
     "scaling": scaling,
     "design": design,
     "startup": startup,
+    "results_writing": results_writing,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2),
