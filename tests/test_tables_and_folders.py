@@ -98,8 +98,8 @@ def test_a_grids_table_has_a_row_per_variant_with_its_keys_in_units(tmp_path):
                   [v["analyses"][1]["cartesian_stiffness"][0][0] for v in variants])
     # K_xx in N/m, K_x,angle in N (per rad), K_angle,angle in N m (per rad).
     assert "analyses[1].cartesian_stiffness[0][0] [N/m]" in header
-    assert "analyses[1].cartesian_stiffness[0][2] [N]" in header
-    assert "analyses[1].cartesian_stiffness[2][2] [N m]" in header
+    assert "analyses[1].cartesian_stiffness[0][2] [N/rad]" in header
+    assert "analyses[1].cartesian_stiffness[2][2] [N m/rad]" in header
 
 
 def test_a_designs_table_has_a_row_per_load_case(tmp_path):

@@ -14,5 +14,6 @@ def equilibrium_figure(scenario, entry, title):
     state = "stable" if entry.get("stable") else "unstable"
     if not entry.get("converged"):
         state = "NOT converged"
-    return mechanism_figure(scenario, q, title=f"{title}: load factor "
-                                                f"{entry.get('load_factor', 1.0):.4g}, {state}")
+    factor = entry.get("load_factor", 1.0)
+    return mechanism_figure(scenario, q, title=f"{title}: load factor {factor:.4g}, {state}",
+                            load_factor=factor if factor is not None else 1.0)

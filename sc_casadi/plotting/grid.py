@@ -28,9 +28,12 @@ def _numeric(values):
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def grid_figure(table, title):
+def grid_figure(table, title, labels=None):
     """The figure of ``table`` (the ``grid`` entry of results.json), or None: not two or one
-    numeric keys, or no output column."""
+    numeric keys, or no output column. ``labels``: column -> its axis or colour-bar label
+    with its unit (``distal thickness [m]``; the scenario layer names them from the
+    format's definition); a column without one is labelled by its key path."""
+    labels = labels or {}
     keys, values = table.get("keys") or [], table.get("values") or []
     first = 2 + len(keys)
     outputs = (table.get("columns") or [])[first:][:MAX_PANELS]
@@ -49,14 +52,18 @@ def grid_figure(table, title):
             grid = data.reshape(len(values[0]), len(values[1]))
             mesh = ax.pcolormesh(values[1], values[0], grid, shading="nearest",
                                  cmap="viridis")
-            fig.colorbar(mesh, ax=ax)
-            ax.set_xlabel(keys[1], fontsize=8)
-            ax.set_ylabel(keys[0], fontsize=8)
+            bar = fig.colorbar(mesh, ax=ax)
+            bar.set_label(labels.get(name, name), fontsize=8)
+            bar.ax.yaxis.set_major_formatter("{x:.4g}")  # no offset, no 1e6 on top
+            bar.ax.tick_params(labelsize=7)
+            ax.set_xlabel(labels.get(keys[1], keys[1]), fontsize=8)
+            ax.set_ylabel(labels.get(keys[0], keys[0]), fontsize=8)
         else:
             ax.plot(values[0], data, "o-", ms=3)
-            ax.set_xlabel(keys[0], fontsize=8)
+            ax.set_xlabel(labels.get(keys[0], keys[0]), fontsize=8)
+            ax.set_ylabel(labels.get(name, name), fontsize=8)
             ax.grid(True, alpha=0.3)
-        ax.set_title(name, fontsize=8)
+        ax.set_title(labels.get(name, name).split(" [")[0], fontsize=8)
         ax.tick_params(labelsize=7)
     fig.tight_layout()
     return fig

@@ -29,7 +29,8 @@ from ..model.se2 import Pose
 
 __all__ = ["DPI", "COLORS", "new_figure", "configuration", "draw_mechanism", "mechanism_figure",
            "setup_axes", "wrapped_title", "legend_extras", "figure_png", "save_figure", "q_of",
-           "finite_q", "to_world"]
+           "finite_q", "to_world", "point_labels", "magnification", "magnified",
+           "stress_unit"]
 
 DPI = 110
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -61,8 +62,11 @@ def to_world(pose, xs, ys):
 
 
 def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
-                   show_points=True, loads=(), lw=2.0, alpha=1.0):
-    """Draw ``chain`` at coordinates ``qvec`` on ``ax``; return its frames and points."""
+                   show_points=True, loads=(), lw=2.0, alpha=1.0, force_unit="",
+                   load_factor=1.0):
+    """Draw ``chain`` at coordinates ``qvec`` on ``ax``; return its frames and points.
+    Force arrows are labelled with their magnitude (times ``load_factor``) in
+    ``force_unit``; point labels are placed clear of each other (:func:`point_labels`)."""
     frames, points = configuration(chain, qvec)
     split = chain.split(qvec)
     proximal = chain.proximal_frames()
@@ -94,9 +98,10 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
         px = [p.x for p in points.values()]
         py = [p.y for p in points.values()]
         ax.plot(px, py, ".", color="0.15", ms=5, zorder=5)
-        for name, p in points.items():
-            ax.annotate(name, (p.x, p.y), textcoords="offset points", xytext=(4, 3),
-                        fontsize=7, color="0.15")
+        for (x, y), text, (dx, dy) in point_labels(points, chain.characteristic_length()):
+            ax.annotate(text, (x, y), textcoords="offset points", xytext=(dx, dy),
+                        fontsize=7, color="0.15", ha="left" if dx >= 0 else "right",
+                        va="bottom" if dy >= 0 else "top")
     for load in loads:
         if isinstance(load, Tendon):
             tx = [points[n].x for n in load.route]
@@ -112,15 +117,103 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
         size = 0.12 * chain.characteristic_length()
         for f in forces:
             fx, fy = f.value
-            mag = math.hypot(fx, fy)
+            mag = math.hypot(fx, fy) * load_factor
             if mag == 0:
                 continue
             p = points[f.at]
-            end = (p.x + size * fx / mag, p.y + size * fy / mag)
+            end = (p.x + size * fx / math.hypot(fx, fy), p.y + size * fy / math.hypot(fx, fy))
             ax.annotate("", xy=end, xytext=(p.x, p.y),
                         arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 1.5})
+            # Its magnitude at the tip (the arrow's length is not to scale).
+            ax.annotate(f"{mag:.3g} {force_unit}".rstrip(), end, textcoords="offset points",
+                        xytext=(3 if fx >= 0 else -3, 3 if fy >= 0 else -3),
+                        ha="left" if fx >= 0 else "right", va="bottom" if fy >= 0 else "top",
+                        fontsize=7, color="#2ca02c")
             ax.plot(*end, alpha=0.0)  # annotations do not autoscale: keep the arrow in view
     return frames, points
+
+
+# Label offsets tried per point, in points from it (right-up first, as before).
+_OFFSETS = ((4, 3), (4, -4), (-4, 3), (-4, -4), (0, 9), (0, -10), (10, 0), (-10, 0))
+
+
+def point_labels(points, length):
+    """``[((x, y), text, (dx, dy))]``: one label per location (points that coincide share
+    one, ``"pad, t3"``), each at the offset of :data:`_OFFSETS` farthest from the other
+    labels and points, so that they do not overlap. ``length``: the mechanism's size (an
+    offset point is about length / 300 at the figures' size).
+
+    >>> from sc_casadi.model.se2 import Pose
+    >>> labels = point_labels({"a": Pose(0, 0, 0), "b": Pose(0, 0, 0),
+    ...                        "c": Pose(1e-3, 0, 0)}, 0.04)
+    >>> [(text, offset) for _, text, offset in labels]
+    [('a, b', (4, 3)), ('c', (4, -4))]
+    """
+    unit = (length or 1.0) / 300.0
+    groups = {}
+    for name, p in points.items():
+        for key in groups:
+            if math.hypot(key[0] - p.x, key[1] - p.y) < 2 * unit:
+                groups[key].append(name)
+                break
+        else:
+            groups[(p.x, p.y)] = [name]
+    dots = [(x / unit, y / unit) for x, y in groups]  # in offset points
+    placed, out = [], []  # label boxes: centre x, y and half width, in offset points
+    for (x, y), names in groups.items():
+        text = ", ".join(names)
+        half = 2.0 * len(text)  # half its width at fontsize 7
+        px, py = x / unit, y / unit
+        best, score = _OFFSETS[0], -math.inf
+        for dx, dy in _OFFSETS:
+            cx = px + dx + (half if dx > 0 else -half if dx < 0 else 0.0)
+            cy = py + dy + (4.0 if dy >= 0 else -4.0)
+            # >= 1: clear of that box (or dot); the worst of them is the offset's score.
+            clear = [max(abs(cx - bx) / (half + bh), abs(cy - by) / 8.0)
+                     for bx, by, bh in placed]
+            clear += [max(abs(cx - ax_) / (half + 2.0), abs(cy - ay) / 6.0)
+                      for ax_, ay in dots]
+            d = min(clear, default=math.inf)
+            if d > score + 1e-9:
+                best, score = (dx, dy), d
+            if d >= 1.0:
+                break
+        dx, dy = best
+        placed.append((px + dx + (half if dx > 0 else -half if dx < 0 else 0.0),
+                       py + dy + (4.0 if dy >= 0 else -4.0), half))
+        out.append(((x, y), text, best))
+    return out
+
+
+def magnification(chain, qvec, target=0.1, below=0.02):
+    """The factor by which to draw the motion of ``qvec`` from rest: 1 when its largest
+    displacement of a frame or point is at least ``below`` of the mechanism's size, else
+    a round number (1, 2, 5 x 10^k) bringing it near ``target`` of it (the drawing scales
+    the coordinates: a small motion is linear in them)."""
+    size = chain.characteristic_length() or 1.0
+    f0, p0 = configuration(chain, chain.rest())
+    f1, p1 = configuration(chain, qvec)
+    moved = max([math.hypot(f1[k].x - f0[k].x, f1[k].y - f0[k].y) for k in f0]
+                + [math.hypot(p1[k].x - p0[k].x, p1[k].y - p0[k].y) for k in p0] + [0.0])
+    if not math.isfinite(moved) or moved <= 0 or moved >= below * size:
+        return 1.0
+    raw = target * size / moved
+    k = math.floor(math.log10(raw))
+    return max(m * 10 ** k for m in (1, 2, 5) if m * 10 ** k <= raw)
+
+
+def magnified(chain, qvec, factor):
+    """``qvec`` with its motion from rest scaled by ``factor``."""
+    rest = np.asarray(chain.rest(), dtype=float)
+    return rest + factor * (np.asarray(qvec, dtype=float) - rest)
+
+
+def stress_unit(units):
+    """``(divisor, unit)`` of stresses on plots: MPa for the default units (m, N), else the
+    scenario's force / length^2."""
+    if (units.get("length"), units.get("force")) == ("m", "N"):
+        return 1e6, "MPa"
+    return 1.0, f"{units.get('force', 'N')}/{units.get('length', 'm')}^2"
 
 
 def _draw_constraints(ax, chain, frames, points, alpha=1.0):
@@ -180,22 +273,32 @@ def legend_extras(ax, scenario, fontsize=8):
     if "Tendon" in kinds:
         ax.plot([], [], ":", color="#ff7f0e", lw=1.2, label="tendon route")
     if "Force" in kinds:
-        ax.plot([], [], color="#2ca02c", lw=1.5, label="force direction")
+        ax.plot([], [], color="#2ca02c", lw=1.5, label="force and its magnitude\n(arrow "
+                                                       "not to scale)")
     if "Moment" in kinds:
         ax.plot([], [], marker=r"$\circlearrowleft$", ms=12, color="#9467bd", ls="none",
                 label="moment (on the body after the frame)")
     ax.legend(fontsize=fontsize, loc="best")
 
 
-def mechanism_figure(scenario, qvec, *, title="", label="deformed", extra=None):
-    """A figure of the mechanism at ``qvec`` over the undeformed one."""
+def mechanism_figure(scenario, qvec, *, title="", label="deformed", extra=None,
+                     load_factor=1.0):
+    """A figure of the mechanism at ``qvec`` over the undeformed one; a motion too small
+    to see (:func:`magnification`) drawn magnified, the factor stated in the legend and
+    the title. ``extra(ax, q_drawn)`` draws more on top."""
     fig = new_figure((6.4, 5.6))
     ax = fig.add_subplot()
     chain = scenario.chain
+    factor = magnification(chain, qvec)
+    drawn = magnified(chain, qvec, factor) if factor != 1 else qvec
+    if factor != 1:
+        label = f"{label}, motion magnified {factor:g}x"
+        title = f"{title} (motion magnified {factor:g}x)"
     draw_mechanism(ax, chain, chain.rest(), rest=True, label="undeformed", show_points=False)
-    draw_mechanism(ax, chain, qvec, label=label, loads=scenario.loads)
+    draw_mechanism(ax, chain, drawn, label=label, loads=scenario.loads,
+                   force_unit=scenario.units["force"], load_factor=load_factor)
     if extra is not None:
-        extra(ax)
+        extra(ax, drawn)
     setup_axes(ax, scenario, title)
     legend_extras(ax, scenario)
     fig.tight_layout()

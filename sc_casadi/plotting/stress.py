@@ -12,6 +12,7 @@ from .mechanism import (
     new_figure,
     q_of,
     setup_axes,
+    stress_unit,
     to_world,
     wrapped_title,
 )
@@ -38,13 +39,15 @@ def stress_figure(scenario, entry, title):
     q = q_of(chain, entry["q"])
     split = chain.split(q)
     frames, _ = configuration(chain, q)
-    lu, fu = scenario.units["length"], scenario.units["force"]
+    lu = scenario.units["length"]
     stresses = {e.name: flexure_stress(e, split[e.name], PROFILE_POINTS) for e, _ in flexures}
     with_stress = all(st.max_stress is not None for st in stresses.values())
-    quantity, unit = ("|stress|", f"{fu}/{lu}^2") if with_stress else ("|curvature|", f"1/{lu}")
+    divisor, stress_label = stress_unit(scenario.units)
+    quantity, unit = ("|stress|", stress_label) if with_stress else ("|curvature|", f"1/{lu}")
+    scale = 1.0 / divisor if with_stress else 1.0  # stresses in MPa (SI units)
 
     def values(st):
-        return np.abs(st.stress if with_stress else st.curvature)
+        return scale * np.abs(st.stress if with_stress else st.curvature)
 
     top = max(float(values(st).max()) for st in stresses.values()) or 1.0
     fig = new_figure((11.0, 4.8))
@@ -64,13 +67,17 @@ def stress_figure(scenario, entry, title):
         lines.set_clim(0.0, top)
         ax.add_collection(lines)
         prof.plot(st.s, values(st), lw=1.6, label=e.name)
-        prof.plot([st.at_s], [st.max_stress if with_stress else st.max_curvature], "o",
-                  ms=4, color=prof.lines[-1].get_color())
+        prof.plot([st.at_s], [scale * (st.max_stress if with_stress else st.max_curvature)],
+                  "o", ms=4, color=prof.lines[-1].get_color())
     fig.colorbar(lines, ax=ax, label=f"{quantity} [{unit}]", shrink=0.8)
     setup_axes(ax, scenario, f"{title}: {quantity} along the flexures")
     allowed = {e.allowable_stress for e, _ in flexures if e.allowable_stress}
     for a in sorted(allowed) if with_stress else ():
-        prof.axhline(a, color="#d62728", ls="--", lw=1.0, label=f"allowable {a:.4g}")
+        prof.axhline(scale * a, color="#d62728", ls="--", lw=1.0,
+                     label=f"allowable {scale * a:.4g} {unit}")
+    # From zero: how far below the allowable a flexure is reads off the axis.
+    prof.set_ylim(bottom=0.0)
+    prof.ticklabel_format(axis="y", useOffset=False)
     prof.set_xlabel(f"arc length s [{lu}]")
     prof.set_ylabel(f"{quantity} [{unit}]")
     prof.set_title(wrapped_title(f"{quantity} against arc length (dots: the maxima)", 56),

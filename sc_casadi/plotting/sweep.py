@@ -26,7 +26,24 @@ def _load_axis(scenario, factors):
         return [f * mag for f in factors], f"force at {loads[0].at} [{unit}]"
     if len(loads) == 1 and isinstance(loads[0], Tendon):
         return [f * loads[0].tension for f in factors], f"tendon tension [{unit}]"
-    return list(factors), "load factor [-]"
+    return list(factors), "load factor λ [-] (every load x λ)"
+
+
+def _loads_text(scenario, limit=3):
+    """The loads at load factor 1, in words: ``tendon 10 N; force at pad (0.5, 0) N``."""
+    lu, fu = scenario.units["length"], scenario.units["force"]
+    words = []
+    for ld in scenario.loads:
+        if isinstance(ld, Force):
+            words.append(f"force at {ld.at} ({ld.value[0]:.3g}, {ld.value[1]:.3g}) {fu}")
+        elif isinstance(ld, Tendon):
+            words.append(f"tendon {ld.tension:.3g} {fu}")
+        elif getattr(ld, "kind", "") == "moment":
+            words.append(f"moment on {ld.frame} {ld.value:.3g} {fu} {lu}")
+        else:
+            words.append(getattr(ld, "kind", type(ld).__name__.lower()))
+    more = len(words) - limit
+    return "; ".join(words[:limit]) + (f"; and {more} more" if more > 0 else "")
 
 
 def sweep_figure(scenario, entry, title):
@@ -49,7 +66,9 @@ def sweep_figure(scenario, entry, title):
             draw_mechanism(ax1, chain, q, color=cmap(0.1 + 0.8 * j / max(len(picks) - 1, 1)),
                            label=f"load factor {c['load_factor']:.3g}",
                            show_points=(j == len(picks) - 1), lw=1.6,
-                           loads=scenario.loads if j == len(picks) - 1 else ())
+                           loads=scenario.loads if j == len(picks) - 1 else (),
+                           force_unit=scenario.units["force"],
+                           load_factor=c.get("load_factor") or 0.0)
     setup_axes(ax1, scenario, f"{title}: shapes along the sweep")
     legend_extras(ax1, scenario, fontsize=7)
 
@@ -79,7 +98,12 @@ def sweep_figure(scenario, entry, title):
                  label="not converged")
     ax2.set_xlabel(f"displacement of {name} from rest [{unit}]")
     ax2.set_ylabel(ylabel)
-    ax2.set_title(wrapped_title(f"{title}: force-deflection"), fontsize=10)
+    what = "load-deflection" if ylabel.startswith("load factor") else "force-deflection"
+    if what == "load-deflection":  # what λ = 1 is, on the axes
+        ax2.text(0.02, 0.98, "at λ = 1:\n" + _loads_text(scenario).replace("; ", "\n"),
+                 transform=ax2.transAxes, va="top", ha="left", fontsize=7,
+                 bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9})
+    ax2.set_title(wrapped_title(f"{title}: {what}"), fontsize=10)
     ax2.grid(True, lw=0.4, alpha=0.5)
     ax2.axvline(0.0, color="0.6", lw=0.6)
     ax2.legend(fontsize=7, loc="best")

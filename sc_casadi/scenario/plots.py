@@ -7,8 +7,10 @@ from ..fileio import atomic_write
 from ..plotting.grid import grid_figure
 from ..plotting.render import render_pngs
 from .analyses import REGISTRY
+from .quantities import label
 
-__all__ = ["plot_results", "plot_jobs", "MAX_VARIANT_PLOTS", "GRID_VARIANT_PLOTS"]
+__all__ = ["plot_results", "plot_jobs", "grid_labels", "MAX_VARIANT_PLOTS",
+           "GRID_VARIANT_PLOTS"]
 
 # A study of many variants draws the first ones' figures only; a grid draws its first
 # variant's and its summary (grid.png): a thousand variants' PNGs would take minutes and
@@ -47,8 +49,10 @@ def plot_results(scenario, results, out_dir):
                               f"{scenario.name} / {variant.name}")
         if results.get("grid"):
             table = results["grid"]
+            labels = grid_labels(scenario, results)
             jobs.append(("grid.png", lambda: grid_figure(table, f"{scenario.name}: grid of "
-                                                                f"{len(table['rows'])} variants")))
+                                                                f"{len(table['rows'])} variants",
+                                                         labels)))
     files, problems = [], []
     for (fname, _), (png, problem) in zip(jobs, render_pngs([j[1] for j in jobs])):
         if problem:
@@ -57,6 +61,23 @@ def plot_results(scenario, results, out_dir):
             atomic_write(out_dir / fname, png)
             files.append(fname)
     return files, problems
+
+
+def grid_labels(scenario, results):
+    """The grid's columns named and unit-ed from the format's definition
+    (:func:`~sc_casadi.scenario.quantities.label`): ``model.chain[2].flexure.thickness``
+    -> ``distal thickness [m]``, ``analyses[1].cartesian_stiffness[1][1]`` -> ``pad
+    stiffness K_yy [N/m]``."""
+    chain = (scenario.data.get("model") or {}).get("chain") or []
+    elements = {}
+    for i, item in enumerate(chain):
+        if isinstance(item, dict) and len(item) == 1:
+            (kind, spec), = item.items()
+            elements[i] = (spec or {}).get("name") or f"{kind}_{i}"
+    points = {i: a.options.get("at") for i, a in enumerate(scenario.analyses)
+              if a.kind == "stiffness"}
+    return {c: label(c, scenario.units, elements, points)
+            for c in results["grid"]["columns"][2:]}
 
 
 def plot_jobs(scenario, entries, prefix, name):

@@ -15,10 +15,10 @@ Examples
 >>> units = {"length": "m", "force": "N"}
 >>> scenario_quantity("model.chain[2].flexure.thickness")
 ('Section thickness', 'length')
->>> label("model.chain[2].flexure.thickness", units, names={2: "distal"})
+>>> label("model.chain[2].flexure.thickness", units, elements={2: "distal"})
 'distal thickness [m]'
->>> label("analyses[1].cartesian_stiffness[1][1]", units, names={2: "distal"})
-'stiffness K_yy [N/m]'
+>>> label("analyses[1].cartesian_stiffness[1][1]", units, points={1: "pad"})
+'pad stiffness K_yy [N/m]'
 >>> result_dimension(("flexures", "distal", "max_stress")), unit_text("force/length^2", units)
 ('force/length^2', 'Pa')
 >>> column_name(("points", "pad", "angle_deg"), units)
@@ -55,18 +55,18 @@ _LEAF = {
     "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS,
 }
 # Per index of (x, y, angle): the dimension of K[i][j] (N/m, N/rad, N m/rad) and of its
-# inverse, the compliance.
+# inverse, the compliance; the angle is written θ.
 _XY_ANGLE = ("length", "length", "rad")
-_NAMES = ("x", "y", "t")
+_NAMES = ("x", "y", "θ")
 
 
 def _matrix_dimension(key, i, j):
     a, b = _XY_ANGLE[i], _XY_ANGLE[j]
     if key == "cartesian_stiffness":
-        return {("length", "length"): "force/length", ("rad", "rad"): "force*length"}.get(
-            (a, b), "force")
-    return {("length", "length"): "length/force", ("rad", "rad"): "1/(force*length)"}.get(
-        (a, b), "1/force")
+        return {("length", "length"): "force/length",
+                ("rad", "rad"): "force*length/rad"}.get((a, b), "force/rad")
+    return {("length", "length"): "length/force", ("rad", "rad"): "rad/(force*length)"}.get(
+        (a, b), "rad/force")
 
 
 def result_dimension(path):
@@ -162,22 +162,23 @@ def quantity_name(path, names=None):
     return " ".join(words) if words else format_path(parts)
 
 
-def label(path, units, names=None):
+def label(path, units, elements=None, points=None):
     """An axis label ``name [unit]`` of a key path: a scenario key (``model...``,
     ``loads...``) named from the format's definition (a chain element by its ``name``
-    where ``names`` gives it, element index -> name), a results.json quantity
-    (``analyses[1].points.pad.x``) from the table above."""
+    where ``elements`` gives it, chain index -> name), a results.json quantity
+    (``analyses[1].points.pad.x``) from the table above (a stiffness analysis's point from
+    ``points``, analysis index -> its ``at``)."""
     parts = parse_path(path) if isinstance(path, str) else tuple(path)
     parts = tuple(parts or ())
     if parts[:1] == ("analyses",) and len(parts) > 2 and isinstance(parts[1], int):
         rest = parts[2:]
-        name, dimension = quantity_name(parts, names), result_dimension(rest)
+        name, dimension = quantity_name(parts, points), result_dimension(rest)
     else:
         name, dimension = scenario_quantity(parts)
         if name is None:
             name = format_path(parts)
         elif parts[:2] == ("model", "chain") and len(parts) > 2:
-            owner = (names or {}).get(parts[2]) if isinstance(parts[2], int) else None
+            owner = (elements or {}).get(parts[2]) if isinstance(parts[2], int) else None
             leaf = str(parts[-1])
             name = f"{owner} {leaf}" if owner else f"{name} ({format_path(parts)})"
         elif parts[:1] == ("loads",) and len(parts) > 2:
