@@ -137,3 +137,12 @@ def test_no_shipped_scenario_has_a_section_that_is_not_slender():
         assert section_warnings(sc.data) == [], path.name
         for v in sc.variants:
             assert section_warnings(v.scenario.data) == [], (path.name, v.name)
+
+
+def test_the_thresholds_the_docs_state_are_the_codes():
+    from sc_casadi.scenario.results import LONG_LIST
+
+    text = (ROOT / "docs" / "results-json.md").read_text()
+    assert MIN_SLENDERNESS == 5 and "thickness below 5" in text
+    assert MAX_STRAIN == 0.05 and "strain above 5 %" in text
+    assert LONG_LIST == 100 and "more than 100 items" in text

@@ -62,6 +62,10 @@ PROSE = {
         "default 0", "more than 100 items", "is a 4 x 5 example",
     ],
     "stability.md": [],
+    # the schema's draft, the thresholds of sc_casadi.scenario.diagnosis (MIN_SLENDERNESS,
+    # MAX_STRAIN: tests/test_diagnosis.py) and LONG_LIST of sc_casadi.scenario.results
+    "results-json.md": ["Draft 2020-12", "(>= 0)", "thickness below 5", "strain above 5 %",
+                        "more than 100 items"],
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],

@@ -137,3 +137,26 @@ def test_the_built_page_renders_with_its_title_a_figure_and_no_error_box(relativ
     shot = SHOTS / (relative.replace("/", "_").removesuffix(".html") + ".png")
     out = _chromium([f"--screenshot={shot}", "--window-size=1280,1600", page.as_uri()])
     assert out.returncode == 0 and shot.stat().st_size > 10_000, out.stderr[-2000:]
+
+
+@pytest.mark.docs
+def test_the_site_reads_offline_formulas_typeset_and_no_network_request(tmp_path):
+    """No page loads a script or stylesheet from the network (MathJax is bundled in
+    _static/mathjax), and theory.html, opened with every host name unresolvable, typesets
+    its formulas with no request but to files."""
+    page = _page("theory.html")
+    remote = re.compile(r"<(?:script|link)\b[^>]*\b(?:src|href)=\"((?:https?:)?//[^\"]+)\"")
+    for html in sorted(HTML.rglob("*.html")):
+        found = remote.findall(html.read_text(encoding="utf-8"))
+        assert not found, f"{html.relative_to(HTML)} loads {found[:3]} from the network"
+    assert (HTML / "_static" / "mathjax" / "tex-chtml.js").exists()
+    log = tmp_path / "net-log.json"
+    dom = _chromium([f"--log-net-log={log}", "--host-resolver-rules=MAP * ~NOTFOUND",
+                     "--virtual-time-budget=20000", "--dump-dom", page.as_uri()])
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    assert "<mjx-container" in dom.stdout, "the formulas were not typeset"
+    urls = set(re.findall(r'"url":"([^"]+)"', log.read_text(encoding="utf-8",
+                                                            errors="replace")))
+    network = sorted(u for u in urls if not u.startswith(("file:", "data:", "blob:",
+                                                          "chrome", "about:")))
+    assert not network, f"requests to the network: {network[:5]}"

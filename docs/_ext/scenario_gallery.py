@@ -43,6 +43,36 @@ def header(text):
     return out
 
 
+#: The machine-checked claim lines of a header (docs/claims.md): ``let NAME = ...`` and
+#: ``check: ...``; the page hides them and says where they are.
+CLAIM_LINE = re.compile(r"^\s+(let [A-Za-z_][A-Za-z0-9_]* = |check: )")
+
+
+def shown_header(lines):
+    """The header lines a reader sees: without the claim lines and the paragraph that
+    introduces them ("Checked (tests/test_scenario_claims.py ...):"), replaced by one line
+    naming the test that holds them."""
+    out, skipping, noted = [], False, False
+    for line in lines:
+        if line.startswith("Checked ("):
+            skipping = True
+            continue
+        if skipping and not CLAIM_LINE.match(line):
+            continue  # the introducing paragraph, up to the first claim line
+        if CLAIM_LINE.match(line):
+            if not noted:
+                out.append("(The file's claim lines, checked by tests/test_scenario_claims.py, "
+                           "are left out here.)")
+                noted = True
+            skipping = False
+            continue
+        skipping = False
+        out.append(line)
+    while out and not out[-1].strip():
+        out.pop()
+    return out
+
+
 def body(text):
     """The YAML after the header comment."""
     lines = text.splitlines()
@@ -104,7 +134,7 @@ def page(path, status, printed, plots):
              f"`scenarios/{path.name}`, run at build time with",
              "", "```sh", f"sc-casadi run scenarios/{path.name}", "```", "",
              "## What it shows", "", "The file's header comment:", "",
-             "```text", *header(text), "```", "",
+             "```text", *shown_header(header(text)), "```", "",
              "## The scenario", "", "```yaml", body(text).rstrip("\n"), "```", "",
              "## What `sc-casadi run` prints", "",
              f"Exit status {status}.", "",

@@ -62,7 +62,7 @@ def to_world(pose, xs, ys):
 
 
 def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
-                   show_points=True, loads=(), lw=2.0, alpha=1.0, force_unit="",
+                   show_points=True, loads=(), lw=2.0, alpha=1.0, force_unit="N",
                    load_factor=1.0):
     """Draw ``chain`` at coordinates ``qvec`` on ``ax``; return its frames and points.
     Force arrows are labelled with their magnitude (times ``load_factor``) in

@@ -1043,9 +1043,15 @@ def reference_table(schema=None, *, deep=True):
             default_text = "`" + _compact(sub["default"]) + "`"
         else:
             default_text = "optional"
-        desc = sub.get("description", "").replace("|", "\\|")
+        desc = _cell(sub.get("description", ""))
         rows.append(f"| `{path}` | {_type_text(sub)} | {default_text} | {desc} |")
     return "\n".join(rows) + "\n"
+
+
+def _cell(text):
+    """``text`` for a Markdown table cell: ``|`` escaped, and ``<`` written as an entity so
+    that ``results/<name>/`` is not read as an HTML tag (the site would drop it)."""
+    return text.replace("|", "\\|").replace("<", "&lt;")
 
 
 def results_table(schema):
@@ -1057,7 +1063,7 @@ def results_table(schema):
     required = set(schema.get("required", ()))
     for key, sub in schema["properties"].items():
         written = "always" if key in required else "when it applies"
-        desc = sub.get("description", "").replace("|", "\\|")
+        desc = _cell(sub.get("description", ""))
         rows.append(f"| `{key}` | {_type_text(sub)} | {written} | {desc} |")
     return "\n".join(rows) + "\n"
 
@@ -1152,7 +1158,14 @@ EQUILIBRIUM_RESULT = _entry(
             "the load it carries; docs/stability.md) below -1e-9; a singular Hessian (a free "
             "mechanism, a critical point) counts as stable and events says 'neutrally "
             "stable'.")},
-        "load_factor": dict(_NUM, description="The load factor solved at."),
+        "load_factor": dict(_NUM, description="The load factor solved at; for a solve "
+                                              "that stopped short, the one it reached."),
+        "requested_load_factor": dict(_NUM, description=(
+            "Only for a failed solve: the load factor asked for (load_factor is where it "
+            "stopped, the poses those of that configuration, not an equilibrium).")),
+        "likely_cause": {"type": "string", "description": (
+            "Only for a failed solve: why it stopped, when something points to it (the load "
+            "pattern's first critical load factor near or below where the path stalled).")},
         "energy": dict(_NUM, description="Total potential V (elastic energy minus the work of "
                                           "the loads) [force*length]."),
         "elastic_energy": dict(_NUM, description="Elastic energy U [force*length]."),
