@@ -199,8 +199,9 @@ def copy_benchmarks(app):
             # a plot is shown as an image; a link to a study's tables is its page
             text = re.sub(r"\[([^\]]+)\]\(([\w.-]+)\.png\)", r"`\1`", text)
             if path.name != "summary.md":
-                text = (f"# Benchmark: {path.stem}\n\n![{path.stem}]({path.stem}.png)\n\n"
-                        + text)
+                plot = (f"![{path.stem}]({path.stem}.png)\n\n"
+                        if path.with_suffix(".png").exists() else "")
+                text = f"# Benchmark: {path.stem}\n\n{plot}" + text
             (BENCH_PAGES / path.name).write_text(text, encoding="utf-8")
 
 
