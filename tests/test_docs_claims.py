@@ -64,6 +64,10 @@ PROSE = {
     "stability.md": [],
     # the hash's name; its limits are in a table, which tests/test_size_limits.py checks
     "security.md": ["SHA-256"],
+    # the schema's draft, the thresholds of sc_casadi.scenario.diagnosis (MIN_SLENDERNESS,
+    # MAX_STRAIN: tests/test_diagnosis.py) and LONG_LIST of sc_casadi.scenario.results
+    "results-json.md": ["Draft 2020-12", "(>= 0)", "thickness below 5", "strain above 5 %",
+                        "more than 100 items"],
     "claims.md": [
         "within 1e-9", "within 4 %", "within 1 %", "SC-3", "4 significant digits",
     ],

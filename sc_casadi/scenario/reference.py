@@ -93,9 +93,15 @@ def reference_table(schema=None, *, deep=True):
             default_text = "`" + _compact(sub["default"]) + "`"
         else:
             default_text = "optional"
-        desc = sub.get("description", "").replace("|", "\\|")
+        desc = _cell(sub.get("description", ""))
         rows.append(f"| `{path}` | {_type_text(sub)} | {default_text} | {desc} |")
     return "\n".join(rows) + "\n"
+
+
+def _cell(text):
+    """``text`` for a Markdown table cell: ``|`` escaped, and ``<`` written as an entity so
+    that ``results/<name>/`` is not read as an HTML tag (the site would drop it)."""
+    return text.replace("|", "\\|").replace("<", "&lt;")
 
 
 def results_table(schema):
@@ -107,7 +113,7 @@ def results_table(schema):
     required = set(schema.get("required", ()))
     for key, sub in schema["properties"].items():
         written = "always" if key in required else "when it applies"
-        desc = sub.get("description", "").replace("|", "\\|")
+        desc = _cell(sub.get("description", ""))
         rows.append(f"| `{key}` | {_type_text(sub)} | {written} | {desc} |")
     return "\n".join(rows) + "\n"
 

@@ -82,7 +82,14 @@ EQUILIBRIUM_RESULT = _entry(
             "the load it carries; docs/stability.md) below -1e-9; a singular Hessian (a free "
             "mechanism, a critical point) counts as stable and events says 'neutrally "
             "stable'.")},
-        "load_factor": dict(_NUM, description="The load factor solved at."),
+        "load_factor": dict(_NUM, description="The load factor solved at; for a solve "
+                                              "that stopped short, the one it reached."),
+        "requested_load_factor": dict(_NUM, description=(
+            "Only for a failed solve: the load factor asked for (load_factor is where it "
+            "stopped, the poses those of that configuration, not an equilibrium).")),
+        "likely_cause": {"type": "string", "description": (
+            "Only for a failed solve: why it stopped, when something points to it (the load "
+            "pattern's first critical load factor near or below where the path stalled).")},
         "energy": dict(_NUM, description="Total potential V (elastic energy minus the work of "
                                           "the loads) [force*length]."),
         "elastic_energy": dict(_NUM, description="Elastic energy U [force*length]."),
@@ -482,5 +489,14 @@ RESULTS_SCHEMA = {
                                   "lines written beside results.json (names, sorted; columns "
                                   "load_factor, flexure, s, x, y, angle_deg, curvature, "
                                   "stress)."},
+        "warnings": {"type": "array", "items": {"type": "string"},
+                     "description": "Only when there are any: answers outside the model's "
+                                    "range, each naming its key path or analysis (a section "
+                                    "that is not slender, length / thickness below 5, the "
+                                    "mark of a unit slip; a bending strain above 5 %)."},
+        "tables": {"type": "array", "items": {"type": "string"},
+                   "description": "The CSV tables of the studies written beside results.json "
+                                  "(a sweep's, a grid's, a design's cases, one row each; "
+                                  "table.csv, or one file per study; names, sorted)."},
     },
 }
