@@ -214,7 +214,7 @@ def test_the_security_page_states_the_limits_the_code_applies():
     assert {k: float(v.replace(",", "")) for k, v in rows.items()} == limits
 
 
-def test_ten_coupled_flexures_make_a_step_of_over_a_hundred_thousand_instructions():
+def test_ten_coupled_flexures_make_a_step_of_over_ninety_thousand_instructions():
     # docs/security.md's measure of the export limit.
     from sc_casadi.model.assembly import Chain, Point
     from sc_casadi.model.flexure import Flexure
@@ -224,5 +224,5 @@ def test_ten_coupled_flexures_make_a_step_of_over_a_hundred_thousand_instruction
     chain = Chain([Flexure(f"f{i}", 0.01, 0.01) for i in range(10)],
                   points={"tip": Point("f9", (0.0, 0.0))})
     size = export_size(chain, [Force("tip", (0.0, 1.0))])
-    assert size["instructions"] > 100_000 > MAX_EXPORT_INSTRUCTIONS
-    assert "over a hundred thousand\ninstructions" in (ROOT / "docs" / "security.md").read_text()
+    assert size["instructions"] > 90_000 > MAX_EXPORT_INSTRUCTIONS
+    assert "over ninety thousand\ninstructions" in (ROOT / "docs" / "security.md").read_text()

@@ -302,14 +302,10 @@ def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterati
                          f"coordinates, are already 6 MB that gcc -O2 needs minutes for), at "
                          f"most {MAX_EXPORT_COORDINATES} coordinates; {fix}")
     problem = problem_for(chain, loads, hessian=True)
-    model = problem.model
-    q, r = ca.SX.sym("q", nq), ca.SX.sym("r", nq)
-    lv = ca.SX.sym("loads", load_values(loads).size)
-    k = problem.hessian(q, model.p, lv)
-    step = ca.Function("sc_export_size", [q, model.p, lv, r],
-                       [ca.solve(k, problem.gradient(q, model.p, lv) - r),
-                        ldl_pivots(k) if nq else ca.SX(0)])
-    instructions = step.n_instructions()
+    # The exported kernel strings the formulation's one increment and its verdict: their
+    # instructions are what the C repeats.
+    instructions = (problem.increment.n_instructions()
+                    + problem.answer_verdict.n_instructions())
     unrolled = substeps * iterations
     size = {"coordinates": nq, "instructions": instructions, "unrolled": unrolled,
             "bytes": 62 * instructions + 500 * unrolled}

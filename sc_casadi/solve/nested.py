@@ -58,6 +58,7 @@ from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
     GRADIENT_TOL,
+    NON_FINITE,
     UNVERIFIABLE,
     Known,
     Verification,
@@ -71,10 +72,6 @@ from .verify import (
     step_box,
     verdict,
 )
-
-# The status of a solve whose scaling or bounds are not finite (overflowed numbers): IPOPT
-# is not called (it asserts on NaN bounds); the caller reports the failure.
-_NON_FINITE = "Invalid_Number_Detected"
 
 __all__ = ["EquilibriumProblem", "CachedProblem", "Answer", "DEFAULT_IPOPT_OPTIONS",
            "solver_stats", "POLISH_STEPS", "PIVOTS_MAX_NQ", "METHODS",
@@ -450,7 +447,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
             lo, hi = step_box(q0, d, k_el)
         if not (np.all(np.isfinite(w)) and np.all(w > 0) and not np.any(np.isnan(lo * w))
                 and not np.any(np.isnan(hi * w)) and np.all(np.isfinite(q0 * w))):
-            return q0, _NON_FINITE, 0, False  # IPOPT would assert on NaN bounds
+            return q0, NON_FINITE, 0, False, None  # IPOPT would assert on NaN bounds
         with deferred():
             sol = self.solver(x0=q0 * w,
                               p=np.concatenate([p, lv, [scale], w, self._extra(p)]),

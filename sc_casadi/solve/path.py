@@ -40,7 +40,7 @@ from .interrupt import deferred
 from .nested import METHODS
 from .newton import MAX_STEP_MOTION, NEWTON_STATUS, frame_motion
 from .result import EquilibriumResult, SolverReport
-from .verify import verdict
+from .verify import NON_FINITE, OVERFLOW, verdict
 
 __all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION", "MIN_STEP",
            "MAX_STEPS", "NEWTON_MIN_FRACTION"]
@@ -289,7 +289,9 @@ class LoadPath:
                 dfrac /= 2
             else:
                 self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
-                               f"({self.status}) could not take a step of {dfrac * span:.2g}")
+                               f"({self.status}) could not take a step of {dfrac * span:.2g}"
+                               + (f": its scaling is not finite, {OVERFLOW}"
+                                  if self.status == NON_FINITE else ""))
 
     def point(self, q, lam, status, iterations, events=(), failed=None):
         """The verified result at ``(q, lam)``, a point of this path's problem that another

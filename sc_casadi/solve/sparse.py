@@ -48,6 +48,7 @@ from .pencil import RestPencil
 from .verify import (
     EIGEN_TOL,
     GRADIENT_TOL,
+    NON_FINITE,
     Verification,
     coordinate_stiffness,
     objective_scale,
@@ -55,10 +56,6 @@ from .verify import (
     stability,
     step_box,
 )
-
-# The status of a solve whose scaling or bounds are not finite (overflowed numbers): IPOPT
-# is not called (it asserts on NaN bounds); the caller reports the failure.
-_NON_FINITE = "Invalid_Number_Detected"
 
 __all__ = ["SparseEquilibriumProblem"]
 
@@ -230,7 +227,7 @@ class SparseEquilibriumProblem(CachedProblem):
         w[self.q_index[loose]] = np.sqrt(d[loose] / scale)
         if not (np.all(np.isfinite(w)) and np.all(w > 0) and not np.any(np.isnan(lo * w))
                 and not np.any(np.isnan(hi * w)) and np.all(np.isfinite(q0))):
-            return np.asarray(q0, dtype=float), _NON_FINITE, 0, False
+            return np.asarray(q0, dtype=float), NON_FINITE, 0, False, None
         with deferred():
             sol = self.solver(x0=self._z(q0, p) * w, p=np.concatenate([p, lv, [scale], w]),
                               lbg=0, ubg=0, lbx=lo * w, ubx=hi * w)

@@ -31,7 +31,8 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "Known", "answer_key",
+__all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "NON_FINITE", "OVERFLOW",
+           "Known", "answer_key",
            "definite", "definite_pivot", "accepted", "balanced",
            "all_finite",
            "definite_margin", "stability", "unstable_directions", "coordinate_stiffness",
@@ -154,7 +155,7 @@ def definite_pivot(scaled):
     ``scaled`` :math:`= D^{-1/2} K D^{-1/2}` (SX), by the Cholesky factor :math:`R` of
     ``scaled - EIGEN_TOL I`` (the test :func:`definite` makes in numpy): ``positive`` is 1
     where every :math:`R_{jj} > 0` (a NaN compares false), ``pivot`` then
-    :math:`\min_j R_{jj}^2 + 	exttt{EIGEN_TOL}` (above ``EIGEN_TOL`` exactly where
+    :math:`\min_j R_{jj}^2 + \texttt{EIGEN_TOL}` (above ``EIGEN_TOL`` exactly where
     definite: the margin :func:`definite_margin` reads), NaN otherwise."""
     n = scaled.shape[0]
     if not n:
@@ -292,6 +293,14 @@ def objective_scale(scale, d, elastic):
     return min(s, SPREAD * float(np.min(d[reached]))) if np.any(reached) else s
 
 
+#: The status of a solve whose scaling or bounds are not finite (overflowed numbers): IPOPT
+#: is not called (it would assert on NaN bounds), the solve reports this instead.
+NON_FINITE = "Invalid_Number_Detected"
+#: Why numbers are not finite, and the fix.
+OVERFLOW = ("the loads or dimensions overflow floating point (scale the problem, e.g. to "
+            "nondimensional units)")
+
+
 class Verdict(NamedTuple):
     """What the checks of one answer conclude: ``converged`` (an equilibrium, within the
     tolerances), ``stable`` (and a local minimum), the ``message`` (empty when all is well)
@@ -311,9 +320,8 @@ def verdict(check, failed, q):
     message = failed or ""
     if not math.isfinite(rel):
         converged = False
-        message = ("the potential or its derivatives are not finite at the answer: the loads "
-                   "or dimensions overflow floating point (scale the problem, e.g. to "
-                   "nondimensional units)" + (f"; {failed}" if failed else ""))
+        message = ("the potential or its derivatives are not finite at the answer: "
+                   + OVERFLOW + (f"; {failed}" if failed else ""))
     elif failed is None and not converged:
         message = (f"the gradient, {rel:.3g} rad at the coordinates' own stiffness, exceeds "
                    f"{GRADIENT_TOL:g}: not an equilibrium")
