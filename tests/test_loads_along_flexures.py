@@ -120,12 +120,12 @@ def test_loads_along_a_flexure_converge_spectrally_like_loads_at_its_tip(name):
 @pytest.mark.parametrize("name", list(CASES))
 def test_the_estimate_is_within_its_factor_of_the_true_error_for_positions_and_stress(name):
     """est / true in [1/ESTIMATE_FACTOR, ESTIMATE_FACTOR] (= 2) for the tip position and the
-    peak stress, n = 2..7 (the slow run to 11), wherever the true error is above the
+    peak stress, n = 2..5 (the slow run 6..11), wherever the true error is above the
     reference's accuracy (measured, n = 2..11: 0.94-1.13 for positions, 0.71-1.27 for the
     stress)."""
     ref = reference(name)
     checked = 0
-    for n in range(2, 8):
+    for n in range(2, 6):
         eq = solve(name, n)
         assert eq.converged and eq.stable
         pos, _, stress = true_errors(eq, ref)
@@ -138,14 +138,14 @@ def test_the_estimate_is_within_its_factor_of_the_true_error_for_positions_and_s
             ratio = est.flexures["b"].max_stress / stress
             assert 1 / ESTIMATE_FACTOR <= ratio <= ESTIMATE_FACTOR, (n, stress, est)
             checked += 1
-    assert checked >= 8
+    assert checked >= 7
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(CASES))
 def test_the_estimate_stays_within_its_factor_up_to_n_11(name):
     ref = reference(name)
-    for n in range(8, 12):
+    for n in range(6, 12):
         eq = solve(name, n)
         pos, _, stress = true_errors(eq, ref)
         est = estimate_truncation(eq)
@@ -167,10 +167,10 @@ def test_the_peak_sits_where_the_exact_one_does():
 
 
 # Tolerances from 1e-3 to 1e-8; the default run takes two, the slow run all.
-TOLERANCES = [1e-3, pytest.param(1e-4, marks=pytest.mark.slow),
-              pytest.param(1e-5, marks=pytest.mark.slow),
+TOLERANCES = [1e-3, pytest.param(1e-4, marks=pytest.mark.slow), 1e-5,
               pytest.param(1e-6, marks=pytest.mark.slow),
-              pytest.param(1e-7, marks=pytest.mark.slow), 1e-8]
+              pytest.param(1e-7, marks=pytest.mark.slow),
+              pytest.param(1e-8, marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("tolerance", TOLERANCES)

@@ -45,19 +45,17 @@ def test_the_pose_along_a_smooth_flexure_is_its_integrated_centre_line():
 def test_a_mid_span_force_deflects_the_tip_by_linear_beam_theory_exactly(formulation):
     """Tip deflection P a^2 (3L - a) / (6 EI) is a linear functional of a curvature weight
     (L - s) in every basis from n = 2, so the Galerkin answer is exact; the point's own
-    P a^3 / (3 EI) has a kinked weight and converges as n grows."""
+    P a^3 / (3 EI) has a weight kinked at the point, where the strip is split (issue 24), so
+    it is exact too (unsplit it converged as n grew)."""
     length, ei, force, a = 1.0, 1.0, 1e-6, 0.6
-    errors = []
-    for n in (4, 8, 16):
+    for n in (2, 4, 8):
         chain = Chain([Flexure("beam", length, ei, n=n)],
                       points={"mid": Point("beam", s=a), "tip": Point("beam")})
         eq = solve_equilibrium(chain, [Force("mid", (0.0, force))], formulation=formulation)
         assert eq.converged and eq.stable
         tip = force * a**2 * (3 * length - a) / (6 * ei)
         assert eq.points["tip"].y == pytest.approx(tip, rel=1e-9)
-        errors.append(abs(eq.points["mid"].y / (force * a**3 / (3 * ei)) - 1))
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 1e-4
+        assert eq.points["mid"].y == pytest.approx(force * a**3 / (3 * ei), rel=1e-9)
 
 
 def test_a_large_mid_span_force_matches_the_exact_elastica_of_the_loaded_part():
@@ -84,27 +82,24 @@ def guided(n):
                          "tip": Point("f")})
 
 
-def split():
-    return Chain([Flexure("f1", 0.3, 1.0), Flexure("f2", 0.4, 1.0), Flexure("f3", 0.3, 1.0)],
+def split(n=3):
+    return Chain([Flexure("f1", 0.3, 1.0, n=n), Flexure("f2", 0.4, 1.0, n=n),
+                  Flexure("f3", 0.3, 1.0, n=n)],
                  points={"a": Point("base", (0.0, 0.05)), "g1": Point("f1", (0.0, 0.05)),
                          "g2": Point("f2", (0.0, 0.05)), "t": Point("f3", (0.0, 0.05)),
                          "tip": Point("f3")})
 
 
-@pytest.mark.slow  # n up to 24 (2.6 s); test_tendon_guided_strip checks it by default
-def test_a_tendon_guided_along_a_flexure_agrees_with_the_flexure_split_at_the_guides():
-    """The split flexures carry the guides at their ends; the single flexure with the guides
-    along it converges to the same pose (the guide forces kink its curvature)."""
+def test_a_tendon_guided_along_a_flexure_is_the_flexure_split_at_the_guides():
+    """The strip is split at the guides (issue 24): with the same n per stretch it is the
+    chain of three flexures joined at the guides, to rounding, at every n."""
     route = ["a", "g1", "g2", "t"]
-    ref = solve_equilibrium(split(), [Tendon(1.0, route)])
-    errors = []
-    for n in (6, 12, 24):
+    for n in (3, 6):
+        ref = solve_equilibrium(split(n), [Tendon(1.0, route)])
         eq = solve_equilibrium(guided(n), [Tendon(1.0, route)])
         assert eq.converged and eq.stable
-        errors.append(math.hypot(eq.points["tip"].x - ref.points["tip"].x,
-                                 eq.points["tip"].y - ref.points["tip"].y))
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 1e-8
+        assert math.hypot(eq.points["tip"].x - ref.points["tip"].x,
+                          eq.points["tip"].y - ref.points["tip"].y) < 1e-13
 
 
 def test_the_stiffness_at_a_point_along_a_flexure_is_the_linear_beams_exactly():
@@ -132,9 +127,9 @@ def test_a_point_along_needs_a_flexure_and_an_arc_length_within_it():
 
 def test_a_moment_at_a_point_along_bends_only_the_part_before_it():
     """A moment M at arc length a: the strip is an arc of radius EI/M up to a and straight
-    beyond, so the tip angle is M a / EI exactly (a constant curvature jump converges slowly:
-    here checked at the point, where the angle is exact in every n >= 1... as the energy's
-    Galerkin projection of a step; the tip angle is a linear functional of the curvature)."""
+    beyond, so the tip angle is M a / EI exactly; the strip is split at the point (issue
+    24), so the arc and the straight part are each in their stretch's span: exact at every
+    n, the tip's position too."""
     m, a = 0.8, 0.4
     for n in (4, 12):
         chain = Chain([Flexure("beam", 1.0, 1.0, n=n)],
@@ -142,24 +137,27 @@ def test_a_moment_at_a_point_along_bends_only_the_part_before_it():
         eq = solve_equilibrium(chain, [Moment("mid", m)])
         assert eq.converged and eq.stable
         assert eq.points["tip"].angle == pytest.approx(m * a, rel=1e-9)
+        chord = 2 * math.sin(m * a / 2) / m
+        assert eq.points["tip"].x == pytest.approx(
+            chord * math.cos(m * a / 2) + (1 - a) * math.cos(m * a), abs=1e-12)
 
 
 def test_springs_closures_and_contacts_take_points_along_a_flexure():
     """A cantilever propped at mid-span by a roller (a slider closure on the ground's x axis)
     deflects at its tip by 7 P L^3 / (96 EI) (linear beam theory; the prop kinks the
-    curvature, so n = 16 is 3e-4 off); a stiff vertical spring there, long enough to leave
-    the axial motion free, props it alike; a disc touching the strip there carries the load
-    as a contact."""
+    curvature, where the strip is split, so n = 4 is within 1e-6, the load's geometric
+    nonlinearity); a stiff vertical spring there, long enough to leave the axial motion
+    free, props it alike; a disc touching the strip there carries the load as a contact."""
     from sc_casadi import Circle, Closure, Contact, Mechanism, Spring
 
-    beam = Chain([Flexure("beam", 1.0, 1.0, n=16)],
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=4)],
                  points={"mid": Point("beam", s=0.5), "tip": Point("beam")})
     anchor = {"ground": Point("base", (0.5, 0.0))}
     propped = Mechanism({"c": beam}, points=anchor,
                         constraints={"prop": Closure("mid", "ground", kind="slider")})
     eq = solve_equilibrium(propped, [Force("tip", (0.0, 1e-3))])
     assert eq.converged and abs(eq.points["mid"].y) < 1e-10
-    assert eq.points["tip"].y == pytest.approx(7e-3 / 96, rel=5e-4)
+    assert eq.points["tip"].y == pytest.approx(7e-3 / 96, rel=1e-6)
     sprung = Mechanism({"c": beam}, points={"far": Point("base", (0.5, -100.0))},
                        springs={"s": Spring("mid", "far", 1e6)})
     eq2 = solve_equilibrium(sprung, [Force("tip", (0.0, 1e-3))])
