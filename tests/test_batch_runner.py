@@ -116,12 +116,13 @@ def test_auto_takes_the_batch_path_from_its_case_count_on_and_compiles_from_its_
     assert {c["solver"]["method"] for c in sweep["cases"]} == {"newton"}
 
 
+@pytest.mark.parametrize("splits", [(), (0.1, 0.25)])
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 6, 9])
-def test_vectorised_peak_curvature_is_the_flexures_own(n):
-    f = Flexure("f", length=0.3, EI=1.0, n=n)
+def test_vectorised_peak_curvature_is_the_flexures_own(n, splits):
+    f = Flexure("f", length=0.3, EI=1.0, n=n, splits=splits)
     rng = np.random.default_rng(n)
-    q = rng.normal(size=(200, n))
-    q[:5, 2:] = 0.0  # no interior extremum
+    q = rng.normal(size=(200, f.nq))
+    q[:5, 2:n] = 0.0  # no interior extremum (in the first stretch)
     kmax, at_s = peak_curvatures(f, q)
     for i in range(q.shape[0]):
         k, s = f.peak_curvature(q[i])

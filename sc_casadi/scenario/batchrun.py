@@ -116,16 +116,28 @@ def peak_curvatures(flexure, q):
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     cases = q.shape[0]
-    length = flexure.length
-    if flexure.model != "smooth_curvature" or flexure.splits:
+    if flexure.model != "smooth_curvature":
         out = [flexure.peak_curvature(row) for row in q] if cases else []
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+    # Per stretch of a split strip (one without splits is one stretch), the first largest.
+    bounds, n = flexure.stretch_bounds(), flexure.n
+    best, at = np.full(cases, -1.0), np.zeros(cases)
+    for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+        kappa, s = _series_peaks(q[:, k * n:(k + 1) * n], b - a)
+        better = kappa > best
+        best, at = np.where(better, kappa, best), np.where(better, a + s, at)
+    return best, at
+
+
+def _series_peaks(q, length):
+    """``(|kappa|_max, s)`` of the Legendre series ``q`` (cases, n) over ``[0, length]``."""
+    cases, n = q.shape
     cand = [np.full(cases, -1.0), np.full(cases, 1.0)]
-    if flexure.n > 2:
+    if n > 2:
         # d kappa / d xi in the power basis, highest degree first, for every case.
-        power = np.zeros((flexure.n, flexure.n - 1))
-        for k in range(flexure.n):
-            c = np.polynomial.legendre.leg2poly(np.polynomial.legendre.legder(np.eye(flexure.n)[k]))
+        power = np.zeros((n, n - 1))
+        for k in range(n):
+            c = np.polynomial.legendre.leg2poly(np.polynomial.legendre.legder(np.eye(n)[k]))
             power[k, :c.size] = c
         coef = q @ power  # (cases, n - 1): ascending powers
         deg = coef.shape[1] - 1
