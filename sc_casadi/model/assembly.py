@@ -112,8 +112,10 @@ class Point:
     With ``s`` (a length, ``0 <= s <= L``) ``frame`` names a flexure and the point sits at arc
     length ``s`` from the flexure's base, ``at`` in the section frame there (x along the
     tangent, y across it): a load, a tendon guide or a spring anchor anywhere along the strip,
-    at its exact pose (:meth:`Flexure.pose_at`). Without ``s`` it is fixed in the frame at the
-    element's far end.
+    at its exact pose (:meth:`Flexure.pose_at`). Strictly inside a smooth-curvature flexure it
+    splits the strip there (:func:`split_layout`: each stretch its own series, so a load at
+    the point converges as one at a tip does); its ``s`` is the split's arc length, an entry
+    of the parameter vector. Without ``s`` it is fixed in the frame at the element's far end.
     """
 
     frame: str
