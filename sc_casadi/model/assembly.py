@@ -177,11 +177,14 @@ def split_layout(points, elements):
     """
     smooth = {e.name: e for e in elements
               if e.kind == "flexure" and e.model == "smooth_curvature"}
+    on = {}  # flexure name -> its points along it, in points order
+    for pname, pt in points.items():
+        if pt.s is not None and pt.frame in smooth:
+            on.setdefault(pt.frame, []).append((pt.s, pname))
     leaders, stretch = {}, {}
     for name, e in smooth.items():
         tol = SPLIT_TOL * e.length
-        along = sorted(((pt.s, pname) for pname, pt in points.items()
-                        if pt.frame == name and pt.s is not None), key=lambda t: t[0])
+        along = sorted(on.get(name, ()), key=lambda t: t[0])
         lead = []
         for s, pname in along:
             if tol < s < e.length - tol and not any(abs(s - points[o].s) <= tol
