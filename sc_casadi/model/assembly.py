@@ -112,8 +112,10 @@ class Point:
     With ``s`` (a length, ``0 <= s <= L``) ``frame`` names a flexure and the point sits at arc
     length ``s`` from the flexure's base, ``at`` in the section frame there (x along the
     tangent, y across it): a load, a tendon guide or a spring anchor anywhere along the strip,
-    at its exact pose (:meth:`Flexure.pose_at`). Without ``s`` it is fixed in the frame at the
-    element's far end.
+    at its exact pose (:meth:`Flexure.pose_at`). Strictly inside a smooth-curvature flexure it
+    splits the strip there (:func:`split_layout`: each stretch its own series, so a load at
+    the point converges as one at a tip does); its ``s`` is the split's arc length, an entry
+    of the parameter vector. Without ``s`` it is fixed in the frame at the element's far end.
     """
 
     frame: str
@@ -175,11 +177,14 @@ def split_layout(points, elements):
     """
     smooth = {e.name: e for e in elements
               if e.kind == "flexure" and e.model == "smooth_curvature"}
+    on = {}  # flexure name -> its points along it, in points order
+    for pname, pt in points.items():
+        if pt.s is not None and pt.frame in smooth:
+            on.setdefault(pt.frame, []).append((pt.s, pname))
     leaders, stretch = {}, {}
     for name, e in smooth.items():
         tol = SPLIT_TOL * e.length
-        along = sorted(((pt.s, pname) for pname, pt in points.items()
-                        if pt.frame == name and pt.s is not None), key=lambda t: t[0])
+        along = sorted(on.get(name, ()), key=lambda t: t[0])
         lead = []
         for s, pname in along:
             if tol < s < e.length - tol and not any(abs(s - points[o].s) <= tol
