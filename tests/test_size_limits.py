@@ -226,3 +226,46 @@ def test_ten_coupled_flexures_make_a_step_of_over_a_hundred_thousand_instruction
     size = export_size(chain, [Force("tip", (0.0, 1.0))])
     assert size["instructions"] > 100_000 > MAX_EXPORT_INSTRUCTIONS
     assert "over a hundred thousand\ninstructions" in (ROOT / "docs" / "security.md").read_text()
+
+
+# -- reading a large file -------------------------------------------------------------------
+
+def _texts():
+    files = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted(
+        (ROOT / "tests").rglob("*.yaml"))
+    out = []
+    for p in files:
+        try:
+            out.append((p.name, p.read_text(encoding="utf-8-sig")))
+        except UnicodeDecodeError:  # a malformed file that is not UTF-8: never parsed
+            pass
+    return out
+
+
+@pytest.mark.parametrize("name, text", _texts(), ids=[n for n, _ in _texts()])
+def test_libyaml_reads_every_file_as_the_python_reader_does(monkeypatch, name, text):
+    from sc_casadi.errors import ScenarioError
+    from sc_casadi.scenario import yamlio
+
+    def read():
+        try:
+            data, doc = yamlio.parse_yaml(text, name)
+            return data, doc.lines
+        except ScenarioError as exc:
+            return str(exc), exc.line
+
+    fast = read()
+    monkeypatch.setattr(yamlio, "_FastLoader", None)
+    assert read() == fast
+
+
+def test_a_file_of_two_thousand_points_is_read_and_checked_in_seconds():
+    from sc_casadi.scenario import parse_scenario
+
+    points = "\n".join(f"    p{i}: {{frame: beam, at: [0.0, {i * 1e-4}]}}" for i in range(2000))
+    text = (f"name: pts\nmodel:\n  chain: [{{flexure: {{name: beam, length: 1.0, EI: 1.0}}}}]\n"
+            f"  points:\n{points}\n")
+    start = time.process_time()
+    sc = parse_scenario(text)
+    assert len(sc.chain.points) == 2000
+    assert time.process_time() - start < 3.0  # was 8 s reading the YAML in pure Python

@@ -54,6 +54,16 @@ _Loader.add_implicit_resolver(
     list("-+.0123456789"),
 )
 
+if getattr(yaml, "__with_libyaml__", False):
+    class _FastLoader(yaml.CSafeLoader):
+        """:class:`_Loader` on libyaml's parser (ten times faster on a large file); used
+        where the text holds no character the pure-Python reader refuses and libyaml
+        reads it without error, else :class:`_Loader` reads it (and words the error)."""
+
+    _FastLoader.yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers
+else:  # pragma: no cover - PyYAML without libyaml
+    _FastLoader = None
+
 
 def format_path(path):
     """``("model", "chain", 2, "flexure", "length")`` -> ``"model.chain[2].flexure.length"``."""
@@ -203,7 +213,7 @@ def _check_scalar(node, path, doc, loader):
             problem = (f"{node.value!r} is not a valid {kind} for the tag !!{kind}; remove "
                        f"the tag, or write {_KIND_WORDS.get(kind, kind)}")
         raise ScenarioError(problem, path=format_path(path), line=line, file=doc.file) from None
-    if node.style is None and kind in ("int", "float"):
+    if not node.style and kind in ("int", "float"):  # plain: None (PyYAML), "" (libyaml)
         if _SEXAGESIMAL.match(node.value):
             raise ScenarioError(
                 f"YAML 1.1 reads {node.value!r} as the number {value!r} (base 60); quote it if "
@@ -279,15 +289,28 @@ def _walk(node, path, lines, doc, budget, loader):
             _walk(item, path + (i,), lines, doc, budget, loader)
 
 
+def _fast_node(text):
+    """``(loader, node)`` by libyaml, or None where the pure-Python loader must read."""
+    if _FastLoader is None or yaml.reader.Reader.NON_PRINTABLE.search(text):
+        return None
+    loader = _FastLoader(text)
+    try:
+        return loader, loader.get_single_node()
+    except (yaml.YAMLError, RecursionError):
+        loader.dispose()
+        return None
+
+
 def parse_yaml(text, file):
     doc = Doc(file, {(): 1})
+    fast = _fast_node(text)
     try:
-        loader = _Loader(text)  # the reader refuses control characters here
+        loader = _Loader(text) if fast is None else fast[0]  # refuses control characters
     except yaml.YAMLError as exc:
         raise _yaml_error(exc, file, text) from None
     try:
         try:
-            node = loader.get_single_node()
+            node = loader.get_single_node() if fast is None else fast[1]
         except yaml.YAMLError as exc:
             raise _yaml_error(exc, file, text) from None
         except RecursionError:
