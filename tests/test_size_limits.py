@@ -206,7 +206,8 @@ def test_the_security_page_states_the_limits_the_code_applies():
 
     page = (ROOT / "docs" / "security.md").read_text()
     rows = dict(re.findall(r"^\| `(\w+)` \| ([0-9e.,]+) \|", page, re.M))
-    limits = {"MAX_VARIANTS": schema.MAX_VARIANTS, "MAX_TOTAL_CASES": schema.MAX_TOTAL_CASES,
+    limits = {"MAX_ELEMENTS": schema.MAX_ELEMENTS, "MAX_POINTS": schema.MAX_POINTS,
+              "MAX_VARIANTS": schema.MAX_VARIANTS, "MAX_TOTAL_CASES": schema.MAX_TOTAL_CASES,
               "MAX_TOTAL_POSES": schema.MAX_TOTAL_POSES, "MAX_LOAD_SCALE": build.MAX_LOAD_SCALE,
               "MAX_EXPORT_UNROLLED": export.MAX_EXPORT_UNROLLED,
               "MAX_EXPORT_COORDINATES": export.MAX_EXPORT_COORDINATES,
@@ -269,3 +270,17 @@ def test_a_file_of_two_thousand_points_is_read_and_checked_in_seconds():
     sc = parse_scenario(text)
     assert len(sc.chain.points) == 2000
     assert time.process_time() - start < 3.0  # was 8 s reading the YAML in pure Python
+
+
+def test_a_model_of_more_points_than_the_limit_is_refused_before_the_schema_reads_them(
+        tmp_path, capsys):
+    points = "\n".join(f"    p{i}: {{frame: beam}}" for i in range(2001))
+    text = BEAM.replace("  points: {tip: {frame: beam}}\n", f"  points:\n{points}\n")
+    refused_in_validate_and_run(tmp_path, capsys, text, ":4: model.points:", "at most 2,000")
+
+
+def test_a_model_of_more_elements_than_the_limit_is_refused(tmp_path, capsys):
+    items = "\n".join(f"    - link: {{name: l{i}, length: 1.0}}" for i in range(5001))
+    text = f"name: long\nmodel:\n  chain:\n{items}\n"
+    refused_in_validate_and_run(tmp_path, capsys, text, ":3: model.chain:",
+                                "5,001 elements, at most 5,000")

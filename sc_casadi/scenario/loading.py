@@ -38,11 +38,12 @@ Examples
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import replace
 
 from .build import build_scenario
 from .messages import validate_schema
-from .schema import MAX_TOTAL_CASES, MAX_TOTAL_POSES, MAX_VARIANTS
+from .schema import MAX_ELEMENTS, MAX_POINTS, MAX_TOTAL_CASES, MAX_TOTAL_POSES, MAX_VARIANTS
 from .variants import build_variants
 from .yamlio import check_numbers, parse_yaml, raise_all, read_file
 
@@ -67,6 +68,7 @@ def parse_scenario(text, file="<scenario>"):
     errors = []
     check_numbers(data, (), doc, errors)
     raise_all(errors)
+    check_model_size(data, doc)
     validate_schema(data, doc)
     scenario = replace(build_scenario(data, doc), text=text)
     if "variants" not in data:
@@ -76,6 +78,27 @@ def parse_scenario(text, file="<scenario>"):
     scenario = replace(scenario, variants=build_variants(data, doc))
     check_work(scenario, doc)
     return scenario
+
+
+def check_model_size(data, doc):
+    """Refuse a model of more than :data:`MAX_ELEMENTS` elements (over all its chains) or
+    :data:`MAX_POINTS` points, from the counts, before the schema checks every item."""
+    model = data.get("model")
+    if not isinstance(model, Mapping):
+        return
+    branches = model.get("branches")
+    chains = [model.get("chain")] + [b.get("chain") for b in (
+        branches if isinstance(branches, list) else []) if isinstance(b, Mapping)]
+    sizes = [len(c) for c in chains if isinstance(c, list)]
+    if sum(sizes) > MAX_ELEMENTS:
+        raise doc.error(("model", "chain"), f"the model has {sum(sizes):,} elements, at most "
+                                            f"{MAX_ELEMENTS:,}: model a long uniform strip as "
+                                            f"fewer flexures with a higher n")
+    points = model.get("points")
+    if isinstance(points, Mapping) and len(points) > MAX_POINTS:
+        raise doc.error(("model", "points"), f"{len(points):,} points, at most {MAX_POINTS:,}: "
+                                             f"name only the points the analyses report or "
+                                             f"load (--shapes samples every flexure's line)")
 
 
 def _check_work_before_variants(scenario, spec, doc):

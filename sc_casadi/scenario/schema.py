@@ -51,6 +51,8 @@ __all__ = [
     "MAX_VARIANTS",
     "MAX_TOTAL_CASES",
     "MAX_TOTAL_POSES",
+    "MAX_ELEMENTS",
+    "MAX_POINTS",
     "MAX_PATH_POINTS",
     "core_default",
     "default",
@@ -81,6 +83,10 @@ MAX_VARIANTS = 1000
 # its variants' analyses, and the poses they report (equilibria x (frames + points)).
 MAX_TOTAL_CASES = 100_000
 MAX_TOTAL_POSES = 1_000_000
+# The size of one model (checked before the schema, scenario.loading): elements over all its
+# chains (a 1000-flexure chain builds in under two seconds), and named points.
+MAX_ELEMENTS = 5_000
+MAX_POINTS = 2_000
 # solver.method: 'auto' the batch path for many cases (BATCH_MIN_CASES or more: below that
 # the single-solve Newton path answers each case in well under a millisecond, and the batch
 # kernel's compilation, seconds on a machine's first run, would not pay), 'batch' the batch
@@ -362,8 +368,10 @@ BASE = _object(
 _CHAIN = {
     "type": "array",
     "minItems": 1,
+    "maxItems": MAX_ELEMENTS,
     "items": ELEMENT,
-    "description": "The elements, base to tip, one per item. Required; at least one.",
+    "description": f"The elements, base to tip, one per item. Required; at least one, at "
+                   f"most {MAX_ELEMENTS:,} over all chains.",
 }
 
 BRANCH = _object(
@@ -479,10 +487,11 @@ MODEL = _object(
                                     "grasped object, a floor). Default none."},
         "points": {
             "type": ["object", "null"],
-            "description": "Named points, each fixed in one frame (name: {frame, at}). "
-                           "Point names: letters, digits, '_' and '-'. Default: none (an "
-                           "empty 'points:' is the same).",
+            "description": f"Named points, each fixed in one frame (name: {{frame, at}}), at "
+                           f"most {MAX_POINTS:,}. Point names: letters, digits, '_' and '-'. "
+                           f"Default: none (an empty 'points:' is the same).",
             "propertyNames": {"pattern": NAME_PATTERN},
+            "maxProperties": MAX_POINTS,
             "additionalProperties": POINT,
             "default": {},
         },
