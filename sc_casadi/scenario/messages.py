@@ -155,6 +155,9 @@ def _schema_error(err, doc):
             msg = (f"one {item} per list item, got {len(inst)} keys "
                    f"({', '.join(map(str, inst))}); start a new item with '-' for each")
         return doc.error(path, msg), 2
+    if kind == "maxProperties":
+        return doc.error(path, f"takes at most {schema['maxProperties']:,} entries{what}, got "
+                               f"{len(inst):,}"), 2
     if kind == "enum":
         allowed = [str(v) for v in err.validator_value]
         guess = did_you_mean(str(inst), allowed) if isinstance(inst, str) else None
