@@ -1432,6 +1432,10 @@ SWEEP_RESULT = _entry(
         "load_factors": {"type": "array", "items": _NUM, "description": "The load factors."},
         "cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
                   "description": "One equilibrium per load factor."},
+        "likely_cause": {"type": "string", "description": (
+            "Only for a sweep whose path stopped: why, when something points to it (the load "
+            "pattern's first critical load factor between the last case answered and the "
+            "first that failed).")},
         "curve": {
             "type": "object",
             "description": "The tracked point's path, one value per case.",
