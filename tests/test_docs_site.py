@@ -155,8 +155,18 @@ def test_the_site_reads_offline_formulas_typeset_and_no_network_request(tmp_path
                      "--virtual-time-budget=20000", "--dump-dom", page.as_uri()])
     assert dom.returncode == 0, dom.stderr[-2000:]
     assert "<mjx-container" in dom.stdout, "the formulas were not typeset"
+    # The browser's own service calls (update checks, accounts: hosts under google.com,
+    # googleapis.com, gvt1.com but web fonts) are not the page's; any other URL that is not
+    # a file is a request the page made.
     urls = set(re.findall(r'"url":"([^"]+)"', log.read_text(encoding="utf-8",
                                                             errors="replace")))
     network = sorted(u for u in urls if not u.startswith(("file:", "data:", "blob:",
-                                                          "chrome", "about:")))
+                                                          "chrome", "about:"))
+                     and not _browser_service(u))
     assert not network, f"requests to the network: {network[:5]}"
+
+
+def _browser_service(url):
+    host = re.sub(r"^[a-z]+://", "", url).split("/")[0].split(":")[0]
+    return (host.endswith((".google.com", ".googleapis.com", ".gvt1.com"))
+            and not host.startswith("fonts."))
