@@ -120,5 +120,5 @@ def sweep_equilibrium(chain: Assembly, loads: Sequence[Load], load_factors: Iter
         raise ModelError("a sweep needs at least one load factor")
     path = LoadPath(chain, loads, options, formulation=formulation, method=method)
     if initial is not None:
-        path.q, path.lam = chain.stack(initial), factors[0]
+        path.start(chain.stack(initial), factors[0])
     return SweepResult(tuple(factors), tuple(path.sweep(factors, progress=progress)))

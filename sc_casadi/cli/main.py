@@ -136,7 +136,7 @@ def build_parser():
                      help="point or frame of the Cartesian stiffness (default: the scenario's "
                           "first stiffness analysis's point, else the last frame)")
     exp.add_argument("--substeps", type=int, default=16, metavar="N",
-                     help="homotopy increments of the equilibrium solver (default 16)")
+                     help="load increments of the equilibrium solver (default 16)")
     exp.add_argument("--iterations", type=int, default=4, metavar="N",
                      help="Newton steps per increment (default 4)")
 

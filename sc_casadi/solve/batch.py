@@ -496,7 +496,7 @@ class BatchSolver:
             if first == 0:
                 path = LoadPath(self.chain, self.loads)
                 if initial is not None:
-                    path.q, path.lam = np.array(initial, dtype=float), factors[0]
+                    path.start(initial, factors[0])
             else:
                 path = LoadPath(self.chain, self.loads, q=q[first - 1], lam=factors[first - 1])
             for i, r in enumerate(path.sweep(list(factors), start=first), first):
@@ -519,7 +519,7 @@ class BatchSolver:
     def _measured(self, result, values, p):
         """A fallback case's verification numbers on the kernel's yardstick: the relative
         gradient and the smallest eigenvalue of D^-1/2 K D^-1/2 (where the kernel reports
-        its smallest LDL pivot: the same sign, the same scale)."""
+        its definiteness pivot: above EIGEN_TOL exactly where the eigenvalue is)."""
         check = self.problem.verify(result.q_vector, p, values,
                                     result.chain.stiffness_scale())
         return check.relative, check.margin

@@ -515,7 +515,9 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         """The post-solve checks (:class:`Verification`), per coordinate.
 
         Without ``eigenvalues`` (the checks of each load step, and of a result) definiteness
-        is decided by the LDL pivots of the answer, and the eigen-decomposition runs only to
+        is decided by the Cholesky factor of the answer (:func:`~sc_casadi.solve.verify.\
+definite_pivot`, or :func:`~sc_casadi.solve.verify.definite` above ``PIVOTS_MAX_NQ``
+        coordinates), and the eigen-decomposition runs only to
         find the mode of a saddle; the eigenvalues of ``K`` are left to
         :meth:`Verification.spectrum <sc_casadi.solve.verify.Verification.spectrum>`.
 

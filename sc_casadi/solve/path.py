@@ -123,6 +123,12 @@ class LoadPath:
             self.events.append("the closures are open at rest: assembled the loop first "
                                "(the least-squares closest configuration that meets them)")
 
+    def start(self, q, lam):
+        """Begin the walk at ``q`` at load factor ``lam`` (a start guess, as
+        ``initial=`` gives it) instead of where the path stands; nothing is known of it."""
+        self.q, self.lam = np.asarray(q, dtype=float), float(lam)
+        self.known = self.found = None
+
     def settle(self, q, lam, start=None, fallback=True):
         """Solve at load factor ``lam`` from ``q``; leave a saddle along its unstable mode.
 

@@ -196,7 +196,7 @@ def balanced(relative, tol=GRADIENT_TOL):
 
 
 def definite_margin(smallest):
-    """The definiteness test by margin: the smallest eigenvalue (or LDL pivot) of
+    """The definiteness test by margin: the smallest eigenvalue (or :func:`definite_pivot`) of
     ``D^-1/2 K D^-1/2`` finite and above ``EIGEN_TOL`` (as :func:`definite` decides it by a
     Cholesky factorisation). Elementwise on arrays."""
     smallest = np.asarray(smallest, dtype=float)
