@@ -223,3 +223,30 @@ def test_a_batch_longer_than_one_chunk_gives_the_single_solves_answers(compile):
         ref = solve_equilibrium(chain, loads, load_factor=factors[i]).q_vector
         assert np.max(np.abs(sweep.q[i] - ref)) <= AGREE
         assert np.max(np.abs(cold.q[i] - ref)) <= AGREE
+
+
+@needs_c_compiler
+def test_the_exported_c_measures_the_gradient_against_the_single_solves_yardstick(tmp_path):
+    # A free pin beside a stiff flexure under a small load: the pin's yardstick is the load
+    # it carries (1e-3), not the chain's stiffness scale (1e3). One Newton step from a
+    # perturbed start leaves a gradient the C must report as the single solve's
+    # verification measures it at the C's own answer (the export once took the stiffness
+    # scale there: a million times smaller, and "ok").
+    chain = Chain([Flexure("f", length=1.0, EI=1e3), Pin("p"), Link("l", length=1.0)],
+                  points={"tip": Point("l")})
+    loads = [Force("tip", (1e-3, 3e-4))]
+    export = export_c(chain, loads, tmp_path, "pin", substeps=1, iterations=1)
+    lib = tmp_path / "libpin.so"
+    subprocess.run([*COMPILER, "-O0", "-std=c99", "-fPIC", "-shared", str(tmp_path / "pin.c"),
+                    "-o", str(lib), "-lm"], check=True)
+    equilibrium = CFunction(ctypes.CDLL(str(lib)), "pin_equilibrium", export.functions[0])
+    res = solve_equilibrium(chain, loads)
+    p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
+    problem = problem_for(chain, loads, hessian=True)
+    start = res.q_vector.copy()
+    start[chain.slices()["p"]] += 0.3  # the pin off balance by 0.3 rad, the rest balanced
+    q, rel, _, _, ok, _ = equilibrium(start, p, lv, lv, [0.0])
+    # At the flexure's stiffness (1e3) the pin's gradient left would be some 1e-8: "ok".
+    check = problem.verify(q, p, lv, scale, eigenvalues=False)
+    assert check.relative > 1e-7 and ok[0] == 0.0  # one step is not enough: both say so
+    assert rel[0] == pytest.approx(check.relative, rel=1e-6)
