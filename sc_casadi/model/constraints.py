@@ -31,7 +31,9 @@ with :math:`n_b = (-\sin\theta_b, \cos\theta_b)` the normal of ``b``'s x axis an
 :class:`Contact` keeps a point on the free side of a rigid surface fixed in a frame
 (default the ground ``"base"``): a :class:`HalfPlane` (gap
 :math:`n \cdot (p - p_0) \ge 0`) or a :class:`Circle` (a round object, gap
-:math:`|p - c| - r \ge 0`). Contacts are frictionless: the contact force is normal to the
+:math:`|p - c| - r \ge 0`) or a convex :class:`Polygon` (the largest signed distance from
+its faces). Contacts are
+frictionless: the contact force is normal to the
 surface and pushes only.
 
 Examples
@@ -51,7 +53,7 @@ from ..errors import ModelError
 from .checks import check_finite, check_pair, check_positive
 from .se2 import compose
 
-__all__ = ["Closure", "Contact", "HalfPlane", "Circle", "CLOSURE_KINDS"]
+__all__ = ["Closure", "Contact", "HalfPlane", "Circle", "Polygon", "CLOSURE_KINDS"]
 
 # kind -> (position residual: None, "both" or "normal"; with an angle residual)
 CLOSURE_KINDS = {
@@ -186,7 +188,57 @@ class Circle:
         return ca.sqrt((pose[0] - cx) ** 2 + (pose[1] - cy) ** 2 + 1e-300) - p[2]
 
 
-SURFACES = (HalfPlane, Circle)
+@dataclass(frozen=True)
+class Polygon:
+    r"""A rigid convex polygon, its ``vertices`` counter-clockwise (coordinates in ``frame``):
+    an object with corners and flat faces. The gap is the largest signed distance from the
+    faces' lines, :math:`\max_i n_i \cdot (p - v_i)`: zero on the boundary, positive
+    exactly outside, the distance to the nearest face away from the corners (less near a
+    corner, where the Euclidean distance would lose its gradient at the vertex itself)."""
+
+    vertices: tuple
+    frame: str = "base"
+
+    shape = "polygon"
+
+    def __post_init__(self):
+        try:
+            pts = tuple(_pair(v, "polygon vertex") for v in self.vertices)
+        except TypeError:
+            raise ModelError("polygon 'vertices' must be a list of [x, y] pairs") from None
+        if len(pts) < 3:
+            raise ModelError(f"a polygon needs at least 3 vertices, got {len(pts)}")
+        v = np.array(pts)
+        e = np.roll(v, -1, axis=0) - v
+        turn = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
+        if np.any(np.hypot(e[:, 0], e[:, 1]) == 0):
+            raise ModelError("polygon: two consecutive vertices coincide; drop one")
+        if not np.all(turn > 0):
+            hint = ("list them counter-clockwise" if np.all(turn < 0)
+                    else "the polygon must be convex (split a concave body into convex ones)")
+            raise ModelError(f"polygon vertices must turn left at every corner: {hint}")
+        object.__setattr__(self, "vertices", pts)
+
+    @property
+    def n_parameters(self):
+        return 2 * len(self.vertices)
+
+    def parameters(self):
+        return np.array([c for v in self.vertices for c in v], dtype=float)
+
+    def gap(self, pose, frame, p):
+        m = len(self.vertices)
+        verts = [compose(frame, (p[2 * i], p[2 * i + 1], 0.0))[:2] for i in range(m)]
+        gap = None
+        for i in range(m):
+            (ax, ay), (bx, by) = verts[i], verts[(i + 1) % m]
+            ex, ey = bx - ax, by - ay
+            side = (ey * (pose[0] - ax) - ex * (pose[1] - ay)) / ca.sqrt(ex ** 2 + ey ** 2)
+            gap = side if gap is None else ca.fmax(gap, side)
+        return gap
+
+
+SURFACES = (HalfPlane, Circle, Polygon)
 
 
 @dataclass(frozen=True)
@@ -202,7 +254,8 @@ class Contact:
     def __post_init__(self):
         if not isinstance(self.surface, SURFACES):
             raise ModelError(f"contact of {self.point!r}: the surface is a "
-                             f"{type(self.surface).__name__}; use HalfPlane or Circle")
+                             f"{type(self.surface).__name__}; use HalfPlane, Circle or "
+                             "Polygon")
 
     @property
     def n_parameters(self):
@@ -218,7 +271,8 @@ class Contact:
         return (self.surface.frame,)
 
     def structure(self):
-        return ("contact", self.surface.shape, self.point, self.surface.frame)
+        return ("contact", self.surface.shape, self.point, self.surface.frame,
+                self.surface.n_parameters)
 
     def parameters(self):
         return self.surface.parameters()

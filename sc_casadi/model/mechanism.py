@@ -224,7 +224,9 @@ class Mechanism(Assembly):
         tol = PENETRATION_TOL * self.characteristic_length()
         i = 0
         for name, con in self.constraints.items():
-            if not con.equality and r[i] < -tol:
+            # A strip contact's stations start from a solved shape, not rest (its solver
+            # checks them): ``open_at_rest = False``.
+            if not con.equality and getattr(con, "open_at_rest", True) and r[i] < -tol:
                 raise ModelError(
                     f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
                     "the surface in the unloaded mechanism; a contact must start open or "

@@ -92,7 +92,9 @@ def build_points(points, p, ip, frames, out, bodies=None):
             frame = frames[pt.frame]
         else:
             e, pose, qe, pe = bodies[pt.frame]
-            frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]))
+            at = getattr(pt, "fraction", None)  # a station at a fixed share of its element
+            frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]) if at is None
+                            else e.pose_at_fraction(qe, pe, at))
         out[name] = compose(frame, (p[ip], p[ip + 1], 0.0))
         ip += pt.n_parameters
     return ip

@@ -1,0 +1,496 @@
+r"""Contact along a flexure: a whole strip against a rigid surface, split where it touches.
+
+A :class:`StripContact` keeps every section of a flexure's centre line on the free side of a
+rigid surface (:class:`~sc_casadi.model.constraints.Circle`,
+:class:`~sc_casadi.model.constraints.HalfPlane` or a convex
+:class:`~sc_casadi.model.constraints.Polygon`, fixed in any frame), frictionless. Where and
+how long the strip touches is part of the answer; the solver
+(:mod:`sc_casadi.solve.contact`) describes each answer by a *layout*: the strip's arc length
+split into pieces at the contact boundaries,
+
+* a **free** piece is a flexure of its own (:class:`Stretch`, its own Legendre series of the
+  flexure's ``n`` terms), kept outside the surface at stations (:class:`StationContact`, point
+  contacts along it; the solver checks the gap densely between them);
+* a **contact** piece lies on the surface: on a circle of radius :math:`R` an arc of the
+  surface's curvature :math:`\kappa_s = \mp 1/R`, on a flat face a straight piece
+  (:class:`SurfaceArc`, no coordinates of its own), held on the surface where it does not
+  start at the clamp by :class:`OnSurface` (on the surface and tangent to it);
+* a **point** contact (a corner, a tip on a stop, a strip touching a circle at one section)
+  is a boundary between two free pieces with a station on it.
+
+Along a contact piece the moment :math:`EI\kappa_s` is constant, so the shear vanishes and
+the internal force is an axial :math:`T` (constant: frictionless); the surface presses with
+:math:`p = T\kappa_s` (:math:`T/R` on a circle, nothing on a flat face) and, where the strip
+leaves it, with a concentrated force, the jump of the internal force. The piece boundaries
+are parameters (one compiled model per layout shape), solved for by the solver: at a
+boundary where the strip leaves the surface the free piece's curvature equals the surface's
+(the moment is continuous). The internal force at a boundary is read as the gradient of the
+Lagrangian with respect to a virtual cut, three parameters of every piece that are zero
+(the rigid motion of everything beyond it).
+
+Examples
+--------
+>>> from sc_casadi.model.constraints import Circle
+>>> from sc_casadi.model.contact_along import StripContact
+>>> StripContact("beam", Circle((0.0, -1.0), 1.0)).stations
+32
+"""
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from .assembly import Chain, Point
+from .basis import angle_basis, gauss_legendre
+from .checks import check_count, check_positive
+from .constraints import SURFACES, Circle, Contact, HalfPlane, Polygon
+from .flexure import Flexure
+from .mechanism import Mechanism
+from .se2 import Pose, compose
+
+__all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationContact",
+           "OnSurface", "Piece", "Layout", "expand", "surface_gap", "surface_normal",
+           "arc_points", "polygon_feature", "face_of", "CUT"]
+
+CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
+ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
+MAX_STATIONS = 2000
+
+
+@dataclass(frozen=True)
+class StripContact:
+    """Frictionless contact of the whole flexure named ``flexure`` with a rigid ``surface``.
+
+    ``stations`` is the number of points of the first, plain solve at which the strip is
+    kept outside (the solver refines: pieces split at the contact boundaries, a dense check).
+    The centre line is what stays outside: for a strip of thickness ``t`` give the surface
+    grown by ``t / 2``.
+    """
+
+    flexure: str
+    surface: object
+    stations: int = 32
+
+    def __post_init__(self):
+        if not isinstance(self.flexure, str) or not self.flexure:
+            raise ModelError("a strip contact names its flexure (a non-empty string)")
+        if not isinstance(self.surface, SURFACES):
+            raise ModelError(f"contact along {self.flexure!r}: the surface is a "
+                             f"{type(self.surface).__name__}; use Circle, HalfPlane or Polygon")
+        check_count(self.stations, f"contact along {self.flexure!r}: stations", 4, MAX_STATIONS)
+
+
+@dataclass(frozen=True)
+class Stretch(Flexure):
+    """A free piece of a split flexure: a smooth-curvature flexure of its own length, after
+    a virtual cut. Parameters ``[L, EI, mass per length, cut x, cut y, cut angle]`` (the cut
+    always zero: the gradient there is the internal force)."""
+
+    n_parameters = 3 + CUT
+
+    def structure(self):
+        return ("stretch", *super().structure())
+
+    def parameters(self):
+        return np.r_[super().parameters(), np.zeros(CUT)]
+
+    def transform(self, q, p):
+        return compose((p[3], p[4], p[5]), super().transform(q, p[:3]))
+
+    def pose_at(self, q, p, s):
+        return compose((p[3], p[4], p[5]), super().pose_at(q, p[:3], s))
+
+    def pose_at_fraction(self, q, p, u):
+        """:meth:`pose_at` at the fixed fraction ``u`` of the length (a station): the Gauss
+        nodes on ``[0, u L]`` are numbers, so the angles there are linear in ``q`` with
+        constant coefficients (a graph far smaller than for a symbolic arc length)."""
+        x, w = gauss_legendre(max(6, math.ceil(self.nodes * u)))
+        phi = ca.mtimes(ca.DM(angle_basis(self.n, u * (1.0 + x) - 1.0)), q)
+        half = u * p[0] / 2
+        local = (half * ca.mtimes(ca.DM(w).T, ca.cos(phi)),
+                 half * ca.mtimes(ca.DM(w).T, ca.sin(phi)),
+                 ca.mtimes(ca.DM(angle_basis(self.n, np.array([2.0 * u - 1.0]))), q))
+        return compose((p[3], p[4], p[5]), local)
+
+    def first_moment(self, q, p):
+        m, sx, sy = super().first_moment(q, p[:3])
+        c, s = ca.cos(p[5]), ca.sin(p[5])
+        return m, m * p[3] + c * sx - s * sy, m * p[4] + s * sx + c * sy
+
+
+@dataclass(frozen=True)
+class SurfaceArc:
+    """A contact piece: the strip lying on the surface, of constant ``curvature`` (the
+    surface's, signed as the strip turns; 0 on a flat face), no coordinates of its own.
+    Parameters ``[L, EI, mass per length, cut at the start (x, y, angle), curvature, cut at
+    the end (x, y, angle)]``: the gradients at the two cuts are the internal forces just
+    before the piece and just after it."""
+
+    name: str
+    length: float
+    EI: float
+    curvature: float = 0.0
+    mass_per_length: float = 0.0
+    E: float | None = None
+    c: float | None = None
+
+    kind = "arc"
+    nq = 0
+    n_parameters = 4 + 2 * CUT
+    has_length = True
+    model = "surface_arc"
+
+    def __post_init__(self):
+        check_positive(self.length, f"contact piece {self.name!r}: length")
+        check_positive(self.EI, f"contact piece {self.name!r}: EI")
+
+    def structure(self):
+        return ("arc",)
+
+    def parameters(self):
+        return np.r_[self.length, self.EI, self.mass_per_length, np.zeros(CUT),
+                     self.curvature, np.zeros(CUT)]
+
+    def rest(self):
+        return np.zeros(0)
+
+    def elastic_scale(self):
+        return self.EI / self.length
+
+    def extent(self):
+        return self.length
+
+    def pose_at(self, q, p, s):
+        nodes, weights = gauss_legendre(ARC_NODES)
+        k = p[6]
+        phi = k * s * (1.0 + ca.DM(nodes)) / 2.0
+        w = ca.DM(weights).T
+        local = (s / 2 * ca.mtimes(w, ca.cos(phi)), s / 2 * ca.mtimes(w, ca.sin(phi)), k * s)
+        return compose((p[3], p[4], p[5]), local)
+
+    def transform(self, q, p):
+        return compose(self.pose_at(q, p, p[0]), (p[7], p[8], p[9]))
+
+    def energy(self, q, p):
+        return p[1] * p[6] ** 2 * p[0] / 2
+
+    def first_moment(self, q, p):
+        nodes, weights = gauss_legendre(8)
+        mx = my = 0.0
+        for x, w in zip(nodes, weights):
+            px, py, _ = self.pose_at(q, p, p[0] * (1 + x) / 2)
+            mx, my = mx + w * px, my + w * py
+        m = p[2] * p[0]
+        return m, m * mx / 2, m * my / 2
+
+    def curvature_at(self, s):
+        return np.full(np.shape(s), self.curvature)
+
+    def shape(self, q, num=101):
+        s = np.linspace(0.0, self.length, num)
+        return arc_points(self.curvature, s)
+
+
+def arc_points(k, s):
+    """``(x, y)`` of an arc of curvature ``k`` from the origin along +x, at arc lengths ``s``."""
+    s = np.asarray(s, dtype=float)
+    u = k * s
+    small = np.abs(u) < 1e-6
+    x = np.where(small, s * (1 - u**2 / 6), np.sin(u) / np.where(small, 1.0, k))
+    y = np.where(small, s * u / 2, (1 - np.cos(u)) / np.where(small, 1.0, k))
+    return x, y
+
+
+@dataclass(frozen=True)
+class StationPoint(Point):
+    """A point on a free piece at the fixed ``fraction`` of its length (``s`` is kept equal
+    to ``fraction * length``): its pose graph has constant Gauss nodes."""
+
+    fraction: float | None = None
+
+    def structure(self):
+        return (self.frame, "station", self.fraction)
+
+
+@dataclass(frozen=True)
+class StationContact(Contact):
+    """A station of a strip contact: a point contact whose point starts from a solved shape,
+    not from rest (the solver checks it)."""
+
+    open_at_rest = False
+
+
+@dataclass(frozen=True)
+class OnSurface:
+    """A contact piece's start held on a circle or a line (a polygon's face): the point on
+    the surface and its tangent along it (two equalities: the gap, and the gap's slope along
+    the point's x axis)."""
+
+    point: str
+    surface: object
+
+    size = 2
+    equality = True
+
+    def __post_init__(self):
+        if not isinstance(self.surface, (Circle, HalfPlane)):
+            raise ModelError("a contact piece lies on a circle or a line")
+
+    @property
+    def n_parameters(self):
+        return self.surface.n_parameters
+
+    @property
+    def points_used(self):
+        return (self.point,)
+
+    @property
+    def frames_used(self):
+        return (self.surface.frame,)
+
+    def structure(self):
+        return ("on_surface", self.surface.shape, self.point, self.surface.frame)
+
+    def parameters(self):
+        return self.surface.parameters()
+
+    def partner(self, frames, points):
+        return frames[self.surface.frame]
+
+    def residual(self, pa, frame, p):
+        xy = ca.SX.sym("xy", 2)
+        g = self.surface.gap((xy[0], xy[1], 0.0), frame, p)
+        slope = ca.mtimes(ca.jacobian(g, xy), ca.vertcat(ca.cos(pa[2]), ca.sin(pa[2])))
+        at = ca.vertcat(pa[0], pa[1])
+        return [ca.substitute(g, xy, at), ca.substitute(slope, xy, at)]
+
+    def reaction_entry(self, residual, force, active):
+        return {"kind": "on_surface"}
+
+    def is_angle(self):
+        return [False, True]
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One piece of a split strip: ``kind`` ``"free"`` or ``"contact"`` over
+    ``[start, end]``; a contact piece has the surface's signed ``curvature`` and is
+    ``anchored`` (held on the surface by :class:`OnSurface`) unless it starts at the clamp;
+    ``face`` is the line it lies on for a polygon."""
+
+    kind: str
+    start: float
+    end: float
+    curvature: float = 0.0
+    anchored: bool = False
+    face: object = None
+
+    @property
+    def length(self):
+        return self.end - self.start
+
+
+@dataclass(frozen=True)
+class Layout:
+    """How one contacted flexure is split: its ``pieces`` (covering ``[0, L]`` in order),
+    the station fractions of each free piece and the arc lengths of point contacts."""
+
+    pieces: tuple
+    fractions: tuple  # per piece: station fractions in [0, 1] (empty for contact pieces)
+    corners: tuple = ()  # per piece: None, or (vertex in the surface's frame, side) at its end
+
+    def corner(self, k):
+        """The polygon corner the end of piece ``k`` rests on: ``(vertex, side)`` or None."""
+        return self.corners[k] if k < len(self.corners) else None
+
+
+def piece_name(flexure, k, count):
+    """The frame name of piece ``k`` of ``count``: the last keeps the flexure's name."""
+    return flexure if k == count - 1 else f"{flexure}~{k}"
+
+
+def station_name(contact, k, j):
+    return f"{contact}~{k}.{j}"
+
+
+def _split_elements(e, layout):
+    out = []
+    count = len(layout.pieces)
+    for k, pc in enumerate(layout.pieces):
+        name = piece_name(e.name, k, count)
+        if pc.kind == "free":
+            out.append(Stretch(name, pc.length, e.EI, n=e.n, quadrature_nodes=e.quadrature_nodes,
+                               mass_per_length=e.mass_per_length, E=e.E, c=e.c,
+                               allowable_stress=e.allowable_stress))
+        else:
+            out.append(SurfaceArc(name, pc.length, e.EI, pc.curvature, e.mass_per_length,
+                                  e.E, e.c))
+    return out
+
+
+def _remap_point(pt, layouts, elements):
+    """A point along a split flexure moves to the piece that holds its arc length."""
+    if pt.s is None or pt.frame not in layouts:
+        return pt
+    layout = layouts[pt.frame]
+    count = len(layout.pieces)
+    for k, pc in enumerate(layout.pieces):
+        if pt.s <= pc.end or k == count - 1:
+            return Point(piece_name(pt.frame, k, count), pt.at, min(max(pt.s - pc.start, 0.0),
+                                                                   pc.length))
+    return pt
+
+
+def expand(assembly, contacts, layouts, chain_name="strip"):
+    """The mechanism that solves ``assembly`` with the strip ``contacts`` in ``layouts``.
+
+    Each contacted flexure becomes its pieces in series (the last keeps the flexure's name,
+    so its tip frame, the points on it and the loads keep theirs), each free piece carries
+    its stations (point contacts named ``contact~piece.station``) and each anchored contact
+    piece an :class:`OnSurface` closure. A :class:`Chain` becomes a one-chain mechanism
+    named ``chain_name`` on a ground at the chain's base pose.
+
+    Parameters
+    ----------
+    assembly : Chain or Mechanism
+    contacts : mapping of str to StripContact
+    layouts : mapping of str to Layout
+        By contact name.
+    """
+    by_flexure = {c.flexure: (name, layouts[name]) for name, c in contacts.items()}
+    flex_layouts = {f: lay for f, (_, lay) in by_flexure.items()}
+    if isinstance(assembly, Chain):
+        chains = {chain_name: Chain(assembly.elements, assembly.points, Pose())}
+        mounts, points, springs, constraints, base = {}, {}, {}, {}, assembly.base
+    else:
+        chains = dict(assembly.chains)
+        mounts = dict(assembly.mounts)
+        own = {n for ch in chains.values() for n in ch.points}
+        points = {n: p for n, p in assembly.points.items() if n not in own}
+        springs, constraints, base = dict(assembly.springs), dict(assembly.constraints), \
+            assembly.base
+    new_chains = {}
+    for cname, chain in chains.items():
+        elements = []
+        for e in chain.elements:
+            if e.name in flex_layouts:
+                elements += _split_elements(e, flex_layouts[e.name])
+            else:
+                elements.append(e)
+        pts = {n: _remap_point(p, flex_layouts, elements) for n, p in chain.points.items()}
+        new_chains[cname] = Chain(elements, pts, chain.base)
+    points = {n: _remap_point(p, flex_layouts, None) for n, p in points.items()}
+    for cname_contact, contact in contacts.items():
+        layout = layouts[cname_contact]
+        count = len(layout.pieces)
+        for k, (pc, fr) in enumerate(zip(layout.pieces, layout.fractions)):
+            frame = piece_name(contact.flexure, k, count)
+            if pc.kind == "contact":
+                if pc.anchored:
+                    pname = station_name(cname_contact, k, "start")
+                    points[pname] = Point(frame, (0.0, 0.0), 0.0)
+                    constraints[f"{cname_contact}~{k}.on"] = OnSurface(pname, pc.face)
+                continue
+            for j, u in enumerate(fr):
+                pname = station_name(cname_contact, k, j)
+                points[pname] = StationPoint(frame, (0.0, 0.0), float(u) * pc.length, float(u))
+                constraints[pname] = StationContact(pname, contact.surface)
+            corner = layout.corner(k)
+            if corner is not None:
+                # the vertex stays on its side of the strip's tangent line at the piece's end
+                pname = station_name(cname_contact, k, "corner")
+                points[pname] = Point(contact.surface.frame, corner[0])
+                constraints[pname] = StationContact(
+                    pname, HalfPlane((0.0, 0.0), (0.0, corner[1]), frame))
+    return Mechanism(new_chains, mounts=mounts, points=points, springs=springs,
+                     constraints=constraints, base=base)
+
+
+# -- numeric geometry of the surfaces ------------------------------------------------------
+def _world(frame_pose, xy):
+    c, s = math.cos(frame_pose.angle), math.sin(frame_pose.angle)
+    xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    return np.c_[frame_pose.x + c * xy[:, 0] - s * xy[:, 1],
+                 frame_pose.y + s * xy[:, 0] + c * xy[:, 1]]
+
+
+def polygon_world(surface, frame_pose):
+    """The vertices of a polygon in the world."""
+    return _world(frame_pose, np.array(surface.vertices))
+
+
+def surface_gap(surface, xy, frame_pose):
+    """Signed distance of world points ``xy`` (N x 2) from ``surface`` (fixed in a frame at
+    ``frame_pose``): positive outside. The same gap as the symbolic contacts'."""
+    xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    if isinstance(surface, Circle):
+        c = _world(frame_pose, [surface.center])[0]
+        return np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]) - surface.radius
+    if isinstance(surface, HalfPlane):
+        p0 = _world(frame_pose, [surface.through])[0]
+        a = frame_pose.angle
+        n = (math.cos(a) * surface.normal[0] - math.sin(a) * surface.normal[1],
+             math.sin(a) * surface.normal[0] + math.cos(a) * surface.normal[1])
+        return n[0] * (xy[:, 0] - p0[0]) + n[1] * (xy[:, 1] - p0[1])
+    v = polygon_world(surface, frame_pose)
+    depth = np.full(len(xy), -np.inf)
+    dist = np.full(len(xy), np.inf)
+    for i in range(len(v)):
+        a, b = v[i], v[(i + 1) % len(v)]
+        e = b - a
+        side = (e[1] * (xy[:, 0] - a[0]) - e[0] * (xy[:, 1] - a[1])) / np.hypot(*e)
+        t = np.clip(((xy - a) @ e) / (e @ e), 0.0, 1.0)
+        d = np.hypot(xy[:, 0] - a[0] - t * e[0], xy[:, 1] - a[1] - t * e[1])
+        depth, dist = np.maximum(depth, side), np.minimum(dist, d)
+    return np.where(depth > 0, dist, depth)
+
+
+def surface_normal(surface, xy, frame_pose):
+    """The outward unit normal of ``surface`` at (the point nearest to) world points
+    ``xy``: the direction a frictionless contact pushes."""
+    xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    h = 1e-7 * max(1.0, float(np.max(np.abs(xy))))
+    gx = (surface_gap(surface, xy + [h, 0], frame_pose)
+          - surface_gap(surface, xy - [h, 0], frame_pose)) / (2 * h)
+    gy = (surface_gap(surface, xy + [0, h], frame_pose)
+          - surface_gap(surface, xy - [0, h], frame_pose)) / (2 * h)
+    size = np.hypot(gx, gy)
+    return np.c_[gx, gy] / np.where(size > 0, size, 1.0)[:, None]
+
+
+def polygon_feature(surface, xy, frame_pose, tol):
+    """Per world point the polygon feature nearest to it: ``("edge", i)`` (vertex ``i`` to
+    ``i + 1``) or ``("vertex", i)`` where it is within ``tol`` of a vertex."""
+    v = polygon_world(surface, frame_pose)
+    out = []
+    for p in np.atleast_2d(xy):
+        dv = np.hypot(*(v - p).T)
+        i = int(np.argmin(dv))
+        if dv[i] <= tol:
+            out.append(("vertex", i))
+            continue
+        best, which = np.inf, 0
+        for j in range(len(v)):
+            a, b = v[j], v[(j + 1) % len(v)]
+            e = b - a
+            t = np.clip((p - a) @ e / (e @ e), 0, 1)
+            d = np.hypot(*(p - a - t * e))
+            if d < best:
+                best, which = d, j
+        out.append(("edge", which))
+    return out
+
+
+def face_of(surface, feature, frame_pose):
+    """The line (a :class:`HalfPlane` in the surface's frame) of a polygon's edge, or the
+    surface itself for a circle or a half-plane."""
+    if not isinstance(surface, Polygon):
+        return surface
+    i = feature[1]
+    a, b = np.array(surface.vertices[i]), np.array(surface.vertices[(i + 1) % len(
+        surface.vertices)])
+    e = b - a
+    return HalfPlane(tuple(a), (e[1], -e[0]), surface.frame)

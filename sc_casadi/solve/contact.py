@@ -1,0 +1,984 @@
+r"""Contact along flexures: the solver that finds where a strip touches, and how hard.
+
+A mechanism with :class:`~sc_casadi.model.contact_along.StripContact` s is solved in three
+stages, each an ordinary constrained equilibrium (:mod:`sc_casadi.solve.constrained`, the
+same verdict, :func:`~sc_casadi.solve.verify.verdict`) of the mechanism with the contacted
+flexures split (:func:`~sc_casadi.model.contact_along.expand`):
+
+1. **Plain**: every contacted flexure whole, kept outside at ``stations`` points (point
+   contacts, inequalities in IPOPT), loaded from rest. This is also the baseline the benchmark
+   compares with (``method="plain"``).
+2. **Layout**: the touching stations give the contact regions: a run of them a contact
+   piece (the strip on the surface: an arc of the surface's curvature, or straight on a flat
+   face), a lone one a point contact (a corner, a tip on a stop). The strip is split at the
+   region ends into free pieces, each its own Legendre series, and contact pieces.
+3. **Boundaries**: each region end is solved for. Where the strip leaves the surface at
+   :math:`b` the free piece's curvature must equal the surface's (the moment is continuous;
+   the concentrated force at :math:`b` does the rest): with
+   :math:`h(b) = \sigma(\kappa_f(b^+) - \kappa_s) L` (:math:`\sigma` the side of the
+   surface), :math:`h > 0` where the strip leaves cleanly and the free piece touches again
+   where :math:`b` is too short, so :math:`b` is the clean side's root of :math:`h`, found
+   by secant steps bracketed by bisection. A point contact's arc length is where the strip
+   passes closest to the surface (a fixed point). Then a dense check of the gap along every
+   free piece (``DENSE`` samples a piece) adds stations where the strip dips between them.
+
+The contact forces (:func:`contact_report`): on a contact piece the shear vanishes
+(:math:`EI\kappa` is constant), the axial force :math:`T = n(b^+)\cdot t(b)` is constant,
+the surface presses with :math:`p = T|\kappa_s|` along it and with the concentrated
+:math:`P_b = -n(b^+)\cdot\nu(b)` where the strip leaves it (and
+:math:`P_a = (n(a^-) - T t(a))\cdot\nu(a)` where it lands). The internal forces
+:math:`n` are the gradients of the Lagrangian :math:`V - \nu\cdot c` with respect to the
+pieces' virtual cuts (zero parameters). A point contact's force is its station's multiplier.
+
+Examples
+--------
+A strip clamped tangent to a mandrel of radius 0.8 L, pushed down at its tip by
+:math:`3 EI/L^2`, lies on it up to :math:`s^* = 0.4227 L`
+(:func:`~sc_casadi.reference.mandrel.solve_mandrel`):
+
+>>> from sc_casadi import Chain, Flexure, Point, Force
+>>> from sc_casadi.model.constraints import Circle
+>>> from sc_casadi.model.contact_along import StripContact
+>>> from sc_casadi.solve.contact import solve_contact
+>>> chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")})
+>>> res = solve_contact(chain, [Force("tip", (0.0, -3.0))],
+...                     {"mandrel": StripContact("beam", Circle((0.0, -0.8), 0.8))})
+>>> res.converged, [round(r["to_s"], 4) for r in res.contacts["mandrel"]["regions"]]
+(True, [0.4227])
+"""
+
+import math
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+from numpy.polynomial import legendre as npleg
+
+from ..cache import cached
+from ..errors import ModelError
+from ..model.assembly import Chain
+from ..model.basis import angle_basis, gauss_legendre
+from ..model.constraints import Polygon
+from ..model.contact_along import (
+    Layout,
+    Piece,
+    Stretch,
+    StripContact,
+    SurfaceArc,
+    arc_points,
+    expand,
+    face_of,
+    piece_name,
+    polygon_feature,
+    polygon_world,
+    station_name,
+    surface_gap,
+    surface_normal,
+)
+from ..model.flexure import Flexure
+from .formulation import problem_for
+from .path import LoadPath
+from .verify import FEASIBILITY_TOL, verdict
+
+__all__ = ["solve_contact", "ContactResult", "contact_report", "PIECE_STATIONS", "DENSE"]
+
+PIECE_STATIONS = 16  # stations of a free piece of the split layout
+DENSE = 400  # samples of the gap along a free piece in the dense check
+REFINE_ROUNDS = 3  # times the dense check may double a piece's stations
+BOUNDARY_TOL = 1e-9  # region ends to this fraction of the length
+SWEEPS = 4  # Gauss-Seidel passes over the region ends
+MAX_EVALS = 40  # solves spent on one region end in one pass
+POINT_RUN = 2  # a run of at most this many touching stations is a point contact
+# A station force below this share of the largest counts as none (interior-point residue).
+FORCE_FLOOR = 1e-5
+CHAIN_NAME = "strip"
+# A station touches where its gap is below this share of the length: IPOPT leaves active
+# stations within ~1e-13 of the surface, and stations that nearly touch (the strip leaving
+# the surface tangentially) 1e-9 and more away with small multipliers.
+TOUCH_GAP = 1e-10
+
+
+def _fractions(m, first=False, last=True):
+    """``m`` stations clustered towards the ends (Chebyshev), with or without the ends."""
+    u = (1.0 - np.cos(np.pi * np.arange(m + 1) / m)) / 2.0
+    return tuple(float(x) for x in u[(0 if first else 1):(m + 1 if last else m)])
+
+
+@dataclass(frozen=True)
+class ContactResult:
+    """An equilibrium with strip contacts.
+
+    Attributes
+    ----------
+    equilibrium : EquilibriumResult
+        The verified equilibrium of the split mechanism (its frames include the pieces',
+        named ``flexure~k``, and its points the stations).
+    contacts : mapping of str to dict
+        Per contact (:func:`contact_report`): ``active``, ``force`` (the resultant on the
+        strip), ``regions`` (``from_s``, ``to_s``), ``forces`` (``s``, ``force``, ``kind``:
+        ``"concentrated"`` or ``"distributed"``, a pressure given as forces at Gauss points
+        of its region, ``pressure`` per length), ``gap`` (the smallest distance of the strip
+        from the surface: 0 where it touches), ``tension`` per region.
+    layouts : mapping of str to Layout
+    method : str
+        ``"split"`` (pieces split at the boundaries) or ``"plain"`` (stations only).
+    truncation : dict or None
+        ``position`` (largest change of a named point, over the mechanism's length) and
+        ``force`` (largest change of a contact resultant, over the largest) between the answer
+        and the same layout with ``n + 2`` terms per free piece, where estimated.
+    """
+
+    equilibrium: object
+    contacts: MappingProxyType
+    layouts: MappingProxyType
+    method: str
+    names: tuple = field(repr=False, default=())
+    frame_names: tuple = field(repr=False, default=())
+    truncation: dict | None = None
+    message: str = ""
+    converged: bool = False
+    stable: bool = False
+
+    @property
+    def status(self):
+        if not self.converged:
+            return "failed"
+        return "ok" if self.stable else "unstable"
+
+    @property
+    def points(self):
+        """World poses of the named points of the mechanism given (no stations)."""
+        pts = self.equilibrium.points
+        return MappingProxyType({n: pts[n] for n in self.names})
+
+    @property
+    def frames(self):
+        """World poses of the frames of the mechanism given (no piece frames)."""
+        fr = self.equilibrium.frames
+        return MappingProxyType({n: fr[n] for n in self.frame_names if n in fr})
+
+
+# -- the pieces of a solved answer -----------------------------------------------------------
+def _pieces_state(res, contact, layout):
+    """Per piece ``(piece, element, proximal world pose, q)`` of a solved split mechanism."""
+    mech = res.chain
+    names = [piece_name(contact.flexure, k, len(layout.pieces))
+             for k in range(len(layout.pieces))]
+    out = []
+    for cname, chain in mech.chains.items():
+        prev = cname
+        for e in chain.elements:
+            if e.name in names:
+                k = names.index(e.name)
+                out.append((layout.pieces[k], e, res.frames[prev], np.asarray(
+                    res.q.get(e.name, np.zeros(0)), dtype=float)))
+            prev = e.name
+    return out
+
+
+def _local_samples(e, q, u):
+    """``(x, y, angle)`` in the piece's proximal frame at fractions ``u`` of its length."""
+    u = np.asarray(u, dtype=float)
+    if e.kind == "arc":
+        x, y = arc_points(e.curvature, u * e.length)
+        return x, y, e.curvature * u * e.length
+    xi = 2.0 * u - 1.0
+    gx, gw = gauss_legendre(12)
+    # position: integral of (cos, sin) phi between consecutive samples, a Gauss rule each
+    a = np.r_[-1.0, xi[:-1]]
+    t = (a + xi)[:, None] / 2 + (xi - a)[:, None] / 2 * gx[None, :]
+    phi = (angle_basis(e.n, t.ravel()) @ q).reshape(t.shape)
+    w = gw[None, :] * ((xi - a) / 2 * e.length / 2)[:, None]
+    return (np.cumsum(np.sum(w * np.cos(phi), axis=1)),
+            np.cumsum(np.sum(w * np.sin(phi), axis=1)), angle_basis(e.n, xi) @ q)
+
+
+def _world_samples(pose, local):
+    x, y, a = local
+    c, s = math.cos(pose.angle), math.sin(pose.angle)
+    return np.c_[pose.x + c * x - s * y, pose.y + s * x + c * y], pose.angle + a
+
+
+def _piece_curvature(e, q, u):
+    if e.kind == "arc":
+        return np.full(np.shape(u), e.curvature)
+    return npleg.legval(2.0 * np.asarray(u, dtype=float) - 1.0, q) / e.length
+
+
+def strip_samples(res, contact, layout, per_piece=DENSE):
+    """``(s, xy, angle, curvature)`` sampled along the contacted flexure of a solved answer
+    (``per_piece`` samples a piece, its ends included)."""
+    out_s, out_xy, out_a, out_k = [], [], [], []
+    u = np.linspace(0.0, 1.0, per_piece)
+    for pc, e, pose, q in _pieces_state(res, contact, layout):
+        xy, a = _world_samples(pose, _local_samples(e, q, u))
+        out_s.append(pc.start + u * pc.length)
+        out_xy.append(xy)
+        out_a.append(a)
+        out_k.append(_piece_curvature(e, q, u))
+    return (np.concatenate(out_s), np.concatenate(out_xy), np.concatenate(out_a),
+            np.concatenate(out_k))
+
+
+def _curvature_function(res, contact, layout):
+    state = _pieces_state(res, contact, layout)
+
+    def kappa(s):
+        s = np.asarray(s, dtype=float)
+        out = np.zeros(s.shape)
+        for pc, e, _, q in state:
+            inside = (s >= pc.start) & (s <= pc.end)
+            out[inside] = _piece_curvature(e, q, (s[inside] - pc.start) / pc.length)
+        return out
+    return kappa
+
+
+def _project(kappa, start, end, n):
+    """The Legendre coordinates of a piece over ``[start, end]`` closest to ``kappa(s)``:
+    :math:`q_k = \\frac{2k+1}{2}\\int_{-1}^1 \\ell\\kappa\\, P_k\\, d\\xi`."""
+    x, w = gauss_legendre(64)
+    ell = end - start
+    values = ell * kappa(start + (x + 1.0) / 2.0 * ell)
+    return np.array([(2 * k + 1) / 2.0 * np.sum(w * values * npleg.legval(x, np.eye(n)[k]))
+                     for k in range(n)])
+
+
+# -- internal forces by the virtual cuts ---------------------------------------------------
+def _parameter_offsets(mech):
+    """Offset in ``p`` of every element's parameters (the order of Mechanism.parameters)."""
+    i, out = 3, {}
+    for chain in mech.chains.values():
+        i += 3
+        for e in chain.elements:
+            out[e.name] = i
+            i += e.n_parameters
+        i += sum(pt.n_parameters for pt in chain.points.values())
+    return out
+
+
+def _lagrangian_gradient(problem):
+    model = problem.model
+
+    def build():
+        q = ca.SX.sym("q", model.nq)
+        p = ca.SX.sym("p", model.p.size1())
+        lv = ca.SX.sym("lv", problem.potential.size1_in(2))
+        nu = ca.SX.sym("nu", model.residual.size1())
+        v = problem.potential(q, p, lv)[0]
+        r = model.constraint_residual(q, p)
+        return ca.Function("lagrangian_p", [q, p, lv, nu], [ca.gradient(v - ca.dot(nu, r), p)])
+    return cached("contact.lagrangian_p", (problem.name, model.p.size1(), id(model)), build)
+
+
+def _internal_forces(res):
+    """``{(piece name, "start"|"end"): world internal force n}`` at every piece cut: the
+    force the part beyond the cut exerts on the part before it."""
+    mech = res.chain
+    problem = problem_for(mech, res.loads)
+    q, p = res.q_vector, mech.parameters()
+    from_loads = LoadPath(mech, res.loads).v * res.load_factor
+    nu = np.asarray(problem.multipliers(q, p, from_loads, mech.stiffness_scale()), dtype=float) \
+        if mech.constraints else np.zeros(0)
+    if nu.size:
+        # the interior-point residue on stations that do not touch is no force
+        r = np.array(problem.model.constraint_residual(q, p)).ravel()
+        far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
+        nu = np.where(far, 0.0, nu)
+    grad = np.array(_lagrangian_gradient(problem)(q, p, from_loads, nu)).ravel()
+    out = {}
+    offsets = _parameter_offsets(mech)
+    for cname, chain in mech.chains.items():
+        prev = cname
+        for e in chain.elements:
+            if isinstance(e, (Stretch, SurfaceArc)):
+                i = offsets[e.name] + 3
+                pose = res.frames[prev]
+                out[(e.name, "start")] = _cut_force(grad[i:i + 3], pose.angle)
+                if e.kind == "arc":
+                    j = offsets[e.name] + 7
+                    out[(e.name, "end")] = _cut_force(grad[j:j + 2], res.frames[e.name].angle)
+            prev = e.name
+    return out
+
+
+def _cut_force(g, angle):
+    # dL/d(cut x, y) in the cut's frame is minus the force on the part beyond, in that frame.
+    c, s = math.cos(angle), math.sin(angle)
+    fx, fy = -g[0], -g[1]
+    return np.array([c * fx - s * fy, s * fx + c * fy])
+
+
+# -- layouts ------------------------------------------------------------------------------
+def plain_layout(contact, length):
+    return Layout((Piece("free", 0.0, length),), (_fractions(contact.stations),))
+
+
+def _split_layout(regions, length, stations=PIECE_STATIONS):
+    """Pieces from regions ``[(a, b, curvature, anchored, face)]`` (a == b: a point)."""
+    pieces, fractions, corners, s = [], [], [], 0.0
+    ends = {}  # piece index -> the corner its end rests on
+    for a, b, k, anchored, face in regions:
+        if b - a <= 0.0:
+            if a >= length:
+                if face is not None:
+                    ends[-1] = face
+                continue
+            if a > s:
+                pieces.append(Piece("free", s, a))
+                if face is not None:
+                    ends[len(pieces) - 1] = face
+                s = a
+            continue
+        if a > s:
+            pieces.append(Piece("free", s, a))
+            s = a
+        pieces.append(Piece("contact", a, b, k, anchored, face))
+        s = b
+    if s < length:
+        pieces.append(Piece("free", s, length))
+    if -1 in ends:
+        ends[len(pieces) - 1] = ends.pop(-1)
+    for i, pc in enumerate(pieces):
+        corners.append(ends.get(i))
+        if pc.kind != "free":
+            fractions.append(())
+            continue
+        nxt = pieces[i + 1] if i + 1 < len(pieces) else None
+        # a point contact or the tip ends it (a corner holds its end itself)
+        last = (nxt is None or nxt.kind == "free") and i not in ends
+        # evenly spaced, as many as the piece's share of the length calls for: a station
+        # crowded against a boundary where the strip leaves the surface tangentially sits
+        # within the verdict's active tolerance without touching
+        m = int(min(stations, max(3, round(2 * stations * pc.length / length))))
+        fractions.append(tuple(j / m for j in range(1, m + (1 if last else 0))))
+    return Layout(tuple(pieces), tuple(fractions), tuple(corners))
+
+
+def _station_table(res, name, contact, layout):
+    """Per station: ``(s, gap, force vector, normal force)``."""
+    out = []
+    for k, (pc, fr) in enumerate(zip(layout.pieces, layout.fractions)):
+        for j, u in enumerate(fr):
+            r = res.reactions[station_name(name, k, j)]
+            out.append((pc.start + u * pc.length, r["gap"], np.array(r["force"]),
+                        r["normal_force"]))
+        if layout.corner(k) is not None:
+            # the vertex's contact: its force is on the vertex, the strip takes the opposite
+            r = res.reactions[station_name(name, k, "corner")]
+            out.append((pc.end, r["gap"], -np.array(r["force"]), r["normal_force"]))
+    out.sort(key=lambda row: row[0])
+    return out
+
+
+def _touching(table, other, length):
+    """Indices of the stations that touch: on the surface (gap within ``ACTIVE_TOL`` of the
+    length) and pushing more than ``FORCE_FLOOR`` of the largest force (``other``: the
+    largest force of the contact besides its stations); an interior-point solve leaves tiny
+    positive multipliers on stations that nearly touch."""
+    top = max([abs(t[3]) for t in table] + [other])
+    return [i for i, t in enumerate(table)
+            if t[1] <= TOUCH_GAP * length and t[3] > FORCE_FLOOR * top and top > 0]
+
+
+def _regions_from_stations(res, name, contact, layout, length, frame_pose, force_scale):
+    """Contact regions read off a solved layout's touching stations."""
+    table = _station_table(res, name, contact, layout)
+    if not table:
+        return []
+    touching = _touching(table, force_scale, length)
+    if not touching:
+        return []
+    runs, run = [], [touching[0]]
+    for i in touching[1:]:
+        # stations between two touching ones count as touching if they are near the surface
+        between = [table[j][1] for j in range(run[-1] + 1, i)]
+        if all(g <= 1e-3 * length for g in between):
+            run.append(i)
+        else:
+            runs.append(run)
+            run = [i]
+    runs.append(run)
+    samples = strip_samples(res, contact, layout, 200)
+    regions = []
+    for run in runs:
+        s_lo, s_hi = table[run[0]][0], table[run[-1]][0]
+        if len(run) <= POINT_RUN:
+            c = max(run, key=lambda i: table[i][3])
+            corner = _corner_near(contact.surface, samples, table[c][0], frame_pose, length)
+            at = table[c][0] if corner is None else corner[0]
+            regions.append((at, at, 0.0, False, None if corner is None else corner[1:]))
+            continue
+        s0 = s_lo
+        # the clamp on the surface: the region starts there
+        at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
+        first_spacing = table[min(2, len(table) - 1)][0]
+        anchored = True
+        if s_lo <= first_spacing + 1e-12 and abs(at_start) <= FEASIBILITY_TOL * length:
+            s0, anchored = 0.0, False
+        if s_hi >= length * (1 - 1e-12):
+            # to the tip: leave a free piece to solve the end for (it may lie to the tip)
+            s_hi = s0 + 0.98 * (length - s0)
+        mid = np.searchsorted(samples[0], (s0 + s_hi) / 2)
+        xy, angle = samples[1][mid], samples[2][mid]
+        k, face = _surface_curvature(contact.surface, xy, angle, frame_pose, length)
+        regions.append((s0, s_hi, k, anchored, face))
+    return regions
+
+
+def _corner_near(surface, samples, s_touch, frame_pose, length):
+    """For a polygon: ``(s, vertex, side)`` where the strip passes a vertex within a tenth
+    of its length of the touching station ``s_touch`` (``side``: which side of the strip the
+    polygon lies, +1 its left), else None."""
+    if not isinstance(surface, Polygon):
+        return None
+    s, xy, angle, _ = samples
+    verts = polygon_world(surface, frame_pose)
+    best = None
+    for i, v in enumerate(verts):
+        d = np.hypot(xy[:, 0] - v[0], xy[:, 1] - v[1])
+        j = int(np.argmin(d))
+        if abs(s[j] - s_touch) <= 0.1 * length and (best is None or d[j] < best[0]):
+            best = (d[j], i, j)
+    if best is None:
+        return None
+    _, i, j = best
+    centre = verts.mean(axis=0)
+    left = np.array([-math.sin(angle[j]), math.cos(angle[j])])
+    side = 1.0 if left @ (centre - xy[j]) > 0 else -1.0
+    return float(s[j]), tuple(surface.vertices[i]), side
+
+
+def _surface_curvature(surface, xy, angle, frame_pose, length):
+    """The signed curvature of a strip lying on ``surface`` at world point ``xy`` heading
+    ``angle``, and the face it lies on (the surface, or a polygon's edge line)."""
+    nu = surface_normal(surface, xy, frame_pose)[0]
+    side = -math.sin(angle) * nu[0] + math.cos(angle) * nu[1]  # strip's left normal . nu
+    if isinstance(surface, Polygon):
+        feat = polygon_feature(surface, xy, frame_pose, 1e-6 * length)[0]
+        return 0.0, face_of(surface, ("edge", feat[1]) if feat[0] == "edge" else feat,
+                            frame_pose)
+    if hasattr(surface, "radius"):
+        return -math.copysign(1.0, side) / surface.radius, surface
+    return 0.0, surface
+
+
+# -- solving a layout -----------------------------------------------------------------------
+@dataclass
+class _Solver:
+    assembly: object
+    loads: tuple
+    contacts: dict
+    options: dict | None
+    load_factor: float
+
+    def __post_init__(self):
+        self.lengths = {n: self.assembly.element(c.flexure).length
+                        for n, c in self.contacts.items()}
+        self.scale_length = self.assembly.characteristic_length()
+        self.solves = 0
+        # a force that is not negligible here: the stiffness over the length, a load's size
+        sizes = [self.assembly.stiffness_scale() / self.scale_length ** 2]
+        for load in self.loads:
+            v = np.abs(np.asarray(load.values(), dtype=float)) * abs(self.load_factor)
+            sizes.append(float(np.max(v, initial=0.0)) / (self.scale_length
+                                                          if load.kind == "moment" else 1.0))
+        self.force_scale = max(sizes)
+
+    def mechanism(self, layouts):
+        return expand(self.assembly, self.contacts, layouts, CHAIN_NAME)
+
+    def solve(self, layouts, start=None, previous=None):
+        mech = self.mechanism(layouts)
+        path = LoadPath(mech, self.loads, self.options)
+        self.solves += 1
+        if start is None:
+            return path.solve(load_factor=self.load_factor)
+        return path.solve(initial=start, load_factor=self.load_factor)
+
+    def start_from(self, res, old_layouts, layouts):
+        """Initial coordinates for ``layouts`` from the answer ``res`` of ``old_layouts``."""
+        start = {n: np.asarray(v, dtype=float) for n, v in res.q.items()}
+        for name, contact in self.contacts.items():
+            e = self.assembly.element(contact.flexure)
+            kappa = _curvature_function(res, contact, old_layouts[name])
+            count_old = len(old_layouts[name].pieces)
+            for k in range(count_old):
+                start.pop(piece_name(contact.flexure, k, count_old), None)
+            lay = layouts[name]
+            for k, pc in enumerate(lay.pieces):
+                if pc.kind == "free":
+                    start[piece_name(contact.flexure, k, len(lay.pieces))] = \
+                        _project(kappa, pc.start, pc.end, e.n)
+        return start
+
+    def frame_pose(self, res, contact):
+        return res.frames[contact.surface.frame if contact.surface.frame != "base"
+                          or "base" in res.frames else "base"]
+
+
+def _boundary_value(res, solver, name, layout, k, end):
+    r""":math:`h` at the end (``end=True``) or start of contact piece ``k``:
+    :math:`\sigma(\kappa_f - \kappa_s) L`, the neighbouring free piece's curvature at the
+    boundary against the surface's, signed by the side the surface lies on (positive where
+    the free piece turns away from the surface)."""
+    contact = solver.contacts[name]
+    state = _pieces_state(res, contact, layout)
+    pc, e, pose, q = state[k]
+    nb = k + 1 if end else k - 1
+    _, en, _, qn = state[nb]
+    kf = float(_piece_curvature(en, qn, np.array([0.0 if end else 1.0]))[0])
+    xy, angle = _world_samples(pose, _local_samples(e, q, np.array([1.0 if end else 0.0])))
+    nu = surface_normal(pc.face, xy, solver.frame_pose(res, contact))[0]
+    side = -math.sin(angle[0]) * nu[0] + math.cos(angle[0]) * nu[1]
+    return math.copysign(1.0, side) * (kf - pc.curvature) * solver.lengths[name]
+
+
+def _with_boundary(layout, k, end, value):
+    pieces = list(layout.pieces)
+    j = k + 1 if end else k - 1
+    if end:
+        pieces[k], pieces[j] = replace(pieces[k], end=value), replace(pieces[j], start=value)
+    else:
+        pieces[k], pieces[j] = replace(pieces[k], start=value), replace(pieces[j], end=value)
+    return Layout(tuple(pieces), layout.fractions, layout.corners)
+
+
+def _interior_touch(res, solver, name, layout, j):
+    """Whether free piece ``j`` touches the surface inside (a station other than its far
+    end's pushes): a consistent layout has every contact at a piece boundary."""
+    pc = layout.pieces[j]
+    table = _station_table(res, name, solver.contacts[name], layout)
+    length = solver.lengths[name]
+    idx = _touching(table, solver.force_scale, length)
+    return any(pc.start < table[i][0] < pc.end - 1e-12 * length for i in idx)
+
+
+def _solve_boundary(solver, res, layouts, name, k, end):
+    """Move one region end (others fixed) to where the strip leaves the surface cleanly.
+
+    *Clean*: :math:`h > 0` and the neighbouring free piece does not touch inside; else the
+    region is too short (the free piece lies on the surface, or meets it again further on).
+    A bracket by steps of growing size either way, then secant steps through the two clean
+    points nearest the boundary (the root of :math:`h`), bisection where they leave the
+    bracket. Returns the answer and the layouts at the clean end of the bracket."""
+    layout = layouts[name]
+    length = solver.lengths[name]
+    pc = layout.pieces[k]
+    j = k + 1 if end else k - 1
+    nb = layout.pieces[j]
+    margin = 1e-3 * length
+    if end:
+        lo_lim, hi_lim, x0 = pc.start + margin, nb.end - margin, pc.end
+    else:
+        lo_lim, hi_lim, x0 = nb.start + margin, pc.end - margin, pc.start
+    seen = {}
+
+    def classify(r, lay):
+        h = _boundary_value(r, solver, name, lay[name], k, end)
+        return h > 0 and not _interior_touch(r, solver, name, lay[name], j), h
+
+    def evaluate(x, near):
+        r0, l0 = seen[near][2], seen[near][3]
+        new = dict(l0)
+        new[name] = _with_boundary(l0[name], k, end, x)
+        r = solver.solve(new, solver.start_from(r0, l0, new))
+        if not r.converged:
+            seen[x] = (False, math.nan, r0, l0)
+        else:
+            seen[x] = (*classify(r, new), r, new)
+        return seen[x]
+
+    seen[x0] = (*classify(res, layouts), res, layouts)
+    evals, step = 0, 0.01 * length
+    d = 1.0 if end else -1.0  # the clean side lies at larger d * x
+    grow = -d if seen[x0][0] else d  # towards the other kind
+    x = x0
+    while evals < MAX_EVALS and all(v[0] == seen[x0][0] for v in seen.values()):
+        target = min(max(x + grow * step, lo_lim), hi_lim)
+        if target in seen:
+            return res, layouts, False
+        evaluate(target, x)
+        evals += 1
+        x = target
+        step *= 2.0
+    clean = [v for v in seen if seen[v][0]]
+    dirty = [v for v in seen if not seen[v][0]]
+    if not clean or not dirty:
+        return res, layouts, False
+    hi = min(clean, key=lambda v: d * v)
+    lo = max(dirty, key=lambda v: d * v)
+    while evals < MAX_EVALS and abs(hi - lo) > BOUNDARY_TOL * length \
+            and seen[hi][1] > 1e-10:
+        near = sorted((v for v in seen if seen[v][0] and d * v >= d * hi),
+                      key=lambda v: d * v)[:2]
+        x = None
+        if len(near) == 2 and seen[near[0]][1] != seen[near[1]][1]:
+            (x1, h1), (x2, h2) = ((v, seen[v][1]) for v in near)
+            x = x1 - h1 * (x1 - x2) / (h1 - h2)
+            # keep inside the bracket, and off its dirty end
+            if not min(lo, hi) < x < max(lo, hi) or abs(x - lo) < 0.1 * abs(hi - lo):
+                x = None
+        if x is None:
+            x = (lo + hi) / 2
+        ok = evaluate(x, hi)[0]
+        evals += 1
+        if ok:
+            hi = x
+        else:
+            lo = x
+    return seen[hi][2], seen[hi][3], True
+
+
+def _point_contact_update(solver, res, layouts, name):
+    """Move point-contact boundaries to where the strip passes closest to the surface."""
+    contact = solver.contacts[name]
+    layout = layouts[name]
+    length = solver.lengths[name]
+    s, xy, _, _ = strip_samples(res, contact, layout, 200)
+    gap = surface_gap(contact.surface, xy, solver.frame_pose(res, contact))
+    pieces = list(layout.pieces)
+    moved = 0.0
+    state = _pieces_state(res, contact, layout)
+    frame_pose = solver.frame_pose(res, contact)
+    for i in range(len(pieces) - 1):
+        a, b = pieces[i], pieces[i + 1]
+        if a.kind != "free" or b.kind != "free":
+            continue
+        c = a.end
+        corner = layout.corner(i)
+        if corner is not None:
+            # the vertex projected on the tangent at the piece's end: the arc length to it
+            end = res.frames[state[i][1].name]
+            v = _world_point(frame_pose, corner[0])
+            new = c + math.cos(end.angle) * (v[0] - end.x) + math.sin(end.angle) * (v[1] - end.y)
+            new = min(max(new, a.start + 1e-3 * length), b.end - 1e-3 * length)
+            moved = max(moved, abs(new - c))
+            pieces[i], pieces[i + 1] = replace(a, end=new), replace(b, start=new)
+            continue
+        window = (s > c - 0.1 * length) & (s < c + 0.1 * length)
+        if not np.any(window):
+            continue
+        j = np.flatnonzero(window)[np.argmin(gap[window])]
+        lo, hi = max(j - 1, 0), min(j + 1, s.size - 1)
+        # parabola through the three samples about the minimum
+        if 0 < j < s.size - 1 and s[lo] != s[hi]:
+            g0, g1, g2 = gap[lo], gap[j], gap[hi]
+            denom = g0 - 2 * g1 + g2
+            new = s[j] + (0.5 * (g0 - g2) / denom * (s[hi] - s[lo]) / 2 if denom > 0 else 0.0)
+        else:
+            new = s[j]
+        new = min(max(new, a.start + 1e-3 * length), b.end - 1e-3 * length)
+        moved = max(moved, abs(new - c))
+        pieces[i] = replace(a, end=new)
+        pieces[i + 1] = replace(b, start=new)
+    return Layout(tuple(pieces), layout.fractions, layout.corners), moved
+
+
+def _world_point(frame_pose, xy):
+    c, s = math.cos(frame_pose.angle), math.sin(frame_pose.angle)
+    return (frame_pose.x + c * xy[0] - s * xy[1], frame_pose.y + s * xy[0] + c * xy[1])
+
+
+def _dense_penetration(solver, res, layouts):
+    """Per contact the largest penetration (fraction of the length) along its free pieces
+    and the piece where it is."""
+    out = {}
+    for name, contact in solver.contacts.items():
+        layout = layouts[name]
+        worst, where = 0.0, None
+        frame_pose = solver.frame_pose(res, contact)
+        u = np.linspace(0.0, 1.0, DENSE)
+        for k, (pc, e, pose, q) in enumerate(_pieces_state(res, contact, layout)):
+            if pc.kind != "free":
+                continue
+            xy, _ = _world_samples(pose, _local_samples(e, q, u))
+            g = surface_gap(contact.surface, xy, frame_pose)
+            if pc.start == 0.0:
+                g = g[1:]  # the clamp
+            depth = -float(np.min(g)) / solver.lengths[name]
+            if depth > worst:
+                worst, where = depth, k
+        out[name] = (worst, where)
+    return out
+
+
+def _refine_stations(layouts, penetration):
+    new = {}
+    for name, layout in layouts.items():
+        depth, k = penetration[name]
+        if k is None or depth <= FEASIBILITY_TOL:
+            new[name] = layout
+            continue
+        fr = list(layout.fractions)
+        old = fr[k]
+        m = 2 * (len(old) + (0 if 1.0 in old else 1))
+        fr[k] = _fractions(m, first=False, last=1.0 in old)
+        new[name] = Layout(layout.pieces, tuple(fr), layout.corners)
+    return new
+
+
+# -- reporting -------------------------------------------------------------------------------
+def contact_report(res, solver, layouts, length=None):
+    """Per contact: ``active``, ``force``, ``regions``, ``forces``, ``gap``, ``tension``."""
+    contacts = solver.contacts
+    internal = _internal_forces(res)
+    length = res.chain.characteristic_length() if length is None else length
+    out = {}
+    for name, contact in contacts.items():
+        layout = layouts[name]
+        frame_pose = res.frames[contact.surface.frame]
+        state = _pieces_state(res, contact, layout)
+        forces, regions, tensions = [], [], []
+        total = np.zeros(2)
+        for _k, (pc, e, pose, q) in enumerate(state):
+            if pc.kind != "contact":
+                continue
+            pname = e.name
+            n_end = internal[(pname, "end")]
+            n_start = internal[(pname, "start")]
+            (xa, xb), ang = _world_samples(pose, _local_samples(e, q, np.array([0.0, 1.0])))
+            ta = np.array([math.cos(ang[0]), math.sin(ang[0])])
+            tb = np.array([math.cos(ang[1]), math.sin(ang[1])])
+            nua = surface_normal(pc.face, xa, frame_pose)[0]
+            nub = surface_normal(pc.face, xb, frame_pose)[0]
+            tension = float(n_end @ tb)
+            tensions.append(tension)
+            regions.append({"from_s": pc.start, "to_s": pc.end})
+            pressure = tension * abs(pc.curvature)
+            if pressure != 0.0:
+                gx, gw = gauss_legendre(16)
+                u = (gx + 1.0) / 2.0
+                xy, _ = _world_samples(pose, _local_samples(e, q, u))
+                nus = surface_normal(pc.face, xy, frame_pose)
+                for ui, wi, nui in zip(u, gw, nus):
+                    f = pressure * wi * pc.length / 2 * nui
+                    forces.append({"s": float(pc.start + ui * pc.length),
+                                   "force": [float(f[0]), float(f[1])],
+                                   "kind": "distributed", "pressure": float(pressure)})
+                    total += f
+            # where it leaves the surface (or at the tip): the normal part of the jump
+            f = float(-(n_end @ nub)) * nub
+            forces.append({"s": float(pc.end), "force": [float(f[0]), float(f[1])],
+                           "kind": "concentrated"})
+            total += f
+            if pc.anchored:
+                p_a = float((n_start - tension * ta) @ nua)
+                f = p_a * nua
+                forces.append({"s": float(pc.start), "force": [float(f[0]), float(f[1])],
+                               "kind": "concentrated"})
+                total += f
+        table = _station_table(res, name, contact, layout)
+        other = max([math.hypot(*f["force"]) for f in forces] + [float(np.hypot(*total)),
+                                                                 solver.force_scale])
+        for i in _touching(table, other, length):
+            s, _, fvec, _ = table[i]
+            forces.append({"s": float(s), "force": [float(fvec[0]), float(fvec[1])],
+                           "kind": "concentrated"})
+            regions.append({"from_s": float(s), "to_s": float(s)})
+            total += fvec
+        forces.sort(key=lambda f: f["s"])
+        regions.sort(key=lambda r: r["from_s"])
+        s_all, xy, _, _ = strip_samples(res, contact, layout, 200)
+        g = surface_gap(contact.surface, xy, frame_pose)
+        gap = max(float(np.min(g)), 0.0)
+        if regions:
+            gap = 0.0
+        out[name] = {"active": bool(regions), "force": [float(total[0]), float(total[1])],
+                     "regions": regions, "forces": forces, "gap": gap,
+                     "tension": tensions}
+    return out
+
+
+def _check_contacts(assembly, contacts):
+    if not isinstance(contacts, dict):
+        contacts = dict(contacts)
+    seen = {}
+    names = {e.name: e for e in assembly.elements}
+    for name, c in contacts.items():
+        if not isinstance(c, StripContact):
+            raise ModelError(f"contact {name!r} is a {type(c).__name__}; use StripContact")
+        e = names.get(c.flexure)
+        if not isinstance(e, Flexure) or e.model != "smooth_curvature":
+            what = "no element" if e is None else f"a {e.kind} ({getattr(e, 'model', '')})"
+            raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
+                             "names a smooth-curvature flexure", subject=("contact", name))
+        if c.flexure in seen:
+            raise ModelError(f"contacts {seen[c.flexure]!r} and {name!r} both name flexure "
+                             f"{c.flexure!r}; one surface per flexure (merge the bodies into "
+                             "one convex polygon, or split the flexure)",
+                             subject=("contact", name))
+        seen[c.flexure] = name
+        frames = set(assembly.frame_names)
+        if c.surface.frame not in frames:
+            raise ModelError(f"contact {name!r}: the surface is fixed in frame "
+                             f"{c.surface.frame!r}, which does not exist; frames are "
+                             f"{', '.join(frames)}", subject=("contact", name))
+    return contacts
+
+
+def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
+                  method="split", truncation=False):
+    """The stable equilibrium of ``assembly`` under ``loads`` with strip ``contacts``.
+
+    Parameters
+    ----------
+    assembly : Chain or Mechanism
+    loads : sequence of loads
+    contacts : mapping of str to StripContact
+    options : dict, optional
+        IPOPT options.
+    load_factor : float
+    method : {"split", "plain"}
+        ``"plain"``: stations only (the baseline); ``"split"``: the strip split at the
+        contact boundaries, solved for (see the module docstring).
+    truncation : bool
+        Also solve the final layout with ``n + 2`` terms per free piece and report the
+        change (:attr:`ContactResult.truncation`).
+
+    Returns
+    -------
+    ContactResult
+    """
+    if method not in ("split", "plain"):
+        raise ModelError(f"method must be 'split' or 'plain', got {method!r}")
+    contacts = _check_contacts(assembly, contacts)
+    solver = _Solver(assembly, tuple(loads), contacts, options, float(load_factor))
+    layouts = {n: plain_layout(c, solver.lengths[n]) for n, c in contacts.items()}
+    res = solver.solve(layouts)
+    used = "plain"
+    if method == "split" and res.converged:
+        res, layouts, used = _split(solver, res, layouts)
+    # the dense check: stations where the strip dips between them
+    for _ in range(REFINE_ROUNDS):
+        pen = _dense_penetration(solver, res, layouts)
+        if all(d <= FEASIBILITY_TOL for d, _ in pen.values()) or not res.converged:
+            break
+        new = _refine_stations(layouts, pen)
+        res = solver.solve(new, solver.start_from(res, layouts, new))
+        layouts = new
+    return _finish(solver, res, layouts, used, truncation)
+
+
+def _lengthened(layout):
+    pieces = list(layout.pieces)
+    for k, pc in enumerate(pieces):
+        if pc.kind != "contact":
+            continue
+        if k + 1 < len(pieces) and pieces[k + 1].kind == "free":
+            b = (pieces[k].end + pieces[k + 1].end) / 2
+            pieces[k], pieces[k + 1] = replace(pieces[k], end=b), replace(pieces[k + 1], start=b)
+        if pc.anchored and k > 0 and pieces[k - 1].kind == "free":
+            a = (pieces[k - 1].start + pieces[k].start) / 2
+            pieces[k], pieces[k - 1] = replace(pieces[k], start=a), replace(pieces[k - 1], end=a)
+    return Layout(tuple(pieces), layout.fractions, layout.corners)
+
+
+def _split(solver, res, layouts):
+    regions = {}
+    for name, contact in solver.contacts.items():
+        regions[name] = _regions_from_stations(res, name, contact, layouts[name],
+                                               solver.lengths[name],
+                                               solver.frame_pose(res, contact),
+                                               solver.force_scale)
+    if not any(regions.values()):
+        return res, layouts, "split"
+    new = {n: _split_layout(regions[n], solver.lengths[n]) if regions[n] else layouts[n]
+           for n in layouts}
+    for _ in range(4):
+        r = solver.solve(new, solver.start_from(res, layouts, new))
+        if r.converged:
+            break
+        # a region too short leaves its free neighbours lying on the surface (degenerate
+        # station forces): lengthen every region halfway towards its neighbours' far ends
+        new = {n: _lengthened(lay) for n, lay in new.items()}
+    if not r.converged:
+        return res, layouts, "plain"
+    res, layouts = r, new
+    for _ in range(SWEEPS):
+        moved = 0.0
+        for name in solver.contacts:
+            layout = layouts[name]
+            for k, pc in enumerate(layout.pieces):
+                if pc.kind != "contact":
+                    continue
+                for end in (True, False):
+                    if end and k + 1 >= len(layouts[name].pieces):
+                        continue
+                    if not end and not pc.anchored:
+                        continue
+                    before = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
+                    res, layouts, _ = _solve_boundary(solver, res, layouts, name, k, end)
+                    after = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
+                    moved = max(moved, abs(after - before) / solver.lengths[name])
+            new_layout, shift = _point_contact_update(solver, res, layouts, name)
+            if shift > BOUNDARY_TOL * solver.lengths[name]:
+                new = dict(layouts)
+                new[name] = new_layout
+                r = solver.solve(new, solver.start_from(res, layouts, new))
+                if r.converged:
+                    res, layouts = r, new
+                    moved = max(moved, shift / solver.lengths[name])
+        if moved <= BOUNDARY_TOL:
+            break
+    return res, layouts, "split"
+
+
+def _finish(solver, res, layouts, used, truncation):
+    names = tuple(n for n in solver.assembly.point_names)
+    frames = tuple(solver.assembly.frame_names)
+    if isinstance(solver.assembly, Chain):
+        frames = tuple(f for f in frames if f != "base")
+    report = contact_report(res, solver, layouts) if res.converged else {}
+    message, converged, stable = res.message, res.converged, res.stable
+    if converged:
+        pen = _dense_penetration(solver, res, layouts)
+        depth = max((d for d, _ in pen.values()), default=0.0)
+        note = ""
+        if depth > FEASIBILITY_TOL:
+            note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
+                    "between its stations after refining: not a contact equilibrium")
+        for name, entry in report.items():
+            pulls = [f for f in entry["forces"] if np.dot(f["force"], f["force"]) > 0
+                     and f.get("pressure", 0.0) < 0]
+            if any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or pulls:
+                note = note or (f"contact {name!r}: the strip would be pulled onto the "
+                                "surface (compression along a contact region): not a contact "
+                                "equilibrium")
+        if note:
+            v = verdict(res.verification._replace(note=note), None, res.q_vector)
+            converged, stable, message = v.converged, v.stable, v.message
+    est = None
+    if truncation and converged:
+        est = _truncation(solver, res, layouts, report)
+    return ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
+                         names, frames, est, message, converged, stable)
+
+
+def _truncation(solver, res, layouts, report):
+    """Re-solve the same layout with ``n + 2`` terms per free piece."""
+    richer = dict(solver.contacts)
+    assembly = solver.assembly.with_elements(
+        lambda e: replace(e, n=e.n + 2, quadrature_nodes=None)
+        if any(c.flexure == e.name for c in richer.values()) else e)
+    other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor)
+    start = other.start_from(res, layouts, layouts)
+    for name, contact in solver.contacts.items():
+        n = assembly.element(contact.flexure).n
+        lay = layouts[name]
+        for k, _pc in enumerate(lay.pieces):
+            key = piece_name(contact.flexure, k, len(lay.pieces))
+            if key in start:
+                start[key] = np.r_[start[key][:n], np.zeros(max(0, n - start[key].size))]
+    r = other.solve(layouts, start)
+    if not r.converged:
+        return None
+    rep = contact_report(r, other, layouts)
+    length = solver.scale_length
+    dpos = max((math.hypot(r.points[n].x - res.points[n].x, r.points[n].y - res.points[n].y)
+                for n in solver.assembly.point_names), default=0.0) / length
+    top = max((math.hypot(*e["force"]) for e in report.values()), default=0.0)
+    dforce = max((math.hypot(rep[n]["force"][0] - report[n]["force"][0],
+                             rep[n]["force"][1] - report[n]["force"][1]) for n in report),
+                 default=0.0) / (top if top > 0 else 1.0)
+    return {"position": dpos, "force": dforce}
