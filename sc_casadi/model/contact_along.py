@@ -52,8 +52,9 @@ from .mechanism import Mechanism
 from .se2 import Pose, compose
 
 __all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationContact",
-           "OnSurface", "Piece", "Layout", "expand", "surface_gap", "surface_normal",
-           "arc_points", "polygon_feature", "face_of", "CUT"]
+           "PointOnSurface", "OnSurface", "Piece", "Layout", "expand", "surface_gap",
+           "surface_normal", "arc_points", "polygon_feature", "polygon_world", "face_of",
+           "CUT"]
 
 CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
 ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
@@ -224,6 +225,15 @@ class StationContact(Contact):
 
 
 @dataclass(frozen=True)
+class PointOnSurface(Contact):
+    """A point contact held closed (an equality, the gap zero): a point contact of a solved
+    layout, whose force the solver checks pushes."""
+
+    equality = True
+    open_at_rest = False
+
+
+@dataclass(frozen=True)
 class OnSurface:
     """A contact piece's start held on a circle or a line (a polygon's face): the point on
     the surface and its tangent along it (two equalities: the gap, and the gap's slope along
@@ -300,11 +310,14 @@ class Layout:
 
     pieces: tuple
     fractions: tuple  # per piece: station fractions in [0, 1] (empty for contact pieces)
-    corners: tuple = ()  # per piece: None, or (vertex in the surface's frame, side) at its end
+    ends: tuple = ()  # per piece: the point contact at its end, or None
 
-    def corner(self, k):
-        """The polygon corner the end of piece ``k`` rests on: ``(vertex, side)`` or None."""
-        return self.corners[k] if k < len(self.corners) else None
+    def end(self, k):
+        """The point contact at the end of piece ``k``: ``("corner", vertex, side)`` (a
+        polygon's vertex, in the surface's frame, on the tangent line of the strip there, the
+        polygon on the strip's ``side``: +1 its left), ``("touch", face)`` (the end on the
+        surface or a polygon's face line), or None."""
+        return self.ends[k] if k < len(self.ends) else None
 
 
 def piece_name(flexure, k, count):
@@ -398,13 +411,17 @@ def expand(assembly, contacts, layouts, chain_name="strip"):
                 pname = station_name(cname_contact, k, j)
                 points[pname] = StationPoint(frame, (0.0, 0.0), float(u) * pc.length, float(u))
                 constraints[pname] = StationContact(pname, contact.surface)
-            corner = layout.corner(k)
-            if corner is not None:
-                # the vertex stays on its side of the strip's tangent line at the piece's end
-                pname = station_name(cname_contact, k, "corner")
-                points[pname] = Point(contact.surface.frame, corner[0])
-                constraints[pname] = StationContact(
-                    pname, HalfPlane((0.0, 0.0), (0.0, corner[1]), frame))
+            end = layout.end(k)
+            if end is not None:
+                pname = station_name(cname_contact, k, "end")
+                if end[0] == "corner":
+                    # the vertex on the strip's tangent line at the piece's end
+                    points[pname] = Point(contact.surface.frame, end[1])
+                    constraints[pname] = PointOnSurface(
+                        pname, HalfPlane((0.0, 0.0), (0.0, end[2]), frame))
+                else:
+                    points[pname] = StationPoint(frame, (0.0, 0.0), pc.length, 1.0)
+                    constraints[pname] = PointOnSurface(pname, end[1])
     return Mechanism(new_chains, mounts=mounts, points=points, springs=springs,
                      constraints=constraints, base=base)
 

@@ -79,7 +79,7 @@ from ..model.contact_along import (
 from ..model.flexure import Flexure
 from .formulation import problem_for
 from .path import LoadPath
-from .verify import FEASIBILITY_TOL, verdict
+from .verify import FEASIBILITY_TOL, balanced, verdict
 
 __all__ = ["solve_contact", "ContactResult", "contact_report", "PIECE_STATIONS", "DENSE"]
 
@@ -123,6 +123,10 @@ class ContactResult:
     layouts : mapping of str to Layout
     method : str
         ``"split"`` (pieces split at the boundaries) or ``"plain"`` (stations only).
+    penetration : float
+        The deepest a free piece enters a surface (a fraction of its length), checked on
+        ``DENSE`` samples a piece: at most ``FEASIBILITY_TOL`` for a converged split answer;
+        the plain baseline's dips between its stations.
     truncation : dict or None
         ``position`` (largest change of a named point, over the mechanism's length) and
         ``force`` (largest change of a contact resultant, over the largest) between the answer
@@ -139,6 +143,15 @@ class ContactResult:
     message: str = ""
     converged: bool = False
     stable: bool = False
+    descriptions: MappingProxyType = field(repr=False,
+                                           default_factory=lambda: MappingProxyType({}))
+    penetration: float = math.nan
+
+    def strip(self, name, num=DENSE):
+        """``(s, xy, angle, curvature)`` sampled along the flexure of contact ``name``
+        (``num`` samples a piece, ends included): for dense checks and plots."""
+        return strip_samples(self.equilibrium, self.descriptions[name], self.layouts[name],
+                             num)
 
     @property
     def status(self):
@@ -314,20 +327,19 @@ def plain_layout(contact, length):
     return Layout((Piece("free", 0.0, length),), (_fractions(contact.stations),))
 
 
-def _split_layout(regions, length, stations=PIECE_STATIONS):
-    """Pieces from regions ``[(a, b, curvature, anchored, face)]`` (a == b: a point)."""
-    pieces, fractions, corners, s = [], [], [], 0.0
-    ends = {}  # piece index -> the corner its end rests on
+def _split_layout(regions, length):
+    """Pieces from regions ``[(a, b, curvature, anchored, face_or_end)]``: a contact piece
+    for ``a < b``; for ``a == b`` a point contact ending the free piece before it (its
+    ``("corner", vertex, side)`` or ``("touch", face)``). Free pieces carry no stations:
+    the dense check adds them where a piece would enter the surface."""
+    pieces, ends, s = [], {}, 0.0
     for a, b, k, anchored, face in regions:
         if b - a <= 0.0:
             if a >= length:
-                if face is not None:
-                    ends[-1] = face
-                continue
-            if a > s:
+                ends[-1] = face
+            elif a > s:
                 pieces.append(Piece("free", s, a))
-                if face is not None:
-                    ends[len(pieces) - 1] = face
+                ends[len(pieces) - 1] = face
                 s = a
             continue
         if a > s:
@@ -339,20 +351,8 @@ def _split_layout(regions, length, stations=PIECE_STATIONS):
         pieces.append(Piece("free", s, length))
     if -1 in ends:
         ends[len(pieces) - 1] = ends.pop(-1)
-    for i, pc in enumerate(pieces):
-        corners.append(ends.get(i))
-        if pc.kind != "free":
-            fractions.append(())
-            continue
-        nxt = pieces[i + 1] if i + 1 < len(pieces) else None
-        # a point contact or the tip ends it (a corner holds its end itself)
-        last = (nxt is None or nxt.kind == "free") and i not in ends
-        # evenly spaced, as many as the piece's share of the length calls for: a station
-        # crowded against a boundary where the strip leaves the surface tangentially sits
-        # within the verdict's active tolerance without touching
-        m = int(min(stations, max(3, round(2 * stations * pc.length / length))))
-        fractions.append(tuple(j / m for j in range(1, m + (1 if last else 0))))
-    return Layout(tuple(pieces), tuple(fractions), tuple(corners))
+    return Layout(tuple(pieces), tuple(() for _ in pieces),
+                  tuple(ends.get(i) for i in range(len(pieces))))
 
 
 def _station_table(res, name, contact, layout):
@@ -363,10 +363,13 @@ def _station_table(res, name, contact, layout):
             r = res.reactions[station_name(name, k, j)]
             out.append((pc.start + u * pc.length, r["gap"], np.array(r["force"]),
                         r["normal_force"]))
-        if layout.corner(k) is not None:
-            # the vertex's contact: its force is on the vertex, the strip takes the opposite
-            r = res.reactions[station_name(name, k, "corner")]
-            out.append((pc.end, r["gap"], -np.array(r["force"]), r["normal_force"]))
+        end = layout.end(k)
+        if end is not None:
+            # a point contact held closed (its gap is zero); at a corner the force acts on
+            # the vertex and the strip takes the opposite
+            r = res.reactions[station_name(name, k, "end")]
+            force = np.array(r["force"]) * (-1.0 if end[0] == "corner" else 1.0)
+            out.append((pc.end, 0.0, force, r["multipliers"][0]))
     out.sort(key=lambda row: row[0])
     return out
 
@@ -406,8 +409,13 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
         if len(run) <= POINT_RUN:
             c = max(run, key=lambda i: table[i][3])
             corner = _corner_near(contact.surface, samples, table[c][0], frame_pose, length)
-            at = table[c][0] if corner is None else corner[0]
-            regions.append((at, at, 0.0, False, None if corner is None else corner[1:]))
+            if corner is None:
+                j = int(np.argmin(np.abs(samples[0] - table[c][0])))
+                _, face = _surface_curvature(contact.surface, samples[1][j], samples[2][j],
+                                             frame_pose, length)
+                regions.append((table[c][0], table[c][0], 0.0, False, ("touch", face)))
+            else:
+                regions.append((corner[0], corner[0], 0.0, False, ("corner", *corner[1:])))
             continue
         s0 = s_lo
         # the clamp on the surface: the region starts there
@@ -541,17 +549,21 @@ def _with_boundary(layout, k, end, value):
         pieces[k], pieces[j] = replace(pieces[k], end=value), replace(pieces[j], start=value)
     else:
         pieces[k], pieces[j] = replace(pieces[k], start=value), replace(pieces[j], end=value)
-    return Layout(tuple(pieces), layout.fractions, layout.corners)
+    return Layout(tuple(pieces), layout.fractions, layout.ends)
 
 
 def _interior_touch(res, solver, name, layout, j):
-    """Whether free piece ``j`` touches the surface inside (a station other than its far
-    end's pushes): a consistent layout has every contact at a piece boundary."""
+    """Whether free piece ``j`` enters the surface, or touches it inside (a station other
+    than its far end's pushes): a consistent layout has every contact at a boundary."""
     pc = layout.pieces[j]
     table = _station_table(res, name, solver.contacts[name], layout)
     length = solver.lengths[name]
     idx = _touching(table, solver.force_scale, length)
-    return any(pc.start < table[i][0] < pc.end - 1e-12 * length for i in idx)
+    if any(pc.start < table[i][0] < pc.end - 1e-12 * length for i in idx):
+        return True
+    depth, where = _dense_penetration(solver, res, {**{n: None for n in ()}, name: layout},
+                                      only=name)[name]
+    return where == j and depth > FEASIBILITY_TOL
 
 
 def _solve_boundary(solver, res, layouts, name, k, end):
@@ -646,11 +658,13 @@ def _point_contact_update(solver, res, layouts, name):
         if a.kind != "free" or b.kind != "free":
             continue
         c = a.end
-        corner = layout.corner(i)
-        if corner is not None:
+        corner = layout.end(i)
+        if corner is None:
+            continue
+        if corner[0] == "corner":
             # the vertex projected on the tangent at the piece's end: the arc length to it
             end = res.frames[state[i][1].name]
-            v = _world_point(frame_pose, corner[0])
+            v = _world_point(frame_pose, corner[1])
             new = c + math.cos(end.angle) * (v[0] - end.x) + math.sin(end.angle) * (v[1] - end.y)
             new = min(max(new, a.start + 1e-3 * length), b.end - 1e-3 * length)
             moved = max(moved, abs(new - c))
@@ -672,7 +686,7 @@ def _point_contact_update(solver, res, layouts, name):
         moved = max(moved, abs(new - c))
         pieces[i] = replace(a, end=new)
         pieces[i + 1] = replace(b, start=new)
-    return Layout(tuple(pieces), layout.fractions, layout.corners), moved
+    return Layout(tuple(pieces), layout.fractions, layout.ends), moved
 
 
 def _world_point(frame_pose, xy):
@@ -680,11 +694,13 @@ def _world_point(frame_pose, xy):
     return (frame_pose.x + c * xy[0] - s * xy[1], frame_pose.y + s * xy[0] + c * xy[1])
 
 
-def _dense_penetration(solver, res, layouts):
+def _dense_penetration(solver, res, layouts, only=None):
     """Per contact the largest penetration (fraction of the length) along its free pieces
-    and the piece where it is."""
+    and the piece where it is (``only``: that contact alone)."""
     out = {}
     for name, contact in solver.contacts.items():
+        if only is not None and name != only:
+            continue
         layout = layouts[name]
         worst, where = 0.0, None
         frame_pose = solver.frame_pose(res, contact)
@@ -712,9 +728,11 @@ def _refine_stations(layouts, penetration):
             continue
         fr = list(layout.fractions)
         old = fr[k]
-        m = 2 * (len(old) + (0 if 1.0 in old else 1))
-        fr[k] = _fractions(m, first=False, last=1.0 in old)
-        new[name] = Layout(layout.pieces, tuple(fr), layout.corners)
+        m = max(PIECE_STATIONS, 2 * (len(old) + 1))
+        last = layout.end(k) is None and (k + 1 == len(layout.pieces)
+                                          or layout.pieces[k + 1].kind == "free")
+        fr[k] = tuple(j / m for j in range(1, m + (1 if last else 0)))
+        new[name] = Layout(layout.pieces, tuple(fr), layout.ends)
     return new
 
 
@@ -847,10 +865,10 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     layouts = {n: plain_layout(c, solver.lengths[n]) for n, c in contacts.items()}
     res = solver.solve(layouts)
     used = "plain"
-    if method == "split" and res.converged:
+    if method == "split" and _usable(res, solver.load_factor):
         res, layouts, used = _split(solver, res, layouts)
-    # the dense check: stations where the strip dips between them
-    for _ in range(REFINE_ROUNDS):
+    # the dense check of the split layout: stations where the strip dips between them
+    for _ in range(REFINE_ROUNDS if used == "split" else 0):
         pen = _dense_penetration(solver, res, layouts)
         if all(d <= FEASIBILITY_TOL for d, _ in pen.values()) or not res.converged:
             break
@@ -858,6 +876,16 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         res = solver.solve(new, solver.start_from(res, layouts, new))
         layouts = new
     return _finish(solver, res, layouts, used, truncation)
+
+
+def _usable(res, load_factor):
+    """Whether a plain answer can seed the layout: balanced and feasible at the full load,
+    even where the verdict doubts its contact forces (many stations within the verdict's
+    active tolerance of a surface make its least-squares multipliers ill-determined, so
+    they may pull; the layout's own solve is verified anew)."""
+    check = res.verification
+    return (res.load_factor == load_factor and bool(balanced(check.relative))
+            and check.violation <= FEASIBILITY_TOL)
 
 
 def _lengthened(layout):
@@ -871,7 +899,7 @@ def _lengthened(layout):
         if pc.anchored and k > 0 and pieces[k - 1].kind == "free":
             a = (pieces[k - 1].start + pieces[k].start) / 2
             pieces[k], pieces[k - 1] = replace(pieces[k], start=a), replace(pieces[k - 1], end=a)
-    return Layout(tuple(pieces), layout.fractions, layout.corners)
+    return Layout(tuple(pieces), layout.fractions, layout.ends)
 
 
 def _split(solver, res, layouts):
@@ -931,11 +959,13 @@ def _finish(solver, res, layouts, used, truncation):
         frames = tuple(f for f in frames if f != "base")
     report = contact_report(res, solver, layouts) if res.converged else {}
     message, converged, stable = res.message, res.converged, res.stable
+    depth = math.nan
     if converged:
         pen = _dense_penetration(solver, res, layouts)
         depth = max((d for d, _ in pen.values()), default=0.0)
         note = ""
-        if depth > FEASIBILITY_TOL:
+        # the plain baseline is stations only: how deep it dips between them is reported
+        if depth > FEASIBILITY_TOL and used == "split":
             note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
                     "between its stations after refining: not a contact equilibrium")
         for name, entry in report.items():
@@ -952,7 +982,8 @@ def _finish(solver, res, layouts, used, truncation):
     if truncation and converged:
         est = _truncation(solver, res, layouts, report)
     return ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
-                         names, frames, est, message, converged, stable)
+                         names, frames, est, message, converged, stable,
+                         MappingProxyType(dict(solver.contacts)), depth)
 
 
 def _truncation(solver, res, layouts, report):

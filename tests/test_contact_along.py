@@ -1,0 +1,227 @@
+"""Contact along flexures (sc_casadi/solve/contact.py) against the exact references of
+sc_casadi/reference/mandrel.py and the small-deflection closed form s* = L - EI/(F R)."""
+
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from sc_casadi import Chain, Flexure, Force, Link, Mechanism, Point
+from sc_casadi.errors import ModelError
+from sc_casadi.model.constraints import Circle, HalfPlane, Polygon
+from sc_casadi.model.contact_along import StripContact, surface_gap, surface_normal
+from sc_casadi.model.se2 import Pose
+from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.reference.mandrel import solve_corner, solve_flat_stop, solve_mandrel
+from sc_casadi.solve.contact import solve_contact
+
+R = 0.8
+BEAM = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")})
+MANDREL = Circle((0.0, -R), R)
+APEX = (0.6, -0.2)
+WEDGE = Polygon([APEX, (APEX[0] - 0.3, APEX[1] - 0.5), (APEX[0] + 0.3, APEX[1] - 0.5)])
+
+
+@functools.cache
+def mandrel(force, radius=R, method="split"):
+    surface = Circle((0.0, -radius), radius)
+    return solve_contact(BEAM, [Force("tip", (0.0, -force))],
+                         {"mandrel": StripContact("beam", surface)}, method=method)
+
+
+@functools.cache
+def flat_stop():
+    return solve_contact(BEAM, [Force("tip", (0.0, -3.0))],
+                         {"stop": StripContact("beam", HalfPlane((0.0, -0.3), (0.0, 1.0)))})
+
+
+@functools.cache
+def wedge():
+    return solve_contact(BEAM, [Force("tip", (0.0, -3.0))],
+                         {"wedge": StripContact("beam", WEDGE)})
+
+
+def separation(entry):
+    """s* of the one contact region that starts at the clamp."""
+    (region,) = [r for r in entry["regions"] if r["to_s"] > r["from_s"]]
+    assert region["from_s"] == 0.0
+    return region["to_s"]
+
+
+def concentrated_at(entry, s):
+    (f,) = [f for f in entry["forces"] if f["kind"] == "concentrated"
+            and abs(f["s"] - s) < 1e-12]
+    return np.array(f["force"])
+
+
+def check_mandrel(res, ref, tol):
+    entry = res.contacts["mandrel"]
+    assert res.converged and res.stable and res.method == "split", res.message
+    tip = res.points["tip"]
+    assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) < tol
+    assert abs(tip.angle - ref.tip[2]) < tol
+    s_star = separation(entry)
+    assert s_star == pytest.approx(ref.s_star, abs=10 * tol)
+    p_c = concentrated_at(entry, s_star)
+    assert np.allclose(p_c, ref.concentrated_force, rtol=10 * tol, atol=0)
+    pressures = {f["pressure"] for f in entry["forces"] if f["kind"] == "distributed"}
+    assert len(pressures) == 1 and pressures.pop() == pytest.approx(ref.pressure, rel=10 * tol)
+    assert np.allclose(entry["force"], ref.resultant, rtol=10 * tol, atol=0)
+    # the set of forces sums to the resultant
+    assert np.allclose(np.sum([f["force"] for f in entry["forces"]], axis=0), entry["force"],
+                       rtol=1e-12, atol=1e-12)
+
+
+def test_mandrel_wrapping_a_small_part_matches_the_exact_strip_on_the_arc():
+    # F = 3 EI/L^2 on R = 0.8 L: on the mandrel over 42 % of the length
+    ref = solve_mandrel(3.0, 1.0, 1.0, R)
+    assert 0.4 < ref.s_star < 0.45
+    check_mandrel(mandrel(3.0), ref, 1e-5)
+
+
+def test_mandrel_wrapping_most_of_the_length_matches_the_exact_solution():
+    # F = 300 EI/L^2: the strip lies on the mandrel over 98.7 % of its length, in tension
+    ref = solve_mandrel(300.0, 1.0, 1.0, R)
+    assert ref.s_star > 0.98
+    check_mandrel(mandrel(300.0), ref, 1e-7)
+    assert mandrel(300.0).contacts["mandrel"]["tension"][0] == pytest.approx(ref.tension,
+                                                                             rel=1e-7)
+
+
+@pytest.mark.slow
+def test_mandrel_at_an_intermediate_wrap_matches_the_exact_solution():
+    ref = solve_mandrel(30.0, 1.0, 1.0, R)
+    check_mandrel(mandrel(30.0), ref, 1e-7)
+
+
+def test_mandrel_small_deflection_leaves_at_the_closed_form_separation_point():
+    # R = 1000 L: s* = L - EI/(F R) and the whole force concentrated there
+    radius, force = 1000.0, 2.0e-3
+    res = mandrel(force, radius)
+    entry = res.contacts["mandrel"]
+    assert res.converged, res.message
+    s_star = separation(entry)
+    assert s_star == pytest.approx(1.0 - 1.0 / (force * radius), abs=1e-4)
+    assert np.linalg.norm(concentrated_at(entry, s_star)) == pytest.approx(force, rel=1e-4)
+    assert entry["force"][1] == pytest.approx(force, rel=1e-9)
+
+
+def test_below_the_contact_force_the_strip_is_a_free_cantilever_off_the_mandrel():
+    # F L < EI/R: the root curvature stays below 1/R, nothing touches
+    res = mandrel(1.0)
+    entry = res.contacts["mandrel"]
+    assert res.converged and not entry["active"] and entry["forces"] == []
+    assert entry["regions"] == [] and entry["force"] == [0.0, 0.0]
+    free = solve_elastica(force=(0.0, -1.0))
+    assert res.points["tip"].x == pytest.approx(free.tip_x, abs=1e-7)
+    assert res.points["tip"].y == pytest.approx(free.tip_y, abs=1e-7)
+
+
+def test_flat_stop_tip_rests_on_the_line_with_the_exact_normal_force():
+    ref = solve_flat_stop((0.0, -3.0), (0.0, -0.3), (0.0, 1.0))
+    res = flat_stop()
+    entry = res.contacts["stop"]
+    assert res.converged and entry["active"]
+    assert entry["regions"] == [{"from_s": 1.0, "to_s": 1.0}]
+    assert entry["force"][1] == pytest.approx(ref.normal_force, rel=1e-8)
+    assert abs(entry["force"][0]) < 1e-8
+    assert res.points["tip"].x == pytest.approx(ref.tip[0], abs=1e-9)
+
+
+def test_polygon_corner_pushes_normal_to_the_strip_where_it_passes_the_vertex():
+    ref = solve_corner((0.0, -3.0), APEX)
+    res = wedge()
+    entry = res.contacts["wedge"]
+    assert res.converged and res.method == "split", res.message
+    (region,) = entry["regions"]
+    assert region["from_s"] == region["to_s"] == pytest.approx(ref.s, abs=1e-7)
+    assert np.allclose(entry["force"], ref.contact_force, rtol=1e-7)
+    tip = res.points["tip"]
+    assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) < 1e-8
+
+
+@pytest.mark.parametrize("case", ["mandrel 3", "mandrel 300", "flat stop", "wedge"])
+def test_no_section_of_the_strip_enters_the_surface(case):
+    res, name, surface = {
+        "mandrel 3": (lambda: mandrel(3.0), "mandrel", MANDREL),
+        "mandrel 300": (lambda: mandrel(300.0), "mandrel", MANDREL),
+        "flat stop": (flat_stop, "stop", HalfPlane((0.0, -0.3), (0.0, 1.0))),
+        "wedge": (wedge, "wedge", WEDGE),
+    }[case]
+    res = res()
+    _, xy, _, _ = res.strip(name, 2000)
+    gap = surface_gap(surface, xy, Pose())
+    assert float(np.min(gap[1:])) >= -1e-9
+
+
+@pytest.mark.parametrize("case", ["mandrel 3", "mandrel 300", "flat stop", "wedge"])
+def test_every_contact_force_pushes_the_strip_off_the_surface(case):
+    res, name, surface = {
+        "mandrel 3": (lambda: mandrel(3.0), "mandrel", MANDREL),
+        "mandrel 300": (lambda: mandrel(300.0), "mandrel", MANDREL),
+        "flat stop": (flat_stop, "stop", HalfPlane((0.0, -0.3), (0.0, 1.0))),
+        "wedge": (wedge, "wedge", WEDGE),
+    }[case]
+    res = res()
+    entry = res.contacts[name]
+    assert entry["forces"]
+    s, xy, _, _ = res.strip(name, 4001)
+    for f in entry["forces"]:
+        assert f.get("pressure", 0.0) >= 0.0
+        normal = surface_normal(surface, xy[np.argmin(np.abs(s - f["s"]))], Pose())[0]
+        if isinstance(surface, Polygon):  # at the corner: normal to the strip, into its side
+            normal = -np.array(WEDGE.vertices).mean(axis=0) + xy[np.argmin(np.abs(s - f["s"]))]
+        assert np.dot(f["force"], normal) > 0.0
+
+
+def test_plain_stations_are_the_baseline_a_few_digits_off_at_the_kink():
+    ref = solve_mandrel(3.0, 1.0, 1.0, R)
+    res = mandrel(3.0, R, "plain")
+    assert res.converged and res.method == "plain"
+    tip = res.points["tip"]
+    error = math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1])
+    split = mandrel(3.0).points["tip"]
+    assert error < 1e-3
+    assert math.hypot(split.x - ref.tip[0], split.y - ref.tip[1]) < 1e-3 * error
+    # stations only: the strip dips into the mandrel between them, the split answer not
+    assert 1e-8 < res.penetration < 1e-3
+    assert mandrel(3.0).penetration <= 1e-8
+
+
+def test_a_surface_fixed_in_another_bodys_frame_moves_with_it():
+    # the mandrel held by a rigid arm of another chain whose base is turned by 30 degrees:
+    # the same strip, its clamp turned with it, gives the same separation point
+    turn = math.radians(30.0)
+    holder = Chain([Link("arm", length=1e-3)], base=Pose(0.0, 0.0, turn))
+    beam = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")},
+                 base=Pose(0.0, 0.0, turn))
+    mech = Mechanism({"holder": holder, "strip": beam})
+    surface = Circle((-1e-3, -R), R, frame="arm")
+    push = (3.0 * math.sin(turn), -3.0 * math.cos(turn))
+    res = solve_contact(mech, [Force("tip", push)], {"mandrel": StripContact("beam", surface)})
+    assert res.converged, res.message
+    ref = solve_mandrel(3.0, 1.0, 1.0, R)
+    assert separation(res.contacts["mandrel"]) == pytest.approx(ref.s_star, abs=1e-4)
+
+
+def test_a_strip_contact_names_a_smooth_curvature_flexure():
+    chain = Chain([Link("arm", length=1.0)], points={"tip": Point("arm")})
+    with pytest.raises(ModelError, match="'arm' is a link"):
+        solve_contact(chain, [], {"c": StripContact("arm", MANDREL)})
+    with pytest.raises(ModelError, match="'nope' is no element"):
+        solve_contact(BEAM, [], {"c": StripContact("nope", MANDREL)})
+    with pytest.raises(ModelError, match="one surface per flexure"):
+        solve_contact(BEAM, [], {"a": StripContact("beam", MANDREL),
+                                 "b": StripContact("beam", WEDGE)})
+    with pytest.raises(ModelError, match="frame 'hand'"):
+        solve_contact(BEAM, [], {"c": StripContact("beam", Circle((0, 0), 1.0, "hand"))})
+
+
+def test_a_polygon_is_convex_and_counter_clockwise():
+    with pytest.raises(ModelError, match="counter-clockwise"):
+        Polygon([(0, 0), (0, 1), (1, 0)])
+    with pytest.raises(ModelError, match="convex"):
+        Polygon([(0, 0), (2, 0), (1, 0.2), (2, 2), (0, 2)])
+    with pytest.raises(ModelError, match="at least 3"):
+        Polygon([(0, 0), (1, 0)])
