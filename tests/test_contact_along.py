@@ -225,3 +225,18 @@ def test_a_polygon_is_convex_and_counter_clockwise():
         Polygon([(0, 0), (2, 0), (1, 0.2), (2, 2), (0, 2)])
     with pytest.raises(ModelError, match="at least 3"):
         Polygon([(0, 0), (1, 0)])
+
+
+def test_truncation_estimate_of_the_separation_point_is_within_a_factor_three_of_its_error():
+    # n = 6 leaves s* about 4e-6 L off at F = 3 EI/L^2; n + 2 with the ends solved anew
+    # measures it
+    res = solve_contact(BEAM, [Force("tip", (0.0, -3.0))],
+                        {"mandrel": StripContact("beam", MANDREL)}, truncation=True)
+    ref = solve_mandrel(3.0, 1.0, 1.0, R)
+    error = abs(separation(res.contacts["mandrel"]) - ref.s_star)
+    est = res.truncation
+    assert est["converged"] and error > 1e-7
+    assert error / 3 < est["max_boundary"] < 3 * error
+    tip = res.points["tip"]
+    assert est["max_position"] < 1e-9 and math.hypot(tip.x - ref.tip[0],
+                                                     tip.y - ref.tip[1]) < 1e-9

@@ -128,9 +128,10 @@ class ContactResult:
         ``DENSE`` samples a piece: at most ``FEASIBILITY_TOL`` for a converged split answer;
         the plain baseline's dips between its stations.
     truncation : dict or None
-        ``position`` (largest change of a named point, over the mechanism's length) and
-        ``force`` (largest change of a contact resultant, over the largest) between the answer
-        and the same layout with ``n + 2`` terms per free piece, where estimated.
+        The truncation estimate (``truncation=True``): the answer again with ``n + 2`` terms
+        per free piece and its region ends solved anew; ``max_position`` (largest change of
+        a named point, over the mechanism's length), ``max_boundary`` (of a region end, over
+        the flexure's length) and ``max_force`` (of a contact resultant, over the largest).
     """
 
     equilibrium: object
@@ -146,6 +147,61 @@ class ContactResult:
     descriptions: MappingProxyType = field(repr=False,
                                            default_factory=lambda: MappingProxyType({}))
     penetration: float = math.nan
+    given: object = field(repr=False, default=None)
+
+    def flexure_stress(self, name):
+        """``flexures`` entry of the flexure of contact ``name`` (peak curvature over its
+        pieces, strain and stress where its section is known): the layout of
+        :meth:`~sc_casadi.model.stress.FlexureStress.as_dict`."""
+        e = self.equilibrium_flexure(name)
+        s, _, _, kappa = self.strip(name)
+        i = int(np.argmax(np.abs(kappa)))
+        kmax = float(abs(kappa[i]))
+        strain = None if e.c is None else e.c * kmax
+        stress = None if strain is None or e.E is None else e.E * strain
+        safety = None if stress is None or e.allowable_stress is None or stress == 0 else \
+            e.allowable_stress / stress
+        out = {"max_curvature": kmax, "at_s": float(s[i]), "max_strain": strain,
+               "max_stress": stress, "safety_factor": safety,
+               "over_allowable": bool(safety is not None and safety < 1.0),
+               "note": "the peak over the pieces the contact splits the strip into, sampled"}
+        return out
+
+    def equilibrium_flexure(self, name):
+        flexure = self.descriptions[name].flexure
+        return next(e for e in self.assembly.elements if e.name == flexure)
+
+    @property
+    def assembly(self):
+        return self.given
+
+    def as_dict(self):
+        """The ``equilibrium`` entry of results.json, with ``contacts``: the split
+        mechanism's answer told in the terms of the mechanism given (its frames, points and
+        coordinates; a contacted flexure's ``q`` is its pieces', by piece frame name)."""
+        res = self.equilibrium
+        entry = res.as_dict()
+        entry["converged"], entry["stable"] = self.converged, self.stable
+        entry["message"] = self.message
+        entry["points"] = {n: p.as_dict() for n, p in self.points.items()}
+        entry["frames"] = {n: f.as_dict() for n, f in self.frames.items()}
+        split = {d.flexure for d in self.descriptions.values()}
+        flexures = {k: v for k, v in entry.get("flexures", {}).items()
+                    if k in {e.name for e in self.assembly.elements} and k not in split}
+        for name, d in self.descriptions.items():
+            flexures[d.flexure] = self.flexure_stress(name)
+        entry["flexures"] = {e.name: flexures[e.name] for e in self.assembly.elements
+                             if e.name in flexures}
+        reactions = {k: v for k, v in (entry.get("reactions") or {}).items()
+                     if k in getattr(self.assembly, "constraints", {})}
+        entry.pop("reactions", None)
+        if reactions:
+            entry["reactions"] = reactions
+        entry["contacts"] = {n: {**c, "method": self.method, "penetration": self.penetration}
+                             for n, c in self.contacts.items()}
+        entry["layouts"] = {n: [{"kind": pc.kind, "from_s": pc.start, "to_s": pc.end}
+                                for pc in lay.pieces] for n, lay in self.layouts.items()}
+        return entry
 
     def strip(self, name, num=DENSE):
         """``(s, xy, angle, curvature)`` sampled along the flexure of contact ``name``
@@ -922,7 +978,13 @@ def _split(solver, res, layouts):
         new = {n: _lengthened(lay) for n, lay in new.items()}
     if not r.converged:
         return res, layouts, "plain"
-    res, layouts = r, new
+    res, layouts = _settle_boundaries(solver, r, new)
+    return res, layouts, "split"
+
+
+def _settle_boundaries(solver, res, layouts):
+    """Gauss-Seidel passes over the region ends and point contacts of ``layouts`` until
+    none moves more than ``BOUNDARY_TOL``: ``(answer, layouts)``."""
     for _ in range(SWEEPS):
         moved = 0.0
         for name in solver.contacts:
@@ -949,7 +1011,7 @@ def _split(solver, res, layouts):
                     moved = max(moved, shift / solver.lengths[name])
         if moved <= BOUNDARY_TOL:
             break
-    return res, layouts, "split"
+    return res, layouts
 
 
 def _finish(solver, res, layouts, used, truncation):
@@ -983,33 +1045,44 @@ def _finish(solver, res, layouts, used, truncation):
         est = _truncation(solver, res, layouts, report)
     return ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
                          names, frames, est, message, converged, stable,
-                         MappingProxyType(dict(solver.contacts)), depth)
+                         MappingProxyType(dict(solver.contacts)), depth, solver.assembly)
 
 
 def _truncation(solver, res, layouts, report):
-    """Re-solve the same layout with ``n + 2`` terms per free piece."""
-    richer = dict(solver.contacts)
+    """The answer again with ``n + 2`` terms in every free piece, its region ends solved
+    for anew: the largest change of a named point (over the mechanism's length), of a
+    region end (over the flexure's length) and of a contact resultant (over the largest)."""
+    flexures = {c.flexure for c in solver.contacts.values()}
     assembly = solver.assembly.with_elements(
-        lambda e: replace(e, n=e.n + 2, quadrature_nodes=None)
-        if any(c.flexure == e.name for c in richer.values()) else e)
+        lambda e: replace(e, n=e.n + 2, quadrature_nodes=None) if e.name in flexures else e)
     other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor)
     start = other.start_from(res, layouts, layouts)
     for name, contact in solver.contacts.items():
         n = assembly.element(contact.flexure).n
-        lay = layouts[name]
-        for k, _pc in enumerate(lay.pieces):
-            key = piece_name(contact.flexure, k, len(lay.pieces))
+        for k in range(len(layouts[name].pieces)):
+            key = piece_name(contact.flexure, k, len(layouts[name].pieces))
             if key in start:
                 start[key] = np.r_[start[key][:n], np.zeros(max(0, n - start[key].size))]
     r = other.solve(layouts, start)
     if not r.converged:
-        return None
-    rep = contact_report(r, other, layouts)
+        return {"converged": False, "message": r.message}
+    r, new = _settle_boundaries(other, r, layouts)
+    rep = contact_report(r, other, new)
     length = solver.scale_length
     dpos = max((math.hypot(r.points[n].x - res.points[n].x, r.points[n].y - res.points[n].y)
                 for n in solver.assembly.point_names), default=0.0) / length
+    dend = 0.0
+    for name in layouts:
+        a = [(pc.start, pc.end) for pc in layouts[name].pieces]
+        b = [(pc.start, pc.end) for pc in new[name].pieces]
+        if len(a) == len(b):
+            dend = max([dend] + [abs(x - y) / solver.lengths[name]
+                                 for pa, pb in zip(a, b) for x, y in zip(pa, pb)])
+        else:
+            dend = math.inf
     top = max((math.hypot(*e["force"]) for e in report.values()), default=0.0)
     dforce = max((math.hypot(rep[n]["force"][0] - report[n]["force"][0],
                              rep[n]["force"][1] - report[n]["force"][1]) for n in report),
                  default=0.0) / (top if top > 0 else 1.0)
-    return {"position": dpos, "force": dforce}
+    return {"converged": True, "method": "n + 2 terms in every free piece, ends solved anew",
+            "max_position": dpos, "max_boundary": dend, "max_force": dforce}
