@@ -36,7 +36,8 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .cache import clear_caches
     from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
     from .model.assembly import Chain, Point
-    from .model.constraints import Circle, Closure, Contact, HalfPlane
+    from .model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
+    from .model.contact_along import StripContact
     from .model.flexure import FLEXURE_MODELS, Flexure
     from .model.links import Link, Pin
     from .model.loads import Force, Gravity, Moment, Tendon
@@ -49,7 +50,9 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         solve_elastica,
         solve_elastica_for_tip_angle,
     )
+    from .reference.mandrel import solve_mandrel
     from .solve.batch import BatchResult, BatchSolver
+    from .solve.contact import ContactResult, solve_contact
     from .solve.nested import EquilibriumProblem
     from .solve.path import LoadPath
     from .solve.result import EquilibriumResult, SolverReport, SweepResult
@@ -85,6 +88,11 @@ _LAZY = {
     "Closure": "model.constraints",
     "Contact": "model.constraints",
     "HalfPlane": "model.constraints",
+    "Polygon": "model.constraints",
+    "StripContact": "model.contact_along",
+    "solve_mandrel": "reference.mandrel",
+    "ContactResult": "solve.contact",
+    "solve_contact": "solve.contact",
     "FLEXURE_MODELS": "model.flexure",
     "Flexure": "model.flexure",
     "Link": "model.links",
@@ -139,6 +147,11 @@ __all__ = [
     "Contact",
     "Gravity",
     "HalfPlane",
+    "Polygon",
+    "StripContact",
+    "solve_mandrel",
+    "ContactResult",
+    "solve_contact",
     "Mechanism",
     "Spring",
     "EquilibriumProblem",

@@ -240,3 +240,68 @@ def test_truncation_estimate_of_the_separation_point_is_within_a_factor_three_of
     tip = res.points["tip"]
     assert est["max_position"] < 1e-9 and math.hypot(tip.x - ref.tip[0],
                                                      tip.y - ref.tip[1]) < 1e-9
+
+
+# -- the scenario format: model.contacts[i] with flexure -------------------------------------
+SCENARIO = """name: c
+model:
+  chain:
+    - flexure: {name: strip, length: 1.0, EI: 1.0, n: 6}
+    - link: {name: pad, length: 0.1}
+  points: {tip: {frame: strip}}
+  contacts:
+    - name: mandrel
+      CONTACT
+loads:
+  - force: {at: tip, value: [0.0, -3.0]}
+analyses:
+  - ANALYSIS
+"""
+
+
+def _scenario(contact, analysis="equilibrium: {}"):
+    from sc_casadi.scenario import parse_scenario
+
+    return parse_scenario(SCENARIO.replace("CONTACT", contact).replace("ANALYSIS", analysis))
+
+
+@pytest.mark.parametrize("contact, path, words", [
+    ("flexure: strip\n      point: tip\n      circle: {center: [0, -0.8], radius: 0.8}",
+     "model.contacts[0]", "exactly one of point"),
+    ("flexure: strip", "model.contacts[0]", "exactly one of circle, half_plane or polygon"),
+    ("flexure: pad\n      circle: {center: [0, -0.8], radius: 0.8}",
+     "model.contacts[0].flexure", "'pad' is a link"),
+    ("flexure: strip\n      polygon: {vertices: [[0, 0], [0, 1], [1, 0]]}",
+     "model.contacts[0].polygon", "counter-clockwise"),
+    ("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8, frame: hand}",
+     "model.contacts[0].circle.frame", "hand"),
+])
+def test_a_bad_contact_along_a_flexure_names_its_key_path(contact, path, words):
+    from sc_casadi.errors import ScenarioError
+
+    with pytest.raises(ScenarioError) as err:
+        _scenario(contact)
+    assert path in str(err.value) and words in str(err.value)
+
+
+def test_contact_along_a_flexure_runs_the_equilibrium_analysis_only_so_far():
+    from sc_casadi.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match=r"analyses\[0\].*equilibrium analysis only"):
+        _scenario("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8}",
+                  "stiffness: {at: tip}")
+
+
+def test_scenario_contact_reports_what_the_python_api_does():
+    from sc_casadi.scenario import run_scenario
+
+    sc = _scenario("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8}")
+    out = run_scenario(sc)
+    entry = out.results["analyses"][0]
+    assert entry["converged"]
+    c = entry["contacts"]["mandrel"]
+    api = mandrel(3.0).contacts["mandrel"]
+    assert c["regions"] == api["regions"] and c["force"] == pytest.approx(api["force"])
+    # told in the model's own terms: its frames, not the pieces'; no station reactions
+    assert {"strip", "pad"} <= set(entry["frames"]) and "strip~0" not in entry["frames"]
+    assert not entry.get("reactions")

@@ -121,7 +121,7 @@ def test_build_writes_no_literal_default():
 # as_dict() writes only when they apply.
 ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equilibrium"},
                 "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
-CONDITIONAL = {"null_reasons", "reactions"}
+CONDITIONAL = {"null_reasons", "reactions", "contacts", "layouts"}
 
 
 @pytest.fixture(scope="module")

@@ -42,6 +42,7 @@ CHECKED = {
     "tendon-guided-strip.yaml": "test_tendon_guided_strip",
     "designed-finger.yaml": "test_designed_finger",
     "finger-design-grid.yaml": "test_finger_design_grid",
+    "strip-over-mandrel.yaml": "test_strip_over_mandrel",
 }
 
 
@@ -473,3 +474,24 @@ def test_finger_design_grid(run):
         v = by_name[row[0]]
         ref = solve_equilibrium(v.scenario.chain, v.scenario.loads).points["pad"]
         assert row[4:7] == pytest.approx([ref.x, ref.y, ref.angle_deg], abs=1e-9)
+
+
+def test_strip_over_mandrel(run):
+    # the exact strip on the arc then a free elastica (reference/mandrel.py), nondimensional
+    from sc_casadi.reference.mandrel import solve_mandrel
+
+    code, data, _ = run("strip-over-mandrel.yaml")
+    assert code == 0
+    length, ei, radius = 0.1, 2.0e11 * 0.01 * 0.0002**3 / 12, 0.08
+    unit = ei / length**2
+    for name, force in (("light", 0.4), ("hard", 40.0)):
+        entry = variants(data)[name]["analyses"][0]
+        c = entry["contacts"]["mandrel"]
+        ref = solve_mandrel(force / unit, 1.0, 1.0, radius / length)
+        assert c["active"] and c["method"] == "split" and c["penetration"] <= 1e-8
+        assert c["regions"][0]["to_s"] / length == pytest.approx(ref.s_star, abs=1e-4)
+        x, y, angle = tip_of(entry)
+        assert x / length == pytest.approx(ref.tip[0], abs=1e-8)
+        assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
+        assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
+        assert entry["accuracy"]["max_boundary"] < 1e-4

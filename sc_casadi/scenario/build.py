@@ -17,7 +17,8 @@ import numpy as np
 
 from ..errors import ScCasadiError, ScenarioError
 from ..model.assembly import Chain, Point
-from ..model.constraints import Circle, Closure, Contact, HalfPlane
+from ..model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
+from ..model.contact_along import StripContact
 from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
@@ -71,6 +72,7 @@ class Scenario:
     lines: dict = field(default_factory=dict, repr=False)
     variants: tuple = ()
     auto_n: dict = field(default_factory=dict)  # flexure name -> tolerance, for n: auto
+    contacts: dict = field(default_factory=dict)  # contacts along flexures: StripContact
     text: str = field(default="", repr=False)  # the file's text (a variant: its base file's)
 
 
@@ -191,6 +193,8 @@ def build_scenario(data, doc):
             [e for e in built], points=points, base=base_pose), _point_paths(points))
     else:
         chain = _mechanism(model, per_chain, points, frames, base_pose, doc, errors)
+    strip_contacts = _strip_contacts(model, by_name, frames, doc, errors)
+    raise_all(errors)
     # Loads.
     loads = []
     for i, kind, opts in _items(data.get("loads") or []):
@@ -236,6 +240,8 @@ def build_scenario(data, doc):
     for i, kind, opts in _items(specs):
         path = ("analyses", i, kind)
         full = dict(opts)
+        if strip_contacts:
+            _check_contact_analysis(kind, opts, path, model, doc, errors)
         if "initial" in opts:
             full["initial"] = _initial(opts["initial"], joints, by_name, path + ("initial",),
                                        doc, errors)
@@ -299,6 +305,7 @@ def build_scenario(data, doc):
         analyses=tuple(analyses),
         lines=dict(doc.lines),
         auto_n=_auto_n(model),
+        contacts=strip_contacts,
     )
 
 
@@ -373,21 +380,14 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
     for i, spec in enumerate(model.get("contacts") or []):
         path = ("model", "contacts", i)
         name = spec.get("name", f"contact_{i}")
+        if "flexure" in spec:  # a contact along a flexure: solved by solve_contact
+            claim(path, name)
+            continue
         if not (check_points(path + ("point",), [spec["point"]]) and claim(path, name)):
             continue
-        shape = "circle" if "circle" in spec else "half_plane"
-        surf = spec[shape]
-        frame = surf.get("frame", default(f"model.contacts[].{shape}.frame"))
-        if frame not in frames:
-            errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
-            continue
-        if shape == "circle":
-            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: Circle(
-                tuple(s["center"]), float(s["radius"]), f))
-        else:
-            surface = _wrap(doc, path + (shape,), lambda s=surf, f=frame: HalfPlane(
-                tuple(s["through"]), tuple(s["normal"]), f))
-        constraints[name] = Contact(spec["point"], surface)
+        surface = _surface(spec, path, frames, doc, errors)
+        if surface is not None:
+            constraints[name] = Contact(spec["point"], surface)
     raise_all(errors)
     subjects = _point_paths(points)
     for key in ("springs", "closures", "contacts"):
@@ -397,6 +397,74 @@ def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
     return _wrap(doc, ("model",), lambda: Mechanism(
         chains, mounts={c: m for c, m in mounts.items() if c != "main"}, points=points,
         springs=springs, constraints=constraints, base=base_pose), subjects)
+
+
+def _surface(spec, path, frames, doc, errors):
+    """The rigid surface of a contact entry (None, with the error noted, if its frame is
+    unknown)."""
+    shape = next(s for s in ("circle", "half_plane", "polygon") if s in spec)
+    surf = spec[shape]
+    frame = surf.get("frame", default(f"model.contacts[].{shape}.frame"))
+    if frame not in frames:
+        errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
+        return None
+    if shape == "circle":
+        return _wrap(doc, path + (shape,), lambda: Circle(
+            tuple(surf["center"]), float(surf["radius"]), frame))
+    if shape == "half_plane":
+        return _wrap(doc, path + (shape,), lambda: HalfPlane(
+            tuple(surf["through"]), tuple(surf["normal"]), frame))
+    return _wrap(doc, path + (shape,), lambda: Polygon(
+        tuple(tuple(v) for v in surf["vertices"]), frame))
+
+
+def _check_contact_analysis(kind, opts, path, model, doc, errors):
+    """With contacts along flexures the equilibrium analysis runs, loaded from rest."""
+    where = next(i for i, c in enumerate(model.get("contacts") or []) if "flexure" in c)
+    if kind != "equilibrium":
+        errors.append(doc.error(path, (
+            f"a model with a contact along a flexure (model.contacts[{where}]) runs the "
+            f"equilibrium analysis only so far, not {kind}; remove this analysis or the "
+            "contact")))
+        return
+    for key in ("initial", "perturbation", "load_steps"):
+        if key in opts:
+            errors.append(doc.error(path + (key,), (
+                f"with a contact along a flexure (model.contacts[{where}]) the equilibrium "
+                f"is loaded from rest by the contact solver, which takes no {key}; remove "
+                "it")))
+
+
+def _strip_contacts(model, by_name, frames, doc, errors):
+    """``{name: StripContact}`` of the contacts along flexures."""
+    out = {}
+    for i, spec in enumerate(model.get("contacts") or []):
+        if "flexure" not in spec:
+            continue
+        path = ("model", "contacts", i)
+        e = by_name.get(spec["flexure"])
+        if not isinstance(e, Flexure) or e.model != "smooth_curvature":
+            what = ("no element" if e is None else f"a {e.kind}" if not isinstance(e, Flexure)
+                    else f"a {e.model} flexure")
+            flexures = [n for n, x in by_name.items() if isinstance(x, Flexure)]
+            errors.append(doc.error(path + ("flexure",), (
+                f"{spec['flexure']!r} is {what}; a contact along a flexure names a "
+                "smooth-curvature flexure" + (f" (flexures: {', '.join(flexures)})"
+                                              if flexures else ""))))
+            continue
+        surface = _surface(spec, path, frames, doc, errors)
+        if surface is None:
+            continue
+        stations = int(spec.get("stations", default("model.contacts[].stations")))
+        name = spec.get("name", f"contact_{i}")
+        if any(c.flexure == e.name for c in out.values()):
+            errors.append(doc.error(path + ("flexure",), (
+                f"flexure {e.name!r} already has a contact; one surface per flexure (merge "
+                "the bodies into one convex polygon, or split the flexure)")))
+            continue
+        out[name] = _wrap(doc, path, lambda s=surface, n=stations, f=e.name:
+                          StripContact(f, s, n))
+    return out
 
 
 def _point_paths(points):

@@ -438,20 +438,53 @@ HALF_PLANE = _object(
     required=["through", "normal"],
 )
 
-CONTACT = _object(
-    "Unilateral frictionless contact of a point with a rigid surface, an inequality "
-    "constraint of the energy minimum; give exactly one of circle or half_plane. Its normal "
-    "force (the multiplier), gap and whether it is active are reported.",
+POLYGON = _object(
+    "A rigid convex polygon (an object with corners and faces): the point, or every section "
+    "of the strip, stays outside it.",
     {
-        "name": _name("Names the contact in results (reactions). Default 'contact_<index>'."),
-        "point": {"type": "string", "description": "The point that touches. Required."},
+        "vertices": {"type": "array", "items": _xy("A vertex [x, y] [length, m]."),
+                     "minItems": 3, "maxItems": 64,
+                     "description": "Its corners [[x, y], ...] counter-clockwise in the "
+                                    "surface's frame, convex [length, m]. Required."},
+        "frame": _SURFACE_FRAME,
+    },
+    required=["vertices"],
+)
+
+_SURFACES = ("circle", "half_plane", "polygon")
+CONTACT = _object(
+    "Unilateral frictionless contact with a rigid surface (exactly one of circle, half_plane "
+    "or polygon), of one point (point: an inequality constraint of the energy minimum; its "
+    "normal force, gap and whether it is active are reported under reactions) or of a whole "
+    "strip (flexure: every section of its centre line stays outside; the solver finds where "
+    "it touches, splits it there into pieces each with its own series and solves for the "
+    "boundaries; reported under contacts: active, force, regions, forces, gap).",
+    {
+        "name": _name("Names the contact in results (reactions, contacts). Default "
+                      "'contact_<index>'."),
+        "point": {"type": "string", "description": "The point that touches. Give point or "
+                                                   "flexure."},
+        "flexure": {"type": "string", "description": "A smooth-curvature flexure every "
+                                                     "section of which stays outside (one "
+                                                     "surface per flexure). Give point or "
+                                                     "flexure."},
+        "stations": _integer("With flexure: the points of the first, plain solve that keep "
+                             "the strip outside (the answer is then refined). Default 32.",
+                             4, 2000, default=32),
         "circle": CIRCLE,
         "half_plane": HALF_PLANE,
+        "polygon": POLYGON,
     },
-    required=["point"],
-    oneOf=[{"required": ["circle"], "not": {"required": ["half_plane"]}},
-           {"required": ["half_plane"], "not": {"required": ["circle"]}}],
-    **{"x-oneOf-message": "give the surface as exactly one of circle or half_plane"},
+    allOf=[
+        {"oneOf": [{"required": [s], "not": {"anyOf": [{"required": [o]} for o in _SURFACES
+                                                        if o != s]}} for s in _SURFACES],
+         "x-oneOf-message": "give the surface as exactly one of circle, half_plane or "
+                            "polygon"},
+        {"oneOf": [{"required": ["point"], "not": {"required": ["flexure"]}},
+                   {"required": ["flexure"], "not": {"required": ["point"]}}],
+         "x-oneOf-message": "name exactly one of point (a point contact) or flexure (the "
+                            "whole strip)"},
+    ],
 )
 
 MODEL = _object(
@@ -469,8 +502,9 @@ MODEL = _object(
                      "description": "Loop-closure constraints between points (parallel "
                                     "stages, four-bars, pinned or guided ends). Default none."},
         "contacts": {"type": "array", "items": CONTACT,
-                     "description": "Contacts of points with rigid circles or half-planes (a "
-                                    "grasped object, a floor). Default none."},
+                     "description": "Contacts of points or whole flexures with rigid circles, "
+                                    "half-planes or convex polygons (a grasped object, a "
+                                    "floor, a mandrel). Default none."},
         "points": {
             "type": ["object", "null"],
             "description": "Named points, each fixed in one frame (name: {frame, at}). "
@@ -1213,6 +1247,27 @@ EQUILIBRIUM_RESULT = _entry(
                            "IPOPT's multipliers), multipliers, and for a contact gap "
                            "[length], normal_force (>= 0) and active (touching).",
             "additionalProperties": {"type": "object"},
+        },
+        "contacts": {
+            "type": "object",
+            "description": (
+                "Only for a model with contacts along flexures: per contact active, force "
+                "[fx, fy] (the resultant the surface exerts on the strip [force]), regions "
+                "(from_s, to_s [length]: arc lengths in contact; equal for a point contact), "
+                "forces (s [length], force [fx, fy], kind concentrated or distributed, and "
+                "for a distributed pressure its value [force/length] given as forces at Gauss "
+                "points of its region; their sum is the resultant), gap (the smallest "
+                "distance of the strip from the surface [length], 0 when touching), tension "
+                "(the axial force along each contact region [force]), method (split or "
+                "plain) and penetration (the deepest the strip enters the surface between "
+                "checks, over the flexure's length)."),
+            "additionalProperties": {"type": "object"},
+        },
+        "layouts": {
+            "type": "object",
+            "description": "Only with contacts along flexures: per contact the pieces the "
+                           "strip is split into (kind free or contact, from_s, to_s).",
+            "additionalProperties": {"type": "array"},
         },
     },
     ["stable", "energy", "q", "frames", "points", "flexures", "solver"],

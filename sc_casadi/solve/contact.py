@@ -923,6 +923,16 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     used = "plain"
     if method == "split" and _usable(res, solver.load_factor):
         res, layouts, used = _split(solver, res, layouts)
+    # a point contact the strip dips into beside it is a region: lengthen it, settle again
+    for _ in range(REFINE_ROUNDS if used == "split" else 0):
+        pen = _dense_penetration(solver, res, layouts)
+        new = _regions_from_points(solver, res, layouts, pen)
+        if new is None:
+            break
+        r = solver.solve(new, solver.start_from(res, layouts, new))
+        if not r.converged:
+            break
+        res, layouts = _settle_boundaries(solver, r, new)
     # the dense check of the split layout: stations where the strip dips between them
     for _ in range(REFINE_ROUNDS if used == "split" else 0):
         pen = _dense_penetration(solver, res, layouts)
@@ -932,6 +942,42 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         res = solver.solve(new, solver.start_from(res, layouts, new))
         layouts = new
     return _finish(solver, res, layouts, used, truncation)
+
+
+def _regions_from_points(solver, res, layouts, penetration, width=0.02):
+    """Layouts with each point contact on a circle or a face that the strip enters beside
+    (a free piece next to it dips below ``FEASIBILITY_TOL``) made a contact piece of
+    ``width`` times the length about it, anchored; None if there is none."""
+    out, changed = {}, False
+    for name, layout in layouts.items():
+        depth, k = penetration[name]
+        out[name] = layout
+        if k is None or depth <= FEASIBILITY_TOL:
+            continue
+        contact = solver.contacts[name]
+        length = solver.lengths[name]
+        for i in (k, k - 1):
+            end = layout.end(i) if i >= 0 else None
+            if end is None or end[0] != "touch" or i + 1 >= len(layout.pieces):
+                continue
+            c = layout.pieces[i].end
+            a = max(c - width * length, layout.pieces[i].start + 0.5 * width * length)
+            b = min(c + width * length, layout.pieces[i + 1].end - 0.5 * width * length)
+            s, xy, angle, _ = strip_samples(res, contact, layout, 200)
+            j = int(np.argmin(np.abs(s - c)))
+            curvature, face = _surface_curvature(contact.surface, xy[j], angle[j],
+                                                 solver.frame_pose(res, contact), length)
+            pieces = list(layout.pieces[:i]) + [
+                replace(layout.pieces[i], end=a),
+                Piece("contact", a, b, curvature, True, face),
+                replace(layout.pieces[i + 1], start=b)] + list(layout.pieces[i + 2:])
+            ends = list(layout.ends[:i]) + [None, None] + list(layout.ends[i + 1:])
+            fractions = list(layout.fractions[:i]) + [(), (), ()] + \
+                list(layout.fractions[i + 2:])
+            out[name] = Layout(tuple(pieces), tuple(fractions), tuple(ends))
+            changed = True
+            break
+    return out if changed else None
 
 
 def _usable(res, load_factor):

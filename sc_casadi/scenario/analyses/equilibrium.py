@@ -1,15 +1,18 @@
 """The ``equilibrium`` analysis: the deformed configuration under the loads."""
 
 import dataclasses
+import math
 
+from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
+from ...solve.contact import solve_contact
 from ..schema import EQUILIBRIUM, EQUILIBRIUM_RESULT
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 
-__all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "flexures_table", "poses_table",
-           "reactions_table"]
+__all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "contact_run", "contacts_table",
+           "flexures_table", "poses_table", "reactions_table"]
 
 
 class EquilibriumKind(AnalysisKind):
@@ -19,6 +22,8 @@ class EquilibriumKind(AnalysisKind):
     plot_data_key = "q"
 
     def run(self, runner, analysis):
+        if runner.scenario.contacts:
+            return contact_run(runner, analysis)
         res = runner.equilibrium(analysis.options)
         return res, runner.annotate(res, res.as_dict())
 
@@ -37,6 +42,7 @@ class EquilibriumKind(AnalysisKind):
         lines += flexures_table(entry.get("flexures") or {}, lu, fu)
         lines += accuracy_lines(entry.get("accuracy"), lu)
         lines += reactions_table(entry.get("reactions") or {}, lu, fu)
+        lines += contacts_table(entry.get("contacts") or {}, lu, fu)
         return lines + note_lines(entry)
 
     def comparison_lines(self, variants, index, length_unit, force_unit):
@@ -65,7 +71,14 @@ class EquilibriumKind(AnalysisKind):
         return equilibrium_figure(scenario, entry, title)
 
     def plots(self, scenario, entry, title):
-        """The deformed mechanism, then its flexures' stress (file ``NN-equilibrium-2``)."""
+        """The deformed mechanism, then its flexures' stress (file ``NN-equilibrium-2``);
+        with contacts along flexures the strips, the surfaces and the contact forces."""
+        if scenario is not None and scenario.contacts:
+            if not entry.get("contacts"):
+                return []
+            return [lambda: contact_figure(
+                {n: c.surface for n, c in scenario.contacts.items()}, entry, title,
+                scenario.units.get("length", "m"), scenario.units.get("force", "N"))]
         scenario = as_solved(scenario, entry.get("q"))
         makers = super().plots(scenario, entry, title)
         if makers and any(e.kind == "flexure" for e in scenario.chain.elements):
@@ -147,6 +160,52 @@ def reactions_table(reactions, lu, fu):
         rows.append((name, str(r.get("point", "")), number(force[0]), number(force[1]),
                      number(r.get("moment")), state))
     return table(rows)
+
+
+def contact_run(runner, analysis):
+    """The equilibrium of a model with contacts along flexures (:func:`solve_contact`),
+    with its truncation estimate unless ``accuracy.estimate`` is false."""
+    opts = analysis.options
+    res = solve_contact(runner.chain, runner.loads, runner.scenario.contacts,
+                        options=(runner.solver_kw.get("options")),
+                        load_factor=opts.get("load_factor", 1.0), truncation=runner.estimate)
+    entry = res.as_dict()
+    for name in entry["contacts"]:
+        s, xy, _, _ = res.strip(name, 60)
+        entry["contacts"][name]["strip"] = {"s": s.tolist(), "x": xy[:, 0].tolist(),
+                                            "y": xy[:, 1].tolist()}
+    if res.truncation is not None:
+        est = dict(res.truncation)
+        est["tolerance"] = runner.tolerance
+        est["within_tolerance"] = bool(est.get("converged")) and max(
+            est["max_position"], est["max_boundary"]) <= runner.tolerance
+        entry["accuracy"] = est
+        if not est["within_tolerance"]:
+            entry["events"] = list(entry.get("events", [])) + [
+                f"truncation estimate above the tolerance {runner.tolerance:g}: a point moves "
+                f"{est.get('max_position', float('nan')):.3g} and a contact boundary "
+                f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length) with "
+                "n + 2 terms; raise the flexure's n"]
+    return res, entry
+
+
+def contacts_table(contacts, lu, fu):
+    """Per contact along a flexure: state, resultant, regions, the largest force."""
+    if not contacts:
+        return []
+    rows = [("contact", "state", f"fx [{fu}]", f"fy [{fu}]", f"regions (s) [{lu}]",
+             f"largest concentrated [{fu}]")]
+    for name, c in contacts.items():
+        force = c.get("force") or [None, None]
+        regions = ", ".join(
+            number(r["from_s"], 5) if r["from_s"] == r["to_s"]
+            else f"{number(r['from_s'], 5)}-{number(r['to_s'], 5)}" for r in c.get("regions", []))
+        conc = [math.hypot(*f["force"]) for f in c.get("forces", [])
+                if f.get("kind") == "concentrated"]
+        state = "touching" if c.get("active") else f"open, gap {number(c.get('gap'), 3)} {lu}"
+        rows.append((name, state, number(force[0]), number(force[1]), regions or "-",
+                     number(max(conc)) if conc else "-"))
+    return ["contacts along flexures:"] + table(rows)
 
 
 register(EquilibriumKind())

@@ -1,0 +1,135 @@
+"""The figure of an equilibrium with contacts along flexures: the strips, the rigid
+surfaces (discs, half-planes, polygons) and the contact forces, concentrated (arrows
+labelled with their magnitude) and distributed (the pressure as a fan of arrows), the
+stretches in contact drawn thick.
+
+Examples
+--------
+>>> from sc_casadi.model.constraints import Circle
+>>> entry = {"converged": True, "points": {"tip": {"x": 1.0, "y": 0.0, "angle_deg": 0.0}},
+...          "frames": {}, "contacts": {"m": {
+...              "strip": {"s": [0.0, 1.0], "x": [0.0, 1.0], "y": [0.0, 0.0]},
+...              "regions": [], "forces": [], "active": False}}}
+>>> fig = contact_figure({"m": Circle((0.0, -1.0), 1.0)}, entry, "mandrel", "m", "N")
+>>> fig.axes[0].get_xlabel()
+'x [m]'
+"""
+
+import math
+
+import numpy as np
+from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Polygon as PolygonPatch
+
+from ..model.constraints import Circle, HalfPlane
+from .mechanism import new_figure
+
+__all__ = ["contact_figure", "SURFACE_COLOR", "FORCE_COLOR"]
+
+SURFACE_COLOR = "#8c8c8c"
+FORCE_COLOR = "#d62728"
+STRIP_COLOR = "#1f77b4"
+
+
+def _frame(entry, name):
+    f = (entry.get("frames") or {}).get(name)
+    if f is None:
+        return 0.0, 0.0, 0.0
+    return f["x"], f["y"], math.radians(f["angle_deg"])
+
+
+def _to_world(frame, xy):
+    x0, y0, a = frame
+    xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    c, s = math.cos(a), math.sin(a)
+    return np.c_[x0 + c * xy[:, 0] - s * xy[:, 1], y0 + s * xy[:, 0] + c * xy[:, 1]]
+
+
+def _draw_surface(ax, surface, frame, extent):
+    if isinstance(surface, Circle):
+        c = _to_world(frame, [surface.center])[0]
+        ax.add_patch(CirclePatch(c, surface.radius, fc=SURFACE_COLOR, ec="k", alpha=0.35,
+                                 lw=1.0))
+        return
+    if isinstance(surface, HalfPlane):
+        p0 = _to_world(frame, [surface.through])[0]
+        n = _to_world((0.0, 0.0, frame[2]), [surface.normal])[0]
+        t = np.array([-n[1], n[0]])
+        big = 3.0 * extent
+        corners = [p0 - big * t, p0 + big * t, p0 + big * t - big * n, p0 - big * t - big * n]
+        ax.add_patch(PolygonPatch(corners, closed=True, fc=SURFACE_COLOR, ec="k", alpha=0.35,
+                                  lw=1.0))
+        return
+    ax.add_patch(PolygonPatch(_to_world(frame, surface.vertices), closed=True,
+                              fc=SURFACE_COLOR, ec="k", alpha=0.35, lw=1.0))
+
+
+def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
+    """The figure of an equilibrium ``entry`` with ``contacts`` (each with its sampled
+    ``strip``), the rigid ``surfaces`` by contact name. Arrows: the force on the strip, its
+    length scaled so that the largest concentrated force spans a fifth of the drawing (the
+    scale in the legend)."""
+    fig = new_figure((6.4, 5.6))
+    ax = fig.add_subplot()
+    contacts = entry.get("contacts") or {}
+    xs, ys = [], []
+    for c in contacts.values():
+        strip = c.get("strip") or {}
+        xs += strip.get("x", [])
+        ys += strip.get("y", [])
+    for p in (entry.get("points") or {}).values():
+        xs.append(p["x"])
+        ys.append(p["y"])
+    extent = max(max(xs, default=1.0) - min(xs, default=0.0),
+                 max(ys, default=1.0) - min(ys, default=0.0), 1e-12)
+    top = max((math.hypot(*f["force"]) for c in contacts.values()
+               for f in c.get("forces", []) if f.get("kind") == "concentrated"), default=0.0)
+    top = max([top] + [math.hypot(*f["force"]) * 8 for c in contacts.values()
+                       for f in c.get("forces", []) if f.get("kind") == "distributed"])
+    scale = 0.2 * extent / top if top > 0 else 0.0
+    for name, c in contacts.items():
+        surface = surfaces.get(name)
+        if surface is not None:
+            _draw_surface(ax, surface, _frame(entry, surface.frame), extent)
+        strip = c.get("strip") or {}
+        s, x, y = (np.asarray(strip.get(k, []), dtype=float) for k in ("s", "x", "y"))
+        ax.plot(x, y, color=STRIP_COLOR, lw=1.8)
+        for r in c.get("regions", []):
+            on = (s >= r["from_s"] - 1e-12) & (s <= r["to_s"] + 1e-12)
+            if r["to_s"] > r["from_s"] and np.any(on):
+                ax.plot(x[on], y[on], color=STRIP_COLOR, lw=4.0, solid_capstyle="butt")
+        for f in c.get("forces", []):
+            if not s.size:
+                break
+            j = int(np.argmin(np.abs(s - f["s"])))
+            fx, fy = (scale * v for v in f["force"])
+            kw = dict(color=FORCE_COLOR, length_includes_head=True)
+            if f.get("kind") == "distributed":
+                ax.arrow(x[j] - fx * 8, y[j] - fy * 8, fx * 8, fy * 8, width=0.0,
+                         head_width=0.008 * extent, alpha=0.6, **kw)
+            else:
+                ax.arrow(x[j] - fx, y[j] - fy, fx, fy, width=0.003 * extent,
+                         head_width=0.025 * extent, **kw)
+                ax.annotate(f"{math.hypot(*f['force']):.3g} {force_unit}",
+                            (x[j] - fx, y[j] - fy), fontsize=7, color=FORCE_COLOR,
+                            xytext=(3, 3), textcoords="offset points")
+    for pname, p in (entry.get("points") or {}).items():
+        ax.plot(p["x"], p["y"], "o", color="k", ms=3)
+        ax.annotate(pname, (p["x"], p["y"]), fontsize=7, xytext=(3, -9),
+                    textcoords="offset points")
+    ax.plot([], [], color=STRIP_COLOR, lw=4.0, label="in contact")
+    if scale:
+        ax.plot([], [], color=FORCE_COLOR, lw=1.5,
+                label=f"contact force on the strip ({0.2 * extent / scale:.3g} {force_unit} "
+                      "per fifth of the view; pressure x 8)")
+    ax.set_aspect("equal")
+    pad = 0.15 * extent
+    ax.set_xlim(min(xs, default=0.0) - pad, max(xs, default=1.0) + pad)
+    ax.set_ylim(min(ys, default=0.0) - pad, max(ys, default=1.0) + pad)
+    ax.set_xlabel(f"x [{length_unit}]")
+    ax.set_ylabel(f"y [{length_unit}]")
+    state = "converged" if entry.get("converged") else "NOT converged"
+    ax.set_title(f"{title}: {state}", fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
