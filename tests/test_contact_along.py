@@ -305,3 +305,21 @@ def test_scenario_contact_reports_what_the_python_api_does():
     # told in the model's own terms: its frames, not the pieces'; no station reactions
     assert {"strip", "pad"} <= set(entry["frames"]) and "strip~0" not in entry["frames"]
     assert not entry.get("reactions")
+
+
+def test_a_strip_pressed_on_a_cylinder_touches_it_tangentially_at_one_section():
+    # a cylinder below the middle of the strip: the strip curves less than it, so it
+    # touches at one section, tangent, with a concentrated push (reference: solve_circle_touch)
+    from sc_casadi.reference.mandrel import solve_circle_touch
+
+    center, radius = (0.45, -0.38), 0.3
+    ref = solve_circle_touch((0.0, -5.0), center, radius)
+    res = solve_contact(BEAM, [Force("tip", (0.0, -5.0))],
+                        {"cyl": StripContact("beam", Circle(center, radius))})
+    entry = res.contacts["cyl"]
+    assert res.converged and res.method == "split" and res.penetration <= 1e-12
+    (region,) = entry["regions"]
+    assert region["from_s"] == region["to_s"] == pytest.approx(ref.s, abs=1e-6)
+    assert np.allclose(entry["force"], ref.contact_force, rtol=1e-6)
+    tip = res.points["tip"]
+    assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) < 1e-7

@@ -103,3 +103,16 @@ def test_corner_large_deflection_balances_the_clamp_moment():
     normal = np.array([-math.sin(sol.angle_at_contact), math.cos(sol.angle_at_contact)])
     assert np.allclose(sol.contact_force, sol.normal_force * normal, atol=1e-14)
     assert sol.normal_force > 0
+
+
+def test_circle_touch_balances_the_clamp_moment_and_is_tangent():
+    from sc_casadi.reference.mandrel import solve_circle_touch
+
+    center, radius = np.array([0.45, -0.38]), 0.3
+    sol = solve_circle_touch((0.0, -5.0), center, radius)
+    # the touching point, from the force's direction: on the circle, the force radial
+    nu = np.array(sol.contact_force) / sol.normal_force
+    point = center + radius * nu
+    moment = cross(sol.tip[:2], (0.0, -5.0)) + cross(point, sol.contact_force)
+    assert moment == pytest.approx(sol.base_curvature, rel=1e-9)
+    assert sol.normal_force > 0 and 0.5 < sol.s < 0.7

@@ -67,6 +67,7 @@ import scipy.optimize
 from ..errors import ScCasadiError
 
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
+           "TouchSolution", "solve_circle_touch",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -345,3 +346,61 @@ def solve_corner(force, vertex, length=1.0, EI=1.0, side=-1, guess=None):
         raise ContactReferenceError("corner: the vertex would pull; the strip does not touch it")
     return CornerSolution(float(sc), float(n_force), tuple(n_force * nu),
                           (end[2], end[3], end[0]), float(k0), float(phic))
+
+
+@dataclass(frozen=True)
+class TouchSolution:
+    """A tip-loaded strip touching a disc tangentially at one interior section ``s``: the
+    disc's push ``normal_force`` (>= 0) along its outward normal, ``contact_force`` the
+    vector, the ``tip`` pose."""
+
+    s: float
+    normal_force: float
+    contact_force: tuple
+    tip: tuple
+    base_curvature: float
+
+
+def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
+    """A cantilever under a tip ``force`` touching the disc of ``radius`` about ``center``
+    at one interior section ``s``, tangent to it there (its curvature there below the
+    disc's): unknowns :math:`\\kappa(0), s, N` and the strip's angle at ``s``, from
+    :math:`|r(s) - c| = R`, :math:`(r(s) - c)\\cdot t(s) = 0`, :math:`\\kappa(L) = 0`, the
+    disc's force :math:`N (r(s) - c)/R`."""
+    force = np.asarray(force, dtype=float)
+    c = np.asarray(center, dtype=float)
+
+    def pieces(x):
+        k0, sc, n_force, phic = x
+        # the outward normal at the touching section, from its angle (tangent to the disc)
+        nu = np.array([math.sin(phic), -math.cos(phic)])
+        if nu @ (np.array([0.0, 0.0]) - c) < 0:  # the clamp lies on the disc's outer side
+            nu = -nu
+        inner = force + n_force * nu
+        mid = _integrate([0.0, k0, 0.0, 0.0], 0.0, sc, tuple(inner), EI)
+        end = _integrate(mid, sc, length, tuple(force), EI)
+        return mid, end, nu
+
+    def residual(x):
+        mid, end, nu = pieces(x)
+        r = mid[2:4] - c
+        return [mid[0] - x[3], (np.hypot(*r) - radius) / length,
+                (r @ nu - radius) / length, end[1] * length]
+
+    if guess is None:
+        top = c + radius * np.array([0.0, 1.0])
+        fy = force[1]
+        a = top[0]
+        push = (top[1] - fy * a**2 * (3 * length - a) / (6 * EI)) * 3 * EI / a**3
+        guess = [(fy * length + push * a) / EI, a, push,
+                 (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI]
+    sol = scipy.optimize.root(residual, guess, method="lm",
+                              options={"xtol": 1e-15, "ftol": 1e-15})
+    if np.max(np.abs(residual(sol.x))) > 1e-10:
+        raise ContactReferenceError(f"circle touch: no convergence ({sol.message})")
+    mid, end, nu = pieces(sol.x)
+    k0, sc, n_force, _ = sol.x
+    if n_force < 0:
+        raise ContactReferenceError("circle touch: the disc would pull")
+    return TouchSolution(float(sc), float(n_force), tuple(n_force * nu),
+                         (end[2], end[3], end[0]), float(k0))

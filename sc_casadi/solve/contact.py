@@ -88,6 +88,7 @@ DENSE = 400  # samples of the gap along a free piece in the dense check
 REFINE_ROUNDS = 3  # times the dense check may double a piece's stations
 BOUNDARY_TOL = 1e-9  # region ends to this fraction of the length
 SWEEPS = 4  # Gauss-Seidel passes over the region ends
+POINT_ITERATIONS = 30  # fixed-point steps of the point contacts in one pass
 MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
@@ -715,7 +716,7 @@ def _point_contact_update(solver, res, layouts, name):
             continue
         c = a.end
         corner = layout.end(i)
-        if corner is None:
+        if corner is None or corner[0] == "touch":  # a touch: _solve_touch
             continue
         if corner[0] == "corner":
             # the vertex projected on the tangent at the piece's end: the arc length to it
@@ -743,6 +744,44 @@ def _point_contact_update(solver, res, layouts, name):
         pieces[i] = replace(a, end=new)
         pieces[i + 1] = replace(b, start=new)
     return Layout(tuple(pieces), layout.fractions, layout.ends), moved
+
+
+def _touch_slope(res, solver, name, layout, i):
+    r"""The slope of the gap along the strip where the end of piece ``i`` touches a smooth
+    surface (held on it): :math:`t \cdot \nu`, zero where the strip is tangent to it."""
+    contact = solver.contacts[name]
+    end = res.frames[_pieces_state(res, contact, layout)[i][1].name]
+    nu = surface_normal(layout.end(i)[1], [(end.x, end.y)], solver.frame_pose(res, contact))[0]
+    return math.cos(end.angle) * nu[0] + math.sin(end.angle) * nu[1]
+
+
+def _solve_touch(solver, res, layouts, name, i):
+    r"""Move the point contact at the end of piece ``i`` (a smooth surface) to where the
+    strip is tangent to the surface: secant steps on :math:`t\cdot\nu = 0`, the arc length
+    kept inside its two pieces. Returns ``(answer, layouts, moved)``."""
+    length = solver.lengths[name]
+    layout = layouts[name]
+    a, b = layout.pieces[i], layout.pieces[i + 1]
+    lo, hi = a.start + 1e-3 * length, b.end - 1e-3 * length
+    x0 = a.end
+    f0 = _touch_slope(res, solver, name, layout, i)
+    x1 = min(max(x0 + 1e-3 * length * (1.0 if f0 < 0 else -1.0), lo), hi)
+    start, best = x0, (res, layouts)
+    for _ in range(POINT_ITERATIONS):
+        if abs(f0) <= 1e-12:
+            break
+        new = dict(best[1])
+        new[name] = _with_boundary(best[1][name], i, True, x1)
+        r = solver.solve(new, solver.start_from(best[0], best[1], new))
+        if not r.converged:
+            break
+        f1 = _touch_slope(r, solver, name, new[name], i)
+        best = (r, new)
+        if abs(x1 - x0) <= BOUNDARY_TOL * length or f1 == f0:
+            break
+        x0, f0, x1 = x1, f1, min(max(x1 - f1 * (x1 - x0) / (f1 - f0), lo), hi)
+    moved = abs(best[1][name].pieces[i].end - start)
+    return best[0], best[1], moved
 
 
 def _world_point(frame_pose, xy):
@@ -1047,14 +1086,23 @@ def _settle_boundaries(solver, res, layouts):
                     res, layouts, _ = _solve_boundary(solver, res, layouts, name, k, end)
                     after = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
                     moved = max(moved, abs(after - before) / solver.lengths[name])
-            new_layout, shift = _point_contact_update(solver, res, layouts, name)
-            if shift > BOUNDARY_TOL * solver.lengths[name]:
+            for i in range(len(layouts[name].pieces) - 1):
+                end = layouts[name].end(i)
+                if end is not None and end[0] == "touch":
+                    res, layouts, shift = _solve_touch(solver, res, layouts, name, i)
+                    moved = max(moved, shift / solver.lengths[name])
+            # corners: a fixed point, contracting, so iterated on its own
+            for _ in range(POINT_ITERATIONS):
+                new_layout, shift = _point_contact_update(solver, res, layouts, name)
+                if shift <= BOUNDARY_TOL * solver.lengths[name]:
+                    break
                 new = dict(layouts)
                 new[name] = new_layout
                 r = solver.solve(new, solver.start_from(res, layouts, new))
-                if r.converged:
-                    res, layouts = r, new
-                    moved = max(moved, shift / solver.lengths[name])
+                if not r.converged:
+                    break
+                res, layouts = r, new
+                moved = max(moved, shift / solver.lengths[name])
         if moved <= BOUNDARY_TOL:
             break
     return res, layouts
