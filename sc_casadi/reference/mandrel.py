@@ -365,7 +365,7 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
     """A cantilever under a tip ``force`` touching the disc of ``radius`` about ``center``
     at one interior section ``s``, tangent to it there (its curvature there below the
     disc's): unknowns :math:`\\kappa(0), s, N` and the strip's angle at ``s``, from
-    :math:`|r(s) - c| = R`, :math:`(r(s) - c)\\cdot t(s) = 0`, :math:`\\kappa(L) = 0`, the
+    :math:`|r(s) - c| = R`, :math:`(r(s) - c) \\times \\nu(s) = 0`, :math:`\\kappa(L) = 0`, the
     disc's force :math:`N (r(s) - c)/R`."""
     force = np.asarray(force, dtype=float)
     c = np.asarray(center, dtype=float)
@@ -384,8 +384,9 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
     def residual(x):
         mid, end, nu = pieces(x)
         r = mid[2:4] - c
+        # on the circle, and along its normal there (a cross product: linear in the angle)
         return [mid[0] - x[3], (np.hypot(*r) - radius) / length,
-                (r @ nu - radius) / length, end[1] * length]
+                (r[0] * nu[1] - r[1] * nu[0]) / length, end[1] * length]
 
     if guess is None:
         top = c + radius * np.array([0.0, 1.0])
@@ -396,7 +397,9 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
                  (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI]
     sol = scipy.optimize.root(residual, guess, method="lm",
                               options={"xtol": 1e-15, "ftol": 1e-15})
-    if np.max(np.abs(residual(sol.x))) > 1e-10:
+    # polished by Powell's hybrid method from there (Levenberg-Marquardt may stop early)
+    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
+    if np.max(np.abs(residual(sol.x))) > 1e-12:
         raise ContactReferenceError(f"circle touch: no convergence ({sol.message})")
     mid, end, nu = pieces(sol.x)
     k0, sc, n_force, _ = sol.x
