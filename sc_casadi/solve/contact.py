@@ -81,7 +81,8 @@ from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
-__all__ = ["solve_contact", "ContactResult", "contact_report", "PIECE_STATIONS", "DENSE"]
+__all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "PIECE_STATIONS",
+           "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
 DENSE = 400  # samples of the gap along a free piece in the dense check
@@ -931,7 +932,7 @@ def _check_contacts(assembly, contacts):
 
 
 def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
-                  method="split", truncation=False):
+                  method="split", truncation=False, start=None):
     """The stable equilibrium of ``assembly`` under ``loads`` with strip ``contacts``.
 
     Parameters
@@ -948,6 +949,10 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     truncation : bool
         Also solve the final layout with ``n + 2`` terms per free piece and report the
         change (:attr:`ContactResult.truncation`).
+    start : ContactResult, optional
+        A neighbouring answer (the last step of a sweep): its layout and coordinates start
+        the solve at full load, its ends are solved for anew; where that fails (the contact
+        pattern changed beyond what the ends can follow) the solve starts from rest.
 
     Returns
     -------
@@ -957,11 +962,38 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         raise ModelError(f"method must be 'split' or 'plain', got {method!r}")
     contacts = _check_contacts(assembly, contacts)
     solver = _Solver(assembly, tuple(loads), contacts, options, float(load_factor))
+    if start is not None and start.converged and start.method == method:
+        warm = _from_neighbour(solver, start, method, truncation)
+        if warm is not None:
+            return warm
     layouts = {n: plain_layout(c, solver.lengths[n]) for n, c in contacts.items()}
     res = solver.solve(layouts)
     used = "plain"
     if method == "split" and _usable(res, solver.load_factor):
         res, layouts, used = _split(solver, res, layouts)
+    return _refined(solver, res, layouts, used, truncation)
+
+
+def _from_neighbour(solver, start, method, truncation):
+    """The answer from a neighbouring one's layout and coordinates, or None."""
+    layouts = dict(start.layouts)
+    q = {n: np.asarray(v, dtype=float) for n, v in start.equilibrium.q.items()}
+    res = solver.solve(layouts, q)
+    if not _usable(res, solver.load_factor):
+        return None
+    used = method
+    if method == "split":
+        if all(len(lay.pieces) == 1 and lay.end(0) is None for lay in layouts.values()):
+            res, layouts, used = _split(solver, res, layouts)  # no contact yet
+        else:
+            res, layouts = _settle_boundaries(solver, res, layouts)
+    out = _refined(solver, res, layouts, used, truncation)
+    return out if out.converged else None
+
+
+def _refined(solver, res, layouts, used, truncation):
+    """Point contacts the strip dips into beside made regions, stations where a piece dips
+    between its boundaries, then the verdict and the report."""
     # a point contact the strip dips into beside it is a region: lengthen it, settle again
     for _ in range(REFINE_ROUNDS if used == "split" else 0):
         pen = _dense_penetration(solver, res, layouts)
@@ -981,6 +1013,22 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         res = solver.solve(new, solver.start_from(res, layouts, new))
         layouts = new
     return _finish(solver, res, layouts, used, truncation)
+
+
+def sweep_contact(assembly, loads, contacts, load_factors, **kw):
+    """The equilibria at ``load_factors`` in turn, each started from the last
+    (:func:`solve_contact` with ``start``): a grasp closing step by step.
+
+    Returns
+    -------
+    list of ContactResult
+    """
+    out, last = [], None
+    for lam in load_factors:
+        last = solve_contact(assembly, loads, contacts, load_factor=float(lam), start=last,
+                             **kw)
+        out.append(last)
+    return out
 
 
 def _regions_from_points(solver, res, layouts, penetration, width=0.02):
