@@ -189,6 +189,7 @@ def test_plain_stations_are_the_baseline_a_few_digits_off_at_the_kink():
     assert mandrel(3.0).penetration <= 1e-8
 
 
+@pytest.mark.slow
 def test_a_surface_fixed_in_another_bodys_frame_moves_with_it():
     # the mandrel held by a rigid arm of another chain whose base is turned by 30 degrees:
     # the same strip, its clamp turned with it, gives the same separation point
@@ -227,6 +228,7 @@ def test_a_polygon_is_convex_and_counter_clockwise():
         Polygon([(0, 0), (1, 0)])
 
 
+@pytest.mark.slow
 def test_truncation_estimate_of_the_separation_point_is_within_a_factor_three_of_its_error():
     # n = 6 leaves s* about 4e-6 L off at F = 3 EI/L^2; n + 2 with the ends solved anew
     # measures it
@@ -323,3 +325,21 @@ def test_a_strip_pressed_on_a_cylinder_touches_it_tangentially_at_one_section():
     assert np.allclose(entry["force"], ref.contact_force, rtol=1e-6)
     tip = res.points["tip"]
     assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) < 1e-7
+
+
+@pytest.mark.slow
+def test_a_closing_sweep_follows_the_exact_separation_point_step_by_step():
+    from sc_casadi.solve.contact import sweep_contact
+
+    factors = [0.02, 0.3, 0.6, 1.0]  # F = 0.6 (no contact) to 30 EI/L^2
+    cases = sweep_contact(BEAM, [Force("tip", (0.0, -30.0))],
+                          {"mandrel": StripContact("beam", MANDREL)}, factors)
+    for lam, res in zip(factors, cases):
+        ref = solve_mandrel(30.0 * lam, 1.0, 1.0, R)
+        assert res.converged, (lam, res.message)
+        entry = res.contacts["mandrel"]
+        if ref.s_star == 0.0:
+            assert not entry["active"]
+        else:
+            assert separation(entry) == pytest.approx(ref.s_star, abs=1e-4)
+        assert res.points["tip"].y == pytest.approx(ref.tip[1], abs=1e-8)

@@ -90,6 +90,7 @@ REFINE_ROUNDS = 3  # times the dense check may double a piece's stations
 BOUNDARY_TOL = 1e-9  # region ends to this fraction of the length
 SWEEPS = 4  # Gauss-Seidel passes over the region ends
 POINT_ITERATIONS = 30  # fixed-point steps of the point contacts in one pass
+NEIGHBOUR_STEP = 2e-3  # first bracket step of an end from a neighbouring answer
 MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
@@ -99,6 +100,9 @@ CHAIN_NAME = "strip"
 # stations within ~1e-13 of the surface, and stations that nearly touch (the strip leaving
 # the surface tangentially) 1e-9 and more away with small multipliers.
 TOUCH_GAP = 1e-10
+# Stations this close to the surface (over the length) between touching ones, or between the
+# clamp and the first touching one, belong to the same contact region.
+NEAR_GAP = 1e-3
 
 
 def _fractions(m, first=False, last=True):
@@ -454,7 +458,7 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
     for i in touching[1:]:
         # stations between two touching ones count as touching if they are near the surface
         between = [table[j][1] for j in range(run[-1] + 1, i)]
-        if all(g <= 1e-3 * length for g in between):
+        if all(g <= NEAR_GAP * length for g in between):
             run.append(i)
         else:
             runs.append(run)
@@ -478,9 +482,12 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
         s0 = s_lo
         # the clamp on the surface: the region starts there
         at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
-        first_spacing = table[min(2, len(table) - 1)][0]
+        # the clamp on the surface and the strip close to it up to the first touching
+        # station (a series hovers over an arc it cannot follow exactly): from the clamp
+        before = [row[1] for row in table if row[0] < s_lo]
         anchored = True
-        if s_lo <= first_spacing + 1e-12 and abs(at_start) <= FEASIBILITY_TOL * length:
+        if abs(at_start) <= FEASIBILITY_TOL * length and all(
+                g <= NEAR_GAP * length for g in before):
             s0, anchored = 0.0, False
         if s_hi >= length * (1 - 1e-12):
             # to the tip: leave a free piece to solve the end for (it may lie to the tip)
@@ -600,6 +607,27 @@ def _boundary_value(res, solver, name, layout, k, end):
     return math.copysign(1.0, side) * (kf - pc.curvature) * solver.lengths[name]
 
 
+def _from_clamp(solver, res, layouts, name):
+    """The layout with its first contact region (anchored, after a free piece from the
+    clamp) starting at the clamp instead, where the clamp lies on the surface and that
+    answer converges without the strip entering the surface; else as it was."""
+    layout = layouts[name]
+    contact = solver.contacts[name]
+    length = solver.lengths[name]
+    _, xy, _, _ = strip_samples(res, contact, layout, 2)
+    if abs(float(surface_gap(contact.surface, xy[:1], solver.frame_pose(res, contact))[0])) \
+            > FEASIBILITY_TOL * length:
+        return res, layouts
+    pc = replace(layout.pieces[1], start=0.0, anchored=False)
+    new = dict(layouts)
+    new[name] = Layout((pc,) + layout.pieces[2:], layout.fractions[1:], layout.ends[1:])
+    r = solver.solve(new, solver.start_from(res, layouts, new))
+    if not r.converged or _dense_penetration(solver, r, new, only=name)[name][0] \
+            > FEASIBILITY_TOL:
+        return res, layouts
+    return r, new
+
+
 def _with_boundary(layout, k, end, value):
     pieces = list(layout.pieces)
     j = k + 1 if end else k - 1
@@ -624,7 +652,7 @@ def _interior_touch(res, solver, name, layout, j):
     return where == j and depth > FEASIBILITY_TOL
 
 
-def _solve_boundary(solver, res, layouts, name, k, end):
+def _solve_boundary(solver, res, layouts, name, k, end, step=0.01):
     """Move one region end (others fixed) to where the strip leaves the surface cleanly.
 
     *Clean*: :math:`h > 0` and the neighbouring free piece does not touch inside; else the
@@ -660,7 +688,7 @@ def _solve_boundary(solver, res, layouts, name, k, end):
         return seen[x]
 
     seen[x0] = (*classify(res, layouts), res, layouts)
-    evals, step = 0, 0.01 * length
+    evals, step = 0, step * length
     d = 1.0 if end else -1.0  # the clean side lies at larger d * x
     grow = -d if seen[x0][0] else d  # towards the other kind
     x = x0
@@ -986,7 +1014,7 @@ def _from_neighbour(solver, start, method, truncation):
         if all(len(lay.pieces) == 1 and lay.end(0) is None for lay in layouts.values()):
             res, layouts, used = _split(solver, res, layouts)  # no contact yet
         else:
-            res, layouts = _settle_boundaries(solver, res, layouts)
+            res, layouts = _settle_boundaries(solver, res, layouts, NEIGHBOUR_STEP)
     out = _refined(solver, res, layouts, used, truncation)
     return out if out.converged else None
 
@@ -1115,15 +1143,18 @@ def _split(solver, res, layouts):
     return res, layouts, "split"
 
 
-def _settle_boundaries(solver, res, layouts):
+def _settle_boundaries(solver, res, layouts, step=0.01):
     """Gauss-Seidel passes over the region ends and point contacts of ``layouts`` until
-    none moves more than ``BOUNDARY_TOL``: ``(answer, layouts)``."""
+    none moves more than ``BOUNDARY_TOL``: ``(answer, layouts)``; ``step`` is the first
+    step of an end's bracket search (a fraction of the length: smaller from a neighbouring
+    answer)."""
     for _ in range(SWEEPS):
         moved = 0.0
         for name in solver.contacts:
             layout = layouts[name]
+            reshaped = False
             for k, pc in enumerate(layout.pieces):
-                if pc.kind != "contact":
+                if pc.kind != "contact" or reshaped:
                     continue
                 for end in (True, False):
                     if end and k + 1 >= len(layouts[name].pieces):
@@ -1131,7 +1162,15 @@ def _settle_boundaries(solver, res, layouts):
                     if not end and not pc.anchored:
                         continue
                     before = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
-                    res, layouts, _ = _solve_boundary(solver, res, layouts, name, k, end)
+                    res, layouts, found = _solve_boundary(solver, res, layouts, name, k, end,
+                                                          step)
+                    if not found and not end and k == 1:
+                        # the region reaches back to the clamp, where that lies on the surface
+                        count = len(layouts[name].pieces)
+                        res, layouts = _from_clamp(solver, res, layouts, name)
+                        if len(layouts[name].pieces) != count:
+                            reshaped, moved = True, 1.0  # pass again over the new layout
+                            break
                     after = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
                     moved = max(moved, abs(after - before) / solver.lengths[name])
             for i in range(len(layouts[name].pieces) - 1):
