@@ -18,8 +18,6 @@ Examples
 import math
 
 import numpy as np
-from matplotlib.patches import Circle as CirclePatch
-from matplotlib.patches import Polygon as PolygonPatch
 
 from ..model.constraints import Circle, HalfPlane
 from .mechanism import new_figure
@@ -45,23 +43,27 @@ def _to_world(frame, xy):
     return np.c_[x0 + c * xy[:, 0] - s * xy[:, 1], y0 + s * xy[:, 0] + c * xy[:, 1]]
 
 
+def _fill(ax, corners):
+    corners = np.asarray(corners, dtype=float)
+    ax.fill(corners[:, 0], corners[:, 1], fc=SURFACE_COLOR, ec="k", alpha=0.35, lw=1.0)
+
+
 def _draw_surface(ax, surface, frame, extent):
+    # filled outlines (ax.fill): no matplotlib import here, so that loading the scenario
+    # layer imports no plotting library
     if isinstance(surface, Circle):
         c = _to_world(frame, [surface.center])[0]
-        ax.add_patch(CirclePatch(c, surface.radius, fc=SURFACE_COLOR, ec="k", alpha=0.35,
-                                 lw=1.0))
+        a = np.linspace(0.0, 2.0 * math.pi, 241)
+        _fill(ax, np.c_[c[0] + surface.radius * np.cos(a), c[1] + surface.radius * np.sin(a)])
         return
     if isinstance(surface, HalfPlane):
         p0 = _to_world(frame, [surface.through])[0]
         n = _to_world((0.0, 0.0, frame[2]), [surface.normal])[0]
         t = np.array([-n[1], n[0]])
         big = 3.0 * extent
-        corners = [p0 - big * t, p0 + big * t, p0 + big * t - big * n, p0 - big * t - big * n]
-        ax.add_patch(PolygonPatch(corners, closed=True, fc=SURFACE_COLOR, ec="k", alpha=0.35,
-                                  lw=1.0))
+        _fill(ax, [p0 - big * t, p0 + big * t, p0 + big * t - big * n, p0 - big * t - big * n])
         return
-    ax.add_patch(PolygonPatch(_to_world(frame, surface.vertices), closed=True,
-                              fc=SURFACE_COLOR, ec="k", alpha=0.35, lw=1.0))
+    _fill(ax, _to_world(frame, surface.vertices))
 
 
 def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):

@@ -417,7 +417,7 @@ closure-unknown-kind.yaml:
   line: 10
 contact-two-surfaces.yaml:
   exit: 2
-  fragment: exactly one of circle or half_plane
+  fragment: exactly one of circle, half_plane or polygon
   path: model.contacts[0]
   line: 10
 contact-zero-normal.yaml:
