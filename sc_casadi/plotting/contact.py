@@ -86,9 +86,9 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
                  max(ys, default=1.0) - min(ys, default=0.0), 1e-12)
     top = max((math.hypot(*f["force"]) for c in contacts.values()
                for f in c.get("forces", []) if f.get("kind") == "concentrated"), default=0.0)
-    top = max([top] + [math.hypot(*f["force"]) * 8 for c in contacts.values()
-                       for f in c.get("forces", []) if f.get("kind") == "distributed"])
     scale = 0.2 * extent / top if top > 0 else 0.0
+    p_top = max((f.get("pressure", 0.0) for c in contacts.values()
+                 for f in c.get("forces", []) if f.get("kind") == "distributed"), default=0.0)
     for name, c in contacts.items():
         surface = surfaces.get(name)
         if surface is not None:
@@ -107,8 +107,13 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
             fx, fy = (scale * v for v in f["force"])
             kw = dict(color=FORCE_COLOR, length_includes_head=True)
             if f.get("kind") == "distributed":
-                ax.arrow(x[j] - fx * 8, y[j] - fy * 8, fx * 8, fy * 8, width=0.0,
-                         head_width=0.008 * extent, alpha=0.6, **kw)
+                # the pressure (its own scale: the largest a tenth of the view), not the
+                # Gauss-weighted share of it
+                d = np.asarray(f["force"], dtype=float)
+                d = d / max(float(np.hypot(*d)), 1e-300)
+                px, py = 0.1 * extent * f.get("pressure", 0.0) / p_top * d
+                ax.arrow(x[j] - px, y[j] - py, px, py, width=0.0, head_width=0.008 * extent,
+                         alpha=0.6, **kw)
             else:
                 ax.arrow(x[j] - fx, y[j] - fy, fx, fy, width=0.003 * extent,
                          head_width=0.025 * extent, **kw)
@@ -122,8 +127,11 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
     ax.plot([], [], color=STRIP_COLOR, lw=4.0, label="in contact")
     if scale:
         ax.plot([], [], color=FORCE_COLOR, lw=1.5,
-                label=f"contact force on the strip ({0.2 * extent / scale:.3g} {force_unit} "
-                      "per fifth of the view; pressure x 8)")
+                label=f"concentrated force on the strip ({1 / scale * 0.2 * extent:.3g} "
+                      f"{force_unit} a fifth of the view)")
+    if p_top > 0:
+        ax.plot([], [], color=FORCE_COLOR, lw=0.8, alpha=0.6,
+                label=f"pressure (the longest {p_top:.3g} {force_unit}/{length_unit})")
     ax.set_aspect("equal")
     pad = 0.15 * extent
     ax.set_xlim(min(xs, default=0.0) - pad, max(xs, default=1.0) + pad)
