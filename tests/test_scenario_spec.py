@@ -118,8 +118,10 @@ def test_build_writes_no_literal_default():
 ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equilibrium"},
                 "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
 # Keys written only in some entries: null reasons, a model's reactions, and a failed solve's
-# requested_load_factor and likely_cause (tests/test_diagnosis.py writes them).
-CONDITIONAL = {"null_reasons", "reactions", "requested_load_factor", "likely_cause"}
+# requested_load_factor and likely_cause (tests/test_diagnosis.py writes them), a contact
+# model's contacts and layouts.
+CONDITIONAL = {"null_reasons", "reactions", "requested_load_factor", "likely_cause",
+               "contacts", "layouts"}
 
 
 @pytest.fixture(scope="module")

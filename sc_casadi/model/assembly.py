@@ -27,6 +27,7 @@ import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+from typing import ClassVar
 
 import numpy as np
 
@@ -121,6 +122,9 @@ class Point:
     frame: str
     at: tuple = (0.0, 0.0)
     s: float | None = None
+    #: Whether the point splits the flexure it sits along (a load acts there); a solver's
+    #: own check station (contact along a strip) does not.
+    divides: ClassVar[bool] = True
 
     def __post_init__(self):
         where = f"point on frame {self.frame!r}"
@@ -179,7 +183,7 @@ def split_layout(points, elements):
               if e.kind == "flexure" and e.model == "smooth_curvature"}
     on = {}  # flexure name -> its points along it, in points order
     for pname, pt in points.items():
-        if pt.s is not None and pt.frame in smooth:
+        if pt.s is not None and pt.frame in smooth and pt.divides:
             on.setdefault(pt.frame, []).append((pt.s, pname))
     leaders, stretch = {}, {}
     for name, e in smooth.items():

@@ -127,7 +127,10 @@ def build_points(points, p, ip, frames, out, bodies=None):
             frame = frames[pt.frame]
         else:
             e, pose, qe, pe = bodies[pt.frame]
-            if getattr(e, "splits", ()):  # inside the stretch that holds it
+            at = getattr(pt, "fraction", None)  # a station at a fixed share of its element
+            if at is not None:
+                frame = compose(pose, e.pose_at_fraction(qe, pe, at))
+            elif getattr(e, "splits", ()):  # inside the stretch that holds it
                 frame = compose(pose, e.pose_at(qe, pe, p[ip + 2], e.stretch_of(pt.s)))
             else:
                 frame = compose(pose, e.pose_at(qe, pe, p[ip + 2]))

@@ -155,6 +155,27 @@ EQUILIBRIUM_RESULT = _entry(
                            "[length], normal_force (>= 0) and active (touching).",
             "additionalProperties": {"type": "object"},
         },
+        "contacts": {
+            "type": "object",
+            "description": (
+                "Only for a model with contacts along flexures: per contact active, force "
+                "[fx, fy] (the resultant the surface exerts on the strip [force]), regions "
+                "(from_s, to_s [length]: arc lengths in contact; equal for a point contact), "
+                "forces (s [length], force [fx, fy], kind concentrated or distributed, and "
+                "for a distributed pressure its value [force/length] given as forces at Gauss "
+                "points of its region; their sum is the resultant), gap (the smallest "
+                "distance of the strip from the surface [length], 0 when touching), tension "
+                "(the axial force along each contact region [force]), method (split or "
+                "plain) and penetration (the deepest the strip enters the surface between "
+                "checks, over the flexure's length)."),
+            "additionalProperties": {"type": "object"},
+        },
+        "layouts": {
+            "type": "object",
+            "description": "Only with contacts along flexures: per contact the pieces the "
+                           "strip is split into (kind free or contact, from_s, to_s).",
+            "additionalProperties": {"type": "array"},
+        },
     },
     ["stable", "energy", "q", "frames", "points", "flexures", "solver"],
 )
