@@ -275,9 +275,11 @@ def with_values(loads, values):
 
 
 def check_loads(loads, chain):
-    """Raise :class:`LoadError` if a load is not a load or names a missing point or frame."""
+    """Raise :class:`LoadError` if a load is not a load of the chain's kind (planar or
+    spatial: ``chain.load_types``) or names a missing point or frame."""
+    types = getattr(chain, "load_types", LOAD_TYPES)
     for i, load in enumerate(loads):
-        if not isinstance(load, LOAD_TYPES):
-            raise LoadError(f"load {i} is a {type(load).__name__}; use Force, Moment, Tendon "
-                            "or Gravity")
+        if not isinstance(load, types):
+            raise LoadError(f"load {i} is a {type(load).__name__}; use "
+                            f"{', '.join(t.__name__ for t in types)}")
         load.check(chain)

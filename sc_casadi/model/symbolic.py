@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .se2 import Pose, compose
+from .se2 import Pose, PoseMap, compose
 
 __all__ = ["SymbolicModel", "build_serial", "build_points", "mass_moment", "Serial"]
 
@@ -135,6 +135,11 @@ class SymbolicModel:
     kinematics : casadi.Function
         ``kinematics(q, p) -> (frames 3 x n_frames, points 3 x n_points, energy)``.
     """
+
+    # The rows of one pose in ``kinematics`` (x, y, angle) and the results' mapping of them
+    # (the spatial model's are 12 rows and Pose3Map).
+    pose_rows = 3
+    pose_map = PoseMap
 
     def __init__(self, assembly):
         self.frame_names = assembly.frame_names

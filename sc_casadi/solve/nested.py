@@ -44,7 +44,6 @@ import numpy as np
 
 from ..cache import cached
 from ..model.loads import check_loads, load_potential, load_structure, load_values
-from ..model.se2 import PoseMap
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
 from .newton import (
@@ -398,8 +397,9 @@ class EquilibriumProblem(CachedProblem):
         # Column-major (n, 2n) -> (2, n, n) gives each block transposed: K is symmetric
         # bit for bit, its scaled form to rounding (eigvalsh and Cholesky read one triangle).
         kk = pair.reshape(2, n, n)
-        out = Answer(g, kk[1], d, kk, fr.reshape(3, -1, order="F"),
-                     pt.reshape(3, -1, order="F"), v, u, gmax, rel, finite > 0.5,
+        rows = self.model.pose_rows  # 3 (x, y, angle), or 12 for an SE(3) pose
+        out = Answer(g, kk[1], d, kk, fr.reshape(rows, -1, order="F"),
+                     pt.reshape(rows, -1, order="F"), v, u, gmax, rel, finite > 0.5,
                      None if positive < 0.0 else positive > 0.5)
         self._last = (key, out)
         return out
@@ -413,7 +413,8 @@ class EquilibriumProblem(CachedProblem):
     def configuration(self, q, p, lv, scale):
         """``(frames, points, V, U)`` at ``q`` (from :meth:`answer`)."""
         a = self.answer(q, p, lv, scale)
-        return (PoseMap(self._frame_index, a.frames), PoseMap(self._point_index, a.points),
+        poses = self.model.pose_map
+        return (poses(self._frame_index, a.frames), poses(self._point_index, a.points),
                 a.energy, a.elastic_energy)
 
     def yardstick(self, diag, load, scale):

@@ -195,7 +195,12 @@ def _optimised(f):
 def frame_motion(fa, fb, length):
     """How far the frames moved between two configurations, frame poses ``fa`` and ``fb``
     (3 x n, rows x, y, angle): the largest turn (rad) or shift (fraction of ``length``),
-    the measure every load step is checked by against ``MAX_STEP_MOTION``. SX, MX or DM."""
+    the measure every load step is checked by against ``MAX_STEP_MOTION``. SX, MX or DM.
+    Spatial poses (12 x n, rows x, y, z and the rotation matrix) measure the turn by the
+    largest change of a rotation entry (at most the angle turned)."""
+    if fa.size1() == 12:
+        return ca.fmax(ca.mmax(ca.fabs(fa[3:, :] - fb[3:, :])),
+                       ca.mmax(ca.fabs(fa[:3, :] - fb[:3, :])) / length)
     return ca.fmax(ca.mmax(ca.fabs(fa[2, :] - fb[2, :])),
                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
 

@@ -1,0 +1,714 @@
+r"""Spatial flexures, links and pins in SE(3) chains: the smooth-curvature model in 3-D.
+
+A spatial flexure is an inextensible, unshearable strip (Kirchhoff rod) of length :math:`L`
+clamped in its proximal frame, its centreline along the local x axis, the section's axes
+local y and z. Its pose obeys :math:`g' = g\,\hat\xi(s)` with the body twist
+:math:`\xi = (u(s), e_1)`, :math:`u = (u_x, u_y, u_z)` the twist and the two bending
+curvatures. Each field is a Legendre series with its own number of terms,
+
+.. math::
+
+    u_f(s) = u^0_f + \frac{1}{L}\sum_{k<n_f} q_{f,k}\, P_k(2 s / L - 1),\qquad
+    f \in \{x, y, z\},
+
+(:math:`u^0` the constant rest twist and curvature), the planar model's normalisation: the
+in-plane strip (:math:`u_x = u_y = 0`) is the planar flexure with :math:`q` its z field's
+coefficients. ``q`` is stacked twist, then y, then z. The elastic energy is in closed form
+(Legendre orthogonality),
+
+.. math::
+
+    U = \frac12\int_0^L (u - u^0)^T C\, (u - u^0)\, ds
+      = \sum_f \frac{C_f}{2L} \sum_k \frac{q_{f,k}^2}{2k + 1},\qquad
+    C = \mathrm{diag}(GJ, EI_y, EI_z).
+
+The pose has no closed form in 3-D: it is the product integral of the twist, computed by the
+sixth-order Magnus integrator (Blanes, Casas & Ros) on ``steps`` equal sub-intervals, each
+with the twists :math:`A_i = \hat\xi(s_a + c_i h)` at the three Gauss-Legendre points
+:math:`c = 1/2 \mp \sqrt{15}/10, 1/2`:
+
+.. math::
+
+    \alpha_1 = h A_2,\ \alpha_2 = \tfrac{\sqrt{15}}{3} h (A_3 - A_1),\
+    \alpha_3 = \tfrac{10}{3} h (A_3 - 2A_2 + A_1),\
+    C_1 = [\alpha_1, \alpha_2],\ C_2 = -\tfrac{1}{60}[\alpha_1, 2\alpha_3 + C_1],
+
+    \Omega = \alpha_1 + \tfrac{1}{12}\alpha_3
+             + \tfrac{1}{240}[-20\alpha_1 - \alpha_3 + C_1,\ \alpha_2 + C_2],\qquad
+    g(s_a + h) = g(s_a) \exp(\hat\Omega),
+
+(written for :math:`g' = g\hat\xi`: the left-acting scheme of :math:`Y' = -\hat\xi Y` with
+:math:`Y = g^{-1}`), with the closed-form exponential of :mod:`~sc_casadi.model.se3`. Every
+step is exact CasADi SX in ``q`` and ``p``. The error per strip falls as ``steps^-6``
+(``tests/test_spatial.py`` measures it): ``DEFAULT_STEPS`` puts it below 1e-10 of the length
+up to a winding of a full turn, far below the basis's truncation error.
+
+A rectangular section (:meth:`SpatialFlexure.from_section`): thickness ``t`` along local y
+and width ``w`` along local z, :math:`EI_z = E w t^3/12` (the compliant bending, in the
+local x-y plane, as in a planar model), :math:`EI_y = E t w^3/12`, and :math:`GJ` with the
+Saint-Venant torsion constant of the rectangle, short side :math:`a`, long side :math:`b`,
+
+.. math::
+
+    J = \frac{a^3 b}{3}\Bigl[1 - \frac{192}{\pi^5}\frac{a}{b}
+        \sum_{k\ \mathrm{odd}} \frac{\tanh(k\pi b / 2a)}{k^5}\Bigr]
+
+(exact; :math:`a^3 b/3` for a thin strip, 0.1406 :math:`a^4` for a square).
+
+Examples
+--------
+>>> from sc_casadi.model.spatial import SpatialChain, SpatialFlexure, SpatialPoint
+>>> beam = SpatialFlexure("beam", length=1.0, GJ=1.0, EI_y=2.0, EI_z=1.0, n=(1, 1, 1))
+>>> chain = SpatialChain([beam], points={"tip": SpatialPoint("beam")})
+>>> frames, points, energy = chain.model().evaluate([0.0, 0.0, 1.0], chain.parameters())
+>>> round(points["tip"].angle, 12), round(energy, 12)      # q_z = tip angle, EI q^2 / 2L
+(1.0, 0.5)
+"""
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+from numpy.polynomial import legendre as npleg
+
+from ..cache import cached
+from ..errors import ModelError
+from .assembly import Assembly, check_size, derived
+from .checks import check_count, check_finite, check_name, check_nonnegative, check_positive
+from .se3 import (
+    POSE_ROWS,
+    Pose3Map,
+    bracket,
+    compose3,
+    dh_transform,
+    exp_se3,
+    pose_column,
+    rotation_axis,
+    rotation_rpy,
+)
+from .spatial_loads import SPATIAL_LOAD_TYPES
+
+__all__ = ["SpatialFlexure", "SpatialLink", "SpatialPin", "SpatialPoint", "SpatialChain",
+           "SpatialModel", "SpatialBase", "DEFAULT_STEPS", "FIELDS", "torsion_constant",
+           "torsion_stress_factor", "magnus_pose"]
+
+FIELDS = ("twist", "y", "z")
+MAX_TERMS = 40
+# Magnus steps per flexure (measured against an adaptive DOP853 integration of the same
+# curvature, tests/test_spatial.py: the error falls as steps^-6; at 12 steps it is 1e-11 L
+# for an in-plane strip whose tip turned 1 rad, 1e-10 L at 1.5 rad, 1.5e-9 L at 3 rad and
+# 2e-8 L wound a full turn, with out-of-plane and twist terms 3e-8 L at 1.5 rad: far below
+# the basis's truncation error, 1e-4 to 1e-6 L at n = 3 to 5).
+DEFAULT_STEPS = 12
+_C = (0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10)
+
+
+def torsion_constant(width, thickness, terms=25):
+    r"""Saint-Venant torsion constant :math:`J` of a ``width`` x ``thickness`` rectangle
+    (exact series, see the module docstring).
+
+    >>> round(torsion_constant(1.0, 1.0), 6)
+    0.140577
+    """
+    a, b = min(width, thickness), max(width, thickness)
+    r = b / a
+    total = sum(math.tanh(k * math.pi * r / 2) / k ** 5 for k in range(1, 2 * terms, 2))
+    return a ** 3 * b / 3 * (1 - 192 / math.pi ** 5 / r * total)
+
+
+def torsion_stress_factor(width, thickness, terms=25):
+    r"""The largest torsional shear stress per unit rate of twist and shear modulus,
+    :math:`\tau_{max} / (G u_x) = a\,[1 - \frac{8}{\pi^2}\sum_{k\ odd}
+    \frac{1}{k^2\cosh(k\pi b / 2a)}]` (at the middle of a long side; ``a`` the short side).
+
+    >>> round(torsion_stress_factor(1.0, 1.0), 4)     # square: 0.675 a
+    0.6753
+    """
+    a, b = min(width, thickness), max(width, thickness)
+    # (1 / cosh underflows to 0 for a long side beyond some 450 short sides: skip those)
+    total = sum(1 / (k * k * math.cosh(k * math.pi * b / (2 * a)))
+                for k in range(1, 2 * terms, 2) if k * math.pi * b / (2 * a) < 700)
+    return a * (1 - 8 / math.pi ** 2 * total)
+
+
+def _series(q, n, xi, length):
+    """``(1/L) sum_k q_k P_k(xi)`` by the Legendre recurrence (SX)."""
+    if n == 0:
+        return 0.0
+    total, p_prev, p_cur = q[0], 1.0, xi
+    for k in range(1, n):
+        total = total + q[k] * p_cur
+        p_prev, p_cur = p_cur, ((2 * k + 1) * xi * p_cur - k * p_prev) / (k + 1)
+    return total / length
+
+
+def magnus_pose(curvature, s0, s1, steps):
+    r"""The pose :math:`g(s_1)` relative to :math:`g(s_0)` of :math:`g' = g\hat\xi`,
+    :math:`\xi(s) = (u(s), e_1)`, by ``steps`` sixth-order Magnus steps; ``curvature(s)``
+    gives :math:`u(s)` (a 3 x 1 SX). Returns ``(R, p)`` and the list of step-end poses."""
+    h = (s1 - s0) / steps
+    e1 = ca.DM([1.0, 0.0, 0.0])
+    pose, stations = None, []
+    r15 = math.sqrt(15)
+    for i in range(steps):
+        sa = s0 + i * h
+        # Y' = A Y with A = -xi: the twists enter negated, Omega_g = -Omega_Y.
+        a1, a2, a3 = ((-curvature(sa + c * h), -e1) for c in _C)
+        al1 = (h * a2[0], h * a2[1])
+        al2 = (r15 / 3 * h * (a3[0] - a1[0]), r15 / 3 * h * (a3[1] - a1[1]))
+        al3 = (10 / 3 * h * (a3[0] - 2 * a2[0] + a1[0]), 10 / 3 * h * (a3[1] - 2 * a2[1] + a1[1]))
+        c1 = bracket(al1, al2)
+        inner = bracket(al1, (2 * al3[0] + c1[0], 2 * al3[1] + c1[1]))
+        c2 = (-inner[0] / 60, -inner[1] / 60)
+        last = bracket((-20 * al1[0] - al3[0] + c1[0], -20 * al1[1] - al3[1] + c1[1]),
+                       (al2[0] + c2[0], al2[1] + c2[1]))
+        om = [-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2)]
+        step = exp_se3(om[0], om[1])
+        pose = step if pose is None else compose3(pose, step)
+        stations.append(pose)
+    return pose, stations
+
+
+@dataclass(frozen=True)
+class SpatialFlexure:
+    """A spatial smooth-curvature flexure (see the module docstring).
+
+    Parameters
+    ----------
+    name : str
+    length, GJ, EI_y, EI_z : float
+        Length and the section's torsional and two bending stiffnesses.
+    n : int or tuple of three ints
+        Legendre terms per field (twist, y, z); an int gives every field that many
+        (0 switches a field off: a rigid twist or bending).
+    rest_curvature : (k_twist, k_y, k_z)
+        Constant rest twist and curvatures (1/length).
+    steps : int
+        Magnus steps of the pose's product integral (``DEFAULT_STEPS``).
+    E, G, width, thickness : float, optional
+        The rectangular section the stiffnesses came from (for the stress).
+    """
+
+    name: str
+    length: float
+    GJ: float
+    EI_y: float
+    EI_z: float
+    n: tuple = (3, 3, 3)
+    rest_curvature: tuple = (0.0, 0.0, 0.0)
+    steps: int = DEFAULT_STEPS
+    E: float | None = None
+    G: float | None = None
+    width: float | None = None
+    thickness: float | None = None
+
+    kind = "flexure"
+    has_length = True
+    n_parameters = 7
+
+    def __post_init__(self):
+        where = f"flexure {self.name!r}"
+        check_name(self.name, f"{where}: name")
+        check_positive(self.length, f"{where}: length")
+        for key in ("GJ", "EI_y", "EI_z"):
+            check_positive(getattr(self, key), f"{where}: {key}")
+        n = self.n
+        if isinstance(n, Mapping):
+            n = tuple(n.get(f, 0) for f in FIELDS)
+        elif not isinstance(n, (tuple, list)):
+            n = (n, n, n)
+        if len(n) != 3:
+            raise ModelError(f"{where}: n needs one count per field (twist, y, z), got {n!r}")
+        n = tuple(check_count(k, f"{where}: n ({f})", 0, MAX_TERMS) for k, f in zip(n, FIELDS))
+        if not any(n):
+            raise ModelError(f"{where}: every field has n = 0; give at least one term")
+        object.__setattr__(self, "n", n)
+        rc = tuple(self.rest_curvature)
+        if len(rc) != 3:
+            raise ModelError(f"{where}: rest_curvature needs three values [k_twist, k_y, k_z]")
+        object.__setattr__(self, "rest_curvature",
+                           tuple(check_finite(v, f"{where}: rest_curvature") for v in rc))
+        object.__setattr__(self, "steps", check_count(self.steps, f"{where}: steps", 1, 1000))
+
+    @classmethod
+    def from_section(cls, name, length, E, width, thickness, G=None, nu=None, **kw):
+        """Stiffnesses of a rectangular section: ``thickness`` along local y, ``width``
+        along local z; ``G`` or ``nu`` (``G = E / (2 (1 + nu))``).
+
+        >>> f = SpatialFlexure.from_section("s", 1.0, E=1e7, width=1.0, thickness=1.0, nu=0.0)
+        >>> round(f.EI_z, 3), round(f.GJ, 1)
+        (833333.333, 702886.6)
+        """
+        where = f"flexure {name!r}"
+        E = check_positive(E, f"{where}: E")
+        w = check_positive(width, f"{where}: width")
+        t = check_positive(thickness, f"{where}: thickness")
+        if (G is None) == (nu is None):
+            raise ModelError(f"{where}: give the shear modulus G or Poisson's ratio nu (one)")
+        if G is None:
+            nu = check_finite(nu, f"{where}: nu")
+            if not -1.0 < nu <= 0.5:
+                raise ModelError(f"{where}: nu must be in (-1, 0.5], got {nu!r}")
+            G = E / (2 * (1 + nu))
+        G = check_positive(G, f"{where}: G")
+        return cls(name, length, GJ=G * torsion_constant(w, t), EI_y=E * t * w ** 3 / 12,
+                   EI_z=E * w * t ** 3 / 12, E=E, G=G, width=w, thickness=t, **kw)
+
+    @property
+    def nq(self):
+        return sum(self.n)
+
+    def structure(self):
+        return ("spatial_flexure", self.n, self.steps)
+
+    def parameters(self):
+        return np.array([self.length, self.GJ, self.EI_y, self.EI_z, *self.rest_curvature])
+
+    def rest(self):
+        return np.zeros(self.nq)
+
+    def elastic_scale(self):
+        """The largest stiffness over the length: energy per rad^2 of a tip rotation."""
+        return max(self.GJ, self.EI_y, self.EI_z) / self.length
+
+    def extent(self):
+        return self.length
+
+    def split(self, q):
+        """``q`` (twist, y, z stacked) as the three fields' coefficient lists."""
+        out, i = [], 0
+        for k in self.n:
+            out.append(q[i:i + k])
+            i += k
+        return out
+
+    def curvature(self, q, p, s):
+        """:math:`u(s)` (3 x 1 SX) at arc length ``s``."""
+        length = p[0]
+        xi = 2.0 * s / length - 1.0
+        parts = self.split(q)
+        return ca.vertcat(*[p[4 + f] + _series(parts[f], self.n[f], xi, length)
+                            for f in range(3)])
+
+    def curvature_numeric(self, q, s):
+        """:math:`u(s)` at arc lengths ``s`` (array), numpy: rows twist, y, z."""
+        s = np.asarray(s, dtype=float)
+        xi = 2.0 * s / self.length - 1.0
+        out = []
+        for f, coef in enumerate(self.split(np.asarray(q, dtype=float))):
+            base = self.rest_curvature[f] + np.zeros_like(xi)
+            out.append(base + (npleg.legval(xi, coef) / self.length if len(coef) else 0.0))
+        return np.array(out)
+
+    def transform(self, q, p):
+        """The tip pose ``(R, p)`` in the proximal frame (the Magnus product integral)."""
+        return magnus_pose(lambda s: self.curvature(q, p, s), 0.0, p[0], self.steps)[0]
+
+    def stations(self, q, p):
+        """The poses at the ends of the Magnus steps (the last is the tip)."""
+        return magnus_pose(lambda s: self.curvature(q, p, s), 0.0, p[0], self.steps)[1]
+
+    def pose_at(self, q, p, s):
+        """The section's pose at arc length ``s`` (SX, may be a parameter): the product
+        integral over ``[0, s]`` in ``steps`` steps."""
+        return magnus_pose(lambda t: self.curvature(q, p, t), 0.0, s, self.steps)[0]
+
+    def energy(self, q, p):
+        length, total = p[0], 0
+        for f, part in enumerate(self.split(q)):
+            for k in range(self.n[f]):
+                total = total + p[1 + f] * part[k] ** 2 / (2 * k + 1)
+        return total / (2 * length)
+
+    def first_moment(self, q, p):
+        """No self weight (a spatial flexure is massless)."""
+        return 0.0, ca.DM.zeros(3)
+
+    def stress(self, q, num=401):
+        r"""The stress along the strip of a rectangular section (numpy; None without one).
+
+        Normal stress from both bendings at the worst corner,
+        :math:`\sigma = E(|u_y - u^0_y| w/2 + |u_z - u^0_z| t/2)`, torsional shear
+        :math:`\tau = G |u_x - u^0_x|\, k(w, t)` (:func:`torsion_stress_factor`), and the
+        equivalent (von Mises) stress :math:`\sqrt{\sigma^2 + 3\tau^2}`: a conservative
+        bound (the largest shear sits mid-side, the largest normal stress at a corner).
+        Returns ``{"s", "sigma", "tau", "equivalent"}`` at ``num`` stations.
+        """
+        if self.E is None or self.width is None or self.thickness is None or self.G is None:
+            return None
+        s = np.linspace(0.0, self.length, num)
+        u = self.curvature_numeric(q, s) - np.array(self.rest_curvature)[:, None]
+        sigma = self.E * (np.abs(u[1]) * self.width / 2 + np.abs(u[2]) * self.thickness / 2)
+        tau = self.G * np.abs(u[0]) * torsion_stress_factor(self.width, self.thickness)
+        return {"s": s, "sigma": sigma, "tau": tau,
+                "equivalent": np.sqrt(sigma ** 2 + 3 * tau ** 2)}
+
+
+@dataclass(frozen=True)
+class SpatialLink:
+    """A rigid link: ``length`` along local x, or standard Denavit-Hartenberg parameters
+    ``dh = (d, theta_deg, a, alpha_deg)``: :math:`Rot_z(\\theta) Trans_z(d) Trans_x(a)
+    Rot_x(\\alpha)`. A ``mass`` at ``com`` (proximal-frame coordinates, default the
+    middle of the offset) for gravity."""
+
+    name: str
+    length: float | None = None
+    dh: tuple | None = None
+    mass: float = 0.0
+    com: tuple | None = None
+
+    kind = "link"
+    nq = 0
+    n_parameters = 8
+    has_length = True
+
+    def __post_init__(self):
+        where = f"link {self.name!r}"
+        check_name(self.name, f"{where}: name")
+        if (self.length is None) == (self.dh is None):
+            raise ModelError(f"{where}: give either length or dh (d, theta_deg, a, alpha_deg)")
+        if self.length is not None:
+            check_positive(self.length, f"{where}: length")
+        else:
+            if len(self.dh) != 4:
+                raise ModelError(f"{where}: dh needs four numbers (d, theta_deg, a, alpha_deg)")
+            object.__setattr__(self, "dh", tuple(check_finite(v, f"{where}: dh") for v in self.dh))
+        check_nonnegative(self.mass, f"{where}: mass")
+        if self.com is not None:
+            if len(self.com) != 3:
+                raise ModelError(f"{where}: com needs three coordinates [x, y, z]")
+            object.__setattr__(self, "com", tuple(check_finite(v, f"{where}: com")
+                                                  for v in self.com))
+
+    def _dh(self):
+        if self.dh is None:
+            return (0.0, 0.0, float(self.length), 0.0)
+        d, th, a, al = self.dh
+        return (d, math.radians(th), a, math.radians(al))
+
+    def structure(self):
+        return ("spatial_link",)
+
+    def parameters(self):
+        d, th, a, al = self._dh()
+        com = self.com
+        if com is None:  # the middle of the offset from the proximal origin
+            com = (0.5 * a * math.cos(th), 0.5 * a * math.sin(th), 0.5 * d)
+        return np.array([d, th, a, al, self.mass, *com])
+
+    def rest(self):
+        return np.zeros(0)
+
+    def elastic_scale(self):
+        return 0.0
+
+    def extent(self):
+        d, _, a, _ = self._dh()
+        return abs(a) + abs(d)
+
+    def transform(self, q, p):
+        return dh_transform(p[0], p[1], p[2], p[3])
+
+    def energy(self, q, p):
+        return 0.0
+
+    def first_moment(self, q, p):
+        """Mass and its first moment in the proximal frame."""
+        return p[4], p[4] * ca.vertcat(p[5], p[6], p[7])
+
+
+@dataclass(frozen=True)
+class SpatialPin:
+    """A revolute joint about ``axis`` (its frame, normalised), optional torsional
+    ``stiffness`` about ``rest_angle_deg``; one coordinate, the angle (rad)."""
+
+    name: str
+    axis: tuple = (0.0, 0.0, 1.0)
+    stiffness: float = 0.0
+    rest_angle_deg: float = 0.0
+
+    kind = "pin"
+    nq = 1
+    n_parameters = 5
+    has_length = False
+
+    def __post_init__(self):
+        where = f"pin {self.name!r}"
+        check_name(self.name, f"{where}: name")
+        if len(self.axis) != 3:
+            raise ModelError(f"{where}: axis needs three components [ax, ay, az]")
+        axis = np.array([check_finite(v, f"{where}: axis") for v in self.axis])
+        norm = float(np.linalg.norm(axis))
+        if norm == 0.0:
+            raise ModelError(f"{where}: axis is zero; give a direction such as [0, 0, 1]")
+        object.__setattr__(self, "axis", tuple(float(v) for v in axis / norm))
+        check_nonnegative(self.stiffness, f"{where}: stiffness")
+        check_finite(self.rest_angle_deg, f"{where}: rest_angle_deg")
+
+    def structure(self):
+        return ("spatial_pin",)
+
+    def parameters(self):
+        return np.array([*self.axis, self.stiffness, math.radians(self.rest_angle_deg)])
+
+    def rest(self):
+        return np.array([math.radians(self.rest_angle_deg)])
+
+    def elastic_scale(self):
+        return self.stiffness
+
+    def extent(self):
+        return 0.0
+
+    def transform(self, q, p):
+        return rotation_axis([p[0], p[1], p[2]], q[0]), ca.DM.zeros(3)
+
+    def energy(self, q, p):
+        return 0.5 * p[3] * (q[0] - p[4]) ** 2
+
+    def first_moment(self, q, p):
+        return 0.0, ca.DM.zeros(3)
+
+
+@dataclass(frozen=True)
+class SpatialPoint:
+    """A point at ``at = (x, y, z)`` of frame ``frame``; with ``s`` the frame names a
+    flexure and the point sits in its section at arc length ``s``."""
+
+    frame: str
+    at: tuple = (0.0, 0.0, 0.0)
+    s: float | None = None
+
+    def __post_init__(self):
+        where = f"point on frame {self.frame!r}"
+        if len(self.at) != 3:
+            raise ModelError(f"{where}: 'at' needs three coordinates [x, y, z]")
+        object.__setattr__(self, "at", tuple(check_finite(v, f"{where}: at") for v in self.at))
+        if self.s is not None:
+            value = check_finite(self.s, f"{where}: s")
+            if value < 0.0:
+                raise ModelError(f"{where}: s must be >= 0, got {value!r}")
+            object.__setattr__(self, "s", value)
+
+    def structure(self):
+        return (self.frame,) if self.s is None else (self.frame, "along")
+
+    def parameters(self):
+        return np.array(self.at if self.s is None else (*self.at, self.s), dtype=float)
+
+    @property
+    def n_parameters(self):
+        return 3 if self.s is None else 4
+
+
+@dataclass(frozen=True)
+class SpatialBase:
+    """The base frame's pose: position and roll, pitch, yaw (degrees, about the fixed world
+    axes x, then y, then z: ``R = Rz(yaw) Ry(pitch) Rx(roll)``)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    rpy_deg: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        for k in ("x", "y", "z"):
+            check_finite(getattr(self, k), f"base.{k}")
+        if len(self.rpy_deg) != 3:
+            raise ModelError("base.rpy_deg needs three angles [roll, pitch, yaw]")
+        object.__setattr__(self, "rpy_deg", tuple(check_finite(v, "base.rpy_deg")
+                                                  for v in self.rpy_deg))
+
+    def parameters(self):
+        return np.array([self.x, self.y, self.z, *(math.radians(a) for a in self.rpy_deg)])
+
+
+SPATIAL_ELEMENT_TYPES = (SpatialFlexure, SpatialLink, SpatialPin)
+
+
+@dataclass(frozen=True)
+class SpatialChain(Assembly):
+    """A serial chain of spatial flexures, links and pins from a base pose.
+
+    The same interface as :class:`~sc_casadi.model.assembly.Chain` (names, stacked
+    coordinates, ``parameters()``, ``structure()``, ``model()``), so every solver of the
+    project takes it; its frames and points are SE(3) poses
+    (:class:`~sc_casadi.model.se3.Pose3`).
+    """
+
+    elements: tuple
+    points: Mapping = field(default_factory=dict)
+    base: SpatialBase = SpatialBase()
+
+    space = "spatial"
+    load_types = SPATIAL_LOAD_TYPES
+
+    def __post_init__(self):
+        elements = tuple(self.elements)
+        if not elements:
+            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
+        check_size(len(elements), "the chain")
+        seen = {"base"}
+        for i, e in enumerate(elements):
+            if not isinstance(e, SPATIAL_ELEMENT_TYPES):
+                raise ModelError(f"chain element {i} is a {type(e).__name__}; use "
+                                 "SpatialFlexure, SpatialLink or SpatialPin")
+            if e.name in seen:
+                raise ModelError(f"chain element {i}: the name {e.name!r} is used twice; "
+                                 "frame names are unique")
+            seen.add(e.name)
+        by_name = {e.name: e for e in elements}
+        points = dict(self.points)
+        for pname, pt in points.items():
+            check_name(pname, "point name")
+            if not isinstance(pt, SpatialPoint):
+                raise ModelError(f"point {pname!r} must be a SpatialPoint(frame, at)")
+            if pt.frame not in seen:
+                raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does not "
+                                 f"exist; frames are {', '.join(sorted(seen))}")
+            if pt.s is not None:
+                e = by_name.get(pt.frame)
+                if not isinstance(e, SpatialFlexure):
+                    raise ModelError(f"point {pname!r} has s, so its frame must be a flexure; "
+                                     f"{pt.frame!r} is not one")
+                if pt.s > e.length * (1 + 1e-12):
+                    raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
+                                     f"{e.length!r} of flexure {pt.frame!r}")
+        if not isinstance(self.base, SpatialBase):
+            raise ModelError("base must be a SpatialBase")
+        object.__setattr__(self, "elements", elements)
+        object.__setattr__(self, "points", MappingProxyType(points))
+
+    @property
+    def frame_names(self):
+        return ("base",) + tuple(e.name for e in self.elements)
+
+    def proximal_frames(self):
+        return self.frame_names[:-1]
+
+    @derived
+    def structure(self):
+        return ("spatial",
+                tuple((e.name, e.structure()) for e in self.elements),
+                tuple((name, pt.structure()) for name, pt in self.points.items()))
+
+    @derived
+    def parameters(self):
+        """Base pose (x, y, z, roll, pitch, yaw in rad), the elements', the points'."""
+        parts = [self.base.parameters()]
+        parts += [e.parameters() for e in self.elements]
+        parts += [pt.parameters() for pt in self.points.values()]
+        return np.concatenate(parts)
+
+    def model(self):
+        """The compiled symbolic model of this structure (cached)."""
+        return cached("model.spatial", self.structure(), lambda: SpatialModel(self))
+
+    def subchains(self):
+        return ((None, "base", self),)
+
+
+def _stack(poses, names):
+    if not names:
+        return ca.SX(POSE_ROWS, 0)
+    return ca.horzcat(*[pose_column(poses[n]) for n in names])
+
+
+class SpatialModel:
+    r"""The symbolic model of one spatial chain structure: world poses ``(R, p)`` of every
+    frame and point, the elastic energy, and the rotation at every station from the base
+    to each frame (for :class:`~sc_casadi.model.spatial_loads.SpatialMoment`'s winding).
+
+    ``kinematics(q, p) -> (frames 12 x n, points 12 x n, energy)``, each column a pose's
+    x, y, z and its rotation row-major; ``pose_rows = 12``, ``pose_map`` builds the
+    results' mappings (:class:`~sc_casadi.model.se3.Pose3Map`).
+    """
+
+    pose_rows = POSE_ROWS
+    pose_map = Pose3Map
+
+    def __init__(self, chain):
+        self.frame_names = chain.frame_names
+        self.point_names = chain.point_names
+        self.joint_names = chain.joint_names
+        self.nq = chain.nq
+        self.q = q = ca.SX.sym("q", chain.nq)
+        self.p = p = ca.SX.sym("p", chain.parameters().size)
+        base = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
+        self.frames = {"base": base}
+        self.stations = {"base": [base[0]]}
+        energy, lengths, bodies, along = 0, [], [], {}
+        pose, rots = base, [base[0]]
+        ip, iq = 6, 0
+        for e in chain.elements:
+            pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+            ip, iq = ip + e.n_parameters, iq + e.nq
+            bodies.append((e, pose, pe))
+            along[e.name] = (e, pose, qe, pe)
+            if isinstance(e, SpatialFlexure):
+                lengths.append(pe[0])
+                steps = e.stations(qe, pe)
+                rots = rots + [compose3(pose, st)[0] for st in steps]
+                pose = compose3(pose, steps[-1])
+            else:
+                if isinstance(e, SpatialLink):
+                    lengths.append(ca.fabs(pe[0]) + ca.fabs(pe[2]))
+                pose = compose3(pose, e.transform(qe, pe))
+                rots = rots + [pose[0]]
+            self.frames[e.name] = pose
+            self.stations[e.name] = rots
+            energy = energy + e.energy(qe, pe)
+        self.points = {}
+        for name, pt in chain.points.items():
+            at = ca.vertcat(p[ip], p[ip + 1], p[ip + 2])
+            if pt.s is None:
+                frame = self.frames[pt.frame]
+                self.stations[name] = self.stations[pt.frame]
+            else:
+                e, prox, qe, pe = along[pt.frame]
+                frame = compose3(prox, e.pose_at(qe, pe, p[ip + 3]))
+                i = chain.frame_names.index(pt.frame) - 1
+                self.stations[name] = self.stations[chain.frame_names[i]] + [frame[0]]
+            self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
+            ip += pt.n_parameters
+        self.energy = energy
+        self._bodies = bodies
+        total = ca.sum1(ca.vertcat(0, *lengths))
+        self.length = ca.if_else(total > 0, total, 1.0)
+        self.kinematics = ca.Function(
+            "kinematics", [q, p],
+            [_stack(self.frames, self.frame_names), _stack(self.points, self.point_names),
+             self.energy], ["q", "p"], ["frames", "points", "energy"])
+        # The rest orientation of every frame and point (a function of p alone).
+        self._rest = {}
+
+    def rest_rotation(self, name):
+        """The world rotation of frame or point ``name`` in the unloaded chain (SX in p)."""
+        if name not in self._rest:
+            pose = self.frames.get(name) or self.points[name]
+            self._rest[name] = ca.substitute(pose[0], self.q, ca.DM.zeros(self.nq))
+        return self._rest[name]
+
+    @property
+    def mass(self):
+        return sum((e.first_moment(None, pe)[0] for e, _, pe in self._bodies), 0)
+
+    @property
+    def first_moment(self):
+        """:math:`\\sum_b m_b c_b` in world coordinates (links' masses)."""
+        total = ca.DM.zeros(3)
+        for e, pose, pe in self._bodies:
+            m, sm = e.first_moment(None, pe)
+            total = total + m * pose[1] + ca.mtimes(pose[0], sm)
+        return total
+
+    def evaluate(self, qvec, pvec):
+        """Numeric world poses: ``({frame: Pose3}, {point: Pose3}, energy)``."""
+        fr, pt, en = self.kinematics(qvec, pvec)
+        frames = Pose3Map({n: i for i, n in enumerate(self.frame_names)}, np.array(fr))
+        points = Pose3Map({n: i for i, n in enumerate(self.point_names)},
+                          np.array(pt).reshape(POSE_ROWS, -1))
+        return dict(frames), dict(points), float(en)
