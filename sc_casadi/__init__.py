@@ -42,6 +42,16 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .model.loads import Force, Gravity, Moment, Tendon
     from .model.mechanism import Mechanism, Spring
     from .model.se2 import Pose
+    from .model.se3 import Pose3
+    from .model.spatial import (
+        SpatialBase,
+        SpatialChain,
+        SpatialFlexure,
+        SpatialLink,
+        SpatialPin,
+        SpatialPoint,
+    )
+    from .model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
     from .model.symbolic import SymbolicModel
     from .reference.elastica import (
         ElasticaError,
@@ -49,6 +59,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         solve_elastica,
         solve_elastica_for_tip_angle,
     )
+    from .reference.rod import RodSolution, solve_rod
     from .solve.batch import BatchResult, BatchSolver
     from .solve.nested import EquilibriumProblem
     from .solve.path import LoadPath
@@ -108,6 +119,19 @@ _LAZY = {
     "EquilibriumResult": "solve.result",
     "SolverReport": "solve.result",
     "SweepResult": "solve.result",
+    "Pose3": "model.se3",
+    "SpatialBase": "model.spatial",
+    "SpatialChain": "model.spatial",
+    "SpatialFlexure": "model.spatial",
+    "SpatialLink": "model.spatial",
+    "SpatialPin": "model.spatial",
+    "SpatialPoint": "model.spatial",
+    "SpatialForce": "model.spatial_loads",
+    "SpatialGravity": "model.spatial_loads",
+    "SpatialMoment": "model.spatial_loads",
+    "SpatialTendon": "model.spatial_loads",
+    "RodSolution": "reference.rod",
+    "solve_rod": "reference.rod",
 }
 
 __all__ = [
@@ -163,6 +187,19 @@ __all__ = [
     "solve_equilibrium",
     "solve_inverse",
     "sweep_equilibrium",
+    "Pose3",
+    "SpatialBase",
+    "SpatialChain",
+    "SpatialFlexure",
+    "SpatialLink",
+    "SpatialPin",
+    "SpatialPoint",
+    "SpatialForce",
+    "SpatialGravity",
+    "SpatialMoment",
+    "SpatialTendon",
+    "RodSolution",
+    "solve_rod",
 ]
 
 

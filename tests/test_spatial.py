@@ -7,7 +7,20 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sc_casadi import Chain, Flexure, Force, Link, Moment, Pin, Point, Tendon, solve_equilibrium
+from sc_casadi import (
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    Moment,
+    Pin,
+    Point,
+    Tendon,
+    buckling_loads,
+    solve_equilibrium,
+    sweep_equilibrium,
+    tangent_stiffness,
+)
 from sc_casadi.errors import LoadError, ModelError
 from sc_casadi.model.se3 import (
     SERIES_BELOW,
@@ -398,3 +411,44 @@ def test_dh_link_and_pin_axis_place_frames_as_the_dh_convention_says():
     assert np.allclose(points["end"].position, pa + rp @ np.array([0.3, 0.0, 0.1]))
     with pytest.raises(ModelError, match="axis is zero"):
         SpatialPin("bad", axis=(0, 0, 0))
+
+
+# -- analyses on the spatial chain: stiffness 6 x 6, buckling about rest, sweeps, stress -----
+
+def test_tip_compliance_6x6_at_rest_is_the_cantilever_of_beam_theory():
+    gj, eiy, eiz, length = 0.4, 3.0, 0.7, 1.3
+    chain = _cantilever(n=3, stiff=(gj, eiy, eiz), length=length)
+    st = tangent_stiffness(solve_equilibrium(chain, []), at="tip")
+    c = np.zeros((6, 6))
+    c[1, 1], c[1, 5], c[5, 5] = length ** 3 / (3 * eiz), length ** 2 / (2 * eiz), length / eiz
+    c[2, 2], c[2, 4], c[4, 4] = length ** 3 / (3 * eiy), -length ** 2 / (2 * eiy), length / eiy
+    c[3, 3] = length / gj
+    c = np.triu(c) + np.triu(c, 1).T
+    assert np.allclose(st.cartesian_compliance, c, atol=1e-12)
+    assert "rank 5 of 6" in st.message and "x" in st.message  # inextensible along x
+    assert np.array(st.cartesian_stiffness).shape == (6, 6)
+
+
+def test_buckling_about_rest_gives_the_classic_4_0126_of_the_linear_prebuckling_state():
+    f = SpatialFlexure.from_section("blade", 1.0, E=1.0, width=1.0, thickness=0.1, nu=0.3,
+                                    n=6)
+    chain = SpatialChain([f], points={"tip": SpatialPoint("blade")})
+    res = buckling_loads(chain, [SpatialForce("tip", (0.0, 0.0, 1.0))], count=1)
+    assert res.converged
+    # the rest pencil ignores the stiff-plane bending before buckling: the classic value
+    assert res.critical_load_factor == pytest.approx(4.0126 * math.sqrt(f.EI_z * f.GJ),
+                                                     rel=1e-4)
+
+
+def test_sweep_follows_the_spatial_path_and_results_carry_xyz_rotation_quaternion():
+    chain = _cantilever(n=(2, 3, 3), stiff=(0.5, 2.0, 1.0))
+    sw = sweep_equilibrium(chain, [SpatialForce("tip", (0.0, 0.5, 0.5))], [0.0, 0.5, 1.0])
+    ys = [c.points["tip"].y for c in sw.cases]
+    assert ys[0] == 0.0 and 0 < ys[1] < ys[2] and all(c.converged for c in sw.cases)
+    entry = sw.cases[-1].as_dict()
+    tip = entry["points"]["tip"]
+    assert set(tip) == {"x", "y", "z", "rotation", "quaternion"}
+    rot = np.array(tip["rotation"])
+    assert np.allclose(rot @ rot.T, np.eye(3), atol=1e-12)
+    assert np.allclose(quaternion(rot), tip["quaternion"])
+    assert set(entry["flexures"]["beam"]) >= {"max_curvature", "max_twist_rate", "max_stress"}

@@ -57,6 +57,7 @@ from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly
 from ..model.loads import load_values
+from ..model.spatial import SPATIAL_AXES, twist_jacobian_function
 from ..solve.formulation import problem_for
 from ..solve.result import EquilibriumResult, Outcome
 from ..solve.verify import EIGEN_TOL
@@ -176,7 +177,11 @@ def _build_pose_jacobian(chain):
 
 def _jacobian_at(chain, q, name, one_pose=False):
     """``J`` (3 x nq) of the named point, else of the named frame; ``one_pose``: from that
-    pose's own Jacobian (for a long chain: O(N), where every frame's stacked is O(N^2))."""
+    pose's own Jacobian (for a long chain: O(N), where every frame's stacked is O(N^2)).
+    A spatial chain's is 6 x nq (x, y, z, rx, ry, rz: :func:`twist_jacobian_function`)."""
+    if getattr(chain, "space", "planar") == "spatial" and (
+            name in chain.points or name in chain.frame_names):
+        return np.array(twist_jacobian_function(chain, name)(q, chain.parameters()))
     if one_pose and (name in chain.points or name in chain.frame_names):
         return np.array(_one_pose_jacobian(chain, name)(q, chain.parameters()))
     frames, points = pose_jacobian_function(chain)(q, chain.parameters())
@@ -283,19 +288,20 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     if w.size and w[0] < 0:
         notes.append("K has a negative eigenvalue: the equilibrium is unstable and the "
                      "compliance is that of its linearisation")
-    compliance = jac @ np.linalg.solve(k, jac.T) if k.size else np.zeros((3, 3))
+    dim = jac.shape[0]  # 3 (x, y, angle), or 6 for a spatial pose
+    compliance = jac @ np.linalg.solve(k, jac.T) if k.size else np.zeros((dim, dim))
     compliance = 0.5 * (compliance + compliance.T)
     u, s, vt = np.linalg.svd(compliance)
     rank = int(np.sum(s > RANK_TOL * s[0])) if s[0] > 0 else 0
-    if rank == 3:
+    if rank == dim:
         stiffness = np.linalg.inv(compliance)
     else:
         stiffness = np.linalg.pinv(compliance, rcond=RANK_TOL, hermitian=True)
-        rigid = [_direction(vt[i]) for i in range(rank, 3)]
+        rigid = [_direction(vt[i]) for i in range(rank, dim)]
         why = (f"the chain has only {chain.nq} coordinate{'s' if chain.nq != 1 else ''}"
-               if chain.nq < 3 else "the configuration cannot move the point")
+               if chain.nq < dim else "the configuration cannot move the point")
         notes.append(
-            f"the compliance at {at!r} has rank {rank} of 3 ({why}; rigid to first order "
+            f"the compliance at {at!r} has rank {rank} of {dim} ({why}; rigid to first order "
             f"along {' and '.join(rigid)}): cartesian_stiffness is the pseudo-inverse of the "
             "compliance over its range (it is zero along the rigid directions, where the "
             "true stiffness is unbounded)"
@@ -325,7 +331,8 @@ def _one_pose_jacobian(chain, name):
 def _direction(v):
     """A readable name for a unit direction in (x, y, angle) space."""
     v = np.where(np.abs(v) < 1e-9, 0.0, v)
-    nz = [(abs(c), a, c) for a, c in zip(_AXES, v) if c != 0.0]
+    nz = [(abs(c), a, c) for a, c in zip(_AXES if v.size == 3 else SPATIAL_AXES, v)
+          if c != 0.0]
     if len(nz) == 1:
         return nz[0][1]
     return "(" + ", ".join(f"{c:+.3g} {a}" for _, a, c in nz) + ")"

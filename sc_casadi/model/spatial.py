@@ -93,7 +93,8 @@ from .spatial_loads import SPATIAL_LOAD_TYPES
 
 __all__ = ["SpatialFlexure", "SpatialLink", "SpatialPin", "SpatialPoint", "SpatialChain",
            "SpatialModel", "SpatialBase", "DEFAULT_STEPS", "FIELDS", "torsion_constant",
-           "torsion_stress_factor", "magnus_pose"]
+           "torsion_stress_factor", "magnus_pose", "twist_jacobian", "twist_jacobian_function",
+           "SPATIAL_AXES"]
 
 FIELDS = ("twist", "y", "z")
 MAX_TERMS = 40
@@ -204,6 +205,7 @@ class SpatialFlexure:
     G: float | None = None
     width: float | None = None
     thickness: float | None = None
+    allowable_stress: float | None = None
 
     kind = "flexure"
     has_length = True
@@ -232,6 +234,8 @@ class SpatialFlexure:
         object.__setattr__(self, "rest_curvature",
                            tuple(check_finite(v, f"{where}: rest_curvature") for v in rc))
         object.__setattr__(self, "steps", check_count(self.steps, f"{where}: steps", 1, 1000))
+        if self.allowable_stress is not None:
+            check_positive(self.allowable_stress, f"{where}: allowable_stress")
 
     @classmethod
     def from_section(cls, name, length, E, width, thickness, G=None, nu=None, **kw):
@@ -345,6 +349,59 @@ class SpatialFlexure:
         tau = self.G * np.abs(u[0]) * torsion_stress_factor(self.width, self.thickness)
         return {"s": s, "sigma": sigma, "tau": tau,
                 "equivalent": np.sqrt(sigma ** 2 + 3 * tau ** 2)}
+
+    def stress_summary(self, q, num=401):
+        """The ``flexures`` entry of an equilibrium (:class:`SpatialFlexureStress`)."""
+        s = np.linspace(0.0, self.length, num)
+        u = self.curvature_numeric(q, s) - np.array(self.rest_curvature)[:, None]
+        bend = np.hypot(u[1], u[2])
+        i = int(np.argmax(bend))
+        out = self.stress(q, num)
+        if out is None:
+            return SpatialFlexureStress(self.name, float(bend[i]), float(s[i]),
+                                        float(np.max(np.abs(u[0]))), None, None, None, None,
+                                        False)
+        j = int(np.argmax(out["equivalent"]))
+        peak = float(out["equivalent"][j])
+        allow = self.allowable_stress
+        safety = None if allow is None or peak <= 0 else allow / peak
+        return SpatialFlexureStress(self.name, float(bend[i]), float(s[i]),
+                                    float(np.max(np.abs(u[0]))), float(np.max(out["sigma"])),
+                                    float(np.max(out["tau"])), peak, safety,
+                                    bool(allow is not None and peak > allow * (1 + 1e-9)),
+                                    at_s_stress=float(s[j]))
+
+
+@dataclass(frozen=True)
+class SpatialFlexureStress:
+    r"""A spatial flexure's peaks: bending curvature :math:`\sqrt{u_y^2 + u_z^2}` (1/length)
+    and its arc length, twist rate, the largest normal (both bendings at a corner) and
+    shear (torsion) stresses, and the equivalent stress
+    :math:`\sqrt{\sigma^2 + 3\tau^2}` (a conservative von Mises bound) with its safety
+    factor against ``allowable_stress``."""
+
+    name: str
+    max_curvature: float
+    at_s: float
+    max_twist_rate: float
+    max_normal_stress: float | None
+    max_shear_stress: float | None
+    max_stress: float | None
+    safety_factor: float | None
+    over_allowable: bool
+    at_s_stress: float | None = None
+
+    def as_dict(self):
+        out = {"max_curvature": self.max_curvature, "at_s": self.at_s,
+               "max_twist_rate": self.max_twist_rate,
+               "max_normal_stress": self.max_normal_stress,
+               "max_shear_stress": self.max_shear_stress, "max_stress": self.max_stress,
+               "stress_at_s": self.at_s_stress, "safety_factor": self.safety_factor,
+               "over_allowable": self.over_allowable}
+        if self.max_stress is None:
+            out["note"] = ("no section: give E, G (or nu), width and thickness for the "
+                           "stress")
+        return out
 
 
 @dataclass(frozen=True)
@@ -712,3 +769,32 @@ class SpatialModel:
         points = Pose3Map({n: i for i, n in enumerate(self.point_names)},
                           np.array(pt).reshape(POSE_ROWS, -1))
         return dict(frames), dict(points), float(en)
+
+
+SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def twist_jacobian(model, name):
+    r"""The 6 x nq Jacobian of frame or point ``name`` (SX): rows :math:`\partial p/\partial
+    q` and the world angular velocity per coordinate, :math:`\omega_i = \mathrm{vee}(
+    \partial R/\partial q_i\, R^T)`: the order x, y, z, rx, ry, rz of the 6 x 6 stiffness."""
+    rot, pos = model.points[name] if name in model.points else model.frames[name]
+    q = model.q
+    dr = ca.jacobian(ca.vec(rot), q)  # column-major entries of R
+    rows = []
+    for i in range(model.nq):
+        d = ca.mtimes(ca.reshape(dr[:, i], 3, 3), rot.T)
+        rows.append(ca.vertcat(d[2, 1], d[0, 2], d[1, 0]))
+    omega = ca.horzcat(*rows) if rows else ca.SX(3, 0)
+    return ca.vertcat(ca.jacobian(pos, q), omega)
+
+
+def twist_jacobian_function(chain, name):
+    """``(q, p) -> J`` (6 x nq) of ``name`` (:func:`twist_jacobian`), cached per
+    structure."""
+    def build():
+        model = chain.model()
+        return ca.Function("twist_jacobian", [model.q, model.p], [twist_jacobian(model, name)],
+                           ["q", "p"], ["J"])
+
+    return cached("spatial.twist_jacobian", (chain.structure(), name), build)

@@ -136,6 +136,8 @@ def section_stress(flexure, kmax):
 
 
 def flexure_stresses(assembly, q_by_joint, samples=PROFILE_SAMPLES):
-    """``{flexure name: FlexureStress}`` of every flexure of ``assembly`` (chain order)."""
-    return {e.name: flexure_stress(e, q_by_joint[e.name], samples)
+    """``{flexure name: FlexureStress}`` of every flexure of ``assembly`` (chain order); a
+    spatial flexure gives its own (``stress_summary``: both bendings and the torsion)."""
+    return {e.name: e.stress_summary(q_by_joint[e.name]) if hasattr(e, "stress_summary")
+            else flexure_stress(e, q_by_joint[e.name], samples)
             for e in assembly.elements if e.kind == "flexure"}
