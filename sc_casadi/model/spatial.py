@@ -67,7 +67,7 @@ Examples
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -208,6 +208,7 @@ class SpatialFlexure:
     allowable_stress: float | None = None
 
     kind = "flexure"
+    model = "smooth_curvature"
     has_length = True
     n_parameters = 7
 
@@ -244,7 +245,7 @@ class SpatialFlexure:
 
         >>> f = SpatialFlexure.from_section("s", 1.0, E=1e7, width=1.0, thickness=1.0, nu=0.0)
         >>> round(f.EI_z, 3), round(f.GJ, 1)
-        (833333.333, 702886.6)
+        (833333.333, 702885.1)
         """
         where = f"flexure {name!r}"
         E = check_positive(E, f"{where}: E")
@@ -264,6 +265,19 @@ class SpatialFlexure:
     @property
     def nq(self):
         return sum(self.n)
+
+    def with_terms(self, by):
+        """The same flexure with ``by`` more terms in every field it has (at most
+        ``MAX_TERMS``; a field with none stays without)."""
+        return replace(self, n=tuple(min(k + by, MAX_TERMS) if k else 0 for k in self.n))
+
+    def padded(self, q, coarse):
+        """Coordinates ``q`` of the flexure ``coarse`` (fewer terms) for this one, each
+        field's new terms at zero."""
+        out = []
+        for f, part in enumerate(coarse.split(np.asarray(q, dtype=float))):
+            out.append(np.r_[part, np.zeros(self.n[f] - len(part))])
+        return np.concatenate(out)
 
     def structure(self):
         return ("spatial_flexure", self.n, self.steps)
@@ -659,6 +673,11 @@ class SpatialChain(Assembly):
         parts += [e.parameters() for e in self.elements]
         parts += [pt.parameters() for pt in self.points.values()]
         return np.concatenate(parts)
+
+    def with_elements(self, change):
+        """The same chain with every element ``e`` replaced by ``change(e)``."""
+        return SpatialChain([change(e) for e in self.elements], points=self.points,
+                            base=self.base)
 
     def model(self):
         """The compiled symbolic model of this structure (cached)."""

@@ -21,7 +21,7 @@ Examples
 >>> import numpy as np
 >>> from sc_casadi.reference.rod import solve_rod
 >>> rod = solve_rod(1.0, (1.0, 1.0, 1.0), force=(0.0, 1e-4, 0.0))
->>> round(rod.tip[1] / (1e-4 / 3), 4)         # F L^3 / 3 EI
+>>> round(float(rod.tip[1]) / (1e-4 / 3), 4)         # F L^3 / 3 EI
 1.0
 """
 

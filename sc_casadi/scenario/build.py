@@ -25,6 +25,7 @@ from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from .messages import did_you_mean
 from .schema import default
+from .spatial import build_spatial, is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
@@ -118,6 +119,8 @@ def _wrap(doc, path, make, subjects=None):
 
 
 def build_scenario(data, doc):
+    if is_spatial(data):  # model.space: spatial (scenario/spatial.py)
+        return finish(data, doc, *build_spatial(data, doc, _wrap, _unknown))
     model = data["model"]
     errors = []
 
@@ -230,6 +233,14 @@ def build_scenario(data, doc):
     raise_all(errors)
     _wrap(doc, ("loads",), lambda: check_loads(loads, chain))
 
+    return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames)
+
+
+def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames):
+    """The analyses and the :class:`Scenario` of a built chain and its loads (planar or
+    spatial)."""
+    errors = []
+    model = data["model"]
     # Analyses.
     analyses = []
     specs = data.get("analyses", default("analyses"))

@@ -18,7 +18,8 @@ from .loading import load_scenario
 from .plots import plot_jobs
 from .results import jsonable
 from .run import run_scenario
-from .schema import DOC_TABLES, DOCS_PATH, generated_names, render_generated
+from .schema import DOC_TABLES, DOCS_PATH, generated_names, reference_table, render_generated
+from .spatial import SPATIAL_DOC_TABLES
 
 __all__ = ["EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH", "TABLES", "example_results",
            "finger_summary", "format_excerpt", "main", "render_docs", "results_example",
@@ -236,7 +237,9 @@ def finger_summary():
 
 
 #: Every generated part of the docs and the README: its marker name and how to render it.
-TABLES = {**DOC_TABLES, "results-example": results_example, "finger-summary": finger_summary}
+TABLES = {**DOC_TABLES, **{name: (lambda s=s: reference_table(s))
+                           for name, s in SPATIAL_DOC_TABLES.items()},
+          "results-example": results_example, "finger-summary": finger_summary}
 
 
 def render_docs(text):

@@ -10,6 +10,7 @@ import jsonschema
 
 from ..model.checks import MAGNITUDE
 from .schema import SCENARIO_SCHEMA
+from .spatial import SPATIAL_SCENARIO_SCHEMA, is_spatial
 from .yamlio import raise_all
 
 __all__ = ["describe", "did_you_mean", "validate_schema"]
@@ -29,6 +30,9 @@ def _pattern(validator, pattern, instance, schema):
 
 _VALIDATOR = jsonschema.validators.extend(
     jsonschema.Draft202012Validator, {"pattern": _pattern})(SCENARIO_SCHEMA)
+# model.space: spatial files validate against the spatial format (scenario/spatial.py).
+_SPATIAL_VALIDATOR = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator, {"pattern": _pattern})(SPATIAL_SCENARIO_SCHEMA)
 
 _TYPE_WORDS = {
     "number": "a number",
@@ -208,7 +212,8 @@ def _looks_numeric(text):
 
 def validate_schema(data, doc):
     found = []
-    for err in _VALIDATOR.iter_errors(data):
+    validator = _SPATIAL_VALIDATOR if is_spatial(data) else _VALIDATOR
+    for err in validator.iter_errors(data):
         found.append(_schema_error(err, doc))
     if not found:
         return

@@ -9,6 +9,7 @@ import numpy as np
 from ..analysis.accuracy import estimate_truncation, prbm_warning, solve_to_tolerance
 from ..analysis.buckling import buckled_guess
 from ..analysis.equilibrium import solve_equilibrium
+from ..analysis.spatial import spatial_truncation
 from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
@@ -129,7 +130,9 @@ class Runner:
             return self._estimates[id(result)][1]
         if not self.estimate:
             return None
-        est = estimate_truncation(result, tolerance=self.tolerance, **self.solver_kw)
+        truncation = (spatial_truncation if getattr(result.chain, "space", "") == "spatial"
+                      else estimate_truncation)
+        est = truncation(result, tolerance=self.tolerance, **self.solver_kw)
         self._estimates[id(result)] = (result, est)  # the result keeps its id alive
         return est
 

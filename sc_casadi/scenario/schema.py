@@ -458,6 +458,10 @@ MODEL = _object(
     "The mechanism: a serial chain of elements from a fixed base and named points; "
     "optionally branches (a tree), springs, closures (closed loops) and contacts.",
     {
+        "space": {"type": "string", "enum": ["planar", "spatial"], "default": "planar",
+                  "description": "'planar' (this format, default) or 'spatial': every frame "
+                                 "a pose in SE(3), with the spatial elements, points and "
+                                 "loads of the spatial format."},
         "base": BASE,
         "chain": _CHAIN,
         "branches": {"type": "array", "items": BRANCH,
@@ -1097,6 +1101,18 @@ _POSE = {
         "angle_deg": dict(_NUM, description="Angle of the frame's x axis [degrees]."),
     },
 }
+# A spatial model's pose (model.space: spatial): x, y, z, the rotation (row-major, its
+# columns the local axes in world coordinates) and its unit quaternion [w, x, y, z].
+_SPATIAL_POSE = {
+    "type": "object",
+    "required": ["x", "y", "z", "rotation", "quaternion"],
+    "properties": {"x": _NUM, "y": _NUM, "z": _NUM,
+                   "rotation": {"type": "array", "minItems": 3, "maxItems": 3,
+                                "items": {"type": "array", "items": _NUM}},
+                   "quaternion": {"type": "array", "minItems": 4, "maxItems": 4,
+                                  "items": _NUM}},
+}
+_ANY_POSE = {"anyOf": [_POSE, _SPATIAL_POSE]}
 _MATRIX = {
     "type": ["array", "null"],
     "items": {"type": "array", "items": _NUM},
@@ -1141,6 +1157,12 @@ _FLEXURE_STRESS = {
         "note": {"type": "string"},
     },
 }
+# A spatial flexure's (both bendings, torsion and the equivalent stress; model/spatial.py).
+_SPATIAL_FLEXURE_STRESS = {
+    "type": "object",
+    "required": ["max_curvature", "at_s", "max_twist_rate", "max_normal_stress",
+                 "max_shear_stress", "max_stress", "safety_factor", "over_allowable"],
+}
 
 EQUILIBRIUM_RESULT = _entry(
     "equilibrium",
@@ -1163,10 +1185,10 @@ EQUILIBRIUM_RESULT = _entry(
         "frames": {"type": "object", "description": "Every frame's pose {x, y, angle_deg} in "
                                                     "the world frame, base first, in chain "
                                                     "order.",
-                   "additionalProperties": _POSE},
+                   "additionalProperties": _ANY_POSE},
         "points": {"type": "object", "description": "Every named point's pose, in file "
                                                     "order.",
-                   "additionalProperties": _POSE},
+                   "additionalProperties": _ANY_POSE},
         "flexures": {"type": "object", "description": (
             "Per flexure, in chain order: max_curvature (the largest |kappa(s)| [1/length], "
             "exact in the smooth curvature model), at_s (its arc length from the flexure's "
@@ -1175,7 +1197,8 @@ EQUILIBRIUM_RESULT = _entry(
             "(allowable_stress / max_stress, null without an allowable), over_allowable "
             "(max_stress above allowable_stress: flagged, not an error) and note (why a "
             "value is null; how the discrete and PRBM models' equivalent curvature reads)."),
-                     "additionalProperties": _FLEXURE_STRESS},
+                     "additionalProperties": {"anyOf": [_FLEXURE_STRESS,
+                                                        _SPATIAL_FLEXURE_STRESS]}},
         "accuracy": {"type": "object", "description": (
             "The truncation estimate (unless accuracy.estimate is false): the answer solved "
             "again with n + 2 terms in every smooth-curvature flexure. converged (the refined "
@@ -1227,8 +1250,11 @@ STIFFNESS_RESULT = _entry(
         "joint_stiffness": dict(_MATRIX, description="Hessian of the total potential in the "
                                                      "generalized coordinates."),
         "eigenvalues": dict(_NUM_LIST, description="Its eigenvalues, ascending."),
-        "cartesian_stiffness": dict(_MATRIX, description="3x3 stiffness of (x, y, angle)."),
-        "cartesian_compliance": dict(_MATRIX, description="3x3 compliance of (x, y, angle)."),
+        "cartesian_stiffness": dict(_MATRIX, description="3x3 stiffness of (x, y, angle); "
+                                                         "spatial: 6x6 of (x, y, z, rx, ry, "
+                                                         "rz)."),
+        "cartesian_compliance": dict(_MATRIX, description="3x3 compliance of (x, y, angle); "
+                                                          "spatial: 6x6."),
         "singular": {"type": ["boolean", "null"], "description": "The joint stiffness is "
                                                                  "singular."},
         "equilibrium": {"type": "object", "description": "Summary of the equilibrium the "
@@ -1425,7 +1451,7 @@ SWEEP_RESULT = _entry(
             "required": ["point", "rest", "x", "y", "angle_deg", "displacement"],
             "properties": {
                 "point": {"type": "string", "description": "Point or frame tracked."},
-                "rest": dict(_POSE, description="Its pose in the unloaded mechanism."),
+                "rest": dict(_ANY_POSE, description="Its pose in the unloaded mechanism."),
                 "x": dict(_NUM_LIST, description="x [length]."),
                 "y": dict(_NUM_LIST, description="y [length]."),
                 "angle_deg": dict(_NUM_LIST, description="Angle [degrees]."),

@@ -6,6 +6,7 @@ The runner, the summary and the plots look kinds up here by the entry's ``type``
 """
 
 from ...errors import ScenarioError
+from ...plotting.spatial import spatial_entry_figure
 from ..schema import ANALYSIS
 from ..yamlio import raise_all
 
@@ -84,6 +85,8 @@ class AnalysisKind:
         """
         if not entry.get("converged") and not entry.get(self.plot_data_key or ""):
             return []
+        if getattr(scenario.chain, "space", "") == "spatial":  # the 3-D view, projections
+            return [lambda: spatial_entry_figure(scenario, entry, title)]
         return [lambda: self.figure(scenario, entry, title)]
 
     def outputs(self, scenario, entry, analysis_index, stem):

@@ -68,7 +68,8 @@ class EquilibriumKind(AnalysisKind):
         """The deformed mechanism, then its flexures' stress (file ``NN-equilibrium-2``)."""
         scenario = as_solved(scenario, entry.get("q"))
         makers = super().plots(scenario, entry, title)
-        if makers and any(e.kind == "flexure" for e in scenario.chain.elements):
+        if makers and getattr(scenario.chain, "space", "") != "spatial" and any(
+                e.kind == "flexure" for e in scenario.chain.elements):
             makers.append(lambda: stress_figure(scenario, entry, title))
         return makers
 
@@ -77,6 +78,12 @@ def poses_table(entry, length_unit, limit=12):
     """The entry's points (else its frames): x, y and angle, at most ``limit`` rows."""
     points = entry.get("points") or {}
     source = points if points else (entry.get("frames") or {})
+    if any("z" in p for p in source.values()):  # a spatial model: x, y, z
+        rows = [("point" if points else "frame", f"x [{length_unit}]", f"y [{length_unit}]",
+                 f"z [{length_unit}]")]
+        rows += [(name, number(p.get("x")), number(p.get("y")), number(p.get("z")))
+                 for name, p in list(source.items())[:limit]]
+        return table(rows)
     rows = [("point" if points else "frame", f"x [{length_unit}]", f"y [{length_unit}]",
              "angle [deg]")]
     for name, p in list(source.items())[:limit]:

@@ -43,8 +43,12 @@ class StiffnessKind(AnalysisKind):
         eig = entry.get("eigenvalues") or []
         lines.append("     joint stiffness eigenvalues: "
                      + (", ".join(number(v, 5) for v in eig) if eig else "n/a"))
-        lines.append(f"     cartesian stiffness of (x, y, angle) [{fu}/{lu}, {fu}/rad, "
-                     f"{fu} {lu}/rad]:")
+        if len(entry.get("cartesian_stiffness") or ()) == 6:  # a spatial model's
+            lines.append(f"     cartesian stiffness of (x, y, z, rx, ry, rz) [{fu}/{lu}, "
+                         f"{fu}/rad, {fu} {lu}/rad]:")
+        else:
+            lines.append(f"     cartesian stiffness of (x, y, angle) [{fu}/{lu}, {fu}/rad, "
+                         f"{fu} {lu}/rad]:")
         lines += matrix(entry.get("cartesian_stiffness"))
         if entry.get("singular"):
             lines.append("     the joint stiffness is singular")

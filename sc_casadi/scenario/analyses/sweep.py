@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ...analysis.equilibrium import SweepResult, sweep_equilibrium
+from ...analysis.spatial import rotation_angle
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
 from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
@@ -143,9 +144,23 @@ def _curve(chain, cases, name):
     r = rest.get(name)
     poses = [case["points"].get(name) or case["frames"].get(name) for case in cases]
     x, y = [pose["x"] for pose in poses], [pose["y"] for pose in poses]
+    if getattr(chain, "space", "") == "spatial":  # x, y, z; angle_deg: the turn from rest
+        return spatial_curve(name, r, poses)
     return {"point": name, "rest": r.as_dict(), "x": x, "y": y,
             "angle_deg": [pose["angle_deg"] for pose in poses],
             "displacement": [math.hypot(xi - r.x, yi - r.y) for xi, yi in zip(x, y)]}
+
+
+def spatial_curve(name, rest, poses):
+    """A spatial sweep's curve: ``x, y, z``, the displacement from rest and ``angle_deg``,
+    the angle of the rotation from the rest orientation [degrees]."""
+    p0, r0 = rest.position, rest.rotation
+    pos = [np.array([p["x"], p["y"], p["z"]]) for p in poses]
+    turn = [math.degrees(rotation_angle(r0, np.array(p["rotation"]))) for p in poses]
+    return {"point": name, "rest": rest.as_dict(), "x": [float(v[0]) for v in pos],
+            "y": [float(v[1]) for v in pos], "z": [float(v[2]) for v in pos],
+            "angle_deg": turn,
+            "displacement": [float(np.linalg.norm(v - p0)) for v in pos]}
 
 
 def _rest_poses(chain):

@@ -1,0 +1,81 @@
+r"""Analyses particular to spatial chains: the truncation estimate in SE(3).
+
+The estimate is the planar one's (:mod:`~sc_casadi.analysis.accuracy`): the equilibrium
+solved again with ``n + 2`` terms in every field of every spatial flexure (from the answer,
+the new terms at zero), and the difference reported per flexure (its tip in its own base
+frame) and per point: the distance between the positions and the angle of the relative
+rotation :math:`\arccos((\mathrm{tr}(R_a^T R_b) - 1)/2)`.
+
+Examples
+--------
+>>> from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
+>>> from sc_casadi import solve_equilibrium
+>>> from sc_casadi.analysis.spatial import spatial_truncation
+>>> chain = SpatialChain([SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=2)],
+...                      points={"tip": SpatialPoint("b")})
+>>> est = spatial_truncation(solve_equilibrium(chain, [SpatialForce("tip", (0, 1.0, 0))]))
+>>> est.converged, f"{est.max_position:.2e}"   # the true error (against n = 8): 9.40e-05
+(True, '9.39e-05')
+"""
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from ..solve.path import LoadPath
+from .accuracy import AccuracyEstimate, FlexureAccuracy, PoseError
+from .defaults import DEFAULT_TOLERANCE, REFINE_BY
+
+__all__ = ["spatial_truncation", "rotation_angle"]
+
+
+def rotation_angle(ra, rb):
+    """The angle (rad) of the rotation from ``ra`` to ``rb`` (3 x 3 arrays)."""
+    c = (np.trace(np.asarray(ra).T @ np.asarray(rb)) - 1.0) / 2.0
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+def _local(frames, prox, name):
+    b, t = frames[prox], frames[name]
+    return b.rotation.T @ (t.position - b.position), b.rotation.T @ t.rotation
+
+
+def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
+                       formulation="auto"):
+    """The truncation estimate (:class:`~sc_casadi.analysis.accuracy.AccuracyEstimate`) of
+    a spatial equilibrium ``result``."""
+    chain = result.chain
+    length = chain.characteristic_length()
+    empty = MappingProxyType({})
+    if not result.converged:
+        return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
+                                empty, empty, math.nan, math.nan, tolerance, length)
+    fine_chain = chain.with_elements(lambda e: e.with_terms(REFINE_BY)
+                                     if e.kind == "flexure" else e)
+    initial = {name: (fine_chain.element(name).padded(q, chain.element(name))
+                      if chain.element(name).kind == "flexure" else q)
+               for name, q in result.q.items()}
+    fine = LoadPath(fine_chain, result.loads, options, formulation=formulation).solve(
+        initial=initial, load_factor=result.load_factor)
+    if not fine.converged:
+        return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
+                                       f"converge: {fine.message}", empty, empty, math.nan,
+                                math.nan, tolerance, length, fine)
+    per = {}
+    for e, prox in zip(chain.elements, chain.proximal_frames()):
+        if e.kind == "flexure":
+            pa, ra = _local(result.frames, prox, e.name)
+            pb, rb = _local(fine.frames, prox, e.name)
+            # n as "twist/y/z" terms (the report's one text for the three counts)
+            per[e.name] = FlexureAccuracy(e.name, "/".join(map(str, e.n)), PoseError(
+                float(np.linalg.norm(pa - pb)), rotation_angle(ra, rb)))
+    coarse, refined = (result.points, fine.points) if result.points else (result.frames,
+                                                                         fine.frames)
+    points = {n: PoseError(float(np.linalg.norm(p.position - refined[n].position)),
+                           rotation_angle(p.rotation, refined[n].rotation))
+              for n, p in coarse.items()}
+    return AccuracyEstimate(
+        True, "", MappingProxyType(per), MappingProxyType(points),
+        max((p.position for p in points.values()), default=0.0),
+        max((p.angle for p in points.values()), default=0.0), tolerance, length, fine)

@@ -1,0 +1,418 @@
+"""The spatial scenario format (``model: {space: spatial}``): its schema fragments and build.
+
+A spatial file has the top-level keys of a planar one; its ``model`` and ``loads`` take the
+spatial elements, points, base and loads below (every key typed, documented and validated
+as the planar ones are: :data:`SPATIAL_SCENARIO_SCHEMA` is :data:`SCENARIO_SCHEMA` with
+``model`` and ``loads`` replaced). :func:`is_spatial` picks the schema, and
+:func:`build_spatial` the construction, from ``model.space``.
+
+Examples
+--------
+>>> from sc_casadi.scenario import parse_scenario
+>>> sc = parse_scenario('''
+... name: blade
+... model:
+...   space: spatial
+...   chain: [{flexure: {name: blade, length: 0.05, E: 2.0e11, nu: 0.3, width: 0.01,
+...                      thickness: 0.0005, n: {twist: 3, y: 3, z: 4}}}]
+...   points: {tip: {frame: blade}}
+... loads: [{force: {at: tip, value: [0.0, 1.0, 0.0]}}]
+... ''')
+>>> sc.chain.space, sc.chain.elements[0].n
+('spatial', (3, 3, 4))
+"""
+
+import copy
+
+from ..model.spatial import (
+    DEFAULT_STEPS,
+    FIELDS,
+    MAX_TERMS,
+    SpatialBase,
+    SpatialChain,
+    SpatialFlexure,
+    SpatialLink,
+    SpatialPin,
+    SpatialPoint,
+)
+from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
+from .schema import NAME_PATTERN, SCENARIO_SCHEMA, core_default
+from .yamlio import raise_all
+
+__all__ = ["SPATIAL_SCENARIO_SCHEMA", "SPATIAL_MODEL", "SPATIAL_FLEXURE", "SPATIAL_LINK",
+           "SPATIAL_PIN", "SPATIAL_POINT", "SPATIAL_BASE", "SPATIAL_LOAD", "SPACES",
+           "is_spatial", "build_spatial", "SPATIAL_DOC_TABLES"]
+
+SPACES = ("planar", "spatial")
+_N = core_default(SpatialFlexure, "n")[0]
+
+
+def is_spatial(data):
+    """Whether a scenario's data is spatial (``model.space: spatial``)."""
+    model = data.get("model") if isinstance(data, dict) else None
+    return isinstance(model, dict) and model.get("space") == "spatial"
+
+
+def _number(description, **kw):
+    return {"type": "number", "description": description, **kw}
+
+
+def _positive(description, **kw):
+    return {"type": "number", "exclusiveMinimum": 0, "description": description, **kw}
+
+
+def _name(description, **kw):
+    return {"type": "string", "pattern": NAME_PATTERN, "description": description, **kw}
+
+
+def _object(description, properties, required=(), **kw):
+    out = {"type": "object", "description": description, "properties": properties,
+           "additionalProperties": False}
+    if required:
+        out["required"] = list(required)
+    out.update(kw)
+    return out
+
+
+def _one_of_kinds(description, kinds, what):
+    """An item that is a mapping with exactly one key, its kind (as the planar format's)."""
+    return {"type": "object", "description": description, "properties": dict(kinds),
+            "additionalProperties": False, "minProperties": 1, "maxProperties": 1,
+            "x-item-kind": what}
+
+
+def _xyz(description, **kw):
+    return {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3,
+            "description": description, **kw}
+
+
+_element_name = (
+    "Names the frame at the element's far end and, for flexures and pins, its generalized "
+    "coordinates. Letters, digits, '_' and '-'; unique; 'base' is reserved. Default: the kind "
+    "and the chain index, e.g. 'flexure_0'.")
+
+_TERMS = {"type": "integer", "minimum": 0, "maximum": MAX_TERMS}
+
+SPATIAL_FLEXURE = _object(
+    "A spatial flexure: an inextensible strip (Kirchhoff rod) clamped in the previous frame, "
+    "its centre line along local x, the section's axes local y and z. Three curvature fields "
+    "(twist about x, bending about y, bending about z), each a Legendre series. Give the "
+    "stiffness as EI_y, EI_z and GJ, or as a rectangle: E, G or nu, thickness (along local y) "
+    "and width (along local z), EI_z = E width thickness^3 / 12 (the compliant bending, in "
+    "the local x-y plane), EI_y = E thickness width^3 / 12, GJ = G J with the rectangle's "
+    "exact Saint-Venant torsion constant J = a^3 b / 3 [1 - 192 a / (pi^5 b) sum_odd "
+    "tanh(k pi b / 2a) / k^5] (a the short side, b the long side).",
+    {
+        "name": _name(_element_name),
+        "length": _positive("Length L of the strip [length, m]. Required; > 0."),
+        "EI_y": _positive("Bending stiffness about local y (bending in the local x-z plane) "
+                          "[force*length^2, N m^2]; > 0. With EI_z and GJ."),
+        "EI_z": _positive("Bending stiffness about local z (bending in the local x-y plane, "
+                          "the planar model's EI) [force*length^2, N m^2]; > 0."),
+        "GJ": _positive("Torsional stiffness [force*length^2, N m^2]; > 0."),
+        "E": _positive("Young's modulus [force/length^2, Pa]; > 0. With width, thickness and "
+                       "G or nu."),
+        "G": _positive("Shear modulus [force/length^2, Pa]; > 0. Or give nu."),
+        "nu": {"type": "number", "exclusiveMinimum": -1, "maximum": 0.5,
+               "description": "Poisson's ratio, G = E / (2 (1 + nu)); -1 < nu <= 0.5. Or "
+                              "give G."},
+        "width": _positive("Section width, along local z [length, m]; > 0."),
+        "thickness": _positive("Section thickness, along local y [length, m]; > 0."),
+        "allowable_stress": _positive(
+            "The equivalent stress the material may carry [force/length^2, Pa]; > 0: results "
+            "report the safety factor and flag a flexure above it. Needs a rectangle."),
+        "n": {
+            "type": ["integer", "object"], "minimum": 1, "maximum": MAX_TERMS,
+            "properties": {f: dict(_TERMS, description=f"Terms of the {f} field, 0 to "
+                                   f"{MAX_TERMS} (0: that field stays at its rest value).")
+                           for f in FIELDS},
+            "additionalProperties": False, "minProperties": 1,
+            "default": _N,
+            "description": (f"Legendre terms per curvature field: one count for all three, "
+                            f"or per field {{twist: 2, y: 4, z: 4}} (a field not given has "
+                            f"0 terms). 1 to {MAX_TERMS}. Default {_N} each."),
+        },
+        "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
+                               "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
+                               "[0, 0, 0].", default=[0, 0, 0]),
+        "steps": {"type": "integer", "minimum": 1, "maximum": 1000, "default": DEFAULT_STEPS,
+                  "description": f"Magnus steps of the pose's product integral, 1 to 1000. "
+                                 f"Default {DEFAULT_STEPS} (error about 1e-10 of the length "
+                                 f"for a tip turned 1.5 rad, falling as steps^-6)."},
+    },
+    required=["length"],
+    oneOf=[
+        {"required": ["EI_y", "EI_z", "GJ"],
+         "not": {"anyOf": [{"required": [k]} for k in ("E", "G", "nu", "width", "thickness")]}},
+        {"required": ["E", "width", "thickness"],
+         "oneOf": [{"required": ["G"], "not": {"required": ["nu"]}},
+                   {"required": ["nu"], "not": {"required": ["G"]}}],
+         "not": {"anyOf": [{"required": [k]} for k in ("EI_y", "EI_z", "GJ")]}},
+    ],
+    **{"x-oneOf-message": "give the stiffness either as EI_y, EI_z and GJ, or as E with "
+                          "width, thickness and one of G or nu (not both ways)"},
+)
+
+SPATIAL_LINK = _object(
+    "A rigid link: length along local x, or standard Denavit-Hartenberg parameters "
+    "Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(alpha). Give length or dh.",
+    {
+        "name": _name(_element_name),
+        "length": _positive("Length along the link's x axis [length, m]; > 0."),
+        "dh": _object("Denavit-Hartenberg parameters of the link's end frame.", {
+            "d": _number("Offset along the previous z [length, m]. Default 0.", default=0),
+            "theta_deg": _number("Turn about the previous z [degrees]. Default 0.", default=0),
+            "a": _number("Length along the new x [length, m]. Default 0.", default=0),
+            "alpha_deg": _number("Twist about the new x [degrees]. Default 0.", default=0),
+        }),
+        "mass": {"type": "number", "minimum": 0, "default": 0,
+                 "description": "Mass [mass, kg]; >= 0. Default 0. Used by gravity only."},
+        "com": _xyz("Centre of mass [x, y, z] in the link's proximal frame [length, m]. "
+                    "Default the middle of the offset."),
+    },
+    oneOf=[{"required": ["length"], "not": {"required": ["dh"]}},
+           {"required": ["dh"], "not": {"required": ["length"]}}],
+    **{"x-oneOf-message": "give the link either a length or dh parameters (one of them)"},
+)
+
+SPATIAL_PIN = _object(
+    "A revolute joint about an axis of its frame; one coordinate, its angle [rad]; an "
+    "optional torsional spring U = stiffness (angle - rest_angle)^2 / 2.",
+    {
+        "name": _name(_element_name),
+        "axis": _xyz("Rotation axis [ax, ay, az] in the pin's frame (normalised; not zero). "
+                     "Default [0, 0, 1].", default=[0, 0, 1]),
+        "stiffness": {"type": "number", "minimum": 0, "default": 0,
+                      "description": "Torsional spring constant [force*length/rad]; >= 0. "
+                                     "Default 0 (free)."},
+        "rest_angle_deg": _number("Angle at which the spring is relaxed [degrees]. Default 0.",
+                                  default=0),
+    },
+)
+
+SPATIAL_ELEMENT = _one_of_kinds(
+    "One chain element, base to tip: flexure, link or pin.",
+    {"flexure": SPATIAL_FLEXURE, "link": SPATIAL_LINK, "pin": SPATIAL_PIN}, "element")
+
+SPATIAL_POINT = _object(
+    "A named point fixed at local coordinates of one frame (or of a flexure's section).",
+    {
+        "frame": {"type": "string", "description": "'base' or an element name. Required."},
+        "at": _xyz("Local coordinates [x, y, z] in that frame [length, m]. Default "
+                   "[0, 0, 0].", default=[0, 0, 0]),
+        "s": {"type": "number", "minimum": 0,
+              "description": "Arc length along the flexure named by frame [length, m], "
+                             "0 <= s <= its length: 'at' is then in the section frame there. "
+                             "Default: none (the frame at the element's end)."},
+    },
+    required=["frame"],
+)
+
+SPATIAL_BASE = _object(
+    "Pose of the base frame in the world. Default: the origin, axes along the world's.",
+    {
+        "x": _number("Base origin x [length, m]. Default 0.", default=0),
+        "y": _number("Base origin y [length, m]. Default 0.", default=0),
+        "z": _number("Base origin z [length, m]. Default 0.", default=0),
+        "rpy_deg": _xyz("Roll, pitch, yaw [degrees] about the fixed world x, then y, then z: "
+                        "R = Rz(yaw) Ry(pitch) Rx(roll). Default [0, 0, 0].",
+                        default=[0, 0, 0]),
+    },
+)
+
+SPATIAL_MODEL = _object(
+    "A spatial mechanism (space: spatial): a serial chain of spatial elements from a fixed "
+    "base, and named points; every frame a pose in SE(3).",
+    {
+        "space": {"type": "string", "enum": ["spatial"],
+                  "description": "'spatial' (this format). Required for a spatial model."},
+        "base": SPATIAL_BASE,
+        "chain": {"type": "array", "minItems": 1, "items": SPATIAL_ELEMENT,
+                  "description": "The elements, base to tip. Required; at least one."},
+        "points": {
+            "type": ["object", "null"], "default": {},
+            "description": "Named points (name: {frame, at, s}). Default: none.",
+            "propertyNames": {"pattern": NAME_PATTERN},
+            "additionalProperties": SPATIAL_POINT,
+        },
+    },
+    required=["space", "chain"],
+)
+
+SPATIAL_FORCE = _object(
+    "A force of fixed direction in world axes at a named point (potential -F . p).",
+    {"at": {"type": "string", "description": "The point it acts on. Required."},
+     "value": _xyz("[fx, fy, fz] in world axes [force, N]. Required.")},
+    required=["at", "value"],
+)
+
+SPATIAL_MOMENT = _object(
+    "A conservative moment on the body after a frame (or at a point): magnitude |M| about "
+    "the fixed world axis M / |M|, potential -|M| phi with phi the angle the body has turned "
+    "about that axis (unwound: whole turns count). It is the fixed world moment exactly "
+    "while the body turns about that axis (a planar mechanism, a strip rolled into circles); "
+    "otherwise its component about the axis is |M| and it gains a part normal to it (see "
+    "sc_casadi.model.spatial_loads). A moment of fixed world direction has no potential in "
+    "3-D.",
+    {"frame": {"type": "string", "description": "A frame (element name) or a point. "
+                                                "Required."},
+     "value": _xyz("[mx, my, mz] in world axes [force*length, N m]. Required.")},
+    required=["frame", "value"],
+)
+
+SPATIAL_TENDON = _object(
+    "A tendon of constant tension straight between consecutive route points in 3-D "
+    "(potential tension * routed length).",
+    {"tension": {"type": "number", "minimum": 0,
+                 "description": "Tension [force, N]; >= 0. Required."},
+     "route": {"type": "array", "minItems": 2, "items": {"type": "string"},
+               "description": "Point names, anchor to tie. Required; at least two."}},
+    required=["tension", "route"],
+)
+
+SPATIAL_GRAVITY = _object(
+    "Uniform gravity on the links' masses (spatial flexures are massless).",
+    {"g": _xyz("[gx, gy, gz] [length/time^2, m/s^2]. Required.")},
+    required=["g"],
+)
+
+SPATIAL_LOAD = _one_of_kinds(
+    "One load: force, moment, tendon or gravity; all scale with the load factor.",
+    {"force": SPATIAL_FORCE, "moment": SPATIAL_MOMENT, "tendon": SPATIAL_TENDON,
+     "gravity": SPATIAL_GRAVITY}, "load")
+
+SPATIAL_SCENARIO_SCHEMA = copy.deepcopy(SCENARIO_SCHEMA)
+SPATIAL_SCENARIO_SCHEMA["$id"] = "https://sc-casadi.invalid/schema/scenario-spatial.json"
+SPATIAL_SCENARIO_SCHEMA["properties"]["model"] = SPATIAL_MODEL
+SPATIAL_SCENARIO_SCHEMA["properties"]["loads"]["items"] = SPATIAL_LOAD
+# Not yet for spatial models: variants (their key paths are the planar format's) and design.
+SPATIAL_SCENARIO_SCHEMA["properties"].pop("variants")
+SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"].pop("design")
+
+
+def _defaults(schema, opts):
+    return {k: v["default"] for k, v in schema["properties"].items()
+            if "default" in v and k not in opts}
+
+
+def _element(kind, name, o):
+    if kind == "flexure":
+        kw = {}
+        if "n" in o:
+            n = o["n"]
+            kw["n"] = tuple(int(n.get(f, 0)) for f in FIELDS) if isinstance(n, dict) else int(n)
+        if "rest_curvature" in o:
+            kw["rest_curvature"] = tuple(float(v) for v in o["rest_curvature"])
+        if "steps" in o:
+            kw["steps"] = int(o["steps"])
+        if "allowable_stress" in o:
+            kw["allowable_stress"] = float(o["allowable_stress"])
+        if "GJ" in o:
+            return SpatialFlexure(name, float(o["length"]), float(o["GJ"]), float(o["EI_y"]),
+                                  float(o["EI_z"]), **kw)
+        return SpatialFlexure.from_section(
+            name, float(o["length"]), float(o["E"]), float(o["width"]), float(o["thickness"]),
+            G=float(o["G"]) if "G" in o else None, nu=float(o["nu"]) if "nu" in o else None,
+            **kw)
+    if kind == "link":
+        com = tuple(float(v) for v in o["com"]) if "com" in o else None
+        mass = float(o.get("mass", 0.0))
+        if "length" in o:
+            return SpatialLink(name, length=float(o["length"]), mass=mass, com=com)
+        dh = o["dh"]
+        return SpatialLink(name, dh=tuple(float(dh.get(k, 0.0)) for k in
+                                          ("d", "theta_deg", "a", "alpha_deg")),
+                           mass=mass, com=com)
+    return SpatialPin(name, tuple(float(v) for v in o.get("axis", (0.0, 0.0, 1.0))),
+                      float(o.get("stiffness", 0.0)), float(o.get("rest_angle_deg", 0.0)))
+
+
+def build_spatial(data, doc, wrap, unknown):
+    """The spatial chain and loads of a validated spatial file: ``(chain, loads, joints,
+    by_name, points, point_names, frames)``, errors at their key paths (``wrap`` and
+    ``unknown``: the build's helpers that map core errors to key paths and name choices)."""
+    model = data["model"]
+    errors, names, elements = [], {"base": None}, []
+    for i, item in enumerate(model["chain"]):
+        (kind, opts), = item.items()
+        opts = opts or {}
+        path = ("model", "chain", i, kind)
+        name = opts.get("name", f"{kind}_{i}")
+        npath = path + ("name",) if "name" in opts else path
+        if name in names:
+            what = "reserved for the base frame" if name == "base" else "already used"
+            errors.append(doc.error(npath, f"the name {name!r} is {what}; element names must "
+                                           "be unique (they name frames)"))
+            continue
+        names[name] = path
+        elements.append(wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o)))
+    raise_all(errors)
+    frames = ["base"] + [e.name for e in elements]
+    points = {}
+    for pname, spec in (model.get("points") or {}).items():
+        path = ("model", "points", pname)
+        if spec["frame"] not in frames:
+            errors.append(doc.error(path + ("frame",), unknown("frame", spec["frame"], frames)))
+            continue
+        at = tuple(float(v) for v in spec.get("at", (0.0, 0.0, 0.0)))
+        points[pname] = wrap(doc, path, lambda s=spec, a=at: SpatialPoint(
+            s["frame"], a, float(s["s"]) if "s" in s else None))
+    raise_all(errors)
+    point_names = list(points)
+    b = model.get("base", {})
+    base = wrap(doc, ("model", "base"), lambda: SpatialBase(
+        float(b.get("x", 0.0)), float(b.get("y", 0.0)), float(b.get("z", 0.0)),
+        tuple(float(v) for v in b.get("rpy_deg", (0.0, 0.0, 0.0)))))
+    subjects = {("point", n): ("model", "points", n) for n in points}
+    chain = wrap(doc, ("model",), lambda: SpatialChain(elements, points=points, base=base),
+                 subjects)
+    loads = []
+    for i, item in enumerate(data.get("loads") or []):
+        (kind, o), = item.items()
+        path = ("loads", i, kind)
+        if kind == "force":
+            if o["at"] not in points:
+                errors.append(doc.error(path + ("at",), unknown("point", o["at"], point_names)))
+                continue
+            loads.append(wrap(doc, path, lambda o=o: SpatialForce(o["at"], tuple(o["value"]))))
+        elif kind == "moment":
+            if o["frame"] not in frames and o["frame"] not in points:
+                errors.append(doc.error(path + ("frame",), unknown("frame", o["frame"],
+                                                                   frames)))
+                continue
+            loads.append(wrap(doc, path, lambda o=o: SpatialMoment(o["frame"],
+                                                                   tuple(o["value"]))))
+        elif kind == "gravity":
+            g = wrap(doc, path, lambda o=o: SpatialGravity(tuple(o["g"])))
+            wrap(doc, path, lambda g=g: g.check(chain))
+            loads.append(g)
+        else:
+            bad = [j for j, pt in enumerate(o["route"]) if pt not in points]
+            for j in bad:
+                errors.append(doc.error(path + ("route", j),
+                                        unknown("point", o["route"][j], point_names)))
+            if not bad:
+                tendon = wrap(doc, path, lambda o=o: SpatialTendon(o["tension"],
+                                                                   tuple(o["route"])))
+                wrap(doc, path, lambda t=tendon: t.check(chain))
+                loads.append(tendon)
+    raise_all(errors)
+    joints = {e.name: e for e in elements if e.nq > 0}
+    by_name = {e.name: e for e in elements}
+    return chain, loads, joints, by_name, points, point_names, frames
+
+
+#: The key tables of the spatial format in docs/scenario-format.md (rendered as the planar
+#: ones are, by :mod:`sc_casadi.scenario.docs`).
+SPATIAL_DOC_TABLES = {
+    "spatial-model": SPATIAL_MODEL,
+    "spatial-flexure": SPATIAL_FLEXURE,
+    "spatial-link": SPATIAL_LINK,
+    "spatial-pin": SPATIAL_PIN,
+    "spatial-points": SPATIAL_POINT,
+    "spatial-base": SPATIAL_BASE,
+    "spatial-force": SPATIAL_FORCE,
+    "spatial-moment": SPATIAL_MOMENT,
+    "spatial-tendon": SPATIAL_TENDON,
+    "spatial-gravity": SPATIAL_GRAVITY,
+}
