@@ -251,11 +251,31 @@ def split_strip_tip(tension, pieces=4, n=3):
     return SimpleNamespace(x=tip.x, y=tip.y, angle_deg=tip.angle_deg)
 
 
+def rectangle_torsion(width, thickness, terms=50):
+    """Saint-Venant's torsion constant of a rectangle (Timoshenko & Goodier's series, written
+    here apart from the model's): a^3 b / 3 [1 - 192 a / (pi^5 b) sum_odd tanh(k pi b/2a)/k^5]."""
+    a, b = min(width, thickness), max(width, thickness)
+    total = sum(math.tanh(k * math.pi * b / (2 * a)) / k ** 5 for k in range(1, 2 * terms, 2))
+    return a ** 3 * b / 3 * (1 - 192 * a / (math.pi ** 5 * b) * total)
+
+
+@cache
+def continuum_arc(tension, offset, ei, length, phi_deg):
+    """The tip of a backbone bent into a circular arc of curvature tension * offset / EI in
+    the plane of a tendon at angle phi (deg, about the backbone from local y): x, y, z."""
+    kappa = tension * offset / ei
+    theta = kappa * length
+    lateral, along = (1 - math.cos(theta)) / kappa, math.sin(theta) / kappa
+    phi = math.radians(phi_deg)
+    return SimpleNamespace(x=along, y=lateral * math.cos(phi), z=lateral * math.sin(phi))
+
+
 FUNCTIONS = {
     "pi": math.pi, "abs": abs, "len": len, "min": min, "max": max, "sqrt": math.sqrt,
     "hypot": math.hypot, "degrees": math.degrees, "radians": math.radians,
     "sin": math.sin, "cos": math.cos, "tan": math.tan, "atan2": math.atan2,
     "elastica": elastica, "paper_tip": paper_tip, "stage_elastica": stage_elastica,
     "finger_pad": finger_pad, "cantilever_tip": cantilever_tip,
-    "split_strip_tip": split_strip_tip,
+    "split_strip_tip": split_strip_tip, "rectangle_torsion": rectangle_torsion,
+    "continuum_arc": continuum_arc,
 }

@@ -8,9 +8,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from claims import continuum_arc, rectangle_torsion
 from numpy.polynomial import Legendre
 
-from sc_casadi import Chain, Flexure, Force, Moment, Point, Pose, Tendon, solve_equilibrium
+from sc_casadi import (
+    Chain,
+    Flexure,
+    Force,
+    Moment,
+    Point,
+    Pose,
+    SpatialChain,
+    SpatialFlexure,
+    SpatialPoint,
+    SpatialTendon,
+    Tendon,
+    solve_equilibrium,
+)
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.studies import paper_tip_load
@@ -42,6 +56,8 @@ CHECKED = {
     "tendon-guided-strip.yaml": "test_tendon_guided_strip",
     "designed-finger.yaml": "test_designed_finger",
     "finger-design-grid.yaml": "test_finger_design_grid",
+    "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
+    "continuum-robot.yaml": "test_continuum_robot",
 }
 
 
@@ -473,3 +489,67 @@ def test_finger_design_grid(run):
         v = by_name[row[0]]
         ref = solve_equilibrium(v.scenario.chain, v.scenario.loads).points["pad"]
         assert row[4:7] == pytest.approx([ref.x, ref.y, ref.angle_deg], abs=1e-9)
+
+
+# -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------
+
+def test_blade_flexure_buckling(run):
+    """Beam theory's tip compliances and the classic lateral-torsional buckling load, with
+    the rectangle's torsion constant from Saint-Venant's series (tests/claims.py)."""
+    code, data, _ = run("blade-flexure-buckling.yaml")
+    assert code == 0
+    st, bk = data["analyses"]
+    length, e, w, t = 0.05, 2.0e11, 0.01, 0.0005
+    eiz, eiy = e * w * t ** 3 / 12, e * t * w ** 3 / 12
+    gj = e / 2.6 * rectangle_torsion(w, t)
+    c = np.array(st["cartesian_compliance"])
+    assert c[1, 1] == pytest.approx(length ** 3 / (3 * eiz), rel=1e-9)
+    assert c[2, 2] == pytest.approx(length ** 3 / (3 * eiy), rel=1e-9)
+    assert c[3, 3] == pytest.approx(length / gj, rel=1e-9)
+    assert bk["critical_load_factor"] == pytest.approx(4.0126 * math.sqrt(eiz * gj)
+                                                       / length ** 2, rel=1e-4)
+
+
+def _robot_gap(disks):
+    """The continuum robot of the shipped file built with ``disks`` disks over the same
+    backbone (Python API): its tip's distance from the ideal arc, over the length."""
+    r, length, ei = 0.005, 0.2, 2.945e-3
+    segs = [SpatialFlexure(f"s{i}", length / disks, 2.214e-3, ei, ei, n=(1, 2, 2), steps=2)
+            for i in range(disks)]
+    points = {"tip": SpatialPoint(f"s{disks - 1}")}
+    routes = {}
+    for tag, ang in (("a", 0.0), ("b", 120.0)):
+        at = (0.0, r * math.cos(math.radians(ang)), r * math.sin(math.radians(ang)))
+        points[f"{tag}0"] = SpatialPoint("base", at)
+        points.update({f"{tag}{i + 1}": SpatialPoint(f"s{i}", at) for i in range(disks)})
+        routes[tag] = tuple(f"{tag}{i}" for i in range(disks + 1))
+    chain = SpatialChain(segs, points=points)
+    res = solve_equilibrium(chain, [SpatialTendon(3.0, routes["a"]),
+                                    SpatialTendon(1.5, routes["b"])])
+    assert res.converged and res.stable
+    tension = math.hypot(3.0 - 1.5 * 0.5, 1.5 * math.sin(math.radians(120)))
+    arc = continuum_arc(tension, r, ei, length, 30.0)
+    return float(np.linalg.norm(res.points["tip"].position - [arc.x, arc.y, arc.z])) / length
+
+
+def test_continuum_robot(run):
+    """The robot bends in the plane of the tendons' summed moment; the file is the robot of
+    the Python API (whose convergence to the arc the slow test below checks)."""
+    code, data, _ = run("continuum-robot.yaml")
+    assert code == 0
+    tip = data["analyses"][0]["points"]["tip"]
+    assert math.degrees(math.atan2(tip["z"], tip["y"])) == pytest.approx(30.0, abs=1e-6)
+    fine = _robot_gap(8)
+    shipped = math.dist((tip["x"], tip["y"], tip["z"]),
+                        (lambda a: (a.x, a.y, a.z))(continuum_arc(
+                            math.hypot(2.25, 1.5 * math.sin(math.radians(120))), 0.005,
+                            2.945e-3, 0.2, 30.0))) / 0.2
+    assert fine == pytest.approx(shipped, rel=1e-6)  # the file is this robot (its guides
+    # are written to ten digits)
+
+
+@pytest.mark.slow
+def test_continuum_robot_gap_to_the_ideal_arc_falls_as_the_disk_spacing_squared():
+    gap8, gap12 = _robot_gap(8), _robot_gap(12)  # measured: 0.0364, 0.0155 (rate 2.1)
+    rate = math.log(gap8 / gap12) / math.log(12 / 8)
+    assert 1.8 < rate < 2.4, (gap8, gap12, rate)

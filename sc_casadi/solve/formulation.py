@@ -108,8 +108,8 @@ def is_long(chain):
     """Whether ``formulation="auto"`` takes the sparse formulation for ``chain``: many
     elements, or many coordinates spread over several joints (one joint's own Hessian is
     dense in either formulation, so a single finely divided flexure stays nested). Only
-    serial chains have a sparse formulation."""
-    if not chain.serial:
+    serial chains have a sparse formulation (planar ones: a spatial chain is nested)."""
+    if not chain.serial or getattr(chain, "space", "planar") == "spatial":
         return False
     return len(chain.elements) > SPARSE_ABOVE or (chain.nq > SPARSE_ABOVE_NQ
                                                   and len(chain.joints) > 1)
