@@ -23,6 +23,7 @@ import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import design
 import headline
 import scaling
+import spatial
 import startup
 import throughput
 import work_precision
@@ -34,6 +35,7 @@ STUDIES = {
     "scaling": scaling,
     "design": design,
     "startup": startup,
+    "spatial": spatial,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2),

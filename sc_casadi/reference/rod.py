@@ -80,7 +80,8 @@ def integrate_rod(length, stiffness, m0, force=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 
 
 
 def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
-              rest=(0.0, 0.0, 0.0), base_rotation=None, m0=None, num=201, tol=1e-11):
+              rest=(0.0, 0.0, 0.0), base_rotation=None, m0=None, num=201, tol=1e-11,
+              rtol=1e-12, atol=1e-13):
     """The clamped rod under tip loads by shooting on the base moment.
 
     Parameters
@@ -96,6 +97,8 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
     m0 : 3 floats, optional
         Start guess of the base moment (default: the rigid-rod moment of the loads,
         ``M + (L e1) x F`` rotated into world axes); give one near the branch wanted.
+    rtol, atol : float
+        The integrator's tolerances (``solve_ivp``, DOP853).
 
     Returns
     -------
@@ -109,13 +112,15 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
                 max(stiffness) / length * 1e-12)
 
     def residual(m):
-        _, _, _, ms = integrate_rod(length, stiffness, m * scale, force, rest, r0, num=2)
+        _, _, _, ms = integrate_rod(length, stiffness, m * scale, force, rest, r0, num=2,
+                                    rtol=rtol, atol=atol)
         return (ms[:, -1] - moment) / scale
 
     sol = root(residual, np.asarray(m0, dtype=float) / scale, method="hybr",
                options={"xtol": 1e-14})
     m_base = sol.x * scale
-    s, p, rots, ms = integrate_rod(length, stiffness, m_base, force, rest, r0, num=num)
+    s, p, rots, ms = integrate_rod(length, stiffness, m_base, force, rest, r0, num=num,
+                                   rtol=rtol, atol=atol)
     c_inv = 1.0 / np.asarray(stiffness, dtype=float)
     u = np.array([np.asarray(rest) + c_inv * (rots[k].T @ ms[:, k]) for k in range(len(s))]).T
     res = float(np.max(np.abs(ms[:, -1] - moment))) / scale
