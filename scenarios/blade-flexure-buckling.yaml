@@ -7,14 +7,18 @@
 # Units: m, N (steel: E = 2.0e11 Pa, nu = 0.3).
 #
 # Expected (tests/test_shipped_scenarios.py checks these against the references):
+#   (n = 6 terms per field: q is the twist's six coefficients, then y's, then z's.)
 #   stiffness at rest (load factor 0): the tip compliances of beam theory, L^3 / (3 EI_y) out
 #             of plane (along z), L^3 / (3 EI_z) in plane (along y), and L / GJ in torsion.
 #   buckling about the unloaded strip (the linear pre-buckling state the classic result
 #             assumes): the critical tip force 4.0126 sqrt(EI_z GJ) / L^2 (Timoshenko & Gere),
-#             with J the rectangle's Saint-Venant torsion constant. The strip bent in its
-#             stiff plane before it buckles raises this by the finite-EI_y factor
-#             1 / sqrt((1 - EI_z/EI_y)(1 - GJ/EI_y)); tests/test_spatial.py finds that
-#             critical load from det K about the bent state, within half a percent.
+#             with J the rectangle's Saint-Venant torsion constant.
+#   buckling path (the loads scaled up from rest, det K along the bent, loaded state): the
+#             bifurcation where the strip, bent in its stiff plane, buckles; the bending before
+#             buckling raises the classic load by the finite-EI_y factor
+#             1 / sqrt((1 - EI_z/EI_y)(1 - GJ/EI_y)), which the path's critical load meets to
+#             1e-3 (the classic value misses it by more). Its mode twists and bends sideways
+#             (about z), with nothing in the stiff plane.
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md):
@@ -27,6 +31,14 @@
 #   check: analyses[0].cartesian_compliance[3][3] * GJ / L = 1 ~ 1e-9
 #   check: analyses[1].critical_load_factor / (4.0126 * sqrt(EIz * GJ) / (L * L)) = 1 ~ 1e-4
 #   check: analyses[1].critical_load_factor = 40.82
+#   let crit = analyses[1].path.critical_points[0]
+#   let corrected = 4.0126 * sqrt(EIz * GJ) / (L * L) / sqrt((1 - EIz / EIy) * (1 - GJ / EIy))
+#   check: crit.load_factor / corrected = 1 ~ 1e-3
+#   check: crit.load_factor = 40.97
+#   check: abs(crit.load_factor / (4.0126 * sqrt(EIz * GJ) / (L * L)) - 1) > 2e-3
+#   check: abs(crit.mode.blade[6]) + abs(crit.mode.blade[9]) < 1e-9
+#   check: abs(crit.mode.blade[0]) > 0.1
+#   check: abs(crit.mode.blade[12]) > 0.1
 name: blade-flexure-buckling
 description: lateral-torsional buckling and support stiffness of a blade flexure (spatial)
 model:
@@ -40,4 +52,4 @@ loads:
   - force: {at: tip, value: [0.0, 0.0, 1.0]}
 analyses:
   - stiffness: {at: tip, load_factor: 0.0}
-  - buckling: {count: 2}
+  - buckling: {count: 2, path: {max_factor: 50.0, num: 4}}

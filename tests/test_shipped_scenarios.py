@@ -506,8 +506,15 @@ def test_blade_flexure_buckling(run):
     assert c[1, 1] == pytest.approx(length ** 3 / (3 * eiz), rel=1e-9)
     assert c[2, 2] == pytest.approx(length ** 3 / (3 * eiy), rel=1e-9)
     assert c[3, 3] == pytest.approx(length / gj, rel=1e-9)
-    assert bk["critical_load_factor"] == pytest.approx(4.0126 * math.sqrt(eiz * gj)
-                                                       / length ** 2, rel=1e-4)
+    classic = 4.0126 * math.sqrt(eiz * gj) / length ** 2
+    assert bk["critical_load_factor"] == pytest.approx(classic, rel=1e-4)
+    # about the loaded, bent state: the finite-EI_y correction of the classic load
+    crit = bk["path"]["critical_points"][0]
+    corrected = classic / math.sqrt((1 - eiz / eiy) * (1 - gj / eiy))
+    assert crit["kind"] == "bifurcation"
+    assert crit["load_factor"] == pytest.approx(corrected, rel=1e-3)
+    mode = np.array(crit["mode"]["blade"])
+    assert np.abs(mode[6:12]).max() < 1e-9 and np.abs(mode[:6]).max() > 0.1
 
 
 def _robot_gap(disks):
