@@ -24,6 +24,7 @@ import design
 import headline
 import results_writing
 import scaling
+import spatial
 import startup
 import throughput
 import work_precision
@@ -36,6 +37,7 @@ STUDIES = {
     "design": design,
     "startup": startup,
     "results_writing": results_writing,
+    "spatial": spatial,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2),

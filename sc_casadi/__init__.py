@@ -41,6 +41,16 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .model.loads import Force, Gravity, Moment, Tendon
     from .model.mechanism import Mechanism, Spring
     from .model.se2 import Pose
+    from .model.se3 import Pose3
+    from .model.spatial import (
+        SpatialBase,
+        SpatialChain,
+        SpatialFlexure,
+        SpatialLink,
+        SpatialPin,
+        SpatialPoint,
+    )
+    from .model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
     from .model.symbolic import SymbolicModel
     from .reference.elastica import (
         ElasticaError,
@@ -50,6 +60,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     )
     from .reference.loaded_strip import LoadedStrip, LoadedStripError, solve_loaded_strip
     from .reference.mandrel import solve_mandrel
+    from .reference.rod import RodSolution, solve_rod
     from .solve.batch import BatchResult, BatchSolver
     from .solve.contact import ContactResult, solve_contact
     from .solve.nested import EquilibriumProblem
@@ -118,6 +129,19 @@ _LAZY = {
     "EquilibriumResult": "solve.result",
     "SolverReport": "solve.result",
     "SweepResult": "solve.result",
+    "Pose3": "model.se3",
+    "SpatialBase": "model.spatial",
+    "SpatialChain": "model.spatial",
+    "SpatialFlexure": "model.spatial",
+    "SpatialLink": "model.spatial",
+    "SpatialPin": "model.spatial",
+    "SpatialPoint": "model.spatial",
+    "SpatialForce": "model.spatial_loads",
+    "SpatialGravity": "model.spatial_loads",
+    "SpatialMoment": "model.spatial_loads",
+    "SpatialTendon": "model.spatial_loads",
+    "RodSolution": "reference.rod",
+    "solve_rod": "reference.rod",
 }
 
 __all__ = [
@@ -181,6 +205,19 @@ __all__ = [
     "solve_equilibrium",
     "solve_inverse",
     "sweep_equilibrium",
+    "Pose3",
+    "SpatialBase",
+    "SpatialChain",
+    "SpatialFlexure",
+    "SpatialLink",
+    "SpatialPin",
+    "SpatialPoint",
+    "SpatialForce",
+    "SpatialGravity",
+    "SpatialMoment",
+    "SpatialTendon",
+    "RodSolution",
+    "solve_rod",
 ]
 
 

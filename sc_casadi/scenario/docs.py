@@ -16,9 +16,10 @@ from pathlib import Path
 from .analyses import kind
 from .loading import load_scenario
 from .plots import plot_jobs
-from .reference import DOC_TABLES, generated_names, render_generated
+from .reference import DOC_TABLES, generated_names, reference_table, render_generated
 from .results import jsonable
 from .run import run_scenario
+from .spatial import SPATIAL_DOC_TABLES
 
 __all__ = ["CHECKOUT", "DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
            "TABLES", "example_results",
@@ -243,7 +244,9 @@ def finger_summary():
 
 
 #: Every generated part of the docs and the README: its marker name and how to render it.
-TABLES = {**DOC_TABLES, "results-example": results_example, "finger-summary": finger_summary}
+TABLES = {**DOC_TABLES, **{name: (lambda s=s: reference_table(s))
+                           for name, s in SPATIAL_DOC_TABLES.items()},
+          "results-example": results_example, "finger-summary": finger_summary}
 
 
 def render_docs(text):

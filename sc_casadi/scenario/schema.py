@@ -501,6 +501,10 @@ MODEL = _object(
     "The mechanism: a serial chain of elements from a fixed base and named points; "
     "optionally branches (a tree), springs, closures (closed loops) and contacts.",
     {
+        "space": {"type": "string", "enum": ["planar", "spatial"], "default": "planar",
+                  "description": "'planar' (this format, default) or 'spatial': every frame "
+                                 "a pose in SE(3), with the spatial elements, points and "
+                                 "loads of the spatial format."},
         "base": BASE,
         "chain": _CHAIN,
         "branches": {"type": "array", "items": BRANCH,
