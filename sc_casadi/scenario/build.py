@@ -242,12 +242,14 @@ def build_scenario(data, doc):
     raise_all(errors)
     _wrap(doc, ("loads",), lambda: check_loads(loads, chain))
 
-    return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames)
+    return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
+                  strip_contacts)
 
 
-def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames):
+def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
+           strip_contacts=()):
     """The analyses and the :class:`Scenario` of a built chain and its loads (planar or
-    spatial)."""
+    spatial), with its contacts along flexures (planar only)."""
     errors = []
     model = data["model"]
     # Analyses.
@@ -338,21 +340,21 @@ def load_scale(chain, loads, factor=1.0):
     mass and length; all times ``factor``."""
     points = getattr(chain, "points", {}) or {}
     length = chain.characteristic_length() + max(
-        (float(np.hypot(*getattr(pt, "at", (0.0, 0.0)))) for pt in points.values()),
+        (float(np.linalg.norm(getattr(pt, "at", (0.0, 0.0)))) for pt in points.values()),
         default=0.0)
     mass = sum(float(getattr(e, "mass", 0.0) or 0.0)
                + float(getattr(e, "mass_per_length", 0.0) or 0.0) * e.extent()
                for e in chain.elements)
     work = 0.0
-    for load in loads:
-        if isinstance(load, Force):
-            work += float(np.hypot(*load.value)) * length
-        elif isinstance(load, Moment):
-            work += abs(float(load.value))
-        elif isinstance(load, Tendon):
+    for load in loads:  # planar or spatial: a force's or moment's value is a vector there
+        if load.kind == "force":
+            work += float(np.linalg.norm(load.value)) * length
+        elif load.kind == "moment":
+            work += float(np.linalg.norm(load.value))
+        elif load.kind == "tendon":
             work += abs(float(load.tension)) * length
-        elif isinstance(load, Gravity):
-            work += float(np.hypot(*load.g)) * mass * length
+        elif load.kind == "gravity":
+            work += float(np.linalg.norm(load.g)) * mass * length
     return work * abs(factor) / chain.stiffness_scale()
 
 
