@@ -7,6 +7,7 @@ Each test is named after the claim it checks.
 import json
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import casadi as ca
@@ -118,9 +119,24 @@ def test_an_interior_stress_peak_holds_the_bound_exactly_where_the_samples_alone
     assert not sampled.converged and "exceeds the bound" in sampled.message
 
 
+def _at_design_n(chain, res):
+    """``chain`` with each smooth flexure at the ``n`` the design ``res`` verified."""
+    n = res.accuracy["n"]
+    return chain.with_elements(lambda e: replace(e, n=n[e.name]) if e.name in n else e)
+
+
 def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_solver():
-    chain, route = finger(), finger_loads(False)[0].route
+    route = finger_loads(False)[0].route
     goal = math.radians(140.0)
+    res = solve_inverse(finger(), finger_loads(False), {"loads.0.tension": (0.0, 30.0)},
+                        {"points.pad.angle_deg": math.degrees(goal)})
+    assert res.converged and res.reachable and res.message == ""
+    # The finger's n = 3 is not accurate here (its proximal peak curvature 7.9e-4 off, x2
+    # above 1e-3), so the design is verified at n = 5: bisection on the plain solver at the
+    # n it was verified at (at n = 3 bisection gives 7.2635316, 5.8e-7 above the n = 9
+    # tension 7.26352737526; at n = 5 9e-11 above).
+    assert res.accuracy["refinements"] >= 1
+    chain = _at_design_n(finger(), res)
 
     def pad_angle(tension):
         return solve_equilibrium(chain, [Tendon(tension, route)]).points["pad"].angle
@@ -129,9 +145,6 @@ def test_tendon_tension_for_a_target_pad_angle_matches_bisection_on_the_plain_so
     for _ in range(50):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if pad_angle(mid) < goal else (lo, mid)
-    res = solve_inverse(chain, finger_loads(False), {"loads.0.tension": (0.0, 30.0)},
-                        {"points.pad.angle_deg": math.degrees(goal)})
-    assert res.converged and res.reachable and res.message == ""
     assert res.values["loads.0.tension"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
     assert res.loads[0][0].tension == res.values["loads.0.tension"]
     assert res.resolved[0].points["pad"].angle == pytest.approx(goal, abs=1e-9)
@@ -726,9 +739,14 @@ def test_the_interface_design_snippet_runs_as_written_on_the_finger(tmp_path):
     assert stress["achieved"][0] < 1.0e8 and not stress["active"]
     (case,) = entry["cases"]
     assert case["points"]["pad"]["angle_deg"] == pytest.approx(120.0, abs=1e-9)
+    # The file's n = 3 is not accurate at the optimum (the case's estimate), so the design
+    # is verified at the n it reports (5): bisection at that n (at n = 3 bisection gives
+    # 0.012566197, 1.2e-6 above the n = 9 tension 0.0125661823505; at n = 5 2.4e-10 above).
+    n = entry["accuracy"]["n"]
+    assert entry["accuracy"]["within_tolerance"] and entry["accuracy"]["refinements"] >= 1
     thin = sc.chain.with_elements(lambda e: Flexure.from_section(
-        e.name, length=e.length, E=e.E, width=0.01, thickness=1.0e-4, n=e.n)
-        if e.name == "proximal" else e)
+        e.name, length=e.length, E=e.E, width=0.01, thickness=1.0e-4, n=n[e.name])
+        if e.name == "proximal" else replace(e, n=n[e.name]) if e.name in n else e)
     route = sc.loads[0].route
 
     def pad_angle(tension):

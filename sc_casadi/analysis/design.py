@@ -1741,7 +1741,13 @@ def _accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
     """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
     its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
     and the design optimised again from the last optimum, up to ``max_terms``. The result
-    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why."""
+    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why.
+
+    Only an optimum verified at its ``n`` is refined: one that fails for another reason
+    (loading from rest reaches another branch, unstable, a stability margin or a target
+    missed) stays so with more terms, and the next round starts each case from rest at the
+    optimum's values, where such an optimum's branch is not (a post-buckled optimum came
+    back on the other branch, its target infeasible)."""
     variables = _variables(variables)
     first = res = solve(mechanism, variables)
     assembly, rounds, stopped = mechanism, 0, ""
@@ -1749,7 +1755,7 @@ def _accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
         ok, acc, estimates, notes = _design_accuracy(res, tolerance)
         grow = {e.name for e in assembly.elements if e.kind == "flexure"
                 and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
-        if ok or not refine or not res.solved or not grow:
+        if ok or not refine or not res.verified or not grow:
             break
         start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
                  for var in variables]
