@@ -121,7 +121,7 @@ from numpy.polynomial import legendre as npleg
 from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly, Chain
-from ..model.checks import MAGNITUDE
+from ..model.checks import MAGNITUDE, point_or_frame
 from ..model.loads import check_loads, load_potential, load_structure, load_values, with_values
 from ..model.parameters import (
     load_value_index,
@@ -693,11 +693,10 @@ def _scalar(expr, what):
     return expr
 
 
-def _pose_of(model, name):
-    if name in model.points:
-        return model.points[name]
-    if name in model.frames:
-        return model.frames[name]
+def _pose_of(model, name, what):
+    where = point_or_frame(name, model.points, model.frames, what)
+    if where is not None:
+        return (model.points if where == "point" else model.frames)[name]
     raise ModelError(f"{name!r} is neither a point nor a frame; points are "
                      f"{', '.join(model.point_names) or '(none)'}, frames "
                      f"{', '.join(model.frame_names)}")
@@ -771,7 +770,7 @@ class _CaseFunctions:
                                  "angle_deg")
             return poses[parts[1]][_AXES[parts[2]]]
         if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
-            pose = ca.vertcat(*_pose_of(model, parts[1]))
+            pose = ca.vertcat(*_pose_of(model, parts[1], repr(name)))
             c = self._compliance(pose)
             if parts[2] in _AXES:
                 a = _AXES[parts[2]]

@@ -56,6 +56,7 @@ import numpy as np
 from ..cache import cached
 from ..errors import ModelError
 from ..model.assembly import Assembly
+from ..model.checks import point_or_frame
 from ..model.loads import load_values
 from ..solve.formulation import problem_for
 from ..solve.result import EquilibriumResult, Outcome
@@ -201,7 +202,7 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
         An equilibrium (it carries the chain, the loads, the load factor and ``q``).
     at : str, optional
         A point name, or a frame name (a frame's origin and angle). Default: the last frame
-        of the chain (its distal end).
+        of the chain (its distal end). A name that is both is refused: rename the point.
 
     Returns
     -------
@@ -213,7 +214,8 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     Raises
     ------
     ModelError
-        If ``at`` names neither a point nor a frame, or ``result`` is not an equilibrium.
+        If ``at`` names neither a point nor a frame, or both, or ``result`` is not an
+        equilibrium.
 
     Examples
     --------
@@ -239,6 +241,7 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
         at = chain.frame_names[-1]
     elif not isinstance(at, str):
         raise ModelError(f"stiffness 'at' must be a point or frame name, got {at!r}")
+    point_or_frame(at, chain.points, chain.frame_names, "stiffness at")
     q = np.asarray(result.q_vector, dtype=float)
     # The formulation the equilibrium was solved in: a long chain's K is reduced from the
     # sparse problem's pieces, never from the nested Hessian's dense graph.

@@ -6,7 +6,7 @@ import numbers
 from ..errors import ModelError
 
 __all__ = ["check_positive", "check_nonnegative", "check_finite", "check_pair", "check_count",
-           "check_name", "MAGNITUDE"]
+           "check_name", "point_or_frame", "MAGNITUDE"]
 
 # The model forms products like EI/L, P L^2/EI and L^3: inputs beyond this magnitude (or
 # positive ones below its inverse) overflow or underflow them, so they are refused.
@@ -68,3 +68,33 @@ def check_name(value, what, error=ModelError):
     if not isinstance(value, str) or not value.strip():
         raise error(f"{what} must be a non-empty string, got {value!r}")
     return value
+
+
+def point_or_frame(name, points, frames, what):
+    """The one rule of every input that takes a point or a frame by name (a
+    :class:`~sc_casadi.model.loads.Moment`'s ``frame``, ``tangent_stiffness(at=...)``, a
+    design's ``compliance.NAME`` / ``stiffness.NAME``; the scenario layer's
+    ``build.point_or_frame`` for its keys): ``"point"`` or ``"frame"`` as ``name`` is one of
+    ``points`` or ``frames``, None if neither. A name that is both is refused with a
+    :class:`ModelError` naming both and the fix (rename the point): the two readings differ
+    (a moment on the frame's body or at the point's section, a stiffness at one or the
+    other), so neither is taken silently.
+
+    Examples
+    --------
+    >>> point_or_frame("tip", {"tip": None}, ("base", "beam"), "stiffness at")
+    'point'
+    >>> try:
+    ...     point_or_frame("beam", {"beam": None}, ("base", "beam"), "moment on 'beam'")
+    ... except ModelError as exc:
+    ...     print(str(exc)[:60])
+    moment on 'beam': 'beam' names both a point and a frame (the
+    """
+    is_point, is_frame = name in points, name in frames
+    if is_point and is_frame:
+        raise ModelError(
+            f"{what}: {name!r} names both a point and a frame (the point {name!r} and the "
+            f"frame {name!r}), so it is ambiguous (the frame's pose or the point's?); rename "
+            "the point (point and frame names are separate, but an input that takes either "
+            "needs one of them)")
+    return "point" if is_point else "frame" if is_frame else None

@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import LoadError
-from .checks import check_finite, check_pair
+from .checks import check_finite, check_pair, point_or_frame
 
 __all__ = [
     "Force",
@@ -92,7 +92,9 @@ class Moment:
 
     ``frame`` may also name a point: the moment then acts where the point is, which for a
     point along a flexure (``Point(..., s=...)``) is the strip's section there (its work is
-    ``M`` times the section's angle).
+    ``M`` times the section's angle). A name that is both a point and a frame is refused
+    (:class:`~sc_casadi.errors.ModelError`, when the load is checked against the chain):
+    rename the point.
     """
 
     frame: str
@@ -115,7 +117,9 @@ class Moment:
         if self.frame == "base":
             raise LoadError("a moment on 'base' acts on the fixed ground and moves nothing; "
                             "name the element whose body it loads (the body after that frame)")
-        if self.frame not in chain.frame_names and self.frame not in chain.points:
+        where = point_or_frame(self.frame, chain.points, chain.frame_names,
+                               f"moment on {self.frame!r}")
+        if where is None:
             raise LoadError(
                 f"moment on {self.frame!r}: no such frame or point; frames are "
                 f"{', '.join(chain.frame_names)}"
@@ -132,7 +136,9 @@ class Moment:
         return ("moment", self.frame)
 
     def potential(self, model, v):
-        pose = model.frames.get(self.frame) or model.points[self.frame]
+        where = point_or_frame(self.frame, model.points, model.frames,
+                               f"moment on {self.frame!r}")
+        pose = (model.points if where == "point" else model.frames)[self.frame]
         return -v[0] * pose[2]
 
 

@@ -265,18 +265,21 @@ def design_spec(scenario, analysis):
             raise doc.error(where, f"{text} is a number of the file, not a variable of this "
                                    "design: make it a variable (under variables, with min "
                                    "and max) or name a results key path")
+        parts = text.split(".", 2)[-1].split(".") if text.startswith("cases.") else \
+            text.split(".")
+        # a key that takes a point or a frame: the scenario's rule first (an unknown name
+        # is check_quantity's, with the variables' key paths)
+        if (parts[0] in ("compliance", "stiffness") and len(parts) > 1
+                and parts[1] in chain.points and parts[1] in chain.frame_names):
+            errors = []
+            if not point_or_frame(parts[1], chain.points, chain.frame_names, where, doc,
+                                  errors):
+                raise errors[0]
         try:
             check_quantity(chain, loads, text)
         except ModelError as exc:
             raise doc.error(where, f"{exc}; or a variable's key path "
                                    f"({', '.join(names_of) or 'none'})") from None
-        parts = text.split(".", 2)[-1].split(".") if text.startswith("cases.") else \
-            text.split(".")
-        if parts[0] in ("compliance", "stiffness"):  # a key that takes a point or a frame
-            errors = []
-            if not point_or_frame(parts[1], chain.points, chain.frame_names, where, doc,
-                                  errors):
-                raise errors[0]
         return text, 1.0
 
     targets, quantities, scales = [], [], []
