@@ -11,6 +11,7 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from sc_casadi import (
     Chain,
@@ -369,13 +370,36 @@ def test_the_batch_path_gives_a_split_flexures_answer_stress_and_estimate():
     assert _close(batch, single) == []
 
 
-def test_a_design_bounding_the_stress_of_a_split_flexure_is_refused_with_the_reason():
-    """The design's stress bound is written for one series along the whole strip; on a split
-    flexure it would read the wrong coefficients, so it is refused up front."""
-    chain = Chain([Flexure.from_section("b", 0.05, 2e9, 0.01, 5e-4)],
-                  points={"mid": Point("b", s=0.02), "tip": Point("b")})
-    with pytest.raises(ModelError, match="split at the points along it is not supported"):
-        optimize_design(chain, [Force("mid", (0.0, 0.5))],
-                        {"elements.b.length": (0.04, 0.06)},
-                        [Target.bound("flexures.b.max_stress", upper=4e7)],
-                        minimize="elements.b.length")
+def test_a_stress_bound_on_a_split_flexure_gives_the_exact_elasticas_least_thickness():
+    """The design's stress bound on a flexure split at points along it holds on every
+    stretch's own series: the least thickness of a strip (0.05 m, E 2 GPa, 10 mm wide) split
+    at 1 mm (a bare point) and at 20 mm (a force (0, 0.6) N) with a tip force (-1.5, -0.3) N
+    under 40 MPa is the exact elastica's (the reference's thickness whose peak
+    E t/2 |kappa|_max is 40 MPa, by root finding: 0.88919077 mm). The peak lies inside the
+    second stretch (s 4.4 mm), between its samples: an exchange round holds it. From
+    n = 3 with tolerance 1e-6 the design ends at n = 7, 1.7e-8 from the reference
+    (n = 3 alone: 7.9e-5 off, n = 5: 1.5e-6)."""
+    length, modulus, width, sigma, mid = 0.05, 2e9, 0.01, 4e7, 0.02
+    forces = [(mid, (0.0, 0.6)), (length, (-1.5, -0.3))]
+    chain = Chain([Flexure.from_section("b", length, modulus, width, 6e-4, n=3)],
+                  points={"near": Point("b", s=0.001), "mid": Point("b", s=mid),
+                          "tip": Point("b")})
+    res = optimize_design(chain, [Force("mid", forces[0][1]), Force("tip", forces[1][1])],
+                          {"elements.b.thickness": (2e-4, 2e-3)},
+                          [Target.bound("flexures.b.max_stress", upper=sigma)],
+                          minimize="elements.b.thickness", tolerance=1e-6)
+    assert res.verified and res.converged, res.message
+    strip = res.assembly.element("b")
+    assert strip.splits == (0.001, mid) and res.exchange_rounds >= 1
+    peak = res.resolved[0].flexures["b"]
+    assert 0.001 < peak.at_s < mid                        # inside the second stretch
+    assert peak.max_stress == pytest.approx(sigma, rel=1e-9)
+    report = res.target("flexures.b.max_stress")
+    assert report.active and report.achieved[0] == pytest.approx(peak.max_stress, rel=1e-9)
+
+    def excess(t):
+        ref = solve_loaded_strip(length, modulus * width * t**3 / 12.0, forces=forces)
+        return modulus * t / 2.0 * ref.peak_curvature / sigma - 1.0
+
+    exact = brentq(excess, 5e-4, 1.5e-3, xtol=1e-15, rtol=1e-13)
+    assert res.values["elements.b.thickness"] == pytest.approx(exact, rel=1e-6)

@@ -52,7 +52,10 @@ cases (a force-deflection curve to match).
 **The stress bound, exact.** :math:`|\sigma(s)| = E c\,|\kappa(s)|` with
 :math:`\kappa(\xi) = \frac1L \sum_k q_k P_k(\xi)`, :math:`\xi = 2s/L - 1`, a polynomial
 whose peak is at an end or at a root of :math:`d\kappa/d\xi` (as
-:mod:`sc_casadi.model.stress` finds it). :math:`\max_\xi |\kappa| \le \sigma/(E c)` is a
+:mod:`sc_casadi.model.stress` finds it); on a flexure split at points along it, each
+stretch's own series in its own :math:`\xi` over its own length :math:`L_r` (the splits
+the points' ``s``), the bound held on every stretch, so at the peak over them all (both
+sides of a split included). :math:`\max_\xi |\kappa| \le \sigma/(E c)` is a
 semi-infinite constraint, and not smooth where the peak jumps between stationary points;
 it is imposed as
 
@@ -64,10 +67,10 @@ it is imposed as
     \quad (i = 1..n-2),
 
 the :data:`STRESS_SAMPLES` = :math:`S` fixed sections :math:`\xi_j` (ends included), and
-:math:`n - 2` *exchanged sections* :math:`\eta_i` per flexure and case, unknowns of the NLP
-in :math:`[-1, 1]`: pinned at :math:`\bar\eta_i` (:math:`w_i = 0`) or held at a stationary
-point of the curvature (:math:`w_i = 1`); :math:`w` and :math:`\bar\eta` are parameters, so
-the NLP is built once. After a solve the exact peak of every stressed flexure
+:math:`n - 2` *exchanged sections* :math:`\eta_i` per flexure (stretch) and case, unknowns
+of the NLP in :math:`[-1, 1]`: pinned at :math:`\bar\eta_i` (:math:`w_i = 0`) or held at a
+stationary point of the curvature (:math:`w_i = 1`); :math:`w` and :math:`\bar\eta` are
+parameters, so the NLP is built once. After a solve the exact peak of every stressed flexure
 (:func:`~sc_casadi.model.stress.flexure_stress`) is compared with its bound; where it exceeds
 it by more than :data:`STRESS_RTOL` (the rounding ``over_allowable`` forgives) it lies
 between the samples at a stationary point, so a pinned :math:`\eta_i` is released there
@@ -129,7 +132,7 @@ from ..model.parameters import (
     parameter_names,
     with_parameters,
 )
-from ..model.stress import ALLOWABLE_RTOL, flexure_stress
+from ..model.stress import ALLOWABLE_RTOL
 from ..solve.formulation import problem_for
 from ..solve.linalg import ldl_pivots
 from ..solve.path import equilibrium_result
@@ -808,16 +811,13 @@ class _CaseFunctions:
 
 
 def _stress_kappa(assembly, fname):
-    """``(flexure, B)``: ``kappa(s_j) = B q / L`` at the stress samples."""
+    """``(flexure, B)``: ``kappa(s_j) = B q_k / L_k`` at the stress samples of each stretch
+    ``k`` (one for a flexure without points along it; a split flexure's own ``n``-term
+    series ``q_k`` on each stretch of length ``L_k``, :func:`_stretch_lengths`)."""
     e = assembly.element(fname)
     if e.kind != "flexure" or e.model != "smooth_curvature":
         raise ModelError(f"flexures.{fname}.max_stress: a stress bound needs a "
                          "smooth-curvature flexure")
-    if e.splits:
-        raise ModelError(f"flexures.{fname}.max_stress: a stress bound on a flexure split at "
-                         "the points along it is not supported yet; bound the stress of a "
-                         "flexure without points along it, or check the stress of the "
-                         "design's result")
     if e.E is None or e.c is None:
         raise ModelError(f"flexures.{fname}.max_stress: the flexure needs E and c for its "
                          "stress "
@@ -827,10 +827,39 @@ def _stress_kappa(assembly, fname):
 
 
 def _exchange_slots(flexure):
-    """How many exchanged sections a stress bound on ``flexure`` gets per case: one per
-    possible interior stationary point of its curvature (``n - 2``; none when the curvature
-    is linear, whose peak is at an end, a fixed sample)."""
+    """How many exchanged sections a stress bound on ``flexure`` gets per case and stretch:
+    one per possible interior stationary point of the stretch's curvature (``n - 2``; none
+    when the curvature is linear, whose peak is at an end, a fixed sample)."""
     return max(flexure.n - 2, 0)
+
+
+def _stretch_lengths(assembly, flexure, p, length):
+    """The symbolic lengths of the stretches of ``flexure`` (``[length]`` without points
+    along it): the splits are the ``s`` entries of the points leading them in ``p``, as in
+    the flexure's own transform (each kept above 1e-12 of the strip's length)."""
+    leaders = assembly.splits[0].get(flexure.name, ())
+    if len(leaders) != len(flexure.splits):
+        raise ModelError(f"flexures.{flexure.name}.max_stress: its splits "
+                         f"{list(flexure.splits)} are not those of the points along it")
+    bounds = ([0.0] + [p[parameter_index(assembly, f"points.{o}.s")] for o in leaders]
+              + [length])
+    return [ca.fmax(b - a, 1e-12 * length) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def _stretch_peaks(flexure, q):
+    """``[(|kappa|_max, its xi)]`` of each stretch of ``flexure`` at its coordinates ``q``
+    (numeric; over the stretch's ends and the roots of its :math:`d\\kappa/d\\xi`, as
+    :meth:`~sc_casadi.model.flexure.Flexure.peak_curvature`; ``xi`` local to the
+    stretch)."""
+    q = np.asarray(q, dtype=float).ravel()
+    bounds, n, out = flexure.stretch_bounds(), flexure.n, []
+    for k in range(flexure.stretches):
+        qk, lk = q[k * n:(k + 1) * n], bounds[k + 1] - bounds[k]
+        xi = np.sort(np.concatenate([[-1.0, 1.0], flexure.curvature_stationary_xi(qk)]))
+        kappa = np.abs(npleg.legval(xi, qk)) / lk
+        i = int(np.argmax(kappa))
+        out.append((float(kappa[i]), float(xi[i])))
+    return out
 
 
 def _legendre_rows(xi, n):
@@ -849,14 +878,27 @@ def _pinned_sections(m):
 
 
 def _exact_peaks(problem, assembly, q_cases, nq):
-    """``{(target index, case): (peak stress, its xi)}``: every stress target's exact peak
-    by :func:`~sc_casadi.model.stress.flexure_stress` (over the ends and the roots of
-    :math:`d\\kappa/ds`) at the cases' coordinates ``q_cases`` (stacked) of ``assembly``."""
+    """``{(target index, case, stretch): (peak stress, its xi on the stretch)}``: every
+    stress target's exact peak on each stretch of its flexure (over the ends and the roots
+    of :math:`d\\kappa/ds`, :func:`_stretch_peaks`; the largest of them is
+    :func:`~sc_casadi.model.stress.flexure_stress`'s) at the cases' coordinates
+    ``q_cases`` (stacked) of ``assembly``."""
+    out, done = {}, {}
+    for i, fname, k, r, *_ in problem.stress_slots:
+        if (fname, k) not in done:
+            e = assembly.element(fname)
+            done[fname, k] = (e, _stretch_peaks(
+                e, q_cases[k * nq:(k + 1) * nq][problem.slices[fname]]))
+        e, peaks = done[fname, k]
+        out[i, k, r] = (e.E * (e.c * peaks[r][0]), peaks[r][1])  # as section_stress
+    return out
+
+
+def _case_peaks(peaks):
+    """``{(target index, case): peak stress}``: the largest over the stretches."""
     out = {}
-    for i, fname, k, *_ in problem.stress_slots:
-        e = assembly.element(fname)
-        st = flexure_stress(e, q_cases[k * nq:(k + 1) * nq][problem.slices[fname]])
-        out[i, k] = (st.max_stress, 2.0 * st.at_s / e.length - 1.0)
+    for (i, k, _), (sig, _) in peaks.items():
+        out[i, k] = max(out.get((i, k), -math.inf), sig)
     return out
 
 
@@ -992,14 +1034,16 @@ class DesignProblem:
             return qname, tuple(range(self.ncases)) if one is None else (one,)
 
         raw, self.target_rows, self.stress_flexures = [], [], []
-        # Per stress target and case: (target index, flexure, case, first slot, slots).
+        # Per stress target, case and stretch: (target index, flexure, case, stretch, first
+        # slot, slots).
         self.stress_slots = []
         stressed = [t for t in targets if t.kind != "fit" and _is_stress(t.quantity)]
         ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
         nslots = 0
         for t in stressed:
             qname, ks = selected(t.quantity, t.case)
-            nslots += len(ks) * _exchange_slots(assembly.element(_stressed_flexure(qname)))
+            e = assembly.element(_stressed_flexure(qname))
+            nslots += len(ks) * e.stretches * _exchange_slots(e)
         # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
         # stress_xi (stress_on 0) or held at a stationary point of the curvature,
         # d kappa / d xi = 0 (stress_on 1).
@@ -1019,20 +1063,23 @@ class DesignProblem:
                 c = self.c_of.get(fname, ec[2 * j + 1])
                 length = p[parameter_index(assembly, f"elements.{fname}.length")]
                 sl = assembly.slices()[fname]
-                m = _exchange_slots(e)
+                m, n = _exchange_slots(e), e.n
+                stretch_lengths = _stretch_lengths(assembly, e, p, length)
                 rows = []
                 for k in ks:
-                    self.stress_slots.append((i, fname, k, nslots, m))
-                    kappa = ca.mtimes(ca.DM(basis), qs[k][sl])
-                    if m:
-                        xs, ons = xi_slot[nslots:nslots + m], on[nslots:nslots + m]
-                        at = ca.mtimes(_legendre_rows(xs, e.n), qs[k][sl])
-                        slope = ca.diag(ca.jacobian(at, xs))
-                        stationary.append(ons * slope
-                                          + (1 - ons) * (xs - pin[nslots:nslots + m]))
-                        kappa = ca.vertcat(kappa, at)
-                    nslots += m
-                    rows.append(ec[2 * j] * c * kappa / length)
+                    for r, lr in enumerate(stretch_lengths):  # each stretch its own series
+                        self.stress_slots.append((i, fname, k, r, nslots, m))
+                        qr = qs[k][sl][r * n:(r + 1) * n]
+                        kappa = ca.mtimes(ca.DM(basis), qr)
+                        if m:
+                            xs, ons = xi_slot[nslots:nslots + m], on[nslots:nslots + m]
+                            at = ca.mtimes(_legendre_rows(xs, n), qr)
+                            slope = ca.diag(ca.jacobian(at, xs))
+                            stationary.append(ons * slope
+                                              + (1 - ons) * (xs - pin[nslots:nslots + m]))
+                            kappa = ca.vertcat(kappa, at)
+                        nslots += m
+                        rows.append(ec[2 * j] * c * kappa / lr)
                 expr = ca.vertcat(*rows)
             else:
                 expr = ca.vertcat(*[quantity(qname, k) for k in ks])
@@ -1521,15 +1568,15 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         raw, obj, fitvals, misfit, effort, p_opt, v_opt = problem.evaluate(x, pvec)
         best = _rebuild(assembly, problem, p_opt, _expanded(variables, x[:nd] * sd))
         peaks = _exact_peaks(problem, best, x[nd:nd + nq * ncases], nq)
-        over = [(i, k, sig) for (i, k), (sig, _) in peaks.items()
+        over = [(i, k, sig) for (i, k), sig in _case_peaks(peaks).items()
                 if sig > targets[i].upper * (1.0 + STRESS_RTOL)]
         if not solved or not over or rounds == EXCHANGE_ROUNDS:
             break
         # Each peak over its bound: a pinned section of its target and case is moved there
         # and held at the stationary point it is.
         x, moved = x.copy(), False
-        for i, _, k, first, m in problem.stress_slots:
-            sig, at = peaks.get((i, k), (0.0, 0.0))
+        for i, _, k, r, first, m in problem.stress_slots:  # per stretch r
+            sig, at = peaks.get((i, k, r), (0.0, 0.0))
             free = [j for j in range(first, first + m) if values["stress_on"][j] == 0.0]
             if sig > targets[i].upper * (1.0 + STRESS_RTOL) and free:
                 values["stress_on"][free[0]] = 1.0
@@ -1588,7 +1635,7 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
         s = values["tscale"][row:row + n]
         mult = -lam[problem.n_equilibrium + row:problem.n_equilibrium + row + n] * s / objscale
         if _is_stress(t.quantity):  # report the exact peak per case, its multiplier summed
-            a = np.array([peaks[i, k][0] for k in ks])
+            a = np.array([_case_peaks(peaks)[i, k] for k in ks])
             # d objective / d sigma: both bounds +-sigma move with it.
             mult = -np.abs(mult.reshape(len(ks), -1)).sum(axis=1)
         miss = _miss(t, a)
