@@ -200,7 +200,17 @@ INPUTS = [
     "`03-buckling.png`", "`04-sweep.png`",
     # the designed finger: its load (the scenario's input; its results are check: lines there)
     "the 10 N tendon",
+    # the install: pyproject's requires-python (test_the_readme_states_the_python_it_needs),
+    # and the measured size of a [cli] install and of the suite (facts of a machine, not
+    # results of the model)
+    "Python >= 3.10", "about 600 MB", "CasADi (280 MB)", "SciPy (140 MB", "some 1,200 tests",
 ]
+
+
+def test_the_readme_states_the_python_it_needs():
+    pyproject = (ROOT / "pyproject.toml").read_text()
+    needed = re.search(r'requires-python = ">=([0-9.]+)"', pyproject)[1]
+    assert f"Python >= {needed}" in (ROOT / "README.md").read_text()
 
 
 def test_every_number_in_the_readme_prose_is_a_claim_or_an_input():

@@ -117,7 +117,9 @@ def test_build_writes_no_literal_default():
 # as_dict() writes only when they apply.
 ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equilibrium"},
                 "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
-CONDITIONAL = {"null_reasons", "reactions"}
+# Keys written only in some entries: null reasons, a model's reactions, and a failed solve's
+# requested_load_factor and likely_cause (tests/test_diagnosis.py writes them).
+CONDITIONAL = {"null_reasons", "reactions", "requested_load_factor", "likely_cause"}
 
 
 @pytest.fixture(scope="module")
