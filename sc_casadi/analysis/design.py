@@ -838,6 +838,8 @@ def _stretch_lengths(assembly, flexure, p, length):
     along it): the splits are the ``s`` entries of the points leading them in ``p``, as in
     the flexure's own transform (each kept above 1e-12 of the strip's length)."""
     leaders = assembly.splits[0].get(flexure.name, ())
+    if not leaders and not flexure.splits:
+        return [length]
     if len(leaders) != len(flexure.splits):
         raise ModelError(f"flexures.{flexure.name}.max_stress: its splits "
                          f"{list(flexure.splits)} are not those of the points along it")
