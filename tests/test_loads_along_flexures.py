@@ -403,3 +403,25 @@ def test_a_stress_bound_on_a_split_flexure_gives_the_exact_elasticas_least_thick
 
     exact = brentq(excess, 5e-4, 1.5e-3, xtol=1e-15, rtol=1e-13)
     assert res.values["elements.b.thickness"] == pytest.approx(exact, rel=1e-6)
+
+
+def test_a_stress_bound_holds_at_the_exact_elasticas_peak_when_the_split_point_moves():
+    """The split's arc length a design variable (the force's point s): the stretches'
+    lengths follow it in the NLP. The nearest the 0.6 N force may come to the root of the
+    0.9 mm strip within 40 MPa (s 16.4 mm at n = 5) gives the reference the same peak:
+    E t/2 |kappa|_max 3.2e-7 below 40 MPa (the design's tolerance 1e-3)."""
+    length, modulus, width, t, sigma = 0.05, 2e9, 0.01, 9e-4, 4e7
+    chain = Chain([Flexure.from_section("b", length, modulus, width, t, n=5)],
+                  points={"near": Point("b", s=0.001), "mid": Point("b", s=0.02),
+                          "tip": Point("b")})
+    res = optimize_design(chain, [Force("mid", (0.0, 0.6)), Force("tip", (-1.5, -0.3))],
+                          {"points.mid.s": (0.01, 0.03)},
+                          [Target.bound("flexures.b.max_stress", upper=sigma)],
+                          minimize="points.mid.s")
+    assert res.verified, res.message
+    s = res.values["points.mid.s"]
+    assert 0.01 < s < 0.03 and res.assembly.element("b").splits == (0.001, s)
+    assert res.targets[0].active
+    ref = solve_loaded_strip(length, modulus * width * t**3 / 12.0,
+                             forces=[(s, (0.0, 0.6)), (length, (-1.5, -0.3))])
+    assert modulus * t / 2.0 * ref.peak_curvature == pytest.approx(sigma, rel=1e-5)
