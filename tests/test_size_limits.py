@@ -86,6 +86,11 @@ def grid(keys, values):
 
 
 def refused_in_validate_and_run(tmp_path, capsys, text, *words):
+    # The command's modules imported first (a fixed cost of every run, some 0.4 s of CPU):
+    # the second is the refusal's own work, which the sizes must bound.
+    (tmp_path / "warm.yaml").write_text(BEAM)
+    main(["validate", str(tmp_path / "warm.yaml")])
+    capsys.readouterr()
     scenario = tmp_path / "s.yaml"
     scenario.write_text(text)
     for args in (["validate", str(scenario)],

@@ -67,7 +67,7 @@ from ..errors import ModelError
 from ..model.flexure import MAX_TERMS
 from ..solve.path import LoadPath
 from ..solve.result import Outcome
-from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
+from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
            "solve_to_tolerance", "prbm_warning", "refined", "peak_errors",
@@ -80,8 +80,6 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
 # own length): a flexure the loads leave straight has a round-off-sized peak, and its
 # relative change means nothing.
 PEAK_FLOOR = 1e-9
-# The documented bound of estimate / true error where the error falls spectrally (tested).
-ESTIMATE_FACTOR = 2.0
 
 
 

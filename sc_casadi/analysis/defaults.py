@@ -7,7 +7,7 @@ import the solvers.
 """
 
 __all__ = ["PERTURBATION_MODE", "PERTURBATION_AMPLITUDE", "PATH_NUM", "DEFAULT_TOLERANCE",
-           "MAX_AUTO_TERMS", "REFINE_BY"]
+           "MAX_AUTO_TERMS", "REFINE_BY", "ESTIMATE_FACTOR"]
 
 # buckled_guess: the buckling mode to displace rest along, and its amplitude (rad).
 PERTURBATION_MODE = 1
@@ -21,3 +21,6 @@ PATH_NUM = 50
 DEFAULT_TOLERANCE = 1e-3
 REFINE_BY = 2
 MAX_AUTO_TERMS = 24
+# The documented bound of estimate / true error where the error falls spectrally (tested,
+# tests/test_loads_along_flexures.py): within the tolerance means this times each estimate is.
+ESTIMATE_FACTOR = 2.0

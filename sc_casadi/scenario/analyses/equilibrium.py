@@ -3,6 +3,7 @@
 import dataclasses
 import math
 
+from ...analysis.defaults import ESTIMATE_FACTOR
 from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
@@ -137,11 +138,11 @@ def accuracy_lines(accuracy, lu):
         return []
     verdict = "within" if accuracy.get("within_tolerance") else "ABOVE"
     stress = accuracy.get("max_stress")
-    peak = f", peak stress within {number(stress, 2)}" if stress is not None else ""
+    peak = f", peak stress within {number(stress, 2)} (relative)" if stress is not None else ""
     return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
             f"{number(accuracy.get('max_position'), 2)} {lu} and "
-            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}, {verdict} the tolerance "
-            f"{number(accuracy.get('tolerance'))}"]
+            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}; {ESTIMATE_FACTOR:g} x "
+            f"each estimate {verdict} the tolerance {number(accuracy.get('tolerance'))}"]
 
 
 def flexures_table(flexures, lu, fu):
