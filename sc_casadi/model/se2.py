@@ -78,8 +78,13 @@ class PoseMap(Mapping):
     def __getitem__(self, name):
         pose = self._made.get(name)
         if pose is None:
-            pose = self._made[name] = Pose(*self._values[:, self._index[name]].tolist())
+            pose = self._made[name] = self.pose_of(self._values[:, self._index[name]])
         return pose
+
+    @staticmethod
+    def pose_of(column):
+        """The pose of one column (a subclass reads other rows)."""
+        return Pose(*column.tolist())
 
     def __iter__(self):
         return iter(self._index)

@@ -32,11 +32,12 @@ array([1., 1., 0.])
 """
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+from .se2 import PoseMap
 
 __all__ = ["hat", "exp_coefficients", "exp_so3", "exp_se3", "compose3", "bracket",
            "rotation_x", "rotation_y", "rotation_z", "rotation_axis", "rotation_rpy",
@@ -236,7 +237,7 @@ def pose_column(pose):
     return ca.vertcat(p, ca.reshape(rot.T, 9, 1))
 
 
-class Pose3Map(Mapping):
+class Pose3Map(PoseMap):
     """A read-only mapping of names to :class:`Pose3` over the columns of a 12 x n array
     (rows x, y, z, then the rotation row-major), each pose made when first read.
 
@@ -248,32 +249,11 @@ class Pose3Map(Mapping):
     [1.0, 0.0, 0.0, 0.0]
     """
 
-    __slots__ = ("_index", "_values", "_made")
+    __slots__ = ()
 
-    def __init__(self, index, values):
-        self._index, self._values, self._made = index, values, {}
-
-    def __getitem__(self, name):
-        pose = self._made.get(name)
-        if pose is None:
-            col = self._values[:, self._index[name]]
-            pose = self._made[name] = Pose3(np.array(col[:3]), np.array(col[3:]).reshape(3, 3))
-        return pose
-
-    def __iter__(self):
-        return iter(self._index)
-
-    def __len__(self):
-        return len(self._index)
+    @staticmethod
+    def pose_of(col):
+        return Pose3(np.array(col[:3]), np.array(col[3:]).reshape(3, 3))
 
     def __repr__(self):
         return f"Pose3Map({ {k: self[k].position.tolist() for k in self} !r})"
-
-    def copy(self):
-        return dict(self)
-
-    def __or__(self, other):
-        return {**self, **other} if isinstance(other, Mapping) else NotImplemented
-
-    def __ror__(self, other):
-        return {**other, **self} if isinstance(other, Mapping) else NotImplemented
