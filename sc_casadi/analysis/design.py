@@ -364,8 +364,8 @@ class DesignResult(Outcome):
         and ``targets`` (per target its ``quantity``, per case the ``estimate`` -- the
         change of the quantity from ``n`` to ``n + 2`` -- and the ``allowed`` change).
     estimates : tuple of AccuracyEstimate
-        Every re-solved case's truncation estimate (:func:`~sc_casadi.analysis.accuracy.
-        estimate_truncation`).
+        Every re-solved case's truncation estimate
+        (:func:`~sc_casadi.analysis.accuracy.estimate_truncation`).
     """
 
     values: Mapping

@@ -50,9 +50,10 @@ split arc lengths are the points' ``s`` entries of the parameter vector, so one 
 graph serves every arc length.
 
 ``q`` of a split flexure is the stretches' coefficients, base to tip: ``n`` per stretch,
-``n * stretches`` in all (:attr:`nq`); :math:`q^{(j)}_0` is the turn of stretch ``j`` and the
-tip angle their sum. An initial guess may also give the ``n`` coefficients of the whole
-strip's series (an unsplit flexure's ``q``), converted by :meth:`stretch_coordinates`.
+``n * stretches`` in all (:attr:`Flexure.nq`); :math:`q^{(j)}_0` is the turn of stretch
+``j`` and the tip angle their sum. An initial guess may also give the ``n`` coefficients of
+the whole strip's series (an unsplit flexure's ``q``), converted by
+:meth:`Flexure.stretch_coordinates`.
 
 Examples
 --------
