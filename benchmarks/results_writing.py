@@ -43,23 +43,12 @@ def _sweep_file(folder, cases):
 def _stdlib_results_json(results):
     """results.json's layout by the standard library's C encoder (one compact item a line
     for long lists), for comparison: the encoding before orjson."""
-    from sc_casadi.scenario.results import LONG_LIST, jsonable
+    from sc_casadi.scenario.results import jsonable, long_list_standins
 
     encoder = json.JSONEncoder(allow_nan=False, ensure_ascii=False)
-    long_lists = []
-
-    def mark(value):
-        if isinstance(value, dict):
-            return {k: mark(v) for k, v in value.items()}
-        if isinstance(value, list):
-            if len(value) > LONG_LIST:
-                long_lists.append(value)
-                return f"@@{len(long_lists) - 1}@@"
-            return [mark(v) for v in value]
-        return value
-
-    text = json.dumps(jsonable(mark(results)), indent=2, allow_nan=False, ensure_ascii=False)
-    return re.sub(r'"@@(\d+)@@"', lambda m: "[\n" + ",\n".join(
+    marked, long_lists = long_list_standins(results, "@@")
+    text = json.dumps(jsonable(marked), indent=2, allow_nan=False, ensure_ascii=False)
+    return re.sub(r'"@@(\d+)"', lambda m: "[\n" + ",\n".join(
         encoder.encode(v) for v in long_lists[int(m.group(1))]) + "\n]", text).encode("utf-8")
 
 

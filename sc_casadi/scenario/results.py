@@ -30,7 +30,7 @@ from ..fileio import atomic_write
 from .results_schema import RESULTS_SCHEMA
 
 __all__ = ["jsonable", "results_json", "write_results", "validate_results", "JsonReady",
-           "LONG_LIST"]
+           "LONG_LIST", "long_list_standins"]
 
 # Lists longer than this are written one compact item per line (results_json).
 LONG_LIST = 100
@@ -106,6 +106,25 @@ def _clean(value, where, reasons):
     return str(value)
 
 
+def long_list_standins(results, token):
+    """``(marked, lists)``: ``results`` with each list of more than :data:`LONG_LIST` items
+    replaced by the string ``token`` + its index in ``lists`` (to be written one item a
+    line in its place)."""
+    lists = []
+
+    def mark(value):
+        if isinstance(value, dict):
+            return {k: mark(v) for k, v in value.items()}
+        if isinstance(value, list):
+            if len(value) > LONG_LIST:
+                lists.append(value)
+                return f"{token}{len(lists) - 1}"
+            return [mark(v) for v in value]
+        return value
+
+    return mark(results), lists
+
+
 def results_json(results):
     """The bytes of ``results.json``: deterministic, indented, no NaN, newline-terminated.
 
@@ -115,20 +134,9 @@ def results_json(results):
     cases, a grid's rows) is written one item per line, each item compact: the same JSON,
     one case per line for a diff or ``grep`` (not a number per line).
     """
-    long_lists = []
     token = f"sc-casadi-long-list-{uuid.uuid4().hex}-"  # stands in for a long list
-
-    def mark(value):
-        if isinstance(value, dict):
-            return {k: mark(v) for k, v in value.items()}
-        if isinstance(value, list):
-            if len(value) > LONG_LIST:
-                long_lists.append(value)
-                return f"{token}{len(long_lists) - 1}"
-            return [mark(v) for v in value]
-        return value
-
-    text = _dumps(jsonable(mark(results)), orjson.OPT_INDENT_2)
+    marked, long_lists = long_list_standins(results, token)
+    text = _dumps(jsonable(marked), orjson.OPT_INDENT_2)
 
     # Each stand-in becomes its list, one item a line under the key's indent (found from
     # the stand-in back to its line's start: a regex anchored at every line was a tenth of
