@@ -135,7 +135,7 @@ from ..model.parameters import (
 from ..model.stress import ALLOWABLE_RTOL
 from ..solve.formulation import problem_for
 from ..solve.linalg import ldl_pivots
-from ..solve.path import equilibrium_result
+from ..solve.path import Solved, equilibrium_result
 from ..solve.result import Outcome
 from ..solve.verify import coordinate_stiffness
 from .accuracy import estimate_truncation, refined
@@ -1610,9 +1610,10 @@ def _run(assembly, case_spec, variables, targets, objective, *, stability_margin
     for k in range(ncases):
         q = x[len(names) + k * nq:len(names) + (k + 1) * nq]
         prob = problem_for(best, loads_opt[k])
-        equilibria.append(equilibrium_result(best, loads_opt[k], prob, q, p_opt, v_opt[k],
-                                             best_scale, 1.0, stats.get("return_status", ""),
-                                             iterations, 1, [], None))
+        found = Solved(q, 1.0, stats.get("return_status", ""), iterations=iterations)
+        equilibria.append(equilibrium_result(found, chain=best, loads=loads_opt[k],
+                                             problem=prob, parameters=p_opt,
+                                             values=v_opt[k], scale=best_scale))
         again = solve_equilibrium(best, loads_opt[k])
         resolved_eq.append(again)
         stable = stable and again.converged and again.stable

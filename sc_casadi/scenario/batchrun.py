@@ -43,7 +43,7 @@ from ..model.loads import load_structure, load_values
 from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long
-from ..solve.path import equilibrium_result
+from ..solve.path import Solved, equilibrium_result
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
 __all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "accuracy_entries",
@@ -319,13 +319,18 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     err = _refined_errors(batch, measures)
     out = []
     for i, ok in enumerate(err["converged"]):
-        flexures = {n: FlexureAccuracy(n, f[0], PoseError(f[1][i], f[2][i]), f[3][i], f[4][i])
+        flexures = {n: FlexureAccuracy(name=n, n=f[0],
+                                       tip=PoseError(position=f[1][i], angle=f[2][i]),
+                                       max_stress=f[3][i], at_s=f[4][i])
                     for n, f in err["flexures"].items()} if ok else {}
-        pts = {n: PoseError(f[0][i], f[1][i]) for n, f in err["points"].items()} if ok else {}
-        out.append(AccuracyEstimate(ok, err["messages"][i], MappingProxyType(flexures),
-                                    MappingProxyType(pts), err["max_position"][i],
-                                    err["max_angle"][i], tolerance, lengths[i],
-                                    max_stress=err["max_stress"][i]))
+        pts = {n: PoseError(position=f[0][i], angle=f[1][i])
+               for n, f in err["points"].items()} if ok else {}
+        out.append(AccuracyEstimate(converged=ok, message=err["messages"][i],
+                                    flexures=MappingProxyType(flexures),
+                                    points=MappingProxyType(pts),
+                                    max_position=err["max_position"][i],
+                                    max_angle=err["max_angle"][i], tolerance=tolerance,
+                                    length=lengths[i], max_stress=err["max_stress"][i]))
     return out
 
 
@@ -337,17 +342,20 @@ def accuracy_entries(batch, tolerance, measures=None):
     length = chain.characteristic_length()
     err = _refined_errors(batch, measures)
     lengths = [length] * cases
-    entries = estimate_entries(err["converged"], err["messages"], err["flexures"],
-                               err["points"], err["max_position"], err["max_angle"],
-                               tolerance, lengths, err["max_stress"])
+    entries = estimate_entries(converged=err["converged"], messages=err["messages"],
+                               flexures=err["flexures"], points=err["points"],
+                               max_position=err["max_position"], max_angle=err["max_angle"],
+                               tolerance=tolerance, length=lengths,
+                               max_stress=err["max_stress"])
     warnings = [""] * cases
     flex = err["flexures"].items()
     for i, entry in enumerate(entries):
         if entry["converged"] and not entry["within_tolerance"]:
             warnings[i] = truncation_warning(
-                err["max_position"][i], err["max_angle"][i], tolerance, length,
-                [(name, n, pos[i], rel[i]) for name, (n, pos, _, rel, _) in flex],
-                err["max_stress"][i])
+                max_position=err["max_position"][i], max_angle=err["max_angle"][i],
+                tolerance=tolerance, length=length,
+                flexures=[(name, n, pos[i], rel[i]) for name, (n, pos, _, rel, _) in flex],
+                max_stress=err["max_stress"][i])
     return entries, warnings
 
 
@@ -417,9 +425,11 @@ def presolve_variants(variants, runners, options):
         if i in batch.ipopt:
             res = batch.ipopt[i]
         else:
-            res = equilibrium_result(chain, tuple(loads), problem, batch.q[i], params[i],
-                                     values[i], chain.stiffness_scale(), lf, BATCH_STATUS,
-                                     batch.iterations, 1, (), None, "newton")
+            found = Solved(batch.q[i], lf, BATCH_STATUS, iterations=batch.iterations,
+                           method="newton")
+            res = equilibrium_result(found, chain=chain, loads=tuple(loads), problem=problem,
+                                     parameters=params[i], values=values[i],
+                                     scale=chain.stiffness_scale())
         runner.seed(options, res)
         results.append(res)
     if r0.estimate:

@@ -219,7 +219,7 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         failures = _failures(entries)
         results.update(converged=not failures, failures=failures, analyses=entries)
         _warn(results, section_warnings(scenario.data) + strain_warnings(entries))
-        return RunResult(results, raw, internal)
+        return RunResult(results=results, raw=raw, internal_errors=internal)
     variants, raw, internal, failures = [], [], [], []
     runners = [Runner(v.scenario, progress, shapes) for v in scenario.variants]
     method = _presolve(scenario.variants, runners)
@@ -247,7 +247,7 @@ def run_scenario(scenario, *, progress=False, shapes=False):
     spec = scenario.data.get("variants")
     if isinstance(spec, dict):
         results["grid"] = grid_table(spec["grid"], variants, method)
-    return RunResult(results, raw, internal)
+    return RunResult(results=results, raw=raw, internal_errors=internal)
 
 
 def _warn(results, warnings):

@@ -27,6 +27,7 @@ Examples
 """
 
 import math
+from dataclasses import KW_ONLY, dataclass
 from types import MappingProxyType
 
 import casadi as ca
@@ -43,7 +44,7 @@ from .result import EquilibriumResult, SolverReport
 from .verify import NON_FINITE, OVERFLOW, verdict
 
 __all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION", "MIN_STEP",
-           "MAX_STEPS", "NEWTON_MIN_FRACTION"]
+           "MAX_STEPS", "NEWTON_MIN_FRACTION", "Solved"]
 
 MIN_STEP = 1.0 / 4096
 MAX_STEPS = 2000
@@ -303,9 +304,9 @@ class LoadPath:
         """The verified result at ``(q, lam)``, a point of this path's problem that another
         engine reached (:class:`~sc_casadi.solve.continuation.Branch`: one step of
         ``iterations`` Newton steps); the path's own state is left as it is."""
-        return equilibrium_result(self.chain, self.loads, self.problem, q, self.p,
-                                  self.v * lam, self.scale, lam, status, iterations, 1,
-                                  list(events), failed, answered_by(self.used))
+        return self.verified(Solved(q, lam, status, iterations=iterations, steps=1,
+                                    events=tuple(events), failed=failed,
+                                    method=answered_by(self.used)))
 
     def restart(self):
         """Begin a new case: forget the notes, steps and iterations of the last one."""
@@ -314,10 +315,16 @@ class LoadPath:
 
     def result(self, lam):
         """The verified :class:`~sc_casadi.solve.result.EquilibriumResult` at ``self.q``."""
-        return equilibrium_result(self.chain, self.loads, self.problem, self.q, self.p,
-                                  self.v * lam, self.scale, lam, self.status, self.iterations,
-                                  self.steps, list(self.events), self.failed,
-                                  answered_by(self.used), self.known)
+        return self.verified(Solved(self.q, lam, self.status, iterations=self.iterations,
+                                    steps=self.steps, events=tuple(self.events),
+                                    failed=self.failed, method=answered_by(self.used),
+                                    known=self.known))
+
+    def verified(self, solved):
+        """:func:`equilibrium_result` of ``solved`` on this path's problem."""
+        return equilibrium_result(solved, chain=self.chain, loads=self.loads,
+                                  problem=self.problem, parameters=self.p,
+                                  values=self.v * solved.load_factor, scale=self.scale)
 
     # -- the ways a user reaches an equilibrium ------------------------------------------
     def solve(self, *, initial=None, load_steps=None, load_factor=1.0):
@@ -400,19 +407,66 @@ def answered_by(used):
     return "newton" if used == {"newton"} else "ipopt"
 
 
-def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, status,
-                       iterations, steps, events, failed, method="ipopt", known=None):
-    """Verify configuration ``q`` (:func:`~sc_casadi.solve.verify.verdict`) and report it;
-    ``known`` (:class:`~sc_casadi.solve.verify.Known`): what its solve learned of it."""
-    q = wound_back(chain, loads, q)
+@dataclass(frozen=True)
+class Solved:
+    """What a solve found at one load factor, before it is verified: the record
+    :func:`equilibrium_result` checks and reports.
+
+    Attributes
+    ----------
+    q : ndarray
+        The configuration reached (stacked coordinates).
+    load_factor : float
+        The load factor it is for.
+    status : str
+        The solver's status word (IPOPT's return status, ``NEWTON_STATUS``, ...).
+    iterations : int
+        Newton or IPOPT iterations it took.
+    steps : int
+        Load steps it took.
+    events : tuple of str
+        Notes on the way (snap-throughs, saddles left, step cuts).
+    failed : str or None
+        Why the solve failed (None: it did not).
+    method : str
+        Which solver answered (``"newton"``, ``"ipopt"``, ``"none"``).
+    known : Known or None
+        What the solve learned of ``q`` (:class:`~sc_casadi.solve.verify.Known`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Solved(np.zeros(3), 1.0, "Solve_Succeeded", iterations=4).steps
+    1
+    """
+
+    q: np.ndarray
+    load_factor: float
+    status: str
+    _: KW_ONLY
+    iterations: int = 0
+    steps: int = 1
+    events: tuple = ()
+    failed: str | None = None
+    method: str = "ipopt"
+    known: object = None
+
+
+def equilibrium_result(solved, *, chain, loads, problem, parameters, values, scale):
+    """The verified :class:`~sc_casadi.solve.result.EquilibriumResult` of ``solved`` (a
+    :class:`Solved`): its configuration checked by the one verdict
+    (:func:`~sc_casadi.solve.verify.verdict`) of ``problem`` at the chain's ``parameters``,
+    the load ``values`` at its load factor and the stiffness ``scale``."""
+    q = wound_back(chain, loads, solved.q)
+    p, lv, known = parameters, values, solved.known
     # Definiteness by factorisation: the result computes its eigenvalues when asked.
     check = problem.verify(q, p, lv, scale, eigenvalues=False, known=known)
-    v = verdict(check, failed, q)
+    v = verdict(check, solved.failed, q)
     frames, points, energy, elastic = problem.configuration(q, p, lv, scale, known)
     return EquilibriumResult(
         chain=chain,
         loads=loads,
-        load_factor=float(load_factor),
+        load_factor=float(solved.load_factor),
         q=MappingProxyType(chain.split(q)),
         q_vector=q,
         frames=frames,
@@ -422,9 +476,9 @@ def equilibrium_result(chain, loads, problem, q, p, lv, scale, load_factor, stat
         converged=v.converged,
         stable=v.stable,
         verification=check,
-        solver=SolverReport(status, iterations, check.gradient_norm, check.relative, steps,
-                            method),
-        events=tuple(events) + v.events,
+        solver=SolverReport(solved.status, solved.iterations, check.gradient_norm,
+                            check.relative, solved.steps, solved.method),
+        events=tuple(solved.events) + v.events,
         message=v.message,
         reactions=MappingProxyType(problem.reactions(q, p, lv, scale, known)),
     )

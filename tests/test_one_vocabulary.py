@@ -1,0 +1,72 @@
+"""Issue 26, item 5 (one vocabulary): results are built from records, not long positional
+calls; the equilibrium entry of results.json is written by one function; each analysis
+kind owns its options; construction reads the format's one definition."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sc_casadi import Chain, Flexure, Force, Point, solve_equilibrium
+from sc_casadi.model.loads import load_values
+from sc_casadi.solve.formulation import problem_for
+from sc_casadi.solve.path import Solved, equilibrium_result
+
+
+def cantilever(n=4):
+    chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=n)], points={"tip": Point("beam")})
+    return chain, (Force("tip", (0.0, 2.0)),)
+
+
+def reported(chain, loads, solved):
+    return equilibrium_result(solved, chain=chain, loads=loads,
+                              problem=problem_for(chain, loads), parameters=chain.parameters(),
+                              values=load_values(loads) * solved.load_factor,
+                              scale=chain.stiffness_scale())
+
+
+# -- 1. results from records -------------------------------------------------------------------
+
+def test_a_found_configuration_is_reported_as_the_single_solve_reports_it():
+    chain, loads = cantilever()
+    res = solve_equilibrium(chain, loads)
+    again = reported(chain, loads, Solved(res.q_vector, 1.0, res.solver.status,
+                                          iterations=res.solver.iterations,
+                                          steps=res.solver.load_steps,
+                                          method=res.solver.method))
+    assert again.converged and again.stable and res.converged
+    assert again.points["tip"].y == res.points["tip"].y
+    assert again.energy == res.energy
+    assert again.solver == res.solver
+
+
+def test_a_solve_that_says_it_failed_is_not_converged_whatever_its_gradient():
+    chain, loads = cantilever()
+    res = solve_equilibrium(chain, loads)
+    failed = reported(chain, loads, Solved(res.q_vector, 1.0, "x", failed="stalled here"))
+    assert not failed.converged and failed.message == "stalled here"
+
+
+def test_a_configuration_off_the_equilibrium_is_refused_by_the_gradient():
+    chain, loads = cantilever()
+    res = solve_equilibrium(chain, loads)
+    off = reported(chain, loads, Solved(res.q_vector + 1e-3, 1.0, "x"))
+    assert not off.converged and "not an equilibrium" in off.message
+
+
+def test_the_solved_at_half_load_is_verified_against_half_the_loads():
+    chain, loads = cantilever()
+    half = solve_equilibrium(chain, loads, load_factor=0.5)
+    res = reported(chain, loads, Solved(half.q_vector, 0.5, "x"))
+    assert res.converged and res.load_factor == 0.5
+    assert math.isclose(res.points["tip"].y, half.points["tip"].y, rel_tol=0, abs_tol=0)
+
+
+def test_equilibrium_result_takes_the_case_by_keyword_only():
+    chain, loads = cantilever()
+    with pytest.raises(TypeError):
+        equilibrium_result(Solved(chain.rest(), 1.0, "x"), chain, loads,
+                           problem_for(chain, loads), chain.parameters(), load_values(loads),
+                           chain.stiffness_scale())
+    with pytest.raises(TypeError):
+        Solved(np.zeros(4), 1.0, "x", 3, 1)  # iterations and the rest by keyword only
