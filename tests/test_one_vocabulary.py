@@ -70,3 +70,64 @@ def test_equilibrium_result_takes_the_case_by_keyword_only():
                            chain.stiffness_scale())
     with pytest.raises(TypeError):
         Solved(np.zeros(4), 1.0, "x", 3, 1)  # iterations and the rest by keyword only
+
+
+# -- 2. the equilibrium entry, written once -----------------------------------------------------
+
+STRIP = """
+name: one-entry
+model:
+  chain:
+    - flexure: {name: strip, length: 0.05, E: 200.0e9, width: 0.01, thickness: 0.0003}
+  points:
+    tip: {frame: strip}
+loads:
+  - force: {at: tip, value: [0.0, 9.0]}
+analyses:
+  - equilibrium: {}
+  - sweep: {load_factor: {from: 0.0, to: 1.0, num: 4}, point: tip}
+  - stiffness: {at: tip}
+"""
+GRID = """
+variants:
+  grid:
+    model.chain[0].flexure.thickness: [0.0003, 0.0004]
+"""
+
+
+def layout(entry):
+    """The keys of an entry in order, the solver's and accuracy's too (what a byte-identical
+    results.json depends on besides the numbers)."""
+    return (list(entry), list(entry["solver"]), list(entry.get("accuracy") or {}))
+
+
+def entries(text, method):
+    from sc_casadi.scenario import parse_scenario, run_scenario
+    return run_scenario(parse_scenario(text + f"\nsolver: {{method: {method}}}\n")).results
+
+
+@pytest.mark.parametrize("method", ["batch", "ipopt"])
+def test_every_path_writes_the_equilibrium_entry_in_one_layout(method):
+    single = entries(STRIP, "ipopt")["analyses"][0]
+    results = entries(STRIP, method)
+    sweep = results["analyses"][1]
+    if method == "batch":
+        assert sweep["solve_path"]["method"] == "batch"
+        assert "batch_newton" in {c["solver"]["status"] for c in sweep["cases"]}
+    for case in sweep["cases"]:
+        assert layout(case) == layout(single)
+    # The variants of a numbers-only grid: presolved as one batch, or one by one.
+    grid = entries(STRIP + GRID, method)
+    assert grid["grid"]["method"]["method"] == ("batch" if method == "batch" else "per-variant")
+    for v in grid["variants"]:
+        assert layout(v["analyses"][0]) == layout(single)
+        for case in v["analyses"][1]["cases"]:
+            assert layout(case) == layout(single)
+
+
+def test_the_stiffness_entry_repeats_its_equilibrium_entry_word_for_word():
+    from sc_casadi.scenario.analyses.stiffness import EQUILIBRIUM_SUMMARY
+    results = entries(STRIP, "ipopt")
+    eq, st = results["analyses"][0], results["analyses"][2]
+    assert list(st["equilibrium"]) == list(EQUILIBRIUM_SUMMARY)
+    assert st["equilibrium"] == {k: eq[k] for k in EQUILIBRIUM_SUMMARY}

@@ -44,6 +44,7 @@ from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long
 from ..solve.path import Solved, equilibrium_result
+from ..solve.result import SolverReport, equilibrium_entry
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
 __all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "accuracy_entries",
@@ -194,7 +195,8 @@ def _poses(names, arr):
 
 
 def sweep_cases(batch, factors, measures=None):
-    """The ``cases`` entries of a batch sweep, keys as :meth:`EquilibriumResult.as_dict`.
+    """The ``cases`` entries of a batch sweep, each by
+    :func:`~sc_casadi.solve.result.equilibrium_entry` (as :meth:`EquilibriumResult.as_dict`).
 
     A fallback case's entry is its IPOPT result's own (``batch.ipopt``); ``measures`` is
     ``batch.measures()`` if already evaluated.
@@ -217,13 +219,14 @@ def sweep_cases(batch, factors, measures=None):
                   m["elastic_energy"].tolist(), m["min_eigenvalue"].tolist(), qs, frames,
                   points, flexures, m["gradient_norm"].tolist(),
                   batch.relative_gradient_norm.tolist())
-    cases = [{
-        "type": "equilibrium", "converged": True, "stable": True,
-        "load_factor": lf, "energy": v, "elastic_energy": u, "min_eigenvalue": eig,
-        "q": qi, "frames": fr, "points": pt, "flexures": fl,
-        "solver": {"status": BATCH_STATUS, "iterations": its, "gradient_norm": g,
-                   "relative_gradient_norm": rel, "load_steps": 1, "method": "newton"},
-        "events": [], "message": ""}
+    # The solver entry's keys from SolverReport, each case's gradient norms in their place.
+    solver = SolverReport(status=BATCH_STATUS, iterations=its, gradient_norm=math.nan,
+                          relative_gradient_norm=math.nan, load_steps=1,
+                          method="newton").as_dict()
+    cases = [equilibrium_entry(
+        converged=True, stable=True, load_factor=lf, energy=v, elastic_energy=u,
+        min_eigenvalue=eig, q=qi, frames=fr, points=pt, flexures=fl,
+        solver={**solver, "gradient_norm": g, "relative_gradient_norm": rel})
         for lf, v, u, eig, qi, fr, pt, fl, g, rel in columns]
     for i, result in batch.ipopt.items():
         cases[i] = result.as_dict()

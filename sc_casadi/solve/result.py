@@ -36,7 +36,8 @@ import numpy as np
 
 from ..model.stress import flexure_stresses
 
-__all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES"]
+__all__ = ["Outcome", "SolverReport", "EquilibriumResult", "SweepResult", "STATUSES",
+           "equilibrium_entry"]
 
 STATUSES = ("ok", "unstable", "failed")
 # Points along each flexure of EquilibriumResult.shapes (ends included).
@@ -199,30 +200,64 @@ class EquilibriumResult(Outcome):
         return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
     def as_dict(self):
-        """A JSON-ready dict in the layout of ``results.json``."""
-        out = {
-            "type": "equilibrium",
-            "converged": self.converged,
-            "stable": self.stable,
-            "load_factor": self.load_factor,
-            "energy": self.energy,
-            "elastic_energy": self.elastic_energy,
-            "min_eigenvalue": self.min_eigenvalue if self.eigenvalues.size else None,
-            "q": {k: v.tolist() for k, v in self.q.items()},
-            "frames": {k: v.as_dict() for k, v in self.frames.items()},
-            "points": {k: v.as_dict() for k, v in self.points.items()},
-            "flexures": {k: v.as_dict() for k, v in self.flexures.items()},
-            "solver": self.solver.as_dict(),
-            "events": list(self.events),
-            "message": self.message,
-        }
-        if self.reactions:
-            out["reactions"] = {k: dict(v) for k, v in self.reactions.items()}
-        if not self.eigenvalues.size:
-            why = ("the chain has no joint coordinates" if not self.q_vector.size else
-                   "the tangent stiffness could not be evaluated")
-            out["null_reasons"] = {"min_eigenvalue": why}
-        return out
+        """A JSON-ready dict in the layout of ``results.json``: :func:`equilibrium_entry`."""
+        none = not self.eigenvalues.size
+        why = ("the chain has no joint coordinates" if not self.q_vector.size else
+               "the tangent stiffness could not be evaluated")
+        return equilibrium_entry(
+            converged=self.converged, stable=self.stable, load_factor=self.load_factor,
+            energy=self.energy, elastic_energy=self.elastic_energy,
+            min_eigenvalue=None if none else self.min_eigenvalue,
+            q={k: v.tolist() for k, v in self.q.items()},
+            frames={k: v.as_dict() for k, v in self.frames.items()},
+            points={k: v.as_dict() for k, v in self.points.items()},
+            flexures={k: v.as_dict() for k, v in self.flexures.items()},
+            solver=self.solver.as_dict(), events=self.events, message=self.message,
+            reactions={k: dict(v) for k, v in self.reactions.items()},
+            null_reasons={"min_eigenvalue": why} if none else None)
+
+
+def equilibrium_entry(*, converged, stable, load_factor, energy, elastic_energy,
+                      min_eigenvalue, q, frames, points, flexures, solver, events=(),
+                      message="", reactions=None, null_reasons=None):
+    """The ``equilibrium`` entry of results.json, the one place its keys and their order
+    are written: from :meth:`EquilibriumResult.as_dict` and from the batch path's columns
+    alike (:func:`~sc_casadi.scenario.batchrun.sweep_cases`).
+
+    ``q``, ``frames``, ``points``, ``flexures``, ``solver`` (:meth:`SolverReport.as_dict`)
+    and ``reactions`` are JSON-ready already (``{name: list or dict}``); ``reactions`` and
+    ``null_reasons`` are written only when not empty.
+
+    Examples
+    --------
+    >>> entry = equilibrium_entry(
+    ...     converged=True, stable=True, load_factor=1.0, energy=-0.5, elastic_energy=0.5,
+    ...     min_eigenvalue=1.0, q={"beam": [0.1]}, frames={}, points={}, flexures={},
+    ...     solver=SolverReport("Newton_Succeeded", 3, 1e-12, 1e-12, 1, "newton").as_dict())
+    >>> list(entry)[:4], entry["solver"]["method"]
+    (['type', 'converged', 'stable', 'load_factor'], 'newton')
+    """
+    out = {
+        "type": "equilibrium",
+        "converged": converged,
+        "stable": stable,
+        "load_factor": load_factor,
+        "energy": energy,
+        "elastic_energy": elastic_energy,
+        "min_eigenvalue": min_eigenvalue,
+        "q": q,
+        "frames": frames,
+        "points": points,
+        "flexures": flexures,
+        "solver": solver,
+        "events": list(events),
+        "message": message,
+    }
+    if reactions:
+        out["reactions"] = reactions
+    if null_reasons:
+        out["null_reasons"] = null_reasons
+    return out
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,10 @@ from ..text import matrix, number
 from .base import AnalysisKind, note_lines, register, state_word
 from .equilibrium import as_solved
 
-__all__ = ["StiffnessKind"]
+__all__ = ["StiffnessKind", "EQUILIBRIUM_SUMMARY"]
+
+# The keys of the equilibrium entry a stiffness entry repeats as its ``equilibrium``.
+EQUILIBRIUM_SUMMARY = ("converged", "stable", "energy", "load_factor", "message", "q")
 
 
 class StiffnessKind(AnalysisKind):
@@ -19,9 +22,8 @@ class StiffnessKind(AnalysisKind):
 
     def run(self, runner, analysis):
         eq = runner.equilibrium(analysis.options)
-        summary = {"converged": eq.converged, "stable": eq.stable, "energy": eq.energy,
-                   "load_factor": eq.load_factor, "message": eq.message,
-                   "q": {k: v.tolist() for k, v in eq.q.items()}}
+        whole = eq.as_dict()  # the equilibrium entry (solve.result.equilibrium_entry)
+        summary = {k: whole[k] for k in EQUILIBRIUM_SUMMARY}
         st = tangent_stiffness(eq, analysis.options["at"])
         entry = dict(st.as_dict())
         entry["type"] = "stiffness"
