@@ -131,3 +131,72 @@ def test_the_stiffness_entry_repeats_its_equilibrium_entry_word_for_word():
     eq, st = results["analyses"][0], results["analyses"][2]
     assert list(st["equilibrium"]) == list(EQUILIBRIUM_SUMMARY)
     assert st["equilibrium"] == {k: eq[k] for k in EQUILIBRIUM_SUMMARY}
+
+
+# -- 3. each analysis kind owns its options ------------------------------------------------------
+
+BEAM = """
+name: options
+model:
+  chain:
+    - flexure: {name: beam, length: 1.0, EI: 1.0}
+  points:
+    tip: {frame: beam}
+loads:
+  - force: {at: tip, value: [0.0, 0.1]}
+analyses:
+"""
+# Every analysis key the schema gives a default, the analysis that leaves it out, and where
+# the built options hold what the kind runs with.
+LEFT_OUT = {
+    "analyses[].equilibrium.perturbation.mode": (
+        "  - equilibrium: {perturbation: {amplitude: 0.1}}",
+        lambda o: o["perturbation"]["mode"]),
+    "analyses[].equilibrium.perturbation.amplitude": (
+        "  - equilibrium: {perturbation: {mode: 1}}",
+        lambda o: o["perturbation"]["amplitude"]),
+    "analyses[].equilibrium.load_factor": ("  - equilibrium: {}", lambda o: o["load_factor"]),
+    "analyses[].stiffness.load_factor": ("  - stiffness: {}", lambda o: o["load_factor"]),
+    "analyses[].buckling.path.num": ("  - buckling: {path: {max_factor: 2.0}}",
+                                     lambda o: o["path"]["num"]),
+    "analyses[].sweep.load_factor.num": ("  - sweep: {load_factor: {from: 0, to: 1}}",
+                                         lambda o: len(o["load_factors"])),
+}
+
+
+def test_every_defaulted_analysis_key_is_checked_here():
+    from sc_casadi.scenario.schema import iter_keys
+    defaulted = {p for p, sub in iter_keys() if p.startswith("analyses[].") and "default" in sub}
+    assert defaulted == set(LEFT_OUT)
+
+
+@pytest.mark.parametrize("key", sorted(LEFT_OUT))
+def test_an_analysis_option_left_out_runs_at_the_schemas_default(key):
+    from sc_casadi.scenario import parse_scenario
+    from sc_casadi.scenario.schema import default
+    item, read = LEFT_OUT[key]
+    analysis, = parse_scenario(BEAM + item + "\n").analyses
+    assert read(analysis.options) == default(key)
+
+
+def test_each_analysis_kind_holds_the_function_the_builder_completes_its_options_by():
+    from sc_casadi.scenario.analyses import REGISTRY
+    from sc_casadi.scenario.options import OPTIONS
+    assert set(OPTIONS) <= set(REGISTRY)
+    for name, k in REGISTRY.items():
+        assert k.options is OPTIONS.get(name), name
+    # The builder completes no kind's options itself.
+    from pathlib import Path
+
+    import sc_casadi.scenario.build as build
+    assert "analyses[]." not in Path(build.__file__).read_text()
+
+
+def test_a_sweep_reports_the_point_of_its_first_force_unless_it_names_one():
+    from sc_casadi.scenario import parse_scenario
+    sweep = "  - sweep: {load_factor: {from: 0, to: 1, num: 3}}\n"
+    a, = parse_scenario(BEAM + sweep).analyses
+    assert a.options["point"] == "tip" and a.options["load_factors"] == [0.0, 0.5, 1.0]
+    b, = parse_scenario(BEAM + sweep.replace("num: 3", "num: 3}, point: beam")
+                        .replace("}}\n", "}\n")).analyses
+    assert b.options["point"] == "beam"

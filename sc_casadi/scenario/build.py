@@ -25,6 +25,7 @@ from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
 from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from .messages import did_you_mean
+from .options import References, complete_options, perturbation_options
 from .schema import default
 from .spatial import build_spatial, is_spatial
 from .yamlio import format_path, raise_all
@@ -255,56 +256,26 @@ def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames
     # Analyses.
     analyses = []
     specs = data.get("analyses", default("analyses"))
+    refs = References(point_names, frames, data.get("loads") or [],
+                      lambda name, where: point_or_frame(name, points, frames, where, doc,
+                                                         errors))
     for i, kind, opts in _items(specs):
         path = ("analyses", i, kind)
-        full = dict(opts)
         if strip_contacts:
             _check_contact_analysis(kind, opts, path, model, doc, errors)
+        starts = {}  # where the solver starts: the joints named, a mode
         if "initial" in opts:
-            full["initial"] = _initial(opts["initial"], joints, by_name, path + ("initial",),
-                                       doc, errors)
+            starts["initial"] = _initial(opts["initial"], joints, by_name,
+                                         path + ("initial",), doc, errors)
         if "perturbation" in opts:
             if "initial" in opts:
                 errors.append(doc.error(path + ("perturbation",),
                                         "give initial or perturbation, not both: both choose "
                                         "where the solver starts"))
-            pert = opts["perturbation"] or {}
-            pdef = f"analyses[].{kind}.perturbation."
-            full["perturbation"] = {
-                "mode": int(pert.get("mode", default(pdef + "mode"))),
-                "amplitude": float(pert.get("amplitude", default(pdef + "amplitude")))}
-        if kind in ("equilibrium", "stiffness"):
-            full.setdefault("initial", None)
-            full.setdefault("load_steps", None)
-            full["load_factor"] = float(opts.get("load_factor",
-                                                 default(f"analyses[].{kind}.load_factor")))
-        if kind == "stiffness":
-            at = opts.get("at")
-            if at is not None:
-                point_or_frame(at, points, frames, path + ("at",), doc, errors)
-            full["at"] = at
-        elif kind == "buckling":
-            full.setdefault("max_factor", None)
-            full.setdefault("count", None)
-            if "path" in opts:
-                full["path"] = {"max_factor": float(opts["path"]["max_factor"]),
-                                "num": int(opts["path"].get(
-                                    "num", default("analyses[].buckling.path.num")))}
-            else:
-                full["path"] = None
-        elif kind == "sweep":
-            lf = opts["load_factor"]
-            full["load_factors"] = np.linspace(float(lf["from"]), float(lf["to"]),
-                                               int(lf.get("num", default(
-                                                   "analyses[].sweep.load_factor.num")))
-                                               ).tolist()
-            full.setdefault("initial", None)
-            point = opts.get("point")
-            if point is None:
-                point = _default_point(data.get("loads") or [], point_names, frames)
-            else:
-                point_or_frame(point, points, frames, path + ("point",), doc, errors)
-            full["point"] = point
+            starts["perturbation"] = perturbation_options(kind, opts["perturbation"])
+        # The kind's own options (scenario/options.py).
+        full = complete_options(kind, opts, path, refs)
+        full.update(starts)
         analyses.append(Analysis(i, kind, full, format_path(path), doc.line(path)))
     raise_all(errors)
     _check_load_scale(chain, loads, analyses, doc)
@@ -624,10 +595,3 @@ def _initial(spec, joints, by_name, path, doc, errors):
             continue
         out[jname] = values
     return out
-
-
-def _default_point(loads, point_names, frames):
-    for item in loads:
-        if "force" in item:
-            return item["force"]["at"]
-    return point_names[-1] if point_names else frames[-1]

@@ -31,12 +31,17 @@ class AnalysisKind:
         Its results.json entry's JSON Schema fragment (likewise).
     plot_data_key : str or None
         The entry key whose presence means a failed analysis still has something to draw.
+    options : callable or None
+        Its options completed, ``options(opts, path, refs)``: the kind's function of
+        :data:`sc_casadi.scenario.options.OPTIONS`, which the builder calls (None: the
+        options as written).
     """
 
     name = None
     spec = None
     result_schema = None
     plot_data_key = None
+    options = None
 
     def check(self, scenario, analysis):
         """Check ``analysis`` of ``scenario`` beyond what the schema and the builder check,

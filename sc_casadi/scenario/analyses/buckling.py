@@ -4,6 +4,7 @@ stiffness along the loaded path."""
 from ...analysis.buckling import buckling_loads
 from ...analysis.buckling_path import buckling_path
 from ...plotting.buckling import buckling_figure
+from ..options import buckling_options
 from ..results_schema import BUCKLING_RESULT
 from ..schema import BUCKLING
 from ..text import number, table
@@ -17,6 +18,7 @@ class BucklingKind(AnalysisKind):
     spec = BUCKLING
     result_schema = BUCKLING_RESULT
     plot_data_key = "modes"
+    options = staticmethod(buckling_options)
 
     def run(self, runner, analysis):
         o = analysis.options

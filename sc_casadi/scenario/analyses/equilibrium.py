@@ -8,6 +8,7 @@ from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
 from ...solve.contact import solve_contact
+from ..options import equilibrium_options
 from ..results_schema import EQUILIBRIUM_RESULT
 from ..schema import EQUILIBRIUM
 from ..text import number, table
@@ -22,6 +23,7 @@ class EquilibriumKind(AnalysisKind):
     spec = EQUILIBRIUM
     result_schema = EQUILIBRIUM_RESULT
     plot_data_key = "q"
+    options = staticmethod(equilibrium_options)
 
     def run(self, runner, analysis):
         if runner.scenario.contacts:

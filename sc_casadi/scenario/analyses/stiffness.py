@@ -2,6 +2,7 @@
 
 from ...analysis.stiffness import tangent_stiffness
 from ...plotting.stiffness import stiffness_figure
+from ..options import stiffness_options
 from ..results_schema import STIFFNESS_RESULT
 from ..schema import STIFFNESS
 from ..text import matrix, number
@@ -19,6 +20,7 @@ class StiffnessKind(AnalysisKind):
     spec = STIFFNESS
     result_schema = STIFFNESS_RESULT
     plot_data_key = "equilibrium"
+    options = staticmethod(stiffness_options)
 
     def run(self, runner, analysis):
         eq = runner.equilibrium(analysis.options)

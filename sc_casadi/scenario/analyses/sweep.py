@@ -13,6 +13,7 @@ from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
 from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
 from ..diagnosis import stall_cause
+from ..options import sweep_options
 from ..results import JsonReady, jsonable
 from ..results_schema import SWEEP_RESULT
 from ..schema import SWEEP
@@ -28,6 +29,7 @@ class SweepKind(AnalysisKind):
     spec = SWEEP
     result_schema = SWEEP_RESULT
     plot_data_key = "cases"
+    options = staticmethod(sweep_options)
 
     def run(self, runner, analysis):
         o = analysis.options
