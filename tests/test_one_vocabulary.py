@@ -200,3 +200,113 @@ def test_a_sweep_reports_the_point_of_its_first_force_unless_it_names_one():
     b, = parse_scenario(BEAM + sweep.replace("num: 3", "num: 3}, point: beam")
                         .replace("}}\n", "}\n")).analyses
     assert b.options["point"] == "beam"
+
+
+# -- 4. construction reads the format's one definition ------------------------------------------
+
+def fragments():
+    """``(kind, schema fragment, the builder's table)`` of every element, load and point."""
+    from sc_casadi.scenario import build
+    from sc_casadi.scenario.schema import ELEMENT, LOAD, POINT
+    out = [(k, f, build.ELEMENT_ARGUMENTS[k]) for k, f in ELEMENT["properties"].items()]
+    out += [(k, f, build.LOAD_ARGUMENTS[k]) for k, f in LOAD["properties"].items()]
+    return out + [("point", POINT, build.POINT_ARGUMENTS)]
+
+
+def test_the_builders_tables_name_exactly_the_schemas_keys():
+    for kind, fragment, table in fragments():
+        assert set(table) == set(fragment["properties"]), kind
+
+
+def test_a_key_added_to_the_schema_stops_every_build_of_its_kind(monkeypatch):
+    from sc_casadi.scenario import parse_scenario
+    from sc_casadi.scenario.schema import ELEMENT
+    monkeypatch.setitem(ELEMENT["properties"]["link"]["properties"], "colour",
+                        {"type": "string"})
+    with pytest.raises(KeyError, match="link.colour"):
+        parse_scenario("name: a\nmodel:\n  chain:\n    - flexure: {length: 1.0, EI: 1.0}\n"
+                       "    - link: {length: 1.0}\n")
+
+
+# One file per kind giving every key a value unlike its default; each key the builder passes
+# on is then read back from the object built (width and thickness through EI = E w t^3 / 12).
+GIVEN = """
+name: every-key
+model:
+  chain:
+    - flexure: {name: a, length: 0.5, EI: 2.0, E: 3.0e+9, c: 0.001, allowable_stress: 4.0e+7,
+                n: 5, model: smooth_curvature, segments: 7, mass_per_length: 0.25,
+                quadrature_nodes: 40}
+    - link: {name: b, length: 0.3, angle_deg: 12.0, mass: 0.5, com: [0.1, 0.02]}
+    - pin: {name: p, stiffness: 1.5, rest_angle_deg: 7.0}
+    - flexure: {name: d, length: 0.2, E: 2.0e+9, width: 0.01, thickness: 0.001, n: auto,
+                tolerance: 1.0e-4}
+  points:
+    q: {frame: a, at: [0.01, 0.02], s: 0.25}
+    r: {frame: d, at: [0.0, 0.001]}
+loads:
+  - force: {at: r, value: [0.1, 0.2]}
+  - moment: {frame: b, value: 0.03}
+  - tendon: {tension: 0.4, route: [q, r]}
+  - gravity: {g: [0.0, -9.81]}
+"""
+
+
+def test_every_key_an_element_load_or_point_is_given_reaches_what_is_built():
+    from sc_casadi.scenario import parse_scenario
+    sc = parse_scenario(GIVEN)
+    built = {e.kind if e.kind != "flexure" or e.name == "a" else "section": e
+             for e in sc.chain.elements}
+    built.update({load.kind: load for load in sc.loads})
+    built["point"] = sc.chain.points["q"]
+    import yaml
+    data = yaml.safe_load(GIVEN)
+    given = {"flexure": data["model"]["chain"][0]["flexure"],
+             "link": data["model"]["chain"][1]["link"], "pin": data["model"]["chain"][2]["pin"],
+             "point": data["model"]["points"]["q"]}
+    given.update({next(iter(item)): next(iter(item.values())) for item in data["loads"]})
+    section = data["model"]["chain"][3]["flexure"]
+    read = set()
+    for kind, fragment, table in fragments():
+        for key in fragment["properties"]:
+            if table[key] is None:
+                continue
+            if kind == "flexure" and key in ("width", "thickness"):
+                e = built["section"]
+                assert e.EI == pytest.approx(section["E"] * section["width"]
+                                             * section["thickness"] ** 3 / 12, rel=1e-15)
+                read.add((kind, key))
+                continue
+            value = getattr(built[kind], key)
+            want = given[kind][key]
+            assert (tuple(value) if isinstance(value, tuple) else value) == (
+                tuple(want) if isinstance(want, list) else want), (kind, key)
+            read.add((kind, key))
+    # The keys the builder reads elsewhere: an element's name (its frame), the tolerance of
+    # n: auto (checked below); every other key is passed on, given above and read back.
+    assert {(k, key) for k, f, t in fragments() for key in f["properties"]
+            if t[key] is None} == {("flexure", "name"), ("link", "name"), ("pin", "name"),
+                                   ("flexure", "tolerance")}
+    assert read == {(k, key) for k, f, t in fragments() for key in f["properties"]
+                    if t[key] is not None}
+    # n: auto starts at the schema's default n, with the flexure's tolerance.
+    from sc_casadi.scenario.schema import default
+    assert built["section"].n == default("model.chain[].flexure.n")
+    assert sc.auto_n == {"d": 1e-4}
+
+
+def test_every_key_left_out_is_built_at_the_schemas_default():
+    from sc_casadi.scenario import parse_scenario
+    sc = parse_scenario("name: a\nmodel:\n  chain:\n    - flexure: {length: 1.0, EI: 1.0}\n"
+                        "    - link: {length: 1.0}\n    - pin: {}\n  points:\n"
+                        "    t: {frame: pin_2}\n")
+    objects = {e.kind: e for e in sc.chain.elements}
+    objects["point"] = sc.chain.points["t"]
+    for kind, fragment, table in fragments():
+        if kind not in objects:
+            continue
+        for key, sub in fragment["properties"].items():
+            if "default" in sub and table[key] is not None:
+                value = getattr(objects[kind], key)
+                want = sub["default"]
+                assert (list(value) if isinstance(value, tuple) else value) == want, (kind, key)

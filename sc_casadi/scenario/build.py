@@ -5,9 +5,14 @@ of ``initial``) are checked by the model constructors; their
 :class:`~sc_casadi.errors.ModelError` and :class:`~sc_casadi.errors.LoadError` become scenario
 errors at the key path and line.
 
-Every default of a key the file leaves out is :func:`~sc_casadi.scenario.schema.default` of its
-key path: the schema is the one place the format's defaults are written (keys a core
-constructor defaults itself, like a flexure's ``n``, are passed only when given).
+Every default of a key the file leaves out is the schema's
+(:func:`~sc_casadi.scenario.schema.default` of its key path): the schema is the one place
+the format's keys and defaults are written. Elements, loads and points are built from their
+schema fragments (:func:`constructor_arguments`): each key of the fragment reaches the
+constructor argument of its name through the builder's table (:data:`ELEMENT_ARGUMENTS`,
+:data:`LOAD_ARGUMENTS`, :data:`POINT_ARGUMENTS`: only how its value is converted), so a key
+added to the format and not to a table stops the build. The analyses' options are
+completed by their kinds (:mod:`sc_casadi.scenario.options`).
 """
 
 import numbers
@@ -26,12 +31,13 @@ from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from .messages import did_you_mean
 from .options import References, complete_options, perturbation_options
-from .schema import default
+from .schema import ELEMENT, LOAD, POINT, default
 from .spatial import build_spatial, is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
-           "element_paths", "point_or_frame"]
+           "element_paths", "point_or_frame", "constructor_arguments", "constructor",
+           "ELEMENT_ARGUMENTS", "LOAD_ARGUMENTS", "POINT_ARGUMENTS"]
 
 
 # -- gate 4: cross references and construction ----------------------------------------------
@@ -191,9 +197,8 @@ def build_scenario(data, doc):
         if spec["frame"] not in frames:
             errors.append(doc.error(path + ("frame",), _unknown("frame", spec["frame"], frames)))
             continue
-        at = spec["at"] if "at" in spec else [float(v) for v in default("model.points.<name>.at")]
-        points[pname] = _wrap(doc, path, lambda s=spec, a=at: Point(
-            s["frame"], tuple(a), float(s["s"]) if "s" in s else None))
+        points[pname] = _wrap(doc, path, lambda s=spec: constructor("point")(
+            **constructor_arguments(POINT, POINT_ARGUMENTS, "point", s)))
     raise_all(errors)
     point_names = list(points)
 
@@ -214,16 +219,16 @@ def build_scenario(data, doc):
                 errors.append(doc.error(path + ("at",), _unknown("point", opts["at"],
                                                                  point_names)))
                 continue
-            loads.append(_wrap(doc, path, lambda o=opts: Force(o["at"], tuple(o["value"]))))
+            loads.append(_wrap(doc, path, lambda o=opts: _load("force", o)))
         elif kind == "gravity":
-            gravity = _wrap(doc, path, lambda o=opts: Gravity(tuple(o["g"])))
+            gravity = _wrap(doc, path, lambda o=opts: _load("gravity", o))
             _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
             loads.append(gravity)
         elif kind == "moment":
             if not point_or_frame(opts["frame"], points, frames, path + ("frame",), doc,
                                   errors, "frame"):
                 continue
-            loads.append(_wrap(doc, path, lambda o=opts: Moment(o["frame"], o["value"])))
+            loads.append(_wrap(doc, path, lambda o=opts: _load("moment", o)))
         else:
             route = opts["route"]
             bad = False
@@ -238,8 +243,7 @@ def build_scenario(data, doc):
                                             f"remove one"))
                     bad = True
             if not bad:
-                loads.append(_wrap(doc, path, lambda o=opts: Tendon(o["tension"],
-                                                                    tuple(o["route"]))))
+                loads.append(_wrap(doc, path, lambda o=opts: _load("tendon", o)))
     raise_all(errors)
     _wrap(doc, ("loads",), lambda: check_loads(loads, chain))
 
@@ -510,32 +514,83 @@ def _point_paths(points):
     return {("point", name): ("model", "points", name) for name in points}
 
 
+def _floats(v):
+    return tuple(float(x) for x in v)
+
+
+def _terms(v):
+    return int(v)
+
+
+def _as_written(v):
+    return v
+
+
+# How each key of an element's or a load's options (its schema fragment, schema.ELEMENT and
+# schema.LOAD) reaches its constructor: the key is the constructor's argument of that name,
+# its value converted by the function; None: not an argument, the builder reads it elsewhere
+# (an element's name; a flexure's tolerance is n: auto's, see _auto_n). A key the schema has
+# and this table does not stops every build of that kind (:func:`constructor_arguments`): a
+# key added to the format cannot be forgotten here.
+ELEMENT_ARGUMENTS = {
+    "flexure": {"name": None, "length": float, "EI": float, "E": float, "width": float,
+                "thickness": float, "c": float, "allowable_stress": float, "n": _terms,
+                "tolerance": None, "model": str, "segments": int, "mass_per_length": float,
+                "quadrature_nodes": int},
+    "link": {"name": None, "length": float, "angle_deg": float, "mass": float, "com": _floats},
+    "pin": {"name": None, "stiffness": float, "rest_angle_deg": float},
+}
+LOAD_ARGUMENTS = {
+    "force": {"at": _as_written, "value": tuple},
+    "moment": {"frame": _as_written, "value": _as_written},
+    "tendon": {"tension": _as_written, "route": tuple},
+    "gravity": {"g": tuple},
+}
+POINT_ARGUMENTS = {"frame": _as_written, "at": _floats, "s": float}
+
+
+def constructor(kind):
+    """The model class an element or load of ``kind`` is built as (looked up when called)."""
+    return {"flexure": Flexure, "link": Link, "pin": Pin, "force": Force, "moment": Moment,
+            "tendon": Tendon, "gravity": Gravity, "point": Point}[kind]
+
+
+def constructor_arguments(fragment, convert, kind, opts):
+    """The keyword arguments of a ``kind`` item's constructor from its options ``opts``: each
+    key of its schema fragment (``fragment["properties"]``) that ``convert`` maps, its value
+    given or else the schema's ``default`` (left out: neither). A key of the schema the
+    table lacks raises a ``KeyError`` naming it, for every file of that kind."""
+    kw = {}
+    for key, sub in fragment["properties"].items():
+        if key not in convert:
+            raise KeyError(f"the builder does not read {kind}.{key}, a key of the scenario "
+                           f"format: say in scenario/build.py how it reaches the {kind}")
+        how = convert[key]
+        if how is None:
+            continue
+        if key in opts:
+            value = opts[key]
+        elif "default" in sub:
+            value = sub["default"]
+        else:
+            continue
+        kw[key] = how(value)
+    return kw
+
+
 def _element(kind, name, o):
-    if kind == "flexure":
-        kw = {}
-        for key in ("n", "segments", "quadrature_nodes"):
-            if key in o and o[key] != "auto":  # n: auto starts at the default n
-                kw[key] = int(o[key])
-        if "model" in o:
-            kw["model"] = o["model"]
-        if "mass_per_length" in o:
-            kw["mass_per_length"] = float(o["mass_per_length"])
-        if "allowable_stress" in o:
-            kw["allowable_stress"] = float(o["allowable_stress"])
-        if "EI" in o:
-            for key in ("E", "c"):
-                if key in o:
-                    kw[key] = float(o[key])
-            return Flexure(name, float(o["length"]), float(o["EI"]), **kw)
-        return Flexure.from_section(name, float(o["length"]), float(o["E"]), float(o["width"]),
-                                    float(o["thickness"]), **kw)
-    if kind == "link":
-        com = tuple(float(v) for v in o["com"]) if "com" in o else None
-        return Link(name, float(o["length"]),
-                    float(o.get("angle_deg", default("model.chain[].link.angle_deg"))),
-                    float(o.get("mass", default("model.chain[].link.mass"))), com)
-    return Pin(name, float(o.get("stiffness", default("model.chain[].pin.stiffness"))),
-               float(o.get("rest_angle_deg", default("model.chain[].pin.rest_angle_deg"))))
+    if o.get("n") == "auto":  # n: auto starts at the default n
+        o = {k: v for k, v in o.items() if k != "n"}
+    kw = constructor_arguments(ELEMENT["properties"][kind], ELEMENT_ARGUMENTS[kind], kind, o)
+    if kind == "flexure" and "EI" not in kw:
+        return Flexure.from_section(name, kw.pop("length"), kw.pop("E"), kw.pop("width"),
+                                    kw.pop("thickness"), **kw)
+    return constructor(kind)(name, **kw)
+
+
+def _load(kind, o):
+    return constructor(kind)(**constructor_arguments(LOAD["properties"][kind],
+                                                     LOAD_ARGUMENTS[kind], kind, o))
 
 
 def _pose(spec, path):
