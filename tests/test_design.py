@@ -30,8 +30,8 @@ from sc_casadi import (
     solve_equilibrium,
     solve_inverse,
 )
-from sc_casadi.analysis import design as design_module
 from sc_casadi.analysis.design import STRESS_SAMPLES, with_design
+from sc_casadi.analysis.design import driver as design_module  # where the rounds are read
 from sc_casadi.cli.main import main as cli_main
 from sc_casadi.model.constraints import Contact, HalfPlane
 from sc_casadi.model.loads import Tendon, load_values

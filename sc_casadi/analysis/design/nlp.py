@@ -1,0 +1,347 @@
+r"""The design's nonlinear program: one full-space NLP per structure, solved by IPOPT.
+
+The coordinates :math:`q_k` of every load case :math:`k` are unknowns beside the design
+vector :math:`d`, and equilibrium is a set of equality constraints,
+
+.. math::
+
+    \min_{d,\;q_1..q_K,\;\nu_1..\nu_K} \; f(d, q_1, \ldots, q_K)
+    \quad\text{s.t.}\quad
+    \nabla_q V(q_k; p(d), v_k(d)) + A_k^T \nu_k = 0,\;\; r(q_k; p(d)) = 0,\;\;
+    g_{lo} \le g(d, q_k) \le g_{hi},\;\; d_{lo} \le d \le d_{hi},
+
+with :math:`V` the total potential (:mod:`sc_casadi.model.loads`), :math:`r` the closure
+residuals of a mechanism and :math:`A_k = \partial r / \partial q` at case :math:`k` (its
+multipliers :math:`\nu_k` the constraint forces). :math:`p(d)` is the numeric parameter
+vector :math:`p_0` (:meth:`~sc_casadi.model.assembly.Chain.parameters`) with the entries
+the variables touch replaced by them (a section variable sets :math:`EI = E w t^3 / 12` and
+the outer fibre :math:`c = t/2`); :math:`v_k(d)` are case :math:`k`'s load values likewise.
+CasADi gives the exact Jacobian and Hessian of the Lagrangian; each case adds its own block,
+so the KKT matrix stays sparse as cases grow. The NLP (:class:`DesignProblem`) is built once
+per *structure* (the assembly's and loads' structure, the variable names, the targets'
+quantities) and kept in the one cache: the numbers (the model's values, bounds, target
+values) are its parameters. Without closures a stability margin :math:`m` is a constraint
+too: the pivots of :math:`D^{-1/2} K D^{-1/2} - m I = L\,\mathrm{diag}(\delta)\,L^T`,
+all :math:`\delta_i \ge 0`. A design too large to build is refused before it is built
+(:func:`check_design_size`).
+"""
+
+import casadi as ca
+import numpy as np
+
+from ...cache import cached
+from ...errors import ModelError
+from ...model.assembly import Assembly
+from ...model.loads import load_structure, load_values
+from ...model.parameters import parameter_index, parameter_names
+from ...solve.linalg import ldl_pivots
+from .names import case_prefix, is_stress, stressed_flexure
+from .quantities import CaseFunctions, scalar_quantity
+from .stress_bound import exchange_slots, legendre_rows, stress_kappa, stretch_lengths
+
+__all__ = ["DesignProblem", "check_design_size", "DESIGN_WORK_LIMIT", "DESIGN_IPOPT_OPTIONS",
+           "WARM_START_OPTIONS"]
+
+#: The largest design built, in units of its symbolic work: per load case, (nq + nc)^3 for
+#: each compliance or stiffness quantity (a symbolic solve with the KKT matrix, whose exact
+#: second derivatives IPOPT then needs) and for the stability margin's factorisation. Measured
+#: on one core: 15 coordinates and one compliance 4 s; 30 coordinates 32 s and 1.3 GB, three
+#: cases 76 s and 3.6 GB (the work grows as its cube and per case): refused above this.
+DESIGN_WORK_LIMIT = 3.0e4
+
+
+#: No bound relaxation: a bound (a stress limit, a tension limit) holds to the last digit.
+DESIGN_IPOPT_OPTIONS = {"tol": 1e-10, "acceptable_tol": 1e-8, "max_iter": 500,
+                        "bound_relax_factor": 0.0, "print_level": 0, "sb": "yes"}
+#: IPOPT from a previous solution (its multipliers kept, barely pushed off its bounds).
+WARM_START_OPTIONS = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+                      "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                      "mu_init": 1e-7}
+
+
+class _Params:
+    """The NLP's parameter vector as named SX pieces; :meth:`pack` fills in the numbers."""
+
+    def __init__(self):
+        self.parts = []
+
+    def add(self, name, n):
+        sym = ca.SX.sym(name, n)
+        self.parts.append((name, n, sym))
+        return sym
+
+    def vector(self):
+        return ca.vertcat(*[s for _, n, s in self.parts if n]) if self.parts else ca.SX(0, 1)
+
+    def pack(self, values):
+        out = []
+        for name, n, _ in self.parts:
+            if n:
+                out.append(np.broadcast_to(np.asarray(values[name], dtype=float).ravel(), (n,)))
+        return np.concatenate(out) if out else np.zeros(0)
+
+
+def _key(what):
+    return what if isinstance(what, str) else ("callable", what)
+
+
+def _solves_kkt(quantity):
+    if not isinstance(quantity, str):
+        return False
+    name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
+    return name.split(".")[0] in ("compliance", "stiffness")
+
+
+def check_design_size(assembly: Assembly, ncases: int, quantities, margin: bool = False) -> int:
+    r"""The symbolic work of a design, or a :class:`ModelError` before it is built when it
+    exceeds :data:`DESIGN_WORK_LIMIT`: per load case, :math:`(n_q + n_c)^3` for each
+    compliance or stiffness quantity among ``quantities`` (targets and objective terms) and
+    for the stability margin's factorisation (``margin``).
+
+    Examples
+    --------
+    >>> from sc_casadi.analysis.design import check_design_size
+    >>> from sc_casadi.reference.studies import cantilever
+    >>> check_design_size(cantilever(), 2, ["compliance.tip.y"])
+    54
+    """
+    size = assembly.nq + int(assembly.model().residual.numel())
+    terms = sum(1 for q in quantities if _solves_kkt(q)) + (1 if margin else 0)
+    work = int(ncases * terms * size**3)
+    if work > DESIGN_WORK_LIMIT:
+        raise ModelError(
+            f"the design is too large to build: {ncases} load case{'s' if ncases != 1 else ''}"
+            f" x {terms} compliance, stiffness or stability-margin term"
+            f"{'s' if terms != 1 else ''} x ({size} coordinates and closure rows)^3 = {work} "
+            f"units of symbolic work, above the limit {DESIGN_WORK_LIMIT:g} (about half a "
+            "minute and 1.5 GB): use fewer cases, fewer coordinates (a lower n, fewer "
+            "flexures), or a pose target instead of a compliance")
+    return work
+
+
+class DesignProblem:
+    """The compiled full-space NLP of one design structure (this module's docstring).
+
+    Built by :meth:`of` and kept in the one cache: the assembly's and load cases'
+    structures, the variables' names, the targets' quantities and the objective's terms
+    shape it; every number is a parameter. ``nlp`` is the dict given to ``nlpsol`` (``x``:
+    the scaled design variables, then every case's ``q``, then every case's scaled
+    multipliers; ``g``: every case's equilibrium rows, then the targets' rows),
+    ``functions`` the ``ca.Function`` ``(x, p) -> (f, g)``, ``solver`` the IPOPT ``nlpsol``.
+    """
+
+    @classmethod
+    def of(cls, assembly, cases, kinds, targets, objective, options, margin=False):
+        key = (assembly.structure(), tuple(load_structure(c) for c in cases), kinds,
+               tuple((t.kind, _key(t.quantity), t.case) for t in targets),
+               tuple((_key(w), t) for w, t in objective), tuple(sorted(options.items())),
+               margin)
+        return cached("design", key, lambda: cls(assembly, cases, kinds, targets, objective,
+                                                 options, margin))
+
+    def __init__(self, assembly, cases, kinds, targets, objective, options, margin=False):
+        model = assembly.model()
+        if not np.all(model.equality):
+            raise ModelError("design problems take closures, not contacts (a contact's "
+                             "complementarity is not in the full-space formulation); drop "
+                             "the contact or replace it by a closure")
+        self.ncases, self.nq = len(cases), assembly.nq
+        self.nc = nc = int(model.residual.numel())
+        P = _Params()
+        nd = len(kinds)
+        xd = ca.SX.sym("d", nd)
+        d = xd * P.add("sd", nd)
+        p0 = P.add("p0", assembly.parameters().size)
+        pl = [p0[i] for i in range(p0.numel())]
+        cf = P.add("case_factor", len(cases))  # a load value variable times the case's factor
+        vl = []
+        for k, c in enumerate(cases):
+            vk = P.add(f"v{k}", load_values(c).size)
+            vl.append([vk[i] for i in range(vk.numel())])
+        sections = {}
+        for j, (_name, where) in enumerate(kinds):
+            for kind, detail in where:
+                if kind == "p":
+                    pl[detail] = d[j]
+                elif kind == "v":
+                    for k, i in detail:
+                        vl[k][i] = d[j] * cf[k]
+                else:
+                    sections.setdefault(detail[0], {})[detail[1]] = d[j]
+        self.section_names = tuple(sorted(sections))
+        sec = P.add("sections", 3 * len(sections))  # E, t0, w0 of each section flexure
+        self.c_of = {}
+        for i, fname in enumerate(self.section_names):
+            e_mod, t0, w0 = sec[3 * i], sec[3 * i + 1], sec[3 * i + 2]
+            t = sections[fname].get("thickness", t0)
+            w = sections[fname].get("width", w0)
+            pl[parameter_index(assembly, f"elements.{fname}.EI")] = e_mod * w * t**3 / 12.0
+            self.c_of[fname] = t / 2.0
+        p = ca.vertcat(*pl)
+        v = [ca.vertcat(*vk) if vk else ca.SX(0, 1) for vk in vl]
+        plain = {name: d[j] for j, (name, _) in enumerate(kinds)}
+        for i, name in enumerate(parameter_names(assembly)):
+            plain.setdefault(name, p[i])
+
+        qs = [ca.SX.sym(f"q{k}", self.nq) for k in range(self.ncases)]
+        nus = [ca.SX.sym(f"nu{k}", nc) for k in range(self.ncases)]
+        eqw = P.add("eqw", self.nq * self.ncases)
+        nuscale = P.add("nuscale", 1)
+        fns = [CaseFunctions.of(assembly, c) for c in cases]
+        g = []
+        for k in range(self.ncases):
+            grad, res = fns[k].equilibrium(qs[k], p, v[k], nus[k] * nuscale)
+            g.append(grad * eqw[k * self.nq:(k + 1) * self.nq])
+            if nc:
+                g.append(res)
+        self.n_equilibrium = (self.nq + nc) * self.ncases
+
+        def quantity(name, k):
+            if callable(name):
+                return scalar_quantity(name(qs[k], p, v[k]), name)
+            if name in plain:
+                return plain[name]
+            if is_stress(name):
+                raise ModelError(f"{name!r} is a bound only (Target.bound(..., upper=...)): "
+                                 "the maximum stress is not smooth")
+            return fns[k].quantity(name, qs[k], p, v[k], nus[k] * nuscale)
+
+        def selected(what, case):
+            """``(quantity, cases)`` of a target or objective term."""
+            prefix, qname = case_prefix(what, self.ncases) if isinstance(what, str) else (
+                None, what)
+            if prefix is not None and case is not None and prefix != case:
+                raise ModelError(f"{what!r}: the prefix and case={case} disagree")
+            one = prefix if prefix is not None else case
+            if isinstance(qname, str) and qname in plain:
+                return qname, (0,)
+            return qname, tuple(range(self.ncases)) if one is None else (one,)
+
+        raw, self.target_rows, self.stress_flexures = [], [], []
+        # Per stress target, case and stretch: (target index, flexure, case, stretch, first
+        # slot, slots).
+        self.stress_slots = []
+        stressed = [t for t in targets if t.kind != "fit" and is_stress(t.quantity)]
+        ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
+        nslots = 0
+        for t in stressed:
+            qname, ks = selected(t.quantity, t.case)
+            e = assembly.element(stressed_flexure(qname))
+            nslots += len(ks) * e.stretches * exchange_slots(e)
+        # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
+        # stress_xi (stress_on 0) or held at a stationary point of the curvature,
+        # d kappa / d xi = 0 (stress_on 1).
+        self.xi = xi_slot = ca.SX.sym("xi", nslots)
+        pin, on = P.add("stress_xi", nslots), P.add("stress_on", nslots)
+        stationary = []
+        nslots = 0
+        for i, t in enumerate(targets):
+            if t.kind == "fit":
+                continue
+            qname, ks = selected(t.quantity, t.case)
+            if is_stress(qname):
+                fname = stressed_flexure(qname)
+                e, basis = stress_kappa(assembly, fname)
+                j = len(self.stress_flexures)
+                self.stress_flexures.append(fname)
+                c = self.c_of.get(fname, ec[2 * j + 1])
+                length = p[parameter_index(assembly, f"elements.{fname}.length")]
+                sl = assembly.slices()[fname]
+                m, n = exchange_slots(e), e.n
+                lengths = stretch_lengths(assembly, e, p, length)
+                rows = []
+                for k in ks:
+                    for r, lr in enumerate(lengths):  # each stretch its own series
+                        self.stress_slots.append((i, fname, k, r, nslots, m))
+                        qr = qs[k][sl][r * n:(r + 1) * n]
+                        kappa = ca.mtimes(ca.DM(basis), qr)
+                        if m:
+                            xs, ons = xi_slot[nslots:nslots + m], on[nslots:nslots + m]
+                            at = ca.mtimes(legendre_rows(xs, n), qr)
+                            slope = ca.diag(ca.jacobian(at, xs))
+                            stationary.append(ons * slope
+                                              + (1 - ons) * (xs - pin[nslots:nslots + m]))
+                            kappa = ca.vertcat(kappa, at)
+                        nslots += m
+                        rows.append(ec[2 * j] * c * kappa / lr)
+                expr = ca.vertcat(*rows)
+            else:
+                expr = ca.vertcat(*[quantity(qname, k) for k in ks])
+            self.target_rows.append((i, ks, sum(int(r.numel()) for r in raw),
+                                     int(expr.numel())))
+            raw.append(expr)
+        self.raw_targets = ca.vertcat(*raw) if raw else ca.SX(0, 1)
+        self.n_targets = int(self.raw_targets.numel())
+        tscale = P.add("tscale", self.n_targets)
+        g.append(self.raw_targets * tscale)
+        # The stability margin as constraints (no closures): the LDL pivots of
+        # D^-1/2 K D^-1/2 - m I, each >= 0, in every case.
+        self.n_margin = 0
+        if margin and not nc:
+            m, s_ref = P.add("margin", 1), P.add("scale", 1)
+            for k in range(self.ncases):
+                scaled = fns[k].scaled_hessian(qs[k], p, v[k], s_ref)
+                g.append(ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
+            self.n_margin = self.nq * self.ncases
+        g += stationary
+        self.n_slots = nslots
+
+        objscale = P.add("objscale", 1)
+        effort_ref = P.add("effort_ref", nd)  # 1 / the scale of each variable's effort
+        total, effort = 0, 0
+        for what, weight in objective:
+            if isinstance(what, str) and what == "effort":
+                effort = effort + weight * ca.sumsqr(d * effort_ref)
+                continue
+            qname, ks = selected(what, None)
+            total = total + weight * sum(quantity(qname, k) for k in ks)
+        fits = [t for t in targets if t.kind == "fit"]
+        self.fits = [i for i, t in enumerate(targets) if t.kind == "fit"]
+        fitv = P.add("fitv", self.ncases * len(fits))
+        fitref = P.add("fitref", len(fits))
+        fit_exprs, misfit = [], 0
+        for j, t in enumerate(fits):
+            if len(t.values) != self.ncases:
+                raise ModelError(f"fit of {t.name!r}: {len(t.values)} values for "
+                                 f"{self.ncases} load cases; give one per case")
+            qname, ks = selected(t.quantity, t.case)
+            expr = ca.vertcat(*[quantity(qname, ks[0] if len(ks) == 1 else k)
+                                for k in range(self.ncases)])
+            miss = (expr - fitv[j * self.ncases:(j + 1) * self.ncases]) * fitref[j]
+            misfit = misfit + t.weight * ca.sumsqr(miss) / self.ncases
+            fit_exprs.append(expr)
+        f = total * objscale + misfit + effort
+        x = ca.vertcat(xd, *qs, *nus, xi_slot)
+        self.P, self.nd = P, nd
+        pv = P.vector()
+        self.nlp = {"x": x, "p": pv, "f": f, "g": ca.vertcat(*g)}
+        self.functions = ca.Function("design", [x, pv], [f, self.nlp["g"]], ["x", "p"],
+                                     ["f", "g"])
+        self.measures = ca.Function(
+            "design_measures", [x, pv],
+            [self.raw_targets, ca.SX(total), ca.vertcat(*fit_exprs) if fit_exprs
+             else ca.SX(0, 1), ca.SX(misfit), ca.SX(effort), p, *v])
+        self.case_functions = fns
+        self.slices = assembly.slices()
+        opts = {"ipopt." + k: val for k, val in options.items()}
+        opts.update({"print_time": False, "error_on_fail": False})
+        self.options = opts
+        self.solver = ca.nlpsol("design", "ipopt", self.nlp, opts)
+        self._warm = None
+
+    def warm_solver(self):
+        """The same NLP's IPOPT started from a previous solution's primal and dual point
+        (``warm_start_init_point``: the exchange rounds of a stress bound), built on first
+        use."""
+        if self._warm is None:
+            opts = dict(self.options)
+            opts.update({"ipopt." + k: v for k, v in WARM_START_OPTIONS.items()})
+            self._warm = ca.nlpsol("design_warm", "ipopt", self.nlp, opts)
+        return self._warm
+
+    def evaluate(self, x, pvec):
+        """``(raw targets, objective, fit values, misfit, effort, p, [v_k])`` at ``x``."""
+        out = self.measures(x, pvec)
+        arr = [np.array(o, dtype=float).ravel() for o in out]
+        return arr[0], float(arr[1][0]), arr[2], float(arr[3][0]), float(arr[4][0]), arr[5], \
+            arr[6:]

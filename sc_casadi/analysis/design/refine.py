@@ -1,0 +1,146 @@
+r"""A design accurate at its ``n``: the optimum's truncation estimate, and ``n`` raised until
+it is met.
+
+The optimum is accurate when each re-solved case's truncation estimate
+(:func:`~sc_casadi.analysis.accuracy.estimate_truncation`, stress included) meets the
+``tolerance`` and every target quantity :math:`y` changes from ``n`` to ``n + 2`` terms by
+no more than it allows,
+
+.. math::
+
+    |y_{n+2} - y_n| \le \begin{cases} \mathrm{tol}\;L & \text{a position} \\
+    \mathrm{tol} \text{ rad} & \text{an angle} \\
+    \mathrm{tol}\,\max(|y_n|, |y_{n+2}|) & \text{any other quantity}, \end{cases}
+
+with :math:`L` the mechanism's characteristic length. Where it is not, every smooth
+flexure gets two terms more and the design is optimised again from the last optimum
+(:func:`refine_until_accurate`), up to ``max_terms``; what stays inaccurate is reported
+(``verified`` False, the reason in ``message``).
+"""
+
+import math
+from dataclasses import replace
+from types import MappingProxyType
+
+from ...errors import ModelError
+from ..accuracy import estimate_truncation, refined
+from ..defaults import REFINE_BY
+from .goals import TINY, as_variables
+from .names import case_prefix, plain_quantity
+from .quantities import value_at
+
+__all__ = ["refine_until_accurate"]
+
+def _allowed_change(quantity, values, tolerance, length):
+    """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
+    ``tolerance`` times the mechanism's length, an angle (degrees) ``tolerance`` rad, anything
+    else ``tolerance`` of its size."""
+    if isinstance(quantity, str) and quantity.split(".")[0] in ("points", "frames"):
+        if quantity.endswith(".angle_deg"):
+            return math.degrees(tolerance)
+        return tolerance * length
+    return tolerance * max(max((abs(a) for a in values), default=0.0), TINY)
+
+
+def _design_accuracy(res, tolerance):
+    """``(within, accuracy, estimates, notes)`` of a design result: every re-solved case's
+    truncation estimate and every target quantity at ``n`` against ``n + 2`` (the
+    estimate's refined equilibrium)."""
+    estimates, notes, ok = [], [], True
+    for k, eq in enumerate(res.resolved):
+        est = estimate_truncation(eq, tolerance=tolerance) if eq.converged else None
+        estimates.append(est)
+        if est is None:
+            ok = False
+            continue
+        if not est.converged:
+            ok = False
+            notes.append(f"case {k}: no truncation estimate ({est.message})")
+        elif not est.within_tolerance:
+            ok = False
+            notes.append(f"case {k}: {est.warning}")
+    assembly = res.assembly
+    length = assembly.characteristic_length()
+    rows = []
+    for r in res.targets:
+        t = r.target
+        quantity = t.quantity if t is not None else r.name
+        if isinstance(quantity, str):
+            quantity = case_prefix(quantity, len(res.resolved))[1]
+        row = {"quantity": quantity if isinstance(quantity, str)
+               else getattr(quantity, "__name__", "callable"),
+               "cases": list(r.cases), "estimate": [], "allowed": [], "within_tolerance": True}
+        rows.append(row)
+        if plain_quantity(quantity, assembly):
+            row["estimate"] = [0.0] * len(r.cases)
+            row["allowed"] = [0.0] * len(r.cases)
+            continue
+        if callable(quantity):  # a function of one n's coordinates: the pose estimate only
+            row["estimate"] = row["allowed"] = None
+            continue
+        for k in r.cases:
+            est = estimates[k]
+            if est is None or not est.converged or est.refined is None:
+                row["within_tolerance"] = False
+                row["estimate"].append(math.nan)
+                row["allowed"].append(math.nan)
+                continue
+            a, b = value_at(res.resolved[k], quantity), value_at(est.refined, quantity)
+            change, allowed = abs(a - b), _allowed_change(quantity, (a, b), tolerance, length)
+            row["estimate"].append(change)
+            row["allowed"].append(allowed)
+            if not change <= allowed:
+                row["within_tolerance"] = False
+                notes.append(f"{r.name}: {a:.6g} at the design's n changes by {change:.3g} "
+                             f"with two terms more (case {k}), above the {allowed:.3g} the "
+                             f"tolerance {tolerance:g} allows")
+        ok = ok and row["within_tolerance"]
+    n = {e.name: e.n for e in assembly.elements
+         if e.kind == "flexure" and e.model == "smooth_curvature"}
+    acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
+           "targets": rows}
+    return ok, acc, tuple(estimates), notes
+
+
+def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
+    """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
+    its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
+    and the design optimised again from the last optimum, up to ``max_terms``. The result
+    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why.
+
+    Only an optimum verified at its ``n`` is refined: one that fails for another reason
+    (loading from rest reaches another branch, unstable, a stability margin or a target
+    missed) stays so with more terms, and the next round starts each case from rest at the
+    optimum's values, where such an optimum's branch is not (a post-buckled optimum came
+    back on the other branch, its target infeasible)."""
+    variables = as_variables(variables)
+    first = res = solve(mechanism, variables)
+    assembly, rounds, stopped = mechanism, 0, ""
+    while True:
+        ok, acc, estimates, notes = _design_accuracy(res, tolerance)
+        grow = {e.name for e in assembly.elements if e.kind == "flexure"
+                and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
+        if ok or not refine or not res.verified or not grow:
+            break
+        start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
+                 for var in variables]
+        try:
+            nxt = solve(refined(assembly, grow), start)
+        except ModelError as exc:  # the refined design too large to build
+            stopped = f"n not raised further: {exc}"
+            break
+        assembly, res, rounds = refined(assembly, grow), nxt, rounds + 1
+    if stopped:
+        notes.append(stopped)
+    acc["refinements"] = rounds
+    message = res.message
+    verified = res.verified
+    if not ok:
+        verified = False
+        why = "; ".join(notes) or "the truncation estimate could not be taken"
+        limit = (f" (n raised {rounds} time{'s' if rounds != 1 else ''}, to at most "
+                 f"{max_terms})" if refine and rounds else "")
+        message = "; ".join(m for m in (message, f"not accurate at its n{limit}: {why}") if m)
+    return replace(res, accuracy=MappingProxyType(acc), estimates=estimates,
+                   verified=verified, converged=verified and res.solved,
+                   message=message, start_values=first.start_values, initial=first.initial)
