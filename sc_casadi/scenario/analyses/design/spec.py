@@ -1,58 +1,41 @@
-"""The ``design`` analysis: optimal statics (:func:`~sc_casadi.analysis.design.optimize_design`)
-of the scenario's mechanism under its load cases (load factors of its loads), verified by
-loading the optimum from rest; its figures (the shapes before and after, the iterations) and
-the optimised scenario, written beside results.json (:meth:`DesignKind.outputs`).
+"""A ``design`` analysis read from the scenario file: its variables, targets and objective in
+the model's names, checked where the file writes them.
 
 The variables are key paths into the scenario (``model.chain[0].flexure.thickness``,
 ``model.points.t0.at[1]``, ``loads[0].tendon.tension``), checked as a variant's ``set`` is
 (:func:`~sc_casadi.scenario.variants.apply_override`) and mapped to the numbers of the model
 they set (:func:`design_keys`: the names of :mod:`sc_casadi.model.parameters`, which
-``optimize_design`` takes); the quantities are the results' key paths, or a variable's key
-path."""
+``optimize_design`` takes; a key in degrees, ``angle_deg``, :math:`\\theta = \\pi\\,
+\\theta_{deg} / 180` in the model); the quantities are the results' key paths, or a
+variable's key path. :func:`design_spec` resolves an analysis to a :class:`DesignSpec`, or
+raises a ScenarioError at the key path (and line) of what is wrong, with the fix.
+"""
 
 import copy
 import difflib
 import math
-import re
 from dataclasses import dataclass
 
-from ...analysis.design import (
+from ....analysis.design import (
     Target,
     check_design_size,
     check_quantity,
     check_target_varies,
-    optimize_design,
 )
-from ...errors import ModelError, ScenarioError
-from ...plotting.design import design_history_figure, design_shapes_figure
-from ..build import build_scenario, element_paths, point_or_frame
-from ..messages import validate_schema
-from ..results_schema import DESIGN_RESULT
-from ..schema import DESIGN, default
-from ..text import number, table
-from ..variants import apply_override
-from ..yamlio import Doc, edit_yaml, format_path, parse_path, yaml_comment
-from .base import AnalysisKind, note_lines, register, state_word
+from ....analysis.design.names import ELEMENT_KEYS, LOAD_KEYS, SECTION_KEYS
+from ....errors import ModelError, ScenarioError
+from ...build import build_scenario, element_paths, point_or_frame
+from ...messages import validate_schema
+from ...text import number
+from ...variants import apply_override
+from ...yamlio import Doc, format_path, parse_path
 
-__all__ = ["DesignKind", "DesignSpec", "design_keys", "design_spec", "engine_values",
-           "scenario_sets", "refined_n_sets", "optimised_text", "file_words",
-           "DESIGN_VARIANTS_LIMIT"]
+__all__ = ["DesignSpec", "design_keys", "design_spec", "engine_values", "DEG"]
 
-# The numbers of an element's options a design can vary: key -> the model's name for it.
-_ELEMENT_KEYS = {
-    "flexure": {"length": "length", "EI": "EI", "thickness": "thickness", "width": "width",
-                "mass_per_length": "mass_per_length"},
-    "link": {"length": "length", "angle_deg": "angle", "mass": "mass"},
-    "pin": {"stiffness": "stiffness", "rest_angle_deg": "rest_angle"},
-}
-_SECTION = ("thickness", "width")
-# A load's numbers: (kind, key) -> the load value's field, or its fields per list index.
-_LOAD_KEYS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
-              ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy")}
+# A base's keys -> the model's field of its frame.
 _BASE_KEYS = {"x": "x", "y": "y", "angle_deg": "angle"}
-_DEG = math.pi / 180.0
-#: The most variants a scenario with a design may have (each variant optimises again).
-DESIGN_VARIANTS_LIMIT = 20
+#: Radians per degree: a key ending ``_deg`` is in degrees in the file, in radians in the model.
+DEG = math.pi / 180.0
 
 
 def design_keys(data):
@@ -65,9 +48,9 @@ def design_keys(data):
     out = {}
     model = data["model"]
     for name, (path, kind, opts) in element_paths(model).items():
-        for key, field in _ELEMENT_KEYS[kind].items():
+        for key, field in ELEMENT_KEYS[kind].items():
             if kind == "flexure" and ((key == "EI" and "EI" not in opts)
-                                      or (key in _SECTION and "thickness" not in opts)):
+                                      or (key in SECTION_KEYS and "thickness" not in opts)):
                 continue
             out[format_path(path + (key,))] = (f"elements.{name}.{field}",
                                                key.endswith("_deg"))
@@ -94,7 +77,7 @@ def design_keys(data):
                 out[format_path(path + (key,))] = (f"{prefix}.{field}", key == "angle_deg")
     for i, item in enumerate(data.get("loads") or []):
         (kind, _), = item.items()
-        for (lkind, key), fields in _LOAD_KEYS.items():
+        for (lkind, key), fields in LOAD_KEYS.items():
             if lkind != kind:
                 continue
             path = ("loads", i, kind, key)
@@ -230,7 +213,7 @@ def design_spec(scenario, analysis):
         if bounds["min"] > bounds["max"]:
             raise doc.error(where, f"design variable {text}: min {bounds['min']!r} is above "
                                    f"max {bounds['max']!r}; give min <= max")
-        unit = _DEG if deg else 1.0
+        unit = DEG if deg else 1.0
         spec = (bounds["min"] * unit, bounds["max"] * unit)
         if "initial" in bounds:
             spec += (bounds["initial"] * unit,)
@@ -260,7 +243,7 @@ def design_spec(scenario, analysis):
         norm = format_path(path) if path else text
         if norm in names_of:
             name = names_of[norm]
-            return name, (1.0 / _DEG if name in degrees else 1.0)
+            return name, (1.0 / DEG if name in degrees else 1.0)
         if norm in keys:
             raise doc.error(where, f"{text} is a number of the file, not a variable of this "
                                    "design: make it a variable (under variables, with min "
@@ -333,25 +316,6 @@ def design_spec(scenario, analysis):
                       tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
 
 
-def file_words(text, spec):
-    """``text`` (a message of :func:`optimize_design`) with the model's name of every
-    variable (``elements.beam.thickness``) replaced by its key path in the file
-    (``model.chain[0].flexure.thickness``)."""
-    for name in sorted(spec.keys, key=len, reverse=True):
-        here = rf"(?<![\w.\[]){re.escape(name)}(?![\w\[])"
-        if name in spec.degrees:  # "name = 0.5" (rad) -> "key_deg = 28.6479" (degrees)
-            key = spec.keys[name]
-            text = re.sub(here + r" = ([-+0-9.eE]+)",
-                          lambda m, key=key: f"{key} = {number(float(m[1]) / _DEG, 6)}", text)
-        text = re.sub(here, spec.keys[name], text)
-    return text
-
-
-def _file_units(spec, values):
-    """``{name: value}`` (the model's units) -> ``{key path: value}`` (the file's)."""
-    return {spec.keys[n]: (v / _DEG if n in spec.degrees else v) for n, v in values.items()}
-
-
 def engine_values(data, variables):
     """The design ``variables`` of a results entry (``{key path: value}``, the file's units)
     as ``optimize_design`` names them (``{name: value}``, radians for an angle), for
@@ -360,200 +324,5 @@ def engine_values(data, variables):
     out = {}
     for text, value in variables.items():
         name, deg = keys[format_path(parse_path(text))]
-        out[name] = value * _DEG if deg else value
+        out[name] = value * DEG if deg else value
     return out
-
-
-def _target_entry(report, quantity, scale):
-    """A target's results entry in the file's units, its quantity as written."""
-    out = report.as_dict()
-    out["quantity"] = quantity
-    if scale != 1.0:
-        for key in ("value", "min", "max", "miss"):
-            if out.get(key) is not None:
-                out[key] *= scale
-        for key in ("fit", "achieved"):
-            if out.get(key) is not None:
-                out[key] = [a * scale for a in out[key]]
-        if out.get("multiplier") is not None:
-            out["multiplier"] = [m / scale for m in out["multiplier"]]
-    return out
-
-
-# -- the optimised scenario ------------------------------------------------------------------
-
-def scenario_sets(data, variables):
-    """``[(key path, value)]`` that set the design ``variables`` (``{key path: value}``, as
-    the results write them) in the file's ``data``; a list component sets the whole list (a
-    point's ``at`` as the pair). A ValueError names a variable the file cannot hold."""
-    work, sets = copy.deepcopy(data), {}
-    for text, value in variables.items():
-        path = parse_path(text)
-        problem = apply_override(work, path, float(value), who="a design variable") \
-            if path else "not a key path"
-        if problem:
-            raise ValueError(f"{text}: {problem}")
-        sets[path[:-1] if isinstance(path[-1], int) else path] = None
-    out = []
-    for path in sets:
-        node = work
-        for part in path:
-            node = node[part]
-        out.append((path, [float(v) for v in node] if isinstance(node, list) else node))
-    return out
-
-
-def refined_n_sets(data, entry):
-    """``[(key path, n)]``: the ``n`` of each flexure the design raised to be accurate
-    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays)."""
-    final = (entry.get("accuracy") or {}).get("n") or {}
-    out = []
-    for name, (path, kind, opts) in element_paths(data["model"]).items():
-        given = opts.get("n", default("model.chain[].flexure.n"))
-        if kind == "flexure" and name in final and given != "auto" and given != final[name]:
-            out.append((tuple(path) + ("n",), int(final[name])))
-    return out
-
-
-def optimised_text(text, data, analysis_index, entry, source="the scenario", name=None):
-    """The scenario file ``text`` with the design's optimal values and analysis
-    ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
-    not 1), every other line as written, headed by a comment that says so; named ``name``
-    when given (its own output folder, not its parent's)."""
-    sets = scenario_sets(data, entry["variables"]) + refined_n_sets(data, entry)
-    if name:
-        sets = [*sets, (("name",), name)]
-    cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
-             for f in entry.get("load_factors") or [1.0]]
-    out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
-    names = ", ".join(f"{n} = {number(v, 6)}" for n, v in entry["variables"].items())
-    head = "".join(yaml_comment(line) for line in (  # user text (the path) escaped
-        f"The optimised design of {source} (sc-casadi run, its design analysis "
-        f"analyses[{analysis_index}]):", f"{names};", f"the design analysis replaced by an "
-        f"equilibrium of each load case. Verified: {bool(entry.get('verified'))}."))
-    return head + out
-
-
-class DesignKind(AnalysisKind):
-    name = "design"
-    spec = DESIGN
-    result_schema = DESIGN_RESULT
-    plot_data_key = "cases"
-
-    def check(self, scenario, analysis):
-        """The design's variables (key paths of the file, numbers a design can vary) and
-        quantities (names of the results), as :func:`design_spec` resolves them; and at
-        most :data:`DESIGN_VARIANTS_LIMIT` variants, each of which runs the design."""
-        if len(scenario.variants) > DESIGN_VARIANTS_LIMIT:
-            doc = Doc(scenario.file, scenario.lines)
-            raise doc.error(("analyses", analysis.index, "design"),
-                            f"each of the {len(scenario.variants)} variants runs this design "
-                            f"(an optimisation each, seconds to minutes): at most "
-                            f"{DESIGN_VARIANTS_LIMIT} variants with a design; give fewer "
-                            "variants, or run the design on the variants you need")
-        design_spec(scenario, analysis)
-
-    def run(self, runner, analysis):
-        spec = design_spec(runner.scenario, analysis)
-        opts = analysis.options
-        # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
-        # else the scenario's accuracy tolerance (n raised until it is, or not verified).
-        tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
-        try:
-            res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
-                                  minimize=list(spec.minimize) or None, cases=spec.factors,
-                                  stability_margin=float(opts.get("stability_margin", 0.0)),
-                                  options=runner.solver_kw.get("options"),
-                                  tolerance=tolerance)
-        except ModelError as exc:  # in the file's words
-            raise ModelError(file_words(str(exc), spec)) from None
-        entry = res.as_dict()
-        entry["message"] = file_words(entry["message"], spec)
-        for row in (entry.get("accuracy") or {}).get("targets") or []:
-            row["quantity"] = spec.keys.get(row["quantity"], row["quantity"])
-        entry["type"] = "design"
-        entry["variables"] = _file_units(spec, res.values)
-        entry["start_variables"] = _file_units(spec, res.start_values)
-        order = {id(t): i for i, t in enumerate(spec.targets)}
-        reports = sorted(res.targets, key=lambda r: order[id(r.target)])
-        entry["targets"] = [_target_entry(r, spec.quantities[order[id(r.target)]],
-                                          spec.scales[order[id(r.target)]]) for r in reports]
-        for case, f in zip(entry["cases"], spec.factors):
-            case["load_factor"] = f  # the scenario's loads at this factor
-        return res, entry
-
-    def summary_lines(self, entry, length_unit, force_unit, label=None):
-        label = self.name if label is None else label
-        if "variables" not in entry:
-            return super().summary_lines(entry, length_unit, force_unit, label)
-        verdict = "verified" if entry.get("verified") else "NOT verified"
-        ncases = len(entry.get("load_factors") or [1])
-        lines = [f"{label}: {state_word(entry)} ({entry.get('ipopt_status')}, "
-                 f"{entry.get('iterations')} iterations; {verdict}; {ncases} load "
-                 f"case{'s' if ncases != 1 else ''}); objective "
-                 f"{number(entry.get('objective'), 6)}"]
-        start = entry.get("start_variables") or {}
-        rows = [("variable", "start", "optimum")]
-        rows += [(n, number(start.get(n), 6), number(v, 6))
-                 for n, v in entry["variables"].items()]
-        lines += table(rows)
-        if entry.get("targets"):
-            rows = [("target", "goal", "achieved", "")]
-            for t in entry["targets"]:
-                got = ", ".join(number(a, 6) for a in t.get("achieved") or [])
-                state = ("active" if t.get("active") and t["kind"] == "bound" else
-                         f"miss {number(t.get('miss'), 3)}" if t["kind"] == "fit"
-                         or (t["kind"] == "equal" and not t.get("active")) else "")
-                where = "" if t.get("case") is None else f" (case {t['case']})"
-                rows.append((t["quantity"] + where, _goal_text(t), got, state))
-            lines += table(rows)
-        acc = entry.get("accuracy") or {}
-        if acc:
-            grown = acc.get("refinements") or 0
-            ns = ", ".join(f"{k} {v}" for k, v in (acc.get("n") or {}).items())
-            word = "within" if acc.get("within_tolerance") else "NOT within"
-            tol = number(acc.get("tolerance"))
-            lines.append(f"     accuracy: {word} the tolerance {tol} (n: {ns or 'none'}"
-                         + (f"; raised {grown} time{'s' if grown != 1 else ''} and optimised "
-                            "again" if grown else "") + ")")
-        if entry.get("scenario_out"):
-            lines.append(f"     optimised scenario: {entry['scenario_out']}")
-        return lines + note_lines(entry)
-
-    def figure(self, scenario, entry, title):
-        return design_shapes_figure(scenario, entry, title,
-                                    engine_values(scenario.data, entry["variables"]))
-
-    def plots(self, scenario, entry, title):
-        """The shapes before and after (every case), then the iterations (``-2``)."""
-        if not entry.get("cases"):
-            return []
-        return [lambda: self.figure(scenario, entry, title),
-                lambda: design_history_figure(entry, title)]
-
-    def outputs(self, scenario, entry, analysis_index, stem):
-        """The optimised scenario, ``{"scenario_out": (file name, text)}``, or a note on why
-        it cannot be written."""
-        if "variables" not in entry or not scenario.text:
-            return {}, ""
-        try:
-            text = optimised_text(scenario.text, scenario.data, analysis_index, entry,
-                                  source=scenario.file,
-                                  name=f"{scenario.name[:100 - len(stem) - 1]}-{stem}")
-        except ValueError as exc:
-            return {}, f"the optimised scenario is not written: {exc}"
-        return {"scenario_out": (f"{stem}.yaml", text)}, ""
-
-
-def _goal_text(t):
-    if t["kind"] == "equal":
-        return f"= {number(t['value'], 6)}"
-    if t["kind"] == "bound":
-        lo, hi = t.get("min"), t.get("max")
-        if lo is None:
-            return f"<= {number(hi, 6)}"
-        return f">= {number(lo, 6)}" if hi is None else f"in [{number(lo, 6)}, {number(hi, 6)}]"
-    return "fit " + ", ".join(number(g, 4) for g in t["fit"])
-
-
-register(DesignKind())

@@ -1,0 +1,68 @@
+"""The optimised scenario: the scenario file with a design's optimal values written in.
+
+Every other line stays as written (:func:`~sc_casadi.scenario.yamlio.edit_yaml`): the
+design's variables set at their key paths (:func:`scenario_sets`), each flexure's ``n`` the
+design raised to be accurate (:func:`refined_n_sets`), and the design analysis replaced by
+an equilibrium per load case (:func:`optimised_text`), under a comment that says so.
+"""
+
+import copy
+
+from ...build import element_paths
+from ...schema import default
+from ...text import number
+from ...variants import apply_override
+from ...yamlio import edit_yaml, parse_path, yaml_comment
+
+__all__ = ["scenario_sets", "refined_n_sets", "optimised_text"]
+
+def scenario_sets(data, variables):
+    """``[(key path, value)]`` that set the design ``variables`` (``{key path: value}``, as
+    the results write them) in the file's ``data``; a list component sets the whole list (a
+    point's ``at`` as the pair). A ValueError names a variable the file cannot hold."""
+    work, sets = copy.deepcopy(data), {}
+    for text, value in variables.items():
+        path = parse_path(text)
+        problem = apply_override(work, path, float(value), who="a design variable") \
+            if path else "not a key path"
+        if problem:
+            raise ValueError(f"{text}: {problem}")
+        sets[path[:-1] if isinstance(path[-1], int) else path] = None
+    out = []
+    for path in sets:
+        node = work
+        for part in path:
+            node = node[part]
+        out.append((path, [float(v) for v in node] if isinstance(node, list) else node))
+    return out
+
+
+def refined_n_sets(data, entry):
+    """``[(key path, n)]``: the ``n`` of each flexure the design raised to be accurate
+    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays)."""
+    final = (entry.get("accuracy") or {}).get("n") or {}
+    out = []
+    for name, (path, kind, opts) in element_paths(data["model"]).items():
+        given = opts.get("n", default("model.chain[].flexure.n"))
+        if kind == "flexure" and name in final and given != "auto" and given != final[name]:
+            out.append((tuple(path) + ("n",), int(final[name])))
+    return out
+
+
+def optimised_text(text, data, analysis_index, entry, source="the scenario", name=None):
+    """The scenario file ``text`` with the design's optimal values and analysis
+    ``analysis_index`` replaced by an equilibrium per load case (``load_factor`` given when
+    not 1), every other line as written, headed by a comment that says so; named ``name``
+    when given (its own output folder, not its parent's)."""
+    sets = scenario_sets(data, entry["variables"]) + refined_n_sets(data, entry)
+    if name:
+        sets = [*sets, (("name",), name)]
+    cases = [{"equilibrium": {} if f == 1.0 else {"load_factor": f}}
+             for f in entry.get("load_factors") or [1.0]]
+    out = edit_yaml(text, sets=sets, items=[(("analyses", analysis_index), cases)])
+    names = ", ".join(f"{n} = {number(v, 6)}" for n, v in entry["variables"].items())
+    head = "".join(yaml_comment(line) for line in (  # user text (the path) escaped
+        f"The optimised design of {source} (sc-casadi run, its design analysis "
+        f"analyses[{analysis_index}]):", f"{names};", f"the design analysis replaced by an "
+        f"equilibrium of each load case. Verified: {bool(entry.get('verified'))}."))
+    return head + out
