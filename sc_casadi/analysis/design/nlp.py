@@ -119,6 +119,18 @@ def check_design_size(assembly: Assembly, ncases: int, quantities, margin: bool 
     return work
 
 
+class _Symbols:
+    """The symbols of one design NLP that its rows are written in: the scaled design
+    variables ``xd`` and their values ``d``, the parameters ``p`` and each case's load values
+    ``v[k]`` with the variables in them, every plain number by name (``plain``), each case's
+    coordinates ``qs[k]`` and scaled multipliers ``nus[k]`` (times ``nuscale``) and its
+    :class:`~sc_casadi.analysis.design.quantities.CaseFunctions`."""
+
+    def __init__(self, xd, d, p, v, plain):
+        self.xd, self.d, self.p, self.v, self.plain = xd, d, p, v, plain
+        self.qs = self.nus = self.nuscale = self.fns = None
+
+
 class DesignProblem:
     """The compiled full-space NLP of one design structure (this module's docstring).
 
@@ -128,6 +140,9 @@ class DesignProblem:
     the scaled design variables, then every case's ``q``, then every case's scaled
     multipliers; ``g``: every case's equilibrium rows, then the targets' rows),
     ``functions`` the ``ca.Function`` ``(x, p) -> (f, g)``, ``solver`` the IPOPT ``nlpsol``.
+    The build's steps, in order (each adds its pieces of the parameter vector ``P``): the
+    design's numbers, the equilibrium rows, the targets' rows (a stress bound's with its
+    exchanged sections), the stability margin's rows, the objective, the compiled functions.
     """
 
     @classmethod
@@ -146,9 +161,24 @@ class DesignProblem:
                              "complementarity is not in the full-space formulation); drop "
                              "the contact or replace it by a closure")
         self.ncases, self.nq = len(cases), assembly.nq
-        self.nc = nc = int(model.residual.numel())
-        P = _Params()
-        nd = len(kinds)
+        self.nc = int(model.residual.numel())
+        self.P, self.nd = _Params(), len(kinds)
+        sym = self._design_numbers(assembly, cases, kinds)
+        g = self._equilibrium_rows(sym, assembly, cases)
+        target_rows, stationary = self._target_rows(sym, assembly, targets)
+        g.append(target_rows)
+        g += self._margin_rows(sym, margin)
+        g += stationary
+        terms = self._objective(sym, targets, objective)
+        self._compile(sym, g, terms, options)
+        self.slices = assembly.slices()
+        self._warm = None
+
+    def _design_numbers(self, assembly, cases, kinds):
+        """The design's numbers as symbols: the parameters and each case's load values with
+        the variables put in (a load value variable times the case's load factor; a section
+        variable's :math:`EI = E w t^3 / 12` and :math:`c = t/2`, ``c_of``)."""
+        P, nd = self.P, self.nd
         xd = ca.SX.sym("d", nd)
         d = xd * P.add("sd", nd)
         p0 = P.add("p0", assembly.parameters().size)
@@ -182,41 +212,55 @@ class DesignProblem:
         plain = {name: d[j] for j, (name, _) in enumerate(kinds)}
         for i, name in enumerate(parameter_names(assembly)):
             plain.setdefault(name, p[i])
+        return _Symbols(xd, d, p, v, plain)
 
-        qs = [ca.SX.sym(f"q{k}", self.nq) for k in range(self.ncases)]
-        nus = [ca.SX.sym(f"nu{k}", nc) for k in range(self.ncases)]
+    def _equilibrium_rows(self, sym, assembly, cases):
+        """Every case's equilibrium rows, :math:`\\nabla_q L` (weighted per coordinate) and
+        the closure residuals :math:`r`, in the case's own coordinates and multipliers."""
+        P, nc = self.P, self.nc
+        sym.qs = [ca.SX.sym(f"q{k}", self.nq) for k in range(self.ncases)]
+        sym.nus = [ca.SX.sym(f"nu{k}", nc) for k in range(self.ncases)]
         eqw = P.add("eqw", self.nq * self.ncases)
-        nuscale = P.add("nuscale", 1)
-        fns = [CaseFunctions.of(assembly, c) for c in cases]
+        sym.nuscale = P.add("nuscale", 1)
+        sym.fns = [CaseFunctions.of(assembly, c) for c in cases]
         g = []
         for k in range(self.ncases):
-            grad, res = fns[k].equilibrium(qs[k], p, v[k], nus[k] * nuscale)
+            grad, res = sym.fns[k].equilibrium(sym.qs[k], sym.p, sym.v[k],
+                                               sym.nus[k] * sym.nuscale)
             g.append(grad * eqw[k * self.nq:(k + 1) * self.nq])
             if nc:
                 g.append(res)
         self.n_equilibrium = (self.nq + nc) * self.ncases
+        self.case_functions = sym.fns
+        return g
 
-        def quantity(name, k):
-            if callable(name):
-                return scalar_quantity(name(qs[k], p, v[k]), name)
-            if name in plain:
-                return plain[name]
-            if is_stress(name):
-                raise ModelError(f"{name!r} is a bound only (Target.bound(..., upper=...)): "
-                                 "the maximum stress is not smooth")
-            return fns[k].quantity(name, qs[k], p, v[k], nus[k] * nuscale)
+    def _quantity(self, sym, name, k):
+        """The quantity ``name`` (or a callable's value) in case ``k``."""
+        if callable(name):
+            return scalar_quantity(name(sym.qs[k], sym.p, sym.v[k]), name)
+        if name in sym.plain:
+            return sym.plain[name]
+        if is_stress(name):
+            raise ModelError(f"{name!r} is a bound only (Target.bound(..., upper=...)): "
+                             "the maximum stress is not smooth")
+        return sym.fns[k].quantity(name, sym.qs[k], sym.p, sym.v[k], sym.nus[k] * sym.nuscale)
 
-        def selected(what, case):
-            """``(quantity, cases)`` of a target or objective term."""
-            prefix, qname = case_prefix(what, self.ncases) if isinstance(what, str) else (
-                None, what)
-            if prefix is not None and case is not None and prefix != case:
-                raise ModelError(f"{what!r}: the prefix and case={case} disagree")
-            one = prefix if prefix is not None else case
-            if isinstance(qname, str) and qname in plain:
-                return qname, (0,)
-            return qname, tuple(range(self.ncases)) if one is None else (one,)
+    def _selected(self, sym, what, case):
+        """``(quantity, cases)`` of a target or objective term."""
+        prefix, qname = case_prefix(what, self.ncases) if isinstance(what, str) else (
+            None, what)
+        if prefix is not None and case is not None and prefix != case:
+            raise ModelError(f"{what!r}: the prefix and case={case} disagree")
+        one = prefix if prefix is not None else case
+        if isinstance(qname, str) and qname in sym.plain:
+            return qname, (0,)
+        return qname, tuple(range(self.ncases)) if one is None else (one,)
 
+    def _target_rows(self, sym, assembly, targets):
+        """``(rows, stationary)``: the targets' rows (scaled by ``tscale``) and the
+        exchanged sections' equations of the stress bounds
+        (:mod:`~sc_casadi.analysis.design.stress_bound`)."""
+        P, qs, p = self.P, sym.qs, sym.p
         raw, self.target_rows, self.stress_flexures = [], [], []
         # Per stress target, case and stretch: (target index, flexure, case, stretch, first
         # slot, slots).
@@ -225,7 +269,7 @@ class DesignProblem:
         ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
         nslots = 0
         for t in stressed:
-            qname, ks = selected(t.quantity, t.case)
+            qname, ks = self._selected(sym, t.quantity, t.case)
             e = assembly.element(stressed_flexure(qname))
             nslots += len(ks) * e.stretches * exchange_slots(e)
         # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
@@ -238,7 +282,7 @@ class DesignProblem:
         for i, t in enumerate(targets):
             if t.kind == "fit":
                 continue
-            qname, ks = selected(t.quantity, t.case)
+            qname, ks = self._selected(sym, t.quantity, t.case)
             if is_stress(qname):
                 fname = stressed_flexure(qname)
                 e, basis = stress_kappa(assembly, fname)
@@ -266,35 +310,44 @@ class DesignProblem:
                         rows.append(ec[2 * j] * c * kappa / lr)
                 expr = ca.vertcat(*rows)
             else:
-                expr = ca.vertcat(*[quantity(qname, k) for k in ks])
+                expr = ca.vertcat(*[self._quantity(sym, qname, k) for k in ks])
             self.target_rows.append((i, ks, sum(int(r.numel()) for r in raw),
                                      int(expr.numel())))
             raw.append(expr)
         self.raw_targets = ca.vertcat(*raw) if raw else ca.SX(0, 1)
         self.n_targets = int(self.raw_targets.numel())
-        tscale = P.add("tscale", self.n_targets)
-        g.append(self.raw_targets * tscale)
-        # The stability margin as constraints (no closures): the LDL pivots of
-        # D^-1/2 K D^-1/2 - m I, each >= 0, in every case.
-        self.n_margin = 0
-        if margin and not nc:
-            m, s_ref = P.add("margin", 1), P.add("scale", 1)
-            for k in range(self.ncases):
-                scaled = fns[k].scaled_hessian(qs[k], p, v[k], s_ref)
-                g.append(ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
-            self.n_margin = self.nq * self.ncases
-        g += stationary
         self.n_slots = nslots
+        tscale = P.add("tscale", self.n_targets)
+        return self.raw_targets * tscale, stationary
 
+    def _margin_rows(self, sym, margin):
+        """The stability margin as constraints (no closures): the LDL pivots of
+        :math:`D^{-1/2} K D^{-1/2} - m I`, each :math:`\\ge 0`, in every case."""
+        self.n_margin = 0
+        if not margin or self.nc:
+            return []
+        m, s_ref = self.P.add("margin", 1), self.P.add("scale", 1)
+        rows = []
+        for k in range(self.ncases):
+            scaled = sym.fns[k].scaled_hessian(sym.qs[k], sym.p, sym.v[k], s_ref)
+            rows.append(ldl_pivots(scaled - m * ca.SX.eye(self.nq)))
+        self.n_margin = self.nq * self.ncases
+        return rows
+
+    def _objective(self, sym, targets, objective):
+        """``(total, objscale, misfit, effort, fit values)``: the objective's terms summed
+        over their cases and its scale, the fits' scaled squared misses, the effort term and
+        the fits' quantities."""
+        P = self.P
         objscale = P.add("objscale", 1)
-        effort_ref = P.add("effort_ref", nd)  # 1 / the scale of each variable's effort
+        effort_ref = P.add("effort_ref", self.nd)  # 1 / the scale of each variable's effort
         total, effort = 0, 0
         for what, weight in objective:
             if isinstance(what, str) and what == "effort":
-                effort = effort + weight * ca.sumsqr(d * effort_ref)
+                effort = effort + weight * ca.sumsqr(sym.d * effort_ref)
                 continue
-            qname, ks = selected(what, None)
-            total = total + weight * sum(quantity(qname, k) for k in ks)
+            qname, ks = self._selected(sym, what, None)
+            total = total + weight * sum(self._quantity(sym, qname, k) for k in ks)
         fits = [t for t in targets if t.kind == "fit"]
         self.fits = [i for i, t in enumerate(targets) if t.kind == "fit"]
         fitv = P.add("fitv", self.ncases * len(fits))
@@ -304,30 +357,32 @@ class DesignProblem:
             if len(t.values) != self.ncases:
                 raise ModelError(f"fit of {t.name!r}: {len(t.values)} values for "
                                  f"{self.ncases} load cases; give one per case")
-            qname, ks = selected(t.quantity, t.case)
-            expr = ca.vertcat(*[quantity(qname, ks[0] if len(ks) == 1 else k)
+            qname, ks = self._selected(sym, t.quantity, t.case)
+            expr = ca.vertcat(*[self._quantity(sym, qname, ks[0] if len(ks) == 1 else k)
                                 for k in range(self.ncases)])
             miss = (expr - fitv[j * self.ncases:(j + 1) * self.ncases]) * fitref[j]
             misfit = misfit + t.weight * ca.sumsqr(miss) / self.ncases
             fit_exprs.append(expr)
+        return total, objscale, misfit, effort, fit_exprs
+
+    def _compile(self, sym, g, terms, options):
+        """The NLP :math:`f = f_{obj}\\,s_f + \\text{misfit} + \\text{effort}` over
+        ``x = (d, q_1..q_K, nu_1..nu_K, xi)``, its functions and IPOPT's solver."""
+        total, objscale, misfit, effort, fit_exprs = terms
         f = total * objscale + misfit + effort
-        x = ca.vertcat(xd, *qs, *nus, xi_slot)
-        self.P, self.nd = P, nd
-        pv = P.vector()
+        x = ca.vertcat(sym.xd, *sym.qs, *sym.nus, self.xi)
+        pv = self.P.vector()
         self.nlp = {"x": x, "p": pv, "f": f, "g": ca.vertcat(*g)}
         self.functions = ca.Function("design", [x, pv], [f, self.nlp["g"]], ["x", "p"],
                                      ["f", "g"])
         self.measures = ca.Function(
             "design_measures", [x, pv],
             [self.raw_targets, ca.SX(total), ca.vertcat(*fit_exprs) if fit_exprs
-             else ca.SX(0, 1), ca.SX(misfit), ca.SX(effort), p, *v])
-        self.case_functions = fns
-        self.slices = assembly.slices()
+             else ca.SX(0, 1), ca.SX(misfit), ca.SX(effort), sym.p, *sym.v])
         opts = {"ipopt." + k: val for k, val in options.items()}
         opts.update({"print_time": False, "error_on_fail": False})
         self.options = opts
         self.solver = ca.nlpsol("design", "ipopt", self.nlp, opts)
-        self._warm = None
 
     def warm_solver(self):
         """The same NLP's IPOPT started from a previous solution's primal and dual point
