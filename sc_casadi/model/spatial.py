@@ -93,8 +93,8 @@ from .spatial_loads import SPATIAL_LOAD_TYPES
 
 __all__ = ["SpatialFlexure", "SpatialLink", "SpatialPin", "SpatialPoint", "SpatialChain",
            "SpatialModel", "SpatialBase", "DEFAULT_STEPS", "FIELDS", "torsion_constant",
-           "torsion_stress_factor", "magnus_pose", "twist_jacobian", "twist_jacobian_function",
-           "SPATIAL_AXES"]
+           "torsion_stress_factor", "magnus_pose", "magnus_step", "twist_jacobian",
+           "twist_jacobian_function", "SPATIAL_AXES", "MAGNUS_NODES"]
 
 FIELDS = ("twist", "y", "z")
 MAX_TERMS = 40
@@ -104,7 +104,8 @@ MAX_TERMS = 40
 # 2e-8 L wound a full turn, with out-of-plane and twist terms 3e-8 L at 1.5 rad: far below
 # the basis's truncation error, 1e-4 to 1e-6 L at n = 3 to 5).
 DEFAULT_STEPS = 12
-_C = (0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10)
+# The Gauss-Legendre points of a Magnus step, as fractions of its length.
+MAGNUS_NODES = (0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10)
 
 
 def torsion_constant(width, thickness, terms=25):
@@ -146,28 +147,47 @@ def _series(q, n, xi, length):
     return total / length
 
 
+def magnus_step(u1, u2, u3, h):
+    r"""One sixth-order Magnus step of :math:`g' = g\hat\xi`, :math:`\xi = (u, e_1)`, over a
+    sub-interval of length ``h`` whose curvature at the three Gauss points
+    :math:`c = 1/2 \mp \sqrt{15}/10, 1/2` is ``u1``, ``u2``, ``u3`` (3 x 1 SX each): the
+    step's pose ``(R, p)`` (the module docstring's :math:`\exp(\hat\Omega)`).
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> u = ca.SX.sym("u", 3)
+    >>> tip = ca.Function("tip", [u], [magnus_step(u, u, u, 1.0)[1]])
+    >>> # constant curvature: the step is exact, an arc of 1 rad (sin 1, 1 - cos 1, 0)
+    >>> [round(float(x), 12) for x in tip([0.0, 0.0, 1.0]).full().ravel()]
+    [0.841470984808, 0.459697694132, 0.0]
+    """
+    e1 = ca.DM([1.0, 0.0, 0.0])
+    r15 = math.sqrt(15)
+    # Y' = A Y with A = -xi: the twists enter negated, Omega_g = -Omega_Y.
+    a1, a2, a3 = ((-u, -e1) for u in (u1, u2, u3))
+    al1 = (h * a2[0], h * a2[1])
+    al2 = (r15 / 3 * h * (a3[0] - a1[0]), r15 / 3 * h * (a3[1] - a1[1]))
+    al3 = (10 / 3 * h * (a3[0] - 2 * a2[0] + a1[0]), 10 / 3 * h * (a3[1] - 2 * a2[1] + a1[1]))
+    c1 = bracket(al1, al2)
+    inner = bracket(al1, (2 * al3[0] + c1[0], 2 * al3[1] + c1[1]))
+    c2 = (-inner[0] / 60, -inner[1] / 60)
+    last = bracket((-20 * al1[0] - al3[0] + c1[0], -20 * al1[1] - al3[1] + c1[1]),
+                   (al2[0] + c2[0], al2[1] + c2[1]))
+    om = [-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2)]
+    return exp_se3(om[0], om[1])
+
+
 def magnus_pose(curvature, s0, s1, steps):
     r"""The pose :math:`g(s_1)` relative to :math:`g(s_0)` of :math:`g' = g\hat\xi`,
-    :math:`\xi(s) = (u(s), e_1)`, by ``steps`` sixth-order Magnus steps; ``curvature(s)``
-    gives :math:`u(s)` (a 3 x 1 SX). Returns ``(R, p)`` and the list of step-end poses."""
+    :math:`\xi(s) = (u(s), e_1)`, by ``steps`` sixth-order Magnus steps
+    (:func:`magnus_step`); ``curvature(s)`` gives :math:`u(s)` (a 3 x 1 SX). Returns
+    ``(R, p)`` and the list of step-end poses."""
     h = (s1 - s0) / steps
-    e1 = ca.DM([1.0, 0.0, 0.0])
     pose, stations = None, []
-    r15 = math.sqrt(15)
     for i in range(steps):
         sa = s0 + i * h
-        # Y' = A Y with A = -xi: the twists enter negated, Omega_g = -Omega_Y.
-        a1, a2, a3 = ((-curvature(sa + c * h), -e1) for c in _C)
-        al1 = (h * a2[0], h * a2[1])
-        al2 = (r15 / 3 * h * (a3[0] - a1[0]), r15 / 3 * h * (a3[1] - a1[1]))
-        al3 = (10 / 3 * h * (a3[0] - 2 * a2[0] + a1[0]), 10 / 3 * h * (a3[1] - 2 * a2[1] + a1[1]))
-        c1 = bracket(al1, al2)
-        inner = bracket(al1, (2 * al3[0] + c1[0], 2 * al3[1] + c1[1]))
-        c2 = (-inner[0] / 60, -inner[1] / 60)
-        last = bracket((-20 * al1[0] - al3[0] + c1[0], -20 * al1[1] - al3[1] + c1[1]),
-                       (al2[0] + c2[0], al2[1] + c2[1]))
-        om = [-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2)]
-        step = exp_se3(om[0], om[1])
+        step = magnus_step(*(curvature(sa + c * h) for c in MAGNUS_NODES), h)
         pose = step if pose is None else compose3(pose, step)
         stations.append(pose)
     return pose, stations
