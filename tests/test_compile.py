@@ -21,7 +21,9 @@ from sc_casadi.solve.compile import (
     compile_function,
     compiler_note,
     find_compiler,
+    flags_for,
     library_key,
+    library_path,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,6 +51,22 @@ def test_the_key_changes_with_the_code_the_compiler_its_version_and_the_flags():
                   library_key("int f;", ["/usr/bin/cc"], "cc 13", ["-O2"]),
                   library_key("int f;", ["/usr/bin/cc"], "cc 12", ["-O3"])):
         assert other != base
+
+
+@needs_c_compiler
+def test_c_source_above_large_source_compiles_with_the_large_flags_under_its_own_key(
+        empty_cache, monkeypatch):
+    import sc_casadi.solve.compile as compile_module
+
+    assert flags_for("int f;") == compile_module.DEFAULT_FLAGS
+    assert flags_for("x" * (compile_module.LARGE_SOURCE + 1)) == compile_module.LARGE_FLAGS
+    f = square()
+    optimised = library_path(f)
+    monkeypatch.setattr(compile_module, "LARGE_SOURCE", 10)  # the square's C is larger
+    plain = library_path(f)
+    assert plain != optimised  # the flags are part of the key
+    assert float(compile_function(f)(3.0)) == 10.0
+    assert plain.exists() and not optimised.exists()
 
 
 def test_sc_casadi_cache_overrides_the_user_cache_folder(empty_cache):

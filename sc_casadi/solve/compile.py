@@ -72,13 +72,22 @@ except ImportError:  # pragma: no cover - Windows: unique names and the atomic r
 
 __all__ = ["compile_function", "cache_dir", "cache_info", "clear_disk_cache", "find_compiler",
            "compiler_version", "compiler_note", "library_key", "library_path", "folder_problem",
-           "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT"]
+           "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT", "LARGE_SOURCE", "LARGE_FLAGS",
+           "flags_for"]
 
 ENV = "SC_CASADI_CACHE"
 #: The subfolder of this cache layout (libraries with their SHA-256 records): a library of
 #: an older layout (no record) is never loaded, and ``cache clear`` removes it.
 LAYOUT = "v2"
 DEFAULT_FLAGS = ("-O2",)
+# C source above this many characters is compiled with LARGE_FLAGS: gcc's optimising passes
+# grow faster than the code. The spatial n = 4 Newton increment (217,000 SX instructions,
+# 5 MB of C) took 24 s at -O0, 160 s at -O1 and over ten minutes at -O2 on the two-core
+# benchmark machine, and runs at -O0 still some three times the virtual machine's speed
+# (1.6 ms a call against 4.6 ms; benchmarks/spatial.py). The largest planar kernels are
+# under 1 MB.
+LARGE_SOURCE = 2_000_000
+LARGE_FLAGS = ("-O0",)
 SUFFIX = ".dll" if sys.platform == "win32" else ".so"
 # What this module writes: <function name>_<20 hex digits>.so, its .json record, its .lock,
 # and temporaries.
@@ -244,9 +253,22 @@ def _locked(path):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def library_path(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> Path | None:
+def flags_for(code: str, flags: Sequence[str] | None = None) -> tuple:
+    """The compiler flags for the C source ``code``: ``flags`` where given, else
+    ``DEFAULT_FLAGS``, or ``LARGE_FLAGS`` above ``LARGE_SOURCE`` characters.
+
+    >>> flags_for("int f;"), flags_for("x" * (LARGE_SOURCE + 1)), flags_for("", ["-O3"])
+    (('-O2',), ('-O0',), ('-O3',))
+    """
+    if flags is not None:
+        return tuple(flags)
+    return LARGE_FLAGS if len(code) > LARGE_SOURCE else DEFAULT_FLAGS
+
+
+def library_path(f: ca.Function, flags: Sequence[str] | None = None) -> Path | None:
     """Where :func:`compile_function` keeps ``f``'s library (its record: the same name with
-    ``.json`` added); ``None`` without a working C compiler."""
+    ``.json`` added); ``None`` without a working C compiler. ``flags``: as for
+    :func:`compile_function`."""
     found = _code_and_key(f, flags)
     return None if found is None else cache_dir() / _file_name(f.name(), found[1])
 
@@ -261,15 +283,19 @@ def _code_and_key(f, flags):
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False})
     cg.add(f)
     code = cg.dump()
-    return code, library_key(code, compiler, version, flags), compiler
+    flags = flags_for(code, flags)
+    return code, library_key(code, compiler, version, flags), compiler, flags
 
 
 def _file_name(name, key):
     return f"{name}_{key}{SUFFIX}"
 
 
-def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca.Function | None:
+def compile_function(f: ca.Function, flags: Sequence[str] | None = None) -> ca.Function | None:
     """``f`` as C, compiled into a shared library of the disk cache and loaded.
+
+    ``flags``: the compiler's optimisation flags; by default :func:`flags_for` the code
+    (``DEFAULT_FLAGS``, or ``LARGE_FLAGS`` for C above ``LARGE_SOURCE`` characters).
 
     A library already in the cache is loaded only if its bytes hash to the SHA-256 its
     record holds for this key (see the module docstring); else ``f`` is compiled anew.
@@ -280,7 +306,7 @@ def compile_function(f: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS) -> ca
     found = _code_and_key(f, flags)
     if found is None:
         return None
-    code, key, compiler = found
+    code, key, compiler, flags = found
     try:
         folder = cache_dir()
         lib = folder / _file_name(f.name(), key)
