@@ -1,12 +1,22 @@
-"""Spatial model speed: the verified solve against the planar one, batch sweeps, and the
+"""Spatial model speed: the verified solve against the planar one, batch sweeps, where the
+spatial kernel's instructions come from and what each way of shrinking it measures, and the
 continuum robot's backbone against a scipy shooting solve at equal accuracy.
 
 * a spatial n = 4 cantilever (three fields of 4 terms, 12 coordinates) under an in-plane
   tip force, ``solve_equilibrium`` (Newton path, verified), against the planar SC-4
-  cantilever under the same force: median time per solve and the ratio (target <= 5x);
-* ``BatchSolver.sweep`` of the spatial cantilever (the CasADi virtual machine; the compiled
-  kernel is not built here: its C, some 10^6 lines, takes gcc over ten minutes), equilibria
-  per second (target >= 50,000);
+  cantilever under the same force: median time per solve over repeats taking turns between
+  the two cases, the loads alternating by 1e-12 (``common.alternating``: no call repeats the
+  last one's loads), and the ratio (target <= 5x);
+* ``BatchSolver.sweep`` of the spatial cantilever in CasADi's virtual machine, median over
+  repeated sweeps, equilibria per second (target >= 50,000);
+* the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
+  the exact Hessian of the load potential, the Newton increment and the answer, against the
+  planar SC-4's increment; and, measured here, each option for a smaller exact Hessian: common
+  subexpressions (``casadi.cse``), the pose as MX calls of one SX Magnus-step Function (CasADi's
+  AD on call nodes, evaluated and expanded), the chain rule through the step poses (its
+  per-step local Hessians alone, a lower bound), fewer Magnus steps (instructions against the
+  in-plane error the tests bound), and the compiled increment (gcc -O0 and -O1, build and
+  call time against the virtual machine);
 * the continuum robot's backbone (scenarios/continuum-robot.yaml: L = 0.2, EI = 2.945e-3,
   GJ = 2.214e-3) under a 3-D tip payload: the spatial model at the n whose tip error against
   a tight shooting solution is about 1e-6 L, against ``sc_casadi.reference.rod.solve_rod``
@@ -14,64 +24,245 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
   of the format equals a world-fixed one only while the body turns about its axis, so the
   shared problem is the payload alone.)
 
-Run: ``python benchmarks/spatial.py [--quick] [--out DIR]``.
+Run: ``python benchmarks/spatial.py [--quick] [--out DIR]`` (``--quick`` leaves out the
+options' measurements and the compiles).
 """
 
-import time
+import json
+import statistics
+import subprocess
+import tempfile
+from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import numpy as np
-from common import Study, fmt_time, repeat, study_main
+import spatial_docs
+from common import RESULTS, Study, alternating, fmt_time, repeat, study_main, timed
 
 SOLVE_RATIO_TARGET = 5.0
 BATCH_TARGET = 50_000
 
 
-def _solve_rows(repeats):
-    from sc_casadi import (
-        Force,
-        SpatialChain,
-        SpatialFlexure,
-        SpatialForce,
-        SpatialPoint,
-        solve_equilibrium,
-    )
+def _cantilevers():
+    from sc_casadi import Force, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
     from sc_casadi.reference.studies import cantilever
 
-    planar = cantilever(n=4)
     spatial = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
                            points={"tip": SpatialPoint("beam")})
-    rows = []
-    for label, chain, loads in (
-            ("planar SC-4 cantilever", planar, [Force("tip", (0.0, 1.0))]),
+    return ((f"planar SC-4 cantilever ({cantilever(n=4).nq} coordinates)", cantilever(n=4),
+             [Force("tip", (0.0, 1.0))]),
             ("spatial n = 4 cantilever (12 coordinates)", spatial,
-             [SpatialForce("tip", (0.0, 1.0, 0.0))])):
-        t0 = time.perf_counter()
-        first = solve_equilibrium(chain, loads)
-        build = time.perf_counter() - t0
-        med, times, res = repeat(lambda c=chain, ld=loads: solve_equilibrium(c, ld),
-                                 repeats=repeats, warmup=3)
-        rows.append({"case": label, "time": med, "times": times, "build": build,
-                     "ok": bool(res.converged and res.stable and first.converged),
-                     "method": res.solver.method, "y": res.points["tip"].y})
+             [SpatialForce("tip", (0.0, 1.0, 0.0))]))
+
+
+def _solve_rows(repeats):
+    """Median verified solve of each cantilever, the two taking turns call by call."""
+    from sc_casadi import solve_equilibrium
+
+    cases = _cantilevers()
+    rows, turns = [], []
+    for label, chain, loads in cases:
+        build, first = timed(solve_equilibrium, chain, loads)
+        nxt = alternating(loads)
+        for _ in range(3):  # warm-up
+            solve_equilibrium(chain, nxt())
+        rows.append({"case": label, "build": build, "first_ok": bool(first.converged),
+                     "times": []})
+        turns.append((chain, nxt))
+    for _ in range(repeats):
+        for row, (chain, nxt) in zip(rows, turns):
+            dt, res = timed(solve_equilibrium, chain, nxt())
+            row["times"].append(dt)
+            row["ok"] = bool(res.converged and res.stable and row["first_ok"])
+            row["method"], row["y"] = res.solver.method, res.points["tip"].y
+            row["iterations"] = res.solver.iterations
+    for row in rows:
+        row["time"] = statistics.median(row["times"])
     return rows
 
 
-def _batch_row(cases):
+def _batch_row(cases, repeats, compile=False):
+    """Median of ``repeats`` sweeps of ``cases`` load factors (the first sweep, which builds
+    the kernel, and compiles it with ``compile`` where the disk cache lacks it, timed
+    apart)."""
     from sc_casadi import BatchSolver, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
 
     chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
                          points={"tip": SpatialPoint("beam")})
-    t0 = time.perf_counter()
-    batch = BatchSolver(chain, [SpatialForce("tip", (0.0, 1.0, 0.5))], compile=False)
-    build = time.perf_counter() - t0
+    batch = BatchSolver(chain, [SpatialForce("tip", (0.0, 1.0, 0.5))], compile=compile)
     factors = np.linspace(0.0, 1.0, cases)
-    t0 = time.perf_counter()
-    res = batch.sweep(factors)
-    dt = time.perf_counter() - t0
-    return {"cases": cases, "time": dt, "eq_per_s": cases / dt, "build": build,
-            "backend": batch.backend, "fallback": int(res.fallback.sum()),
+    build, res = timed(batch.sweep, factors)
+    med, times, res = repeat(lambda: batch.sweep(factors), repeats=repeats, warmup=0)
+    return {"cases": cases, "time": med, "times": times, "eq_per_s": cases / med,
+            "build": build, "backend": batch.backend, "fallback": int(res.fallback.sum()),
             "ok": bool(res.converged.all() and res.stable.all())}
+
+
+def _spatial_model(steps=None):
+    from sc_casadi import SpatialChain, SpatialFlexure, SpatialPoint
+
+    kw = {} if steps is None else {"steps": steps}
+    f = SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4, **kw)
+    chain = SpatialChain([f], points={"tip": SpatialPoint("beam")})
+    return f, chain, chain.model()
+
+
+def _tip_hessian(model):
+    """``(pose, gradient, Hessian)`` Functions of the tip force's work ``-F . p_tip``."""
+    import casadi as ca
+
+    rot, pos = model.points["tip"]
+    force = ca.SX.sym("F", 3)
+    work = -ca.dot(force, pos)
+    hess, grad = ca.hessian(work, model.q)
+    ins = [model.q, model.p, force]
+    return (ca.Function("pose", [model.q, model.p], [pos, rot]),
+            ca.Function("gradient", ins, [grad]), ca.Function("hessian", ins, [hess, grad]))
+
+
+def _instruction_rows():
+    """Where the spatial kernel's SX instructions come from (the n = 4 cantilever)."""
+    import casadi as ca
+
+    from sc_casadi.model.spatial import DEFAULT_STEPS, magnus_step
+    from sc_casadi.solve.formulation import problem_for
+
+    f, chain, model = _spatial_model()
+    pose, grad, hess = _tip_hessian(model)
+    u = [ca.SX.sym(f"u{i}", 3) for i in range(3)]
+    h = ca.SX.sym("h")
+    step = ca.Function("step", [*u, h], list(magnus_step(*u, h)))
+    (_, planar, ploads), (_, spatial, sloads) = _cantilevers()
+    inc_s = problem_for(spatial, sloads).increment
+    inc_p = problem_for(planar, ploads).increment
+    verdict = problem_for(spatial, sloads).answer_verdict
+    return [
+        {"what": "one Magnus step's pose (exp of the 6th-order Omega)",
+         "instructions": step.n_instructions()},
+        {"what": f"tip pose ({DEFAULT_STEPS} steps, Legendre series, products)",
+         "instructions": pose.n_instructions()},
+        {"what": "gradient of the tip force's work", "instructions": grad.n_instructions()},
+        {"what": "exact Hessian (and gradient) of that work", "instructions":
+         hess.n_instructions()},
+        {"what": "Newton increment (Hessian, Cholesky, step)", "instructions":
+         inc_s.n_instructions()},
+        {"what": "compiled verdict (relative gradient, definiteness pivot)",
+         "instructions": verdict.n_instructions()},
+        {"what": "planar SC-4 Newton increment, for comparison",
+         "instructions": inc_p.n_instructions()},
+    ]
+
+
+def _compile_time(function, flags):
+    """``(seconds to compile, seconds per call)`` of ``function`` as C, built in a fresh
+    folder with ``flags`` (no cache: the build is timed), or None without a compiler."""
+    import casadi as ca
+
+    from sc_casadi.solve.compile import find_compiler
+
+    compiler = find_compiler()
+    if compiler is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "kernel.c"
+        cg = ca.CodeGenerator("kernel.c", {"with_header": False})
+        cg.add(function)
+        src.write_text(cg.dump())
+        lib = Path(tmp) / "kernel.so"
+        build, done = timed(subprocess.run, [*compiler, *flags, "-shared", "-fPIC", str(src),
+                                             "-o", str(lib), "-lm"], capture_output=True)
+        if done.returncode != 0:
+            return None
+        fast = ca.external(function.name(), str(lib))
+        return build, _call_time(fast), src.stat().st_size
+
+
+def _call_time(function, repeats=15):
+    rng = np.random.default_rng(0)
+    args = [rng.uniform(0.0, 0.3, function.nnz_in(i)) for i in range(function.n_in())]
+    med, _, _ = repeat(lambda: function(*args), repeats=repeats, warmup=2)
+    return med
+
+
+def _option_rows():
+    """Each way of shrinking the exact Hessian, measured on the n = 4 cantilever."""
+    import casadi as ca
+
+    from sc_casadi.model.se3 import compose3
+    from sc_casadi.model.spatial import MAGNUS_NODES, magnus_step
+    from sc_casadi.reference.rod import rod_kinematics
+    from sc_casadi.solve.formulation import problem_for
+
+    f, chain, model = _spatial_model()
+    _, _, hess = _tip_hessian(model)
+    base = hess.n_instructions()
+    vm = _call_time(hess)
+    rows = [{"option": "as built: SX, casadi.hessian of the whole pose", "instructions": base,
+             "call": vm, "note": "the reference"}]
+    # common subexpressions
+    outs = hess.call(hess.sx_in())
+    took, merged = timed(ca.cse, outs)
+    cse = ca.Function("hessian_cse", hess.sx_in(), merged)
+    rows.append({"option": "casadi.cse of the Hessian", "instructions": cse.n_instructions(),
+                 "call": _call_time(cse), "note": f"cse itself takes {took:.1f} s"})
+    # MX calls of one SX step Function, CasADi's AD on the call nodes
+    u = [ca.SX.sym(f"u{i}", 3) for i in range(3)]
+    h = ca.SX.sym("h")
+    step = ca.Function("step", [*u, h], list(magnus_step(*u, h)))
+    q, length, force = ca.MX.sym("q", f.nq), ca.MX.sym("L"), ca.MX.sym("F", 3)
+    p = ca.vertcat(length, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0)
+    hh = length / f.steps
+    pose = None
+    for i in range(f.steps):
+        piece = step(*(f.curvature(q, p, (i + c) * hh) for c in MAGNUS_NODES), hh)
+        pose = tuple(piece) if pose is None else compose3(pose, tuple(piece))
+    mh, mg = ca.hessian(-ca.dot(force, pose[1]), q)
+    mx = ca.Function("hessian_mx", [q, length, force], [mh, mg])
+    took, expanded = timed(mx.expand)
+    rows.append({"option": "pose as MX calls of one SX step Function, MX Hessian",
+                 "instructions": expanded.n_instructions(), "call": _call_time(mx),
+                 "note": f"{mx.n_instructions():,} MX nodes; expanded to SX in {took:.1f} s "
+                         "(the instructions column), as slow per call as the whole SX"})
+    # the chain rule through the step poses: its per-step local Hessians alone
+    c, r = ca.SX.sym("c", 3), ca.SX.sym("r", 3)
+    rot, pos = magnus_step(*u, h)
+    local_h, local_g = ca.hessian(ca.dot(c, pos + ca.mtimes(rot, r)), ca.vertcat(*u))
+    local = ca.Function("local", [*u, h, c, r], [local_h, local_g])
+    rows.append({"option": "chain rule through the step poses (Lie-group cross terms are "
+                           "cheap): its per-step local 9 x 9 Hessians alone",
+                 "instructions": f.steps * local.n_instructions(), "call": None,
+                 "note": f"{local.n_instructions():,} a step x {f.steps} steps: a lower "
+                         "bound, before the cross terms and the projection onto q"})
+    # fewer Magnus steps: instructions against the in-plane error the tests bound
+    qz = np.zeros(12)
+    for steps in (6, 8, 10, 12):
+        fs, cs, ms = _spatial_model(steps)
+        errors = []
+        for bend in (1.0, 1.5):  # tests/test_spatial.py: below 1e-10 and 2e-10
+            qz[8:] = [bend, -0.4, 0.1, 0.02]
+            ref, _ = rod_kinematics(1.0, lambda s, fs=fs: fs.curvature_numeric(qz, [s])[:, 0])
+            tip = ms.evaluate(qz, cs.parameters())[1]["tip"].position
+            errors.append(float(np.abs(tip - ref).max()))
+        passes = errors[0] < 1e-10 and errors[1] < 2e-10
+        rows.append({"option": f"{steps} Magnus steps", "instructions":
+                     _tip_hessian(ms)[2].n_instructions(), "call": None,
+                     "note": f"in-plane tip error {errors[0]:.1e} L at 1 rad, {errors[1]:.1e} L "
+                             f"at 1.5 rad (tested bounds 1e-10, 2e-10: "
+                             f"{'held' if passes else 'BROKEN'})"})
+    # the compiled increment
+    inc = problem_for(chain, [_cantilevers()[1][2][0]]).increment
+    inc_vm = _call_time(inc)
+    for flags in (("-O0",), ("-O1",)):
+        got = _compile_time(inc, flags)
+        if got is None:
+            continue
+        build, call, size = got
+        rows.append({"option": f"Newton increment compiled, gcc {flags[0]}",
+                     "instructions": inc.n_instructions(), "call": call,
+                     "note": f"{size / 1e6:.1f} MB of C, compiled in {build:.0f} s; the "
+                             f"increment in the virtual machine takes {fmt_time(inc_vm)} "
+                             f"({inc_vm / call:.1f}x)"})
+    return rows
 
 
 def _robot_rows(repeats):
@@ -112,27 +303,59 @@ def _robot_rows(repeats):
 
 
 def run(quick=False, out=None):
-    study = Study("spatial", "Spatial model: verified solve, batch sweep, robot vs shooting")
-    repeats = 5 if quick else 20
-    solve = _solve_rows(repeats)
-    batch = _batch_row(50 if quick else 200)
+    from sc_casadi.solve.batch import CHUNK  # the cases of one compiled sweep call
+
+    study = Study("spatial", "Spatial model: verified solve, batch sweep, instructions, "
+                  "robot vs shooting")
+    solve = _solve_rows(5 if quick else 20)
+    batch = [_batch_row(20 if quick else 50, 2 if quick else 3)]
+    if not quick:  # C above LARGE_SOURCE compiles at -O0 (solve.compile.flags_for)
+        batch.append(_batch_row(CHUNK, 3, compile="auto"))
+    counts = _instruction_rows()
+    options = [] if quick else _option_rows()
     robot = _robot_rows(3 if quick else 7)
-    study.data = {"solve": solve, "batch": batch, "robot": robot}
-    t = study.table("Verified solve (solve_equilibrium, Newton path)",
-                    ["case", "median time", "first call (build)", "path", "converged"])
+    study.data = {"solve": solve, "batch": batch, "instructions": counts, "options": options,
+                  "robot": robot}
+    t = study.table("Verified solve (solve_equilibrium, Newton path): medians, the two cases "
+                    "taking turns",
+                    ["case", "median time", "first call (build)", "Newton steps", "path",
+                     "converged"])
     for r in solve:
-        t.add(r["case"], fmt_time(r["time"]), fmt_time(r["build"]), r["method"],
-              "yes" if r["ok"] else "NO")
+        t.add(r["case"], fmt_time(r["time"]), fmt_time(r["build"]), r["iterations"],
+              r["method"], "yes" if r["ok"] else "NO")
     ratio = solve[1]["time"] / solve[0]["time"]
     t.notes.append(f"ratio spatial / planar: {ratio:.1f}x (target <= {SOLVE_RATIO_TARGET:g}x). "
-                   "The spatial tip is a product of 12 Magnus steps in SE(3): its exact "
-                   "Hessian is some 200,000 SX instructions against the planar 2,300.")
-    b = study.table("Spatial batch sweep (BatchSolver.sweep)",
-                    ["cases", "backend", "time", "equilibria / s", "build", "fallback",
-                     "converged"])
-    b.add(batch["cases"], batch["backend"], fmt_time(batch["time"]),
-          f"{batch['eq_per_s']:,.0f}", fmt_time(batch["build"]), batch["fallback"],
-          "yes" if batch["ok"] else "NO")
+                   f"Both in CasADi's virtual machine: the planar kernel compiles after "
+                   f"1,000 calls, the spatial one not at all (above 50,000 instructions).")
+    b = study.table("Spatial batch sweep (BatchSolver.sweep): medians of repeated sweeps",
+                    ["cases", "backend", "median time", "equilibria / s", "first sweep "
+                     "(build, compile)", "fallback", "converged"])
+    for row in batch:
+        b.add(row["cases"], row["backend"], fmt_time(row["time"]),
+              f"{row['eq_per_s']:,.0f}", fmt_time(row["build"]), row["fallback"],
+              "yes" if row["ok"] else "NO")
+    b.notes.append("The compiled sweep kernel is some 10 MB of C: above solve.compile's "
+                   "LARGE_SOURCE it is compiled at -O0 (at -O2 gcc had not finished after ten "
+                   "minutes); the disk cache keeps it, so the first sweep of a later run "
+                   f"only loads it. A compiled sweep is one library of {CHUNK:,} cases (solve."
+                   "batch.CHUNK) and runs them all, so it is timed on that many.")
+    batch = max(batch, key=lambda row: row["eq_per_s"])
+    c = study.table("Where the instructions come from (spatial n = 4 cantilever, SX)",
+                    ["expression", "SX instructions"])
+    for row in counts:
+        c.add(row["what"], f"{row['instructions']:,}")
+    hess = counts[3]["instructions"]
+    c.notes.append(f"The Hessian is {hess / counts[1]['instructions']:.0f} times the pose "
+                   f"it differentiates: CasADi's Hessian is forward-over-reverse, one forward "
+                   f"sweep over the gradient's graph per coordinate (12), and every coordinate "
+                   f"reaches every Magnus step.")
+    if options:
+        o = study.table("Options for a smaller exact Hessian, each measured",
+                        ["option", "SX instructions", "call (virtual machine or C)",
+                         "measured"])
+        for row in options:
+            o.add(row["option"], f"{row['instructions']:,}",
+                  fmt_time(row["call"]) if row["call"] is not None else "-", row["note"])
     r = study.table("Continuum robot backbone under a 3-D payload: equal accuracy",
                     ["method", "median time", "tip error / L"])
     for row in robot:
@@ -146,6 +369,8 @@ def run(quick=False, out=None):
         f"Spatial batch sweep ({batch['backend']}): {batch['eq_per_s']:,.0f} equilibria/s "
         f"(target >= {BATCH_TARGET:,}/s "
         f"{'MET' if batch['eq_per_s'] >= BATCH_TARGET else 'MISSED'}).",
+        f"The spatial exact Hessian is {hess:,} SX instructions, "
+        f"{hess / counts[-1]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
         f"Robot backbone at equal accuracy ({sc['error']:.1e} L against {sh['error']:.1e} L):"
         f" spatial SC {fmt_time(sc['time'])}, scipy shooting {fmt_time(sh['time'])}, "
         f"ratio shooting / SC {sh['time'] / sc['time']:.1f}.",
@@ -154,7 +379,12 @@ def run(quick=False, out=None):
 
 
 def main(argv=None):
-    return study_main(run, argv, __doc__)
+    study = study_main(run, argv, __doc__)
+    written = Path(RESULTS / "spatial.json")
+    if study.data["options"] and written.exists() and \
+            json.loads(written.read_text())["wall_time"] == study.wall_time:
+        spatial_docs.refresh()  # a full run written to results/: the docs page's block
+    return study
 
 
 if __name__ == "__main__":

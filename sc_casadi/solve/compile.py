@@ -82,10 +82,10 @@ LAYOUT = "v2"
 DEFAULT_FLAGS = ("-O2",)
 # C source above this many characters is compiled with LARGE_FLAGS: gcc's optimising passes
 # grow faster than the code. The spatial n = 4 Newton increment (217,000 SX instructions,
-# 5 MB of C) took 24 s at -O0, 160 s at -O1 and over ten minutes at -O2 on the two-core
-# benchmark machine, and runs at -O0 still some three times the virtual machine's speed
-# (1.6 ms a call against 4.6 ms; benchmarks/spatial.py). The largest planar kernels are
-# under 1 MB.
+# 5 MB of C) compiles in 49 s at -O0 and 157 s at -O1 on the loaded two-core benchmark
+# machine (the spatial sweep kernel, 10 MB, had not compiled at -O2 in ten minutes), and at
+# -O0 still runs 4.7 times the virtual machine's speed (benchmarks/spatial.py). The
+# largest planar kernels are under 1 MB.
 LARGE_SOURCE = 2_000_000
 LARGE_FLAGS = ("-O0",)
 SUFFIX = ".dll" if sys.platform == "win32" else ".so"
