@@ -50,7 +50,15 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         SpatialPin,
         SpatialPoint,
     )
+    from .model.spatial_constraints import (
+        SpatialClosure,
+        SpatialContact,
+        SpatialPlane,
+        SpatialSpring,
+        Sphere,
+    )
     from .model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
+    from .model.spatial_mechanism import SpatialMechanism
     from .model.symbolic import SymbolicModel
     from .reference.elastica import (
         ElasticaError,
@@ -140,6 +148,12 @@ _LAZY = {
     "SpatialGravity": "model.spatial_loads",
     "SpatialMoment": "model.spatial_loads",
     "SpatialTendon": "model.spatial_loads",
+    "SpatialClosure": "model.spatial_constraints",
+    "SpatialContact": "model.spatial_constraints",
+    "SpatialPlane": "model.spatial_constraints",
+    "SpatialSpring": "model.spatial_constraints",
+    "Sphere": "model.spatial_constraints",
+    "SpatialMechanism": "model.spatial_mechanism",
     "RodSolution": "reference.rod",
     "solve_rod": "reference.rod",
 }
@@ -216,6 +230,12 @@ __all__ = [
     "SpatialGravity",
     "SpatialMoment",
     "SpatialTendon",
+    "SpatialClosure",
+    "SpatialContact",
+    "SpatialPlane",
+    "SpatialSpring",
+    "Sphere",
+    "SpatialMechanism",
     "RodSolution",
     "solve_rod",
 ]

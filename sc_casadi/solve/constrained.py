@@ -322,14 +322,18 @@ class ConstrainedProblem(EquilibriumProblem):
         (from the multipliers of ``known``, the solve's, where it has them)."""
         nu = self.multipliers(q, p, lv, scale, known=known)
         r = np.array(self.constraint(q, p)[0]).ravel()
-        wrench = np.array(self.model.constraint_wrench(q, p, nu)).reshape(3, -1)
+        # 3 rows (fx, fy, moment) per constraint, or 6 in a spatial model (force, moment)
+        rows = getattr(self.model, "wrench_rows", 3)
+        wrench = np.array(self.model.constraint_wrench(q, p, nu)).reshape(rows, -1)
         _, active = self.feasibility(r, p)
         out, i = {}, 0
         for k, (name, con) in enumerate(self.model.constraints):
             n, w = con.size, wrench[:, k]
             extra = con.reaction_entry(r[i:i + n], nu[i:i + n], active[i:i + n])
+            force, moment = ([float(x) for x in w[:3]], [float(x) for x in w[3:]]) \
+                if rows == 6 else ([float(w[0]), float(w[1])], float(w[2]))
             entry = {"kind": extra.pop("kind"), "point": con.points_used[0],
-                     "force": [float(w[0]), float(w[1])], "moment": float(w[2]),
+                     "force": force, "moment": moment,
                      "multipliers": [float(x) for x in nu[i:i + n]], **extra}
             out[name] = entry
             i += n

@@ -1,0 +1,443 @@
+r"""Spatial mechanisms: trees of SE(3) chains with springs, closures and contacts.
+
+A :class:`SpatialMechanism` is the spatial counterpart of
+:class:`~sc_casadi.model.mechanism.Mechanism`: named
+:class:`~sc_casadi.model.spatial.SpatialChain`\ s, each mounted on a frame of another chain
+or on the ground ``"base"``, plus linear springs between points
+(:class:`~sc_casadi.model.spatial_constraints.SpatialSpring`; a torsional spring sits at a
+pin, :class:`~sc_casadi.model.spatial.SpatialPin`'s ``stiffness``) and constraints
+(:mod:`sc_casadi.model.spatial_constraints`): closures ``ball``, ``pin`` (with an axis) and
+``weld`` between points, and contacts of points with planes and spheres. Its equilibrium is
+the constrained energy minimum of the one constrained formulation
+(:class:`~sc_casadi.solve.constrained.ConstrainedProblem`, residuals of 12-row SE(3) poses),
+verified the one way (:mod:`sc_casadi.solve.verify`).
+
+Frame names are the planar mechanism's: ``"base"`` is the ground (at the ``base`` pose), a
+chain's own base frame takes the chain's name, and its pose is the mount frame's times the
+chain's ``base`` pose. Each chain's model (:class:`~sc_casadi.model.spatial.SpatialModel`)
+is built once per structure and placed on its mount: the world pose of frame :math:`j` of a
+chain mounted on frame :math:`m` is
+
+.. math::
+
+    T_j = T_m\, T^{chain}_j(q_{chain}),
+
+and the total elastic energy is the chains' plus the springs'. The references the closures
+keep (a weld's rest relative rotation, a pin's axis in both bodies) and the springs' rest
+lengths are measured in the unloaded mechanism.
+
+Examples
+--------
+A propped cantilever: the tip rests on the plane y <= 0 and a moment about z lifts it; the
+plane pushes with 3 M / 2 L (beam theory) and the tip turns M L / 4 EI.
+
+>>> from sc_casadi.model.spatial import SpatialChain, SpatialFlexure, SpatialPoint
+>>> from sc_casadi.model.spatial_constraints import SpatialContact, SpatialPlane
+>>> from sc_casadi.model.spatial_loads import SpatialMoment
+>>> from sc_casadi.analysis.equilibrium import solve_equilibrium
+>>> beam = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
+...                     points={"tip": SpatialPoint("beam")})
+>>> stop = SpatialContact("tip", SpatialPlane((1.0, 0.0, 0.0), (0.0, -1.0, 0.0)))
+>>> mech = SpatialMechanism({"arm": beam}, constraints={"stop": stop})
+>>> res = solve_equilibrium(mech, [SpatialMoment("beam", (0.0, 0.0, 0.01))])
+>>> res.converged, round(res.reactions["stop"]["force"][1] / -0.015, 3)
+(True, 1.0)
+>>> round(res.frames["beam"].angle / 0.0025, 3)
+1.0
+"""
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+
+from ..cache import cached
+from ..errors import ModelError
+from .assembly import Assembly, check_size, derived, forget_derived
+from .checks import check_name
+from .se3 import POSE_ROWS, compose3, hat, pose_column, rotation_rpy
+from .spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialModel, SpatialPoint
+from .spatial_constraints import SPATIAL_CONSTRAINT_TYPES, SpatialSpring
+from .spatial_loads import SPATIAL_LOAD_TYPES
+
+__all__ = ["SpatialMechanism", "SpatialMechanismModel", "PENETRATION_TOL", "WRENCH_ROWS"]
+
+# A contact penetrated deeper than this fraction of the mechanism's length at rest is refused.
+PENETRATION_TOL = 1e-9
+# The rows of a constraint's wrench on its first point: world force, then moment.
+WRENCH_ROWS = 6
+
+
+def _named(mapping, what, kinds, allowed):
+    out = dict(mapping or {})
+    for name, item in out.items():
+        check_name(name, f"{what} name")
+        if not isinstance(item, kinds):
+            raise ModelError(f"{what} {name!r} is a {type(item).__name__}; use {allowed}")
+    return out
+
+
+def mount_order(chains, mounts, owner):
+    """Chain names with every parent before its children (a cycle is an error)."""
+    order, placed = [], set()
+    while len(order) < len(chains):
+        ready = [c for c in chains if c not in placed
+                 and owner[mounts.get(c, "base")] in placed | {None}]
+        if not ready:
+            stuck = [c for c in chains if c not in placed]
+            raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
+                             "cycle; a closed loop is a closure, not a mount")
+        order.extend(ready)
+        placed.update(ready)
+    return order
+
+
+@dataclass(frozen=True)
+class SpatialMechanism(Assembly):
+    """A tree of spatial chains with springs and constraints (immutable description).
+
+    Parameters
+    ----------
+    chains : mapping of str to SpatialChain
+        Named chains; each chain's base frame takes its name.
+    mounts : mapping of str to str, optional
+        ``{chain name: frame name}``: the frame a chain's base pose is measured from
+        (default the ground ``"base"``).
+    points : mapping of str to SpatialPoint, optional
+        Further named points on any frame (ground anchors, stage corners...), or along a
+        flexure (``s``).
+    springs : mapping of str to SpatialSpring, optional
+    constraints : mapping of str to SpatialClosure or SpatialContact, optional
+    base : SpatialBase, optional
+        Pose of the ground frame ``"base"`` in the world (default the origin).
+    """
+
+    chains: Mapping
+    mounts: Mapping = field(default_factory=dict)
+    points: Mapping = field(default_factory=dict)
+    springs: Mapping = field(default_factory=dict)
+    constraints: Mapping = field(default_factory=dict)
+    base: SpatialBase = SpatialBase()
+
+    serial = False
+    space = "spatial"
+    load_types = SPATIAL_LOAD_TYPES
+
+    def __post_init__(self):
+        if not isinstance(self.base, SpatialBase):
+            raise ModelError("base must be a SpatialBase")
+        chains = _named(self.chains, "chain", SpatialChain, "SpatialChain")
+        if not chains:
+            raise ModelError("the mechanism has no chains; give at least one")
+        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
+        mounts = dict(self.mounts or {})
+        for cname in mounts:
+            if cname not in chains:
+                raise ModelError(f"mount of {cname!r}: no such chain; chains are "
+                                 f"{', '.join(chains)}")
+        owner = {"base": None}
+        for cname, chain in chains.items():
+            if cname in owner:
+                raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
+                                 "element names must be unique across the mechanism")
+            owner[cname] = cname
+            for e in chain.elements:
+                if e.name in owner:
+                    raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
+                                     "already used; element names must be unique across the "
+                                     "mechanism (they name frames)")
+                owner[e.name] = cname
+        for cname, frame in mounts.items():
+            if frame not in owner:
+                raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
+                                 f"frame; frames are {', '.join(owner)}")
+        order = mount_order(chains, mounts, owner)
+        by_name = {e.name: e for c in chains.values() for e in c.elements}
+        points = {}
+
+        def add_point(pname, pt, where):
+            check_name(pname, "point name")
+            if pname in points:
+                raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
+                                 "must be unique across the mechanism")
+            if not isinstance(pt, SpatialPoint):
+                raise ModelError(f"point {pname!r} must be a SpatialPoint(frame, at)")
+            points[pname] = pt
+
+        for cname in order:
+            for pname, pt in chains[cname].points.items():
+                frame = cname if pt.frame == "base" else pt.frame
+                add_point(pname, replace(pt, frame=frame), f"chain {cname!r}")
+        own = set(points)
+        for pname, pt in dict(self.points or {}).items():
+            if isinstance(pt, SpatialPoint):
+                if pt.frame not in owner:
+                    raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does "
+                                     f"not exist; frames are {', '.join(owner)}",
+                                     subject=("point", pname, "frame"))
+                if pt.s is not None:
+                    e = by_name.get(pt.frame)
+                    if not isinstance(e, SpatialFlexure):
+                        raise ModelError(f"point {pname!r} has s, so its frame must be a "
+                                         f"flexure; {pt.frame!r} is not one",
+                                         subject=("point", pname, "s"))
+                    if pt.s > e.length * (1 + 1e-12):
+                        raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
+                                         f"{e.length!r} of flexure {pt.frame!r}; use "
+                                         "0 <= s <= L", subject=("point", pname, "s"))
+            add_point(pname, pt, "mechanism")
+        springs = _named(self.springs, "spring", SpatialSpring, "SpatialSpring")
+        constraints = _named(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
+                             "SpatialClosure or SpatialContact")
+        for what, items in (("spring", springs), ("constraint", constraints)):
+            for name, item in items.items():
+                for pname in item.points_used:
+                    if pname not in points:
+                        raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
+                                         f"are {', '.join(points) or '(none)'}",
+                                         subject=(what, name))
+        for name, con in constraints.items():
+            for frame in con.frames_used:
+                if frame not in owner:
+                    raise ModelError(f"contact {name!r}: the surface is fixed in frame "
+                                     f"{frame!r}, which does not exist; frames are "
+                                     f"{', '.join(owner)}", subject=("constraint", name))
+        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
+        object.__setattr__(self, "mounts", MappingProxyType(
+            {c: mounts.get(c, "base") for c in order}))
+        object.__setattr__(self, "points", MappingProxyType(points))
+        object.__setattr__(self, "own_points", frozenset(own))
+        object.__setattr__(self, "springs", MappingProxyType(springs))
+        object.__setattr__(self, "constraints", MappingProxyType(constraints))
+        self._measure_rest()
+        self._check_contacts_open_at_rest()
+
+    def _measure_rest(self):
+        """Springs without a rest length and closures without references take the unloaded
+        mechanism's (the model's structure does not depend on them: one build)."""
+        closures = {n for n, c in self.constraints.items()
+                    if getattr(c, "reference", ()) is None}
+        loose = {n for n, s in self.springs.items() if s.rest_length is None}
+        if not closures and not loose:
+            return
+        _, pts, _ = self.model().evaluate(self.rest(), self.parameters())
+        springs = {n: s if n not in loose else replace(
+            s, rest_length=float(np.linalg.norm(pts[s.a].position - pts[s.b].position)))
+            for n, s in self.springs.items()}
+        constraints = {n: c if n not in closures else c.with_reference(
+            pts[c.a].rotation, pts[c.b].rotation) for n, c in self.constraints.items()}
+        object.__setattr__(self, "springs", MappingProxyType(springs))
+        object.__setattr__(self, "constraints", MappingProxyType(constraints))
+        forget_derived(self)  # the parameters read above had no references
+
+    def _check_contacts_open_at_rest(self):
+        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
+        if not contacts:
+            return
+        r = np.array(self.model().constraint_residual(self.rest(), self.parameters())).ravel()
+        tol = PENETRATION_TOL * self.characteristic_length()
+        i = 0
+        for name, con in self.constraints.items():
+            if not con.equality and r[i] < -tol:
+                raise ModelError(
+                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
+                    "the surface in the unloaded mechanism; a contact must start open or "
+                    "touching: move the surface or the point by at least that much",
+                    subject=("constraint", name))
+            i += con.size
+
+    # -- the Assembly interface -----------------------------------------------------------
+    @property
+    @derived
+    def elements(self):
+        return tuple(e for chain in self.chains.values() for e in chain.elements)
+
+    @property
+    def frame_names(self):
+        names = ["base"]
+        for cname, chain in self.chains.items():
+            names += [cname] + [e.name for e in chain.elements]
+        return tuple(names)
+
+    def proximal_frames(self):
+        out = []
+        for cname, chain in self.chains.items():
+            out += [cname] + [e.name for e in chain.elements[:-1]]
+        return tuple(out)
+
+    @derived
+    def structure(self):
+        return (
+            "spatial_mechanism",
+            tuple((c, self.mounts[c], chain.structure()) for c, chain in self.chains.items()),
+            tuple((name, pt.structure()) for name, pt in self.points.items()
+                  if name not in self.own_points),
+            tuple((name, s.structure()) for name, s in self.springs.items()),
+            tuple((name, c.structure()) for name, c in self.constraints.items()),
+        )
+
+    @derived
+    def parameters(self):
+        """The ground pose (x, y, z, roll, pitch, yaw in rad), per chain its parameters
+        (:meth:`SpatialChain.parameters`), then the other points, springs and constraints."""
+        parts = [self.base.parameters()]
+        parts += [chain.parameters() for chain in self.chains.values()]
+        parts += [pt.parameters() for n, pt in self.points.items() if n not in self.own_points]
+        parts += [s.parameters() for s in self.springs.values()]
+        parts += [c.parameters() for c in self.constraints.values()]
+        return np.concatenate(parts)
+
+    def subchains(self):
+        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
+
+    def with_elements(self, change):
+        """The same mechanism with every element ``e`` replaced by ``change(e)``."""
+        return SpatialMechanism(
+            {c: chain.with_elements(change) for c, chain in self.chains.items()},
+            mounts=dict(self.mounts),
+            points={n: p for n, p in self.points.items() if n not in self.own_points},
+            springs=dict(self.springs), constraints=dict(self.constraints), base=self.base)
+
+    def spare_stiffness(self):
+        springs = sum(s.stiffness for s in self.springs.values())
+        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
+
+    @property
+    def constraint_size(self):
+        return sum(c.size for c in self.constraints.values())
+
+    def model(self):
+        """The compiled symbolic model of this structure (cached)."""
+        return cached("model.spatial_mechanism", self.structure(),
+                      lambda: SpatialMechanismModel(self))
+
+
+def _element_lengths(e, pe):
+    if isinstance(e, SpatialFlexure):
+        return pe[0]
+    if e.kind == "link":
+        return ca.fabs(pe[0]) + ca.fabs(pe[2])
+    return None
+
+
+class SpatialMechanismModel(SpatialModel):
+    r"""The symbolic model of one spatial mechanism structure: every chain's
+    :class:`~sc_casadi.model.spatial.SpatialModel` placed on its mount, the springs'
+    energy, and the stacked constraint residuals (what
+    :class:`~sc_casadi.model.symbolic.SymbolicModel` offers a planar mechanism:
+    ``residual``, ``equality``, ``angle``, ``constraint_residual``, and
+    ``constraint_wrench`` with ``WRENCH_ROWS`` = 6 rows per constraint, world force and
+    moment on its first point)."""
+
+    wrench_rows = WRENCH_ROWS
+
+    def __init__(self, mech):  # noqa: PLR0915 (one walk over the tree)
+        self.frame_names = mech.frame_names
+        self.point_names = mech.point_names
+        self.joint_names = mech.joint_names
+        self.nq = mech.nq
+        self.q = q = ca.SX.sym("q", mech.nq)
+        self.p = p = ca.SX.sym("p", mech.parameters().size)
+        ground = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
+        self.frames = {"base": ground}
+        self.stations = {"base": [ground[0]]}
+        self.points = {}
+        energy, lengths, bodies, along = 0, [], [], {}
+        ip, iq = 6, 0
+        for cname, chain in mech.chains.items():
+            cm = chain.model()
+            size = chain.parameters().size
+            names = chain.frame_names + chain.point_names
+            poses = [cm.frames[n] if n in cm.frames else cm.points[n] for n in names]
+            counts = [len(cm.stations[n]) for n in names]
+            flat = [ca.SX(x) for pose in poses for x in pose]
+            flat += [ca.SX(r) for n in names for r in cm.stations[n]] + [ca.SX(cm.energy)]
+            flat = ca.substitute(flat, [cm.q, cm.p], [q[iq:iq + chain.nq], p[ip:ip + size]])
+            mount = mech.mounts[cname]
+            top, top_st = self.frames[mount], self.stations[mount]
+            k = 2 * len(names)
+            for j, n in enumerate(names):
+                world = compose3(top, (flat[2 * j], flat[2 * j + 1]))
+                rots = [ca.mtimes(top[0], r) for r in flat[k:k + counts[j]]]
+                k += counts[j]
+                key = cname if n == "base" else n
+                (self.frames if n in cm.frames else self.points)[key] = world
+                self.stations[key] = top_st + rots
+            energy = energy + flat[-1]
+            jp, jq = ip + 6, iq
+            for e, prox in zip(chain.elements, mech.proximal_frames()[
+                    len(bodies):len(bodies) + len(chain.elements)]):
+                pe, qe = p[jp:jp + e.n_parameters], q[jq:jq + e.nq]
+                bodies.append((e, self.frames[prox], pe))
+                along[e.name] = (e, prox, qe, pe)
+                length = _element_lengths(e, pe)
+                if length is not None:
+                    lengths.append(length)
+                jp, jq = jp + e.n_parameters, jq + e.nq
+            ip, iq = ip + size, iq + chain.nq
+        for name, pt in mech.points.items():
+            if name in mech.own_points:
+                continue
+            at = ca.vertcat(p[ip], p[ip + 1], p[ip + 2])
+            if pt.s is None:
+                frame = self.frames[pt.frame]
+                self.stations[name] = self.stations[pt.frame]
+            else:
+                e, prox, qe, pe = along[pt.frame]
+                frame = compose3(self.frames[prox], e.pose_at(qe, pe, p[ip + 3]))
+                self.stations[name] = self.stations[prox] + [frame[0]]
+            self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
+            ip += pt.n_parameters
+        self.points = {n: self.points[n] for n in mech.point_names}
+        for s in mech.springs.values():
+            energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])
+            ip += 2
+        self.energy = energy
+        self._bodies = bodies
+        self._constraints(mech, p, ip)
+        total = ca.sum1(ca.vertcat(0, *lengths))
+        self.length = ca.if_else(total > 0, total, 1.0)
+        self.kinematics = ca.Function(
+            "kinematics", [q, p],
+            [_stack(self.frames, self.frame_names), _stack(self.points, self.point_names),
+             self.energy], ["q", "p"], ["frames", "points", "energy"])
+        self._rest = {}
+
+    def _constraints(self, mech, p, ip):
+        self.constraints = tuple(mech.constraints.items())
+        size = sum(c.size for _, c in self.constraints)
+        nu = ca.SX.sym("nu", size)
+        residuals, wrenches, equality, angle = [], [], [], []
+        for _, con in self.constraints:
+            pc = p[ip:ip + con.n_parameters]
+            ip += con.n_parameters
+            (ra, xa), pb = self.points[con.points_used[0]], con.partner(self.frames,
+                                                                        self.points)
+            # The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn.
+            sx, phi = ca.SX.sym("xa", 3), ca.SX.sym("phi", 3)
+            turned = ca.mtimes(ca.DM.eye(3) + hat(phi), ra)
+            rows = ca.vertcat(*con.residual((turned, sx), pb, pc))
+            jac = ca.jacobian(rows, ca.vertcat(sx, phi))
+            w = ca.mtimes(jac.T, nu[len(residuals):len(residuals) + con.size])
+            wrenches.append(ca.substitute(w, ca.vertcat(sx, phi),
+                                          ca.vertcat(xa, ca.DM.zeros(3))))
+            residuals += con.residual((ra, xa), pb, pc)
+            equality += [con.equality] * con.size
+            angle += con.is_angle()
+        self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
+        self.equality = np.array(equality, dtype=bool)
+        self.angle = np.array(angle, dtype=bool)
+        self.constraint_residual = ca.Function(
+            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
+        self.constraint_wrench = ca.Function(
+            "constraint_wrench", [self.q, p, nu],
+            [ca.horzcat(*wrenches) if wrenches else ca.SX(WRENCH_ROWS, 0)],
+            ["q", "p", "nu"], ["wrench"])
+
+
+def _stack(poses, names):
+    if not names:
+        return ca.SX(POSE_ROWS, 0)
+    return ca.horzcat(*[pose_column(poses[n]) for n in names])
