@@ -13,8 +13,10 @@ from numpy.polynomial import Legendre
 
 from sc_casadi import (
     Chain,
+    Closure,
     Flexure,
     Force,
+    Mechanism,
     Moment,
     Point,
     Pose,
@@ -61,6 +63,8 @@ CHECKED = {
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
+    "spatial-parallel-stage.yaml": "test_spatial_parallel_stage",
+    "cross-axis-hinge.yaml": "test_cross_axis_hinge",
 }
 
 
@@ -598,3 +602,78 @@ def test_continuum_robot_gap_to_the_ideal_arc_falls_as_the_disk_spacing_squared(
     gap8, gap12 = _robot_gap(8), _robot_gap(12)  # measured: 0.0364, 0.0155 (rate 2.1)
     rate = math.log(gap8 / gap12) / math.log(12 / 8)
     assert 1.8 < rate < 2.4, (gap8, gap12, rate)
+
+
+def _planar_pose_gap(entry, planar, names):
+    """The largest distance (and turn) between a spatial result's points and the planar
+    model's, over ``names``."""
+    gap = 0.0
+    for name in names:
+        p, r = entry["points"][name], planar.points[name]
+        turn = math.atan2(p["rotation"][1][0], p["rotation"][0][0])
+        gap = max(gap, math.hypot(p["x"] - r.x, p["y"] - r.y), abs(p["z"]),
+                  abs(math.remainder(turn - r.angle, 2 * math.pi)))
+    return gap
+
+
+def test_spatial_parallel_stage(run):
+    """The spatial stage: in its plane the planar model's answer (the same stage built with
+    the planar toolbox, n = 10) and the exact elastica; out of it linear beam theory for the
+    blades in parallel."""
+    code, data, _ = run("spatial-parallel-stage.yaml")
+    assert code == 0
+    eq, st = data["analyses"]
+    lower = Chain([Flexure("lower", length=1.0, EI=1.0, n=10)],
+                  points={"stage_lower": Point("lower", (0.0, 0.3)),
+                          "stage_mid": Point("lower", (0.0, 0.15))})
+    upper = Chain([Flexure("upper", length=1.0, EI=1.0, n=10)],
+                  points={"upper_tip": Point("upper")}, base=Pose(0.0, 0.3, 0.0))
+    planar = solve_equilibrium(
+        Mechanism({"lower_chain": lower, "upper_chain": upper},
+                  constraints={"stage": Closure("stage_lower", "upper_tip", "weld")}),
+        [Force("stage_mid", (0.0, 6.0))])
+    assert planar.converged
+    # to the Magnus integrator's error at its default 12 steps, 1.3e-8 L for these S-shaped
+    # blades (it falls as steps^-6: tests/test_spatial_mechanisms.py)
+    assert _planar_pose_gap(eq, planar, ("stage_mid", "upper_tip")) < 2e-8
+    assert eq["reactions"]["stage"]["force"][:2] == pytest.approx(
+        planar.reactions["stage"]["force"], abs=1e-7)
+    exact = stage_elastica(6.0)
+    mid = eq["points"]["stage_mid"]
+    assert math.hypot(mid["x"] - exact.x, mid["y"] - exact.y) < 2e-8
+    eiy, eiz, gj, h = 400.0, 1.0, 1.5, 0.3
+    k, c = np.array(st["cartesian_stiffness"]), np.array(st["cartesian_compliance"])
+    assert k[2, 2] == pytest.approx(24 * eiy, rel=1e-9)
+    assert c[2, 2] == pytest.approx(1 / (6 * eiy), rel=1e-9)
+    assert k[3, 3] == pytest.approx(2 * gj + 6 * eiy * h ** 2, rel=1e-9)
+    assert c[1, 1] == pytest.approx(1 / (24 * eiz), rel=1e-7)
+
+
+def test_cross_axis_hinge(run):
+    """The cross-axis hinge: its rotational stiffness 2 EI_z / L and out-of-plane stiffness
+    against beam theory, the centre shift at small rotation against L theta^2 / (12 cos a),
+    and at large rotation the planar toolbox's answer for the same hinge."""
+    code, data, _ = run("cross-axis-hinge.yaml")
+    assert code == 0
+    big, small, st = data["analyses"]
+    k, c = np.array(st["cartesian_stiffness"]), np.array(st["cartesian_compliance"])
+    assert k[5, 5] == pytest.approx(2.0, rel=1e-9) and c[5, 5] == pytest.approx(0.5, rel=1e-9)
+    assert k[2, 2] == pytest.approx(24 * 400.0, rel=1e-9)
+    assert k[3, 3] == pytest.approx(401.5, rel=1e-9)
+    half = math.sqrt(0.5) / 2  # the blades' ends at -+L/2 along directions 45 deg off x
+    blades = {"main": Chain([Flexure("blade_a", length=1.0, EI=1.0, n=8)]),
+              "b_chain": Chain([Flexure("blade_b", length=1.0, EI=1.0, n=8)],
+                               base=Pose(0.5, -0.5, math.pi / 2))}
+    hinge = Mechanism(blades, points={"centre": Point("blade_a", (-0.5, 0.0)),
+                                      "stage_b": Point("blade_a", (-0.5, 0.5)),
+                                      "tip_b": Point("blade_b")},
+                      # the frames keep their rest angles, blade_a's 90 deg below blade_b's
+                      constraints={"stage": Closure("stage_b", "tip_b", "weld", -90.0)},
+                      base=Pose(-half, half, -math.pi / 4))
+    for entry, factor in ((big, 1.0), (small, 0.04)):
+        planar = solve_equilibrium(hinge, [Moment("blade_a", 1.0)], load_factor=factor)
+        assert planar.converged
+        assert _planar_pose_gap(entry, planar, ("centre", "stage_b", "tip_b")) < 1e-8
+    turned = planar.frames["blade_a"].angle + math.pi / 4
+    shift = turned ** 2 / (12 * math.cos(math.pi / 4))
+    assert small["points"]["centre"]["x"] == pytest.approx(shift, rel=1e-3)

@@ -169,8 +169,10 @@ EQUILIBRIUM_RESULT = _entry(
             "type": "object",
             "description": "Only for a model with closures or contacts: per constraint "
                            "name its kind (closure or contact), point (its first point), "
-                           "force [fx, fy] [N] and moment [N m] it applies there (from "
-                           "IPOPT's multipliers), multipliers, and for a contact gap "
+                           "force [fx, fy] [N] and moment [N m] it applies there (a "
+                           "spatial model's: force [fx, fy, fz] and moment [mx, my, mz], "
+                           "world axes; from the solve's multipliers), multipliers, and "
+                           "for a contact gap "
                            "[length], normal_force (>= 0) and active (touching).",
             "additionalProperties": {"type": "object"},
         },

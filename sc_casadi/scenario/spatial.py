@@ -35,12 +35,22 @@ from ..model.spatial import (
     SpatialPin,
     SpatialPoint,
 )
+from ..model.spatial_constraints import (
+    SPATIAL_CLOSURE_KINDS,
+    SpatialClosure,
+    SpatialContact,
+    SpatialPlane,
+    SpatialSpring,
+    Sphere,
+)
 from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
+from ..model.spatial_mechanism import SpatialMechanism
 from .schema import NAME_PATTERN, SCENARIO_SCHEMA, core_default
 from .yamlio import raise_all
 
 __all__ = ["SPATIAL_SCENARIO_SCHEMA", "SPATIAL_MODEL", "SPATIAL_FLEXURE", "SPATIAL_LINK",
            "SPATIAL_PIN", "SPATIAL_POINT", "SPATIAL_BASE", "SPATIAL_LOAD", "SPACES",
+           "SPATIAL_BRANCH", "SPATIAL_SPRING", "SPATIAL_CLOSURE", "SPATIAL_CONTACT",
            "is_spatial", "build_spatial", "SPATIAL_DOC_TABLES"]
 
 SPACES = ("planar", "spatial")
@@ -220,15 +230,133 @@ SPATIAL_BASE = _object(
     },
 )
 
+_SPATIAL_CHAIN = {"type": "array", "minItems": 1, "items": SPATIAL_ELEMENT,
+                  "description": "The elements, base to tip. Required; at least one."}
+
+SPATIAL_BRANCH = _object(
+    "A further spatial chain mounted on a frame of the mechanism (a second blade of a "
+    "stage, a finger on a palm), making the mechanism a tree.",
+    {
+        "name": _name("Names the branch and its base frame. Required; unique among frame "
+                      "names."),
+        "mount": {"type": "string", "default": "base",
+                  "description": "The frame the branch starts from: 'base' or an element or "
+                                 "branch name of a branch listed before it. Default 'base'."},
+        "base": dict(SPATIAL_BASE, description="Pose of the branch's base frame in the mount "
+                                               "frame (x, y, z, rpy_deg). Default: the mount "
+                                               "frame itself."),
+        "chain": dict(_SPATIAL_CHAIN, description="The branch's elements, base to tip. "
+                                                  "Required; element names are unique across "
+                                                  "the mechanism."),
+    },
+    required=["name", "chain"],
+)
+
+_BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
+            "description": "The two point names it joins [a, b]. Required."}
+
+SPATIAL_SPRING = _object(
+    "A linear spring between two points in 3-D, U = stiffness * (distance - rest_length)^2 "
+    "/ 2; part of the elastic energy (not scaled by the load factor). A torsional spring is "
+    "a pin's stiffness.",
+    {
+        "name": _name("Names the spring. Default 'spring_<index>'."),
+        "between": _BETWEEN,
+        "stiffness": {"type": "number", "minimum": 0,
+                      "description": "Spring constant [force/length, N/m]; >= 0. Required."},
+        "rest_length": {"type": "number", "minimum": 0,
+                        "description": "Length at which it is relaxed [length, m]. Default: "
+                                       "the points' distance in the unloaded mechanism."},
+    },
+    required=["between", "stiffness"],
+)
+
+SPATIAL_CLOSURE = _object(
+    "A loop closure between two points, an equality constraint of the energy minimum: "
+    "'ball' (the points coincide; the bodies turn freely), 'pin' (coincide, and the bodies "
+    "turn relative to each other only about axis) or 'weld' (coincide, and keep their "
+    "relative orientation). The orientation kept is the one the two frames have in the "
+    "unloaded mechanism. Its reaction (world force and moment on the first point) is "
+    "reported.",
+    {
+        "name": _name("Names the closure in results (reactions). Default "
+                      "'closure_<index>'."),
+        "between": _BETWEEN,
+        "kind": {"type": "string", "enum": list(SPATIAL_CLOSURE_KINDS), "default": "pin",
+                 "description": "ball, pin or weld. Default pin."},
+        "axis": _xyz("For pin: the joint's axis [ax, ay, az] in world axes of the unloaded "
+                     "mechanism (normalised; not zero). Default [0, 0, 1].",
+                     default=[0, 0, 1]),
+    },
+    required=["between"],
+)
+
+_SURFACE_FRAME = {"type": "string", "default": "base",
+                  "description": "The frame the surface is fixed in (its coordinates are "
+                                 "local to it). Default 'base'."}
+
+SPATIAL_PLANE = _object(
+    "A rigid half-space (a wall, a floor, a stop): the point stays on the side the normal "
+    "points to.",
+    {
+        "through": _xyz("A point [x, y, z] of the plane in the surface's frame [length, m]. "
+                        "Required."),
+        "normal": _xyz("Direction [nx, ny, nz] from the solid to the free side (need not be "
+                       "unit length, not zero). Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["through", "normal"],
+)
+
+SPATIAL_SPHERE = _object(
+    "A rigid ball (a round object): the point stays outside it.",
+    {
+        "center": _xyz("Centre [x, y, z] in the surface's frame [length, m]. Required."),
+        "radius": _positive("Radius [length, m]; > 0. Required."),
+        "frame": _SURFACE_FRAME,
+    },
+    required=["center", "radius"],
+)
+
+SPATIAL_CONTACT = _object(
+    "Unilateral frictionless contact of a point with a rigid plane or sphere (exactly one): "
+    "an inequality constraint of the energy minimum; its normal force, gap and whether it "
+    "is active are reported under reactions.",
+    {
+        "name": _name("Names the contact in results (reactions). Default 'contact_<index>'."),
+        "point": {"type": "string", "description": "The point that touches. Required."},
+        "plane": SPATIAL_PLANE,
+        "sphere": SPATIAL_SPHERE,
+    },
+    required=["point"],
+    oneOf=[{"required": ["plane"], "not": {"required": ["sphere"]}},
+           {"required": ["sphere"], "not": {"required": ["plane"]}}],
+    **{"x-oneOf-message": "give the surface as exactly one of plane or sphere"},
+)
+
+# The keys that make a spatial model a mechanism (SpatialMechanism) rather than one chain.
+SPATIAL_MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
+
 SPATIAL_MODEL = _object(
     "A spatial mechanism (space: spatial): a serial chain of spatial elements from a fixed "
-    "base, and named points; every frame a pose in SE(3).",
+    "base and named points, every frame a pose in SE(3); optionally branches (a tree), "
+    "springs, closures (closed loops) and point contacts.",
     {
         "space": {"type": "string", "enum": ["spatial"],
                   "description": "'spatial' (this format). Required for a spatial model."},
         "base": SPATIAL_BASE,
-        "chain": {"type": "array", "minItems": 1, "items": SPATIAL_ELEMENT,
-                  "description": "The elements, base to tip. Required; at least one."},
+        "chain": _SPATIAL_CHAIN,
+        "branches": {"type": "array", "items": SPATIAL_BRANCH,
+                     "description": "Further chains mounted on frames (the second blade of a "
+                                    "stage, a hinge's crossing blade). Default none."},
+        "springs": {"type": "array", "items": SPATIAL_SPRING,
+                    "description": "Linear springs between points. Default none."},
+        "closures": {"type": "array", "items": SPATIAL_CLOSURE,
+                     "description": "Loop-closure constraints between points (ball, pin, "
+                                    "weld). Default none."},
+        "contacts": {"type": "array", "items": SPATIAL_CONTACT,
+                     "description": "Contacts of points with rigid planes or spheres. "
+                                    "Default none."},
         "points": {
             "type": ["object", "null"], "default": {},
             "description": "Named points (name: {frame, at, s}). Default: none.",
@@ -333,21 +461,45 @@ def build_spatial(data, doc, wrap, unknown):
     ``unknown``: the build's helpers that map core errors to key paths and name choices)."""
     model = data["model"]
     errors, names, elements = [], {"base": None}, []
-    for i, item in enumerate(model["chain"]):
-        (kind, opts), = item.items()
-        opts = opts or {}
-        path = ("model", "chain", i, kind)
-        name = opts.get("name", f"{kind}_{i}")
-        npath = path + ("name",) if "name" in opts else path
-        if name in names:
-            what = "reserved for the base frame" if name == "base" else "already used"
-            errors.append(doc.error(npath, f"the name {name!r} is {what}; element names must "
-                                           "be unique (they name frames)"))
+    chains = [("main", ("model", "chain"), model["chain"], None, None)]
+    for k, spec in enumerate(model.get("branches") or []):
+        path = ("model", "branches", k)
+        bname = spec["name"]
+        if bname in ("base", "main") or bname in names:
+            errors.append(doc.error(path + ("name",), f"the name {bname!r} is "
+                                    f"{'reserved' if bname in ('base', 'main') else 'already used'}"
+                                    "; branch and element names must be unique (they name "
+                                    "frames)"))
             continue
-        names[name] = path
-        elements.append(wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o)))
+        names[bname] = path
+        chains.append((bname, path + ("chain",), spec["chain"], spec.get("base", {}),
+                       spec.get("mount", "base")))
+    per_chain = []
+    for cname, cpath, items, cbase, mount in chains:
+        mine = []
+        for i, item in enumerate(items):
+            (kind, opts), = item.items()
+            opts = opts or {}
+            path = cpath + (i, kind)
+            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+            npath = path + ("name",) if "name" in opts else path
+            if name in names or name == "main":
+                what = ("reserved for the base frame" if name in ("base", "main")
+                        else "already used")
+                errors.append(doc.error(npath, f"the name {name!r} is {what}; element names "
+                                               "must be unique (they name frames)"))
+                continue
+            names[name] = path
+            mine.append(wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o)))
+        elements += mine
+        per_chain.append((cname, cpath, mine, cbase, mount))
     raise_all(errors)
-    frames = ["base"] + [e.name for e in elements]
+    frames = ["base"]
+    for k, (cname, cpath, mine, _, mount) in enumerate(per_chain):
+        if k and mount not in frames:
+            errors.append(doc.error(cpath[:-1] + ("mount",), unknown("frame", mount, frames)))
+        frames += ([cname] if k else []) + [e.name for e in mine]
+    raise_all(errors)
     points = {}
     for pname, spec in (model.get("points") or {}).items():
         path = ("model", "points", pname)
@@ -364,8 +516,12 @@ def build_spatial(data, doc, wrap, unknown):
         float(b.get("x", 0.0)), float(b.get("y", 0.0)), float(b.get("z", 0.0)),
         tuple(float(v) for v in b.get("rpy_deg", (0.0, 0.0, 0.0)))))
     subjects = {("point", n): ("model", "points", n) for n in points}
-    chain = wrap(doc, ("model",), lambda: SpatialChain(elements, points=points, base=base),
-                 subjects)
+    if any(model.get(k) for k in SPATIAL_MECHANISM_KEYS):
+        chain = _mechanism(model, per_chain, points, frames, base, doc, wrap, unknown,
+                           subjects)
+    else:
+        chain = wrap(doc, ("model",), lambda: SpatialChain(elements, points=points, base=base),
+                     subjects)
     loads = []
     for i, item in enumerate(data.get("loads") or []):
         (kind, o), = item.items()
@@ -402,6 +558,77 @@ def build_spatial(data, doc, wrap, unknown):
     return chain, loads, joints, by_name, points, point_names, frames
 
 
+def _base(b, path, doc, wrap):
+    b = b or {}
+    return wrap(doc, path, lambda: SpatialBase(
+        float(b.get("x", 0.0)), float(b.get("y", 0.0)), float(b.get("z", 0.0)),
+        tuple(float(v) for v in b.get("rpy_deg", (0.0, 0.0, 0.0)))))
+
+
+def _mechanism(model, per_chain, points, frames, base, doc, wrap, unknown, subjects):
+    """The spatial model as a :class:`SpatialMechanism`: the main chain and the branches
+    (each on its mount), the points, springs, closures and contacts, errors at their key
+    paths."""
+    errors, chains, mounts = [], {}, {}
+    for cname, cpath, mine, cbase, mount in per_chain:
+        pose = SpatialBase() if cbase is None else _base(cbase, cpath[:-1] + ("base",), doc,
+                                                         wrap)
+        chains[cname] = wrap(doc, cpath, lambda e=mine, b=pose: SpatialChain(e, base=b))
+        if mount is not None:
+            mounts[cname] = mount
+    springs, constraints, used = {}, {}, set()
+
+    def named(key, i, prefix, spec, pnames, pkey):
+        path = ("model", key, i)
+        name = spec.get("name", f"{prefix}_{i}")
+        ok = True
+        for j, pname in enumerate(pnames):
+            if pname not in points:
+                where = path + (pkey, j) if pkey == "between" else path + (pkey,)
+                errors.append(doc.error(where, unknown("point", pname, list(points))))
+                ok = False
+        if name in used:
+            errors.append(doc.error(path + ("name",) if "name" in spec else path,
+                                    f"the name {name!r} is used by another spring, closure "
+                                    "or contact; give each its own name"))
+            ok = False
+        used.add(name)
+        subjects[("spring" if key == "springs" else "constraint", name)] = path
+        return (name, path) if ok else (None, path)
+
+    for i, spec in enumerate(model.get("springs") or []):
+        name, path = named("springs", i, "spring", spec, spec["between"], "between")
+        if name:
+            springs[name] = wrap(doc, path, lambda s=spec: SpatialSpring(
+                *s["between"], float(s["stiffness"]),
+                float(s["rest_length"]) if "rest_length" in s else None))
+    for i, spec in enumerate(model.get("closures") or []):
+        name, path = named("closures", i, "closure", spec, spec["between"], "between")
+        if name:
+            constraints[name] = wrap(doc, path, lambda s=spec: SpatialClosure(
+                *s["between"], s.get("kind", "pin"),
+                tuple(float(v) for v in s.get("axis", (0.0, 0.0, 1.0)))))
+    for i, spec in enumerate(model.get("contacts") or []):
+        name, path = named("contacts", i, "contact", spec, [spec["point"]], "point")
+        shape = "plane" if "plane" in spec else "sphere"
+        surface = spec[shape]
+        frame = surface.get("frame", "base")
+        if frame not in frames:
+            errors.append(doc.error(path + (shape, "frame"), unknown("frame", frame, frames)))
+            continue
+        if name:
+            make = (lambda o=surface, f=frame: SpatialPlane(tuple(o["through"]),
+                                                            tuple(o["normal"]), f)) \
+                if shape == "plane" else \
+                (lambda o=surface, f=frame: Sphere(tuple(o["center"]), float(o["radius"]), f))
+            constraints[name] = SpatialContact(spec["point"],
+                                               wrap(doc, path + (shape,), make))
+    raise_all(errors)
+    return wrap(doc, ("model",), lambda: SpatialMechanism(
+        chains, mounts=mounts, points=points, springs=springs, constraints=constraints,
+        base=base), subjects)
+
+
 #: The key tables of the spatial format in docs/scenario-format.md (rendered as the planar
 #: ones are, by :mod:`sc_casadi.scenario.docs`).
 SPATIAL_DOC_TABLES = {
@@ -411,6 +638,12 @@ SPATIAL_DOC_TABLES = {
     "spatial-pin": SPATIAL_PIN,
     "spatial-points": SPATIAL_POINT,
     "spatial-base": SPATIAL_BASE,
+    "spatial-branch": SPATIAL_BRANCH,
+    "spatial-spring": SPATIAL_SPRING,
+    "spatial-closure": SPATIAL_CLOSURE,
+    "spatial-contact": SPATIAL_CONTACT,
+    "spatial-plane": SPATIAL_PLANE,
+    "spatial-sphere": SPATIAL_SPHERE,
     "spatial-force": SPATIAL_FORCE,
     "spatial-moment": SPATIAL_MOMENT,
     "spatial-tendon": SPATIAL_TENDON,

@@ -167,17 +167,21 @@ def reactions_table(reactions, lu, fu):
     """Constraint forces: what each closure or contact applies on its first point."""
     if not reactions:
         return []
-    rows = [("reaction", "on point", f"fx [{fu}]", f"fy [{fu}]", f"moment [{fu} {lu}]",
-             "contact")]
+    # a spatial mechanism's: force [fx, fy, fz] and moment [mx, my, mz]
+    spatial = any(isinstance(r.get("moment"), list) for r in reactions.values())
+    axes = ("fx", "fy", "fz", "mx", "my", "mz") if spatial else ("fx", "fy", "moment")
+    rows = [("reaction", "on point", *(f"{a} [{fu}{'' if a[0] == 'f' else ' ' + lu}]"
+                                       for a in axes), "contact")]
     for name, r in reactions.items():
-        force = r.get("force") or [None, None]
+        force = r.get("force") or [None] * (3 if spatial else 2)
+        moment = r.get("moment")
+        values = [*force, *(moment if isinstance(moment, list) else [moment])]
         if r.get("kind") == "contact":
             state = (f"touching, {number(r.get('normal_force'), 4)} {fu}" if r.get("active")
                      else f"open, gap {number(r.get('gap'), 3)} {lu}")
         else:
             state = ""
-        rows.append((name, str(r.get("point", "")), number(force[0]), number(force[1]),
-                     number(r.get("moment")), state))
+        rows.append((name, str(r.get("point", "")), *(number(v) for v in values), state))
     return table(rows)
 
 
