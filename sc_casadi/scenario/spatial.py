@@ -46,7 +46,7 @@ from ..model.spatial_constraints import (
 from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
 from ..model.spatial_mechanism import SpatialMechanism
 from .schema import NAME_PATTERN, SCENARIO_SCHEMA, core_default
-from .yamlio import raise_all
+from .yamlio import format_path, raise_all
 
 __all__ = ["SPATIAL_SCENARIO_SCHEMA", "SPATIAL_MODEL", "SPATIAL_FLEXURE", "SPATIAL_LINK",
            "SPATIAL_PIN", "SPATIAL_POINT", "SPATIAL_BASE", "SPATIAL_LOAD", "SPACES",
@@ -485,7 +485,7 @@ def build_spatial(data, doc, wrap, unknown):
             npath = path + ("name",) if "name" in opts else path
             if name in names or name == "main":
                 what = ("reserved for the base frame" if name in ("base", "main")
-                        else "already used")
+                        else f"already used by {format_path(names[name])}")
                 errors.append(doc.error(npath, f"the name {name!r} is {what}; element names "
                                                "must be unique (they name frames)"))
                 continue
