@@ -61,6 +61,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     from .reference.loaded_strip import LoadedStrip, LoadedStripError, solve_loaded_strip
     from .reference.mandrel import solve_mandrel
     from .reference.rod import RodSolution, solve_rod
+    from .reference.tendon_wrap import solve_tendon_wrap
     from .solve.batch import BatchResult, BatchSolver
     from .solve.contact import ContactResult, solve_contact
     from .solve.nested import EquilibriumProblem
@@ -101,6 +102,7 @@ _LAZY = {
     "Polygon": "model.constraints",
     "StripContact": "model.contact_along",
     "solve_mandrel": "reference.mandrel",
+    "solve_tendon_wrap": "reference.tendon_wrap",
     "ContactResult": "solve.contact",
     "solve_contact": "solve.contact",
     "FLEXURE_MODELS": "model.flexure",
@@ -179,6 +181,7 @@ __all__ = [
     "Polygon",
     "StripContact",
     "solve_mandrel",
+    "solve_tendon_wrap",
     "ContactResult",
     "solve_contact",
     "Mechanism",

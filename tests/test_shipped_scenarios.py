@@ -59,6 +59,7 @@ CHECKED = {
     "designed-finger.yaml": "test_designed_finger",
     "finger-design-grid.yaml": "test_finger_design_grid",
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
+    "tendon-finger-on-cylinder.yaml": "test_tendon_finger_on_cylinder",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
 }
@@ -529,6 +530,37 @@ def test_strip_over_mandrel(run):
         assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert entry["accuracy"]["max_boundary"] < 1e-4
+def test_tendon_finger_on_cylinder(run):
+    # the shooting reference of the finger under its cable (reference/tendon_wrap.py),
+    # nondimensional: lengths over L, forces over EI / L^2
+    from sc_casadi.reference.tendon_wrap import solve_tendon_wrap
+
+    code, data, _ = run("tendon-finger-on-cylinder.yaml")
+    assert code == 0
+    length, ei, radius = 0.06, 3.6e9 * 0.01 * 0.0008**3 / 12, 0.048
+    unit = ei / length**2
+    for name, tension in (("open", 0.4), ("light", 1.2), ("hard", 12.0)):
+        entry = variants(data)[name]["analyses"][0]
+        c = entry["contacts"]["object"]
+        ref = solve_tendon_wrap(tension / unit, offset=0.0004 / length,
+                                anchor=(0.072 / length, -0.12 / length),
+                                radius=radius / length)
+        x, y, angle = tip_of(entry)
+        assert x / length == pytest.approx(ref.tip[0], abs=1e-8)
+        assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
+        assert math.radians(angle) == pytest.approx(ref.tip[2], abs=1e-8)
+        assert c["penetration"] <= 1e-8
+        if ref.s_star == 0.0:
+            assert not c["active"] and c["force"] == [0.0, 0.0]
+            continue
+        assert c["active"] and c["method"] == "split"
+        # n = 6: s* to the truncation estimate's size (1.3e-5 L light, 2.7e-7 L hard)
+        s_star = c["regions"][0]["to_s"] / length
+        assert s_star == pytest.approx(ref.s_star, abs=3 * entry["accuracy"]["max_boundary"])
+        assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
+        assert c["tension"][0] / unit == pytest.approx(ref.tension, rel=1e-4)
+
+
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------
 
 def test_blade_flexure_buckling(run):

@@ -99,16 +99,22 @@ class Stretch(Flexure):
     def parameters(self):
         return np.r_[super().parameters(), np.zeros(CUT)]
 
+    # ``p`` is passed whole to Flexure's methods: they read L, EI and mass per length from
+    # p[:3] and a split piece's arc lengths after this class's n_parameters (the cut's).
     def transform(self, q, p):
-        return compose((p[3], p[4], p[5]), super().transform(q, p[:3]))
+        return compose((p[3], p[4], p[5]), super().transform(q, p))
 
-    def pose_at(self, q, p, s):
-        return compose((p[3], p[4], p[5]), super().pose_at(q, p[:3], s))
+    def pose_at(self, q, p, s, stretch=None):
+        return compose((p[3], p[4], p[5]), super().pose_at(q, p, s, stretch))
 
     def pose_at_fraction(self, q, p, u):
         """:meth:`pose_at` at the fixed fraction ``u`` of the length (a station): the Gauss
         nodes on ``[0, u L]`` are numbers, so the angles there are linear in ``q`` with
-        constant coefficients (a graph far smaller than for a symbolic arc length)."""
+        constant coefficients (a graph far smaller than for a symbolic arc length). On a
+        piece split at points along it (a load there) the pose inside the stretch that holds
+        it."""
+        if self.splits:
+            return self.pose_at(q, p, u * p[0], self.stretch_of(u * self.length))
         x, w = gauss_legendre(max(6, math.ceil(self.nodes * u)))
         phi = ca.mtimes(ca.DM(angle_basis(self.n, u * (1.0 + x) - 1.0)), q)
         half = u * p[0] / 2
@@ -118,7 +124,7 @@ class Stretch(Flexure):
         return compose((p[3], p[4], p[5]), local)
 
     def first_moment(self, q, p):
-        m, sx, sy = super().first_moment(q, p[:3])
+        m, sx, sy = super().first_moment(q, p)
         c, s = ca.cos(p[5]), ca.sin(p[5])
         return m, m * p[3] + c * sx - s * sy, m * p[4] + s * sx + c * sy
 
@@ -366,7 +372,8 @@ def expand(assembly, contacts, layouts, chain_name="strip"):
     so its tip frame, the points on it and the loads keep theirs), each free piece carries
     its stations (point contacts named ``contact~piece.station``) and each anchored contact
     piece an :class:`OnSurface` closure. A :class:`Chain` becomes a one-chain mechanism
-    named ``chain_name`` on a ground at the chain's base pose.
+    named ``chain_name`` on a ground at the chain's base pose (with ``~`` appended while
+    that name is one of the chain's frames: a chain and an element never share a name).
 
     Parameters
     ----------
@@ -378,6 +385,8 @@ def expand(assembly, contacts, layouts, chain_name="strip"):
     by_flexure = {c.flexure: (name, layouts[name]) for name, c in contacts.items()}
     flex_layouts = {f: lay for f, (_, lay) in by_flexure.items()}
     if isinstance(assembly, Chain):
+        while chain_name in assembly.frame_names or chain_name in assembly.points:
+            chain_name += "~"
         chains = {chain_name: Chain(assembly.elements, assembly.points, Pose())}
         mounts, points, springs, constraints, base = {}, {}, {}, {}, assembly.base
     else:

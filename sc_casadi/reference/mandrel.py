@@ -68,7 +68,7 @@ from ..errors import ScCasadiError
 
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
            "TouchSolution", "solve_circle_touch",
-           "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape"]
+           "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
 
@@ -97,6 +97,18 @@ def _integrate(y0, s0, s1, force, EI, dense=False):
         raise ContactReferenceError(f"integration failed: {sol.message}")
     end = sol.y[:, -1]
     return (end, sol.sol) if dense else end
+
+
+def integrate_rod(y0, s0, s1, force, EI, dense=False):
+    """The free rod's state ``[phi, kappa, x, y]`` carried from ``s0`` to ``s1`` under the
+    constant internal ``force`` (the module's rod equations, DOP853 at rtol 1e-12): the end
+    state, and with ``dense`` also the state as a function of arc length.
+
+    >>> end = integrate_rod([0.0, 0.0, 0.0, 0.0], 0.0, 1.0, (0.0, 0.0), 1.0)
+    >>> [round(float(v), 12) for v in end]
+    [0.0, 0.0, 1.0, 0.0]
+    """
+    return _integrate(y0, s0, s1, force, EI, dense)
 
 
 def free_shape(force, length=1.0, EI=1.0):
