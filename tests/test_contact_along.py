@@ -206,15 +206,13 @@ def test_a_surface_fixed_in_another_bodys_frame_moves_with_it():
     assert separation(res.contacts["mandrel"]) == pytest.approx(ref.s_star, abs=1e-4)
 
 
-def test_a_strip_contact_names_a_smooth_curvature_flexure():
-    chain = Chain([Link("arm", length=1.0)], points={"tip": Point("arm")})
-    with pytest.raises(ModelError, match="'arm' is a link"):
+def test_a_strip_contact_names_a_smooth_curvature_flexure_or_a_link():
+    chain = Chain([Flexure("arm", length=1.0, EI=1.0, model="discrete", segments=8)],
+                  points={"tip": Point("arm")})
+    with pytest.raises(ModelError, match="'arm' is a flexure"):
         solve_contact(chain, [], {"c": StripContact("arm", MANDREL)})
     with pytest.raises(ModelError, match="'nope' is no element"):
         solve_contact(BEAM, [], {"c": StripContact("nope", MANDREL)})
-    with pytest.raises(ModelError, match="one surface per flexure"):
-        solve_contact(BEAM, [], {"a": StripContact("beam", MANDREL),
-                                 "b": StripContact("beam", WEDGE)})
     with pytest.raises(ModelError, match="frame 'hand'"):
         solve_contact(BEAM, [], {"c": StripContact("beam", Circle((0, 0), 1.0, "hand"))})
 
@@ -271,8 +269,8 @@ def _scenario(contact, analysis="equilibrium: {}"):
     ("flexure: strip\n      point: tip\n      circle: {center: [0, -0.8], radius: 0.8}",
      "model.contacts[0]", "exactly one of point"),
     ("flexure: strip", "model.contacts[0]", "exactly one of circle, half_plane or polygon"),
-    ("flexure: pad\n      circle: {center: [0, -0.8], radius: 0.8}",
-     "model.contacts[0].flexure", "'pad' is a link"),
+    ("flexure: nope\n      circle: {center: [0, -0.8], radius: 0.8}",
+     "model.contacts[0].flexure", "'nope' is no element"),
     ("flexure: strip\n      polygon: {vertices: [[0, 0], [0, 1], [1, 0]]}",
      "model.contacts[0].polygon", "counter-clockwise"),
     ("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8, frame: hand}",
@@ -343,3 +341,24 @@ def test_a_closing_sweep_follows_the_exact_separation_point_step_by_step():
         else:
             assert separation(entry) == pytest.approx(ref.s_star, abs=1e-4)
         assert res.points["tip"].y == pytest.approx(ref.tip[1], abs=1e-8)
+
+
+def test_scenario_contacts_of_a_link_and_of_two_surfaces_on_one_flexure_run():
+    # the pad link against a stop below it, and a second body on the strip (clear of it):
+    # the run reports each contact under its own name, as the Python API does
+    from sc_casadi.scenario import parse_scenario, run_scenario
+
+    text = SCENARIO.replace("CONTACT", "flexure: strip\n      circle: {center: [0, -0.8], "
+                            "radius: 0.8}\n    - name: far\n      flexure: strip\n      circle: "
+                            "{center: [0, 5.0], radius: 0.5}\n    - name: stop\n      "
+                            "flexure: pad\n      half_plane: {through: [0, -0.55], normal: "
+                            "[0, 1]}").replace("ANALYSIS", "equilibrium: {}")
+    out = run_scenario(parse_scenario(text))
+    entry = out.results["analyses"][0]
+    assert entry["converged"], entry["message"]
+    c = entry["contacts"]
+    assert set(c) == {"mandrel", "far", "stop"}
+    assert c["mandrel"]["active"] and not c["far"]["active"] and c["far"]["gap"] > 4.0
+    assert c["stop"]["active"] and c["stop"]["forces"][0]["s"] == pytest.approx(0.1)
+    pad_end = entry["frames"]["pad"]
+    assert pad_end["y"] == pytest.approx(-0.55, abs=1e-9)

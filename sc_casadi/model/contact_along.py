@@ -55,7 +55,7 @@ from .se2 import Pose, compose
 __all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationContact",
            "PointOnSurface", "OnSurface", "Piece", "Layout", "expand", "surface_gap",
            "surface_normal", "arc_points", "polygon_feature", "polygon_world", "face_of",
-           "CUT"]
+           "CUT", "LinkContact", "link_start_name", "SurfaceSet", "nearest_member"]
 
 CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
 ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
@@ -79,7 +79,7 @@ class StripContact:
     def __post_init__(self):
         if not isinstance(self.flexure, str) or not self.flexure:
             raise ModelError("a strip contact names its flexure (a non-empty string)")
-        if not isinstance(self.surface, SURFACES):
+        if not isinstance(self.surface, (*SURFACES, SurfaceSet)):
             raise ModelError(f"contact along {self.flexure!r}: the surface is a "
                              f"{type(self.surface).__name__}; use Circle, HalfPlane or Polygon")
         check_count(self.stations, f"contact along {self.flexure!r}: stations", 4, MAX_STATIONS)
@@ -225,11 +225,67 @@ class StationPoint(Point):
 
 
 @dataclass(frozen=True)
+class SurfaceSet:
+    r"""Several rigid surfaces one flexure must stay outside of, fixed in one ``frame``: the
+    union of the bodies. Its gap is the smallest of theirs,
+    :math:`g = \min_j g_j`, so a station outside it is outside every one (a strip between
+    two cylinders, pressed by one onto a flat). The solver treats it as one surface and
+    reports each member's forces under its own contact."""
+
+    members: tuple
+
+    def __post_init__(self):
+        if len(self.members) < 2 or not all(isinstance(m, SURFACES) for m in self.members):
+            raise ModelError("a surface set holds two or more of Circle, HalfPlane, Polygon")
+        frames = {m.frame for m in self.members}
+        if len(frames) != 1:
+            raise ModelError(f"the surfaces on one flexure are fixed in one frame; they are "
+                             f"in {', '.join(sorted(frames))}")
+
+    @property
+    def frame(self):
+        return self.members[0].frame
+
+    @property
+    def shape(self):
+        return "set:" + ",".join(m.shape for m in self.members)
+
+    @property
+    def n_parameters(self):
+        return sum(m.n_parameters for m in self.members)
+
+    def parameters(self):
+        return np.concatenate([m.parameters() for m in self.members])
+
+    def gap(self, pose, frame, p):
+        out, i = None, 0
+        for m in self.members:
+            g = m.gap(pose, frame, p[i:i + m.n_parameters])
+            out = g if out is None else ca.fmin(out, g)
+            i += m.n_parameters
+        return out
+
+
+def nearest_member(surface, xy, frame_pose):
+    """The member of a :class:`SurfaceSet` nearest to the world point ``xy`` (the surface
+    itself if it is not a set), and its index (0)."""
+    if not isinstance(surface, SurfaceSet):
+        return surface, 0
+    gaps = [abs(float(surface_gap(m, [xy], frame_pose)[0])) for m in surface.members]
+    j = int(np.argmin(gaps))
+    return surface.members[j], j
+
+
+@dataclass(frozen=True)
 class StationContact(Contact):
     """A station of a strip contact: a point contact whose point starts from a solved shape,
-    not from rest (the solver checks it)."""
+    not from rest (the solver checks it); its surface may be a :class:`SurfaceSet`."""
 
     open_at_rest = False
+
+    def __post_init__(self):
+        if not isinstance(self.surface, SurfaceSet):
+            super().__post_init__()
 
 
 @dataclass(frozen=True)
@@ -290,6 +346,114 @@ class OnSurface:
 
     def is_angle(self):
         return [False, True]
+
+
+@dataclass(frozen=True)
+class LinkContact:
+    r"""Frictionless contact of a rigid link's centre line, the segment
+    :math:`a + t\,\ell\,e`, :math:`t \in [0, 1]`, from its proximal pose :math:`(a, e)` (the
+    named ``point``, at the link's start) along the link's length ``length``, with a rigid
+    ``surface``: the segment stays outside it everywhere. Residuals (inequalities, each
+    :math:`\ge 0`; each one's multiplier a concentrated force):
+
+    * circle (centre :math:`c`, radius :math:`R`): the distance of its nearest point,
+      :math:`|a + t^*\ell e - c| - R`, :math:`t^* = \mathrm{clip}((c - a)\cdot e/\ell, 0, 1)`
+      (one residual, continuously differentiable: the touch may slide along the link);
+    * half-plane: the two ends' gaps (the segment is outside a half-plane exactly when both
+      ends are; a link lying flat on it presses at both);
+    * polygon: the two ends' gaps, and per vertex :math:`v_i` its side of the link's line,
+      :math:`\sigma\, n\cdot(v_i - a)`, where it projects inside the segment (:math:`\sigma`:
+      the side the polygon's centroid lies on; elsewhere its distance from the nearer end):
+      a vertex pressing the link's side, or an end on a face.
+    """
+
+    point: str
+    surface: object
+    length: float
+
+    equality = False
+    open_at_rest = True
+
+    def __post_init__(self):
+        if not isinstance(self.surface, SURFACES):
+            raise ModelError(f"link contact at {self.point!r}: the surface is a "
+                             f"{type(self.surface).__name__}; use Circle, HalfPlane or Polygon")
+        check_positive(self.length, f"link contact at {self.point!r}: length")
+
+    @property
+    def size(self):
+        if isinstance(self.surface, Circle):
+            return 1
+        if isinstance(self.surface, HalfPlane):
+            return 2
+        return 2 + len(self.surface.vertices)
+
+    @property
+    def n_parameters(self):
+        return 1 + self.surface.n_parameters
+
+    @property
+    def points_used(self):
+        return (self.point,)
+
+    @property
+    def frames_used(self):
+        return (self.surface.frame,)
+
+    def structure(self):
+        return ("link_contact", self.surface.shape, self.point, self.surface.frame,
+                self.surface.n_parameters)
+
+    def parameters(self):
+        return np.r_[self.length, self.surface.parameters()]
+
+    def partner(self, frames, points):
+        return frames[self.surface.frame]
+
+    def ends(self, pa, p):
+        """The segment's ends (symbolic ``(x, y, angle)``)."""
+        c, s = ca.cos(pa[2]), ca.sin(pa[2])
+        return (pa[0], pa[1], pa[2]), (pa[0] + p[0] * c, pa[1] + p[0] * s, pa[2])
+
+    def residual(self, pa, frame, p):
+        a, b = self.ends(pa, p)
+        q = p[1:]
+        surf = self.surface
+        if isinstance(surf, Circle):
+            cx, cy, _ = compose(frame, (q[0], q[1], 0.0))
+            ex, ey = ca.cos(pa[2]), ca.sin(pa[2])
+            t = ca.fmin(ca.fmax((cx - a[0]) * ex + (cy - a[1]) * ey, 0.0), p[0])
+            return [ca.sqrt((a[0] + t * ex - cx) ** 2 + (a[1] + t * ey - cy) ** 2 + 1e-300)
+                    - q[2]]
+        out = [surf.gap(a, frame, q), surf.gap(b, frame, q)]
+        if isinstance(surf, HalfPlane):
+            return out
+        m = len(surf.vertices)
+        verts = [compose(frame, (q[2 * i], q[2 * i + 1], 0.0))[:2] for i in range(m)]
+        ex, ey = ca.cos(pa[2]), ca.sin(pa[2])
+        gx = sum(v[0] for v in verts) / m - a[0]
+        gy = sum(v[1] for v in verts) / m - a[1]
+        side = ca.sign(-ey * gx + ex * gy)
+        for vx, vy in verts:
+            dx, dy = vx - a[0], vy - a[1]
+            t = dx * ex + dy * ey
+            across = side * (-ey * dx + ex * dy)
+            beyond = ca.if_else(t < 0.0, ca.sqrt(dx ** 2 + dy ** 2 + 1e-300),
+                                ca.sqrt((vx - b[0]) ** 2 + (vy - b[1]) ** 2 + 1e-300))
+            out.append(ca.if_else((t >= 0.0) * (t <= p[0]), across, beyond))
+        return out
+
+    def reaction_entry(self, residual, force, active):
+        return {"kind": "link_contact", "gap": float(np.min(residual)),
+                "normal_force": float(np.sum(force)), "active": bool(np.any(active))}
+
+    def is_angle(self):
+        return [False] * self.size
+
+
+def link_start_name(contact, link):
+    """The name of the point at the start of a contacted ``link`` (its proximal pose)."""
+    return f"{contact}~{link}.start"
 
 
 @dataclass(frozen=True)
@@ -365,7 +529,7 @@ def _remap_point(pt, layouts, elements):
     return pt
 
 
-def expand(assembly, contacts, layouts, chain_name="strip"):
+def expand(assembly, contacts, layouts, chain_name="strip", links=None):
     """The mechanism that solves ``assembly`` with the strip ``contacts`` in ``layouts``.
 
     Each contacted flexure becomes its pieces in series (the last keeps the flexure's name,
@@ -381,6 +545,10 @@ def expand(assembly, contacts, layouts, chain_name="strip"):
     contacts : mapping of str to StripContact
     layouts : mapping of str to Layout
         By contact name.
+    links : mapping of str to StripContact, optional
+        Contacts naming a rigid link: each adds a point at the link's start (its proximal
+        pose, named :func:`link_start_name`) and a :class:`LinkContact` of the link's
+        segment with the surface, named as the contact.
     """
     by_flexure = {c.flexure: (name, layouts[name]) for name, c in contacts.items()}
     flex_layouts = {f: lay for f, (_, lay) in by_flexure.items()}
@@ -433,6 +601,15 @@ def expand(assembly, contacts, layouts, chain_name="strip"):
                 else:
                     points[pname] = StationPoint(frame, (0.0, 0.0), pc.length, 1.0)
                     constraints[pname] = PointOnSurface(pname, end[1])
+    for lname, contact in (links or {}).items():
+        for cname, chain in new_chains.items():
+            names = [e.name for e in chain.elements]
+            if contact.flexure in names:
+                k = names.index(contact.flexure)
+                start = link_start_name(lname, contact.flexure)
+                points[start] = Point(names[k - 1] if k else cname, (0.0, 0.0))
+                constraints[lname] = LinkContact(start, contact.surface,
+                                                 chain.elements[k].length)
     return Mechanism(new_chains, mounts=mounts, points=points, springs=springs,
                      constraints=constraints, base=base)
 
@@ -454,6 +631,8 @@ def surface_gap(surface, xy, frame_pose):
     """Signed distance of world points ``xy`` (N x 2) from ``surface`` (fixed in a frame at
     ``frame_pose``): positive outside. The same gap as the symbolic contacts'."""
     xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    if isinstance(surface, SurfaceSet):
+        return np.min([surface_gap(m, xy, frame_pose) for m in surface.members], axis=0)
     if isinstance(surface, Circle):
         c = _world(frame_pose, [surface.center])[0]
         return np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]) - surface.radius

@@ -67,7 +67,8 @@ import scipy.optimize
 from ..errors import ScCasadiError
 
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
-           "TouchSolution", "solve_circle_touch",
+           "TouchSolution", "solve_circle_touch", "LinkTouchSolution", "solve_link_touch",
+           "MandrelStopSolution", "solve_mandrel_with_stop",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -419,3 +420,155 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
         raise ContactReferenceError("circle touch: the disc would pull")
     return TouchSolution(float(sc), float(n_force), tuple(n_force * nu),
                          (end[2], end[3], end[0]), float(k0))
+
+
+@dataclass(frozen=True)
+class LinkTouchSolution:
+    """A strip with a rigid link at its tip, loaded at the link's end, touching a body with
+    the link: where along the link (``s`` from the link's start), the body's push
+    ``contact_force`` on the link, the link's end ``tip`` pose and the strip's
+    ``base_curvature``."""
+
+    s: float
+    normal_force: float
+    contact_force: tuple
+    tip: tuple
+    base_curvature: float
+
+
+def solve_link_touch(force, link_length, touch, length=1.0, EI=1.0, guess=None):
+    r"""A cantilever strip (clamped at the origin along :math:`+x`) carrying a rigid link of
+    ``link_length`` straight on at its tip, a ``force`` at the link's end, the link touching a
+    body (frictionless):
+
+    * ``("end", through, normal)``: the link's end rests on the line through ``through`` with
+      the unit ``normal`` (its free side), pushed along ``normal``;
+    * ``("side", center, radius[, away])``: the link's side rests on a disc (``radius`` 0: a
+      polygon's vertex), tangent to it, pushed along the link's normal at the touching point
+      :math:`s = (c - a)\cdot e`, the normal on the side of the vector ``away`` (default:
+      the side of the link's start from the centre, which a vertex on the link leaves
+      undecided).
+
+    The strip is a free elastica under the constant internal force :math:`F + N
+u`; its tip
+    carries the moment of those forces about it through the link, so
+    :math:`EI\kappa(L) = (r_F - r_L)	imes F + (r_N - r_L)	imes N
+u`. Unknowns
+    :math:`\kappa(0)`, :math:`N` and the strip's tip pose (which places the link and its
+    normal), from that, the tip pose reached, and the contact's geometry (the end on the
+    line; the disc's centre at ``radius`` from the link's line), by Powell's hybrid method;
+    ``guess`` starts it: ``[kappa(0), N, tip angle, tip x, tip y]`` of the strip.
+    """
+    force = np.asarray(force, dtype=float)
+    kind = touch[0]
+
+    def pieces(x):
+        # phi, (xl, yl): the strip's tip pose, which sets the link and its normal
+        k0, n_force, phi, xl, yl = x
+        e = np.array([math.cos(phi), math.sin(phi)])
+        side = _link_normal(touch, e, np.array([xl, yl]))
+        end = _integrate([0.0, k0, 0.0, 0.0], 0.0, length, tuple(force + n_force * side), EI)
+        return end, e, side
+
+    def residual(x):
+        end, e, nu = pieces(x)
+        rl = end[2:4]
+        tip = rl + link_length * e
+        if kind == "end":
+            at = tip
+            geo = np.dot(np.asarray(touch[2], float), tip - np.asarray(touch[1], float))
+        else:
+            c = np.asarray(touch[1], dtype=float)
+            at = rl + ((c - rl) @ e) * e
+            geo = float(nu @ (rl - c)) - touch[2]  # the line's distance from c, along nu
+        m = _cross(tip - rl, force) + _cross(at - rl, x[1] * nu)
+        return [(EI * end[1] - m) / (EI / length), geo / length, end[0] - x[2],
+                (end[2] - x[3]) / length, (end[3] - x[4]) / length]
+
+    if guess is None:
+        guess = [0.0, 0.0, 0.0, length, 0.0]
+    sol = scipy.optimize.root(residual, guess, method="lm",
+                              options={"xtol": 1e-15, "ftol": 1e-15})
+    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
+    if np.max(np.abs(residual(sol.x))) > 1e-11:
+        raise ContactReferenceError(f"link touch: no convergence ({sol.message}, residual "
+                                    f"{np.max(np.abs(residual(sol.x))):.2g})")
+    end, e, nu = pieces(sol.x)
+    k0, n_force = sol.x[:2]
+    if n_force < 0:
+        raise ContactReferenceError("link touch: the body would pull")
+    rl = end[2:4]
+    s = link_length if kind == "end" else float((np.asarray(touch[1], float) - rl) @ e)
+    tip = rl + link_length * e
+    return LinkTouchSolution(s, float(n_force), tuple(n_force * nu),
+                             (float(tip[0]), float(tip[1]), float(end[0])), float(k0))
+
+
+def _cross(a, b):
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _link_normal(touch, e, start):
+    """The direction the body pushes the link: the line's normal, or the link's normal away
+    from the disc's centre."""
+    if touch[0] == "end":
+        n = np.asarray(touch[2], dtype=float)
+        return n / np.linalg.norm(n)
+    left = np.array([-e[1], e[0]])
+    away = np.asarray(touch[3], dtype=float) if len(touch) > 3 else \
+        start - np.asarray(touch[1], dtype=float)
+    return left if left @ away > 0 else -left
+
+
+@dataclass(frozen=True)
+class MandrelStopSolution:
+    """The strip on a mandrel with its tip on a flat stop: ``s_star`` where it leaves the
+    mandrel, the stop's push ``stop_force`` on the tip, the mandrel's resultant
+    ``mandrel_force``, the axial ``tension`` along the wrap, the ``tip`` pose."""
+
+    s_star: float
+    stop_force: tuple
+    mandrel_force: tuple
+    tension: float
+    tip: tuple
+
+
+def solve_mandrel_with_stop(force, through, normal, radius, length=1.0, EI=1.0, guess=None):
+    r"""The strip of :func:`solve_mandrel` (clamped tangent on top of a mandrel of ``radius``
+    about :math:`(0, -R)`) under a tip ``force`` (a vector), its tip resting on the line
+    through ``through`` with unit ``normal`` (the free side): on the arc to :math:`s^*`, free
+    beyond under :math:`F + N
+u`. Unknowns :math:`s^*` and :math:`N \ge 0` from
+    :math:`\kappa(L) = 0` and the tip on the line (Powell's hybrid method from ``guess``,
+    ``[s*, N]``). The mandrel's resultant is :math:`(T, 0) - F - N
+u`, :math:`T` the axial
+    force along the wrap (the strip beyond the clamp in balance)."""
+    force = np.asarray(force, dtype=float)
+    nvec = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+    p0 = np.asarray(through, dtype=float)
+    R = float(radius)
+
+    def end_of(x):
+        s_star, n_force = x
+        th = s_star / R
+        y0 = [-th, -1.0 / R, R * math.sin(th), R * math.cos(th) - R]
+        return _integrate(y0, s_star, length, tuple(force + n_force * nvec), EI)
+
+    def residual(x):
+        end = end_of(x)
+        return [end[1] * length, float(nvec @ (end[2:4] - p0)) / length]
+
+    sol = scipy.optimize.root(residual, guess if guess is not None else [0.5 * length, 0.0],
+                              method="hybr", options={"xtol": 1e-15})
+    if np.max(np.abs(residual(sol.x))) > 1e-11:
+        raise ContactReferenceError(f"mandrel with a stop: no convergence ({sol.message})")
+    s_star, n_force = sol.x
+    if n_force < 0 or not 0 < s_star < length:
+        raise ContactReferenceError("mandrel with a stop: the stop would pull, or no wrap")
+    end = end_of(sol.x)
+    th = s_star / R
+    inner = force + n_force * nvec
+    tension = float(inner @ np.array([math.cos(th), -math.sin(th)]))
+    mandrel = np.array([tension, 0.0]) - inner
+    return MandrelStopSolution(float(s_star), tuple(n_force * nvec), tuple(mandrel), tension,
+                               (float(end[2]), float(end[3]), float(end[0])))

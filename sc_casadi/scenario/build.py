@@ -511,24 +511,27 @@ def _strip_contacts(model, by_name, frames, doc, errors):
             continue
         path = ("model", "contacts", i)
         e = by_name.get(spec["flexure"])
-        if not isinstance(e, Flexure) or e.model != "smooth_curvature":
+        if not isinstance(e, (Flexure, Link)) or getattr(e, "model",
+                                                          "smooth_curvature") != "smooth_curvature":
             what = ("no element" if e is None else f"a {e.kind}" if not isinstance(e, Flexure)
                     else f"a {e.model} flexure")
             flexures = [n for n, x in by_name.items() if isinstance(x, Flexure)]
             errors.append(doc.error(path + ("flexure",), (
                 f"{spec['flexure']!r} is {what}; a contact along a flexure names a "
-                "smooth-curvature flexure" + (f" (flexures: {', '.join(flexures)})"
-                                              if flexures else ""))))
+                "smooth-curvature flexure or a link" + (f" (flexures: {', '.join(flexures)})"
+                                                        if flexures else ""))))
             continue
         surface = _surface(spec, path, frames, doc, errors)
         if surface is None:
             continue
         stations = int(spec.get("stations", default("model.contacts[].stations")))
         name = spec.get("name", f"contact_{i}")
-        if any(c.flexure == e.name for c in out.values()):
-            errors.append(doc.error(path + ("flexure",), (
-                f"flexure {e.name!r} already has a contact; one surface per flexure (merge "
-                "the bodies into one convex polygon, or split the flexure)")))
+        other = next((c for c in out.values() if c.flexure == e.name), None)
+        if other is not None and other.surface.frame != surface.frame:
+            errors.append(doc.error(path + (next(k for k in ("circle", "half_plane", "polygon")
+                                                 if k in spec), "frame"), (
+                f"the surfaces on flexure {e.name!r} are fixed in one frame: another contact "
+                f"on it has {other.surface.frame!r}, this one {surface.frame!r}")))
             continue
         out[name] = _wrap(doc, path, lambda s=surface, n=stations, f=e.name:
                           StripContact(f, s, n))

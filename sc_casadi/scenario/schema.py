@@ -475,9 +475,12 @@ CONTACT = _object(
         "point": {"type": "string", "description": "The point that touches. Give point or "
                                                    "flexure."},
         "flexure": {"type": "string", "description": "A smooth-curvature flexure every "
-                                                     "section of which stays outside (one "
-                                                     "surface per flexure). Give point or "
-                                                     "flexure."},
+                                                     "section of which stays outside, or a "
+                                                     "rigid link whose centre line does. "
+                                                     "Several contacts may name one flexure "
+                                                     "(a strip between two bodies), their "
+                                                     "surfaces fixed in one frame. Give "
+                                                     "point or flexure."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
                              4, 2000, default=32),

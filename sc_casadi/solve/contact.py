@@ -62,13 +62,17 @@ from ..model.basis import angle_basis, gauss_legendre
 from ..model.constraints import Polygon
 from ..model.contact_along import (
     Layout,
+    LinkContact,
     Piece,
     Stretch,
     StripContact,
     SurfaceArc,
+    SurfaceSet,
     arc_points,
     expand,
     face_of,
+    link_start_name,
+    nearest_member,
     piece_name,
     polygon_feature,
     polygon_world,
@@ -77,12 +81,13 @@ from ..model.contact_along import (
     surface_normal,
 )
 from ..model.flexure import Flexure
+from ..model.links import Link
 from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
-__all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "PIECE_STATIONS",
-           "DENSE"]
+__all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "link_report",
+           "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
 DENSE = 400  # samples of the gap along a free piece in the dense check
@@ -154,6 +159,9 @@ class ContactResult:
                                            default_factory=lambda: MappingProxyType({}))
     penetration: float = math.nan
     given: object = field(repr=False, default=None)
+    # a contact whose flexure has other surfaces too: the name its flexure is solved under
+    aliases: MappingProxyType = field(repr=False,
+                                      default_factory=lambda: MappingProxyType({}))
 
     def flexure_stress(self, name):
         """``flexures`` entry of the flexure of contact ``name`` (peak curvature over its
@@ -212,6 +220,13 @@ class ContactResult:
     def strip(self, name, num=DENSE):
         """``(s, xy, angle, curvature)`` sampled along the flexure of contact ``name``
         (``num`` samples a piece, ends included): for dense checks and plots."""
+        con = self.equilibrium.chain.constraints.get(name)
+        if isinstance(con, LinkContact):  # a link: its centre line (curvature 0)
+            start = self.equilibrium.points[con.point]
+            s = np.linspace(0.0, con.length, num)
+            xy = np.c_[start.x + s * math.cos(start.angle), start.y + s * math.sin(start.angle)]
+            return s, xy, np.full(num, start.angle), np.zeros(num)
+        name = self.aliases.get(name, name)
         return strip_samples(self.equilibrium, self.descriptions[name], self.layouts[name],
                              num)
 
@@ -503,6 +518,8 @@ def _corner_near(surface, samples, s_touch, frame_pose, length):
     """For a polygon: ``(s, vertex, side)`` where the strip passes a vertex within a tenth
     of its length of the touching station ``s_touch`` (``side``: which side of the strip the
     polygon lies, +1 its left), else None."""
+    surface = nearest_member(surface, samples[1][int(np.argmin(np.abs(samples[0] - s_touch)))],
+                             frame_pose)[0]
     if not isinstance(surface, Polygon):
         return None
     s, xy, angle, _ = samples
@@ -524,7 +541,9 @@ def _corner_near(surface, samples, s_touch, frame_pose, length):
 
 def _surface_curvature(surface, xy, angle, frame_pose, length):
     """The signed curvature of a strip lying on ``surface`` at world point ``xy`` heading
-    ``angle``, and the face it lies on (the surface, or a polygon's edge line)."""
+    ``angle``, and the face it lies on (the surface, or a polygon's edge line; of a set, its
+    member nearest to ``xy``)."""
+    surface = nearest_member(surface, xy, frame_pose)[0]
     nu = surface_normal(surface, xy, frame_pose)[0]
     side = -math.sin(angle) * nu[0] + math.cos(angle) * nu[1]  # strip's left normal . nu
     if isinstance(surface, Polygon):
@@ -544,6 +563,7 @@ class _Solver:
     contacts: dict
     options: dict | None
     load_factor: float
+    links: dict = field(default_factory=dict)  # contacts of rigid links (LinkContact)
 
     def __post_init__(self):
         self.lengths = {n: self.assembly.element(c.flexure).length
@@ -559,7 +579,7 @@ class _Solver:
         self.force_scale = max(sizes)
 
     def mechanism(self, layouts):
-        return expand(self.assembly, self.contacts, layouts, CHAIN_NAME)
+        return expand(self.assembly, self.contacts, layouts, CHAIN_NAME, self.links)
 
     def solve(self, layouts, start=None, previous=None):
         mech = self.mechanism(layouts)
@@ -932,31 +952,139 @@ def contact_report(res, solver, layouts, length=None):
     return out
 
 
+def link_report(res, solver):
+    """Per contact of a rigid link: ``active``, ``force`` (the resultant on the link),
+    ``regions`` (the arc lengths along the link where it touches, ``from_s = to_s``),
+    ``forces`` (concentrated: ``s`` along the link, ``force``), ``gap`` (the link's nearest
+    distance from the surface, 0 where it touches), ``tension`` (empty). Each force is its
+    residual's multiplier along the residual's gradient with respect to the touching point
+    (the surface's normal; at a polygon's vertex the link's normal)."""
+    out = {}
+    length = res.chain.characteristic_length()
+    for name, contact in solver.links.items():
+        start = res.points[link_start_name(name, contact.flexure)]
+        entry = res.reactions[name]
+        con = res.chain.constraints[name]
+        ell = con.length
+        e = np.array([math.cos(start.angle), math.sin(start.angle)])
+        a = np.array([start.x, start.y])
+        frame_pose = res.frames[contact.surface.frame]
+        nus = np.array(entry["multipliers"])
+        ts = np.linspace(0.0, 1.0, DENSE) * ell
+        gap = float(np.min(surface_gap(contact.surface, a + ts[:, None] * e, frame_pose)))
+        forces = []
+        surf = contact.surface
+        if isinstance(surf, Polygon):
+            verts = polygon_world(surf, frame_pose)
+            g = verts.mean(axis=0) - a
+            side = 1.0 if e[0] * g[1] - e[1] * g[0] > 0 else -1.0
+            spots = [(0.0, None), (ell, None)] + [(float((v - a) @ e), v) for v in verts]
+        elif hasattr(surf, "radius"):
+            c = _world_point(frame_pose, surf.center)
+            spots = [(float(min(max((np.array(c) - a) @ e, 0.0), ell)), None)]
+        else:
+            spots = [(0.0, None), (ell, None)]
+        for (t, vertex), nu in zip(spots, nus):
+            if not nu > FORCE_FLOOR * solver.force_scale:
+                continue
+            if vertex is None:
+                normal = surface_normal(surf, (a + t * e)[None, :], frame_pose)[0]
+            else:  # the vertex pushes the link's side away from the polygon
+                normal = -side * np.array([-e[1], e[0]])
+            f = nu * normal
+            forces.append({"s": float(t), "force": [float(f[0]), float(f[1])],
+                           "kind": "concentrated"})
+        forces.sort(key=lambda f: f["s"])
+        total = np.sum([f["force"] for f in forces], axis=0) if forces else np.zeros(2)
+        out[name] = {"active": bool(forces), "force": [float(total[0]), float(total[1])],
+                     "regions": [{"from_s": f["s"], "to_s": f["s"]} for f in forces],
+                     "forces": forces, "gap": 0.0 if forces else max(gap, 0.0),
+                     "tension": [], "element": "link",
+                     "penetration": max(-gap, 0.0) / length}
+    return out
+
+
 def _check_contacts(assembly, contacts):
+    """``(strips, links)``: the contacts along smooth-curvature flexures and those of rigid
+    links, each checked (its element, its surface's frame)."""
     if not isinstance(contacts, dict):
         contacts = dict(contacts)
     seen = {}
     names = {e.name: e for e in assembly.elements}
+    links = {}
     for name, c in contacts.items():
         if not isinstance(c, StripContact):
             raise ModelError(f"contact {name!r} is a {type(c).__name__}; use StripContact")
         e = names.get(c.flexure)
-        if not isinstance(e, Flexure) or e.model != "smooth_curvature":
-            what = "no element" if e is None else f"a {e.kind} ({getattr(e, 'model', '')})"
-            raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
-                             "names a smooth-curvature flexure", subject=("contact", name))
-        if c.flexure in seen:
-            raise ModelError(f"contacts {seen[c.flexure]!r} and {name!r} both name flexure "
-                             f"{c.flexure!r}; one surface per flexure (merge the bodies into "
-                             "one convex polygon, or split the flexure)",
-                             subject=("contact", name))
-        seen[c.flexure] = name
         frames = set(assembly.frame_names)
         if c.surface.frame not in frames:
             raise ModelError(f"contact {name!r}: the surface is fixed in frame "
                              f"{c.surface.frame!r}, which does not exist; frames are "
                              f"{', '.join(frames)}", subject=("contact", name))
-    return contacts
+        if isinstance(e, Link):  # a rigid segment: any number of surfaces
+            links[name] = c
+            continue
+        if not isinstance(e, Flexure) or e.model != "smooth_curvature":
+            what = "no element" if e is None else f"a {e.kind} ({getattr(e, 'model', '')})"
+            raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
+                             "names a smooth-curvature flexure or a link",
+                             subject=("contact", name))
+        seen.setdefault(c.flexure, []).append(name)
+    return _grouped(contacts, seen), links
+
+
+def _grouped(contacts, by_flexure):
+    """``{name: StripContact}`` with one entry per contacted flexure: the surfaces of the
+    contacts naming one flexure joined in a :class:`SurfaceSet` under their names joined by
+    ``+`` (the stations the most any of them asks)."""
+    out = {}
+    for flexure, names in by_flexure.items():
+        if len(names) == 1:
+            out[names[0]] = contacts[names[0]]
+            continue
+        try:
+            surface = SurfaceSet(tuple(contacts[n].surface for n in names))
+        except ModelError as err:
+            raise ModelError(f"contacts {', '.join(map(repr, names))} on flexure {flexure!r}: "
+                             f"{err}", subject=("contact", names[-1])) from None
+        out["+".join(names)] = StripContact(flexure, surface,
+                                            max(contacts[n].stations for n in names))
+    return out
+
+
+def _split_groups(report, res, solver, layouts):
+    """The report of each surface set told per contact given: each force, region and
+    tension under the member nearest to the strip where it acts, each member's own gap."""
+    out, aliases = {}, {}
+    for name, entry in report.items():
+        contact = solver.contacts.get(name)
+        if contact is None or not isinstance(contact.surface, SurfaceSet):
+            out[name] = entry
+            continue
+        names = name.split("+")
+        frame_pose = solver.frame_pose(res, contact)
+        s_all, xy, _, _ = strip_samples(res, contact, layouts[name], 200)
+
+        def member_at(s, surface=contact.surface, s_all=s_all, xy=xy, pose=frame_pose):
+            return nearest_member(surface, xy[int(np.argmin(np.abs(s_all - s)))], pose)[1]
+
+        pieces = sorted((r for r in entry["regions"] if r["to_s"] > r["from_s"]),
+                        key=lambda r: r["from_s"])
+        tension_of = {(r["from_s"], r["to_s"]): t for r, t in zip(pieces, entry["tension"])}
+        for j, member in enumerate(contact.surface.members):
+            forces = [f for f in entry["forces"] if member_at(f["s"]) == j]
+            regions = [r for r in entry["regions"]
+                       if member_at((r["from_s"] + r["to_s"]) / 2) == j]
+            total = np.sum([f["force"] for f in forces], axis=0) if forces else np.zeros(2)
+            gap = max(float(np.min(surface_gap(member, xy, frame_pose))), 0.0)
+            out[names[j]] = {**entry, "active": bool(regions),
+                             "force": [float(total[0]), float(total[1])],
+                             "regions": regions, "forces": forces,
+                             "gap": 0.0 if regions else gap,
+                             "tension": [tension_of[(r["from_s"], r["to_s"])] for r in regions
+                                         if (r["from_s"], r["to_s"]) in tension_of]}
+            aliases[names[j]] = name
+    return out, aliases
 
 
 def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
@@ -988,8 +1116,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     """
     if method not in ("split", "plain"):
         raise ModelError(f"method must be 'split' or 'plain', got {method!r}")
-    contacts = _check_contacts(assembly, contacts)
-    solver = _Solver(assembly, tuple(loads), contacts, options, float(load_factor))
+    contacts, links = _check_contacts(assembly, contacts)
+    solver = _Solver(assembly, tuple(loads), contacts, options, float(load_factor), links)
     if start is not None and start.converged and start.method == method:
         warm = _from_neighbour(solver, start, method, truncation)
         if warm is not None:
@@ -1201,11 +1329,13 @@ def _finish(solver, res, layouts, used, truncation):
     if isinstance(solver.assembly, Chain):
         frames = tuple(f for f in frames if f != "base")
     report = contact_report(res, solver, layouts) if res.converged else {}
+    links = link_report(res, solver) if res.converged else {}
     message, converged, stable = res.message, res.converged, res.stable
     depth = math.nan
     if converged:
         pen = _dense_penetration(solver, res, layouts)
-        depth = max((d for d, _ in pen.values()), default=0.0)
+        depth = max([d for d, _ in pen.values()] + [e["penetration"] for e in links.values()],
+                    default=0.0)
         note = ""
         # the plain baseline is stations only: how deep it dips between them is reported
         if depth > FEASIBILITY_TOL and used == "split":
@@ -1224,9 +1354,12 @@ def _finish(solver, res, layouts, used, truncation):
     est = None
     if truncation and converged:
         est = _truncation(solver, res, layouts, report)
+    report, aliases = _split_groups(report, res, solver, layouts)
+    report.update(links)
     return ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
                          names, frames, est, message, converged, stable,
-                         MappingProxyType(dict(solver.contacts)), depth, solver.assembly)
+                         MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
+                         MappingProxyType(aliases))
 
 
 def _truncation(solver, res, layouts, report):
@@ -1236,7 +1369,8 @@ def _truncation(solver, res, layouts, report):
     flexures = {c.flexure for c in solver.contacts.values()}
     assembly = solver.assembly.with_elements(
         lambda e: replace(e, n=e.n + 2, quadrature_nodes=None) if e.name in flexures else e)
-    other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor)
+    other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor,
+                    solver.links)
     start = other.start_from(res, layouts, layouts)
     for name, contact in solver.contacts.items():
         n = assembly.element(contact.flexure).n
@@ -1263,7 +1397,7 @@ def _truncation(solver, res, layouts, report):
             dend = math.inf
     top = max((math.hypot(*e["force"]) for e in report.values()), default=0.0)
     dforce = max((math.hypot(rep[n]["force"][0] - report[n]["force"][0],
-                             rep[n]["force"][1] - report[n]["force"][1]) for n in report),
+                             rep[n]["force"][1] - report[n]["force"][1]) for n in rep),
                  default=0.0) / (top if top > 0 else 1.0)
     return {"converged": True, "method": "n + 2 terms in every free piece, ends solved anew",
             "max_position": dpos, "max_boundary": dend, "max_force": dforce}
