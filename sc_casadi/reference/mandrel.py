@@ -68,7 +68,8 @@ from ..errors import ScCasadiError
 
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
            "TouchSolution", "solve_circle_touch", "LinkTouchSolution", "solve_link_touch",
-           "MandrelStopSolution", "solve_mandrel_with_stop",
+           "MandrelStopSolution", "solve_mandrel_with_stop", "MidWrapSolution",
+           "solve_mid_wrap",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -572,3 +573,82 @@ u`, :math:`T` the axial
     mandrel = np.array([tension, 0.0]) - inner
     return MandrelStopSolution(float(s_star), tuple(n_force * nvec), tuple(mandrel), tension,
                                (float(end[2]), float(end[3]), float(end[0])))
+
+
+@dataclass(frozen=True)
+class MidWrapSolution:
+    """A cantilever wrapped over a cylinder along an interior region ``[a, b]`` (free on
+    both sides of it): the concentrated pushes where it lands (``landing_force``, at ``a``)
+    and leaves (``leaving_force``, at ``b``), the axial ``tension`` and the ``pressure``
+    along the wrap, the cylinder's ``resultant``, the ``tip`` pose."""
+
+    a: float
+    b: float
+    landing_force: tuple
+    leaving_force: tuple
+    tension: float
+    pressure: float
+    resultant: tuple
+    tip: tuple
+    base_curvature: float
+
+
+def solve_mid_wrap(force, center, radius, length=1.0, EI=1.0, guess=None):
+    r"""A cantilever (clamped at the origin along :math:`+x`) under a tip ``force``, lying on
+    the top of a cylinder of ``radius`` about ``center`` (below the strip) from :math:`a` to
+    :math:`b` and free on :math:`[0, a)` and :math:`(b, L]`.
+
+    On the circle at the angle :math:`	heta` from its top the strip is at
+    :math:`c + R(\sin	heta, \cos	heta)`, heading :math:`-	heta`, curvature :math:`-1/R`:
+    from :math:`lpha` (at :math:`a`) to :math:`eta = lpha + (b - a)/R`. Along the wrap
+    the moment is constant, the internal force an axial :math:`T = F\cdot t(b)` (the tail
+    beyond :math:`b` carries :math:`F`; the cylinder's push at :math:`b` is the normal part
+    of the jump), the pressure :math:`T/R`. The head :math:`[0, a)` carries
+    :math:`T t(a) + P_a
+u(a)`, :math:`P_a` the push where it lands. Unknowns
+    :math:`\kappa(0), P_a, lpha, a, eta`; equations: the head reaches the circle at
+    :math:`lpha` with its heading and curvature (four), the tail has :math:`\kappa(L) = 0`
+    (Powell's hybrid method from ``guess``, ``[kappa(0), P_a, alpha, a, beta]``)."""
+    force = np.asarray(force, dtype=float)
+    c = np.asarray(center, dtype=float)
+    R = float(radius)
+
+    def on_circle(th):
+        return (c + R * np.array([math.sin(th), math.cos(th)]),
+                np.array([math.cos(th), -math.sin(th)]), np.array([math.sin(th), math.cos(th)]))
+
+    def parts(x):
+        k0, p_a, alpha, a, beta = x
+        b = a + R * (beta - alpha)
+        rb, tb, _ = on_circle(beta)
+        tail = _integrate([-beta, -1.0 / R, rb[0], rb[1]], b, length, tuple(force), EI)
+        tension = float(force @ tb)
+        _, ta, nua = on_circle(alpha)
+        head = _integrate([0.0, k0, 0.0, 0.0], 0.0, a, tuple(tension * ta + p_a * nua), EI)
+        return head, tail, tension, b
+
+    def residual(x):
+        head, tail, _, _ = parts(x)
+        ra, _, _ = on_circle(x[2])
+        return [(head[2] - ra[0]) / length, (head[3] - ra[1]) / length, head[0] + x[2],
+                (head[1] + 1.0 / R) * length, tail[1] * length]
+
+    sol = scipy.optimize.root(residual, guess, method="lm",
+                              options={"xtol": 1e-15, "ftol": 1e-15})
+    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
+    if np.max(np.abs(residual(sol.x))) > 1e-11:
+        raise ContactReferenceError(f"mid wrap: no convergence ({sol.message}, residual "
+                                    f"{np.max(np.abs(residual(sol.x))):.2g})")
+    k0, p_a, alpha, a, beta = sol.x
+    head, tail, tension, b = parts(sol.x)
+    if not 0 < a < b < length or p_a < 0 or tension < 0:
+        raise ContactReferenceError("mid wrap: not a wrap (the region, a push or the tension "
+                                    "has the wrong sign)")
+    _, tb, nub = on_circle(beta)
+    p_b = -float(force @ nub)
+    _, ta, nua = on_circle(alpha)
+    inner = tension * ta + p_a * nua
+    resultant = inner - force  # the cylinder's total push: the head's force less the tip's
+    return MidWrapSolution(float(a), float(b), tuple(p_a * nua), tuple(p_b * nub), tension,
+                           tension / R, tuple(resultant),
+                           (float(tail[2]), float(tail[3]), float(tail[0])), float(k0))
