@@ -186,7 +186,9 @@ EQUILIBRIUM_RESULT = _entry(
                 "distance of the strip from the surface [length], 0 when touching), tension "
                 "(the axial force along each contact region [force]), method (split or "
                 "plain) and penetration (the deepest the strip enters the surface between "
-                "checks, over the flexure's length)."),
+                "checks, over the flexure's length). A contact of a link (element: link) "
+                "gives its pushes at arc lengths along the link, no tension; contacts naming "
+                "one flexure each give the forces and regions of their own body."),
             "additionalProperties": {"type": "object"},
         },
         "layouts": {
