@@ -61,6 +61,7 @@ NOT_RESULTS = {
     "paper-case-b.yaml": ["figs. 6-7", "90 + 20 = 110 deg"],
     "paper-case-c.yaml": ["figs. 6-7", "(110 deg in the base frame)"],
     "parallel-guiding-stage.yaml": ["L^3 / (24 EI)", "(24 EI / L^3)"],
+    "fin-ray-finger.yaml": ["N m^2"],
     "tendon-finger-on-cylinder.yaml": ["N m^2"],
     "two-link-finger.yaml": ["fig. 8", "(within 0.1 % and 0.1 deg)"],
     "two-link-finger-tendon.yaml": ["fig. 8", "(within 0.1 % and 0.1 deg)"],

@@ -60,6 +60,7 @@ CHECKED = {
     "finger-design-grid.yaml": "test_finger_design_grid",
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
     "tendon-finger-on-cylinder.yaml": "test_tendon_finger_on_cylinder",
+    "fin-ray-finger.yaml": "test_fin_ray_finger",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
 }
@@ -559,6 +560,30 @@ def test_tendon_finger_on_cylinder(run):
         assert s_star == pytest.approx(ref.s_star, abs=3 * entry["accuracy"]["max_boundary"])
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert c["tension"][0] / unit == pytest.approx(ref.tension, rel=1e-4)
+
+
+def test_fin_ray_finger(run):
+    # the object's push is a pressure on the front strip only where it touches, pointing out
+    # of the object; the strip's samples outside it; the Fin Ray effect: the tip moves towards
+    # the object (+y), the pushed part away; n = 4 within its own estimate of n = 6
+    code, data, _ = run("fin-ray-finger.yaml")
+    assert code == 0
+    center, radius, length = np.array([0.06, 0.025]), 0.03, 0.1
+    eq, n4 = variants(data)["n6"]["analyses"][0], variants(data)["n4"]["analyses"][0]
+    for entry in (eq, n4):
+        assert entry["converged"] and entry["stable"]
+        for name in ("lower", "upper"):
+            c = entry["contacts"][name]
+            xy = np.c_[c["strip"]["x"], c["strip"]["y"]]
+            assert float(np.min(np.hypot(*(xy - center).T))) >= radius - 1e-9
+            assert c["penetration"] <= 1e-8
+            for f in c["forces"]:
+                at = xy[np.argmin(np.abs(np.array(c["strip"]["s"]) - f["s"]))]
+                assert np.dot(f["force"], at - center) > 0.0
+    assert eq["points"]["front_tip"]["y"] > 0.0 > eq["points"]["front_mid"]["y"]
+    tip6, tip4 = eq["points"]["front_tip"], n4["points"]["front_tip"]
+    assert math.hypot(tip4["x"] - tip6["x"], tip4["y"] - tip6["y"]) < 2e-7 * length
+    assert eq["accuracy"]["max_position"] < 1e-10 < n4["accuracy"]["max_position"] < 1e-6
 
 
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------

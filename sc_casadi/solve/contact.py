@@ -87,7 +87,7 @@ from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
 __all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "link_report",
-           "PIECE_STATIONS", "DENSE"]
+           "support_reactions", "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
 DENSE = 400  # samples of the gap along a free piece in the dense check
@@ -389,6 +389,51 @@ def _internal_forces(res):
                     j = offsets[e.name] + 7
                     out[(e.name, "end")] = _cut_force(grad[j:j + 2], res.frames[e.name].angle)
             prev = e.name
+    return out
+
+
+def support_reactions(result):
+    r"""The force and moment the ground exerts on each chain clamped to it, of a solved
+    :class:`ContactResult`: ``{chain: {"force": [fx, fy], "moment": m, "at": [x, y]}}``
+    (world axes, the moment about the chain's base point ``at``).
+
+    Moving a chain's base rigidly at fixed coordinates changes the Lagrangian
+    :math:`\mathcal{L} = V - \nu\cdot c` by minus the work of every force on the chain but
+    the support's, so in balance the support's force and moment are
+    :math:`\partial\mathcal{L}/\partial(x_b, y_b)` and :math:`\partial\mathcal{L}/\partial
+    \theta_b` (the base is a parameter; a ground in the world frame).
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure, Force, Point
+    >>> from sc_casadi.model.constraints import HalfPlane
+    >>> from sc_casadi.model.contact_along import StripContact
+    >>> chain = Chain([Flexure("beam", length=1.0, EI=1.0)], points={"tip": Point("beam")})
+    >>> res = solve_contact(chain, [Force("tip", (0.0, -1.0))],
+    ...                     {"far": StripContact("beam", HalfPlane((0.0, -5.0), (0.0, 1.0)))})
+    >>> [round(v, 9) + 0.0 for v in support_reactions(res)["strip"]["force"]]
+    [0.0, 1.0]
+    """
+    res = result.equilibrium
+    mech = res.chain
+    problem = problem_for(mech, res.loads)
+    q, p = res.q_vector, mech.parameters()
+    from_loads = LoadPath(mech, res.loads).v * res.load_factor
+    nu = np.asarray(problem.multipliers(q, p, from_loads, mech.stiffness_scale()), dtype=float) \
+        if mech.constraints else np.zeros(0)
+    if nu.size:
+        r = np.array(problem.model.constraint_residual(q, p)).ravel()
+        far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
+        nu = np.where(far, 0.0, nu)
+    grad = np.array(_lagrangian_gradient(problem)(q, p, from_loads, nu)).ravel()
+    out, i = {}, 3
+    for cname, chain in mech.chains.items():
+        if mech.mounts.get(cname, "base") == "base":
+            b = chain.base
+            out[cname] = {"force": [float(grad[i]), float(grad[i + 1])],
+                          "moment": float(grad[i + 2]), "at": [b.x, b.y]}
+        i += 3 + sum(e.n_parameters for e in chain.elements) + sum(
+            pt.n_parameters for pt in chain.points.values())
     return out
 
 
