@@ -61,6 +61,8 @@ CHECKED = {
     "designed-finger.yaml": "test_designed_finger",
     "finger-design-grid.yaml": "test_finger_design_grid",
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
+    "tendon-finger-on-cylinder.yaml": "test_tendon_finger_on_cylinder",
+    "fin-ray-finger.yaml": "test_fin_ray_finger",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
     "spatial-parallel-stage.yaml": "test_spatial_parallel_stage",
@@ -533,6 +535,61 @@ def test_strip_over_mandrel(run):
         assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert entry["accuracy"]["max_boundary"] < 1e-4
+def test_tendon_finger_on_cylinder(run):
+    # the shooting reference of the finger under its cable (reference/tendon_wrap.py),
+    # nondimensional: lengths over L, forces over EI / L^2
+    from sc_casadi.reference.tendon_wrap import solve_tendon_wrap
+
+    code, data, _ = run("tendon-finger-on-cylinder.yaml")
+    assert code == 0
+    length, ei, radius = 0.06, 3.6e9 * 0.01 * 0.0008**3 / 12, 0.048
+    unit = ei / length**2
+    for name, tension in (("open", 0.4), ("light", 1.2), ("hard", 12.0)):
+        entry = variants(data)[name]["analyses"][0]
+        c = entry["contacts"]["object"]
+        ref = solve_tendon_wrap(tension / unit, offset=0.0004 / length,
+                                anchor=(0.072 / length, -0.12 / length),
+                                radius=radius / length)
+        x, y, angle = tip_of(entry)
+        assert x / length == pytest.approx(ref.tip[0], abs=1e-8)
+        assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
+        assert math.radians(angle) == pytest.approx(ref.tip[2], abs=1e-8)
+        assert c["penetration"] <= 1e-8
+        if ref.s_star == 0.0:
+            assert not c["active"] and c["force"] == [0.0, 0.0]
+            continue
+        assert c["active"] and c["method"] == "split"
+        # n = 6: s* to the truncation estimate's size (1.3e-5 L light, 2.7e-7 L hard)
+        s_star = c["regions"][0]["to_s"] / length
+        assert s_star == pytest.approx(ref.s_star, abs=3 * entry["accuracy"]["max_boundary"])
+        assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
+        assert c["tension"][0] / unit == pytest.approx(ref.tension, rel=1e-4)
+
+
+def test_fin_ray_finger(run):
+    # the object's push is a pressure on the front strip only where it touches, pointing out
+    # of the object; the strip's samples outside it; the Fin Ray effect: the tip moves towards
+    # the object (+y), the pushed part away; n = 4 within its own estimate of n = 6
+    code, data, _ = run("fin-ray-finger.yaml")
+    assert code == 0
+    center, radius, length = np.array([0.06, 0.025]), 0.03, 0.1
+    eq, n4 = variants(data)["n6"]["analyses"][0], variants(data)["n4"]["analyses"][0]
+    for entry in (eq, n4):
+        assert entry["converged"] and entry["stable"]
+        for name in ("lower", "upper"):
+            c = entry["contacts"][name]
+            xy = np.c_[c["strip"]["x"], c["strip"]["y"]]
+            assert float(np.min(np.hypot(*(xy - center).T))) >= radius - 1e-9
+            assert c["penetration"] <= 1e-8
+            for f in c["forces"]:
+                at = xy[np.argmin(np.abs(np.array(c["strip"]["s"]) - f["s"]))]
+                assert np.dot(f["force"], at - center) > 0.0
+    assert eq["points"]["front_tip"]["y"] > 0.0 > eq["points"]["front_mid"]["y"]
+    tip6, tip4 = eq["points"]["front_tip"], n4["points"]["front_tip"]
+    assert math.hypot(tip4["x"] - tip6["x"], tip4["y"] - tip6["y"]) < 2e-7 * length
+    assert eq["accuracy"]["max_position"] < 1e-10 < n4["accuracy"]["max_position"] < 1e-6
+
+
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------
 
 def test_blade_flexure_buckling(run):
