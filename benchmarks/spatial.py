@@ -7,12 +7,11 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
 * ``BatchSolver.sweep`` of the spatial cantilever (the CasADi virtual machine; the compiled
   kernel is not built here: its C, some 10^6 lines, takes gcc over ten minutes), equilibria
   per second (target >= 50,000);
-* the continuum robot's backbone (scenarios/continuum-robot.yaml: L = 0.2, EI = 2.945e-3,
-  GJ = 2.214e-3) under a 3-D tip payload: the spatial model at the n whose tip error against
-  a tight shooting solution is about 1e-6 L, against ``sc_casadi.reference.rod.solve_rod``
-  with its tolerance set to the same accuracy; times and their ratio. (The tendons' moment
-  of the format equals a world-fixed one only while the body turns about its axis, so the
-  shared problem is the payload alone.)
+* the shipped continuum robot (scenarios/continuum-robot.yaml: its three tendons run
+  straight from disk to disk) solved by the model at n = 1/2/2 and 2/3/3 per disk stretch,
+  against ``sc_casadi.reference.rod.solve_tendon_rod`` (scipy shooting, the same routes)
+  with its tolerances loosened until its tip error is no larger than the model's; times and
+  their ratio, both errors against a tight shooting solution.
 
 Run: ``python benchmarks/spatial.py [--quick] [--out DIR]``.
 """
@@ -75,39 +74,45 @@ def _batch_row(cases):
 
 
 def _robot_rows(repeats):
-    from sc_casadi import (
-        SpatialChain,
-        SpatialFlexure,
-        SpatialForce,
-        SpatialPoint,
-        solve_equilibrium,
-    )
-    from sc_casadi.reference.rod import solve_rod
+    """The shipped continuum robot (its three tendons, disk to disk) solved by the model at
+    n = 1/2/2 and 2/3/3 terms per disk stretch, against ``solve_tendon_rod`` routing the
+    tendons the same way, its tolerances loosened until its error is no larger than the
+    model's: both errors against a tight shooting solution (rtol 1e-13)."""
+    import dataclasses
+    from pathlib import Path
 
-    length, stiff, force = 0.2, (2.214e-3, 2.945e-3, 2.945e-3), (-0.02, 0.03, 0.04)
-    exact = solve_rod(length, stiff, force=force, rtol=1e-13, atol=1e-15)
+    from sc_casadi import solve_equilibrium
+    from sc_casadi.reference.rod import RodTendon, solve_tendon_rod
+    from sc_casadi.scenario import parse_scenario
+
+    length, stiff = 0.2, (2.214e-3, 2.945e-3, 2.945e-3)
+    tendons = (RodTendon(3.0, (0.005, 0.0)), RodTendon(1.5, (-0.0025, 0.004330127)))
+    disks = [length * k / 8 for k in range(1, 9)]
+    exact = solve_tendon_rod(length, stiff, tendons, disks=disks, rtol=1e-13, atol=1e-15)
+    text = (Path(__file__).resolve().parents[1] / "scenarios" / "continuum-robot.yaml")
+    sc = parse_scenario(text.read_text())
     rows = []
-    for n in (3, 4, 5, 6):
-        chain = SpatialChain([SpatialFlexure("backbone", length, *stiff, n=n)],
-                             points={"tip": SpatialPoint("backbone")})
-        loads = [SpatialForce("tip", force)]
-        solve_equilibrium(chain, loads)
-        med, times, res = repeat(lambda c=chain, ld=loads: solve_equilibrium(c, ld),
+    for n in ((1, 2, 2), (2, 3, 3)):
+        chain = sc.chain.with_elements(lambda e, n=n: dataclasses.replace(e, n=n))
+        solve_equilibrium(chain, sc.loads)
+        med, times, res = repeat(lambda c=chain: solve_equilibrium(c, sc.loads),
                                  repeats=repeats, warmup=1)
         err = float(np.linalg.norm(res.points["tip"].position - exact.tip)) / length
-        rows.append({"method": f"spatial SC, n = {n} per field", "time": med, "error": err})
-        if err < 1e-6:
-            break
-    target = rows[-1]["error"]
-    for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
-        med, times, rod = repeat(lambda t=tol: solve_rod(length, stiff, force=force, rtol=t,
-                                                         atol=t * 1e-2), repeats=repeats,
-                                 warmup=0)
-        err = float(np.linalg.norm(rod.tip - exact.tip)) / length
-        rows.append({"method": f"scipy shooting (solve_ivp DOP853 rtol {tol:g} + root)",
-                     "time": med, "error": err})
-        if err <= target:
-            break
+        rows.append({"method": f"spatial SC, n = {'/'.join(map(str, n))} per disk stretch "
+                               "(verified)", "time": med, "error": err,
+                     "ok": bool(res.converged and res.stable)})
+    for row in rows:
+        target = row["error"]
+        for tol in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
+            med, times, rod = repeat(
+                lambda t=tol: solve_tendon_rod(length, stiff, tendons, disks=disks, rtol=t,
+                                               atol=t * 1e-2, chord_tol=t, xtol=t, num=2),
+                repeats=max(1, repeats // 3), warmup=0)
+            err = float(np.linalg.norm(rod.tip - exact.tip)) / length
+            if err <= target:
+                break
+        row["shooting"] = {"method": "scipy shooting (solve_ivp DOP853 rtol "
+                                     f"{tol:g} + root)", "time": med, "error": err}
     return rows
 
 
@@ -133,12 +138,19 @@ def run(quick=False, out=None):
     b.add(batch["cases"], batch["backend"], fmt_time(batch["time"]),
           f"{batch['eq_per_s']:,.0f}", fmt_time(batch["build"]), batch["fallback"],
           "yes" if batch["ok"] else "NO")
-    r = study.table("Continuum robot backbone under a 3-D payload: equal accuracy",
-                    ["method", "median time", "tip error / L"])
+    r = study.table("Continuum robot, three tendons disk to disk: equal accuracy",
+                    ["method", "median time", "tip error / L", "shooting / SC"])
     for row in robot:
-        r.add(row["method"], fmt_time(row["time"]), f"{row['error']:.1e}")
-    sc, sh = robot[[i for i, x in enumerate(robot) if x["method"].startswith("spatial")][-1]], \
-        robot[-1]
+        sh = row["shooting"]
+        r.add(row["method"], fmt_time(row["time"]), f"{row['error']:.1e}", "")
+        r.add(sh["method"], fmt_time(sh["time"]), f"{sh['error']:.1e}",
+              f"{sh['time'] / row['time']:.1f}")
+    r.notes.append("Errors against solve_tendon_rod at rtol 1e-13 (the reference routes "
+                   "each tendon straight from disk to disk, as the file does). The shooting "
+                   "solve's tolerances are loosened until its error is no larger than the "
+                   "model's at that n; its error stays near 3e-8 L even at rtol 0.1 "
+                   "(DOP853's few steps per 0.025 m stretch already resolve it), so at "
+                   "n = 1/2/2 the shooting is the more accurate of the two.")
     study.headlines += [
         f"Spatial n = 4 cantilever, verified solve: {fmt_time(solve[1]['time'])} against the "
         f"planar SC-4's {fmt_time(solve[0]['time'])}, {ratio:.1f}x (target <= "
@@ -146,9 +158,10 @@ def run(quick=False, out=None):
         f"Spatial batch sweep ({batch['backend']}): {batch['eq_per_s']:,.0f} equilibria/s "
         f"(target >= {BATCH_TARGET:,}/s "
         f"{'MET' if batch['eq_per_s'] >= BATCH_TARGET else 'MISSED'}).",
-        f"Robot backbone at equal accuracy ({sc['error']:.1e} L against {sh['error']:.1e} L):"
-        f" spatial SC {fmt_time(sc['time'])}, scipy shooting {fmt_time(sh['time'])}, "
-        f"ratio shooting / SC {sh['time'] / sc['time']:.1f}.",
+        *(f"Continuum robot (three tendons) at equal accuracy ({row['error']:.1e} L "
+          f"against {row['shooting']['error']:.1e} L): spatial SC {fmt_time(row['time'])}, "
+          f"scipy shooting {fmt_time(row['shooting']['time'])}, ratio shooting / SC "
+          f"{row['shooting']['time'] / row['time']:.1f}." for row in robot),
     ]
     return study
 

@@ -60,7 +60,13 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     )
     from .reference.loaded_strip import LoadedStrip, LoadedStripError, solve_loaded_strip
     from .reference.mandrel import solve_mandrel
-    from .reference.rod import RodSolution, solve_rod
+    from .reference.rod import (
+        RodSolution,
+        RodTendon,
+        TendonRodSolution,
+        solve_rod,
+        solve_tendon_rod,
+    )
     from .solve.batch import BatchResult, BatchSolver
     from .solve.contact import ContactResult, solve_contact
     from .solve.nested import EquilibriumProblem
@@ -142,6 +148,9 @@ _LAZY = {
     "SpatialTendon": "model.spatial_loads",
     "RodSolution": "reference.rod",
     "solve_rod": "reference.rod",
+    "RodTendon": "reference.rod",
+    "TendonRodSolution": "reference.rod",
+    "solve_tendon_rod": "reference.rod",
 }
 
 __all__ = [
@@ -218,6 +227,9 @@ __all__ = [
     "SpatialTendon",
     "RodSolution",
     "solve_rod",
+    "RodTendon",
+    "TendonRodSolution",
+    "solve_tendon_rod",
 ]
 
 

@@ -31,7 +31,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
-__all__ = ["RodSolution", "solve_rod", "integrate_rod", "rod_kinematics"]
+__all__ = ["RodSolution", "solve_rod", "integrate_rod", "rod_kinematics", "RodTendon",
+           "TendonRodSolution", "solve_tendon_rod"]
 
 
 def _hat(u):
@@ -140,3 +141,244 @@ def rod_kinematics(length, curvature, num=2, rtol=1e-13, atol=1e-14):
     y0 = np.concatenate([np.zeros(3), np.eye(3).ravel()])
     sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", rtol=rtol, atol=atol)
     return sol.y[0:3, -1], sol.y[3:12, -1].reshape(3, 3)
+
+
+# -- tendons routed at an offset along the rod --------------------------------------------
+
+@dataclass(frozen=True)
+class RodTendon:
+    """A tendon of constant ``tension`` routed straight along the rod at the section offset
+    ``offset = (y, z)`` (body axes, the same at every section: Rucker & Webster's routing
+    :math:`r_i(s)` with :math:`r_i' = 0`), anchored at the base and tied at the last disk
+    (or at the tip, routed continuously)."""
+
+    tension: float
+    offset: tuple
+
+    def r(self):
+        return np.array([0.0, float(self.offset[0]), float(self.offset[1])])
+
+
+@dataclass(frozen=True)
+class TendonRodSolution:
+    """A tendon-loaded rod by shooting: the composite base moment ``m0`` (backbone plus
+    tendons, world axes), the tip position and rotation, the stations ``s`` with positions
+    ``p`` (3 x k), rotations ``R`` (k x 3 x 3) and curvatures ``u`` (3 x k), the disk points of
+    every tendon (``routes``: tendon -> (N + 1) x 3, the anchor first) and the boundary
+    residual."""
+
+    m0: np.ndarray
+    tip: np.ndarray
+    tip_rotation: np.ndarray
+    s: np.ndarray
+    p: np.ndarray
+    R: np.ndarray
+    u: np.ndarray
+    routes: tuple
+    residual: float
+    success: bool
+
+
+def _continuous_u(rot, mc, c, u0, tendons, u_guess):
+    """Body curvature with continuously routed tendons: the root of
+    ``C (u - u0) + sum T r x w/|w| - R^T m_c``, ``w = e1 + u x r`` (Newton, 3 x 3)."""
+    rhs = rot.T @ mc
+    u = np.array(u_guess, dtype=float)
+    e1 = np.array([1.0, 0.0, 0.0])
+    for _ in range(50):
+        g = c * (u - u0) - rhs
+        jac = np.diag(c)
+        for t in tendons:
+            r = t.r()
+            w = e1 + np.cross(u, r)
+            nw = np.linalg.norm(w)
+            wh = w / nw
+            g = g + t.tension * np.cross(r, wh)
+            jac = jac - t.tension * _hat(r) @ ((np.eye(3) - np.outer(wh, wh)) / nw) @ _hat(r)
+        du = np.linalg.solve(jac, -g)
+        u = u + du
+        if np.max(np.abs(du)) <= 1e-15 * (1.0 + np.max(np.abs(u))):
+            break
+    return u
+
+
+def solve_tendon_rod(length, stiffness, tendons, disks=None, force=(0.0, 0.0, 0.0),
+                     moment=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 0.0), m0=None, num=41,
+                     tol=1e-11, rtol=1e-12, atol=1e-14, chord_tol=1e-14, xtol=1e-14):
+    r"""The clamped rod driven by tendons routed at an offset, by shooting.
+
+    Rucker & Webster's Cosserat-rod tendon model (2011) for the inextensible, unshearable
+    rod and straight routing (each tendon at a fixed section offset :math:`r_i`), written
+    for the composite section (backbone and tendons cut together): the composite internal
+    force and moment obey the rod's equations with the external loads alone,
+    :math:`n_c = F`, :math:`m_c' = -p' \times F`, and a tendon cut at :math:`s` carries its
+    tension along its own tangent :math:`t_i` through its own point :math:`X_i`, so the
+    backbone's moment is
+
+    .. math::
+
+        R\,C\,(u - u^0) = m_c - \sum_i T_i\,(X_i - p) \times t_i .
+
+    Routed continuously (``disks=None``), :math:`X_i = p + R r_i` and
+    :math:`t_i \parallel R(e_1 + u \times r_i)`: an implicit equation for :math:`u` at each
+    station (Newton). Through ``disks`` (arc lengths of the spacer disks, the last where the
+    tendons are tied), each tendon runs straight from disk to disk (the anchor at
+    :math:`s = 0`): on :math:`(s_k, s_{k+1})` it is the chord from the disk point
+    :math:`P_k = p(s_k) + R(s_k) r_i` along :math:`d_k = (P_{k+1} - P_k)/|\cdot|`, the
+    concentrated force :math:`T(d_k - d_{k-1})` at each disk being the jump of that term.
+    Each chord's direction is found with its stretch by a fixed-point iteration (to
+    ``chord_tol``). The unknown is the composite base moment :math:`m_c(0)`, found by
+    ``scipy.optimize.root`` so that :math:`m_c(L) = M`; every stretch is integrated by
+    ``solve_ivp`` (DOP853).
+
+    Parameters
+    ----------
+    length : float
+    stiffness : (GJ, EI_y, EI_z)
+    tendons : sequence of RodTendon
+    disks : sequence of float, optional
+        Arc lengths of the disks (increasing, in (0, L]); None: routed continuously.
+    force, moment : 3 floats
+        External tip force and moment, world axes (fixed in direction).
+    rest : 3 floats
+        Rest twist and curvatures.
+    num : int
+        Stations recorded per stretch.
+    tol : float
+        The relative boundary residual below which ``success`` is set.
+    rtol, atol, chord_tol, xtol : float
+        The integrator's tolerances, the chords' fixed point's and the root's.
+
+    Returns
+    -------
+    TendonRodSolution
+
+    Examples
+    --------
+    >>> from sc_casadi.reference.rod import RodTendon, solve_tendon_rod
+    >>> rod = solve_tendon_rod(0.2, (1.0, 1.0, 1.0), [RodTendon(2.0, (0.01, 0.0))])
+    >>> round(float(rod.u[2, 10]), 12)                  # constant curvature T r / EI
+    0.02
+    """
+    tendons = [t for t in tendons if t.tension != 0.0]
+    c = np.asarray(stiffness, dtype=float)
+    c_inv, u0 = 1.0 / c, np.asarray(rest, dtype=float)
+    force, moment = np.asarray(force, dtype=float), np.asarray(moment, dtype=float)
+    if disks is None:
+        cuts = [0.0, float(length)]
+    else:
+        # (a last disk within rounding of the tip is at the tip)
+        disks = [min(float(v), float(length)) if float(v) <= length * (1 + 1e-12)
+                 else float(v) for v in disks]
+        if any(b <= a for a, b in zip([0.0] + disks, disks)) or disks[-1] > length:
+            raise ValueError("disks must increase, in (0, length]")
+        cuts = [0.0] + disks + ([float(length)] if disks[-1] < length else [])
+    n_routed = len(disks) if disks is not None else 0
+
+    def stretch(k, y0, mc0, chords, s_eval):
+        """Integrate stretch ``k`` from state ``y0`` (p, R) with chord directions
+        ``chords`` (tendon -> unit vector) or None (continuous or past the last disk)."""
+        pk, rk = y0[0:3], y0[3:12].reshape(3, 3)
+        anchors = [pk + rk @ t.r() for t in tendons]
+        guess = [u0.copy()]
+
+        def curvature(p, rot):
+            mc = mc0 - np.cross(p, force)
+            if disks is None:
+                guess[0] = _continuous_u(rot, mc, c, u0, tendons, guess[0])
+                return guess[0]
+            if chords is not None:
+                for t, x, d in zip(tendons, anchors, chords):
+                    mc = mc - t.tension * np.cross(x - p, d)
+            return u0 + c_inv * (rot.T @ mc)
+
+        def rhs(s, y):
+            rot = y[3:12].reshape(3, 3)
+            return np.concatenate([rot[:, 0], (rot @ _hat(curvature(y[0:3], rot))).ravel()])
+
+        sol = solve_ivp(rhs, (cuts[k], cuts[k + 1]), y0, method="DOP853", t_eval=s_eval,
+                        rtol=rtol, atol=atol)
+        return sol, anchors, curvature
+
+    known, inverse = {}, {}
+    nt = len(tendons)
+
+    def chord_map(k, y, mc_base, x):
+        """The chords the stretch ends with when it starts with chords ``x`` (stacked)."""
+        chords = [x[3 * i:3 * i + 3] for i in range(nt)]
+        sol, anchors, _ = stretch(k, y, mc_base, chords, None)
+        end = sol.y[:, -1]
+        ends = [end[0:3] + end[3:12].reshape(3, 3) @ t.r() for t in tendons]
+        return np.concatenate([(e - a) / np.linalg.norm(e - a) for e, a in zip(ends, anchors)])
+
+    def chord_solve(k, y, mc_base):
+        """Stretch ``k``'s chord directions: the fixed point x = G(x), by Newton steps with
+        one finite-difference Jacobian of x - G(x) per stretch (reused by every sweep)."""
+        x = known.get(k)
+        if x is None:
+            x = np.tile(y[3:12].reshape(3, 3)[:, 0], nt)
+        for _ in range(100):
+            gx = chord_map(k, y, mc_base, x)
+            if k not in inverse:
+                jac = np.eye(3 * nt)
+                for j in range(3 * nt):
+                    dx = np.zeros(3 * nt)
+                    dx[j] = 1e-7
+                    jac[:, j] -= (chord_map(k, y, mc_base, x + dx) - gx) / 1e-7
+                inverse[k] = np.linalg.inv(jac)
+            step = inverse[k] @ (x - gx)
+            x = x - step
+            if np.max(np.abs(step)) <= chord_tol:
+                break
+        known[k] = x  # the next sweep starts from these
+        return [x[3 * i:3 * i + 3] for i in range(nt)]
+
+    def sweep(mc_base, record=False):
+        """Integrate the whole rod from the composite base moment: the tip's composite
+        moment, and with ``record`` the stations."""
+        # m_c(s) = m_c(0) - (p(s) - p(0)) x F, p(0) = 0
+        y = np.concatenate([np.zeros(3), np.eye(3).ravel()])
+        out_s, out_y, out_u, routes = [], [], [], [[] for _ in tendons]
+        for k in range(len(cuts) - 1):
+            s_eval = None
+            if record:
+                s_eval = np.linspace(cuts[k], cuts[k + 1], max(2, num))
+            chords = None
+            if k < n_routed:
+                chords = chord_solve(k, y, mc_base)
+            sol, anchors, curvature = stretch(k, y, mc_base, chords, s_eval)
+            if k <= n_routed:
+                for route, a in zip(routes, anchors):
+                    route.append(a)
+            if record:
+                out_s.append(sol.t)
+                out_y.append(sol.y)
+                out_u.append(np.array([curvature(sol.y[0:3, j], sol.y[3:12, j].reshape(3, 3))
+                                       for j in range(sol.y.shape[1])]).T)
+            y = sol.y[:, -1]
+        if n_routed == len(cuts) - 1:  # the last disk at the tip: its points close the routes
+            for route, t in zip(routes, tendons):
+                route.append(y[0:3] + y[3:12].reshape(3, 3) @ t.r())
+        mc_tip = mc_base - np.cross(y[0:3], force)
+        return mc_tip, y, (out_s, out_y, out_u, routes)
+
+    scale = max(np.linalg.norm(force) * length, np.linalg.norm(moment),
+                max((abs(t.tension) * np.linalg.norm(t.r()) for t in tendons), default=0.0),
+                max(stiffness) / length * 1e-12)
+    if m0 is None:
+        m0 = moment + np.cross(np.array([length, 0.0, 0.0]), force)
+
+    def residual(m):
+        return (sweep(m * scale)[0] - moment) / scale
+
+    sol = root(residual, np.asarray(m0, dtype=float) / scale, method="hybr",
+               options={"xtol": xtol})
+    m_base = sol.x * scale
+    mc_tip, y, (out_s, out_y, out_u, routes) = sweep(m_base, record=True)
+    s = np.concatenate(out_s)
+    ys = np.concatenate(out_y, axis=1)
+    u = np.concatenate(out_u, axis=1)
+    rots = ys[3:12].T.reshape(-1, 3, 3)
+    res = float(np.max(np.abs(mc_tip - moment))) / scale
+    return TendonRodSolution(m_base, y[0:3].copy(), y[3:12].reshape(3, 3).copy(), s, ys[0:3],
+                             rots, u, tuple(np.array(r) for r in routes), res, res < tol)
