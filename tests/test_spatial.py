@@ -156,24 +156,22 @@ def test_stress_of_bending_and_torsion_matches_beam_theory():
 # -- the planar model is the in-plane case -------------------------------------------------
 
 def test_spatial_chain_in_the_xy_plane_gives_the_planar_answer_to_1e10():
-    # The planar chain splits f1 at its guide g1 (s = 0.3: two stretches of n = 3, each its
-    # own series); spatial flexures do not split at points along them yet, so the same
-    # discretisation is written out: f1 as two spatial flexures joined at the guide.
+    # Both chains split f1 at its guide g1 (s = 0.3: two stretches, each its own series).
     planar = Chain(
         [Flexure("f1", length=0.6, EI=1.0, n=3), Link("l1", length=0.3, angle_deg=20.0),
          Pin("p1", stiffness=0.8, rest_angle_deg=5.0), Flexure("f2", length=0.4, EI=0.5, n=4)],
         points={"tip": Point("f2", (0.02, 0.01)), "g0": Point("base", (0.0, 0.05)),
                 "g1": Point("f1", (0.0, 0.05), s=0.3), "g2": Point("l1", (0.0, 0.05))})
     spatial = SpatialChain(
-        [SpatialFlexure("f1a", 0.3, 2.0, 7.0, 1.0, n=(2, 2, 3)),
-         SpatialFlexure("f1", 0.3, 2.0, 7.0, 1.0, n=(2, 2, 3)), SpatialLink("l1", length=0.3),
+        [SpatialFlexure("f1", 0.6, 2.0, 7.0, 1.0, n=(2, 2, 3)), SpatialLink("l1", length=0.3),
          SpatialLink("turn", dh=(0.0, 20.0, 0.0, 0.0)),
          SpatialPin("p1", axis=(0, 0, 1), stiffness=0.8, rest_angle_deg=5.0),
          SpatialFlexure("f2", 0.4, 1.5, 3.0, 0.5, n=(2, 3, 4))],
         points={"tip": SpatialPoint("f2", (0.02, 0.01, 0.0)),
                 "g0": SpatialPoint("base", (0.0, 0.05, 0.0)),
-                "g1": SpatialPoint("f1a", (0.0, 0.05, 0.0)),
+                "g1": SpatialPoint("f1", (0.0, 0.05, 0.0), s=0.3),
                 "g2": SpatialPoint("turn", (0.0, 0.05, 0.0))})
+    assert spatial.element("f1").splits == (0.3,) and spatial.element("f1").nq == 14
     loads_p = [Force("tip", (0.3, 0.9)), Moment("l1", 0.2), Tendon(0.5, ("g0", "g1", "g2"))]
     loads_s = [SpatialForce("tip", (0.3, 0.9, 0.0)), SpatialMoment("turn", (0.0, 0.0, 0.2)),
                SpatialTendon(0.5, ("g0", "g1", "g2"))]
@@ -184,11 +182,11 @@ def test_spatial_chain_in_the_xy_plane_gives_the_planar_answer_to_1e10():
         a, b = rp.points[name], rs.points[name]
         assert abs(a.x - b.x) < 1e-10 and abs(a.y - b.y) < 1e-10 and abs(b.z) < 1e-14
         assert abs(a.angle - b.angle) < 1e-10
-    stretches = np.r_[rs.q["f1a"][4:], rs.q["f1"][4:]]  # the z fields of the two stretches
+    q1 = rs.q["f1"]  # per stretch: twist (2), y (2), z (3)
+    stretches = np.r_[q1[4:7], q1[11:14]]  # the z fields of the two stretches
     assert np.abs(rp.q["f1"] - stretches).max() < 1e-9
     assert np.abs(rp.q["f2"] - rs.q["f2"][5:]).max() < 1e-9
-    for name in ("f1a", "f1"):
-        assert np.abs(rs.q[name][:4]).max() < 1e-14  # no twist, no out-of-plane bending
+    assert np.abs(np.r_[q1[:4], q1[7:11]]).max() < 1e-14  # no twist, no out-of-plane
     assert rs.energy == pytest.approx(rp.energy, rel=1e-10, abs=1e-12)
 
 
@@ -374,7 +372,8 @@ def test_force_and_tendon_generalised_forces_are_minus_the_gradient_of_their_wor
     chain = SpatialChain([f], points={"tip": SpatialPoint("beam", (0.0, 0.05, 0.02)),
                                       "g0": SpatialPoint("base", (0.0, 0.05, 0.02)),
                                       "g1": SpatialPoint("beam", (0.0, 0.05, 0.02), s=0.5)})
-    q = np.array([0.3, -0.2, 0.5, 0.1, 0.8, -0.3])
+    # (g1 splits the strip: two stretches of 2/2/2 terms)
+    q = np.array([0.3, -0.2, 0.5, 0.1, 0.8, -0.3, -0.1, 0.25, 0.4, -0.6, 0.2, 0.15])
     loads = [SpatialForce("tip", (0.1, -0.3, 0.7)), SpatialTendon(2.0, ("g0", "g1", "tip"))]
     problem = EquilibriumProblem.of(chain, loads)
     p, lv = chain.parameters(), np.array([0.1, -0.3, 0.7, 2.0])

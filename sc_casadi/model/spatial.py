@@ -76,8 +76,9 @@ from numpy.polynomial import legendre as npleg
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import Assembly, check_size, derived
+from .assembly import Assembly, check_size, derived, with_splits
 from .checks import check_count, check_finite, check_name, check_nonnegative, check_positive
+from .flexure import SPLIT_TOL
 from .se3 import (
     POSE_ROWS,
     Pose3Map,
@@ -191,6 +192,14 @@ class SpatialFlexure:
         Magnus steps of the pose's product integral (``DEFAULT_STEPS``).
     E, G, width, thickness : float, optional
         The rectangular section the stiffnesses came from (for the stress).
+    splits : tuple of float, default ()
+        Interior arc lengths where the strip is split into *stretches*, each with its own
+        series of ``n`` terms per field on :math:`[s_j, s_{j+1}]` (its length
+        :math:`l_j` and :math:`2 (s - s_j)/l_j - 1` in the series in place of :math:`L` and
+        :math:`2 s/L - 1`), the energy the stretches' sum and the pose their product. The
+        chain sets them to the points along the strip (a point with ``s``), as a planar
+        flexure's (:mod:`sc_casadi.model.flexure`), so a load there converges as a tip load
+        does; ``q`` is the stretches' coefficients, base to tip, ``sum(n)`` each.
     """
 
     name: str
@@ -206,6 +215,7 @@ class SpatialFlexure:
     width: float | None = None
     thickness: float | None = None
     allowable_stress: float | None = None
+    splits: tuple = ()
 
     kind = "flexure"
     model = "smooth_curvature"
@@ -237,6 +247,12 @@ class SpatialFlexure:
         object.__setattr__(self, "steps", check_count(self.steps, f"{where}: steps", 1, 1000))
         if self.allowable_stress is not None:
             check_positive(self.allowable_stress, f"{where}: allowable_stress")
+        splits = tuple(check_finite(v, f"{where}: splits") for v in self.splits)
+        if any(not 0.0 < v < self.length for v in splits) or any(
+                b <= a for a, b in zip(splits, splits[1:])):
+            raise ModelError(f"{where}: splits {list(splits)} must increase strictly inside "
+                             f"(0, {self.length!r})")
+        object.__setattr__(self, "splits", splits)
 
     @classmethod
     def from_section(cls, name, length, E, width, thickness, G=None, nu=None, **kw):
@@ -264,7 +280,52 @@ class SpatialFlexure:
 
     @property
     def nq(self):
-        return sum(self.n)
+        return sum(self.n) * self.stretches
+
+    # -- stretches of a split strip (the planar flexure's split, model/flexure.py) ---------
+    @property
+    def stretches(self):
+        """How many stretches the splits make (1 without splits)."""
+        return len(self.splits) + 1
+
+    @property
+    def n_inputs(self):
+        """Numbers :meth:`transform` reads: :meth:`parameters`, then the split arc lengths
+        (the ``s`` of the points that split the strip, so a split moves with its point)."""
+        return self.n_parameters + len(self.splits)
+
+    def _plain(self):
+        """One stretch: the same flexure unsplit (its methods run on a stretch's ``q`` and
+        a ``p`` whose length is the stretch's)."""
+        return replace(self, splits=()) if self.splits else self
+
+    def _pieces(self, q, p):
+        """``[(q_k, start_k, p_k)]`` of the stretches: ``p_k`` the stretch's parameters (its
+        length first, kept above 1e-12 of the strip's). The splits are ``p[7:]``, or the
+        points' ``s`` the model passes (:attr:`SpatialModel.inputs`)."""
+        m, length = sum(self.n), p[0]
+        given = p.shape[0] if hasattr(p, "shape") else len(p)
+        if given < self.n_inputs:  # (the arc lengths are the points', never constants)
+            raise ModelError(f"flexure {self.name!r} is split at {list(self.splits)}: its "
+                             f"inputs are its {self.n_parameters} parameters and the split "
+                             "arc lengths (SpatialModel.inputs)")
+        cuts = [p[self.n_parameters + i] for i in range(len(self.splits))]
+        bounds = [0.0] + cuts + [length]
+        out = []
+        for k in range(self.stretches):
+            lk = ca.fmax(bounds[k + 1] - bounds[k], 1e-12 * length)
+            out.append((q[k * m:(k + 1) * m], bounds[k], ca.vertcat(lk, p[1:7])))
+        return out
+
+    def stretch_of(self, s):
+        """The stretch that holds arc length ``s`` (a split point starts the stretch after
+        it, as on a planar flexure: ``SPLIT_TOL`` of the length)."""
+        tol = SPLIT_TOL * self.length
+        return sum(1 for c in self.splits if c <= float(s) + tol)
+
+    def stretch_bounds(self):
+        """The arc lengths where the stretches start and end: ``[0, splits..., L]``."""
+        return np.r_[0.0, np.asarray(self.splits, dtype=float), self.length]
 
     def with_terms(self, by):
         """The same flexure with ``by`` more terms in every field it has (at most
@@ -274,13 +335,16 @@ class SpatialFlexure:
     def padded(self, q, coarse):
         """Coordinates ``q`` of the flexure ``coarse`` (fewer terms) for this one, each
         field's new terms at zero."""
-        out = []
-        for f, part in enumerate(coarse.split(np.asarray(q, dtype=float))):
-            out.append(np.r_[part, np.zeros(self.n[f] - len(part))])
+        q, out = np.asarray(q, dtype=float), []
+        m = sum(coarse.n)
+        for k in range(self.stretches):
+            for f, part in enumerate(coarse._plain().split(q[k * m:(k + 1) * m])):
+                out.append(np.r_[part, np.zeros(self.n[f] - len(part))])
         return np.concatenate(out)
 
     def structure(self):
-        return ("spatial_flexure", self.n, self.steps)
+        split = (("stretches", self.stretches),) if self.splits else ()
+        return ("spatial_flexure", self.n, self.steps) + split
 
     def parameters(self):
         return np.array([self.length, self.GJ, self.EI_y, self.EI_z, *self.rest_curvature])
@@ -296,7 +360,8 @@ class SpatialFlexure:
         return self.length
 
     def split(self, q):
-        """``q`` (twist, y, z stacked) as the three fields' coefficient lists."""
+        """``q`` (twist, y, z stacked) as the three fields' coefficient lists (of one
+        stretch: a split strip's ``q`` is its stretches', base to tip)."""
         out, i = [], 0
         for k in self.n:
             out.append(q[i:i + k])
@@ -312,8 +377,20 @@ class SpatialFlexure:
                             for f in range(3)])
 
     def curvature_numeric(self, q, s):
-        """:math:`u(s)` at arc lengths ``s`` (array), numpy: rows twist, y, z."""
+        """:math:`u(s)` at arc lengths ``s`` (array), numpy: rows twist, y, z (on a split
+        strip each ``s`` from the stretch that holds it)."""
         s = np.asarray(s, dtype=float)
+        if self.splits:
+            q, m, plain = np.asarray(q, dtype=float), sum(self.n), self._plain()
+            bounds, out = self.stretch_bounds(), np.zeros((3, s.size))
+            which = np.array([self.stretch_of(v) for v in s.ravel()], dtype=int)
+            for k in range(self.stretches):
+                sel = which == k
+                if sel.any():
+                    piece = replace(plain, length=float(bounds[k + 1] - bounds[k]))
+                    out[:, sel] = piece.curvature_numeric(q[k * m:(k + 1) * m],
+                                                          s.ravel()[sel] - bounds[k])
+            return out
         xi = 2.0 * s / self.length - 1.0
         out = []
         for f, coef in enumerate(self.split(np.asarray(q, dtype=float))):
@@ -322,19 +399,63 @@ class SpatialFlexure:
         return np.array(out)
 
     def transform(self, q, p):
-        """The tip pose ``(R, p)`` in the proximal frame (the Magnus product integral)."""
+        """The tip pose ``(R, p)`` in the proximal frame (the Magnus product integral; on a
+        split strip the product of the stretches')."""
+        if self.splits:
+            return self.stations(q, p)[-1]
         return magnus_pose(lambda s: self.curvature(q, p, s), 0.0, p[0], self.steps)[0]
 
     def stations(self, q, p):
-        """The poses at the ends of the Magnus steps (the last is the tip)."""
+        """The poses at the ends of the Magnus steps (the last is the tip; ``steps`` per
+        stretch of a split strip)."""
+        if self.splits:
+            plain, pose, out = self._plain(), None, []
+            for qk, _, pk in self._pieces(q, p):
+                steps = plain.stations(qk, pk)
+                out += steps if pose is None else [compose3(pose, st) for st in steps]
+                pose = out[-1]
+            return out
         return magnus_pose(lambda s: self.curvature(q, p, s), 0.0, p[0], self.steps)[1]
 
-    def pose_at(self, q, p, s):
+    def pose_at(self, q, p, s, stretch=None):
         """The section's pose at arc length ``s`` (SX, may be a parameter): the product
-        integral over ``[0, s]`` in ``steps`` steps."""
+        integral over ``[0, s]`` in ``steps`` steps. On a split strip the same inside the
+        stretch ``stretch`` (default :meth:`stretch_of` of a numeric ``s``) from the pose
+        where it starts: at a split point itself that pose."""
+        if self.splits:
+            symbolic = isinstance(s, (ca.SX, ca.MX)) and not s.is_constant()
+            if stretch is None and symbolic:
+                return self._pose_anywhere(q, p, s)
+            k = self.stretch_of(float(s)) if stretch is None else stretch
+            plain, pose = self._plain(), None
+            pieces = self._pieces(q, p)
+            for qk, _, pk in pieces[:k]:
+                tip = plain.transform(qk, pk)
+                pose = tip if pose is None else compose3(pose, tip)
+            qk, start, pk = pieces[k]
+            inner = plain.pose_at(qk, pk, s - start)
+            return inner if pose is None else compose3(pose, inner)
         return magnus_pose(lambda t: self.curvature(q, p, t), 0.0, s, self.steps)[0]
 
+    def _pose_anywhere(self, q, p, s):
+        """:meth:`pose_at` of a symbolic ``s`` on a split strip: each stretch's pose at
+        ``s`` (clamped into it), the one that holds ``s`` selected."""
+        pieces = self._pieces(q, p)
+        out = None
+        for k in reversed(range(self.stretches)):
+            start, lk = pieces[k][1], pieces[k][2][0]
+            pose = self.pose_at(q, p, start + ca.fmin(ca.fmax(s - start, 0.0), lk), k)
+            if out is None:
+                out = pose
+            else:
+                ahead = s >= start + lk
+                out = tuple(ca.if_else(ahead, a, b) for a, b in zip(out, pose))
+        return out
+
     def energy(self, q, p):
+        if self.splits:
+            plain = self._plain()
+            return sum(plain.energy(qk, pk) for qk, _, pk in self._pieces(q, p))
         length, total = p[0], 0
         for f, part in enumerate(self.split(q)):
             for k in range(self.n[f]):
@@ -553,6 +674,8 @@ class SpatialPoint:
     at: tuple = (0.0, 0.0, 0.0)
     s: float | None = None
 
+    divides = True  # a point along a flexure splits it there (assembly.split_layout)
+
     def __post_init__(self):
         where = f"point on frame {self.frame!r}"
         if len(self.at) != 3:
@@ -650,7 +773,7 @@ class SpatialChain(Assembly):
                                      f"{e.length!r} of flexure {pt.frame!r}")
         if not isinstance(self.base, SpatialBase):
             raise ModelError("base must be a SpatialBase")
-        object.__setattr__(self, "elements", elements)
+        object.__setattr__(self, "elements", with_splits(elements, points))
         object.__setattr__(self, "points", MappingProxyType(points))
 
     @property
@@ -664,7 +787,8 @@ class SpatialChain(Assembly):
     def structure(self):
         return ("spatial",
                 tuple((e.name, e.structure()) for e in self.elements),
-                tuple((name, pt.structure()) for name, pt in self.points.items()))
+                tuple((name, pt.structure()) for name, pt in self.points.items())
+                ) + self.split_structure()
 
     @derived
     def parameters(self):
@@ -719,8 +843,18 @@ class SpatialModel:
         energy, lengths, bodies, along = 0, [], [], {}
         pose, rots = base, [base[0]]
         ip, iq = 6, 0
+        # what each element reads of p: its parameters (and a split flexure's arc lengths)
+        self.inputs = {}
+        leaders, stretch_of = chain.splits
+        # the s entry of every point in p (a split flexure reads its leaders')
+        at_s, jp = {}, 6 + sum(e.n_parameters for e in chain.elements)
+        for name, pt in chain.points.items():
+            at_s[name], jp = jp + 3, jp + pt.n_parameters
         for e in chain.elements:
             pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+            if getattr(e, "splits", ()):
+                pe = ca.vertcat(pe, *[p[at_s[o]] for o in leaders[e.name]])
+            self.inputs[e.name] = pe
             ip, iq = ip + e.n_parameters, iq + e.nq
             bodies.append((e, pose, pe))
             along[e.name] = (e, pose, qe, pe)
@@ -745,7 +879,7 @@ class SpatialModel:
                 self.stations[name] = self.stations[pt.frame]
             else:
                 e, prox, qe, pe = along[pt.frame]
-                frame = compose3(prox, e.pose_at(qe, pe, p[ip + 3]))
+                frame = compose3(prox, e.pose_at(qe, pe, p[ip + 3], stretch_of.get(name)))
                 i = chain.frame_names.index(pt.frame) - 1
                 self.stations[name] = self.stations[chain.frame_names[i]] + [frame[0]]
             self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))

@@ -38,7 +38,7 @@ def _centre_function(chain):
         cols = [model.frames["base"][1]]
         ip, iq = 6, 0
         for e, prox in zip(chain.elements, chain.proximal_frames()):
-            pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
+            pe, qe = model.inputs[e.name], q[iq:iq + e.nq]
             ip, iq = ip + e.n_parameters, iq + e.nq
             base = model.frames[prox]
             if isinstance(e, SpatialFlexure):

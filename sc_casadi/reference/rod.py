@@ -58,31 +58,57 @@ class RodSolution:
 
 def integrate_rod(length, stiffness, m0, force=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 0.0),
                   base_rotation=None, base_position=(0.0, 0.0, 0.0), num=201, rtol=1e-12,
-                  atol=1e-13):
+                  atol=1e-13, along=()):
     """Integrate the rod from its base moment ``m0`` (world): ``(s, p, R, m)`` at ``num``
-    stations (see the module docstring)."""
+    stations (see the module docstring). ``along``: loads ``(s, force, moment)`` (world)
+    at interior arc lengths; the internal force is the sum of the forces beyond ``s`` and
+    the moment jumps by the load's moment where it acts."""
     c_inv = 1.0 / np.asarray(stiffness, dtype=float)
-    u0, n = np.asarray(rest, dtype=float), np.asarray(force, dtype=float)
+    u0 = np.asarray(rest, dtype=float)
     r0 = np.eye(3) if base_rotation is None else np.asarray(base_rotation, dtype=float)
+    along = sorted(((float(a), np.asarray(f, dtype=float), np.asarray(m, dtype=float))
+                    for a, f, m in along), key=lambda t: t[0])
+    cuts = [0.0] + [a for a, _, _ in along] + [float(length)]
+    # n on each stretch: the tip force and every load beyond the stretch
+    forces = [np.asarray(force, dtype=float) + sum((f for a, f, _ in along[k:]), np.zeros(3))
+              for k in range(len(cuts) - 1)]
 
-    def rhs(s, y):
-        rot = y[3:12].reshape(3, 3)
-        m = y[12:15]
-        u = u0 + c_inv * (rot.T @ m)
-        t = rot[:, 0]
-        return np.concatenate([t, (rot @ _hat(u)).ravel(), -np.cross(t, n)])
+    def rhs_of(n):
+        def rhs(s, y):
+            rot = y[3:12].reshape(3, 3)
+            m = y[12:15]
+            u = u0 + c_inv * (rot.T @ m)
+            t = rot[:, 0]
+            return np.concatenate([t, (rot @ _hat(u)).ravel(), -np.cross(t, n)])
+        return rhs
 
-    y0 = np.concatenate([np.asarray(base_position, dtype=float), r0.ravel(),
-                         np.asarray(m0, dtype=float)])
-    s = np.linspace(0.0, length, num)
-    sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s, rtol=rtol, atol=atol)
-    rots = sol.y[3:12].T.reshape(-1, 3, 3)
-    return sol.t, sol.y[0:3], rots, sol.y[12:15]
+    y = np.concatenate([np.asarray(base_position, dtype=float), r0.ravel(),
+                        np.asarray(m0, dtype=float)])
+    s_all = np.linspace(0.0, length, num)
+    ts, ys = [], []
+    for k in range(len(cuts) - 1):
+        a, b = cuts[k], cuts[k + 1]
+        inside = s_all[(s_all >= a) & ((s_all < b) if k < len(cuts) - 2 else (s_all <= b))]
+        t_eval = np.unique(np.r_[inside, b])
+        if b > a:
+            sol = solve_ivp(rhs_of(forces[k]), (a, b), y, method="DOP853", t_eval=t_eval,
+                            rtol=rtol, atol=atol)
+            keep = np.isin(sol.t, inside)
+            ts.append(sol.t[keep])
+            ys.append(sol.y[:, keep])
+            y = sol.y[:, -1].copy()
+        if k < len(along):
+            y[12:15] = y[12:15] - along[k][2]
+    t, yy = np.concatenate(ts), np.concatenate(ys, axis=1)
+    if len(along) and t[-1] < length:  # (the tip's station, past the last jump)
+        t, yy = np.r_[t, length], np.c_[yy, y]
+    rots = yy[3:12].T.reshape(-1, 3, 3)
+    return t, yy[0:3], rots, yy[12:15]
 
 
 def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
               rest=(0.0, 0.0, 0.0), base_rotation=None, m0=None, num=201, tol=1e-11,
-              rtol=1e-12, atol=1e-13):
+              rtol=1e-12, atol=1e-13, along=()):
     """The clamped rod under tip loads by shooting on the base moment.
 
     Parameters
@@ -100,6 +126,8 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
         ``M + (L e1) x F`` rotated into world axes); give one near the branch wanted.
     rtol, atol : float
         The integrator's tolerances (``solve_ivp``, DOP853).
+    along : sequence of (s, force, moment)
+        Loads at interior arc lengths (world axes, fixed in direction).
 
     Returns
     -------
@@ -108,20 +136,24 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
     force, moment = np.asarray(force, dtype=float), np.asarray(moment, dtype=float)
     r0 = np.eye(3) if base_rotation is None else np.asarray(base_rotation, dtype=float)
     if m0 is None:
-        m0 = moment + np.cross(length * r0[:, 0], force)
+        m0 = moment + np.cross(length * r0[:, 0], force) + sum(
+            (np.asarray(m, dtype=float) + np.cross(a * r0[:, 0], np.asarray(f, dtype=float))
+             for a, f, m in along), np.zeros(3))
     scale = max(np.linalg.norm(force) * length, np.linalg.norm(moment),
+                max((max(np.linalg.norm(f) * length, np.linalg.norm(m)) for _, f, m in along),
+                    default=0.0),
                 max(stiffness) / length * 1e-12)
 
     def residual(m):
         _, _, _, ms = integrate_rod(length, stiffness, m * scale, force, rest, r0, num=2,
-                                    rtol=rtol, atol=atol)
+                                    rtol=rtol, atol=atol, along=along)
         return (ms[:, -1] - moment) / scale
 
     sol = root(residual, np.asarray(m0, dtype=float) / scale, method="hybr",
                options={"xtol": 1e-14})
     m_base = sol.x * scale
     s, p, rots, ms = integrate_rod(length, stiffness, m_base, force, rest, r0, num=num,
-                                   rtol=rtol, atol=atol)
+                                   rtol=rtol, atol=atol, along=along)
     c_inv = 1.0 / np.asarray(stiffness, dtype=float)
     u = np.array([np.asarray(rest) + c_inv * (rots[k].T @ ms[:, k]) for k in range(len(s))]).T
     res = float(np.max(np.abs(ms[:, -1] - moment))) / scale
