@@ -23,11 +23,12 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..errors import ModelError
 from ..solve.path import LoadPath
-from .accuracy import AccuracyEstimate, FlexureAccuracy, PoseError
-from .defaults import DEFAULT_TOLERANCE, REFINE_BY
+from .accuracy import AccuracyEstimate, FlexureAccuracy, PoseError, within_tolerance
+from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
-__all__ = ["spatial_truncation", "rotation_angle"]
+__all__ = ["spatial_truncation", "spatial_to_tolerance", "rotation_angle"]
 
 
 def rotation_angle(ra, rb):
@@ -51,13 +52,8 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
                                 empty, empty, math.nan, math.nan, tolerance, length)
-    fine_chain = chain.with_elements(lambda e: e.with_terms(REFINE_BY)
-                                     if e.kind == "flexure" else e)
-    initial = {name: (fine_chain.element(name).padded(q, chain.element(name))
-                      if chain.element(name).kind == "flexure" else q)
-               for name, q in result.q.items()}
-    fine = LoadPath(fine_chain, result.loads, options, formulation=formulation).solve(
-        initial=initial, load_factor=result.load_factor)
+    fine = _refined_solve(result, {e.name for e in chain.elements if e.kind == "flexure"},
+                          options, formulation)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,
@@ -79,3 +75,67 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         True, "", MappingProxyType(per), MappingProxyType(points),
         max((p.position for p in points.values()), default=0.0),
         max((p.angle for p in points.values()), default=0.0), tolerance, length, fine)
+
+
+def _refined_solve(result, names, options, formulation, by=REFINE_BY):
+    """``result``'s equilibrium again with ``by`` more terms in every field of the flexures
+    ``names``, from its answer (the new terms at zero)."""
+    chain = result.chain
+    fine_chain = chain.with_elements(lambda e: e.with_terms(by) if e.name in names else e)
+    initial = {name: (fine_chain.element(name).padded(q, chain.element(name))
+                      if chain.element(name).kind == "flexure" else q)
+               for name, q in result.q.items()}
+    return LoadPath(fine_chain, result.loads, options, formulation=formulation).solve(
+        initial=initial, load_factor=result.load_factor)
+
+
+def spatial_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
+                         max_terms=MAX_AUTO_TERMS, options=None, formulation="auto"):
+    """``n: auto`` on a spatial chain: raise every field of the flexures ``names`` (default:
+    all) by two terms at a time until :func:`spatial_truncation` meets ``tolerance`` (as
+    :func:`~sc_casadi.analysis.accuracy.solve_to_tolerance` does on a planar one).
+
+    A flexure is refined while its own tip estimate (position against its length, angle in
+    rad, in its base frame) is above the tolerance; when none is but the points' estimate
+    is, all of them together. A flexure whose largest field would pass ``max_terms`` stays.
+    Each step starts from the last answer (new terms at zero), so the branch is kept; where
+    the steps end above the tolerance the estimate returned says so (``within_tolerance``
+    false).
+
+    Returns
+    -------
+    (EquilibriumResult, AccuracyEstimate)
+
+    Examples
+    --------
+    >>> from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
+    >>> from sc_casadi import solve_equilibrium
+    >>> chain = SpatialChain([SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=2)],
+    ...                      points={"tip": SpatialPoint("b")})
+    >>> res, est = spatial_to_tolerance(solve_equilibrium(
+    ...     chain, [SpatialForce("tip", (0, 1.0, 0))]), tolerance=1e-6)
+    >>> res.chain.element("b").n, est.within_tolerance
+    ((4, 4, 4), True)
+    """
+    if not result.converged:
+        raise ModelError("spatial_to_tolerance needs a converged equilibrium to start from")
+    flex = {e.name for e in result.chain.elements if e.kind == "flexure"}
+    auto = {n for n in flex if names is None or n in names}
+    est = spatial_truncation(result, tolerance=tolerance, options=options,
+                             formulation=formulation)
+    while est.converged and not est.within_tolerance:
+        chain = result.chain
+        room = {n for n in auto if max(chain.element(n).n) + REFINE_BY <= max_terms}
+        grow = {n for n in room if not within_tolerance(
+            True, est.flexures[n].tip.position, est.flexures[n].tip.angle, tolerance,
+            chain.element(n).length)} or room
+        if not grow:
+            break
+        nxt = est.refined if grow == flex else _refined_solve(result, grow, options,
+                                                              formulation)
+        if not nxt.converged:
+            break
+        result = nxt
+        est = spatial_truncation(result, tolerance=tolerance, options=options,
+                                 formulation=formulation)
+    return result, est

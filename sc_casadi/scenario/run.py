@@ -9,7 +9,7 @@ import numpy as np
 from ..analysis.accuracy import estimate_truncation, prbm_warning, solve_to_tolerance
 from ..analysis.buckling import buckled_guess, buckling_loads
 from ..analysis.equilibrium import solve_equilibrium
-from ..analysis.spatial import spatial_truncation
+from ..analysis.spatial import spatial_to_tolerance, spatial_truncation
 from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
@@ -111,9 +111,10 @@ class Runner:
                 **self.solver_kw)
             if self.auto_n and res.converged:
                 # n: auto: the flexures that need it gain terms until the estimate is met.
-                res, est = solve_to_tolerance(res, set(self.auto_n),
-                                              tolerance=min(self.auto_n.values()),
-                                              **self.solver_kw)
+                to_tolerance = (spatial_to_tolerance if getattr(res.chain, "space", "")
+                                == "spatial" else solve_to_tolerance)
+                res, est = to_tolerance(res, set(self.auto_n),
+                                        tolerance=min(self.auto_n.values()), **self.solver_kw)
                 self._estimates[id(res)] = (res, est)
             self._equilibria[key] = res
         return self._equilibria[key]

@@ -24,6 +24,7 @@ Examples
 
 import copy
 
+from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
 from ..model.spatial import (
     DEFAULT_STEPS,
     FIELDS,
@@ -122,7 +123,8 @@ SPATIAL_FLEXURE = _object(
             "The equivalent stress the material may carry [force/length^2, Pa]; > 0: results "
             "report the safety factor and flag a flexure above it. Needs a rectangle."),
         "n": {
-            "type": ["integer", "object"], "minimum": 1, "maximum": MAX_TERMS,
+            "type": ["integer", "object", "string"], "minimum": 1, "maximum": MAX_TERMS,
+            "if": {"type": "string"}, "then": {"enum": ["auto"]},
             "properties": {f: dict(_TERMS, description=f"Terms of the {f} field, 0 to "
                                    f"{MAX_TERMS} (0: that field stays at its rest value).")
                            for f in FIELDS},
@@ -130,8 +132,20 @@ SPATIAL_FLEXURE = _object(
             "default": _N,
             "description": (f"Legendre terms per curvature field: one count for all three, "
                             f"or per field {{twist: 2, y: 4, z: 4}} (a field not given has "
-                            f"0 terms). 1 to {MAX_TERMS}. Default {_N} each."),
+                            f"0 terms). 1 to {MAX_TERMS}. Default {_N} each. Or 'auto': "
+                            f"start at {_N} each and add two terms to every field at a time "
+                            f"until the truncation estimate (the flexure's tip in its base "
+                            f"frame and every point) meets the flexure's tolerance, never "
+                            f"beyond {MAX_AUTO_TERMS} terms; where that is not enough the "
+                            f"accuracy entry says so. A flexure split at points along it "
+                            f"has these terms per stretch."),
         },
+        "tolerance": _positive(
+            f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
+            f"flexure's tip position as a fraction of its length and of its tip angle in "
+            f"rad, and of every point's as a fraction of the mechanism's length, each with "
+            f"the estimate's factor 2 as a margin. Default {DEFAULT_TOLERANCE:g}.",
+            default=DEFAULT_TOLERANCE),
         "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
                                "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
                                "[0, 0, 0].", default=[0, 0, 0]),
@@ -298,7 +312,7 @@ def _defaults(schema, opts):
 def _element(kind, name, o):
     if kind == "flexure":
         kw = {}
-        if "n" in o:
+        if "n" in o and o["n"] != "auto":  # n: auto starts at the default n
             n = o["n"]
             kw["n"] = tuple(int(n.get(f, 0)) for f in FIELDS) if isinstance(n, dict) else int(n)
         if "rest_curvature" in o:

@@ -122,8 +122,14 @@ def as_solved(scenario, q):
     may have raised them), so the figures draw what was solved."""
     if not q:
         return scenario
+    def solved(e):
+        if isinstance(e.n, tuple):  # spatial: n: auto adds the same terms to every field
+            return e.with_terms((len(q[e.name]) - e.nq) // e.stretches
+                                // sum(1 for k in e.n if k))
+        return dataclasses.replace(e, n=len(q[e.name]) // e.stretches)
+
     chain = scenario.chain.with_elements(
-        lambda e: dataclasses.replace(e, n=len(q[e.name]) // e.stretches)
+        lambda e: solved(e)
         if e.kind == "flexure" and e.model == "smooth_curvature" and e.name in q
         and len(q[e.name]) != e.nq else e)
     return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
