@@ -5,13 +5,21 @@ import contextlib
 import io
 import json
 
+import casadi as ca
 import numpy as np
 import pytest
 
-from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint, solve_equilibrium
+from sc_casadi import (
+    SpatialChain,
+    SpatialFlexure,
+    SpatialForce,
+    SpatialGravity,
+    SpatialPoint,
+    solve_equilibrium,
+)
 from sc_casadi.analysis.spatial import spatial_to_tolerance
 from sc_casadi.cli import main
-from sc_casadi.errors import ModelError
+from sc_casadi.errors import LoadError, ModelError
 from sc_casadi.reference.rod import solve_rod
 
 STIFF = (0.7, 1.3, 1.0)
@@ -50,6 +58,7 @@ def test_spatial_n_auto_reaches_the_tolerance_against_the_shooting_rod():
                                       ) > tol
 
 
+@pytest.mark.slow
 def test_spatial_n_auto_refines_a_split_strip_per_stretch():
     chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
                          points={"mid": SpatialPoint("beam", s=0.4),
@@ -101,3 +110,67 @@ def test_spatial_n_other_than_a_count_or_auto_is_refused_at_its_key(tmp_path, ca
     path.write_text(AUTO_FILE.replace("n: auto", "n: often"))
     assert main(["validate", str(path)]) == 2
     assert "model.chain[0].flexure.n: must be one of auto" in capsys.readouterr().err
+
+
+# -- self weight: gravity distributed along spatial flexures ----------------------------------
+
+G = (0.0, -9.81, -5.0)
+RHO = 0.12
+
+
+def test_spatial_self_weight_converges_to_the_shooting_rod_under_its_own_weight():
+    """The rod's internal force under a uniform load f = rho g is n(s) = f (L - s): the
+    reference integrates it exactly; the model's tip falls 1.3e-6 -> 3.2e-9 from n = 3 to 5
+    (measured; n = 2: 3.4e-4)."""
+    ref = solve_rod(1.0, STIFF, distributed=tuple(RHO * np.array(G)))
+    assert ref.success and np.linalg.norm(ref.tip - [1.0, 0.0, 0.0]) > 0.1   # large
+    errors = []
+    for n in (3, 5):
+        chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=n, mass_per_length=RHO)],
+                             points={"tip": SpatialPoint("beam")})
+        res = solve_equilibrium(chain, [SpatialGravity(G)])
+        assert res.converged and res.stable
+        errors.append(np.linalg.norm(res.points["tip"].position - ref.tip))
+    assert errors[0] < 1e-5 and errors[1] < 1e-8 and errors[1] < errors[0] / 100, errors
+
+
+def test_spatial_first_moment_of_a_split_strip_is_its_stretches_and_the_rigid_formula():
+    split = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2, mass_per_length=RHO)],
+                         points={"mid": SpatialPoint("beam", s=0.3)})
+    two = SpatialChain([SpatialFlexure("a", 0.3, *STIFF, n=2, mass_per_length=RHO),
+                        SpatialFlexure("b", 0.7, *STIFF, n=2, mass_per_length=RHO)])
+    q = np.linspace(-0.6, 0.7, 12)
+    fa = ca.Function("s", [split.model().q, split.model().p], [split.model().first_moment])
+    fb = ca.Function("s", [two.model().q, two.model().p], [two.model().first_moment])
+    sa = np.array(fa(q, split.parameters())).ravel()
+    assert np.abs(sa - np.array(fb(q, two.parameters())).ravel()).max() < 1e-15
+    # straight: rho L^2 / 2 along x; a constant-curvature arc (z field q0 = angle): exact
+    assert np.allclose(np.array(fa(np.zeros(12), split.parameters())).ravel(),
+                       [RHO / 2, 0.0, 0.0], rtol=0, atol=1e-15)
+    arc = np.zeros(6)
+    arc[4] = 1.2   # one stretch of 2/2/2 terms, its z field's q0: kappa = 1.2 / L
+    one = SpatialChain([SpatialFlexure("c", 1.0, *STIFF, n=2, mass_per_length=RHO)])
+    fc = ca.Function("s", [one.model().q, one.model().p], [one.model().first_moment])
+    k = 1.2
+    exact = RHO * np.array([(1 - np.cos(k)) / k ** 2, (k - np.sin(k)) / k ** 2, 0.0])
+    assert np.abs(np.array(fc(arc, one.parameters())).ravel() - exact).max() < 1e-13
+
+
+def test_spatial_gravity_without_any_mass_is_refused_naming_both_kinds():
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
+                         points={"tip": SpatialPoint("beam")})
+    with pytest.raises(LoadError, match="mass_per_length"):
+        solve_equilibrium(chain, [SpatialGravity(G)])
+
+
+def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
+    text = AUTO_FILE.replace("n: auto,\n                     tolerance: 1.0e-7",
+                             f"n: 3, mass_per_length: {RHO}").replace(
+        "loads: [{force: {at: tip, value: [0.0, 0.6, 0.9]}}]",
+        f"loads: [{{gravity: {{g: {list(G)}}}}}]")
+    code, data = run_text(text)
+    assert code == 0, data
+    tip = data["analyses"][0]["points"]["tip"]
+    ref = solve_rod(1.0, STIFF, distributed=tuple(RHO * np.array(G))).tip
+    # n = 3: 1.3e-6 off (the API test above)
+    assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-5

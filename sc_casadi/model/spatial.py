@@ -216,11 +216,12 @@ class SpatialFlexure:
     thickness: float | None = None
     allowable_stress: float | None = None
     splits: tuple = ()
+    mass_per_length: float = 0.0
 
     kind = "flexure"
     model = "smooth_curvature"
     has_length = True
-    n_parameters = 7
+    n_parameters = 8
 
     def __post_init__(self):
         where = f"flexure {self.name!r}"
@@ -247,6 +248,7 @@ class SpatialFlexure:
         object.__setattr__(self, "steps", check_count(self.steps, f"{where}: steps", 1, 1000))
         if self.allowable_stress is not None:
             check_positive(self.allowable_stress, f"{where}: allowable_stress")
+        check_nonnegative(self.mass_per_length, f"{where}: mass_per_length")
         splits = tuple(check_finite(v, f"{where}: splits") for v in self.splits)
         if any(not 0.0 < v < self.length for v in splits) or any(
                 b <= a for a, b in zip(splits, splits[1:])):
@@ -314,7 +316,8 @@ class SpatialFlexure:
         out = []
         for k in range(self.stretches):
             lk = ca.fmax(bounds[k + 1] - bounds[k], 1e-12 * length)
-            out.append((q[k * m:(k + 1) * m], bounds[k], ca.vertcat(lk, p[1:7])))
+            out.append((q[k * m:(k + 1) * m], bounds[k],
+                        ca.vertcat(lk, p[1:self.n_parameters])))
         return out
 
     def stretch_of(self, s):
@@ -346,8 +349,14 @@ class SpatialFlexure:
         split = (("stretches", self.stretches),) if self.splits else ()
         return ("spatial_flexure", self.n, self.steps) + split
 
+    @property
+    def mass(self):
+        return self.mass_per_length * self.length
+
     def parameters(self):
-        return np.array([self.length, self.GJ, self.EI_y, self.EI_z, *self.rest_curvature])
+        """Length, GJ, EI_y, EI_z, the rest twist and curvatures, the mass per length."""
+        return np.array([self.length, self.GJ, self.EI_y, self.EI_z, *self.rest_curvature,
+                         self.mass_per_length])
 
     def rest(self):
         return np.zeros(self.nq)
@@ -463,8 +472,32 @@ class SpatialFlexure:
         return total / (2 * length)
 
     def first_moment(self, q, p):
-        """No self weight (a spatial flexure is massless)."""
-        return 0.0, ca.DM.zeros(3)
+        r"""Mass :math:`\rho L` and first moment :math:`\rho\int_0^L r(s)\,ds` in the
+        proximal frame (self weight): on every Magnus step :math:`[s_a, s_a + h]` the
+        three-point Gauss rule, the position at each node :math:`s_a + c_j h` one Magnus
+        step of :math:`c_j h` from the step's start (sixth order, as the pose); per stretch
+        of a split strip, each placed at the pose where it starts."""
+        rho = p[7]
+        if self.splits:
+            plain, pose, total = self._plain(), None, ca.DM.zeros(3)
+            for qk, _, pk in self._pieces(q, p):
+                mk, sk = plain.first_moment(qk, pk)
+                total = total + (sk if pose is None else mk * pose[1] + ca.mtimes(pose[0], sk))
+                tip = plain.transform(qk, pk)
+                pose = tip if pose is None else compose3(pose, tip)
+            return rho * p[0], total
+        length = p[0]
+        h = length / self.steps
+        nodes, weights = npleg.leggauss(3)
+        starts = [None] + self.stations(q, p)[:-1]
+        total = ca.DM.zeros(3)
+        for i, start in enumerate(starts):
+            sa = i * h
+            for c, w in zip((nodes + 1) / 2, weights / 2):
+                rel = magnus_pose(lambda t: self.curvature(q, p, t), sa, sa + c * h, 1)[0]
+                node = rel if start is None else compose3(start, rel)
+                total = total + w * h * node[1]
+        return rho * length, rho * total
 
     def stress(self, q, num=401):
         r"""The stress along the strip of a rectangular section (numpy; None without one).
@@ -856,7 +889,7 @@ class SpatialModel:
                 pe = ca.vertcat(pe, *[p[at_s[o]] for o in leaders[e.name]])
             self.inputs[e.name] = pe
             ip, iq = ip + e.n_parameters, iq + e.nq
-            bodies.append((e, pose, pe))
+            bodies.append((e, pose, pe, qe))
             along[e.name] = (e, pose, qe, pe)
             if isinstance(e, SpatialFlexure):
                 lengths.append(pe[0])
@@ -904,14 +937,15 @@ class SpatialModel:
 
     @property
     def mass(self):
-        return sum((e.first_moment(None, pe)[0] for e, _, pe in self._bodies), 0)
+        return sum((e.first_moment(qe, pe)[0] for e, _, pe, qe in self._bodies), 0)
 
     @property
     def first_moment(self):
-        """:math:`\\sum_b m_b c_b` in world coordinates (links' masses)."""
+        """:math:`\\sum_b m_b c_b` in world coordinates (links' masses, flexures' self
+        weight)."""
         total = ca.DM.zeros(3)
-        for e, pose, pe in self._bodies:
-            m, sm = e.first_moment(None, pe)
+        for e, pose, pe, qe in self._bodies:
+            m, sm = e.first_moment(qe, pe)
             total = total + m * pose[1] + ca.mtimes(pose[0], sm)
         return total
 

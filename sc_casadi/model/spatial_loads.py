@@ -9,7 +9,7 @@ The total potential of a loaded spatial chain is
 
 world-fixed forces (:class:`SpatialForce`), moments (:class:`SpatialMoment`), tendons of
 constant tension through 3-D routes (:class:`SpatialTendon`) and gravity on the links'
-masses (:class:`SpatialGravity`).
+masses and the flexures' self weight (:class:`SpatialGravity`).
 
 **The moment.** In 3-D a moment of fixed world direction does no work that is a function of
 the configuration (finite rotations do not commute; Argyris), so it has no potential. The
@@ -235,8 +235,9 @@ class SpatialTendon:
 
 @dataclass(frozen=True)
 class SpatialGravity:
-    """Uniform gravity ``g = (gx, gy, gz)`` on the links' masses:
-    potential :math:`-g\\cdot\\sum_b m_b c_b`."""
+    """Uniform gravity ``g = (gx, gy, gz)`` on the links' masses and the flexures' self
+    weight (``mass_per_length``, distributed along the strip): potential
+    :math:`-g\\cdot(\\sum_b m_b c_b + \\sum_f \\rho_f\\int_0^{L_f} r_f(s)\\,ds)`."""
 
     g: tuple
 
@@ -249,8 +250,8 @@ class SpatialGravity:
 
     def check(self, chain):
         if not any(getattr(e, "mass", 0.0) > 0 for e in chain.elements):
-            raise LoadError("gravity acts on no mass: give links a mass (spatial flexures "
-                            "are massless)")
+            raise LoadError("gravity acts on no mass: give links a mass or flexures a "
+                            "mass_per_length")
 
     def values(self):
         return np.array(self.g)

@@ -58,11 +58,13 @@ class RodSolution:
 
 def integrate_rod(length, stiffness, m0, force=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 0.0),
                   base_rotation=None, base_position=(0.0, 0.0, 0.0), num=201, rtol=1e-12,
-                  atol=1e-13, along=()):
-    """Integrate the rod from its base moment ``m0`` (world): ``(s, p, R, m)`` at ``num``
+                  atol=1e-13, along=(), distributed=(0.0, 0.0, 0.0)):
+    r"""Integrate the rod from its base moment ``m0`` (world): ``(s, p, R, m)`` at ``num``
     stations (see the module docstring). ``along``: loads ``(s, force, moment)`` (world)
-    at interior arc lengths; the internal force is the sum of the forces beyond ``s`` and
-    the moment jumps by the load's moment where it acts."""
+    at interior arc lengths; ``distributed``: a force per length (world, self weight
+    :math:`\rho g`). The internal force is the sum of the forces beyond ``s``,
+    :math:`n(s) = F + \sum_{s_k > s} F_k + f (L - s)`, and the moment jumps by the load's
+    moment where it acts."""
     c_inv = 1.0 / np.asarray(stiffness, dtype=float)
     u0 = np.asarray(rest, dtype=float)
     r0 = np.eye(3) if base_rotation is None else np.asarray(base_rotation, dtype=float)
@@ -73,13 +75,16 @@ def integrate_rod(length, stiffness, m0, force=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 
     forces = [np.asarray(force, dtype=float) + sum((f for a, f, _ in along[k:]), np.zeros(3))
               for k in range(len(cuts) - 1)]
 
+    per_length = np.asarray(distributed, dtype=float)
+
     def rhs_of(n):
         def rhs(s, y):
             rot = y[3:12].reshape(3, 3)
             m = y[12:15]
             u = u0 + c_inv * (rot.T @ m)
             t = rot[:, 0]
-            return np.concatenate([t, (rot @ _hat(u)).ravel(), -np.cross(t, n)])
+            return np.concatenate([t, (rot @ _hat(u)).ravel(),
+                                   -np.cross(t, n + per_length * (length - s))])
         return rhs
 
     y = np.concatenate([np.asarray(base_position, dtype=float), r0.ravel(),
@@ -108,8 +113,8 @@ def integrate_rod(length, stiffness, m0, force=(0.0, 0.0, 0.0), rest=(0.0, 0.0, 
 
 def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
               rest=(0.0, 0.0, 0.0), base_rotation=None, m0=None, num=201, tol=1e-11,
-              rtol=1e-12, atol=1e-13, along=()):
-    """The clamped rod under tip loads by shooting on the base moment.
+              rtol=1e-12, atol=1e-13, along=(), distributed=(0.0, 0.0, 0.0)):
+    r"""The clamped rod under tip loads by shooting on the base moment.
 
     Parameters
     ----------
@@ -128,6 +133,8 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
         The integrator's tolerances (``solve_ivp``, DOP853).
     along : sequence of (s, force, moment)
         Loads at interior arc lengths (world axes, fixed in direction).
+    distributed : 3 floats
+        A uniform force per length (world axes): self weight :math:`\rho g`.
 
     Returns
     -------
@@ -141,19 +148,21 @@ def solve_rod(length, stiffness, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
              for a, f, m in along), np.zeros(3))
     scale = max(np.linalg.norm(force) * length, np.linalg.norm(moment),
                 max((max(np.linalg.norm(f) * length, np.linalg.norm(m)) for _, f, m in along),
-                    default=0.0),
+                    default=0.0), np.linalg.norm(distributed) * length ** 2,
                 max(stiffness) / length * 1e-12)
 
     def residual(m):
         _, _, _, ms = integrate_rod(length, stiffness, m * scale, force, rest, r0, num=2,
-                                    rtol=rtol, atol=atol, along=along)
+                                    rtol=rtol, atol=atol, along=along,
+                                    distributed=distributed)
         return (ms[:, -1] - moment) / scale
 
     sol = root(residual, np.asarray(m0, dtype=float) / scale, method="hybr",
                options={"xtol": 1e-14})
     m_base = sol.x * scale
     s, p, rots, ms = integrate_rod(length, stiffness, m_base, force, rest, r0, num=num,
-                                   rtol=rtol, atol=atol, along=along)
+                                   rtol=rtol, atol=atol, along=along,
+                                   distributed=distributed)
     c_inv = 1.0 / np.asarray(stiffness, dtype=float)
     u = np.array([np.asarray(rest) + c_inv * (rots[k].T @ ms[:, k]) for k in range(len(s))]).T
     res = float(np.max(np.abs(ms[:, -1] - moment))) / scale

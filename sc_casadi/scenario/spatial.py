@@ -149,6 +149,10 @@ SPATIAL_FLEXURE = _object(
         "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
                                "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
                                "[0, 0, 0].", default=[0, 0, 0]),
+        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
+                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           "Default 0. Used by gravity only (self weight, "
+                                           "distributed along the strip)."},
         "steps": {"type": "integer", "minimum": 1, "maximum": 1000, "default": DEFAULT_STEPS,
                   "description": f"Magnus steps of the pose's product integral, 1 to 1000. "
                                  f"Default {DEFAULT_STEPS} (error about 1e-10 of the length "
@@ -285,7 +289,8 @@ SPATIAL_TENDON = _object(
 )
 
 SPATIAL_GRAVITY = _object(
-    "Uniform gravity on the links' masses (spatial flexures are massless).",
+    "Uniform gravity on the links' masses and the flexures' self weight (their "
+    "mass_per_length, distributed along the strip).",
     {"g": _xyz("[gx, gy, gz] [length/time^2, m/s^2]. Required.")},
     required=["g"],
 )
@@ -321,6 +326,8 @@ def _element(kind, name, o):
             kw["steps"] = int(o["steps"])
         if "allowable_stress" in o:
             kw["allowable_stress"] = float(o["allowable_stress"])
+        if "mass_per_length" in o:
+            kw["mass_per_length"] = float(o["mass_per_length"])
         if "GJ" in o:
             return SpatialFlexure(name, float(o["length"]), float(o["GJ"]), float(o["EI_y"]),
                                   float(o["EI_z"]), **kw)
