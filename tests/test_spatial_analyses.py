@@ -174,3 +174,26 @@ def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
     ref = solve_rod(1.0, STIFF, distributed=tuple(RHO * np.array(G))).tip
     # n = 3: 1.3e-6 off (the API test above)
     assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-5
+
+
+@pytest.mark.parametrize("change, where, words", [
+    ("variants:\n  grid:\n    \"model.chain[0].flexure.length\": [0.5, 1.0]\n", "variants",
+     "variants are not available for spatial models yet"),
+    ("analyses: [{design: {variables: {}}}]\n", "analyses[0].design",
+     "design (and inverse statics) is not available for spatial models yet"),
+])
+def test_spatial_variants_and_design_are_refused_at_their_key_with_what_to_do(
+        tmp_path, capsys, change, where, words):
+    text = AUTO_FILE.replace("analyses: [{equilibrium: {}}]\n", "")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text + change)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{where}: {words}" in err and "traceback" not in err.lower()
+
+
+def test_spatial_export_is_refused_saying_so(tmp_path, capsys):
+    path = tmp_path / "rod.yaml"
+    path.write_text(AUTO_FILE.replace("n: auto,", "n: 3,"))
+    assert main(["export", str(path), "--c", str(tmp_path / "c")]) == 2
+    assert "export of spatial models is not available yet" in capsys.readouterr().err

@@ -348,6 +348,9 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
         Before anything is built or written: a bad name, non-finite numbers, or a model
         whose C would be too large (:func:`export_size`).
     """
+    if getattr(chain, "space", "") == "spatial":
+        raise ModelError("export of spatial models is not available yet (its kernel's C is "
+                         "some 10^6 lines): solve them with sc-casadi run or the Python API")
     if not isinstance(chain, Chain):
         raise ModelError(f"export takes a serial Chain; got a {type(chain).__name__} (a "
                          "mechanism of several chains or with constraints is solved by IPOPT, "
