@@ -197,3 +197,21 @@ def test_spatial_export_is_refused_saying_so(tmp_path, capsys):
     path.write_text(AUTO_FILE.replace("n: auto,", "n: 3,"))
     assert main(["export", str(path), "--c", str(tmp_path / "c")]) == 2
     assert "export of spatial models is not available yet" in capsys.readouterr().err
+
+
+def test_spatial_sweep_asked_for_the_batch_path_runs_and_says_which_path(run_text):
+    """solver.method: batch on a spatial model (it crashed: the batch path's case reports
+    read planar poses): the single-solve path answers, the entry says why, and the last
+    case is the shooting rod's to the model's truncation error."""
+    text = AUTO_FILE.replace("n: auto,\n                     tolerance: 1.0e-7", "n: 4").replace(
+        "analyses: [{equilibrium: {}}]",
+        "solver: {method: batch}\nanalyses: [{sweep: {load_factor: {from: 0.0, to: 1.0, "
+        "num: 3}}}]")
+    code, data = run_text(text)
+    assert code == 0, data
+    sw = data["analyses"][0]
+    assert "spatial model" in sw["solve_path"]["note"]
+    tip = sw["cases"][-1]["points"]["tip"]
+    ref = solve_rod(1.0, STIFF, force=FORCE).tip
+    assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-6
+    assert sw["curve"]["z"][0] == 0.0 and sw["curve"]["z"][-1] > 0.1

@@ -81,6 +81,9 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
         return (f"{cases} case{'s' if cases != 1 else ''}: the single-solve path (Newton, "
                 f"IPOPT behind it) answers them; the batch path takes {BATCH_MIN_CASES} or "
                 "more (or solver.method: batch)")
+    if getattr(chain, "space", "") == "spatial":
+        return ("a spatial model: the single-solve path answers it (the batch path's case "
+                "reports are planar poses)")
     if chain.constraints:
         return "the model has closures or contacts (constraints): IPOPT solves those"
     if not chain.nq:
