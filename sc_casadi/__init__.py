@@ -30,6 +30,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         solve_inverse,
     )
     from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
+    from .analysis.spatial import spatial_to_tolerance, spatial_truncation
     from .analysis.stiffness import StiffnessResult, tangent_stiffness
     from .cache import clear_caches
     from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
@@ -151,6 +152,8 @@ _LAZY = {
     "RodTendon": "reference.rod",
     "TendonRodSolution": "reference.rod",
     "solve_tendon_rod": "reference.rod",
+    "spatial_truncation": "analysis.spatial",
+    "spatial_to_tolerance": "analysis.spatial",
 }
 
 __all__ = [
@@ -230,6 +233,8 @@ __all__ = [
     "RodTendon",
     "TendonRodSolution",
     "solve_tendon_rod",
+    "spatial_truncation",
+    "spatial_to_tolerance",
 ]
 
 
