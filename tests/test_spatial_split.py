@@ -54,7 +54,7 @@ def test_split_strip_is_the_chain_of_its_two_stretches_exactly():
     # 0.1 into stretch b, and at the tip
     line = centre_lines(split, q)
     b, frame_a = two.element("b"), two.model().evaluate(q, two.parameters())[0]["a"]
-    qs, ps = ca.SX.sym("q", 9), ca.SX.sym("p", 7)
+    qs, ps = ca.SX.sym("q", 9), ca.SX.sym("p", b.n_parameters)
     at = ca.Function("at", [qs, ps], [b.pose_at(qs, ps, 0.1)[1]])
     local = np.array(at(q[9:], b.parameters())).ravel()
     half = frame_a.position + frame_a.rotation @ local
