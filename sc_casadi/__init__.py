@@ -30,6 +30,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         solve_inverse,
     )
     from .analysis.equilibrium import solve_equilibrium, sweep_equilibrium
+    from .analysis.spatial import spatial_to_tolerance, spatial_truncation
     from .analysis.stiffness import StiffnessResult, tangent_stiffness
     from .cache import clear_caches
     from .errors import LoadError, ModelError, ScCasadiError, ScenarioError
@@ -68,7 +69,13 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
     )
     from .reference.loaded_strip import LoadedStrip, LoadedStripError, solve_loaded_strip
     from .reference.mandrel import solve_mandrel
-    from .reference.rod import RodSolution, solve_rod
+    from .reference.rod import (
+        RodSolution,
+        RodTendon,
+        TendonRodSolution,
+        solve_rod,
+        solve_tendon_rod,
+    )
     from .reference.tendon_wrap import solve_tendon_wrap
     from .solve.batch import BatchResult, BatchSolver
     from .solve.contact import ContactResult, solve_contact
@@ -158,6 +165,11 @@ _LAZY = {
     "SpatialMechanism": "model.spatial_mechanism",
     "RodSolution": "reference.rod",
     "solve_rod": "reference.rod",
+    "RodTendon": "reference.rod",
+    "TendonRodSolution": "reference.rod",
+    "solve_tendon_rod": "reference.rod",
+    "spatial_truncation": "analysis.spatial",
+    "spatial_to_tolerance": "analysis.spatial",
 }
 
 __all__ = [
@@ -241,6 +253,11 @@ __all__ = [
     "SpatialMechanism",
     "RodSolution",
     "solve_rod",
+    "RodTendon",
+    "TendonRodSolution",
+    "solve_tendon_rod",
+    "spatial_truncation",
+    "spatial_to_tolerance",
 ]
 
 

@@ -24,6 +24,7 @@ Examples
 
 import copy
 
+from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
 from ..model.spatial import (
     DEFAULT_STEPS,
     FIELDS,
@@ -132,7 +133,8 @@ SPATIAL_FLEXURE = _object(
             "The equivalent stress the material may carry [force/length^2, Pa]; > 0: results "
             "report the safety factor and flag a flexure above it. Needs a rectangle."),
         "n": {
-            "type": ["integer", "object"], "minimum": 1, "maximum": MAX_TERMS,
+            "type": ["integer", "object", "string"], "minimum": 1, "maximum": MAX_TERMS,
+            "if": {"type": "string"}, "then": {"enum": ["auto"]},
             "properties": {f: dict(_TERMS, description=f"Terms of the {f} field, 0 to "
                                    f"{MAX_TERMS} (0: that field stays at its rest value).")
                            for f in FIELDS},
@@ -140,11 +142,27 @@ SPATIAL_FLEXURE = _object(
             "default": _N,
             "description": (f"Legendre terms per curvature field: one count for all three, "
                             f"or per field {{twist: 2, y: 4, z: 4}} (a field not given has "
-                            f"0 terms). 1 to {MAX_TERMS}. Default {_N} each."),
+                            f"0 terms). 1 to {MAX_TERMS}. Default {_N} each. Or 'auto': "
+                            f"start at {_N} each and add two terms to every field at a time "
+                            f"until the truncation estimate (the flexure's tip in its base "
+                            f"frame and every point) meets the flexure's tolerance, never "
+                            f"beyond {MAX_AUTO_TERMS} terms; where that is not enough the "
+                            f"accuracy entry says so. A flexure split at points along it "
+                            f"has these terms per stretch."),
         },
+        "tolerance": _positive(
+            f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
+            f"flexure's tip position as a fraction of its length and of its tip angle in "
+            f"rad, and of every point's as a fraction of the mechanism's length, each with "
+            f"the estimate's factor 2 as a margin. Default {DEFAULT_TOLERANCE:g}.",
+            default=DEFAULT_TOLERANCE),
         "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
                                "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
                                "[0, 0, 0].", default=[0, 0, 0]),
+        "mass_per_length": {"type": "number", "minimum": 0, "default": 0,
+                            "description": "Mass per unit length [mass/length, kg/m]; >= 0. "
+                                           "Default 0. Used by gravity only (self weight, "
+                                           "distributed along the strip)."},
         "steps": {"type": "integer", "minimum": 1, "maximum": 1000, "default": DEFAULT_STEPS,
                   "description": f"Magnus steps of the pose's product integral, 1 to 1000. "
                                  f"Default {DEFAULT_STEPS} (error about 1e-10 of the length "
@@ -399,7 +417,8 @@ SPATIAL_TENDON = _object(
 )
 
 SPATIAL_GRAVITY = _object(
-    "Uniform gravity on the links' masses (spatial flexures are massless).",
+    "Uniform gravity on the links' masses and the flexures' self weight (their "
+    "mass_per_length, distributed along the strip).",
     {"g": _xyz("[gx, gy, gz] [length/time^2, m/s^2]. Required.")},
     required=["g"],
 )
@@ -413,9 +432,18 @@ SPATIAL_SCENARIO_SCHEMA = copy.deepcopy(SCENARIO_SCHEMA)
 SPATIAL_SCENARIO_SCHEMA["$id"] = "https://sc-casadi.invalid/schema/scenario-spatial.json"
 SPATIAL_SCENARIO_SCHEMA["properties"]["model"] = SPATIAL_MODEL
 SPATIAL_SCENARIO_SCHEMA["properties"]["loads"]["items"] = SPATIAL_LOAD
-# Not yet for spatial models: variants (their key paths are the planar format's) and design.
-SPATIAL_SCENARIO_SCHEMA["properties"].pop("variants")
-SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"].pop("design")
+# Not yet for spatial models: variants (their key paths are the planar format's) and design
+# (and inverse statics, its targets): refused at the key, saying what to do instead.
+SPATIAL_SCENARIO_SCHEMA["properties"]["variants"] = {
+    "not": {}, "description": "Not available for spatial models.",
+    "x-oneOf-message": "variants are not available for spatial models yet (model.space: "
+                       "spatial): write one file per variant, or run a sweep over the load "
+                       "factor"}
+SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"]["design"] = {
+    "not": {}, "description": "Not available for spatial models.",
+    "x-oneOf-message": "design (and inverse statics) is not available for spatial models yet "
+                       "(model.space: spatial): solve the equilibrium for candidate values "
+                       "in separate files, or design the planar model of the mechanism"}
 
 
 def _defaults(schema, opts):
@@ -426,7 +454,7 @@ def _defaults(schema, opts):
 def _element(kind, name, o):
     if kind == "flexure":
         kw = {}
-        if "n" in o:
+        if "n" in o and o["n"] != "auto":  # n: auto starts at the default n
             n = o["n"]
             kw["n"] = tuple(int(n.get(f, 0)) for f in FIELDS) if isinstance(n, dict) else int(n)
         if "rest_curvature" in o:
@@ -435,6 +463,8 @@ def _element(kind, name, o):
             kw["steps"] = int(o["steps"])
         if "allowable_stress" in o:
             kw["allowable_stress"] = float(o["allowable_stress"])
+        if "mass_per_length" in o:
+            kw["mass_per_length"] = float(o["mass_per_length"])
         if "GJ" in o:
             return SpatialFlexure(name, float(o["length"]), float(o["GJ"]), float(o["EI_y"]),
                                   float(o["EI_z"]), **kw)

@@ -1,0 +1,217 @@
+"""Analyses on spatial models: n: auto (the truncation estimate driving n) in the Python API
+and in a scenario file, against the shooting rod (sc_casadi.reference.rod)."""
+
+import contextlib
+import io
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from sc_casadi import (
+    SpatialChain,
+    SpatialFlexure,
+    SpatialForce,
+    SpatialGravity,
+    SpatialPoint,
+    solve_equilibrium,
+)
+from sc_casadi.analysis.spatial import spatial_to_tolerance
+from sc_casadi.cli import main
+from sc_casadi.errors import LoadError, ModelError
+from sc_casadi.reference.rod import solve_rod
+
+STIFF = (0.7, 1.3, 1.0)
+FORCE = (0.0, 0.6, 0.9)
+
+AUTO_FILE = """
+name: auto-rod
+model:
+  space: spatial
+  chain: [{flexure: {name: beam, length: 1.0, EI_y: 1.3, EI_z: 1.0, GJ: 0.7, n: auto,
+                     tolerance: 1.0e-7}}]
+  points: {tip: {frame: beam}}
+loads: [{force: {at: tip, value: [0.0, 0.6, 0.9]}}]
+analyses: [{equilibrium: {}}]
+"""
+
+
+def test_spatial_n_auto_reaches_the_tolerance_against_the_shooting_rod():
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
+                         points={"tip": SpatialPoint("beam")})
+    start = solve_equilibrium(chain, [SpatialForce("tip", FORCE)])
+    ref = solve_rod(1.0, STIFF, force=FORCE).tip
+    assert np.linalg.norm(start.points["tip"].position - ref) > 1e-5   # n = 2 is off
+    for tol in (1e-5, 1e-8):
+        res, est = spatial_to_tolerance(start, tolerance=tol)
+        assert est.within_tolerance
+        true = np.linalg.norm(res.points["tip"].position - ref)
+        assert true <= tol, (tol, res.chain.element("beam").n, true)
+        # and not more terms than it needed: two fewer miss the tolerance
+        fewer = res.chain.element("beam").n[0] - 2
+        if fewer >= 2:
+            coarse = solve_equilibrium(SpatialChain(
+                [SpatialFlexure("beam", 1.0, *STIFF, n=fewer)],
+                points={"tip": SpatialPoint("beam")}), [SpatialForce("tip", FORCE)])
+            assert 2 * np.linalg.norm(coarse.points["tip"].position - res.points["tip"].position
+                                      ) > tol
+
+
+@pytest.mark.slow
+def test_spatial_n_auto_refines_a_split_strip_per_stretch():
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
+                         points={"mid": SpatialPoint("beam", s=0.4),
+                                 "tip": SpatialPoint("beam")})
+    res, est = spatial_to_tolerance(solve_equilibrium(chain, [SpatialForce("mid", FORCE)]),
+                                    tolerance=1e-8)
+    ref = solve_rod(1.0, STIFF, along=[(0.4, FORCE, (0.0, 0.0, 0.0))]).tip
+    assert est.within_tolerance and res.chain.element("beam").splits == (0.4,)
+    assert np.linalg.norm(res.points["tip"].position - ref) <= 1e-8
+
+
+def test_spatial_n_auto_needs_a_converged_start():
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
+                         points={"tip": SpatialPoint("beam")})
+    bad = solve_equilibrium(chain, [SpatialForce("tip", (0.0, 1e4, 0.0))], load_steps=1,
+                            options={"max_iter": 1})
+    if bad.converged:
+        pytest.skip("converged in one step")
+    with pytest.raises(ModelError, match="converged equilibrium"):
+        spatial_to_tolerance(bad)
+
+
+@pytest.fixture
+def run_text(tmp_path):
+    """``run_text(yaml)``: the file run by the CLI without plots: (exit code, results)."""
+    def go(text, name="scenario.yaml"):
+        path = tmp_path / name
+        path.write_text(text)
+        with contextlib.redirect_stdout(io.StringIO()):
+            code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-plots"])
+        out = tmp_path / "out" / "results.json"
+        return code, json.loads(out.read_text()) if out.exists() else None
+    return go
+
+
+def test_spatial_scenario_with_n_auto_meets_its_tolerance(run_text):
+    code, data = run_text(AUTO_FILE)
+    assert code == 0
+    eq = data["analyses"][0]
+    assert eq["accuracy"]["within_tolerance"]
+    tip = eq["points"]["tip"]
+    ref = solve_rod(1.0, STIFF, force=FORCE).tip
+    assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) <= 1e-7
+    assert len(eq["q"]["beam"]) == 15   # 5 terms per field (3 and 7 bracket it)
+
+
+def test_spatial_n_other_than_a_count_or_auto_is_refused_at_its_key(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(AUTO_FILE.replace("n: auto", "n: often"))
+    assert main(["validate", str(path)]) == 2
+    assert "model.chain[0].flexure.n: must be one of auto" in capsys.readouterr().err
+
+
+# -- self weight: gravity distributed along spatial flexures ----------------------------------
+
+G = (0.0, -9.81, -5.0)
+RHO = 0.12
+
+
+def test_spatial_self_weight_converges_to_the_shooting_rod_under_its_own_weight():
+    """The rod's internal force under a uniform load f = rho g is n(s) = f (L - s): the
+    reference integrates it exactly; the model's tip falls 1.3e-6 -> 3.2e-9 from n = 3 to 5
+    (measured; n = 2: 3.4e-4)."""
+    ref = solve_rod(1.0, STIFF, distributed=tuple(RHO * np.array(G)))
+    assert ref.success and np.linalg.norm(ref.tip - [1.0, 0.0, 0.0]) > 0.1   # large
+    errors = []
+    for n in (3, 5):
+        chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=n, mass_per_length=RHO)],
+                             points={"tip": SpatialPoint("beam")})
+        res = solve_equilibrium(chain, [SpatialGravity(G)])
+        assert res.converged and res.stable
+        errors.append(np.linalg.norm(res.points["tip"].position - ref.tip))
+    assert errors[0] < 1e-5 and errors[1] < 1e-8 and errors[1] < errors[0] / 100, errors
+
+
+def test_spatial_first_moment_of_a_split_strip_is_its_stretches_and_the_rigid_formula():
+    split = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2, mass_per_length=RHO)],
+                         points={"mid": SpatialPoint("beam", s=0.3)})
+    two = SpatialChain([SpatialFlexure("a", 0.3, *STIFF, n=2, mass_per_length=RHO),
+                        SpatialFlexure("b", 0.7, *STIFF, n=2, mass_per_length=RHO)])
+    q = np.linspace(-0.6, 0.7, 12)
+    fa = ca.Function("s", [split.model().q, split.model().p], [split.model().first_moment])
+    fb = ca.Function("s", [two.model().q, two.model().p], [two.model().first_moment])
+    sa = np.array(fa(q, split.parameters())).ravel()
+    assert np.abs(sa - np.array(fb(q, two.parameters())).ravel()).max() < 1e-15
+    # straight: rho L^2 / 2 along x; a constant-curvature arc (z field q0 = angle): exact
+    assert np.allclose(np.array(fa(np.zeros(12), split.parameters())).ravel(),
+                       [RHO / 2, 0.0, 0.0], rtol=0, atol=1e-15)
+    arc = np.zeros(6)
+    arc[4] = 1.2   # one stretch of 2/2/2 terms, its z field's q0: kappa = 1.2 / L
+    one = SpatialChain([SpatialFlexure("c", 1.0, *STIFF, n=2, mass_per_length=RHO)])
+    fc = ca.Function("s", [one.model().q, one.model().p], [one.model().first_moment])
+    k = 1.2
+    exact = RHO * np.array([(1 - np.cos(k)) / k ** 2, (k - np.sin(k)) / k ** 2, 0.0])
+    assert np.abs(np.array(fc(arc, one.parameters())).ravel() - exact).max() < 1e-13
+
+
+def test_spatial_gravity_without_any_mass_is_refused_naming_both_kinds():
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, *STIFF, n=2)],
+                         points={"tip": SpatialPoint("beam")})
+    with pytest.raises(LoadError, match="mass_per_length"):
+        solve_equilibrium(chain, [SpatialGravity(G)])
+
+
+def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
+    text = AUTO_FILE.replace("n: auto,\n                     tolerance: 1.0e-7",
+                             f"n: 3, mass_per_length: {RHO}").replace(
+        "loads: [{force: {at: tip, value: [0.0, 0.6, 0.9]}}]",
+        f"loads: [{{gravity: {{g: {list(G)}}}}}]")
+    code, data = run_text(text)
+    assert code == 0, data
+    tip = data["analyses"][0]["points"]["tip"]
+    ref = solve_rod(1.0, STIFF, distributed=tuple(RHO * np.array(G))).tip
+    # n = 3: 1.3e-6 off (the API test above)
+    assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-5
+
+
+@pytest.mark.parametrize("change, where, words", [
+    ("variants:\n  grid:\n    \"model.chain[0].flexure.length\": [0.5, 1.0]\n", "variants",
+     "variants are not available for spatial models yet"),
+    ("analyses: [{design: {variables: {}}}]\n", "analyses[0].design",
+     "design (and inverse statics) is not available for spatial models yet"),
+])
+def test_spatial_variants_and_design_are_refused_at_their_key_with_what_to_do(
+        tmp_path, capsys, change, where, words):
+    text = AUTO_FILE.replace("analyses: [{equilibrium: {}}]\n", "")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text + change)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{where}: {words}" in err and "traceback" not in err.lower()
+
+
+def test_spatial_export_is_refused_saying_so(tmp_path, capsys):
+    path = tmp_path / "rod.yaml"
+    path.write_text(AUTO_FILE.replace("n: auto,", "n: 3,"))
+    assert main(["export", str(path), "--c", str(tmp_path / "c")]) == 2
+    assert "export of spatial models is not available yet" in capsys.readouterr().err
+
+
+def test_spatial_sweep_asked_for_the_batch_path_runs_and_says_which_path(run_text):
+    """solver.method: batch on a spatial model (it crashed: the batch path's case reports
+    read planar poses): the single-solve path answers, the entry says why, and the last
+    case is the shooting rod's to the model's truncation error."""
+    text = AUTO_FILE.replace("n: auto,\n                     tolerance: 1.0e-7", "n: 4").replace(
+        "analyses: [{equilibrium: {}}]",
+        "solver: {method: batch}\nanalyses: [{sweep: {load_factor: {from: 0.0, to: 1.0, "
+        "num: 3}}}]")
+    code, data = run_text(text)
+    assert code == 0, data
+    sw = data["analyses"][0]
+    assert "spatial model" in sw["solve_path"]["note"]
+    tip = sw["cases"][-1]["points"]["tip"]
+    ref = solve_rod(1.0, STIFF, force=FORCE).tip
+    assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-6
+    assert sw["curve"]["z"][0] == 0.0 and sw["curve"]["z"][-1] > 0.1
