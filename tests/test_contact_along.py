@@ -286,12 +286,13 @@ def test_a_bad_contact_along_a_flexure_names_its_key_path(contact, path, words):
     assert path in str(err.value) and words in str(err.value)
 
 
-def test_contact_along_a_flexure_runs_the_equilibrium_analysis_only_so_far():
+def test_contact_along_a_flexure_refuses_an_analysis_the_contact_solver_does_not_run():
     from sc_casadi.errors import ScenarioError
 
-    with pytest.raises(ScenarioError, match=r"analyses\[0\].*equilibrium analysis only"):
+    with pytest.raises(ScenarioError, match=r"analyses\[0\].*runs the equilibrium and "
+                                            r"sweep.*not buckling"):
         _scenario("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8}",
-                  "stiffness: {at: tip}")
+                  "buckling: {}")
 
 
 def test_scenario_contact_reports_what_the_python_api_does():

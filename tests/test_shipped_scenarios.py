@@ -59,6 +59,7 @@ CHECKED = {
     "designed-finger.yaml": "test_designed_finger",
     "finger-design-grid.yaml": "test_finger_design_grid",
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
+    "strip-closing-on-mandrel.yaml": "test_strip_closing_on_mandrel",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
 }
@@ -529,6 +530,32 @@ def test_strip_over_mandrel(run):
         assert y / length == pytest.approx(ref.tip[1], abs=1e-8)
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert entry["accuracy"]["max_boundary"] < 1e-4
+def test_strip_closing_on_mandrel(run):
+    # every step of the contact sweep against the exact strip on the arc (nondimensional)
+    from sc_casadi.reference.mandrel import solve_mandrel
+
+    code, data, _ = run("strip-closing-on-mandrel.yaml")
+    assert code == 0
+    (entry,) = data["analyses"]
+    length, ei, radius = 0.1, 2.0e11 * 0.01 * 0.0002**3 / 12, 0.08
+    unit = ei / length**2
+    assert entry["converged"] and entry["solve_path"]["method"] == "contact"
+    path = entry["contact_path"]["mandrel"]
+    for lam, case, regions in zip(entry["load_factors"], entry["cases"], path["regions"]):
+        ref = solve_mandrel(2.0 * lam / unit, 1.0, 1.0, radius / length)
+        x, y, _ = tip_of(case)
+        assert x / length == pytest.approx(ref.tip[0], abs=1e-9)
+        assert y / length == pytest.approx(ref.tip[1], abs=1e-9)
+        if ref.s_star == 0.0:
+            assert regions == []
+            continue
+        ((a, b),) = regions
+        assert a == 0.0 and b / length == pytest.approx(ref.s_star, abs=1e-4)
+        c = case["contacts"]["mandrel"]
+        assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
+        assert c["penetration"] <= 1e-8 and case["accuracy"]["max_boundary"] < 1e-4
+
+
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------
 
 def test_blade_flexure_buckling(run):

@@ -22,14 +22,16 @@ import numpy as np
 from ..model.constraints import Circle, HalfPlane
 from .mechanism import new_figure
 
-__all__ = ["contact_figure", "SURFACE_COLOR", "FORCE_COLOR"]
+__all__ = ["contact_figure", "draw_surface", "frame_of", "SURFACE_COLOR", "FORCE_COLOR"]
 
 SURFACE_COLOR = "#8c8c8c"
 FORCE_COLOR = "#d62728"
 STRIP_COLOR = "#1f77b4"
 
 
-def _frame(entry, name):
+def frame_of(entry, name):
+    """The world pose ``(x, y, angle [rad])`` of frame ``name`` in ``entry`` (the base
+    where the entry has no such frame)."""
     f = (entry.get("frames") or {}).get(name)
     if f is None:
         return 0.0, 0.0, 0.0
@@ -48,7 +50,9 @@ def _fill(ax, corners):
     ax.fill(corners[:, 0], corners[:, 1], fc=SURFACE_COLOR, ec="k", alpha=0.35, lw=1.0)
 
 
-def _draw_surface(ax, surface, frame, extent):
+def draw_surface(ax, surface, frame, extent):
+    """Fill ``surface`` (fixed in a frame at world pose ``frame = (x, y, angle)``) on ``ax``;
+    a half-plane drawn ``3 extent`` wide."""
     # filled outlines (ax.fill): no matplotlib import here, so that loading the scenario
     # layer imports no plotting library
     if isinstance(surface, Circle):
@@ -92,7 +96,7 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
     for name, c in contacts.items():
         surface = surfaces.get(name)
         if surface is not None:
-            _draw_surface(ax, surface, _frame(entry, surface.frame), extent)
+            draw_surface(ax, surface, frame_of(entry, surface.frame), extent)
         strip = c.get("strip") or {}
         s, x, y = (np.asarray(strip.get(k, []), dtype=float) for k in ("s", "x", "y"))
         ax.plot(x, y, color=STRIP_COLOR, lw=1.8)

@@ -14,10 +14,10 @@ from .mechanism import (
     wrapped_title,
 )
 
-__all__ = ["sweep_figure"]
+__all__ = ["sweep_figure", "load_axis"]
 
 
-def _load_axis(scenario, factors):
+def load_axis(scenario, factors):
     """The y axis of a force-deflection curve: the force itself when there is only one."""
     loads = scenario.loads
     unit = scenario.units["force"]
@@ -75,7 +75,7 @@ def sweep_figure(scenario, entry, title):
     unit = scenario.units["length"]
     name = curve.get("point", "?")
     factors = entry.get("load_factors") or []
-    yvals, ylabel = _load_axis(scenario, factors)
+    yvals, ylabel = load_axis(scenario, factors)
     ok = [bool(c.get("converged")) for c in cases]
     disp = curve.get("displacement") or []
     xs, ys = curve.get("x") or [], curve.get("y") or []

@@ -487,20 +487,24 @@ def _surface(spec, path, frames, doc, errors):
 
 
 def _check_contact_analysis(kind, opts, path, model, doc, errors):
-    """With contacts along flexures the equilibrium analysis runs, loaded from rest."""
+    """With contacts along flexures the analyses of ``CONTACT_ANALYSES`` run, each loaded
+    by the contact solver (from rest; a sweep each step from the last)."""
     where = next(i for i, c in enumerate(model.get("contacts") or []) if "flexure" in c)
-    if kind != "equilibrium":
+    if kind not in CONTACT_ANALYSES:
         errors.append(doc.error(path, (
             f"a model with a contact along a flexure (model.contacts[{where}]) runs the "
-            f"equilibrium analysis only so far, not {kind}; remove this analysis or the "
-            "contact")))
+            f"{' and '.join(CONTACT_ANALYSES)} analyses, not "
+            f"{kind}; remove this analysis or the contact")))
         return
     for key in ("initial", "perturbation", "load_steps"):
         if key in opts:
             errors.append(doc.error(path + (key,), (
-                f"with a contact along a flexure (model.contacts[{where}]) the equilibrium "
-                f"is loaded from rest by the contact solver, which takes no {key}; remove "
-                "it")))
+                f"with a contact along a flexure (model.contacts[{where}]) the {kind} "
+                f"is loaded by the contact solver, which takes no {key}; remove it")))
+
+
+#: The analyses a model with a contact along a flexure runs.
+CONTACT_ANALYSES = ("equilibrium", "sweep")
 
 
 def _strip_contacts(model, by_name, frames, doc, errors):

@@ -363,13 +363,16 @@ SOLVE_PATH = {
                    "compiled Newton kernel; its cases' solver.status is 'batch_newton'), "
                    "'single' (each case by the single-solve path: compiled Newton, IPOPT "
                    "where Newton fails; its cases' solver.method says which answered), "
-                   "'ipopt' (solver.method: ipopt) or, for a grid, 'per-variant'; note "
+                   "'ipopt' (solver.method: ipopt), for a grid, 'per-variant', or, for a "
+                   "model with contacts along flexures, 'contact' (the contact solver, each "
+                   "step from the last); note "
                    "(why not the batch path, or why its kernel is not compiled; empty "
                    "otherwise), backend ('compiled' or 'vm'; null for IPOPT) and fallback "
                    "(the cases, or variants, that the kernel did not pass and IPOPT solved: "
                    "a sweep's from its first failure on).",
     "properties": {
-        "method": {"type": "string", "enum": ["batch", "single", "ipopt", "per-variant"],
+        "method": {"type": "string",
+                   "enum": ["batch", "single", "ipopt", "per-variant", "contact"],
                    "description": "The path that ran."},
         "note": {"type": "string", "description": "Why, where it is not the batch path."},
         "backend": {"type": ["string", "null"], "description": "compiled or vm."},
@@ -432,6 +435,16 @@ SWEEP_RESULT = _entry(
             },
         },
         "solve_path": SOLVE_PATH,
+        "contact_path": {
+            "type": "object",
+            "description": (
+                "Only for a model with contacts along flexures: per contact, one value per "
+                "case (null where the case failed): load_factor, active, force (the "
+                "resultant on the strip, [fx, fy] [force]), magnitude (its length [force]), "
+                "regions (each region's [from_s, to_s] [length]; equal for a point contact) "
+                "and contact_length (the arc length in contact [length])."),
+            "additionalProperties": {"type": "object"},
+        },
     },
     ["load_factors", "cases"],
 )

@@ -477,7 +477,10 @@ CONTACT = _object(
         "flexure": {"type": "string", "description": "A smooth-curvature flexure every "
                                                      "section of which stays outside (one "
                                                      "surface per flexure). Give point or "
-                                                     "flexure."},
+                                                     "flexure. The model then runs the "
+                                                     "equilibrium and sweep analyses (a "
+                                                     "sweep each step from the last: its "
+                                                     "contact_path)."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
                              4, 2000, default=32),

@@ -550,6 +550,12 @@ class _Solver:
                         for n, c in self.contacts.items()}
         self.scale_length = self.assembly.characteristic_length()
         self.solves = 0
+        # a Chain's one chain in the split mechanism, named apart from its frames and points
+        # (and with no "~": the pieces' and stations' names have one)
+        used = set(self.assembly.frame_names) | set(self.assembly.point_names)
+        self.chain_name = next(n for n in (CHAIN_NAME, *(f"{CHAIN_NAME}-{k}" for k in
+                                                         range(1, len(used) + 2)))
+                               if n not in used)
         # a force that is not negligible here: the stiffness over the length, a load's size
         sizes = [self.assembly.stiffness_scale() / self.scale_length ** 2]
         for load in self.loads:
@@ -559,7 +565,7 @@ class _Solver:
         self.force_scale = max(sizes)
 
     def mechanism(self, layouts):
-        return expand(self.assembly, self.contacts, layouts, CHAIN_NAME)
+        return expand(self.assembly, self.contacts, layouts, self.chain_name)
 
     def solve(self, layouts, start=None, previous=None):
         mech = self.mechanism(layouts)

@@ -13,8 +13,8 @@ from ..schema import EQUILIBRIUM
 from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 
-__all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "contact_run", "contacts_table",
-           "flexures_table", "poses_table", "reactions_table"]
+__all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "contact_entry", "contact_run",
+           "contacts_table", "flexures_table", "poses_table", "reactions_table"]
 
 
 class EquilibriumKind(AnalysisKind):
@@ -188,6 +188,13 @@ def contact_run(runner, analysis):
     res = solve_contact(runner.chain, runner.loads, runner.scenario.contacts,
                         options=(runner.solver_kw.get("options")),
                         load_factor=opts.get("load_factor", 1.0), truncation=runner.estimate)
+    return res, contact_entry(runner, res)
+
+
+def contact_entry(runner, res):
+    """The results.json entry of a :class:`~sc_casadi.solve.contact.ContactResult`: its
+    equilibrium with the contacts, each strip sampled for the plots, and the truncation
+    estimate held to the runner's tolerance."""
     entry = res.as_dict()
     for name in entry["contacts"]:
         s, xy, _, _ = res.strip(name, 60)
@@ -205,7 +212,7 @@ def contact_run(runner, analysis):
                 f"{est.get('max_position', float('nan')):.3g} and a contact boundary "
                 f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length) with "
                 "n + 2 terms; raise the flexure's n"]
-    return res, entry
+    return entry
 
 
 def contacts_table(contacts, lu, fu):

@@ -9,6 +9,7 @@ import numpy as np
 
 from ...analysis.equilibrium import SweepResult, sweep_equilibrium
 from ...analysis.spatial import rotation_angle
+from ...plotting.contact_sweep import contact_sweep_figure
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
 from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
@@ -18,6 +19,7 @@ from ..results_schema import SWEEP_RESULT
 from ..schema import SWEEP
 from ..text import number
 from .base import AnalysisKind, note_lines, register, state_word
+from .contact_sweep import contact_path_lines, contact_sweep
 from .equilibrium import as_solved
 
 __all__ = ["SweepKind"]
@@ -32,6 +34,11 @@ class SweepKind(AnalysisKind):
     def run(self, runner, analysis):
         o = analysis.options
         factors = o["load_factors"]
+        if runner.scenario.contacts:  # contacts along flexures: the contact solver
+            with _progress_bar(runner.progress, len(factors)) as progress:
+                results, entry = contact_sweep(runner, o, progress)
+            entry["curve"] = _curve(runner.chain, entry["cases"], o["point"])
+            return results, entry
         chain = runner.auto_chain(max(factors, key=abs))
         reason = batch_reason(chain, runner.loads, method=runner.method, shapes=runner.shapes,
                               cases=len(factors),
@@ -113,7 +120,18 @@ class SweepKind(AnalysisKind):
             lines.append(f"     {curve.get('point')} displacement from rest: "
                          f"{number(min(disp), 5)} to {number(max(disp), 5)} {length_unit}")
         lines += _path_lines(entry.get("solve_path"))
+        lines += contact_path_lines(entry.get("contact_path"), length_unit, force_unit)
         return lines + note_lines(entry)
+
+    def plots(self, scenario, entry, title):
+        """The shapes and the force-deflection curve; with contacts along flexures the
+        strips on the surfaces along the sweep, the curve, the contact regions and the
+        resultants (:func:`~sc_casadi.plotting.contact_sweep.contact_sweep_figure`)."""
+        if scenario is not None and scenario.contacts:
+            if not entry.get("contact_path"):
+                return []
+            return [lambda: contact_sweep_figure(scenario, entry, title)]
+        return super().plots(scenario, entry, title)
 
     def figure(self, scenario, entry, title):
         cases = entry.get("cases") or [{}]
@@ -129,6 +147,8 @@ def _path_lines(path):
         tail = (f"; {len(back)} case{'s' if len(back) != 1 else ''} from case {back[0]} on "
                 f"by the single-solve path" if back else "")
         return [f"     solved on the batch path ({path.get('backend')} Newton){tail}"]
+    if path.get("method") == "contact":
+        return [f"     solved by the {path['note']}"]
     if path.get("method") == "single":
         return ["     solved case by case (Newton on the exact Hessian, IPOPT where it fails)"]
     return [f"     solved by IPOPT ({path['note']})"] if path.get("note") else []
