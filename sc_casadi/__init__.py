@@ -21,6 +21,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         stiffness_curve,
     )
     from .analysis.buckling_path import CriticalPoint, PathResult, buckling_path
+    from .analysis.contact_stiffness import contact_stiffness
     from .analysis.design import (
         DesignResult,
         Target,
@@ -87,6 +88,7 @@ _LAZY = {
     "sweep_equilibrium": "analysis.equilibrium",
     "StiffnessResult": "analysis.stiffness",
     "tangent_stiffness": "analysis.stiffness",
+    "contact_stiffness": "analysis.contact_stiffness",
     "clear_caches": "cache",
     "LoadError": "errors",
     "ModelError": "errors",
@@ -167,6 +169,7 @@ __all__ = [
     "solve_loaded_strip",
     "stiffness_curve",
     "tangent_stiffness",
+    "contact_stiffness",
     "Chain",
     "SymbolicModel",
     "LoadPath",

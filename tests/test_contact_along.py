@@ -289,8 +289,8 @@ def test_a_bad_contact_along_a_flexure_names_its_key_path(contact, path, words):
 def test_contact_along_a_flexure_refuses_an_analysis_the_contact_solver_does_not_run():
     from sc_casadi.errors import ScenarioError
 
-    with pytest.raises(ScenarioError, match=r"analyses\[0\].*runs the equilibrium and "
-                                            r"sweep.*not buckling"):
+    with pytest.raises(ScenarioError, match=r"analyses\[0\].*runs the equilibrium, "
+                                            r"sweep and stiffness.*not buckling"):
         _scenario("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8}",
                   "buckling: {}")
 

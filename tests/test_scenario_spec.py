@@ -119,9 +119,10 @@ ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equi
                 "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
 # Keys written only in some entries: null reasons, a model's reactions, and a failed solve's
 # requested_load_factor and likely_cause (tests/test_diagnosis.py writes them), a contact
-# model's contacts and layouts, and its sweep's contact_path (tests/test_contact_sweep.py).
+# model's contacts and layouts, its sweep's contact_path (tests/test_contact_sweep.py) and
+# its stiffness's layout_held (tests/test_contact_stiffness.py).
 CONDITIONAL = {"null_reasons", "reactions", "requested_load_factor", "likely_cause",
-               "contacts", "layouts", "contact_path"}
+               "contacts", "layouts", "contact_path", "layout_held"}
 
 
 @pytest.fixture(scope="module")

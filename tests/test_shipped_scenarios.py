@@ -26,6 +26,8 @@ from sc_casadi import (
     solve_equilibrium,
 )
 from sc_casadi.cli.main import format_summary, main
+from sc_casadi.model.constraints import Circle
+from sc_casadi.model.contact_along import StripContact
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.reference.studies import paper_tip_load
@@ -33,6 +35,7 @@ from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastic
 from sc_casadi.scenario import load_scenario, run_scenario
 from sc_casadi.scenario.outputs import MANIFEST
 from sc_casadi.scenario.results import validate_results
+from sc_casadi.solve.contact import solve_contact
 from sc_casadi.validation.paper import finger, finger_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -536,7 +539,7 @@ def test_strip_closing_on_mandrel(run):
 
     code, data, _ = run("strip-closing-on-mandrel.yaml")
     assert code == 0
-    (entry,) = data["analyses"]
+    entry, stiffness = data["analyses"]
     length, ei, radius = 0.1, 2.0e11 * 0.01 * 0.0002**3 / 12, 0.08
     unit = ei / length**2
     assert entry["converged"] and entry["solve_path"]["method"] == "contact"
@@ -554,6 +557,21 @@ def test_strip_closing_on_mandrel(run):
         c = case["contacts"]["mandrel"]
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert c["penetration"] <= 1e-8 and case["accuracy"]["max_boundary"] < 1e-4
+    # the stiffness with the layout held against central differences of two contact solves
+    # of the same strip built through the Python API (the region moving)
+    chain = Chain([Flexure("strip", length=length, EI=ei, n=6)], points={"tip": Point("strip")})
+    contacts = {"mandrel": StripContact("strip", Circle((0.0, -radius), radius))}
+    push = Force("tip", (0.0, -2.0))
+    base = solve_contact(chain, [push, Force("tip", (0.0, 0.0))], contacts)
+    h, fd = 2e-4, np.zeros((2, 2))
+    for j in (0, 1):
+        d = np.eye(2)[j] * h
+        p, m = (solve_contact(chain, [push, Force("tip", tuple(s * d))], contacts,
+                              start=base).points["tip"] for s in (1.0, -1.0))
+        fd[:, j] = [(p.x - m.x) / (2 * h), (p.y - m.y) / (2 * h)]
+    assert stiffness["layout_held"] and stiffness["at"] == "tip"
+    held = np.array(stiffness["cartesian_compliance"])[:2, :2]
+    assert np.allclose(held, fd, rtol=0, atol=1e-5 * np.max(np.abs(fd)))
 
 
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------

@@ -493,7 +493,7 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
     if kind not in CONTACT_ANALYSES:
         errors.append(doc.error(path, (
             f"a model with a contact along a flexure (model.contacts[{where}]) runs the "
-            f"{' and '.join(CONTACT_ANALYSES)} analyses, not "
+            f"{', '.join(CONTACT_ANALYSES[:-1])} and {CONTACT_ANALYSES[-1]} analyses, not "
             f"{kind}; remove this analysis or the contact")))
         return
     for key in ("initial", "perturbation", "load_steps"):
@@ -504,7 +504,7 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
 
 
 #: The analyses a model with a contact along a flexure runs.
-CONTACT_ANALYSES = ("equilibrium", "sweep")
+CONTACT_ANALYSES = ("equilibrium", "sweep", "stiffness")
 
 
 def _strip_contacts(model, by_name, frames, doc, errors):

@@ -478,9 +478,10 @@ CONTACT = _object(
                                                      "section of which stays outside (one "
                                                      "surface per flexure). Give point or "
                                                      "flexure. The model then runs the "
-                                                     "equilibrium and sweep analyses (a "
-                                                     "sweep each step from the last: its "
-                                                     "contact_path)."},
+                                                     "equilibrium, sweep (each step from "
+                                                     "the last: its contact_path) and "
+                                                     "stiffness (the contact layout held) "
+                                                     "analyses."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
                              4, 2000, default=32),

@@ -1,11 +1,13 @@
 """The ``stiffness`` analysis: the tangent stiffness at an equilibrium, joint and cartesian."""
 
 from ...analysis.stiffness import tangent_stiffness
+from ...plotting.contact import contact_figure
 from ...plotting.stiffness import stiffness_figure
 from ..results_schema import STIFFNESS_RESULT
 from ..schema import STIFFNESS
 from ..text import matrix, number
 from .base import AnalysisKind, note_lines, register, state_word
+from .contact_stiffness import contact_stiffness_run, held_layout_lines
 from .equilibrium import as_solved
 
 __all__ = ["StiffnessKind"]
@@ -18,6 +20,8 @@ class StiffnessKind(AnalysisKind):
     plot_data_key = "equilibrium"
 
     def run(self, runner, analysis):
+        if runner.scenario.contacts:  # contacts along flexures: the layout held
+            return contact_stiffness_run(runner, analysis)
         eq = runner.equilibrium(analysis.options)
         summary = {"converged": eq.converged, "stable": eq.stable, "energy": eq.energy,
                    "load_factor": eq.load_factor, "message": eq.message,
@@ -56,11 +60,21 @@ class StiffnessKind(AnalysisKind):
         lines += matrix(entry.get("cartesian_stiffness"))
         if entry.get("singular"):
             lines.append("     the joint stiffness is singular")
+        lines += held_layout_lines(entry)
         return lines + note_lines(entry)
 
     def plots(self, scenario, entry, title):
         """The mechanism at the entry's equilibrium, with the terms it was solved with
-        (``n: auto`` may have raised them)."""
+        (``n: auto`` may have raised them); with contacts along flexures the strips, the
+        surfaces and the contact forces of the equilibrium whose layout is held."""
+        if scenario is not None and scenario.contacts:
+            eq = entry.get("equilibrium") or {}
+            if not eq.get("contacts"):
+                return []
+            return [lambda: contact_figure(
+                {n: c.surface for n, c in scenario.contacts.items()}, eq,
+                f"{title} (layout held)", scenario.units.get("length", "m"),
+                scenario.units.get("force", "N"))]
         solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("q"))
         return super().plots(solved, entry, title)
 
