@@ -37,7 +37,9 @@ def render(summary, link="results/summary.md"):
         if isinstance(lines, str):
             block.append(f"- **{name}**: FAILED ({lines})")
             continue
-        block += [f"- **{name}**: {h}" for h in lines]
+        alone = (summary.get("alone") or {}).get(name)
+        when = f" (run alone: {alone['date']})" if alone else ""
+        block += [f"- **{name}**{when}: {h}" for h in lines]
     block += ["", f"Full tables: [{link}]({link}).", "", END]
     return block
 

@@ -3,6 +3,7 @@
     python benchmarks/run_all.py            # full run (~15 min): writes benchmarks/results/
     python benchmarks/run_all.py --quick    # smoke run (< 2 min), writes nothing
     python benchmarks/run_all.py --quick --out /tmp/bench   # smoke run that writes there
+    python benchmarks/run_all.py --only contact   # one study, its headlines into summary.json
 
 Full mode writes ``results/<study>.md``, ``.json`` and ``.png`` for each study, plus
 ``results/summary.md`` / ``summary.json`` (the machine and the headline numbers), and
@@ -20,6 +21,7 @@ import traceback
 from pathlib import Path
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
+import contact
 import design
 import headline
 import results_writing
@@ -38,6 +40,7 @@ STUDIES = {
     "startup": startup,
     "results_writing": results_writing,
     "spatial": spatial,
+    "contact": contact,
 }
 # which tables of each study go into summary.md (all are in <study>.md)
 SUMMARY_TABLES = {"work_precision": (1,), "throughput": (0,), "scaling": (0, 1, 2),
@@ -62,6 +65,19 @@ def summary_markdown(studies, info, total, quick):
             if i < len(st.tables):
                 lines.append(st.tables[i].markdown())
     return "\n".join(lines)
+
+
+def merge_summary(summary, studies, info):
+    """``summary`` (a summary.json dict) with the headlines of ``studies`` (run alone on the
+    machine ``info``) in place of theirs, and under ``alone`` each one's date and wall time."""
+    out = dict(summary)
+    out["headlines"] = dict(summary.get("headlines", {}))
+    out["alone"] = dict(summary.get("alone", {}))
+    for name, st in studies.items():
+        out["headlines"][name] = st if isinstance(st, str) else st.headlines
+        out["alone"][name] = {"date": info["date"],
+                              "wall_time": None if isinstance(st, str) else st.wall_time}
+    return out
 
 
 def main(argv=None):
@@ -103,6 +119,13 @@ def main(argv=None):
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         if not args.quick and out.resolve() == RESULTS.resolve():
             headline.refresh(summary)  # both READMEs' result blocks
+    elif out and not args.quick and (out / "summary.json").exists():
+        # studies run alone (--only) in full mode: their headlines replace theirs in the
+        # summary of the last full run, each marked with its own run's date
+        summary = merge_summary(json.loads((out / "summary.json").read_text()), studies, info)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        if out.resolve() == RESULTS.resolve():
+            headline.refresh(summary)
     print(f"Total wall time: {total:.1f} s")
     return 1 if failed else 0
 
