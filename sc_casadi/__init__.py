@@ -21,6 +21,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         stiffness_curve,
     )
     from .analysis.buckling_path import CriticalPoint, PathResult, buckling_path
+    from .analysis.contact_design import WrapDesign, design_wrap
     from .analysis.contact_stiffness import contact_stiffness
     from .analysis.design import (
         DesignResult,
@@ -89,6 +90,8 @@ _LAZY = {
     "StiffnessResult": "analysis.stiffness",
     "tangent_stiffness": "analysis.stiffness",
     "contact_stiffness": "analysis.contact_stiffness",
+    "design_wrap": "analysis.contact_design",
+    "WrapDesign": "analysis.contact_design",
     "clear_caches": "cache",
     "LoadError": "errors",
     "ModelError": "errors",
@@ -170,6 +173,8 @@ __all__ = [
     "stiffness_curve",
     "tangent_stiffness",
     "contact_stiffness",
+    "design_wrap",
+    "WrapDesign",
     "Chain",
     "SymbolicModel",
     "LoadPath",
