@@ -77,6 +77,7 @@ from ..model.contact_along import (
     surface_normal,
 )
 from ..model.flexure import Flexure
+from ..model.loads import load_structure
 from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
@@ -332,7 +333,9 @@ def _parameter_offsets(mech):
     return out
 
 
-def _lagrangian_gradient(problem):
+def _lagrangian_gradient(problem, mech, loads):
+    """``dL/dp`` of the problem of ``mech`` and ``loads``, cached by their structures (an
+    ``id`` of a model may be reused once its problem leaves the cache)."""
     model = problem.model
 
     def build():
@@ -343,7 +346,8 @@ def _lagrangian_gradient(problem):
         v = problem.potential(q, p, lv)[0]
         r = model.constraint_residual(q, p)
         return ca.Function("lagrangian_p", [q, p, lv, nu], [ca.gradient(v - ca.dot(nu, r), p)])
-    return cached("contact.lagrangian_p", (problem.name, model.p.size1(), id(model)), build)
+    return cached("contact.lagrangian_p", (problem.name, mech.structure(),
+                                           load_structure(loads)), build)
 
 
 def _internal_forces(res):
@@ -360,7 +364,8 @@ def _internal_forces(res):
         r = np.array(problem.model.constraint_residual(q, p)).ravel()
         far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
         nu = np.where(far, 0.0, nu)
-    grad = np.array(_lagrangian_gradient(problem)(q, p, from_loads, nu)).ravel()
+    grad = np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads,
+                                                                   nu)).ravel()
     out = {}
     offsets = _parameter_offsets(mech)
     for cname, chain in mech.chains.items():
