@@ -21,6 +21,8 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         stiffness_curve,
     )
     from .analysis.buckling_path import CriticalPoint, PathResult, buckling_path
+    from .analysis.contact_design import WrapDesign, design_wrap
+    from .analysis.contact_stiffness import contact_stiffness
     from .analysis.design import (
         DesignResult,
         Target,
@@ -103,6 +105,9 @@ _LAZY = {
     "sweep_equilibrium": "analysis.equilibrium",
     "StiffnessResult": "analysis.stiffness",
     "tangent_stiffness": "analysis.stiffness",
+    "contact_stiffness": "analysis.contact_stiffness",
+    "design_wrap": "analysis.contact_design",
+    "WrapDesign": "analysis.contact_design",
     "clear_caches": "cache",
     "LoadError": "errors",
     "ModelError": "errors",
@@ -195,6 +200,9 @@ __all__ = [
     "solve_loaded_strip",
     "stiffness_curve",
     "tangent_stiffness",
+    "contact_stiffness",
+    "design_wrap",
+    "WrapDesign",
     "Chain",
     "SymbolicModel",
     "LoadPath",

@@ -28,6 +28,8 @@ from sc_casadi import (
     solve_equilibrium,
 )
 from sc_casadi.cli.main import format_summary, main
+from sc_casadi.model.constraints import Circle
+from sc_casadi.model.contact_along import StripContact
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.reference.studies import paper_tip_load
@@ -35,6 +37,7 @@ from sc_casadi.reference.studies import parallel_stage_elastica as stage_elastic
 from sc_casadi.scenario import load_scenario, run_scenario
 from sc_casadi.scenario.outputs import MANIFEST
 from sc_casadi.scenario.results import validate_results
+from sc_casadi.solve.contact import solve_contact
 from sc_casadi.validation.paper import finger, finger_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,6 +66,7 @@ CHECKED = {
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
     "tendon-finger-on-cylinder.yaml": "test_tendon_finger_on_cylinder",
     "fin-ray-finger.yaml": "test_fin_ray_finger",
+    "strip-closing-on-mandrel.yaml": "test_strip_closing_on_mandrel",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
     "continuum-robot.yaml": "test_continuum_robot",
     "spatial-parallel-stage.yaml": "test_spatial_parallel_stage",
@@ -588,6 +592,47 @@ def test_fin_ray_finger(run):
     tip6, tip4 = eq["points"]["front_tip"], n4["points"]["front_tip"]
     assert math.hypot(tip4["x"] - tip6["x"], tip4["y"] - tip6["y"]) < 2e-7 * length
     assert eq["accuracy"]["max_position"] < 1e-10 < n4["accuracy"]["max_position"] < 1e-6
+
+
+def test_strip_closing_on_mandrel(run):
+    # every step of the contact sweep against the exact strip on the arc (nondimensional)
+    from sc_casadi.reference.mandrel import solve_mandrel
+
+    code, data, _ = run("strip-closing-on-mandrel.yaml")
+    assert code == 0
+    entry, stiffness = data["analyses"]
+    length, ei, radius = 0.1, 2.0e11 * 0.01 * 0.0002**3 / 12, 0.08
+    unit = ei / length**2
+    assert entry["converged"] and entry["solve_path"]["method"] == "contact"
+    path = entry["contact_path"]["mandrel"]
+    for lam, case, regions in zip(entry["load_factors"], entry["cases"], path["regions"]):
+        ref = solve_mandrel(2.0 * lam / unit, 1.0, 1.0, radius / length)
+        x, y, _ = tip_of(case)
+        assert x / length == pytest.approx(ref.tip[0], abs=1e-9)
+        assert y / length == pytest.approx(ref.tip[1], abs=1e-9)
+        if ref.s_star == 0.0:
+            assert regions == []
+            continue
+        ((a, b),) = regions
+        assert a == 0.0 and b / length == pytest.approx(ref.s_star, abs=1e-4)
+        c = case["contacts"]["mandrel"]
+        assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
+        assert c["penetration"] <= 1e-8 and case["accuracy"]["max_boundary"] < 1e-4
+    # the stiffness with the layout held against central differences of two contact solves
+    # of the same strip built through the Python API (the region moving)
+    chain = Chain([Flexure("strip", length=length, EI=ei, n=6)], points={"tip": Point("strip")})
+    contacts = {"mandrel": StripContact("strip", Circle((0.0, -radius), radius))}
+    push = Force("tip", (0.0, -2.0))
+    base = solve_contact(chain, [push, Force("tip", (0.0, 0.0))], contacts)
+    h, fd = 2e-4, np.zeros((2, 2))
+    for j in (0, 1):
+        d = np.eye(2)[j] * h
+        p, m = (solve_contact(chain, [push, Force("tip", tuple(s * d))], contacts,
+                              start=base).points["tip"] for s in (1.0, -1.0))
+        fd[:, j] = [(p.x - m.x) / (2 * h), (p.y - m.y) / (2 * h)]
+    assert stiffness["layout_held"] and stiffness["at"] == "tip"
+    held = np.array(stiffness["cartesian_compliance"])[:2, :2]
+    assert np.allclose(held, fd, rtol=0, atol=1e-5 * np.max(np.abs(fd)))
 
 
 # -- spatial mechanisms (model: {space: spatial}) ---------------------------------------------

@@ -480,7 +480,11 @@ CONTACT = _object(
                                                      "Several contacts may name one flexure "
                                                      "(a strip between two bodies), their "
                                                      "surfaces fixed in one frame. Give "
-                                                     "point or flexure."},
+                                                     "point or flexure. The model then runs the "
+                                                     "equilibrium, sweep (each step from "
+                                                     "the last: its contact_path) and "
+                                                     "stiffness (the contact layout held) "
+                                                     "analyses."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
                              4, 2000, default=32),

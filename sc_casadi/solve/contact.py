@@ -82,6 +82,7 @@ from ..model.contact_along import (
 )
 from ..model.flexure import Flexure
 from ..model.links import Link
+from ..model.loads import load_structure
 from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
@@ -347,7 +348,9 @@ def _parameter_offsets(mech):
     return out
 
 
-def _lagrangian_gradient(problem):
+def _lagrangian_gradient(problem, mech, loads):
+    """``dL/dp`` of the problem of ``mech`` and ``loads``, cached by their structures (an
+    ``id`` of a model may be reused once its problem leaves the cache)."""
     model = problem.model
 
     def build():
@@ -358,7 +361,8 @@ def _lagrangian_gradient(problem):
         v = problem.potential(q, p, lv)[0]
         r = model.constraint_residual(q, p)
         return ca.Function("lagrangian_p", [q, p, lv, nu], [ca.gradient(v - ca.dot(nu, r), p)])
-    return cached("contact.lagrangian_p", (problem.name, model.p.size1(), id(model)), build)
+    return cached("contact.lagrangian_p", (problem.name, mech.structure(),
+                                           load_structure(loads)), build)
 
 
 def _internal_forces(res):
@@ -375,7 +379,8 @@ def _internal_forces(res):
         r = np.array(problem.model.constraint_residual(q, p)).ravel()
         far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
         nu = np.where(far, 0.0, nu)
-    grad = np.array(_lagrangian_gradient(problem)(q, p, from_loads, nu)).ravel()
+    grad = np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads,
+                                                                   nu)).ravel()
     out = {}
     offsets = _parameter_offsets(mech)
     for cname, chain in mech.chains.items():
@@ -615,6 +620,12 @@ class _Solver:
                         for n, c in self.contacts.items()}
         self.scale_length = self.assembly.characteristic_length()
         self.solves = 0
+        # a Chain's one chain in the split mechanism, named apart from its frames and points
+        # (and with no "~": the pieces' and stations' names have one)
+        used = set(self.assembly.frame_names) | set(self.assembly.point_names)
+        self.chain_name = next(n for n in (CHAIN_NAME, *(f"{CHAIN_NAME}-{k}" for k in
+                                                         range(1, len(used) + 2)))
+                               if n not in used)
         # a force that is not negligible here: the stiffness over the length, a load's size
         sizes = [self.assembly.stiffness_scale() / self.scale_length ** 2]
         for load in self.loads:
@@ -624,7 +635,7 @@ class _Solver:
         self.force_scale = max(sizes)
 
     def mechanism(self, layouts):
-        return expand(self.assembly, self.contacts, layouts, CHAIN_NAME, self.links)
+        return expand(self.assembly, self.contacts, layouts, self.chain_name, self.links)
 
     def solve(self, layouts, start=None, previous=None):
         mech = self.mechanism(layouts)
