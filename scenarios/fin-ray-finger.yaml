@@ -25,9 +25,10 @@
 #       flexure (0.0598 m from the clamp), pushed by (-0.0621, -4.2855) N; the lower flexure
 #       clears it by 0.00115 m; the tip moves +0.000185 m in y (towards the object), the
 #       rib's joint -0.00443 m (away).
-#   n4: within 2e-8 m of n6 at the tip (its own truncation estimate says 1.6e-8 of the
-#       mechanism's length, 0.2277 m: 3.6e-9 m, below the change; the touch's arc length
-#       moves less than 2e-8 m between the two solves).
+#   n4: within 2e-8 m of n6 at the tip; its own truncation estimate (every flexure with
+#       n + 2 terms, the back strip's too) says 7.8e-8 of the mechanism's length, 0.2277 m:
+#       the change itself; its peak stress is 0.0024 off (relative), so n4 is not within
+#       the tolerance 1e-3 (2 x each estimate is above it) and says so; n6 is.
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md).
@@ -47,7 +48,9 @@
 #   let tip4 = n4.points.front_tip
 #   let tip6 = eq.points.front_tip
 #   check: hypot(tip4.x - tip6.x, tip4.y - tip6.y) < 2e-8
-#   check: n4.accuracy.max_position = 1.6e-8
+#   check: n4.accuracy.max_position = 7.8e-8
+#   check: n4.accuracy.max_stress = 0.0024
+#   check: eq.accuracy.max_stress < 5e-4
 #   check: 1.6e-8 * 0.2277 = 3.6e-9
 #   check: abs(n4.contacts.upper.regions[0].to_s - eq.contacts.upper.regions[0].to_s) < 2e-8
 name: fin-ray-finger

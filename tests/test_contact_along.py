@@ -363,3 +363,29 @@ def test_scenario_contacts_of_a_link_and_of_two_surfaces_on_one_flexure_run():
     assert c["stop"]["active"] and c["stop"]["forces"][0]["s"] == pytest.approx(0.1)
     pad_end = entry["frames"]["pad"]
     assert pad_end["y"] == pytest.approx(-0.55, abs=1e-9)
+
+
+def test_contact_truncation_estimate_covers_a_flexure_out_of_contact_within_its_factor():
+    # the coarse root flexure (n = 3) never touches; only the beam rests its tip on a stop.
+    # The estimate refines every smooth flexure, so it measures the root's truncation: the
+    # tip's position and angle estimates lie within ESTIMATE_FACTOR of the true error (a
+    # solve with 11 and 12 terms), and the verdict's numbers include the angle and stress.
+    from sc_casadi.analysis.defaults import ESTIMATE_FACTOR
+
+    def chain(nr, nb):
+        return Chain([Flexure("root", length=0.5, EI=1.0, n=nr),
+                      Flexure("beam", length=1.0, EI=1.0, n=nb)], points={"tip": Point("beam")})
+
+    stop = {"stop": StripContact("beam", HalfPlane((0.0, -0.25), (0.0, 1.0)))}
+    loads = [Force("tip", (1.0, -3.0))]
+    res = solve_contact(chain(3, 6), loads, stop, truncation=True)
+    fine = solve_contact(chain(11, 12), loads, stop)
+    assert res.converged and fine.converged and res.contacts["stop"]["active"]
+    a, b = res.points["tip"], fine.points["tip"]
+    est = res.truncation
+    true_position = math.hypot(a.x - b.x, a.y - b.y) / 1.5
+    true_angle = abs(a.angle - b.angle)
+    assert true_position > 1e-9 and true_angle > 1e-9
+    assert true_position / ESTIMATE_FACTOR <= est["max_position"] <= ESTIMATE_FACTOR * true_position
+    assert true_angle / ESTIMATE_FACTOR <= est["max_angle"] <= ESTIMATE_FACTOR * true_angle
+    assert est["max_stress"] > 0.0 and "every smooth-curvature flexure" in est["method"]

@@ -142,7 +142,12 @@ EQUILIBRIUM_RESULT = _entry(
             "tip_angle_deg: its own tip in its own base frame; max_stress: the relative "
             "error of its peak curvature, strain and stress; at_s: the change of the peak's "
             "arc length over its length, reported, not held to the tolerance), points (per "
-            "point: position, angle_deg) and message. Above the tolerance, events says so.")},
+            "point: position, angle_deg) and message. Above the tolerance, events says so. "
+            "With contacts along flexures: max_position (over the mechanism's length, frames "
+            "and points), max_angle_deg, max_boundary (the largest move of a contact region "
+            "end, over its flexure's length), max_force (of a contact resultant, relative to "
+            "the largest) and max_stress, every one of them held to the tolerance the same "
+            "way (2 x each estimate), with the region ends solved anew at n + 2.")},
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "
             "lists s (arc length from its base), x, y, angle_deg, curvature and stress "

@@ -80,7 +80,7 @@ from ..model.contact_along import (
     surface_gap,
     surface_normal,
 )
-from ..model.flexure import Flexure
+from ..model.flexure import MAX_TERMS, Flexure
 from ..model.links import Link
 from ..model.loads import load_structure
 from .formulation import problem_for
@@ -101,6 +101,9 @@ MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
 FORCE_FLOOR = 1e-5
+# The truncation estimate of a peak curvature relative to at least this share of the largest
+# bend (kappa L) of the mechanism (a straight flexure has no relative error to divide by).
+STRESS_FLOOR = 1e-9
 CHAIN_NAME = "strip"
 # A station touches where its gap is below this share of the length: IPOPT leaves active
 # stations within ~1e-13 of the surface, and stations that nearly touch (the strip leaving
@@ -1407,53 +1410,74 @@ def _finish(solver, res, layouts, used, truncation):
         if note:
             v = verdict(res.verification._replace(note=note), None, res.q_vector)
             converged, stable, message = v.converged, v.stable, v.message
-    est = None
-    if truncation and converged:
-        est = _truncation(solver, res, layouts, report)
     report, aliases = _split_groups(report, res, solver, layouts)
     report.update(links)
-    return ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
-                         names, frames, est, message, converged, stable,
-                         MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
-                         MappingProxyType(aliases))
+    result = ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
+                           names, frames, None, message, converged, stable,
+                           MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
+                           MappingProxyType(aliases))
+    if truncation and converged:
+        result = replace(result, truncation=_truncation(solver, result))
+    return result
 
 
-def _truncation(solver, res, layouts, report):
-    """The answer again with ``n + 2`` terms in every free piece, its region ends solved
-    for anew: the largest change of a named point (over the mechanism's length), of a
-    region end (over the flexure's length) and of a contact resultant (over the largest)."""
-    flexures = {c.flexure for c in solver.contacts.values()}
+def _smooth(e):
+    return getattr(e, "kind", "") == "flexure" and getattr(e, "model", "") == "smooth_curvature"
+
+
+def _truncation(solver, coarse):
+    """The answer again with ``n + 2`` terms in every smooth-curvature flexure of the
+    mechanism (every piece of a contacted one), its region ends solved for anew, compared
+    with ``coarse`` (a :class:`ContactResult`) in every number it reports: the largest change
+    of a frame or named point (``max_position`` over the mechanism's length, ``max_angle``
+    in rad), of a region end (``max_boundary``, over the flexure's length), of a contact
+    resultant (``max_force``, over the largest) and of a flexure's peak curvature, strain
+    and stress (``max_stress``, relative to the refined peak)."""
     assembly = solver.assembly.with_elements(
-        lambda e: replace(e, n=e.n + 2, quadrature_nodes=None) if e.name in flexures else e)
+        lambda e: replace(e, n=min(e.n + 2, MAX_TERMS), quadrature_nodes=None)
+        if _smooth(e) else e)
     other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor,
                     solver.links)
-    start = other.start_from(res, layouts, layouts)
-    for name, contact in solver.contacts.items():
-        n = assembly.element(contact.flexure).n
-        for k in range(len(layouts[name].pieces)):
-            key = piece_name(contact.flexure, k, len(layouts[name].pieces))
-            if key in start:
-                start[key] = np.r_[start[key][:n], np.zeros(max(0, n - start[key].size))]
+    layouts, res = dict(coarse.layouts), coarse.equilibrium
+    # every joint's terms first, the new ones zero: the refined model starts on the same shape
+    cm, fm = solver.mechanism(layouts), other.mechanism(layouts)
+    start = fm.split(cm.padded(cm.stack(res.q), fm))
     r = other.solve(layouts, start)
     if not r.converged:
         return {"converged": False, "message": r.message}
     r, new = _settle_boundaries(other, r, layouts)
-    rep = contact_report(r, other, new)
-    length = solver.scale_length
-    dpos = max((math.hypot(r.points[n].x - res.points[n].x, r.points[n].y - res.points[n].y)
-                for n in solver.assembly.point_names), default=0.0) / length
+    fine = _finish(other, r, new, coarse.method, False)
+    if not fine.converged:
+        return {"converged": False, "message": fine.message}
+    a, b = coarse.as_dict(), fine.as_dict()
+    poses = [(a[k][n], b[k][n]) for k in ("frames", "points") for n in a[k] if n in b[k]]
+    dpos = max((math.hypot(pb["x"] - pa["x"], pb["y"] - pa["y"]) for pa, pb in poses),
+               default=0.0) / solver.scale_length
+    dang = max((abs(math.radians((pb["angle_deg"] - pa["angle_deg"] + 180.0) % 360.0 - 180.0))
+                for pa, pb in poses), default=0.0)
     dend = 0.0
     for name in layouts:
-        a = [(pc.start, pc.end) for pc in layouts[name].pieces]
-        b = [(pc.start, pc.end) for pc in new[name].pieces]
-        if len(a) == len(b):
+        ea = [(pc.start, pc.end) for pc in layouts[name].pieces]
+        eb = [(pc.start, pc.end) for pc in new[name].pieces]
+        if len(ea) == len(eb):
             dend = max([dend] + [abs(x - y) / solver.lengths[name]
-                                 for pa, pb in zip(a, b) for x, y in zip(pa, pb)])
+                                 for pa, pb in zip(ea, eb) for x, y in zip(pa, pb)])
         else:
             dend = math.inf
-    top = max((math.hypot(*e["force"]) for e in report.values()), default=0.0)
-    dforce = max((math.hypot(rep[n]["force"][0] - report[n]["force"][0],
-                             rep[n]["force"][1] - report[n]["force"][1]) for n in rep),
+    top = max((math.hypot(*e["force"]) for e in a["contacts"].values()), default=0.0)
+    dforce = max((math.hypot(b["contacts"][n]["force"][0] - c["force"][0],
+                             b["contacts"][n]["force"][1] - c["force"][1])
+                  for n, c in a["contacts"].items() if n in b["contacts"]),
                  default=0.0) / (top if top > 0 else 1.0)
-    return {"converged": True, "method": "n + 2 terms in every free piece, ends solved anew",
-            "max_position": dpos, "max_boundary": dend, "max_force": dforce}
+    # the peak curvature's relative change (strain and stress are proportional to it), with
+    # a floor far below any bend so that a straight flexure does not divide by zero
+    lengths = {e.name: e.length for e in solver.assembly.elements if _smooth(e)}
+    peaks = {n: (a["flexures"][n]["max_curvature"], b["flexures"][n]["max_curvature"])
+             for n in lengths if n in a.get("flexures", {}) and n in b.get("flexures", {})}
+    bend = max((kf * lengths[n] for n, (_, kf) in peaks.items()), default=0.0)
+    dstress = max((abs(kc - kf) / max(kf, STRESS_FLOOR * bend / lengths[n])
+                   for n, (kc, kf) in peaks.items() if max(kf, bend) > 0), default=0.0)
+    return {"converged": True,
+            "method": "n + 2 terms in every smooth-curvature flexure, ends solved anew",
+            "max_position": dpos, "max_angle": dang, "max_boundary": dend,
+            "max_force": dforce, "max_stress": dstress}

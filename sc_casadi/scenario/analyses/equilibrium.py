@@ -3,6 +3,7 @@
 import dataclasses
 import math
 
+from ...analysis.accuracy import within_tolerance
 from ...analysis.defaults import ESTIMATE_FACTOR
 from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
@@ -214,16 +215,28 @@ def contact_entry(runner, res):
                                             "y": xy[:, 1].tolist()}
     if res.truncation is not None:
         est = dict(res.truncation)
+        if "max_angle" in est:
+            est["max_angle_deg"] = math.degrees(est.pop("max_angle"))
         est["tolerance"] = runner.tolerance
-        est["within_tolerance"] = bool(est.get("converged")) and max(
-            est["max_position"], est["max_boundary"]) <= runner.tolerance
+        # the one verdict (analysis.accuracy.within_tolerance): ESTIMATE_FACTOR times each
+        # estimate within the tolerance; a region end is a position along its flexure, a
+        # contact resultant a number reported like a stress (relative)
+        est["within_tolerance"] = within_tolerance(
+            est.get("converged"), max(est.get("max_position", math.inf),
+                                      est.get("max_boundary", math.inf)),
+            math.radians(est.get("max_angle_deg", math.inf)), runner.tolerance, 1.0,
+            max(est.get("max_stress", math.inf), est.get("max_force", math.inf)))
         entry["accuracy"] = est
         if not est["within_tolerance"]:
             entry["events"] = list(entry.get("events", [])) + [
-                f"truncation estimate above the tolerance {runner.tolerance:g}: a point moves "
+                f"truncation estimate above the tolerance {runner.tolerance:g} "
+                f"({ESTIMATE_FACTOR:g} x each estimate): a point moves "
                 f"{est.get('max_position', float('nan')):.3g} and a contact boundary "
-                f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length) with "
-                "n + 2 terms; raise the flexure's n"]
+                f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length), "
+                f"the angles {est.get('max_angle_deg', float('nan')):.3g} deg, the peak stress "
+                f"{est.get('max_stress', float('nan')):.3g} and a contact force "
+                f"{est.get('max_force', float('nan')):.3g} (relative) with n + 2 terms; "
+                "raise the flexures' n"]
     return entry
 
 
