@@ -167,9 +167,9 @@ def test_the_docs_c_program_prints_pythons_answer(built, finger):
 
 
 def test_export_refuses_bad_input_with_exit_status_2(tmp_path, capsys):
-    mech = ROOT / "scenarios" / "palm-two-fingers.yaml"
+    mech = ROOT / "scenarios" / "finger-grasp.yaml"  # contacts: IPOPT's, no C form
     assert main(["export", str(mech), "--c", str(tmp_path / "a")]) == 2
-    assert "export takes a serial Chain" in capsys.readouterr().err
+    assert "export takes closures but not contacts" in capsys.readouterr().err
     assert main(["export", str(FINGER), "--c", str(tmp_path / "b"), "--at", "nose"]) == 2
     assert "no such point or frame" in capsys.readouterr().err
     assert main(["export", str(FINGER), "--c", str(tmp_path / "c"), "--substeps", "0"]) == 2

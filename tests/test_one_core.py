@@ -6,6 +6,7 @@ is one (one yardstick, one definiteness test); a cached problem keeps nothing of
 import ctypes
 import dataclasses
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,9 +14,13 @@ import pytest
 from sc_casadi import (
     BatchSolver,
     Chain,
+    Closure,
+    Contact,
     Flexure,
     Force,
+    HalfPlane,
     Link,
+    Mechanism,
     Moment,
     Pin,
     Point,
@@ -24,14 +29,16 @@ from sc_casadi import (
 )
 from sc_casadi.errors import ModelError
 from sc_casadi.model.loads import load_values
-from sc_casadi.reference.studies import cantilever, parallel_stage
+from sc_casadi.reference.studies import cantilever, constrained_column, parallel_stage
+from sc_casadi.scenario.loading import load_scenario
 from sc_casadi.solve.compile import find_compiler
 from sc_casadi.solve.export import export_c
 from sc_casadi.solve.formulation import problem_for
-from sc_casadi.solve.verify import accepted, verdict
+from sc_casadi.solve.verify import EIGEN_TOL, accepted, verdict
 from sc_casadi.validation.paper import finger, finger_loads
 
 AGREE = 1e-10
+ROOT = Path(__file__).resolve().parent.parent
 COMPILER = find_compiler()
 needs_c_compiler = pytest.mark.skipif(
     COMPILER is None, reason="no C compiler ($CC, cc, gcc or clang) to compile the export")
@@ -55,7 +62,13 @@ def the_finger():
     return finger(), [*finger_loads(False), Force("pad", (0.2, -0.3))]
 
 
-CHAINS = {"sc3": sc3, "finger": the_finger, "free pin": free_pin}
+def palm():
+    """The shipped palm with two fingers: a tree of chains under tip forces and gravity."""
+    tree = load_scenario(ROOT / "scenarios" / "palm-two-fingers.yaml")
+    return tree.chain, tree.loads
+
+
+CHAINS = {"sc3": sc3, "finger": the_finger, "free pin": free_pin, "palm tree": palm}
 # EI from 1e-6 to 1e6 and lengths from 1e-3 to 1e3: one structure, one compiled kernel.
 SCALES = [(1e-6, 1e-3), (1e-6, 1e3), (1.0, 1.0), (1e6, 1e-3), (1e6, 1e3)]
 
@@ -100,12 +113,13 @@ def exported(tmp_path_factory):
     return out
 
 
-def four_answers(chain, loads, c_equilibrium):
-    """``(single, batch, ipopt, c)``: each path's ``(verified and stable, q)``."""
+def four_answers(chain, loads, c_equilibrium, compile="auto"):
+    """``(single, batch, ipopt, c)``: each path's ``(verified and stable, q)`` (the batch
+    path compiled where ``compile``, else in CasADi's VM: the same mapped function)."""
     single = solve_equilibrium(chain, loads)
     ipopt = solve_equilibrium(chain, loads, method="ipopt")
     values = load_values(loads)
-    batch = BatchSolver(chain, loads).solve(values[None, :])
+    batch = BatchSolver(chain, loads, compile=compile).solve(values[None, :])
     q, _, _, _, ok, _ = c_equilibrium(chain.rest(), chain.parameters(), values,
                                       np.zeros_like(values), [1.0])
     return ((single.converged and single.stable, single.q_vector),
@@ -119,7 +133,8 @@ def four_answers(chain, loads, c_equilibrium):
 @pytest.mark.parametrize("key", list(CHAINS))
 def test_single_batch_ipopt_and_exported_c_give_one_verdict_and_one_answer(key, exported):
     chain, loads = CHAINS[key]()
-    answers = four_answers(chain, loads, exported[key])
+    # The tree's batch kernel in the VM: compiling it would cost the suite some 20 s.
+    answers = four_answers(chain, loads, exported[key], False if key == "palm tree" else "auto")
     reference = answers[0][1]
     for ok, q in answers:
         assert ok
@@ -139,18 +154,163 @@ def test_the_four_paths_agree_on_sc3_for_ei_1e_minus_6_to_1e6_lengths_1e_minus_3
         assert np.max(np.abs(q - unit)) <= AGREE
 
 
-def test_a_welded_stage_single_and_ipopt_agree_and_the_chain_only_paths_refuse_it():
-    mech = parallel_stage(n=6)
-    loads = [Force("stage_mid", (0.5, -1.0))]
-    single = solve_equilibrium(mech, loads)
-    ipopt = solve_equilibrium(mech, loads, method="ipopt")
+def pinned_loop():
+    """A flexure, a free pin and a link whose end is pinned to the ground off the line of
+    the straight strip: the loop is open at rest and is closed (assembled) before loading."""
+    chain = Chain([Flexure("f", length=1.0, EI=1.0, n=3), Pin("p"), Link("l", length=0.5)],
+                  points={"tip": Point("l"), "mid": Point("f")})
+    mech = Mechanism({"c": chain}, points={"anchor": Point("base", (1.0, 0.5))},
+                     constraints={"hold": Closure("tip", "anchor", kind="pin")})
+    return mech, [Force("mid", (0.3, 0.3)), Moment("f", 0.2)]
+
+
+# Mechanisms with closures: the KKT formulation's one increment and answer. (The stage at
+# n = 4: at the shipped n = 6 its step and checks are 43k instructions, beyond the export's
+# size limit MAX_EXPORT_INSTRUCTIONS.)
+CLOSED = {"welded stage": lambda: (parallel_stage(n=4), [Force("stage_mid", (0.5, -1.0))]),
+          "pinned loop": pinned_loop}
+# Where each closed mechanism's exported stiffness is taken.
+AT = {"welded stage": "stage_mid", "pinned loop": "mid"}
+
+
+@pytest.fixture(scope="module")
+def exported_closed(tmp_path_factory):
+    """Each closed mechanism's equilibrium and stiffness, exported and compiled once
+    (-O0)."""
+    if COMPILER is None:
+        pytest.skip("no C compiler")
+    out = {}
+    for key, make in CLOSED.items():
+        chain, loads = make()
+        folder = tmp_path_factory.mktemp(key.replace(" ", "_"))
+        name = key.replace(" ", "_")
+        export = export_c(chain, loads, folder, name, at=AT[key])
+        lib = folder / f"lib{name}.so"
+        subprocess.run([*COMPILER, "-O0", "-std=c99", "-fPIC", "-shared",
+                        str(folder / f"{name}.c"), "-o", str(lib), "-lm"], check=True)
+        dll = ctypes.CDLL(str(lib))
+        out[key] = (CFunction(dll, f"{name}_equilibrium", export.functions[0]),
+                    CFunction(dll, f"{name}_stiffness", export.functions[2]))
+    return out
+
+
+@needs_c_compiler
+@pytest.mark.parametrize("key", list(CLOSED))
+def test_single_batch_ipopt_and_exported_c_agree_on_mechanisms_with_closures(
+        key, exported_closed):
+    # The KKT step and the closures' compiled verdict: one answer, one verdict, one set of
+    # constraint forces by every path (the batch path in CasADi's VM: the same mapped
+    # function its compiled form is generated from).
+    chain, loads = CLOSED[key]()
+    problem = problem_for(chain, loads, hessian=True)
+    p, values = chain.parameters(), load_values(loads)
+    start = problem.assemble(chain.rest(), p)  # the loop closed, as a solve from rest does
+    single = solve_equilibrium(chain, loads)
+    ipopt = solve_equilibrium(chain, loads, method="ipopt")
     assert single.solver.method == "newton" and ipopt.solver.method == "ipopt"
-    assert single.converged and single.stable and ipopt.converged and ipopt.stable
-    assert np.max(np.abs(single.q_vector - ipopt.q_vector)) <= AGREE
-    with pytest.raises(ModelError, match="constraints"):
+    batch = BatchSolver(chain, loads, compile=False)
+    cold = batch.solve(values[None, :])
+    sweep = batch.sweep([0.5, 1.0])
+    equilibrium, stiffness = exported_closed[key]
+    q, rel, pivot, _, ok, _, nu = equilibrium(start, p, values, np.zeros_like(values), [1.0])
+    reference = single.q_vector
+    for good, answer in ((single.converged and single.stable, single.q_vector),
+                         (ipopt.converged and ipopt.stable, ipopt.q_vector),
+                         (cold.converged[0] and cold.stable[0] and not cold.fallback[0],
+                          cold.q[0]),
+                         (sweep.converged[1] and not sweep.fallback.any(), sweep.q[1]),
+                         (ok[0] == 1.0, q)):
+        assert good
+        assert np.max(np.abs(answer - reference)) <= AGREE
+    # The C's multipliers are the single solve's constraint forces.
+    forces = np.concatenate([r["multipliers"] for r in single.reactions.values()])
+    assert np.max(np.abs(nu - forces)) <= AGREE * max(1.0, np.max(np.abs(forces)))
+    # Its verdict numbers are the single solve's checks of the C's answer.
+    check = problem.verify(q, p, values, chain.stiffness_scale(), eigenvalues=False)
+    assert rel[0] == pytest.approx(check.relative, rel=1e-6, abs=1e-15)
+    assert pivot[0] > EIGEN_TOL and check.margin > EIGEN_TOL
+    # The C's Cartesian compliance (from the KKT matrix) is tangent_stiffness's (Z^T H Z).
+    c, _ = stiffness(q, p, values, nu)
+    ref = tangent_stiffness(single, at=AT[key]).cartesian_compliance
+    assert np.max(np.abs(c.reshape(3, 3).T - ref)) <= 1e-9 * np.max(np.abs(ref))
+
+
+def test_the_batch_path_solves_a_compliant_four_bar_as_the_single_solve():
+    # Four living hinges welded into a loop (the shipped four-bar): cases from rest and a
+    # sweep through the KKT step's map, against single solves.
+    four_bar = load_scenario(ROOT / "scenarios" / "compliant-four-bar.yaml")
+    chain, loads = four_bar.chain, four_bar.loads
+    factors = np.array([0.0, 2.5, 5.0, 10.0])
+    batch = BatchSolver(chain, loads, compile=False)
+    cold = batch.solve(factors[:, None] * load_values(loads)[None, :])
+    sweep = batch.sweep(factors)
+    assert not cold.fallback.any() and not sweep.fallback.any()
+    for i, factor in enumerate(factors):
+        single = solve_equilibrium(chain, loads, load_factor=factor)
+        assert single.converged and single.stable and cold.converged[i] and cold.stable[i]
+        assert np.max(np.abs(cold.q[i] - single.q_vector)) <= AGREE
+        assert np.max(np.abs(sweep.q[i] - single.q_vector)) <= AGREE
+
+
+def test_contacts_alone_are_refused_by_the_batch_path_and_the_export_saying_why():
+    # A contact is an inequality: which contacts touch is IPOPT's to decide, so there is no
+    # compiled Newton step to map or to generate.
+    chain = Chain([Flexure("f", length=1.0, EI=1.0)], points={"tip": Point("f")})
+    mech = Mechanism({"c": chain},
+                     constraints={"floor": Contact("tip", HalfPlane((0.0, -0.1), (0.0, 1.0)))})
+    loads = [Force("tip", (0.0, -1.0))]
+    with pytest.raises(ModelError, match="inequality"):
         BatchSolver(mech, loads)
-    with pytest.raises(ModelError, match="serial Chain"):
-        export_c(mech, loads, "/nonexistent", "stage")
+    with pytest.raises(ModelError, match="inequality"):
+        export_c(mech, loads, "/nonexistent", "floor")
+
+
+@pytest.mark.parametrize("key", list(CLOSED))
+def test_the_closures_compiled_verdict_is_the_single_solves_on_perturbed_states(key):
+    # On states near and off the equilibrium the closures' compiled verdict (what the batch
+    # path and the C decide: KKT residual, violation, reduced-Hessian Cholesky) is
+    # verify.verdict's, and its KKT residual is verify's to rounding.
+    chain, loads = CLOSED[key]()
+    res = solve_equilibrium(chain, loads)
+    problem = problem_for(chain, loads, hessian=True)
+    p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
+    rng = np.random.default_rng(26)
+    seen = set()
+    for size in (0.0, 1e-12, 1e-10, 1e-9, 1e-7, 1e-5, 1e-3, 0.3):
+        for _ in range(3):
+            q = res.q_vector + size * rng.standard_normal(chain.nq)
+            check = problem.verify(q, p, lv, scale, eigenvalues=False)
+            single = verdict(check, None, q)
+            rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
+            compiled = bool(accepted(1.0, rel, pivot))
+            if single.converged and not check.neutral:
+                assert compiled == single.stable, (size, rel, pivot)
+            else:
+                assert not compiled, (size, rel, pivot)
+            assert rel == pytest.approx(check.relative, rel=1e-6, abs=1e-15)
+            seen.add(compiled)
+    assert seen == {True, False}
+
+
+@pytest.mark.parametrize("kind", ["slider", "angle"])
+def test_the_closures_compiled_verdict_finds_the_straight_column_unstable_past_buckling(kind):
+    # A clamped column whose tip rides a roller (clamped-pinned, P_cr = 20.19 EI/L^2) or is
+    # held at zero angle (clamped-guided, P_cr = pi^2 EI/L^2), straight under an axial
+    # force: an equilibrium at any load, stable below the critical load and a saddle above.
+    # The compiled reduced-Hessian Cholesky decides as verify's projected eigenvalues,
+    # on both sides and close to the critical load.
+    chain = constrained_column(kind, n=6)
+    critical = {"slider": 20.19, "angle": np.pi ** 2}[kind]
+    p, scale, q = chain.parameters(), chain.stiffness_scale(), chain.rest()
+    for fraction in (0.5, 0.97, 1.03, 2.0):
+        loads = [Force("tip", (-fraction * critical, 0.0))]
+        problem = problem_for(chain, loads, hessian=True)
+        lv = load_values(loads)
+        check = problem.verify(q, p, lv, scale, eigenvalues=False)
+        single = verdict(check, None, q)
+        rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
+        assert single.converged and single.stable == (fraction < 1.0)
+        assert bool(accepted(1.0, rel, pivot)) == single.stable
 
 
 @pytest.mark.parametrize("key", list(CHAINS))

@@ -26,6 +26,13 @@ buffers with ``map`` (independent cases, over threads on the cores this process 
 Every case that fails a check is solved again by the IPOPT path of
 :func:`sc_casadi.solve_equilibrium` and flagged in ``fallback``.
 
+A mechanism with closures is mapped the same way: its increment is the KKT step
+(:func:`~sc_casadi.solve.newton.kkt_step`), the kernel's state the coordinates and the
+closures' multipliers (from zero, a loop open at rest closed first as a single solve does),
+and its compiled verdict the closures' checks (the KKT residual against the one yardstick,
+the violation, the reduced Hessian's definiteness). Contacts are refused: which contacts
+touch is an active set IPOPT decides, with no compiled step to map.
+
 The numbers of the model are kernel inputs like the load values, so one compiled kernel
 serves cases that differ in any number: :meth:`BatchSolver.solve` takes per-case parameter
 vectors (``parameters``, shape ``(cases, np)``, :mod:`sc_casadi.model.parameters` names
@@ -261,15 +268,21 @@ class BatchResult:
             ``point_names``; ``energy`` and ``elastic_energy`` (cases,): :math:`V` and
             :math:`U`; ``gradient_norm`` (cases,): :math:`\|\nabla V\|_\infty`;
             ``min_eigenvalue`` (cases,): the smallest eigenvalue of :math:`K = \nabla^2 V`
-            (NaN where not finite, or with no coordinates).
+            (NaN where not finite, or with no coordinates); of the reduced Hessian
+            :math:`Z^T H Z` for a mechanism with closures (as a single solve's eigenvalues).
         """
         cases, nq = self.q.shape
         model = self.chain.model()
         nf, npt = len(model.frame_names), len(model.point_names)
         out = self._evaluate("outputs", (3 * nf, 3 * npt, 1, 1, 1, nq * nq))
         k = out[5].reshape(cases, nq, nq)
+        if self.chain.constraints:  # the reduced Hessian Z^T H Z, as a single solve's
+            problem = problem_for(self.chain, self.loads, hessian=True)
+            scale = self.chain.stiffness_scale()
+            k = np.array([_reduced(*problem.projection(q, p, lv, scale))
+                          for q, p, lv in zip(self.q, self.parameters, self.values)])
         eig = np.full(cases, np.nan)
-        finite = np.isfinite(k).all(axis=(1, 2))
+        finite = np.isfinite(k).all(axis=(1, 2)) if k.size else np.zeros(cases, bool)
         if nq and finite.any():
             eig[finite] = np.linalg.eigvalsh(k[finite])[:, 0]
         return {"frames": out[0].reshape(cases, nf, 3), "points": out[1].reshape(cases, npt, 3),
@@ -308,6 +321,11 @@ class BatchResult:
         return self.measures()["points"][:, idx, :]
 
 
+def _reduced(h, z):
+    """The tangent stiffness on the allowed motions, :math:`Z^T H Z` (``z`` None: ``h``)."""
+    return h if z is None else z.T @ h @ z
+
+
 def _flat(rows, n):
     """``rows`` (shape (m, k), m <= n) padded to n rows with copies of the last row, flat in
     C order: the (k, n) matrix of a mapped input, column-major."""
@@ -324,7 +342,8 @@ class BatchSolver:
 
     Parameters
     ----------
-    chain : Chain
+    chain : Chain or Mechanism
+        A mechanism may have closures, not contacts.
     loads : sequence of Force, Moment, Tendon
         The load pattern; :meth:`solve` takes the values per case, :meth:`sweep` scales it.
     substeps, iterations : int
@@ -347,13 +366,18 @@ class BatchSolver:
     def __init__(self, chain: Assembly, loads: Sequence[Load], *, substeps: int = 8,
                  iterations: int = 4, warm_iterations: int = 3,
                  compile: bool | str = "auto") -> None:
-        if chain.constraints:
-            raise ModelError("BatchSolver takes mechanisms without constraints; solve "
-                             "closures and contacts with solve_equilibrium or "
-                             "sweep_equilibrium (IPOPT)")
         self.chain, self.loads = chain, tuple(loads)
-        # The kernel is dense Newton on the nested Hessian, however long the chain.
+        # The kernel is dense Newton on the nested Hessian, however long the chain (on the
+        # KKT system of its closures for a mechanism with closures).
         self.problem = problem_for(chain, self.loads, hessian=True)
+        if chain.constraints and self.problem.increment is None:
+            raise ModelError("BatchSolver takes closures but not contacts: a contact is an "
+                             "inequality whose active set (touching or not) IPOPT decides, "
+                             "so it has no compiled Newton step to map; solve contacts with "
+                             "solve_equilibrium or sweep_equilibrium")
+        # The kernel's state: the coordinates, then the closures' multipliers (the KKT
+        # step's x = (q, nu)); a case starts them at zero, as a single solve from rest.
+        self.nx = self.problem.increment.nnz_in(0) if chain.nq else chain.nq
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
         self.nl = load_values(self.loads).size
@@ -399,11 +423,12 @@ class BatchSolver:
         end on a step below ``STEP_TOL``; a case of a few fixed steps, a sweep's, is judged
         by its gradient instead, as an IPOPT answer is.)
         """
-        n, nq = values.shape[0], self.chain.nq
+        n, nq, nx = values.shape[0], self.chain.nq, self.nx
         kernel, chunk = self._kernel(kind, n)
-        out = [np.zeros((nq, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
+        out = [np.zeros((nx, n)), np.zeros(n), np.zeros(n), np.zeros(n)]
         cold = kind == "cold"
         warm = np.full(chunk, 1.0 if cold else 0.0)
+        q0 = np.concatenate([q0, np.zeros((nx - nq,) + q0.shape[1:])])  # multipliers 0
         start = q0
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
@@ -412,10 +437,11 @@ class BatchSolver:
             res = kernel(init, _flat(parameters[a:b], chunk),
                          np.zeros_like(loads) if cold else loads, loads, warm,
                          _flat(scale[a:b, None], chunk))
-            out[0][:, a:b] = res[0].reshape(chunk, nq)[: b - a].T
+            out[0][:, a:b] = res[0].reshape(chunk, nx)[: b - a].T
             for k, r in ((1, res[3]), (2, res[4]), (3, res[5])):
                 out[k][a:b] = r[: b - a]
             start = out[0][:, b - 1]
+        out[0] = out[0][:nq]
         return out
 
     def _case_numbers(self, parameters, n):
@@ -431,6 +457,25 @@ class BatchSolver:
                              f"{np.shape(parameters)}")
         chains = [with_parameters(self.chain, row) for row in p]
         return p, np.array([c.stiffness_scale() for c in chains]), chains
+
+    def _rest(self, p, chains, n):
+        """Each case's start from rest, (nq, n): the rest configuration, with a loop open
+        at rest first closed (the constrained problem's ``assemble``, as a single solve's
+        load path does), once per distinct parameter vector; a case whose loop cannot be
+        closed starts open, fails the kernel's checks and goes to the single solve."""
+        rest = self.chain.rest()
+        if self.problem.assemble is None:
+            return np.repeat(rest[:, None], n, axis=1)
+        out, closed = np.empty((rest.size, n)), {}
+        for i in range(n):
+            row = p[i]
+            key = row.tobytes()
+            if key not in closed:
+                start = rest if chains is None else chains[i].rest()
+                q = self.problem.assemble(start, row)
+                closed[key] = start if q is None else q
+            out[:, i] = closed[key]
+        return out
 
     def solve(self, values: ArrayLike, parameters: ArrayLike | None = None,
               initial: ArrayLike | None = None) -> BatchResult:
@@ -455,7 +500,7 @@ class BatchSolver:
         n = values.shape[0]
         p, scale, chains = self._case_numbers(parameters, n)
         if initial is None:
-            kind, q0 = "cold", np.repeat(self.chain.rest()[:, None], n, axis=1)
+            kind, q0 = "cold", self._rest(p, chains, n)
         else:
             q0 = np.atleast_2d(np.asarray(initial, dtype=float))
             if q0.shape != (n, self.chain.nq):
@@ -477,7 +522,8 @@ class BatchSolver:
         values = factors[:, None] * load_values(self.loads)[None, :]
         n = factors.size
         p, scale, _ = self._case_numbers(None, n)
-        q0 = self.chain.rest() if initial is None else np.asarray(initial, float).ravel()
+        q0 = self._rest(p[:1], None, 1)[:, 0] if initial is None \
+            else np.asarray(initial, float).ravel()
         q, motion, grad, pivot = self._run("warm", q0, values, p, scale)
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
         return self._finish(q, grad, pivot, ok, values, p, None, sweep=True, factors=factors,

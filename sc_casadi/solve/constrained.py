@@ -48,6 +48,7 @@ ground's x axis) and carries a tip moment; linear beam theory gives the roller r
 """
 
 import functools
+import math
 
 import casadi as ca
 import numpy as np
@@ -56,7 +57,15 @@ from .linalg import null_space
 from .nested import EquilibriumProblem
 from .newton import NEWTON_MAX_NQ, NewtonSolver, kkt_step
 from .pencil import RestPencil
-from .verify import FEASIBILITY_TOL, UNVERIFIABLE, Verification, coordinate_stiffness, stability
+from .verify import (
+    EIGEN_TOL,
+    FEASIBILITY_TOL,
+    UNVERIFIABLE,
+    Verification,
+    coordinate_stiffness,
+    definite_pivot,
+    stability,
+)
 
 __all__ = ["ConstrainedProblem", "ACTIVE_TOL"]
 
@@ -148,6 +157,64 @@ class ConstrainedProblem(EquilibriumProblem):
         model = self.model
         return kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
                         self._exprs["grad"])
+
+    @functools.cached_property
+    def answer_verdict(self):
+        r"""``sc_verdict: (q, p, loads, scale) -> (relative, pivot)`` of the closures (every
+        constraint an equality; None with a contact), the checks :meth:`verify` makes,
+        compiled: what the batch path and the exported C decide on
+        (:func:`~sc_casadi.solve.verify.accepted`).
+
+        ``relative`` is the KKT residual :math:`\max_i |(\nabla V - J^T \nu)_i| / d_i` with
+        the multipliers of :meth:`verify`, the weighted least squares
+        :math:`\min_\nu |D^{-1}(\nabla V - J^T \nu)|`, i.e.
+        :math:`(A A^T) \nu = A D^{-1} \nabla V` with :math:`A = J D^{-1}`. ``pivot`` is the
+        definiteness margin of the reduced scaled Hessian: with :math:`B = J D^{-1/2}` and
+        :math:`\Pi = I - B^T (B B^T)^{-1} B` the projector on its null space, the Cholesky
+        test (:func:`~sc_casadi.solve.verify.definite_pivot`) of
+
+        .. math:: M = \Pi (D^{-1/2} H D^{-1/2} - \epsilon I) \Pi + (I - \Pi),
+
+        which is positive definite exactly where :math:`Z^T D^{-1/2} H D^{-1/2} Z - \epsilon
+        I` is for the orthonormal null-space basis :math:`Z` of :meth:`verify` (:math:`M` is
+        that matrix on :math:`Z` and the identity beside it), so the smallest eigenvalue
+        :meth:`verify` computes exceeds ``EIGEN_TOL`` exactly where ``pivot`` does. ``pivot``
+        is NaN where the closures are violated by more than ``FEASIBILITY_TOL`` or their
+        scaled Jacobian is degenerate (:math:`\det B B^T \le` ``DEGENERATE_TOL``\ :sup:`2`
+        :math:`(\operatorname{tr} B B^T)^m`: every case :meth:`verify` calls degenerate, its
+        smallest singular value below ``DEGENERATE_TOL`` times the largest, and a few
+        borderline ones more, which the batch path then hands to the single solve)."""
+        if self.increment is None:
+            return None
+        model, e = self.model, self._exprs
+        q, p, m, n = model.q, model.p, self.nc, self.nq
+        g, d, r = e["grad"], e["d"], model.residual
+        jac = ca.jacobian(r, q)
+        inv_d = 1.0 / d
+        a = jac * ca.repmat(inv_d.T, m, 1)  # J D^-1
+        nu = ca.solve(ca.mtimes(a, a.T), ca.mtimes(a, g * inv_d))
+        rel = ca.mmax(ca.fabs(g - ca.mtimes(jac.T, nu)) * inv_d)
+        size = ca.vertcat(*[1.0 if angle else model.length for angle in self.angle])
+        violation = ca.mmax(ca.fabs(r) / size)
+        s = ca.sqrt(inv_d)
+        b = jac * ca.repmat(s.T, m, 1)  # J D^-1/2
+        gram = ca.mtimes(b, b.T)
+        projector = ca.SX.eye(n) - ca.mtimes(b.T, ca.solve(gram, b))
+        nu_sym, h = self._lagrangian
+        hs = ca.substitute(h, nu_sym, nu) * ca.mtimes(s, s.T)
+        hs = 0.5 * (hs + hs.T)
+        reduced = (ca.mtimes(ca.mtimes(projector, hs - EIGEN_TOL * ca.SX.eye(n)), projector)
+                   + ca.SX.eye(n) - projector)
+        pivot = definite_pivot(0.5 * (reduced + reduced.T) + EIGEN_TOL * ca.SX.eye(n))[1]
+        rg = ca.diag(ca.chol(gram))
+        det = ca.SX(1.0)
+        for i in range(m):
+            det = det * rg[i] ** 2
+        degenerate = ca.logic_not(det > DEGENERATE_TOL ** 2 * ca.trace(gram) ** m)
+        bad = ca.logic_or(degenerate, ca.logic_not(violation <= FEASIBILITY_TOL))
+        return ca.Function("sc_verdict", [q, p, e["lv"], e["scale"]],
+                           [rel, ca.if_else(bad, math.nan, pivot)],
+                           ["q", "p", "loads", "scale"], ["relative", "pivot"])
 
     def _build_newton(self):
         if self.increment is None or self.nq + self.nc > NEWTON_MAX_NQ:

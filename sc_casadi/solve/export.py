@@ -33,6 +33,16 @@ ok, iterations)``
     :func:`sc_casadi.analysis.stiffness.tangent_stiffness` (which also handles the singular
     cases this function does not: there the outputs are not finite).
 
+A :class:`~sc_casadi.model.mechanism.Mechanism` exports too, a tree of chains, springs and
+closures (not contacts: an inequality's active set is IPOPT's to decide, and IPOPT has no
+self-contained C form). With closures the equilibrium is Newton on their KKT system, the
+step :func:`~sc_casadi.solve.newton.kkt_step` the single solve takes, from ``q0`` meeting
+them (a loop open at rest is closed first: ``ConstrainedProblem.assemble``) with the
+multipliers from zero, and the verdict the closures' compiled checks (KKT residual,
+violation, the reduced Hessian's definiteness); it returns the multipliers (the constraint
+forces, as ``reactions`` reports them) after ``iterations``, and the stiffness takes them
+as a fourth input.
+
 Every number of the chain is an entry of the parameter vector ``p`` (``Chain.parameters()``
 order, listed in the header with its values), so one generated file serves every
 dimension and stiffness of the structure. ``loads`` holds the load pattern's values
@@ -150,18 +160,45 @@ def c_comment_text(text: str) -> str:
     return "".join(out)
 
 
-def parameter_names(chain: Chain) -> tuple[str, ...]:
-    """One name per entry of ``chain.parameters()``: ``base.x``, ``<element>.<field>``,
-    ``<point>.at_x``..."""
-    names = ["base.x", "base.y", "base.angle"]
-    for e in chain.elements:
+def _layout(chain):
+    """The entries of ``chain.parameters()`` in order, as ``(names, element or None)``
+    blocks: a chain's base pose, its elements and points; for a mechanism the ground's pose,
+    then per chain its base, elements and points, then the other points, the springs and
+    the constraints (:meth:`Mechanism.parameters`)."""
+    pose = ("x", "y", "angle")
+
+    def element(e):
         fields = _ELEMENT_PARAMETERS.get(type(e))
         if fields is None or len(fields) != e.parameters().size:
             fields = tuple(f"p{k}" for k in range(e.parameters().size))
-        names += [f"{e.name}.{f}" for f in fields]
-    for pname, pt in chain.points.items():
-        names += [f"{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.parameters().size]]
-    return tuple(names)
+        return [f"{e.name}.{f}" for f in fields], e
+
+    def point(pname, pt):
+        return [f"{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.parameters().size]], None
+
+    if isinstance(chain, Chain):
+        return ([([f"base.{f}" for f in pose], None)] + [element(e) for e in chain.elements]
+                + [point(n, pt) for n, pt in chain.points.items()])
+    blocks, own = [([f"base.{f}" for f in pose], None)], set()
+    for cname, sub in chain.chains.items():
+        blocks.append(([f"{cname}.base.{f}" for f in pose], None))
+        blocks += [element(e) for e in sub.elements]
+        blocks += [point(n, pt) for n, pt in sub.points.items()]
+        own.update(sub.points)
+    blocks += [point(n, pt) for n, pt in chain.points.items() if n not in own]
+    blocks += [([f"{n}.stiffness", f"{n}.rest_length"], None) for n in chain.springs]
+    for n, con in chain.constraints.items():
+        size = con.parameters().size
+        blocks.append(([f"{n}.angle_rad"] if size == 1 else
+                       [f"{n}.p{k}" for k in range(size)], None))
+    return blocks
+
+
+def parameter_names(chain: Assembly) -> tuple[str, ...]:
+    """One name per entry of ``chain.parameters()``: ``base.x``, ``<element>.<field>``,
+    ``<point>.at_x``... (for a mechanism also ``<chain>.base.x``, ``<spring>.stiffness``,
+    ``<closure>.angle_rad``)."""
+    return tuple(name for names, _ in _layout(chain) for name in names)
 
 
 def load_names(loads: Sequence[Load]) -> tuple[str, ...]:
@@ -183,39 +220,45 @@ def load_names(loads: Sequence[Load]) -> tuple[str, ...]:
 
 def _stiffness_scale(chain, p):
     """``chain.stiffness_scale()`` as a function of the parameter vector ``p`` (SX)."""
-    total, o = 0, 3
-    for e in chain.elements:
+    total, o = 0, 0
+    for names, e in _layout(chain):
         if isinstance(e, Flexure):
             total = total + p[o + 1] / p[o]  # EI / L
         elif isinstance(e, Pin):
             total = total + p[o]
-        elif not isinstance(e, Link):
+        elif e is not None and not isinstance(e, Link):
             total = total + e.elastic_scale()  # an element kind without a known layout
-        o += e.parameters().size
+        o += len(names)
     return ca.if_else(total > 0, total, chain.spare_stiffness())
 
 
-def equilibrium_function(chain: Chain, loads: Sequence[Load], name: str = "equilibrium", *,
-                         substeps: int = 16, iterations: int = 4) -> ca.Function:
+def equilibrium_function(chain: Assembly, loads: Sequence[Load], name: str = "equilibrium",
+                         *, substeps: int = 16, iterations: int = 4) -> ca.Function:
     """The single solve's path kernel with its verdict, ``(q0, p, loads, loads0, warm) ->
-    (q, relative_gradient, min_pivot, jump, ok, iterations)`` (see the module docstring):
-    the formulation's one increment strung by :func:`~sc_casadi.solve.newton.newton_path`
-    and its compiled verdict (``answer_verdict``, decided by
-    :func:`~sc_casadi.solve.verify.accepted`), the very Functions the single solve and the
-    batch path evaluate."""
+    (q, relative_gradient, min_pivot, jump, ok, iterations)`` (see the module docstring),
+    and ``multipliers`` after them for a mechanism with closures: the formulation's one
+    increment (the KKT step with closures) strung by
+    :func:`~sc_casadi.solve.newton.newton_path` and its compiled verdict
+    (``answer_verdict``, decided by :func:`~sc_casadi.solve.verify.accepted`), the very
+    Functions the single solve and the batch path evaluate. The multipliers start at zero,
+    as a single solve's from rest."""
     problem = problem_for(chain, loads, hessian=True)
     frames, length = problem.motion_functions()
     kernel = newton_path(with_common_subexpressions(problem.increment), chain.nq, frames,
                          length, substeps, iterations,
                          with_common_subexpressions(problem.answer_verdict))
     n_p, nl = problem.model.p.numel(), load_values(loads).size
+    nx = problem.increment.nnz_in(0)
     mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", n_p)
     ml, ml0, warm = ca.MX.sym("loads", nl), ca.MX.sym("loads0", nl), ca.MX.sym("warm")
-    x, ok, count, jump, rel, pivot = kernel(mq, mp, ml0, ml, warm, _stiffness_scale(chain, mp))
-    return ca.Function(name, [mq, mp, ml, ml0, warm],
-                       [x, rel, pivot, jump, accepted(ok, rel, pivot), count],
-                       ["q0", "p", "loads", "loads0", "warm"],
-                       ["q", "relative_gradient", "min_pivot", "jump", "ok", "iterations"])
+    x0 = ca.vertcat(mq, ca.MX.zeros(nx - chain.nq))
+    x, ok, count, jump, rel, pivot = kernel(x0, mp, ml0, ml, warm, _stiffness_scale(chain, mp))
+    outs = [x[:chain.nq], rel, pivot, jump, accepted(ok, rel, pivot), count]
+    names = ["q", "relative_gradient", "min_pivot", "jump", "ok", "iterations"]
+    if nx > chain.nq:
+        outs, names = outs + [x[chain.nq:]], names + ["multipliers"]
+    return ca.Function(name, [mq, mp, ml, ml0, warm], outs,
+                       ["q0", "p", "loads", "loads0", "warm"], names)
 
 
 def poses_function(chain: Assembly, name: str = "poses") -> ca.Function:
@@ -226,9 +269,12 @@ def poses_function(chain: Assembly, name: str = "poses") -> ca.Function:
                        ["q", "p"], ["tip", "frames", "points"])
 
 
-def stiffness_function(chain: Chain, loads: Sequence[Load], at: str,
+def stiffness_function(chain: Assembly, loads: Sequence[Load], at: str,
                        name: str = "stiffness") -> ca.Function:
-    """``(q, p, loads) -> (compliance, stiffness)`` at the point (else frame) ``at``."""
+    r"""``(q, p, loads) -> (compliance, stiffness)`` at the point (else frame) ``at``; with
+    closures ``(q, p, loads, multipliers) -> ...``, the compliance on the motions the
+    closures allow, :math:`J Z (Z^T H Z)^{-1} Z^T J^T`, from the KKT matrix
+    (:math:`Z (Z^T H Z)^{-1} Z^T` is the coordinates' block of its inverse)."""
     model = chain.model()
     if at in chain.points:
         pose = model.points[at]
@@ -241,14 +287,25 @@ def stiffness_function(chain: Chain, loads: Sequence[Load], at: str,
     problem = problem_for(chain, loads, hessian=True)
     q, p = model.q, model.p
     lv = ca.SX.sym("loads", load_values(loads).size)
-    k = problem.hessian(q, p, lv)
-    k = 0.5 * (k + k.T)
     jac = ca.jacobian(ca.vertcat(*pose), q)
-    compliance = ca.mtimes(jac, ca.solve(k, jac.T))
+    ins, in_names = [q, p, lv], ["q", "p", "loads"]
+    if chain.constraints:
+        nu = ca.SX.sym("multipliers", problem.nc)
+        k = problem.lagrangian_hessian(q, p, lv, nu)
+        a = problem.constraint(q, p)[1]
+        m = problem.nc
+        kkt = ca.blockcat([[0.5 * (k + k.T), a.T], [a, ca.SX(m, m)]])
+        rhs = ca.vertcat(jac.T, ca.SX(m, jac.size1()))
+        compliance = ca.mtimes(jac, ca.solve(kkt, rhs)[:chain.nq, :])
+        ins, in_names = ins + [nu], in_names + ["multipliers"]
+    else:
+        k = problem.hessian(q, p, lv)
+        k = 0.5 * (k + k.T)
+        compliance = ca.mtimes(jac, ca.solve(k, jac.T))
     compliance = 0.5 * (compliance + compliance.T)
     stiffness = ca.inv(compliance)
     stiffness = 0.5 * (stiffness + stiffness.T)
-    return ca.Function(name, [q, p, lv], [compliance, stiffness], ["q", "p", "loads"],
+    return ca.Function(name, ins, [compliance, stiffness], in_names,
                        ["compliance", "stiffness"])
 
 
@@ -325,8 +382,8 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
 
     Parameters
     ----------
-    chain : Chain
-        A serial chain without constraints.
+    chain : Chain or Mechanism
+        A planar chain, or a mechanism of chains, springs and closures (not contacts).
     loads : sequence of Force, Moment, Tendon, Gravity
         The load pattern; its values are an input of the C functions.
     folder : path
@@ -348,10 +405,13 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
         Before anything is built or written: a bad name, non-finite numbers, or a model
         whose C would be too large (:func:`export_size`).
     """
-    if not isinstance(chain, Chain):
-        raise ModelError(f"export takes a serial Chain; got a {type(chain).__name__} (a "
-                         "mechanism of several chains or with constraints is solved by IPOPT, "
-                         "which has no self-contained C form)")
+    if not isinstance(chain, Assembly) or getattr(chain, "space", "planar") == "spatial":
+        raise ModelError(f"export takes a planar Chain or Mechanism; got a "
+                         f"{type(chain).__name__}")
+    if any(not getattr(c, "equality", True) for c in chain.constraints.values()):
+        raise ModelError("export takes closures but not contacts: a contact is an inequality "
+                         "whose active set (touching or not) IPOPT decides, and IPOPT has no "
+                         "self-contained C form; export the mechanism without its contacts")
     if chain.nq == 0:
         raise ModelError("export needs a chain with at least one coordinate (a flexure or pin)")
     for label, v in (("substeps", substeps), ("iterations", iterations)):
@@ -400,6 +460,7 @@ def _numbers(values):
 def _comment(out, chain, substeps, iterations, description):
     """The README of the generated files, as a C comment."""
     n, upper = out.name, out.name.upper()
+    nc = getattr(chain, "constraint_size", 0)
     lines = [
         f"{n}: generated by sc_casadi (the smooth curvature model) with CasADi "
         f"{ca.__version__}.",
@@ -416,7 +477,12 @@ def _comment(out, chain, substeps, iterations, description):
         "with f_work(&n_arg, &n_res, &n_iw, &n_w); returns 0 on success):",
         "",
         f"  {n}_equilibrium(q0[nq], p[np], loads[nl], loads0[nl], warm)",
-        "      -> q[nq], relative_gradient, min_pivot, jump, ok, iterations",
+        "      -> q[nq], relative_gradient, min_pivot, jump, ok, iterations"
+        + (f", multipliers[{nc}]" if nc else ""),
+        *(["      Closures: Newton on their KKT system from q0 meeting them (a loop open "
+           "at rest",
+           "      must be closed first), the multipliers (constraint forces) from zero."]
+          if nc else []),
         "      Guarded Newton from q0 (an equilibrium at loads0 with warm = 1, rest at "
         "loads0 = 0;",
         f"      or a guess at loads0 = loads, warm = 0) to loads, {substeps} increments x "
@@ -427,7 +493,8 @@ def _comment(out, chain, substeps, iterations, description):
         f"  {n}_poses(q[nq], p[np]) -> tip[3], frames[3 x {len(out.frame_names)}], "
         f"points[3 x {len(out.point_names)}]",
         "      World poses (x, y, angle), column-major: frame i at frames[3*i .. 3*i+2].",
-        f"  {n}_stiffness(q[nq], p[np], loads[nl]) -> compliance[3x3], stiffness[3x3]",
+        f"  {n}_stiffness(q[nq], p[np], loads[nl]"
+        + (f", multipliers[{nc}]" if nc else "") + ") -> compliance[3x3], stiffness[3x3]",
         f"      Cartesian compliance C = J K^-1 J^T and stiffness C^-1 at {out.at!r},",
         "      for (x, y, angle); not finite where K or C is singular.",
         "",
