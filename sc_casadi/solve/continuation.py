@@ -4,7 +4,8 @@ r"""Continuation of a branch of stationary points: the engine of the loaded path
 factor by Newton on :math:`\nabla_q V / s = 0` (:func:`casadi.rootfinder`: unlike a
 minimiser, or the Cholesky-guarded load path, it stays on a branch that turns unstable),
 with a tangent predictor :math:`dq/d\lambda = -K^{-1} \partial_\lambda \nabla V` and steps
-that double after a success and halve after a failure; a step is refused where Newton lands
+that double after a success and halve after a failure (the load path's step controller,
+:func:`~sc_casadi.solve.stepping.walk`); a step is refused where Newton lands
 farther than ``MAX_STEP_MOTION`` or the count of unstable directions changes along a mode the
 load works on (a jump across a fold). It refines a crossing (regula falsi on the eigenvalue
 that changes sign), solves the extended system :math:`\nabla_q V = 0, K v = 0, c^T v = 1`
@@ -32,6 +33,7 @@ from ..cache import cached
 from ..model.loads import load_structure, load_values
 from .formulation import problem_for
 from .path import MAX_STEP_MOTION, LoadPath, motion
+from .stepping import Stepper, walk
 from .verify import CONTINUATION_TOL, balanced, unstable_directions
 
 __all__ = ["Branch", "branch_solvers", "unit", "ORTHOGONALITY_TOL"]
@@ -39,6 +41,9 @@ __all__ = ["Branch", "branch_solvers", "unit", "ORTHOGONALITY_TOL"]
 # A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
 # |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
 ORTHOGONALITY_TOL = 1e-6
+# A branch ends where a refused step is at most this fraction of the span (2^-23 of it:
+# the span halved 23 times).
+SMALLEST_STEP = 2e-7
 
 
 def unit(v):
@@ -137,14 +142,15 @@ class Branch:
         sign along a mode the load works on: that is a jump across a fold onto the branch's
         unstable half, not a crossing of the branch. ``ok`` False means the branch ends.
         """
-        span, lam, h, its = b - a, a, b - a, 0
-        count = self.unstable(q, a)
-        while (lam - b) * np.sign(span) < 0:
-            t = b if abs(h) >= abs(b - lam) else lam + h
-            best = None
+        span = b - a
+        point = {"q": q, "count": self.unstable(q, a), "its": 0}  # where the walk stands
+
+        def attempt(lam, t):
+            """Predict (the tangent, else the last point) and correct (Newton) at ``t``."""
+            q, count = point["q"], point["count"]
             for guess in (q + (t - lam) * self.tangent(q, lam), q):
                 qn, ok, it = self.newton(guess, t)
-                its += it
+                point["its"] += it
                 if not ok or self.moved(q, qn) > MAX_STEP_MOTION:
                     continue
                 n_new = self.unstable(qn, t)
@@ -152,16 +158,16 @@ class Branch:
                     kind, _ = self.classify(qn, t, self.eig(qn, t)[1][:, min(n_new, count)])
                     if kind != "bifurcation":
                         continue
-                best, count = qn, n_new
-                break
-            if best is not None:
-                q, lam = best, t
-                h = min(abs(2 * h), abs(span)) * np.sign(span)
-            else:
-                h /= 2
-                if abs(h) < 1e-7 * max(abs(span), 1e-300):
-                    return q, False, q, lam, its
-        return q, True, q, lam, its
+                point["q"], point["count"] = qn, n_new
+                return True, True
+            return False, False
+
+        # The whole span first; a refused step halves, down to 2^-23 of the span.
+        stepper = Stepper(abs(span), smallest=SMALLEST_STEP * max(abs(span), 1e-300),
+                          largest=abs(span))
+        lam, reached = walk(stepper, a, b, attempt)
+        q = point["q"]
+        return q, reached, q, lam, point["its"]
 
     def result(self, q, lam, status, iterations, events=(), failed=None):
         """The verified result at a point of the branch (:meth:`LoadPath.point`)."""

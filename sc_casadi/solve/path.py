@@ -40,6 +40,7 @@ from .interrupt import deferred
 from .nested import METHODS
 from .newton import MAX_STEP_MOTION, NEWTON_STATUS, frame_motion
 from .result import EquilibriumResult, SolverReport
+from .stepping import Stepper, walk
 from .verify import NON_FINITE, OVERFLOW, verdict
 
 __all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION", "MIN_STEP",
@@ -251,7 +252,9 @@ class LoadPath:
         call of the compiled kernel (``SUBSTEPS`` increments, the motion checked per
         increment), halved where it fails down to ``NEWTON_MIN_FRACTION`` of the span; from
         there on the steps adapt as IPOPT's always did (a quarter of the span first), each
-        step still tried by Newton before IPOPT.
+        step still tried by Newton before IPOPT. Both phases are walks of the one step
+        controller (:func:`~sc_casadi.solve.stepping.walk`, :class:`~sc_casadi.solve.\
+stepping.Stepper`) over the fraction of the span.
         """
         span = target - self.lam
         if span == 0.0:
@@ -260,44 +263,63 @@ class LoadPath:
                 if not self.ok:
                     self.failed = f"IPOPT did not converge at load factor {target:.6g}"
             return
-        newton = self.method == "auto" and self.problem.newton is not None
-        frac, dfrac = 0.0, 1.0 if newton else 0.25
         start = self.lam
-        while frac < 1.0 and self.failed is None:
+
+        def stop():  # asked before every step
+            if self.failed is not None:
+                return True
             check_interrupt()
             if self.steps >= MAX_STEPS:
                 self.failed = f"load stepping needed more than {MAX_STEPS} steps"
-                break
-            trial = min(1.0, frac + dfrac)
+                return True
+            return False
+
+        def newton_step(frac, trial):
+            """A step of the Newton phase: the kernel checked every increment's motion."""
             lam = start + trial * span
-            qn = self.settle(self.q, lam, start=self.lam, fallback=not newton)
-            if newton and not self.ok:
-                dfrac /= 2
-                if dfrac < NEWTON_MIN_FRACTION:  # the fallback: adaptive IPOPT steps
-                    newton, dfrac = False, 0.25 * (1.0 - frac)
-                continue
+            qn = self.settle(self.q, lam, start=self.lam, fallback=False)
+            if not self.ok:
+                return False, False
+            self.accept(qn, lam)
+            return True, True
+
+        def ipopt_step(frac, trial):
+            """A step of the adaptive phase: Newton, IPOPT where it fails; a jump of the
+            frames is refused, except at the smallest step (a snap-through)."""
+            lam = start + trial * span
+            qn = self.settle(self.q, lam, start=self.lam, fallback=True)
             if self.ok and self.status == NEWTON_STATUS:
                 moved = 0.0  # the kernel checked the motion of every increment
             else:
                 moved = motion(self.problem.model, self.q, qn, self.p, self.length) \
                     if self.ok else math.inf
-            if self.ok and (moved <= MAX_STEP_MOTION or dfrac <= MIN_STEP):
-                if moved > MAX_STEP_MOTION:
-                    qn, moved = self._unwound(qn, lam, moved)
-                    self._snap(lam)
-                frac = trial
-                self.accept(qn, lam)
-                if newton:
-                    dfrac = 2 * dfrac
-                elif moved < MAX_STEP_MOTION / 3:
-                    dfrac = min(2 * dfrac, 0.5)
-            elif dfrac > MIN_STEP:
-                dfrac /= 2
-            else:
-                self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
-                               f"({self.status}) could not take a step of {dfrac * span:.2g}"
-                               + (f": its scaling is not finite, {OVERFLOW}"
-                                  if self.status == NON_FINITE else ""))
+            if not (self.ok and (moved <= MAX_STEP_MOTION or stepper.size <= MIN_STEP)):
+                return False, False
+            if moved > MAX_STEP_MOTION:
+                qn, moved = self._unwound(qn, lam, moved)
+                self._snap(lam)
+            self.accept(qn, lam)
+            return True, moved < MAX_STEP_MOTION / 3
+
+        def fraction(at, size, target, direction):
+            return min(1.0, at + size)
+
+        frac = 0.0
+        if self.method == "auto" and self.problem.newton is not None:
+            stepper = Stepper(1.0, smallest=NEWTON_MIN_FRACTION)
+            frac, reached = walk(stepper, 0.0, 1.0, newton_step, stop=stop, position=fraction)
+            if reached or self.failed is not None:
+                return
+            stepper = Stepper(0.25 * (1.0 - frac), smallest=MIN_STEP, largest=0.5)
+        else:
+            stepper = Stepper(0.25, smallest=MIN_STEP, largest=0.5)
+        _, reached = walk(stepper, frac, 1.0, ipopt_step, stop=stop, position=fraction)
+        if not reached and self.failed is None:
+            self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
+                           f"({self.status}) could not take a step of "
+                           f"{stepper.size * span:.2g}"
+                           + (f": its scaling is not finite, {OVERFLOW}"
+                              if self.status == NON_FINITE else ""))
 
     def point(self, q, lam, status, iterations, events=(), failed=None):
         """The verified result at ``(q, lam)``, a point of this path's problem that another
