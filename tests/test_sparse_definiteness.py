@@ -1,7 +1,7 @@
-"""Issue 26: the sparse formulation decides definiteness one way at every size (the Finsler
-test on its banded Hessian, at verify's EIGEN_TOL), and that verdict is the dense one (the
-eigenvalues of the exact reduced D^-1/2 K D^-1/2) below, at and above the size where the
-dense reduced Hessian stops being formed (DENSE_CHECK_MAX coordinates)."""
+"""Issue 26: the sparse formulation's definiteness verdict (the eigenvalues of the exact
+reduced D^-1/2 K D^-1/2 up to DENSE_CHECK_MAX coordinates, the Finsler test on its banded
+Hessian above, both at verify's EIGEN_TOL) is the dense one below, at and above the switch
+size."""
 
 import numpy as np
 import pytest

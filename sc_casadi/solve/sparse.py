@@ -16,8 +16,7 @@ iteration costs :math:`O(N)`.
 
 Verification stays exact and linear in :math:`N`: the configuration is rebuilt from ``q``
 by forward kinematics (no constraint violation left), the gradient of the *nested*
-potential (reverse-mode AD, :math:`O(N)`) must vanish, and stability is tested, at every
-size, by a
+potential (reverse-mode AD, :math:`O(N)`) must vanish, and stability is tested by a
 banded Cholesky factorisation of :math:`\nabla^2 L + \rho A^T A` (Lagrangian Hessian plus
 an augmented term on the constraint Jacobian :math:`A`): if it is positive definite for
 some :math:`\rho`, the Hessian is positive definite on the constraints' null space
@@ -54,6 +53,7 @@ from .verify import (
     coordinate_stiffness,
     objective_scale,
     on_box,
+    stability,
     step_box,
 )
 
@@ -62,8 +62,7 @@ __all__ = ["SparseEquilibriumProblem"]
 # Augmentation weights of the Finsler test, relative to |H| / |A^T A|: large enough for the
 # constraints to dominate, small enough that rounding cannot hide negative curvature.
 RHO = (1.0, 1e1, 1e2, 1e3, 1e4)
-# Up to this many coordinates the checks form the reduced Hessian exactly (the yardsticks
-# read its diagonal; the eigenvalues, margin and a saddle's mode are reported from it).
+# Up to this many coordinates the stability check forms the reduced Hessian exactly.
 DENSE_CHECK_MAX = 300
 
 
@@ -245,13 +244,11 @@ class SparseEquilibriumProblem(CachedProblem):
     def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """The checks of the nested formulation, per coordinate, from sparse pieces.
 
-        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: one test for
-        every size, :meth:`definiteness` (the Finsler test on ``H +- eps D + rho A^T A``,
-        banded Cholesky). Up to ``DENSE_CHECK_MAX`` coordinates the exact reduced Hessian
-        ``K = Z^T H Z`` (``Z`` the tangent of the joint constraints, by sparse solves; the
-        yardsticks read its diagonal) also gives what is reported: the eigenvalues (left to
-        :meth:`Verification.spectrum <sc_casadi.solve.verify.Verification.spectrum>`
-        without ``eigenvalues``), the margin and a saddle's mode.
+        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: up to
+        ``DENSE_CHECK_MAX`` coordinates the exact reduced Hessian ``Z^T H Z`` (``Z`` the
+        tangent of the joint constraints, by sparse solves) and the eigenvalues of
+        ``D^-1/2 K D^-1/2``, as in the nested formulation; above, the Finsler test on
+        ``H +- eps D + rho A^T A`` (banded Cholesky).
         """
         grad = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
@@ -261,47 +258,29 @@ class SparseEquilibriumProblem(CachedProblem):
         if d is None:
             return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
-        stable, neutral = self.definiteness(q, p, lv, scale, d, k_el)
-        if stable is None:
-            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
-        if k is None:
-            return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
-        # Reported, not decided on: the eigenvalues of K, the smallest of D^-1/2 K D^-1/2
-        # (the margin) and, at a saddle, its mode (the direction the load path leaves by).
-        s = 1.0 / np.sqrt(d)
-        mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
-        return Verification(gnorm, rel, stable, neutral,
-                            np.linalg.eigvalsh(k) if eigenvalues else np.zeros(0),
-                            None if stable else s * u[:, 0], float(mu[0]),
-                            stiffness=None if eigenvalues else k)
-
-    def definiteness(self, q, p, lv, scale, d, k_el):
-        r"""``(stable, neutral)`` at ``q`` by the formulation's one test, for every size:
-        the Finsler test of the reduced stiffness on the banded Hessian of the Lagrangian,
-        :math:`K \pm \epsilon D \succ 0` on the joint constraints' null space exactly where
-        :math:`H \pm \epsilon D + \rho A^T A \succ 0` for a large enough :math:`\rho`
-        (banded Cholesky factorisations, O(N), tried for the weights ``RHO``), with
-        :math:`\epsilon` = ``EIGEN_TOL`` and :math:`D` the yardsticks ``d``: stable where
-        no eigenvalue of :math:`D^{-1/2} K D^{-1/2}` is below :math:`-\epsilon`, neutral
-        where one is within :math:`\epsilon` of zero (the thresholds of
-        :func:`~sc_casadi.solve.verify.stability`). ``(None, None)`` where the Hessian is
-        not finite."""
+        if k is not None:
+            s = 1.0 / np.sqrt(d)
+            mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
+            stable, neutral = stability(mu[0])
+            return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
+                                None if stable else s * u[:, 0], float(mu[0]))
         scale = objective_scale(scale, d, k_el)
-        jac, _, hess = self._lagrangian(q, p, lv, scale)
+        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
         if not np.all(np.isfinite(hess.data)):
-            return None, None
+            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
         gram = (jac.T @ jac).tocsc()
         shift = np.zeros(self.nz)
         shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
-        top = max(float(np.max(np.abs(hess.diagonal()), initial=0.0)), 1e-300)
-        rhos = top / max(float(np.max(gram.diagonal(), initial=0.0)), 1e-300) * np.array(RHO)
+        top = max(float(np.max(np.abs(hess.diagonal()))), 1e-300)
+        rhos = top / max(float(np.max(gram.diagonal())), 1e-300) * np.array(RHO)
 
         def definite(sign):
             h = hess + scipy.sparse.diags(sign * shift)
             return any(_banded_cholesky_ok(h + rho * gram, margin=0.0) for rho in rhos)
 
         stable = definite(+1.0)  # K + eps D > 0: no eigenvalue below -eps
-        return stable, stable and not definite(-1.0)
+        neutral = stable and not definite(-1.0)
+        return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps after IPOPT while the gradient test fails (see the nested
