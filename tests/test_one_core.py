@@ -265,18 +265,16 @@ def test_contacts_alone_are_refused_by_the_batch_path_and_the_export_saying_why(
         export_c(mech, loads, "/nonexistent", "floor")
 
 
-@pytest.mark.parametrize("key", list(CLOSED))
-def test_the_closures_compiled_verdict_is_the_single_solves_on_perturbed_states(key):
-    # On states near and off the equilibrium the closures' compiled verdict (what the batch
-    # path and the C decide: KKT residual, violation, reduced-Hessian Cholesky) is
-    # verify.verdict's, and its KKT residual is verify's to rounding.
-    chain, loads = CLOSED[key]()
+def compare_perturbed_verdicts(chain, loads, sizes, same_relative):
+    """On states ``size`` off the single solve's answer (three random ones per size) the
+    compiled verdict (``answer_verdict`` through :func:`accepted`) is ``verify.verdict``'s,
+    its relative gradient ``same_relative(compiled, verify's)``; both verdicts are seen."""
     res = solve_equilibrium(chain, loads)
     problem = problem_for(chain, loads, hessian=True)
     p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
     rng = np.random.default_rng(26)
     seen = set()
-    for size in (0.0, 1e-12, 1e-10, 1e-9, 1e-7, 1e-5, 1e-3, 0.3):
+    for size in sizes:
         for _ in range(3):
             q = res.q_vector + size * rng.standard_normal(chain.nq)
             check = problem.verify(q, p, lv, scale, eigenvalues=False)
@@ -287,9 +285,19 @@ def test_the_closures_compiled_verdict_is_the_single_solves_on_perturbed_states(
                 assert compiled == single.stable, (size, rel, pivot)
             else:
                 assert not compiled, (size, rel, pivot)
-            assert rel == pytest.approx(check.relative, rel=1e-6, abs=1e-15)
+            assert same_relative(rel, check.relative), (rel, check.relative)
             seen.add(compiled)
     assert seen == {True, False}
+
+
+@pytest.mark.parametrize("key", list(CLOSED))
+def test_the_closures_compiled_verdict_is_the_single_solves_on_perturbed_states(key):
+    # On states near and off the equilibrium the closures' compiled verdict (what the batch
+    # path and the C decide: KKT residual, violation, reduced-Hessian Cholesky) is
+    # verify.verdict's, and its KKT residual is verify's to rounding (normal equations in
+    # the compiled form, numpy's least squares in verify).
+    compare_perturbed_verdicts(*CLOSED[key](), (0.0, 1e-12, 1e-10, 1e-9, 1e-7, 1e-5, 1e-3, 0.3),
+                               lambda a, b: a == pytest.approx(b, rel=1e-6, abs=1e-15))
 
 
 @pytest.mark.parametrize("kind", ["slider", "angle"])
@@ -316,27 +324,10 @@ def test_the_closures_compiled_verdict_finds_the_straight_column_unstable_past_b
 @pytest.mark.parametrize("key", list(CHAINS))
 def test_the_compiled_verdict_is_the_single_solves_on_perturbed_states(key):
     # One yardstick and one definiteness test: on states near and off the equilibrium the
-    # compiled verdict (what the batch path and the C decide) is verify.verdict's.
-    chain, loads = CHAINS[key]()
-    res = solve_equilibrium(chain, loads)
-    problem = problem_for(chain, loads, hessian=True)
-    p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
-    rng = np.random.default_rng(26)
-    seen = set()
-    for size in (0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3, 0.3, 3.0):
-        for _ in range(3):
-            q = res.q_vector + size * rng.standard_normal(chain.nq)
-            check = problem.verify(q, p, lv, scale, eigenvalues=False)
-            single = verdict(check, None, q)
-            rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
-            compiled = bool(accepted(1.0, rel, pivot))
-            if single.converged and not check.neutral:
-                assert compiled == single.stable, (size, rel, pivot)
-            else:
-                assert not compiled, (size, rel, pivot)
-            assert rel == check.relative  # the same yardstick, the same number
-            seen.add(compiled)
-    assert seen == {True, False}
+    # compiled verdict (what the batch path and the C decide) is verify.verdict's, and its
+    # relative gradient the same number.
+    compare_perturbed_verdicts(*CHAINS[key](), (0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3, 0.3, 3.0),
+                               lambda a, b: a == b)
 
 
 def test_a_cached_problem_keeps_nothing_of_a_call():
