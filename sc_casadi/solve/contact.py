@@ -433,7 +433,7 @@ def support_reactions(result):
         r = np.array(problem.model.constraint_residual(q, p)).ravel()
         far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
         nu = np.where(far, 0.0, nu)
-    grad = np.array(_lagrangian_gradient(problem)(q, p, from_loads, nu)).ravel()
+    grad = np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads, nu)).ravel()
     out, i = {}, 3
     for cname, chain in mech.chains.items():
         if mech.mounts.get(cname, "base") == "base":
