@@ -55,6 +55,14 @@ __all__ = [
     "core_default",
     "default",
     "iter_keys",
+    "number_schema",
+    "positive_schema",
+    "name_schema",
+    "object_schema",
+    "one_of_kinds",
+    "BETWEEN",
+    "SURFACE_FRAME",
+    "SPRING",
 ]
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -126,11 +134,13 @@ _PERTURBATION_AMPLITUDE = _plain(PERTURBATION_AMPLITUDE)
 _PATH_NUM = _plain(PATH_NUM)
 
 
-def _number(description, **kw):
+def number_schema(description, **kw):
+    """The schema of a number key with its description (and any further keywords)."""
     return {"type": "number", "description": description, **kw}
 
 
-def _positive(description, **kw):
+def positive_schema(description, **kw):
+    """The schema of a number key that must be > 0."""
     return {"type": "number", "exclusiveMinimum": 0, "description": description, **kw}
 
 
@@ -150,7 +160,8 @@ def _integer(description, lo, hi, **kw):
     return {"type": "integer", "minimum": lo, "maximum": hi, "description": description, **kw}
 
 
-def _name(description, **kw):
+def name_schema(description, **kw):
+    """The schema of a name key (letters, digits, '_' and '-', :data:`NAME_PATTERN`)."""
     return {"type": "string", "pattern": NAME_PATTERN, "description": description, **kw}
 
 
@@ -164,7 +175,8 @@ def _xy(description):
     }
 
 
-def _object(description, properties, required=(), **kw):
+def object_schema(description, properties, required=(), **kw):
+    """The schema of a mapping with exactly the keys ``properties`` (``required`` needed)."""
     out = {
         "type": "object",
         "description": description,
@@ -177,7 +189,7 @@ def _object(description, properties, required=(), **kw):
     return out
 
 
-def _one_of_kinds(description, kinds, what, *, nullable_options=False):
+def one_of_kinds(description, kinds, what, *, nullable_options=False):
     """An item that is a mapping with exactly one key, its kind (``{flexure: {...}}``)."""
     props = {}
     for kind, schema in kinds.items():
@@ -193,6 +205,11 @@ def _one_of_kinds(description, kinds, what, *, nullable_options=False):
         "maxProperties": 1,
         "x-item-kind": what,
     }
+
+
+# The fragments' builders under the short names this module's definitions use.
+_number, _positive, _name = number_schema, positive_schema, name_schema
+_object, _one_of_kinds = object_schema, one_of_kinds
 
 
 # -- the mechanism ----------------------------------------------------------------------------
@@ -387,7 +404,7 @@ BRANCH = _object(
     required=["name", "chain"],
 )
 
-_BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
+BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
             "description": "The two point names it joins [a, b]. Required."}
 
 SPRING = _object(
@@ -395,7 +412,7 @@ SPRING = _object(
     "part of the elastic energy (not scaled by the load factor).",
     {
         "name": _name("Names the spring. Default 'spring_<index>'."),
-        "between": _BETWEEN,
+        "between": BETWEEN,
         "stiffness": {"type": "number", "minimum": 0,
                       "description": "Spring constant [force/length, N/m]; >= 0. Required."},
         "rest_length": {"type": "number", "minimum": 0,
@@ -413,7 +430,7 @@ CLOSURE = _object(
     {
         "name": _name("Names the closure in results (reactions). Default "
                       "'closure_<index>'."),
-        "between": _BETWEEN,
+        "between": BETWEEN,
         "kind": {"type": "string", "enum": list(CLOSURE_KINDS), "default": "pin",
                  "description": "pin, weld, slider, guide or angle. Default pin."},
         "angle_deg": _number("For weld, guide and angle: the kept angle of a's frame minus "
@@ -422,7 +439,7 @@ CLOSURE = _object(
     required=["between"],
 )
 
-_SURFACE_FRAME = {"type": "string", "default": "base",
+SURFACE_FRAME = {"type": "string", "default": "base",
                   "description": "The frame the surface is fixed in (its coordinates are "
                                  "local to it). Default 'base'."}
 
@@ -431,7 +448,7 @@ CIRCLE = _object(
     {
         "center": _xy("Centre [x, y] in the surface's frame [length, m]. Required."),
         "radius": _positive("Radius [length, m]; > 0. Required."),
-        "frame": _SURFACE_FRAME,
+        "frame": SURFACE_FRAME,
     },
     required=["center", "radius"],
 )
@@ -443,7 +460,7 @@ HALF_PLANE = _object(
                        "m]. Required."),
         "normal": _xy("Direction [nx, ny] from the solid to the free side (need not be unit "
                       "length, not zero). Required."),
-        "frame": _SURFACE_FRAME,
+        "frame": SURFACE_FRAME,
     },
     required=["through", "normal"],
 )
@@ -456,7 +473,7 @@ POLYGON = _object(
                      "minItems": 3, "maxItems": 64,
                      "description": "Its corners [[x, y], ...] counter-clockwise in the "
                                     "surface's frame, convex [length, m]. Required."},
-        "frame": _SURFACE_FRAME,
+        "frame": SURFACE_FRAME,
     },
     required=["vertices"],
 )

@@ -46,7 +46,12 @@ from ..model.spatial_constraints import (
 )
 from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
 from ..model.spatial_mechanism import SpatialMechanism
-from .schema import NAME_PATTERN, SCENARIO_SCHEMA, core_default
+from .schema import BETWEEN, NAME_PATTERN, SCENARIO_SCHEMA, SPRING, SURFACE_FRAME, core_default
+from .schema import name_schema as _name
+from .schema import number_schema as _number
+from .schema import object_schema as _object
+from .schema import one_of_kinds as _one_of_kinds
+from .schema import positive_schema as _positive
 from .yamlio import format_path, raise_all
 
 __all__ = ["SPATIAL_SCENARIO_SCHEMA", "SPATIAL_MODEL", "SPATIAL_FLEXURE", "SPATIAL_LINK",
@@ -62,34 +67,6 @@ def is_spatial(data):
     """Whether a scenario's data is spatial (``model.space: spatial``)."""
     model = data.get("model") if isinstance(data, dict) else None
     return isinstance(model, dict) and model.get("space") == "spatial"
-
-
-def _number(description, **kw):
-    return {"type": "number", "description": description, **kw}
-
-
-def _positive(description, **kw):
-    return {"type": "number", "exclusiveMinimum": 0, "description": description, **kw}
-
-
-def _name(description, **kw):
-    return {"type": "string", "pattern": NAME_PATTERN, "description": description, **kw}
-
-
-def _object(description, properties, required=(), **kw):
-    out = {"type": "object", "description": description, "properties": properties,
-           "additionalProperties": False}
-    if required:
-        out["required"] = list(required)
-    out.update(kw)
-    return out
-
-
-def _one_of_kinds(description, kinds, what):
-    """An item that is a mapping with exactly one key, its kind (as the planar format's)."""
-    return {"type": "object", "description": description, "properties": dict(kinds),
-            "additionalProperties": False, "minProperties": 1, "maxProperties": 1,
-            "x-item-kind": what}
 
 
 def _xyz(description, **kw):
@@ -270,23 +247,12 @@ SPATIAL_BRANCH = _object(
     required=["name", "chain"],
 )
 
-_BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
-            "description": "The two point names it joins [a, b]. Required."}
-
-SPATIAL_SPRING = _object(
-    "A linear spring between two points in 3-D, U = stiffness * (distance - rest_length)^2 "
-    "/ 2; part of the elastic energy (not scaled by the load factor). A torsional spring is "
-    "a pin's stiffness.",
-    {
-        "name": _name("Names the spring. Default 'spring_<index>'."),
-        "between": _BETWEEN,
-        "stiffness": {"type": "number", "minimum": 0,
-                      "description": "Spring constant [force/length, N/m]; >= 0. Required."},
-        "rest_length": {"type": "number", "minimum": 0,
-                        "description": "Length at which it is relaxed [length, m]. Default: "
-                                       "the points' distance in the unloaded mechanism."},
-    },
-    required=["between", "stiffness"],
+# The planar spring's keys and meaning; only the description says 3-D.
+SPATIAL_SPRING = dict(
+    SPRING,
+    description="A linear spring between two points in 3-D, U = stiffness * (distance - "
+                "rest_length)^2 / 2; part of the elastic energy (not scaled by the load "
+                "factor). A torsional spring is a pin's stiffness.",
 )
 
 SPATIAL_CLOSURE = _object(
@@ -299,7 +265,7 @@ SPATIAL_CLOSURE = _object(
     {
         "name": _name("Names the closure in results (reactions). Default "
                       "'closure_<index>'."),
-        "between": _BETWEEN,
+        "between": BETWEEN,
         "kind": {"type": "string", "enum": list(SPATIAL_CLOSURE_KINDS), "default": "pin",
                  "description": "ball, pin or weld. Default pin."},
         "axis": _xyz("For pin: the joint's axis [ax, ay, az] in world axes of the unloaded "
@@ -309,10 +275,6 @@ SPATIAL_CLOSURE = _object(
     required=["between"],
 )
 
-_SURFACE_FRAME = {"type": "string", "default": "base",
-                  "description": "The frame the surface is fixed in (its coordinates are "
-                                 "local to it). Default 'base'."}
-
 SPATIAL_PLANE = _object(
     "A rigid half-space (a wall, a floor, a stop): the point stays on the side the normal "
     "points to.",
@@ -321,7 +283,7 @@ SPATIAL_PLANE = _object(
                         "Required."),
         "normal": _xyz("Direction [nx, ny, nz] from the solid to the free side (need not be "
                        "unit length, not zero). Required."),
-        "frame": _SURFACE_FRAME,
+        "frame": SURFACE_FRAME,
     },
     required=["through", "normal"],
 )
@@ -331,7 +293,7 @@ SPATIAL_SPHERE = _object(
     {
         "center": _xyz("Centre [x, y, z] in the surface's frame [length, m]. Required."),
         "radius": _positive("Radius [length, m]; > 0. Required."),
-        "frame": _SURFACE_FRAME,
+        "frame": SURFACE_FRAME,
     },
     required=["center", "radius"],
 )
