@@ -368,9 +368,9 @@ def _lagrangian_gradient(problem, mech, loads):
                                            load_structure(loads)), build)
 
 
-def _internal_forces(res):
-    """``{(piece name, "start"|"end"): world internal force n}`` at every piece cut: the
-    force the part beyond the cut exerts on the part before it."""
+def _lagrangian_gradient_at(res):
+    """``dL/dp`` (a numpy vector) at the solved equilibrium ``res``, with the multipliers of
+    the solve (the interior-point residue on stations that do not touch set to zero)."""
     mech = res.chain
     problem = problem_for(mech, res.loads)
     q, p = res.q_vector, mech.parameters()
@@ -382,8 +382,14 @@ def _internal_forces(res):
         r = np.array(problem.model.constraint_residual(q, p)).ravel()
         far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
         nu = np.where(far, 0.0, nu)
-    grad = np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads,
-                                                                   nu)).ravel()
+    return np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads, nu)).ravel()
+
+
+def _internal_forces(res):
+    """``{(piece name, "start"|"end"): world internal force n}`` at every piece cut: the
+    force the part beyond the cut exerts on the part before it."""
+    mech = res.chain
+    grad = _lagrangian_gradient_at(res)
     out = {}
     offsets = _parameter_offsets(mech)
     for cname, chain in mech.chains.items():
@@ -424,16 +430,7 @@ def support_reactions(result):
     """
     res = result.equilibrium
     mech = res.chain
-    problem = problem_for(mech, res.loads)
-    q, p = res.q_vector, mech.parameters()
-    from_loads = LoadPath(mech, res.loads).v * res.load_factor
-    nu = np.asarray(problem.multipliers(q, p, from_loads, mech.stiffness_scale()), dtype=float) \
-        if mech.constraints else np.zeros(0)
-    if nu.size:
-        r = np.array(problem.model.constraint_residual(q, p)).ravel()
-        far = ~problem.model.equality & (r > TOUCH_GAP * mech.characteristic_length())
-        nu = np.where(far, 0.0, nu)
-    grad = np.array(_lagrangian_gradient(problem, mech, res.loads)(q, p, from_loads, nu)).ravel()
+    grad = _lagrangian_gradient_at(res)
     out, i = {}, 3
     for cname, chain in mech.chains.items():
         if mech.mounts.get(cname, "base") == "base":
