@@ -53,7 +53,8 @@ from ..errors import ModelError
 from .checks import check_finite, check_pair, check_positive
 from .se2 import compose
 
-__all__ = ["Closure", "Contact", "HalfPlane", "Circle", "Polygon", "CLOSURE_KINDS"]
+__all__ = ["Closure", "Contact", "SurfaceHeld", "HalfPlane", "Circle", "Polygon",
+           "CLOSURE_KINDS"]
 
 # kind -> (position residual: None, "both" or "normal"; with an angle residual)
 CLOSURE_KINDS = {
@@ -241,21 +242,10 @@ class Polygon:
 SURFACES = (HalfPlane, Circle, Polygon)
 
 
-@dataclass(frozen=True)
-class Contact:
-    """Unilateral, frictionless contact of the named ``point`` with a rigid ``surface``."""
-
-    point: str
-    surface: object
-
-    size = 1
-    equality = False
-
-    def __post_init__(self):
-        if not isinstance(self.surface, SURFACES):
-            raise ModelError(f"contact of {self.point!r}: the surface is a "
-                             f"{type(self.surface).__name__}; use HalfPlane, Circle or "
-                             "Polygon")
+class SurfaceHeld:
+    """What a constraint of one named ``point`` against a rigid ``surface`` (attributes of
+    the dataclass it is mixed into) has of them: the point and the surface's frame it
+    uses, the surface's parameters, and the pose it is held against."""
 
     @property
     def n_parameters(self):
@@ -270,16 +260,33 @@ class Contact:
         """The frames it needs besides its points' (its surface's)."""
         return (self.surface.frame,)
 
-    def structure(self):
-        return ("contact", self.surface.shape, self.point, self.surface.frame,
-                self.surface.n_parameters)
-
     def parameters(self):
         return self.surface.parameters()
 
     def partner(self, frames, points):
         """The pose the point is held against: the frame its surface is fixed in."""
         return frames[self.surface.frame]
+
+
+@dataclass(frozen=True)
+class Contact(SurfaceHeld):
+    """Unilateral, frictionless contact of the named ``point`` with a rigid ``surface``."""
+
+    point: str
+    surface: object
+
+    size = 1
+    equality = False
+
+    def __post_init__(self):
+        if not isinstance(self.surface, SURFACES):
+            raise ModelError(f"contact of {self.point!r}: the surface is a "
+                             f"{type(self.surface).__name__}; use HalfPlane, Circle or "
+                             "Polygon")
+
+    def structure(self):
+        return ("contact", self.surface.shape, self.point, self.surface.frame,
+                self.surface.n_parameters)
 
     def residual(self, pa, frame, p):
         return [self.surface.gap(pa, frame, p)]

@@ -47,7 +47,7 @@ from ..errors import ModelError
 from .assembly import Chain, Point
 from .basis import angle_basis, gauss_legendre
 from .checks import check_count, check_positive
-from .constraints import SURFACES, Circle, Contact, HalfPlane, Polygon
+from .constraints import SURFACES, Circle, Contact, HalfPlane, Polygon, SurfaceHeld
 from .flexure import Flexure
 from .mechanism import Mechanism
 from .se2 import Pose, compose
@@ -298,7 +298,7 @@ class PointOnSurface(Contact):
 
 
 @dataclass(frozen=True)
-class OnSurface:
+class OnSurface(SurfaceHeld):
     """A contact piece's start held on a circle or a line (a polygon's face): the point on
     the surface and its tangent along it (two equalities: the gap, and the gap's slope along
     the point's x axis)."""
@@ -313,26 +313,8 @@ class OnSurface:
         if not isinstance(self.surface, (Circle, HalfPlane)):
             raise ModelError("a contact piece lies on a circle or a line")
 
-    @property
-    def n_parameters(self):
-        return self.surface.n_parameters
-
-    @property
-    def points_used(self):
-        return (self.point,)
-
-    @property
-    def frames_used(self):
-        return (self.surface.frame,)
-
     def structure(self):
         return ("on_surface", self.surface.shape, self.point, self.surface.frame)
-
-    def parameters(self):
-        return self.surface.parameters()
-
-    def partner(self, frames, points):
-        return frames[self.surface.frame]
 
     def residual(self, pa, frame, p):
         xy = ca.SX.sym("xy", 2)
@@ -349,7 +331,7 @@ class OnSurface:
 
 
 @dataclass(frozen=True)
-class LinkContact:
+class LinkContact(SurfaceHeld):
     r"""Frictionless contact of a rigid link's centre line, the segment
     :math:`a + t\,\ell\,e`, :math:`t \in [0, 1]`, from its proximal pose :math:`(a, e)` (the
     named ``point``, at the link's start) along the link's length ``length``, with a rigid
@@ -392,23 +374,12 @@ class LinkContact:
     def n_parameters(self):
         return 1 + self.surface.n_parameters
 
-    @property
-    def points_used(self):
-        return (self.point,)
-
-    @property
-    def frames_used(self):
-        return (self.surface.frame,)
-
     def structure(self):
         return ("link_contact", self.surface.shape, self.point, self.surface.frame,
                 self.surface.n_parameters)
 
     def parameters(self):
         return np.r_[self.length, self.surface.parameters()]
-
-    def partner(self, frames, points):
-        return frames[self.surface.frame]
 
     def ends(self, pa, p):
         """The segment's ends (symbolic ``(x, y, angle)``)."""
