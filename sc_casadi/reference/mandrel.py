@@ -69,7 +69,7 @@ from ..errors import ScCasadiError
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
            "TouchSolution", "solve_circle_touch", "LinkTouchSolution", "solve_link_touch",
            "MandrelStopSolution", "solve_mandrel_with_stop", "MidWrapSolution",
-           "solve_mid_wrap",
+           "solve_mid_wrap", "wrapped_position",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -111,6 +111,42 @@ def integrate_rod(y0, s0, s1, force, EI, dense=False):
     [0.0, 0.0, 1.0, 0.0]
     """
     return _integrate(y0, s0, s1, force, EI, dense)
+
+
+def wrapped_position(s, radius, s_star, shape):
+    r"""``(x, y)`` (an ``(n, 2)`` array) at arc lengths ``s`` of a strip clamped at the top
+    of a circle of ``radius`` (centre :math:`(0, -R)`), lying on it up to ``s_star`` and free
+    beyond: :math:`(R\sin(s/R),\ R\cos(s/R) - R)` on the arc, rows 2-3 of ``shape(s)``
+    (the free elastica's dense solution) past it.
+
+    Examples
+    --------
+    >>> wrapped_position([0.0, math.pi / 2], 1.0, 2.0, None).round(12).tolist()
+    [[0.0, 0.0], [1.0, -1.0]]
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    out = np.empty((s.size, 2))
+    r = radius
+    on = s <= s_star
+    th = s[on] / r
+    out[on] = np.c_[r * np.sin(th), r * np.cos(th) - r]
+    if np.any(~on):
+        out[~on] = shape(s[~on])[2:4].T
+    return out
+
+
+def _root_polished(residual, guess, what, tol):
+    """``scipy.optimize.root`` of ``residual`` by Levenberg-Marquardt from ``guess``,
+    polished by Powell's hybrid method from there (Levenberg-Marquardt may stop early);
+    a :class:`ContactReferenceError` naming ``what`` if the residual stays above ``tol``."""
+    sol = scipy.optimize.root(residual, guess, method="lm",
+                              options={"xtol": 1e-15, "ftol": 1e-15})
+    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
+    worst = np.max(np.abs(residual(sol.x)))
+    if worst > tol:
+        raise ContactReferenceError(f"{what}: no convergence ({sol.message}, residual "
+                                    f"{worst:.2g})")
+    return sol
 
 
 def free_shape(force, length=1.0, EI=1.0):
@@ -173,16 +209,7 @@ class MandrelSolution:
 
     def position(self, s):
         """``(x, y)`` of the strip at arc lengths ``s`` (arc, then the free elastica)."""
-        s = np.atleast_1d(np.asarray(s, dtype=float))
-        out = np.empty((s.size, 2))
-        r = self.radius
-        on = s <= self.s_star
-        th = s[on] / r
-        out[on] = np.c_[r * np.sin(th), r * np.cos(th) - r]
-        if np.any(~on):
-            y = self.shape(s[~on])
-            out[~on] = y[2:4].T
-        return out
+        return wrapped_position(s, self.radius, self.s_star, self.shape)
 
 
 def solve_mandrel(force, length=1.0, EI=1.0, radius=1.0):
@@ -409,12 +436,7 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
         push = (top[1] - fy * a**2 * (3 * length - a) / (6 * EI)) * 3 * EI / a**3
         guess = [(fy * length + push * a) / EI, a, push,
                  (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI]
-    sol = scipy.optimize.root(residual, guess, method="lm",
-                              options={"xtol": 1e-15, "ftol": 1e-15})
-    # polished by Powell's hybrid method from there (Levenberg-Marquardt may stop early)
-    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
-    if np.max(np.abs(residual(sol.x))) > 1e-12:
-        raise ContactReferenceError(f"circle touch: no convergence ({sol.message})")
+    sol = _root_polished(residual, guess, "circle touch", 1e-12)
     mid, end, nu = pieces(sol.x)
     k0, sc, n_force, _ = sol.x
     if n_force < 0:
@@ -488,12 +510,7 @@ u`. Unknowns
 
     if guess is None:
         guess = [0.0, 0.0, 0.0, length, 0.0]
-    sol = scipy.optimize.root(residual, guess, method="lm",
-                              options={"xtol": 1e-15, "ftol": 1e-15})
-    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
-    if np.max(np.abs(residual(sol.x))) > 1e-11:
-        raise ContactReferenceError(f"link touch: no convergence ({sol.message}, residual "
-                                    f"{np.max(np.abs(residual(sol.x))):.2g})")
+    sol = _root_polished(residual, guess, "link touch", 1e-11)
     end, e, nu = pieces(sol.x)
     k0, n_force = sol.x[:2]
     if n_force < 0:
@@ -633,12 +650,7 @@ u(a)`, :math:`P_a` the push where it lands. Unknowns
         return [(head[2] - ra[0]) / length, (head[3] - ra[1]) / length, head[0] + x[2],
                 (head[1] + 1.0 / R) * length, tail[1] * length]
 
-    sol = scipy.optimize.root(residual, guess, method="lm",
-                              options={"xtol": 1e-15, "ftol": 1e-15})
-    sol = scipy.optimize.root(residual, sol.x, method="hybr", options={"xtol": 1e-15})
-    if np.max(np.abs(residual(sol.x))) > 1e-11:
-        raise ContactReferenceError(f"mid wrap: no convergence ({sol.message}, residual "
-                                    f"{np.max(np.abs(residual(sol.x))):.2g})")
+    sol = _root_polished(residual, guess, "mid wrap", 1e-11)
     k0, p_a, alpha, a, beta = sol.x
     head, tail, tension, b = parts(sol.x)
     if not 0 < a < b < length or p_a < 0 or tension < 0:

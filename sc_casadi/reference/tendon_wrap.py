@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .mandrel import ContactReferenceError
+from .mandrel import ContactReferenceError, wrapped_position
 from .mandrel import integrate_rod as _integrate
 
 __all__ = ["TendonWrapSolution", "solve_tendon_wrap"]
@@ -92,15 +92,7 @@ class TendonWrapSolution:
 
     def position(self, s):
         """``(x, y)`` at arc lengths ``s`` (on the arc, then the free elastica)."""
-        s = np.atleast_1d(np.asarray(s, dtype=float))
-        out = np.empty((s.size, 2))
-        r = self.radius
-        on = s <= self.s_star
-        th = s[on] / r
-        out[on] = np.c_[r * np.sin(th), r * np.cos(th) - r]
-        if np.any(~on):
-            out[~on] = self.shape(s[~on])[2:4].T
-        return out
+        return wrapped_position(s, self.radius, self.s_star, self.shape)
 
 
 def solve_tendon_wrap(tension, offset, anchor, radius, length=1.0, EI=1.0):
