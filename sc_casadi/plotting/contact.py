@@ -22,7 +22,8 @@ import numpy as np
 from ..model.constraints import Circle, HalfPlane
 from .mechanism import new_figure
 
-__all__ = ["contact_figure", "draw_surface", "frame_of", "SURFACE_COLOR", "FORCE_COLOR"]
+__all__ = ["contact_figure", "draw_surface", "frame_of", "plane_view", "SURFACE_COLOR",
+           "FORCE_COLOR"]
 
 SURFACE_COLOR = "#8c8c8c"
 FORCE_COLOR = "#d62728"
@@ -68,6 +69,17 @@ def draw_surface(ax, surface, frame, extent):
         _fill(ax, [p0 - big * t, p0 + big * t, p0 + big * t - big * n, p0 - big * t - big * n])
         return
     _fill(ax, _to_world(frame, surface.vertices))
+
+
+def plane_view(ax, xs, ys, extent, length_unit):
+    """Equal axes around the x's ``xs`` and y's ``ys`` drawn (a margin of 0.15 ``extent``),
+    labelled ``x [unit]`` and ``y [unit]``."""
+    ax.set_aspect("equal")
+    pad = 0.15 * extent
+    ax.set_xlim(min(xs, default=0.0) - pad, max(xs, default=1.0) + pad)
+    ax.set_ylim(min(ys, default=0.0) - pad, max(ys, default=1.0) + pad)
+    ax.set_xlabel(f"x [{length_unit}]")
+    ax.set_ylabel(f"y [{length_unit}]")
 
 
 def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
@@ -136,12 +148,7 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
     if p_top > 0:
         ax.plot([], [], color=FORCE_COLOR, lw=0.8, alpha=0.6,
                 label=f"pressure (the longest {p_top:.3g} {force_unit}/{length_unit})")
-    ax.set_aspect("equal")
-    pad = 0.15 * extent
-    ax.set_xlim(min(xs, default=0.0) - pad, max(xs, default=1.0) + pad)
-    ax.set_ylim(min(ys, default=0.0) - pad, max(ys, default=1.0) + pad)
-    ax.set_xlabel(f"x [{length_unit}]")
-    ax.set_ylabel(f"y [{length_unit}]")
+    plane_view(ax, xs, ys, extent, length_unit)
     state = "converged" if entry.get("converged") else "NOT converged"
     ax.set_title(f"{title}: {state}", fontsize=9)
     ax.legend(fontsize=7, loc="best")

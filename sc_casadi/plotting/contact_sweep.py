@@ -24,7 +24,7 @@ Examples
 
 import numpy as np
 
-from .contact import FORCE_COLOR, draw_surface, frame_of
+from .contact import FORCE_COLOR, draw_surface, frame_of, plane_view
 from .mechanism import new_figure, wrapped_title
 from .sweep import load_axis
 
@@ -70,12 +70,7 @@ def contact_sweep_figure(scenario, entry, title):
                 if r["to_s"] > r["from_s"] and np.any(on):
                     ax1.plot(x[on], y[on], color=color, lw=4.0, solid_capstyle="butt")
     ax1.plot([], [], color="0.3", lw=4.0, label="in contact")
-    ax1.set_aspect("equal")
-    pad = 0.15 * extent
-    ax1.set_xlim(min(xs, default=0.0) - pad, max(xs, default=1.0) + pad)
-    ax1.set_ylim(min(ys, default=0.0) - pad, max(ys, default=1.0) + pad)
-    ax1.set_xlabel(f"x [{lu}]")
-    ax1.set_ylabel(f"y [{lu}]")
+    plane_view(ax1, xs, ys, extent, lu)
     ax1.set_title(wrapped_title(f"{title}: the strips along the sweep"), fontsize=10)
     ax1.legend(fontsize=7, loc="best")
 
