@@ -94,17 +94,149 @@ class Spring:
         return 0.5 * p[0] * (d - p[1]) ** 2
 
 
-def _named(mapping, what, kind, allowed):
+def named_items(mapping, what, kinds, allowed):
+    """A dict of the named items of ``mapping``, every name checked and every item one of
+    ``kinds`` (``allowed`` names them in the error)."""
     out = dict(mapping or {})
     for name, item in out.items():
         check_name(name, f"{what} name")
-        if not isinstance(item, kind):
+        if not isinstance(item, kinds):
             raise ModelError(f"{what} {name!r} is a {type(item).__name__}; use {allowed}")
     return out
 
 
+def mount_order(chains, mounts, owner, closure="a Closure constraint"):
+    """Chain names with every parent before its children (a cycle is an error; ``closure``
+    names what a closed loop is instead)."""
+    order, placed = [], set()
+    while len(order) < len(chains):
+        ready = [c for c in chains if c not in placed
+                 and owner[mounts.get(c, "base")] in placed | {None}]
+        if not ready:
+            stuck = [c for c in chains if c not in placed]
+            raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
+                             f"cycle; a closed loop is {closure}, not a mount")
+        order.extend(ready)
+        placed.update(ready)
+    return order
+
+
+def frame_owners(chains, mounts):
+    """``{frame name: the chain it belongs to}`` (``"base"``: None) of a tree of named
+    chains mounted by ``mounts``; a name used twice or a mount on no frame is an error."""
+    for cname in mounts:
+        if cname not in chains:
+            raise ModelError(f"mount of {cname!r}: no such chain; chains are "
+                             f"{', '.join(chains)}")
+    owner = {"base": None}  # frame -> chain it belongs to
+    for cname, chain in chains.items():
+        if cname in owner:
+            raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
+                             "element names must be unique across the mechanism")
+        owner[cname] = cname
+        for e in chain.elements:
+            if e.name in owner:
+                raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
+                                 "already used; element names must be unique across the "
+                                 "mechanism (they name frames)")
+            owner[e.name] = cname
+    for cname, frame in mounts.items():
+        if frame not in owner:
+            raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
+                             f"frame; frames are {', '.join(owner)}")
+    return owner
+
+
+def add_point(points, pname, pt, where, kind):
+    """Enter point ``pname`` (a ``kind``, defined ``where``) into ``points``, once."""
+    check_name(pname, "point name")
+    if pname in points:
+        raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
+                         "must be unique across the mechanism")
+    if not isinstance(pt, kind):
+        raise ModelError(f"point {pname!r} must be a {kind.__name__}(frame, at)")
+    points[pname] = pt
+
+
+def check_uses(points, owner, springs, constraints):
+    """Every point a spring or constraint names exists, and every frame a contact's surface
+    is fixed in."""
+    for what, items in (("spring", springs), ("constraint", constraints)):
+        for name, item in items.items():
+            for pname in item.points_used:
+                if pname not in points:
+                    raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
+                                     f"are {', '.join(points) or '(none)'}",
+                                     subject=(what, name))
+    for name, con in constraints.items():
+        for frame in con.frames_used:
+            if frame not in owner:
+                raise ModelError(f"contact {name!r}: the surface is fixed in frame "
+                                 f"{frame!r}, which does not exist; frames are "
+                                 f"{', '.join(owner)}", subject=("constraint", name))
+
+
+class ChainTree:
+    """What a tree of named chains (``chains``, ``mounts``, ``springs``, ``constraints``)
+    offers the :class:`~sc_casadi.model.assembly.Assembly` interface, planar
+    (:class:`Mechanism`) or spatial
+    (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanism`)."""
+
+    def _check_contacts_open_at_rest(self):
+        """A contact must start open or touching: one penetrated in the unloaded mechanism
+        would be pushed out on an arbitrary side, with a spurious force."""
+        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
+        if not contacts:
+            return
+        model = self.model()
+        r = np.array(model.constraint_residual(self.rest(), self.parameters())).ravel()
+        tol = PENETRATION_TOL * self.characteristic_length()
+        i = 0
+        for name, con in self.constraints.items():
+            # A strip contact's stations start from a solved shape, not rest (its solver
+            # checks them): ``open_at_rest = False``.
+            if not con.equality and getattr(con, "open_at_rest", True) and r[i] < -tol:
+                raise ModelError(
+                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
+                    "the surface in the unloaded mechanism; a contact must start open or "
+                    "touching: move the surface or the point by at least that much",
+                    subject=("constraint", name))
+            i += con.size
+
+    # -- the Assembly interface -----------------------------------------------------------
+    @property
+    @derived
+    def elements(self):
+        return tuple(e for chain in self.chains.values() for e in chain.elements)
+
+    @property
+    def frame_names(self):
+        names = ["base"]
+        for cname, chain in self.chains.items():
+            names += [cname] + [e.name for e in chain.elements]
+        return tuple(names)
+
+    def proximal_frames(self):
+        out = []
+        for cname, chain in self.chains.items():
+            out += [cname] + [e.name for e in chain.elements[:-1]]
+        return tuple(out)
+
+    def subchains(self):
+        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
+
+    def spare_stiffness(self):
+        # Springs alone (no flexure, no pin spring): their stiffness times length^2.
+        springs = sum(s.stiffness for s in self.springs.values())
+        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
+
+    @property
+    def constraint_size(self):
+        return sum(c.size for c in self.constraints.values())
+
+
 @dataclass(frozen=True)
-class Mechanism(Assembly):
+class Mechanism(ChainTree, Assembly):
     """A tree of chains with springs and constraints (immutable description).
 
     Parameters
@@ -135,52 +267,23 @@ class Mechanism(Assembly):
     def __post_init__(self):
         if not isinstance(self.base, Pose):
             raise ModelError("base must be a Pose")
-        chains = _named(self.chains, "chain", Chain, "Chain")
+        chains = named_items(self.chains, "chain", Chain, "Chain")
         if not chains:
             raise ModelError("the mechanism has no chains; give at least one")
         check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
         mounts = dict(self.mounts or {})
-        for cname in mounts:
-            if cname not in chains:
-                raise ModelError(f"mount of {cname!r}: no such chain; chains are "
-                                 f"{', '.join(chains)}")
-        owner = {"base": None}  # frame -> chain it belongs to
-        for cname, chain in chains.items():
-            if cname in owner:
-                raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
-                                 "element names must be unique across the mechanism")
-            owner[cname] = cname
-            for e in chain.elements:
-                if e.name in owner:
-                    raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
-                                     "already used; element names must be unique across the "
-                                     "mechanism (they name frames)")
-                owner[e.name] = cname
-        for cname, frame in mounts.items():
-            if frame not in owner:
-                raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
-                                 f"frame; frames are {', '.join(owner)}")
-        order = self._order(chains, mounts, owner)
+        owner = frame_owners(chains, mounts)
+        order = mount_order(chains, mounts, owner)
         points = {}
-
-        def add_point(pname, pt, where):
-            check_name(pname, "point name")
-            if pname in points:
-                raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
-                                 "must be unique across the mechanism")
-            if not isinstance(pt, Point):
-                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
-            points[pname] = pt
-
         for cname in order:
             for pname, pt in chains[cname].points.items():
                 frame = cname if pt.frame == "base" else pt.frame
-                add_point(pname, Point(frame, pt.at, pt.s), f"chain {cname!r}")
+                add_point(points, pname, Point(frame, pt.at, pt.s), f"chain {cname!r}", Point)
         for pname, pt in dict(self.points or {}).items():
             if isinstance(pt, Point) and pt.frame not in owner:
                 raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does not "
                                  f"exist; frames are {', '.join(owner)}")
-            add_point(pname, pt, "mechanism")
+            add_point(points, pname, pt, "mechanism", Point)
         check_points_along(points, [e for c in chains.values() for e in c.elements])
         # A point of the mechanism along a chain's flexure splits it: it joins that chain's
         # points (parameters() and parameter_names() list it there), so the chain's
@@ -192,20 +295,10 @@ class Mechanism(Assembly):
         for cname, extra in along.items():
             c = chains[cname]
             chains[cname] = Chain(c.elements, points={**c.points, **extra}, base=c.base)
-        springs = _named(self.springs, "spring", Spring, "Spring")
-        constraints = _named(self.constraints, "constraint", Constraint, "Closure or Contact")
-        for what, items in (("spring", springs), ("constraint", constraints)):
-            for name, item in items.items():
-                for pname in item.points_used:
-                    if pname not in points:
-                        raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
-                                         f"are {', '.join(points) or '(none)'}")
-        for name, con in constraints.items():
-            for frame in con.frames_used:
-                if frame not in owner:
-                    raise ModelError(f"contact {name!r}: the surface is fixed in frame "
-                                     f"{frame!r}, which does not exist; frames are "
-                                     f"{', '.join(owner)}")
+        springs = named_items(self.springs, "spring", Spring, "Spring")
+        constraints = named_items(self.constraints, "constraint", Constraint,
+                                  "Closure or Contact")
+        check_uses(points, owner, springs, constraints)
         object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
         object.__setattr__(self, "mounts", MappingProxyType(
             {c: mounts.get(c, "base") for c in order}))
@@ -222,61 +315,6 @@ class Mechanism(Assembly):
             object.__setattr__(self, "springs", MappingProxyType(springs))
             forget_derived(self)  # the parameters read above had no rest lengths
         self._check_contacts_open_at_rest()
-
-    def _check_contacts_open_at_rest(self):
-        """A contact must start open or touching: one penetrated in the unloaded mechanism
-        would be pushed out on an arbitrary side, with a spurious force."""
-        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
-        if not contacts:
-            return
-        model = self.model()
-        r = np.array(model.constraint_residual(self.rest(), self.parameters())).ravel()
-        tol = PENETRATION_TOL * self.characteristic_length()
-        i = 0
-        for name, con in self.constraints.items():
-            # A strip contact's stations start from a solved shape, not rest (its solver
-            # checks them): ``open_at_rest = False``.
-            if not con.equality and getattr(con, "open_at_rest", True) and r[i] < -tol:
-                raise ModelError(
-                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
-                    "the surface in the unloaded mechanism; a contact must start open or "
-                    "touching: move the surface or the point by at least that much",
-                    subject=("constraint", name))
-            i += con.size
-
-    @staticmethod
-    def _order(chains, mounts, owner):
-        """Chains with every parent before its children (a cycle is an error)."""
-        order, placed = [], set()
-        while len(order) < len(chains):
-            ready = [c for c in chains if c not in placed
-                     and owner[mounts.get(c, "base")] in placed | {None}]
-            if not ready:
-                stuck = [c for c in chains if c not in placed]
-                raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
-                                 "cycle; a closed loop is a Closure constraint, not a mount")
-            order.extend(ready)
-            placed.update(ready)
-        return order
-
-    # -- the Assembly interface -----------------------------------------------------------
-    @property
-    @derived
-    def elements(self):
-        return tuple(e for chain in self.chains.values() for e in chain.elements)
-
-    @property
-    def frame_names(self):
-        names = ["base"]
-        for cname, chain in self.chains.items():
-            names += [cname] + [e.name for e in chain.elements]
-        return tuple(names)
-
-    def proximal_frames(self):
-        out = []
-        for cname, chain in self.chains.items():
-            out += [cname] + [e.name for e in chain.elements[:-1]]
-        return tuple(out)
 
     @derived
     def structure(self):
@@ -306,9 +344,6 @@ class Mechanism(Assembly):
         parts += [c.parameters() for c in self.constraints.values()]
         return np.concatenate(parts)
 
-    def subchains(self):
-        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
-
     def with_elements(self, change):
         """The same mechanism with every element ``e`` replaced by ``change(e)``."""
         own = {n for chain in self.chains.values() for n in chain.points}
@@ -317,12 +352,3 @@ class Mechanism(Assembly):
                          points={n: p for n, p in self.points.items() if n not in own},
                          springs=dict(self.springs), constraints=dict(self.constraints),
                          base=self.base)
-
-    def spare_stiffness(self):
-        # Springs alone (no flexure, no pin spring): their stiffness times length^2.
-        springs = sum(s.stiffness for s in self.springs.values())
-        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
-
-    @property
-    def constraint_size(self):
-        return sum(c.size for c in self.constraints.values())

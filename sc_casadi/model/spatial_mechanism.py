@@ -56,7 +56,15 @@ import numpy as np
 from ..cache import cached
 from ..errors import ModelError
 from .assembly import Assembly, check_size, derived, forget_derived
-from .checks import check_name
+from .mechanism import (
+    PENETRATION_TOL,
+    ChainTree,
+    add_point,
+    check_uses,
+    frame_owners,
+    mount_order,
+    named_items,
+)
 from .se3 import POSE_ROWS, compose3, hat, pose_column, rotation_rpy
 from .spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialModel, SpatialPoint
 from .spatial_constraints import SPATIAL_CONSTRAINT_TYPES, SpatialSpring
@@ -64,38 +72,12 @@ from .spatial_loads import SPATIAL_LOAD_TYPES
 
 __all__ = ["SpatialMechanism", "SpatialMechanismModel", "PENETRATION_TOL", "WRENCH_ROWS"]
 
-# A contact penetrated deeper than this fraction of the mechanism's length at rest is refused.
-PENETRATION_TOL = 1e-9
 # The rows of a constraint's wrench on its first point: world force, then moment.
 WRENCH_ROWS = 6
 
 
-def _named(mapping, what, kinds, allowed):
-    out = dict(mapping or {})
-    for name, item in out.items():
-        check_name(name, f"{what} name")
-        if not isinstance(item, kinds):
-            raise ModelError(f"{what} {name!r} is a {type(item).__name__}; use {allowed}")
-    return out
-
-
-def mount_order(chains, mounts, owner):
-    """Chain names with every parent before its children (a cycle is an error)."""
-    order, placed = [], set()
-    while len(order) < len(chains):
-        ready = [c for c in chains if c not in placed
-                 and owner[mounts.get(c, "base")] in placed | {None}]
-        if not ready:
-            stuck = [c for c in chains if c not in placed]
-            raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
-                             "cycle; a closed loop is a closure, not a mount")
-        order.extend(ready)
-        placed.update(ready)
-    return order
-
-
 @dataclass(frozen=True)
-class SpatialMechanism(Assembly):
+class SpatialMechanism(ChainTree, Assembly):
     """A tree of spatial chains with springs and constraints (immutable description).
 
     Parameters
@@ -128,48 +110,20 @@ class SpatialMechanism(Assembly):
     def __post_init__(self):
         if not isinstance(self.base, SpatialBase):
             raise ModelError("base must be a SpatialBase")
-        chains = _named(self.chains, "chain", SpatialChain, "SpatialChain")
+        chains = named_items(self.chains, "chain", SpatialChain, "SpatialChain")
         if not chains:
             raise ModelError("the mechanism has no chains; give at least one")
         check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
         mounts = dict(self.mounts or {})
-        for cname in mounts:
-            if cname not in chains:
-                raise ModelError(f"mount of {cname!r}: no such chain; chains are "
-                                 f"{', '.join(chains)}")
-        owner = {"base": None}
-        for cname, chain in chains.items():
-            if cname in owner:
-                raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
-                                 "element names must be unique across the mechanism")
-            owner[cname] = cname
-            for e in chain.elements:
-                if e.name in owner:
-                    raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
-                                     "already used; element names must be unique across the "
-                                     "mechanism (they name frames)")
-                owner[e.name] = cname
-        for cname, frame in mounts.items():
-            if frame not in owner:
-                raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
-                                 f"frame; frames are {', '.join(owner)}")
-        order = mount_order(chains, mounts, owner)
+        owner = frame_owners(chains, mounts)
+        order = mount_order(chains, mounts, owner, closure="a closure")
         by_name = {e.name: e for c in chains.values() for e in c.elements}
         points = {}
-
-        def add_point(pname, pt, where):
-            check_name(pname, "point name")
-            if pname in points:
-                raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
-                                 "must be unique across the mechanism")
-            if not isinstance(pt, SpatialPoint):
-                raise ModelError(f"point {pname!r} must be a SpatialPoint(frame, at)")
-            points[pname] = pt
-
         for cname in order:
             for pname, pt in chains[cname].points.items():
                 frame = cname if pt.frame == "base" else pt.frame
-                add_point(pname, replace(pt, frame=frame), f"chain {cname!r}")
+                add_point(points, pname, replace(pt, frame=frame), f"chain {cname!r}",
+                          SpatialPoint)
         own = set(points)
         for pname, pt in dict(self.points or {}).items():
             if isinstance(pt, SpatialPoint):
@@ -187,23 +141,11 @@ class SpatialMechanism(Assembly):
                         raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
                                          f"{e.length!r} of flexure {pt.frame!r}; use "
                                          "0 <= s <= L", subject=("point", pname, "s"))
-            add_point(pname, pt, "mechanism")
-        springs = _named(self.springs, "spring", SpatialSpring, "SpatialSpring")
-        constraints = _named(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
-                             "SpatialClosure or SpatialContact")
-        for what, items in (("spring", springs), ("constraint", constraints)):
-            for name, item in items.items():
-                for pname in item.points_used:
-                    if pname not in points:
-                        raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
-                                         f"are {', '.join(points) or '(none)'}",
-                                         subject=(what, name))
-        for name, con in constraints.items():
-            for frame in con.frames_used:
-                if frame not in owner:
-                    raise ModelError(f"contact {name!r}: the surface is fixed in frame "
-                                     f"{frame!r}, which does not exist; frames are "
-                                     f"{', '.join(owner)}", subject=("constraint", name))
+            add_point(points, pname, pt, "mechanism", SpatialPoint)
+        springs = named_items(self.springs, "spring", SpatialSpring, "SpatialSpring")
+        constraints = named_items(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
+                                  "SpatialClosure or SpatialContact")
+        check_uses(points, owner, springs, constraints)
         object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
         object.__setattr__(self, "mounts", MappingProxyType(
             {c: mounts.get(c, "base") for c in order}))
@@ -232,41 +174,7 @@ class SpatialMechanism(Assembly):
         object.__setattr__(self, "constraints", MappingProxyType(constraints))
         forget_derived(self)  # the parameters read above had no references
 
-    def _check_contacts_open_at_rest(self):
-        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
-        if not contacts:
-            return
-        r = np.array(self.model().constraint_residual(self.rest(), self.parameters())).ravel()
-        tol = PENETRATION_TOL * self.characteristic_length()
-        i = 0
-        for name, con in self.constraints.items():
-            if not con.equality and r[i] < -tol:
-                raise ModelError(
-                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
-                    "the surface in the unloaded mechanism; a contact must start open or "
-                    "touching: move the surface or the point by at least that much",
-                    subject=("constraint", name))
-            i += con.size
-
-    # -- the Assembly interface -----------------------------------------------------------
-    @property
-    @derived
-    def elements(self):
-        return tuple(e for chain in self.chains.values() for e in chain.elements)
-
-    @property
-    def frame_names(self):
-        names = ["base"]
-        for cname, chain in self.chains.items():
-            names += [cname] + [e.name for e in chain.elements]
-        return tuple(names)
-
-    def proximal_frames(self):
-        out = []
-        for cname, chain in self.chains.items():
-            out += [cname] + [e.name for e in chain.elements[:-1]]
-        return tuple(out)
-
+    # -- the Assembly interface (with ChainTree's) ----------------------------------------
     @derived
     def structure(self):
         return (
@@ -289,9 +197,6 @@ class SpatialMechanism(Assembly):
         parts += [c.parameters() for c in self.constraints.values()]
         return np.concatenate(parts)
 
-    def subchains(self):
-        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
-
     def with_elements(self, change):
         """The same mechanism with every element ``e`` replaced by ``change(e)``."""
         return SpatialMechanism(
@@ -299,14 +204,6 @@ class SpatialMechanism(Assembly):
             mounts=dict(self.mounts),
             points={n: p for n, p in self.points.items() if n not in self.own_points},
             springs=dict(self.springs), constraints=dict(self.constraints), base=self.base)
-
-    def spare_stiffness(self):
-        springs = sum(s.stiffness for s in self.springs.values())
-        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
-
-    @property
-    def constraint_size(self):
-        return sum(c.size for c in self.constraints.values())
 
     def model(self):
         """The compiled symbolic model of this structure (cached)."""
