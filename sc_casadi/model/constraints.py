@@ -50,7 +50,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .checks import check_finite, check_pair, check_positive
+from .checks import check_finite, check_nonnegative, check_pair, check_positive
 from .se2 import compose
 
 __all__ = ["Closure", "Contact", "HalfPlane", "Circle", "Polygon", "CLOSURE_KINDS"]
@@ -70,7 +70,108 @@ def _pair(value, what):
 
 
 @dataclass(frozen=True)
-class Closure:
+class SpringBase:
+    r"""A linear spring of ``stiffness`` (force per length) between points ``a`` and ``b``,
+    planar (:class:`~sc_casadi.model.mechanism.Spring`) or spatial
+    (:class:`~sc_casadi.model.spatial_constraints.SpatialSpring`):
+    :math:`U = \tfrac12 k\,(|p_a - p_b| - \ell_0)^2`; ``rest_length`` :math:`\ell_0`
+    defaults to the distance of the points in the unloaded mechanism."""
+
+    a: str
+    b: str
+    stiffness: float
+    rest_length: float | None = None
+
+    n_parameters = 2
+
+    def __post_init__(self):
+        where = f"spring {self.a!r}-{self.b!r}"
+        check_nonnegative(self.stiffness, f"{where}: stiffness")
+        if self.rest_length is not None:
+            check_nonnegative(self.rest_length, f"{where}: rest_length")
+        if self.a == self.b:
+            raise ModelError(f"spring joins point {self.a!r} to itself; name two points")
+
+    @property
+    def points_used(self):
+        return (self.a, self.b)
+
+
+class ClosureBase:
+    """What a loop closure between points ``a`` and ``b`` is, planar (:class:`Closure`) or
+    spatial (:class:`~sc_casadi.model.spatial_constraints.SpatialClosure`): an equality,
+    read from its points alone, whose reaction entry has no kind-specific part."""
+
+    equality = True
+    frames_used = ()
+
+    def check_points(self):
+        if self.a == self.b:
+            raise ModelError(f"closure joins point {self.a!r} to itself; name two points")
+
+    @property
+    def points_used(self):
+        return (self.a, self.b)
+
+    def partner(self, frames, points):
+        """The pose the first point is held against: the second point's."""
+        return points[self.b]
+
+    def reaction_entry(self, residual, force, active):
+        """The kind-specific part of the ``reactions`` entry (a closure has none)."""
+        return {"kind": "closure"}
+
+
+class ContactBase:
+    """What a unilateral, frictionless contact of the named ``point`` with a rigid
+    ``surface`` is, planar (:class:`Contact`) or spatial
+    (:class:`~sc_casadi.model.spatial_constraints.SpatialContact`): one residual, the
+    surface's gap, the surface one of ``surfaces`` (``surface_names`` in the error)."""
+
+    size = 1
+    equality = False
+    surfaces = ()
+    surface_names = ""
+
+    def __post_init__(self):
+        if not isinstance(self.surface, self.surfaces):
+            raise ModelError(f"contact of {self.point!r}: the surface is a "
+                             f"{type(self.surface).__name__}; use {self.surface_names}")
+
+    @property
+    def n_parameters(self):
+        return self.surface.n_parameters
+
+    @property
+    def points_used(self):
+        return (self.point,)
+
+    @property
+    def frames_used(self):
+        """The frames it needs besides its points' (its surface's)."""
+        return (self.surface.frame,)
+
+    def parameters(self):
+        return self.surface.parameters()
+
+    def partner(self, frames, points):
+        """The pose the point is held against: the frame its surface is fixed in."""
+        return frames[self.surface.frame]
+
+    def residual(self, pa, frame, p):
+        return [self.surface.gap(pa, frame, p)]
+
+    def reaction_entry(self, residual, force, active):
+        """Gap, normal force and whether the contact touches (one residual: the gap)."""
+        return {"kind": "contact", "gap": float(residual[0]), "normal_force": float(force[0]),
+                "active": bool(active[0])}
+
+    def is_angle(self):
+        return [False]
+
+
+@dataclass(frozen=True)
+class Closure(ClosureBase):
     """A loop closure between points ``a`` and ``b`` (see the module table of ``kind``)."""
 
     a: str
@@ -82,8 +183,7 @@ class Closure:
         if self.kind not in CLOSURE_KINDS:
             raise ModelError(f"closure {self.a!r}-{self.b!r}: unknown kind {self.kind!r}; "
                              f"use one of {', '.join(CLOSURE_KINDS)}")
-        if self.a == self.b:
-            raise ModelError(f"closure joins point {self.a!r} to itself; name two points")
+        self.check_points()
         check_finite(self.angle_deg, f"closure {self.a!r}-{self.b!r}: angle_deg")
 
     @property
@@ -91,23 +191,14 @@ class Closure:
         position, angle = CLOSURE_KINDS[self.kind]
         return {None: 0, "both": 2, "normal": 1}[position] + int(angle)
 
-    equality = True
-    n_parameters = 1
-    frames_used = ()
 
-    @property
-    def points_used(self):
-        return (self.a, self.b)
+    n_parameters = 1
 
     def structure(self):
         return ("closure", self.kind, self.a, self.b)
 
     def parameters(self):
         return np.array([math.radians(self.angle_deg)])
-
-    def partner(self, frames, points):
-        """The pose the first point is held against: the second point's."""
-        return points[self.b]
 
     def residual(self, pa, pb, p):
         """Residual of world poses ``pa``, ``pb`` (each ``(x, y, angle)``)."""
@@ -120,10 +211,6 @@ class Closure:
         if angle:
             out.append(pa[2] - pb[2] - p[0])
         return out
-
-    def reaction_entry(self, residual, force, active):
-        """The kind-specific part of the ``reactions`` entry (a closure has none)."""
-        return {"kind": "closure"}
 
     def is_angle(self):
         """Which residuals are angles (rad), the others lengths."""
@@ -242,55 +329,18 @@ SURFACES = (HalfPlane, Circle, Polygon)
 
 
 @dataclass(frozen=True)
-class Contact:
+class Contact(ContactBase):
     """Unilateral, frictionless contact of the named ``point`` with a rigid ``surface``."""
 
     point: str
     surface: object
 
-    size = 1
-    equality = False
-
-    def __post_init__(self):
-        if not isinstance(self.surface, SURFACES):
-            raise ModelError(f"contact of {self.point!r}: the surface is a "
-                             f"{type(self.surface).__name__}; use HalfPlane, Circle or "
-                             "Polygon")
-
-    @property
-    def n_parameters(self):
-        return self.surface.n_parameters
-
-    @property
-    def points_used(self):
-        return (self.point,)
-
-    @property
-    def frames_used(self):
-        """The frames it needs besides its points' (its surface's)."""
-        return (self.surface.frame,)
+    surfaces = SURFACES
+    surface_names = "HalfPlane, Circle or Polygon"
 
     def structure(self):
         return ("contact", self.surface.shape, self.point, self.surface.frame,
                 self.surface.n_parameters)
-
-    def parameters(self):
-        return self.surface.parameters()
-
-    def partner(self, frames, points):
-        """The pose the point is held against: the frame its surface is fixed in."""
-        return frames[self.surface.frame]
-
-    def residual(self, pa, frame, p):
-        return [self.surface.gap(pa, frame, p)]
-
-    def reaction_entry(self, residual, force, active):
-        """Gap, normal force and whether the contact touches (one residual: the gap)."""
-        return {"kind": "contact", "gap": float(residual[0]), "normal_force": float(force[0]),
-                "active": bool(active[0])}
-
-    def is_angle(self):
-        return [False]
 
 
 CONSTRAINT_TYPES = (Closure, Contact)

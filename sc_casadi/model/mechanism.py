@@ -47,7 +47,8 @@ from .assembly import (
     derived,
     forget_derived,
 )
-from .checks import check_name, check_nonnegative
+from .checks import check_name
+from .constraints import SpringBase
 from .protocols import Constraint
 from .se2 import Pose
 
@@ -58,30 +59,12 @@ PENETRATION_TOL = 1e-9
 
 
 @dataclass(frozen=True)
-class Spring:
+class Spring(SpringBase):
     r"""A linear spring of ``stiffness`` (force per length) between points ``a`` and ``b``.
 
     :math:`U = \tfrac12 k\,(|p_a - p_b| - \ell_0)^2`; ``rest_length`` :math:`\ell_0`
     defaults to the distance of the points in the unloaded mechanism.
     """
-
-    a: str
-    b: str
-    stiffness: float
-    rest_length: float | None = None
-
-    def __post_init__(self):
-        check_nonnegative(self.stiffness, f"spring {self.a!r}-{self.b!r}: stiffness")
-        if self.rest_length is not None:
-            check_nonnegative(self.rest_length, f"spring {self.a!r}-{self.b!r}: rest_length")
-        if self.a == self.b:
-            raise ModelError(f"spring joins point {self.a!r} to itself; name two points")
-
-    n_parameters = 2
-
-    @property
-    def points_used(self):
-        return (self.a, self.b)
 
     def structure(self):
         return ("spring", self.a, self.b)

@@ -53,7 +53,8 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .checks import check_finite, check_nonnegative, check_positive
+from .checks import check_finite, check_positive
+from .constraints import ClosureBase, ContactBase, SpringBase
 
 __all__ = ["SpatialClosure", "SpatialContact", "SpatialPlane", "Sphere", "SpatialSpring",
            "SPATIAL_CLOSURE_KINDS", "SPATIAL_CONSTRAINT_TYPES", "closure_references",
@@ -112,7 +113,7 @@ def _vee_skew(m):
 
 
 @dataclass(frozen=True)
-class SpatialClosure:
+class SpatialClosure(ClosureBase):
     """A loop closure between points ``a`` and ``b`` of a spatial mechanism (see the module
     table of ``kind``); ``axis`` (a pin's, world axes of the unloaded mechanism); the
     ``reference`` is measured by the mechanism (leave it None)."""
@@ -123,17 +124,14 @@ class SpatialClosure:
     axis: tuple = (0.0, 0.0, 1.0)
     reference: tuple | None = None
 
-    equality = True
     n_parameters = REFERENCE_SIZE
-    frames_used = ()
 
     def __post_init__(self):
         where = f"closure {self.a!r}-{self.b!r}"
         if self.kind not in SPATIAL_CLOSURE_KINDS:
             raise ModelError(f"{where}: unknown kind {self.kind!r}; use one of "
                              f"{', '.join(SPATIAL_CLOSURE_KINDS)}")
-        if self.a == self.b:
-            raise ModelError(f"closure joins point {self.a!r} to itself; name two points")
+        self.check_points()
         object.__setattr__(self, "axis", _unit(self.axis, f"{where}: axis",
                                                "give the pin's direction, e.g. [0, 0, 1]"))
         if self.reference is not None:
@@ -146,10 +144,6 @@ class SpatialClosure:
     def size(self):
         return sum(SPATIAL_CLOSURE_KINDS[self.kind])
 
-    @property
-    def points_used(self):
-        return (self.a, self.b)
-
     def structure(self):
         return ("spatial_closure", self.kind, self.a, self.b)
 
@@ -160,9 +154,6 @@ class SpatialClosure:
     def with_reference(self, rot_a, rot_b):
         """The closure with its reference measured from the rest rotations of its frames."""
         return replace(self, reference=closure_references(self.kind, self.axis, rot_a, rot_b))
-
-    def partner(self, frames, points):
-        return points[self.b]
 
     def residual(self, pa, pb, p):
         """Residual rows of world poses ``pa``, ``pb`` (each ``(R, p)``)."""
@@ -176,9 +167,6 @@ class SpatialClosure:
             ref = ca.reshape(p[0:9], 3, 3).T  # row-major numbers
             out += _vee_skew(ca.mtimes(ref.T, ca.mtimes(rb.T, ra)))
         return out
-
-    def reaction_entry(self, residual, force, active):
-        return {"kind": "closure"}
 
     def is_angle(self):
         position, angle = SPATIAL_CLOSURE_KINDS[self.kind]
@@ -243,80 +231,28 @@ SPATIAL_SURFACES = (SpatialPlane, Sphere)
 
 
 @dataclass(frozen=True)
-class SpatialContact:
+class SpatialContact(ContactBase):
     """Unilateral, frictionless contact of the named ``point`` with a rigid ``surface``
     (:class:`SpatialPlane` or :class:`Sphere`)."""
 
     point: str
     surface: object
 
-    size = 1
-    equality = False
-
-    def __post_init__(self):
-        if not isinstance(self.surface, SPATIAL_SURFACES):
-            raise ModelError(f"contact of {self.point!r}: the surface is a "
-                             f"{type(self.surface).__name__}; use SpatialPlane or Sphere")
-
-    @property
-    def n_parameters(self):
-        return self.surface.n_parameters
-
-    @property
-    def points_used(self):
-        return (self.point,)
-
-    @property
-    def frames_used(self):
-        return (self.surface.frame,)
+    surfaces = SPATIAL_SURFACES
+    surface_names = "SpatialPlane or Sphere"
 
     def structure(self):
         return ("spatial_contact", self.surface.shape, self.point, self.surface.frame)
-
-    def parameters(self):
-        return self.surface.parameters()
-
-    def partner(self, frames, points):
-        return frames[self.surface.frame]
-
-    def residual(self, pa, frame, p):
-        return [self.surface.gap(pa, frame, p)]
-
-    def reaction_entry(self, residual, force, active):
-        return {"kind": "contact", "gap": float(residual[0]), "normal_force": float(force[0]),
-                "active": bool(active[0])}
-
-    def is_angle(self):
-        return [False]
 
 
 SPATIAL_CONSTRAINT_TYPES = (SpatialClosure, SpatialContact)
 
 
 @dataclass(frozen=True)
-class SpatialSpring:
+class SpatialSpring(SpringBase):
     r"""A linear spring of ``stiffness`` between points ``a`` and ``b`` in 3-D,
     :math:`U = \tfrac12 k\,(|p_a - p_b| - \ell_0)^2`; ``rest_length`` defaults to the
     points' distance in the unloaded mechanism."""
-
-    a: str
-    b: str
-    stiffness: float
-    rest_length: float | None = None
-
-    n_parameters = 2
-
-    def __post_init__(self):
-        where = f"spring {self.a!r}-{self.b!r}"
-        check_nonnegative(self.stiffness, f"{where}: stiffness")
-        if self.rest_length is not None:
-            check_nonnegative(self.rest_length, f"{where}: rest_length")
-        if self.a == self.b:
-            raise ModelError(f"spring joins point {self.a!r} to itself; name two points")
-
-    @property
-    def points_used(self):
-        return (self.a, self.b)
 
     def structure(self):
         return ("spatial_spring", self.a, self.b)
