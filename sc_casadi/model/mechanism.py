@@ -165,6 +165,28 @@ class ChainTree:
     (:class:`Mechanism`) or spatial
     (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanism`)."""
 
+    def _check_tree(self, base_kind, chain_kind, closure="a Closure constraint"):
+        """The checked chains (a dict), mounts (a dict), frame owners and mount order of the
+        description (``closure``: what :func:`mount_order` says a closed loop is)."""
+        if not isinstance(self.base, base_kind):
+            raise ModelError(f"base must be a {base_kind.__name__}")
+        chains = named_items(self.chains, "chain", chain_kind, chain_kind.__name__)
+        if not chains:
+            raise ModelError("the mechanism has no chains; give at least one")
+        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
+        mounts = dict(self.mounts or {})
+        owner = frame_owners(chains, mounts)
+        return chains, mounts, owner, mount_order(chains, mounts, owner, closure)
+
+    def _store(self, chains, mounts, order, points, springs, constraints):
+        """Freeze the checked parts into the description's fields, chains in mount order."""
+        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
+        object.__setattr__(self, "mounts", MappingProxyType(
+            {c: mounts.get(c, "base") for c in order}))
+        object.__setattr__(self, "points", MappingProxyType(points))
+        object.__setattr__(self, "springs", MappingProxyType(springs))
+        object.__setattr__(self, "constraints", MappingProxyType(constraints))
+
     def _check_contacts_open_at_rest(self):
         """A contact must start open or touching: one penetrated in the unloaded mechanism
         would be pushed out on an arbitrary side, with a spurious force."""
@@ -248,15 +270,7 @@ class Mechanism(ChainTree, Assembly):
     serial = False
 
     def __post_init__(self):
-        if not isinstance(self.base, Pose):
-            raise ModelError("base must be a Pose")
-        chains = named_items(self.chains, "chain", Chain, "Chain")
-        if not chains:
-            raise ModelError("the mechanism has no chains; give at least one")
-        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
-        mounts = dict(self.mounts or {})
-        owner = frame_owners(chains, mounts)
-        order = mount_order(chains, mounts, owner)
+        chains, mounts, owner, order = self._check_tree(Pose, Chain)
         points = {}
         for cname in order:
             for pname, pt in chains[cname].points.items():
@@ -282,12 +296,7 @@ class Mechanism(ChainTree, Assembly):
         constraints = named_items(self.constraints, "constraint", Constraint,
                                   "Closure or Contact")
         check_uses(points, owner, springs, constraints)
-        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
-        object.__setattr__(self, "mounts", MappingProxyType(
-            {c: mounts.get(c, "base") for c in order}))
-        object.__setattr__(self, "points", MappingProxyType(points))
-        object.__setattr__(self, "constraints", MappingProxyType(constraints))
-        object.__setattr__(self, "springs", MappingProxyType(springs))
+        self._store(chains, mounts, order, points, springs, constraints)
         if any(s.rest_length is None for s in springs.values()):
             # A spring without rest length is relaxed in the unloaded mechanism.
             _, pts, _ = self.model().evaluate(self.rest(), self.parameters())

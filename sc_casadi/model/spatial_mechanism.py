@@ -55,20 +55,19 @@ import numpy as np
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import Assembly, check_size, derived, forget_derived
+from .assembly import Assembly, derived, forget_derived
 from .mechanism import (
     PENETRATION_TOL,
     ChainTree,
     add_point,
     check_uses,
-    frame_owners,
-    mount_order,
     named_items,
 )
 from .se3 import POSE_ROWS, compose3, hat, pose_column, rotation_rpy
 from .spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialModel, SpatialPoint
 from .spatial_constraints import SPATIAL_CONSTRAINT_TYPES, SpatialSpring
 from .spatial_loads import SPATIAL_LOAD_TYPES
+from .symbolic import ConstrainedModel
 
 __all__ = ["SpatialMechanism", "SpatialMechanismModel", "PENETRATION_TOL", "WRENCH_ROWS"]
 
@@ -108,15 +107,7 @@ class SpatialMechanism(ChainTree, Assembly):
     load_types = SPATIAL_LOAD_TYPES
 
     def __post_init__(self):
-        if not isinstance(self.base, SpatialBase):
-            raise ModelError("base must be a SpatialBase")
-        chains = named_items(self.chains, "chain", SpatialChain, "SpatialChain")
-        if not chains:
-            raise ModelError("the mechanism has no chains; give at least one")
-        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
-        mounts = dict(self.mounts or {})
-        owner = frame_owners(chains, mounts)
-        order = mount_order(chains, mounts, owner, closure="a closure")
+        chains, mounts, owner, order = self._check_tree(SpatialBase, SpatialChain, "a closure")
         by_name = {e.name: e for c in chains.values() for e in c.elements}
         points = {}
         for cname in order:
@@ -146,13 +137,8 @@ class SpatialMechanism(ChainTree, Assembly):
         constraints = named_items(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
                                   "SpatialClosure or SpatialContact")
         check_uses(points, owner, springs, constraints)
-        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
-        object.__setattr__(self, "mounts", MappingProxyType(
-            {c: mounts.get(c, "base") for c in order}))
-        object.__setattr__(self, "points", MappingProxyType(points))
+        self._store(chains, mounts, order, points, springs, constraints)
         object.__setattr__(self, "own_points", frozenset(own))
-        object.__setattr__(self, "springs", MappingProxyType(springs))
-        object.__setattr__(self, "constraints", MappingProxyType(constraints))
         self._measure_rest()
         self._check_contacts_open_at_rest()
 
@@ -219,7 +205,7 @@ def _element_lengths(e, pe):
     return None
 
 
-class SpatialMechanismModel(SpatialModel):
+class SpatialMechanismModel(ConstrainedModel, SpatialModel):
     r"""The symbolic model of one spatial mechanism structure: every chain's
     :class:`~sc_casadi.model.spatial.SpatialModel` placed on its mount, the springs'
     energy, and the stacked constraint residuals (what
@@ -302,36 +288,15 @@ class SpatialMechanismModel(SpatialModel):
              self.energy], ["q", "p"], ["frames", "points", "energy"])
         self._rest = {}
 
-    def _constraints(self, mech, p, ip):
-        self.constraints = tuple(mech.constraints.items())
-        size = sum(c.size for _, c in self.constraints)
-        nu = ca.SX.sym("nu", size)
-        residuals, wrenches, equality, angle = [], [], [], []
-        for _, con in self.constraints:
-            pc = p[ip:ip + con.n_parameters]
-            ip += con.n_parameters
-            (ra, xa), pb = self.points[con.points_used[0]], con.partner(self.frames,
-                                                                        self.points)
-            # The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn.
-            sx, phi = ca.SX.sym("xa", 3), ca.SX.sym("phi", 3)
-            turned = ca.mtimes(ca.DM.eye(3) + hat(phi), ra)
-            rows = ca.vertcat(*con.residual((turned, sx), pb, pc))
-            jac = ca.jacobian(rows, ca.vertcat(sx, phi))
-            w = ca.mtimes(jac.T, nu[len(residuals):len(residuals) + con.size])
-            wrenches.append(ca.substitute(w, ca.vertcat(sx, phi),
-                                          ca.vertcat(xa, ca.DM.zeros(3))))
-            residuals += con.residual((ra, xa), pb, pc)
-            equality += [con.equality] * con.size
-            angle += con.is_angle()
-        self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
-        self.equality = np.array(equality, dtype=bool)
-        self.angle = np.array(angle, dtype=bool)
-        self.constraint_residual = ca.Function(
-            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
-        self.constraint_wrench = ca.Function(
-            "constraint_wrench", [self.q, p, nu],
-            [ca.horzcat(*wrenches) if wrenches else ca.SX(WRENCH_ROWS, 0)],
-            ["q", "p", "nu"], ["wrench"])
+    def wrench_on_point(self, con, pa, pb, pc, nu):
+        """The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn."""
+        ra, xa = pa
+        sx, phi = ca.SX.sym("xa", 3), ca.SX.sym("phi", 3)
+        turned = ca.mtimes(ca.DM.eye(3) + hat(phi), ra)
+        rows = ca.vertcat(*con.residual((turned, sx), pb, pc))
+        jac = ca.jacobian(rows, ca.vertcat(sx, phi))
+        w = ca.mtimes(jac.T, nu)
+        return ca.substitute(w, ca.vertcat(sx, phi), ca.vertcat(xa, ca.DM.zeros(3)))
 
 
 def _stack(poses, names):

@@ -145,7 +145,40 @@ def _stack(poses, names):
     return ca.horzcat(*[ca.vertcat(*poses[n]) for n in names])
 
 
-class SymbolicModel:
+class ConstrainedModel:
+    """The stacked constraints of a symbolic model, planar (:class:`SymbolicModel`) or
+    spatial (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanismModel`): residuals,
+    which are equalities and angles, and the wrenches (``wrench_rows`` rows each, from the
+    model's ``wrench_on_point``) the multipliers exert on each constraint's first point."""
+
+    wrench_rows = 3
+
+    def _constraints(self, assembly, p, ip):
+        self.constraints = tuple(assembly.constraints.items())
+        size = sum(c.size for _, c in self.constraints)
+        nu = ca.SX.sym("nu", size)
+        residuals, wrenches, equality, angle = [], [], [], []
+        for _, con in self.constraints:
+            pc = p[ip:ip + con.n_parameters]
+            ip += con.n_parameters
+            pa, pb = self.points[con.points_used[0]], con.partner(self.frames, self.points)
+            wrenches.append(self.wrench_on_point(
+                con, pa, pb, pc, nu[len(residuals):len(residuals) + con.size]))
+            residuals += con.residual(pa, pb, pc)
+            equality += [con.equality] * con.size
+            angle += con.is_angle()
+        self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
+        self.equality = np.array(equality, dtype=bool)
+        self.angle = np.array(angle, dtype=bool)
+        self.constraint_residual = ca.Function(
+            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
+        self.constraint_wrench = ca.Function(
+            "constraint_wrench", [self.q, p, nu],
+            [ca.horzcat(*wrenches) if wrenches else ca.SX(self.wrench_rows, 0)],
+            ["q", "p", "nu"], ["wrench"])
+
+
+class SymbolicModel(ConstrainedModel):
     r"""The symbolic model of one assembly structure.
 
     Attributes
@@ -224,31 +257,12 @@ class SymbolicModel:
              self.energy], ["q", "p"], ["frames", "points", "energy"])
         self._weighed = None
 
-    def _constraints(self, assembly, p, ip):
-        self.constraints = tuple(assembly.constraints.items())
-        size = sum(c.size for _, c in self.constraints)
-        nu = ca.SX.sym("nu", size)
-        residuals, wrenches, equality, angle = [], [], [], []
-        for _, con in self.constraints:
-            pc = p[ip:ip + con.n_parameters]
-            ip += con.n_parameters
-            pa, pb = self.points[con.points_used[0]], con.partner(self.frames, self.points)
-            # The wrench on point a, (d r / d P_a)^T nu, with a symbol standing in for P_a.
-            sa = ca.SX.sym("pa", 3)
-            ra = ca.vertcat(*con.residual(ca.vertsplit(sa), pb, pc))
-            w = ca.mtimes(ca.jacobian(ra, sa).T, nu[len(residuals):len(residuals) + con.size])
-            wrenches.append(ca.substitute(w, sa, ca.vertcat(*pa)))
-            residuals += con.residual(pa, pb, pc)
-            equality += [con.equality] * con.size
-            angle += con.is_angle()
-        self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
-        self.equality = np.array(equality, dtype=bool)
-        self.angle = np.array(angle, dtype=bool)
-        self.constraint_residual = ca.Function(
-            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
-        self.constraint_wrench = ca.Function(
-            "constraint_wrench", [self.q, p, nu],
-            [ca.horzcat(*wrenches) if wrenches else ca.SX(3, 0)], ["q", "p", "nu"], ["wrench"])
+    def wrench_on_point(self, con, pa, pb, pc, nu):
+        """The wrench on point a, (d r / d P_a)^T nu, with a symbol standing in for P_a."""
+        sa = ca.SX.sym("pa", 3)
+        ra = ca.vertcat(*con.residual(ca.vertsplit(sa), pb, pc))
+        w = ca.mtimes(ca.jacobian(ra, sa).T, nu)
+        return ca.substitute(w, sa, ca.vertcat(*pa))
 
     @property
     def mass(self):
