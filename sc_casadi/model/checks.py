@@ -5,8 +5,8 @@ import numbers
 
 from ..errors import ModelError
 
-__all__ = ["check_positive", "check_nonnegative", "check_finite", "check_pair", "check_count",
-           "check_name", "point_or_frame", "MAGNITUDE"]
+__all__ = ["check_positive", "check_nonnegative", "check_finite", "check_pair",
+           "check_components", "check_count", "check_name", "point_or_frame", "MAGNITUDE"]
 
 # The model forms products like EI/L, P L^2/EI and L^3: inputs beyond this magnitude (or
 # positive ones below its inverse) overflow or underflow them, so they are refused.
@@ -44,16 +44,21 @@ def check_nonnegative(value, what, error=ModelError):
     return value
 
 
-def check_pair(value, what, message, error=ModelError):
-    """Two finite numbers (a point, a vector) as a tuple; ``message`` if not two of them,
+def check_components(value, n, what, message, error=ModelError):
+    """``n`` finite numbers (a point, a vector) as a tuple; ``message`` if not ``n`` of them,
     ``what`` names them in the finiteness check."""
     try:
         size = len(value)
     except TypeError:
         size = None
-    if size != 2:
+    if size != n:
         raise error(message)
     return tuple(check_finite(v, what, error) for v in value)
+
+
+def check_pair(value, what, message, error=ModelError):
+    """Two finite numbers (a planar point, a vector) as a tuple (:func:`check_components`)."""
+    return check_components(value, 2, what, message, error)
 
 
 def check_count(value, what, lo, hi, error=ModelError):

@@ -884,15 +884,7 @@ class SpatialModel:
     pose_map = Pose3Map
 
     def __init__(self, chain):
-        self.frame_names = chain.frame_names
-        self.point_names = chain.point_names
-        self.joint_names = chain.joint_names
-        self.nq = chain.nq
-        self.q = q = ca.SX.sym("q", chain.nq)
-        self.p = p = ca.SX.sym("p", chain.parameters().size)
-        base = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
-        self.frames = {"base": base}
-        self.stations = {"base": [base[0]]}
+        q, p, base = self._begin(chain)
         energy, lengths, bodies, along = 0, [], [], {}
         pose, rots = base, [base[0]]
         ip, iq = 6, 0
@@ -937,12 +929,31 @@ class SpatialModel:
                 self.stations[name] = self.stations[chain.frame_names[i]] + [frame[0]]
             self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
             ip += pt.n_parameters
+        self._finish(energy, bodies, lengths)
+
+    def _begin(self, assembly):
+        """The names, the symbols ``q`` and ``p`` of ``assembly`` and its base frame, the
+        pose ``(R, p)`` its first six parameters place (x, y, z, roll, pitch, yaw)."""
+        self.frame_names = assembly.frame_names
+        self.point_names = assembly.point_names
+        self.joint_names = assembly.joint_names
+        self.nq = assembly.nq
+        self.q = q = ca.SX.sym("q", assembly.nq)
+        self.p = p = ca.SX.sym("p", assembly.parameters().size)
+        base = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
+        self.frames = {"base": base}
+        self.stations = {"base": [base[0]]}
+        return q, p, base
+
+    def _finish(self, energy, bodies, lengths):
+        """The energy, the bodies (for mass and first moment), the characteristic length
+        (the sum of ``lengths``, 1 without any) and the ``kinematics`` function."""
         self.energy = energy
         self._bodies = bodies
         total = ca.sum1(ca.vertcat(0, *lengths))
         self.length = ca.if_else(total > 0, total, 1.0)
         self.kinematics = ca.Function(
-            "kinematics", [q, p],
+            "kinematics", [self.q, self.p],
             [_stack(self.frames, self.frame_names), _stack(self.points, self.point_names),
              self.energy], ["q", "p"], ["frames", "points", "energy"])
         # The rest orientation of every frame and point (a function of p alone).

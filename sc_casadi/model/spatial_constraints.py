@@ -53,7 +53,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .checks import check_finite, check_positive
+from .checks import check_components, check_finite, check_positive
 from .constraints import ClosureBase, ContactBase, SpringBase
 
 __all__ = ["SpatialClosure", "SpatialContact", "SpatialPlane", "Sphere", "SpatialSpring",
@@ -67,13 +67,7 @@ REFERENCE_SIZE = 9
 
 
 def _triple(value, what):
-    try:
-        size = len(value)
-    except TypeError:
-        size = None
-    if size != 3:
-        raise ModelError(f"{what} needs three components [x, y, z]")
-    return tuple(check_finite(v, what) for v in value)
+    return check_components(value, 3, what, f"{what} needs three components [x, y, z]")
 
 
 def _unit(value, what, hint):

@@ -54,20 +54,15 @@ import casadi as ca
 import numpy as np
 
 from ..errors import LoadError
-from .checks import check_finite
+from .checks import check_components, check_finite
 
 __all__ = ["SpatialForce", "SpatialMoment", "SpatialTendon", "SpatialGravity",
            "SPATIAL_LOAD_TYPES", "turn_angle"]
 
 
 def _triple(value, what):
-    try:
-        size = len(value)
-    except TypeError:
-        size = None
-    if size != 3:
-        raise LoadError(f"{what}: value needs three components [x, y, z]")
-    return tuple(check_finite(v, what, LoadError) for v in value)
+    return check_components(value, 3, what, f"{what}: value needs three components [x, y, z]",
+                            LoadError)
 
 
 def _known_point(name, chain, what):

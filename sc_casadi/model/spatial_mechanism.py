@@ -63,7 +63,7 @@ from .mechanism import (
     check_uses,
     named_items,
 )
-from .se3 import POSE_ROWS, compose3, hat, pose_column, rotation_rpy
+from .se3 import compose3, hat
 from .spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialModel, SpatialPoint
 from .spatial_constraints import SPATIAL_CONSTRAINT_TYPES, SpatialSpring
 from .spatial_loads import SPATIAL_LOAD_TYPES
@@ -217,15 +217,7 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
     wrench_rows = WRENCH_ROWS
 
     def __init__(self, mech):  # noqa: PLR0915 (one walk over the tree)
-        self.frame_names = mech.frame_names
-        self.point_names = mech.point_names
-        self.joint_names = mech.joint_names
-        self.nq = mech.nq
-        self.q = q = ca.SX.sym("q", mech.nq)
-        self.p = p = ca.SX.sym("p", mech.parameters().size)
-        ground = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
-        self.frames = {"base": ground}
-        self.stations = {"base": [ground[0]]}
+        q, p, _ = self._begin(mech)
         self.points = {}
         energy, lengths, bodies, along = 0, [], [], {}
         ip, iq = 6, 0
@@ -277,16 +269,8 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
         for s in mech.springs.values():
             energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])
             ip += 2
-        self.energy = energy
-        self._bodies = bodies
+        self._finish(energy, bodies, lengths)
         self._constraints(mech, p, ip)
-        total = ca.sum1(ca.vertcat(0, *lengths))
-        self.length = ca.if_else(total > 0, total, 1.0)
-        self.kinematics = ca.Function(
-            "kinematics", [q, p],
-            [_stack(self.frames, self.frame_names), _stack(self.points, self.point_names),
-             self.energy], ["q", "p"], ["frames", "points", "energy"])
-        self._rest = {}
 
     def wrench_on_point(self, con, pa, pb, pc, nu):
         """The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn."""
@@ -297,9 +281,3 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
         jac = ca.jacobian(rows, ca.vertcat(sx, phi))
         w = ca.mtimes(jac.T, nu)
         return ca.substitute(w, ca.vertcat(sx, phi), ca.vertcat(xa, ca.DM.zeros(3)))
-
-
-def _stack(poses, names):
-    if not names:
-        return ca.SX(POSE_ROWS, 0)
-    return ca.horzcat(*[pose_column(poses[n]) for n in names])
