@@ -159,11 +159,18 @@ def check_uses(points, owner, springs, constraints):
                                  f"{', '.join(owner)}", subject=("constraint", name))
 
 
+@dataclass(frozen=True)
 class ChainTree:
-    """What a tree of named chains (``chains``, ``mounts``, ``springs``, ``constraints``)
-    offers the :class:`~sc_casadi.model.assembly.Assembly` interface, planar
-    (:class:`Mechanism`) or spatial
-    (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanism`)."""
+    """The fields of a tree of named chains and what it offers the
+    :class:`~sc_casadi.model.assembly.Assembly` interface, planar (:class:`Mechanism`) or
+    spatial (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanism`, which document
+    the fields)."""
+
+    chains: Mapping
+    mounts: Mapping = field(default_factory=dict)
+    points: Mapping = field(default_factory=dict)
+    springs: Mapping = field(default_factory=dict)
+    constraints: Mapping = field(default_factory=dict)
 
     def _check_tree(self, base_kind, chain_kind, closure="a Closure constraint"):
         """The checked chains (a dict), mounts (a dict), frame owners and mount order of the
@@ -260,11 +267,6 @@ class Mechanism(ChainTree, Assembly):
         points on ``"base"`` are placed in it, as a :class:`Chain`'s are in its base.
     """
 
-    chains: Mapping
-    mounts: Mapping = field(default_factory=dict)
-    points: Mapping = field(default_factory=dict)
-    springs: Mapping = field(default_factory=dict)
-    constraints: Mapping = field(default_factory=dict)
     base: Pose = Pose()
 
     serial = False

@@ -91,6 +91,7 @@ from .se3 import (
     rotation_rpy,
 )
 from .spatial_loads import SPATIAL_LOAD_TYPES
+from .symbolic import name_symbols
 
 __all__ = ["SpatialFlexure", "SpatialLink", "SpatialPin", "SpatialPoint", "SpatialChain",
            "SpatialModel", "SpatialBase", "DEFAULT_STEPS", "FIELDS", "torsion_constant",
@@ -934,12 +935,7 @@ class SpatialModel:
     def _begin(self, assembly):
         """The names, the symbols ``q`` and ``p`` of ``assembly`` and its base frame, the
         pose ``(R, p)`` its first six parameters place (x, y, z, roll, pitch, yaw)."""
-        self.frame_names = assembly.frame_names
-        self.point_names = assembly.point_names
-        self.joint_names = assembly.joint_names
-        self.nq = assembly.nq
-        self.q = q = ca.SX.sym("q", assembly.nq)
-        self.p = p = ca.SX.sym("p", assembly.parameters().size)
+        q, p = name_symbols(self, assembly)
         base = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
         self.frames = {"base": base}
         self.stations = {"base": [base[0]]}

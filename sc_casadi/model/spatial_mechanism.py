@@ -46,8 +46,7 @@ plane pushes with 3 M / 2 L (beam theory) and the tip turns M L / 4 EI.
 1.0
 """
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -95,11 +94,6 @@ class SpatialMechanism(ChainTree, Assembly):
         Pose of the ground frame ``"base"`` in the world (default the origin).
     """
 
-    chains: Mapping
-    mounts: Mapping = field(default_factory=dict)
-    points: Mapping = field(default_factory=dict)
-    springs: Mapping = field(default_factory=dict)
-    constraints: Mapping = field(default_factory=dict)
     base: SpatialBase = SpatialBase()
 
     serial = False

@@ -145,6 +145,19 @@ def _stack(poses, names):
     return ca.horzcat(*[ca.vertcat(*poses[n]) for n in names])
 
 
+def name_symbols(model, assembly):
+    """Give a symbolic ``model`` (planar or spatial) the frame, point and joint names of
+    ``assembly``, its ``nq`` and the symbols ``q`` and ``p`` of its coordinates and
+    parameters; returns ``(q, p)``."""
+    model.frame_names = assembly.frame_names
+    model.point_names = assembly.point_names
+    model.joint_names = assembly.joint_names
+    model.nq = assembly.nq
+    model.q = ca.SX.sym("q", assembly.nq)
+    model.p = ca.SX.sym("p", assembly.parameters().size)
+    return model.q, model.p
+
+
 class ConstrainedModel:
     """The stacked constraints of a symbolic model, planar (:class:`SymbolicModel`) or
     spatial (:class:`~sc_casadi.model.spatial_mechanism.SpatialMechanismModel`): residuals,
@@ -216,12 +229,7 @@ class SymbolicModel(ConstrainedModel):
     pose_map = PoseMap
 
     def __init__(self, assembly):
-        self.frame_names = assembly.frame_names
-        self.point_names = assembly.point_names
-        self.joint_names = assembly.joint_names
-        self.nq = assembly.nq
-        self.q = q = ca.SX.sym("q", assembly.nq)
-        self.p = p = ca.SX.sym("p", assembly.parameters().size)
+        q, p = name_symbols(self, assembly)
         self.frames = {"base": (p[0], p[1], p[2])}
         energy, self._bodies, lengths = 0, [], []
         self._along = {}  # element name -> its body, for points along flexures
