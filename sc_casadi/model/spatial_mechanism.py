@@ -46,8 +46,7 @@ plane pushes with 3 M / 2 L (beam theory) and the tip turns M L / 4 EI.
 1.0
 """
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -55,47 +54,28 @@ import numpy as np
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import Assembly, check_size, derived, forget_derived
-from .checks import check_name
-from .se3 import POSE_ROWS, compose3, hat, pose_column, rotation_rpy
+from .assembly import Assembly, derived, forget_derived
+from .mechanism import (
+    PENETRATION_TOL,
+    ChainTree,
+    add_point,
+    check_uses,
+    named_items,
+)
+from .se3 import compose3, hat
 from .spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialModel, SpatialPoint
 from .spatial_constraints import SPATIAL_CONSTRAINT_TYPES, SpatialSpring
 from .spatial_loads import SPATIAL_LOAD_TYPES
+from .symbolic import ConstrainedModel
 
 __all__ = ["SpatialMechanism", "SpatialMechanismModel", "PENETRATION_TOL", "WRENCH_ROWS"]
 
-# A contact penetrated deeper than this fraction of the mechanism's length at rest is refused.
-PENETRATION_TOL = 1e-9
 # The rows of a constraint's wrench on its first point: world force, then moment.
 WRENCH_ROWS = 6
 
 
-def _named(mapping, what, kinds, allowed):
-    out = dict(mapping or {})
-    for name, item in out.items():
-        check_name(name, f"{what} name")
-        if not isinstance(item, kinds):
-            raise ModelError(f"{what} {name!r} is a {type(item).__name__}; use {allowed}")
-    return out
-
-
-def mount_order(chains, mounts, owner):
-    """Chain names with every parent before its children (a cycle is an error)."""
-    order, placed = [], set()
-    while len(order) < len(chains):
-        ready = [c for c in chains if c not in placed
-                 and owner[mounts.get(c, "base")] in placed | {None}]
-        if not ready:
-            stuck = [c for c in chains if c not in placed]
-            raise ModelError(f"chains {', '.join(stuck)} are mounted on each other in a "
-                             "cycle; a closed loop is a closure, not a mount")
-        order.extend(ready)
-        placed.update(ready)
-    return order
-
-
 @dataclass(frozen=True)
-class SpatialMechanism(Assembly):
+class SpatialMechanism(ChainTree, Assembly):
     """A tree of spatial chains with springs and constraints (immutable description).
 
     Parameters
@@ -114,11 +94,6 @@ class SpatialMechanism(Assembly):
         Pose of the ground frame ``"base"`` in the world (default the origin).
     """
 
-    chains: Mapping
-    mounts: Mapping = field(default_factory=dict)
-    points: Mapping = field(default_factory=dict)
-    springs: Mapping = field(default_factory=dict)
-    constraints: Mapping = field(default_factory=dict)
     base: SpatialBase = SpatialBase()
 
     serial = False
@@ -126,50 +101,14 @@ class SpatialMechanism(Assembly):
     load_types = SPATIAL_LOAD_TYPES
 
     def __post_init__(self):
-        if not isinstance(self.base, SpatialBase):
-            raise ModelError("base must be a SpatialBase")
-        chains = _named(self.chains, "chain", SpatialChain, "SpatialChain")
-        if not chains:
-            raise ModelError("the mechanism has no chains; give at least one")
-        check_size(sum(len(c.elements) for c in chains.values()), "the mechanism")
-        mounts = dict(self.mounts or {})
-        for cname in mounts:
-            if cname not in chains:
-                raise ModelError(f"mount of {cname!r}: no such chain; chains are "
-                                 f"{', '.join(chains)}")
-        owner = {"base": None}
-        for cname, chain in chains.items():
-            if cname in owner:
-                raise ModelError(f"chain {cname!r}: the name is already a frame; chain and "
-                                 "element names must be unique across the mechanism")
-            owner[cname] = cname
-            for e in chain.elements:
-                if e.name in owner:
-                    raise ModelError(f"element {e.name!r} of chain {cname!r}: the name is "
-                                     "already used; element names must be unique across the "
-                                     "mechanism (they name frames)")
-                owner[e.name] = cname
-        for cname, frame in mounts.items():
-            if frame not in owner:
-                raise ModelError(f"chain {cname!r} is mounted on {frame!r}, which is not a "
-                                 f"frame; frames are {', '.join(owner)}")
-        order = mount_order(chains, mounts, owner)
+        chains, mounts, owner, order = self._check_tree(SpatialBase, SpatialChain, "a closure")
         by_name = {e.name: e for c in chains.values() for e in c.elements}
         points = {}
-
-        def add_point(pname, pt, where):
-            check_name(pname, "point name")
-            if pname in points:
-                raise ModelError(f"point {pname!r} ({where}) is defined twice; point names "
-                                 "must be unique across the mechanism")
-            if not isinstance(pt, SpatialPoint):
-                raise ModelError(f"point {pname!r} must be a SpatialPoint(frame, at)")
-            points[pname] = pt
-
         for cname in order:
             for pname, pt in chains[cname].points.items():
                 frame = cname if pt.frame == "base" else pt.frame
-                add_point(pname, replace(pt, frame=frame), f"chain {cname!r}")
+                add_point(points, pname, replace(pt, frame=frame), f"chain {cname!r}",
+                          SpatialPoint)
         own = set(points)
         for pname, pt in dict(self.points or {}).items():
             if isinstance(pt, SpatialPoint):
@@ -187,30 +126,13 @@ class SpatialMechanism(Assembly):
                         raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
                                          f"{e.length!r} of flexure {pt.frame!r}; use "
                                          "0 <= s <= L", subject=("point", pname, "s"))
-            add_point(pname, pt, "mechanism")
-        springs = _named(self.springs, "spring", SpatialSpring, "SpatialSpring")
-        constraints = _named(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
-                             "SpatialClosure or SpatialContact")
-        for what, items in (("spring", springs), ("constraint", constraints)):
-            for name, item in items.items():
-                for pname in item.points_used:
-                    if pname not in points:
-                        raise ModelError(f"{what} {name!r}: no point named {pname!r}; points "
-                                         f"are {', '.join(points) or '(none)'}",
-                                         subject=(what, name))
-        for name, con in constraints.items():
-            for frame in con.frames_used:
-                if frame not in owner:
-                    raise ModelError(f"contact {name!r}: the surface is fixed in frame "
-                                     f"{frame!r}, which does not exist; frames are "
-                                     f"{', '.join(owner)}", subject=("constraint", name))
-        object.__setattr__(self, "chains", MappingProxyType({c: chains[c] for c in order}))
-        object.__setattr__(self, "mounts", MappingProxyType(
-            {c: mounts.get(c, "base") for c in order}))
-        object.__setattr__(self, "points", MappingProxyType(points))
+            add_point(points, pname, pt, "mechanism", SpatialPoint)
+        springs = named_items(self.springs, "spring", SpatialSpring, "SpatialSpring")
+        constraints = named_items(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
+                                  "SpatialClosure or SpatialContact")
+        check_uses(points, owner, springs, constraints)
+        self._store(chains, mounts, order, points, springs, constraints)
         object.__setattr__(self, "own_points", frozenset(own))
-        object.__setattr__(self, "springs", MappingProxyType(springs))
-        object.__setattr__(self, "constraints", MappingProxyType(constraints))
         self._measure_rest()
         self._check_contacts_open_at_rest()
 
@@ -232,41 +154,7 @@ class SpatialMechanism(Assembly):
         object.__setattr__(self, "constraints", MappingProxyType(constraints))
         forget_derived(self)  # the parameters read above had no references
 
-    def _check_contacts_open_at_rest(self):
-        contacts = [(n, c) for n, c in self.constraints.items() if not c.equality]
-        if not contacts:
-            return
-        r = np.array(self.model().constraint_residual(self.rest(), self.parameters())).ravel()
-        tol = PENETRATION_TOL * self.characteristic_length()
-        i = 0
-        for name, con in self.constraints.items():
-            if not con.equality and r[i] < -tol:
-                raise ModelError(
-                    f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "
-                    "the surface in the unloaded mechanism; a contact must start open or "
-                    "touching: move the surface or the point by at least that much",
-                    subject=("constraint", name))
-            i += con.size
-
-    # -- the Assembly interface -----------------------------------------------------------
-    @property
-    @derived
-    def elements(self):
-        return tuple(e for chain in self.chains.values() for e in chain.elements)
-
-    @property
-    def frame_names(self):
-        names = ["base"]
-        for cname, chain in self.chains.items():
-            names += [cname] + [e.name for e in chain.elements]
-        return tuple(names)
-
-    def proximal_frames(self):
-        out = []
-        for cname, chain in self.chains.items():
-            out += [cname] + [e.name for e in chain.elements[:-1]]
-        return tuple(out)
-
+    # -- the Assembly interface (with ChainTree's) ----------------------------------------
     @derived
     def structure(self):
         return (
@@ -289,9 +177,6 @@ class SpatialMechanism(Assembly):
         parts += [c.parameters() for c in self.constraints.values()]
         return np.concatenate(parts)
 
-    def subchains(self):
-        return tuple((c, self.mounts[c], chain) for c, chain in self.chains.items())
-
     def with_elements(self, change):
         """The same mechanism with every element ``e`` replaced by ``change(e)``."""
         return SpatialMechanism(
@@ -299,14 +184,6 @@ class SpatialMechanism(Assembly):
             mounts=dict(self.mounts),
             points={n: p for n, p in self.points.items() if n not in self.own_points},
             springs=dict(self.springs), constraints=dict(self.constraints), base=self.base)
-
-    def spare_stiffness(self):
-        springs = sum(s.stiffness for s in self.springs.values())
-        return springs * self.characteristic_length() ** 2 if springs > 0 else 1.0
-
-    @property
-    def constraint_size(self):
-        return sum(c.size for c in self.constraints.values())
 
     def model(self):
         """The compiled symbolic model of this structure (cached)."""
@@ -322,7 +199,7 @@ def _element_lengths(e, pe):
     return None
 
 
-class SpatialMechanismModel(SpatialModel):
+class SpatialMechanismModel(ConstrainedModel, SpatialModel):
     r"""The symbolic model of one spatial mechanism structure: every chain's
     :class:`~sc_casadi.model.spatial.SpatialModel` placed on its mount, the springs'
     energy, and the stacked constraint residuals (what
@@ -334,15 +211,7 @@ class SpatialMechanismModel(SpatialModel):
     wrench_rows = WRENCH_ROWS
 
     def __init__(self, mech):  # noqa: PLR0915 (one walk over the tree)
-        self.frame_names = mech.frame_names
-        self.point_names = mech.point_names
-        self.joint_names = mech.joint_names
-        self.nq = mech.nq
-        self.q = q = ca.SX.sym("q", mech.nq)
-        self.p = p = ca.SX.sym("p", mech.parameters().size)
-        ground = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
-        self.frames = {"base": ground}
-        self.stations = {"base": [ground[0]]}
+        q, p, _ = self._begin(mech)
         self.points = {}
         energy, lengths, bodies, along = 0, [], [], {}
         ip, iq = 6, 0
@@ -394,50 +263,15 @@ class SpatialMechanismModel(SpatialModel):
         for s in mech.springs.values():
             energy = energy + s.energy(self.points[s.a], self.points[s.b], p[ip:ip + 2])
             ip += 2
-        self.energy = energy
-        self._bodies = bodies
+        self._finish(energy, bodies, lengths)
         self._constraints(mech, p, ip)
-        total = ca.sum1(ca.vertcat(0, *lengths))
-        self.length = ca.if_else(total > 0, total, 1.0)
-        self.kinematics = ca.Function(
-            "kinematics", [q, p],
-            [_stack(self.frames, self.frame_names), _stack(self.points, self.point_names),
-             self.energy], ["q", "p"], ["frames", "points", "energy"])
-        self._rest = {}
 
-    def _constraints(self, mech, p, ip):
-        self.constraints = tuple(mech.constraints.items())
-        size = sum(c.size for _, c in self.constraints)
-        nu = ca.SX.sym("nu", size)
-        residuals, wrenches, equality, angle = [], [], [], []
-        for _, con in self.constraints:
-            pc = p[ip:ip + con.n_parameters]
-            ip += con.n_parameters
-            (ra, xa), pb = self.points[con.points_used[0]], con.partner(self.frames,
-                                                                        self.points)
-            # The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn.
-            sx, phi = ca.SX.sym("xa", 3), ca.SX.sym("phi", 3)
-            turned = ca.mtimes(ca.DM.eye(3) + hat(phi), ra)
-            rows = ca.vertcat(*con.residual((turned, sx), pb, pc))
-            jac = ca.jacobian(rows, ca.vertcat(sx, phi))
-            w = ca.mtimes(jac.T, nu[len(residuals):len(residuals) + con.size])
-            wrenches.append(ca.substitute(w, ca.vertcat(sx, phi),
-                                          ca.vertcat(xa, ca.DM.zeros(3))))
-            residuals += con.residual((ra, xa), pb, pc)
-            equality += [con.equality] * con.size
-            angle += con.is_angle()
-        self.residual = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
-        self.equality = np.array(equality, dtype=bool)
-        self.angle = np.array(angle, dtype=bool)
-        self.constraint_residual = ca.Function(
-            "constraint_residual", [self.q, p], [self.residual], ["q", "p"], ["residual"])
-        self.constraint_wrench = ca.Function(
-            "constraint_wrench", [self.q, p, nu],
-            [ca.horzcat(*wrenches) if wrenches else ca.SX(WRENCH_ROWS, 0)],
-            ["q", "p", "nu"], ["wrench"])
-
-
-def _stack(poses, names):
-    if not names:
-        return ca.SX(POSE_ROWS, 0)
-    return ca.horzcat(*[pose_column(poses[n]) for n in names])
+    def wrench_on_point(self, con, pa, pb, pc, nu):
+        """The wrench on point a: (d r / d (p_a, phi_a))^T nu, phi_a a small world turn."""
+        ra, xa = pa
+        sx, phi = ca.SX.sym("xa", 3), ca.SX.sym("phi", 3)
+        turned = ca.mtimes(ca.DM.eye(3) + hat(phi), ra)
+        rows = ca.vertcat(*con.residual((turned, sx), pb, pc))
+        jac = ca.jacobian(rows, ca.vertcat(sx, phi))
+        w = ca.mtimes(jac.T, nu)
+        return ca.substitute(w, ca.vertcat(sx, phi), ca.vertcat(xa, ca.DM.zeros(3)))
