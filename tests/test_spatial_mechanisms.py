@@ -221,3 +221,31 @@ def test_bad_mechanisms_are_refused_with_the_fix():
             "c": SpatialContact("tip", Sphere((L, 0.0, 0.0), 0.1))})
     with pytest.raises(ModelError, match="mounted on 'nowhere'"):
         SpatialMechanism({"a": beam}, mounts={"a": "nowhere"})
+
+
+def test_a_spatial_mechanism_is_drawn_one_line_per_chain_ending_at_each_chains_tip():
+    # the shipped cross-axis hinge (two chains, a weld at the stage): its drawn centre lines
+    # break between the chains, and each ends at its chain's last frame, loaded and unloaded
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from sc_casadi.plotting.spatial import centre_lines, spatial_figure
+    from sc_casadi.scenario import parse_scenario
+
+    text = (Path(__file__).resolve().parents[1] / "scenarios" / "cross-axis-hinge.yaml")
+    sc = parse_scenario(text.read_text())
+    mech = sc.chain
+    eq = solve_equilibrium(mech, sc.loads)
+    assert eq.converged
+    for q in (mech.rest(), eq.q_vector):
+        pts = centre_lines(mech, q)
+        gaps = np.flatnonzero(np.isnan(pts[0]))
+        assert len(gaps) == len(mech.chains) - 1
+        frames, _, _ = mech.model().evaluate(np.asarray(q, float), mech.parameters())
+        ends = [pts[:, k - 1] for k in gaps] + [pts[:, -1]]
+        for end, sub in zip(ends, mech.chains.values()):
+            assert np.allclose(end, frames[sub.elements[-1].name].position, atol=1e-12)
+    fig = spatial_figure(mech, eq.q_vector, title="hinge")
+    assert len(fig.axes) == 4

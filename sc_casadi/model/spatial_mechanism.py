@@ -212,7 +212,7 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
 
     def __init__(self, mech):  # noqa: PLR0915 (one walk over the tree)
         q, p, _ = self._begin(mech)
-        self.points = {}
+        self.points, self.inputs = {}, {}
         energy, lengths, bodies, along = 0, [], [], {}
         ip, iq = 6, 0
         for cname, chain in mech.chains.items():
@@ -239,6 +239,10 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
             for e, prox in zip(chain.elements, mech.proximal_frames()[
                     len(bodies):len(bodies) + len(chain.elements)]):
                 pe, qe = p[jp:jp + e.n_parameters], q[jq:jq + e.nq]
+                # what the element reads of p, its chain's (a split flexure's arc lengths too)
+                self.inputs[e.name] = ca.substitute(
+                    cm.inputs[e.name], ca.vertcat(cm.q, cm.p),
+                    ca.vertcat(q[iq:iq + chain.nq], p[ip:ip + size]))
                 bodies.append((e, self.frames[prox], pe))
                 along[e.name] = (e, prox, qe, pe)
                 length = _element_lengths(e, pe)

@@ -30,22 +30,39 @@ __all__ = ["spatial_figure", "spatial_entry_figure", "centre_lines", "SAMPLES"]
 SAMPLES = 24  # stations per flexure
 
 
+def _polylines(chain):
+    """``(first frame, [(element, proximal frame), ...])`` per polyline: one per chain of a
+    mechanism (its base frame is named after the chain), one for a chain."""
+    pairs = list(zip(chain.elements, chain.proximal_frames()))
+    if not hasattr(chain, "chains"):
+        return [("base", pairs)]
+    out, k = [], 0
+    for cname, sub in chain.chains.items():
+        out.append((cname, pairs[k:k + len(sub.elements)]))
+        k += len(sub.elements)
+    return out
+
+
 def _centre_function(chain):
-    """``(q, p) -> 3 x k`` world points of every element's centre line, base to tip."""
+    """``(q, p) -> 3 x k`` world points of every element's centre line, base to tip, the
+    chains of a mechanism apart (a column of NaN between them: a break in the line)."""
     def build():
         model = chain.model()
         q, p = model.q, model.p
-        cols = [model.frames["base"][1]]
-        ip, iq = 6, 0
-        for e, prox in zip(chain.elements, chain.proximal_frames()):
-            pe, qe = model.inputs[e.name], q[iq:iq + e.nq]
-            ip, iq = ip + e.n_parameters, iq + e.nq
-            base = model.frames[prox]
-            if isinstance(e, SpatialFlexure):
-                for j in range(1, SAMPLES + 1):
-                    cols.append(compose3(base, e.pose_at(qe, pe, pe[0] * j / SAMPLES))[1])
-            else:
-                cols.append(model.frames[e.name][1])
+        cols, iq = [], 0
+        for first, pairs in _polylines(chain):
+            if cols:
+                cols.append(ca.DM.nan(3, 1))
+            cols.append(model.frames[first][1])
+            for e, prox in pairs:
+                pe, qe = model.inputs[e.name], q[iq:iq + e.nq]
+                iq += e.nq
+                base = model.frames[prox]
+                if isinstance(e, SpatialFlexure):
+                    for j in range(1, SAMPLES + 1):
+                        cols.append(compose3(base, e.pose_at(qe, pe, pe[0] * j / SAMPLES))[1])
+                else:
+                    cols.append(model.frames[e.name][1])
         return ca.Function("centre_lines", [q, p], [ca.horzcat(*cols)])
 
     return cached("plot.spatial_centre", chain.structure(), build)
@@ -57,7 +74,7 @@ def centre_lines(chain, q):
 
 
 def _equal_limits(axes_pts):
-    lo, hi = axes_pts.min(axis=1), axes_pts.max(axis=1)
+    lo, hi = np.nanmin(axes_pts, axis=1), np.nanmax(axes_pts, axis=1)
     half = max(float(np.max(hi - lo)) / 2, 1e-12) * 1.1
     mid = (lo + hi) / 2
     return [(m - half, m + half) for m in mid]
