@@ -64,7 +64,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ModelError
-from ..model.flexure import MAX_TERMS
+from ..model.flexure import MAX_TERMS, is_smooth_curvature
 from ..solve.path import LoadPath
 from ..solve.result import Outcome
 from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE_BY
@@ -251,10 +251,6 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
                 stress)]
 
 
-def _smooth(e):
-    return e.kind == "flexure" and e.model == "smooth_curvature"
-
-
 # The estimate's message for a mechanism without a smooth-curvature flexure.
 NO_TRUNCATION = ("no smooth-curvature flexure: the model has no truncation in n (discrete and "
                  "PRBM models converge in their own way)")
@@ -264,7 +260,7 @@ def refined(assembly, names, by=REFINE_BY):
     """``assembly`` with the smooth-curvature flexures ``names`` given ``by`` more terms."""
     return assembly.with_elements(
         lambda e: dataclasses.replace(e, n=min(e.n + by, MAX_TERMS))
-        if _smooth(e) and e.name in names else e)
+        if is_smooth_curvature(e) and e.name in names else e)
 
 
 def _padded(result, fine):
@@ -279,7 +275,7 @@ def _local_tips(result):
     chain, frames = result.chain, result.frames
     out = {}
     for e, prox in zip(chain.elements, chain.proximal_frames()):
-        if _smooth(e):
+        if is_smooth_curvature(e):
             b, t = frames[prox], frames[e.name]
             c, s = math.cos(b.angle), math.sin(b.angle)
             dx, dy = t.x - b.x, t.y - b.y
@@ -310,7 +306,7 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     AccuracyEstimate
     """
     length = result.chain.characteristic_length()
-    smooth = [e.name for e in result.chain.elements if _smooth(e)]
+    smooth = [e.name for e in result.chain.elements if is_smooth_curvature(e)]
     empty = MappingProxyType({})
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
@@ -369,7 +365,7 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
     """
     if not result.converged:
         raise ModelError("solve_to_tolerance needs a converged equilibrium to start from")
-    smooth = {e.name for e in result.chain.elements if _smooth(e)}
+    smooth = {e.name for e in result.chain.elements if is_smooth_curvature(e)}
     auto = {n for n in smooth if names is None or n in names}
     est = estimate_truncation(result, tolerance=tolerance, options=options,
                               formulation=formulation)

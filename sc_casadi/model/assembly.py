@@ -34,7 +34,7 @@ import numpy as np
 from ..cache import cached
 from ..errors import ModelError
 from .checks import check_finite, check_name, check_pair
-from .flexure import SPLIT_TOL, Flexure
+from .flexure import SPLIT_TOL, Flexure, is_smooth_curvature
 from .links import Link, Pin
 from .protocols import Element
 from .se2 import Pose
@@ -179,8 +179,7 @@ def split_layout(points, elements):
     ``{point name: the stretch of its flexure that holds it}`` (a split point starts the
     stretch after it, at its own pose exactly).
     """
-    smooth = {e.name: e for e in elements
-              if e.kind == "flexure" and e.model == "smooth_curvature"}
+    smooth = {e.name: e for e in elements if is_smooth_curvature(e)}
     on = {}  # flexure name -> its points along it, in points order
     for pname, pt in points.items():
         if pt.s is not None and pt.frame in smooth and pt.divides:

@@ -88,10 +88,18 @@ from .basis import (
 from .checks import check_count, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Flexure", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
+__all__ = ["Flexure", "is_smooth_curvature", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA",
+           "PRBM_C_THETA"]
 
 FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
 PRBM_GAMMA = 0.85
+
+
+def is_smooth_curvature(element):
+    """Whether ``element`` is a smooth-curvature flexure (the model with a truncation in
+    ``n``), planar or spatial; links, pins and the discrete and PRBM models are not."""
+    return (getattr(element, "kind", "") == "flexure"
+            and getattr(element, "model", "") == "smooth_curvature")
 PRBM_K_THETA = 2.65
 PRBM_C_THETA = 1.24
 MAX_TERMS = 40

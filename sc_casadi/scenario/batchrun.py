@@ -39,6 +39,7 @@ from ..analysis.accuracy import (
     refined,
     truncation_warning,
 )
+from ..model.flexure import is_smooth_curvature
 from ..model.loads import load_structure, load_values
 from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
@@ -104,10 +105,6 @@ def batch_compile(cases):
     """The batch solver's ``compile`` for ``cases`` equilibria: C (where a compiler works)
     from ``BATCH_COMPILE_MIN_CASES`` cases on, CasADi's virtual machine below."""
     return "auto" if cases >= BATCH_COMPILE_MIN_CASES else False
-
-
-def _smooth(e):
-    return e.kind == "flexure" and e.model == "smooth_curvature"
 
 
 def peak_curvatures(flexure, q):
@@ -248,7 +245,7 @@ def _local_tips(chain, frames):
     names = list(chain.model().frame_names)
     out = {}
     for e, prox in zip(chain.elements, chain.proximal_frames()):
-        if _smooth(e):
+        if is_smooth_curvature(e):
             b, t = frames[:, names.index(prox)], frames[:, names.index(e.name)]
             c, s = np.cos(b[:, 2]), np.sin(b[:, 2])
             dx, dy = t[:, 0] - b[:, 0], t[:, 1] - b[:, 1]
@@ -265,7 +262,8 @@ def _refined_errors(batch, measures=None):
     Without a smooth-curvature flexure there is nothing to refine: every error zero, the
     message ``NO_TRUNCATION``."""
     chain, loads = batch.chain, batch.loads
-    smooth = [e.name for e in chain.elements if _smooth(e)]  # chain order, as a single estimate
+    # chain order, as a single estimate
+    smooth = [e.name for e in chain.elements if is_smooth_curvature(e)]
     cases = batch.q.shape[0]
     if not smooth:
         zero = [0.0] * cases

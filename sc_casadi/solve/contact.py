@@ -80,7 +80,7 @@ from ..model.contact_along import (
     surface_gap,
     surface_normal,
 )
-from ..model.flexure import MAX_TERMS, Flexure
+from ..model.flexure import MAX_TERMS, Flexure, is_smooth_curvature
 from ..model.links import Link
 from ..model.loads import load_structure
 from .formulation import problem_for
@@ -1418,10 +1418,6 @@ def _finish(solver, res, layouts, used, truncation):
     return result
 
 
-def _smooth(e):
-    return getattr(e, "kind", "") == "flexure" and getattr(e, "model", "") == "smooth_curvature"
-
-
 def _truncation(solver, coarse):
     """The answer again with ``n + 2`` terms in every smooth-curvature flexure of the
     mechanism (every piece of a contacted one), its region ends solved for anew, compared
@@ -1432,7 +1428,7 @@ def _truncation(solver, coarse):
     and stress (``max_stress``, relative to the refined peak)."""
     assembly = solver.assembly.with_elements(
         lambda e: replace(e, n=min(e.n + 2, MAX_TERMS), quadrature_nodes=None)
-        if _smooth(e) else e)
+        if is_smooth_curvature(e) else e)
     other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor,
                     solver.links)
     layouts, res = dict(coarse.layouts), coarse.equilibrium
@@ -1468,7 +1464,7 @@ def _truncation(solver, coarse):
                  default=0.0) / (top if top > 0 else 1.0)
     # the peak curvature's relative change (strain and stress are proportional to it), with
     # a floor far below any bend so that a straight flexure does not divide by zero
-    lengths = {e.name: e.length for e in solver.assembly.elements if _smooth(e)}
+    lengths = {e.name: e.length for e in solver.assembly.elements if is_smooth_curvature(e)}
     peaks = {n: (a["flexures"][n]["max_curvature"], b["flexures"][n]["max_curvature"])
              for n in lengths if n in a.get("flexures", {}) and n in b.get("flexures", {})}
     bend = max((kf * lengths[n] for n, (_, kf) in peaks.items()), default=0.0)
