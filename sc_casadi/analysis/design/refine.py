@@ -23,6 +23,7 @@ from dataclasses import replace
 from types import MappingProxyType
 
 from ...errors import ModelError
+from ...model.flexure import is_smooth_curvature
 from ..accuracy import estimate_truncation, refined
 from ..defaults import REFINE_BY
 from .goals import TINY, as_variables
@@ -95,8 +96,7 @@ def _design_accuracy(res, tolerance):
                              f"with two terms more (case {k}), above the {allowed:.3g} the "
                              f"tolerance {tolerance:g} allows")
         ok = ok and row["within_tolerance"]
-    n = {e.name: e.n for e in assembly.elements
-         if e.kind == "flexure" and e.model == "smooth_curvature"}
+    n = {e.name: e.n for e in assembly.elements if is_smooth_curvature(e)}
     acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
            "targets": rows}
     return ok, acc, tuple(estimates), notes

@@ -5,6 +5,7 @@ import math
 
 from ...analysis.accuracy import within_tolerance
 from ...analysis.defaults import ESTIMATE_FACTOR
+from ...model.flexure import is_smooth_curvature
 from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
@@ -133,7 +134,7 @@ def as_solved(scenario, q):
 
     chain = scenario.chain.with_elements(
         lambda e: solved(e)
-        if e.kind == "flexure" and e.model == "smooth_curvature" and e.name in q
+        if is_smooth_curvature(e) and e.name in q
         and len(q[e.name]) != e.nq else e)
     return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
 
