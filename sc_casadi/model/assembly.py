@@ -40,8 +40,8 @@ from .protocols import Element
 from .se2 import Pose
 from .symbolic import SymbolicModel
 
-__all__ = ["Point", "Chain", "Assembly", "ELEMENT_TYPES", "check_points_along", "check_size",
-           "derived", "forget_derived", "MAX_ELEMENTS", "SPLIT_TOL", "split_layout",
+__all__ = ["Point", "Chain", "SerialChain", "Assembly", "ELEMENT_TYPES", "check_points_along",
+           "check_size", "derived", "forget_derived", "MAX_ELEMENTS", "SPLIT_TOL", "split_layout",
            "with_splits"]
 
 # The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
@@ -377,8 +377,98 @@ class Assembly:
 
 
 
+class SerialChain(Assembly):
+    """What a serial chain from a base pose is, planar (:class:`Chain`) or spatial
+    (:class:`~sc_casadi.model.spatial.SpatialChain`), both dataclasses with the fields
+    ``elements``, ``points`` and ``base``: the checks of its elements and points, its
+    flexures split at the points along them (:func:`with_splits`), its frame names, structure
+    key and parameters. A subclass names its ``element_types`` (``element_words`` in the
+    error), its ``point_type``, the head of its structure key (``structure_head``) and its
+    base's checks and parameters (:meth:`check_base`, :meth:`base_parameters`)."""
+
+    element_types = ()
+    element_words = ""
+    point_type = None
+    structure_head = ()
+
+    def __post_init__(self):
+        elements = tuple(self.elements)
+        if not elements:
+            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
+        check_size(len(elements), "the chain")
+        seen = {"base"}
+        for i, e in enumerate(elements):
+            if not isinstance(e, self.element_types):
+                raise ModelError(
+                    f"chain element {i} is a {type(e).__name__}; use {self.element_words}"
+                )
+            check_name(e.name, f"chain element {i}: name")
+            if e.name in seen:
+                raise ModelError(
+                    f"chain element {i}: the name {e.name!r} is used twice; frame names are unique"
+                )
+            seen.add(e.name)
+        points = dict(self.points)
+        for pname, pt in points.items():
+            check_name(pname, "point name")
+            if not isinstance(pt, self.point_type):
+                raise ModelError(
+                    f"point {pname!r} must be a {self.point_type.__name__}(frame, at)")
+            if pt.frame not in seen:
+                raise ModelError(
+                    f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
+                    f"frames are {', '.join(sorted(seen))}"
+                )
+        check_points_along(points, elements)
+        self.check_base()
+        object.__setattr__(self, "elements", with_splits(elements, points))
+        object.__setattr__(self, "points", MappingProxyType(points))
+
+    def check_base(self):
+        """Refuse a base pose that is not one (a ModelError)."""
+        raise NotImplementedError
+
+    def base_parameters(self):
+        """The base pose's entries of :meth:`parameters`."""
+        raise NotImplementedError
+
+    @property
+    def frame_names(self):
+        return ("base",) + tuple(e.name for e in self.elements)
+
+    def proximal_frames(self):
+        """The frame each element starts from, in element order."""
+        return self.frame_names[:-1]
+
+    # -- parameters and structure ---------------------------------------------------------
+    @derived
+    def structure(self):
+        """Hashable key of everything that shapes the symbolic graph."""
+        return self.structure_head + (
+            tuple((e.name, e.structure()) for e in self.elements),
+            tuple((name, pt.structure()) for name, pt in self.points.items()),
+        ) + self.split_structure()
+
+    @derived
+    def parameters(self):
+        """Numeric geometry/stiffness parameter vector: base pose, elements, points."""
+        parts = [self.base_parameters()]
+        parts += [e.parameters() for e in self.elements]
+        parts += [pt.parameters() for pt in self.points.values()]
+        return np.concatenate(parts)
+
+    def subchains(self):
+        return ((None, "base", self),)
+
+    def with_elements(self, change):
+        """The same chain with every element ``e`` replaced by ``change(e)`` (a refined
+        flexure, another model): names, points and base unchanged."""
+        return type(self)([change(e) for e in self.elements], points=self.points,
+                          base=self.base)
+
+
 @dataclass(frozen=True)
-class Chain(Assembly):
+class Chain(SerialChain):
     """A serial chain from a base pose: the immutable description of a mechanism.
 
     Parameters
@@ -395,70 +485,15 @@ class Chain(Assembly):
     points: Mapping = field(default_factory=dict)
     base: Pose = Pose()
 
-    def __post_init__(self):
-        elements = tuple(self.elements)
-        if not elements:
-            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
-        check_size(len(elements), "the chain")
-        seen = {"base"}
-        for i, e in enumerate(elements):
-            if not isinstance(e, Element):
-                raise ModelError(
-                    f"chain element {i} is a {type(e).__name__}; use Flexure, Link or Pin"
-                )
-            check_name(e.name, f"chain element {i}: name")
-            if e.name in seen:
-                raise ModelError(
-                    f"chain element {i}: the name {e.name!r} is used twice; frame names are unique"
-                )
-            seen.add(e.name)
-        points = dict(self.points)
-        for pname, pt in points.items():
-            check_name(pname, "point name")
-            if not isinstance(pt, Point):
-                raise ModelError(f"point {pname!r} must be a Point(frame, at)")
-            if pt.frame not in seen:
-                raise ModelError(
-                    f"point {pname!r} is on frame {pt.frame!r}, which does not exist; "
-                    f"frames are {', '.join(sorted(seen))}"
-                )
-        check_points_along(points, elements)
+    element_types = Element
+    element_words = "Flexure, Link or Pin"
+    point_type = Point
+
+    def check_base(self):
         if not isinstance(self.base, Pose):
             raise ModelError("base must be a Pose")
         for key in ("x", "y", "angle"):
             check_finite(getattr(self.base, key), f"base.{key}")
-        object.__setattr__(self, "elements", with_splits(elements, points))
-        object.__setattr__(self, "points", MappingProxyType(points))
 
-    @property
-    def frame_names(self):
-        return ("base",) + tuple(e.name for e in self.elements)
-
-    def proximal_frames(self):
-        """The frame each element starts from, in element order."""
-        return self.frame_names[:-1]
-
-    # -- parameters and structure ---------------------------------------------------------
-    @derived
-    def structure(self):
-        """Hashable key of everything that shapes the symbolic graph."""
-        return (
-            tuple((e.name, e.structure()) for e in self.elements),
-            tuple((name, pt.structure()) for name, pt in self.points.items()),
-        ) + self.split_structure()
-
-    @derived
-    def parameters(self):
-        """Numeric geometry/stiffness parameter vector: base pose, elements, points."""
-        parts = [np.array([self.base.x, self.base.y, self.base.angle])]
-        parts += [e.parameters() for e in self.elements]
-        parts += [pt.parameters() for pt in self.points.values()]
-        return np.concatenate(parts)
-
-    def subchains(self):
-        return ((None, "base", self),)
-
-    def with_elements(self, change):
-        """The same chain with every element ``e`` replaced by ``change(e)`` (a refined
-        flexure, another model): names, points and base unchanged."""
-        return Chain([change(e) for e in self.elements], points=self.points, base=self.base)
+    def base_parameters(self):
+        return np.array([self.base.x, self.base.y, self.base.angle])

@@ -85,11 +85,11 @@ from .basis import (
     legendre_values,
     quadrature_basis,
 )
-from .checks import check_count, check_nonnegative, check_positive
+from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Flexure", "is_smooth_curvature", "FLEXURE_MODELS", "PRBM_GAMMA", "PRBM_K_THETA",
-           "PRBM_C_THETA"]
+__all__ = ["Flexure", "is_smooth_curvature", "check_splits", "FLEXURE_MODELS", "PRBM_GAMMA",
+           "PRBM_K_THETA", "PRBM_C_THETA"]
 
 FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
 PRBM_GAMMA = 0.85
@@ -122,6 +122,17 @@ def _angle(q, n, xi):
     for k in range(1, n):
         phi = phi + q[k] * (legendre[k + 1] - legendre[k - 1]) / (2 * (2 * k + 1))
     return phi
+
+
+def check_splits(values, length, where):
+    """The arc lengths ``values`` a flexure of ``length`` is split at, as floats: finite and
+    strictly increasing inside ``(0, length)`` (a ModelError naming ``where`` if not)."""
+    splits = tuple(check_finite(v, f"{where}: splits") for v in values)
+    if any(not 0.0 < v < length for v in splits) or any(
+            b <= a for a, b in zip(splits, splits[1:])):
+        raise ModelError(f"{where}: splits {list(splits)} must increase strictly inside "
+                         f"(0, {length!r})")
+    return splits
 
 
 @dataclass(frozen=True)
@@ -193,15 +204,10 @@ class Flexure:
         check_count(self.segments, f"{where}: segments", 1, MAX_SEGMENTS)
         if self.quadrature_nodes is not None:
             check_count(self.quadrature_nodes, f"{where}: quadrature_nodes", 2, 2000)
-        splits = tuple(float(v) for v in self.splits)
-        if splits and self.model != "smooth_curvature":
+        if tuple(self.splits) and self.model != "smooth_curvature":
             raise ModelError(f"{where}: only a smooth-curvature flexure is split at points "
                              f"along it (the {self.model} model has its own pieces)")
-        if any(not 0.0 < v < self.length for v in splits) or any(
-                b <= a for a, b in zip(splits, splits[1:])):
-            raise ModelError(f"{where}: splits {list(splits)} must increase strictly inside "
-                             f"(0, {self.length!r})")
-        object.__setattr__(self, "splits", splits)
+        object.__setattr__(self, "splits", check_splits(self.splits, self.length, where))
 
     @classmethod
     def from_section(cls, name, length, E, width, thickness, **kwargs):

@@ -68,7 +68,6 @@ Examples
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
@@ -76,9 +75,9 @@ from numpy.polynomial import legendre as npleg
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import Assembly, check_size, derived, with_splits
+from .assembly import SerialChain
 from .checks import check_count, check_finite, check_name, check_nonnegative, check_positive
-from .flexure import SPLIT_TOL
+from .flexure import SPLIT_TOL, check_splits
 from .se3 import (
     POSE_ROWS,
     Pose3Map,
@@ -270,12 +269,7 @@ class SpatialFlexure:
         if self.allowable_stress is not None:
             check_positive(self.allowable_stress, f"{where}: allowable_stress")
         check_nonnegative(self.mass_per_length, f"{where}: mass_per_length")
-        splits = tuple(check_finite(v, f"{where}: splits") for v in self.splits)
-        if any(not 0.0 < v < self.length for v in splits) or any(
-                b <= a for a, b in zip(splits, splits[1:])):
-            raise ModelError(f"{where}: splits {list(splits)} must increase strictly inside "
-                             f"(0, {self.length!r})")
-        object.__setattr__(self, "splits", splits)
+        object.__setattr__(self, "splits", check_splits(self.splits, self.length, where))
 
     @classmethod
     def from_section(cls, name, length, E, width, thickness, G=None, nu=None, **kw):
@@ -778,7 +772,7 @@ SPATIAL_ELEMENT_TYPES = (SpatialFlexure, SpatialLink, SpatialPin)
 
 
 @dataclass(frozen=True)
-class SpatialChain(Assembly):
+class SpatialChain(SerialChain):
     """A serial chain of spatial flexures, links and pins from a base pose.
 
     The same interface as :class:`~sc_casadi.model.assembly.Chain` (names, stacked
@@ -793,76 +787,22 @@ class SpatialChain(Assembly):
 
     space = "spatial"
     load_types = SPATIAL_LOAD_TYPES
+    element_types = SPATIAL_ELEMENT_TYPES
+    element_words = "SpatialFlexure, SpatialLink or SpatialPin"
+    point_type = SpatialPoint
+    structure_head = ("spatial",)
 
-    def __post_init__(self):
-        elements = tuple(self.elements)
-        if not elements:
-            raise ModelError("the chain has no elements; add at least one flexure, link or pin")
-        check_size(len(elements), "the chain")
-        seen = {"base"}
-        for i, e in enumerate(elements):
-            if not isinstance(e, SPATIAL_ELEMENT_TYPES):
-                raise ModelError(f"chain element {i} is a {type(e).__name__}; use "
-                                 "SpatialFlexure, SpatialLink or SpatialPin")
-            if e.name in seen:
-                raise ModelError(f"chain element {i}: the name {e.name!r} is used twice; "
-                                 "frame names are unique")
-            seen.add(e.name)
-        by_name = {e.name: e for e in elements}
-        points = dict(self.points)
-        for pname, pt in points.items():
-            check_name(pname, "point name")
-            if not isinstance(pt, SpatialPoint):
-                raise ModelError(f"point {pname!r} must be a SpatialPoint(frame, at)")
-            if pt.frame not in seen:
-                raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does not "
-                                 f"exist; frames are {', '.join(sorted(seen))}")
-            if pt.s is not None:
-                e = by_name.get(pt.frame)
-                if not isinstance(e, SpatialFlexure):
-                    raise ModelError(f"point {pname!r} has s, so its frame must be a flexure; "
-                                     f"{pt.frame!r} is not one")
-                if pt.s > e.length * (1 + 1e-12):
-                    raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
-                                     f"{e.length!r} of flexure {pt.frame!r}")
+    def check_base(self):
         if not isinstance(self.base, SpatialBase):
             raise ModelError("base must be a SpatialBase")
-        object.__setattr__(self, "elements", with_splits(elements, points))
-        object.__setattr__(self, "points", MappingProxyType(points))
 
-    @property
-    def frame_names(self):
-        return ("base",) + tuple(e.name for e in self.elements)
-
-    def proximal_frames(self):
-        return self.frame_names[:-1]
-
-    @derived
-    def structure(self):
-        return ("spatial",
-                tuple((e.name, e.structure()) for e in self.elements),
-                tuple((name, pt.structure()) for name, pt in self.points.items())
-                ) + self.split_structure()
-
-    @derived
-    def parameters(self):
-        """Base pose (x, y, z, roll, pitch, yaw in rad), the elements', the points'."""
-        parts = [self.base.parameters()]
-        parts += [e.parameters() for e in self.elements]
-        parts += [pt.parameters() for pt in self.points.values()]
-        return np.concatenate(parts)
-
-    def with_elements(self, change):
-        """The same chain with every element ``e`` replaced by ``change(e)``."""
-        return SpatialChain([change(e) for e in self.elements], points=self.points,
-                            base=self.base)
+    def base_parameters(self):
+        """Base pose (x, y, z, roll, pitch, yaw in rad)."""
+        return self.base.parameters()
 
     def model(self):
         """The compiled symbolic model of this structure (cached)."""
         return cached("model.spatial", self.structure(), lambda: SpatialModel(self))
-
-    def subchains(self):
-        return ((None, "base", self),)
 
 
 def _stack(poses, names):
@@ -896,14 +836,14 @@ class SpatialModel:
         at_s, jp = {}, 6 + sum(e.n_parameters for e in chain.elements)
         for name, pt in chain.points.items():
             at_s[name], jp = jp + 3, jp + pt.n_parameters
-        for e in chain.elements:
+        for e, prox in zip(chain.elements, chain.proximal_frames()):
             pe, qe = p[ip:ip + e.n_parameters], q[iq:iq + e.nq]
             if getattr(e, "splits", ()):
                 pe = ca.vertcat(pe, *[p[at_s[o]] for o in leaders[e.name]])
             self.inputs[e.name] = pe
             ip, iq = ip + e.n_parameters, iq + e.nq
             bodies.append((e, pose, pe, qe))
-            along[e.name] = (e, pose, qe, pe)
+            along[e.name] = (e, prox, qe, pe)
             if isinstance(e, SpatialFlexure):
                 lengths.append(pe[0])
                 steps = e.stations(qe, pe)
@@ -919,18 +859,24 @@ class SpatialModel:
             energy = energy + e.energy(qe, pe)
         self.points = {}
         for name, pt in chain.points.items():
-            at = ca.vertcat(p[ip], p[ip + 1], p[ip + 2])
-            if pt.s is None:
-                frame = self.frames[pt.frame]
-                self.stations[name] = self.stations[pt.frame]
-            else:
-                e, prox, qe, pe = along[pt.frame]
-                frame = compose3(prox, e.pose_at(qe, pe, p[ip + 3], stretch_of.get(name)))
-                i = chain.frame_names.index(pt.frame) - 1
-                self.stations[name] = self.stations[chain.frame_names[i]] + [frame[0]]
-            self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
+            self.place_point(name, pt, p[ip:ip + pt.n_parameters], along, stretch_of.get(name))
             ip += pt.n_parameters
         self._finish(energy, bodies, lengths)
+
+    def place_point(self, name, pt, pp, along, stretch=None):
+        """Enter point ``name`` (``pt``, its numbers ``pp``: ``at``, then ``s``) into
+        ``points`` and ``stations``: at ``at`` of its frame, or of the section at arc length
+        ``s`` of the flexure ``along[pt.frame] = (element, proximal frame, q, p)`` (in its
+        ``stretch`` of a split flexure)."""
+        if pt.s is None:
+            frame = self.frames[pt.frame]
+            self.stations[name] = self.stations[pt.frame]
+        else:
+            e, prox, qe, pe = along[pt.frame]
+            frame = compose3(self.frames[prox], e.pose_at(qe, pe, pp[3], stretch))
+            self.stations[name] = self.stations[prox] + [frame[0]]
+        at = ca.vertcat(pp[0], pp[1], pp[2])
+        self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
 
     def _begin(self, assembly):
         """The names, the symbols ``q`` and ``p`` of ``assembly`` and its base frame, the

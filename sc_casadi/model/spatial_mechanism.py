@@ -54,7 +54,7 @@ import numpy as np
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import Assembly, derived, forget_derived
+from .assembly import Assembly, check_points_along, derived, forget_derived
 from .mechanism import (
     PENETRATION_TOL,
     ChainTree,
@@ -102,7 +102,7 @@ class SpatialMechanism(ChainTree, Assembly):
 
     def __post_init__(self):
         chains, mounts, owner, order = self._check_tree(SpatialBase, SpatialChain, "a closure")
-        by_name = {e.name: e for c in chains.values() for e in c.elements}
+        elements = [e for c in chains.values() for e in c.elements]
         points = {}
         for cname in order:
             for pname, pt in chains[cname].points.items():
@@ -116,16 +116,7 @@ class SpatialMechanism(ChainTree, Assembly):
                     raise ModelError(f"point {pname!r} is on frame {pt.frame!r}, which does "
                                      f"not exist; frames are {', '.join(owner)}",
                                      subject=("point", pname, "frame"))
-                if pt.s is not None:
-                    e = by_name.get(pt.frame)
-                    if not isinstance(e, SpatialFlexure):
-                        raise ModelError(f"point {pname!r} has s, so its frame must be a "
-                                         f"flexure; {pt.frame!r} is not one",
-                                         subject=("point", pname, "s"))
-                    if pt.s > e.length * (1 + 1e-12):
-                        raise ModelError(f"point {pname!r}: s = {pt.s!r} is beyond the length "
-                                         f"{e.length!r} of flexure {pt.frame!r}; use "
-                                         "0 <= s <= L", subject=("point", pname, "s"))
+                check_points_along({pname: pt}, elements)
             add_point(points, pname, pt, "mechanism", SpatialPoint)
         springs = named_items(self.springs, "spring", SpatialSpring, "SpatialSpring")
         constraints = named_items(self.constraints, "constraint", SPATIAL_CONSTRAINT_TYPES,
@@ -253,15 +244,7 @@ class SpatialMechanismModel(ConstrainedModel, SpatialModel):
         for name, pt in mech.points.items():
             if name in mech.own_points:
                 continue
-            at = ca.vertcat(p[ip], p[ip + 1], p[ip + 2])
-            if pt.s is None:
-                frame = self.frames[pt.frame]
-                self.stations[name] = self.stations[pt.frame]
-            else:
-                e, prox, qe, pe = along[pt.frame]
-                frame = compose3(self.frames[prox], e.pose_at(qe, pe, p[ip + 3]))
-                self.stations[name] = self.stations[prox] + [frame[0]]
-            self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
+            self.place_point(name, pt, p[ip:ip + pt.n_parameters], along)
             ip += pt.n_parameters
         self.points = {n: self.points[n] for n in mech.point_names}
         for s in mech.springs.values():
