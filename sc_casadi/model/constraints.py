@@ -50,11 +50,11 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .checks import check_finite, check_nonnegative, check_pair, check_positive
+from .checks import check_components, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Closure", "Contact", "SurfaceHeld", "HalfPlane", "Circle", "Polygon",
-           "CLOSURE_KINDS"]
+__all__ = ["Closure", "Contact", "SurfaceHeld", "HalfPlane", "Circle", "Polygon", "Surface",
+           "FlatSurface", "RoundSurface", "CLOSURE_KINDS"]
 
 # kind -> (position residual: None, "both" or "normal"; with an angle residual)
 CLOSURE_KINDS = {
@@ -64,10 +64,6 @@ CLOSURE_KINDS = {
     "guide": ("normal", True),
     "angle": (None, True),
 }
-
-
-def _pair(value, what):
-    return check_pair(value, what, f"{what} needs two coordinates [x, y]")
 
 
 @dataclass(frozen=True)
@@ -159,11 +155,16 @@ class ContactBase(SurfaceHeld):
     equality = False
     surfaces = ()
     surface_names = ""
+    tag = "contact"
 
     def __post_init__(self):
         if not isinstance(self.surface, self.surfaces):
             raise ModelError(f"contact of {self.point!r}: the surface is a "
                              f"{type(self.surface).__name__}; use {self.surface_names}")
+
+    def structure(self):
+        return (self.tag, self.surface.shape, self.point, self.surface.frame,
+                self.surface.n_parameters)
 
     def residual(self, pa, frame, p):
         return [self.surface.gap(pa, frame, p)]
@@ -226,8 +227,63 @@ class Closure(ClosureBase):
         return [False] * n + [True] * int(angle)
 
 
+class Surface:
+    """What a rigid surface of a contact is, planar (:class:`HalfPlane`, :class:`Circle`,
+    :class:`Polygon`) or spatial (:class:`~sc_casadi.model.spatial_constraints.SpatialPlane`,
+    :class:`~sc_casadi.model.spatial_constraints.Sphere`): its ``dims`` coordinates of a
+    point (``needs`` in the error), and its numbers in the parameter vector, the fields named
+    in ``numbers`` (``n_parameters`` of them; its ``frame`` is part of the structure)."""
+
+    dims = 2
+    needs = "two coordinates [x, y]"
+    numbers = ()
+
+    def coordinates(self, value, what):
+        """``value`` as ``dims`` finite numbers (a ModelError naming ``what`` if not)."""
+        return check_components(value, self.dims, what, f"{what} needs {self.needs}")
+
+    @property
+    def n_parameters(self):
+        return sum(np.size(getattr(self, name)) for name in self.numbers)
+
+    def parameters(self):
+        return np.array([c for name in self.numbers for c in np.ravel(getattr(self, name))],
+                        dtype=float)
+
+
+class FlatSurface(Surface):
+    """A rigid solid behind the line or plane through ``through`` with outward ``normal``
+    (made a unit vector; ``word`` names it in errors, ``floor`` a floor's normal)."""
+
+    numbers = ("through", "normal")
+    word = "half-plane"
+    floor = "[0, 1]"
+
+    def __post_init__(self):
+        object.__setattr__(self, "through", self.coordinates(self.through,
+                                                             f"{self.word} 'through'"))
+        n = self.coordinates(self.normal, f"{self.word} 'normal'")
+        size = math.hypot(*n)
+        if size == 0:
+            raise ModelError(f"{self.word} 'normal' is zero; give the direction the free side "
+                             f"lies in, e.g. {self.floor} for a floor")
+        object.__setattr__(self, "normal", tuple(c / size for c in n))
+
+
+class RoundSurface(Surface):
+    """A rigid disc or ball of ``radius`` about ``center`` (``shape`` names it in errors)."""
+
+    numbers = ("center", "radius")
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", self.coordinates(self.center,
+                                                            f"{self.shape} 'center'"))
+        object.__setattr__(self, "radius", check_positive(self.radius,
+                                                          f"{self.shape} 'radius'"))
+
+
 @dataclass(frozen=True)
-class HalfPlane:
+class HalfPlane(FlatSurface):
     """The rigid solid behind the line through ``through`` with outward unit ``normal``:
     the free side is :math:`n \\cdot (p - p_0) \\ge 0` (coordinates in ``frame``)."""
 
@@ -236,19 +292,6 @@ class HalfPlane:
     frame: str = "base"
 
     shape = "half_plane"
-    n_parameters = 4
-
-    def __post_init__(self):
-        object.__setattr__(self, "through", _pair(self.through, "half-plane 'through'"))
-        n = _pair(self.normal, "half-plane 'normal'")
-        size = math.hypot(*n)
-        if size == 0:
-            raise ModelError("half-plane 'normal' is zero; give the direction the free side "
-                             "lies in, e.g. [0, 1] for a floor")
-        object.__setattr__(self, "normal", (n[0] / size, n[1] / size))
-
-    def parameters(self):
-        return np.array([*self.through, *self.normal])
 
     def gap(self, pose, frame, p):
         x0, y0, _ = compose(frame, (p[0], p[1], 0.0))
@@ -258,7 +301,7 @@ class HalfPlane:
 
 
 @dataclass(frozen=True)
-class Circle:
+class Circle(RoundSurface):
     """A rigid disc of ``radius`` about ``center`` (coordinates in ``frame``): a round object
     the mechanism may touch but not enter."""
 
@@ -267,14 +310,6 @@ class Circle:
     frame: str = "base"
 
     shape = "circle"
-    n_parameters = 3
-
-    def __post_init__(self):
-        object.__setattr__(self, "center", _pair(self.center, "circle 'center'"))
-        object.__setattr__(self, "radius", check_positive(self.radius, "circle 'radius'"))
-
-    def parameters(self):
-        return np.array([*self.center, self.radius])
 
     def gap(self, pose, frame, p):
         cx, cy, _ = compose(frame, (p[0], p[1], 0.0))
@@ -283,7 +318,7 @@ class Circle:
 
 
 @dataclass(frozen=True)
-class Polygon:
+class Polygon(Surface):
     r"""A rigid convex polygon, its ``vertices`` counter-clockwise (coordinates in ``frame``):
     an object with corners and flat faces. The gap is the largest signed distance from the
     faces' lines, :math:`\max_i n_i \cdot (p - v_i)`: zero on the boundary, positive
@@ -294,10 +329,11 @@ class Polygon:
     frame: str = "base"
 
     shape = "polygon"
+    numbers = ("vertices",)
 
     def __post_init__(self):
         try:
-            pts = tuple(_pair(v, "polygon vertex") for v in self.vertices)
+            pts = tuple(self.coordinates(v, "polygon vertex") for v in self.vertices)
         except TypeError:
             raise ModelError("polygon 'vertices' must be a list of [x, y] pairs") from None
         if len(pts) < 3:
@@ -312,13 +348,6 @@ class Polygon:
                     else "the polygon must be convex (split a concave body into convex ones)")
             raise ModelError(f"polygon vertices must turn left at every corner: {hint}")
         object.__setattr__(self, "vertices", pts)
-
-    @property
-    def n_parameters(self):
-        return 2 * len(self.vertices)
-
-    def parameters(self):
-        return np.array([c for v in self.vertices for c in v], dtype=float)
 
     def gap(self, pose, frame, p):
         m = len(self.vertices)
@@ -345,9 +374,6 @@ class Contact(ContactBase):
     surfaces = SURFACES
     surface_names = "HalfPlane, Circle or Polygon"
 
-    def structure(self):
-        return ("contact", self.surface.shape, self.point, self.surface.frame,
-                self.surface.n_parameters)
 
 
 CONSTRAINT_TYPES = (Closure, Contact)

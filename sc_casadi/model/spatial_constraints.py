@@ -53,8 +53,15 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .checks import check_components, check_finite, check_positive
-from .constraints import ClosureBase, ContactBase, SpringBase
+from .checks import check_components, check_finite
+from .constraints import (
+    ClosureBase,
+    ContactBase,
+    FlatSurface,
+    RoundSurface,
+    SpringBase,
+    Surface,
+)
 
 __all__ = ["SpatialClosure", "SpatialContact", "SpatialPlane", "Sphere", "SpatialSpring",
            "SPATIAL_CLOSURE_KINDS", "SPATIAL_CONSTRAINT_TYPES", "closure_references",
@@ -167,8 +174,15 @@ class SpatialClosure(ClosureBase):
         return [False] * position + [True] * angle
 
 
+class SpatialSurface(Surface):
+    """A surface's points in 3-D (:class:`~sc_casadi.model.constraints.Surface`)."""
+
+    dims = 3
+    needs = "three components [x, y, z]"
+
+
 @dataclass(frozen=True)
-class SpatialPlane:
+class SpatialPlane(SpatialSurface, FlatSurface):
     """The rigid solid behind the plane through ``through`` with outward ``normal``
     (coordinates in ``frame``): the free side is :math:`n\\cdot(p - p_0) \\ge 0`."""
 
@@ -177,16 +191,8 @@ class SpatialPlane:
     frame: str = "base"
 
     shape = "plane"
-    n_parameters = 6
-
-    def __post_init__(self):
-        object.__setattr__(self, "through", _triple(self.through, "plane 'through'"))
-        object.__setattr__(self, "normal", _unit(
-            self.normal, "plane 'normal'", "give the direction the free side lies in, e.g. "
-            "[0, 0, 1] for a floor"))
-
-    def parameters(self):
-        return np.array([*self.through, *self.normal])
+    word = "plane"
+    floor = "[0, 0, 1]"
 
     def gap(self, pose, frame, p):
         rot, origin = frame
@@ -196,7 +202,7 @@ class SpatialPlane:
 
 
 @dataclass(frozen=True)
-class Sphere:
+class Sphere(SpatialSurface, RoundSurface):
     """A rigid ball of ``radius`` about ``center`` (coordinates in ``frame``): the point stays
     outside it."""
 
@@ -205,14 +211,6 @@ class Sphere:
     frame: str = "base"
 
     shape = "sphere"
-    n_parameters = 4
-
-    def __post_init__(self):
-        object.__setattr__(self, "center", _triple(self.center, "sphere 'center'"))
-        object.__setattr__(self, "radius", check_positive(self.radius, "sphere 'radius'"))
-
-    def parameters(self):
-        return np.array([*self.center, self.radius])
 
     def gap(self, pose, frame, p):
         rot, origin = frame
@@ -234,9 +232,7 @@ class SpatialContact(ContactBase):
 
     surfaces = SPATIAL_SURFACES
     surface_names = "SpatialPlane or Sphere"
-
-    def structure(self):
-        return ("spatial_contact", self.surface.shape, self.point, self.surface.frame)
+    tag = "spatial_contact"
 
 
 SPATIAL_CONSTRAINT_TYPES = (SpatialClosure, SpatialContact)
