@@ -27,22 +27,21 @@ import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import ClassVar
 
 import numpy as np
 
 from ..cache import cached
 from ..errors import ModelError
-from .checks import check_finite, check_name, check_pair
+from .checks import check_components, check_finite, check_name
 from .flexure import SPLIT_TOL, Flexure, is_smooth_curvature
 from .links import Link, Pin
 from .protocols import Element
 from .se2 import Pose
 from .symbolic import SymbolicModel
 
-__all__ = ["Point", "Chain", "SerialChain", "Assembly", "ELEMENT_TYPES", "check_points_along",
-           "check_size", "derived", "forget_derived", "MAX_ELEMENTS", "SPLIT_TOL", "split_layout",
-           "with_splits"]
+__all__ = ["Point", "PointBase", "Chain", "SerialChain", "Assembly", "ELEMENT_TYPES",
+           "check_points_along", "check_size", "derived", "forget_derived", "MAX_ELEMENTS",
+           "SPLIT_TOL", "split_layout", "with_splits"]
 
 # The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
 # flexures builds and solves in about 2 minutes and 4 GB with the sparse formulation; 5,000
@@ -106,8 +105,44 @@ def forget_derived(description):
     description.__dict__.pop(DERIVED, None)
 
 
+class PointBase:
+    """What a named point is, planar (:class:`Point`) or spatial
+    (:class:`~sc_casadi.model.spatial.SpatialPoint`), both dataclasses with the fields
+    ``frame``, ``at`` (``dims`` coordinates, ``needs`` in the error) and ``s``: its checks,
+    its structure and its parameters, ``at`` and then ``s`` for a point along a flexure."""
+
+    dims = 2
+    needs = "two coordinates [x, y]"
+    #: Whether the point splits the flexure it sits along (a load acts there); a solver's
+    #: own check station (contact along a strip) does not.
+    divides = True
+
+    def __post_init__(self):
+        where = f"point on frame {self.frame!r}"
+        object.__setattr__(self, "at", check_components(
+            self.at, self.dims, f"{where}: at", f"{where}: 'at' needs {self.needs}"))
+        if self.s is not None:
+            value = check_finite(self.s, f"{where}: s")
+            if value < 0.0:
+                raise ModelError(f"{where}: s (arc length from the flexure's base) must be "
+                                 f">= 0, got {value!r}")
+            object.__setattr__(self, "s", value)
+
+    def structure(self):
+        """What shapes the graph: the frame, and whether the point sits along a flexure."""
+        return (self.frame,) if self.s is None else (self.frame, "along")
+
+    def parameters(self):
+        """``at``, then ``s`` for a point along a flexure."""
+        return np.array(self.at if self.s is None else (*self.at, self.s), dtype=float)
+
+    @property
+    def n_parameters(self):
+        return self.dims if self.s is None else self.dims + 1
+
+
 @dataclass(frozen=True)
-class Point:
+class Point(PointBase):
     """A point at local coordinates ``at = (x, y)`` of the frame named ``frame``.
 
     With ``s`` (a length, ``0 <= s <= L``) ``frame`` names a flexure and the point sits at arc
@@ -122,32 +157,6 @@ class Point:
     frame: str
     at: tuple = (0.0, 0.0)
     s: float | None = None
-    #: Whether the point splits the flexure it sits along (a load acts there); a solver's
-    #: own check station (contact along a strip) does not.
-    divides: ClassVar[bool] = True
-
-    def __post_init__(self):
-        where = f"point on frame {self.frame!r}"
-        object.__setattr__(self, "at", check_pair(
-            self.at, f"{where}: at", f"{where}: 'at' needs two coordinates [x, y]"))
-        if self.s is not None:
-            value = check_finite(self.s, f"{where}: s")
-            if value < 0.0:
-                raise ModelError(f"{where}: s (arc length from the flexure's base) must be "
-                                 f">= 0, got {value!r}")
-            object.__setattr__(self, "s", value)
-
-    def structure(self):
-        """What shapes the graph: the frame, and whether the point sits along a flexure."""
-        return (self.frame,) if self.s is None else (self.frame, "along")
-
-    def parameters(self):
-        """``[x, y]`` of ``at``, then ``s`` for a point along a flexure."""
-        return np.array(self.at if self.s is None else (*self.at, self.s), dtype=float)
-
-    @property
-    def n_parameters(self):
-        return 2 if self.s is None else 3
 
 
 def check_points_along(points, elements):

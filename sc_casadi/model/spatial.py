@@ -75,7 +75,7 @@ from numpy.polynomial import legendre as npleg
 
 from ..cache import cached
 from ..errors import ModelError
-from .assembly import SerialChain
+from .assembly import PointBase, SerialChain
 from .checks import check_count, check_finite, check_name, check_nonnegative, check_positive
 from .flexure import SPLIT_TOL, check_splits
 from .se3 import (
@@ -714,36 +714,17 @@ class SpatialPin:
 
 
 @dataclass(frozen=True)
-class SpatialPoint:
+class SpatialPoint(PointBase):
     """A point at ``at = (x, y, z)`` of frame ``frame``; with ``s`` the frame names a
-    flexure and the point sits in its section at arc length ``s``."""
+    flexure and the point sits in its section at arc length ``s`` (splitting it there, as
+    a planar :class:`~sc_casadi.model.assembly.Point` does)."""
 
     frame: str
     at: tuple = (0.0, 0.0, 0.0)
     s: float | None = None
 
-    divides = True  # a point along a flexure splits it there (assembly.split_layout)
-
-    def __post_init__(self):
-        where = f"point on frame {self.frame!r}"
-        if len(self.at) != 3:
-            raise ModelError(f"{where}: 'at' needs three coordinates [x, y, z]")
-        object.__setattr__(self, "at", tuple(check_finite(v, f"{where}: at") for v in self.at))
-        if self.s is not None:
-            value = check_finite(self.s, f"{where}: s")
-            if value < 0.0:
-                raise ModelError(f"{where}: s must be >= 0, got {value!r}")
-            object.__setattr__(self, "s", value)
-
-    def structure(self):
-        return (self.frame,) if self.s is None else (self.frame, "along")
-
-    def parameters(self):
-        return np.array(self.at if self.s is None else (*self.at, self.s), dtype=float)
-
-    @property
-    def n_parameters(self):
-        return 3 if self.s is None else 4
+    dims = 3
+    needs = "three coordinates [x, y, z]"
 
 
 @dataclass(frozen=True)
