@@ -70,7 +70,7 @@ from ..solve.result import Outcome
 from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
-           "solve_to_tolerance", "prbm_warning", "refined", "peak_errors",
+           "solve_to_tolerance", "refine_until", "prbm_warning", "refined", "peak_errors",
            "estimate_entries", "within_tolerance", "truncation_warning",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY", "PEAK_FLOOR", "ESTIMATE_FACTOR"]
@@ -367,9 +367,8 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
         raise ModelError("solve_to_tolerance needs a converged equilibrium to start from")
     smooth = {e.name for e in result.chain.elements if is_smooth_curvature(e)}
     auto = {n for n in smooth if names is None or n in names}
-    est = estimate_truncation(result, tolerance=tolerance, options=options,
-                              formulation=formulation)
-    while est.converged and not est.within_tolerance:
+
+    def choose(result, est):
         chain = result.chain
         room = {n for n in auto if chain.element(n).n + REFINE_BY <= max_terms}
         # A flexure whose own tip is off first; then those whose stress is, within a factor
@@ -383,19 +382,35 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
                         > tolerance and est.flexures[n].max_stress >= worst / 10}
         if not grow:
             grow = room
-        if not grow:
-            break
         # The estimate already solved every smooth flexure at n + 2: reuse it when that is
         # the step to take.
         whole = grow == smooth and all(chain.element(n).n + REFINE_BY <= max_terms
                                        for n in grow)
-        nxt = est.refined if whole else _resolve(result, grow, REFINE_BY, options,
-                                                 formulation)
+        return grow, whole
+
+    return refine_until(
+        result, lambda r: estimate_truncation(r, tolerance=tolerance, options=options,
+                                              formulation=formulation),
+        choose, lambda r, grow: _resolve(r, grow, REFINE_BY, options, formulation))
+
+
+def refine_until(result, estimate, choose, resolve):
+    """The refinement of :func:`solve_to_tolerance` (planar) and
+    :func:`~sc_casadi.analysis.spatial.spatial_to_tolerance`: from ``result`` and its
+    ``estimate(result)``, while the estimate is converged and above its tolerance, refine
+    the flexures ``choose(result, est)`` names (with whether the estimate's own refined
+    solve is that step; an empty set stops) by ``resolve(result, names)``, until a refined
+    solve fails. Returns the last ``(result, estimate)``."""
+    est = estimate(result)
+    while est.converged and not est.within_tolerance:
+        grow, reuse = choose(result, est)
+        if not grow:
+            break
+        nxt = est.refined if reuse else resolve(result, grow)
         if not nxt.converged:
             break
         result = nxt
-        est = estimate_truncation(result, tolerance=tolerance, options=options,
-                                  formulation=formulation)
+        est = estimate(result)
     return result, est
 
 

@@ -25,7 +25,13 @@ import numpy as np
 
 from ..errors import ModelError
 from ..solve.path import LoadPath
-from .accuracy import AccuracyEstimate, FlexureAccuracy, PoseError, within_tolerance
+from .accuracy import (
+    AccuracyEstimate,
+    FlexureAccuracy,
+    PoseError,
+    refine_until,
+    within_tolerance,
+)
 from .defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["spatial_truncation", "spatial_to_tolerance", "rotation_angle"]
@@ -121,21 +127,16 @@ def spatial_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
         raise ModelError("spatial_to_tolerance needs a converged equilibrium to start from")
     flex = {e.name for e in result.chain.elements if e.kind == "flexure"}
     auto = {n for n in flex if names is None or n in names}
-    est = spatial_truncation(result, tolerance=tolerance, options=options,
-                             formulation=formulation)
-    while est.converged and not est.within_tolerance:
+
+    def choose(result, est):
         chain = result.chain
         room = {n for n in auto if max(chain.element(n).n) + REFINE_BY <= max_terms}
         grow = {n for n in room if not within_tolerance(
             True, est.flexures[n].tip.position, est.flexures[n].tip.angle, tolerance,
             chain.element(n).length)} or room
-        if not grow:
-            break
-        nxt = est.refined if grow == flex else _refined_solve(result, grow, options,
-                                                              formulation)
-        if not nxt.converged:
-            break
-        result = nxt
-        est = spatial_truncation(result, tolerance=tolerance, options=options,
-                                 formulation=formulation)
-    return result, est
+        return grow, grow == flex
+
+    return refine_until(
+        result, lambda r: spatial_truncation(r, tolerance=tolerance, options=options,
+                                             formulation=formulation),
+        choose, lambda r, grow: _refined_solve(r, grow, options, formulation))
