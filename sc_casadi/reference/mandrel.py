@@ -69,7 +69,7 @@ from ..errors import ScCasadiError
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
            "TouchSolution", "solve_circle_touch", "LinkTouchSolution", "solve_link_touch",
            "MandrelStopSolution", "solve_mandrel_with_stop", "MidWrapSolution",
-           "solve_mid_wrap", "wrapped_position",
+           "solve_mid_wrap", "wrapped_position", "WrappedStrip",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -166,8 +166,18 @@ def free_shape(force, length=1.0, EI=1.0):
     return float(k0), shape
 
 
+class WrappedStrip:
+    """What a strip wrapped on a circle from its clamp has, a :class:`MandrelSolution` or a
+    :class:`~sc_casadi.reference.tendon_wrap.TendonWrapSolution`: its centre line, on the
+    arc of ``radius`` up to ``s_star``, then the free elastica ``shape``."""
+
+    def position(self, s):
+        """``(x, y)`` of the strip at arc lengths ``s`` (on the arc, then the free elastica)."""
+        return wrapped_position(s, self.radius, self.s_star, self.shape)
+
+
 @dataclass(frozen=True)
-class MandrelSolution:
+class MandrelSolution(WrappedStrip):
     """The strip on a circular mandrel (see the module docstring).
 
     Attributes
@@ -206,10 +216,6 @@ class MandrelSolution:
     resultant: tuple
     clearance: float
     shape: object
-
-    def position(self, s):
-        """``(x, y)`` of the strip at arc lengths ``s`` (arc, then the free elastica)."""
-        return wrapped_position(s, self.radius, self.s_star, self.shape)
 
 
 def solve_mandrel(force, length=1.0, EI=1.0, radius=1.0):
@@ -335,6 +341,27 @@ def solve_flat_stop(force, through, normal, length=1.0, EI=1.0):
                             (end[2], end[3], end[0]), clearance, float(length), shape)
 
 
+def _pressed(x, normal, force, length, EI):
+    """A cantilever under a tip ``force`` pressed at arc length ``sc`` by ``n_force`` along
+    ``normal(angle)`` of the strip's angle there, ``x = (k0, sc, n_force, angle)``: its state
+    at ``sc`` and at the tip, and the normal."""
+    k0, sc, n_force, phic = x
+    nu = normal(phic)
+    inner = force + n_force * nu
+    mid = _integrate([0.0, k0, 0.0, 0.0], 0.0, sc, tuple(inner), EI)
+    end = _integrate(mid, sc, length, tuple(force), EI)
+    return mid, end, nu
+
+
+def _propped(a, y, fy, length, EI):
+    """Linear beam theory for a cantilever under a tip force ``fy`` propped to the
+    deflection ``y`` at ``x = a``: the prop's force, the clamp's curvature and the angle at
+    the prop (a first guess for the exact touch)."""
+    push = (y - fy * a**2 * (3 * length - a) / (6 * EI)) * 3 * EI / a**3
+    return (push, (fy * length + push * a) / EI,
+            (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI)
+
+
 @dataclass(frozen=True)
 class CornerSolution:
     """A tip-loaded strip pressed on a vertex at interior arc length ``s``: the normal force
@@ -358,12 +385,8 @@ def solve_corner(force, vertex, length=1.0, EI=1.0, side=-1, guess=None):
     v = np.asarray(vertex, dtype=float)
 
     def pieces(x):
-        k0, sc, n_force, phic = x
-        nu = -side * np.array([-math.sin(phic), math.cos(phic)])
-        inner = force + n_force * nu
-        mid = _integrate([0.0, k0, 0.0, 0.0], 0.0, sc, tuple(inner), EI)
-        end = _integrate(mid, sc, length, tuple(force), EI)
-        return mid, end, nu
+        return _pressed(x, lambda phic: -side * np.array([-math.sin(phic), math.cos(phic)]),
+                        force, length, EI)
 
     def residual(x):
         mid, end, _ = pieces(x)
@@ -372,11 +395,8 @@ def solve_corner(force, vertex, length=1.0, EI=1.0, side=-1, guess=None):
 
     if guess is None:
         # linear beam theory: the tip force's lateral part fy and the prop's N at x = a
-        a, fy = v[0], force[1]
-        push = (v[1] - fy * a**2 * (3 * length - a) / (6 * EI)) * 3 * EI / a**3
-        n_force = -side * push
-        guess = [(fy * length + push * a) / EI, a, n_force,
-                 (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI]
+        push, k0, phic = _propped(v[0], v[1], force[1], length, EI)
+        guess = [k0, v[0], -side * push, phic]
     sol = scipy.optimize.root(residual, guess, method="lm",
                               options={"xtol": 1e-15, "ftol": 1e-15})
     if np.max(np.abs(residual(sol.x))) > 1e-10:
@@ -411,16 +431,15 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
     force = np.asarray(force, dtype=float)
     c = np.asarray(center, dtype=float)
 
-    def pieces(x):
-        k0, sc, n_force, phic = x
+    def normal(phic):
         # the outward normal at the touching section, from its angle (tangent to the disc)
         nu = np.array([math.sin(phic), -math.cos(phic)])
         if nu @ (np.array([0.0, 0.0]) - c) < 0:  # the clamp lies on the disc's outer side
             nu = -nu
-        inner = force + n_force * nu
-        mid = _integrate([0.0, k0, 0.0, 0.0], 0.0, sc, tuple(inner), EI)
-        end = _integrate(mid, sc, length, tuple(force), EI)
-        return mid, end, nu
+        return nu
+
+    def pieces(x):
+        return _pressed(x, normal, force, length, EI)
 
     def residual(x):
         mid, end, nu = pieces(x)
@@ -431,11 +450,8 @@ def solve_circle_touch(force, center, radius, length=1.0, EI=1.0, guess=None):
 
     if guess is None:
         top = c + radius * np.array([0.0, 1.0])
-        fy = force[1]
-        a = top[0]
-        push = (top[1] - fy * a**2 * (3 * length - a) / (6 * EI)) * 3 * EI / a**3
-        guess = [(fy * length + push * a) / EI, a, push,
-                 (fy * (length * a - a**2 / 2) + push * a**2 / 2) / EI]
+        push, k0, phic = _propped(top[0], top[1], force[1], length, EI)
+        guess = [k0, top[0], push, phic]
     sol = _root_polished(residual, guess, "circle touch", 1e-12)
     mid, end, nu = pieces(sol.x)
     k0, sc, n_force, _ = sol.x

@@ -200,24 +200,17 @@ class RodTendon:
         return np.array([0.0, float(self.offset[0]), float(self.offset[1])])
 
 
-@dataclass(frozen=True)
-class TendonRodSolution:
-    """A tendon-loaded rod by shooting: the composite base moment ``m0`` (backbone plus
-    tendons, world axes), the tip position and rotation, the stations ``s`` with positions
-    ``p`` (3 x k), rotations ``R`` (k x 3 x 3) and curvatures ``u`` (3 x k), the disk points of
-    every tendon (``routes``: tendon -> (N + 1) x 3, the anchor first) and the boundary
-    residual."""
+@dataclass(frozen=True, init=False)
+class TendonRodSolution(RodSolution):
+    """A tendon-loaded rod by shooting: a :class:`RodSolution` whose base moment ``m0`` is
+    the composite one (backbone plus tendons, world axes), with the disk points of every
+    tendon (``routes``: tendon -> (N + 1) x 3, the anchor first), given after ``u``."""
 
-    m0: np.ndarray
-    tip: np.ndarray
-    tip_rotation: np.ndarray
-    s: np.ndarray
-    p: np.ndarray
-    R: np.ndarray
-    u: np.ndarray
-    routes: tuple
-    residual: float
-    success: bool
+    routes: tuple = ()
+
+    def __init__(self, m0, tip, tip_rotation, s, p, R, u, routes, residual, success):
+        super().__init__(m0, tip, tip_rotation, s, p, R, u, residual, success)
+        object.__setattr__(self, "routes", routes)
 
 
 def _continuous_u(rot, mc, c, u0, tendons, u_guess):

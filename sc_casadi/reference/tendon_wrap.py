@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .mandrel import ContactReferenceError, wrapped_position
+from .mandrel import ContactReferenceError, WrappedStrip
 from .mandrel import integrate_rod as _integrate
 
 __all__ = ["TendonWrapSolution", "solve_tendon_wrap"]
@@ -53,7 +53,7 @@ STEPS = 12  # continuation steps in the tension from zero
 
 
 @dataclass(frozen=True)
-class TendonWrapSolution:
+class TendonWrapSolution(WrappedStrip):
     """The tendon finger on the cylinder (see the module docstring).
 
     Attributes
@@ -89,10 +89,6 @@ class TendonWrapSolution:
     base_curvature: float
     shape: object
     radius: float
-
-    def position(self, s):
-        """``(x, y)`` at arc lengths ``s`` (on the arc, then the free elastica)."""
-        return wrapped_position(s, self.radius, self.s_star, self.shape)
 
 
 def solve_tendon_wrap(tension, offset, anchor, radius, length=1.0, EI=1.0):
