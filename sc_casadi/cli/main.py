@@ -46,6 +46,15 @@ The scenario format: docs/scenario-format.md, or `sc-casadi schema scenario`.
 """
 
 
+def _scenario_command(sub, name, help, description):
+    """The subcommand ``name`` of one scenario file (its first argument; the exit status and
+    the format's docs in its help)."""
+    cmd = sub.add_parser(name, help=help, description=description, epilog=_EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    cmd.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
+    return cmd
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="sc-casadi",
@@ -58,8 +67,8 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    run = sub.add_parser(
-        "run",
+    run = _scenario_command(
+        sub, "run",
         help="run the analyses of a scenario and write results.json and plots",
         description=(
             "Validate SCENARIO.yaml, run its analyses in order (equilibrium, stiffness, "
@@ -67,10 +76,7 @@ def build_parser():
             "(atomically) and, unless --no-plots, one PNG plot per analysis beside it. A sweep "
             "shows a progress bar when stderr is a terminal."
         ),
-        epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    run.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
     run.add_argument("--out", metavar="DIR",
                      help="output folder (created if missing); default results/<name>/ in the "
                           "current folder, <name> being the scenario's name")
@@ -81,18 +87,15 @@ def build_parser():
     run.add_argument("-q", "--quiet", action="store_true",
                      help="no summary on stdout (errors still go to stderr)")
 
-    val = sub.add_parser(
-        "validate",
+    _scenario_command(
+        sub, "validate",
         help="check a scenario file without solving",
         description=(
             "Check SCENARIO.yaml: YAML syntax, the schema (types, ranges, unknown keys), cross "
             "references (points, frames, joints) and the model's own checks. Nothing is "
             "solved and nothing is written. Exit 0 if valid, 2 if not."
         ),
-        epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    val.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
 
     sch = sub.add_parser(
         "schema",
@@ -115,8 +118,8 @@ def build_parser():
     cache.add_argument("action", choices=("info", "clear"), nargs="?", default="info",
                        help="what to do (default: info)")
 
-    exp = sub.add_parser(
-        "export",
+    exp = _scenario_command(
+        sub, "export",
         help="write self-contained C of a scenario's solver, poses and stiffness",
         description=(
             "Generate DIR/<name>.c and DIR/<name>.h (<name>: the scenario's name as a C "
@@ -126,10 +129,7 @@ def build_parser():
             "as inputs. Plain C99, no CasADi at run time; the header comment lists the "
             "inputs, outputs and the parameter layout. See docs/export.md."
         ),
-        epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    exp.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
     exp.add_argument("--c", metavar="DIR", required=True, dest="c_dir",
                      help="output folder of the C source and header (created if missing)")
     exp.add_argument("--at", metavar="POINT",

@@ -80,18 +80,13 @@ class SpatialMechanism(ChainTree, Assembly):
 
     Parameters
     ----------
-    chains : mapping of str to SpatialChain
-        Named chains; each chain's base frame takes its name.
-    mounts : mapping of str to str, optional
-        ``{chain name: frame name}``: the frame a chain's base pose is measured from
-        (default the ground ``"base"``).
-    points : mapping of str to SpatialPoint, optional
-        Further named points on any frame (ground anchors, stage corners...), or along a
-        flexure (``s``).
-    springs : mapping of str to SpatialSpring, optional
-    constraints : mapping of str to SpatialClosure or SpatialContact, optional
-    base : SpatialBase, optional
-        Pose of the ground frame ``"base"`` in the world (default the origin).
+    chains, mounts, points, springs, constraints, base
+        As a planar :class:`~sc_casadi.model.mechanism.Mechanism`'s, in 3-D: named
+        :class:`~sc_casadi.model.spatial.SpatialChain` chains on their mounts (default the
+        ground ``"base"``), :class:`~sc_casadi.model.spatial.SpatialPoint` points (on any
+        frame, or along a flexure with ``s``), :class:`SpatialSpring` springs,
+        :class:`SpatialClosure` or :class:`SpatialContact` constraints, and the ground's
+        pose a :class:`~sc_casadi.model.spatial.SpatialBase` (default the origin).
     """
 
     base: SpatialBase = SpatialBase()

@@ -276,11 +276,8 @@ def _fig_buckling_path(out, n=6):
     ax.plot(ref, ref_lam, "ko", mfc="none", label="exact elastica")
     for cp in path.critical_points:
         ax.axhline(cp.load_factor / EULER, color="0.5", ls=":", lw=0.8)
-    ax.set_xlabel("lateral tip deflection |y| / L")
-    ax.set_ylabel(r"axial load $P / P_{Euler}$")
-    ax.set_title("Post-buckled cantilever: continuation and branch switching")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    _label(ax, "Post-buckled cantilever: continuation and branch switching",
+           "lateral tip deflection |y| / L", r"axial load $P / P_{Euler}$", loc="lower right")
     factors = np.linspace(0.0, 3.0 * EULER, 301)
     _, mins, dets = stiffness_curve(chain, loads, factors)
     bx.plot(factors / EULER, np.asarray(mins) / chain.stiffness_scale(), label=
@@ -290,11 +287,8 @@ def _fig_buckling_path(out, n=6):
             ms=3, label="smallest eigenvalue along the loaded path")
     bx.axhline(0.0, color="0.5", lw=0.6)
     bx.set_ylim(-1.5, 1.5)
-    bx.set_xlabel(r"load factor $\lambda / P_{Euler}$")
-    bx.set_ylabel("[-]")
-    bx.set_title(f"Tangent stiffness of the straight SC-{n} cantilever")
-    bx.grid(alpha=0.3)
-    bx.legend(fontsize=8, loc="upper right")
+    _label(bx, f"Tangent stiffness of the straight SC-{n} cantilever",
+           r"load factor $\lambda / P_{Euler}$", "[-]", loc="upper right")
     fig.tight_layout()
     fig.savefig(out / "buckling_path.png", dpi=DPI)
     plt.close(fig)
@@ -353,6 +347,16 @@ def mechanism_tables():
 GRASP_OBJECT = ((-0.0391, 0.0718), 0.015)
 
 
+def _label(ax, title, xlabel, ylabel, which="major", **legend):
+    """Title, axis labels, a light grid (on the ``which`` ticks) and a small legend
+    (``legend``: its other options, e.g. ``loc``)."""
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which=which)
+    ax.legend(fontsize=8, **legend)
+
+
 def _fig_mechanisms(stage, grasp, buck, out):
     fig, axes = plt.subplots(2, 2, figsize=(11, 9))
     ax = axes[0, 0]
@@ -365,11 +369,8 @@ def _fig_mechanisms(stage, grasp, buck, out):
         tip, weld = res.frames["lower"], res.points["stage_lower"]
         ax.plot([tip.x, weld.x], [tip.y, weld.y], color=color, lw=5, solid_capstyle="butt")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("Parallel-guiding stage: two flexures welded to a rigid stage")
-    ax.set_xlabel("x / L")
-    ax.set_ylabel("y / L")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    _label(ax, "Parallel-guiding stage: two flexures welded to a rigid stage", "x / L", "y / L",
+           loc="upper left")
     bx = axes[0, 1]
     f = np.array([r["force"] for r in stage])
     y0 = mech.points["stage_mid"].at[1]
@@ -380,11 +381,8 @@ def _fig_mechanisms(stage, grasp, buck, out):
     bx.plot(f, [1.0 - r["x"] for r in stage], "-", color="C3", label="parasitic (axial), SC-10")
     bx.plot(f, [1.0 - r["x_ref"] for r in stage], "s", color="C3", mfc="none",
             label="parasitic, coupled exact elastica")
-    bx.set_xlabel(r"lateral force $F L^2 / EI$")
-    bx.set_ylabel("stage motion / L")
-    bx.set_title("Stage motion: SC-10 vs the exact elastica")
-    bx.grid(alpha=0.3)
-    bx.legend(fontsize=8)
+    _label(bx, "Stage motion: SC-10 vs the exact elastica", r"lateral force $F L^2 / EI$",
+           "stage motion / L")
     cx = axes[1, 0]
     hand = grasp[-1]["result"].chain
     draw_mechanism(cx, hand, hand.rest(), rest=True, show_points=False)
@@ -396,11 +394,8 @@ def _fig_mechanisms(stage, grasp, buck, out):
     pad = grasp[-1]["result"].points["pad"]
     cx.plot([pad.x], [pad.y], "k*", ms=9, label="pad (in contact)")
     cx.set_aspect("equal", adjustable="datalim")
-    cx.set_title("Tendon finger closing on a round object (contact)")
-    cx.set_xlabel("x [m]")
-    cx.set_ylabel("y [m]")
-    cx.grid(alpha=0.3)
-    cx.legend(fontsize=8, loc="lower right")
+    _label(cx, "Tendon finger closing on a round object (contact)", "x [m]", "y [m]",
+           loc="lower right")
     inset = cx.inset_axes([0.08, 0.55, 0.36, 0.36])
     inset.plot([r["tension"] for r in grasp], [r["normal_force"] for r in grasp], "o-", ms=3)
     inset.set_xlabel("tension [N]", fontsize=7)
@@ -412,11 +407,8 @@ def _fig_mechanisms(stage, grasp, buck, out):
                         ("angle", r"clamped-guided, $\pi^2 EI/L^2$")):
         sel = [r for r in buck if r["kind"] == kind and r["error"] > 1e-14]
         dx.semilogy([r["n"] for r in sel], [r["error"] for r in sel], "o-", label=label)
-    dx.set_xlabel("smooth-curvature parameters n")
-    dx.set_ylabel(r"$P_{cr} / P_{exact} - 1$")
-    dx.set_title("Buckling of constrained flexures (closed loops)")
-    dx.grid(alpha=0.3, which="both")
-    dx.legend(fontsize=8)
+    _label(dx, "Buckling of constrained flexures (closed loops)",
+           "smooth-curvature parameters n", r"$P_{cr} / P_{exact} - 1$", which="both")
     fig.tight_layout()
     fig.savefig(out / "mechanisms.png", dpi=DPI)
     plt.close(fig)
