@@ -227,6 +227,11 @@ class Closure(ClosureBase):
         return [False] * n + [True] * int(angle)
 
 
+def _placed(frame, p, i=0):
+    """World ``(x, y)`` of the surface's point ``(p[i], p[i + 1])`` of ``frame``."""
+    return compose(frame, (p[i], p[i + 1], 0.0))[:2]
+
+
 class Surface:
     """What a rigid surface of a contact is, planar (:class:`HalfPlane`, :class:`Circle`,
     :class:`Polygon`) or spatial (:class:`~sc_casadi.model.spatial_constraints.SpatialPlane`,
@@ -294,7 +299,7 @@ class HalfPlane(FlatSurface):
     shape = "half_plane"
 
     def gap(self, pose, frame, p):
-        x0, y0, _ = compose(frame, (p[0], p[1], 0.0))
+        x0, y0 = _placed(frame, p)
         c, s = ca.cos(frame[2]), ca.sin(frame[2])
         nx, ny = c * p[2] - s * p[3], s * p[2] + c * p[3]
         return nx * (pose[0] - x0) + ny * (pose[1] - y0)
@@ -312,7 +317,7 @@ class Circle(RoundSurface):
     shape = "circle"
 
     def gap(self, pose, frame, p):
-        cx, cy, _ = compose(frame, (p[0], p[1], 0.0))
+        cx, cy = _placed(frame, p)
         # The tiny term keeps the derivative defined at the centre (never reached in use).
         return ca.sqrt((pose[0] - cx) ** 2 + (pose[1] - cy) ** 2 + 1e-300) - p[2]
 
@@ -351,7 +356,7 @@ class Polygon(Surface):
 
     def gap(self, pose, frame, p):
         m = len(self.vertices)
-        verts = [compose(frame, (p[2 * i], p[2 * i + 1], 0.0))[:2] for i in range(m)]
+        verts = [_placed(frame, p, 2 * i) for i in range(m)]
         gap = None
         for i in range(m):
             (ax, ay), (bx, by) = verts[i], verts[(i + 1) % m]
