@@ -310,3 +310,278 @@ def test_every_key_left_out_is_built_at_the_schemas_default():
                 value = getattr(objects[kind], key)
                 want = sub["default"]
                 assert (list(value) if isinstance(value, tuple) else value) == want, (kind, key)
+
+
+# -- 4b. every kind of both spaces: branches, springs, closures, contacts, surfaces, bases ---
+
+MECHANISM = """
+name: every-mechanism-key
+model:
+  base: {x: 0.1, y: 0.2, angle_deg: 5.0}
+  chain:
+    - flexure: {name: a, length: 1.0, EI: 1.0}
+    - link: {name: b, length: 0.5, mass: 0.2}
+    - pin: {name: j, stiffness: 1.0}
+  branches:
+    - name: arm
+      mount: b
+      base: {x: 0.01, y: 0.02, angle_deg: 30.0}
+      chain:
+        - flexure: {name: c, length: 0.4, EI: 2.0}
+  points:
+    p: {frame: a}
+    q: {frame: c}
+    r: {frame: b}
+  springs:
+    - {name: s, between: [p, q], stiffness: 3.0, rest_length: 0.25}
+  closures:
+    - {name: k, between: [q, r], kind: weld, angle_deg: 15.0}
+  contacts:
+    - {name: disc, point: r, circle: {center: [5.0, 5.0], radius: 0.5, frame: a}}
+    - {name: wall, point: q, half_plane: {through: [0.0, -5.0], normal: [0.0, 1.0], frame: b}}
+    - {name: block, flexure: c, stations: 12,
+       polygon: {vertices: [[5.0, 5.0], [6.0, 5.0], [6.0, 6.0]], frame: arm}}
+"""
+SPATIAL = """
+name: every-spatial-key
+model:
+  space: spatial
+  base: {x: 0.1, y: 0.2, z: 0.3, rpy_deg: [1.0, 2.0, 3.0]}
+  chain:
+    - flexure: {name: a, length: 0.5, EI_y: 2.0, EI_z: 1.0, GJ: 1.5, n: {twist: 2, y: 3, z: 4},
+                rest_curvature: [0.1, 0.2, 0.3], mass_per_length: 0.25, steps: 8}
+    - link: {name: b, dh: {d: 0.1, theta_deg: 10.0, a: 0.2, alpha_deg: 20.0}, mass: 0.5,
+             com: [0.1, 0.02, 0.03]}
+    - pin: {name: p, axis: [0.0, 1.0, 0.0], stiffness: 1.5, rest_angle_deg: 7.0}
+    - flexure: {name: d, length: 0.2, E: 2.0e+9, nu: 0.3, width: 0.01, thickness: 0.001,
+                allowable_stress: 4.0e+7, n: auto, tolerance: 1.0e-4}
+    - flexure: {name: g, length: 0.2, E: 2.0e+9, G: 0.7e+9, width: 0.01, thickness: 0.001}
+    - link: {name: e, length: 0.3}
+  branches:
+    - name: arm
+      mount: b
+      base: {x: 0.01, y: 0.02, z: 0.03, rpy_deg: [10.0, 20.0, 30.0]}
+      chain:
+        - flexure: {name: c, length: 0.4, EI_y: 1.0, EI_z: 1.0, GJ: 1.0}
+  points:
+    q: {frame: a, at: [0.01, 0.02, 0.03], s: 0.25}
+    r: {frame: e}
+    t: {frame: c}
+  springs:
+    - {name: s, between: [q, t], stiffness: 3.0, rest_length: 0.25}
+  closures:
+    - {name: k, between: [r, t], kind: pin, axis: [1.0, 0.0, 0.0]}
+  contacts:
+    - {name: floor, point: r, plane: {through: [0.0, 0.0, -5.0], normal: [0.0, 0.0, 1.0],
+                                      frame: a}}
+    - {name: ball, point: t, sphere: {center: [5.0, 5.0, 5.0], radius: 0.5, frame: b}}
+loads:
+  - force: {at: r, value: [0.1, 0.2, 0.3]}
+  - moment: {frame: b, value: [0.01, 0.02, 0.03]}
+  - tendon: {tension: 0.4, route: [q, r]}
+  - gravity: {g: [0.0, 0.0, -9.81]}
+"""
+
+
+def every_fragment():
+    """``(label, schema fragment, the builder's table)`` of every item the builder makes from
+    a file, in both spaces."""
+    from sc_casadi.scenario import build, schema, spatial
+    out = [("planar " + k, f, t) for k, f, t in fragments()]
+    out += [("planar base", schema.BASE, build.BASE_ARGUMENTS),
+            ("planar branch", schema.BRANCH, build.BRANCH_ARGUMENTS),
+            ("planar spring", schema.SPRING, build.SPRING_ARGUMENTS),
+            ("planar closure", schema.CLOSURE, build.CLOSURE_ARGUMENTS),
+            ("planar contact", schema.CONTACT, build.CONTACT_ARGUMENTS),
+            ("planar strip contact", schema.CONTACT, build.STRIP_CONTACT_ARGUMENTS),
+            ("planar circle", schema.CIRCLE, build.CIRCLE_ARGUMENTS),
+            ("planar half_plane", schema.HALF_PLANE, build.HALF_PLANE_ARGUMENTS),
+            ("planar polygon", schema.POLYGON, build.POLYGON_ARGUMENTS)]
+    out += [("spatial " + k, f, build.SPATIAL_ELEMENT_ARGUMENTS[k])
+            for k, f in spatial.SPATIAL_ELEMENT["properties"].items()]
+    out += [("spatial dh", spatial.SPATIAL_LINK["properties"]["dh"], build.DH_ARGUMENTS)]
+    out += [("spatial " + k, f, build.SPATIAL_LOAD_ARGUMENTS[k])
+            for k, f in spatial.SPATIAL_LOAD["properties"].items()]
+    out += [("spatial point", spatial.SPATIAL_POINT, build.POINT_ARGUMENTS),
+            ("spatial base", spatial.SPATIAL_BASE, build.SPATIAL_BASE_ARGUMENTS),
+            ("spatial branch", spatial.SPATIAL_BRANCH, build.SPATIAL_BRANCH_ARGUMENTS),
+            ("spatial spring", spatial.SPATIAL_SPRING, build.SPRING_ARGUMENTS),
+            ("spatial closure", spatial.SPATIAL_CLOSURE, build.SPATIAL_CLOSURE_ARGUMENTS),
+            ("spatial contact", spatial.SPATIAL_CONTACT, build.SPATIAL_CONTACT_ARGUMENTS),
+            ("spatial plane", spatial.SPATIAL_PLANE, build.HALF_PLANE_ARGUMENTS),
+            ("spatial sphere", spatial.SPATIAL_SPHERE, build.CIRCLE_ARGUMENTS)]
+    return out
+
+
+def test_every_table_of_both_spaces_names_exactly_its_schema_fragments_keys():
+    labels = [label for label, _, _ in every_fragment()]
+    assert len(labels) == len(set(labels)) == 33
+    for label, fragment, table in every_fragment():
+        assert set(table) == set(fragment["properties"]), label
+
+
+@pytest.mark.parametrize("label", [label for label, _, _ in every_fragment()])
+def test_a_key_added_to_any_fragment_stops_every_build_that_has_that_kind(monkeypatch, label):
+    from sc_casadi.scenario import parse_scenario
+    fragment = {lab: f for lab, f, _ in every_fragment()}[label]
+    monkeypatch.setitem(fragment["properties"], "colour", {"type": "string"})
+    text = {"planar": MECHANISM + "loads:" + GIVEN.split("loads:")[1],  # every load kind
+            "spatial": SPATIAL}[label.split()[0]]
+    with pytest.raises(KeyError, match=r"\.colour, a key of the scenario format"):
+        parse_scenario(text)
+
+
+def _plain(value):
+    """Lists as tuples, all the way down (how the built objects hold sequences)."""
+    if isinstance(value, (list, tuple)):
+        return tuple(_plain(v) for v in value)
+    return value
+
+
+def _read(obj, key, given):
+    """What the built object holds for the file's ``key``: its attribute of that name, or
+    for the keys that are no single attribute, what they stand for."""
+    from sc_casadi.model.spatial import FIELDS
+    if key == "between":
+        return (obj.a, obj.b), tuple(given)
+    if key == "nu":  # Poisson's ratio gives the shear modulus
+        return obj.G, pytest.approx(obj.E / (2 * (1 + given)), rel=1e-15)
+    if key == "n" and isinstance(given, dict):
+        return obj.n, tuple(given.get(f, 0) for f in FIELDS)
+    if key == "n" and given == "auto":  # n: auto starts at the schema's default n
+        from sc_casadi.scenario.spatial import SPATIAL_FLEXURE
+        return obj.n, (SPATIAL_FLEXURE["properties"]["n"]["default"],) * len(FIELDS)
+    if key == "dh":
+        return obj.dh, tuple(given[k] for k in ("d", "theta_deg", "a", "alpha_deg"))
+    value = getattr(obj, key)
+    if key == "base":  # a branch's base pose: each of its keys
+        return ({k: _plain(getattr(value, k)) for k in given},
+                {k: pytest.approx(_plain(v), rel=1e-14) for k, v in given.items()})
+    if key == "angle_deg":
+        return value, pytest.approx(given, rel=1e-14)
+    return _plain(value), _plain(given)
+
+
+def built_and_given():
+    """``{label: (object built, the options it was given)}`` of :data:`MECHANISM` and
+    :data:`SPATIAL`."""
+    import yaml
+
+    from sc_casadi.scenario import parse_scenario
+    out = {}
+    for space, text in (("planar", MECHANISM), ("spatial", SPATIAL)):
+        sc, data = parse_scenario(text), yaml.safe_load(text)
+        model, mech = data["model"], sc.chain
+        out[f"{space} base"] = (mech.base, model["base"])
+        branch = model["branches"][0]
+        out[f"{space} branch"] = (
+            type("Branch", (), {"mount": mech.mounts["arm"],
+                                "base": mech.chains["arm"].base})(), branch)
+        out[f"{space} spring"] = (mech.springs["s"], model["springs"][0])
+        out[f"{space} closure"] = (mech.constraints["k"], model["closures"][0])
+        contacts = {c["name"]: c for c in model["contacts"]}
+        out[f"{space} point"] = (mech.points["q"] if space == "spatial" else None, None)
+        if space == "planar":
+            out["planar contact"] = (mech.constraints["disc"], contacts["disc"])
+            out["planar strip contact"] = (sc.contacts["block"], contacts["block"])
+            out["planar circle"] = (mech.constraints["disc"].surface, contacts["disc"]["circle"])
+            out["planar half_plane"] = (mech.constraints["wall"].surface,
+                                        contacts["wall"]["half_plane"])
+            out["planar polygon"] = (sc.contacts["block"].surface,
+                                     contacts["block"]["polygon"])
+            continue
+        out["spatial contact"] = (mech.constraints["floor"], contacts["floor"])
+        out["spatial plane"] = (mech.constraints["floor"].surface, contacts["floor"]["plane"])
+        out["spatial sphere"] = (mech.constraints["ball"].surface, contacts["ball"]["sphere"])
+        out["spatial point"] = (mech.points["q"], model["points"]["q"])
+        elements = {e.name: e for e in mech.elements}
+        items = {next(iter(i.values()))["name"]: next(iter(i.values())) for i in model["chain"]}
+        for kind, names in (("flexure", "adg"), ("link", "be"), ("pin", "p")):
+            out[f"spatial {kind}"] = [(elements[n], items[n]) for n in names]
+        out["spatial dh"] = [(type("DH", (), items["b"]["dh"])(), items["b"]["dh"])]
+        for load, item in zip(sc.loads, data["loads"]):
+            (kind, opts), = item.items()
+            out[f"spatial {kind}"] = (load, opts)
+    return out
+
+
+def test_every_key_of_every_kind_of_both_spaces_reaches_what_is_built():
+    found = built_and_given()
+    read = set()
+    for label, _, table in every_fragment():
+        if label.startswith("planar ") and label[7:] in ELEMENT_OR_LOAD + ("point",):
+            continue  # the planar elements, loads and points: checked above
+        pairs = found[label]
+        for obj, given in (pairs if isinstance(pairs, list) else [pairs]):
+            for key in given:
+                if key in table and table[key] is not None and label != "spatial dh":
+                    value, want = _read(obj, key, given[key])
+                    assert value == want, (label, key)
+                    read.add((label, key))
+    # every key the builder passes on is given in one of the files and read back
+    passed = {(label, key) for label, f, t in every_fragment() for key in f["properties"]
+              if t[key] is not None and not (label.startswith("planar ") and label[7:] in
+                                             ELEMENT_OR_LOAD + ("point",))}
+    assert passed - read == {("spatial dh", k) for k in ("d", "theta_deg", "a", "alpha_deg")}
+    # the dh mapping is read back as the link's dh tuple (spatial link, key dh)
+    assert ("spatial link", "dh") in read
+    assert built_and_given_auto_n() == {"d": 1e-4}
+
+
+def built_and_given_auto_n():
+    from sc_casadi.scenario import parse_scenario
+    return parse_scenario(SPATIAL).auto_n
+
+
+ELEMENT_OR_LOAD = ("flexure", "link", "pin", "force", "moment", "tendon", "gravity")
+
+
+def test_every_key_of_every_kind_left_out_is_built_at_the_schemas_default():
+    from sc_casadi.scenario import parse_scenario
+    planar = parse_scenario(
+        "name: d\nmodel:\n  chain:\n    - flexure: {name: a, length: 1.0, EI: 1.0}\n"
+        "  branches:\n    - {name: arm, chain: [{link: {name: c, length: 1.0}}]}\n"
+        "  points:\n    p: {frame: a}\n    q: {frame: c}\n"
+        "  closures:\n    - {between: [p, q]}\n"
+        "  contacts:\n    - {point: p, circle: {center: [5.0, 5.0], radius: 1.0}}\n"
+        "    - {flexure: a, half_plane: {through: [0.0, -5.0], normal: [0.0, 1.0]}}\n")
+    spatial = parse_scenario(
+        "name: d\nmodel:\n  space: spatial\n  chain:\n"
+        "    - flexure: {name: a, length: 1.0, EI_y: 1.0, EI_z: 1.0, GJ: 1.0}\n"
+        "    - link: {name: b, dh: {}}\n    - pin: {name: p}\n"
+        "  branches:\n    - {name: arm, chain: [{link: {name: c, length: 1.0}}]}\n"
+        "  points:\n    t: {frame: p}\n    u: {frame: c}\n"
+        "  closures:\n    - {between: [t, u]}\n"
+        "  contacts:\n    - {point: t, sphere: {center: [5.0, 5.0, 5.0], radius: 1.0}}\n")
+    from sc_casadi.model.spatial import FIELDS
+    objects = {
+        "planar base": planar.chain.base, "spatial base": spatial.chain.base,
+        "planar branch": type("B", (), {"mount": planar.chain.mounts["arm"]})(),
+        "spatial branch": type("B", (), {"mount": spatial.chain.mounts["arm"]})(),
+        "planar closure": planar.chain.constraints["closure_0"],
+        "spatial closure": spatial.chain.constraints["closure_0"],
+        "planar strip contact": planar.contacts["contact_1"],
+        "planar circle": planar.chain.constraints["contact_0"].surface,
+        "planar half_plane": planar.contacts["contact_1"].surface,
+        "spatial sphere": spatial.chain.constraints["contact_0"].surface,
+        "spatial point": spatial.chain.points["t"],
+        "spatial flexure": spatial.chain.elements[0], "spatial link": spatial.chain.elements[1],
+        "spatial pin": spatial.chain.elements[2],
+        "spatial dh": type("DH", (), dict(zip(("d", "theta_deg", "a", "alpha_deg"),
+                                              spatial.chain.elements[1].dh)))(),
+    }
+    checked = set()
+    for label, fragment, table in every_fragment():
+        if label not in objects:
+            continue
+        for key, sub in fragment["properties"].items():
+            if "default" not in sub or table[key] is None:
+                continue
+            value = getattr(objects[label], key)
+            want = (tuple([sub["default"]] * len(FIELDS)) if (label, key) ==
+                    ("spatial flexure", "n") else _plain(sub["default"]))
+            assert _plain(value) == want, (label, key)
+            checked.add((label, key))
+    defaulted = {(label, key) for label, f, t in every_fragment() if label in objects
+                 for key, sub in f["properties"].items() if "default" in sub and t[key]}
+    assert checked == defaulted and len(checked) >= 25

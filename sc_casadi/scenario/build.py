@@ -21,6 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ScCasadiError, ScenarioError
+from ..model import spatial as spatial_model
+from ..model import spatial_constraints as spatial_joins
+from ..model import spatial_loads
 from ..model.assembly import Chain, Point
 from ..model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
 from ..model.contact_along import StripContact
@@ -29,15 +32,49 @@ from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
 from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
+from ..model.spatial import FIELDS
+from ..model.spatial_mechanism import SpatialMechanism
 from .messages import did_you_mean
 from .options import References, complete_options, perturbation_options
-from .schema import ELEMENT, LOAD, POINT, default
-from .spatial import build_spatial, is_spatial
+from .schema import (
+    BASE,
+    BRANCH,
+    CIRCLE,
+    CLOSURE,
+    CONTACT,
+    ELEMENT,
+    HALF_PLANE,
+    LOAD,
+    POINT,
+    POLYGON,
+    SPRING,
+    default,
+)
+from .spatial import (
+    SPATIAL_BASE,
+    SPATIAL_BRANCH,
+    SPATIAL_CLOSURE,
+    SPATIAL_CONTACT,
+    SPATIAL_ELEMENT,
+    SPATIAL_LINK,
+    SPATIAL_LOAD,
+    SPATIAL_PLANE,
+    SPATIAL_POINT,
+    SPATIAL_SPHERE,
+    SPATIAL_SPRING,
+    is_spatial,
+)
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
            "element_paths", "point_or_frame", "constructor_arguments", "constructor",
-           "ELEMENT_ARGUMENTS", "LOAD_ARGUMENTS", "POINT_ARGUMENTS"]
+           "Space", "SPACES", "RESERVED", "ELEMENT_ARGUMENTS", "LOAD_ARGUMENTS",
+           "POINT_ARGUMENTS", "BASE_ARGUMENTS", "BRANCH_ARGUMENTS", "SPRING_ARGUMENTS",
+           "CLOSURE_ARGUMENTS", "CONTACT_ARGUMENTS", "STRIP_CONTACT_ARGUMENTS",
+           "CIRCLE_ARGUMENTS", "HALF_PLANE_ARGUMENTS", "POLYGON_ARGUMENTS",
+           "SPATIAL_ELEMENT_ARGUMENTS", "DH_ARGUMENTS", "SPATIAL_LOAD_ARGUMENTS",
+           "SPATIAL_BASE_ARGUMENTS", "SPATIAL_BRANCH_ARGUMENTS", "SPATIAL_CLOSURE_ARGUMENTS",
+           "SPATIAL_CONTACT_ARGUMENTS"]
 
 
 # -- gate 4: cross references and construction ----------------------------------------------
@@ -128,64 +165,39 @@ def _wrap(doc, path, make, subjects=None):
 
 
 def build_scenario(data, doc):
-    if is_spatial(data):  # model.space: spatial (scenario/spatial.py)
-        return finish(data, doc, *build_spatial(data, doc, _wrap, _unknown))
+    """The :class:`Scenario` of a validated file (planar or ``model.space: spatial``): every
+    element, point, branch, spring, closure, contact and load built from its schema fragment
+    (:func:`constructor_arguments`), by the one construction of both spaces (:data:`SPACES`),
+    errors at their key paths."""
+    space = SPACES["spatial" if is_spatial(data) else "planar"]
     model = data["model"]
     errors = []
 
     # Elements and names: the main chain, then the branches (a tree).
-    names = {}  # frame name -> key path of where it is defined
-    chains = [("main", None, ("model", "chain"), model["chain"], None)]
-    for b, spec in enumerate(model.get("branches") or []):
-        path = ("model", "branches", b)
-        bname = spec["name"]
-        if bname in ("base", "main") or bname in names:
-            errors.append(doc.error(path + ("name",), f"the name {bname!r} is already used "
-                                    f"{'(reserved)' if bname in ('base', 'main') else ''}; "
-                                    "branch and element names must be unique"))
-            continue
-        names[bname] = path
-        mount = spec.get("mount", default("model.branches[].mount"))
-        chains.append((bname, mount, path + ("chain",), spec["chain"], spec.get("base", {})))
-    built_chains = []
-    for cname, mount, cpath, items, cbase in chains:
-        elements = []
-        for i, kind, opts in _items(items):
-            path = cpath + (i, kind)
-            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
-            npath = path + ("name",) if "name" in opts else path
-            if name in ("base", "main"):
-                errors.append(doc.error(npath, f"the name {name!r} is reserved for the base "
-                                               "frame; choose another name"))
-                continue
-            if name in names:
-                errors.append(doc.error(npath, f"the name {name!r} is already used by "
-                                               f"{format_path(names[name])}; element names "
-                                               f"must be unique (they name frames)"))
-                continue
-            names[name] = cpath + (i,)
-            if (kind == "flexure" and "allowable_stress" in opts and "EI" in opts
-                    and not ("E" in opts and "c" in opts)):
-                errors.append(doc.error(path + ("allowable_stress",), (
-                    "an allowable stress needs the flexure's stress, and EI alone gives none: "
-                    "give E with width and thickness instead of EI, or E and c (the outer-fibre "
-                    "distance) beside EI, or remove allowable_stress")))
-            elements.append((i, kind, name, opts, path))
-        built_chains.append((cname, mount, cpath, elements, cbase))
+    chains = _named_chains(model, doc, errors)
+    if space.name == "planar":
+        for _, _, _, elements in chains:
+            for _, kind, _, opts, path in elements:
+                if (kind == "flexure" and "allowable_stress" in opts and "EI" in opts
+                        and not ("E" in opts and "c" in opts)):
+                    errors.append(doc.error(path + ("allowable_stress",), (
+                        "an allowable stress needs the flexure's stress, and EI alone gives "
+                        "none: give E with width and thickness instead of EI, or E and c (the "
+                        "outer-fibre distance) beside EI, or remove allowable_stress")))
     raise_all(errors)
-
-    built, per_chain = [], []
-    for cname, mount, cpath, elements, cbase in built_chains:
-        mine = [_wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o))
-                for _, kind, name, opts, path in elements]
-        built += mine
-        per_chain.append((cname, mount, cpath, mine, cbase))
+    per_chain = [(cname, cpath, spec, [
+        _wrap(doc, path, lambda k=kind, n=name, o=opts: space.element(k, n, o))
+        for _, kind, name, opts, path in elements]) for cname, cpath, spec, elements in chains]
+    built = [e for *_, mine in per_chain for e in mine]
     frames = ["base"]  # then each chain's: a branch's base frame takes the branch's name
-    for k, (cname, _, _, mine, _) in enumerate(per_chain):
-        frames += ([cname] if k else []) + [e.name for e in mine]
-    for _, mount, cpath, _, _ in per_chain[1:]:
-        if mount not in frames:
-            errors.append(doc.error(cpath[:-1] + ("mount",), _unknown("frame", mount, frames)))
+    for cname, cpath, spec, mine in per_chain:
+        if spec is not None:
+            mount = spec.get("mount", space.branch["properties"]["mount"]["default"])
+            if mount not in frames:  # a frame of the chains listed before it
+                errors.append(doc.error(cpath[:-1] + ("mount",),
+                                        _unknown("frame", mount, frames)))
+            frames.append(cname)
+        frames += [e.name for e in mine]
     raise_all(errors)
     joints = {e.name: e for e in built if e.nq > 0}
     by_name = {e.name: e for e in built}
@@ -197,58 +209,100 @@ def build_scenario(data, doc):
         if spec["frame"] not in frames:
             errors.append(doc.error(path + ("frame",), _unknown("frame", spec["frame"], frames)))
             continue
-        points[pname] = _wrap(doc, path, lambda s=spec: constructor("point")(
-            **constructor_arguments(POINT, POINT_ARGUMENTS, "point", s)))
+        points[pname] = _wrap(doc, path, lambda s=spec: space.point(
+            **constructor_arguments(space.point_fragment, POINT_ARGUMENTS, "point", s)))
     raise_all(errors)
     point_names = list(points)
 
-    base_pose = _pose(model.get("base", {}), "model.base")
+    base = _wrap(doc, ("model", "base"), lambda: space.base(model.get("base") or {}))
     if not any(model.get(k) for k in MECHANISM_KEYS):
-        chain = _wrap(doc, ("model",), lambda: Chain(
-            [e for e in built], points=points, base=base_pose), _point_paths(points))
+        chain = _wrap(doc, ("model",), lambda: space.chain(built, points=points, base=base),
+                      _point_paths(points))
     else:
-        chain = _mechanism(model, per_chain, points, frames, base_pose, doc, errors)
-    strip_contacts = _strip_contacts(model, by_name, frames, doc, errors)
+        chain = _mechanism(model, per_chain, points, frames, base, space, doc, errors)
+    strip_contacts = _strip_contacts(model, by_name, frames, space, doc, errors)
     raise_all(errors)
-    # Loads.
+    loads = _loads(data, chain, points, frames, space, doc, errors)
+    return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
+                  strip_contacts)
+
+
+def _named_chains(model, doc, errors):
+    """``[(chain name, key path of its elements, its branch entry or None, [(index, kind,
+    element name, options, key path)])]`` of the main chain and the branches, every element
+    named (a name reserved or used before is an error, noted in ``errors``)."""
+    names = {}  # frame name -> key path of where it is defined
+    chains = [("main", ("model", "chain"), None)]
+    for b, spec in enumerate(model.get("branches") or []):
+        path = ("model", "branches", b)
+        bname = spec["name"]
+        if bname in RESERVED or bname in names:
+            errors.append(doc.error(path + ("name",), f"the name {bname!r} is " + (
+                "reserved" if bname in RESERVED else f"already used by "
+                f"{format_path(names[bname])}") + "; branch and element names must be "
+                "unique (they name frames)"))
+            continue
+        names[bname] = path
+        chains.append((bname, path + ("chain",), spec))
+    out = []
+    for cname, cpath, spec in chains:
+        elements = []
+        for i, kind, opts in _items(model["chain"] if spec is None else spec["chain"]):
+            path = cpath + (i, kind)
+            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+            npath = path + ("name",) if "name" in opts else path
+            if name in RESERVED:
+                errors.append(doc.error(npath, f"the name {name!r} is reserved for the base "
+                                               "frame; choose another name"))
+            elif name in names:
+                errors.append(doc.error(npath, f"the name {name!r} is already used by "
+                                               f"{format_path(names[name])}; element names "
+                                               f"must be unique (they name frames)"))
+            else:
+                names[name] = cpath + (i,)
+                elements.append((i, kind, name, opts, path))
+        out.append((cname, cpath, spec, elements))
+    return out
+
+
+#: Frame names no element or branch may take: the base frame's, and the main chain's.
+RESERVED = ("base", "main")
+
+
+def _loads(data, chain, points, frames, space, doc, errors):
+    """The loads of ``data``, each from its schema fragment, at their key paths."""
     loads = []
     for i, kind, opts in _items(data.get("loads") or []):
         path = ("loads", i, kind)
-        if kind == "force":
-            if opts["at"] not in points:
-                errors.append(doc.error(path + ("at",), _unknown("point", opts["at"],
-                                                                 point_names)))
-                continue
-            loads.append(_wrap(doc, path, lambda o=opts: _load("force", o)))
-        elif kind == "gravity":
-            gravity = _wrap(doc, path, lambda o=opts: _load("gravity", o))
-            _wrap(doc, path, lambda g=gravity: g.check(chain))  # at its own key path
-            loads.append(gravity)
-        elif kind == "moment":
-            if not point_or_frame(opts["frame"], points, frames, path + ("frame",), doc,
-                                  errors, "frame"):
-                continue
-            loads.append(_wrap(doc, path, lambda o=opts: _load("moment", o)))
-        else:
-            route = opts["route"]
-            bad = False
-            for j, pt in enumerate(route):
-                if pt not in points:
-                    errors.append(doc.error(path + ("route", j),
-                                            _unknown("point", pt, point_names)))
-                    bad = True
-                elif j and route[j - 1] == pt:
-                    errors.append(doc.error(path + ("route", j),
-                                            f"the route passes {pt!r} twice in a row; "
-                                            f"remove one"))
-                    bad = True
-            if not bad:
-                loads.append(_wrap(doc, path, lambda o=opts: _load("tendon", o)))
+        if kind == "force" and opts["at"] not in points:
+            errors.append(doc.error(path + ("at",), _unknown("point", opts["at"], list(points))))
+            continue
+        if kind == "moment" and not point_or_frame(opts["frame"], points, frames,
+                                                   path + ("frame",), doc, errors, "frame"):
+            continue
+        if kind == "tendon" and not _route(opts["route"], points, path, doc, errors):
+            continue
+        load = _wrap(doc, path, lambda k=kind, o=opts: space.loads[k](**constructor_arguments(
+            space.load["properties"][k], space.load_arguments[k], k, o)))
+        _wrap(doc, path, lambda x=load: x.check(chain))  # at its own key path
+        loads.append(load)
     raise_all(errors)
     _wrap(doc, ("loads",), lambda: check_loads(loads, chain))
+    return loads
 
-    return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
-                  strip_contacts)
+
+def _route(route, points, path, doc, errors):
+    """Whether a tendon's route names points, none twice in a row (else errors noted)."""
+    good = True
+    for j, pt in enumerate(route):
+        if pt not in points:
+            errors.append(doc.error(path + ("route", j), _unknown("point", pt, list(points))))
+            good = False
+        elif j and route[j - 1] == pt:
+            errors.append(doc.error(path + ("route", j),
+                                    f"the route passes {pt!r} twice in a row; remove one"))
+            good = False
+    return good
 
 
 def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
@@ -376,89 +430,70 @@ def _auto_n(model):
 MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
 
 
-def _mechanism(model, per_chain, points, frames, base_pose, doc, errors):
-    """The model as a :class:`Mechanism`: the main chain, branches, springs, constraints
-    (``frames``: the frame names a scenario may refer to)."""
+def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
+    """The model as a mechanism (``space.mechanism``): the main chain, branches, springs and
+    constraints, each from its schema fragment (``frames``: the frame names a scenario may
+    refer to)."""
     chains, mounts = {}, {}
-    for cname, mount, cpath, elements, cbase in per_chain:
-        pose = Pose() if cbase is None else _pose(cbase, "model.branches[].base")
-        chains[cname] = _wrap(doc, cpath, lambda e=elements, p=pose: Chain(e, base=p))
-        mounts[cname] = mount or "base"
-    names = set(points)
-
-    def check_points(path, pnames):
-        ok = True
-        for j, pname in enumerate(pnames):
-            if pname not in names:
-                where = path + (j,) if len(pnames) > 1 else path
-                errors.append(doc.error(where, _unknown("point", pname, sorted(names))))
-                ok = False
-        return ok
-
+    for cname, cpath, spec, elements in per_chain:
+        if spec is None:
+            chains[cname] = _wrap(doc, cpath, lambda e=elements: space.chain(e))
+            continue
+        kw = _wrap(doc, cpath[:-1], lambda s=spec: constructor_arguments(
+            space.branch, space.branch_arguments, "branch", s))
+        mounts[cname] = kw.pop("mount")
+        chains[cname] = _wrap(doc, cpath, lambda e=elements, k=kw: space.chain(e, **k))
     springs, constraints, used = {}, {}, set()
-
-    def claim(path, name):
-        if name in used:
-            errors.append(doc.error(path, f"the name {name!r} is used by another spring, "
-                                          "closure or contact; give each its own name"))
-            return False
-        used.add(name)
-        return True
-
-    # Springs and closures both join two points: [a, b] under 'between'.
-    pairs = (
-        ("springs", "spring", springs,
-         lambda a, b, s: Spring(a, b, float(s["stiffness"]), s.get("rest_length"))),
-        ("closures", "closure", constraints,
-         lambda a, b, s: Closure(
-             a, b, s.get("kind", default("model.closures[].kind")),
-             float(s.get("angle_deg", default("model.closures[].angle_deg"))))),
-    )
-    for key, prefix, into, make in pairs:
+    subjects = _point_paths(points)
+    # Springs and closures join two points ('between'), a contact holds one ('point') or a
+    # whole flexure ('flexure': a contact along it, _strip_contacts).
+    for key, kind, into in (("springs", "spring", springs),
+                            ("closures", "closure", constraints),
+                            ("contacts", "contact", constraints)):
+        fragment, convert, make = space.joins[kind]
         for i, spec in enumerate(model.get(key) or []):
             path = ("model", key, i)
-            name = spec.get("name", f"{prefix}_{i}")
-            if check_points(path + ("between",), spec["between"]) and claim(path, name):
-                into[name] = _wrap(doc, path, lambda s=spec, m=make: m(*s["between"], s))
-    for i, spec in enumerate(model.get("contacts") or []):
-        path = ("model", "contacts", i)
-        name = spec.get("name", f"contact_{i}")
-        if "flexure" in spec:  # a contact along a flexure: solved by solve_contact
-            claim(path, name)
-            continue
-        if not (check_points(path + ("point",), [spec["point"]]) and claim(path, name)):
-            continue
-        surface = _surface(spec, path, frames, doc, errors)
-        if surface is not None:
-            constraints[name] = Contact(spec["point"], surface)
+            name = spec.get("name", f"{kind}_{i}")
+            subjects[("spring" if kind == "spring" else "constraint", name)] = path
+            good = True
+            for where, pname in ([(path + ("between", j), p)
+                                  for j, p in enumerate(spec["between"])] if "between" in spec
+                                 else [(path + ("point",), spec["point"])] if "point" in spec
+                                 else []):
+                if pname not in points:
+                    errors.append(doc.error(where, _unknown("point", pname, sorted(points))))
+                    good = False
+            if name in used:
+                errors.append(doc.error(path + ("name",) if "name" in spec else path,
+                                        f"the name {name!r} is used by another spring, "
+                                        "closure or contact; give each its own name"))
+                good = False
+            used.add(name)
+            if not good or "flexure" in spec:
+                continue
+            kw = constructor_arguments(fragment, convert, kind, spec)
+            if kind == "contact":
+                surface = _surface(spec, path, frames, space, doc, errors)
+                if surface is None:
+                    continue
+                kw["surface"] = surface
+            into[name] = _wrap(doc, path, lambda k=kw, m=make: m(**k))
     raise_all(errors)
-    subjects = _point_paths(points)
-    for key in ("springs", "closures", "contacts"):
-        for i, spec in enumerate(model.get(key) or []):
-            prefix = {"springs": "spring", "closures": "closure", "contacts": "contact"}[key]
-            subjects[("constraint", spec.get("name", f"{prefix}_{i}"))] = ("model", key, i)
-    return _wrap(doc, ("model",), lambda: Mechanism(
-        chains, mounts={c: m for c, m in mounts.items() if c != "main"}, points=points,
-        springs=springs, constraints=constraints, base=base_pose), subjects)
+    return _wrap(doc, ("model",), lambda: space.mechanism(
+        chains, mounts=mounts, points=points, springs=springs, constraints=constraints,
+        base=base), subjects)
 
 
-def _surface(spec, path, frames, doc, errors):
-    """The rigid surface of a contact entry (None, with the error noted, if its frame is
-    unknown)."""
-    shape = next(s for s in ("circle", "half_plane", "polygon") if s in spec)
-    surf = spec[shape]
-    frame = surf.get("frame", default(f"model.contacts[].{shape}.frame"))
-    if frame not in frames:
-        errors.append(doc.error(path + (shape, "frame"), _unknown("frame", frame, frames)))
+def _surface(spec, path, frames, space, doc, errors):
+    """The rigid surface of a contact entry, from its schema fragment (None, with the error
+    noted, if its frame is unknown)."""
+    shape = next(s for s in space.surfaces if s in spec)
+    fragment, convert, make = space.surfaces[shape]
+    kw = constructor_arguments(fragment, convert, shape, spec[shape])
+    if kw["frame"] not in frames:
+        errors.append(doc.error(path + (shape, "frame"), _unknown("frame", kw["frame"], frames)))
         return None
-    if shape == "circle":
-        return _wrap(doc, path + (shape,), lambda: Circle(
-            tuple(surf["center"]), float(surf["radius"]), frame))
-    if shape == "half_plane":
-        return _wrap(doc, path + (shape,), lambda: HalfPlane(
-            tuple(surf["through"]), tuple(surf["normal"]), frame))
-    return _wrap(doc, path + (shape,), lambda: Polygon(
-        tuple(tuple(v) for v in surf["vertices"]), frame))
+    return _wrap(doc, path + (shape,), lambda: make(**kw))
 
 
 def _check_contact_analysis(kind, opts, path, model, doc, errors):
@@ -482,8 +517,9 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
 CONTACT_ANALYSES = ("equilibrium", "sweep", "stiffness")
 
 
-def _strip_contacts(model, by_name, frames, doc, errors):
-    """``{name: StripContact}`` of the contacts along flexures."""
+def _strip_contacts(model, by_name, frames, space, doc, errors):
+    """``{name: StripContact}`` of the contacts along flexures, each from its schema
+    fragment (:data:`STRIP_CONTACT_ARGUMENTS`)."""
     out = {}
     for i, spec in enumerate(model.get("contacts") or []):
         if "flexure" not in spec:
@@ -500,20 +536,19 @@ def _strip_contacts(model, by_name, frames, doc, errors):
                 "smooth-curvature flexure or a link" + (f" (flexures: {', '.join(flexures)})"
                                                         if flexures else ""))))
             continue
-        surface = _surface(spec, path, frames, doc, errors)
+        surface = _surface(spec, path, frames, space, doc, errors)
         if surface is None:
             continue
-        stations = int(spec.get("stations", default("model.contacts[].stations")))
         name = spec.get("name", f"contact_{i}")
         other = next((c for c in out.values() if c.flexure == e.name), None)
         if other is not None and other.surface.frame != surface.frame:
-            errors.append(doc.error(path + (next(k for k in ("circle", "half_plane", "polygon")
-                                                 if k in spec), "frame"), (
+            errors.append(doc.error(path + (next(k for k in space.surfaces if k in spec),
+                                            "frame"), (
                 f"the surfaces on flexure {e.name!r} are fixed in one frame: another contact "
                 f"on it has {other.surface.frame!r}, this one {surface.frame!r}")))
             continue
-        out[name] = _wrap(doc, path, lambda s=surface, n=stations, f=e.name:
-                          StripContact(f, s, n))
+        kw = constructor_arguments(CONTACT, STRIP_CONTACT_ARGUMENTS, "contact", spec)
+        out[name] = _wrap(doc, path, lambda s=surface, k=kw: StripContact(surface=s, **k))
     return out
 
 
@@ -529,16 +564,52 @@ def _terms(v):
     return int(v)
 
 
+def _field_terms(v):
+    """A spatial flexure's n: one count for every field, or per field (0 where not given)."""
+    return tuple(int(v.get(f, 0)) for f in FIELDS) if isinstance(v, dict) else int(v)
+
+
 def _as_written(v):
     return v
 
 
-# How each key of an element's or a load's options (its schema fragment, schema.ELEMENT and
-# schema.LOAD) reaches its constructor: the key is the constructor's argument of that name,
-# its value converted by the function; None: not an argument, the builder reads it elsewhere
-# (an element's name; a flexure's tolerance is n: auto's, see _auto_n). A key the schema has
-# and this table does not stops every build of that kind (:func:`constructor_arguments`): a
-# key added to the format cannot be forgotten here.
+def _corners(v):
+    return tuple(tuple(x) for x in v)
+
+
+class _Spread(dict):
+    """A key whose value is several constructor arguments (``between: [a, b]``)."""
+
+
+def _between(v):
+    return _Spread(a=v[0], b=v[1])
+
+
+def _planar_base(spec):
+    """The :class:`Pose` of a planar ``base`` mapping, missing keys at the schema's defaults."""
+    return Pose.from_deg(**constructor_arguments(BASE, BASE_ARGUMENTS, "base", spec))
+
+
+def _spatial_base(spec):
+    """The :class:`SpatialBase` of a spatial ``base`` mapping."""
+    return spatial_model.SpatialBase(**constructor_arguments(
+        SPATIAL_BASE, SPATIAL_BASE_ARGUMENTS, "base", spec))
+
+
+def _dh(spec):
+    """A spatial link's Denavit-Hartenberg tuple, in :data:`DH_ARGUMENTS`' order."""
+    kw = constructor_arguments(SPATIAL_LINK["properties"]["dh"], DH_ARGUMENTS, "dh", spec)
+    return tuple(kw[k] for k in DH_ARGUMENTS)
+
+
+# How each key of an item's options (its schema fragment: schema.ELEMENT, schema.LOAD, ...,
+# and the spatial format's) reaches its constructor: the key is the constructor's argument of
+# that name, its value converted by the function (a _Spread value: several arguments); None:
+# not an argument, the builder reads it elsewhere (an element's or a spring's name, a branch's
+# chain; a flexure's tolerance is n: auto's, see _auto_n; a contact's surface, built from its
+# own fragment by _surface; a point contact's stations and a contact along a flexure's point,
+# each the other kind's). A key the schema has and its table does not stops every build of
+# that kind (:func:`constructor_arguments`): a key added to the format cannot be forgotten here.
 ELEMENT_ARGUMENTS = {
     "flexure": {"name": None, "length": float, "EI": float, "E": float, "width": float,
                 "thickness": float, "c": float, "allowable_stress": float, "n": _terms,
@@ -553,7 +624,37 @@ LOAD_ARGUMENTS = {
     "tendon": {"tension": _as_written, "route": tuple},
     "gravity": {"g": tuple},
 }
-POINT_ARGUMENTS = {"frame": _as_written, "at": _floats, "s": float}
+POINT_ARGUMENTS = {"frame": _as_written, "at": _floats, "s": float}  # planar and spatial
+BASE_ARGUMENTS = {"x": float, "y": float, "angle_deg": float}
+BRANCH_ARGUMENTS = {"name": None, "mount": _as_written, "base": _planar_base, "chain": None}
+SPRING_ARGUMENTS = {"name": None, "between": _between, "stiffness": float,  # and spatial
+                    "rest_length": float}
+CLOSURE_ARGUMENTS = {"name": None, "between": _between, "kind": _as_written,
+                     "angle_deg": float}
+_SURFACE = {"circle": None, "half_plane": None, "polygon": None}
+CONTACT_ARGUMENTS = {"name": None, "point": _as_written, "flexure": None, "stations": None,
+                     **_SURFACE}
+STRIP_CONTACT_ARGUMENTS = {"name": None, "point": None, "flexure": _as_written,
+                           "stations": int, **_SURFACE}
+CIRCLE_ARGUMENTS = {"center": tuple, "radius": float, "frame": _as_written}  # and sphere
+HALF_PLANE_ARGUMENTS = {"through": tuple, "normal": tuple, "frame": _as_written}  # and plane
+POLYGON_ARGUMENTS = {"vertices": _corners, "frame": _as_written}
+
+SPATIAL_ELEMENT_ARGUMENTS = {
+    "flexure": {"name": None, "length": float, "EI_y": float, "EI_z": float, "GJ": float,
+                "E": float, "G": float, "nu": float, "width": float, "thickness": float,
+                "allowable_stress": float, "n": _field_terms, "tolerance": None,
+                "rest_curvature": _floats, "mass_per_length": float, "steps": int},
+    "link": {"name": None, "length": float, "dh": _dh, "mass": float, "com": _floats},
+    "pin": {"name": None, "axis": _floats, "stiffness": float, "rest_angle_deg": float},
+}
+DH_ARGUMENTS = {"d": float, "theta_deg": float, "a": float, "alpha_deg": float}  # in order
+SPATIAL_LOAD_ARGUMENTS = dict(LOAD_ARGUMENTS, moment={"frame": _as_written, "value": tuple})
+SPATIAL_BASE_ARGUMENTS = {"x": float, "y": float, "z": float, "rpy_deg": _floats}
+SPATIAL_BRANCH_ARGUMENTS = dict(BRANCH_ARGUMENTS, base=_spatial_base)
+SPATIAL_CLOSURE_ARGUMENTS = {"name": None, "between": _between, "kind": _as_written,
+                             "axis": _floats}
+SPATIAL_CONTACT_ARGUMENTS = {"name": None, "point": _as_written, "plane": None, "sphere": None}
 
 
 def constructor(kind):
@@ -581,7 +682,11 @@ def constructor_arguments(fragment, convert, kind, opts):
             value = sub["default"]
         else:
             continue
-        kw[key] = how(value)
+        value = how(value)
+        if isinstance(value, _Spread):
+            kw.update(value)
+        else:
+            kw[key] = value
     return kw
 
 
@@ -595,15 +700,64 @@ def _element(kind, name, o):
     return constructor(kind)(name, **kw)
 
 
-def _load(kind, o):
-    return constructor(kind)(**constructor_arguments(LOAD["properties"][kind],
-                                                     LOAD_ARGUMENTS[kind], kind, o))
+def _spatial_element(kind, name, o):
+    if o.get("n") == "auto":  # n: auto starts at the default n
+        o = {k: v for k, v in o.items() if k != "n"}
+    kw = constructor_arguments(SPATIAL_ELEMENT["properties"][kind],
+                               SPATIAL_ELEMENT_ARGUMENTS[kind], kind, o)
+    make = {"flexure": spatial_model.SpatialFlexure, "link": spatial_model.SpatialLink,
+            "pin": spatial_model.SpatialPin}[kind]
+    if kind == "flexure" and "GJ" not in kw:  # a rectangle: E, width, thickness, G or nu
+        return make.from_section(name, **kw)
+    return make(name, **kw)
 
 
-def _pose(spec, path):
-    """The pose of a ``base`` mapping at key path ``path``, missing keys at their defaults."""
-    return Pose.from_deg(*(float(spec.get(k, default(f"{path}.{k}")))
-                           for k in ("x", "y", "angle_deg")))
+@dataclass(frozen=True)
+class Space:
+    """What the one construction builds a planar or a spatial file with: each kind's schema
+    fragment, its table of arguments (``*_ARGUMENTS``) and its model class."""
+
+    name: str
+    element: object  # (kind, name, options) -> element
+    point_fragment: dict
+    point: type
+    base: object  # base mapping -> pose
+    chain: type
+    mechanism: type
+    branch: dict
+    branch_arguments: dict
+    joins: dict  # spring, closure, contact: (fragment, table, class)
+    surfaces: dict  # shape key: (fragment, table, class)
+    load: dict
+    load_arguments: dict
+    loads: dict  # kind: class
+
+
+#: The construction of each ``model.space``.
+SPACES = {
+    "planar": Space(
+        "planar", _element, POINT, Point, _planar_base, Chain, Mechanism, BRANCH,
+        BRANCH_ARGUMENTS,
+        {"spring": (SPRING, SPRING_ARGUMENTS, Spring),
+         "closure": (CLOSURE, CLOSURE_ARGUMENTS, Closure),
+         "contact": (CONTACT, CONTACT_ARGUMENTS, Contact)},
+        {"circle": (CIRCLE, CIRCLE_ARGUMENTS, Circle),
+         "half_plane": (HALF_PLANE, HALF_PLANE_ARGUMENTS, HalfPlane),
+         "polygon": (POLYGON, POLYGON_ARGUMENTS, Polygon)},
+        LOAD, LOAD_ARGUMENTS,
+        {"force": Force, "moment": Moment, "tendon": Tendon, "gravity": Gravity}),
+    "spatial": Space(
+        "spatial", _spatial_element, SPATIAL_POINT, spatial_model.SpatialPoint, _spatial_base,
+        spatial_model.SpatialChain, SpatialMechanism, SPATIAL_BRANCH, SPATIAL_BRANCH_ARGUMENTS,
+        {"spring": (SPATIAL_SPRING, SPRING_ARGUMENTS, spatial_joins.SpatialSpring),
+         "closure": (SPATIAL_CLOSURE, SPATIAL_CLOSURE_ARGUMENTS, spatial_joins.SpatialClosure),
+         "contact": (SPATIAL_CONTACT, SPATIAL_CONTACT_ARGUMENTS, spatial_joins.SpatialContact)},
+        {"plane": (SPATIAL_PLANE, HALF_PLANE_ARGUMENTS, spatial_joins.SpatialPlane),
+         "sphere": (SPATIAL_SPHERE, CIRCLE_ARGUMENTS, spatial_joins.Sphere)},
+        SPATIAL_LOAD, SPATIAL_LOAD_ARGUMENTS,
+        {"force": spatial_loads.SpatialForce, "moment": spatial_loads.SpatialMoment,
+         "tendon": spatial_loads.SpatialTendon, "gravity": spatial_loads.SpatialGravity}),
+}
 
 
 def point_or_frame(name, points, frames, path, doc, errors, what="point or frame"):

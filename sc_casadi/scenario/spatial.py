@@ -3,8 +3,9 @@
 A spatial file has the top-level keys of a planar one; its ``model`` and ``loads`` take the
 spatial elements, points, base and loads below (every key typed, documented and validated
 as the planar ones are: :data:`SPATIAL_SCENARIO_SCHEMA` is :data:`SCENARIO_SCHEMA` with
-``model`` and ``loads`` replaced). :func:`is_spatial` picks the schema, and
-:func:`build_spatial` the construction, from ``model.space``.
+``model`` and ``loads`` replaced). :func:`is_spatial` picks the schema from ``model.space``;
+:func:`~sc_casadi.scenario.build.build_scenario` builds both spaces by one construction, each
+item from its fragment here (``SPACES["spatial"]`` there).
 
 Examples
 --------
@@ -25,39 +26,20 @@ Examples
 import copy
 
 from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
-from ..model.spatial import (
-    DEFAULT_STEPS,
-    FIELDS,
-    MAX_TERMS,
-    SpatialBase,
-    SpatialChain,
-    SpatialFlexure,
-    SpatialLink,
-    SpatialPin,
-    SpatialPoint,
-)
-from ..model.spatial_constraints import (
-    SPATIAL_CLOSURE_KINDS,
-    SpatialClosure,
-    SpatialContact,
-    SpatialPlane,
-    SpatialSpring,
-    Sphere,
-)
-from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
-from ..model.spatial_mechanism import SpatialMechanism
+from ..model.spatial import DEFAULT_STEPS, FIELDS, MAX_TERMS, SpatialFlexure
+from ..model.spatial_constraints import SPATIAL_CLOSURE_KINDS
 from .schema import BETWEEN, NAME_PATTERN, SCENARIO_SCHEMA, SPRING, SURFACE_FRAME, core_default
 from .schema import name_schema as _name
 from .schema import number_schema as _number
 from .schema import object_schema as _object
 from .schema import one_of_kinds as _one_of_kinds
 from .schema import positive_schema as _positive
-from .yamlio import format_path, raise_all
 
 __all__ = ["SPATIAL_SCENARIO_SCHEMA", "SPATIAL_MODEL", "SPATIAL_FLEXURE", "SPATIAL_LINK",
            "SPATIAL_PIN", "SPATIAL_POINT", "SPATIAL_BASE", "SPATIAL_LOAD", "SPACES",
            "SPATIAL_BRANCH", "SPATIAL_SPRING", "SPATIAL_CLOSURE", "SPATIAL_CONTACT",
-           "is_spatial", "build_spatial", "SPATIAL_DOC_TABLES"]
+           "SPATIAL_ELEMENT", "SPATIAL_PLANE", "SPATIAL_SPHERE", "is_spatial",
+           "SPATIAL_DOC_TABLES"]
 
 SPACES = ("planar", "spatial")
 _N = core_default(SpatialFlexure, "n")[0]
@@ -314,9 +296,6 @@ SPATIAL_CONTACT = _object(
     **{"x-oneOf-message": "give the surface as exactly one of plane or sphere"},
 )
 
-# The keys that make a spatial model a mechanism (SpatialMechanism) rather than one chain.
-SPATIAL_MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
-
 SPATIAL_MODEL = _object(
     "A spatial mechanism (space: spatial): a serial chain of spatial elements from a fixed "
     "base and named points, every frame a pose in SE(3); optionally branches (a tree), "
@@ -406,219 +385,6 @@ SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"]["design
     "x-oneOf-message": "design (and inverse statics) is not available for spatial models yet "
                        "(model.space: spatial): solve the equilibrium for candidate values "
                        "in separate files, or design the planar model of the mechanism"}
-
-
-def _defaults(schema, opts):
-    return {k: v["default"] for k, v in schema["properties"].items()
-            if "default" in v and k not in opts}
-
-
-def _element(kind, name, o):
-    if kind == "flexure":
-        kw = {}
-        if "n" in o and o["n"] != "auto":  # n: auto starts at the default n
-            n = o["n"]
-            kw["n"] = tuple(int(n.get(f, 0)) for f in FIELDS) if isinstance(n, dict) else int(n)
-        if "rest_curvature" in o:
-            kw["rest_curvature"] = tuple(float(v) for v in o["rest_curvature"])
-        if "steps" in o:
-            kw["steps"] = int(o["steps"])
-        if "allowable_stress" in o:
-            kw["allowable_stress"] = float(o["allowable_stress"])
-        if "mass_per_length" in o:
-            kw["mass_per_length"] = float(o["mass_per_length"])
-        if "GJ" in o:
-            return SpatialFlexure(name, float(o["length"]), float(o["GJ"]), float(o["EI_y"]),
-                                  float(o["EI_z"]), **kw)
-        return SpatialFlexure.from_section(
-            name, float(o["length"]), float(o["E"]), float(o["width"]), float(o["thickness"]),
-            G=float(o["G"]) if "G" in o else None, nu=float(o["nu"]) if "nu" in o else None,
-            **kw)
-    if kind == "link":
-        com = tuple(float(v) for v in o["com"]) if "com" in o else None
-        mass = float(o.get("mass", 0.0))
-        if "length" in o:
-            return SpatialLink(name, length=float(o["length"]), mass=mass, com=com)
-        dh = o["dh"]
-        return SpatialLink(name, dh=tuple(float(dh.get(k, 0.0)) for k in
-                                          ("d", "theta_deg", "a", "alpha_deg")),
-                           mass=mass, com=com)
-    return SpatialPin(name, tuple(float(v) for v in o.get("axis", (0.0, 0.0, 1.0))),
-                      float(o.get("stiffness", 0.0)), float(o.get("rest_angle_deg", 0.0)))
-
-
-def build_spatial(data, doc, wrap, unknown):
-    """The spatial chain and loads of a validated spatial file: ``(chain, loads, joints,
-    by_name, points, point_names, frames)``, errors at their key paths (``wrap`` and
-    ``unknown``: the build's helpers that map core errors to key paths and name choices)."""
-    model = data["model"]
-    errors, names, elements = [], {"base": None}, []
-    chains = [("main", ("model", "chain"), model["chain"], None, None)]
-    for k, spec in enumerate(model.get("branches") or []):
-        path = ("model", "branches", k)
-        bname = spec["name"]
-        if bname in ("base", "main") or bname in names:
-            errors.append(doc.error(path + ("name",), f"the name {bname!r} is "
-                                    f"{'reserved' if bname in ('base', 'main') else 'already used'}"
-                                    "; branch and element names must be unique (they name "
-                                    "frames)"))
-            continue
-        names[bname] = path
-        chains.append((bname, path + ("chain",), spec["chain"], spec.get("base", {}),
-                       spec.get("mount", "base")))
-    per_chain = []
-    for cname, cpath, items, cbase, mount in chains:
-        mine = []
-        for i, item in enumerate(items):
-            (kind, opts), = item.items()
-            opts = opts or {}
-            path = cpath + (i, kind)
-            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
-            npath = path + ("name",) if "name" in opts else path
-            if name in names or name == "main":
-                what = ("reserved for the base frame" if name in ("base", "main")
-                        else f"already used by {format_path(names[name])}")
-                errors.append(doc.error(npath, f"the name {name!r} is {what}; element names "
-                                               "must be unique (they name frames)"))
-                continue
-            names[name] = path
-            mine.append(wrap(doc, path, lambda k=kind, n=name, o=opts: _element(k, n, o)))
-        elements += mine
-        per_chain.append((cname, cpath, mine, cbase, mount))
-    raise_all(errors)
-    frames = ["base"]
-    for k, (cname, cpath, mine, _, mount) in enumerate(per_chain):
-        if k and mount not in frames:
-            errors.append(doc.error(cpath[:-1] + ("mount",), unknown("frame", mount, frames)))
-        frames += ([cname] if k else []) + [e.name for e in mine]
-    raise_all(errors)
-    points = {}
-    for pname, spec in (model.get("points") or {}).items():
-        path = ("model", "points", pname)
-        if spec["frame"] not in frames:
-            errors.append(doc.error(path + ("frame",), unknown("frame", spec["frame"], frames)))
-            continue
-        at = tuple(float(v) for v in spec.get("at", (0.0, 0.0, 0.0)))
-        points[pname] = wrap(doc, path, lambda s=spec, a=at: SpatialPoint(
-            s["frame"], a, float(s["s"]) if "s" in s else None))
-    raise_all(errors)
-    point_names = list(points)
-    b = model.get("base", {})
-    base = wrap(doc, ("model", "base"), lambda: SpatialBase(
-        float(b.get("x", 0.0)), float(b.get("y", 0.0)), float(b.get("z", 0.0)),
-        tuple(float(v) for v in b.get("rpy_deg", (0.0, 0.0, 0.0)))))
-    subjects = {("point", n): ("model", "points", n) for n in points}
-    if any(model.get(k) for k in SPATIAL_MECHANISM_KEYS):
-        chain = _mechanism(model, per_chain, points, frames, base, doc, wrap, unknown,
-                           subjects)
-    else:
-        chain = wrap(doc, ("model",), lambda: SpatialChain(elements, points=points, base=base),
-                     subjects)
-    loads = []
-    for i, item in enumerate(data.get("loads") or []):
-        (kind, o), = item.items()
-        path = ("loads", i, kind)
-        if kind == "force":
-            if o["at"] not in points:
-                errors.append(doc.error(path + ("at",), unknown("point", o["at"], point_names)))
-                continue
-            loads.append(wrap(doc, path, lambda o=o: SpatialForce(o["at"], tuple(o["value"]))))
-        elif kind == "moment":
-            if o["frame"] not in frames and o["frame"] not in points:
-                errors.append(doc.error(path + ("frame",), unknown("frame", o["frame"],
-                                                                   frames)))
-                continue
-            loads.append(wrap(doc, path, lambda o=o: SpatialMoment(o["frame"],
-                                                                   tuple(o["value"]))))
-        elif kind == "gravity":
-            g = wrap(doc, path, lambda o=o: SpatialGravity(tuple(o["g"])))
-            wrap(doc, path, lambda g=g: g.check(chain))
-            loads.append(g)
-        else:
-            bad = [j for j, pt in enumerate(o["route"]) if pt not in points]
-            for j in bad:
-                errors.append(doc.error(path + ("route", j),
-                                        unknown("point", o["route"][j], point_names)))
-            if not bad:
-                tendon = wrap(doc, path, lambda o=o: SpatialTendon(o["tension"],
-                                                                   tuple(o["route"])))
-                wrap(doc, path, lambda t=tendon: t.check(chain))
-                loads.append(tendon)
-    raise_all(errors)
-    joints = {e.name: e for e in elements if e.nq > 0}
-    by_name = {e.name: e for e in elements}
-    return chain, loads, joints, by_name, points, point_names, frames
-
-
-def _base(b, path, doc, wrap):
-    b = b or {}
-    return wrap(doc, path, lambda: SpatialBase(
-        float(b.get("x", 0.0)), float(b.get("y", 0.0)), float(b.get("z", 0.0)),
-        tuple(float(v) for v in b.get("rpy_deg", (0.0, 0.0, 0.0)))))
-
-
-def _mechanism(model, per_chain, points, frames, base, doc, wrap, unknown, subjects):
-    """The spatial model as a :class:`SpatialMechanism`: the main chain and the branches
-    (each on its mount), the points, springs, closures and contacts, errors at their key
-    paths."""
-    errors, chains, mounts = [], {}, {}
-    for cname, cpath, mine, cbase, mount in per_chain:
-        pose = SpatialBase() if cbase is None else _base(cbase, cpath[:-1] + ("base",), doc,
-                                                         wrap)
-        chains[cname] = wrap(doc, cpath, lambda e=mine, b=pose: SpatialChain(e, base=b))
-        if mount is not None:
-            mounts[cname] = mount
-    springs, constraints, used = {}, {}, set()
-
-    def named(key, i, prefix, spec, pnames, pkey):
-        path = ("model", key, i)
-        name = spec.get("name", f"{prefix}_{i}")
-        ok = True
-        for j, pname in enumerate(pnames):
-            if pname not in points:
-                where = path + (pkey, j) if pkey == "between" else path + (pkey,)
-                errors.append(doc.error(where, unknown("point", pname, list(points))))
-                ok = False
-        if name in used:
-            errors.append(doc.error(path + ("name",) if "name" in spec else path,
-                                    f"the name {name!r} is used by another spring, closure "
-                                    "or contact; give each its own name"))
-            ok = False
-        used.add(name)
-        subjects[("spring" if key == "springs" else "constraint", name)] = path
-        return (name, path) if ok else (None, path)
-
-    for i, spec in enumerate(model.get("springs") or []):
-        name, path = named("springs", i, "spring", spec, spec["between"], "between")
-        if name:
-            springs[name] = wrap(doc, path, lambda s=spec: SpatialSpring(
-                *s["between"], float(s["stiffness"]),
-                float(s["rest_length"]) if "rest_length" in s else None))
-    for i, spec in enumerate(model.get("closures") or []):
-        name, path = named("closures", i, "closure", spec, spec["between"], "between")
-        if name:
-            constraints[name] = wrap(doc, path, lambda s=spec: SpatialClosure(
-                *s["between"], s.get("kind", "pin"),
-                tuple(float(v) for v in s.get("axis", (0.0, 0.0, 1.0)))))
-    for i, spec in enumerate(model.get("contacts") or []):
-        name, path = named("contacts", i, "contact", spec, [spec["point"]], "point")
-        shape = "plane" if "plane" in spec else "sphere"
-        surface = spec[shape]
-        frame = surface.get("frame", "base")
-        if frame not in frames:
-            errors.append(doc.error(path + (shape, "frame"), unknown("frame", frame, frames)))
-            continue
-        if name:
-            make = (lambda o=surface, f=frame: SpatialPlane(tuple(o["through"]),
-                                                            tuple(o["normal"]), f)) \
-                if shape == "plane" else \
-                (lambda o=surface, f=frame: Sphere(tuple(o["center"]), float(o["radius"]), f))
-            constraints[name] = SpatialContact(spec["point"],
-                                               wrap(doc, path + (shape,), make))
-    raise_all(errors)
-    return wrap(doc, ("model",), lambda: SpatialMechanism(
-        chains, mounts=mounts, points=points, springs=springs, constraints=constraints,
-        base=base), subjects)
 
 
 #: The key tables of the spatial format in docs/scenario-format.md (rendered as the planar
