@@ -34,47 +34,17 @@ from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from ..model.spatial import FIELDS
 from ..model.spatial_mechanism import SpatialMechanism
+from . import schema as fmt
+from . import spatial as spatial_fmt
 from .messages import did_you_mean
 from .options import References, complete_options, perturbation_options
-from .schema import (
-    BASE,
-    BRANCH,
-    CIRCLE,
-    CLOSURE,
-    CONTACT,
-    ELEMENT,
-    HALF_PLANE,
-    LOAD,
-    POINT,
-    POLYGON,
-    SPRING,
-    default,
-)
-from .spatial import (
-    SPATIAL_BASE,
-    SPATIAL_BRANCH,
-    SPATIAL_CLOSURE,
-    SPATIAL_CONTACT,
-    SPATIAL_ELEMENT,
-    SPATIAL_LINK,
-    SPATIAL_LOAD,
-    SPATIAL_PLANE,
-    SPATIAL_POINT,
-    SPATIAL_SPHERE,
-    SPATIAL_SPRING,
-    is_spatial,
-)
+from .schema import default
+from .spatial import is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
            "element_paths", "point_or_frame", "constructor_arguments", "constructor",
-           "Space", "SPACES", "RESERVED", "ELEMENT_ARGUMENTS", "LOAD_ARGUMENTS",
-           "POINT_ARGUMENTS", "BASE_ARGUMENTS", "BRANCH_ARGUMENTS", "SPRING_ARGUMENTS",
-           "CLOSURE_ARGUMENTS", "CONTACT_ARGUMENTS", "STRIP_CONTACT_ARGUMENTS",
-           "CIRCLE_ARGUMENTS", "HALF_PLANE_ARGUMENTS", "POLYGON_ARGUMENTS",
-           "SPATIAL_ELEMENT_ARGUMENTS", "DH_ARGUMENTS", "SPATIAL_LOAD_ARGUMENTS",
-           "SPATIAL_BASE_ARGUMENTS", "SPATIAL_BRANCH_ARGUMENTS", "SPATIAL_CLOSURE_ARGUMENTS",
-           "SPATIAL_CONTACT_ARGUMENTS"]
+           "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
 
 # -- gate 4: cross references and construction ----------------------------------------------
@@ -547,7 +517,7 @@ def _strip_contacts(model, by_name, frames, space, doc, errors):
                 f"the surfaces on flexure {e.name!r} are fixed in one frame: another contact "
                 f"on it has {other.surface.frame!r}, this one {surface.frame!r}")))
             continue
-        kw = constructor_arguments(CONTACT, STRIP_CONTACT_ARGUMENTS, "contact", spec)
+        kw = constructor_arguments(fmt.CONTACT, STRIP_CONTACT_ARGUMENTS, "contact", spec)
         out[name] = _wrap(doc, path, lambda s=surface, k=kw: StripContact(surface=s, **k))
     return out
 
@@ -587,18 +557,19 @@ def _between(v):
 
 def _planar_base(spec):
     """The :class:`Pose` of a planar ``base`` mapping, missing keys at the schema's defaults."""
-    return Pose.from_deg(**constructor_arguments(BASE, BASE_ARGUMENTS, "base", spec))
+    return Pose.from_deg(**constructor_arguments(fmt.BASE, BASE_ARGUMENTS, "base", spec))
 
 
 def _spatial_base(spec):
     """The :class:`SpatialBase` of a spatial ``base`` mapping."""
     return spatial_model.SpatialBase(**constructor_arguments(
-        SPATIAL_BASE, SPATIAL_BASE_ARGUMENTS, "base", spec))
+        spatial_fmt.SPATIAL_BASE, SPATIAL_BASE_ARGUMENTS, "base", spec))
 
 
 def _dh(spec):
     """A spatial link's Denavit-Hartenberg tuple, in :data:`DH_ARGUMENTS`' order."""
-    kw = constructor_arguments(SPATIAL_LINK["properties"]["dh"], DH_ARGUMENTS, "dh", spec)
+    kw = constructor_arguments(spatial_fmt.SPATIAL_LINK["properties"]["dh"], DH_ARGUMENTS,
+                               "dh", spec)
     return tuple(kw[k] for k in DH_ARGUMENTS)
 
 
@@ -693,7 +664,7 @@ def constructor_arguments(fragment, convert, kind, opts):
 def _element(kind, name, o):
     if o.get("n") == "auto":  # n: auto starts at the default n
         o = {k: v for k, v in o.items() if k != "n"}
-    kw = constructor_arguments(ELEMENT["properties"][kind], ELEMENT_ARGUMENTS[kind], kind, o)
+    kw = constructor_arguments(fmt.ELEMENT["properties"][kind], ELEMENT_ARGUMENTS[kind], kind, o)
     if kind == "flexure" and "EI" not in kw:
         return Flexure.from_section(name, kw.pop("length"), kw.pop("E"), kw.pop("width"),
                                     kw.pop("thickness"), **kw)
@@ -703,7 +674,7 @@ def _element(kind, name, o):
 def _spatial_element(kind, name, o):
     if o.get("n") == "auto":  # n: auto starts at the default n
         o = {k: v for k, v in o.items() if k != "n"}
-    kw = constructor_arguments(SPATIAL_ELEMENT["properties"][kind],
+    kw = constructor_arguments(spatial_fmt.SPATIAL_ELEMENT["properties"][kind],
                                SPATIAL_ELEMENT_ARGUMENTS[kind], kind, o)
     make = {"flexure": spatial_model.SpatialFlexure, "link": spatial_model.SpatialLink,
             "pin": spatial_model.SpatialPin}[kind]
@@ -736,27 +707,35 @@ class Space:
 #: The construction of each ``model.space``.
 SPACES = {
     "planar": Space(
-        "planar", _element, POINT, Point, _planar_base, Chain, Mechanism, BRANCH,
-        BRANCH_ARGUMENTS,
-        {"spring": (SPRING, SPRING_ARGUMENTS, Spring),
-         "closure": (CLOSURE, CLOSURE_ARGUMENTS, Closure),
-         "contact": (CONTACT, CONTACT_ARGUMENTS, Contact)},
-        {"circle": (CIRCLE, CIRCLE_ARGUMENTS, Circle),
-         "half_plane": (HALF_PLANE, HALF_PLANE_ARGUMENTS, HalfPlane),
-         "polygon": (POLYGON, POLYGON_ARGUMENTS, Polygon)},
-        LOAD, LOAD_ARGUMENTS,
-        {"force": Force, "moment": Moment, "tendon": Tendon, "gravity": Gravity}),
+        name="planar", element=_element, point_fragment=fmt.POINT, point=Point,
+        base=_planar_base, chain=Chain, mechanism=Mechanism, branch=fmt.BRANCH,
+        branch_arguments=BRANCH_ARGUMENTS,
+        joins={"spring": (fmt.SPRING, SPRING_ARGUMENTS, Spring),
+               "closure": (fmt.CLOSURE, CLOSURE_ARGUMENTS, Closure),
+               "contact": (fmt.CONTACT, CONTACT_ARGUMENTS, Contact)},
+        surfaces={"circle": (fmt.CIRCLE, CIRCLE_ARGUMENTS, Circle),
+                  "half_plane": (fmt.HALF_PLANE, HALF_PLANE_ARGUMENTS, HalfPlane),
+                  "polygon": (fmt.POLYGON, POLYGON_ARGUMENTS, Polygon)},
+        load=fmt.LOAD, load_arguments=LOAD_ARGUMENTS,
+        loads={"force": Force, "moment": Moment, "tendon": Tendon, "gravity": Gravity}),
     "spatial": Space(
-        "spatial", _spatial_element, SPATIAL_POINT, spatial_model.SpatialPoint, _spatial_base,
-        spatial_model.SpatialChain, SpatialMechanism, SPATIAL_BRANCH, SPATIAL_BRANCH_ARGUMENTS,
-        {"spring": (SPATIAL_SPRING, SPRING_ARGUMENTS, spatial_joins.SpatialSpring),
-         "closure": (SPATIAL_CLOSURE, SPATIAL_CLOSURE_ARGUMENTS, spatial_joins.SpatialClosure),
-         "contact": (SPATIAL_CONTACT, SPATIAL_CONTACT_ARGUMENTS, spatial_joins.SpatialContact)},
-        {"plane": (SPATIAL_PLANE, HALF_PLANE_ARGUMENTS, spatial_joins.SpatialPlane),
-         "sphere": (SPATIAL_SPHERE, CIRCLE_ARGUMENTS, spatial_joins.Sphere)},
-        SPATIAL_LOAD, SPATIAL_LOAD_ARGUMENTS,
-        {"force": spatial_loads.SpatialForce, "moment": spatial_loads.SpatialMoment,
-         "tendon": spatial_loads.SpatialTendon, "gravity": spatial_loads.SpatialGravity}),
+        name="spatial", element=_spatial_element, point_fragment=spatial_fmt.SPATIAL_POINT,
+        point=spatial_model.SpatialPoint, base=_spatial_base, chain=spatial_model.SpatialChain,
+        mechanism=SpatialMechanism, branch=spatial_fmt.SPATIAL_BRANCH,
+        branch_arguments=SPATIAL_BRANCH_ARGUMENTS,
+        joins={"spring": (spatial_fmt.SPATIAL_SPRING, SPRING_ARGUMENTS,
+                          spatial_joins.SpatialSpring),
+               "closure": (spatial_fmt.SPATIAL_CLOSURE, SPATIAL_CLOSURE_ARGUMENTS,
+                           spatial_joins.SpatialClosure),
+               "contact": (spatial_fmt.SPATIAL_CONTACT, SPATIAL_CONTACT_ARGUMENTS,
+                           spatial_joins.SpatialContact)},
+        surfaces={"plane": (spatial_fmt.SPATIAL_PLANE, HALF_PLANE_ARGUMENTS,
+                            spatial_joins.SpatialPlane),
+                  "sphere": (spatial_fmt.SPATIAL_SPHERE, CIRCLE_ARGUMENTS,
+                             spatial_joins.Sphere)},
+        load=spatial_fmt.SPATIAL_LOAD, load_arguments=SPATIAL_LOAD_ARGUMENTS,
+        loads={"force": spatial_loads.SpatialForce, "moment": spatial_loads.SpatialMoment,
+               "tendon": spatial_loads.SpatialTendon, "gravity": spatial_loads.SpatialGravity}),
 }
 
 
@@ -811,3 +790,6 @@ def _initial(spec, joints, by_name, path, doc, errors):
             continue
         out[jname] = values
     return out
+
+
+__all__ += [name for name in dict(globals()) if name.endswith("_ARGUMENTS")]

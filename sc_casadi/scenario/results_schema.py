@@ -51,6 +51,16 @@ _Q = {
 }
 
 
+def _described(base, **descriptions):
+    """``{key: base with its description}`` of several keys of one type."""
+    return {key: dict(base, description=text) for key, text in descriptions.items()}
+
+
+def _list(items, description):
+    """An array of ``items``."""
+    return {"type": "array", "items": items, "description": description}
+
+
 def _entry(kind, description, properties, required):
     props = {
         "type": {"const": kind, "description": "The analysis kind."},
@@ -358,13 +368,11 @@ BUCKLING_RESULT = _entry(
     "buckling",
     "Critical load factors about the unloaded configuration (buckling_loads).",
     {
-        "critical_load_factor": dict(_NUM, description="Smallest positive critical factor, "
-                                                       "null if none."),
-        "load_factors": dict(_NUM_LIST, description="Positive critical factors, ascending."),
-        "negative_load_factors": dict(_NUM_LIST, description="Critical factors of the "
-                                                             "reversed loads."),
-        "eigenvalue_load_factors": dict(_NUM_LIST, description="All eigenvalues of the "
-                                                               "pencil."),
+        **_described(_NUM, critical_load_factor="Smallest positive critical factor, null if "
+                                                "none."),
+        **_described(_NUM_LIST, load_factors="Positive critical factors, ascending.",
+                     negative_load_factors="Critical factors of the reversed loads.",
+                     eigenvalue_load_factors="All eigenvalues of the pencil."),
         "modes": {"type": ["array", "null"], "items": _Q,
                   "description": "Mode shape per critical factor, per joint name."},
         "path": dict(PATH_RESULT, description="The load path (buckling_path), if asked."),
@@ -428,9 +436,8 @@ SWEEP_RESULT = _entry(
     "sweep",
     "Equilibria along a load-factor sweep (sweep_equilibrium).",
     {
-        "load_factors": {"type": "array", "items": _NUM, "description": "The load factors."},
-        "cases": {"type": "array", "items": EQUILIBRIUM_RESULT,
-                  "description": "One equilibrium per load factor."},
+        "load_factors": _list(_NUM, "The load factors."),
+        "cases": _list(EQUILIBRIUM_RESULT, "One equilibrium per load factor."),
         "likely_cause": {"type": "string", "description": (
             "Only for a sweep whose path stopped: why, when something points to it (the load "
             "pattern's first critical load factor between the last case answered and the "

@@ -28,7 +28,21 @@ import copy
 from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
 from ..model.spatial import DEFAULT_STEPS, FIELDS, MAX_TERMS, SpatialFlexure
 from ..model.spatial_constraints import SPATIAL_CLOSURE_KINDS
-from .schema import BETWEEN, NAME_PATTERN, SCENARIO_SCHEMA, SPRING, SURFACE_FRAME, core_default
+from .schema import (
+    BASE,
+    BRANCH,
+    CIRCLE,
+    CLOSURE,
+    HALF_PLANE,
+    LINK,
+    MODEL,
+    PIN,
+    POINT,
+    SCENARIO_SCHEMA,
+    SPRING,
+    TENDON,
+    core_default,
+)
 from .schema import name_schema as _name
 from .schema import number_schema as _number
 from .schema import object_schema as _object
@@ -152,8 +166,7 @@ SPATIAL_LINK = _object(
             "a": _number("Length along the new x [length, m]. Default 0.", default=0),
             "alpha_deg": _number("Twist about the new x [degrees]. Default 0.", default=0),
         }),
-        "mass": {"type": "number", "minimum": 0, "default": 0,
-                 "description": "Mass [mass, kg]; >= 0. Default 0. Used by gravity only."},
+        "mass": LINK["properties"]["mass"],
         "com": _xyz("Centre of mass [x, y, z] in the link's proximal frame [length, m]. "
                     "Default the middle of the offset."),
     },
@@ -169,9 +182,7 @@ SPATIAL_PIN = _object(
         "name": _name(_element_name),
         "axis": _xyz("Rotation axis [ax, ay, az] in the pin's frame (normalised; not zero). "
                      "Default [0, 0, 1].", default=[0, 0, 1]),
-        "stiffness": {"type": "number", "minimum": 0, "default": 0,
-                      "description": "Torsional spring constant [force*length/rad]; >= 0. "
-                                     "Default 0 (free)."},
+        "stiffness": PIN["properties"]["stiffness"],
         "rest_angle_deg": _number("Angle at which the spring is relaxed [degrees]. Default 0.",
                                   default=0),
     },
@@ -181,25 +192,25 @@ SPATIAL_ELEMENT = _one_of_kinds(
     "One chain element, base to tip: flexure, link or pin.",
     {"flexure": SPATIAL_FLEXURE, "link": SPATIAL_LINK, "pin": SPATIAL_PIN}, "element")
 
-SPATIAL_POINT = _object(
-    "A named point fixed at local coordinates of one frame (or of a flexure's section).",
-    {
-        "frame": {"type": "string", "description": "'base' or an element name. Required."},
-        "at": _xyz("Local coordinates [x, y, z] in that frame [length, m]. Default "
-                   "[0, 0, 0].", default=[0, 0, 0]),
-        "s": {"type": "number", "minimum": 0,
-              "description": "Arc length along the flexure named by frame [length, m], "
-                             "0 <= s <= its length: 'at' is then in the section frame there. "
-                             "Default: none (the frame at the element's end)."},
-    },
-    required=["frame"],
+
+def _planar(fragment, description=None, **properties):
+    """The planar format's ``fragment`` with its keys ``properties`` replaced or added (the
+    spatial ones), and its ``description``: a key that means the same in both spaces is
+    written once, in scenario/schema.py."""
+    return _object(fragment["description"] if description is None else description,
+                   {**fragment["properties"], **properties}, fragment.get("required", ()))
+
+
+SPATIAL_POINT = _planar(
+    POINT, "A named point fixed at local coordinates of one frame (or of a flexure's section).",
+    at=_xyz("Local coordinates [x, y, z] in that frame [length, m]. Default [0, 0, 0].",
+            default=[0, 0, 0]),
 )
 
 SPATIAL_BASE = _object(
     "Pose of the base frame in the world. Default: the origin, axes along the world's.",
     {
-        "x": _number("Base origin x [length, m]. Default 0.", default=0),
-        "y": _number("Base origin y [length, m]. Default 0.", default=0),
+        **{k: BASE["properties"][k] for k in ("x", "y")},
         "z": _number("Base origin z [length, m]. Default 0.", default=0),
         "rpy_deg": _xyz("Roll, pitch, yaw [degrees] about the fixed world x, then y, then z: "
                         "R = Rz(yaw) Ry(pitch) Rx(roll). Default [0, 0, 0].",
@@ -210,23 +221,11 @@ SPATIAL_BASE = _object(
 _SPATIAL_CHAIN = {"type": "array", "minItems": 1, "items": SPATIAL_ELEMENT,
                   "description": "The elements, base to tip. Required; at least one."}
 
-SPATIAL_BRANCH = _object(
-    "A further spatial chain mounted on a frame of the mechanism (a second blade of a "
+SPATIAL_BRANCH = _planar(
+    BRANCH, "A further spatial chain mounted on a frame of the mechanism (a second blade of a "
     "stage, a finger on a palm), making the mechanism a tree.",
-    {
-        "name": _name("Names the branch and its base frame. Required; unique among frame "
-                      "names."),
-        "mount": {"type": "string", "default": "base",
-                  "description": "The frame the branch starts from: 'base' or an element or "
-                                 "branch name of a branch listed before it. Default 'base'."},
-        "base": dict(SPATIAL_BASE, description="Pose of the branch's base frame in the mount "
-                                               "frame (x, y, z, rpy_deg). Default: the mount "
-                                               "frame itself."),
-        "chain": dict(_SPATIAL_CHAIN, description="The branch's elements, base to tip. "
-                                                  "Required; element names are unique across "
-                                                  "the mechanism."),
-    },
-    required=["name", "chain"],
+    base=dict(SPATIAL_BASE, description=BRANCH["properties"]["base"]["description"]),
+    chain=dict(_SPATIAL_CHAIN, description=BRANCH["properties"]["chain"]["description"]),
 )
 
 # The planar spring's keys and meaning; only the description says 3-D.
@@ -237,47 +236,33 @@ SPATIAL_SPRING = dict(
                 "factor). A torsional spring is a pin's stiffness.",
 )
 
-SPATIAL_CLOSURE = _object(
+SPATIAL_CLOSURE = _planar(
+    CLOSURE,
     "A loop closure between two points, an equality constraint of the energy minimum: "
     "'ball' (the points coincide; the bodies turn freely), 'pin' (coincide, and the bodies "
     "turn relative to each other only about axis) or 'weld' (coincide, and keep their "
     "relative orientation). The orientation kept is the one the two frames have in the "
     "unloaded mechanism. Its reaction (world force and moment on the first point) is "
     "reported.",
-    {
-        "name": _name("Names the closure in results (reactions). Default "
-                      "'closure_<index>'."),
-        "between": BETWEEN,
-        "kind": {"type": "string", "enum": list(SPATIAL_CLOSURE_KINDS), "default": "pin",
-                 "description": "ball, pin or weld. Default pin."},
-        "axis": _xyz("For pin: the joint's axis [ax, ay, az] in world axes of the unloaded "
-                     "mechanism (normalised; not zero). Default [0, 0, 1].",
-                     default=[0, 0, 1]),
-    },
-    required=["between"],
+    kind=dict(CLOSURE["properties"]["kind"], enum=list(SPATIAL_CLOSURE_KINDS),
+              description="ball, pin or weld. Default pin."),
+    axis=_xyz("For pin: the joint's axis [ax, ay, az] in world axes of the unloaded "
+              "mechanism (normalised; not zero). Default [0, 0, 1].", default=[0, 0, 1]),
+)
+del SPATIAL_CLOSURE["properties"]["angle_deg"]  # the kept orientation is the unloaded one
+
+SPATIAL_PLANE = _planar(
+    HALF_PLANE, "A rigid half-space (a wall, a floor, a stop): the point stays on the side "
+    "the normal points to.",
+    through=_xyz("A point [x, y, z] of the plane in the surface's frame [length, m]. "
+                 "Required."),
+    normal=_xyz("Direction [nx, ny, nz] from the solid to the free side (need not be unit "
+                "length, not zero). Required."),
 )
 
-SPATIAL_PLANE = _object(
-    "A rigid half-space (a wall, a floor, a stop): the point stays on the side the normal "
-    "points to.",
-    {
-        "through": _xyz("A point [x, y, z] of the plane in the surface's frame [length, m]. "
-                        "Required."),
-        "normal": _xyz("Direction [nx, ny, nz] from the solid to the free side (need not be "
-                       "unit length, not zero). Required."),
-        "frame": SURFACE_FRAME,
-    },
-    required=["through", "normal"],
-)
-
-SPATIAL_SPHERE = _object(
-    "A rigid ball (a round object): the point stays outside it.",
-    {
-        "center": _xyz("Centre [x, y, z] in the surface's frame [length, m]. Required."),
-        "radius": _positive("Radius [length, m]; > 0. Required."),
-        "frame": SURFACE_FRAME,
-    },
-    required=["center", "radius"],
+SPATIAL_SPHERE = _planar(
+    CIRCLE, "A rigid ball (a round object): the point stays outside it.",
+    center=_xyz("Centre [x, y, z] in the surface's frame [length, m]. Required."),
 )
 
 SPATIAL_CONTACT = _object(
@@ -305,23 +290,16 @@ SPATIAL_MODEL = _object(
                   "description": "'spatial' (this format). Required for a spatial model."},
         "base": SPATIAL_BASE,
         "chain": _SPATIAL_CHAIN,
-        "branches": {"type": "array", "items": SPATIAL_BRANCH,
-                     "description": "Further chains mounted on frames (the second blade of a "
-                                    "stage, a hinge's crossing blade). Default none."},
-        "springs": {"type": "array", "items": SPATIAL_SPRING,
-                    "description": "Linear springs between points. Default none."},
-        "closures": {"type": "array", "items": SPATIAL_CLOSURE,
-                     "description": "Loop-closure constraints between points (ball, pin, "
-                                    "weld). Default none."},
-        "contacts": {"type": "array", "items": SPATIAL_CONTACT,
-                     "description": "Contacts of points with rigid planes or spheres. "
-                                    "Default none."},
-        "points": {
-            "type": ["object", "null"], "default": {},
-            "description": "Named points (name: {frame, at, s}). Default: none.",
-            "propertyNames": {"pattern": NAME_PATTERN},
-            "additionalProperties": SPATIAL_POINT,
-        },
+        **{key: dict(MODEL["properties"][key], items=items, **more) for key, items, more in (
+            ("branches", SPATIAL_BRANCH, {"description": (
+                "Further chains mounted on frames (the second blade of a stage, a hinge's "
+                "crossing blade). Default none.")}),
+            ("springs", SPATIAL_SPRING, {}),
+            ("closures", SPATIAL_CLOSURE, {"description": (
+                "Loop-closure constraints between points (ball, pin, weld). Default none.")}),
+            ("contacts", SPATIAL_CONTACT, {"description": (
+                "Contacts of points with rigid planes or spheres. Default none.")}))},
+        "points": dict(MODEL["properties"]["points"], additionalProperties=SPATIAL_POINT),
     },
     required=["space", "chain"],
 )
@@ -347,15 +325,9 @@ SPATIAL_MOMENT = _object(
     required=["frame", "value"],
 )
 
-SPATIAL_TENDON = _object(
-    "A tendon of constant tension straight between consecutive route points in 3-D "
-    "(potential tension * routed length).",
-    {"tension": {"type": "number", "minimum": 0,
-                 "description": "Tension [force, N]; >= 0. Required."},
-     "route": {"type": "array", "minItems": 2, "items": {"type": "string"},
-               "description": "Point names, anchor to tie. Required; at least two."}},
-    required=["tension", "route"],
-)
+SPATIAL_TENDON = _planar(
+    TENDON, "A tendon of constant tension straight between consecutive route points in 3-D "
+    "(potential tension * routed length).")
 
 SPATIAL_GRAVITY = _object(
     "Uniform gravity on the links' masses and the flexures' self weight (their "
