@@ -133,6 +133,40 @@ def test_the_stiffness_entry_repeats_its_equilibrium_entry_word_for_word():
     assert st["equilibrium"] == {k: eq[k] for k in EQUILIBRIUM_SUMMARY}
 
 
+def test_the_contact_solvers_equilibrium_entry_is_written_once_its_contacts_beside_it(
+        monkeypatch):
+    """The entry of a solve with a contact along a flexure is the one equilibrium_entry
+    call's, every key as that call wrote it (none overwritten after), in the single solve's
+    layout, with the contacts' own keys after it."""
+    from sc_casadi.model.constraints import Circle
+    from sc_casadi.model.contact_along import StripContact
+    from sc_casadi.solve import result
+    from sc_casadi.solve.contact import solve_contact
+    chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")})
+    loads = [Force("tip", (0.0, -3.0))]
+    res = solve_contact(chain, loads, {"mandrel": StripContact("beam", Circle((0.0, -0.8),
+                                                                             0.8))})
+    written = []
+    real = result.equilibrium_entry
+
+    def entry_once(**kw):  # what the call wrote, kept as it left the call
+        out = real(**kw)
+        written.append(dict(out))
+        return out
+
+    monkeypatch.setattr(result, "equilibrium_entry", entry_once)
+    entry = res.as_dict()
+    assert len(written) == 1 and res.converged
+    once = written[0]
+    assert list(entry) == list(once) + ["contacts", "layouts"]
+    assert all(entry[k] is once[k] for k in once)
+    # told in the terms of the mechanism given, not of the split one the solver built
+    assert entry["converged"] is res.converged and entry["message"] == res.message
+    assert list(entry["frames"]) == list(res.frames) and "beam" in entry["flexures"]
+    plain = solve_equilibrium(chain, [Force("tip", (0.0, -1e-3))]).as_dict()
+    assert list(entry)[:len(plain)] == list(plain)
+
+
 # -- 3. each analysis kind owns its options ------------------------------------------------------
 
 BEAM = """

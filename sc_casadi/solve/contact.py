@@ -198,23 +198,21 @@ class ContactResult:
         mechanism's answer told in the terms of the mechanism given (its frames, points and
         coordinates; a contacted flexure's ``q`` is its pieces', by piece frame name)."""
         res = self.equilibrium
-        entry = res.as_dict()
-        entry["converged"], entry["stable"] = self.converged, self.stable
-        entry["message"] = self.message
-        entry["points"] = {n: p.as_dict() for n, p in self.points.items()}
-        entry["frames"] = {n: f.as_dict() for n, f in self.frames.items()}
         split = {d.flexure for d in self.descriptions.values()}
-        flexures = {k: v for k, v in entry.get("flexures", {}).items()
-                    if k in {e.name for e in self.assembly.elements} and k not in split}
+        names = [e.name for e in self.assembly.elements]
+        flexures = {k: v.as_dict() for k, v in res.flexures.items()
+                    if k in names and k not in split}
         for name, d in self.descriptions.items():
             flexures[d.flexure] = self.flexure_stress(name)
-        entry["flexures"] = {e.name: flexures[e.name] for e in self.assembly.elements
-                             if e.name in flexures}
-        reactions = {k: v for k, v in (entry.get("reactions") or {}).items()
-                     if k in getattr(self.assembly, "constraints", {})}
-        entry.pop("reactions", None)
-        if reactions:
-            entry["reactions"] = reactions
+        constraints = getattr(self.assembly, "constraints", {})
+        # the equilibrium entry, written once: the split mechanism's answer with the keys
+        # the mechanism given tells otherwise; the contacts' own keys beside it
+        entry = res.as_dict(
+            converged=self.converged, stable=self.stable, message=self.message,
+            points={n: p.as_dict() for n, p in self.points.items()},
+            frames={n: f.as_dict() for n, f in self.frames.items()},
+            flexures={n: flexures[n] for n in names if n in flexures},
+            reactions={k: dict(v) for k, v in res.reactions.items() if k in constraints})
         entry["contacts"] = {n: {**c, "method": self.method, "penetration": self.penetration}
                              for n, c in self.contacts.items()}
         entry["layouts"] = {n: [{"kind": pc.kind, "from_s": pc.start, "to_s": pc.end}

@@ -199,12 +199,14 @@ class EquilibriumResult(Outcome):
     def min_eigenvalue(self):
         return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
-    def as_dict(self):
-        """A JSON-ready dict in the layout of ``results.json``: :func:`equilibrium_entry`."""
+    def as_dict(self, **told):
+        """A JSON-ready dict in the layout of ``results.json``: :func:`equilibrium_entry`;
+        ``told``: keywords of it given in place of this result's own (the contact solver's
+        answer told in the terms of the mechanism given, :meth:`ContactResult.as_dict`)."""
         none = not self.eigenvalues.size
         why = ("the chain has no joint coordinates" if not self.q_vector.size else
                "the tangent stiffness could not be evaluated")
-        return equilibrium_entry(
+        return equilibrium_entry(**{**dict(
             converged=self.converged, stable=self.stable, load_factor=self.load_factor,
             energy=self.energy, elastic_energy=self.elastic_energy,
             min_eigenvalue=None if none else self.min_eigenvalue,
@@ -214,7 +216,7 @@ class EquilibriumResult(Outcome):
             flexures={k: v.as_dict() for k, v in self.flexures.items()},
             solver=self.solver.as_dict(), events=self.events, message=self.message,
             reactions={k: dict(v) for k, v in self.reactions.items()},
-            null_reasons={"min_eigenvalue": why} if none else None)
+            null_reasons={"min_eigenvalue": why} if none else None), **told})
 
 
 def equilibrium_entry(*, converged, stable, load_factor, energy, elastic_energy,
