@@ -619,3 +619,50 @@ def test_every_key_of_every_kind_left_out_is_built_at_the_schemas_default():
     defaulted = {(label, key) for label, f, t in every_fragment() if label in objects
                  for key, sub in f["properties"].items() if "default" in sub and t[key]}
     assert checked == defaulted and len(checked) >= 25
+
+
+SPATIAL_STRIP = """
+name: spatial-rules
+model:
+  space: spatial
+  chain:
+    - flexure: {name: s, length: 1.0, EI_y: 1.0, EI_z: 1.0, GJ: 1.0}
+  points:
+    a: {frame: base, at: [0.0, 0.1, 0.0]}
+    s: {frame: s}
+loads:
+"""
+
+
+@pytest.mark.parametrize("load, path, words", [
+    ("  - tendon: {tension: 1.0, route: [a, s, s]}", "loads[0].tendon.route[2]",
+     "twice in a row; remove one"),
+    ("  - moment: {frame: s, value: [0.0, 0.0, 1.0]}", "loads[0].moment.frame",
+     "names both a point and a frame"),
+    ("  - moment: {frame: nowhere, value: [0.0, 0.0, 1.0]}", "loads[0].moment.frame",
+     "no frame named 'nowhere'"),
+])
+def test_a_spatial_files_loads_are_held_to_the_planar_rules_at_their_key_paths(load, path,
+                                                                              words):
+    from sc_casadi.errors import ScenarioError
+    from sc_casadi.scenario import parse_scenario
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(SPATIAL_STRIP + load + "\n")
+    assert info.value.path == path and words in str(info.value)
+    assert info.value.line == SPATIAL_STRIP.count("\n") + 1
+
+
+@pytest.mark.parametrize("space", ["planar", "spatial"])
+def test_a_branch_mounts_on_a_frame_of_the_chains_listed_before_it(space):
+    from sc_casadi.errors import ScenarioError
+    from sc_casadi.scenario import parse_scenario
+    flexure = ("{length: 1.0, EI: 1.0}" if space == "planar"
+               else "{length: 1.0, EI_y: 1.0, EI_z: 1.0, GJ: 1.0}")
+    text = (f"name: m\nmodel:\n  space: {space}\n  chain:\n    - flexure: {flexure}\n"
+            f"  branches:\n    - {{name: one, mount: two_flexure_0, chain: [flexure: {flexure}]}}"
+            f"\n    - {{name: two, chain: [flexure: {flexure}]}}\n")
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text)
+    assert info.value.path == "model.branches[0].mount"
+    assert "no frame named 'two_flexure_0'" in str(info.value) and info.value.line == 7
+    parse_scenario(text.replace("mount: two_flexure_0", "mount: flexure_0"))
