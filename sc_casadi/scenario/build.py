@@ -7,12 +7,15 @@ errors at the key path and line.
 
 Every default of a key the file leaves out is the schema's
 (:func:`~sc_casadi.scenario.schema.default` of its key path): the schema is the one place
-the format's keys and defaults are written. Elements, loads and points are built from their
-schema fragments (:func:`constructor_arguments`): each key of the fragment reaches the
-constructor argument of its name through the builder's table (:data:`ELEMENT_ARGUMENTS`,
-:data:`LOAD_ARGUMENTS`, :data:`POINT_ARGUMENTS`: only how its value is converted), so a key
-added to the format and not to a table stops the build. The analyses' options are
-completed by their kinds (:mod:`sc_casadi.scenario.options`).
+the format's keys and defaults are written. Every item of a file (elements, points, bases,
+branches, springs, closures, contacts and their surfaces, loads) is built from its schema
+fragment (:func:`constructor_arguments`): each key of the fragment reaches the constructor
+argument of its name through the builder's table (:data:`ELEMENT_ARGUMENTS`,
+:data:`LOAD_ARGUMENTS`, ... and the spatial format's ``SPATIAL_*_ARGUMENTS``: only how its
+value is converted), so a key added to the format and not to a table stops the build.
+Planar and spatial files are built by the one construction, from the fragments, tables and
+model classes of their space (:data:`SPACES`). The analyses' options are completed by their
+kinds (:mod:`sc_casadi.scenario.options`).
 """
 
 import numbers
