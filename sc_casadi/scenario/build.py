@@ -437,8 +437,7 @@ def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
                     errors.append(doc.error(where, _unknown("point", pname, sorted(points))))
                     good = False
             if name in used:
-                errors.append(doc.error(path + ("name",) if "name" in spec else path,
-                                        f"the name {name!r} is used by another spring, "
+                errors.append(doc.error(path, f"the name {name!r} is used by another spring, "
                                         "closure or contact; give each its own name"))
                 good = False
             used.add(name)
