@@ -21,6 +21,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and readers
         stiffness_curve,
     )
     from .analysis.buckling_path import CriticalPoint, PathResult, buckling_path
+    from .analysis.contact_accuracy import contact_truncation
     from .analysis.contact_design import WrapDesign, design_wrap
     from .analysis.contact_stiffness import contact_stiffness
     from .analysis.design import (
@@ -106,6 +107,7 @@ _LAZY = {
     "StiffnessResult": "analysis.stiffness",
     "tangent_stiffness": "analysis.stiffness",
     "contact_stiffness": "analysis.contact_stiffness",
+    "contact_truncation": "analysis.contact_accuracy",
     "design_wrap": "analysis.contact_design",
     "WrapDesign": "analysis.contact_design",
     "clear_caches": "cache",
@@ -201,6 +203,7 @@ __all__ = [
     "stiffness_curve",
     "tangent_stiffness",
     "contact_stiffness",
+    "contact_truncation",
     "design_wrap",
     "WrapDesign",
     "Chain",

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from sc_casadi import Chain, Flexure, Force, Link, Mechanism, Point
+from sc_casadi.analysis.contact_accuracy import NOT_MEASURED, contact_truncation
 from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle, HalfPlane, Polygon
 from sc_casadi.model.contact_along import StripContact, surface_gap, surface_normal
@@ -234,12 +235,45 @@ def test_truncation_estimate_of_the_separation_point_is_within_a_factor_three_of
                         {"mandrel": StripContact("beam", MANDREL)}, truncation=True)
     ref = solve_mandrel(3.0, 1.0, 1.0, R)
     error = abs(separation(res.contacts["mandrel"]) - ref.s_star)
-    est = res.truncation
+    est = contact_truncation(res)
     assert est["converged"] and error > 1e-7
     assert error / 3 < est["max_boundary"] < 3 * error
     tip = res.points["tip"]
     assert est["max_position"] < 1e-9 and math.hypot(tip.x - ref.tip[0],
                                                      tip.y - ref.tip[1]) < 1e-9
+
+
+def hard_strip():
+    # strip-over-mandrel's hard variant: the strip lies on the mandrel to 0.987 L
+    EI = 2e11 * 0.01 * 0.0002 ** 3 / 12
+    chain = Chain([Flexure("strip", length=0.1, EI=EI, n=6)], points={"tip": Point("strip")})
+    res = solve_contact(chain, [Force("tip", (0.0, -40.0))],
+                        {"mandrel": StripContact("strip", Circle((0.0, -0.08), 0.08))},
+                        truncation=True)
+    return res, solve_mandrel(40.0, 0.1, EI, 0.08)
+
+
+def test_separation_estimate_below_the_bracket_tolerance_is_measured_within_factor_two():
+    # the hard strip leaves the mandrel 1.3 % of L before its tip; n = 6 puts s* 3e-12 L
+    # off, far below the bracket search's BOUNDARY_TOL (1e-9 L), where the end of the
+    # refined solve stays put: each end is compared at its root of h, so the estimate is
+    # measured (not zero by construction) and within ESTIMATE_FACTOR of the true error
+    from sc_casadi.analysis.defaults import ESTIMATE_FACTOR
+    res, ref = hard_strip()
+    est = contact_truncation(res)
+    error = abs(separation(res.contacts["mandrel"]) - ref.s_star) / 0.1
+    assert res.refined.moved and est["converged"] and 1e-13 < error < 1e-9
+    assert error / ESTIMATE_FACTOR <= est["max_boundary"] <= ESTIMATE_FACTOR * error
+    assert est["within_tolerance"]
+
+
+def test_a_refined_solve_that_returns_its_start_unchanged_measures_nothing():
+    # a zero estimate by construction is no measurement: NaN values, not within tolerance
+    from dataclasses import replace
+    res, _ = hard_strip()
+    est = contact_truncation(replace(res, refined=replace(res.refined, moved=False)))
+    assert est["message"] == NOT_MEASURED and not est["within_tolerance"]
+    assert all(math.isnan(est[k]) for k in ("max_position", "max_boundary", "max_stress"))
 
 
 # -- the scenario format: model.contacts[i] with flexure -------------------------------------
@@ -382,7 +416,7 @@ def test_contact_truncation_estimate_covers_a_flexure_out_of_contact_within_its_
     fine = solve_contact(chain(11, 12), loads, stop)
     assert res.converged and fine.converged and res.contacts["stop"]["active"]
     a, b = res.points["tip"], fine.points["tip"]
-    est = res.truncation
+    est = contact_truncation(res)
     true_position = math.hypot(a.x - b.x, a.y - b.y) / 1.5
     true_angle = abs(a.angle - b.angle)
     assert true_position > 1e-9 and true_angle > 1e-9

@@ -87,7 +87,8 @@ from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
-__all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "link_report",
+__all__ = ["solve_contact", "sweep_contact", "ContactResult", "RefinedAnswer", "contact_report",
+           "link_report",
            "support_reactions", "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
@@ -101,9 +102,6 @@ MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
 FORCE_FLOOR = 1e-5
-# The truncation estimate of a peak curvature relative to at least this share of the largest
-# bend (kappa L) of the mechanism (a straight flexure has no relative error to divide by).
-STRESS_FLOOR = 1e-9
 CHAIN_NAME = "strip"
 # A station touches where its gap is below this share of the length: IPOPT leaves active
 # stations within ~1e-13 of the surface, and stations that nearly touch (the strip leaving
@@ -118,6 +116,35 @@ def _fractions(m, first=False, last=True):
     """``m`` stations clustered towards the ends (Chebyshev), with or without the ends."""
     u = (1.0 - np.cos(np.pi * np.arange(m + 1) / m)) / 2.0
     return tuple(float(x) for x in u[(0 if first else 1):(m + 1 if last else m)])
+
+
+@dataclass(frozen=True)
+class RefinedAnswer:
+    """A contact answer solved again with ``n + 2`` terms (``solve_contact(...,
+    truncation=True)``), for the truncation estimate.
+
+    Attributes
+    ----------
+    converged : bool
+        Whether the refined solve (and its region ends) converged.
+    message : str
+        Why not, where it did not.
+    result : ContactResult or None
+        The refined answer.
+    ends : mapping of str to tuple
+        Per contact, each region end found by the root of :math:`h` (``(k, end, coarse,
+        refined)``: contact piece ``k``'s end, else its start) at that root in the coarse
+        and in the refined answer, one secant step from where the bracket search stopped.
+    moved : bool
+        Whether the refined solve moved at all from its start (the coarse answer padded
+        with zero terms, its layout): where it did not, nothing is measured.
+    """
+
+    converged: bool
+    message: str = ""
+    result: object = field(repr=False, default=None)
+    ends: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    moved: bool = False
 
 
 @dataclass(frozen=True)
@@ -142,11 +169,10 @@ class ContactResult:
         The deepest a free piece enters a surface (a fraction of its length), checked on
         ``DENSE`` samples a piece: at most ``FEASIBILITY_TOL`` for a converged split answer;
         the plain baseline's dips between its stations.
-    truncation : dict or None
-        The truncation estimate (``truncation=True``): the answer again with ``n + 2`` terms
-        per free piece and its region ends solved anew; ``max_position`` (largest change of
-        a named point, over the mechanism's length), ``max_boundary`` (of a region end, over
-        the flexure's length) and ``max_force`` (of a contact resultant, over the largest).
+    refined : RefinedAnswer or None
+        With ``truncation=True``: the answer again with ``n + 2`` terms in every
+        smooth-curvature flexure and its region ends solved anew. The truncation estimate
+        compares the two (:func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`).
     """
 
     equilibrium: object
@@ -155,7 +181,7 @@ class ContactResult:
     method: str
     names: tuple = field(repr=False, default=())
     frame_names: tuple = field(repr=False, default=())
-    truncation: dict | None = None
+    refined: object = None
     message: str = ""
     converged: bool = False
     stable: bool = False
@@ -1160,7 +1186,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         contact boundaries, solved for (see the module docstring).
     truncation : bool
         Also solve the final layout with ``n + 2`` terms per free piece and report the
-        change (:attr:`ContactResult.truncation`).
+        answer (:attr:`ContactResult.refined`; the estimate compares the two:
+        :func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`).
     start : ContactResult, optional
         A neighbouring answer (the last step of a sweep): its layout and coordinates start
         the solve at full load, its ends are solved for anew; where that fails (the contact
@@ -1414,18 +1441,20 @@ def _finish(solver, res, layouts, used, truncation):
                            MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
                            MappingProxyType(aliases))
     if truncation and converged:
-        result = replace(result, truncation=_truncation(solver, result))
+        result = replace(result, refined=_truncation(solver, result))
     return result
 
 
 def _truncation(solver, coarse):
     """The answer again with ``n + 2`` terms in every smooth-curvature flexure of the
-    mechanism (every piece of a contacted one), its region ends solved for anew, compared
-    with ``coarse`` (a :class:`ContactResult`) in every number it reports: the largest change
-    of a frame or named point (``max_position`` over the mechanism's length, ``max_angle``
-    in rad), of a region end (``max_boundary``, over the flexure's length), of a contact
-    resultant (``max_force``, over the largest) and of a flexure's peak curvature, strain
-    and stress (``max_stress``, relative to the refined peak)."""
+    mechanism (every piece of a contacted one), its region ends solved for anew: a
+    :class:`RefinedAnswer` holding both answers for the comparison
+    (:func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`, in ``analysis``).
+
+    The region ends of both answers are also given at their roots (:func:`_end_roots`):
+    the bracket search stops within ``BOUNDARY_TOL`` of the root (or where ``h`` is below
+    ``1e-10``), so an end whose truncation is below that would compare as exactly zero, an
+    estimate the search makes by construction, not one it measures."""
     assembly = solver.assembly.with_elements(
         lambda e: replace(e, n=min(e.n + 2, MAX_TERMS), quadrature_nodes=None)
         if is_smooth_curvature(e) else e)
@@ -1437,40 +1466,54 @@ def _truncation(solver, coarse):
     start = fm.split(cm.padded(cm.stack(res.q), fm))
     r = other.solve(layouts, start)
     if not r.converged:
-        return {"converged": False, "message": r.message}
+        return RefinedAnswer(False, r.message)
     r, new = _settle_boundaries(other, r, layouts)
     fine = _finish(other, r, new, coarse.method, False)
     if not fine.converged:
-        return {"converged": False, "message": fine.message}
-    a, b = coarse.as_dict(), fine.as_dict()
-    poses = [(a[k][n], b[k][n]) for k in ("frames", "points") for n in a[k] if n in b[k]]
-    dpos = max((math.hypot(pb["x"] - pa["x"], pb["y"] - pa["y"]) for pa, pb in poses),
-               default=0.0) / solver.scale_length
-    dang = max((abs(math.radians((pb["angle_deg"] - pa["angle_deg"] + 180.0) % 360.0 - 180.0))
-                for pa, pb in poses), default=0.0)
-    dend = 0.0
+        return RefinedAnswer(False, fine.message)
+    moved = bool(np.any(np.asarray(r.q_vector, dtype=float) != np.asarray(
+        fm.stack(start), dtype=float))) or any(new[n] != layouts[n] for n in layouts)
+    ends = {}
     for name in layouts:
-        ea = [(pc.start, pc.end) for pc in layouts[name].pieces]
-        eb = [(pc.start, pc.end) for pc in new[name].pieces]
-        if len(ea) == len(eb):
-            dend = max([dend] + [abs(x - y) / solver.lengths[name]
-                                 for pa, pb in zip(ea, eb) for x, y in zip(pa, pb)])
-        else:
-            dend = math.inf
-    top = max((math.hypot(*e["force"]) for e in a["contacts"].values()), default=0.0)
-    dforce = max((math.hypot(b["contacts"][n]["force"][0] - c["force"][0],
-                             b["contacts"][n]["force"][1] - c["force"][1])
-                  for n, c in a["contacts"].items() if n in b["contacts"]),
-                 default=0.0) / (top if top > 0 else 1.0)
-    # the peak curvature's relative change (strain and stress are proportional to it), with
-    # a floor far below any bend so that a straight flexure does not divide by zero
-    lengths = {e.name: e.length for e in solver.assembly.elements if is_smooth_curvature(e)}
-    peaks = {n: (a["flexures"][n]["max_curvature"], b["flexures"][n]["max_curvature"])
-             for n in lengths if n in a.get("flexures", {}) and n in b.get("flexures", {})}
-    bend = max((kf * lengths[n] for n, (_, kf) in peaks.items()), default=0.0)
-    dstress = max((abs(kc - kf) / max(kf, STRESS_FLOOR * bend / lengths[n])
-                   for n, (kc, kf) in peaks.items() if max(kf, bend) > 0), default=0.0)
-    return {"converged": True,
-            "method": "n + 2 terms in every smooth-curvature flexure, ends solved anew",
-            "max_position": dpos, "max_angle": dang, "max_boundary": dend,
-            "max_force": dforce, "max_stress": dstress}
+        if len(layouts[name].pieces) != len(new[name].pieces):
+            continue
+        roots = _end_roots(other, r, new, name)
+        ends[name] = tuple((k, end, _end_root(res, solver, layouts, name, k, end, slope), root)
+                           for (k, end), (root, slope) in roots.items())
+    return RefinedAnswer(True, "", fine, MappingProxyType(ends), moved)
+
+
+def _end_roots(solver, res, layouts, name, step=1e-6):
+    r"""``{(k, end): (root, slope)}`` of every region end of contact ``name`` found by the
+    root of :math:`h` (:func:`_solve_boundary`): the end moved by one secant step to
+    :math:`h = 0`, :math:`b - h(b)/h'(b)`, with the slope :math:`h'` from one more solve at
+    :math:`b + \delta` (``step`` times the length)."""
+    out = {}
+    layout = layouts[name]
+    length = solver.lengths[name]
+    for k, pc in enumerate(layout.pieces):
+        if pc.kind != "contact":
+            continue
+        for end in (True, False):
+            if (end and k + 1 >= len(layout.pieces)) or (not end and not pc.anchored):
+                continue
+            b = pc.end if end else pc.start
+            h = _boundary_value(res, solver, name, layout, k, end)
+            new = dict(layouts)
+            new[name] = _with_boundary(layout, k, end, b + step * length)
+            r = solver.solve(new, solver.start_from(res, layouts, new))
+            if not r.converged:
+                continue
+            slope = (_boundary_value(r, solver, name, new[name], k, end) - h) / (step * length)
+            if slope != 0.0 and math.isfinite(slope):
+                out[(k, end)] = (b - h / slope, slope)
+    return out
+
+
+def _end_root(res, solver, layouts, name, k, end, slope):
+    """The region end ``(k, end)`` of the answer ``res`` moved to its root of :math:`h` by
+    one secant step of ``slope`` (that of the refined answer: the same to first order)."""
+    pc = layouts[name].pieces[k]
+    b = pc.end if end else pc.start
+    return b - _boundary_value(res, solver, name, layouts[name], k, end) / slope
+

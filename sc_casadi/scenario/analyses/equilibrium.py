@@ -3,7 +3,7 @@
 import dataclasses
 import math
 
-from ...analysis.accuracy import within_tolerance
+from ...analysis.contact_accuracy import contact_truncation
 from ...analysis.defaults import ESTIMATE_FACTOR
 from ...model.flexure import is_smooth_curvature
 from ...plotting.contact import contact_figure
@@ -214,19 +214,12 @@ def contact_entry(runner, res):
         s, xy, _, _ = res.strip(name, 60)
         entry["contacts"][name]["strip"] = {"s": s.tolist(), "x": xy[:, 0].tolist(),
                                             "y": xy[:, 1].tolist()}
-    if res.truncation is not None:
-        est = dict(res.truncation)
+    est = contact_truncation(res, runner.tolerance)
+    if est is not None:
         if "max_angle" in est:
             est["max_angle_deg"] = math.degrees(est.pop("max_angle"))
-        est["tolerance"] = runner.tolerance
-        # the one verdict (analysis.accuracy.within_tolerance): ESTIMATE_FACTOR times each
-        # estimate within the tolerance; a region end is a position along its flexure, a
-        # contact resultant a number reported like a stress (relative)
-        est["within_tolerance"] = within_tolerance(
-            est.get("converged"), max(est.get("max_position", math.inf),
-                                      est.get("max_boundary", math.inf)),
-            math.radians(est.get("max_angle_deg", math.inf)), runner.tolerance, 1.0,
-            max(est.get("max_stress", math.inf), est.get("max_force", math.inf)))
+        est = {**est, "tolerance": est.pop("tolerance"),
+               "within_tolerance": est.pop("within_tolerance")}
         entry["accuracy"] = est
         if not est["within_tolerance"]:
             entry["events"] = list(entry.get("events", [])) + [
