@@ -42,9 +42,10 @@ def tip_pose(res):
     return np.array([t.x, t.y, t.angle])
 
 
-def moving_region_compliance(surface, push, columns=(0, 1, 2), n=6):
+def moving_region_compliance(surface, push, columns=(0, 1, 2), n=6, h=H):
     """Columns of d(x, y, angle)_tip / d(fx, fy, m)_tip by central differences of two contact
     solves each (from the equilibrium's layout, every region end solved anew)."""
+    H = h
     base = solved(surface, push, n)
     contacts = {"c": StripContact("beam", SURFACES[surface])}
     out = {}
@@ -64,13 +65,13 @@ def moving_region_compliance(surface, push, columns=(0, 1, 2), n=6):
     return out
 
 
-def gap(surface, push, n=6, columns=(0, 1, 2)):
-    """``(held, moving, largest difference over the largest compliance)`` at the tip."""
+def gap(surface, push, n=6, columns=(0, 1, 2), points="held", h=H):
+    """``(stiffness, moving, largest difference over the largest compliance)`` at the tip."""
     res = solved(surface, push, n)
     assert res.converged and res.method == "split", res.message
-    st = contact_stiffness(res, at="tip")
+    st = contact_stiffness(res, at="tip", points=points)
     assert st.converged and not st.singular and st.message == ""
-    fd = moving_region_compliance(surface, push, columns, n)
+    fd = moving_region_compliance(surface, push, columns, n, h)
     c = st.cartesian_compliance
     return st, fd, max(np.max(np.abs(c[:, j] - fd[j])) for j in columns) / np.max(np.abs(c))
 
@@ -106,6 +107,39 @@ def test_held_corner_differs_from_the_sliding_one_by_the_constraints_curvature_t
     _, fd, diff6 = gap("wedge", 3.0, n=6)
     assert fd["moved"] > 1e-7
     assert 3e-5 < diff6 < 1e-4
+
+
+# The differences of contact solves resolve their own compliance to some 1e-8 with a step of
+# 1e-3 (with 1e-4 the point contacts' own tolerance, 1e-9 L, shows at 7e-7).
+SLIDE_H = 1e-3
+
+
+@pytest.mark.parametrize("surface", ["wedge", "disc"])
+def test_sliding_point_contact_stiffness_is_the_contact_paths_at_every_n(surface):
+    # the held section misses 6e-5 (wedge) and 4.6e-2 (disc) of the path's compliance; with
+    # the contact point free to slide the stiffness is the contact path's, to the
+    # differences' own accuracy, at n = 4 and 6 alike
+    for n in (4, 6):
+        st, fd, diff = gap(surface, 3.0, n=n, points="sliding", h=SLIDE_H)
+        assert fd["moved"] > 1e-6 and diff < 1e-7, (n, diff)
+        held = contact_stiffness(solved(surface, 3.0, n), at="tip", points="held")
+        c = st.cartesian_compliance
+        assert np.max(np.abs(held.cartesian_compliance - c)) > 100 * diff * np.max(np.abs(c))
+        assert np.allclose(st.cartesian_stiffness @ c, np.eye(3), atol=1e-9)
+
+
+@pytest.mark.slow
+def test_sliding_point_contact_compliance_converges_in_n():
+    # the n = 4 and 6 compliances at the disc differ by more than 100 times the n = 6 and 8
+    c = {n: contact_stiffness(solved("disc", 3.0, n), at="tip").cartesian_compliance
+         for n in (4, 6, 8)}
+    assert np.max(np.abs(c[4] - c[8])) > 100 * np.max(np.abs(c[6] - c[8]))
+    assert gap("disc", 3.0, n=8, points="sliding", h=SLIDE_H)[2] < 1e-7
+
+
+def test_contact_stiffness_refuses_an_unknown_points_mode():
+    with pytest.raises(ModelError, match="'sliding' or 'held'"):
+        contact_stiffness(solved("wedge", 3.0), at="tip", points="slide")
 
 
 @pytest.mark.slow
@@ -159,6 +193,7 @@ def test_the_stiffness_analysis_of_a_contact_model_is_the_held_layouts():
     eq = entry["equilibrium"]
     assert eq["contacts"]["c"]["regions"][0]["to_s"] == pytest.approx(0.4227, abs=1e-4)
     lines = kind("stiffness").summary_lines(entry, "m", "N")
-    assert any("the contact layout held" in ln for ln in lines)
+    assert any("region ends held" in ln and "point contacts free to slide" in ln
+               for ln in lines)
     (make,) = kind("stiffness").plots(sc, entry, "held")
-    assert "layout held" in make().axes[0].get_title()
+    assert "region ends held" in make().axes[0].get_title()

@@ -227,11 +227,11 @@ STIFFNESS_RESULT = _entry(
         "equilibrium": {"type": "object", "description": "Summary of the equilibrium the "
                                                          "stiffness is taken at."},
         "layout_held": {"type": "boolean", "description": (
-            "Only for a model with contacts along flexures: true, the stiffness with the "
-            "contact layout held (region ends and point contacts fixed in arc length; the "
-            "joint stiffness in the split strip's coordinates). Equal to the stiffness with "
-            "the region moving at region ends, to the truncation error; at a point contact "
-            "it lacks the sliding contact's curvature term (analysis/contact_stiffness.py).")},
+            "Only for a model with contacts along flexures: true, the stiffness of the "
+            "contact equilibrium path with the region ends held (fixed in arc length: equal "
+            "to the stiffness with the regions moving, to the truncation error) and the "
+            "point contacts free to slide (the joint stiffness is the held layout's, in the "
+            "split strip's coordinates; analysis/contact_stiffness.py).")},
     },
     ["joint_stiffness", "eigenvalues"],
 )

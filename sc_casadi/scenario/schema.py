@@ -500,7 +500,8 @@ CONTACT = _object(
                                                      "point or flexure. The model then runs the "
                                                      "equilibrium, sweep (each step from "
                                                      "the last: its contact_path) and "
-                                                     "stiffness (the contact layout held) "
+                                                     "stiffness (region ends held, point "
+                                                     "contacts sliding) "
                                                      "analyses."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",

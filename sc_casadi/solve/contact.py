@@ -88,7 +88,7 @@ from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
 __all__ = ["solve_contact", "sweep_contact", "ContactResult", "RefinedAnswer", "contact_report",
-           "link_report",
+           "link_report", "sliding_terms",
            "support_reactions", "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
@@ -192,6 +192,7 @@ class ContactResult:
     # a contact whose flexure has other surfaces too: the name its flexure is solved under
     aliases: MappingProxyType = field(repr=False,
                                       default_factory=lambda: MappingProxyType({}))
+    links: MappingProxyType = field(repr=False, default_factory=lambda: MappingProxyType({}))
 
     def flexure_stress(self, name):
         """``flexures`` entry of the flexure of contact ``name`` (peak curvature over its
@@ -1439,7 +1440,7 @@ def _finish(solver, res, layouts, used, truncation):
     result = ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
                            names, frames, None, message, converged, stable,
                            MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
-                           MappingProxyType(aliases))
+                           MappingProxyType(aliases), MappingProxyType(dict(solver.links)))
     if truncation and converged:
         result = replace(result, refined=_truncation(solver, result))
     return result
@@ -1517,3 +1518,71 @@ def _end_root(res, solver, layouts, name, k, end, slope):
     b = pc.end if end else pc.start
     return b - _boundary_value(res, solver, name, layouts[name], k, end) / slope
 
+
+def sliding_terms(result, at, step=1e-4):
+    r"""What the stiffness with the point contacts free to slide adds to the one with the
+    layout held, at the point or frame ``at`` of a solved :class:`ContactResult`.
+
+    With :math:`E(c, w)` the energy of the held equilibrium (every point contact at its
+    arc length :math:`c_j`) under a load increment :math:`w` at ``at``, a frictionless
+    contact slides to :math:`E_c = 0`, so the compliance of the contact equilibrium path is
+
+    .. math::
+
+        C_{moving} = C_{held} + D\, E_{cc}^{-1} D^T, \qquad
+        D = \frac{\partial (x, y, \theta)}{\partial c}\Big|_w, \qquad
+        E_{c_j} = \frac{\partial \mathcal{L}}{\partial p}\cdot\frac{\partial p}{\partial c_j}
+
+    (:math:`E_c` by the envelope theorem: the Lagrangian's gradient with respect to the
+    lengths of the two pieces that meet at :math:`c_j`, one longer and one shorter).
+    ``D`` and :math:`E_{cc}` are central differences of held solves at
+    :math:`c_j \pm` ``step`` times the flexure's length (each an ordinary equilibrium at a
+    fixed layout, not a contact solve).
+
+    Returns
+    -------
+    (D, E_cc) : (ndarray of shape (3, m), ndarray of shape (m, m))
+        For the ``m`` point contacts (corners and touches) of the layouts; ``m = 0`` where
+        there are none.
+    """
+    solver = _Solver(result.assembly, result.equilibrium.loads, dict(result.descriptions),
+                     None, result.equilibrium.load_factor, dict(result.links))
+    layouts, res = dict(result.layouts), result.equilibrium
+    spots = [(name, i) for name, lay in layouts.items() for i in range(len(lay.pieces) - 1)
+             if lay.end(i) is not None]
+    m = len(spots)
+    d, ecc = np.zeros((3, m)), np.zeros((m, m))
+    offsets = _parameter_offsets(res.chain)
+
+    def generalised(r, lays):
+        grad = _lagrangian_gradient_at(r)
+        out = []
+        for name, i in spots:
+            count = len(lays[name].pieces)
+            flexure = solver.contacts[name].flexure
+            a = offsets[piece_name(flexure, i, count)]
+            b = offsets[piece_name(flexure, i + 1, count)]
+            out.append(grad[a] - grad[b])  # a longer by dc, b shorter
+        return np.array(out)
+
+    def pose(r):
+        p = r.points[at] if at in r.points else r.frames[at]
+        return np.array([p.x, p.y, p.angle])
+
+    for j, (name, i) in enumerate(spots):
+        h = step * solver.lengths[name]
+        ends = []
+        for sign in (1.0, -1.0):
+            new = dict(layouts)
+            new[name] = _with_boundary(layouts[name], i, True, layouts[name].pieces[i].end
+                                       + sign * h)
+            r = solver.solve(new, solver.start_from(res, layouts, new))
+            if not r.converged:
+                raise ModelError(f"the held solve with point contact {name!r} moved by "
+                                 f"{sign * h:.3g} did not converge: {r.message}")
+            ends.append((pose(r), generalised(r, new)))
+        dp = ends[0][0] - ends[1][0]
+        dp[2] = (dp[2] + math.pi) % (2 * math.pi) - math.pi
+        d[:, j] = dp / (2 * h)
+        ecc[:, j] = (ends[0][1] - ends[1][1]) / (2 * h)
+    return d, 0.5 * (ecc + ecc.T)

@@ -1,7 +1,7 @@
 """The ``stiffness`` analysis of a model with contacts along flexures: the tangent stiffness
-at the contact equilibrium with the contact layout held
+of the contact equilibrium path, its region ends held and its point contacts free to slide
 (:func:`~sc_casadi.analysis.contact_stiffness.contact_stiffness`: its module docstring says
-how it compares with the stiffness with the region moving).
+how it compares with the stiffness with the regions moving).
 
 The entry is the stiffness's (``joint_stiffness`` in the split mechanism's coordinates,
 ``cartesian_stiffness`` and ``cartesian_compliance`` at ``at``), with ``layout_held: true``

@@ -77,7 +77,7 @@ class StiffnessKind(AnalysisKind):
                 return []
             return [lambda: contact_figure(
                 {n: c.surface for n, c in scenario.contacts.items()}, eq,
-                f"{title} (layout held)", scenario.units.get("length", "m"),
+                f"{title} (region ends held)", scenario.units.get("length", "m"),
                 scenario.units.get("force", "N"))]
         solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("q"))
         return super().plots(solved, entry, title)
