@@ -20,10 +20,11 @@ import math
 import numpy as np
 
 from ..model.constraints import Circle, HalfPlane
-from .mechanism import new_figure
+from ..model.se2 import Pose
+from .mechanism import draw_constraints, draw_elements, new_figure, point_labels
 
-__all__ = ["contact_figure", "draw_surface", "frame_of", "plane_view", "SURFACE_COLOR",
-           "FORCE_COLOR"]
+__all__ = ["contact_figure", "draw_rest_of_mechanism", "draw_surface", "frame_of",
+           "plane_view", "SURFACE_COLOR", "FORCE_COLOR"]
 
 SURFACE_COLOR = "#8c8c8c"
 FORCE_COLOR = "#d62728"
@@ -82,15 +83,49 @@ def plane_view(ax, xs, ys, extent, length_unit):
     ax.set_ylabel(f"y [{length_unit}]")
 
 
-def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
+def _poses(entry, key):
+    return {n: Pose(v["x"], v["y"], math.radians(v["angle_deg"]))
+            for n, v in (entry.get(key) or {}).items()}
+
+
+def draw_rest_of_mechanism(ax, chain, entry, contacted):
+    """Every element of the mechanism ``chain`` but the ``contacted`` flexures (drawn from
+    their sampled strips) at the poses of ``entry`` (its ``frames``, and ``q`` for the
+    flexures' shapes: :func:`~sc_casadi.plotting.mechanism.draw_elements`), its springs,
+    closures and point contacts (:func:`~sc_casadi.plotting.mechanism.draw_constraints`)
+    and its base; returns the x's and y's drawn."""
+    frames = {"base": getattr(chain, "base", None) or Pose(), **_poses(entry, "frames")}
+    points = _poses(entry, "points")
+    split = {n: np.asarray(v, dtype=float) for n, v in (entry.get("q") or {}).items()}
+    proximal = chain.proximal_frames()
+    missing = {e.name for k, e in enumerate(chain.elements)
+               if proximal[k] not in frames or (e.name not in split and e.kind == "flexure")}
+    draw_elements(ax, chain, frames, split, {"color": STRIP_COLOR, "lw": 2.0},
+                  skip=set(contacted) | missing)
+    if all(getattr(c, "a", None) in points or not hasattr(c, "a")
+           for c in getattr(chain, "constraints", {}).values()):
+        draw_constraints(ax, chain, frames, points)
+    bases = [frames[n] for n in ("base", *getattr(chain, "chains", ())) if n in frames]
+    ax.plot([b.x for b in bases], [b.y for b in bases], marker="s", ms=7, color="0.2",
+            ls="none", zorder=5)
+    return [f.x for f in frames.values()], [f.y for f in frames.values()]
+
+
+def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N", chain=None,
+                   contacted=()):
     """The figure of an equilibrium ``entry`` with ``contacts`` (each with its sampled
     ``strip``), the rigid ``surfaces`` by contact name. Arrows: the force on the strip, its
     length scaled so that the largest concentrated force spans a fifth of the drawing (the
-    scale in the legend)."""
+    scale in the legend). With the mechanism ``chain`` (the model given) every element but
+    the ``contacted`` ones (the elements the contacts name, drawn from their strips) is drawn
+    too, with its pins, springs, closures and base (:func:`draw_rest_of_mechanism`).
+    """
     fig = new_figure((6.4, 5.6))
     ax = fig.add_subplot()
     contacts = entry.get("contacts") or {}
     xs, ys = [], []
+    if chain is not None:
+        xs, ys = draw_rest_of_mechanism(ax, chain, entry, contacted)
     for c in contacts.values():
         strip = c.get("strip") or {}
         xs += strip.get("x", [])
@@ -136,10 +171,13 @@ def contact_figure(surfaces, entry, title, length_unit="m", force_unit="N"):
                 ax.annotate(f"{math.hypot(*f['force']):.3g} {force_unit}",
                             (x[j] - fx, y[j] - fy), fontsize=7, color=FORCE_COLOR,
                             xytext=(3, 3), textcoords="offset points")
-    for pname, p in (entry.get("points") or {}).items():
-        ax.plot(p["x"], p["y"], "o", color="k", ms=3)
-        ax.annotate(pname, (p["x"], p["y"]), fontsize=7, xytext=(3, -9),
-                    textcoords="offset points")
+    points = _poses(entry, "points")
+    for p in points.values():
+        ax.plot(p.x, p.y, "o", color="k", ms=3)
+    # one label per location, placed clear of the others (as the mechanism's figure does)
+    for (x, y), text, (dx, dy) in point_labels(points, extent):
+        ax.annotate(text, (x, y), fontsize=7, xytext=(dx, dy), textcoords="offset points",
+                    ha="left" if dx >= 0 else "right", va="bottom" if dy >= 0 else "top")
     ax.plot([], [], color=STRIP_COLOR, lw=4.0, label="in contact")
     if scale:
         ax.plot([], [], color=FORCE_COLOR, lw=1.5,

@@ -27,7 +27,8 @@ from ..model.links import Pin
 from ..model.loads import Force, Moment, Tendon
 from ..model.se2 import Pose
 
-__all__ = ["DPI", "COLORS", "new_figure", "configuration", "draw_mechanism", "mechanism_figure",
+__all__ = ["DPI", "COLORS", "new_figure", "configuration", "draw_mechanism", "draw_elements",
+           "draw_constraints", "mechanism_figure",
            "setup_axes", "wrapped_title", "legend_extras", "figure_png", "save_figure", "q_of",
            "finite_q", "to_world", "point_labels", "magnification", "magnified",
            "stress_unit"]
@@ -68,29 +69,11 @@ def draw_mechanism(ax, chain, qvec, *, color="#1f77b4", label=None, rest=False,
     Force arrows are labelled with their magnitude (times ``load_factor``) in
     ``force_unit``; point labels are placed clear of each other (:func:`point_labels`)."""
     frames, points = configuration(chain, qvec)
-    split = chain.split(qvec)
-    proximal = chain.proximal_frames()
     style = {"color": "0.55", "ls": "--", "lw": 1.2} if rest else \
         {"color": color, "lw": lw, "alpha": alpha}
-    first = True
-    for k, e in enumerate(chain.elements):
-        prox = frames[proximal[k]]
-        if isinstance(e, Pin):
-            ax.plot([prox.x], [prox.y], "o", ms=6, mfc="white", mec=style["color"],
-                    alpha=alpha, zorder=4)
-            continue
-        q = split.get(e.name, np.zeros(0))
-        xs, ys = e.shape(q)
-        wx, wy = to_world(prox, xs, ys)
-        kw = dict(style)
-        if isinstance(e, Flexure):
-            kw["lw"] = kw["lw"] * 0.75
-        else:
-            kw["lw"] = kw["lw"] * 1.8
-        ax.plot(wx, wy, label=label if first else None, solid_capstyle="round", **kw)
-        first = False
+    draw_elements(ax, chain, frames, chain.split(qvec), style, label, alpha)
     if not rest:
-        _draw_constraints(ax, chain, frames, points, alpha)
+        draw_constraints(ax, chain, frames, points, alpha)
     base = frames["base"]
     if rest or show_points:
         ax.plot([base.x], [base.y], marker="s", ms=7, color="0.2", ls="none", zorder=5)
@@ -216,7 +199,34 @@ def stress_unit(units):
     return 1.0, f"{units.get('force', 'N')}/{units.get('length', 'm')}^2"
 
 
-def _draw_constraints(ax, chain, frames, points, alpha=1.0):
+def draw_elements(ax, chain, frames, split, style, label=None, alpha=1.0, skip=()):
+    """Draw every element of ``chain`` but those named in ``skip`` at its proximal frame's
+    pose in ``frames`` (world :class:`Pose` s by frame name): a pin a ring, a flexure its
+    shape at its coordinates ``split[name]``, a link a thick line; ``style``: the line's
+    matplotlib keywords, ``label`` on the first line drawn."""
+    proximal = chain.proximal_frames()
+    first = True
+    for k, e in enumerate(chain.elements):
+        if e.name in skip:
+            continue
+        prox = frames[proximal[k]]
+        if isinstance(e, Pin):
+            ax.plot([prox.x], [prox.y], "o", ms=6, mfc="white", mec=style["color"],
+                    alpha=alpha, zorder=4)
+            continue
+        q = split.get(e.name, np.zeros(0))
+        xs, ys = e.shape(q)
+        wx, wy = to_world(prox, xs, ys)
+        kw = dict(style)
+        if isinstance(e, Flexure):
+            kw["lw"] = kw["lw"] * 0.75
+        else:
+            kw["lw"] = kw["lw"] * 1.8
+        ax.plot(wx, wy, label=label if first else None, solid_capstyle="round", **kw)
+        first = False
+
+
+def draw_constraints(ax, chain, frames, points, alpha=1.0):
     """Springs (zig-zag), closures (a ring on the joined points) and contact surfaces."""
     for spring in chain.springs.values():
         a, b = points[spring.a], points[spring.b]

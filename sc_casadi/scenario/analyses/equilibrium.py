@@ -92,7 +92,8 @@ class EquilibriumKind(AnalysisKind):
                 return []
             return [lambda: contact_figure(
                 {n: c.surface for n, c in scenario.contacts.items()}, entry, title,
-                scenario.units.get("length", "m"), scenario.units.get("force", "N"))]
+                scenario.units.get("length", "m"), scenario.units.get("force", "N"),
+                scenario.chain, {c.flexure for c in scenario.contacts.values()})]
         scenario = as_solved(scenario, entry.get("q"))
         makers = super().plots(scenario, entry, title)
         if makers and getattr(scenario.chain, "space", "") != "spatial" and any(

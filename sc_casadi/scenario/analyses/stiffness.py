@@ -78,7 +78,8 @@ class StiffnessKind(AnalysisKind):
             return [lambda: contact_figure(
                 {n: c.surface for n, c in scenario.contacts.items()}, eq,
                 f"{title} (region ends held)", scenario.units.get("length", "m"),
-                scenario.units.get("force", "N"))]
+                scenario.units.get("force", "N"), scenario.chain,
+                {c.flexure for c in scenario.contacts.values()})]
         solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("q"))
         return super().plots(solved, entry, title)
 
