@@ -558,9 +558,19 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
     runs.append(run)
     samples = strip_samples(res, contact, layout, 200)
     regions = []
-    for run in runs:
+    # the clamp on the surface: a region starts there
+    at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
+    for r, run in enumerate(runs):
         s_lo, s_hi = table[run[0]][0], table[run[-1]][0]
-        if len(run) <= POINT_RUN:
+        # the clamp on the surface and the strip close to it up to the first touching
+        # station (a series hovers over an arc it cannot follow exactly; a long light wrap
+        # presses too little there for its stations to count): a region from the clamp,
+        # however few of its stations push
+        before = [row[1] for row in table if row[0] < s_lo]
+        from_clamp = r == 0 and abs(at_start) <= FEASIBILITY_TOL * length and all(
+            g <= NEAR_GAP * length for g in before)
+        if len(run) <= POINT_RUN and not (from_clamp and before and _corner_near(
+                contact.surface, samples, table[run[0]][0], frame_pose, length) is None):
             c = max(run, key=lambda i: table[i][3])
             corner = _corner_near(contact.surface, samples, table[c][0], frame_pose, length)
             if corner is None:
@@ -571,16 +581,7 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
             else:
                 regions.append((corner[0], corner[0], 0.0, False, ("corner", *corner[1:])))
             continue
-        s0 = s_lo
-        # the clamp on the surface: the region starts there
-        at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
-        # the clamp on the surface and the strip close to it up to the first touching
-        # station (a series hovers over an arc it cannot follow exactly): from the clamp
-        before = [row[1] for row in table if row[0] < s_lo]
-        anchored = True
-        if abs(at_start) <= FEASIBILITY_TOL * length and all(
-                g <= NEAR_GAP * length for g in before):
-            s0, anchored = 0.0, False
+        s0, anchored = (0.0, False) if from_clamp else (s_lo, True)
         if s_hi >= length * (1 - 1e-12):
             # to the tip: leave a free piece to solve the end for (it may lie to the tip)
             s_hi = s0 + 0.98 * (length - s0)
@@ -726,9 +727,31 @@ def _from_clamp(solver, res, layouts, name):
     new[name] = Layout((pc,) + layout.pieces[2:], layout.fractions[1:], layout.ends[1:])
     r = solver.solve(new, solver.start_from(res, layouts, new))
     if not r.converged or _dense_penetration(solver, r, new, only=name)[name][0] \
-            > FEASIBILITY_TOL:
+            > FEASIBILITY_TOL or _pulled(contact_report(r, solver, new)[name]):
         return res, layouts
     return r, new
+
+
+def _pulled(entry):
+    """Whether a contact's report has the strip pulled onto the surface: compression
+    along a region, or a pressure or concentrated force that pulls."""
+    return any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or any(
+        f.get("pressure", 0.0) < 0 for f in entry["forces"])
+
+
+def _on_surface_from_clamp(solver, res, layouts, name):
+    """Whether the free piece from the clamp before the first contact region lies on the
+    surface along its whole length (within ``NEAR_GAP`` of the length, the clamp on it)."""
+    layout = layouts[name]
+    first = layout.pieces[0]
+    if first.kind != "free" or first.start != 0.0 or layout.end(0) is not None:
+        return False
+    contact = solver.contacts[name]
+    _, e, pose, q = _pieces_state(res, contact, layout)[0]
+    xy, _ = _world_samples(pose, _local_samples(e, q, np.linspace(0.0, 1.0, 50)))
+    g = surface_gap(contact.surface, xy, solver.frame_pose(res, contact))
+    length = solver.lengths[name]
+    return bool(abs(g[0]) <= FEASIBILITY_TOL * length and np.all(np.abs(g) <= NEAR_GAP * length))
 
 
 def _with_boundary(layout, k, end, value):
@@ -1376,8 +1399,12 @@ def _settle_boundaries(solver, res, layouts, step=0.01):
                     before = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
                     res, layouts, found = _solve_boundary(solver, res, layouts, name, k, end,
                                                           step)
-                    if not found and not end and k == 1:
+                    if not end and k == 1 and (not found or _on_surface_from_clamp(
+                            solver, res, layouts, name)):
                         # the region reaches back to the clamp, where that lies on the surface
+                        # (the free piece before it lying on the surface too: the start is
+                        # then anywhere along it, h is zero there, and only the clamp is
+                        # the region's start)
                         count = len(layouts[name].pieces)
                         res, layouts = _from_clamp(solver, res, layouts, name)
                         if len(layouts[name].pieces) != count:
