@@ -1135,8 +1135,28 @@ def _check_contacts(assembly, contacts):
             raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
                              "names a smooth-curvature flexure or a link",
                              subject=("contact", name))
+        _refuse_points_along(assembly, name, e)
         seen.setdefault(c.flexure, []).append(name)
     return _grouped(contacts, seen), links
+
+
+def _refuse_points_along(assembly, name, flexure):
+    """A point strictly inside a contacted flexure (a load there would split it, and may act
+    inside a contact region) is refused, with its name and arc length."""
+    chains = getattr(assembly, "chains", None) or {"": assembly}
+    points = {**{n: p for ch in chains.values() for n, p in ch.points.items()},
+              **dict(getattr(assembly, "points", {}))}
+    for pname, pt in points.items():
+        s = getattr(pt, "s", None)
+        if pt.frame == flexure.name and s is not None and 0.0 < s < flexure.length and \
+                getattr(pt, "divides", True):
+            raise ModelError(
+                f"contact {name!r}: point {pname!r} lies along flexure {flexure.name!r} "
+                f"(s = {s:g} of {flexure.length:g}), which the contact splits at its contact "
+                "boundaries: points and loads along a contacted flexure, which may act inside "
+                "a contact region, are not supported (the strip's internal force jumps there "
+                "on the surface). Put the point at the flexure's tip (no s) or on another "
+                "element", subject=("contact", name))
 
 
 def _grouped(contacts, by_flexure):
