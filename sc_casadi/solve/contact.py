@@ -736,7 +736,8 @@ def _pulled(entry):
     """Whether a contact's report has the strip pulled onto the surface: compression
     along a region, or a pressure or concentrated force that pulls."""
     return any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or any(
-        f.get("pressure", 0.0) < 0 for f in entry["forces"])
+        np.dot(f["force"], f["force"]) > 0 and f.get("pressure", 0.0) < 0
+        for f in entry["forces"])
 
 
 def _on_surface_from_clamp(solver, res, layouts, name):
@@ -1473,9 +1474,7 @@ def _finish(solver, res, layouts, used, truncation):
             note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
                     "between its stations after refining: not a contact equilibrium")
         for name, entry in report.items():
-            pulls = [f for f in entry["forces"] if np.dot(f["force"], f["force"]) > 0
-                     and f.get("pressure", 0.0) < 0]
-            if any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or pulls:
+            if _pulled(entry):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
                                 "surface (compression along a contact region): not a contact "
                                 "equilibrium")
