@@ -87,7 +87,8 @@ from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
 
-__all__ = ["solve_contact", "sweep_contact", "ContactResult", "contact_report", "link_report",
+__all__ = ["solve_contact", "sweep_contact", "ContactResult", "RefinedAnswer", "contact_report",
+           "link_report", "sliding_terms",
            "support_reactions", "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
@@ -101,9 +102,6 @@ MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
 FORCE_FLOOR = 1e-5
-# The truncation estimate of a peak curvature relative to at least this share of the largest
-# bend (kappa L) of the mechanism (a straight flexure has no relative error to divide by).
-STRESS_FLOOR = 1e-9
 CHAIN_NAME = "strip"
 # A station touches where its gap is below this share of the length: IPOPT leaves active
 # stations within ~1e-13 of the surface, and stations that nearly touch (the strip leaving
@@ -118,6 +116,35 @@ def _fractions(m, first=False, last=True):
     """``m`` stations clustered towards the ends (Chebyshev), with or without the ends."""
     u = (1.0 - np.cos(np.pi * np.arange(m + 1) / m)) / 2.0
     return tuple(float(x) for x in u[(0 if first else 1):(m + 1 if last else m)])
+
+
+@dataclass(frozen=True)
+class RefinedAnswer:
+    """A contact answer solved again with ``n + 2`` terms (``solve_contact(...,
+    truncation=True)``), for the truncation estimate.
+
+    Attributes
+    ----------
+    converged : bool
+        Whether the refined solve (and its region ends) converged.
+    message : str
+        Why not, where it did not.
+    result : ContactResult or None
+        The refined answer.
+    ends : mapping of str to tuple
+        Per contact, each region end found by the root of :math:`h` (``(k, end, coarse,
+        refined)``: contact piece ``k``'s end, else its start) at that root in the coarse
+        and in the refined answer, one secant step from where the bracket search stopped.
+    moved : bool
+        Whether the refined solve moved at all from its start (the coarse answer padded
+        with zero terms, its layout): where it did not, nothing is measured.
+    """
+
+    converged: bool
+    message: str = ""
+    result: object = field(repr=False, default=None)
+    ends: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    moved: bool = False
 
 
 @dataclass(frozen=True)
@@ -142,11 +169,10 @@ class ContactResult:
         The deepest a free piece enters a surface (a fraction of its length), checked on
         ``DENSE`` samples a piece: at most ``FEASIBILITY_TOL`` for a converged split answer;
         the plain baseline's dips between its stations.
-    truncation : dict or None
-        The truncation estimate (``truncation=True``): the answer again with ``n + 2`` terms
-        per free piece and its region ends solved anew; ``max_position`` (largest change of
-        a named point, over the mechanism's length), ``max_boundary`` (of a region end, over
-        the flexure's length) and ``max_force`` (of a contact resultant, over the largest).
+    refined : RefinedAnswer or None
+        With ``truncation=True``: the answer again with ``n + 2`` terms in every
+        smooth-curvature flexure and its region ends solved anew. The truncation estimate
+        compares the two (:func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`).
     """
 
     equilibrium: object
@@ -155,7 +181,7 @@ class ContactResult:
     method: str
     names: tuple = field(repr=False, default=())
     frame_names: tuple = field(repr=False, default=())
-    truncation: dict | None = None
+    refined: object = None
     message: str = ""
     converged: bool = False
     stable: bool = False
@@ -166,6 +192,7 @@ class ContactResult:
     # a contact whose flexure has other surfaces too: the name its flexure is solved under
     aliases: MappingProxyType = field(repr=False,
                                       default_factory=lambda: MappingProxyType({}))
+    links: MappingProxyType = field(repr=False, default_factory=lambda: MappingProxyType({}))
 
     def flexure_stress(self, name):
         """``flexures`` entry of the flexure of contact ``name`` (peak curvature over its
@@ -529,9 +556,19 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
     runs.append(run)
     samples = strip_samples(res, contact, layout, 200)
     regions = []
-    for run in runs:
+    # the clamp on the surface: a region starts there
+    at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
+    for r, run in enumerate(runs):
         s_lo, s_hi = table[run[0]][0], table[run[-1]][0]
-        if len(run) <= POINT_RUN:
+        # the clamp on the surface and the strip close to it up to the first touching
+        # station (a series hovers over an arc it cannot follow exactly; a long light wrap
+        # presses too little there for its stations to count): a region from the clamp,
+        # however few of its stations push
+        before = [row[1] for row in table if row[0] < s_lo]
+        from_clamp = r == 0 and abs(at_start) <= FEASIBILITY_TOL * length and all(
+            g <= NEAR_GAP * length for g in before)
+        if len(run) <= POINT_RUN and not (from_clamp and before and _corner_near(
+                contact.surface, samples, table[run[0]][0], frame_pose, length) is None):
             c = max(run, key=lambda i: table[i][3])
             corner = _corner_near(contact.surface, samples, table[c][0], frame_pose, length)
             if corner is None:
@@ -542,16 +579,7 @@ def _regions_from_stations(res, name, contact, layout, length, frame_pose, force
             else:
                 regions.append((corner[0], corner[0], 0.0, False, ("corner", *corner[1:])))
             continue
-        s0 = s_lo
-        # the clamp on the surface: the region starts there
-        at_start = float(surface_gap(contact.surface, samples[1][:1], frame_pose)[0])
-        # the clamp on the surface and the strip close to it up to the first touching
-        # station (a series hovers over an arc it cannot follow exactly): from the clamp
-        before = [row[1] for row in table if row[0] < s_lo]
-        anchored = True
-        if abs(at_start) <= FEASIBILITY_TOL * length and all(
-                g <= NEAR_GAP * length for g in before):
-            s0, anchored = 0.0, False
+        s0, anchored = (0.0, False) if from_clamp else (s_lo, True)
         if s_hi >= length * (1 - 1e-12):
             # to the tip: leave a free piece to solve the end for (it may lie to the tip)
             s_hi = s0 + 0.98 * (length - s0)
@@ -697,9 +725,32 @@ def _from_clamp(solver, res, layouts, name):
     new[name] = Layout((pc,) + layout.pieces[2:], layout.fractions[1:], layout.ends[1:])
     r = solver.solve(new, solver.start_from(res, layouts, new))
     if not r.converged or _dense_penetration(solver, r, new, only=name)[name][0] \
-            > FEASIBILITY_TOL:
+            > FEASIBILITY_TOL or _pulled(contact_report(r, solver, new)[name]):
         return res, layouts
     return r, new
+
+
+def _pulled(entry):
+    """Whether a contact's report has the strip pulled onto the surface: compression
+    along a region, or a pressure or concentrated force that pulls."""
+    return any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or any(
+        np.dot(f["force"], f["force"]) > 0 and f.get("pressure", 0.0) < 0
+        for f in entry["forces"])
+
+
+def _on_surface_from_clamp(solver, res, layouts, name):
+    """Whether the free piece from the clamp before the first contact region lies on the
+    surface along its whole length (within ``NEAR_GAP`` of the length, the clamp on it)."""
+    layout = layouts[name]
+    first = layout.pieces[0]
+    if first.kind != "free" or first.start != 0.0 or layout.end(0) is not None:
+        return False
+    contact = solver.contacts[name]
+    _, e, pose, q = _pieces_state(res, contact, layout)[0]
+    xy, _ = _world_samples(pose, _local_samples(e, q, np.linspace(0.0, 1.0, 50)))
+    g = surface_gap(contact.surface, xy, solver.frame_pose(res, contact))
+    length = solver.lengths[name]
+    return bool(abs(g[0]) <= FEASIBILITY_TOL * length and np.all(np.abs(g) <= NEAR_GAP * length))
 
 
 def _with_boundary(layout, k, end, value):
@@ -1083,8 +1134,28 @@ def _check_contacts(assembly, contacts):
             raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
                              "names a smooth-curvature flexure or a link",
                              subject=("contact", name))
+        _refuse_points_along(assembly, name, e)
         seen.setdefault(c.flexure, []).append(name)
     return _grouped(contacts, seen), links
+
+
+def _refuse_points_along(assembly, name, flexure):
+    """A point strictly inside a contacted flexure (a load there would split it, and may act
+    inside a contact region) is refused, with its name and arc length."""
+    chains = getattr(assembly, "chains", None) or {"": assembly}
+    points = {**{n: p for ch in chains.values() for n, p in ch.points.items()},
+              **dict(getattr(assembly, "points", {}))}
+    for pname, pt in points.items():
+        s = getattr(pt, "s", None)
+        if pt.frame == flexure.name and s is not None and 0.0 < s < flexure.length and \
+                getattr(pt, "divides", True):
+            raise ModelError(
+                f"contact {name!r}: point {pname!r} lies along flexure {flexure.name!r} "
+                f"(s = {s:g} of {flexure.length:g}), which the contact splits at its contact "
+                "boundaries: points and loads along a contacted flexure, which may act inside "
+                "a contact region, are not supported (the strip's internal force jumps there "
+                "on the surface). Put the point at the flexure's tip (no s) or on another "
+                "element", subject=("contact", name))
 
 
 def _grouped(contacts, by_flexure):
@@ -1158,7 +1229,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         contact boundaries, solved for (see the module docstring).
     truncation : bool
         Also solve the final layout with ``n + 2`` terms per free piece and report the
-        change (:attr:`ContactResult.truncation`).
+        answer (:attr:`ContactResult.refined`; the estimate compares the two:
+        :func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`).
     start : ContactResult, optional
         A neighbouring answer (the last step of a sweep): its layout and coordinates start
         the solve at full load, its ends are solved for anew; where that fails (the contact
@@ -1346,8 +1418,12 @@ def _settle_boundaries(solver, res, layouts, step=0.01):
                     before = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
                     res, layouts, found = _solve_boundary(solver, res, layouts, name, k, end,
                                                           step)
-                    if not found and not end and k == 1:
+                    if not end and k == 1 and (not found or _on_surface_from_clamp(
+                            solver, res, layouts, name)):
                         # the region reaches back to the clamp, where that lies on the surface
+                        # (the free piece before it lying on the surface too: the start is
+                        # then anywhere along it, h is zero there, and only the clamp is
+                        # the region's start)
                         count = len(layouts[name].pieces)
                         res, layouts = _from_clamp(solver, res, layouts, name)
                         if len(layouts[name].pieces) != count:
@@ -1396,9 +1472,7 @@ def _finish(solver, res, layouts, used, truncation):
             note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
                     "between its stations after refining: not a contact equilibrium")
         for name, entry in report.items():
-            pulls = [f for f in entry["forces"] if np.dot(f["force"], f["force"]) > 0
-                     and f.get("pressure", 0.0) < 0]
-            if any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or pulls:
+            if _pulled(entry):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
                                 "surface (compression along a contact region): not a contact "
                                 "equilibrium")
@@ -1410,20 +1484,22 @@ def _finish(solver, res, layouts, used, truncation):
     result = ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
                            names, frames, None, message, converged, stable,
                            MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
-                           MappingProxyType(aliases))
+                           MappingProxyType(aliases), MappingProxyType(dict(solver.links)))
     if truncation and converged:
-        result = replace(result, truncation=_truncation(solver, result))
+        result = replace(result, refined=_truncation(solver, result))
     return result
 
 
 def _truncation(solver, coarse):
     """The answer again with ``n + 2`` terms in every smooth-curvature flexure of the
-    mechanism (every piece of a contacted one), its region ends solved for anew, compared
-    with ``coarse`` (a :class:`ContactResult`) in every number it reports: the largest change
-    of a frame or named point (``max_position`` over the mechanism's length, ``max_angle``
-    in rad), of a region end (``max_boundary``, over the flexure's length), of a contact
-    resultant (``max_force``, over the largest) and of a flexure's peak curvature, strain
-    and stress (``max_stress``, relative to the refined peak)."""
+    mechanism (every piece of a contacted one), its region ends solved for anew: a
+    :class:`RefinedAnswer` holding both answers for the comparison
+    (:func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`, in ``analysis``).
+
+    The region ends of both answers are also given at their roots (:func:`_end_roots`):
+    the bracket search stops within ``BOUNDARY_TOL`` of the root (or where ``h`` is below
+    ``1e-10``), so an end whose truncation is below that would compare as exactly zero, an
+    estimate the search makes by construction, not one it measures."""
     assembly = solver.assembly.with_elements(
         lambda e: replace(e, n=min(e.n + 2, MAX_TERMS), quadrature_nodes=None)
         if is_smooth_curvature(e) else e)
@@ -1435,40 +1511,122 @@ def _truncation(solver, coarse):
     start = fm.split(cm.padded(cm.stack(res.q), fm))
     r = other.solve(layouts, start)
     if not r.converged:
-        return {"converged": False, "message": r.message}
+        return RefinedAnswer(False, r.message)
     r, new = _settle_boundaries(other, r, layouts)
     fine = _finish(other, r, new, coarse.method, False)
     if not fine.converged:
-        return {"converged": False, "message": fine.message}
-    a, b = coarse.as_dict(), fine.as_dict()
-    poses = [(a[k][n], b[k][n]) for k in ("frames", "points") for n in a[k] if n in b[k]]
-    dpos = max((math.hypot(pb["x"] - pa["x"], pb["y"] - pa["y"]) for pa, pb in poses),
-               default=0.0) / solver.scale_length
-    dang = max((abs(math.radians((pb["angle_deg"] - pa["angle_deg"] + 180.0) % 360.0 - 180.0))
-                for pa, pb in poses), default=0.0)
-    dend = 0.0
+        return RefinedAnswer(False, fine.message)
+    moved = bool(np.any(np.asarray(r.q_vector, dtype=float) != np.asarray(
+        fm.stack(start), dtype=float))) or any(new[n] != layouts[n] for n in layouts)
+    ends = {}
     for name in layouts:
-        ea = [(pc.start, pc.end) for pc in layouts[name].pieces]
-        eb = [(pc.start, pc.end) for pc in new[name].pieces]
-        if len(ea) == len(eb):
-            dend = max([dend] + [abs(x - y) / solver.lengths[name]
-                                 for pa, pb in zip(ea, eb) for x, y in zip(pa, pb)])
-        else:
-            dend = math.inf
-    top = max((math.hypot(*e["force"]) for e in a["contacts"].values()), default=0.0)
-    dforce = max((math.hypot(b["contacts"][n]["force"][0] - c["force"][0],
-                             b["contacts"][n]["force"][1] - c["force"][1])
-                  for n, c in a["contacts"].items() if n in b["contacts"]),
-                 default=0.0) / (top if top > 0 else 1.0)
-    # the peak curvature's relative change (strain and stress are proportional to it), with
-    # a floor far below any bend so that a straight flexure does not divide by zero
-    lengths = {e.name: e.length for e in solver.assembly.elements if is_smooth_curvature(e)}
-    peaks = {n: (a["flexures"][n]["max_curvature"], b["flexures"][n]["max_curvature"])
-             for n in lengths if n in a.get("flexures", {}) and n in b.get("flexures", {})}
-    bend = max((kf * lengths[n] for n, (_, kf) in peaks.items()), default=0.0)
-    dstress = max((abs(kc - kf) / max(kf, STRESS_FLOOR * bend / lengths[n])
-                   for n, (kc, kf) in peaks.items() if max(kf, bend) > 0), default=0.0)
-    return {"converged": True,
-            "method": "n + 2 terms in every smooth-curvature flexure, ends solved anew",
-            "max_position": dpos, "max_angle": dang, "max_boundary": dend,
-            "max_force": dforce, "max_stress": dstress}
+        if len(layouts[name].pieces) != len(new[name].pieces):
+            continue
+        roots = _end_roots(other, r, new, name)
+        ends[name] = tuple((k, end, _end_root(res, solver, layouts, name, k, end, slope), root)
+                           for (k, end), (root, slope) in roots.items())
+    return RefinedAnswer(True, "", fine, MappingProxyType(ends), moved)
+
+
+def _end_roots(solver, res, layouts, name, step=1e-6):
+    r"""``{(k, end): (root, slope)}`` of every region end of contact ``name`` found by the
+    root of :math:`h` (:func:`_solve_boundary`): the end moved by one secant step to
+    :math:`h = 0`, :math:`b - h(b)/h'(b)`, with the slope :math:`h'` from one more solve at
+    :math:`b + \delta` (``step`` times the length)."""
+    out = {}
+    layout = layouts[name]
+    length = solver.lengths[name]
+    for k, pc in enumerate(layout.pieces):
+        if pc.kind != "contact":
+            continue
+        for end in (True, False):
+            if (end and k + 1 >= len(layout.pieces)) or (not end and not pc.anchored):
+                continue
+            b = pc.end if end else pc.start
+            h = _boundary_value(res, solver, name, layout, k, end)
+            new = dict(layouts)
+            new[name] = _with_boundary(layout, k, end, b + step * length)
+            r = solver.solve(new, solver.start_from(res, layouts, new))
+            if not r.converged:
+                continue
+            slope = (_boundary_value(r, solver, name, new[name], k, end) - h) / (step * length)
+            if slope != 0.0 and math.isfinite(slope):
+                out[(k, end)] = (b - h / slope, slope)
+    return out
+
+
+def _end_root(res, solver, layouts, name, k, end, slope):
+    """The region end ``(k, end)`` of the answer ``res`` moved to its root of :math:`h` by
+    one secant step of ``slope`` (that of the refined answer: the same to first order)."""
+    pc = layouts[name].pieces[k]
+    b = pc.end if end else pc.start
+    return b - _boundary_value(res, solver, name, layouts[name], k, end) / slope
+
+
+def sliding_terms(result, at, step=1e-4):
+    r"""What the stiffness with the point contacts free to slide adds to the one with the
+    layout held, at the point or frame ``at`` of a solved :class:`ContactResult`.
+
+    With :math:`E(c, w)` the energy of the held equilibrium (every point contact at its
+    arc length :math:`c_j`) under a load increment :math:`w` at ``at``, a frictionless
+    contact slides to :math:`E_c = 0`, so the compliance of the contact equilibrium path is
+
+    .. math::
+
+        C_{moving} = C_{held} + D\, E_{cc}^{-1} D^T, \qquad
+        D = \frac{\partial (x, y, \theta)}{\partial c}\Big|_w, \qquad
+        E_{c_j} = \frac{\partial \mathcal{L}}{\partial p}\cdot\frac{\partial p}{\partial c_j}
+
+    (:math:`E_c` by the envelope theorem: the Lagrangian's gradient with respect to the
+    lengths of the two pieces that meet at :math:`c_j`, one longer and one shorter).
+    ``D`` and :math:`E_{cc}` are central differences of held solves at
+    :math:`c_j \pm` ``step`` times the flexure's length (each an ordinary equilibrium at a
+    fixed layout, not a contact solve).
+
+    Returns
+    -------
+    (D, E_cc) : (ndarray of shape (3, m), ndarray of shape (m, m))
+        For the ``m`` point contacts (corners and touches) of the layouts; ``m = 0`` where
+        there are none.
+    """
+    solver = _Solver(result.assembly, result.equilibrium.loads, dict(result.descriptions),
+                     None, result.equilibrium.load_factor, dict(result.links))
+    layouts, res = dict(result.layouts), result.equilibrium
+    spots = [(name, i) for name, lay in layouts.items() for i in range(len(lay.pieces) - 1)
+             if lay.end(i) is not None]
+    m = len(spots)
+    d, ecc = np.zeros((3, m)), np.zeros((m, m))
+    offsets = _parameter_offsets(res.chain)
+
+    def generalised(r, lays):
+        grad = _lagrangian_gradient_at(r)
+        out = []
+        for name, i in spots:
+            count = len(lays[name].pieces)
+            flexure = solver.contacts[name].flexure
+            a = offsets[piece_name(flexure, i, count)]
+            b = offsets[piece_name(flexure, i + 1, count)]
+            out.append(grad[a] - grad[b])  # a longer by dc, b shorter
+        return np.array(out)
+
+    def pose(r):
+        p = r.points[at] if at in r.points else r.frames[at]
+        return np.array([p.x, p.y, p.angle])
+
+    for j, (name, i) in enumerate(spots):
+        h = step * solver.lengths[name]
+        ends = []
+        for sign in (1.0, -1.0):
+            new = dict(layouts)
+            new[name] = _with_boundary(layouts[name], i, True, layouts[name].pieces[i].end
+                                       + sign * h)
+            r = solver.solve(new, solver.start_from(res, layouts, new))
+            if not r.converged:
+                raise ModelError(f"the held solve with point contact {name!r} moved by "
+                                 f"{sign * h:.3g} did not converge: {r.message}")
+            ends.append((pose(r), generalised(r, new)))
+        dp = ends[0][0] - ends[1][0]
+        dp[2] = (dp[2] + math.pi) % (2 * math.pi) - math.pi
+        d[:, j] = dp / (2 * h)
+        ecc[:, j] = (ends[0][1] - ends[1][1]) / (2 * h)
+    return d, 0.5 * (ecc + ecc.T)
