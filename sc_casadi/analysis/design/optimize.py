@@ -15,6 +15,7 @@ from functools import partial
 from ...errors import ModelError
 from ...model.assembly import Assembly
 from ..defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
+from .contact import run_contact_design
 from .driver import cases_of
 from .goals import DesignResult, Target, as_variables, objective_terms
 from .least_squares import design_or_closest
@@ -28,13 +29,15 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
                     cases: Sequence[Sequence] | None = None, stability_margin: float = 0.0,
                     options: Mapping[str, object] | None = None,
                     tolerance: float = DEFAULT_TOLERANCE, refine: bool = True,
-                    max_terms: int = MAX_AUTO_TERMS) -> DesignResult:
+                    max_terms: int = MAX_AUTO_TERMS,
+                    contacts: Mapping | None = None) -> DesignResult:
     r"""Choose numbers of a mechanism and its loads to meet targets at a minimum objective.
 
     Parameters
     ----------
     mechanism : Chain or Mechanism
-        The design at its start values (closures allowed, contacts not).
+        The design at its start values (closures allowed; point contacts not, contacts
+        along flexures through ``contacts``).
     loads : sequence of Load
         The one load case (or give ``cases``).
     variables : mapping of str to (lower, upper[, initial]), or sequence of Variable
@@ -81,6 +84,13 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         ``message``).
     max_terms : int, default 24
         The most terms a flexure gets by ``refine``.
+    contacts : mapping of str to StripContact, optional
+        Contacts along flexures (:mod:`sc_casadi.model.contact_along`): the design is solved
+        on contact equilibria (:mod:`~sc_casadi.analysis.design.contact`): one variable with
+        finite bounds solved for one equality target (``contacts.NAME.separation``,
+        ``.contact_length``, ``.wrap_angle``, ``.resultant``, ``.peak_force``, or a pose),
+        bounds (a stress) held at the answer, no objective, one load case; verified at
+        ``n`` and ``n + 2`` like any design.
 
     Returns
     -------
@@ -108,6 +118,11 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     >>> res.converged, res.targets[0].active, round(6 * 1.0 * x_tip / (0.01 * t**2) / 3e8, 6)
     (True, True, 1.0)
     """
+    if contacts:
+        return run_contact_design(mechanism, loads, variables, targets, contacts,
+                                  objective=objective_terms(minimize), cases=cases,
+                                  tolerance=tolerance, refine=refine, max_terms=max_terms,
+                                  options=options)
     fallback = minimize is None and any(isinstance(t, Target) and t.kind == "equal"
                                         for t in targets)
     solve = partial(design_or_closest, case_spec=cases_of(loads, cases), targets=targets,

@@ -30,16 +30,22 @@ from .goals import TINY, as_variables
 from .names import case_prefix, plain_quantity
 from .quantities import value_at
 
-__all__ = ["refine_until_accurate"]
+__all__ = ["refine_until_accurate", "allowed_change"]
 
-def _allowed_change(quantity, values, tolerance, length):
+def allowed_change(quantity, values, tolerance, length):
     """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
-    ``tolerance`` times the mechanism's length, an angle (degrees) ``tolerance`` rad, anything
-    else ``tolerance`` of its size."""
-    if isinstance(quantity, str) and quantity.split(".")[0] in ("points", "frames"):
+    (a contact's ``separation`` or ``contact_length`` too) ``tolerance`` times the
+    mechanism's length, an angle (degrees; a contact's ``wrap_angle`` in rad) ``tolerance``
+    rad, anything else ``tolerance`` of its size."""
+    parts = quantity.split(".") if isinstance(quantity, str) else ()
+    if parts and parts[0] in ("points", "frames"):
         if quantity.endswith(".angle_deg"):
             return math.degrees(tolerance)
         return tolerance * length
+    if parts and parts[0] == "contacts" and parts[-1] in ("separation", "contact_length"):
+        return tolerance * length
+    if parts and parts[0] == "contacts" and parts[-1] == "wrap_angle":
+        return tolerance
     return tolerance * max(max((abs(a) for a in values), default=0.0), TINY)
 
 
@@ -87,7 +93,7 @@ def _design_accuracy(res, tolerance):
                 row["allowed"].append(math.nan)
                 continue
             a, b = value_at(res.resolved[k], quantity), value_at(est.refined, quantity)
-            change, allowed = abs(a - b), _allowed_change(quantity, (a, b), tolerance, length)
+            change, allowed = abs(a - b), allowed_change(quantity, (a, b), tolerance, length)
             row["estimate"].append(change)
             row["allowed"].append(allowed)
             if not change <= allowed:
