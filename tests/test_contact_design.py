@@ -1,17 +1,27 @@
-"""Design with contact along a flexure (sc_casadi/analysis/contact_design.py): the stiffness
-that lays a strip on a mandrel to a target separation point, against the small-deflection
-closed form s* = L - EI/(F R) (so EI = (L - s*) F R) and the exact strip on the arc
-(sc_casadi/reference/mandrel.py), verified at n and n + 2."""
+"""Design with contact along a flexure (sc_casadi/analysis/design/contact.py, run by
+optimize_design with contacts and by the file's design analysis; design_wrap its thin form):
+the stiffness that lays a strip on a mandrel to a target separation point, against the
+small-deflection closed form s* = L - EI/(F R) (so EI = (L - s*) F R) and the exact strip on
+the arc (sc_casadi/reference/mandrel.py); the shipped finger shaped to wrap a cylinder
+against the exact tendon finger (sc_casadi/reference/tendon_wrap.py); verified at n and
+n + 2."""
+
+import math
+from pathlib import Path
 
 import pytest
 from scipy.optimize import brentq
 
-from sc_casadi import Chain, Flexure, Force, Point
-from sc_casadi.analysis.contact_design import contact_quantity, design_wrap
+from sc_casadi import Chain, Flexure, Force, Point, Target, optimize_design
+from sc_casadi.analysis.contact_design import design_wrap
+from sc_casadi.cli.main import main
 from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle
 from sc_casadi.model.contact_along import StripContact
 from sc_casadi.reference.mandrel import solve_mandrel
+from sc_casadi.reference.tendon_wrap import solve_tendon_wrap
+from sc_casadi.scenario import load_scenario, parse_scenario, run_scenario
+from sc_casadi.scenario.analyses import check_analyses
 
 
 def make(ei):
@@ -22,18 +32,27 @@ def mandrel(radius):
     return {"mandrel": StripContact("beam", Circle((0.0, -radius), radius))}
 
 
-def test_a_strip_designed_to_leave_a_large_mandrel_at_mid_length_has_the_closed_form_ei():
+def test_optimize_design_by_key_path_lays_a_strip_on_a_large_mandrel_at_the_closed_form_ei():
     # R = 20 L, F = 0.1 EI0/L^2: the strip turns 0.025 rad on the mandrel (small deflection)
     force, radius, s_star = 0.1, 20.0, 0.5
-    d = design_wrap(make, [Force("tip", (0.0, -force))], mandrel(radius), "mandrel",
-                    "separation", s_star, (0.9, 1.1), tolerance=1e-6)
-    assert d.reachable and d.verified, d.message
-    assert d.value == pytest.approx((1.0 - s_star) * force * radius, rel=1e-3)
+    res = optimize_design(make(1.0), [Force("tip", (0.0, -force))],
+                          {"model.chain[0].flexure.EI": (0.9, 1.1)},
+                          [Target.equal("contacts.mandrel.separation", s_star),
+                           Target.bound("points.tip.y", lower=-0.05)],
+                          contacts=mandrel(radius), tolerance=1e-6)
+    assert res.reachable and res.verified, res.message
+    ei = res.values["model.chain[0].flexure.EI"]
+    assert ei == pytest.approx((1.0 - s_star) * force * radius, rel=1e-3)
     # the exact strip on the arc with the designed EI leaves the mandrel at the target
-    assert solve_mandrel(force, 1.0, d.value, radius).s_star == pytest.approx(s_star, abs=1e-6)
+    assert solve_mandrel(force, 1.0, ei, radius).s_star == pytest.approx(s_star, abs=1e-6)
     # solved to a hundredth of the tolerance, and the same with n + 2 terms
-    assert abs(d.achieved - s_star) <= 1e-8 and abs(d.achieved_n2 - s_star) <= 1e-6
-    assert contact_quantity(d.result, "mandrel", "separation") == d.achieved
+    sep, tip = res.targets
+    assert abs(sep.achieved[0] - s_star) <= 1e-8
+    assert abs(res.accuracy["targets"][0]["refined"][0] - s_star) <= 1e-6
+    # the bound is reported at the answer: the tip of the exact solution
+    assert tip.achieved[0] == pytest.approx(solve_mandrel(force, 1.0, ei, radius).tip[1],
+                                            abs=1e-6)
+    assert res.resolved[0].converged and res.resolved[0].stable
 
 
 @pytest.mark.slow
@@ -66,6 +85,7 @@ def test_a_wrap_the_bounds_do_not_bracket_is_unreachable_and_says_which_way():
                     0.9, (0.9, 1.1))
     assert not d.reachable and not d.verified
     assert "do not bracket" in d.message and "widen the bounds" in d.message
+    assert math.isnan(d.value)
 
 
 def test_design_wrap_refuses_a_bad_quantity_contact_or_bounds():
@@ -76,3 +96,107 @@ def test_design_wrap_refuses_a_bad_quantity_contact_or_bounds():
         design_wrap(make, loads, contacts, "disc", "separation", 0.5, (0.9, 1.1))
     with pytest.raises(ModelError, match="lower < upper"):
         design_wrap(make, loads, contacts, "mandrel", "separation", 0.5, (1.1, 0.9))
+
+
+def test_a_design_with_contacts_refuses_what_it_cannot_solve_naming_the_fix():
+    loads, contacts = [Force("tip", (0.0, -0.1))], mandrel(20.0)
+    goal = Target.equal("contacts.mandrel.separation", 0.5)
+    with pytest.raises(ModelError, match="got 2 variables; give one"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1),
+                                           "elements.beam.length": (0.9, 1.1)}, [goal],
+                        contacts=contacts)
+    with pytest.raises(ModelError, match="takes no minimize"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)}, [goal],
+                        minimize="points.tip.y", contacts=contacts)
+    with pytest.raises(ModelError, match="finite bounds"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, math.inf)}, [goal],
+                        contacts=contacts)
+    with pytest.raises(ModelError, match="one goal with a value"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)},
+                        [Target.bound("contacts.mandrel.separation", upper=0.5)],
+                        contacts=contacts)
+    with pytest.raises(ModelError, match=r"contacts\.NAME\.separation\|contact_length"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)},
+                        [Target.equal("contacts.mandrel.grip", 0.5)], contacts=contacts)
+    with pytest.raises(ModelError, match="no contact 'disc'"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)},
+                        [Target.equal("contacts.disc.separation", 0.5)], contacts=contacts)
+
+
+FINGER = Path(__file__).resolve().parents[1] / "scenarios" / "finger-shaped-to-wrap.yaml"
+
+
+def _finger_wrap_deg(thickness):
+    """The exact tendon finger of the shipped scenario (reference/tendon_wrap.py): its wrap
+    angle on the cylinder in degrees, at ``thickness``."""
+    ei = 3.6e9 * 0.01 * thickness**3 / 12.0
+    sol = solve_tendon_wrap(1.2, offset=0.0004, anchor=(0.072, -0.12), radius=0.048,
+                            length=0.06, EI=ei)
+    return math.degrees(sol.s_star / 0.048)
+
+
+def test_the_finger_shaped_to_wrap_has_the_thickness_at_which_the_exact_finger_wraps_40_deg():
+    entry = run_scenario(load_scenario(FINGER)).results["analyses"][0]
+    assert entry["verified"] and entry["reachable"], entry["message"]
+    t = entry["variables"]["model.chain[0].flexure.thickness"]
+    # the exact finger at the designed thickness wraps the goal (the design's root is solved
+    # to a hundredth of the 1e-3 rad tolerance; the model's own error is far below it)
+    assert _finger_wrap_deg(t) == pytest.approx(40.0, abs=1e-3)
+    # and a scalar root find on the exact finger gives the same thickness
+    exact = brentq(lambda x: _finger_wrap_deg(x) - 40.0, 0.0005, 0.0008, xtol=1e-14)
+    assert t == pytest.approx(exact, rel=1e-5)
+    case = entry["cases"][0]
+    # on the cylinder the curvature is 1/R: the peak stress is E t / (2 R), under the bound
+    assert case["flexures"]["finger"]["max_stress"] == pytest.approx(3.6e9 * t / 2 / 0.048,
+                                                                     rel=1e-9)
+    assert entry["targets"][1]["achieved"][0] <= 1.0e8
+    # the truncation check: n + 2 moves the wrap angle by far less than it allows
+    row = entry["accuracy"]["targets"][0]
+    assert row["within_tolerance"] and row["estimate"][0] < 0.01 * row["allowed"][0]
+    assert case["contacts"]["object"]["regions"][0]["to_s"] == pytest.approx(
+        math.radians(40.0) * 0.048, abs=1e-6)
+
+
+CONTACT_DESIGN = FINGER.read_text()
+
+REFUSED = {
+    "two variables": (CONTACT_DESIGN.replace(
+        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n',
+        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n'
+        '        "loads[0].tendon.tension": {min: 0.5, max: 2.0}\n'),
+        "analyses[0].design.variables", "keep one"),
+    "a minimize": (CONTACT_DESIGN.replace(
+        "      targets:", "      minimize: flexures.finger.max_curvature\n      targets:"),
+        "analyses[0].design.minimize", "takes no minimize"),
+    "two values": (CONTACT_DESIGN.replace(
+        "max_stress, max: 1.0e8}", "max_stress, value: 2.0e7}"),
+        "analyses[0].design.targets[1]", "give exactly one"),
+    "a bad contact goal": (CONTACT_DESIGN.replace("wrap_angle_deg", "grip"),
+                           "analyses[0].design.targets[0].quantity",
+                           "contacts.NAME.separation|contact_length"),
+    "two cases": (CONTACT_DESIGN.replace("      targets:", "      cases: [0.5, 1.0]\n"
+                                                         "      targets:"),
+                  "analyses[0].design.cases", "in one load case"),
+    "a point contact": (CONTACT_DESIGN.replace(
+        "      circle: {center: [0.0, -0.048], radius: 0.048}\n",
+        "      circle: {center: [0.0, -0.048], radius: 0.048}\n"
+        "    - {name: stop, point: tip, circle: {center: [0.1, 0.0], radius: 0.01}}\n"),
+        "model.contacts[1]", "not contacts at a point"),
+}
+
+
+@pytest.mark.parametrize("case", list(REFUSED), ids=list(REFUSED))
+def test_a_contact_design_the_driver_cannot_solve_is_refused_at_its_key_path_and_line(
+        case, tmp_path, capsys):
+    text, where, words = REFUSED[case]
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(Exception) as exc:  # noqa: PT011 -- the ScenarioError, checked below
+        check_analyses(parse_scenario(text, file=str(path)))
+    message = str(exc.value)
+    assert type(exc.value).__name__ == "ScenarioError", message
+    assert where in (exc.value.path or ""), (exc.value.path, message)
+    assert words in message and exc.value.line is not None, message
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err

@@ -479,7 +479,7 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
 
 
 #: The analyses a model with a contact along a flexure runs.
-CONTACT_ANALYSES = ("equilibrium", "sweep", "stiffness")
+CONTACT_ANALYSES = ("equilibrium", "sweep", "stiffness", "design")
 
 
 def _strip_contacts(model, by_name, frames, doc, errors):

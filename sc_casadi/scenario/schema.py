@@ -501,6 +501,9 @@ CONTACT = _object(
                                                      "equilibrium, sweep (each step from "
                                                      "the last: its contact_path) and "
                                                      "stiffness (the contact layout held) "
+                                                     "and design (one variable for a goal "
+                                                     "on the contact: "
+                                                     "contacts.NAME.separation, ...) "
                                                      "analyses."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
@@ -772,7 +775,15 @@ DESIGN_TARGET = _object(
             "flexures.FLEXURE.max_stress: a max only, held at the exact peak), "
             "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
             "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
-            ".x_angle, .y_angle off it), or a variable's key path. Required.")},
+            ".x_angle, .y_angle off it), or a variable's key path. With contacts along "
+            "flexures (model.contacts[].flexure) the goals of a contact NAME: "
+            "contacts.NAME.separation (the arc length where the strip leaves the surface for "
+            "good) and .contact_length [length], .wrap_angle [rad] and .wrap_angle_deg (the "
+            "angle the strip turns on the surface), .resultant (the surface's resultant "
+            "force) and .peak_force (the largest concentrated contact force) [force]; beside "
+            "them points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg and "
+            "flexures.FLEXURE.max_stress|max_curvature|max_strain of the contact "
+            "equilibrium. Required.")},
         "value": dict(_DESIGN_NUMBER, description="The value the quantity must take [its "
                                                  "unit]."),
         "min": dict(_DESIGN_NUMBER, description="Its lower bound [its unit]."),
@@ -797,7 +808,11 @@ DESIGN = _object(
     "bounds so that the equilibrium meets the targets and minimises an objective, by IPOPT "
     "on the full-space problem (the variables and the coordinates, equilibrium as equality "
     "constraints) with exact derivatives; the optimum is verified by loading the optimal "
-    "design from rest.",
+    "design from rest. With contacts along flexures the design is one variable (finite min "
+    "and max that bracket the goal) solved for one target with a value on contact "
+    "equilibria (each a contact solve, started from the last), its other targets min/max "
+    "held at the answer, one load case, no minimize or stability_margin; verified as a "
+    "contact equilibrium and again with n + 2 terms (n raised while not accurate).",
     {
         "variables": {
             "type": "object",

@@ -25,7 +25,8 @@ results.json writes them per contact): for the contact ``NAME``
 * ``contacts.NAME.contact_length``: :math:`\sum_i (b_i - a_i)` over its regions [length];
 * ``contacts.NAME.wrap_angle``: the angle the strip turns on the surface,
   :math:`\sum_i |\kappa_s| (b_i - a_i)` (a circle of radius :math:`R`: the contact length over
-  :math:`R`) [rad];
+  :math:`R`) [rad], and ``contacts.NAME.wrap_angle_deg`` the same in degrees (as a scenario
+  file writes angles);
 * ``contacts.NAME.resultant``: the magnitude of the surface's resultant on the strip [force];
 * ``contacts.NAME.peak_force``: the largest concentrated force (where the strip leaves or
   lands on the surface, a point contact) [force];
@@ -86,7 +87,8 @@ __all__ = ["CONTACT_QUANTITIES", "contact_value", "check_contact_quantity",
            "run_contact_design", "solve_contact_goal", "with_more_terms", "MAX_CONTACT_SOLVES"]
 
 #: The goals of one contact, ``contacts.NAME.<goal>`` (module docstring).
-CONTACT_QUANTITIES = ("separation", "contact_length", "wrap_angle", "resultant", "peak_force")
+CONTACT_QUANTITIES = ("separation", "contact_length", "wrap_angle", "wrap_angle_deg",
+                      "resultant", "peak_force")
 #: Contact solves one root find may spend.
 MAX_CONTACT_SOLVES = 40
 X_TOL = 1e-12  # the bracket, relative to the bounds' span
@@ -141,7 +143,8 @@ def contact_value(result, quantity):
                   if pc.kind == "contact"]
         if what == "contact_length":
             return float(sum(pc.length for pc in pieces))
-        return float(sum(abs(pc.curvature) * pc.length for pc in pieces))
+        wrap = float(sum(abs(pc.curvature) * pc.length for pc in pieces))
+        return math.degrees(wrap) if what == "wrap_angle_deg" else wrap
     if kind == "flexures":
         value = result.as_dict()["flexures"][name].get(what)
         if value is None:
@@ -236,9 +239,11 @@ def _check(mechanism, loads, variables, targets, contacts, objective, cases):
     check_domain(named, mechanism)
     resolved = [(named,) + resolve_variable(named, mechanism, [loads], [load_values(loads)])]
     check_distinct(mechanism, resolved)
+    # the caller's Target objects kept where the name is the model's (reports find them)
     targets = [replace(t, quantity=model_name(t.quantity, mechanism, loads),
-                       label=t.label or t.name) if isinstance(t, Target) else t
-               for t in targets or ()]
+                       label=t.label or t.name)
+               if isinstance(t, Target) and model_name(t.quantity, mechanism, loads)
+               != t.quantity else t for t in targets or ()]
     for t in targets:
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound); got {t!r}")

@@ -35,8 +35,8 @@ __all__ = ["refine_until_accurate", "allowed_change"]
 def allowed_change(quantity, values, tolerance, length):
     """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
     (a contact's ``separation`` or ``contact_length`` too) ``tolerance`` times the
-    mechanism's length, an angle (degrees; a contact's ``wrap_angle`` in rad) ``tolerance``
-    rad, anything else ``tolerance`` of its size."""
+    mechanism's length, an angle (degrees; a contact's ``wrap_angle`` in rad, its
+    ``wrap_angle_deg``) ``tolerance`` rad, anything else ``tolerance`` of its size."""
     parts = quantity.split(".") if isinstance(quantity, str) else ()
     if parts and parts[0] in ("points", "frames"):
         if quantity.endswith(".angle_deg"):
@@ -46,6 +46,8 @@ def allowed_change(quantity, values, tolerance, length):
         return tolerance * length
     if parts and parts[0] == "contacts" and parts[-1] == "wrap_angle":
         return tolerance
+    if parts and parts[0] == "contacts" and parts[-1] == "wrap_angle_deg":
+        return math.degrees(tolerance)
     return tolerance * max(max((abs(a) for a in values), default=0.0), TINY)
 
 

@@ -11,12 +11,14 @@ import re
 
 from ....analysis.design import optimize_design
 from ....errors import ModelError
+from ....plotting.contact import contact_figure
 from ....plotting.design import design_history_figure, design_shapes_figure
 from ...results_schema import DESIGN_RESULT
 from ...schema import DESIGN
 from ...text import number, table
 from ...yamlio import Doc
 from ..base import AnalysisKind, note_lines, register, state_word
+from ..equilibrium import contact_entry
 from .optimised import optimised_text
 from .spec import DEG, design_spec, engine_values
 
@@ -91,10 +93,13 @@ class DesignKind(AnalysisKind):
                                   minimize=list(spec.minimize) or None, cases=spec.factors,
                                   stability_margin=float(opts.get("stability_margin", 0.0)),
                                   options=runner.solver_kw.get("options"),
-                                  tolerance=tolerance)
+                                  tolerance=tolerance,
+                                  contacts=runner.scenario.contacts or None)
         except ModelError as exc:  # in the file's words
             raise ModelError(file_words(str(exc), spec)) from None
         entry = res.as_dict()
+        if runner.scenario.contacts:  # the contact equilibrium at the design, as plotted
+            entry["cases"] = [contact_entry(runner, eq) for eq in res.resolved]
         entry["message"] = file_words(entry["message"], spec)
         for row in (entry.get("accuracy") or {}).get("targets") or []:
             row["quantity"] = spec.keys.get(row["quantity"], row["quantity"])
@@ -152,9 +157,20 @@ class DesignKind(AnalysisKind):
                                     engine_values(scenario.data, entry["variables"]))
 
     def plots(self, scenario, entry, title):
-        """The shapes before and after (every case), then the iterations (``-2``)."""
+        """The shapes before and after (every case), then the iterations (``-2``); with
+        contacts along flexures the strip at the design on its surfaces, with the contact
+        forces."""
         if not entry.get("cases"):
             return []
+        if scenario is not None and scenario.contacts:
+            case = entry["cases"][0]
+            if not case.get("contacts"):
+                return []
+            state = "verified" if entry.get("verified") else "NOT verified"
+            return [lambda: contact_figure(
+                {n: c.surface for n, c in scenario.contacts.items()}, case,
+                f"{title}: the design, {state}", scenario.units.get("length", "m"),
+                scenario.units.get("force", "N"))]
         return [lambda: self.figure(scenario, entry, title),
                 lambda: design_history_figure(entry, title)]
 

@@ -22,6 +22,7 @@ from ....analysis.design import (
     check_quantity,
     check_target_varies,
 )
+from ....analysis.design.contact import check_contact_quantity
 from ....analysis.design.names import ELEMENT_KEYS, LOAD_KEYS, SECTION_KEYS
 from ....errors import ModelError, ScenarioError
 from ...build import build_scenario, element_paths, point_or_frame
@@ -222,12 +223,16 @@ def design_spec(scenario, analysis):
         if deg:
             degrees.add(name)
     _check_domains(scenario, opts["variables"], doc, here)
-    if scenario.data["model"].get("contacts"):
-        raise doc.error(("model", "contacts"), "a design takes closures, not contacts (a "
-                                               "contact's complementarity is not in the "
-                                               "design's full-space problem): remove the "
-                                               "contacts, or replace them by closures, for "
-                                               "the design")
+    contacts = scenario.contacts
+    for i, c in enumerate(scenario.data["model"].get("contacts") or []):
+        if "flexure" not in c:
+            raise doc.error(("model", "contacts", i), (
+                "a design takes closures and contacts along flexures, not contacts at a point "
+                "(a point contact's complementarity is not in the design's full-space "
+                "problem): give the contact a flexure (the whole strip against the surface), "
+                "or replace it by a closure, for the design"))
+    if contacts:
+        _check_contact_design(opts, doc, here)
     factors = tuple(float(f) for f in opts.get("cases") or [1.0])
     chain, loads = scenario.chain, scenario.loads
     try:  # before anything is built: the size from the counts alone
@@ -259,7 +264,10 @@ def design_spec(scenario, analysis):
                                   errors):
                 raise errors[0]
         try:
-            check_quantity(chain, loads, text)
+            if contacts:
+                check_contact_quantity(chain, contacts, text)
+            else:
+                check_quantity(chain, loads, text)
         except ModelError as exc:
             raise doc.error(where, f"{exc}; or a variable's key path "
                                    f"({', '.join(names_of) or 'none'})") from None
@@ -284,7 +292,8 @@ def design_spec(scenario, analysis):
                                                  "fit")
         name, scale = quantity(t["quantity"], where + ("quantity",))
         try:
-            check_target_varies(chain, loads, name, list(variables))
+            if not contacts:  # a contact design brackets its goal between the bounds
+                check_target_varies(chain, loads, name, list(variables))
         except ModelError as exc:
             raise doc.error(where + ("quantity",), str(exc)) from None
         try:
@@ -314,6 +323,47 @@ def design_spec(scenario, analysis):
         minimize = ((name, scale),)
     return DesignSpec(variables, {n: k for k, n in names_of.items()}, frozenset(degrees),
                       tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
+
+
+def _check_contact_design(opts, doc, here):
+    """A design of a model with contacts along flexures is one variable solved for one
+    ``value`` target on contact equilibria (:mod:`sc_casadi.analysis.design.contact`), its
+    other targets ``min``/``max`` held at the answer: else a ScenarioError at the key that
+    breaks it, with the fix."""
+    why = ("with contacts along flexures a design solves one variable for one value target "
+           "on contact equilibria (the contact layout is the contact solver's, not inside "
+           "the design's NLP)")
+    variables = opts["variables"]
+    if len(variables) != 1:
+        raise doc.error(here + ("variables",), f"{why}; it has {len(variables)} variables: "
+                                               "keep one")
+    text, bounds = next(iter(variables.items()))
+    for key in ("min", "max"):
+        if not math.isfinite(bounds[key]):
+            raise doc.error(here + ("variables", text, key), f"{why}: its {key} must be "
+                                                             "finite (the bounds bracket the "
+                                                             "goal)")
+    if not bounds["min"] < bounds["max"]:
+        raise doc.error(here + ("variables", text), f"{why}: give min < max (the bounds "
+                                                    "bracket the goal)")
+    for key, fix in (("minimize", "remove it (the goal's value decides the variable)"),
+                     ("stability_margin", "remove it (the contact solver's verdict holds the "
+                                          "answer stable)")):
+        if opts.get(key):
+            raise doc.error(here + (key,), f"{why}; it takes no {key}: {fix}")
+    if len(opts.get("cases") or [1.0]) != 1:
+        raise doc.error(here + ("cases",), f"{why}, in one load case; give one load factor "
+                                           "(or remove cases)")
+    targets = opts.get("targets") or []
+    for i, t in enumerate(targets):
+        if "fit" in t:
+            raise doc.error(here + ("targets", i, "fit"), f"{why}; it takes value and "
+                                                          "min/max targets, not fit")
+    values = [i for i, t in enumerate(targets) if "value" in t]
+    if len(values) != 1:
+        where = here + (("targets", values[1]) if len(values) > 1 else ("targets",))
+        raise doc.error(where, f"{why}; it has {len(values)} targets with a value: give "
+                               "exactly one (the others min/max)")
 
 
 def engine_values(data, variables):
