@@ -19,8 +19,7 @@ from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle
 from sc_casadi.model.contact_along import StripContact
 from sc_casadi.reference.mandrel import solve_mandrel
-from sc_casadi.reference.tendon_wrap import solve_tendon_wrap
-from sc_casadi.scenario import load_scenario, parse_scenario, run_scenario
+from sc_casadi.scenario import parse_scenario
 from sc_casadi.scenario.analyses import check_analyses
 
 
@@ -124,37 +123,6 @@ def test_a_design_with_contacts_refuses_what_it_cannot_solve_naming_the_fix():
 
 
 FINGER = Path(__file__).resolve().parents[1] / "scenarios" / "finger-shaped-to-wrap.yaml"
-
-
-def _finger_wrap_deg(thickness):
-    """The exact tendon finger of the shipped scenario (reference/tendon_wrap.py): its wrap
-    angle on the cylinder in degrees, at ``thickness``."""
-    ei = 3.6e9 * 0.01 * thickness**3 / 12.0
-    sol = solve_tendon_wrap(1.2, offset=0.0004, anchor=(0.072, -0.12), radius=0.048,
-                            length=0.06, EI=ei)
-    return math.degrees(sol.s_star / 0.048)
-
-
-def test_the_finger_shaped_to_wrap_has_the_thickness_at_which_the_exact_finger_wraps_40_deg():
-    entry = run_scenario(load_scenario(FINGER)).results["analyses"][0]
-    assert entry["verified"] and entry["reachable"], entry["message"]
-    t = entry["variables"]["model.chain[0].flexure.thickness"]
-    # the exact finger at the designed thickness wraps the goal (the design's root is solved
-    # to a hundredth of the 1e-3 rad tolerance; the model's own error is far below it)
-    assert _finger_wrap_deg(t) == pytest.approx(40.0, abs=1e-3)
-    # and a scalar root find on the exact finger gives the same thickness
-    exact = brentq(lambda x: _finger_wrap_deg(x) - 40.0, 0.0005, 0.0008, xtol=1e-14)
-    assert t == pytest.approx(exact, rel=1e-5)
-    case = entry["cases"][0]
-    # on the cylinder the curvature is 1/R: the peak stress is E t / (2 R), under the bound
-    assert case["flexures"]["finger"]["max_stress"] == pytest.approx(3.6e9 * t / 2 / 0.048,
-                                                                     rel=1e-9)
-    assert entry["targets"][1]["achieved"][0] <= 1.0e8
-    # the truncation check: n + 2 moves the wrap angle by far less than it allows
-    row = entry["accuracy"]["targets"][0]
-    assert row["within_tolerance"] and row["estimate"][0] < 0.01 * row["allowed"][0]
-    assert case["contacts"]["object"]["regions"][0]["to_s"] == pytest.approx(
-        math.radians(40.0) * 0.048, abs=1e-6)
 
 
 CONTACT_DESIGN = FINGER.read_text()

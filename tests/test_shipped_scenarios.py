@@ -65,6 +65,7 @@ CHECKED = {
     "finger-design-grid.yaml": "test_finger_design_grid",
     "strip-over-mandrel.yaml": "test_strip_over_mandrel",
     "tendon-finger-on-cylinder.yaml": "test_tendon_finger_on_cylinder",
+    "finger-shaped-to-wrap.yaml": "test_finger_shaped_to_wrap",
     "fin-ray-finger.yaml": "test_fin_ray_finger",
     "strip-closing-on-mandrel.yaml": "test_strip_closing_on_mandrel",
     "blade-flexure-buckling.yaml": "test_blade_flexure_buckling",
@@ -568,6 +569,44 @@ def test_tendon_finger_on_cylinder(run):
         assert s_star == pytest.approx(ref.s_star, abs=3 * entry["accuracy"]["max_boundary"])
         assert c["force"] == pytest.approx([v * unit for v in ref.resultant], rel=1e-4)
         assert c["tension"][0] / unit == pytest.approx(ref.tension, rel=1e-4)
+
+
+def _finger_wrap_deg(thickness):
+    """The exact tendon finger of the shipped scenario (reference/tendon_wrap.py): its wrap
+    angle on the cylinder in degrees, at ``thickness``."""
+    from sc_casadi.reference.tendon_wrap import solve_tendon_wrap
+
+    ei = 3.6e9 * 0.01 * thickness**3 / 12.0
+    sol = solve_tendon_wrap(1.2, offset=0.0004, anchor=(0.072, -0.12), radius=0.048,
+                            length=0.06, EI=ei)
+    return math.degrees(sol.s_star / 0.048)
+
+
+def test_finger_shaped_to_wrap(run):
+    # the design's thickness against the exact finger at it (reference/tendon_wrap.py)
+    code, data, _ = run("finger-shaped-to-wrap.yaml")
+    assert code == 0
+    entry = data["analyses"][0]
+    assert entry["verified"] and entry["reachable"], entry["message"]
+    t = entry["variables"]["model.chain[0].flexure.thickness"]
+    # the exact finger at the designed thickness wraps the goal (the design's root is solved
+    # to a hundredth of the 1e-3 rad tolerance; the model's own error is far below it)
+    assert _finger_wrap_deg(t) == pytest.approx(40.0, abs=1e-3)
+    # and a scalar root find on the exact finger gives the same thickness
+    from scipy.optimize import brentq
+
+    exact = brentq(lambda x: _finger_wrap_deg(x) - 40.0, 0.0005, 0.0008, xtol=1e-14)
+    assert t == pytest.approx(exact, rel=1e-5)
+    case = entry["cases"][0]
+    # on the cylinder the curvature is 1/R: the peak stress is E t / (2 R), under the bound
+    assert case["flexures"]["finger"]["max_stress"] == pytest.approx(3.6e9 * t / 2 / 0.048,
+                                                                     rel=1e-9)
+    assert entry["targets"][1]["achieved"][0] <= 1.0e8
+    # the truncation check: n + 2 moves the wrap angle by far less than it allows
+    row = entry["accuracy"]["targets"][0]
+    assert row["within_tolerance"] and row["estimate"][0] < 0.01 * row["allowed"][0]
+    assert case["contacts"]["object"]["regions"][0]["to_s"] == pytest.approx(
+        math.radians(40.0) * 0.048, abs=1e-6)
 
 
 def test_fin_ray_finger(run):
