@@ -97,6 +97,45 @@ def test_design_wrap_refuses_a_bad_quantity_contact_or_bounds():
         design_wrap(make, loads, contacts, "mandrel", "separation", 0.5, (1.1, 0.9))
 
 
+def test_the_tip_force_designed_for_a_peak_contact_force_gives_the_exact_mandrels_force():
+    # R = 2 L, EI = 1: the tip force (a load variable) for which the mandrel's concentrated
+    # force where the strip leaves it, F cos(theta*), is 1 EI/L^2; the contact length is
+    # bounded and reported at the answer; both against the exact strip on the arc
+    radius = 2.0
+    res = optimize_design(make(1.0), [Force("tip", (0.0, -1.0))], {"loads.0.fy": (-1.5, -0.8)},
+                          [Target.equal("contacts.mandrel.peak_force", 1.0),
+                           Target.bound("contacts.mandrel.contact_length", upper=0.6)],
+                          contacts=mandrel(radius))
+    assert res.verified, res.message
+    ref = solve_mandrel(-res.values["loads.0.fy"], 1.0, 1.0, radius)
+    assert ref.concentrated == pytest.approx(1.0, abs=1e-6)
+    assert res.targets[1].achieved[0] == pytest.approx(ref.s_star, abs=1e-6)
+    assert res.targets[1].achieved[0] < 0.6 and not res.targets[1].active
+
+
+@pytest.mark.slow
+def test_the_tip_force_designed_for_a_contact_resultant_gives_the_exact_mandrels_resultant():
+    radius = 2.0
+    res = optimize_design(make(1.0), [Force("tip", (0.0, -1.0))], {"loads.0.fy": (-1.5, -0.8)},
+                          [Target.equal("contacts.mandrel.resultant", 1.0)],
+                          contacts=mandrel(radius))
+    assert res.verified, res.message
+    ref = solve_mandrel(-res.values["loads.0.fy"], 1.0, 1.0, radius)
+    assert math.hypot(*ref.resultant) == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_a_contact_design_whose_bound_fails_at_the_answer_is_not_verified_and_says_so():
+    # the separation s* = 0.5 is met, but the tip cannot be above -0.001 there (it is near
+    # -0.0125): the bound is checked at the answer, not enforced
+    res = optimize_design(make(1.0), [Force("tip", (0.0, -0.1))], {"elements.beam.EI": (0.9, 1.1)},
+                          [Target.equal("contacts.mandrel.separation", 0.5),
+                           Target.bound("points.tip.y", lower=-0.001)],
+                          contacts=mandrel(20.0))
+    assert res.solved and res.reachable and not res.verified
+    assert "a target is not met: points.tip.y" in res.message
+
+
 def test_a_design_with_contacts_refuses_what_it_cannot_solve_naming_the_fix():
     loads, contacts = [Force("tip", (0.0, -0.1))], mandrel(20.0)
     goal = Target.equal("contacts.mandrel.separation", 0.5)

@@ -139,10 +139,11 @@ def contact_value(result, quantity):
         if what == "peak_force":
             return float(max((math.hypot(*f["force"]) for f in entry["forces"]
                               if f["kind"] == "concentrated"), default=0.0))
-        pieces = [pc for pc in result.layouts[result.aliases.get(name, name)].pieces
-                  if pc.kind == "contact"]
         if what == "contact_length":
-            return float(sum(pc.length for pc in pieces))
+            return float(sum(r["to_s"] - r["from_s"] for r in entry["regions"]))
+        # a link's contacts are points: it turns on no surface
+        layout = result.layouts.get(result.aliases.get(name, name))
+        pieces = [] if layout is None else [pc for pc in layout.pieces if pc.kind == "contact"]
         wrap = float(sum(abs(pc.curvature) * pc.length for pc in pieces))
         return math.degrees(wrap) if what == "wrap_angle_deg" else wrap
     if kind == "flexures":

@@ -169,7 +169,7 @@ class DesignKind(AnalysisKind):
             state = "verified" if entry.get("verified") else "NOT verified"
             return [lambda: contact_figure(
                 {n: c.surface for n, c in scenario.contacts.items()}, case,
-                f"{title}: the design, {state}", scenario.units.get("length", "m"),
+                f"{title} ({state}), the strip at the design", scenario.units.get("length", "m"),
                 scenario.units.get("force", "N"))]
         return [lambda: self.figure(scenario, entry, title),
                 lambda: design_history_figure(entry, title)]
