@@ -120,6 +120,12 @@ def check_contact_quantity(assembly, contacts, quantity):
         if parts[2] not in fields:
             raise ModelError(f"{quantity!r}: a design with contacts targets {parts[0]}.NAME."
                              f"{'|'.join(fields)}")
+        if parts[0] == "flexures" and parts[2] != "max_curvature":
+            e = assembly.element(parts[1])
+            if e.E is None or e.c is None:
+                raise ModelError(f"{quantity!r}: flexure {parts[1]!r} has no section (E and "
+                                 "c, or E, width and thickness), so no strain or stress; "
+                                 "target its max_curvature or give it a section")
         return
     raise ModelError(f"{quantity!r} is not a quantity a design with contacts targets: give "
                      f"contacts.NAME.{'|'.join(CONTACT_QUANTITIES)}, points.P.x|y|angle_deg, "
@@ -174,7 +180,8 @@ class _Failed(Exception):
 
 def _root(evaluate, lower, upper, goal, tol):
     """Regula falsi (Illinois) for ``evaluate(x)[0] = goal`` on ``[lower, upper]``:
-    ``(x, value, result, bracketed, solves)``; a :class:`_Failed` propagates."""
+    ``((x, value - goal, result) or None, bracketed, (value at lower, value at upper))``;
+    a :class:`_Failed` propagates."""
     f_lo, r_lo = evaluate(lower)
     f_hi, r_hi = evaluate(upper)
     f_lo, f_hi = f_lo - goal, f_hi - goal
@@ -252,6 +259,10 @@ def _check(mechanism, loads, variables, targets, contacts, objective, cases):
             raise ModelError(f"{t.name!r}: a design with contacts takes value and min/max "
                              "goals, not fit")
         check_contact_quantity(mechanism, contacts, t.quantity)
+    for t in targets:
+        goal = [g for g in (t.value, t.lower, t.upper) if g is not None]
+        if not all(math.isfinite(g) for g in goal):
+            raise ModelError(f"{t.name!r}: its goal must be finite, got {goal_of(t)!r}")
     equal = [t for t in targets if t.kind == "equal"]
     if len(equal) != 1:
         raise ModelError(f"a design with contacts along flexures solves its variable for one "
