@@ -87,14 +87,16 @@ def exp_so3(w):
     return ca.DM.eye(3) + a * W + b * ca.mtimes(W, W)
 
 
-def exp_se3(w, v):
+def exp_se3(w, v, coefficients=None):
     r"""The pose :math:`\exp(\hat\xi)` of the twist :math:`\xi = (\omega, v)`:
-    ``(R, p)``, ``R`` 3 x 3 and ``p`` 3 x 1 (SX for SX input, DM for numbers)."""
+    ``(R, p)``, ``R`` 3 x 3 and ``p`` 3 x 1 (SX for SX input, DM for numbers).
+    ``coefficients(theta^2) -> (A, B, C)``: default :func:`exp_coefficients` (another form
+    of the same three functions, for a comparison: ``benchmarks/spatial.py``)."""
     if not isinstance(w, (ca.SX, ca.MX)):
         w = ca.DM([float(x) for x in w])
     if not isinstance(v, (ca.SX, ca.MX)):
         v = ca.DM([float(x) for x in v])
-    a, b, c = exp_coefficients(ca.dot(w, w))
+    a, b, c = (coefficients or exp_coefficients)(ca.dot(w, w))
     W = hat(w)
     W2 = ca.mtimes(W, W)
     rot = ca.DM.eye(3) + a * W + b * W2

@@ -149,11 +149,12 @@ def _series(q, n, xi, length):
     return total / length
 
 
-def magnus_step(u1, u2, u3, h):
+def magnus_step(u1, u2, u3, h, coefficients=None):
     r"""One sixth-order Magnus step of :math:`g' = g\hat\xi`, :math:`\xi = (u, e_1)`, over a
     sub-interval of length ``h`` whose curvature at the three Gauss points
     :math:`c = 1/2 \mp \sqrt{15}/10, 1/2` is ``u1``, ``u2``, ``u3`` (3 x 1 SX each): the
-    step's pose ``(R, p)`` (the module docstring's :math:`\exp(\hat\Omega)`).
+    step's pose ``(R, p)`` (the module docstring's :math:`\exp(\hat\Omega)`);
+    ``coefficients`` as :func:`~sc_casadi.model.se3.exp_se3`'s.
 
     Examples
     --------
@@ -177,20 +178,22 @@ def magnus_step(u1, u2, u3, h):
     last = bracket((-20 * al1[0] - al3[0] + c1[0], -20 * al1[1] - al3[1] + c1[1]),
                    (al2[0] + c2[0], al2[1] + c2[1]))
     om = [-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2)]
-    return exp_se3(om[0], om[1])
+    return exp_se3(om[0], om[1], coefficients)
 
 
-def magnus_pose(curvature, s0, s1, steps):
+def magnus_pose(curvature, s0, s1, steps, step=magnus_step, nodes=MAGNUS_NODES):
     r"""The pose :math:`g(s_1)` relative to :math:`g(s_0)` of :math:`g' = g\hat\xi`,
     :math:`\xi(s) = (u(s), e_1)`, by ``steps`` sixth-order Magnus steps
     (:func:`magnus_step`); ``curvature(s)`` gives :math:`u(s)` (a 3 x 1 SX). Returns
-    ``(R, p)`` and the list of step-end poses."""
+    ``(R, p)`` and the list of step-end poses. ``step(u_1, ..., u_m, h)`` and ``nodes`` (its
+    ``m`` points as fractions of a step) replace the scheme, for a comparison of schemes
+    (``benchmarks/spatial.py``)."""
     h = (s1 - s0) / steps
     pose, stations = None, []
     for i in range(steps):
         sa = s0 + i * h
-        step = magnus_step(*(curvature(sa + c * h) for c in MAGNUS_NODES), h)
-        pose = step if pose is None else compose3(pose, step)
+        step_pose = step(*(curvature(sa + c * h) for c in nodes), h)
+        pose = step_pose if pose is None else compose3(pose, step_pose)
         stations.append(pose)
     return pose, stations
 
