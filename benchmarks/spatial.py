@@ -12,11 +12,16 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
 * the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
   the exact Hessian of the load potential, the Newton increment and the answer, against the
   planar SC-4's increment; and, measured here, each option for a smaller exact Hessian: common
-  subexpressions (``casadi.cse``), the pose as MX calls of one SX Magnus-step Function (CasADi's
-  AD on call nodes, evaluated and expanded), the chain rule through the step poses (its
-  per-step local Hessians alone, a lower bound), fewer Magnus steps (instructions against the
-  in-plane error the tests bound), and the compiled increment (gcc -O0 and -O1, build and
-  call time against the virtual machine);
+  subexpressions (``casadi.cse`` of the Hessian, and of the work before it is
+  differentiated), the Hessian as the Jacobian of the reverse-mode gradient, the pose's
+  scheme (each row the Hessian's instructions and the tip's error against DOP853 on the
+  tested bends): the exponential branch-free (A, B, C as Horner polynomials in theta^2, no
+  ``if_else``, no sqrt, sin or cos), a fourth-order Magnus step and the commutator-free CF4
+  on two Gauss points at 24 and 48 steps; the pose as MX calls of one SX Magnus-step
+  Function (CasADi's AD on call nodes, evaluated and expanded), the chain rule through the
+  step poses (its per-step local Hessians alone, a lower bound), fewer Magnus steps
+  (instructions against the in-plane error the tests bound), and the compiled increment (gcc
+  -O0 and -O1, build and call time against the virtual machine);
 * the shipped continuum robot (scenarios/continuum-robot.yaml: its three tendons run
   straight from disk to disk) solved by the model at n = 1/2/2 and 2/3/3 per disk stretch,
   against ``sc_casadi.reference.rod.solve_tendon_rod`` (scipy shooting, the same routes)
@@ -183,6 +188,123 @@ def _call_time(function, repeats=15):
     return med
 
 
+def _horner_coefficients(terms):
+    """``(A, B, C)`` of the SE(3) exponential as Horner polynomials in :math:`\\theta^2`,
+    ``terms`` Taylor terms each (:math:`A = \\sum_k (-1)^k \\theta^{2k}/(2k+1)!`, B and C
+    from (2k+2)! and (2k+3)!): entire functions, no branch, no sqrt, sin or cos."""
+    import math
+
+    tables = [[(-1) ** k / math.factorial(2 * k + j) for k in range(terms)] for j in (1, 2, 3)]
+
+    def horner(t2, coef):
+        acc = coef[-1]
+        for c in reversed(coef[:-1]):
+            acc = c + t2 * acc
+        return acc
+
+    return lambda t2: tuple(horner(t2, coef) for coef in tables)
+
+
+def _horner_deviation(coefficients, bound):
+    """Largest deviation of ``coefficients`` from the closed forms (``se3.exp_coefficients``)
+    over :math:`0.1 \\le \\theta \\le` ``bound``, each coefficient's times its factor
+    in the exponential (A theta, B theta^2, C theta^2: the pose entries' error)."""
+    from sc_casadi.model.se3 import exp_coefficients
+
+    worst = 0.0
+    for t in np.linspace(0.1, bound, 400):
+        got, ref = coefficients(t * t), exp_coefficients(t * t)
+        worst = max(worst, *(abs(g - r) * t ** k for g, r, k in zip(got, ref, (1, 2, 2))))
+    return worst
+
+
+def _gauss2_steps():
+    """Two fourth-order schemes on the two Gauss points :math:`1/2 \\mp \\sqrt3/6` of a
+    step, for :math:`g' = g\\hat\\xi`: Magnus, :math:`\\Omega = h(\\xi_1 + \\xi_2)/2
+    + \\sqrt3 h^2 [\\xi_1, \\xi_2]/12` (one bracket, one exponential), and the
+    commutator-free CF4 of Blanes and Moan, :math:`\\exp(h(\\beta\\xi_1 +
+    \\beta'\\xi_2))\\exp(h(\\beta'\\xi_1 + \\beta\\xi_2))`,
+    :math:`\\beta = 1/4 + \\sqrt3/6`, :math:`\\beta' = 1/4 - \\sqrt3/6` (no bracket,
+    two exponentials). Returns ``(nodes, magnus4, cf4)``."""
+    import math
+
+    import casadi as ca
+
+    from sc_casadi.model.se3 import bracket, compose3, exp_se3
+
+    e1, r3 = ca.DM([1.0, 0.0, 0.0]), math.sqrt(3)
+    a, b = 0.25 + r3 / 6, 0.25 - r3 / 6
+
+    def magnus4(u1, u2, h):
+        br = bracket((u1, e1), (u2, e1))
+        return exp_se3(h / 2 * (u1 + u2) + r3 / 12 * h * h * br[0], h * e1 + r3 / 12 * h * h
+                       * br[1])
+
+    def cf4(u1, u2, h):
+        return compose3(exp_se3(h * (a * u1 + b * u2), h / 2 * e1),  # a + b = 1/2
+                        exp_se3(h * (b * u1 + a * u2), h / 2 * e1))
+
+    return (0.5 - r3 / 6, 0.5 + r3 / 6), magnus4, cf4
+
+
+def _scheme_row(option, steps, step=None, nodes=None, note=""):
+    """Instructions of the tip force's exact Hessian and the tip's error against
+    ``rod_kinematics`` (DOP853 at 1e-13) for one scheme of the pose's product integral on
+    the n = 4 cantilever: in plane at a 1 and a 1.5 rad bend (the bounds tests/test_spatial.py
+    holds the default to, 1e-10 and 2e-10) and with twist and both bendings."""
+    import casadi as ca
+
+    from sc_casadi.model.spatial import MAGNUS_NODES, magnus_pose, magnus_step
+    from sc_casadi.reference.rod import rod_kinematics
+
+    f = _spatial_model()[0]
+    q, p, force = ca.SX.sym("q", f.nq), ca.SX.sym("p", f.n_parameters), ca.SX.sym("F", 3)
+    pos = magnus_pose(lambda s: f.curvature(q, p, s), 0.0, p[0], steps, step or magnus_step,
+                      nodes or MAGNUS_NODES)[0][1]
+    tip = ca.Function("tip", [q, p], [pos])
+    hess, grad = ca.hessian(-ca.dot(force, pos), q)
+    size = ca.Function("hessian", [q, p, force], [hess, grad]).n_instructions()
+    qz, errors = np.zeros(f.nq), []
+    for bend, rest in ((1.0, None), (1.5, None),
+                       (1.5, [0.3, -0.1, 0.05, 0.0, 0.6, 0.2, -0.1, 0.03])):
+        qz[8:] = [bend, -0.4, 0.1, 0.02]
+        if rest is not None:
+            qz[:8] = rest
+        ref, _ = rod_kinematics(1.0, lambda s: f.curvature_numeric(qz, [s])[:, 0])
+        errors.append(float(np.abs(np.array(tip(qz, f.parameters())).ravel() - ref).max()))
+    held = errors[0] < 1e-10 and errors[1] < 2e-10
+    return {"option": option, "instructions": size, "call": None,
+            "note": f"{note}tip error {errors[0]:.1e} L at 1 rad, {errors[1]:.1e} L at 1.5 rad "
+                    f"in plane (tested bounds 1e-10, 2e-10: {'held' if held else 'BROKEN'}), "
+                    f"{errors[2]:.1e} L with twist and both bendings"}
+
+
+def _scheme_rows():
+    """Leads (a) and (b): a branch-free exponential and two fourth-order schemes, against
+    the default (the sixth-order Magnus step on 12 steps), each measured the same way."""
+    import functools
+    import math
+
+    from sc_casadi.model.spatial import DEFAULT_STEPS, magnus_step
+
+    rows = [_scheme_row(f"sixth-order Magnus, {DEFAULT_STEPS} steps, closed-form exponential "
+                        "(as built)", DEFAULT_STEPS)]
+    for terms, bound, text in ((10, math.pi / 2, "pi/2"), (15, math.pi, "pi")):
+        coefficients = _horner_coefficients(terms)
+        step = functools.partial(magnus_step, coefficients=coefficients)
+        rows.append(_scheme_row(
+            f"the same, exponential branch-free: A, B, C as {terms}-term Horner polynomials "
+            f"in theta^2", DEFAULT_STEPS, lambda u1, u2, u3, h, st=step: st(u1, u2, u3, h),
+            note=f"|theta| <= {text} per step: pose entries within "
+                 f"{_horner_deviation(coefficients, bound):.0e} of the closed form; "))
+    nodes, magnus4, cf4 = _gauss2_steps()
+    for name, step in (("fourth-order Magnus (2 Gauss points, one bracket)", magnus4),
+                       ("commutator-free CF4 (2 Gauss points, two exponentials)", cf4)):
+        for steps in (24, 48):
+            rows.append(_scheme_row(f"{name}, {steps} steps", steps, step, nodes))
+    return rows
+
+
 def _option_rows():
     """Each way of shrinking the exact Hessian, measured on the n = 4 cantilever."""
     import casadi as ca
@@ -204,6 +326,25 @@ def _option_rows():
     cse = ca.Function("hessian_cse", hess.sx_in(), merged)
     rows.append({"option": "casadi.cse of the Hessian", "instructions": cse.n_instructions(),
                  "call": _call_time(cse), "note": f"cse itself takes {took:.1f} s"})
+    # fewer intermediate nodes: the work's graph merged before it is differentiated, and
+    # the Hessian as the Jacobian of the reverse-mode gradient
+    rot, pos = model.points["tip"]
+    fsym = ca.SX.sym("F", 3)
+    work = -ca.dot(fsym, pos)
+    took, merged_work = timed(ca.cse, work)
+    pre = ca.Function("hessian_pre_cse", [model.q, model.p, fsym],
+                      list(ca.hessian(merged_work, model.q)))
+    rows.append({"option": "casadi.hessian of the work with its graph merged first (cse of "
+                           "the pose)", "instructions": pre.n_instructions(),
+                 "call": _call_time(pre), "note": f"cse of the work takes {took:.2f} s"})
+    grad = ca.gradient(work, model.q)
+    jac = ca.Function("hessian_jac_grad", [model.q, model.p, fsym],
+                      [ca.jacobian(grad, model.q), grad])
+    rows.append({"option": "Jacobian of the reverse-mode gradient (casadi.jacobian of "
+                           "casadi.gradient)", "instructions": jac.n_instructions(),
+                 "call": _call_time(jac), "note": "the same forward-over-reverse, without "
+                                                  "the Hessian's symmetry"})
+    rows += _scheme_rows()
     # MX calls of one SX step Function, CasADi's AD on the call nodes
     u = [ca.SX.sym(f"u{i}", 3) for i in range(3)]
     h = ca.SX.sym("h")
