@@ -7,6 +7,10 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
   cantilever under the same force: median time per solve over repeats taking turns between
   the two cases, the loads alternating by 1e-12 (``common.alternating``: no call repeats the
   last one's loads), and the ratio (target <= 5x);
+* the same verified solve with its two kernels compiled to C (gcc -O0, the flags of C
+  above ``LARGE_SOURCE``) on the default path, only the size limit of compiled kernels
+  lifted for the measurement (a fresh disk cache, so the first compile is timed), taking
+  turns with the planar one;
 * ``BatchSolver.sweep`` of the spatial cantilever in CasADi's virtual machine, median over
   repeated sweeps, equilibria per second (target >= 50,000);
 * the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
@@ -82,6 +86,66 @@ def _solve_rows(repeats):
             row["iterations"] = res.solver.iterations
     for row in rows:
         row["time"] = statistics.median(row["times"])
+    return rows
+
+
+def _compiled_solve_rows(repeats, flags_list=(("-O0",), ("-O1",))):
+    """Lead (d): the verified solve of the spatial cantilever on the default path with only
+    the size limit of compiled kernels lifted (``solve.newton.COMPILE_MAX_INSTRUCTIONS``,
+    50,000 SX instructions, which the spatial kernels exceed four times over), so that its
+    two kernels (the Newton path and the answer) compile on their ``COMPILE_AFTER``-th call
+    as a planar kernel's do, with ``flags`` for C above ``LARGE_SOURCE`` (``-O0`` as
+    shipped). A fresh, temporary disk cache, so the compile is timed; medians of solves
+    taking turns with the planar SC-4 after it."""
+    import os
+
+    import sc_casadi.solve.compile as compile_module
+    import sc_casadi.solve.newton as newton_module
+    from sc_casadi import solve_equilibrium
+    from sc_casadi.cache import clear_caches
+    from sc_casadi.solve.formulation import problem_for
+
+    (_, planar, ploads), (_, spatial, sloads) = _cantilevers()
+    saved = (newton_module.COMPILE_MAX_INSTRUCTIONS, compile_module.LARGE_FLAGS,
+             os.environ.get(compile_module.ENV))
+    rows = []
+    try:
+        newton_module.COMPILE_MAX_INSTRUCTIONS = 10 ** 7
+        for flags in flags_list:
+            compile_module.LARGE_FLAGS = tuple(flags)
+            with tempfile.TemporaryDirectory() as tmp:
+                os.environ[compile_module.ENV] = tmp
+                clear_caches()
+                nxt_s, nxt_p = alternating(sloads), alternating(ploads)
+                solve_equilibrium(spatial, nxt_s())
+                problem = problem_for(spatial, sloads)
+                kernel = problem.newton.kernel
+                slowest = 0.0  # the solve whose kernels compile
+                for _ in range(newton_module.COMPILE_AFTER + 2):
+                    if kernel.compiled:
+                        break
+                    dt, _ = timed(solve_equilibrium, spatial, nxt_s())
+                    slowest = max(slowest, dt)
+                for _ in range(3):  # warm-up
+                    solve_equilibrium(spatial, nxt_s())
+                    solve_equilibrium(planar, nxt_p())
+                times_s, times_p, ok = [], [], True
+                for _ in range(repeats):
+                    dt, res = timed(solve_equilibrium, spatial, nxt_s())
+                    times_s.append(dt)
+                    ok = ok and bool(res.converged and res.stable)
+                    times_p.append(timed(solve_equilibrium, planar, nxt_p())[0])
+                rows.append({"flags": " ".join(flags), "compiled": bool(kernel.compiled),
+                             "compile": slowest, "time": statistics.median(times_s),
+                             "planar": statistics.median(times_p), "ok": ok,
+                             "y": float(res.points["tip"].y)})
+    finally:
+        newton_module.COMPILE_MAX_INSTRUCTIONS, compile_module.LARGE_FLAGS = saved[:2]
+        if saved[2] is None:
+            os.environ.pop(compile_module.ENV, None)
+        else:
+            os.environ[compile_module.ENV] = saved[2]
+        clear_caches()
     return rows
 
 
@@ -457,11 +521,12 @@ def run(quick=False, out=None):
     batch = [_batch_row(20 if quick else 50, 2 if quick else 3)]
     if not quick:  # C above LARGE_SOURCE compiles at -O0 (solve.compile.flags_for)
         batch.append(_batch_row(CHUNK, 3, compile="auto"))
+    compiled = [] if quick else _compiled_solve_rows(7)
     counts = _instruction_rows()
     options = [] if quick else _option_rows()
     robot = _robot_rows(3 if quick else 7)
     study.data = {"solve": solve, "batch": batch, "instructions": counts, "options": options,
-                  "robot": robot}
+                  "robot": robot, "compiled_solve": compiled}
     t = study.table("Verified solve (solve_equilibrium, Newton path): medians, the two cases "
                     "taking turns",
                     ["case", "median time", "first call (build)", "Newton steps", "path",
@@ -473,6 +538,20 @@ def run(quick=False, out=None):
     t.notes.append(f"ratio spatial / planar: {ratio:.1f}x (target <= {SOLVE_RATIO_TARGET:g}x). "
                    f"Both in CasADi's virtual machine: the planar kernel compiles after "
                    f"1,000 calls, the spatial one not at all (above 50,000 instructions).")
+    if compiled:
+        k = study.table("Verified solve with its kernels compiled (lead d: the default path, "
+                        "only the 50,000-instruction limit of compiled kernels lifted)",
+                        ["C flags", "spatial median", "planar SC-4 median (taking turns)",
+                         "ratio", "first compile (the solve that compiles both kernels)",
+                         "compiled", "converged"])
+        for row in compiled:
+            k.add(row["flags"], fmt_time(row["time"]), fmt_time(row["planar"]),
+                  f"{row['time'] / row['planar']:.1f}x", fmt_time(row["compile"]),
+                  "yes" if row["compiled"] else "NO", "yes" if row["ok"] else "NO")
+        k.notes.append("A fresh disk cache, so the compile is timed; the kernels compile on "
+                       "their 1,000th call (solve.newton.COMPILE_AFTER), as a planar "
+                       "kernel's do. Not the shipped default: the limit stays, since a first "
+                       "compile of this length is no default for one structure's solve.")
     b = study.table("Spatial batch sweep (BatchSolver.sweep): medians of repeated sweeps",
                     ["cases", "backend", "median time", "equilibria / s", "first sweep "
                      "(build, compile)", "fallback", "converged"])
@@ -522,6 +601,11 @@ def run(quick=False, out=None):
         f"Spatial batch sweep ({batch['backend']}): {batch['eq_per_s']:,.0f} equilibria/s "
         f"(target >= {BATCH_TARGET:,}/s "
         f"{'MET' if batch['eq_per_s'] >= BATCH_TARGET else 'MISSED'}).",
+        *(f"With its kernels compiled (gcc {row['flags']}, limit lifted, not the default): "
+          f"{fmt_time(row['time'])} against the planar {fmt_time(row['planar'])}, "
+          f"{row['time'] / row['planar']:.1f}x (target <= {SOLVE_RATIO_TARGET:g}x "
+          f"{'MET' if row['time'] / row['planar'] <= SOLVE_RATIO_TARGET else 'MISSED'}), "
+          f"after a first compile of {fmt_time(row['compile'])}." for row in compiled),
         f"The spatial exact Hessian is {hess:,} SX instructions, "
         f"{hess / counts[-1]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
         *(f"Continuum robot (three tendons) at equal accuracy ({row['error']:.1e} L "
