@@ -31,6 +31,7 @@ def test_the_spatial_targets_are_called_met_or_missed_as_the_measured_numbers_sa
     assert re.search(rf"{best:,.0f} equilibria/s \(target >= 50,000/s "
                      rf"{'MET' if best >= 50_000 else 'MISSED'}\)", text)
     # the solve with its kernels compiled (lead d, not the default) is called the same way
+    # (results of a full run from before the row existed carry none)
     for row in STUDY["data"].get("compiled_solve", []):
         r = row["time"] / row["planar"]
         assert row["compiled"] and row["ok"]
