@@ -177,12 +177,10 @@ def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
 
 
 @pytest.mark.parametrize("change, where, words", [
-    ("variants:\n  grid:\n    \"model.chain[0].flexure.length\": [0.5, 1.0]\n", "variants",
-     "variants are not available for spatial models yet"),
     ("analyses: [{design: {variables: {}}}]\n", "analyses[0].design",
      "design (and inverse statics) is not available for spatial models yet"),
 ])
-def test_spatial_variants_and_design_are_refused_at_their_key_with_what_to_do(
+def test_spatial_design_is_refused_at_its_key_with_what_to_do(
         tmp_path, capsys, change, where, words):
     text = AUTO_FILE.replace("analyses: [{equilibrium: {}}]\n", "")
     path = tmp_path / "bad.yaml"

@@ -482,18 +482,22 @@ def _grid_lines(grid, failures):
     """The grid's table (results.json ``grid``): a row per variant, its values and outputs."""
     from ..scenario.text import number, table
 
+    columns = grid["columns"]
+    # a spatial model's 6 x 6 (x, y, z and the small rotations rx, ry, rz)
+    spatial = any(c.endswith("cartesian_stiffness[5][5]") or c.endswith(".z") for c in columns)
+    axes = ("x", "y", "z", "rx", "ry", "rz") if spatial else ("x", "y", "t")
+
     def head(column):
         # Short headers: "analyses[0].points.pad.x" -> "pad.x", a key path's last part,
         # "analyses[1].cartesian_stiffness[0][1]" -> "K_xy" (the legend below says which).
         rest = column.split("].", 1)[1] if column.startswith("analyses[") else column
         if rest.startswith("cartesian_stiffness["):
             a, b = (int(x) for x in rest[len("cartesian_stiffness["):-1].split("]["))
-            return "K_" + ("x", "y", "t")[a] + ("x", "y", "t")[b]
+            return "K_" + axes[a] + axes[b]
         if rest.startswith(("points.", "frames.")):
             return rest.split(".", 1)[1]
         return re.sub(r"^.*\.", "", rest) or rest
 
-    columns = grid["columns"]
     value = [i for i, c in enumerate(columns) if c not in ("variant", "converged")]
     rows = grid["rows"]
     picked = (list(enumerate(rows)) if len(rows) <= GRID_ROWS_SHOWN else
@@ -518,7 +522,8 @@ def _grid_lines(grid, failures):
     lines += table(cells)
     if any(columns[i].split("].", 1)[-1].startswith("cartesian_stiffness") for i in value):
         lines.append("     K_ab: the Cartesian stiffness at the stiffness analysis's point "
-                     "(a, b of x, y, t = angle)")
+                     + ("(a, b of x, y, z and the rotations rx, ry, rz)" if spatial else
+                        "(a, b of x, y, t = angle)"))
     if len(rows) > GRID_ROWS_SHOWN:
         lines.append(f"     ({len(rows) - GRID_ROWS_SHOWN + 1} rows not shown: results.json "
                      "\"grid\" has them all)")

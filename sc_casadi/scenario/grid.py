@@ -6,9 +6,11 @@ Outputs per analysis kind (column names are the key paths in each variant's entr
 ============== ========================================================================
 kind           columns
 ============== ========================================================================
-equilibrium    its first point's (else last frame's) ``x``, ``y``, ``angle_deg``
+equilibrium    its first point's (else last frame's) ``x``, ``y``, ``angle_deg``; of a
+               spatial model ``x``, ``y``, ``z``
 stiffness      the diagonal of ``cartesian_stiffness`` at its ``at``: ``[0][0]`` (x),
-               ``[1][1]`` (y), ``[2][2]`` (angle)
+               ``[1][1]`` (y), ``[2][2]`` (angle); of a spatial model the six of x, y, z,
+               rx, ry, rz
 sweep          the last case's displacement of its point from rest
 buckling       ``critical_load_factor``
 ============== ========================================================================
@@ -41,11 +43,13 @@ def grid_outputs(entries):
             names = list(e.get(source) or {})
             if names:
                 name = names[0] if source == "points" else names[-1]
+                axes = ("x", "y", "z") if "z" in e[source][name] else ("x", "y", "angle_deg")
                 out += [(f"analyses[{i}].{source}.{name}.{c}", (i, (source, name, c)))
-                        for c in ("x", "y", "angle_deg")]
+                        for c in axes]
         elif kind == "stiffness":
+            size = len(e.get("cartesian_stiffness") or ()) or 3  # 6 x 6: a spatial model's
             out += [(f"analyses[{i}].cartesian_stiffness[{k}][{k}]",
-                     (i, ("cartesian_stiffness", k, k))) for k in range(3)]
+                     (i, ("cartesian_stiffness", k, k))) for k in range(size)]
         elif kind == "sweep":
             out.append((f"analyses[{i}].curve.displacement[-1]",
                         (i, ("curve", "displacement", -1))))

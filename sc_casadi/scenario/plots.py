@@ -76,7 +76,8 @@ def grid_labels(scenario, results):
             elements[i] = (spec or {}).get("name") or f"{kind}_{i}"
     points = {i: a.options.get("at") for i, a in enumerate(scenario.analyses)
               if a.kind == "stiffness"}
-    return {c: label(c, scenario.units, elements, points)
+    spatial = getattr(scenario.chain, "space", "") == "spatial"
+    return {c: label(c, scenario.units, elements, points, spatial)
             for c in results["grid"]["columns"][2:]}
 
 

@@ -28,6 +28,7 @@ Examples
 import re
 
 from .schema import SCENARIO_SCHEMA
+from .spatial import SPATIAL_SCENARIO_SCHEMA
 from .yamlio import format_path, parse_path
 
 __all__ = ["scenario_quantity", "result_dimension", "unit_text", "column_name", "label",
@@ -57,11 +58,15 @@ _LEAF = {
 # Per index of (x, y, angle): the dimension of K[i][j] (N/m, N/rad, N m/rad) and of its
 # inverse, the compliance; the angle is written θ.
 _XY_ANGLE = ("length", "length", "rad")
+# A spatial model's 6 x 6 (x, y, z, rx, ry, rz: three translations, three small rotations).
+_SPATIAL_AXES = ("length", "length", "length", "rad", "rad", "rad")
 _NAMES = ("x", "y", "θ")
+_SPATIAL_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 
-def _matrix_dimension(key, i, j):
-    a, b = _XY_ANGLE[i], _XY_ANGLE[j]
+def _matrix_dimension(key, i, j, spatial=False):
+    axes = _SPATIAL_AXES if spatial else _XY_ANGLE
+    a, b = axes[i], axes[j]
     if key == "cartesian_stiffness":
         return {("length", "length"): "force/length",
                 ("rad", "rad"): "force*length/rad"}.get((a, b), "force/rad")
@@ -69,15 +74,17 @@ def _matrix_dimension(key, i, j):
         (a, b), "rad/force")
 
 
-def result_dimension(path):
+def result_dimension(path, spatial=False):
     """The dimension of the results.json number at ``path`` (a tuple of keys and indices
     within an entry, e.g. ``("points", "pad", "x")``), or None if it is not a reported
-    quantity with a known unit."""
+    quantity with a known unit. ``spatial``: of a spatial model (its stiffness and
+    compliance are 6 x 6, in x, y, z, rx, ry, rz)."""
     path = tuple(path)
     for k, key in enumerate(path):
-        if key in ("cartesian_stiffness", "compliance") and len(path) >= k + 3 and all(
-                isinstance(i, int) and 0 <= i < 3 for i in path[k + 1:k + 3]):
-            return _matrix_dimension(key, path[k + 1], path[k + 2])
+        if key in ("cartesian_stiffness", "cartesian_compliance", "compliance") and len(
+                path) >= k + 3 and all(isinstance(i, int) and 0 <= i < (6 if spatial else 3)
+                                       for i in path[k + 1:k + 3]):
+            return _matrix_dimension(key, path[k + 1], path[k + 2], spatial)
     # A point's or frame's pose, q per joint: the leaf key names the quantity.
     for key in reversed(path):
         if isinstance(key, str) and key in _LEAF:
@@ -87,12 +94,13 @@ def result_dimension(path):
     return None
 
 
-def scenario_quantity(path):
+def scenario_quantity(path, spatial=False):
     """``(name, dimension)`` of the scenario key ``path`` (text or tuple) from its
-    description in the format's definition: the description's first phrase, and the
-    bracket that states its quantity (None where it states none, e.g. a count)."""
+    description in the format's definition (``spatial``: a spatial file's): the
+    description's first phrase, and the bracket that states its quantity (None where it
+    states none, e.g. a count)."""
     parts = parse_path(path) if isinstance(path, str) else tuple(path)
-    node = SCENARIO_SCHEMA
+    node = SPATIAL_SCENARIO_SCHEMA if spatial else SCENARIO_SCHEMA
     for key in parts or ():
         if isinstance(key, int):
             node = node.get("items") if isinstance(node.get("items"), dict) else None
@@ -128,16 +136,16 @@ def unit_text(dimension, units):
     return text
 
 
-def column_name(path, units, prefix=""):
+def column_name(path, units, prefix="", spatial=False):
     """A table column's header: the key path (after ``prefix``) and its unit in brackets
     (none for a flag, e.g. ``converged``)."""
     key = format_path(tuple(path))
-    dimension = result_dimension(path)
+    dimension = result_dimension(path, spatial)
     unit = unit_text(dimension, units)
     return f"{prefix}{key} [{unit}]" if unit else f"{prefix}{key}"
 
 
-def quantity_name(path, names=None):
+def quantity_name(path, names=None, spatial=False):
     """A short readable name of a results.json quantity: ``points.pad.x`` -> ``pad x``,
     ``cartesian_stiffness[1][1]`` -> ``stiffness K_yy`` (the point's name added from
     ``names``, analysis index -> its ``at``, when given), ``flexures.distal.max_stress`` ->
@@ -153,7 +161,8 @@ def quantity_name(path, names=None):
             i, j = parts[k + 1:k + 3]
             at = (names or {}).get(index)
             word = "stiffness K_" if key == "cartesian_stiffness" else "compliance C_"
-            return (f"{at} " if at else "") + word + _NAMES[i] + _NAMES[j]
+            axes = _SPATIAL_NAMES if spatial else _NAMES
+            return (f"{at} " if at else "") + word + axes[i] + axes[j]
     if parts[:1] in (("points",), ("frames",)) and len(parts) == 3:
         return f"{parts[1]} {parts[2].replace('angle_deg', 'angle')}"
     if parts[:1] == ("curve",):
@@ -162,7 +171,7 @@ def quantity_name(path, names=None):
     return " ".join(words) if words else format_path(parts)
 
 
-def label(path, units, elements=None, points=None):
+def label(path, units, elements=None, points=None, spatial=False):
     """An axis label ``name [unit]`` of a key path: a scenario key (``model...``,
     ``loads...``) named from the format's definition (a chain element by its ``name``
     where ``elements`` gives it, chain index -> name), a results.json quantity
@@ -172,9 +181,10 @@ def label(path, units, elements=None, points=None):
     parts = tuple(parts or ())
     if parts[:1] == ("analyses",) and len(parts) > 2 and isinstance(parts[1], int):
         rest = parts[2:]
-        name, dimension = quantity_name(parts, points), result_dimension(rest)
+        name, dimension = quantity_name(parts, points, spatial), result_dimension(rest,
+                                                                                  spatial)
     else:
-        name, dimension = scenario_quantity(parts)
+        name, dimension = scenario_quantity(parts, spatial)
         if name is None:
             name = format_path(parts)
         elif parts[:2] == ("model", "chain") and len(parts) > 2:

@@ -394,13 +394,8 @@ SPATIAL_SCENARIO_SCHEMA = copy.deepcopy(SCENARIO_SCHEMA)
 SPATIAL_SCENARIO_SCHEMA["$id"] = "https://sc-casadi.invalid/schema/scenario-spatial.json"
 SPATIAL_SCENARIO_SCHEMA["properties"]["model"] = SPATIAL_MODEL
 SPATIAL_SCENARIO_SCHEMA["properties"]["loads"]["items"] = SPATIAL_LOAD
-# Not yet for spatial models: variants (their key paths are the planar format's) and design
-# (and inverse statics, its targets): refused at the key, saying what to do instead.
-SPATIAL_SCENARIO_SCHEMA["properties"]["variants"] = {
-    "not": {}, "description": "Not available for spatial models.",
-    "x-oneOf-message": "variants are not available for spatial models yet (model.space: "
-                       "spatial): write one file per variant, or run a sweep over the load "
-                       "factor"}
+# Not yet for spatial models: design (and inverse statics, its targets): refused at the key,
+# saying what to do instead.
 SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"]["design"] = {
     "not": {}, "description": "Not available for spatial models.",
     "x-oneOf-message": "design (and inverse statics) is not available for spatial models yet "

@@ -78,6 +78,12 @@ def _leaves(value, path, out):
                 _leaves(v, path + (i,), out)
 
 
+def _paths(entry):
+    found = []
+    _leaves(entry, (), found)
+    return [p for p, _ in found]
+
+
 def _getter(paths):
     """A function of an entry returning the values at ``paths`` (a tuple), compiled once
     for the entries that share one layout (a 10,000-case sweep's), or None if a path is
@@ -92,9 +98,17 @@ def _getter(paths):
     return eval(code, {"__builtins__": {}})  # noqa: S307 - the keys are repr'd literals
 
 
+def spatial_paths(paths):
+    """Whether the leaf ``paths`` of an entry are a spatial model's: a point or frame with a
+    ``z``, or a 6 x 6 stiffness or compliance."""
+    return any(("z" in p and ("points" in p or "frames" in p))
+               or ("cartesian_stiffness" in p and 5 in p) for p in paths)
+
+
 def case_table(cases, units, lead=("case",)):
     """``(header, rows)`` of the entries ``cases``: ``case`` (its index) then every number
-    the entries report, in first-seen order; an entry lacking a column gets None there."""
+    the entries report, in first-seen order; an entry lacking a column gets None there
+    (a spatial model's units: :func:`spatial_paths`)."""
     if not cases:
         return list(lead), []
     first = []
@@ -126,7 +140,8 @@ def case_table(cases, units, lead=("case",)):
         rows.append((i, *values))
     width = len(paths) + 1
     rows = [r if len(r) == width else r + (None,) * (width - len(r)) for r in rows]
-    header = list(lead) + [column_name(p, units) for p in paths]
+    spatial = spatial_paths(paths)
+    header = list(lead) + [column_name(p, units, spatial=spatial) for p in paths]
     return header, rows
 
 
@@ -138,9 +153,10 @@ def grid_rows(results, units):
     # Integer keys: the paths read analyses[K]... as the variant's entries are indexed.
     entries = [{"analyses": dict(enumerate(v["analyses"]))} for v in variants]
     header, rows = case_table(entries, units, lead=("variant",))
+    spatial = spatial_paths([p for e in entries[:1] for p in _paths(e)])
     key_heads = []
     for k in keys:
-        _, dimension = scenario_quantity(k)
+        _, dimension = scenario_quantity(k, spatial)
         unit = unit_text(dimension, units)
         key_heads.append(f"{k} [{unit}]" if unit else k)
     out = []

@@ -13,6 +13,7 @@ from ..errors import ScenarioError
 from .build import Variant, build_scenario
 from .messages import describe, did_you_mean, validate_schema
 from .schema import MAX_VARIANTS, SCENARIO_SCHEMA, default
+from .spatial import SPATIAL_SCENARIO_SCHEMA, is_spatial
 from .yamlio import Doc, format_path, parse_path, raise_all
 
 __all__ = ["build_variants", "apply_override"]
@@ -56,7 +57,8 @@ def apply_override(data, path, value, who="a variant"):
                         "'name')",
                 "variants": "a variant cannot change the variants"}[path[0]]
     parent, pkey = None, None
-    node, schema = data, SCENARIO_SCHEMA
+    # the key paths of the file's own format (a spatial file's model and loads are its own)
+    node, schema = data, SPATIAL_SCENARIO_SCHEMA if is_spatial(data) else SCENARIO_SCHEMA
     for depth, key in enumerate(path):
         here = format_path(path[:depth]) or "the top level"
         last = depth == len(path) - 1
