@@ -374,6 +374,24 @@ def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterati
     return size
 
 
+def _spatial_refusal(chain, loads, substeps=16, iterations=4):
+    """Why a spatial model is not exported, measured on it: its Newton step's size against
+    :data:`MAX_EXPORT_INSTRUCTIONS` (the exact Hessian of the Magnus pose: some 120,000
+    instructions for one flexure at n = 1 and 12 steps, 430,000 at n = 4), and what to do."""
+    fix = ("solve it with sc-casadi run or the Python API (solve_equilibrium, and a sweep "
+           "for many loads), or export the planar model of the mechanism")
+    size = export_size(chain, tuple(loads), substeps, iterations)
+    if size["instructions"] > MAX_EXPORT_INSTRUCTIONS:
+        return (f"export of spatial models is refused: the Newton step of these "
+                f"{size['coordinates']} coordinates is {size['instructions']:,} instructions, "
+                f"about {size['bytes'] / 1e6:.1f} MB of C, above the {MAX_EXPORT_INSTRUCTIONS:,} "
+                f"the export takes (the exact Hessian of the pose's Magnus product integral "
+                f"is most of it); {fix}")
+    return ("export of spatial models is not available: its Newton step would fit "
+            f"({size['instructions']:,} instructions), but the exported C reports planar "
+            f"poses and a 3 x 3 stiffness; {fix}")
+
+
 def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str, *,
              at: str | None = None, substeps: int = 16, iterations: int = 4,
              description: str = "") -> CExport:
@@ -406,8 +424,7 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
         whose C would be too large (:func:`export_size`).
     """
     if getattr(chain, "space", "") == "spatial":
-        raise ModelError("export of spatial models is not available yet (its kernel's C is "
-                         "some 10^6 lines): solve them with sc-casadi run or the Python API")
+        raise ModelError(_spatial_refusal(chain, loads, substeps, iterations))
     if not isinstance(chain, Assembly):
         raise ModelError(f"export takes a planar Chain or Mechanism; got a "
                          f"{type(chain).__name__}")
