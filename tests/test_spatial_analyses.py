@@ -177,20 +177,6 @@ def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
     assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-5
 
 
-@pytest.mark.parametrize("change, where, words", [
-    ("analyses: [{design: {variables: {}}}]\n", "analyses[0].design",
-     "design (and inverse statics) is not available for spatial models yet"),
-])
-def test_spatial_design_is_refused_at_its_key_with_what_to_do(
-        tmp_path, capsys, change, where, words):
-    text = AUTO_FILE.replace("analyses: [{equilibrium: {}}]\n", "")
-    path = tmp_path / "bad.yaml"
-    path.write_text(text + change)
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert f"{where}: {words}" in err and "traceback" not in err.lower()
-
-
 def test_spatial_export_is_refused_with_the_measured_size_of_its_newton_step(tmp_path, capsys):
     """The refusal says why, measured on the model: the Newton step's instructions (the
     exact Hessian of the Magnus pose, 327,281 for one flexure at n = 3 and 12 steps) against

@@ -21,6 +21,15 @@ name                                         entry
 ``loads.I.value`` / ``.tension`` / ``.gx``   a moment / a tendon / gravity (``.gy``)
 ============================================ ===============================================
 
+A spatial assembly (``space == "spatial"``) names its numbers alike: ``base.x`` ``.y`` ``.z``
+``.roll`` ``.pitch`` ``.yaw`` (rad), a flexure's ``.length`` ``.GJ`` ``.EI_y`` ``.EI_z``
+``.rest_twist`` ``.rest_curvature_y`` ``.rest_curvature_z`` ``.mass_per_length``, a link's
+``.d`` ``.theta`` ``.a`` ``.alpha`` ``.mass`` ``.com_x`` ``.com_y`` ``.com_z``, a pin's
+``.axis_x`` ``.axis_y`` ``.axis_z`` ``.stiffness`` ``.rest_angle``, a point's ``.at_x``
+``.at_y`` ``.at_z`` (``.s``), a force's ``loads.I.fx`` ``.fy`` ``.fz``, a moment's ``.mx``
+``.my`` ``.mz``, gravity's ``.gx`` ``.gy`` ``.gz``; :func:`with_parameters` rebuilds its
+flexures and points from ``p`` (the other numbers must keep their values).
+
 and maps them back: :func:`with_parameters` rebuilds the assembly that a parameter vector
 describes (the inverse of ``parameters()``), as
 :func:`~sc_casadi.model.loads.with_values` rebuilds loads.
@@ -64,6 +73,90 @@ _LOAD_FIELDS = {"force": ("fx", "fy"), "moment": ("value",), "tendon": ("tension
                 "gravity": ("gx", "gy")}
 
 
+_SPATIAL_FIELDS = {
+    "flexure": ("length", "GJ", "EI_y", "EI_z", "rest_twist", "rest_curvature_y",
+                "rest_curvature_z", "mass_per_length"),
+    "link": ("d", "theta", "a", "alpha", "mass", "com_x", "com_y", "com_z"),
+    "pin": ("axis_x", "axis_y", "axis_z", "stiffness", "rest_angle"),
+}
+_SPATIAL_LOAD_FIELDS = {"force": ("fx", "fy", "fz"), "moment": ("mx", "my", "mz"),
+                        "tendon": ("tension",), "gravity": ("gx", "gy", "gz")}
+_SPATIAL_BASE = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def _spatial(assembly):
+    return getattr(assembly, "space", "planar") == "spatial"
+
+
+def _spatial_chain_names(chain, base):
+    names = [f"{base}.{f}" for f in _SPATIAL_BASE]
+    for e in chain.elements:
+        names += [f"elements.{e.name}.{f}" for f in _SPATIAL_FIELDS[e.kind]]
+    for pname, pt in chain.points.items():
+        names += [f"points.{pname}.{f}" for f in ("at_x", "at_y", "at_z", "s")[:pt.n_parameters]]
+    return names
+
+
+def _spatial_names(assembly):
+    if not hasattr(assembly, "chains"):
+        return tuple(_spatial_chain_names(assembly, "base"))
+    names = [f"base.{f}" for f in _SPATIAL_BASE]
+    for cname, chain in assembly.chains.items():
+        names += _spatial_chain_names(chain, f"chains.{cname}")
+    for pname, pt in assembly.points.items():
+        if pname not in assembly.own_points:
+            names += [f"points.{pname}.{f}"
+                      for f in ("at_x", "at_y", "at_z", "s")[:pt.n_parameters]]
+    for sname in assembly.springs:
+        names += [f"springs.{sname}.stiffness", f"springs.{sname}.rest_length"]
+    for cname, con in assembly.constraints.items():
+        names += [f"constraints.{cname}.{i}" for i in range(con.n_parameters)]
+    return tuple(names)
+
+
+def _spatial_rebuilt(assembly, p):
+    """The spatial assembly with its flexures' and points' numbers from ``p``; any other
+    number of ``p`` must equal the assembly's (a ModelError naming it)."""
+    names, old = _spatial_names(assembly), assembly.parameters()
+    values = dict(zip(names, (float(x) for x in p)))
+    kept = [n for n, a, b in zip(names, old, p) if a != b and not (
+        n.startswith("points.") or (n.startswith("elements.") and n.split(".")[1] in {
+            e.name for e in _spatial_elements(assembly) if e.kind == "flexure"}))]
+    if kept:
+        raise ModelError(f"{kept[0]!r} is not a number a spatial design can vary yet (a "
+                         "flexure's numbers and the points' are)")
+
+    def flexure(e):
+        if e.kind != "flexure":
+            return e
+        v = [values[f"elements.{e.name}.{f}"] for f in _SPATIAL_FIELDS["flexure"]]
+        return replace(e, length=v[0], GJ=v[1], EI_y=v[2], EI_z=v[3],
+                       rest_curvature=(v[4], v[5], v[6]), mass_per_length=v[7], splits=())
+
+    def point(pname, pt):
+        v = [values.get(f"points.{pname}.{f}") for f in ("at_x", "at_y", "at_z", "s")]
+        return replace(pt, at=(v[0], v[1], v[2]), s=v[3] if pt.s is not None else None)
+
+    def chain(c):
+        return type(c)([flexure(e) for e in c.elements], base=c.base,
+                       points={n: point(n, pt) for n, pt in c.points.items()})
+
+    if not hasattr(assembly, "chains"):
+        return chain(assembly)
+    return type(assembly)(
+        {c: chain(ch) for c, ch in assembly.chains.items()}, mounts=dict(assembly.mounts),
+        points={n: point(n, pt) for n, pt in assembly.points.items()
+                if n not in assembly.own_points},
+        springs=dict(assembly.springs), constraints=dict(assembly.constraints),
+        base=assembly.base)
+
+
+def _spatial_elements(assembly):
+    if not hasattr(assembly, "chains"):
+        return assembly.elements
+    return tuple(e for c in assembly.chains.values() for e in c.elements)
+
+
 def _chain_names(chain, base):
     names = [f"{base}.x", f"{base}.y", f"{base}.angle"]
     for e in chain.elements:
@@ -75,6 +168,8 @@ def _chain_names(chain, base):
 
 def parameter_names(assembly):
     """The name of every entry of ``assembly.parameters()``, in order (a tuple of str)."""
+    if _spatial(assembly):
+        return _spatial_names(assembly)
     if isinstance(assembly, Chain):
         return tuple(_chain_names(assembly, "base"))
     names, own = ["base.x", "base.y", "base.angle"], set()
@@ -108,7 +203,9 @@ def parameter_index(assembly, name):
 def load_value_names(loads):
     """The name of every entry of ``load_values(loads)``: ``loads.I.FIELD``."""
     return tuple(f"loads.{i}.{f}" for i, load in enumerate(loads)
-                 for f in _LOAD_FIELDS[load.kind])
+                 for f in (_SPATIAL_LOAD_FIELDS if getattr(load, "size", 0) == 3 or (
+                     load.kind == "tendon" and type(load).__name__.startswith("Spatial"))
+                     else _LOAD_FIELDS)[load.kind])
 
 
 def load_value_index(loads, name):
@@ -154,6 +251,8 @@ def with_parameters(assembly, p):
     if p.size != assembly.parameters().size:
         raise ModelError(f"the parameter vector has {p.size} entries; the assembly has "
                          f"{assembly.parameters().size}")
+    if _spatial(assembly):
+        return _spatial_rebuilt(assembly, p)
     if isinstance(assembly, Chain):
         return _rebuild_chain(assembly, p, 0)[0]
     base = Pose(float(p[0]), float(p[1]), float(p[2]))

@@ -394,13 +394,22 @@ SPATIAL_SCENARIO_SCHEMA = copy.deepcopy(SCENARIO_SCHEMA)
 SPATIAL_SCENARIO_SCHEMA["$id"] = "https://sc-casadi.invalid/schema/scenario-spatial.json"
 SPATIAL_SCENARIO_SCHEMA["properties"]["model"] = SPATIAL_MODEL
 SPATIAL_SCENARIO_SCHEMA["properties"]["loads"]["items"] = SPATIAL_LOAD
-# Not yet for spatial models: design (and inverse statics, its targets): refused at the key,
-# saying what to do instead.
-SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"]["design"] = {
-    "not": {}, "description": "Not available for spatial models.",
-    "x-oneOf-message": "design (and inverse statics) is not available for spatial models yet "
-                       "(model.space: spatial): solve the equilibrium for candidate values "
-                       "in separate files, or design the planar model of the mechanism"}
+# A design of a spatial file names the spatial model's numbers and quantities.
+_DESIGN = SPATIAL_SCENARIO_SCHEMA["properties"]["analyses"]["items"]["properties"]["design"]
+_DESIGN["properties"]["variables"]["description"] = (
+    "The variables, by their key paths in this scenario, each with its bounds: a flexure's "
+    "model.chain[I].flexure.length, .EI_y, .EI_z, .GJ (given as such), or .thickness or "
+    ".width (given by its section: they set EI_y, EI_z and GJ), .mass_per_length (also in "
+    "model.branches[J].chain[I]); a point's model.points.NAME.at[0|1|2] and .s; load values "
+    "loads[I].force.value[0|1|2], loads[I].moment.value[0|1|2], loads[I].tendon.tension, "
+    "loads[I].gravity.g[0|1|2]")
+_DESIGN["properties"]["targets"]["items"]["properties"]["quantity"]["description"] = (
+    "What the target is on: a key path of an equilibrium entry of the results "
+    "(points.NAME.x|y|z, frames.NAME.x|y|z, energy, elastic_energy), stiffness.POINT.A and "
+    "compliance.POINT.A with A one of x, y, z, rx, ry, rz (the diagonal of the 6 x 6 "
+    "Cartesian stiffness and compliance at a point or frame; compliance.POINT.A_B off it, "
+    "e.g. x_rz), or a variable's key path; a stress bound is not available for spatial "
+    "models yet. Required.")
 
 
 def _defaults(schema, opts):

@@ -45,14 +45,16 @@ from .goals import (
 from .names import (
     check_distinct,
     check_domain,
+    is_spatial,
     is_stress,
     model_name,
     resolve_variable,
+    section_numbers,
     section_of,
-    with_outer_fibres,
+    with_sections,
 )
 from .nlp import DESIGN_IPOPT_OPTIONS, DesignProblem, check_design_size
-from .quantities import check_target_varies
+from .quantities import check_quantity, check_target_varies
 from .stress_bound import (
     EXCHANGE_ROUNDS,
     case_peaks,
@@ -103,11 +105,14 @@ def cases_of(loads, cases):
 
 
 def _rebuild(assembly, problem, p, values):
-    """The assembly with parameters ``p`` and the section flexures' ``c = t / 2``."""
-    c = {fname: values.get(f"elements.{fname}.thickness",
-                           section_of(assembly.element(fname))[0]) / 2.0
-         for fname in problem.section_names}
-    return with_outer_fibres(with_parameters(assembly, p), c)
+    """The assembly with parameters ``p`` and the section flexures' dimensions (a planar
+    one's ``c = t / 2``)."""
+    dims = {}
+    for fname in problem.section_names:
+        t0, w0 = section_of(assembly.element(fname))
+        dims[fname] = (values.get(f"elements.{fname}.thickness", t0),
+                       values.get(f"elements.{fname}.width", w0))
+    return with_sections(with_parameters(assembly, p), dims)
 
 
 def _expanded(variables, values):
@@ -228,6 +233,8 @@ def _set_up(assembly, case_spec, variables, targets, objective, stability_margin
     check_design_size(assembly, len(cases), [t.quantity for t in targets]
                       + [w for w, _ in objective], stability_margin > 0)
     for t in targets:
+        if is_spatial(assembly) and is_stress(t.quantity):  # before its rows are built
+            check_quantity(assembly, cases[0], t.quantity)
         check_target_varies(assembly, cases[0], t.quantity, variables)
     opts = dict(DESIGN_IPOPT_OPTIONS)
     opts.update(options or {})
@@ -259,7 +266,7 @@ def _start(setup, stability_margin):
     e_sec = []
     for fname in problem.section_names:
         e = assembly.element(fname)
-        e_sec += [e.E, *section_of(e)]
+        e_sec += list(section_numbers(e))
     nq, nc, ncases = problem.nq, problem.nc, problem.ncases
     values = {"sd": sd, "effort_ref": effort_ref, "p0": assembly.parameters(),
               "sections": e_sec,

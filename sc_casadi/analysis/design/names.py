@@ -23,6 +23,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 
 from ...errors import ModelError
@@ -38,7 +39,9 @@ from ...model.parameters import (
 
 __all__ = ["model_name", "with_design", "case_prefix", "resolve_name", "resolve_variable",
            "check_domain", "check_distinct", "stressed_flexure", "is_stress", "plain_quantity",
-           "section_of", "with_outer_fibres", "ELEMENT_KEYS", "LOAD_KEYS", "SECTION_KEYS"]
+           "section_of", "with_outer_fibres", "ELEMENT_KEYS", "LOAD_KEYS", "SECTION_KEYS",
+           "SPATIAL_ELEMENT_KEYS", "SPATIAL_LOAD_KEYS", "section_numbers",
+           "section_parameters", "with_sections", "is_spatial"]
 
 _STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[([0-9]+)\]")
 #: The keys of a scenario file's element a design can vary -> the model's field, per
@@ -56,6 +59,21 @@ LOAD_KEYS = {("force", "value"): ("fx", "fy"), ("moment", "value"): "value",
 #: A rectangular section's dimensions, each a design variable ``elements.F.thickness`` /
 #: ``.width``.
 SECTION_KEYS = ("thickness", "width")
+#: The same of a spatial file (``model.space: spatial``): a flexure's numbers (a spatial
+#: section's thickness and width set EI_y, EI_z and GJ), the 3-D load values.
+SPATIAL_ELEMENT_KEYS = {
+    "flexure": {"length": "length", "EI_y": "EI_y", "EI_z": "EI_z", "GJ": "GJ",
+                "thickness": "thickness", "width": "width",
+                "mass_per_length": "mass_per_length"},
+}
+SPATIAL_LOAD_KEYS = {("force", "value"): ("fx", "fy", "fz"),
+                     ("moment", "value"): ("mx", "my", "mz"),
+                     ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy", "gz")}
+
+
+def is_spatial(assembly):
+    """Whether ``assembly`` is a spatial chain or mechanism (SE(3) poses)."""
+    return getattr(assembly, "space", "planar") == "spatial"
 
 
 def _path_steps(text):
@@ -105,22 +123,26 @@ def model_name(name, assembly, loads=()):
     if steps is None:
         raise bad("not a key path (model.chain[I].KIND.KEY, model.points.NAME.at[0|1], "
                   "loads[I].KIND.KEY)")
+    spatial = is_spatial(assembly)
+    load_keys = SPATIAL_LOAD_KEYS if spatial else LOAD_KEYS
     if steps[0] == "loads":
         if len(steps) < 4 or not isinstance(steps[1], int) or steps[1] >= len(loads):
             raise bad(f"no load {steps[1:2]} among the {len(loads)} loads")
         load = loads[steps[1]]
-        fields = LOAD_KEYS.get((steps[2], steps[3]))
+        fields = load_keys.get((steps[2], steps[3]))
         if steps[2] != load.kind or fields is None:
             raise bad(f"load {steps[1]} is a {load.kind}: its number is "
-                      f"{', '.join(f'{k}.{v}' for k, v in LOAD_KEYS if k == load.kind)}")
+                      f"{', '.join(f'{k}.{v}' for k, v in load_keys if k == load.kind)}")
         if isinstance(fields, tuple):
-            if len(steps) != 5 or steps[4] not in (0, 1):
-                raise bad("give the component, [0] or [1]")
+            if len(steps) != 5 or steps[4] not in range(len(fields)):
+                raise bad("give the component, "
+                          + " or ".join(f"[{i}]" for i in range(len(fields))))
             return f"{prefix}loads.{steps[1]}.{fields[steps[4]]}"
         return f"{prefix}loads.{steps[1]}.{fields}"
     if prefix:
         raise bad("only load values belong to one case")
-    chains = [assembly] if isinstance(assembly, Chain) else list(assembly.chains.values())
+    chains = ([assembly] if isinstance(assembly, Chain) or not hasattr(assembly, "chains")
+              else list(assembly.chains.values()))
     if steps[1] in ("chain", "branches"):
         j = 0 if steps[1] == "chain" else (steps[2] + 1 if isinstance(steps[2], int) else -1)
         tail = steps[2:] if steps[1] == "chain" else steps[4:]
@@ -131,7 +153,7 @@ def model_name(name, assembly, loads=()):
             raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
                       "with I below that")
         e = elements[tail[0]]
-        fields = ELEMENT_KEYS.get(e.kind, {})
+        fields = (SPATIAL_ELEMENT_KEYS if spatial else ELEMENT_KEYS).get(e.kind, {})
         if tail[1] != e.kind or tail[2] not in fields:
             raise bad(f"element {tail[0]} is the {e.kind} {e.name!r}: its numbers are "
                       f"{', '.join(f'{e.kind}.{k}' for k in fields)}")
@@ -140,8 +162,8 @@ def model_name(name, assembly, loads=()):
                       f"(elements.{e.name}.{fields[tail[2]]}, radians)")
         return f"elements.{e.name}.{fields[tail[2]]}"
     if steps[1] == "points" and len(steps) >= 4:
-        if steps[3] == "at" and len(steps) == 5 and steps[4] in (0, 1):
-            return f"points.{steps[2]}.at_{'xy'[steps[4]]}"
+        if steps[3] == "at" and len(steps) == 5 and steps[4] in range(3 if spatial else 2):
+            return f"points.{steps[2]}.at_{'xyz'[steps[4]]}"
         if steps[3] == "s" and len(steps) == 4:
             return f"points.{steps[2]}.s"
     if steps[1] == "springs" and len(steps) == 4 and isinstance(steps[2], int):
@@ -186,6 +208,12 @@ def resolve_name(name, assembly, cases, bases):
     parts = rest.split(".")
     if len(parts) == 3 and parts[0] == "elements" and parts[2] in ("thickness", "width"):
         e = assembly.element(parts[1])
+        if is_spatial(assembly) and e.kind == "flexure":
+            if None in (e.E, e.G, e.width, e.thickness):
+                raise ModelError(f"{name!r}: a section variable needs a flexure with E, G "
+                                 "(or nu), width and thickness (SpatialFlexure.from_section)")
+            t0, w0 = section_of(e)
+            return ("section", (e.name, parts[2])), (t0 if parts[2] == "thickness" else w0)
         if e.kind != "flexure" or e.E is None or e.c is None:
             raise ModelError(f"{name!r}: a section variable needs a flexure with E and c "
                              "(Flexure.from_section)")
@@ -200,7 +228,7 @@ def resolve_name(name, assembly, cases, bases):
 
 # The numbers' own domains: > 0 (a length, a stiffness of a section), >= 0 (a mass, a spring,
 # a tendon's tension: a tendon only pulls).
-_POSITIVE = ("length", "EI", "thickness", "width")
+_POSITIVE = ("length", "EI", "thickness", "width", "EI_y", "EI_z", "GJ")
 _NONNEGATIVE = ("mass", "mass_per_length", "stiffness", "rest_length", "tension")
 
 
@@ -236,7 +264,8 @@ def check_distinct(assembly, resolved):
         for name, (kind, detail) in zip(var.names, where):
             keys = [detail] if kind == "p" else list(detail) if kind == "v" else [detail]
             if kind == "section":
-                keys.append(parameter_index(assembly, f"elements.{detail[0]}.EI"))
+                keys += list(section_parameters(assembly, assembly.element(detail[0]),
+                                                1.0, 1.0, 1.0, 1.0))
             for key in keys:
                 if key in seen and not (kind == "section" and seen[key][1] == "section"
                                         and isinstance(key, int)):
@@ -302,21 +331,70 @@ def with_design(assembly: Assembly, loads: Sequence, values: Mapping) -> tuple:
             v[detail[0][1]] = value
         else:
             sections.setdefault(detail[0], {})[detail[1]] = float(value)
-    c = {}
+    dims_of = {}
     for fname, dims in sections.items():
         e = assembly.element(fname)
         t0, w0 = section_of(e)
         t, w = dims.get("thickness", t0), dims.get("width", w0)
-        p[parameter_index(assembly, f"elements.{fname}.EI")] = e.E * w * t**3 / 12.0
-        c[fname] = t / 2.0
-    return with_outer_fibres(with_parameters(assembly, p), c), tuple(with_values(loads, v))
+        E, G, _, _ = section_numbers(e)
+        for i, value in section_parameters(assembly, e, E, G, t, w).items():
+            p[i] = value
+        dims_of[fname] = (t, w)
+    return (with_sections(with_parameters(assembly, p), dims_of),
+            tuple(with_values(loads, v)))
 
 
 def section_of(flexure):
     """``(t, w)``: the thickness and width of the rectangular section of ``flexure``
-    (``Flexure.from_section``), from :math:`c = t/2` and :math:`EI = E w t^3 / 12`."""
+    (``Flexure.from_section``), from :math:`c = t/2` and :math:`EI = E w t^3 / 12`; a
+    spatial flexure's as it holds them."""
+    if getattr(flexure, "EI_y", None) is not None:
+        return flexure.thickness, flexure.width
     t = 2.0 * flexure.c
     return t, 12.0 * flexure.EI / (flexure.E * t**3)
+
+
+def section_numbers(flexure):
+    """``(E, G, t0, w0)`` of a section flexure (``G`` 0 for a planar one, which has no
+    torsion)."""
+    t0, w0 = section_of(flexure)
+    return flexure.E, getattr(flexure, "G", None) or 0.0, t0, w0
+
+
+def _torsion_constant(w, t, terms=25):
+    """:func:`~sc_casadi.model.spatial.torsion_constant` on numbers or CasADi symbols."""
+    a, b = ca.fmin(w, t), ca.fmax(w, t)
+    r = b / a
+    total = sum(ca.tanh(k * math.pi * r / 2) / k ** 5 for k in range(1, 2 * terms, 2))
+    return a ** 3 * b / 3 * (1 - 192 / math.pi ** 5 / r * total)
+
+
+def section_parameters(assembly, flexure, E, G, t, w):
+    r"""``{parameter index: value}`` of the stiffnesses a rectangular ``t`` x ``w`` section
+    of ``flexure`` sets (numbers or CasADi symbols): :math:`EI = E w t^3 / 12` on a planar
+    one; on a spatial one (thickness along local y, width along z) :math:`EI_z = E w
+    t^3/12`, :math:`EI_y = E t w^3/12` and :math:`GJ = G J(w, t)`, the Saint-Venant
+    constant :math:`J = rac{a^3 b}{3}ig(1 - rac{192 a}{\pi^5 b}\sum_{k\,odd}
+    rac{	anh(k\pi b/2a)}{k^5}ig)` (``a`` the short side)."""
+    def index(key):
+        return parameter_index(assembly, f"elements.{flexure.name}.{key}")
+    if not is_spatial(assembly):
+        return {index("EI"): E * w * t**3 / 12.0}
+    return {index("EI_z"): E * w * t**3 / 12.0, index("EI_y"): E * t * w**3 / 12.0,
+            index("GJ"): G * _torsion_constant(w, t)}
+
+
+def with_sections(assembly, dims):
+    """``assembly`` with the sections ``dims`` (``{flexure: (t, w)}``) recorded on their
+    flexures (their stiffnesses are the parameters'): a planar flexure's outer fibre
+    :math:`c = t/2`, a spatial one's thickness and width."""
+    if not is_spatial(assembly):
+        return with_outer_fibres(assembly, {f: t / 2.0 for f, (t, _) in dims.items()})
+    if not dims:
+        return assembly
+    return assembly.with_elements(lambda e: replace(e, thickness=dims[e.name][0],
+                                                    width=dims[e.name][1])
+                                  if e.name in dims else e)
 
 
 def with_outer_fibres(assembly, c):

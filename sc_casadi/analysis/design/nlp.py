@@ -35,8 +35,8 @@ from ...model.assembly import Assembly
 from ...model.loads import load_structure, load_values
 from ...model.parameters import parameter_index, parameter_names
 from ...solve.linalg import ldl_pivots
-from .names import case_prefix, is_stress, stressed_flexure
-from .quantities import CaseFunctions, scalar_quantity
+from .names import case_prefix, is_stress, section_parameters, stressed_flexure
+from .quantities import CaseFunctions, residual_of, scalar_quantity
 from .stress_bound import exchange_slots, legendre_rows, stress_kappa, stretch_lengths
 
 __all__ = ["DesignProblem", "check_design_size", "DESIGN_WORK_LIMIT", "DESIGN_IPOPT_OPTIONS",
@@ -105,7 +105,7 @@ def check_design_size(assembly: Assembly, ncases: int, quantities, margin: bool 
     >>> check_design_size(cantilever(), 2, ["compliance.tip.y"])
     54
     """
-    size = assembly.nq + int(assembly.model().residual.numel())
+    size = assembly.nq + int(residual_of(assembly.model()).numel())
     terms = sum(1 for q in quantities if _solves_kkt(q)) + (1 if margin else 0)
     work = int(ncases * terms * size**3)
     if work > DESIGN_WORK_LIMIT:
@@ -156,12 +156,12 @@ class DesignProblem:
 
     def __init__(self, assembly, cases, kinds, targets, objective, options, margin=False):
         model = assembly.model()
-        if not np.all(model.equality):
+        if not np.all(getattr(model, "equality", True)):
             raise ModelError("design problems take closures, not contacts (a contact's "
                              "complementarity is not in the full-space formulation); drop "
                              "the contact or replace it by a closure")
         self.ncases, self.nq = len(cases), assembly.nq
-        self.nc = int(model.residual.numel())
+        self.nc = int(residual_of(model).numel())
         self.P, self.nd = _Params(), len(kinds)
         sym = self._design_numbers(assembly, cases, kinds)
         g = self._equilibrium_rows(sym, assembly, cases)
@@ -199,13 +199,15 @@ class DesignProblem:
                 else:
                     sections.setdefault(detail[0], {})[detail[1]] = d[j]
         self.section_names = tuple(sorted(sections))
-        sec = P.add("sections", 3 * len(sections))  # E, t0, w0 of each section flexure
+        sec = P.add("sections", 4 * len(sections))  # E, G, t0, w0 of each section flexure
         self.c_of = {}
         for i, fname in enumerate(self.section_names):
-            e_mod, t0, w0 = sec[3 * i], sec[3 * i + 1], sec[3 * i + 2]
+            e_mod, g_mod, t0, w0 = (sec[4 * i + k] for k in range(4))
             t = sections[fname].get("thickness", t0)
             w = sections[fname].get("width", w0)
-            pl[parameter_index(assembly, f"elements.{fname}.EI")] = e_mod * w * t**3 / 12.0
+            for at, value in section_parameters(assembly, assembly.element(fname), e_mod,
+                                                g_mod, t, w).items():
+                pl[at] = value
             self.c_of[fname] = t / 2.0
         p = ca.vertcat(*pl)
         v = [ca.vertcat(*vk) if vk else ca.SX(0, 1) for vk in vl]

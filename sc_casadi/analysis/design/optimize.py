@@ -34,7 +34,10 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
     Parameters
     ----------
     mechanism : Chain or Mechanism
-        The design at its start values (closures allowed, contacts not).
+        The design at its start values (closures allowed, contacts not); also a spatial
+        chain or mechanism (``elements.F.EI_y``, ``.EI_z``, ``.GJ``, a section's
+        ``.thickness`` / ``.width`` setting all three, ``points.N.at_z``, ``loads.I.fz``;
+        the quantities of :mod:`~sc_casadi.analysis.design.quantities`, no stress bound).
     loads : sequence of Load
         The one load case (or give ``cases``).
     variables : mapping of str to (lower, upper[, initial]), or sequence of Variable

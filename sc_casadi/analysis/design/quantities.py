@@ -21,6 +21,12 @@ Each is a function of one case's coordinates :math:`q`, parameters :math:`p`, lo
   ``elements.F.thickness`` / ``.width``;
 * a callable ``fun(q, p, v)`` of CasADi symbols returning a scalar, for anything else.
 
+On a spatial model (``space == "spatial"``) a pose's components are ``x``, ``y``, ``z`` (its
+position) and the compliance and stiffness are the 6 x 6's, ``compliance.N.a`` for ``a`` of
+``x``, ``y``, ``z``, ``rx``, ``ry``, ``rz`` (:func:`~sc_casadi.model.spatial.twist_jacobian`:
+small rotations in world axes), ``compliance.N.a_b`` off the diagonal; a stress bound is
+refused there (not held yet).
+
 Per-case quantities are taken in every case unless the name starts ``cases.K.`` (case
 ``K`` only). :func:`check_quantity` refuses a name outside this vocabulary and
 :func:`check_target_varies` a quantity the design cannot move.
@@ -38,16 +44,36 @@ from ...model.assembly import Assembly
 from ...model.checks import point_or_frame
 from ...model.loads import load_potential, load_structure, load_values
 from ...model.parameters import load_value_index, parameter_index, parameter_names
+from ...model.spatial import twist_jacobian
 from ...solve.verify import coordinate_stiffness
 from .goals import Variable
-from .names import SECTION_KEYS, is_stress, plain_quantity, resolve_name, stressed_flexure
+from .names import (
+    SECTION_KEYS,
+    is_spatial,
+    is_stress,
+    plain_quantity,
+    resolve_name,
+    section_parameters,
+    stressed_flexure,
+)
 from .stress_bound import stress_kappa
 
 __all__ = ["CaseFunctions", "check_quantity", "check_target_varies", "value_at",
-           "scalar_quantity"]
+           "scalar_quantity", "residual_of"]
 
 _AXES = {"x": 0, "y": 1, "angle": 2}
 _OFF_DIAGONAL = {"x_y": (0, 1), "x_angle": (0, 2), "y_angle": (1, 2)}
+# A spatial model's: a pose's position x, y, z; the 6 x 6 compliance's axes x, y, z and the
+# small rotations rx, ry, rz (world axes), off the diagonal as a_b (x_rz, ...).
+_SPATIAL_AXES = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
+_SPATIAL_OFF = {f"{a}_{b}": (i, j) for a, i in _SPATIAL_AXES.items()
+                for b, j in _SPATIAL_AXES.items() if i < j}
+
+
+def residual_of(model):
+    """The model's closure residuals (none for a serial chain: an empty column)."""
+    return getattr(model, "residual", None) if getattr(model, "residual", None) is not None \
+        else ca.SX(0, 1)
 
 
 def scalar_quantity(expr, what):
@@ -82,15 +108,17 @@ class CaseFunctions:
         self.model = model = assembly.model()
         self.loads = tuple(loads)
         self.q, self.p = model.q, model.p
+        self.spatial = is_spatial(assembly)
         self.v = ca.SX.sym("v", load_values(loads).size)
-        self.nu = ca.SX.sym("nu", int(model.residual.numel()))
+        residual = residual_of(model)
+        self.nu = ca.SX.sym("nu", int(residual.numel()))
         self.V = model.energy + load_potential(loads, model, self.v)
-        self.A = ca.jacobian(model.residual, self.q)
-        lagrangian = self.V + ca.dot(self.nu, model.residual) if self.nu.numel() else self.V
+        self.A = ca.jacobian(residual, self.q)
+        lagrangian = self.V + ca.dot(self.nu, residual) if self.nu.numel() else self.V
         self.H = ca.hessian(lagrangian, self.q)[0]
         ins = [self.q, self.p, self.v, self.nu]
         self.equilibrium = ca.Function("equilibrium", ins,
-                                       [ca.gradient(lagrangian, self.q), model.residual])
+                                       [ca.gradient(lagrangian, self.q), residual])
         self.numeric = ca.Function("pieces", [self.q, self.p, self.v],
                                    [ca.gradient(self.V, self.q), self.A])
         self._functions = {}
@@ -128,6 +156,12 @@ class CaseFunctions:
             if parts[1] not in poses:
                 raise ModelError(f"{name!r}: no {parts[0][:-1]} named {parts[1]!r}; "
                                  f"{parts[0]} are {', '.join(poses) or '(none)'}")
+            if self.spatial:  # (rotation, position): its position's components
+                if parts[2] not in ("x", "y", "z"):
+                    raise ModelError(f"{name!r}: a spatial pose's component is x, y or z "
+                                     "(its rotation is not a design quantity yet: target "
+                                     "the position of a point on the body instead)")
+                return poses[parts[1]][1]["xyz".index(parts[2])]
             if parts[2] == "angle_deg":  # the results' spelling, in degrees
                 return poses[parts[1]][2] * (180.0 / math.pi)
             if parts[2] == "angle":
@@ -137,9 +171,20 @@ class CaseFunctions:
                 raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y or "
                                  "angle_deg")
             return poses[parts[1]][_AXES[parts[2]]]
+        if parts[0] in ("compliance", "stiffness") and len(parts) == 3 and self.spatial:
+            _pose_of(model, parts[1], repr(name))
+            c = self._compliance(twist_jacobian(model, parts[1]))
+            if parts[2] in _SPATIAL_AXES:
+                a = _SPATIAL_AXES[parts[2]]
+                return 1.0 / c[a, a] if parts[0] == "stiffness" else c[a, a]
+            if parts[0] == "compliance" and parts[2] in _SPATIAL_OFF:
+                return c[_SPATIAL_OFF[parts[2]]]
+            raise ModelError(f"{name!r}: unknown component {parts[2]!r}; use x, y, z, rx, ry "
+                             "or rz" + (" (off the diagonal a_b, e.g. x_rz)"
+                                        if parts[0] == "compliance" else ""))
         if parts[0] in ("compliance", "stiffness") and len(parts) == 3:
             pose = ca.vertcat(*_pose_of(model, parts[1], repr(name)))
-            c = self._compliance(pose)
+            c = self._compliance(ca.jacobian(pose, self.q))
             if parts[2] in _AXES:
                 a = _AXES[parts[2]]
                 return 1.0 / c[a, a] if parts[0] == "stiffness" else c[a, a]
@@ -165,13 +210,14 @@ class CaseFunctions:
             "diagonal), stiffness.N.x|y|angle, flexures.F.max_stress (a bound), a parameter "
             "or load value name (sc_casadi.model.parameters), or a callable (q, p, v)")
 
-    def _compliance(self, pose):
-        jac = ca.jacobian(pose, self.q)
+    def _compliance(self, jac):
+        """:math:`C = J H^{-1} J^T` (through the KKT matrix with closures) of the pose
+        Jacobian ``jac`` (3 x nq planar, 6 x nq spatial)."""
         nq, nc = self.q.numel(), self.nu.numel()
         if not nc:
             return ca.mtimes(jac, ca.solve(self.H, jac.T))
         kkt = ca.blockcat([[self.H, self.A.T], [self.A, ca.SX(nc, nc)]])
-        rhs = ca.vertcat(jac.T, ca.SX(nc, 3))
+        rhs = ca.vertcat(jac.T, ca.SX(nc, jac.shape[0]))
         return ca.mtimes(jac, ca.solve(kkt, rhs)[:nq, :])
 
 
@@ -197,6 +243,11 @@ def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
         raise ModelError(f"a quantity is a name or a callable, got {quantity!r}")
     name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
     fname = stressed_flexure(name)
+    if fname is not None and is_spatial(assembly):
+        raise ModelError(f"{quantity!r}: a stress bound is not available in designs of "
+                         "spatial models yet (the bound is held exactly for a planar "
+                         "flexure's bending only); check the stress of the optimum by its "
+                         "equilibrium, or design the planar model of the mechanism")
     if fname is not None:
         stress_kappa(assembly, fname)
         return
@@ -209,7 +260,7 @@ def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
     CaseFunctions.of(assembly, tuple(loads)).quantity(
         name, *[np.zeros(n) for n in (assembly.nq, assembly.parameters().size,
                                       load_values(tuple(loads)).size,
-                                      int(assembly.model().residual.numel()))])
+                                      int(residual_of(assembly.model()).numel()))])
 
 
 def check_target_varies(assembly: Assembly, loads: Sequence, quantity, variables) -> None:
@@ -258,7 +309,8 @@ def check_target_varies(assembly: Assembly, loads: Sequence, quantity, variables
         if parts[0] == "loads":
             vidx.append(load_value_index(loads, n))
         elif len(parts) == 3 and parts[0] == "elements" and parts[2] in SECTION_KEYS:
-            pidx.append(parameter_index(assembly, f"elements.{parts[1]}.EI"))
+            pidx += list(section_parameters(assembly, assembly.element(parts[1]), 1.0, 1.0,
+                                            1.0, 1.0))
         elif n in parameter_names(assembly):
             pidx.append(parameter_index(assembly, n))
     for sym, idx in ((fns.p, pidx), (fns.v, vidx)):

@@ -26,8 +26,9 @@ from ...errors import ModelError
 from ...model.flexure import is_smooth_curvature
 from ..accuracy import estimate_truncation, refined
 from ..defaults import REFINE_BY
+from ..spatial import spatial_truncation
 from .goals import TINY, as_variables
-from .names import case_prefix, plain_quantity
+from .names import case_prefix, is_spatial, plain_quantity
 from .quantities import value_at
 
 __all__ = ["refine_until_accurate"]
@@ -48,8 +49,9 @@ def _design_accuracy(res, tolerance):
     truncation estimate and every target quantity at ``n`` against ``n + 2`` (the
     estimate's refined equilibrium)."""
     estimates, notes, ok = [], [], True
+    truncation = spatial_truncation if is_spatial(res.assembly) else estimate_truncation
     for k, eq in enumerate(res.resolved):
-        est = estimate_truncation(eq, tolerance=tolerance) if eq.converged else None
+        est = truncation(eq, tolerance=tolerance) if eq.converged else None
         estimates.append(est)
         if est is None:
             ok = False
@@ -102,6 +104,20 @@ def _design_accuracy(res, tolerance):
     return ok, acc, tuple(estimates), notes
 
 
+def _most(n):
+    """A flexure's largest count of terms (a spatial flexure's ``n`` is one per field)."""
+    return max(n) if isinstance(n, tuple) else n
+
+
+def _refined(assembly, names):
+    """``assembly`` with the flexures ``names`` given two terms more (every field of a
+    spatial one)."""
+    if is_spatial(assembly):
+        return assembly.with_elements(lambda e: e.with_terms(REFINE_BY) if e.name in names
+                                      else e)
+    return refined(assembly, names)
+
+
 def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
     """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
     its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
@@ -119,17 +135,17 @@ def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max
     while True:
         ok, acc, estimates, notes = _design_accuracy(res, tolerance)
         grow = {e.name for e in assembly.elements if e.kind == "flexure"
-                and e.model == "smooth_curvature" and e.n + REFINE_BY <= max_terms}
+                and e.model == "smooth_curvature" and _most(e.n) + REFINE_BY <= max_terms}
         if ok or not refine or not res.verified or not grow:
             break
         start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
                  for var in variables]
         try:
-            nxt = solve(refined(assembly, grow), start)
+            nxt = solve(_refined(assembly, grow), start)
         except ModelError as exc:  # the refined design too large to build
             stopped = f"n not raised further: {exc}"
             break
-        assembly, res, rounds = refined(assembly, grow), nxt, rounds + 1
+        assembly, res, rounds = _refined(assembly, grow), nxt, rounds + 1
     if stopped:
         notes.append(stopped)
     acc["refinements"] = rounds

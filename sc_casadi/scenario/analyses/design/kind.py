@@ -8,10 +8,12 @@ iterations) and the optimised scenario, written beside results.json
 """
 
 import re
+from types import SimpleNamespace
 
-from ....analysis.design import optimize_design
+from ....analysis.design import optimize_design, with_design
 from ....errors import ModelError
 from ....plotting.design import design_history_figure, design_shapes_figure
+from ....plotting.spatial import spatial_entry_figure
 from ...results_schema import DESIGN_RESULT
 from ...schema import DESIGN
 from ...text import number, table
@@ -155,6 +157,9 @@ class DesignKind(AnalysisKind):
         """The shapes before and after (every case), then the iterations (``-2``)."""
         if not entry.get("cases"):
             return []
+        if getattr(scenario.chain, "space", "") == "spatial":  # the optimum in 3-D
+            return [lambda: _spatial_optimum_figure(scenario, entry, title),
+                    lambda: design_history_figure(entry, title)]
         return [lambda: self.figure(scenario, entry, title),
                 lambda: design_history_figure(entry, title)]
 
@@ -170,6 +175,15 @@ class DesignKind(AnalysisKind):
         except ValueError as exc:
             return {}, f"the optimised scenario is not written: {exc}"
         return {"scenario_out": (f"{stem}.yaml", text)}, ""
+
+
+def _spatial_optimum_figure(scenario, entry, title):
+    """A spatial design's optimum: its first case's equilibrium drawn in 3-D on the
+    optimised mechanism (its projections beside)."""
+    chain, loads = with_design(scenario.chain, scenario.loads,
+                               engine_values(scenario.data, entry["variables"]))
+    return spatial_entry_figure(SimpleNamespace(chain=chain, loads=loads, units=scenario.units),
+                                entry["cases"][0], f"{title}: the optimum")
 
 
 def _goal_text(t):

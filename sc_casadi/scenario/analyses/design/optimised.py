@@ -8,6 +8,7 @@ an equilibrium per load case (:func:`optimised_text`), under a comment that says
 
 import copy
 
+from ....model.spatial import FIELDS
 from ...build import element_paths
 from ...schema import default
 from ...text import number
@@ -44,8 +45,16 @@ def refined_n_sets(data, entry):
     out = []
     for name, (path, kind, opts) in element_paths(data["model"]).items():
         given = opts.get("n", default("model.chain[].flexure.n"))
-        if kind == "flexure" and name in final and given != "auto" and given != final[name]:
-            out.append((tuple(path) + ("n",), int(final[name])))
+        if kind != "flexure" or name not in final or given == "auto":
+            continue
+        n = final[name]
+        if isinstance(n, (list, tuple)):  # a spatial flexure's, per field (twist, y, z)
+            was = (tuple(int(given.get(f, 0)) for f in FIELDS) if isinstance(given, dict)
+                   else (int(given),) * 3)
+            if was != tuple(n):
+                out.append((tuple(path) + ("n",), dict(zip(FIELDS, map(int, n)))))
+        elif given != n:
+            out.append((tuple(path) + ("n",), int(n)))
     return out
 
 

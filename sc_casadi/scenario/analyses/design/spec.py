@@ -22,10 +22,17 @@ from ....analysis.design import (
     check_quantity,
     check_target_varies,
 )
-from ....analysis.design.names import ELEMENT_KEYS, LOAD_KEYS, SECTION_KEYS
+from ....analysis.design.names import (
+    ELEMENT_KEYS,
+    LOAD_KEYS,
+    SECTION_KEYS,
+    SPATIAL_ELEMENT_KEYS,
+    SPATIAL_LOAD_KEYS,
+)
 from ....errors import ModelError, ScenarioError
 from ...build import build_scenario, element_paths, point_or_frame
 from ...messages import validate_schema
+from ...spatial import is_spatial
 from ...text import number
 from ...variants import apply_override
 from ...yamlio import Doc, format_path, parse_path
@@ -47,9 +54,12 @@ def design_keys(data):
     a list component only where the file gives the list (a point's ``at``)."""
     out = {}
     model = data["model"]
+    # a spatial file's: its flexures' numbers, its points' and its 3-D load values
+    spatial = is_spatial(data)
+    element_keys = SPATIAL_ELEMENT_KEYS if spatial else ELEMENT_KEYS
     for name, (path, kind, opts) in element_paths(model).items():
-        for key, field in ELEMENT_KEYS[kind].items():
-            if kind == "flexure" and ((key == "EI" and "EI" not in opts)
+        for key, field in element_keys.get(kind, {}).items():
+            if kind == "flexure" and ((key in ("EI", "EI_y", "EI_z", "GJ") and key not in opts)
                                       or (key in SECTION_KEYS and "thickness" not in opts)):
                 continue
             out[format_path(path + (key,))] = (f"elements.{name}.{field}",
@@ -60,24 +70,24 @@ def design_keys(data):
     for pname, popts in (model.get("points") or {}).items():
         path = ("model", "points", pname)
         if "at" in popts:
-            for j, axis in enumerate("xy"):
+            for j, axis in enumerate("xyz" if spatial else "xy"):
                 out[format_path(path + ("at", j))] = (f"points.{pname}.at_{axis}", False)
         if "s" in popts:
             out[format_path(path + ("s",))] = (f"points.{pname}.s", False)
-    for i, spec in enumerate(model.get("springs") or []):
+    for i, spec in enumerate([] if spatial else model.get("springs") or []):
         sname = spec.get("name", f"spring_{i}")
         for key in ("stiffness", "rest_length"):
             out[format_path(("model", "springs", i, key))] = (f"springs.{sname}.{key}", False)
     bases = [(("model", "base"), model.get("base"), "base")] + [
         (("model", "branches", j, "base"), b.get("base"), f"chains.{b['name']}")
         for j, b in enumerate(model.get("branches") or [])]
-    for path, base, prefix in bases:
+    for path, base, prefix in [] if spatial else bases:
         if base is not None:
             for key, field in _BASE_KEYS.items():
                 out[format_path(path + (key,))] = (f"{prefix}.{field}", key == "angle_deg")
     for i, item in enumerate(data.get("loads") or []):
         (kind, _), = item.items()
-        for (lkind, key), fields in LOAD_KEYS.items():
+        for (lkind, key), fields in (SPATIAL_LOAD_KEYS if spatial else LOAD_KEYS).items():
             if lkind != kind:
                 continue
             path = ("loads", i, kind, key)
