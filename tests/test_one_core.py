@@ -28,11 +28,12 @@ from sc_casadi import (
     tangent_stiffness,
 )
 from sc_casadi.errors import ModelError
-from sc_casadi.model.loads import load_values
+from sc_casadi.model.loads import load_values, with_values
+from sc_casadi.model.parameters import with_parameters
 from sc_casadi.reference.studies import cantilever, constrained_column, parallel_stage
 from sc_casadi.scenario.loading import load_scenario
 from sc_casadi.solve.compile import find_compiler
-from sc_casadi.solve.export import export_c
+from sc_casadi.solve.export import export_c, parameter_names
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.solve.verify import EIGEN_TOL, accepted, verdict
 from sc_casadi.validation.paper import finger, finger_loads
@@ -141,17 +142,64 @@ def test_single_batch_ipopt_and_exported_c_give_one_verdict_and_one_answer(key, 
         assert np.max(np.abs(q - reference)) <= AGREE * max(1.0, np.max(np.abs(reference)))
 
 
+def scaled(chain, loads, EI, length):
+    """``chain`` and ``loads`` with every length times ``length`` and every bending
+    stiffness times ``EI`` (pin springs times ``EI / length``), forces times ``EI /
+    length^2`` and moments times ``EI / length``: the same nondimensional problem, so the
+    same coordinates (curvature coefficients and angles) answer it. Through the parameter
+    vector (export's names), the numbers every compiled path takes as inputs."""
+    factor = {"length": length, "x": length, "y": length, "at_x": length, "at_y": length,
+              "com_x": length, "com_y": length, "EI": EI, "angle": 1.0, "angle_rad": 1.0,
+              "rest_angle_rad": 1.0, "mass": 1.0, "mass_per_length": 1.0}
+    pins = {e.name for e in chain.joints if e.kind == "pin"}
+    p = chain.parameters().copy()
+    for i, name in enumerate(parameter_names(chain)):
+        owner, field = name.rsplit(".", 1)
+        if field == "stiffness":
+            assert owner in pins, name  # a spring's would be EI / length^3
+            p[i] *= EI / length
+        else:
+            p[i] *= factor[field]
+    per_load = {"force": EI / length ** 2, "tendon": EI / length ** 2, "moment": EI / length}
+    values = np.concatenate([per_load[load.kind] * load.values() for load in loads])
+    return with_parameters(chain, p), with_values(loads, values)
+
+
+def stage():
+    return parallel_stage(n=6), [Force("stage_mid", (0.5, -1.0))]
+
+
+# The claim's problems: SC-3, the finger (tendon and pad force), a welded stage (the KKT
+# formulation) and a free pin, each at the extremes of EI and length.
+CLAIMED = {"sc3": sc3, "finger": the_finger, "welded stage": stage, "free pin": free_pin}
+
+
 @needs_c_compiler
 @pytest.mark.parametrize("EI, length", SCALES)
-def test_the_four_paths_agree_on_sc3_for_ei_1e_minus_6_to_1e6_lengths_1e_minus_3_to_1e3(
-        EI, length, exported):
-    chain, loads = sc3(EI, length)
-    answers = four_answers(chain, loads, exported["sc3"])  # one kernel: numbers are inputs
-    unit = four_answers(*sc3(), exported["sc3"])[0][1]
-    for ok, q in answers:
-        assert ok
-        # The curvature coefficients are nondimensional: every scale has the same answer.
-        assert np.max(np.abs(q - unit)) <= AGREE
+@pytest.mark.parametrize("key", list(CLAIMED))
+def test_four_paths_one_verdict_one_answer_for_ei_1e_minus_6_to_1e6_lengths_1e_minus_3_to_1e3(
+        key, EI, length, exported, exported_closed):
+    # One structure, one compiled kernel and one exported C function: the scale is in the
+    # numbers (parameters and load values), which every path takes as inputs.
+    chain, loads = scaled(*CLAIMED[key](), EI, length)
+    unit = solve_equilibrium(*CLAIMED[key]())
+    equilibrium = exported_closed[key][0] if key in CLOSED else exported[key]
+    single = solve_equilibrium(chain, loads)
+    ipopt = solve_equilibrium(chain, loads, method="ipopt")
+    values = load_values(loads)
+    batch = BatchSolver(chain, loads).solve(values[None, :])
+    c = equilibrium(chain.rest(), chain.parameters(), values, np.zeros_like(values), [1.0])
+    assert single.solver.method == "newton" and ipopt.solver.method == "ipopt"
+    answers = {"single": (single.converged and single.stable, single.q_vector),
+               "batch": (bool(batch.converged[0] and batch.stable[0]
+                              and not batch.fallback[0]), batch.q[0]),
+               "ipopt": (ipopt.converged and ipopt.stable, ipopt.q_vector),
+               "c": (c[4][0] == 1.0, c[0])}
+    reference = unit.q_vector
+    for path, (ok, q) in answers.items():
+        assert ok, path  # verified and stable by every path
+        error = np.max(np.abs(q - reference)) / max(1.0, np.max(np.abs(reference)))
+        assert error <= AGREE, (path, error)
 
 
 def pinned_loop():
@@ -165,9 +213,9 @@ def pinned_loop():
 
 
 # Mechanisms with closures: the KKT formulation's one increment and answer. (The stage at
-# n = 4: at the shipped n = 6 its step and checks are 43k instructions, beyond the export's
-# size limit MAX_EXPORT_INSTRUCTIONS.)
-CLOSED = {"welded stage": lambda: (parallel_stage(n=4), [Force("stage_mid", (0.5, -1.0))]),
+# its shipped n = 6: its step and checks call the Lagrangian's terms, generated once, some
+# 29k instructions within the export's MAX_EXPORT_INSTRUCTIONS, where two copies were 43k.)
+CLOSED = {"welded stage": stage,
           "pinned loop": pinned_loop}
 # Where each closed mechanism's exported stiffness is taken.
 AT = {"welded stage": "stage_mid", "pinned loop": "mid"}

@@ -53,12 +53,11 @@ import math
 import casadi as ca
 import numpy as np
 
-from .linalg import null_space
+from .linalg import householder, null_space, reduced_on_null_space
 from .nested import EquilibriumProblem
-from .newton import NEWTON_MAX_NQ, NewtonSolver, kkt_step
+from .newton import NEWTON_MAX_NQ, NewtonSolver, called, kkt_step, kkt_terms
 from .pencil import RestPencil
 from .verify import (
-    EIGEN_TOL,
     FEASIBILITY_TOL,
     UNVERIFIABLE,
     Verification,
@@ -154,9 +153,16 @@ class ConstrainedProblem(EquilibriumProblem):
         (closures); None with a contact (an inequality: IPOPT alone)."""
         if not self.nc or not np.all(self.equality):
             return None
+        return kkt_step(self.kkt_terms)
+
+    @functools.cached_property
+    def kkt_terms(self):
+        """``sc_kkt_terms: (q, p, loads, nu) -> (grad, residual, jacobian, H)``
+        (:func:`~sc_casadi.solve.newton.kkt_terms`): what :attr:`increment` and
+        :attr:`answer_verdict` both call, so their C holds it once."""
         model = self.model
-        return kkt_step(model.q, model.p, self._lv, self._v, model.residual, self._lagrangian,
-                        self._exprs["grad"])
+        return kkt_terms(model.q, model.p, self._lv, self._v, model.residual,
+                         self._lagrangian, self._exprs["grad"])
 
     @functools.cached_property
     def answer_verdict(self):
@@ -169,27 +175,31 @@ class ConstrainedProblem(EquilibriumProblem):
         the multipliers of :meth:`verify`, the weighted least squares
         :math:`\min_\nu |D^{-1}(\nabla V - J^T \nu)|`, i.e.
         :math:`(A A^T) \nu = A D^{-1} \nabla V` with :math:`A = J D^{-1}`. ``pivot`` is the
-        definiteness margin of the reduced scaled Hessian: with :math:`B = J D^{-1/2}` and
-        :math:`\Pi = I - B^T (B B^T)^{-1} B` the projector on its null space, the Cholesky
-        test (:func:`~sc_casadi.solve.verify.definite_pivot`) of
+        definiteness margin of the reduced scaled Hessian: with :math:`B = J D^{-1/2}`
+        factored by Householder reflectors, :math:`B^T = Q [R; 0]`
+        (:func:`~sc_casadi.solve.linalg.householder`), the last :math:`n - m` columns
+        :math:`Z` of :math:`Q` are an orthonormal basis of its null space, and ``pivot`` is
+        the Cholesky test (:func:`~sc_casadi.solve.verify.definite_pivot`) of
 
-        .. math:: M = \Pi (D^{-1/2} H D^{-1/2} - \epsilon I) \Pi + (I - \Pi),
+        .. math:: Z^T D^{-1/2} H D^{-1/2} Z - \epsilon I
 
-        which is positive definite exactly where :math:`Z^T D^{-1/2} H D^{-1/2} Z - \epsilon
-        I` is for the orthonormal null-space basis :math:`Z` of :meth:`verify` (:math:`M` is
-        that matrix on :math:`Z` and the identity beside it), so the smallest eigenvalue
-        :meth:`verify` computes exceeds ``EIGEN_TOL`` exactly where ``pivot`` does. ``pivot``
+        (:func:`~sc_casadi.solve.linalg.reduced_on_null_space`: the reflectors applied on
+        both sides, some :math:`4 n^2 m` operations where a projector's products were
+        :math:`2 n^3`, half the verdict's C). Its eigenvalues do not depend on which
+        orthonormal basis spans the null space, so the smallest eigenvalue :meth:`verify`
+        computes exceeds ``EIGEN_TOL`` exactly where ``pivot`` does. ``pivot``
         is NaN where the closures are violated by more than ``FEASIBILITY_TOL`` or their
         scaled Jacobian is degenerate (:math:`\det B B^T \le` ``DEGENERATE_TOL``\ :sup:`2`
-        :math:`(\operatorname{tr} B B^T)^m`: every case :meth:`verify` calls degenerate, its
-        smallest singular value below ``DEGENERATE_TOL`` times the largest, and a few
-        borderline ones more, which the batch path then hands to the single solve)."""
+        :math:`(\operatorname{tr} B B^T)^m`, :math:`\det B B^T = \prod_k R_{kk}^2`: every
+        case :meth:`verify` calls degenerate, its smallest singular value below
+        ``DEGENERATE_TOL`` times the largest, and a few borderline ones more, which the
+        batch path then hands to the single solve)."""
         if self.increment is None:
             return None
         model, e = self.model, self._exprs
-        q, p, m, n = model.q, model.p, self.nc, self.nq
-        g, d, r = e["grad"], e["d"], model.residual
-        jac = ca.jacobian(r, q)
+        q, p, m = model.q, model.p, self.nc
+        d = e["d"]
+        g, r, jac, _ = called(self.kkt_terms, q, p, e["lv"], ca.SX.zeros(m))
         inv_d = 1.0 / d
         a = jac * ca.repmat(inv_d.T, m, 1)  # J D^-1
         nu = ca.solve(ca.mtimes(a, a.T), ca.mtimes(a, g * inv_d))
@@ -198,19 +208,15 @@ class ConstrainedProblem(EquilibriumProblem):
         violation = ca.mmax(ca.fabs(r) / size)
         s = ca.sqrt(inv_d)
         b = jac * ca.repmat(s.T, m, 1)  # J D^-1/2
-        gram = ca.mtimes(b, b.T)
-        projector = ca.SX.eye(n) - ca.mtimes(b.T, ca.solve(gram, b))
-        nu_sym, h = self._lagrangian
-        hs = ca.substitute(h, nu_sym, nu) * ca.mtimes(s, s.T)
-        hs = 0.5 * (hs + hs.T)
-        reduced = (ca.mtimes(ca.mtimes(projector, hs - EIGEN_TOL * ca.SX.eye(n)), projector)
-                   + ca.SX.eye(n) - projector)
-        pivot = definite_pivot(0.5 * (reduced + reduced.T) + EIGEN_TOL * ca.SX.eye(n))[1]
-        rg = ca.diag(ca.chol(gram))
-        det = ca.SX(1.0)
+        # B^T = Q [R; 0] (Householder): Z, Q's last n - m columns, spans B's null space.
+        reflectors, rb = householder(b.T)
+        hs = called(self.kkt_terms, q, p, e["lv"], nu)[3] * ca.mtimes(s, s.T)
+        reduced = reduced_on_null_space(reflectors, 0.5 * (hs + hs.T))
+        pivot = definite_pivot(0.5 * (reduced + reduced.T))[1]
+        det = ca.SX(1.0)  # det B B^T = det R^T R
         for i in range(m):
-            det = det * rg[i] ** 2
-        degenerate = ca.logic_not(det > DEGENERATE_TOL ** 2 * ca.trace(gram) ** m)
+            det = det * rb[i, i] ** 2
+        degenerate = ca.logic_not(det > DEGENERATE_TOL ** 2 * ca.sumsqr(b) ** m)
         bad = ca.logic_or(degenerate, ca.logic_not(violation <= FEASIBILITY_TOL))
         return ca.Function("sc_verdict", [q, p, e["lv"], e["scale"]],
                            [rel, ca.if_else(bad, math.nan, pivot)],

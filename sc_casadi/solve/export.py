@@ -39,9 +39,10 @@ self-contained C form). With closures the equilibrium is Newton on their KKT sys
 step :func:`~sc_casadi.solve.newton.kkt_step` the single solve takes, from ``q0`` meeting
 them (a loop open at rest is closed first: ``ConstrainedProblem.assemble``) with the
 multipliers from zero, and the verdict the closures' compiled checks (KKT residual,
-violation, the reduced Hessian's definiteness); it returns the multipliers (the constraint
-forces, as ``reactions`` reports them) after ``iterations``, and the stiffness takes them
-as a fourth input.
+violation, the reduced Hessian's definiteness), both calling one generated function of the
+Lagrangian's terms (:func:`~sc_casadi.solve.newton.kkt_terms`); it returns the
+multipliers (the constraint forces, as ``reactions`` reports them) after ``iterations``, and
+the stiffness takes them as a fourth input.
 
 Every number of the chain is an entry of the parameter vector ``p`` (``Chain.parameters()``
 order, listed in the header with its values), so one generated file serves every
@@ -79,6 +80,7 @@ from ..model.protocols import Load
 from .formulation import problem_for
 from .newton import (
     MAX_STEP_MOTION,
+    code_instructions,
     newton_path,
     with_common_subexpressions,
 )
@@ -93,7 +95,10 @@ __all__ = ["CExport", "export_c", "c_identifier", "c_prefix", "c_comment_text",
 # and `gcc -O2` needs ~10 s for 16,000 instructions (1 MB), 5 minutes for 98,000 (6.4 MB:
 # ten flexures with a tip force). Beyond these the export is refused before it is built.
 MAX_EXPORT_COORDINATES = 48  # beyond this even counting the step's instructions takes seconds
-MAX_EXPORT_INSTRUCTIONS = 40_000  # the Newton step's and the checks' (~2.5 MB of C)
+# The step's and the checks' (~2.5 MB of C), each Function they call counted once (the
+# closures' KKT terms, generated once: the welded stage at n = 6 is 28.7k, 1.3 MB of C,
+# 55 s at -O2 on a loaded two-core machine, where two copies were 43k).
+MAX_EXPORT_INSTRUCTIONS = 40_000
 MAX_EXPORT_UNROLLED = 1024     # substeps x iterations: each is one call site in the C
 _PREFIX = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
 MAX_PREFIX = 64
@@ -346,8 +351,9 @@ def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterati
     """The work of exporting ``chain``: ``{"coordinates", "instructions", "unrolled",
     "bytes"}``, ``instructions`` those of the symbolic Newton step and checks (the C is
     about 62 bytes an instruction, plus some 500 bytes a call site, ``unrolled`` =
-    ``substeps * iterations`` of them). With ``check``, a :class:`ModelError` (with the
-    sizes and the fix) where a limit (:data:`MAX_EXPORT_COORDINATES`,
+    ``substeps * iterations`` of them; a Function both call is counted once, as the C
+    holds it once: :func:`~sc_casadi.solve.newton.code_instructions`). With ``check``, a
+    :class:`ModelError` (with the sizes and the fix) where a limit (:data:`MAX_EXPORT_COORDINATES`,
     :data:`MAX_EXPORT_INSTRUCTIONS`) is passed: the coordinates are counted before anything
     is built, the instructions from the step's expression (seconds at most)."""
     nq = chain.nq
@@ -361,8 +367,7 @@ def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterati
     problem = problem_for(chain, loads, hessian=True)
     # The exported kernel strings the formulation's one increment and its verdict: their
     # instructions are what the C repeats.
-    instructions = (problem.increment.n_instructions()
-                    + problem.answer_verdict.n_instructions())
+    instructions = code_instructions(problem.increment, problem.answer_verdict)
     unrolled = substeps * iterations
     size = {"coordinates": nq, "instructions": instructions, "unrolled": unrolled,
             "bytes": 62 * instructions + 500 * unrolled}

@@ -63,7 +63,8 @@ import numpy as np
 from .compile import compile_function
 from .verify import EIGEN_TOL, all_finite
 
-__all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_step", "newton_path",
+__all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_terms", "kkt_step", "called",
+           "code_instructions", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
            "ITERATIONS", "FIXED_ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER",
            "COMPILE_MAX_INSTRUCTIONS",
@@ -190,7 +191,7 @@ def _optimised(f):
     ``(f, its instructions)`` otherwise."""
     if f.is_a("SXFunction"):
         f = with_common_subexpressions(f)
-    return f, f.n_instructions()
+    return f, code_instructions(f)
 
 
 def frame_motion(fa, fb, length):
@@ -248,22 +249,70 @@ def newton_step(q, p, loads, potential, hessian=None, gradient=None):
                        ["x_next", "step", "pivot"])
 
 
-def kkt_step(q, p, loads, potential, residual, lagrangian=None, gradient=None):
-    """The Newton step on the KKT system of ``min V s.t. residual = 0`` in ``x = (q, nu)``,
-    ``sc_kkt_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step in ``q`` (rad), ``pivot`` 1 (the reduced Hessian is checked afterwards).
-    ``lagrangian`` ``(nu, H)`` and ``gradient`` (of ``potential``): the multipliers' symbols
-    and the Lagrangian's Hessian in them, where the caller has them already."""
+def kkt_terms(q, p, loads, potential, residual, lagrangian=None, gradient=None):
+    r"""What the KKT step and the closures' compiled checks both evaluate, as one Function
+    ``sc_kkt_terms: (q, p, loads, nu) -> (grad, residual, jacobian, H)``: :math:`\nabla V`,
+    the residuals :math:`c`, :math:`A = \partial c / \partial q` and the Hessian of the
+    Lagrangian :math:`H = \nabla^2 V - \sum_i \nu_i \nabla^2 c_i`, most of either's
+    instructions. :func:`kkt_step` and the compiled verdict call it (:func:`called`), so
+    their generated C holds it once (:func:`code_instructions` counts it once).
+    ``lagrangian`` ``(nu, H)`` and ``gradient`` (of ``potential``): the multipliers'
+    symbols and the Lagrangian's Hessian in them, where the caller has them already."""
     m = residual.numel()
-    jac = ca.jacobian(residual, q)
     if lagrangian is None or gradient is None:
         nu = ca.SX.sym("nu", m)
-        h, g = ca.hessian(potential - ca.dot(nu, residual), q)
+        h, gl = ca.hessian(potential - ca.dot(nu, residual), q)
+        gradient = ca.substitute(gl, nu, ca.SX.zeros(m))
     else:
-        (nu, h), g = lagrangian, gradient - ca.mtimes(jac.T, lagrangian[0])
-    kkt = ca.blockcat([[h, -jac.T], [jac, ca.SX(m, m)]])
-    step = ca.solve(kkt, ca.vertcat(g, residual))
-    nq = q.numel()
+        nu, h = lagrangian
+    return ca.Function("sc_kkt_terms", [q, p, loads, nu],
+                       [gradient, residual, ca.jacobian(residual, q), h],
+                       ["q", "p", "loads", "nu"], ["grad", "residual", "jacobian", "H"])
+
+
+def called(f, *args):
+    """The outputs of Function ``f`` at SX ``args`` as a call node (``never_inline``): the
+    caller's graph calls ``f`` instead of holding its instructions, so a Function called
+    from several generated functions is generated once."""
+    return f.call(list(args), False, True)
+
+
+def code_instructions(*functions):
+    """The SX instructions of ``functions`` as their generated C holds them: each one's own
+    and, once, those of every Function they call (:func:`called`), recursively."""
+    seen, total, todo = set(), 0, list(functions)
+    while todo:
+        f = todo.pop()
+        if f is None or f.name() in seen:
+            continue
+        seen.add(f.name())
+        total += f.n_instructions()
+        if f.is_a("SXFunction"):  # an MX function's count is of its calls (its own unit)
+            todo += [f.get_function(name) for name in f.get_function()]
+    return total
+
+
+def kkt_step(terms):
+    """The Newton step on the KKT system of ``min V s.t. residual = 0`` in ``x = (q, nu)``,
+    ``sc_kkt_step: (x, p, loads) -> (x_next, step, pivot)``, from the terms of
+    :func:`kkt_terms` (called, not copied), the system equilibrated (each closure's row
+    over its size, the multipliers in the units of :math:`H`: the same step whatever the
+    units): ``step`` the max-norm of the undamped step in ``q`` (rad), ``pivot`` 1 (the
+    reduced Hessian is checked afterwards)."""
+    q, p, loads = (ca.SX.sym(terms.name_in(i), terms.sparsity_in(i)) for i in range(3))
+    nq, m = q.numel(), terms.nnz_in(3)
+    nu = ca.SX.sym("nu", m)
+    gradient, residual, jac, h = called(terms, q, p, loads, nu)
+    g = gradient - ca.mtimes(jac.T, nu)
+    # Equilibrated: the closures' rows over their sizes (lengths, 1 for an angle) and the
+    # multipliers in units of H, delta_nu = c * delta_nu^, c = max|H| / |A_i|. The same
+    # solution, but a matrix of entries of one size: unscaled, H (EI/L) beside A (L) at
+    # EI = 1e-6, L = 1e3 is a condition of 1e12 and steps that do not converge.
+    c = ca.fmax(ca.mmax(ca.fabs(h)), 1e-300) / ca.sqrt(ca.sum2(jac ** 2))
+    a = jac * ca.repmat(c, 1, nq)  # diag(c) A
+    kkt = ca.blockcat([[h, -a.T], [a, ca.SX(m, m)]])
+    scaled = ca.solve(kkt, ca.vertcat(g, c * residual))
+    step = ca.vertcat(scaled[:nq], c * scaled[nq:])
     size = ca.mmax(ca.fabs(step[:nq]))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
     x = ca.vertcat(q, nu)
@@ -361,7 +410,7 @@ class NewtonSolver:
 
     def __init__(self, step, nq, frames, length, answer=None):
         self.nq, self.nx = nq, step.nnz_in(0)
-        if answer is not None and (step.n_instructions() + answer.n_instructions()
+        if answer is not None and (code_instructions(step, answer)
                                    > COMPILE_MAX_INSTRUCTIONS):
             answer = None
         self.measures = answer is not None  # whether path() returns the answer's measures
@@ -377,8 +426,7 @@ class NewtonSolver:
         step, _, _, _, answer = self._parts
         fast = with_common_subexpressions(step)
         measures = None if answer is None else with_common_subexpressions(answer)
-        return fast, measures, fast.n_instructions() + (0 if measures is None else
-                                                        measures.n_instructions())
+        return fast, measures, code_instructions(fast, measures)
 
     def _kernel(self, substeps, iterations):
         step, nq, frames, length, answer = self._parts
