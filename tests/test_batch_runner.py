@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sc_casadi import Chain, Contact, Force, HalfPlane, Mechanism, Point
 from sc_casadi.cli.main import main
 from sc_casadi.model.flexure import Flexure
 from sc_casadi.reference.elastica import solve_elastica
@@ -87,8 +88,13 @@ def test_cases_the_kernel_does_not_pass_fall_back_to_ipopt_and_are_reported():
 
 
 def test_what_the_batch_path_does_not_take_runs_by_ipopt_with_the_reason():
+    # Closures are mapped (the KKT step); a contact is an inequality IPOPT decides.
     four_bar = load_scenario(SCENARIOS / "compliant-four-bar.yaml")
-    assert "constraints" in batch_reason(four_bar.chain, four_bar.loads)
+    assert batch_reason(four_bar.chain, four_bar.loads) == ""
+    strip = Chain([Flexure("f", length=1.0, EI=1.0)], points={"tip": Point("f")})
+    floor = Mechanism({"c": strip}, constraints={
+        "floor": Contact("tip", HalfPlane((0.0, -0.1), (0.0, 1.0)))})
+    assert "contacts" in batch_reason(floor, [Force("tip", (0.0, -1.0))])
     leaf = load_scenario(SCENARIOS / "force-deflection-sweep.yaml")
     assert batch_reason(leaf.chain, leaf.loads) == ""
     assert batch_reason(leaf.chain, leaf.loads, method="ipopt") == "solver.method is ipopt"
@@ -197,3 +203,19 @@ def test_the_grid_table_and_heat_map_are_written(tmp_path):
     for row, tip_y in zip(table["rows"], y):
         exact = solve_elastica((0.0, 1.0), length=row[3], EI=row[2])
         assert tip_y == pytest.approx(exact.tip_y, abs=1e-3 * row[3])
+
+
+def test_a_closed_mechanisms_sweep_on_the_batch_path_gives_the_single_solves_results():
+    # The compliant four-bar (a weld closes the loop) swept on the batch path (the KKT
+    # step mapped; solver.method: batch, its 11 cases being fewer than auto takes) gives
+    # the single-solve path's results key by key: poses, energies, stresses, estimates,
+    # the reactions (the kernel's multipliers) and the verdict.
+    text = (SCENARIOS / "compliant-four-bar.yaml").read_text()
+    batch = run_scenario(parse_scenario(text + "\nsolver: {method: batch}\n")).results
+    single = run_scenario(parse_scenario(text)).results
+    sweep = batch["analyses"][1]
+    assert sweep["solve_path"]["method"] == "batch" and not sweep["solve_path"]["fallback"]
+    assert single["analyses"][1]["solve_path"]["method"] == "single"
+    assert {c["solver"]["status"] for c in sweep["cases"]} == {BATCH_STATUS}
+    assert all(c["reactions"]["hinge_d_weld"]["multipliers"] for c in sweep["cases"])
+    assert differences(batch, single, rtol=1e-9, atol=1e-12) == []

@@ -2,12 +2,15 @@ r"""The runner's batch path: sweeps and numbers-only variants on the compiled Ne
 
 A ``sweep`` of a scenario runs on :class:`~sc_casadi.solve.batch.BatchSolver` (C Newton,
 warm-started from case to case, every case verified as a single solve is) whenever that
-applies (:func:`batch_reason`: no closures or contacts, no free pin, not a long chain for
-the sparse formulation, no ``--shapes``, ``solver.method`` not ``ipopt``); a case the
-kernel does not pass is solved by IPOPT, and from it on the rest of the sweep. The entry
-has the keys of the IPOPT path's entry (:func:`sweep_cases` builds them for all cases at
-once: a results entry per case of a 10,000-case sweep must cost microseconds), and
-``solve_path`` says which path ran and which cases fell back.
+applies (:func:`batch_reason`: no contacts, no free pin, not a long chain for the sparse
+formulation, no ``--shapes``, ``solver.method`` not ``ipopt``); closures are mapped too
+(the KKT step, its multipliers the constraint forces). A case the kernel does not pass is
+solved by the single-solve path (Newton, IPOPT behind it, verified by the same verdict),
+and from it on the rest of the sweep. The entry has the keys of the single-solve path's
+entry (:func:`sweep_cases` builds them for all cases at once: a results entry per case of
+a 10,000-case sweep must cost microseconds; with closures each case's is the single
+solve's own, :func:`batch_answer`, reactions included), and ``solve_path`` says which path
+ran and which cases fell back.
 
 The truncation estimate of every case (``accuracy``: :math:`n` against :math:`n + 2`
 terms, :mod:`sc_casadi.analysis.accuracy`) is batched too: the refined model's kernel
@@ -43,14 +46,15 @@ from ..model.flexure import is_smooth_curvature
 from ..model.loads import load_structure, load_values
 from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
-from ..solve.formulation import is_long
+from ..solve.formulation import is_long, problem_for
 from ..solve.path import Solved, equilibrium_result
 from ..solve.result import SolverReport, equilibrium_entry
+from ..solve.verify import Known, answer_key
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
-__all__ = ["batch_reason", "batch_compile", "sweep_cases", "batch_accuracy", "accuracy_entries",
-           "annotate_cases", "peak_curvatures", "shared_structure", "presolve_variants",
-           "paused_gc", "BATCH_STATUS"]
+__all__ = ["batch_reason", "batch_compile", "batch_answer", "sweep_cases", "batch_accuracy",
+           "accuracy_entries", "annotate_cases", "peak_curvatures", "shared_structure",
+           "presolve_variants", "paused_gc", "BATCH_STATUS"]
 
 # The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
 BATCH_STATUS = "batch_newton"
@@ -86,8 +90,9 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
     if getattr(chain, "space", "") == "spatial":
         return ("a spatial model: the single-solve path answers it (the batch path's case "
                 "reports are planar poses)")
-    if chain.constraints:
-        return "the model has closures or contacts (constraints): IPOPT solves those"
+    if any(not getattr(c, "equality", True) for c in chain.constraints.values()):
+        return ("the model has contacts (inequalities: which of them touch is IPOPT's to "
+                "decide, so there is no compiled step to map)")
     if not chain.nq:
         return "the model has no joint coordinates"
     if any(e.kind == "pin" and e.stiffness == 0.0 for e in chain.joints):
@@ -194,14 +199,39 @@ def _poses(names, arr):
     return [dict(zip(names, poses)) for poses in zip(*per_name)]
 
 
+def batch_answer(batch, i, load_factor, chain=None, loads=None):
+    """Case ``i`` of ``batch`` as the single solve's verified
+    :class:`~sc_casadi.solve.result.EquilibriumResult` (the one verdict,
+    :func:`~sc_casadi.solve.path.equilibrium_result`, on the kernel's answer, with the
+    kernel's multipliers as the constraint forces); a fallback case's is its single
+    solve's own (``batch.ipopt``). ``chain`` and ``loads``: the case's own where they are
+    not the batch's (a variant)."""
+    if i in batch.ipopt:
+        return batch.ipopt[i]
+    chain = batch.chain if chain is None else chain
+    loads = tuple(batch.loads if loads is None else loads)
+    q, p, lv = batch.q[i], batch.parameters[i], batch.values[i]
+    scale = chain.stiffness_scale()
+    nu = batch.multipliers[i] if batch.multipliers is not None else np.zeros(0)
+    known = Known(answer_key(q, p, lv, scale), nu=nu) if nu.size else None
+    found = Solved(q, load_factor, BATCH_STATUS, iterations=batch.iterations,
+                   method="newton", known=known)
+    return equilibrium_result(found, chain=chain, loads=loads,
+                              problem=problem_for(batch.chain, batch.loads, hessian=True),
+                              parameters=p, values=lv, scale=scale)
+
+
 def sweep_cases(batch, factors, measures=None):
     """The ``cases`` entries of a batch sweep, each by
     :func:`~sc_casadi.solve.result.equilibrium_entry` (as :meth:`EquilibriumResult.as_dict`).
 
     A fallback case's entry is its IPOPT result's own (``batch.ipopt``); ``measures`` is
-    ``batch.measures()`` if already evaluated.
+    ``batch.measures()`` if already evaluated. With closures every case's entry is its
+    :func:`batch_answer`'s (the reactions and the KKT residual are the single solve's).
     """
     chain = batch.chain
+    if chain.constraints:
+        return [batch_answer(batch, i, float(f)).as_dict() for i, f in enumerate(factors)]
     m = batch.measures() if measures is None else measures
     model = chain.model()
     slices = chain.slices()
@@ -378,7 +408,7 @@ def annotate_cases(batch, cases, runner, measures=None):
             entry["accuracy"] = entries[i]
             notes.append(warnings[i])
         notes.append(prbm)
-        entry["events"] = [n for n in notes if n]
+        entry["events"] = list(entry.get("events", [])) + [n for n in notes if n]
     for i, result in batch.ipopt.items():
         runner.annotate(result, cases[i])
     return cases
@@ -422,18 +452,9 @@ def presolve_variants(variants, runners, options):
     params = np.array([v.scenario.chain.parameters() for v in variants])
     solver = BatchSolver(first.chain, first.loads, compile=batch_compile(len(variants)))
     batch = solver.solve(values, parameters=params)
-    problem = solver.problem
     results = []
     for i, (v, runner) in enumerate(zip(variants, runners)):
-        chain, loads = v.scenario.chain, v.scenario.loads
-        if i in batch.ipopt:
-            res = batch.ipopt[i]
-        else:
-            found = Solved(batch.q[i], lf, BATCH_STATUS, iterations=batch.iterations,
-                           method="newton")
-            res = equilibrium_result(found, chain=chain, loads=tuple(loads), problem=problem,
-                                     parameters=params[i], values=values[i],
-                                     scale=chain.stiffness_scale())
+        res = batch_answer(batch, i, lf, v.scenario.chain, v.scenario.loads)
         runner.seed(options, res)
         results.append(res)
     if r0.estimate:

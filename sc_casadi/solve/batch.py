@@ -218,6 +218,10 @@ class BatchResult:
         The IPOPT answer of every fallback case, by case index.
     iterations : int
         Newton steps per case of the compiled path.
+    multipliers : ndarray, shape (cases, nc)
+        The closures' multipliers of every case (the constraint forces, as ``reactions``
+        reports them): the KKT step's ``nu``, a fallback case's its single solve's; no
+        columns without closures.
     status : ndarray of str, shape (cases,)
         Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
         ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
@@ -239,6 +243,7 @@ class BatchResult:
     parameters: np.ndarray = None
     ipopt: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     iterations: int = 0
+    multipliers: np.ndarray = None
 
     @property
     def status(self) -> np.ndarray:
@@ -419,7 +424,8 @@ class BatchSolver:
         from a start guess, or the sweep's last answer, solves at its own loads
         (``loads0 = loads1``, as a single solve from ``initial``). Returns ``(q (nq,
         cases), motion, relative, pivot)``: the largest frame motion of an increment and the
-        compiled verdict's measures. (The kernel's own ``ok`` also asks every increment to
+        compiled verdict's measures, and the closures' multipliers ``nu`` (nc, cases), empty
+        without closures. (The kernel's own ``ok`` also asks every increment to
         end on a step below ``STEP_TOL``; a case of a few fixed steps, a sweep's, is judged
         by its gradient instead, as an IPOPT answer is.)
         """
@@ -441,8 +447,7 @@ class BatchSolver:
             for k, r in ((1, res[3]), (2, res[4]), (3, res[5])):
                 out[k][a:b] = r[: b - a]
             start = out[0][:, b - 1]
-        out[0] = out[0][:nq]
-        return out
+        return [out[0][:nq], *out[1:], out[0][nq:]]
 
     def _case_numbers(self, parameters, n):
         """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
@@ -507,9 +512,9 @@ class BatchSolver:
                 raise ModelError(f"initial must have shape ({n}, {self.chain.nq}), got "
                                  f"{q0.shape}")
             kind, q0 = "start", q0.T
-        q, motion, grad, pivot = self._run(kind, q0, values, p, scale)
+        q, motion, grad, pivot, nu = self._run(kind, q0, values, p, scale)
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
-        return self._finish(q, grad, pivot, ok, values, p, chains, sweep=False,
+        return self._finish(q, nu, grad, pivot, ok, values, p, chains, sweep=False,
                             initial=None if initial is None else q0.T)
 
     def sweep(self, load_factors: ArrayLike, initial: ArrayLike | None = None) -> BatchResult:
@@ -524,14 +529,14 @@ class BatchSolver:
         p, scale, _ = self._case_numbers(None, n)
         q0 = self._rest(p[:1], None, 1)[:, 0] if initial is None \
             else np.asarray(initial, float).ravel()
-        q, motion, grad, pivot = self._run("warm", q0, values, p, scale)
+        q, motion, grad, pivot, nu = self._run("warm", q0, values, p, scale)
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
-        return self._finish(q, grad, pivot, ok, values, p, None, sweep=True, factors=factors,
+        return self._finish(q, nu, grad, pivot, ok, values, p, None, sweep=True, factors=factors,
                             initial=None if initial is None else q0)
 
-    def _finish(self, q, grad, pivot, ok, values, p, chains, *, sweep, factors=None,
+    def _finish(self, q, nu, grad, pivot, ok, values, p, chains, *, sweep, factors=None,
                 initial=None):
-        q = q.T.copy()
+        q, nu = q.T.copy(), nu.T.copy()
         fallback = ~ok
         converged, stable = ok.copy(), ok.copy()
         redone = {}
@@ -556,11 +561,13 @@ class BatchSolver:
                     initial=init)
         for i, r in redone.items():
             q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
+            if nu.shape[1]:  # the single solve's constraint forces
+                nu[i] = np.concatenate([e["multipliers"] for e in r.reactions.values()])
             grad[i], pivot[i] = self._measured(r, values[i], p[i])
         return BatchResult(self.chain, q, converged, stable, fallback, grad, pivot, self.backend,
                            self.loads, values, p, MappingProxyType(redone),
                            self.warm_iterations if sweep or initial is not None
-                           else self.substeps * self.iterations)
+                           else self.substeps * self.iterations, nu)
 
     def _measured(self, result, values, p):
         """A fallback case's verification numbers on the kernel's yardstick: the relative

@@ -88,12 +88,14 @@ class SweepKind(AnalysisKind):
     def _batch_entry(self, batch, chain, cases, factors, o, solver):
         """The sweep's entry from the batch path's case entries."""
         failed = SweepResult(tuple(factors), tuple(batch.ipopt[i] for i in sorted(batch.ipopt)))
-        # The cases the kernel solved are plain data from their arrays; IPOPT's cases and
-        # estimates that failed (NaN) are made JSON-ready here, so the runner need not walk
-        # every case again.
+        # The cases the kernel solved are plain data from their arrays; IPOPT's cases, a
+        # closed mechanism's (its single solve's entries) and estimates that failed (NaN)
+        # are made JSON-ready here, so the runner need not walk every case again.
         reasons = {}
+        closed = bool(chain.constraints)
         for i, case in enumerate(cases):
-            if i in batch.ipopt or not (case.get("accuracy") or {}).get("converged", True):
+            if closed or i in batch.ipopt or not (case.get("accuracy") or {}).get("converged",
+                                                                                 True):
                 cases[i] = jsonable(case, f"cases[{i}]", reasons)
         entry = {"type": "sweep", "converged": bool(batch.converged.all()),
                  "load_factors": list(factors), "cases": cases,
