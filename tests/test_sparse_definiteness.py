@@ -1,7 +1,7 @@
-"""Issue 26: the sparse formulation's definiteness verdict (the eigenvalues of the exact
-reduced D^-1/2 K D^-1/2 up to DENSE_CHECK_MAX coordinates, the Finsler test on its banded
-Hessian above, both at verify's EIGEN_TOL) is the dense one below, at and above the switch
-size."""
+"""Issue 26: the sparse formulation's definiteness verdict (the Cholesky test of the reduced
+D^-1/2 K D^-1/2 +- EIGEN_TOL I on its banded KKT matrix, at every size) is the dense one
+below, at and above DENSE_CHECK_MAX, the size up to which it also forms K densely for the
+eigenvalues a result reports."""
 
 import numpy as np
 import pytest

@@ -16,11 +16,20 @@ iteration costs :math:`O(N)`.
 
 Verification stays exact and linear in :math:`N`: the configuration is rebuilt from ``q``
 by forward kinematics (no constraint violation left), the gradient of the *nested*
-potential (reverse-mode AD, :math:`O(N)`) must vanish, and stability is tested by a
-banded Cholesky factorisation of :math:`\nabla^2 L + \rho A^T A` (Lagrangian Hessian plus
-an augmented term on the constraint Jacobian :math:`A`): if it is positive definite for
-some :math:`\rho`, the Hessian is positive definite on the constraints' null space
-(Finsler's lemma), i.e. the equilibrium is a strict local minimum.
+potential (reverse-mode AD, :math:`O(N)`) must vanish, and stability is the nested
+formulation's one test, at every size: :math:`D^{-1/2} K D^{-1/2} \pm \epsilon I` positive
+definite (``EIGEN_TOL``), with :math:`K = s\, Z^T H Z` the reduced Hessian (``H`` the
+Hessian of the Lagrangian, ``Z`` the tangent of the joint constraints). Its Cholesky
+factorisation is made without forming :math:`K`: the KKT matrix
+:math:`\begin{bmatrix} H - \sigma\epsilon D/s & A^T \\ A & 0 \end{bmatrix}` is
+block tridiagonal in the elements' order (element ``j``'s coordinates, pose and joint
+multipliers), and eliminating it from the tip, each pose with its multipliers exactly
+(the pivot :math:`\begin{bmatrix} W & I \\ I & 0\end{bmatrix}` has the exact inverse
+:math:`\begin{bmatrix} 0 & I \\ I & -W\end{bmatrix}`), leaves as the coordinates'
+pivots the block Cholesky factors of :math:`(K - \sigma\epsilon D)/s` in reverse element
+order (Haynsworth's inertia additivity): :math:`O(N)`, and as accurate as the dense
+factorisation (no augmentation weight that rounding must not swamp). The yardsticks
+``d`` read the diagonal of :math:`K` from the same elimination with the coordinates held.
 
 Examples
 --------
@@ -32,6 +41,7 @@ Examples
 (True, True, 0.301721)
 """
 
+import functools
 import math
 
 import casadi as ca
@@ -49,20 +59,21 @@ from .verify import (
     EIGEN_TOL,
     GRADIENT_TOL,
     NON_FINITE,
+    UNVERIFIABLE,
     Verification,
     coordinate_stiffness,
     objective_scale,
     on_box,
-    stability,
     step_box,
 )
+from .verify import definite as dense_definite
 
 __all__ = ["SparseEquilibriumProblem"]
 
-# Augmentation weights of the Finsler test, relative to |H| / |A^T A|: large enough for the
-# constraints to dominate, small enough that rounding cannot hide negative curvature.
-RHO = (1.0, 1e1, 1e2, 1e3, 1e4)
-# Up to this many coordinates the stability check forms the reduced Hessian exactly.
+# Up to this many coordinates the verification also forms the reduced Hessian K densely, for
+# the eigenvalues a result reports and the mode of a saddle (the verdict never reads them:
+# it is the one Cholesky test of reduced_definite at every size), and the solver's scaling
+# takes the verdict's yardsticks (above, the load's gradient alone: see _scaling).
 DENSE_CHECK_MAX = 300
 
 
@@ -186,6 +197,7 @@ class SparseEquilibriumProblem(CachedProblem):
         self.q_index = np.array(q_index, dtype=int)
         self.pose_index = np.array(pose_index, dtype=int)
         self.nz, self.ng = nz, g.numel()
+        self._layout = _block_layout([e.nq for e in chain.elements], offsets, nz)
         p, lv, scale = pm, lvm, scalem
 
         # Variables scaled as the nested formulation's, x = w z, with w = 1 except for the
@@ -218,7 +230,7 @@ class SparseEquilibriumProblem(CachedProblem):
         """One IPOPT solve from ``q0``: ``(q, status, iterations, success, None)`` (no
         Newton path here: IPOPT's banded KKT is already linear in the chain's length,
         whatever ``method``; nothing learned to hand on)."""
-        d, k_el, _ = self._yardstick(q0, p, lv, scale)
+        d, k_el = self._scaling(q0, p, lv, scale)
         scale = objective_scale(scale, d, k_el)
         lo, hi = np.full(self.nz, -np.inf), np.full(self.nz, np.inf)
         lo[self.q_index], hi[self.q_index] = step_box(q0, d, k_el)
@@ -244,43 +256,56 @@ class SparseEquilibriumProblem(CachedProblem):
     def verify(self, q, p, lv, scale, eigenvalues=True, known=None):
         """The checks of the nested formulation, per coordinate, from sparse pieces.
 
-        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: up to
-        ``DENSE_CHECK_MAX`` coordinates the exact reduced Hessian ``Z^T H Z`` (``Z`` the
-        tangent of the joint constraints, by sparse solves) and the eigenvalues of
-        ``D^-1/2 K D^-1/2``, as in the nested formulation; above, the Finsler test on
-        ``H +- eps D + rho A^T A`` (banded Cholesky).
+        Gradient: ``max |g_i| / d_i`` of the nested potential. Stability: the one test of
+        every formulation, ``D^-1/2 K D^-1/2 + EIGEN_TOL I`` positive definite (stable) and
+        ``D^-1/2 K D^-1/2 - EIGEN_TOL I`` not (neutral), by the Cholesky factorisation of
+        :func:`reduced_definite` on the banded KKT matrix, at every size. Up to
+        ``DENSE_CHECK_MAX`` coordinates the reduced ``K`` is also formed densely for what a
+        result reports (its eigenvalues, the margin and a saddle's mode), never for the
+        verdict.
         """
         grad = np.array(self.gradient(q, p, lv)).ravel()
         gnorm = float(np.max(np.abs(grad))) if grad.size else 0.0
         if not np.all(np.isfinite(grad)):
-            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
-        d, k_el, k = self._yardstick(q, p, lv, scale)
+            return UNVERIFIABLE
+        d, k_el, pieces = self._yardstick(q, p, lv, scale)
         if d is None:
-            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
+            return UNVERIFIABLE
         rel = float(np.max(np.abs(grad) / d)) if grad.size else 0.0
-        if k is not None:
-            s = 1.0 / np.sqrt(d)
-            mu, u = np.linalg.eigh(k * s[:, None] * s[None, :])
-            stable, neutral = stability(mu[0])
-            return Verification(gnorm, rel, stable, neutral, np.linalg.eigvalsh(k),
-                                None if stable else s * u[:, 0], float(mu[0]))
-        scale = objective_scale(scale, d, k_el)
-        jac, a_pose, hess = self._lagrangian(q, p, lv, scale)
-        if not np.all(np.isfinite(hess.data)):
-            return Verification(math.inf, math.inf, False, False, np.zeros(0), None)
-        gram = (jac.T @ jac).tocsc()
-        shift = np.zeros(self.nz)
-        shift[self.q_index] = EIGEN_TOL * d / scale  # eps D in the solver's scaled units
-        top = max(float(np.max(np.abs(hess.diagonal()))), 1e-300)
-        rhos = top / max(float(np.max(gram.diagonal())), 1e-300) * np.array(RHO)
+        s, jac, a_pose, hess, blocks, rec = pieces
+        shift = EIGEN_TOL * d / s  # eps D in the solver's scaled units
 
-        def definite(sign):
-            h = hess + scipy.sparse.diags(sign * shift)
-            return any(_banded_cholesky_ok(h + rho * gram, margin=0.0) for rho in rhos)
+        def definite(sign):  # (K - sign eps D) / s positive definite
+            return reduced_definite(blocks, self._layout, sign * shift, rec)
 
-        stable = definite(+1.0)  # K + eps D > 0: no eigenvalue below -eps
-        neutral = stable and not definite(-1.0)
-        return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
+        k = None
+        if blocks is None:  # a load couples distant elements: the same test, densely
+            k = self._reduced(jac, a_pose, hess, s)
+            ks = k / np.sqrt(d)[:, None] / np.sqrt(d)[None, :]
+
+            def definite(sign):  # noqa: F811 - the dense factorisation of the same matrix
+                return dense_definite(ks, sign * EIGEN_TOL)
+
+        # D^-1/2 K D^-1/2 - eps I positive definite: stable and not neutral; otherwise
+        # stable, and then neutral, where no eigenvalue is at or below -eps.
+        if definite(+1.0):
+            stable, neutral = True, False
+        else:
+            stable = neutral = definite(-1.0)
+        if self.nq > DENSE_CHECK_MAX:
+            return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
+        if k is None:
+            k = self._reduced(jac, a_pose, hess, s)
+        if not (eigenvalues or not stable):  # the spectrum left to be computed when read
+            return Verification(gnorm, rel, stable, neutral, np.zeros(0), None, stiffness=k)
+        sc = 1.0 / np.sqrt(d)
+        try:
+            mu, u = np.linalg.eigh(k * sc[:, None] * sc[None, :])
+            w = np.linalg.eigvalsh(k)
+        except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
+            return UNVERIFIABLE
+        return Verification(gnorm, rel, stable, neutral, w, None if stable else sc * u[:, 0],
+                            float(mu[0]))
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps after IPOPT while the gradient test fails (see the nested
@@ -292,7 +317,7 @@ class SparseEquilibriumProblem(CachedProblem):
         for _ in range(POLISH_STEPS):
             if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
                 break
-            s = objective_scale(scale, *self._yardstick(q, p, lv, scale)[:2])
+            s = objective_scale(scale, *self._scaling(q, p, lv, scale))
             jac, _, hess, grad_f, lam = self._lagrangian(q, p, lv, s, full=True)
             kkt = scipy.sparse.bmat([[hess, jac.T], [jac, None]], format="csc")
             rhs = np.concatenate([-(grad_f + jac.T @ lam), np.zeros(self.ng)])
@@ -308,27 +333,50 @@ class SparseEquilibriumProblem(CachedProblem):
         return q
 
     def relative_gradient(self, q, p, lv, scale):
-        """``max |g_i| / d_i`` at ``q`` (inf where not finite)."""
+        """``max |g_i| / d_i`` at ``q`` (inf where not finite): the gradient measure of
+        :meth:`verify`, on :meth:`_scaling`'s yardsticks (above ``DENSE_CHECK_MAX``
+        coordinates never below :meth:`verify`'s, so an answer it passes passes there)."""
         g = np.array(self.gradient(q, p, lv)).ravel()
-        d = self._yardstick(q, p, lv, scale)[0]
+        d = self._scaling(q, p, lv, scale)[0]
         if d is None or not np.all(np.isfinite(g)):
             return math.inf
         return float(np.max(np.abs(g) / d, initial=0.0))
 
-    def _yardstick(self, q, p, lv, scale):
-        """``(d, K_el diagonal, K or None)`` at ``q``: each coordinate's yardstick
-        (:func:`~sc_casadi.solve.verify.coordinate_stiffness`). Up to ``DENSE_CHECK_MAX``
-        coordinates the load's measure takes the load Hessian's diagonal from the exact
-        reduced Hessian ``K``; above, the load's gradient alone (O(N))."""
+    def _scaling(self, q, p, lv, scale):
+        """``(d, K_el diagonal)`` for the solver's scaling and step box (not a verdict): the
+        yardsticks of :meth:`_yardstick` up to ``DENSE_CHECK_MAX`` coordinates; above, the
+        load's measure from its gradient alone (O(N) without the Lagrangian's Hessian, a
+        fifth of a second at 3,000 coordinates: each solve and polishing step takes it).
+        Never above :meth:`_yardstick`'s: the load's measure only grows with its Hessian
+        diagonal."""
+        if self.nq <= DENSE_CHECK_MAX:
+            d, k_el, _ = self._yardstick(q, p, lv, scale)
+            return d, k_el
         k_el, gw = (np.array(a).ravel() for a in self.load_measure(q, p, lv))
-        if self.nq > DENSE_CHECK_MAX:
-            return coordinate_stiffness(k_el, gw), k_el, None
+        return coordinate_stiffness(k_el, gw), k_el
+
+    def _yardstick(self, q, p, lv, scale):
+        """``(d, K_el diagonal, pieces)`` at ``q``: each coordinate's yardstick
+        (:func:`~sc_casadi.solve.verify.coordinate_stiffness`, the nested formulation's:
+        the load's measure from its gradient and the diagonal of the reduced load Hessian,
+        read by :func:`reduced_definite` with the coordinates held, O(N)), and the pieces
+        the checks go on with: ``(s, A, A_P^T, H, blocks)`` at the objective scale ``s``
+        (``blocks`` None where a load couples elements further apart than neighbours; the
+        diagonal then comes from the dense reduced Hessian). ``d`` is None where the
+        Hessian is not finite."""
+        k_el, gw = (np.array(a).ravel() for a in self.load_measure(q, p, lv))
         s = objective_scale(scale, coordinate_stiffness(k_el, gw), k_el)
         jac, a_pose, hess = self._lagrangian(q, p, lv, s)
-        if not np.all(np.isfinite(hess.data)):
+        if not (np.all(np.isfinite(hess.data)) and np.all(np.isfinite(jac.data))):
             return None, k_el, None
-        k = self._reduced(jac, a_pose, hess, s)
-        return coordinate_stiffness(k_el, np.hypot(gw, np.diag(k) - k_el)), k_el, k
+        blocks = kkt_blocks(hess, jac, self._layout)
+        rec = None if blocks is None else _pose_recursion(blocks, self._layout)
+        if blocks is None:
+            diag = np.diag(self._reduced(jac, a_pose, hess, s))
+        else:
+            diag = s * reduced_diagonal(blocks, self._layout, rec)
+        d = coordinate_stiffness(k_el, np.hypot(gw, diag - k_el))
+        return d, k_el, (s, jac, a_pose, hess, blocks, rec)
 
     def _lagrangian(self, q, p, lv, scale, full=False):
         """``(A, A_P^T, H)`` at configuration ``q``: the joint constraints' Jacobian, its pose
@@ -409,23 +457,226 @@ def _to_scipy(m):
     return scipy.sparse.csc_matrix((np.array(m.nonzeros()), (rows, cols)), shape=m.shape)
 
 
-def _banded_cholesky_ok(h, margin):
-    """Is the sparse symmetric ``h`` positive definite by ``margin``? A banded Cholesky
-    factorisation of ``h - margin I`` in the variables' (banded) order."""
-    # Imported here: scipy.linalg takes a fifth of a second to import, and only a long
-    # chain's check needs it (start-up of every command, issue 12).
-    import scipy.linalg
+def _block_layout(nqs, offsets, nz):
+    """Where each entry of the KKT matrix ``[[H, A^T], [A, 0]]`` sits in the elements'
+    blocks (element ``j``: its coordinates, its pose, its joint's three multipliers):
+    ``(nq per element, element of each entry, place within the element's block, block
+    size)``."""
+    nqs = np.asarray(nqs, dtype=int)
+    n = nqs.size
+    group = np.empty(nz + 3 * n, dtype=int)
+    local = np.empty(nz + 3 * n, dtype=int)
+    for j, (nq, o) in enumerate(zip(nqs.tolist(), offsets)):
+        group[o:o + nq + 3], local[o:o + nq + 3] = j, np.arange(nq + 3)
+        rows = slice(nz + 3 * j, nz + 3 * j + 3)
+        group[rows], local[rows] = j, nq + 3 + np.arange(3)
+    return nqs, group, local, int(nqs.max(initial=0)) + 6
 
-    h = scipy.sparse.triu(h).tocoo()
-    n = h.shape[0]
+
+def kkt_blocks(hess, jac, layout):
+    """The KKT matrix ``[[H, A^T], [A, 0]]`` of the sparse formulation as dense blocks per
+    element: ``(B, X)``, ``B[j]`` element ``j``'s own block (coordinates, pose,
+    multipliers), ``X[j]`` its rows against element ``j - 1``'s columns. None where an entry
+    couples elements further apart (a load between distant elements), or the joint's rows
+    are not the identity on the element's own pose (``P_j - P_{j-1} o T_j``)."""
+    nqs, group, local, m = layout
+    nz = hess.shape[0]
+    h, a = hess.tocoo(), jac.tocoo()
+    rows = np.concatenate([h.row, a.row + nz, a.col])
+    cols = np.concatenate([h.col, a.col, a.row + nz])
+    vals = np.concatenate([h.data, a.data, a.data])
+    gr, gc = group[rows], group[cols]
+    if np.any(np.abs(gr - gc) > 1):
+        return None
+    n = nqs.size
+    own, below = np.zeros((n, m, m)), np.zeros((n, m, m))
+    same, lower = gr == gc, gr == gc + 1
+    own[gr[same], local[rows[same]], local[cols[same]]] = vals[same]
+    below[gr[lower], local[rows[lower]], local[cols[lower]]] = vals[lower]
+    j = np.arange(n)[:, None]
+    pose = nqs[:, None] + np.arange(3)[None, :]
+    if not (np.all(own[j[:, :, None], pose[:, :, None], pose[:, None, :] + 3]
+                   == np.eye(3)[None])
+            and not np.any(own[j[:, :, None], pose[:, :, None] + 3, pose[:, None, :] + 3])):
+        return None
+    return own, below
+
+
+def _eliminate(blocks, layout, shift=None):
+    """Eliminate the block-tridiagonal KKT matrix from the tip (see the module's text).
+
+    With ``shift`` (per coordinate, subtracted from ``H``'s diagonal): whether every
+    coordinates' pivot has a Cholesky factor, i.e. ``Z^T (H - diag(shift)) Z`` is positive
+    definite; without: the diagonal of ``Z^T H Z``, the coordinates held (not eliminated).
+    """
+    own, below = blocks
+    nqs = layout[0].tolist()
+    held = shift is None
+    diag, carry, start = [], None, sum(nqs)
+    for j in range(len(nqs) - 1, -1, -1):
+        nq = nqs[j]
+        m = nq + 6
+        b = own[j, :m, :m] if carry is None else own[j, :m, :m] + carry
+        w = b[nq:nq + 3, nq:nq + 3]
+        by = b[:nq, nq:]
+        # by M^-1 for the pose-and-multiplier pivot M = [[W, I], [I, 0]], M^-1 = [[0, I], [I, -W]]
+        bm = np.concatenate((by[:, 3:], by[:, :3] - by[:, 3:] @ w), axis=1)
+        piv = b[:nq, :nq] - bm @ by.T
+        if j:
+            mp = nqs[j - 1] + 6
+            x = below[j, :m, :mp]
+            xy = x[nq:]
+            mx = np.concatenate((xy[3:], xy[:3] - w @ xy[3:]))  # M^-1 x_y
+            carry = -(xy.T @ mx)
+            xq = x[:nq] - bm @ xy
+        if held:
+            start -= nq
+            diag.append(np.diag(piv))
+            continue
+        start -= nq
+        if nq:
+            piv = piv - np.diag(shift[start:start + nq])
+            try:
+                f = np.linalg.cholesky(piv)
+            except np.linalg.LinAlgError:
+                return False
+            if j:
+                y = np.linalg.solve(f, xq)
+                carry = carry - y.T @ y
+    return np.concatenate(diag[::-1]) if held else True
+
+
+def _pose_recursion(blocks, layout):
+    """The elimination of :func:`_eliminate` as a recursion on the 3 x 3 pose block ``W``
+    alone, where each element couples to the one before it through that element's pose only
+    (the usual case: a point load on a frame, a point along a flexure); None otherwise.
+
+    Per element (coordinates padded to the longest, a unit pivot on the padding): with
+    ``E = H_{q P}``, ``F = A_q^T``, ``X_q = H_{q P'}``, ``X_P = H_{P P'}``, ``X_l = A_{P'}``
+    (``P'`` the pose before), the coordinates' pivot is ``G0 + F W F^T``, their coupling to
+    ``P'`` is ``R0 + F W X_l``, and ``W' = W0' + C0 + X_l^T W X_l`` (less the coordinates'
+    Schur complement where they are eliminated), with ``G0 = H_qq - F E^T - E F^T``,
+    ``R0 = X_q - F X_P - E X_l``, ``C0 = -(X_P^T X_l + X_l^T X_P)``, ``W0 = H_PP``."""
+    own, below = blocks
+    nqs = layout[0]
+    n = nqs.size
     if n == 0:
-        return True
-    band = int(np.max(h.col - h.row)) if h.nnz else 0
-    ab = np.zeros((band + 1, n))
-    np.add.at(ab, (band + h.row - h.col, h.col), h.data)
-    ab[band] -= margin
-    try:
-        scipy.linalg.cholesky_banded(ab, lower=False, check_finite=True)
-    except (np.linalg.LinAlgError, ValueError):
-        return False
-    return True
+        return None
+    r = int(nqs.max())
+    if r == 0:
+        return None
+    a = np.arange(r)[None, :]
+    valid = a < nqs[:, None]
+    j = np.arange(n)[:, None]
+    prev = np.r_[0, nqs[:-1]][:, None]  # the element before's coordinates count
+    pose = nqs[:, None] + np.arange(3)[None, :]
+    # the coupling to the element before must sit in its pose's columns only
+    m = own.shape[1]
+    cols = np.arange(m)[None, :]
+    outside = (cols < prev) | (cols >= prev + 3)
+    if np.any(below[1:][np.broadcast_to(outside[1:, None, :], below[1:].shape)]):
+        return None
+    zero = m  # an index of an all-zero column / row
+    pad = np.zeros((n, m + 1, m + 1))
+    pad[:, :m, :m] = own
+    bpad = np.zeros((n, m + 1, m + 1))
+    bpad[:, :m, :m] = below
+    qi = np.where(valid, a, zero)
+    pp = prev + np.arange(3)[None, :]  # the pose before, in the element before's block
+    hqq = pad[j[:, :, None], qi[:, :, None], qi[:, None, :]]
+    e = pad[j[:, :, None], qi[:, :, None], pose[:, None, :]]
+    f = pad[j[:, :, None], qi[:, :, None], pose[:, None, :] + 3]
+    w0 = pad[j[:, :, None], pose[:, :, None], pose[:, None, :]]
+    xq = bpad[j[:, :, None], qi[:, :, None], pp[:, None, :]]
+    xp = bpad[j[:, :, None], pose[:, :, None], pp[:, None, :]]
+    xl = bpad[j[:, :, None], pose[:, :, None] + 3, pp[:, None, :]]
+    ft = np.swapaxes(f, 1, 2)
+    g0 = hqq - f @ np.swapaxes(e, 1, 2) - e @ ft
+    g0 = g0 + np.eye(r)[None] * (~valid)[:, :, None]  # a unit pivot on the padding
+    r0 = xq - f @ xp - e @ xl
+    c0 = -(np.swapaxes(xp, 1, 2) @ xl + np.swapaxes(xl, 1, 2) @ xp)
+    return valid, f, ft, g0, w0, r0, c0, xl, np.swapaxes(xl, 1, 2)
+
+
+@functools.lru_cache(maxsize=64)
+def _recursion_kernels(r, n):
+    """The recursion of :func:`_pose_recursion` over ``n`` elements of ``r`` (padded)
+    coordinates, compiled (``mapaccum``: one graph per size, no Python loop per element):
+    ``held(W, F, G0, W0', C0, X_l) -> (W', diag)`` and ``definite(W, F, G, R0, W0', C0,
+    X_l) -> (W', positive)``, ``positive`` 1 where the coordinates' pivot has a Cholesky
+    factor with a positive diagonal (a NaN, once a factor failed, compares false)."""
+    w, f, g = ca.SX.sym("W", 3, 3), ca.SX.sym("F", r, 3), ca.SX.sym("G", r, r)
+    r0, w0, c0, xl = (ca.SX.sym(k, *sh) for k, sh in
+                      (("R0", (r, 3)), ("W0", (3, 3)), ("C0", (3, 3)), ("Xl", (3, 3))))
+    t = ca.mtimes(f, w)
+    carried = w0 + c0 + ca.mtimes([xl.T, w, xl])
+    held = ca.Function("held", [w, f, g, w0, c0, xl],
+                       [carried, ca.diag(g + ca.mtimes(t, f.T))])
+    piv, xq = g + ca.mtimes(t, f.T), r0 + ca.mtimes(t, xl)
+    low = [[None] * r for _ in range(r)]
+    for i in range(r):  # piv = L L^T, and L^-1 xq by forward substitution
+        for k in range(i + 1):
+            acc = piv[i, k] - sum((low[i][m] * low[k][m] for m in range(k)), ca.SX(0))
+            low[i][k] = ca.sqrt(acc) if i == k else acc / low[k][k]
+    y = []
+    for i in range(r):
+        acc = xq[i, :] - sum((low[i][m] * y[m] for m in range(i)), ca.SX.zeros(1, 3))
+        y.append(acc / low[i][i])
+    y = ca.vertcat(*y) if r else ca.SX(0, 3)
+    positive = ca.mmin(ca.vertcat(*[low[i][i] > 0 for i in range(r)], 1.0))
+    definite = ca.Function("definite", [w, f, g, r0, w0, c0, xl],
+                           [carried - ca.mtimes(y.T, y), positive])
+    return held.mapaccum(n), definite.mapaccum(n)
+
+
+def _stacked(a, shift=0):
+    """``(n, r, c)`` per element, in reverse element order (from the tip), side by side as
+    ``mapaccum`` takes them (``r x n c``); ``shift`` 1: each step gets the element before's."""
+    a = a[::-1]
+    if shift:
+        a = np.concatenate([a[1:], np.zeros_like(a[:1])])
+    return np.ascontiguousarray(a.transpose(1, 0, 2)).reshape(a.shape[1], -1)
+
+
+def _recursion_diagonal(rec):
+    """The diagonal of ``Z^T H Z`` by :func:`_pose_recursion`'s recursion, coordinates held."""
+    valid, f, ft, g0, w0, r0, c0, xl, xlt = rec
+    n, r = valid.shape
+    held = _recursion_kernels(r, n)[0]
+    _, diag = held(w0[-1], _stacked(f), _stacked(g0), _stacked(w0, 1), _stacked(c0),
+                   _stacked(xl))
+    diag = np.array(diag).reshape(r, n).T[::-1]
+    return diag[valid]
+
+
+def _recursion_definite(rec, shift):
+    """Whether ``Z^T (H - diag(shift)) Z`` is positive definite, by :func:`_pose_recursion`'s
+    recursion: a Cholesky factor of every element's coordinates' pivot."""
+    valid, f, ft, g0, w0, r0, c0, xl, xlt = rec
+    n, r = valid.shape
+    sh = np.zeros((n, r))
+    sh[valid] = shift
+    g = g0 - sh[:, :, None] * np.eye(r)[None]
+    definite = _recursion_kernels(r, n)[1]
+    _, positive = definite(w0[-1], _stacked(f), _stacked(g), _stacked(r0), _stacked(w0, 1),
+                           _stacked(c0), _stacked(xl))
+    return bool(np.all(np.array(positive) > 0.5))
+
+
+def reduced_definite(blocks, layout, shift, recursion=None):
+    r"""The one definiteness test on a long chain: is :math:`Z^T (H - \mathrm{diag}(shift))
+    Z` positive definite, ``Z`` the tangent of the joint constraints? The Cholesky
+    factorisation of the reduced matrix in reverse element order, read from the KKT
+    matrix's blocks (:func:`kkt_blocks`) in O(N), never forming it (``recursion``: the
+    blocks' :func:`_pose_recursion`, where there is one)."""
+    shift = np.asarray(shift, dtype=float)
+    if recursion is not None:
+        return _recursion_definite(recursion, shift)
+    return bool(_eliminate(blocks, layout, shift))
+
+
+def reduced_diagonal(blocks, layout, recursion=None):
+    """The diagonal of the reduced Hessian ``Z^T H Z`` from the KKT matrix's blocks, O(N)."""
+    if recursion is not None:
+        return _recursion_diagonal(recursion)
+    return _eliminate(blocks, layout)
