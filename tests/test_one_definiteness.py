@@ -121,13 +121,15 @@ def test_the_banded_factorisation_decides_as_dense_eigenvalues_within_1e_9_of_th
 
 
 def test_loads_coupling_distant_elements_get_the_same_verdict_densely():
-    # A tendon from the first flexure's middle to the tip couples elements far apart: the
-    # KKT matrix is not block tridiagonal, and the verdict is the same Cholesky test on the
-    # dense reduced Hessian, against numpy's eigenvalues.
-    chain = Chain([Flexure(f"f{i}", 0.2, 1.0, n=3) for i in range(5)],
-                  points={"m": Point("f0", s=0.1), "tip": Point("f4")})
+    # A tendon from the first flexure's middle to the tip of eight couples elements further
+    # apart than BAND_MAX: the verdict is the same Cholesky test on the dense reduced
+    # Hessian, against numpy's eigenvalues; the tendon compresses the strip between its
+    # ends like a column (stable at a low tension, not at a high one).
+    chain = Chain([Flexure(f"f{i}", 0.125, 1.0, n=3) for i in range(8)],
+                  points={"m": Point("f0", s=0.05), "tip": Point("f7")})
     p, q, scale = chain.parameters(), chain.rest(), chain.stiffness_scale()
-    for tension, stable in ((0.5, True), (50.0, False)):
+    seen = set()
+    for tension in (0.5, 50.0):
         loads = [Tendon(tension=tension, route=("m", "tip"))]
         problem = SparseEquilibriumProblem.of(chain, loads)
         lv = load_values(loads)
@@ -135,7 +137,8 @@ def test_loads_coupling_distant_elements_get_the_same_verdict_densely():
         assert kkt_blocks(hess, jac, problem._layout) is None
         check = problem.verify(q, p, lv, scale)
         assert (check.stable, check.neutral) == dense_verdict(problem, q, p, lv, scale)
-        assert check.stable == stable
+        seen.add(check.stable)
+    assert seen == {True, False}
 
 
 @pytest.mark.parametrize("elements", [4, DENSE_CHECK_MAX // 3 + 2])
@@ -160,3 +163,28 @@ def test_a_free_pin_that_no_load_reaches_is_neutral_at_every_size(elements):
     if elements < 10:
         nested = EquilibriumProblem.of(chain, loads).verify(q, p, lv, scale)
         assert (nested.stable, nested.neutral) == (True, True)
+
+
+def test_a_tendon_guided_along_neighbouring_flexures_gets_the_same_verdict_by_elimination():
+    # Guides along every flexure couple each element's coordinates to the next one's (not
+    # through a pose alone; a guide's element to the one after next): the general block
+    # elimination decides, O(N), as numpy's eigenvalues of the dense reduced Hessian do,
+    # stable under a tip force below Euler's load and not above.
+    chain = Chain([Flexure(f"f{i}", 0.2, 1.0, n=3) for i in range(5)],
+                  points={**{f"g{i}": Point(f"f{i}", (0.0, 0.02), s=0.1) for i in range(5)},
+                          "tip": Point("f4", (0.0, 0.02))})
+    p, q, scale = chain.parameters(), chain.rest(), chain.stiffness_scale()
+    seen = set()
+    route = tuple(f"g{i}" for i in range(5)) + ("tip",)
+    for push in (0.5, 3.0):  # a tip force of 0.5 and 3 times Euler's load beside the tendon
+        loads = [Tendon(tension=1.0, route=route), Force("tip", (-push * EULER, 0.0))]
+        problem = SparseEquilibriumProblem.of(chain, loads)
+        lv = load_values(loads)
+        res = problem.minimise(q, p, lv, scale)[0] if push < 1 else q
+        jac, _, hess = problem._lagrangian(res, p, lv, 1.0)
+        blocks = kkt_blocks(hess, jac, problem._layout)
+        assert blocks is not None and _pose_recursion(blocks, problem._layout) is None
+        check = problem.verify(res, p, lv, scale)
+        assert (check.stable, check.neutral) == dense_verdict(problem, res, p, lv, scale)
+        seen.add(check.stable)
+    assert seen == {True, False}

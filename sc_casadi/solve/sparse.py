@@ -75,6 +75,9 @@ __all__ = ["SparseEquilibriumProblem"]
 # it is the one Cholesky test of reduced_definite at every size), and the solver's scaling
 # takes the verdict's yardsticks (above, the load's gradient alone: see _scaling).
 DENSE_CHECK_MAX = 300
+# The widest band of elements (a load coupling element j to element j - BAND_MAX) that the
+# verification eliminates element by element; wider, it factorises the dense reduced Hessian.
+BAND_MAX = 4
 
 
 def _joint_function(e):
@@ -120,7 +123,7 @@ class SparseEquilibriumProblem(CachedProblem):
                                      ["V", "U"])
         # Each coordinate's own stiffness (coordinate_stiffness): the energy is separable, so
         # its Hessian is diagonal and cheap; the load's measure is its gradient here (O(N)),
-        # with the load Hessian's diagonal added by the dense check below DENSE_CHECK_MAX.
+        # with the reduced load Hessian's diagonal added by _yardstick (O(N) too).
         scale_sym = ca.SX.sym("scale")
         work = load_potential(loads, model, lv)
         k_el = ca.diag(ca.hessian(model.energy, model.q)[0])
@@ -275,16 +278,15 @@ class SparseEquilibriumProblem(CachedProblem):
         s, jac, a_pose, hess, blocks, rec = pieces
         shift = EIGEN_TOL * d / s  # eps D in the solver's scaled units
 
-        def definite(sign):  # (K - sign eps D) / s positive definite
-            return reduced_definite(blocks, self._layout, sign * shift, rec)
-
         k = None
         if blocks is None:  # a load couples distant elements: the same test, densely
             k = self._reduced(jac, a_pose, hess, s)
             ks = k / np.sqrt(d)[:, None] / np.sqrt(d)[None, :]
 
-            def definite(sign):  # noqa: F811 - the dense factorisation of the same matrix
+        def definite(sign):  # (K - sign eps D) / s positive definite
+            if blocks is None:
                 return dense_definite(ks, sign * EIGEN_TOL)
+            return reduced_definite(blocks, self._layout, sign * shift, rec)
 
         # D^-1/2 K D^-1/2 - eps I positive definite: stable and not neutral; otherwise
         # stable, and then neutral, where no eigenvalue is at or below -eps.
@@ -476,9 +478,11 @@ def _block_layout(nqs, offsets, nz):
 def kkt_blocks(hess, jac, layout):
     """The KKT matrix ``[[H, A^T], [A, 0]]`` of the sparse formulation as dense blocks per
     element: ``(B, X)``, ``B[j]`` element ``j``'s own block (coordinates, pose,
-    multipliers), ``X[j]`` its rows against element ``j - 1``'s columns. None where an entry
-    couples elements further apart (a load between distant elements), or the joint's rows
-    are not the identity on the element's own pose (``P_j - P_{j-1} o T_j``)."""
+    multipliers), ``X[d - 1, j]`` its rows against element ``j - d``'s columns (``d`` up to
+    the band of elements an entry spans: 1 for loads on frames and points along flexures,
+    2 for a tendon guided along neighbouring flexures). None where an entry couples elements
+    more than ``BAND_MAX`` apart (a load between distant elements), or the joint's rows are
+    not the identity on the element's own pose (``P_j - P_{j-1} o T_j``)."""
     nqs, group, local, m = layout
     nz = hess.shape[0]
     h, a = hess.tocoo(), jac.tocoo()
@@ -486,13 +490,15 @@ def kkt_blocks(hess, jac, layout):
     cols = np.concatenate([h.col, a.col, a.row + nz])
     vals = np.concatenate([h.data, a.data, a.data])
     gr, gc = group[rows], group[cols]
-    if np.any(np.abs(gr - gc) > 1):
+    band = int(np.max(np.abs(gr - gc), initial=0))
+    if band > BAND_MAX:
         return None
     n = nqs.size
-    own, below = np.zeros((n, m, m)), np.zeros((n, m, m))
-    same, lower = gr == gc, gr == gc + 1
+    own, below = np.zeros((n, m, m)), np.zeros((max(band, 1), n, m, m))
+    same, lower = gr == gc, gr > gc
     own[gr[same], local[rows[same]], local[cols[same]]] = vals[same]
-    below[gr[lower], local[rows[lower]], local[cols[lower]]] = vals[lower]
+    below[gr[lower] - gc[lower] - 1, gr[lower], local[rows[lower]], local[cols[lower]]] = \
+        vals[lower]
     j = np.arange(n)[:, None]
     pose = nqs[:, None] + np.arange(3)[None, :]
     if not (np.all(own[j[:, :, None], pose[:, :, None], pose[:, None, :] + 3]
@@ -503,46 +509,56 @@ def kkt_blocks(hess, jac, layout):
 
 
 def _eliminate(blocks, layout, shift=None):
-    """Eliminate the block-tridiagonal KKT matrix from the tip (see the module's text).
+    """Eliminate the banded KKT matrix from the tip, element by element (see the module's
+    text), over a frontier of the ``band`` elements before the one eliminated.
 
     With ``shift`` (per coordinate, subtracted from ``H``'s diagonal): whether every
     coordinates' pivot has a Cholesky factor, i.e. ``Z^T (H - diag(shift)) Z`` is positive
     definite; without: the diagonal of ``Z^T H Z``, the coordinates held (not eliminated).
     """
     own, below = blocks
+    band = below.shape[0]
     nqs = layout[0].tolist()
+    sizes = [nq + 6 for nq in nqs]
     held = shift is None
     diag, carry, start = [], None, sum(nqs)
     for j in range(len(nqs) - 1, -1, -1):
         nq = nqs[j]
-        m = nq + 6
-        b = own[j, :m, :m] if carry is None else own[j, :m, :m] + carry
+        first = max(0, j - band)  # the frontier: elements first .. j - 1, then j
+        at = np.cumsum([0] + sizes[first:j + 1])
+        big = np.zeros((at[-1], at[-1]))
+        for g in range(first, j + 1):
+            sg = slice(at[g - first], at[g - first + 1])
+            big[sg, sg] = own[g, :sizes[g], :sizes[g]]
+            for d in range(1, min(band, g - first) + 1):
+                sh = slice(at[g - d - first], at[g - d - first + 1])
+                big[sg, sh] = below[d - 1, g, :sizes[g], :sizes[g - d]]
+                big[sh, sg] = big[sg, sh].T
+        if carry is not None:  # the fill of the elements after, on elements up to j
+            big[at[-1] - carry.shape[0]:, at[-1] - carry.shape[0]:] += carry
+        r0 = at[-2]
+        b, x = big[r0:, r0:], big[r0:, :r0]
         w = b[nq:nq + 3, nq:nq + 3]
         by = b[:nq, nq:]
         # by M^-1 for the pose-and-multiplier pivot M = [[W, I], [I, 0]], M^-1 = [[0, I], [I, -W]]
         bm = np.concatenate((by[:, 3:], by[:, :3] - by[:, 3:] @ w), axis=1)
         piv = b[:nq, :nq] - bm @ by.T
-        if j:
-            mp = nqs[j - 1] + 6
-            x = below[j, :m, :mp]
-            xy = x[nq:]
-            mx = np.concatenate((xy[3:], xy[:3] - w @ xy[3:]))  # M^-1 x_y
-            carry = -(xy.T @ mx)
-            xq = x[:nq] - bm @ xy
+        xy = x[nq:]
+        mx = np.concatenate((xy[3:], xy[:3] - w @ xy[3:]))  # M^-1 x_y
+        carry = big[:r0, :r0] * 0.0 - xy.T @ mx
+        xq = x[:nq] - bm @ xy
+        start -= nq
         if held:
-            start -= nq
             diag.append(np.diag(piv))
             continue
-        start -= nq
         if nq:
             piv = piv - np.diag(shift[start:start + nq])
             try:
                 f = np.linalg.cholesky(piv)
             except np.linalg.LinAlgError:
                 return False
-            if j:
-                y = np.linalg.solve(f, xq)
-                carry = carry - y.T @ y
+            y = np.linalg.solve(f, xq)
+            carry = carry - y.T @ y
     return np.concatenate(diag[::-1]) if held else True
 
 
@@ -560,8 +576,9 @@ def _pose_recursion(blocks, layout):
     own, below = blocks
     nqs = layout[0]
     n = nqs.size
-    if n == 0:
+    if n == 0 or below.shape[0] > 1:
         return None
+    below = below[0]
     r = int(nqs.max())
     if r == 0:
         return None
