@@ -90,20 +90,31 @@ def _mixed_chain():
     return chain, [Force("t", (0.3, 1.0)), Force("m", (0.1, 0.2)), Force("mb", (-2.0, 0.5))]
 
 
+def _long_mixed_chain():
+    """150 elements (the compiled recursion's chunks of 64 three times over)."""
+    elements = []
+    for i in range(50):
+        elements += [Flexure(f"a{i}", 0.02, 1.0, n=3), Pin(f"p{i}", stiffness=0.5),
+                     Link(f"l{i}", 0.001)]
+    return (Chain(elements, points={"t": Point("l49"), "m": Point("a20", s=0.01)}),
+            [Force("t", (-0.3, 1.0)), Force("m", (0.1, -0.2))])
+
+
 @pytest.mark.parametrize("recursion", [True, False])
+@pytest.mark.parametrize("build", [_mixed_chain, _long_mixed_chain])
 def test_the_banded_factorisation_decides_as_dense_eigenvalues_within_1e_9_of_the_critical_shift(
-        recursion):
+        recursion, build):
     """At bent, loaded and often indefinite configurations of a mixed chain, the reduced
     Hessian's diagonal and its definiteness after a diagonal shift, read from the KKT blocks,
     are numpy's: PD exactly below the critical shift t* (scipy's generalized eigenvalue of
     K against the shift), at t* (1 +- 1e-9)."""
-    chain, loads = _mixed_chain()
+    chain, loads = build()
     problem = SparseEquilibriumProblem.of(chain, loads)
     rng = np.random.default_rng(7)
     p, lv = chain.parameters(), load_values(loads)
     signs = set()
-    for _ in range(12):
-        q = 0.5 * rng.standard_normal(chain.nq)
+    for _ in range(12 if chain.nq < 50 else 4):
+        q = (0.5 if chain.nq < 50 else 0.05) * rng.standard_normal(chain.nq)
         jac, a_pose, hess = problem._lagrangian(q, p, lv * rng.uniform(0.1, 5.0), 1.0)
         blocks = kkt_blocks(hess, jac, problem._layout)
         rec = _pose_recursion(blocks, problem._layout) if recursion else None

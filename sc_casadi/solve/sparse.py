@@ -615,10 +615,15 @@ def _pose_recursion(blocks, layout):
     return valid, f, ft, g0, w0, r0, c0, xl, np.swapaxes(xl, 1, 2)
 
 
-@functools.lru_cache(maxsize=64)
-def _recursion_kernels(r, n):
-    """The recursion of :func:`_pose_recursion` over ``n`` elements of ``r`` (padded)
-    coordinates, compiled (``mapaccum``: one graph per size, no Python loop per element):
+# Elements per call of the compiled recursion (its graph expanded to SX once per number of
+# coordinates: a long chain takes N / RECURSION_CHUNK calls, a short one a single call).
+RECURSION_CHUNK = 64
+
+
+@functools.lru_cache(maxsize=16)
+def _recursion_kernels(r):
+    """The recursion of :func:`_pose_recursion` over ``RECURSION_CHUNK`` elements of ``r``
+    (padded) coordinates, compiled (``mapaccum``, expanded: no Python loop per element):
     ``held(W, F, G0, W0', C0, X_l) -> (W', diag)`` and ``definite(W, F, G, R0, W0', C0,
     X_l) -> (W', positive)``, ``positive`` 1 where the coordinates' pivot has a Cholesky
     factor with a positive diagonal (a NaN, once a factor failed, compares false)."""
@@ -639,30 +644,53 @@ def _recursion_kernels(r, n):
     for i in range(r):
         acc = xq[i, :] - sum((low[i][m] * y[m] for m in range(i)), ca.SX.zeros(1, 3))
         y.append(acc / low[i][i])
-    y = ca.vertcat(*y) if r else ca.SX(0, 3)
+    y = ca.vertcat(*y)
     positive = ca.mmin(ca.vertcat(*[low[i][i] > 0 for i in range(r)], 1.0))
     definite = ca.Function("definite", [w, f, g, r0, w0, c0, xl],
                            [carried - ca.mtimes(y.T, y), positive])
-    return held.mapaccum(n), definite.mapaccum(n)
+    return (held.mapaccum(RECURSION_CHUNK).expand(),
+            definite.mapaccum(RECURSION_CHUNK).expand())
 
 
-def _stacked(a, shift=0):
-    """``(n, r, c)`` per element, in reverse element order (from the tip), side by side as
-    ``mapaccum`` takes them (``r x n c``); ``shift`` 1: each step gets the element before's."""
+def _stacked(a, shift=0, fill=None):
+    """``(n, r, c)`` per element, in reverse element order (from the tip), padded with
+    ``fill`` (zeros) to whole chunks, side by side as ``mapaccum`` takes them (``r x n c``);
+    ``shift`` 1: each step gets the element before's. A padded step passes ``W`` on
+    unchanged (``X_l = I``, ``G = I``, the rest zero) and its outputs are dropped."""
     a = a[::-1]
     if shift:
         a = np.concatenate([a[1:], np.zeros_like(a[:1])])
+    extra = -a.shape[0] % RECURSION_CHUNK
+    pad = np.zeros((extra,) + a.shape[1:]) if fill is None else np.broadcast_to(
+        fill, (extra,) + a.shape[1:])
+    a = np.concatenate([a, pad])
     return np.ascontiguousarray(a.transpose(1, 0, 2)).reshape(a.shape[1], -1)
+
+
+def _chunks(kernel, w, args, n):
+    """Run ``kernel`` over the stacked per-element ``args`` of ``n`` elements
+    (:func:`_stacked`), ``RECURSION_CHUNK`` elements a call, from ``w``: its second output
+    side by side."""
+    count = -(-n // RECURSION_CHUNK)
+    outs = []
+    for k in range(count):
+        part = [np.ascontiguousarray(a[:, k * (a.shape[1] // count):
+                                       (k + 1) * (a.shape[1] // count)]) for a in args]
+        ws, out = kernel(w, *part)
+        w = ws[:, -3:]  # the accumulator after the chunk's last element
+        outs.append(np.array(out))
+    return np.concatenate(outs, axis=1)
 
 
 def _recursion_diagonal(rec):
     """The diagonal of ``Z^T H Z`` by :func:`_pose_recursion`'s recursion, coordinates held."""
     valid, f, ft, g0, w0, r0, c0, xl, xlt = rec
     n, r = valid.shape
-    held = _recursion_kernels(r, n)[0]
-    _, diag = held(w0[-1], _stacked(f), _stacked(g0), _stacked(w0, 1), _stacked(c0),
-                   _stacked(xl))
-    diag = np.array(diag).reshape(r, n).T[::-1]
+    eye3, eye = np.eye(3), np.eye(r)
+    diag = _chunks(_recursion_kernels(r)[0], w0[-1],
+                   [_stacked(f), _stacked(g0, fill=eye), _stacked(w0, 1), _stacked(c0),
+                    _stacked(xl, fill=eye3)], n)
+    diag = diag.T[:n][::-1]
     return diag[valid]
 
 
@@ -674,10 +702,10 @@ def _recursion_definite(rec, shift):
     sh = np.zeros((n, r))
     sh[valid] = shift
     g = g0 - sh[:, :, None] * np.eye(r)[None]
-    definite = _recursion_kernels(r, n)[1]
-    _, positive = definite(w0[-1], _stacked(f), _stacked(g), _stacked(r0), _stacked(w0, 1),
-                           _stacked(c0), _stacked(xl))
-    return bool(np.all(np.array(positive) > 0.5))
+    positive = _chunks(_recursion_kernels(r)[1], w0[-1],
+                       [_stacked(f), _stacked(g, fill=np.eye(r)), _stacked(r0), _stacked(w0, 1),
+                        _stacked(c0), _stacked(xl, fill=np.eye(3))], n)
+    return bool(np.all(positive[:, :n] > 0.5))
 
 
 def reduced_definite(blocks, layout, shift, recursion=None):
