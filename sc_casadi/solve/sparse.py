@@ -344,6 +344,12 @@ class SparseEquilibriumProblem(CachedProblem):
             return math.inf
         return float(np.max(np.abs(g) / d, initial=0.0))
 
+    @functools.cached_property
+    def _kernels(self):
+        """The compiled recursion of :func:`_pose_recursion` for this chain's elements."""
+        r = int(self._layout[0].max(initial=0))
+        return _recursion_kernels(r) if r else None
+
     def _scaling(self, q, p, lv, scale):
         """``(d, K_el diagonal)`` for the solver's scaling and step box (not a verdict): the
         yardsticks of :meth:`_yardstick` up to ``DENSE_CHECK_MAX`` coordinates; above, the
@@ -372,7 +378,8 @@ class SparseEquilibriumProblem(CachedProblem):
         if not (np.all(np.isfinite(hess.data)) and np.all(np.isfinite(jac.data))):
             return None, k_el, None
         blocks = kkt_blocks(hess, jac, self._layout)
-        rec = None if blocks is None else _pose_recursion(blocks, self._layout)
+        rec = None if blocks is None else _pose_recursion(blocks, self._layout,
+                                                          self._kernels)
         if blocks is None:
             diag = np.diag(self._reduced(jac, a_pose, hess, s))
         else:
@@ -562,7 +569,7 @@ def _eliminate(blocks, layout, shift=None):
     return np.concatenate(diag[::-1]) if held else True
 
 
-def _pose_recursion(blocks, layout):
+def _pose_recursion(blocks, layout, kernels=None):
     """The elimination of :func:`_eliminate` as a recursion on the 3 x 3 pose block ``W``
     alone, where each element couples to the one before it through that element's pose only
     (the usual case: a point load on a frame, a point along a flexure); None otherwise.
@@ -612,7 +619,8 @@ def _pose_recursion(blocks, layout):
     g0 = g0 + np.eye(r)[None] * (~valid)[:, :, None]  # a unit pivot on the padding
     r0 = xq - f @ xp - e @ xl
     c0 = -(np.swapaxes(xp, 1, 2) @ xl + np.swapaxes(xl, 1, 2) @ xp)
-    return valid, f, ft, g0, w0, r0, c0, xl, np.swapaxes(xl, 1, 2)
+    return (valid, f, ft, g0, w0, r0, c0, xl, np.swapaxes(xl, 1, 2),
+            kernels or _recursion_kernels(r))
 
 
 # Elements per call of the compiled recursion (its graph expanded to SX once per number of
@@ -620,7 +628,6 @@ def _pose_recursion(blocks, layout):
 RECURSION_CHUNK = 64
 
 
-@functools.lru_cache(maxsize=16)
 def _recursion_kernels(r):
     """The recursion of :func:`_pose_recursion` over ``RECURSION_CHUNK`` elements of ``r``
     (padded) coordinates, compiled (``mapaccum``, expanded: no Python loop per element):
@@ -684,10 +691,10 @@ def _chunks(kernel, w, args, n):
 
 def _recursion_diagonal(rec):
     """The diagonal of ``Z^T H Z`` by :func:`_pose_recursion`'s recursion, coordinates held."""
-    valid, f, ft, g0, w0, r0, c0, xl, xlt = rec
+    valid, f, ft, g0, w0, r0, c0, xl, xlt, kernels = rec
     n, r = valid.shape
     eye3, eye = np.eye(3), np.eye(r)
-    diag = _chunks(_recursion_kernels(r)[0], w0[-1],
+    diag = _chunks(kernels[0], w0[-1],
                    [_stacked(f), _stacked(g0, fill=eye), _stacked(w0, 1), _stacked(c0),
                     _stacked(xl, fill=eye3)], n)
     diag = diag.T[:n][::-1]
@@ -697,12 +704,12 @@ def _recursion_diagonal(rec):
 def _recursion_definite(rec, shift):
     """Whether ``Z^T (H - diag(shift)) Z`` is positive definite, by :func:`_pose_recursion`'s
     recursion: a Cholesky factor of every element's coordinates' pivot."""
-    valid, f, ft, g0, w0, r0, c0, xl, xlt = rec
+    valid, f, ft, g0, w0, r0, c0, xl, xlt, kernels = rec
     n, r = valid.shape
     sh = np.zeros((n, r))
     sh[valid] = shift
     g = g0 - sh[:, :, None] * np.eye(r)[None]
-    positive = _chunks(_recursion_kernels(r)[1], w0[-1],
+    positive = _chunks(kernels[1], w0[-1],
                        [_stacked(f), _stacked(g, fill=np.eye(r)), _stacked(r0), _stacked(w0, 1),
                         _stacked(c0), _stacked(xl, fill=np.eye(3))], n)
     return bool(np.all(positive[:, :n] > 0.5))
