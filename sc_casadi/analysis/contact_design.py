@@ -52,8 +52,9 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ModelError
+from ..model.flexure import with_more_terms
 from .defaults import DEFAULT_TOLERANCE, REFINE_BY
-from .design.contact import contact_value, solve_contact_goal, with_more_terms
+from .design.contact import contact_value, solve_contact_goal
 from .design.goals import Target
 
 __all__ = ["design_wrap", "WrapDesign", "WRAP_QUANTITIES", "contact_quantity"]

@@ -70,7 +70,7 @@ Examples
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -88,8 +88,8 @@ from .basis import (
 from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Flexure", "is_smooth_curvature", "check_splits", "FLEXURE_MODELS", "PRBM_GAMMA",
-           "PRBM_K_THETA", "PRBM_C_THETA"]
+__all__ = ["Flexure", "is_smooth_curvature", "with_more_terms", "check_splits", "FLEXURE_MODELS",
+           "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
 
 FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
 PRBM_GAMMA = 0.85
@@ -100,6 +100,23 @@ def is_smooth_curvature(element):
     ``n``), planar or spatial; links, pins and the discrete and PRBM models are not."""
     return (getattr(element, "kind", "") == "flexure"
             and getattr(element, "model", "") == "smooth_curvature")
+
+
+def with_more_terms(assembly, by):
+    """``assembly`` with ``by`` more terms in every smooth-curvature flexure (at most
+    ``MAX_TERMS``), each at its new n's default quadrature: the refined model of the contact
+    solve's truncation estimate and of the contact design's check.
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> chain = Chain([Flexure("beam", 1.0, 1.0, n=3)])
+    >>> with_more_terms(chain, 2).elements[0].n
+    5
+    """
+    if not by:
+        return assembly
+    return assembly.with_elements(
+        lambda e: replace(e, n=min(e.n + by, MAX_TERMS), quadrature_nodes=None)
+        if is_smooth_curvature(e) else e)
 PRBM_K_THETA = 2.65
 PRBM_C_THETA = 1.24
 MAX_TERMS = 40

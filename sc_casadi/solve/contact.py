@@ -80,7 +80,7 @@ from ..model.contact_along import (
     surface_gap,
     surface_normal,
 )
-from ..model.flexure import MAX_TERMS, Flexure, is_smooth_curvature
+from ..model.flexure import Flexure, with_more_terms
 from ..model.links import Link
 from ..model.loads import load_structure
 from .formulation import problem_for
@@ -1500,9 +1500,7 @@ def _truncation(solver, coarse):
     the bracket search stops within ``BOUNDARY_TOL`` of the root (or where ``h`` is below
     ``1e-10``), so an end whose truncation is below that would compare as exactly zero, an
     estimate the search makes by construction, not one it measures."""
-    assembly = solver.assembly.with_elements(
-        lambda e: replace(e, n=min(e.n + 2, MAX_TERMS), quadrature_nodes=None)
-        if is_smooth_curvature(e) else e)
+    assembly = with_more_terms(solver.assembly, 2)
     other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor,
                     solver.links)
     layouts, res = dict(coarse.layouts), coarse.equilibrium

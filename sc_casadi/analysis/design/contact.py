@@ -68,7 +68,7 @@ from types import MappingProxyType
 
 from ...errors import ModelError
 from ...model.assembly import Assembly
-from ...model.flexure import MAX_TERMS, is_smooth_curvature
+from ...model.flexure import MAX_TERMS, is_smooth_curvature, with_more_terms
 from ...model.loads import check_loads, load_values
 from ...solve.contact import solve_contact
 from ..defaults import REFINE_BY
@@ -84,7 +84,7 @@ from .names import (
 from .refine import allowed_change
 
 __all__ = ["CONTACT_QUANTITIES", "contact_value", "check_contact_quantity",
-           "run_contact_design", "solve_contact_goal", "with_more_terms", "MAX_CONTACT_SOLVES"]
+           "run_contact_design", "solve_contact_goal", "MAX_CONTACT_SOLVES"]
 
 #: The goals of one contact, ``contacts.NAME.<goal>`` (module docstring).
 CONTACT_QUANTITIES = ("separation", "contact_length", "wrap_angle", "wrap_angle_deg",
@@ -160,16 +160,6 @@ def contact_value(result, quantity):
         return float(value)
     pose = (result.points if kind == "points" else result.frames)[name].as_dict()
     return float(pose[what])
-
-
-def with_more_terms(assembly, by=REFINE_BY):
-    """``assembly`` with ``by`` more terms in every smooth-curvature flexure (at most
-    ``MAX_TERMS``)."""
-    if not by:
-        return assembly
-    return assembly.with_elements(
-        lambda e: replace(e, n=min(e.n + by, MAX_TERMS), quadrature_nodes=None)
-        if is_smooth_curvature(e) else e)
 
 
 class _Failed(Exception):
