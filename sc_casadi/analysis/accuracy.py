@@ -56,7 +56,6 @@ Examples
 ('0.012', False)
 """
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -64,13 +63,13 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ModelError
-from ..model.flexure import MAX_TERMS, is_smooth_curvature
+from ..model.flexure import is_smooth_curvature, with_more_terms
 from ..solve.path import LoadPath
 from ..solve.result import Outcome
 from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE_BY
 
 __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncation",
-           "solve_to_tolerance", "refine_until", "prbm_warning", "refined", "peak_errors",
+           "solve_to_tolerance", "refine_until", "prbm_warning", "peak_errors",
            "estimate_entries", "within_tolerance", "truncation_warning",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY", "PEAK_FLOOR", "ESTIMATE_FACTOR"]
@@ -256,13 +255,6 @@ NO_TRUNCATION = ("no smooth-curvature flexure: the model has no truncation in n 
                  "PRBM models converge in their own way)")
 
 
-def refined(assembly, names, by=REFINE_BY):
-    """``assembly`` with the smooth-curvature flexures ``names`` given ``by`` more terms."""
-    return assembly.with_elements(
-        lambda e: dataclasses.replace(e, n=min(e.n + by, MAX_TERMS))
-        if is_smooth_curvature(e) and e.name in names else e)
-
-
 def _padded(result, fine):
     """The coordinates of ``result`` for the refined assembly: new terms (of each stretch of
     a split flexure) start at zero."""
@@ -285,7 +277,7 @@ def _local_tips(result):
 
 def _resolve(result, names, by, options=None, formulation="auto"):
     """``result``'s equilibrium with the flexures ``names`` refined by ``by`` terms."""
-    fine = refined(result.chain, names, by)
+    fine = with_more_terms(result.chain, by, names)
     path = LoadPath(fine, result.loads, options, formulation=formulation)
     return path.solve(initial=_padded(result, fine), load_factor=result.load_factor)
 

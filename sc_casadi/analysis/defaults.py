@@ -6,6 +6,8 @@ the same thing without the number being written twice, and validating a file doe
 import the solvers.
 """
 
+from ..model.flexure import REFINE_BY
+
 __all__ = ["PERTURBATION_MODE", "PERTURBATION_AMPLITUDE", "PATH_NUM", "DEFAULT_TOLERANCE",
            "MAX_AUTO_TERMS", "REFINE_BY", "ESTIMATE_FACTOR"]
 
@@ -16,10 +18,9 @@ PERTURBATION_AMPLITUDE = 0.2
 PATH_NUM = 50
 # The truncation estimate (analysis/accuracy.py): positions as a fraction of the mechanism's
 # length, angles in rad: 1e-3 is 0.1 % of the length and 0.057 deg, the accuracy a designer
-# reads a deflection to; the terms added for the estimate (one odd, one even); where n: auto
-# stops.
+# reads a deflection to; where n: auto stops. REFINE_BY, the terms added for the estimate,
+# is the model layer's (sc_casadi.model.flexure: the contact solve refines by it too).
 DEFAULT_TOLERANCE = 1e-3
-REFINE_BY = 2
 MAX_AUTO_TERMS = 24
 # The documented bound of estimate / true error where the error falls spectrally (tested,
 # tests/test_loads_along_flexures.py): within the tolerance means this times each estimate is.

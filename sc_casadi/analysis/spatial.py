@@ -24,6 +24,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ModelError
+from ..model.flexure import with_more_terms
 from ..solve.path import LoadPath
 from .accuracy import (
     AccuracyEstimate,
@@ -87,7 +88,7 @@ def _refined_solve(result, names, options, formulation, by=REFINE_BY):
     """``result``'s equilibrium again with ``by`` more terms in every field of the flexures
     ``names``, from its answer (the new terms at zero)."""
     chain = result.chain
-    fine_chain = chain.with_elements(lambda e: e.with_terms(by) if e.name in names else e)
+    fine_chain = with_more_terms(chain, by, names)
     initial = {name: (fine_chain.element(name).padded(q, chain.element(name))
                       if chain.element(name).kind == "flexure" else q)
                for name, q in result.q.items()}

@@ -89,9 +89,13 @@ from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
 __all__ = ["Flexure", "is_smooth_curvature", "with_more_terms", "check_splits", "FLEXURE_MODELS",
-           "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
+           "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
 
 FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
+# The terms a refined model adds (one odd, one even): the truncation estimate compares n with
+# n + REFINE_BY, n: auto and the designs refine by it (with_more_terms; re-exported by
+# sc_casadi.analysis.defaults, which the scenario format states).
+REFINE_BY = 2
 PRBM_GAMMA = 0.85
 
 
@@ -102,21 +106,30 @@ def is_smooth_curvature(element):
             and getattr(element, "model", "") == "smooth_curvature")
 
 
-def with_more_terms(assembly, by):
-    """``assembly`` with ``by`` more terms in every smooth-curvature flexure (at most
-    ``MAX_TERMS``), each at its new n's default quadrature: the refined model of the contact
-    solve's truncation estimate and of the contact design's check.
+def with_more_terms(assembly, by=REFINE_BY, names=None):
+    """``assembly`` with ``by`` more terms in the smooth-curvature flexures ``names``
+    (default: every one), planar or spatial: the one refined model of the truncation
+    estimates, ``n: auto``, the designs' refinement and the contact solve.
+
+    Each flexure is refined by its ``with_terms`` (:meth:`Flexure.with_terms`: at most
+    ``MAX_TERMS``; explicit ``quadrature_nodes`` kept only while they are enough for the new
+    ``n``, else raised to its default; a spatial flexure's every field). Links, pins and the
+    discrete and PRBM models stay as they are.
 
     >>> from sc_casadi import Chain, Flexure
-    >>> chain = Chain([Flexure("beam", 1.0, 1.0, n=3)])
-    >>> with_more_terms(chain, 2).elements[0].n
-    5
+    >>> chain = Chain([Flexure("a", 1.0, 1.0, n=3), Flexure("b", 1.0, 1.0, n=3)])
+    >>> [e.n for e in with_more_terms(chain).elements]
+    [5, 5]
+    >>> [e.n for e in with_more_terms(chain, 4, names={"b"}).elements]
+    [3, 7]
     """
     if not by:
         return assembly
     return assembly.with_elements(
-        lambda e: replace(e, n=min(e.n + by, MAX_TERMS), quadrature_nodes=None)
-        if is_smooth_curvature(e) else e)
+        lambda e: e.with_terms(by)
+        if is_smooth_curvature(e) and (names is None or e.name in names) else e)
+
+
 PRBM_K_THETA = 2.65
 PRBM_C_THETA = 1.24
 MAX_TERMS = 40
@@ -261,6 +274,31 @@ class Flexure:
     @property
     def nodes(self):
         return self.quadrature_nodes or default_quadrature_nodes(self.n)
+
+    def with_terms(self, by=REFINE_BY):
+        """The same flexure with ``by`` more terms per stretch (at most ``MAX_TERMS``).
+
+        The tip integrals of the refined series need the nodes its own ``n`` needs:
+        explicit ``quadrature_nodes`` are kept while they are at least
+        :func:`~sc_casadi.model.basis.default_quadrature_nodes` of the new ``n`` (the rule that
+        holds the integrals at machine precision), and fewer are raised to it (the field
+        set to ``None``), so the refined model is never integrated less accurately than its
+        default and an estimate against it measures the coarse model's quadrature error
+        too. ``by = 0`` returns the flexure unchanged.
+
+        >>> f = Flexure("beam", 1.0, 1.0, n=3, quadrature_nodes=100)
+        >>> f.with_terms(2).n, f.with_terms(2).quadrature_nodes    # 100 >= 24 + 4 * 5
+        (5, 100)
+        >>> Flexure("beam", 1.0, 1.0, n=3, quadrature_nodes=8).with_terms(2).nodes
+        44
+        """
+        if not by:
+            return self
+        n = min(self.n + by, MAX_TERMS)
+        nodes = self.quadrature_nodes
+        if nodes is not None and nodes < default_quadrature_nodes(n):
+            nodes = None
+        return replace(self, n=n, quadrature_nodes=nodes)
 
     def structure(self):
         """Hashable key of what shapes the symbolic graph (not the numbers)."""

@@ -2,7 +2,6 @@
 (the optimum, solid) in every load case, and IPOPT's iterations (objective and constraint
 violation)."""
 
-import dataclasses
 
 import numpy as np
 
@@ -31,8 +30,10 @@ def draw_design(ax, scenario, entry, values, *, label_cases=True):
     best, loads = with_design(start, scenario.loads, values)
     final_n = (entry.get("accuracy") or {}).get("n") or {}  # n raised to be accurate
     if final_n:
-        best = best.with_elements(lambda e: dataclasses.replace(e, n=final_n[e.name])
-                                  if e.name in final_n else e)
+        # the terms the design's refinement added, by its rule (every field of a spatial one)
+        best = best.with_elements(lambda e: e.with_terms(
+            max(np.atleast_1d(final_n[e.name])) - max(np.atleast_1d(e.n)))
+            if e.name in final_n else e)
     factors = entry.get("load_factors") or [1.0] * len(entry["cases"])
     draw_mechanism(ax, start, start.rest(), rest=True, label="undeformed (start)",
                    show_points=False)

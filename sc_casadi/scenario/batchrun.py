@@ -39,10 +39,9 @@ from ..analysis.accuracy import (
     estimate_entries,
     peak_errors,
     prbm_warning,
-    refined,
     truncation_warning,
 )
-from ..model.flexure import is_smooth_curvature
+from ..model.flexure import is_smooth_curvature, with_more_terms
 from ..model.loads import load_structure, load_values
 from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
@@ -301,7 +300,7 @@ def _refined_errors(batch, measures=None):
                 "flexures": {}, "points": {n: (zero, zero)
                                            for n in chain.point_names or chain.frame_names},
                 "max_position": zero, "max_angle": zero, "max_stress": zero}
-    fine = refined(chain, set(smooth))
+    fine = with_more_terms(chain)
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
     fb = solver.solve(batch.values, parameters=None if (p == p[0]).all() else p,

@@ -80,7 +80,7 @@ from ..model.contact_along import (
     surface_gap,
     surface_normal,
 )
-from ..model.flexure import Flexure, with_more_terms
+from ..model.flexure import REFINE_BY, Flexure, with_more_terms
 from ..model.links import Link
 from ..model.loads import load_structure
 from .formulation import problem_for
@@ -1500,7 +1500,7 @@ def _truncation(solver, coarse):
     the bracket search stops within ``BOUNDARY_TOL`` of the root (or where ``h`` is below
     ``1e-10``), so an end whose truncation is below that would compare as exactly zero, an
     estimate the search makes by construction, not one it measures."""
-    assembly = with_more_terms(solver.assembly, 2)
+    assembly = with_more_terms(solver.assembly, REFINE_BY)
     other = _Solver(assembly, solver.loads, solver.contacts, solver.options, solver.load_factor,
                     solver.links)
     layouts, res = dict(coarse.layouts), coarse.equilibrium

@@ -23,8 +23,8 @@ from dataclasses import replace
 from types import MappingProxyType
 
 from ...errors import ModelError
-from ...model.flexure import is_smooth_curvature
-from ..accuracy import estimate_truncation, refined
+from ...model.flexure import is_smooth_curvature, with_more_terms
+from ..accuracy import estimate_truncation
 from ..defaults import REFINE_BY
 from ..spatial import spatial_truncation
 from .goals import TINY, as_variables
@@ -117,15 +117,6 @@ def _most(n):
     return max(n) if isinstance(n, tuple) else n
 
 
-def _refined(assembly, names):
-    """``assembly`` with the flexures ``names`` given two terms more (every field of a
-    spatial one)."""
-    if is_spatial(assembly):
-        return assembly.with_elements(lambda e: e.with_terms(REFINE_BY) if e.name in names
-                                      else e)
-    return refined(assembly, names)
-
-
 def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
     """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
     its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
@@ -149,11 +140,11 @@ def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max
         start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
                  for var in variables]
         try:
-            nxt = solve(_refined(assembly, grow), start)
+            nxt = solve(with_more_terms(assembly, REFINE_BY, grow), start)
         except ModelError as exc:  # the refined design too large to build
             stopped = f"n not raised further: {exc}"
             break
-        assembly, res, rounds = _refined(assembly, grow), nxt, rounds + 1
+        assembly, res, rounds = with_more_terms(assembly, REFINE_BY, grow), nxt, rounds + 1
     if stopped:
         notes.append(stopped)
     acc["refinements"] = rounds

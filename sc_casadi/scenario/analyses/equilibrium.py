@@ -128,10 +128,10 @@ def as_solved(scenario, q):
     if not q:
         return scenario
     def solved(e):
-        if isinstance(e.n, tuple):  # spatial: n: auto adds the same terms to every field
-            return e.with_terms((len(q[e.name]) - e.nq) // e.stretches
-                                // sum(1 for k in e.n if k))
-        return dataclasses.replace(e, n=len(q[e.name]) // e.stretches)
+        # the terms n: auto added (the same to every field of a spatial flexure), by the one
+        # refinement rule (with its quadrature nodes)
+        fields = sum(1 for k in e.n if k) if isinstance(e.n, tuple) else 1
+        return e.with_terms((len(q[e.name]) - e.nq) // e.stretches // fields)
 
     chain = scenario.chain.with_elements(
         lambda e: solved(e)
