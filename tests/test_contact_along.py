@@ -322,7 +322,7 @@ def test_contact_along_a_flexure_refuses_an_analysis_the_contact_solver_does_not
     from sc_casadi.errors import ScenarioError
 
     with pytest.raises(ScenarioError, match=r"analyses\[0\].*runs the equilibrium, "
-                                            r"sweep, stiffness and design.*not buckling"):
+                                            r"stiffness, sweep and design.*not buckling"):
         _scenario("flexure: strip\n      circle: {center: [0, -0.8], radius: 0.8}",
                   "buckling: {}")
 

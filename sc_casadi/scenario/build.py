@@ -41,11 +41,11 @@ from . import schema as fmt
 from . import spatial as spatial_fmt
 from .messages import did_you_mean
 from .options import References, complete_options, perturbation_options
-from .schema import default
+from .schema import contact_analyses, contact_refused, default, mechanism_keys
 from .spatial import is_spatial
 from .yamlio import format_path, raise_all
 
-__all__ = ["Analysis", "MECHANISM_KEYS", "Scenario", "Variant", "build_scenario",
+__all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
            "element_paths", "point_or_frame", "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
@@ -188,7 +188,7 @@ def build_scenario(data, doc):
     point_names = list(points)
 
     base = _wrap(doc, ("model", "base"), lambda: space.base(model.get("base") or {}))
-    if not any(model.get(k) for k in MECHANISM_KEYS):
+    if not any(model.get(k) for k in mechanism_keys()):
         chain = _wrap(doc, ("model",), lambda: space.chain(built, points=points, base=base),
                       _point_paths(points))
     else:
@@ -200,29 +200,41 @@ def build_scenario(data, doc):
                   strip_contacts)
 
 
-def _named_chains(model, doc, errors):
+def _chain_elements(model):
     """``[(chain name, key path of its elements, its branch entry or None, [(index, kind,
-    element name, options, key path)])]`` of the main chain and the branches, every element
-    named (a name reserved or used before is an error, noted in ``errors``)."""
+    element name, options, key path)])]`` of the main chain and the branches: the one naming
+    step (an element's ``name``, else its kind and index, ``flexure_0``, prefixed in a
+    branch by the branch's name, ``finger_flexure_0``), unchecked."""
+    chains = [("main", ("model", "chain"), None)] + [
+        (spec["name"], ("model", "branches", b, "chain"), spec)
+        for b, spec in enumerate(model.get("branches") or [])]
+    return [(cname, cpath, spec, [
+        (i, kind, opts.get("name", f"{kind}_{i}" if spec is None else f"{cname}_{kind}_{i}"),
+         opts, cpath + (i, kind))
+        for i, kind, opts in _items(model["chain"] if spec is None else spec["chain"])])
+        for cname, cpath, spec in chains]
+
+
+def _named_chains(model, doc, errors):
+    """:func:`_chain_elements` with the names checked: a branch or element name reserved or
+    used before is an error, noted in ``errors`` (and left out)."""
     names = {}  # frame name -> key path of where it is defined
-    chains = [("main", ("model", "chain"), None)]
-    for b, spec in enumerate(model.get("branches") or []):
-        path = ("model", "branches", b)
-        bname = spec["name"]
-        if bname in RESERVED or bname in names:
-            errors.append(doc.error(path + ("name",), f"the name {bname!r} is " + (
-                "reserved" if bname in RESERVED else f"already used by "
-                f"{format_path(names[bname])}") + "; branch and element names must be "
-                "unique (they name frames)"))
-            continue
-        names[bname] = path
-        chains.append((bname, path + ("chain",), spec))
+    chains = []
+    for cname, cpath, spec, elements in _chain_elements(model):
+        if spec is not None:
+            path = cpath[:-1]
+            if cname in RESERVED or cname in names:
+                errors.append(doc.error(path + ("name",), f"the name {cname!r} is " + (
+                    "reserved" if cname in RESERVED else f"already used by "
+                    f"{format_path(names[cname])}") + "; branch and element names must be "
+                    "unique (they name frames)"))
+                continue
+            names[cname] = path
+        chains.append((cname, cpath, spec, elements))
     out = []
-    for cname, cpath, spec in chains:
+    for cname, cpath, spec, named in chains:
         elements = []
-        for i, kind, opts in _items(model["chain"] if spec is None else spec["chain"]):
-            path = cpath + (i, kind)
-            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
+        for i, kind, name, opts, path in named:
             npath = path + ("name",) if "name" in opts else path
             if name in RESERVED:
                 errors.append(doc.error(npath, f"the name {name!r} is reserved for the base "
@@ -381,16 +393,9 @@ def _check_load_scale(chain, loads, analyses, doc):
 
 def element_paths(model):
     """``{element name: (key path of its options, kind, options)}`` of a file's ``model``,
-    every element named as :func:`build_scenario` names it."""
-    out = {}
-    chains = [("main", ("model", "chain"), model["chain"])] + [
-        (b["name"], ("model", "branches", j, "chain"), b["chain"])
-        for j, b in enumerate(model.get("branches") or [])]
-    for cname, cpath, items in chains:
-        for i, kind, opts in _items(items):
-            name = opts.get("name", f"{kind}_{i}" if cname == "main" else f"{cname}_{kind}_{i}")
-            out[name] = (cpath + (i, kind), kind, opts)
-    return out
+    every element named by :func:`build_scenario`'s naming step (:func:`_chain_elements`)."""
+    return {name: (path, kind, opts) for *_, elements in _chain_elements(model)
+            for _, kind, name, opts, path in elements}
 
 
 def _auto_n(model):
@@ -398,9 +403,6 @@ def _auto_n(model):
     return {name: float(opts.get("tolerance", default("model.chain[].flexure.tolerance")))
             for name, (_, kind, opts) in element_paths(model).items()
             if kind == "flexure" and opts.get("n") == "auto"}
-
-
-MECHANISM_KEYS = ("branches", "springs", "closures", "contacts")
 
 
 def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
@@ -469,24 +471,21 @@ def _surface(spec, path, frames, space, doc, errors):
 
 
 def _check_contact_analysis(kind, opts, path, model, doc, errors):
-    """With contacts along flexures the analyses of ``CONTACT_ANALYSES`` run, each loaded
+    """With contacts along flexures the analyses of ``contact_analyses()`` run, each loaded
     by the contact solver (from rest; a sweep each step from the last)."""
     where = next(i for i, c in enumerate(model.get("contacts") or []) if "flexure" in c)
-    if kind not in CONTACT_ANALYSES:
+    runs = contact_analyses()
+    if kind not in runs:
         errors.append(doc.error(path, (
             f"a model with a contact along a flexure (model.contacts[{where}]) runs the "
-            f"{', '.join(CONTACT_ANALYSES[:-1])} and {CONTACT_ANALYSES[-1]} analyses, not "
+            f"{', '.join(runs[:-1])} and {runs[-1]} analyses, not "
             f"{kind}; remove this analysis or the contact")))
         return
-    for key in ("initial", "perturbation", "load_steps"):
+    for key in contact_refused(kind):
         if key in opts:
             errors.append(doc.error(path + (key,), (
                 f"with a contact along a flexure (model.contacts[{where}]) the {kind} "
                 f"is loaded by the contact solver, which takes no {key}; remove it")))
-
-
-#: The analyses a model with a contact along a flexure runs.
-CONTACT_ANALYSES = ("equilibrium", "sweep", "stiffness", "design")
 
 
 def _strip_contacts(model, by_name, frames, space, doc, errors):

@@ -42,6 +42,9 @@ from ..solve.settings import FORMULATIONS, MAX_STEPS
 __all__ = [
     "SCENARIO_SCHEMA",
     "has_check",
+    "contact_refused",
+    "contact_analyses",
+    "mechanism_keys",
     "NAME_PATTERN",
     "SCENARIO_NAME_PATTERN",
     "KEY_PATH_PATTERN",
@@ -290,7 +293,9 @@ FLEXURE = _object(
         "quadrature_nodes": _integer(
             "Gauss-Legendre nodes of the smooth-curvature tip-position integrals, 2 to 2000. "
             "Default: chosen from n (accurate to machine precision for tip angles of several "
-            "turns). Used by model smooth_curvature only.",
+            "turns). Where n is raised (the truncation estimate's n + 2, n: auto, a design's "
+            "refinement) they are kept while at least the new n's default, else raised to "
+            "it. Used by model smooth_curvature only.",
             2, 2000,
         ),
     },
@@ -525,6 +530,10 @@ CONTACT = _object(
     ],
 )
 
+# A model key marked so makes the model a mechanism (a tree, springs, closures, contacts): the
+# builder builds a Mechanism when any is given, a Chain otherwise (mechanism_keys).
+_MECHANISM = "x-mechanism"
+
 MODEL = _object(
     "The mechanism: a serial chain of elements from a fixed base and named points; "
     "optionally branches (a tree), springs, closures (closed loops) and contacts.",
@@ -535,15 +544,15 @@ MODEL = _object(
                                  "loads of the spatial format."},
         "base": BASE,
         "chain": _CHAIN,
-        "branches": {"type": "array", "items": BRANCH,
+        "branches": {"type": "array", "items": BRANCH, _MECHANISM: True,
                      "description": "Further chains mounted on frames (a palm with "
                                     "fingers). Default none."},
-        "springs": {"type": "array", "items": SPRING,
+        "springs": {"type": "array", "items": SPRING, _MECHANISM: True,
                     "description": "Linear springs between points. Default none."},
-        "closures": {"type": "array", "items": CLOSURE,
+        "closures": {"type": "array", "items": CLOSURE, _MECHANISM: True,
                      "description": "Loop-closure constraints between points (parallel "
                                     "stages, four-bars, pinned or guided ends). Default none."},
-        "contacts": {"type": "array", "items": CONTACT,
+        "contacts": {"type": "array", "items": CONTACT, _MECHANISM: True,
                      "description": "Contacts of points or whole flexures with rigid circles, "
                                     "half-planes or convex polygons (a grasped object, a "
                                     "floor, a mandrel). Default none."},
@@ -560,6 +569,18 @@ MODEL = _object(
     },
     required=["chain"],
 )
+
+
+def mechanism_keys(model=None):
+    """The keys of the model fragment ``model`` (default :data:`MODEL`; the spatial one
+    reads the same fragments) that make a model a mechanism: those marked
+    ``"x-mechanism"``.
+
+    >>> mechanism_keys()
+    ('branches', 'springs', 'closures', 'contacts')
+    """
+    return tuple(k for k, f in (MODEL if model is None else model)["properties"].items()
+                 if f.get(_MECHANISM))
 
 # -- loads ------------------------------------------------------------------------------------
 
@@ -623,8 +644,15 @@ LOAD = _one_of_kinds(
 
 # -- analyses ---------------------------------------------------------------------------------
 
+# The contact solver loads a model with contacts along flexures from rest (a sweep each step
+# from the last): an analysis option marked so (where the solver starts, how it steps the
+# load) is refused there, and an analysis kind marked _WITH_CONTACTS runs there
+# (contact_analyses, contact_refused).
+_NOT_WITH_CONTACTS, _WITH_CONTACTS = "x-not-with-contacts", "x-with-contacts"
+
 _INITIAL = {
     "type": "object",
+    _NOT_WITH_CONTACTS: True,
     "description": (
         "Start guess of the solver per joint name: a flexure's coordinates (smooth_curvature: "
         "its n curvature coefficients, dimensionless, q_0 being the tip angle [rad]; discrete: "
@@ -642,12 +670,12 @@ _INITIAL = {
                        "segments; prbm and pins: 1, which may be given as a bare number).",
     },
 }
-_LOAD_STEPS = _integer(
+_LOAD_STEPS = dict(_integer(
     f"Number of equal load increments from rest (or from initial) to the load factor, 1 to "
     f"{MAX_STEPS}. Default: adaptive load stepping from rest, or a single solve at full load "
     f"when initial is given.",
     1, MAX_STEPS,
-)
+), **{_NOT_WITH_CONTACTS: True})
 _LOAD_FACTOR = _factor("Multiplies every load value (dimensionless). Default 1.", default=1)
 
 _PERTURBATION = _object(
@@ -665,6 +693,7 @@ _PERTURBATION = _object(
                              f"sign picks the direction along the mode. Default "
                              f"{_PERTURBATION_AMPLITUDE}.", default=_PERTURBATION_AMPLITUDE),
     },
+    **{_NOT_WITH_CONTACTS: True},
 )
 
 EQUILIBRIUM = _object(
@@ -673,6 +702,7 @@ EQUILIBRIUM = _object(
     "defaults.",
     {"initial": _INITIAL, "perturbation": _PERTURBATION, "load_steps": _LOAD_STEPS,
      "load_factor": _LOAD_FACTOR},
+    **{_WITH_CONTACTS: True},
 )
 
 STIFFNESS = _object(
@@ -690,6 +720,7 @@ STIFFNESS = _object(
         "load_steps": _LOAD_STEPS,
         "load_factor": _LOAD_FACTOR,
     },
+    **{_WITH_CONTACTS: True},
 )
 
 BUCKLING_PATH = _object(
@@ -748,6 +779,7 @@ SWEEP = _object(
         },
     },
     required=["load_factor"],
+    **{_WITH_CONTACTS: True},
 )
 
 _DESIGN_NUMBER = {"type": "number"}
@@ -851,6 +883,9 @@ DESIGN = _object(
 # The kind's AnalysisKind.check finds more at validation than the schema and the builder:
 # its variables are key paths into the file, its quantities names of the model.
 DESIGN["x-check"] = True
+# A model with contacts along flexures is designed on contact equilibria
+# (analysis/design/contact.py).
+DESIGN[_WITH_CONTACTS] = True
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
@@ -862,6 +897,28 @@ ANALYSIS = _one_of_kinds(
     nullable_options=True,
 )
 
+
+
+def contact_analyses():
+    """The analysis kinds a model with a contact along a flexure runs, each loaded by the
+    contact solver: those whose fragment is marked ``"x-with-contacts"``.
+
+    >>> contact_analyses()
+    ('equilibrium', 'stiffness', 'sweep', 'design')
+    """
+    return tuple(k for k, f in ANALYSIS["properties"].items() if f.get(_WITH_CONTACTS))
+
+
+def contact_refused(kind):
+    """The options of the analysis ``kind`` that a model with contacts along flexures refuses
+    (its fragment's options marked ``"x-not-with-contacts"``: where the solver starts, how
+    it steps the load; the contact solver loads from rest).
+
+    >>> contact_refused("equilibrium"), contact_refused("sweep")
+    (('initial', 'perturbation', 'load_steps'), ('initial',))
+    """
+    return tuple(k for k, f in ANALYSIS["properties"][kind]["properties"].items()
+                 if f.get(_NOT_WITH_CONTACTS))
 
 
 def has_check(kind):
