@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # tests/test_paper_validation.py, test_buckling.py and test_mechanisms.py.
 @pytest.mark.slow
 def test_paper_command_writes_every_readme_figure_with_the_papers_numbers(tmp_path):
-    assert main(["paper", "--out", str(tmp_path)]) == 0
+    assert main(["paper", "--out", str(tmp_path), "--scenarios", str(ROOT / "scenarios")]) == 0
     shown = (ROOT / "README.md").read_text() + (ROOT / "docs" / "theory.md").read_text()
     figures = re.findall(r"\]\((?:\.\./)?plots/([^)]+\.png)\)", shown)
     assert len(set(figures)) >= 8

@@ -31,7 +31,7 @@ BUILD = ROOT / "sc_casadi" / "scenario" / "build.py"
 def test_regenerating_the_docs_changes_nothing():
     # The key tables and the results.json example (a run of the interface example).
     text = DOCS.read_text(encoding="utf-8")
-    assert render_docs(text) == text, "run: python -m sc_casadi.scenario.docs --docs"
+    assert render_docs(text, ROOT) == text, "run: python -m sc_casadi.scenario.docs --docs"
 
 
 def test_every_generated_part_is_in_the_docs_once():
@@ -53,11 +53,12 @@ def test_every_docs_table_of_keys_is_generated():
 def test_the_docs_command_checks_and_rewrites(tmp_path, capsys):
     stale = tmp_path / "format.md"
     stale.write_text("intro\n<!-- BEGIN GENERATED: pin -->\nold\n<!-- END GENERATED: pin -->\n")
-    assert docs.main(["--check", "--path", str(stale)]) == 1
-    assert docs.main(["--docs", "--path", str(stale)]) == 0
+    root = ["--root", str(ROOT)]
+    assert docs.main(["--check", "--path", str(stale), *root]) == 1
+    assert docs.main(["--docs", "--path", str(stale), *root]) == 0
     assert "`rest_angle_deg`" in stale.read_text()
-    assert docs.main(["--check", "--path", str(stale)]) == 0
-    assert docs.main(["--check"]) == 0
+    assert docs.main(["--check", "--path", str(stale), *root]) == 0
+    assert docs.main(["--check", *root]) == 0
     capsys.readouterr()
 
 
@@ -189,17 +190,21 @@ def test_the_readme_shows_the_finger_summary_as_the_command_prints_it():
     numbers cannot go stale."""
     from sc_casadi.scenario import docs
 
-    text = docs.README_PATH.read_text(encoding="utf-8")
+    text = (ROOT / docs.README_PATH).read_text(encoding="utf-8")
     assert "finger-summary" in docs.generated_names(text)
-    assert docs.render_docs(text) == text, "run python -m sc_casadi.scenario.docs --docs"
-    assert "     proximal" in docs.finger_summary() and "safety" in docs.finger_summary()
+    assert docs.render_docs(text, ROOT) == text, "run python -m sc_casadi.scenario.docs --docs"
+    summary = docs.finger_summary(ROOT / docs.FINGER_PATH)
+    assert "     proximal" in summary and "safety" in summary
 
 
 def test_the_docs_command_outside_a_source_checkout_exits_2_naming_what_is_missing(
         monkeypatch, tmp_path, capsys):
     # An installed package has no docs or scenarios beside it: the command says so; the
     # tables themselves (scenario.reference) are rendered from the schemas alone.
-    monkeypatch.setattr(docs, "EXAMPLE_PATH", tmp_path / "scenarios" / "interface-example.yaml")
+    # The package never looks beside its own installation: an empty folder as the root (or
+    # the current folder outside a checkout) has none of the files.
+    assert docs.main(["--check", "--root", str(tmp_path)]) == 2
+    monkeypatch.chdir(tmp_path)
     assert docs.main(["--check"]) == 2
     assert "source checkout" in capsys.readouterr().err
     assert "| `model.chain[].flexure.length` |" in DOC_TABLES["reference"]()

@@ -157,6 +157,9 @@ def build_parser():
     )
     pap.add_argument("--out", metavar="DIR", default="plots",
                      help="output folder (default: plots)")
+    pap.add_argument("--scenarios", metavar="DIR", default="scenarios",
+                     help="the source checkout's scenarios folder, whose finger and designed "
+                          "finger two figures draw (default: scenarios)")
     return parser
 
 
@@ -165,7 +168,7 @@ def _cmd_paper(args):
 
     if _output_folder(args.out) is None:
         return EXIT_INVALID
-    return paper_main(["--out", args.out])
+    return paper_main(["--out", args.out, "--scenarios", args.scenarios])
 
 
 def _output_folder(text, default=None, option="--out"):

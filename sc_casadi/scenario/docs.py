@@ -3,7 +3,9 @@
 
 ``python -m sc_casadi.scenario.docs --docs`` rewrites every part between
 ``<!-- BEGIN GENERATED: <name> ... -->`` and ``<!-- END GENERATED: <name> -->``;
-``--check`` only reports (exit status 1) whether one is out of date. The tests check that
+``--check`` only reports (exit status 1) whether one is out of date. It works on the source
+checkout it is run in (``--root``, default the current folder: the docs, the README and the
+scenarios they quote); the package reads no path of its own installation. The tests check that
 regenerating changes nothing, so a number of the example cannot go stale: it is what
 ``scenarios/interface-example.yaml`` gives, rounded (docs/claims.md, "Numbers in prose").
 """
@@ -21,19 +23,19 @@ from .results import jsonable
 from .run import run_scenario
 from .spatial import SPATIAL_DOC_TABLES
 
-__all__ = ["CHECKOUT", "DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
-           "TABLES", "example_results",
+__all__ = ["DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
+           "TABLES", "tables", "example_results",
            "finger_summary", "format_excerpt", "main", "render_docs", "results_example",
            "results_excerpt"]
 
-#: The source checkout this command regenerates (the package's parent folder): its docs,
-#: README and scenarios. An installed wheel has none of them; the rendering itself
-#: (:mod:`~sc_casadi.scenario.reference`) reads no file.
-CHECKOUT = Path(__file__).resolve().parents[2]
+# The files of a source checkout this command reads and regenerates, relative to its root
+# (``--root``; the current folder by default). An installed package has none of them beside
+# it and never looks there; the rendering itself (:mod:`~sc_casadi.scenario.reference`)
+# reads no file.
 #: The scenario whose results.json the docs show.
-EXAMPLE_PATH = CHECKOUT / "scenarios" / "interface-example.yaml"
+EXAMPLE_PATH = Path("scenarios", "interface-example.yaml")
 #: The documentation whose key tables are generated.
-DOCS_PATH = CHECKOUT / "docs" / "scenario-format.md"
+DOCS_PATH = Path("docs", "scenario-format.md")
 
 #: Significant digits of the example's numbers; values below TINY in magnitude (round-off:
 #: gradient norms) get SMALL_DIGITS, since further digits say nothing.
@@ -221,20 +223,20 @@ def example_results(path=EXAMPLE_PATH):
     return results
 
 
-def results_example():
+def results_example(path=EXAMPLE_PATH):
     """The ``results-example`` block: the interface example's results.json, excerpted."""
-    return "```json\n" + format_excerpt(results_excerpt(example_results())) + "```\n"
+    return "```json\n" + format_excerpt(results_excerpt(example_results(path))) + "```\n"
 
 
 #: The shipped finger, whose equilibrium summary the README shows.
-FINGER_PATH = CHECKOUT / "scenarios" / "two-link-finger.yaml"
-README_PATH = CHECKOUT / "README.md"
+FINGER_PATH = Path("scenarios", "two-link-finger.yaml")
+README_PATH = Path("README.md")
 
 
-def finger_summary():
+def finger_summary(path=FINGER_PATH):
     """The ``finger-summary`` block of the README: what ``sc-casadi run`` prints for the
     finger's first equilibrium (variant sc3), stress and accuracy lines included."""
-    scenario = load_scenario(FINGER_PATH)
+    scenario = load_scenario(path)
     run = run_scenario(scenario)
     variant = run.results["variants"][0]
     entry = variant["analyses"][0]
@@ -243,15 +245,24 @@ def finger_summary():
     return "```text\n" + "\n".join(lines) + "\n```\n"
 
 
-#: Every generated part of the docs and the README: its marker name and how to render it.
-TABLES = {**DOC_TABLES, **{name: (lambda s=s: reference_table(s))
-                           for name, s in SPATIAL_DOC_TABLES.items()},
-          "results-example": results_example, "finger-summary": finger_summary}
+def tables(root="."):
+    """Every generated part of the docs and the README: its marker name and how to render
+    it, the run-made parts from the scenarios of the checkout at ``root``."""
+    root = Path(root)
+    return {**DOC_TABLES, **{name: (lambda s=s: reference_table(s))
+                             for name, s in SPATIAL_DOC_TABLES.items()},
+            "results-example": lambda: results_example(root / EXAMPLE_PATH),
+            "finger-summary": lambda: finger_summary(root / FINGER_PATH)}
 
 
-def render_docs(text):
-    """``text`` (the docs) with every generated part replaced by its current rendering."""
-    return render_generated(text, TABLES)
+#: :func:`tables` of the checkout in the current folder.
+TABLES = tables()
+
+
+def render_docs(text, root="."):
+    """``text`` (the docs) with every generated part replaced by its current rendering (the
+    run-made parts from the scenarios of the checkout at ``root``)."""
+    return render_generated(text, tables(root))
 
 
 def main(argv=None):
@@ -266,19 +277,21 @@ def main(argv=None):
     parser.add_argument("--check", action="store_true", help="exit 1 if they are out of date")
     parser.add_argument("--path", type=Path, action="append",
                         help="a file with generated parts (default: the docs and the README)")
+    parser.add_argument("--root", type=Path, default=Path("."),
+                        help="the source checkout (default: the current folder)")
     args = parser.parse_args(argv)
-    stale = 0
-    missing = [str(p) for p in (EXAMPLE_PATH, FINGER_PATH, *(args.path or (DOCS_PATH,
-                                                                           README_PATH)))
+    stale, root = 0, args.root
+    paths = args.path or (root / DOCS_PATH, root / README_PATH)
+    missing = [str(p) for p in (root / EXAMPLE_PATH, root / FINGER_PATH, *paths)
                if not p.is_file()]
     if missing:
         print(f"error: {', '.join(missing)} not found: the docs are regenerated in a source "
-              "checkout of sc_casadi (an installed package has no docs or scenarios)",
-              file=sys.stderr)
+              "checkout of sc_casadi (run this in its root folder, or give --root; an "
+              "installed package has no docs or scenarios)", file=sys.stderr)
         return 2
-    for path in args.path or (DOCS_PATH, README_PATH):
+    for path in paths:
         text = path.read_text(encoding="utf-8")
-        new = render_docs(text)
+        new = render_docs(text, root)
         if args.check or not args.docs:
             print("up to date" if new == text else f"{path} is out of date")
             stale += new != text

@@ -19,7 +19,9 @@ Run ``sc-casadi paper --out plots`` (or ``python -m sc_casadi.validation.paper``
   and contact force against the tension), and the buckling loads of clamped-pinned and
   clamped-guided flexures against ``n`` (the paper's "constrained flexure" future work);
 * ``finger_stress.png`` and ``designed_finger.png``: the shipped finger's stress, and the
-  shipped designed finger (``scenarios/designed-finger.yaml``) before and after its design;
+  shipped designed finger (``scenarios/designed-finger.yaml``) before and after its design,
+  both read from the scenarios folder of the source checkout (``--scenarios``, default
+  ``scenarios`` in the current folder; the package reads no path of its installation);
 * ``summary.md``: the numbers behind every figure.
 
 Examples
@@ -482,27 +484,26 @@ def _table_one(finger_rows):
     return "\n".join(lines) + "\n"
 
 
-FINGER_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "two-link-finger.yaml"
+#: The shipped scenarios two of the figures draw, in the scenarios folder (``--scenarios``).
+FINGER_SCENARIO = "two-link-finger.yaml"
+DESIGNED_FINGER = "designed-finger.yaml"
 
 
-def _fig_finger_stress(out):
+def _fig_finger_stress(out, scenarios):
     """The README's stress figure: the shipped finger scenario's first equilibrium (sc3),
     its flexures coloured by stress and the stress along them (as ``sc-casadi run`` draws
     it)."""
-    scenario = load_scenario(FINGER_SCENARIO)
+    scenario = load_scenario(scenarios / FINGER_SCENARIO)
     variant = scenario.variants[0]
     entry = run_scenario(variant.scenario).results["analyses"][0]
     fig = stress_figure(variant.scenario, entry, f"{scenario.name} / {variant.name}")
     save_figure(fig, out / "finger_stress.png")
 
 
-DESIGNED_FINGER = FINGER_SCENARIO.parent / "designed-finger.yaml"
-
-
-def _fig_designed_finger(out):
+def _fig_designed_finger(out, scenarios):
     """The README's design figure: the shipped designed finger's ``design`` analysis, the
     start and the optimum at 10 N (as ``sc-casadi run`` draws it)."""
-    scenario = load_scenario(DESIGNED_FINGER)
+    scenario = load_scenario(scenarios / DESIGNED_FINGER)
     entry = run_scenario(scenario).results["analyses"][1]
     fig = analysis_kind("design").figure(scenario, entry, scenario.name)
     save_figure(fig, out / "designed_finger.png")
@@ -512,7 +513,17 @@ def main(argv=None):
     """Regenerate every validation figure into ``--out`` (default ``plots``)."""
     parser = argparse.ArgumentParser(prog="sc-casadi paper", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="plots", help="folder for the figures (default plots)")
+    parser.add_argument("--scenarios", default="scenarios", type=Path,
+                        help="the source checkout's scenarios folder, for the finger figures "
+                             "(default scenarios)")
     args = parser.parse_args(argv)
+    missing = [str(args.scenarios / name) for name in (FINGER_SCENARIO, DESIGNED_FINGER)
+               if not (args.scenarios / name).is_file()]
+    if missing:  # before minutes of studies
+        print(f"error: {', '.join(missing)} not found: two figures draw the shipped "
+              f"scenarios; run this in the root of a source checkout of sc_casadi, or give "
+              f"--scenarios DIR", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     tip_rows = tip_case_table()
@@ -529,8 +540,8 @@ def main(argv=None):
     _fig_tip_error(study, out)
     stage, grasp, constrained = mechanism_tables()
     _fig_mechanisms(stage, grasp, constrained, out)
-    _fig_finger_stress(out)
-    _fig_designed_finger(out)
+    _fig_finger_stress(out, args.scenarios)
+    _fig_designed_finger(out, args.scenarios)
     (out / "summary.md").write_text(_summary(tip_rows, finger_rows, buck_rows, study)
                                     + "\n".join(_mechanism_summary(stage, grasp, constrained))
                                     + "\n")
