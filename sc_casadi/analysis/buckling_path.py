@@ -11,7 +11,16 @@ system :math:`\nabla_q V = 0,\; K v = 0,\; c^T v = 1` for the fold. A critical p
 *bifurcation* when the load's generalised force is orthogonal to the mode,
 :math:`v \cdot \partial_\lambda \nabla_q V = 0` (the symmetric case), else a *limit point*
 (snap-through). Past a bifurcation the stable post-buckled branch is found by stepping along
-the mode and walking the load path (:class:`~sc_casadi.solve.path.LoadPath`).
+the mode and walking the load path (:class:`~sc_casadi.solve.path.LoadPath`); where that walk
+jumps (a subcritical bifurcation: no stable branch leaves it) the message says so.
+
+On a mechanism with closures (pins, welds, sliders, guides, balls; planar or spatial) the
+stationary points are those of the constrained potential, :math:`\nabla_q V = J^T \nu`,
+:math:`c(q) = 0`, followed by the constrained formulation's KKT step, and :math:`K` is the
+reduced Hessian of the Lagrangian :math:`Z^T (\nabla^2 V - \sum_i \nu_i \nabla^2 c_i) Z` on
+the null space :math:`Z` of the closures' Jacobian: a critical point is where one of its
+eigenvalues crosses zero, its mode :math:`Z u` a motion the closures allow
+(:class:`~sc_casadi.solve.continuation.Branch`). Contacts (inequalities) are refused.
 """
 
 import math
@@ -34,6 +43,9 @@ from .defaults import PATH_NUM
 __all__ = ["CriticalPoint", "PathResult", "buckling_path", "DEFAULT_PERTURBATION"]
 
 DEFAULT_PERTURBATION = 0.05
+# The load path's notes of a jump at its smallest step (solve.path.LoadPath): the first
+# post-buckled case reached by one is not on a branch connected to the bifurcation.
+SNAP_EVENTS = ("snap-through", "jumps at")
 
 
 @dataclass(frozen=True)
@@ -175,9 +187,14 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
     is a bifurcation if :math:`v \cdot \partial_\lambda \nabla_q V = 0`, else a limit point;
     past a limit point the path continues on the equilibrium it snaps to.
 
+    With closures the same walk follows the KKT points of the constrained potential, and
+    the eigenvalues are those of the reduced Hessian of the Lagrangian on the motions the
+    closures allow (the module docstring); a contact is refused.
+
     Parameters
     ----------
-    chain : Chain
+    chain : Chain or Mechanism
+        A mechanism's constraints must be closures (equalities).
     loads : sequence of loads
         The load pattern, scaled by the load factor.
     max_factor : float
@@ -205,11 +222,17 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
     >>> post = path.post_buckled                 # at 4.0: elastica tip angle 106.72 deg
     >>> post.stable, round(post.frames["beam"].angle_deg, 1)
     (True, 106.7)
+
+    A clamped-clamped column, its far end on a guide (sliding along the axis, its angle
+    held): the critical load :math:`4 \pi^2 EI / L^2` (n = 6: 6e-4 above it, truncation).
+
+    >>> from sc_casadi import Closure, Mechanism
+    >>> column = Mechanism({"c": chain}, points={"axis": Point("base", (1.0, 0.0))},
+    ...                    constraints={"end": Closure("tip", "axis", kind="guide")})
+    >>> path = buckling_path(column, [Force("tip", (-1.0, 0.0))], max_factor=50.0, num=6)
+    >>> abs(path.critical_load_factor / (4 * math.pi ** 2) - 1) < 1e-3
+    True
     """
-    if chain.constraints:
-        raise ModelError("buckling_path does not take constraints yet (it follows the "
-                         "unconstrained potential); use buckling_loads (the constrained "
-                         "pencil at rest), or sweep_equilibrium along the load")
     max_factor = check_finite(max_factor, "buckling_path max_factor")
     if max_factor == 0:
         raise ModelError("buckling_path max_factor must be nonzero (the last load factor)")
@@ -224,7 +247,7 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
                          "links), so there is no path to follow")
     fol = Branch(chain, tuple(loads))
     factors = np.linspace(0.0, max_factor, num)
-    q = chain.rest()
+    q = fol.start()
     cases, mins, counts, crits, notes = [], [], [], [], []
     w_prev = None
     lam_prev = 0.0
@@ -321,4 +344,9 @@ def _post_buckled(fol, crit, factors, perturbation):
     path, res = best
     cases = [res]
     cases += path.sweep([float(lam) for lam in beyond[1:]])
-    return beyond, tuple(cases), ""
+    note = ""
+    if any(e.startswith(SNAP_EVENTS) for e in res.events):
+        note = (f"no stable branch leaves the bifurcation at load factor {lam_c:.6g} (it is "
+                "unstable, subcritical): the post-buckled cases are the stable equilibrium "
+                "the path snaps to")
+    return beyond, tuple(cases), note

@@ -15,6 +15,21 @@ directions is the one verdict's (:func:`~sc_casadi.solve.verify.unstable_directi
 snaps off a fold and its results are the load path's (:class:`~sc_casadi.solve.path.LoadPath`),
 which it asks and never writes. :func:`sc_casadi.buckling_path` walks a :class:`Branch`.
 
+With closures (a :class:`~sc_casadi.model.mechanism.Mechanism` whose constraints are all
+equalities: pins, welds, sliders, balls) the branch is one of stationary points of the
+constrained potential, the KKT points :math:`\nabla V = J^T \nu,\ c(q) = 0`, and every
+piece is the constrained formulation's: Newton is its KKT step
+(:attr:`~sc_casadi.solve.constrained.ConstrainedProblem.increment`, iterated in
+:math:`x = (q, \nu)` from the least-squares multipliers), a point is checked by its compiled
+answer (``answer_verdict``: the KKT residual against the one yardstick, the closures met),
+the spectrum is that of the reduced Hessian of the Lagrangian :math:`Z^T H Z` on the null
+space :math:`Z` of the closures' Jacobian (``projection``), whose eigenvectors :math:`Z u`
+are the modes, and the count of unstable directions is its verdict's (``verify``). The
+tangent :math:`dq/d\lambda = -Z (Z^T H Z)^{-1} Z^T \partial_\lambda \nabla V` and the
+classification (the load's generalised force projected on :math:`Z`) are the same formulas
+on that basis; a fold solves the extended KKT system
+:math:`\nabla V - J^T \nu = 0,\ c = 0,\ H v - J^T \mu = 0,\ J v = 0,\ c_0^T v = 1`.
+
 Examples
 --------
 >>> import math
@@ -26,17 +41,22 @@ Examples
 (True, 1)
 """
 
+import math
+
 import casadi as ca
 import numpy as np
 
 from ..cache import cached
+from ..errors import ModelError
 from ..model.loads import load_structure, load_values
 from .formulation import problem_for
+from .linalg import null_space
 from .path import MAX_STEP_MOTION, LoadPath, motion
 from .stepping import Stepper, walk
-from .verify import CONTINUATION_TOL, balanced, unstable_directions
+from .verify import CONTINUATION_TOL, FEASIBILITY_TOL, balanced, unstable_directions
 
-__all__ = ["Branch", "branch_solvers", "unit", "ORTHOGONALITY_TOL"]
+__all__ = ["Branch", "branch_solvers", "closure_fold_solver", "unit", "ORTHOGONALITY_TOL",
+           "KKT_ITERATIONS", "KKT_STEP_TOL"]
 
 # A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
 # |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
@@ -44,6 +64,12 @@ ORTHOGONALITY_TOL = 1e-6
 # A branch ends where a refused step is at most this fraction of the span (2^-23 of it:
 # the span halved 23 times).
 SMALLEST_STEP = 2e-7
+# Newton on the KKT system of the closures: at most this many steps of the formulation's
+# increment, stopping once a step in q (rad) is at most KKT_STEP_TOL (quadratic convergence:
+# the error left is of its square); the point is then judged by the compiled answer.
+KKT_ITERATIONS = 40
+KKT_STEP_TOL = 1e-10
+ROOT_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False}
 
 
 def unit(v):
@@ -66,7 +92,7 @@ def branch_solvers(chain, loads, problem):
 
 def _build_branch_solvers(chain, loads, problem):
     n, npar, nl = chain.nq, chain.parameters().size, load_values(loads).size
-    opts = {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False}
+    opts = ROOT_OPTIONS
     q = ca.SX.sym("q", n)
     par = ca.SX.sym("par", npar + nl + 1)
     p, lv, scale = par[:npar], par[npar:npar + nl], par[-1]
@@ -85,10 +111,49 @@ def _build_branch_solvers(chain, loads, problem):
             ca.rootfinder("fold_root", "newton", fold, opts))
 
 
+def closure_fold_solver(chain, loads, problem):
+    r"""The fold's extended KKT system of a mechanism with closures, as a rootfinder
+    ``fold_root(z0, [p; loads; scale; lam_ref; c]) -> z`` in ``z = [q; nu; v; mu; t]``:
+
+    .. math::
+
+        \nabla V - J^T \nu = 0,\quad c(q) = 0,\quad H v - J^T \mu = 0,\quad J v = 0,
+        \quad c_0^T v = 1,
+
+    :math:`\lambda = t \lambda_{ref}`, :math:`H` the Hessian of the Lagrangian (the
+    formulation's ``kkt_terms``), force rows over the stiffness scale, closure rows over
+    their sizes (the mechanism's length, 1 for an angle). Built on the first fold of a
+    structure (it differentiates :math:`H` once more)."""
+    key = (chain.structure(), load_structure(loads))
+    return cached("continuation.closure_fold_root", key,
+                  lambda: _build_closure_fold(chain, loads, problem))
+
+
+def _build_closure_fold(chain, loads, problem):
+    n, m = chain.nq, problem.nc
+    npar, nl = chain.parameters().size, load_values(loads).size
+    z = ca.SX.sym("z", 2 * n + 2 * m + 1)
+    fpar = ca.SX.sym("par", npar + nl + 2 + n)
+    p, lv, scale = fpar[:npar], fpar[npar:npar + nl], fpar[npar + nl]
+    lam_ref, c = fpar[npar + nl + 1], fpar[npar + nl + 2:]
+    q, nu = z[:n], z[n:n + m]
+    v, mu, lam = z[n + m:2 * n + m], z[2 * n + m:2 * n + 2 * m], z[-1] * lam_ref
+    g, r, jac, h = problem.kkt_terms(q, p, lam * lv, nu)
+    size = ca.vertcat(*[1.0 if a else problem.length(p) for a in problem.angle])
+    res = ca.vertcat((g - ca.mtimes(jac.T, nu)) / scale, r / size,
+                     (ca.mtimes(h, v) - ca.mtimes(jac.T, mu)) / scale,
+                     ca.mtimes(jac, v) / size, ca.dot(c, v) - 1.0)
+    fold = ca.Function("closure_fold_residual", [z, fpar], [res], ["z", "par"], ["residual"])
+    return ca.rootfinder("closure_fold_root", "newton", fold, ROOT_OPTIONS)
+
+
 class Branch:
     """Newton continuation of the stationary points of one chain and load pattern (see the
     module docstring): the steps, the checks and the results of a walk along a branch,
-    which the analysis only asks for."""
+    which the analysis only asks for. With closures the points are the KKT points of the
+    constrained formulation, its step, answer and reduced-Hessian verdict (a contact, an
+    inequality, is refused: a branch of stationary points does not decide which contacts
+    act)."""
 
     def __init__(self, chain, loads):
         # Newton on the gradient and the fold's extended system need the dense Hessian.
@@ -96,19 +161,95 @@ class Branch:
         self.chain, self.loads = chain, self.path.loads
         self.problem, self.p, self.v = self.path.problem, self.path.p, self.path.v
         self.scale, self.length = self.path.scale, self.path.length
-        self.eq_root, self.fold_root = branch_solvers(chain, self.loads, self.problem)
+        self.nc = int(getattr(self.problem, "nc", 0))
+        if self.nc and self.problem.increment is None:
+            raise ModelError("the buckling path follows mechanisms whose constraints are "
+                             "closures (equalities); a contact (an inequality) may open or "
+                             "close along the path: sweep_equilibrium follows it")
+        if self.nc:
+            self.eq_root, self.fold_root = None, None  # closure_fold_solver, on a fold
+        else:
+            self.eq_root, self.fold_root = branch_solvers(chain, self.loads, self.problem)
+
+    def start(self):
+        """Where the branch starts: rest, with a loop open at rest closed first
+        (:meth:`LoadPath.assemble`)."""
+        return np.array(self.path.q, dtype=float)
 
     def newton(self, q0, lam):
         """``(q, ok, iterations)``: the stationary point reached by Newton from ``q0``."""
+        if self.nc:
+            return self._kkt_newton(q0, lam)
         q = np.array(self.eq_root(q0, np.r_[self.p, self.v * lam, self.scale])).ravel()
         it = int(self.eq_root.stats().get("iter_count", 0))
         if not np.all(np.isfinite(q)):
             return q0, False, it
-        rel = self.problem.relative_gradient(q, self.p, self.v * lam, self.scale)
-        return q, bool(balanced(rel, CONTINUATION_TOL)), it
+        return q, bool(balanced(self.relative(q, lam), CONTINUATION_TOL)), it
+
+    def _kkt_newton(self, q0, lam):
+        """Newton on the KKT system: the formulation's increment iterated in ``(q, nu)``
+        from the least-squares multipliers at ``q0`` until its residual is below the
+        rootfinder's ``abstol`` (forces over the stiffness scale, closures over their sizes:
+        a point already there takes no step, which near a critical point, the KKT matrix
+        nearly singular, would only wander along the mode) or its step in ``q`` below
+        ``KKT_STEP_TOL``; then judged by the compiled answer."""
+        lv, n, p = self.v * lam, q0.size, self.p
+        problem = self.problem
+        size = np.where(problem.angle, 1.0, float(problem.length(p)))
+        x = np.r_[q0, problem.multipliers(q0, p, lv, self.scale)]
+        it = 0
+        while it < KKT_ITERATIONS:
+            g = np.array(problem.gradient(x[:n], p, lv), dtype=float).ravel()
+            r, jac = (np.array(a, dtype=float) for a in problem.constraint(x[:n], p))
+            force = g - jac.reshape(self.nc, n).T @ x[n:]
+            residual = max(float(np.max(np.abs(force), initial=0.0)) / self.scale,
+                           float(np.max(np.abs(r.ravel()) / size, initial=0.0)))
+            if not math.isfinite(residual):
+                return q0, False, it
+            if residual <= ROOT_OPTIONS["abstol"]:
+                break
+            it += 1
+            xn, step, _ = problem.increment(x, p, lv)
+            x, step = np.array(xn, dtype=float).ravel(), float(step)
+            if not (np.all(np.isfinite(x)) and math.isfinite(step)):
+                return q0, False, it
+            if step <= KKT_STEP_TOL:
+                break
+        q = x[:n]
+        return q, bool(balanced(self.relative(q, lam), CONTINUATION_TOL)), it
+
+    def relative(self, q, lam):
+        """The gradient measure of the answer at ``(q, lam)`` (rad): ``max |g_i| / d_i``,
+        or with closures the compiled answer's KKT residual ``max |(g - J^T nu)_i| / d_i``
+        (inf where the closures are violated beyond ``FEASIBILITY_TOL``: a point off the
+        closures is not on the branch)."""
+        lv = self.v * lam
+        if not self.nc:
+            return self.problem.relative_gradient(q, self.p, lv, self.scale)
+        rel = float(self.problem.answer_verdict(q, self.p, lv, self.scale)[0])
+        r = np.array(self.problem.constraint(q, self.p)[0], dtype=float).ravel()
+        violation = self.problem.feasibility(r, self.p)[0]
+        return rel if violation <= FEASIBILITY_TOL and math.isfinite(rel) else math.inf
 
     def eig(self, q, lam):
-        return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
+        """``(w, modes)``: the eigenvalues of the tangent stiffness :math:`K` ascending and
+        its eigenvectors, or with closures those of the reduced Hessian :math:`Z^T H Z` and
+        the modes :math:`Z u` (in ``q``, each in the closures' null space)."""
+        if not self.nc:
+            return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
+        h, z = self.problem.projection(q, self.p, self.v * lam, self.scale)
+        if not np.all(np.isfinite(h)):
+            return np.full(z.shape[1], np.nan), np.zeros((q.size, z.shape[1]))
+        w, u = np.linalg.eigh(z.T @ (0.5 * (h + h.T)) @ z)
+        return w, z @ u
+
+    def tangent_space(self, q):
+        """An orthonormal basis of the motions the closures allow at ``q`` (the identity
+        without closures)."""
+        if not self.nc:
+            return np.eye(q.size)
+        jac = np.array(self.problem.constraint(q, self.p)[1], dtype=float)
+        return null_space(jac.reshape(self.nc, q.size))
 
     def load_gradient(self, q):
         """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
@@ -117,9 +258,11 @@ class Branch:
         return g1 - g0
 
     def tangent(self, q, lam):
-        """:math:`dq/d\\lambda = -K^{-1} \\partial_\\lambda \\nabla V`, or 0 near singular K."""
+        """:math:`dq/d\\lambda = -K^{-1} \\partial_\\lambda \\nabla V` (with closures
+        :math:`-Z (Z^T H Z)^{-1} Z^T \\partial_\\lambda \\nabla V`: the KKT system's), or 0
+        near singular K."""
         w, vec = self.eig(q, lam)
-        if not w.size or np.min(np.abs(w)) < 1e-6 * self.scale:
+        if not w.size or not np.all(np.isfinite(w)) or np.min(np.abs(w)) < 1e-6 * self.scale:
             return np.zeros_like(q)
         return -(vec @ ((vec.T @ self.load_gradient(q)) / w))
 
@@ -129,8 +272,16 @@ class Branch:
     def unstable(self, q, lam):
         """The number of unstable directions at ``(q, lam)``: the one verdict's count
         (:func:`~sc_casadi.solve.verify.unstable_directions`, eigenvalues of the scaled
-        stiffness ``D^-1/2 K D^-1/2`` below ``-EIGEN_TOL``)."""
-        a = self.problem.answer(q, self.p, self.v * lam, self.scale)
+        stiffness ``D^-1/2 K D^-1/2`` below ``-EIGEN_TOL``); with closures the constrained
+        verdict's (``verify``: none where it calls the point stable, else the negative
+        eigenvalues of the reduced Hessian, at least one)."""
+        lv = self.v * lam
+        if self.nc:
+            check = self.problem.verify(q, self.p, lv, self.scale)
+            if not np.isfinite(check.relative) or check.stable:
+                return 0
+            return max(1, int(np.sum(np.asarray(check.eigenvalues) < 0)))
+        a = self.problem.answer(q, self.p, lv, self.scale)
         if not a.finite:
             return 0
         return unstable_directions(np.linalg.eigvalsh(a.pair[0]))
@@ -182,15 +333,28 @@ class Branch:
         return self.newton(settled, lam)
 
     def downhill(self, q, lam, v):
-        """+1 or -1: the direction along ``v`` in which the potential at ``lam`` decreases."""
+        """+1 or -1: the direction along ``v`` in which the potential at ``lam`` decreases
+        (with closures the Lagrangian :math:`V - \\nu^T c`, ``nu`` the multipliers at ``q``:
+        what the constraint forces add along a motion that leaves the closures)."""
         vh = unit(v)
-        vp = [float(self.problem.potential(q + s * 1e-3 * vh, self.p, self.v * lam)[0])
-              for s in (1.0, -1.0)]
+        lv = self.v * lam
+        nu = self.problem.multipliers(q, self.p, lv, self.scale) if self.nc else None
+
+        def energy(x):
+            e = float(self.problem.potential(x, self.p, lv)[0])
+            if nu is not None:
+                e -= float(nu @ np.array(self.problem.constraint(x, self.p)[0]).ravel())
+            return e
+
+        vp = [energy(q + s * 1e-3 * vh) for s in (1.0, -1.0)]
         return 1.0 if vp[0] <= vp[1] else -1.0
 
     def classify(self, q, lam, v):
         """``(kind, sensitivity)`` of a critical point with null vector ``v``."""
         gl = self.load_gradient(q)
+        if self.nc:  # the part of the load the closures do not carry
+            z = self.tangent_space(q)
+            gl = z @ (z.T @ gl)
         vh = v / max(np.max(np.abs(v)), 1e-300)
         a, b = abs(float(vh @ gl)), float(np.linalg.norm(gl))
         sens = a / b if b > 0 else 0.0
@@ -199,8 +363,15 @@ class Branch:
         return "limit point", sens
 
     def crossing(self, qa, a, wa, qb, b, wb, k):
-        """Refine where eigenvalue ``k`` changes sign between ``a`` and ``b`` (regula falsi)."""
+        """Refine where eigenvalue ``k`` changes sign between ``a`` and ``b`` (regula falsi).
+
+        Where it does not change sign (an end within the verdict's ``EIGEN_TOL`` of zero,
+        counted on the other side: a grid factor on the critical load) the crossing is
+        that end."""
         fa, fb = wa[k], wb[k]
+        if fa == 0.0 or fb == 0.0 or np.sign(fa) == np.sign(fb):
+            lam, q = (a, qa) if abs(fa) <= abs(fb) else (b, qb)
+            return q, lam, self.eig(q, lam)[1][:, k], True
         side = 0
         ok = True
         for _ in range(200):
@@ -236,18 +407,31 @@ class Branch:
     def fold(self, q, lam, lam_fail):
         """Solve the extended system from the last point of a branch that ends."""
         w, vec = self.eig(q, lam)
+        if not w.size or not np.all(np.isfinite(w)):
+            return q, lam, np.zeros_like(q), False
         v0 = vec[:, int(np.argmin(np.abs(w)))]
         c = v0 / float(v0 @ v0)
         ref = lam if lam != 0 else lam_fail
-        z = np.array(self.fold_root(np.r_[q, v0, lam / ref],
-                                    np.r_[self.p, self.v, self.scale, ref, c])).ravel()
         n = q.size
-        qf, vf, lf = z[:n], z[n:2 * n], z[2 * n] * ref
+        par = np.r_[self.p, self.v, self.scale, ref, c]
+        if self.nc:
+            fold_root = closure_fold_solver(self.chain, self.loads, self.problem)
+            lv = self.v * lam
+            nu = self.problem.multipliers(q, self.p, lv, self.scale)
+            h = np.array(self.problem.lagrangian_hessian(q, self.p, lv, nu), dtype=float)
+            jac = np.array(self.problem.constraint(q, self.p)[1], dtype=float)
+            mu = np.linalg.lstsq(jac.reshape(self.nc, n).T, h @ v0, rcond=None)[0]
+            z = np.array(fold_root(np.r_[q, nu, v0, mu, lam / ref], par)).ravel()
+            qf, vf = z[:n], z[n + self.nc:2 * n + self.nc]
+        else:
+            z = np.array(self.fold_root(np.r_[q, v0, lam / ref], par)).ravel()
+            qf, vf = z[:n], z[n:2 * n]
+        lf = z[-1] * ref
         ok = bool(np.all(np.isfinite(z)))
         if ok:
-            rel = self.problem.relative_gradient(qf, self.p, self.v * lf, self.scale)
             wf = self.eig(qf, lf)[0]
-            ok = (bool(balanced(rel)) and np.min(np.abs(wf)) <= 1e-7 * self.scale
+            ok = (bool(balanced(self.relative(qf, lf))) and wf.size > 0
+                  and np.min(np.abs(wf)) <= 1e-7 * self.scale
                   and self.moved(q, qf) <= 2 * MAX_STEP_MOTION
                   and min(lam, lam_fail) - 1e-9 * abs(ref) <= lf
                   <= max(lam, lam_fail) + 1e-9 * abs(ref))

@@ -1,0 +1,189 @@
+"""The buckling path of mechanisms with closures: critical loads against the closed forms of
+columns, post-buckled branches against the exact elastica (elliptic integrals, and the
+shooting solve of the coupled stage in sc_casadi/reference/columns.py), in the plane and in
+space."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from sc_casadi import Chain, Closure, Flexure, Force, Mechanism, Pin, Point, buckling_path
+from sc_casadi.analysis.buckling import buckling_loads
+from sc_casadi.errors import ModelError
+from sc_casadi.model.constraints import Circle, Contact
+from sc_casadi.reference.columns import column_elastica, stage_elastica
+from sc_casadi.reference.studies import parallel_stage
+
+CLAMPED = 4 * math.pi ** 2     # P L^2 / EI, clamped-clamped
+PINNED = math.pi ** 2          # pinned-pinned
+CLAMPED_PINNED = 4.493409457909064 ** 2   # tan x = x
+SWAY = 2 * math.pi ** 2        # the parallel stage: two clamped-guided columns
+PUSH = [Force("tip", (-1.0, 0.0))]
+
+
+def column(kind, n, pinned_base=False, mid=False, length=1.0, EI=1.0):
+    """A flexure (behind a free pin where ``pinned_base``) whose tip is held by a closure of
+    ``kind`` to the ground point on its axis: ``"guide"`` (slides along the axis, angle held:
+    clamped-clamped), ``"slider"`` (a roller: pinned at the tip). ``mid`` adds a point at
+    mid-span (which splits the strip: two stretches of n terms)."""
+    pts = {"tip": Point("beam")}
+    if mid:
+        pts["mid"] = Point("beam", s=length / 2)
+    elements = ([Pin("base_pin")] if pinned_base else []) + [Flexure("beam", length, EI, n=n)]
+    return Mechanism({"column": Chain(elements, points=pts)},
+                     points={"axis": Point("base", (length, 0.0))},
+                     constraints={"end": Closure("tip", "axis", kind=kind)})
+
+
+def only_bifurcation(path, count=1):
+    assert path.converged, path.message
+    cps = path.critical_points
+    assert len(cps) == count and all(cp.kind == "bifurcation" and cp.refined for cp in cps)
+    return cps[0]
+
+
+# -- critical loads -------------------------------------------------------------------------
+def test_clamped_clamped_column_path_bifurcates_at_four_pi_squared_converging_in_n():
+    """The critical load of the path converges to 4 pi^2 EI/L^2 with n (the mode's curvature
+    cos(2 pi s/L) in Legendre terms) and equals the rest pencil's (buckling_loads) at each n:
+    the KKT branch's reduced Hessian crosses zero where the constrained pencil is singular."""
+    errs = []
+    for n in (4, 6, 8, 10):
+        mech = column("guide", n)
+        cp = only_bifurcation(buckling_path(mech, PUSH, max_factor=1.5 * CLAMPED, num=7))
+        assert cp.load_factor == pytest.approx(
+            buckling_loads(mech, PUSH, count=1).critical_load_factor, rel=1e-9)
+        errs.append(cp.load_factor / CLAMPED - 1)
+    assert all(e > 0 for e in errs)            # energy method: from above
+    assert all(a > 100 * b for a, b in zip(errs, errs[1:])) and errs[-1] < 2e-9
+
+
+def test_straight_clamped_clamped_path_passes_the_antisymmetric_mode_at_tan_half_x():
+    """Followed on, the straight column (unstable past 4 pi^2) meets the second critical
+    load, the antisymmetric mode's: x^2 EI/L^2 with tan(x/2) = x/2, x = 8.9868; two
+    unstable directions past it."""
+    path = buckling_path(column("guide", 10), PUSH, max_factor=2.2 * CLAMPED, num=6)
+    only_bifurcation(path, count=2)
+    assert path.critical_points[1].load_factor == pytest.approx(
+        (2 * 4.493409457909064) ** 2, rel=1e-6)
+    assert list(path.negative_counts) == [0, 0, 0, 1, 1, 2]
+
+
+def test_clamped_clamped_mode_is_symmetric_and_keeps_the_closure():
+    """The mode is the closures' null direction: the tip neither rotates nor moves sideways
+    to first order, and the curvature is even about mid-span (Legendre terms of odd degree
+    vanish)."""
+    mech = column("guide", 8)
+    cp = only_bifurcation(buckling_path(mech, PUSH, max_factor=1.5 * CLAMPED, num=4))
+    v = np.asarray(cp.mode["beam"])
+    assert np.max(np.abs(v[1::2])) < 1e-9 and np.max(np.abs(v[0::2])) == pytest.approx(1.0)
+
+
+def test_pinned_pinned_column_by_a_base_pin_and_a_roller_bifurcates_at_pi_squared():
+    cp = only_bifurcation(buckling_path(column("slider", 8, pinned_base=True), PUSH,
+                                        max_factor=1.5 * PINNED, num=7))
+    assert cp.load_factor == pytest.approx(PINNED, rel=1e-9)
+
+
+def test_clamped_pinned_column_bifurcates_at_the_root_of_tan_x_equals_x():
+    cp = only_bifurcation(buckling_path(column("slider", 10), PUSH,
+                                        max_factor=1.5 * CLAMPED_PINNED, num=5))
+    assert cp.load_factor == pytest.approx(CLAMPED_PINNED, rel=1e-7)
+
+
+def test_a_grid_factor_on_the_critical_load_is_reported_as_the_critical_point():
+    """At n = 10 terms per half the model's clamped-clamped load is 4 pi^2 to round-off, and
+    the grid's factor 4 pi^2 lands on it: the smallest eigenvalue there is round-off on the
+    stable side of the verdict's tolerance and past it the count is one. The crossing is that
+    factor, not the next one."""
+    path = buckling_path(column("guide", 10, mid=True), PUSH, max_factor=2 * CLAMPED, num=9)
+    cp = only_bifurcation(path)
+    assert path.load_factors[4] == CLAMPED
+    assert cp.load_factor == pytest.approx(CLAMPED, rel=1e-12)
+    assert path.post_buckled_load_factors[0] == pytest.approx(1.25 * CLAMPED)
+
+
+# -- post-buckled branches against the exact elastica ---------------------------------------
+@pytest.mark.parametrize(("ends", "kind", "pinned_base"),
+                         [("clamped-clamped", "guide", False),
+                          ("pinned-pinned", "slider", True)])
+def test_post_buckled_column_converges_in_n_to_the_exact_elastica(ends, kind, pinned_base):
+    """End-to-end distance, mid-span deflection (and for the pinned column its end slope,
+    the base pin's angle) of the stable branch past the bifurcation against the elliptic
+    integral solution, up to twice the critical load: the
+    error falls by over 1000 from n = 4 to n = 10 terms per half and is below 5e-8 L there."""
+    crit = CLAMPED if ends == "clamped-clamped" else PINNED
+    worst = {}
+    for n in (4, 10):
+        path = buckling_path(column(kind, n, pinned_base, mid=True), PUSH,
+                             max_factor=2.0 * crit,
+                             num=9)
+        only_bifurcation(path)
+        assert "snaps" not in path.message
+        err = 0.0
+        for case in path.post_buckled_cases:
+            assert case.stable and case.converged
+            ref = column_elastica(ends, case.load_factor)
+            err = max(err, abs(case.points["tip"].x - ref.end_distance),
+                      abs(abs(case.points["mid"].y) - ref.deflection))
+            if pinned_base:
+                err = max(err, abs(abs(case.q["base_pin"][0]) - ref.slope))
+        worst[n] = err
+    assert worst[10] < 5e-8 and worst[4] > 1000 * worst[10]
+
+
+def test_column_reference_reproduces_timoshenko_s_elastica_table():
+    """Timoshenko & Gere, Theory of Elastic Stability, table 2-7: P / P_cr = 1.152 at a 60 deg
+    and 1.884 at a 120 deg end slope of the pinned-pinned elastica (printed to three
+    decimals)."""
+    for deg, ratio in ((60, 1.152), (120, 1.884)):
+        found = brentq(lambda r, deg=deg: math.degrees(column_elastica(
+            "pinned-pinned", r * PINNED).slope) - deg, 1.0001, 3.0)
+        assert found == pytest.approx(ratio, abs=1e-3)
+
+
+# -- the parallel-guiding stage: a subcritical sway -----------------------------------------
+def stage_reference(case, gap=0.3):
+    """The exact stage under the case's push, started from the case's own tip wrenches (the
+    weld's reaction on the stage's corner, and the moment balance for the lower flexure)."""
+    r = case.reactions["stage"]
+    f2, m2 = (-r["force"][0], -r["force"][1]), -r["moment"]
+    phi = case.frames["lower"].angle
+    arm = (-math.sin(phi) * gap, math.cos(phi) * gap)
+    force = (-case.load_factor, 0.0)
+    m1 = (-m2 + 0.5 * (arm[0] * force[1] - arm[1] * force[0])
+          - (arm[0] * f2[1] - arm[1] * f2[0]))
+    return stage_elastica(force, (force[0] - f2[0], force[1] - f2[1], m1, m2, phi), gap=gap)
+
+
+def test_planar_stage_sway_is_subcritical_and_snaps_to_the_exact_stage_elastica():
+    """The stage pushed along its flexures sways at 2 pi^2 EI/L^2, but no stable branch
+    leaves that bifurcation (an imperfect push snaps there too): the path says so, and the
+    stable equilibrium it snaps to (the stage swung round, its flexures rolled up) is the
+    exact coupled elastica's, converging in n."""
+    errs = {}
+    for n in (6, 10):
+        path = buckling_path(parallel_stage(n=n), [Force("stage_mid", (-1.0, 0.0))],
+                             max_factor=1.2 * SWAY, num=4)
+        cp = only_bifurcation(path)
+        assert cp.load_factor == pytest.approx(SWAY, rel=1e-8)
+        assert "subcritical" in path.message
+        case = path.post_buckled
+        assert case.stable and case.converged
+        ref = stage_reference(case)
+        assert abs(ref.rotation) > 2.0        # swung far: not a small sway
+        errs[n] = max(abs(case.points["stage_mid"].x - ref.x),
+                      abs(case.points["stage_mid"].y - ref.y),
+                      abs(case.frames["lower"].angle - ref.rotation))
+    assert errs[10] < 2e-6 and errs[6] > 30 * errs[10]
+
+
+# -- what is refused ------------------------------------------------------------------------
+def test_a_contact_is_refused_naming_the_sweep_that_follows_it():
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
+    mech = Mechanism({"c": beam},
+                     constraints={"stop": Contact("tip", Circle((1.0, 0.5), 0.2))})
+    with pytest.raises(ModelError, match="closures .*sweep_equilibrium"):
+        buckling_path(mech, PUSH, max_factor=1.0)
