@@ -13,7 +13,8 @@ from sc_casadi import Chain, Closure, Flexure, Force, Mechanism, Pin, Point, buc
 from sc_casadi.analysis.buckling import buckling_loads
 from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle, Contact
-from sc_casadi.reference.columns import column_elastica, stage_elastica
+from sc_casadi.model.spatial_loads import SpatialForce
+from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage, stage_elastica
 from sc_casadi.reference.studies import parallel_stage
 
 CLAMPED = 4 * math.pi ** 2     # P L^2 / EI, clamped-clamped
@@ -187,3 +188,51 @@ def test_a_contact_is_refused_naming_the_sweep_that_follows_it():
                      constraints={"stop": Contact("tip", Circle((1.0, 0.5), 0.2))})
     with pytest.raises(ModelError, match="closures .*sweep_equilibrium"):
         buckling_path(mech, PUSH, max_factor=1.0)
+
+
+# -- in space: the welded spatial stage ----------------------------------------------------
+def spatial_stage():
+    """The welded spatial stage (EI_z = 1 in the plane, 400 times stiffer out of it, n = 1,
+    2, 6 terms of twist and bending) pushed at its middle along its flexures."""
+    return spatial_parallel_stage(), [SpatialForce("stage_mid", (-1.0, 0.0, 0.0))]
+
+
+def test_welded_spatial_stage_path_sways_at_two_clamped_guided_columns_load():
+    """The spatial stage's path from rest: straight (stable) up to 2 pi^2 EI_z/L^2, where the
+    reduced Hessian of its weld's Lagrangian crosses zero in the in-plane sway mode, one
+    unstable direction past it (the stage followed through the bifurcation, straight)."""
+    mech, loads = spatial_stage()
+    path = buckling_path(mech, loads, max_factor=1.2 * SWAY, num=4, perturbation=0)
+    cp = only_bifurcation(path)
+    assert cp.load_factor == pytest.approx(SWAY, rel=1e-8)
+    assert list(path.negative_counts) == [0, 0, 0, 1]
+    assert not path.cases[-1].stable and path.cases[-1].converged
+    for blade in ("lower", "upper"):   # twist and y-bending terms: none
+        assert np.max(np.abs(np.asarray(cp.mode[blade])[:3])) < 1e-9
+
+
+@pytest.mark.slow
+def test_welded_spatial_stage_past_its_sway_load_snaps_to_the_exact_stage_elastica():
+    """Past the sway load the spatial stage, like the planar one, has no stable branch near
+    the straight state: it snaps, stays in its plane, and lands on the exact coupled elastica
+    (the stage swung round) to the n = 6 truncation error of the planar model (2e-4 L in
+    position, 8e-4 rad in rotation; it converges in n, the planar test), the same state as
+    the planar stage's (mirrored about the stage's midline: the two are the
+    symmetric pair) to the solver's tolerance."""
+    mech, loads = spatial_stage()
+    path = buckling_path(mech, loads, max_factor=1.2 * SWAY, num=4)
+    assert path.converged and "subcritical" in path.message
+    case = path.post_buckled
+    assert case.stable
+    mid = case.points["stage_mid"]
+    rot = np.asarray(case.frames["lower"].rotation)
+    assert abs(mid.position[2]) < 1e-12 and abs(rot[2, 2] - 1.0) < 1e-12   # in its plane
+    phi = math.atan2(rot[1, 0], rot[0, 0])
+    planar = buckling_path(parallel_stage(n=6), [Force("stage_mid", (-1.0, 0.0))],
+                           max_factor=1.2 * SWAY, num=4).post_buckled
+    pm = planar.points["stage_mid"]
+    assert abs(mid.position[0] - pm.x) < 1e-5 and abs(mid.position[1] - (0.3 - pm.y)) < 1e-5
+    assert abs(phi + planar.frames["lower"].angle) < 1e-5
+    ref = stage_reference(planar)
+    assert max(abs(mid.position[0] - ref.x), abs(mid.position[1] - (0.3 - ref.y))) < 3e-4
+    assert abs(phi + ref.rotation) < 1e-3

@@ -32,10 +32,13 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ScCasadiError
+from ..model.spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialPoint
+from ..model.spatial_constraints import SpatialClosure
+from ..model.spatial_mechanism import SpatialMechanism
 from .elastica import ElasticaError, solve_elastica
 
 __all__ = ["ColumnElastica", "column_elastica", "COLUMN_STRETCHES", "StagePush",
-           "stage_elastica"]
+           "stage_elastica", "spatial_parallel_stage"]
 
 # End conditions -> the number of equal Euler stretches of the first buckled mode.
 COLUMN_STRETCHES = {"clamped-clamped": 4, "pinned-pinned": 2}
@@ -168,3 +171,21 @@ def stage_elastica(force, guess, length=1.0, gap=0.3, EI=1.0):
     phi = float(u[4])
     return StagePush(lo.tip_x - math.sin(phi) * gap / 2, lo.tip_y + math.cos(phi) * gap / 2,
                      phi, (float(u[0]), float(u[1])), (float(u[2]), float(u[3])))
+
+
+def spatial_parallel_stage(n=(1, 2, 6), length=1.0, gap=0.3, GJ=1.5, EIy=400.0, EIz=1.0,
+                           kind="weld"):
+    """The parallel-guiding stage in space: two spatial flexures (``n`` terms of twist,
+    y- and z-bending) clamped ``gap`` apart along y, their tips joined by a closure of
+    ``kind``; points ``stage_lower`` (the closure), ``stage_mid`` (the stage's middle) and
+    ``upper_tip``. In its plane (bending about z) it is
+    :func:`~sc_casadi.reference.studies.parallel_stage` with ``EI = EIz``."""
+    pts = {"stage_lower": SpatialPoint("lower", (0.0, gap, 0.0)),
+           "stage_mid": SpatialPoint("lower", (0.0, gap / 2, 0.0))}
+    lower = SpatialChain([SpatialFlexure("lower", length, GJ, EIy, EIz, n=n)], points=pts)
+    upper = SpatialChain([SpatialFlexure("upper", length, GJ, EIy, EIz, n=n)],
+                         points={"upper_tip": SpatialPoint("upper")},
+                         base=SpatialBase(y=gap))
+    return SpatialMechanism({"lower_chain": lower, "upper_chain": upper},
+                            constraints={"stage": SpatialClosure("stage_lower", "upper_tip",
+                                                                 kind)})
