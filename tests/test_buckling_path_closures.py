@@ -3,14 +3,17 @@ columns, post-buckled branches against the exact elastica (elliptic integrals, a
 shooting solve of the coupled stage in sc_casadi/reference/columns.py), in the plane and in
 space."""
 
+import json
 import math
 
 import numpy as np
 import pytest
+from matplotlib.image import imread
 from scipy.optimize import brentq
 
 from sc_casadi import Chain, Closure, Flexure, Force, Mechanism, Pin, Point, buckling_path
 from sc_casadi.analysis.buckling import buckling_loads
+from sc_casadi.cli import main
 from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle, Contact
 from sc_casadi.model.spatial_loads import SpatialForce
@@ -236,3 +239,60 @@ def test_welded_spatial_stage_past_its_sway_load_snaps_to_the_exact_stage_elasti
     ref = stage_reference(planar)
     assert max(abs(mid.position[0] - ref.x), abs(mid.position[1] - (0.3 - ref.y))) < 3e-4
     assert abs(phi + ref.rotation) < 1e-3
+
+
+# -- from the file --------------------------------------------------------------------------
+COLUMN_FILE = """\
+name: column-path
+units: {length: "L", force: "EI/L^2"}
+model:
+  chain:
+    - flexure: {name: beam, length: 1.0, EI: 1.0, n: 6}
+  points:
+    tip:  {frame: beam}
+    mid:  {frame: beam, s: 0.5}
+    axis: {frame: base, at: [1.0, 0.0]}
+  closures:
+    - {name: end, between: [tip, axis], kind: guide}
+loads:
+  - force: {at: tip, value: [-1.0, 0.0]}
+analyses:
+  - buckling: {count: 1, path: {max_factor: 60.0, num: 5}}
+"""
+
+
+def test_the_file_s_buckling_path_on_a_closed_mechanism_writes_the_branch_and_its_plot(
+        tmp_path, capsys):
+    """``buckling: {path: ...}`` on a mechanism with a guide closure: exit 0, results.json
+    holds the bifurcation at 4 pi^2 and the stable post-buckled cases (the exact elastica's),
+    the summary names them, and the plot is written (three panels: modes, post-buckled
+    shapes, the eigenvalue along the path)."""
+    path = tmp_path / "column.yaml"
+    path.write_text(COLUMN_FILE)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "path: bifurcation at 39.478" in printed and "post-buckled from 45 to 60" in printed
+    entry = json.loads((out / "results.json").read_text())["analyses"][0]
+    assert entry["converged"]
+    p = entry["path"]
+    assert p["critical_points"][0]["load_factor"] == pytest.approx(CLAMPED, rel=1e-8)
+    assert p["post_buckled_load_factors"] == [45.0, 60.0]
+    for case in p["post_buckled_cases"]:
+        ref = column_elastica("clamped-clamped", case["load_factor"])
+        assert case["stable"] and abs(case["points"]["tip"]["x"] - ref.end_distance) < 1e-4
+    image = imread(out / "01-buckling.png")
+    assert image.shape[1] > 2.5 * image.shape[0]     # the three-panel figure
+
+
+def test_the_file_s_buckling_path_with_a_contact_is_refused_at_its_key(tmp_path, capsys):
+    text = COLUMN_FILE.replace(
+        "  closures:\n    - {name: end, between: [tip, axis], kind: guide}\n",
+        "  contacts:\n    - {name: stop, point: tip, half_plane: {through: [0.0, -0.5], "
+        "normal: [0.0, 1.0]}}\n")
+    path = tmp_path / "column.yaml"
+    path.write_text(text)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "column.yaml:15: analyses[0].buckling.path" in err and "(stop)" in err
+    assert "Traceback" not in err

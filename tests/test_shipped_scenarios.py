@@ -30,6 +30,7 @@ from sc_casadi import (
 from sc_casadi.cli.main import format_summary, main
 from sc_casadi.model.constraints import Circle
 from sc_casadi.model.contact_along import StripContact
+from sc_casadi.reference.columns import column_elastica
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.reference.studies import paper_tip_load
@@ -58,6 +59,7 @@ CHECKED = {
     "compliant-four-bar.yaml": "test_compliant_four_bar",
     "finger-grasp.yaml": "test_finger_grasp",
     "constrained-buckling.yaml": "test_constrained_buckling",
+    "column-post-buckling.yaml": "test_column_post_buckling",
     "palm-two-fingers.yaml": "test_palm_two_fingers",
     "s-shaped-guided-flexure.yaml": "test_s_shaped_guided_flexure",
     "tendon-guided-strip.yaml": "test_tendon_guided_strip",
@@ -451,6 +453,29 @@ def test_constrained_buckling(run):
     for k in v:
         entry = v[k]["analyses"][0]
         assert entry["eigenvalue_load_factors"][0] == pytest.approx(crit[k], rel=1e-8)
+
+
+def test_column_post_buckling(run):
+    """Both columns bifurcate at their closed forms and every post-buckled case, up to twice
+    the critical load, is stable and the exact elastica's (elliptic integrals): within 5e-6 L
+    for the clamped column (four quarter waves on 2 x 8 terms; 4e-7 at 1.5 x critical, as
+    the header says) and 1e-8 (L, rad) for the pinned one."""
+    code, data, _ = run("column-post-buckling.yaml")
+    assert code == 0
+    for name, ends, crit, tol in (("clamped", "clamped-clamped", 4 * math.pi ** 2, 5e-6),
+                                  ("pinned", "pinned-pinned", math.pi ** 2, 1e-8)):
+        path = variants(data)[name]["analyses"][0]["path"]
+        assert path["converged"] and not path["message"]
+        (cp,) = path["critical_points"]
+        assert cp["kind"] == "bifurcation" and cp["load_factor"] == pytest.approx(crit, rel=1e-9)
+        assert len(path["post_buckled_cases"]) == 5
+        for case in path["post_buckled_cases"]:
+            ref = column_elastica(ends, case["load_factor"])
+            assert case["stable"] and case["converged"]
+            assert abs(abs(case["points"]["mid"]["y"]) - ref.deflection) < tol
+            assert abs(case["points"]["tip"]["x"] - ref.end_distance) < tol
+            if name == "pinned":
+                assert abs(abs(case["q"]["hinge"][0]) - ref.slope) < tol
 
 
 def test_palm_two_fingers(run):

@@ -1,6 +1,7 @@
 """The figure of a ``buckling`` entry: the undeformed mechanism and its first buckling modes
-(amplitude arbitrary), and beside it, with a path, the smallest tangent-stiffness eigenvalue
-along the loaded path."""
+(amplitude arbitrary), and beside it, with a path, the post-buckled shapes (true scale) and
+the smallest tangent-stiffness eigenvalue along the loaded path (with closures, of the
+reduced Hessian on the motions they allow)."""
 
 import numpy as np
 
@@ -13,7 +14,13 @@ def buckling_figure(scenario, entry, title):
     """The figure of a results.json buckling ``entry``."""
     chain = scenario.chain
     path = entry.get("path") if isinstance(entry.get("path"), dict) else None
-    if path:
+    post = _post_buckled(chain, path) if path else []
+    if path and post:
+        fig = new_figure((16.5, 5.0))
+        ax = fig.add_subplot(1, 3, 1)
+        _post_buckled_panel(fig.add_subplot(1, 3, 2), scenario, chain, post, path, title)
+        _path_panel(fig.add_subplot(1, 3, 3), scenario, entry, path, title)
+    elif path:
         fig = new_figure((11.5, 5.0))
         ax = fig.add_subplot(1, 2, 1)
         _path_panel(fig.add_subplot(1, 2, 2), scenario, entry, path, title)
@@ -49,14 +56,48 @@ def buckling_figure(scenario, entry, title):
     return fig
 
 
+# At most this many post-buckled shapes are drawn (evenly spread over the cases).
+POST_BUCKLED_SHOWN = 4
+
+
+def _post_buckled(chain, path):
+    """``(load factor, q)`` of the post-buckled cases to draw: at most
+    ``POST_BUCKLED_SHOWN``, the last always among them, each with finite coordinates."""
+    cases = [c for c in path.get("post_buckled_cases") or []
+             if isinstance(c, dict) and isinstance(c.get("q"), dict) and finite_q(c["q"])
+             and c.get("load_factor") is not None]
+    if not cases:
+        return []
+    picks = sorted({int(round(i)) for i in np.linspace(0, len(cases) - 1,
+                                                       min(POST_BUCKLED_SHOWN, len(cases)))})
+    return [(float(cases[i]["load_factor"]),
+             chain.stack(cases[i]["q"], default=np.zeros(chain.nq))) for i in picks]
+
+
+def _post_buckled_panel(ax, scenario, chain, post, path, title):
+    """The post-buckled branch's shapes at true scale over the undeformed mechanism."""
+    draw_mechanism(ax, chain, chain.rest(), rest=True, label="undeformed", show_points=False)
+    for k, (lam, q) in enumerate(post):
+        draw_mechanism(ax, chain, q, color=COLORS[k % len(COLORS)],
+                       label=f"load factor {lam:.4g}", show_points=False, lw=1.6)
+    cps = [cp for cp in path.get("critical_points") or [] if cp.get("kind") == "bifurcation"]
+    first = f" past the bifurcation at {cps[0]['load_factor']:.4g}" if cps else ""
+    snapped = " (snapped: subcritical)" if "subcritical" in (path.get("message") or "") \
+        else ""
+    setup_axes(ax, scenario, f"{title}: post-buckled shapes{first}{snapped}, true scale")
+    ax.legend(fontsize=8, loc="best")
+
+
 def _path_panel(ax, scenario, entry, path, title):
     """Smallest tangent-stiffness eigenvalue along the loaded path, critical points marked."""
     lam = path.get("load_factors") or []
     mins = path.get("min_eigenvalues") or []
+    closed = bool(getattr(scenario.chain, "constraints", None))
     pts = [(a, b) for a, b in zip(lam, mins) if a is not None and b is not None]
     if pts:
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", marker=".", ms=3,
-                label="smallest eigenvalue of K along the path")
+                label="smallest eigenvalue of K along the path"
+                + (" (reduced on the closures' motions)" if closed else ""))
     for k, cp in enumerate(path.get("critical_points") or []):
         if cp.get("load_factor") is not None:
             ax.axvline(cp["load_factor"], color="#d62728", lw=1.0,

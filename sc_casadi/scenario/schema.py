@@ -694,7 +694,9 @@ STIFFNESS = _object(
 
 BUCKLING_PATH = _object(
     "Also follow the equilibrium path of the scaled loads from rest to max_factor "
-    "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates.",
+    "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates, "
+    "and the stable post-buckled branch past it; with closures the eigenvalues are those of "
+    "the Hessian of the Lagrangian on the motions the closures allow (contacts are refused).",
     {
         "max_factor": _positive_factor("Largest load factor of the path (dimensionless). Required; "
                                 "> 0."),
@@ -851,6 +853,7 @@ DESIGN = _object(
 # The kind's AnalysisKind.check finds more at validation than the schema and the builder:
 # its variables are key paths into the file, its quantities names of the model.
 DESIGN["x-check"] = True
+BUCKLING["x-check"] = True  # a path on a mechanism with contacts is refused
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "

@@ -8,6 +8,7 @@ from ..options import buckling_options
 from ..results_schema import BUCKLING_RESULT
 from ..schema import BUCKLING
 from ..text import number, table
+from ..yamlio import Doc
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["BucklingKind"]
@@ -19,6 +20,21 @@ class BucklingKind(AnalysisKind):
     result_schema = BUCKLING_RESULT
     plot_data_key = "modes"
     options = staticmethod(buckling_options)
+
+    def check(self, scenario, analysis):
+        """A ``path`` follows closures only: refused where the mechanism has contacts (at a
+        point or along a flexure), which may open or close along the path."""
+        if analysis.options.get("path") is None:
+            return
+        contacts = [name for name, con in getattr(scenario.chain, "constraints", {}).items()
+                    if not getattr(con, "equality", True)] + list(scenario.contacts or ())
+        if contacts:
+            raise Doc(scenario.file, scenario.lines).error(
+                ("analyses", analysis.index, "buckling", "path"),
+                f"the buckling path follows closures (equalities) only, and this mechanism "
+                f"has contacts ({', '.join(map(str, contacts))}), which may open or close "
+                "along the path; remove 'path' (buckling about rest takes contacts touching "
+                "at rest as constraints), or follow the load with a 'sweep'")
 
     def run(self, runner, analysis):
         o = analysis.options
@@ -48,7 +64,8 @@ class BucklingKind(AnalysisKind):
         nxt = ", ".join(number(v, 5) for v in lf[1:4])
         return ([f"{label}: {state_word(entry)}; critical load factor "
                  f"{number(entry.get('critical_load_factor'), 6)}"
-                 + (f" (next: {nxt})" if nxt else "")] + note_lines(entry))
+                 + (f" (next: {nxt})" if nxt else "")] + path_lines(entry.get("path"))
+                + note_lines(entry))
 
     def comparison_lines(self, variants, index, length_unit, force_unit):
         """A table variant -> critical load factor (and the next one)."""
@@ -62,6 +79,24 @@ class BucklingKind(AnalysisKind):
 
     def figure(self, scenario, entry, title):
         return buckling_figure(scenario, entry, title)
+
+
+def path_lines(path):
+    """The path's line of the summary: its critical points along the load factor and where
+    its post-buckled branch runs (stable or not), or nothing without a path."""
+    if not isinstance(path, dict):
+        return []
+    cps = [cp for cp in path.get("critical_points") or [] if isinstance(cp, dict)]
+    found = ", ".join(f"{cp.get('kind', 'critical point')} at {number(cp.get('load_factor'), 6)}"
+                      for cp in cps[:4]) or "no critical point"
+    post = [c for c in path.get("post_buckled_cases") or [] if isinstance(c, dict)]
+    if post:
+        stable = all(c.get("stable") for c in post)
+        found += (f"; post-buckled from {number(post[0].get('load_factor'), 5)} to "
+                  f"{number(post[-1].get('load_factor'), 5)}"
+                  + ("" if stable else " (not all stable)"))
+    note = path.get("message")
+    return [f"     path: {found}"] + ([f"     path note: {note}"] if note else [])
 
 
 register(BucklingKind())
