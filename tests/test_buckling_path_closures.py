@@ -11,11 +11,23 @@ import pytest
 from matplotlib.image import imread
 from scipy.optimize import brentq
 
-from sc_casadi import Chain, Closure, Flexure, Force, Mechanism, Pin, Point, buckling_path
+from sc_casadi import (
+    Chain,
+    Closure,
+    Flexure,
+    Force,
+    Link,
+    Mechanism,
+    Moment,
+    Pin,
+    Point,
+    buckling_path,
+)
 from sc_casadi.analysis.buckling import buckling_loads
 from sc_casadi.cli import main
 from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle, Contact
+from sc_casadi.model.se2 import Pose
 from sc_casadi.model.spatial_loads import SpatialForce
 from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage, stage_elastica
 from sc_casadi.reference.studies import parallel_stage
@@ -182,6 +194,31 @@ def test_planar_stage_sway_is_subcritical_and_snaps_to_the_exact_stage_elastica(
                       abs(case.points["stage_mid"].y - ref.y),
                       abs(case.frames["lower"].angle - ref.rotation))
     assert errs[10] < 2e-6 and errs[6] > 30 * errs[10]
+
+
+# -- a limit point with closures ------------------------------------------------------------
+def test_a_fold_with_closures_is_the_free_strip_s_when_the_closure_carries_nothing():
+    """The strip curled by tip tension and a clockwise moment folds (a limit point) and snaps
+    into a loop (tests/test_buckling.py, the unconstrained formulation). Its tip pinned to
+    the hand of a free two-link arm (no stiffness, never straight nor folded along the way)
+    the closure carries nothing, so the mechanism's path must fold at the free strip's load
+    factor, refined by the extended KKT system, and snap to the same loop."""
+    beam = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
+    arm = Chain([Pin("shoulder"), Link("upper", 2.5), Pin("elbow"), Link("fore", 2.5)],
+                points={"hand": Point("fore")}, base=Pose(0.5, -3.0, 0.0))
+    mech = Mechanism({"strip": beam, "arm": arm},
+                     constraints={"hold": Closure("tip", "hand", kind="pin")})
+    loads = [Force("tip", (1.0, 0.0)), Moment("beam", -1.0)]
+    path = buckling_path(mech, loads, max_factor=8.0, num=17)
+    free = buckling_path(beam, loads, max_factor=8.0, num=17)
+    assert path.converged and free.converged
+    (cp,), (ref,) = path.critical_points, free.critical_points
+    assert cp.kind == ref.kind == "limit point" and cp.refined
+    assert cp.load_factor == pytest.approx(ref.load_factor, rel=1e-10)
+    assert np.allclose(cp.equilibrium.q["beam"], ref.equilibrium.q["beam"], atol=1e-8)
+    assert all(c.stable for c in path.cases)
+    assert np.allclose(path.cases[-1].q["beam"], free.cases[-1].q["beam"], atol=1e-8)
+    assert max(abs(f) for f in path.cases[-1].reactions["hold"]["force"]) < 1e-9
 
 
 # -- what is refused ------------------------------------------------------------------------
