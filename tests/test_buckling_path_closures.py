@@ -222,6 +222,14 @@ def test_a_fold_with_closures_is_the_free_strip_s_when_the_closure_carries_nothi
 
 
 # -- what is refused ------------------------------------------------------------------------
+def test_closures_that_lock_the_strip_stop_the_path_and_say_why():
+    """An inextensible strip welded to the ground at its straight span is locked: its
+    closures' Jacobian loses rank, no KKT point can be judged, and the path says so."""
+    path = buckling_path(column("weld", 4), PUSH, max_factor=50.0, num=5)
+    assert not path.converged
+    assert "stops at load factor 0" in path.message and "degenerate" in path.message
+
+
 def test_a_contact_is_refused_naming_the_sweep_that_follows_it():
     beam = Chain([Flexure("beam", 1.0, 1.0, n=3)], points={"tip": Point("beam")})
     mech = Mechanism({"c": beam},

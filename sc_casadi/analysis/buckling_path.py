@@ -278,6 +278,8 @@ def buckling_path(chain: Assembly, loads: Sequence[Load], *, max_factor: float,
                                     f"the path could not be followed to load factor "
                                     f"{lam:.6g}"))
             notes.append(f"the path stops at load factor {lam:.6g}")
+            if cases[-1].verification.warning:  # e.g. closures that lock the mechanism
+                notes.append(cases[-1].verification.warning)
             w, _ = fol.eig(qn, lam)
             mins.append(float(w[0]) if w.size else math.inf)
             counts.append(fol.unstable(qn, lam))
