@@ -65,8 +65,9 @@ ORTHOGONALITY_TOL = 1e-6
 # the span halved 23 times).
 SMALLEST_STEP = 2e-7
 # Newton on the KKT system of the closures: at most this many steps of the formulation's
-# increment, stopping once a step in q (rad) is at most KKT_STEP_TOL (quadratic convergence:
-# the error left is of its square); the point is then judged by the compiled answer.
+# increment, none once the residual is below the rootfinder's abstol (ROOT_OPTIONS), and
+# stopping after a step in q (rad) of at most KKT_STEP_TOL (quadratic convergence: the error
+# left is of its square); the point is then judged by the compiled answer.
 KKT_ITERATIONS = 40
 KKT_STEP_TOL = 1e-10
 ROOT_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False}
