@@ -725,7 +725,9 @@ STIFFNESS = _object(
 
 BUCKLING_PATH = _object(
     "Also follow the equilibrium path of the scaled loads from rest to max_factor "
-    "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates.",
+    "(buckling_path): how the lowest stiffness eigenvalue falls, where the path bifurcates, "
+    "and the stable post-buckled branch past it; with closures the eigenvalues are those of "
+    "the Hessian of the Lagrangian on the motions the closures allow (contacts are refused).",
     {
         "max_factor": _positive_factor("Largest load factor of the path (dimensionless). Required; "
                                 "> 0."),
@@ -886,6 +888,7 @@ DESIGN["x-check"] = True
 # A model with contacts along flexures is designed on contact equilibria
 # (analysis/design/contact.py).
 DESIGN[_WITH_CONTACTS] = True
+BUCKLING["x-check"] = True  # a path on a mechanism with contacts is refused
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
