@@ -36,6 +36,7 @@ Run::
     python benchmarks/ab.py --base /tmp/ab_base/.venv/bin/python [--new PYTHON] \\
         [--rounds 9] [--cases sc3_solve,chain_1000] [--quick] [--json FILE]
     python benchmarks/ab.py --base ... --cases chain_1000_build   # alone: it clears caches
+    python benchmarks/ab.py --docs benchmarks/results/ab.json     # the docs block from runs
 
 ``--new`` defaults to this interpreter. Each interpreter must import its own tree's
 ``sc_casadi`` (the worker prints which file it imported).
@@ -299,10 +300,14 @@ def run(base, new, rounds, names, quick):
 
 
 def table(result):
-    lines = [f"base: {result['base']}", f"new: {result['new']}",
+    """One run's Markdown: which trees, how many rounds at what load, the table of ratios."""
+    labels = result.get("labels") or {}
+    lines = [f"base: {labels.get('base', result['base'])}; "
+             f"new: {labels.get('new', result['new'])}; {result.get('date', '')}",
              f"{result['rounds']} interleaved rounds (order swapped every round), "
-             f"{result['wall']:.0f} s; 1-minute load average per round: "
-             f"{result['load_average_per_round']}", "",
+             f"{result['wall']:.0f} s; 1-minute load average at the start of each round "
+             f"and at the end: {result['load_average_per_round']}"
+             + (f" ({result['cores']} cores)" if result.get("cores") else ""), "",
              "| case | one block | base (median) | new (median) | new/base (median of "
              "paired rounds) | range of paired ratios | same answer |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
@@ -317,6 +322,27 @@ def table(result):
         lines.append(f"| {name} | {d['block']} | {_fmt(b)} | {_fmt(n)} | "
                      f"{statistics.median(rt):.3f} | {min(rt):.3f} - {max(rt):.3f} | {same} |")
     return "\n".join(lines)
+
+
+DOCS = os.path.join(os.path.dirname(HERE), "docs", "performance.md")
+BEGIN = "<!-- BEGIN GENERATED: ab (python benchmarks/ab.py --docs benchmarks/results/ab.json) -->"
+END = "<!-- END GENERATED: ab -->"
+
+
+def render_docs(path):
+    """Rewrite docs/performance.md's A/B block from the runs stored in ``path`` (a JSON list
+    of this script's ``--json`` results)."""
+    with open(path) as f:
+        runs = json.load(f)
+    with open(DOCS) as f:
+        text = f.read()
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{DOCS} has no block {BEGIN} ... {END}")
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    body = "\n\n".join(table(r) for r in runs)
+    with open(DOCS, "w") as f:
+        f.write(f"{head}{BEGIN}\n\n{body}\n\n{END}{tail}")
 
 
 CASES = ("sc3_solve", "finger_solve", "batch_sweep", "batch_cold", "runner_sweep",
@@ -334,9 +360,16 @@ def main(argv=None):
                    "runs alone)")
     p.add_argument("--quick", action="store_true", help="small sizes, a smoke run")
     p.add_argument("--json", help="write the raw timings here")
+    p.add_argument("--labels", nargs=2, metavar=("BASE", "NEW"),
+                   help="how the table names the two trees (default: their module paths)")
+    p.add_argument("--docs", metavar="RUNS_JSON",
+                   help="only rewrite docs/performance.md's A/B block from a JSON list of runs")
     args = p.parse_args(argv)
     if args.worker:
         worker(args.quick)
+        return 0
+    if args.docs:
+        render_docs(args.docs)
         return 0
     if not args.base:
         p.error("--base PYTHON is required")
@@ -348,6 +381,10 @@ def main(argv=None):
         p.error("chain_1000_build clears the caches every other case keeps: run it alone "
                 "(--cases chain_1000_build)")
     result = run(args.base, args.new, args.rounds, names, args.quick)
+    result["date"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    result["cores"] = os.cpu_count()
+    if args.labels:
+        result["labels"] = {"base": args.labels[0], "new": args.labels[1]}
     print(table(result))
     if args.json:
         with open(args.json, "w") as f:
