@@ -2,9 +2,10 @@
 
 The bend: radius 100, a square 1 x 1 section, E = 1e7, nu = 0, clamped at one end, a tip
 load out of its plane. Simo and Vu-Quoc (1986, "A three-dimensional finite-strain rod
-model. Part II", Comput. Methods Appl. Mech. Eng. 58, table of the tip positions, eight
-elements) publish the tip at P = 300, 450 and 600. The issue asks for the smooth-curvature
-tip within 1 % of the arc length of each (tests/test_spatial.py holds P = 600 and the
+model. Part II: computational aspects", Comput. Methods Appl. Mech. Eng. 58, 79-116)
+publish the tip, from their finite elements, at P = 300, 450 and 600. The issue asks for
+the smooth-curvature tip within 1 % of the arc length of each (tests/test_spatial.py holds
+P = 600 and the
 convergence in n against the Kirchhoff-rod shooting reference at all three loads); this file
 holds P = 300 and 450 against the published numbers, in this model's axes (the plane of
 the bend x-y, the load along z), the order the issue quotes at P = 600.
@@ -40,7 +41,7 @@ def test_bathe_bolourchi_bend_tip_is_within_1_percent_of_simo_vu_quoc_at_p300_an
     tip = res.points["tip"].position
     assert np.abs(tip - np.array(SIMO_VU_QUOC[load])).max() < 0.01 * LENGTH
     # The independent Kirchhoff-rod shooting agrees with the model far closer than with the
-    # published (coarse finite-element) numbers: the 1 % is theirs, not this model's error.
+    # published finite-element numbers: the 1 % is theirs, not this model's error.
     rod = solve_rod(LENGTH, (f.GJ, f.EI_y, f.EI_z), force=(0.0, 0.0, load),
                     rest=f.rest_curvature)
     assert rod.success
