@@ -7,10 +7,16 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
   cantilever under the same force: median time per solve over repeats taking turns between
   the two cases, the loads alternating by 1e-12 (``common.alternating``: no call repeats the
   last one's loads), and the ratio (target <= 5x);
-* the same verified solve with its two kernels compiled to C (gcc -O0, the flags of C
-  above ``LARGE_SOURCE``) on the default path, only the size limit of compiled kernels
-  lifted for the measurement (a fresh disk cache, so the first compile is timed), taking
-  turns with the planar one;
+* where each verified solve's time goes: every kernel call of the solve timed as it
+  happens (the Newton path kernel, the answer ``sc_answer``), the rest (the verification's
+  Python, the result built), and one Newton increment alone (its exact Hessian, Cholesky
+  factor and step), the two cases taking turns;
+* the same once the spatial kernels are compiled, on the shipped default path: a fresh
+  disk cache, ``COMPILE_AFTER`` solves in the virtual machine, the last of which starts the
+  compile of each kernel above ``COMPILE_MAX_INSTRUCTIONS`` (gcc run apart with
+  ``LARGE_KERNEL_FLAGS``, no solve waiting), the wall time until both kernels switched to
+  their libraries, then the profile above with them compiled, taking turns with the planar
+  SC-4;
 * ``BatchSolver.sweep`` of the spatial cantilever in CasADi's virtual machine, median over
   repeated sweeps, equilibria per second (target >= 50,000);
 * the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
@@ -32,8 +38,10 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
   with its tolerances loosened until its tip error is no larger than the model's; times and
   their ratio, both errors against a tight shooting solution.
 
-Run: ``python benchmarks/spatial.py [--quick] [--out DIR]`` (``--quick`` leaves out the
-options' measurements and the compiles).
+Run: ``python benchmarks/spatial.py [--quick] [--out DIR] [--options-from-last-run]``
+(``--quick`` leaves out the options' measurements and the compiles;
+``--options-from-last-run`` carries the options' rows over from ``results/spatial.json``,
+the date of the run that measured them stated, instead of measuring them again).
 """
 
 import json
@@ -89,64 +97,135 @@ def _solve_rows(repeats):
     return rows
 
 
-def _compiled_solve_rows(repeats, flags_list=(("-O0",), ("-O1",))):
-    """Lead (d): the verified solve of the spatial cantilever on the default path with only
-    the size limit of compiled kernels lifted (``solve.newton.COMPILE_MAX_INSTRUCTIONS``,
-    50,000 SX instructions, which the spatial kernels exceed four times over), so that its
-    two kernels (the Newton path and the answer) compile on their ``COMPILE_AFTER``-th call
-    as a planar kernel's do, with ``flags`` for C above ``LARGE_SOURCE`` (``-O0`` as
-    shipped). A fresh, temporary disk cache, so the compile is timed; medians of solves
-    taking turns with the planar SC-4 after it."""
+def _profile_rows(repeats):
+    """Where a verified solve's time goes, for each cantilever (the two taking turns call by
+    call, the loads alternating): every kernel call of the solve timed as it happens
+    (``solve.newton.Kernel.__call__`` wrapped: the Newton path kernel, the one-load kernel,
+    the answer ``sc_answer``), the rest of the solve (the verification's Python, the result
+    built) as the solve's time less theirs; and, to split the path kernel, one Newton
+    increment (``problem.increment``: the exact Hessian, its Cholesky factor and the step)
+    and the motion check's frames (``sc_frames``), each called alone at the answer through
+    a ``Kernel`` of its own. Medians over ``repeats`` solves (the solve's share of each is
+    taken per solve, then the median)."""
+    import time
+
+    from sc_casadi import solve_equilibrium
+    from sc_casadi.model.loads import load_values
+    from sc_casadi.solve import newton as newton_module
+    from sc_casadi.solve.formulation import problem_for
+
+    spent = {}
+    original = newton_module.Kernel.__call__
+
+    def timed_call(self, *args):
+        start = time.perf_counter()
+        try:
+            return original(self, *args)
+        finally:
+            name = self.function.name()
+            spent[name] = spent.get(name, 0.0) + time.perf_counter() - start
+
+    cases = _cantilevers()
+    rows, turns = [], []
+    for label, chain, loads in cases:
+        nxt = alternating(loads)
+        for _ in range(3):  # warm-up (builds every kernel)
+            res = solve_equilibrium(chain, nxt())
+        problem = problem_for(chain, loads)
+        frames, _ = problem.motion_functions()
+        p, lv = chain.parameters(), load_values(loads)
+        increment = newton_module.Kernel(problem.increment, compile_after=0)
+        motion = newton_module.Kernel(frames, compile_after=0)
+        rows.append({"case": label, "solves": [], "kernels": {}, "increment": [],
+                     "frames": [], "iterations": res.solver.iterations,
+                     "increment_instructions": problem.increment.n_instructions()})
+        turns.append((chain, nxt, increment, motion, res.q_vector, p, lv))
+    newton_module.Kernel.__call__ = timed_call
+    try:
+        for _ in range(repeats):
+            for row, (chain, nxt, increment, motion, q, p, lv) in zip(rows, turns):
+                spent.clear()
+                t0 = time.perf_counter()
+                res = solve_equilibrium(chain, nxt())
+                row["solves"].append(time.perf_counter() - t0)
+                for name, dt in spent.items():
+                    row["kernels"].setdefault(name, []).append(dt)
+                row["iterations"] = res.solver.iterations
+                spent.clear()
+                increment(q, p, lv)
+                motion(q, p)
+                row["increment"].append(spent[increment.function.name()])
+                row["frames"].append(spent[motion.function.name()])
+    finally:
+        newton_module.Kernel.__call__ = original
+    out = []
+    for row in rows:
+        solve = statistics.median(row["solves"])
+        kernels = {name: statistics.median(ts + [0.0] * (len(row["solves"]) - len(ts)))
+                   for name, ts in row["kernels"].items()}
+        out.append({"case": row["case"], "solve": solve, "kernels": kernels,
+                    "rest": solve - sum(kernels.values()),
+                    "increment": statistics.median(row["increment"]),
+                    "frames": statistics.median(row["frames"]),
+                    "iterations": row["iterations"],
+                    "increment_instructions": row["increment_instructions"]})
+    return out
+
+
+def _compiled_solve_rows(repeats):
+    """The verified solve of the spatial cantilever on the shipped default path once its
+    kernels are compiled: a fresh, temporary disk cache, ``COMPILE_AFTER`` solves in the
+    virtual machine (the last starts the compile of each kernel above
+    ``COMPILE_MAX_INSTRUCTIONS``, its C generated on the solve's thread and gcc run apart
+    with ``LARGE_KERNEL_FLAGS``), the wall time until every kernel has switched to its
+    library (``Kernel.wait``), then :func:`_profile_rows` with the kernels compiled (the
+    planar SC-4 taking turns, its kernels in the VM as in the first table: fewer than
+    ``COMPILE_AFTER`` calls). One row."""
     import os
+    import time
 
     import sc_casadi.solve.compile as compile_module
     import sc_casadi.solve.newton as newton_module
     from sc_casadi import solve_equilibrium
     from sc_casadi.cache import clear_caches
-    from sc_casadi.solve.formulation import problem_for
 
-    (_, planar, ploads), (_, spatial, sloads) = _cantilevers()
-    saved = (newton_module.COMPILE_MAX_INSTRUCTIONS, compile_module.LARGE_FLAGS,
-             os.environ.get(compile_module.ENV))
-    rows = []
+    (_, _, _), (_, spatial, sloads) = _cantilevers()
+    saved = os.environ.get(compile_module.ENV)
+    seen = {}
+    original = newton_module.Kernel.__call__
+
+    def noted(self, *args):
+        seen[self.function.name()] = self
+        return original(self, *args)
+
     try:
-        newton_module.COMPILE_MAX_INSTRUCTIONS = 10 ** 7
-        for flags in flags_list:
-            compile_module.LARGE_FLAGS = tuple(flags)
-            with tempfile.TemporaryDirectory() as tmp:
-                os.environ[compile_module.ENV] = tmp
-                clear_caches()
-                nxt_s, nxt_p = alternating(sloads), alternating(ploads)
-                solve_equilibrium(spatial, nxt_s())
-                problem = problem_for(spatial, sloads)
-                kernel = problem.newton.kernel
-                slowest = 0.0  # the solve whose kernels compile
-                for _ in range(newton_module.COMPILE_AFTER + 2):
-                    if kernel.compiled:
-                        break
-                    dt, _ = timed(solve_equilibrium, spatial, nxt_s())
-                    slowest = max(slowest, dt)
-                for _ in range(3):  # warm-up
-                    solve_equilibrium(spatial, nxt_s())
-                    solve_equilibrium(planar, nxt_p())
-                times_s, times_p, ok = [], [], True
-                for _ in range(repeats):
-                    dt, res = timed(solve_equilibrium, spatial, nxt_s())
-                    times_s.append(dt)
-                    ok = ok and bool(res.converged and res.stable)
-                    times_p.append(timed(solve_equilibrium, planar, nxt_p())[0])
-                rows.append({"flags": " ".join(flags), "compiled": bool(kernel.compiled),
-                             "compile": slowest, "time": statistics.median(times_s),
-                             "planar": statistics.median(times_p), "ok": ok,
-                             "y": float(res.points["tip"].y)})
+        with tempfile.TemporaryDirectory() as tmp:
+            os.environ[compile_module.ENV] = tmp
+            clear_caches()
+            nxt = alternating(sloads)
+            newton_module.Kernel.__call__ = noted
+            try:
+                for _ in range(newton_module.COMPILE_AFTER - 1):
+                    solve_equilibrium(spatial, nxt())
+                start = time.perf_counter()
+                trigger, _ = timed(solve_equilibrium, spatial, nxt())  # starts the compiles
+            finally:
+                newton_module.Kernel.__call__ = original
+            compiled = {name: kernel.wait() for name, kernel in seen.items()}
+            took = time.perf_counter() - start
+            profile = _profile_rows(repeats)
+            res = solve_equilibrium(spatial, nxt())
+            row = {"flags": " ".join(newton_module.LARGE_KERNEL_FLAGS), "compiled": compiled,
+                   "trigger": trigger, "compile": took, "profile": profile,
+                   "time": profile[1]["solve"], "planar": profile[0]["solve"],
+                   "ok": bool(res.converged and res.stable), "y": float(res.points["tip"].y)}
     finally:
-        newton_module.COMPILE_MAX_INSTRUCTIONS, compile_module.LARGE_FLAGS = saved[:2]
-        if saved[2] is None:
+        if saved is None:
             os.environ.pop(compile_module.ENV, None)
         else:
-            os.environ[compile_module.ENV] = saved[2]
+            os.environ[compile_module.ENV] = saved
         clear_caches()
-    return rows
+    return [row]
 
 
 def _batch_row(cases, repeats, compile=False):
@@ -512,8 +591,55 @@ def _robot_rows(repeats):
     return rows
 
 
+def _where_headline(spatial, planar, how):
+    """One sentence: where the spatial verified solve's time goes (a profile row)."""
+    k = spatial["kernels"]
+    path, answer = k.get("sc_newton_path_8x10", 0.0), k.get("sc_answer", 0.0)
+    return (f"Where the spatial verified solve's {fmt_time(spatial['solve'])} goes ({how}): "
+            f"the Newton path kernel {fmt_time(path)} ({spatial['iterations']} Newton steps, "
+            f"{fmt_time(path / max(spatial['iterations'], 1))} a step, each an exact Hessian "
+            f"and its Cholesky factor), the answer sc_answer {fmt_time(answer)}, the rest "
+            f"(Python: verification, result) {fmt_time(spatial['rest'])}; the planar SC-4's "
+            f"{fmt_time(planar['solve'])}: {planar['iterations']} steps in "
+            f"{fmt_time(planar['kernels'].get('sc_newton_path_8x10', 0.0))}, rest "
+            f"{fmt_time(planar['rest'])}.")
+
+
+def _profile_table(study, title, profile):
+    t = study.table(title, ["case", "verified solve", "Newton path kernel", "Newton steps",
+                            "path / step", "one increment alone", "sc_answer",
+                            "other kernels", "rest (Python)"])
+    for row in profile:
+        k = dict(row["kernels"])
+        path = k.pop("sc_newton_path_8x10", 0.0)
+        answer = k.pop("sc_answer", 0.0)
+        t.add(row["case"], fmt_time(row["solve"]), fmt_time(path), row["iterations"],
+              fmt_time(path / max(row["iterations"], 1)), fmt_time(row["increment"]),
+              fmt_time(answer) if answer else "in the path kernel",
+              fmt_time(sum(k.values())) if k else "-", fmt_time(row["rest"]))
+    t.notes.append("Every Kernel call of the solve timed as it happens; the rest is the "
+                   "solve's time less the kernels' (verification in Python, the result "
+                   "built). One increment alone: problem.increment (exact Hessian, Cholesky, "
+                   "step) called at the answer through a VM Kernel of its own. Medians.")
+
+
+# ``--options-from-last-run``: the options' rows (their compiles take gcc minutes) are
+# carried over from results/spatial.json, their run's date stated, instead of measured.
+OPTIONS_FROM_LAST_RUN = False
+
+
+def _options_or_last_run():
+    """``(option rows, None)`` measured now, or with ``OPTIONS_FROM_LAST_RUN`` ``(the rows
+    of results/spatial.json, the date of the run that measured them)``."""
+    if not OPTIONS_FROM_LAST_RUN:
+        return _option_rows(), None
+    last = json.loads((RESULTS / "spatial.json").read_text())
+    return last["data"]["options"], last["data"].get("options_run") or last["machine"]["date"]
+
+
 def run(quick=False, out=None):
     from sc_casadi.solve.batch import CHUNK  # the cases of one compiled sweep call
+    from sc_casadi.solve.newton import COMPILE_AFTER
 
     study = Study("spatial", "Spatial model: verified solve, batch sweep, instructions, "
                   "robot vs shooting")
@@ -521,12 +647,15 @@ def run(quick=False, out=None):
     batch = [_batch_row(20 if quick else 50, 2 if quick else 3)]
     if not quick:  # C above LARGE_SOURCE compiles at -O0 (solve.compile.flags_for)
         batch.append(_batch_row(CHUNK, 3, compile="auto"))
-    compiled = [] if quick else _compiled_solve_rows(7)
+    profile = _profile_rows(10 if quick else 30)
+    compiled = [] if quick else _compiled_solve_rows(30)
     counts = _instruction_rows()
-    options = [] if quick else _option_rows()
+    options, options_run = ([], None) if quick else _options_or_last_run()
     robot = _robot_rows(3 if quick else 7)
     study.data = {"solve": solve, "batch": batch, "instructions": counts, "options": options,
-                  "robot": robot, "compiled_solve": compiled}
+                  "robot": robot, "compiled_solve": compiled, "profile": profile}
+    if options_run:
+        study.data["options_run"] = options_run
     t = study.table("Verified solve (solve_equilibrium, Newton path): medians, the two cases "
                     "taking turns",
                     ["case", "median time", "first call (build)", "Newton steps", "path",
@@ -536,22 +665,22 @@ def run(quick=False, out=None):
               r["method"], "yes" if r["ok"] else "NO")
     ratio = solve[1]["time"] / solve[0]["time"]
     t.notes.append(f"ratio spatial / planar: {ratio:.1f}x (target <= {SOLVE_RATIO_TARGET:g}x). "
-                   f"Both in CasADi's virtual machine: the planar kernel compiles after "
-                   f"1,000 calls, the spatial one not at all (above 50,000 instructions).")
-    if compiled:
-        k = study.table("Verified solve with its kernels compiled (lead d: the default path, "
-                        "only the 50,000-instruction limit of compiled kernels lifted)",
-                        ["C flags", "spatial median", "planar SC-4 median (taking turns)",
-                         "ratio", "first compile (the solve that compiles both kernels)",
-                         "compiled", "converged"])
-        for row in compiled:
-            k.add(row["flags"], fmt_time(row["time"]), fmt_time(row["planar"]),
-                  f"{row['time'] / row['planar']:.1f}x", fmt_time(row["compile"]),
-                  "yes" if row["compiled"] else "NO", "yes" if row["ok"] else "NO")
-        k.notes.append("A fresh disk cache, so the compile is timed; the kernels compile on "
-                       "their 1,000th call (solve.newton.COMPILE_AFTER), as a planar "
-                       "kernel's do. Not the shipped default: the limit stays, since a first "
-                       "compile of this length is no default for one structure's solve.")
+                   f"Both in CasADi's virtual machine: every kernel compiles from its "
+                   f"{COMPILE_AFTER:,}th call (the spatial ones, above 50,000 instructions, "
+                   f"with gcc run apart: the compiled table below).")
+    _profile_table(study, "Where a verified solve's time goes (virtual machine: fewer than "
+                   "COMPILE_AFTER calls)", profile)
+    for row in compiled:
+        _profile_table(study, "Where it goes once the spatial kernels are compiled (the shipped "
+                       f"default after COMPILE_AFTER solves: gcc {row['flags']} run apart)",
+                       row["profile"])
+        study.tables[-1].notes.append(
+            f"A fresh disk cache: the solve that started the compiles (their C generated on its "
+            f"thread) took {fmt_time(row['trigger'])}; every kernel had switched to its "
+            f"library {fmt_time(row['compile'])} after it began ("
+            + ", ".join(f"{name}: {'compiled' if ok else 'NOT compiled'}"
+                        for name, ok in row["compiled"].items())
+            + "). A later process finds the libraries in the cache and compiles nothing.")
     b = study.table("Spatial batch sweep (BatchSolver.sweep): medians of repeated sweeps",
                     ["cases", "backend", "median time", "equilibria / s", "first sweep "
                      "(build, compile)", "fallback", "converged"])
@@ -601,11 +730,16 @@ def run(quick=False, out=None):
         f"Spatial batch sweep ({batch['backend']}): {batch['eq_per_s']:,.0f} equilibria/s "
         f"(target >= {BATCH_TARGET:,}/s "
         f"{'MET' if batch['eq_per_s'] >= BATCH_TARGET else 'MISSED'}).",
-        *(f"With its kernels compiled (gcc {row['flags']}, limit lifted, not the default): "
-          f"{fmt_time(row['time'])} against the planar {fmt_time(row['planar'])}, "
+        _where_headline(profile[1], profile[0], "in the virtual machine"),
+        *(f"Once its kernels are compiled (the shipped default from the {COMPILE_AFTER:,}th "
+          f"solve, gcc {row['flags']} run apart; a fresh cache: compiled "
+          f"{fmt_time(row['compile'])} after the compile began, no solve waiting): "
+          f"{fmt_time(row['time'])} against the planar {fmt_time(row['planar'])} taking turns, "
           f"{row['time'] / row['planar']:.1f}x (target <= {SOLVE_RATIO_TARGET:g}x "
-          f"{'MET' if row['time'] / row['planar'] <= SOLVE_RATIO_TARGET else 'MISSED'}), "
-          f"after a first compile of {fmt_time(row['compile'])}." for row in compiled),
+          f"{'MET' if row['time'] / row['planar'] <= SOLVE_RATIO_TARGET else 'MISSED'})."
+          for row in compiled),
+        *(_where_headline(row["profile"][1], row["profile"][0], "compiled")
+          for row in compiled),
         f"The spatial exact Hessian is {hess:,} SX instructions, "
         f"{hess / counts[-1]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
         *(f"Continuum robot (three tendons) at equal accuracy ({row['error']:.1e} L "
@@ -617,6 +751,13 @@ def run(quick=False, out=None):
 
 
 def main(argv=None):
+    global OPTIONS_FROM_LAST_RUN
+    import sys
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--options-from-last-run" in argv:
+        argv.remove("--options-from-last-run")
+        OPTIONS_FROM_LAST_RUN = True
     study = study_main(run, argv, __doc__)
     written = Path(RESULTS / "spatial.json")
     if study.data["options"] and written.exists() and \

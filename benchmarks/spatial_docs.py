@@ -39,7 +39,9 @@ def render(study):
                      f"{_time(row['time'])} (median), {row['eq_per_s']:,.0f} equilibria/s; "
                      f"first sweep (build, compile) {_time(row['build'])}.")
     if data["options"]:
-        lines += ["", "Each option for a smaller exact Hessian, measured in the same run:", ""]
+        when = (f"measured in the run of {data['options_run']} (carried over: not measured "
+                "again)" if data.get("options_run") else "measured in the same run")
+        lines += ["", f"Each option for a smaller exact Hessian, {when}:", ""]
         for row in data["options"]:
             call = "" if row["call"] is None else f", {_time(row['call'])} a call"
             lines.append(f"- {row['option']}: {row['instructions']:,} SX instructions{call}; "

@@ -70,8 +70,9 @@ try:  # POSIX: a lock file makes a second compiler wait for the first
 except ImportError:  # pragma: no cover - Windows: unique names and the atomic rename only
     fcntl = None
 
-__all__ = ["compile_function", "cache_dir", "cache_info", "clear_disk_cache", "find_compiler",
-           "compiler_version", "compiler_note", "library_key", "library_path", "folder_problem",
+__all__ = ["compile_function", "compile_later", "PendingLibrary", "cache_dir", "cache_info",
+           "clear_disk_cache", "find_compiler", "compiler_version", "compiler_note",
+           "library_key", "library_path", "folder_problem",
            "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT", "LARGE_SOURCE", "LARGE_FLAGS",
            "flags_for"]
 
@@ -320,6 +321,72 @@ def compile_function(f: ca.Function, flags: Sequence[str] | None = None) -> ca.F
         return ca.external(f.name(), str(lib))
     except (OSError, RuntimeError):  # an unwritable folder, a library that does not load
         return None
+
+
+class PendingLibrary:
+    """A compile :func:`compile_later` started: the library of ``f`` built by a thread of its
+    own. :attr:`ready` once the build has ended (or was not needed: the disk cache held the
+    library); :meth:`load` then gives the compiled Function (``casadi.external``, on the
+    caller's thread), or None where it failed."""
+
+    def __init__(self, name, lib, key, done):
+        self._name, self._lib, self._key, self._done = name, lib, key, done
+
+    @property
+    def ready(self) -> bool:
+        return self._done.is_set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait up to ``timeout`` seconds (None: until it ends) for the build; whether it
+        ended."""
+        return self._done.wait(timeout)
+
+    def load(self) -> ca.Function | None:
+        """The compiled Function once :attr:`ready` and the library verified, else None."""
+        if not self.ready or self._lib is None:
+            return None
+        try:
+            if folder_problem(self._lib.parent) or not _verified(self._lib, self._key):
+                return None
+            return ca.external(self._name, str(self._lib))
+        except (OSError, RuntimeError):
+            return None
+
+
+def compile_later(f: ca.Function, flags: Sequence[str] | None = None) -> PendingLibrary:
+    """:func:`compile_function` with the compiler run apart: the C code is generated and its
+    key found here (every CasADi call stays on the caller's thread), the library built into
+    the disk cache by a daemon thread (a library the cache already holds is not built
+    again). Returns the :class:`PendingLibrary`, to :meth:`~PendingLibrary.load` once
+    :attr:`~PendingLibrary.ready`."""
+    done = threading.Event()
+    found = _code_and_key(f, flags)
+    if found is None:
+        done.set()
+        return PendingLibrary(f.name(), None, None, done)
+    code, key, compiler, flags = found
+    try:
+        lib = cache_dir() / _file_name(f.name(), key)
+    except OSError:
+        done.set()
+        return PendingLibrary(f.name(), None, None, done)
+
+    def build():
+        try:
+            if not _verified(lib, key):
+                with _locked(lib.with_name(lib.name + ".lock")):
+                    if not _verified(lib, key):
+                        _build(code, f.name(), lib, key, compiler, flags)
+        except OSError:
+            pass
+        finally:
+            done.set()
+
+    if _verified(lib, key):
+        done.set()
+    else:
+        threading.Thread(target=build, name=f"sc-compile-{f.name()}", daemon=True).start()
+    return PendingLibrary(f.name(), lib, key, done)
 
 
 def _own_file(path):

@@ -60,14 +60,14 @@ import threading
 import casadi as ca
 import numpy as np
 
-from .compile import compile_function
+from .compile import compile_function, compile_later
 from .verify import EIGEN_TOL, all_finite
 
 __all__ = ["Kernel", "NewtonSolver", "newton_step", "kkt_terms", "kkt_step", "called",
            "code_instructions", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
            "ITERATIONS", "FIXED_ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER",
-           "COMPILE_MAX_INSTRUCTIONS",
+           "COMPILE_MAX_INSTRUCTIONS", "LARGE_KERNEL_FLAGS",
            "CSE_MAX_NODES",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
            "NEWTON_MAX_NQ", "NEWTON_STATUS"]
@@ -100,6 +100,15 @@ FIXED_ITERATIONS = 40
 # COMPILE_MAX_INSTRUCTIONS stays in the VM (its C would take the compiler minutes).
 COMPILE_AFTER = 1000
 COMPILE_MAX_INSTRUCTIONS = 50_000
+# A larger kernel (an exact Hessian through the Magnus steps of a spatial flexure: some
+# 217,000 instructions at n = 4, 5 MB of C) is compiled from its COMPILE_AFTER-th call too,
+# but with the compiler run apart (solve.compile.compile_later, LARGE_KERNEL_FLAGS): its C
+# takes gcc minutes, so the solves go on in the VM meanwhile and switch to the library on
+# the first call after it is built; the disk cache keeps it, so another process compiles
+# nothing (it generates the code and loads the library at its COMPILE_AFTER-th call). -O1:
+# the increment runs about twice as fast as at -O0 (benchmarks/spatial.py), for some three
+# times the compile, which no solve waits for.
+LARGE_KERNEL_FLAGS = ("-O1",)
 # Kernel calls before the graph is optimised (common subexpressions merged, for the VM and
 # for the compiler): the merge costs about a finger's first solve, and pays off after some
 # tens of calls.
@@ -126,16 +135,18 @@ class Kernel:
     an unoptimised one: on the ``OPTIMISE_AFTER``-th call the buffer is rebound to the
     function ``optimise()`` gives (default: an SX function with its common subexpressions
     merged, :func:`with_common_subexpressions`), and on the ``compile_after``-th that one is
-    compiled to C, where a compiler works and its size, SX instructions, is at most
-    ``COMPILE_MAX_INSTRUCTIONS`` (``optimise`` returns ``(function, size)``). Thread-safe
-    (one lock per kernel).
+    compiled to C, where a compiler works: at once where its size, SX instructions, is at
+    most ``COMPILE_MAX_INSTRUCTIONS`` (``optimise`` returns ``(function, size)``), else by a
+    compiler run apart (``LARGE_KERNEL_FLAGS``), the kernel switching to the library on its
+    first call after the build (:meth:`wait` waits for it). Thread-safe (one lock per
+    kernel).
     """
 
     def __init__(self, function, compile_after=COMPILE_AFTER, optimise=None):
         self.function = function
         self._optimise = optimise or (lambda: _optimised(function))
         self._merged = None
-        self.compiled, self._tried = False, False
+        self.compiled, self._tried, self._pending = False, False, None
         self._calls, self._compile_after = 0, compile_after
         self._lock = threading.Lock()
         self._bind(function)
@@ -164,10 +175,33 @@ class Kernel:
         if self._calls == self._compile_after and not self._tried:
             self._tried = True
             target, size = self._merged
-            fast = compile_function(target) if size <= COMPILE_MAX_INSTRUCTIONS else None
+            if size > COMPILE_MAX_INSTRUCTIONS:
+                self._pending = compile_later(target, LARGE_KERNEL_FLAGS)
+                return
+            fast = compile_function(target)
             if fast is not None:
                 self._bind(fast)
                 self.compiled = True
+
+    def _take_pending(self):
+        """Switch to the library a compile apart built, once it is ready (None: it failed,
+        the kernel stays in the VM)."""
+        if self._pending.ready:
+            fast, self._pending = self._pending.load(), None
+            if fast is not None:
+                self._bind(fast)
+                self.compiled = True
+
+    def wait(self, timeout=None):
+        """Wait up to ``timeout`` seconds (None: until it ends) for a compile run apart and
+        switch to its library; whether the kernel is compiled."""
+        pending = self._pending
+        if pending is not None:
+            pending.wait(timeout)
+            with self._lock:
+                if self._pending is not None:
+                    self._take_pending()
+        return self.compiled
 
     def __call__(self, *args):
         if len(args) != len(self._ins):  # a missing input would keep the last call's value
@@ -177,6 +211,8 @@ class Kernel:
             self._calls += 1
             if self._compile_after and not self._tried:
                 self._step_up()
+            elif self._pending is not None:
+                self._take_pending()
             for a, x, single in zip(self._ins, args, self._single):
                 if single and x.__class__ is float:
                     a[0] = x  # a fifth of a[:] = x

@@ -1,0 +1,82 @@
+"""Kernels too large to compile at once (a spatial flexure's exact Hessian through its Magnus
+steps) are compiled with the compiler run apart: the solves go on in CasADi's virtual
+machine and switch to the library once it is built, which the disk cache keeps for the next
+kernel of the same function."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import sc_casadi.solve.newton as newton
+from sc_casadi.solve.compile import compile_later, find_compiler, library_path
+
+needs_c_compiler = pytest.mark.skipif(find_compiler() is None,
+                                      reason="no C compiler ($CC, cc, gcc or clang)")
+
+
+@pytest.fixture
+def empty_cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("SC_CASADI_CACHE", str(folder))
+    return folder
+
+
+def exponential_kernel():
+    """A small SX function of nonlinear values (round-off differs between VM and C)."""
+    x = ca.SX.sym("x", 3)
+    return ca.Function("sc_test_large_kernel", [x], [ca.exp(x) * ca.sin(x[0] * x[1]) + x[2]])
+
+
+@needs_c_compiler
+def test_a_kernel_above_the_size_limit_switches_to_its_library_once_built_apart(
+        empty_cache, monkeypatch):
+    monkeypatch.setattr(newton, "COMPILE_MAX_INSTRUCTIONS", 1)  # every kernel is "large"
+    f = exponential_kernel()
+    kernel = newton.Kernel(f, compile_after=2)
+    x = np.array([0.3, -1.2, 2.0])
+    vm = np.array(f(x)).ravel()
+    for _ in range(2):  # the second call starts the compile, and runs in the VM
+        assert np.array_equal(kernel(x)[0], vm)
+    assert kernel.wait(timeout=120) and kernel.compiled
+    got = kernel(x)[0]
+    assert np.allclose(got, vm, rtol=1e-14, atol=0.0)
+    lib = library_path(f, newton.LARGE_KERNEL_FLAGS)
+    assert lib.exists()
+
+
+@needs_c_compiler
+def test_a_library_the_disk_cache_holds_is_loaded_without_building_it_again(empty_cache):
+    f = exponential_kernel()
+    first = compile_later(f, newton.LARGE_KERNEL_FLAGS)
+    assert first.wait(timeout=120) and first.load() is not None
+    lib = library_path(f, newton.LARGE_KERNEL_FLAGS)
+    stamp = lib.stat().st_mtime_ns
+    again = compile_later(f, newton.LARGE_KERNEL_FLAGS)
+    assert again.ready  # found in the cache: no thread, nothing built
+    assert float(again.load()(np.array([0.3, -1.2, 2.0]))[2]) == pytest.approx(
+        float(f(np.array([0.3, -1.2, 2.0]))[2]), rel=1e-14)
+    assert lib.stat().st_mtime_ns == stamp
+
+
+@needs_c_compiler
+def test_a_library_edited_after_its_build_is_not_loaded(empty_cache):
+    f = exponential_kernel()
+    pending = compile_later(f, newton.LARGE_KERNEL_FLAGS)
+    assert pending.wait(timeout=120)
+    lib = library_path(f, newton.LARGE_KERNEL_FLAGS)
+    lib.write_bytes(lib.read_bytes() + b"\0")  # its SHA-256 no longer matches its record
+    assert pending.load() is None
+
+
+def test_without_a_compiler_the_kernel_stays_in_the_virtual_machine(empty_cache,
+                                                                    monkeypatch):
+    import sc_casadi.solve.compile as compile_module
+
+    monkeypatch.setattr(newton, "COMPILE_MAX_INSTRUCTIONS", 1)
+    monkeypatch.setattr(compile_module, "find_compiler", lambda: None)
+    f = exponential_kernel()
+    kernel = newton.Kernel(f, compile_after=1)
+    x = np.array([0.3, -1.2, 2.0])
+    assert np.array_equal(kernel(x)[0], np.array(f(x)).ravel())
+    assert not kernel.wait(timeout=5) and not kernel.compiled
+    assert np.array_equal(kernel(x)[0], np.array(f(x)).ravel())
