@@ -80,3 +80,45 @@ def test_without_a_compiler_the_kernel_stays_in_the_virtual_machine(empty_cache,
     assert np.array_equal(kernel(x)[0], np.array(f(x)).ravel())
     assert not kernel.wait(timeout=5) and not kernel.compiled
     assert np.array_equal(kernel(x)[0], np.array(f(x)).ravel())
+
+
+def test_a_compiler_run_apart_is_stopped_when_the_interpreter_exits(tmp_path):
+    # A stand-in compiler that never finishes: the process that started it exits at once,
+    # and must not leave it running (its library would never be recorded).
+    import os
+    import subprocess
+    import sys
+    import time
+
+    pidfile = tmp_path / "compiler.pid"
+    fake = tmp_path / "slowcc"
+    fake.write_text("#!/bin/sh\n"
+                    "if [ \"$1\" = \"--version\" ]; then echo 'slow cc 1'; exit 0; fi\n"
+                    f"echo $$ > '{pidfile}'\n"
+                    "exec sleep 120\n")
+    fake.chmod(0o755)
+    script = ("import time, casadi as ca\n"
+              "from sc_casadi.solve.compile import compile_later\n"
+              "x = ca.SX.sym('x')\n"
+              "pending = compile_later(ca.Function('sc_test_slow', [x], [x * x]))\n"
+              f"while not __import__('os').path.exists({str(pidfile)!r}): time.sleep(0.05)\n"
+              "time.sleep(0.2)\n"
+              "assert not pending.ready\n")
+    env = {**os.environ, "CC": str(fake), "SC_CASADI_CACHE": str(tmp_path / "cache")}
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    pid = int(pidfile.read_text())
+    for _ in range(100):
+        if not os.path.exists(f"/proc/{pid}") or "zombie" in _state(pid):
+            break
+        time.sleep(0.05)
+    assert not os.path.exists(f"/proc/{pid}") or "zombie" in _state(pid)
+
+
+def _state(pid):
+    try:
+        with open(f"/proc/{pid}/status") as handle:
+            return next((line for line in handle if line.startswith("State:")), "").lower()
+    except OSError:
+        return "gone zombie"

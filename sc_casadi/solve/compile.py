@@ -376,7 +376,7 @@ def compile_later(f: ca.Function, flags: Sequence[str] | None = None) -> Pending
             if not _verified(lib, key):
                 with _locked(lib.with_name(lib.name + ".lock")):
                     if not _verified(lib, key):
-                        _build(code, f.name(), lib, key, compiler, flags)
+                        _build(code, f.name(), lib, key, compiler, flags, apart=True)
         except OSError:
             pass
         finally:
@@ -428,16 +428,46 @@ def _verified(lib, key):
         return False
 
 
-def _build(code, name, lib, key, compiler, flags):
+# The compilers compile_later's threads are running: stopped when the interpreter exits
+# (its daemon threads stop there, and a compiler left running would spend minutes on a
+# library no one records).
+_APART = set()
+_APART_LOCK = threading.Lock()
+
+
+def _stop_compilers_apart():
+    with _APART_LOCK:
+        for proc in list(_APART):
+            with contextlib.suppress(OSError):
+                proc.kill()
+
+
+atexit.register(_stop_compilers_apart)
+
+
+def _build(code, name, lib, key, compiler, flags, apart=False):
     """Compile ``code`` into ``lib`` through a unique temporary folder, hash it, and move the
-    library and then its record into place (atomic renames)."""
+    library and then its record into place (atomic renames). ``apart``: the compiler is one
+    of :func:`compile_later`'s, stopped if the interpreter exits first."""
     with tempfile.TemporaryDirectory(prefix="sc-build-", dir=lib.parent) as tmp:
         src = Path(tmp) / f"{name}.c"
         src.write_text(code)
         out = Path(tmp) / lib.name
         cmd = [*compiler, *flags, "-shared", "-fPIC", str(src), "-o", str(out), "-lm"]
         try:
-            done = subprocess.run(cmd, capture_output=True, text=True)
+            if apart:
+                with subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL) as proc:
+                    with _APART_LOCK:
+                        _APART.add(proc)
+                    try:
+                        proc.wait()
+                    finally:
+                        with _APART_LOCK:
+                            _APART.discard(proc)
+                done = proc
+            else:
+                done = subprocess.run(cmd, capture_output=True, text=True)
         except OSError:
             return False
         if done.returncode != 0 or not out.exists():
