@@ -105,8 +105,9 @@ def _profile_rows(repeats):
     built) as the solve's time less theirs; and, to split the path kernel, one Newton
     increment (``problem.increment``: the exact Hessian, its Cholesky factor and the step)
     and the motion check's frames (``sc_frames``), each called alone at the answer through
-    a ``Kernel`` of its own. Medians over ``repeats`` solves (the solve's share of each is
-    taken per solve, then the median)."""
+    a ``Kernel`` of its own. Medians over ``repeats`` solves, each kernel's and the rest's
+    taken per solve (a difference of medians is not the median of the differences: on a
+    loaded machine it is off by the spread of the solves)."""
     import time
 
     from sc_casadi import solve_equilibrium
@@ -136,7 +137,7 @@ def _profile_rows(repeats):
         p, lv = chain.parameters(), load_values(loads)
         increment = newton_module.Kernel(problem.increment, compile_after=0)
         motion = newton_module.Kernel(frames, compile_after=0)
-        rows.append({"case": label, "solves": [], "kernels": {}, "increment": [],
+        rows.append({"case": label, "solves": [], "rests": [], "kernels": {}, "increment": [],
                      "frames": [], "iterations": res.solver.iterations,
                      "increment_instructions": problem.increment.n_instructions()})
         turns.append((chain, nxt, increment, motion, res.q_vector, p, lv))
@@ -148,6 +149,7 @@ def _profile_rows(repeats):
                 t0 = time.perf_counter()
                 res = solve_equilibrium(chain, nxt())
                 row["solves"].append(time.perf_counter() - t0)
+                row["rests"].append(row["solves"][-1] - sum(spent.values()))
                 for name, dt in spent.items():
                     row["kernels"].setdefault(name, []).append(dt)
                 row["iterations"] = res.solver.iterations
@@ -164,7 +166,7 @@ def _profile_rows(repeats):
         kernels = {name: statistics.median(ts + [0.0] * (len(row["solves"]) - len(ts)))
                    for name, ts in row["kernels"].items()}
         out.append({"case": row["case"], "solve": solve, "kernels": kernels,
-                    "rest": solve - sum(kernels.values()),
+                    "rest": statistics.median(row["rests"]),
                     "increment": statistics.median(row["increment"]),
                     "frames": statistics.median(row["frames"]),
                     "iterations": row["iterations"],

@@ -30,13 +30,14 @@ def test_the_spatial_targets_are_called_met_or_missed_as_the_measured_numbers_sa
                      text)
     assert re.search(rf"{best:,.0f} equilibria/s \(target >= 50,000/s "
                      rf"{'MET' if best >= 50_000 else 'MISSED'}\)", text)
-    # the solve with its kernels compiled (lead d, not the default) is called the same way
-    # (results of a full run from before the row existed carry none)
+    # the solve once its kernels are compiled (the default path after COMPILE_AFTER solves,
+    # gcc run apart) is called the same way, and every kernel it names had compiled
     for row in STUDY["data"].get("compiled_solve", []):
         r = row["time"] / row["planar"]
-        assert row["compiled"] and row["ok"]
-        assert re.search(rf"compiled \(gcc {row['flags']}, limit lifted, not the default\): "
-                         rf".*?{r:.1f}x \(target <= 5x {'MET' if r <= 5 else 'MISSED'}\)", text)
-    # every option row the block lists was measured in that run (none typed)
+        assert all(row["compiled"].values()) and row["ok"]
+        assert re.search(rf"Once its kernels are compiled .*?gcc {row['flags']} run apart.*?"
+                         rf"{r:.1f}x \(target <= 5x {'MET' if r <= 5 else 'MISSED'}\)", text)
+    # every option row the block lists was measured (in that run, or in the run the block
+    # names, carried over): none typed
     assert STUDY["data"]["options"] and all(row["instructions"] > 0
                                             for row in STUDY["data"]["options"])
