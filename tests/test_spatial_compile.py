@@ -122,3 +122,39 @@ def _state(pid):
             return next((line for line in handle if line.startswith("State:")), "").lower()
     except OSError:
         return "gone zombie"
+
+
+def test_a_spatial_newton_kernel_is_compiled_apart_and_a_planar_one_at_once(monkeypatch):
+    # The spatial n = 4 kernel (an exact Hessian through twelve Magnus steps) is above
+    # COMPILE_MAX_INSTRUCTIONS: it goes to the compiler run apart, with LARGE_KERNEL_FLAGS;
+    # the planar SC-4's is compiled at once, as before. (The compilers are stood in for.)
+    from sc_casadi import Force, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
+    from sc_casadi.reference.studies import cantilever
+    from sc_casadi.solve.formulation import problem_for
+
+    apart, at_once = [], []
+
+    class Never:
+        ready = False
+
+        def wait(self, timeout=None):
+            return False
+
+    monkeypatch.setattr(newton, "compile_later",
+                        lambda f, flags=None: apart.append((f.name(), flags)) or Never())
+    monkeypatch.setattr(newton, "compile_function",
+                        lambda f, flags=None: at_once.append(f.name()))
+    spatial = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
+                           points={"tip": SpatialPoint("beam")})
+    cases = ((spatial, [SpatialForce("tip", (0.0, 1.0, 0.0))]),
+             (cantilever(n=4), [Force("tip", (0.0, 1.0))]))
+    # kernels built as the solver builds them (its size rule), compiled on their first call
+    monkeypatch.setattr(newton.Kernel.__init__, "__defaults__", (1, None))
+    for chain, loads in cases:
+        problem = problem_for(chain, loads)
+        solver = newton.NewtonSolver(problem.increment, chain.nq, *problem.motion_functions())
+        lv = np.asarray(loads[0].values(), dtype=float)
+        q, _, ok, _, _ = solver.path(chain.rest(), chain.parameters(), lv * 0.0, lv)
+        assert ok and not solver.kernel.compiled
+    assert apart == [("sc_newton_path_8x10", newton.LARGE_KERNEL_FLAGS)]
+    assert at_once == ["sc_newton_path_8x10"]
