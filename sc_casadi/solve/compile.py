@@ -70,8 +70,9 @@ try:  # POSIX: a lock file makes a second compiler wait for the first
 except ImportError:  # pragma: no cover - Windows: unique names and the atomic rename only
     fcntl = None
 
-__all__ = ["compile_function", "cache_dir", "cache_info", "clear_disk_cache", "find_compiler",
-           "compiler_version", "compiler_note", "library_key", "library_path", "folder_problem",
+__all__ = ["compile_function", "compile_later", "PendingLibrary", "cache_dir", "cache_info",
+           "clear_disk_cache", "find_compiler", "compiler_version", "compiler_note",
+           "library_key", "library_path", "folder_problem",
            "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT", "LARGE_SOURCE", "LARGE_FLAGS",
            "flags_for"]
 
@@ -322,6 +323,72 @@ def compile_function(f: ca.Function, flags: Sequence[str] | None = None) -> ca.F
         return None
 
 
+class PendingLibrary:
+    """A compile :func:`compile_later` started: the library of ``f`` built by a thread of its
+    own. :attr:`ready` once the build has ended (or was not needed: the disk cache held the
+    library); :meth:`load` then gives the compiled Function (``casadi.external``, on the
+    caller's thread), or None where it failed."""
+
+    def __init__(self, name, lib, key, done):
+        self._name, self._lib, self._key, self._done = name, lib, key, done
+
+    @property
+    def ready(self) -> bool:
+        return self._done.is_set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait up to ``timeout`` seconds (None: until it ends) for the build; whether it
+        ended."""
+        return self._done.wait(timeout)
+
+    def load(self) -> ca.Function | None:
+        """The compiled Function once :attr:`ready` and the library verified, else None."""
+        if not self.ready or self._lib is None:
+            return None
+        try:
+            if folder_problem(self._lib.parent) or not _verified(self._lib, self._key):
+                return None
+            return ca.external(self._name, str(self._lib))
+        except (OSError, RuntimeError):
+            return None
+
+
+def compile_later(f: ca.Function, flags: Sequence[str] | None = None) -> PendingLibrary:
+    """:func:`compile_function` with the compiler run apart: the C code is generated and its
+    key found here (every CasADi call stays on the caller's thread), the library built into
+    the disk cache by a daemon thread (a library the cache already holds is not built
+    again). Returns the :class:`PendingLibrary`, to :meth:`~PendingLibrary.load` once
+    :attr:`~PendingLibrary.ready`."""
+    done = threading.Event()
+    found = _code_and_key(f, flags)
+    if found is None:
+        done.set()
+        return PendingLibrary(f.name(), None, None, done)
+    code, key, compiler, flags = found
+    try:
+        lib = cache_dir() / _file_name(f.name(), key)
+    except OSError:
+        done.set()
+        return PendingLibrary(f.name(), None, None, done)
+
+    def build():
+        try:
+            if not _verified(lib, key):
+                with _locked(lib.with_name(lib.name + ".lock")):
+                    if not _verified(lib, key):
+                        _build(code, f.name(), lib, key, compiler, flags, apart=True)
+        except OSError:
+            pass
+        finally:
+            done.set()
+
+    if _verified(lib, key):
+        done.set()
+    else:
+        threading.Thread(target=build, name=f"sc-compile-{f.name()}", daemon=True).start()
+    return PendingLibrary(f.name(), lib, key, done)
+
+
 def _own_file(path):
     """The ``os.stat`` of ``path`` if it is a regular file (not a link) of this user that no
     one else may write; else ``None``."""
@@ -361,16 +428,46 @@ def _verified(lib, key):
         return False
 
 
-def _build(code, name, lib, key, compiler, flags):
+# The compilers compile_later's threads are running: stopped when the interpreter exits
+# (its daemon threads stop there, and a compiler left running would spend minutes on a
+# library no one records).
+_APART = set()
+_APART_LOCK = threading.Lock()
+
+
+def _stop_compilers_apart():
+    with _APART_LOCK:
+        for proc in list(_APART):
+            with contextlib.suppress(OSError):
+                proc.kill()
+
+
+atexit.register(_stop_compilers_apart)
+
+
+def _build(code, name, lib, key, compiler, flags, apart=False):
     """Compile ``code`` into ``lib`` through a unique temporary folder, hash it, and move the
-    library and then its record into place (atomic renames)."""
+    library and then its record into place (atomic renames). ``apart``: the compiler is one
+    of :func:`compile_later`'s, stopped if the interpreter exits first."""
     with tempfile.TemporaryDirectory(prefix="sc-build-", dir=lib.parent) as tmp:
         src = Path(tmp) / f"{name}.c"
         src.write_text(code)
         out = Path(tmp) / lib.name
         cmd = [*compiler, *flags, "-shared", "-fPIC", str(src), "-o", str(out), "-lm"]
         try:
-            done = subprocess.run(cmd, capture_output=True, text=True)
+            if apart:
+                with subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL) as proc:
+                    with _APART_LOCK:
+                        _APART.add(proc)
+                    try:
+                        proc.wait()
+                    finally:
+                        with _APART_LOCK:
+                            _APART.discard(proc)
+                done = proc
+            else:
+                done = subprocess.run(cmd, capture_output=True, text=True)
         except OSError:
             return False
         if done.returncode != 0 or not out.exists():
