@@ -139,17 +139,20 @@ def test_a_contact_design_whose_bound_fails_at_the_answer_is_not_verified_and_sa
 def test_a_design_with_contacts_refuses_what_it_cannot_solve_naming_the_fix():
     loads, contacts = [Force("tip", (0.0, -0.1))], mandrel(20.0)
     goal = Target.equal("contacts.mandrel.separation", 0.5)
-    with pytest.raises(ModelError, match="got 2 variables; give one"):
-        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1),
-                                           "elements.beam.length": (0.9, 1.1)}, [goal],
-                        contacts=contacts)
+    with pytest.raises(ModelError, match="one mapping per load case"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)}, [goal],
+                        cases=[1.0, 2.0], contacts=[contacts])
+    with pytest.raises(ModelError, match="case 2 is not a load case"):
+        optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)},
+                        [Target.equal("contacts.mandrel.separation", 0.5, case=2)],
+                        cases=[1.0, 2.0], contacts=contacts)
     with pytest.raises(ModelError, match="takes no minimize"):
         optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)}, [goal],
                         minimize="points.tip.y", contacts=contacts)
     with pytest.raises(ModelError, match="finite bounds"):
         optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, math.inf)}, [goal],
                         contacts=contacts)
-    with pytest.raises(ModelError, match="one goal with a value"):
+    with pytest.raises(ModelError, match="at least one goal with a value"):
         optimize_design(make(1.0), loads, {"elements.beam.EI": (0.9, 1.1)},
                         [Target.bound("contacts.mandrel.separation", upper=0.5)],
                         contacts=contacts)
@@ -167,23 +170,17 @@ FINGER = Path(__file__).resolve().parents[1] / "scenarios" / "finger-shaped-to-w
 CONTACT_DESIGN = FINGER.read_text()
 
 REFUSED = {
-    "two variables": (CONTACT_DESIGN.replace(
-        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n',
-        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n'
-        '        "loads[0].tendon.tension": {min: 0.5, max: 2.0}\n'),
-        "analyses[0].design.variables", "keep one"),
+    "a stability margin": (CONTACT_DESIGN.replace(
+        "      targets:", "      stability_margin: 0.1\n      targets:"),
+        "analyses[0].design.stability_margin", "takes no stability_margin"),
     "a minimize": (CONTACT_DESIGN.replace(
         "      targets:", "      minimize: flexures.finger.max_curvature\n      targets:"),
         "analyses[0].design.minimize", "takes no minimize"),
-    "two values": (CONTACT_DESIGN.replace(
-        "max_stress, max: 1.0e8}", "max_stress, value: 2.0e7}"),
-        "analyses[0].design.targets[1]", "give exactly one"),
+    "no value": (CONTACT_DESIGN.replace("wrap_angle_deg, value: 40.0", "wrap_angle_deg, min: 40.0"),
+                 "analyses[0].design.targets", "give at least one"),
     "a bad contact goal": (CONTACT_DESIGN.replace("wrap_angle_deg", "grip"),
                            "analyses[0].design.targets[0].quantity",
                            "contacts.NAME.separation|contact_length"),
-    "two cases": (CONTACT_DESIGN.replace("      targets:", "      cases: [0.5, 1.0]\n"
-                                                         "      targets:"),
-                  "analyses[0].design.cases", "in one load case"),
     "a point contact": (CONTACT_DESIGN.replace(
         "      circle: {center: [0.0, -0.048], radius: 0.048}\n",
         "      circle: {center: [0.0, -0.048], radius: 0.048}\n"
@@ -207,3 +204,15 @@ def test_a_contact_design_the_driver_cannot_solve_is_refused_at_its_key_path_and
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err
+
+
+def test_a_contact_design_file_with_two_variables_two_values_and_two_cases_validates():
+    # several variables, value goals and load cases are solved by the least-squares path
+    text = CONTACT_DESIGN.replace(
+        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n',
+        '        "model.chain[0].flexure.thickness": {min: 0.0005, max: 0.0008}\n'
+        '        "loads[0].tendon.tension": {min: 0.5, max: 2.0}\n').replace(
+        "max_stress, max: 1.0e8}", "max_stress, max: 1.0e8}\n"
+        "        - {quantity: contacts.object.separation, value: 0.03, case: 1}").replace(
+        "      targets:", "      cases: [0.8, 1.0]\n      targets:")
+    check_analyses(parse_scenario(text))

@@ -809,11 +809,15 @@ DESIGN = _object(
     "bounds so that the equilibrium meets the targets and minimises an objective, by IPOPT "
     "on the full-space problem (the variables and the coordinates, equilibrium as equality "
     "constraints) with exact derivatives; the optimum is verified by loading the optimal "
-    "design from rest. With contacts along flexures the design is one variable (finite min "
-    "and max that bracket the goal) solved for one target with a value on contact "
-    "equilibria (each a contact solve, started from the last), its other targets min/max "
-    "held at the answer, one load case, no minimize or stability_margin; verified as a "
-    "contact equilibrium and again with n + 2 terms (n raised while not accurate).",
+    "design from rest. With contacts along flexures the design meets its targets with a "
+    "value on contact equilibria (each a contact solve of every load case, started from the "
+    "last), every variable with finite min and max: one variable for one value in one case "
+    "by regula falsi (the bounds must bracket the goal), otherwise by a bounded "
+    "Levenberg-Marquardt iteration on the misses over their allowed changes with a "
+    "forward-difference Jacobian (the closest design in least squares, unreachable, where "
+    "the goals cannot all be met), each met to a hundredth of its allowed change; its other "
+    "targets min/max held at the answer, no minimize, fit or stability_margin; verified as "
+    "a contact equilibrium and again with n + 2 terms (n raised while not accurate).",
     {
         "variables": {
             "type": "object",

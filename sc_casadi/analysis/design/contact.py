@@ -5,17 +5,39 @@ it with a target force -- the other goals (a tip pose, a stress bound) held at t
 
 The contact layout (where the strip touches, solved for by the contact solver) is not a
 smooth function of the design inside one NLP, so this path of :func:`optimize_design` solves
-the design in the reduced space: each evaluation of the goal :math:`g(d)` is a contact
-equilibrium of the mechanism with design value :math:`d`, started from the last one's layout,
-and the design solves
+the design in the reduced space: each evaluation of the goals :math:`g(d)` is a contact
+equilibrium of the mechanism with design :math:`d` in every load case, started from the last
+one's layout, and the design solves
 
 .. math::
 
-    g(d) = g^*, \qquad d_{lo} \le d \le d_{hi},
+    g_i(d) = g_i^*, \qquad d_{lo} \le d \le d_{hi},
 
-by regula falsi with the Illinois weighting, kept inside the bracket the bounds give (the
-quantity at the two bounds must bracket the goal: a wrap that grows or shrinks with a strip's
-stiffness, a tendon's tension). The goal is met to a hundredth of its allowed change (below).
+for every goal with a value in every load case it holds in (its ``case``, or every case).
+
+* **One variable, one goal, one case**: regula falsi with the Illinois weighting, kept
+  inside the bracket the bounds give (the quantity at the two bounds must bracket the goal:
+  a wrap that grows or shrinks with a strip's stiffness, a tendon's tension).
+* **Otherwise** (several variables, several goals, several load cases): a bounded
+  Levenberg-Marquardt iteration on the misses scaled by their allowed changes,
+  :math:`r_i = (g_i(d) - g_i^*) / a_i`, in the variables scaled to :math:`[0, 1]` by their
+  bounds (:func:`_gauss_newton`). The layout is piecewise smooth in the design: the
+  Jacobian is by forward differences (step :data:`FD_STEP` of the span), each a contact
+  solve started from the point's layout, taken on the other side where the step changes the
+  contact pattern (a region or a concentrated force more or less), so that each column is
+  the derivative where the layout is fixed. A variable at a bound whose gradient points
+  outside stays there.
+
+**Convergence test** (both methods): every goal's miss within a hundredth of its allowed
+change (below). The least-squares iteration stops without it when no step lowers the sum of
+squared scaled misses by more than :data:`STALL` of it (its damping above 1e8, or a step
+below 1e-12 of the span) or after
+:data:`MAX_GN_ITERATIONS`: the answer is then the closest design within the bounds,
+``reachable`` False, the message naming the worst miss.
+
+**Load cases**: ``cases`` as for any design (load factors on ``loads`` or load lists); a
+variable ``cases.K.loads.I.fx`` sets case ``K``'s load only. ``contacts`` may also be one
+mapping per case (the same names): an object of another size in each case.
 
 **Quantities** (:data:`CONTACT_QUANTITIES`, the results' key paths of the contact, as
 results.json writes them per contact): for the contact ``NAME``
@@ -34,16 +56,17 @@ results.json writes them per contact): for the contact ``NAME``
 and the poses and stresses of the equilibrium: ``points.P.x``, ``.y``, ``.angle_deg``,
 ``frames.F.x`` ..., ``flexures.F.max_stress`` (a bound), ``.max_curvature``, ``.max_strain``.
 
-**Verification, the one way.** The answer is ``verified`` only if the contact equilibrium at
-the design is converged and stable (the contact solver's own verdict: no penetration on dense
-samples, no pull), every goal is met there (the equality within its allowed change, each
-bound held), and the design's truncation check holds: the mechanism solved again with two
-more terms in every smooth-curvature flexure gives every goal's quantity within its allowed
-change (:func:`~sc_casadi.analysis.design.refine.allowed_change`: a length ``tolerance``
-times the mechanism's characteristic length, an angle ``tolerance`` rad, anything else
-``tolerance`` of its size). Where it does not, every smooth flexure gets two terms more and
-the design is solved again, up to ``max_terms`` -- as any design is: a design never
-certifies its model's own error.
+**Verification, the one way.** The answer is ``verified`` only if the contact equilibrium of
+every case at the design is converged and stable (the contact solver's own verdict: no
+penetration on dense samples, no pull), every goal is met there (the equality within its
+allowed change, each bound held), and the design's truncation check holds: the mechanism
+solved again with two more terms in every smooth-curvature flexure gives every goal's
+quantity within its allowed change
+(:func:`~sc_casadi.analysis.design.refine.allowed_change`: a length ``tolerance`` times the
+mechanism's characteristic length, an angle ``tolerance`` rad, anything else ``tolerance``
+of its size). Where it does not, every smooth flexure gets two terms more and the design is
+solved again, up to ``max_terms`` -- as any design is: a design never certifies its model's
+own error.
 
 Examples
 --------
@@ -63,8 +86,11 @@ half its length; the small-deflection closed form :math:`s^* = L - EI/(FR)` asks
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import replace
 from types import MappingProxyType
+
+import numpy as np
 
 from ...errors import ModelError
 from ...model.assembly import Assembly
@@ -74,6 +100,7 @@ from ...solve.contact import solve_contact
 from ..defaults import REFINE_BY
 from .goals import DesignResult, Target, TargetReport, as_variables, goal_of, target_miss
 from .names import (
+    case_prefix,
     check_distinct,
     check_domain,
     model_name,
@@ -84,7 +111,8 @@ from .names import (
 from .refine import allowed_change
 
 __all__ = ["CONTACT_QUANTITIES", "contact_value", "check_contact_quantity",
-           "run_contact_design", "solve_contact_goal", "MAX_CONTACT_SOLVES"]
+           "run_contact_design", "solve_contact_goal", "solve_contact_design",
+           "MAX_CONTACT_SOLVES", "FD_STEP", "MAX_GN_ITERATIONS", "STALL"]
 
 #: The goals of one contact, ``contacts.NAME.<goal>`` (module docstring).
 CONTACT_QUANTITIES = ("separation", "contact_length", "wrap_angle", "wrap_angle_deg",
@@ -204,183 +232,432 @@ def _root(evaluate, lower, upper, goal, tol):
     return (x, fx, res), True, (f_lo + goal, f_hi + goal)
 
 
+def _case_loads(loads, cases):
+    """``(per case its loads, per case its load factor)``: ``cases`` None (the one case
+    ``loads``), or per case a load factor on ``loads`` or a load list."""
+    if cases is None:
+        return (tuple(loads or ()),), (1.0,)
+    if isinstance(cases, (str, bytes)) or not len(cases):
+        raise ModelError(f"cases must be a non-empty sequence of load factors or load lists, "
+                         f"got {cases!r}")
+    per, factors = [], []
+    for c in cases:
+        number = isinstance(c, (int, float)) and not isinstance(c, bool)
+        per.append(tuple(loads or ()) if number else tuple(c))
+        factors.append(float(c) if number else 1.0)
+    return tuple(per), tuple(factors)
+
+
+def _case_contacts(contacts, ncases):
+    """One mapping of contacts per load case: ``contacts`` a mapping (every case) or a
+    sequence of mappings with the same names (one per case: an object of another size in
+    each case)."""
+    if isinstance(contacts, Mapping):
+        return (contacts,) * ncases
+    per = tuple(contacts)
+    if len(per) != ncases or not all(isinstance(c, Mapping) for c in per):
+        raise ModelError(f"contacts is a mapping of contacts, or one mapping per load case "
+                         f"({ncases}); got {len(per)} item(s)")
+    names = set(per[0])
+    for k, c in enumerate(per):
+        if set(c) != names:
+            raise ModelError(f"the contacts of case {k} are {', '.join(sorted(c))}, case 0's "
+                             f"{', '.join(sorted(names))}: every case names the same contacts")
+    return per
+
+
+def _with_case(t, ncases):
+    """A target written ``cases.K.QUANTITY`` as the target of ``QUANTITY`` in case ``K``."""
+    case, rest = case_prefix(t.quantity, ncases)
+    if case is None:
+        if t.case is not None and not 0 <= t.case < ncases:
+            raise ModelError(f"{t.name!r}: case {t.case} is not a load case; there are "
+                             f"{ncases} (0 to {ncases - 1})")
+        return t
+    if t.case is not None and t.case != case:
+        raise ModelError(f"{t.name!r}: the quantity names case {case}, the target case "
+                         f"{t.case}; give one")
+    return replace(t, quantity=rest, case=case, label=t.label or t.name)
+
+
 def _check(mechanism, loads, variables, targets, contacts, objective, cases):
     if not isinstance(mechanism, Assembly):
         raise ModelError(f"a design needs a Chain or Mechanism, got "
                          f"{type(mechanism).__name__}")
-    if cases is not None and len(cases) != 1:
-        raise ModelError("a design with contacts along flexures takes one load case (a "
-                         f"contact solve per evaluation), got {len(cases)}; give one")
-    if cases is not None:
-        c = cases[0]
-        loads = tuple(loads) if isinstance(c, (int, float)) else tuple(c)
-        factor = float(c) if isinstance(c, (int, float)) else 1.0
-    else:
-        loads, factor = tuple(loads or ()), 1.0
-    check_loads(loads, mechanism)
+    per_loads, factors = _case_loads(loads, cases)
+    for ls in per_loads:
+        check_loads(ls, mechanism)
+    per_contacts = _case_contacts(contacts, len(per_loads))
     if objective:
-        raise ModelError("a design with contacts along flexures solves one variable for one "
-                         "goal (value); it takes no minimize: remove it, or the contacts")
+        raise ModelError("a design with contacts along flexures meets its goals (values, "
+                         "min/max) on contact equilibria; it takes no minimize: remove it, or "
+                         "the contacts")
     variables = as_variables(variables)
-    if len(variables) != 1:
-        raise ModelError(f"a design with contacts along flexures solves one variable for one "
-                         f"goal (the contact layout is the contact solver's, not inside the "
-                         f"design's NLP), got {len(variables)} variables; give one")
-    var = variables[0]
-    named = replace(var, name=model_name(var.name, mechanism, loads),
-                    tied=tuple(model_name(n, mechanism, loads) for n in var.tied))
-    if not (math.isfinite(named.lower) and math.isfinite(named.upper)
-            and named.lower < named.upper):
-        raise ModelError(f"variable {var.name!r}: a design with contacts needs finite bounds "
-                         f"with min < max (they must bracket the goal), got "
-                         f"[{named.lower:.6g}, {named.upper:.6g}]")
-    check_domain(named, mechanism)
-    resolved = [(named,) + resolve_variable(named, mechanism, [loads], [load_values(loads)])]
+    if not variables:
+        raise ModelError("a design with contacts along flexures needs a variable")
+    bases = [load_values(ls) for ls in per_loads]
+    named, resolved = [], []
+    for var in variables:
+        n = replace(var, name=model_name(var.name, mechanism, per_loads[0]),
+                    tied=tuple(model_name(t, mechanism, per_loads[0]) for t in var.tied))
+        if not (math.isfinite(n.lower) and math.isfinite(n.upper) and n.lower < n.upper):
+            raise ModelError(f"variable {var.name!r}: a design with contacts needs finite "
+                             f"bounds with min < max (its steps stay between them), got "
+                             f"[{n.lower:.6g}, {n.upper:.6g}]")
+        check_domain(n, mechanism)
+        resolved.append((n,) + resolve_variable(n, mechanism, list(per_loads), bases))
+        named.append(n)
     check_distinct(mechanism, resolved)
-    # the caller's Target objects kept where the name is the model's (reports find them)
-    targets = [replace(t, quantity=model_name(t.quantity, mechanism, loads),
-                       label=t.label or t.name)
-               if isinstance(t, Target) and model_name(t.quantity, mechanism, loads)
-               != t.quantity else t for t in targets or ()]
-    for t in targets:
+    checked = []
+    for t in targets or ():
         if not isinstance(t, Target):
             raise ModelError(f"targets are Target objects (Target.equal, .bound); got {t!r}")
+        t = _with_case(t, len(per_loads))
+        quantity = model_name(t.quantity, mechanism, per_loads[0])
+        if quantity != t.quantity:  # the caller's name kept for the reports
+            t = replace(t, quantity=quantity, label=t.label or t.name)
         if t.kind == "fit":
             raise ModelError(f"{t.name!r}: a design with contacts takes value and min/max "
                              "goals, not fit")
-        check_contact_quantity(mechanism, contacts, t.quantity)
-    for t in targets:
+        check_contact_quantity(mechanism, per_contacts[0], t.quantity)
         goal = [g for g in (t.value, t.lower, t.upper) if g is not None]
         if not all(math.isfinite(g) for g in goal):
             raise ModelError(f"{t.name!r}: its goal must be finite, got {goal_of(t)!r}")
-    equal = [t for t in targets if t.kind == "equal"]
-    if len(equal) != 1:
-        raise ModelError(f"a design with contacts along flexures solves its variable for one "
-                         f"goal with a value (the others min/max, checked at the answer); got "
-                         f"{len(equal)}")
-    return loads, factor, var, named, resolved[0][2], targets, equal[0]
+        checked.append(t)
+    if not any(t.kind == "equal" for t in checked):
+        raise ModelError("a design with contacts along flexures needs at least one goal with "
+                         "a value (the others min/max, checked at the answer); got none")
+    starts = [n.initial if n.initial is not None else min(max(start, n.lower), n.upper)
+              for (n, _, start) in resolved]
+    return per_loads, factors, per_contacts, variables, named, starts, checked
 
 
 def run_contact_design(mechanism, loads, variables, targets, contacts, *, objective=(),
                        cases=None, tolerance, refine=True, max_terms=MAX_TERMS, options=None):
-    """The design with contacts (module docstring): one variable solved for the one equality
-    goal, verified at ``n`` and ``n + 2``, ``n`` raised while not accurate; a
-    :class:`DesignResult` (``equilibria`` and ``resolved`` the contact equilibria at the
-    answer, ``iterations`` the contact solves)."""
-    loads, factor, var, named, start_value, targets, goal_t = _check(
+    """The design with contacts (module docstring): the variables solved for the goals with
+    a value in every load case they hold in, verified at ``n`` and ``n + 2``, ``n`` raised
+    while not accurate; a :class:`DesignResult` (``equilibria`` and ``resolved`` the contact
+    equilibria of every case at the answer, ``iterations`` the contact solves).
+
+    ``cases`` (optional) are load factors on ``loads`` or load lists; ``contacts`` is one
+    mapping for every case or one per case (the same names)."""
+    per_loads, factors, per_contacts, variables, named, starts, targets = _check(
         mechanism, loads, variables, targets, contacts, objective, cases)
+    ncases = len(per_loads)
 
-    def build(x, rounds):
-        return with_design(with_more_terms(mechanism, REFINE_BY * rounds),
-                           loads, {n: x for n in named.names})
+    def build(values, rounds, k):
+        mine = {}
+        for var, n in zip(variables, named):
+            for name in n.names:
+                case, rest = case_prefix(name, ncases)
+                if case is None or case == k:
+                    mine[rest] = values[var.name]
+        return with_design(with_more_terms(mechanism, REFINE_BY * rounds), per_loads[k],
+                           mine)
 
-    return solve_contact_goal(build, var.name, (named.lower, named.upper), targets, goal_t,
-                              contacts, start=named.initial if named.initial is not None
-                              else start_value, factor=factor, tolerance=tolerance,
-                              refine=refine, max_terms=max_terms, options=options)
+    spec = [(var.name, n.lower, n.upper, x) for var, n, x in zip(variables, named, starts)]
+    return solve_contact_design(build, spec, targets, per_contacts, factors=factors,
+                                tolerance=tolerance, refine=refine, max_terms=max_terms,
+                                options=options)
 
 
 def solve_contact_goal(build, name, bounds, targets, goal, contacts, *, start=math.nan,
                        factor=1.0, tolerance, refine=True, max_terms=MAX_TERMS, options=None):
-    """The engine of :func:`run_contact_design`: ``build(x, rounds)`` -> ``(assembly,
-    loads)`` at design value ``x`` with ``REFINE_BY * rounds`` more terms in every smooth
-    flexure; the variable ``name`` in ``bounds`` solved for the equality target ``goal``
-    (one of ``targets``, every one reported and checked at ``n`` and ``n + 2``); a
+    """One variable ``name`` in ``bounds`` solved for the equality target ``goal`` (one of
+    ``targets``, the only one with a value) in one load case: :func:`solve_contact_design`
+    with ``build(x, rounds)`` -> ``(assembly, loads)`` at design value ``x``; a
     :class:`DesignResult`."""
+    if [t for t in targets if t.kind == "equal"] != [goal]:
+        raise ModelError(f"solve_contact_goal solves for its goal {goal.name!r}, the one "
+                         "target with a value among targets")
     lower, upper = (float(b) for b in bounds)
-    length = build(lower, 0)[0].characteristic_length()
+    return solve_contact_design(lambda values, rounds, k: build(values[name], rounds),
+                                [(name, lower, upper, start)], targets, (contacts,),
+                                factors=(float(factor),), tolerance=tolerance, refine=refine,
+                                max_terms=max_terms, options=options)
+
+
+def _rows(targets, ncases):
+    """The goals with a value, per case they hold in: ``[(target, case), ...]``."""
+    return [(t, k) for t in targets if t.kind == "equal"
+            for k in ((t.case,) if t.case is not None else range(ncases))]
+
+
+def _layout(results):
+    """The contact pattern of every case: per contact its count of regions and of
+    concentrated forces (the design is smooth where it does not change)."""
+    return tuple(tuple((len(e["regions"]), sum(f["kind"] == "concentrated" for f in e["forces"]))
+                       for e in r.contacts.values()) for r in results)
+
+
+def solve_contact_design(build, variables, targets, contacts, *, factors=(1.0,), tolerance,
+                         refine=True, max_terms=MAX_TERMS, options=None):
+    r"""The engine of every design with contacts along flexures (module docstring).
+
+    Parameters
+    ----------
+    build : callable
+        ``build(values, rounds, k)`` -> ``(assembly, loads)`` of load case ``k`` with the
+        design ``values`` (``{name: value}``) and ``REFINE_BY * rounds`` more terms in every
+        smooth-curvature flexure.
+    variables : sequence of (name, lower, upper, start)
+        Finite bounds; a NaN start is the middle of the bounds.
+    targets : sequence of Target
+        Goals with a value (solved for) and bounds (checked at the answer), each in every
+        case or in its ``case``.
+    contacts : sequence of mappings
+        The contacts of each case.
+    factors : sequence of float
+        Each case's load factor.
+
+    Returns
+    -------
+    DesignResult
+    """
+    ncases = len(factors)
+    names = tuple(v[0] for v in variables)
+    lower = [float(v[1]) for v in variables]
+    upper = [float(v[2]) for v in variables]
+    start = {v[0]: (0.5 * (v[1] + v[2]) if not math.isfinite(v[3]) else float(v[3]))
+             for v in variables}
+    rows = _rows(targets, ncases)
+    length = build(start, 0, 0)[0].characteristic_length()
+    allowed = [allowed_change(t.quantity, (t.value,), tolerance, length) for t, _ in rows]
     solves, rounds = [0], 0
 
-    def solve(x, r, warm=None):
-        a, ls = build(x, r)
+    def solve(values, r, k, warm=None):
+        a, ls = build(values, r, k)
         solves[0] += 1
-        return solve_contact(a, ls, contacts, options=options, load_factor=factor,
-                             start=warm), a, ls
+        return solve_contact(a, ls, contacts[k], options=options, load_factor=factors[k],
+                             start=_warm(warm, a, contacts[k]))
 
-    def answer(res, fine, assembly, loads, solved, reachable, message, x=math.nan):
-        return _answer(name, start, targets, res, fine, loads, assembly, solves[0], rounds,
-                       tolerance, length, solved, reachable, message, x=x, factor=factor)
+    def solve_all(values, r, warm=None):
+        out = []
+        for k in range(ncases):
+            res = solve(values, r, k, None if warm is None else warm[k])
+            if not res.converged:
+                raise _Failed(values, res)
+            out.append(res)
+        return out
 
     while True:
-        last = {}
-
-        def evaluate(x, r=rounds, last=last):
-            res, _, _ = solve(x, r, last.get("res"))
-            if not res.converged:
-                raise _Failed(x, res)
-            last["res"] = res
-            return contact_value(res, goal.quantity), res
-
-        allowed = allowed_change(goal.quantity, (goal.value,), tolerance, length)
-        here, loads_here = build(lower, rounds)
         try:
-            found, bracketed, ends = _root(evaluate, lower, upper, goal.value, 0.01 * allowed)
+            if len(variables) == 1 and len(rows) == 1:
+                found = _bracketed(solve_all, names[0], lower[0], upper[0], rows[0],
+                                   0.01 * allowed[0], rounds)
+            else:
+                found = _gauss_newton(solve_all, names, lower, upper, start, rows, allowed,
+                                      rounds)
         except _Failed as exc:
-            return answer(None, None, here, loads_here, False, True,
-                          f"the contact solve at {name} = {exc.x:.9g} failed: "
-                          f"{exc.res.message or 'no reason given'}")
-        if not bracketed:
-            return answer(None, None, here, loads_here, False, False,
-                          f"the bounds do not bracket the goal: {goal.name} is {ends[0]:.6g} "
-                          f"at {name} = {lower:.6g} and {ends[1]:.6g} at {upper:.6g}, the "
-                          f"goal {goal.value:.6g}; widen the bounds (or move them so that "
-                          "the goal lies between)")
-        x, _, res = found
-        fine, _, _ = solve(x, rounds + 1)  # from rest: n + 2 has other coordinates
-        design_assembly, design_loads = build(x, rounds)
-        out = answer(res, fine, design_assembly, design_loads, True, True, "", x=x)
-        grow = [e for e in design_assembly.elements if is_smooth_curvature(e)
+            where = ", ".join(f"{n} = {exc.x[n]:.9g}" for n in names)
+            return _answer(names, start, targets, None, None, build, {n: math.nan
+                                                                      for n in names},
+                           factors, solves[0], rounds, tolerance, length, False, True,
+                           f"the contact solve at {where} failed: "
+                           f"{exc.res.message or 'no reason given'}")
+        values, results, solved, reachable, message, method = found
+        if results is None:
+            return _answer(names, start, targets, None, None, build, values, factors,
+                           solves[0], rounds, tolerance, length, solved, reachable, message)
+        fine = []  # from rest: n + 2 has other coordinates
+        for k in range(ncases):
+            fine.append(solve(values, rounds + 1, k))
+        out = _answer(names, start, targets, results, fine, build, values, factors, solves[0],
+                      rounds, tolerance, length, solved, reachable, message, method=method)
+        grow = [e for e in out.assembly.elements if is_smooth_curvature(e)
                 and e.n + REFINE_BY <= max_terms]
-        if out.accuracy["within_tolerance"] or not refine or not grow or not (
-                res.converged and res.stable):
+        if out.accuracy["within_tolerance"] or not refine or not grow or not all(
+                r.converged and r.stable for r in results):
             return out
         rounds += 1
+        start = dict(values)
 
 
-def _answer(name, start, targets, res, fine, loads, assembly, solves, rounds,
-            tolerance, length, solved, reachable, message, x=math.nan, factor=1.0):
-    """The :class:`DesignResult` of a contact design: every goal reported at ``res`` (``n``)
-    and its change to ``fine`` (``n + 2``), the verdict and its words."""
+def _warm(start, assembly, contacts):
+    """``start`` where its layouts fit ``assembly`` (each contacted strip's pieces add up to
+    its length), else None: a layout's boundaries are arc lengths of the strip it was solved
+    on, so a design that changes a strip's length starts from rest."""
+    if start is None:
+        return None
+    for name, c in contacts.items():
+        layout = start.layouts.get(start.aliases.get(name, name))
+        if layout is None:
+            continue
+        total = sum(pc.length for pc in layout.pieces)
+        if abs(total - assembly.element(c.flexure).length) > 1e-12 * max(1.0, total):
+            return None
+    return start
+
+
+def _bracketed(solve_all, name, lower, upper, row, tol, rounds):
+    """One variable for one goal in one case: regula falsi inside the bounds."""
+    t, k = row
+    last = {}
+
+    def evaluate(x):
+        results = solve_all({name: x}, rounds, last.get("res"))
+        last["res"] = results
+        return contact_value(results[k], t.quantity), results
+
+    found, bracketed, ends = _root(evaluate, lower, upper, t.value, tol)
+    method = "contact root find"
+    if not bracketed:
+        return ({name: math.nan}, None, False, False,
+                f"the bounds do not bracket the goal: {t.name} is {ends[0]:.6g} at {name} = "
+                f"{lower:.6g} and {ends[1]:.6g} at {upper:.6g}, the goal {t.value:.6g}; widen "
+                "the bounds (or move them so that the goal lies between)", method)
+    x, _, results = found
+    return {name: x}, results, True, True, "", method
+
+
+#: The scaled step of a forward difference (of the span between the bounds).
+FD_STEP = 1e-6
+#: Gauss-Newton iterations one design may spend.
+MAX_GN_ITERATIONS = 40
+#: An accepted step that lowers the sum of squared misses by less than this share of it ends
+#: the iteration (the closest design: no step makes progress).
+STALL = 1e-8
+
+
+def _gauss_newton(solve_all, names, lower, upper, start, rows, allowed, rounds):
+    r"""The variables for the goals with a value: a bounded Levenberg-Marquardt iteration on
+    the scaled misses :math:`r_i = (g_i(d) - g_i^*) / a_i` (:math:`a_i` a goal's allowed
+    change) in the variables scaled to :math:`u \in [0, 1]^m` by their bounds. Each
+    evaluation is a contact solve of every case, started from the last accepted one's layout.
+    The Jacobian is by forward differences of step ``FD_STEP`` (toward the inside of the
+    bounds), each a contact solve started from the point's layout; a column whose step
+    changes the contact pattern (a region or a concentrated force more or less: where the
+    design is not smooth) is taken on the other side. A variable at a bound whose gradient
+    points outside is held there (the step is the free variables'). The goals are met when
+    every :math:`|r_i| \le 0.01`; the iteration stops without them when no step lowers
+    :math:`\|r\|^2` by more than :data:`STALL` of it (a damping above 1e8, or a step below
+    1e-12): the closest the bounds allow, in least squares."""
+    m = len(names)
+    span = np.array(upper) - np.array(lower)
+
+    def values_of(u):
+        return {n: float(lo + ui * s) for n, lo, ui, s in zip(names, lower, u, span)}
+
+    def misses(results):
+        return np.array([(contact_value(results[k], t.quantity) - t.value) / a
+                         for (t, k), a in zip(rows, allowed)])
+
+    u = np.clip((np.array([start[n] for n in names]) - np.array(lower)) / span, 0.0, 1.0)
+    results = solve_all(values_of(u), rounds)
+    r = misses(results)
+    mu, method = 1e-3, "contact least squares"
+    for _ in range(MAX_GN_ITERATIONS):
+        if np.max(np.abs(r)) <= 0.01:
+            return values_of(u), results, True, True, "", method
+        pattern, jac = _layout(results), np.empty((len(rows), m))
+        for j in range(m):
+            for side in ((1.0, -1.0) if u[j] + FD_STEP <= 1.0 else (-1.0, 1.0)):
+                du = np.zeros(m)
+                du[j] = side * FD_STEP
+                if not 0.0 <= u[j] + du[j] <= 1.0:
+                    continue
+                try:
+                    stepped = solve_all(values_of(u + du), rounds, results)
+                except _Failed:
+                    continue
+                jac[:, j] = (misses(stepped) - r) / du[j]
+                if _layout(stepped) == pattern:
+                    break
+        grad = jac.T @ r
+        free = ~(((u <= 0.0) & (grad > 0)) | ((u >= 1.0) & (grad < 0)))
+        moved = stalled = False
+        while mu <= 1e8:
+            step = np.zeros(m)
+            if free.any():
+                jf = jac[:, free]
+                h = jf.T @ jf
+                step[free] = np.linalg.solve(h + mu * np.diag(np.maximum(np.diag(h), 1e-12)),
+                                             -jf.T @ r)
+            trial = np.clip(u + step, 0.0, 1.0)
+            if np.max(np.abs(trial - u)) < 1e-12:
+                break
+            try:
+                res_t = solve_all(values_of(trial), rounds, results)
+                r_t = misses(res_t)
+            except _Failed:
+                mu *= 10.0
+                continue
+            if r_t @ r_t < r @ r:
+                stalled = r @ r - r_t @ r_t <= STALL * (r @ r)
+                u, results, r, mu, moved = trial, res_t, r_t, max(mu / 3.0, 1e-9), True
+                break
+            mu *= 10.0
+        if not moved or stalled:
+            break
+    if np.max(np.abs(r)) <= 0.01:
+        return values_of(u), results, True, True, "", method
+    worst = int(np.argmax(np.abs(r)))
+    t, k = rows[worst]
+    return (values_of(u), results, True, False,
+            f"the goals cannot all be met within the bounds: the closest design (least squares "
+            f"of the misses over their allowed changes) misses {t.name} in case {k} by "
+            f"{abs(r[worst]) * allowed[worst]:.3g}", method)
+
+
+def _answer(names, start, targets, results, fines, build, values, factors, solves, rounds,
+            tolerance, length, solved, reachable, message, method=""):
+    """The :class:`DesignResult` of a contact design: every goal reported in every case it
+    holds in at ``results`` (``n``) and its change to ``fines`` (``n + 2``), the verdict and
+    its words."""
+    ncases = len(factors)
     notes = [message] if message else []
     reports, rows, ok = [], [], solved
+
+    def value(res, t):
+        return contact_value(res, t.quantity) if res is not None and res.converged \
+            else math.nan
+
     for t in targets:
-        a = contact_value(res, t.quantity) if res is not None and res.converged else math.nan
-        b = contact_value(fine, t.quantity) if fine is not None and fine.converged else math.nan
+        cases = (t.case,) if t.case is not None else tuple(range(ncases))
+        a = [value(None if results is None else results[k], t) for k in cases]
+        b = [value(None if fines is None else fines[k], t) for k in cases]
         goal = [g for g in (t.value, t.lower, t.upper) if g is not None]
-        allowed = allowed_change(t.quantity, [v for v in (a, b, *goal) if math.isfinite(v)],
-                                 tolerance, length)
-        miss = target_miss(t, [a]) if math.isfinite(a) else math.nan
-        met = miss <= (allowed if t.kind == "equal" else 0.0)
-        if stressed_flexure(t.quantity) is not None and math.isfinite(a):
-            met = abs(a) <= t.upper
-        change = abs(b - a)
-        rows.append({"quantity": t.quantity, "cases": [0], "estimate": [change], "refined": [b],
-                     "allowed": [allowed], "within_tolerance": bool(change <= allowed)})
+        allowed = [allowed_change(t.quantity, [v for v in (ak, bk, *goal) if math.isfinite(v)],
+                                  tolerance, length) for ak, bk in zip(a, b)]
+        finite = all(math.isfinite(v) for v in a)
+        miss = target_miss(t, a) if finite else math.nan
+        met = miss <= (min(allowed) if t.kind == "equal" else 0.0)
+        if stressed_flexure(t.quantity) is not None and finite:
+            met = max(abs(v) for v in a) <= t.upper
+        change = [abs(bk - ak) for ak, bk in zip(a, b)]
+        rows.append({"quantity": t.quantity, "cases": list(cases), "estimate": change,
+                     "refined": b, "allowed": allowed,
+                     "within_tolerance": bool(all(c <= al for c, al in zip(change, allowed)))})
         active = t.kind == "equal" or any(
-            bnd is not None and abs(a - bnd) <= 1e-6 * max(1.0, abs(bnd))
-            for bnd in (t.lower, t.upper))
-        reports.append(TargetReport(t.name, t.kind, goal_of(t), (0,), (a,), None, bool(active),
-                                    miss, t))
+            bnd is not None and abs(v - bnd) <= 1e-6 * max(1.0, abs(bnd))
+            for bnd in (t.lower, t.upper) for v in a)
+        reports.append(TargetReport(t.name, t.kind, goal_of(t), cases, tuple(a), None,
+                                    bool(active), miss, t))
         if solved and not met:
             ok = False
-            notes.append(f"a target is not met: {t.name} is {a:.9g}, goal "
-                         f"{_bound_text(t)} "
+            notes.append(f"a target is not met: {t.name} is "
+                         f"{', '.join(f'{v:.9g}' for v in a)}, goal {_bound_text(t)} "
                          f"(missed by {miss:.3g})")
-        if solved and not change <= allowed:
+        if solved and not rows[-1]["within_tolerance"]:
             ok = False
-            notes.append(f"{t.name}: {a:.9g} at the design's n changes by {change:.3g} with "
-                         f"two terms more, above the {allowed:.3g} the tolerance "
-                         f"{tolerance:g} allows")
-    stable = bool(res is not None and res.converged and res.stable)
+            notes.append(f"{t.name}: {', '.join(f'{v:.9g}' for v in a)} at the design's n "
+                         f"changes by {max(change):.3g} with two terms more, above the "
+                         f"{min(allowed):.3g} the tolerance {tolerance:g} allows")
+    stable = bool(results is not None and all(r.converged and r.stable for r in results))
     if solved and not stable:
         ok = False
+        bad = [r.message for r in results or () if not (r.converged and r.stable)]
         notes.append("the contact equilibrium at the design is not a stable contact "
-                     f"equilibrium: {res.message}")
-    if solved and fine is not None and not fine.converged:
+                     f"equilibrium: {'; '.join(bad)}")
+    fine_ok = fines is not None and all(f.converged for f in fines)
+    if solved and fines is not None and not fine_ok:
         ok = False
-        notes.append(f"the check with two terms more did not converge: {fine.message}")
-    within = bool(solved and all(r["within_tolerance"] for r in rows)
-                  and fine is not None and fine.converged)
+        notes.append("the check with two terms more did not converge: "
+                     + "; ".join(f.message for f in fines if not f.converged))
+    within = bool(solved and all(r["within_tolerance"] for r in rows) and fine_ok)
+    design = {n: (v if math.isfinite(v) else start[n]) for n, v in values.items()}
+    built = [build(design, rounds, k) for k in range(ncases)]
+    assembly = built[0][0]
     n = {e.name: e.n for e in assembly.elements if is_smooth_curvature(e)}
     acc = {"tolerance": tolerance, "within_tolerance": within, "n": n, "refinements": rounds,
            "targets": rows, "method": "each goal again with n + 2 terms in every "
@@ -389,17 +666,18 @@ def _answer(name, start, targets, res, fine, loads, assembly, solves, rounds,
     if solved and not within and rounds:
         notes.append(f"not accurate at its n (n raised {rounds} time"
                      f"{'s' if rounds != 1 else ''})")
-    value = float(x)
-    equilibria = (res,) if res is not None else ()
+    equilibria = tuple(results) if results is not None else ()
     return DesignResult(
-        values=MappingProxyType({name: value}), assembly=assembly, loads=(tuple(loads),),
-        equilibria=equilibria, resolved=equilibria, objective=0.0, targets=tuple(reports),
-        ipopt_status="contact root find" if solved else "not solved", iterations=solves,
+        values=MappingProxyType({k: float(v) for k, v in values.items()}), assembly=assembly,
+        loads=tuple(tuple(ls) for _, ls in built), equilibria=equilibria, resolved=equilibria,
+        objective=0.0, targets=tuple(reports),
+        ipopt_status=method if solved else "not solved",
+        iterations=solves,
         history=MappingProxyType({"objective": (), "infeasibility": (),
                                   "dual_infeasibility": ()}),
         solved=solved, verified=ok, converged=ok, stable=stable, message="; ".join(notes),
-        reachable=reachable, load_factors=(factor,),
-        start_values=MappingProxyType({name: float(start)}),
+        reachable=reachable, load_factors=tuple(factors),
+        start_values=MappingProxyType({k: float(v) for k, v in start.items()}),
         accuracy=MappingProxyType(acc))
 
 
@@ -409,4 +687,3 @@ def _bound_text(t):
     if t.lower is None:
         return f"<= {t.upper:.9g}"
     return f">= {t.lower:.9g}" if t.upper is None else f"in [{t.lower:.9g}, {t.upper:.9g}]"
-

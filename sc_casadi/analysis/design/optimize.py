@@ -89,11 +89,13 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         The most terms a flexure gets by ``refine``.
     contacts : mapping of str to StripContact, optional
         Contacts along flexures (:mod:`sc_casadi.model.contact_along`): the design is solved
-        on contact equilibria (:mod:`~sc_casadi.analysis.design.contact`): one variable with
-        finite bounds solved for one equality target (``contacts.NAME.separation``,
-        ``.contact_length``, ``.wrap_angle``, ``.resultant``, ``.peak_force``, or a pose),
-        bounds (a stress) held at the answer, no objective, one load case; verified at
-        ``n`` and ``n + 2`` like any design.
+        on contact equilibria (:mod:`~sc_casadi.analysis.design.contact`): variables with
+        finite bounds solved for the equality targets (``contacts.NAME.separation``,
+        ``.contact_length``, ``.wrap_angle``, ``.resultant``, ``.peak_force``, or a pose)
+        in every case they hold in -- one variable for one goal in one case by regula
+        falsi, otherwise by bounded least squares over contact solves --, bounds (a
+        stress) held at the answer, no objective; one mapping for every case or one per
+        case; verified at ``n`` and ``n + 2`` like any design.
 
     Returns
     -------

@@ -336,44 +336,36 @@ def design_spec(scenario, analysis):
 
 
 def _check_contact_design(opts, doc, here):
-    """A design of a model with contacts along flexures is one variable solved for one
-    ``value`` target on contact equilibria (:mod:`sc_casadi.analysis.design.contact`), its
-    other targets ``min``/``max`` held at the answer: else a ScenarioError at the key that
-    breaks it, with the fix."""
-    why = ("with contacts along flexures a design solves one variable for one value target "
-           "on contact equilibria (the contact layout is the contact solver's, not inside "
-           "the design's NLP)")
-    variables = opts["variables"]
-    if len(variables) != 1:
-        raise doc.error(here + ("variables",), f"{why}; it has {len(variables)} variables: "
-                                               "keep one")
-    text, bounds = next(iter(variables.items()))
-    for key in ("min", "max"):
-        if not math.isfinite(bounds[key]):
-            raise doc.error(here + ("variables", text, key), f"{why}: its {key} must be "
-                                                             "finite (the bounds bracket the "
-                                                             "goal)")
-    if not bounds["min"] < bounds["max"]:
-        raise doc.error(here + ("variables", text), f"{why}: give min < max (the bounds "
-                                                    "bracket the goal)")
-    for key, fix in (("minimize", "remove it (the goal's value decides the variable)"),
+    """A design of a model with contacts along flexures meets its value targets on contact
+    equilibria (:mod:`sc_casadi.analysis.design.contact`: one variable for one value in one
+    case by a bracketed root find, else a bounded least-squares iteration), its ``min``/``max``
+    targets held at the answer: else a ScenarioError at the key that breaks it, with the
+    fix."""
+    why = ("with contacts along flexures a design meets its value targets on contact "
+           "equilibria (the contact layout is the contact solver's, not inside the design's "
+           "NLP)")
+    for text, bounds in opts["variables"].items():
+        for key in ("min", "max"):
+            if not math.isfinite(bounds[key]):
+                raise doc.error(here + ("variables", text, key), f"{why}: its {key} must be "
+                                                                 "finite (the design's steps "
+                                                                 "stay between the bounds)")
+        if not bounds["min"] < bounds["max"]:
+            raise doc.error(here + ("variables", text), f"{why}: give min < max (the "
+                                                        "design's steps stay between them)")
+    for key, fix in (("minimize", "remove it (the goals' values decide the variables)"),
                      ("stability_margin", "remove it (the contact solver's verdict holds the "
                                           "answer stable)")):
         if opts.get(key):
             raise doc.error(here + (key,), f"{why}; it takes no {key}: {fix}")
-    if len(opts.get("cases") or [1.0]) != 1:
-        raise doc.error(here + ("cases",), f"{why}, in one load case; give one load factor "
-                                           "(or remove cases)")
     targets = opts.get("targets") or []
     for i, t in enumerate(targets):
         if "fit" in t:
             raise doc.error(here + ("targets", i, "fit"), f"{why}; it takes value and "
                                                           "min/max targets, not fit")
-    values = [i for i, t in enumerate(targets) if "value" in t]
-    if len(values) != 1:
-        where = here + (("targets", values[1]) if len(values) > 1 else ("targets",))
-        raise doc.error(where, f"{why}; it has {len(values)} targets with a value: give "
-                               "exactly one (the others min/max)")
+    if not any("value" in t for t in targets):
+        raise doc.error(here + ("targets",), f"{why}; it has no target with a value: give at "
+                                             "least one (the others min/max)")
 
 
 def engine_values(data, variables):
