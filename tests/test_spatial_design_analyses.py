@@ -107,7 +107,7 @@ def test_spatial_design_refuses_what_it_cannot_hold_naming_the_fix():
                                          "spatial models yet"):
         optimize_design(blade(), loads, {"elements.blade.width": (1e-3, 0.05)},
                         [Target.bound("flexures.blade.max_stress", upper=1e8)])
-    with pytest.raises(ModelError, match="a spatial pose's component is x, y or z"):
+    with pytest.raises(ModelError, match="a spatial pose.s component is x, y, z, rotation"):
         optimize_design(blade(), loads, {"elements.blade.width": (1e-3, 0.05)},
                         [Target.equal("points.tip.angle_deg", 1.0)])
     with pytest.raises(ModelError, match="its numbers are flexure.length, flexure.EI_y"):

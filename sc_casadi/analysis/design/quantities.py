@@ -22,10 +22,23 @@ Each is a function of one case's coordinates :math:`q`, parameters :math:`p`, lo
 * a callable ``fun(q, p, v)`` of CasADi symbols returning a scalar, for anything else.
 
 On a spatial model (``space == "spatial"``) a pose's components are ``x``, ``y``, ``z`` (its
-position) and the compliance and stiffness are the 6 x 6's, ``compliance.N.a`` for ``a`` of
-``x``, ``y``, ``z``, ``rx``, ``ry``, ``rz`` (:func:`~sc_casadi.model.spatial.twist_jacobian`:
-small rotations in world axes), ``compliance.N.a_b`` off the diagonal; a stress bound is
-refused there (not held yet).
+position), ``rotation[I][J]`` (an entry of its rotation matrix :math:`R`, as the results
+write it), ``quaternion[K]`` (the results' unit quaternion :math:`[w, x, y, z]`,
+:math:`w = \tfrac12\sqrt{1 + \operatorname{tr} R} \ge 0`, :math:`x = (R_{21} - R_{12})/(4w)`
+and cyclically: smooth for a rotation below 180 degrees) and ``angle_x_deg``,
+``angle_y_deg``, ``angle_z_deg``, the angle about a world axis :math:`a` (with the other two
+:math:`b, c` in cyclic order)
+
+.. math::
+
+    \theta_a = \operatorname{atan2}(R_{cb} - R_{bc},\; R_{bb} + R_{cc}) \quad [\deg],
+
+exact for a rotation about that axis (any angle in :math:`(-180, 180)`) and the rotation
+vector's component along it to first order for any small rotation; the compliance and
+stiffness are the 6 x 6's, ``compliance.N.a`` for ``a`` of ``x``, ``y``, ``z``, ``rx``,
+``ry``, ``rz`` (:func:`~sc_casadi.model.spatial.twist_jacobian`: small rotations in world
+axes), ``compliance.N.a_b`` off the diagonal; a stress bound is refused there (not held
+yet).
 
 Per-case quantities are taken in every case unless the name starts ``cases.K.`` (case
 ``K`` only). :func:`check_quantity` refuses a name outside this vocabulary and
@@ -33,6 +46,7 @@ Per-case quantities are taken in every case unless the name starts ``cases.K.`` 
 """
 
 import math
+import re
 from collections.abc import Sequence
 
 import casadi as ca
@@ -156,12 +170,8 @@ class CaseFunctions:
             if parts[1] not in poses:
                 raise ModelError(f"{name!r}: no {parts[0][:-1]} named {parts[1]!r}; "
                                  f"{parts[0]} are {', '.join(poses) or '(none)'}")
-            if self.spatial:  # (rotation, position): its position's components
-                if parts[2] not in ("x", "y", "z"):
-                    raise ModelError(f"{name!r}: a spatial pose's component is x, y or z "
-                                     "(its rotation is not a design quantity yet: target "
-                                     "the position of a point on the body instead)")
-                return poses[parts[1]][1]["xyz".index(parts[2])]
+            if self.spatial:  # (rotation, position)
+                return _spatial_pose_quantity(name, poses[parts[1]], parts[2])
             if parts[2] == "angle_deg":  # the results' spelling, in degrees
                 return poses[parts[1]][2] * (180.0 / math.pi)
             if parts[2] == "angle":
@@ -219,6 +229,37 @@ class CaseFunctions:
         kkt = ca.blockcat([[self.H, self.A.T], [self.A, ca.SX(nc, nc)]])
         rhs = ca.vertcat(jac.T, ca.SX(nc, jac.shape[0]))
         return ca.mtimes(jac, ca.solve(kkt, rhs)[:nq, :])
+
+
+_ROTATION_ENTRY = re.compile(r"rotation\[([0-2])\]\[([0-2])\]$")
+_QUATERNION_ENTRY = re.compile(r"quaternion\[([0-3])\]$")
+#: The world axis of a spatial pose's ``angle_x_deg`` ..., and the two others (cyclic).
+_ANGLE_AXES = {"angle_x_deg": (1, 2), "angle_y_deg": (2, 0), "angle_z_deg": (0, 1)}
+
+
+def _spatial_pose_quantity(name, pose, what):
+    """A spatial pose's component ``what`` (the module docstring's formulas)."""
+    rot, xyz = pose
+    if what in ("x", "y", "z"):
+        return xyz["xyz".index(what)]
+    m = _ROTATION_ENTRY.match(what)
+    if m:
+        return rot[int(m[1]), int(m[2])]
+    m = _QUATERNION_ENTRY.match(what)
+    if m:
+        w = 0.5 * ca.sqrt(1.0 + rot[0, 0] + rot[1, 1] + rot[2, 2])
+        k = int(m[1])
+        if k == 0:
+            return w
+        i, j = ((2, 1), (0, 2), (1, 0))[k - 1]
+        return (rot[i, j] - rot[j, i]) / (4.0 * w)
+    if what in _ANGLE_AXES:
+        b, c = _ANGLE_AXES[what]
+        return ca.atan2(rot[c, b] - rot[b, c], rot[b, b] + rot[c, c]) * (180.0 / math.pi)
+    raise ModelError(f"{name!r}: a spatial pose's component is x, y, z, rotation[I][J] (I, J "
+                     "in 0..2: an entry of its rotation matrix), quaternion[K] (K in 0..3: "
+                     "w, x, y, z) or angle_x_deg, angle_y_deg, angle_z_deg (its angle about "
+                     "a world axis, degrees)")
 
 
 def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
