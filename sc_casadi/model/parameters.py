@@ -28,7 +28,8 @@ A spatial assembly (``space == "spatial"``) names its numbers alike: ``base.x`` 
 ``.axis_x`` ``.axis_y`` ``.axis_z`` ``.stiffness`` ``.rest_angle``, a point's ``.at_x``
 ``.at_y`` ``.at_z`` (``.s``), a force's ``loads.I.fx`` ``.fy`` ``.fz``, a moment's ``.mx``
 ``.my`` ``.mz``, gravity's ``.gx`` ``.gy`` ``.gz``; :func:`with_parameters` rebuilds its
-flexures and points from ``p`` (the other numbers must keep their values).
+elements, points, springs and bases from ``p`` (a constraint's numbers must keep their
+values).
 
 and maps them back: :func:`with_parameters` rebuilds the assembly that a parameter vector
 describes (the inverse of ``parameters()``), as
@@ -119,36 +120,55 @@ def _spatial_rebuilt(assembly, p):
     number of ``p`` must equal the assembly's (a ModelError naming it)."""
     names, old = _spatial_names(assembly), assembly.parameters()
     values = dict(zip(names, (float(x) for x in p)))
-    kept = [n for n, a, b in zip(names, old, p) if a != b and not (
-        n.startswith("points.") or (n.startswith("elements.") and n.split(".")[1] in {
-            e.name for e in _spatial_elements(assembly) if e.kind == "flexure"}))]
+    before = dict(zip(names, (float(x) for x in old)))
+    kept = [n for n, a, b in zip(names, old, p) if a != b and n.startswith("constraints.")]
     if kept:
-        raise ModelError(f"{kept[0]!r} is not a number a spatial design can vary yet (a "
-                         "flexure's numbers and the points' are)")
+        raise ModelError(f"{kept[0]!r} is not a number a spatial design can vary (move the "
+                         "points the constraint joins instead)")
 
     def flexure(e):
-        if e.kind != "flexure":
-            return e
-        v = [values[f"elements.{e.name}.{f}"] for f in _SPATIAL_FIELDS["flexure"]]
+        v = [values[f"elements.{e.name}.{f}"] for f in _SPATIAL_FIELDS[e.kind]]
+        if e.kind == "pin":
+            return replace(e, axis=tuple(v[:3]), stiffness=v[3],
+                           rest_angle_deg=math.degrees(v[4]))
+        if e.kind == "link":  # its length or DH numbers; a default com follows them
+            d, th, a, al, mass, *com = v
+            default = e.com is None and all(abs(c - before[f"elements.{e.name}.com_{x}"])
+                                            <= 1e-15 * max(1.0, abs(c))
+                                            for c, x in zip(com, "xyz"))
+            dh = None if e.dh is None and d == th == al == 0.0 else (
+                d, math.degrees(th), a, math.degrees(al))
+            return replace(e, length=a if dh is None else None, dh=dh, mass=mass,
+                           com=None if default else tuple(com))
         return replace(e, length=v[0], GJ=v[1], EI_y=v[2], EI_z=v[3],
                        rest_curvature=(v[4], v[5], v[6]), mass_per_length=v[7], splits=())
+
+    def base(b, prefix):
+        v = [values[f"{prefix}.{f}"] for f in _SPATIAL_BASE]
+        return replace(b, x=v[0], y=v[1], z=v[2], rpy_deg=tuple(math.degrees(a) for a in v[3:]))
+
+    def spring(sname, sp):
+        k, rest = values[f"springs.{sname}.stiffness"], values[f"springs.{sname}.rest_length"]
+        return replace(sp, stiffness=k, rest_length=None if sp.rest_length is None
+                       and rest == 0.0 else rest)
 
     def point(pname, pt):
         v = [values.get(f"points.{pname}.{f}") for f in ("at_x", "at_y", "at_z", "s")]
         return replace(pt, at=(v[0], v[1], v[2]), s=v[3] if pt.s is not None else None)
 
-    def chain(c):
-        return type(c)([flexure(e) for e in c.elements], base=c.base,
+    def chain(c, prefix):
+        return type(c)([flexure(e) for e in c.elements], base=base(c.base, prefix),
                        points={n: point(n, pt) for n, pt in c.points.items()})
 
     if not hasattr(assembly, "chains"):
-        return chain(assembly)
+        return chain(assembly, "base")
     return type(assembly)(
-        {c: chain(ch) for c, ch in assembly.chains.items()}, mounts=dict(assembly.mounts),
+        {c: chain(ch, f"chains.{c}") for c, ch in assembly.chains.items()},
+        mounts=dict(assembly.mounts),
         points={n: point(n, pt) for n, pt in assembly.points.items()
                 if n not in assembly.own_points},
-        springs=dict(assembly.springs), constraints=dict(assembly.constraints),
-        base=assembly.base)
+        springs={n: spring(n, sp) for n, sp in assembly.springs.items()},
+        constraints=dict(assembly.constraints), base=base(assembly.base, "base"))
 
 
 def _spatial_elements(assembly):

@@ -836,7 +836,12 @@ DESIGN = _object(
                 "model.springs[I].stiffness, .rest_length; model.base.x|y|angle_deg and "
                 "model.branches[J].base.x|y|angle_deg; load values loads[I].force.value[0|1], "
                 "loads[I].moment.value, loads[I].tendon.tension, loads[I].gravity.g[0|1]. "
-                "Required."),
+                "In a spatial model (model.space: spatial): a flexure's .length, .EI_y, .EI_z, "
+                ".GJ (where given), or .thickness or .width (its section), .mass_per_length; "
+                "a link's .length, or .dh.d, .dh.theta_deg, .dh.a, .dh.alpha_deg, and .mass, "
+                ".com[0|1|2]; a pin's .stiffness, .rest_angle_deg; model.springs[I].stiffness, "
+                ".rest_length; model.base.x|y|z, .rpy_deg[0|1|2]; a point's .at[0|1|2] and .s; "
+                "load values with three components ([0|1|2]). Required."),
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },

@@ -41,6 +41,8 @@ __all__ = ["model_name", "with_design", "case_prefix", "resolve_name", "resolve_
            "check_domain", "check_distinct", "stressed_flexure", "is_stress", "plain_quantity",
            "section_of", "with_outer_fibres", "ELEMENT_KEYS", "LOAD_KEYS", "SECTION_KEYS",
            "SPATIAL_ELEMENT_KEYS", "SPATIAL_LOAD_KEYS", "section_numbers",
+           "LIST_ELEMENT_KEYS", "SPATIAL_LIST_ELEMENT_KEYS", "DEGREE_COMPONENTS",
+           "SPATIAL_BASE_KEYS",
            "section_parameters", "with_sections", "is_spatial"]
 
 _STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[([0-9]+)\]")
@@ -65,7 +67,20 @@ SPATIAL_ELEMENT_KEYS = {
     "flexure": {"length": "length", "EI_y": "EI_y", "EI_z": "EI_z", "GJ": "GJ",
                 "thickness": "thickness", "width": "width",
                 "mass_per_length": "mass_per_length"},
+    "link": {"length": "a", "mass": "mass"},
+    "pin": {"stiffness": "stiffness", "rest_angle_deg": "rest_angle"},
 }
+#: An element's numbers one level down in a file: (kind, key) -> the model's fields, per
+#: list index (a tuple: ``com: [x, y]``) or per key (a mapping: a spatial link's
+#: ``dh: {d, theta_deg, a, alpha_deg}``, a key ending ``_deg`` in degrees in the file).
+LIST_ELEMENT_KEYS = {("link", "com"): ("com_x", "com_y")}
+SPATIAL_LIST_ELEMENT_KEYS = {("link", "com"): ("com_x", "com_y", "com_z"),
+                             ("link", "dh"): {"d": "d", "theta_deg": "theta", "a": "a",
+                                              "alpha_deg": "alpha"}}
+#: The list components written in degrees in a file.
+DEGREE_COMPONENTS = {("base", "rpy_deg"): (0, 1, 2)}
+#: A spatial base's numbers in a file: key -> the model's field (rpy_deg per component).
+SPATIAL_BASE_KEYS = {"x": "x", "y": "y", "z": "z", "rpy_deg": ("roll", "pitch", "yaw")}
 SPATIAL_LOAD_KEYS = {("force", "value"): ("fx", "fy", "fz"),
                      ("moment", "value"): ("mx", "my", "mz"),
                      ("tendon", "tension"): "tension", ("gravity", "g"): ("gx", "gy", "gz")}
@@ -149,14 +164,36 @@ def model_name(name, assembly, loads=()):
         if not 0 <= j < len(chains) or (steps[1] == "branches" and steps[3:4] != ["chain"]):
             raise bad("no such chain")
         elements = chains[j].elements
-        if len(tail) != 3 or not isinstance(tail[0], int) or tail[0] >= len(elements):
+        if len(tail) not in (3, 4) or not isinstance(tail[0], int) or tail[0] >= len(elements):
             raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
                       "with I below that")
         e = elements[tail[0]]
         fields = (SPATIAL_ELEMENT_KEYS if spatial else ELEMENT_KEYS).get(e.kind, {})
+        lists = {k: v for (kind, k), v in (SPATIAL_LIST_ELEMENT_KEYS if spatial
+                                           else LIST_ELEMENT_KEYS).items() if kind == e.kind}
+        if len(tail) == 4 and tail[1] == e.kind and tail[2] in lists:
+            comps = lists[tail[2]]
+            if isinstance(comps, dict):  # a mapping: its keys
+                if tail[3] not in comps:
+                    raise bad(f"{e.kind}.{tail[2]} has the numbers "
+                              f"{', '.join(f'{tail[2]}.{k}' for k in comps)}")
+                if tail[3].endswith("_deg"):
+                    raise bad(f"{tail[2]}.{tail[3]} is in degrees in a file; give the "
+                              f"model's name (elements.{e.name}.{comps[tail[3]]}, radians)")
+                return f"elements.{e.name}.{comps[tail[3]]}"
+            if not isinstance(tail[3], int) or tail[3] >= len(comps):
+                raise bad(f"give the component of {e.kind}.{tail[2]}, [0] to "
+                          f"[{len(comps) - 1}]")
+            return f"elements.{e.name}.{comps[tail[3]]}"
+        if len(tail) != 3:
+            raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
+                      "with I below that")
         if tail[1] != e.kind or tail[2] not in fields:
+            keys = [f"{e.kind}.{k}" for k in fields] + [
+                f"{e.kind}.{k}" + (".KEY" if isinstance(c, dict) else "[J]")
+                for k, c in lists.items()]
             raise bad(f"element {tail[0]} is the {e.kind} {e.name!r}: its numbers are "
-                      f"{', '.join(f'{e.kind}.{k}' for k in fields)}")
+                      f"{', '.join(keys)}")
         if tail[2].endswith("_deg"):
             raise bad(f"{tail[2]} is in degrees in a file; give the model's name "
                       f"(elements.{e.name}.{fields[tail[2]]}, radians)")
@@ -170,8 +207,12 @@ def model_name(name, assembly, loads=()):
         springs = list(getattr(assembly, "springs", {}) or {})
         if steps[2] < len(springs) and steps[3] in ("stiffness", "rest_length"):
             return f"springs.{springs[steps[2]]}.{steps[3]}"
-    if steps[1] == "base" and len(steps) == 3 and steps[2] in ("x", "y"):
+    if steps[1] == "base" and len(steps) == 3 and steps[2] in ("x", "y") + (
+            ("z",) if spatial else ()):
         return f"base.{steps[2]}"
+    if spatial and steps[1] == "base" and len(steps) == 4 and steps[2] == "rpy_deg":
+        raise bad("rpy_deg is in degrees in a file; give the model's name (base.roll, "
+                  "base.pitch, base.yaw, radians)")
     raise bad("not a number a design can vary (model.chain[I].KIND.KEY, "
               "model.points.NAME.at[0|1] or .s, model.springs[I].stiffness, model.base.x|y, "
               "loads[I].KIND.KEY)")
@@ -232,6 +273,19 @@ _POSITIVE = ("length", "EI", "thickness", "width", "EI_y", "EI_z", "GJ")
 _NONNEGATIVE = ("mass", "mass_per_length", "stiffness", "rest_length", "tension")
 
 
+def _link_length(assembly, name):
+    """Whether ``name`` is ``elements.L.a`` of a spatial link given by its length (> 0)."""
+    parts = name.split(".")
+    if not (is_spatial(assembly) and len(parts) == 3 and parts[0] == "elements"
+            and parts[2] == "a"):
+        return False
+    try:
+        e = assembly.element(parts[1])
+    except (KeyError, ModelError):
+        return False
+    return e.kind == "link" and e.dh is None
+
+
 def check_domain(var, assembly):
     """A ModelError if the bounds of ``var`` leave the domain of the number it sets (a
     negative length, thickness or EI, a negative mass, spring constant or tension, an
@@ -239,7 +293,7 @@ def check_domain(var, assembly):
     for name in var.names:
         rest = case_prefix(name, 1 << 30)[1] if name.startswith("cases.") else name
         field_name, what = rest.rsplit(".", 1)[-1], None
-        if field_name in _POSITIVE and not var.lower > 0:
+        if (field_name in _POSITIVE or _link_length(assembly, rest)) and not var.lower > 0:
             what = "> 0"
         elif field_name in _NONNEGATIVE and not var.lower >= 0:
             what = ">= 0" + (" (a tendon only pulls)" if field_name == "tension" else "")

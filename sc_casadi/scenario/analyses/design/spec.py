@@ -25,9 +25,12 @@ from ....analysis.design import (
 from ....analysis.design.contact import check_contact_quantity
 from ....analysis.design.names import (
     ELEMENT_KEYS,
+    LIST_ELEMENT_KEYS,
     LOAD_KEYS,
     SECTION_KEYS,
+    SPATIAL_BASE_KEYS,
     SPATIAL_ELEMENT_KEYS,
+    SPATIAL_LIST_ELEMENT_KEYS,
     SPATIAL_LOAD_KEYS,
 )
 from ....errors import ModelError, ScenarioError
@@ -63,11 +66,17 @@ def design_keys(data):
             if kind == "flexure" and ((key in ("EI", "EI_y", "EI_z", "GJ") and key not in opts)
                                       or (key in SECTION_KEYS and "thickness" not in opts)):
                 continue
+            if kind == "link" and key == "length" and "dh" in opts:  # a DH link: dh[J]
+                continue
             out[format_path(path + (key,))] = (f"elements.{name}.{field}",
                                                key.endswith("_deg"))
-        if kind == "link" and "com" in opts:
-            for j, axis in enumerate("xy"):
-                out[format_path(path + ("com", j))] = (f"elements.{name}.com_{axis}", False)
+        lists = SPATIAL_LIST_ELEMENT_KEYS if spatial else LIST_ELEMENT_KEYS
+        for (lkind, key), fields in lists.items():
+            if lkind == kind and key in opts:
+                for j, field in (fields.items() if isinstance(fields, dict)
+                                 else enumerate(fields)):
+                    out[format_path(path + (key, j))] = (
+                        f"elements.{name}.{field}", isinstance(j, str) and j.endswith("_deg"))
     for pname, popts in (model.get("points") or {}).items():
         path = ("model", "points", pname)
         if "at" in popts:
@@ -75,16 +84,21 @@ def design_keys(data):
                 out[format_path(path + ("at", j))] = (f"points.{pname}.at_{axis}", False)
         if "s" in popts:
             out[format_path(path + ("s",))] = (f"points.{pname}.s", False)
-    for i, spec in enumerate([] if spatial else model.get("springs") or []):
+    for i, spec in enumerate(model.get("springs") or []):
         sname = spec.get("name", f"spring_{i}")
         for key in ("stiffness", "rest_length"):
             out[format_path(("model", "springs", i, key))] = (f"springs.{sname}.{key}", False)
     bases = [(("model", "base"), model.get("base"), "base")] + [
         (("model", "branches", j, "base"), b.get("base"), f"chains.{b['name']}")
         for j, b in enumerate(model.get("branches") or [])]
-    for path, base, prefix in [] if spatial else bases:
-        if base is not None:
-            for key, field in _BASE_KEYS.items():
+    for path, base, prefix in bases:
+        if base is None:
+            continue
+        for key, field in (SPATIAL_BASE_KEYS if spatial else _BASE_KEYS).items():
+            if isinstance(field, tuple):  # a spatial base's rpy_deg, per component
+                for j, f in enumerate(field):
+                    out[format_path(path + (key, j))] = (f"{prefix}.{f}", True)
+            else:
                 out[format_path(path + (key,))] = (f"{prefix}.{field}", key == "angle_deg")
     for i, item in enumerate(data.get("loads") or []):
         (kind, _), = item.items()
