@@ -103,10 +103,6 @@ def test_spatial_inverse_statics_finds_the_tip_force_the_shooting_rod_confirms()
 
 def test_spatial_design_refuses_what_it_cannot_hold_naming_the_fix():
     loads = [SpatialForce("tip", (0.0, 0.0, 1.0))]
-    with pytest.raises(ModelError, match="stress bound is not available in designs of "
-                                         "spatial models yet"):
-        optimize_design(blade(), loads, {"elements.blade.width": (1e-3, 0.05)},
-                        [Target.bound("flexures.blade.max_stress", upper=1e8)])
     with pytest.raises(ModelError, match="a spatial pose.s component is x, y, z, rotation"):
         optimize_design(blade(), loads, {"elements.blade.width": (1e-3, 0.05)},
                         [Target.equal("points.tip.angle_deg", 1.0)])
@@ -178,13 +174,13 @@ def test_spatial_design_from_the_file_writes_an_optimised_scenario_that_meets_it
 
 @pytest.mark.parametrize("edit, where, words", [
     ("- {quantity: points.tip.z, value: 1.0e-3}",
-     "analyses[0].design.targets[0]", "stress bound is not available in designs of spatial"),
+     "analyses[0].design.targets[0]", "a spatial pose's component is x, y, z, rotation"),
     ("model.chain[0].flexure.width:", "analyses[0].design.variables", "EI_"),
 ])
 def test_bad_spatial_design_in_the_file_is_refused_at_its_key(tmp_path, edit, where, words):
     text = FILE.replace(edit, {
         "- {quantity: points.tip.z, value: 1.0e-3}":
-            "- {quantity: flexures.blade.max_stress, max: 1.0e8}",
+            "- {quantity: \"points.tip.rotation[3][0]\", value: 1.0}",
         "model.chain[0].flexure.width:": "model.chain[0].flexure.EI:"}[edit])
     code, _, out, _ = run(tmp_path, text, "validate")
     assert code == 2, out

@@ -33,6 +33,7 @@ from ..analysis.defaults import (
     PERTURBATION_AMPLITUDE,
     PERTURBATION_MODE,
 )
+from ..analysis.design.stress_bound import SPATIAL_STATIONS, STRESS_SAMPLES
 from ..model.checks import MAGNITUDE
 from ..model.constraints import CLOSURE_KINDS
 from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
@@ -773,7 +774,9 @@ DESIGN_TARGET = _object(
         "quantity": {"type": "string", "description": (
             "What the target is on: a key path of an equilibrium entry of the results "
             "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
-            "flexures.FLEXURE.max_stress: a max only, held at the exact peak), "
+            "flexures.FLEXURE.max_stress: a max only, held at the exact peak; in a spatial "
+            "model the equivalent stress sqrt(sigma^2 + 3 tau^2) of the results, held at "
+            f"{STRESS_SAMPLES} sections and verified at the results' {SPATIAL_STATIONS}), "
             "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
             "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
             ".x_angle, .y_angle off it), or a variable's key path. In a spatial model "

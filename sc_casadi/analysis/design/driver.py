@@ -280,7 +280,12 @@ def _start(setup, stability_margin):
                   pinned_sections(m) for *_, m in problem.stress_slots]),
               "stress_on": np.zeros(problem.n_slots),
               "stress_Ec": [x for f in problem.stress_flexures
-                            for x in (assembly.element(f).E, assembly.element(f).c)]}
+                            for x in (assembly.element(f).E,
+                                      getattr(assembly.element(f), "c", None) or 0.0)],
+              "stress_sigma": [t.upper for t in targets
+                               if t.kind != "fit" and is_stress(t.quantity)],
+              "stress_section": [x for f in problem.stress_flexures
+                                 for x in _stress_section(assembly.element(f))]}
     for k, c in enumerate(cases):
         values[f"v{k}"] = load_values(c)
     x_design = starts / sd
@@ -309,6 +314,14 @@ def _start(setup, stability_margin):
     values.update({"eqw": np.concatenate(eqw) if eqw else np.zeros(0), "nuscale": nuscale})
     x0 = np.concatenate([x_design, *qs, *nus, values["stress_xi"]])
     return _Start(starts, sd, values, x0, initial, notes, scale)
+
+
+def _stress_section(e):
+    """``(E, G, t, w)`` of a spatial flexure's section (zeros for a planar flexure, which
+    holds its bound in ``stress_Ec``)."""
+    if getattr(e, "EI_y", None) is None:
+        return (0.0, 0.0, 0.0, 0.0)
+    return (e.E, e.G, e.thickness, e.width)
 
 
 def _nlp_bounds(setup, start, stability_margin):

@@ -35,9 +35,16 @@ from ...model.assembly import Assembly
 from ...model.loads import load_structure, load_values
 from ...model.parameters import parameter_index, parameter_names
 from ...solve.linalg import ldl_pivots
-from .names import case_prefix, is_stress, section_parameters, stressed_flexure
+from .names import case_prefix, is_spatial, is_stress, section_parameters, stressed_flexure
 from .quantities import CaseFunctions, residual_of, scalar_quantity
-from .stress_bound import exchange_slots, legendre_rows, stress_kappa, stretch_lengths
+from .stress_bound import (
+    check_spatial_stress,
+    exchange_slots,
+    legendre_rows,
+    spatial_stress_rows,
+    stress_kappa,
+    stretch_lengths,
+)
 
 __all__ = ["DesignProblem", "check_design_size", "DESIGN_WORK_LIMIT", "DESIGN_IPOPT_OPTIONS",
            "WARM_START_OPTIONS"]
@@ -200,7 +207,7 @@ class DesignProblem:
                     sections.setdefault(detail[0], {})[detail[1]] = d[j]
         self.section_names = tuple(sorted(sections))
         sec = P.add("sections", 4 * len(sections))  # E, G, t0, w0 of each section flexure
-        self.c_of = {}
+        self.c_of, self.dims_of = {}, {}
         for i, fname in enumerate(self.section_names):
             e_mod, g_mod, t0, w0 = (sec[4 * i + k] for k in range(4))
             t = sections[fname].get("thickness", t0)
@@ -209,6 +216,7 @@ class DesignProblem:
                                                 g_mod, t, w).items():
                 pl[at] = value
             self.c_of[fname] = t / 2.0
+            self.dims_of[fname] = (t, w)
         p = ca.vertcat(*pl)
         v = [ca.vertcat(*vk) if vk else ca.SX(0, 1) for vk in vl]
         plain = {name: d[j] for j, (name, _) in enumerate(kinds)}
@@ -269,11 +277,15 @@ class DesignProblem:
         self.stress_slots = []
         stressed = [t for t in targets if t.kind != "fit" and is_stress(t.quantity)]
         ec = P.add("stress_Ec", 2 * len(stressed))  # E and c of each stress target's flexure
+        # a spatial flexure's bound and section E, G, t, w (stress_bound's spatial rows)
+        sigma = P.add("stress_sigma", len(stressed))
+        sec = P.add("stress_section", 4 * len(stressed))
+        spatial = is_spatial(assembly)
         nslots = 0
         for t in stressed:
             qname, ks = self._selected(sym, t.quantity, t.case)
             e = assembly.element(stressed_flexure(qname))
-            nslots += len(ks) * e.stretches * exchange_slots(e)
+            nslots += 0 if spatial else len(ks) * e.stretches * exchange_slots(e)
         # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
         # stress_xi (stress_on 0) or held at a stationary point of the curvature,
         # d kappa / d xi = 0 (stress_on 1).
@@ -285,7 +297,22 @@ class DesignProblem:
             if t.kind == "fit":
                 continue
             qname, ks = self._selected(sym, t.quantity, t.case)
-            if is_stress(qname):
+            if is_stress(qname) and spatial:
+                fname = stressed_flexure(qname)
+                e = check_spatial_stress(assembly, fname)
+                j = len(self.stress_flexures)
+                self.stress_flexures.append(fname)
+                t_w = self.dims_of.get(fname, (sec[4 * j + 2], sec[4 * j + 3]))
+                at = parameter_index(assembly, f"elements.{fname}.length")
+                pe = p[at:at + e.n_parameters]
+                rows = []
+                for k in ks:
+                    self.stress_slots.append((i, fname, k, 0, nslots, 0))
+                    rows.append(spatial_stress_rows(
+                        e, qs[k][assembly.slices()[fname]], pe,
+                        (sec[4 * j], sec[4 * j + 1], *t_w), sigma[j]))
+                expr = ca.vertcat(*rows)
+            elif is_stress(qname):
                 fname = stressed_flexure(qname)
                 e, basis = stress_kappa(assembly, fname)
                 j = len(self.stress_flexures)

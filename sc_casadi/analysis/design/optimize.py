@@ -39,8 +39,12 @@ def optimize_design(mechanism: Assembly, loads: Sequence = (), variables=(),
         The design at its start values (closures allowed; point contacts not, contacts
         along flexures through ``contacts``); also a spatial chain or mechanism
         (``elements.F.EI_y``, ``.EI_z``, ``.GJ``, a section's ``.thickness`` / ``.width``
-        setting all three, ``points.N.at_z``, ``loads.I.fz``; the quantities of
-        :mod:`~sc_casadi.analysis.design.quantities`, no stress bound).
+        setting all three, a link's ``.a`` ``.d`` ``.theta`` ``.alpha``, a pin's
+        ``.stiffness``, ``springs.S.stiffness``, ``base.x`` ... ``base.yaw``,
+        ``points.N.at_z``, ``loads.I.fz``; the quantities of
+        :mod:`~sc_casadi.analysis.design.quantities`: rotations, and a bound on the
+        equivalent stress held at fixed sections,
+        :mod:`~sc_casadi.analysis.design.stress_bound`).
     loads : sequence of Load
         The one load case (or give ``cases``).
     variables : mapping of str to (lower, upper[, initial]), or sequence of Variable

@@ -37,8 +37,9 @@ exact for a rotation about that axis (any angle in :math:`(-180, 180)`) and the 
 vector's component along it to first order for any small rotation; the compliance and
 stiffness are the 6 x 6's, ``compliance.N.a`` for ``a`` of ``x``, ``y``, ``z``, ``rx``,
 ``ry``, ``rz`` (:func:`~sc_casadi.model.spatial.twist_jacobian`: small rotations in world
-axes), ``compliance.N.a_b`` off the diagonal; a stress bound is refused there (not held
-yet).
+axes), ``compliance.N.a_b`` off the diagonal, and ``flexures.F.max_stress`` the
+equivalent stress :math:`\sqrt{\sigma^2 + 3\tau^2}` its results report, an upper bound
+held at fixed sections (:mod:`~sc_casadi.analysis.design.stress_bound`).
 
 Per-case quantities are taken in every case unless the name starts ``cases.K.`` (case
 ``K`` only). :func:`check_quantity` refuses a name outside this vocabulary and
@@ -70,7 +71,7 @@ from .names import (
     section_parameters,
     stressed_flexure,
 )
-from .stress_bound import stress_kappa
+from .stress_bound import check_spatial_stress, stress_kappa
 
 __all__ = ["CaseFunctions", "check_quantity", "check_target_varies", "value_at",
            "scalar_quantity", "residual_of"]
@@ -285,10 +286,8 @@ def check_quantity(assembly: Assembly, loads: Sequence, quantity) -> None:
     name = quantity.split(".", 2)[-1] if quantity.startswith("cases.") else quantity
     fname = stressed_flexure(name)
     if fname is not None and is_spatial(assembly):
-        raise ModelError(f"{quantity!r}: a stress bound is not available in designs of "
-                         "spatial models yet (the bound is held exactly for a planar "
-                         "flexure's bending only); check the stress of the optimum by its "
-                         "equilibrium, or design the planar model of the mechanism")
+        check_spatial_stress(assembly, fname)
+        return
     if fname is not None:
         stress_kappa(assembly, fname)
         return

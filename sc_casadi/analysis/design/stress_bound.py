@@ -32,6 +32,33 @@ point, so the bound holds at the exact peak, smoothly (the exchange method of se
 programming with the new point a smooth function of the design rather than a fixed section,
 which the optimiser would only move the peak away from: fixed exchanged sections stall at the
 sampled excess). ``DesignResult.exchange_rounds`` counts the rounds.
+
+**A spatial flexure** (``model.space: spatial``, a rectangular section: E, G, width
+:math:`w` along local z, thickness :math:`t` along local y) is bounded in the equivalent
+stress its results report (:meth:`~sc_casadi.model.spatial.SpatialFlexure.stress`),
+
+.. math::
+
+    \sigma_{eq} = \sqrt{\sigma^2 + 3\tau^2}, \qquad
+    \sigma = |a| + |b|, \quad a = \tfrac{E w}{2}(u_y - u_y^0), \quad
+    b = \tfrac{E t}{2}(u_z - u_z^0), \qquad \tau = G\,k(w, t)\,|u_x - u_x^0|
+
+(both bendings at the worst corner, the torsional shear with the Saint-Venant factor
+:math:`k`, :func:`~sc_casadi.model.spatial.torsion_stress_factor`). As
+:math:`(|a| + |b|)^2 = \max((a + b)^2, (a - b)^2)`, the bound
+:math:`\sigma_{eq} \le \bar\sigma` is the two smooth rows
+
+.. math::
+
+    \frac{(a \pm b)^2 + 3\tau^2}{\bar\sigma} \le \bar\sigma,
+
+imposed at the :data:`STRESS_SAMPLES` sections of each case (polynomials of the
+coefficients: exact derivatives, no kink where a curvature changes sign). There is no
+exchange of sections on a spatial flexure: the verification compares the peak of
+:math:`\sigma_{eq}` over :data:`SPATIAL_STATIONS` stations (the results' ``max_stress``)
+with the bound, and a peak between the samples above it by more than :data:`STRESS_RTOL`
+leaves the design not verified, saying so. A spatial flexure split by points along it
+takes no stress bound (refused).
 """
 
 import math
@@ -44,7 +71,8 @@ from ...errors import ModelError
 from ...model.parameters import parameter_index
 from ...model.stress import ALLOWABLE_RTOL
 
-__all__ = ["STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "stress_kappa",
+__all__ = ["STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "SPATIAL_STATIONS",
+           "stress_kappa", "spatial_stress_rows", "check_spatial_stress",
            "exchange_slots", "stretch_lengths", "legendre_rows", "pinned_sections",
            "exact_peaks", "case_peaks", "peaks_over", "release_sections"]
 
@@ -54,6 +82,53 @@ STRESS_SAMPLES = 33
 #: by more than STRESS_RTOL of it, the rounding a flexure's over_allowable forgives.
 EXCHANGE_ROUNDS = 3
 STRESS_RTOL = ALLOWABLE_RTOL
+#: Stations along a spatial flexure where its verified peak is measured (as its results'
+#: ``max_stress``).
+SPATIAL_STATIONS = 401
+
+
+def check_spatial_stress(assembly, fname):
+    """The spatial flexure ``fname`` if a stress bound can be held on it, else a
+    ModelError naming the fix (a section, no split)."""
+    e = assembly.element(fname)
+    where = f"flexures.{fname}.max_stress"
+    if e.kind != "flexure":
+        raise ModelError(f"{where}: {fname!r} is a {e.kind}, not a flexure")
+    if None in (e.E, getattr(e, "G", None), e.width, e.thickness):
+        raise ModelError(f"{where}: the flexure needs a rectangular section (E, G or nu, "
+                         "width and thickness: SpatialFlexure.from_section) for its stress")
+    if e.splits:
+        raise ModelError(f"{where}: a stress bound on a spatial flexure split by points "
+                         "along it is not held; bound an unsplit flexure, or check the "
+                         "stress of the optimum by its equilibrium")
+    return e
+
+
+def _stress_factor(w, t, terms=25):
+    r""":func:`~sc_casadi.model.spatial.torsion_stress_factor` on numbers or CasADi symbols
+    (:math:`1/\cosh x = 2 e^{-x}/(1 + e^{-2x})`, which underflows to 0 gracefully)."""
+    a, b = ca.fmin(w, t), ca.fmax(w, t)
+    total = 0
+    for k in range(1, 2 * terms, 2):
+        x = k * math.pi * b / (2 * a)
+        total = total + 2 * ca.exp(-x) / (1 + ca.exp(-2 * x)) / (k * k)
+    return a * (1 - 8 / math.pi ** 2 * total)
+
+
+def spatial_stress_rows(flexure, q, p, section, sigma):
+    r"""The rows :math:`((a \pm b)^2 + 3\tau^2)/\bar\sigma` (module docstring) at the
+    :data:`STRESS_SAMPLES` sections of the spatial ``flexure`` (its coordinates ``q`` and
+    parameters ``p``, SX), ``section`` its ``(E, G, t, w)`` and ``sigma`` the bound
+    (numbers or symbols)."""
+    E, G, t, w = section
+    length, rest = p[0], [p[4 + f] for f in range(3)]
+    xi = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
+    u = [ca.mtimes(ca.DM(npleg.legvander(xi, n - 1)), qf) / length - rest[f]
+         for f, (n, qf) in enumerate(zip(flexure.n, flexure.split(q)))]
+    a, b = E * w / 2 * u[1], E * t / 2 * u[2]
+    tau = G * _stress_factor(w, t) * u[0]
+    return ca.vertcat(((a + b) ** 2 + 3 * tau ** 2) / sigma,
+                      ((a - b) ** 2 + 3 * tau ** 2) / sigma)
 
 
 def stress_kappa(assembly, fname):
@@ -135,11 +210,23 @@ def exact_peaks(problem, assembly, q_cases, nq):
     for i, fname, k, r, *_ in problem.stress_slots:
         if (fname, k) not in done:
             e = assembly.element(fname)
-            done[fname, k] = (e, _stretch_peaks(
-                e, q_cases[k * nq:(k + 1) * nq][problem.slices[fname]]))
+            qe = q_cases[k * nq:(k + 1) * nq][problem.slices[fname]]
+            done[fname, k] = (e, _spatial_peak(e, qe) if hasattr(e, "EI_y")
+                              else _stretch_peaks(e, qe))
         e, peaks = done[fname, k]
-        out[i, k, r] = (e.E * (e.c * peaks[r][0]), peaks[r][1])  # as section_stress
+        if hasattr(e, "EI_y"):  # the equivalent stress, as the results report it
+            out[i, k, r] = peaks
+        else:
+            out[i, k, r] = (e.E * (e.c * peaks[r][0]), peaks[r][1])  # as section_stress
     return out
+
+
+def _spatial_peak(flexure, q):
+    """``(peak equivalent stress, its xi)`` of a spatial flexure over
+    :data:`SPATIAL_STATIONS` stations."""
+    out = flexure.stress(np.asarray(q, dtype=float).ravel(), SPATIAL_STATIONS)
+    j = int(np.argmax(out["equivalent"]))
+    return float(out["equivalent"][j]), float(2.0 * out["s"][j] / flexure.length - 1.0)
 
 
 def case_peaks(peaks):
