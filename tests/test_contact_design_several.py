@@ -115,3 +115,19 @@ def test_a_strip_whose_length_is_a_design_variable_is_solved_at_that_length():
     length = res.values["elements.beam.length"]
     assert solve_mandrel(0.1, length, 1.0, 20.0).s_star == pytest.approx(0.5, abs=1e-5)
     assert length == pytest.approx(1.0, abs=3e-4)  # s* = L - EI/(F R)
+
+
+@pytest.mark.slow
+def test_a_tip_force_per_load_case_for_a_separation_per_case_gives_the_exact_mandrels():
+    # cases.K.loads.I.fy sets one case's load only: each case's own force for its own s*
+    goals = (0.5, 0.6)
+    res = optimize_design(make(), [], {f"cases.{k}.loads.0.fy": (-1.6, -0.8) for k in (0, 1)},
+                          [Target.equal("contacts.mandrel.separation", g, case=k)
+                           for k, g in enumerate(goals)],
+                          cases=[[Force("tip", (0.0, -1.0))]] * 2, contacts=mandrel(2.0))
+    assert res.verified, res.message
+    for k, goal in enumerate(goals):
+        force = -res.values[f"cases.{k}.loads.0.fy"]
+        assert res.loads[k][0].value[1] == -force
+        exact = solve_mandrel(force, 1.0, 1.0, 2.0)
+        assert abs(exact.s_star - goal) <= solved_to(res, k)[0]
