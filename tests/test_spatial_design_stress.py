@@ -7,6 +7,7 @@ sigma_eq = sqrt(3) T k(w, t) / J(w, t) (uniform twist, the Saint-Venant series).
 
 import math
 
+import numpy as np
 import pytest
 from scipy.optimize import brentq
 
@@ -113,3 +114,30 @@ def test_a_files_spatial_stress_bound_validates_and_one_without_a_section_is_ref
         check_analyses(parse_scenario(bare))
     assert exc.value.path == "analyses[0].design.targets[0].quantity"
     assert "needs a rectangular section" in str(exc.value)
+
+
+@pytest.mark.slow
+def test_an_arcs_interior_stress_peak_between_the_samples_is_held_by_an_exchanged_section():
+    # a blade with rest curvature 0.9 pi / L (an arc) under a tip force along y: the moment
+    # F (x_tip - x(s)) peaks inside, near s = 0.56 L (xi = 0.12, between two samples); the
+    # bound holds at the peak of the results' stations after an exchange round, and the
+    # shooting rod with the arc's rest curvature at the designed width peaks at the bound
+    # within twice the design's estimate
+    k0, force, sigma = 0.9 * math.pi / L, 2.0, 1.0e8
+    arc = SpatialChain([SpatialFlexure.from_section("blade", L, E, 0.004, T, nu=NU,
+                                                    n=(5, 5, 5), rest_curvature=(0, 0, k0))],
+                       points={"tip": SpatialPoint("blade")})
+    res = optimize_design(arc, [SpatialForce("tip", (0.0, force, 0.0))],
+                          {"elements.blade.width": (1.2e-3, 0.05)},
+                          [Target.bound("flexures.blade.max_stress", upper=sigma)],
+                          minimize="elements.blade.width")
+    assert res.verified, res.message
+    assert res.exchange_rounds >= 1
+    entry = res.resolved[0].as_dict()["flexures"]["blade"]
+    assert sigma * (1 - 1e-6) <= entry["max_stress"] <= sigma * (1 + 1e-9)
+    assert 0.5 * L < entry["stress_at_s"] < 0.6 * L
+    w = res.values["elements.blade.width"]
+    rod = solve_rod(L, (G * torsion_constant(w, T), E * T * w ** 3 / 12, E * w * T ** 3 / 12),
+                    force=(0.0, force, 0.0), rest=(0.0, 0.0, k0), num=4001)
+    exact = float(np.max(E * T / 2 * np.abs(rod.u[2] - k0)))
+    assert abs(exact - sigma) <= 2 * res.accuracy["targets"][0]["estimate"][0] < 1e-3 * sigma

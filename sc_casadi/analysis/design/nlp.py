@@ -41,6 +41,7 @@ from .stress_bound import (
     check_spatial_stress,
     exchange_slots,
     legendre_rows,
+    spatial_exchange_slots,
     spatial_stress_rows,
     stress_kappa,
     stretch_lengths,
@@ -285,7 +286,8 @@ class DesignProblem:
         for t in stressed:
             qname, ks = self._selected(sym, t.quantity, t.case)
             e = assembly.element(stressed_flexure(qname))
-            nslots += 0 if spatial else len(ks) * e.stretches * exchange_slots(e)
+            nslots += len(ks) * (2 * spatial_exchange_slots(e) if spatial
+                                 else e.stretches * exchange_slots(e))
         # The exchanged sections xi = 2s/L - 1 are unknowns: each either pinned at
         # stress_xi (stress_on 0) or held at a stationary point of the curvature,
         # d kappa / d xi = 0 (stress_on 1).
@@ -305,12 +307,21 @@ class DesignProblem:
                 t_w = self.dims_of.get(fname, (sec[4 * j + 2], sec[4 * j + 3]))
                 at = parameter_index(assembly, f"elements.{fname}.length")
                 pe = p[at:at + e.n_parameters]
-                rows = []
+                section, m, rows = (sec[4 * j], sec[4 * j + 1], *t_w), \
+                    spatial_exchange_slots(e), []
                 for k in ks:
-                    self.stress_slots.append((i, fname, k, 0, nslots, 0))
-                    rows.append(spatial_stress_rows(
-                        e, qs[k][assembly.slices()[fname]], pe,
-                        (sec[4 * j], sec[4 * j + 1], *t_w), sigma[j]))
+                    qk = qs[k][assembly.slices()[fname]]
+                    for r, sign in enumerate((1.0, -1.0)):  # per sign: slots r = 0, 1
+                        self.stress_slots.append((i, fname, k, r, nslots, m))
+                        rows.append(spatial_stress_rows(e, qk, pe, section, sigma[j], sign))
+                        if m:
+                            xs, ons = xi_slot[nslots:nslots + m], on[nslots:nslots + m]
+                            at = spatial_stress_rows(e, qk, pe, section, sigma[j], sign, xs)
+                            slope = ca.diag(ca.jacobian(at / sigma[j], xs))
+                            stationary.append(ons * slope
+                                              + (1 - ons) * (xs - pin[nslots:nslots + m]))
+                            rows.append(at)
+                        nslots += m
                 expr = ca.vertcat(*rows)
             elif is_stress(qname):
                 fname = stressed_flexure(qname)

@@ -53,12 +53,12 @@ stress its results report (:meth:`~sc_casadi.model.spatial.SpatialFlexure.stress
     \frac{(a \pm b)^2 + 3\tau^2}{\bar\sigma} \le \bar\sigma,
 
 imposed at the :data:`STRESS_SAMPLES` sections of each case (polynomials of the
-coefficients: exact derivatives, no kink where a curvature changes sign). There is no
-exchange of sections on a spatial flexure: the verification compares the peak of
-:math:`\sigma_{eq}` over :data:`SPATIAL_STATIONS` stations (the results' ``max_stress``)
-with the bound, and a peak between the samples above it by more than :data:`STRESS_RTOL`
-leaves the design not verified, saying so. A spatial flexure split by points along it
-takes no stress bound (refused).
+coefficients: exact derivatives, no kink where a curvature changes sign), with the same
+exchange of sections per sign: :func:`spatial_exchange_slots` sections per case and sign,
+pinned or held at a stationary point of their row (its :math:`\xi`-derivative over
+:math:`\bar\sigma` zero), released where the peak of :math:`\sigma_{eq}` over
+:data:`SPATIAL_STATIONS` stations (the results' ``max_stress``) exceeds the bound. A
+spatial flexure split by points along it takes no stress bound (refused).
 """
 
 import math
@@ -69,10 +69,12 @@ from numpy.polynomial import legendre as npleg
 
 from ...errors import ModelError
 from ...model.parameters import parameter_index
+from ...model.spatial import torsion_stress_factor
 from ...model.stress import ALLOWABLE_RTOL
 
 __all__ = ["STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "SPATIAL_STATIONS",
            "stress_kappa", "spatial_stress_rows", "check_spatial_stress",
+           "spatial_exchange_slots",
            "exchange_slots", "stretch_lengths", "legendre_rows", "pinned_sections",
            "exact_peaks", "case_peaks", "peaks_over", "release_sections"]
 
@@ -115,20 +117,28 @@ def _stress_factor(w, t, terms=25):
     return a * (1 - 8 / math.pi ** 2 * total)
 
 
-def spatial_stress_rows(flexure, q, p, section, sigma):
-    r"""The rows :math:`((a \pm b)^2 + 3\tau^2)/\bar\sigma` (module docstring) at the
-    :data:`STRESS_SAMPLES` sections of the spatial ``flexure`` (its coordinates ``q`` and
-    parameters ``p``, SX), ``section`` its ``(E, G, t, w)`` and ``sigma`` the bound
-    (numbers or symbols)."""
+def spatial_stress_rows(flexure, q, p, section, sigma, sign, xi=None):
+    r"""The rows :math:`((a \pm b)^2 + 3\tau^2)/\bar\sigma` (module docstring, ``sign``
+    :math:`\pm 1`) of the spatial ``flexure`` (its coordinates ``q`` and parameters ``p``,
+    SX) at the :data:`STRESS_SAMPLES` sections, or at the symbolic sections ``xi``;
+    ``section`` its ``(E, G, t, w)`` and ``sigma`` the bound (numbers or symbols)."""
     E, G, t, w = section
-    length, rest = p[0], [p[4 + f] for f in range(3)]
-    xi = np.linspace(-1.0, 1.0, STRESS_SAMPLES)
-    u = [ca.mtimes(ca.DM(npleg.legvander(xi, n - 1)), qf) / length - rest[f]
-         for f, (n, qf) in enumerate(zip(flexure.n, flexure.split(q)))]
+    length = p[0]
+    rows = (lambda n: ca.DM(npleg.legvander(np.linspace(-1.0, 1.0, STRESS_SAMPLES), n - 1))) \
+        if xi is None else (lambda n: legendre_rows(xi, n))
+    # the series is the change from the rest curvature, u - u0 (SpatialFlexure.curvature)
+    u = [ca.mtimes(rows(n), qf) / length for n, qf in zip(flexure.n, flexure.split(q))]
     a, b = E * w / 2 * u[1], E * t / 2 * u[2]
     tau = G * _stress_factor(w, t) * u[0]
-    return ca.vertcat(((a + b) ** 2 + 3 * tau ** 2) / sigma,
-                      ((a - b) ** 2 + 3 * tau ** 2) / sigma)
+    return ((a + sign * b) ** 2 + 3 * tau ** 2) / sigma
+
+
+def spatial_exchange_slots(flexure):
+    r"""Exchanged sections per case and sign of a spatial flexure's stress bound: one per
+    possible interior stationary point of :math:`(a \pm b)^2 + 3\tau^2`, a polynomial of
+    degree :math:`2(n_{max} - 1)` in :math:`\xi` (``2 n_max - 3``; none when it is
+    linear)."""
+    return max(2 * max(flexure.n) - 3, 0)
 
 
 def stress_kappa(assembly, fname):
@@ -214,19 +224,29 @@ def exact_peaks(problem, assembly, q_cases, nq):
             done[fname, k] = (e, _spatial_peak(e, qe) if hasattr(e, "EI_y")
                               else _stretch_peaks(e, qe))
         e, peaks = done[fname, k]
-        if hasattr(e, "EI_y"):  # the equivalent stress, as the results report it
-            out[i, k, r] = peaks
+        if hasattr(e, "EI_y"):  # per sign: the larger is the results' equivalent stress
+            out[i, k, r] = peaks[r]
         else:
             out[i, k, r] = (e.E * (e.c * peaks[r][0]), peaks[r][1])  # as section_stress
     return out
 
 
 def _spatial_peak(flexure, q):
-    """``(peak equivalent stress, its xi)`` of a spatial flexure over
-    :data:`SPATIAL_STATIONS` stations."""
-    out = flexure.stress(np.asarray(q, dtype=float).ravel(), SPATIAL_STATIONS)
-    j = int(np.argmax(out["equivalent"]))
-    return float(out["equivalent"][j]), float(2.0 * out["s"][j] / flexure.length - 1.0)
+    r"""``[(peak, its xi)]`` of :math:`\sqrt{(a + b)^2 + 3\tau^2}` and of
+    :math:`\sqrt{(a - b)^2 + 3\tau^2}` over :data:`SPATIAL_STATIONS` stations of a spatial
+    flexure: the larger is its equivalent stress's peak (module docstring)."""
+    q = np.asarray(q, dtype=float).ravel()
+    s = np.linspace(0.0, flexure.length, SPATIAL_STATIONS)
+    u = flexure.curvature_numeric(q, s) - np.array(flexure.rest_curvature)[:, None]
+    a = flexure.E * flexure.width / 2 * u[1]
+    b = flexure.E * flexure.thickness / 2 * u[2]
+    tau = flexure.G * torsion_stress_factor(flexure.width, flexure.thickness) * u[0]
+    out = []
+    for sign in (1.0, -1.0):
+        eq = np.sqrt((a + sign * b) ** 2 + 3 * tau ** 2)
+        j = int(np.argmax(eq))
+        out.append((float(eq[j]), float(2.0 * s[j] / flexure.length - 1.0)))
+    return out
 
 
 def case_peaks(peaks):
