@@ -33,7 +33,6 @@ from ..analysis.defaults import (
     PERTURBATION_AMPLITUDE,
     PERTURBATION_MODE,
 )
-from ..analysis.design.stress_bound import SPATIAL_STATIONS, STRESS_SAMPLES
 from ..model.checks import MAGNITUDE
 from ..model.constraints import CLOSURE_KINDS
 from ..model.flexure import FLEXURE_MODELS, MAX_SEGMENTS, MAX_TERMS, Flexure
@@ -503,7 +502,7 @@ CONTACT = _object(
                                                      "the last: its contact_path), "
                                                      "stiffness (region ends held, point "
                                                      "contacts sliding) "
-                                                     "and design (one variable for a goal "
+                                                     "and design (variables for goals "
                                                      "on the contact: "
                                                      "contacts.NAME.separation, ...) "
                                                      "analyses."},
@@ -774,17 +773,10 @@ DESIGN_TARGET = _object(
         "quantity": {"type": "string", "description": (
             "What the target is on: a key path of an equilibrium entry of the results "
             "(points.NAME.x|y|angle_deg, frames.NAME.x|y|angle_deg, energy, elastic_energy, "
-            "flexures.FLEXURE.max_stress: a max only, held at the exact peak; in a spatial "
-            "model the equivalent stress sqrt(sigma^2 + 3 tau^2) of the results, held at "
-            f"{STRESS_SAMPLES} sections and verified at the results' {SPATIAL_STATIONS}), "
+            "flexures.FLEXURE.max_stress: a max only, held at the exact peak), "
             "stiffness.POINT.x|y|angle and compliance.POINT.x|y|angle (the diagonal of the "
             "Cartesian stiffness and compliance at a point or frame; compliance.POINT.x_y, "
-            ".x_angle, .y_angle off it), or a variable's key path. In a spatial model "
-            "(model.space: spatial) a pose's components are x|y|z, rotation[I][J] (an entry "
-            "of its rotation matrix), quaternion[K] (w, x, y, z; w >= 0, a rotation below "
-            "180 degrees) and angle_x_deg|angle_y_deg|angle_z_deg (its angle about a world "
-            "axis: atan2(R_cb - R_bc, R_bb + R_cc), exact for a rotation about that axis), "
-            "and stiffness/compliance.POINT.x|y|z|rx|ry|rz the 6 x 6's. With contacts along "
+            ".x_angle, .y_angle off it), or a variable's key path. With contacts along "
             "flexures (model.contacts[].flexure) the goals of a contact NAME: "
             "contacts.NAME.separation (the arc length where the strip leaves the surface for "
             "good) and .contact_length [length], .wrap_angle [rad] and .wrap_angle_deg (the "
@@ -839,12 +831,7 @@ DESIGN = _object(
                 "model.springs[I].stiffness, .rest_length; model.base.x|y|angle_deg and "
                 "model.branches[J].base.x|y|angle_deg; load values loads[I].force.value[0|1], "
                 "loads[I].moment.value, loads[I].tendon.tension, loads[I].gravity.g[0|1]. "
-                "In a spatial model (model.space: spatial): a flexure's .length, .EI_y, .EI_z, "
-                ".GJ (where given), or .thickness or .width (its section), .mass_per_length; "
-                "a link's .length, or .dh.d, .dh.theta_deg, .dh.a, .dh.alpha_deg, and .mass, "
-                ".com[0|1|2]; a pin's .stiffness, .rest_angle_deg; model.springs[I].stiffness, "
-                ".rest_length; model.base.x|y|z, .rpy_deg[0|1|2]; a point's .at[0|1|2] and .s; "
-                "load values with three components ([0|1|2]). Required."),
+                "Required."),
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },

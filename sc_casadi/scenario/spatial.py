@@ -26,6 +26,7 @@ Examples
 import copy
 
 from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
+from ..analysis.design.stress_bound import SPATIAL_STATIONS, STRESS_SAMPLES
 from ..model.spatial import DEFAULT_STEPS, FIELDS, MAX_TERMS, SpatialFlexure
 from ..model.spatial_constraints import SPATIAL_CLOSURE_KINDS
 from .schema import (
@@ -351,16 +352,26 @@ _DESIGN["properties"]["variables"]["description"] = (
     "The variables, by their key paths in this scenario, each with its bounds: a flexure's "
     "model.chain[I].flexure.length, .EI_y, .EI_z, .GJ (given as such), or .thickness or "
     ".width (given by its section: they set EI_y, EI_z and GJ), .mass_per_length (also in "
-    "model.branches[J].chain[I]); a point's model.points.NAME.at[0|1|2] and .s; load values "
+    "model.branches[J].chain[I]); a link's .length, or .dh.d, .dh.theta_deg, .dh.a, "
+    ".dh.alpha_deg, and .mass, .com[0|1|2]; a pin's .stiffness, .rest_angle_deg; "
+    "model.springs[I].stiffness, .rest_length; model.base.x|y|z, .rpy_deg[0|1|2] (and "
+    "model.branches[J].base's); a point's model.points.NAME.at[0|1|2] and .s; load values "
     "loads[I].force.value[0|1|2], loads[I].moment.value[0|1|2], loads[I].tendon.tension, "
     "loads[I].gravity.g[0|1|2]")
 _DESIGN["properties"]["targets"]["items"]["properties"]["quantity"]["description"] = (
     "What the target is on: a key path of an equilibrium entry of the results "
-    "(points.NAME.x|y|z, frames.NAME.x|y|z, energy, elastic_energy), stiffness.POINT.A and "
+    "(points.NAME.x|y|z, frames.NAME.x|y|z, energy, elastic_energy), a pose's rotation: "
+    "points.NAME.rotation[I][J] (an entry of its rotation matrix R), .quaternion[K] (w, x, "
+    "y, z with w >= 0: a rotation below 180 degrees) and .angle_x_deg|angle_y_deg|"
+    "angle_z_deg (its angle about a world axis a, atan2(R_cb - R_bc, R_bb + R_cc) with b, c "
+    "the other two in cyclic order: exact for a rotation about that axis), the same of "
+    "frames.NAME; flexures.FLEXURE.max_stress (a max only: the equivalent stress "
+    "sqrt(sigma^2 + 3 tau^2) of the results, of a flexure with a section and no points "
+    f"along it, held at {STRESS_SAMPLES} sections and exchanged ones, checked at the "
+    f"results' {SPATIAL_STATIONS} stations), stiffness.POINT.A and "
     "compliance.POINT.A with A one of x, y, z, rx, ry, rz (the diagonal of the 6 x 6 "
     "Cartesian stiffness and compliance at a point or frame; compliance.POINT.A_B off it, "
-    "e.g. x_rz), or a variable's key path; a stress bound is not available for spatial "
-    "models yet. Required.")
+    "e.g. x_rz), or a variable's key path. Required.")
 
 
 #: The key tables of the spatial format in docs/scenario-format.md (rendered as the planar
