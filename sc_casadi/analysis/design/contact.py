@@ -549,7 +549,8 @@ def _gauss_newton(solve_all, names, lower, upper, start, rows, allowed, rounds):
     for _ in range(MAX_GN_ITERATIONS):
         if np.max(np.abs(r)) <= 0.01:
             return values_of(u), results, True, True, "", method
-        pattern, jac = _layout(results), np.empty((len(rows), m))
+        pattern, jac = _layout(results), np.zeros((len(rows), m))  # a column no step
+        # reaches (both sides' contact solves failed) stays zero: that variable rests
         for j in range(m):
             for side in ((1.0, -1.0) if u[j] + FD_STEP <= 1.0 else (-1.0, 1.0)):
                 du = np.zeros(m)
