@@ -167,6 +167,12 @@ def test_a_files_pin_dh_and_base_variables_meet_the_closed_forms_in_the_files_un
                                                               rel=1e-9)
     assert v["model.chain[1].link.dh.theta_deg"] == pytest.approx(20.0, rel=1e-9)
     assert v["model.base.z"] == pytest.approx(0.3 - 0.01, rel=1e-9)
+    # the optimised scenario writes them at their keys, in the file's units
+    optimised = load_scenario(tmp_path / "out" / d["scenario_out"]).chain
+    assert optimised.element("arm").dh[1] == pytest.approx(20.0, rel=1e-9)
+    assert optimised.element("hinge").stiffness == pytest.approx(
+        v["model.chain[0].pin.stiffness"], rel=1e-12)
+    assert optimised.base.z == pytest.approx(0.29, rel=1e-9)
 
 
 @pytest.mark.parametrize("key, words", [
