@@ -650,11 +650,12 @@ def _answer(names, start, targets, results, fines, build, values, factors, solve
         bad = [r.message for r in results or () if not (r.converged and r.stable)]
         notes.append("the contact equilibrium at the design is not a stable contact "
                      f"equilibrium: {'; '.join(bad)}")
-    fine_ok = fines is not None and all(f.converged for f in fines)
+    fine_ok = fines is not None and all(f.converged and f.stable for f in fines)
     if solved and fines is not None and not fine_ok:
         ok = False
-        notes.append("the check with two terms more did not converge: "
-                     + "; ".join(f.message for f in fines if not f.converged))
+        notes.append("the check with two terms more is not a stable contact equilibrium: "
+                     + "; ".join(f.message or "unstable" for f in fines
+                                 if not (f.converged and f.stable)))
     within = bool(solved and all(r["within_tolerance"] for r in rows) and fine_ok)
     design = {n: (v if math.isfinite(v) else start[n]) for n, v in values.items()}
     built = [build(design, rounds, k) for k in range(ncases)]
