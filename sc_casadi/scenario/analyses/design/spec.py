@@ -25,9 +25,12 @@ from ....analysis.design import (
 from ....analysis.design.contact import check_contact_quantity
 from ....analysis.design.names import (
     ELEMENT_KEYS,
+    LIST_ELEMENT_KEYS,
     LOAD_KEYS,
     SECTION_KEYS,
+    SPATIAL_BASE_KEYS,
     SPATIAL_ELEMENT_KEYS,
+    SPATIAL_LIST_ELEMENT_KEYS,
     SPATIAL_LOAD_KEYS,
 )
 from ....errors import ModelError, ScenarioError
@@ -63,11 +66,17 @@ def design_keys(data):
             if kind == "flexure" and ((key in ("EI", "EI_y", "EI_z", "GJ") and key not in opts)
                                       or (key in SECTION_KEYS and "thickness" not in opts)):
                 continue
+            if kind == "link" and key == "length" and "dh" in opts:  # a DH link: dh[J]
+                continue
             out[format_path(path + (key,))] = (f"elements.{name}.{field}",
                                                key.endswith("_deg"))
-        if kind == "link" and "com" in opts:
-            for j, axis in enumerate("xy"):
-                out[format_path(path + ("com", j))] = (f"elements.{name}.com_{axis}", False)
+        lists = SPATIAL_LIST_ELEMENT_KEYS if spatial else LIST_ELEMENT_KEYS
+        for (lkind, key), fields in lists.items():
+            if lkind == kind and key in opts:
+                for j, field in (fields.items() if isinstance(fields, dict)
+                                 else enumerate(fields)):
+                    out[format_path(path + (key, j))] = (
+                        f"elements.{name}.{field}", isinstance(j, str) and j.endswith("_deg"))
     for pname, popts in (model.get("points") or {}).items():
         path = ("model", "points", pname)
         if "at" in popts:
@@ -75,16 +84,21 @@ def design_keys(data):
                 out[format_path(path + ("at", j))] = (f"points.{pname}.at_{axis}", False)
         if "s" in popts:
             out[format_path(path + ("s",))] = (f"points.{pname}.s", False)
-    for i, spec in enumerate([] if spatial else model.get("springs") or []):
+    for i, spec in enumerate(model.get("springs") or []):
         sname = spec.get("name", f"spring_{i}")
         for key in ("stiffness", "rest_length"):
             out[format_path(("model", "springs", i, key))] = (f"springs.{sname}.{key}", False)
     bases = [(("model", "base"), model.get("base"), "base")] + [
         (("model", "branches", j, "base"), b.get("base"), f"chains.{b['name']}")
         for j, b in enumerate(model.get("branches") or [])]
-    for path, base, prefix in [] if spatial else bases:
-        if base is not None:
-            for key, field in _BASE_KEYS.items():
+    for path, base, prefix in bases:
+        if base is None:
+            continue
+        for key, field in (SPATIAL_BASE_KEYS if spatial else _BASE_KEYS).items():
+            if isinstance(field, tuple):  # a spatial base's rpy_deg, per component
+                for j, f in enumerate(field):
+                    out[format_path(path + (key, j))] = (f"{prefix}.{f}", True)
+            else:
                 out[format_path(path + (key,))] = (f"{prefix}.{field}", key == "angle_deg")
     for i, item in enumerate(data.get("loads") or []):
         (kind, _), = item.items()
@@ -336,44 +350,36 @@ def design_spec(scenario, analysis):
 
 
 def _check_contact_design(opts, doc, here):
-    """A design of a model with contacts along flexures is one variable solved for one
-    ``value`` target on contact equilibria (:mod:`sc_casadi.analysis.design.contact`), its
-    other targets ``min``/``max`` held at the answer: else a ScenarioError at the key that
-    breaks it, with the fix."""
-    why = ("with contacts along flexures a design solves one variable for one value target "
-           "on contact equilibria (the contact layout is the contact solver's, not inside "
-           "the design's NLP)")
-    variables = opts["variables"]
-    if len(variables) != 1:
-        raise doc.error(here + ("variables",), f"{why}; it has {len(variables)} variables: "
-                                               "keep one")
-    text, bounds = next(iter(variables.items()))
-    for key in ("min", "max"):
-        if not math.isfinite(bounds[key]):
-            raise doc.error(here + ("variables", text, key), f"{why}: its {key} must be "
-                                                             "finite (the bounds bracket the "
-                                                             "goal)")
-    if not bounds["min"] < bounds["max"]:
-        raise doc.error(here + ("variables", text), f"{why}: give min < max (the bounds "
-                                                    "bracket the goal)")
-    for key, fix in (("minimize", "remove it (the goal's value decides the variable)"),
+    """A design of a model with contacts along flexures meets its value targets on contact
+    equilibria (:mod:`sc_casadi.analysis.design.contact`: one variable for one value in one
+    case by a bracketed root find, else a bounded least-squares iteration), its ``min``/``max``
+    targets held at the answer: else a ScenarioError at the key that breaks it, with the
+    fix."""
+    why = ("with contacts along flexures a design meets its value targets on contact "
+           "equilibria (the contact layout is the contact solver's, not inside the design's "
+           "NLP)")
+    for text, bounds in opts["variables"].items():
+        for key in ("min", "max"):
+            if not math.isfinite(bounds[key]):
+                raise doc.error(here + ("variables", text, key), f"{why}: its {key} must be "
+                                                                 "finite (the design's steps "
+                                                                 "stay between the bounds)")
+        if not bounds["min"] < bounds["max"]:
+            raise doc.error(here + ("variables", text), f"{why}: give min < max (the "
+                                                        "design's steps stay between them)")
+    for key, fix in (("minimize", "remove it (the goals' values decide the variables)"),
                      ("stability_margin", "remove it (the contact solver's verdict holds the "
                                           "answer stable)")):
         if opts.get(key):
             raise doc.error(here + (key,), f"{why}; it takes no {key}: {fix}")
-    if len(opts.get("cases") or [1.0]) != 1:
-        raise doc.error(here + ("cases",), f"{why}, in one load case; give one load factor "
-                                           "(or remove cases)")
     targets = opts.get("targets") or []
     for i, t in enumerate(targets):
         if "fit" in t:
             raise doc.error(here + ("targets", i, "fit"), f"{why}; it takes value and "
                                                           "min/max targets, not fit")
-    values = [i for i, t in enumerate(targets) if "value" in t]
-    if len(values) != 1:
-        where = here + (("targets", values[1]) if len(values) > 1 else ("targets",))
-        raise doc.error(where, f"{why}; it has {len(values)} targets with a value: give "
-                               "exactly one (the others min/max)")
+    if not any("value" in t for t in targets):
+        raise doc.error(here + ("targets",), f"{why}; it has no target with a value: give at "
+                                             "least one (the others min/max)")
 
 
 def engine_values(data, variables):
