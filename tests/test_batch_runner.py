@@ -72,18 +72,20 @@ def test_batch_sweep_results_equal_the_ipopt_sweep_key_by_key():
 
 
 def test_cases_the_kernel_does_not_pass_fall_back_to_ipopt_and_are_reported():
-    # From rest straight to P L^2/EI = 2.5: three warm Newton steps cannot get there, so the
-    # first case (and the rest of the sweep after it) is solved by IPOPT.
+    # From rest straight to P L^2/EI = 2.5: the warm Newton steps cannot get there (a jump
+    # of the frames past 0.35), so the first case is solved by the single-solve path and
+    # the kernel resumes from its answer for the rest of the sweep.
     text = (SCENARIOS / "force-deflection-sweep.yaml").read_text().replace(
         "{from: 0.0, to: 1.0, num: 40}", "{from: 0.5, to: 1.0, num: 6}")
     auto, robust = run_both(text)
     sweep = auto["analyses"][0]
     assert sweep["solve_path"]["method"] == "batch"
-    assert sweep["solve_path"]["fallback"] == [0, 1, 2, 3, 4, 5]
+    assert sweep["solve_path"]["fallback"] == [0]
     assert sweep["converged"]
-    # Solved by the single-solve path (Newton first there, IPOPT behind it), not the kernel.
-    assert {c["solver"]["status"] for c in sweep["cases"]} <= {"Newton_Succeeded",
-                                                                 "Solve_Succeeded"}
+    # Case 0 by the single-solve path (Newton first there, IPOPT behind it), the rest by
+    # the kernel.
+    assert sweep["cases"][0]["solver"]["status"] in {"Newton_Succeeded", "Solve_Succeeded"}
+    assert {c["solver"]["status"] for c in sweep["cases"][1:]} == {BATCH_STATUS}
     assert differences(auto, robust) == []
 
 

@@ -212,7 +212,7 @@ def test_spatial_sweep_asked_for_the_batch_path_runs_and_says_which_path(run_tex
     code, data = run_text(text)
     assert code == 0, data
     sw = data["analyses"][0]
-    assert "spatial model" in sw["solve_path"]["note"]
+    assert sw["solve_path"]["method"] == "batch" and not sw["solve_path"]["fallback"]
     tip = sw["cases"][-1]["points"]["tip"]
     ref = solve_rod(1.0, STIFF, force=FORCE).tip
     assert np.linalg.norm(np.array([tip["x"], tip["y"], tip["z"]]) - ref) < 1e-6

@@ -38,9 +38,21 @@ __all__ = ["spatial_truncation", "spatial_to_tolerance", "rotation_angle"]
 
 
 def rotation_angle(ra, rb):
-    """The angle (rad) of the rotation from ``ra`` to ``rb`` (3 x 3 arrays)."""
-    c = (np.trace(np.asarray(ra).T @ np.asarray(rb)) - 1.0) / 2.0
-    return math.acos(max(-1.0, min(1.0, c)))
+    r"""The angle (rad) of the rotation from ``ra`` to ``rb`` (3 x 3 arrays):
+    :math:`\theta = \operatorname{atan2}(\sin\theta, \cos\theta)` of
+    :math:`M = R_a^T R_b`, :math:`\cos\theta = (\mathrm{tr} M - 1)/2` and
+    :math:`\sin\theta = |\mathrm{vee}(M - M^T)|/2`, accurate to round-off at every angle
+    (:math:`\arccos` of the cosine alone loses half the digits of a small angle, all of
+    them below 1e-8 rad).
+
+    >>> r = np.array([[1.0, -1e-9, 0.0], [1e-9, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> f"{rotation_angle(np.eye(3), r):.3e}"
+    '1.000e-09'
+    """
+    m = np.asarray(ra).T @ np.asarray(rb)
+    c = (np.trace(m) - 1.0) / 2.0
+    s = math.hypot(m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]) / 2.0
+    return math.atan2(s, c)
 
 
 def _local(frames, prox, name):

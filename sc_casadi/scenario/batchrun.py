@@ -2,11 +2,15 @@ r"""The runner's batch path: sweeps and numbers-only variants on the compiled Ne
 
 A ``sweep`` of a scenario runs on :class:`~sc_casadi.solve.batch.BatchSolver` (C Newton,
 warm-started from case to case, every case verified as a single solve is) whenever that
-applies (:func:`batch_reason`: no contacts, no free pin, not a long chain for the sparse
-formulation, no ``--shapes``, ``solver.method`` not ``ipopt``); closures are mapped too
-(the KKT step, its multipliers the constraint forces). A case the kernel does not pass is
+applies (:func:`batch_reason`: no contacts, not a long chain for the sparse formulation,
+no ``--shapes``, ``solver.method`` not ``ipopt``); closures and spatial models are mapped
+too (the KKT step, its multipliers the constraint forces; the spatial formulation's
+increment and answer, the single spatial solve's). A case the kernel does not pass is
 solved by the single-solve path (Newton, IPOPT behind it, verified by the same verdict),
-and from it on the rest of the sweep. The entry has the keys of the single-solve path's
+and the kernel resumes from its answer (:meth:`BatchSolver.sweep
+<sc_casadi.solve.batch.BatchSolver.sweep>`): a free pin (no spring) has a zero stiffness
+direction where no load reaches it, at rest under no load for one, and the single solve
+answers such a case. The entry has the keys of the single-solve path's
 entry (:func:`sweep_cases` builds them for all cases at once: a results entry per case of
 a 10,000-case sweep must cost microseconds; with closures each case's is the single
 solve's own, :func:`batch_answer`, reactions included), and ``solve_path`` says which path
@@ -42,6 +46,7 @@ from ..analysis.accuracy import (
     refined,
     truncation_warning,
 )
+from ..analysis.spatial import rotation_angle
 from ..model.flexure import is_smooth_curvature
 from ..model.loads import load_structure, load_values
 from ..model.stress import flexure_stress, section_stress
@@ -52,9 +57,9 @@ from ..solve.result import SolverReport, equilibrium_entry
 from ..solve.verify import Known, answer_key
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
-__all__ = ["batch_reason", "batch_compile", "batch_answer", "sweep_cases", "batch_accuracy",
-           "accuracy_entries", "annotate_cases", "peak_curvatures", "shared_structure",
-           "presolve_variants", "paused_gc", "BATCH_STATUS"]
+__all__ = ["batch_reason", "is_spatial", "batch_compile", "batch_answer", "sweep_cases",
+           "batch_accuracy", "accuracy_entries", "annotate_cases", "peak_curvatures",
+           "shared_structure", "presolve_variants", "paused_gc", "BATCH_STATUS"]
 
 # The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
 BATCH_STATUS = "batch_newton"
@@ -87,16 +92,11 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
         return (f"{cases} case{'s' if cases != 1 else ''}: the single-solve path (Newton, "
                 f"IPOPT behind it) answers them; the batch path takes {BATCH_MIN_CASES} or "
                 "more (or solver.method: batch)")
-    if getattr(chain, "space", "") == "spatial":
-        return ("a spatial model: the single-solve path answers it (the batch path's case "
-                "reports are planar poses)")
     if any(not getattr(c, "equality", True) for c in chain.constraints.values()):
         return ("the model has contacts (inequalities: which of them touch is IPOPT's to "
                 "decide, so there is no compiled step to map)")
     if not chain.nq:
         return "the model has no joint coordinates"
-    if any(e.kind == "pin" and e.stiffness == 0.0 for e in chain.joints):
-        return "the model has a free pin (no spring): IPOPT winds its angle"
     if formulation == "sparse" or (formulation == "auto" and is_long(chain)):
         return "a long chain: the sparse formulation (IPOPT) is cheaper than dense Newton"
     if shapes:
@@ -221,16 +221,24 @@ def batch_answer(batch, i, load_factor, chain=None, loads=None):
                               parameters=p, values=lv, scale=scale)
 
 
+def is_spatial(chain):
+    """Whether ``chain`` is a spatial model (SE(3) poses: ``x, y, z``, ``rotation``,
+    ``quaternion`` per point in its entries)."""
+    return getattr(chain, "space", "") == "spatial"
+
+
 def sweep_cases(batch, factors, measures=None):
     """The ``cases`` entries of a batch sweep, each by
     :func:`~sc_casadi.solve.result.equilibrium_entry` (as :meth:`EquilibriumResult.as_dict`).
 
     A fallback case's entry is its IPOPT result's own (``batch.ipopt``); ``measures`` is
-    ``batch.measures()`` if already evaluated. With closures every case's entry is its
-    :func:`batch_answer`'s (the reactions and the KKT residual are the single solve's).
+    ``batch.measures()`` if already evaluated. With closures, and in a spatial model, every
+    case's entry is its :func:`batch_answer`'s (the reactions and the KKT residual, the
+    SE(3) poses and the spatial stresses are the single solve's, written by its one
+    ``as_dict``).
     """
     chain = batch.chain
-    if chain.constraints:
+    if chain.constraints or is_spatial(chain):
         return [batch_answer(batch, i, float(f)).as_dict() for i, f in enumerate(factors)]
     m = batch.measures() if measures is None else measures
     model = chain.model()
@@ -343,6 +351,72 @@ def _refined_errors(batch, measures=None):
             "max_stress": [v if ok else math.nan for v, ok in zip(stress, converged)]}
 
 
+def _spatial_estimates(batch, tolerance, lengths, measures=None):
+    r"""The spatial truncation estimate
+    (:func:`~sc_casadi.analysis.spatial.spatial_truncation`) of every case of ``batch``,
+    the refined solves (``n + 2`` in every field of every flexure, from each case's answer
+    with the new terms at zero, at its loads) batched: per flexure its tip in its own base
+    frame, per point (every frame if there are none) the distance of the positions and the
+    angle of the relative rotation, :math:`\arccos((\mathrm{tr}(R_a^T R_b) - 1)/2)`."""
+    chain, loads = batch.chain, batch.loads
+    cases = batch.q.shape[0]
+    flex = {e.name for e in chain.elements if e.kind == "flexure"}
+    fine = chain.with_elements(lambda e: e.with_terms(REFINE_BY) if e.name in flex else e)
+    cs, fs = chain.slices(), fine.slices()
+    start = np.zeros((cases, fine.nq))
+    for name, s in fs.items():
+        coarse = chain.element(name)
+        start[:, s] = ([fine.element(name).padded(row, coarse) for row in batch.q[:, cs[name]]]
+                       if name in flex else batch.q[:, cs[name]])
+    p = batch.parameters
+    fb = BatchSolver(fine, loads, compile=batch_compile(cases)).solve(
+        batch.values, parameters=None if (p == p[0]).all() else p, initial=start)
+    m = batch.measures() if measures is None else measures
+    mf = fb.poses()
+    model = chain.model()
+    frames = list(model.frame_names)
+    key, names = ("points", list(model.point_names)) if chain.point_names else \
+        ("frames", frames)
+    empty = MappingProxyType({})
+    out = []
+    for i in range(cases):
+        if not batch.converged[i]:
+            out.append(AccuracyEstimate(False, "the equilibrium did not converge: nothing to "
+                                               "estimate", empty, empty, math.nan, math.nan,
+                                        tolerance, lengths[i]))
+            continue
+        if not fb.converged[i]:
+            why = fb.ipopt[i].message if i in fb.ipopt else "did not converge"
+            out.append(AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
+                                               f"converge: {why}", empty, empty, math.nan,
+                                        math.nan, tolerance, lengths[i]))
+            continue
+        per = {}
+        for e, prox in zip(chain.elements, chain.proximal_frames()):
+            if e.name in flex:
+                pa, ra = _local3(m["frames"][i], frames, prox, e.name)
+                pb, rb = _local3(mf["frames"][i], frames, prox, e.name)
+                per[e.name] = FlexureAccuracy(e.name, "/".join(map(str, e.n)), PoseError(
+                    float(np.linalg.norm(pa - pb)), rotation_angle(ra, rb)))
+        a, b = m[key][i], mf[key][i]
+        points = {n: PoseError(float(np.linalg.norm(a[k, :3] - b[k, :3])),
+                               rotation_angle(a[k, 3:].reshape(3, 3), b[k, 3:].reshape(3, 3)))
+                  for k, n in enumerate(names)}
+        out.append(AccuracyEstimate(
+            True, "", MappingProxyType(per), MappingProxyType(points),
+            max((e.position for e in points.values()), default=0.0),
+            max((e.angle for e in points.values()), default=0.0), tolerance, lengths[i]))
+    return out
+
+
+def _local3(poses, names, prox, name):
+    """Frame ``name``'s position and rotation in frame ``prox``'s, from one case's world
+    pose columns (frames, 12): ``x, y, z`` and the rotation row-major."""
+    b, t = poses[names.index(prox)], poses[names.index(name)]
+    rb = b[3:].reshape(3, 3)
+    return rb.T @ (t[:3] - b[:3]), rb.T @ t[3:].reshape(3, 3)
+
+
 def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
     refined solves batched (see the module docstring); a list, one per case. ``lengths``:
@@ -350,6 +424,8 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     chain = batch.chain
     cases = batch.q.shape[0]
     lengths = [chain.characteristic_length()] * cases if lengths is None else list(lengths)
+    if is_spatial(chain):
+        return _spatial_estimates(batch, tolerance, lengths, measures)
     err = _refined_errors(batch, measures)
     out = []
     for i, ok in enumerate(err["converged"]):
@@ -374,8 +450,11 @@ def accuracy_entries(batch, tolerance, measures=None):
     chain = batch.chain
     cases = batch.q.shape[0]
     length = chain.characteristic_length()
-    err = _refined_errors(batch, measures)
     lengths = [length] * cases
+    if is_spatial(chain):  # the estimates' own entries and warnings, as a single solve's
+        estimates = _spatial_estimates(batch, tolerance, lengths, measures)
+        return [e.as_dict() for e in estimates], [e.warning for e in estimates]
+    err = _refined_errors(batch, measures)
     entries = estimate_entries(converged=err["converged"], messages=err["messages"],
                                flexures=err["flexures"], points=err["points"],
                                max_position=err["max_position"], max_angle=err["max_angle"],

@@ -23,8 +23,18 @@ into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
 ``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
 ``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``.
-Every case that fails a check is solved again by the IPOPT path of
-:func:`sc_casadi.solve_equilibrium` and flagged in ``fallback``.
+Every case that fails a check is solved again by the single-solve path of
+:func:`sc_casadi.solve_equilibrium` (Newton, IPOPT behind it) and flagged in ``fallback``; a
+sweep then resumes the kernel from that answer (at most ``MAX_RESUMES`` times). So a free
+pin (no spring), whose stiffness is zero where no load reaches it (at rest under no load:
+Newton's Cholesky test refuses the step), is answered by the kernel wherever its load
+stiffens it, and by the single solve where it does not. Whole turns of a free pin are wound
+back as the single solve winds them (:func:`~sc_casadi.solve.path.wound_back`).
+
+A spatial model (:class:`~sc_casadi.model.spatial.SpatialChain`, a spatial mechanism) is
+mapped the same way: its increment and answer are the single spatial solve's, and
+:meth:`BatchResult.measures` gives its poses as the model's columns (12 rows: ``x, y, z``
+and the rotation row-major).
 
 A mechanism with closures is mapped the same way: its increment is the KKT step
 (:func:`~sc_casadi.solve.newton.kkt_step`), the kernel's state the coordinates and the
@@ -71,7 +81,7 @@ from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
 from .newton import MAX_STEP_MOTION, Kernel, newton_path, with_common_subexpressions
-from .path import LoadPath
+from .path import LoadPath, wound_back
 from .result import STATUSES
 from .verify import accepted
 
@@ -83,6 +93,9 @@ CHUNK = 2048
 # Independent Newton solves are spread over this many threads at most (CasADi's "thread"
 # map); a sweep, each case from the last, runs in one.
 MAX_THREADS = 4
+# A sweep's kernel resumes after a case the single-solve path answered at most this many
+# times (each resume is another mapped call over the cases left); then that path goes on.
+MAX_RESUMES = 8
 
 
 def _chunk(cases, compiled, kind="cold"):
@@ -268,18 +281,20 @@ class BatchResult:
         Returns
         -------
         dict of ndarray
-            ``frames`` (cases, frames, 3) and ``points`` (cases, points, 3): world poses
-            ``(x, y, angle)`` in the order of ``chain.model().frame_names`` and
-            ``point_names``; ``energy`` and ``elastic_energy`` (cases,): :math:`V` and
-            :math:`U`; ``gradient_norm`` (cases,): :math:`\|\nabla V\|_\infty`;
+            ``frames`` (cases, frames, rows) and ``points`` (cases, points, rows): world
+            poses in the order of ``chain.model().frame_names`` and ``point_names``, each
+            the model's pose column (``model.pose_rows``: ``(x, y, angle)`` in a plane;
+            ``x, y, z`` and the rotation row-major, 12 rows, in space); ``energy`` and
+            ``elastic_energy`` (cases,): :math:`V` and :math:`U`; ``gradient_norm``
+            (cases,): :math:`\|\nabla V\|_\infty`;
             ``min_eigenvalue`` (cases,): the smallest eigenvalue of :math:`K = \nabla^2 V`
             (NaN where not finite, or with no coordinates); of the reduced Hessian
             :math:`Z^T H Z` for a mechanism with closures (as a single solve's eigenvalues).
         """
         cases, nq = self.q.shape
         model = self.chain.model()
-        nf, npt = len(model.frame_names), len(model.point_names)
-        out = self._evaluate("outputs", (3 * nf, 3 * npt, 1, 1, 1, nq * nq))
+        nf, npt, rows = len(model.frame_names), len(model.point_names), model.pose_rows
+        out = self._evaluate("outputs", (rows * nf, rows * npt, 1, 1, 1, nq * nq))
         k = out[5].reshape(cases, nq, nq)
         if self.chain.constraints:  # the reduced Hessian Z^T H Z, as a single solve's
             problem = problem_for(self.chain, self.loads, hessian=True)
@@ -290,7 +305,8 @@ class BatchResult:
         finite = np.isfinite(k).all(axis=(1, 2)) if k.size else np.zeros(cases, bool)
         if nq and finite.any():
             eig[finite] = np.linalg.eigvalsh(k[finite])[:, 0]
-        return {"frames": out[0].reshape(cases, nf, 3), "points": out[1].reshape(cases, npt, 3),
+        return {"frames": out[0].reshape(cases, nf, rows),
+                "points": out[1].reshape(cases, npt, rows),
                 "energy": out[2][:, 0], "elastic_energy": out[3][:, 0],
                 "gradient_norm": out[4][:, 0], "min_eigenvalue": eig}
 
@@ -298,9 +314,10 @@ class BatchResult:
         """``frames`` and ``points`` of :meth:`measures` alone (a smaller mapped call)."""
         cases = self.q.shape[0]
         model = self.chain.model()
-        nf, npt = len(model.frame_names), len(model.point_names)
-        out = self._evaluate("poses", (3 * nf, 3 * npt))
-        return {"frames": out[0].reshape(cases, nf, 3), "points": out[1].reshape(cases, npt, 3)}
+        nf, npt, rows = len(model.frame_names), len(model.point_names), model.pose_rows
+        out = self._evaluate("poses", (rows * nf, rows * npt))
+        return {"frames": out[0].reshape(cases, nf, rows),
+                "points": out[1].reshape(cases, npt, rows)}
 
     def _evaluate(self, kind, sizes):
         """The mapped output kernel ``kind`` over every case, chunk by chunk: one array
@@ -319,7 +336,8 @@ class BatchResult:
         return out
 
     def points(self, name: str) -> np.ndarray:
-        """World pose ``(x, y, angle)`` of a named point for every case, shape (cases, 3)."""
+        """World pose of a named point for every case, shape (cases, rows): ``(x, y,
+        angle)`` in a plane, ``x, y, z`` and the rotation row-major in space."""
         if name not in self.chain.points:
             raise ModelError(f"no point named {name!r}")
         idx = self.chain.model().point_names.index(name)
@@ -369,7 +387,7 @@ class BatchSolver:
     """
 
     def __init__(self, chain: Assembly, loads: Sequence[Load], *, substeps: int = 8,
-                 iterations: int = 4, warm_iterations: int = 3,
+                 iterations: int = 4, warm_iterations: int = 8,
                  compile: bool | str = "auto") -> None:
         self.chain, self.loads = chain, tuple(loads)
         # The kernel is dense Newton on the nested Hessian, however long the chain (on the
@@ -541,24 +559,17 @@ class BatchSolver:
         converged, stable = ok.copy(), ok.copy()
         redone = {}
         if sweep and fallback.any():
-            # Re-trace the sweep from the last good case before the first failure (from the
-            # sweep's start, at its first factor, when that is the first failure).
-            first = int(np.argmax(fallback))
-            if first == 0:
-                path = LoadPath(self.chain, self.loads)
-                if initial is not None:
-                    path.start(initial, factors[0])
-            else:
-                path = LoadPath(self.chain, self.loads, q=q[first - 1], lam=factors[first - 1])
-            for i, r in enumerate(path.sweep(list(factors), start=first), first):
-                redone[i] = r
-            fallback[first:] = True
+            redone = self._resumed(q, nu, grad, pivot, fallback, values, p, factors, initial)
+            converged, stable = ~fallback, ~fallback
         elif fallback.any():
             for i in np.flatnonzero(fallback):
                 chain = self.chain if chains is None else chains[i]
                 init = None if initial is None else chain.split(initial[i])
                 redone[int(i)] = LoadPath(chain, with_values(self.loads, values[i])).solve(
                     initial=init)
+        if self.chain.free_pins:  # whole turns of a free pin wound back, as a single solve's
+            for i in np.flatnonzero(~fallback):
+                q[i] = wound_back(self.chain, self.loads, q[i])
         for i, r in redone.items():
             q[i], converged[i], stable[i] = r.q_vector, r.converged, r.stable
             if nu.shape[1]:  # the single solve's constraint forces
@@ -568,6 +579,45 @@ class BatchSolver:
                            self.loads, values, p, MappingProxyType(redone),
                            self.warm_iterations if sweep or initial is not None
                            else self.substeps * self.iterations, nu)
+
+    def _resumed(self, q, nu, grad, pivot, fallback, values, p, factors, initial):
+        """A sweep's cases the kernel did not pass, each solved by the single-solve path
+        from the case before it (the sweep's start for the first), and the kernel resumed
+        from that answer on the cases after it, at most ``MAX_RESUMES`` times (a free pin
+        at no load, singular at rest, is handed over at its first case only); after that,
+        or where the single solve's answer is not a stable equilibrium, the single-solve
+        path takes the rest of the sweep. ``q``, ``nu``, ``grad``, ``pivot`` and
+        ``fallback`` are updated in place; returns the single solves' results by case."""
+        n, redone = factors.size, {}
+        first = int(np.argmax(fallback))
+        for resume in range(MAX_RESUMES + 1):
+            if first == 0:
+                path = LoadPath(self.chain, self.loads)
+                if initial is not None:
+                    path.start(initial, factors[0])
+            elif first - 1 not in redone:  # from the kernel's answer before it (else the
+                # path goes on from its own: a free pin's neutral rest has no tangent)
+                path = LoadPath(self.chain, self.loads, q=q[first - 1], lam=factors[first - 1])
+            r = path.sweep(list(factors[:first + 1]), start=first)[0]
+            redone[first] = r
+            if first == n - 1:
+                break
+            if not (r.converged and r.stable) or resume == MAX_RESUMES:
+                for i, rest in enumerate(path.sweep(list(factors), start=first + 1), first + 1):
+                    redone[i] = rest
+                fallback[first + 1:] = True
+                break
+            after = slice(first + 1, n)
+            scale = np.array([self.scale] * (n - first - 1))
+            qa, motion, ga, pa, na = self._run("warm", r.q_vector, values[after], p[after],
+                                               scale)
+            ok = accepted(motion <= MAX_STEP_MOTION, ga, pa)
+            q[after], nu[after], grad[after], pivot[after] = qa.T, na.T, ga, pa
+            fallback[after] = ~ok
+            if ok.all():
+                break
+            first = first + 1 + int(np.argmax(~ok))
+        return redone
 
     def _measured(self, result, values, p):
         """A fallback case's verification numbers on the kernel's yardstick: the relative

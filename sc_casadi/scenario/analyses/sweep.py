@@ -12,7 +12,14 @@ from ...analysis.spatial import rotation_angle
 from ...plotting.contact_sweep import contact_sweep_figure
 from ...plotting.sweep import sweep_figure
 from ...solve.batch import BatchSolver
-from ..batchrun import annotate_cases, batch_compile, batch_reason, paused_gc, sweep_cases
+from ..batchrun import (
+    annotate_cases,
+    batch_compile,
+    batch_reason,
+    is_spatial,
+    paused_gc,
+    sweep_cases,
+)
 from ..diagnosis import stall_cause
 from ..options import sweep_options
 from ..results import JsonReady, jsonable
@@ -92,7 +99,7 @@ class SweepKind(AnalysisKind):
         # closed mechanism's (its single solve's entries) and estimates that failed (NaN)
         # are made JSON-ready here, so the runner need not walk every case again.
         reasons = {}
-        closed = bool(chain.constraints)
+        closed = bool(chain.constraints) or is_spatial(chain)
         for i, case in enumerate(cases):
             if closed or i in batch.ipopt or not (case.get("accuracy") or {}).get("converged",
                                                                                  True):
@@ -148,7 +155,7 @@ def _path_lines(path):
         return []
     if path.get("method") == "batch":
         back = path.get("fallback") or []
-        tail = (f"; {len(back)} case{'s' if len(back) != 1 else ''} from case {back[0]} on "
+        tail = (f"; {len(back)} case{'s' if len(back) != 1 else ''} (first: case {back[0]}) "
                 f"by the single-solve path" if back else "")
         return [f"     solved on the batch path ({path.get('backend')} Newton){tail}"]
     if path.get("method") == "contact":
