@@ -191,20 +191,27 @@ def test_spatial_export_is_refused_with_the_measured_size_of_its_newton_step(tmp
     assert "traceback" not in err.lower() and not list((tmp_path / "c").glob("*"))
 
 
-def test_spatial_export_small_enough_is_refused_for_its_planar_outputs():
-    """One Magnus step at n = 1 (7,380 instructions) would fit: the refusal then names the
-    C's planar outputs, not the size."""
+def test_spatial_export_small_enough_is_written_with_se3_poses_and_the_6x6(tmp_path):
+    """One Magnus step at n = 1 (7,380 instructions) fits: the export is written, its
+    equilibrium is the single solve's and its poses are SE(3) columns (the compiled C
+    against the single solve: tests/test_export_spatial.py)."""
     chain = SpatialChain([SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=1, steps=1)],
                          points={"tip": SpatialPoint("b")})
-    with pytest.raises(ModelError, match=r"would fit \(7,380 instructions\), but the "
-                                         r"exported C reports planar poses"):
-        export_c(chain, [SpatialForce("tip", (0.0, 1.0, 0.0))], "unused", "rod")
+    loads = [SpatialForce("tip", (0.0, 1.0, 0.0))]
+    out = export_c(chain, loads, tmp_path, "rod")
+    q = np.array(out.functions[0](chain.rest(), out.parameters, out.load_values,
+                                  0 * out.load_values, 1.0)[0]).ravel()
+    ref = solve_equilibrium(chain, loads)
+    assert np.max(np.abs(q - ref.q_vector)) < 1e-10
+    tip = np.array(out.functions[1](q, out.parameters)[2]).ravel()
+    assert tip.size == 12 and np.allclose(tip[:3], ref.points["tip"].position, atol=1e-10)
+    assert np.array(out.functions[2](q, out.parameters, out.load_values)[1]).shape == (6, 6)
 
 
-def test_spatial_sweep_asked_for_the_batch_path_runs_and_says_which_path(run_text):
-    """solver.method: batch on a spatial model (it crashed: the batch path's case reports
-    read planar poses): the single-solve path answers, the entry says why, and the last
-    case is the shooting rod's to the model's truncation error."""
+def test_spatial_sweep_asked_for_the_batch_path_runs_on_it_and_says_which_path(run_text):
+    """solver.method: batch on a spatial model: the batch path answers (its case reports
+    the single solve's SE(3) entries), the entry says so, and the last case is the
+    shooting rod's to the model's truncation error."""
     text = AUTO_FILE.replace("n: auto,\n                     tolerance: 1.0e-7", "n: 4").replace(
         "analyses: [{equilibrium: {}}]",
         "solver: {method: batch}\nanalyses: [{sweep: {load_factor: {from: 0.0, to: 1.0, "

@@ -57,9 +57,10 @@ from ..solve.result import SolverReport, equilibrium_entry
 from ..solve.verify import Known, answer_key
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
-__all__ = ["batch_reason", "is_spatial", "batch_compile", "batch_answer", "sweep_cases",
-           "batch_accuracy", "accuracy_entries", "annotate_cases", "peak_curvatures",
-           "shared_structure", "presolve_variants", "paused_gc", "BATCH_STATUS"]
+__all__ = ["batch_reason", "is_spatial", "locked_by_closures", "batch_compile",
+           "batch_answer", "sweep_cases", "batch_accuracy", "accuracy_entries",
+           "annotate_cases", "peak_curvatures", "shared_structure", "presolve_variants",
+           "paused_gc", "BATCH_STATUS"]
 
 # The solver.status word of a case the compiled Newton kernel solved (IPOPT's otherwise).
 BATCH_STATUS = "batch_newton"
@@ -97,6 +98,10 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
                 "decide, so there is no compiled step to map)")
     if not chain.nq:
         return "the model has no joint coordinates"
+    if locked_by_closures(chain):
+        return (f"the closures' {chain.constraint_size} rows are as many as the "
+                f"{chain.nq} coordinates (no motion left: a locked loop): the single-solve "
+                "path reports it")
     if formulation == "sparse" or (formulation == "auto" and is_long(chain)):
         return "a long chain: the sparse formulation (IPOPT) is cheaper than dense Newton"
     if shapes:
@@ -104,6 +109,13 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
     if not loads:
         return "no loads"
     return ""
+
+
+def locked_by_closures(chain):
+    """Whether the closures of ``chain`` have at least as many rows as it has coordinates:
+    no motion is left to the compiled KKT step and its reduced-Hessian test (a weld across
+    two one-term strips, a loop locked straight), so neither can be built."""
+    return bool(chain.constraints) and getattr(chain, "constraint_size", 0) >= chain.nq
 
 
 def batch_compile(cases):

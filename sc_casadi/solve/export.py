@@ -72,11 +72,13 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from ..model.assembly import Assembly, Chain
+from ..model.assembly import Assembly, SerialChain
 from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, load_values
 from ..model.protocols import Load
+from ..model.spatial import SpatialFlexure, SpatialLink, SpatialPin, twist_jacobian
+from ..model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment, SpatialTendon
 from .formulation import problem_for
 from .newton import (
     MAX_STEP_MOTION,
@@ -108,6 +110,18 @@ _ELEMENT_PARAMETERS = {
     Flexure: ("length", "EI", "mass_per_length"),
     Link: ("length", "angle_rad", "mass", "com_x", "com_y"),
     Pin: ("stiffness", "rest_angle_rad"),
+    SpatialFlexure: ("length", "GJ", "EI_y", "EI_z", "rest_twist", "rest_curvature_y",
+                     "rest_curvature_z", "mass_per_length"),
+    SpatialLink: ("d", "theta_rad", "a", "alpha_rad", "mass", "com_x", "com_y", "com_z"),
+    SpatialPin: ("axis_x", "axis_y", "axis_z", "stiffness", "rest_angle_rad"),
+}
+# Each elastic element kind's scale (its elastic_scale, energy per rad^2) from its entries
+# of p: a flexure EI / L, a spatial flexure max(GJ, EI_y, EI_z) / L, a pin its spring.
+_ELASTIC_SCALE = {
+    Flexure: lambda pe: pe[1] / pe[0],
+    SpatialFlexure: lambda pe: ca.fmax(ca.fmax(pe[1], pe[2]), pe[3]) / pe[0],
+    Pin: lambda pe: pe[0],
+    SpatialPin: lambda pe: pe[3],
 }
 
 
@@ -169,8 +183,11 @@ def _layout(chain):
     """The entries of ``chain.parameters()`` in order, as ``(names, element or None)``
     blocks: a chain's base pose, its elements and points; for a mechanism the ground's pose,
     then per chain its base, elements and points, then the other points, the springs and
-    the constraints (:meth:`Mechanism.parameters`)."""
-    pose = ("x", "y", "angle")
+    the constraints (:meth:`Mechanism.parameters`). A spatial pose is ``x, y, z, roll,
+    pitch, yaw`` (rad), a spatial point's ``at_x, at_y, at_z`` (and ``s``)."""
+    spatial = getattr(chain, "space", "") == "spatial"
+    pose = ("x", "y", "z", "roll", "pitch", "yaw") if spatial else ("x", "y", "angle")
+    at = ("at_x", "at_y", "at_z", "s") if spatial else ("at_x", "at_y", "s")
 
     def element(e):
         fields = _ELEMENT_PARAMETERS.get(type(e))
@@ -179,9 +196,9 @@ def _layout(chain):
         return [f"{e.name}.{f}" for f in fields], e
 
     def point(pname, pt):
-        return [f"{pname}.{f}" for f in ("at_x", "at_y", "s")[:pt.parameters().size]], None
+        return [f"{pname}.{f}" for f in at[:pt.parameters().size]], None
 
-    if isinstance(chain, Chain):
+    if isinstance(chain, SerialChain):
         return ([([f"base.{f}" for f in pose], None)] + [element(e) for e in chain.elements]
                 + [point(n, pt) for n, pt in chain.points.items()])
     blocks, own = [([f"base.{f}" for f in pose], None)], set()
@@ -191,7 +208,9 @@ def _layout(chain):
         blocks += [point(n, pt) for n, pt in sub.points.items()]
         own.update(sub.points)
     blocks += [point(n, pt) for n, pt in chain.points.items() if n not in own]
-    blocks += [([f"{n}.stiffness", f"{n}.rest_length"], None) for n in chain.springs]
+    blocks += [([f"{n}.stiffness", f"{n}.rest_length"] if s.parameters().size == 2 else
+                [f"{n}.p{k}" for k in range(s.parameters().size)], None)
+               for n, s in chain.springs.items()]
     for n, con in chain.constraints.items():
         size = con.parameters().size
         blocks.append(([f"{n}.angle_rad"] if size == 1 else
@@ -210,7 +229,15 @@ def load_names(loads: Sequence[Load]) -> tuple[str, ...]:
     """One name per entry of ``load_values(loads)``."""
     names = []
     for i, load in enumerate(loads):
-        if isinstance(load, Force):
+        if isinstance(load, SpatialForce):
+            names += [f"force at {load.at}: f{a}" for a in "xyz"]
+        elif isinstance(load, SpatialMoment):
+            names += [f"moment on {load.frame}: m{a}" for a in "xyz"]
+        elif isinstance(load, SpatialTendon):
+            names.append(f"tendon {i} tension")
+        elif isinstance(load, SpatialGravity):
+            names += [f"gravity g{a}" for a in "xyz"]
+        elif isinstance(load, Force):
             names += [f"force at {load.at}: fx", f"force at {load.at}: fy"]
         elif isinstance(load, Moment):
             names.append(f"moment on {load.frame}")
@@ -227,11 +254,10 @@ def _stiffness_scale(chain, p):
     """``chain.stiffness_scale()`` as a function of the parameter vector ``p`` (SX)."""
     total, o = 0, 0
     for names, e in _layout(chain):
-        if isinstance(e, Flexure):
-            total = total + p[o + 1] / p[o]  # EI / L
-        elif isinstance(e, Pin):
-            total = total + p[o]
-        elif e is not None and not isinstance(e, Link):
+        scale = _ELASTIC_SCALE.get(type(e))
+        if scale is not None:
+            total = total + scale(p[o:o + len(names)])
+        elif e is not None and not isinstance(e, (Link, SpatialLink)):
             total = total + e.elastic_scale()  # an element kind without a known layout
         o += len(names)
     return ca.if_else(total > 0, total, chain.spare_stiffness())
@@ -267,7 +293,9 @@ def equilibrium_function(chain: Assembly, loads: Sequence[Load], name: str = "eq
 
 
 def poses_function(chain: Assembly, name: str = "poses") -> ca.Function:
-    """``(q, p) -> (tip 3x1, frames 3 x n_frames, points 3 x n_points)``."""
+    """``(q, p) -> (tip, frames, points)``, each a pose column (``model.pose_rows`` rows:
+    ``x, y, angle``; in space ``x, y, z`` and the rotation matrix row-major, 12): the last
+    frame's, every frame's (rows x n_frames), every point's (rows x n_points)."""
     model = chain.model()
     frames, points, _ = model.kinematics(model.q, model.p)
     return ca.Function(name, [model.q, model.p], [frames[:, -1], frames, points],
@@ -279,7 +307,11 @@ def stiffness_function(chain: Assembly, loads: Sequence[Load], at: str,
     r"""``(q, p, loads) -> (compliance, stiffness)`` at the point (else frame) ``at``; with
     closures ``(q, p, loads, multipliers) -> ...``, the compliance on the motions the
     closures allow, :math:`J Z (Z^T H Z)^{-1} Z^T J^T`, from the KKT matrix
-    (:math:`Z (Z^T H Z)^{-1} Z^T` is the coordinates' block of its inverse)."""
+    (:math:`Z (Z^T H Z)^{-1} Z^T` is the coordinates' block of its inverse). :math:`J` is
+    the Jacobian of ``(x, y, angle)`` (3 x 3); in space the twist Jacobian of ``x, y, z``
+    and the world rotations ``rx, ry, rz``
+    (:func:`~sc_casadi.model.spatial.twist_jacobian`: 6 x 6, as
+    :func:`~sc_casadi.analysis.stiffness.tangent_stiffness` reports it)."""
     model = chain.model()
     if at in chain.points:
         pose = model.points[at]
@@ -292,7 +324,8 @@ def stiffness_function(chain: Assembly, loads: Sequence[Load], at: str,
     problem = problem_for(chain, loads, hessian=True)
     q, p = model.q, model.p
     lv = ca.SX.sym("loads", load_values(loads).size)
-    jac = ca.jacobian(ca.vertcat(*pose), q)
+    jac = twist_jacobian(model, at) if getattr(chain, "space", "") == "spatial" else \
+        ca.jacobian(ca.vertcat(*pose), q)
     ins, in_names = [q, p, lv], ["q", "p", "loads"]
     if chain.constraints:
         nu = ca.SX.sym("multipliers", problem.nc)
@@ -346,7 +379,7 @@ class CExport:
     at: str
 
 
-def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterations: int = 4,
+def export_size(chain: Assembly, loads: Sequence[Load], substeps: int = 16, iterations: int = 4,
                 *, check: bool = False) -> dict:
     """The work of exporting ``chain``: ``{"coordinates", "instructions", "unrolled",
     "bytes"}``, ``instructions`` those of the symbolic Newton step and checks (the C is
@@ -380,24 +413,25 @@ def export_size(chain: Chain, loads: Sequence[Load], substeps: int = 16, iterati
 
 
 def _spatial_refusal(chain, loads, substeps=16, iterations=4):
-    """Why a spatial model is not exported, measured on it: its Newton step's size against
-    :data:`MAX_EXPORT_INSTRUCTIONS` (the exact Hessian of the Magnus pose: some 120,000
-    instructions for one flexure at n = 1 and 12 steps, 430,000 at n = 4), and what to do."""
-    fix = ("solve it with sc-casadi run or the Python API (solve_equilibrium, and a sweep "
-           "for many loads), or export the planar model of the mechanism")
+    """Why a spatial model is not exported, measured on it (empty: it fits): its Newton
+    step's size against :data:`MAX_EXPORT_INSTRUCTIONS` (the exact Hessian of the Magnus
+    pose grows with the flexures' ``steps``: one flexure at n = 1 is some 120,000
+    instructions at the default 12 steps, 37,800 at 4, 7,400 at 1; at n = 2, 223,000 at 12
+    and 31,600 at 2), and what to do."""
+    fix = ("give the flexures fewer Magnus steps (steps: 1 to 4, less accurate poses), a "
+           "lower n, or solve it with sc-casadi run or the Python API (solve_equilibrium, "
+           "and a sweep for many loads)")
     size = export_size(chain, tuple(loads), substeps, iterations)
-    if size["instructions"] > MAX_EXPORT_INSTRUCTIONS:
-        return (f"export of spatial models is refused: the Newton step of these "
-                f"{size['coordinates']} coordinates is {size['instructions']:,} instructions, "
-                f"about {size['bytes'] / 1e6:.1f} MB of C, above the {MAX_EXPORT_INSTRUCTIONS:,} "
-                f"the export takes (the exact Hessian of the pose's Magnus product integral "
-                f"is most of it); {fix}")
-    return ("export of spatial models is not available: its Newton step would fit "
-            f"({size['instructions']:,} instructions), but the exported C reports planar "
-            f"poses and a 3 x 3 stiffness; {fix}")
+    if size["instructions"] <= MAX_EXPORT_INSTRUCTIONS:
+        return ""
+    return (f"export of spatial models is refused: the Newton step of these "
+            f"{size['coordinates']} coordinates is {size['instructions']:,} instructions, "
+            f"about {size['bytes'] / 1e6:.1f} MB of C, above the {MAX_EXPORT_INSTRUCTIONS:,} "
+            f"the export takes (the exact Hessian of the pose's Magnus product integral "
+            f"is most of it); {fix}")
 
 
-def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str, *,
+def export_c(chain: Assembly, loads: Sequence[Load], folder: str | Path, name: str, *,
              at: str | None = None, substeps: int = 16, iterations: int = 4,
              description: str = "") -> CExport:
     """Write ``folder/<name>.c`` and ``folder/<name>.h``: the chain's equilibrium solver,
@@ -406,8 +440,11 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
     Parameters
     ----------
     chain : Chain or Mechanism
-        A planar chain, or a mechanism of chains, springs and closures (not contacts).
-    loads : sequence of Force, Moment, Tendon, Gravity
+        A chain, or a mechanism of chains, springs and closures (not contacts); planar, or
+        spatial (:class:`~sc_casadi.model.spatial.SpatialChain`, a spatial mechanism) where
+        its Newton step fits the export's size (few Magnus ``steps``: the poses are then
+        SE(3) columns and the stiffness 6 x 6).
+    loads : sequence of Force, Moment, Tendon, Gravity (or their spatial kinds)
         The load pattern; its values are an input of the C functions.
     folder : path
         Created if missing.
@@ -428,10 +465,8 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
         Before anything is built or written: a bad name, non-finite numbers, or a model
         whose C would be too large (:func:`export_size`).
     """
-    if getattr(chain, "space", "") == "spatial":
-        raise ModelError(_spatial_refusal(chain, loads, substeps, iterations))
     if not isinstance(chain, Assembly):
-        raise ModelError(f"export takes a planar Chain or Mechanism; got a "
+        raise ModelError(f"export takes a Chain or Mechanism, planar or spatial; got a "
                          f"{type(chain).__name__}")
     if any(not getattr(c, "equality", True) for c in chain.constraints.values()):
         raise ModelError("export takes closures but not contacts: a contact is an inequality "
@@ -439,6 +474,13 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
                          "self-contained C form; export the mechanism without its contacts")
     if chain.nq == 0:
         raise ModelError("export needs a chain with at least one coordinate (a flexure or pin)")
+    nc = getattr(chain, "constraint_size", 0)
+    if chain.constraints and nc >= chain.nq:
+        raise ModelError(f"export refused: the closures' {nc} rows are as many as the "
+                         f"{chain.nq} coordinates, so no motion is left to solve for (a "
+                         f"locked loop, e.g. a weld across strips of one term each); give "
+                         f"the flexures more terms (a higher n) or free what the closure "
+                         f"locks")
     for label, v in (("substeps", substeps), ("iterations", iterations)):
         if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= MAX_EXPORT_UNROLLED:
             raise ModelError(f"export {label} must be a whole number from 1 to "
@@ -456,6 +498,10 @@ def export_c(chain: Chain, loads: Sequence[Load], folder: str | Path, name: str,
     if not np.all(np.isfinite(numbers)):
         raise ModelError("export needs finite parameters, load values and rest configuration "
                          "(they are written into the C as numbers)")
+    if getattr(chain, "space", "") == "spatial" and chain.nq <= MAX_EXPORT_COORDINATES:
+        why = _spatial_refusal(chain, loads, substeps, iterations)
+        if why:
+            raise ModelError(why)
     export_size(chain, loads, substeps, iterations, check=True)
     functions = (
         equilibrium_function(chain, loads, f"{name}_equilibrium", substeps=substeps,
@@ -486,6 +532,11 @@ def _comment(out, chain, substeps, iterations, description):
     """The README of the generated files, as a C comment."""
     n, upper = out.name, out.name.upper()
     nc = getattr(chain, "constraint_size", 0)
+    rows = chain.model().pose_rows
+    if getattr(chain, "space", "") == "spatial":
+        poses, k = ("x, y, z, then the rotation R row-major", "x, y, z, rx, ry, rz"), 6
+    else:
+        poses, k = ("x, y, angle", "x, y, angle"), 3
     lines = [
         f"{n}: generated by sc_casadi (the smooth curvature model) with CasADi "
         f"{ca.__version__}.",
@@ -515,13 +566,15 @@ def _comment(out, chain, substeps, iterations, description):
         f"      ok = 1.0 when relative_gradient <= {GRADIENT_TOL:g}, min_pivot > "
         f"{EIGEN_TOL:g} (stable)",
         f"      and jump <= {MAX_STEP_MOTION:g} (no branch jump); else 0.0: do not use q.",
-        f"  {n}_poses(q[nq], p[np]) -> tip[3], frames[3 x {len(out.frame_names)}], "
-        f"points[3 x {len(out.point_names)}]",
-        "      World poses (x, y, angle), column-major: frame i at frames[3*i .. 3*i+2].",
+        f"  {n}_poses(q[nq], p[np]) -> tip[{rows}], frames[{rows} x {len(out.frame_names)}], "
+        f"points[{rows} x {len(out.point_names)}]",
+        f"      World poses ({poses[0]}),",
+        f"      column-major: frame i at frames[{rows}*i .. {rows}*i+{rows - 1}].",
         f"  {n}_stiffness(q[nq], p[np], loads[nl]"
-        + (f", multipliers[{nc}]" if nc else "") + ") -> compliance[3x3], stiffness[3x3]",
+        + (f", multipliers[{nc}]" if nc else "") + f") -> compliance[{k}x{k}], "
+        f"stiffness[{k}x{k}]",
         f"      Cartesian compliance C = J K^-1 J^T and stiffness C^-1 at {out.at!r},",
-        "      for (x, y, angle); not finite where K or C is singular.",
+        f"      for ({poses[1]}); not finite where K or C is singular.",
         "",
         f"Frames: {', '.join(out.frame_names)}.",
         f"Points: {', '.join(out.point_names) or '(none)'}.",
