@@ -7,7 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_batch_free_pins import text_differences
 from test_batch_runner import differences
+from test_spatial_study_analyses import GRID
 
 from sc_casadi.reference.rod import solve_rod
 from sc_casadi.scenario import parse_scenario, run_scenario
@@ -80,3 +82,17 @@ def test_the_batch_sweeps_twisted_cantilever_is_the_shooting_rods_at_every_case(
 def test_batch_reason_no_longer_refuses_a_spatial_model():
     scenario = parse_scenario(ROD)
     assert batch_reason(scenario.chain, scenario.loads, method="batch") == ""
+
+
+@pytest.mark.slow
+def test_spatial_variants_solved_as_one_batch_give_the_per_variant_results_key_by_key():
+    """A 2 x 2 grid of a spatial cantilever (EI_y and GJ) with solver.method: batch: the
+    variants' equilibria are one mapped solve, each variant's entries (poses, stresses,
+    the SE(3) estimate, the 6 x 6) the per-variant single solves'."""
+    grid = GRID.replace("n: 4", "n: 2")
+    batch = run_scenario(parse_scenario(grid + "\nsolver: {method: batch}\n")).results
+    single = run_scenario(parse_scenario(grid)).results
+    assert batch["grid"]["method"]["method"] == "batch"
+    assert not batch["grid"]["method"]["fallback"]
+    assert single["grid"]["method"]["method"] == "per-variant"
+    assert text_differences(batch, single) == []

@@ -87,7 +87,9 @@ class SweepKind(AnalysisKind):
             if progress is not None:  # the batch solves every case at once
                 for i in range(len(factors)):
                     progress(i, None)
-        m = batch.measures()
+        # With closures or in space each case's entry is its single answer's (sweep_cases),
+        # and the estimate reads only the poses: no Hessian of every case for nothing.
+        m = batch.poses() if chain.constraints or is_spatial(chain) else batch.measures()
         with paused_gc():
             cases = annotate_cases(batch, sweep_cases(batch, factors, m), runner, m)
             return batch, self._batch_entry(batch, chain, cases, factors, o, solver)
