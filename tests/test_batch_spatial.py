@@ -79,9 +79,14 @@ def test_the_batch_sweeps_twisted_cantilever_is_the_shooting_rods_at_every_case(
         assert err < 10 * case["accuracy"]["max_position"] + 1e-12
 
 
-def test_batch_reason_no_longer_refuses_a_spatial_model():
+def test_a_spatial_model_takes_the_batch_path_when_asked_and_auto_says_why_not():
+    """solver.method: batch maps a spatial model; auto keeps it on the single-solve path
+    (faster until the spatial Hessian is cheaper) and says how to ask for the batch path,
+    however many cases."""
     scenario = parse_scenario(ROD)
     assert batch_reason(scenario.chain, scenario.loads, method="batch") == ""
+    auto = batch_reason(scenario.chain, scenario.loads, method="auto", cases=10_000)
+    assert "spatial model" in auto and "solver.method: batch" in auto
 
 
 @pytest.mark.slow

@@ -3,9 +3,11 @@ r"""The runner's batch path: sweeps and numbers-only variants on the compiled Ne
 A ``sweep`` of a scenario runs on :class:`~sc_casadi.solve.batch.BatchSolver` (C Newton,
 warm-started from case to case, every case verified as a single solve is) whenever that
 applies (:func:`batch_reason`: no contacts, not a long chain for the sparse formulation,
-no ``--shapes``, ``solver.method`` not ``ipopt``); closures and spatial models are mapped
-too (the KKT step, its multipliers the constraint forces; the spatial formulation's
-increment and answer, the single spatial solve's). A case the kernel does not pass is
+no ``--shapes``, ``solver.method`` not ``ipopt``); closures are mapped too (the KKT step,
+its multipliers the constraint forces), and spatial models with ``solver.method: batch``
+(the spatial formulation's increment and answer, the single spatial solve's; ``auto``
+leaves them to the single-solve path, faster than their kernel until the spatial Hessian
+is cheaper). A case the kernel does not pass is
 solved by the single-solve path (Newton, IPOPT behind it, verified by the same verdict),
 and the kernel resumes from its answer (:meth:`BatchSolver.sweep
 <sc_casadi.solve.batch.BatchSolver.sweep>`): a free pin (no spring) has a zero stiffness
@@ -93,6 +95,11 @@ def batch_reason(chain, loads, *, method="auto", formulation="auto", shapes=Fals
         return (f"{cases} case{'s' if cases != 1 else ''}: the single-solve path (Newton, "
                 f"IPOPT behind it) answers them; the batch path takes {BATCH_MIN_CASES} or "
                 "more (or solver.method: batch)")
+    if method == "auto" and is_spatial(chain):
+        return ("a spatial model: its exact Hessian makes the batch kernel slower than the "
+                "single-solve path in CasADi's virtual machine, and its C takes minutes to "
+                "compile the first time (benchmarks/spatial.py); solver.method: batch takes "
+                "the batch path")
     if any(not getattr(c, "equality", True) for c in chain.constraints.values()):
         return ("the model has contacts (inequalities: which of them touch is IPOPT's to "
                 "decide, so there is no compiled step to map)")
