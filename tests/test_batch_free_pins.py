@@ -12,6 +12,14 @@ from test_batch_runner import differences
 
 from sc_casadi import Chain, Flexure, Force, Link, Pin, Point, solve_equilibrium, sweep_equilibrium
 from sc_casadi.model.loads import with_values
+from sc_casadi.model.spatial import (
+    SpatialChain,
+    SpatialFlexure,
+    SpatialLink,
+    SpatialPin,
+    SpatialPoint,
+)
+from sc_casadi.model.spatial_loads import SpatialForce
 from sc_casadi.scenario import parse_scenario, run_scenario
 from sc_casadi.scenario.batchrun import batch_reason
 from sc_casadi.solve.batch import BatchSolver
@@ -107,3 +115,40 @@ def test_a_free_pin_file_sweep_on_the_batch_path_gives_the_single_paths_results(
     assert same_text("off by 0 deg", "off by 2.54e-14 deg")
     assert not same_text("off by 0 deg", "off by 2.54e-10 deg")
     assert not same_text("off by 0 deg", "off by 0 rad")
+
+
+def test_a_spatial_free_pin_sweep_on_the_batch_path_is_the_single_sweeps():
+    """A spatial strip, a free pin about z and a link, pulled at the tip and pushed out of
+    plane: the rest case (singular) by the single solve, the kernel on from it; every
+    case's coordinates and verdict the single sweep's."""
+    chain = SpatialChain([SpatialFlexure("f", 1.0, 0.7, 1.3, 1.0, n=2), SpatialPin("p"),
+                          SpatialLink("l", length=1.0)], points={"tip": SpatialPoint("l")})
+    loads = [SpatialForce("tip", (1.0, 0.3, 0.2))]
+    factors = np.linspace(0.0, 1.0, 5)
+    batch = BatchSolver(chain, loads, compile=False).sweep(factors)
+    single = sweep_equilibrium(chain, loads, list(factors))
+    assert batch.fallback[0] and not batch.fallback[1:].any()
+    assert list(batch.converged) == [c.converged for c in single.cases]
+    assert list(batch.stable) == [c.stable for c in single.cases]
+    for i, case in enumerate(single.cases):
+        assert np.max(np.abs(batch.q[i] - case.q_vector)) < 1e-10
+
+
+SPATIAL_FILE = """
+name: spatial-free-pin
+model:
+  space: spatial
+  chain: [{flexure: {name: f, length: 1.0, EI_y: 1.3, EI_z: 1.0, GJ: 0.7, n: 2}},
+          {pin: {name: p, axis: [0.0, 0.0, 1.0]}}, {link: {name: l, length: 1.0}}]
+  points: {tip: {frame: l}}
+loads: [{force: {at: tip, value: [1.0, 0.3, 0.2]}}]
+analyses: [{sweep: {load_factor: {from: 0.0, to: 1.0, num: 5}, point: tip}}]
+"""
+
+
+def test_a_spatial_free_pin_file_sweep_on_the_batch_path_gives_the_single_paths_results():
+    batch = run_scenario(parse_scenario(SPATIAL_FILE + "\nsolver: {method: batch}\n")).results
+    single = run_scenario(parse_scenario(SPATIAL_FILE)).results
+    assert batch["analyses"][0]["solve_path"]["fallback"] == [0]
+    assert single["analyses"][0]["solve_path"]["method"] == "single"
+    assert text_differences(batch, single) == []
