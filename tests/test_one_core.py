@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from sc_casadi import (
     BatchSolver,
@@ -35,7 +36,7 @@ from sc_casadi.scenario.loading import load_scenario
 from sc_casadi.solve.compile import find_compiler
 from sc_casadi.solve.export import export_c, parameter_names
 from sc_casadi.solve.formulation import problem_for
-from sc_casadi.solve.verify import EIGEN_TOL, accepted, verdict
+from sc_casadi.solve.verify import EIGEN_TOL, GRADIENT_TOL, accepted, stability, verdict
 from sc_casadi.validation.paper import finger, finger_loads
 
 AGREE = 1e-10
@@ -329,10 +330,8 @@ def compare_perturbed_verdicts(chain, loads, sizes, same_relative):
             single = verdict(check, None, q)
             rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
             compiled = bool(accepted(1.0, rel, pivot))
-            if single.converged and not check.neutral:
-                assert compiled == single.stable, (size, rel, pivot)
-            else:
-                assert not compiled, (size, rel, pivot)
+            # One rule: a neutral state too gets the single solve's verdict.
+            assert compiled == (single.converged and single.stable), (size, rel, pivot)
             assert same_relative(rel, check.relative), (rel, check.relative)
             seen.add(compiled)
     assert seen == {True, False}
@@ -449,3 +448,106 @@ def test_the_exported_c_measures_the_gradient_against_the_single_solves_yardstic
     check = problem.verify(q, p, lv, scale, eigenvalues=False)
     assert check.relative > 1e-7 and ok[0] == 0.0  # one step is not enough: both say so
     assert rel[0] == pytest.approx(check.relative, rel=1e-6)
+
+
+def unreached_pin():
+    """A free mechanism direction no load reaches: a free pin (no spring) carrying an
+    unloaded link at the tip of a flexure pulled at its own tip. The pin's stiffness and
+    load measure are zero, so ``D^-1/2 K D^-1/2`` has an exact zero eigenvalue."""
+    chain = Chain([Flexure("f", length=1.0, EI=1.0), Pin("free"), Link("tail", length=0.3)],
+                  points={"t": Point("f")})
+    return chain, [Force("t", (0.2, 0.5))]
+
+
+def critical_column():
+    """A straight cantilever column (n = 3) under the axial tip force at the model's own
+    first critical load: the straight state is an equilibrium whose scaled Hessian is
+    singular to rounding, the bifurcation point itself. The load is the smallest root of
+    ``det(K_el + P K_load) = 0`` at rest (scipy's generalized eigenvalues), and must be
+    Euler's ``pi^2 EI / (4 L^2)`` to the model's truncation (independent check)."""
+    chain = cantilever(n=3)
+    unit = [Force("tip", (-1.0, 0.0))]
+    problem = problem_for(chain, unit, hessian=True)
+    _, k_el, k_load = (np.array(m, dtype=float) for m in
+                       problem.stiffness(chain.rest(), chain.parameters(), load_values(unit)))
+    roots = scipy.linalg.eigh(k_el, -k_load, eigvals_only=True)
+    critical = float(np.min(roots[roots > 0]))
+    assert critical == pytest.approx(np.pi ** 2 / 4, rel=1e-3)
+    return chain, [Force("tip", (-critical, 0.0))]
+
+
+NEUTRAL = {"unreached pin": unreached_pin, "critical column": critical_column}
+
+
+@pytest.fixture(scope="module")
+def exported_neutral(tmp_path_factory):
+    """Each neutral problem's equilibrium, exported and compiled once (-O0)."""
+    if COMPILER is None:
+        pytest.skip("no C compiler")
+    out = {}
+    for key, make in NEUTRAL.items():
+        chain, loads = make()
+        folder = tmp_path_factory.mktemp(key.replace(" ", "_"))
+        name = key.replace(" ", "_")
+        export = export_c(chain, loads, folder, name)
+        lib = folder / f"lib{name}.so"
+        subprocess.run([*COMPILER, "-O0", "-std=c99", "-fPIC", "-shared",
+                        str(folder / f"{name}.c"), "-o", str(lib), "-lm"], check=True)
+        out[key] = CFunction(ctypes.CDLL(str(lib)), f"{name}_equilibrium",
+                             export.functions[0])
+    return out
+
+
+NEUTRAL_EVENT = "neutrally stable"
+
+
+@needs_c_compiler
+@pytest.mark.parametrize("key", list(NEUTRAL))
+def test_a_neutral_point_gets_one_verdict_stable_and_neutral_from_single_batch_ipopt_and_c(
+        key, exported_neutral):
+    # The one rule (verify.stability): stable above -EIGEN_TOL, neutral within EIGEN_TOL of
+    # zero. A free direction no load reaches and a point exactly at a bifurcation are
+    # stable and neutral by every path, none handing the case to another: the single solve
+    # by Newton (its shifted step factors a singular K) with the "neutrally stable"
+    # event, IPOPT likewise, the batch path on its compiled kernel (no fallback) flagged
+    # neutral, and the exported C's ok = 1 with its margin within EIGEN_TOL of zero.
+    chain, loads = NEUTRAL[key]()
+    values = load_values(loads)
+    single = solve_equilibrium(chain, loads)
+    ipopt = solve_equilibrium(chain, loads, method="ipopt")
+    batch = BatchSolver(chain, loads, compile=False).solve(values[None, :])
+    q, rel, pivot, _, ok, _ = exported_neutral[key](chain.rest(), chain.parameters(), values,
+                                                    np.zeros_like(values), [1.0])
+    assert single.solver.method == "newton" and ipopt.solver.method == "ipopt"
+    for result in (single, ipopt):
+        assert (result.converged, result.stable, result.status) == (True, True, "ok")
+        assert any(NEUTRAL_EVENT in e for e in result.events), result.events
+    assert batch.status.tolist() == ["ok"] and not batch.fallback[0]
+    assert bool(batch.neutral[0]) and abs(batch.min_pivot[0]) <= EIGEN_TOL
+    assert ok[0] == 1.0 and rel[0] <= GRADIENT_TOL and abs(pivot[0]) <= EIGEN_TOL
+    # The single solve's own margin is in the same band, and the answers agree.
+    check = problem_for(chain, loads, hessian=True).verify(
+        single.q_vector, chain.parameters(), values, chain.stiffness_scale())
+    assert check.neutral and abs(check.margin) <= EIGEN_TOL
+    for answer in (ipopt.q_vector, batch.q[0], q):
+        assert np.max(np.abs(answer - single.q_vector)) <= AGREE
+
+
+def test_the_one_rule_separates_the_column_just_below_at_and_just_above_its_critical_load():
+    # The bands around the bifurcation of critical_column: at 1 - 1e-6 of the critical load
+    # the straight column is stable and not neutral, at it neutral, at 1 + 1e-6 unstable,
+    # by the single solve's checks and the compiled verdict (batch, C) alike.
+    chain, loads = critical_column()
+    critical = -loads[0].values()[0]
+    p, scale, q = chain.parameters(), chain.stiffness_scale(), chain.rest()
+    seen = []
+    for fraction in (1 - 1e-6, 1.0, 1 + 1e-6):
+        at = [Force("tip", (-fraction * critical, 0.0))]
+        problem = problem_for(chain, at, hessian=True)
+        lv = load_values(at)
+        check = problem.verify(q, p, lv, scale, eigenvalues=False)
+        rel, pivot = (float(x) for x in problem.answer_verdict(q, p, lv, scale))
+        assert stability(pivot) == (check.stable, check.neutral)
+        assert bool(accepted(1.0, rel, pivot)) == verdict(check, None, q).stable
+        seen.append((check.stable, check.neutral))
+    assert seen == [(True, False), (True, True), (False, False)]

@@ -26,7 +26,6 @@ from sc_casadi.solve.verify import (
     UNVERIFIABLE,
     Verification,
     balanced,
-    definite_margin,
     stability,
     verdict,
 )
@@ -149,10 +148,12 @@ def test_one_verdict_thresholds_for_single_solves_and_the_batch_kernel():
     assert balanced(rel).tolist() == [True, True, False, False, False]
     assert balanced(CONTINUATION_TOL, CONTINUATION_TOL) and not balanced(2 * CONTINUATION_TOL,
                                                                          CONTINUATION_TOL)
-    assert definite_margin(np.array([2 * EIGEN_TOL, EIGEN_TOL, -1.0, np.nan])).tolist() == [
-        True, False, False, False]
-    assert stability(-0.5 * EIGEN_TOL) == (True, True)
-    assert stability(-2 * EIGEN_TOL) == (False, False)
+    # The one rule's three bands, elementwise and for one number alike.
+    smallest = [2 * EIGEN_TOL, EIGEN_TOL, 0.0, -0.5 * EIGEN_TOL, -EIGEN_TOL, -1.0, np.nan]
+    stable, neutral = stability(np.array(smallest))
+    assert stable.tolist() == [True, True, True, True, False, False, False]
+    assert neutral.tolist() == [False, True, True, True, False, False, False]
+    assert [stability(x) for x in smallest] == list(zip(stable.tolist(), neutral.tolist()))
     for r in rel:
         check = Verification(r, r, True, False, np.zeros(0), None)
         assert verdict(check, None, np.zeros(1)).converged == bool(balanced(r))
@@ -166,4 +167,4 @@ def test_the_batch_kernel_and_a_single_solve_agree_on_their_verdict():
     single = solve_equilibrium(chain, load)
     assert bool(out.converged[-1]) == single.converged
     assert bool(balanced(out.relative_gradient_norm).all())
-    assert bool(definite_margin(out.min_pivot).all()) == bool(out.stable.all())
+    assert bool(stability(out.min_pivot)[0].all()) == bool(out.stable.all())

@@ -73,7 +73,7 @@ from .formulation import problem_for
 from .newton import MAX_STEP_MOTION, Kernel, newton_path, with_common_subexpressions
 from .path import LoadPath
 from .result import STATUSES
-from .verify import accepted
+from .verify import accepted, neutral_margin
 
 __all__ = ["BatchSolver", "BatchResult"]
 
@@ -205,9 +205,9 @@ class BatchResult:
     relative_gradient_norm, min_pivot : ndarray, shape (cases,)
         The verification numbers: ``max |g_i| / d_i`` (rad) and the definiteness margin
         of ``D^-1/2 K D^-1/2`` (``d_i`` each coordinate's own stiffness, elastic or the
-        load's): :func:`~sc_casadi.solve.verify.definite_pivot`'s pivot, above
-        ``EIGEN_TOL`` exactly where definite; for fallback cases the smallest
-        eigenvalue.
+        load's): :func:`~sc_casadi.solve.verify.definite_pivot`'s margin, in the bands of
+        the one rule (:func:`~sc_casadi.solve.verify.stability`); for fallback cases the
+        smallest eigenvalue.
     backend : str
         ``"compiled"`` (C) or ``"vm"`` (CasADi's virtual machine).
     values : ndarray, shape (cases, n_load_values)
@@ -249,6 +249,12 @@ class BatchResult:
     def status(self) -> np.ndarray:
         words = np.array(STATUSES)
         return words[np.where(self.converged, np.where(self.stable, 0, 1), 2)]
+
+    @property
+    def neutral(self) -> np.ndarray:
+        """Per case, stable but neutral by the one rule (the single solve's "neutrally
+        stable" event): ``min_pivot`` within ``EIGEN_TOL`` of zero."""
+        return self.converged & self.stable & neutral_margin(self.min_pivot)
 
     @property
     def message(self) -> str:

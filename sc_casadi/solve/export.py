@@ -20,12 +20,13 @@ ok, iterations)``
     coordinates of :math:`|g_i| / d_i` (:math:`d_i` each coordinate's own stiffness, the
     yardstick of :func:`~sc_casadi.solve.verify.coordinate_stiffness`: elastic, or the
     load's for a free or soft pin), ``min_pivot`` the definiteness margin of
-    :math:`D^{-1/2} K D^{-1/2}` (:func:`~sc_casadi.solve.verify.definite_pivot`: above
-    1e-9 exactly where stable, NaN otherwise), ``jump`` the largest frame motion within one
-    increment (rad, or fraction of the chain's length), and ``ok`` = 1 when every
-    increment converged with ``jump <= 0.35``, ``relative_gradient <= 1e-7`` and
-    ``min_pivot > 1e-9`` (else 0: do not use ``q``; solve again from rest, or with more
-    substeps); ``iterations`` the Newton steps taken.
+    :math:`D^{-1/2} K D^{-1/2}` (:func:`~sc_casadi.solve.verify.definite_pivot`, in the one
+    rule's bands: above 1e-9 stable, within 1e-9 of zero neutral, NaN unstable), ``jump``
+    the largest frame motion within one increment (rad, or fraction of the chain's
+    length), and ``ok`` = 1 when every increment converged with ``jump <= 0.35``,
+    ``relative_gradient <= 1e-7`` and ``min_pivot > -1e-9``, neutral points included (else
+    0: do not use ``q``; solve again from rest, or with more substeps); ``iterations`` the
+    Newton steps taken.
 ``<name>_poses(q, p) -> (tip, frames, points)``
     World poses ``(x, y, angle)``: the last frame, every frame, every named point.
 ``<name>_stiffness(q, p, loads) -> (compliance, stiffness)``
@@ -513,7 +514,7 @@ def _comment(out, chain, substeps, iterations, description):
         f"      or a guess at loads0 = loads, warm = 0) to loads, {substeps} increments x "
         f"{iterations} steps.",
         f"      ok = 1.0 when relative_gradient <= {GRADIENT_TOL:g}, min_pivot > "
-        f"{EIGEN_TOL:g} (stable)",
+        f"{-EIGEN_TOL:g} (stable; neutral where min_pivot <= {EIGEN_TOL:g})",
         f"      and jump <= {MAX_STEP_MOTION:g} (no branch jump); else 0.0: do not use q.",
         f"  {n}_poses(q[nq], p[np]) -> tip[3], frames[3 x {len(out.frame_names)}], "
         f"points[3 x {len(out.point_names)}]",

@@ -478,7 +478,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
             if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
                 break
             x, _, pivot = self._increment_kernel(q, p, lv)
-            if not pivot[0] > EIGEN_TOL:
+            if not pivot[0] > -EIGEN_TOL:  # as the path's guard (newton.newton_path)
                 break  # Newton would head for a saddle as readily: leave it to the path
             trial = self.relative_gradient(x, p, lv, scale)
             if not trial < rel:

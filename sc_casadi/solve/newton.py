@@ -5,13 +5,18 @@ For the potential :math:`V(q)` of a chain (:mod:`~sc_casadi.solve.nested`) one s
 
 .. math::
 
-    K = R^T R \ \text{(Cholesky)}, \qquad \delta = K^{-1} \nabla V, \qquad
+    K + \epsilon\, \mathrm{diag}(k) = R^T R \ \text{(Cholesky)}, \qquad
+    \delta = R^{-1} R^{-T} \nabla V, \qquad
     q \leftarrow q - \alpha\,\delta, \qquad
     \alpha = \min\Big(1, \frac{\delta_{max}}{\|\delta\|_\infty}\Big),
 
-so a step is taken only where the Hessian is positive definite (a Cholesky factorisation
-that fails makes the step NaN: Newton never heads for a saddle), and no step moves a
-coordinate more than ``MAX_NEWTON_STEP`` rad. With equality constraints :math:`c(q) = 0`
+with :math:`\epsilon` = ``EIGEN_TOL`` and :math:`k_i = |K_{ii}|` (floored at ``1e-12`` of the
+largest), so a step is taken only where the Hessian over its diagonal is not unstable by
+the one rule's bands (:func:`~sc_casadi.solve.verify.stability`: a Cholesky factorisation
+that fails makes the step NaN: Newton never heads for a saddle), a neutral direction (a
+free mechanism no load reaches, a critical point) included: the shift keeps its step
+finite, zero where the gradient is; and no step moves a coordinate more than
+``MAX_NEWTON_STEP`` rad. With equality constraints :math:`c(q) = 0`
 (closures, :mod:`~sc_casadi.solve.constrained`) Newton works on the KKT system of the
 Lagrangian :math:`L = V - \nu^T c` in :math:`x = (q, \nu)`,
 
@@ -28,9 +33,10 @@ The *path kernel* (:func:`newton_path`) walks the load values from ``loads0`` to
 ``SUBSTEPS`` equal increments, a secant predictor and at most ``ITERATIONS`` steps each (an
 increment stops once its step is below ``STEP_TOL``; a failed one skips the rest), and
 returns the answer with what decides whether to trust it: every increment converged, no
-failed factorisation (for a chain: the Cholesky pivots of :math:`K` over its diagonal above
-``EIGEN_TOL``), and how far the frames moved in one increment (as in the load path: a jump of
-more than ``MAX_STEP_MOTION`` may be another branch). An answer the kernel trusts still goes
+failed factorisation (for a chain: the Cholesky pivots of the shifted :math:`K` over its
+diagonal, less ``EIGEN_TOL``, above ``-EIGEN_TOL``), and how far the frames moved in one
+increment (as in the load path: a jump of more than ``MAX_STEP_MOTION`` may be another
+branch). An answer the kernel trusts still goes
 through the one verification (:func:`~sc_casadi.solve.verify.verdict`).
 
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
@@ -207,12 +213,23 @@ def frame_motion(fa, fb, length):
                    ca.mmax(ca.fabs(fa[:2, :] - fb[:2, :])) / length)
 
 
+# The floor of the Newton step's diagonal shift, relative to the largest diagonal entry (a
+# coordinate the potential does not depend on has none).
+SHIFT_FLOOR = 1e-12
+
+
 def _cholesky_step(k, g):
-    """``(K^-1 g, min pivot of K over its diagonal)`` by a symbolic Cholesky factorisation
-    (NaN where ``K`` is not positive definite)."""
-    r = ca.chol(k)  # upper triangular, R^T R = K
+    """``(step, pivot)`` by the symbolic Cholesky factor ``R`` of the shifted
+    ``K + EIGEN_TOL diag(k)`` (``k`` the magnitudes of ``K``'s diagonal, floored at
+    ``SHIFT_FLOOR`` of the largest): ``step = (R^T R)^-1 g``, ``pivot`` the smallest pivot
+    ``R_jj^2 / k_j`` less ``EIGEN_TOL`` (in the bands of the one rule,
+    :func:`~sc_casadi.solve.verify.stability`: above ``-EIGEN_TOL`` exactly where the
+    factor exists; NaN where it does not)."""
+    diag = ca.fabs(ca.diag(k))
+    diag = ca.fmax(diag, ca.fmax(SHIFT_FLOOR * ca.mmax(diag), 1e-300))
+    r = ca.chol(k + EIGEN_TOL * ca.diag(diag))  # upper triangular
     step = ca.solve(r, ca.solve(r.T, g))
-    return step, ca.mmin(ca.diag(r) ** 2 / ca.diag(k))
+    return step, ca.mmin(ca.diag(r) ** 2 / diag) - EIGEN_TOL
 
 
 def common_subexpressions(exprs):
@@ -235,7 +252,8 @@ def with_common_subexpressions(f):
 def newton_step(q, p, loads, potential, hessian=None, gradient=None):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
     ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` over its diagonal.
+    undamped step (rad), ``pivot`` the smallest Cholesky pivot of the shifted ``K`` over its
+    diagonal less ``EIGEN_TOL`` (a step is taken where it is above ``-EIGEN_TOL``).
     ``hessian`` and ``gradient``: the potential's, where the caller has them already (the
     symbolic Hessian of a long tendon route is most of a structure's build)."""
     if hessian is None or gradient is None:
@@ -343,7 +361,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     tol, alive, done = ca.SX.sym("tol"), ca.SX.sym("alive"), ca.SX.sym("done")
     xn, size, pivot = step(x, p, lv)
     finite = ca.logic_and(size == size, pivot == pivot)  # NaN: K not positive definite
-    good = ca.logic_and(finite, pivot > EIGEN_TOL)
+    good = ca.logic_and(finite, pivot > -EIGEN_TOL)  # the one rule's bands: not unstable
     work = ca.Function("sc_newton_work", [x, p, lv, tol, alive, done],
                        [ca.if_else(good, xn, x), size <= tol, good, ca.SX(1.0)])
     skip = ca.Function("sc_newton_skip", [x, p, lv, tol, alive, done],

@@ -10,11 +10,21 @@ A configuration :math:`q` is accepted as an equilibrium when, per coordinate,
 with :math:`d_i` the coordinate's own stiffness (:func:`coordinate_stiffness`: its elastic
 stiffness, or for a free or soft coordinate the load it carries), the constraints met
 within ``FEASIBILITY_TOL`` of the mechanism's length, and (for contacts) no contact
-pulling. It is *stable* when the smallest eigenvalue of the scaled (reduced) Hessian
-:math:`D^{-1/2} Z^T K Z D^{-1/2}` exceeds ``-EIGEN_TOL``. Each formulation computes these
-measures its own way (:class:`Verification`); :func:`verdict` turns them into
-``converged``, ``stable``, the message and the events, identically for all. What the
-verdict means and how it scales: ``docs/stability.md``.
+pulling. Its stability is the one rule of :func:`stability` on the smallest eigenvalue
+:math:`\mu` of the scaled (reduced) Hessian :math:`D^{-1/2} Z^T K Z D^{-1/2}` (or on a
+margin in the same bands, :func:`definite_pivot`):
+
+.. math::
+
+    \mu > \epsilon: \text{stable}, \qquad
+    -\epsilon < \mu \le \epsilon: \text{neutral (stable, flagged)}, \qquad
+    \mu \le -\epsilon: \text{unstable}, \qquad \epsilon = \texttt{EIGEN_TOL},
+
+the same for the single solve, the batch path, the exported C, a design's stability
+margin and the count of unstable directions (:func:`unstable_directions`). Each
+formulation computes these measures its own way (:class:`Verification`); :func:`verdict`
+turns them into ``converged``, ``stable``, the message and the events, identically for
+all. What the verdict means and how it scales: ``docs/stability.md``.
 
 Examples
 --------
@@ -35,7 +45,7 @@ __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "NON_FINITE", "
            "Known", "answer_key",
            "definite", "definite_pivot", "accepted", "balanced",
            "all_finite",
-           "definite_margin", "stability", "unstable_directions", "coordinate_stiffness",
+           "neutral_margin", "stability", "unstable_directions", "coordinate_stiffness",
            "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
            "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
@@ -151,30 +161,45 @@ def definite(a, margin):
 
 
 def definite_pivot(scaled):
-    r"""The one definiteness test, symbolic: ``(positive, pivot)`` of the symmetric
-    ``scaled`` :math:`= D^{-1/2} K D^{-1/2}` (SX), by the Cholesky factor :math:`R` of
-    ``scaled - EIGEN_TOL I`` (the test :func:`definite` makes in numpy): ``positive`` is 1
-    where every :math:`R_{jj} > 0` (a NaN compares false), ``pivot`` then
-    :math:`\min_j R_{jj}^2 + \texttt{EIGEN_TOL}` (above ``EIGEN_TOL`` exactly where
-    definite: the margin :func:`definite_margin` reads), NaN otherwise."""
+    r"""The one definiteness test, symbolic: ``(definite, margin)`` of the symmetric
+    ``scaled`` :math:`= D^{-1/2} K D^{-1/2}` (SX), by the Cholesky factors :math:`R_\mp` of
+    ``scaled`` :math:`\mp` ``EIGEN_TOL I`` (:func:`definite` makes the first test in numpy).
+    ``definite`` is 1 where every diagonal entry of :math:`R_-` is positive (a NaN compares
+    false): stable and not neutral. ``margin`` lies in :func:`stability`'s bands of the
+    smallest eigenvalue :math:`\mu`, so the one rule reads it as it reads :math:`\mu`:
+
+    .. math::
+
+        \texttt{margin} = \begin{cases}
+        \min_j R_{-,jj}^2 + \epsilon \;(> \epsilon) & \mu > \epsilon \\
+        \min(\min_j R_{+,jj}^2 - \epsilon,\ \epsilon) \in (-\epsilon, \epsilon]
+        & -\epsilon < \mu \le \epsilon \text{ (neutral)} \\
+        \text{NaN} & \mu \le -\epsilon \text{ (unstable)}
+        \end{cases}
+
+    (:math:`\epsilon` = ``EIGEN_TOL``; ``+inf`` without coordinates)."""
     n = scaled.shape[0]
     if not n:
         return ca.SX(1.0), ca.SX(math.inf)
-    diag = ca.diag(ca.chol(scaled - EIGEN_TOL * ca.SX.eye(n)))
-    positive = ca.mmin(ca.vertcat(diag > 0, 1.0))
-    return positive, ca.if_else(positive > 0.5, ca.mmin(diag ** 2) + EIGEN_TOL, math.nan)
+    eye = EIGEN_TOL * ca.SX.eye(n)
+    upper, lower = (ca.diag(ca.chol(scaled + sign * eye)) for sign in (-1.0, 1.0))
+    definite = ca.mmin(ca.vertcat(upper > 0, 1.0))
+    neutral = ca.mmin(ca.vertcat(lower > 0, 1.0))
+    margin = ca.if_else(neutral > 0.5, ca.fmin(ca.mmin(lower ** 2) - EIGEN_TOL, EIGEN_TOL),
+                        math.nan)
+    return definite, ca.if_else(definite > 0.5, ca.mmin(upper ** 2) + EIGEN_TOL, margin)
 
 
 def accepted(ok, relative, pivot):
     """The verdict of a compiled answer, elementwise (numpy, or CasADi inside a kernel):
     the kernel's own checks ``ok`` (every increment converged, no frame jumped), the
-    gradient balanced at the one yardstick (:func:`balanced`) and definite by the one test
-    (:func:`definite_pivot`'s ``pivot``, :func:`definite_margin`). What the batch path
-    and the exported C decide; the single solve decides the same from the same numbers
-    through :func:`verdict`."""
+    gradient balanced at the one yardstick (:func:`balanced`) and stable by the one rule
+    (:func:`stability` of :func:`definite_pivot`'s margin: a neutral point is stable, as
+    it is for the single solve). What the batch path and the exported C decide; the
+    single solve decides the same from the same numbers through :func:`verdict`."""
     if isinstance(relative, (ca.SX, ca.MX)):
-        return ca.logic_and(ca.logic_and(ok, relative <= GRADIENT_TOL), pivot > EIGEN_TOL)
-    return (np.asarray(ok) > 0.5) & balanced(relative) & definite_margin(pivot)
+        return ca.logic_and(ca.logic_and(ok, relative <= GRADIENT_TOL), pivot > -EIGEN_TOL)
+    return (np.asarray(ok) > 0.5) & balanced(relative) & stability(pivot)[0]
 
 
 def all_finite(x):
@@ -196,25 +221,40 @@ def balanced(relative, tol=GRADIENT_TOL):
     return np.isfinite(relative) & (relative <= tol)
 
 
-def definite_margin(smallest):
-    """The definiteness test by margin: the smallest eigenvalue (or :func:`definite_pivot`) of
-    ``D^-1/2 K D^-1/2`` finite and above ``EIGEN_TOL`` (as :func:`definite` decides it by a
-    Cholesky factorisation). Elementwise on arrays."""
-    smallest = np.asarray(smallest, dtype=float)
-    return np.isfinite(smallest) & (smallest > EIGEN_TOL)
-
-
 def unstable_directions(scaled):
     """How many directions are unstable: the eigenvalues ``scaled`` of the scaled (reduced)
-    Hessian :math:`D^{-1/2} Z^T K Z D^{-1/2}` below ``-EIGEN_TOL``, the threshold of
-    :func:`stability` (none exactly where it calls the point stable)."""
-    return int(np.sum(np.asarray(scaled, dtype=float) < -EIGEN_TOL))
+    Hessian :math:`D^{-1/2} Z^T K Z D^{-1/2}` that :func:`stability` calls unstable (at or
+    below ``-EIGEN_TOL``: none exactly where it calls the point stable)."""
+    return int(np.sum(~stability(np.asarray(scaled, dtype=float))[0]))
 
 
 def stability(smallest):
-    """``(stable, neutral)`` from the smallest eigenvalue of the scaled (reduced) Hessian:
-    stable above ``-EIGEN_TOL``, neutral within ``EIGEN_TOL`` of zero."""
-    return bool(smallest > -EIGEN_TOL), bool(abs(smallest) <= EIGEN_TOL)
+    """The one rule: ``(stable, neutral)`` from the smallest eigenvalue of the scaled
+    (reduced) Hessian :math:`D^{-1/2} Z^T K Z D^{-1/2}`, or from a margin in the same bands
+    (:func:`definite_pivot`). Stable above ``-EIGEN_TOL``; neutral (and still stable: a
+    free mechanism no load reaches, a critical point) where also at most ``EIGEN_TOL``;
+    unstable at or below ``-EIGEN_TOL``, or NaN (no factor). Elementwise on arrays (numpy
+    booleans); a number gives two bools.
+
+    Examples
+    --------
+    >>> from sc_casadi.solve.verify import EIGEN_TOL, stability
+    >>> stability(2 * EIGEN_TOL), stability(0.0), stability(-2 * EIGEN_TOL)
+    ((True, False), (True, True), (False, False))
+    """
+    if isinstance(smallest, (float, int, np.floating)):
+        s = float(smallest)
+        return s > -EIGEN_TOL, -EIGEN_TOL < s <= EIGEN_TOL
+    s = np.asarray(smallest, dtype=float)
+    stable = s > -EIGEN_TOL  # NaN compares false
+    return stable, stable & (s <= EIGEN_TOL)
+
+
+def neutral_margin(smallest):
+    """Neutral by the one rule (:func:`stability`): the smallest eigenvalue, or
+    :func:`definite_pivot`'s margin, within ``EIGEN_TOL`` of zero (above ``-EIGEN_TOL``,
+    at most ``EIGEN_TOL``). Elementwise."""
+    return stability(smallest)[1]
 
 
 def coordinate_stiffness(diag, load):
