@@ -3,7 +3,8 @@
 import casadi as ca
 import numpy as np
 
-__all__ = ["null_space", "ldl_pivots", "householder", "reduced_on_null_space", "RANK_TOL"]
+__all__ = ["null_space", "ldl_pivots", "cholesky_forward", "householder",
+           "reduced_on_null_space", "RANK_TOL"]
 
 # Singular values below this fraction of the largest count as zero (rank decisions).
 RANK_TOL = 1e-10
@@ -23,7 +24,9 @@ def null_space(a, values=False):
 def ldl_pivots(m):
     r"""The pivots :math:`d` of the symmetric :math:`m = L\,\mathrm{diag}(d)\,L^T` (SX, no
     pivoting, no square roots): all positive exactly where ``m`` is positive definite, and
-    smooth there (a design's stability margin is a constraint on them).
+    smooth there (a design's stability margin is a constraint on them). CasADi's symbolic
+    LDL factorisation without reordering (``casadi.ldl(m, False)``), the one factorisation
+    :func:`cholesky_forward` and ``casadi.chol`` are made of.
 
     Examples
     --------
@@ -31,15 +34,28 @@ def ldl_pivots(m):
     >>> ca.evalf(ldl_pivots(ca.SX([[4.0, 2.0], [2.0, 3.0]]))).full().ravel().tolist()
     [4.0, 2.0]
     """
-    n = m.shape[0]
-    low = [[None] * n for _ in range(n)]
-    d = []
-    for j in range(n):
-        dj = m[j, j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
-        d.append(dj)
-        for i in range(j + 1, n):
-            low[i][j] = (m[i, j] - sum(low[i][k] * low[j][k] * d[k] for k in range(j))) / dj
-    return ca.vertcat(*d)
+    if not m.shape[0]:
+        return ca.SX(0, 1)
+    return ca.ldl(ca.SX(m), False)[0]
+
+
+def cholesky_forward(m, b):
+    r"""``(y, positive)`` for the symmetric SX ``m`` and right-hand sides ``b``: with the
+    Cholesky factor :math:`m = R^T R` (``casadi.chol``, CasADi's LDL without reordering
+    as :math:`\mathrm{diag}(\sqrt d)\,L^T`), :math:`y = R^{-T} b` by forward substitution,
+    so :math:`b^T m^{-1} b = y^T y`; ``positive`` 1 where every :math:`R_{jj} > 0` (``m``
+    positive definite; an indefinite ``m`` gives NaN entries, which compare false).
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> y, positive = cholesky_forward(ca.SX([[4.0, 2.0], [2.0, 3.0]]), ca.SX([[2.0], [1.0]]))
+    >>> [round(v, 12) for v in ca.evalf(y).full().ravel().tolist()], float(ca.evalf(positive))
+    ([1.0, 0.0], 1.0)
+    """
+    r = ca.chol(ca.SX(m))  # upper triangular
+    y = ca.solve(r.T, ca.SX(b))  # lower triangular: forward substitution
+    return y, ca.mmin(ca.vertcat(ca.diag(r) > 0, 1.0))
 
 
 def householder(bt):

@@ -53,6 +53,7 @@ from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points, element_inputs
 from .interrupt import deferred
+from .linalg import cholesky_forward
 from .nested import POLISH_STEPS, CachedProblem, solver_stats
 from .pencil import RestPencil
 from .verify import (
@@ -642,17 +643,7 @@ def _recursion_kernels(r):
     held = ca.Function("held", [w, f, g, w0, c0, xl],
                        [carried, ca.diag(g + ca.mtimes(t, f.T))])
     piv, xq = g + ca.mtimes(t, f.T), r0 + ca.mtimes(t, xl)
-    low = [[None] * r for _ in range(r)]
-    for i in range(r):  # piv = L L^T, and L^-1 xq by forward substitution
-        for k in range(i + 1):
-            acc = piv[i, k] - sum((low[i][m] * low[k][m] for m in range(k)), ca.SX(0))
-            low[i][k] = ca.sqrt(acc) if i == k else acc / low[k][k]
-    y = []
-    for i in range(r):
-        acc = xq[i, :] - sum((low[i][m] * y[m] for m in range(i)), ca.SX.zeros(1, 3))
-        y.append(acc / low[i][i])
-    y = ca.vertcat(*y)
-    positive = ca.mmin(ca.vertcat(*[low[i][i] > 0 for i in range(r)], 1.0))
+    y, positive = cholesky_forward(piv, xq)
     definite = ca.Function("definite", [w, f, g, r0, w0, c0, xl],
                            [carried - ca.mtimes(y.T, y), positive])
     return (held.mapaccum(RECURSION_CHUNK).expand(),
