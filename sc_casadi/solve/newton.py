@@ -5,17 +5,18 @@ For the potential :math:`V(q)` of a chain (:mod:`~sc_casadi.solve.nested`) one s
 
 .. math::
 
-    K + \epsilon\, \mathrm{diag}(k) = R^T R \ \text{(Cholesky)}, \qquad
-    \delta = R^{-1} R^{-T} \nabla V, \qquad
+    K = R^T R \ \text{(Cholesky)}, \qquad \delta = K^{-1} \nabla V, \qquad
     q \leftarrow q - \alpha\,\delta, \qquad
     \alpha = \min\Big(1, \frac{\delta_{max}}{\|\delta\|_\infty}\Big),
 
-with :math:`\epsilon` = ``EIGEN_TOL`` and :math:`k_i = |K_{ii}|` (floored at ``1e-12`` of the
-largest), so a step is taken only where the Hessian over its diagonal is not unstable by
-the one rule's bands (:func:`~sc_casadi.solve.verify.stability`: a Cholesky factorisation
-that fails makes the step NaN: Newton never heads for a saddle), a neutral direction (a
-free mechanism no load reaches, a critical point) included: the shift keeps its step
-finite, zero where the gradient is; and no step moves a coordinate more than
+where the smallest Cholesky pivot of :math:`K` over its diagonal is above ``EIGEN_TOL``;
+where it is not (a neutral direction: a free mechanism no load reaches, a critical point)
+the factor is of :math:`K + \epsilon\, \mathrm{diag}(k)` (:math:`\epsilon` =
+``EIGEN_TOL``, :math:`k_i = |K_{ii}|` floored at ``1e-12`` of the largest), whose step is
+finite there (zero where the gradient is). So a step is taken only where the Hessian over
+its diagonal is not unstable by the one rule's bands
+(:func:`~sc_casadi.solve.verify.stability`: a factorisation that fails makes the step NaN:
+Newton never heads for a saddle), and no step moves a coordinate more than
 ``MAX_NEWTON_STEP`` rad. With equality constraints :math:`c(q) = 0`
 (closures, :mod:`~sc_casadi.solve.constrained`) Newton works on the KKT system of the
 Lagrangian :math:`L = V - \nu^T c` in :math:`x = (q, \nu)`,
@@ -33,10 +34,10 @@ The *path kernel* (:func:`newton_path`) walks the load values from ``loads0`` to
 ``SUBSTEPS`` equal increments, a secant predictor and at most ``ITERATIONS`` steps each (an
 increment stops once its step is below ``STEP_TOL``; a failed one skips the rest), and
 returns the answer with what decides whether to trust it: every increment converged, no
-failed factorisation (for a chain: the Cholesky pivots of the shifted :math:`K` over its
-diagonal, less ``EIGEN_TOL``, above ``-EIGEN_TOL``), and how far the frames moved in one
-increment (as in the load path: a jump of more than ``MAX_STEP_MOTION`` may be another
-branch). An answer the kernel trusts still goes
+failed factorisation (for a chain: the Cholesky pivots of :math:`K`, or of the shifted
+:math:`K`, over its diagonal in the one rule's bands, above ``-EIGEN_TOL``), and how far
+the frames moved in one increment (as in the load path: a jump of more than
+``MAX_STEP_MOTION`` may be another branch). An answer the kernel trusts still goes
 through the one verification (:func:`~sc_casadi.solve.verify.verdict`).
 
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
@@ -61,6 +62,7 @@ Examples
 """
 
 import functools
+import math
 import threading
 
 import casadi as ca
@@ -219,17 +221,32 @@ SHIFT_FLOOR = 1e-12
 
 
 def _cholesky_step(k, g):
-    """``(step, pivot)`` by the symbolic Cholesky factor ``R`` of the shifted
+    """``(step, pivot)`` by a symbolic Cholesky factorisation: ``step = K^-1 g`` and
+    ``pivot`` the smallest pivot of ``K`` over its diagonal where that pivot is above
+    ``EIGEN_TOL`` (a clearly definite ``K``: the plain Newton step); elsewhere (``K``
+    singular or nearly, or indefinite) the step and pivot of the shifted factor ``R`` of
     ``K + EIGEN_TOL diag(k)`` (``k`` the magnitudes of ``K``'s diagonal, floored at
-    ``SHIFT_FLOOR`` of the largest): ``step = (R^T R)^-1 g``, ``pivot`` the smallest pivot
-    ``R_jj^2 / k_j`` less ``EIGEN_TOL`` (in the bands of the one rule,
-    :func:`~sc_casadi.solve.verify.stability`: above ``-EIGEN_TOL`` exactly where the
-    factor exists; NaN where it does not)."""
-    diag = ca.fabs(ca.diag(k))
+    ``SHIFT_FLOOR`` of the largest): ``step = (R^T R)^-1 g``, ``pivot`` the smallest
+    ``R_jj^2 / k_j`` less ``EIGEN_TOL``. Either pivot is in the bands of the one rule
+    (:func:`~sc_casadi.solve.verify.stability`: above ``-EIGEN_TOL`` exactly where a
+    factor exists; NaN where none does), and a neutral direction gets a finite step (zero
+    where the gradient is)."""
+    r = ca.chol(k)  # upper triangular, R^T R = K
+    plain = ca.solve(r, ca.solve(r.T, g))
+    # Dense diagonals (a structural zero is an explicit 0), each entry compared: mmin skips
+    # a NaN, and CasADi simplifies sqrt(x)^2 / x to 1, so a zero or negative pivot shows
+    # only in R_jj itself (0, or NaN: neither compares above 0).
+    rd, kd = ca.densify(ca.diag(r)), ca.densify(ca.diag(k))
+    pivot = ca.mmin(rd ** 2 / kd)
+    clear = ca.mmin(ca.vertcat(rd > 0, rd ** 2 / kd > EIGEN_TOL, 1.0)) > 0.5
+    diag = ca.fabs(kd)
     diag = ca.fmax(diag, ca.fmax(SHIFT_FLOOR * ca.mmax(diag), 1e-300))
-    r = ca.chol(k + EIGEN_TOL * ca.diag(diag))  # upper triangular
-    step = ca.solve(r, ca.solve(r.T, g))
-    return step, ca.mmin(ca.diag(r) ** 2 / diag) - EIGEN_TOL
+    rs = ca.chol(k + EIGEN_TOL * ca.diag(diag))
+    shifted = ca.solve(rs, ca.solve(rs.T, g))
+    rsd = ca.densify(ca.diag(rs))
+    factored = ca.mmin(ca.vertcat(rsd > 0, 1.0)) > 0.5
+    shifted_pivot = ca.if_else(factored, ca.mmin(rsd ** 2 / diag) - EIGEN_TOL, math.nan)
+    return ca.if_else(clear, plain, shifted), ca.if_else(clear, pivot, shifted_pivot)
 
 
 def common_subexpressions(exprs):
@@ -252,8 +269,9 @@ def with_common_subexpressions(f):
 def newton_step(q, p, loads, potential, hessian=None, gradient=None):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
     ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step (rad), ``pivot`` the smallest Cholesky pivot of the shifted ``K`` over its
-    diagonal less ``EIGEN_TOL`` (a step is taken where it is above ``-EIGEN_TOL``).
+    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` (or of the shifted
+    ``K``) over its diagonal, in the one rule's bands (a step is taken where it is above
+    ``-EIGEN_TOL``).
     ``hessian`` and ``gradient``: the potential's, where the caller has them already (the
     symbolic Hessian of a long tendon route is most of a structure's build)."""
     if hessian is None or gradient is None:
