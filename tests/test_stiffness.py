@@ -10,6 +10,9 @@ from sc_casadi import Chain, Flexure, Force, Link, Moment, Pin, Point, solve_equ
 from sc_casadi.analysis.buckling import buckling_loads
 from sc_casadi.analysis.stiffness import StiffnessResult, pose_jacobian_function, tangent_stiffness
 from sc_casadi.errors import ModelError
+from sc_casadi.model.loads import load_values
+from sc_casadi.solve.formulation import problem_for
+from sc_casadi.solve.path import Solved, equilibrium_result
 
 
 def cantilever(n=3, length=1.0, EI=1.0, **kw):
@@ -206,3 +209,21 @@ def test_bad_inputs_raise_model_error():
     with pytest.raises(ModelError):
         tangent_stiffness(res, at=3)
     assert issubclass(ModelError, ValueError)
+
+
+def test_the_stiffness_calls_an_equilibrium_unstable_exactly_where_the_one_verdict_does():
+    # A straight cantilever column (n = 3) under an axial tip force, held at rest (an
+    # equilibrium at any load): below Euler's pi^2/4 stable, above it a saddle. The
+    # stiffness's "unstable" note follows the equilibrium's verdict (verify.stability of
+    # the scaled Hessian), not a sign test of its own on K.
+    chain = cantilever(n=3)
+    p, scale = chain.parameters(), chain.stiffness_scale()
+    for push in (0.8, 1.2):
+        loads = [Force("tip", (-push * math.pi ** 2 / 4, 0.0))]
+        result = equilibrium_result(Solved(chain.rest(), 1.0, "held"), chain=chain,
+                                    loads=loads, problem=problem_for(chain, loads),
+                                    parameters=p, values=load_values(loads), scale=scale)
+        assert result.converged and result.stable == (push < 1.0)
+        st = tangent_stiffness(result)
+        assert st.stable == result.stable and not st.singular
+        assert ("unstable" in st.message) == (not result.stable), st.message

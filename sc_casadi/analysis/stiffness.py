@@ -294,9 +294,10 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
             "point; the Cartesian compliance and stiffness do not exist"
         )
         return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged, stable)
-    if w.size and w[0] < 0:
-        notes.append("K has a negative eigenvalue: the equilibrium is unstable and the "
-                     "compliance is that of its linearisation")
+    if converged and not stable:  # the one verdict's (verify.stability), not K's sign
+        notes.append("the equilibrium is unstable (the one verdict: an eigenvalue of the "
+                     "scaled Hessian at or below -EIGEN_TOL) and the compliance is that of "
+                     "its linearisation")
     dim = jac.shape[0]  # 3 (x, y, angle), or 6 for a spatial pose
     compliance = jac @ np.linalg.solve(k, jac.T) if k.size else np.zeros((dim, dim))
     compliance = 0.5 * (compliance + compliance.T)

@@ -63,6 +63,7 @@ from .verify import (
     UNVERIFIABLE,
     Verification,
     coordinate_stiffness,
+    factored_stability,
     objective_scale,
     on_box,
     step_box,
@@ -289,12 +290,8 @@ class SparseEquilibriumProblem(CachedProblem):
                 return dense_definite(ks, sign * EIGEN_TOL)
             return reduced_definite(blocks, self._layout, sign * shift, rec)
 
-        # D^-1/2 K D^-1/2 - eps I positive definite: stable and not neutral; otherwise
-        # stable, and then neutral, where no eigenvalue is at or below -eps.
-        if definite(+1.0):
-            stable, neutral = True, False
-        else:
-            stable = neutral = definite(-1.0)
+        # The one rule's bands from the two factorisations (verify.factored_stability).
+        stable, neutral = factored_stability(definite)
         if self.nq > DENSE_CHECK_MAX:
             return Verification(gnorm, rel, stable, neutral, np.zeros(0), None)
         if k is None:

@@ -45,7 +45,8 @@ __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "NON_FINITE", "
            "Known", "answer_key",
            "definite", "definite_pivot", "accepted", "balanced",
            "all_finite",
-           "neutral_margin", "stability", "unstable_directions", "coordinate_stiffness",
+           "neutral_margin", "stability", "factored_stability", "unstable_directions",
+           "coordinate_stiffness",
            "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
            "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
@@ -248,6 +249,26 @@ def stability(smallest):
     s = np.asarray(smallest, dtype=float)
     stable = s > -EIGEN_TOL  # NaN compares false
     return stable, stable & (s <= EIGEN_TOL)
+
+
+def factored_stability(definite):
+    """The one rule (:func:`stability`) from definiteness tests instead of an eigenvalue:
+    ``definite(sign)`` says whether ``D^-1/2 K D^-1/2 - sign EIGEN_TOL I`` is positive
+    definite (a Cholesky factorisation). Stable and not neutral where it is for ``+1``;
+    otherwise stable, and then neutral, where it is for ``-1`` (asked only then).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sc_casadi.solve.verify import EIGEN_TOL, definite, factored_stability
+    >>> a = np.diag([1.0, 0.0])  # a direction that costs nothing: neutral
+    >>> factored_stability(lambda sign: definite(a, sign * EIGEN_TOL))
+    (True, True)
+    """
+    if definite(+1.0):
+        return True, False
+    below = bool(definite(-1.0))
+    return below, below
 
 
 def neutral_margin(smallest):
