@@ -502,16 +502,19 @@ NEUTRAL_EVENT = "neutrally stable"
 
 
 @needs_c_compiler
+@pytest.mark.parametrize("EI, length", SCALES)
 @pytest.mark.parametrize("key", list(NEUTRAL))
 def test_a_neutral_point_gets_one_verdict_stable_and_neutral_from_single_batch_ipopt_and_c(
-        key, exported_neutral):
+        key, EI, length, exported_neutral):
     # The one rule (verify.stability): stable above -EIGEN_TOL, neutral within EIGEN_TOL of
     # zero. A free direction no load reaches and a point exactly at a bifurcation are
-    # stable and neutral by every path, none handing the case to another: the single solve
-    # by Newton (its shifted step factors a singular K) with the "neutrally stable"
-    # event, IPOPT likewise, the batch path on its compiled kernel (no fallback) flagged
-    # neutral, and the exported C's ok = 1 with its margin within EIGEN_TOL of zero.
-    chain, loads = NEUTRAL[key]()
+    # stable and neutral by every path, none handing the case to another, at EI from 1e-6
+    # to 1e6 and lengths from 1e-3 to 1e3 (one compiled kernel: the scale is in the
+    # numbers): the single solve by Newton (its shifted step factors a singular K) with
+    # the "neutrally stable" event, IPOPT likewise, the batch path on its compiled kernel
+    # (no fallback) flagged neutral, and the exported C's ok = 1 with its margin within
+    # EIGEN_TOL of zero.
+    chain, loads = scaled(*NEUTRAL[key](), EI, length)
     values = load_values(loads)
     single = solve_equilibrium(chain, loads)
     ipopt = solve_equilibrium(chain, loads, method="ipopt")
@@ -529,8 +532,9 @@ def test_a_neutral_point_gets_one_verdict_stable_and_neutral_from_single_batch_i
     check = problem_for(chain, loads, hessian=True).verify(
         single.q_vector, chain.parameters(), values, chain.stiffness_scale())
     assert check.neutral and abs(check.margin) <= EIGEN_TOL
-    for answer in (ipopt.q_vector, batch.q[0], q):
-        assert np.max(np.abs(answer - single.q_vector)) <= AGREE
+    reference = solve_equilibrium(*NEUTRAL[key]()).q_vector  # the unit-scale answer
+    for answer in (single.q_vector, ipopt.q_vector, batch.q[0], q):
+        assert np.max(np.abs(answer - reference)) <= AGREE * max(1.0, np.max(np.abs(reference)))
 
 
 def test_the_one_rule_separates_the_column_just_below_at_and_just_above_its_critical_load():
