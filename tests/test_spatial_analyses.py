@@ -179,24 +179,24 @@ def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
 
 def test_spatial_export_is_refused_with_the_measured_size_of_its_newton_step(tmp_path, capsys):
     """The refusal says why, measured on the model: the Newton step's instructions (the
-    exact Hessian of the Magnus pose, 327,281 for one flexure at n = 3 and 12 steps) against
+    exact Hessian of the Magnus pose, 328,259 for one flexure at n = 3 and 12 steps) against
     the export's limit, and what to do instead; nothing is written."""
     path = tmp_path / "rod.yaml"
     path.write_text(AUTO_FILE.replace("n: auto,", "n: 3,"))
     assert main(["export", str(path), "--c", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
     assert "export of spatial models is refused: the Newton step of these 9 coordinates is " \
-           "327,281 instructions" in err and "above the 40,000 the export takes" in err
+           "328,259 instructions" in err and "above the 40,000 the export takes" in err
     assert "solve it with sc-casadi run or the Python API" in err
     assert "traceback" not in err.lower() and not list((tmp_path / "c").glob("*"))
 
 
 def test_spatial_export_small_enough_is_refused_for_its_planar_outputs():
-    """One Magnus step at n = 1 (7,380 instructions) would fit: the refusal then names the
+    """One Magnus step at n = 1 (7,513 instructions) would fit: the refusal then names the
     C's planar outputs, not the size."""
     chain = SpatialChain([SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=1, steps=1)],
                          points={"tip": SpatialPoint("b")})
-    with pytest.raises(ModelError, match=r"would fit \(7,380 instructions\), but the "
+    with pytest.raises(ModelError, match=r"would fit \(7,513 instructions\), but the "
                                          r"exported C reports planar poses"):
         export_c(chain, [SpatialForce("tip", (0.0, 1.0, 0.0))], "unused", "rod")
 
