@@ -179,20 +179,20 @@ def test_spatial_scenario_self_weight_matches_the_shooting_rod(run_text):
 
 def test_spatial_export_is_refused_with_the_measured_size_of_its_newton_step(tmp_path, capsys):
     """The refusal says why, measured on the model: the Newton step's instructions (the
-    exact Hessian of the Magnus pose, 327,281 for one flexure at n = 3 and 12 steps) against
+    exact Hessian of the Magnus pose, 328,259 for one flexure at n = 3 and 12 steps) against
     the export's limit, and what to do instead; nothing is written."""
     path = tmp_path / "rod.yaml"
     path.write_text(AUTO_FILE.replace("n: auto,", "n: 3,"))
     assert main(["export", str(path), "--c", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
     assert "export of spatial models is refused: the Newton step of these 9 coordinates is " \
-           "327,281 instructions" in err and "above the 40,000 the export takes" in err
+           "328,259 instructions" in err and "above the 40,000 the export takes" in err
     assert "solve it with sc-casadi run or the Python API" in err
     assert "traceback" not in err.lower() and not list((tmp_path / "c").glob("*"))
 
 
 def test_spatial_export_small_enough_is_written_with_se3_poses_and_the_6x6(tmp_path):
-    """One Magnus step at n = 1 (7,380 instructions) fits: the export is written, its
+    """One Magnus step at n = 1 (7,513 instructions) fits: the export is written, its
     equilibrium is the single solve's and its poses are SE(3) columns (the compiled C
     against the single solve: tests/test_export_spatial.py)."""
     chain = SpatialChain([SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=1, steps=1)],
