@@ -77,6 +77,7 @@ SITES = {
     # -- the batch path, the C export, continuation --------------------------------------
     ("sc_casadi.solve.batch", "BatchSolver.solve", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver.sweep", "accepted"): VERDICT,
+    ("sc_casadi.solve.batch", "BatchSolver._resumed", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.neutral", "neutral_margin"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.measures", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.solve.export", "equilibrium_function", "accepted"): VERDICT,
@@ -84,6 +85,9 @@ SITES = {
     ("sc_casadi.solve.export", "stiffness_function", "ca.inv"): REPORTED,
     ("sc_casadi.solve.continuation", "Branch.unstable", "np.linalg.eigvalsh"): VERDICT,
     ("sc_casadi.solve.continuation", "Branch.unstable", "unstable_directions"): VERDICT,
+    # the reduced Hessian's eigenvalues and modes with closures: the roots a critical
+    # point is found at and the mode it switches along (the count is Branch.unstable)
+    ("sc_casadi.solve.continuation", "Branch.eig", "np.linalg.eigh"): REPORTED,
     # -- Newton and KKT steps, guarded in the rule's bands -------------------------------
     ("sc_casadi.solve.newton", "_cholesky_step", "ca.chol"): STEP,
     ("sc_casadi.solve.newton", "_cholesky_step", "ca.solve"): STEP,
@@ -93,6 +97,8 @@ SITES = {
     ("sc_casadi.solve.nested", "EquilibriumProblem.polish_answer", "compare EIGEN_TOL"): STEP,
     ("sc_casadi.solve.sparse", "SparseEquilibriumProblem.polish_answer",
      "scipy.sparse.linalg.spsolve"): STEP,
+    # the contact design's Levenberg-Marquardt step over verified contact solves
+    ("sc_casadi.analysis.design.contact", "_gauss_newton", "np.linalg.solve"): STEP,
     # -- analyses: reported quantities -----------------------------------------------------
     # the compliance J K^-1 J^T and whether it exists (K singular); the unstable note is
     # the equilibrium's verdict
