@@ -34,15 +34,17 @@ def free_pin_chain():
 @pytest.mark.parametrize("force", [(1.0, 0.3), (-0.5, 0.3), (0.0, 1.0), (1.0, 0.0)],
                          ids=["pulled", "pushed", "sideways", "pulled-straight"])
 def test_a_free_pin_sweep_on_the_batch_path_gives_the_single_sweeps_answers(force):
-    """From rest (no load: the pin's direction is singular, Newton's Cholesky test refuses
-    it) the single solve answers the first case, the kernel resumes from it where the
-    load stiffens the pin; pushed or sideways the link swings past 0.35 rad from rest and
-    the single solve answers that case too, then the kernel goes on from it."""
+    """From rest (no load: the pin's direction is singular) the kernel answers the first
+    case itself, stable and neutral by the one rule, as the single solve calls it; pushed
+    or sideways the link swings past 0.35 rad from rest and the single solve answers that
+    case, then the kernel goes on from it."""
     chain, loads = free_pin_chain(), [Force("tip", force)]
     factors = np.linspace(0.0, 2.0, 9)
     batch = BatchSolver(chain, loads, compile=False).sweep(factors)
     single = sweep_equilibrium(chain, loads, list(factors))
-    assert batch.fallback[0] and not batch.fallback[2:].any()  # handed over, resumed
+    assert not batch.fallback[0] and not batch.fallback[2:].any()  # neutral rest, resumed
+    assert batch.neutral[0] and not batch.neutral[1:].any()
+    assert single.cases[0].stable
     assert batch.converged.all()
     assert list(batch.stable) == [c.stable for c in single.cases]
     for i, case in enumerate(single.cases):
@@ -107,7 +109,8 @@ def test_a_free_pin_file_sweep_on_the_batch_path_gives_the_single_paths_results(
     batch = run_scenario(parse_scenario(text + "\nsolver: {method: batch}\n")).results
     single = run_scenario(scenario).results
     path = batch["analyses"][0]["solve_path"]
-    assert path["method"] == "batch" and path["fallback"][0] == 0
+    # the neutral rest is the kernel's own (the one verdict), not handed over
+    assert path["method"] == "batch" and 0 not in path["fallback"]
     assert len(path["fallback"]) < 9  # the kernel answered the rest
     assert text_differences(batch, single) == []
     # the numbers of a message, round-off apart, are the same number (a tolerance, not
@@ -119,15 +122,15 @@ def test_a_free_pin_file_sweep_on_the_batch_path_gives_the_single_paths_results(
 
 def test_a_spatial_free_pin_sweep_on_the_batch_path_is_the_single_sweeps():
     """A spatial strip, a free pin about z and a link, pulled at the tip and pushed out of
-    plane: the rest case (singular) by the single solve, the kernel on from it; every
-    case's coordinates and verdict the single sweep's."""
+    plane: the rest case (singular, neutral by the one rule) and every case after it by
+    the kernel; every case's coordinates and verdict the single sweep's."""
     chain = SpatialChain([SpatialFlexure("f", 1.0, 0.7, 1.3, 1.0, n=2), SpatialPin("p"),
                           SpatialLink("l", length=1.0)], points={"tip": SpatialPoint("l")})
     loads = [SpatialForce("tip", (1.0, 0.3, 0.2))]
     factors = np.linspace(0.0, 1.0, 5)
     batch = BatchSolver(chain, loads, compile=False).sweep(factors)
     single = sweep_equilibrium(chain, loads, list(factors))
-    assert batch.fallback[0] and not batch.fallback[1:].any()
+    assert not batch.fallback.any() and batch.neutral[0] and not batch.neutral[1:].any()
     assert list(batch.converged) == [c.converged for c in single.cases]
     assert list(batch.stable) == [c.stable for c in single.cases]
     for i, case in enumerate(single.cases):
@@ -149,6 +152,6 @@ analyses: [{sweep: {load_factor: {from: 0.0, to: 1.0, num: 5}, point: tip}}]
 def test_a_spatial_free_pin_file_sweep_on_the_batch_path_gives_the_single_paths_results():
     batch = run_scenario(parse_scenario(SPATIAL_FILE + "\nsolver: {method: batch}\n")).results
     single = run_scenario(parse_scenario(SPATIAL_FILE)).results
-    assert batch["analyses"][0]["solve_path"]["fallback"] == [0]
+    assert batch["analyses"][0]["solve_path"]["fallback"] == []
     assert single["analyses"][0]["solve_path"]["method"] == "single"
     assert text_differences(batch, single) == []

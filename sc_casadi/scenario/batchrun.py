@@ -55,7 +55,7 @@ from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long, problem_for
 from ..solve.path import Solved, equilibrium_result
 from ..solve.result import SolverReport, equilibrium_entry
-from ..solve.verify import Known, answer_key
+from ..solve.verify import NEUTRAL_EVENT, Known, answer_key
 from .schema import BATCH_COMPILE_MIN_CASES, BATCH_MIN_CASES
 
 __all__ = ["batch_reason", "is_spatial", "locked_by_closures", "batch_compile",
@@ -284,6 +284,8 @@ def sweep_cases(batch, factors, measures=None):
         min_eigenvalue=eig, q=qi, frames=fr, points=pt, flexures=fl,
         solver={**solver, "gradient_norm": g, "relative_gradient_norm": rel})
         for lf, v, u, eig, qi, fr, pt, fl, g, rel in columns]
+    for i in np.flatnonzero(batch.neutral):  # the one verdict's event, as a single solve's
+        cases[i]["events"] = [*cases[i].get("events", []), NEUTRAL_EVENT]
     for i, result in batch.ipopt.items():
         cases[i] = result.as_dict()
     return cases

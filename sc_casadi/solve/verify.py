@@ -45,7 +45,8 @@ __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "NON_FINITE", "
            "Known", "answer_key",
            "definite", "definite_pivot", "accepted", "balanced",
            "all_finite",
-           "neutral_margin", "stability", "factored_stability", "unstable_directions",
+           "neutral_margin", "NEUTRAL_EVENT", "stability", "factored_stability",
+           "unstable_directions",
            "coordinate_stiffness",
            "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
@@ -114,6 +115,10 @@ class Verification(NamedTuple):
 
 UNVERIFIABLE = Verification(math.inf, math.inf, False, False, np.zeros(0), None)
 
+
+# The event of a stable point in the neutral band: every path's entry says it the same way.
+NEUTRAL_EVENT = ("neutrally stable: the Hessian is singular (a free mechanism or a critical "
+                 "point)")
 
 def answer_key(q, p, lv, scale):
     """What the measures of an answer depend on, as a comparable key: the bytes of ``q``,
@@ -407,6 +412,5 @@ def verdict(check, failed, q):
     if converged and check.warning:
         events.append(check.warning)
     if converged and stable and check.neutral:
-        events.append("neutrally stable: the Hessian is singular (a free mechanism or a "
-                      "critical point)")
+        events.append(NEUTRAL_EVENT)
     return Verdict(bool(converged), stable, message, tuple(events))
