@@ -9,7 +9,8 @@ import the solvers.
 from ..model.flexure import REFINE_BY
 
 __all__ = ["PERTURBATION_MODE", "PERTURBATION_AMPLITUDE", "PATH_NUM", "DEFAULT_TOLERANCE",
-           "MAX_AUTO_TERMS", "REFINE_BY", "ESTIMATE_FACTOR"]
+           "MAX_AUTO_TERMS", "REFINE_BY", "ESTIMATE_FACTOR", "STRESS_SAMPLES",
+           "SPATIAL_STATIONS"]
 
 # buckled_guess: the buckling mode to displace rest along, and its amplitude (rad).
 PERTURBATION_MODE = 1
@@ -25,3 +26,8 @@ MAX_AUTO_TERMS = 24
 # The documented bound of estimate / true error where the error falls spectrally (tested,
 # tests/test_loads_along_flexures.py): within the tolerance means this times each estimate is.
 ESTIMATE_FACTOR = 2.0
+# A design's stress bound (analysis/design/stress_bound.py): the sections along a flexure
+# where it is imposed (ends included), and the stations along a spatial flexure where its
+# verified peak is measured (as its results' max_stress).
+STRESS_SAMPLES = 33
+SPATIAL_STATIONS = 401

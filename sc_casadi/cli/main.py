@@ -225,7 +225,7 @@ def _load_checked(path):
     sc = _load(path)
     if sc is None:
         return None
-    if any(has_check(a.kind) for a in sc.analyses):  # imports analysis code only then
+    if any(has_check(a.kind, a.options) for a in sc.analyses):  # analysis code only then
         from ..scenario.analyses import check_analyses
 
         try:

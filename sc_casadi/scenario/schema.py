@@ -892,7 +892,9 @@ DESIGN["x-check"] = True
 # A model with contacts along flexures is designed on contact equilibria
 # (analysis/design/contact.py).
 DESIGN[_WITH_CONTACTS] = True
-BUCKLING["x-check"] = True  # a path on a mechanism with contacts is refused
+# A path on a mechanism with contacts is refused (checked only where a path is asked for,
+# so that validating a buckling analysis about rest imports no analysis code).
+BUCKLING["properties"]["path"]["x-check"] = True
 
 ANALYSIS = _one_of_kinds(
     "One analysis: a mapping with exactly one key, the analysis kind (equilibrium, stiffness, "
@@ -928,10 +930,18 @@ def contact_refused(kind):
                  if f.get(_NOT_WITH_CONTACTS))
 
 
-def has_check(kind):
-    """Whether the analysis ``kind`` checks more at validation than the schema says (its
-    fragment's ``"x-check"``; the check is its ``AnalysisKind.check``)."""
-    return bool((ANALYSIS["properties"].get(kind) or {}).get("x-check"))
+def has_check(kind, options=()):
+    """Whether the analysis ``kind`` with the given ``options`` (their names) checks more at
+    validation than the schema says: its fragment's ``"x-check"``, or that of one of the
+    options given (the check is its ``AnalysisKind.check``).
+
+    >>> has_check("design"), has_check("buckling"), has_check("buckling", ["path"])
+    (True, False, True)
+    """
+    fragment = ANALYSIS["properties"].get(kind) or {}
+    props = fragment.get("properties", {})
+    return bool(fragment.get("x-check")) or any(
+        (props.get(name) or {}).get("x-check") for name in options)
 
 # -- variants -----------------------------------------------------------------------------------
 

@@ -25,8 +25,7 @@ Examples
 
 import copy
 
-from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS
-from ..analysis.design.stress_bound import SPATIAL_STATIONS, STRESS_SAMPLES
+from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, SPATIAL_STATIONS, STRESS_SAMPLES
 from ..model.spatial import DEFAULT_STEPS, FIELDS, MAX_TERMS, SpatialFlexure
 from ..model.spatial_constraints import SPATIAL_CLOSURE_KINDS
 from .schema import (

@@ -71,6 +71,7 @@ from ...errors import ModelError
 from ...model.parameters import parameter_index
 from ...model.spatial import torsion_stress_factor
 from ...model.stress import ALLOWABLE_RTOL
+from ..defaults import SPATIAL_STATIONS, STRESS_SAMPLES
 
 __all__ = ["STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "SPATIAL_STATIONS",
            "stress_kappa", "spatial_stress_rows", "check_spatial_stress",
@@ -78,15 +79,10 @@ __all__ = ["STRESS_SAMPLES", "EXCHANGE_ROUNDS", "STRESS_RTOL", "SPATIAL_STATIONS
            "exchange_slots", "stretch_lengths", "legendre_rows", "pinned_sections",
            "exact_peaks", "case_peaks", "peaks_over", "release_sections"]
 
-#: Sections along a flexure where a stress bound is imposed (ends included).
-STRESS_SAMPLES = 33
 #: Exchange rounds of a stress bound at most; they end when no exact peak exceeds its bound
 #: by more than STRESS_RTOL of it, the rounding a flexure's over_allowable forgives.
 EXCHANGE_ROUNDS = 3
 STRESS_RTOL = ALLOWABLE_RTOL
-#: Stations along a spatial flexure where its verified peak is measured (as its results'
-#: ``max_stress``).
-SPATIAL_STATIONS = 401
 
 
 def check_spatial_stress(assembly, fname):
