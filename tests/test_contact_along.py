@@ -423,13 +423,3 @@ def test_contact_truncation_estimate_covers_a_flexure_out_of_contact_within_its_
     assert true_position / ESTIMATE_FACTOR <= est["max_position"] <= ESTIMATE_FACTOR * true_position
     assert true_angle / ESTIMATE_FACTOR <= est["max_angle"] <= ESTIMATE_FACTOR * true_angle
     assert est["max_stress"] > 0.0 and "every smooth-curvature flexure" in est["method"]
-
-
-def test_a_point_along_a_contacted_flexure_is_refused_with_its_name_and_arc_length():
-    # a load there may act inside a contact region, where the strip's internal force jumps
-    # on the surface: not supported, and said so (before: an internal numpy error)
-    chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=6)],
-                  points={"tip": Point("beam"), "mid": Point("beam", s=0.2)})
-    with pytest.raises(ModelError, match=r"point 'mid' lies along flexure 'beam' \(s = 0.2"):
-        solve_contact(chain, [Force("tip", (0.0, -3.0)), Force("mid", (0.0, -0.5))],
-                      {"mandrel": StripContact("beam", MANDREL)})

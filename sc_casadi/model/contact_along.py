@@ -48,7 +48,7 @@ from .assembly import Chain, Point
 from .basis import angle_basis, gauss_legendre
 from .checks import check_count, check_positive
 from .constraints import SURFACES, Circle, Contact, HalfPlane, Polygon, SurfaceHeld
-from .flexure import Flexure
+from .flexure import SPLIT_TOL, Flexure
 from .mechanism import Mechanism
 from .se2 import Pose, compose
 
@@ -488,12 +488,17 @@ def _split_elements(e, layout):
 
 
 def _remap_point(pt, layouts, elements):
-    """A point along a split flexure moves to the piece that holds its arc length."""
+    """A point along a split flexure moves to the piece that holds its arc length; a point
+    at a piece's end (the solver splits every layout at the points along the strip) to that piece's
+    tip frame, so that it acts beyond the piece's end cut (what the contact forces read)."""
     if pt.s is None or pt.frame not in layouts:
         return pt
     layout = layouts[pt.frame]
     count = len(layout.pieces)
+    total = layout.pieces[-1].end
     for k, pc in enumerate(layout.pieces):
+        if k < count - 1 and pt.divides and abs(pt.s - pc.end) <= SPLIT_TOL * total:
+            return Point(piece_name(pt.frame, k, count), pt.at)
         if pt.s <= pc.end or k == count - 1:
             return Point(piece_name(pt.frame, k, count), pt.at, min(max(pt.s - pc.start, 0.0),
                                                                    pc.length))

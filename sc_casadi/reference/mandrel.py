@@ -69,7 +69,8 @@ from ..errors import ScCasadiError
 __all__ = ["ContactReferenceError", "MandrelSolution", "FlatStopSolution", "CornerSolution",
            "TouchSolution", "solve_circle_touch", "LinkTouchSolution", "solve_link_touch",
            "MandrelStopSolution", "solve_mandrel_with_stop", "MidWrapSolution",
-           "solve_mid_wrap", "wrapped_position", "WrappedStrip",
+           "solve_mid_wrap", "wrapped_position", "WrappedStrip", "MandrelLoadSolution",
+           "solve_mandrel_with_load",
            "solve_mandrel", "solve_flat_stop", "solve_corner", "free_shape", "integrate_rod"]
 
 RTOL, ATOL = 1e-12, 1e-13
@@ -680,3 +681,152 @@ u(a)`, :math:`P_a` the push where it lands. Unknowns
     return MidWrapSolution(float(a), float(b), tuple(p_a * nua), tuple(p_b * nub), tension,
                            tension / R, tuple(resultant),
                            (float(tail[2]), float(tail[3]), float(tail[0])), float(k0))
+
+
+@dataclass(frozen=True)
+class MandrelLoadSolution:
+    r"""The strip on the mandrel of :func:`solve_mandrel` with a point force inside its
+    length as well (:func:`solve_mandrel_with_load`).
+
+    Attributes
+    ----------
+    case : str
+        ``"pressed"`` (the force acts on the wrapped stretch and presses it on: the region
+        is ``[0, at]`` and ``[at, s*]``, the tension jumping at the load, the mandrel's
+        concentrated force under it) or ``"lifted"`` (the strip leaves the mandrel at
+        ``s_star`` short of the load, free beyond).
+    s_star : float
+        Where the strip leaves the mandrel.
+    regions : tuple
+        ``(from_s, to_s)`` of each stretch on the mandrel (split at the load).
+    tensions : tuple
+        The axial force along each region stretch.
+    concentrated : tuple
+        ``(s, P)``: the mandrel's concentrated forces, along the outward normal there.
+    resultant : tuple
+        The mandrel's total force on the strip.
+    tip : tuple
+        ``(x, y, angle)`` of the tip.
+    clearance : float
+        Smallest gap of the free part from the mandrel (>= 0).
+    """
+
+    case: str
+    radius: float
+    s_star: float
+    regions: tuple
+    tensions: tuple
+    concentrated: tuple
+    resultant: tuple
+    tip: tuple
+    clearance: float
+    shape: object
+
+    def position(self, s):
+        """``(x, y)`` at arc lengths ``s``: on the arc to ``s_star``, the free rod beyond."""
+        return wrapped_position(s, self.radius, self.s_star, self.shape)
+
+
+def _arc_pressure(tension, s0, s1, R):
+    """The resultant of the pressure ``tension / R`` (outward) over the arc ``[s0, s1]``."""
+    return np.array([math.cos(s0 / R) - math.cos(s1 / R), math.sin(s1 / R) - math.sin(s0 / R)]
+                    ) * tension
+
+
+def solve_mandrel_with_load(force, load, at, length=1.0, EI=1.0, radius=1.0):
+    r"""The strip of :func:`solve_mandrel` (tip force ``(0, -force)``) with a point force
+    ``load`` = :math:`G` (world components) at arc length ``at`` as well.
+
+    On the mandrel the shear vanishes and the tension is constant between concentrated
+    forces; at the load the internal force jumps by :math:`G` plus the mandrel's
+    concentrated force :math:`P\nu`, so with :math:`t, \nu` the tangent and outward
+    normal there
+
+    .. math::
+
+        T_1 = T_2 + G\cdot t, \qquad P = -G\cdot\nu ,
+
+    **pressed**: where the plain wrap (:func:`solve_mandrel`) reaches past ``at`` and
+    :math:`P \ge 0`, :math:`T_1 \ge 0`, the part beyond the load is the plain answer
+    (:math:`s^*`, :math:`T_2 = F\sin\theta^*`). **lifted**: else the strip leaves at
+    :math:`s^* <` ``at``: the free rod from the arc's state at :math:`s^*` carries
+    :math:`(0, -F) + G` up to the load and :math:`(0, -F)` beyond; :math:`s^*` is the
+    largest root of :math:`\kappa(L; s^*) = 0` (shooting, brentq), and the mandrel presses
+    with :math:`T_1/R` along the wrap, :math:`T_1 = n_1\cdot t^*`, and
+    :math:`P = -n_1\cdot\nu^*` at :math:`s^*`. A free part that meets the mandrel again
+    is not covered (:class:`ContactReferenceError`).
+
+    Examples
+    --------
+    >>> sol = solve_mandrel_with_load(3.0, (0.0, -0.5), 0.2, radius=0.8)  # P = 0.5 cos(0.25)
+    >>> sol.case, round(sol.s_star, 4), round(sol.concentrated[0][1], 4)
+    ('pressed', 0.4227, 0.4845)
+    """
+    f, L, R, sp = float(force), float(length), float(radius), float(at)
+    G = np.asarray(load, dtype=float)
+    if not (f >= 0 and L > 0 and EI > 0 and R > 0 and 0 < sp < L and G.shape == (2,)):
+        raise ContactReferenceError("force >= 0; length, EI, radius > 0; 0 < at < length; "
+                                    "load (gx, gy)")
+    tip_force = np.array([0.0, -f])
+    plain = solve_mandrel(f, L, EI, R) if f > 0 else None
+    th = sp / R
+    t_p, nu_p = np.array([math.cos(th), -math.sin(th)]), np.array([math.sin(th), math.cos(th)])
+    if plain is not None and plain.s_star > sp:
+        t2 = plain.tension
+        t1, p = t2 + float(G @ t_p), float(-(G @ nu_p))
+        if p >= 0 and t1 >= 0:
+            ths = plain.s_star / R
+            nus = np.array([math.sin(ths), math.cos(ths)])
+            total = _arc_pressure(t1, 0.0, sp, R) + _arc_pressure(t2, sp, plain.s_star, R) \
+                + p * nu_p + plain.concentrated * nus
+            return MandrelLoadSolution("pressed", R, plain.s_star, ((0.0, sp), (sp, plain.s_star)),
+                                       (t1, t2), ((sp, p), (plain.s_star, plain.concentrated)),
+                                       tuple(total), plain.tip, plain.clearance, plain.shape)
+    n1, n2 = tip_force + G, tip_force
+
+    def start(s):
+        return [-s / R, -1.0 / R, R * math.sin(s / R), R * math.cos(s / R) - R]
+
+    def ends(s):
+        mid = _integrate(start(s), s, sp, tuple(n1), EI)
+        return mid, _integrate(mid, sp, L, tuple(n2), EI)
+
+    def miss(s):
+        return ends(s)[1][1]
+
+    grid = np.linspace(sp * (1 - 1e-9), 1e-12 * L, 401)
+    values = [miss(grid[0])]
+    k = 0
+    while True:
+        k += 1
+        if k == grid.size:
+            raise ContactReferenceError("no lift-off point short of the load: no wrap")
+        values.append(miss(grid[k]))
+        if np.sign(values[-1]) != np.sign(values[-2]):
+            break
+    s_star = scipy.optimize.brentq(miss, grid[k], grid[k - 1], xtol=1e-15 * L, rtol=1e-15,
+                                   maxiter=500)
+    mid, first = _integrate(start(s_star), s_star, sp, tuple(n1), EI, dense=True)
+    end, second = _integrate(mid, sp, L, tuple(n2), EI, dense=True)
+
+    def shape(s):
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        out = np.empty((4, s.size))
+        before = s <= sp
+        if np.any(before):
+            out[:, before] = first(s[before])
+        if np.any(~before):
+            out[:, ~before] = second(s[~before])
+        return out
+
+    ths = s_star / R
+    t_s, nu_s = np.array([math.cos(ths), -math.sin(ths)]), np.array([math.sin(ths), math.cos(ths)])
+    t1, p = float(n1 @ t_s), float(-(n1 @ nu_s))
+    if t1 < 0 or p < 0:
+        raise ContactReferenceError(f"the wrap would pull (tension {t1:.3g}, force {p:.3g})")
+    clearance = _clearance(shape, s_star, L, R)
+    if clearance < -1e-9 * L:
+        raise ContactReferenceError("the free part meets the mandrel again: not covered")
+    total = _arc_pressure(t1, 0.0, s_star, R) + p * nu_s
+    return MandrelLoadSolution("lifted", R, s_star, ((0.0, s_star),), (t1,), ((s_star, p),),
+                               tuple(total), (end[2], end[3], end[0]), clearance, shape)

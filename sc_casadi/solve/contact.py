@@ -22,6 +22,21 @@ flexures split (:func:`~sc_casadi.model.contact_along.expand`):
    passes closest to the surface (a fixed point). Then a dense check of the gap along every
    free piece (``DENSE`` samples a piece) adds stations where the strip dips between them.
 
+**Loads along the strip** (a force, a moment, a tendon's guide or anchor at a point with
+``s``): every layout is also split at their arc lengths, the *cuts* (the point at the end
+of the piece before, beyond its end cut). A cut inside a contact region splits it into two
+contact pieces, the second continuing the first on the surface; a region end that would
+cross a cut is moved past it and the layout rebuilt from its regions. At a cut on the
+surface the internal force jumps by the load :math:`G` and the surface's concentrated force
+:math:`P\nu`: with :math:`n(c^\mp) = T_{1,2}\,t`,
+
+.. math::
+
+    T_1 = T_2 + G\cdot t, \qquad P = -G\cdot\nu ,
+
+:math:`G` read as the jump of the two pieces' end-cut forces. A concentrated force that
+pulls (:math:`P < 0`: the load lifts the strip off there) is no contact equilibrium.
+
 The contact forces (:func:`contact_report`): on a contact piece the shear vanishes
 (:math:`EI\kappa` is constant), the axial force :math:`T = n(b^+)\cdot t(b)` is constant,
 the surface presses with :math:`p = T|\kappa_s|` along it and with the concentrated
@@ -80,7 +95,7 @@ from ..model.contact_along import (
     surface_gap,
     surface_normal,
 )
-from ..model.flexure import Flexure, with_more_terms
+from ..model.flexure import SPLIT_TOL, Flexure, with_more_terms
 from ..model.links import Link
 from ..model.loads import load_structure
 from .formulation import problem_for
@@ -92,6 +107,11 @@ __all__ = ["solve_contact", "sweep_contact", "ContactResult", "RefinedAnswer", "
            "support_reactions", "PIECE_STATIONS", "DENSE"]
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
+CUT_STATIONS = 8  # the fewest stations of a piece of the plain layout between two cuts
+CUT_MARGIN = 2e-3  # a region end is kept this share of the length off a cut
+PULL_TOL = 1e-7  # a concentrated force of a region pulling by more than this share of the
+# force scale makes the answer no contact equilibrium
+CROSS_STEP = 1e-2  # a region end that goes on past a cut starts this far beyond it
 DENSE = 400  # samples of the gap along a free piece in the dense check
 REFINE_ROUNDS = 3  # times the dense check may double a piece's stations
 BOUNDARY_TOL = 1e-9  # region ends to this fraction of the length
@@ -158,7 +178,8 @@ class ContactResult:
         named ``flexure~k``, and its points the stations).
     contacts : mapping of str to dict
         Per contact (:func:`contact_report`): ``active``, ``force`` (the resultant on the
-        strip), ``regions`` (``from_s``, ``to_s``), ``forces`` (``s``, ``force``, ``kind``:
+        strip), ``regions`` (``from_s``, ``to_s``; a region with a load on it in the two
+        stretches the load splits it into), ``forces`` (``s``, ``force``, ``kind``:
         ``"concentrated"`` or ``"distributed"``, a pressure given as forces at Gauss points
         of its region, ``pressure`` per length), ``gap`` (the smallest distance of the strip
         from the surface: 0 where it touches), ``tension`` per region.
@@ -475,11 +496,70 @@ def _cut_force(g, angle):
 
 
 # -- layouts ------------------------------------------------------------------------------
-def plain_layout(contact, length):
-    return Layout((Piece("free", 0.0, length),), (_fractions(contact.stations),))
+def plain_layout(contact, length, cuts=()):
+    """One free piece with the contact's stations, or, with ``cuts`` (the arc lengths of
+    the points along the strip: loads), a free piece between each two, the stations shared
+    out by length (at least ``CUT_STATIONS`` a piece)."""
+    bounds = (0.0, *cuts, length)
+    pieces, fractions = [], []
+    for a, b in zip(bounds, bounds[1:]):
+        pieces.append(Piece("free", a, b))
+        m = contact.stations if not cuts else max(CUT_STATIONS, math.ceil(
+            contact.stations * (b - a) / length))
+        fractions.append(_fractions(m))
+    return Layout(tuple(pieces), tuple(fractions))
 
 
-def _split_layout(regions, length):
+def _with_cuts(layout, cuts, length):
+    """``layout`` with every piece that holds a cut strictly inside split there: a contact
+    piece into two contact pieces (the second continues the first on the surface, not
+    anchored: a concentrated load and the surface's concentrated force under it act at
+    the cut, and the tension jumps there), a free piece into two free pieces (the station
+    fractions dropped: the dense check adds them). A region end within ``CUT_MARGIN`` of
+    a cut is first moved off it into the region's free neighbour (a cut is never a region
+    end: an end is solved for, a cut stays where its point is)."""
+    if not cuts:
+        return layout
+    pieces, fractions, ends = list(layout.pieces), list(layout.fractions), list(layout.ends)
+    ends += [None] * (len(pieces) - len(ends))
+    margin = CUT_MARGIN * length
+    for i in range(len(pieces) - 1):
+        a, b = pieces[i], pieces[i + 1]
+        c = a.end
+        near = [x for x in cuts if abs(x - c) <= margin]
+        if not near or a.kind == b.kind:
+            continue
+        x = near[0]
+        # the boundary moves off the cut into the free piece, by the margin
+        new = x + margin if a.kind == "contact" else x - margin
+        new = min(max(new, a.start + 0.5 * a.length), b.end - 0.5 * b.length)
+        pieces[i], pieces[i + 1] = replace(a, end=new), replace(b, start=new)
+    out_p, out_f, out_e = [], [], []
+    for pc, fr, end in zip(pieces, fractions, ends):
+        inside = [x for x in cuts if pc.start + SPLIT_TOL * length < x < pc.end
+                  - SPLIT_TOL * length]
+        if not inside:
+            out_p.append(pc)
+            out_f.append(fr)
+            out_e.append(end)
+            continue
+        bounds = (pc.start, *inside, pc.end)
+        for j, (a, b) in enumerate(zip(bounds, bounds[1:])):
+            out_p.append(replace(pc, start=a, end=b, anchored=pc.anchored and j == 0))
+            out_f.append(())
+            out_e.append(end if j == len(inside) else None)
+    return Layout(tuple(out_p), tuple(out_f), tuple(out_e))
+
+
+def _is_cut(layout, k):
+    """Whether the boundary after piece ``k`` is a cut (two contact pieces meet there:
+    a load on the surface), not a region end."""
+    pieces = layout.pieces
+    return k + 1 < len(pieces) and pieces[k].kind == "contact" and \
+        pieces[k + 1].kind == "contact"
+
+
+def _split_layout(regions, length, cuts=()):
     """Pieces from regions ``[(a, b, curvature, anchored, face_or_end)]``: a contact piece
     for ``a < b``; for ``a == b`` a point contact ending the free piece before it (its
     ``("corner", vertex, side)`` or ``("touch", face)``). Free pieces carry no stations:
@@ -503,8 +583,8 @@ def _split_layout(regions, length):
         pieces.append(Piece("free", s, length))
     if -1 in ends:
         ends[len(pieces) - 1] = ends.pop(-1)
-    return Layout(tuple(pieces), tuple(() for _ in pieces),
-                  tuple(ends.get(i) for i in range(len(pieces))))
+    return _with_cuts(Layout(tuple(pieces), tuple(() for _ in pieces),
+                             tuple(ends.get(i) for i in range(len(pieces)))), cuts, length)
 
 
 def _station_table(res, name, contact, layout):
@@ -644,6 +724,10 @@ class _Solver:
     def __post_init__(self):
         self.lengths = {n: self.assembly.element(c.flexure).length
                         for n, c in self.contacts.items()}
+        # the arc lengths of the points along each contacted strip (loads, tendon guides):
+        # every layout is split there
+        self.cuts = {n: tuple(getattr(self.assembly.element(c.flexure), "splits", ()))
+                     for n, c in self.contacts.items()}
         self.scale_length = self.assembly.characteristic_length()
         self.solves = 0
         # a Chain's one chain in the split mechanism, named apart from its frames and points
@@ -725,17 +809,23 @@ def _from_clamp(solver, res, layouts, name):
     new[name] = Layout((pc,) + layout.pieces[2:], layout.fractions[1:], layout.ends[1:])
     r = solver.solve(new, solver.start_from(res, layouts, new))
     if not r.converged or _dense_penetration(solver, r, new, only=name)[name][0] \
-            > FEASIBILITY_TOL or _pulled(contact_report(r, solver, new)[name]):
+            > FEASIBILITY_TOL:
+        return res, layouts
+    pulls = {}
+    if _pulled(contact_report(r, solver, new, pulls=pulls)[name], pulls[name],
+               solver.force_scale):
         return res, layouts
     return r, new
 
 
-def _pulled(entry):
+def _pulled(entry, concentrated=0.0, scale=1.0):
     """Whether a contact's report has the strip pulled onto the surface: compression
-    along a region, or a pressure or concentrated force that pulls."""
+    along a region, a pressure that pulls, or a concentrated force of a region (its
+    smallest normal part ``concentrated``, from :func:`contact_report`) that pulls by
+    more than ``PULL_TOL`` of the force ``scale``."""
     return any(t < -1e-9 * max(1.0, abs(t)) for t in entry["tension"]) or any(
         np.dot(f["force"], f["force"]) > 0 and f.get("pressure", 0.0) < 0
-        for f in entry["forces"])
+        for f in entry["forces"]) or concentrated < -PULL_TOL * scale
 
 
 def _on_surface_from_clamp(solver, res, layouts, name):
@@ -820,7 +910,9 @@ def _solve_boundary(solver, res, layouts, name, k, end, step=0.01):
     while evals < MAX_EVALS and all(v[0] == seen[x0][0] for v in seen.values()):
         target = min(max(x + grow * step, lo_lim), hi_lim)
         if target in seen:
-            return res, layouts, False
+            # stopped at a limit: where that is a cut (a load), the end lies beyond it
+            beyond = _cut_beyond(layout, k, end, grow, solver.cuts[name], length)
+            return res, layouts, (False if beyond is None else ("cut", beyond))
         evaluate(target, x)
         evals += 1
         x = target
@@ -828,7 +920,8 @@ def _solve_boundary(solver, res, layouts, name, k, end, step=0.01):
     clean = [v for v in seen if seen[v][0]]
     dirty = [v for v in seen if not seen[v][0]]
     if not clean or not dirty:
-        return res, layouts, False
+        beyond = _cut_beyond(layout, k, end, grow, solver.cuts[name], length)
+        return res, layouts, (False if beyond is None else ("cut", beyond))
     hi = min(clean, key=lambda v: d * v)
     lo = max(dirty, key=lambda v: d * v)
     while evals < MAX_EVALS and abs(hi - lo) > BOUNDARY_TOL * length \
@@ -851,6 +944,67 @@ def _solve_boundary(solver, res, layouts, name, k, end, step=0.01):
         else:
             lo = x
     return seen[hi][2], seen[hi][3], True
+
+
+def _cut_beyond(layout, k, end, direction, cuts, length):
+    """Where the end (``end=True``) or start of contact piece ``k``, searched in
+    ``direction`` (+1: to larger arc length) up to the limit of its two pieces, goes on
+    past a cut that bounds them: a point ``CROSS_STEP`` of the length beyond that cut (at
+    most halfway into the piece beyond), or None where no cut bounds the search that way."""
+    pieces = layout.pieces
+    j = k + 1 if end else k - 1
+    lo, hi = (pieces[k], pieces[j]) if end else (pieces[j], pieces[k])
+    c = hi.end if direction > 0 else lo.start
+    tol = SPLIT_TOL * length
+    if not any(abs(c - x) <= tol for x in cuts):
+        return None
+    # the piece on the far side of the cut
+    far = next((p for p in pieces if (abs(p.start - c) <= tol if direction > 0
+                                      else abs(p.end - c) <= tol)), None)
+    if far is None:
+        return None
+    return c + direction * min(CROSS_STEP * length, 0.5 * far.length)
+
+
+def _regions_of(layout):
+    """The regions of ``layout`` in the form :func:`_split_layout` takes: each run of
+    contact pieces (split at cuts) one region, each point contact ``(s, s, 0, False,
+    end)``."""
+    out, k, pieces = [], 0, layout.pieces
+    while k < len(pieces):
+        pc = pieces[k]
+        if pc.kind == "contact":
+            j = k
+            while j + 1 < len(pieces) and pieces[j + 1].kind == "contact":
+                j += 1
+            out.append([pc.start, pieces[j].end, pc.curvature, pc.anchored, pc.face])
+            k = j + 1
+            continue
+        if layout.end(k) is not None:
+            out.append([pc.end, pc.end, 0.0, False, layout.end(k)])
+        k += 1
+    return out
+
+
+def _across_cut(solver, res, layouts, name, k, end, value):
+    """The answer with the end (or start) of the region holding contact piece ``k`` moved
+    across a cut to ``value`` (the layout rebuilt from its regions, split at the cuts
+    again), or None where that leaves no region or does not converge."""
+    layout = layouts[name]
+    length = solver.lengths[name]
+    regions = _regions_of(layout)
+    s = layout.pieces[k].end if end else layout.pieces[k].start
+    i = next(i for i, r in enumerate(regions) if r[0] <= s <= r[1] and r[1] > r[0])
+    regions[i][1 if end else 0] = value
+    a, b = regions[i][0], regions[i][1]
+    others = [r for j, r in enumerate(regions) if j != i]
+    if b - a <= 2 * CUT_MARGIN * length or any(r[0] - CUT_MARGIN * length < value
+                                                < r[1] + CUT_MARGIN * length for r in others):
+        return None
+    new = dict(layouts)
+    new[name] = _split_layout([tuple(r) for r in regions], length, solver.cuts[name])
+    r = solver.solve(new, solver.start_from(res, layouts, new))
+    return (r, new) if r.converged else None
 
 
 def _point_contact_update(solver, res, layouts, name):
@@ -986,8 +1140,13 @@ def _refine_stations(layouts, penetration):
 
 
 # -- reporting -------------------------------------------------------------------------------
-def contact_report(res, solver, layouts, length=None):
-    """Per contact: ``active``, ``force``, ``regions``, ``forces``, ``gap``, ``tension``."""
+def contact_report(res, solver, layouts, length=None, pulls=None):
+    """Per contact: ``active``, ``force``, ``regions``, ``forces``, ``gap``, ``tension``.
+
+    A region split at a load on it (a cut) is told as its pieces, each with its tension
+    (it jumps at the load by the load's part along the strip; the surface's concentrated
+    force there is the normal part of the load). With a dict ``pulls``, each contact's
+    smallest concentrated normal force of its regions (negative: a pull) is put in it."""
     contacts = solver.contacts
     internal = _internal_forces(res)
     length = res.chain.characteristic_length() if length is None else length
@@ -996,20 +1155,34 @@ def contact_report(res, solver, layouts, length=None):
         layout = layouts[name]
         frame_pose = res.frames[contact.surface.frame]
         state = _pieces_state(res, contact, layout)
-        forces, regions, tensions = [], [], []
+        forces, regions, tensions, normals = [], [], [], []
         total = np.zeros(2)
-        for _k, (pc, e, pose, q) in enumerate(state):
+        # the tension of each contact piece, from the last piece of a run back: a piece
+        # the strip leaves at (or the tip) has n(b+) . t; one ending at a cut (a load on
+        # the surface) the next piece's plus the load's part along the strip there (the
+        # load: the jump of the cut forces, n_end(k) - n_end(k + 1))
+        rows = {}
+        for k in reversed(range(len(state))):
+            pc, e, pose, q = state[k]
             if pc.kind != "contact":
                 continue
-            pname = e.name
-            n_end = internal[(pname, "end")]
-            n_start = internal[(pname, "start")]
+            n_end = internal[(e.name, "end")]
             (xa, xb), ang = _world_samples(pose, _local_samples(e, q, np.array([0.0, 1.0])))
-            ta = np.array([math.cos(ang[0]), math.sin(ang[0])])
             tb = np.array([math.cos(ang[1]), math.sin(ang[1])])
-            nua = surface_normal(pc.face, xa, frame_pose)[0]
             nub = surface_normal(pc.face, xb, frame_pose)[0]
-            tension = float(n_end @ tb)
+            if _is_cut(layout, k):
+                load = n_end - internal[(state[k + 1][1].name, "end")]
+                tension, p_end = rows[k + 1][0] + float(load @ tb), float(-(load @ nub))
+            else:
+                tension, p_end = float(n_end @ tb), float(-(n_end @ nub))
+            rows[k] = (tension, p_end, xa, ang[0], nub)
+        for k, (pc, e, pose, q) in enumerate(state):
+            if pc.kind != "contact":
+                continue
+            tension, p_end, xa, ang_a, nub = rows[k]
+            n_start = internal[(e.name, "start")]
+            ta = np.array([math.cos(ang_a), math.sin(ang_a)])
+            nua = surface_normal(pc.face, xa, frame_pose)[0]
             tensions.append(tension)
             regions.append({"from_s": pc.start, "to_s": pc.end})
             pressure = tension * abs(pc.curvature)
@@ -1024,13 +1197,16 @@ def contact_report(res, solver, layouts, length=None):
                                    "force": [float(f[0]), float(f[1])],
                                    "kind": "distributed", "pressure": float(pressure)})
                     total += f
-            # where it leaves the surface (or at the tip): the normal part of the jump
-            f = float(-(n_end @ nub)) * nub
+            # where it leaves the surface (or at the tip): the normal part of the jump of
+            # the internal force; under a load on the surface the load's normal part
+            normals.append(p_end)
+            f = p_end * nub
             forces.append({"s": float(pc.end), "force": [float(f[0]), float(f[1])],
                            "kind": "concentrated"})
             total += f
             if pc.anchored:
                 p_a = float((n_start - tension * ta) @ nua)
+                normals.append(p_a)
                 f = p_a * nua
                 forces.append({"s": float(pc.start), "force": [float(f[0]), float(f[1])],
                                "kind": "concentrated"})
@@ -1054,6 +1230,8 @@ def contact_report(res, solver, layouts, length=None):
         out[name] = {"active": bool(regions), "force": [float(total[0]), float(total[1])],
                      "regions": regions, "forces": forces, "gap": gap,
                      "tension": tensions}
+        if pulls is not None:
+            pulls[name] = min(normals, default=0.0)
     return out
 
 
@@ -1134,28 +1312,8 @@ def _check_contacts(assembly, contacts):
             raise ModelError(f"contact {name!r}: {c.flexure!r} is {what}; a strip contact "
                              "names a smooth-curvature flexure or a link",
                              subject=("contact", name))
-        _refuse_points_along(assembly, name, e)
         seen.setdefault(c.flexure, []).append(name)
     return _grouped(contacts, seen), links
-
-
-def _refuse_points_along(assembly, name, flexure):
-    """A point strictly inside a contacted flexure (a load there would split it, and may act
-    inside a contact region) is refused, with its name and arc length."""
-    chains = getattr(assembly, "chains", None) or {"": assembly}
-    points = {**{n: p for ch in chains.values() for n, p in ch.points.items()},
-              **dict(getattr(assembly, "points", {}))}
-    for pname, pt in points.items():
-        s = getattr(pt, "s", None)
-        if pt.frame == flexure.name and s is not None and 0.0 < s < flexure.length and \
-                getattr(pt, "divides", True):
-            raise ModelError(
-                f"contact {name!r}: point {pname!r} lies along flexure {flexure.name!r} "
-                f"(s = {s:g} of {flexure.length:g}), which the contact splits at its contact "
-                "boundaries: points and loads along a contacted flexure, which may act inside "
-                "a contact region, are not supported (the strip's internal force jumps there "
-                "on the surface). Put the point at the flexure's tip (no s) or on another "
-                "element", subject=("contact", name))
 
 
 def _grouped(contacts, by_flexure):
@@ -1248,7 +1406,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         warm = _from_neighbour(solver, start, method, truncation)
         if warm is not None:
             return warm
-    layouts = {n: plain_layout(c, solver.lengths[n]) for n, c in contacts.items()}
+    layouts = {n: plain_layout(c, solver.lengths[n], solver.cuts[n])
+               for n, c in contacts.items()}
     res = solver.solve(layouts)
     used = "plain"
     if method == "split" and _usable(res, solver.load_factor):
@@ -1382,8 +1541,8 @@ def _split(solver, res, layouts):
                                                solver.force_scale)
     if not any(regions.values()):
         return res, layouts, "split"
-    new = {n: _split_layout(regions[n], solver.lengths[n]) if regions[n] else layouts[n]
-           for n in layouts}
+    new = {n: _split_layout(regions[n], solver.lengths[n], solver.cuts[n]) if regions[n]
+           else layouts[n] for n in layouts}
     for _ in range(4):
         r = solver.solve(new, solver.start_from(res, layouts, new))
         if r.converged:
@@ -1411,13 +1570,22 @@ def _settle_boundaries(solver, res, layouts, step=0.01):
                 if pc.kind != "contact" or reshaped:
                     continue
                 for end in (True, False):
-                    if end and k + 1 >= len(layouts[name].pieces):
+                    if end and (k + 1 >= len(layouts[name].pieces)
+                                or _is_cut(layouts[name], k)):
                         continue
                     if not end and not pc.anchored:
                         continue
                     before = layouts[name].pieces[k].end if end else layouts[name].pieces[k].start
                     res, layouts, found = _solve_boundary(solver, res, layouts, name, k, end,
                                                           step)
+                    if isinstance(found, tuple):
+                        # the end lies past a cut (a load): the layout rebuilt across it
+                        crossed = _across_cut(solver, res, layouts, name, k, end, found[1])
+                        if crossed is not None:
+                            res, layouts = crossed
+                            reshaped, moved = True, 1.0  # pass again over the new layout
+                            break
+                        found = False
                     if not end and k == 1 and (not found or _on_surface_from_clamp(
                             solver, res, layouts, name)):
                         # the region reaches back to the clamp, where that lies on the surface
@@ -1458,7 +1626,8 @@ def _finish(solver, res, layouts, used, truncation):
     frames = tuple(solver.assembly.frame_names)
     if isinstance(solver.assembly, Chain):
         frames = tuple(f for f in frames if f != "base")
-    report = contact_report(res, solver, layouts) if res.converged else {}
+    pulls = {}
+    report = contact_report(res, solver, layouts, pulls=pulls) if res.converged else {}
     links = link_report(res, solver) if res.converged else {}
     message, converged, stable = res.message, res.converged, res.stable
     depth = math.nan
@@ -1472,7 +1641,7 @@ def _finish(solver, res, layouts, used, truncation):
             note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
                     "between its stations after refining: not a contact equilibrium")
         for name, entry in report.items():
-            if _pulled(entry):
+            if _pulled(entry, pulls.get(name, 0.0), solver.force_scale):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
                                 "surface (compression along a contact region): not a contact "
                                 "equilibrium")
@@ -1538,7 +1707,8 @@ def _end_roots(solver, res, layouts, name, step=1e-6):
         if pc.kind != "contact":
             continue
         for end in (True, False):
-            if (end and k + 1 >= len(layout.pieces)) or (not end and not pc.anchored):
+            if (end and (k + 1 >= len(layout.pieces) or _is_cut(layout, k))) or (
+                    not end and not pc.anchored):
                 continue
             b = pc.end if end else pc.start
             h = _boundary_value(res, solver, name, layout, k, end)
