@@ -135,3 +135,39 @@ analyses:
     assert regions == pytest.approx([v for r in ref.regions for v in r], abs=1e-5)
     assert entry["points"]["tip"]["x"] / 0.1 == pytest.approx(ref.tip[0], abs=1e-7)
     assert entry["points"]["tip"]["y"] / 0.1 == pytest.approx(ref.tip[1], abs=1e-7)
+
+
+def test_the_strips_weight_along_a_contact_is_refused_at_validation_with_key_path_and_line(
+        tmp_path, capsys):
+    # a distributed load on a contact region (the report holds the tension constant there)
+    # is not supported: refused when the file is validated (exit 2), not at solve time
+    from sc_casadi.cli.main import main
+    from sc_casadi.errors import ModelError
+    from sc_casadi.model.loads import Gravity
+    path = tmp_path / "heavy.yaml"
+    path.write_text("""name: heavy-strip
+units: {length: m, force: N}
+model:
+  chain:
+    - flexure: {name: strip, length: 0.1, E: 2.0e11, width: 0.01, thickness: 0.0002,
+                mass_per_length: 0.02}
+  points:
+    tip: {frame: strip}
+  contacts:
+    - name: mandrel
+      flexure: strip
+      circle: {center: [0.0, -0.08], radius: 0.08}
+loads:
+  - force: {at: tip, value: [0.0, -0.4]}
+  - gravity: {g: [0.0, -9.81]}
+analyses:
+  - equilibrium: {}
+""")
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "heavy.yaml:15: loads[1].gravity: contact 'mandrel'" in err, err
+    assert "set the flexure's mass_per_length to 0" in err and "Traceback" not in err
+    heavy = Chain([Flexure("beam", length=1.0, EI=1.0, mass_per_length=1.0)],
+                  points={"tip": Point("beam")})
+    with pytest.raises(ModelError, match="its weight along a contact region is not supported"):
+        solve_contact(heavy, [Gravity((0.0, -1.0))], CONTACTS)

@@ -55,7 +55,8 @@ from .se2 import Pose, compose
 __all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationContact",
            "PointOnSurface", "OnSurface", "Piece", "Layout", "expand", "surface_gap",
            "surface_normal", "arc_points", "polygon_feature", "polygon_world", "face_of",
-           "CUT", "LinkContact", "link_start_name", "SurfaceSet", "nearest_member"]
+           "CUT", "LinkContact", "link_start_name", "SurfaceSet", "nearest_member",
+           "weight_refusal"]
 
 CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
 ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
@@ -420,6 +421,28 @@ class LinkContact(SurfaceHeld):
 
     def is_angle(self):
         return [False] * self.size
+
+
+def weight_refusal(contact_name, flexure, loads):
+    r"""Why a strip contact cannot take ``loads`` on ``flexure``, or None: the strip's own
+    weight (``mass_per_length`` under a gravity load) would act along its contact regions,
+    where the report holds the tension constant and the pressure at :math:`T|\kappa_s|`
+    (a distributed load there changes both). Point loads along the strip are taken.
+
+    Examples
+    --------
+    >>> from sc_casadi import Flexure, Gravity
+    >>> weight_refusal("m", Flexure("beam", 1.0, 1.0), [Gravity((0.0, -9.81))]) is None
+    True
+    """
+    if float(getattr(flexure, "mass_per_length", 0.0) or 0.0) > 0.0 and any(
+            getattr(load, "kind", "") == "gravity" for load in loads):
+        return (f"contact {contact_name!r}: flexure {flexure.name!r} has a mass per length "
+                "and a gravity load acts: its weight along a contact region is not supported "
+                "(the contact forces there assume no distributed load); set the flexure's "
+                "mass_per_length to 0 (its weight as point forces along it, which are), or "
+                "remove the gravity load")
+    return None
 
 
 def link_start_name(contact, link):

@@ -29,7 +29,7 @@ from ..model import spatial_constraints as spatial_joins
 from ..model import spatial_loads
 from ..model.assembly import Chain, Point
 from ..model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
-from ..model.contact_along import StripContact
+from ..model.contact_along import StripContact, weight_refusal
 from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
@@ -196,6 +196,11 @@ def build_scenario(data, doc):
     strip_contacts = _strip_contacts(model, by_name, frames, space, doc, errors)
     raise_all(errors)
     loads = _loads(data, chain, points, frames, space, doc, errors)
+    for name, contact in strip_contacts.items():  # what the contact solver cannot take
+        i = next((i for i, load in enumerate(loads) if load.kind == "gravity"), None)
+        why = weight_refusal(name, by_name[contact.flexure], loads)
+        if why is not None:
+            raise doc.error(("loads", i, "gravity"), why)
     return finish(data, doc, chain, loads, joints, by_name, points, point_names, frames,
                   strip_contacts)
 

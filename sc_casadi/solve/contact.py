@@ -94,6 +94,7 @@ from ..model.contact_along import (
     station_name,
     surface_gap,
     surface_normal,
+    weight_refusal,
 )
 from ..model.flexure import SPLIT_TOL, Flexure, with_more_terms
 from ..model.links import Link
@@ -1401,6 +1402,11 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     if method not in ("split", "plain"):
         raise ModelError(f"method must be 'split' or 'plain', got {method!r}")
     contacts, links = _check_contacts(assembly, contacts)
+    loads = tuple(loads)
+    for name, c in contacts.items():
+        why = weight_refusal(name, assembly.element(c.flexure), loads)
+        if why is not None:
+            raise ModelError(why, subject=("contact", name.split("+")[0]))
     solver = _Solver(assembly, tuple(loads), contacts, options, float(load_factor), links)
     if start is not None and start.converged and start.method == method:
         warm = _from_neighbour(solver, start, method, truncation)
