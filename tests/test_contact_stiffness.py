@@ -197,3 +197,23 @@ def test_the_stiffness_analysis_of_a_contact_model_is_the_held_layouts():
                for ln in lines)
     (make,) = kind("stiffness").plots(sc, entry, "held")
     assert "region ends held" in make().axes[0].get_title()
+
+
+def test_sliding_terms_solve_the_held_layouts_with_the_callers_solver_options(monkeypatch):
+    # the held solves of the sliding terms take the options the contact was solved with
+    # (before: the default solver options, whatever the caller gave)
+    import sc_casadi.solve.contact as contact
+    options = {"tol": 1e-11}
+    res = solve_contact(beam(6), loads(3.0), {"c": StripContact("beam", SURFACES["wedge"])},
+                        options=options)
+    assert res.converged and res.options == options
+    seen = []
+    real = contact.LoadPath
+
+    def spy(mech, loads, options=None, **kw):
+        seen.append(options)
+        return real(mech, loads, options, **kw)
+
+    monkeypatch.setattr(contact, "LoadPath", spy)
+    d, ecc = contact.sliding_terms(res, "tip")
+    assert d.shape == (3, 1) and seen and all(o == options for o in seen)

@@ -98,7 +98,7 @@ from ..model.contact_along import (
 )
 from ..model.flexure import SPLIT_TOL, Flexure, with_more_terms
 from ..model.links import Link
-from ..model.loads import load_structure
+from ..model.loads import load_structure, load_values
 from .formulation import problem_for
 from .path import LoadPath
 from .verify import FEASIBILITY_TOL, balanced, verdict
@@ -119,6 +119,9 @@ BOUNDARY_TOL = 1e-9  # region ends to this fraction of the length
 SWEEPS = 4  # Gauss-Seidel passes over the region ends
 POINT_ITERATIONS = 30  # fixed-point steps of the point contacts in one pass
 NEIGHBOUR_STEP = 2e-3  # first bracket step of an end from a neighbouring answer
+TRUNCATION_STEP = 1e-4  # first bracket step of an end in the refined (n + 2) solve (it starts at
+# the coarse answer's ends, which move by their truncation error: 0.01 cost 10 solves a step
+# more in a 16-step closing sweep, 685 solves against 575)
 MAX_EVALS = 40  # solves spent on one region end in one pass
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
@@ -215,6 +218,7 @@ class ContactResult:
     aliases: MappingProxyType = field(repr=False,
                                       default_factory=lambda: MappingProxyType({}))
     links: MappingProxyType = field(repr=False, default_factory=lambda: MappingProxyType({}))
+    options: object = field(repr=False, default=None)  # the solver options it was solved with
 
     def flexure_stress(self, name):
         """``flexures`` entry of the flexure of contact ``name`` (peak curvature over its
@@ -421,7 +425,7 @@ def _lagrangian_gradient_at(res):
     mech = res.chain
     problem = problem_for(mech, res.loads)
     q, p = res.q_vector, mech.parameters()
-    from_loads = LoadPath(mech, res.loads).v * res.load_factor
+    from_loads = load_values(res.loads) * res.load_factor
     nu = np.asarray(problem.multipliers(q, p, from_loads, mech.stiffness_scale()), dtype=float) \
         if mech.constraints else np.zeros(0)
     if nu.size:
@@ -750,10 +754,12 @@ class _Solver:
 
     def solve(self, layouts, start=None, previous=None):
         mech = self.mechanism(layouts)
-        path = LoadPath(mech, self.loads, self.options)
         self.solves += 1
         if start is None:
-            return path.solve(load_factor=self.load_factor)
+            return LoadPath(mech, self.loads, self.options).solve(load_factor=self.load_factor)
+        # from a start: the path begins there (no assembly of the loop from rest, which
+        # the start would replace)
+        path = LoadPath(mech, self.loads, self.options, q=mech.stack(start))
         return path.solve(initial=start, load_factor=self.load_factor)
 
     def start_from(self, res, old_layouts, layouts):
@@ -1659,7 +1665,8 @@ def _finish(solver, res, layouts, used, truncation):
     result = ContactResult(res, MappingProxyType(report), MappingProxyType(dict(layouts)), used,
                            names, frames, None, message, converged, stable,
                            MappingProxyType(dict(solver.contacts)), depth, solver.assembly,
-                           MappingProxyType(aliases), MappingProxyType(dict(solver.links)))
+                           MappingProxyType(aliases), MappingProxyType(dict(solver.links)),
+                           solver.options)
     if truncation and converged:
         result = replace(result, refined=_truncation(solver, result))
     return result
@@ -1685,7 +1692,7 @@ def _truncation(solver, coarse):
     r = other.solve(layouts, start)
     if not r.converged:
         return RefinedAnswer(False, r.message)
-    r, new = _settle_boundaries(other, r, layouts)
+    r, new = _settle_boundaries(other, r, layouts, TRUNCATION_STEP)
     fine = _finish(other, r, new, coarse.method, False)
     if not fine.converged:
         return RefinedAnswer(False, fine.message)
@@ -1753,7 +1760,8 @@ def sliding_terms(result, at, step=1e-4):
 
     (:math:`E_c` by the envelope theorem: the Lagrangian's gradient with respect to the
     lengths of the two pieces that meet at :math:`c_j`, one longer and one shorter).
-    ``D`` and :math:`E_{cc}` are central differences of held solves at
+    ``D`` and :math:`E_{cc}` are central differences of held solves (with the solver options
+    the result was solved with, :attr:`ContactResult.options`) at
     :math:`c_j \pm` ``step`` times the flexure's length (each an ordinary equilibrium at a
     fixed layout, not a contact solve).
 
@@ -1764,7 +1772,7 @@ def sliding_terms(result, at, step=1e-4):
         there are none.
     """
     solver = _Solver(result.assembly, result.equilibrium.loads, dict(result.descriptions),
-                     None, result.equilibrium.load_factor, dict(result.links))
+                     result.options, result.equilibrium.load_factor, dict(result.links))
     layouts, res = dict(result.layouts), result.equilibrium
     spots = [(name, i) for name, lay in layouts.items() for i in range(len(lay.pieces) - 1)
              if lay.end(i) is not None]
