@@ -196,7 +196,10 @@ EQUILIBRIUM_RESULT = _entry(
             "description": (
                 "Only for a model with contacts along flexures: per contact active, force "
                 "[fx, fy] (the resultant the surface exerts on the strip [force]), regions "
-                "(from_s, to_s [length]: arc lengths in contact; equal for a point contact), "
+                "(from_s, to_s [length]: arc lengths in contact; equal for a point contact; "
+                "a region with a load on it is given as the two stretches the load splits "
+                "it into, the tension jumping there and the surface's concentrated force "
+                "under the load), "
                 "forces (s [length], force [fx, fy], kind concentrated or distributed, and "
                 "for a distributed pressure its value [force/length] given as forces at Gauss "
                 "points of its region; their sum is the resultant), gap (the smallest "
