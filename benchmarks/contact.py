@@ -14,6 +14,11 @@ nondimensional: L = 1, EI = 1, R = 0.8, n = 6), clamped tangent to it, pushed do
    (``sweep_equilibrium`` of the stations' mechanism, IPOPT warm-started), one run each; the
    errors at the last step.
 
+3. Where the seconds of one contact solve go: the mandrel solve with every cache emptied
+   (``clear_caches``: each layout structure's model, problem and IPOPT solver built on its
+   first solve) against the warm solve, and the warm solve with the truncation estimate
+   (``truncation=True``: the answer again with n + 2 terms, its region ends solved anew).
+
 Run: ``python benchmarks/contact.py [--quick] [--out DIR]``.
 """
 
@@ -24,6 +29,7 @@ import numpy as np
 from common import Study, fmt_num, fmt_time, repeat, study_main, timed
 
 from sc_casadi import Chain, Flexure, Force, Point, sweep_equilibrium
+from sc_casadi.cache import clear_caches
 from sc_casadi.model.constraints import Circle
 from sc_casadi.model.contact_along import StripContact, expand
 from sc_casadi.reference.mandrel import solve_mandrel
@@ -99,7 +105,28 @@ def run(quick=False, out=None):
         f"to {fmt_num(tip)} L at the last), plain stations {fmt_time(t_plain)} "
         f"({ok_plain}/{steps} verified, tip {fmt_num(plain_tip)} L): ratio "
         f"{t_split / t_plain:.2g}")
+    _phases(study, quick)
     return study
+
+
+def _phases(study, quick):
+    loads = [Force("tip", (0.0, -3.0))]
+    clear_caches()
+    cold, _ = timed(solve_contact, BEAM, loads, CONTACTS)
+    repeats = 1 if quick else 5
+    warm, _, _ = repeat(lambda: solve_contact(BEAM, loads, CONTACTS), repeats=repeats)
+    trunc, _, _ = repeat(lambda: solve_contact(BEAM, loads, CONTACTS, truncation=True),
+                         repeats=repeats)
+    t = study.table("Where one mandrel solve's seconds go (F = 3 EI/L^2)",
+                    ["solve", "time", "share of the cold solve"])
+    t.add("cold (every cache emptied: builds per layout structure)", fmt_time(cold), "1")
+    t.add("warm (the structures built)", fmt_time(warm), f"{warm / cold:.2g}")
+    t.add("warm, with the truncation estimate", fmt_time(trunc), f"{trunc / cold:.2g}")
+    study.data["phases"] = {"cold": cold, "warm": warm, "warm_truncation": trunc}
+    study.headlines.append(
+        f"one mandrel solve cold {fmt_time(cold)} (building each layout structure's model "
+        f"and IPOPT solver: {1 - warm / cold:.0%} of it), warm {fmt_time(warm)}, warm with "
+        f"the truncation estimate {fmt_time(trunc)}")
 
 
 if __name__ == "__main__":
