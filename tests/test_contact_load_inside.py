@@ -171,3 +171,27 @@ analyses:
                   points={"tip": Point("beam")})
     with pytest.raises(ModelError, match="its weight along a contact region is not supported"):
         solve_contact(heavy, [Gravity((0.0, -1.0))], CONTACTS)
+
+
+@pytest.mark.parametrize("at", [0.423, 0.43])
+def test_a_force_just_past_the_wraps_end_leaves_it_just_short_of_the_load(at):
+    # the plain wrap ends at 0.42271 L; a light force (0.2 EI/L^2) 3e-4 L and 7e-3 L beyond
+    # it moves the end to 0.42273 and 0.42317 L, short of the load (before: a piece kept
+    # 1e-3 L off a load, so the end could not get there and the region took the load)
+    ref = solve_mandrel_with_load(3.0, (0.0, -0.2), at, radius=R)
+    assert ref.case == "lifted" and at - 1e-2 < ref.s_star < at
+    res = solve_contact(beam(at), [Force("tip", (0.0, -3.0)), Force("guide", (0.0, -0.2))],
+                        CONTACTS)
+    check_against(res, ref, tol_s=1e-7)
+
+
+def test_a_moment_on_the_wrapped_stretch_is_no_contact_equilibrium_and_says_why():
+    # the strip's moment on the surface is EI kappa_s on both sides of a load there, so a
+    # couple cannot act on the wrapped stretch: the answer that keeps it wrapped on both
+    # sides is refused with the couple and where it acts, not reported as an equilibrium
+    from sc_casadi import Moment
+    chain = beam(0.2)
+    res = solve_contact(chain, [Force("tip", (0.0, -3.0)), Moment("guide", -0.5)], CONTACTS)
+    assert not res.converged
+    assert "a couple of -0.5 acts at s = 0.2 where the strip lies on the surface" in \
+        res.message

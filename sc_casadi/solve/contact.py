@@ -109,7 +109,7 @@ __all__ = ["solve_contact", "sweep_contact", "ContactResult", "RefinedAnswer", "
 
 PIECE_STATIONS = 16  # stations of a free piece of the split layout
 CUT_STATIONS = 8  # the fewest stations of a piece of the plain layout between two cuts
-CUT_MARGIN = 2e-3  # a region end is kept this share of the length off a cut
+CUT_MARGIN = 1e-6  # a region end is kept this share of the length off a cut
 PULL_TOL = 1e-7  # a concentrated force of a region pulling by more than this share of the
 # force scale makes the answer no contact equilibrium
 CROSS_STEP = 1e-2  # a region end that goes on past a cut starts this far beyond it
@@ -453,6 +453,8 @@ def _internal_forces(res):
                 if e.kind == "arc":
                     j = offsets[e.name] + 7
                     out[(e.name, "end")] = _cut_force(grad[j:j + 2], res.frames[e.name].angle)
+                    # dL/d(cut angle): minus the moment about the cut of the part beyond
+                    out[(e.name, "end moment")] = -float(grad[j + 2])
             prev = e.name
     return out
 
@@ -887,11 +889,18 @@ def _solve_boundary(solver, res, layouts, name, k, end, step=0.01):
     pc = layout.pieces[k]
     j = k + 1 if end else k - 1
     nb = layout.pieces[j]
-    margin = 1e-3 * length
+    cuts = solver.cuts[name]
+
+    def margin(bound):
+        # a piece keeps 1e-3 of the length, a free piece to a cut (a load) only CUT_MARGIN:
+        # the strip may leave the surface just short of a load
+        near = any(abs(bound - c) <= SPLIT_TOL * length for c in cuts)
+        return (CUT_MARGIN if near else 1e-3) * length
+
     if end:
-        lo_lim, hi_lim, x0 = pc.start + margin, nb.end - margin, pc.end
+        lo_lim, hi_lim, x0 = pc.start + margin(pc.start), nb.end - margin(nb.end), pc.end
     else:
-        lo_lim, hi_lim, x0 = nb.start + margin, pc.end - margin, pc.start
+        lo_lim, hi_lim, x0 = nb.start + margin(nb.start), pc.end - margin(pc.end), pc.start
     seen = {}
 
     def classify(r, lay):
@@ -1147,13 +1156,15 @@ def _refine_stations(layouts, penetration):
 
 
 # -- reporting -------------------------------------------------------------------------------
-def contact_report(res, solver, layouts, length=None, pulls=None):
+def contact_report(res, solver, layouts, length=None, pulls=None, couples=None):
     """Per contact: ``active``, ``force``, ``regions``, ``forces``, ``gap``, ``tension``.
 
     A region split at a load on it (a cut) is told as its pieces, each with its tension
     (it jumps at the load by the load's part along the strip; the surface's concentrated
     force there is the normal part of the load). With a dict ``pulls``, each contact's
-    smallest concentrated normal force of its regions (negative: a pull) is put in it."""
+    smallest concentrated normal force of its regions (negative: a pull) is put in it; with
+    a dict ``couples``, per contact ``[(s, couple)]`` of the couples the loads at its cuts on
+    the surface apply (a moment, a force off the centre line)."""
     contacts = solver.contacts
     internal = _internal_forces(res)
     length = res.chain.characteristic_length() if length is None else length
@@ -1178,8 +1189,19 @@ def contact_report(res, solver, layouts, length=None, pulls=None):
             tb = np.array([math.cos(ang[1]), math.sin(ang[1])])
             nub = surface_normal(pc.face, xb, frame_pose)[0]
             if _is_cut(layout, k):
-                load = n_end - internal[(state[k + 1][1].name, "end")]
+                after = state[k + 1][1].name
+                load = n_end - internal[(after, "end")]
                 tension, p_end = rows[k + 1][0] + float(load @ tb), float(-(load @ nub))
+                # the couple the loads at the cut put on the strip about its centre line
+                # (a moment, a force off the centre line): the strip on the surface cannot
+                # take one (its moment is EI kappa_s on both sides)
+                c_next = res.frames[after]
+                arm = np.array([c_next.x, c_next.y]) - xb
+                couple = internal[(e.name, "end moment")] - internal[(after, "end moment")] \
+                    - float(arm[0] * internal[(after, "end")][1]
+                            - arm[1] * internal[(after, "end")][0])
+                if couples is not None:
+                    couples.setdefault(name, []).append((pc.end, couple))
             else:
                 tension, p_end = float(n_end @ tb), float(-(n_end @ nub))
             rows[k] = (tension, p_end, xa, ang[0], nub)
@@ -1638,8 +1660,9 @@ def _finish(solver, res, layouts, used, truncation):
     frames = tuple(solver.assembly.frame_names)
     if isinstance(solver.assembly, Chain):
         frames = tuple(f for f in frames if f != "base")
-    pulls = {}
-    report = contact_report(res, solver, layouts, pulls=pulls) if res.converged else {}
+    pulls, couples = {}, {}
+    report = contact_report(res, solver, layouts, pulls=pulls, couples=couples) \
+        if res.converged else {}
     links = link_report(res, solver) if res.converged else {}
     message, converged, stable = res.message, res.converged, res.stable
     depth = math.nan
@@ -1652,6 +1675,14 @@ def _finish(solver, res, layouts, used, truncation):
         if depth > FEASIBILITY_TOL and used == "split":
             note = (f"the strip dips {depth:.3g} (fraction of its length) into a surface "
                     "between its stations after refining: not a contact equilibrium")
+        for name, spots in couples.items():
+            s_c, worst = max(spots, key=lambda t: abs(t[1]))
+            if abs(worst) > PULL_TOL * solver.force_scale * solver.lengths[name]:
+                note = note or (
+                    f"contact {name!r}: a couple of {worst:.6g} acts at s = {s_c:.6g} where "
+                    "the strip lies on the surface (a moment, or a force off the centre line, "
+                    "at a point along it): not supported there, the strip would lift off "
+                    "beside it; apply it where the strip is free, or at the centre line")
         for name, entry in report.items():
             if _pulled(entry, pulls.get(name, 0.0), solver.force_scale):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
