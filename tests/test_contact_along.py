@@ -207,6 +207,20 @@ def test_a_surface_fixed_in_another_bodys_frame_moves_with_it():
     assert separation(res.contacts["mandrel"]) == pytest.approx(ref.s_star, abs=1e-4)
 
 
+def test_a_start_solved_on_a_strip_of_another_length_gives_this_strips_exact_answer():
+    """A neighbour's layout holds arc lengths of the strip it was solved on: started from
+    the 1.0-long strip's wrap, the 0.8-long strip is solved anew (it returned the old
+    strip's answer), the exact mandrel's to the model's accuracy, as from rest."""
+    loads, contacts = [Force("tip", (0.0, -3.0))], {"mandrel": StripContact("beam", MANDREL)}
+    short = Chain([Flexure("beam", length=0.8, EI=1.0, n=6)], points={"tip": Point("beam")})
+    warm = solve_contact(short, loads, contacts, start=mandrel(3.0))
+    cold = solve_contact(short, loads, contacts)
+    assert warm.converged and cold.converged
+    a, b = warm.points["tip"], cold.points["tip"]
+    assert math.hypot(a.x - b.x, a.y - b.y) < 1e-9 and abs(a.angle - b.angle) < 1e-9
+    check_mandrel(warm, solve_mandrel(3.0, 0.8, 1.0, R), 1e-6)
+
+
 def test_a_strip_contact_names_a_smooth_curvature_flexure_or_a_link():
     chain = Chain([Flexure("arm", length=1.0, EI=1.0, model="discrete", segments=8)],
                   points={"tip": Point("arm")})

@@ -1449,8 +1449,29 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     return _refined(solver, res, layouts, used, truncation)
 
 
+def _fits(solver, layouts):
+    """Whether a neighbour's ``layouts`` are layouts of ``solver``'s strips: the same
+    contacts, each cover of ``[0, L]`` in order at the strip's present length ``L``, with a
+    boundary at each of its cuts (a strip made longer or shorter, or loaded elsewhere,
+    since the neighbour was solved has other arc lengths: its layout is not a start)."""
+    if set(layouts) != set(solver.contacts):
+        return False
+    for name, lay in layouts.items():
+        length, tol = solver.lengths[name], SPLIT_TOL * solver.lengths[name]
+        ends = [0.0] + [pc.end for pc in lay.pieces]
+        starts = [pc.start for pc in lay.pieces] + [length]
+        if any(abs(a - b) > tol for a, b in zip(ends, starts)):
+            return False
+        if any(min(abs(c - e) for e in ends) > tol for c in solver.cuts[name]):
+            return False
+    return True
+
+
 def _from_neighbour(solver, start, method, truncation):
-    """The answer from a neighbouring one's layout and coordinates, or None."""
+    """The answer from a neighbouring one's layout and coordinates, or None (also where
+    its layouts are not of these strips: :func:`_fits`)."""
+    if not _fits(solver, start.layouts):
+        return None
     layouts = dict(start.layouts)
     q = {n: np.asarray(v, dtype=float) for n, v in start.equilibrium.q.items()}
     res = solver.solve(layouts, q)

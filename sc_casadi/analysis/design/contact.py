@@ -429,7 +429,7 @@ def solve_contact_design(build, variables, targets, contacts, *, factors=(1.0,),
         a, ls = build(values, r, k)
         solves[0] += 1
         return solve_contact(a, ls, contacts[k], options=options, load_factor=factors[k],
-                             start=_warm(warm, a, contacts[k]))
+                             start=warm)  # a start not of these strips is refused there
 
     def solve_all(values, r, warm=None):
         out = []
@@ -471,22 +471,6 @@ def solve_contact_design(build, variables, targets, contacts, *, factors=(1.0,),
             return out
         rounds += 1
         start = dict(values)
-
-
-def _warm(start, assembly, contacts):
-    """``start`` where its layouts fit ``assembly`` (each contacted strip's pieces add up to
-    its length), else None: a layout's boundaries are arc lengths of the strip it was solved
-    on, so a design that changes a strip's length starts from rest."""
-    if start is None:
-        return None
-    for name, c in contacts.items():
-        layout = start.layouts.get(start.aliases.get(name, name))
-        if layout is None:
-            continue
-        total = sum(pc.length for pc in layout.pieces)
-        if abs(total - assembly.element(c.flexure).length) > 1e-12 * max(1.0, total):
-            return None
-    return start
 
 
 def _bracketed(solve_all, name, lower, upper, row, tol, rounds):
