@@ -3,27 +3,30 @@
 the smallest tangent-stiffness eigenvalue along the loaded path (with closures, of the
 reduced Hessian on the motions they allow)."""
 
+import math
+
 import numpy as np
 
 from .mechanism import COLORS, draw_mechanism, finite_q, new_figure, setup_axes, wrapped_title
 
-__all__ = ["buckling_figure"]
+__all__ = ["buckling_figure", "path_panel", "load_path_panel", "path_coordinate",
+           "post_buckled_shapes"]
 
 
 def buckling_figure(scenario, entry, title):
     """The figure of a results.json buckling ``entry``."""
     chain = scenario.chain
     path = entry.get("path") if isinstance(entry.get("path"), dict) else None
-    post = _post_buckled(chain, path) if path else []
+    post = post_buckled_shapes(chain, path) if path else []
     if path and post:
         fig = new_figure((16.5, 5.0))
         ax = fig.add_subplot(1, 3, 1)
         _post_buckled_panel(fig.add_subplot(1, 3, 2), scenario, chain, post, path, title)
-        _path_panel(fig.add_subplot(1, 3, 3), scenario, entry, path, title)
+        path_panel(fig.add_subplot(1, 3, 3), scenario, entry, path, title)
     elif path:
         fig = new_figure((11.5, 5.0))
         ax = fig.add_subplot(1, 2, 1)
-        _path_panel(fig.add_subplot(1, 2, 2), scenario, entry, path, title)
+        path_panel(fig.add_subplot(1, 2, 2), scenario, entry, path, title)
     else:
         fig = new_figure((6.4, 5.6))
         ax = fig.add_subplot()
@@ -60,7 +63,7 @@ def buckling_figure(scenario, entry, title):
 POST_BUCKLED_SHOWN = 4
 
 
-def _post_buckled(chain, path):
+def post_buckled_shapes(chain, path):
     """``(load factor, q)`` of the post-buckled cases to draw: at most
     ``POST_BUCKLED_SHOWN``, the last always among them, each with finite coordinates."""
     cases = [c for c in path.get("post_buckled_cases") or []
@@ -88,7 +91,7 @@ def _post_buckled_panel(ax, scenario, chain, post, path, title):
     ax.legend(fontsize=8, loc="best")
 
 
-def _path_panel(ax, scenario, entry, path, title):
+def path_panel(ax, scenario, entry, path, title):
     """Smallest tangent-stiffness eigenvalue along the loaded path, critical points marked."""
     lam = path.get("load_factors") or []
     mins = path.get("min_eigenvalues") or []
@@ -114,3 +117,100 @@ def _path_panel(ax, scenario, entry, path, title):
     ax.set_title(wrapped_title(f"{title}: stiffness along the loaded path"), fontsize=10)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, loc="best")
+
+
+def _coordinates(case):
+    """``{(point, axis): value}`` of a results.json case's named points (x, y and, in
+    space, z); the entries that are not finite numbers left out."""
+    out = {}
+    for name, pnt in (case.get("points") or {}).items():
+        if not isinstance(pnt, dict):
+            continue
+        for axis in ("x", "y", "z"):
+            v = pnt.get(axis)
+            if isinstance(v, (int, float)) and math.isfinite(v):
+                out[(name, axis)] = float(v)
+    return out
+
+
+def path_coordinate(path):
+    """The ``(point, axis)`` a load path is drawn against: where the post-buckled cases
+    depart most from the path's cases at the same load factor (the buckling amplitude: a
+    column's mid-span deflection, a blade's sideways tip), or without post-buckled cases the
+    coordinate that moves most along the path. None when no case has named points."""
+    cases = [c for c in path.get("cases") or [] if isinstance(c, dict)]
+    post = [c for c in path.get("post_buckled_cases") or [] if isinstance(c, dict)]
+    by_lam = {c.get("load_factor"): _coordinates(c) for c in cases}
+    best, score = None, -1.0
+    for c in post:
+        here = _coordinates(c)
+        base = by_lam.get(c.get("load_factor")) or (_coordinates(cases[-1]) if cases else {})
+        for key, v in here.items():
+            if key in base and abs(v - base[key]) > score:
+                best, score = key, abs(v - base[key])
+    if best is not None and score > 0.0:
+        return best
+    coords = [_coordinates(c) for c in cases]
+    for key in (coords[0] if coords else {}):
+        vals = [c[key] for c in coords if key in c]
+        if vals and max(vals) - min(vals) > score:
+            best, score = key, max(vals) - min(vals)
+    return best
+
+
+def _track(cases, key):
+    """``(coordinate, load factor, stable)`` of the cases that have ``key``."""
+    out = []
+    for c in cases:
+        v = _coordinates(c).get(key)
+        if v is not None and c.get("load_factor") is not None:
+            out.append((v, float(c["load_factor"]), bool(c.get("stable"))))
+    return out
+
+
+def load_path_panel(ax, scenario, path, title):
+    """The load factor against one point coordinate (:func:`path_coordinate`): the path
+    followed from rest (filled markers stable, open ones unstable), the post-buckled branch,
+    and the critical points (a horizontal line at each load factor, a diamond where it meets
+    the path). False (the panel says so) when there is no coordinate to draw."""
+    key = path_coordinate(path)
+    if key is None:
+        ax.text(0.5, 0.5, "no named point to follow", transform=ax.transAxes, ha="center",
+                color="0.4")
+        return False
+    main = _track(path.get("cases") or [], key)
+    post = _track(path.get("post_buckled_cases") or [], key)
+    if main:
+        ax.plot([m[0] for m in main], [m[1] for m in main], "-", color=COLORS[0], lw=1.4,
+                label="path from rest")
+        for stable, face in ((True, COLORS[0]), (False, "white")):
+            pts = [m for m in main if m[2] is stable]
+            if pts:
+                ax.plot([m[0] for m in pts], [m[1] for m in pts], "o", ms=4, color=COLORS[0],
+                        mfc=face, ls="none", label="stable" if stable else "unstable")
+    if post:
+        ax.plot([m[0] for m in post], [m[1] for m in post], "-s", ms=4, color=COLORS[1],
+                lw=1.4, label="post-buckled branch")
+    lams = [m[1] for m in main]
+    joined = False
+    for k, cp in enumerate(path.get("critical_points") or []):
+        lc = cp.get("load_factor") if isinstance(cp, dict) else None
+        if lc is None:
+            continue
+        ax.axhline(lc, color="#d62728", lw=0.8, ls="--",
+                   label=f"{cp.get('kind', 'critical point')} at {lc:.4g}" if k < 4 else None)
+        if len(main) > 1 and min(lams) <= lc <= max(lams):
+            at = float(np.interp(lc, lams, [m[0] for m in main]))
+            ax.plot(at, lc, "D", ms=6, color="#d62728")
+            if post and not joined and cp.get("kind") == "bifurcation":
+                # where the branch leaves the path (a connector, not a computed case)
+                ax.plot([at, post[0][0]], [lc, post[0][1]], ":", color=COLORS[1], lw=1.0)
+                joined = True
+    name, axis = key
+    ax.set_xlabel(f"{name}.{axis} [{scenario.units.get('length', 'm')}]")
+    ax.set_ylabel("load factor [-]")
+    ax.locator_params(axis="x", nbins=5)
+    ax.set_title(wrapped_title(f"{title}: load factor against {name}.{axis}"), fontsize=10)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7, loc="best")
+    return True

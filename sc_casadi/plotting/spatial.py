@@ -1,6 +1,8 @@
 """Figures of spatial mechanisms: a 3-D view of the deformed chain over the unloaded one, and
 its three projections (x-y, x-z, y-z), with named points, tendon routes and force arrows;
-the mode shapes of a spatial buckling entry drawn the same way.
+the mode shapes of a spatial buckling entry drawn the same way, and with a ``path`` its
+post-buckled shapes (true scale) and its load path (the load factor against the coordinate
+that buckles, critical points marked, and the smallest stiffness eigenvalue along it).
 
 Flexure centre lines are the model's own poses (:meth:`SpatialFlexure.pose_at` at sampled
 arc lengths), so what is drawn is the model.
@@ -23,9 +25,11 @@ from ..cache import cached
 from ..model.se3 import compose3
 from ..model.spatial import SpatialFlexure
 from ..model.spatial_loads import SpatialForce, SpatialTendon
-from .mechanism import new_figure, wrapped_title
+from .buckling import load_path_panel, path_panel, post_buckled_shapes
+from .mechanism import COLORS, new_figure, wrapped_title
 
-__all__ = ["spatial_figure", "spatial_entry_figure", "centre_lines", "SAMPLES"]
+__all__ = ["spatial_figure", "spatial_entry_figure", "spatial_post_buckled_figure",
+           "spatial_path_figure", "centre_lines", "SAMPLES"]
 
 SAMPLES = 24  # stations per flexure
 
@@ -186,3 +190,38 @@ def spatial_entry_figure(scenario, entry, title):
     return spatial_figure(chain, _q(chain, eq["q"]), loads=loads, units=units,
                           title=f"{title}: load factor {eq.get('load_factor', 1.0):.4g}, "
                                 f"{state}")
+
+
+def spatial_post_buckled_figure(scenario, entry, title):
+    """A spatial buckling entry's post-buckled shapes at true scale (at most
+    :data:`~sc_casadi.plotting.buckling.POST_BUCKLED_SHOWN`, the last load factor in blue)
+    over the unloaded chain, in 3-D and the three projections; None without a path or
+    post-buckled cases."""
+    path = entry.get("path")
+    shapes = post_buckled_shapes(scenario.chain, path) if isinstance(path, dict) else []
+    if not shapes:
+        return None
+    (lam, q), others = shapes[-1], shapes[:-1]
+    extra = [(qe, COLORS[1 + k % (len(COLORS) - 1)], f"load factor {le:.4g}")
+             for k, (le, qe) in enumerate(others)]
+    cps = [cp for cp in path.get("critical_points") or [] if cp.get("kind") == "bifurcation"]
+    first = f" past the bifurcation at {cps[0]['load_factor']:.4g}" if cps else ""
+    return spatial_figure(scenario.chain, q, loads=scenario.loads,
+                          units=scenario.units.get("length", "m"),
+                          title=f"{title}: post-buckled shapes{first}, true scale",
+                          extra=extra, label=f"load factor {lam:.4g}")
+
+
+def spatial_path_figure(scenario, entry, title):
+    """A spatial buckling entry's load path: the load factor against the coordinate that
+    buckles (:func:`~sc_casadi.plotting.buckling.load_path_panel`) beside the smallest
+    tangent-stiffness eigenvalue along it (:func:`~sc_casadi.plotting.buckling.path_panel`);
+    None without a path."""
+    path = entry.get("path")
+    if not isinstance(path, dict) or not path.get("load_factors"):
+        return None
+    fig = new_figure((11.5, 5.0))
+    load_path_panel(fig.add_subplot(1, 2, 1), scenario, path, title)
+    path_panel(fig.add_subplot(1, 2, 2), scenario, entry, path, title)
+    fig.tight_layout()
+    return fig

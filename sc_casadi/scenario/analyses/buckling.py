@@ -4,6 +4,7 @@ stiffness along the loaded path."""
 from ...analysis.buckling import buckling_loads
 from ...analysis.buckling_path import buckling_path
 from ...plotting.buckling import buckling_figure
+from ...plotting.spatial import spatial_path_figure, spatial_post_buckled_figure
 from ..options import buckling_options
 from ..results_schema import BUCKLING_RESULT
 from ..schema import BUCKLING
@@ -79,6 +80,17 @@ class BucklingKind(AnalysisKind):
 
     def figure(self, scenario, entry, title):
         return buckling_figure(scenario, entry, title)
+
+    def plots(self, scenario, entry, title):
+        """A spatial entry with a ``path`` adds two figures to its modes' (the planar figure
+        has them as panels): the post-buckled shapes in 3-D with projections, and the load
+        path (load factor against the buckling coordinate, the stiffness along it)."""
+        makers = super().plots(scenario, entry, title)
+        if (makers and isinstance(entry.get("path"), dict)
+                and getattr(scenario.chain, "space", "") == "spatial"):
+            makers += [lambda: spatial_post_buckled_figure(scenario, entry, title),
+                       lambda: spatial_path_figure(scenario, entry, title)]
+        return makers
 
 
 def path_lines(path):
