@@ -555,11 +555,18 @@ def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[fl
     r"""Smallest eigenvalue and scaled determinant of :math:`K(\lambda)` about rest.
 
     For plots of the linearised stability of a load pattern:
-    :math:`K(\lambda) = K_{el}(q_r) + \lambda K_{load}(q_r)`.
+    :math:`K(\lambda) = K_{el}(q_r) + \lambda K_{load}(q_r)`. On a mechanism with closures
+    :math:`K` is the reduced Hessian of the Lagrangian on the motions the closures allow,
+    :math:`Z^T (H_0 + \lambda H_1) Z` with :math:`Z` an orthonormal basis of the null space
+    of their Jacobian at rest and the multipliers affine in :math:`\lambda` (the pencil
+    :func:`buckling_loads` takes its roots of): the constrained stiffness. Where rest carries
+    the loads (``unbalanced`` zero: a column under an axial force) rest is the loaded path
+    and this is the stiffness along it; it crosses zero at each critical load factor.
 
     Parameters
     ----------
-    chain : Chain
+    chain : Chain or Mechanism
+        A mechanism's constraints must be closures (equalities) met at rest.
     loads : sequence of loads
     factors : sequence of float
         Load factors :math:`\lambda`.
@@ -568,11 +575,19 @@ def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[fl
     -------
     factors : ndarray
     min_eigenvalues : ndarray
-        Smallest eigenvalue of :math:`K(\lambda)` (energy per rad^2).
+        Smallest eigenvalue of :math:`K(\lambda)` (energy per rad^2); ``inf`` where the
+        closures leave no motion.
     dets : ndarray
         :math:`\det K(\lambda) / \det K_{el}` (dimensionless, 1 at :math:`\lambda = 0`, zero at
-        every critical factor); :math:`\det K(\lambda) / s^{n_q}` with the stiffness scale
-        :math:`s` for a free mechanism.
+        every critical factor); :math:`\det K(\lambda) / s^{m}` with the stiffness scale
+        :math:`s` and :math:`m` the motions' count for a free mechanism.
+
+    Raises
+    ------
+    ModelError
+        For a factor that is not finite, a contact (an inequality, which may open or close
+        as the load factor changes sign), or closures that rest does not meet (the
+        mechanism is stressed at assembly, so rest is no reference).
 
     Examples
     --------
@@ -582,17 +597,40 @@ def stiffness_curve(chain: Assembly, loads: Sequence[Load], factors: Iterable[fl
     >>> lam, mins, dets = stiffness_curve(chain, [Force("end", (-1.0, 0.0))], [0.0, 1.5, 3.0])
     >>> [round(float(x), 12) for x in dets]          # 1 - lambda l / k
     [1.0, 0.0, -1.0]
+
+    A clamped-clamped column (its tip on a guide along the axis): the constrained stiffness
+    vanishes at :math:`4 \pi^2 EI / L^2` (n = 8: 1.4e-6 above it, truncation).
+
+    >>> import math
+    >>> from sc_casadi import Closure, Flexure, Mechanism
+    >>> beam = Chain([Flexure("beam", length=1.0, EI=1.0, n=8)], points={"tip": Point("beam")})
+    >>> column = Mechanism({"c": beam}, points={"axis": Point("base", (1.0, 0.0))},
+    ...                    constraints={"end": Closure("tip", "axis", kind="guide")})
+    >>> crit = 4 * math.pi ** 2
+    >>> _, mins, _ = stiffness_curve(column, [Force("tip", (-1.0, 0.0))],
+    ...                              [0.999 * crit, 1.001 * crit])
+    >>> bool(mins[0] > 0 > mins[1])
+    True
     """
-    if chain.constraints:
-        raise ModelError("stiffness_curve does not take constraints yet (it follows the "
-                         "unconstrained potential); use buckling_loads (the constrained "
-                         "pencil at rest), or sweep_equilibrium along the load")
     factors = np.array([check_finite(f, "stiffness_curve factor") for f in factors], float)
-    # Determinants along lambda need the dense pencil, however long the chain.
+    contacts = [name for name, con in (chain.constraints or {}).items()
+                if not getattr(con, "equality", True)]
+    if contacts:
+        raise ModelError(f"stiffness_curve takes closures (equalities) only, and the "
+                         f"mechanism has contacts ({', '.join(map(str, contacts))}), which may "
+                         "open or close as the load factor changes; use buckling_loads (contacts "
+                         "touching at rest held as constraints) or sweep_equilibrium")
+    # Determinants along lambda need the dense pencil, however long the chain (with
+    # closures: the reduced pencil on their null space).
     lin = _Linear(chain, rest_pencil(chain, loads, hessian=True))
-    n = chain.nq
+    if lin.violation > FEASIBILITY_TOL:
+        raise ModelError(f"stiffness_curve: the unloaded mechanism violates its closures by "
+                         f"{lin.violation:.3g} (fraction of its length, or rad): it is stressed "
+                         "at assembly, so rest is no reference; place the closures where the "
+                         "parts meet at rest")
+    n = lin.n
     mins, dets = np.empty(factors.size), np.empty(factors.size)
-    if lin.free:
+    if lin.free or not n:
         ref_sign, ref_log = 1.0, n * math.log(lin.scale)
     else:
         ref_sign, ref_log = np.linalg.slogdet(lin.kel)
