@@ -29,8 +29,10 @@ from sc_casadi.errors import ModelError
 from sc_casadi.model.constraints import Circle, Contact
 from sc_casadi.model.se2 import Pose
 from sc_casadi.model.spatial_loads import SpatialForce
+from sc_casadi.plotting.buckling import buckling_figure
 from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage, stage_elastica
 from sc_casadi.reference.studies import parallel_stage
+from sc_casadi.scenario import load_scenario
 
 CLAMPED = 4 * math.pi ** 2     # P L^2 / EI, clamped-clamped
 PINNED = math.pi ** 2          # pinned-pinned
@@ -310,8 +312,8 @@ def test_the_file_s_buckling_path_on_a_closed_mechanism_writes_the_branch_and_it
         tmp_path, capsys):
     """``buckling: {path: ...}`` on a mechanism with a guide closure: exit 0, results.json
     holds the bifurcation at 4 pi^2 and the stable post-buckled cases (the exact elastica's),
-    the summary names them, and the plot is written (three panels: modes, post-buckled
-    shapes, the eigenvalue along the path)."""
+    the summary names them, and the plot is written (four panels: modes, post-buckled
+    shapes, the load factor against the buckling coordinate, the eigenvalue along the path)."""
     path = tmp_path / "column.yaml"
     path.write_text(COLUMN_FILE)
     out = tmp_path / "out"
@@ -327,7 +329,19 @@ def test_the_file_s_buckling_path_on_a_closed_mechanism_writes_the_branch_and_it
         ref = column_elastica("clamped-clamped", case["load_factor"])
         assert case["stable"] and abs(case["points"]["tip"]["x"] - ref.end_distance) < 1e-4
     image = imread(out / "01-buckling.png")
-    assert image.shape[1] > 2.5 * image.shape[0]     # the three-panel figure
+    assert image.shape[1] > 3.5 * image.shape[0]     # the four-panel figure
+    # the load-path panel draws results.json's numbers: the load factor against the tip's x
+    # (where the post-buckled branch departs most from the straight path: the end shortening)
+    fig = buckling_figure(load_scenario(path), entry, "column")
+    load_ax = fig.axes[2]
+    assert load_ax.get_xlabel() == "tip.x [L]"
+    lines = {ln.get_label(): ln.get_data() for ln in load_ax.get_lines()}
+    np.testing.assert_array_equal(lines["path from rest"][0],
+                                  [c["points"]["tip"]["x"] for c in p["cases"]])
+    np.testing.assert_array_equal(lines["path from rest"][1], p["load_factors"])
+    np.testing.assert_array_equal(lines["post-buckled branch"][0],
+                                  [c["points"]["tip"]["x"] for c in p["post_buckled_cases"]])
+    np.testing.assert_array_equal(lines["post-buckled branch"][1], [45.0, 60.0])
 
 
 def test_the_file_s_buckling_path_with_a_contact_is_refused_at_its_key(tmp_path, capsys):

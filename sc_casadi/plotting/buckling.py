@@ -1,7 +1,9 @@
 """The figure of a ``buckling`` entry: the undeformed mechanism and its first buckling modes
-(amplitude arbitrary), and beside it, with a path, the post-buckled shapes (true scale) and
-the smallest tangent-stiffness eigenvalue along the loaded path (with closures, of the
-reduced Hessian on the motions they allow)."""
+(amplitude arbitrary), and beside it, with a path, the post-buckled shapes (true scale), the
+load factor against the coordinate that buckles (the path from rest, the post-buckled branch,
+the critical points) and the smallest tangent-stiffness eigenvalue along the loaded path
+(with closures, of the reduced Hessian on the motions they allow). The spatial figures
+(:mod:`~sc_casadi.plotting.spatial`) use the same panels."""
 
 import math
 
@@ -19,14 +21,16 @@ def buckling_figure(scenario, entry, title):
     path = entry.get("path") if isinstance(entry.get("path"), dict) else None
     post = post_buckled_shapes(chain, path) if path else []
     if path and post:
+        fig = new_figure((22.0, 5.0))
+        ax = fig.add_subplot(1, 4, 1)
+        _post_buckled_panel(fig.add_subplot(1, 4, 2), scenario, chain, post, path, title)
+        load_path_panel(fig.add_subplot(1, 4, 3), scenario, path, title)
+        path_panel(fig.add_subplot(1, 4, 4), scenario, entry, path, title)
+    elif path:
         fig = new_figure((16.5, 5.0))
         ax = fig.add_subplot(1, 3, 1)
-        _post_buckled_panel(fig.add_subplot(1, 3, 2), scenario, chain, post, path, title)
+        load_path_panel(fig.add_subplot(1, 3, 2), scenario, path, title)
         path_panel(fig.add_subplot(1, 3, 3), scenario, entry, path, title)
-    elif path:
-        fig = new_figure((11.5, 5.0))
-        ax = fig.add_subplot(1, 2, 1)
-        path_panel(fig.add_subplot(1, 2, 2), scenario, entry, path, title)
     else:
         fig = new_figure((6.4, 5.6))
         ax = fig.add_subplot()
