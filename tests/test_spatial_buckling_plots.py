@@ -7,13 +7,15 @@ import contextlib
 import io
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import matplotlib
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from sc_casadi.cli import main
-from sc_casadi.plotting.buckling import path_coordinate
+from sc_casadi.plotting.buckling import load_path_panel, path_coordinate
 from sc_casadi.plotting.spatial import (
     centre_lines,
     spatial_path_figure,
@@ -116,3 +118,29 @@ def test_a_spatial_buckling_entry_without_a_path_draws_neither_path_figure(blade
     bare = {k: v for k, v in entry.items() if k != "path"}
     assert spatial_post_buckled_figure(scenario, bare, "blade") is None
     assert spatial_path_figure(scenario, bare, "blade") is None
+
+
+def test_a_path_with_failed_cases_or_no_named_points_is_drawn_from_what_it_has():
+    """Null coordinates (a case that did not converge, written as null) are left out of the
+    load path; with no named point the panel says so instead of failing."""
+    scenario = SimpleNamespace(units={"length": "m", "force": "N"})
+    path = {"load_factors": [0.0, 1.0, 2.0],
+            "cases": [{"load_factor": 0.0, "stable": True,
+                       "points": {"tip": {"x": 1.0, "y": 0.0}}},
+                      {"load_factor": 1.0, "stable": True,
+                       "points": {"tip": {"x": 0.9, "y": 0.0}}},
+                      {"load_factor": 2.0, "stable": False,
+                       "points": {"tip": {"x": None, "y": None}}}],
+            "critical_points": [{"load_factor": None, "kind": "bifurcation"}],
+            "post_buckled_cases": []}
+    assert path_coordinate(path) == ("tip", "x")
+    ax = Figure().add_subplot()
+    assert load_path_panel(ax, scenario, path, "t")
+    x, y = _line(ax, "path from rest")
+    np.testing.assert_array_equal(x, [1.0, 0.9])
+    np.testing.assert_array_equal(y, [0.0, 1.0])
+    bare = {"load_factors": [0.0], "cases": [{"load_factor": 0.0, "points": {}}]}
+    assert path_coordinate(bare) is None
+    ax = Figure().add_subplot()
+    assert not load_path_panel(ax, scenario, bare, "t")
+    assert ax.texts[0].get_text() == "no named point to follow"
