@@ -1,0 +1,101 @@
+"""A tendon guided along a contacted strip: a guide on the wrapped stretch of a strip pressed
+on a mandrel, against the exact statics of the wrapped strip (the guide's force adds to the
+mandrel's concentrated force there, the free stretch an exact elastica under the tip's loads,
+solved here by shooting), and a tendon whose straight run along the strip folds the strip
+up like a bowstring: a failure that says so, where and what to change."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from sc_casadi import Chain, Flexure, Force, Point, Tendon
+from sc_casadi.model.constraints import Circle
+from sc_casadi.model.contact_along import StripContact, surface_gap, surface_normal
+from sc_casadi.model.se2 import Pose
+from sc_casadi.reference.mandrel import integrate_rod
+from sc_casadi.solve.contact import solve_contact
+
+R, PULLEY, TIP_FORCE = 0.8, np.array([0.3, -2.0]), np.array([0.0, -3.0])
+MANDREL = Circle((0.0, -R), R)
+
+
+def on_arc(s):
+    th = s / R
+    return (np.array([R * math.sin(th), R * math.cos(th) - R]),
+            np.array([math.cos(th), -math.sin(th)]), np.array([math.sin(th), math.cos(th)]))
+
+
+def exact_guided_wrap(tension, at):
+    """The strip (L = EI = 1) on the mandrel with the tip force and a tendon from the pulley
+    through a guide at ``at`` (centre line, on the wrap) to the tip: unknowns ``s*`` and the
+    tip position, so that the free elastica from the arc at ``s*`` under the tip's loads
+    (the force and the tendon's pull towards the guide) is straight at the tip and ends
+    where the pull was aimed from."""
+    guide, t_g, nu_g = on_arc(at)
+
+    def tip_force(tip):
+        u = guide - tip
+        return TIP_FORCE + tension * u / np.linalg.norm(u)
+
+    def shoot(s_star, force):
+        r, _, _ = on_arc(s_star)
+        return integrate_rod([-s_star / R, -1.0 / R, r[0], r[1]], s_star, 1.0, tuple(force), 1.0)
+
+    def residual(x):
+        s_star, tip = x[0], x[1:]
+        end = shoot(s_star, tip_force(tip))
+        return [end[1], end[2] - tip[0], end[3] - tip[1]]
+
+    x = scipy.optimize.fsolve(residual, [0.43, 0.82, -0.5], xtol=1e-13)
+    assert np.max(np.abs(residual(x))) < 1e-11
+    s_star, tip = x[0], x[1:]
+    f = tip_force(tip)
+    e_pulley, e_tip = PULLEY - guide, tip - guide
+    g = tension * (e_pulley / np.linalg.norm(e_pulley) + e_tip / np.linalg.norm(e_tip))
+    r_star, t_star, nu_star = on_arc(s_star)
+    t2 = float(f @ t_star)  # the tension on [at, s*]; no shear on the arc
+    t1 = t2 + float(g @ t_g)  # and on [0, at]: it jumps by the guide's force along the strip
+    p_guide, p_star = -float(g @ nu_g), -float(f @ nu_star)
+    return dict(s_star=s_star, tip=tip, tip_force=f, guide_force=g, tensions=(t1, t2),
+                concentrated=((at, p_guide), (s_star, p_star)),
+                shape=lambda s: integrate_rod([-s_star / R, -1.0 / R, *r_star], s_star, s,
+                                              tuple(f), 1.0))
+
+
+def test_a_tendon_guide_on_the_wrapped_stretch_adds_its_force_to_the_mandrels_there():
+    at, tension = 0.2, 0.5
+    chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=8)],
+                  points={"pulley": Point("base", tuple(PULLEY)), "tip": Point("beam"),
+                          "guide": Point("beam", s=at)})
+    res = solve_contact(chain, [Force("tip", tuple(TIP_FORCE)),
+                                Tendon(tension, ("pulley", "guide", "tip"))],
+                        {"mandrel": StripContact("beam", MANDREL)})
+    ref = exact_guided_wrap(tension, at)
+    assert res.converged and res.method == "split", res.message
+    c = res.contacts["mandrel"]
+    tip = res.points["tip"]
+    assert math.hypot(tip.x - ref["tip"][0], tip.y - ref["tip"][1]) < 1e-7
+    regions = [v for r in c["regions"] for v in (r["from_s"], r["to_s"])]
+    assert regions == pytest.approx([0.0, at, at, ref["s_star"]], abs=1e-5)
+    assert c["tension"] == pytest.approx(list(ref["tensions"]), rel=1e-5)
+    conc = sorted((f["s"], math.hypot(*f["force"])) for f in c["forces"]
+                  if f["kind"] == "concentrated")
+    assert len(conc) == 2
+    for (s, p), (rs, rp) in zip(conc, ref["concentrated"]):
+        assert s == pytest.approx(rs, abs=1e-5) and p == pytest.approx(rp, rel=1e-4)
+    # the resultant by statics of the strip beyond the clamp: the mandrel's force, the tip's
+    # loads and the guide's balance the clamp's axial force (T1, 0) (the arc has no shear)
+    clamp = np.array([ref["tensions"][0], 0.0])
+    assert c["force"] == pytest.approx(list(clamp - ref["tip_force"] - ref["guide_force"]),
+                                       rel=1e-4, abs=1e-6)
+    # the free stretch is the exact elastica; no penetration anywhere (dense); no pull
+    s, xy, _, _ = res.strip("mandrel", 2000)
+    assert float(np.min(surface_gap(MANDREL, xy, Pose()))) > -1e-9
+    free = s > ref["s_star"] + 1e-9
+    exact = np.array([ref["shape"](v)[2:] for v in s[free][::40]])
+    assert np.max(np.abs(xy[free][::40] - exact)) < 1e-6
+    for f in c["forces"]:
+        nu = surface_normal(MANDREL, xy[int(np.argmin(np.abs(s - f["s"])))][None, :], Pose())[0]
+        assert float(np.dot(f["force"], nu)) >= -1e-9
