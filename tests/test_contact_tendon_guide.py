@@ -99,3 +99,36 @@ def test_a_tendon_guide_on_the_wrapped_stretch_adds_its_force_to_the_mandrels_th
     for f in c["forces"]:
         nu = surface_normal(MANDREL, xy[int(np.argmin(np.abs(s - f["s"])))][None, :], Pose())[0]
         assert float(np.dot(f["force"], nu)) >= -1e-9
+
+
+@pytest.mark.slow  # one stalled load-stepping solve: about 15 s of CPU
+def test_a_tendon_run_along_the_wrapped_finger_that_folds_it_like_a_bowstring_fails_saying_so():
+    # scenarios/tendon-finger-on-cylinder.yaml's hard finger (L = 0.06 m as 1, T = 12 N as
+    # 28.125 EI/L^2) with a guide at s = 0.005 m inside its wrap: the run from the guide to
+    # the tip's tab compresses the strip by 28 EI/L^2, 2.4 times the stretch's Euler load; the
+    # strip folds up, the run shrinks towards zero length and the load stepping stalls
+    offset = 0.0004 / 0.06
+    finger = Chain([Flexure("finger", length=1.0, EI=1.0, n=6)],
+                   points={"pulley": Point("base", (1.2, -2.0)),
+                           "guide": Point("finger", (0.0, -offset), s=1 / 12),
+                           "tab": Point("finger", (0.0, -offset)), "tip": Point("finger")})
+    res = solve_contact(finger, [Tendon(28.125, ("pulley", "guide", "tab"))],
+                        {"object": StripContact("finger", MANDREL)})
+    assert not res.converged
+    message = res.message
+    assert "likely cause: tendon loads[0]: its straight run from 'guide' (s = 0.0833333) to " \
+        "'tab' (s = 1) along flexure 'finger' shrank from 0.9167 to" in message, message
+    p_cr = math.pi ** 2 / (11 / 12) ** 2
+    assert f"Euler load as a column is pi^2 EI/l^2 = {p_cr:.4g}" in message
+    gap = math.pi / math.sqrt(28.125)
+    assert f"lower the tension below {p_cr:.4g}, add guides between them at most " \
+        f"pi sqrt(EI/T) = {gap:.4g} apart (each run below its Euler load), or route the run " \
+        "to 'tab' from a point off the strip" in message
+    # the advice followed: guides 0.32 L apart at most (under 0.59 L), the finger solves
+    guides = {f"g{k}": Point("finger", (0.0, -offset), s=s)
+              for k, s in enumerate((1 / 12, 0.4, 0.7))}
+    guided = Chain([Flexure("finger", length=1.0, EI=1.0, n=6)],
+                   points={**finger.points, **guides})
+    res = solve_contact(guided, [Tendon(28.125, ("pulley", "g0", "g1", "g2", "tab"))],
+                        {"object": StripContact("finger", MANDREL)})
+    assert res.converged and res.stable, res.message

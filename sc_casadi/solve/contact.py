@@ -1676,6 +1676,69 @@ def _settle_boundaries(solver, res, layouts, step=0.01):
     return res, layouts
 
 
+BOW_SHRINK = 0.1  # a tendon run along one strip shrunk below this share of its rest length
+
+
+def _point_table(assembly):
+    """Every named point of ``assembly`` (a Chain's, or a Mechanism's and its chains')."""
+    table = {}
+    for chain in getattr(assembly, "chains", {}).values():
+        table.update(chain.points)
+    table.update(assembly.points)
+    return table
+
+
+def _bowstring(solver, res):
+    r"""Why a failed solve stopped, where a tendon's straight run between two points of one
+    contacted strip folded the strip up like a bowstring: a note, or ``None``.
+
+    The run of tension :math:`T` between the points at :math:`s_a < s_b` compresses the
+    stretch between them by :math:`T` and bends it only by its offsets; above the
+    stretch's Euler load :math:`\pi^2 EI / \ell^2`, :math:`\ell = s_b - s_a`, the strip
+    may bow away, the run shortening towards zero length, where the tendon's energy
+    :math:`T\,|P_b - P_a|` has a kink and no smooth equilibrium exists (the load stepping
+    stalls). A run counts as folded where the stopped state has shrunk it below
+    ``BOW_SHRINK`` of its rest length (the strip straight)."""
+    points = _point_table(solver.assembly)
+    strips = {c.flexure for c in solver.contacts.values()}
+    for i, load in enumerate(solver.loads):
+        if load.kind != "tendon":
+            continue
+        for a, b in zip(load.route, load.route[1:]):
+            pa, pb = points.get(a), points.get(b)
+            if (pa is None or pb is None or pa.frame != pb.frame or pa.frame not in strips
+                    or a not in res.points or b not in res.points):
+                continue
+            e = solver.assembly.element(pa.frame)
+            sa = e.length if pa.s is None else float(pa.s)
+            sb = e.length if pb.s is None else float(pb.s)
+            rest = math.hypot(sb + pb.at[0] - sa - pa.at[0], pb.at[1] - pa.at[1])
+            now = math.hypot(res.points[b].x - res.points[a].x, res.points[b].y - res.points[a].y)
+            if rest <= 0 or now >= BOW_SHRINK * rest:
+                continue
+            (sa, a), (sb, b) = sorted([(sa, a), (sb, b)])
+            ell = sb - sa
+            stiffness = getattr(e, "EI", None)
+            tension = abs(float(load.tension)) * float(res.load_factor)
+            crit = fix = ""
+            if stiffness is not None:
+                p_cr = math.pi ** 2 * float(stiffness) / ell ** 2
+                crit = (f" (its tension, {tension:.4g} where the solve stopped, compresses the "
+                        f"stretch between them, whose Euler load as a column is "
+                        f"pi^2 EI/l^2 = {p_cr:.4g})")
+                gap = math.pi * math.sqrt(float(stiffness) / abs(float(load.tension)))
+                fix = (f" below {p_cr:.4g}, add guides between them at most pi sqrt(EI/T) = "
+                       f"{gap:.4g} apart (each run below its Euler load)")
+            return (f"tendon loads[{i}]: its straight run from {a!r} (s = {sa:.6g}) to {b!r} "
+                    f"(s = {sb:.6g}) along flexure {pa.frame!r} shrank from {rest:.4g} to "
+                    f"{now:.4g}: the tendon folds the strip up like a bowstring{crit}, the "
+                    "run heading for zero length, where no smooth equilibrium exists (a "
+                    "tendon runs straight between its route's points, through a contacted "
+                    f"object too); lower the tension{fix}, or route the run to {b!r} from a "
+                    "point off the strip (a pulley in the base) instead of along it")
+    return None
+
+
 def _finish(solver, res, layouts, used, truncation):
     names = tuple(n for n in solver.assembly.point_names)
     frames = tuple(solver.assembly.frame_names)
@@ -1686,6 +1749,10 @@ def _finish(solver, res, layouts, used, truncation):
         if res.converged else {}
     links = link_report(res, solver) if res.converged else {}
     message, converged, stable = res.message, res.converged, res.stable
+    if not converged:
+        why = _bowstring(solver, res)
+        if why is not None:
+            message = f"{message}; likely cause: {why}"
     depth = math.nan
     if converged:
         pen = _dense_penetration(solver, res, layouts)
