@@ -132,3 +132,21 @@ def test_a_tendon_run_along_the_wrapped_finger_that_folds_it_like_a_bowstring_fa
     res = solve_contact(guided, [Tendon(28.125, ("pulley", "g0", "g1", "g2", "tab"))],
                         {"object": StripContact("finger", MANDREL)})
     assert res.converged and res.stable, res.message
+
+
+def test_a_tendon_run_that_compresses_the_wrap_beyond_its_guide_is_refused_naming_the_run():
+    # the guided strip of the first test with a tendon of 6 EI/L^2: its run from the guide
+    # (s = 0.2 L) to the tip compresses the wrap beyond the guide more than the tip force
+    # stretches it (tension -4.0 there), which a frictionless convex surface cannot hold
+    chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=8)],
+                  points={"pulley": Point("base", tuple(PULLEY)), "tip": Point("beam"),
+                          "guide": Point("beam", s=0.2)})
+    res = solve_contact(chain, [Force("tip", tuple(TIP_FORCE)),
+                                Tendon(6.0, ("pulley", "guide", "tip"))],
+                        {"mandrel": StripContact("beam", MANDREL)})
+    assert not res.converged
+    assert "compression along a contact region): not a contact equilibrium; tendon " \
+        "loads[1]'s straight run from 'guide' (s = 0.2) to 'tip' (s = 1) compresses the " \
+        "region [0.2, 0.5" in res.message, res.message
+    assert "by its tension 6: route it to the strip from a point off the strip, or lower it" \
+        in res.message

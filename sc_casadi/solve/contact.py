@@ -1688,6 +1688,42 @@ def _point_table(assembly):
     return table
 
 
+def _runs_along(solver, strips):
+    """``(i, tendon, a, b, s_a, s_b, rest, flexure)``: each straight run of a tendon of
+    ``loads[i]`` between two points ``a``, ``b`` (``s_a < s_b``) of one flexure in
+    ``strips``, ``rest`` its length with the strip straight."""
+    points = _point_table(solver.assembly)
+    for i, load in enumerate(solver.loads):
+        if load.kind != "tendon":
+            continue
+        for a, b in zip(load.route, load.route[1:]):
+            pa, pb = points.get(a), points.get(b)
+            if pa is None or pb is None or pa.frame != pb.frame or pa.frame not in strips:
+                continue
+            length = solver.assembly.element(pa.frame).length
+            sa = length if pa.s is None else float(pa.s)
+            sb = length if pb.s is None else float(pb.s)
+            rest = math.hypot(sb + pb.at[0] - sa - pa.at[0], pb.at[1] - pa.at[1])
+            (sa, a), (sb, b) = sorted([(sa, a), (sb, b)])
+            yield i, load, a, b, sa, sb, rest, pa.frame
+
+
+def _compressing_runs(solver, name, entry):
+    """Text naming the tendon runs along contact ``name``'s strip across a region of its
+    report in compression (a straight run along the strip compresses it by its tension,
+    which the surface cannot hold): ``""`` if none."""
+    strip = solver.contacts[name].flexure
+    squeezed = [r for r, tc in zip(entry["regions"], entry["tension"]) if tc < 0]
+    for i, load, a, b, sa, sb, _, _ in _runs_along(solver, {strip}):
+        for r in squeezed:
+            if sa < r["to_s"] and sb > r["from_s"]:
+                return (f"; tendon loads[{i}]'s straight run from {a!r} (s = {sa:.6g}) to "
+                        f"{b!r} (s = {sb:.6g}) compresses the region [{r['from_s']:.6g}, "
+                        f"{r['to_s']:.6g}] by its tension {abs(float(load.tension)):.4g}: "
+                        "route it to the strip from a point off the strip, or lower it")
+    return ""
+
+
 def _bowstring(solver, res):
     r"""Why a failed solve stopped, where a tendon's straight run between two points of one
     contacted strip folded the strip up like a bowstring: a note, or ``None``.
@@ -1699,43 +1735,33 @@ def _bowstring(solver, res):
     :math:`T\,|P_b - P_a|` has a kink and no smooth equilibrium exists (the load stepping
     stalls). A run counts as folded where the stopped state has shrunk it below
     ``BOW_SHRINK`` of its rest length (the strip straight)."""
-    points = _point_table(solver.assembly)
     strips = {c.flexure for c in solver.contacts.values()}
-    for i, load in enumerate(solver.loads):
-        if load.kind != "tendon":
+    for i, load, a, b, sa, sb, rest, frame in _runs_along(solver, strips):
+        if a not in res.points or b not in res.points:
             continue
-        for a, b in zip(load.route, load.route[1:]):
-            pa, pb = points.get(a), points.get(b)
-            if (pa is None or pb is None or pa.frame != pb.frame or pa.frame not in strips
-                    or a not in res.points or b not in res.points):
-                continue
-            e = solver.assembly.element(pa.frame)
-            sa = e.length if pa.s is None else float(pa.s)
-            sb = e.length if pb.s is None else float(pb.s)
-            rest = math.hypot(sb + pb.at[0] - sa - pa.at[0], pb.at[1] - pa.at[1])
-            now = math.hypot(res.points[b].x - res.points[a].x, res.points[b].y - res.points[a].y)
-            if rest <= 0 or now >= BOW_SHRINK * rest:
-                continue
-            (sa, a), (sb, b) = sorted([(sa, a), (sb, b)])
-            ell = sb - sa
-            stiffness = getattr(e, "EI", None)
-            tension = abs(float(load.tension)) * float(res.load_factor)
-            crit = fix = ""
-            if stiffness is not None:
-                p_cr = math.pi ** 2 * float(stiffness) / ell ** 2
-                crit = (f" (its tension, {tension:.4g} where the solve stopped, compresses the "
-                        f"stretch between them, whose Euler load as a column is "
-                        f"pi^2 EI/l^2 = {p_cr:.4g})")
-                gap = math.pi * math.sqrt(float(stiffness) / abs(float(load.tension)))
-                fix = (f" below {p_cr:.4g}, add guides between them at most pi sqrt(EI/T) = "
-                       f"{gap:.4g} apart (each run below its Euler load)")
-            return (f"tendon loads[{i}]: its straight run from {a!r} (s = {sa:.6g}) to {b!r} "
-                    f"(s = {sb:.6g}) along flexure {pa.frame!r} shrank from {rest:.4g} to "
-                    f"{now:.4g}: the tendon folds the strip up like a bowstring{crit}, the "
-                    "run heading for zero length, where no smooth equilibrium exists (a "
-                    "tendon runs straight between its route's points, through a contacted "
-                    f"object too); lower the tension{fix}, or route the run to {b!r} from a "
-                    "point off the strip (a pulley in the base) instead of along it")
+        e = solver.assembly.element(frame)
+        now = math.hypot(res.points[b].x - res.points[a].x, res.points[b].y - res.points[a].y)
+        if rest <= 0 or now >= BOW_SHRINK * rest:
+            continue
+        ell = sb - sa
+        stiffness = getattr(e, "EI", None)
+        tension = abs(float(load.tension)) * float(res.load_factor)
+        crit = fix = ""
+        if stiffness is not None:
+            p_cr = math.pi ** 2 * float(stiffness) / ell ** 2
+            crit = (f" (its tension, {tension:.4g} where the solve stopped, compresses the "
+                    f"stretch between them, whose Euler load as a column is "
+                    f"pi^2 EI/l^2 = {p_cr:.4g})")
+            gap = math.pi * math.sqrt(float(stiffness) / abs(float(load.tension)))
+            fix = (f" below {p_cr:.4g}, add guides between them at most pi sqrt(EI/T) = "
+                   f"{gap:.4g} apart (each run below its Euler load)")
+        return (f"tendon loads[{i}]: its straight run from {a!r} (s = {sa:.6g}) to {b!r} "
+                f"(s = {sb:.6g}) along flexure {frame!r} shrank from {rest:.4g} to "
+                f"{now:.4g}: the tendon folds the strip up like a bowstring{crit}, the "
+                "run heading for zero length, where no smooth equilibrium exists (a "
+                "tendon runs straight between its route's points, through a contacted "
+                f"object too); lower the tension{fix}, or route the run to {b!r} from a "
+                "point off the strip (a pulley in the base) instead of along it")
     return None
 
 
@@ -1775,7 +1801,7 @@ def _finish(solver, res, layouts, used, truncation):
             if _pulled(entry, pulls.get(name, 0.0), solver.force_scale):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
                                 "surface (compression along a contact region): not a contact "
-                                "equilibrium")
+                                "equilibrium" + _compressing_runs(solver, name, entry))
         if note:
             v = verdict(res.verification._replace(note=note), None, res.q_vector)
             converged, stable, message = v.converged, v.stable, v.message
