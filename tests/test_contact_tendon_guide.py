@@ -64,25 +64,71 @@ def exact_guided_wrap(tension, at):
                                               tuple(f), 1.0))
 
 
-def test_a_tendon_guide_on_the_wrapped_stretch_adds_its_force_to_the_mandrels_there():
-    at, tension = 0.2, 0.5
+def exact_guided_free(tension, at):
+    """As :func:`exact_guided_wrap` with the guide on the free stretch (``at`` > ``s*``):
+    unknowns ``s*``, the guide's and the tip's positions; the free elastica carries the tip's
+    loads plus the guide's force up to the guide and the tip's beyond it."""
+
+    def loads(guide, tip):
+        u, w = guide - tip, PULLEY - guide
+        f = TIP_FORCE + tension * u / np.linalg.norm(u)
+        return f, tension * (w / np.linalg.norm(w) - u / np.linalg.norm(u))
+
+    def shoot(x):
+        s_star, guide, tip = x[0], x[1:3], x[3:]
+        f, g = loads(guide, tip)
+        r, _, _ = on_arc(s_star)
+        mid = integrate_rod([-s_star / R, -1.0 / R, r[0], r[1]], s_star, at, tuple(f + g), 1.0)
+        return mid, integrate_rod(mid, at, 1.0, tuple(f), 1.0)
+
+    def residual(x):
+        mid, end = shoot(x)
+        return [*(mid[2:] - x[1:3]), end[1], *(end[2:] - x[3:])]
+
+    x = scipy.optimize.fsolve(residual, [0.4, 0.65, -0.25, 0.8, -0.52], xtol=1e-13)
+    assert np.max(np.abs(residual(x))) < 1e-11 and x[0] < at
+    s_star, guide, tip = x[0], x[1:3], x[3:]
+    f, g = loads(guide, tip)
+    r_star, t_star, nu_star = on_arc(s_star)
+    n1 = f + g
+    mid = shoot(x)[0]
+
+    def shape(s):
+        if s <= at:
+            return integrate_rod([-s_star / R, -1.0 / R, *r_star], s_star, s, tuple(n1), 1.0)
+        return integrate_rod(mid, at, s, tuple(f), 1.0)
+    return dict(s_star=s_star, tip=tip, tip_force=f, guide_force=g,
+                tensions=(float(n1 @ t_star),), concentrated=((s_star, -float(n1 @ nu_star)),),
+                regions=[0.0, s_star], shape=shape)
+
+
+@pytest.mark.parametrize("at", [0.2, 0.7])
+def test_a_tendon_guide_on_the_wrapped_or_the_free_stretch_against_the_exact_statics(at):
+    # the guide on the wrap (0.2 L): its force adds to the mandrel's concentrated force there,
+    # the tension jumping by its part along the strip; on the free stretch (0.7 L): the
+    # elastica beyond the wrap carries it up to the guide
+    tension = 0.5
     chain = Chain([Flexure("beam", length=1.0, EI=1.0, n=8)],
                   points={"pulley": Point("base", tuple(PULLEY)), "tip": Point("beam"),
                           "guide": Point("beam", s=at)})
     res = solve_contact(chain, [Force("tip", tuple(TIP_FORCE)),
                                 Tendon(tension, ("pulley", "guide", "tip"))],
                         {"mandrel": StripContact("beam", MANDREL)})
-    ref = exact_guided_wrap(tension, at)
+    if at < 0.43:
+        ref = exact_guided_wrap(tension, at)
+        ref["regions"] = [0.0, at, at, ref["s_star"]]
+    else:
+        ref = exact_guided_free(tension, at)
     assert res.converged and res.method == "split", res.message
     c = res.contacts["mandrel"]
     tip = res.points["tip"]
     assert math.hypot(tip.x - ref["tip"][0], tip.y - ref["tip"][1]) < 1e-7
     regions = [v for r in c["regions"] for v in (r["from_s"], r["to_s"])]
-    assert regions == pytest.approx([0.0, at, at, ref["s_star"]], abs=1e-5)
+    assert regions == pytest.approx(ref["regions"], abs=1e-5)
     assert c["tension"] == pytest.approx(list(ref["tensions"]), rel=1e-5)
     conc = sorted((f["s"], math.hypot(*f["force"])) for f in c["forces"]
                   if f["kind"] == "concentrated")
-    assert len(conc) == 2
+    assert len(conc) == len(ref["concentrated"])
     for (s, p), (rs, rp) in zip(conc, ref["concentrated"]):
         assert s == pytest.approx(rs, abs=1e-5) and p == pytest.approx(rp, rel=1e-4)
     # the resultant by statics of the strip beyond the clamp: the mandrel's force, the tip's
@@ -148,5 +194,6 @@ def test_a_tendon_run_that_compresses_the_wrap_beyond_its_guide_is_refused_namin
     assert "compression along a contact region): not a contact equilibrium; tendon " \
         "loads[1]'s straight run from 'guide' (s = 0.2) to 'tip' (s = 1) compresses the " \
         "region [0.2, 0.5" in res.message, res.message
-    assert "by its tension 6: route it to the strip from a point off the strip, or lower it" \
+    assert "by its tension 6 (the strip lifts off there, a layout the split solve does not " \
+        "reach yet): route it to the strip from a point off the strip, or lower it" \
         in res.message

@@ -1719,8 +1719,9 @@ def _compressing_runs(solver, name, entry):
             if sa < r["to_s"] and sb > r["from_s"]:
                 return (f"; tendon loads[{i}]'s straight run from {a!r} (s = {sa:.6g}) to "
                         f"{b!r} (s = {sb:.6g}) compresses the region [{r['from_s']:.6g}, "
-                        f"{r['to_s']:.6g}] by its tension {abs(float(load.tension)):.4g}: "
-                        "route it to the strip from a point off the strip, or lower it")
+                        f"{r['to_s']:.6g}] by its tension {abs(float(load.tension)):.4g} "
+                        "(the strip lifts off there, a layout the split solve does not reach "
+                        "yet): route it to the strip from a point off the strip, or lower it")
     return ""
 
 
