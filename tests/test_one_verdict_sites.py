@@ -33,7 +33,7 @@ RULE = {"definite", "definite_pivot", "stability", "factored_stability", "accept
         "unstable_directions", "neutral_margin", "ldl_pivots", "cholesky_forward",
         "reduced_definite"}
 # Thresholds whose comparison is a definiteness decision.
-TOLS = {"EIGEN_TOL", "SINGULAR_TOL"}
+TOLS = {"EIGEN_TOL"}
 
 VERDICT, STEP, REPORTED = "verdict", "step", "reported"
 SITES = {
@@ -100,10 +100,9 @@ SITES = {
     # the contact design's Levenberg-Marquardt step over verified contact solves
     ("sc_casadi.analysis.design.contact", "_gauss_newton", "np.linalg.solve"): STEP,
     # -- analyses: reported quantities -----------------------------------------------------
-    # the compliance J K^-1 J^T and whether it exists (K singular); the unstable note is
-    # the equilibrium's verdict
+    # the compliance J K^-1 J^T; whether it exists (K singular) is the formulation's verify
+    # (stable and neutral by the one rule), the unstable note the equilibrium's verdict
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.eigvalsh"): REPORTED,
-    ("sc_casadi.analysis.stiffness", "tangent_stiffness", "compare SINGULAR_TOL"): REPORTED,
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.solve"): REPORTED,
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.inv"): REPORTED,
     ("sc_casadi.analysis.contact_stiffness", "_sliding", "np.linalg.solve"): REPORTED,

@@ -227,3 +227,23 @@ def test_the_stiffness_calls_an_equilibrium_unstable_exactly_where_the_one_verdi
         st = tangent_stiffness(result)
         assert st.stable == result.stable and not st.singular
         assert ("unstable" in st.message) == (not result.stable), st.message
+
+
+@pytest.mark.parametrize("length, EI, k", [(1e-3, 1e6, 0.5), (1e3, 1e-6, 1.0),
+                                           (1.0, 1.0, 1e-12)])
+def test_a_spring_beside_a_flexure_of_another_scale_has_the_series_compliance(length, EI, k):
+    """A pin spring k in series with a flexure: the tip-angle compliance is 1/k + L/EI
+    (closed form), whatever the ratio of the two stiffnesses (EI/L = 1e9 against k = 0.5,
+    1e-9 against 1, 1 against 1e-12). An unscaled threshold on K (smallest |eigenvalue|
+    below 1e-9 of the largest) called each singular; the one verdict, on each coordinate's
+    own stiffness, does not. Without the spring the pin is free: singular at every scale."""
+    points = {"tip": Point("beam", (0.0, 0.0))}
+    chain = Chain([Pin("hinge", stiffness=k), Flexure("beam", length=length, EI=EI, n=3)],
+                  points=points)
+    st = tangent_stiffness(solve_equilibrium(chain), at="tip")
+    assert not st.singular, st.message
+    assert st.cartesian_compliance[2, 2] == pytest.approx(1.0 / k + length / EI, rel=1e-9)
+    free = Chain([Pin("hinge"), Flexure("beam", length=length, EI=EI, n=3)], points=points)
+    st = tangent_stiffness(solve_equilibrium(free), at="tip")
+    assert st.singular and st.cartesian_compliance is None
+    assert "free mechanism" in st.message

@@ -28,7 +28,11 @@ fewer than three coordinates, or a straight inextensible flexure (it cannot stre
 tip does not move along its axis to first order), has a singular :math:`C`: the Cartesian
 stiffness is then the pseudo-inverse over the range of :math:`C` (the directions that can
 move), and ``message`` names the rigid directions. Where :math:`K` itself is singular (a free
-mechanism, a critical load) neither exists and ``singular`` is set.
+mechanism, a critical load) neither exists and ``singular`` is set: where the equilibrium is
+stable and neutral by the one verdict (:func:`~sc_casadi.solve.verify.stability` of the
+Hessian scaled by each coordinate's own stiffness, the formulation's ``verify``), so a
+direction costs nothing. A soft spring beside a stiff flexure is not singular (its
+compliance is its own), whatever the units.
 
 For one smooth-curvature flexure :math:`q_0` is the tip angle and
 :math:`K(0) = (EI/L)\,\mathrm{diag}(1, 1/3, 1/5, \ldots)`, so the unloaded tip-angle
@@ -61,13 +65,10 @@ from ..model.loads import load_values
 from ..model.spatial import SPATIAL_AXES, twist_jacobian_function
 from ..solve.formulation import problem_for
 from ..solve.result import EquilibriumResult, Outcome
-from ..solve.verify import EIGEN_TOL, Known, answer_key
+from ..solve.verify import Known, answer_key
 
-__all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function", "SINGULAR_TOL"]
+__all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function"]
 
-# K is reported singular when its smallest |eigenvalue| is below this fraction of the
-# stiffness scale (the same threshold the equilibrium check uses for neutral stability).
-SINGULAR_TOL = EIGEN_TOL
 # Rank threshold of the 3 x 3 compliance, relative to its largest singular value.
 RANK_TOL = 1e-10
 _AXES = ("x", "y", "angle")
@@ -285,13 +286,14 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     if not converged:
         notes.append("the equilibrium did not converge: this is the stiffness of an "
                      "unverified configuration")
-    top = max(scale, float(np.max(np.abs(w)))) if w.size else scale
-    singular = bool(w.size and np.min(np.abs(w)) <= SINGULAR_TOL * top)
-    if singular:
+    # Singular by the one verdict: stable and neutral (a direction that costs nothing, on the
+    # Hessian scaled by each coordinate's own stiffness), never a threshold on K's units.
+    check = problem.verify(q, chain.parameters(), lv, scale, eigenvalues=False, known=known)
+    if k.size and check.stable and check.neutral:
         notes.append(
-            f"the joint stiffness K is singular (smallest |eigenvalue| {np.min(np.abs(w)):.3g}, "
-            f"below {SINGULAR_TOL:g} x {top:.3g}): a free mechanism or a critical (buckling) "
-            "point; the Cartesian compliance and stiffness do not exist"
+            "the joint stiffness K is singular (neutral by the one verdict: a direction costs "
+            "nothing against its coordinate's own stiffness): a free mechanism or a critical "
+            "(buckling) point; the Cartesian compliance and stiffness do not exist"
         )
         return StiffnessResult(at, k, w, None, None, True, "; ".join(notes), converged, stable)
     if converged and not stable:  # the one verdict's (verify.stability), not K's sign
