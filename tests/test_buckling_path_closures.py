@@ -31,6 +31,8 @@ from sc_casadi.model.se2 import Pose
 from sc_casadi.model.spatial_loads import SpatialForce
 from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage, stage_elastica
 from sc_casadi.reference.studies import parallel_stage
+from sc_casadi.solve.continuation import Branch
+from sc_casadi.solve.verify import EIGEN_TOL
 
 CLAMPED = 4 * math.pi ** 2     # P L^2 / EI, clamped-clamped
 PINNED = math.pi ** 2          # pinned-pinned
@@ -341,3 +343,29 @@ def test_the_file_s_buckling_path_with_a_contact_is_refused_at_its_key(tmp_path,
     err = capsys.readouterr().err
     assert "column.yaml:15: analyses[0].buckling.path" in err and "(stop)" in err
     assert "Traceback" not in err
+
+
+def test_closed_column_counts_unstable_directions_in_the_one_rules_band():
+    """Branch.unstable with closures counts the scaled reduced Hessian's eigenvalues at or
+    below -EIGEN_TOL, as the count without closures does. The straight clamped-clamped
+    column (a guide) about its two critical loads (near 4 pi^2 and x^2, tan x/2 = x/2, found
+    here as the roots of the branch's own reduced Hessian): 0 and 1 a part in 1e6 either
+    side of the first, 1 and 2 either side of the second, and 1 a part in 1e11 above the
+    second, where that direction's scaled eigenvalue (-1e-10) is within the neutral band:
+    the old sign count of the unscaled reduced Hessian said 2 there."""
+    branch = Branch(column("guide", 8), PUSH)
+    q = branch.start()
+
+    def root(i, a, b):
+        return brentq(lambda lam: branch.eig(q, lam)[0][i], a, b, xtol=1e-14, rtol=1e-15)
+
+    first, second = root(0, 30.0, 45.0), root(1, 70.0, 90.0)
+    assert first == pytest.approx(CLAMPED, rel=1e-5)
+    assert second == pytest.approx(brentq(lambda x: math.tan(x / 2) - x / 2, 8.0, 9.0) ** 2,
+                                   rel=1e-4)
+    for lam, count in ((first * (1 - 1e-6), 0), (first * (1 + 1e-6), 1),
+                       (second * (1 - 1e-6), 1), (second * (1 + 1e-6), 2),
+                       (second * (1 + 1e-11), 1)):
+        assert branch.unstable(q, lam) == count, lam
+    within = branch.problem.verify(q, branch.p, branch.v * second * (1 + 1e-11), branch.scale)
+    assert -EIGEN_TOL < within.scaled[1] < 0 and within.eigenvalues[1] < 0

@@ -333,7 +333,7 @@ class ConstrainedProblem(EquilibriumProblem):
         mode = None if stable else s * (zs @ u[:, 0])
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
                             violation=violation, note=note, warning=warning,
-                            stiffness=None if eigenvalues else reduced)
+                            stiffness=None if eigenvalues else reduced, scaled=mu)
 
     def projection(self, q, p, lv, scale, known=None):
         """``(H, Z)``: the Hessian of the Lagrangian and an orthonormal null-space basis of

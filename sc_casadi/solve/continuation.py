@@ -273,15 +273,16 @@ class Branch:
     def unstable(self, q, lam):
         """The number of unstable directions at ``(q, lam)``: the one verdict's count
         (:func:`~sc_casadi.solve.verify.unstable_directions`, eigenvalues of the scaled
-        stiffness ``D^-1/2 K D^-1/2`` below ``-EIGEN_TOL``); with closures the constrained
-        verdict's (``verify``: none where it calls the point stable, else the negative
-        eigenvalues of the reduced Hessian, at least one)."""
+        stiffness ``D^-1/2 K D^-1/2`` at or below ``-EIGEN_TOL``); with closures the same
+        count on the constrained verdict's scaled reduced Hessian
+        ``D^-1/2 Z^T H Z D^-1/2`` (``verify``'s ``scaled``): none where it calls the point
+        stable, and a direction within the neutral band never counted."""
         lv = self.v * lam
         if self.nc:
             check = self.problem.verify(q, self.p, lv, self.scale)
-            if not np.isfinite(check.relative) or check.stable:
+            if not np.isfinite(check.relative) or check.scaled is None:
                 return 0
-            return max(1, int(np.sum(np.asarray(check.eigenvalues) < 0)))
+            return unstable_directions(check.scaled)
         a = self.problem.answer(q, self.p, lv, self.scale)
         if not a.finite:
             return 0

@@ -86,7 +86,8 @@ class Verification(NamedTuple):
     compute them when asked (a solve's result, whose eigenvalues most callers never read);
     ``mode`` is the most unstable direction when one is known; ``margin`` the smallest
     eigenvalue of ``D^-1/2 K D^-1/2`` (each coordinate's elastic stiffness ``d_i``) where
-    computed.
+    computed, and ``scaled`` all of them (of ``D^-1/2 Z^T K Z D^-1/2`` with closures: what
+    :func:`unstable_directions` counts) where the formulation has them.
     """
 
     gradient_norm: float
@@ -100,6 +101,7 @@ class Verification(NamedTuple):
     note: str = ""  # what else the constrained checks found wrong
     warning: str = ""  # a doubt that does not void the answer (becomes an event)
     stiffness: np.ndarray | None = None  # what eigenvalues are of, where left uncomputed
+    scaled: np.ndarray | None = None  # eigenvalues of the scaled reduced Hessian, where computed
 
     def spectrum(self):
         """The eigenvalues of the tangent stiffness, ascending: :attr:`eigenvalues`, or
