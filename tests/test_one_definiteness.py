@@ -10,6 +10,7 @@ clamped-free column, and numpy's dense eigenvalues of the same reduced Hessian.
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.optimize
 
 from sc_casadi import Chain, Flexure, Force, Link, Pin, Point, Tendon, solve_equilibrium
 from sc_casadi.model.loads import load_values
@@ -23,7 +24,7 @@ from sc_casadi.solve.sparse import (
     reduced_definite,
     reduced_diagonal,
 )
-from sc_casadi.solve.verify import coordinate_stiffness, stability
+from sc_casadi.solve.verify import EIGEN_TOL, coordinate_stiffness, factored_stability, stability
 
 EULER = np.pi ** 2 / 4  # a unit clamped-free column's critical tip force (EI = 1, L = 1)
 
@@ -34,14 +35,19 @@ def column(elements):
                   for i in range(elements)], points={"tip": Point(f"f{elements - 1}")})
 
 
-def dense_verdict(problem, q, p, lv, scale):
-    """``(stable, neutral)`` from numpy's eigenvalues of the reduced stiffness, formed
-    densely and scaled by the nested formulation's yardsticks."""
+def dense_verdict_margin(problem, q, p, lv, scale):
+    """numpy's smallest eigenvalue of the reduced stiffness, formed densely and scaled by
+    the nested formulation's yardsticks."""
     k, _ = problem.projection(q, p, lv, scale)
     k_el, gw = (np.array(a).ravel() for a in problem.load_measure(q, p, lv))
     d = coordinate_stiffness(k_el, np.hypot(gw, np.diag(k) - k_el))
     s = 1.0 / np.sqrt(d)
-    return stability(np.linalg.eigvalsh(k * s[:, None] * s[None, :])[0])
+    return np.linalg.eigvalsh(k * s[:, None] * s[None, :])[0]
+
+
+def dense_verdict(problem, q, p, lv, scale):
+    """``(stable, neutral)`` by the one rule from :func:`dense_verdict_margin`."""
+    return stability(dense_verdict_margin(problem, q, p, lv, scale))
 
 
 def _verdicts_near_euler(elements):
@@ -199,3 +205,55 @@ def test_a_tendon_guided_along_neighbouring_flexures_gets_the_same_verdict_by_el
         assert (check.stable, check.neutral) == dense_verdict(problem, res, p, lv, scale)
         seen.add(check.stable)
     assert seen == {True, False}
+
+
+def _one_rule_by(problem, q, p, lv, scale, recursion):
+    """``(stable, neutral)`` by the one rule's shifts (``+- EIGEN_TOL D``, at the objective
+    scale) through the compiled recursion or, without it, the numpy block elimination."""
+    d, _, (s, _, _, _, blocks, rec) = problem._yardstick(q, p, lv, scale)
+    assert blocks is not None and rec is not None  # where both apply
+    shift = EIGEN_TOL * d / s
+    return factored_stability(lambda sign: reduced_definite(
+        blocks, problem._layout, sign * shift, rec if recursion else None))
+
+
+def test_the_compiled_recursion_and_the_numpy_elimination_give_one_verdict_where_both_apply():
+    # Where every element couples to the one before through its pose alone, both
+    # factorisations apply: the same shifts (the one rule's +- EIGEN_TOL D), the same
+    # verdict, and numpy's dense eigenvalues' (stable, a saddle a part in 1e6 either side
+    # of Euler's load; neutral for a free pin no load reaches; bent mixed chains).
+    cases = []
+    for elements in (3, 40):
+        chain = column(elements)
+        for f in (1 - 1e-6, 1 + 1e-6):
+            cases.append((chain, [Force("tip", (-f * EULER, 0.0))], chain.rest()))
+    # the band's edges: the straight column where its smallest scaled eigenvalue is
+    # +-0.5 and +-2 EIGEN_TOL (neutral, neutral, stable, unstable), the load found by brentq
+    chain = column(3)
+    problem = SparseEquilibriumProblem.of(chain, [Force("tip", (-1.0, 0.0))])
+    p, scale = chain.parameters(), chain.stiffness_scale()
+
+    for target in (0.5, -0.5, 2.0, -2.0):
+        f = scipy.optimize.brentq(lambda f, t=target: dense_verdict_margin(
+            problem, chain.rest(), p, np.array([-f * EULER, 0.0]), scale) - t * EIGEN_TOL,
+            0.9, 1.1, xtol=1e-15)
+        cases.append((chain, [Force("tip", (-f * EULER, 0.0))], chain.rest()))
+    pinned = Chain([Flexure(f"f{i}", 0.25, 1.0, n=3) for i in range(4)]
+                   + [Pin("free"), Link("tail", 0.1)], points={"t": Point("f3")})
+    loads = [Force("t", (0.0, 0.5))]
+    q = SparseEquilibriumProblem.of(pinned, loads).minimise(
+        pinned.rest(), pinned.parameters(), load_values(loads), pinned.stiffness_scale())[0]
+    cases.append((pinned, loads, q))
+    rng = np.random.default_rng(3)
+    for build in (_mixed_chain, _long_mixed_chain):
+        chain, loads = build()
+        cases += [(chain, loads, 0.3 * rng.standard_normal(chain.nq)) for _ in range(3)]
+    seen = set()
+    for chain, loads, q in cases:
+        problem = SparseEquilibriumProblem.of(chain, loads)
+        p, lv, scale = chain.parameters(), load_values(loads), chain.stiffness_scale()
+        verdict = _one_rule_by(problem, q, p, lv, scale, recursion=True)
+        assert verdict == _one_rule_by(problem, q, p, lv, scale, recursion=False)
+        assert verdict == dense_verdict(problem, q, p, lv, scale)
+        seen.add(verdict)
+    assert seen == {(True, False), (False, False), (True, True)}

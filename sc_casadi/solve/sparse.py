@@ -707,8 +707,22 @@ def reduced_definite(blocks, layout, shift, recursion=None):
     r"""The one definiteness test on a long chain: is :math:`Z^T (H - \mathrm{diag}(shift))
     Z` positive definite, ``Z`` the tangent of the joint constraints? The Cholesky
     factorisation of the reduced matrix in reverse element order, read from the KKT
-    matrix's blocks (:func:`kkt_blocks`) in O(N), never forming it (``recursion``: the
-    blocks' :func:`_pose_recursion`, where there is one)."""
+    matrix's blocks (:func:`kkt_blocks`) in O(N), never forming it.
+
+    One decision, two implementations of the same elimination, by structure:
+
+    - ``recursion`` (the blocks' :func:`_pose_recursion`): the compiled recursion on the
+      3 x 3 pose block, where each element couples to the one before through that
+      element's pose alone (point loads on frames, points along flexures: the usual chain);
+    - without it, :func:`_eliminate`'s numpy block elimination over a frontier of up to
+      ``BAND_MAX`` elements (an element's coordinates coupled to its neighbours', e.g. a
+      tendon guided along neighbouring flexures), where the recursion does not apply.
+
+    Both take this one ``shift`` (the caller's, :meth:`SparseEquilibriumProblem.verify`:
+    the one rule's :math:`\pm` ``EIGEN_TOL`` D) and both call a pivot failed exactly where
+    its Cholesky diagonal is not positive (numpy's ``LinAlgError``; ``positive`` of
+    :func:`~sc_casadi.solve.linalg.cholesky_forward`, a NaN comparing false): where both
+    apply they decide alike (tests/test_one_definiteness.py)."""
     shift = np.asarray(shift, dtype=float)
     if recursion is not None:
         return _recursion_definite(recursion, shift)
