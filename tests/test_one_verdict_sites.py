@@ -101,7 +101,9 @@ SITES = {
     ("sc_casadi.analysis.design.contact", "_gauss_newton", "np.linalg.solve"): STEP,
     # -- analyses: reported quantities -----------------------------------------------------
     # the compliance J K^-1 J^T; whether it exists (K singular) is the formulation's verify
-    # (stable and neutral by the one rule), the unstable note the equilibrium's verdict
+    # (neutral by the one rule; at a saddle a scaled eigenvalue in its band), the unstable
+    # note the equilibrium's verdict
+    ("sc_casadi.analysis.stiffness", "tangent_stiffness", "neutral_margin"): VERDICT,
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.solve"): REPORTED,
     ("sc_casadi.analysis.stiffness", "tangent_stiffness", "np.linalg.inv"): REPORTED,

@@ -247,3 +247,23 @@ def test_a_spring_beside_a_flexure_of_another_scale_has_the_series_compliance(le
     st = tangent_stiffness(solve_equilibrium(free), at="tip")
     assert st.singular and st.cartesian_compliance is None
     assert "free mechanism" in st.message
+
+
+def test_a_saddle_at_the_second_critical_load_has_no_compliance_and_says_so():
+    """Held straight at the column's second critical load (buckling_loads' second root) K
+    is indefinite with a zero eigenvalue: a direction in the one rule's neutral band on the
+    scaled Hessian, so no compliance (it would be ~1e12, round-off); a part in 1e6 above,
+    the saddle's linearisation has one."""
+    chain = cantilever(3)
+    push = [Force("tip", (-1.0, 0.0))]
+    second = buckling_loads(chain, push, count=2).load_factors[1]
+    p, scale = chain.parameters(), chain.stiffness_scale()
+    for f, singular in ((1.0, True), (1 + 1e-6, False)):
+        loads = [Force("tip", (-f * second, 0.0))]
+        result = equilibrium_result(Solved(chain.rest(), 1.0, "held"), chain=chain,
+                                    loads=loads, problem=problem_for(chain, loads),
+                                    parameters=p, values=load_values(loads), scale=scale)
+        st = tangent_stiffness(result, at="tip")
+        assert not result.stable and st.singular == singular, st.message
+        assert (st.cartesian_compliance is None) == singular
+        assert abs(st.eigenvalues[1]) < (1e-12 if singular else 1e-5)

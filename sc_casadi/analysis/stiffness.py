@@ -31,8 +31,9 @@ move), and ``message`` names the rigid directions. Where :math:`K` itself is sin
 mechanism, a critical load) neither exists and ``singular`` is set: where the equilibrium is
 stable and neutral by the one verdict (:func:`~sc_casadi.solve.verify.stability` of the
 Hessian scaled by each coordinate's own stiffness, the formulation's ``verify``), so a
-direction costs nothing. A soft spring beside a stiff flexure is not singular (its
-compliance is its own), whatever the units.
+direction costs nothing (at a saddle: a direction of the scaled Hessian within the
+neutral band, a further critical load). A soft spring beside a stiff flexure is not
+singular (its compliance is its own), whatever the units.
 
 For one smooth-curvature flexure :math:`q_0` is the tip angle and
 :math:`K(0) = (EI/L)\,\mathrm{diag}(1, 1/3, 1/5, \ldots)`, so the unloaded tip-angle
@@ -65,7 +66,7 @@ from ..model.loads import load_values
 from ..model.spatial import SPATIAL_AXES, twist_jacobian_function
 from ..solve.formulation import problem_for
 from ..solve.result import EquilibriumResult, Outcome
-from ..solve.verify import Known, answer_key
+from ..solve.verify import Known, answer_key, neutral_margin
 
 __all__ = ["StiffnessResult", "tangent_stiffness", "pose_jacobian_function"]
 
@@ -286,10 +287,13 @@ def tangent_stiffness(result: EquilibriumResult, at: str | None = None) -> Stiff
     if not converged:
         notes.append("the equilibrium did not converge: this is the stiffness of an "
                      "unverified configuration")
-    # Singular by the one verdict: stable and neutral (a direction that costs nothing, on the
-    # Hessian scaled by each coordinate's own stiffness), never a threshold on K's units.
+    # Singular by the one rule: a direction that costs nothing (neutral, on the Hessian
+    # scaled by each coordinate's own stiffness), never a threshold on K's units: the
+    # verdict's where stable, else any scaled eigenvalue in the neutral band (a saddle at a
+    # further critical load; where the formulation has them).
     check = problem.verify(q, chain.parameters(), lv, scale, eigenvalues=False, known=known)
-    if k.size and check.stable and check.neutral:
+    band = check.scaled is not None and bool(np.any(neutral_margin(check.scaled)))
+    if k.size and (check.neutral or band):
         notes.append(
             "the joint stiffness K is singular (neutral by the one verdict: a direction costs "
             "nothing against its coordinate's own stiffness): a free mechanism or a critical "

@@ -564,7 +564,7 @@ definite_pivot`, or :func:`~sc_casadi.solve.verify.definite` above ``PIVOTS_MAX_
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
         return Verification(gnorm, rel, stable, neutral, w, mode, float(mu[0]),
-                            stiffness=later)
+                            stiffness=later, scaled=mu)
 
     def relative_gradient(self, q, p, lv, scale):
         """``max |g_i| / d_i`` at ``q`` (rad), the gradient measure of :meth:`verify`

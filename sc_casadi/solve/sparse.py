@@ -305,7 +305,7 @@ class SparseEquilibriumProblem(CachedProblem):
         except np.linalg.LinAlgError:  # entries near overflow: nothing can be verified
             return UNVERIFIABLE
         return Verification(gnorm, rel, stable, neutral, w, None if stable else sc * u[:, 0],
-                            float(mu[0]))
+                            float(mu[0]), scaled=mu)
 
     def polish_answer(self, q, p, lv, scale):
         """Newton steps after IPOPT while the gradient test fails (see the nested
