@@ -227,3 +227,43 @@ def test_the_stiffness_calls_an_equilibrium_unstable_exactly_where_the_one_verdi
         st = tangent_stiffness(result)
         assert st.stable == result.stable and not st.singular
         assert ("unstable" in st.message) == (not result.stable), st.message
+
+
+@pytest.mark.parametrize("length, EI, k", [(1e-3, 1e6, 0.5), (1e3, 1e-6, 1.0),
+                                           (1.0, 1.0, 1e-12)])
+def test_a_spring_beside_a_flexure_of_another_scale_has_the_series_compliance(length, EI, k):
+    """A pin spring k in series with a flexure: the tip-angle compliance is 1/k + L/EI
+    (closed form), whatever the ratio of the two stiffnesses (EI/L = 1e9 against k = 0.5,
+    1e-9 against 1, 1 against 1e-12). An unscaled threshold on K (smallest |eigenvalue|
+    below 1e-9 of the largest) called each singular; the one verdict, on each coordinate's
+    own stiffness, does not. Without the spring the pin is free: singular at every scale."""
+    points = {"tip": Point("beam", (0.0, 0.0))}
+    chain = Chain([Pin("hinge", stiffness=k), Flexure("beam", length=length, EI=EI, n=3)],
+                  points=points)
+    st = tangent_stiffness(solve_equilibrium(chain), at="tip")
+    assert not st.singular, st.message
+    assert st.cartesian_compliance[2, 2] == pytest.approx(1.0 / k + length / EI, rel=1e-9)
+    free = Chain([Pin("hinge"), Flexure("beam", length=length, EI=EI, n=3)], points=points)
+    st = tangent_stiffness(solve_equilibrium(free), at="tip")
+    assert st.singular and st.cartesian_compliance is None
+    assert "free mechanism" in st.message
+
+
+def test_a_saddle_at_the_second_critical_load_has_no_compliance_and_says_so():
+    """Held straight at the column's second critical load (buckling_loads' second root) K
+    is indefinite with a zero eigenvalue: a direction in the one rule's neutral band on the
+    scaled Hessian, so no compliance (it would be ~1e12, round-off); a part in 1e6 above,
+    the saddle's linearisation has one."""
+    chain = cantilever(3)
+    push = [Force("tip", (-1.0, 0.0))]
+    second = buckling_loads(chain, push, count=2).load_factors[1]
+    p, scale = chain.parameters(), chain.stiffness_scale()
+    for f, singular in ((1.0, True), (1 + 1e-6, False)):
+        loads = [Force("tip", (-f * second, 0.0))]
+        result = equilibrium_result(Solved(chain.rest(), 1.0, "held"), chain=chain,
+                                    loads=loads, problem=problem_for(chain, loads),
+                                    parameters=p, values=load_values(loads), scale=scale)
+        st = tangent_stiffness(result, at="tip")
+        assert not result.stable and st.singular == singular, st.message
+        assert (st.cartesian_compliance is None) == singular
+        assert abs(st.eigenvalues[1]) < (1e-12 if singular else 1e-5)
