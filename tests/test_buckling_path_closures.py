@@ -30,8 +30,8 @@ from sc_casadi.model.constraints import Circle, Contact
 from sc_casadi.model.se2 import Pose
 from sc_casadi.model.spatial_loads import SpatialForce
 from sc_casadi.plotting.buckling import buckling_figure
-from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage, stage_elastica
-from sc_casadi.reference.studies import parallel_stage
+from sc_casadi.reference.columns import column_elastica, spatial_parallel_stage
+from sc_casadi.reference.studies import parallel_stage, parallel_stage_elastica
 from sc_casadi.scenario import load_scenario
 from sc_casadi.solve.continuation import Branch
 from sc_casadi.solve.verify import EIGEN_TOL
@@ -175,7 +175,8 @@ def stage_reference(case, gap=0.3):
     force = (-case.load_factor, 0.0)
     m1 = (-m2 + 0.5 * (arm[0] * force[1] - arm[1] * force[0])
           - (arm[0] * f2[1] - arm[1] * f2[0]))
-    return stage_elastica(force, (force[0] - f2[0], force[1] - f2[1], m1, m2, phi), gap=gap)
+    return parallel_stage_elastica(force, gap=gap,
+                                   guess=(force[0] - f2[0], force[1] - f2[1], m1, m2, phi))
 
 
 def test_planar_stage_sway_is_subcritical_and_snaps_to_the_exact_stage_elastica():

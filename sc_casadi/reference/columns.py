@@ -11,14 +11,8 @@ along the axis with its angle held): :math:`N = 4`, critical load :math:`4\pi^2 
 largest slope at the quarter points; pinned-pinned: :math:`N = 2`, :math:`\pi^2 EI/L^2`, the
 largest slope at the ends.
 
-**The parallel-guiding stage under any force at its middle** (two flexures clamped ``gap``
-apart, their tips welded to a rigid stage): each flexure a cantilever elastica by shooting
-(:func:`~sc_casadi.reference.elastica.solve_elastica`) under the wrench the stage applies at its
-tip, :math:`(f_1, m_1)` on the lower and :math:`(F - f_1, m_2)` on the upper; the five unknowns
-:math:`(f_1, m_1, m_2, \phi)` meet five conditions: both tip angles equal the stage rotation
-:math:`\phi`, the upper tip lies where the rigid stage puts it (two), and the stage's moments
-balance. Solved by ``scipy.optimize.fsolve`` from a guess (past buckling the equilibria are
-several: the guess picks one; the root is exact whatever the guess).
+The parallel-guiding stage under any force at its middle (past its sway buckling too) is
+:func:`~sc_casadi.reference.studies.parallel_stage_elastica`, from a guess.
 
 Examples
 --------
@@ -35,10 +29,9 @@ from ..errors import ScCasadiError
 from ..model.spatial import SpatialBase, SpatialChain, SpatialFlexure, SpatialPoint
 from ..model.spatial_constraints import SpatialClosure
 from ..model.spatial_mechanism import SpatialMechanism
-from .elastica import ElasticaError, solve_elastica
+from .elastica import ElasticaError
 
-__all__ = ["ColumnElastica", "column_elastica", "COLUMN_STRETCHES", "StagePush",
-           "stage_elastica", "spatial_parallel_stage"]
+__all__ = ["ColumnElastica", "column_elastica", "COLUMN_STRETCHES", "spatial_parallel_stage"]
 
 # End conditions -> the number of equal Euler stretches of the first buckled mode.
 COLUMN_STRETCHES = {"clamped-clamped": 4, "pinned-pinned": 2}
@@ -103,74 +96,6 @@ def column_elastica(ends, load, length=1.0, EI=1.0):
     k, kk = math.sqrt(m), float(ellipk(m))
     return ColumnElastica(length * (2 * float(ellipe(m)) / kk - 1), k * length / kk,
                           2 * math.asin(k), critical)
-
-
-@dataclass(frozen=True)
-class StagePush:
-    """The parallel-guiding stage under a force at its middle, by the exact elastica.
-
-    Attributes
-    ----------
-    x, y : float
-        The stage's middle (where the force acts).
-    rotation : float
-        The stage's rotation (rad).
-    lower_force : tuple of float
-        The force the stage applies on the lower flexure's tip; the upper carries the
-        rest of the load.
-    moments : tuple of float
-        The moments the stage applies on the lower and the upper flexure's tips.
-    """
-
-    x: float
-    y: float
-    rotation: float
-    lower_force: tuple
-    moments: tuple
-
-
-def stage_elastica(force, guess, length=1.0, gap=0.3, EI=1.0):
-    r"""The stage of :func:`~sc_casadi.reference.studies.parallel_stage` under ``force``
-    ``(Fx, Fy)`` at its middle, each flexure an exact elastica, from ``guess``
-    ``(f1x, f1y, m1, m2, phi)`` (see the module docstring).
-
-    Examples
-    --------
-    >>> ref = stage_elastica((0.0, 1e-3), (0.0, 5e-4, -2.5e-4, -2.5e-4, 0.0))
-    >>> round((ref.y - 0.15) * 24 / 1e-3, 6)     # small force: y = F L^3 / (24 EI)
-    1.0
-    """
-    from scipy.optimize import fsolve
-
-    fx, fy = (float(f) for f in force)
-
-    def tips(u):
-        ax, ay, m1, m2, phi = u
-        lo = solve_elastica((ax, ay), m1, length=length, EI=EI, tip_angle_guess=phi)
-        up = solve_elastica((fx - ax, fy - ay), m2, length=length, EI=EI,
-                            tip_angle_guess=phi)
-        return lo, up
-
-    def residual(u):
-        ax, ay, m1, m2, phi = u
-        lo, up = tips(u)
-        arm = (-math.sin(phi) * gap, math.cos(phi) * gap)  # lower tip to upper tip
-        f2 = (fx - ax, fy - ay)
-        # The stage: the load at its middle and minus the flexures' tip wrenches balance.
-        moment = (-m1 - m2 + 0.5 * (arm[0] * fy - arm[1] * fx)
-                  - (arm[0] * f2[1] - arm[1] * f2[0]))
-        return [lo.tip_angle - phi, up.tip_angle - phi,
-                up.tip_x - (lo.tip_x + arm[0]), gap + up.tip_y - (lo.tip_y + arm[1]), moment]
-
-    u = fsolve(residual, list(guess), xtol=1e-13, full_output=True)[0]
-    worst = max(abs(r) for r in residual(u))
-    if not worst < 1e-10:
-        raise ElasticaError(f"the coupled stage elastica did not converge (residual "
-                            f"{worst:.3g}) at force {force!r}")
-    lo, _ = tips(u)
-    phi = float(u[4])
-    return StagePush(lo.tip_x - math.sin(phi) * gap / 2, lo.tip_y + math.cos(phi) * gap / 2,
-                     phi, (float(u[0]), float(u[1])), (float(u[2]), float(u[3])))
 
 
 def spatial_parallel_stage(n=(1, 2, 6), length=1.0, gap=0.3, GJ=1.5, EIy=400.0, EIz=1.0,

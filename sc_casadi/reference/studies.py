@@ -170,7 +170,7 @@ def parallel_stage(n=6, length=1.0, gap=0.3, EI=1.0):
 
 @dataclass(frozen=True)
 class StageElastica:
-    """The parallel-guiding stage under a lateral force, by the exact elastica.
+    """The parallel-guiding stage under a force at its middle, by the exact elastica.
 
     Attributes
     ----------
@@ -179,7 +179,8 @@ class StageElastica:
     rotation : float
         The stage's rotation (rad).
     axial, shear : float
-        The tip force ``(N, V)`` on the lower flexure; the upper carries ``(-N, F - V)``.
+        The tip force ``(N, V)`` on the lower flexure; the upper carries
+        ``(Fx - N, Fy - V)``.
     moments : tuple of float
         The tip moments on the lower and the upper flexure.
     """
@@ -192,30 +193,37 @@ class StageElastica:
     moments: tuple
 
 
-def parallel_stage_elastica(force, length=1.0, gap=0.3, EI=1.0):
-    r"""The stage of :func:`parallel_stage` under a lateral ``force`` at its middle, with
-    each flexure an exact elastica (:func:`~sc_casadi.reference.elastica.solve_elastica`),
-    independent of the smooth curvature model and of the constraint solver.
+def parallel_stage_elastica(force, length=1.0, gap=0.3, EI=1.0, guess=None):
+    r"""The stage of :func:`parallel_stage` under ``force`` at its middle (a lateral force
+    ``F``, or ``(Fx, Fy)``), with each flexure an exact elastica
+    (:func:`~sc_casadi.reference.elastica.solve_elastica`), independent of the smooth
+    curvature model and of the constraint solver.
 
     Each flexure is a cantilever under the tip wrench the stage applies, ``(N, V, M1)`` on
-    the lower and ``(-N, F - V, M2)`` on the upper one; with the stage rotation
+    the lower and ``(Fx - N, Fy - V, M2)`` on the upper one; with the stage rotation
     :math:`\phi` these five unknowns meet five conditions: both tip angles equal
     :math:`\phi`, the upper tip lies where the rigid stage puts it (two), and the stage's
-    moments balance. Solved by ``scipy.optimize.fsolve`` from the linear solution.
+    moments balance. Solved by ``scipy.optimize.fsolve`` from ``guess`` ``(N, V, M1, M2,
+    phi)``, by default the linear solution of a lateral force (past buckling the equilibria
+    are several: the guess picks one; the root is exact whatever the guess).
 
     Examples
     --------
     >>> ref = parallel_stage_elastica(1e-3)     # small force: y = F L^3 / (24 EI)
     >>> round((ref.y - 0.15) * 24 / 1e-3, 6), abs(ref.rotation) < 1e-9
     (1.0, True)
+    >>> round((parallel_stage_elastica((0.0, 1e-3)).y - 0.15) * 24 / 1e-3, 6)
+    1.0
     """
     from scipy.optimize import fsolve
+
+    fx, fy = (0.0, float(force)) if np.ndim(force) == 0 else (float(f) for f in force)
 
     def tips(u):
         n, v, m1, m2, phi = u
         # The tip angles are near phi: Newton from there (no load continuation).
         lo = solve_elastica((n, v), m1, length=length, EI=EI, tip_angle_guess=phi)
-        up = solve_elastica((-n, force - v), m2, length=length, EI=EI, tip_angle_guess=phi)
+        up = solve_elastica((fx - n, fy - v), m2, length=length, EI=EI, tip_angle_guess=phi)
         return lo, up
 
     def residual(u):
@@ -223,11 +231,13 @@ def parallel_stage_elastica(force, length=1.0, gap=0.3, EI=1.0):
         lo, up = tips(u)
         arm = (-math.sin(phi) * gap, math.cos(phi) * gap)  # lower tip to upper tip
         # Stage: minus the flexures' tip wrenches, plus the load at its middle, balance.
-        moment = -m1 - m2 + (arm[0] * -(force - v) - arm[1] * n) + 0.5 * arm[0] * force
+        moment = (-m1 - m2 + 0.5 * (arm[0] * fy - arm[1] * fx)
+                  - (arm[0] * (fy - v) - arm[1] * (fx - n)))
         return [lo.tip_angle - phi, up.tip_angle - phi,
                 up.tip_x - (lo.tip_x + arm[0]), gap + up.tip_y - (lo.tip_y + arm[1]), moment]
 
-    u0 = [0.0, force / 2, -force * length / 4, -force * length / 4, 0.0]
+    u0 = [0.0, fy / 2, -fy * length / 4, -fy * length / 4, 0.0] if guess is None else \
+        list(guess)
     # full_output: fsolve's own progress note is not the judge; the residual below is.
     u = fsolve(residual, u0, xtol=1e-13, full_output=True)[0]
     worst = max(abs(r) for r in residual(u))
