@@ -57,6 +57,14 @@ def private_kernel_cache(tmp_path_factory):
         yield
 
 
+@pytest.fixture
+def empty_cache(tmp_path, monkeypatch):
+    """A kernel cache of this test alone, empty at its start (what a first run finds)."""
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("SC_CASADI_CACHE", str(folder))
+    return folder
+
+
 @pytest.fixture(scope="session")
 def scenario_run(tmp_path_factory):
     """``scenario_run(path)``: the scenario file run through ``sc_casadi.cli.main`` without

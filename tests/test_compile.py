@@ -31,13 +31,6 @@ needs_c_compiler = pytest.mark.skipif(find_compiler() is None,
                                       reason="no C compiler ($CC, cc, gcc or clang)")
 
 
-@pytest.fixture
-def empty_cache(tmp_path, monkeypatch):
-    folder = tmp_path / "cache"
-    monkeypatch.setenv("SC_CASADI_CACHE", str(folder))
-    return folder
-
-
 def square():
     x = ca.SX.sym("x")
     return ca.Function("sc_test_square", [x], [x * x + 1])

@@ -99,10 +99,16 @@ class CFunction:
 def exported(tmp_path_factory):
     """Each structure's equilibrium kernel, exported and compiled once (-O0: the same
     answers at any level)."""
+    return exported_equilibria(CHAINS, tmp_path_factory)
+
+
+def exported_equilibria(problems, tmp_path_factory):
+    """Each of ``problems``' equilibrium kernels (``{name: make}``), exported and compiled
+    (-O0: the same answers at any level), as ctypes calls."""
     if COMPILER is None:
         pytest.skip("no C compiler")
     out = {}
-    for key, make in CHAINS.items():
+    for key, make in problems.items():
         chain, loads = make()
         folder = tmp_path_factory.mktemp(key.replace(" ", "_"))
         name = key.replace(" ", "_")
@@ -482,20 +488,7 @@ NEUTRAL = {"unreached pin": unreached_pin, "critical column": critical_column}
 @pytest.fixture(scope="module")
 def exported_neutral(tmp_path_factory):
     """Each neutral problem's equilibrium, exported and compiled once (-O0)."""
-    if COMPILER is None:
-        pytest.skip("no C compiler")
-    out = {}
-    for key, make in NEUTRAL.items():
-        chain, loads = make()
-        folder = tmp_path_factory.mktemp(key.replace(" ", "_"))
-        name = key.replace(" ", "_")
-        export = export_c(chain, loads, folder, name)
-        lib = folder / f"lib{name}.so"
-        subprocess.run([*COMPILER, "-O0", "-std=c99", "-fPIC", "-shared",
-                        str(folder / f"{name}.c"), "-o", str(lib), "-lm"], check=True)
-        out[key] = CFunction(ctypes.CDLL(str(lib)), f"{name}_equilibrium",
-                             export.functions[0])
-    return out
+    return exported_equilibria(NEUTRAL, tmp_path_factory)
 
 
 NEUTRAL_EVENT = "neutrally stable"

@@ -14,13 +14,6 @@ needs_c_compiler = pytest.mark.skipif(find_compiler() is None,
                                       reason="no C compiler ($CC, cc, gcc or clang)")
 
 
-@pytest.fixture
-def empty_cache(tmp_path, monkeypatch):
-    folder = tmp_path / "cache"
-    monkeypatch.setenv("SC_CASADI_CACHE", str(folder))
-    return folder
-
-
 def exponential_kernel():
     """A small SX function of nonlinear values (round-off differs between VM and C)."""
     x = ca.SX.sym("x", 3)
