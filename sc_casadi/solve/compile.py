@@ -312,10 +312,8 @@ def compile_function(f: ca.Function, flags: Sequence[str] | None = None) -> ca.F
         folder = cache_dir()
         lib = folder / _file_name(f.name(), key)
         if not _verified(lib, key):
-            with _locked(lib.with_name(lib.name + ".lock")):
-                if not _verified(lib, key):  # another process may have built it meanwhile
-                    if not _build(code, f.name(), lib, key, compiler, flags):
-                        return None
+            if not _build_locked(code, f.name(), lib, key, compiler, flags):
+                return None
             if folder_problem(folder) or not _verified(lib, key):
                 return None
         return ca.external(f.name(), str(lib))
@@ -373,10 +371,7 @@ def compile_later(f: ca.Function, flags: Sequence[str] | None = None) -> Pending
 
     def build():
         try:
-            if not _verified(lib, key):
-                with _locked(lib.with_name(lib.name + ".lock")):
-                    if not _verified(lib, key):
-                        _build(code, f.name(), lib, key, compiler, flags, apart=True)
+            _build_locked(code, f.name(), lib, key, compiler, flags, apart=True)
         except OSError:
             pass
         finally:
@@ -443,6 +438,16 @@ def _stop_compilers_apart():
 
 
 atexit.register(_stop_compilers_apart)
+
+
+def _build_locked(code, name, lib, key, compiler, flags, apart=False):
+    """:func:`_build` under the library's lock file, unless it is (or, once the lock is
+    held, another process has meanwhile) put a verified ``lib`` in place; whether ``lib``
+    is there or was built."""
+    with _locked(lib.with_name(lib.name + ".lock")):
+        if _verified(lib, key):
+            return True
+        return _build(code, name, lib, key, compiler, flags, apart=apart)
 
 
 def _build(code, name, lib, key, compiler, flags, apart=False):
