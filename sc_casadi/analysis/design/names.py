@@ -168,6 +168,14 @@ def model_name(name, assembly, loads=()):
             raise bad(f"the chain has {len(elements)} elements: model.chain[I].KIND.KEY "
                       "with I below that")
         e = elements[tail[0]]
+
+        def in_radians(key, name):
+            """The model's name of the file's ``key`` (refused in degrees: the model's
+            numbers are in radians)."""
+            if key.endswith("_deg"):
+                raise bad(f"{key} is in degrees in a file; give the model's name "
+                          f"(elements.{e.name}.{name}, radians)")
+            return f"elements.{e.name}.{name}"
         fields = (SPATIAL_ELEMENT_KEYS if spatial else ELEMENT_KEYS).get(e.kind, {})
         lists = {k: v for (kind, k), v in (SPATIAL_LIST_ELEMENT_KEYS if spatial
                                            else LIST_ELEMENT_KEYS).items() if kind == e.kind}
@@ -177,10 +185,7 @@ def model_name(name, assembly, loads=()):
                 if tail[3] not in comps:
                     raise bad(f"{e.kind}.{tail[2]} has the numbers "
                               f"{', '.join(f'{tail[2]}.{k}' for k in comps)}")
-                if tail[3].endswith("_deg"):
-                    raise bad(f"{tail[2]}.{tail[3]} is in degrees in a file; give the "
-                              f"model's name (elements.{e.name}.{comps[tail[3]]}, radians)")
-                return f"elements.{e.name}.{comps[tail[3]]}"
+                return in_radians(f"{tail[2]}.{tail[3]}", comps[tail[3]])
             if not isinstance(tail[3], int) or tail[3] >= len(comps):
                 raise bad(f"give the component of {e.kind}.{tail[2]}, [0] to "
                           f"[{len(comps) - 1}]")
@@ -194,10 +199,7 @@ def model_name(name, assembly, loads=()):
                 for k, c in lists.items()]
             raise bad(f"element {tail[0]} is the {e.kind} {e.name!r}: its numbers are "
                       f"{', '.join(keys)}")
-        if tail[2].endswith("_deg"):
-            raise bad(f"{tail[2]} is in degrees in a file; give the model's name "
-                      f"(elements.{e.name}.{fields[tail[2]]}, radians)")
-        return f"elements.{e.name}.{fields[tail[2]]}"
+        return in_radians(tail[2], fields[tail[2]])
     if steps[1] == "points" and len(steps) >= 4:
         if steps[3] == "at" and len(steps) == 5 and steps[4] in range(3 if spatial else 2):
             return f"points.{steps[2]}.at_{'xyz'[steps[4]]}"
