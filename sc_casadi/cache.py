@@ -6,6 +6,18 @@ for every number: that is what makes the second solve of a structure cheap. Ever
 lives here, in one least-recently-used store per kind, so memory stays bounded however many
 structures a long session builds, and one call empties them all.
 
+Two bounds hold at once. Each kind keeps at most ``max_entries`` entries (:data:`MAX_ENTRIES`
+by default). And all kinds together keep at most :func:`memory_budget` bytes, by the memory
+each entry's build retained: the bytes in use by the C allocator (where CasADi's expression
+graphs and Functions live) after the build less before it, less what the builds nested in it
+retained (those are entries of their own). Beyond the budget the least recently used entries
+of any kind are dropped, and the allocator's free memory handed back to the system, so the
+count bound alone does not decide: a spatial flexure's problem at n = 12 on 54 Magnus steps
+holds some 0.65 GB, and 128 of them would not fit any machine. The budget is
+``$SC_CASADI_CACHE_MEMORY`` (bytes, or with a unit: ``2GB``, ``500MB``), else a quarter of the
+machine's memory, at most :data:`DEFAULT_MEMORY_BUDGET`. Where the allocator cannot be asked
+(not glibc), every entry weighs nothing and only the count bound holds.
+
 Examples
 --------
 >>> from sc_casadi.cache import cached, cache_info, clear_caches
@@ -18,20 +30,131 @@ Examples
 0
 """
 
+import ctypes
+import ctypes.util
 import functools
+import os
+import re
 import threading
+import warnings
 from collections import OrderedDict
 
 __all__ = ["cached", "memoized", "clear_caches", "forget_structures", "cache_info",
-           "MAX_ENTRIES"]
+           "cache_memory", "memory_budget", "MAX_ENTRIES", "DEFAULT_MEMORY_BUDGET",
+           "MEASURES_MEMORY"]
 
 # Entries kept per kind: a design study touches a handful of structures; beyond this many
 # the least recently used is rebuilt on its next use.
 MAX_ENTRIES = 128
+# The most the cache keeps of every kind together, unless $SC_CASADI_CACHE_MEMORY says: an
+# n: auto study to 1e-8 on a spatial strip peaks near 3 GB with the structures it still uses.
+DEFAULT_MEMORY_BUDGET = 4 * 2 ** 30
+# Dropping at least this much at once hands the allocator's free memory back (malloc_trim):
+# the freed graphs are small blocks that the allocator would otherwise keep.
+TRIM_AFTER = 64 * 2 ** 20
 
 _STORES: dict = {}
+_WEIGHTS: OrderedDict = OrderedDict()  # (kind, key) -> bytes retained, least recent first
+_TOTAL = [0]  # the sum of _WEIGHTS
 _MISSING = object()  # a key not in a store (a built object may be None)
 _LOCK = threading.RLock()
+_BUILDS = threading.local()  # the bytes retained by the builds nested in the running one
+
+
+class _MallInfo2(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_size_t) for name in (
+        "arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks",
+        "fordblks", "keepcost")]
+
+
+def _allocator():
+    """glibc's ``(mallinfo2, malloc_trim)``, or None where the C library has no mallinfo2."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        info, trim = libc.mallinfo2, libc.malloc_trim
+    except (OSError, AttributeError):
+        return None
+    info.restype = _MallInfo2
+    trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
+    return info, trim
+
+
+_ALLOCATOR = _allocator()
+#: Whether entries are weighed (the C library can say what it has handed out).
+MEASURES_MEMORY = _ALLOCATOR is not None
+
+
+def _in_use():
+    """Bytes the C allocator has handed out and not had back (0 where it cannot say)."""
+    if _ALLOCATOR is None:
+        return 0
+    info = _ALLOCATOR[0]()
+    return info.uordblks + info.hblkhd
+
+
+_WARNED: set = set()  # the unreadable budgets already warned of
+_UNITS = {"": 1, "B": 1, "KB": 2 ** 10, "MB": 2 ** 20, "GB": 2 ** 30, "TB": 2 ** 40}
+
+
+def memory_budget():
+    """The bytes the cache keeps of every kind together: ``$SC_CASADI_CACHE_MEMORY`` if set
+    (``4GB``, ``500MB``, ``2e9``), else a quarter of the machine's memory, at most
+    :data:`DEFAULT_MEMORY_BUDGET`.
+
+    >>> import os
+    >>> os.environ["SC_CASADI_CACHE_MEMORY"] = "1.5GB"
+    >>> memory_budget()
+    1610612736
+    >>> del os.environ["SC_CASADI_CACHE_MEMORY"]
+    """
+    text = os.environ.get("SC_CASADI_CACHE_MEMORY", "").strip()
+    if text:
+        match = re.fullmatch(r"([0-9.eE+]+)\s*([KMGT]?B?)", text.upper())
+        try:
+            value = float(match.group(1)) * _UNITS[match.group(2)] if match else -1
+        except ValueError:
+            value = -1
+        if value > 0:
+            return int(value)
+        if text not in _WARNED:
+            _WARNED.add(text)
+            warnings.warn(f"$SC_CASADI_CACHE_MEMORY = {text!r} is not a size, so the cache "
+                          "keeps its default budget: give bytes or a number with a unit, "
+                          "for example 2GB or 500MB", RuntimeWarning, stacklevel=3)
+    try:
+        machine = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return DEFAULT_MEMORY_BUDGET
+    return min(DEFAULT_MEMORY_BUDGET, machine // 4)
+
+
+def _build(build):
+    """``(value, bytes retained)``: ``build()`` and the allocator's bytes it kept, less what
+    the cached builds nested in it kept (their own entries weigh those)."""
+    outer = getattr(_BUILDS, "nested", None)
+    _BUILDS.nested = [0]
+    before = _in_use()
+    try:
+        value = build()
+        retained = max(0, _in_use() - before - _BUILDS.nested[0])
+    finally:
+        inner, _BUILDS.nested = _BUILDS.nested[0], outer
+    if outer is not None:
+        outer[0] += inner + retained
+    return value, retained
+
+
+def _drop(kind, key):
+    """Forget one entry (its store's and the weights' record); the bytes it weighed."""
+    del _STORES[kind][key]
+    weight = _WEIGHTS.pop((kind, key), 0)
+    _TOTAL[0] -= weight
+    return weight
+
+
+def _trim(dropped):
+    if dropped >= TRIM_AFTER and _ALLOCATOR is not None:
+        _ALLOCATOR[1](0)
 
 
 def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
@@ -46,7 +169,7 @@ def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
     build : callable
         Makes the object; called outside the lock's fast path only on a miss.
     max_entries : int
-        The bound of this kind's store.
+        The bound of this kind's store (the memory budget bounds all kinds together).
     """
     with _LOCK:
         store = _STORES.get(kind)
@@ -54,15 +177,27 @@ def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
             value = store.get(key, _MISSING)
             if value is not _MISSING:
                 store.move_to_end(key)
+                _WEIGHTS.move_to_end((kind, key))
                 return value
-    value = build()
+    value, retained = _build(build)
+    dropped = 0
     with _LOCK:
         store = _STORES.setdefault(kind, OrderedDict())
-        store.setdefault(key, value)
+        if key not in store:
+            store[key] = value
+            _WEIGHTS[(kind, key)] = retained
+            _TOTAL[0] += retained
         store.move_to_end(key)
+        _WEIGHTS.move_to_end((kind, key))
         while len(store) > max_entries:
-            store.popitem(last=False)
-        return store[key]
+            dropped += _drop(kind, next(iter(store)))
+        budget = memory_budget()
+        # the least recent first, never the entry just asked for
+        while _TOTAL[0] > budget and len(_WEIGHTS) > 1:
+            dropped += _drop(*next(iter(_WEIGHTS)))
+        value = store[key]
+    _trim(dropped)
+    return value
 
 
 def memoized(kind, *, max_entries=MAX_ENTRIES):
@@ -85,12 +220,13 @@ def clear_caches(*kinds):
     With ``kinds``, only the stores of those kinds (the names :func:`cache_info` lists).
     Compiled shared libraries on disk are not touched.
     """
+    dropped = 0
     with _LOCK:
         for kind, store in _STORES.items():
             if not kinds or kind in kinds:
-                store.clear()
-
-
+                for key in list(store):
+                    dropped += _drop(kind, key)
+    _trim(dropped)
 def _mentions(key, structures):
     """Whether ``key`` is one of ``structures`` or holds one (in tuples, at any depth)."""
     if key in structures:
@@ -117,13 +253,25 @@ def forget_structures(structures):
     structures = set(structures)
     if not structures:
         return
+    dropped = 0
     with _LOCK:
-        for store in _STORES.values():
+        for kind, store in _STORES.items():
             for key in [k for k in store if _mentions(k, structures)]:
-                del store[key]
+                dropped += _drop(kind, key)
+    _trim(dropped)
 
 
 def cache_info():
     """``{kind: number of entries}`` of the non-empty stores."""
     with _LOCK:
         return {kind: len(store) for kind, store in _STORES.items() if store}
+
+
+def cache_memory():
+    """``{kind: bytes}`` the entries of each non-empty store retained when built (their
+    sum is what :func:`memory_budget` bounds; 0 where the allocator cannot say)."""
+    with _LOCK:
+        out = {kind: 0 for kind, store in _STORES.items() if store}
+        for (kind, _key), weight in _WEIGHTS.items():
+            out[kind] += weight
+        return out
