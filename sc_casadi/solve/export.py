@@ -100,13 +100,12 @@ from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, load_potential, load_values
 from ..model.protocols import Load
-from ..model.se3 import compose3
 from ..model.spatial import (
     MAGNUS_NODES,
     SpatialFlexure,
     SpatialLink,
     SpatialPin,
-    magnus_step,
+    magnus_advance,
     twist_jacobian,
 )
 from ..model.spatial_loads import (
@@ -731,7 +730,7 @@ def _comment(out, chain, substeps, iterations, description):
 # A spatial chain's exact Hessian through its Magnus steps, written out as one SX
 # expression, is some 120,000 instructions for one flexure at n = 1 and 12 steps (220,000 at
 # n = 4), which gcc -O2 needs minutes for. The export builds the same numbers from small
-# Functions the C holds once: one Magnus step (composed onto the pose before it) looped
+# Functions the C holds once: one Magnus step (the model's magnus_advance) looped
 # over a flexure's steps (mapaccum: nested blocks of calls, so the C grows by some 1 kB a
 # step where one step's copy was 20 to 60 kB: the shipped stage at its 42 steps a blade was
 # 4.8 MB, now 0.92), its derivative Functions, the load potential's gradient, one column of
@@ -755,7 +754,7 @@ def _magnus_walk(n, steps, whole=True):
     :math:`(\mathrm{vec}\,R_k, x_k)` of a ``12 x steps`` matrix, and the last of them
     (``sc_magnus_tip_...``). One step (the curvature
     :meth:`~sc_casadi.model.spatial.SpatialFlexure.curvature` at the step's three Gauss
-    points, :func:`~sc_casadi.model.spatial.magnus_step` composed onto the pose) is
+    points, the model's :func:`~sc_casadi.model.spatial.magnus_advance`) is
     accumulated over the steps by ``casadi.Function.mapaccum``: the C holds that step and
     its derivatives once and calls them in nested blocks, so it hardly grows with the steps
     (the shipped stage's blades, 42 steps, gave 4.8 MB of C unrolled). Over the whole strip
@@ -782,8 +781,10 @@ def _magnus_walk(n, steps, whole=True):
 
 def _magnus_step(n, steps, whole):
     """``(step, data, label)``: :func:`_magnus_walk`'s one step (SX, ``(pose, q, p[, s],
-    basis or fractions) -> pose_next``), the numbers it takes per step (a column each) and
-    the label of its name."""
+    basis or fractions) -> pose_next``: the curvature at the step's Gauss points, then the
+    model's :func:`~sc_casadi.model.spatial.magnus_advance` inlined, the one Magnus step a
+    flexure of many steps calls), the numbers it takes per step (a column each) and the
+    label of its name."""
     def build():
         strip = SpatialFlexure("walk", 1.0, 1.0, 1.0, 1.0, n=n, steps=steps)
         pose, q = ca.SX.sym("pose", 12), ca.SX.sym("q", strip.nq)
@@ -804,8 +805,8 @@ def _magnus_step(n, steps, whole):
             us = [strip.curvature(q, p, given[j] * s) for j in range(3)]
             length = s
             data = ca.DM(np.array(nodes).T)
-        rot, pos = compose3((ca.reshape(pose[:9], 3, 3), pose[9:]),
-                            magnus_step(*us, length / steps))
+        # the model's one Magnus step (inlined: the same operations as its copies)
+        rot, pos = magnus_advance()(ca.reshape(pose[:9], 3, 3), pose[9:], *us, length / steps)
         ins, names = [pose, q, p] + ([] if whole else [s]) + [given], \
             ["pose", "q", "p"] + ([] if whole else ["s"]) + (["basis"] if whole else ["fractions"])
         step = ca.Function(f"sc_magnus_step_{label}", ins, [ca.vertcat(ca.vec(rot), pos)],
@@ -832,8 +833,7 @@ def _magnus_turn(n, steps):
         basis = ca.SX.sym("basis", step.size1_in(3), 3)
         a_body, axis = ca.SX.sym("a_body", 3), ca.SX.sym("n_local", 3)
         pose = step(state[:12], q, p, basis)
-        turn = turn_angle([ca.reshape(state[:9], 3, 3), ca.reshape(pose[:9], 3, 3)],
-                          a_body, axis)
+        turn = _turn_increment()(state[:9], pose[:9], a_body, axis)
         advance = ca.Function(f"sc_magnus_turn_step_{label}", [state, q, p, basis, a_body, axis],
                               [ca.vertcat(pose, state[12] + turn)],
                               ["state", "q", "p", "basis", "a_body", "n_local"], ["state_next"])
@@ -921,18 +921,30 @@ class _CalledFlexure(_WalkedFlexure):
         return walked.first_moment(q, p)
 
 
-def _turn_loop(count):
-    r"""``sc_turn_angle_<count>: (rotations, a_body, n) -> angle`` (MX, built once per
-    ``count``): :func:`~sc_casadi.model.spatial_loads.turn_angle` of the ``count`` rotations
-    (the columns of ``rotations``, each :math:`\mathrm{vec}\,R`, ``9 x count``), its
-    ``count - 1`` increments one Function mapped over the consecutive pairs (a loop in the
-    C), summed."""
+def _turn_increment():
+    r"""``sc_turn_increment: (R_prev, R, a_body, n) -> angle`` (SX, built once): the model's
+    :func:`~sc_casadi.model.spatial_loads.turn_angle` of the pair of rotations
+    :math:`(\mathrm{vec}\,R_{prev}, \mathrm{vec}\,R)`, the one increment both loops of the
+    export's moment take (:func:`_magnus_turn` inside the Magnus loop, :func:`_turn_loop`
+    over other stations)."""
     def build():
         prev, rot = ca.SX.sym("R_prev", 9), ca.SX.sym("R", 9)
         a_body, n = ca.SX.sym("a_body", 3), ca.SX.sym("n", 3)
         step = turn_angle([ca.reshape(prev, 3, 3), ca.reshape(rot, 3, 3)], a_body, n)
-        increment = ca.Function("sc_turn_increment", [prev, rot, a_body, n], [step],
-                                ["R_prev", "R", "a_body", "n"], ["angle"])
+        return ca.Function("sc_turn_increment", [prev, rot, a_body, n], [step],
+                           ["R_prev", "R", "a_body", "n"], ["angle"])
+
+    return cached("export.turn_increment", (), build)
+
+
+def _turn_loop(count):
+    r"""``sc_turn_angle_<count>: (rotations, a_body, n) -> angle`` (MX, built once per
+    ``count``): :func:`~sc_casadi.model.spatial_loads.turn_angle` of the ``count`` rotations
+    (the columns of ``rotations``, each :math:`\mathrm{vec}\,R`, ``9 x count``), its
+    ``count - 1`` increments (:func:`_turn_increment`) mapped over the consecutive pairs (a
+    loop in the C), summed."""
+    def build():
+        increment = _turn_increment()
         rs, ma, mn = ca.MX.sym("rotations", 9, count), ca.MX.sym("a_body", 3), ca.MX.sym("n", 3)
         steps = increment.map(count - 1, "serial")(rs[:, :-1], rs[:, 1:],
                                                    ca.repmat(ma, 1, count - 1),
