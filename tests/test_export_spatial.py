@@ -13,13 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 from test_export import COMPILER, C, needs_c_compiler
 
 from sc_casadi import solve_equilibrium
 from sc_casadi.analysis.stiffness import RANK_TOL as STIFFNESS_RANK_TOL
 from sc_casadi.analysis.stiffness import tangent_stiffness
+from sc_casadi.cache import clear_caches
 from sc_casadi.cli import main
 from sc_casadi.errors import ModelError
+from sc_casadi.model import spatial as spatial_model
 from sc_casadi.model.loads import load_values, with_values
 from sc_casadi.model.parameters import with_parameters
 from sc_casadi.model.spatial import (
@@ -258,6 +261,49 @@ def test_the_structured_c_hardly_grows_with_the_magnus_steps():
     few, many = (export_size(rod(4, steps), force) for steps in (12, 48))
     assert many["characters"] < 1.2 * few["characters"]
     assert many["largest_function"] == pytest.approx(few["largest_function"], rel=1e-2)
+
+
+def _helix_pose(u, s):
+    """The closed-form pose at arc length ``s`` of a strip of constant curvature ``u``
+    (g' = g xi, xi = (u, e_1): g(s) = expm(s xi^)), as the export's 12 rows: x, y, z and
+    the rotation row-major."""
+    twist = np.zeros((4, 4))
+    twist[:3, :3] = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]]
+    twist[0, 3] = 1.0
+    g = scipy.linalg.expm(s * twist)
+    return np.r_[g[:3, 3], g[:3, :3].ravel()]
+
+
+def test_the_exported_magnus_walk_is_the_models_called_step_exact_on_a_helix(monkeypatch):
+    """The export's looped Magnus step is the model's one step Function (magnus_advance):
+    a strip of 13 steps whose model calls that step per step (CALLED_STEPS_ABOVE lowered to
+    12) has the exported poses (poses_function: the looped walk) at the model's to 1e-14
+    where the curvature varies; at a constant curvature (a helix: bending about y and z and
+    a twist), where a Magnus step is exact, both are the closed form expm(L xi^) to
+    1e-13."""
+    monkeypatch.setattr(spatial_model, "CALLED_STEPS_ABOVE", 12)
+    clear_caches()
+    length = 1.3
+    chain = SpatialChain([SpatialFlexure("beam", length, 0.7, 1.3, 1.0, n=3, steps=13)],
+                         points={"tip": SpatialPoint("beam")})
+    assert chain.element("beam").called_steps
+    p = chain.parameters()
+    poses = export.poses_function(chain)
+    model = chain.model().kinematics
+    u = np.array([0.4, -0.9, 1.7])   # twist, curvature about y, about z (1/length units)
+    helix = np.zeros(chain.nq)
+    helix[[0, 3, 6]] = u * length    # the constant Legendre term of each field, q_0 = u L
+    bent = np.random.default_rng(3).uniform(-1.5, 1.5, chain.nq)
+    tips = {}
+    for name, q in (("helix", helix), ("bent", bent)):
+        _, frames, points = (np.array(v) for v in poses(q, p))
+        model_frames, model_points, _ = (np.array(v) for v in model(q, p))
+        assert np.abs(frames - model_frames).max() < 1e-14
+        assert np.abs(points - model_points).max() < 1e-14
+        tips[name] = points[:, 0], model_points[:, 0]
+    clear_caches()
+    for tip in tips["helix"]:
+        assert np.abs(tip - _helix_pose(u, length)).max() < 1e-13
 
 
 def test_the_exported_moment_unwinds_its_angle_past_a_full_circle():
