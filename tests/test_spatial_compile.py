@@ -250,3 +250,28 @@ def test_a_compiled_sweep_of_a_shared_step_and_verdict_gives_the_virtual_machine
     fast, vm = compiled.sweep(factors), BatchSolver(chain, loads, compile=False).sweep(factors)
     assert compiled.backend == "compiled" and fast.converged.all() and fast.stable.all()
     assert np.abs(fast.q - vm.q).max() < 1e-12
+
+
+def test_a_kernel_compiled_apart_gets_o2_up_to_its_size_bound_and_o1_above(monkeypatch):
+    # -O2 runs the spatial n = 4 path kernel 6 to 10 % faster than -O1 for 2.5 times the
+    # compile (solve.newton's LARGE_KERNEL_FLAGS); a kernel above
+    # LARGE_KERNEL_MAX_INSTRUCTIONS keeps -O1, where gcc's -O2 would take too long.
+    apart = []
+
+    class Never:
+        ready = False
+
+        def wait(self, timeout=None):
+            return False
+
+    monkeypatch.setattr(newton, "COMPILE_MAX_INSTRUCTIONS", 1)  # every kernel goes apart
+    monkeypatch.setattr(newton, "compile_later",
+                        lambda f, flags=None: apart.append(flags) or Never())
+    f = exponential_kernel()
+    size = newton.code_instructions(f)
+    x = np.array([0.3, -1.2, 2.0])
+    for bound in (size, size - 1):
+        monkeypatch.setattr(newton, "LARGE_KERNEL_MAX_INSTRUCTIONS", bound)
+        newton.Kernel(f, compile_after=1)(x)
+    assert apart == [newton.LARGE_KERNEL_FLAGS, newton.LARGER_KERNEL_FLAGS]
+    assert newton.LARGE_KERNEL_FLAGS == ("-O2",) and newton.LARGER_KERNEL_FLAGS == ("-O1",)

@@ -130,7 +130,16 @@ MAGNUS_NODES = (0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10)
 # tenth of that (0.26 M instructions, 0.17 GB at n = 12 and 54 steps; 0.87 GB at n = 16 and
 # 264), the same poses to rounding (the coordinates of an equilibrium to 3e-16). Up to it
 # (every default steps up to n = 12, every shipped flexure) the copies stay: their graph
-# is the faster one to evaluate and to compile.
+# is the faster one to evaluate and to compile. Compiled too, though the calls' library is
+# the smaller (gcc -O1, n = 4 on 12 steps: 1.1 MB against 2.8 MB, 1.7 MB of C against
+# 5.5 MB): the calls' path kernel took 7.7 to 10.1 ms from rest to F = EI/L^2 where the
+# copies' took 0.76 to 1.8 ms, some 590 us an exact Hessian against 110 us (through call
+# nodes the Hessian calls the step's forward-over-reverse derivative once per coordinate
+# and step, 144 calls of some 2,500 lines of C, and its forward derivative 132 times: twice
+# the copies' instructions, and the calls), and a verified solve 10.2 to 10.5 ms against
+# 0.85 to 0.93 ms. Nor does the copies' larger code slow them in a solve: their compiled
+# path kernel took the same time alone, inside a solve and right after a planar solve
+# (10th percentiles 584, 584, 586 us).
 CALLED_STEPS_ABOVE = 60
 
 

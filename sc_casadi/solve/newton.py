@@ -82,7 +82,8 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "code_instructions", "newton_path",
            "MAX_NEWTON_STEP", "MAX_STEP_MOTION", "STEP_TOL", "LOOSE_STEP_TOL", "SUBSTEPS",
            "ITERATIONS", "FIXED_ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER",
-           "COMPILE_MAX_INSTRUCTIONS", "LARGE_KERNEL_FLAGS",
+           "COMPILE_MAX_INSTRUCTIONS", "LARGE_KERNEL_FLAGS", "LARGE_KERNEL_MAX_INSTRUCTIONS",
+           "LARGER_KERNEL_FLAGS",
            "CSE_MAX_NODES", "HEAVY_STEP_INSTRUCTIONS", "FIRST_INCREMENTS",
            "SHARED_ANSWER_FRACTION",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
@@ -121,10 +122,18 @@ COMPILE_MAX_INSTRUCTIONS = 50_000
 # but with the compiler run apart (solve.compile.compile_later, LARGE_KERNEL_FLAGS): its C
 # takes gcc minutes, so the solves go on in the VM meanwhile and switch to the library on
 # the first call after it is built; the disk cache keeps it, so another process compiles
-# nothing (it generates the code and loads the library at its COMPILE_AFTER-th call). -O1:
-# the increment runs about twice as fast as at -O0 (benchmarks/spatial.py), for some three
-# times the compile, which no solve waits for.
-LARGE_KERNEL_FLAGS = ("-O1",)
+# nothing (it generates the code and loads the library at its COMPILE_AFTER-th call). -O1
+# runs the increment about twice as fast as -O0 (benchmarks/spatial.py), for some three times
+# the compile; -O2 (LARGE_KERNEL_FLAGS, up to LARGE_KERNEL_MAX_INSTRUCTIONS) the spatial n = 4
+# cantilever's path kernel (220,910 instructions, 5.5 MB of C) 6 to 10 % faster again than
+# -O1 (from rest to F = EI/L^2, 5 Newton steps and the answer: 509 against 564 us, 557
+# against 611 us, the 10th percentiles of 1,500 calls each taking turns, two runs on a loaded
+# machine; -Os 5 % slower than -O1), its solves' answers the same bit for bit, for some 2.5
+# times -O1's compile (321 s of wall time there, 1.3 GB), which no solve waits for. A larger
+# kernel keeps -O1 (LARGER_KERNEL_FLAGS): gcc's -O2 passes grow faster than the code.
+LARGE_KERNEL_FLAGS = ("-O2",)
+LARGE_KERNEL_MAX_INSTRUCTIONS = 250_000
+LARGER_KERNEL_FLAGS = ("-O1",)
 # Kernel calls before the graph is optimised (common subexpressions merged, for the VM and
 # for the compiler): the merge costs about a finger's first solve, and pays off after some
 # tens of calls.
@@ -171,7 +180,8 @@ class Kernel:
     merged, :func:`with_common_subexpressions`), and on the ``compile_after``-th that one is
     compiled to C, where a compiler works: at once where its size, SX instructions, is at
     most ``COMPILE_MAX_INSTRUCTIONS`` (``optimise`` returns ``(function, size)``), else by a
-    compiler run apart (``LARGE_KERNEL_FLAGS``), the kernel switching to the library on its
+    compiler run apart (``LARGE_KERNEL_FLAGS`` up to ``LARGE_KERNEL_MAX_INSTRUCTIONS``,
+    ``LARGER_KERNEL_FLAGS`` above), the kernel switching to the library on its
     first call after the build (:meth:`wait` waits for it). Thread-safe (one lock per
     kernel).
     """
@@ -210,7 +220,9 @@ class Kernel:
             self._tried = True
             target, size = self._merged
             if size > COMPILE_MAX_INSTRUCTIONS:
-                self._pending = compile_later(target, LARGE_KERNEL_FLAGS)
+                flags = (LARGE_KERNEL_FLAGS if size <= LARGE_KERNEL_MAX_INSTRUCTIONS
+                         else LARGER_KERNEL_FLAGS)
+                self._pending = compile_later(target, flags)
                 return
             fast = compile_function(target)
             if fast is not None:
