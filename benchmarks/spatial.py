@@ -186,9 +186,12 @@ def _profile_rows(repeats):
 
 def _ratio_blocks(planar, pnext, spatial, snext, blocks=BLOCKS, per=BLOCK_CALLS):
     """The two verified solves taking turns call by call, ``blocks`` blocks of ``per`` calls
-    each (some seconds in all: this machine's speed changes every few seconds, and a 2.7 MB
-    compiled kernel suffers more from what else runs than a small one): the medians over
-    all calls and each block's ratio of medians, for their median and range."""
+    each (some seconds in all: this machine's speed changes every few seconds, and on a
+    loaded machine a 1 ms solve is descheduled more often than a 0.2 ms one; the compiled
+    spatial path kernel itself took the same time alone, inside a solve and right after a
+    planar solve, so its 2.7 MB of code is not what slows it): the medians over all calls,
+    each block's ratio of medians, for their median and range, and the 10th percentiles
+    of all calls."""
     from sc_casadi import solve_equilibrium
 
     times, ratios = {"planar": [], "spatial": []}, []
@@ -203,6 +206,10 @@ def _ratio_blocks(planar, pnext, spatial, snext, blocks=BLOCKS, per=BLOCK_CALLS)
         ratios.append(statistics.median(block["spatial"]) / statistics.median(block["planar"]))
     return {"planar": statistics.median(times["planar"]),
             "spatial": statistics.median(times["spatial"]),
+            # the 10th percentiles: a solve's own time, least of what else runs added (a
+            # 1 ms solve is descheduled more often than a 0.2 ms one on a loaded machine)
+            "planar_q10": float(np.percentile(times["planar"], 10)),
+            "spatial_q10": float(np.percentile(times["spatial"], 10)),
             "ratio_median": statistics.median(ratios), "ratio_low": min(ratios),
             "ratio_high": max(ratios), "blocks": blocks, "per": per}
 
@@ -1002,7 +1009,12 @@ def run(quick=False, out=None):
           f"Medians of {row['blocks']['blocks'] * row['blocks']['per']:,} calls each, in "
           f"{row['blocks']['blocks']} blocks taking turns call by call; the blocks' ratios "
           f"from {row['blocks']['ratio_low']:.1f}x to {row['blocks']['ratio_high']:.1f}x, "
-          f"median {row['blocks']['ratio_median']:.1f}x."
+          f"median {row['blocks']['ratio_median']:.1f}x"
+          + (f"; the 10th percentiles of all calls {fmt_time(row['blocks']['spatial_q10'])} "
+             f"against {fmt_time(row['blocks']['planar_q10'])}, "
+             f"{row['blocks']['spatial_q10'] / row['blocks']['planar_q10']:.1f}x (the "
+             "solves' own times, least of what else runs on the machine added)."
+             if "spatial_q10" in row["blocks"] else ".")
           for row in compiled),
         *(_where_headline(row["profile"][1], row["profile"][0], "compiled")
           for row in compiled),
