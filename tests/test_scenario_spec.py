@@ -114,10 +114,11 @@ def test_build_writes_no_literal_default():
 
 # Keys of a results entry that scenario/run.py adds beside the result class's as_dict()
 # (curve, equilibrium summary, path, an equilibrium's truncation estimate; a sweep's message,
-# which SweepResult.as_dict() does not write although SweepResult.message exists) or that
-# as_dict() writes only when they apply.
-ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path"}, "stiffness": {"equilibrium"},
-                "buckling": {"path"}, "equilibrium": {"accuracy", "shapes"}}
+# which SweepResult.as_dict() does not write although SweepResult.message exists; n: auto's
+# flexures as solved, n_auto) or that as_dict() writes only when they apply.
+ADDED_BY_RUN = {"sweep": {"curve", "message", "solve_path", "n_auto"},
+                "stiffness": {"equilibrium"}, "buckling": {"path"},
+                "equilibrium": {"accuracy", "shapes", "n_auto"}}
 # Keys written only in some entries: null reasons, a model's reactions, and a failed solve's
 # requested_load_factor and likely_cause (tests/test_diagnosis.py writes them), a contact
 # model's contacts and layouts, its sweep's contact_path (tests/test_contact_sweep.py) and

@@ -100,6 +100,18 @@ _SPATIAL_FLEXURE_STRESS = {
                  "max_shear_stress", "max_stress", "safety_factor", "over_allowable"],
 }
 
+# The flexures n: auto refined, as solved (scenario/analyses/equilibrium.py: n_auto_entry).
+_N_AUTO = {
+    "type": "object",
+    "description": (
+        "Only with n: auto, where it refined a flexure: per such flexure the fields of the "
+        "model solved that differ from the scenario's, n (per stretch; a spatial "
+        "flexure's [twist, y, z]), a spatial flexure's Magnus steps where n: auto raised "
+        "them, a planar flexure's quadrature_nodes where they were raised to its n's "
+        "default (null). The figures are drawn with these flexures."),
+    "additionalProperties": {"type": "object"},
+}
+
 EQUILIBRIUM_RESULT = _entry(
     "equilibrium",
     "An equilibrium (solve_equilibrium).",
@@ -158,6 +170,7 @@ EQUILIBRIUM_RESULT = _entry(
             "end, over its flexure's length), max_force (of a contact resultant, relative to "
             "the largest) and max_stress, every one of them held to the tolerance the same "
             "way (2 x each estimate), with the region ends solved anew at n + 2.")},
+        "n_auto": _N_AUTO,
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "
             "lists s (arc length from its base), x, y, angle_deg, curvature and stress "
@@ -237,8 +250,10 @@ STIFFNESS_RESULT = _entry(
                                                           "spatial: 6x6."),
         "singular": {"type": ["boolean", "null"], "description": "The joint stiffness is "
                                                                  "singular."},
-        "equilibrium": {"type": "object", "description": "Summary of the equilibrium the "
-                                                         "stiffness is taken at."},
+        "equilibrium": {"type": "object", "description": (
+            "Summary of the equilibrium the stiffness is taken at: converged, stable, "
+            "energy, load_factor, message, q and, with n: auto, n_auto (as an equilibrium "
+            "entry's).")},
         "layout_held": {"type": "boolean", "description": (
             "Only for a model with contacts along flexures: true, the stiffness of the "
             "contact equilibrium path with the region ends held (fixed in arc length: equal "
@@ -441,6 +456,10 @@ SWEEP_RESULT = _entry(
     {
         "load_factors": _list(_NUM, "The load factors."),
         "cases": _list(EQUILIBRIUM_RESULT, "One equilibrium per load factor."),
+        "n_auto": dict(_N_AUTO, description=(
+            "Only with n: auto, where it refined a flexure: the flexures every case was "
+            "solved with (those the largest load factor needs), as an equilibrium "
+            "entry's n_auto.")),
         "likely_cause": {"type": "string", "description": (
             "Only for a sweep whose path stopped: why, when something points to it (the load "
             "pattern's first critical load factor between the last case answered and the "

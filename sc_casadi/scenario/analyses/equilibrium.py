@@ -5,7 +5,6 @@ import math
 
 from ...analysis.contact_accuracy import contact_truncation
 from ...analysis.defaults import ESTIMATE_FACTOR
-from ...model.flexure import is_smooth_curvature
 from ...plotting.contact import contact_figure
 from ...plotting.equilibrium import equilibrium_figure
 from ...plotting.stress import stress_figure
@@ -17,7 +16,8 @@ from ..text import number, table
 from .base import AnalysisKind, note_lines, register, state_word
 
 __all__ = ["EquilibriumKind", "accuracy_lines", "as_solved", "contact_entry", "contact_run",
-           "contacts_table", "flexures_table", "poses_table", "reactions_table"]
+           "contacts_table", "flexures_table", "n_auto_entry", "poses_table",
+           "reactions_table"]
 
 
 class EquilibriumKind(AnalysisKind):
@@ -32,6 +32,7 @@ class EquilibriumKind(AnalysisKind):
             return contact_run(runner, analysis)
         res = runner.equilibrium(analysis.options)
         entry = runner.annotate(res, res.as_dict())
+        entry.update(n_auto_entry(runner, res.chain))
         return res, runner.diagnose(res, entry, analysis.options.get("load_factor", 1.0))
 
     def summary_lines(self, entry, length_unit, force_unit, label=None):
@@ -96,7 +97,7 @@ class EquilibriumKind(AnalysisKind):
                 {n: c.surface for n, c in scenario.contacts.items()}, entry, title,
                 scenario.units.get("length", "m"), scenario.units.get("force", "N"),
                 scenario.chain, {c.flexure for c in scenario.contacts.values()})]
-        scenario = as_solved(scenario, entry.get("q"))
+        scenario = as_solved(scenario, entry.get("n_auto"))
         makers = super().plots(scenario, entry, title)
         if makers and any(e.kind == "flexure" for e in scenario.chain.elements):
             makers.append(lambda: stress_figure(scenario, entry, title))
@@ -123,22 +124,43 @@ def poses_table(entry, length_unit, limit=12):
     return lines
 
 
-def as_solved(scenario, q):
-    """``scenario`` with its chain at the number of terms the entry's ``q`` has (``n: auto``
-    may have raised them), so the figures draw what was solved."""
-    if not q:
-        return scenario
-    def solved(e):
-        # the terms n: auto added (the same to every field of a spatial flexure), by the one
-        # refinement rule (with its quadrature nodes)
-        fields = sum(1 for k in e.n if k) if isinstance(e.n, tuple) else 1
-        return e.with_terms((len(q[e.name]) - e.nq) // e.stretches // fields)
+def n_auto_entry(runner, chain):
+    """``{"n_auto": {flexure: {field: value}}}``: each ``n: auto`` flexure of ``chain`` (the
+    one solved) whose fields differ from the scenario's (``runner.chain``), the fields
+    that do (``n``; a spatial flexure's Magnus ``steps``, which ``n: auto`` raises where
+    the pose integration is its floor; a planar flexure's ``quadrature_nodes``, null where
+    raised to its ``n``'s default); empty (no key) where none differs. The one record of
+    what was solved: :func:`as_solved` draws the figures from it."""
+    given = runner.chain
+    out = {}
+    for name in sorted(runner.auto_n):
+        was, now = given.element(name), chain.element(name)
+        changed = {f.name: _plain(getattr(now, f.name)) for f in dataclasses.fields(now)
+                   if getattr(now, f.name) != getattr(was, f.name)}
+        if changed:
+            out[name] = changed
+    return {"n_auto": out} if out else {}
 
-    chain = scenario.chain.with_elements(
-        lambda e: solved(e)
-        if is_smooth_curvature(e) and e.name in q
-        and len(q[e.name]) != e.nq else e)
-    return scenario if chain == scenario.chain else dataclasses.replace(scenario, chain=chain)
+
+def _plain(value):
+    return list(value) if isinstance(value, tuple) else value
+
+
+def as_solved(scenario, n_auto):
+    """``scenario`` with its chain's flexures as solved: each field an entry's ``n_auto``
+    (:func:`n_auto_entry`) records set on its flexure, so the figures draw exactly the
+    model ``n: auto`` ended with (its terms and, for a spatial flexure, its Magnus steps);
+    ``scenario`` itself without the record."""
+    if not n_auto:
+        return scenario
+
+    def solved(e):
+        fields = {k: tuple(v) if isinstance(getattr(e, k), tuple) else v
+                  for k, v in n_auto[e.name].items()}
+        return dataclasses.replace(e, **fields)
+
+    chain = scenario.chain.with_elements(lambda e: solved(e) if e.name in n_auto else e)
+    return dataclasses.replace(scenario, chain=chain)
 
 
 def accuracy_lines(accuracy, lu):

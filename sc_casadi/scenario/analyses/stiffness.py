@@ -9,7 +9,7 @@ from ..schema import STIFFNESS
 from ..text import matrix, number
 from .base import AnalysisKind, note_lines, register, state_word
 from .contact_stiffness import contact_stiffness_run, held_layout_lines
-from .equilibrium import as_solved
+from .equilibrium import as_solved, n_auto_entry
 
 __all__ = ["StiffnessKind", "EQUILIBRIUM_SUMMARY"]
 
@@ -33,7 +33,7 @@ class StiffnessKind(AnalysisKind):
         st = tangent_stiffness(eq, analysis.options["at"])
         entry = dict(st.as_dict())
         entry["type"] = "stiffness"
-        entry["equilibrium"] = summary
+        entry["equilibrium"] = summary | n_auto_entry(runner, eq.chain)
         if not eq.converged:
             entry["converged"] = False
             entry["message"] = "; ".join(m for m in (
@@ -80,7 +80,7 @@ class StiffnessKind(AnalysisKind):
                 f"{title} (region ends held)", scenario.units.get("length", "m"),
                 scenario.units.get("force", "N"), scenario.chain,
                 {c.flexure for c in scenario.contacts.values()})]
-        solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("q"))
+        solved = as_solved(scenario, (entry.get("equilibrium") or {}).get("n_auto"))
         return super().plots(solved, entry, title)
 
     def figure(self, scenario, entry, title):

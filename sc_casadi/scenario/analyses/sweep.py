@@ -28,7 +28,7 @@ from ..schema import SWEEP
 from ..text import number
 from .base import AnalysisKind, note_lines, register, state_word
 from .contact_sweep import contact_path_lines, contact_sweep
-from .equilibrium import as_solved
+from .equilibrium import as_solved, n_auto_entry
 
 __all__ = ["SweepKind"]
 
@@ -53,7 +53,9 @@ class SweepKind(AnalysisKind):
                               cases=len(factors),
                               formulation=runner.solver_kw.get("formulation", "auto"))
         if not reason:
-            return self._batch(runner, chain, o)
+            batch, entry = self._batch(runner, chain, o)
+            entry.update(n_auto_entry(runner, chain))
+            return batch, entry
         with _progress_bar(runner.progress, len(factors)) as progress:
             sw = sweep_equilibrium(chain, runner.loads, factors, initial=o["initial"],
                                    progress=progress, method=runner.solve_method,
@@ -75,6 +77,7 @@ class SweepKind(AnalysisKind):
         entry["solve_path"] = {"method": runner.solve_method.replace("auto", "single"),
                                "note": reason, "backend": None,
                                "fallback": []}
+        entry.update(n_auto_entry(runner, chain))
         return sw, entry
 
     def _batch(self, runner, chain, o):
@@ -146,14 +149,14 @@ class SweepKind(AnalysisKind):
             if not entry.get("contact_path"):
                 return []
             return [lambda: contact_sweep_figure(scenario, entry, title)]
+        scenario = as_solved(scenario, entry.get("n_auto"))
         makers = super().plots(scenario, entry, title)
         if makers and is_spatial(scenario.chain):
             makers.append(lambda: spatial_sweep_figure(scenario, entry, title))
         return makers
 
     def figure(self, scenario, entry, title):
-        cases = entry.get("cases") or [{}]
-        return sweep_figure(as_solved(scenario, cases[-1].get("q")), entry, title)
+        return sweep_figure(scenario, entry, title)
 
 
 def _path_lines(path):
