@@ -271,7 +271,10 @@ def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
                        max_stress=0.0):
     """The line of an estimate above its tolerance; ``flexures``: ``(name, n, tip position
     error[, relative stress error])`` of each smooth flexure, the one furthest off named in
-    the line (its tip against the mechanism's length, or its stress)."""
+    the line (its tip against the mechanism's length, or its stress). The stress error is
+    said relative to what it is divided by (:func:`peak_errors`): the flexure's peak or,
+    where the loads leave it nearly straight (its peak below ``LOAD_FLOOR`` of the stress
+    they would cause in it, :func:`load_curvatures`), that stress."""
     def off(f):
         return max(f[2] / length, f[3] if len(f) > 3 else 0.0)
 
@@ -279,8 +282,10 @@ def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
     which = f" (most from flexure {worst[0]!r}, n = {worst[1]})" if worst else ""
     return (f"truncation: the answer may be off by {max_position:.3g} in position "
             f"({max_position / length:.2g} of the mechanism's length), "
-            f"{math.degrees(max_angle):.3g} deg and {max_stress:.2g} of the peak stress"
-            f"{which}, above the tolerance {tolerance:g}: raise n, or give n: auto")
+            f"{math.degrees(max_angle):.3g} deg and {max_stress:.2g} in the peak stress, "
+            f"relative to the peak or, where the flexure is nearly straight, to the stress "
+            f"the loads would cause in it{which}, above the tolerance {tolerance:g}: raise "
+            f"n, or give n: auto")
 
 
 def peak_errors(coarse, fine, lengths, yardsticks=None):

@@ -172,7 +172,9 @@ def accuracy_lines(accuracy, lu):
         return []
     verdict = "within" if accuracy.get("within_tolerance") else "ABOVE"
     stress = accuracy.get("max_stress")
-    peak = f", peak stress within {number(stress, 2)} (relative)" if stress is not None else ""
+    # relative to the peak, or to the loads' stress where the floor applies (accuracy.py)
+    peak = (f", peak stress within {number(stress, 2)} (relative to the peak, or to the "
+            f"loads' stress in a nearly straight flexure)" if stress is not None else "")
     return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
             f"{number(accuracy.get('max_position'), 2)} {lu} and "
             f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}; {ESTIMATE_FACTOR:g} x "
@@ -252,9 +254,10 @@ def contact_entry(runner, res):
                 f"{est.get('max_position', float('nan')):.3g} and a contact boundary "
                 f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length), "
                 f"the angles {est.get('max_angle_deg', float('nan')):.3g} deg, the peak stress "
-                f"{est.get('max_stress', float('nan')):.3g} and a contact force "
-                f"{est.get('max_force', float('nan')):.3g} (relative) with n + 2 terms; "
-                "raise the flexures' n"]
+                f"{est.get('max_stress', float('nan')):.3g} (relative to the peak, or to the "
+                f"loads' stress in a nearly straight flexure) and a contact force "
+                f"{est.get('max_force', float('nan')):.3g} (relative to the largest) with "
+                "n + 2 terms; raise the flexures' n"]
     return entry
 
 
