@@ -43,11 +43,12 @@ __all__ = ["cached", "memoized", "clear_caches", "forget_structures", "cache_inf
            "cache_memory", "memory_budget", "MAX_ENTRIES", "DEFAULT_MEMORY_BUDGET",
            "MEASURES_MEMORY"]
 
-# Entries kept per kind: a design study touches a handful of structures; beyond this many
-# the least recently used is rebuilt on its next use.
+#: Entries kept per kind: a design study touches a handful of structures; beyond this many
+#: the least recently used is rebuilt on its next use.
 MAX_ENTRIES = 128
-# The most the cache keeps of every kind together, unless $SC_CASADI_CACHE_MEMORY says: an
-# n: auto study to 1e-8 on a spatial strip peaks near 3 GB with the structures it still uses.
+#: The most the cache keeps of every kind together (bytes), unless $SC_CASADI_CACHE_MEMORY
+#: says: an n: auto study to 1e-8 on a spatial strip peaks near 3 GB with the structures it
+#: still uses.
 DEFAULT_MEMORY_BUDGET = 4 * 2 ** 30
 # Dropping at least this much at once hands the allocator's free memory back (malloc_trim):
 # the freed graphs are small blocks that the allocator would otherwise keep.
