@@ -7,8 +7,9 @@ verified, stiffened and buckled sparse. Each formulation offers the same interfa
 :class:`~sc_casadi.solve.verify.Verification`), ``projection`` (the reduced Hessian
 :math:`K` with :math:`Z^T K Z` the stiffness on the allowed motions :math:`Z`),
 ``rest_pencil`` (:math:`K_0 + \lambda K_1` about rest, for buckling), ``potential``,
-``gradient``, ``model``, ``reactions``, ``newton_path`` (the compiled Newton fast path,
-:mod:`~sc_casadi.solve.newton`, where the formulation has one) and ``configuration``.
+``gradient``, ``model``, ``reactions``, ``weights`` (each coordinate's yardstick),
+``newton_path`` (the compiled Newton fast path, :mod:`~sc_casadi.solve.newton`, where the
+formulation has one) and ``configuration``.
 
 A formulation with a compiled Newton path is built from one compiled, stateless pair:
 
@@ -129,6 +130,12 @@ class Formulation(Protocol):
     def reactions(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float,
                   known: Known | None = None) -> dict:
         """Per constraint, the force it applies at ``q`` (empty without constraints)."""
+
+    def weights(self, q: np.ndarray, p: np.ndarray, lv: np.ndarray, scale: float):
+        """``(w, d, K_el diagonal)`` at ``q``: each coordinate's yardstick ``d``, the
+        verification's (:func:`~sc_casadi.solve.verify.coordinate_stiffness` of the load's
+        measure from its gradient and its Hessian diagonal), and ``w = sqrt(d / scale)``;
+        what a design divides its equilibrium rows by."""
 
 
 def is_long(chain):

@@ -136,15 +136,10 @@ class SparseEquilibriumProblem(CachedProblem):
         # Each coordinate's own stiffness (coordinate_stiffness): the energy is separable, so
         # its Hessian is diagonal and cheap; the load's measure is its gradient here (O(N)),
         # with the reduced load Hessian's diagonal added by _yardstick (O(N) too).
-        scale_sym = ca.SX.sym("scale")
         work = load_potential(loads, model, lv)
         k_el = ca.diag(ca.hessian(model.energy, model.q)[0])
         grad_work = ca.gradient(work, model.q) if nl else ca.SX(chain.nq, 1)
         gw = ca.fabs(grad_work)
-        d = coordinate_stiffness(k_el, gw)
-        self.weights = ca.Function("coordinate_weights", [model.q, p, lv, scale_sym],
-                                   [ca.sqrt(d / scale_sym), d, k_el],
-                                   ["q", "p", "loads", "scale"], ["w", "d", "K_el"])
         self.load_measure = ca.Function("load_measure", [model.q, p, lv], [k_el, gw],
                                         ["q", "p", "loads"], ["K_el", "g_load"])
         # grad V = grad U + grad W: the load's gradient is already built (reverse mode over
@@ -431,6 +426,20 @@ class SparseEquilibriumProblem(CachedProblem):
         """The compiled inertia count of the recursion (:func:`_inertia_kernel`), built
         when an unstable point first asks for its bands."""
         return _inertia_kernel(int(self._layout[0].max(initial=0)))
+
+    def weights(self, q, p, lv, scale):
+        """``(w, d, K_el diagonal)`` at ``q``, as the nested formulation's
+        ``coordinate_weights``: each coordinate's yardstick ``d`` (the exact one of
+        :meth:`_yardstick`, the load's measure from its gradient and its reduced Hessian
+        diagonal, O(N)) and ``w = sqrt(d / scale)``. Not the gradient's measure alone: at an
+        equilibrium a free pin's load gradient vanishes, so it would take the floor where its
+        load is all in the Hessian (P L for a free base pin). Where the Hessian is not finite,
+        the gradient's measure."""
+        d, k_el, _ = self._yardstick(q, p, lv, scale)
+        if d is None:
+            k_el, gw = (np.array(a).ravel() for a in self.load_measure(q, p, lv))
+            d = coordinate_stiffness(k_el, gw)
+        return np.sqrt(d / scale), d, k_el
 
     def _scaling(self, q, p, lv, scale):
         """``(d, K_el diagonal)`` for the solver's scaling and step box (not a verdict): the
