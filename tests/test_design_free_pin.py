@@ -15,18 +15,24 @@ References: the nested formulation's yardstick (an independent implementation: t
 Hessian of the load potential in the joint coordinates); the closed form P L cos(theta) of a
 free base pin under an axial tip force; the moment balance about a free base pin, M = P y_tip
 (exact for the discrete model too: the pin carries no moment); the column turned into
-tension, tip at -L.
+tension, tip at -L; the exact elastica of a cantilever under a tip force, shot with scipy
+(for a free pin that nothing loads, neutral at any angle: the design and the plain solver may
+leave it at different angles, which is not another branch).
 """
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from sc_casadi import (
     Chain,
     Flexure,
     Force,
+    Link,
     Moment,
     Pin,
     Point,
@@ -34,9 +40,11 @@ from sc_casadi import (
     optimize_design,
     solve_equilibrium,
 )
+from sc_casadi.analysis.design import driver as design_driver
 from sc_casadi.model.loads import load_values
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.solve.sparse import SparseEquilibriumProblem
+from sc_casadi.solve.verify import NEUTRAL_EVENT
 
 N, L, EI, P = 25, 1.0, 1.0, 1.0  # 25 elements after the pin: sparse (SPARSE_ABOVE = 24)
 
@@ -123,3 +131,55 @@ def test_design_of_a_compressed_long_column_on_a_free_pin_turns_it_into_tension_
     tip = res.resolved[0].points["tip"]
     np.testing.assert_allclose([tip.x, tip.y], [-L, 0.0], atol=1e-9 * L)
     assert abs(abs(float(res.resolved[0].q["free"][0])) - math.pi) < 1e-9
+
+
+def shot_tip_y(force, ei0):
+    """Tip height of the exact clamped cantilever (length L, the first L/N of bending
+    stiffness ei0, the rest EI) under a vertical tip force: x' = cos t, y' = sin t,
+    t' = m / EI(s), m' = -F cos t from the clamp, the root moment m(0) found by brentq so
+    that the tip carries none."""
+    def run(m0):
+        z = [0.0, 0.0, 0.0, m0]
+        for a, b, ei in ((0.0, L / N, ei0), (L / N, L, EI)):
+            z = solve_ivp(lambda s, y, ei=ei: [math.cos(y[2]), math.sin(y[2]), y[3] / ei,
+                                               -force * math.cos(y[2])],
+                          (a, b), z, rtol=1e-12, atol=1e-14).y[:, -1]
+        return z
+    return run(brentq(lambda m: run(m)[3], 0.0, 1.5 * force * L, xtol=1e-15))[1]
+
+
+@pytest.mark.slow
+def test_design_on_a_long_chain_with_an_unloaded_free_pin_is_verified_not_another_branch():
+    # (about 8 s; on the old branch test it failed: "loading from rest at the optimum
+    # reaches another branch (coordinates differ by 0.00133 rad)", the unloaded pin's angle)
+    # a free pin and a link after the tip that nothing loads: the pin is an equilibrium at
+    # any angle, the design neutral; the base flexure's EI for a tip height
+    flexures = [Flexure(f"f{i}", length=L / N, EI=EI, n=2) for i in range(N)]
+    chain = Chain([*flexures, Pin("free"), Link("arm", 0.1)],
+                  points={"tip": Point(f"f{N - 1}")})
+    force, y = 0.1, 0.035
+    res = optimize_design(chain, [Force("tip", (0.0, force))], {"elements.f0.EI": (0.5, 2.0)},
+                          [Target.equal("points.tip.y", y)])
+    assert res.converged and res.verified and res.status == "ok", res.message
+    again = res.resolved[0]
+    assert again.stable and NEUTRAL_EVENT in again.events
+    assert shot_tip_y(force, res.values["elements.f0.EI"]) == pytest.approx(y, rel=1e-6)
+
+
+def test_the_branch_test_forgives_an_unloaded_pins_angle_and_nothing_else():
+    # the re-solved cantilever with an unloaded free pin and link after its tip is neutral;
+    # the design's q turned at that pin costs no energy (gap 0), bent in the flexure it is
+    # another equilibrium and the whole offset counts
+    chain = Chain([Flexure("beam", length=L, EI=EI, n=4), Pin("free"), Link("arm", 0.1)],
+                  points={"tip": Point("beam")})
+    loads = [Force("tip", (0.0, 0.1))]
+    again = solve_equilibrium(chain, loads)
+    assert again.converged and again.stable and NEUTRAL_EVENT in again.events
+    problem, p, lv = problem_for(chain, loads), chain.parameters(), load_values(loads)
+    scale = chain.stiffness_scale()
+    for at, expected in ((chain.nq - 1, 0.0), (0, 0.3)):
+        q = np.asarray(again.q_vector, dtype=float).copy()
+        q[at] += 0.3
+        found = SimpleNamespace(energy=float(problem.potential(q, p, lv)[0]))
+        gap = design_driver._branch_gap(problem, q, again, p, lv, scale, found)
+        assert gap == pytest.approx(expected, abs=1e-9)

@@ -11,7 +11,8 @@ reported.
 (:func:`~sc_casadi.analysis.equilibrium.solve_equilibrium`: loading from rest, the branch the
 real device reaches) at the optimal values; the result is ``verified`` only if every case
 lands on the optimiser's equilibrium (coordinates within :data:`BRANCH_TOL`,
-:math:`\max_i |q_i^{rest} - q_i^*| \le \mathrm{BRANCH\_TOL}\,\max(1, \max_i |q_i^*|)`) and
+:math:`\max_i |q_i^{rest} - q_i^*| \le \mathrm{BRANCH\_TOL}\,\max(1, \max_i |q_i^*|)`, a
+motion along a neutral direction at the same energy not counted: :func:`_branch_gap`) and
 is stable, with the smallest eigenvalue of :math:`D^{-1/2} K D^{-1/2}` (reduced on a
 mechanism with closures) at least ``stability_margin``, and every target is met (within
 :data:`TARGET_RTOL` of its yardstick; a least-squares compromise is not); ``message`` names
@@ -31,6 +32,7 @@ from ...model.loads import check_loads, load_values, with_values
 from ...model.parameters import with_parameters
 from ...solve.formulation import problem_for
 from ...solve.path import Solved, equilibrium_result
+from ...solve.verify import neutral_margin
 from ..equilibrium import solve_equilibrium
 from .goals import (
     TINY,
@@ -413,6 +415,36 @@ def _history(hist, objscale):
                              ("dual_infeasibility", "inf_du", 1.0))})
 
 
+def _branch_gap(prob, q, again, p, v, scale, found):
+    r"""``max_i |q_i^rest - q_i^*|`` off the neutral directions of the re-solved point.
+
+    Where the re-solved equilibrium is neutral and both have the same energy, the part of
+    the gap along the null space of :math:`D^{-1/2} K D^{-1/2}` (the eigenvalues in the
+    neutral band, :func:`~sc_casadi.solve.verify.neutral_margin`) is a motion that costs no
+    energy, not another branch: a free pin that nothing loads (a pin after the tip with an
+    unloaded link) is an equilibrium at any angle, and the optimiser and the plain solver
+    leave it wherever their steps did. The gap is measured in the scaled coordinates
+    :math:`D^{1/2} \delta q` with that part removed, then unscaled. Without closures only
+    (with them the branch is checked coordinate by coordinate, as everywhere else)."""
+    delta = np.asarray(again.q_vector, dtype=float) - np.asarray(q, dtype=float)
+    if not delta.size:
+        return 0.0
+    gap = float(np.max(np.abs(delta)))
+    same_energy = abs(found.energy - again.energy) <= BRANCH_TOL * max(
+        abs(found.energy), abs(again.energy), abs(again.elastic_energy), TINY)
+    if gap == 0.0 or not (again.verification.neutral and same_energy):
+        return gap
+    k, z = prob.projection(again.q_vector, p, v, scale)
+    if z is not None or not np.all(np.isfinite(k)):
+        return gap
+    root = np.sqrt(np.asarray(prob.weights(again.q_vector, p, v, scale)[1],
+                              dtype=float).ravel())
+    mu, u = np.linalg.eigh(0.5 * (k + k.T) / root[:, None] / root[None, :])
+    null = u[:, neutral_margin(mu)]
+    scaled = root * delta
+    return float(np.max(np.abs((scaled - null @ (null.T @ scaled)) / root)))
+
+
 def _verify_cases(setup, solution, loads_opt, stability_margin):
     """Step 5: the optimiser's equilibrium of every case, and each case again from rest by
     the plain solver at the optimum: ``(equilibria, resolved, failures, stable)``, a case
@@ -433,7 +465,8 @@ def _verify_cases(setup, solution, loads_opt, stability_margin):
         again = solve_equilibrium(best, loads_opt[k])
         resolved_eq.append(again)
         stable = stable and again.converged and again.stable
-        gap = float(np.max(np.abs(again.q_vector - q))) if q.size else 0.0
+        gap = _branch_gap(prob, q, again, p_opt, v_opt[k], best_scale,
+                          equilibria[-1]) if again.converged else 0.0
         if not again.converged:
             bad.append(f"case {k}: the plain solver did not converge at the optimum "
                        f"({again.message})")
