@@ -39,6 +39,7 @@ from sc_casadi import (
     Target,
     optimize_design,
     solve_equilibrium,
+    solve_inverse,
 )
 from sc_casadi.analysis.design import driver as design_driver
 from sc_casadi.model.loads import load_values
@@ -183,3 +184,24 @@ def test_the_branch_test_forgives_an_unloaded_pins_angle_and_nothing_else():
         found = SimpleNamespace(energy=float(problem.potential(q, p, lv)[0]))
         gap = design_driver._branch_gap(problem, q, again, p, lv, scale, found)
         assert gap == pytest.approx(expected, abs=1e-9)
+
+
+@pytest.mark.parametrize("flexures", [2, pytest.param(N, marks=pytest.mark.slow)])
+def test_inverse_statics_on_a_free_pin_from_zero_loads_reaches_the_poses_verified(flexures):
+    # (the long chain about 10 s) every load starts at zero, so at the start nothing reaches
+    # the free pin: its row was weighted against the floor TINY (1e300) and IPOPT's
+    # restoration failed (loads.1.value 5e-18); the rows are now weighed with each such
+    # load at its yardstick. The poses are those of fx = 3, M = 0.6; the pin carries no
+    # moment, so M = fx y at any answer
+    els = [Flexure(f"f{i}", length=L / flexures, EI=EI, n=3) for i in range(flexures)]
+    chain = Chain([Pin("free"), *els], points={"tip": Point(f"f{flexures - 1}")})
+    goal = solve_equilibrium(chain, [Force("tip", (3.0, 0.0)),
+                                     Moment(f"f{flexures - 1}", 0.6)]).points["tip"]
+    res = solve_inverse(chain, [Force("tip", (0.0, 0.0)), Moment(f"f{flexures - 1}", 0.0)],
+                        {"loads.0.fx": (0.0, 20.0, 0.0), "loads.1.value": (-1.0, 1.0, 0.0)},
+                        {"points.tip.y": goal.y, "points.tip.x": goal.x})
+    assert res.converged and res.verified and res.reachable, res.message
+    fx, moment = res.values["loads.0.fx"], res.values["loads.1.value"]
+    assert moment == pytest.approx(fx * goal.y, rel=1e-8)
+    tip = res.resolved[0].points["tip"]
+    assert tip.x == pytest.approx(goal.x, rel=1e-6) and tip.y == pytest.approx(goal.y, rel=1e-6)

@@ -292,7 +292,9 @@ def _start(setup, stability_margin):
         values[f"v{k}"] = load_values(c)
     x_design = starts / sd
     x0 = np.concatenate([x_design, np.zeros((nq + nc) * ncases), values["stress_xi"]])
-    *_, p_start, v_start = problem.evaluate(x0, problem.P.pack(values))
+    pvec = problem.P.pack(values)
+    *_, p_start, v_start = problem.evaluate(x0, pvec)
+    v_weigh = _weighing_loads(setup, starts, sd, x0, pvec, v_start)
     start_assembly = _rebuild(assembly, problem, p_start, _expanded(variables, starts))
     scale = start_assembly.stiffness_scale()
     nuscale = scale / start_assembly.characteristic_length()
@@ -306,7 +308,7 @@ def _start(setup, stability_margin):
                          f"({res.message}); the optimiser starts from it anyway")
         q = np.asarray(res.q_vector, dtype=float)
         qs.append(q)
-        weights = problem_for(start_assembly, loads_k).weights(q, p_start, v_start[k], scale)
+        weights = problem_for(start_assembly, loads_k).weights(q, p_start, v_weigh[k], scale)
         eqw.append(1.0 / np.array(weights[1], dtype=float).ravel())
         if nc:
             grad, jac = problem.case_functions[k].numeric(q, p_start, v_start[k])
@@ -316,6 +318,22 @@ def _start(setup, stability_margin):
     values.update({"eqw": np.concatenate(eqw) if eqw else np.zeros(0), "nuscale": nuscale})
     x0 = np.concatenate([x_design, *qs, *nus, values["stress_xi"]])
     return _Start(starts, sd, values, x0, initial, notes, scale)
+
+
+def _weighing_loads(setup, starts, sd, x0, pvec, v_start):
+    """Each case's load values the equilibrium rows' yardsticks are read at: the start's,
+    with every load variable that starts at zero at its yardstick (its largest finite bound,
+    else 1). At zero it gives the coordinates it loads no measure: a free pin that no load
+    reaches at the start would be weighted against the floor (``TINY``, or ``LOAD_FLOOR`` of
+    the largest load), and its row, once the optimiser raises the load, would ask for a
+    balance far below round-off."""
+    zero = np.array([s == 0.0 and all(kind == "v" for kind, _ in where)
+                     for (_, where, _), s in zip(setup.resolved, starts)], dtype=bool)
+    if not zero.any():
+        return v_start
+    x = x0.copy()
+    x[:zero.size] = np.where(zero, sd, starts) / sd
+    return setup.problem.evaluate(x, pvec)[6]
 
 
 def _stress_section(e):
