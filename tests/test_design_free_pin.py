@@ -18,6 +18,9 @@ free base pin under an axial tip force; the moment balance about a free base pin
 tension, tip at -L; the exact elastica of a cantilever under a tip force, shot with scipy
 (for a free pin that nothing loads, neutral at any angle: the design and the plain solver may
 leave it at different angles, which is not another branch).
+
+Inverse statics from zero loads: every load variable that starts at zero is read at its
+yardstick for the weights, since at zero nothing reaches the pin.
 """
 
 import math
