@@ -21,6 +21,7 @@ self weight in a random direction, bent from a little up to past 90 degrees and 
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -29,10 +30,10 @@ from scipy.optimize import root
 
 from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint, solve_equilibrium
 from sc_casadi.analysis.defaults import ESTIMATE_FACTOR
-from sc_casadi.analysis.spatial import rotation_angle, spatial_truncation
+from sc_casadi.analysis.spatial import rotation_angle, spatial_to_tolerance, spatial_truncation
 from sc_casadi.analysis.stiffness import tangent_stiffness
 from sc_casadi.model.se3 import quaternion
-from sc_casadi.model.spatial import torsion_stress_factor
+from sc_casadi.model.spatial import SpatialLink, torsion_stress_factor
 from sc_casadi.model.spatial_loads import SpatialGravity, SpatialMoment
 from sc_casadi.reference.rod import axis_moment, integrate_rod, solve_rod
 
@@ -109,9 +110,10 @@ def test_spatial_verified_answer_is_within_its_tolerance_for_random_twisted_stri
     peaks = res.flexures["b"]
     true["peaks"] = max(abs(getattr(peaks, k) - v) / v
                         for k, v in _reference_peaks(f, ref).items())
+    solved = spatial_truncation(res)   # its numbers do not depend on the tolerance
+    assert solved.converged
     for tol in TOLERANCES:
-        est = spatial_truncation(res, tolerance=tol)
-        assert est.converged
+        est = replace(solved, tolerance=tol)
         estimate = {"position": est.max_position / length, "angle": est.max_angle,
                     "peaks": est.max_stress}
         for key, value in true.items():
@@ -222,3 +224,126 @@ def test_spatial_tangent_stiffness_6x6_is_the_finite_difference_of_the_rod_tip_p
             block, want = compliance[rows, cols], fd[rows, cols]
             assert np.max(np.abs(block - want)) <= 2e-6 * np.max(np.abs(want)), (rows, cols)
     assert np.allclose(compliance, compliance.T, rtol=0, atol=1e-12 * np.max(np.abs(compliance)))
+
+
+def _rz(t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rx(t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _chain_reference(flexures, dh, force, moment, weight, m0, num=2001):
+    """Two rods joined by a rigid Denavit-Hartenberg link, shot together on the base moment:
+    across the link the moment moves by the lever of the force beyond it, -(p_b - p_a) x n;
+    each rod's internal force its tip force and the self weight beyond it. Returns each
+    rod's ``(s, p, R, m)``."""
+    (f1, f2), (d, th, a, al) = flexures, dh
+    th, al = math.radians(th), math.radians(al)
+    link_r, link_p = _rz(th) @ _rx(al), np.array([a * math.cos(th), a * math.sin(th), d])
+    hat = [np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]]) * f.length
+           for f, u in ((f, np.asarray(f.rest_curvature)) for f in flexures)]
+    tip_moment = axis_moment(moment, expm(hat[0]) @ link_r @ expm(hat[1]))
+    scale = np.linalg.norm(force) * (f1.length + f2.length) + np.linalg.norm(moment)
+    beyond = force + weight * f2.length
+
+    def run(m, num=2):
+        one = integrate_rod(f1.length, (f1.GJ, f1.EI_y, f1.EI_z), m * scale, beyond,
+                            f1.rest_curvature, num=num, distributed=weight)
+        pa, ra = one[1][:, -1], one[2][-1]
+        pb = pa + ra @ link_p
+        two = integrate_rod(f2.length, (f2.GJ, f2.EI_y, f2.EI_z),
+                            one[3][:, -1] - np.cross(pb - pa, beyond), force, f2.rest_curvature,
+                            base_rotation=ra @ link_r, base_position=pb, num=num,
+                            distributed=weight)
+        return one, two
+
+    def residual(m):
+        _, two = run(m)
+        return (two[3][:, -1] - tip_moment(two[2][-1])) / scale
+
+    sol = root(residual, np.asarray(m0) / scale, method="hybr", options={"xtol": 1e-15})
+    assert np.max(np.abs(residual(sol.x))) < 1e-11
+    return run(sol.x, num)
+
+
+@pytest.mark.slow   # (some 55 s: its n + 2 solve builds an IPOPT fallback, 20 s of it)
+def test_spatial_verified_answer_of_a_two_strip_dh_chain_is_within_its_tolerance():
+    # two different strips (sections 4 : 1 and 1 : 3, rest curvature and twist) joined by
+    # an oblique Denavit-Hartenberg link, a point along the first, loaded at the tip by an
+    # oblique force and moment and by their self weight: every point's pose and every peak
+    # of both strips against the rods shot together
+    f1 = SpatialFlexure.from_section("b1", 0.1, E=2e9, width=0.004, thickness=0.001, nu=0.3,
+                                     n=3, rest_curvature=(2.0, -3.0, 4.0), mass_per_length=1.0)
+    f2 = SpatialFlexure.from_section("b2", 0.08, E=1e9, width=0.001, thickness=0.003, nu=0.4,
+                                     n=3, rest_curvature=(-1.0, 5.0, 2.0), mass_per_length=1.0)
+    dh = (0.01, 35.0, 0.03, -60.0)
+    soft, total = f1.EI_z, 0.18
+    force = np.array((0.2, -0.6, 0.4)) * soft / total ** 2
+    moment = np.array((-0.1, 0.3, 0.2)) * soft / total
+    weight = np.array((0.0, 0.0, -1.5)) * soft / total ** 3
+    chain = SpatialChain([f1, SpatialLink("l", dh=dh), f2],
+                         points={"tip": SpatialPoint("b2"), "knee": SpatialPoint("b1"),
+                                 "along": SpatialPoint("b1", s=0.04)})
+    res = solve_equilibrium(chain, [SpatialForce("tip", tuple(force)),
+                                    SpatialMoment("tip", tuple(moment)),
+                                    SpatialGravity(tuple(weight))])
+    assert res.converged and res.stable
+    m0 = np.array((f1.GJ, f1.EI_y, f1.EI_z)) * (
+        f1.curvature_numeric(res.q["b1"], [0.0])[:, 0] - np.asarray(f1.rest_curvature))
+    one, two = _chain_reference((f1, f2), dh, force, moment, weight, m0)
+    k = int(np.argmin(np.abs(one[0] - 0.04)))
+    assert abs(one[0][k] - 0.04) < 1e-15
+    want = {"tip": (two[1][:, -1], two[2][-1]), "knee": (one[1][:, -1], one[2][-1]),
+            "along": (one[1][:, k], one[2][k])}
+    length = chain.characteristic_length()
+    true = {"position": max(np.linalg.norm(res.points[n].position - p) for n, (p, _) in
+                            want.items()) / length,
+            "angle": max(rotation_angle(res.points[n].rotation, r) for n, (_, r) in
+                         want.items())}
+    peaks = []
+    for f, rod in ((f1, one), (f2, two)):
+        u = np.array([np.asarray(f.rest_curvature) + rod[2][i].T @ rod[3][:, i]
+                      / np.array((f.GJ, f.EI_y, f.EI_z)) for i in range(len(rod[0]))]).T
+
+        class Rod:
+            pass
+        r = Rod()
+        r.u = u
+        peaks += [abs(getattr(res.flexures[f.name], key) - v) / v
+                  for key, v in _reference_peaks(f, r).items()]
+    true["peaks"] = max(peaks)
+    assert max(true.values()) > 1e-6    # (n = 3: a real truncation error to estimate)
+    solved = spatial_truncation(res)
+    assert solved.converged
+    for tol in TOLERANCES:
+        est = replace(solved, tolerance=tol)
+        estimate = {"position": est.max_position / length, "angle": est.max_angle,
+                    "peaks": est.max_stress}
+        for key, value in true.items():
+            assert value / ESTIMATE_FACTOR <= estimate[key] <= ESTIMATE_FACTOR * value, (
+                key, value, estimate[key])
+        if est.within_tolerance:
+            assert max(true.values()) <= tol, (tol, true)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [3, 6])
+def test_spatial_n_auto_answer_is_within_its_tolerance_for_random_twisted_strips(seed):
+    # n: auto at 1e-4 from n = 3 (it ends at n = 7: the peaks, not the tip, decide) says
+    # within_tolerance, and every reported number is, against the rod
+    f, force, moment, weight = _case(seed)
+    res, est = spatial_to_tolerance(_solve(f, force, moment, weight), tolerance=1e-4)
+    assert res.converged and est.within_tolerance
+    fine = res.chain.element("b")
+    assert max(fine.n) > 3
+    ref = _reference(fine, res, force, moment, weight)
+    tip = res.points["tip"]
+    assert np.linalg.norm(tip.position - ref.tip) / f.length <= 1e-4
+    assert rotation_angle(tip.rotation, ref.tip_rotation) <= 1e-4
+    peaks = res.flexures["b"]
+    worst = max(abs(getattr(peaks, k) - v) / v for k, v in _reference_peaks(fine, ref).items())
+    assert est.max_stress / ESTIMATE_FACTOR <= worst <= min(1e-4, ESTIMATE_FACTOR * est.max_stress)
