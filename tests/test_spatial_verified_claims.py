@@ -11,7 +11,9 @@ self weight in a random direction, bent from a little up to past 90 degrees and 
   true error of the tip position, the tip rotation and the worst peak (bending curvature,
   twist rate, normal, shear and equivalent stress, written out here from the reference's
   curvatures), so that an answer said to be within a tolerance is (checked at every
-  tolerance from 1e-2 to 1e-8).
+  tolerance from 1e-2 to 1e-8); the same for a two-strip Denavit-Hartenberg chain with a
+  point along a strip (the rods shot together across the link), and for ``n: auto`` at
+  1e-4 (both in the slow run).
 * The reported quaternion is the rod's rotation's, up to the sign every unit quaternion
   carries, to half the rotation's error, rolled up to a half turn (where ``w`` changes
   sign).
