@@ -425,6 +425,7 @@ def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
         chains[cname] = _wrap(doc, cpath, lambda e=elements, k=kw: space.chain(e, **k))
     springs, constraints, used = {}, {}, set()
     subjects = _point_paths(points)
+    body, frame_body = _bodies(per_chain, mounts, points)
     # Springs and closures join two points ('between'), a contact holds one ('point') or a
     # whole flexure ('flexure': a contact along it, _strip_contacts).
     for key, kind, into in (("springs", "spring", springs),
@@ -443,6 +444,8 @@ def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
                 if pname not in points:
                     errors.append(doc.error(where, _unknown("point", pname, sorted(points))))
                     good = False
+            if good and "between" in spec:
+                good = _check_two_bodies(kind, spec["between"], body, path, doc, errors)
             if name in used:
                 errors.append(doc.error(path, f"the name {name!r} is used by another spring, "
                                         "closure or contact; give each its own name"))
@@ -455,12 +458,58 @@ def _mechanism(model, per_chain, points, frames, base, space, doc, errors):
                 surface = _surface(spec, path, frames, space, doc, errors)
                 if surface is None:
                     continue
+                if body[spec["point"]] == frame_body.get(surface.frame, surface.frame):
+                    errors.append(doc.error(path + ("point",), (
+                        f"point {spec['point']!r} is on the body the surface is fixed in "
+                        f"(frame {surface.frame!r}, no joint between them), so its gap never "
+                        f"changes; fix the surface in another frame (frame: base for the "
+                        f"ground) or name a point on a moving body")))
+                    continue
                 kw["surface"] = surface
             into[name] = _wrap(doc, path, lambda k=kw, m=make: m(**k))
     raise_all(errors)
     return _wrap(doc, ("model",), lambda: space.mechanism(
         chains, mounts=mounts, points=points, springs=springs, constraints=constraints,
         base=base), subjects)
+
+
+def _bodies(per_chain, mounts, points):
+    """``({point name: its body}, {frame name: its body})``: a body is the frame of the
+    nearest joint (a flexure, a pin) at or before the point's frame, ``"base"`` for the
+    ground (links carry no coordinates: a point on a link is on the body of the joint before
+    it); a point along a flexure (``s``) is on its own section, ``(flexure, s)``."""
+    of = {"base": "base"}
+    for cname, _, spec, elements in per_chain:
+        if spec is not None:
+            of[cname] = of.get(mounts.get(cname, "base"), mounts.get(cname, "base"))
+        prox = "base" if spec is None else cname
+        for e in elements:
+            of[e.name] = e.name if e.nq > 0 else of.get(prox, prox)
+            prox = e.name
+    return {name: (pt.frame, float(pt.s)) if getattr(pt, "s", None) is not None
+            else of.get(pt.frame, pt.frame) for name, pt in points.items()}, of
+
+
+def _check_two_bodies(kind, between, body, path, doc, errors):
+    """Whether a spring's or closure's two points are on two bodies (else an error noted):
+    on one rigid body their distance and relative orientation never change, so a closure
+    holds already or can never hold, and a spring adds a constant."""
+    a, b = between
+    if a == b:
+        errors.append(doc.error(path + ("between",), (
+            f"the {kind} joins point {a!r} to itself; name two different points, on two "
+            f"bodies")))
+        return False
+    if body[a] != body[b]:
+        return True
+    on = repr(body[a]) if isinstance(body[a], str) else f"{body[a][0]!r} at s = {body[a][1]:g}"
+    what = ("holds already or can never hold" if kind == "closure" else
+            "keeps its length, a constant energy")
+    errors.append(doc.error(path + ("between",), (
+        f"points {a!r} and {b!r} are on one rigid body (that of {on}: no joint between "
+        f"them), so the {kind} {what}; join points on two bodies that a flexure or a pin "
+        f"lets move relative to each other")))
+    return False
 
 
 def _surface(spec, path, frames, space, doc, errors):

@@ -78,8 +78,9 @@ def did_you_mean(key, allowed):
     return close[0] if close else None
 
 
-def _schema_error(err, doc):
-    """A :class:`ScenarioError` (and a sort priority) for one jsonschema error."""
+def _schema_error(err, doc, space="planar"):
+    """A :class:`ScenarioError` (and a sort priority) for one jsonschema error of a file
+    validated as ``space`` ('planar' or 'spatial')."""
     path = tuple(err.absolute_path)
     inst, schema, kind = err.instance, err.schema, err.validator
     desc = _first_sentence(schema.get("description", ""))
@@ -93,9 +94,17 @@ def _schema_error(err, doc):
         guess = did_you_mean(str(key), allowed)
         hint = f"; did you mean {guess!r}?" if guess else ""
         renamed = schema.get("x-renamed", {}).get(key)
+        other = _other_space_key(err, key, space)
         if renamed:
             msg = (f"{key!r} is not a key here: write {renamed}: instead (allowed keys here: "
                    f"{', '.join(allowed)})")
+        elif other:
+            fix = schema.get("x-other-space", {}).get(key) or (
+                "write space: spatial under model to use the spatial format"
+                if other == "spatial" else "remove it")
+            msg = (f"{key!r} is a key of the {other} format, not of this "
+                   f"{'planar' if other == 'spatial' else 'spatial'} model: {fix} (allowed "
+                   f"keys here: {', '.join(allowed)})")
         elif item:
             article = "an" if item[0] in "aeiou" else "a"
             msg = (f"unknown {item} kind {key!r}{hint}; {article} {item} item is one of "
@@ -196,6 +205,26 @@ def _schema_error(err, doc):
     return doc.error(path, f"{err.message}{what}"), 4
 
 
+def _other_space_key(err, key, space):
+    """The other space ('planar' or 'spatial') if ``key``, unknown where ``err`` found it,
+    is a key of the other space's format at the same place of its schema (a planar
+    flexure's EI in a spatial flexure, a spatial base's rpy_deg in a planar base); else
+    None."""
+    for other, root in _SCHEMAS.items():
+        if other == space:
+            continue
+        node = root
+        for part in list(err.absolute_schema_path)[:-1]:
+            node = node.get(part) if isinstance(node, Mapping) else (
+                node[part] if isinstance(node, list) and isinstance(part, int)
+                and part < len(node) else None)
+            if node is None:
+                break
+        if isinstance(node, Mapping) and key in (node.get("properties") or {}):
+            return other
+    return None
+
+
 def _is_scenario_name(path):
     """The scenario's or a variant's name (both name files and folders)."""
     return path == ("name",) or (len(path) == 3 and path[0] == "variants" and path[2] == "name")
@@ -213,11 +242,55 @@ def _looks_numeric(text):
     return True
 
 
+_VALIDATORS = {"planar": _VALIDATOR, "spatial": _SPATIAL_VALIDATOR}
+_SCHEMAS = {"planar": SCENARIO_SCHEMA, "spatial": SPATIAL_SCENARIO_SCHEMA}
+
+
+def _space_error(data, doc, errors):
+    """The error of a file written in one space's format whose ``model.space`` says (or, left
+    out, defaults to) the other: it fails its own schema and is valid, or nearly, in the
+    other's. Every key would be reported as wrong (a spatial ``GJ`` as an unknown planar key,
+    a 3-vector as one item too many), so the space is named first, with the other space's
+    own errors (a typo ``spce: spatial``) riding along. None if the space is not the problem."""
+    model = data.get("model") if isinstance(data, Mapping) else None
+    if not isinstance(model, Mapping) or not errors:
+        return None
+    space = "spatial" if is_spatial(data) else "planar"
+    other = "planar" if space == "spatial" else "spatial"
+    alt = dict(data, model=dict(model, space=other))
+    both = [_schema_error(e, doc, other)[0] for e in _VALIDATORS[other].iter_errors(alt)]
+    mine = [_schema_error(e, doc, space)[0] for e in errors]
+    shared = {e.path for e in mine}
+    if any(e.path not in shared for e in both):  # not only the space: each error where it is
+        return None
+    mine = [e for e in mine if e.path not in {o.path for o in both}]
+    if not mine:
+        return None
+    first = min(mine, key=lambda e: (e.line or 0, -len(e.path)))
+    where, line = first.path or "the file", first.line
+    given = (f"model.space is {describe(model['space'])}" if "space" in model
+             else f"model.space is not given (default {space})")
+    fix = ("write space: spatial under model" if other == "spatial" else
+           "write space: planar under model (or leave it out), or give the spatial format's "
+           "three-component vectors and keys")
+    head = doc.error(("model", "space") if "space" in model else ("model",), (
+        f"this model is written in the {other} format but {given}, so every {other} key is "
+        f"read as a {space} one (the first at {where}, line {line}); {fix}"))
+    head.priority = -1
+    return [head] + both
+
+
 def validate_schema(data, doc):
     found = []
-    validator = _SPATIAL_VALIDATOR if is_spatial(data) else _VALIDATOR
-    for err in validator.iter_errors(data):
-        found.append(_schema_error(err, doc))
+    space = "spatial" if is_spatial(data) else "planar"
+    errors = list(_VALIDATORS[space].iter_errors(data))
+    wrong_space = _space_error(data, doc, errors)
+    if wrong_space:
+        head, *rest = wrong_space
+        head.more = rest
+        raise head
+    for err in errors:
+        found.append(_schema_error(err, doc, space))
     if not found:
         return
     # One message per key path: the most specific kind of problem first.

@@ -55,6 +55,8 @@ __all__ = [
     "MAX_ELEMENTS",
     "MAX_POINTS",
     "MAX_PATH_POINTS",
+    "MIN_TOLERANCE",
+    "tolerance_schema",
     "core_default",
     "default",
     "iter_keys",
@@ -157,6 +159,19 @@ def _factor(description, **kw):
 def _positive_factor(description, **kw):
     return {"type": "number", "exclusiveMinimum": 0, "maximum": MAGNITUDE,
             "description": description, **kw}
+
+
+#: The smallest accuracy tolerance a file may ask for: below it the answers at n and n + 2
+#: terms differ by round-off and the pose integration's floor, not by truncation, so no n
+#: meets it (n: auto would add terms to the limit and report it missed).
+MIN_TOLERANCE = 1e-12
+
+
+def tolerance_schema(description, **kw):
+    """The schema of an accuracy tolerance (>= :data:`MIN_TOLERANCE`, at most 1)."""
+    return {"type": "number", "minimum": MIN_TOLERANCE, "maximum": 1,
+            "description": f"{description} From {MIN_TOLERANCE:g} (below it the estimate is "
+                           f"round-off) to 1.", **kw}
 
 
 def _integer(description, lo, hi, **kw):
@@ -263,7 +278,7 @@ FLEXURE = _object(
                 f"it has n terms per stretch. Default {_FLEXURE_N}. Used by model "
                 f"smooth_curvature only."),
         },
-        "tolerance": _positive(
+        "tolerance": tolerance_schema(
             f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
             f"flexure's tip position as a fraction of its length, of its tip angle in "
             f"rad and of its peak stress (relative), and of every point, as a fraction of "
@@ -410,7 +425,9 @@ BRANCH = _object(
 )
 
 BETWEEN = {"type": "array", "items": {"type": "string"}, "minItems": 2, "maxItems": 2,
-            "description": "The two point names it joins [a, b]. Required."}
+            "description": "The two point names it joins [a, b], on two bodies that a flexure "
+                           "or a pin lets move relative to each other (two points of one "
+                           "rigid body are refused: their distance never changes). Required."}
 
 SPRING = _object(
     "A linear spring between two points, U = stiffness * (distance - rest_length)^2 / 2; "
@@ -1025,7 +1042,7 @@ SCENARIO_SCHEMA = {
             {
                 "estimate": {"type": "boolean", "default": True,
                              "description": "Compute the estimate. Default true."},
-                "tolerance": _positive(
+                "tolerance": tolerance_schema(
                     f"The estimate's tolerance [dimensionless]: positions as a fraction of "
                     f"the mechanism's length, angles in rad, peak stresses relative; within "
                     f"it when twice each estimate is. Default {DEFAULT_TOLERANCE:g}.",

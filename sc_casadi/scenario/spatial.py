@@ -42,6 +42,7 @@ from .schema import (
     SPRING,
     TENDON,
     core_default,
+    tolerance_schema,
 )
 from .schema import name_schema as _name
 from .schema import number_schema as _number
@@ -125,7 +126,7 @@ SPATIAL_FLEXURE = _object(
                             f"accuracy entry says so. A flexure split at points along it "
                             f"has these terms per stretch."),
         },
-        "tolerance": _positive(
+        "tolerance": tolerance_schema(
             f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
             f"flexure's tip position as a fraction of its length and of its tip angle in "
             f"rad, and of every point's as a fraction of the mechanism's length, each with "
@@ -159,7 +160,18 @@ SPATIAL_FLEXURE = _object(
          "not": {"anyOf": [{"required": [k]} for k in ("EI_y", "EI_z", "GJ")]}},
     ],
     **{"x-oneOf-message": "give the stiffness either as EI_y, EI_z and GJ, or as E with "
-                          "width, thickness and one of G or nu (not both ways)"},
+                          "width, thickness and one of G or nu (not both ways)",
+       # A planar flexure's keys in a spatial one: what to write instead (messages.py).
+       "x-other-space": {
+           "EI": "give EI_z (the planar EI, bending in the local x-y plane) with EI_y and "
+                 "GJ, or the rectangle: E, width, thickness and G or nu",
+           "c": "a spatial flexure's stress comes from its rectangle (E, width, thickness "
+                "and G or nu): give those instead of EI_y, EI_z and GJ",
+           "model": "a spatial flexure is always a smooth-curvature one; remove it",
+           "segments": "a spatial flexure is always a smooth-curvature one (n terms per "
+                       "field); remove it",
+           "quadrature_nodes": "a spatial flexure's pose is integrated in Magnus steps: "
+                               "give steps instead, or remove it"}},
 )
 
 SPATIAL_LINK = _object(
@@ -180,7 +192,11 @@ SPATIAL_LINK = _object(
     },
     oneOf=[{"required": ["length"], "not": {"required": ["dh"]}},
            {"required": ["dh"], "not": {"required": ["length"]}}],
-    **{"x-oneOf-message": "give the link either a length or dh parameters (one of them)"},
+    **{"x-oneOf-message": "give the link either a length or dh parameters (one of them)",
+       "x-other-space": {"angle_deg": "a spatial link's end frame is placed by its dh "
+                                      "parameters: write dh: {a: the length, theta_deg: "
+                                      "the turn about z before it} or turn the next "
+                                      "link's dh theta_deg"}},
 )
 
 SPATIAL_PIN = _object(
@@ -224,6 +240,8 @@ SPATIAL_BASE = _object(
                         "R = Rz(yaw) Ry(pitch) Rx(roll). Default [0, 0, 0].",
                         default=[0, 0, 0]),
     },
+    **{"x-other-space": {"angle_deg": "write the turn about z as the yaw, rpy_deg: [0, 0, "
+                                      "angle]"}},
 )
 
 _SPATIAL_CHAIN = {"type": "array", "minItems": 1, "items": SPATIAL_ELEMENT,
@@ -258,6 +276,9 @@ SPATIAL_CLOSURE = _planar(
               "mechanism (normalised; not zero). Default [0, 0, 1].", default=[0, 0, 1]),
 )
 del SPATIAL_CLOSURE["properties"]["angle_deg"]  # the kept orientation is the unloaded one
+SPATIAL_CLOSURE["x-other-space"] = {
+    "angle_deg": "a spatial weld keeps the orientation the two frames have in the unloaded "
+                 "mechanism; remove it"}
 
 SPATIAL_PLANE = _planar(
     HALF_PLANE, "A rigid half-space (a wall, a floor, a stop): the point stays on the side "
