@@ -371,7 +371,7 @@ model:
   closures:
     - {name: k, between: [q, r], kind: weld, angle_deg: 15.0}
   contacts:
-    - {name: disc, point: r, circle: {center: [5.0, 5.0], radius: 0.5, frame: a}}
+    - {name: disc, point: r, circle: {center: [5.0, 5.0], radius: 0.5, frame: c}}
     - {name: wall, point: q, half_plane: {through: [0.0, -5.0], normal: [0.0, 1.0], frame: b}}
     - {name: block, flexure: c, stations: 12,
        polygon: {vertices: [[5.0, 5.0], [6.0, 5.0], [6.0, 6.0]], frame: arm}}

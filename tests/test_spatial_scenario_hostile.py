@@ -196,3 +196,13 @@ def test_the_cli_exits_2_with_the_space_fix_and_no_traceback(tmp_path, capsys):
     assert main(["validate", str(f)]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and f"{f}:3: model: this model is written in the spatial" in err
+
+
+@pytest.mark.parametrize("old, new, path, guess", [
+    ("{at: upper_tip, value", "{ta: upper_tip, value", "loads[0].force.ta", "at"),
+    ("{frame: base, at: [1.0", "{frame: base, ta: [1.0", "model.points.anchor.ta", "at"),
+    ("{name: arm, length: 0.1}", "{name: arm, hd: {a: 0.1}}", "model.chain[1].link.hd", "dh"),
+])
+def test_a_key_typed_with_two_letters_swapped_gets_its_did_you_mean(old, new, path, guess):
+    found = {e.path: e for e in errors_of(edited(STAGE, old, new))}
+    assert f"did you mean {guess!r}" in str(found[path]), str(found[path])

@@ -71,11 +71,21 @@ def did_you_mean(key, allowed):
     lower = {a.lower(): a for a in allowed}
     if key.lower() in lower:
         return lower[key.lower()]
+    swapped = [a for a in allowed if len(a) == len(key) and _one_swap(key.lower(), a.lower())]
+    if len(swapped) == 1:  # two neighbouring letters typed the other way round: 'ta' for 'at'
+        return swapped[0]
     starts = [a for a in allowed if key and a.lower().startswith(key.lower())]
     if len(starts) == 1:
         return starts[0]
     close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
     return close[0] if close else None
+
+
+def _one_swap(a, b):
+    """Whether ``b`` is ``a`` with two neighbouring characters exchanged."""
+    diff = [i for i in range(len(a)) if a[i] != b[i]]
+    return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] \
+        and a[diff[1]] == b[diff[0]]
 
 
 def _schema_error(err, doc, space="planar"):
