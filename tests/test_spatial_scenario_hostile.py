@@ -206,3 +206,23 @@ def test_the_cli_exits_2_with_the_space_fix_and_no_traceback(tmp_path, capsys):
 def test_a_key_typed_with_two_letters_swapped_gets_its_did_you_mean(old, new, path, guess):
     found = {e.path: e for e in errors_of(edited(STAGE, old, new))}
     assert f"did you mean {guess!r}" in str(found[path]), str(found[path])
+
+
+@pytest.mark.parametrize("kind", ["weld", "ball"])
+def test_a_pin_axis_given_to_a_weld_or_ball_closure_is_refused_not_ignored(kind):
+    found = {e.path: e for e in errors_of(edited(STAGE, "kind: weld}",
+                                                 f"kind: {kind}, axis: [1, 0, 0]}}"))}
+    assert "remove axis, or write kind: pin" in str(found["model.closures[0].axis"])
+    parse_scenario(edited(STAGE, "kind: weld}", "kind: pin, axis: [1, 0, 0]}"))
+
+
+def test_the_cli_prints_the_spatial_format_schema(capsys):
+    import json
+
+    from sc_casadi.scenario.spatial import SPATIAL_SCENARIO_SCHEMA
+
+    assert main(["schema", "spatial"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == json.loads(json.dumps(SPATIAL_SCENARIO_SCHEMA))
+    assert "EI_y" in printed["properties"]["model"]["properties"]["chain"]["items"][
+        "properties"]["flexure"]["properties"]

@@ -4,7 +4,7 @@
 
     sc-casadi run SCENARIO.yaml [--out DIR] [--no-plots] [--shapes] [--quiet]
     sc-casadi validate SCENARIO.yaml
-    sc-casadi schema {scenario,results}
+    sc-casadi schema {scenario,spatial,results}
     sc-casadi cache {info,clear}
     sc-casadi export SCENARIO.yaml --c DIR [--at POINT]
     sc-casadi --version
@@ -102,8 +102,10 @@ def build_parser():
         help="print the JSON Schema of scenario files or of results.json",
         description="Print a JSON Schema (Draft 2020-12), e.g. for editor completion.",
     )
-    sch.add_argument("which", choices=("scenario", "results"), nargs="?", default="scenario",
-                     help="which schema (default: scenario)")
+    sch.add_argument("which", choices=("scenario", "spatial", "results"), nargs="?",
+                     default="scenario",
+                     help="which schema: scenario (the planar format, the default), spatial "
+                          "(files with model: {space: spatial}) or results")
 
     cache = sub.add_parser(
         "cache",
@@ -347,6 +349,8 @@ def _cmd_schema(args):
     from ..scenario.schema import SCENARIO_SCHEMA
 
     schema = SCENARIO_SCHEMA if args.which == "scenario" else RESULTS_SCHEMA
+    if args.which == "spatial":
+        from ..scenario.spatial import SPATIAL_SCENARIO_SCHEMA as schema
     print(json.dumps(schema, indent=2))
     return EXIT_OK
 

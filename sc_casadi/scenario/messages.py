@@ -95,6 +95,10 @@ def _schema_error(err, doc, space="planar"):
     inst, schema, kind = err.instance, err.schema, err.validator
     desc = _first_sentence(schema.get("description", ""))
     what = f" ({desc})" if desc else ""
+    dependent = _dependent_key(err, _SCHEMAS[space])
+    if dependent is not None:  # a key that only some value of another key reads
+        fragment, key, where = dependent
+        return doc.error(where + (key,), fragment["x-dependent-message"][key]), 1
     if kind == "additionalProperties" and isinstance(inst, Mapping):
         allowed = list(schema.get("properties", {}))
         extras = [k for k in inst if k not in allowed]
@@ -215,6 +219,37 @@ def _schema_error(err, doc, space="planar"):
     return doc.error(path, f"{err.message}{what}"), 4
 
 
+def _dependent_key(err, root):
+    """``(fragment, key, key path of the mapping)`` of an error of a fragment's
+    ``dependentSchemas`` that has an ``x-dependent-message`` for that key; else None."""
+    schema_path = list(err.absolute_schema_path)
+    if "dependentSchemas" not in schema_path:
+        return None
+    at = schema_path.index("dependentSchemas")
+    key = schema_path[at + 1]
+    inner = schema_path[at + 2:]  # within the dependent schema: properties/<name>/... or not
+    fragment = _resolve(schema_path[:at], root)
+    if not isinstance(fragment, Mapping) or key not in fragment.get("x-dependent-message", {}):
+        return None
+    path = tuple(err.absolute_path)
+    where = path[:-1] if inner[:1] == ["properties"] else path
+    return fragment, key, where
+
+
+def _resolve(schema_path, root):
+    """The subschema at ``schema_path`` of the schema ``root``, None where it does not
+    lead."""
+    node = root
+    for part in schema_path:
+        if isinstance(node, Mapping):
+            node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+        else:
+            return None
+    return node
+
+
 def _other_space_key(err, key, space):
     """The other space ('planar' or 'spatial') if ``key``, unknown where ``err`` found it,
     is a key of the other space's format at the same place of its schema (a planar
@@ -223,13 +258,7 @@ def _other_space_key(err, key, space):
     for other, root in _SCHEMAS.items():
         if other == space:
             continue
-        node = root
-        for part in list(err.absolute_schema_path)[:-1]:
-            node = node.get(part) if isinstance(node, Mapping) else (
-                node[part] if isinstance(node, list) and isinstance(part, int)
-                and part < len(node) else None)
-            if node is None:
-                break
+        node = _resolve(list(err.absolute_schema_path)[:-1], root)
         if isinstance(node, Mapping) and key in (node.get("properties") or {}):
             return other
     return None

@@ -19,7 +19,9 @@ Units: the toolbox is unit-agnostic, any consistent set works. The descriptions 
 quantity (``[length]``, ``[force]``, ...) and the SI unit it is in when the scenario's
 ``units`` are the defaults (m, N).
 
-Export it with ``sc-casadi schema scenario`` (``sc-casadi schema results``: the results').
+Export it with ``sc-casadi schema scenario`` (``sc-casadi schema spatial``: the spatial
+format's, :data:`~sc_casadi.scenario.spatial.SPATIAL_SCENARIO_SCHEMA`; ``sc-casadi schema
+results``: the results').
 """
 
 import copy

@@ -276,6 +276,12 @@ SPATIAL_CLOSURE = _planar(
               "mechanism (normalised; not zero). Default [0, 0, 1].", default=[0, 0, 1]),
 )
 del SPATIAL_CLOSURE["properties"]["angle_deg"]  # the kept orientation is the unloaded one
+# A pin's axis only: given to a ball or weld it would be read by nothing (schema.py's
+# "x-dependent-message" words the error, messages.py).
+SPATIAL_CLOSURE["dependentSchemas"] = {"axis": {"properties": {"kind": {"enum": ["pin"]}}}}
+SPATIAL_CLOSURE["x-dependent-message"] = {
+    "axis": "axis is the joint axis of a pin closure; a ball or a weld has none (a ball turns "
+            "freely, a weld not at all): remove axis, or write kind: pin"}
 SPATIAL_CLOSURE["x-other-space"] = {
     "angle_deg": "a spatial weld keeps the orientation the two frames have in the unloaded "
                  "mechanism; remove it"}
