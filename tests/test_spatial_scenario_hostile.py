@@ -226,3 +226,25 @@ def test_the_cli_prints_the_spatial_format_schema(capsys):
     assert printed == json.loads(json.dumps(SPATIAL_SCENARIO_SCHEMA))
     assert "EI_y" in printed["properties"]["model"]["properties"]["chain"]["items"][
         "properties"]["flexure"]["properties"]
+
+
+KITCHEN = STAGE.replace("    - link: {name: arm, length: 0.1}\n",
+                        "    - link: {name: arm, length: 0.1}\n"
+                        "    - pin: {name: wrist, axis: [0, 0, 1], stiffness: 1.0}\n")
+
+
+@pytest.mark.parametrize("old, new, path", [
+    ("axis: [0, 0, 1], stiffness", "axis: [0, 0, 0], stiffness", "model.chain[2].pin.axis"),
+    ("kind: weld}", "kind: pin, axis: [0, 0, 0]}", "model.closures[0].axis"),
+    ("normal: [0, 0, 1]", "normal: [0, 0, 0]", "model.contacts[0].plane.normal"),
+])
+def test_a_zero_axis_or_normal_is_reported_at_its_own_key(old, new, path):
+    found = {e.path: e for e in errors_of(edited(KITCHEN, old, new))}
+    assert path in found and "zero" in str(found[path]), list(found)
+
+
+def test_a_spatial_flexure_with_every_field_at_zero_terms_is_refused_at_n():
+    found = {e.path: e for e in errors_of(edited(STAGE, "EI_z: 1.0, n: 2}\n    - link",
+                                                 "EI_z: 1.0, n: {twist: 0, y: 0, z: 0}}\n"
+                                                 "    - link"))}
+    assert "leaves the strip rigid" in str(found["model.chain[0].flexure.n"])

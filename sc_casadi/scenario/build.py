@@ -19,6 +19,7 @@ kinds (:mod:`sc_casadi.scenario.options`).
 """
 
 import numbers
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,7 +126,10 @@ def _element_desc(e):
 
 def _wrap(doc, path, make, subjects=None):
     """Call a core constructor; its errors become scenario errors at ``path``, or at the key
-    path of the item a :class:`ModelError` is about (``subjects``: ``(kind, name) -> path``)."""
+    path of the item a :class:`ModelError` is about (``subjects``: ``(kind, name) -> path``),
+    and at the item's key the message is about where the file gives it (the core words its
+    errors ``pin 'wrist': axis is zero``, ``base.rpy_deg needs ...``: reported at
+    ``....pin.axis``)."""
     try:
         return make()
     except ScenarioError:
@@ -134,7 +138,17 @@ def _wrap(doc, path, make, subjects=None):
         subject = getattr(exc, "subject", ())
         if subjects and subject[:2] in subjects:
             path = subjects[subject[:2]] + subject[2:]
+        else:
+            about = _ABOUT_KEY.match(str(exc))
+            if about and tuple(path) + (about.group(1),) in doc.lines:
+                path = tuple(path) + (about.group(1),)
         raise doc.error(path, str(exc)) from None
+
+
+# The key a core error is about: after its item's words ("pin 'wrist': axis ...", "closure
+# 'a'-'b': axis ...") or "base.", or quoted after the item's kind ("plane 'normal' is ...").
+_ABOUT_KEY = re.compile(r"^(?:[a-z_]+ '[^']*'(?:-'[^']*')?: |base\.|[a-z_]+ '(?=[a-z_]+' ))"
+                        r"([A-Za-z_][A-Za-z0-9_]*)(?![A-Za-z0-9_])")
 
 
 def build_scenario(data, doc):

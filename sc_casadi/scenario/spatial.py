@@ -113,6 +113,10 @@ SPATIAL_FLEXURE = _object(
                                    f"{MAX_TERMS} (0: that field stays at its rest value).")
                            for f in FIELDS},
             "additionalProperties": False, "minProperties": 1,
+            # per field: at least one field with a term (all 0 would leave the strip rigid)
+            "anyOf": [{"required": [f], "properties": {f: {"minimum": 1}}} for f in FIELDS],
+            "x-oneOf-message": "give at least one field a term: every field at 0 leaves "
+                               "the strip rigid (e.g. n: {twist: 2, y: 4, z: 4}, or a link)",
             "default": _N,
             "description": (f"Legendre terms per curvature field: one count for all three, "
                             f"or per field {{twist: 2, y: 4, z: 4}} (a field not given has "
