@@ -87,6 +87,7 @@ def test_a_spatial_file_whose_space_is_missing_or_wrong_is_told_to_write_space_s
     first = errors_of(edited(path.read_text(), *edit))[0]
     assert first.path in ("model", "model.space") and first.line is not None, first
     assert "written in the spatial format" in str(first) and "space: spatial" in str(first)
+    assert "(the first at model.space," not in str(first)  # a spatial key is named
 
 
 def test_a_misspelt_space_key_also_gets_its_did_you_mean():

@@ -302,7 +302,7 @@ def _space_error(data, doc, errors):
     shared = {e.path for e in mine}
     if any(e.path not in shared for e in both):  # not only the space: each error where it is
         return None
-    mine = [e for e in mine if e.path not in {o.path for o in both}]
+    mine = [e for e in mine if e.path not in {o.path for o in both} | {"model.space"}]
     if not mine:
         return None
     first = min(mine, key=lambda e: (e.line or 0, -len(e.path)))
