@@ -71,6 +71,9 @@ def did_you_mean(key, allowed):
     lower = {a.lower(): a for a in allowed}
     if key.lower() in lower:
         return lower[key.lower()]
+    swapped = [a for a in allowed if len(a) == len(key) and _one_swap(key.lower(), a.lower())]
+    if len(swapped) == 1:  # two neighbouring letters typed the other way round: 'ta' for 'at'
+        return swapped[0]
     starts = [a for a in allowed if key and a.lower().startswith(key.lower())]
     if len(starts) == 1:
         return starts[0]
@@ -78,12 +81,24 @@ def did_you_mean(key, allowed):
     return close[0] if close else None
 
 
-def _schema_error(err, doc):
-    """A :class:`ScenarioError` (and a sort priority) for one jsonschema error."""
+def _one_swap(a, b):
+    """Whether ``b`` is ``a`` with two neighbouring characters exchanged."""
+    diff = [i for i in range(len(a)) if a[i] != b[i]]
+    return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] \
+        and a[diff[1]] == b[diff[0]]
+
+
+def _schema_error(err, doc, space="planar"):
+    """A :class:`ScenarioError` (and a sort priority) for one jsonschema error of a file
+    validated as ``space`` ('planar' or 'spatial')."""
     path = tuple(err.absolute_path)
     inst, schema, kind = err.instance, err.schema, err.validator
     desc = _first_sentence(schema.get("description", ""))
     what = f" ({desc})" if desc else ""
+    dependent = _dependent_key(err, _SCHEMAS[space])
+    if dependent is not None:  # a key that only some value of another key reads
+        fragment, key, where = dependent
+        return doc.error(where + (key,), fragment["x-dependent-message"][key]), 1
     if kind == "additionalProperties" and isinstance(inst, Mapping):
         allowed = list(schema.get("properties", {}))
         extras = [k for k in inst if k not in allowed]
@@ -93,9 +108,17 @@ def _schema_error(err, doc):
         guess = did_you_mean(str(key), allowed)
         hint = f"; did you mean {guess!r}?" if guess else ""
         renamed = schema.get("x-renamed", {}).get(key)
+        other = _other_space_key(err, key, space)
         if renamed:
             msg = (f"{key!r} is not a key here: write {renamed}: instead (allowed keys here: "
                    f"{', '.join(allowed)})")
+        elif other:
+            fix = schema.get("x-other-space", {}).get(key) or (
+                "write space: spatial under model to use the spatial format"
+                if other == "spatial" else "remove it")
+            msg = (f"{key!r} is a key of the {other} format, not of this "
+                   f"{'planar' if other == 'spatial' else 'spatial'} model: {fix} (allowed "
+                   f"keys here: {', '.join(allowed)})")
         elif item:
             article = "an" if item[0] in "aeiou" else "a"
             msg = (f"unknown {item} kind {key!r}{hint}; {article} {item} item is one of "
@@ -196,6 +219,51 @@ def _schema_error(err, doc):
     return doc.error(path, f"{err.message}{what}"), 4
 
 
+def _dependent_key(err, root):
+    """``(fragment, key, key path of the mapping)`` of an error of a fragment's
+    ``dependentSchemas`` that has an ``x-dependent-message`` for that key; else None."""
+    schema_path = list(err.absolute_schema_path)
+    if "dependentSchemas" not in schema_path:
+        return None
+    at = schema_path.index("dependentSchemas")
+    key = schema_path[at + 1]
+    inner = schema_path[at + 2:]  # within the dependent schema: properties/<name>/... or not
+    fragment = _resolve(schema_path[:at], root)
+    if not isinstance(fragment, Mapping) or key not in fragment.get("x-dependent-message", {}):
+        return None
+    path = tuple(err.absolute_path)
+    where = path[:-1] if inner[:1] == ["properties"] else path
+    return fragment, key, where
+
+
+def _resolve(schema_path, root):
+    """The subschema at ``schema_path`` of the schema ``root``, None where it does not
+    lead."""
+    node = root
+    for part in schema_path:
+        if isinstance(node, Mapping):
+            node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+        else:
+            return None
+    return node
+
+
+def _other_space_key(err, key, space):
+    """The other space ('planar' or 'spatial') if ``key``, unknown where ``err`` found it,
+    is a key of the other space's format at the same place of its schema (a planar
+    flexure's EI in a spatial flexure, a spatial base's rpy_deg in a planar base); else
+    None."""
+    for other, root in _SCHEMAS.items():
+        if other == space:
+            continue
+        node = _resolve(list(err.absolute_schema_path)[:-1], root)
+        if isinstance(node, Mapping) and key in (node.get("properties") or {}):
+            return other
+    return None
+
+
 def _is_scenario_name(path):
     """The scenario's or a variant's name (both name files and folders)."""
     return path == ("name",) or (len(path) == 3 and path[0] == "variants" and path[2] == "name")
@@ -213,11 +281,55 @@ def _looks_numeric(text):
     return True
 
 
+_VALIDATORS = {"planar": _VALIDATOR, "spatial": _SPATIAL_VALIDATOR}
+_SCHEMAS = {"planar": SCENARIO_SCHEMA, "spatial": SPATIAL_SCENARIO_SCHEMA}
+
+
+def _space_error(data, doc, errors):
+    """The error of a file written in one space's format whose ``model.space`` says (or, left
+    out, defaults to) the other: it fails its own schema and is valid, or nearly, in the
+    other's. Every key would be reported as wrong (a spatial ``GJ`` as an unknown planar key,
+    a 3-vector as one item too many), so the space is named first, with the other space's
+    own errors (a typo ``spce: spatial``) riding along. None if the space is not the problem."""
+    model = data.get("model") if isinstance(data, Mapping) else None
+    if not isinstance(model, Mapping) or not errors:
+        return None
+    space = "spatial" if is_spatial(data) else "planar"
+    other = "planar" if space == "spatial" else "spatial"
+    alt = dict(data, model=dict(model, space=other))
+    both = [_schema_error(e, doc, other)[0] for e in _VALIDATORS[other].iter_errors(alt)]
+    mine = [_schema_error(e, doc, space)[0] for e in errors]
+    shared = {e.path for e in mine}
+    if any(e.path not in shared for e in both):  # not only the space: each error where it is
+        return None
+    mine = [e for e in mine if e.path not in {o.path for o in both} | {"model.space"}]
+    if not mine:
+        return None
+    first = min(mine, key=lambda e: (e.line or 0, -len(e.path)))
+    where, line = first.path or "the file", first.line
+    given = (f"model.space is {describe(model['space'])}" if "space" in model
+             else f"model.space is not given (default {space})")
+    fix = ("write space: spatial under model" if other == "spatial" else
+           "write space: planar under model (or leave it out), or give the spatial format's "
+           "three-component vectors and keys")
+    head = doc.error(("model", "space") if "space" in model else ("model",), (
+        f"this model is written in the {other} format but {given}, so every {other} key is "
+        f"read as a {space} one (the first at {where}, line {line}); {fix}"))
+    head.priority = -1
+    return [head] + both
+
+
 def validate_schema(data, doc):
     found = []
-    validator = _SPATIAL_VALIDATOR if is_spatial(data) else _VALIDATOR
-    for err in validator.iter_errors(data):
-        found.append(_schema_error(err, doc))
+    space = "spatial" if is_spatial(data) else "planar"
+    errors = list(_VALIDATORS[space].iter_errors(data))
+    wrong_space = _space_error(data, doc, errors)
+    if wrong_space:
+        head, *rest = wrong_space
+        head.more = rest
+        raise head
+    for err in errors:
+        found.append(_schema_error(err, doc, space))
     if not found:
         return
     # One message per key path: the most specific kind of problem first.
