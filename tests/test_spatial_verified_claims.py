@@ -100,6 +100,27 @@ SEEDS = (1, 3, 6, pytest.param(13, marks=pytest.mark.slow),
          pytest.param(14, marks=pytest.mark.slow))
 
 
+def check_verdict(res, true, length):
+    """The estimate of ``res`` against its ``true`` errors (position / length, angle in
+    rad, worst relative peak), at every tolerance of TOLERANCES (its numbers do not depend
+    on the tolerance): neither optimistic nor pessimistic by more than its factor; where it
+    says within the tolerance, every true error within it, and where not, one above a
+    factor squared below it."""
+    solved = spatial_truncation(res)
+    assert solved.converged
+    for tol in TOLERANCES:
+        est = replace(solved, tolerance=tol)
+        estimate = {"position": est.max_position / length, "angle": est.max_angle,
+                    "peaks": est.max_stress}
+        for key, value in true.items():
+            assert value / ESTIMATE_FACTOR <= estimate[key] <= ESTIMATE_FACTOR * value, (
+                key, value, estimate[key])
+        if est.within_tolerance:   # verified: every reported number within the tolerance
+            assert max(true.values()) <= tol, (tol, true)
+        else:
+            assert max(true.values()) > tol / ESTIMATE_FACTOR ** 2, (tol, true)
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_spatial_verified_answer_is_within_its_tolerance_for_random_twisted_strips(seed):
     f, force, moment, weight = _case(seed)
@@ -112,20 +133,7 @@ def test_spatial_verified_answer_is_within_its_tolerance_for_random_twisted_stri
     peaks = res.flexures["b"]
     true["peaks"] = max(abs(getattr(peaks, k) - v) / v
                         for k, v in _reference_peaks(f, ref).items())
-    solved = spatial_truncation(res)   # its numbers do not depend on the tolerance
-    assert solved.converged
-    for tol in TOLERANCES:
-        est = replace(solved, tolerance=tol)
-        estimate = {"position": est.max_position / length, "angle": est.max_angle,
-                    "peaks": est.max_stress}
-        for key, value in true.items():
-            # the estimate is neither optimistic nor pessimistic by more than its factor
-            assert value / ESTIMATE_FACTOR <= estimate[key] <= ESTIMATE_FACTOR * value, (
-                key, value, estimate[key])
-        if est.within_tolerance:   # verified: every reported number within the tolerance
-            assert max(true.values()) <= tol, (tol, true)
-        else:
-            assert max(true.values()) > tol / ESTIMATE_FACTOR ** 2, (tol, true)
+    check_verdict(res, true, length)
 
 
 def _quaternion_error(qa, qb):
@@ -319,17 +327,7 @@ def test_spatial_verified_answer_of_a_two_strip_dh_chain_is_within_its_tolerance
                   for key, v in _reference_peaks(f, r).items()]
     true["peaks"] = max(peaks)
     assert max(true.values()) > 1e-6    # (n = 3: a real truncation error to estimate)
-    solved = spatial_truncation(res)
-    assert solved.converged
-    for tol in TOLERANCES:
-        est = replace(solved, tolerance=tol)
-        estimate = {"position": est.max_position / length, "angle": est.max_angle,
-                    "peaks": est.max_stress}
-        for key, value in true.items():
-            assert value / ESTIMATE_FACTOR <= estimate[key] <= ESTIMATE_FACTOR * value, (
-                key, value, estimate[key])
-        if est.within_tolerance:
-            assert max(true.values()) <= tol, (tol, true)
+    check_verdict(res, true, length)
 
 
 @pytest.mark.slow
