@@ -149,6 +149,10 @@ SITES = {
     # a design's requested stability margin as smooth NLP constraints; its verdict is each
     # case's solve (design.driver._verify_cases)
     ("sc_casadi.analysis.design.nlp", "DesignProblem._margin_rows", "ldl_pivots"): REPORTED,
+    # the branch test of a re-solved case: the gap along its neutral directions (the rule's
+    # band, on the scaled Hessian's spectrum) is a free motion, not another branch
+    ("sc_casadi.analysis.design.driver", "_branch_gap", "neutral_margin"): VERDICT,
+    ("sc_casadi.analysis.design.driver", "_branch_gap", "np.linalg.eigh"): REPORTED,
     # buckling about rest: the elastic pencil's free modes, roots, modes, inertia counts
     ("sc_casadi.analysis.buckling", "_Linear._finish", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.analysis.buckling", "_Linear._finish", "np.linalg.eigh"): REPORTED,
