@@ -76,6 +76,7 @@ Examples
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -94,6 +95,7 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "spatial_peak_errors", "spatial_yardsticks", "SPATIAL_CURVATURE_PEAKS",
            "SPATIAL_STRESS_PEAKS",
            "estimate_entries", "within_tolerance", "truncation_warning",
+           "COVERED_POSES", "pose_errors", "planar_pose_error", "largest_pose_errors",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
            "REFINE_BY", "PEAK_FLOOR", "LOAD_FLOOR", "load_curvatures", "ESTIMATE_FACTOR"]
 
@@ -204,9 +206,10 @@ class AccuracyEstimate(Outcome):
     ----------
     flexures : mapping of str to FlexureAccuracy
     points : mapping of str to PoseError
-        Every named point (every frame if there are none).
+        Every named point.
     max_position, max_angle : float
-        The largest of ``points`` [length], [rad].
+        The largest of ``points`` and ``frames`` [length], [rad]: every pose the
+        equilibrium reports (:data:`COVERED_POSES`).
     tolerance : float
         Positions as a fraction of ``length``, angles in rad, stresses relative.
     within_tolerance : bool
@@ -218,6 +221,9 @@ class AccuracyEstimate(Outcome):
         steps to).
     max_stress : float
         The largest relative error of a flexure's peak stress (``FlexureAccuracy.max_stress``).
+    frames : mapping of str to PoseError
+        Every element's distal frame (and the base): its own table, a point may share a
+        frame's name.
     """
 
     converged: bool
@@ -230,6 +236,7 @@ class AccuracyEstimate(Outcome):
     length: float
     refined: object = field(repr=False, default=None)
     max_stress: float = 0.0
+    frames: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def within_tolerance(self):
@@ -250,10 +257,53 @@ class AccuracyEstimate(Outcome):
         """The ``accuracy`` entry of results.json."""
         flexures = {k: (v.n, [v.tip.position], [v.tip.angle], [v.max_stress], [v.at_s])
                     for k, v in self.flexures.items()}
-        points = {k: ([v.position], [v.angle]) for k, v in self.points.items()}
+        points, frames = ({k: ([v.position], [v.angle]) for k, v in table.items()}
+                          for table in (self.points, self.frames))
         return estimate_entries([self.converged], [self.message], flexures, points,
                                 [self.max_position], [self.max_angle], self.tolerance,
-                                [self.length], [self.max_stress])[0]
+                                [self.length], [self.max_stress], frames)[0]
+
+
+#: The pose tables of an equilibrium a truncation estimate covers: every number the
+#: equilibrium reports of a pose (``max_position``, ``max_angle`` are over all of them).
+COVERED_POSES = ("points", "frames")
+
+
+def pose_errors(coarse, fine, error):
+    """The estimate's error of every pose it covers: ``coarse``, ``fine``: the ``n``- and
+    ``n + 2``-term answers (equilibria, or mappings), their ``{name: pose}`` tables of
+    :data:`COVERED_POSES` (the named points and every frame), ``error(a, b)``: ``(position
+    error, angle error)`` of two poses (numbers, or arrays of cases). Returns ``{table:
+    {name: PoseError}}``, the tables kept apart (a point may share a frame's name).
+
+    >>> pose_errors({"points": {"tip": 1.0}, "frames": {"beam": 2.0}},
+    ...             {"points": {"tip": 1.5}, "frames": {"beam": 1.0}},
+    ...             lambda a, b: (abs(a - b), 0.0))["frames"]
+    {'beam': PoseError(position=1.0, angle=0.0)}
+    """
+    def poses(answer, table):
+        return answer[table] if isinstance(answer, Mapping) else getattr(answer, table)
+
+    return {table: {n: PoseError(*error(p, poses(fine, table)[n]))
+                    for n, p in poses(coarse, table).items()} for table in COVERED_POSES}
+
+
+def planar_pose_error(a, b):
+    """``(position error, angle error)`` of two planar poses (``x``, ``y``, ``angle``:
+    numbers, or arrays of cases): :math:`|p_a - p_b|` and :math:`|\theta_a - \theta_b|`."""
+    pos, ang = np.hypot(a.x - b.x, a.y - b.y), np.abs(a.angle - b.angle)
+    return (pos, ang) if np.ndim(pos) else (float(pos), float(ang))
+
+
+def largest_pose_errors(tables):
+    """``(max_position, max_angle)`` over every pose of ``tables`` (:func:`pose_errors`):
+    numbers, or lists of one per case where the errors are arrays of cases; 0 without a
+    pose."""
+    errors = [e for table in tables.values() for e in table.values()]
+    if not errors:
+        return 0.0, 0.0
+    return tuple(np.max(np.asarray([getattr(e, k) for e in errors], dtype=float),
+                        axis=0).tolist() for k in ("position", "angle"))
 
 
 def within_tolerance(converged, max_position, max_angle, tolerance, length, max_stress=0.0):
@@ -373,14 +423,15 @@ def spatial_peak_errors(coarse, fine, lengths, yardsticks=None):
 
 
 def estimate_entries(converged, messages, flexures, points, max_position, max_angle,
-                     tolerance, length, max_stress=None):
+                     tolerance, length, max_stress=None, frames=None):
     """The ``accuracy`` entries of results.json of many estimates, from columns (one entry
     per case; :meth:`AccuracyEstimate.as_dict` is the one-case call).
 
     ``converged``, ``messages``, ``max_position``, ``max_angle`` (rad), ``length``,
     ``max_stress`` (relative; default none): one per case; ``flexures``: ``{name: (n, tip
     positions, tip angles[, relative stress errors, at_s changes])}``; ``points``:
-    ``{name: (positions, angles)}``; a case that did not converge lists neither.
+    ``{name: (positions, angles)}``, ``frames`` (default none) the same of every frame; a
+    case that did not converge lists none of them.
     """
     method = f"n against n + {REFINE_BY}"
     cases = len(converged)
@@ -394,20 +445,24 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
                       "at_s": m} for p, a, r, m in zip(
                           pos, np.degrees(ang).tolist(), np.asarray(rel, float).tolist(),
                           np.asarray(moved, float).tolist())])
-    pts = [[{"position": p, "angle_deg": a} for p, a in zip(pos, np.degrees(ang).tolist())]
-           for pos, ang in points.values()]
-    fnames, pnames = list(flexures), list(points)
+
+    def poses(table):  # per case, {name: {position, angle_deg}}
+        rows = [[{"position": p, "angle_deg": a} for p, a in zip(pos, np.degrees(ang).tolist())]
+                for pos, ang in table.values()]
+        return [dict(zip(table, row)) for row in zip(*rows)] if rows else [{}] * cases
+
+    fnames = list(flexures)
     fl = [dict(zip(fnames, row)) for row in zip(*flex)] if flex else [{}] * cases
-    pt = [dict(zip(pnames, row)) for row in zip(*pts)] if pts else [{}] * cases
+    pt, fr = poses(points), poses(frames or {})
     # (an empty mapping is shared where there are no names: copied below, as every entry's own)
     return [{"converged": ok, "method": method, "tolerance": tolerance,
              "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln, ms),
              "max_position": mp, "max_angle_deg": ma_deg, "max_stress": ms,
              "flexures": f if ok and f else {}, "points": q if ok and q else {},
-             "message": msg}
-            for ok, msg, mp, ma, ma_deg, ln, f, q, ms in zip(
+             "frames": r if ok and r else {}, "message": msg}
+            for ok, msg, mp, ma, ma_deg, ln, f, q, r, ms in zip(
                 converged, messages, max_position, max_angle,
-                np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt,
+                np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt, fr,
                 stress)]
 
 
@@ -468,9 +523,10 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
                                 empty, empty, math.nan, math.nan, tolerance, length,
                                 max_stress=math.nan)
     if not smooth:
-        zero = {n: PoseError(0.0, 0.0) for n in (result.points or result.frames)}
-        return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero), 0.0,
-                                0.0, tolerance, length, result)
+        zero = pose_errors(result, result, lambda a, b: (0.0, 0.0))
+        return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero["points"]),
+                                0.0, 0.0, tolerance, length, result,
+                                frames=MappingProxyType(zero["frames"]))
     fine = _resolve(result, set(smooth), REFINE_BY, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
@@ -488,15 +544,12 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         rel, moved = peaks[name]
         flexures[name] = FlexureAccuracy(name, result.chain.element(name).n, PoseError(
             math.hypot(a[0] - b[0], a[1] - b[1]), abs(a[2] - b[2])), float(rel), float(moved))
-    poses, refined = (result.points, fine.points) if result.points else (result.frames,
-                                                                         fine.frames)
-    points = {n: PoseError(math.hypot(p.x - refined[n].x, p.y - refined[n].y),
-                           abs(p.angle - refined[n].angle)) for n, p in poses.items()}
+    poses = pose_errors(result, fine, planar_pose_error)
     return AccuracyEstimate(
-        True, "", MappingProxyType(flexures), MappingProxyType(points),
-        max((p.position for p in points.values()), default=0.0),
-        max((p.angle for p in points.values()), default=0.0), tolerance, length, fine,
-        max((f.max_stress for f in flexures.values()), default=0.0))
+        True, "", MappingProxyType(flexures), MappingProxyType(poses["points"]),
+        *largest_pose_errors(poses), tolerance, length, fine,
+        max((f.max_stress for f in flexures.values()), default=0.0),
+        MappingProxyType(poses["frames"]))
 
 
 def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,

@@ -3,8 +3,10 @@ r"""Analyses particular to spatial chains: the truncation estimate in SE(3).
 The estimate is the planar one's (:mod:`~sc_casadi.analysis.accuracy`): the equilibrium
 solved again with ``n + 2`` terms in every field of every spatial flexure (from the answer,
 the new terms at zero), and the difference reported per flexure (its tip in its own base
-frame) and per point: the distance between the positions and the angle of the relative
-rotation :math:`R_a^T R_b` (:func:`axis_angle`, by atan2); and per flexure the relative
+frame) and per pose, every named point and every frame (the poses an equilibrium
+reports, :data:`~sc_casadi.analysis.accuracy.COVERED_POSES`): the distance between the
+positions and the angle of the relative rotation :math:`R_a^T R_b` (:func:`axis_angle`,
+by atan2, :func:`spatial_pose_error`); and per flexure the relative
 change of every peak it reports (bending curvature, twist rate and, with a section, the
 normal, shear and equivalent stress, :func:`~sc_casadi.analysis.accuracy.spatial_peak_errors`),
 held to the tolerance as the planar stress estimate is (``max_stress``).
@@ -42,6 +44,8 @@ from .accuracy import (
     AccuracyEstimate,
     FlexureAccuracy,
     PoseError,
+    largest_pose_errors,
+    pose_errors,
     refine_until,
     spatial_peak_errors,
     spatial_yardsticks,
@@ -53,8 +57,8 @@ from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE
 # factor (the pose error falls as steps^-6: 2 is a factor 64)
 STEPS_RAISE = 2.0
 
-__all__ = ["spatial_truncation", "spatial_to_tolerance", "rotation_angle", "axis_angle",
-           "body_angle", "rotation_change", "change_angle", "rotation_change_angles",
+__all__ = ["spatial_truncation", "spatial_to_tolerance", "spatial_pose_error", "rotation_angle",
+           "axis_angle", "body_angle", "rotation_change", "change_angle", "rotation_change_angles",
            "CHANGE_ANGLES", "BODY_AXES"]
 
 
@@ -237,16 +241,20 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
             # n as "twist/y/z" terms (the report's one text for the three counts)
             per[e.name] = FlexureAccuracy(e.name, "/".join(map(str, e.n)), PoseError(
                 float(np.linalg.norm(pa - pb)), rotation_angle(ra, rb)), *peaks[e.name])
-    coarse, refined = (result.points, fine.points) if result.points else (result.frames,
-                                                                         fine.frames)
-    points = {n: PoseError(float(np.linalg.norm(p.position - refined[n].position)),
-                           rotation_angle(p.rotation, refined[n].rotation))
-              for n, p in coarse.items()}
+    poses = pose_errors(result, fine, spatial_pose_error)
     return AccuracyEstimate(
-        True, "", MappingProxyType(per), MappingProxyType(points),
-        max((p.position for p in points.values()), default=0.0),
-        max((p.angle for p in points.values()), default=0.0), tolerance, length, fine,
-        max((f.max_stress for f in per.values()), default=0.0))
+        True, "", MappingProxyType(per), MappingProxyType(poses["points"]),
+        *largest_pose_errors(poses), tolerance, length, fine,
+        max((f.max_stress for f in per.values()), default=0.0),
+        MappingProxyType(poses["frames"]))
+
+
+def spatial_pose_error(a, b):
+    """``(position error, angle error)`` of two spatial poses (``position``, ``rotation``):
+    the distance of the positions and the angle of the relative rotation
+    (:func:`rotation_angle`), the error :func:`spatial_truncation` reports per pose."""
+    return (float(np.linalg.norm(np.asarray(a.position) - np.asarray(b.position))),
+            rotation_angle(a.rotation, b.rotation))
 
 
 def _refined_solve(result, names, options, formulation, by=REFINE_BY, finer=False):

@@ -37,22 +37,28 @@ from types import MappingProxyType
 import numpy as np
 
 from ..analysis.accuracy import (
+    COVERED_POSES,
     NO_TRUNCATION,
     REFINE_BY,
     AccuracyEstimate,
     FlexureAccuracy,
     PoseError,
     estimate_entries,
+    largest_pose_errors,
     load_curvatures,
     peak_errors,
+    planar_pose_error,
+    pose_errors,
     prbm_warning,
     spatial_peak_errors,
     spatial_yardsticks,
     truncation_warning,
 )
-from ..analysis.spatial import rotation_angle
+from ..analysis.spatial import rotation_angle, spatial_pose_error
 from ..model.flexure import finer_model, is_smooth_curvature
 from ..model.loads import load_structure, load_values
+from ..model.se2 import Pose
+from ..model.se3 import Pose3Map
 from ..model.stress import flexure_stress, section_stress
 from ..solve.batch import BatchSolver
 from ..solve.formulation import is_long, problem_for
@@ -318,7 +324,7 @@ def _refined_errors(batch, measures=None):
     """The refined solve of every case of ``batch`` and the differences it shows: a dict
     with ``converged`` and ``messages`` (per case), ``flexures`` ``{name: (n, tip
     positions, tip angles, relative peak stress errors, at_s changes)}``, ``points``
-    ``{name: (positions, angles)}`` (named points, or frames if there are none),
+    ``{name: (positions, angles)}`` (every named point), ``frames`` (every frame, the same),
     ``max_position``, ``max_angle`` and ``max_stress`` (lists, one per case).
     Without a smooth-curvature flexure there is nothing to refine: every error zero, the
     message ``NO_TRUNCATION``."""
@@ -329,8 +335,8 @@ def _refined_errors(batch, measures=None):
     if not smooth:
         zero = [0.0] * cases
         return {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
-                "flexures": {}, "points": {n: (zero, zero)
-                                           for n in chain.point_names or chain.frame_names},
+                "flexures": {}, "points": {n: (zero, zero) for n in chain.point_names},
+                "frames": {n: (zero, zero) for n in chain.frame_names},
                 "max_position": zero, "max_angle": zero, "max_stress": zero}
     fine = finer_model(chain)
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
@@ -353,15 +359,14 @@ def _refined_errors(batch, measures=None):
                       np.abs(a[2] - b[2]).tolist(), peaks[name][0].tolist(),
                       peaks[name][1].tolist())
     model = chain.model()
-    if chain.point_names:
-        names, key = list(model.point_names), "points"
-    else:
-        names, key = list(model.frame_names), "frames"
-    pc, pf = m[key], mf[key]
-    pos = np.hypot(pc[:, :, 0] - pf[:, :, 0], pc[:, :, 1] - pf[:, :, 1])
-    ang = np.abs(pc[:, :, 2] - pf[:, :, 2])
-    maxp = pos.max(axis=1) if names else np.zeros(cases)
-    maxa = ang.max(axis=1) if names else np.zeros(cases)
+    names = {"points": model.point_names, "frames": model.frame_names}
+
+    def tables(poses):  # {table: {name: Pose of arrays (x, y, angle), one entry per case}}
+        return {t: {n: Pose(*poses[t][:, k].T) for k, n in enumerate(names[t])}
+                for t in COVERED_POSES}
+
+    poses = pose_errors(tables(m), tables(mf), planar_pose_error)
+    maxp, maxa = (np.zeros(cases) + v for v in largest_pose_errors(poses))
     converged = fb.converged.tolist()
     stress = np.max([f[3] for f in flex.values()], axis=0).tolist()
     messages = ["" if ok else
@@ -369,7 +374,8 @@ def _refined_errors(batch, measures=None):
                 f"{fb.ipopt[i].message if i in fb.ipopt else 'did not converge'}"
                 for i, ok in enumerate(converged)]
     return {"converged": converged, "messages": messages, "flexures": flex,
-            "points": {n: (pos[:, k].tolist(), ang[:, k].tolist()) for k, n in enumerate(names)},
+            **{t: {n: (e.position.tolist(), e.angle.tolist()) for n, e in poses[t].items()}
+               for t in COVERED_POSES},
             "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)],
             "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)],
             "max_stress": [v if ok else math.nan for v, ok in zip(stress, converged)]}
@@ -380,7 +386,8 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
     (:func:`~sc_casadi.analysis.spatial.spatial_truncation`) of every case of ``batch``,
     the refined solves (``n + 2`` in every field of every flexure, from each case's answer
     with the new terms at zero, at its loads) batched: per flexure its tip in its own base
-    frame, per point (every frame if there are none) the distance of the positions and the
+    frame, per point and per frame (:data:`~sc_casadi.analysis.accuracy.COVERED_POSES`)
+    the distance of the positions and the
     angle of the relative rotation, :math:`\arccos((\mathrm{tr}(R_a^T R_b) - 1)/2)`; per
     flexure the relative change of its peaks
     (:func:`~sc_casadi.analysis.accuracy.spatial_peak_errors`)."""
@@ -401,8 +408,8 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
     mf = fb.poses()
     model = chain.model()
     frames = list(model.frame_names)
-    key, names = ("points", list(model.point_names)) if chain.point_names else \
-        ("frames", frames)
+    index = {t: {n: k for k, n in enumerate(names)} for t, names in
+             (("points", model.point_names), ("frames", frames))}
     empty = MappingProxyType({})
     out = []
     for i in range(cases):
@@ -429,15 +436,14 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
                 pb, rb = _local3(mf["frames"][i], frames, prox, e.name)
                 per[e.name] = FlexureAccuracy(e.name, "/".join(map(str, e.n)), PoseError(
                     float(np.linalg.norm(pa - pb)), rotation_angle(ra, rb)), *peaks[e.name])
-        a, b = m[key][i], mf[key][i]
-        points = {n: PoseError(float(np.linalg.norm(a[k, :3] - b[k, :3])),
-                               rotation_angle(a[k, 3:].reshape(3, 3), b[k, 3:].reshape(3, 3)))
-                  for k, n in enumerate(names)}
+        poses = pose_errors(*({t: Pose3Map(index[t], v[t][i].T) for t in COVERED_POSES}
+                              for v in (m, mf)), spatial_pose_error)
+        max_position, max_angle = largest_pose_errors(poses)
         out.append(AccuracyEstimate(
-            True, "", MappingProxyType(per), MappingProxyType(points),
-            max((e.position for e in points.values()), default=0.0),
-            max((e.angle for e in points.values()), default=0.0), tolerance, lengths[i],
-            max_stress=max((f.max_stress for f in per.values()), default=0.0)))
+            True, "", MappingProxyType(per), MappingProxyType(poses["points"]), max_position,
+            max_angle, tolerance, lengths[i],
+            max_stress=max((f.max_stress for f in per.values()), default=0.0),
+            frames=MappingProxyType(poses["frames"])))
     return out
 
 
@@ -465,11 +471,11 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
                                        tip=PoseError(position=f[1][i], angle=f[2][i]),
                                        max_stress=f[3][i], at_s=f[4][i])
                     for n, f in err["flexures"].items()} if ok else {}
-        pts = {n: PoseError(position=f[0][i], angle=f[1][i])
-               for n, f in err["points"].items()} if ok else {}
+        pts, frs = ({n: PoseError(position=f[0][i], angle=f[1][i])
+                     for n, f in err[t].items()} if ok else {} for t in COVERED_POSES)
         out.append(AccuracyEstimate(converged=ok, message=err["messages"][i],
                                     flexures=MappingProxyType(flexures),
-                                    points=MappingProxyType(pts),
+                                    points=MappingProxyType(pts), frames=MappingProxyType(frs),
                                     max_position=err["max_position"][i],
                                     max_angle=err["max_angle"][i], tolerance=tolerance,
                                     length=lengths[i], max_stress=err["max_stress"][i]))
@@ -491,7 +497,7 @@ def accuracy_entries(batch, tolerance, measures=None):
                                flexures=err["flexures"], points=err["points"],
                                max_position=err["max_position"], max_angle=err["max_angle"],
                                tolerance=tolerance, length=lengths,
-                               max_stress=err["max_stress"])
+                               max_stress=err["max_stress"], frames=err["frames"])
     warnings = [""] * cases
     flex = err["flexures"].items()
     for i, entry in enumerate(entries):
