@@ -140,9 +140,13 @@ def test_results_json_verdict_covers_every_reported_point_and_frame(model, analy
 
 
 @pytest.mark.parametrize("model", [PLANAR, SPATIAL], ids=["planar", "spatial"])
-def test_verdict_is_false_where_only_the_arm_frame_is_above_the_tolerance(model):
-    """A tolerance between the points' and the frames' bound on their position errors, the
-    stresses and angles held apart: the positions alone already fail it, through the arm."""
+def test_position_verdict_is_false_where_only_the_arm_frame_is_above_the_tolerance(model):
+    """At a tolerance between the points' and the frames' bound on their position errors,
+    the verdict on the positions fails, through the arm's frame alone (the old one passed:
+    its max_position was the tip point's). Angles and peak stresses are set aside here:
+    in every case looked at (tip forces and moments, n 3 to 9, arms, coarse quadrature and
+    Magnus steps) the peak-stress estimate was at least 7x the worst pose's, so a frame alone
+    never decides the whole verdict; the positions' part of it is what this holds."""
     results = run_scenario(parse_scenario(model + EQUILIBRIUM)).results
     acc = results["analyses"][0]["accuracy"]
     length = 1.0 + ARM

@@ -291,8 +291,9 @@ def pose_errors(coarse, fine, error):
 def planar_pose_error(a, b):
     """``(position error, angle error)`` of two planar poses (``x``, ``y``, ``angle``:
     numbers, or arrays of cases): :math:`|p_a - p_b|` and :math:`|\theta_a - \theta_b|`."""
-    pos, ang = np.hypot(a.x - b.x, a.y - b.y), np.abs(a.angle - b.angle)
-    return (pos, ang) if np.ndim(pos) else (float(pos), float(ang))
+    if np.ndim(a.x):
+        return np.hypot(a.x - b.x, a.y - b.y), np.abs(a.angle - b.angle)
+    return math.hypot(a.x - b.x, a.y - b.y), abs(a.angle - b.angle)
 
 
 def largest_pose_errors(tables):
