@@ -47,7 +47,7 @@ from .spatial import is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
-           "element_paths", "point_or_frame", "constructor_arguments", "constructor",
+           "element_paths", "point_or_frame", "check_span", "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
 
@@ -159,6 +159,8 @@ def build_scenario(data, doc):
     space = SPACES["spatial" if is_spatial(data) else "planar"]
     model = data["model"]
     errors = []
+    check_span(model, spatial_fmt.SPATIAL_MODEL if space.name == "spatial" else fmt.MODEL,
+               doc)
 
     # Elements and names: the main chain, then the branches (a tree).
     chains = _named_chains(model, doc, errors)
@@ -219,6 +221,45 @@ def build_scenario(data, doc):
                   strip_contacts)
 
 
+def _spans(value, sub, path, length=False):
+    """``(key path, |number|)`` of every position and length of ``value`` (the file's data
+    under schema ``sub``; :func:`~sc_casadi.scenario.schema.is_span_key`)."""
+    if isinstance(value, dict):
+        props, extra = sub.get("properties", {}), sub.get("additionalProperties")
+        for key, v in value.items():
+            s = props.get(key) or (extra if isinstance(extra, dict) else None)
+            if s is not None:
+                yield from _spans(v, s, path + (key,), fmt.is_span_key(key, s))
+    elif isinstance(value, list) and isinstance(sub.get("items"), dict):
+        for i, v in enumerate(value):
+            yield from _spans(v, sub["items"], path + (i,), length)
+    elif length and isinstance(value, numbers.Real) and not isinstance(value, bool):
+        yield path, abs(float(value))
+
+
+def check_span(model, schema, doc):
+    """The one rule of positions and lengths (:data:`~sc_casadi.scenario.schema.SPAN_RULE`):
+    each at most :data:`~sc_casadi.scenario.schema.MAX_SPAN` times the shortest flexure's
+    length (without flexures, the shortest link's); an error at each key path beyond it."""
+    spans = list(_spans(model, schema, ("model",)))
+    for kinds in (("flexure",), ("link", "dh")):
+        sizes = [(v, p) for p, v in spans if p[-1] in ("length", "a", "d") and p[-2] in kinds
+                 and "chain" in p and v > 0]
+        if sizes:
+            break
+    else:
+        return
+    unit, where = min(sizes, key=lambda size: size[0])
+    errors = [doc.error(p, (
+        f"its size {v:g} is {v / unit:.3g} times the shortest "
+        f"{where[-2] if where[-2] != 'dh' else 'link'}'s length ({format_path(where)} = "
+        f"{unit:g}, line {doc.line(where)}), beyond the {fmt.MAX_SPAN:g} a model may span: "
+        f"the round-off of its poses would pass {fmt.MAX_SPAN * 1.1e-16:.2g} of that length; "
+        f"check the number (a mistyped exponent, a unit slip?) or model the parts apart"))
+        for p, v in spans if v > fmt.MAX_SPAN * unit]
+    raise_all(errors)
+
+
 def _chain_elements(model):
     """``[(chain name, key path of its elements, its branch entry or None, [(index, kind,
     element name, options, key path)])]`` of the main chain and the branches: the one naming
@@ -276,8 +317,17 @@ RESERVED = ("base", "main")
 def _loads(data, chain, points, frames, space, doc, errors):
     """The loads of ``data``, each from its schema fragment, at their key paths."""
     loads = []
+    gravity = None  # the key path of the first gravity load
     for i, kind, opts in _items(data.get("loads") or []):
         path = ("loads", i, kind)
+        if kind == "gravity":
+            if gravity is not None:
+                errors.append(doc.error(path, (
+                    f"a second gravity load: {format_path(gravity)} (line "
+                    f"{doc.line(gravity)}) already gives gravity, and two would add up; give "
+                    f"one gravity load with their sum as g, or remove one")))
+                continue
+            gravity = path
         if kind == "force" and opts["at"] not in points:
             errors.append(doc.error(path + ("at",), _unknown("point", opts["at"], list(points))))
             continue

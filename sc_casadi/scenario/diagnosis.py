@@ -1,7 +1,10 @@
 """Why an answer failed or may be wrong, in words for the summary and results.json: where a
 load path stalled, and sections or deflections outside the model's range."""
 
-__all__ = ["stall_cause", "section_warnings", "strain_warnings", "limited",
+from .schema import default
+
+__all__ = ["stall_cause", "file_warnings", "section_warnings", "tolerance_warnings",
+           "strain_warnings", "limited",
            "MIN_SLENDERNESS", "MAX_STRAIN"]
 
 
@@ -93,6 +96,41 @@ written in m)?
                           "; shear and the section's size, which the model ignores, "
                           "matter"))
     return out
+
+
+def tolerance_warnings(data, where=""):
+    """Warnings for the flexures of a scenario's ``data`` (the file's mapping, a variant's
+    with its overrides applied) that give a ``tolerance`` and a fixed ``n``: the tolerance
+    is the target of ``n: auto`` only, so it has no effect there (a variant that sets
+    ``n: 3`` over an ``n: auto`` flexure keeps the file's tolerance). Each names its key
+    path.
+
+    >>> data = {"model": {"chain": [{"flexure": {"length": 1.0, "EI": 1.0, "n": 3,
+    ...                                           "tolerance": 1e-6}}]}}
+    >>> print(tolerance_warnings(data)[0])
+    model.chain[0].flexure.tolerance = 1e-06 has no effect: the flexure has n = 3, and the \
+tolerance is the target of n: auto only (accuracy.tolerance is the estimate's); give n: auto \
+to refine to it, or remove the tolerance
+    """
+    out = []
+    for path, flex in _flexures(data.get("model") if isinstance(data, dict) else None,
+                                ("model",)):
+        if "tolerance" in flex and flex.get("n") != "auto":
+            n = flex.get("n")
+            has = (f"n = {n}" if n is not None else
+                   f"the default n = {default('model.chain[].flexure.n')}")
+            out.append(f"{where}{_path_text(path + ('flexure', 'tolerance'))} = "
+                       f"{flex['tolerance']:.6g} has no effect: the flexure has {has}, and "
+                       f"the tolerance is the target of n: auto only (accuracy.tolerance is "
+                       f"the estimate's); give n: auto to refine to it, or remove the "
+                       f"tolerance")
+    return out
+
+
+def file_warnings(data, where=""):
+    """The warnings a scenario's ``data`` gives before anything is solved:
+    :func:`section_warnings` and :func:`tolerance_warnings`."""
+    return section_warnings(data, where) + tolerance_warnings(data, where)
 
 
 def strain_warnings(entries, where=""):

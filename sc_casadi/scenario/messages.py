@@ -162,7 +162,8 @@ def _schema_error(err, doc, space="planar"):
             rule = f"must be at most {hi}"
         if hi == MAGNITUDE or lo == -MAGNITUDE:
             rule += " (beyond that the model's products overflow; rescale the loads instead)"
-        return doc.error(path, f"{rule}{what}, got {inst!r}"), 2
+        fix = f"; {schema['x-range-fix']}" if schema.get("x-range-fix") else ""
+        return doc.error(path, f"{rule}{what}, got {inst!r}{fix}"), 2
     if kind in ("minItems", "maxItems"):
         lo, hi = schema.get("minItems"), schema.get("maxItems")
         if lo == hi:

@@ -58,6 +58,15 @@ __all__ = [
     "MAX_POINTS",
     "MAX_PATH_POINTS",
     "MIN_TOLERANCE",
+    "MAX_SPAN",
+    "SPAN_RULE",
+    "is_span_key",
+    "MAX_ANGLE_DEG",
+    "angle_item",
+    "angle_schema",
+    "angles_schema",
+    "TOLERANCE_WITHOUT_AUTO",
+    "ONE_GRAVITY",
     "tolerance_schema",
     "core_default",
     "default",
@@ -176,6 +185,67 @@ def tolerance_schema(description, **kw):
                            f"round-off) to 1.", **kw}
 
 
+#: What a flexure's tolerance does without ``n: auto`` (nothing: a variant may set a fixed n
+#: over an ``n: auto`` flexure and keep its tolerance), in both formats' descriptions.
+TOLERANCE_WITHOUT_AUTO = ("With a fixed n it has no effect, and results.json's warnings say "
+                          "so.")
+
+
+#: The largest angle a file may give [degrees], either sign: an angle is carried to about
+#: 1.1e-16 of its size, and beyond this (2,778 turns) its round-off, 1.9e-12 rad, passes the
+#: smallest tolerance a file may ask for (:data:`MIN_TOLERANCE`); a pose needs the angle
+#: modulo 360 only, a pin's rest angle a few turns at most.
+MAX_ANGLE_DEG = 1_000_000
+_ANGLE_RULE = (f"Within +-{MAX_ANGLE_DEG:g} degrees (beyond, its round-off passes "
+               f"{MIN_TOLERANCE:g} rad).")
+_ANGLE_FIX = (f"an angle beyond {MAX_ANGLE_DEG:g} degrees ({MAX_ANGLE_DEG / 360:,.0f} turns) "
+              f"carries a round-off above {MIN_TOLERANCE:g} rad: write it modulo 360 (a "
+              f"mistyped exponent?)")
+
+
+def angle_item():
+    """The schema of one angle in degrees, within +-:data:`MAX_ANGLE_DEG` (an item of a
+    list of angles, such as a spatial base's rpy_deg)."""
+    return {"type": "number", "minimum": -MAX_ANGLE_DEG, "maximum": MAX_ANGLE_DEG,
+            "x-range-fix": _ANGLE_FIX}
+
+
+def angle_schema(description, **kw):
+    """The schema of an angle key in degrees: :func:`angle_item` with its description, which
+    states the bound. Every ``*_deg`` key of both formats is one (or a list of them)."""
+    return {**angle_item(), "description": f"{description} {_ANGLE_RULE}", **kw}
+
+
+def angles_schema(description, count, **kw):
+    """The schema of a list of ``count`` angles in degrees (:func:`angle_item` each)."""
+    return {"type": "array", "items": angle_item(), "minItems": count, "maxItems": count,
+            "description": f"{description} Each {_ANGLE_RULE[0].lower()}{_ANGLE_RULE[1:]}",
+            **kw}
+
+
+#: The largest position or length a model may give, as a multiple of its shortest flexure's
+#: length: world coordinates carry a round-off of 1.1e-16 of their size, so beyond this the
+#: round-off of the poses passes 1.1e-10 of that flexure's length (whose deflection the
+#: accuracy tolerance measures, down to MIN_TOLERANCE of the mechanism's length).
+MAX_SPAN = 1e6
+#: The keys whose description marks a length and that are not positions or lengths of the
+#: mechanism's geometry: a flexure's section (its slenderness is warned about, not refused).
+SECTION_KEYS = ("width", "thickness", "c")
+SPAN_RULE = (f"Every position and length of the model (the base's origin, element lengths "
+             f"and dh offsets, centres of mass, points, springs' rest lengths, surfaces; not "
+             f"a section's width or thickness) is at most {MAX_SPAN:g} times its shortest "
+             f"flexure's length in size (without flexures: its shortest link's): beyond, the "
+             f"round-off of the poses passes {MAX_SPAN * 1.1e-16:.2g} of that flexure's "
+             f"length.")
+
+
+def is_span_key(key, sub):
+    """Whether the key ``key`` with schema ``sub`` gives a position or a length of the
+    mechanism's geometry (its description's unit ``[length, m]``, not a section's):
+    the quantities :data:`SPAN_RULE` bounds."""
+    return "[length, m]" in sub.get("description", "") and key not in SECTION_KEYS
+
+
 def _integer(description, lo, hi, **kw):
     return {"type": "integer", "minimum": lo, "maximum": hi, "description": description, **kw}
 
@@ -285,7 +355,7 @@ FLEXURE = _object(
             f"flexure's tip position as a fraction of its length, of its tip angle in "
             f"rad and of its peak stress (relative), and of every point, as a fraction of "
             f"the mechanism's length, each with the estimate's factor 2 as a margin. Default "
-            f"{DEFAULT_TOLERANCE:g}.", default=DEFAULT_TOLERANCE),
+            f"{DEFAULT_TOLERANCE:g}. " + TOLERANCE_WITHOUT_AUTO, default=DEFAULT_TOLERANCE),
         "model": {
             "type": "string",
             "enum": list(FLEXURE_MODELS),
@@ -333,7 +403,7 @@ LINK = _object(
     {
         "name": _name(_element_name),
         "length": _positive("Length along the link's x axis [length, m]. Required; > 0."),
-        "angle_deg": _number(f"Fixed turn of the end frame relative to the link's axis "
+        "angle_deg": angle_schema(f"Fixed turn of the end frame relative to the link's axis "
                              f"[degrees], counter-clockwise positive. Default {_LINK_ANGLE}.",
                              default=_LINK_ANGLE),
         "mass": {"type": "number", "minimum": 0, "default": _LINK_MASS,
@@ -358,7 +428,7 @@ PIN = _object(
             "description": f"Torsional spring constant [force*length/rad, N m/rad]; >= 0. "
                            f"Default {_PIN_STIFFNESS} (free pin).",
         },
-        "rest_angle_deg": _number(f"Angle at which the spring is relaxed, and the unloaded "
+        "rest_angle_deg": angle_schema(f"Angle at which the spring is relaxed, and the unloaded "
                                   f"configuration [degrees]. Default {_PIN_REST}.",
                                   default=_PIN_REST),
     },
@@ -391,11 +461,13 @@ POINT = _object(
 )
 
 BASE = _object(
-    "Pose of the base frame in the world. Default: the origin, x axis along +x.",
+    "Pose of the base frame in the world. Default: the origin, x axis along +x. Its origin "
+    f"is at most {MAX_SPAN:g} times the shortest flexure's length from the world's (see "
+    "model).",
     {
         "x": _number("Base origin x [length, m]. Default 0.", default=0),
         "y": _number("Base origin y [length, m]. Default 0.", default=0),
-        "angle_deg": _number("Direction of the base x axis [degrees], counter-clockwise from "
+        "angle_deg": angle_schema("Direction of the base x axis [degrees], counter-clockwise from "
                              "world +x. Default 0.", default=0),
     },
 )
@@ -457,7 +529,7 @@ CLOSURE = _object(
         "between": BETWEEN,
         "kind": {"type": "string", "enum": list(CLOSURE_KINDS), "default": "pin",
                  "description": "pin, weld, slider, guide or angle. Default pin."},
-        "angle_deg": _number("For weld, guide and angle: the kept angle of a's frame minus "
+        "angle_deg": angle_schema("For weld, guide and angle: the kept angle of a's frame minus "
                              "b's [degrees]. Default 0.", default=0),
     },
     required=["between"],
@@ -555,7 +627,7 @@ _MECHANISM = "x-mechanism"
 
 MODEL = _object(
     "The mechanism: a serial chain of elements from a fixed base and named points; "
-    "optionally branches (a tree), springs, closures (closed loops) and contacts.",
+    "optionally branches (a tree), springs, closures (closed loops) and contacts. " + SPAN_RULE,
     {
         "space": {"type": "string", "enum": ["planar", "spatial"], "default": "planar",
                   "description": "'planar' (this format, default) or 'spatial': every frame "
@@ -647,8 +719,13 @@ TENDON = _object(
     required=["tension", "route"],
 )
 
+#: The rule of the gravity load, in both formats' descriptions (checked by the builder).
+ONE_GRAVITY = ("At most one gravity load: a second is refused (two would add up, which a "
+               "file that gives two rarely means; give their sum as one g).")
+
 GRAVITY = _object(
-    "Uniform gravity on every mass: links with mass, flexures with mass_per_length.",
+    "Uniform gravity on every mass: links with mass, flexures with mass_per_length. "
+    + ONE_GRAVITY,
     {"g": _xy("Acceleration [gx, gy] in the world frame [length/time^2, m/s^2], e.g. "
               "[0, -9.81]. Required.")},
     required=["g"],

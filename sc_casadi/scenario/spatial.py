@@ -35,12 +35,18 @@ from .schema import (
     CLOSURE,
     HALF_PLANE,
     LINK,
+    MAX_SPAN,
     MODEL,
+    ONE_GRAVITY,
     PIN,
     POINT,
     SCENARIO_SCHEMA,
+    SPAN_RULE,
     SPRING,
     TENDON,
+    TOLERANCE_WITHOUT_AUTO,
+    angle_schema,
+    angles_schema,
     core_default,
     tolerance_schema,
 )
@@ -134,8 +140,8 @@ SPATIAL_FLEXURE = _object(
             f"With n: auto, the accuracy to reach [dimensionless]: the estimated error of the "
             f"flexure's tip position as a fraction of its length and of its tip angle in "
             f"rad, and of every point's as a fraction of the mechanism's length, each with "
-            f"the estimate's factor 2 as a margin. Default {DEFAULT_TOLERANCE:g}.",
-            default=DEFAULT_TOLERANCE),
+            f"the estimate's factor 2 as a margin. Default {DEFAULT_TOLERANCE:g}. "
+            + TOLERANCE_WITHOUT_AUTO, default=DEFAULT_TOLERANCE),
         "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
                                "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
                                "[0, 0, 0].", default=[0, 0, 0]),
@@ -186,9 +192,9 @@ SPATIAL_LINK = _object(
         "length": _positive("Length along the link's x axis [length, m]; > 0."),
         "dh": _object("Denavit-Hartenberg parameters of the link's end frame.", {
             "d": _number("Offset along the previous z [length, m]. Default 0.", default=0),
-            "theta_deg": _number("Turn about the previous z [degrees]. Default 0.", default=0),
+            "theta_deg": angle_schema("Turn about the previous z [degrees]. Default 0.", default=0),
             "a": _number("Length along the new x [length, m]. Default 0.", default=0),
-            "alpha_deg": _number("Twist about the new x [degrees]. Default 0.", default=0),
+            "alpha_deg": angle_schema("Twist about the new x [degrees]. Default 0.", default=0),
         }),
         "mass": LINK["properties"]["mass"],
         "com": _xyz("Centre of mass [x, y, z] in the link's proximal frame [length, m]. "
@@ -211,7 +217,7 @@ SPATIAL_PIN = _object(
         "axis": _xyz("Rotation axis [ax, ay, az] in the pin's frame (normalised; not zero). "
                      "Default [0, 0, 1].", default=[0, 0, 1]),
         "stiffness": PIN["properties"]["stiffness"],
-        "rest_angle_deg": _number("Angle at which the spring is relaxed [degrees]. Default 0.",
+        "rest_angle_deg": angle_schema("Angle at which the spring is relaxed [degrees]. Default 0.",
                                   default=0),
     },
 )
@@ -236,13 +242,15 @@ SPATIAL_POINT = _planar(
 )
 
 SPATIAL_BASE = _object(
-    "Pose of the base frame in the world. Default: the origin, axes along the world's.",
+    "Pose of the base frame in the world. Default: the origin, axes along the world's. Its "
+    f"origin is at most {MAX_SPAN:g} times the shortest flexure's length from the world's "
+    "(see model).",
     {
         **{k: BASE["properties"][k] for k in ("x", "y")},
         "z": _number("Base origin z [length, m]. Default 0.", default=0),
-        "rpy_deg": _xyz("Roll, pitch, yaw [degrees] about the fixed world x, then y, then z: "
-                        "R = Rz(yaw) Ry(pitch) Rx(roll). Default [0, 0, 0].",
-                        default=[0, 0, 0]),
+        "rpy_deg": angles_schema("Roll, pitch, yaw [degrees] about the fixed world x, then "
+                                 "y, then z: R = Rz(yaw) Ry(pitch) Rx(roll). Default "
+                                 "[0, 0, 0].", 3, default=[0, 0, 0]),
     },
     **{"x-other-space": {"angle_deg": "write the turn about z as the yaw, rpy_deg: [0, 0, "
                                       "angle]"}},
@@ -323,7 +331,7 @@ SPATIAL_CONTACT = _object(
 SPATIAL_MODEL = _object(
     "A spatial mechanism (space: spatial): a serial chain of spatial elements from a fixed "
     "base and named points, every frame a pose in SE(3); optionally branches (a tree), "
-    "springs, closures (closed loops) and point contacts.",
+    "springs, closures (closed loops) and point contacts. " + SPAN_RULE,
     {
         "space": {"type": "string", "enum": ["spatial"],
                   "description": "'spatial' (this format). Required for a spatial model."},
@@ -373,7 +381,7 @@ SPATIAL_TENDON = _planar(
 
 SPATIAL_GRAVITY = _object(
     "Uniform gravity on the links' masses and the flexures' self weight (their "
-    "mass_per_length, distributed along the strip).",
+    "mass_per_length, distributed along the strip). " + ONE_GRAVITY,
     {"g": _xyz("[gx, gy, gz] [length/time^2, m/s^2]. Required.")},
     required=["g"],
 )
