@@ -13,18 +13,21 @@ regenerating changes nothing, so a number of the example cannot go stale: it is 
 import argparse
 import json
 import sys
+import textwrap
 from pathlib import Path
 
 from .analyses import kind
+from .build import MAX_LOAD_SCALE
 from .loading import load_scenario
 from .plots import plot_jobs
 from .reference import DOC_TABLES, generated_names, reference_table, render_generated
 from .results import jsonable
 from .run import run_scenario
+from .schema import MAX_ANGLE_DEG, MAX_SPAN, MIN_TOLERANCE
 from .spatial import SPATIAL_DOC_TABLES
 
 __all__ = ["DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
-           "TABLES", "tables", "example_results",
+           "TABLES", "tables", "example_results", "bounds_text",
            "finger_summary", "format_excerpt", "main", "render_docs", "results_example",
            "results_excerpt"]
 
@@ -245,12 +248,32 @@ def finger_summary(path=FINGER_PATH):
     return "```text\n" + "\n".join(lines) + "\n```\n"
 
 
+def bounds_text():
+    """The ``bounds`` part of the docs: the rules of angles, positions and lengths, loads and
+    gravity, their numbers from the code that applies them (scenario/schema.py,
+    scenario/build.py)."""
+    return textwrap.fill(
+        f"Two rules bound what round-off would make meaningless: angles (every `*_deg` key, "
+        f"each of `rpy_deg`) lie within ±{MAX_ANGLE_DEG:g} degrees (beyond, an angle's "
+        f"round-off passes {MIN_TOLERANCE:g} rad, the smallest tolerance; write it modulo "
+        f"360), and every position and length of the model (the base's origin, element "
+        f"lengths and `dh` offsets, centres of mass, points, rest lengths, surfaces; not a "
+        f"section's width or thickness) is at most {MAX_SPAN:g} times the shortest flexure's "
+        f"length (without flexures, the shortest link's): beyond, the poses' round-off "
+        f"passes {MAX_SPAN * 1.1e-16:.2g} of that flexure's length. A large load is physics, "
+        f"not an input error: it is refused only where its products would overflow (load x "
+        f"length / (EI/L) beyond {MAX_LOAD_SCALE:g}), and a load the solver cannot follow "
+        f"is reported as a failed analysis. A model takes at most one `gravity` load (two "
+        f"would add up; give their sum).", WIDTH, break_on_hyphens=False) + "\n"
+
+
 def tables(root="."):
     """Every generated part of the docs and the README: its marker name and how to render
     it, the run-made parts from the scenarios of the checkout at ``root``."""
     root = Path(root)
     return {**DOC_TABLES, **{name: (lambda s=s: reference_table(s))
                              for name, s in SPATIAL_DOC_TABLES.items()},
+            "bounds": bounds_text,
             "results-example": lambda: results_example(root / EXAMPLE_PATH),
             "finger-summary": lambda: finger_summary(root / FINGER_PATH)}
 
