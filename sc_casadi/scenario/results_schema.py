@@ -599,7 +599,9 @@ RESULTS_SCHEMA = {
                      "description": "Only when there are any: answers outside the model's "
                                     "range, each naming its key path or analysis (a section "
                                     "that is not slender, length / thickness below 5, the "
-                                    "mark of a unit slip; a bending strain above 5 %)."},
+                                    "mark of a unit slip; a bending strain above 5 %; a "
+                                    "flexure tolerance that has no effect, its n fixed, "
+                                    "not auto)."},
         "tables": {"type": "array", "items": {"type": "string"},
                    "description": "The CSV tables of the studies written beside results.json "
                                   "(a sweep's, a grid's, a design's cases, one row each; "
