@@ -28,6 +28,7 @@ whole mechanism (its ground pose turned and shifted, its loads turned).
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,7 +49,8 @@ from sc_casadi.model.spatial_constraints import (
 )
 from sc_casadi.model.spatial_loads import SpatialTendon
 from sc_casadi.model.spatial_mechanism import SpatialMechanism
-from sc_casadi.reference.rod import integrate_rod
+from sc_casadi.reference.rod import RodTendon, integrate_rod, solve_tendon_rod
+from sc_casadi.scenario import parse_scenario
 
 TOLERANCES = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 1e-4, 1e-5, 1e-6, 1e-8)
 
@@ -423,3 +425,26 @@ def test_spatial_tendon_routes_in_3d_poses_and_peaks_are_within_the_verdict_of_t
         others[f"s{k} curvature"] = abs(fl.max_curvature - bend) / bend
         others[f"s{k} twist"] = abs(fl.max_twist_rate - twist) / twist
     _hold_claims(res, poses, others)
+
+
+@pytest.mark.slow   # 36 s: the shipped robot's eight flexures and their n + 2
+def test_continuum_robot_truncation_estimate_is_its_true_error_against_the_tendon_rod():
+    """The shipped robot (its file switches the estimate off for speed) asked for it: the
+    tip estimate 6.578e-4 L against the true 6.578e-4 L of the disk-routed tendon rod
+    (reference.rod.solve_tendon_rod), and not verified at 1e-3 (its bending peaks 4 % off)."""
+    sc = parse_scenario((Path(__file__).resolve().parents[1] / "scenarios"
+                         / "continuum-robot.yaml").read_text())
+    res = solve_equilibrium(sc.chain, list(sc.loads))
+    assert res.converged
+    length, r = 0.2, 0.005
+    rod = solve_tendon_rod(length, (2.214e-3, 2.945e-3, 2.945e-3),
+                           (RodTendon(3.0, (r, 0.0)), RodTendon(1.5, (-0.0025, 0.004330127))),
+                           disks=[length * k / 8 for k in range(1, 9)])
+    assert rod.success
+    true = float(np.linalg.norm(res.points["tip"].position - rod.tip)) / length
+    est = spatial_truncation(res, tolerance=1e-3)
+    assert est.converged and est.length == pytest.approx(length)
+    tip = est.points["tip"].position / length
+    assert true / ESTIMATE_FACTOR <= tip <= ESTIMATE_FACTOR * true, (true, tip)
+    assert abs(tip / true - 1.0) < 1e-3   # measured 2.8e-5
+    assert not est.within_tolerance
