@@ -5,8 +5,9 @@ rods shot with scipy (``integrate_rod`` of :mod:`sc_casadi.reference.rod` on eac
 the boundary and joint conditions written out here and solved by ``root``), never the model:
 
 * closures (ball, pin with a random axis, weld) between the tips of two cantilevers of
-  random ``GJ : EI_y : EI_z`` and random base poses: both rods shot together, the unknown
-  closure force and moment among the unknowns (a pin's moment normal to its turned axis);
+  random ``GJ : EI_y : EI_z`` and random base poses, or between a point along one (its
+  flexure split there) and the other's tip: both rods shot together, the unknown closure
+  force and moment among the unknowns (a pin's moment normal to its turned axis);
 * a chain of a pin (random axis, torsional stiffness, rest angle), a Denavit-Hartenberg link,
   a pre-curved and pre-twisted flexure and a second Denavit-Hartenberg link, from a random
   base pose, its end point held by a plane or a sphere contact (the unknown normal force and
@@ -14,7 +15,8 @@ the boundary and joint conditions written out here and solved by ``root``), neve
 * a backbone of three flexures with disks, pulled by tendons through random 3-D routes (each
   route point at its own offset: helical and irregular, the anchor on the base) and a tip
   force: the rod shot disk to disk with each tendon pulling its route points toward their
-  neighbours with its tension (the disk points fixed-point unknowns).
+  neighbours with its tension (the disk points fixed-point unknowns); the shipped continuum
+  robot's estimate against the disk-routed tendon rod (``reference.rod.solve_tendon_rod``).
 
 In each, the truncation estimate is within ``ESTIMATE_FACTOR`` of the true error of every
 point's position and rotation; the reported reactions (closure force and moment, contact
@@ -448,3 +450,56 @@ def test_continuum_robot_truncation_estimate_is_its_true_error_against_the_tendo
     assert true / ESTIMATE_FACTOR <= tip <= ESTIMATE_FACTOR * true, (true, tip)
     assert abs(tip / true - 1.0) < 1e-3   # measured 2.8e-5
     assert not est.within_tolerance
+
+
+@pytest.mark.slow   # 15 to 25 s: a split flexure and its n + 2
+@pytest.mark.parametrize("kind", ["ball", "weld"])
+def test_spatial_closure_at_a_point_along_a_flexure_is_within_the_verdict_of_the_shot_rods(kind):
+    # rod A's point at s = 0.71 (its flexure split there) closed to rod B's tip, a force at
+    # A's tip: both rods shot, the closure's force and moment acting on A at s
+    rng = np.random.default_rng(1)
+    sa = tuple(10 ** rng.uniform(-0.5, 0.5, size=3))
+    sb = tuple(10 ** rng.uniform(-0.5, 0.5, size=3))
+    s = rng.uniform(0.3, 0.8)
+    deg = tuple(rng.uniform(-60, 60, size=3) + np.array([0.0, 0.0, 90.0]))
+    rb = _rpy(deg)
+    pb = np.array([s, 0.0, 0.0]) - rb[:, 0]
+    mech = SpatialMechanism(
+        {"A": SpatialChain([SpatialFlexure("a", 1.0, *sa, n=4)],
+                           points={"mid": SpatialPoint("a", s=s), "tip": SpatialPoint("a")}),
+         "B": SpatialChain([SpatialFlexure("b", 1.0, *sb, n=4)],
+                           points={"tb": SpatialPoint("b")}, base=SpatialBase(*pb, deg))},
+        constraints={"j": SpatialClosure("mid", "tb", kind=kind)})
+    force = _unit(rng) * rng.uniform(0.3, 2.0)
+    res = solve_equilibrium(mech, [SpatialForce("tip", tuple(force))])
+    assert res.converged
+    rod_b = dict(length=1.0, stiff=sb, rest=(0.0, 0.0, 0.0), R0=rb, p0=pb)
+
+    def rods(x):
+        g, m = x[6:9], x[9:12]
+        _, pa, rot_a, ma = integrate_rod(1.0, sa, x[0:3], force, (0.0, 0.0, 0.0), num=2,
+                                         rtol=1e-13, atol=1e-16, along=[(s, g, m)])
+        _, ps, rot_s, _ = integrate_rod(s, sa, x[0:3], force + g, (0.0, 0.0, 0.0), num=2,
+                                        rtol=1e-13, atol=1e-16)
+        return (pa[:, -1], rot_a[-1], ma[:, -1], ps[:, -1], rot_s[-1]) + _end(rod_b, x[3:6], -g)
+
+    def residual(x):
+        _, _, ma, ps, rot_s, pb_, rot_b, mb = rods(x)
+        d = rb @ rot_b.T @ rot_s   # the weld keeps the rest relative rotation rb^T
+        joint = x[9:12] if kind == "ball" else 0.5 * np.array(
+            [d[2, 1] - d[1, 2], d[0, 2] - d[2, 0], d[1, 0] - d[0, 1]])
+        return np.r_[ma, ps - pb_, mb + x[9:12], joint]
+
+    rx = res.reactions["j"]
+    rod_a = dict(R0=np.eye(3), stiff=sa, rest=(0.0, 0.0, 0.0))
+    x = _shoot(residual, np.r_[_base_moment(res, "a", rod_a), _base_moment(res, "b", rod_b),
+                               rx["force"], rx["moment"]])
+    pa, rot_a, _, ps, rot_s, pb_, rot_b, _ = rods(x)
+    poses = {n: (float(np.linalg.norm(res.points[n].position - p)),
+                 rotation_angle(res.points[n].rotation, r))
+             for n, p, r in (("tip", pa, rot_a), ("mid", ps, rot_s), ("tb", pb_, rot_b))}
+    scale = np.linalg.norm(force)
+    others = {"force": np.linalg.norm(rx["force"] - x[6:9]) / max(scale, np.linalg.norm(x[6:9])),
+              "moment": np.linalg.norm(rx["moment"] - x[9:12]) / max(scale,
+                                                                    np.linalg.norm(x[9:12]))}
+    _hold_claims(res, poses, others)
