@@ -90,13 +90,34 @@ def _base_moment(res, name, rod):
     return rod["R0"] @ (np.asarray(rod["stiff"]) * u)
 
 
-def _hold_claims(res, pose_errors, other_errors):
+def _hold_reactions(res, solved, name, reference, scale):
+    """The reported reaction ``name`` (force, moment) against ``reference`` (force, moment),
+    relative to ``scale``: within ``ESTIMATE_FACTOR`` of its own change from the estimate's
+    finer answer (n + 2), as the estimate holds the poses (a wrong wrench, the same in both
+    answers, fails here though the verdict's bound is loose). Returns the relative errors."""
+    got, fine = res.reactions[name], solved.refined.reactions[name]
+    out = {}
+    for k, ref in zip(("force", "moment"), reference):
+        size = max(scale, float(np.linalg.norm(ref)))
+        true = float(np.linalg.norm(np.subtract(got[k], ref))) / size
+        change = float(np.linalg.norm(np.subtract(got[k], fine[k]))) / size
+        assert true <= ESTIMATE_FACTOR * change + 1e-12, (k, true, change)
+        out[k] = true
+    return out
+
+
+def _hold_claims(res, pose_errors, other_errors, reactions=()):
     """The estimate against the true errors: within ``ESTIMATE_FACTOR`` of each point's pose
     error (``pose_errors``: {point: (position, angle)}); where it says within a
-    tolerance, every true error (poses, and ``other_errors``: relative reactions, pin
-    angles, peaks) is within it."""
+    tolerance, every true error (poses, and ``other_errors``: pin angles, peaks; and the
+    reactions ``(name, (force, moment), scale)`` held by :func:`_hold_reactions`) is
+    within it."""
     solved = spatial_truncation(res)
     assert solved.converged
+    other_errors = dict(other_errors)
+    for name, reference, scale in reactions:
+        other_errors.update({f"{name} {k}": v for k, v in
+                             _hold_reactions(res, solved, name, reference, scale).items()})
     length = solved.length
     pose_errors = {k: (pos / length, ang) for k, (pos, ang) in pose_errors.items()}
     for name, (pos, ang) in pose_errors.items():
@@ -186,10 +207,7 @@ def test_spatial_closure_reactions_and_poses_are_within_the_verdict_of_two_rods_
     poses = {n: (float(np.linalg.norm(res.points[n].position - ref[n][0])),
                  rotation_angle(res.points[n].rotation, ref[n][1])) for n in ("ta", "tb")}
     scale = np.linalg.norm(force)   # the load (the closure's force and moment per length 1)
-    others = {"force": np.linalg.norm(g - ref["force"]) / max(np.linalg.norm(ref["force"]), scale),
-              "moment": np.linalg.norm(m - ref["moment"]) / max(np.linalg.norm(ref["moment"]),
-                                                                 scale)}
-    _hold_claims(res, poses, others)
+    _hold_claims(res, poses, {}, [("j", (ref["force"], ref["moment"]), scale)])
     # what the joint is, to round-off: a ball carries no moment, a pin none about its axis
     if kind == "ball":
         assert np.all(m == 0.0)
@@ -308,17 +326,18 @@ def test_spatial_pin_dh_chain_contact_force_and_pose_are_within_the_verdict_of_t
                    rotation_angle(point.rotation, ref["P"][1]))}
     scale = np.linalg.norm(force)
     others = {"pin angle": abs(float(res.q["p"][0]) - ref["angle"])}
+    reactions = []
     if rx:
         assert rx["active"] and ref["normal"] > 0.1 * scale
         others["normal force"] = abs(lam - ref["normal"]) / scale
-        others["contact force"] = np.linalg.norm(np.array(rx["force"]) - ref["contact"]) / scale
+        reactions = [("c", (ref["contact"], np.zeros(3)), scale)]
         # frictionless, to round-off: along the surface normal at the reported point, no moment
         held_ = spec["held"]
         normal = (held_[2] if held_[0] == "plane" else
                   (point.position - held_[1]) / np.linalg.norm(point.position - held_[1]))
         assert np.abs(np.array(rx["force"]) - lam * normal).max() <= 1e-14 * scale
         assert np.all(np.array(rx["moment"]) == 0.0)
-    _hold_claims(res, poses, others)
+    _hold_claims(res, poses, others, reactions)
 
 
 @pytest.mark.parametrize("held", ["plane", "sphere"])
@@ -499,7 +518,4 @@ def test_spatial_closure_at_a_point_along_a_flexure_is_within_the_verdict_of_the
                  rotation_angle(res.points[n].rotation, r))
              for n, p, r in (("tip", pa, rot_a), ("mid", ps, rot_s), ("tb", pb_, rot_b))}
     scale = np.linalg.norm(force)
-    others = {"force": np.linalg.norm(rx["force"] - x[6:9]) / max(scale, np.linalg.norm(x[6:9])),
-              "moment": np.linalg.norm(rx["moment"] - x[9:12]) / max(scale,
-                                                                    np.linalg.norm(x[9:12]))}
-    _hold_claims(res, poses, others)
+    _hold_claims(res, poses, {}, [("j", (x[6:9], x[9:12]), scale)])
