@@ -55,7 +55,7 @@ import numpy as np
 
 from .linalg import householder, null_space, reduced_on_null_space, solve_reported
 from .nested import EquilibriumProblem
-from .newton import NEWTON_MAX_NQ, NewtonSolver, called, kkt_step, kkt_terms
+from .newton import NewtonSolver, called, kkt_step, kkt_terms, newton_affordable
 from .pencil import RestPencil
 from .verify import (
     FEASIBILITY_TOL,
@@ -205,7 +205,7 @@ class ConstrainedProblem(EquilibriumProblem):
                            ["q", "p", "loads", "scale"], ["relative", "pivot"])
 
     def _build_newton(self):
-        if self.increment is None or self.nq + self.nc > NEWTON_MAX_NQ:
+        if self.increment is None or not newton_affordable(self.nq + self.nc, self.increment):
             return None
         return NewtonSolver(self.increment, self.nq, *self.motion_functions(),
                             self._answer_function)

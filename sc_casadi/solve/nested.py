@@ -49,11 +49,11 @@ from .interrupt import check as check_interrupt
 from .interrupt import deferred
 from .newton import (
     HEAVY_STEP_INSTRUCTIONS,
-    NEWTON_MAX_NQ,
     NEWTON_STATUS,
     Kernel,
     NewtonSolver,
     called,
+    newton_affordable,
     newton_step,
     newton_step_outputs,
 )
@@ -313,8 +313,9 @@ class EquilibriumProblem(CachedProblem):
     @property
     def newton(self):
         """The Newton fast path (:class:`~sc_casadi.solve.newton.NewtonSolver`), built on
-        first use; None for a chain without coordinates or with more than
-        ``NEWTON_MAX_NQ``."""
+        first use; None for a chain without coordinates, or with more than
+        ``NEWTON_MAX_NQ`` and a step too light to carry its symbolic factorisation
+        (:func:`~sc_casadi.solve.newton.newton_affordable`)."""
         if self._newton is False:
             self._newton = self._build_newton()
         return self._newton
@@ -370,7 +371,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         return step, answer
 
     def _build_newton(self):
-        if not 0 < self.nq <= NEWTON_MAX_NQ:
+        if not newton_affordable(self.nq, self.increment):
             return None
         if self.increment.n_instructions() > HEAVY_STEP_INSTRUCTIONS:
             return NewtonSolver(*self.step_and_answer[:1], self.nq, *self.motion_functions(),

@@ -87,7 +87,7 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "CSE_MAX_NODES", "HEAVY_STEP_INSTRUCTIONS", "FIRST_INCREMENTS",
            "SHARED_ANSWER_FRACTION",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
-           "NEWTON_MAX_NQ", "NEWTON_STATUS"]
+           "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
 # have jumped to another branch: the load path (solve.path) retries it smaller, and the
@@ -161,11 +161,32 @@ FIRST_INCREMENTS = 2
 # (one that shares the step's Hessian: EquilibriumProblem.step_and_answer) is carried in
 # the path kernel whatever its size.
 SHARED_ANSWER_FRACTION = 0.1
-# Above this many coordinates (or coordinates and multipliers) there is no Newton kernel:
-# the symbolic factorisation grows as n^3.
+# Up to this many coordinates (or coordinates and multipliers) there is a Newton kernel;
+# above, only where the step is heavy enough that its symbolic factorisation, which grows
+# as n^3, is a small part of it (newton_affordable).
 NEWTON_MAX_NQ = 40
+# Above NEWTON_MAX_NQ unknowns a Newton kernel is built where the symbolic factorisation, at
+# most n^3 instructions (the guarded step's two Cholesky factors and their solves, measured:
+# 0.97 n^3 at n = 27, 0.84 n^3 at 45, 0.73 n^3 at 120), is at most this fraction of the
+# step's instructions: an exact Hessian through the Magnus steps of spatial flexures (the
+# truncation estimate's n + 2 model of two strips at n = 3, a point along the first: 45
+# coordinates, a step of 8.7 M instructions, of which the factor is 77,000; its Newton path
+# from the coarse answer padded with zeros takes 4 steps, where IPOPT's nlpsol took 22 s to
+# build). A planar chain's step (some thousands of instructions) stays below the limit.
+FACTOR_FRACTION = 0.1
 # The status word of a solve that Newton answered (IPOPT's words otherwise).
 NEWTON_STATUS = "Newton_Succeeded"
+
+
+def newton_affordable(unknowns, step):
+    """Whether a Newton kernel is built for the step Function ``step`` (:func:`newton_step`
+    or :func:`kkt_step`) of ``unknowns`` unknowns: up to ``NEWTON_MAX_NQ`` of them, and
+    above where the symbolic factorisation (at most ``unknowns ** 3`` instructions) is at
+    most ``FACTOR_FRACTION`` of the step's own instructions (:func:`code_instructions`)."""
+    if unknowns <= 0:
+        return False
+    return unknowns <= NEWTON_MAX_NQ or unknowns ** 3 <= FACTOR_FRACTION * code_instructions(
+        step)
 
 
 class Kernel:
