@@ -11,6 +11,7 @@ carries the symbolic factorisation (77,000) easily, so the kernel is built
 chain of as many coordinates, whose step is light, keeps IPOPT.
 """
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -26,6 +27,7 @@ from sc_casadi import (
     solve_equilibrium,
 )
 from sc_casadi.analysis.spatial import rotation_angle, spatial_truncation
+from sc_casadi.model.loads import load_values
 from sc_casadi.model.spatial import SpatialLink
 from sc_casadi.model.spatial_loads import SpatialGravity, SpatialMoment
 from sc_casadi.solve.formulation import problem_for
@@ -105,3 +107,32 @@ def test_a_planar_chain_above_newton_max_nq_with_a_light_step_keeps_ipopt():
     assert problem.newton is None
     res = solve_equilibrium(chain, loads)
     assert res.converged and res.solver.method == "ipopt"
+
+
+@pytest.mark.slow
+def test_the_nlp_of_a_heavy_structure_gives_ipopt_the_derivatives_of_its_own_objective():
+    # a spatial strip's Hessian is heavy: IPOPT's gradient and Hessian of the Lagrangian
+    # come from the problem's frozen Functions, and are those of the NLP's objective (by
+    # CasADi's own differentiation of it) at a bent, twisted point, weights not one
+    f = SpatialFlexure.from_section("b", 0.1, E=2e9, width=0.004, thickness=0.001, nu=0.3,
+                                    n=3, rest_curvature=(1.0, -2.0, 3.0), mass_per_length=1.0)
+    chain = SpatialChain([f], points={"tip": SpatialPoint("b")})
+    loads = [SpatialForce("tip", (0.3, -0.2, 0.5)),
+             SpatialGravity((0.0, 0.0, -2.0))]
+    problem = problem_for(chain, loads)
+    nlp, given = problem.frozen_nlp()
+    assert set(given) == {"grad_f", "jac_g", "hess_lag"}
+    rng = np.random.default_rng(4)
+    w = 10 ** rng.uniform(-1, 1, chain.nq)
+    x = (chain.rest() + rng.normal(size=chain.nq) * 5.0) * w
+    par = np.concatenate([chain.parameters(), load_values(loads), [7.0], w])
+    assert par.size == nlp["p"].numel()
+    objective = ca.Function("f", [nlp["x"], nlp["p"]], [nlp["f"], ca.gradient(nlp["f"], nlp["x"]),
+                                                       ca.hessian(nlp["f"], nlp["x"])[0]])
+    value, gradient, hessian = (np.array(a) for a in objective(x, par))
+    f0, g = (np.array(a) for a in given["grad_f"](x, par))
+    h = np.array(given["hess_lag"](x, par, 2.0, np.zeros(0)))
+    assert f0 == pytest.approx(value, rel=1e-12)
+    assert np.max(np.abs(g - gradient)) <= 1e-10 * np.max(np.abs(gradient))
+    assert np.max(np.abs(h - 2.0 * np.triu(hessian))) <= 1e-10 * np.max(np.abs(hessian))
+    assert np.max(np.abs(np.tril(h, -1))) == 0.0  # the upper triangle IPOPT reads

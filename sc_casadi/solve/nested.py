@@ -455,12 +455,50 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
 
     @property
     def solver(self):
-        """The IPOPT ``nlpsol``, built on first use (stiffness and buckling never need it)."""
+        """The IPOPT ``nlpsol``, built on first use (stiffness and buckling never need it);
+        a heavy one from the problem's frozen Functions (:meth:`frozen_nlp`)."""
         if self._solver is None:
             opts = {"ipopt." + k: val for k, val in self._ipopt_options.items()}
             opts.update({"print_time": False, "error_on_fail": False})
-            self._solver = ca.nlpsol("equilibrium", "ipopt", self._nlp, opts)
+            nlp, derivatives = self.frozen_nlp()
+            self._solver = ca.nlpsol("equilibrium", "ipopt", nlp, {**opts, **derivatives})
         return self._solver
+
+    def frozen_nlp(self):
+        r"""``(nlp, options)`` of the IPOPT ``nlpsol``: the NLP in :math:`x = q \odot w`
+        (``w`` the weights, a parameter) and the derivatives IPOPT is given.
+
+        Where the Hessian of the potential is heavy (above ``HEAVY_STEP_INSTRUCTIONS``: an
+        exact Hessian through a spatial flexure's Magnus steps) and there are no
+        constraints, the NLP and its derivatives call the problem's frozen Functions
+        (:attr:`potential`, :attr:`gradient`, :attr:`hessian`, built once per structure),
+
+        .. math::
+
+            f = V(x / w) / s, \quad \nabla f = \nabla V / (w s), \quad
+            \nabla^2 f = \mathrm{diag}(w)^{-1} K \mathrm{diag}(w)^{-1} / s,
+
+        where ``nlpsol`` would differentiate the potential twice itself: for the two-strip
+        chain's refined model (45 coordinates, 8.7 M instructions of Hessian) 22 s of
+        construction against 0.7 s (and 3 s for :attr:`hessian`, once per structure);
+        its answers the same to rounding. A lighter structure keeps ``nlpsol``'s own
+        derivatives (the answers as they were, bit for bit)."""
+        if "g" in self._nlp or self.hessian.n_instructions() <= HEAVY_STEP_INSTRUCTIONS:
+            return self._nlp, {}
+        nq, npar, nl = self.nq, self.model.p.numel(), self._lv.numel()
+        x, par = ca.MX.sym("x", nq), ca.MX.sym("p", self._nlp["p"].numel())
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", 0)
+        p, lv, scale = par[:npar], par[npar:npar + nl], par[npar + nl]
+        inv = 1.0 / par[npar + nl + 1:npar + nl + 1 + nq]
+        q = x * inv
+        f = self.potential(q, p, lv)[0] / scale
+        k = self.hessian(q, p, lv) * ca.mtimes(inv, inv.T) / scale
+        return {"x": x, "p": par, "f": f}, {
+            "grad_f": ca.Function("nlp_grad_f", [x, par], [f, self.gradient(q, p, lv) * inv
+                                                         / scale]),
+            "jac_g": ca.Function("nlp_jac_g", [x, par], [ca.MX(0, 1), ca.MX(0, nq)]),
+            "hess_lag": ca.Function("nlp_hess_l", [x, par, lam_f, lam_g],
+                                    [ca.triu(lam_f * k)])}
 
     # -- one solve ----------------------------------------------------------------------
     def minimise(self, q0, p, lv, scale, method="auto", known=None):
