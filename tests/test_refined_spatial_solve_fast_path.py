@@ -11,6 +11,8 @@ carries the symbolic factorisation (77,000) easily, so the kernel is built
 chain of as many coordinates, whose step is light, keeps IPOPT.
 """
 
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -30,9 +32,12 @@ from sc_casadi.analysis.spatial import rotation_angle, spatial_truncation
 from sc_casadi.model.loads import load_values
 from sc_casadi.model.spatial import SpatialLink
 from sc_casadi.model.spatial_loads import SpatialGravity, SpatialMoment
+from sc_casadi.scenario import load_scenario
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.solve.newton import NEWTON_MAX_NQ, NEWTON_STATUS
 from sc_casadi.solve.path import LoadPath
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _padded(coarse, fine_chain):
@@ -136,3 +141,15 @@ def test_the_nlp_of_a_heavy_structure_gives_ipopt_the_derivatives_of_its_own_obj
     assert np.max(np.abs(g - gradient)) <= 1e-10 * np.max(np.abs(gradient))
     assert np.max(np.abs(h - 2.0 * np.triu(hessian))) <= 1e-10 * np.max(np.abs(hessian))
     assert np.max(np.abs(np.tril(h, -1))) == 0.0  # the upper triangle IPOPT reads
+
+
+@pytest.mark.slow
+def test_refined_solve_of_the_welded_cross_axis_hinge_takes_the_kkt_newton_path():
+    # the shipped cross-axis pivot (two blades, a weld closing the loop): its refined model
+    # has 40 coordinates and 6 multipliers, above NEWTON_MAX_NQ together, and a heavy step
+    # (it had no KKT Newton kernel: IPOPT answered)
+    sc = load_scenario(ROOT / "scenarios" / "cross-axis-hinge.yaml")
+    res = solve_equilibrium(sc.chain, sc.loads)
+    assert res.converged and res.stable
+    fine = _assert_refined_is_newtons_and_ipopts(res)
+    assert fine.chain.nq + problem_for(fine.chain, sc.loads).nc > NEWTON_MAX_NQ
