@@ -280,7 +280,7 @@ def _chain_reference(flexures, dh, force, moment, weight, m0, num=2001):
     return run(sol.x, num)
 
 
-@pytest.mark.slow   # (some 30 s: its n + 2 model of 45 coordinates builds an exact Hessian, 20 s of it)
+@pytest.mark.slow   # (some 30 s: its n + 2 model, 45 coordinates, builds its exact Hessian)
 def test_spatial_verified_answer_of_a_two_strip_dh_chain_is_within_its_tolerance():
     # two different strips (sections 4 : 1 and 1 : 3, rest curvature and twist) joined by
     # an oblique Denavit-Hartenberg link, a point along the first, loaded at the tip by an
