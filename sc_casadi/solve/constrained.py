@@ -205,7 +205,8 @@ class ConstrainedProblem(EquilibriumProblem):
                            ["q", "p", "loads", "scale"], ["relative", "pivot"])
 
     def _build_newton(self):
-        if self.increment is None or not newton_affordable(self.nq + self.nc, self.increment):
+        if self.increment is None or not newton_affordable(self.nq + self.nc,
+                                                             lambda: self.increment):
             return None
         return NewtonSolver(self.increment, self.nq, *self.motion_functions(),
                             self._answer_function)

@@ -371,7 +371,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         return step, answer
 
     def _build_newton(self):
-        if not newton_affordable(self.nq, self.increment):
+        if not newton_affordable(self.nq, lambda: self.increment):
             return None
         if self.increment.n_instructions() > HEAVY_STEP_INSTRUCTIONS:
             return NewtonSolver(*self.step_and_answer[:1], self.nq, *self.motion_functions(),

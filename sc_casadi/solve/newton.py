@@ -179,14 +179,16 @@ NEWTON_STATUS = "Newton_Succeeded"
 
 
 def newton_affordable(unknowns, step):
-    """Whether a Newton kernel is built for the step Function ``step`` (:func:`newton_step`
-    or :func:`kkt_step`) of ``unknowns`` unknowns: up to ``NEWTON_MAX_NQ`` of them, and
-    above where the symbolic factorisation (at most ``unknowns ** 3`` instructions) is at
-    most ``FACTOR_FRACTION`` of the step's own instructions (:func:`code_instructions`)."""
+    """Whether a Newton kernel is built for ``unknowns`` unknowns: none without unknowns;
+    up to ``NEWTON_MAX_NQ`` of them always; above, where the symbolic factorisation (at most
+    ``unknowns ** 3`` instructions) is at most ``FACTOR_FRACTION`` of the step's own
+    instructions (:func:`code_instructions`). ``step()`` gives the step Function
+    (:func:`newton_step` or :func:`kkt_step`), built only where its size decides (a chain
+    without coordinates has none to build)."""
     if unknowns <= 0:
         return False
     return unknowns <= NEWTON_MAX_NQ or unknowns ** 3 <= FACTOR_FRACTION * code_instructions(
-        step)
+        step())
 
 
 class Kernel:
