@@ -5,9 +5,9 @@ naming the key path, the line and the fix (exit 2 from the CLI, no traceback), o
 tolerance, warned about in results.json. Validation only, except one tiny run."""
 
 import pytest
+from scenario_edits import edited, errors_of
 
 from sc_casadi.cli.main import main
-from sc_casadi.errors import ScenarioError
 from sc_casadi.scenario import parse_scenario, run_scenario
 from sc_casadi.scenario.diagnosis import file_warnings
 from sc_casadi.scenario.schema import MAX_ANGLE_DEG, MAX_SPAN, SCENARIO_SCHEMA, iter_keys
@@ -57,19 +57,6 @@ loads:
   - force: {at: tip, value: [0.0, 0.01, 0.0]}
   - gravity: {g: [0.0, 0.0, -9.81]}
 """
-
-
-def errors_of(text):
-    """The errors parse_scenario raises for ``text``: the first, then those riding along."""
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(text)
-    return [info.value] + list(getattr(info.value, "more", []) or [])
-
-
-def edited(text, old, new):
-    out = text.replace(old, new, 1)
-    assert out != text, old
-    return out
 
 
 def line_of(text, fragment):

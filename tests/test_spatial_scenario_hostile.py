@@ -6,9 +6,9 @@ CLI, no traceback). Validation only: nothing is solved."""
 from pathlib import Path
 
 import pytest
+from scenario_edits import edited, errors_of
 
 from sc_casadi.cli.main import main
-from sc_casadi.errors import ScenarioError
 from sc_casadi.scenario import parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,19 +60,6 @@ model:
 loads:
   - force: {at: tip, value: [0.0, 0.1]}
 """
-
-
-def errors_of(text):
-    """The errors parse_scenario raises for ``text``: the first, then those riding along."""
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(text)
-    return [info.value] + list(getattr(info.value, "more", []) or [])
-
-
-def edited(text, old, new):
-    out = text.replace(old, new, 1)
-    assert out != text, old
-    return out
 
 
 @pytest.mark.parametrize("edit", [("  space: spatial\n", ""),
