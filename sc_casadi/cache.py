@@ -16,7 +16,10 @@ count bound alone does not decide: a spatial flexure's problem at n = 12 on 54 M
 holds some 0.65 GB, and 128 of them would not fit any machine. The budget is
 ``$SC_CASADI_CACHE_MEMORY`` (bytes, or with a unit: ``2GB``, ``500MB``), else a quarter of the
 machine's memory, at most :data:`DEFAULT_MEMORY_BUDGET`. Where the allocator cannot be asked
-(not glibc), every entry weighs nothing and only the count bound holds.
+(not glibc), every entry weighs nothing and only the count bound holds. What is built on
+an entry after its build (a problem's Newton kernel, made on its first solve) is not in
+its weight, so the budget bounds the builds, not all they grow into; :func:`clear_caches`
+frees both.
 
 Examples
 --------
@@ -221,13 +224,13 @@ def clear_caches(*kinds):
     With ``kinds``, only the stores of those kinds (the names :func:`cache_info` lists).
     Compiled shared libraries on disk are not touched.
     """
-    dropped = 0
     with _LOCK:
         for kind, store in _STORES.items():
             if not kinds or kind in kinds:
                 for key in list(store):
-                    dropped += _drop(kind, key)
-    _trim(dropped)
+                    _drop(kind, key)
+    # always: what was built on the entries after their build is not in their weights
+    _trim(TRIM_AFTER)
 def _mentions(key, structures):
     """Whether ``key`` is one of ``structures`` or holds one (in tuples, at any depth)."""
     if key in structures:

@@ -23,6 +23,7 @@ os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_HOME.name
 import pytest  # noqa: E402
 from hypothesis import settings  # noqa: E402
 
+from sc_casadi.cache import clear_caches  # noqa: E402
 from sc_casadi.cli import main  # noqa: E402
 from sc_casadi.model.constraints import Circle, Contact  # noqa: E402
 from sc_casadi.model.mechanism import Mechanism  # noqa: E402
@@ -47,6 +48,17 @@ def pytest_collection_modifyitems(config, items):
         name = item.path.name
         group = "scenario-runs" if name in SHARED_RUNS else str(item.path)
         item.add_marker(pytest.mark.xdist_group(group))
+
+
+@pytest.fixture(scope="module", autouse=True)
+def caches_of_one_module():
+    """Each test module starts with empty in-memory caches: a worker runs hundreds of
+    modules, and the cache weighs an entry by what its build kept, not by what is built on
+    it later (a problem's Newton kernel on first use), so the structures of earlier modules
+    (hundreds of MB a spatial one) would pile up: a worker of the slow run reached 16.6 GB
+    and was killed."""
+    yield
+    clear_caches()
 
 
 @pytest.fixture(scope="session", autouse=True)
