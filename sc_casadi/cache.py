@@ -156,9 +156,16 @@ def _drop(kind, key):
     return weight
 
 
-def _trim(dropped):
-    if dropped >= TRIM_AFTER and _ALLOCATOR is not None:
+def _release():
+    """Hand the C allocator's free memory back to the system (malloc_trim)."""
+    if _ALLOCATOR is not None:
         _ALLOCATOR[1](0)
+
+
+def _trim(dropped):
+    """:func:`_release` once the entries dropped weighed ``dropped`` >= ``TRIM_AFTER``."""
+    if dropped >= TRIM_AFTER:
+        _release()
 
 
 def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
@@ -230,7 +237,9 @@ def clear_caches(*kinds):
                 for key in list(store):
                     _drop(kind, key)
     # always: what was built on the entries after their build is not in their weights
-    _trim(TRIM_AFTER)
+    _release()
+
+
 def _mentions(key, structures):
     """Whether ``key`` is one of ``structures`` or holds one (in tuples, at any depth)."""
     if key in structures:
