@@ -69,12 +69,14 @@ def test_a_planar_cantilever_keeps_its_substeps_alone():
 def _substeps_only(pr):
     frames, length = pr.motion_functions()
     return newton.Kernel(newton.newton_path(pr.increment, pr.nq, frames, length,
-                                            answer=pr._answer_function),
+                                            answer=pr._answer_function, chord=pr.chord),
                          compile_after=0)
 
 
-@pytest.mark.parametrize("force, most", [((0.0, 0.3, 0.0), 6), ((0.0, 1.0, 0.0), 6),
-                                         ((0.0, 1.0, 0.4), 7)])
+# Steps, chord steps among them (tests/test_chord_step.py): 6, 8 and 9, each time 3 of
+# them exact Hessians where Newton alone takes 5; the SUBSTEPS walk takes 10 to 12.
+@pytest.mark.parametrize("force, most", [((0.0, 0.3, 0.0), 6), ((0.0, 1.0, 0.0), 8),
+                                         ((0.0, 1.0, 0.4), 9)])
 def test_a_load_the_two_increments_carry_is_solved_in_fewer_steps_to_the_same_answer(
         problem, force, most):
     chain, pr = problem
@@ -83,7 +85,7 @@ def test_a_load_the_two_increments_carry_is_solved_in_fewer_steps_to_the_same_an
     old = _substeps_only(pr)(q0, p, 0 * lv, lv, 1.0, 1.0)
     q, _, ok, steps, measures = pr.newton.path(q0, p, 0 * lv, lv, warm=True)
     assert ok and old[1][0] > 0.5
-    assert steps <= most < old[2][0]  # 11 steps the SUBSTEPS increments take from rest
+    assert steps <= most < old[2][0]  # 10 to 12 steps the SUBSTEPS increments take from rest
     assert np.max(np.abs(q - old[0])) < 1e-12
     # The carried answer is sc_answer at the answer, bit for bit.
     for a, b in zip(measures, pr._answer_function(q, p, lv, 1.0)):

@@ -123,15 +123,17 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False):
     motion, relative, pivot)`` (with ``shift``, a last input: Newton starts from
     ``x0 + shift``). Common subexpressions merged, as the single solve's kernels once
     optimised: the C is a fraction of the size; with ``shared`` (a kernel to compile), a
-    large increment and verdict as calls of one function (:func:`_shared`)."""
+    large increment and verdict as calls of one function (:func:`_shared`). The
+    formulation's chord step (``problem.chord``, where it pays) as the single solve's."""
     frames, length = problem.motion_functions()
     if shared:
         step, verdict = _shared(problem)
     else:
         step = with_common_subexpressions(problem.increment)
         verdict = with_common_subexpressions(problem.answer_verdict)
+    chord = problem.chord and with_common_subexpressions(problem.chord)
     return newton_path(step, problem.nq, frames, length, substeps, iterations, verdict,
-                       shift=shift)
+                       shift=shift, chord=chord)
 
 
 def _shared(problem):
@@ -157,11 +159,12 @@ def _shared(problem):
                        ["x", "p", "loads", "scale"],
                        [*inc.name_out(), *(f"verdict_{n}" for n in ver.name_out())])
     xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
-    step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:3],
+    n = inc.n_out()  # the step's outputs come first
+    step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
                        inc.name_in(), inc.name_out())
     q, s = ca.SX.sym("q", nq), ca.SX.sym("scale", ver.sparsity_in(3))
     full = ca.vertcat(q, ca.SX.zeros(nx - nq)) if nx > nq else q
-    verdict = ca.Function(ver.name(), [q, ps, ls, s], called(both, full, ps, ls, s)[3:],
+    verdict = ca.Function(ver.name(), [q, ps, ls, s], called(both, full, ps, ls, s)[n:],
                           ver.name_in(), ver.name_out())
     return step, verdict
 

@@ -119,11 +119,13 @@ from .constrained import ConstrainedProblem, closure_verdict
 from .formulation import problem_for
 from .linalg import RANK_TOL, compliance_of, solve_reported
 from .newton import (
-    MAX_NEWTON_STEP,
     MAX_STEP_MOTION,
+    STEP_OUTPUTS,
     called,
     cholesky_step,
+    chord_pays,
     code_instructions,
+    damped,
     kkt_step,
     newton_path,
     newton_step,
@@ -338,9 +340,10 @@ def equilibrium_function(chain: Assembly, loads: Sequence[Load], name: str = "eq
     as a single solve's from rest."""
     problem = _compiled(chain, loads)
     frames, length = problem.motion_functions()
+    chord = problem.chord and with_common_subexpressions(problem.chord)
     kernel = newton_path(with_common_subexpressions(problem.increment), chain.nq, frames,
                          length, substeps, iterations,
-                         with_common_subexpressions(problem.answer_verdict))
+                         with_common_subexpressions(problem.answer_verdict), chord=chord)
     n_p, nl = problem.model.p.numel(), load_values(loads).size
     nx = problem.increment.nnz_in(0)
     mq, mp = ca.MX.sym("q0", chain.nq), ca.MX.sym("p", n_p)
@@ -1066,11 +1069,10 @@ def _substitution(n, k, back=True):
 def _guarded_step(x, k, g, chol):
     """The guarded, damped Newton step of :func:`~sc_casadi.solve.newton.newton_step` (MX):
     :func:`~sc_casadi.solve.newton.cholesky_step`'s rule, its factorisations by ``chol``
-    and its solves by substitution with their factors; ``(x_next, step, pivot)``."""
-    step, pivot = cholesky_step(k, g, chol=chol, solve=_substitution(k.shape[0], 1))
-    size = ca.mmax(ca.fabs(step))
-    alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
-    return [x - alpha * step, size, pivot]
+    and its solves by substitution with their factors; ``(x_next, step, pivot, factor)``."""
+    step, pivot, factor = cholesky_step(k, g, chol=chol, solve=_substitution(k.shape[0], 1),
+                                        factor=True)
+    return [*damped(x, step), pivot, factor]
 
 
 def _with_called_steps(e):
@@ -1147,8 +1149,27 @@ class _StructuredChain:
                                   packed[nq * nq:])
             outs = algebra(mx, ca.vertcat(ca.vec(k), g), ca.MX(0, 1))
         step = ca.Function("sc_structured_step", [mx, mp, ml], outs)
-        return self._sx_call(step, "sc_newton_step", ["x", "p", "loads"],
-                             ["x_next", "step", "pivot"])
+        return self._sx_call(step, "sc_newton_step", ["x", "p", "loads"], list(STEP_OUTPUTS))
+
+    @functools.cached_property
+    def chord(self):
+        """The chord step of :func:`~sc_casadi.solve.newton.chord_step` on the structured
+        gradient (its solves by substitution), where it pays beside :attr:`increment`
+        (:func:`~sc_casadi.solve.newton.chord_pays`); None elsewhere (the KKT step of a
+        mechanism has no factor to reuse)."""
+        if "factor" not in self.increment.name_out():
+            return None
+        nq, npar, nl = self.nq, self.model.p.numel(), self._lv.numel()
+        mx, mp, ml = ca.MX.sym("x", nq), ca.MX.sym("p", npar), ca.MX.sym("loads", nl)
+        r = ca.MX.sym("factor", ca.Sparsity.upper(nq))
+        g_el, g_w, _ = self._gradient(mx, mp, ml)
+        step = ca.Function("sc_structured_chord", [mx, mp, ml, r],
+                           damped(mx, _substitution(nq, 1)(r, g_el + g_w)))
+        chord = self._sx_call(step, "sc_chord_step", ["x", "p", "loads", "factor"],
+                              ["x_next", "step"])
+        # The work of a call, not its code (whose Magnus steps are calls): the Hessian is nq
+        # columns, each a Hessian-vector product of at least a gradient's work.
+        return chord if chord_pays(nq, 1) else None
 
     @functools.cached_property
     def answer_verdict(self):

@@ -14,12 +14,16 @@ formulation has one) and ``configuration``.
 A formulation with a compiled Newton path is built from one compiled, stateless pair:
 
 ``increment``
-    Its one Newton step, a ``casadi.Function`` ``(x, p, loads) -> (x_next, step, pivot)``
-    (guarded: Cholesky, :func:`~sc_casadi.solve.newton.newton_step`, or the KKT system of
-    its closures, :func:`~sc_casadi.solve.newton.kkt_step`). Every compiled path is strung
-    from it by :func:`~sc_casadi.solve.newton.newton_path`: the single solve's kernels, the
-    batch path's ``map`` (:mod:`~sc_casadi.solve.batch`), the C export's ``generate``
-    (:mod:`~sc_casadi.solve.export`); IPOPT's answer is polished by it.
+    Its one Newton step, a ``casadi.Function`` ``(x, p, loads) -> (x_next, step, pivot,
+    factor)`` (guarded: Cholesky, :func:`~sc_casadi.solve.newton.newton_step`, ``factor``
+    its upper Cholesky factor; or the KKT system of its closures,
+    :func:`~sc_casadi.solve.newton.kkt_step`, without ``factor``), and beside it ``chord``,
+    the chord step on that factor (:func:`~sc_casadi.solve.newton.chord_step`) where a
+    Newton step costs many of them (:func:`~sc_casadi.solve.newton.chord_pays`: a spatial
+    flexure's exact Hessian), else None. Every compiled path is strung from the two by
+    :func:`~sc_casadi.solve.newton.newton_path`: the single solve's kernels, the batch
+    path's ``map`` (:mod:`~sc_casadi.solve.batch`), the C export's ``generate``
+    (:mod:`~sc_casadi.solve.export`); IPOPT's answer is polished by the increment.
 the answer
     What the verification reads of a configuration in one evaluation (the nested
     ``sc_answer``: gradient against the one yardstick, stiffness, poses, energies,

@@ -53,6 +53,8 @@ from .newton import (
     Kernel,
     NewtonSolver,
     called,
+    chord_pays,
+    chord_step,
     newton_affordable,
     newton_step,
     newton_step_outputs,
@@ -166,6 +168,9 @@ class CachedProblem:
 
     # The Newton fast path (solve.newton), or None where the formulation has none.
     newton = None
+    # The chord step beside the increment (solve.newton.chord_step), or None where it does
+    # not pay or the formulation's step has no factor to reuse (the KKT step's).
+    chord = None
     # Closing an open loop before the first load step (the constrained problem's method).
     assemble = None
 
@@ -363,21 +368,36 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
                            [*self.increment.name_out(), *self._answer_function.name_out()])
         inc, ans = self.increment, self._answer_function
         xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
-        step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:3],
+        n = inc.n_out()  # the step's outputs come first
+        step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
                            inc.name_in(), inc.name_out())
         qs, pa, la, sa = (ca.SX.sym(ans.name_in(i), ans.sparsity_in(i)) for i in range(4))
-        answer = ca.Function(ans.name(), [qs, pa, la, sa], called(both, qs, pa, la, sa)[3:],
+        answer = ca.Function(ans.name(), [qs, pa, la, sa], called(both, qs, pa, la, sa)[n:],
                              ans.name_in(), ans.name_out())
         return step, answer
+
+    @functools.cached_property
+    def chord(self):
+        """The formulation's chord step (:func:`~sc_casadi.solve.newton.chord_step`: the
+        increment's factor with a new gradient), where it pays beside :attr:`increment`
+        (:func:`~sc_casadi.solve.newton.chord_pays`: an exact Hessian through a spatial
+        flexure's Magnus steps); None elsewhere. Every path kernel strung from the
+        increment takes it (:func:`~sc_casadi.solve.newton.newton_path`'s ``chord``)."""
+        step = self.increment
+        if step is None or "factor" not in step.name_out():  # a KKT step: no factor
+            return None
+        model, e = self.model, self._exprs
+        chord = chord_step(model.q, model.p, self._lv, e["grad"])
+        return chord if chord_pays(step, chord) else None
 
     def _build_newton(self):
         if not newton_affordable(self.nq, lambda: self.increment):
             return None
         if self.increment.n_instructions() > HEAVY_STEP_INSTRUCTIONS:
             return NewtonSolver(*self.step_and_answer[:1], self.nq, *self.motion_functions(),
-                                self.step_and_answer[1])
+                                self.step_and_answer[1], chord=self.chord)
         return NewtonSolver(self.increment, self.nq, *self.motion_functions(),
-                            self._answer_function)
+                            self._answer_function, chord=self.chord)
 
     def motion_functions(self):
         """``(q, p) -> frames`` and ``p -> length``, the motion check's pieces."""
@@ -551,7 +571,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         for _ in range(POLISH_STEPS):
             if not rel > GRADIENT_TOL:  # balanced, or not finite: nothing to polish
                 break
-            x, _, pivot = self._increment_kernel(q, p, lv)
+            x, _, pivot, *_ = self._increment_kernel(q, p, lv)
             if not pivot[0] > -EIGEN_TOL:  # as the path's guard (newton.newton_path)
                 break  # Newton would head for a saddle as readily: leave it to the path
             trial = self.relative_gradient(x, p, lv, scale)

@@ -43,7 +43,12 @@ more than ``HEAVY_STEP_INSTRUCTIONS`` (an exact Hessian through a flexure's Magn
 costs more than the kernel call, so its path kernel walks the span in ``FIRST_INCREMENTS``
 increments first, each checked the same way, and the ``SUBSTEPS`` ones only where those
 fail. A heavy step carries the answer's measures by a function that evaluates the Hessian
-once for both (:meth:`~sc_casadi.solve.nested.EquilibriumProblem.step_and_answer`).
+once for both (:meth:`~sc_casadi.solve.nested.EquilibriumProblem.step_and_answer`). Where a
+Newton step costs at least ``CHORD_MIN_RATIO`` gradients (:func:`chord_pays`), a Newton step
+of at most ``CHORD_START`` is followed by *chord steps* (:func:`chord_step`): its factor
+with a new gradient, :math:`\delta = (R^T R)^{-1} \nabla V(q)`, while each shrinks the
+step by ``CHORD_CONTRACTION``; they converge linearly, at a rate of the distance the factor
+is from the answer, to the same answer for a fraction of the exact Hessians.
 
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
 numeric buffers (no conversion of arguments), merges their common subexpressions on their
@@ -87,7 +92,9 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "CSE_MAX_NODES", "HEAVY_STEP_INSTRUCTIONS", "FIRST_INCREMENTS",
            "SHARED_ANSWER_FRACTION",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
-           "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS"]
+           "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS",
+           "STEP_OUTPUTS", "damped", "chord_step", "chord_pays", "CHORD_START",
+           "CHORD_CONTRACTION", "CHORD_FINISH", "CHORD_MIN_RATIO"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
 # have jumped to another branch: the load path (solve.path) retries it smaller, and the
@@ -174,6 +181,22 @@ NEWTON_MAX_NQ = 40
 # from the coarse answer padded with zeros takes 4 steps, where IPOPT's nlpsol took 22 s to
 # build). A planar chain's step (some thousands of instructions) stays below the limit.
 FACTOR_FRACTION = 0.1
+# Chord steps (chord_step: the last Newton step's factor, a new gradient) follow a Newton
+# step of at most CHORD_START (rad) in a structure whose Newton step costs at least
+# CHORD_MIN_RATIO chord steps (chord_pays: a spatial flexure's exact Hessian, 16 gradients
+# at n = 4; a planar chain's, 3 to 5, keeps Newton alone). Each must shrink the step by
+# CHORD_CONTRACTION at least (else Newton again, from where the chord stood), and the
+# increment has converged at a chord step of at most CHORD_FINISH * STEP_TOL: a chord
+# converges linearly, so its error left is about its last step times the contraction, not
+# that step's square as Newton's is; where the steps stop shrinking at most STEP_TOL (the
+# round-off floor) the increment has converged too. The spatial n = 4 cantilever from rest
+# at F = EI/L^2: Newton's steps 0.5, 0.038, 2.0e-4, 5.3e-9 (4 Hessians and the answer's);
+# with chords, 0.5, 0.038 and chords 2.0e-4 ... (2 Hessians and the answer's), the answer
+# the same to round-off.
+CHORD_START = 5e-2
+CHORD_CONTRACTION = 0.1
+CHORD_FINISH = 1e-4
+CHORD_MIN_RATIO = 8
 # The status word of a solve that Newton answered (IPOPT's words otherwise).
 NEWTON_STATUS = "Newton_Succeeded"
 
@@ -317,8 +340,10 @@ def frame_motion(fa, fb, length):
 SHIFT_FLOOR = 1e-12
 
 
-def cholesky_step(k, g, chol=ca.chol, solve=None):
-    """``(step, pivot)`` by a symbolic Cholesky factorisation: ``step = K^-1 g`` and
+def cholesky_step(k, g, chol=ca.chol, solve=None, factor=False):
+    """``(step, pivot)`` (with ``factor``, ``(step, pivot, R)``, ``R`` the upper factor the
+    step was solved with, dense upper triangular: a chord step's, :func:`chord_step`) by a
+    symbolic Cholesky factorisation: ``step = K^-1 g`` and
     ``pivot`` the smallest pivot of ``K`` over its diagonal where that pivot is above
     ``EIGEN_TOL`` (a clearly definite ``K``: the plain Newton step); elsewhere (``K``
     singular or nearly, or indefinite) the step and pivot of the shifted factor ``R`` of
@@ -358,7 +383,12 @@ def cholesky_step(k, g, chol=ca.chol, solve=None):
     rsd = ca.densify(ca.diag(rs))
     factored = ca.mmin(ca.vertcat(rsd > 0, 1.0)) > 0.5
     shifted_pivot = ca.if_else(factored, ca.mmin(rsd ** 2 / diag) - EIGEN_TOL, math.nan)
-    return ca.if_else(clear, plain, shifted), ca.if_else(clear, pivot, shifted_pivot)
+    out = ca.if_else(clear, plain, shifted), ca.if_else(clear, pivot, shifted_pivot)
+    if not factor:
+        return out
+    upper = ca.Sparsity.upper(k.shape[0])
+    used = ca.if_else(clear, ca.project(ca.densify(r), upper), ca.project(ca.densify(rs), upper))
+    return (*out, ca.project(used, upper))
 
 
 def common_subexpressions(exprs):
@@ -380,26 +410,85 @@ def with_common_subexpressions(f):
 
 def newton_step(q, p, loads, potential, hessian=None, gradient=None):
     """The damped Newton step on ``potential(q; p, loads)`` (SX) as the Function
-    ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot)``: ``step`` the max-norm of the
-    undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` (or of the shifted
-    ``K``) over its diagonal, in the one rule's bands (a step is taken where it is above
-    ``-EIGEN_TOL``).
+    ``sc_newton_step: (x, p, loads) -> (x_next, step, pivot, factor)``: ``step`` the max-norm
+    of the undamped step (rad), ``pivot`` the smallest Cholesky pivot of ``K`` (or of the
+    shifted ``K``) over its diagonal, in the one rule's bands (a step is taken where it is
+    above ``-EIGEN_TOL``), ``factor`` the upper Cholesky factor the step was solved with
+    (what a chord step reuses, :func:`chord_step`; a path without chord steps never
+    evaluates it).
     ``hessian`` and ``gradient``: the potential's, where the caller has them already (the
     symbolic Hessian of a long tendon route is most of a structure's build)."""
     if hessian is None or gradient is None:
         hessian, gradient = ca.hessian(potential, q)
     return ca.Function("sc_newton_step", [q, p, loads], newton_step_outputs(q, hessian, gradient),
-                       ["x", "p", "loads"], ["x_next", "step", "pivot"])
+                       ["x", "p", "loads"], list(STEP_OUTPUTS))
+
+
+# The outputs of newton_step (kkt_step has the first three: its factor is not reused).
+STEP_OUTPUTS = ("x_next", "step", "pivot", "factor")
 
 
 def newton_step_outputs(q, hessian, gradient):
-    """``[x_next, step, pivot]`` of :func:`newton_step` as expressions of ``hessian`` and
-    ``gradient`` at ``q`` (SX): what a function evaluating the Hessian for more than the
-    step (:meth:`~sc_casadi.solve.nested.EquilibriumProblem.step_and_answer`) holds."""
-    step, pivot = cholesky_step(hessian, gradient)
+    """``[x_next, step, pivot, factor]`` of :func:`newton_step` as expressions of
+    ``hessian`` and ``gradient`` at ``q`` (SX): what a function evaluating the Hessian for
+    more than the step (:meth:`~sc_casadi.solve.nested.EquilibriumProblem.step_and_answer`)
+    holds."""
+    step, pivot, factor = cholesky_step(hessian, gradient, factor=True)
+    return [*damped(q, step), pivot, factor]
+
+
+def damped(q, step):
+    """``[q - alpha step, |step|_inf]``, ``alpha`` the damping that keeps every coordinate's
+    move within ``MAX_NEWTON_STEP``: the one damping of Newton's and the chord's steps."""
     size = ca.mmax(ca.fabs(step))
     alpha = ca.fmin(1.0, MAX_NEWTON_STEP / (size + 1e-300))
-    return [q - alpha * step, size, pivot]
+    return [q - alpha * step, size]
+
+
+def chord_step(q, p, loads, gradient):
+    r"""The chord step ``sc_chord_step: (x, p, loads, factor) -> (x_next, step)``: Newton's
+    step with the factor ``R`` of an earlier Newton step (:func:`newton_step`'s ``factor``)
+    in place of the Hessian's at ``q``,
+
+    .. math::
+
+        \delta = (R^T R)^{-1} \nabla V(q), \qquad q \leftarrow q - \alpha\,\delta,
+
+    damped as Newton's is. It costs the gradient (and two triangular solves) where
+    Newton's costs the exact Hessian too: for a spatial flexure 13,400 SX instructions
+    against 218,000 at n = 4. Near the answer it converges linearly at a rate of about
+    the distance the Hessian was factored at, times its change with ``q``: the path kernel
+    (:func:`newton_path`) takes it once a Newton step is at most ``CHORD_START`` and while
+    each step shrinks by ``CHORD_CONTRACTION`` at least.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> q, p, l = ca.SX.sym("q", 2), ca.SX.sym("p", 0), ca.SX.sym("l", 0)
+    >>> chord = chord_step(q, p, l, ca.vertcat(4 * q[0], q[1] - 1))
+    >>> x, size = chord([1.0, 0.0], [], [], ca.DM([[2.0, 0.0], [0.0, 1.0]]))
+    >>> x.full().ravel().tolist(), float(size)
+    ([0.5, 0.5], 1.0)
+    """
+    nq = q.numel()
+    r = ca.SX.sym("factor", ca.Sparsity.upper(nq))
+    step = ca.solve(r, ca.solve(r.T, gradient))
+    return ca.Function("sc_chord_step", [q, p, loads, r], damped(q, step),
+                       ["x", "p", "loads", "factor"], ["x_next", "step"])
+
+
+def chord_pays(step, chord):
+    """Whether a chord step (:func:`chord_step`) pays beside a Newton step
+    (:func:`newton_step`): a Newton step of at least ``CHORD_MIN_RATIO`` chord steps' SX
+    instructions (the chord takes some two steps where Newton takes one, from
+    ``CHORD_START``). ``step`` and ``chord``: the Functions (their instructions counted by
+    :func:`code_instructions`) or the instructions a call evaluates, where calls of mapped
+    Functions make the count of the code less than the work (the C export's structured
+    Hessian, by columns)."""
+    def cost(f):
+        return f if isinstance(f, (int, float)) else code_instructions(f)
+
+    return cost(step) >= CHORD_MIN_RATIO * cost(chord)
 
 
 def kkt_terms(q, p, loads, potential, residual, lagrangian=None, gradient=None):
@@ -477,7 +566,7 @@ def kkt_step(terms):
 
 
 def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS,
-                answer=None, shift=False, first=0):
+                answer=None, shift=False, first=0, chord=None):
     """The path kernel ``sc_newton_path: (x0, p, loads0, loads1, warm) -> (x, ok, iterations,
     motion)`` from a step Function (:func:`newton_step` or :func:`kkt_step`).
 
@@ -503,20 +592,68 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     the frames moved by at most ``MAX_STEP_MOTION``), and keeps that answer; only where it
     fails do the ``substeps`` increments run, from ``x0`` as without it (their steps and
     motion checks skipped otherwise). ``iterations`` counts the steps of both.
+
+    With ``chord`` (:func:`chord_step`, beside a step with a ``factor``: :func:`newton_step`
+    where :func:`chord_pays`), a Newton step of at most ``CHORD_START`` is followed by chord
+    steps on its factor while each shrinks the step by ``CHORD_CONTRACTION`` (a step that
+    does not is not taken: Newton's follows), an increment converged at a chord step after
+    a chord of at most ``CHORD_FINISH`` times its tolerance. ``iterations`` counts chord
+    steps as steps; each increment starts with Newton's, and its last step is Newton's.
     """
     nx, npar = step.nnz_in(0), step.nnz_in(1)
     nl = step.nnz_in(2)
-    x, p, lv = ca.SX.sym("x", nx), ca.SX.sym("p", npar), ca.SX.sym("loads", nl)
-    tol, alive, done = ca.SX.sym("tol"), ca.SX.sym("alive"), ca.SX.sym("done")
-    xn, size, pivot = step(x, p, lv)
+    kind = ca.MX if step.is_a("MXFunction") else ca.SX
+    x, p, lv = kind.sym("x", nx), kind.sym("p", npar), kind.sym("loads", nl)
+    tol, alive, done = kind.sym("tol"), kind.sym("alive"), kind.sym("done")
+    taken = step(x=x, p=p, loads=lv)
+    xn, size, pivot = taken["x_next"], taken["step"], taken["pivot"]
     finite = ca.logic_and(size == size, pivot == pivot)  # NaN: K not positive definite
     good = ca.logic_and(finite, pivot > -EIGEN_TOL)  # the one rule's bands: not unstable
-    work = ca.Function("sc_newton_work", [x, p, lv, tol, alive, done],
-                       [ca.if_else(good, xn, x), size <= tol, good, ca.SX(1.0)])
-    skip = ca.Function("sc_newton_skip", [x, p, lv, tol, alive, done],
-                       [x, done, alive, ca.SX(0.0)])
-    iterate = ca.Function.if_else("sc_newton_iterate", work, skip)
-    qb = ca.SX.sym("qb", nq)
+    if chord is None:
+        work = ca.Function("sc_newton_work", [x, p, lv, tol, alive, done],
+                           [ca.if_else(good, xn, x), size <= tol, good, kind(1.0)])
+        skip = ca.Function("sc_newton_skip", [x, p, lv, tol, alive, done],
+                           [x, done, alive, kind(0.0)])
+        plain = ca.Function.if_else("sc_newton_iterate", work, skip)
+
+        def iterate(run, x_now, mp, lj, tol_j, ok, converged, state, last_one):
+            return (*plain(run, x_now, mp, lj, tol_j, ok, converged), state)
+
+        state0 = ()
+    else:
+        # The state beside x: the factor of the last Newton step, the last step's size, and
+        # what the next step is: Newton's (0), a first chord (1) or a chord after a chord
+        # (2). Only the last can settle the increment: its shrinking measured the chord's
+        # rate rho, so the error it leaves, rho / (1 - rho) times its size, is below it
+        # (the first chord's size is the error to within the unmeasured rho).
+        r = kind.sym("factor", chord.sparsity_in(3))
+        last, again = kind.sym("last"), kind.sym("chord")
+        ins = [x, p, lv, tol, alive, done, r, last, again]
+        work = ca.Function("sc_newton_work", ins,
+                           [ca.if_else(good, xn, x), size <= tol, good, kind(1.0),
+                            taken["factor"], size,
+                            ca.logic_and(good, size <= CHORD_START)])
+        xc, sc = chord(x, p, lv, r)
+        # A chord that does not shrink the step is not taken: Newton's follows.
+        shrinks = ca.logic_and(sc == sc, sc <= CHORD_CONTRACTION * last)
+        settled = ca.logic_and(ca.logic_and(shrinks, sc <= CHORD_FINISH * tol), again > 1.5)
+        chords = ca.Function("sc_chord_work", ins,
+                             [ca.if_else(shrinks, xc, x), settled, kind(1.0), kind(1.0), r,
+                              ca.if_else(shrinks, sc, last), 2 * shrinks])
+        skip = ca.Function("sc_newton_skip", ins, [x, done, alive, kind(0.0), r, last, again])
+        choice = ca.Function.conditional("sc_newton_choice", [skip, work, chords], skip)
+
+        def iterate(run, x_now, mp, lj, tol_j, ok, converged, state, last_one):
+            factor, step_size, again = state
+            # An increment's last step is Newton's: chords that have not settled by then
+            # leave an error Newton's converges from, as Newton's own steps would have.
+            branch = run if last_one else run * (1 + (again > 0.5))
+            x_now, converged, ok, used, factor, step_size, again = choice(
+                branch, x_now, mp, lj, tol_j, ok, converged, factor, step_size, again)
+            return x_now, converged, ok, used, (factor, step_size, again)
+
+        state0 = (ca.MX(ca.DM(r.sparsity(), 0.0)), ca.MX(1.0), ca.MX(0.0))
+    qb, p = ca.SX.sym("qb", nq), ca.SX.sym("p", npar)  # the frames are SX, whatever the step
     fb = frames(qb, p)
     fa = ca.SX.sym("fa", fb.shape)
     motion = ca.Function("sc_frame_motion", [fa, qb, p], [frame_motion(fa, fb, length(p)), fb],
@@ -541,10 +678,12 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
                 x_now = 2 * x_now - x_before
             x_before = start
             tol_j = STEP_TOL if j == many else LOOSE_STEP_TOL
-            converged = ca.MX(0.0)
-            for _ in range(iterations):
+            converged, state = ca.MX(0.0), state0  # each increment starts with Newton
+            for i in range(iterations):
                 run = ca.logic_and(ok, ca.logic_not(converged))
-                x_now, converged, ok, used = iterate(run, x_now, mp, lj, tol_j, ok, converged)
+                x_now, converged, ok, used, state = iterate(run, x_now, mp, lj, tol_j, ok,
+                                                            converged, state,
+                                                            i == iterations - 1)
                 count = count + used
             moved_j, f_now = check(ok, f_now, x_now[:nq])
             worst = ca.fmax(worst, moved_j)
@@ -605,12 +744,16 @@ class NewtonSolver:
         structure keeps the answer apart (:meth:`path` then returns no measures), so each
         piece still compiles.
 
+    chord : casadi.Function, optional
+        The formulation's chord step (:func:`chord_step`), taken by every kernel after a
+        Newton step of at most ``CHORD_START`` (:func:`newton_path`'s ``chord``).
+
     A step above ``HEAVY_STEP_INSTRUCTIONS`` of a spatial structure (its frames SE(3)
     poses) gets a path kernel that walks the span in ``FIRST_INCREMENTS`` increments first
     (:func:`newton_path`'s ``first``).
     """
 
-    def __init__(self, step, nq, frames, length, answer=None):
+    def __init__(self, step, nq, frames, length, answer=None, chord=None):
         self.nq, self.nx = nq, step.nnz_in(0)
         own = code_instructions(step)
         if answer is not None:
@@ -622,7 +765,7 @@ class NewtonSolver:
         # step of a spatial structure (SE(3) frames, 12 rows).
         spatial = frames.size1_out(0) == 12
         self.first = FIRST_INCREMENTS if own > HEAVY_STEP_INSTRUCTIONS and spatial else 0
-        self._parts = (step, nq, frames, length, answer)
+        self._parts = (step, nq, frames, length, answer, chord)
         self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
         self._fixed = None
 
@@ -631,23 +774,24 @@ class NewtonSolver:
         """``(step, answer, size)`` with their common subexpressions merged, made once for
         every kernel of this solver (the path kernel's and the one-increment one's); the
         size for the compiler is the step's and the answer's, each generated once."""
-        step, _, _, _, answer = self._parts
+        step, _, _, _, answer, chord = self._parts
         fast = with_common_subexpressions(step)
         measures = None if answer is None else with_common_subexpressions(answer)
-        return fast, measures, code_instructions(fast, measures)
+        chord = None if chord is None else with_common_subexpressions(chord)
+        return fast, measures, chord, code_instructions(fast, measures, chord)
 
     def _kernel(self, substeps, iterations):
-        step, nq, frames, length, answer = self._parts
+        step, nq, frames, length, answer, chord = self._parts
 
         first = self.first if substeps > self.first else 0
 
         def optimise():  # the path of the step with its common subexpressions merged
-            fast, measures, size = self._merged
+            fast, measures, fast_chord, size = self._merged
             return (newton_path(fast, nq, frames, length, substeps, iterations, measures,
-                                first=first), size)
+                                first=first, chord=fast_chord), size)
 
         return Kernel(newton_path(step, nq, frames, length, substeps, iterations, answer,
-                                  first=first), optimise=optimise)
+                                  first=first, chord=chord), optimise=optimise)
 
     def path(self, q0, p, loads0, loads1, nu0=None, warm=False, scale=1.0):
         """Newton along the loads from ``loads0`` (at ``q0``) to ``loads1``:
