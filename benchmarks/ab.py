@@ -24,6 +24,11 @@ Cases (issue #26's "benchmarks not slower"):
   interpreter (start-up, imports, kernels from the disk cache, writing results.json);
 * ``chain_1000``: a verified sparse ``solve_equilibrium`` of 1,000 SC-3 flexures in series
   (total length 1, EI 1, tip force (0, 2), ``benchmarks/scaling.py``'s chain);
+* ``spatial_vm``: a verified ``solve_equilibrium`` of the spatial n = 4 cantilever (three
+  fields of 4 terms) under F = EI/L^2 in plane from rest (``benchmarks/spatial.py``'s case,
+  loads nudged), in CasADi's virtual machine: past ``OPTIMISE_AFTER`` calls (its graph
+  merged), its kernels short of ``COMPILE_AFTER`` (9 rounds of 10 calls), where a solve's
+  time is its exact Hessians';
 * ``chain_1000_build``: that chain built anew (the in-memory caches cleared, the compiled
   kernels left in the disk cache, as ``scaling.py`` times its build) and solved once: the
   README's "chains of 1,000 flexures build and solve in under 4 s".
@@ -180,6 +185,24 @@ def _cases(quick):
         call()
         return call, lambda r: _tip(r) + [bool(r.converged and r.stable)]
 
+    def spatial_vm():
+        from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
+        from sc_casadi.solve.newton import OPTIMISE_AFTER
+
+        chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
+                             points={"tip": SpatialPoint("beam")})
+        turn = alternating([SpatialForce("tip", (0.0, 1.0, 0.0))])
+
+        def call():
+            return solve_equilibrium(chain, turn())
+        for _ in range(OPTIMISE_AFTER + 2):  # past the graph's merge, far from its compile
+            call()
+
+        def check(r):
+            p = r.points["tip"]
+            return [float(p.x), float(p.y), bool(r.converged and r.stable)]
+        return call, check
+
     def chain_1000_build():
         from sc_casadi import Chain, Flexure, Point
 
@@ -202,6 +225,7 @@ def _cases(quick):
         "runner_command": (runner_command, 1, f"whole command, {ncases} cases"),
         "chain_1000": (chain_1000, 1, f"one sparse solve, {nchain} flexures"),
         "chain_1000_build": (chain_1000_build, 1, f"build and first solve, {nchain} flexures"),
+        "spatial_vm": (spatial_vm, 3 if quick else 10, "one verified solve"),
     }
 
 

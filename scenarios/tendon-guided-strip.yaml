@@ -16,12 +16,14 @@
 #   equilibrium: n: auto settles at n = 5 per stretch (20 terms); the tip at (-0.053399,
 #       0.045970) m, 188.551 deg (the strip curls past a half turn), the same as the strip
 #       built as four flexures joined at the guides with n = 5 each.
-#   stress: at most 25.1 MPa (at s = 0.03 m), safety factor 3.58 against the allowable_stress
-#       9.0e7 Pa.
+#   stress: at most 25.1 MPa, safety factor 3.58 against the allowable_stress 9.0e7 Pa. The
+#       four stretches bend alike (the tendon pulls each the same way), so the peak is reached
+#       at the middle of each, equal to round-off; a peak reached at several points is
+#       reported at the first (at_s = 0.01 m), so a solve's last digits do not pick the
+#       point, and the estimate's at_s is at round-off.
 #   n3 variant: 5.5e-8 m from the n = 5 answer, as its estimate says; its peak stress 8.3e-4
 #       off, which with the factor 2 margin is above the tolerance, so the result warns. Its
-#       peak sits at s = 0.07 m (a peak of nearly the same stress as the one at 0.03 m: the
-#       estimate's at_s, 0.5 of the length, says it moved).
+#       peaks sit at the same four points.
 #
 # Checked (tests/test_scenario_claims.py runs this file and holds each line to the digits it
 # quotes; the syntax is in docs/claims.md). split_strip_tip(T, pieces, n) is the strip built
@@ -39,15 +41,16 @@
 #   check: split.y = 0.045970
 #   check: split.angle_deg = 188.551
 #   check: eq.flexures.strip.max_stress / 1e6 = 25.1
-#   check: eq.flexures.strip.at_s = 0.03
+#   check: eq.flexures.strip.at_s = 0.01
 #   check: eq.flexures.strip.safety_factor = 3.58
 #   check: 3.6e9 * 0.01 * 0.0006 ** 3 / 12 = 6.48e-4
 #   check: 0.0006 / 2 = 0.0003
 #   check: hypot(n3.points.tip.x - tip.x, n3.points.tip.y - tip.y) = 5.5e-8
 #   check: n3.accuracy.max_position = 5.5e-8
 #   check: n3.accuracy.max_stress = 8.3e-4
-#   check: n3.flexures.strip.at_s = 0.07
-#   check: n3.accuracy.flexures.strip.at_s = 0.5
+#   check: n3.flexures.strip.at_s = 0.01
+#   check: eq.accuracy.flexures.strip.at_s ~= 1e-16
+#   check: n3.accuracy.flexures.strip.at_s ~= 1e-16
 #   check: eq.accuracy.tolerance = 0.001
 name: tendon-guided-strip
 description: a tendon guided along one flexure (points at arc lengths), n auto

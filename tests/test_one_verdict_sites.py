@@ -126,6 +126,8 @@ SITES = {
     ("sc_casadi.solve.continuation", "Branch.eig", "np.linalg.eigh"): REPORTED,
     # -- Newton and KKT steps, guarded in the rule's bands -------------------------------
     ("sc_casadi.solve.newton", "cholesky_step.solve", "ca.solve"): STEP,
+    # the chord step: substitution with a Newton step's factor (no stability decision)
+    ("sc_casadi.solve.newton", "chord_step", "ca.solve"): STEP,
     ("sc_casadi.solve.newton", "cholesky_step", "compare EIGEN_TOL"): STEP,
     ("sc_casadi.solve.newton", "kkt_step", "ca.solve"): STEP,
     ("sc_casadi.solve.newton", "newton_path", "compare EIGEN_TOL"): STEP,
@@ -171,7 +173,7 @@ SITES = {
     ("sc_casadi.analysis.buckling_sparse", "sparse_roots", "scipy.sparse.linalg.eigs"): REPORTED,
     # the stiffness ellipse of a plot; a stress peak's location (polynomial roots)
     ("sc_casadi.plotting.stiffness", "stiffness_figure.ellipse", "np.linalg.eigh"): REPORTED,
-    ("sc_casadi.scenario.batchrun", "_series_peaks", "np.linalg.eigvals"): REPORTED,
+    ("sc_casadi.scenario.batchrun", "_series_candidates", "np.linalg.eigvals"): REPORTED,
 }
 # Reported solves still written at their sites, in modules other work owned in this pass:
 # each is to call solve.linalg (solve_reported, compliance_of) as the rest do.

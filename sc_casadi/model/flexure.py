@@ -89,9 +89,37 @@ from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
 __all__ = ["Flexure", "is_smooth_curvature", "with_more_terms", "finer_model", "check_splits",
-           "FLEXURE_MODELS", "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA", "PRBM_C_THETA"]
+           "first_peak", "PEAK_TIE", "FLEXURE_MODELS", "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA",
+           "PRBM_C_THETA"]
 
 FLEXURE_MODELS = ("smooth_curvature", "discrete", "prbm")
+# A peak on a plateau (a stretch of constant curvature: its candidates equal to round-off,
+# a tendon's strip between guides) is reported at its first point: values within PEAK_TIE
+# of the largest, relative, are the peak, so round-off (a solve's last digits) does not
+# pick the point.
+PEAK_TIE = 1e-9
+
+
+def first_peak(values, s):
+    """``(peak, at)``: the largest of each row of ``values`` and the least ``s`` where the
+    row is within ``PEAK_TIE`` of it, relative (the first point of a plateau).
+
+    ``values`` (cases, m) or (m,) nonnegative, ``s`` of the same shape (or broadcast to it);
+    a 1-D ``values`` gives two floats.
+
+    Examples
+    --------
+    >>> first_peak([1.0, 2.0, 2.0 * (1 - 1e-14), 0.5], [0.0, 0.7, 0.3, 0.9])
+    (2.0, 0.3)
+    """
+    one = np.ndim(values) == 1
+    v = np.atleast_2d(np.asarray(values, dtype=float))
+    at = np.broadcast_to(np.asarray(s, dtype=float).reshape((1, -1) if one else np.shape(s)),
+                         v.shape)
+    top = v.max(axis=1)
+    near = v >= (top * (1.0 - PEAK_TIE))[:, None]
+    where = np.where(near, at, np.inf).min(axis=1)
+    return (float(top[0]), float(where[0])) if one else (top, where)
 # The terms a refined model adds (one odd, one even): the truncation estimate compares n with
 # n + REFINE_BY, n: auto and the designs refine by it (with_more_terms; re-exported by
 # sc_casadi.analysis.defaults, which the scenario format states).
@@ -573,22 +601,20 @@ class Flexure:
         Smooth curvature: exact, over the ends and the real roots of
         :math:`d\kappa/ds` in ``[0, L]`` (a polynomial of degree ``n - 2``), per stretch of
         a split strip (both sides of a split, where the curvature may jump); the equivalent
-        models: over their springs (the first where several tie).
+        models: over their springs. Where several tie (a plateau), the first
+        (:func:`first_peak`).
         """
         q = np.asarray(q, dtype=float).ravel()
         if self.model == "smooth_curvature":
-            best = (-1.0, 0.0)
+            kappa, at = [], []
             for qk, a, lk in self._numeric_pieces(q):
                 xi = np.sort(np.concatenate([[-1.0, 1.0], _stationary_xi(qk)]))
-                kappa = np.abs(npleg.legval(xi, qk)) / lk
-                i = int(np.argmax(kappa))
-                if kappa[i] > best[0]:
-                    best = (float(kappa[i]), float(a + (xi[i] + 1.0) * lk / 2.0))
-            return best
+                kappa.append(np.abs(npleg.legval(xi, qk)) / lk)
+                at.append(a + (xi + 1.0) * lk / 2.0)
+            return first_peak(np.concatenate(kappa), np.concatenate(at))
         if self.model == "discrete":
             h = self.length / self.segments
-            i = int(np.argmax(np.abs(q)))
-            return float(abs(q[i]) / h), float((i + 0.5) * h)
+            return first_peak(np.abs(q) / h, (np.arange(q.size) + 0.5) * h)
         return (float(abs(PRBM_GAMMA * PRBM_K_THETA * q[0]) / self.length),
                 float((1.0 - PRBM_GAMMA) * self.length))
 

@@ -77,7 +77,7 @@ from ..cache import cached
 from ..errors import ModelError
 from .assembly import PointBase, SerialChain
 from .checks import check_count, check_finite, check_name, check_nonnegative, check_positive
-from .flexure import REFINE_BY, SPLIT_TOL, check_splits
+from .flexure import REFINE_BY, SPLIT_TOL, check_splits, first_peak
 from .se3 import (
     POSE_ROWS,
     Pose3Map,
@@ -725,22 +725,20 @@ class SpatialFlexure(SpatialElement):
         u = self.curvature_numeric(q, s) - np.array(self.rest_curvature)[:, None]
         sp, up = self.peak_stations(q)
         s, u = np.r_[s, sp], np.c_[u, up]
-        bend = np.hypot(u[1], u[2])
-        i = int(np.argmax(bend))
+        bend, at_bend = first_peak(np.hypot(u[1], u[2]), s)
         out = self._section_stress(u)
         if out is None:
-            return SpatialFlexureStress(self.name, float(bend[i]), float(s[i]),
+            return SpatialFlexureStress(self.name, bend, at_bend,
                                         float(np.max(np.abs(u[0]))), None, None, None, None,
                                         False)
-        j = int(np.argmax(out["equivalent"]))
-        peak = float(out["equivalent"][j])
+        peak, at_peak = first_peak(out["equivalent"], s)
         allow = self.allowable_stress
         safety = None if allow is None or peak <= 0 else allow / peak
-        return SpatialFlexureStress(self.name, float(bend[i]), float(s[i]),
+        return SpatialFlexureStress(self.name, bend, at_bend,
                                     float(np.max(np.abs(u[0]))), float(np.max(out["sigma"])),
                                     float(np.max(out["tau"])), peak, safety,
                                     bool(allow is not None and peak > allow * (1 + 1e-9)),
-                                    at_s_stress=float(s[j]))
+                                    at_s_stress=at_peak)
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,7 @@ from ..analysis.accuracy import (
     truncation_warning,
 )
 from ..analysis.spatial import rotation_angle, spatial_pose_error
-from ..model.flexure import finer_model, is_smooth_curvature
+from ..model.flexure import finer_model, first_peak, is_smooth_curvature
 from ..model.loads import load_structure, load_values
 from ..model.se2 import Pose
 from ..model.se3 import Pose3Map
@@ -152,18 +152,22 @@ def peak_curvatures(flexure, q):
     if flexure.model != "smooth_curvature":
         out = [flexure.peak_curvature(row) for row in q] if cases else []
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
-    # Per stretch of a split strip (one without splits is one stretch), the first largest.
+    # Every stretch's candidates (a strip without splits is one stretch), the first largest.
     bounds, n = flexure.stretch_bounds(), flexure.n
-    best, at = np.full(cases, -1.0), np.zeros(cases)
+    if not cases:
+        return np.zeros(0), np.zeros(0)
+    kappa, at = [], []
     for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
-        kappa, s = _series_peaks(q[:, k * n:(k + 1) * n], b - a)
-        better = kappa > best
-        best, at = np.where(better, kappa, best), np.where(better, a + s, at)
-    return best, at
+        kk, s = _series_candidates(q[:, k * n:(k + 1) * n], b - a)
+        kappa.append(kk)
+        at.append(a + s)
+    return first_peak(np.concatenate(kappa, axis=1), np.concatenate(at, axis=1))
 
 
-def _series_peaks(q, length):
-    """``(|kappa|_max, s)`` of the Legendre series ``q`` (cases, n) over ``[0, length]``."""
+def _series_candidates(q, length):
+    """``(|kappa|, s)`` (cases, m) of the Legendre series ``q`` (cases, n) over
+    ``[0, length]`` at the candidates of its peak: the ends and the real roots of its
+    derivative."""
     cases, n = q.shape
     cand = [np.full(cases, -1.0), np.full(cases, 1.0)]
     if n > 2:
@@ -189,9 +193,7 @@ def _series_peaks(q, length):
             cand += list(full.T)
     xi = np.sort(np.stack(cand, axis=1), axis=1)
     kappa = np.abs(np.polynomial.legendre.legval(xi.T, q.T, tensor=False).T) / length
-    i = np.argmax(kappa, axis=1)
-    rows = np.arange(cases)
-    return kappa[rows, i], (xi[rows, i] + 1.0) * length / 2.0
+    return kappa, (xi + 1.0) * length / 2.0
 
 
 def _flexure_entries(chain, q, slices):

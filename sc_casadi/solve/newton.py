@@ -186,13 +186,14 @@ FACTOR_FRACTION = 0.1
 # CHORD_MIN_RATIO chord steps (chord_pays: a spatial flexure's exact Hessian, 16 gradients
 # at n = 4; a planar chain's, 3 to 5, keeps Newton alone). Each must shrink the step by
 # CHORD_CONTRACTION at least (else Newton again, from where the chord stood), and the
-# increment has converged at a chord step of at most CHORD_FINISH * STEP_TOL: a chord
-# converges linearly, so its error left is about its last step times the contraction, not
-# that step's square as Newton's is; where the steps stop shrinking at most STEP_TOL (the
-# round-off floor) the increment has converged too. The spatial n = 4 cantilever from rest
-# at F = EI/L^2: Newton's steps 0.5, 0.038, 2.0e-4, 5.3e-9 (4 Hessians and the answer's);
-# with chords, 0.5, 0.038 and chords 2.0e-4 ... (2 Hessians and the answer's), the answer
-# the same to round-off.
+# increment has converged at a chord step of at most CHORD_FINISH * STEP_TOL after a chord
+# (whose shrinking measured the rate): a chord converges linearly, so the error it leaves is
+# its last step times the rate, not that step's square as Newton's is. The spatial n = 4
+# cantilever from rest at F = EI/L^2, the path kernel's two increments: 6 exact Hessians with
+# Newton alone, 4 and 4 chord steps with the chord (and the answer's Hessian either way),
+# the answers within 2e-15; over seven spans from rest up to F L^2/EI = 6, 89 Hessians
+# against 75 and 31 chord steps. A CHORD_START of 0.2 saves some 10 % more Hessians for
+# 20 % more steps; an increment's iterations are few (ITERATIONS, the C export's 4).
 CHORD_START = 5e-2
 CHORD_CONTRACTION = 0.1
 CHORD_FINISH = 1e-4
