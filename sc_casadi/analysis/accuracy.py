@@ -40,11 +40,25 @@ through a pin along its axis, bends by round-off: its estimate is round-off agai
 :math:`\kappa_{load}`, within any tolerance, where against its own peak it was of order
 one. A flexure whose peak is above a millionth of its yardstick (every bent one) is held
 to its own peak as before, bit for bit. ``within_tolerance`` holds when the positions (as a fraction
-of the length), the angles (rad) and the stresses (relative) are all within the tolerance
-with the estimate's factor as a margin: ``ESTIMATE_FACTOR`` times each estimate, a bound
-on the true error, meets it.
+of the length), the angles (rad), the stresses and the reactions (relative) are all within
+the tolerance with the estimate's factor as a margin: ``ESTIMATE_FACTOR`` times each
+estimate, a bound on the true error, meets it.
 The peak's location is reported, not held to the tolerance: where two sections carry
 nearly the same peak it may jump between them with no error in the peak itself.
+
+The reactions an equilibrium reports (each closure's and contact's force and moment on its
+first point, a contact's normal force) are held to the tolerance too, each error relative
+to the structure's force scale :math:`F_{ref}` (:func:`force_scale`), a moment's to
+:math:`F_{ref} L_c`, not to the reaction itself, so that a reaction near zero is held to
+the loads it carries (:func:`reaction_errors`):
+
+.. math::
+
+    e_{R,F} = \frac{|F_{R,n} - F_{R,n+2}|}{F_{ref}}, \qquad
+    e_{R,M} = \frac{|M_{R,n} - M_{R,n+2}|}{F_{ref}\,L_c}, \qquad
+    e_{R,N} = \frac{|N_{n} - N_{n+2}|}{F_{ref}},
+
+``max_reaction`` the largest of them over every reaction.
 
 How close the estimate is to the true error (tests/test_loads_along_flexures.py and
 tests/test_accuracy.py, against the exact elastica with loads along the strip,
@@ -97,7 +111,10 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "estimate_entries", "within_tolerance", "truncation_warning",
            "COVERED_POSES", "pose_errors", "planar_pose_error", "largest_pose_errors",
            "NO_TRUNCATION", "DEFAULT_TOLERANCE", "MAX_AUTO_TERMS",
-           "REFINE_BY", "PEAK_FLOOR", "LOAD_FLOOR", "load_curvatures", "ESTIMATE_FACTOR"]
+           "REFINE_BY", "PEAK_FLOOR", "LOAD_FLOOR", "load_curvatures", "ESTIMATE_FACTOR",
+           "ReactionError", "force_scale", "reaction_errors", "largest_reaction_error",
+           "answer_reaction_errors",
+           "REACTION_FLOOR"]
 
 # The relative stress error is taken against a flexure's own peak curvature, but at least
 # this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
@@ -108,6 +125,10 @@ PEAK_FLOOR = 1e-9
 # (:func:`load_curvatures`): a mechanism with one flexure the loads leave straight (a
 # column below buckling) has no bent flexure to set the floor above.
 LOAD_FLOOR = 1e-6
+# The force scale a reaction's error is relative to (:func:`force_scale`) is at least this
+# fraction of the stiffest flexure's elastic force EI / L_c^2: a mechanism with no loads and
+# no preload has round-off reactions, whose change is no error.
+REACTION_FLOOR = 1e-9
 
 
 def _number(element, name):
@@ -175,6 +196,143 @@ def spatial_yardsticks(chain, loads, values=None, factor=1.0):
 
 
 
+def _vector(value):
+    """A reported force or moment (a number, a list) as an array."""
+    return np.atleast_1d(np.asarray(value, dtype=float))
+
+
+def force_scale(chain, loads, values=None, factor=1.0, reactions=()):
+    r"""The structure's force scale :math:`F_{ref}`, the yardstick of a reaction's error
+    (:func:`reaction_errors`): the largest of the applied forces' magnitudes and tendon
+    tensions, the weight of the mechanism, the applied moments' magnitudes over the
+    characteristic length :math:`L_c` (:meth:`characteristic_length`), the reactions'
+    forces and moments over :math:`L_c` (the loads closures and contacts carry: a loop
+    preloaded by its closure carries them with no load applied), at least
+    ``REACTION_FLOOR`` times the stiffest flexure's elastic force:
+
+    .. math::
+
+        F_{ref} = \max\Big(\max_{F,\,T} |F|,\ |g| \sum m,\ \frac{\max_M |M|}{L_c},
+        \ \max_R |F_R|,\ \frac{\max_R |M_R|}{L_c},
+        \ \mathrm{REACTION\_FLOOR}\,\frac{\max_j EI_j}{L_c^2}\Big),
+
+    :math:`EI_j` a flexure's bending stiffness (the largest of a spatial flexure's
+    ``EI_y``, ``EI_z``, ``GJ``). Dimensionally a force; positive wherever the mechanism has
+    a flexure, so a mechanism with no loads (zero reactions, zero changes) reports zero
+    errors. ``values``: the loads' stacked values (default their own; one row per case)
+    times ``factor``; ``reactions``: the ``reactions`` tables the scale covers. Returns an
+    array, one entry per case.
+
+    >>> from sc_casadi import Chain, Flexure, Force, Moment, Point
+    >>> chain = Chain([Flexure("beam", 2.0, 4.0)], points={"tip": Point("beam")})
+    >>> force_scale(chain, [Force("tip", (3.0, 4.0)), Moment("tip", 20.0)]).tolist()  # 20 / 2
+    [10.0]
+    >>> force_scale(chain, []).tolist()          # 1e-9 EI / L^2: no loads, round-off only
+    [1e-09]
+    """
+    v = np.atleast_2d(np.asarray(load_values(loads) if values is None else values,
+                                 dtype=float)) * abs(factor)
+    length = chain.characteristic_length()
+    mass = sum(_number(e, "mass") + _number(e, "mass_per_length") * _number(e, "length")
+               for e in chain.elements)
+    stiff = max((max(_number(e, k) for k in ("EI", "EI_y", "EI_z", "GJ"))
+                 for e in chain.elements if e.kind == "flexure"), default=0.0)
+    scale = np.full(len(v), REACTION_FLOOR * stiff / length ** 2)
+    i = 0
+    for load in loads:
+        size = len(load.values())
+        part = np.linalg.norm(v[:, i:i + size], axis=1)
+        scale = np.maximum(scale, part / length if load.kind == "moment" else
+                           part * (mass if load.kind == "gravity" else 1.0))
+        i += size
+    for table in reactions:
+        for r in table.values():
+            scale = np.maximum(scale, max(np.linalg.norm(_vector(r["force"])),
+                                          np.linalg.norm(_vector(r["moment"])) / length))
+    return scale
+
+
+@dataclass(frozen=True)
+class ReactionError:
+    """Estimated error of a reaction, relative to the force scale (:func:`reaction_errors`):
+    its ``force``, its ``moment`` (over the scale times the characteristic length) and, of a
+    contact, its ``normal_force`` (None otherwise)."""
+
+    force: float
+    moment: float
+    normal_force: float | None = None
+
+    def largest(self):
+        """The largest of its errors."""
+        return max(self.force, self.moment, self.normal_force or 0.0)
+
+    def as_dict(self):
+        """Its entry in results.json's ``accuracy.reactions``."""
+        out = {"force": self.force, "moment": self.moment}
+        if self.normal_force is not None:
+            out["normal_force"] = self.normal_force
+        return out
+
+
+def reaction_errors(coarse, fine, scale, length):
+    r"""The estimate's error of every reaction of the ``n``-term answer: ``coarse``,
+    ``fine``: the ``reactions`` tables of the ``n``- and ``n + 2``-term answers (``{name:
+    {"force": ..., "moment": ..., ["normal_force": ...]}}``, planar or spatial), ``scale``:
+    the force scale :math:`F_{ref}` (:func:`force_scale`), ``length``: :math:`L_c`.
+    Returns ``{name: ReactionError}``:
+
+    .. math::
+
+        e_F = \frac{|F_n - F_{n+2}|}{F_{ref}}, \qquad
+        e_M = \frac{|M_n - M_{n+2}|}{F_{ref} L_c}, \qquad
+        e_N = \frac{|N_n - N_{n+2}|}{F_{ref}},
+
+    all zero where :math:`F_{ref} = 0` (no flexure, no load: nothing to be off). A reaction
+    the finer answer lacks is not compared.
+
+    >>> a = {"roller": {"force": [0.0, 1.00], "moment": 0.0}}
+    >>> b = {"roller": {"force": [0.0, 1.02], "moment": 0.1}}
+    >>> e = reaction_errors(a, b, 2.0, 0.5)["roller"]   # 0.02 / 2 and 0.1 / (2 * 0.5)
+    >>> round(e.force, 12), round(e.moment, 12), e.normal_force
+    (0.01, 0.1, None)
+    """
+    scale = float(np.max(scale))
+
+    def rel(a, b, by):
+        d = float(np.linalg.norm(_vector(a) - _vector(b)))
+        return d / by if by > 0 else 0.0
+
+    out = {}
+    for name, r in coarse.items():
+        f = fine.get(name)
+        if f is None:
+            continue
+        normal = (rel(r["normal_force"], f["normal_force"], scale)
+                  if "normal_force" in r and "normal_force" in f else None)
+        out[name] = ReactionError(rel(r["force"], f["force"], scale),
+                                  rel(r["moment"], f["moment"], scale * length), normal)
+    return out
+
+
+def answer_reaction_errors(result, fine):
+    """:func:`reaction_errors` of the equilibrium ``result`` against its refined ``fine``
+    (the force scale :func:`force_scale` of ``result``'s loads and ``fine``'s reactions)."""
+    if not result.reactions:
+        return {}
+    chain = result.chain
+    scale = force_scale(chain, result.loads, factor=result.load_factor,
+                        reactions=(fine.reactions,))
+    return reaction_errors(result.reactions, fine.reactions, scale,
+                           chain.characteristic_length())
+
+
+def largest_reaction_error(errors):
+    """``(max_reaction, name)``: the largest error of ``errors`` (:func:`reaction_errors`)
+    and the reaction it is of; ``(0.0, None)`` without one."""
+    worst = max(errors.items(), key=lambda kv: kv[1].largest(), default=None)
+    return (0.0, None) if worst is None else (worst[1].largest(), worst[0])
+
+
 @dataclass(frozen=True)
 class PoseError:
     """Estimated error of a pose: ``position`` [length] and ``angle`` [rad]."""
@@ -213,7 +371,7 @@ class AccuracyEstimate(Outcome):
     tolerance : float
         Positions as a fraction of ``length``, angles in rad, stresses relative.
     within_tolerance : bool
-        Positions, angles and stresses all within ``tolerance``.
+        Positions, angles, stresses and reactions all within ``tolerance``.
     length : float
         The mechanism's characteristic length.
     refined : EquilibriumResult
@@ -224,6 +382,11 @@ class AccuracyEstimate(Outcome):
     frames : mapping of str to PoseError
         Every element's distal frame (and the base): its own table, a point may share a
         frame's name.
+    reactions : mapping of str to ReactionError
+        Every reaction the equilibrium reports (closures, contacts), relative to the force
+        scale (:func:`reaction_errors`).
+    max_reaction : float
+        The largest of them.
     """
 
     converged: bool
@@ -237,11 +400,14 @@ class AccuracyEstimate(Outcome):
     refined: object = field(repr=False, default=None)
     max_stress: float = 0.0
     frames: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    reactions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    max_reaction: float = 0.0
 
     @property
     def within_tolerance(self):
         return within_tolerance(self.converged, self.max_position, self.max_angle,
-                                self.tolerance, self.length, self.max_stress)
+                                self.tolerance, self.length, self.max_stress,
+                                self.max_reaction)
 
     @property
     def warning(self):
@@ -251,7 +417,8 @@ class AccuracyEstimate(Outcome):
         return truncation_warning(self.max_position, self.max_angle, self.tolerance,
                                   self.length, [(f.name, f.n, f.tip.position, f.max_stress)
                                                 for f in self.flexures.values()],
-                                  self.max_stress)
+                                  self.max_stress, self.max_reaction,
+                                  largest_reaction_error(self.reactions)[1])
 
     def as_dict(self):
         """The ``accuracy`` entry of results.json."""
@@ -261,7 +428,9 @@ class AccuracyEstimate(Outcome):
                           for table in (self.points, self.frames))
         return estimate_entries([self.converged], [self.message], flexures, points,
                                 [self.max_position], [self.max_angle], self.tolerance,
-                                [self.length], [self.max_stress], frames)[0]
+                                [self.length], [self.max_stress], frames,
+                                [{k: v.as_dict() for k, v in self.reactions.items()}],
+                                [self.max_reaction])[0]
 
 
 #: The pose tables of an equilibrium a truncation estimate covers: every number the
@@ -307,36 +476,46 @@ def largest_pose_errors(tables):
                         axis=0).tolist() for k in ("position", "angle"))
 
 
-def within_tolerance(converged, max_position, max_angle, tolerance, length, max_stress=0.0):
+def within_tolerance(converged, max_position, max_angle, tolerance, length, max_stress=0.0,
+                     max_reaction=0.0):
     """Whether an estimate is within ``tolerance`` (positions as a fraction of ``length``,
-    angles in rad, the peak stresses relative): the bound on the true error,
+    angles in rad, the peak stresses and the reactions relative, :func:`reaction_errors`):
+    the bound on the true error,
     ``ESTIMATE_FACTOR`` times each estimate, meets it, so that an answer said to be within
     its tolerance is (the estimate may be up to that factor below the true error); NaN
     errors (no estimate) are not."""
     f = ESTIMATE_FACTOR
     return bool(converged and f * max_position <= tolerance * length
-                and f * max_angle <= tolerance and f * max_stress <= tolerance)
+                and f * max_angle <= tolerance and f * max_stress <= tolerance
+                and f * max_reaction <= tolerance)
 
 
 def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
-                       max_stress=0.0):
+                       max_stress=0.0, max_reaction=0.0, reaction=None):
     """The line of an estimate above its tolerance; ``flexures``: ``(name, n, tip position
     error[, relative stress error])`` of each smooth flexure, the one furthest off named in
     the line (its tip against the mechanism's length, or its stress). The stress error is
     said relative to what it is divided by (:func:`peak_errors`): the flexure's peak or,
     where the loads leave it nearly straight (its peak below ``LOAD_FLOOR`` of the stress
-    they would cause in it, :func:`load_curvatures`), that stress."""
+    they would cause in it, :func:`load_curvatures`), that stress. Where a reaction's error
+    (``max_reaction``, of the reaction named ``reaction``) is the largest of them, relative,
+    the line names it."""
     def off(f):
         return max(f[2] / length, f[3] if len(f) > 3 else 0.0)
 
     worst = max(flexures, key=off, default=None)
     which = f" (most from flexure {worst[0]!r}, n = {worst[1]})" if worst else ""
+    react = ""
+    if reaction is not None and max_reaction >= max(max_position / length, max_angle,
+                                                    max_stress):
+        react = (f", and by {max_reaction:.2g} in reaction {reaction!r} (the worst: relative "
+                 f"to the mechanism's force scale)")
     return (f"truncation: the answer may be off by {max_position:.3g} in position "
             f"({max_position / length:.2g} of the mechanism's length), "
             f"{math.degrees(max_angle):.3g} deg and {max_stress:.2g} in the peak stress, "
             f"relative to the peak or, where the flexure is nearly straight, to the stress "
-            f"the loads would cause in it{which}, above the tolerance {tolerance:g}: raise "
-            f"n, or give n: auto")
+            f"the loads would cause in it{which}{react}, above the tolerance {tolerance:g}: "
+            f"raise n, or give n: auto")
 
 
 def peak_errors(coarse, fine, lengths, yardsticks=None):
@@ -424,19 +603,24 @@ def spatial_peak_errors(coarse, fine, lengths, yardsticks=None):
 
 
 def estimate_entries(converged, messages, flexures, points, max_position, max_angle,
-                     tolerance, length, max_stress=None, frames=None):
+                     tolerance, length, max_stress=None, frames=None, reactions=None,
+                     max_reaction=None):
     """The ``accuracy`` entries of results.json of many estimates, from columns (one entry
     per case; :meth:`AccuracyEstimate.as_dict` is the one-case call).
 
     ``converged``, ``messages``, ``max_position``, ``max_angle`` (rad), ``length``,
     ``max_stress`` (relative; default none): one per case; ``flexures``: ``{name: (n, tip
     positions, tip angles[, relative stress errors, at_s changes])}``; ``points``:
-    ``{name: (positions, angles)}``, ``frames`` (default none) the same of every frame; a
-    case that did not converge lists none of them.
+    ``{name: (positions, angles)}``, ``frames`` (default none) the same of every frame;
+    ``reactions`` (default none): per case ``{name: {force, moment[, normal_force]}}``
+    (:meth:`ReactionError.as_dict`), ``max_reaction`` their largest, one per case; a case
+    that did not converge lists none of them.
     """
     method = f"n against n + {REFINE_BY}"
     cases = len(converged)
     stress = [0.0] * cases if max_stress is None else list(max_stress)
+    react = [{}] * cases if reactions is None else list(reactions)
+    worst = [0.0] * cases if max_reaction is None else list(max_reaction)
     # Per name, every case's inner dict; then a dict of names per case (fewer Python
     # operations per case than nested comprehensions: 10,000 cases in milliseconds).
     flex = []
@@ -457,14 +641,15 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
     pt, fr = poses(points), poses(frames or {})
     # (an empty mapping is shared where there are no names: copied below, as every entry's own)
     return [{"converged": ok, "method": method, "tolerance": tolerance,
-             "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln, ms),
+             "within_tolerance": within_tolerance(ok, mp, ma, tolerance, ln, ms, mr),
              "max_position": mp, "max_angle_deg": ma_deg, "max_stress": ms,
-             "flexures": f if ok and f else {}, "points": q if ok and q else {},
-             "frames": r if ok and r else {}, "message": msg}
-            for ok, msg, mp, ma, ma_deg, ln, f, q, r, ms in zip(
+             "max_reaction": mr, "flexures": f if ok and f else {},
+             "points": q if ok and q else {}, "frames": r if ok and r else {},
+             "reactions": dict(rc) if ok and rc else {}, "message": msg}
+            for ok, msg, mp, ma, ma_deg, ln, f, q, r, ms, rc, mr in zip(
                 converged, messages, max_position, max_angle,
                 np.degrees(np.asarray(max_angle, dtype=float)).tolist(), length, fl, pt, fr,
-                stress)]
+                stress, react, worst)]
 
 
 # The estimate's message for a mechanism without a smooth-curvature flexure.
@@ -546,11 +731,13 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         flexures[name] = FlexureAccuracy(name, result.chain.element(name).n, PoseError(
             math.hypot(a[0] - b[0], a[1] - b[1]), abs(a[2] - b[2])), float(rel), float(moved))
     poses = pose_errors(result, fine, planar_pose_error)
+    reactions = answer_reaction_errors(result, fine)
     return AccuracyEstimate(
         True, "", MappingProxyType(flexures), MappingProxyType(poses["points"]),
         *largest_pose_errors(poses), tolerance, length, fine,
         max((f.max_stress for f in flexures.values()), default=0.0),
-        MappingProxyType(poses["frames"]))
+        MappingProxyType(poses["frames"]), MappingProxyType(reactions),
+        largest_reaction_error(reactions)[0])
 
 
 def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,

@@ -9,7 +9,9 @@ positions and the angle of the relative rotation :math:`R_a^T R_b` (:func:`axis_
 by atan2, :func:`spatial_pose_error`); and per flexure the relative
 change of every peak it reports (bending curvature, twist rate and, with a section, the
 normal, shear and equivalent stress, :func:`~sc_casadi.analysis.accuracy.spatial_peak_errors`),
-held to the tolerance as the planar stress estimate is (``max_stress``).
+held to the tolerance as the planar stress estimate is (``max_stress``); and every reaction
+(closures', contacts' world force and moment), relative to the force scale, as the planar
+estimate's (:func:`~sc_casadi.analysis.accuracy.reaction_errors`, ``max_reaction``).
 
 It also gives how far a pose has turned from its rest pose, or relative to another body
 (:func:`rotation_change_angles`: the angle of the rotation and its angles about the pose's
@@ -44,7 +46,9 @@ from .accuracy import (
     AccuracyEstimate,
     FlexureAccuracy,
     PoseError,
+    answer_reaction_errors,
     largest_pose_errors,
+    largest_reaction_error,
     pose_errors,
     refine_until,
     spatial_peak_errors,
@@ -242,11 +246,13 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
             per[e.name] = FlexureAccuracy(e.name, "/".join(map(str, e.n)), PoseError(
                 float(np.linalg.norm(pa - pb)), rotation_angle(ra, rb)), *peaks[e.name])
     poses = pose_errors(result, fine, spatial_pose_error)
+    reactions = answer_reaction_errors(result, fine)
     return AccuracyEstimate(
         True, "", MappingProxyType(per), MappingProxyType(poses["points"]),
         *largest_pose_errors(poses), tolerance, length, fine,
         max((f.max_stress for f in per.values()), default=0.0),
-        MappingProxyType(poses["frames"]))
+        MappingProxyType(poses["frames"]), MappingProxyType(reactions),
+        largest_reaction_error(reactions)[0])
 
 
 def spatial_pose_error(a, b):
