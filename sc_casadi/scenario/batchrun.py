@@ -44,12 +44,15 @@ from ..analysis.accuracy import (
     FlexureAccuracy,
     PoseError,
     estimate_entries,
+    force_scale,
     largest_pose_errors,
+    largest_reaction_error,
     load_curvatures,
     peak_errors,
     planar_pose_error,
     pose_errors,
     prbm_warning,
+    reaction_errors,
     spatial_peak_errors,
     spatial_yardsticks,
     truncation_warning,
@@ -248,6 +251,39 @@ def batch_answer(batch, i, load_factor, chain=None, loads=None):
                               parameters=p, values=lv, scale=scale)
 
 
+def _case_reactions(batch):
+    """Each case's ``reactions`` table of ``batch`` (as :func:`batch_answer`'s: from the
+    kernel's multipliers, a fallback case's its single solve's), ``{}`` for a case that
+    did not converge and for every case of a chain without closures or contacts."""
+    chain, cases = batch.chain, batch.q.shape[0]
+    if not chain.constraints:
+        return [{}] * cases
+    problem = problem_for(chain, batch.loads, hessian=True)
+    scale = chain.stiffness_scale()
+    out = []
+    for i in range(cases):
+        if i in batch.ipopt or not batch.converged[i]:
+            out.append(dict(batch.ipopt[i].reactions) if i in batch.ipopt else {})
+            continue
+        q, p, lv = batch.q[i], batch.parameters[i], batch.values[i]
+        nu = batch.multipliers[i] if batch.multipliers is not None else np.zeros(0)
+        known = Known(answer_key(q, p, lv, scale), nu=nu) if nu.size else None
+        out.append(problem.reactions(q, p, lv, scale, known))
+    return out
+
+
+def _batch_reaction_errors(batch, fine):
+    """Per case ``{name: ReactionError}`` of ``batch``'s reactions against the refined
+    ``fine``'s (:func:`~sc_casadi.analysis.accuracy.reaction_errors`, the force scale of
+    each case's loads and refined reactions)."""
+    chain = batch.chain
+    coarse, refined = _case_reactions(batch), _case_reactions(fine)
+    length = chain.characteristic_length()
+    return [reaction_errors(a, b, force_scale(chain, batch.loads, batch.values[i],
+                                              reactions=(b,)), length) if a else {}
+            for i, (a, b) in enumerate(zip(coarse, refined))]
+
+
 def is_spatial(chain):
     """Whether ``chain`` is a spatial model (SE(3) poses: ``x, y, z``, ``rotation``,
     ``quaternion`` per point in its entries)."""
@@ -325,7 +361,8 @@ def _refined_errors(batch, measures=None):
     with ``converged`` and ``messages`` (per case), ``flexures`` ``{name: (n, tip
     positions, tip angles, relative peak stress errors, at_s changes)}``, ``points``
     ``{name: (positions, angles)}`` (every named point), ``frames`` (every frame, the same),
-    ``max_position``, ``max_angle`` and ``max_stress`` (lists, one per case).
+    ``max_position``, ``max_angle``, ``max_stress`` and ``max_reaction`` (lists, one per
+    case), ``reactions`` (per case ``{name: ReactionError}``).
     Without a smooth-curvature flexure there is nothing to refine: every error zero, the
     message ``NO_TRUNCATION``."""
     chain, loads = batch.chain, batch.loads
@@ -337,7 +374,8 @@ def _refined_errors(batch, measures=None):
         return {"converged": [True] * cases, "messages": [NO_TRUNCATION] * cases,
                 "flexures": {}, "points": {n: (zero, zero) for n in chain.point_names},
                 "frames": {n: (zero, zero) for n in chain.frame_names},
-                "max_position": zero, "max_angle": zero, "max_stress": zero}
+                "max_position": zero, "max_angle": zero, "max_stress": zero,
+                "reactions": [{}] * cases, "max_reaction": zero}
     fine = finer_model(chain)
     solver = BatchSolver(fine, loads, compile=batch_compile(cases))
     p = batch.parameters
@@ -369,6 +407,8 @@ def _refined_errors(batch, measures=None):
     maxp, maxa = (np.zeros(cases) + v for v in largest_pose_errors(poses))
     converged = fb.converged.tolist()
     stress = np.max([f[3] for f in flex.values()], axis=0).tolist()
+    reactions = _batch_reaction_errors(batch, fb)
+    worst = [largest_reaction_error(r)[0] for r in reactions]
     messages = ["" if ok else
                 f"the refined solve (n + {REFINE_BY}) did not converge: "
                 f"{fb.ipopt[i].message if i in fb.ipopt else 'did not converge'}"
@@ -378,7 +418,9 @@ def _refined_errors(batch, measures=None):
                for t in COVERED_POSES},
             "max_position": [v if ok else math.nan for v, ok in zip(maxp.tolist(), converged)],
             "max_angle": [v if ok else math.nan for v, ok in zip(maxa.tolist(), converged)],
-            "max_stress": [v if ok else math.nan for v, ok in zip(stress, converged)]}
+            "max_stress": [v if ok else math.nan for v, ok in zip(stress, converged)],
+            "reactions": reactions,
+            "max_reaction": [v if ok else math.nan for v, ok in zip(worst, converged)]}
 
 
 def _spatial_estimates(batch, tolerance, lengths, measures=None):
@@ -406,6 +448,7 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
         batch.values, parameters=None if (p == p[0]).all() else p, initial=start)
     m = batch.measures() if measures is None else measures
     mf = fb.poses()
+    reactions = _batch_reaction_errors(batch, fb)
     model = chain.model()
     frames = list(model.frame_names)
     index = {t: {n: k for k, n in enumerate(names)} for t, names in
@@ -443,7 +486,9 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
             True, "", MappingProxyType(per), MappingProxyType(poses["points"]), max_position,
             max_angle, tolerance, lengths[i],
             max_stress=max((f.max_stress for f in per.values()), default=0.0),
-            frames=MappingProxyType(poses["frames"])))
+            frames=MappingProxyType(poses["frames"]),
+            reactions=MappingProxyType(reactions[i]),
+            max_reaction=largest_reaction_error(reactions[i])[0]))
     return out
 
 
@@ -478,7 +523,9 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
                                     points=MappingProxyType(pts), frames=MappingProxyType(frs),
                                     max_position=err["max_position"][i],
                                     max_angle=err["max_angle"][i], tolerance=tolerance,
-                                    length=lengths[i], max_stress=err["max_stress"][i]))
+                                    length=lengths[i], max_stress=err["max_stress"][i],
+                                    reactions=MappingProxyType(err["reactions"][i]),
+                                    max_reaction=err["max_reaction"][i]))
     return out
 
 
@@ -497,7 +544,10 @@ def accuracy_entries(batch, tolerance, measures=None):
                                flexures=err["flexures"], points=err["points"],
                                max_position=err["max_position"], max_angle=err["max_angle"],
                                tolerance=tolerance, length=lengths,
-                               max_stress=err["max_stress"], frames=err["frames"])
+                               max_stress=err["max_stress"], frames=err["frames"],
+                               reactions=[{k: v.as_dict() for k, v in r.items()}
+                                          for r in err["reactions"]],
+                               max_reaction=err["max_reaction"])
     warnings = [""] * cases
     flex = err["flexures"].items()
     for i, entry in enumerate(entries):
@@ -506,7 +556,8 @@ def accuracy_entries(batch, tolerance, measures=None):
                 max_position=err["max_position"][i], max_angle=err["max_angle"][i],
                 tolerance=tolerance, length=length,
                 flexures=[(name, n, pos[i], rel[i]) for name, (n, pos, _, rel, _) in flex],
-                max_stress=err["max_stress"][i])
+                max_stress=err["max_stress"][i], max_reaction=err["max_reaction"][i],
+                reaction=largest_reaction_error(err["reactions"][i])[1])
     return entries, warnings
 
 
