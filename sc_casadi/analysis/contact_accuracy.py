@@ -9,8 +9,10 @@ mechanism's length; ``max_angle`` in rad), of a region end (``max_boundary``, ov
 flexure's length, each end taken at its root of :math:`h` in both answers), of a contact
 resultant (``max_force``, over the largest) and of a flexure's peak curvature, strain and
 stress (``max_stress``: :func:`~sc_casadi.analysis.accuracy.peak_errors`, relative, with its
-floors ``PEAK_FLOOR`` and ``LOAD_FLOOR`` times the loads' yardstick curvature). The verdict
-is the one
+floors ``PEAK_FLOOR`` and ``LOAD_FLOOR`` times the loads' yardstick curvature) and of every
+reaction the answer reports (``reactions``, ``max_reaction``: the closures' and point
+contacts', :func:`~sc_casadi.analysis.accuracy.reaction_errors`, relative to the force scale
+with the contact resultants among its loads). The verdict is the one
 :func:`~sc_casadi.analysis.accuracy.within_tolerance`: ``ESTIMATE_FACTOR`` times each
 estimate within the tolerance, a region end held like a position and a resultant like a
 stress.
@@ -35,7 +37,14 @@ Examples
 import math
 
 from ..model.flexure import is_smooth_curvature
-from .accuracy import load_curvatures, peak_errors, within_tolerance
+from .accuracy import (
+    force_scale,
+    largest_reaction_error,
+    load_curvatures,
+    peak_errors,
+    reaction_errors,
+    within_tolerance,
+)
 from .defaults import DEFAULT_TOLERANCE
 
 __all__ = ["contact_truncation", "NOT_MEASURED"]
@@ -53,8 +62,9 @@ def contact_truncation(result, tolerance=DEFAULT_TOLERANCE):
     -------
     dict or None
         ``converged``, ``method``, ``max_position``, ``max_angle`` (rad), ``max_boundary``,
-        ``max_force``, ``max_stress``, ``tolerance``, ``within_tolerance``; ``message``
-        where the refined solve failed or measured nothing.
+        ``max_force``, ``max_stress``, ``max_reaction``, ``reactions`` (per reaction its
+        relative errors), ``tolerance``, ``within_tolerance``; ``message`` where the refined
+        solve failed or measured nothing.
     """
     refined = result.refined
     if refined is None:
@@ -65,8 +75,9 @@ def contact_truncation(result, tolerance=DEFAULT_TOLERANCE):
     nan = math.nan
     if not refined.moved:
         return {"converged": True, "method": METHOD, "max_position": nan, "max_angle": nan,
-                "max_boundary": nan, "max_force": nan, "max_stress": nan,
-                "tolerance": tolerance, "within_tolerance": False, "message": NOT_MEASURED}
+                "max_boundary": nan, "max_force": nan, "max_stress": nan, "max_reaction": nan,
+                "reactions": {}, "tolerance": tolerance, "within_tolerance": False,
+                "message": NOT_MEASURED}
     fine = refined.result
     a, b = result.as_dict(), fine.as_dict()
     length = result.assembly.characteristic_length()
@@ -90,13 +101,20 @@ def contact_truncation(result, tolerance=DEFAULT_TOLERANCE):
                         load_curvatures(result.assembly, result.equilibrium.loads,
                                         factor=result.equilibrium.load_factor))
     dstress = max((float(rel) for rel, _ in peaks.values()), default=0.0)
+    ra, rb = a.get("reactions") or {}, b.get("reactions") or {}
+    resultants = {n: {"force": c["force"], "moment": 0.0} for n, c in b["contacts"].items()}
+    scale = force_scale(result.assembly, result.equilibrium.loads,
+                        factor=result.equilibrium.load_factor, reactions=(rb, resultants))
+    reactions = reaction_errors(ra, rb, scale, length)
+    dreact = largest_reaction_error(reactions)[0]
     return {"converged": True, "method": METHOD, "max_position": dpos, "max_angle": dang,
             "max_boundary": dend, "max_force": dforce, "max_stress": dstress,
+            "max_reaction": dreact, "reactions": {k: v.as_dict() for k, v in reactions.items()},
             "tolerance": tolerance,
             # a region end is a position along its flexure, a contact resultant a number
             # reported like a stress (relative)
             "within_tolerance": within_tolerance(True, max(dpos, dend), dang, tolerance, 1.0,
-                                                 max(dstress, dforce))}
+                                                 max(dstress, dforce), dreact)}
 
 
 def _boundary_change(coarse, fine, roots):

@@ -175,10 +175,13 @@ def accuracy_lines(accuracy, lu):
     # relative to the peak, or to the loads' stress where the floor applies (accuracy.py)
     peak = (f", peak stress within {number(stress, 2)} (relative to the peak, or to the "
             f"loads' stress in a nearly straight flexure)" if stress is not None else "")
+    react = (f", reactions within {number(accuracy['max_reaction'], 2)} (relative to the "
+             f"force scale)" if accuracy.get("reactions") else "")
     return [f"     accuracy (n = {', '.join(map(str, ns))} against n + 2): points within "
             f"{number(accuracy.get('max_position'), 2)} {lu} and "
-            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}; {ESTIMATE_FACTOR:g} x "
-            f"each estimate {verdict} the tolerance {number(accuracy.get('tolerance'))}"]
+            f"{number(accuracy.get('max_angle_deg'), 2)} deg{peak}{react}; "
+            f"{ESTIMATE_FACTOR:g} x each estimate {verdict} the tolerance "
+            f"{number(accuracy.get('tolerance'))}"]
 
 
 def flexures_table(flexures, lu, fu):
@@ -248,15 +251,24 @@ def contact_entry(runner, res):
                "within_tolerance": est.pop("within_tolerance")}
         entry["accuracy"] = est
         if not est["within_tolerance"]:
+            nan = float("nan")
+            others = [est.get(k, nan) for k in ("max_position", "max_boundary", "max_stress",
+                                               "max_force")] + [math.radians(
+                est.get("max_angle_deg", nan))]
+            worst = max(est.get("reactions") or {}, default=None,
+                        key=lambda k: max(est["reactions"][k].values()))
+            react = (f", and reaction {worst!r} {est['max_reaction']:.3g} (the worst: "
+                     f"relative to the mechanism's force scale)"
+                     if worst is not None and est["max_reaction"] >= max(others) else "")
             entry["events"] = list(entry.get("events", [])) + [
                 f"truncation estimate above the tolerance {runner.tolerance:g} "
                 f"({ESTIMATE_FACTOR:g} x each estimate): a point moves "
-                f"{est.get('max_position', float('nan')):.3g} and a contact boundary "
-                f"{est.get('max_boundary', float('nan')):.3g} (fractions of the length), "
-                f"the angles {est.get('max_angle_deg', float('nan')):.3g} deg, the peak stress "
-                f"{est.get('max_stress', float('nan')):.3g} (relative to the peak, or to the "
+                f"{est.get('max_position', nan):.3g} and a contact boundary "
+                f"{est.get('max_boundary', nan):.3g} (fractions of the length), "
+                f"the angles {est.get('max_angle_deg', nan):.3g} deg, the peak stress "
+                f"{est.get('max_stress', nan):.3g} (relative to the peak, or to the "
                 f"loads' stress in a nearly straight flexure) and a contact force "
-                f"{est.get('max_force', float('nan')):.3g} (relative to the largest) with "
+                f"{est.get('max_force', nan):.3g} (relative to the largest){react} with "
                 "n + 2 terms; raise the flexures' n"]
     return entry
 
