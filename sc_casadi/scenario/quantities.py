@@ -53,7 +53,7 @@ _LEAF = {
     "tip_position": "length", "tip_angle_deg": "deg", "position": "length", "n": DIMENSIONLESS,
     "displacement": "length", "gap": "length", "normal_force": "force", "force": "force",
     "moment": "force*length", "multipliers": DIMENSIONLESS, "objective": DIMENSIONLESS,
-    "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS,
+    "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS, "max_reaction": DIMENSIONLESS,
 }
 # Per index of (x, y, angle): the dimension of K[i][j] (N/m, N/rad, N m/rad) and of its
 # inverse, the compliance; the angle is written θ.
@@ -85,6 +85,8 @@ def result_dimension(path, spatial=False):
                 path) >= k + 3 and all(isinstance(i, int) and 0 <= i < (6 if spatial else 3)
                                        for i in path[k + 1:k + 3]):
             return _matrix_dimension(key, path[k + 1], path[k + 2], spatial)
+    if "accuracy" in path and "reactions" in path:
+        return DIMENSIONLESS  # a reaction's estimated error, relative to the force scale
     # A point's or frame's pose, q per joint: the leaf key names the quantity.
     for key in reversed(path):
         if isinstance(key, str) and key in _LEAF:
