@@ -126,8 +126,8 @@ PEAK_FLOOR = 1e-9
 # column below buckling) has no bent flexure to set the floor above.
 LOAD_FLOOR = 1e-6
 # The force scale a reaction's error is relative to (:func:`force_scale`) is at least this
-# fraction of the stiffest flexure's elastic force EI / L_c^2: a mechanism with no loads and
-# no preload has round-off reactions, whose change is no error.
+# fraction of the largest elastic force of a flexure, EI / L^2 (its own length): a mechanism
+# with no loads and no preload has round-off reactions, whose change is no error.
 REACTION_FLOOR = 1e-9
 
 
@@ -208,20 +208,21 @@ def force_scale(chain, loads, values=None, factor=1.0, reactions=()):
     characteristic length :math:`L_c` (:meth:`characteristic_length`), the reactions'
     forces and moments over :math:`L_c` (the loads closures and contacts carry: a loop
     preloaded by its closure carries them with no load applied), at least
-    ``REACTION_FLOOR`` times the stiffest flexure's elastic force:
+    ``REACTION_FLOOR`` times the largest elastic force of a flexure (its bending stiffness
+    over its own length squared, the scale of its round-off):
 
     .. math::
 
         F_{ref} = \max\Big(\max_{F,\,T} |F|,\ |g| \sum m,\ \frac{\max_M |M|}{L_c},
         \ \max_R |F_R|,\ \frac{\max_R |M_R|}{L_c},
-        \ \mathrm{REACTION\_FLOOR}\,\frac{\max_j EI_j}{L_c^2}\Big),
+        \ \mathrm{REACTION\_FLOOR}\,\max_j \frac{EI_j}{L_j^2}\Big),
 
     :math:`EI_j` a flexure's bending stiffness (the largest of a spatial flexure's
-    ``EI_y``, ``EI_z``, ``GJ``). Dimensionally a force; positive wherever the mechanism has
-    a flexure, so a mechanism with no loads (zero reactions, zero changes) reports zero
-    errors. ``values``: the loads' stacked values (default their own; one row per case)
-    times ``factor``; ``reactions``: the ``reactions`` tables the scale covers. Returns an
-    array, one entry per case.
+    ``EI_y``, ``EI_z``, ``GJ``), :math:`L_j` its length. Dimensionally a force; positive
+    wherever the mechanism has a flexure, so a mechanism with no loads (zero reactions,
+    zero changes) reports zero errors. ``values``: the loads' stacked values (default
+    their own; one row per case) times ``factor``; ``reactions``: the ``reactions`` tables
+    the scale covers. Returns an array, one entry per case.
 
     >>> from sc_casadi import Chain, Flexure, Force, Moment, Point
     >>> chain = Chain([Flexure("beam", 2.0, 4.0)], points={"tip": Point("beam")})
@@ -235,9 +236,10 @@ def force_scale(chain, loads, values=None, factor=1.0, reactions=()):
     length = chain.characteristic_length()
     mass = sum(_number(e, "mass") + _number(e, "mass_per_length") * _number(e, "length")
                for e in chain.elements)
-    stiff = max((max(_number(e, k) for k in ("EI", "EI_y", "EI_z", "GJ"))
-                 for e in chain.elements if e.kind == "flexure"), default=0.0)
-    scale = np.full(len(v), REACTION_FLOOR * stiff / length ** 2)
+    stiff = max((max(_number(e, k) for k in ("EI", "EI_y", "EI_z", "GJ")) / e.length ** 2
+                 for e in chain.elements if e.kind == "flexure" and _number(e, "length") > 0),
+                default=0.0)
+    scale = np.full(len(v), REACTION_FLOOR * stiff)
     i = 0
     for load in loads:
         size = len(load.values())

@@ -176,7 +176,7 @@ EQUILIBRIUM_RESULT = _entry(
             "characteristic length L_c; F_ref is the largest of the applied forces' "
             "magnitudes and tendon tensions, the mechanism's weight, the applied moments over "
             "L_c, the reactions' forces and moments over L_c (and the contact resultants), "
-            "at least 1e-9 of the stiffest flexure's EI / L_c^2; empty without closures or "
+            "at least 1e-9 of the largest EI / L^2 of a flexure; empty without closures or "
             "contacts) and message. Above the tolerance, events says so. "
             "With contacts along flexures: max_position (over the mechanism's length, frames "
             "and points), max_angle_deg, max_boundary (the largest move of a contact region "
