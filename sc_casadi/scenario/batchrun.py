@@ -60,6 +60,7 @@ from ..analysis.accuracy import (
 from ..analysis.spatial import rotation_angle, spatial_pose_error
 from ..model.flexure import finer_model, is_smooth_curvature
 from ..model.loads import load_structure, load_values
+from ..model.parameters import with_parameters
 from ..model.se2 import Pose
 from ..model.se3 import Pose3Map
 from ..model.stress import flexure_stress, section_stress
@@ -275,13 +276,20 @@ def _case_reactions(batch):
 def _batch_reaction_errors(batch, fine):
     """Per case ``{name: ReactionError}`` of ``batch``'s reactions against the refined
     ``fine``'s (:func:`~sc_casadi.analysis.accuracy.reaction_errors`, the force scale of
-    each case's loads and refined reactions)."""
-    chain = batch.chain
+    each case's loads and refined reactions, of its own numbers where the cases' parameters
+    differ: variants)."""
+    chain, p = batch.chain, batch.parameters
     coarse, refined = _case_reactions(batch), _case_reactions(fine)
-    length = chain.characteristic_length()
-    return [reaction_errors(a, b, force_scale(chain, batch.loads, batch.values[i],
-                                              reactions=(b,)), length) if a else {}
-            for i, (a, b) in enumerate(zip(coarse, refined))]
+    out = []
+    for i, (a, b) in enumerate(zip(coarse, refined)):
+        if not a:
+            out.append({})
+            continue
+        case = chain if (p == p[0]).all() else with_parameters(chain, p[i])
+        out.append(reaction_errors(a, b, force_scale(case, batch.loads, batch.values[i],
+                                                     reactions=(b,)),
+                                   case.characteristic_length()))
+    return out
 
 
 def is_spatial(chain):
