@@ -240,6 +240,7 @@ def test_results_json_accuracy_reports_every_reaction_and_holds_its_verdict(anal
             1.0, acc["max_stress"], acc["max_reaction"])
     # the batch path's numbers are the single estimate's (one implementation)
     if analysis == SWEEP:
+        assert {e["solver"]["status"] for e in entries} == {"batch_newton"}
         last = entries[-1]["accuracy"]
         single = estimate_truncation(solve_equilibrium(_propped(4), [Moment("beam", MOMENT)]))
         assert last["max_reaction"] == pytest.approx(single.max_reaction, rel=1e-6)
