@@ -18,6 +18,7 @@ from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
 from sc_casadi.cli import main
+from sc_casadi.model.flexure import first_peak
 from sc_casadi.model.spatial import torsion_constant, torsion_stress_factor
 from sc_casadi.plotting.stress import spatial_stress_figure
 from sc_casadi.plotting.sweep import rotation_vector, spatial_sweep_figure
@@ -142,7 +143,9 @@ def _check_stress_panels(fig, scenario, entry):
                                        res["max_twist_rate"], rtol=1e-12, atol=1e-300)
         assert s[0] == 0.0 and s[-1] == pytest.approx(e.length, rel=1e-15)
         np.testing.assert_allclose(np.max(eq), peak, rtol=1e-12)
-        assert s[int(np.argmax(eq))] == pytest.approx(at, abs=1e-15)
+        # A peak reached at several points (a backbone bent alike between disks) at the
+        # first of them, as the summary reports it.
+        assert first_peak(eq, s)[1] == pytest.approx(at, abs=1e-15)
         np.testing.assert_allclose([mark[0][0], mark[1][0]], [at, peak], rtol=1e-12)
 
 

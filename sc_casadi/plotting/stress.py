@@ -9,6 +9,7 @@ curvatures and twist rate where no section is given), the maximum marked.
 
 import numpy as np
 
+from ..model.flexure import first_peak
 from ..model.stress import flexure_stress
 from .mechanism import (
     configuration,
@@ -137,8 +138,8 @@ def spatial_profiles(flexure, q):
                   ("|κ_z| (bending about z)", np.abs(u[2]), False),
                   ("twist rate |κ_x|", np.abs(u[0]), False),
                   ("bending curvature", eq, True)]
-    j = int(np.argmax(eq))
-    return s, curves, (float(s[j]), float(eq[j]))
+    top, at = first_peak(eq, s)  # a peak reached at several points: the first, as results'
+    return s, curves, (at, top)
 
 
 def spatial_stress_figure(scenario, entry, title):
