@@ -370,7 +370,7 @@ def render_docs(path):
 
 
 CASES = ("sc3_solve", "finger_solve", "batch_sweep", "batch_cold", "runner_sweep",
-         "runner_command", "chain_1000", "chain_1000_build")
+         "runner_command", "chain_1000", "spatial_vm", "chain_1000_build")
 
 
 def main(argv=None):
