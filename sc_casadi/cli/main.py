@@ -93,7 +93,9 @@ def build_parser():
         description=(
             "Check SCENARIO.yaml: YAML syntax, the schema (types, ranges, unknown keys), cross "
             "references (points, frames, joints) and the model's own checks. Nothing is "
-            "solved and nothing is written. Exit 0 if valid, 2 if not."
+            "solved and nothing is written; the warnings a run would give before it solves "
+            "(a flexure tolerance without n: auto, a section that is not slender) go to "
+            "stderr. Exit 0 if valid, 2 if not."
         ),
     )
 
@@ -252,6 +254,10 @@ def _cmd_validate(args):
              f"({', '.join(v.name for v in sc.variants[:10])}"
              f"{f', ... {len(sc.variants) - 10} more' if len(sc.variants) > 10 else ''})"
              if sc.variants else ""))
+    from ..scenario.diagnosis import limited, run_warnings
+
+    for w in limited(run_warnings(sc)):  # those a run gives before it solves anything
+        print(printable(f"warning: {w}"), file=sys.stderr)
     return EXIT_OK
 
 

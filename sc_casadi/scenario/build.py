@@ -47,7 +47,8 @@ from .spatial import is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
-           "element_paths", "point_or_frame", "check_span", "constructor_arguments", "constructor",
+           "element_paths", "point_or_frame", "check_span", "is_span_unit", "span_kinds",
+           "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
 
@@ -159,8 +160,7 @@ def build_scenario(data, doc):
     space = SPACES["spatial" if is_spatial(data) else "planar"]
     model = data["model"]
     errors = []
-    check_span(model, spatial_fmt.SPATIAL_MODEL if space.name == "spatial" else fmt.MODEL,
-               doc)
+    check_span(data, doc)
 
     # Elements and names: the main chain, then the branches (a tree).
     chains = _named_chains(model, doc, errors)
@@ -237,14 +237,31 @@ def _spans(value, sub, path, length=False):
         yield path, abs(float(value))
 
 
-def check_span(model, schema, doc):
-    """The one rule of positions and lengths (:data:`~sc_casadi.scenario.schema.SPAN_RULE`):
-    each at most :data:`~sc_casadi.scenario.schema.MAX_SPAN` times the shortest flexure's
-    length (without flexures, the shortest link's); an error at each key path beyond it."""
+def is_span_unit(path, kinds):
+    """Whether the key ``path`` is the length of an element of ``kinds`` (``("flexure",)``,
+    or ``("link", "dh")`` in a model without flexures): a length :func:`check_span` measures
+    the model's spans in (the shortest such one)."""
+    return (len(path) > 1 and path[-1] in ("length", "a", "d") and path[-2] in kinds
+            and "chain" in path)
+
+
+def span_kinds(model):
+    """The element kinds whose lengths are a ``model``'s unit of :func:`check_span`: its
+    flexures', or without flexures its links' (``("link", "dh")``)."""
+    kinds = {kind for *_, elements in _chain_elements(model) for _, kind, *_ in elements}
+    return ("flexure",) if "flexure" in kinds else ("link", "dh")
+
+
+def check_span(data, doc):
+    """The one rule of positions and lengths (:data:`~sc_casadi.scenario.schema.SPAN_RULE`)
+    of a file's ``data`` (planar or spatial): each at most
+    :data:`~sc_casadi.scenario.schema.MAX_SPAN` times the shortest flexure's length
+    (without flexures, the shortest link's); an error at each key path beyond it."""
+    model = data["model"]
+    schema = spatial_fmt.SPATIAL_MODEL if is_spatial(data) else fmt.MODEL
     spans = list(_spans(model, schema, ("model",)))
     for kinds in (("flexure",), ("link", "dh")):
-        sizes = [(v, p) for p, v in spans if p[-1] in ("length", "a", "d") and p[-2] in kinds
-                 and "chain" in p and v > 0]
+        sizes = [(v, p) for p, v in spans if is_span_unit(p, kinds) and v > 0]
         if sizes:
             break
     else:
@@ -446,6 +463,8 @@ def _check_load_scale(chain, loads, analyses, doc):
     for a in analyses:
         o = a.options
         factors += list(o.get("load_factors") or ()) + [(o.get("path") or {}).get("max_factor")]
+        if a.kind == "design":  # its load cases are load factors too
+            factors += list(o.get("cases") or ())
         if a.kind in ("equilibrium", "stiffness"):
             factors.append(o.get("load_factor"))
     factor = max(abs(float(f)) for f in factors if f is not None)

@@ -3,8 +3,8 @@ load path stalled, and sections or deflections outside the model's range."""
 
 from .schema import default
 
-__all__ = ["stall_cause", "file_warnings", "section_warnings", "tolerance_warnings",
-           "strain_warnings", "limited",
+__all__ = ["stall_cause", "file_warnings", "run_warnings", "section_warnings",
+           "tolerance_warnings", "strain_warnings", "limited",
            "MIN_SLENDERNESS", "MAX_STRAIN"]
 
 
@@ -131,6 +131,40 @@ def file_warnings(data, where=""):
     """The warnings a scenario's ``data`` gives before anything is solved:
     :func:`section_warnings` and :func:`tolerance_warnings`."""
     return section_warnings(data, where) + tolerance_warnings(data, where)
+
+
+def run_warnings(scenario, analyses=None):
+    """The warnings of a run of ``scenario`` (a :class:`~sc_casadi.scenario.build.Scenario`),
+    in the one form ``results.json``, the summary and ``sc-casadi validate`` give them:
+    :func:`file_warnings` of the file, or of each variant with its overrides applied, and,
+    given ``analyses`` (the run's entries: a list, or one list per variant), the
+    :func:`strain_warnings` of its answers. With variants each line names the variants it
+    holds for (a grid repeats them). Without ``analyses``: the warnings that need no solve,
+    those ``validate`` prints.
+
+    >>> from sc_casadi.scenario import parse_scenario
+    >>> sc = parse_scenario('''
+    ... name: w
+    ... model: {chain: [{flexure: {length: 1.0, EI: 1.0, n: 3, tolerance: 1.0e-6}}]}
+    ... variants: [{name: a}, {name: b}]
+    ... ''')
+    >>> print(run_warnings(sc)[0].split(" has no effect")[0])
+    every variant: model.chain[0].flexure.tolerance = 1e-06
+    """
+    if not scenario.variants:
+        return file_warnings(scenario.data) + (
+            [] if analyses is None else strain_warnings(analyses))
+    found = {}
+    for k, v in enumerate(scenario.variants):
+        for w in file_warnings(v.scenario.data) + (
+                [] if analyses is None else strain_warnings(analyses[k])):
+            found.setdefault(w, []).append(v.name)
+    count = len(scenario.variants)
+    return [("every variant" if len(names) == count else
+             f"variant{'s' if len(names) > 1 else ''} "
+             + ", ".join(repr(n) for n in names[:5])
+             + (f" and {len(names) - 5} more" if len(names) > 5 else "")) + f": {w}"
+            for w, names in found.items()]
 
 
 def strain_warnings(entries, where=""):

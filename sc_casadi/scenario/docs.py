@@ -23,7 +23,7 @@ from .plots import plot_jobs
 from .reference import DOC_TABLES, generated_names, reference_table, render_generated
 from .results import jsonable
 from .run import run_scenario
-from .schema import MAX_ANGLE_DEG, MAX_SPAN, MIN_TOLERANCE
+from .schema import MAX_ANGLE_DEG, MAX_ANGLE_RAD, MAX_SPAN, MIN_TOLERANCE
 from .spatial import SPATIAL_DOC_TABLES
 
 __all__ = ["DOCS_PATH", "EXAMPLE_PATH", "EXCERPT", "FINGER_PATH", "README_PATH",
@@ -256,13 +256,20 @@ def bounds_text():
         f"Two rules bound what round-off would make meaningless: angles (every `*_deg` key, "
         f"each of `rpy_deg`) lie within ±{MAX_ANGLE_DEG:g} degrees (beyond, an angle's "
         f"round-off passes {MIN_TOLERANCE:g} rad, the smallest tolerance; write it modulo "
-        f"360), and every position and length of the model (the base's origin, element "
+        f"360; a joint's start coordinates in `initial` and a perturbation's `amplitude`, "
+        f"in radians, within ±{MAX_ANGLE_RAD:.0f} rad, the same bound), and every position "
+        f"and length of the model (the base's origin, element "
         f"lengths and `dh` offsets, centres of mass, points, rest lengths, surfaces; not a "
         f"section's width or thickness) is at most {MAX_SPAN:g} times the shortest flexure's "
         f"length (without flexures, the shortest link's): beyond, the poses' round-off "
-        f"passes {MAX_SPAN * 1.1e-16:.2g} of that flexure's length. A large load is physics, "
+        f"passes {MAX_SPAN * 1.1e-16:.2g} of that flexure's length. A design variable that "
+        f"sets such a key obeys its rule at its `min`, `max` and `initial`, and over the "
+        f"whole box of the bounds: the corner with every flexure length at its `min` and "
+        f"every other position and length at its bound of larger size must keep the model "
+        f"within the span. A large load is physics, "
         f"not an input error: it is refused only where its products would overflow (load x "
-        f"length / (EI/L) beyond {MAX_LOAD_SCALE:g}), and a load the solver cannot follow "
+        f"length / (EI/L) beyond {MAX_LOAD_SCALE:g}, at the largest load factor an analysis "
+        f"asks for, a design's `cases` included), and a load the solver cannot follow "
         f"is reported as a failed analysis. A model takes at most one `gravity` load (two "
         f"would add up; give their sum).", WIDTH, break_on_hyphens=False) + "\n"
 

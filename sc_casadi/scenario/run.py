@@ -14,7 +14,7 @@ from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
 from .batchrun import presolve_variants, shared_structure
-from .diagnosis import file_warnings, limited, stall_cause, strain_warnings
+from .diagnosis import limited, run_warnings, stall_cause
 from .grid import grid_table
 from .results import JsonReady, jsonable
 from .schema import default
@@ -219,7 +219,7 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         entries, raw, internal = _run_analyses(scenario, progress, shapes=shapes)
         failures = _failures(entries)
         results.update(converged=not failures, failures=failures, analyses=entries)
-        _warn(results, file_warnings(scenario.data) + strain_warnings(entries))
+        _warn(results, run_warnings(scenario, entries))
         return RunResult(results=results, raw=raw, internal_errors=internal)
     variants, raw, internal, failures = [], [], [], []
     runners = [Runner(v.scenario, progress, shapes) for v in scenario.variants]
@@ -235,16 +235,7 @@ def run_scenario(scenario, *, progress=False, shapes=False):
         raw.append(vraw)
         internal += vinternal
     results.update(converged=not failures, failures=failures, analyses=[], variants=variants)
-    # One line per warning, naming the variants it holds for (a grid repeats them).
-    found = {}
-    for v, vres in zip(scenario.variants, variants):
-        for w in file_warnings(v.scenario.data) + strain_warnings(vres["analyses"]):
-            found.setdefault(w, []).append(v.name)
-    _warn(results, [("every variant" if len(names) == len(variants) else
-                     f"variant{'s' if len(names) > 1 else ''} "
-                     + ", ".join(repr(n) for n in names[:5])
-                     + (f" and {len(names) - 5} more" if len(names) > 5 else "")) + f": {w}"
-                    for w, names in found.items()])
+    _warn(results, run_warnings(scenario, [vres["analyses"] for vres in variants]))
     spec = scenario.data.get("variants")
     if isinstance(spec, dict):
         results["grid"] = grid_table(spec["grid"], variants, method)

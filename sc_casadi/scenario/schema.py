@@ -27,6 +27,7 @@ results``: the results').
 import copy
 import dataclasses
 import inspect
+import math
 
 from ..analysis.defaults import (
     DEFAULT_TOLERANCE,
@@ -62,6 +63,7 @@ __all__ = [
     "SPAN_RULE",
     "is_span_key",
     "MAX_ANGLE_DEG",
+    "MAX_ANGLE_RAD",
     "angle_item",
     "angle_schema",
     "angles_schema",
@@ -187,8 +189,8 @@ def tolerance_schema(description, **kw):
 
 #: What a flexure's tolerance does without ``n: auto`` (nothing: a variant may set a fixed n
 #: over an ``n: auto`` flexure and keep its tolerance), in both formats' descriptions.
-TOLERANCE_WITHOUT_AUTO = ("With a fixed n it has no effect, and results.json's warnings say "
-                          "so.")
+TOLERANCE_WITHOUT_AUTO = ("With a fixed n it has no effect, and results.json's warnings (and "
+                          "sc-casadi validate) say so.")
 
 
 #: The largest angle a file may give [degrees], either sign: an angle is carried to about
@@ -203,9 +205,23 @@ _ANGLE_FIX = (f"an angle beyond {MAX_ANGLE_DEG:g} degrees ({MAX_ANGLE_DEG / 360:
               f"mistyped exponent?)")
 
 
-def angle_item():
-    """The schema of one angle in degrees, within +-:data:`MAX_ANGLE_DEG` (an item of a
-    list of angles, such as a spatial base's rpy_deg)."""
+#: The same bound in radians: a joint's start coordinate (``initial``: a pin's angle, a
+#: flexure's curvature coefficients, each a turn angle) and a perturbation's amplitude.
+MAX_ANGLE_RAD = MAX_ANGLE_DEG * math.pi / 180
+_ANGLE_RAD_RULE = (f"Within +-{MAX_ANGLE_RAD:.0f} rad ({MAX_ANGLE_DEG:g} degrees: beyond, "
+                   f"its round-off passes {MIN_TOLERANCE:g} rad).")
+_ANGLE_RAD_FIX = (f"a coordinate beyond {MAX_ANGLE_RAD:.0f} rad ({MAX_ANGLE_DEG / 360:,.0f} "
+                  f"turns) carries a round-off above {MIN_TOLERANCE:g} rad: give a start "
+                  f"within a few turns (a mistyped exponent?)")
+
+
+def angle_item(unit="deg"):
+    """The schema of one angle in degrees (``unit="rad"``: in radians), within
+    +-:data:`MAX_ANGLE_DEG` degrees (an item of a list of angles, such as a spatial base's
+    rpy_deg, or of a joint's start coordinates)."""
+    if unit == "rad":
+        return {"type": "number", "minimum": -MAX_ANGLE_RAD, "maximum": MAX_ANGLE_RAD,
+                "x-range-fix": _ANGLE_RAD_FIX}
     return {"type": "number", "minimum": -MAX_ANGLE_DEG, "maximum": MAX_ANGLE_DEG,
             "x-range-fix": _ANGLE_FIX}
 
@@ -758,12 +774,14 @@ _INITIAL = {
     ),
     "propertyNames": {"pattern": NAME_PATTERN},
     "additionalProperties": {
+        **angle_item("rad"),  # a bare number, or each item of a list
         "type": ["array", "number"],
-        "items": {"type": "number"},
+        "items": angle_item("rad"),
         "minItems": 1,
         "description": "The coordinates of the joint <name> (a flexure or pin name): as many "
                        "numbers as it has coordinates (smooth_curvature: n; discrete: "
-                       "segments; prbm and pins: 1, which may be given as a bare number).",
+                       "segments; prbm and pins: 1, which may be given as a bare number). "
+                       f"Each {_ANGLE_RAD_RULE[0].lower()}{_ANGLE_RAD_RULE[1:]}",
     },
 }
 _LOAD_STEPS = dict(_integer(
@@ -785,9 +803,10 @@ _PERTURBATION = _object(
         "mode": _integer(f"Which buckling mode, 1 being that of the smallest positive critical "
                          f"load factor. Default {_PERTURBATION_MODE}.", 1, 100,
                          default=_PERTURBATION_MODE),
-        "amplitude": _factor(f"The largest joint coordinate of the displacement [rad]; its "
-                             f"sign picks the direction along the mode. Default "
-                             f"{_PERTURBATION_AMPLITUDE}.", default=_PERTURBATION_AMPLITUDE),
+        "amplitude": {**angle_item("rad"), "default": _PERTURBATION_AMPLITUDE, "description": (
+            f"The largest joint coordinate of the displacement [rad]; its sign picks the "
+            f"direction along the mode. {_ANGLE_RAD_RULE} Default "
+            f"{_PERTURBATION_AMPLITUDE}.")},
     },
     **{_NOT_WITH_CONTACTS: True},
 )
@@ -965,7 +984,8 @@ DESIGN = _object(
             "propertyNames": {"pattern": KEY_PATH_PATTERN, "maxLength": 300},
             "additionalProperties": DESIGN_VARIABLE,
         },
-        "cases": {"type": "array", "items": {"type": "number"}, "minItems": 1,
+        "cases": {"type": "array", "items": _factor("A load factor (dimensionless)."),
+                  "minItems": 1,
                   "maxItems": MAX_SWEEP_CASES, "description": (
                       "The load cases, as load factors of the scenario's loads (each case "
                       "its own equilibrium; a load value variable is the value at load "

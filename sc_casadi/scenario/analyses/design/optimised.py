@@ -7,6 +7,8 @@ an equilibrium per load case (:func:`optimised_text`), under a comment that says
 """
 
 import copy
+import math
+import numbers
 
 from ....model.spatial import FIELDS
 from ...build import element_paths
@@ -20,9 +22,13 @@ __all__ = ["scenario_sets", "refined_n_sets", "optimised_text"]
 def scenario_sets(data, variables):
     """``[(key path, value)]`` that set the design ``variables`` (``{key path: value}``, as
     the results write them) in the file's ``data``; a list component sets the whole list (a
-    point's ``at`` as the pair). A ValueError names a variable the file cannot hold."""
+    point's ``at`` as the pair). A ValueError names a variable the file cannot hold, or one
+    the design gave no finite value (a design that failed before it had one)."""
     work, sets = copy.deepcopy(data), {}
     for text, value in variables.items():
+        if not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise ValueError(f"{text}: the design has no value for it ({value!r}: the design "
+                             "failed before it had one)")
         path = parse_path(text)
         problem = apply_override(work, path, float(value), who="a design variable") \
             if path else "not a key path"

@@ -34,7 +34,14 @@ from ....analysis.design.names import (
     SPATIAL_LOAD_KEYS,
 )
 from ....errors import ModelError, ScenarioError
-from ...build import build_scenario, element_paths, point_or_frame
+from ...build import (
+    build_scenario,
+    check_span,
+    element_paths,
+    is_span_unit,
+    point_or_frame,
+    span_kinds,
+)
 from ...messages import validate_schema
 from ...spatial import is_spatial
 from ...text import number
@@ -217,6 +224,37 @@ def _check_domains(scenario, variables, doc, here):
                                 f"design variable {t}: {which} {number(v)} is outside what "
                                 f"the key can be ({exc.path or 'the model'}: {exc.reason}); "
                                 "give bounds inside its domain")
+    _check_span_corner(scenario, variables, parsed, doc, here)
+
+
+def _check_span_corner(scenario, variables, parsed, doc, here):
+    """The rule of positions and lengths (:func:`~sc_casadi.scenario.build.check_span`) over
+    the whole box of the bounds, not at each bound alone: the optimiser may reach any corner,
+    and the one that stretches the model most has every variable that is the length of an
+    element :func:`~sc_casadi.scenario.build.check_span` measures in at its ``min`` and every
+    other at the bound of the larger size. Else a ScenarioError at the variable whose key is
+    beyond the rule (or the first shortened length), naming the corner and the fix."""
+    kinds = span_kinds(scenario.data["model"])
+    corner, short = copy.deepcopy(scenario.data), []
+    for text, bounds in variables.items():
+        unit = is_span_unit(parsed[text] or (), kinds)
+        value = bounds["min"] if unit else max(bounds["min"], bounds["max"], key=abs)
+        if apply_override(corner, parsed[text], value, who="a design variable"):
+            return  # not a variable of the file: design_spec says so
+        if unit:
+            short.append(text)
+    try:
+        check_span(corner, doc)
+    except ScenarioError as exc:
+        beyond = format_path(parse_path(exc.path) or ()) if exc.path else ""
+        text = next((t for t in variables if format_path(parsed[t] or ()) == beyond),
+                    short[0] if short else next(iter(variables)))
+        lengths = f"{', '.join(short)} at min, " if short else ""
+        raise doc.error(here + ("variables", text), (
+            f"design variable {text}: its bounds let the design reach a model beyond the "
+            f"rule of positions and lengths: with {lengths}the other variables at their "
+            f"bound of larger size, {exc.path}: {exc.reason}; narrow the bounds so that "
+            f"every corner of them keeps the model within the rule")) from None
 
 
 def design_spec(scenario, analysis):
