@@ -283,3 +283,48 @@ def test_a_contact_design_whose_bounds_miss_the_goal_fails_without_an_internal_e
     assert entry["converged"] is False
     assert entry["variables"] == {"model.chain[0].flexure.thickness": None}
     assert not list(out.glob("*-design.yaml"))  # no optimised scenario without a value
+
+
+# -- 6. a design's targets obey the rule of their quantity's kind ---------------------------
+
+TARGETS = [
+    ("{quantity: points.tip.y, value: 1.0e300}", "analyses[0].design.targets[0].value",
+     "its size 1e+300 is 1e+300 times the shortest flexure's length"),
+    ("{quantity: frames.arm.x, min: -2.0e6, max: 0.5}", "analyses[0].design.targets[0].min",
+     "its size 2e+06 is 2e+06 times"),
+    ("{quantity: points.tip.y, fit: [0.001, 1.0e9]}", "analyses[0].design.targets[0].fit[1]",
+     "beyond the 1e+06 a model may span"),
+]
+PLANAR_TARGETS = TARGETS + [
+    ("{quantity: points.tip.angle_deg, value: 1.0e12}", "analyses[0].design.targets[0].value",
+     "beyond +-1e+06 degrees, the rule of every angle"),
+]
+
+
+def _target_design(text, target, cases=""):
+    return with_analyses(text, DESIGN.replace("VARIABLES", FORCE).replace(
+        "{quantity: points.tip.y, value: 0.005}", target) + cases)
+
+
+@pytest.mark.parametrize("text, target, path, reason",
+                         [(PLANAR_DESIGN, *t) for t in PLANAR_TARGETS]
+                         + [(SPATIAL, *t) for t in TARGETS],
+                         ids=[f"planar {t[1]} {t[0][:30]}" for t in PLANAR_TARGETS]
+                         + [f"spatial {t[1]} {t[0][:30]}" for t in TARGETS])
+def test_a_target_beyond_the_rule_of_its_quantitys_kind_is_refused_at_the_number(
+        text, target, path, reason):
+    cases = "      cases: [0.5, 1.0]\n" if "fit" in target else ""
+    bad = _target_design(text, target, cases)
+    exc = _design_error(bad)
+    assert exc.path == path and exc.line == line_of(bad, "{quantity:"), exc
+    assert reason in str(exc), exc
+
+
+@BOTH_DESIGN
+def test_a_target_within_the_rules_is_accepted(text):
+    for target in ("{quantity: points.tip.y, value: 0.005}",
+                   "{quantity: frames.arm.x, min: -0.5, max: 1.0e5}"):
+        check_analyses(parse_scenario(_target_design(text, target)))
+    if text is PLANAR_DESIGN:
+        check_analyses(parse_scenario(_target_design(
+            text, "{quantity: points.tip.angle_deg, value: 720.0}")))

@@ -48,6 +48,7 @@ from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
            "element_paths", "point_or_frame", "check_span", "is_span_unit", "span_kinds",
+           "span_unit", "beyond_span",
            "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
@@ -257,24 +258,41 @@ def check_span(data, doc):
     of a file's ``data`` (planar or spatial): each at most
     :data:`~sc_casadi.scenario.schema.MAX_SPAN` times the shortest flexure's length
     (without flexures, the shortest link's); an error at each key path beyond it."""
-    model = data["model"]
-    schema = spatial_fmt.SPATIAL_MODEL if is_spatial(data) else fmt.MODEL
-    spans = list(_spans(model, schema, ("model",)))
+    spans = list(_spans(data["model"], spatial_fmt.SPATIAL_MODEL if is_spatial(data)
+                        else fmt.MODEL, ("model",)))
+    unit = _span_unit(spans)
+    raise_all([doc.error(p, beyond_span(v, unit, doc)) for p, v in spans
+               if unit is not None and v > fmt.MAX_SPAN * unit[0]])
+
+
+def _span_unit(spans):
     for kinds in (("flexure",), ("link", "dh")):
         sizes = [(v, p) for p, v in spans if is_span_unit(p, kinds) and v > 0]
         if sizes:
-            break
-    else:
-        return
-    unit, where = min(sizes, key=lambda size: size[0])
-    errors = [doc.error(p, (
-        f"its size {v:g} is {v / unit:.3g} times the shortest "
-        f"{where[-2] if where[-2] != 'dh' else 'link'}'s length ({format_path(where)} = "
-        f"{unit:g}, line {doc.line(where)}), beyond the {fmt.MAX_SPAN:g} a model may span: "
-        f"the round-off of its poses would pass {fmt.MAX_SPAN * 1.1e-16:.2g} of that length; "
-        f"check the number (a mistyped exponent, a unit slip?) or model the parts apart"))
-        for p, v in spans if v > fmt.MAX_SPAN * unit]
-    raise_all(errors)
+            return min(sizes, key=lambda size: size[0])
+    return None
+
+
+def span_unit(data):
+    """``(length, key path)`` of the shortest flexure of a file's ``data`` (without
+    flexures, of its shortest link): the unit of :func:`check_span`; None without either."""
+    return _span_unit(list(_spans(data["model"], spatial_fmt.SPATIAL_MODEL
+                                  if is_spatial(data) else fmt.MODEL, ("model",))))
+
+
+def beyond_span(size, unit, doc):
+    """The reason of :func:`check_span` for a position or length of ``size`` past
+    :data:`~sc_casadi.scenario.schema.MAX_SPAN` times ``unit`` (:func:`span_unit`), or
+    None within it."""
+    if not size > fmt.MAX_SPAN * unit[0]:
+        return None
+    length, where = unit
+    return (f"its size {size:g} is {size / length:.3g} times the shortest "
+            f"{where[-2] if where[-2] != 'dh' else 'link'}'s length ({format_path(where)} = "
+            f"{length:g}, line {doc.line(where)}), beyond the {fmt.MAX_SPAN:g} a model may "
+            f"span: the round-off of its poses would pass {fmt.MAX_SPAN * 1.1e-16:.2g} of that "
+            f"length; check the number (a mistyped exponent, a unit slip?) or model the parts "
+            f"apart")
 
 
 def _chain_elements(model):

@@ -35,14 +35,17 @@ from ....analysis.design.names import (
 )
 from ....errors import ModelError, ScenarioError
 from ...build import (
+    beyond_span,
     build_scenario,
     check_span,
     element_paths,
     is_span_unit,
     point_or_frame,
     span_kinds,
+    span_unit,
 )
 from ...messages import validate_schema
+from ...schema import MAX_ANGLE_DEG, angle_item
 from ...spatial import is_spatial
 from ...text import number
 from ...variants import apply_override
@@ -352,6 +355,7 @@ def design_spec(scenario, analysis):
         if "weight" in t and "fit" not in t:
             raise doc.error(where + ("weight",), "weight belongs to a fit; remove it or give "
                                                  "fit")
+        _check_target_size(t, where, span_unit(scenario.data), doc)
         name, scale = quantity(t["quantity"], where + ("quantity",))
         try:
             if not contacts:  # a contact design brackets its goal between the bounds
@@ -385,6 +389,31 @@ def design_spec(scenario, analysis):
         minimize = ((name, scale),)
     return DesignSpec(variables, {n: k for k, n in names_of.items()}, frozenset(degrees),
                       tuple(targets), tuple(quantities), tuple(scales), minimize, factors)
+
+
+def _check_target_size(target, where, unit, doc):
+    """A target's ``value``, ``min``, ``max`` and ``fit`` items within the rule of its
+    quantity's kind: an angle (``*_deg``) within +-:data:`~sc_casadi.scenario.schema.
+    MAX_ANGLE_DEG` degrees, a position (``points``/``frames`` ``.x|.y|.z``) or a contact's
+    length within the span of :func:`~sc_casadi.scenario.build.check_span` (``unit``, of
+    :func:`~sc_casadi.scenario.build.span_unit`): beyond, no equilibrium of a valid model
+    reaches it. Else a ScenarioError at the number, with the fix."""
+    quantity = target["quantity"]
+    parts = quantity.split(".")
+    angle = parts[-1].endswith("_deg")
+    span = ((len(parts) >= 3 and parts[-1] in ("x", "y", "z") and parts[-3] in ("points",
+                                                                                 "frames"))
+            or (parts[0] == "contacts" and parts[-1] in ("separation", "contact_length")))
+    given = [((k,), target[k]) for k in ("value", "min", "max") if k in target] + [
+        (("fit", j), v) for j, v in enumerate(target.get("fit") or [])]
+    for key, v in given:
+        if angle and abs(v) > MAX_ANGLE_DEG:
+            raise doc.error(where + key, (
+                f"target {quantity}: {key[0]} {number(v)} is beyond +-{MAX_ANGLE_DEG:g} "
+                f"degrees, the rule of every angle; {angle_item()['x-range-fix']}"))
+        why = beyond_span(abs(v), unit, doc) if span and unit is not None else None
+        if why:
+            raise doc.error(where + key, f"target {quantity}: {key[0]} {number(v)}: {why}")
 
 
 def _check_contact_design(opts, doc, here):
