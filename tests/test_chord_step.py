@@ -8,7 +8,6 @@ Newton, and the structures that take it."""
 import casadi as ca
 import numpy as np
 import pytest
-from counting import counted
 
 from sc_casadi import (
     Force,
@@ -20,6 +19,7 @@ from sc_casadi import (
 )
 from sc_casadi.reference.studies import cantilever
 from sc_casadi.solve import newton
+from sc_casadi.solve.counting import counted
 from sc_casadi.solve.export import equilibrium_function
 from sc_casadi.solve.formulation import problem_for
 
