@@ -293,10 +293,13 @@ def _first_increment_rows(repeats):
     increments first, the ``SUBSTEPS`` ones where those fail: the shipped path of a step
     above ``HEAVY_STEP_INSTRUCTIONS``) against the ``SUBSTEPS`` increments alone (the
     kernel every step had before), both carrying the answer, in the VM, the two taking
-    turns: Newton steps, median call time and the largest difference of the answers, for
-    tip loads that turn the tip from 0.15 to 1.2 rad."""
+    turns: steps (Newton's and chord steps, as the shipped path takes them), median call
+    time and the largest difference of the answers, for tip loads that turn the tip from
+    0.15 to 1.2 rad; and, counted (:mod:`sc_casadi.solve.counting`), the exact Hessians and
+    chord steps of the 2-first path, against the Hessians of Newton alone."""
     from sc_casadi import SpatialForce
     from sc_casadi.solve import newton as newton_module
+    from sc_casadi.solve.counting import counted
     from sc_casadi.solve.formulation import problem_for
 
     (_, _, _), (_, spatial, sloads) = _cantilevers()
@@ -305,8 +308,19 @@ def _first_increment_rows(repeats):
     step, answer = problem.step_and_answer
     kernels = {first: newton_module.Kernel(
         newton_module.newton_path(step, problem.nq, frames, length, answer=answer,
-                                  first=first), compile_after=0)
+                                  first=first, chord=problem.chord), compile_after=0)
         for first in (0, newton_module.FIRST_INCREMENTS)}
+
+    def hessians(force, chord):
+        """Exact Hessians and chord steps of the 2-first path from rest (counted, untimed)."""
+        steps, counted_step = counted(problem.increment)
+        chords, counted_chord = counted(problem.chord)
+        kernel = newton_module.newton_path(counted_step, problem.nq, frames, length,
+                                           first=newton_module.FIRST_INCREMENTS,
+                                           chord=counted_chord if chord else None)
+        lv = np.asarray(SpatialForce("tip", force).values(), dtype=float)
+        kernel(q0, p, 0 * lv, lv, 1.0)
+        return steps.calls, chords.calls
     p, q0 = spatial.parameters(), spatial.rest()
     rows = []
     for force in ((0.0, 0.3, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.4), (0.0, 2.0, 0.0),
@@ -320,7 +334,9 @@ def _first_increment_rows(repeats):
                 row[first] = out
         old, new = row.pop(0), row.pop(newton_module.FIRST_INCREMENTS)
         times = row.pop("times")
+        (hess, chords), (newton_alone, _) = hessians(force, True), hessians(force, False)
         rows.append({"force": force, "old_steps": int(old[2][0]), "new_steps": int(new[2][0]),
+                     "hessians": hess, "chords": chords, "newton_hessians": newton_alone,
                      "old_time": statistics.median(times[0]),
                      "new_time": statistics.median(times[newton_module.FIRST_INCREMENTS]),
                      "motion": float(new[3][0]),
@@ -781,9 +797,10 @@ def _where_headline(spatial, planar, how):
     k = spatial["kernels"]
     path, answer = k.get("sc_newton_path_8x10", 0.0), k.get("sc_answer", 0.0)
     return (f"Where the spatial verified solve's {fmt_time(spatial['solve'])} goes ({how}): "
-            f"the Newton path kernel {fmt_time(path)} ({spatial['iterations']} Newton steps, "
-            f"{fmt_time(path / max(spatial['iterations'], 1))} a step, each an exact Hessian "
-            f"and its Cholesky factor), the answer sc_answer {fmt_time(answer)}, the rest "
+            f"the Newton path kernel {fmt_time(path)} ({spatial['iterations']} steps, "
+            f"{fmt_time(path / max(spatial['iterations'], 1))} a step: Newton steps, each an "
+            f"exact Hessian and its Cholesky factor, and chord steps on the last factor, the "
+            f"table of steps from rest), the answer sc_answer {fmt_time(answer)}, the rest "
             f"(Python: verification, result) {fmt_time(spatial['rest'])}; the planar SC-4's "
             f"{fmt_time(planar['solve'])}: {planar['iterations']} steps in "
             f"{fmt_time(planar['kernels'].get('sc_newton_path_8x10', 0.0))}, rest "
@@ -898,13 +915,23 @@ def run(quick=False, out=None):
                     "machine, the two taking turns)",
                     ["tip force / (EI/L^2)", "largest frame motion of an increment",
                      f"steps, {SUBSTEPS} alone", f"steps, {FIRST_INCREMENTS} first",
+                     f"exact Hessians + chord steps, {FIRST_INCREMENTS} first",
+                     f"exact Hessians, {FIRST_INCREMENTS} first, Newton alone",
                      f"time, {SUBSTEPS} alone", f"time, {FIRST_INCREMENTS} first",
                      "answers differ by", "both converged"])
     for row in first:
         f.add("(" + ", ".join(f"{x:g}" for x in row["force"]) + ")", f"{row['motion']:.2f}",
-              row["old_steps"], row["new_steps"], fmt_time(row["old_time"]),
+              row["old_steps"], row["new_steps"], f"{row['hessians']} + {row['chords']}",
+              row["newton_hessians"], fmt_time(row["old_time"]),
               fmt_time(row["new_time"]), f"{row['difference']:.1e}",
               "yes" if row["ok"] else "NO")
+    f.notes.append("Steps are Newton's (an exact Hessian and its Cholesky factor each) and "
+                   "chord steps (the last Newton step's factor with a new gradient, "
+                   "solve.newton.chord_step: some 13,400 SX instructions against the "
+                   "Hessian's 218,000), taken after a Newton step of at most CHORD_START; "
+                   "the Hessians and chord steps counted through a casadi.Callback "
+                   "(sc_casadi.solve.counting), Newton alone the same kernel without the "
+                   "chord. Every solve also evaluates the answer's Hessian once.")
     f.notes.append(f"Each increment must converge with positive pivots and move the frames by "
                    f"at most MAX_STEP_MOTION (0.35); where the {FIRST_INCREMENTS} increments "
                    f"move more, their first has cost its steps and the {SUBSTEPS} increments "
@@ -1029,12 +1056,15 @@ def run(quick=False, out=None):
           for row in compiled),
         f"Load average at the end of the run: {_load_average()} (at its start: the "
         "machine line).",
-        *(f"Newton steps from rest with {FIRST_INCREMENTS} increments first (the path of a "
+        *(f"Steps from rest with {FIRST_INCREMENTS} increments first (the path of a "
           f"heavy step) against the {SUBSTEPS} alone: "
           + ", ".join(f"{r['new_steps']} against {r['old_steps']} at F = {r['force'][1]:g}"
                       + (f", {r['force'][2]:g}" if r["force"][2] else "")
                       for r in first)
-          + f" EI/L^2 (answers within {max(r['difference'] for r in first):.0e})."
+          + f" EI/L^2 (answers within {max(r['difference'] for r in first):.0e}); with "
+          f"{FIRST_INCREMENTS} first, exact Hessians and chord steps "
+          + ", ".join(f"{r['hessians']} + {r['chords']} (Newton alone {r['newton_hessians']})"
+                      for r in first) + "."
           for _ in [0] if first),
         f"The spatial exact Hessian is {hess:,} SX instructions, "
         f"{hess / counts[6]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
