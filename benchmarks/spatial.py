@@ -20,11 +20,11 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
 * ``BatchSolver.sweep`` of the spatial cantilever, in CasADi's virtual machine and compiled,
   each case started from the secant through the two answers before it (the spatial
   default) and from the last answer alone, the two taking turns: median over repeated
-  sweeps, Newton steps a case, equilibria per second (target >= 50,000), and the ceiling
-  on this machine: the SX instructions an equilibrium costs (its steps' exact Hessians and
-  the verdict's) times the instructions a second the compiled sweep ran, for n = 4 on 12
-  Magnus steps and for fewer terms and steps, each with its tip error against the shooting
-  reference (what 50,000 a second would cost in accuracy);
+  sweeps, steps a case (Newton and chord steps), equilibria per second (target >= 50,000),
+  and the ceiling on this machine: the SX instructions an equilibrium costs (its steps'
+  exact Hessians and the verdict's) times the instructions a second the compiled sweep ran,
+  for n = 4 on 12 Magnus steps and for fewer terms and steps, each with its tip error
+  against the shooting reference (what 50,000 a second would cost in accuracy);
 * the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
   the exact Hessian of the load potential, the Newton increment and the answer, against the
   planar SC-4's increment; and, measured here, each option for a smaller exact Hessian: common
@@ -350,8 +350,9 @@ def _batch_rows(cases, repeats, compile=False):
     (the spatial default, ``BatchSolver(predictor=None)``) and without (each case from the
     last answer alone), the two taking turns sweep by sweep: medians of ``repeats`` sweeps
     each (the first sweep, which builds the kernel, and compiles it with ``compile`` where
-    the disk cache lacks it, timed apart), the Newton steps a case took (the kernel's
-    count, ``BatchResult.steps``) and the largest difference of the two sweeps' answers."""
+    the disk cache lacks it, timed apart), the steps a case took (Newton and chord steps:
+    the kernel's count, ``BatchResult.steps``) and the largest difference of the two
+    sweeps' answers."""
     from sc_casadi import BatchSolver, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
 
     chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
@@ -940,7 +941,7 @@ def run(quick=False, out=None):
                    f"of a step above HEAVY_STEP_INSTRUCTIONS is the {FIRST_INCREMENTS}-first "
                    "one.")
     b = study.table("Spatial batch sweep (BatchSolver.sweep): medians of repeated sweeps",
-                    ["cases", "backend", "start of a case", "Newton steps a case",
+                    ["cases", "backend", "start of a case", "steps a case (Newton and chord)",
                      "median time", "equilibria / s", "first sweep (build, compile)",
                      "fallback", "converged"])
     for row in batch:
@@ -973,11 +974,15 @@ def run(quick=False, out=None):
                   "yes" if row["bound"] >= BATCH_TARGET else "no")
         t.notes.append(
             f"Measured: the compiled sweep (secant predictor, {entry['steps_per_case']:.2f} "
-            f"Newton steps a case and the verdict, each a call of the merged sc_step_verdict) "
-            f"ran {entry['rate'] / 1e9:.2f} G SX instructions a second on one core. An "
-            f"equilibrium costs at least its steps' increments and the verdict (each an exact "
-            f"Hessian; SX counts, the same steps a case assumed for every row); the ceiling "
-            f"is the rate over that. Tip error at the sweep's last load F = (0, 1, 0.5) EI/L^2 "
+            f"steps a case and the verdict, each counted as a call of the merged "
+            f"sc_step_verdict) ran {entry['rate'] / 1e9:.2f} G SX instructions a second on one "
+            f"core. An equilibrium costs at least its steps' increments and the verdict (each "
+            f"an exact Hessian; SX counts, the same steps a case assumed for every row); the "
+            f"ceiling is the rate over that. The steps include chord steps (the last Newton "
+            f"step's factor with a new gradient, some 6 % of an increment's instructions), "
+            f"each counted here as an increment: the rate is an upper bound, and each row's "
+            f"ceiling its share of the measured equilibria a second under the same count. Tip "
+            f"error at the sweep's last load F = (0, 1, 0.5) EI/L^2 "
             f"against reference.rod.solve_rod. {BATCH_TARGET:,}/s needs at most "
             f"{entry['rate'] / BATCH_TARGET:,.0f} instructions an equilibrium.")
     c = study.table("Where the instructions come from (spatial n = 4 cantilever, SX)",

@@ -37,7 +37,7 @@ def render(study):
     for row in data["batch"]:
         start = "" if "predictor" not in row else (
             f", each case from {'the secant predictor' if row['predictor'] else 'the last answer'}"
-            f" ({row['steps']:.2f} Newton steps a case)")
+            f" ({row['steps']:.2f} steps a case, Newton and chord)")
         lines.append(f"- Batch sweep, {row['backend']}{start}: {row['cases']:,} cases in "
                      f"{_time(row['time'])} (median), {row['eq_per_s']:,.0f} equilibria/s; "
                      f"first sweep (build, compile) {_time(row['build'])}.")
