@@ -21,6 +21,10 @@ flexures split (:func:`~sc_casadi.model.contact_along.expand`):
    by secant steps bracketed by bisection. A point contact's arc length is where the strip
    passes closest to the surface (a fixed point). Then a dense check of the gap along every
    free piece (``DENSE`` samples a piece) adds stations where the strip dips between them.
+   The answer is a contact equilibrium only where every region end is settled
+   (:math:`|h| \le` ``END_MISMATCH``) and every point contact pushes: a layout that
+   cannot settle (a neighbour's region the strip has left, started from another load or
+   geometry) is never reported as converged.
 
 **Loads along the strip** (a force, a moment, a tendon's guide or anchor at a point with
 ``s``): every layout is also split at their arc lengths, the *cuts* (the point at the end
@@ -123,6 +127,10 @@ TRUNCATION_STEP = 1e-4  # first bracket step of an end in the refined (n + 2) so
 # the coarse answer's ends, which move by their truncation error: 0.01 cost 10 solves a step
 # more in a 16-step closing sweep, 685 solves against 575)
 MAX_EVALS = 40  # solves spent on one region end in one pass
+# |h| (the curvature mismatch times the length) above this at a region end of a split answer
+# makes it no contact equilibrium (_unsettled): the settled ends of the contact tests have
+# |h| <= 2e-9; a region left from another geometry, 1e-1 and more
+END_MISMATCH = 1e-6
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
 FORCE_FLOOR = 1e-5
@@ -1419,9 +1427,14 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         answer (:attr:`ContactResult.refined`; the estimate compares the two:
         :func:`~sc_casadi.analysis.contact_accuracy.contact_truncation`).
     start : ContactResult, optional
-        A neighbouring answer (the last step of a sweep): its layout and coordinates start
-        the solve at full load, its ends are solved for anew; where that fails (the contact
-        pattern changed beyond what the ends can follow) the solve starts from rest.
+        A neighbouring answer (the last step of a sweep, a design's other value): its
+        layout and coordinates start the solve at full load, its ends are solved for anew;
+        where that fails (the contact pattern changed beyond what the ends can follow: a
+        region that shrinks away or an end that cannot settle, a point contact that would
+        pull) the solve starts from rest. Every split answer, from a start or from rest,
+        is checked at its own geometry: every region end settled (the strip's curvature
+        there the surface's, within ``END_MISMATCH``) and every point contact pushing;
+        else it is not converged.
 
     Returns
     -------
@@ -1803,6 +1816,8 @@ def _finish(solver, res, layouts, used, truncation):
                 note = note or (f"contact {name!r}: the strip would be pulled onto the "
                                 "surface (compression along a contact region): not a contact "
                                 "equilibrium" + _compressing_runs(solver, name, entry))
+        if used == "split":
+            note = note or _unsettled(solver, res, layouts)
         if note:
             v = verdict(res.verification._replace(note=note), None, res.q_vector)
             converged, stable, message = v.converged, v.stable, v.message
@@ -1816,6 +1831,53 @@ def _finish(solver, res, layouts, used, truncation):
     if truncation and converged:
         result = replace(result, refined=_truncation(solver, result))
     return result
+
+
+def _end_mismatches(solver, res, layouts):
+    r"""``(name, k, end, s, h)`` at every region end the boundary solve sets (the end, or
+    the anchored start, of a contact piece next to a free one): :math:`h`
+    (:func:`_boundary_value`) is zero at a contact equilibrium's end."""
+    out = []
+    for name, lay in layouts.items():
+        for k, pc in enumerate(lay.pieces):
+            if pc.kind != "contact":
+                continue
+            for end in (True, False):
+                if (end and (k + 1 >= len(lay.pieces) or _is_cut(lay, k))) or (
+                        not end and not pc.anchored):
+                    continue
+                out.append((name, k, end, pc.end if end else pc.start,
+                            _boundary_value(res, solver, name, lay, k, end)))
+    return out
+
+
+def _unsettled(solver, res, layouts):
+    r"""Why the split answer ``res`` is no contact equilibrium of its own geometry, or
+    ``""``: a region end where the strip's moment jumps (:math:`|h| >` ``END_MISMATCH``:
+    the free piece's curvature there is not the surface's, so the surface would apply a
+    couple, which it cannot), or a point contact held closed that pulls (its normal force
+    below ``-PULL_TOL`` of the force scale). Both are what a layout left from another
+    geometry (a neighbouring answer's, a design's other value) shows where its region
+    should have shrunk away, grown or its point contact opened; the boundary solve leaves
+    :math:`|h|` within ``1e-10`` to ``2e-9`` at the ends it settles."""
+    for name, _, end, s, h in _end_mismatches(solver, res, layouts):
+        if not abs(h) <= END_MISMATCH:
+            where = "leaves" if end else "lands on"
+            return (f"contact {name!r}: the strip's curvature where it {where} the surface "
+                    f"(s = {s:.6g}) is not the surface's (h = {h:.3g}: "
+                    "its moment jumps there, a couple the surface cannot apply): the region "
+                    "end is not settled, not a contact equilibrium")
+    for name, layout in layouts.items():
+        for k in range(len(layout.pieces)):
+            if layout.end(k) is None:
+                continue
+            r = res.reactions[station_name(name, k, "end")]
+            normal = float(r["multipliers"][0])
+            if normal < -PULL_TOL * solver.force_scale:
+                return (f"contact {name!r}: its point contact at s = "
+                        f"{layout.pieces[k].end:.6g} pulls ({normal:.3g}): the strip would "
+                        "lift off there, not a contact equilibrium")
+    return ""
 
 
 def _truncation(solver, coarse):

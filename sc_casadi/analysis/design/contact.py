@@ -7,7 +7,9 @@ The contact layout (where the strip touches, solved for by the contact solver) i
 smooth function of the design inside one NLP, so this path of :func:`optimize_design` solves
 the design in the reduced space: each evaluation of the goals :math:`g(d)` is a contact
 equilibrium of the mechanism with design :math:`d` in every load case, started from the last
-one's layout, and the design solves
+one's layout (an answer the contact solver checks at its own geometry, and solves again from
+rest where the last layout does not fit it: every evaluation is the fresh equilibrium at
+:math:`d`, or a failure), and the design solves
 
 .. math::
 
