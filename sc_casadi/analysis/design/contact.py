@@ -60,10 +60,10 @@ and the poses and stresses of the equilibrium: ``points.P.x``, ``.y``, ``.angle_
 
 **Verification, the one way.** The answer is ``verified`` only if the contact equilibrium of
 every case at the design is converged and stable (the contact solver's own verdict: no
-penetration on dense samples, no pull), every goal is met there (the equality within its
-allowed change, each bound held), and the design's truncation check holds: the mechanism
-solved again with two more terms in every smooth-curvature flexure gives every goal's
-quantity within its allowed change
+penetration on dense samples, no pull, every region end settled at its own geometry), every
+goal is met there (the equality within its allowed change, each bound held), and the
+design's truncation check holds: the mechanism solved again with two more terms in every
+smooth-curvature flexure gives every goal's quantity within its allowed change
 (:func:`~sc_casadi.analysis.design.refine.allowed_change`: a length ``tolerance`` times the
 mechanism's characteristic length, an angle ``tolerance`` rad, anything else ``tolerance``
 of its size). Where it does not, every smooth flexure gets two terms more and the design is
