@@ -21,8 +21,9 @@ flexures split (:func:`~sc_casadi.model.contact_along.expand`):
    by secant steps bracketed by bisection. A point contact's arc length is where the strip
    passes closest to the surface (a fixed point). Then a dense check of the gap along every
    free piece (``DENSE`` samples a piece) adds stations where the strip dips between them.
-   The answer is a contact equilibrium only where every region end is settled
-   (:math:`|h| \le` ``END_MISMATCH``) and every point contact pushes: a layout that
+   The answer is a contact equilibrium only where every region end is settled (the
+   moment's jump :math:`EI|h|/L` within ``END_MISMATCH`` of the force scale times the
+   length) and every point contact pushes: a layout that
    cannot settle (a neighbour's region the strip has left, started from another load or
    geometry) is never reported as converged.
 
@@ -127,9 +128,10 @@ TRUNCATION_STEP = 1e-4  # first bracket step of an end in the refined (n + 2) so
 # the coarse answer's ends, which move by their truncation error: 0.01 cost 10 solves a step
 # more in a 16-step closing sweep, 685 solves against 575)
 MAX_EVALS = 40  # solves spent on one region end in one pass
-# |h| (the curvature mismatch times the length) above this at a region end of a split answer
-# makes it no contact equilibrium (_unsettled): the settled ends of the contact tests have
-# |h| <= 2e-9; a region left from another geometry, 1e-1 and more
+# The moment jump at a region end of a split answer, EI |h| / L, above this share of the force
+# scale times the length makes it no contact equilibrium (_unsettled): the settled ends of the
+# contact tests have |h| <= 2e-9 (the share at most that); a region left from another
+# geometry, |h| of 1e-1 and more
 END_MISMATCH = 1e-6
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
@@ -1433,7 +1435,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         region that shrinks away or an end that cannot settle, a point contact that would
         pull) the solve starts from rest. Every split answer, from a start or from rest,
         is checked at its own geometry: every region end settled (the strip's curvature
-        there the surface's, within ``END_MISMATCH``) and every point contact pushing;
+        there the surface's: its moment continuous within ``END_MISMATCH`` of the force
+        scale times the length) and every point contact pushing;
         else it is not converged.
 
     Returns
@@ -1853,15 +1856,18 @@ def _end_mismatches(solver, res, layouts):
 
 def _unsettled(solver, res, layouts):
     r"""Why the split answer ``res`` is no contact equilibrium of its own geometry, or
-    ``""``: a region end where the strip's moment jumps (:math:`|h| >` ``END_MISMATCH``:
-    the free piece's curvature there is not the surface's, so the surface would apply a
-    couple, which it cannot), or a point contact held closed that pulls (its normal force
-    below ``-PULL_TOL`` of the force scale). Both are what a layout left from another
-    geometry (a neighbouring answer's, a design's other value) shows where its region
-    should have shrunk away, grown or its point contact opened; the boundary solve leaves
-    :math:`|h|` within ``1e-10`` to ``2e-9`` at the ends it settles."""
+    ``""``: a region end where the strip's moment jumps, :math:`EI|h|/L` above
+    ``END_MISMATCH`` of the force scale times the length (the free piece's curvature there
+    is not the surface's, so the surface would apply a couple, which it cannot), or a point
+    contact held closed that pulls (its normal force below ``-PULL_TOL`` of the force
+    scale). Both are what a layout left from another geometry (a neighbouring answer's, a
+    design's other value) shows where its region should have shrunk away or grown, or its
+    point contact opened; the boundary solve leaves :math:`|h|` within ``1e-10`` to
+    ``2e-9`` at the ends it settles."""
     for name, _, end, s, h in _end_mismatches(solver, res, layouts):
-        if not abs(h) <= END_MISMATCH:
+        strip = solver.assembly.element(solver.contacts[name].flexure)
+        jump = float(strip.EI) * abs(h) / solver.lengths[name]
+        if not jump <= END_MISMATCH * solver.force_scale * solver.scale_length:
             where = "leaves" if end else "lands on"
             return (f"contact {name!r}: the strip's curvature where it {where} the surface "
                     f"(s = {s:.6g}) is not the surface's (h = {h:.3g}: "
