@@ -137,29 +137,37 @@ def test_the_finger_designed_with_bounds_past_where_contact_stops_is_the_exact_4
     assert res.values[THICKNESS] == pytest.approx(want, rel=1e-5)
 
 
-def beam(ei):
-    return Chain([Flexure("beam", length=1.0, EI=ei, n=6)], points={"tip": Point("beam")})
+def beam(ei, length=1.0):
+    return Chain([Flexure("beam", length=length, EI=ei, n=6)], points={"tip": Point("beam")})
 
 
 MANDREL = {"mandrel": StripContact("beam", Circle((0.0, -0.8), 0.8))}
 
 
-def test_a_strip_started_from_a_stiffness_it_wrapped_at_is_the_exact_strip_on_the_mandrel():
+@pytest.mark.parametrize(("scale", "stiffnesses"), [(1.0, (1.0, 5.0, 2.0, 1.0)),
+                                                    (1e-3, (1.0, 5.0, 1.0)),
+                                                    (1e3, (1.0, 5.0, 1.0))])
+def test_a_strip_started_from_a_stiffness_it_wrapped_at_is_the_exact_strip_on_the_mandrel(
+        scale, stiffnesses):
     # tip force 3 EI0/L^2, mandrel radius 0.8 L: EI = 1 lies on it to 0.4227 L; EI = 5 does
-    # not touch it (F L < EI/R), the free cantilever's elastica; and back
+    # not touch it (F L < EI/R), the free cantilever's elastica; and back. The same strip
+    # 1e-3 and 1e3 times as long (the force over the square): the same answer in L
+    length, force, radius = scale, 3.0 / scale ** 2, 0.8 * scale
+    mandrel = {"mandrel": StripContact("beam", Circle((0.0, -radius), radius))}
     last = None
-    for ei in (1.0, 5.0, 2.0, 1.0):
-        loads = [Force("tip", (0.0, -3.0))]
-        res = solve_contact(beam(ei), loads, MANDREL, start=last)
-        assert_same_answer(res, solve_contact(beam(ei), loads, MANDREL), "mandrel", 1.0)
-        ref = solve_mandrel(3.0, 1.0, ei, 0.8)
+    for ei in stiffnesses:
+        loads = [Force("tip", (0.0, -force))]
+        res = solve_contact(beam(ei, length), loads, mandrel, start=last)
+        assert_same_answer(res, solve_contact(beam(ei, length), loads, mandrel), "mandrel",
+                           length)
+        ref = solve_mandrel(force, length, ei, radius)
         # s* to the n = 6 model's truncation (1.2e-5 L at EI = 2, where the wrap is short)
-        assert separation(res, "mandrel") == pytest.approx(ref.s_star, abs=3e-5)
+        assert separation(res, "mandrel") == pytest.approx(ref.s_star, abs=3e-5 * length)
         tip = res.points["tip"]
-        assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) <= 1e-8
+        assert math.hypot(tip.x - ref.tip[0], tip.y - ref.tip[1]) <= 1e-8 * length
         if ref.s_star == 0.0:
-            free = solve_elastica((0.0, -3.0), length=1.0, EI=ei)
-            assert math.hypot(tip.x - free.tip_x, tip.y - free.tip_y) <= 1e-8
+            free = solve_elastica((0.0, -force), length=length, EI=ei)
+            assert math.hypot(tip.x - free.tip_x, tip.y - free.tip_y) <= 1e-8 * length
         last = res
 
 

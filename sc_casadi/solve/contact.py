@@ -22,8 +22,8 @@ flexures split (:func:`~sc_casadi.model.contact_along.expand`):
    passes closest to the surface (a fixed point). Then a dense check of the gap along every
    free piece (``DENSE`` samples a piece) adds stations where the strip dips between them.
    The answer is a contact equilibrium only where every region end is settled (the
-   moment's jump :math:`EI|h|/L` within ``END_MISMATCH`` of the force scale times the
-   length) and every point contact pushes: a layout that
+   moment's jump :math:`EI|h|/L` within ``END_MISMATCH`` of the strip's moment scale,
+   :math:`\max(EI/L, F L)`) and every point contact pushes: a layout that
    cannot settle (a neighbour's region the strip has left, started from another load or
    geometry) is never reported as converged.
 
@@ -128,10 +128,11 @@ TRUNCATION_STEP = 1e-4  # first bracket step of an end in the refined (n + 2) so
 # the coarse answer's ends, which move by their truncation error: 0.01 cost 10 solves a step
 # more in a 16-step closing sweep, 685 solves against 575)
 MAX_EVALS = 40  # solves spent on one region end in one pass
-# The moment jump at a region end of a split answer, EI |h| / L, above this share of the force
-# scale times the length makes it no contact equilibrium (_unsettled): the settled ends of the
-# contact tests have |h| <= 2e-9 (the share at most that); a region left from another
-# geometry, |h| of 1e-1 and more
+# The moment jump at a region end of a split answer, EI |h| / L, above this share of the
+# strip's moment scale max(EI / L, F L) (F the largest load) makes it no contact equilibrium
+# (_unsettled): the settled ends of the contact tests have |h| <= 2e-9 (the bracket leaves
+# an end within 1e-9 L, where h changes by up to about F L^2 / EI per L); a region left from
+# another geometry, |h| of 1e-1 and more
 END_MISMATCH = 1e-6
 POINT_RUN = 2  # a run of at most this many touching stations is a point contact
 # A station force below this share of the largest counts as none (interior-point residue).
@@ -760,6 +761,7 @@ class _Solver:
             sizes.append(float(np.max(v, initial=0.0)) / (self.scale_length
                                                           if load.kind == "moment" else 1.0))
         self.force_scale = max(sizes)
+        self.load_size = max(sizes[1:], default=0.0)  # the largest load, as a force
 
     def mechanism(self, layouts):
         return expand(self.assembly, self.contacts, layouts, self.chain_name, self.links)
@@ -1435,8 +1437,8 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
         region that shrinks away or an end that cannot settle, a point contact that would
         pull) the solve starts from rest. Every split answer, from a start or from rest,
         is checked at its own geometry: every region end settled (the strip's curvature
-        there the surface's: its moment continuous within ``END_MISMATCH`` of the force
-        scale times the length) and every point contact pushing;
+        there the surface's: its moment continuous within ``END_MISMATCH`` of its moment
+        scale) and every point contact pushing;
         else it is not converged.
 
     Returns
@@ -1857,17 +1859,22 @@ def _end_mismatches(solver, res, layouts):
 def _unsettled(solver, res, layouts):
     r"""Why the split answer ``res`` is no contact equilibrium of its own geometry, or
     ``""``: a region end where the strip's moment jumps, :math:`EI|h|/L` above
-    ``END_MISMATCH`` of the force scale times the length (the free piece's curvature there
-    is not the surface's, so the surface would apply a couple, which it cannot), or a point
+    ``END_MISMATCH`` of its moment scale :math:`\max(EI/L, F L)` (:math:`F` the largest
+    load, as a force: :math:`|h|` is held to ``END_MISMATCH`` at the least; the free
+    piece's curvature there is not the surface's, so the surface would apply a couple,
+    which it cannot), or a point
     contact held closed that pulls (its normal force below ``-PULL_TOL`` of the force
     scale). Both are what a layout left from another geometry (a neighbouring answer's, a
     design's other value) shows where its region should have shrunk away or grown, or its
     point contact opened; the boundary solve leaves :math:`|h|` within ``1e-10`` to
     ``2e-9`` at the ends it settles."""
     for name, _, end, s, h in _end_mismatches(solver, res, layouts):
-        strip = solver.assembly.element(solver.contacts[name].flexure)
-        jump = float(strip.EI) * abs(h) / solver.lengths[name]
-        if not jump <= END_MISMATCH * solver.force_scale * solver.scale_length:
+        length = solver.lengths[name]
+        ei = float(solver.assembly.element(solver.contacts[name].flexure).EI)
+        # the moment jump EI |h| / L against the strip's moment scale, its own EI / L or
+        # the largest load's moment over its length
+        if not ei * abs(h) / length <= END_MISMATCH * max(ei / length,
+                                                          solver.load_size * length):
             where = "leaves" if end else "lands on"
             return (f"contact {name!r}: the strip's curvature where it {where} the surface "
                     f"(s = {s:.6g}) is not the surface's (h = {h:.3g}: "
