@@ -7,7 +7,9 @@ The contact layout (where the strip touches, solved for by the contact solver) i
 smooth function of the design inside one NLP, so this path of :func:`optimize_design` solves
 the design in the reduced space: each evaluation of the goals :math:`g(d)` is a contact
 equilibrium of the mechanism with design :math:`d` in every load case, started from the last
-one's layout, and the design solves
+one's layout (an answer the contact solver checks at its own geometry, and solves again from
+rest where the last layout does not fit it: every evaluation is the fresh equilibrium at
+:math:`d`, or a failure), and the design solves
 
 .. math::
 
@@ -58,10 +60,10 @@ and the poses and stresses of the equilibrium: ``points.P.x``, ``.y``, ``.angle_
 
 **Verification, the one way.** The answer is ``verified`` only if the contact equilibrium of
 every case at the design is converged and stable (the contact solver's own verdict: no
-penetration on dense samples, no pull), every goal is met there (the equality within its
-allowed change, each bound held), and the design's truncation check holds: the mechanism
-solved again with two more terms in every smooth-curvature flexure gives every goal's
-quantity within its allowed change
+penetration on dense samples, no pull, every region end settled at its own geometry), every
+goal is met there (the equality within its allowed change, each bound held), and the
+design's truncation check holds: the mechanism solved again with two more terms in every
+smooth-curvature flexure gives every goal's quantity within its allowed change
 (:func:`~sc_casadi.analysis.design.refine.allowed_change`: a length ``tolerance`` times the
 mechanism's characteristic length, an angle ``tolerance`` rad, anything else ``tolerance``
 of its size). Where it does not, every smooth flexure gets two terms more and the design is
