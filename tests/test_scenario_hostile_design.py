@@ -128,8 +128,8 @@ def test_a_design_load_case_that_scales_the_loads_past_the_load_rule_is_refused(
     bad = design_text(text, [FORCE],
                       "      cases: [1.0, 1.0e30]\n")
     first = errors_of(bad)[0]
-    assert first.path == "loads", first
-    assert "at the largest load factor 1e+30" in str(first), first
+    assert first.path == "analyses[0].design.cases[1]", first  # the loads' turn rule
+    assert "at load factor 1e+30" in str(first) and "lower the load factor" in str(first), first
     ok = design_text(text, [FORCE],
                      "      cases: [1.0, 2.0]\n")
     check_analyses(parse_scenario(ok))

@@ -155,21 +155,22 @@ def test_non_physical_magnitudes_are_refused_before_they_reach_the_solver(
         tmp_path, capsys, length, ei, force):
     # These reached IPOPT as NaN bounds (exit 3), or stalled after minutes.
     text = ONE.replace("LENGTH", length).replace("EI: EI", f"EI: {ei}").replace("FORCE", force)
-    refused_in_validate_and_run(tmp_path, capsys, text, ":5: loads:", "times the chain's "
-                                "elastic stiffness", "rescale the units")
+    refused_in_validate_and_run(tmp_path, capsys, text, ":5: loads[0].force:",
+                                "F L^2/EI = ", "rescale the units")
 
 
 def test_a_huge_gravity_is_refused_before_it_reaches_the_solver(tmp_path, capsys):
     text = ("name: g\nmodel:\n  chain:\n    - flexure: {name: beam, length: 1.0, EI: 1.0}\n"
             "    - link: {name: l, length: 1.0, mass: 1.0}\n  points: {tip: {frame: l}}\n"
             "loads: [{gravity: {g: [0.0, -1.0e99]}}]\n")
-    refused_in_validate_and_run(tmp_path, capsys, text, ":7: loads:", "gravity")
+    refused_in_validate_and_run(tmp_path, capsys, text, ":7: loads[0].gravity:",
+                                "m g L^2/EI = ")
 
 
 def test_a_load_factor_that_multiplies_a_load_past_the_range_is_refused(tmp_path, capsys):
     text = (ONE.replace("LENGTH", "1.0").replace("EI: EI", "EI: 1.0").replace("FORCE", "1.0")
             + "analyses: [{sweep: {load_factor: {from: 0, to: 1.0e30, num: 5}}}]\n")
-    refused_in_validate_and_run(tmp_path, capsys, text, "largest load factor 1e+30")
+    refused_in_validate_and_run(tmp_path, capsys, text, "at load factor 1e+30")
 
 
 def test_a_solver_given_overflowing_numbers_reports_a_failure_instead_of_crashing():
@@ -214,6 +215,7 @@ def test_the_security_page_states_the_limits_the_code_applies():
     limits = {"MAX_ELEMENTS": schema.MAX_ELEMENTS, "MAX_POINTS": schema.MAX_POINTS,
               "MAX_VARIANTS": schema.MAX_VARIANTS, "MAX_TOTAL_CASES": schema.MAX_TOTAL_CASES,
               "MAX_TOTAL_POSES": schema.MAX_TOTAL_POSES, "MAX_LOAD_SCALE": build.MAX_LOAD_SCALE,
+              "MAX_LOAD_TURN": build.MAX_LOAD_TURN,
               "MAX_EXPORT_UNROLLED": export.MAX_EXPORT_UNROLLED,
               "MAX_EXPORT_COORDINATES": export.MAX_EXPORT_COORDINATES,
               "MAX_EXPORT_INSTRUCTIONS": export.MAX_EXPORT_INSTRUCTIONS,

@@ -444,11 +444,26 @@ def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames
     )
 
 
+#: The largest dimensionless size of a load (:func:`load_turns`): the turn, in radians, it asks
+#: of the flexures under it at their rest stiffness (a moment's M L/EI, a force's F L^2/EI, a
+#: tendon's tension x offset x L/EI, gravity's weight x lever x L/EI, L/EI summed over the
+#: flexures from the base to the load, each its softest of EI_y, EI_z and GJ in 3-D),
+#: at the largest load factor the file applies. It is the angle rule's bound,
+#: :data:`~sc_casadi.scenario.schema.MAX_ANGLE_RAD` (17,453 rad, 2,778 turns): a flexure
+#: rolled further carries its angles with a round-off above the smallest tolerance, so no
+#: answer there means anything (a joint's start, ``initial``, is refused beyond it too), and a
+#: run spends minutes before it fails. Physical large deflections stay far below, a hundred
+#: times and more: a strip rolled into ten full turns is M L/EI = 63 rad, a tip force of
+#: F L^2/EI = 300 already lines a cantilever up with it. The measure only overstates the real
+#: turn (it takes each flexure's softest direction, and ignores what stiffens as it bends and
+#: what holds the chain in parallel: closures, springs, contacts), so the bound is lenient.
+MAX_LOAD_TURN = fmt.MAX_ANGLE_RAD
+
 #: The largest dimensionless load a file may ask for: the loads' work over the chain's
 #: length (times the largest load factor of its analyses) per unit of its elastic stiffness
-#: (``Chain.stiffness_scale``). A strip at F L^2/EI = 1e3 already winds a few turns; beyond
-#: this the products of the model's numbers reach the overflow of floating point (NaN bounds
-#: in IPOPT) long before anything physical is computed.
+#: (``Chain.stiffness_scale``). Beyond this the products of the model's numbers reach the
+#: overflow of floating point (NaN bounds in IPOPT). It catches what :data:`MAX_LOAD_TURN`
+#: measures as no turn (a load at no lever: on the ground, along a tendon's straight route).
 MAX_LOAD_SCALE = 1e20
 
 
@@ -476,18 +491,166 @@ def load_scale(chain, loads, factor=1.0):
     return work * abs(factor) / chain.stiffness_scale()
 
 
-def _check_load_scale(chain, loads, analyses, doc):
-    factors = [1.0]
+def flexure_stiffness(element):
+    """The softest rest stiffness of an element, energy per rad^2 (None for a rigid link or
+    a free pin): a planar flexure's EI/L, a spatial one's smallest of EI_y/L, EI_z/L and
+    GJ/L, a pin's spring."""
+    if element.kind == "flexure":
+        return min(float(getattr(element, key)) for key in ("EI", "EI_y", "EI_z", "GJ")
+                   if getattr(element, key, None) is not None) / element.length
+    stiffness = float(getattr(element, "stiffness", 0.0) or 0.0)
+    return stiffness if element.kind == "pin" and stiffness > 0 else None
+
+
+def _load_paths(chain):
+    """``{frame name: (the elements from the base to it, its reach)}`` of a chain or a tree
+    of chains (planar or spatial): the elements a load on that frame's body loads, and their
+    lengths plus the branches' base offsets on the way (the longest lever at rest)."""
+    paths = {"base": ((), 0.0)}
+    for frame, mount, sub in chain.subchains():
+        elements, reach = paths[mount]
+        if frame is not None:  # a branch: its base pose on its mount
+            base = sub.base
+            reach += float(np.linalg.norm([base.x, base.y, getattr(base, "z", 0.0)]))
+            paths[frame] = (elements, reach)
+        for e in sub.elements:
+            elements, reach = elements + (e,), reach + float(e.extent())
+            paths[e.name] = (elements, reach)
+    return paths
+
+
+def _compliance(elements, chain):
+    """``(compliance, softest element)``: the rest compliance of ``elements`` in series,
+    ``sum 1 / k`` over the elastic ones (:func:`flexure_stiffness`), the rotation per unit
+    moment [rad per moment]; where none is elastic, the softest element of the chain's
+    (with none at all, its stiffness scale)."""
+    for pool in (elements, chain.elements):
+        sizes = [(k, e) for e in dict.fromkeys(pool) if (k := flexure_stiffness(e)) is not None]
+        if sizes:
+            return (sum(1.0 / k for k, _ in sizes) if pool is elements else
+                    1.0 / min(k for k, _ in sizes)), min(sizes, key=lambda size: size[0])[1]
+    return 1.0 / chain.stiffness_scale(), None
+
+
+def load_turns(chain, loads, factor=1.0):
+    r"""``[(measure, turn, element)]`` per load: the turn [rad] it asks at rest stiffness of
+    the elastic elements under it (those from the base to where it acts, in series; a
+    flexure's softest bending or twist, :func:`flexure_stiffness`), times ``factor``;
+    ``measure`` names the quotient, ``element`` is the softest of them.
+
+    .. math::
+
+        |M|\, C, \quad |F|\, r\, C, \quad T\, d\, C, \quad
+        \sum_b m_b |g|\, r_b\, C_b, \qquad C = \sum \frac{L}{EI}
+
+    with ``C`` the rest compliance of the elements under the load (a tendon: under any of
+    its points; gravity: under each mass ``b``), ``r`` the lever at rest (the lengths from
+    the base to the point, plus its offset) and ``d`` a tendon's largest guide offset (its
+    route points' ``at``; with every guide on the centre line, its points' levers). For one
+    flexure ``C = L / EI``: a moment's M L/EI, a force's F L^2/EI.
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure, Moment
+    >>> chain = Chain([Flexure("a", 1.0, 0.5), Flexure("b", 1.0, 0.25)])
+    >>> [(m, round(t, 9)) for m, t, _ in load_turns(chain, [Moment("b", 1.0)], 3.0)]
+    [('M L/EI', 18.0)]
+    """
+    paths = _load_paths(chain)
+    points = chain.points
+
+    def at(name):  # (elements under a point, its lever)
+        pt = points[name]
+        elements, reach = paths[pt.frame]
+        return elements, reach + float(np.linalg.norm(pt.at))
+
+    out = []
+    for load in loads:
+        if load.kind == "force":
+            elements, lever = at(load.at)
+            c, e = _compliance(elements, chain)
+            out.append(("F L^2/EI", float(np.linalg.norm(load.value)) * lever * c, e))
+        elif load.kind == "moment":
+            elements = (at(load.frame) if load.frame in points else paths[load.frame])[0]
+            c, e = _compliance(elements, chain)
+            out.append(("M L/EI", float(np.linalg.norm(load.value)) * c, e))
+        elif load.kind == "tendon":
+            under = [at(name) for name in load.route]
+            offset = max(float(np.linalg.norm(points[name].at)) for name in load.route)
+            c, e = _compliance(tuple(x for elements, _ in under for x in elements), chain)
+            out.append(("T d L/EI", abs(float(load.tension)) * (
+                offset or max(lever for _, lever in under)) * c, e))
+        elif load.kind == "gravity":
+            turn, under = 0.0, []
+            for element in chain.elements:
+                mass = (float(element.mass_per_length) * element.extent()
+                        if element.kind == "flexure" else float(getattr(element, "mass", 0.0)))
+                if mass > 0:
+                    elements, reach = paths[element.name]
+                    c, e = _compliance(elements, chain)
+                    turn += mass * float(np.linalg.norm(load.g)) * reach * c
+                    under += [x for x in elements if flexure_stiffness(x) is not None]
+            softest = min(under, key=flexure_stiffness) if under else None
+            out.append(("m g L^2/EI", turn, softest))
+    return [(m, t * abs(factor), e) for m, t, e in out]
+
+
+def _largest_factor(analyses):
+    """``(factor, key path or None)``: the largest load factor any analysis applies (a
+    sweep's ends, a buckling path's ``max_factor``, a design's ``cases``, an equilibrium's or
+    a stiffness's ``load_factor``), 1 (the loads as written) at least; the key path where the
+    file gives it."""
+    best = (1.0, None)
     for a in analyses:
-        o = a.options
-        factors += list(o.get("load_factors") or ()) + [(o.get("path") or {}).get("max_factor")]
+        o, here = a.options, ("analyses", a.index, a.kind)
+        found = []
+        sweep = list(o.get("load_factors") or ())
+        if sweep:
+            found += [(sweep[0], here + ("load_factor", "from")),
+                      (sweep[-1], here + ("load_factor", "to"))]
+        if (o.get("path") or {}).get("max_factor") is not None:
+            found.append((o["path"]["max_factor"], here + ("path", "max_factor")))
         if a.kind == "design":  # its load cases are load factors too
-            factors += list(o.get("cases") or ())
-        if a.kind in ("equilibrium", "stiffness"):
-            factors.append(o.get("load_factor"))
-    factor = max(abs(float(f)) for f in factors if f is not None)
+            found += [(f, here + ("cases", j)) for j, f in enumerate(o.get("cases") or ())]
+        if a.kind in ("equilibrium", "stiffness") and o.get("load_factor") is not None:
+            found.append((o["load_factor"], here + ("load_factor",)))
+        for f, path in found:
+            if abs(float(f)) > best[0]:
+                best = (abs(float(f)), path)
+    return best
+
+
+def _check_load_scale(chain, loads, analyses, doc):
+    """Each load within :data:`MAX_LOAD_TURN` (:func:`load_turns`) and all within
+    :data:`MAX_LOAD_SCALE` (:func:`load_scale`), at the largest load factor of the analyses;
+    else a ScenarioError at the load's key path (at the load factor's, where the load as
+    written is within the rule), with the measured size and the fix."""
+    factor, source = _largest_factor(analyses)
     with np.errstate(over="ignore", invalid="ignore"):
+        turns = load_turns(chain, loads, factor)
         scale = load_scale(chain, loads, factor)
+    for i, (load, (measure, turn, element)) in enumerate(zip(loads, turns)):
+        if turn <= MAX_LOAD_TURN:  # nan refused
+            continue
+        where = ("loads", i, load.kind)
+        # The factor's key is at fault where the load as written is within the rule.
+        blame = source if source is not None and turn / factor <= MAX_LOAD_TURN else where
+        at_factor = ("as written" if source is None else f"at load factor {factor:.3g}" + (
+            "" if blame == source else f" ({format_path(source)}, line {doc.line(source)})"))
+        under = ("" if element is None else
+                 f" of the elements under it (at rest stiffness, in series; the softest "
+                 f"{element.kind} {element.name!r}, EI/L = {flexure_stiffness(element):.3g})")
+        load_text = ("it" if blame == where else
+                     f"the {load.kind} of {format_path(where)} (line {doc.line(where)})")
+        fix = ("lower the load factor" if blame == source else
+               "check the load's value, the flexures' EI and lengths" +
+               ("" if source is None else " and the load factor"))
+        raise doc.error(blame, (
+            f"{load_text} asks a turn {measure} = {turn:.3g} rad{under} {at_factor}, beyond "
+            f"the {MAX_LOAD_TURN:,.0f} rad ({MAX_LOAD_TURN / (2 * np.pi):,.0f} turns) of the "
+            f"angle rule: no flexure rolls that far (a strip rolled into ten turns is "
+            f"M L/EI = 63 rad), and the solver would spend minutes before it fails; {fix} (a "
+            f"mistyped exponent, a unit slip?), or rescale the units (e.g. mm and N)"))
     if not scale <= MAX_LOAD_SCALE:  # nan included
         raise doc.error(("loads",) if loads else ("model",), (
             f"the loads are {scale:.3g} times the chain's elastic stiffness (load x length / "

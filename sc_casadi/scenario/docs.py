@@ -17,7 +17,7 @@ import textwrap
 from pathlib import Path
 
 from .analyses import kind
-from .build import MAX_LOAD_SCALE
+from .build import MAX_LOAD_SCALE, MAX_LOAD_TURN
 from .loading import load_scenario
 from .plots import plot_jobs
 from .reference import DOC_TABLES, generated_names, reference_table, render_generated
@@ -268,10 +268,20 @@ def bounds_text():
         f"every other position and length at its bound of larger size must keep the model "
         f"within the span. A design target on an angle (`*_deg`) or on a position or a "
         f"contact's length obeys the same rule at its `value`, `min`, `max` and each `fit` "
-        f"value: no equilibrium of a valid model reaches beyond. A large load is physics, "
-        f"not an input error: it is refused only where its products would overflow (load x "
-        f"length / (EI/L) beyond {MAX_LOAD_SCALE:g}, at the largest load factor an analysis "
-        f"asks for, a design's `cases` included), and a load the solver cannot follow "
+        f"value: no equilibrium of a valid model reaches beyond. Each load is at most the turn "
+        f"of the angle rule, {MAX_LOAD_TURN:,.0f} rad, at the rest stiffness of the flexures "
+        f"under it (L/EI summed from the base to where it acts; a spatial flexure's smallest "
+        f"of EI_y, EI_z and GJ; a pin's spring): a moment's M L/EI, a force's F L^2/EI (one L "
+        f"the lever from the base), a "
+        f"tendon's tension times its guides' offset times L/EI, gravity's weight times its "
+        f"lever times L/EI, at the largest load factor an analysis applies (an equilibrium's "
+        f"or stiffness's `load_factor`, a sweep's ends, a buckling path's `max_factor`, a "
+        f"design's `cases`; each variant and grid point on its own). Physical large "
+        f"deflections are a hundred times smaller (a strip rolled into ten turns is M L/EI = "
+        f"63 rad; the measure only overstates the turn), while a mistyped exponent made runs "
+        f"take minutes before they failed; the error names the load, the measured size and "
+        f"the load factor's key. Beyond that, the loads' products must not overflow (load x "
+        f"length / (EI/L) at most {MAX_LOAD_SCALE:g}), and a load the solver cannot follow "
         f"is reported as a failed analysis. A model takes at most one `gravity` load (two "
         f"would add up; give their sum).", WIDTH, break_on_hyphens=False) + "\n"
 
