@@ -17,6 +17,7 @@ import pytest
 from scenario_edits import edited, errors_of
 
 from sc_casadi.cli.main import main
+from sc_casadi.errors import ScenarioError
 from sc_casadi.scenario import parse_scenario
 from sc_casadi.scenario.build import MAX_LOAD_TURN, load_scale, load_turns
 from sc_casadi.scenario.schema import MAX_ANGLE_RAD
@@ -281,3 +282,27 @@ def test_the_reported_runs_stop_at_validation_with_exit_two(
         assert "Traceback" not in err
         assert seconds < 10.0, (args[0], seconds)
     assert not (tmp_path / "out" / "results.json").exists()
+
+
+@pytest.mark.parametrize("fmt", ["planar", "spatial"])
+def test_a_design_whose_bounds_reach_a_load_past_the_bound_at_a_corner_is_refused(fmt):
+    # Each bound alone keeps the tip force within the rule (1e3 on EI/L = 1, 1 on 1e-3); the
+    # corner of the largest force on the softest strip turns it 1e6 rad.
+    from sc_casadi.scenario.analyses import check_analyses
+
+    stiffness = "EI" if fmt == "planar" else "GJ"
+    text = FORCE_ONE[fmt] + (
+        "analyses:\n  - design:\n      variables:\n"
+        "        loads[0].force.value[0]: {min: 0.0, max: 1.0e3}\n"
+        f"        model.chain[0].flexure.{stiffness}: {{min: 1.0e-3, max: 1.0}}\n"
+        "      targets:\n        - {quantity: points.tip.x, value: 0.9}\n")
+    assert old_rule_passes(text)
+    with pytest.raises(ScenarioError) as info:
+        check_analyses(parse_scenario(text))
+    first = info.value
+    assert first.path == "analyses[0].design.variables.loads[0].force.value[0]", first
+    assert first.line == line_of(text, "loads[0].force.value[0]"), first
+    assert (f"with loads[0].force.value[0] at max, model.chain[0].flexure.{stiffness} at min"
+            in str(first)) and "F L^2/EI = 1e+06 rad" in str(first), first
+    assert "narrow the bounds" in str(first), first
+    check_analyses(parse_scenario(text.replace("1.0e-3", "0.1")))  # 1e4 rad at the corner

@@ -48,7 +48,8 @@ from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
            "element_paths", "point_or_frame", "check_span", "is_span_unit", "span_kinds",
-           "span_unit", "beyond_span",
+           "span_unit", "beyond_span", "MAX_LOAD_TURN", "LOAD_TURN_RULE", "load_turns",
+           "largest_load_turn", "flexure_stiffness",
            "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
@@ -552,9 +553,9 @@ def load_turns(chain, loads, factor=1.0):
     Examples
     --------
     >>> from sc_casadi import Chain, Flexure, Moment
-    >>> chain = Chain([Flexure("a", 1.0, 0.5), Flexure("b", 1.0, 0.25)])
+    >>> chain = Chain([Flexure("a", 1.0, 0.5), Flexure("b", 1.0, 0.125)])
     >>> [(m, round(t, 9)) for m, t, _ in load_turns(chain, [Moment("b", 1.0)], 3.0)]
-    [('M L/EI', 18.0)]
+    [('M L/EI', 30.0)]
     """
     paths = _load_paths(chain)
     points = chain.points
@@ -593,6 +594,19 @@ def load_turns(chain, loads, factor=1.0):
             softest = min(under, key=flexure_stiffness) if under else None
             out.append(("m g L^2/EI", turn, softest))
     return [(m, t * abs(factor), e) for m, t, e in out]
+
+
+#: The ``rule`` of the ScenarioError of :data:`MAX_LOAD_TURN` (a design's box of bounds
+#: tells it from the other errors of its corner).
+LOAD_TURN_RULE = "load turn"
+
+
+def largest_load_turn(scenario):
+    """The largest turn [rad] of :func:`load_turns` over a built scenario's loads, at the
+    largest load factor of its analyses (0 without loads)."""
+    factor, _ = _largest_factor(scenario.analyses)
+    return max((turn for _, turn, _ in load_turns(scenario.chain, scenario.loads, factor)),
+               default=0.0)
 
 
 def _largest_factor(analyses):
@@ -645,12 +659,14 @@ def _check_load_scale(chain, loads, analyses, doc):
         fix = ("lower the load factor" if blame == source else
                "check the load's value, the flexures' EI and lengths" +
                ("" if source is None else " and the load factor"))
-        raise doc.error(blame, (
+        error = doc.error(blame, (
             f"{load_text} asks a turn {measure} = {turn:.3g} rad{under} {at_factor}, beyond "
             f"the {MAX_LOAD_TURN:,.0f} rad ({MAX_LOAD_TURN / (2 * np.pi):,.0f} turns) of the "
             f"angle rule: no flexure rolls that far (a strip rolled into ten turns is "
             f"M L/EI = 63 rad), and the solver would spend minutes before it fails; {fix} (a "
             f"mistyped exponent, a unit slip?), or rescale the units (e.g. mm and N)"))
+        error.rule = LOAD_TURN_RULE
+        raise error
     if not scale <= MAX_LOAD_SCALE:  # nan included
         raise doc.error(("loads",) if loads else ("model",), (
             f"the loads are {scale:.3g} times the chain's elastic stiffness (load x length / "

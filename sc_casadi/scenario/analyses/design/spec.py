@@ -35,11 +35,13 @@ from ....analysis.design.names import (
 )
 from ....errors import ModelError, ScenarioError
 from ...build import (
+    LOAD_TURN_RULE,
     beyond_span,
     build_scenario,
     check_span,
     element_paths,
     is_span_unit,
+    largest_load_turn,
     point_or_frame,
     span_kinds,
     span_unit,
@@ -228,6 +230,41 @@ def _check_domains(scenario, variables, doc, here):
                                 f"the key can be ({exc.path or 'the model'}: {exc.reason}); "
                                 "give bounds inside its domain")
     _check_span_corner(scenario, variables, parsed, doc, here)
+    _check_load_corner(scenario, variables, parsed, doc, here)
+
+
+def _check_load_corner(scenario, variables, parsed, doc, here):
+    """The loads' turn rule (:data:`~sc_casadi.scenario.build.MAX_LOAD_TURN`) over the whole
+    box of the bounds, not at each bound alone: the optimiser may reach any corner, and each
+    variable moves the loads' turn one way over its bounds (a load's magnitude, a stiffness,
+    a section, a length, a lever), so the corner of the largest turn has every variable at
+    the bound that alone turns the loads more. Else a ScenarioError at the first variable,
+    naming the corner and the fix."""
+    if len(variables) < 2:  # each bound alone: _check_domains
+        return
+    corner, at = copy.deepcopy(scenario.data), {}
+    for text, bounds in variables.items():
+        turns = {}
+        for which in ("min", "max"):
+            one = copy.deepcopy(scenario.data)
+            if apply_override(one, parsed[text], bounds[which], who="a design variable"):
+                return  # not a variable of the file: design_spec says so
+            try:
+                validate_schema(one, doc)
+                turns[which] = largest_load_turn(build_scenario(one, doc))
+            except ScenarioError:
+                return  # a bound outside the key's domain: _check_domains says so
+        at[text] = max(turns, key=turns.get)
+        apply_override(corner, parsed[text], bounds[at[text]], who="a design variable")
+    exc = _builds(corner, doc)
+    if exc is None or getattr(exc, "rule", None) != LOAD_TURN_RULE:
+        return
+    text = next(iter(variables))
+    raise doc.error(here + ("variables", text), (
+        f"design variable {text}: its bounds let the design reach loads beyond the loads' "
+        f"turn rule: with {', '.join(f'{t} at {w}' for t, w in at.items())}, {exc.path}: "
+        f"{exc.reason}; narrow the bounds so that every corner of them keeps each load "
+        f"within the rule")) from None
 
 
 def _check_span_corner(scenario, variables, parsed, doc, here):
