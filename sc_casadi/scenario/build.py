@@ -455,9 +455,11 @@ def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames
 #: answer there means anything (a joint's start, ``initial``, is refused beyond it too), and a
 #: run spends minutes before it fails. Physical large deflections stay far below, a hundred
 #: times and more: a strip rolled into ten full turns is M L/EI = 63 rad, a tip force of
-#: F L^2/EI = 300 already lines a cantilever up with it. The measure only overstates the real
-#: turn (it takes each flexure's softest direction, and ignores what stiffens as it bends and
-#: what holds the chain in parallel: closures, springs, contacts), so the bound is lenient.
+#: F L^2/EI = 300 already lines a cantilever up with it. For forces, moments and gravity the
+#: measure only overstates the real turn (it takes each flexure's softest direction, the
+#: longest lever, and ignores what stiffens as it bends and what holds the chain in
+#: parallel: closures, springs, contacts), so the bound is lenient; a tendon's lever is its
+#: guides' offset, the moment it makes on a straight strip at rest.
 MAX_LOAD_TURN = fmt.MAX_ANGLE_RAD
 
 #: The largest dimensionless load a file may ask for: the loads' work over the chain's
