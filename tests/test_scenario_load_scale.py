@@ -306,3 +306,23 @@ def test_a_design_whose_bounds_reach_a_load_past_the_bound_at_a_corner_is_refuse
             in str(first)) and "F L^2/EI = 1e+06 rad" in str(first), first
     assert "narrow the bounds" in str(first), first
     check_analyses(parse_scenario(text.replace("1.0e-3", "0.1")))  # 1e4 rad at the corner
+
+
+def test_the_measure_is_one_walk_over_a_five_thousand_element_chain():
+    # The largest chain a file may give (MAX_ELEMENTS): each load's turn in one walk (a path
+    # of elements per frame took 91 s here), and against its sums in closed form.
+    from sc_casadi.model.assembly import Chain, Point
+    from sc_casadi.model.flexure import Flexure
+    from sc_casadi.model.loads import Gravity, Tendon
+
+    n = 5000
+    chain = Chain([Flexure(f"f{i}", 0.01, 1.0, mass_per_length=1.0) for i in range(n)],
+                  points={f"p{i}": Point(f"f{i}", (0.0, 0.001)) for i in range(0, n, 3)})
+    start = time.process_time()
+    (_, tendon, _), (_, weight, _) = load_turns(
+        chain, [Tendon(1.0, tuple(chain.points)), Gravity((0.0, -1.0))])
+    assert time.process_time() - start < 2.0
+    # The tendon: T d times the compliance under its farthest guide (on f4998).
+    assert tendon == pytest.approx(1.0 * 0.001 * 4999 * 0.01, rel=1e-12)
+    # Gravity: each strip's weight 0.01 at lever 0.01 (b + 1) on compliance 0.01 (b + 1).
+    assert weight == pytest.approx(1e-6 * n * (n + 1) * (2 * n + 1) / 6, rel=1e-12)

@@ -506,33 +506,27 @@ def flexure_stiffness(element):
 
 
 def _load_paths(chain):
-    """``{frame name: (the elements from the base to it, its reach)}`` of a chain or a tree
-    of chains (planar or spatial): the elements a load on that frame's body loads, and their
-    lengths plus the branches' base offsets on the way (the longest lever at rest)."""
-    paths = {"base": ((), 0.0)}
+    """``{frame name: (compliance, softest, reach)}`` of a chain or a tree of chains (planar
+    or spatial), over the elements from the base to that frame (those a load on its body
+    loads), in one walk: their rest compliance in series, ``sum 1 / k`` over the elastic
+    ones (:func:`flexure_stiffness`; rad per unit moment), ``(k, element)`` of the softest
+    of them (None if none is elastic), and their lengths plus the branches' base offsets on
+    the way (the longest lever at rest)."""
+    paths = {"base": (0.0, None, 0.0)}
     for frame, mount, sub in chain.subchains():
-        elements, reach = paths[mount]
+        compliance, softest, reach = paths[mount]
         if frame is not None:  # a branch: its base pose on its mount
             base = sub.base
             reach += float(np.linalg.norm([base.x, base.y, getattr(base, "z", 0.0)]))
-            paths[frame] = (elements, reach)
+            paths[frame] = (compliance, softest, reach)
         for e in sub.elements:
-            elements, reach = elements + (e,), reach + float(e.extent())
-            paths[e.name] = (elements, reach)
+            k = flexure_stiffness(e)
+            if k is not None:
+                compliance += 1.0 / k
+                softest = (k, e) if softest is None or k < softest[0] else softest
+            reach += float(e.extent())
+            paths[e.name] = (compliance, softest, reach)
     return paths
-
-
-def _compliance(elements, chain):
-    """``(compliance, softest element)``: the rest compliance of ``elements`` in series,
-    ``sum 1 / k`` over the elastic ones (:func:`flexure_stiffness`), the rotation per unit
-    moment [rad per moment]; where none is elastic, the softest element of the chain's
-    (with none at all, its stiffness scale)."""
-    for pool in (elements, chain.elements):
-        sizes = [(k, e) for e in dict.fromkeys(pool) if (k := flexure_stiffness(e)) is not None]
-        if sizes:
-            return (sum(1.0 / k for k, _ in sizes) if pool is elements else
-                    1.0 / min(k for k, _ in sizes)), min(sizes, key=lambda size: size[0])[1]
-    return 1.0 / chain.stiffness_scale(), None
 
 
 def load_turns(chain, loads, factor=1.0):
@@ -546,11 +540,12 @@ def load_turns(chain, loads, factor=1.0):
         |M|\, C, \quad |F|\, r\, C, \quad T\, d\, C, \quad
         \sum_b m_b |g|\, r_b\, C_b, \qquad C = \sum \frac{L}{EI}
 
-    with ``C`` the rest compliance of the elements under the load (a tendon: under any of
-    its points; gravity: under each mass ``b``), ``r`` the lever at rest (the lengths from
-    the base to the point, plus its offset) and ``d`` a tendon's largest guide offset (its
-    route points' ``at``; with every guide on the centre line, its points' levers). For one
-    flexure ``C = L / EI``: a moment's M L/EI, a force's F L^2/EI.
+    with ``C`` the rest compliance of the elements under the load (a tendon: under the
+    farthest of its points; gravity: under each mass ``b``; where none is elastic, that of
+    the chain's softest element), ``r`` the lever at rest (the lengths from the base to the
+    point, plus its offset) and ``d`` a tendon's largest guide offset (its route points'
+    ``at``; with every guide on the centre line, its points' levers). For one flexure
+    ``C = L / EI``: a moment's M L/EI, a force's F L^2/EI. One walk over the chain.
 
     Examples
     --------
@@ -561,39 +556,45 @@ def load_turns(chain, loads, factor=1.0):
     """
     paths = _load_paths(chain)
     points = chain.points
+    spare = min(((k, e) for e in chain.elements if (k := flexure_stiffness(e)) is not None),
+                key=lambda size: size[0], default=(chain.stiffness_scale(), None))
 
-    def at(name):  # (elements under a point, its lever)
+    def under(frame):  # (compliance, softest element, reach) of a frame's body
+        compliance, softest, reach = paths[frame]
+        if softest is None:  # no elastic element under it: the chain's softest
+            return 1.0 / spare[0], spare[1], reach
+        return compliance, softest[1], reach
+
+    def at(name):  # the same of a point, its reach its lever
         pt = points[name]
-        elements, reach = paths[pt.frame]
-        return elements, reach + float(np.linalg.norm(pt.at))
+        compliance, softest, reach = under(pt.frame)
+        return compliance, softest, reach + float(np.linalg.norm(pt.at))
 
     out = []
     for load in loads:
         if load.kind == "force":
-            elements, lever = at(load.at)
-            c, e = _compliance(elements, chain)
+            c, e, lever = at(load.at)
             out.append(("F L^2/EI", float(np.linalg.norm(load.value)) * lever * c, e))
         elif load.kind == "moment":
-            elements = (at(load.frame) if load.frame in points else paths[load.frame])[0]
-            c, e = _compliance(elements, chain)
+            c, e, _ = at(load.frame) if load.frame in points else under(load.frame)
             out.append(("M L/EI", float(np.linalg.norm(load.value)) * c, e))
         elif load.kind == "tendon":
-            under = [at(name) for name in load.route]
+            route = [at(name) for name in load.route]
             offset = max(float(np.linalg.norm(points[name].at)) for name in load.route)
-            c, e = _compliance(tuple(x for elements, _ in under for x in elements), chain)
+            c, e, _ = max(route, key=lambda r: r[0])
             out.append(("T d L/EI", abs(float(load.tension)) * (
-                offset or max(lever for _, lever in under)) * c, e))
+                offset or max(lever for *_, lever in route)) * c, e))
         elif load.kind == "gravity":
-            turn, under = 0.0, []
+            turn, softest = 0.0, None
             for element in chain.elements:
                 mass = (float(element.mass_per_length) * element.extent()
                         if element.kind == "flexure" else float(getattr(element, "mass", 0.0)))
                 if mass > 0:
-                    elements, reach = paths[element.name]
-                    c, e = _compliance(elements, chain)
+                    c, e, reach = under(element.name)
                     turn += mass * float(np.linalg.norm(load.g)) * reach * c
-                    under += [x for x in elements if flexure_stiffness(x) is not None]
-            softest = min(under, key=flexure_stiffness) if under else None
+                    if e is not None and (softest is None or flexure_stiffness(e)
+                                          < flexure_stiffness(softest)):
+                        softest = e
             out.append(("m g L^2/EI", turn, softest))
     return [(m, t * abs(factor), e) for m, t, e in out]
 
