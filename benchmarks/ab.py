@@ -189,6 +189,8 @@ def _cases(quick):
         from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
         from sc_casadi.solve.newton import OPTIMISE_AFTER
 
+        # Built from the public names (not reference.studies.spatial_cantilever): the base
+        # tree of an A/B may predate it.
         chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
                              points={"tip": SpatialPoint("beam")})
         turn = alternating([SpatialForce("tip", (0.0, 1.0, 0.0))])

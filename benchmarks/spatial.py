@@ -70,11 +70,10 @@ BATCH_TARGET = 50_000
 
 
 def _cantilevers():
-    from sc_casadi import Force, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
-    from sc_casadi.reference.studies import cantilever
+    from sc_casadi import Force, SpatialForce
+    from sc_casadi.reference.studies import cantilever, spatial_cantilever
 
-    spatial = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
-                           points={"tip": SpatialPoint("beam")})
+    spatial = spatial_cantilever()
     return ((f"planar SC-4 cantilever ({cantilever(n=4).nq} coordinates)", cantilever(n=4),
              [Force("tip", (0.0, 1.0))]),
             ("spatial n = 4 cantilever (12 coordinates)", spatial,
@@ -353,10 +352,10 @@ def _batch_rows(cases, repeats, compile=False):
     the disk cache lacks it, timed apart), the steps a case took (Newton and chord steps:
     the kernel's count, ``BatchResult.steps``) and the largest difference of the two
     sweeps' answers."""
-    from sc_casadi import BatchSolver, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
+    from sc_casadi import BatchSolver, SpatialForce
+    from sc_casadi.reference.studies import spatial_cantilever
 
-    chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
-                         points={"tip": SpatialPoint("beam")})
+    chain = spatial_cantilever()
     factors = np.linspace(0.0, 1.0, cases)
     rows, sweeps = [], []
     for predictor in (True, False):

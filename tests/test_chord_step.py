@@ -11,13 +11,10 @@ import pytest
 
 from sc_casadi import (
     Force,
-    SpatialChain,
-    SpatialFlexure,
     SpatialForce,
-    SpatialPoint,
     solve_equilibrium,
 )
-from sc_casadi.reference.studies import cantilever
+from sc_casadi.reference.studies import cantilever, spatial_cantilever
 from sc_casadi.solve import newton
 from sc_casadi.solve.counting import counted
 from sc_casadi.solve.export import equilibrium_function
@@ -26,11 +23,6 @@ from sc_casadi.solve.formulation import problem_for
 # Spans from rest: in plane, out of plane, both, and one the two first increments cannot
 # take (the tip turns some 1.2 rad: the SUBSTEPS increments run).
 LOADS = [(0.0, 1.0, 0.0), (0.0, 0.0, 0.2), (0.3, 2.0, -2.0), (1.0, 4.0, 3.0), (0.0, 6.0, 0.0)]
-
-
-def spatial_cantilever():
-    return SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
-                        points={"tip": SpatialPoint("beam")})
 
 
 @pytest.fixture(scope="module")

@@ -11,21 +11,13 @@ from sc_casadi import (
     Flexure,
     Force,
     Point,
-    SpatialChain,
-    SpatialFlexure,
     SpatialForce,
-    SpatialPoint,
     Tendon,
     solve_equilibrium,
 )
-from sc_casadi.reference.studies import cantilever
+from sc_casadi.reference.studies import cantilever, spatial_cantilever
 from sc_casadi.solve import newton
 from sc_casadi.solve.formulation import problem_for
-
-
-def spatial_cantilever():
-    return SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
-                        points={"tip": SpatialPoint("beam")})
 
 
 @pytest.fixture(scope="module")

@@ -121,8 +121,8 @@ def test_a_spatial_newton_kernel_is_compiled_apart_and_a_planar_one_at_once(monk
     # The spatial n = 4 kernel (an exact Hessian through twelve Magnus steps) is above
     # COMPILE_MAX_INSTRUCTIONS: it goes to the compiler run apart, with LARGE_KERNEL_FLAGS;
     # the planar SC-4's is compiled at once, as before. (The compilers are stood in for.)
-    from sc_casadi import Force, SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
-    from sc_casadi.reference.studies import cantilever
+    from sc_casadi import Force, SpatialForce
+    from sc_casadi.reference.studies import cantilever, spatial_cantilever
     from sc_casadi.solve.formulation import problem_for
 
     apart, at_once = [], []
@@ -137,8 +137,7 @@ def test_a_spatial_newton_kernel_is_compiled_apart_and_a_planar_one_at_once(monk
                         lambda f, flags=None: apart.append((f.name(), flags)) or Never())
     monkeypatch.setattr(newton, "compile_function",
                         lambda f, flags=None: at_once.append(f.name()))
-    spatial = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4)],
-                           points={"tip": SpatialPoint("beam")})
+    spatial = spatial_cantilever()
     cases = ((spatial, [SpatialForce("tip", (0.0, 1.0, 0.0))]),
              (cantilever(n=4), [Force("tip", (0.0, 1.0))]))
     # kernels built as the solver builds them (its size rule), compiled on their first call
@@ -153,20 +152,14 @@ def test_a_spatial_newton_kernel_is_compiled_apart_and_a_planar_one_at_once(monk
     assert at_once == ["sc_newton_path_8x10"]
 
 
-def _spatial_cantilever(n):
-    from sc_casadi import SpatialChain, SpatialFlexure, SpatialPoint
-
-    return SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=n)],
-                        points={"tip": SpatialPoint("beam")})
-
-
 def test_a_spatial_sweep_from_the_secant_predictor_gives_the_same_answers_in_fewer_steps():
     # The spatial default: each case starts from the secant through the two answers before
     # it. Every case still ends on a Newton step below STEP_TOL and passes the same verdict,
     # so the answers are the plain sweep's to rounding, with about a step a case fewer.
     from sc_casadi import BatchSolver, SpatialForce
+    from sc_casadi.reference.studies import spatial_cantilever
 
-    chain, loads = _spatial_cantilever(2), [SpatialForce("tip", (0.0, 1.0, 0.5))]
+    chain, loads = spatial_cantilever(n=2), [SpatialForce("tip", (0.0, 1.0, 0.5))]
     factors = np.linspace(0.0, 1.0, 21)
     secant = BatchSolver(chain, loads, compile=False)
     plain = BatchSolver(chain, loads, compile=False, predictor=False)
@@ -183,8 +176,9 @@ def test_a_secant_sweep_that_turns_back_jumps_and_repeats_a_factor_gives_the_pla
     # A reversal (ratio -1), a jump (ratio above PREDICTOR_MAX_RATIO: the plain start) and
     # a repeated factor (a zero step: no ratio after it) along one sweep.
     from sc_casadi import BatchSolver, SpatialForce
+    from sc_casadi.reference.studies import spatial_cantilever
 
-    chain, loads = _spatial_cantilever(2), [SpatialForce("tip", (0.3, 1.0, -0.4))]
+    chain, loads = spatial_cantilever(n=2), [SpatialForce("tip", (0.3, 1.0, -0.4))]
     factors = np.r_[np.linspace(0.0, 0.8, 5), 0.6, 0.4, 0.4, 1.2, 1.25, 1.3]
     a = BatchSolver(chain, loads, compile=False).sweep(factors)
     b = BatchSolver(chain, loads, compile=False, predictor=False).sweep(factors)

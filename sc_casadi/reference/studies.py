@@ -34,6 +34,7 @@ from ..model.flexure import Flexure
 from ..model.loads import Force, Moment
 from ..model.mechanism import Mechanism
 from ..model.se2 import Pose
+from ..model.spatial import SpatialChain, SpatialFlexure, SpatialPoint
 from .elastica import ElasticaError, solve_elastica, solve_elastica_for_tip_angle
 
 __all__ = [
@@ -46,6 +47,7 @@ __all__ = [
     "StageElastica",
     "parallel_stage_elastica",
     "constrained_column",
+    "spatial_cantilever",
 ]
 
 TIP_CASES = ("A", "B", "C")
@@ -55,6 +57,17 @@ def cantilever(n=3, model="smooth_curvature", segments=16, length=1.0, EI=1.0):
     """A clamped-free flexure named ``beam`` with the point ``tip`` at its tip."""
     beam = Flexure("beam", length=length, EI=EI, n=n, model=model, segments=segments)
     return Chain([beam], points={"tip": Point("beam", (0.0, 0.0))})
+
+
+def spatial_cantilever(n=4, length=1.0, GJ=1.0, EI_y=1.0, EI_z=1.0):
+    """A clamped-free spatial flexure named ``beam`` with the point ``tip`` at its tip: the
+    spatial twin of :func:`cantilever` (``n`` terms in each of its three fields).
+
+    >>> spatial_cantilever().nq
+    12
+    """
+    beam = SpatialFlexure("beam", length, GJ, EI_y, EI_z, n=n)
+    return SpatialChain([beam], points={"tip": SpatialPoint("beam")})
 
 
 def paper_tip_load(case, theta_deg):

@@ -55,6 +55,7 @@ from .newton import (
     called,
     chord_pays,
     chord_step,
+    code_instructions,
     newton_affordable,
     newton_step,
     newton_step_outputs,
@@ -388,7 +389,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
             return None
         model, e = self.model, self._exprs
         chord = chord_step(model.q, model.p, self._lv, e["grad"])
-        return chord if chord_pays(step, chord) else None
+        return chord if chord_pays(code_instructions(step), code_instructions(chord)) else None
 
     def _build_newton(self):
         if not newton_affordable(self.nq, lambda: self.increment):

@@ -388,8 +388,8 @@ def cholesky_step(k, g, chol=ca.chol, solve=None, factor=False):
     if not factor:
         return out
     upper = ca.Sparsity.upper(k.shape[0])
-    used = ca.if_else(clear, ca.project(ca.densify(r), upper), ca.project(ca.densify(rs), upper))
-    return (*out, ca.project(used, upper))
+    return (*out, ca.if_else(clear, ca.project(ca.densify(r), upper),
+                             ca.project(ca.densify(rs), upper)))
 
 
 def common_subexpressions(exprs):
@@ -480,16 +480,12 @@ def chord_step(q, p, loads, gradient):
 
 def chord_pays(step, chord):
     """Whether a chord step (:func:`chord_step`) pays beside a Newton step
-    (:func:`newton_step`): a Newton step of at least ``CHORD_MIN_RATIO`` chord steps' SX
-    instructions (the chord takes some two steps where Newton takes one, from
-    ``CHORD_START``). ``step`` and ``chord``: the Functions (their instructions counted by
-    :func:`code_instructions`) or the instructions a call evaluates, where calls of mapped
-    Functions make the count of the code less than the work (the C export's structured
-    Hessian, by columns)."""
-    def cost(f):
-        return f if isinstance(f, (int, float)) else code_instructions(f)
-
-    return cost(step) >= CHORD_MIN_RATIO * cost(chord)
+    (:func:`newton_step`): ``step``, the work of a Newton step, at least ``CHORD_MIN_RATIO``
+    times ``chord``, a chord step's (the chord takes some two steps where Newton takes one,
+    from ``CHORD_START``). The work in SX instructions a call evaluates: for a Function its
+    :func:`code_instructions`; the C export's structured Hessian is mapped columns, whose
+    code is less than their work, so it passes its own count."""
+    return step >= CHORD_MIN_RATIO * chord
 
 
 def kkt_terms(q, p, loads, potential, residual, lagrangian=None, gradient=None):
