@@ -11,6 +11,7 @@ import yaml
 
 from sc_casadi.cli import main
 from sc_casadi.scenario.outputs import MANIFEST
+from sc_casadi.scenario.quantities import column_name, result_dimension
 from sc_casadi.scenario.tables import table_column
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -227,3 +228,19 @@ def test_no_two_shipped_scenarios_write_one_folder():
     shared = {n: files for n, files in names.items() if len(files) > 1}
     assert not shared, f"scenarios sharing an output folder: {shared}"
     assert len(names) >= len(list(SCENARIOS.glob("*.yaml")))
+
+
+def test_the_accuracy_blocks_relative_errors_are_labelled_dimensionless():
+    """accuracy.max_stress and its kin are errors relative to a scale (the results schema):
+    a table must not label them with the stress's own unit, while the stress keeps it."""
+    units = {"length": "m", "force": "N"}
+    for path in [("accuracy", "max_stress"), ("accuracy", "flexures", "distal", "max_stress"),
+                 ("accuracy", "flexures", "distal", "at_s"), ("accuracy", "max_boundary"),
+                 ("accuracy", "max_force"), ("accuracy", "max_reaction"),
+                 ("accuracy", "reactions", "base", "force")]:
+        assert result_dimension(path) == "-", path
+    assert column_name(("accuracy", "max_stress"), units) == "accuracy.max_stress [-]"
+    assert result_dimension(("flexures", "distal", "max_stress")) == "force/length^2"
+    assert result_dimension(("flexures", "distal", "at_s")) == "length"
+    assert result_dimension(("accuracy", "max_position")) == "length"
+    assert result_dimension(("accuracy", "flexures", "distal", "tip_position")) == "length"

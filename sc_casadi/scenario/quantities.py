@@ -55,6 +55,10 @@ _LEAF = {
     "moment": "force*length", "multipliers": DIMENSIONLESS, "objective": DIMENSIONLESS,
     "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS, "max_reaction": DIMENSIONLESS,
 }
+# The accuracy block's relative errors (the results schema's accuracy): a peak stress's over
+# the peak, a peak's arc length over the flexure's length, a region end's over its flexure's
+# length, a contact resultant's over the largest; not the quantities' own units.
+_RELATIVE_ERRORS = ("max_stress", "at_s", "max_boundary", "max_force", "max_reaction")
 # Per index of (x, y, angle): the dimension of K[i][j] (N/m, N/rad, N m/rad) and of its
 # inverse, the compliance; the angle is written θ.
 _XY_ANGLE = ("length", "length", "rad")
@@ -85,8 +89,8 @@ def result_dimension(path, spatial=False):
                 path) >= k + 3 and all(isinstance(i, int) and 0 <= i < (6 if spatial else 3)
                                        for i in path[k + 1:k + 3]):
             return _matrix_dimension(key, path[k + 1], path[k + 2], spatial)
-    if "accuracy" in path and "reactions" in path:
-        return DIMENSIONLESS  # a reaction's estimated error, relative to the force scale
+    if "accuracy" in path and ("reactions" in path or path[-1] in _RELATIVE_ERRORS):
+        return DIMENSIONLESS  # an estimated error relative to its scale (results schema)
     # A point's or frame's pose, q per joint: the leaf key names the quantity.
     for key in reversed(path):
         if isinstance(key, str) and key in _LEAF:
