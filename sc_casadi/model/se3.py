@@ -165,9 +165,27 @@ def dh_transform(d, theta, a, alpha):
     return rot, ca.vertcat(a * ct, a * st, d)
 
 
+# |w| at or below this is a half turn to round-off (quaternion): its sign is not the answer's.
+QUATERNION_TIE = 1e-12
+
+
 def quaternion(rot):
-    """The unit quaternion ``[w, x, y, z]`` (``w >= 0``) of a rotation matrix (numpy),
-    by Shepperd's method (the largest of the four candidates, so no cancellation)."""
+    """The unit quaternion ``[w, x, y, z]`` (``w >= 0``; at a half turn, the first axis
+    component that is not zero positive) of a rotation matrix (numpy),
+    by Shepperd's method (the largest of the four candidates, so no cancellation).
+
+    ``q`` and ``-q`` are one rotation; the sign is the one with ``w > 0``. At a half turn
+    (``|w|`` within ``QUATERNION_TIE``, its sign round-off) it is the one whose first axis
+    component beyond the tie is positive, ``w`` kept as computed (it may be ``-1e-17``), so
+    a half turn's quaternion does not depend on the last digits of the matrix.
+
+    >>> half = np.diag([1.0, -1.0, -1.0])      # a half turn about x
+    >>> [float(v) for v in quaternion(half)]
+    [0.0, 1.0, 0.0, 0.0]
+    >>> noisy = half + np.array([[0, 0, 0], [0, 0, 1e-17], [0, -1e-17, 0]])
+    >>> [round(float(v), 12) for v in quaternion(noisy)]   # w -5e-18 by the matrix: same q
+    [-0.0, 1.0, 0.0, 0.0]
+    """
     m = np.asarray(rot, dtype=float)
     tr = m[0, 0] + m[1, 1] + m[2, 2]
     cands = [1 + tr, 1 + 2 * m[0, 0] - tr, 1 + 2 * m[1, 1] - tr, 1 + 2 * m[2, 2] - tr]
@@ -184,7 +202,8 @@ def quaternion(rot):
         q = [(m[1, 0] - m[0, 1]) * s, (m[0, 2] + m[2, 0]) * s, (m[1, 2] + m[2, 1]) * s, 0.5 * r]
     q = np.array(q)
     q /= np.linalg.norm(q)
-    return q if q[0] >= 0 else -q
+    lead = next((v for v in q if abs(v) > QUATERNION_TIE), q[0])
+    return q if lead >= 0 else -q
 
 
 @dataclass(frozen=True)
@@ -209,7 +228,7 @@ class Pose3:
 
     @property
     def quaternion(self):
-        """``[w, x, y, z]`` with ``w >= 0``."""
+        """``[w, x, y, z]`` with ``w >= 0`` (at a half turn, :func:`quaternion`)."""
         return quaternion(self.rotation)
 
     @property
