@@ -17,9 +17,13 @@ holds some 0.65 GB, and 128 of them would not fit any machine. The budget is
 ``$SC_CASADI_CACHE_MEMORY`` (bytes, or with a unit: ``2GB``, ``500MB``), else a quarter of the
 machine's memory, at most :data:`DEFAULT_MEMORY_BUDGET`. Where the allocator cannot be asked
 (not glibc), every entry weighs nothing and only the count bound holds. What is built on
-an entry after its build (a problem's Newton kernel, made on its first solve) is not in
-its weight, so the budget bounds the builds, not all they grow into; :func:`clear_caches`
-frees both.
+an entry after its build (a problem's exact Hessian and Newton increment, made on its first
+solve: as much again as the problem itself for a spatial flexure) is a :class:`cached_part`
+of it: built once per instance, and its bytes added to the weight of the entry that holds
+the instance, so the budget bounds what the entries grow into, not their builds alone
+(the spatial n = 4 cantilever's problem: 15 MB built, 32 MB after its first solve). Not
+weighed: what a solver made by a part builds later on its own (a kernel's merged copy after
+``solve.newton.OPTIMISE_AFTER`` calls, 2.6 MB there).
 
 Examples
 --------
@@ -42,9 +46,9 @@ import threading
 import warnings
 from collections import OrderedDict
 
-__all__ = ["cached", "memoized", "clear_caches", "forget_structures", "cache_info",
-           "cache_memory", "memory_budget", "MAX_ENTRIES", "DEFAULT_MEMORY_BUDGET",
-           "MEASURES_MEMORY"]
+__all__ = ["cached", "cached_part", "memoized", "clear_caches", "forget_structures",
+           "cache_info", "cache_memory", "memory_budget", "MAX_ENTRIES",
+           "DEFAULT_MEMORY_BUDGET", "MEASURES_MEMORY"]
 
 #: Entries kept per kind: a design study touches a handful of structures; beyond this many
 #: the least recently used is rebuilt on its next use.
@@ -60,6 +64,7 @@ TRIM_AFTER = 64 * 2 ** 20
 _STORES: dict = {}
 _WEIGHTS: OrderedDict = OrderedDict()  # (kind, key) -> bytes retained, least recent first
 _TOTAL = [0]  # the sum of _WEIGHTS
+_OWNERS: dict = {}  # id(an entry's value) -> (kind, key): where a cached_part's bytes go
 _MISSING = object()  # a key not in a store (a built object may be None)
 _LOCK = threading.RLock()
 _BUILDS = threading.local()  # the bytes retained by the builds nested in the running one
@@ -150,7 +155,9 @@ def _build(build):
 
 def _drop(kind, key):
     """Forget one entry (its store's and the weights' record); the bytes it weighed."""
-    del _STORES[kind][key]
+    value = _STORES[kind].pop(key)
+    if _OWNERS.get(id(value)) == (kind, key):
+        del _OWNERS[id(value)]
     weight = _WEIGHTS.pop((kind, key), 0)
     _TOTAL[0] -= weight
     return weight
@@ -198,17 +205,86 @@ def cached(kind, key, build, *, max_entries=MAX_ENTRIES):
             store[key] = value
             _WEIGHTS[(kind, key)] = retained
             _TOTAL[0] += retained
+            _OWNERS[id(value)] = (kind, key)
         store.move_to_end(key)
         _WEIGHTS.move_to_end((kind, key))
         while len(store) > max_entries:
             dropped += _drop(kind, next(iter(store)))
-        budget = memory_budget()
-        # the least recent first, never the entry just asked for
-        while _TOTAL[0] > budget and len(_WEIGHTS) > 1:
-            dropped += _drop(*next(iter(_WEIGHTS)))
+        dropped += _over_budget()
         value = store[key]
     _trim(dropped)
     return value
+
+
+def _over_budget():
+    """Drop the least recently used entries while all weigh more than the budget, never the
+    most recent one (the entry just asked for or grown); the bytes dropped. (Under _LOCK.)"""
+    dropped, budget = 0, memory_budget()
+    while _TOTAL[0] > budget and len(_WEIGHTS) > 1:
+        dropped += _drop(*next(iter(_WEIGHTS)))
+    return dropped
+
+
+def _grow(owner, retained):
+    """Add ``retained`` bytes, built on ``owner`` after its build, to the weight of the
+    entry whose value ``owner`` is (none: it is not an entry's value, or no longer), and
+    keep the budget."""
+    dropped = 0
+    with _LOCK:
+        where = _OWNERS.get(id(owner))
+        if where is None or _STORES[where[0]].get(where[1], _MISSING) is not owner:
+            outer = getattr(_BUILDS, "nested", None)
+            if outer is not None:  # built inside another entry's build: that entry's bytes
+                outer[0] -= retained
+            return
+        _WEIGHTS[where] += retained
+        _TOTAL[0] += retained
+        _STORES[where[0]].move_to_end(where[1])
+        _WEIGHTS.move_to_end(where)
+        dropped = _over_budget()
+    _trim(dropped)
+
+
+class cached_part:  # noqa: N801 (named as the property decorators it stands beside)
+    """A property built once per instance, like :func:`functools.cached_property`, whose
+    build is weighed into the cache: where the instance is the value of a :func:`cached`
+    entry (a problem of a structure), the bytes the build retained are added to that
+    entry's weight and the memory budget is kept, so an entry weighs what it has grown
+    into (its Hessian and Newton kernels), not its own build alone. Kept in the instance's
+    ``__dict__`` (a frozen dataclass keeps it too).
+
+    Examples
+    --------
+    >>> from sc_casadi.cache import cached, cached_part, clear_caches
+    >>> class Problem:
+    ...     @cached_part
+    ...     def kernel(self):
+    ...         return [0.0] * 100_000      # built on the first use only
+    >>> problem = cached("example", ("structure",), Problem)
+    >>> problem.kernel is problem.kernel
+    True
+    >>> clear_caches("example")
+    """
+
+    def __init__(self, fun):
+        self.fun, self.name = fun, fun.__name__
+        functools.update_wrapper(self, fun)
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        store = obj.__dict__
+        if self.name in store:  # (an instance attribute shadows a non-data descriptor,
+            return store[self.name]  # but not one set before the class had this property)
+        value, retained = _build(lambda: self.fun(obj))
+        with _LOCK:
+            kept = store.setdefault(self.name, value)  # another thread's build may be first
+        if kept is value:
+            _grow(obj, retained)
+        return kept
 
 
 def memoized(kind, *, max_entries=MAX_ENTRIES):
@@ -236,7 +312,7 @@ def clear_caches(*kinds):
             if not kinds or kind in kinds:
                 for key in list(store):
                     _drop(kind, key)
-    # always: what was built on the entries after their build is not in their weights
+    # always: the graphs freed are small blocks the allocator would otherwise keep
     _release()
 
 

@@ -185,8 +185,10 @@ def test_no_module_keeps_its_own_cache_of_built_objects():
                 for deco in node.decorator_list:
                     text = ast.unparse(deco)
                     # (functools.cached_property is an attribute of one object, made once:
-                    # it lives and dies with the object, which sc_casadi.cache holds.)
-                    assert text in ("cached_property", "functools.cached_property") or \
+                    # it lives and dies with the object, which sc_casadi.cache holds;
+                    # sc_casadi.cache.cached_part is that, weighed into the object's entry.)
+                    assert text in ("cached_property", "functools.cached_property",
+                                    "cached_part") or \
                         not text.startswith(("cache", "lru_cache", "functools.cache",
                                              "functools.lru_cache")), (
                         f"{module}:{node.lineno}: @{text}; use sc_casadi.cache.memoized")

@@ -47,12 +47,12 @@ ground's x axis) and carries a tip moment; linear beam theory gives the roller r
 1.0
 """
 
-import functools
 import math
 
 import casadi as ca
 import numpy as np
 
+from ..cache import cached_part
 from .linalg import householder, null_space, reduced_on_null_space, solve_reported
 from .nested import EquilibriumProblem
 from .newton import NewtonSolver, called, kkt_step, kkt_terms, newton_affordable
@@ -147,7 +147,7 @@ class ConstrainedProblem(EquilibriumProblem):
         return -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
 
     # -- the Newton path on the KKT system (closures only) --------------------------------
-    @functools.cached_property
+    @cached_part
     def increment(self):
         """The formulation's one Newton step: on the KKT system
         (:func:`~sc_casadi.solve.newton.kkt_step`) where every constraint is an equality
@@ -156,7 +156,7 @@ class ConstrainedProblem(EquilibriumProblem):
             return None
         return kkt_step(self.kkt_terms)
 
-    @functools.cached_property
+    @cached_part
     def kkt_terms(self):
         """``sc_kkt_terms: (q, p, loads, nu) -> (grad, residual, jacobian, H)``
         (:func:`~sc_casadi.solve.newton.kkt_terms`): what :attr:`increment` and
@@ -165,7 +165,7 @@ class ConstrainedProblem(EquilibriumProblem):
         return kkt_terms(model.q, model.p, self._lv, self._v, model.residual,
                          self._lagrangian, self._exprs["grad"])
 
-    @functools.cached_property
+    @cached_part
     def answer_verdict(self):
         r"""``sc_verdict: (q, p, loads, scale) -> (relative, pivot)`` of the closures (every
         constraint an equality; None with a contact), the checks :meth:`verify` makes,

@@ -83,7 +83,6 @@ Examples
 """
 
 import dataclasses
-import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -93,7 +92,7 @@ import casadi as ca
 import numpy as np
 import numpy.polynomial.legendre as npleg
 
-from ..cache import cached
+from ..cache import cached, cached_part
 from ..errors import ModelError
 from ..model.assembly import Assembly, SerialChain
 from ..model.flexure import Flexure
@@ -1131,7 +1130,7 @@ class _StructuredChain:
         ins = [ca.SX.sym(n, f.sparsity_in(i)) for i, n in enumerate(in_names)]
         return ca.Function(name, ins, called(f, *ins), in_names, out_names)
 
-    @functools.cached_property
+    @cached_part
     def increment(self):
         """The guarded Newton step of :func:`~sc_casadi.solve.newton.newton_step` on the
         structured gradient and Hessian: up to ``LOOP_ALGEBRA_ABOVE`` coordinates that very
@@ -1151,7 +1150,7 @@ class _StructuredChain:
         step = ca.Function("sc_structured_step", [mx, mp, ml], outs)
         return self._sx_call(step, "sc_newton_step", ["x", "p", "loads"], list(STEP_OUTPUTS))
 
-    @functools.cached_property
+    @cached_part
     def chord(self):
         """The chord step of :func:`~sc_casadi.solve.newton.chord_step` on the structured
         gradient (its solves by substitution), where it pays beside :attr:`increment`
@@ -1171,7 +1170,7 @@ class _StructuredChain:
         # columns, each a Hessian-vector product of at least a gradient's work.
         return chord if chord_pays(nq, 1) else None
 
-    @functools.cached_property
+    @cached_part
     def answer_verdict(self):
         nq, npar, nl = self.nq, self.model.p.numel(), self._lv.numel()
         mq, mp, ml = ca.MX.sym("q", nq), ca.MX.sym("p", npar), ca.MX.sym("loads", nl)
@@ -1345,14 +1344,14 @@ class _StructuredMechanism(_StructuredChain):
             [g_el + g_w, residual(mq, mp), _columns(jacobian, nq, mq, mp), h],
             ["q", "p", "loads", "nu"], ["grad", "residual", "jacobian", "H"])
 
-    @functools.cached_property
+    @cached_part
     def increment(self):
         """The KKT Newton step :func:`~sc_casadi.solve.newton.kkt_step` on
         ``sc_kkt_terms``, in ``x = (q, nu)``."""
         return self._sx_call(kkt_step(self.kkt_terms), "sc_structured_kkt_step",
                              ["x", "p", "loads"], ["x_next", "step", "pivot"])
 
-    @functools.cached_property
+    @cached_part
     def answer_verdict(self):
         nq, npar, nl = self.nq, self.model.p.numel(), self._lv.numel()
         mq, mp, ml = ca.MX.sym("q", nq), ca.MX.sym("p", npar), ca.MX.sym("loads", nl)

@@ -35,7 +35,6 @@ Examples
 (True, 1.0)
 """
 
-import functools
 import math
 from types import MappingProxyType
 from typing import NamedTuple
@@ -43,7 +42,7 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-from ..cache import cached
+from ..cache import cached, cached_part
 from ..model.loads import check_loads, load_potential, load_structure, load_values
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
@@ -291,26 +290,26 @@ class EquilibriumProblem(CachedProblem):
             ins, names = ins + [e["scale"]], names + ["scale"]
         return ca.Function(name, ins, outs, names, out_names)
 
-    @functools.cached_property
+    @cached_part
     def potential(self):
         return self._function("potential", [self._exprs["v"], self._exprs["u"]], ["V", "U"])
 
-    @functools.cached_property
+    @cached_part
     def gradient(self):
         return self._function("gradient", [self._exprs["grad"]], ["grad"])
 
-    @functools.cached_property
+    @cached_part
     def hessian(self):
         e = self._exprs
         return self._function("hessian", [e["k"]], ["K"])
 
-    @functools.cached_property
+    @cached_part
     def stiffness(self):
         e = self._exprs
         return self._function("stiffness", [e["k"], e["k_el"], e["k_load"]],
                               ["K", "K_elastic", "K_load"])
 
-    @functools.cached_property
+    @cached_part
     def weights(self):
         e = self._exprs
         return self._function("coordinate_weights", [e["w"], e["d"], ca.diag(e["k_el"])],
@@ -327,7 +326,7 @@ class EquilibriumProblem(CachedProblem):
         return self._newton
 
     # -- the formulation's compiled pair: its increment and its answer -------------------
-    @functools.cached_property
+    @cached_part
     def increment(self):
         """The formulation's one Newton step, ``sc_newton_step: (x, p, loads) -> (x_next,
         step, pivot)`` (:func:`~sc_casadi.solve.newton.newton_step`: Cholesky-guarded,
@@ -336,7 +335,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         model, e = self.model, self._exprs  # v's Hessian and gradient, built once
         return newton_step(model.q, model.p, self._lv, self._v, e["k"], e["grad"])
 
-    @functools.cached_property
+    @cached_part
     def answer_verdict(self):
         """``sc_verdict: (q, p, loads, scale) -> (relative, pivot)``: the part of the answer
         (``sc_answer``) a compiled verdict reads, the relative gradient against the one
@@ -348,7 +347,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         return ca.Function("sc_verdict", [model.q, model.p, e["lv"], e["scale"]],
                            [rel, pivot], ["q", "p", "loads", "scale"], ["relative", "pivot"])
 
-    @functools.cached_property
+    @cached_part
     def step_and_answer(self):
         """``(step, answer)``: :attr:`increment` and ``sc_answer`` as calls (never inlined,
         :func:`~sc_casadi.solve.newton.called`) of one SX function ``sc_step_answer: (q, p,
@@ -377,7 +376,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
                              ans.name_in(), ans.name_out())
         return step, answer
 
-    @functools.cached_property
+    @cached_part
     def chord(self):
         """The formulation's chord step (:func:`~sc_casadi.solve.newton.chord_step`: the
         increment's factor with a new gradient), where it pays beside :attr:`increment`
@@ -581,7 +580,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
             q, rel = x, trial
         return q
 
-    @functools.cached_property
+    @cached_part
     def _increment_kernel(self):
         """:attr:`increment` evaluated through its buffers (:class:`Kernel`)."""
         return Kernel(self.increment)

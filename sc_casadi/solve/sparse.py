@@ -49,13 +49,13 @@ Examples
 (True, True, 0.301721)
 """
 
-import functools
 import math
 
 import casadi as ca
 import numpy as np
 import scipy.sparse
 
+from ..cache import cached_part
 from ..model.loads import check_loads, load_potential, load_values
 from ..model.se2 import compose
 from ..model.symbolic import build_points, element_inputs
@@ -355,7 +355,7 @@ class SparseEquilibriumProblem(CachedProblem):
             q, rel = trial, rel_trial
         return q
 
-    @functools.cached_property
+    @cached_part
     def kkt_step(self):
         r"""The formulation's one Newton step, compiled once per structure (built when
         first asked for): ``sc_sparse_kkt_step: (q, p, loads, scale) -> (q_next, step)``.
@@ -415,13 +415,13 @@ class SparseEquilibriumProblem(CachedProblem):
             return math.inf
         return float(np.max(np.abs(g) / d, initial=0.0))
 
-    @functools.cached_property
+    @cached_part
     def _kernels(self):
         """The compiled recursion of :func:`_pose_recursion` for this chain's elements."""
         r = int(self._layout[0].max(initial=0))
         return _recursion_kernels(r) if r else None
 
-    @functools.cached_property
+    @cached_part
     def _inertia_kernel(self):
         """The compiled inertia count of the recursion (:func:`_inertia_kernel`), built
         when an unstable point first asks for its bands."""
