@@ -60,6 +60,8 @@ SITES = {
     # -- the single solve's checks, per formulation ------------------------------------
     ("sc_casadi.solve.nested", "EquilibriumProblem.__init__", "definite_pivot"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem.answer_verdict", "definite_pivot"): VERDICT,
+    # the same verdict with its factor, which a sweep's next case takes chord steps on
+    ("sc_casadi.solve.nested", "EquilibriumProblem.verdict_factor", "definite_pivot"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "definite"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "np.linalg.eigvalsh"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "stability"): VERDICT,
@@ -107,6 +109,8 @@ SITES = {
     ("sc_casadi.solve.batch", "BatchSolver.solve", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver.sweep", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver._resumed", "accepted"): VERDICT,
+    # a sweep's case hands its verdict's factor on only where the case passed
+    ("sc_casadi.solve.batch", "_predicted", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.neutral", "neutral_margin"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.measures", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.solve.export", "equilibrium_function", "accepted"): VERDICT,

@@ -31,6 +31,26 @@ Newton's Cholesky test refuses the step), is answered by the kernel wherever its
 stiffens it, and by the single solve where it does not. Whole turns of a free pin are wound
 back as the single solve winds them (:func:`~sc_casadi.solve.path.wound_back`).
 
+A sweep's case costs one exact Hessian where the formulation takes chord steps
+(``problem.chord``, :func:`~sc_casadi.solve.newton.chord_pays`: a spatial flexure's
+Hessian through its Magnus steps, some 218,000 SX instructions at n = 4 against a chord's
+13,400). The verdict at case :math:`i`'s answer factors the Hessian there anyway (its
+definiteness test, :math:`\tilde R^T \tilde R = D^{-1/2} K D^{-1/2} - \epsilon I`), and
+``problem.verdict_factor`` hands that factor on as one of the stiffness,
+:math:`R = \tilde R D^{1/2}` (:math:`R^T R = K - \epsilon D`, no other Hessian), in the
+mapaccum's state (``REUSE_FACTOR``, :func:`_predicted`'s ``carry``). Case :math:`i + 1`
+starts with chord steps on it (:func:`~sc_casadi.solve.newton.newton_path`'s
+``carried``), by the path's own rules: the first chord taken only where it is at most
+``CHORD_START``, each after it shrinking the step by ``CHORD_CONTRACTION``, settled on a
+chord after a chord of at most ``CHORD_FINISH * STEP_TOL``; where a chord is refused
+(a large load step: the factor is far from the answer) Newton's step follows, as without
+the factor. A case that fails (the kernel's checks or the verdict) hands no factor on, so
+the next takes Newton's step first. The spatial n = 4 cantilever swept to
+F = (0, 1, 0.5) EI/L^2 in 64 cases: 2.0 exact Hessians a case before, 1.016 (Newton's
+step in the first case alone, and each verdict) after, for some 4 to 5 chord steps a case
+instead of 2 to 4, the answers within 3e-15; compiled, 2,048 cases run about twice as
+fast (``benchmarks/spatial.py``). Other formulations' sweeps are as they were.
+
 A spatial model (:class:`~sc_casadi.model.spatial.SpatialChain`, a spatial mechanism) is
 mapped the same way: its increment and answer are the single spatial solve's, and
 :meth:`BatchResult.measures` gives its poses as the model's columns (12 rows: ``x, y, z``
@@ -63,6 +83,7 @@ Examples
 (True, 0.4935)
 """
 
+import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -107,6 +128,10 @@ MAX_RESUMES = 8
 # A sweep's secant predictor (_predicted) is used where the load step is at most this many
 # times the step before it.
 PREDICTOR_MAX_RATIO = 2.0
+# Where the formulation has a chord step (problem.chord: a spatial flexure's exact Hessian),
+# a sweep's case hands the factor of its verdict's Hessian on to the next case, which starts
+# with chord steps on it (_predicted's ``carry``): one exact Hessian a case, not two.
+REUSE_FACTOR = True
 
 
 def _chunk(cases, compiled, kind="cold"):
@@ -116,7 +141,7 @@ def _chunk(cases, compiled, kind="cold"):
     return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
 
 
-def _kernel(problem, substeps, iterations, shift=False, shared=False):
+def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=False):
     """The single solve's path kernel (:func:`~sc_casadi.solve.newton.newton_path`) of one
     case, strung from the formulation's one increment and carrying its compiled verdict
     (``answer_verdict``): ``(x0, p, loads0, loads1, warm, scale) -> (x, ok, iterations,
@@ -124,19 +149,23 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False):
     ``x0 + shift``). Common subexpressions merged, as the single solve's kernels once
     optimised: the C is a fraction of the size; with ``shared`` (a kernel to compile), a
     large increment and verdict as calls of one function (:func:`_shared`). The
-    formulation's chord step (``problem.chord``, where it pays) as the single solve's."""
+    formulation's chord step (``problem.chord``, where it pays) as the single solve's.
+    With ``carry`` (a formulation with a chord), the verdict is ``problem.verdict_factor``
+    (a third output, its factor of the stiffness) and the kernel takes a carried factor
+    (newton_path's ``carried``: two last inputs, ``factor`` and ``carried``)."""
     frames, length = problem.motion_functions()
+    answer = problem.verdict_factor if carry else problem.answer_verdict
     if shared:
-        step, verdict = _shared(problem)
+        step, verdict = _shared(problem, answer)
     else:
         step = with_common_subexpressions(problem.increment)
-        verdict = with_common_subexpressions(problem.answer_verdict)
+        verdict = with_common_subexpressions(answer)
     chord = problem.chord and with_common_subexpressions(problem.chord)
     return newton_path(step, problem.nq, frames, length, substeps, iterations, verdict,
-                       shift=shift, chord=chord)
+                       shift=shift, chord=chord, carried=carry)
 
 
-def _shared(problem):
+def _shared(problem, verdict=None):
     """``(step, verdict)``: the increment and the compiled verdict, each merged
     (:func:`~sc_casadi.solve.newton.with_common_subexpressions`) or, where the two together
     exceed ``COMPILE_MAX_INSTRUCTIONS`` (a spatial flexure's exact Hessian through its
@@ -147,8 +176,10 @@ def _shared(problem):
     241,000 instructions, not 436,000, for the spatial n = 4 cantilever: compiled at
     ``solve.compile.LARGE_FLAGS`` instead of the largest sources' ``HUGE_FLAGS``). The same
     values, bit for bit: a step evaluates the verdict's few extra instructions too,
-    unread. (The merge takes some seconds: it is made for a kernel to compile only.)"""
-    inc, ver = problem.increment, problem.answer_verdict
+    unread. (The merge takes some seconds: it is made for a kernel to compile only.)
+    ``verdict``: the verdict Function (default ``problem.answer_verdict``; a carrying
+    sweep's ``problem.verdict_factor``)."""
+    inc, ver = problem.increment, verdict or problem.answer_verdict
     if code_instructions(inc, ver) <= COMPILE_MAX_INSTRUCTIONS:
         return with_common_subexpressions(inc), with_common_subexpressions(ver)
     nq, nx = problem.nq, inc.nnz_in(0)
@@ -169,7 +200,7 @@ def _shared(problem):
     return step, verdict
 
 
-def _predicted(path, nx):
+def _predicted(path, nx, secant=True, carry=False):
     r"""A sweep's case with the secant predictor, from the path kernel ``path`` of one case
     (:func:`_kernel` with ``shift``): ``(state, p, loads0, loads1, ratio, scale) ->
     (state, ok, iterations, motion, relative, pivot)``, ``state`` the last answer
@@ -184,17 +215,49 @@ def _predicted(path, nx):
     (``ratio``, from the load values: 1 on an even sweep, 0 where there is no history), the
     frames' motion measured from :math:`x_{i-1}`. A case the kernel does not pass leaves no
     history (the next starts from its answer alone), and ``ratio = 0`` is the plain start
-    exactly."""
-    state, p = ca.MX.sym("state", 2 * nx), ca.MX.sym("p", path.nnz_in(1))
+    exactly.
+
+    Without ``secant`` the case starts from :math:`x_{i-1}` alone (``state`` of ``nx``;
+    the fifth input is the path's ``warm``). With ``carry`` (``path`` from :func:`_kernel`
+    with ``carry``) the state also holds, after the answers, a flag and the nonzeros of
+    the upper factor :math:`R` of the last case's verdict (``problem.verdict_factor``:
+    :math:`R^T R = K - \epsilon D` at :math:`x_{i-1}`): where the flag is 1 the case
+    starts with chord steps on it (:func:`~sc_casadi.solve.newton.newton_path`'s
+    ``carried``), so its only exact Hessian is its own verdict's where the chords converge.
+    A case hands its factor on only where it passed: the kernel's checks, the verdict
+    (:func:`~sc_casadi.solve.verify.accepted`) and a factor with a positive, finite
+    diagonal (definite: the test's :math:`R_-` exists); else the flag is 0 and the factor
+    zero, and the next case takes Newton's step first."""
+    width = 2 * nx if secant else nx
+    sparsity = path.sparsity_in(path.n_in() - 2) if carry else None
+    size = width + (1 + sparsity.nnz() if carry else 0)
+    state, p = ca.MX.sym("state", size), ca.MX.sym("p", path.nnz_in(1))
     l0, l1 = ca.MX.sym("loads0", path.nnz_in(2)), ca.MX.sym("loads1", path.nnz_in(3))
-    ratio, scale = ca.MX.sym("ratio"), ca.MX.sym("scale")
-    last, before = state[:nx], state[nx:]
-    shift = ca.if_else(ratio != 0, ratio * (last - before), ca.MX.zeros(nx))
-    x, ok, count, motion, rel, pivot = path(last, p, l0, l1, 0.0, scale, shift)
-    history = ca.if_else(ok > 0.5, last, x)  # a failed case: no secant through it
-    return ca.Function("sc_sweep_case", [state, p, l0, l1, ratio, scale],
-                       [ca.vertcat(x, history), ok, count, motion, rel, pivot],
-                       ["state", "p", "loads0", "loads1", "ratio", "scale"],
+    ratio, scale = ca.MX.sym("ratio" if secant else "warm"), ca.MX.sym("scale")
+    last = state[:nx]
+    if secant:
+        before = state[nx:width]
+        shift = ca.if_else(ratio != 0, ratio * (last - before), ca.MX.zeros(nx))
+        args = [last, p, l0, l1, 0.0, scale, shift]
+    else:
+        args = [last, p, l0, l1, ratio, scale]
+    if carry:
+        args += [ca.MX(sparsity, state[width + 1:]), state[width]]
+    x, ok, count, motion, rel, pivot, *handed = path(*args)
+    kept = [x]
+    if secant:
+        kept.append(ca.if_else(ok > 0.5, last, x))  # a failed case: no secant through it
+    if carry:
+        factor = handed[0].nz[:]
+        usable = ca.logic_and(
+            accepted(ok, rel, pivot),
+            ca.mmin(ca.vertcat(ca.diag(handed[0]) > 0, ca.fabs(factor) < math.inf, 1.0)))
+        kept += [usable, ca.if_else(usable, factor, ca.MX.zeros(factor.shape))]
+    return ca.Function("sc_sweep_case" if secant else "sc_warm_case",
+                       [state, p, l0, l1, ratio, scale],
+                       [ca.vertcat(*kept), ok, count, motion, rel, pivot],
+                       ["state", "p", "loads0", "loads1", "ratio" if secant else "warm",
+                        "scale"],
                        ["state_next", "ok", "iterations", "motion", "relative", "pivot"])
 
 
@@ -266,14 +329,18 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk):
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
+        # a sweep hands each case's factor on where the formulation takes chord steps
+        carry = REUSE_FACTOR and kind in ("warm", "secant") and problem.chord is not None
         if kind in ("outputs", "poses"):
             f = _outputs(problem, chain, full=kind == "outputs")
         elif kind == "warm":
-            f = _kernel(problem, 1, iterations, shared=compile)
+            f = _kernel(problem, 1, iterations, shared=compile, carry=carry)
+            if carry:
+                f = _predicted(f, problem.increment.nnz_in(0), secant=False, carry=True)
             f = f.mapaccum(f"sc_sweep_{iterations}", chunk, [0], [0], {})
         elif kind == "secant":
-            f = _predicted(_kernel(problem, 1, iterations, shift=True, shared=compile),
-                           problem.increment.nnz_in(0))
+            f = _predicted(_kernel(problem, 1, iterations, shift=True, shared=compile,
+                                   carry=carry), problem.increment.nnz_in(0), carry=carry)
             f = f.mapaccum(f"sc_secant_sweep_{iterations}", chunk, [0], [0], {})
         else:
             f = _kernel(problem, substeps, iterations, shared=compile)
@@ -281,7 +348,7 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk):
         return (f, False) if compiled is None else (compiled, True)
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk if kind in ("warm", "secant") else None)
+           chunk if kind in ("warm", "secant") else None, REUSE_FACTOR)
     return cached("batch.kernel", key, build)
 
 
@@ -304,7 +371,7 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
         return Kernel(f, compile_after=0), compiled
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk)
+           chunk, REUSE_FACTOR)
     return cached("batch.mapped", key, build)
 
 
@@ -492,8 +559,9 @@ class BatchSolver:
     predictor : bool, optional
         Start each case of a sweep from the secant through the two answers before it
         (:func:`_predicted`) instead of the last answer alone: on an even sweep about one
-        Newton step a case fewer (the same answers to rounding: each still ends on a step
-        below ``STEP_TOL`` and passes the same verdict). Default (None): on for a spatial
+        step a case fewer (a Newton step; where the cases hand their factors on, a chord
+        step: the same answers to rounding, each still settled by the path's rules and
+        passing the same verdict). Default (None): on for a spatial
         model, whose Newton step is an exact Hessian through the Magnus steps (some
         217,000 instructions at n = 4); off for a planar one, whose sweeps keep the start
         they had (``True`` turns it on).
@@ -584,7 +652,9 @@ class BatchSolver:
         ratios = _ratios(values) if secant else None
         q0 = np.concatenate([q0, np.zeros((nx - nq,) + q0.shape[1:])])  # multipliers 0
         start = np.concatenate([q0, q0]) if secant else q0  # a secant sweep's state: two answers
-        width = 2 * nx if secant else nx
+        width = kernel.function.nnz_in(0) if kind in ("warm", "secant") else nx
+        if kind in ("warm", "secant"):  # handing factors on (_predicted): none yet, flag 0
+            start = np.concatenate([start, np.zeros(width - start.size)])
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
             init = start if kind in ("warm", "secant") else _flat(q0[:, a:b].T, chunk)

@@ -349,6 +349,35 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
                            [rel, pivot], ["q", "p", "loads", "scale"], ["relative", "pivot"])
 
     @functools.cached_property
+    def verdict_factor(self):
+        r"""``sc_verdict_factor: (q, p, loads, scale) -> (relative, pivot, factor)``:
+        :attr:`answer_verdict`'s outputs (the same expressions, the same numbers) and the
+        factor its definiteness test took, turned into a factor of the stiffness: with
+        :math:`\tilde R^T \tilde R = D^{-1/2} K D^{-1/2} - \epsilon I` (the test's
+        :math:`R_-`, :func:`~sc_casadi.solve.verify.definite_pivot`),
+
+        .. math::
+
+            R = \tilde R\, D^{1/2}, \qquad R^T R = K - \epsilon D
+
+        (:math:`\epsilon` = ``EIGEN_TOL``: a factor of :math:`K` to one part in
+        :math:`10^9` of each coordinate's stiffness), upper triangular as
+        :func:`~sc_casadi.solve.newton.chord_step` takes it, from the Hessian the verdict
+        evaluates anyway (no other). A sweep's next case starts with chord steps on it
+        (:mod:`~sc_casadi.solve.batch`). Only where the formulation has a :attr:`chord`;
+        None elsewhere."""
+        if self.chord is None:
+            return None
+        model, e = self.model, self._exprs
+        rel, scaled = self._verdict_exprs
+        _, pivot, minus = definite_pivot(scaled, factor=True)
+        root = ca.sqrt(e["d"])
+        factor = ca.project(minus * ca.repmat(root.T, self.nq, 1), ca.Sparsity.upper(self.nq))
+        return ca.Function("sc_verdict_factor", [model.q, model.p, e["lv"], e["scale"]],
+                           [rel, pivot, factor], ["q", "p", "loads", "scale"],
+                           ["relative", "pivot", "factor"])
+
+    @functools.cached_property
     def step_and_answer(self):
         """``(step, answer)``: :attr:`increment` and ``sc_answer`` as calls (never inlined,
         :func:`~sc_casadi.solve.newton.called`) of one SX function ``sc_step_answer: (q, p,

@@ -48,7 +48,10 @@ Newton step costs at least ``CHORD_MIN_RATIO`` gradients (:func:`chord_pays`), a
 of at most ``CHORD_START`` is followed by *chord steps* (:func:`chord_step`): its factor
 with a new gradient, :math:`\delta = (R^T R)^{-1} \nabla V(q)`, while each shrinks the
 step by ``CHORD_CONTRACTION``; they converge linearly, at a rate of the distance the factor
-is from the answer, to the same answer for a fraction of the exact Hessians.
+is from the answer, to the same answer for a fraction of the exact Hessians. A kernel may
+also start from a factor carried in (``newton_path``'s ``carried``: a batch sweep's last
+verdict, :mod:`~sc_casadi.solve.batch`), with chord steps by the same rules, so that a
+case of a sweep costs one exact Hessian, its own verdict's.
 
 Kernels are built once per structure; :class:`Kernel` evaluates them through CasADi's
 numeric buffers (no conversion of arguments), merges their common subexpressions on their
@@ -563,7 +566,7 @@ def kkt_step(terms):
 
 
 def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS,
-                answer=None, shift=False, first=0, chord=None):
+                answer=None, shift=False, first=0, chord=None, carried=False):
     """The path kernel ``sc_newton_path: (x0, p, loads0, loads1, warm) -> (x, ok, iterations,
     motion)`` from a step Function (:func:`newton_step` or :func:`kkt_step`).
 
@@ -596,7 +599,22 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     does not is not taken: Newton's follows), an increment converged at a chord step after
     a chord of at most ``CHORD_FINISH`` times its tolerance. ``iterations`` counts chord
     steps as steps; each increment starts with Newton's, and its last step is Newton's.
+
+    With ``carried`` (and ``chord``), the kernel takes two last inputs, ``carried_factor``
+    (an upper factor :math:`R`, :math:`R^T R \approx K`, of a point near ``x0``: a
+    sweep's last answer, :mod:`~sc_casadi.solve.batch`) and ``carried`` (1 where that
+    factor is one to use, 0 where there is none): where it is 1 the first increment starts
+    with chord steps on it instead of Newton's step, the first of them taken only where it
+    is at most ``CHORD_START`` (the bound a Newton step has to pass before chords follow
+    it), each after it shrinking the step by ``CHORD_CONTRACTION``, the increment settled
+    as any (a chord after a chord of at most ``CHORD_FINISH`` times its tolerance); a
+    chord refused hands over to Newton's step, and the rules go on as without it. Where it
+    is 0 the kernel steps as the one without ``carried``. (The increment's last step is
+    still Newton's; ``iterations`` counts chord steps as steps.)
     """
+    if carried and chord is None:
+        raise ValueError("a carried factor is for chord steps: newton_path(carried=True) "
+                         "needs chord")
     nx, npar = step.nnz_in(0), step.nnz_in(1)
     nl = step.nnz_in(2)
     kind = ca.MX if step.is_a("MXFunction") else ca.SX
@@ -650,6 +668,14 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
             return x_now, converged, ok, used, (factor, step_size, again)
 
         state0 = (ca.MX(ca.DM(r.sparsity(), 0.0)), ca.MX(1.0), ca.MX(0.0))
+    if carried:
+        # A carried factor starts the first increment as a first chord (1) after a step of
+        # CHORD_START / CHORD_CONTRACTION: that chord is taken where it is at most
+        # CHORD_START, as a chord after a Newton step of at most CHORD_START would be.
+        carried_factor = ca.MX.sym("carried_factor", chord.sparsity_in(3))
+        carried_flag = ca.MX.sym("carried")
+        carried_state = (carried_factor, ca.MX(CHORD_START / CHORD_CONTRACTION),
+                         carried_flag > 0.5)
     qb, p = ca.SX.sym("qb", nq), ca.SX.sym("p", npar)  # the frames are SX, whatever the step
     fb = frames(qb, p)
     fa = ca.SX.sym("fa", fb.shape)
@@ -675,7 +701,8 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
                 x_now = 2 * x_now - x_before
             x_before = start
             tol_j = STEP_TOL if j == many else LOOSE_STEP_TOL
-            converged, state = ca.MX(0.0), state0  # each increment starts with Newton
+            # each increment starts with Newton, the first with a carried factor's chord
+            converged, state = ca.MX(0.0), carried_state if carried and j == 1 else state0
             for i in range(iterations):
                 run = ca.logic_and(ok, ca.logic_not(converged))
                 x_now, converged, ok, used, state = iterate(run, x_now, mp, lj, tol_j, ok,
@@ -715,6 +742,9 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
         out_names += answer.name_out()
     if moved is not None:
         ins, in_names = ins + [moved], in_names + ["shift"]
+    if carried:
+        ins = ins + [carried_factor, carried_flag]
+        in_names = in_names + ["carried_factor", "carried"]
     return ca.Function(f"sc_newton_path_{substeps}x{iterations}", ins, outs, in_names,
                        out_names)
 

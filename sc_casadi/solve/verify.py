@@ -174,7 +174,7 @@ def definite(a, margin):
     return True
 
 
-def definite_pivot(scaled, chol=ca.chol):
+def definite_pivot(scaled, chol=ca.chol, factor=False):
     r"""The one definiteness test, symbolic: ``(definite, margin)`` of the symmetric
     ``scaled`` :math:`= D^{-1/2} K D^{-1/2}` (SX), by the Cholesky factors :math:`R_\mp` of
     ``scaled`` :math:`\mp` ``EIGEN_TOL I`` (:func:`definite` makes the first test in numpy).
@@ -193,17 +193,21 @@ def definite_pivot(scaled, chol=ca.chol):
 
     (:math:`\epsilon` = ``EIGEN_TOL``; ``+inf`` without coordinates). ``chol`` gives the
     upper factor (``casadi.chol``; the exported C of a spatial chain passes a factorisation
-    written as a loop, for MX)."""
+    written as a loop, for MX). With ``factor``, ``(definite, margin, R_-)``: the upper
+    factor the test took (dense; NaN or non-positive on its diagonal where ``definite``
+    is 0), which a sweep's next case reuses (:mod:`~sc_casadi.solve.batch`)."""
     n = scaled.shape[0]
     if not n:
-        return ca.SX(1.0), ca.SX(math.inf)
+        return (ca.SX(1.0), ca.SX(math.inf)) + ((ca.SX(0, 0),) if factor else ())
     eye = EIGEN_TOL * ca.DM.eye(n)
-    upper, lower = (ca.diag(chol(scaled + sign * eye)) for sign in (-1.0, 1.0))
+    minus, plus = (chol(scaled + sign * eye) for sign in (-1.0, 1.0))
+    upper, lower = ca.diag(minus), ca.diag(plus)
     definite = ca.mmin(ca.vertcat(upper > 0, 1.0))
     neutral = ca.mmin(ca.vertcat(lower > 0, 1.0))
     margin = ca.if_else(neutral > 0.5, ca.fmin(ca.mmin(lower ** 2) - EIGEN_TOL, EIGEN_TOL),
                         math.nan)
-    return definite, ca.if_else(definite > 0.5, ca.mmin(upper ** 2) + EIGEN_TOL, margin)
+    out = definite, ca.if_else(definite > 0.5, ca.mmin(upper ** 2) + EIGEN_TOL, margin)
+    return (*out, minus) if factor else out
 
 
 def accepted(ok, relative, pivot):
