@@ -20,9 +20,12 @@ continuum robot's backbone against a scipy shooting solve at equal accuracy.
 * ``BatchSolver.sweep`` of the spatial cantilever, in CasADi's virtual machine and compiled,
   each case started from the secant through the two answers before it (the spatial
   default) and from the last answer alone, the two taking turns: median over repeated
-  sweeps, steps a case (Newton and chord steps), equilibria per second (target >= 50,000),
-  and the ceiling on this machine: the SX instructions an equilibrium costs (its steps'
-  exact Hessians and the verdict's) times the instructions a second the compiled sweep ran,
+  sweeps, steps a case (Newton and chord steps: a case starts with chord steps on the last
+  case's verdict factor, ``solve.batch.REUSE_FACTOR``), exact Hessians and chord steps a
+  case (counted, ``solve.counting.counting_kernels``: Newton's steps and the verdict's
+  Hessian), equilibria per second (target >= 50,000), and the ceiling on this machine: the
+  SX instructions an equilibrium costs (its exact Hessians and chord steps, counted) times
+  the instructions a second the compiled sweep ran,
   for n = 4 on 12 Magnus steps and for fewer terms and steps, each with its tip error
   against the shooting reference (what 50,000 a second would cost in accuracy);
 * the instructions of the spatial kernel: the tip pose (12 Magnus steps), the gradient and
@@ -350,17 +353,17 @@ def _batch_rows(cases, repeats, compile=False):
     last answer alone), the two taking turns sweep by sweep: medians of ``repeats`` sweeps
     each (the first sweep, which builds the kernel, and compiles it with ``compile`` where
     the disk cache lacks it, timed apart), the steps a case took (Newton and chord steps:
-    the kernel's count, ``BatchResult.steps``) and the largest difference of the two
-    sweeps' answers."""
+    the kernel's count, ``BatchResult.steps``), the exact Hessians and chord steps a case
+    (:func:`_counted_per_case`) and the largest difference of the two sweeps' answers."""
     from sc_casadi import BatchSolver, SpatialForce
     from sc_casadi.reference.studies import spatial_cantilever
 
     chain = spatial_cantilever()
+    loads = [SpatialForce("tip", (0.0, 1.0, 0.5))]
     factors = np.linspace(0.0, 1.0, cases)
     rows, sweeps = [], []
     for predictor in (True, False):
-        batch = BatchSolver(chain, [SpatialForce("tip", (0.0, 1.0, 0.5))], compile=compile,
-                            predictor=predictor)
+        batch = BatchSolver(chain, loads, compile=compile, predictor=predictor)
         build, res = timed(batch.sweep, factors)
         rows.append({"cases": cases, "predictor": predictor, "build": build, "times": [],
                      "backend": batch.backend, "steps": float(np.mean(res.steps)),
@@ -377,7 +380,27 @@ def _batch_rows(cases, repeats, compile=False):
         row["time"] = statistics.median(row["times"])
         row["eq_per_s"] = cases / row["time"]
         row["difference"] = difference
+        row["hessians"], row["chords"] = _counted_per_case(chain, loads, factors,
+                                                           row["predictor"])
     return rows
+
+
+def _counted_per_case(chain, loads, factors, predictor):
+    """``(exact Hessians, chord steps)`` a case of the sweep over ``factors``: the sweep run
+    again in the virtual machine with its increment, verdict and chord step counted
+    (``solve.counting.counting_kernels``; untimed), over the columns of its mapped calls
+    (a power of two: a padding column repeats the last case and costs its verdict)."""
+    import sc_casadi.solve.batch as batch_module
+    from sc_casadi import BatchSolver
+    from sc_casadi.solve.counting import counting_kernels
+
+    with counting_kernels(batch_module) as tally:
+        BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
+    chunk = batch_module._chunk(factors.size, False, "secant")
+    columns = -(-factors.size // chunk) * chunk
+    hessians = sum(tally.calls(name) for name in ("sc_newton_step", "sc_verdict",
+                                                  "sc_verdict_factor"))
+    return hessians / columns, tally.calls("sc_chord_step") / columns
 
 
 def _bound_rows(batch, counts):
@@ -401,9 +424,10 @@ def _bound_rows(batch, counts):
     if not compiled:
         return []
     row = compiled[0]
-    steps = row["steps"]
-    # what the sweep ran: each step and the verdict a call of the merged sc_step_verdict
-    rate = (steps + 1) * counts["shared"] * row["eq_per_s"]
+    hessians, chords = row["hessians"], row["chords"]
+    # what the sweep ran: each Newton step and verdict a call of the merged sc_step_verdict,
+    # and its chord steps
+    rate = (hessians * counts["shared"] + chords * counts["chord"]) * row["eq_per_s"]
     force = (0.0, 1.0, 0.5)
     exact = solve_rod(1.0, (1.0, 1.0, 1.0), force=force).tip
     out = []
@@ -412,13 +436,16 @@ def _bound_rows(batch, counts):
                              points={"tip": SpatialPoint("beam")})
         loads = [SpatialForce("tip", force)]
         problem = problem_for(chain, loads, hessian=True)
-        size = steps * problem.increment.n_instructions() + \
-            problem.answer_verdict.n_instructions()
+        # the same counts a case; where a chord does not pay, Newton's steps for the chords
+        chord = problem.chord or problem.increment
+        size = (hessians - 1) * problem.increment.n_instructions() + \
+            problem.answer_verdict.n_instructions() + chords * chord.n_instructions()
         res = solve_equilibrium(chain, loads)
         err = float(np.abs(res.points["tip"].position - exact).max())
         out.append({"n": n, "steps": magnus, "instructions": size, "bound": rate / size,
                     "error": err, "ok": bool(res.converged and res.stable)})
-    return [{"rate": rate, "steps_per_case": steps, "rows": out}]
+    return [{"rate": rate, "steps_per_case": row["steps"], "hessians": hessians,
+             "chords": chords, "rows": out}]
 
 
 def _spatial_model(steps=None):
@@ -472,6 +499,8 @@ def _instruction_rows():
          inc_s.n_instructions()},
         {"what": "compiled verdict (relative gradient, definiteness pivot)",
          "instructions": verdict.n_instructions()},
+        {"what": "chord step (the gradient, two triangular solves on a factor)",
+         "instructions": problem_for(spatial, sloads).chord.n_instructions()},
         {"what": "planar SC-4 Newton increment, for comparison",
          "instructions": inc_p.n_instructions()},
         *shared,
@@ -864,6 +893,7 @@ def run(quick=False, out=None):
     counts = _instruction_rows()
     bound = _bound_rows(batch, {"increment": counts[4]["instructions"],
                                 "verdict": counts[5]["instructions"],
+                                "chord": counts[6]["instructions"],
                                 "shared": counts[-1]["instructions"]})
     options, options_run = ([], None) if quick else _options_or_last_run()
     robot = _robot_rows(3 if quick else 7)
@@ -941,18 +971,26 @@ def run(quick=False, out=None):
                    "one.")
     b = study.table("Spatial batch sweep (BatchSolver.sweep): medians of repeated sweeps",
                     ["cases", "backend", "start of a case", "steps a case (Newton and chord)",
+                     "exact Hessians a case (counted)", "chord steps a case (counted)",
                      "median time", "equilibria / s", "first sweep (build, compile)",
                      "fallback", "converged"])
     for row in batch:
         b.add(row["cases"], row["backend"],
               "secant predictor" if row["predictor"] else "last answer", f"{row['steps']:.2f}",
+              f"{row['hessians']:.3f}", f"{row['chords']:.2f}",
               fmt_time(row["time"]), f"{row['eq_per_s']:,.0f}", fmt_time(row["build"]),
               row["fallback"], "yes" if row["ok"] else "NO")
     b.notes.append("The two starts take turns sweep by sweep; their answers differ by at most "
                    + ", ".join(f"{row['difference']:.1e}" for row in batch[::2])
-                   + " (each case ends on a Newton step below STEP_TOL and passes the same "
-                   "compiled verdict). Every case also evaluates the verdict: one more exact "
-                   "Hessian.")
+                   + " (each case settled by the path's rules: a Newton step below STEP_TOL "
+                   "or a chord after a chord below CHORD_FINISH STEP_TOL, and passing the same "
+                   "compiled verdict). Every case evaluates the verdict, an exact Hessian whose "
+                   "factor the next case starts its chord steps on (solve.batch.REUSE_FACTOR): "
+                   "Newton's step, a second Hessian, only where a chord is refused (the first "
+                   "case, a large load step). Hessians and chord steps counted in a run of the "
+                   "same sweep in the virtual machine (solve.counting.counting_kernels), over "
+                   "the mapped call's columns (a power of two: padding columns repeat the last "
+                   "case).")
     b.notes.append("The compiled sweep kernel calls one merged step-and-verdict function "
                    "(solve.batch's sc_step_verdict: the exact Hessian generated once, the "
                    "instructions table's last rows), so its C is compiled at solve.compile's "
@@ -972,15 +1010,14 @@ def run(quick=False, out=None):
                   f"{row['bound']:,.0f}", f"{row['error']:.1e}",
                   "yes" if row["bound"] >= BATCH_TARGET else "no")
         t.notes.append(
-            f"Measured: the compiled sweep (secant predictor, {entry['steps_per_case']:.2f} "
-            f"steps a case and the verdict, each counted as a call of the merged "
-            f"sc_step_verdict) ran {entry['rate'] / 1e9:.2f} G SX instructions a second on one "
-            f"core. An equilibrium costs at least its steps' increments and the verdict (each "
-            f"an exact Hessian; SX counts, the same steps a case assumed for every row); the "
-            f"ceiling is the rate over that. The steps include chord steps (the last Newton "
-            f"step's factor with a new gradient, some 6 % of an increment's instructions), "
-            f"each counted here as an increment: the rate is an upper bound, and each row's "
-            f"ceiling its share of the measured equilibria a second under the same count. Tip "
+            f"Measured: the compiled sweep (secant predictor, {entry['hessians']:.3f} exact "
+            f"Hessians a case, Newton's steps and the verdict, each a call of the merged "
+            f"sc_step_verdict, and {entry['chords']:.2f} chord steps, counted) ran "
+            f"{entry['rate'] / 1e9:.2f} G SX instructions a second on one "
+            f"core. An equilibrium costs its Newton steps' increments, the verdict and its "
+            f"chord steps (SX counts, the same counts a case assumed for every row; where a "
+            f"row's chord does not pay, n = 1, a Newton step for each chord); the ceiling is "
+            f"the rate over that. Tip "
             f"error at the sweep's last load F = (0, 1, 0.5) EI/L^2 "
             f"against reference.rod.solve_rod. {BATCH_TARGET:,}/s needs at most "
             f"{entry['rate'] / BATCH_TARGET:,.0f} instructions an equilibrium.")
@@ -1071,7 +1108,7 @@ def run(quick=False, out=None):
                       for r in first) + "."
           for _ in [0] if first),
         f"The spatial exact Hessian is {hess:,} SX instructions, "
-        f"{hess / counts[6]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
+        f"{hess / counts[7]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
         *(f"Continuum robot (three tendons) at equal accuracy ({row['error']:.1e} L "
           f"against {row['shooting']['error']:.1e} L): spatial SC {fmt_time(row['time'])}, "
           f"scipy shooting {fmt_time(row['shooting']['time'])}, ratio shooting / SC "

@@ -18,7 +18,7 @@ import sc_casadi.solve.batch as batch
 from sc_casadi import BatchSolver, Force, SpatialForce, solve_equilibrium
 from sc_casadi.reference.studies import cantilever, spatial_cantilever
 from sc_casadi.solve.compile import find_compiler
-from sc_casadi.solve.counting import CountedFunction, counted
+from sc_casadi.solve.counting import CountedFunction, counting_kernels
 from sc_casadi.solve.formulation import problem_for
 from sc_casadi.solve.newton import with_common_subexpressions
 from sc_casadi.solve.verify import EIGEN_TOL, GRADIENT_TOL
@@ -43,29 +43,16 @@ def _sweeps(chain, loads, factors, predictor, reuse, monkeypatch):
 
 def _counted_sweep(chain, loads, factors, predictor, reuse, monkeypatch):
     """``(result, calls by function name)``: a VM sweep whose increment, verdict and chord
-    are each counted (:func:`~sc_casadi.solve.counting.counted`) inside its mapaccum."""
-    counters = {}
-
-    def counting(f):
-        counter, g = counted(with_common_subexpressions(f))
-        counters.setdefault(f.name(), []).append(counter)
-        return g
-
-    monkeypatch.setattr(batch, "with_common_subexpressions", counting)
-    sc_casadi.clear_caches()  # kernels of counted functions, and none kept after
-    try:
+    are each counted (:func:`~sc_casadi.solve.counting.counting_kernels`) in its mapaccum."""
+    with counting_kernels(batch) as tally:
         result = _sweeps(chain, loads, factors, predictor, reuse, monkeypatch)
-    finally:
-        monkeypatch.setattr(batch, "with_common_subexpressions", with_common_subexpressions)
-        calls = {name: sum(c.calls for c in cs) for name, cs in counters.items()}
-        sc_casadi.clear_caches()
-    return result, calls
+    names = ("sc_newton_step", "sc_verdict", "sc_verdict_factor", "sc_chord_step")
+    return result, {name: tally.calls(name) for name in names}
 
 
 def _hessians(calls):
     """Exact Hessians: Newton steps and verdicts (each evaluates one)."""
-    return (calls.get("sc_newton_step", 0) + calls.get("sc_verdict", 0)
-            + calls.get("sc_verdict_factor", 0))
+    return calls["sc_newton_step"] + calls["sc_verdict"] + calls["sc_verdict_factor"]
 
 
 def test_the_verdicts_factor_is_a_cholesky_factor_of_the_stiffness_less_eigen_tol_d(spatial):

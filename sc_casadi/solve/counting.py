@@ -18,9 +18,13 @@ Examples
 (81.0, 2)
 """
 
+import contextlib
+
 import casadi as ca
 
-__all__ = ["CountedFunction", "counted"]
+from ..cache import clear_caches
+
+__all__ = ["CountedFunction", "counted", "counting_kernels"]
 
 
 class CountedFunction(ca.Callback):
@@ -60,3 +64,39 @@ def counted(f):
     counter = CountedFunction(f)
     ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
     return counter, ca.Function(f.name(), ins, counter.call(ins), f.name_in(), f.name_out())
+
+
+class Tally:
+    """The calls of the counted Functions a block built, by Function name (:meth:`calls`)."""
+
+    def __init__(self):
+        self.counters = {}
+
+    def calls(self, name):
+        """How often the Functions named ``name`` were evaluated so far (0: none built)."""
+        return sum(c.calls for c in self.counters.get(name, ()))
+
+
+@contextlib.contextmanager
+def counting_kernels(module):
+    """Within the block, every Function ``module`` (:mod:`~sc_casadi.solve.batch`) merges
+    for a kernel (its ``with_common_subexpressions``: the increment, the verdict, the chord
+    step) is built counted (:func:`counted`): yields a :class:`Tally`. The process's caches
+    are cleared on entry and on exit, so the kernels built inside are of counted Functions
+    and none outlives the block. (A kernel of counted Functions runs in CasADi's virtual
+    machine, each call through Python: for counting, not for timing.)"""
+    merge = module.with_common_subexpressions
+    tally = Tally()
+
+    def counting(f):
+        counter, g = counted(merge(f))
+        tally.counters.setdefault(f.name(), []).append(counter)
+        return g
+
+    clear_caches()
+    module.with_common_subexpressions = counting
+    try:
+        yield tally
+    finally:
+        module.with_common_subexpressions = merge
+        clear_caches()
