@@ -48,8 +48,9 @@ the factor. A case that fails (the kernel's checks or the verdict) hands no fact
 the next takes Newton's step first. The spatial n = 4 cantilever swept to
 F = (0, 1, 0.5) EI/L^2 in 64 cases: 2.0 exact Hessians a case before, 1.016 (Newton's
 step in the first case alone, and each verdict) after, for some 4 to 5 chord steps a case
-instead of 2 to 4, the answers within 3e-15; compiled, 2,048 cases run about twice as
-fast (``benchmarks/spatial.py``). Other formulations' sweeps are as they were.
+instead of 2 to 4 (in 2,048 cases: 2.0 or 2.7 Hessians before, 1.0005 after, 2.8 or 3.6
+chord steps), the answers within 3e-15; compiled, 2,048 cases run about twice as fast
+(``benchmarks/spatial.py``). Other formulations' sweeps are as they were.
 
 A spatial model (:class:`~sc_casadi.model.spatial.SpatialChain`, a spatial mechanism) is
 mapped the same way: its increment and answer are the single spatial solve's, and
@@ -152,7 +153,7 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=Fals
     formulation's chord step (``problem.chord``, where it pays) as the single solve's.
     With ``carry`` (a formulation with a chord), the verdict is ``problem.verdict_factor``
     (a third output, its factor of the stiffness) and the kernel takes a carried factor
-    (newton_path's ``carried``: two last inputs, ``factor`` and ``carried``)."""
+    (newton_path's ``carried``: two last inputs, ``carried_factor`` and ``carried``)."""
     frames, length = problem.motion_functions()
     answer = problem.verdict_factor if carry else problem.answer_verdict
     if shared:
