@@ -65,7 +65,7 @@ Examples
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import casadi as ca
@@ -107,13 +107,36 @@ MAX_RESUMES = 8
 # A sweep's secant predictor (_predicted) is used where the load step is at most this many
 # times the step before it.
 PREDICTOR_MAX_RATIO = 2.0
+# A long sweep runs as this many segments of its cases in parallel threads (_segmented): a
+# fixed number, so the answers do not depend on the machine's cores (the threads do:
+# min(SEGMENTS, cores)); a compiled call covers SEGMENT_CHUNK cases of each segment.
+SEGMENTS = 4
+SEGMENT_CHUNK = CHUNK // SEGMENTS + 1
+# Sweeps of fewer cases (or in CasADi's virtual machine, where SEGMENT_BACKENDS lacks it)
+# run as one segment: below it the segments' starts cost more than they save (measured).
+SEGMENT_MIN_CASES = 256
+SEGMENT_BACKENDS = ("compiled",)
+# A segment's first answer continues the one before it where it agrees with that
+# segment's own answer at the same load to this, on every coordinate, relative to
+# max(1, |q|): both answers end on a Newton step below STEP_TOL (1e-8), so each is within
+# round-off of its equilibrium (quadratic convergence; 1e-13 measured); two equilibria of
+# one load closer than this are a bifurcation within 1e-18 of its load (the branches part
+# as the root of the load's distance), which doubles do not resolve.
+CONTINUITY_TOL = 1e-9
 
 
 def _chunk(cases, compiled, kind="cold"):
-    """The columns of the mapped call of ``kind`` for ``cases`` cases (see ``CHUNK``)."""
-    if compiled and kind in ("warm", "secant"):
-        return CHUNK
-    return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
+    """The columns of the mapped call of ``kind`` for ``cases`` cases (see ``CHUNK``; a
+    segmented sweep's, each segment's columns: ``SEGMENT_CHUNK``)."""
+    top = SEGMENT_CHUNK if kind in _SEGMENTED.values() else CHUNK
+    if compiled and kind in ("warm", "secant", *_SEGMENTED.values()):
+        return top
+    return min(top, 1 << max(0, int(cases) - 1).bit_length())
+
+
+# The segmented kernel of each sweep kernel (_base: the one-case sweep function's mapaccum
+# over each segment's cases, mapped over the segments in threads).
+_SEGMENTED = {"warm": "warm_segments", "secant": "secant_segments"}
 
 
 def _kernel(problem, substeps, iterations, shift=False, shared=False):
@@ -261,27 +284,31 @@ def _threads():
 
 
 def _base(chain, loads, kind, substeps, iterations, compile, chunk):
-    """The one-case function ``kind`` (the sweep's: its mapaccum over ``chunk`` cases),
+    """The one-case function ``kind`` (the sweep's: its mapaccum over ``chunk`` cases; a
+    segmented sweep's the same over each segment's ``chunk`` cases, its own library),
     compiled where ``compile``: ``(function, compiled?)``, once per process and machine."""
+    sweeps = ("warm", "secant", *_SEGMENTED.values())
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
+        plain = kind.removesuffix("_segments")
+        tail = "_segment" if plain != kind else ""
         if kind in ("outputs", "poses"):
             f = _outputs(problem, chain, full=kind == "outputs")
-        elif kind == "warm":
+        elif plain == "warm":
             f = _kernel(problem, 1, iterations, shared=compile)
-            f = f.mapaccum(f"sc_sweep_{iterations}", chunk, [0], [0], {})
-        elif kind == "secant":
+            f = f.mapaccum(f"sc_sweep_{iterations}{tail}", chunk, [0], [0], {})
+        elif plain == "secant":
             f = _predicted(_kernel(problem, 1, iterations, shift=True, shared=compile),
                            problem.increment.nnz_in(0))
-            f = f.mapaccum(f"sc_secant_sweep_{iterations}", chunk, [0], [0], {})
+            f = f.mapaccum(f"sc_secant_sweep_{iterations}{tail}", chunk, [0], [0], {})
         else:
             f = _kernel(problem, substeps, iterations, shared=compile)
         compiled = compile_function(f) if compile else None
         return (f, False) if compiled is None else (compiled, True)
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk if kind in ("warm", "secant") else None)
+           chunk if kind in sweeps else None)
     return cached("batch.kernel", key, build)
 
 
@@ -292,19 +319,25 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
     ``(kernel, compiled?)``, the kernel a :class:`~sc_casadi.solve.newton.Kernel` (flat
     arrays in and out through CasADi's buffers: a column of a mapped input is a case, so a
     (cases, n) array's rows, C order, are its (n, cases) matrix, column-major).
-    Independent cases are mapped over threads (``MAX_THREADS``)."""
+    Independent cases are mapped over threads (``MAX_THREADS``); a segmented sweep's
+    segments likewise (``SEGMENTS`` of them in ``min(SEGMENTS, cores)`` threads: the
+    library's mapaccum of ``chunk`` cases mapped over them)."""
+    segmented = kind in _SEGMENTED.values()
+    threads = min(SEGMENTS, _threads()) if segmented else _threads()
 
     def build():
         f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk)
-        if kind not in ("warm", "secant"):
+        if segmented:
+            f = f.map(SEGMENTS, "thread", threads) if threads > 1 else f.map(SEGMENTS)
+        elif kind not in ("warm", "secant"):
             # Threads pay off on the Newton kernels; a pose read-out is too short a call.
-            threads = _threads() if kind in ("cold", "start") else 1
-            f = f.map(chunk, "thread", threads) if threads > 1 else f.map(chunk)
+            used = threads if kind in ("cold", "start") else 1
+            f = f.map(chunk, "thread", used) if used > 1 else f.map(chunk)
         # compile_after=0: compiled here or never (the Kernel's own compile is for VM calls).
         return Kernel(f, compile_after=0), compiled
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk)
+           chunk, threads)
     return cached("batch.mapped", key, build)
 
 
@@ -343,6 +376,12 @@ class BatchResult:
     status : ndarray of str, shape (cases,)
         Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
         ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
+    segments : tuple of (int, bool)
+        A sweep run as segments in parallel (``SEGMENTS`` of them, from
+        ``SEGMENT_MIN_CASES`` cases): each segment's first case and whether its own start
+        was kept (it continued the segment before, to ``CONTINUITY_TOL``) or the segment
+        was solved again from the one before (another branch, or a start that failed);
+        empty for a sweep in one segment and for independent cases.
     message : str
         Empty when every case converged to a stable equilibrium; otherwise how many did not,
         and the first of them.
@@ -363,6 +402,7 @@ class BatchResult:
     iterations: int = 0
     multipliers: np.ndarray = None
     steps: np.ndarray = None
+    segments: tuple = ()
 
     @property
     def status(self) -> np.ndarray:
@@ -547,9 +587,8 @@ class BatchSolver:
         from given guesses at full load; ``"warm"``: the sweep's mapaccum) for ``cases``
         cases, and its columns per call."""
         substeps, iterations = {"cold": (self.substeps, self.iterations),
-                                "start": (1, self.warm_iterations),
-                                "warm": (0, self.warm_iterations),
-                                "secant": (0, self.warm_iterations)}[kind]
+                                "start": (1, self.warm_iterations)}.get(
+                                    kind, (0, self.warm_iterations))  # the sweeps'
         compiled = self.backend == "compiled"
         chunk = _chunk(cases, compiled, kind)
         f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk)
@@ -563,7 +602,8 @@ class BatchSolver:
         return "secant" if self.predictor else "warm"
 
     def _run(self, kind, q0, values, parameters, scale):
-        """Evaluate the kernel ``kind`` chunk by chunk; a sweep chains each chunk onto the last.
+        """Evaluate the kernel ``kind`` chunk by chunk; a sweep chains each chunk onto the last
+        (a long one in segments, :meth:`_segmented`).
 
         ``q0`` is (nq, cases) for independent cases, (nq,) for a sweep's start;
         ``parameters`` (cases, np), ``scale`` (cases,). A case from rest walks the loads
@@ -577,30 +617,149 @@ class BatchSolver:
         by its gradient instead, as an IPOPT answer is.)
         """
         n, nq, nx = values.shape[0], self.chain.nq, self.nx
-        kernel, chunk = self._kernel(kind, n)
-        out = [np.zeros((nx, n)), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)]
-        cold, secant = kind == "cold", kind == "secant"
-        warm = np.full(chunk, 1.0 if cold else 0.0)
-        ratios = _ratios(values) if secant else None
         q0 = np.concatenate([q0, np.zeros((nx - nq,) + q0.shape[1:])])  # multipliers 0
-        start = np.concatenate([q0, q0]) if secant else q0  # a secant sweep's state: two answers
-        width = 2 * nx if secant else nx
+        self._segments_run = ()
+        if kind in _SEGMENTED:
+            ratios = _ratios(values) if kind == "secant" else np.zeros(n)
+            run = self._segmented if self._segment_count(n) > 1 else self._chained
+            states, *measures = run(kind, self._state(kind, q0), values, parameters, scale,
+                                    ratios)
+            x = states[:, :nx].T
+        else:
+            x, *measures = self._mapped(kind, q0, values, parameters, scale)
+        motion, relative, pivot, steps = measures
+        return [x[:nq], motion, relative, pivot, x[nq:], steps.astype(int)]
+
+    def _mapped(self, kind, q0, values, parameters, scale):
+        """Independent cases (``"cold"`` or ``"start"``) of :meth:`_run`: ``(x (nx, cases),
+        motion, relative, pivot, steps)``."""
+        n, nx = values.shape[0], self.nx
+        kernel, chunk = self._kernel(kind, n)
+        x, measures = np.zeros((nx, n)), np.zeros((4, n))
+        cold = kind == "cold"
+        warm = np.full(chunk, 1.0 if cold else 0.0)
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
-            init = start if kind in ("warm", "secant") else _flat(q0[:, a:b].T, chunk)
             loads = _flat(values[a:b], chunk)
-            if secant:  # each case's ratio; 0 (the plain start) on the padding
-                warm = np.zeros(chunk)
-                warm[: b - a] = ratios[a:b]
-            res = kernel(init, _flat(parameters[a:b], chunk),
+            res = kernel(_flat(q0[:, a:b].T, chunk), _flat(parameters[a:b], chunk),
                          np.zeros_like(loads) if cold else loads, loads, warm,
                          _flat(scale[a:b, None], chunk))
-            states = res[0].reshape(chunk, width)
-            out[0][:, a:b] = states[: b - a, :nx].T
-            for k, r in ((1, res[3]), (2, res[4]), (3, res[5]), (4, res[2])):
-                out[k][a:b] = r[: b - a]
-            start = states[b - a - 1]
-        return [out[0][:nq], *out[1:4], out[0][nq:], out[4].astype(int)]
+            x[:, a:b] = res[0].reshape(chunk, nx)[: b - a].T
+            for k, r in enumerate((res[3], res[4], res[5], res[2])):
+                measures[k, a:b] = r[: b - a]
+        return x, *measures
+
+    @staticmethod
+    def _state(kind, x):
+        """A sweep kernel's state at a start ``x`` (nx,): the last answer, and the one
+        before it for the secant predictor (no history: the same)."""
+        return np.concatenate([x, x]) if kind == "secant" else x
+
+    def _chained(self, kind, start, values, parameters, scale, ratios):
+        """A sweep's cases in order (``kind`` ``"warm"`` or ``"secant"``), each from the
+        kernel's state after the one before (``start`` before the first): the sweep
+        kernel's calls of ``chunk`` cases, each from the last state of the call before.
+        ``ratios`` (cases,): the secant predictor's (:func:`_ratios`). Returns ``(states
+        (cases, width), motion, relative, pivot, steps)``, ``width`` the state's."""
+        n, width = values.shape[0], start.size
+        kernel, chunk = self._kernel(kind, n)
+        states, measures = np.zeros((n, width)), np.zeros((4, n))
+        for a in range(0, n, chunk):
+            b = min(n, a + chunk)
+            warm = np.zeros(chunk)  # each case's ratio; 0 (the plain start) on the padding
+            warm[: b - a] = ratios[a:b]
+            loads = _flat(values[a:b], chunk)
+            res = kernel(start, _flat(parameters[a:b], chunk), loads, loads, warm,
+                         _flat(scale[a:b, None], chunk))
+            rows = res[0].reshape(chunk, width)
+            states[a:b] = rows[: b - a]
+            for k, r in enumerate((res[3], res[4], res[5], res[2])):
+                measures[k, a:b] = r[: b - a]
+            start = rows[b - a - 1]
+        return states, *measures
+
+    def _segment_count(self, cases):
+        """Segments of a sweep of ``cases`` cases: ``SEGMENTS`` from ``SEGMENT_MIN_CASES``
+        on (on the backends of ``SEGMENT_BACKENDS``), else one; never the cores'."""
+        long = cases >= max(SEGMENT_MIN_CASES, 4 * SEGMENTS)
+        return SEGMENTS if long and self.backend in SEGMENT_BACKENDS else 1
+
+    def _segmented(self, kind, start, values, parameters, scale, ratios):
+        r"""A long sweep as ``SEGMENTS`` segments solved at once (:meth:`_chained`'s
+        answers and measures to round-off).
+
+        Segment :math:`j` takes cases :math:`b_j \le i < b_{j+1}` and also solves
+        :math:`b_{j+1}`, the next one's first, from its own last answer: the continuation,
+        as the sweep in order solves it. Every segment after the first starts from its
+        first case solved from rest (the cold kernel: ``substeps`` load increments), its
+        secant history fresh (ratio 0 at its first two cases); all run in one call of the
+        segmented kernel (:func:`_base`) a ``SEGMENT_CHUNK`` cases of each. Then, in order,
+        segment :math:`j` is kept where its start and the continuation both passed the
+        kernel's checks and agree on every coordinate to ``CONTINUITY_TOL`` relative to
+        :math:`\max(1, |q|_\infty)` (the same equilibrium: the same branch), case
+        :math:`b_j` taking the continuation's answer and measures. Where not (a start
+        failed, or it found another branch: a snap-through, a bifurcation or a fold passed
+        between the two), segment :math:`j` is solved again in order from the state the
+        segment before ended on (:meth:`_chained`), so the result is the sequential sweep's.
+        Records ``((first case, kept?), ...)`` in ``_segments_run``."""
+        n, width, nq = values.shape[0], start.size, self.chain.nq
+        cols = -(-(n + SEGMENTS - 1) // SEGMENTS)  # each segment's cases, its overlap too
+        firsts = [j * (cols - 1) for j in range(SEGMENTS)]
+        spans = [(b, min(n, b + cols)) for b in firsts]
+        later = np.array(firsts[1:])
+        q, motion, rel, pivot, nu, _ = self._run(
+            "cold", self._rest(parameters[later], None, later.size), values[later],
+            parameters[later], scale[later])
+        started = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
+        init = np.array([start] + [self._state(kind, x) for x in np.vstack([q, nu]).T])
+        kernel, chunk = self._kernel(_SEGMENTED[kind], cols)
+        local = [ratios[a:b].copy() for a, b in spans]
+        for r in local[1:]:
+            r[:2] = 0.0  # a segment's own start: no history
+        states = [np.zeros((b - a, width)) for a, b in spans]
+        measures = [np.zeros((4, b - a)) for a, b in spans]
+        for c in range(0, cols, chunk):
+            picks = [np.arange(a + c, min(b, a + c + chunk)) for a, b in spans]
+            rows = [i if i.size else np.array([b - 1]) for i, (a, b) in zip(picks, spans)]
+            warm = np.zeros((SEGMENTS, chunk))
+            for w, i, r, (a, _) in zip(warm, picks, local, spans):
+                w[: i.size] = r[i - a]
+            loads = np.concatenate([_flat(values[i], chunk) for i in rows])
+            res = kernel(init.ravel(), np.concatenate([_flat(parameters[i], chunk)
+                                                       for i in rows]),
+                         loads, loads, warm.ravel(),
+                         np.concatenate([_flat(scale[i, None], chunk) for i in rows]))
+            out = res[0].reshape(SEGMENTS, chunk, width)
+            got = [r.reshape(SEGMENTS, chunk) for r in (res[3], res[4], res[5], res[2])]
+            for j, i in enumerate(picks):
+                if i.size:
+                    states[j][c: c + i.size] = out[j, : i.size]
+                    measures[j][:, c: c + i.size] = [g[j, : i.size] for g in got]
+                    init[j] = out[j, i.size - 1]
+        all_states, all_measures = np.zeros((n, width)), np.zeros((4, n))
+        kept = []
+        for j, (a, b) in enumerate(spans):
+            if j:
+                cont, mine = states[j - 1][-1], states[j][0]
+                ok = accepted(np.array([measures[j - 1][0, -1], measures[j][0, 0]])
+                              <= MAX_STEP_MOTION,
+                              np.array([measures[j - 1][1, -1], measures[j][1, 0]]),
+                              np.array([measures[j - 1][2, -1], measures[j][2, 0]]))
+                size = max(1.0, float(np.max(np.abs(cont[:nq]), initial=0.0)))
+                same = bool(np.all(np.abs(cont[:nq] - mine[:nq]) <= CONTINUITY_TOL * size))
+                keep = bool(started[j - 1] and ok.all() and same)
+                kept.append((a, keep))
+                if keep:
+                    states[j][0], measures[j][:, 0] = cont, measures[j - 1][:, -1]
+                else:
+                    states[j], *again = self._chained(kind, all_states[a - 1], values[a:b],
+                                                      parameters[a:b], scale[a:b], ratios[a:b])
+                    measures[j] = np.array(again)
+            own = b if j == SEGMENTS - 1 else spans[j + 1][0]
+            all_states[a:own] = states[j][: own - a]
+            all_measures[:, a:own] = measures[j][:, : own - a]
+        self._segments_run = ((0, True), *kept)
+        return all_states, *all_measures
 
     def _case_numbers(self, parameters, n):
         """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
@@ -683,9 +842,11 @@ class BatchSolver:
         q0 = self._rest(p[:1], None, 1)[:, 0] if initial is None \
             else np.asarray(initial, float).ravel()
         q, motion, grad, pivot, nu, steps = self._run(self._sweep_kind, q0, values, p, scale)
+        segments = self._segments_run
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
-        return self._finish(q, nu, grad, pivot, ok, values, p, None, sweep=True, factors=factors,
-                            initial=None if initial is None else q0, steps=steps)
+        return replace(self._finish(q, nu, grad, pivot, ok, values, p, None, sweep=True,
+                                    factors=factors, initial=None if initial is None else q0,
+                                    steps=steps), segments=segments)
 
     def _finish(self, q, nu, grad, pivot, ok, values, p, chains, *, sweep, factors=None,
                 initial=None, steps=None):

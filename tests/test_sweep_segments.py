@@ -1,0 +1,152 @@
+"""A long batch sweep runs as segments in parallel threads (solve.batch.SEGMENTS, each
+segment started from rest, kept only where its first answer continues the segment before),
+and gives what the sweep in order gives: the same answers to round-off, the same verdicts,
+the same fallback; on another branch or after a failed start, the segment is solved again
+in order. The reference is the sequential sweep (the same kernel, one segment) and, for the
+branch, the single-solve ``sweep_equilibrium``."""
+
+import os
+
+import numpy as np
+import pytest
+
+from sc_casadi import BatchSolver, Force, SpatialForce, solve_equilibrium, sweep_equilibrium
+from sc_casadi.reference.studies import cantilever, spatial_cantilever
+from sc_casadi.solve import batch
+
+CASES = 400  # above SEGMENT_MIN_CASES (asserted): four segments of 100
+
+
+def _both(solver, factors, initial=None):
+    """The sweep in one segment (SEGMENT_MIN_CASES out of reach) and segmented."""
+    assert factors.size >= batch.SEGMENT_MIN_CASES
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(batch, "SEGMENT_MIN_CASES", 10**9)
+        sequential = solver.sweep(factors, initial=initial)
+    return sequential, solver.sweep(factors, initial=initial)
+
+
+def _same_verdicts(a, b, atol=1e-12, fresh=()):
+    """The same answers (to ``atol``) and verdicts, and the same Newton steps on every case
+    but those in ``fresh`` (where the secant predictor's history started afresh)."""
+    assert np.abs(a.q - b.q).max() <= atol
+    for name in ("converged", "stable", "fallback", "status"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    same = np.ones(a.q.shape[0], bool)
+    same[list(fresh)] = False
+    assert np.array_equal(a.steps[same], b.steps[same])
+    assert sorted(a.ipopt) == sorted(b.ipopt)
+
+
+@pytest.mark.parametrize("backend", ["compiled", "vm"])
+def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backend,
+                                                                          monkeypatch):
+    monkeypatch.setattr(batch, "SEGMENT_BACKENDS", (backend,))
+    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))],
+                         compile=backend == "compiled")
+    if solver.backend != backend:
+        pytest.skip("no C compiler: the kernels run in CasADi's virtual machine")
+    sequential, segmented = _both(solver, np.linspace(0.0, 3.0, CASES))
+    assert sequential.segments == ()
+    assert segmented.segments == ((0, True), (100, True), (200, True), (300, True))
+    _same_verdicts(sequential, segmented)
+    assert segmented.converged.all() and not segmented.fallback.any()
+
+
+def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12(monkeypatch):
+    """The spatial cantilever bent in both planes (the secant predictor on: its history
+    starts fresh at each segment), in the virtual machine (the algorithm is the backend's
+    own; the compiled n = 4 sweep is benchmarks/spatial.py's)."""
+    monkeypatch.setattr(batch, "SEGMENT_BACKENDS", ("vm",))
+    monkeypatch.setattr(batch, "SEGMENT_MIN_CASES", 40)
+    solver = BatchSolver(spatial_cantilever(n=2), [SpatialForce("tip", (0.0, 1.5, 0.8))],
+                         compile=False)
+    assert solver.predictor
+    sequential, segmented = _both(solver, np.linspace(0.0, 1.0, 48))
+    assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
+    # a segment's second case starts from its first answer alone (no secant through the
+    # answer before): more Newton steps there, the same answer
+    _same_verdicts(sequential, segmented, fresh=[a + 1 for a, _ in segmented.segments[1:]])
+    assert segmented.converged.all() and not segmented.fallback.any()
+
+
+def _column(first):
+    """A cantilever column under P = 4 EI/L^2 times the load factor (its critical load
+    pi^2/4 = 2.47) with a small lateral imperfection (1 %), and a start on its
+    complementary branch at the load factor ``first`` (bent against the imperfection: the
+    mirrored load's answer)."""
+    chain = cantilever(n=5)
+    loads = [Force("tip", (-4.0, 0.04))]
+    mirrored = solve_equilibrium(chain, [Force("tip", (-4.0 * first, -0.04 * first))])
+    assert mirrored.converged and mirrored.stable and mirrored.points["tip"].y < -0.5
+    return chain, loads, mirrored.q_vector
+
+
+def test_a_sweep_on_the_other_branch_of_a_buckled_column_is_the_sequential_one_on_every_case():
+    """The sweep starts on the complementary branch (tip bent against the imperfection) and
+    stays there, as the single-solve sweep does; every later segment's start from rest is
+    on the main branch (the cold solve, shown here), so the continuity check refuses it and
+    the segment is solved again from the one before. (32 load increments from rest: in
+    the default 8, the cold solve's frames move too far in one and it fails instead.)"""
+    chain, loads, start = _column(1.25)
+    solver = BatchSolver(chain, loads, substeps=32)
+    factors = np.linspace(1.25, 0.8, CASES)
+    sequential, segmented = _both(solver, factors, initial=start)
+    firsts = [a for a, _ in segmented.segments[1:]]
+    cold = solver.solve(factors[firsts, None] * np.array([-4.0, 0.04]))
+    assert cold.converged.all() and cold.stable.all() and not cold.fallback.any()
+    assert (cold.points("tip")[:, 1] > 0.5).all()  # from rest: the main branch
+    assert segmented.segments == ((0, True), (100, False), (200, False), (300, False))
+    _same_verdicts(sequential, segmented, atol=0.0)  # solved again: the same calls
+    tip = segmented.points("tip")[:, 1]
+    assert (tip < -0.5).all()
+    every = slice(None, None, 40)
+    reference = sweep_equilibrium(chain, loads, factors[every], initial=chain.split(start))
+    ys = np.array([c.points["tip"].y for c in reference.cases])
+    assert np.abs(ys - tip[every]).max() < 1e-9
+
+
+def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep():
+    """One load increment from rest at a large tip force (substeps = 1) fails the kernel's
+    checks (shown: ``solve`` hands those cases to the single solve): every later segment
+    is solved again from the one before, and the sweep is the sequential one, fallback and
+    all."""
+    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.0, 6.0))], substeps=1)
+    factors = np.linspace(0.0, 1.0, CASES)
+    sequential, segmented = _both(solver, factors)
+    firsts = [a for a, _ in segmented.segments[1:]]
+    assert solver.solve(factors[firsts, None] * np.array([0.0, 6.0])).fallback.all()
+    assert segmented.segments == ((0, True), (100, False), (200, False), (300, False))
+    _same_verdicts(sequential, segmented, atol=0.0)
+
+
+def test_a_sweep_that_snaps_falls_back_where_the_sequential_sweep_does():
+    """Down the complementary branch of the buckled column to below its fold: the branch
+    ends, the kernel's continuation jumps (its motion check fails) and the single solve
+    takes over from the case before, as in the sequential sweep: the same cases fall back,
+    the same answers after it."""
+    chain, loads, start = _column(1.5)
+    solver = BatchSolver(chain, loads)
+    factors = np.linspace(1.5, 0.3, CASES)
+    sequential, segmented = _both(solver, factors, initial=start)
+    assert sequential.fallback.any() and sequential.converged.all()
+    _same_verdicts(sequential, segmented, atol=1e-10)
+    tip = segmented.points("tip")[:, 1]
+    fold = int(np.flatnonzero(sequential.fallback)[0])
+    assert (tip[:fold] < -0.3).all() and (tip[fold:] > 0.0).all()  # snapped to the main one
+
+
+def test_the_segment_count_does_not_change_with_the_cores(monkeypatch):
+    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))])
+    factors = np.linspace(0.0, 3.0, CASES)
+    answers = []
+    for cores in (1, 2, 8):
+        monkeypatch.setattr(os, "sched_getaffinity", lambda pid, c=cores: set(range(c)),
+                            raising=False)
+        monkeypatch.setattr(os, "cpu_count", lambda c=cores: c)
+        res = solver.sweep(factors)
+        assert len(res.segments) == batch.SEGMENTS
+        answers.append(res)
+    for res in answers[1:]:
+        assert res.segments == answers[0].segments
+        _same_verdicts(answers[0], res, atol=0.0)
