@@ -22,7 +22,12 @@ into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 ``$SC_CASADI_CACHE``, shared by every process) and evaluated through CasADi's numeric
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
 ``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
-``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``.
+``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``. A
+long compiled sweep (``SEGMENT_MIN_CASES`` cases on) runs as ``SEGMENTS`` segments in
+parallel threads, each a mapaccum over its own cases, each later one started from rest and
+kept only where its first answer continues the segment before it (the same equilibrium to
+``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
+of the sweep in order.
 Every case that fails a check is solved again by the single-solve path of
 :func:`sc_casadi.solve_equilibrium` (Newton, IPOPT behind it) and flagged in ``fallback``; a
 sweep then resumes the kernel from that answer (at most ``MAX_RESUMES`` times). So a free
@@ -834,6 +839,13 @@ class BatchSolver:
 
         ``initial`` (shape (nq,)): the start of the first case instead of rest, as
         ``sweep_equilibrium(initial=...)``.
+
+        A compiled sweep of ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
+        segments in parallel threads (their number fixed, so the answers do not depend on
+        the machine; ``min(SEGMENTS, cores)`` threads), each later one started from rest
+        and kept where it continues the one before to ``CONTINUITY_TOL``, else solved
+        again from it in order: the sweep in order's answers (to round-off) and verdicts,
+        one branch followed through (:attr:`BatchResult.segments` says which were kept).
         """
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]
