@@ -13,9 +13,8 @@ the kernels, timed apart), for
   2,048 and 8,192 cases;
 * the compiled planar SC-3 sweep of ``benchmarks/throughput.py`` (tip force (0, 1), load
   factors 0 to 5) at 10,000 cases;
-* both in CasADi's virtual machine (``compile=False``: ``SEGMENT_BACKENDS`` lacks it;
-  measured here with it in);
-* shorter compiled sweeps, for ``SEGMENT_MIN_CASES``;
+* both in CasADi's virtual machine (``compile=False``);
+* shorter sweeps, compiled and in the virtual machine, for ``SEGMENT_MIN_CASES``;
 
 each row with the process's CPU time over its wall time (how many cores it used), the
 largest difference of the two sweeps' answers, and whether every segment was kept.
@@ -101,23 +100,23 @@ def run(quick=False, out=None):
     rows.append(_row("planar SC-3 cantilever", *planar,
                      np.linspace(0.0, 5.0, 2048 if quick else 10_000), repeats))
     print("sweep_segments: virtual machine", flush=True)
-    saved = module.SEGMENT_BACKENDS
-    module.SEGMENT_BACKENDS = ("compiled", "vm")
-    try:
-        vm = [_row("spatial n = 4 cantilever", *spatial, np.linspace(0.0, 1.0, 512),
-                   max(2, repeats // 2), compile=False),
-              _row("planar SC-3 cantilever", *planar, np.linspace(0.0, 5.0, 10_000),
-                   max(2, repeats // 2), compile=False)]
-    finally:
-        module.SEGMENT_BACKENDS = saved
-    print("sweep_segments: short compiled sweeps", flush=True)
+    vm = [_row("spatial n = 4 cantilever", *spatial, np.linspace(0.0, 1.0, 512),
+               max(2, repeats // 2), compile=False),
+          _row("planar SC-3 cantilever", *planar, np.linspace(0.0, 5.0, 10_000),
+               max(2, repeats // 2), compile=False)]
+    print("sweep_segments: short sweeps", flush=True)
     saved = module.SEGMENT_MIN_CASES
     module.SEGMENT_MIN_CASES = 16
     try:
         short = [_row(label, *model, np.linspace(0.0, top, cases), repeats)
                  for label, model, top in (("spatial n = 4 cantilever", spatial, 1.0),
                                            ("planar SC-3 cantilever", planar, 5.0))
-                 for cases in (32, 128, 256, 512, 1024)]
+                 for cases in (16, 32, 64, 128, 256, 512, 1024)]
+        short += [_row(label, *model, np.linspace(0.0, top, cases), max(2, repeats // 2),
+                       compile=False)
+                  for label, model, top in (("spatial n = 4 cantilever", spatial, 1.0),
+                                            ("planar SC-3 cantilever", planar, 5.0))
+                  for cases in (16, 32, 64, 256)]
     finally:
         module.SEGMENT_MIN_CASES = saved
     study.data = {"rows": rows, "vm": vm, "short": short, "segments": module.SEGMENTS,
@@ -129,9 +128,8 @@ def run(quick=False, out=None):
                "speedup", "equilibria / s (segments)", "CPU / wall (in order, segments)",
                "max |q_segments - q_in_order|", "segments kept", "fallback", "steps a case"]
     for title, group in (("Long sweeps, compiled", rows),
-                         ("In CasADi's virtual machine (segments measured, not shipped)", vm),
-                         ("Short compiled sweeps (segmented from 16 cases for this table)",
-                          short)):
+                         ("In CasADi's virtual machine", vm),
+                         ("Short sweeps (segmented from 16 cases for this table)", short)):
         t = study.table(title, headers)
         for r in group:
             a, b = r["sequential"], r["segmented"]

@@ -107,6 +107,7 @@ SITES = {
     ("sc_casadi.solve.batch", "BatchSolver.solve", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver.sweep", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver._resumed", "accepted"): VERDICT,
+    ("sc_casadi.solve.batch", "BatchSolver._segmented", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.neutral", "neutral_margin"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.measures", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.solve.export", "equilibrium_function", "accepted"): VERDICT,

@@ -6,13 +6,17 @@ in order. The reference is the sequential sweep (the same kernel, one segment) a
 branch, the single-solve ``sweep_equilibrium``."""
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from sc_casadi import BatchSolver, Force, SpatialForce, solve_equilibrium, sweep_equilibrium
 from sc_casadi.reference.studies import cantilever, spatial_cantilever
+from sc_casadi.scenario import load_scenario
 from sc_casadi.solve import batch
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 CASES = 400  # above SEGMENT_MIN_CASES (asserted): four segments of 100
 
@@ -39,9 +43,7 @@ def _same_verdicts(a, b, atol=1e-12, fresh=()):
 
 
 @pytest.mark.parametrize("backend", ["compiled", "vm"])
-def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backend,
-                                                                          monkeypatch):
-    monkeypatch.setattr(batch, "SEGMENT_BACKENDS", (backend,))
+def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backend):
     solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))],
                          compile=backend == "compiled")
     if solver.backend != backend:
@@ -53,21 +55,33 @@ def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backe
     assert segmented.converged.all() and not segmented.fallback.any()
 
 
-def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12(monkeypatch):
+def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12():
     """The spatial cantilever bent in both planes (the secant predictor on: its history
     starts fresh at each segment), in the virtual machine (the algorithm is the backend's
-    own; the compiled n = 4 sweep is benchmarks/spatial.py's)."""
-    monkeypatch.setattr(batch, "SEGMENT_BACKENDS", ("vm",))
-    monkeypatch.setattr(batch, "SEGMENT_MIN_CASES", 40)
+    own; the compiled n = 4 sweep is benchmarks/sweep_segments.py's)."""
     solver = BatchSolver(spatial_cantilever(n=2), [SpatialForce("tip", (0.0, 1.5, 0.8))],
                          compile=False)
     assert solver.predictor
-    sequential, segmented = _both(solver, np.linspace(0.0, 1.0, 48))
+    sequential, segmented = _both(solver, np.linspace(0.0, 1.0, batch.SEGMENT_MIN_CASES))
     assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
     # a segment's second case starts from its first answer alone (no secant through the
     # answer before): more Newton steps there, the same answer
     _same_verdicts(sequential, segmented, fresh=[a + 1 for a, _ in segmented.segments[1:]])
     assert segmented.converged.all() and not segmented.fallback.any()
+
+
+def test_a_segmented_sweep_of_a_closed_loop_equals_the_sequential_sweep_multipliers_too():
+    """The shipped compliant four-bar (a weld closes the loop: the kernel's state carries
+    the closures' multipliers, a segment's start from rest closes the loop first), in the
+    virtual machine: the same coordinates and constraint forces."""
+    four_bar = load_scenario(SCENARIOS / "compliant-four-bar.yaml")
+    solver = BatchSolver(four_bar.chain, four_bar.loads, compile=False)
+    assert solver.nx > four_bar.chain.nq
+    sequential, segmented = _both(solver, np.linspace(0.0, 10.0, batch.SEGMENT_MIN_CASES))
+    assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
+    _same_verdicts(sequential, segmented)
+    scale = np.abs(sequential.multipliers).max()
+    assert np.abs(sequential.multipliers - segmented.multipliers).max() <= 1e-10 * scale
 
 
 def _column(first):
@@ -150,3 +164,10 @@ def test_the_segment_count_does_not_change_with_the_cores(monkeypatch):
     for res in answers[1:]:
         assert res.segments == answers[0].segments
         _same_verdicts(answers[0], res, atol=0.0)
+
+
+def test_a_sweep_shorter_than_segment_min_cases_runs_in_one_segment():
+    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))])
+    short = solver.sweep(np.linspace(0.0, 3.0, batch.SEGMENT_MIN_CASES - 1))
+    assert short.segments == () and short.converged.all()
+    assert len(solver.sweep(np.linspace(0.0, 3.0, batch.SEGMENT_MIN_CASES)).segments) == 4

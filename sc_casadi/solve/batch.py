@@ -23,7 +23,7 @@ into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
 ``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
 ``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``. A
-long compiled sweep (``SEGMENT_MIN_CASES`` cases on) runs as ``SEGMENTS`` segments in
+long sweep (``SEGMENT_MIN_CASES`` cases on) runs as ``SEGMENTS`` segments in
 parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
 ``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
@@ -114,13 +114,17 @@ MAX_RESUMES = 8
 PREDICTOR_MAX_RATIO = 2.0
 # A long sweep runs as this many segments of its cases in parallel threads (_segmented): a
 # fixed number, so the answers do not depend on the machine's cores (the threads do:
-# min(SEGMENTS, cores)); a compiled call covers SEGMENT_CHUNK cases of each segment.
+# min(SEGMENTS, cores)); a compiled call covers SEGMENT_CHUNK cases of each segment (a
+# 2,048-case sweep two calls of 257 for its four segments of 513 with their overlaps; a
+# call in the virtual machine the power of two of a sixteenth of a segment's cases).
 SEGMENTS = 4
-SEGMENT_CHUNK = CHUNK // SEGMENTS + 1
-# Sweeps of fewer cases (or in CasADi's virtual machine, where SEGMENT_BACKENDS lacks it)
-# run as one segment: below it the segments' starts cost more than they save (measured).
-SEGMENT_MIN_CASES = 256
-SEGMENT_BACKENDS = ("compiled",)
+SEGMENT_CHUNK = CHUNK // 8 + 1
+# Sweeps of fewer cases run as one segment (and on a backend SEGMENT_BACKENDS lacks).
+# Measured (benchmarks/sweep_segments.py, 2 cores): segments are faster from 32 cases on,
+# compiled (a compiled sweep in order pads its call to CHUNK cases) and in the virtual
+# machine; below some tens of cases the three starts from rest cost more than they save.
+SEGMENT_MIN_CASES = 64
+SEGMENT_BACKENDS = ("compiled", "vm")
 # A segment's first answer continues the one before it where it agrees with that
 # segment's own answer at the same load to this, on every coordinate, relative to
 # max(1, |q|): both answers end on a Newton step below STEP_TOL (1e-8), so each is within
@@ -132,11 +136,13 @@ CONTINUITY_TOL = 1e-9
 
 def _chunk(cases, compiled, kind="cold"):
     """The columns of the mapped call of ``kind`` for ``cases`` cases (see ``CHUNK``; a
-    segmented sweep's, each segment's columns: ``SEGMENT_CHUNK``)."""
-    top = SEGMENT_CHUNK if kind in _SEGMENTED.values() else CHUNK
-    if compiled and kind in ("warm", "secant", *_SEGMENTED.values()):
-        return top
-    return min(top, 1 << max(0, int(cases) - 1).bit_length())
+    segmented sweep's, each segment's columns, ``cases`` a segment's: ``SEGMENT_CHUNK``)."""
+    if kind in _SEGMENTED.values():
+        return SEGMENT_CHUNK if compiled else min(
+            SEGMENT_CHUNK, 1 << max(0, -(-int(cases) // 16) - 1).bit_length())
+    if compiled and kind in ("warm", "secant"):
+        return CHUNK
+    return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
 
 
 # The segmented kernel of each sweep kernel (_base: the one-case sweep function's mapaccum
@@ -840,7 +846,7 @@ class BatchSolver:
         ``initial`` (shape (nq,)): the start of the first case instead of rest, as
         ``sweep_equilibrium(initial=...)``.
 
-        A compiled sweep of ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
+        A sweep of ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
         segments in parallel threads (their number fixed, so the answers do not depend on
         the machine; ``min(SEGMENTS, cores)`` threads), each later one started from rest
         and kept where it continues the one before to ``CONTINUITY_TOL``, else solved
