@@ -1,10 +1,10 @@
 """A long batch sweep in segments on every core, against the same sweep in order.
 
-``BatchSolver.sweep`` from ``solve.batch.SEGMENT_MIN_CASES`` cases on runs as
+``BatchSolver.sweep`` from ``solve.batch.SEGMENT_MIN_CASES`` cases (by backend) runs as
 ``solve.batch.SEGMENTS`` segments in ``min(SEGMENTS, cores)`` threads, each later segment
 started from rest by the cold kernel and kept where its first answer continues the segment
 before (``CONTINUITY_TOL``); the sweep in order is the same solver with
-``SEGMENT_MIN_CASES`` out of reach. Measured in one run, the two taking turns sweep by
+``SEGMENT_MIN_CASES`` empty. Measured in one run, the two taking turns sweep by
 sweep (medians of the repeats; the first sweep of each, which builds and loads or compiles
 the kernels, timed apart), for
 
@@ -37,7 +37,7 @@ def _sweeps(batch, factors, sequential):
 
     saved = module.SEGMENT_MIN_CASES
     if sequential:
-        module.SEGMENT_MIN_CASES = 10**12
+        module.SEGMENT_MIN_CASES = {}
     try:
         start, cpu = time.perf_counter(), os.times()
         res = batch.sweep(factors)
@@ -106,7 +106,7 @@ def run(quick=False, out=None):
                max(2, repeats // 2), compile=False)]
     print("sweep_segments: short sweeps", flush=True)
     saved = module.SEGMENT_MIN_CASES
-    module.SEGMENT_MIN_CASES = 16
+    module.SEGMENT_MIN_CASES = {"compiled": 16, "vm": 16}
     try:
         short = [_row(label, *model, np.linspace(0.0, top, cases), repeats)
                  for label, model, top in (("spatial n = 4 cantilever", spatial, 1.0),
@@ -116,7 +116,7 @@ def run(quick=False, out=None):
                        compile=False)
                   for label, model, top in (("spatial n = 4 cantilever", spatial, 1.0),
                                             ("planar SC-3 cantilever", planar, 5.0))
-                  for cases in (16, 32, 64, 256)]
+                  for cases in (16, 64, 256, 512, 1024)]
     finally:
         module.SEGMENT_MIN_CASES = saved
     study.data = {"rows": rows, "vm": vm, "short": short, "segments": module.SEGMENTS,

@@ -22,12 +22,19 @@ CASES = 400  # above SEGMENT_MIN_CASES (asserted): four segments of 100
 
 
 def _both(solver, factors, initial=None):
-    """The sweep in one segment (SEGMENT_MIN_CASES out of reach) and segmented."""
-    assert factors.size >= batch.SEGMENT_MIN_CASES
+    """The sweep in one segment (no backend in SEGMENT_MIN_CASES) and segmented."""
+    assert factors.size >= batch.SEGMENT_MIN_CASES[solver.backend]
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(batch, "SEGMENT_MIN_CASES", 10**9)
+        mp.setattr(batch, "SEGMENT_MIN_CASES", {})
         sequential = solver.sweep(factors, initial=initial)
     return sequential, solver.sweep(factors, initial=initial)
+
+
+@pytest.fixture
+def short_vm_sweeps(monkeypatch):
+    """Segments in the virtual machine from 64 cases (shipped: from 512, where they pay),
+    so that its tests stay short: the algorithm is the same on either backend."""
+    monkeypatch.setitem(batch.SEGMENT_MIN_CASES, "vm", 64)
 
 
 def _same_verdicts(a, b, atol=1e-12, fresh=()):
@@ -43,7 +50,8 @@ def _same_verdicts(a, b, atol=1e-12, fresh=()):
 
 
 @pytest.mark.parametrize("backend", ["compiled", "vm"])
-def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backend):
+def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backend,
+                                                                          short_vm_sweeps):
     solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))],
                          compile=backend == "compiled")
     if solver.backend != backend:
@@ -55,14 +63,14 @@ def test_a_segmented_planar_sweep_equals_the_sequential_sweep_within_1e_12(backe
     assert segmented.converged.all() and not segmented.fallback.any()
 
 
-def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12():
+def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12(short_vm_sweeps):
     """The spatial cantilever bent in both planes (the secant predictor on: its history
     starts fresh at each segment), in the virtual machine (the algorithm is the backend's
     own; the compiled n = 4 sweep is benchmarks/sweep_segments.py's)."""
     solver = BatchSolver(spatial_cantilever(n=2), [SpatialForce("tip", (0.0, 1.5, 0.8))],
                          compile=False)
     assert solver.predictor
-    sequential, segmented = _both(solver, np.linspace(0.0, 1.0, batch.SEGMENT_MIN_CASES))
+    sequential, segmented = _both(solver, np.linspace(0.0, 1.0, 64))
     assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
     # a segment's second case starts from its first answer alone (no secant through the
     # answer before): more Newton steps there, the same answer
@@ -70,14 +78,15 @@ def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12():
     assert segmented.converged.all() and not segmented.fallback.any()
 
 
-def test_a_segmented_sweep_of_a_closed_loop_equals_the_sequential_sweep_multipliers_too():
+def test_a_segmented_sweep_of_a_closed_loop_equals_the_sequential_sweep_multipliers_too(
+        short_vm_sweeps):
     """The shipped compliant four-bar (a weld closes the loop: the kernel's state carries
     the closures' multipliers, a segment's start from rest closes the loop first), in the
     virtual machine: the same coordinates and constraint forces."""
     four_bar = load_scenario(SCENARIOS / "compliant-four-bar.yaml")
     solver = BatchSolver(four_bar.chain, four_bar.loads, compile=False)
     assert solver.nx > four_bar.chain.nq
-    sequential, segmented = _both(solver, np.linspace(0.0, 10.0, batch.SEGMENT_MIN_CASES))
+    sequential, segmented = _both(solver, np.linspace(0.0, 10.0, 64))
     assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
     _same_verdicts(sequential, segmented)
     scale = np.abs(sequential.multipliers).max()
@@ -168,6 +177,7 @@ def test_the_segment_count_does_not_change_with_the_cores(monkeypatch):
 
 def test_a_sweep_shorter_than_segment_min_cases_runs_in_one_segment():
     solver = BatchSolver(cantilever(n=3), [Force("tip", (0.3, 1.0))])
-    short = solver.sweep(np.linspace(0.0, 3.0, batch.SEGMENT_MIN_CASES - 1))
+    least = batch.SEGMENT_MIN_CASES[solver.backend]
+    short = solver.sweep(np.linspace(0.0, 3.0, least - 1))
     assert short.segments == () and short.converged.all()
-    assert len(solver.sweep(np.linspace(0.0, 3.0, batch.SEGMENT_MIN_CASES)).segments) == 4
+    assert len(solver.sweep(np.linspace(0.0, 3.0, least)).segments) == batch.SEGMENTS

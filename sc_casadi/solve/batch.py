@@ -23,8 +23,8 @@ into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
 ``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
 ``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``. A
-long sweep (``SEGMENT_MIN_CASES`` cases on) runs as ``SEGMENTS`` segments in
-parallel threads, each a mapaccum over its own cases, each later one started from rest and
+long sweep (from its backend's ``SEGMENT_MIN_CASES`` cases) runs as ``SEGMENTS`` segments
+in parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
 ``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
 of the sweep in order.
@@ -119,12 +119,12 @@ PREDICTOR_MAX_RATIO = 2.0
 # call in the virtual machine the power of two of a sixteenth of a segment's cases).
 SEGMENTS = 4
 SEGMENT_CHUNK = CHUNK // 8 + 1
-# Sweeps of fewer cases run as one segment (and on a backend SEGMENT_BACKENDS lacks).
-# Measured (benchmarks/sweep_segments.py, 2 cores): segments are faster from 32 cases on,
-# compiled (a compiled sweep in order pads its call to CHUNK cases) and in the virtual
-# machine; below some tens of cases the three starts from rest cost more than they save.
-SEGMENT_MIN_CASES = 64
-SEGMENT_BACKENDS = ("compiled", "vm")
+# Sweeps of fewer cases than SEGMENT_MIN_CASES[backend] run as one segment (all of them on
+# a backend it lacks). Measured (benchmarks/sweep_segments.py, 2 cores): compiled, segments
+# are faster from 16 cases on (the sweep in order pads its call to CHUNK cases); in the
+# virtual machine, where the sweep in order pads to a power of two only, the three starts
+# from rest and the threads cost more than they save below some hundreds of cases.
+SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 # A segment's first answer continues the one before it where it agrees with that
 # segment's own answer at the same load to this, on every coordinate, relative to
 # max(1, |q|): both answers end on a Newton step below STEP_TOL (1e-8), so each is within
@@ -139,7 +139,7 @@ def _chunk(cases, compiled, kind="cold"):
     segmented sweep's, each segment's columns, ``cases`` a segment's: ``SEGMENT_CHUNK``)."""
     if kind in _SEGMENTED.values():
         return SEGMENT_CHUNK if compiled else min(
-            SEGMENT_CHUNK, 1 << max(0, -(-int(cases) // 16) - 1).bit_length())
+            SEGMENT_CHUNK, 1 << (max(32, -(-int(cases) // 16)) - 1).bit_length())
     if compiled and kind in ("warm", "secant"):
         return CHUNK
     return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
@@ -388,7 +388,7 @@ class BatchResult:
         Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
         ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
     segments : tuple of (int, bool)
-        A sweep run as segments in parallel (``SEGMENTS`` of them, from
+        A sweep run as segments in parallel (``SEGMENTS`` of them, from the backend's
         ``SEGMENT_MIN_CASES`` cases): each segment's first case and whether its own start
         was kept (it continued the segment before, to ``CONTINUITY_TOL``) or the segment
         was solved again from the one before (another branch, or a start that failed);
@@ -690,10 +690,10 @@ class BatchSolver:
         return states, *measures
 
     def _segment_count(self, cases):
-        """Segments of a sweep of ``cases`` cases: ``SEGMENTS`` from ``SEGMENT_MIN_CASES``
-        on (on the backends of ``SEGMENT_BACKENDS``), else one; never the cores'."""
-        long = cases >= max(SEGMENT_MIN_CASES, 4 * SEGMENTS)
-        return SEGMENTS if long and self.backend in SEGMENT_BACKENDS else 1
+        """Segments of a sweep of ``cases`` cases: ``SEGMENTS`` from the backend's
+        ``SEGMENT_MIN_CASES`` on, else one; never the cores'."""
+        least = SEGMENT_MIN_CASES.get(self.backend)
+        return SEGMENTS if least is not None and cases >= max(least, 4 * SEGMENTS) else 1
 
     def _segmented(self, kind, start, values, parameters, scale, ratios):
         r"""A long sweep as ``SEGMENTS`` segments solved at once (:meth:`_chained`'s
@@ -846,7 +846,7 @@ class BatchSolver:
         ``initial`` (shape (nq,)): the start of the first case instead of rest, as
         ``sweep_equilibrium(initial=...)``.
 
-        A sweep of ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
+        A sweep of its backend's ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
         segments in parallel threads (their number fixed, so the answers do not depend on
         the machine; ``min(SEGMENTS, cores)`` threads), each later one started from rest
         and kept where it continues the one before to ``CONTINUITY_TOL``, else solved
