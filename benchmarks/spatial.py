@@ -959,7 +959,9 @@ def run(quick=False, out=None):
                    "LARGE_FLAGS (-O1) where the two apart were above HUGE_SOURCE and compiled "
                    "at -O0; the disk cache keeps it, so the first sweep of a later run "
                    f"only loads it. A compiled sweep is one library of {CHUNK:,} cases (solve."
-                   "batch.CHUNK) and runs them all, so it is timed on that many.")
+                   "batch.CHUNK) and runs them all, so it is timed on that many; from "
+                   "solve.batch.SEGMENT_MIN_CASES cases it runs as SEGMENTS segments in "
+                   "parallel threads (benchmarks/sweep_segments.py measures the two).")
     batch = max(batch, key=lambda row: row["eq_per_s"])
     for entry in bound:
         t = study.table("The batch sweep's ceiling: instructions an equilibrium costs x "
