@@ -33,7 +33,8 @@ def _both(solver, factors, initial=None):
 @pytest.fixture
 def short_vm_sweeps(monkeypatch):
     """Segments in the virtual machine from 64 cases (shipped: from 512, where they pay),
-    so that its tests stay short: the algorithm is the same on either backend."""
+    so that its tests stay short and compile nothing: the algorithm is the same on either
+    backend (the compiled one: the planar test's and benchmarks/sweep_segments.py's)."""
     monkeypatch.setitem(batch.SEGMENT_MIN_CASES, "vm", 64)
 
 
@@ -105,14 +106,15 @@ def _column(first):
     return chain, loads, mirrored.q_vector
 
 
-def test_a_sweep_on_the_other_branch_of_a_buckled_column_is_the_sequential_one_on_every_case():
+def test_a_sweep_on_the_other_branch_of_a_buckled_column_is_the_sequential_one_on_every_case(
+        short_vm_sweeps):
     """The sweep starts on the complementary branch (tip bent against the imperfection) and
     stays there, as the single-solve sweep does; every later segment's start from rest is
     on the main branch (the cold solve, shown here), so the continuity check refuses it and
     the segment is solved again from the one before. (32 load increments from rest: in
     the default 8, the cold solve's frames move too far in one and it fails instead.)"""
     chain, loads, start = _column(1.25)
-    solver = BatchSolver(chain, loads, substeps=32)
+    solver = BatchSolver(chain, loads, substeps=32, compile=False)
     factors = np.linspace(1.25, 0.8, CASES)
     sequential, segmented = _both(solver, factors, initial=start)
     firsts = [a for a, _ in segmented.segments[1:]]
@@ -129,12 +131,13 @@ def test_a_sweep_on_the_other_branch_of_a_buckled_column_is_the_sequential_one_o
     assert np.abs(ys - tip[every]).max() < 1e-9
 
 
-def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep():
+def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep(short_vm_sweeps):
     """One load increment from rest at a large tip force (substeps = 1) fails the kernel's
     checks (shown: ``solve`` hands those cases to the single solve): every later segment
     is solved again from the one before, and the sweep is the sequential one, fallback and
     all."""
-    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.0, 6.0))], substeps=1)
+    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.0, 6.0))], substeps=1,
+                         compile=False)
     factors = np.linspace(0.0, 1.0, CASES)
     sequential, segmented = _both(solver, factors)
     firsts = [a for a, _ in segmented.segments[1:]]
@@ -143,13 +146,13 @@ def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep():
     _same_verdicts(sequential, segmented, atol=0.0)
 
 
-def test_a_sweep_that_snaps_falls_back_where_the_sequential_sweep_does():
+def test_a_sweep_that_snaps_falls_back_where_the_sequential_sweep_does(short_vm_sweeps):
     """Down the complementary branch of the buckled column to below its fold: the branch
     ends, the kernel's continuation jumps (its motion check fails) and the single solve
     takes over from the case before, as in the sequential sweep: the same cases fall back,
     the same answers after it."""
     chain, loads, start = _column(1.5)
-    solver = BatchSolver(chain, loads)
+    solver = BatchSolver(chain, loads, compile=False)
     factors = np.linspace(1.5, 0.3, CASES)
     sequential, segmented = _both(solver, factors, initial=start)
     assert sequential.fallback.any() and sequential.converged.all()
