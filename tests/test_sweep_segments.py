@@ -11,7 +11,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sc_casadi import BatchSolver, Force, SpatialForce, solve_equilibrium, sweep_equilibrium
+from sc_casadi import (
+    BatchSolver,
+    Chain,
+    Flexure,
+    Force,
+    Link,
+    Pin,
+    Point,
+    SpatialForce,
+    solve_equilibrium,
+    sweep_equilibrium,
+)
 from sc_casadi.reference.studies import cantilever, spatial_cantilever
 from sc_casadi.scenario import load_scenario
 from sc_casadi.solve import batch
@@ -184,3 +195,21 @@ def test_a_sweep_shorter_than_segment_min_cases_runs_in_one_segment():
     short = solver.sweep(np.linspace(0.0, 3.0, least - 1))
     assert short.segments == () and short.converged.all()
     assert len(solver.sweep(np.linspace(0.0, 3.0, least)).segments) == batch.SEGMENTS
+
+
+@pytest.mark.parametrize("force", [(1.0, 0.3), (-0.5, 0.3), (-1.0, 0.05)],
+                         ids=["pulled", "pushed", "pushed-straight"])
+def test_a_free_pin_sweep_in_segments_is_the_sequential_one_fallback_and_all(force,
+                                                                             short_vm_sweeps):
+    """A flexure, a free pin and a link (singular at rest; pushed, the link swings past the
+    motion check and the single solve answers that case): pulled, every segment is kept;
+    pushed, every later start from rest swings too and fails, so each segment is solved
+    again in order; either way the sequential sweep's answers, fallback and single solves."""
+    chain = Chain([Flexure("f", length=1.0, EI=1.0), Pin("p"), Link("l", length=1.0)],
+                  points={"tip": Point("l")})
+    solver = BatchSolver(chain, [Force("tip", force)], compile=False)
+    sequential, segmented = _both(solver, np.linspace(0.0, 2.0, 200))
+    kept = [k for _, k in segmented.segments]
+    assert kept == [True] * 4 if force[0] > 0 else kept == [True, False, False, False]
+    assert sequential.fallback.any() == (force[0] < 0)
+    _same_verdicts(sequential, segmented)
