@@ -128,7 +128,9 @@ SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 # A segment's first answer continues the one before it where it agrees with that
 # segment's own answer at the same load to this, on every coordinate, relative to
 # max(1, |q|): both answers end on a Newton step below STEP_TOL (1e-8), so each is within
-# round-off of its equilibrium (quadratic convergence; 1e-13 measured); two equilibria of
+# round-off of its equilibrium (quadratic convergence; the segments' answers and the sweep
+# in order's differ by 5e-15 at most in tests/test_sweep_segments.py and
+# benchmarks/sweep_segments.py); two equilibria of
 # one load closer than this are a bifurcation within 1e-18 of its load (the branches part
 # as the root of the load's distance), which doubles do not resolve.
 CONTINUITY_TOL = 1e-9
@@ -703,8 +705,9 @@ class BatchSolver:
         :math:`b_{j+1}`, the next one's first, from its own last answer: the continuation,
         as the sweep in order solves it. Every segment after the first starts from its
         first case solved from rest (the cold kernel: ``substeps`` load increments), its
-        secant history fresh (ratio 0 at its first two cases); all run in one call of the
-        segmented kernel (:func:`_base`) a ``SEGMENT_CHUNK`` cases of each. Then, in order,
+        secant history fresh (ratio 0 at its first two cases); all run together, in calls
+        of the segmented kernel (:func:`_base`) of ``SEGMENT_CHUNK`` cases of every segment
+        each, the segments in threads. Then, in order,
         segment :math:`j` is kept where its start and the continuation both passed the
         kernel's checks and agree on every coordinate to ``CONTINUITY_TOL`` relative to
         :math:`\max(1, |q|_\infty)` (the same equilibrium: the same branch), case
