@@ -854,7 +854,7 @@ class BatchSolver:
         the machine; ``min(SEGMENTS, cores)`` threads), each later one started from rest
         and kept where it continues the one before to ``CONTINUITY_TOL``, else solved
         again from it in order: the sweep in order's answers (to round-off) and verdicts,
-        one branch followed through (:attr:`BatchResult.segments` says which were kept).
+        one branch followed through (``BatchResult.segments`` says which were kept).
         """
         factors = np.asarray(load_factors, dtype=float).ravel()
         values = factors[:, None] * load_values(self.loads)[None, :]
