@@ -109,6 +109,7 @@ from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
 from .newton import (
     COMPILE_MAX_INSTRUCTIONS,
+    HEAVY_STEP_INSTRUCTIONS,
     MAX_STEP_MOTION,
     Kernel,
     called,
@@ -162,13 +163,17 @@ SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 CONTINUITY_TOL = 1e-9
 
 
-def _chunk(cases, compiled, kind="cold"):
+def _chunk(cases, compiled, kind="cold", looped=False):
     """The columns of the mapped call of ``kind`` for ``cases`` cases (see ``CHUNK``; a
-    segmented sweep's, each segment's columns, ``cases`` a segment's: ``SEGMENT_CHUNK``)."""
+    segmented sweep's, each segment's columns, ``cases`` a segment's: ``SEGMENT_CHUNK``).
+    A ``looped`` sweep (a heavy case: its compiled library is the one case, the mapaccum
+    over it CasADi's, :func:`_kernels`) is cut as in the virtual machine: its padding costs
+    what its cases cost."""
+    whole = compiled and not looped  # a sweep's mapaccum compiled into its library
     if kind in _SEGMENTED.values():
-        return SEGMENT_CHUNK if compiled else min(
+        return SEGMENT_CHUNK if whole else min(
             SEGMENT_CHUNK, 1 << (max(32, -(-int(cases) // 16)) - 1).bit_length())
-    if compiled and kind in ("warm", "secant"):
+    if whole and kind in ("warm", "secant"):
         return CHUNK
     return min(CHUNK, 1 << max(0, int(cases) - 1).bit_length())
 
@@ -360,11 +365,13 @@ def _threads():
     return max(1, min(MAX_THREADS, cores))
 
 
-def _base(chain, loads, kind, substeps, iterations, compile, chunk):
+def _base(chain, loads, kind, substeps, iterations, compile, chunk, looped=False):
     """The one-case function ``kind`` (the sweep's: its mapaccum over ``chunk`` cases; a
-    segmented sweep's the same over each segment's ``chunk`` cases, its own library),
+    segmented sweep's the same over each segment's ``chunk`` cases, its own library; a
+    ``looped`` sweep's the one case alone, for every ``chunk``: :func:`_kernels` loops it),
     compiled where ``compile``: ``(function, compiled?)``, once per process and machine."""
     sweeps = ("warm", "secant", *_SEGMENTED.values())
+    looped = looped and kind in sweeps
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
@@ -378,22 +385,25 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk):
             f = _kernel(problem, 1, iterations, shared=compile, carry=carry)
             if carry:
                 f = _predicted(f, problem.increment.nnz_in(0), secant=False, carry=True)
-            f = f.mapaccum(f"sc_sweep_{iterations}{tail}", chunk, [0], [0], {})
+            if not looped:
+                f = f.mapaccum(f"sc_sweep_{iterations}{tail}", chunk, [0], [0], {})
         elif plain == "secant":
             f = _predicted(_kernel(problem, 1, iterations, shift=True, shared=compile,
                                    carry=carry), problem.increment.nnz_in(0), carry=carry)
-            f = f.mapaccum(f"sc_secant_sweep_{iterations}{tail}", chunk, [0], [0], {})
+            if not looped:
+                f = f.mapaccum(f"sc_secant_sweep_{iterations}{tail}", chunk, [0], [0], {})
         else:
             f = _kernel(problem, substeps, iterations, shared=compile)
         compiled = compile_function(f) if compile else None
         return (f, False) if compiled is None else (compiled, True)
 
-    key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk if kind in sweeps else None, REUSE_FACTOR)
+    key = (chain.structure(), load_structure(loads), kind.removesuffix("_segments")
+           if looped else kind, substeps, iterations, bool(compile),
+           chunk if kind in sweeps and not looped else None, REUSE_FACTOR, looped)
     return cached("batch.kernel", key, build)
 
 
-def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
+def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, looped=False):
     """The mapped function ``kind`` (``"cold"``, ``"start"``, ``"warm"``, ``"outputs"`` or
     ``"poses"``) of this structure for ``chunk`` cases a call, built and compiled once per
     process (:mod:`sc_casadi.cache`) and once per machine (:mod:`sc_casadi.solve.compile`):
@@ -402,12 +412,18 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
     (cases, n) array's rows, C order, are its (n, cases) matrix, column-major).
     Independent cases are mapped over threads (``MAX_THREADS``); a segmented sweep's
     segments likewise (``SEGMENTS`` of them in ``min(SEGMENTS, cores)`` threads: the
-    library's mapaccum of ``chunk`` cases mapped over them)."""
+    library's mapaccum of ``chunk`` cases mapped over them). A ``looped`` sweep (a case
+    above ``HEAVY_STEP_INSTRUCTIONS``, a spatial flexure's exact Hessian) is CasADi's
+    mapaccum of ``chunk`` calls of the one case's library: a sweep of 50 cases costs 50
+    cases, not ``CHUNK`` (the call of a library is some microseconds, the case 0.1 ms)."""
     segmented = kind in _SEGMENTED.values()
     threads = min(SEGMENTS, _threads()) if segmented else _threads()
+    looped = looped and (segmented or kind in ("warm", "secant"))
 
     def build():
-        f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk)
+        f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk, looped)
+        if looped:
+            f = f.mapaccum(f"{f.name()}_{chunk}", chunk, [0], [0], {})
         if segmented:
             f = f.map(SEGMENTS, "thread", threads) if threads > 1 else f.map(SEGMENTS)
         elif kind not in ("warm", "secant"):
@@ -418,7 +434,7 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK):
         return Kernel(f, compile_after=0), compiled
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk, threads, REUSE_FACTOR)
+           chunk, threads, REUSE_FACTOR, looped)
     return cached("batch.mapped", key, build)
 
 
@@ -643,6 +659,10 @@ class BatchSolver:
         # The kernel's state: the coordinates, then the closures' multipliers (the KKT
         # step's x = (q, nu)); a case starts them at zero, as a single solve from rest.
         self.nx = self.problem.increment.nnz_in(0) if chain.nq else chain.nq
+        # A heavy case (a spatial flexure's exact Hessian): a short compiled sweep loops the
+        # one case's library (_kernels' looped) instead of padding CHUNK cases (_kernel).
+        self.looped = bool(chain.nq) and \
+            self.problem.increment.n_instructions() > HEAVY_STEP_INSTRUCTIONS
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
         self.nl = load_values(self.loads).size
@@ -672,8 +692,14 @@ class BatchSolver:
                                 "start": (1, self.warm_iterations)}.get(
                                     kind, (0, self.warm_iterations))  # the sweeps'
         compiled = self.backend == "compiled"
-        chunk = _chunk(cases, compiled, kind)
-        f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk)
+        whole = _chunk(cases, compiled, kind)
+        # a heavy sweep loops its one case's library where the whole library's calls would
+        # pad the cases to more than twice their number (a short sweep: its padding would
+        # cost more than the loop's calls; measured, benchmarks/spatial.py)
+        looped = self.looped and compiled and -(-cases // whole) * whole > 2 * cases
+        chunk = _chunk(cases, compiled, kind, looped)
+        f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk,
+                            looped)
         if compiled and not built:
             self.backend, self.note = "vm", _FAILED
         return f, chunk
