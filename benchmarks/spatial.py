@@ -56,6 +56,7 @@ the date of the run that measured them stated, instead of measuring them again;
 """
 
 import json
+import os
 import statistics
 import subprocess
 import tempfile
@@ -394,8 +395,14 @@ def _counted_per_case(chain, loads, factors, predictor):
     from sc_casadi import BatchSolver
     from sc_casadi.solve.counting import counting_kernels
 
+    # in order, one segment (a segmented sweep adds its SEGMENTS - 1 starts from rest and
+    # their overlaps: some 0.03 Hessians a case at 2,048 cases)
     with counting_kernels(batch_module) as tally:
-        BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
+        least, batch_module.SEGMENT_MIN_CASES = batch_module.SEGMENT_MIN_CASES, {}
+        try:
+            BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
+        finally:
+            batch_module.SEGMENT_MIN_CASES = least
     chunk = batch_module._chunk(factors.size, False, "secant")
     columns = -(-factors.size // chunk) * chunk
     hessians = sum(tally.calls(name) for name in ("sc_newton_step", "sc_verdict",
@@ -871,14 +878,20 @@ def _options_or_last_run():
     return last["data"]["options"], last["data"].get("options_run") or last["machine"]["date"]
 
 
-def _load_average():
-    import os
+def _cores():
+    """The cores this process may use (the batch path's threads: solve.batch's own count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on every platform
+        return os.cpu_count() or 1
 
+
+def _load_average():
     return [round(x, 2) for x in os.getloadavg()]
 
 
 def run(quick=False, out=None):
-    from sc_casadi.solve.batch import CHUNK  # the cases of one compiled sweep call
+    from sc_casadi.solve.batch import CHUNK, SEGMENTS  # the cases of one compiled sweep
     from sc_casadi.solve.newton import COMPILE_AFTER
 
     study = Study("spatial", "Spatial model: verified solve, batch sweep, instructions, "
@@ -996,10 +1009,14 @@ def run(quick=False, out=None):
                    "instructions table's last rows), so its C is compiled at solve.compile's "
                    "LARGE_FLAGS (-O1) where the two apart were above HUGE_SOURCE and compiled "
                    "at -O0; the disk cache keeps it, so the first sweep of a later run "
-                   f"only loads it. A compiled sweep is one library of {CHUNK:,} cases (solve."
-                   "batch.CHUNK) and runs them all, so it is timed on that many; from "
-                   "solve.batch.SEGMENT_MIN_CASES cases it runs as SEGMENTS segments in "
-                   "parallel threads (benchmarks/sweep_segments.py measures the two).")
+                   f"only loads it. The {CHUNK:,}-case compiled sweep runs as "
+                   f"solve.batch.SEGMENTS = {SEGMENTS} segments in min(SEGMENTS, cores) "
+                   f"threads ({min(SEGMENTS, _cores())} here), each later segment started "
+                   "from rest and kept where it continues the one before "
+                   "(benchmarks/sweep_segments.py measures segments against the sweep in "
+                   "order); a short compiled sweep of this heavy structure loops its one "
+                   "case's library instead of padding its cases to the whole library's "
+                   "(solve.batch's looped kernels).")
     batch = max(batch, key=lambda row: row["eq_per_s"])
     for entry in bound:
         t = study.table("The batch sweep's ceiling: instructions an equilibrium costs x "
@@ -1015,8 +1032,9 @@ def run(quick=False, out=None):
             f"Measured: the compiled sweep (secant predictor, {entry['hessians']:.3f} exact "
             f"Hessians a case, Newton's steps and the verdict, each a call of the merged "
             f"sc_step_verdict, and {entry['chords']:.2f} chord steps, counted) ran "
-            f"{entry['rate'] / 1e9:.2f} G SX instructions a second on one "
-            f"core. An equilibrium costs its Newton steps' increments, the verdict and its "
+            f"{entry['rate'] / 1e9:.2f} G SX instructions a second on this machine's "
+            f"{_cores()} cores (its segments in threads). An equilibrium costs its "
+            f"Newton steps' increments, the verdict and its "
             f"chord steps (SX counts, the same counts a case assumed for every row; where a "
             f"row's chord does not pay, n = 1, a Newton step for each chord); the ceiling is "
             f"the rate over that. Tip "

@@ -22,7 +22,9 @@ into a disk cache (:mod:`sc_casadi.solve.compile`: the user cache folder or
 ``$SC_CASADI_CACHE``, shared by every process) and evaluated through CasADi's numeric
 buffers with ``map`` (independent cases, over threads on the cores this process may use) or
 ``mapaccum`` (sweeps, each case warm-started from the last: compiled as one library of
-``CHUNK`` cases), a call covering the next power of two of the cases up to ``CHUNK``. A
+``CHUNK`` cases; a short sweep of a heavy structure, whose padding to ``CHUNK`` would cost
+more than its cases, CasADi's mapaccum over the one case's library instead), a call
+covering the next power of two of the cases up to ``CHUNK``. A
 long sweep (from its backend's ``SEGMENT_MIN_CASES`` cases) runs as ``SEGMENTS`` segments
 in parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
