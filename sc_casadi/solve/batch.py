@@ -697,7 +697,8 @@ class BatchSolver:
         whole = _chunk(cases, compiled, kind)
         # a heavy sweep loops its one case's library where the whole library's calls would
         # pad the cases to more than twice their number (a short sweep: its padding would
-        # cost more than the loop's calls; measured, benchmarks/spatial.py)
+        # cost more than the loop's calls: the spatial n = 4 cantilever's 16 and 50 cases in
+        # 5.4 and 9.5 ms, padded 354 and 243 ms; its 2,048 cases the whole library's, equal)
         looped = self.looped and compiled and -(-cases // whole) * whole > 2 * cases
         chunk = _chunk(cases, compiled, kind, looped)
         f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk,
