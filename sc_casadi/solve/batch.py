@@ -126,7 +126,8 @@ from .verify import accepted, neutral_margin
 __all__ = ["BatchSolver", "BatchResult"]
 
 # Cases per mapped call: the next power of two up to CHUNK (a call costs its columns); a
-# compiled sweep is one library of CHUNK cases (its mapaccum is compiled, not mapped after).
+# compiled sweep is one library of CHUNK cases (its mapaccum is compiled, not mapped after),
+# or of SEGMENT_CHUNK cases a segment, or a short heavy sweep's loop of its one case.
 CHUNK = 2048
 # Independent Newton solves are spread over this many threads at most (CasADi's "thread"
 # map); a sweep, each case from the last, runs in one.
