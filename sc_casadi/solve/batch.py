@@ -184,6 +184,15 @@ def _chunk(cases, compiled, kind="cold", looped=False):
 # The segmented kernel of each sweep kernel (_base: the one-case sweep function's mapaccum
 # over each segment's cases, mapped over the segments in threads).
 _SEGMENTED = {"warm": "warm_segments", "secant": "secant_segments"}
+# Every sweep kernel: each case from the state the one before left.
+_SWEEPS = (*_SEGMENTED, *_SEGMENTED.values())
+
+
+def _carries(problem):
+    """Whether a sweep's cases hand their verdict's factor on (``REUSE_FACTOR``, where the
+    formulation takes chord steps): what the kernels (:func:`_base`) and the start of their
+    state (``BatchSolver._state``) both follow."""
+    return REUSE_FACTOR and problem.chord is not None
 
 
 def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=False):
@@ -373,15 +382,13 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk, looped=False
     segmented sweep's the same over each segment's ``chunk`` cases, its own library; a
     ``looped`` sweep's the one case alone, for every ``chunk``: :func:`_kernels` loops it),
     compiled where ``compile``: ``(function, compiled?)``, once per process and machine."""
-    sweeps = ("warm", "secant", *_SEGMENTED.values())
-    looped = looped and kind in sweeps
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
         plain = kind.removesuffix("_segments")
         tail = "_segment" if plain != kind else ""
         # a sweep hands each case's factor on where the formulation takes chord steps
-        carry = REUSE_FACTOR and plain in ("warm", "secant") and problem.chord is not None
+        carry = plain in _SEGMENTED and _carries(problem)
         if kind in ("outputs", "poses"):
             f = _outputs(problem, chain, full=kind == "outputs")
         elif plain == "warm":
@@ -402,7 +409,7 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk, looped=False
 
     key = (chain.structure(), load_structure(loads), kind.removesuffix("_segments")
            if looped else kind, substeps, iterations, bool(compile),
-           chunk if kind in sweeps and not looped else None, REUSE_FACTOR, looped)
+           chunk if kind in _SWEEPS and not looped else None, REUSE_FACTOR, looped)
     return cached("batch.kernel", key, build)
 
 
@@ -418,10 +425,10 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, loo
     library's mapaccum of ``chunk`` cases mapped over them). A ``looped`` sweep (a case
     above ``HEAVY_STEP_INSTRUCTIONS``, a spatial flexure's exact Hessian) is CasADi's
     mapaccum of ``chunk`` calls of the one case's library: a sweep of 50 cases costs 50
-    cases, not ``CHUNK`` (the call of a library is some microseconds, the case 0.1 ms)."""
+    cases, not ``CHUNK`` (the call of a library is some microseconds, the case 0.1 ms);
+    ``looped`` is for a sweep kind only (``BatchSolver._kernel`` decides it)."""
     segmented = kind in _SEGMENTED.values()
     threads = min(SEGMENTS, _threads()) if segmented else _threads()
-    looped = looped and (segmented or kind in ("warm", "secant"))
 
     def build():
         f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk, looped)
@@ -700,7 +707,8 @@ class BatchSolver:
         # pad the cases to more than twice their number (a short sweep: its padding would
         # cost more than the loop's calls: the spatial n = 4 cantilever's 16 and 50 cases in
         # 5.4 and 9.5 ms, padded 354 and 243 ms; its 2,048 cases the whole library's, equal)
-        looped = self.looped and compiled and -(-cases // whole) * whole > 2 * cases
+        looped = self.looped and compiled and kind in _SWEEPS and \
+            -(-cases // whole) * whole > 2 * cases
         chunk = _chunk(cases, compiled, kind, looped)
         f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk,
                             looped)
@@ -723,24 +731,27 @@ class BatchSolver:
         from a start guess, or the sweep's last answer, solves at its own loads
         (``loads0 = loads1``, as a single solve from ``initial``). Returns ``(q (nq,
         cases), motion, relative, pivot)``: the largest frame motion of an increment and the
-        compiled verdict's measures, and the closures' multipliers ``nu`` (nc, cases), empty
-        without closures. (The kernel's own ``ok`` also asks every increment to
+        compiled verdict's measures, the closures' multipliers ``nu`` (nc, cases), empty
+        without closures, the steps a case took, and a segmented sweep's segments
+        (:meth:`_segmented`; empty otherwise). (The kernel's own ``ok`` also asks every increment to
         end on a step below ``STEP_TOL``; a case of a few fixed steps, a sweep's, is judged
         by its gradient instead, as an IPOPT answer is.)
         """
         n, nq, nx = values.shape[0], self.chain.nq, self.nx
         q0 = np.concatenate([q0, np.zeros((nx - nq,) + q0.shape[1:])])  # multipliers 0
-        self._segments_run = ()
+        segments = ()
         if kind in _SEGMENTED:
             ratios = _ratios(values) if kind == "secant" else np.zeros(n)
-            run = self._segmented if self._segment_count(n) > 1 else self._chained
-            states, *measures = run(kind, self._state(kind, q0), values, parameters, scale,
-                                    ratios)
+            args = (kind, self._state(kind, q0), values, parameters, scale, ratios)
+            if self._segment_count(n) > 1:
+                states, *measures, segments = self._segmented(*args)
+            else:
+                states, *measures = self._chained(*args)
             x = states[:, :nx].T
         else:
             x, *measures = self._mapped(kind, q0, values, parameters, scale)
         motion, relative, pivot, steps = measures
-        return [x[:nq], motion, relative, pivot, x[nq:], steps.astype(int)]
+        return [x[:nq], motion, relative, pivot, x[nq:], steps.astype(int), segments]
 
     def _mapped(self, kind, q0, values, parameters, scale):
         """Independent cases (``"cold"`` or ``"start"``) of :meth:`_run`: ``(x (nx, cases),
@@ -767,10 +778,9 @@ class BatchSolver:
         verdict's factor on (``REUSE_FACTOR``, :func:`_predicted`'s ``carry``), a flag 0
         and a zero factor after them (none yet: the first case takes Newton's step)."""
         state = np.concatenate([x, x]) if kind == "secant" else x
-        chord = self.problem.chord
-        if not (REUSE_FACTOR and chord is not None):
+        if not _carries(self.problem):
             return state
-        return np.concatenate([state, np.zeros(1 + chord.sparsity_in(3).nnz())])
+        return np.concatenate([state, np.zeros(1 + self.problem.chord.sparsity_in(3).nnz())])
 
     def _chained(self, kind, start, values, parameters, scale, ratios):
         """A sweep's cases in order (``kind`` ``"warm"`` or ``"secant"``), each from the
@@ -819,13 +829,13 @@ class BatchSolver:
         failed, or it found another branch: a snap-through, a bifurcation or a fold passed
         between the two), segment :math:`j` is solved again in order from the state the
         segment before ended on (:meth:`_chained`), so the result is the sequential sweep's.
-        Records ``((first case, kept?), ...)`` in ``_segments_run``."""
+        Returns :meth:`_chained`'s and ``((first case, kept?), ...)``."""
         n, width, nq = values.shape[0], start.size, self.chain.nq
         cols = -(-(n + SEGMENTS - 1) // SEGMENTS)  # each segment's cases, its overlap too
         firsts = [j * (cols - 1) for j in range(SEGMENTS)]
         spans = [(b, min(n, b + cols)) for b in firsts]
         later = np.array(firsts[1:])
-        q, motion, rel, pivot, nu, _ = self._run(
+        q, motion, rel, pivot, nu, _, _ = self._run(
             "cold", self._rest(parameters[later], None, later.size), values[later],
             parameters[later], scale[later])
         started = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
@@ -876,8 +886,7 @@ class BatchSolver:
             own = b if j == SEGMENTS - 1 else spans[j + 1][0]
             all_states[a:own] = states[j][: own - a]
             all_measures[:, a:own] = measures[j][:, : own - a]
-        self._segments_run = ((0, True), *kept)
-        return all_states, *all_measures
+        return all_states, *all_measures, ((0, True), *kept)
 
     def _case_numbers(self, parameters, n):
         """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
@@ -942,7 +951,7 @@ class BatchSolver:
                 raise ModelError(f"initial must have shape ({n}, {self.chain.nq}), got "
                                  f"{q0.shape}")
             kind, q0 = "start", q0.T
-        q, motion, grad, pivot, nu, steps = self._run(kind, q0, values, p, scale)
+        q, motion, grad, pivot, nu, steps, _ = self._run(kind, q0, values, p, scale)
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
         return self._finish(q, nu, grad, pivot, ok, values, p, chains, sweep=False,
                             initial=None if initial is None else q0.T, steps=steps)
@@ -966,8 +975,8 @@ class BatchSolver:
         p, scale, _ = self._case_numbers(None, n)
         q0 = self._rest(p[:1], None, 1)[:, 0] if initial is None \
             else np.asarray(initial, float).ravel()
-        q, motion, grad, pivot, nu, steps = self._run(self._sweep_kind, q0, values, p, scale)
-        segments = self._segments_run
+        q, motion, grad, pivot, nu, steps, segments = self._run(self._sweep_kind, q0, values,
+                                                                p, scale)
         ok = accepted(motion <= MAX_STEP_MOTION, grad, pivot)
         return replace(self._finish(q, nu, grad, pivot, ok, values, p, None, sweep=True,
                                     factors=factors, initial=None if initial is None else q0,
@@ -1031,8 +1040,8 @@ class BatchSolver:
                 break
             after = slice(first + 1, n)
             scale = np.array([self.scale] * (n - first - 1))
-            qa, motion, ga, pa, na, sa = self._run(self._sweep_kind, r.q_vector,
-                                                   values[after], p[after], scale)
+            qa, motion, ga, pa, na, sa, _ = self._run(self._sweep_kind, r.q_vector,
+                                                      values[after], p[after], scale)
             ok = accepted(motion <= MAX_STEP_MOTION, ga, pa)
             q[after], nu[after], grad[after], pivot[after] = qa.T, na.T, ga, pa
             steps[after], fallback[after] = sa, ~ok
