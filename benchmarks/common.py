@@ -4,6 +4,7 @@ Speed numbers are only ever compared within one run on one machine: every study 
 medians over repeats (after a warm-up) and ratios, and names the machine it ran on.
 """
 
+import contextlib
 import json
 import math
 import os
@@ -66,6 +67,20 @@ def machine_line(m=None):
 
 
 # -- timing -------------------------------------------------------------------------------
+@contextlib.contextmanager
+def sweeps_in_order():
+    """Within the block every ``BatchSolver.sweep`` runs in one segment, its cases in order
+    (no backend in ``solve.batch.SEGMENT_MIN_CASES``): what a study compares segments
+    against, or counts a case's work on."""
+    from sc_casadi.solve import batch
+
+    saved, batch.SEGMENT_MIN_CASES = batch.SEGMENT_MIN_CASES, {}
+    try:
+        yield
+    finally:
+        batch.SEGMENT_MIN_CASES = saved
+
+
 def timed(fn, *args, **kwargs):
     """``(seconds, result)`` of one call."""
     t0 = time.perf_counter()

@@ -65,7 +65,16 @@ from pathlib import Path
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import numpy as np
 import spatial_docs
-from common import RESULTS, Study, alternating, fmt_time, repeat, study_main, timed
+from common import (
+    RESULTS,
+    Study,
+    alternating,
+    fmt_time,
+    repeat,
+    study_main,
+    sweeps_in_order,
+    timed,
+)
 
 SOLVE_RATIO_TARGET = 5.0
 # The compiled solves' ratio: blocks of calls taking turns (_ratio_blocks).
@@ -397,12 +406,8 @@ def _counted_per_case(chain, loads, factors, predictor):
 
     # in order, one segment (a segmented sweep adds its SEGMENTS - 1 starts from rest and
     # their overlaps: some 0.03 Hessians a case at 2,048 cases)
-    with counting_kernels(batch_module) as tally:
-        least, batch_module.SEGMENT_MIN_CASES = batch_module.SEGMENT_MIN_CASES, {}
-        try:
-            BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
-        finally:
-            batch_module.SEGMENT_MIN_CASES = least
+    with counting_kernels(batch_module) as tally, sweeps_in_order():
+        BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
     chunk = batch_module._chunk(factors.size, False, "secant")
     columns = -(-factors.size // chunk) * chunk
     hessians = sum(tally.calls(name) for name in ("sc_newton_step", "sc_verdict",

@@ -23,27 +23,21 @@ Run: ``python benchmarks/sweep_segments.py [--quick] [--out DIR]`` (the user's k
 the spatial libraries are compiled once, some minutes of gcc each where it lacks them).
 """
 
+import contextlib
 import os
 import statistics
 import time
 
 import _pin_threads  # noqa: F401  (first: pins BLAS threads before numpy loads)
 import numpy as np
-from common import Study, fmt_time, study_main
+from common import Study, fmt_time, study_main, sweeps_in_order
 
 
 def _sweeps(batch, factors, sequential):
-    from sc_casadi.solve import batch as module
-
-    saved = module.SEGMENT_MIN_CASES
-    if sequential:
-        module.SEGMENT_MIN_CASES = {}
-    try:
+    with sweeps_in_order() if sequential else contextlib.nullcontext():
         start, cpu = time.perf_counter(), os.times()
         res = batch.sweep(factors)
         end, cpu_end = time.perf_counter(), os.times()
-    finally:
-        module.SEGMENT_MIN_CASES = saved
     used = (cpu_end.user - cpu.user) + (cpu_end.system - cpu.system)
     return end - start, used, res
 
