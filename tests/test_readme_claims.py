@@ -203,7 +203,7 @@ INPUTS = [
     # the install: pyproject's requires-python (test_the_readme_states_the_python_it_needs),
     # and the measured size of a [cli] install and of the suite (facts of a machine, not
     # results of the model)
-    "Python >= 3.10", "about 600 MB", "CasADi (280 MB)", "SciPy (140 MB", "some 2,300 tests",
+    "Python >= 3.10", "about 600 MB", "CasADi (280 MB)", "SciPy (140 MB", "some 2,800 tests",
 ]
 
 
