@@ -105,6 +105,43 @@ def test_a_segmented_sweep_of_a_closed_loop_equals_the_sequential_sweep_multipli
     assert np.abs(sequential.multipliers - segmented.multipliers).max() <= 1e-10 * scale
 
 
+def test_a_segment_whose_first_multipliers_differ_from_the_continuation_is_solved_again(
+        short_vm_sweeps, monkeypatch):
+    """The four-bar of the test above, its later segments' answers given other multipliers
+    (1e-6 of their largest, in the stiffness scale's units: a fault injected into the
+    segmented kernel's output, the coordinates untouched, as no full-rank closure can give
+    at an equilibrium): the continuity check compares the multipliers too
+    (``BatchSolver._continues``), so every later segment is solved again in order, and
+    the sweep's coordinates and reactions are the sweep in order's; a check of the
+    coordinates alone would keep those segments and their reactions."""
+    four_bar = load_scenario(SCENARIOS / "compliant-four-bar.yaml")
+    solver = BatchSolver(four_bar.chain, four_bar.loads, compile=False)
+    nq, nx = four_bar.chain.nq, solver.nx
+    sequential, _ = _both(solver, np.linspace(0.0, 10.0, 64))
+    kernel_of = batch.BatchSolver._kernel
+
+    def faulty(self, kind, cases):
+        kernel, chunk = kernel_of(self, kind, cases)
+        if kind not in batch._SEGMENTED.values():
+            return kernel, chunk
+
+        def call(*args):
+            res = list(kernel(*args))
+            out = np.array(res[0]).reshape(batch.SEGMENTS, chunk, -1)
+            nu = out[1:, :, nq:nx]
+            nu += 1e-6 * np.abs(nu).max() * np.sign(nu)
+            res[0] = out.ravel()
+            return res
+
+        return call, chunk
+
+    monkeypatch.setattr(batch.BatchSolver, "_kernel", faulty)
+    segmented = solver.sweep(np.linspace(0.0, 10.0, 64))
+    assert segmented.segments == ((0, True), (16, False), (32, False), (48, False))
+    _same_verdicts(sequential, segmented, atol=0.0)
+    assert np.array_equal(sequential.multipliers, segmented.multipliers)
+
+
 def _column(first):
     """A cantilever column under P = 4 EI/L^2 times the load factor (its critical load
     pi^2/4 = 2.47) with a small lateral imperfection (1 %), and a start on its

@@ -162,7 +162,9 @@ SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 # in order's differ by 5e-15 at most in tests/test_sweep_segments.py and
 # benchmarks/sweep_segments.py); two equilibria of
 # one load closer than this are a bifurcation within 1e-18 of its load (the branches part
-# as the root of the load's distance), which doubles do not resolve.
+# as the root of the load's distance), which doubles do not resolve. With closures the
+# multipliers too, by the same rule in the stiffness scale's units (BatchSolver._continues:
+# the shipped four-bar, guiding stage and cross-axis hinge differ by 3e-14 at most there).
 CONTINUITY_TOL = 1e-9
 
 
@@ -824,13 +826,14 @@ class BatchSolver:
         each, the segments in threads. Then, in order,
         segment :math:`j` is kept where its start and the continuation both passed the
         kernel's checks and agree on every coordinate to ``CONTINUITY_TOL`` relative to
-        :math:`\max(1, |q|_\infty)` (the same equilibrium: the same branch), case
+        :math:`\max(1, |q|_\infty)`, and on every closure's multiplier likewise
+        (:meth:`_continues`: the same equilibrium, the same branch), case
         :math:`b_j` taking the continuation's answer and measures. Where not (a start
         failed, or it found another branch: a snap-through, a bifurcation or a fold passed
         between the two), segment :math:`j` is solved again in order from the state the
         segment before ended on (:meth:`_chained`), so the result is the sequential sweep's.
         Returns :meth:`_chained`'s and ``((first case, kept?), ...)``."""
-        n, width, nq = values.shape[0], start.size, self.chain.nq
+        n, width = values.shape[0], start.size
         cols = -(-(n + SEGMENTS - 1) // SEGMENTS)  # each segment's cases, its overlap too
         firsts = [j * (cols - 1) for j in range(SEGMENTS)]
         spans = [(b, min(n, b + cols)) for b in firsts]
@@ -873,9 +876,8 @@ class BatchSolver:
                               <= MAX_STEP_MOTION,
                               np.array([measures[j - 1][1, -1], measures[j][1, 0]]),
                               np.array([measures[j - 1][2, -1], measures[j][2, 0]]))
-                size = max(1.0, float(np.max(np.abs(cont[:nq]), initial=0.0)))
-                same = bool(np.all(np.abs(cont[:nq] - mine[:nq]) <= CONTINUITY_TOL * size))
-                keep = bool(started[j - 1] and ok.all() and same)
+                keep = bool(started[j - 1] and ok.all()
+                            and self._continues(cont, mine, parameters[a], scale[a]))
                 kept.append((a, keep))
                 if keep:
                     states[j][0], measures[j][:, 0] = cont, measures[j - 1][:, -1]
@@ -887,6 +889,30 @@ class BatchSolver:
             all_states[a:own] = states[j][: own - a]
             all_measures[:, a:own] = measures[j][:, : own - a]
         return all_states, *all_measures, ((0, True), *kept)
+
+    def _continues(self, cont, mine, p, scale):
+        r"""Whether a segment's first state ``mine`` is the equilibrium ``cont`` (the segment
+        before's continuation to the same load), by ``CONTINUITY_TOL``: every coordinate
+        within ``CONTINUITY_TOL`` of it relative to :math:`\max(1, |q|_\infty)`, and, with
+        closures, every multiplier likewise in units of the stiffness scale over each row's
+        yardstick, :math:`\hat\nu_i = \nu_i\, \ell_i / s` (:math:`\ell_i` the mechanism's
+        length for a position row, 1 for an angle; :math:`s` the stiffness scale: the
+        single solve's IPOPT multipliers, dimensionless), within ``CONTINUITY_TOL`` relative
+        to :math:`\max(1, |\hat\nu|_\infty)`. Where the closures' Jacobian has full rank
+        the multipliers are a function of the coordinates at an equilibrium, so the second
+        test only refuses what the first would pass where that function is steep (a
+        closure near a singular pose) or the answers are not yet equilibria: the reactions
+        a kept segment reports are then the sweep in order's to the same tolerance."""
+        nq, nx = self.chain.nq, self.nx
+        size = max(1.0, float(np.max(np.abs(cont[:nq]), initial=0.0)))
+        if not np.all(np.abs(cont[:nq] - mine[:nq]) <= CONTINUITY_TOL * size):
+            return False
+        if nx == nq:
+            return True
+        unit = scale / np.where(self.problem.angle, 1.0, float(self.problem.length(p)))
+        a, b = cont[nq:nx] / unit, mine[nq:nx] / unit
+        size = max(1.0, float(np.max(np.abs(a))))
+        return bool(np.all(np.abs(a - b) <= CONTINUITY_TOL * size))
 
     def _case_numbers(self, parameters, n):
         """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
