@@ -5,8 +5,10 @@ stops a sweep, closures assembled by the first solve, and very long chains."""
 import math
 import os
 import signal
+import struct
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -163,27 +165,62 @@ LONG_SWEEP = {
 }
 
 
-@pytest.mark.slow  # a subprocess sweep interrupted after seconds (6 s)
+def _read_all(fd, into, seen, marker):
+    """Read ``fd`` (a terminal's master side) into the list ``into`` until the other side
+    closes; set the event ``seen`` once ``marker`` has been read."""
+    while True:
+        try:
+            data = os.read(fd, 4096)
+        except OSError:  # EIO: the process and its terminal are gone
+            break
+        if not data:
+            break
+        into.append(data)
+        if marker in b"".join(into):
+            seen.set()
+
+
+@pytest.mark.slow  # a subprocess sweep, interrupted once its progress bar is up
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a POSIX pseudo-terminal")
 def test_ctrl_c_stops_a_long_sweep_within_a_second_and_writes_nothing(tmp_path):
+    """Stderr on a terminal, so the run shows the sweep's progress bar ("sweep:", tqdm's
+    line, drawn as the sweep starts); Ctrl-C once it is up, however long the model took to
+    build on this machine (a fixed wait of 6 s could land before it), the run still going
+    (its 10,000 cases take minutes)."""
     path = tmp_path / "long.yaml"
     path.write_text(yaml.safe_dump(LONG_SWEEP, sort_keys=False))
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    import fcntl  # POSIX only
+    import termios
+
+    master, terminal = os.openpty()
+    # a terminal of 80 columns: tqdm draws nothing on one of none (a fresh pty's size)
+    fcntl.ioctl(terminal, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
     proc = subprocess.Popen(
         [sys.executable, "-m", "sc_casadi", "run", str(path), "--no-plots", "--out", str(out)],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=env, stdout=subprocess.PIPE, stderr=terminal, text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    os.close(terminal)
+    chunks, started = [], threading.Event()
+    reader = threading.Thread(target=_read_all, args=(master, chunks, started, b"sweep:"),
+                              daemon=True)
+    reader.start()
     try:
-        time.sleep(6.0)  # well into the sweep (the build takes about a second)
+        # generous: the model and its problem are built first (seconds; more when loaded)
+        assert started.wait(timeout=900), b"".join(chunks).decode(errors="replace")
         assert proc.poll() is None, "the sweep ended before it could be interrupted"
         proc.send_signal(signal.SIGINT)
         start = time.monotonic()
-        _, err = proc.communicate(timeout=30)
+        proc.communicate(timeout=30)
         waited = time.monotonic() - start
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
+        reader.join(timeout=10)
+        os.close(master)
+    err = b"".join(chunks).decode(errors="replace")
     assert proc.returncode == 130, err
     assert waited < 1.0
     assert "interrupted" in err
