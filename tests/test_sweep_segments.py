@@ -179,19 +179,75 @@ def test_a_sweep_on_the_other_branch_of_a_buckled_column_is_the_sequential_one_o
     assert np.abs(ys - tip[every]).max() < 1e-9
 
 
-def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep(short_vm_sweeps):
-    """One load increment from rest at a large tip force (substeps = 1) fails the kernel's
-    checks (shown: ``solve`` hands those cases to the single solve): every later segment
-    is solved again from the one before, and the sweep is the sequential one, fallback and
-    all."""
-    solver = BatchSolver(cantilever(n=3), [Force("tip", (0.0, 6.0))], substeps=1,
-                         compile=False)
+def _kinds(monkeypatch):
+    """The kernel kinds a solver asks for from here on (``BatchSolver._kernel``'s)."""
+    kinds, kernel_of = [], batch.BatchSolver._kernel
+
+    def spy(self, kind, cases):
+        kinds.append(kind)
+        return kernel_of(self, kind, cases)
+
+    monkeypatch.setattr(batch.BatchSolver, "_kernel", spy)
+    return kinds
+
+
+def _tip(force, substeps):
+    return BatchSolver(cantilever(n=3), [Force("tip", force)], substeps=substeps,
+                       compile=False)
+
+
+def test_a_segment_start_that_fails_from_rest_is_tried_again_in_stages_and_kept(
+        short_vm_sweeps):
+    """One load increment from rest at the later segments' tip forces fails the kernel's
+    checks (shown: ``solve`` hands those cases to the single solve), START_STAGES of them
+    pass (shown with that many increments): each start is tried again in stages, and
+    every segment is kept, the answers the sequential sweep's."""
+    solver = _tip((0.0, 3.0), 1)
     factors = np.linspace(0.0, 1.0, CASES)
     sequential, segmented = _both(solver, factors)
     firsts = [a for a, _ in segmented.segments[1:]]
-    assert solver.solve(factors[firsts, None] * np.array([0.0, 6.0])).fallback.all()
+    values = factors[firsts, None] * np.array([0.0, 3.0])
+    assert solver.solve(values).fallback.all()
+    assert not _tip((0.0, 3.0), batch.START_STAGES).solve(values).fallback.any()
+    assert segmented.segments == ((0, True), (100, True), (200, True), (300, True))
+    _same_verdicts(sequential, segmented)
+
+
+def test_a_sweep_whose_segment_starts_fail_is_the_sequential_sweep(short_vm_sweeps):
+    """Twice the force: the later starts fail from rest in one increment, and in stages
+    all but the first (shown: START_STAGES increments from rest fail there too), so the
+    first later segment is kept and the two after it solved again from the one before;
+    the sweep is the sequential one, fallback and all."""
+    solver = _tip((0.0, 6.0), 1)
+    factors = np.linspace(0.0, 1.0, CASES)
+    sequential, segmented = _both(solver, factors)
+    firsts = [a for a, _ in segmented.segments[1:]]
+    values = factors[firsts, None] * np.array([0.0, 6.0])
+    assert solver.solve(values).fallback.all()
+    staged = _tip((0.0, 6.0), batch.START_STAGES).solve(values).fallback
+    assert staged.tolist() == [False, True, True]
+    assert segmented.segments == ((0, True), (100, True), (200, False), (300, False))
+    _same_verdicts(sequential, segmented)
+
+
+def test_a_sweep_whose_later_starts_all_fail_runs_in_order_at_once(short_vm_sweeps,
+                                                                   monkeypatch):
+    """A tip force of 100 EI/L^2: every later start fails from rest in the default 8
+    increments and in START_STAGES times as many (shown), so no segment can be kept: the
+    sweep runs in order at once (the segmented kernel never asked for), the sequential
+    sweep's answers to the bit."""
+    solver = _tip((0.0, 100.0), 8)
+    factors = np.linspace(0.0, 1.0, CASES)
+    sequential, _ = _both(solver, factors)
+    firsts = [100, 200, 300]
+    values = factors[firsts, None] * np.array([0.0, 100.0])
+    assert _tip((0.0, 100.0), 8 * batch.START_STAGES).solve(values).fallback.all()
+    kinds = _kinds(monkeypatch)
+    segmented = solver.sweep(factors)
     assert segmented.segments == ((0, True), (100, False), (200, False), (300, False))
+    assert "cold" in kinds and not any(k.endswith("_segments") for k in kinds)
     _same_verdicts(sequential, segmented, atol=0.0)
+    assert segmented.converged.all() and not segmented.fallback.any()
 
 
 def test_a_sweep_that_snaps_falls_back_where_the_sequential_sweep_does(short_vm_sweeps):

@@ -29,7 +29,8 @@ long sweep (from its backend's ``SEGMENT_MIN_CASES`` cases) runs as ``SEGMENTS``
 in parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
 ``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
-of the sweep in order.
+of the sweep in order (a start from rest that fails is tried again in ``START_STAGES``
+stages; where every later start fails, the sweep runs in order at once).
 Every case that fails a check is solved again by the single-solve path of
 :func:`sc_casadi.solve_equilibrium` (Newton, IPOPT behind it) and flagged in ``fallback``; a
 sweep then resumes the kernel from that answer (at most ``MAX_RESUMES`` times). So a free
@@ -166,6 +167,11 @@ SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 # multipliers too, by the same rule in the stiffness scale's units (BatchSolver._continues:
 # the shipped four-bar, guiding stage and cross-axis hinge differ by 3e-14 at most there).
 CONTINUITY_TOL = 1e-9
+# A later segment's start from rest that fails the kernel's checks (load increments too
+# large for its load) is tried again in this many stages of the cold kernel (each from the
+# last stage's answer: this many times ``substeps`` increments); where every later start
+# still fails, the sweep runs in order at once (its segments would all be solved again).
+START_STAGES = 4
 
 
 def _chunk(cases, compiled, kind="cold", looped=False):
@@ -755,9 +761,11 @@ class BatchSolver:
         motion, relative, pivot, steps = measures
         return [x[:nq], motion, relative, pivot, x[nq:], steps.astype(int), segments]
 
-    def _mapped(self, kind, q0, values, parameters, scale):
+    def _mapped(self, kind, q0, values, parameters, scale, before=None):
         """Independent cases (``"cold"`` or ``"start"``) of :meth:`_run`: ``(x (nx, cases),
-        motion, relative, pivot, steps)``."""
+        motion, relative, pivot, steps)``. ``before`` (cases, n_load_values), cold only:
+        each case's ``x0`` an equilibrium at those loads instead of none (the increments
+        walk from them)."""
         n, nx = values.shape[0], self.nx
         kernel, chunk = self._kernel(kind, n)
         x, measures = np.zeros((nx, n)), np.zeros((4, n))
@@ -766,9 +774,14 @@ class BatchSolver:
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
             loads = _flat(values[a:b], chunk)
+            if not cold:
+                first = loads
+            elif before is None:
+                first = np.zeros_like(loads)
+            else:
+                first = _flat(before[a:b], chunk)
             res = kernel(_flat(q0[:, a:b].T, chunk), _flat(parameters[a:b], chunk),
-                         np.zeros_like(loads) if cold else loads, loads, warm,
-                         _flat(scale[a:b, None], chunk))
+                         first, loads, warm, _flat(scale[a:b, None], chunk))
             x[:, a:b] = res[0].reshape(chunk, nx)[: b - a].T
             for k, r in enumerate((res[3], res[4], res[5], res[2])):
                 measures[k, a:b] = r[: b - a]
@@ -820,8 +833,11 @@ class BatchSolver:
         Segment :math:`j` takes cases :math:`b_j \le i < b_{j+1}` and also solves
         :math:`b_{j+1}`, the next one's first, from its own last answer: the continuation,
         as the sweep in order solves it. Every segment after the first starts from its
-        first case solved from rest (the cold kernel: ``substeps`` load increments), its
-        secant history fresh (ratio 0 at its first two cases); all run together, in calls
+        first case solved from rest (the cold kernel: ``substeps`` load increments; where
+        that fails the kernel's checks, in ``START_STAGES`` stages, :meth:`_starts`), its
+        secant history fresh (ratio 0 at its first two cases). Where every such start
+        fails, no segment could be kept: the sweep runs in order at once
+        (:meth:`_chained`, every later segment reported not kept). Else all run together, in calls
         of the segmented kernel (:func:`_base`) of ``SEGMENT_CHUNK`` cases of every segment
         each, the segments in threads. Then, in order,
         segment :math:`j` is kept where its start and the continuation both passed the
@@ -838,11 +854,11 @@ class BatchSolver:
         firsts = [j * (cols - 1) for j in range(SEGMENTS)]
         spans = [(b, min(n, b + cols)) for b in firsts]
         later = np.array(firsts[1:])
-        q, motion, rel, pivot, nu, _, _ = self._run(
-            "cold", self._rest(parameters[later], None, later.size), values[later],
-            parameters[later], scale[later])
-        started = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
-        init = np.array([start] + [self._state(kind, x) for x in np.vstack([q, nu]).T])
+        x, started = self._starts(values[later], parameters[later], scale[later])
+        if not started.any():  # every later segment would be solved again: in order now
+            return (*self._chained(kind, start, values, parameters, scale, ratios),
+                    ((0, True), *((int(a), False) for a in later)))
+        init = np.array([start] + [self._state(kind, c) for c in x.T])
         kernel, chunk = self._kernel(_SEGMENTED[kind], cols)
         local = [ratios[a:b].copy() for a, b in spans]
         for r in local[1:]:
@@ -889,6 +905,27 @@ class BatchSolver:
             all_states[a:own] = states[j][: own - a]
             all_measures[:, a:own] = measures[j][:, : own - a]
         return all_states, *all_measures, ((0, True), *kept)
+
+    def _starts(self, values, parameters, scale):
+        """The later segments' first cases from rest (the cold kernel, ``substeps`` load
+        increments), each that fails the kernel's checks tried again in ``START_STAGES``
+        stages (the cold kernel from each stage's answer to the next fraction of its load:
+        ``START_STAGES * substeps`` increments in all): ``(x (nx, cases), passed)``."""
+        rest = self._rest(parameters, None, values.shape[0])
+        rest = np.concatenate([rest, np.zeros((self.nx - rest.shape[0], rest.shape[1]))])
+        x, motion, rel, pivot, _ = self._mapped("cold", rest, values, parameters, scale)
+        passed = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
+        again = np.flatnonzero(~passed)
+        if again.size:
+            y, worst = rest[:, again], np.zeros(again.size)
+            for k in range(1, START_STAGES + 1):
+                y, motion, rel, pivot, _ = self._mapped(
+                    "cold", y, values[again] * (k / START_STAGES), parameters[again],
+                    scale[again], before=values[again] * ((k - 1) / START_STAGES))
+                worst = np.maximum(worst, motion)
+            ok = accepted(worst <= MAX_STEP_MOTION, rel, pivot)
+            x[:, again[ok]], passed[again[ok]] = y[:, ok], True
+        return x, passed
 
     def _continues(self, cont, mine, p, scale):
         r"""Whether a segment's first state ``mine`` is the equilibrium ``cont`` (the segment
