@@ -112,6 +112,8 @@ SITES = {
     # a sweep's case hands its verdict's factor on only where the case passed
     ("sc_casadi.solve.batch", "_predicted", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchSolver._segmented", "accepted"): VERDICT,
+    # a later segment's start from rest (and its retry in stages) passes or not
+    ("sc_casadi.solve.batch", "BatchSolver._starts", "accepted"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.neutral", "neutral_margin"): VERDICT,
     ("sc_casadi.solve.batch", "BatchResult.measures", "np.linalg.eigvalsh"): REPORTED,
     ("sc_casadi.solve.export", "equilibrium_function", "accepted"): VERDICT,

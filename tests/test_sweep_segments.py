@@ -122,7 +122,7 @@ def test_a_segment_whose_first_multipliers_differ_from_the_continuation_is_solve
 
     def faulty(self, kind, cases):
         kernel, chunk = kernel_of(self, kind, cases)
-        if kind not in batch._SEGMENTED.values():
+        if not kind.endswith("_segments"):
             return kernel, chunk
 
         def call(*args):
