@@ -29,7 +29,8 @@ long sweep (from its backend's ``SEGMENT_MIN_CASES`` cases) runs as ``SEGMENTS``
 in parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
 ``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
-of the sweep in order.
+of the sweep in order (a start from rest that fails is tried again in ``START_STAGES``
+stages; where every later start fails, the sweep runs in order at once).
 Every case that fails a check is solved again by the single-solve path of
 :func:`sc_casadi.solve_equilibrium` (Newton, IPOPT behind it) and flagged in ``fallback``; a
 sweep then resumes the kernel from that answer (at most ``MAX_RESUMES`` times). So a free
@@ -162,8 +163,15 @@ SEGMENT_MIN_CASES = {"compiled": 64, "vm": 512}
 # in order's differ by 5e-15 at most in tests/test_sweep_segments.py and
 # benchmarks/sweep_segments.py); two equilibria of
 # one load closer than this are a bifurcation within 1e-18 of its load (the branches part
-# as the root of the load's distance), which doubles do not resolve.
+# as the root of the load's distance), which doubles do not resolve. With closures the
+# multipliers too, by the same rule in the stiffness scale's units (BatchSolver._continues:
+# the shipped four-bar, guiding stage and cross-axis hinge differ by 3e-14 at most there).
 CONTINUITY_TOL = 1e-9
+# A later segment's start from rest that fails the kernel's checks (load increments too
+# large for its load) is tried again in this many stages of the cold kernel (each from the
+# last stage's answer: this many times ``substeps`` increments); where every later start
+# still fails, the sweep runs in order at once (its segments would all be solved again).
+START_STAGES = 4
 
 
 def _chunk(cases, compiled, kind="cold", looped=False):
@@ -753,9 +761,11 @@ class BatchSolver:
         motion, relative, pivot, steps = measures
         return [x[:nq], motion, relative, pivot, x[nq:], steps.astype(int), segments]
 
-    def _mapped(self, kind, q0, values, parameters, scale):
+    def _mapped(self, kind, q0, values, parameters, scale, before=None):
         """Independent cases (``"cold"`` or ``"start"``) of :meth:`_run`: ``(x (nx, cases),
-        motion, relative, pivot, steps)``."""
+        motion, relative, pivot, steps)``. ``before`` (cases, n_load_values), cold only:
+        each case's ``x0`` an equilibrium at those loads instead of none (the increments
+        walk from them)."""
         n, nx = values.shape[0], self.nx
         kernel, chunk = self._kernel(kind, n)
         x, measures = np.zeros((nx, n)), np.zeros((4, n))
@@ -764,9 +774,14 @@ class BatchSolver:
         for a in range(0, n, chunk):
             b = min(n, a + chunk)
             loads = _flat(values[a:b], chunk)
+            if not cold:
+                first = loads
+            elif before is None:
+                first = np.zeros_like(loads)
+            else:
+                first = _flat(before[a:b], chunk)
             res = kernel(_flat(q0[:, a:b].T, chunk), _flat(parameters[a:b], chunk),
-                         np.zeros_like(loads) if cold else loads, loads, warm,
-                         _flat(scale[a:b, None], chunk))
+                         first, loads, warm, _flat(scale[a:b, None], chunk))
             x[:, a:b] = res[0].reshape(chunk, nx)[: b - a].T
             for k, r in enumerate((res[3], res[4], res[5], res[2])):
                 measures[k, a:b] = r[: b - a]
@@ -818,28 +833,32 @@ class BatchSolver:
         Segment :math:`j` takes cases :math:`b_j \le i < b_{j+1}` and also solves
         :math:`b_{j+1}`, the next one's first, from its own last answer: the continuation,
         as the sweep in order solves it. Every segment after the first starts from its
-        first case solved from rest (the cold kernel: ``substeps`` load increments), its
-        secant history fresh (ratio 0 at its first two cases); all run together, in calls
+        first case solved from rest (the cold kernel: ``substeps`` load increments; where
+        that fails the kernel's checks, in ``START_STAGES`` stages, :meth:`_starts`), its
+        secant history fresh (ratio 0 at its first two cases). Where every such start
+        fails, no segment could be kept: the sweep runs in order at once
+        (:meth:`_chained`, every later segment reported not kept). Else all run together, in calls
         of the segmented kernel (:func:`_base`) of ``SEGMENT_CHUNK`` cases of every segment
         each, the segments in threads. Then, in order,
         segment :math:`j` is kept where its start and the continuation both passed the
         kernel's checks and agree on every coordinate to ``CONTINUITY_TOL`` relative to
-        :math:`\max(1, |q|_\infty)` (the same equilibrium: the same branch), case
+        :math:`\max(1, |q|_\infty)`, and on every closure's multiplier likewise
+        (:meth:`_continues`: the same equilibrium, the same branch), case
         :math:`b_j` taking the continuation's answer and measures. Where not (a start
         failed, or it found another branch: a snap-through, a bifurcation or a fold passed
         between the two), segment :math:`j` is solved again in order from the state the
         segment before ended on (:meth:`_chained`), so the result is the sequential sweep's.
         Returns :meth:`_chained`'s and ``((first case, kept?), ...)``."""
-        n, width, nq = values.shape[0], start.size, self.chain.nq
+        n, width = values.shape[0], start.size
         cols = -(-(n + SEGMENTS - 1) // SEGMENTS)  # each segment's cases, its overlap too
         firsts = [j * (cols - 1) for j in range(SEGMENTS)]
         spans = [(b, min(n, b + cols)) for b in firsts]
         later = np.array(firsts[1:])
-        q, motion, rel, pivot, nu, _, _ = self._run(
-            "cold", self._rest(parameters[later], None, later.size), values[later],
-            parameters[later], scale[later])
-        started = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
-        init = np.array([start] + [self._state(kind, x) for x in np.vstack([q, nu]).T])
+        x, started = self._starts(values[later], parameters[later], scale[later])
+        if not started.any():  # every later segment would be solved again: in order now
+            return (*self._chained(kind, start, values, parameters, scale, ratios),
+                    ((0, True), *((int(a), False) for a in later)))
+        init = np.array([start] + [self._state(kind, c) for c in x.T])
         kernel, chunk = self._kernel(_SEGMENTED[kind], cols)
         local = [ratios[a:b].copy() for a, b in spans]
         for r in local[1:]:
@@ -873,9 +892,8 @@ class BatchSolver:
                               <= MAX_STEP_MOTION,
                               np.array([measures[j - 1][1, -1], measures[j][1, 0]]),
                               np.array([measures[j - 1][2, -1], measures[j][2, 0]]))
-                size = max(1.0, float(np.max(np.abs(cont[:nq]), initial=0.0)))
-                same = bool(np.all(np.abs(cont[:nq] - mine[:nq]) <= CONTINUITY_TOL * size))
-                keep = bool(started[j - 1] and ok.all() and same)
+                keep = bool(started[j - 1] and ok.all()
+                            and self._continues(cont, mine, parameters[a], scale[a]))
                 kept.append((a, keep))
                 if keep:
                     states[j][0], measures[j][:, 0] = cont, measures[j - 1][:, -1]
@@ -887,6 +905,51 @@ class BatchSolver:
             all_states[a:own] = states[j][: own - a]
             all_measures[:, a:own] = measures[j][:, : own - a]
         return all_states, *all_measures, ((0, True), *kept)
+
+    def _starts(self, values, parameters, scale):
+        """The later segments' first cases from rest (the cold kernel, ``substeps`` load
+        increments), each that fails the kernel's checks tried again in ``START_STAGES``
+        stages (the cold kernel from each stage's answer to the next fraction of its load:
+        ``START_STAGES * substeps`` increments in all): ``(x (nx, cases), passed)``."""
+        rest = self._rest(parameters, None, values.shape[0])
+        rest = np.concatenate([rest, np.zeros((self.nx - rest.shape[0], rest.shape[1]))])
+        x, motion, rel, pivot, _ = self._mapped("cold", rest, values, parameters, scale)
+        passed = accepted(motion <= MAX_STEP_MOTION, rel, pivot)
+        again = np.flatnonzero(~passed)
+        if again.size:
+            y, worst = rest[:, again], np.zeros(again.size)
+            for k in range(1, START_STAGES + 1):
+                y, motion, rel, pivot, _ = self._mapped(
+                    "cold", y, values[again] * (k / START_STAGES), parameters[again],
+                    scale[again], before=values[again] * ((k - 1) / START_STAGES))
+                worst = np.maximum(worst, motion)
+            ok = accepted(worst <= MAX_STEP_MOTION, rel, pivot)
+            x[:, again[ok]], passed[again[ok]] = y[:, ok], True
+        return x, passed
+
+    def _continues(self, cont, mine, p, scale):
+        r"""Whether a segment's first state ``mine`` is the equilibrium ``cont`` (the segment
+        before's continuation to the same load), by ``CONTINUITY_TOL``: every coordinate
+        within ``CONTINUITY_TOL`` of it relative to :math:`\max(1, |q|_\infty)`, and, with
+        closures, every multiplier likewise in units of the stiffness scale over each row's
+        yardstick, :math:`\hat\nu_i = \nu_i\, \ell_i / s` (:math:`\ell_i` the mechanism's
+        length for a position row, 1 for an angle; :math:`s` the stiffness scale: the
+        single solve's IPOPT multipliers, dimensionless), within ``CONTINUITY_TOL`` relative
+        to :math:`\max(1, |\hat\nu|_\infty)`. Where the closures' Jacobian has full rank
+        the multipliers are a function of the coordinates at an equilibrium, so the second
+        test only refuses what the first would pass where that function is steep (a
+        closure near a singular pose) or the answers are not yet equilibria: the reactions
+        a kept segment reports are then the sweep in order's to the same tolerance."""
+        nq, nx = self.chain.nq, self.nx
+        size = max(1.0, float(np.max(np.abs(cont[:nq]), initial=0.0)))
+        if not np.all(np.abs(cont[:nq] - mine[:nq]) <= CONTINUITY_TOL * size):
+            return False
+        if nx == nq:
+            return True
+        unit = scale / np.where(self.problem.angle, 1.0, float(self.problem.length(p)))
+        a, b = cont[nq:nx] / unit, mine[nq:nx] / unit
+        size = max(1.0, float(np.max(np.abs(a))))
+        return bool(np.all(np.abs(a - b) <= CONTINUITY_TOL * size))
 
     def _case_numbers(self, parameters, n):
         """Per case ``(parameters (n, np), scale (n,), assemblies or None)``."""
