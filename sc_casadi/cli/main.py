@@ -379,6 +379,16 @@ def _cmd_export(args):
                    f"the scenario runs: give flexure {flex!r} a number (the n that sc-casadi run "
                    f"reaches is the length of q.{flex} in its results.json)"))
         return EXIT_INVALID
+    if sc.data["model"].get("contacts"):  # point contacts and those along flexures alike
+        from ..scenario.yamlio import Doc
+
+        _print_scenario_error(Doc(sc.file, sc.lines).error(
+            ("model", "contacts", 0),
+            "export takes closures but not contacts: a contact is an inequality whose active "
+            "set (touching or not) IPOPT, or for a contact along a flexure the contact "
+            "solver, decides, and neither has a self-contained C form; export the mechanism "
+            "without its contacts (a copy of the file without model.contacts)"))
+        return EXIT_INVALID
     if args.name is None:  # the prefix from the file's name: refused at its key and line
         from ..scenario.yamlio import Doc
         from ..solve.export import c_prefix

@@ -56,7 +56,7 @@ __all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationCont
            "PointOnSurface", "OnSurface", "Piece", "Layout", "expand", "surface_gap",
            "surface_normal", "arc_points", "polygon_feature", "polygon_world", "face_of",
            "CUT", "LinkContact", "link_start_name", "SurfaceSet", "nearest_member",
-           "weight_refusal"]
+           "weight_refusal", "rest_penetration"]
 
 CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
 ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
@@ -652,6 +652,54 @@ def surface_gap(surface, xy, frame_pose):
         d = np.hypot(xy[:, 0] - a[0] - t * e[0], xy[:, 1] - a[1] - t * e[1])
         depth, dist = np.maximum(depth, side), np.minimum(dist, d)
     return np.where(depth > 0, dist, depth)
+
+
+def rest_penetration(assembly, contact, clamp_only=False):
+    """``(depth, s)``: how deep the unloaded element of a :class:`StripContact` (a
+    smooth-curvature flexure or a link, straight at rest) lies inside its surface at its
+    deepest section, and that section's arc length (``clamp_only``: at its start, s = 0);
+    ``depth <= 0`` where it is outside.
+
+    A link's contact must start open or touching (:class:`LinkContact`, as a point
+    contact); a strip may start inside (the solve pushes it out), but not with its clamp
+    inside a surface on the clamp's own body. The gap of a convex body (circle, half-plane,
+    convex polygon) is a convex function along a straight segment, so its least value is
+    found by a golden-section search."""
+    frames, _, _ = assembly.model().evaluate(assembly.rest(), assembly.parameters())
+    for frame, _, chain in assembly.subchains():
+        names = [e.name for e in chain.elements]
+        if contact.flexure in names:
+            k = names.index(contact.flexure)
+            start = frames[names[k - 1] if k else (frame or "base")]
+            length = chain.elements[k].length
+            break
+    else:
+        raise ModelError(f"a strip contact names {contact.flexure!r}, no element of the "
+                         f"assembly")
+    along = (math.cos(start.angle), math.sin(start.angle))
+
+    def gap(t):
+        xy = [start.x + t * length * along[0], start.y + t * length * along[1]]
+        return float(surface_gap(contact.surface, [xy], frames[contact.surface.frame])[0])
+
+    if clamp_only:
+        return -gap(0.0), 0.0
+    lo, hi = 0.0, 1.0
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    ga, gb = gap(a), gap(b)
+    for _ in range(60):  # the bracket shrinks to 0.618^60 = 3e-13 of the length
+        if ga < gb:
+            hi, b, gb = b, a, ga
+            a = hi - ratio * (hi - lo)
+            ga = gap(a)
+        else:
+            lo, a, ga = a, b, gb
+            b = lo + ratio * (hi - lo)
+            gb = gap(b)
+    t, g = min(((0.0, gap(0.0)), (1.0, gap(1.0)), ((lo + hi) / 2, gap((lo + hi) / 2))),
+               key=lambda c: c[1])
+    return -g, t * length
 
 
 def surface_normal(surface, xy, frame_pose):

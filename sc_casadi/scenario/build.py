@@ -30,11 +30,11 @@ from ..model import spatial_constraints as spatial_joins
 from ..model import spatial_loads
 from ..model.assembly import Chain, Point
 from ..model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
-from ..model.contact_along import StripContact, weight_refusal
+from ..model.contact_along import StripContact, rest_penetration, weight_refusal
 from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
-from ..model.mechanism import Mechanism, Spring
+from ..model.mechanism import PENETRATION_TOL, Mechanism, Spring
 from ..model.se2 import Pose
 from ..model.spatial import FIELDS
 from ..model.spatial_mechanism import SpatialMechanism
@@ -211,7 +211,7 @@ def build_scenario(data, doc):
                       _point_paths(points))
     else:
         chain = _mechanism(model, per_chain, points, frames, base, space, doc, errors)
-    strip_contacts = _strip_contacts(model, by_name, frames, space, doc, errors)
+    strip_contacts = _strip_contacts(model, by_name, frames, space, doc, errors, chain)
     raise_all(errors)
     loads = _loads(data, chain, points, frames, space, doc, errors)
     for name, contact in strip_contacts.items():  # what the contact solver cannot take
@@ -761,16 +761,27 @@ def _bodies(per_chain, mounts, points):
     nearest joint (a flexure, a pin) at or before the point's frame, ``"base"`` for the
     ground (links carry no coordinates: a point on a link is on the body of the joint before
     it); a point along a flexure (``s``) is on its own section, ``(flexure, s)``."""
-    of = {"base": "base"}
-    for cname, _, spec, elements in per_chain:
-        if spec is not None:
-            of[cname] = of.get(mounts.get(cname, "base"), mounts.get(cname, "base"))
-        prox = "base" if spec is None else cname
-        for e in elements:
-            of[e.name] = e.name if e.nq > 0 else of.get(prox, prox)
-            prox = e.name
+    of, _ = _frame_bodies((None if spec is None else cname, mounts.get(cname, "base"),
+                           elements) for cname, _, spec, elements in per_chain)
     return {name: (pt.frame, float(pt.s)) if getattr(pt, "s", None) is not None
             else of.get(pt.frame, pt.frame) for name, pt in points.items()}, of
+
+
+def _frame_bodies(chains):
+    """``({frame name: its body}, {element name: its proximal frame})`` of ``chains``, each
+    ``(its base frame, or None for the ground's, the frame it is mounted on, its
+    elements)``, parents first (:func:`_bodies`)."""
+    of, proximal = {"base": "base"}, {}
+    for frame, mount, elements in chains:
+        prox = "base"
+        if frame is not None:
+            of[frame] = of.get(mount, mount)
+            prox = frame
+        for e in elements:
+            proximal[e.name] = prox
+            of[e.name] = e.name if e.nq > 0 else of.get(prox, prox)
+            prox = e.name
+    return of, proximal
 
 
 def _check_two_bodies(kind, between, body, path, doc, errors):
@@ -825,10 +836,13 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
                 f"is loaded by the contact solver, which takes no {key}; remove it")))
 
 
-def _strip_contacts(model, by_name, frames, space, doc, errors):
+def _strip_contacts(model, by_name, frames, space, doc, errors, assembly):
     """``{name: StripContact}`` of the contacts along flexures, each from its schema
-    fragment (:data:`STRIP_CONTACT_ARGUMENTS`)."""
+    fragment (:data:`STRIP_CONTACT_ARGUMENTS`), each one that can hold and change in the
+    unloaded ``assembly`` (:func:`_strip_start`)."""
     out = {}
+    frame_body, proximal = _frame_bodies((f, m, c.elements) for f, m, c in
+                                         assembly.subchains())
     for i, spec in enumerate(model.get("contacts") or []):
         if "flexure" not in spec:
             continue
@@ -857,7 +871,42 @@ def _strip_contacts(model, by_name, frames, space, doc, errors):
             continue
         kw = constructor_arguments(fmt.CONTACT, STRIP_CONTACT_ARGUMENTS, "contact", spec)
         out[name] = _wrap(doc, path, lambda s=surface, k=kw: StripContact(surface=s, **k))
+        why = _strip_start(assembly, name, out[name], e, frame_body, proximal)
+        if why:
+            errors.append(doc.error(path + (("flexure",) if why[0] else ()), why[1]))
     return out
+
+
+def _strip_start(assembly, name, contact, e, frame_body, proximal):
+    """``(at the flexure key, reason)`` if the contact along element ``e`` can never hold
+    or never changes, else None. A link's contact must start open or touching, as a point's
+    (the model's rule, LinkContact); a flexure's may start inside, the solve pushing the
+    strip out (an object indenting a finger), but not where its clamp is inside and on the
+    surface's body, which it can never leave. On the surface's body, a link's gap never
+    changes, as a point's there (:func:`_mechanism`)."""
+    tol = PENETRATION_TOL * assembly.characteristic_length()
+    frame = contact.surface.frame
+    same = frame_body.get(proximal[e.name]) == frame_body.get(frame, frame)
+    if isinstance(e, Link):
+        if same:
+            return True, (f"link {e.name!r} is on the body the surface is fixed in (frame "
+                          f"{frame!r}, no joint between them), so its gap never changes; "
+                          f"fix the surface in another frame (frame: base for the ground) or "
+                          f"name a link on a moving body")
+        depth, s = rest_penetration(assembly, contact)
+        if depth > tol:
+            return False, (f"contact {name!r}: the unloaded link {e.name!r} is {depth:.6g} "
+                           f"inside the surface at s = {s:.6g} along it; a contact must start "
+                           f"open or touching: move the surface or the link by at least that "
+                           f"much")
+        return None
+    depth, _ = rest_penetration(assembly, contact, clamp_only=True)
+    if same and depth > tol:
+        return False, (f"contact {name!r}: the clamp of flexure {e.name!r} (its section at s = "
+                       f"0) is {depth:.6g} inside the surface and on the "
+                       f"body the surface is fixed in, so the strip can never get out; move "
+                       f"the surface or the clamp by at least that much")
+    return None
 
 
 def _point_paths(points):

@@ -64,7 +64,18 @@ def describe(value):
 
 
 def _first_sentence(text):
-    return text.split(". ")[0].rstrip(".") if text else ""
+    """The description's first sentence: up to the first '. ' that ends one, not an
+    abbreviation's ('e.g. ', 'i.e. ') nor one inside brackets ('(potential -F . p)')."""
+    if not text:
+        return ""
+    for m in re.finditer(r"\. ", text):
+        head = text[:m.start()]
+        if re.search(r"\b(e\.g|i\.e)$", head):
+            continue
+        if head.count("(") > head.count(")") or head.count("[") > head.count("]"):
+            continue
+        return head.rstrip(".")
+    return text.rstrip(".")
 
 
 def did_you_mean(key, allowed):
@@ -202,6 +213,8 @@ def _schema_error(err, doc, space="planar"):
             msg = (f"the variant name {inst!r} is not allowed: it names plot files, so use "
                    f"only letters, digits, '.', '_' and '-' (at most 100, not starting with "
                    f"'.' or '-', no '..' and no '/')")
+        elif schema.get("x-pattern-message"):
+            msg = f"{schema['x-pattern-message']}; got {inst!r}"
         elif _is_set_key(path):
             msg = (f"{inst!r} is not a key path: write it as the error messages do, names "
                    f"joined by '.' and list positions in brackets, e.g. "
@@ -321,7 +334,6 @@ def _space_error(data, doc, errors):
 
 
 def validate_schema(data, doc):
-    found = []
     space = "spatial" if is_spatial(data) else "planar"
     errors = list(_VALIDATORS[space].iter_errors(data))
     wrong_space = _space_error(data, doc, errors)
@@ -329,15 +341,23 @@ def validate_schema(data, doc):
         head, *rest = wrong_space
         head.more = rest
         raise head
-    for err in errors:
-        found.append(_schema_error(err, doc, space))
+    found = [(*_schema_error(err, doc, space), tuple(err.absolute_path)) for err in errors]
     if not found:
         return
     # One message per key path: the most specific kind of problem first.
     best = {}
-    for e, prio in found:
+    for e, prio, at in found:
         if e.path not in best or prio < best[e.path][1]:
-            best[e.path] = (e, prio)
-    for e, prio in best.values():
+            best[e.path] = (e, prio, at)
+    # A mapping with an unknown key (priority 0) is often missing a key or an alternative
+    # only because that key is misspelt ('cirlce' for 'circle'): its missing-key or
+    # one-of message follows the unknown key's did-you-mean, which is the fix.
+    unknown = {}
+    for e, prio, at in best.values():
+        if prio == 0:
+            unknown.setdefault(at, e)
+    for e, prio, at in best.values():
         e.priority = prio
-    raise_all([e for e, _ in best.values()])
+        if prio == 3 and at in unknown:
+            e.order = (unknown[at].line or 0, 9, e.path)
+    raise_all([e for e, _, _ in best.values()])

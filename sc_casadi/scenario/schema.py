@@ -85,6 +85,14 @@ __all__ = [
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
+# A unit label goes into the summary, the plots' axes and table.csv's header: not empty, and
+# no control characters (a terminal escape, a newline would break the header's one line).
+_LABEL = {"pattern": r"^[^\x00-\x1f\x7f-\x9f]+$",
+          "x-pattern-message": "a unit label is the text of the summary's, the plots' and "
+                               "table.csv's headers: give it as at least one printable "
+                               "character, no control characters or line breaks (e.g. m, mm, "
+                               "N, 'EI/L^2')"}
+
 #: Element, point and joint names: letters, digits, ``_`` and ``-`` (no dots, no spaces,
 #: so that key paths like ``model.points.pad.frame`` stay unambiguous).
 NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9_-]{0,63}$"
@@ -617,7 +625,13 @@ CONTACT = _object(
                                                      "and design (variables for goals "
                                                      "on the contact: "
                                                      "contacts.NAME.separation, ...) "
-                                                     "analyses."},
+                                                     "analyses. The strip may start "
+                                                     "inside the surface (the solve "
+                                                     "pushes it out: an object indenting "
+                                                     "a finger), but not with its clamp "
+                                                     "inside a surface fixed on the "
+                                                     "clamp's own body; a link must start "
+                                                     "outside or touching."},
         "stations": _integer("With flexure: the points of the first, plain solve that keep "
                              "the strip outside (the answer is then refined). Default 32.",
                              4, 2000, default=32),
@@ -636,6 +650,19 @@ CONTACT = _object(
                             "whole strip)"},
     ],
 )
+# stations are a contact along a flexure's only: given to a point contact they would be read
+# by nothing (messages.py words the error from "x-dependent-message").
+CONTACT["dependentSchemas"] = {"stations": {"required": ["flexure"]}}
+CONTACT["x-dependent-message"] = {
+    "stations": "stations are the check points of a contact along a flexure (flexure: NAME); "
+                "a point contact has none: remove stations, or name the whole strip with "
+                "flexure: instead of point:"}
+# The spatial format's surfaces in a planar contact: the planar surface to write instead.
+CONTACT["x-other-space"] = {
+    "sphere": "a planar model's round body is a circle: write circle: {center: [x, y], "
+              "radius: r} (or write space: spatial under model for a 3-D model)",
+    "plane": "a planar model's flat stop is a half-plane: write half_plane: {through: [x, y], "
+             "normal: [nx, ny]} (or write space: spatial under model for a 3-D model)"}
 
 # A model key marked so makes the model a mechanism (a tree, springs, closures, contacts): the
 # builder builds a Mechanism when any is given, a Chain otherwise (mechanism_keys).
@@ -1127,9 +1154,11 @@ SCENARIO_SCHEMA = {
             "{length: m, force: N}.",
             {
                 "length": {"type": "string", "maxLength": 16, "default": "m",
-                           "description": "Length unit label. Default 'm'."},
+                           "description": "Length unit label (printable text). Default 'm'.",
+                           **_LABEL},
                 "force": {"type": "string", "maxLength": 16, "default": "N",
-                          "description": "Force unit label. Default 'N'."},
+                          "description": "Force unit label (printable text). Default 'N'.",
+                          **_LABEL},
             },
         ),
         "model": MODEL,

@@ -325,7 +325,19 @@ SPATIAL_CONTACT = _object(
     required=["point"],
     oneOf=[{"required": ["plane"], "not": {"required": ["sphere"]}},
            {"required": ["sphere"], "not": {"required": ["plane"]}}],
-    **{"x-oneOf-message": "give the surface as exactly one of plane or sphere"},
+    **{"x-oneOf-message": "give the surface as exactly one of plane or sphere",
+       # The planar format's contact keys in a spatial one: what to write instead.
+       "x-other-space": {
+           "circle": "a spatial model's round body is a sphere: write sphere: {center: "
+                     "[x, y, z], radius: r}",
+           "half_plane": "a spatial model's flat stop is a plane: write plane: {through: "
+                         "[x, y, z], normal: [nx, ny, nz]}",
+           "polygon": "a spatial contact's surface is a plane or a sphere: bound a body with "
+                      "corners by planes, one contact each",
+           "flexure": "a contact along a whole flexure is the planar format's; a spatial "
+                      "contact is a point's: name points along the strip (frame: FLEXURE, "
+                      "s: ...) and give each its own contact with point: NAME",
+           "stations": "a spatial contact is a point's and has no stations; remove it"}},
 )
 
 SPATIAL_MODEL = _object(

@@ -116,7 +116,9 @@ def raise_all(errors):
     """Raise the first of ``errors`` (in file order); the others ride along in ``.more``."""
     if not errors:
         return
-    errors = sorted(errors, key=lambda e: (e.line or 0, getattr(e, "priority", 0), e.path))
+    # In file order; an error that follows from another (``order``) comes after it.
+    errors = sorted(errors, key=lambda e: getattr(e, "order", None)
+                    or (e.line or 0, getattr(e, "priority", 0), e.path))
     seen, unique = set(), []
     for e in errors:
         if str(e) not in seen:

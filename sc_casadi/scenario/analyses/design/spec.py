@@ -389,6 +389,10 @@ def design_spec(scenario, analysis):
             raise doc.error(where + ("case",), f"case {case} is not a load case; cases has "
                                                f"{len(factors)} (indices 0 to "
                                                f"{len(factors) - 1})")
+        if "min" in t and "max" in t and t["min"] > t["max"]:
+            raise doc.error(where + ("min",), (
+                f"target {t['quantity']}: min {number(t['min'])} is above max "
+                f"{number(t['max'])}, so no design meets it; give min <= max"))
         if "weight" in t and "fit" not in t:
             raise doc.error(where + ("weight",), "weight belongs to a fit; remove it or give "
                                                  "fit")
