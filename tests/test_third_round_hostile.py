@@ -217,3 +217,50 @@ def test_the_cli_validate_exits_2_with_key_and_line_and_no_traceback(text, old, 
     err = capsys.readouterr().err
     assert "Traceback" not in err and "internal error" not in err
     assert re.match(rf"error: {re.escape(str(f))}:\d+: (model|units)\.", err), err
+
+
+def test_every_number_of_a_spatial_or_contact_case_has_its_unit_in_the_table_header():
+    from sc_casadi.scenario.tables import case_table
+
+    pose = {"x": 1.0, "y": 0.0, "z": 0.0, "rotation": [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]],
+            "quaternion": [1.0, 0, 0, 0]}
+    case = {"converged": True, "load_factor": 1.0, "points": {"tip": pose},
+            "flexures": {"f0": {"max_curvature": 1.0, "at_s": 0.0, "max_twist_rate": 0.1,
+                                "max_normal_stress": 1e6, "max_shear_stress": 1e5,
+                                "stress_at_s": 0.5, "max_stress": 1e6, "over_allowable": False}},
+            "contacts": {"m": {"active": True, "force": [0.0, 1.0], "gap": 0.0,
+                               "tension": [2.0], "penetration": 1e-9,
+                               "strip": {"s": [0.0, 0.5], "x": [0.0, 0.5], "y": [0.0, 0.0]}}}}
+    header, _ = case_table([case], {"length": "mm", "force": "N"})
+    flags = {"case", "converged", "flexures.f0.over_allowable", "contacts.m.active"}
+    bare = [h for h in header if not h.endswith("]") and h not in flags]
+    assert not bare, bare
+    for column in ("points.tip.rotation[0][1] [-]", "points.tip.quaternion[3] [-]",
+                   "flexures.f0.max_twist_rate [1/mm]", "flexures.f0.max_shear_stress [N/mm^2]",
+                   "flexures.f0.stress_at_s [mm]", "contacts.m.tension[0] [N]",
+                   "contacts.m.strip.x[1] [mm]", "contacts.m.strip.s[1] [mm]",
+                   "contacts.m.penetration [-]"):
+        assert column in header, column
+
+
+@pytest.mark.parametrize("key, spatial, dimension", [
+    ("loads[0].force.value[2]", True, "force"),      # an item of a vector: the vector's unit
+    ("loads[0].force.value", False, "force"),        # not its components' list, [fx, fy]
+    ("model.points.pad.at[1]", False, "length"),
+    ("model.contacts[0].circle.center", False, "length"),
+    ("model.base.rpy_deg[2]", True, "deg"),
+    ("model.chain[0].flexure.rest_curvature[1]", True, "1/length"),
+])
+def test_a_grid_key_of_a_vector_or_its_item_is_labelled_in_the_vectors_unit(key, spatial,
+                                                                           dimension):
+    from sc_casadi.scenario.quantities import scenario_quantity
+
+    assert scenario_quantity(key, spatial)[1] == dimension
+
+
+def test_a_spatial_allowable_stress_without_a_rectangle_is_refused_naming_its_key_and_line():
+    text = edited(ARM, "GJ: 1.0, n: 2}", "GJ: 1.0, n: 2, allowable_stress: 1.0e8}")
+    error = _found(text)["model.chain[0].flexure.allowable_stress"]
+    assert error.line == _line(text, "allowable_stress")
+    assert "EI_y, EI_z and GJ give none: give the rectangle" in str(error)
+    parse_scenario(BLADE)  # with its rectangle: read (the shipped blade's allowable)

@@ -166,15 +166,20 @@ def build_scenario(data, doc):
 
     # Elements and names: the main chain, then the branches (a tree).
     chains = _named_chains(model, doc, errors)
-    if space.name == "planar":
-        for _, _, _, elements in chains:
-            for _, kind, _, opts, path in elements:
-                if (kind == "flexure" and "allowable_stress" in opts and "EI" in opts
-                        and not ("E" in opts and "c" in opts)):
-                    errors.append(doc.error(path + ("allowable_stress",), (
-                        "an allowable stress needs the flexure's stress, and EI alone gives "
-                        "none: give E with width and thickness instead of EI, or E and c (the "
-                        "outer-fibre distance) beside EI, or remove allowable_stress")))
+    for _, _, _, elements in chains:
+        for _, kind, _, opts, path in elements:
+            if kind != "flexure" or "allowable_stress" not in opts:
+                continue
+            if space.name == "planar" and "EI" in opts and not ("E" in opts and "c" in opts):
+                errors.append(doc.error(path + ("allowable_stress",), (
+                    "an allowable stress needs the flexure's stress, and EI alone gives "
+                    "none: give E with width and thickness instead of EI, or E and c (the "
+                    "outer-fibre distance) beside EI, or remove allowable_stress")))
+            elif space.name == "spatial" and "E" not in opts:
+                errors.append(doc.error(path + ("allowable_stress",), (
+                    "an allowable stress needs the flexure's stress, and EI_y, EI_z and GJ "
+                    "give none: give the rectangle (E, width, thickness and G or nu) instead, "
+                    "or remove allowable_stress")))
     raise_all(errors)
     per_chain = [(cname, cpath, spec, [
         _wrap(doc, path, lambda k=kind, n=name, o=opts: space.element(k, n, o))

@@ -54,6 +54,13 @@ _LEAF = {
     "displacement": "length", "gap": "length", "normal_force": "force", "force": "force",
     "moment": "force*length", "multipliers": DIMENSIONLESS, "objective": DIMENSIONLESS,
     "case": DIMENSIONLESS, "slenderness": DIMENSIONLESS, "max_reaction": DIMENSIONLESS,
+    # a spatial pose's rotation matrix and quaternion; a spatial flexure's stresses
+    "rotation": DIMENSIONLESS, "quaternion": DIMENSIONLESS, "max_twist_rate": "1/length",
+    "max_normal_stress": "force/length^2", "max_shear_stress": "force/length^2",
+    "stress_at_s": "length",
+    # a contact along a flexure: its tension per region, the sampled strip (s, x, y) and
+    # its penetration (over the flexure's length, the results schema's)
+    "tension": "force", "s": "length", "penetration": DIMENSIONLESS,
 }
 # The accuracy block's relative errors (the results schema's accuracy): a peak stress's over
 # the peak, a peak's arc length over the flexure's length, a region end's over its flexure's
@@ -94,10 +101,17 @@ def result_dimension(path, spatial=False):
     # A point's or frame's pose, q per joint: the leaf key names the quantity.
     for key in reversed(path):
         if isinstance(key, str) and key in _LEAF:
-            if key in ("x", "y", "z") and path[-1] != key:
-                continue  # a free name that happens to be "x"
+            if key in ("x", "y", "z", "s") and not all(
+                    isinstance(i, int) for i in path[path.index(key) + 1:]):
+                continue  # a free name that happens to be "x" (a point's: points.x.y)
             return _LEAF[key]
     return None
+
+
+# The dimension in a description's bracket, in the format's words ([force*length^2, N m^2],
+# [1/length, 1/m], [degrees]).
+_DIMENSION_WORD = re.compile(r"degrees|dimensionless|(1|length|force|mass|time|rad)"
+                             r"([*/^]|\d|length|force|mass|time|rad|\(|\))*")
 
 
 def scenario_quantity(path, spatial=False):
@@ -109,7 +123,10 @@ def scenario_quantity(path, spatial=False):
     node = SPATIAL_SCENARIO_SCHEMA if spatial else SCENARIO_SCHEMA
     for key in parts or ():
         if isinstance(key, int):
-            node = node.get("items") if isinstance(node.get("items"), dict) else None
+            items = node.get("items") if isinstance(node.get("items"), dict) else None
+            # an item of a vector (loads[0].force.value[2]) is in the vector's quantity
+            node = items if items is None or items.get("description") else dict(
+                items, description=node.get("description", ""))
         else:
             props = node.get("properties", {})
             if key in props:
@@ -121,11 +138,13 @@ def scenario_quantity(path, spatial=False):
         if node is None:
             return None, None
     text = node.get("description", "")
-    match = re.search(r"\[([^\]]*)\]", text)
     dimension = None
-    if match:
+    for match in re.finditer(r"\[([^\[\]]*)\]", text):
+        # the bracket of the quantity, not one listing a vector's components ([fx, fy])
         word = match.group(1).split(",")[0].strip()
-        dimension = {"degrees": "deg", "dimensionless": DIMENSIONLESS}.get(word, word)
+        if _DIMENSION_WORD.fullmatch(word):
+            dimension = {"degrees": "deg", "dimensionless": DIMENSIONLESS}.get(word, word)
+            break
     name = re.split(r" \[|[.;(]", text, maxsplit=1)[0].strip() or str(parts[-1])
     return name, dimension
 
