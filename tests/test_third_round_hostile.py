@@ -264,3 +264,36 @@ def test_a_spatial_allowable_stress_without_a_rectangle_is_refused_naming_its_ke
     assert error.line == _line(text, "allowable_stress")
     assert "EI_y, EI_z and GJ give none: give the rectangle" in str(error)
     parse_scenario(BLADE)  # with its rectangle: read (the shipped blade's allowable)
+
+
+@pytest.mark.parametrize("text, old, new, words", [
+    (MANDREL, "n: 6}", "n: six}", "must be one of auto (or a whole number of terms, 1 to 40)"),
+    (BLADE, "n: 6,", "n: six,", "or per field {twist: 2, y: 4, z: 4}"),
+])
+def test_a_word_for_n_is_told_that_n_is_also_a_whole_number(text, old, new, words):
+    error = _found(edited(text, old, new))["model.chain[0].flexure.n"]
+    assert words in str(error) and error.line is not None, str(error)
+
+
+@pytest.mark.parametrize("text, old, new, path, words", [
+    (MANDREL, "value: [0.0, -0.4]", "value: [0.0, -0.4, 0.0]", "loads[0].force.value",
+     "a list of 3 is the spatial format's value here: write space: spatial under model"),
+    (MANDREL, "n: 6}", "n: {twist: 1, y: 2, z: 6}}", "model.chain[0].flexure.n",
+     "a mapping is the spatial format's value here"),
+    (MANDREL, "tip: {frame: strip}", "tip: {frame: strip, at: [0, 0, 0]}",
+     "model.points.tip.at", "a list of 3 is the spatial format's value here"),
+    (BLADE, "value: [0.0, 0.0, 1.0]", "value: [0.0, 1.0]", "loads[0].force.value",
+     "that is the planar format's form: a spatial model gives all three components"),
+    (ARM, "  - force: {at: tip, value: [0.0, 0.0, 0.1]}", "  - moment: {frame: l1, value: 0.1}",
+     "loads[0].moment.value", "[0, 0, M] for a planar moment M"),
+])
+def test_a_value_of_the_other_formats_shape_says_which_format_it_belongs_to(text, old, new,
+                                                                           path, words):
+    error = _found(edited(text, old, new))[path]
+    assert words in str(error) and error.line is not None, str(error)
+
+
+def test_a_value_wrong_in_both_formats_gets_no_other_format_hint():
+    error = _found(edited(MANDREL, "value: [0.0, -0.4]", "value: [0.0, -0.4, 0, 0]"))[
+        "loads[0].force.value"]
+    assert "needs exactly 2 items" in str(error) and "format's" not in str(error)

@@ -151,7 +151,8 @@ def _schema_error(err, doc, space="planar"):
         elif inst is None and schema.get("required"):
             needed = ", ".join(schema["required"])
             hint = f"; it needs its options ({needed}): write them after the colon"
-        return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"), 1
+        return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"
+                               f"{_other_space_value(err, space)}"), 1
     if kind == "required":
         missing = [k for k in err.validator_value if not (isinstance(inst, Mapping) and k in inst)]
         key = missing[0]
@@ -183,7 +184,8 @@ def _schema_error(err, doc, space="planar"):
             rule = f"needs at least {lo} item{'s' if lo != 1 else ''}"
         else:
             rule = f"takes at most {hi} items"
-        return doc.error(path, f"{rule}{what}, got {len(inst)}"), 2
+        return doc.error(path, f"{rule}{what}, got {len(inst)}"
+                               f"{_other_space_value(err, space)}"), 2
     if kind in ("minProperties", "maxProperties") and schema.get("x-item-kind"):
         item = schema["x-item-kind"]
         kinds = ", ".join(schema.get("properties", {}))
@@ -201,7 +203,9 @@ def _schema_error(err, doc, space="planar"):
         allowed = [str(v) for v in err.validator_value]
         guess = did_you_mean(str(inst), allowed) if isinstance(inst, str) else None
         hint = f"; did you mean {guess!r}?" if guess else ""
-        return doc.error(path, f"must be one of {', '.join(allowed)}, got {inst!r}{hint}"), 2
+        other = f" ({schema['x-enum-hint']})" if schema.get("x-enum-hint") else ""
+        return doc.error(path, f"must be one of {', '.join(allowed)}{other}, got {inst!r}"
+                               f"{hint}"), 2
     if kind == "pattern" or (kind == "not" and _is_scenario_name(path)):
         if "propertyNames" in err.relative_schema_path:
             path = path + (inst,)
@@ -276,6 +280,24 @@ def _other_space_key(err, key, space):
         if isinstance(node, Mapping) and key in (node.get("properties") or {}):
             return other
     return None
+
+
+def _other_space_value(err, space):
+    """``'; ...'``: that the value ``err`` refuses is the other space's at the same key (a
+    3-component vector or a per-field n in a planar model, a planar model's scalar moment
+    in a spatial one), with the fix; else empty."""
+    for other, root in _SCHEMAS.items():
+        node = _resolve(list(err.absolute_schema_path)[:-1], root)
+        if other == space or not isinstance(node, Mapping):
+            continue
+        if _VALIDATORS[other].evolve(schema=node).is_valid(err.instance):
+            if other == "spatial":
+                return (f"; {describe(err.instance)} is the spatial format's value here: "
+                        f"write space: spatial under model to use the spatial format")
+            return ("; that is the planar format's form: a spatial model gives all three "
+                    "components, e.g. [x, y, 0] for a point or a force in the x-y plane, "
+                    "[0, 0, M] for a planar moment M")
+    return ""
 
 
 def _is_scenario_name(path):

@@ -360,7 +360,8 @@ FLEXURE = _object(
             "Needs a stress: E with width and thickness, or EI with E and c."),
         "n": {
             "type": ["integer", "string"], "minimum": 1, "maximum": MAX_TERMS,
-            "if": {"type": "string"}, "then": {"enum": ["auto"]},
+            "if": {"type": "string"}, "then": {"enum": ["auto"], "x-enum-hint": (
+                f"or a whole number of terms, 1 to {MAX_TERMS}")},
             "default": _FLEXURE_N,
             "description": (
                 f"Number of smooth-curvature parameters (Legendre terms of the curvature), "

@@ -114,7 +114,9 @@ SPATIAL_FLEXURE = _object(
             "report the safety factor and flag a flexure above it. Needs a rectangle."),
         "n": {
             "type": ["integer", "object", "string"], "minimum": 1, "maximum": MAX_TERMS,
-            "if": {"type": "string"}, "then": {"enum": ["auto"]},
+            "if": {"type": "string"}, "then": {"enum": ["auto"], "x-enum-hint": (
+                f"or a whole number of terms per field, 1 to {MAX_TERMS}, or per field "
+                f"{{twist: 2, y: 4, z: 4}}")},
             "properties": {f: dict(_TERMS, description=f"Terms of the {f} field, 0 to "
                                    f"{MAX_TERMS} (0: that field stays at its rest value).")
                            for f in FIELDS},
