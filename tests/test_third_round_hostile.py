@@ -297,3 +297,19 @@ def test_a_value_wrong_in_both_formats_gets_no_other_format_hint():
     error = _found(edited(MANDREL, "value: [0.0, -0.4]", "value: [0.0, -0.4, 0, 0]"))[
         "loads[0].force.value"]
     assert "needs exactly 2 items" in str(error) and "format's" not in str(error)
+
+
+@pytest.mark.parametrize("text, why", [
+    (ARM, "a spatial model's centre lines are 3-D poses"),
+    (MANDREL, "results.json's contacts.NAME.strip holds each one sampled"),
+])
+def test_run_refuses_shapes_it_cannot_write_before_solving(text, why, tmp_path, capsys):
+    # a spatial model failed inside every analysis (an internal error, exit 3); a model
+    # with contacts along flexures wrote no shapes and exited 0
+    f = tmp_path / "s.yaml"
+    f.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(f), "--out", str(out), "--no-plots", "--shapes"]) == 2
+    err = capsys.readouterr().err
+    assert f"error: {f}: --shapes samples the centre lines of a planar model's" in err
+    assert why in err and "Traceback" not in err and not out.exists()

@@ -83,7 +83,8 @@ def build_parser():
     run.add_argument("--no-plots", action="store_true", help="write results.json only")
     run.add_argument("--shapes", action="store_true",
                      help="add every flexure's sampled centre line to each equilibrium in "
-                          "results.json and write them as CSV files beside it")
+                          "results.json and write them as CSV files beside it (planar "
+                          "models without contacts along flexures)")
     run.add_argument("-q", "--quiet", action="store_true",
                      help="no summary on stdout (errors still go to stderr)")
 
@@ -285,6 +286,21 @@ def _cmd_run(args):
 
     sc = _load_checked(args.scenario)
     if sc is None:
+        return EXIT_INVALID
+    from ..scenario.spatial import is_spatial
+
+    spatial = is_spatial(sc.data)
+    if args.shapes and (spatial or sc.contacts):
+        # The shapes are a planar flexure's sampled x, y, angle and curvature: neither a
+        # spatial model nor the contact solver's split strips give them (a spatial one
+        # failed inside each analysis, a contact model wrote none).
+        why = ("a spatial model's centre lines are 3-D poses: its plots draw them"
+               if spatial else
+               "with contacts along flexures the strips are split where they touch: "
+               "results.json's contacts.NAME.strip holds each one sampled (s, x, y)")
+        print(f"error: {args.scenario}: --shapes samples the centre lines of a planar "
+              f"model's flexures (x, y, angle, curvature) and {why}; run without --shapes",
+              file=sys.stderr)
         return EXIT_INVALID
     out = _output_folder(args.out, Path("results") / sc.name)
     if out is None:
