@@ -313,3 +313,14 @@ def test_run_refuses_shapes_it_cannot_write_before_solving(text, why, tmp_path, 
     err = capsys.readouterr().err
     assert f"error: {f}: --shapes samples the centre lines of a planar model's" in err
     assert why in err and "Traceback" not in err and not out.exists()
+
+
+@pytest.mark.parametrize("old, new, path, guess", [
+    ("EI_z: 1.0", "EIZ: 1.0", "model.chain[0].flexure.EIZ", "EI_z"),     # case and '_'
+    ("{name: l1, length: 0.3}", "{name: l1, dh_params: {a: 0.3}}", "model.chain[1].link.dh_params",
+     "dh"),                                                              # more after it
+])
+def test_a_spatial_key_written_without_its_underscore_or_with_more_gets_its_did_you_mean(
+        old, new, path, guess):
+    error = _found(edited(ARM, old, new))[path]
+    assert f"did you mean {guess!r}" in str(error), str(error)

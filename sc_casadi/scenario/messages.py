@@ -85,11 +85,22 @@ def did_you_mean(key, allowed):
     swapped = [a for a in allowed if len(a) == len(key) and _one_swap(key.lower(), a.lower())]
     if len(swapped) == 1:  # two neighbouring letters typed the other way round: 'ta' for 'at'
         return swapped[0]
+    squeezed = [a for a in allowed if _squeeze(a) == _squeeze(key)]
+    if len(squeezed) == 1:  # the same but for case and '_': 'EIZ' for 'EI_z'
+        return squeezed[0]
     starts = [a for a in allowed if key and a.lower().startswith(key.lower())]
     if len(starts) == 1:
         return starts[0]
+    # the key is an allowed one with more after it: 'dh_params' for 'dh'
+    within = [a for a in allowed if len(a) >= 2 and key.lower().startswith(a.lower())]
+    if len(within) == 1:
+        return within[0]
     close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
     return close[0] if close else None
+
+
+def _squeeze(key):
+    return key.lower().replace("_", "").replace("-", "")
 
 
 def _one_swap(a, b):
