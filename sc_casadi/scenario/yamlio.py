@@ -185,8 +185,9 @@ def _yaml_error(exc, file, text=""):
     text = f"{context}, {problem}" if context else problem
     col = f", column {mark.column + 1}" if mark is not None else ""
     if "flow mapping" in text and "got '['" in text:
-        hint = ("inside {...} a key that contains [ ] must be quoted, as in "
-                "{\"model.chain[0].flexure.n\": 2}; or write the mapping one key per line")
+        hint = ("inside {...} a key or a value that contains [ ] must be quoted, as in "
+                "{\"model.chain[0].flexure.n\": 2} or {quantity: \"points.tip.rotation[0][1]\", "
+                "value: 0.5}; or write the mapping one key per line")
     elif isinstance(exc, yaml.composer.ComposerError) and "single document" in text:
         hint = "a scenario file holds one YAML document: remove the second '---' and what follows"
     elif isinstance(exc, yaml.composer.ComposerError):

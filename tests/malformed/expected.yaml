@@ -356,7 +356,7 @@ variant-duplicate-name.yaml:
   line: 18
 variant-flow-key-unquoted.yaml:
   exit: 2
-  fragment: "a key that contains [ ] must be quoted"
+  fragment: "a key or a value that contains [ ] must be quoted"
   path: ''
   line: 18
 variant-initial-size.yaml:
@@ -545,3 +545,28 @@ sweep-from-huge.yaml:
   fragment: must be from -1e+100 to 1e+100
   path: analyses[0].sweep.load_factor.from
   line: 8
+strip-clamped-inside-its-surface.yaml:
+  exit: 2
+  fragment: "contact 'mandrel': the clamp of flexure 'strip' (its section at s = 0) is 0.0290098 inside the surface"
+  path: model.contacts[0]
+  line: 8
+spatial-contact-along-a-flexure.yaml:
+  exit: 2
+  fragment: "a contact along a whole flexure is the planar format's; a spatial contact is a point's"
+  path: model.contacts[0].flexure
+  line: 9
+spatial-design-quantity-unquoted.yaml:
+  exit: 2
+  fragment: "inside {...} a key or a value that contains [ ] must be quoted"
+  path: ''
+  line: 15
+units-control-character.yaml:
+  exit: 2
+  fragment: "a unit label is the text of the summary's, the plots' and table.csv's headers"
+  path: units.length
+  line: 2
+spatial-allowable-without-rectangle.yaml:
+  exit: 2
+  fragment: "an allowable stress needs the flexure's stress, and EI_y, EI_z and GJ give none"
+  path: model.chain[0].flexure.allowable_stress
+  line: 6

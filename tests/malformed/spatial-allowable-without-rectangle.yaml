@@ -1,0 +1,10 @@
+name: blade
+model:
+  space: spatial
+  chain:
+    - flexure: {name: blade, length: 1.0, EI_y: 40.0, EI_z: 1.0, GJ: 1.5, n: 2,
+                allowable_stress: 1.0e8}
+  points:
+    tip: {frame: blade}
+loads:
+  - force: {at: tip, value: [0.0, 0.1, 0.0]}
