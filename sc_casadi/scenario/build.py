@@ -905,8 +905,10 @@ def _strip_start(assembly, name, contact, e, frame_body, proximal):
                            f"open or touching: move the surface or the link by at least that "
                            f"much")
         return None
+    if not same:  # the surface moves with respect to the clamp
+        return None
     depth, _ = rest_penetration(assembly, contact, clamp_only=True)
-    if same and depth > tol:
+    if depth > tol:
         return False, (f"contact {name!r}: the clamp of flexure {e.name!r} (its section at s = "
                        f"0) is {depth:.6g} inside the surface and on the "
                        f"body the surface is fixed in, so the strip can never get out; move "
