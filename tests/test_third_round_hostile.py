@@ -324,3 +324,20 @@ def test_a_spatial_key_written_without_its_underscore_or_with_more_gets_its_did_
         old, new, path, guess):
     error = _found(edited(ARM, old, new))[path]
     assert f"did you mean {guess!r}" in str(error), str(error)
+
+
+def test_a_grid_over_a_vector_key_gets_one_number_column_per_component():
+    from sc_casadi.scenario.tables import grid_rows
+
+    def variant(name, value, tip):
+        return {"name": name, "converged": True, "set": {"loads[0].force.value": value},
+                "analyses": [{"type": "equilibrium", "converged": True,
+                              "points": {"tip": {"x": 1.0, "y": tip, "z": 0.0}}}]}
+
+    results = {"grid": {"keys": ["loads[0].force.value"]},
+               "variants": [variant("a", [0.0, 0.0, 0.1], 0.0), variant("b", [0.0, 0.1, 0.0],
+                                                                        0.1)]}
+    header, rows = grid_rows(results, {"length": "m", "force": "N"})
+    assert header[2:5] == ["loads[0].force.value[0] [N]", "loads[0].force.value[1] [N]",
+                           "loads[0].force.value[2] [N]"]
+    assert rows[1][2:5] == (0.0, 0.1, 0.0)  # numbers, not the text "[0.0, 0.1, 0.0]"

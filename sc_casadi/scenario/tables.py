@@ -14,8 +14,9 @@ study     a row is                           key paths relative to
 ========= ================================== ==============================================
 sweep     ``analyses[K].cases[i]``           the case's equilibrium entry, after ``case``
 grid      ``variants[i]``                    the variant: ``variant``, ``converged``, the
-                                             grid's keys (in the scenario's units), then
-                                             ``analyses[K]....`` of its analyses
+                                             grid's keys (in the scenario's units; a vector
+                                             key one column per component, ``k[0]``, ...),
+                                             then ``analyses[K]....`` of its analyses
 design    ``analyses[K].cases[i]``           the case's equilibrium entry, after ``case``
 ========= ================================== ==============================================
 
@@ -154,17 +155,44 @@ def grid_rows(results, units):
     entries = [{"analyses": dict(enumerate(v["analyses"]))} for v in variants]
     header, rows = case_table(entries, units, lead=("variant",))
     spatial = spatial_paths([p for e in entries[:1] for p in _paths(e)])
-    key_heads = []
+    # A key's columns: the key itself, or for a vector value (a force's [fx, fy, fz], a
+    # point's at) one per component, k[0], k[1], ...: every cell a number.
+    columns = []
     for k in keys:
-        _, dimension = scenario_quantity(k, spatial)
+        seen = []
+        for v in variants:
+            for suffix, _ in _components(v["set"].get(k)):
+                if suffix not in seen:
+                    seen.append(suffix)
+        columns += [(k, suffix) for suffix in seen or [""]]
+    key_heads = []
+    for k, suffix in columns:
+        _, dimension = scenario_quantity(k + suffix, spatial)
         unit = unit_text(dimension, units)
-        key_heads.append(f"{k} [{unit}]" if unit else k)
+        key_heads.append(f"{k}{suffix} [{unit}]" if unit else f"{k}{suffix}")
     out = []
     for v, row in zip(variants, rows):
-        values = [v["set"].get(k) for k in keys]
-        values = [x if type(x) in (float, int, bool) or x is None else str(x) for x in values]
+        parts = {k: dict(_components(v["set"].get(k))) for k in keys}
+        values = [parts[k].get(suffix) for k, suffix in columns]
         out.append((v["name"], bool(v["converged"]), *values, *row[1:]))
     return ["variant", "converged", *key_heads, *header[1:]], out
+
+
+def _components(value, suffix=""):
+    """``[(index suffix, number)]`` of a grid value: ``[("", x)]`` for a number, flag or
+    null, ``[("[0]", fx), ("[1]", fy), ...]`` for a list of numbers (nested lists in turn);
+    anything else (a whole item) as its text."""
+    if type(value) in (float, int, bool) or value is None:
+        return [(suffix, value)]
+    if isinstance(value, list) and value:
+        out = []
+        for i, v in enumerate(value):
+            inner = _components(v, f"{suffix}[{i}]")
+            if any(type(x) is str for _, x in inner):
+                return [(suffix, str(value))]
+            out += inner
+        return out
+    return [(suffix, str(value))]
 
 
 def study_tables(results):
