@@ -64,7 +64,18 @@ def describe(value):
 
 
 def _first_sentence(text):
-    return text.split(". ")[0].rstrip(".") if text else ""
+    """The description's first sentence: up to the first '. ' that ends one, not an
+    abbreviation's ('e.g. ', 'i.e. ') nor one inside brackets ('(potential -F . p)')."""
+    if not text:
+        return ""
+    for m in re.finditer(r"\. ", text):
+        head = text[:m.start()]
+        if re.search(r"\b(e\.g|i\.e)$", head):
+            continue
+        if head.count("(") > head.count(")") or head.count("[") > head.count("]"):
+            continue
+        return head.rstrip(".")
+    return text.rstrip(".")
 
 
 def did_you_mean(key, allowed):
@@ -74,11 +85,22 @@ def did_you_mean(key, allowed):
     swapped = [a for a in allowed if len(a) == len(key) and _one_swap(key.lower(), a.lower())]
     if len(swapped) == 1:  # two neighbouring letters typed the other way round: 'ta' for 'at'
         return swapped[0]
+    squeezed = [a for a in allowed if _squeeze(a) == _squeeze(key)]
+    if len(squeezed) == 1:  # the same but for case and '_': 'EIZ' for 'EI_z'
+        return squeezed[0]
     starts = [a for a in allowed if key and a.lower().startswith(key.lower())]
     if len(starts) == 1:
         return starts[0]
+    # the key is an allowed one with more after it: 'dh_params' for 'dh'
+    within = [a for a in allowed if len(a) >= 2 and key.lower().startswith(a.lower())]
+    if len(within) == 1:
+        return within[0]
     close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
     return close[0] if close else None
+
+
+def _squeeze(key):
+    return key.lower().replace("_", "").replace("-", "")
 
 
 def _one_swap(a, b):
@@ -140,7 +162,8 @@ def _schema_error(err, doc, space="planar"):
         elif inst is None and schema.get("required"):
             needed = ", ".join(schema["required"])
             hint = f"; it needs its options ({needed}): write them after the colon"
-        return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"), 1
+        return doc.error(path, f"expected {words}{what}, got {describe(inst)}{hint}"
+                               f"{_other_space_value(err, space)}"), 1
     if kind == "required":
         missing = [k for k in err.validator_value if not (isinstance(inst, Mapping) and k in inst)]
         key = missing[0]
@@ -172,7 +195,8 @@ def _schema_error(err, doc, space="planar"):
             rule = f"needs at least {lo} item{'s' if lo != 1 else ''}"
         else:
             rule = f"takes at most {hi} items"
-        return doc.error(path, f"{rule}{what}, got {len(inst)}"), 2
+        return doc.error(path, f"{rule}{what}, got {len(inst)}"
+                               f"{_other_space_value(err, space)}"), 2
     if kind in ("minProperties", "maxProperties") and schema.get("x-item-kind"):
         item = schema["x-item-kind"]
         kinds = ", ".join(schema.get("properties", {}))
@@ -190,7 +214,9 @@ def _schema_error(err, doc, space="planar"):
         allowed = [str(v) for v in err.validator_value]
         guess = did_you_mean(str(inst), allowed) if isinstance(inst, str) else None
         hint = f"; did you mean {guess!r}?" if guess else ""
-        return doc.error(path, f"must be one of {', '.join(allowed)}, got {inst!r}{hint}"), 2
+        other = f" ({schema['x-enum-hint']})" if schema.get("x-enum-hint") else ""
+        return doc.error(path, f"must be one of {', '.join(allowed)}{other}, got {inst!r}"
+                               f"{hint}"), 2
     if kind == "pattern" or (kind == "not" and _is_scenario_name(path)):
         if "propertyNames" in err.relative_schema_path:
             path = path + (inst,)
@@ -202,6 +228,8 @@ def _schema_error(err, doc, space="planar"):
             msg = (f"the variant name {inst!r} is not allowed: it names plot files, so use "
                    f"only letters, digits, '.', '_' and '-' (at most 100, not starting with "
                    f"'.' or '-', no '..' and no '/')")
+        elif schema.get("x-pattern-message"):
+            msg = f"{schema['x-pattern-message']}; got {inst!r}"
         elif _is_set_key(path):
             msg = (f"{inst!r} is not a key path: write it as the error messages do, names "
                    f"joined by '.' and list positions in brackets, e.g. "
@@ -265,6 +293,24 @@ def _other_space_key(err, key, space):
     return None
 
 
+def _other_space_value(err, space):
+    """``'; ...'``: that the value ``err`` refuses is the other space's at the same key (a
+    3-component vector or a per-field n in a planar model, a planar model's scalar moment
+    in a spatial one), with the fix; else empty."""
+    for other, root in _SCHEMAS.items():
+        node = _resolve(list(err.absolute_schema_path)[:-1], root)
+        if other == space or not isinstance(node, Mapping):
+            continue
+        if _VALIDATORS[other].evolve(schema=node).is_valid(err.instance):
+            if other == "spatial":
+                return (f"; {describe(err.instance)} is the spatial format's value here: "
+                        f"write space: spatial under model to use the spatial format")
+            return ("; that is the planar format's form: a spatial model gives all three "
+                    "components, e.g. [x, y, 0] for a point or a force in the x-y plane, "
+                    "[0, 0, M] for a planar moment M")
+    return ""
+
+
 def _is_scenario_name(path):
     """The scenario's or a variant's name (both name files and folders)."""
     return path == ("name",) or (len(path) == 3 and path[0] == "variants" and path[2] == "name")
@@ -321,7 +367,6 @@ def _space_error(data, doc, errors):
 
 
 def validate_schema(data, doc):
-    found = []
     space = "spatial" if is_spatial(data) else "planar"
     errors = list(_VALIDATORS[space].iter_errors(data))
     wrong_space = _space_error(data, doc, errors)
@@ -329,15 +374,23 @@ def validate_schema(data, doc):
         head, *rest = wrong_space
         head.more = rest
         raise head
-    for err in errors:
-        found.append(_schema_error(err, doc, space))
+    found = [(*_schema_error(err, doc, space), tuple(err.absolute_path)) for err in errors]
     if not found:
         return
     # One message per key path: the most specific kind of problem first.
     best = {}
-    for e, prio in found:
+    for e, prio, at in found:
         if e.path not in best or prio < best[e.path][1]:
-            best[e.path] = (e, prio)
-    for e, prio in best.values():
+            best[e.path] = (e, prio, at)
+    # A mapping with an unknown key (priority 0) is often missing a key or an alternative
+    # only because that key is misspelt ('cirlce' for 'circle'): its missing-key or
+    # one-of message follows the unknown key's did-you-mean, which is the fix.
+    unknown = {}
+    for e, prio, at in best.values():
+        if prio == 0:
+            unknown.setdefault(at, e)
+    for e, prio, at in best.values():
         e.priority = prio
-    raise_all([e for e, _ in best.values()])
+        if prio == 3 and at in unknown:
+            e.order = (unknown[at].line or 0, 9, e.path)
+    raise_all([e for e, _, _ in best.values()])

@@ -114,7 +114,9 @@ SPATIAL_FLEXURE = _object(
             "report the safety factor and flag a flexure above it. Needs a rectangle."),
         "n": {
             "type": ["integer", "object", "string"], "minimum": 1, "maximum": MAX_TERMS,
-            "if": {"type": "string"}, "then": {"enum": ["auto"]},
+            "if": {"type": "string"}, "then": {"enum": ["auto"], "x-enum-hint": (
+                f"or a whole number of terms per field, 1 to {MAX_TERMS}, or per field "
+                f"{{twist: 2, y: 4, z: 4}}")},
             "properties": {f: dict(_TERMS, description=f"Terms of the {f} field, 0 to "
                                    f"{MAX_TERMS} (0: that field stays at its rest value).")
                            for f in FIELDS},
@@ -325,7 +327,19 @@ SPATIAL_CONTACT = _object(
     required=["point"],
     oneOf=[{"required": ["plane"], "not": {"required": ["sphere"]}},
            {"required": ["sphere"], "not": {"required": ["plane"]}}],
-    **{"x-oneOf-message": "give the surface as exactly one of plane or sphere"},
+    **{"x-oneOf-message": "give the surface as exactly one of plane or sphere",
+       # The planar format's contact keys in a spatial one: what to write instead.
+       "x-other-space": {
+           "circle": "a spatial model's round body is a sphere: write sphere: {center: "
+                     "[x, y, z], radius: r}",
+           "half_plane": "a spatial model's flat stop is a plane: write plane: {through: "
+                         "[x, y, z], normal: [nx, ny, nz]}",
+           "polygon": "a spatial contact's surface is a plane or a sphere: bound a body with "
+                      "corners by planes, one contact each",
+           "flexure": "a contact along a whole flexure is the planar format's; a spatial "
+                      "contact is a point's: name points along the strip (frame: FLEXURE, "
+                      "s: ...) and give each its own contact with point: NAME",
+           "stations": "a spatial contact is a point's and has no stations; remove it"}},
 )
 
 SPATIAL_MODEL = _object(
