@@ -35,7 +35,9 @@ def test_more_terms_refines_only_the_named_smooth_flexures_planar_and_spatial():
                             SpatialLink("l", length=0.3),
                             SpatialFlexure("g", 0.6, 2.0, 7.0, 1.0, n=(2, 2, 2))])
     fine = with_more_terms(spatial, REFINE_BY, names={"f"})
-    assert fine.element("f").n == (4, 0, 5) and fine.element("g").n == (2, 2, 2)
+    # every field, one held at its rest value (0 terms) too: holding it is the model's
+    # approximation, which the estimate must see (tests/test_spatial_verified_held_fields.py)
+    assert fine.element("f").n == (4, 2, 5) and fine.element("g").n == (2, 2, 2)
 
 
 @pytest.mark.parametrize("given", [None, 8, 43, 44, 100])

@@ -198,7 +198,8 @@ def test_spatial_n_auto_forgets_the_structures_it_has_left(one_magnus_step):
     exact Hessians through the Magnus steps are most of the memory of n: auto)."""
     start, _ = one_magnus_step
     res, est = spatial_to_tolerance(start, tolerance=1e-4, max_terms=12)
-    walked = start.chain.with_elements(lambda e: replace(e, n=(0, 0, 4)))  # n = 4, 1 step
+    # n = 4, 1 step: the start's first refinement (its held fields freed, with_terms)
+    walked = start.chain.with_elements(lambda e: replace(e, n=(2, 2, 4)))
     absent = object()
 
     def in_cache(chain):

@@ -294,7 +294,8 @@ class SpatialFlexure(SpatialElement):
         Length and the section's torsional and two bending stiffnesses.
     n : int or tuple of three ints
         Legendre terms per field (twist, y, z); an int gives every field that many
-        (0 switches a field off: a rigid twist or bending).
+        (0 switches a field off: a rigid twist or bending, an approximation whose error
+        the truncation estimate measures, :meth:`with_terms`).
     rest_curvature : (k_twist, k_y, k_z)
         Constant rest twist and curvatures (1/length).
     steps : int, optional
@@ -435,11 +436,20 @@ class SpatialFlexure(SpatialElement):
         return np.r_[0.0, np.asarray(self.splits, dtype=float), self.length]
 
     def with_terms(self, by):
-        """The same flexure with ``by`` more terms in every field it has (at most
-        ``MAX_TERMS``; a field with none stays without), and at least the Magnus steps the
-        new ``n`` needs (:func:`steps_for`; more steps given are kept), as a planar
-        flexure's quadrature nodes are raised with its ``n``."""
-        n = tuple(min(k + by, MAX_TERMS) if k else 0 for k in self.n)
+        """The same flexure with ``by`` more terms in every field (at most ``MAX_TERMS``),
+        and at least the Magnus steps the new ``n`` needs (:func:`steps_for`; more steps
+        given are kept), as a planar flexure's quadrature nodes are raised with its ``n``.
+
+        A field with no terms (held at its rest value) gets ``by`` too: holding it is an
+        approximation of the strip, whose error the truncation estimate must see (a
+        narrow strip with its twist held, twisted 0.21 rad by its loads, was said to be
+        within 1e-3 with the twist's n + 2 still held: its estimate 5e-9 rad), and which
+        ``n: auto`` and a design's refinement remove as they add terms.
+
+        >>> SpatialFlexure("b", 1.0, 1.0, 1.0, 1.0, n=(0, 3, 4)).with_terms(2).n
+        (2, 5, 6)
+        """
+        n = tuple(min(k + by, MAX_TERMS) for k in self.n)
         return replace(self, n=n, steps=max(self.steps, steps_for(n)))
 
 
