@@ -10,6 +10,7 @@ no more than it allows,
 
     |y_{n+2} - y_n| \le \begin{cases} \mathrm{tol}\;L & \text{a position} \\
     \mathrm{tol} \text{ rad} & \text{an angle} \\
+    \mathrm{tol} & \text{an entry of a rotation matrix or quaternion} \\
     \mathrm{tol}\,\max(|y_n|, |y_{n+2}|) & \text{any other quantity}, \end{cases}
 
 with :math:`L` the mechanism's characteristic length. Where it is not, every smooth
@@ -36,12 +37,23 @@ __all__ = ["refine_until_accurate", "allowed_change"]
 def allowed_change(quantity, values, tolerance, length):
     """What the quantity may change from ``n`` to ``n + 2`` within ``tolerance``: a position
     (a contact's ``separation`` or ``contact_length`` too) ``tolerance`` times the
-    mechanism's length, an angle (degrees; a contact's ``wrap_angle`` in rad, its
-    ``wrap_angle_deg``) ``tolerance`` rad, anything else ``tolerance`` of its size."""
+    mechanism's length, an angle (degrees: a pose's ``angle_deg``, a spatial pose's
+    ``angle_x_deg``, ``rotation_angle_deg``, ``body_angle_x_deg`` ..., also relative to
+    another; a contact's ``wrap_angle`` in rad, its ``wrap_angle_deg``) ``tolerance`` rad,
+    an entry of a spatial pose's ``rotation`` or ``quaternion`` ``tolerance`` (a rotation
+    by ``tolerance`` rad moves each by at most that), anything else ``tolerance`` of its
+    size.
+
+    >>> [round(allowed_change(q, (1.0,), 1e-3, 500.0), 6) for q in (
+    ...     "points.tip.x", "points.tip.body_angle_x_deg", "points.tip.quaternion[1]")]
+    [0.5, 0.057296, 0.001]
+    """
     parts = quantity.split(".") if isinstance(quantity, str) else ()
     if parts and parts[0] in ("points", "frames"):
-        if quantity.endswith(".angle_deg"):
+        if parts[-1].endswith("_deg"):
             return math.degrees(tolerance)
+        if parts[-1].startswith(("rotation[", "quaternion[")):
+            return tolerance
         return tolerance * length
     if parts and parts[0] == "contacts" and parts[-1] in ("separation", "contact_length"):
         return tolerance * length
