@@ -114,7 +114,7 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "REFINE_BY", "PEAK_FLOOR", "LOAD_FLOOR", "load_curvatures", "ESTIMATE_FACTOR",
            "ReactionError", "force_scale", "reaction_errors", "largest_reaction_error",
            "answer_reaction_errors",
-           "REACTION_FLOOR"]
+           "REACTION_FLOOR", "unrefined", "unrefined_message"]
 
 # The relative stress error is taken against a flexure's own peak curvature, but at least
 # this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
@@ -659,6 +659,31 @@ NO_TRUNCATION = ("no smooth-curvature flexure: the model has no truncation in n 
                  "PRBM models converge in their own way)")
 
 
+def unrefined(chain, names):
+    """The flexures ``names`` of ``chain`` whose estimate's finer model
+    (:func:`~sc_casadi.model.flexure.finer_model`) cannot have ``REFINE_BY`` more terms in
+    every field (their ``n`` at or near ``MAX_TERMS``): compared with themselves, their
+    truncation would read as none. Sorted; empty where every one refines.
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> unrefined(Chain([Flexure("a", 1.0, 1.0, n=3), Flexure("b", 1.0, 1.0, n=39)]),
+    ...           {"a", "b"})
+    ['b']
+    """
+    def short(e):
+        return bool(np.any(np.atleast_1d(e.finer().n) < np.atleast_1d(e.n) + REFINE_BY))
+
+    return sorted(n for n in names if short(chain.element(n)))
+
+
+def unrefined_message(names):
+    """Why an estimate of a chain with the ``unrefined`` flexures ``names`` is not taken."""
+    return (f"no truncation estimate: flexure{'s' if len(names) > 1 else ''} "
+            f"{', '.join(map(repr, names))} cannot gain {REFINE_BY} terms in every field (at "
+            f"most MAX_TERMS), so n + {REFINE_BY} would be compared with itself; give fewer "
+            f"terms (split the flexure at a point along it, whose stretches each have n)")
+
+
 def _padded(result, fine):
     """The coordinates of ``result`` for the refined assembly: new terms (of each stretch of
     a split flexure) start at zero."""
@@ -715,6 +740,10 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero["points"]),
                                 0.0, 0.0, tolerance, length, result,
                                 frames=MappingProxyType(zero["frames"]))
+    capped = unrefined(result.chain, smooth)
+    if capped:
+        return AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
+                                math.nan, tolerance, length, max_stress=math.nan)
     fine = _resolve(result, set(smooth), REFINE_BY, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "

@@ -53,6 +53,8 @@ from .accuracy import (
     refine_until,
     spatial_peak_errors,
     spatial_yardsticks,
+    unrefined,
+    unrefined_message,
     within_tolerance,
 )
 from .defaults import DEFAULT_TOLERANCE, ESTIMATE_FACTOR, MAX_AUTO_TERMS, REFINE_BY
@@ -223,10 +225,14 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
                                 empty, empty, math.nan, math.nan, tolerance, length)
+    flex = {e.name for e in chain.elements if e.kind == "flexure"}
+    capped = unrefined(chain, flex)
+    if capped:
+        return AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
+                                math.nan, tolerance, length)
     # against the finer model (n + 2 on twice the Magnus steps): the coarse answer's pose
     # error is in the difference too
-    fine = _refined_solve(result, {e.name for e in chain.elements if e.kind == "flexure"},
-                          options, formulation, finer=True)
+    fine = _refined_solve(result, flex, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,

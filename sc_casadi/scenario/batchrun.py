@@ -56,6 +56,8 @@ from ..analysis.accuracy import (
     spatial_peak_errors,
     spatial_yardsticks,
     truncation_warning,
+    unrefined,
+    unrefined_message,
 )
 from ..analysis.spatial import rotation_angle, spatial_pose_error
 from ..model.flexure import finer_model, first_peak, is_smooth_curvature
@@ -510,6 +512,19 @@ def _local3(poses, names, prox, name):
     return rb.T @ (t[:3] - b[:3]), rb.T @ t[3:].reshape(3, 3)
 
 
+def _unestimated(batch, tolerance, lengths):
+    """Every case's estimate where a flexure cannot be refined (:func:`unrefined`: its
+    ``n`` at ``MAX_TERMS``): none taken, as a single estimate says; else None."""
+    chain = batch.chain
+    capped = unrefined(chain, [e.name for e in chain.elements if is_smooth_curvature(e)])
+    if not capped:
+        return None
+    empty = MappingProxyType({})
+    return [AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
+                             math.nan, tolerance, length, max_stress=math.nan)
+            for length in lengths]
+
+
 def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     """The truncation estimate (:class:`AccuracyEstimate`) of every case of ``batch``, the
     refined solves batched (see the module docstring); a list, one per case. ``lengths``:
@@ -517,6 +532,9 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     chain = batch.chain
     cases = batch.q.shape[0]
     lengths = [chain.characteristic_length()] * cases if lengths is None else list(lengths)
+    none = _unestimated(batch, tolerance, lengths)
+    if none is not None:
+        return none
     if is_spatial(chain):
         return _spatial_estimates(batch, tolerance, lengths, measures)
     err = _refined_errors(batch, measures)
@@ -546,6 +564,9 @@ def accuracy_entries(batch, tolerance, measures=None):
     cases = batch.q.shape[0]
     length = chain.characteristic_length()
     lengths = [length] * cases
+    none = _unestimated(batch, tolerance, lengths)
+    if none is not None:
+        return [e.as_dict() for e in none], [e.warning for e in none]
     if is_spatial(chain):  # the estimates' own entries and warnings, as a single solve's
         estimates = _spatial_estimates(batch, tolerance, lengths, measures)
         return [e.as_dict() for e in estimates], [e.warning for e in estimates]
