@@ -96,10 +96,13 @@ def test_n_auto_raises_only_the_flexure_that_needs_it():
     assert res.chain.element("soft").n > 3 and res.chain.element("stiff").n == 3
 
 
-def test_models_without_truncation_in_n_report_none_and_prbm_under_a_moment_warns():
+def test_a_prbm_flexure_has_no_estimate_and_under_a_moment_warns():
+    """The PRBM has no refinement: its error is not estimated (not a zero one), and under a
+    moment, off its calibration, it warns."""
     prbm = Chain([Flexure("p", 1.0, 1.0, model="prbm")], points={"tip": Point("p")})
     est = estimate_truncation(solve_equilibrium(prbm, [Force("tip", (0.0, 0.5))]))
-    assert est.converged and est.max_position == 0.0 and "no smooth-curvature" in est.message
+    assert not est.converged and not est.within_tolerance
+    assert "PRBM model's error is not estimated" in est.message
     assert prbm_warning(prbm, [Moment("p", 0.3)]).startswith("PRBM flexure 'p' under a moment")
     assert prbm_warning(prbm, [Force("tip", (0.0, 0.5))]) == ""
 

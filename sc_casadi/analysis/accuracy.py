@@ -98,7 +98,13 @@ import numpy as np
 
 from ..cache import forget_structures
 from ..errors import ModelError
-from ..model.flexure import finer_model, is_smooth_curvature, with_more_terms
+from ..model.flexure import (
+    MAX_SEGMENTS,
+    finer_model,
+    is_refinable,
+    is_smooth_curvature,
+    with_more_terms,
+)
 from ..model.loads import load_values
 from ..solve.path import LoadPath
 from ..solve.result import Outcome
@@ -114,7 +120,10 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "REFINE_BY", "PEAK_FLOOR", "LOAD_FLOOR", "load_curvatures", "ESTIMATE_FACTOR",
            "ReactionError", "force_scale", "reaction_errors", "largest_reaction_error",
            "answer_reaction_errors",
-           "REACTION_FLOOR", "unrefined", "unrefined_message"]
+           "REACTION_FLOOR", "resolution", "discrete_flexures", "change_factor",
+           "scaled_pose_error",
+           "SEGMENT_EXTRAPOLATION", "unrefined", "unrefined_message", "unestimated",
+           "PRBM_UNESTIMATED"]
 
 # The relative stress error is taken against a flexure's own peak curvature, but at least
 # this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
@@ -263,6 +272,13 @@ class ReactionError:
     force: float
     moment: float
     normal_force: float | None = None
+
+    def scaled(self, factor):
+        """The same errors times ``factor`` (:func:`change_factor`)."""
+        if factor == 1.0:
+            return self
+        return ReactionError(factor * self.force, factor * self.moment,
+                             None if self.normal_force is None else factor * self.normal_force)
 
     def largest(self):
         """The largest of its errors."""
@@ -420,7 +436,8 @@ class AccuracyEstimate(Outcome):
                                   self.length, [(f.name, f.n, f.tip.position, f.max_stress)
                                                 for f in self.flexures.values()],
                                   self.max_stress, self.max_reaction,
-                                  largest_reaction_error(self.reactions)[1])
+                                  largest_reaction_error(self.reactions)[1],
+                                  discrete_flexures(self.refined))
 
     def as_dict(self):
         """The ``accuracy`` entry of results.json."""
@@ -493,10 +510,11 @@ def within_tolerance(converged, max_position, max_angle, tolerance, length, max_
 
 
 def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
-                       max_stress=0.0, max_reaction=0.0, reaction=None):
+                       max_stress=0.0, max_reaction=0.0, reaction=None, discrete=()):
     """The line of an estimate above its tolerance; ``flexures``: ``(name, n, tip position
-    error[, relative stress error])`` of each smooth flexure, the one furthest off named in
-    the line (its tip against the mechanism's length, or its stress). The stress error is
+    error[, relative stress error])`` of each refinable flexure (of the ``discrete`` ones,
+    ``n`` their segments), the one furthest off named in the line (its tip against the
+    mechanism's length, or its stress). The stress error is
     said relative to what it is divided by (:func:`peak_errors`): the flexure's peak or,
     where the loads leave it nearly straight (its peak below ``LOAD_FLOOR`` of the stress
     they would cause in it, :func:`load_curvatures`), that stress. Where a reaction's error
@@ -506,7 +524,10 @@ def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
         return max(f[2] / length, f[3] if len(f) > 3 else 0.0)
 
     worst = max(flexures, key=off, default=None)
-    which = f" (most from flexure {worst[0]!r}, n = {worst[1]})" if worst else ""
+    coarse = worst is not None and worst[0] in discrete
+    which = "" if worst is None else (
+        f" (most from discrete flexure {worst[0]!r}, {worst[1]} segments)" if coarse
+        else f" (most from flexure {worst[0]!r}, n = {worst[1]})")
     react = ""
     if reaction is not None and max_reaction >= max(max_position / length, max_angle,
                                                     max_stress):
@@ -517,7 +538,8 @@ def truncation_warning(max_position, max_angle, tolerance, length, flexures=(),
             f"{math.degrees(max_angle):.3g} deg and {max_stress:.2g} in the peak stress, "
             f"relative to the peak or, where the flexure is nearly straight, to the stress "
             f"the loads would cause in it{which}{react}, above the tolerance {tolerance:g}: "
-            f"raise n, or give n: auto")
+            + ("give it more segments, or model smooth_curvature" if coarse
+               else "raise n, or give n: auto"))
 
 
 def peak_errors(coarse, fine, lengths, yardsticks=None):
@@ -654,34 +676,120 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
                 stress, react, worst)]
 
 
-# The estimate's message for a mechanism without a smooth-curvature flexure.
-NO_TRUNCATION = ("no smooth-curvature flexure: the model has no truncation in n (discrete and "
-                 "PRBM models converge in their own way)")
+# The estimate's message for a mechanism without a flexure: rigid links and pins are exact.
+NO_TRUNCATION = "no flexure: rigid links and pins have no model error to estimate"
 
 
 def unrefined(chain, names):
     """The flexures ``names`` of ``chain`` whose estimate's finer model
-    (:func:`~sc_casadi.model.flexure.finer_model`) cannot have ``REFINE_BY`` more terms in
-    every field (their ``n`` at or near ``MAX_TERMS``): compared with themselves, their
-    truncation would read as none. Sorted; empty where every one refines.
+    (:func:`~sc_casadi.model.flexure.finer_model`) is not a refinement of them: a
+    smooth-curvature flexure that cannot have ``REFINE_BY`` more terms in every field (its
+    ``n`` at or near ``MAX_TERMS``), a discrete one that cannot have twice its segments
+    (more than half ``MAX_SEGMENTS``). Compared with themselves, or with too little more,
+    their error would read as none, or as too little. Sorted; empty where every one refines.
 
     >>> from sc_casadi import Chain, Flexure
-    >>> unrefined(Chain([Flexure("a", 1.0, 1.0, n=3), Flexure("b", 1.0, 1.0, n=39)]),
-    ...           {"a", "b"})
-    ['b']
+    >>> unrefined(Chain([Flexure("a", 1.0, 1.0, n=3), Flexure("b", 1.0, 1.0, n=39),
+    ...                  Flexure("c", 1.0, 1.0, model="discrete", segments=300)]),
+    ...           {"a", "b", "c"})
+    ['b', 'c']
     """
     def short(e):
+        if getattr(e, "model", "") == "discrete":
+            return e.finer().segments < 2 * e.segments
         return bool(np.any(np.atleast_1d(e.finer().n) < np.atleast_1d(e.n) + REFINE_BY))
 
     return sorted(n for n in names if short(chain.element(n)))
 
 
-def unrefined_message(names):
-    """Why an estimate of a chain with the ``unrefined`` flexures ``names`` is not taken."""
-    return (f"no truncation estimate: flexure{'s' if len(names) > 1 else ''} "
-            f"{', '.join(map(repr, names))} cannot gain {REFINE_BY} terms in every field (at "
-            f"most MAX_TERMS), so n + {REFINE_BY} would be compared with itself; give fewer "
-            f"terms (split the flexure at a point along it, whose stretches each have n)")
+def unrefined_message(names, chain=None):
+    """Why an estimate of a chain with the ``unrefined`` flexures ``names`` is not taken
+    (``chain``, where given, tells a discrete flexure from a smooth one)."""
+    def discrete(name):
+        return chain is not None and getattr(chain.element(name), "model", "") == "discrete"
+
+    smooth = [n for n in names if not discrete(n)]
+    parts = []
+    if smooth:
+        parts.append(
+            f"flexure{'s' if len(smooth) > 1 else ''} {', '.join(map(repr, smooth))} cannot "
+            f"gain {REFINE_BY} terms in every field (at most MAX_TERMS), so n + {REFINE_BY} "
+            f"would be compared with itself; give fewer terms (split the flexure at a point "
+            f"along it, whose stretches each have n)")
+    coarse = [n for n in names if discrete(n)]
+    if coarse:
+        parts.append(
+            f"discrete flexure{'s' if len(coarse) > 1 else ''} {', '.join(map(repr, coarse))} "
+            f"cannot be refined to twice {'their' if len(coarse) > 1 else 'its'} segments (at "
+            f"most MAX_SEGMENTS = {MAX_SEGMENTS}); give at most {MAX_SEGMENTS // 2} segments, "
+            f"or model smooth_curvature for a verified answer")
+    return "no truncation estimate: " + "; ".join(parts)
+
+
+#: Why a mechanism with a PRBM flexure has no estimate.
+PRBM_UNESTIMATED = ("the PRBM model's error is not estimated (it has no refinement: no "
+                    "finer PRBM to compare it with, its pivot and spring constants fixed)")
+
+
+def unestimated(chain):
+    """Why no estimate of the model's error is taken for ``chain`` (empty where one is):
+    the one rule of the single estimates, the batch path and the designs. A PRBM flexure
+    has no refinement, so its error is not estimated; a flexure whose finer model is not a
+    refinement of it (:func:`unrefined`) would be compared with itself. A mechanism
+    without a flexure (rigid links and pins) is exact: its estimate is taken, zero.
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> unestimated(Chain([Flexure("a", 1.0, 1.0, n=3)]))
+    ''
+    >>> unestimated(Chain([Flexure("p", 1.0, 1.0, model="prbm")]))[:46]
+    "no truncation estimate: flexure 'p': the PRBM "
+    """
+    prbm = [e.name for e in chain.elements
+            if e.kind == "flexure" and getattr(e, "model", "") == "prbm"]
+    if prbm:
+        return (f"no truncation estimate: flexure{'s' if len(prbm) > 1 else ''} "
+                f"{', '.join(map(repr, prbm))}: {PRBM_UNESTIMATED}; use model "
+                f"smooth_curvature for a verified answer")
+    capped = unrefined(chain, [e.name for e in chain.elements if is_refinable(e)])
+    return unrefined_message(capped, chain) if capped else ""
+
+
+def discrete_flexures(chain):
+    """The names of the discrete flexures of ``chain`` (an assembly, or an equilibrium's);
+    none of None."""
+    chain = getattr(chain, "chain", chain)
+    return () if chain is None else tuple(
+        e.name for e in chain.elements
+        if e.kind == "flexure" and getattr(e, "model", "") == "discrete")
+
+
+def resolution(flexure):
+    """What a refinable flexure's estimate reports as its ``n``: a smooth-curvature
+    flexure's ``n`` (per stretch), a discrete one's segments."""
+    return flexure.segments if getattr(flexure, "model", "") == "discrete" else flexure.n
+
+
+# A discrete flexure's error falls as 1/N^p with p >= 1 (its positions and angles p = 2, its
+# peak stress p = 1: sampled at springs half a segment from the clamp), so the N-segment
+# answer's error, 2^p / (2^p - 1) times its change to 2N, is at most this times the change.
+SEGMENT_EXTRAPOLATION = 2.0
+
+
+def change_factor(chain):
+    """What the estimate multiplies each change from the coarse to the finer model by to
+    have the coarse answer's error: 1 where every flexure is smooth curvature (its error
+    falls spectrally: the change is the error), ``SEGMENT_EXTRAPOLATION`` where a discrete
+    flexure is (the change from N to 2N segments is 3/4 of the error of positions and
+    angles, 1/2 of the peak stress's; the factor for every entry, a discrete flexure's
+    error moving the whole mechanism's)."""
+    return SEGMENT_EXTRAPOLATION if discrete_flexures(chain) else 1.0
+
+
+def scaled_pose_error(error, factor):
+    """The pose error function ``error(a, b)`` (:func:`planar_pose_error`) times ``factor``."""
+    if factor == 1.0:
+        return error
+    return lambda a, b: tuple(factor * v for v in error(a, b))
 
 
 def _padded(result, fine):
@@ -692,11 +800,11 @@ def _padded(result, fine):
 
 
 def _local_tips(result):
-    """Each smooth flexure's tip pose in its own base frame ``(x, y, angle)``."""
+    """Each refinable flexure's tip pose in its own base frame ``(x, y, angle)``."""
     chain, frames = result.chain, result.frames
     out = {}
     for e, prox in zip(chain.elements, chain.proximal_frames()):
-        if is_smooth_curvature(e):
+        if is_refinable(e):
             b, t = frames[prox], frames[e.name]
             c, s = math.cos(b.angle), math.sin(b.angle)
             dx, dy = t.x - b.x, t.y - b.y
@@ -729,26 +837,27 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     AccuracyEstimate
     """
     length = result.chain.characteristic_length()
-    smooth = [e.name for e in result.chain.elements if is_smooth_curvature(e)]
+    smooth = [e.name for e in result.chain.elements if is_refinable(e)]
     empty = MappingProxyType({})
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
                                 empty, empty, math.nan, math.nan, tolerance, length,
                                 max_stress=math.nan)
+    why = unestimated(result.chain)
+    if why:
+        return AccuracyEstimate(False, why, empty, empty, math.nan, math.nan, tolerance,
+                                length, max_stress=math.nan)
     if not smooth:
         zero = pose_errors(result, result, lambda a, b: (0.0, 0.0))
         return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero["points"]),
                                 0.0, 0.0, tolerance, length, result,
                                 frames=MappingProxyType(zero["frames"]))
-    capped = unrefined(result.chain, smooth)
-    if capped:
-        return AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
-                                math.nan, tolerance, length, max_stress=math.nan)
     fine = _resolve(result, set(smooth), REFINE_BY, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,
                                 math.nan, tolerance, length, fine, max_stress=math.nan)
+    k = change_factor(result.chain)
     coarse_tips, fine_tips = _local_tips(result), _local_tips(fine)
     peaks = peak_errors(
         {n: result.chain.element(n).peak_curvature(result.q[n]) for n in smooth},
@@ -759,10 +868,11 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     for name in smooth:
         a, b = coarse_tips[name], fine_tips[name]
         rel, moved = peaks[name]
-        flexures[name] = FlexureAccuracy(name, result.chain.element(name).n, PoseError(
-            math.hypot(a[0] - b[0], a[1] - b[1]), abs(a[2] - b[2])), float(rel), float(moved))
-    poses = pose_errors(result, fine, planar_pose_error)
-    reactions = answer_reaction_errors(result, fine)
+        flexures[name] = FlexureAccuracy(name, resolution(result.chain.element(name)), PoseError(
+            k * math.hypot(a[0] - b[0], a[1] - b[1]), k * abs(a[2] - b[2])), k * float(rel),
+            float(moved))
+    poses = pose_errors(result, fine, scaled_pose_error(planar_pose_error, k))
+    reactions = {n: e.scaled(k) for n, e in answer_reaction_errors(result, fine).items()}
     return AccuracyEstimate(
         True, "", MappingProxyType(flexures), MappingProxyType(poses["points"]),
         *largest_pose_errors(poses), tolerance, length, fine,
@@ -794,6 +904,7 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
     if not result.converged:
         raise ModelError("solve_to_tolerance needs a converged equilibrium to start from")
     smooth = {e.name for e in result.chain.elements if is_smooth_curvature(e)}
+    coarse = {e.name for e in result.chain.elements if is_refinable(e)} - smooth  # discrete
     auto = {n for n in smooth if names is None or n in names}
 
     def choose(result, est):
@@ -808,13 +919,18 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
         worst = max((est.flexures[n].max_stress for n in room), default=0.0)
         grow = grow or {n for n in room if ESTIMATE_FACTOR * est.flexures[n].max_stress
                         > tolerance and est.flexures[n].max_stress >= worst / 10}
-        if not grow:
-            grow = room
+        if not grow and not any(_off(est.flexures[n], chain.element(n).length)
+                                for n in coarse):
+            grow = room  # no flexure to blame; where a discrete one is, terms do not help
         # The estimate already solved every smooth flexure at n + 2: reuse it when that is
-        # the step to take.
-        whole = grow == smooth and all(chain.element(n).n + REFINE_BY <= max_terms
-                                       for n in grow)
+        # the step to take (not where it also doubled a discrete flexure's segments).
+        whole = not coarse and grow == smooth and all(
+            chain.element(n).n + REFINE_BY <= max_terms for n in grow)
         return grow, whole
+
+    def _off(f, length):
+        return not within_tolerance(True, f.tip.position, f.tip.angle, tolerance, length,
+                                    f.max_stress)
 
     return refine_until(
         result, lambda r: estimate_truncation(r, tolerance=tolerance, options=options,

@@ -307,7 +307,8 @@ class Assembly:
     def padded(self, q, fine):
         """Coordinates ``q`` (``(nq,)`` or ``(cases, nq)``) of this assembly for ``fine``, the
         same assembly with more terms: each joint's (each stretch's of a split flexure)
-        terms first, the new ones zero, so the refined model starts on the same shape."""
+        terms first, the new ones zero, so the refined model starts on the same shape (a
+        discrete flexure with more segments: :meth:`~sc_casadi.model.flexure.Flexure.padded`)."""
         q = np.asarray(q, dtype=float)
         rows = np.atleast_2d(q)
         out = np.zeros((rows.shape[0], fine.nq))
@@ -322,6 +323,8 @@ class Assembly:
                 block[:, :, :min(na, nb)] = rows[:, c].reshape(rows.shape[0], parts, na)[
                     :, :, :min(na, nb)]
                 out[:, s] = block.reshape(rows.shape[0], -1)
+            elif getattr(a, "model", "") == "discrete":
+                out[:, s] = b.padded(rows[:, c], a)
             else:
                 size = min(c.stop - c.start, s.stop - s.start)
                 out[:, s.start:s.start + size] = rows[:, c.start:c.start + size]

@@ -88,7 +88,8 @@ from .basis import (
 from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Flexure", "is_smooth_curvature", "with_more_terms", "finer_model", "check_splits",
+__all__ = ["Flexure", "is_smooth_curvature", "is_refinable", "with_more_terms", "finer_model",
+           "check_splits",
            "first_peak", "PEAK_TIE", "FLEXURE_MODELS", "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA",
            "PRBM_C_THETA"]
 
@@ -134,6 +135,15 @@ def is_smooth_curvature(element):
             and getattr(element, "model", "") == "smooth_curvature")
 
 
+def is_refinable(element):
+    """Whether ``element`` is a flexure whose model has a refinement the truncation
+    estimate compares it with (:func:`finer_model`): a smooth-curvature flexure (``n +
+    REFINE_BY`` terms), planar or spatial, or a discrete one (twice its segments). Links
+    and pins are exact; the PRBM has no refinement, so its error is not estimated."""
+    return is_smooth_curvature(element) or (getattr(element, "kind", "") == "flexure"
+                                            and getattr(element, "model", "") == "discrete")
+
+
 def with_more_terms(assembly, by=REFINE_BY, names=None):
     """``assembly`` with ``by`` more terms in the smooth-curvature flexures ``names``
     (default: every one), planar or spatial: the one refined model of the truncation
@@ -159,22 +169,26 @@ def with_more_terms(assembly, by=REFINE_BY, names=None):
 
 
 def finer_model(assembly, names=None):
-    """The model a truncation estimate solves against: each smooth-curvature flexure
-    ``names`` (default: every one) replaced by its ``finer()``, ``n + REFINE_BY`` terms
-    integrated at least as finely as that ``n`` needs and as the coarse one was (a planar
-    flexure's :meth:`Flexure.finer`, its tip integrals at machine precision; a spatial
-    one's twice its Magnus steps, whose pose error is not negligible). The estimate is the
-    difference of the two answers, so it holds the coarse answer's integration error as
-    well as its truncation. ``n: auto`` and the designs move on by :func:`with_more_terms`
-    (a finer model as the next answer would double the steps at every round).
+    """The model a truncation estimate solves against: each refinable flexure ``names``
+    (:func:`is_refinable`; default: every one) replaced by its ``finer()``. A
+    smooth-curvature flexure: ``n + REFINE_BY`` terms integrated at least as finely as that
+    ``n`` needs and as the coarse one was (a planar flexure's :meth:`Flexure.finer`, its
+    tip integrals at machine precision; a spatial one's twice its Magnus steps, whose pose
+    error is not negligible). A discrete flexure: twice its segments (its error falls as
+    :math:`1/N^2`, its peak stress's as :math:`1/N`). The estimate is the difference of
+    the two answers, so it holds the coarse answer's integration error as well as its
+    truncation. ``n: auto`` and the designs move on by :func:`with_more_terms` (a finer
+    model as the next answer would double the steps at every round).
 
     >>> from sc_casadi import Chain, Flexure
-    >>> [e.n for e in finer_model(Chain([Flexure("a", 1.0, 1.0, n=3)])).elements]
-    [5]
+    >>> fine = finer_model(Chain([Flexure("a", 1.0, 1.0, n=3),
+    ...                           Flexure("b", 1.0, 1.0, model="discrete", segments=16)]))
+    >>> fine.element("a").n, fine.element("b").segments
+    (5, 32)
     """
     return assembly.with_elements(
         lambda e: e.finer()
-        if is_smooth_curvature(e) and (names is None or e.name in names) else e)
+        if is_refinable(e) and (names is None or e.name in names) else e)
 
 
 PRBM_K_THETA = 2.65
@@ -350,9 +364,33 @@ class Flexure:
 
     def finer(self):
         """The flexure a truncation estimate compares this one with
-        (:func:`finer_model`): :meth:`with_terms` of ``REFINE_BY``, whose tip integrals
-        are at machine precision."""
+        (:func:`finer_model`): smooth curvature, :meth:`with_terms` of ``REFINE_BY``, whose
+        tip integrals are at machine precision; discrete, twice the segments (at most
+        ``MAX_SEGMENTS``: a flexure at more than half of it is compared with fewer than
+        twice, and its estimate is not taken, :func:`~sc_casadi.analysis.accuracy.unrefined`);
+        the PRBM, itself (it has no refinement)."""
+        if self.model == "discrete":
+            return replace(self, segments=min(2 * self.segments, MAX_SEGMENTS))
+        if self.model == "prbm":
+            return self
         return self.with_terms(REFINE_BY)
+
+    def padded(self, q, coarse):
+        """Coordinates ``q`` (``(nq,)`` or ``(cases, nq)``) of the flexure ``coarse`` for
+        this one, a refinement of it: a smooth-curvature one's new terms at zero; a discrete one's
+        springs each the coarse spring angle of the segment cell it lies in, scaled by the
+        ratio of the segment lengths (the same equivalent curvature: with twice the
+        segments, each coarse angle halved onto its two springs, the shape kept)."""
+        rows = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.zeros((rows.shape[0], self.nq))
+        if self.model == "discrete" and coarse.segments != self.segments:
+            at = (np.arange(self.segments) + 0.5) / self.segments  # springs, over L
+            cell = np.minimum((at * coarse.segments).astype(int), coarse.segments - 1)
+            out[:] = rows[:, cell] * (coarse.segments / self.segments)
+        else:
+            size = min(rows.shape[1], self.nq)
+            out[:, :size] = rows[:, :size]
+        return out if np.ndim(q) > 1 else out[0]
 
     def structure(self):
         """Hashable key of what shapes the symbolic graph (not the numbers)."""

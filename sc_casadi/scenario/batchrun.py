@@ -43,6 +43,8 @@ from ..analysis.accuracy import (
     AccuracyEstimate,
     FlexureAccuracy,
     PoseError,
+    change_factor,
+    discrete_flexures,
     estimate_entries,
     force_scale,
     largest_pose_errors,
@@ -53,14 +55,15 @@ from ..analysis.accuracy import (
     pose_errors,
     prbm_warning,
     reaction_errors,
+    resolution,
+    scaled_pose_error,
     spatial_peak_errors,
     spatial_yardsticks,
     truncation_warning,
-    unrefined,
-    unrefined_message,
+    unestimated,
 )
 from ..analysis.spatial import rotation_angle, spatial_pose_error
-from ..model.flexure import finer_model, first_peak, is_smooth_curvature
+from ..model.flexure import finer_model, first_peak, is_refinable
 from ..model.loads import load_structure, load_values
 from ..model.parameters import with_parameters
 from ..model.se2 import Pose
@@ -355,12 +358,12 @@ def _padded(chain, fine, q):
 
 
 def _local_tips(chain, frames):
-    """Each smooth flexure's tip pose in its own base frame: ``{name: (x, y, angle)}`` of
+    """Each refinable flexure's tip pose in its own base frame: ``{name: (x, y, angle)}`` of
     arrays, from world frame poses (cases, frames, 3)."""
     names = list(chain.model().frame_names)
     out = {}
     for e, prox in zip(chain.elements, chain.proximal_frames()):
-        if is_smooth_curvature(e):
+        if is_refinable(e):
             b, t = frames[:, names.index(prox)], frames[:, names.index(e.name)]
             c, s = np.cos(b[:, 2]), np.sin(b[:, 2])
             dx, dy = t[:, 0] - b[:, 0], t[:, 1] - b[:, 1]
@@ -375,11 +378,15 @@ def _refined_errors(batch, measures=None):
     ``{name: (positions, angles)}`` (every named point), ``frames`` (every frame, the same),
     ``max_position``, ``max_angle``, ``max_stress`` and ``max_reaction`` (lists, one per
     case), ``reactions`` (per case ``{name: ReactionError}``).
-    Without a smooth-curvature flexure there is nothing to refine: every error zero, the
-    message ``NO_TRUNCATION``."""
+    Every refinable flexure is refined (:func:`~sc_casadi.model.flexure.finer_model`) and
+    the changes times :func:`~sc_casadi.analysis.accuracy.change_factor`, as a single
+    estimate; a chain whose estimate is not taken (a PRBM flexure, one at its cap:
+    :func:`~sc_casadi.analysis.accuracy.unestimated`) does not come here. Without a flexure
+    (rigid links and pins, exact) there is nothing to refine: every error zero, the message
+    ``NO_TRUNCATION``."""
     chain, loads = batch.chain, batch.loads
     # chain order, as a single estimate
-    smooth = [e.name for e in chain.elements if is_smooth_curvature(e)]
+    smooth = [e.name for e in chain.elements if is_refinable(e)]
     cases = batch.q.shape[0]
     if not smooth:
         zero = [0.0] * cases
@@ -395,6 +402,7 @@ def _refined_errors(batch, measures=None):
                       initial=_padded(chain, fine, batch.q))
     m = batch.measures() if measures is None else measures
     mf = fb.poses()
+    k = change_factor(chain)
     coarse_tips, fine_tips = _local_tips(chain, m["frames"]), _local_tips(fine, mf["frames"])
     cs, fs = chain.slices(), fine.slices()
     peaks = peak_errors(
@@ -405,8 +413,9 @@ def _refined_errors(batch, measures=None):
     flex = {}
     for name in smooth:
         a, b = coarse_tips[name], fine_tips[name]
-        flex[name] = (chain.element(name).n, np.hypot(a[0] - b[0], a[1] - b[1]).tolist(),
-                      np.abs(a[2] - b[2]).tolist(), peaks[name][0].tolist(),
+        flex[name] = (resolution(chain.element(name)),
+                      (k * np.hypot(a[0] - b[0], a[1] - b[1])).tolist(),
+                      (k * np.abs(a[2] - b[2])).tolist(), (k * peaks[name][0]).tolist(),
                       peaks[name][1].tolist())
     model = chain.model()
     names = {"points": model.point_names, "frames": model.frame_names}
@@ -415,11 +424,12 @@ def _refined_errors(batch, measures=None):
         return {t: {n: Pose(*poses[t][:, k].T) for k, n in enumerate(names[t])}
                 for t in COVERED_POSES}
 
-    poses = pose_errors(tables(m), tables(mf), planar_pose_error)
+    poses = pose_errors(tables(m), tables(mf), scaled_pose_error(planar_pose_error, k))
     maxp, maxa = (np.zeros(cases) + v for v in largest_pose_errors(poses))
     converged = fb.converged.tolist()
     stress = np.max([f[3] for f in flex.values()], axis=0).tolist()
-    reactions = _batch_reaction_errors(batch, fb)
+    reactions = [{n: e.scaled(k) for n, e in r.items()}
+                 for r in _batch_reaction_errors(batch, fb)]
     worst = [largest_reaction_error(r)[0] for r in reactions]
     messages = ["" if ok else
                 f"the refined solve (n + {REFINE_BY}) did not converge: "
@@ -513,15 +523,15 @@ def _local3(poses, names, prox, name):
 
 
 def _unestimated(batch, tolerance, lengths):
-    """Every case's estimate where a flexure cannot be refined (:func:`unrefined`: its
-    ``n`` at ``MAX_TERMS``): none taken, as a single estimate says; else None."""
-    chain = batch.chain
-    capped = unrefined(chain, [e.name for e in chain.elements if is_smooth_curvature(e)])
-    if not capped:
+    """Every case's estimate where none is taken (:func:`unestimated`: a PRBM flexure, or
+    one that cannot be refined, its ``n`` at ``MAX_TERMS`` or its segments above half
+    ``MAX_SEGMENTS``), as a single estimate says; else None."""
+    why = unestimated(batch.chain)
+    if not why:
         return None
     empty = MappingProxyType({})
-    return [AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
-                             math.nan, tolerance, length, max_stress=math.nan)
+    return [AccuracyEstimate(False, why, empty, empty, math.nan, math.nan, tolerance, length,
+                             max_stress=math.nan)
             for length in lengths]
 
 
@@ -588,7 +598,8 @@ def accuracy_entries(batch, tolerance, measures=None):
                 tolerance=tolerance, length=length,
                 flexures=[(name, n, pos[i], rel[i]) for name, (n, pos, _, rel, _) in flex],
                 max_stress=err["max_stress"][i], max_reaction=err["max_reaction"][i],
-                reaction=largest_reaction_error(err["reactions"][i])[1])
+                reaction=largest_reaction_error(err["reactions"][i])[1],
+                discrete=discrete_flexures(chain))
     return entries, warnings
 
 

@@ -25,7 +25,7 @@ from types import MappingProxyType
 
 from ...errors import ModelError
 from ...model.flexure import is_smooth_curvature, with_more_terms
-from ..accuracy import estimate_truncation
+from ..accuracy import discrete_flexures, estimate_truncation
 from ..defaults import REFINE_BY
 from ..spatial import spatial_truncation
 from .goals import TINY, as_variables
@@ -84,6 +84,7 @@ def _design_accuracy(res, tolerance):
             notes.append(f"case {k}: {est.warning}")
     assembly = res.assembly
     length = assembly.characteristic_length()
+    more = " (twice a discrete flexure's segments)" if discrete_flexures(assembly) else ""
     rows = []
     for r in res.targets:
         t = r.target
@@ -115,8 +116,8 @@ def _design_accuracy(res, tolerance):
             if not change <= allowed:
                 row["within_tolerance"] = False
                 notes.append(f"{r.name}: {a:.6g} at the design's n changes by {change:.3g} "
-                             f"with two terms more (case {k}), above the {allowed:.3g} the "
-                             f"tolerance {tolerance:g} allows")
+                             f"with two terms more{more} (case {k}), above the {allowed:.3g} "
+                             f"the tolerance {tolerance:g} allows")
         ok = ok and row["within_tolerance"]
     n = {e.name: e.n for e in assembly.elements if is_smooth_curvature(e)}
     acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
