@@ -69,6 +69,22 @@ issue 24 looked at (a tip force F L^2/EI = 10, a force and a moment at mid-span,
 guided along the strip, a kinked chain), from the n where the true error first exceeds
 the reference's own accuracy.
 
+The other flexure models. A discrete flexure (``segments = N`` rigid segments) is refined
+by its own refinement, ``2N`` segments, in the same finer model
+(:func:`~sc_casadi.model.flexure.finer_model`; the coarse answer's spring angles halved onto
+twice the springs as its start). Its error falls algebraically, as :math:`1/N^p`: ``p = 2``
+for its positions and angles, ``p = 1`` for its peak stress (the springs sample the curvature
+half a segment from the clamp), so the change is :math:`(2^p - 1)/2^p` of the error, 3/4 and
+1/2; with a discrete flexure in the mechanism every change is multiplied by
+``SEGMENT_EXTRAPOLATION = 2`` (:func:`change_factor`), at least the error for every
+``p >= 1``. Against the exact elastica (tests/test_model_error_estimate.py) the estimate is
+then 1.50 times the tip position and angle errors and 1.01 to 1.05 times the peak stress's.
+A discrete flexure of more than half ``MAX_SEGMENTS`` cannot double, and a PRBM flexure has no
+refinement at all: for either no estimate is taken (``converged`` False, never within the
+tolerance; :func:`unestimated`, the one rule of the single estimates, the batch path and the
+designs). Only a mechanism without a flexure (rigid links and pins) is exact: its estimate
+is zero.
+
 Two terms, not one: one odd and one even polynomial, so both a symmetric and an antisymmetric
 shape gain a term (an S-shaped, guided flexure gains nothing from an even one). Where the
 error falls fast, :math:`e_{n+2} \ll e_n` and the difference is the error itself (tested
@@ -361,7 +377,8 @@ class PoseError:
 
 @dataclass(frozen=True)
 class FlexureAccuracy:
-    """One smooth-curvature flexure: its ``n`` (per stretch), the estimated error of its own
+    """One refined flexure: its ``n`` (per stretch; a discrete one's segments), the estimated
+    error of its own
     tip in its own base frame (``tip``), the relative error of its peak curvature, strain
     and stress (``max_stress``) and the change of the peak's arc length over its length
     (``at_s``)."""
