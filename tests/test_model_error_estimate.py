@@ -18,6 +18,7 @@ from sc_casadi import Chain, Flexure, Force, Link, Moment, Pin, Point, solve_equ
 from sc_casadi.analysis.accuracy import estimate_truncation, solve_to_tolerance
 from sc_casadi.model.flexure import MAX_SEGMENTS
 from sc_casadi.reference.elastica import solve_elastica
+from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.scenario import parse_scenario, run_scenario
 from sc_casadi.scenario.batchrun import batch_accuracy
 from sc_casadi.solve.batch import BatchSolver
@@ -126,6 +127,32 @@ def test_a_discrete_flexure_that_cannot_double_its_segments_has_no_estimate():
     assert not est.converged and not est.within_tolerance
     assert "discrete flexure 'b' cannot be refined to twice its segments" in est.message
     assert f"give at most {MAX_SEGMENTS // 2} segments" in est.message
+
+
+@pytest.mark.parametrize("batched", [False, True])
+def test_a_discrete_flexure_with_a_force_along_it_has_no_estimate(batched):
+    """A force at s = 0.3 falls between the springs at 4.8 segments' length from the clamp
+    with 16 segments, 9.6 with 32: the first-order error's coefficient moves with that
+    fraction, and the tip angle changes by less than a quarter of its error (an eighth,
+    measured) from 16 to 32 segments: doubling does not estimate it."""
+    ref = solve_loaded_strip(forces=[(0.3, (0.0, 5.0))])
+    loads = [Force("p", (0.0, 5.0))]
+    angles = {}
+    for n in (16, 32):
+        chain = Chain([Flexure("b", 1.0, 1.0, model="discrete", segments=n)],
+                      points={"p": Point("b", s=0.3), "tip": Point("b")})
+        res = solve_equilibrium(chain, loads)
+        angles[n] = res.points["tip"].angle
+    assert abs(angles[16] - angles[32]) < 0.25 * abs(angles[16] - ref.tip_angle)
+    chain = Chain([Flexure("b", 1.0, 1.0, model="discrete", segments=16)],
+                  points={"p": Point("b", s=0.3), "tip": Point("b")})
+    if batched:
+        batch = BatchSolver(chain, loads, compile=False).solve(np.array([[0.0, 5.0]]))
+        est = batch_accuracy(batch, 1e-3)[0]
+    else:
+        est = estimate_truncation(solve_equilibrium(chain, loads), tolerance=1e-3)
+    assert not est.converged and not est.within_tolerance
+    assert "discrete flexure 'b' has point 'p' along it" in est.message, est.message
 
 
 def test_a_mechanism_of_rigid_links_and_pins_keeps_its_zero_estimate():

@@ -79,11 +79,14 @@ half a segment from the clamp), so the change is :math:`(2^p - 1)/2^p` of the er
 ``SEGMENT_EXTRAPOLATION = 2`` (:func:`change_factor`), at least the error for every
 ``p >= 1``. Against the exact elastica (tests/test_model_error_estimate.py) the estimate is
 then 1.50 times the tip position and angle errors and 1.01 to 1.05 times the peak stress's.
-A discrete flexure of more than half ``MAX_SEGMENTS`` cannot double, and a PRBM flexure has no
-refinement at all: for either no estimate is taken (``converged`` False, never within the
-tolerance; :func:`unestimated`, the one rule of the single estimates, the batch path and the
-designs). Only a mechanism without a flexure (rigid links and pins) is exact: its estimate
-is zero.
+A discrete flexure of more than half ``MAX_SEGMENTS`` cannot double; a discrete flexure with
+a point along it (a load, a tendon guide, a reported pose between its springs) converges
+irregularly, its first-order error's coefficient set by where the point falls between the
+springs, which doubling changes (the change was an eighth of a tip angle's error); and a
+PRBM flexure has no refinement at all: for each no estimate is taken (``converged`` False,
+never within the tolerance; :func:`unestimated`, the one rule of the single estimates, the
+batch path and the designs). Only a mechanism without a flexure (rigid links and pins) is
+exact: its estimate is zero.
 
 Two terms, not one: one odd and one even polynomial, so both a symmetric and an antisymmetric
 shape gain a term (an S-shaped, guided flexure gains nothing from an even one). Where the
@@ -116,6 +119,7 @@ from ..cache import forget_structures
 from ..errors import ModelError
 from ..model.flexure import (
     MAX_SEGMENTS,
+    SPLIT_TOL,
     finer_model,
     is_refinable,
     is_smooth_curvature,
@@ -139,7 +143,7 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "REACTION_FLOOR", "resolution", "discrete_flexures", "change_factor",
            "scaled_pose_error",
            "SEGMENT_EXTRAPOLATION", "unrefined", "unrefined_message", "unestimated",
-           "PRBM_UNESTIMATED"]
+           "points_along_discrete", "PRBM_UNESTIMATED"]
 
 # The relative stress error is taken against a flexure's own peak curvature, but at least
 # this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
@@ -767,8 +771,34 @@ def unestimated(chain):
         return (f"no truncation estimate: flexure{'s' if len(prbm) > 1 else ''} "
                 f"{', '.join(map(repr, prbm))}: {PRBM_UNESTIMATED}; use model "
                 f"smooth_curvature for a verified answer")
+    along = points_along_discrete(chain)
+    if along:
+        name, points = next(iter(along.items()))
+        return (f"no truncation estimate: discrete flexure {name!r} has "
+                f"point{'s' if len(points) > 1 else ''} {', '.join(map(repr, points))} along "
+                f"it: a load or a pose between its springs makes its error change irregularly "
+                f"with the segments (twice the segments changed a tip angle by an eighth of "
+                f"its error), so doubling them does not estimate it; use model "
+                f"smooth_curvature (split at the point) for a verified answer")
     capped = unrefined(chain, [e.name for e in chain.elements if is_refinable(e)])
     return unrefined_message(capped, chain) if capped else ""
+
+
+def points_along_discrete(chain):
+    """``{flexure: [point names]}``: the named points of ``chain`` strictly inside a
+    discrete flexure (their ``s`` more than ``SPLIT_TOL`` of its length from either end).
+    There the discrete model's error is of the first order with a coefficient that depends
+    on where the point falls between the springs, which differs from ``N`` to ``2N``."""
+    discrete = {e.name: e.length for e in chain.elements if e.kind == "flexure"
+                and getattr(e, "model", "") == "discrete"}
+    out = {}
+    for name, point in getattr(chain, "points", {}).items():
+        length = discrete.get(point.frame)
+        s = getattr(point, "s", None)
+        if length is not None and s is not None and \
+                SPLIT_TOL * length < s < (1.0 - SPLIT_TOL) * length:
+            out.setdefault(point.frame, []).append(name)
+    return out
 
 
 def discrete_flexures(chain):
