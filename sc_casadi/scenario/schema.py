@@ -1165,7 +1165,8 @@ SCENARIO_SCHEMA = {
         "model": MODEL,
         "accuracy": _object(
             "The truncation estimate of every equilibrium (also of each sweep case): the "
-            "answer solved again with n + 2 terms in every smooth-curvature flexure; "
+            "answer solved again with n + 2 terms in every smooth-curvature flexure and "
+            "twice the segments of every discrete one (no estimate with a PRBM flexure); "
             "results.json reports the difference per flexure and per point, and a warning "
             "when it exceeds the tolerance.",
             {
