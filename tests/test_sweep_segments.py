@@ -83,7 +83,8 @@ def test_a_segmented_spatial_sweep_equals_the_sequential_sweep_within_1e_12(shor
                          compile=False)
     assert solver.predictor
     sequential, segmented = _both(solver, np.linspace(0.0, 1.0, 64))
-    assert [kept for _, kept in segmented.segments] == [True] * batch.SEGMENTS
+    assert solver.looped  # a heavy structure: HEAVY_SEGMENTS segments
+    assert [kept for _, kept in segmented.segments] == [True] * batch.HEAVY_SEGMENTS
     # a segment's second case starts from its first answer alone (no secant through the
     # answer before): more Newton steps there, the same answer
     _same_verdicts(sequential, segmented, fresh=[a + 1 for a, _ in segmented.segments[1:]])

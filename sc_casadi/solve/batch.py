@@ -26,6 +26,8 @@ buffers with ``map`` (independent cases, over threads on the cores this process 
 more than its cases, CasADi's mapaccum over the one case's library instead), a call
 covering the next power of two of the cases up to ``CHUNK``. A
 long sweep (from its backend's ``SEGMENT_MIN_CASES`` cases) runs as ``SEGMENTS`` segments
+(``HEAVY_SEGMENTS`` for a heavy structure, compiled ``LANES`` of them a call of a library
+with SIMD lanes where it builds: ``SIMD_LANES``, :mod:`sc_casadi.solve.lanes`)
 in parallel threads, each a mapaccum over its own cases, each later one started from rest and
 kept only where its first answer continues the segment before it (the same equilibrium to
 ``CONTINUITY_TOL``), else solved again in order from it: the answers, verdicts and fallback
@@ -94,6 +96,7 @@ Examples
 
 import math
 import os
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -110,6 +113,7 @@ from ..model.parameters import with_parameters
 from ..model.protocols import Load
 from .compile import cache_dir, compile_function, compiler_note
 from .formulation import problem_for
+from .lanes import LANES, lane_library, same_outputs
 from .newton import (
     COMPILE_MAX_INSTRUCTIONS,
     HEAVY_STEP_INSTRUCTIONS,
@@ -149,7 +153,17 @@ REUSE_FACTOR = True
 # 2,048-case sweep two calls of 257 for its four segments of 513 with their overlaps; a
 # call in the virtual machine the power of two of a sixteenth of a segment's cases).
 SEGMENTS = 4
+# A heavy structure's sweep (above HEAVY_STEP_INSTRUCTIONS) runs as this many, on either
+# backend and whether or not its lane library builds (fixed too): compiled, its lane
+# library (SIMD_LANES) takes LANES = 4 segments a call, two calls for two cores (a
+# 2,048-case sweep one call of 257 a segment).
+HEAVY_SEGMENTS = 8
 SEGMENT_CHUNK = CHUNK // 8 + 1
+# A compiled segmented sweep of a heavy structure (above HEAVY_STEP_INSTRUCTIONS) runs its
+# segments LANES at a time in one call of a library with SIMD lanes (solve.lanes: the
+# scalar library's answers bit for bit, checked on the first call, _Trusted), where that
+# library builds (else, and with this False, the scalar library's segments in threads).
+SIMD_LANES = True
 # Sweeps of fewer cases than SEGMENT_MIN_CASES[backend] run as one segment (all of them on
 # a backend it lacks). Measured (benchmarks/sweep_segments.py, 2 cores): compiled, segments
 # are faster from 16 cases on (the sweep in order pads its call to CHUNK cases); in the
@@ -386,10 +400,30 @@ def _threads():
 
 
 def _base(chain, loads, kind, substeps, iterations, compile, chunk, looped=False):
+    """The one-case function ``kind`` (:func:`_function`) compiled where ``compile``:
+    ``(function, compiled?)``, once per process and machine."""
+
+    def build():
+        f = _function(chain, loads, kind, substeps, iterations, compile, chunk, looped)
+        compiled = compile_function(f) if compile else None
+        return (f, False) if compiled is None else (compiled, True)
+
+    return cached("batch.kernel", _base_key(chain, loads, kind, substeps, iterations, compile,
+                                            chunk, looped), build)
+
+
+def _base_key(chain, loads, kind, substeps, iterations, compile, chunk, looped):
+    return (chain.structure(), load_structure(loads), kind.removesuffix("_segments")
+            if looped else kind, substeps, iterations, bool(compile),
+            chunk if kind in _SWEEPS and not looped else None, REUSE_FACTOR, looped)
+
+
+def _function(chain, loads, kind, substeps, iterations, compile, chunk, looped=False):
     """The one-case function ``kind`` (the sweep's: its mapaccum over ``chunk`` cases; a
     segmented sweep's the same over each segment's ``chunk`` cases, its own library; a
     ``looped`` sweep's the one case alone, for every ``chunk``: :func:`_kernels` loops it),
-    compiled where ``compile``: ``(function, compiled?)``, once per process and machine."""
+    as CasADi builds it (``compile``: merged for C, :func:`_kernel`'s ``shared``), once
+    per process."""
 
     def build():
         problem = problem_for(chain, loads, hessian=True)
@@ -412,16 +446,14 @@ def _base(chain, loads, kind, substeps, iterations, compile, chunk, looped=False
                 f = f.mapaccum(f"sc_secant_sweep_{iterations}{tail}", chunk, [0], [0], {})
         else:
             f = _kernel(problem, substeps, iterations, shared=compile)
-        compiled = compile_function(f) if compile else None
-        return (f, False) if compiled is None else (compiled, True)
+        return f
 
-    key = (chain.structure(), load_structure(loads), kind.removesuffix("_segments")
-           if looped else kind, substeps, iterations, bool(compile),
-           chunk if kind in _SWEEPS and not looped else None, REUSE_FACTOR, looped)
-    return cached("batch.kernel", key, build)
+    return cached("batch.function", _base_key(chain, loads, kind, substeps, iterations,
+                                              compile, chunk, looped), build)
 
 
-def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, looped=False):
+def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, looped=False,
+             segments=SEGMENTS):
     """The mapped function ``kind`` (``"cold"``, ``"start"``, ``"warm"``, ``"outputs"`` or
     ``"poses"``) of this structure for ``chunk`` cases a call, built and compiled once per
     process (:mod:`sc_casadi.cache`) and once per machine (:mod:`sc_casadi.solve.compile`):
@@ -429,21 +461,21 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, loo
     arrays in and out through CasADi's buffers: a column of a mapped input is a case, so a
     (cases, n) array's rows, C order, are its (n, cases) matrix, column-major).
     Independent cases are mapped over threads (``MAX_THREADS``); a segmented sweep's
-    segments likewise (``SEGMENTS`` of them in ``min(SEGMENTS, cores)`` threads: the
+    ``segments`` likewise (in ``min(segments, cores)`` threads: the
     library's mapaccum of ``chunk`` cases mapped over them). A ``looped`` sweep (a case
     above ``HEAVY_STEP_INSTRUCTIONS``, a spatial flexure's exact Hessian) is CasADi's
     mapaccum of ``chunk`` calls of the one case's library: a sweep of 50 cases costs 50
     cases, not ``CHUNK`` (the call of a library is some microseconds, the case 0.1 ms);
     ``looped`` is for a sweep kind only (``BatchSolver._kernel`` decides it)."""
     segmented = kind in _SEGMENTED.values()
-    threads = min(SEGMENTS, _threads()) if segmented else _threads()
+    threads = min(segments, _threads()) if segmented else _threads()
 
     def build():
         f, compiled = _base(chain, loads, kind, substeps, iterations, compile, chunk, looped)
         if looped:
             f = f.mapaccum(f"{f.name()}_{chunk}", chunk, [0], [0], {})
         if segmented:
-            f = f.map(SEGMENTS, "thread", threads) if threads > 1 else f.map(SEGMENTS)
+            f = f.map(segments, "thread", threads) if threads > 1 else f.map(segments)
         elif kind not in ("warm", "secant"):
             # Threads pay off on the Newton kernels; a pose read-out is too short a call.
             used = threads if kind in ("cold", "start") else 1
@@ -452,8 +484,71 @@ def _kernels(chain, loads, kind, substeps, iterations, compile, chunk=CHUNK, loo
         return Kernel(f, compile_after=0), compiled
 
     key = (chain.structure(), load_structure(loads), kind, substeps, iterations, bool(compile),
-           chunk, threads, REUSE_FACTOR, looped)
+           chunk, threads, REUSE_FACTOR, looped, segments if segmented else None)
     return cached("batch.mapped", key, build)
+
+
+def _lane_kernels(chain, loads, kind, iterations, chunk, segments):
+    """A compiled segmented sweep's ``segments`` as ``segments / LANES`` calls of its
+    library with SIMD lanes (:func:`~sc_casadi.solve.lanes.lane_library`: each call
+    ``LANES`` segments at once), mapped over ``min(calls, cores)`` threads: a
+    :class:`_Trusted` kernel with the inputs and outputs of :func:`_kernels`' (``kind``,
+    compiled, not looped), the lane library built on its first call (the scalar kernel
+    runs where it does not build here)."""
+    threads = max(1, min(segments // LANES, _threads()))
+
+    def build():
+        if segments % LANES:
+            return None
+        lane = lane_library(_function(chain, loads, kind, 0, iterations, True, chunk))
+        if lane is None:
+            return None
+        calls = segments // LANES
+        f = lane.map(calls, "thread", threads) if threads > 1 else lane.map(calls)
+        return Kernel(f, compile_after=0)
+
+    key = (chain.structure(), load_structure(loads), kind, iterations, chunk, threads,
+           REUSE_FACTOR, segments)
+    scalar, _ = _kernels(chain, loads, kind, 0, iterations, True, chunk, segments=segments)
+    return _Trusted(lambda: cached("batch.lanes", key, build), scalar, key)
+
+
+class _Verdict:
+    """Whether a lane kernel is trusted (:class:`_Trusted`): None until its first call, then
+    True where that call's outputs were the scalar kernel's, every entry; False where not,
+    or where the lane library does not build (the scalar kernel runs from then on)."""
+
+    def __init__(self):
+        self.trusted = None
+        self.lock = threading.Lock()
+
+
+class _Trusted:
+    """A lane kernel (``lanes()`` builds it, or gives None) trusted only after its first
+    call: that call runs the scalar kernel too, and the lanes are used from then on only
+    where their outputs were the scalar kernel's, every entry (NaN where it has NaN); else,
+    and where they do not build, the scalar kernel runs. The first call returns the scalar
+    kernel's outputs. The verdict is kept with the kernels (:mod:`sc_casadi.cache`, by
+    ``key``)."""
+
+    def __init__(self, lanes, scalar, key):
+        self.lanes, self.scalar = lanes, scalar
+        self.verdict = cached("batch.lanes_verdict", key, _Verdict)
+
+    @property
+    def trusted(self):
+        """The :class:`_Verdict`'s: None before the first call."""
+        return self.verdict.trusted
+
+    def __call__(self, *args):
+        verdict = self.verdict
+        with verdict.lock:
+            if verdict.trusted is None:
+                lanes = self.lanes()
+                want = self.scalar(*args)
+                verdict.trusted = lanes is not None and same_outputs(lanes(*args), want)
+                return want
+        return (self.lanes() if verdict.trusted else self.scalar)(*args)
 
 
 @dataclass(frozen=True)
@@ -492,7 +587,8 @@ class BatchResult:
         Per case the word of the result contract (:mod:`sc_casadi.solve.result`): ``"ok"``,
         ``"unstable"`` or ``"failed"``; ``converged`` is likewise per case.
     segments : tuple of (int, bool)
-        A sweep run as segments in parallel (``SEGMENTS`` of them, from the backend's
+        A sweep run as segments in parallel (``SEGMENTS`` of them, ``HEAVY_SEGMENTS`` for
+        a heavy structure, from the backend's
         ``SEGMENT_MIN_CASES`` cases): each segment's first case and whether its own start
         was kept (it continued the segment before, to ``CONTINUITY_TOL``) or the segment
         was solved again from the one before (another branch, or a start that failed);
@@ -681,6 +777,8 @@ class BatchSolver:
         # one case's library (_kernels' looped) instead of padding CHUNK cases (_kernel).
         self.looped = bool(chain.nq) and \
             self.problem.increment.n_instructions() > HEAVY_STEP_INSTRUCTIONS
+        # a long sweep's segments: fixed by the structure, never the machine
+        self._segments = HEAVY_SEGMENTS if self.looped else SEGMENTS
         self.p = chain.parameters()
         self.scale = chain.stiffness_scale()
         self.nl = load_values(self.loads).size
@@ -719,9 +817,14 @@ class BatchSolver:
             -(-cases // whole) * whole > 2 * cases
         chunk = _chunk(cases, compiled, kind, looped)
         f, built = _kernels(self.chain, self.loads, kind, substeps, iterations, compiled, chunk,
-                            looped)
+                            looped, self._segments)
         if compiled and not built:
             self.backend, self.note = "vm", _FAILED
+        elif compiled and SIMD_LANES and self.looped and not looped \
+                and kind in _SEGMENTED.values():
+            # a heavy structure's segments LANES at a time where the lane library builds
+            f = _lane_kernels(self.chain, self.loads, kind, iterations, chunk,
+                              self._segments) or f
         return f, chunk
 
     @property
@@ -821,13 +924,15 @@ class BatchSolver:
         return states, *measures
 
     def _segment_count(self, cases):
-        """Segments of a sweep of ``cases`` cases: ``SEGMENTS`` from the backend's
-        ``SEGMENT_MIN_CASES`` on, else one; never the cores'."""
-        least = SEGMENT_MIN_CASES.get(self.backend)
-        return SEGMENTS if least is not None and cases >= max(least, 4 * SEGMENTS) else 1
+        """Segments of a sweep of ``cases`` cases: ``SEGMENTS`` (``HEAVY_SEGMENTS`` for a
+        heavy structure) from the backend's ``SEGMENT_MIN_CASES`` on, else one; never the
+        cores'."""
+        least, m = SEGMENT_MIN_CASES.get(self.backend), self._segments
+        return m if least is not None and cases >= max(least, 4 * m) else 1
 
     def _segmented(self, kind, start, values, parameters, scale, ratios):
-        r"""A long sweep as ``SEGMENTS`` segments solved at once (:meth:`_chained`'s
+        r"""A long sweep as ``SEGMENTS`` segments (``HEAVY_SEGMENTS`` for a heavy
+        structure) solved at once (:meth:`_chained`'s
         answers and measures to round-off).
 
         Segment :math:`j` takes cases :math:`b_j \le i < b_{j+1}` and also solves
@@ -849,9 +954,9 @@ class BatchSolver:
         between the two), segment :math:`j` is solved again in order from the state the
         segment before ended on (:meth:`_chained`), so the result is the sequential sweep's.
         Returns :meth:`_chained`'s and ``((first case, kept?), ...)``."""
-        n, width = values.shape[0], start.size
-        cols = -(-(n + SEGMENTS - 1) // SEGMENTS)  # each segment's cases, its overlap too
-        firsts = [j * (cols - 1) for j in range(SEGMENTS)]
+        n, width, m = values.shape[0], start.size, self._segments
+        cols = -(-(n + m - 1) // m)  # each segment's cases, its overlap too
+        firsts = [j * (cols - 1) for j in range(m)]
         spans = [(b, min(n, b + cols)) for b in firsts]
         later = np.array(firsts[1:])
         x, started = self._starts(values[later], parameters[later], scale[later])
@@ -868,7 +973,7 @@ class BatchSolver:
         for c in range(0, cols, chunk):
             picks = [np.arange(a + c, min(b, a + c + chunk)) for a, b in spans]
             rows = [i if i.size else np.array([b - 1]) for i, (a, b) in zip(picks, spans)]
-            warm = np.zeros((SEGMENTS, chunk))
+            warm = np.zeros((m, chunk))
             for w, i, r, (a, _) in zip(warm, picks, local, spans):
                 w[: i.size] = r[i - a]
             loads = np.concatenate([_flat(values[i], chunk) for i in rows])
@@ -876,8 +981,8 @@ class BatchSolver:
                                                        for i in rows]),
                          loads, loads, warm.ravel(),
                          np.concatenate([_flat(scale[i, None], chunk) for i in rows]))
-            out = res[0].reshape(SEGMENTS, chunk, width)
-            got = [r.reshape(SEGMENTS, chunk) for r in (res[3], res[4], res[5], res[2])]
+            out = res[0].reshape(m, chunk, width)
+            got = [r.reshape(m, chunk) for r in (res[3], res[4], res[5], res[2])]
             for j, i in enumerate(picks):
                 if i.size:
                     states[j][c: c + i.size] = out[j, : i.size]
@@ -901,7 +1006,7 @@ class BatchSolver:
                     states[j], *again = self._chained(kind, all_states[a - 1], values[a:b],
                                                       parameters[a:b], scale[a:b], ratios[a:b])
                     measures[j] = np.array(again)
-            own = b if j == SEGMENTS - 1 else spans[j + 1][0]
+            own = b if j == m - 1 else spans[j + 1][0]
             all_states[a:own] = states[j][: own - a]
             all_measures[:, a:own] = measures[j][:, : own - a]
         return all_states, *all_measures, ((0, True), *kept)
@@ -1026,8 +1131,9 @@ class BatchSolver:
         ``sweep_equilibrium(initial=...)``.
 
         A sweep of its backend's ``SEGMENT_MIN_CASES`` cases or more runs as ``SEGMENTS``
-        segments in parallel threads (their number fixed, so the answers do not depend on
-        the machine; ``min(SEGMENTS, cores)`` threads), each later one started from rest
+        segments (``HEAVY_SEGMENTS`` for a heavy structure) in parallel threads (their
+        number fixed by the structure, so the answers do not depend on the machine;
+        ``min(segments, cores)`` threads), each later one started from rest
         and kept where it continues the one before to ``CONTINUITY_TOL``, else solved
         again from it in order: the sweep in order's answers (to round-off) and verdicts,
         one branch followed through (``BatchResult.segments`` says which were kept).

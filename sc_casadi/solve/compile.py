@@ -70,8 +70,8 @@ try:  # POSIX: a lock file makes a second compiler wait for the first
 except ImportError:  # pragma: no cover - Windows: unique names and the atomic rename only
     fcntl = None
 
-__all__ = ["compile_function", "compile_later", "PendingLibrary", "cache_dir", "cache_info",
-           "clear_disk_cache", "find_compiler", "compiler_version", "compiler_note",
+__all__ = ["compile_function", "compile_code", "compile_later", "PendingLibrary", "cache_dir",
+           "cache_info", "clear_disk_cache", "find_compiler", "compiler_version", "compiler_note",
            "library_key", "library_path", "folder_problem",
            "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT", "LARGE_SOURCE", "LARGE_FLAGS",
            "HUGE_SOURCE", "HUGE_FLAGS", "flags_for"]
@@ -315,15 +315,36 @@ def compile_function(f: ca.Function, flags: Sequence[str] | None = None) -> ca.F
     if found is None:
         return None
     code, key, compiler, flags = found
+    return _load(f.name(), code, key, compiler, flags)
+
+
+def compile_code(name: str, code: str, flags: Sequence[str], salt: str = "") -> ca.Function | None:
+    """The C ``code`` exporting the CasADi function ``name`` (its calling convention),
+    compiled with ``flags`` into the disk cache and loaded, as :func:`compile_function`
+    does with a function's generated code; ``salt`` goes into the key too (the version of
+    whatever wrote ``code``). None without a working compiler, where the compile fails or
+    the library cannot be written, verified or loaded."""
+    compiler = find_compiler()
+    version = None if compiler is None else compiler_version(compiler)
+    if version is None:
+        return None
+    flags = tuple(flags)
+    key = library_key(code + "\0" + salt, compiler, version, flags)
+    return _load(name, code, key, compiler, flags)
+
+
+def _load(name, code, key, compiler, flags):
+    """The library of ``code`` under ``key`` from the cache, built first where it is not
+    there (or not verified), loaded; None where that fails."""
     try:
         folder = cache_dir()
-        lib = folder / _file_name(f.name(), key)
+        lib = folder / _file_name(name, key)
         if not _verified(lib, key):
-            if not _build_locked(code, f.name(), lib, key, compiler, flags):
+            if not _build_locked(code, name, lib, key, compiler, flags):
                 return None
             if folder_problem(folder) or not _verified(lib, key):
                 return None
-        return ca.external(f.name(), str(lib))
+        return ca.external(name, str(lib))
     except (OSError, RuntimeError):  # an unwritable folder, a library that does not load
         return None
 
