@@ -404,7 +404,7 @@ def _counted_per_case(chain, loads, factors, predictor):
     from sc_casadi import BatchSolver
     from sc_casadi.solve.counting import counting_kernels
 
-    # in order, one segment (a segmented sweep adds its SEGMENTS - 1 starts from rest and
+    # in order, one segment (a segmented sweep adds its segments' starts from rest and
     # their overlaps: some 0.03 Hessians a case at 2,048 cases)
     with counting_kernels(batch_module) as tally, sweeps_in_order():
         BatchSolver(chain, loads, compile=False, predictor=predictor).sweep(factors)
@@ -896,7 +896,8 @@ def _load_average():
 
 
 def run(quick=False, out=None):
-    from sc_casadi.solve.batch import CHUNK, SEGMENTS  # the cases of one compiled sweep
+    from sc_casadi.solve.batch import CHUNK, HEAVY_SEGMENTS, SIMD_LANES
+    from sc_casadi.solve.lanes import LANES, cpu_supported
     from sc_casadi.solve.newton import COMPILE_AFTER
 
     study = Study("spatial", "Spatial model: verified solve, batch sweep, instructions, "
@@ -1009,14 +1010,19 @@ def run(quick=False, out=None):
                    "same sweep in the virtual machine (solve.counting.counting_kernels), over "
                    "the mapped call's columns (a power of two: padding columns repeat the last "
                    "case).")
+    lanes_note = ("on: an x86-64-v3 CPU" if SIMD_LANES and cpu_supported()
+                  else "off here: the scalar library")
     b.notes.append("The compiled sweep kernel calls one merged step-and-verdict function "
                    "(solve.batch's sc_step_verdict: the exact Hessian generated once, the "
                    "instructions table's last rows), so its C is compiled at solve.compile's "
                    "LARGE_FLAGS (-O1) where the two apart were above HUGE_SOURCE and compiled "
                    "at -O0; the disk cache keeps it, so the first sweep of a later run "
-                   f"only loads it. The {CHUNK:,}-case compiled sweep runs as "
-                   f"solve.batch.SEGMENTS = {SEGMENTS} segments in min(SEGMENTS, cores) "
-                   f"threads ({min(SEGMENTS, _cores())} here), each later segment started "
+                   f"only loads it. The {CHUNK:,}-case compiled sweep of this heavy "
+                   f"structure runs as solve.batch.HEAVY_SEGMENTS = {HEAVY_SEGMENTS} "
+                   f"segments, {LANES} at a time in a call of its library with SIMD lanes "
+                   f"where that builds (solve.lanes; {lanes_note}), the calls in "
+                   f"min(calls, cores) threads ({min(HEAVY_SEGMENTS // LANES, _cores())} "
+                   "here), each later segment started "
                    "from rest and kept where it continues the one before "
                    "(benchmarks/sweep_segments.py measures segments against the sweep in "
                    "order); a short compiled sweep of this heavy structure loops its one "
