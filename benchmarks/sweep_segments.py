@@ -1,7 +1,9 @@
 """A long batch sweep in segments on every core, against the same sweep in order.
 
 ``BatchSolver.sweep`` from ``solve.batch.SEGMENT_MIN_CASES`` cases (by backend) runs as
-``solve.batch.SEGMENTS`` segments in ``min(SEGMENTS, cores)`` threads, each later segment
+``solve.batch.SEGMENTS`` segments (``HEAVY_SEGMENTS`` for a heavy structure, the spatial
+one: compiled, ``solve.lanes.LANES`` of them a call with SIMD lanes where that library
+builds) in ``min(segments, cores)`` threads, each later segment
 started from rest by the cold kernel and kept where its first answer continues the segment
 before (``CONTINUITY_TOL``); the sweep in order is the same solver with
 ``SEGMENT_MIN_CASES`` empty. Measured in one run, the two taking turns sweep by
@@ -114,6 +116,7 @@ def run(quick=False, out=None):
     finally:
         module.SEGMENT_MIN_CASES = saved
     study.data = {"rows": rows, "vm": vm, "short": short, "segments": module.SEGMENTS,
+                  "heavy_segments": module.HEAVY_SEGMENTS, "simd_lanes": module.SIMD_LANES,
                   "segment_chunk": module.SEGMENT_CHUNK,
                   "segment_min_cases": module.SEGMENT_MIN_CASES,
                   "continuity_tol": module.CONTINUITY_TOL,
@@ -133,8 +136,10 @@ def run(quick=False, out=None):
                   f"{r['difference']:.1e}", f"{sum(r['kept'])} of {len(r['kept'])}",
                   f"{a['fallback']}, {b['fallback']}", f"{a['steps']:.2f}, {b['steps']:.2f}")
     study.tables[0].notes += [
-        f"{module.SEGMENTS} segments (fixed: the answers do not depend on the cores) in "
-        f"min({module.SEGMENTS}, cores) threads, {os.cpu_count()} cores here; each "
+        f"{module.SEGMENTS} segments, {module.HEAVY_SEGMENTS} for a heavy structure (fixed: "
+        "the answers do not depend on the cores; compiled, a heavy structure's LANES at a "
+        "time with SIMD lanes where they build) in "
+        f"min(segments, cores) threads, {os.cpu_count()} cores here; each "
         f"compiled call covers {module.SEGMENT_CHUNK} cases of every segment. The two "
         "take turns sweep by sweep; medians of the repeats, the first sweep of each apart.",
         "CPU / wall: the process's CPU time over the wall time of the timed sweeps (2 on "
@@ -145,7 +150,7 @@ def run(quick=False, out=None):
         study.headlines.append(
             f"{r['case']}, {r['cases']:,}-case compiled sweep: "
             f"{r['sequential']['eq_per_s']:,.0f} equilibria/s in order, "
-            f"{r['segmented']['eq_per_s']:,.0f} in {module.SEGMENTS} segments "
+            f"{r['segmented']['eq_per_s']:,.0f} in {len(r['kept'])} segments "
             f"({r['speedup']:.2f}x), answers within {r['difference']:.0e}.")
     return study
 
