@@ -15,10 +15,17 @@ from sc_casadi.reference.studies import spatial_cantilever
 from sc_casadi.solve import batch, lanes
 from sc_casadi.solve.compile import find_compiler
 
+# The rewrite knows the C of one CasADi version; under another it refuses every function
+# (fail closed: tested below by faking the version), so its own claims are that version's.
+known_casadi = pytest.mark.skipif(
+    ca.__version__ != lanes.CASADI_VERSION,
+    reason=f"the lane rewrite is written for CasADi {lanes.CASADI_VERSION} (installed: "
+           f"{ca.__version__}); with another it keeps the scalar library")
 needs_lanes = pytest.mark.skipif(
-    find_compiler() is None or not lanes.cpu_supported(),
-    reason="a lane library needs a C compiler (gcc's vector extension) and an x86-64-v3 "
-           "(AVX2) CPU")
+    find_compiler() is None or not lanes.cpu_supported()
+    or ca.__version__ != lanes.CASADI_VERSION,
+    reason="a lane library needs a C compiler (gcc's vector extension), an x86-64-v3 "
+           f"(AVX2) CPU and CasADi {lanes.CASADI_VERSION}")
 
 LOADS = [SpatialForce("tip", (0.0, 1.0, 0.5))]
 # enough cases that each of the SEGMENTS segments fills the compiled library's
@@ -50,6 +57,7 @@ def _segment_inputs(f, solver):
             ratios[None, :], np.asarray(scale)[None, :]]
 
 
+@known_casadi
 def test_the_spatial_sweep_segments_c_is_rewritten_its_branch_lane_by_lane():
     f, _ = _segment_function()
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False, "casadi_real": "lane_t"})
@@ -144,6 +152,7 @@ def _small_code(outputs, name="sc_small"):
     return cg.dump()
 
 
+@known_casadi
 def test_the_rewrite_takes_comparisons_selects_and_literals_it_knows():
     code = _small_code(lambda x, y: [ca.if_else(x < y, ca.sqrt(x), 2.5 * y),
                                      ca.logic_and(x <= y, ca.logic_not(y)) + ca.fmin(x, y)])
