@@ -121,6 +121,7 @@ from ..model.flexure import (
     MAX_SEGMENTS,
     SPLIT_TOL,
     finer_model,
+    flexure_model,
     is_refinable,
     is_smooth_curvature,
     with_more_terms,
@@ -716,7 +717,7 @@ def unrefined(chain, names):
     ['b', 'c']
     """
     def short(e):
-        if getattr(e, "model", "") == "discrete":
+        if flexure_model(e) == "discrete":
             return e.finer().segments < 2 * e.segments
         return bool(np.any(np.atleast_1d(e.finer().n) < np.atleast_1d(e.n) + REFINE_BY))
 
@@ -727,7 +728,7 @@ def unrefined_message(names, chain=None):
     """Why an estimate of a chain with the ``unrefined`` flexures ``names`` is not taken
     (``chain``, where given, tells a discrete flexure from a smooth one)."""
     def discrete(name):
-        return chain is not None and getattr(chain.element(name), "model", "") == "discrete"
+        return chain is not None and flexure_model(chain.element(name)) == "discrete"
 
     smooth = [n for n in names if not discrete(n)]
     parts = []
@@ -765,8 +766,7 @@ def unestimated(chain):
     >>> unestimated(Chain([Flexure("p", 1.0, 1.0, model="prbm")]))[:46]
     "no truncation estimate: flexure 'p': the PRBM "
     """
-    prbm = [e.name for e in chain.elements
-            if e.kind == "flexure" and getattr(e, "model", "") == "prbm"]
+    prbm = [e.name for e in chain.elements if flexure_model(e) == "prbm"]
     if prbm:
         return (f"no truncation estimate: flexure{'s' if len(prbm) > 1 else ''} "
                 f"{', '.join(map(repr, prbm))}: {PRBM_UNESTIMATED}; use model "
@@ -789,8 +789,7 @@ def points_along_discrete(chain):
     discrete flexure (their ``s`` more than ``SPLIT_TOL`` of its length from either end).
     There the discrete model's error is of the first order with a coefficient that depends
     on where the point falls between the springs, which differs from ``N`` to ``2N``."""
-    discrete = {e.name: e.length for e in chain.elements if e.kind == "flexure"
-                and getattr(e, "model", "") == "discrete"}
+    discrete = {e.name: e.length for e in chain.elements if flexure_model(e) == "discrete"}
     out = {}
     for name, point in getattr(chain, "points", {}).items():
         length = discrete.get(point.frame)
@@ -806,14 +805,13 @@ def discrete_flexures(chain):
     none of None."""
     chain = getattr(chain, "chain", chain)
     return () if chain is None else tuple(
-        e.name for e in chain.elements
-        if e.kind == "flexure" and getattr(e, "model", "") == "discrete")
+        e.name for e in chain.elements if flexure_model(e) == "discrete")
 
 
 def resolution(flexure):
     """What a refinable flexure's estimate reports as its ``n``: a smooth-curvature
     flexure's ``n`` (per stretch), a discrete one's segments."""
-    return flexure.segments if getattr(flexure, "model", "") == "discrete" else flexure.n
+    return flexure.segments if flexure_model(flexure) == "discrete" else flexure.n
 
 
 # A discrete flexure's error falls as 1/N^p with p >= 1 (its positions and angles p = 2, its

@@ -88,8 +88,8 @@ from .basis import (
 from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
-__all__ = ["Flexure", "is_smooth_curvature", "is_refinable", "with_more_terms", "finer_model",
-           "check_splits",
+__all__ = ["Flexure", "flexure_model", "is_smooth_curvature", "is_refinable", "with_more_terms",
+           "finer_model", "check_splits",
            "first_peak", "PEAK_TIE", "FLEXURE_MODELS", "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA",
            "PRBM_C_THETA"]
 
@@ -128,11 +128,23 @@ REFINE_BY = 2
 PRBM_GAMMA = 0.85
 
 
+def flexure_model(element):
+    """The model of ``element`` where it is a flexure (``"smooth_curvature"``, ``"discrete"``
+    or ``"prbm"``), planar or spatial; ``""`` for links and pins: the one test the
+    predicates below and the truncation estimate's rules are written with.
+
+    >>> flexure_model(Flexure("f", 1.0, 1.0, model="prbm"))
+    'prbm'
+    """
+    if getattr(element, "kind", "") != "flexure":
+        return ""
+    return getattr(element, "model", "")
+
+
 def is_smooth_curvature(element):
     """Whether ``element`` is a smooth-curvature flexure (the model with a truncation in
     ``n``), planar or spatial; links, pins and the discrete and PRBM models are not."""
-    return (getattr(element, "kind", "") == "flexure"
-            and getattr(element, "model", "") == "smooth_curvature")
+    return flexure_model(element) == "smooth_curvature"
 
 
 def is_refinable(element):
@@ -140,8 +152,7 @@ def is_refinable(element):
     estimate compares it with (:func:`finer_model`): a smooth-curvature flexure (``n +
     REFINE_BY`` terms), planar or spatial, or a discrete one (twice its segments). Links
     and pins are exact; the PRBM has no refinement, so its error is not estimated."""
-    return is_smooth_curvature(element) or (getattr(element, "kind", "") == "flexure"
-                                            and getattr(element, "model", "") == "discrete")
+    return flexure_model(element) in ("smooth_curvature", "discrete")
 
 
 def with_more_terms(assembly, by=REFINE_BY, names=None):

@@ -824,7 +824,7 @@ class BatchSolver:
                 and kind in _SEGMENTED.values():
             # a heavy structure's segments LANES at a time where the lane library builds
             f = _lane_kernels(self.chain, self.loads, kind, iterations, chunk,
-                              self._segments) or f
+                              self._segments)
         return f, chunk
 
     @property
