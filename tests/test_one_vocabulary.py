@@ -582,7 +582,8 @@ def test_every_key_of_every_kind_left_out_is_built_at_the_schemas_default():
     spatial = parse_scenario(
         "name: d\nmodel:\n  space: spatial\n  chain:\n"
         "    - flexure: {name: a, length: 1.0, EI_y: 1.0, EI_z: 1.0, GJ: 1.0}\n"
-        "    - link: {name: b, dh: {}}\n    - pin: {name: p}\n"
+        # an empty dh is refused (test_fourth_round_hostile.py): a given, at its default 0
+        "    - link: {name: b, dh: {a: 0.0}}\n    - pin: {name: p}\n"
         "  branches:\n    - {name: arm, chain: [{link: {name: c, length: 1.0}}]}\n"
         "  points:\n    t: {frame: p}\n    u: {frame: c}\n"
         "  closures:\n    - {between: [t, u]}\n"

@@ -19,7 +19,7 @@ model:
   base: {x: 0.0, y: 0.0, angle_deg: 0}
   chain:
     - flexure: {name: beam, length: 1.0, EI: 1.0, n: 3, mass_per_length: 0.01}
-    - link: {name: arm, length: 0.5, angle_deg: 0, com: [0.25, 0.0]}
+    - link: {name: arm, length: 0.5, angle_deg: 0, mass: 0.02, com: [0.25, 0.0]}
     - pin: {name: wrist, stiffness: 1.0, rest_angle_deg: 0}
   points:
     tip: {frame: wrist, at: [0.0, 0.0]}

@@ -41,7 +41,7 @@ from .symbolic import SymbolicModel
 
 __all__ = ["Point", "PointBase", "Chain", "SerialChain", "Assembly", "ELEMENT_TYPES",
            "check_points_along", "check_size", "derived", "forget_derived", "MAX_ELEMENTS",
-           "SPLIT_TOL", "split_layout", "with_splits"]
+           "SPLIT_TOL", "split_layout", "with_splits", "frame_bodies"]
 
 # The most elements a mechanism may have (measured, 2-core machine: a chain of 20,000
 # flexures builds and solves in about 2 minutes and 4 GB with the sparse formulation; 5,000
@@ -218,6 +218,33 @@ def with_splits(elements, points):
     cuts = {name: tuple(points[o].s for o in lead) for name, lead in leaders.items()}
     return tuple(replace(e, splits=cuts[e.name]) if e.name in cuts and e.splits != cuts[e.name]
                  else e for e in elements)
+
+
+def frame_bodies(chains):
+    """``({frame name: its body}, {element name: its proximal frame})`` of ``chains``
+    (an assembly's :meth:`~Assembly.subchains`, or the chains of one being built), each
+    ``(its base frame, or None for the ground's, the frame it is mounted on, its
+    elements)``, parents first. A body is named by the frame of the nearest joint (an
+    element with coordinates: a flexure, a pin) at or before the frame, ``"base"`` for the
+    ground: links carry no coordinates, so a link's end frame is on the body before it.
+
+    >>> from sc_casadi import Flexure, Link
+    >>> of, _ = frame_bodies([(None, "base", [Link("l0", 0.1), Flexure("f", 0.1, 1.0),
+    ...                                       Link("l1", 0.1)])])
+    >>> of
+    {'base': 'base', 'l0': 'base', 'f': 'f', 'l1': 'f'}
+    """
+    of, proximal = {"base": "base"}, {}
+    for frame, mount, elements in chains:
+        prox = "base"
+        if frame is not None:
+            of[frame] = of.get(mount, mount)
+            prox = frame
+        for e in elements:
+            proximal[e.name] = prox
+            of[e.name] = e.name if e.nq > 0 else of.get(prox, prox)
+            prox = e.name
+    return of, proximal
 
 
 ELEMENT_TYPES = (Flexure, Link, Pin)

@@ -44,19 +44,19 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from .assembly import Chain, Point
+from .assembly import Chain, Point, frame_bodies
 from .basis import angle_basis, gauss_legendre
 from .checks import check_count, check_positive
 from .constraints import SURFACES, Circle, Contact, HalfPlane, Polygon, SurfaceHeld
 from .flexure import SPLIT_TOL, Flexure
-from .mechanism import Mechanism
+from .mechanism import PENETRATION_TOL, Mechanism
 from .se2 import Pose, compose
 
 __all__ = ["StripContact", "Stretch", "SurfaceArc", "StationPoint", "StationContact",
            "PointOnSurface", "OnSurface", "Piece", "Layout", "expand", "surface_gap",
            "surface_normal", "arc_points", "polygon_feature", "polygon_world", "face_of",
            "CUT", "LinkContact", "link_start_name", "SurfaceSet", "nearest_member",
-           "weight_refusal", "rest_penetration"]
+           "weight_refusal", "rest_penetration", "start_problem", "check_starts"]
 
 CUT = 3  # parameters of a piece's virtual cut (x, y, angle), always zero
 ARC_NODES = 24  # Gauss nodes of a contact piece's pose (exact to rounding for |kappa s| < 2 pi)
@@ -355,7 +355,9 @@ class LinkContact(SurfaceHeld):
     length: float
 
     equality = False
-    open_at_rest = True
+    # Made by expand() from a StripContact, whose rule of where it may start
+    # (start_problem) the solve checks before: not the mechanism's point rule again.
+    open_at_rest = False
 
     def __post_init__(self):
         if not isinstance(self.surface, SURFACES):
@@ -700,6 +702,62 @@ def rest_penetration(assembly, contact, clamp_only=False):
     t, g = min(((0.0, gap(0.0)), (1.0, gap(1.0)), ((lo + hi) / 2, gap((lo + hi) / 2))),
                key=lambda c: c[1])
     return -g, t * length
+
+
+def start_problem(assembly, name, contact):
+    """``(at the element, reason)`` if the :class:`StripContact` ``contact`` named ``name``
+    can never hold or never changes in the unloaded ``assembly``, else None: the one rule
+    of where a strip contact may start, which the scenario check (at its key path and line)
+    and the solve (:func:`check_starts`) both apply.
+
+    A link's contact must start open or touching (within ``PENETRATION_TOL`` of the
+    assembly's length), as a point contact: one penetrated at rest would be pushed out on
+    an arbitrary side. A flexure's may start inside, the solve pushing the strip out (an
+    object indenting a finger), but not where its clamp (the section at s = 0) is inside a
+    surface fixed on the clamp's own body, which it can never leave. A link on the body the
+    surface is fixed in never changes its gap. ``at the element``: True where the element
+    named (the contact's ``flexure``) is at fault, False where the surface's place is."""
+    frame_body, proximal = frame_bodies((f, m, c.elements) for f, m, c in
+                                        assembly.subchains())
+    e = next((x for x in assembly.elements if x.name == contact.flexure), None)
+    if e is None:
+        raise ModelError(f"contact {name!r} names {contact.flexure!r}, no element of the "
+                         f"assembly", subject=("contact", name))
+    tol = PENETRATION_TOL * assembly.characteristic_length()
+    frame = contact.surface.frame
+    same = frame_body.get(proximal[e.name]) == frame_body.get(frame, frame)
+    if e.kind == "link":
+        if same:
+            return True, (f"link {e.name!r} is on the body the surface is fixed in (frame "
+                          f"{frame!r}, no joint between them), so its gap never changes; "
+                          f"fix the surface in another frame (frame: base for the ground) or "
+                          f"name a link on a moving body")
+        depth, s = rest_penetration(assembly, contact)
+        if depth > tol:
+            return False, (f"contact {name!r}: the unloaded link {e.name!r} is {depth:.6g} "
+                           f"inside the surface at s = {s:.6g} along it; a contact must start "
+                           f"open or touching: move the surface or the link by at least that "
+                           f"much")
+        return None
+    if not same:  # the surface moves with respect to the clamp
+        return None
+    depth, _ = rest_penetration(assembly, contact, clamp_only=True)
+    if depth > tol:
+        return False, (f"contact {name!r}: the clamp of flexure {e.name!r} (its section at s = "
+                       f"0) is {depth:.6g} inside the surface and on the "
+                       f"body the surface is fixed in, so the strip can never get out; move "
+                       f"the surface or the clamp by at least that much")
+    return None
+
+
+def check_starts(assembly, contacts):
+    """Raise a :class:`~sc_casadi.errors.ModelError` (its subject the contact) for the
+    first of ``contacts`` (``{name: StripContact}``) that cannot start in the unloaded
+    ``assembly`` (:func:`start_problem`)."""
+    for name, contact in contacts.items():
+        why = start_problem(assembly, name, contact)
+        if why is not None:
+            raise ModelError(why[1], subject=("contact", name))
 
 
 def surface_normal(surface, xy, frame_pose):

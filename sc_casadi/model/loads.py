@@ -41,6 +41,7 @@ __all__ = [
     "load_values",
     "load_potential",
     "with_values",
+    "free_pin_moments",
 ]
 
 
@@ -289,3 +290,82 @@ def check_loads(loads, chain):
             raise LoadError(f"load {i} is a {type(load).__name__}; use "
                             f"{', '.join(t.__name__ for t in types)}")
         load.check(chain)
+
+
+def free_pin_moments(assembly, loads, contacts=()):
+    """``[(pin name, net moment, moment indices)]``: the free pins (no spring) of a planar
+    ``assembly`` beyond which only moments act, ``moment indices`` the places of those
+    moments in ``loads``, their sum ``net moment`` not zero. Such a mechanism has no
+    equilibrium at any load factor but 0: the pin's angle enters the total potential only
+    through the moments' ``-M angle`` (turning the bodies beyond the pin rigidly changes
+    nothing else), so its derivative is the constant ``-net``, which no configuration zeroes
+    -- the moment turns the pin round without end.
+
+    A pin is left out where that argument does not hold: where a force, a tendon, a spring
+    or a constraint uses a point beyond it, a gravity load meets a mass beyond it, or one of
+    ``contacts`` (strip contacts, ``{name: StripContact}``) names an element or a surface's
+    frame beyond it. A spatial assembly has none listed (its pin's axis turns with the
+    bodies before it, so the moment's share about it changes).
+
+    Examples
+    --------
+    >>> from sc_casadi import Chain, Flexure, Link, Pin, Point
+    >>> chain = Chain([Flexure("f", 0.1, 1.0), Pin("p"), Link("l", 0.05)],
+    ...               points={"tip": Point("l", (0.0, 0.0))})
+    >>> free_pin_moments(chain, [Moment("l", 0.01)])
+    [('p', 0.01, (0,))]
+    >>> free_pin_moments(chain, [Moment("l", 0.01), Force("tip", (0.0, 1.0))])  # F balances
+    []
+    """
+    if getattr(assembly, "space", "planar") != "planar":
+        return []
+    loads = tuple(loads)
+    points = dict(assembly.points)
+    joins = [item for group in ("springs", "constraints")
+             for item in dict(getattr(assembly, group, {}) or {}).values()]
+    out = []
+    for _, _, chain in assembly.subchains():
+        for k, pin in enumerate(chain.elements):
+            if pin.kind != "pin" or pin.stiffness > 0:
+                continue
+            beyond = _frames_beyond(assembly, chain.elements[k:])
+            beyond |= {n for n, pt in points.items() if pt.frame in beyond}
+            elements = [e for e in assembly.elements if e.name in beyond]
+            if _held_beyond(beyond, elements, loads, joins, contacts):
+                continue
+            moments = tuple(i for i, load in enumerate(loads)
+                            if load.kind == "moment" and load.frame in beyond)
+            net = sum(float(loads[i].value) for i in moments)
+            scale = sum(abs(float(loads[i].value)) for i in moments)
+            if moments and abs(net) > 1e-12 * scale:
+                out.append((pin.name, net, moments))
+    return out
+
+
+def _frames_beyond(assembly, elements):
+    """The frames of ``elements`` (a pin and what follows it in its chain) and of every
+    chain mounted, at any depth, on one of them."""
+    beyond = {e.name for e in elements}
+    for frame, mount, chain in assembly.subchains():  # parents first
+        if frame is not None and mount in beyond:
+            beyond |= {frame} | {e.name for e in chain.elements}
+    return beyond
+
+
+def _held_beyond(beyond, elements, loads, joins, contacts):
+    """Whether anything but a moment acts on the frames ``beyond`` a pin (their
+    ``elements``): a load's point, gravity on a mass, a spring's or constraint's point or
+    surface, a strip contact."""
+    if any(load.kind != "moment" and set(load.points_used) & beyond for load in loads):
+        return True
+    if any(load.kind == "gravity" for load in loads) and any(
+            getattr(e, "mass", 0.0) + getattr(e, "mass_per_length", 0.0) > 0
+            for e in elements):
+        return True
+    for item in joins:
+        surface = getattr(item, "surface", None)
+        if (set(getattr(item, "points_used", ())) & beyond
+                or getattr(surface, "frame", None) in beyond):
+            return True
+    return any(c.flexure in beyond or c.surface.frame in beyond
+               for c in dict(contacts or {}).values())

@@ -28,13 +28,13 @@ from ..errors import ScCasadiError, ScenarioError
 from ..model import spatial as spatial_model
 from ..model import spatial_constraints as spatial_joins
 from ..model import spatial_loads
-from ..model.assembly import Chain, Point
+from ..model.assembly import Chain, Point, frame_bodies
 from ..model.constraints import Circle, Closure, Contact, HalfPlane, Polygon
-from ..model.contact_along import StripContact, rest_penetration, weight_refusal
+from ..model.contact_along import StripContact, start_problem, weight_refusal
 from ..model.flexure import Flexure
 from ..model.links import Link, Pin
 from ..model.loads import Force, Gravity, Moment, Tendon, check_loads
-from ..model.mechanism import PENETRATION_TOL, Mechanism, Spring
+from ..model.mechanism import Mechanism, Spring
 from ..model.se2 import Pose
 from ..model.spatial import FIELDS
 from ..model.spatial_mechanism import SpatialMechanism
@@ -47,9 +47,9 @@ from .spatial import is_spatial
 from .yamlio import format_path, raise_all
 
 __all__ = ["Analysis", "Scenario", "Variant", "build_scenario",
-           "element_paths", "point_or_frame", "check_span", "is_span_unit", "span_kinds",
-           "span_unit", "beyond_span", "MAX_LOAD_TURN", "LOAD_TURN_RULE", "load_turns",
-           "largest_load_turn", "flexure_stiffness",
+           "element_paths", "point_or_frame", "ground_names", "check_span", "is_span_unit",
+           "span_kinds", "span_unit", "beyond_span", "MAX_LOAD_TURN", "LOAD_TURN_RULE",
+           "load_turns", "largest_load_turn", "flexure_stiffness",
            "constructor_arguments", "constructor",
            "Space", "SPACES", "RESERVED"]  # and every table, *_ARGUMENTS (at the end)
 
@@ -409,9 +409,12 @@ def finish(data, doc, chain, loads, joints, by_name, points, point_names, frames
     # Analyses.
     analyses = []
     specs = data.get("analyses", default("analyses"))
+    ground = ground_names(chain, points)
     refs = References(point_names, frames, data.get("loads") or [],
                       lambda name, where: point_or_frame(name, points, frames, where, doc,
-                                                         errors))
+                                                         errors),
+                      lambda name, where, why: _check_moving(name, ground, points, frames,
+                                                             where, why, doc, errors))
     for i, kind, opts in _items(specs):
         path = ("analyses", i, kind)
         if strip_contacts:
@@ -766,27 +769,10 @@ def _bodies(per_chain, mounts, points):
     nearest joint (a flexure, a pin) at or before the point's frame, ``"base"`` for the
     ground (links carry no coordinates: a point on a link is on the body of the joint before
     it); a point along a flexure (``s``) is on its own section, ``(flexure, s)``."""
-    of, _ = _frame_bodies((None if spec is None else cname, mounts.get(cname, "base"),
+    of, _ = frame_bodies((None if spec is None else cname, mounts.get(cname, "base"),
                            elements) for cname, _, spec, elements in per_chain)
     return {name: (pt.frame, float(pt.s)) if getattr(pt, "s", None) is not None
             else of.get(pt.frame, pt.frame) for name, pt in points.items()}, of
-
-
-def _frame_bodies(chains):
-    """``({frame name: its body}, {element name: its proximal frame})`` of ``chains``, each
-    ``(its base frame, or None for the ground's, the frame it is mounted on, its
-    elements)``, parents first (:func:`_bodies`)."""
-    of, proximal = {"base": "base"}, {}
-    for frame, mount, elements in chains:
-        prox = "base"
-        if frame is not None:
-            of[frame] = of.get(mount, mount)
-            prox = frame
-        for e in elements:
-            proximal[e.name] = prox
-            of[e.name] = e.name if e.nq > 0 else of.get(prox, prox)
-            prox = e.name
-    return of, proximal
 
 
 def _check_two_bodies(kind, between, body, path, doc, errors):
@@ -844,10 +830,8 @@ def _check_contact_analysis(kind, opts, path, model, doc, errors):
 def _strip_contacts(model, by_name, frames, space, doc, errors, assembly):
     """``{name: StripContact}`` of the contacts along flexures, each from its schema
     fragment (:data:`STRIP_CONTACT_ARGUMENTS`), each one that can hold and change in the
-    unloaded ``assembly`` (:func:`_strip_start`)."""
+    unloaded ``assembly`` (:func:`~sc_casadi.model.contact_along.start_problem`)."""
     out = {}
-    frame_body, proximal = _frame_bodies((f, m, c.elements) for f, m, c in
-                                         assembly.subchains())
     for i, spec in enumerate(model.get("contacts") or []):
         if "flexure" not in spec:
             continue
@@ -876,44 +860,10 @@ def _strip_contacts(model, by_name, frames, space, doc, errors, assembly):
             continue
         kw = constructor_arguments(fmt.CONTACT, STRIP_CONTACT_ARGUMENTS, "contact", spec)
         out[name] = _wrap(doc, path, lambda s=surface, k=kw: StripContact(surface=s, **k))
-        why = _strip_start(assembly, name, out[name], e, frame_body, proximal)
+        why = start_problem(assembly, name, out[name])  # the model's rule
         if why:
             errors.append(doc.error(path + (("flexure",) if why[0] else ()), why[1]))
     return out
-
-
-def _strip_start(assembly, name, contact, e, frame_body, proximal):
-    """``(at the flexure key, reason)`` if the contact along element ``e`` can never hold
-    or never changes, else None. A link's contact must start open or touching, as a point's
-    (the model's rule, LinkContact); a flexure's may start inside, the solve pushing the
-    strip out (an object indenting a finger), but not where its clamp is inside and on the
-    surface's body, which it can never leave. On the surface's body, a link's gap never
-    changes, as a point's there (:func:`_mechanism`)."""
-    tol = PENETRATION_TOL * assembly.characteristic_length()
-    frame = contact.surface.frame
-    same = frame_body.get(proximal[e.name]) == frame_body.get(frame, frame)
-    if isinstance(e, Link):
-        if same:
-            return True, (f"link {e.name!r} is on the body the surface is fixed in (frame "
-                          f"{frame!r}, no joint between them), so its gap never changes; "
-                          f"fix the surface in another frame (frame: base for the ground) or "
-                          f"name a link on a moving body")
-        depth, s = rest_penetration(assembly, contact)
-        if depth > tol:
-            return False, (f"contact {name!r}: the unloaded link {e.name!r} is {depth:.6g} "
-                           f"inside the surface at s = {s:.6g} along it; a contact must start "
-                           f"open or touching: move the surface or the link by at least that "
-                           f"much")
-        return None
-    if not same:  # the surface moves with respect to the clamp
-        return None
-    depth, _ = rest_penetration(assembly, contact, clamp_only=True)
-    if depth > tol:
-        return False, (f"contact {name!r}: the clamp of flexure {e.name!r} (its section at s = "
-                       f"0) is {depth:.6g} inside the surface and on the "
-                       f"body the surface is fixed in, so the strip can never get out; move "
-                       f"the surface or the clamp by at least that much")
-    return None
 
 
 def _point_paths(points):
@@ -1151,6 +1101,38 @@ def point_or_frame(name, points, frames, path, doc, errors, what="point or frame
         errors.append(doc.error(path, _unknown(what, name, choices)))
         return False
     return True
+
+
+def ground_names(assembly, points):
+    """The names of the frames and points of ``assembly`` (a chain or mechanism, planar or
+    spatial; ``points`` its named points) fixed to the ground: no joint between them and
+    the base (the base, a branch mounted on it, a link before the first joint, a point on
+    one of these or at the clamp, s = 0, of a flexure starting there)."""
+    of, proximal = frame_bodies((f, m, c.elements) for f, m, c in assembly.subchains())
+    fixed = {frame for frame, body in of.items() if body == "base"}
+    for name, pt in points.items():
+        s = getattr(pt, "s", None)
+        frame = pt.frame if s is None else proximal.get(pt.frame) if float(s) == 0 else None
+        if frame in fixed:
+            fixed.add(name)
+    return fixed
+
+
+def _check_moving(name, ground, points, frames, path, why, doc, errors):
+    """True if the point or frame ``name`` (checked already: :func:`point_or_frame`) moves,
+    else an error noted at ``path``: it is fixed to the ground (``ground``:
+    :func:`ground_names`), and ``why`` says what it cannot give there."""
+    if name not in ground:
+        return True
+    moving = [n for n in list(points) + list(frames) if n not in ground]
+    what = "point" if name in points else "frame"
+    how = ("is the ground" if name == "base" and what == "frame" else
+           "is fixed to the ground (no flexure or pin between it and the base)")
+    errors.append(doc.error(path, (
+        f"the {what} {name!r} {how}, so it cannot move and {why}; choose a point or frame "
+        f"on a moving body: "
+        f"{', '.join(moving) if moving else '(none: the model has no joint)'}")))
+    return False
 
 
 def _unknown(what, name, choices):

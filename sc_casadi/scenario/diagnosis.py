@@ -1,10 +1,12 @@
 """Why an answer failed or may be wrong, in words for the summary and results.json: where a
 load path stalled, and sections or deflections outside the model's range."""
 
+from ..model.loads import free_pin_moments
+from .build import element_paths
 from .schema import default
 
 __all__ = ["stall_cause", "file_warnings", "run_warnings", "section_warnings",
-           "tolerance_warnings", "strain_warnings", "limited",
+           "tolerance_warnings", "strain_warnings", "limited", "free_pin_causes",
            "MIN_SLENDERNESS", "MAX_STRAIN"]
 
 
@@ -35,6 +37,15 @@ loads, or give initial, a configuration on the branch you want
                 f"{reached:.3g} ({reached / critical:.3g} times it), where it branches or "
                 f"snaps through: load it below {critical:.3g} times these loads, or give "
                 f"initial, a configuration on the branch you want")
+    if before is None and reached == 0:
+        # Not a snap-through: the first load step, cut to its smallest, found no equilibrium
+        # near rest, where a stiff mechanism always has one.
+        return ("the path stalled at its start (load factor 0): even the smallest load step "
+                "found no equilibrium near rest, the mark of a degree of freedom with no "
+                "stiffness that the loads drive (a free pin, one without a spring, turned by "
+                "a moment or torque it cannot carry: no equilibrium exists) or of loads far "
+                "beyond the model's range; give such a joint a stiffness or hold the bodies "
+                "beyond it, or check the loads' units")
     if critical is not None and 0 < critical < requested:
         return (f"the path stalled at load factor {reached:.3g}, below the pattern's first "
                 f"critical load factor {critical:.3g} (buckling of the unloaded mechanism): "
@@ -44,6 +55,46 @@ loads, or give initial, a configuration on the branch you want
             f"critical load of the pattern below the loads asked for: a limit point of "
             f"the deformed path (snap-through) or a load beyond the model's range; a sweep "
             f"shows the path up to it")
+
+
+def free_pin_causes(scenario, chain=None, loads=None):
+    """Why every solve of ``scenario`` (its ``chain`` and ``loads`` unless given: a
+    runner's) at a load factor but 0 fails, known before it is tried: each free pin that
+    only moments load beyond (:func:`~sc_casadi.model.loads.free_pin_moments`, planar
+    models), named by its key path, with the fix. Empty where there is none.
+
+    >>> from sc_casadi.scenario import parse_scenario
+    >>> sc = parse_scenario('''
+    ... name: p
+    ... model: {chain: [{flexure: {length: 0.1, EI: 1.0}}, {pin: {name: p}},
+    ...                 {link: {name: l, length: 0.05}}]}
+    ... loads: [{moment: {frame: l, value: 0.01}}]
+    ... ''')
+    >>> print(free_pin_causes(sc)[0])
+    model.chain[1].pin (pin 'p') is free (no stiffness) and only moments load the bodies \
+beyond it (loads[0].moment, net 0.01 N m): a free pin loaded by a moment has no equilibrium \
+(the moment turns it round without end), so every solve at a load factor but 0 fails; give \
+the pin a stiffness, or hold the bodies beyond it (a spring, a closure, a contact) or load \
+them by a force too
+    """
+    chain = scenario.chain if chain is None else chain
+    loads = scenario.loads if loads is None else loads
+    found = free_pin_moments(chain, loads, scenario.contacts or ())
+    if not found:
+        return []
+    paths = element_paths(scenario.data["model"])
+    unit = f"{scenario.units.get('force', 'N')} {scenario.units.get('length', 'm')}"
+    out = []
+    for name, net, moments in found:
+        where = _path_text(paths[name][0]) if name in paths else f"pin {name!r}"
+        listed = ", ".join(f"loads[{i}].moment" for i in moments)
+        out.append(f"{where} (pin {name!r}) is free (no stiffness) and only moments load "
+                   f"the bodies beyond it ({listed}, net {net:.6g} {unit}): a free pin loaded "
+                   f"by a moment has no equilibrium (the moment turns it round without "
+                   f"end), so every solve at a load factor but 0 fails; give the pin a "
+                   f"stiffness, or hold the bodies beyond it (a spring, a closure, a "
+                   f"contact) or load them by a force too")
+    return out
 
 
 # -- answers outside the model's range -----------------------------------------------------
@@ -136,7 +187,8 @@ def file_warnings(data, where=""):
 def run_warnings(scenario, analyses=None):
     """The warnings of a run of ``scenario`` (a :class:`~sc_casadi.scenario.build.Scenario`),
     in the one form ``results.json``, the summary and ``sc-casadi validate`` give them:
-    :func:`file_warnings` of the file, or of each variant with its overrides applied, and,
+    :func:`file_warnings` and :func:`free_pin_causes` of the file, or of each variant with
+    its overrides applied, and,
     given ``analyses`` (the run's entries: a list, or one list per variant), the
     :func:`strain_warnings` of its answers. With variants each line names the variants it
     holds for (a grid repeats them). Without ``analyses``: the warnings that need no solve,
@@ -152,11 +204,11 @@ def run_warnings(scenario, analyses=None):
     every variant: model.chain[0].flexure.tolerance = 1e-06
     """
     if not scenario.variants:
-        return file_warnings(scenario.data) + (
+        return file_warnings(scenario.data) + free_pin_causes(scenario) + (
             [] if analyses is None else strain_warnings(analyses))
     found = {}
     for k, v in enumerate(scenario.variants):
-        for w in file_warnings(v.scenario.data) + (
+        for w in file_warnings(v.scenario.data) + free_pin_causes(v.scenario) + (
                 [] if analyses is None else strain_warnings(analyses[k])):
             found.setdefault(w, []).append(v.name)
     count = len(scenario.variants)

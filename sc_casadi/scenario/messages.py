@@ -207,6 +207,8 @@ def _schema_error(err, doc, space="planar"):
             msg = (f"one {item} per list item, got {len(inst)} keys "
                    f"({', '.join(map(str, inst))}); start a new item with '-' for each")
         return doc.error(path, msg), 2
+    if kind == "minProperties" and schema.get("x-empty-message"):
+        return doc.error(path, schema["x-empty-message"]), 2
     if kind == "maxProperties":
         return doc.error(path, f"takes at most {schema['maxProperties']:,} entries{what}, got "
                                f"{len(inst):,}"), 2

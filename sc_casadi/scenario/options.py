@@ -42,12 +42,18 @@ class References:
     check : callable
         ``check(name, path)``: True if ``name`` is one point or frame, else an error is
         noted at the key path ``path`` (:func:`~sc_casadi.scenario.build.point_or_frame`).
+    check_moving : callable
+        ``check_moving(name, path, why)``: True if the point or frame ``name`` moves, else
+        an error is noted at ``path`` saying it is fixed to the ground, ``why`` what it
+        cannot give there, and which points and frames move
+        (:func:`~sc_casadi.scenario.build.ground_names`).
     """
 
     point_names: list
     frames: list
     loads: list
     check: object
+    check_moving: object
 
 
 def perturbation_options(kind, pert):
@@ -72,8 +78,9 @@ def stiffness_options(opts, path, refs):
     which must be one point or frame."""
     full = equilibrium_options(opts, path, refs, kind="stiffness")
     at = opts.get("at")
-    if at is not None:
-        refs.check(at, path + ("at",))
+    if at is not None and refs.check(at, path + ("at",)):
+        refs.check_moving(at, path + ("at",), "its stiffness is not defined (no load "
+                          "displaces it: the answer would be a zero matrix)")
     full["at"] = at
     return full
 

@@ -14,7 +14,7 @@ from ..errors import ScCasadiError
 from ..version import __version__
 from .analyses import kind
 from .batchrun import presolve_variants, shared_structure
-from .diagnosis import limited, run_warnings, stall_cause
+from .diagnosis import free_pin_causes, limited, run_warnings, stall_cause
 from .grid import grid_table
 from .results import JsonReady, jsonable
 from .schema import default
@@ -149,6 +149,11 @@ class Runner:
                 self._critical = None
         return self._critical
 
+    def certain_cause(self):
+        """Why every solve at a load factor but 0 fails, known without solving (a free pin
+        that only moments load beyond: :func:`free_pin_causes`), or empty."""
+        return "; ".join(free_pin_causes(self.scenario, self.chain, self.loads))
+
     def diagnose(self, result, entry, requested):
         """For a failed solve: the load factor asked for and reached, and the likely
         cause (a buckling load of the pattern near or below where it stalled), in
@@ -157,8 +162,9 @@ class Runner:
             return entry
         reached = float(result.load_factor)
         entry["requested_load_factor"] = float(requested)
-        cause = stall_cause(reached, float(requested),
-                            self.critical_load_factor() if reached < requested else None)
+        cause = self.certain_cause() or stall_cause(
+            reached, float(requested),
+            self.critical_load_factor() if reached < requested else None)
         if cause:
             entry["likely_cause"] = cause
             entry["message"] = "; ".join(m for m in (entry.get("message"),

@@ -435,10 +435,17 @@ LINK = _object(
                  "description": f"Mass of the link [mass, kg]; >= 0. Default {_LINK_MASS}. "
                                 f"Used by a gravity load only."},
         "com": _xy("Centre of mass [x, y] in the link's proximal frame [length, m]. Default "
-                   "the link's middle [length / 2, 0]."),
+                   "the link's middle [length / 2, 0]. Needs mass."),
     },
     required=["length"],
 )
+#: The error of a centre of mass without a mass (planar and spatial links).
+_COM_NEEDS_MASS = ("com places the link's mass, and the link has none (mass defaults to "
+                  f"{_LINK_MASS}, and gravity loads masses only), so com would be read by "
+                  "nothing: give mass beside com, or remove com")
+# com without mass is read by nothing (messages.py words the error from "x-dependent-message").
+LINK["dependentSchemas"] = {"com": {"required": ["mass"]}}
+LINK["x-dependent-message"] = {"com": _COM_NEEDS_MASS}
 
 PIN = _object(
     "A revolute joint with one coordinate, its angle [rad], and an optional torsional spring "

@@ -192,15 +192,20 @@ SPATIAL_LINK = _object(
     {
         "name": _name(_element_name),
         "length": _positive("Length along the link's x axis [length, m]; > 0."),
-        "dh": _object("Denavit-Hartenberg parameters of the link's end frame.", {
+        "dh": _object("Denavit-Hartenberg parameters of the link's end frame; each omitted "
+                      "one 0, at least one given.", {
             "d": _number("Offset along the previous z [length, m]. Default 0.", default=0),
             "theta_deg": angle_schema("Turn about the previous z [degrees]. Default 0.", default=0),
             "a": _number("Length along the new x [length, m]. Default 0.", default=0),
             "alpha_deg": angle_schema("Twist about the new x [degrees]. Default 0.", default=0),
-        }),
+        }, minProperties=1, **{"x-empty-message": (
+            "an empty dh places the end frame on the link's start (all four parameters 0: "
+            "no link at all), most likely a slip: give at least one of d, theta_deg, a and "
+            "alpha_deg (the others default to 0), e.g. dh: {a: 0.1} for a link of length "
+            "0.1 along x, or remove the link")}),
         "mass": LINK["properties"]["mass"],
         "com": _xyz("Centre of mass [x, y, z] in the link's proximal frame [length, m]. "
-                    "Default the middle of the offset."),
+                    "Default the middle of the offset. Needs mass."),
     },
     oneOf=[{"required": ["length"], "not": {"required": ["dh"]}},
            {"required": ["dh"], "not": {"required": ["length"]}}],
@@ -210,6 +215,8 @@ SPATIAL_LINK = _object(
                                       "the turn about z before it} or turn the next "
                                       "link's dh theta_deg"}},
 )
+SPATIAL_LINK["dependentSchemas"] = LINK["dependentSchemas"]
+SPATIAL_LINK["x-dependent-message"] = LINK["x-dependent-message"]
 
 SPATIAL_PIN = _object(
     "A revolute joint about an axis of its frame; one coordinate, its angle [rad]; an "

@@ -89,6 +89,7 @@ from ..model.contact_along import (
     SurfaceArc,
     SurfaceSet,
     arc_points,
+    check_starts,
     expand,
     face_of,
     link_start_name,
@@ -1447,7 +1448,9 @@ def solve_contact(assembly, loads, contacts, *, options=None, load_factor=1.0,
     """
     if method not in ("split", "plain"):
         raise ModelError(f"method must be 'split' or 'plain', got {method!r}")
-    contacts, links = _check_contacts(assembly, contacts)
+    given = dict(contacts)
+    contacts, links = _check_contacts(assembly, given)
+    check_starts(assembly, given)  # the scenario check's rule (model.contact_along)
     loads = tuple(loads)
     for name, c in contacts.items():
         why = weight_refusal(name, assembly.element(c.flexure), loads)

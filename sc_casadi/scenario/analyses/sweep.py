@@ -68,8 +68,9 @@ class SweepKind(AnalysisKind):
         bad = [i for i, c in enumerate(sw.cases) if not c.converged]
         if bad:  # where the path stopped, and why it may have
             reached = factors[bad[0] - 1] if bad[0] > 0 else 0.0
-            cause = stall_cause(reached, max(factors, key=abs),
-                                runner.critical_load_factor(), before=factors[bad[0]])
+            cause = runner.certain_cause() or stall_cause(
+                reached, max(factors, key=abs), runner.critical_load_factor(),
+                before=factors[bad[0]])
             if cause:
                 entry["likely_cause"] = cause
                 entry["message"] = "; ".join(m for m in (entry["message"],
