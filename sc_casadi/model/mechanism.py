@@ -206,7 +206,9 @@ class ChainTree:
         i = 0
         for name, con in self.constraints.items():
             # A strip contact's stations start from a solved shape, not rest (its solver
-            # checks them): ``open_at_rest = False``.
+            # checks them), and a link's contact has the strip contact's rule
+            # (contact_along.start_problem, applied before it is expanded):
+            # ``open_at_rest = False``.
             if not con.equality and getattr(con, "open_at_rest", True) and r[i] < -tol:
                 raise ModelError(
                     f"contact {name!r}: point {con.points_used[0]!r} is {-r[i]:.6g} inside "

@@ -770,7 +770,7 @@ def _bodies(per_chain, mounts, points):
     ground (links carry no coordinates: a point on a link is on the body of the joint before
     it); a point along a flexure (``s``) is on its own section, ``(flexure, s)``."""
     of, _ = frame_bodies((None if spec is None else cname, mounts.get(cname, "base"),
-                           elements) for cname, _, spec, elements in per_chain)
+                          elements) for cname, _, spec, elements in per_chain)
     return {name: (pt.frame, float(pt.s)) if getattr(pt, "s", None) is not None
             else of.get(pt.frame, pt.frame) for name, pt in points.items()}, of
 
