@@ -450,7 +450,7 @@ LINK["x-dependent-message"] = {"com": _COM_NEEDS_MASS}
 PIN = _object(
     "A revolute joint with one coordinate, its angle [rad], and an optional torsional spring "
     "U = stiffness * (angle - rest_angle)^2 / 2. Without a spring a pin is free: load it or "
-    "the equilibrium is neutrally stable.",
+    "the equilibrium is neutrally stable; moments alone beyond it have no equilibrium.",
     {
         "name": _name(_element_name),
         "stiffness": {
@@ -863,8 +863,9 @@ STIFFNESS = _object(
         "at": {
             "type": ["string", "null"],
             "description": "The point or frame (a point if both have the name) whose "
-                           "Cartesian stiffness is reported. Default: the last frame of the "
-                           "chain (its distal end).",
+                           "Cartesian stiffness is reported, on a moving body (not the base "
+                           "or one fixed to it). Default: the last frame of the chain (its "
+                           "distal end).",
         },
         "initial": _INITIAL,
         "load_steps": _LOAD_STEPS,
