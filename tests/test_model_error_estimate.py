@@ -20,7 +20,7 @@ from sc_casadi.model.flexure import MAX_SEGMENTS
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.scenario import parse_scenario, run_scenario
-from sc_casadi.scenario.batchrun import batch_accuracy
+from sc_casadi.scenario.batchrun import accuracy_entries, batch_accuracy
 from sc_casadi.solve.batch import BatchSolver
 
 
@@ -191,3 +191,48 @@ def test_a_design_of_a_discrete_or_prbm_flexure_is_not_verified_within_its_model
     entry = run_scenario(parse_scenario(STRIP.format(model=model))).results["analyses"][0]
     assert not entry["verified"] and not entry["accuracy"]["within_tolerance"]
     assert why in entry["message"], entry["message"]
+
+
+SMOOTH = Flexure("a", 0.5, 1.0, n=3)
+COARSE = Flexure("d", 0.5, 1.0, model="discrete", segments=8)
+
+
+@pytest.mark.parametrize("batched", [False, True])
+@pytest.mark.parametrize("elements, method", [
+    ([SMOOTH], "n against n + 2"),
+    ([COARSE], "N against 2N segments, every change times SEGMENT_EXTRAPOLATION = 2"),
+    ([SMOOTH, COARSE], "n against n + 2 terms in smooth-curvature flexure 'a' and N against "
+                       "2N segments in discrete flexure 'd', solved together, every change "
+                       "times SEGMENT_EXTRAPOLATION = 2"),
+    ([SMOOTH, Flexure("p", 0.5, 1.0, model="prbm")],
+     "none: the model's error is not estimated (the message says why)")],
+    ids=["smooth", "discrete", "mixed", "prbm"])
+def test_the_accuracy_method_says_what_was_compared_per_flexure_kind(elements, method,
+                                                                     batched):
+    """results.json's ``accuracy.method`` said "n against n + 2" where a discrete flexure
+    was compared with twice its segments and every change doubled. What it says is what the
+    estimate did: the refined model's segments and terms, and the factor on the change."""
+    chain = Chain(elements, points={"tip": Point(elements[-1].name)})
+    loads = [Force("tip", (0.0, 2.0))]
+    res = solve_equilibrium(chain, loads)
+    est = estimate_truncation(res, tolerance=1e-3)
+    if batched:
+        batch = BatchSolver(chain, loads, compile=False).solve(np.array([[0.0, 2.0]]))
+        entry = batch_accuracy(batch, 1e-3)[0].as_dict()
+        assert accuracy_entries(batch, 1e-3)[0][0]["method"] == method
+    else:
+        entry = est.as_dict()
+    assert entry["method"] == method
+    if not est.converged:
+        return
+    fine = est.refined
+    tip, ftip = res.points["tip"], fine.points["tip"]
+    change = math.hypot(tip.x - ftip.x, tip.y - ftip.y)
+    doubled = "SEGMENT_EXTRAPOLATION = 2" in method
+    assert est.points["tip"].position == pytest.approx((2.0 if doubled else 1.0) * change,
+                                                       rel=1e-12)
+    for e in elements:
+        if e.model == "discrete":
+            assert fine.chain.element(e.name).segments == 2 * e.segments
+        else:
+            assert fine.chain.element(e.name).n == e.n + 2

@@ -144,7 +144,8 @@ __all__ = ["PoseError", "FlexureAccuracy", "AccuracyEstimate", "estimate_truncat
            "REACTION_FLOOR", "resolution", "discrete_flexures", "change_factor",
            "scaled_pose_error",
            "SEGMENT_EXTRAPOLATION", "unrefined", "unrefined_message", "unestimated",
-           "points_along_discrete", "PRBM_UNESTIMATED"]
+           "points_along_discrete", "PRBM_UNESTIMATED", "estimate_method", "SMOOTH_METHOD",
+           "to_refine"]
 
 # The relative stress error is taken against a flexure's own peak curvature, but at least
 # this fraction of the mechanism's largest bend (max over flexures of |kappa|_max L, per its
@@ -427,6 +428,9 @@ class AccuracyEstimate(Outcome):
         scale (:func:`reaction_errors`).
     max_reaction : float
         The largest of them.
+    method : str
+        What was compared with what (:func:`estimate_method` of the chain): results.json's
+        ``accuracy.method``.
     """
 
     converged: bool
@@ -442,6 +446,7 @@ class AccuracyEstimate(Outcome):
     frames: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     reactions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     max_reaction: float = 0.0
+    method: str = ""
 
     @property
     def within_tolerance(self):
@@ -471,7 +476,7 @@ class AccuracyEstimate(Outcome):
                                 [self.max_position], [self.max_angle], self.tolerance,
                                 [self.length], [self.max_stress], frames,
                                 [{k: v.as_dict() for k, v in self.reactions.items()}],
-                                [self.max_reaction])[0]
+                                [self.max_reaction], method=self.method)[0]
 
 
 #: The pose tables of an equilibrium a truncation estimate covers: every number the
@@ -650,7 +655,7 @@ def spatial_peak_errors(coarse, fine, lengths, yardsticks=None):
 
 def estimate_entries(converged, messages, flexures, points, max_position, max_angle,
                      tolerance, length, max_stress=None, frames=None, reactions=None,
-                     max_reaction=None):
+                     max_reaction=None, *, method):
     """The ``accuracy`` entries of results.json of many estimates, from columns (one entry
     per case; :meth:`AccuracyEstimate.as_dict` is the one-case call).
 
@@ -660,9 +665,9 @@ def estimate_entries(converged, messages, flexures, points, max_position, max_an
     ``{name: (positions, angles)}``, ``frames`` (default none) the same of every frame;
     ``reactions`` (default none): per case ``{name: {force, moment[, normal_force]}}``
     (:meth:`ReactionError.as_dict`), ``max_reaction`` their largest, one per case; a case
-    that did not converge lists none of them.
+    that did not converge lists none of them; ``method``: what was compared
+    (:func:`estimate_method` of the chain), every entry's ``method``.
     """
-    method = f"n against n + {REFINE_BY}"
     cases = len(converged)
     stress = [0.0] * cases if max_stress is None else list(max_stress)
     react = [{}] * cases if reactions is None else list(reactions)
@@ -784,6 +789,43 @@ def unestimated(chain):
     return unrefined_message(capped, chain) if capped else ""
 
 
+#: The ``method`` of an estimate of smooth-curvature flexures only.
+SMOOTH_METHOD = f"n against n + {REFINE_BY}"
+
+
+def estimate_method(chain):
+    """What the estimate of ``chain`` compares, per flexure kind: results.json's
+    ``accuracy.method``. Smooth-curvature flexures ``n`` against ``n + REFINE_BY`` terms,
+    discrete ones ``N`` against ``2N`` segments with every change times
+    ``SEGMENT_EXTRAPOLATION`` (:func:`change_factor`), a mixed mechanism both, naming
+    which flexure is which; ``none`` where no estimate is taken (:func:`unestimated`: the
+    message says why) or none is needed (no flexure).
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> estimate_method(Chain([Flexure("a", 1.0, 1.0, n=3)]))
+    'n against n + 2'
+    >>> estimate_method(Chain([Flexure("d", 1.0, 1.0, model="discrete", segments=8)]))
+    'N against 2N segments, every change times SEGMENT_EXTRAPOLATION = 2'
+    """
+    if unestimated(chain):
+        return "none: the model's error is not estimated (the message says why)"
+    smooth = [e.name for e in chain.elements if is_smooth_curvature(e)]
+    discrete = discrete_flexures(chain)
+    if not smooth and not discrete:
+        return "none: no flexure (rigid links and pins are exact)"
+    if not discrete:
+        return SMOOTH_METHOD
+    times = f"every change times SEGMENT_EXTRAPOLATION = {SEGMENT_EXTRAPOLATION:g}"
+    if not smooth:
+        return f"N against 2N segments, {times}"
+
+    def named(names):
+        return f"flexure{'s' if len(names) > 1 else ''} {', '.join(map(repr, names))}"
+
+    return (f"n against n + {REFINE_BY} terms in smooth-curvature {named(smooth)} and N "
+            f"against 2N segments in discrete {named(discrete)}, solved together, {times}")
+
+
 def points_along_discrete(chain):
     """``{flexure: [point names]}``: the named points of ``chain`` strictly inside a
     discrete flexure (their ``s`` more than ``SPLIT_TOL`` of its length from either end).
@@ -883,25 +925,27 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     """
     length = result.chain.characteristic_length()
     smooth = [e.name for e in result.chain.elements if is_refinable(e)]
+    method = estimate_method(result.chain)
     empty = MappingProxyType({})
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
                                 empty, empty, math.nan, math.nan, tolerance, length,
-                                max_stress=math.nan)
+                                max_stress=math.nan, method=method)
     why = unestimated(result.chain)
     if why:
         return AccuracyEstimate(False, why, empty, empty, math.nan, math.nan, tolerance,
-                                length, max_stress=math.nan)
+                                length, max_stress=math.nan, method=method)
     if not smooth:
         zero = pose_errors(result, result, lambda a, b: (0.0, 0.0))
         return AccuracyEstimate(True, NO_TRUNCATION, empty, MappingProxyType(zero["points"]),
                                 0.0, 0.0, tolerance, length, result,
-                                frames=MappingProxyType(zero["frames"]))
+                                frames=MappingProxyType(zero["frames"]), method=method)
     fine = _resolve(result, set(smooth), REFINE_BY, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,
-                                math.nan, tolerance, length, fine, max_stress=math.nan)
+                                math.nan, tolerance, length, fine, max_stress=math.nan,
+                                method=method)
     k = change_factor(result.chain)
     coarse_tips, fine_tips = _local_tips(result), _local_tips(fine)
     peaks = peak_errors(
@@ -923,7 +967,7 @@ def estimate_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         *largest_pose_errors(poses), tolerance, length, fine,
         max((f.max_stress for f in flexures.values()), default=0.0),
         MappingProxyType(poses["frames"]), MappingProxyType(reactions),
-        largest_reaction_error(reactions)[0])
+        largest_reaction_error(reactions)[0], method)
 
 
 def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
@@ -955,32 +999,52 @@ def solve_to_tolerance(result, names=None, *, tolerance=DEFAULT_TOLERANCE,
     def choose(result, est):
         chain = result.chain
         room = {n for n in auto if chain.element(n).n + REFINE_BY <= max_terms}
-        # A flexure whose own tip is off first; then those whose stress is, within a factor
-        # of ten of the worst (a flexure's peak stress also moves with the loads the others
-        # pass on, its tip in its own frame much less); then all together.
-        grow = {n for n in room if not within_tolerance(
-            True, est.flexures[n].tip.position, est.flexures[n].tip.angle, tolerance,
-            chain.element(n).length)}
-        worst = max((est.flexures[n].max_stress for n in room), default=0.0)
-        grow = grow or {n for n in room if ESTIMATE_FACTOR * est.flexures[n].max_stress
-                        > tolerance and est.flexures[n].max_stress >= worst / 10}
-        if not grow and not any(_off(est.flexures[n], chain.element(n).length)
-                                for n in coarse):
-            grow = room  # no flexure to blame; where a discrete one is, terms do not help
+        # where a discrete flexure is off, terms do not help
+        grow = to_refine(est, chain, tolerance, room, fixed=coarse)
         # The estimate already solved every smooth flexure at n + 2: reuse it when that is
         # the step to take (not where it also doubled a discrete flexure's segments).
         whole = not coarse and grow == smooth and all(
             chain.element(n).n + REFINE_BY <= max_terms for n in grow)
         return grow, whole
 
-    def _off(f, length):
-        return not within_tolerance(True, f.tip.position, f.tip.angle, tolerance, length,
-                                    f.max_stress)
-
     return refine_until(
         result, lambda r: estimate_truncation(r, tolerance=tolerance, options=options,
                                               formulation=formulation),
         choose, lambda r, grow: _resolve(r, grow, REFINE_BY, options, formulation))
+
+
+def to_refine(est, chain, tolerance, room, fixed=()):
+    """The flexures of ``room`` to refine where the estimate ``est`` of an answer of
+    ``chain`` is above ``tolerance``: the one rule of ``n: auto``
+    (:func:`solve_to_tolerance`) and the designs' refinement
+    (:func:`~sc_casadi.analysis.design.refine.refine_until_accurate`). A flexure whose own
+    tip is off first; then those whose stress is, within a factor of ten of the worst (a
+    flexure's peak stress also moves with the loads the others pass on, its tip in its own
+    frame much less); then, where no flexure is to blame, every one of ``room`` -- unless a
+    flexure of ``fixed`` (refinable, but not by this refinement) is off: refining the
+    others does not reduce its error. Empty where nothing is to refine.
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> chain = Chain([Flexure("a", 1.0, 1.0), Flexure("b", 1.0, 1.0)])
+    >>> est = AccuracyEstimate(True, "", {"a": FlexureAccuracy("a", 3, PoseError(1e-2, 0.0)),
+    ...                                  "b": FlexureAccuracy("b", 3, PoseError(1e-6, 0.0))},
+    ...                        {}, 1e-2, 0.0, 1e-3, 2.0)
+    >>> to_refine(est, chain, 1e-3, {"a", "b"})
+    {'a'}
+    """
+    def off(name, stress=True):
+        f = est.flexures[name]
+        return not within_tolerance(True, f.tip.position, f.tip.angle, tolerance,
+                                    chain.element(name).length, f.max_stress if stress else 0.0)
+
+    room = {n for n in room if n in est.flexures}
+    grow = {n for n in room if off(n, stress=False)}
+    worst = max((est.flexures[n].max_stress for n in room), default=0.0)
+    grow = grow or {n for n in room if ESTIMATE_FACTOR * est.flexures[n].max_stress
+                    > tolerance and est.flexures[n].max_stress >= worst / 10}
+    if not grow and not any(off(n) for n in fixed if n in est.flexures):
+        grow = set(room)  # no flexure to blame: all together
+    return grow
 
 
 def refine_until(result, estimate, choose, resolve):

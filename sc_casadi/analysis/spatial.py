@@ -47,6 +47,7 @@ from .accuracy import (
     FlexureAccuracy,
     PoseError,
     answer_reaction_errors,
+    estimate_method,
     largest_pose_errors,
     largest_reaction_error,
     pose_errors,
@@ -222,21 +223,23 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
     chain = result.chain
     length = chain.characteristic_length()
     empty = MappingProxyType({})
+    method = estimate_method(chain)
     if not result.converged:
         return AccuracyEstimate(False, "the equilibrium did not converge: nothing to estimate",
-                                empty, empty, math.nan, math.nan, tolerance, length)
+                                empty, empty, math.nan, math.nan, tolerance, length,
+                                method=method)
     flex = {e.name for e in chain.elements if e.kind == "flexure"}
     capped = unrefined(chain, flex)
     if capped:
         return AccuracyEstimate(False, unrefined_message(capped), empty, empty, math.nan,
-                                math.nan, tolerance, length)
+                                math.nan, tolerance, length, method=method)
     # against the finer model (n + 2 on twice the Magnus steps): the coarse answer's pose
     # error is in the difference too
     fine = _refined_solve(result, flex, options, formulation, finer=True)
     if not fine.converged:
         return AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                        f"converge: {fine.message}", empty, empty, math.nan,
-                                math.nan, tolerance, length, fine)
+                                math.nan, tolerance, length, fine, method=method)
     per = {}
     names = [e.name for e in chain.elements if e.kind == "flexure"]
     peaks = spatial_peak_errors({n: result.flexures[n] for n in names},
@@ -258,7 +261,7 @@ def spatial_truncation(result, *, tolerance=DEFAULT_TOLERANCE, options=None,
         *largest_pose_errors(poses), tolerance, length, fine,
         max((f.max_stress for f in per.values()), default=0.0),
         MappingProxyType(poses["frames"]), MappingProxyType(reactions),
-        largest_reaction_error(reactions)[0])
+        largest_reaction_error(reactions)[0], method)
 
 
 def spatial_pose_error(a, b):

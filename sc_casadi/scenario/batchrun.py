@@ -46,6 +46,7 @@ from ..analysis.accuracy import (
     change_factor,
     discrete_flexures,
     estimate_entries,
+    estimate_method,
     force_scale,
     largest_pose_errors,
     largest_reaction_error,
@@ -460,6 +461,7 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
     flex = {e.name for e in chain.elements if e.kind == "flexure"}
     fine = finer_model(chain, flex)  # n + 2 on twice the Magnus steps, as a single estimate
     cs, fs = chain.slices(), fine.slices()
+    method = estimate_method(chain)
     start = np.zeros((cases, fine.nq))
     for name, s in fs.items():
         coarse = chain.element(name)
@@ -481,13 +483,13 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
         if not batch.converged[i]:
             out.append(AccuracyEstimate(False, "the equilibrium did not converge: nothing to "
                                                "estimate", empty, empty, math.nan, math.nan,
-                                        tolerance, lengths[i]))
+                                        tolerance, lengths[i], method=method))
             continue
         if not fb.converged[i]:
             why = fb.ipopt[i].message if i in fb.ipopt else "did not converge"
             out.append(AccuracyEstimate(False, f"the refined solve (n + {REFINE_BY}) did not "
                                                f"converge: {why}", empty, empty, math.nan,
-                                        math.nan, tolerance, lengths[i]))
+                                        math.nan, tolerance, lengths[i], method=method))
             continue
         per = {}
         peaks = spatial_peak_errors(
@@ -510,7 +512,7 @@ def _spatial_estimates(batch, tolerance, lengths, measures=None):
             max_stress=max((f.max_stress for f in per.values()), default=0.0),
             frames=MappingProxyType(poses["frames"]),
             reactions=MappingProxyType(reactions[i]),
-            max_reaction=largest_reaction_error(reactions[i])[0]))
+            max_reaction=largest_reaction_error(reactions[i])[0], method=method))
     return out
 
 
@@ -530,8 +532,9 @@ def _unestimated(batch, tolerance, lengths):
     if not why:
         return None
     empty = MappingProxyType({})
+    method = estimate_method(batch.chain)
     return [AccuracyEstimate(False, why, empty, empty, math.nan, math.nan, tolerance, length,
-                             max_stress=math.nan)
+                             max_stress=math.nan, method=method)
             for length in lengths]
 
 
@@ -548,6 +551,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
     if is_spatial(chain):
         return _spatial_estimates(batch, tolerance, lengths, measures)
     err = _refined_errors(batch, measures)
+    method = estimate_method(chain)
     out = []
     for i, ok in enumerate(err["converged"]):
         flexures = {n: FlexureAccuracy(name=n, n=f[0],
@@ -563,7 +567,7 @@ def batch_accuracy(batch, tolerance, measures=None, lengths=None):
                                     max_angle=err["max_angle"][i], tolerance=tolerance,
                                     length=lengths[i], max_stress=err["max_stress"][i],
                                     reactions=MappingProxyType(err["reactions"][i]),
-                                    max_reaction=err["max_reaction"][i]))
+                                    max_reaction=err["max_reaction"][i], method=method))
     return out
 
 
@@ -588,7 +592,8 @@ def accuracy_entries(batch, tolerance, measures=None):
                                max_stress=err["max_stress"], frames=err["frames"],
                                reactions=[{k: v.as_dict() for k, v in r.items()}
                                           for r in err["reactions"]],
-                               max_reaction=err["max_reaction"])
+                               max_reaction=err["max_reaction"],
+                               method=estimate_method(chain))
     warnings = [""] * cases
     flex = err["flexures"].items()
     for i, entry in enumerate(entries):

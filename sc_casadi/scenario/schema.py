@@ -68,6 +68,7 @@ __all__ = [
     "angle_schema",
     "angles_schema",
     "TOLERANCE_WITHOUT_AUTO",
+    "AUTO_TOLERANCE_RULE",
     "ONE_GRAVITY",
     "tolerance_schema",
     "core_default",
@@ -199,6 +200,10 @@ def tolerance_schema(description, **kw):
 #: over an ``n: auto`` flexure and keep its tolerance), in both formats' descriptions.
 TOLERANCE_WITHOUT_AUTO = ("With a fixed n it has no effect, and results.json's warnings (and "
                           "sc-casadi validate) say so.")
+#: Which tolerance ``n: auto`` refines to: the one every answer is then held to (the
+#: scenario runner's ``tolerance``), in both formats' descriptions.
+AUTO_TOLERANCE_RULE = ("n: auto refines to the tighter of the n: auto flexures' tolerance "
+                       "and accuracy.tolerance, the one every answer is then held to. ")
 
 
 #: The largest angle a file may give [degrees], either sign: an angle is carried to about
@@ -380,7 +385,8 @@ FLEXURE = _object(
             f"flexure's tip position as a fraction of its length, of its tip angle in "
             f"rad and of its peak stress (relative), and of every point, as a fraction of "
             f"the mechanism's length, each with the estimate's factor 2 as a margin. Default "
-            f"{DEFAULT_TOLERANCE:g}. " + TOLERANCE_WITHOUT_AUTO, default=DEFAULT_TOLERANCE),
+            f"{DEFAULT_TOLERANCE:g}. " + AUTO_TOLERANCE_RULE + TOLERANCE_WITHOUT_AUTO,
+            default=DEFAULT_TOLERANCE),
         "model": {
             "type": "string",
             "enum": list(FLEXURE_MODELS),
@@ -1175,7 +1181,9 @@ SCENARIO_SCHEMA = {
                 "tolerance": tolerance_schema(
                     f"The estimate's tolerance [dimensionless]: positions as a fraction of "
                     f"the mechanism's length, angles in rad, peak stresses relative; within "
-                    f"it when twice each estimate is. Default {DEFAULT_TOLERANCE:g}.",
+                    f"it when twice each estimate is. Default {DEFAULT_TOLERANCE:g}. With "
+                    f"n: auto flexures the answers are held to the tighter of it and their "
+                    f"tolerance, the one n: auto refines to.",
                     default=DEFAULT_TOLERANCE),
             },
         ),

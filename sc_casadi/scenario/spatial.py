@@ -29,6 +29,7 @@ from ..analysis.defaults import DEFAULT_TOLERANCE, MAX_AUTO_TERMS, SPATIAL_STATI
 from ..model.spatial import DEFAULT_STEPS, FIELDS, MAX_TERMS, STEPS_PER_TERM, SpatialFlexure
 from ..model.spatial_constraints import SPATIAL_CLOSURE_KINDS
 from .schema import (
+    AUTO_TOLERANCE_RULE,
     BASE,
     BRANCH,
     CIRCLE,
@@ -143,7 +144,7 @@ SPATIAL_FLEXURE = _object(
             f"flexure's tip position as a fraction of its length and of its tip angle in "
             f"rad, and of every point's as a fraction of the mechanism's length, each with "
             f"the estimate's factor 2 as a margin. Default {DEFAULT_TOLERANCE:g}. "
-            + TOLERANCE_WITHOUT_AUTO, default=DEFAULT_TOLERANCE),
+            + AUTO_TOLERANCE_RULE + TOLERANCE_WITHOUT_AUTO, default=DEFAULT_TOLERANCE),
         "rest_curvature": _xyz("Constant rest twist and curvatures [k_twist, k_y, k_z] "
                                "[1/length, 1/m]: a pre-twisted or pre-curved strip. Default "
                                "[0, 0, 0].", default=[0, 0, 0]),
