@@ -78,8 +78,12 @@ class Runner:
         self.solve_method = "ipopt" if self.method == "ipopt" else "auto"
         accuracy = scenario.data.get("accuracy") or {}
         self.estimate = bool(accuracy.get("estimate", default("accuracy.estimate")))
-        self.tolerance = float(accuracy.get("tolerance", default("accuracy.tolerance")))
         self.auto_n = dict(scenario.auto_n)
+        # The one tolerance every answer of the scenario is judged by and n: auto refines to:
+        # the tighter of accuracy.tolerance and the n: auto flexures' (an answer is never
+        # refined to a looser tolerance than it is then held to).
+        self.tolerance = min([float(accuracy.get("tolerance", default("accuracy.tolerance"))),
+                              *self.auto_n.values()])
         self._estimates = {}  # id(result) -> (result, AccuracyEstimate)
 
     @staticmethod
@@ -113,8 +117,8 @@ class Runner:
                 # n: auto: the flexures that need it gain terms until the estimate is met.
                 to_tolerance = (spatial_to_tolerance if getattr(res.chain, "space", "")
                                 == "spatial" else solve_to_tolerance)
-                res, est = to_tolerance(res, set(self.auto_n),
-                                        tolerance=min(self.auto_n.values()), **self.solver_kw)
+                res, est = to_tolerance(res, set(self.auto_n), tolerance=self.tolerance,
+                                        **self.solver_kw)
                 self._estimates[id(res)] = (res, est)
             self._equilibria[key] = res
         return self._equilibria[key]

@@ -87,9 +87,10 @@ class DesignKind(AnalysisKind):
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
-        # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
-        # else the scenario's accuracy tolerance (n raised until it is, or not verified).
-        tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
+        # The optimum must be accurate at its n: to the scenario's one tolerance, the tighter
+        # of accuracy.tolerance and the n: auto flexures' (n raised until it is, or not
+        # verified).
+        tolerance = runner.tolerance
         try:
             res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
                                   minimize=list(spec.minimize) or None, cases=spec.factors,
