@@ -162,7 +162,7 @@ def test_reaction_error_alone_above_the_tolerance_makes_the_verdict_false():
     entry = estimate_entries([True], [""], {}, {}, [est.max_position], [est.max_angle], tol,
                              [est.length], [0.0], None,
                              [{k: v.as_dict() for k, v in est.reactions.items()}],
-                             [est.max_reaction])[0]
+                             [est.max_reaction], method=est.method)[0]
     assert entry["within_tolerance"] is False
     assert entry["reactions"]["roller"]["force"] == est.max_reaction
     line = truncation_warning(est.max_position, est.max_angle, tol, est.length, (), 0.0,
