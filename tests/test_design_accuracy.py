@@ -10,7 +10,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from sc_casadi import Chain, Flexure, Force, Point, Target, optimize_design
+from sc_casadi import Chain, Flexure, Force, Point, Target, optimize_design, solve_equilibrium
+from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.scenario import parse_scenario, run_scenario
 
 # The strip of issue 24: L = 50 mm, E = 2 GPa, width 10 mm, 0.5 N at the tip, at most 40 MPa.
@@ -162,3 +163,109 @@ def test_inverse_statics_at_n3_is_refined_to_the_exact_elastica_force():
     # n = 3 is 0.45 % off: its own estimate says so, and it is not verified
     assert abs(coarse.values["loads.0.fy"] / exact - 1) > 1e-3
     assert not coarse.verified and "not accurate at its n" in coarse.message
+
+
+def discrete_design(chain, tolerance, y=0.025):
+    """The strip's thickness that puts the tip ``y`` up under P (25 mm: F L^2/EI some 3)."""
+    return optimize_design(chain, [Force("tip", (0.0, P))],
+                           {"elements.strip.thickness": (2e-4, 2e-3)},
+                           [Target.equal("points.tip.y", y)], tolerance=tolerance)
+
+
+def test_a_discrete_design_doubles_its_segments_until_accurate_against_the_elastica():
+    """The design's refinement refines a discrete flexure by its own refinement, twice its
+    segments (it gave smooth flexures two terms more and left a discrete one at its 8
+    segments: never verified). At 8 segments the peak stress is some 7 % off (its
+    estimate); doubled to 32 its estimate meets 0.05, and against the exact elastica at the
+    design's thickness the tip and the peak stress are within it."""
+    tol = 0.05
+    strip = Flexure.from_section("strip", length=L, E=E, width=W, thickness=1e-3,
+                                 model="discrete", segments=8)
+    res = discrete_design(Chain([strip], points={"tip": Point("strip")}), tol)
+    assert res.verified, res.message
+    assert res.accuracy["segments"]["strip"] == 32 and res.accuracy["refinements"] == 2
+    t = res.values["elements.strip.thickness"]
+    ref = solve_elastica(force=(0.0, P), length=L, EI=E * W * t**3 / 12.0)
+    tip = res.resolved[0].points["tip"]
+    assert math.hypot(tip.x - ref.tip_x, tip.y - ref.tip_y) <= tol * L
+    peak = E * t / 2 * float(np.max(np.abs(ref.sample(20001)["kappa"])))
+    stress = res.resolved[0].flexures["strip"].max_stress
+    assert abs(stress / peak - 1) <= tol, (stress, peak)   # measured 1.9 %, tip 1.5e-4 L
+
+
+def test_a_mixed_design_refines_the_flexure_over_tolerance_not_the_others():
+    """A stiff smooth flexure carrying a discrete strip: the strip's stress estimate is off
+    (8 segments), the smooth one's within. The refinement doubles the strip's segments and
+    leaves the smooth flexure's n (it raised that n to 23 for nothing, the strip left at
+    8: never verified). Against the mechanism with the strip smooth (n = 12), a model
+    independent of the segments, the design's tip and stress are within the tolerance."""
+    tol = 0.05
+
+    def chain(strip):
+        root = Flexure.from_section("root", length=L / 2, E=E, width=W, thickness=3e-3, n=3)
+        return Chain([root, strip], points={"tip": Point("strip")})
+
+    discrete = Flexure.from_section("strip", length=L / 2, E=E, width=W, thickness=1e-3,
+                                    model="discrete", segments=8)
+    res = discrete_design(chain(discrete), tol, y=0.012)
+    assert res.verified, res.message
+    assert res.accuracy["n"]["root"] == 3 and res.accuracy["segments"]["strip"] > 8
+    t = res.values["elements.strip.thickness"]
+    smooth = Flexure.from_section("strip", length=L / 2, E=E, width=W, thickness=t, n=12)
+    ref = solve_equilibrium(chain(smooth), [Force("tip", (0.0, P))])
+    got = res.resolved[0]
+    tip, exact = got.points["tip"], ref.points["tip"]
+    assert math.hypot(tip.x - exact.x, tip.y - exact.y) <= tol * L
+    stress, peak = got.flexures["strip"].max_stress, ref.flexures["strip"].max_stress
+    assert abs(stress / peak - 1) <= tol, (stress, peak)   # measured 1.8 %, 32 segments
+
+
+def test_a_prbm_design_stops_refining_and_says_no_refinement_makes_it_accurate():
+    strip = Flexure.from_section("strip", length=L, E=E, width=W, thickness=1e-3,
+                                 model="prbm")
+    chain = Chain([strip], points={"tip": Point("strip")})
+    res = optimize_design(chain, [Force("tip", (0.0, P))],
+                          {"elements.strip.thickness": (2e-4, 2e-3)},
+                          [Target.bound("points.tip.y", upper=0.02)],
+                          minimize="elements.strip.thickness")
+    assert not res.verified and res.accuracy["refinements"] == 0
+    assert "not refined further: no truncation estimate: flexure 'strip': the PRBM" in \
+        res.message, res.message
+
+
+def test_the_optimised_scenario_of_a_discrete_design_has_the_segments_it_was_verified_at():
+    from sc_casadi.scenario.analyses.design.optimised import refined_n_sets
+
+    text = f"""name: discrete-strip
+model:
+  chain:
+    - flexure: {{name: strip, length: {L}, E: {E}, width: {W}, thickness: 0.001,
+                model: discrete, segments: 8}}
+  points:
+    tip: {{frame: strip}}
+loads:
+  - force: {{at: tip, value: [0.0, {P}]}}
+accuracy: {{tolerance: 0.05}}
+analyses:
+  - design:
+      variables:
+        model.chain[0].flexure.thickness: {{min: 2.0e-4, max: 2.0e-3}}
+      targets:
+        - {{quantity: points.tip.y, value: 0.025}}
+"""
+    sc = parse_scenario(text)
+    entry = run_scenario(sc).results["analyses"][0]
+    assert entry["verified"], entry["message"]
+    assert refined_n_sets(sc.data, entry) == [(("model", "chain", 0, "flexure", "segments"),
+                                               32)]
+    # the figure draws the optimum with the segments its q has (it drew none at 8)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sc_casadi.plotting.design import draw_design
+    from sc_casadi.scenario.analyses.design.spec import engine_values
+
+    fig, ax = plt.subplots()
+    assert draw_design(ax, sc, entry, engine_values(sc.data, entry["variables"])) == 1
+    plt.close(fig)

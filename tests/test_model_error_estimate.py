@@ -181,16 +181,23 @@ analyses:
 
 
 @pytest.mark.parametrize("model, why", [
-    ("model: discrete, segments: 8", "discrete flexure 'strip', 8 segments"),
+    # refined 8 -> 256 segments (some 5 minutes), its peak stress still 0.23 % off by its
+    # estimate, beyond what 1e-3 allows: tests/test_design_accuracy.py has the fast ones
+    pytest.param("model: discrete, segments: 8",
+                 "discrete flexure 'strip', 256 segments", marks=pytest.mark.slow),
     ("model: prbm", "the PRBM model's error is not estimated")], ids=["discrete", "prbm"])
 def test_a_design_of_a_discrete_or_prbm_flexure_is_not_verified_within_its_models_error(
         model, why):
     """A strip's thickness chosen to put its tip 25 mm up under 0.5 N (F L^2/EI some 3),
     with 8 segments (its tip off by 1.9e-4 m, 0.37 % of L, by the estimate) or a PRBM:
-    the design was verified, its estimate zero."""
+    the design was verified, its estimate zero. Now the discrete strip's segments are
+    doubled to the most its estimate can double again (256), where its stress is still
+    above the tolerance, and the PRBM is not refined: neither is verified, and each says
+    why no refinement is left."""
     entry = run_scenario(parse_scenario(STRIP.format(model=model))).results["analyses"][0]
     assert not entry["verified"] and not entry["accuracy"]["within_tolerance"]
     assert why in entry["message"], entry["message"]
+    assert "not refined further" in entry["message"], entry["message"]
 
 
 SMOOTH = Flexure("a", 0.5, 1.0, n=3)

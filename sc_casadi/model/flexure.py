@@ -89,7 +89,7 @@ from .checks import check_count, check_finite, check_nonnegative, check_positive
 from .se2 import compose
 
 __all__ = ["Flexure", "flexure_model", "is_smooth_curvature", "is_refinable", "with_more_terms",
-           "finer_model", "check_splits",
+           "finer_model", "refined_step", "check_splits",
            "first_peak", "PEAK_TIE", "FLEXURE_MODELS", "REFINE_BY", "PRBM_GAMMA", "PRBM_K_THETA",
            "PRBM_C_THETA"]
 
@@ -177,6 +177,24 @@ def with_more_terms(assembly, by=REFINE_BY, names=None):
     return assembly.with_elements(
         lambda e: e.with_terms(by)
         if is_smooth_curvature(e) and (names is None or e.name in names) else e)
+
+
+def refined_step(assembly, names):
+    """``assembly`` with each flexure ``names`` refined by its own refinement, the step of
+    the designs' refinement: a smooth-curvature flexure ``REFINE_BY`` more terms
+    (:func:`with_more_terms`, its integration as its new ``n`` needs), a discrete one twice
+    its segments (at most ``MAX_SEGMENTS``). The PRBM has no refinement: it stays, as links
+    and pins do.
+
+    >>> from sc_casadi import Chain, Flexure
+    >>> chain = Chain([Flexure("a", 1.0, 1.0, n=3), Flexure("b", 1.0, 1.0, n=3),
+    ...                Flexure("d", 1.0, 1.0, model="discrete", segments=8)])
+    >>> fine = refined_step(chain, {"b", "d"})
+    >>> [fine.element(n).n for n in "ab"], fine.element("d").segments
+    ([3, 5], 16)
+    """
+    return with_more_terms(assembly, REFINE_BY, names).with_elements(
+        lambda e: e.finer() if flexure_model(e) == "discrete" and e.name in names else e)
 
 
 def finer_model(assembly, names=None):

@@ -2,6 +2,7 @@
 (the optimum, solid) in every load case, and IPOPT's iterations (objective and constraint
 violation)."""
 
+from dataclasses import replace
 
 import numpy as np
 
@@ -33,6 +34,10 @@ def draw_design(ax, scenario, entry, values, *, label_cases=True):
         best = best.with_elements(lambda e: e.with_terms(
             max(np.atleast_1d(final_n[e.name])) - max(np.atleast_1d(e.n)))
             if e.name in final_n else e)
+    segments = (entry.get("accuracy") or {}).get("segments") or {}  # doubled to be accurate
+    if segments:
+        best = best.with_elements(lambda e: replace(e, segments=int(segments[e.name]))
+                                  if e.name in segments else e)
     factors = entry.get("load_factors") or [1.0] * len(entry["cases"])
     draw_mechanism(ax, start, start.rest(), rest=True, label="undeformed (start)",
                    show_points=False)

@@ -345,8 +345,11 @@ DESIGN_RESULT = _entry(
             "in least squares (then not verified, and the message lists each miss).")},
         "accuracy": {"type": "object", "description": (
             "Whether the optimum is accurate at its n: tolerance, within_tolerance, n (each "
-            "smooth flexure's terms at the end), refinements (how often n was raised by two "
-            "and the design optimised again from the last optimum) and targets (per target "
+            "smooth flexure's terms at the end), segments (with discrete flexures: each "
+            "one's segments at the end), refinements (how often the flexures whose estimate "
+            "was above the tolerance were refined -- a smooth one's n raised by two, a "
+            "discrete one's segments doubled -- and the design optimised again from the last "
+            "optimum) and targets (per target "
             "its quantity, cases, the estimate of each case -- the change of the quantity "
             "from n to n + 2 -- the allowed change and within_tolerance).")},
         "start_variables": {"type": "object", "additionalProperties": _NUM, "description": (

@@ -13,10 +13,16 @@ no more than it allows,
     \mathrm{tol} & \text{an entry of a rotation matrix or quaternion} \\
     \mathrm{tol}\,\max(|y_n|, |y_{n+2}|) & \text{any other quantity}, \end{cases}
 
-with :math:`L` the mechanism's characteristic length. Where it is not, every smooth
-flexure gets two terms more and the design is optimised again from the last optimum
-(:func:`refine_until_accurate`), up to ``max_terms``; what stays inaccurate is reported
-(``verified`` False, the reason in ``message``).
+with :math:`L` the mechanism's characteristic length. Where it is not, the flexures to
+blame are refined, each by its own refinement, and the design is optimised again from the
+last optimum (:func:`refine_until_accurate`): the flexures whose estimate is above the
+tolerance (:func:`~sc_casadi.analysis.accuracy.to_refine`, the rule of ``n: auto``), or
+every refinable one where only a target's change is; a smooth-curvature flexure two terms
+more, up to ``max_terms``, a discrete one twice its segments, while its estimate can
+still double them (at most a quarter of ``MAX_SEGMENTS`` before the step). Where no
+refinement is possible (a PRBM flexure, an estimate that cannot be taken, the flexure to
+blame at its most) it stops and says why; what stays inaccurate is reported (``verified``
+False, the reason in ``message``).
 """
 
 import math
@@ -24,8 +30,14 @@ from dataclasses import replace
 from types import MappingProxyType
 
 from ...errors import ModelError
-from ...model.flexure import is_smooth_curvature, with_more_terms
-from ..accuracy import discrete_flexures, estimate_truncation
+from ...model.flexure import (
+    MAX_SEGMENTS,
+    flexure_model,
+    is_refinable,
+    is_smooth_curvature,
+    refined_step,
+)
+from ..accuracy import discrete_flexures, estimate_truncation, to_refine, unestimated
 from ..defaults import REFINE_BY
 from ..spatial import spatial_truncation
 from .goals import TINY, as_variables
@@ -122,6 +134,10 @@ def _design_accuracy(res, tolerance):
     n = {e.name: e.n for e in assembly.elements if is_smooth_curvature(e)}
     acc = {"tolerance": tolerance, "within_tolerance": bool(ok), "n": n, "refinements": 0,
            "targets": rows}
+    segments = {e.name: e.segments for e in assembly.elements
+                if flexure_model(e) == "discrete"}
+    if segments:
+        acc["segments"] = segments
     return ok, acc, tuple(estimates), notes
 
 
@@ -130,11 +146,58 @@ def _most(n):
     return max(n) if isinstance(n, tuple) else n
 
 
+def _can_refine(element, max_terms):
+    """Whether the designs' refinement can take ``element`` one step (:func:`refined_step`)
+    and still estimate it: a smooth-curvature flexure two terms more within ``max_terms``
+    (its largest field), a discrete one twice its segments, which its estimate doubles
+    again within ``MAX_SEGMENTS``; the PRBM has no refinement."""
+    if is_smooth_curvature(element):
+        return _most(element.n) + REFINE_BY <= max_terms
+    return flexure_model(element) == "discrete" and 4 * element.segments <= MAX_SEGMENTS
+
+
+def _at_most(element, max_terms):
+    """Why ``element`` is not refined further (:func:`_can_refine` false)."""
+    if flexure_model(element) == "discrete":
+        return (f"discrete flexure {element.name!r} at {element.segments} segments (twice "
+                f"them, doubled again by their estimate, would pass MAX_SEGMENTS = "
+                f"{MAX_SEGMENTS}; model smooth_curvature for more accuracy)")
+    return f"flexure {element.name!r} at n = {element.n} (at most {max_terms})"
+
+
+def _to_refine(res, estimates, tolerance, max_terms):
+    """``(names, why)``: the flexures the next round refines and, where none, why not. Each
+    case's estimate above the tolerance names its flexures to blame
+    (:func:`~sc_casadi.analysis.accuracy.to_refine`: the one rule, of ``n: auto`` too, over
+    the flexures that can be refined; one at its most that is off stops it); where every
+    estimate is within it (a target's change is not), every flexure that can be refined. A
+    mechanism whose estimate cannot be taken (:func:`unestimated`: a PRBM flexure ...) has
+    no refinement that makes it accurate."""
+    assembly = res.assembly
+    why = unestimated(assembly)
+    if why:
+        return set(), why
+    flex = [e for e in assembly.elements if is_refinable(e)]
+    room = {e.name for e in flex if _can_refine(e, max_terms)}
+    fixed = {e.name for e in flex} - room
+    over = [(eq, est) for eq, est in zip(res.resolved, estimates)
+            if est is not None and est.converged and not est.within_tolerance]
+    grow = set().union(*(to_refine(est, eq.chain, tolerance, room, fixed) for eq, est in over)
+                       ) if over else room
+    if grow:
+        return grow, ""
+    blocked = [e for e in flex if e.name in fixed] or flex
+    return set(), "; ".join(_at_most(e, max_terms) for e in blocked) or "no refinable flexure"
+
+
 def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max_terms):
     """``solve(assembly, variables)`` (a design), then, while its optimum is not accurate at
-    its ``n`` (:func:`_design_accuracy`) and ``refine``, every smooth flexure two terms more
-    and the design optimised again from the last optimum, up to ``max_terms``. The result
-    is ``verified`` only if its last optimum is accurate; otherwise ``message`` says why.
+    its ``n`` (:func:`_design_accuracy`) and ``refine``, the flexures to blame refined, each
+    by its own refinement (:func:`_to_refine`, :func:`refined_step`: a smooth-curvature one
+    two terms more, up to ``max_terms``, a discrete one twice its segments), and the design
+    optimised again from the last optimum. The result is ``verified`` only if its last
+    optimum is accurate; otherwise ``message`` says why, and where no refinement was
+    possible, why not.
 
     Only an optimum verified at its ``n`` is refined: one that fails for another reason
     (loading from rest reaches another branch, unstable, a stability margin or a target
@@ -146,18 +209,21 @@ def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max
     assembly, rounds, stopped = mechanism, 0, ""
     while True:
         ok, acc, estimates, notes = _design_accuracy(res, tolerance)
-        grow = {e.name for e in assembly.elements if e.kind == "flexure"
-                and e.model == "smooth_curvature" and _most(e.n) + REFINE_BY <= max_terms}
-        if ok or not refine or not res.verified or not grow:
+        if ok or not refine or not res.verified:
+            break
+        grow, why = _to_refine(res, estimates, tolerance, max_terms)
+        if not grow:
+            stopped = f"not refined further: {why}"
             break
         start = [replace(var, initial=min(max(res.values[var.name], var.lower), var.upper))
                  for var in variables]
+        finer = refined_step(assembly, grow)
         try:
-            nxt = solve(with_more_terms(assembly, REFINE_BY, grow), start)
+            nxt = solve(finer, start)
         except ModelError as exc:  # the refined design too large to build
-            stopped = f"n not raised further: {exc}"
+            stopped = f"not refined further: {exc}"
             break
-        assembly, res, rounds = with_more_terms(assembly, REFINE_BY, grow), nxt, rounds + 1
+        assembly, res, rounds = finer, nxt, rounds + 1
     if stopped:
         notes.append(stopped)
     acc["refinements"] = rounds
@@ -166,8 +232,11 @@ def refine_until_accurate(solve, mechanism, variables, *, tolerance, refine, max
     if not ok:
         verified = False
         why = "; ".join(notes) or "the truncation estimate could not be taken"
-        limit = (f" (n raised {rounds} time{'s' if rounds != 1 else ''}, to at most "
-                 f"{max_terms})" if refine and rounds else "")
+        times = f"{rounds} time{'s' if rounds != 1 else ''}"
+        limit = "" if not (refine and rounds) else (
+            f" (refined {times}: n to at most {max_terms}, a discrete flexure's segments "
+            f"doubled)" if discrete_flexures(assembly) else
+            f" (n raised {times}, to at most {max_terms})")
         message = "; ".join(m for m in (message, f"not accurate at its n{limit}: {why}") if m)
     return replace(res, accuracy=MappingProxyType(acc), estimates=estimates,
                    verified=verified, converged=verified and res.solved,

@@ -145,12 +145,15 @@ class DesignKind(AnalysisKind):
         acc = entry.get("accuracy") or {}
         if acc:
             grown = acc.get("refinements") or 0
-            ns = ", ".join(f"{k} {v}" for k, v in (acc.get("n") or {}).items())
+            segments = acc.get("segments") or {}
+            ns = ", ".join([f"{k} {v}" for k, v in (acc.get("n") or {}).items()]
+                           + [f"{k} {v} segments" for k, v in segments.items()])
             word = "within" if acc.get("within_tolerance") else "NOT within"
             tol = number(acc.get("tolerance"))
             lines.append(f"     accuracy: {word} the tolerance {tol} (n: {ns or 'none'}"
-                         + (f"; raised {grown} time{'s' if grown != 1 else ''} and optimised "
-                            "again" if grown else "") + ")")
+                         + (f"; {'refined' if segments else 'raised'} {grown} "
+                            f"time{'s' if grown != 1 else ''} and optimised again"
+                            if grown else "") + ")")
         if entry.get("scenario_out"):
             lines.append(f"     optimised scenario: {entry['scenario_out']}")
         return lines + note_lines(entry)

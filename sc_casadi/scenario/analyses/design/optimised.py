@@ -46,10 +46,16 @@ def scenario_sets(data, variables):
 
 def refined_n_sets(data, entry):
     """``[(key path, n)]``: the ``n`` of each flexure the design raised to be accurate
-    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays)."""
+    (``entry["accuracy"]["n"]``), where the file gives another number (``n: auto`` stays),
+    and the ``segments`` of each discrete flexure it doubled (``entry["accuracy"]
+    ["segments"]``)."""
     final = (entry.get("accuracy") or {}).get("n") or {}
+    segments = (entry.get("accuracy") or {}).get("segments") or {}
     out = []
     for name, (path, kind, opts) in element_paths(data["model"]).items():
+        if kind == "flexure" and name in segments and segments[name] != opts.get(
+                "segments", default("model.chain[].flexure.segments")):
+            out.append((tuple(path) + ("segments",), int(segments[name])))
         given = opts.get("n", default("model.chain[].flexure.n"))
         if kind != "flexure" or name not in final or given == "auto":
             continue
