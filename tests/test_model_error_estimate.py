@@ -243,3 +243,42 @@ def test_the_accuracy_method_says_what_was_compared_per_flexure_kind(elements, m
             assert fine.chain.element(e.name).segments == 2 * e.segments
         else:
             assert fine.chain.element(e.name).n == e.n + 2
+
+
+def test_a_contact_answer_with_a_discrete_flexure_is_never_said_within_tolerance():
+    """The refined contact solve gives the smooth-curvature flexures two terms more only: a
+    discrete flexure elsewhere was compared with itself, its error read as none (said within
+    1e-4 here, the tip 2.7e-4 L off the mechanism with that flexure smooth, n = 10)."""
+    from sc_casadi import Circle, StripContact, contact_truncation, solve_contact
+
+    def chain(first):
+        return Chain([first, Flexure("beam", length=1.0, EI=1.0, n=6)],
+                     points={"tip": Point("beam")})
+
+    loads = [Force("tip", (0.0, -3.0))]
+    contacts = {"mandrel": StripContact("beam", Circle((0.5, -1.2), 0.8))}
+    res = solve_contact(chain(Flexure("d", 0.5, 0.1, model="discrete", segments=8)), loads,
+                        contacts, truncation=True)
+    ref = solve_contact(chain(Flexure("d", 0.5, 0.1, n=10)), loads, contacts)
+    assert res.converged and ref.converged
+    a, b = res.equilibrium.points["tip"], ref.equilibrium.points["tip"]
+    off = math.hypot(a.x - b.x, a.y - b.y) / res.assembly.characteristic_length()
+    assert off > 1e-4, off
+    est = contact_truncation(res, 1e-4)
+    assert not est["converged"] and not est["within_tolerance"]
+    assert "discrete flexure 'd'" in est["message"], est["message"]
+
+
+def test_a_contact_design_with_a_discrete_flexure_is_not_verified_within_its_models_error():
+    """The design with contacts checks its answer against n + 2 in the smooth-curvature
+    flexures only: a discrete flexure was compared with itself and the design verified."""
+    from sc_casadi import Circle, StripContact, Target, optimize_design
+
+    chain = Chain([Flexure("d", 0.5, 1.0, model="discrete", segments=8),
+                   Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")})
+    res = optimize_design(chain, [Force("tip", (0.0, -3.0))], {"elements.beam.EI": (0.5, 2.0)},
+                          [Target.equal("contacts.mandrel.contact_length", 0.15)],
+                          contacts={"mandrel": StripContact("beam", Circle((0.5, -0.8), 0.8))})
+    assert res.solved, res.message
+    assert not res.verified and not res.accuracy["within_tolerance"]
+    assert "discrete flexure 'd'" in res.message, res.message

@@ -38,16 +38,18 @@ import math
 
 from ..model.flexure import is_smooth_curvature
 from .accuracy import (
+    discrete_flexures,
     force_scale,
     largest_reaction_error,
     load_curvatures,
     peak_errors,
     reaction_errors,
+    unestimated,
     within_tolerance,
 )
 from .defaults import DEFAULT_TOLERANCE
 
-__all__ = ["contact_truncation", "NOT_MEASURED"]
+__all__ = ["contact_truncation", "NOT_MEASURED", "unrefined_here"]
 
 NOT_MEASURED = ("the refined solve (n + 2) returned its start unchanged: the estimate is not "
                 "measured, and the answer is not verified by it")
@@ -69,6 +71,11 @@ def contact_truncation(result, tolerance=DEFAULT_TOLERANCE):
     refined = result.refined
     if refined is None:
         return None
+    why = unrefined_here(result.assembly)
+    if why:
+        return {"converged": False, "method": "none: the model's error is not estimated "
+                "(the message says why)", "message": why, "tolerance": tolerance,
+                "within_tolerance": False}
     if not refined.converged:
         return {"converged": False, "message": refined.message, "tolerance": tolerance,
                 "within_tolerance": False}
@@ -115,6 +122,21 @@ def contact_truncation(result, tolerance=DEFAULT_TOLERANCE):
             # reported like a stress (relative)
             "within_tolerance": within_tolerance(True, max(dpos, dend), dang, tolerance, 1.0,
                                                  max(dstress, dforce), dreact)}
+
+
+def unrefined_here(assembly):
+    """Why a contact answer of ``assembly`` has no estimate (empty where it has one): the
+    single estimates' rule (:func:`~sc_casadi.analysis.accuracy.unestimated`: a PRBM
+    flexure ...) and, as the refined contact solve gives only the smooth-curvature
+    flexures two terms more, a discrete flexure, which it would compare with itself."""
+    why = unestimated(assembly)
+    discrete = discrete_flexures(assembly)
+    if why or not discrete:
+        return why
+    return (f"no truncation estimate: discrete flexure{'s' if len(discrete) > 1 else ''} "
+            f"{', '.join(map(repr, discrete))}: the refined contact solve has n + 2 terms in "
+            f"every smooth-curvature flexure and would compare a discrete one with itself; "
+            f"use model smooth_curvature for a verified answer")
 
 
 def _boundary_change(coarse, fine, roots):

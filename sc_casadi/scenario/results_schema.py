@@ -194,7 +194,9 @@ EQUILIBRIUM_RESULT = _entry(
             "end, over its flexure's length), max_force (of a contact resultant, relative to "
             "the largest), max_stress and max_reaction with reactions (as above), every one "
             "of them held to the tolerance the same "
-            "way (2 x each estimate), with the region ends solved anew at n + 2.")},
+            "way (2 x each estimate), with the region ends solved anew at n + 2; with a "
+            "discrete or PRBM flexure no estimate is taken (the refined contact solve gives "
+            "the smooth-curvature flexures two terms more only).")},
         "n_auto": _N_AUTO,
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "

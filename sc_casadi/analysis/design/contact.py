@@ -98,6 +98,7 @@ from ...model.assembly import Assembly
 from ...model.flexure import MAX_TERMS, is_smooth_curvature, with_more_terms
 from ...model.loads import check_loads, load_values
 from ...solve.contact import solve_contact
+from ..contact_accuracy import unrefined_here
 from ..defaults import REFINE_BY
 from .goals import DesignResult, Target, TargetReport, as_variables, goal_of, target_miss
 from .names import (
@@ -422,7 +423,11 @@ def solve_contact_design(build, variables, targets, contacts, *, factors=(1.0,),
     start = {v[0]: (0.5 * (v[1] + v[2]) if not math.isfinite(v[3]) else float(v[3]))
              for v in variables}
     rows = _rows(targets, ncases)
-    length = build(start, 0, 0)[0].characteristic_length()
+    first = build(start, 0, 0)[0]
+    length = first.characteristic_length()
+    # a flexure the check with n + 2 does not refine (discrete, PRBM) is compared with
+    # itself: its error is not estimated, and the design is never verified within it
+    unrefined = unrefined_here(first)
     allowed = [allowed_change(t.quantity, (t.value,), tolerance, length) for t, _ in rows]
     solves, rounds = [0], 0
 
@@ -465,6 +470,12 @@ def solve_contact_design(build, variables, targets, contacts, *, factors=(1.0,),
             fine.append(solve(values, rounds + 1, k))
         out = _answer(names, start, targets, results, fine, build, values, factors, solves[0],
                       rounds, tolerance, length, solved, reachable, message, method=method)
+        if unrefined:
+            acc = dict(out.accuracy, within_tolerance=False)
+            return replace(out, accuracy=MappingProxyType(acc), verified=False,
+                           converged=False, message="; ".join(
+                               m for m in (out.message, f"not accurate at its n: {unrefined}")
+                               if m))
         grow = [e for e in out.assembly.elements if is_smooth_curvature(e)
                 and e.n + REFINE_BY <= max_terms]
         if out.accuracy["within_tolerance"] or not refine or not grow or not all(

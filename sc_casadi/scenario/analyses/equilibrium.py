@@ -250,7 +250,9 @@ def contact_entry(runner, res):
         est = {**est, "tolerance": est.pop("tolerance"),
                "within_tolerance": est.pop("within_tolerance")}
         entry["accuracy"] = est
-        if not est["within_tolerance"]:
+        if est["converged"] is False and est["message"].startswith("no truncation estimate"):
+            entry["events"] = list(entry.get("events", [])) + [est["message"]]
+        elif not est["within_tolerance"]:
             nan = float("nan")
             others = [est.get(k, nan) for k in ("max_position", "max_boundary", "max_stress",
                                                "max_force")] + [math.radians(
