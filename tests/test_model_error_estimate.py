@@ -20,7 +20,7 @@ from sc_casadi.model.flexure import MAX_SEGMENTS
 from sc_casadi.reference.elastica import solve_elastica
 from sc_casadi.reference.loaded_strip import solve_loaded_strip
 from sc_casadi.scenario import parse_scenario, run_scenario
-from sc_casadi.scenario.batchrun import batch_accuracy
+from sc_casadi.scenario.batchrun import accuracy_entries, batch_accuracy
 from sc_casadi.solve.batch import BatchSolver
 
 
@@ -181,13 +181,104 @@ analyses:
 
 
 @pytest.mark.parametrize("model, why", [
-    ("model: discrete, segments: 8", "discrete flexure 'strip', 8 segments"),
+    # refined 8 -> 256 segments (some 5 minutes), its peak stress still 0.23 % off by its
+    # estimate, beyond what 1e-3 allows: tests/test_design_accuracy.py has the fast ones
+    pytest.param("model: discrete, segments: 8",
+                 "discrete flexure 'strip', 256 segments", marks=pytest.mark.slow),
     ("model: prbm", "the PRBM model's error is not estimated")], ids=["discrete", "prbm"])
 def test_a_design_of_a_discrete_or_prbm_flexure_is_not_verified_within_its_models_error(
         model, why):
     """A strip's thickness chosen to put its tip 25 mm up under 0.5 N (F L^2/EI some 3),
     with 8 segments (its tip off by 1.9e-4 m, 0.37 % of L, by the estimate) or a PRBM:
-    the design was verified, its estimate zero."""
+    the design was verified, its estimate zero. Now the discrete strip's segments are
+    doubled to the most its estimate can double again (256), where its stress is still
+    above the tolerance, and the PRBM is not refined: neither is verified, and each says
+    why no refinement is left."""
     entry = run_scenario(parse_scenario(STRIP.format(model=model))).results["analyses"][0]
     assert not entry["verified"] and not entry["accuracy"]["within_tolerance"]
     assert why in entry["message"], entry["message"]
+    assert "not refined further" in entry["message"], entry["message"]
+
+
+SMOOTH = Flexure("a", 0.5, 1.0, n=3)
+COARSE = Flexure("d", 0.5, 1.0, model="discrete", segments=8)
+
+
+@pytest.mark.parametrize("batched", [False, True])
+@pytest.mark.parametrize("elements, method", [
+    ([SMOOTH], "n against n + 2"),
+    ([COARSE], "N against 2N segments, every change times SEGMENT_EXTRAPOLATION = 2"),
+    ([SMOOTH, COARSE], "n against n + 2 terms in smooth-curvature flexure 'a' and N against "
+                       "2N segments in discrete flexure 'd', solved together, every change "
+                       "times SEGMENT_EXTRAPOLATION = 2"),
+    ([SMOOTH, Flexure("p", 0.5, 1.0, model="prbm")],
+     "none: the model's error is not estimated (the message says why)")],
+    ids=["smooth", "discrete", "mixed", "prbm"])
+def test_the_accuracy_method_says_what_was_compared_per_flexure_kind(elements, method,
+                                                                     batched):
+    """results.json's ``accuracy.method`` said "n against n + 2" where a discrete flexure
+    was compared with twice its segments and every change doubled. What it says is what the
+    estimate did: the refined model's segments and terms, and the factor on the change."""
+    chain = Chain(elements, points={"tip": Point(elements[-1].name)})
+    loads = [Force("tip", (0.0, 2.0))]
+    res = solve_equilibrium(chain, loads)
+    est = estimate_truncation(res, tolerance=1e-3)
+    if batched:
+        batch = BatchSolver(chain, loads, compile=False).solve(np.array([[0.0, 2.0]]))
+        entry = batch_accuracy(batch, 1e-3)[0].as_dict()
+        assert accuracy_entries(batch, 1e-3)[0][0]["method"] == method
+    else:
+        entry = est.as_dict()
+    assert entry["method"] == method
+    if not est.converged:
+        return
+    fine = est.refined
+    tip, ftip = res.points["tip"], fine.points["tip"]
+    change = math.hypot(tip.x - ftip.x, tip.y - ftip.y)
+    doubled = "SEGMENT_EXTRAPOLATION = 2" in method
+    assert est.points["tip"].position == pytest.approx((2.0 if doubled else 1.0) * change,
+                                                       rel=1e-12)
+    for e in elements:
+        if e.model == "discrete":
+            assert fine.chain.element(e.name).segments == 2 * e.segments
+        else:
+            assert fine.chain.element(e.name).n == e.n + 2
+
+
+def test_a_contact_answer_with_a_discrete_flexure_is_never_said_within_tolerance():
+    """The refined contact solve gives the smooth-curvature flexures two terms more only: a
+    discrete flexure elsewhere was compared with itself, its error read as none (said within
+    1e-4 here, the tip 2.7e-4 L off the mechanism with that flexure smooth, n = 10)."""
+    from sc_casadi import Circle, StripContact, contact_truncation, solve_contact
+
+    def chain(first):
+        return Chain([first, Flexure("beam", length=1.0, EI=1.0, n=6)],
+                     points={"tip": Point("beam")})
+
+    loads = [Force("tip", (0.0, -3.0))]
+    contacts = {"mandrel": StripContact("beam", Circle((0.5, -1.2), 0.8))}
+    res = solve_contact(chain(Flexure("d", 0.5, 0.1, model="discrete", segments=8)), loads,
+                        contacts, truncation=True)
+    ref = solve_contact(chain(Flexure("d", 0.5, 0.1, n=10)), loads, contacts)
+    assert res.converged and ref.converged
+    a, b = res.equilibrium.points["tip"], ref.equilibrium.points["tip"]
+    off = math.hypot(a.x - b.x, a.y - b.y) / res.assembly.characteristic_length()
+    assert off > 1e-4, off
+    est = contact_truncation(res, 1e-4)
+    assert not est["converged"] and not est["within_tolerance"]
+    assert "discrete flexure 'd'" in est["message"], est["message"]
+
+
+def test_a_contact_design_with_a_discrete_flexure_is_not_verified_within_its_models_error():
+    """The design with contacts checks its answer against n + 2 in the smooth-curvature
+    flexures only: a discrete flexure was compared with itself and the design verified."""
+    from sc_casadi import Circle, StripContact, Target, optimize_design
+
+    chain = Chain([Flexure("d", 0.5, 1.0, model="discrete", segments=8),
+                   Flexure("beam", length=1.0, EI=1.0, n=6)], points={"tip": Point("beam")})
+    res = optimize_design(chain, [Force("tip", (0.0, -3.0))], {"elements.beam.EI": (0.5, 2.0)},
+                          [Target.equal("contacts.mandrel.contact_length", 0.15)],
+                          contacts={"mandrel": StripContact("beam", Circle((0.5, -0.8), 0.8))})
+    assert res.solved, res.message
+    assert not res.verified and not res.accuracy["within_tolerance"]
+    assert "discrete flexure 'd'" in res.message, res.message

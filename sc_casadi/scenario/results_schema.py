@@ -164,7 +164,10 @@ EQUILIBRIUM_RESULT = _entry(
             "more than half the most segments) nor for a discrete flexure with a point "
             "along it (its error there changes irregularly with the segments); a mechanism "
             "without a flexure is exact (every error zero). converged (the refined solve "
-            "succeeded), method, tolerance, within_tolerance (positions, angles, "
+            "succeeded), method (what was compared: n against n + 2 terms, N against 2N "
+            "segments with every change times SEGMENT_EXTRAPOLATION = 2, both in a mixed "
+            "mechanism, naming its flexures, or none where no estimate is taken), "
+            "tolerance, within_tolerance (positions, angles, "
             "stresses and reactions all within the tolerance), max_position [length] and "
             "max_angle_deg "
             "over every pose the entry reports (its points and its frames), max_stress (the "
@@ -191,7 +194,9 @@ EQUILIBRIUM_RESULT = _entry(
             "end, over its flexure's length), max_force (of a contact resultant, relative to "
             "the largest), max_stress and max_reaction with reactions (as above), every one "
             "of them held to the tolerance the same "
-            "way (2 x each estimate), with the region ends solved anew at n + 2.")},
+            "way (2 x each estimate), with the region ends solved anew at n + 2; with a "
+            "discrete or PRBM flexure no estimate is taken (the refined contact solve gives "
+            "the smooth-curvature flexures two terms more only).")},
         "n_auto": _N_AUTO,
         "shapes": {"type": "object", "description": (
             "Only with --shapes: per flexure its sampled centre line in the world frame, "
@@ -342,8 +347,11 @@ DESIGN_RESULT = _entry(
             "in least squares (then not verified, and the message lists each miss).")},
         "accuracy": {"type": "object", "description": (
             "Whether the optimum is accurate at its n: tolerance, within_tolerance, n (each "
-            "smooth flexure's terms at the end), refinements (how often n was raised by two "
-            "and the design optimised again from the last optimum) and targets (per target "
+            "smooth flexure's terms at the end), segments (with discrete flexures: each "
+            "one's segments at the end), refinements (how often the flexures whose estimate "
+            "was above the tolerance were refined -- a smooth one's n raised by two, a "
+            "discrete one's segments doubled -- and the design optimised again from the last "
+            "optimum) and targets (per target "
             "its quantity, cases, the estimate of each case -- the change of the quantity "
             "from n to n + 2 -- the allowed change and within_tolerance).")},
         "start_variables": {"type": "object", "additionalProperties": _NUM, "description": (

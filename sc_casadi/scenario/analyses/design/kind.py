@@ -87,9 +87,10 @@ class DesignKind(AnalysisKind):
     def run(self, runner, analysis):
         spec = design_spec(runner.scenario, analysis)
         opts = analysis.options
-        # The optimum must be accurate at its n: to the tolerance of the n: auto flexures,
-        # else the scenario's accuracy tolerance (n raised until it is, or not verified).
-        tolerance = min(runner.auto_n.values()) if runner.auto_n else runner.tolerance
+        # The optimum must be accurate at its n: to the scenario's one tolerance, the tighter
+        # of accuracy.tolerance and the n: auto flexures' (n raised until it is, or not
+        # verified).
+        tolerance = runner.tolerance
         try:
             res = optimize_design(runner.chain, runner.loads, spec.variables, spec.targets,
                                   minimize=list(spec.minimize) or None, cases=spec.factors,
@@ -144,12 +145,15 @@ class DesignKind(AnalysisKind):
         acc = entry.get("accuracy") or {}
         if acc:
             grown = acc.get("refinements") or 0
-            ns = ", ".join(f"{k} {v}" for k, v in (acc.get("n") or {}).items())
+            segments = acc.get("segments") or {}
+            ns = ", ".join([f"{k} {v}" for k, v in (acc.get("n") or {}).items()]
+                           + [f"{k} {v} segments" for k, v in segments.items()])
             word = "within" if acc.get("within_tolerance") else "NOT within"
             tol = number(acc.get("tolerance"))
             lines.append(f"     accuracy: {word} the tolerance {tol} (n: {ns or 'none'}"
-                         + (f"; raised {grown} time{'s' if grown != 1 else ''} and optimised "
-                            "again" if grown else "") + ")")
+                         + (f"; {'refined' if segments else 'raised'} {grown} "
+                            f"time{'s' if grown != 1 else ''} and optimised again"
+                            if grown else "") + ")")
         if entry.get("scenario_out"):
             lines.append(f"     optimised scenario: {entry['scenario_out']}")
         return lines + note_lines(entry)
