@@ -897,7 +897,8 @@ def _load_average():
 
 def run(quick=False, out=None):
     from sc_casadi.solve.batch import CHUNK, HEAVY_SEGMENTS, SIMD_LANES
-    from sc_casadi.solve.lanes import LANES, cpu_supported
+    from sc_casadi.solve.compile import cpu_supported
+    from sc_casadi.solve.lanes import LANES
     from sc_casadi.solve.newton import COMPILE_AFTER
 
     study = Study("spatial", "Spatial model: verified solve, batch sweep, instructions, "

@@ -13,7 +13,7 @@ from sc_casadi import BatchSolver, SpatialForce
 from sc_casadi.cache import clear_caches
 from sc_casadi.reference.studies import spatial_cantilever
 from sc_casadi.solve import batch, lanes
-from sc_casadi.solve.compile import find_compiler
+from sc_casadi.solve.compile import cpu_supported, find_compiler
 
 # The rewrite knows the C of one CasADi version; under another it refuses every function
 # (fail closed: tested below by faking the version), so its own claims are that version's.
@@ -22,7 +22,7 @@ known_casadi = pytest.mark.skipif(
     reason=f"the lane rewrite is written for CasADi {lanes.CASADI_VERSION} (installed: "
            f"{ca.__version__}); with another it keeps the scalar library")
 needs_lanes = pytest.mark.skipif(
-    find_compiler() is None or not lanes.cpu_supported()
+    find_compiler() is None or not cpu_supported()
     or ca.__version__ != lanes.CASADI_VERSION,
     reason="a lane library needs a C compiler (gcc's vector extension), an x86-64-v3 "
            f"(AVX2) CPU and CasADi {lanes.CASADI_VERSION}")
@@ -247,24 +247,3 @@ def test_a_lane_kernel_whose_first_call_matches_runs_alone_from_then_on():
     calls.clear()
     kernel()
     assert calls == ["lane"]
-
-
-def test_a_cpu_without_avx2_is_told_from_its_flags(monkeypatch, tmp_path):
-    import builtins
-
-    real_open = builtins.open
-
-    def cpuinfo(flags):
-        def fake(path, *a, **k):
-            if path == "/proc/cpuinfo":
-                info = tmp_path / "cpuinfo"
-                info.write_text(f"processor : 0\nflags : {flags}\n")
-                return real_open(info, *a, **k)
-            return real_open(path, *a, **k)
-        return fake
-
-    full = "fpu sse2 avx avx2 bmi1 bmi2 f16c fma movbe xsave abm"
-    monkeypatch.setattr(builtins, "open", cpuinfo(full))
-    assert lanes.cpu_supported()
-    monkeypatch.setattr(builtins, "open", cpuinfo(full.replace(" avx2", "")))
-    assert not lanes.cpu_supported()

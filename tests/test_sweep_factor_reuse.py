@@ -112,8 +112,9 @@ def test_its_answers_equal_a_sweep_without_the_reuse_to_round_off_each_verified(
 def test_a_sweep_across_a_large_load_jump_falls_back_to_newton_and_reaches_the_single_solve(
         spatial, monkeypatch):
     # From 0.04 to 0.6 of the load the coordinates move by up to 0.27: the first chord on
-    # the factor at 0.04 is 0.28, above CHORD_START, so Newton's steps follow there; the
-    # cases after it take chords on the jump's own verdict again.
+    # the factor at 0.04 is 0.28, and the chords on that factor do not settle, so Newton's
+    # steps follow there (4 of them at CHORD_START = 0.3, 5 at 0.05, where the first chord
+    # is refused); the cases after it take chords on the jump's own verdict again.
     chain, loads, _ = spatial
     factors = np.array([0.0, 0.02, 0.04, 0.6, 0.62, 0.64])
     smooth, calls_smooth = _counted_sweep(chain, loads, np.array([0.0, 0.02, 0.04, 0.06, 0.08,

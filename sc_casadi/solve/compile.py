@@ -7,7 +7,10 @@ kept in the user cache folder (``platformdirs.user_cache_dir("sc_casadi")``, e.g
 this layout (:data:`LAYOUT`: libraries of older layouts are ignored), named by a hash of
 everything the binary depends on (:func:`library_key`): the generated code, the CasADi
 version, the compiler's path and ``--version`` text, and the flags. A second process that
-needs the same kernel loads it at once, without compiling.
+needs the same kernel loads it at once, without compiling. The flags are an optimisation
+level (:func:`flags_for`) and, on a CPU that runs them, :data:`V3_FLAGS`
+(:func:`machine_flags`: vector instructions, no fused multiply-add, so the answers stay the
+virtual machine's bit for bit).
 
 The cache trusts nothing it did not write (``docs/security.md``):
 
@@ -74,7 +77,8 @@ __all__ = ["compile_function", "compile_code", "compile_later", "PendingLibrary"
            "cache_info", "clear_disk_cache", "find_compiler", "compiler_version", "compiler_note",
            "library_key", "library_path", "folder_problem",
            "CacheWarning", "DEFAULT_FLAGS", "ENV", "LAYOUT", "LARGE_SOURCE", "LARGE_FLAGS",
-           "HUGE_SOURCE", "HUGE_FLAGS", "flags_for"]
+           "HUGE_SOURCE", "HUGE_FLAGS", "flags_for", "V3_FLAGS", "cpu_supported",
+           "machine_flags"]
 
 ENV = "SC_CASADI_CACHE"
 #: The subfolder of this cache layout (libraries with their SHA-256 records): a library of
@@ -91,6 +95,18 @@ LARGE_SOURCE = 2_000_000
 LARGE_FLAGS = ("-O1",)
 HUGE_SOURCE = 8_000_000
 HUGE_FLAGS = ("-O0",)
+# Added to every library's flags where the CPU runs x86-64-v3 code (AVX2, FMA, BMI: Haswell
+# and Zen on) and the compiler takes them (machine_flags): the same operations in the same
+# order, in wider registers and vector instructions where gcc finds them; -ffp-contract=off
+# keeps every a * b + c two roundings (no fused multiply-add, which -march=x86-64-v3 alone
+# allows), so the library's answers stay the virtual machine's bit for bit. The spatial
+# n = 4 path kernel at -O2: 512 against 619 us a call (1.21x; 606 against 715 us, 1.18x, in
+# another run, four workers loading two cores), its outputs the same bit for bit. Part of
+# the key like every flag: a CPU without them computes other flags, so it never finds
+# (and never loads) a library built with them, even in a shared cache.
+V3_FLAGS = ("-march=x86-64-v3", "-ffp-contract=off")
+# The instructions -march=x86-64-v3 may emit (/proc/cpuinfo's names; lzcnt is abm on AMD).
+_V3_CPU = ("avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "movbe", "xsave")
 SUFFIX = ".dll" if sys.platform == "win32" else ".so"
 # What this module writes: <function name>_<20 hex digits>.so, its .json record, its .lock,
 # and temporaries.
@@ -224,6 +240,47 @@ def compiler_version(compiler: Sequence[str]) -> str | None:
     return cached("compile.compiler_version", tuple(compiler), build)
 
 
+def cpu_supported() -> bool:
+    """Whether this CPU runs ``-march=x86-64-v3`` code (``/proc/cpuinfo``'s flags; False
+    where there is none to read, as on macOS and Windows: the plain flags are kept)."""
+    try:
+        with open("/proc/cpuinfo") as handle:
+            text = handle.read()
+    except OSError:
+        return False
+    found = re.search(r"^flags\s*:(.*)$", text, re.M)
+    if found is None:
+        return False
+    flags = set(found.group(1).split())
+    return all(f in flags for f in _V3_CPU) and bool({"abm", "lzcnt"} & flags)
+
+
+def machine_flags(compiler: Sequence[str]) -> tuple:
+    """``V3_FLAGS`` where this CPU runs them (:func:`cpu_supported`) and ``compiler``
+    compiles a file with them (gcc before 11 and clang before 12 do not know x86-64-v3),
+    else ``()``: added to the flags of every library generated from a function.
+
+    >>> machine_flags(["/no/such/cc"])
+    ()
+    """
+    if not cpu_supported():
+        return ()
+
+    def build():
+        with tempfile.TemporaryDirectory(prefix="sc-probe-") as tmp:
+            src = Path(tmp) / "probe.c"
+            src.write_text("double sc_probe(double a, double b) { return a * b + a; }\n")
+            try:
+                done = subprocess.run([*compiler, *V3_FLAGS, "-c", str(src), "-o",
+                                       str(Path(tmp) / "probe.o")], capture_output=True,
+                                      timeout=60)
+            except (OSError, subprocess.SubprocessError):
+                return ()
+            return V3_FLAGS if done.returncode == 0 else ()
+
+    return cached("compile.machine_flags", tuple(compiler), build)
+
+
 def compiler_note() -> str:
     """Empty when a C compiler is found; else why kernels run in CasADi's virtual machine."""
     compiler = find_compiler()
@@ -257,9 +314,10 @@ def _locked(path):
 
 
 def flags_for(code: str, flags: Sequence[str] | None = None) -> tuple:
-    """The compiler flags for the C source ``code``: ``flags`` where given, else
+    """The optimisation flags for the C source ``code``: ``flags`` where given, else
     ``DEFAULT_FLAGS``, ``LARGE_FLAGS`` above ``LARGE_SOURCE`` characters, ``HUGE_FLAGS``
-    above ``HUGE_SOURCE``.
+    above ``HUGE_SOURCE``. A library generated from a function is built with these and
+    :func:`machine_flags`.
 
     >>> flags_for("int f;"), flags_for("x" * (LARGE_SOURCE + 1)), flags_for("", ["-O3"])
     (('-O2',), ('-O1',), ('-O3',))
@@ -291,7 +349,7 @@ def _code_and_key(f, flags):
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": False})
     cg.add(f)
     code = cg.dump()
-    flags = flags_for(code, flags)
+    flags = flags_for(code, flags) + machine_flags(compiler)
     return code, library_key(code, compiler, version, flags), compiler, flags
 
 

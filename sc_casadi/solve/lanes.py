@@ -17,8 +17,8 @@ it, :func:`same_outputs`).
 Fail closed: a CasADi version other than ``CASADI_VERSION`` (the generated C the rewrite was
 written for), any construct the rewrite does not know (a helper, a constant array, a
 ``switch``, a comparison or ``?:`` it does not rewrite), a CPU without the ``x86-64-v3``
-instructions (:func:`cpu_supported`), no compiler or a compile error: ``None``, and the
-caller keeps the scalar library.
+instructions (:func:`~sc_casadi.solve.compile.cpu_supported`), no compiler or a compile
+error: ``None``, and the caller keeps the scalar library.
 """
 
 import re
@@ -26,9 +26,9 @@ import re
 import casadi as ca
 import numpy as np
 
-from .compile import compile_code
+from .compile import V3_FLAGS, compile_code, cpu_supported
 
-__all__ = ["LANES", "lane_library", "cpu_supported", "same_outputs"]
+__all__ = ["LANES", "lane_library", "same_outputs"]
 
 LANES = 4
 # The rewrite's version: part of the library's cache key (with the code, the flags, the
@@ -37,9 +37,7 @@ REWRITE_VERSION = "lanes 2"
 # The generated C the rewrite was written against (and checked on).
 CASADI_VERSION = "3.8.2"
 # -fno-lax-vector-conversions: a vector of another element type is not taken silently.
-FLAGS = ("-O1", "-march=x86-64-v3", "-ffp-contract=off", "-fno-lax-vector-conversions")
-# The instructions -march=x86-64-v3 may emit (/proc/cpuinfo's names).
-_CPU_FLAGS = ("avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "movbe", "xsave")
+FLAGS = ("-O1", *V3_FLAGS, "-fno-lax-vector-conversions")
 # The CasADi helpers whose generated bodies the rewrite knows (3.8.2).
 _HELPERS = {"copy", "fabs", "fmax", "fmin", "mmin", "sq", "vfmin", "zeros"}
 
@@ -111,21 +109,6 @@ _CHOICE = re.compile(
     r"/\* (sc_newton_choice[^:]*):\(([^)]*)\)->\(([^)]*)\) \*/\n"
     r"static int (casadi_f\d+)\(const casadi_real\*\* arg, casadi_real\*\* res, "
     r"casadi_int\* iw, casadi_real\* w, int mem\) \{\n(.*?\n)\}\n", re.S)
-
-
-def cpu_supported() -> bool:
-    """Whether this CPU runs ``-march=x86-64-v3`` code (``/proc/cpuinfo``'s flags; False
-    where there is none to read)."""
-    try:
-        with open("/proc/cpuinfo") as handle:
-            text = handle.read()
-    except OSError:
-        return False
-    found = re.search(r"^flags\s*:(.*)$", text, re.M)
-    if found is None:
-        return False
-    flags = set(found.group(1).split())
-    return all(f in flags for f in _CPU_FLAGS) and bool({"abm", "lzcnt"} & flags)
 
 
 def _size(entry):

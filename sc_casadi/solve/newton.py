@@ -191,13 +191,17 @@ FACTOR_FRACTION = 0.1
 # CHORD_CONTRACTION at least (else Newton again, from where the chord stood), and the
 # increment has converged at a chord step of at most CHORD_FINISH * STEP_TOL after a chord
 # (whose shrinking measured the rate): a chord converges linearly, so the error it leaves is
-# its last step times the rate, not that step's square as Newton's is. The spatial n = 4
-# cantilever from rest at F = EI/L^2, the path kernel's two increments: 6 exact Hessians with
-# Newton alone, 4 and 4 chord steps with the chord (and the answer's Hessian either way),
-# the answers within 2e-15; over seven spans from rest up to F L^2/EI = 6, 89 Hessians
-# against 75 and 31 chord steps. A CHORD_START of 0.2 saves some 10 % more Hessians for
-# 20 % more steps; an increment's iterations are few (ITERATIONS, the C export's 4).
-CHORD_START = 5e-2
+# its last step times the rate, not that step's square as Newton's is. A chord costs a
+# sixteenth of a Newton step at n = 4 (14,000 SX instructions against 218,000), so chords
+# pay from far out: the spatial n = 4 cantilever's path from rest under 24 tip forces of
+# random direction and size up to 6 EI/L^2 (counted, solve.counting) took 239 exact
+# Hessians and 105 chords at CHORD_START = 0.05, 202 and 218 at 0.2, 187 and 277 at 0.3,
+# 184 and 302 at 0.5: 2.23, 1.96, 1.86 and 1.85 M instructions a solve; with a tip moment
+# up to GJ/L too, 1.91 M at 0.05 against 1.71 M at 0.3; at F = EI/L^2, 3 Hessians and 5
+# chords against 2 and 9. The answers are the same to 4e-15 (each is settled by the same
+# rule), every chord still has to shrink the step by CHORD_CONTRACTION, and an increment's
+# iterations are few (ITERATIONS, the C export's 4).
+CHORD_START = 0.3
 CHORD_CONTRACTION = 0.1
 CHORD_FINISH = 1e-4
 CHORD_MIN_RATIO = 8
