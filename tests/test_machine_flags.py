@@ -92,11 +92,15 @@ def test_a_cpu_without_v3_builds_with_plain_flags_under_another_key(empty_cache,
 def test_a_compiler_that_does_not_know_x86_64_v3_builds_with_plain_flags(empty_cache,
                                                                          monkeypatch,
                                                                          tmp_path):
-    # An older gcc (before 11) refuses -march=x86-64-v3: the probe sees it, the library
-    # still builds, with the optimisation flags alone.
+    # An older gcc (before 11) does not know -march=x86-64-v3: its version line says so,
+    # and the library builds with the optimisation flags alone (the stand-in compiler
+    # refuses the flag, so a build with it would fail).
     real = find_compiler()
     fake = tmp_path / "oldcc"
-    fake.write_text("#!/bin/sh\nfor a in \"$@\"; do case \"$a\" in -march=x86-64-v3) "
+    fake.write_text("#!/bin/sh\n"
+                    "if [ \"$1\" = \"--version\" ]; then echo 'gcc (GCC) 10.2.1 20210130'; "
+                    "exit 0; fi\n"
+                    "for a in \"$@\"; do case \"$a\" in -march=x86-64-v3) "
                     "echo 'bad value for -march' >&2; exit 1;; esac; done\n"
                     f"exec {' '.join(real)} \"$@\"\n")
     os.chmod(fake, 0o755)

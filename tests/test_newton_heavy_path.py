@@ -17,6 +17,7 @@ from sc_casadi import (
 )
 from sc_casadi.reference.studies import cantilever, spatial_cantilever
 from sc_casadi.solve import newton
+from sc_casadi.solve.counting import counted
 from sc_casadi.solve.formulation import problem_for
 
 
@@ -65,19 +66,33 @@ def _substeps_only(pr):
                          compile_after=0)
 
 
-# Steps, chord steps among them (tests/test_chord_step.py): 6, 8 and 9, each time 3 of
-# them exact Hessians where Newton alone takes 5; the SUBSTEPS walk takes 10 to 12.
-@pytest.mark.parametrize("force, most", [((0.0, 0.3, 0.0), 6), ((0.0, 1.0, 0.0), 8),
-                                         ((0.0, 1.0, 0.4), 9)])
+def _hessians(pr, first, force):
+    """Exact Hessians and chord steps the path from rest takes (counted, solve.counting)."""
+    frames, length = pr.motion_functions()
+    steps, step = counted(pr.increment)
+    chords, chord = counted(pr.chord)
+    kernel = newton.newton_path(step, pr.nq, frames, length, first=first, chord=chord)
+    lv = np.array(force)
+    kernel(spatial_cantilever().rest(), spatial_cantilever().parameters(), 0 * lv, lv, 1.0)
+    return steps.calls, chords.calls
+
+
+# Steps, chord steps among them (tests/test_chord_step.py): 7, 11 and 12, each time 2 of
+# them exact Hessians (a chord costs a sixteenth of one); the SUBSTEPS walk takes 10 to 13
+# steps, 8 of them exact Hessians.
+@pytest.mark.parametrize("force", [(0.0, 0.3, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.4)])
 def test_a_load_the_two_increments_carry_is_solved_in_fewer_steps_to_the_same_answer(
-        problem, force, most):
+        problem, force):
     chain, pr = problem
     p, lv = chain.parameters(), np.array(force)
     q0 = chain.rest()
     old = _substeps_only(pr)(q0, p, 0 * lv, lv, 1.0, 1.0)
     q, _, ok, steps, measures = pr.newton.path(q0, p, 0 * lv, lv, warm=True)
     assert ok and old[1][0] > 0.5
-    assert steps <= most < old[2][0]  # 10 to 12 steps the SUBSTEPS increments take from rest
+    assert steps < old[2][0]
+    hessians, _ = _hessians(pr, newton.FIRST_INCREMENTS, force)
+    walked, _ = _hessians(pr, 0, force)
+    assert 3 * hessians < walked
     assert np.max(np.abs(q - old[0])) < 1e-12
     # The carried answer is sc_answer at the answer, bit for bit.
     for a, b in zip(measures, pr._answer_function(q, p, lv, 1.0)):

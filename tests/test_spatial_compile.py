@@ -199,10 +199,10 @@ def test_a_planar_sweep_keeps_its_start_unless_the_predictor_is_asked_for():
     assert a.steps.sum() < b.steps.sum()
 
 
-def _small_spatial(steps=2):
+def _small_spatial(steps=2, n=1):
     from sc_casadi import SpatialChain, SpatialFlexure, SpatialForce, SpatialPoint
 
-    chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=1, steps=steps)],
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=n, steps=steps)],
                          points={"tip": SpatialPoint("beam")})
     return chain, [SpatialForce("tip", (0.0, 0.8, 0.3))]
 
@@ -210,25 +210,27 @@ def _small_spatial(steps=2):
 def test_a_large_compiled_sweep_kernel_holds_the_hessian_of_its_step_and_verdict_once(
         monkeypatch):
     # Above COMPILE_MAX_INSTRUCTIONS (here: every kernel) the increment and the verdict are
-    # calls of one merged function: fewer instructions than the two apart, the same values
-    # bit for bit.
+    # calls of one merged function holding the exact Hessian once: at most the step's
+    # instructions and the verdict's own beside its Hessian; the same values bit for bit.
     import sc_casadi.solve.batch as batch
     from sc_casadi.solve.formulation import problem_for
 
-    chain, loads = _small_spatial()
+    chain, loads = _small_spatial(n=2)  # n = 2: a chord pays, so the verdict has a factor
     problem = problem_for(chain, loads, hessian=True)
-    inc, ver = problem.increment, problem.answer_verdict
+    assert problem.verdict_factor is not None
+    hessian = problem.hessian.n_instructions()
     monkeypatch.setattr(batch, "COMPILE_MAX_INSTRUCTIONS", 1)
-    step, verdict = batch._shared(problem)
-    merged = newton.code_instructions(step, verdict)
-    assert merged < inc.n_instructions() + ver.n_instructions() - 0.25 * \
-        problem.hessian.n_instructions()
     p, lv = chain.parameters(), np.array([0.0, 0.8, 0.3])
-    for x in np.random.default_rng(3).uniform(-0.6, 0.6, (4, chain.nq)):
-        for got, want in zip(step(x, p, lv), inc(x, p, lv)):
-            assert np.array_equal(np.array(got), np.array(want))
-        for got, want in zip(verdict(x, p, lv, 2.0), ver(x, p, lv, 2.0)):
-            assert np.array_equal(np.array(got), np.array(want))
+    for carry, ver in ((False, problem.answer_verdict), (True, problem.verdict_factor)):
+        inc = problem.increment
+        step, verdict = batch._shared(problem, carry)
+        merged = newton.code_instructions(step, verdict)
+        assert merged <= inc.n_instructions() + ver.n_instructions() - hessian
+        for x in np.random.default_rng(3).uniform(-0.6, 0.6, (4, chain.nq)):
+            for got, want in zip(step(x, p, lv), inc(x, p, lv)):
+                assert np.array_equal(np.array(got), np.array(want))
+            for got, want in zip(verdict(x, p, lv, 2.0), ver(x, p, lv, 2.0)):
+                assert np.array_equal(np.array(got), np.array(want))
 
 
 @needs_c_compiler

@@ -232,7 +232,7 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=Fals
     frames, length = problem.motion_functions()
     answer = problem.verdict_factor if carry else problem.answer_verdict
     if shared:
-        step, verdict = _shared(problem, answer)
+        step, verdict = _shared(problem, carry)
     else:
         step = with_common_subexpressions(problem.increment)
         verdict = with_common_subexpressions(answer)
@@ -241,23 +241,29 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=Fals
                        shift=shift, chord=chord, carried=carry)
 
 
-def _shared(problem, verdict=None):
-    """``(step, verdict)``: the increment and the compiled verdict, each merged
+def _shared(problem, carry=False):
+    """``(step, verdict)``: the increment and the compiled verdict (with ``carry``:
+    ``problem.verdict_factor``), each merged
     (:func:`~sc_casadi.solve.newton.with_common_subexpressions`) or, where the two together
     exceed ``COMPILE_MAX_INSTRUCTIONS`` (a spatial flexure's exact Hessian through its
     Magnus steps, some 218,000 instructions in each), both as calls (never inlined) of one
-    SX function ``sc_step_verdict: (x, p, loads, scale) -> (x_next, step, pivot, relative,
-    verdict_pivot)``, their common subexpressions merged (``casadi.cse``): the Hessian both
-    evaluate is generated once, so the C is about half the size (5.9 MB, not 10.5, and
-    241,000 instructions, not 436,000, for the spatial n = 4 cantilever: compiled at
-    ``solve.compile.LARGE_FLAGS`` instead of the largest sources' ``HUGE_FLAGS``). The same
-    values, bit for bit: a step evaluates the verdict's few extra instructions too,
-    unread. (The merge takes some seconds: it is made for a kernel to compile only.)
-    ``verdict``: the verdict Function (default ``problem.answer_verdict``; a carrying
-    sweep's ``problem.verdict_factor``)."""
-    inc, ver = problem.increment, verdict or problem.answer_verdict
+    SX function ``sc_step_verdict: (x, p, loads, scale) -> (x_next, step, pivot, ...,
+    verdict_relative, verdict_pivot, ...)`` that evaluates the Hessian both read once: the
+    formulation's own (``problem.step_and_verdict``, built from its expressions: 208,960
+    instructions for the spatial n = 4 cantilever, against 435,819 apart), else one made
+    here from the two Functions' calls, their common subexpressions merged (``casadi.cse``,
+    which finds only part of the Hessian twice over: 241,678 for the same cantilever). So
+    the C is about half the size and compiles at ``solve.compile.LARGE_FLAGS`` instead of
+    the largest sources' ``HUGE_FLAGS``. The same values, bit for bit: a step evaluates the
+    verdict's few extra instructions too, unread. (The merge takes some seconds: it is
+    made for a kernel to compile only.)"""
+    inc = problem.increment
+    ver = problem.verdict_factor if carry else problem.answer_verdict
     if code_instructions(inc, ver) <= COMPILE_MAX_INSTRUCTIONS:
         return with_common_subexpressions(inc), with_common_subexpressions(ver)
+    own = problem.step_and_verdict_factor if carry else problem.step_and_verdict
+    if own is not None:
+        return own
     nq, nx = problem.nq, inc.nnz_in(0)
     x, p, lv = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
     scale = ca.SX.sym("scale", ver.sparsity_in(3))

@@ -256,29 +256,24 @@ def cpu_supported() -> bool:
 
 
 def machine_flags(compiler: Sequence[str]) -> tuple:
-    """``V3_FLAGS`` where this CPU runs them (:func:`cpu_supported`) and ``compiler``
-    compiles a file with them (gcc before 11 and clang before 12 do not know x86-64-v3),
-    else ``()``: added to the flags of every library generated from a function.
+    """``V3_FLAGS`` where this CPU runs them (:func:`cpu_supported`) and ``compiler`` knows
+    them (its ``--version`` line: gcc 11 or later, clang 12 or later), else ``()``: added
+    to the flags of every library generated from a function. Read from the version, not
+    probed by a compile, so nothing waits on the compiler before a build run apart; a
+    compiler that claims the version and refuses the flags fails its builds, and the
+    kernels stay in the virtual machine (the same answers, slower).
 
     >>> machine_flags(["/no/such/cc"])
     ()
     """
     if not cpu_supported():
         return ()
-
-    def build():
-        with tempfile.TemporaryDirectory(prefix="sc-probe-") as tmp:
-            src = Path(tmp) / "probe.c"
-            src.write_text("double sc_probe(double a, double b) { return a * b + a; }\n")
-            try:
-                done = subprocess.run([*compiler, *V3_FLAGS, "-c", str(src), "-o",
-                                       str(Path(tmp) / "probe.o")], capture_output=True,
-                                      timeout=60)
-            except (OSError, subprocess.SubprocessError):
-                return ()
-            return V3_FLAGS if done.returncode == 0 else ()
-
-    return cached("compile.machine_flags", tuple(compiler), build)
+    line = compiler_version(compiler)
+    found = re.findall(r"(\d+)\.\d+", line or "")
+    if not found:
+        return ()
+    major = int(found[-1]) if "clang" not in line.lower() else int(found[0])
+    return V3_FLAGS if major >= (12 if "clang" in line.lower() else 11) else ()
 
 
 def compiler_note() -> str:

@@ -147,6 +147,11 @@ class ConstrainedProblem(EquilibriumProblem):
         return -scale * np.array(sol["lam_g"]).ravel() / self._sizes(p)
 
     # -- the Newton path on the KKT system (closures only) --------------------------------
+    # The KKT step is not EquilibriumProblem's Newton step: a compiled sweep merges the
+    # increment and verdict Functions' calls (solve.batch).
+    step_and_verdict = None
+    step_and_verdict_factor = None
+
     @cached_part
     def increment(self):
         """The formulation's one Newton step: on the KKT system

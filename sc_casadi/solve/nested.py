@@ -173,6 +173,11 @@ class CachedProblem:
     chord = None
     # Closing an open loop before the first load step (the constrained problem's method).
     assemble = None
+    # The increment and the compiled verdict as calls of one function built from the
+    # formulation's own expressions (EquilibriumProblem.step_and_verdict), or None where
+    # the formulation has none: solve.batch then merges the two Functions' calls.
+    step_and_verdict = None
+    step_and_verdict_factor = None
 
     def newton_path(self, q0, p, lv0, lv1, scale, warm=False, known=None):
         """Newton from ``q0`` (at loads ``lv0``) to the loads ``lv1``: ``(q, ok,
@@ -342,10 +347,9 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         yardstick and the definiteness pivot (:func:`~sc_casadi.solve.verify.definite_pivot`),
         for every size (:func:`~sc_casadi.solve.verify.accepted` decides on them)."""
         model, e = self.model, self._exprs
-        rel, scaled = self._verdict_exprs
-        pivot = definite_pivot(scaled)[1]
         return ca.Function("sc_verdict", [model.q, model.p, e["lv"], e["scale"]],
-                           [rel, pivot], ["q", "p", "loads", "scale"], ["relative", "pivot"])
+                           self._verdict_outputs(False), ["q", "p", "loads", "scale"],
+                           ["relative", "pivot"])
 
     @cached_part
     def verdict_factor(self):
@@ -368,13 +372,57 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         if self.chord is None:
             return None
         model, e = self.model, self._exprs
+        return ca.Function("sc_verdict_factor", [model.q, model.p, e["lv"], e["scale"]],
+                           self._verdict_outputs(True), ["q", "p", "loads", "scale"],
+                           ["relative", "pivot", "factor"])
+
+    def _verdict_outputs(self, factor):
+        """``[relative, pivot]`` (with ``factor``: and the factor of the stiffness,
+        :attr:`verdict_factor`) as expressions of the problem's own Hessian."""
         rel, scaled = self._verdict_exprs
         _, pivot, minus = definite_pivot(scaled, factor=True)
-        root = ca.sqrt(e["d"])
-        factor = ca.project(minus * ca.repmat(root.T, self.nq, 1), ca.Sparsity.upper(self.nq))
-        return ca.Function("sc_verdict_factor", [model.q, model.p, e["lv"], e["scale"]],
-                           [rel, pivot, factor], ["q", "p", "loads", "scale"],
-                           ["relative", "pivot", "factor"])
+        if not factor:
+            return [rel, pivot]
+        root = ca.sqrt(self._exprs["d"])
+        return [rel, pivot, ca.project(minus * ca.repmat(root.T, self.nq, 1),
+                                       ca.Sparsity.upper(self.nq))]
+
+    @cached_part
+    def step_and_verdict(self):
+        """``(step, verdict)``: :attr:`increment` and :attr:`answer_verdict` as calls (never
+        inlined, :func:`~sc_casadi.solve.newton.called`) of one SX function
+        ``sc_step_verdict: (x, p, loads, scale) -> (x_next, step, pivot, factor,
+        verdict_relative, verdict_pivot)`` built, as :attr:`step_and_answer` is, from the
+        very expressions of both, their common subexpressions merged (``casadi.cse``): the
+        exact Hessian once. What a compiled sweep kernel of a large step calls
+        (solve.batch); the same values as the two apart, bit for bit. (Built from the two
+        Functions' calls instead, the merge kept part of the Hessian twice: 241,678
+        instructions for the spatial n = 4 cantilever's, 208,960 so.)"""
+        return self._merged_step(False)
+
+    @cached_part
+    def step_and_verdict_factor(self):
+        """:attr:`step_and_verdict` with :attr:`verdict_factor` for the verdict (a third
+        output, ``verdict_factor``): a carrying sweep's."""
+        return self._merged_step(True)
+
+    def _merged_step(self, factor):
+        model, e = self.model, self._exprs
+        q, p, lv, scale = model.q, model.p, e["lv"], e["scale"]
+        ver = self.verdict_factor if factor else self.answer_verdict
+        inc = self.increment
+        outs = ca.cse(newton_step_outputs(q, e["k"], e["grad"]) + self._verdict_outputs(factor))
+        both = ca.Function("sc_step_verdict", [q, p, lv, scale], outs,
+                           ["x", "p", "loads", "scale"],
+                           [*inc.name_out(), *(f"verdict_{n}" for n in ver.name_out())])
+        xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
+        n = inc.n_out()  # the step's outputs come first
+        step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
+                           inc.name_in(), inc.name_out())
+        qs, pa, la, sa = (ca.SX.sym(ver.name_in(i), ver.sparsity_in(i)) for i in range(4))
+        verdict = ca.Function(ver.name(), [qs, pa, la, sa], called(both, qs, pa, la, sa)[n:],
+                              ver.name_in(), ver.name_out())
+        return step, verdict
 
     @cached_part
     def step_and_answer(self):
