@@ -59,9 +59,11 @@ VERDICT, STEP, REPORTED = "verdict", "step", "reported"
 SITES = {
     # -- the single solve's checks, per formulation ------------------------------------
     ("sc_casadi.solve.nested", "EquilibriumProblem.__init__", "definite_pivot"): VERDICT,
-    ("sc_casadi.solve.nested", "EquilibriumProblem.answer_verdict", "definite_pivot"): VERDICT,
-    # the same verdict with its factor, which a sweep's next case takes chord steps on
-    ("sc_casadi.solve.nested", "EquilibriumProblem.verdict_factor", "definite_pivot"): VERDICT,
+    # the compiled verdict's expressions: answer_verdict's, verdict_factor's (the same
+    # verdict with its factor, which a sweep's next case takes chord steps on) and the
+    # merged step_and_verdict's of a compiled sweep
+    ("sc_casadi.solve.nested", "EquilibriumProblem._verdict_outputs", "definite_pivot"):
+        VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "definite"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "np.linalg.eigvalsh"): VERDICT,
     ("sc_casadi.solve.nested", "EquilibriumProblem._verify", "stability"): VERDICT,
