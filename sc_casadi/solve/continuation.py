@@ -56,14 +56,18 @@ from .linalg import null_space
 from .newton import Kernel, called, code_instructions, with_common_subexpressions
 from .path import MAX_STEP_MOTION, LoadPath, motion
 from .stepping import BRANCH_WALK, walk
-from .verify import CONTINUATION_TOL, FEASIBILITY_TOL, balanced, unstable_directions
+from .verify import (
+    CONTINUATION_TOL,
+    FEASIBILITY_TOL,
+    ORTHOGONALITY_TOL,
+    balanced,
+    critical_kind,
+    unstable_directions,
+)
 
 __all__ = ["Branch", "branch_solvers", "closure_fold_solver", "closure_newton", "unit",
            "ORTHOGONALITY_TOL", "KKT_ITERATIONS", "KKT_STEP_TOL"]
 
-# A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
-# |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
-ORTHOGONALITY_TOL = 1e-6
 # Newton on the KKT system of the closures (the kernel of closure_newton): at most this
 # many steps of the formulation's increment, none once the residual is below the
 # rootfinder's abstol (ROOT_OPTIONS), and stopping after a step in q (rad) of at most
@@ -305,16 +309,9 @@ class Branch:
         return rel if violation <= FEASIBILITY_TOL and math.isfinite(rel) else math.inf
 
     def eig(self, q, lam):
-        """``(w, modes)``: the eigenvalues of the tangent stiffness :math:`K` ascending and
-        its eigenvectors, or with closures those of the reduced Hessian :math:`Z^T H Z` and
-        the modes :math:`Z u` (in ``q``, each in the closures' null space)."""
-        if not self.nc:
-            return self.problem.spectrum(q, self.p, self.v * lam, self.scale)
-        h, z = self.problem.projection(q, self.p, self.v * lam, self.scale)
-        if not np.all(np.isfinite(h)):
-            return np.full(z.shape[1], np.nan), np.zeros((q.size, z.shape[1]))
-        w, u = np.linalg.eigh(z.T @ (0.5 * (h + h.T)) @ z)
-        return w, z @ u
+        """``(w, modes)`` at ``(q, lam)``: the path's :meth:`LoadPath.modes
+        <sc_casadi.solve.path.LoadPath.modes>`."""
+        return self.path.modes(q, lam)
 
     def tangent_space(self, q):
         """An orthonormal basis of the motions the closures allow at ``q`` (the identity
@@ -325,10 +322,9 @@ class Branch:
         return null_space(jac.reshape(self.nc, q.size))
 
     def load_gradient(self, q):
-        """:math:`\\partial_\\lambda \\nabla_q V` (the gradient is linear in the loads)."""
-        g1 = np.array(self.problem.gradient(q, self.p, self.v)).ravel()
-        g0 = np.array(self.problem.gradient(q, self.p, 0 * self.v)).ravel()
-        return g1 - g0
+        """:math:`\\partial_\\lambda \\nabla_q V`: the path's :meth:`LoadPath.load_gradient
+        <sc_casadi.solve.path.LoadPath.load_gradient>`."""
+        return self.path.load_gradient(q)
 
     def tangent(self, q, lam):
         """:math:`dq/d\\lambda = -K^{-1} \\partial_\\lambda \\nabla V` (with closures
@@ -460,12 +456,7 @@ class Branch:
         if self.nc:  # the part of the load the closures do not carry
             z = self.tangent_space(q)
             gl = z @ (z.T @ gl)
-        vh = v / max(np.max(np.abs(v)), 1e-300)
-        a, b = abs(float(vh @ gl)), float(np.linalg.norm(gl))
-        sens = a / b if b > 0 else 0.0
-        if b == 0 or sens <= ORTHOGONALITY_TOL or a * abs(lam) <= 1e-12 * self.scale:
-            return "bifurcation", sens
-        return "limit point", sens
+        return critical_kind(v, gl, lam, self.scale)
 
     def crossing(self, qa, a, wa, qb, b, wb, k):
         """Refine where eigenvalue ``k`` changes sign between ``a`` and ``b`` (regula falsi).

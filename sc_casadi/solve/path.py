@@ -42,12 +42,17 @@ from .nested import METHODS
 from .newton import MAX_STEP_MOTION, NEWTON_STATUS, frame_motion
 from .result import EquilibriumResult, SolverReport
 from .stepping import ADAPTIVE_PHASE, KERNEL_PHASE, walk
-from .verify import NON_FINITE, OVERFLOW, verdict
+from .verify import NON_FINITE, OVERFLOW, critical_kind, verdict
 
 __all__ = ["LoadPath", "equilibrium_result", "wound_back", "motion", "MAX_STEP_MOTION",
            "MAX_STEPS", "Solved"]
 
 MAX_STEPS = 2000
+# A stall is put down to a critical point of the path (the stiffness turning singular) where
+# the smallest eigenvalue of the scaled stiffness, extrapolated from the last two accepted
+# points, vanishes within this many refused steps ahead (a fold: it goes to zero as the
+# square root of the distance to the critical load factor, so its square is extrapolated).
+CRITICAL_REACH = 4
 
 
 def motion(model, qa, qb, p, length):
@@ -104,6 +109,7 @@ class LoadPath:
         # evaluation, checks, multipliers), and that of the last settle's answer.
         self.known, self.found = None, None
         self.used = set()  # which solvers answered since the last result: newton, ipopt
+        self.trail = []  # the last accepted (load factor, q): where a stall is diagnosed
         if q is None:
             self.assemble()
 
@@ -237,6 +243,7 @@ class LoadPath:
         """Take ``q`` at ``lam`` as the path's new point, with the note of its solve and
         what that solve learned of it."""
         self.q, self.lam, self.steps = q, lam, self.steps + 1
+        self.trail = self.trail[-1:] + [(lam, q)]
         self.known, self.found = self.found, None
         if self.pending:
             self.events.append(self.pending)
@@ -312,11 +319,97 @@ NEWTON_MIN_FRACTION` of the span; from
         _, reached, size = walk(ADAPTIVE_PHASE, frac, 1.0, ipopt_step, stop=stop,
                                 position=fraction, reached=frac)
         if not reached and self.failed is None:
-            self.failed = (f"load stepping stalled at load factor {self.lam:.6g}: IPOPT "
-                           f"({self.status}) could not take a step of "
-                           f"{size * span:.2g}"
-                           + (f": its scaling is not finite, {OVERFLOW}"
-                              if self.status == NON_FINITE else ""))
+            self.failed = self.stalled(size * span)
+
+    def stalled(self, step):
+        """Why the adaptive phase gave up at ``self.lam``, its last step of ``step`` refused:
+        a critical point of the path (:meth:`critical_point`: the equilibrium followed ends
+        there, or loses its stability, and no stable one was found beyond it), else that
+        IPOPT could not take the step."""
+        head = f"load stepping stalled at load factor {self.lam:.6g}"
+        could_not = (f"IPOPT ({self.status}) could not take a step of {abs(step):.2g}"
+                     + (f": its scaling is not finite, {OVERFLOW}"
+                        if self.status == NON_FINITE else ""))
+        found = self.critical_point(step)
+        if found is None:
+            return f"{head}: {could_not}"
+        kind, critical, margin = found
+        what = {"limit point": "a limit point (a fold: the branch followed turns back and "
+                               "ends there; the mechanism snaps through, to a distant stable "
+                               "configuration where it has one)",
+                "bifurcation": "a bifurcation (the load does no work along the critical "
+                               "mode: the branch followed loses its stability there)",
+                None: "a critical point (the stiffness turns singular)"}[kind]
+        if margin > 0:
+            where = (f", at {what}: the smallest eigenvalue of the stiffness is {margin:.3g} "
+                     f"of its elastic value there and extrapolates to zero at load factor "
+                     f"{critical:.6g}")
+        else:
+            where = (f", past {what} at load factor {critical:.6g}: the branch followed is "
+                     f"unstable there (the smallest eigenvalue of its stiffness "
+                     f"{margin:.3g} of its elastic value) and no stable branch was found "
+                     f"along its unstable mode")
+        return (f"{head}{where}; {could_not} to a stable equilibrium. Load it below "
+                f"{critical:.4g} times these loads, see the critical point and the branches "
+                f"through it with buckling_path, or give initial, a configuration on the "
+                f"branch you want")
+
+    def critical_point(self, step):
+        """``(kind, load factor, margin)`` of the critical point a stall is put down to, or
+        None. ``margin``: the smallest eigenvalue of the scaled stiffness
+        (:meth:`~sc_casadi.solve.formulation.Formulation.verify`'s) at the last accepted
+        point, against that at the one before. Where it changed sign between them the path
+        crossed a critical point there (linear interpolation: a bifurcation's rate); where
+        it fell and stays positive, its square extrapolated linearly to zero (a fold's rate)
+        must land within ``CRITICAL_REACH`` refused steps of ``step`` ahead. ``kind`` by
+        :func:`~sc_casadi.solve.verify.critical_kind` on the critical mode of :meth:`modes`
+        (None where the formulation has no dense stiffness)."""
+        if len(self.trail) < 2 or step == 0.0:
+            return None
+        (la, _), (lb, qb) = self.trail
+        mu = [self.problem.verify(q, self.p, self.v * lam, self.scale).margin
+              for lam, q in self.trail]
+        if not (np.all(np.isfinite(mu)) and mu[0] > 0.0 and mu[1] < mu[0] and lb != la):
+            return None
+        if mu[1] <= 0.0:
+            critical = la + mu[0] * (lb - la) / (mu[0] - mu[1])
+        else:
+            critical = lb + mu[1] ** 2 * (lb - la) / (mu[0] ** 2 - mu[1] ** 2)
+            if not (critical - lb) * step >= 0 or abs(critical - lb) > CRITICAL_REACH * abs(step):
+                return None
+        found = self.modes(qb, lb)
+        kind, gl = None, self.load_gradient(qb)
+        if found is not None and found[0].size and np.all(np.isfinite(found[0])) \
+                and gl is not None:
+            modes = found[1]
+            if getattr(self.problem, "nc", 0):  # the load the closures do not carry
+                gl = modes @ (modes.T @ gl)
+            kind, _ = critical_kind(modes[:, 0], gl, critical, self.scale)
+        return kind, float(critical), float(mu[1])
+
+    def modes(self, q, lam):
+        """``(w, modes)`` at ``(q, lam)``: the eigenvalues of the tangent stiffness
+        :math:`K` ascending and its eigenvectors, or with closures those of the reduced
+        Hessian :math:`Z^T H Z` and the modes :math:`Z u` (in ``q``, each in the closures'
+        null space); None where the formulation has no dense stiffness (sparse)."""
+        if not getattr(self.problem, "nc", 0):
+            spectrum = getattr(self.problem, "spectrum", None)
+            return None if spectrum is None else spectrum(q, self.p, self.v * lam, self.scale)
+        h, z = self.problem.projection(q, self.p, self.v * lam, self.scale)
+        if not np.all(np.isfinite(h)):
+            return np.full(z.shape[1], np.nan), np.zeros((q.size, z.shape[1]))
+        w, u = np.linalg.eigh(z.T @ (0.5 * (h + h.T)) @ z)
+        return w, z @ u
+
+    def load_gradient(self, q):
+        """:math:`\\partial_\\lambda \\nabla_q V` at ``q`` (the gradient is linear in the
+        loads), or None where the formulation has no gradient function."""
+        gradient = getattr(self.problem, "gradient", None)
+        if gradient is None:
+            return None
+        g1 = np.array(gradient(q, self.p, self.v)).ravel()
+        g0 = np.array(gradient(q, self.p, 0 * self.v)).ravel()
+        return g1 - g0
 
     def point(self, q, lam, status, iterations, events=(), failed=None):
         """The verified result at ``(q, lam)``, a point of this path's problem that another

@@ -50,7 +50,8 @@ __all__ = ["Verification", "Verdict", "verdict", "UNVERIFIABLE", "NON_FINITE", "
            "coordinate_stiffness",
            "objective_scale",
            "step_box", "on_box", "GRADIENT_TOL",
-           "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL"]
+           "CONTINUATION_TOL", "FEASIBILITY_TOL", "EIGEN_TOL",
+           "critical_kind", "ORTHOGONALITY_TOL"]
 
 # Verification thresholds, per coordinate: the gradient divided by the coordinate's own
 # elastic stiffness (rad), and eigenvalues of K relative to the elastic diagonal.
@@ -62,6 +63,9 @@ CONTINUATION_TOL = 1e-3 * GRADIENT_TOL
 # mechanism's length for positions, rad for angles).
 FEASIBILITY_TOL = 1e-8
 EIGEN_TOL = 1e-9
+# A critical point is a bifurcation when |v . dgrad/dlambda| is below this fraction of
+# |dgrad/dlambda| (v of unit max-norm), or negligible against the stiffness scale.
+ORTHOGONALITY_TOL = 1e-6
 # The coordinate yardstick (coordinate_stiffness): the share of the load's own measure that
 # a coordinate's stiffness is at least (a free or soft pin is measured against its load), the
 # floor relative to the largest load measure (a coordinate the loads do not reach) and an
@@ -379,6 +383,31 @@ NON_FINITE = "Invalid_Number_Detected"
 #: Why numbers are not finite, and the fix.
 OVERFLOW = ("the loads or dimensions overflow floating point (scale the problem, e.g. to "
             "nondimensional units)")
+
+
+def critical_kind(mode, load_gradient, lam, scale):
+    r"""``(kind, sensitivity)`` of a critical point (the stiffness singular) with critical
+    mode ``mode`` and the load's generalised force ``load_gradient``
+    (:math:`\partial_\lambda \nabla_q V`, with closures its part in their null space) at
+    load factor ``lam``: a *bifurcation* where the load does no work along the mode
+    (:math:`|\hat v \cdot \partial_\lambda \nabla V|` at most ``ORTHOGONALITY_TOL`` of
+    :math:`|\partial_\lambda \nabla V|`, :math:`\hat v` of unit max-norm), else a
+    *limit point* (a fold: the branch turns back in the load factor). The one rule of the
+    continuation's critical points and of a load path's stall.
+
+    >>> critical_kind(np.array([0.0, 1.0]), np.array([1.0, 0.0]), 2.0, 1.0)
+    ('bifurcation', 0.0)
+    >>> critical_kind(np.array([1.0, 1.0]), np.array([1.0, 0.0]), 2.0, 1.0)
+    ('limit point', 1.0)
+    """
+    v = np.asarray(mode, dtype=float)
+    gl = np.asarray(load_gradient, dtype=float)
+    vh = v / max(np.max(np.abs(v)), 1e-300)
+    a, b = abs(float(vh @ gl)), float(np.linalg.norm(gl))
+    sens = a / b if b > 0 else 0.0
+    if b == 0 or sens <= ORTHOGONALITY_TOL or a * abs(lam) <= 1e-12 * scale:
+        return "bifurcation", sens
+    return "limit point", sens
 
 
 class Verdict(NamedTuple):
