@@ -99,11 +99,23 @@ def test_spatial_cantilever_under_a_moment_past_its_bifurcation_names_it_at_the_
                  xtol=1e-12)
     assert abs(rod - critical) <= 1e-5                                  # 0.816618 both
     assert abs(rod * np.linalg.norm(m) - np.pi / 2) <= 1e-7             # Greenhill's torque
-    # ... the torque at which the rod twisted straight by the same moment buckles:
+
+
+def test_spatial_cantilever_under_torque_past_greenhill_is_reported_crossing_the_rods():
+    # Twisted straight by a torque of 2 GJ/L (u_x = 2 throughout: an equilibrium at every
+    # torque), the strip buckles at the rod's Greenhill torque of this moment, pi/2 EI/L;
+    # beyond it the straight state is a saddle and no stable branch was found along its
+    # mode: the answer is that saddle, reported unstable, with the crossing as its note.
     torque = np.array([2.0, 0.0, 0.0])
-    straight = brentq(lambda lam: _shooting_det((0, 0, 0), torque, lam, lam * torque),
-                      0.7, 0.9, xtol=1e-12)
-    assert abs(2.0 * straight - np.pi / 2) <= 1e-7
+    res = solve_equilibrium(spatial_cantilever(), [SpatialMoment("tip", tuple(torque))])
+    assert res.converged and not res.stable
+    assert np.allclose(res.q_vector, np.r_[2.0, np.zeros(11)], atol=1e-9)
+    note = [e for e in res.events if e.startswith("crossed a bifurcation")]
+    assert len(note) == 1, res.events
+    critical = float(re.search(r"at load factor ([0-9.]+) onto", note[0]).group(1))
+    rod = brentq(lambda lam: _shooting_det((0, 0, 0), torque, lam, lam * torque), 0.7, 0.9,
+                 xtol=1e-12)
+    assert abs(rod - np.pi / 4) <= 1e-9 and abs(critical - rod) <= 1e-6   # 0.785398 both
 
 
 def test_a_stall_on_a_stiff_path_is_not_put_down_to_a_critical_point():

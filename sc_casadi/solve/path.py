@@ -53,6 +53,15 @@ MAX_STEPS = 2000
 # points, vanishes within this many refused steps ahead (a fold: it goes to zero as the
 # square root of the distance to the critical load factor, so its square is extrapolated).
 CRITICAL_REACH = 4
+# The words for a critical point of each kind (solve.verify.critical_kind's; None: a
+# formulation without a dense stiffness, unclassified).
+CRITICAL_WORDS = {
+    "limit point": "a limit point (a fold: the branch followed turns back and ends there; "
+                   "the mechanism snaps through, to a distant stable configuration where it "
+                   "has one)",
+    "bifurcation": "a bifurcation (the load does no work along the critical mode: the "
+                   "branch followed loses its stability there)",
+    None: "a critical point (the stiffness turns singular)"}
 
 
 def motion(model, qa, qb, p, length):
@@ -188,7 +197,51 @@ class LoadPath:
                 self.pending = (f"left a saddle along its unstable mode at load factor "
                                 f"{lam:.6g}")
                 qn, self.status, self.found = best[1], best[2], best[3]
+            elif start is not None:  # a step from the path's point onto the saddle
+                self.pending = self.crossed(q, start, qn, lam)
         return qn
+
+    def margin(self, q, lam):
+        """The smallest eigenvalue of the scaled stiffness at ``(q, lam)``
+        (:meth:`~sc_casadi.solve.formulation.Formulation.verify`'s; NaN where the
+        formulation does not compute it)."""
+        return self.problem.verify(q, self.p, self.v * lam, self.scale).margin
+
+    def crossed(self, qa, la, qb, lb):
+        """The note of a step from the stable ``(qa, la)`` onto the saddle ``(qb, lb)``
+        that no stable point along its unstable mode replaced: the critical point crossed
+        (:meth:`critical_between`), or None where ``qa`` was not stable either."""
+        found = self.critical_between(la, self.margin(qa, la), qb, lb, self.margin(qb, lb))
+        if found is None:
+            return None
+        kind, critical = found
+        return (f"crossed {CRITICAL_WORDS[kind]} at load factor {critical:.6g} onto an "
+                f"unstable branch (between load factors {la:.6g} and {lb:.6g}): no stable "
+                f"equilibrium was found along its unstable mode")
+
+    def critical_between(self, la, mu_a, qb, lb, mu_b):
+        """``(kind, load factor)`` of the critical point where the smallest scaled
+        eigenvalue changed sign, from ``mu_a > 0`` at ``la`` to ``mu_b <= 0`` at ``lb``
+        (linear interpolation: a bifurcation's rate), kind by :meth:`critical_kind` at
+        ``qb``; None where it did not."""
+        if not (math.isfinite(mu_a) and math.isfinite(mu_b) and mu_a > 0.0 >= mu_b
+                and la != lb):
+            return None
+        critical = la + mu_a * (lb - la) / (mu_a - mu_b)
+        return self.critical_kind(qb, lb, critical), float(critical)
+
+    def critical_kind(self, q, lam, critical):
+        """The kind of a critical point at load factor ``critical`` judged at ``(q, lam)``
+        near it: :func:`~sc_casadi.solve.verify.critical_kind` on the softest mode of
+        :meth:`modes` (None where the formulation has no dense stiffness)."""
+        found, gl = self.modes(q, lam), self.load_gradient(q)
+        if found is None or not found[0].size or not np.all(np.isfinite(found[0])) \
+                or gl is None:
+            return None
+        modes = found[1]
+        if getattr(self.problem, "nc", 0):  # the load the closures do not carry
+            gl = modes @ (modes.T @ gl)
+        return critical_kind(modes[:, 0], gl, critical, self.scale)[0]
 
     def _snap(self, lam):
         """Note a jump at the smallest step; a run of them is one note with its range."""
@@ -334,12 +387,7 @@ NEWTON_MIN_FRACTION` of the span; from
         if found is None:
             return f"{head}: {could_not}"
         kind, critical, margin = found
-        what = {"limit point": "a limit point (a fold: the branch followed turns back and "
-                               "ends there; the mechanism snaps through, to a distant stable "
-                               "configuration where it has one)",
-                "bifurcation": "a bifurcation (the load does no work along the critical "
-                               "mode: the branch followed loses its stability there)",
-                None: "a critical point (the stiffness turns singular)"}[kind]
+        what = CRITICAL_WORDS[kind]
         if margin > 0:
             where = (f", at {what}: the smallest eigenvalue of the stiffness is {margin:.3g} "
                      f"of its elastic value there and extrapolates to zero at load factor "
@@ -366,26 +414,17 @@ NEWTON_MIN_FRACTION` of the span; from
         (None where the formulation has no dense stiffness)."""
         if len(self.trail) < 2 or step == 0.0:
             return None
-        (la, _), (lb, qb) = self.trail
-        mu = [self.problem.verify(q, self.p, self.v * lam, self.scale).margin
-              for lam, q in self.trail]
+        (la, qa), (lb, qb) = self.trail
+        mu = [self.margin(qa, la), self.margin(qb, lb)]
         if not (np.all(np.isfinite(mu)) and mu[0] > 0.0 and mu[1] < mu[0] and lb != la):
             return None
         if mu[1] <= 0.0:
-            critical = la + mu[0] * (lb - la) / (mu[0] - mu[1])
-        else:
-            critical = lb + mu[1] ** 2 * (lb - la) / (mu[0] ** 2 - mu[1] ** 2)
-            if not (critical - lb) * step >= 0 or abs(critical - lb) > CRITICAL_REACH * abs(step):
-                return None
-        found = self.modes(qb, lb)
-        kind, gl = None, self.load_gradient(qb)
-        if found is not None and found[0].size and np.all(np.isfinite(found[0])) \
-                and gl is not None:
-            modes = found[1]
-            if getattr(self.problem, "nc", 0):  # the load the closures do not carry
-                gl = modes @ (modes.T @ gl)
-            kind, _ = critical_kind(modes[:, 0], gl, critical, self.scale)
-        return kind, float(critical), float(mu[1])
+            kind, critical = self.critical_between(la, mu[0], qb, lb, mu[1])
+            return kind, critical, float(mu[1])
+        critical = lb + mu[1] ** 2 * (lb - la) / (mu[0] ** 2 - mu[1] ** 2)
+        if not (critical - lb) * step >= 0 or abs(critical - lb) > CRITICAL_REACH * abs(step):
+            return None
+        return self.critical_kind(qb, lb, critical), float(critical), float(mu[1])
 
     def modes(self, q, lam):
         """``(w, modes)`` at ``(q, lam)``: the eigenvalues of the tangent stiffness
