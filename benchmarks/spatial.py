@@ -430,7 +430,9 @@ def _bound_rows(batch, counts):
         solve_equilibrium,
     )
     from sc_casadi.reference.rod import solve_rod
+    from sc_casadi.solve.batch import _carries, _shared
     from sc_casadi.solve.formulation import problem_for
+    from sc_casadi.solve.newton import code_instructions
 
     compiled = [r for r in batch if r["backend"] == "compiled" and r["predictor"]]
     if not compiled:
@@ -448,10 +450,17 @@ def _bound_rows(batch, counts):
                              points={"tip": SpatialPoint("beam")})
         loads = [SpatialForce("tip", force)]
         problem = problem_for(chain, loads, hessian=True)
-        # the same counts a case; where a chord does not pay, Newton's steps for the chords
+        # the same counts a case, of the functions a compiled sweep's case calls (its step
+        # and verdict, merged into one where large: every call then costs the merged
+        # function); where a chord does not pay, Newton's steps for the chords
+        step, verdict = _shared(problem, _carries(problem))
+        both = code_instructions(step, verdict)
+        if both < code_instructions(step) + code_instructions(verdict):  # one merged callee
+            size = hessians * both
+        else:
+            size = (hessians - 1) * code_instructions(step) + code_instructions(verdict)
         chord = problem.chord or problem.increment
-        size = (hessians - 1) * problem.increment.n_instructions() + \
-            problem.answer_verdict.n_instructions() + chords * chord.n_instructions()
+        size += chords * chord.n_instructions()
         res = solve_equilibrium(chain, loads)
         err = float(np.abs(res.points["tip"].position - exact).max())
         out.append({"n": n, "steps": magnus, "instructions": size, "bound": rate / size,
@@ -1003,9 +1012,10 @@ def run(quick=False, out=None):
     b.notes.append("The two starts take turns sweep by sweep; their answers differ by at most "
                    + ", ".join(f"{row['difference']:.1e}" for row in batch[::2])
                    + " (each case settled by the path's rules: a Newton step below STEP_TOL "
-                   "or a chord after a chord below CHORD_FINISH STEP_TOL, and passing the same "
-                   "compiled verdict). Every case evaluates the verdict, an exact Hessian whose "
-                   "factor the next case starts its chord steps on (solve.batch.REUSE_FACTOR): "
+                   "or a chord after a chord leaving at most CHORD_ERROR STEP_TOL, and passing "
+                   "the same compiled verdict). Every case evaluates the verdict, an exact "
+                   "Hessian whose factor the next case starts its chord steps on "
+                   "(solve.batch.REUSE_FACTOR): "
                    "Newton's step, a second Hessian, only where a chord is refused (the first "
                    "case, a large load step). Hessians and chord steps counted in a run of the "
                    "same sweep in the virtual machine (solve.counting.counting_kernels), over "
@@ -1045,11 +1055,13 @@ def run(quick=False, out=None):
             f"Hessians a case, Newton's steps and the verdict, each a call of the merged "
             f"sc_step_verdict, and {entry['chords']:.2f} chord steps, counted) ran "
             f"{entry['rate'] / 1e9:.2f} G SX instructions a second on this machine's "
-            f"{_cores()} cores (its segments in threads). An equilibrium costs its "
-            f"Newton steps' increments, the verdict and its "
-            f"chord steps (SX counts, the same counts a case assumed for every row; where a "
-            f"row's chord does not pay, n = 1, a Newton step for each chord); the ceiling is "
-            f"the rate over that. Tip "
+            f"{_cores()} cores (its segments in threads). An equilibrium costs what its "
+            f"case calls: its Newton steps and verdict (each a call of the one merged "
+            f"function where the step is large, solve.batch's sc_step_verdict; else the "
+            f"increments and the verdict apart) and its chord steps (SX counts, the same "
+            f"counts a case assumed for every row; where a row's chord does not pay, n = 1, "
+            f"a Newton step for each chord); the ceiling is the rate over that, so the "
+            f"model as built (the first row) sits at the rate measured. Tip "
             f"error at the sweep's last load F = (0, 1, 0.5) EI/L^2 "
             f"against reference.rod.solve_rod. {BATCH_TARGET:,}/s needs at most "
             f"{entry['rate'] / BATCH_TARGET:,.0f} instructions an equilibrium.")
