@@ -121,6 +121,7 @@ from .newton import (
     Kernel,
     called,
     code_instructions,
+    first_increments,
     newton_path,
     with_common_subexpressions,
 )
@@ -217,7 +218,8 @@ def _carries(problem):
     return REUSE_FACTOR and problem.chord is not None
 
 
-def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=False):
+def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=False,
+            first=0):
     """The single solve's path kernel (:func:`~sc_casadi.solve.newton.newton_path`) of one
     case, strung from the formulation's one increment and carrying its compiled verdict
     (``answer_verdict``): ``(x0, p, loads0, loads1, warm, scale) -> (x, ok, iterations,
@@ -228,7 +230,9 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=Fals
     formulation's chord step (``problem.chord``, where it pays) as the single solve's.
     With ``carry`` (a formulation with a chord), the verdict is ``problem.verdict_factor``
     (a third output, its factor of the stiffness) and the kernel takes a carried factor
-    (newton_path's ``carried``: two last inputs, ``carried_factor`` and ``carried``)."""
+    (newton_path's ``carried``: two last inputs, ``carried_factor`` and ``carried``).
+    ``first``: newton_path's (a cold start's first try, :func:`~sc_casadi.solve.newton.\
+first_increments`)."""
     frames, length = problem.motion_functions()
     answer = problem.verdict_factor if carry else problem.answer_verdict
     if shared:
@@ -238,7 +242,8 @@ def _kernel(problem, substeps, iterations, shift=False, shared=False, carry=Fals
         verdict = with_common_subexpressions(answer)
     chord = problem.chord and with_common_subexpressions(problem.chord)
     return newton_path(step, problem.nq, frames, length, substeps, iterations, verdict,
-                       shift=shift, chord=chord, carried=carry)
+                       shift=shift, chord=chord, carried=carry,
+                       first=first if substeps > first else 0)
 
 
 def _shared(problem, carry=False):
@@ -450,8 +455,9 @@ def _function(chain, loads, kind, substeps, iterations, compile, chunk, looped=F
                                    carry=carry), problem.increment.nnz_in(0), carry=carry)
             if not looped:
                 f = f.mapaccum(f"sc_secant_sweep_{iterations}{tail}", chunk, [0], [0], {})
-        else:
-            f = _kernel(problem, substeps, iterations, shared=compile)
+        else:  # a cold start walks its span as the single solve's path does
+            first = first_increments(problem.increment, problem.motion_functions()[0])
+            f = _kernel(problem, substeps, iterations, shared=compile, first=first)
         return f
 
     return cached("batch.function", _base_key(chain, loads, kind, substeps, iterations,

@@ -92,7 +92,7 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "ITERATIONS", "FIXED_ITERATIONS", "COMPILE_AFTER", "OPTIMISE_AFTER",
            "COMPILE_MAX_INSTRUCTIONS", "LARGE_KERNEL_FLAGS", "LARGE_KERNEL_MAX_INSTRUCTIONS",
            "LARGER_KERNEL_FLAGS",
-           "CSE_MAX_NODES", "HEAVY_STEP_INSTRUCTIONS", "FIRST_INCREMENTS",
+           "CSE_MAX_NODES", "HEAVY_STEP_INSTRUCTIONS", "FIRST_INCREMENTS", "first_increments",
            "SHARED_ANSWER_FRACTION",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
            "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS",
@@ -576,6 +576,17 @@ def kkt_step(terms):
                        ["x_next", "step", "pivot"])
 
 
+def first_increments(step, frames):
+    """The increments of a path kernel's first try (:func:`newton_path`'s ``first``):
+    ``FIRST_INCREMENTS`` for a step above ``HEAVY_STEP_INSTRUCTIONS`` of a spatial structure
+    (``frames`` gives SE(3) poses, 12 rows), whose Hessian costs more than the kernel call;
+    0 (the ``substeps`` increments alone) elsewhere. The one rule of the single solve's
+    path kernel (:class:`NewtonSolver`) and a batch's cold starts (solve.batch); a kernel of
+    at most ``first`` substeps walks them alone."""
+    heavy = code_instructions(step) > HEAVY_STEP_INSTRUCTIONS
+    return FIRST_INCREMENTS if heavy and frames.size1_out(0) == 12 else 0
+
+
 def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIONS,
                 answer=None, shift=False, first=0, chord=None, carried=False):
     """The path kernel ``sc_newton_path: (x0, p, loads0, loads1, warm) -> (x, ok, iterations,
@@ -804,10 +815,7 @@ class NewtonSolver:
             if both > COMPILE_MAX_INSTRUCTIONS and both - own > SHARED_ANSWER_FRACTION * own:
                 answer = None
         self.measures = answer is not None  # whether path() returns the answer's measures
-        # The path kernel's increments of its first try (0: the SUBSTEPS ones alone): a heavy
-        # step of a spatial structure (SE(3) frames, 12 rows).
-        spatial = frames.size1_out(0) == 12
-        self.first = FIRST_INCREMENTS if own > HEAVY_STEP_INSTRUCTIONS and spatial else 0
+        self.first = first_increments(step, frames)
         self._parts = (step, nq, frames, length, answer, chord)
         self.kernel = self._kernel(SUBSTEPS, ITERATIONS)
         self._fixed = None
@@ -826,7 +834,7 @@ class NewtonSolver:
     def _kernel(self, substeps, iterations):
         step, nq, frames, length, answer, chord = self._parts
 
-        first = self.first if substeps > self.first else 0
+        first = self.first if substeps > self.first else 0  # (first_increments)
 
         def optimise():  # the path of the step with its common subexpressions merged
             fast, measures, fast_chord, size = self._merged
