@@ -1012,10 +1012,9 @@ def run(quick=False, out=None):
     b.notes.append("The two starts take turns sweep by sweep; their answers differ by at most "
                    + ", ".join(f"{row['difference']:.1e}" for row in batch[::2])
                    + " (each case settled by the path's rules: a Newton step below STEP_TOL "
-                   "or a chord after a chord leaving at most CHORD_ERROR STEP_TOL, and passing "
-                   "the same compiled verdict). Every case evaluates the verdict, an exact "
-                   "Hessian whose factor the next case starts its chord steps on "
-                   "(solve.batch.REUSE_FACTOR): "
+                   "or a chord after a chord below CHORD_FINISH STEP_TOL, and passing the same "
+                   "compiled verdict). Every case evaluates the verdict, an exact Hessian whose "
+                   "factor the next case starts its chord steps on (solve.batch.REUSE_FACTOR): "
                    "Newton's step, a second Hessian, only where a chord is refused (the first "
                    "case, a large load step). Hessians and chord steps counted in a run of the "
                    "same sweep in the virtual machine (solve.counting.counting_kernels), over "

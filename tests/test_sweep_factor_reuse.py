@@ -221,24 +221,3 @@ def test_a_compiled_carrying_sweep_gives_the_virtual_machines_answers(shared, em
     assert compiled.backend == "compiled" and fast.converged.all() and fast.stable.all()
     assert np.abs(fast.q - vm.q).max() < 1e-12
     assert np.abs(fast.q - off.q).max() < 1e-12
-
-
-def test_a_fine_sweeps_case_settles_on_two_chords_where_their_rate_leaves_round_off(
-        spatial, monkeypatch):
-    # A chord after a chord settles where the error it leaves, rho / (1 - rho) times its
-    # step, is at most CHORD_ERROR STEP_TOL (newton.CHORD_ERROR): with 1,024 cases the
-    # secant predictor's start is some 1e-7 off, the first chord leaves 1e-10 and the second
-    # measures a rate near 1e-3, so two chords settle a case (the rule of a second chord of
-    # at most CHORD_FINISH STEP_TOL took a third in most cases: 2.75 a case at 2,048).
-    chain, loads, _ = spatial
-    factors = np.linspace(0.0, 1.0, 1024)
-    monkeypatch.setattr(batch, "SEGMENT_MIN_CASES", {})  # in order: a case's own work
-    result, calls = _counted_sweep(chain, loads, factors, True, True, monkeypatch)
-    assert result.converged.all() and result.stable.all() and not result.fallback.any()
-    assert calls["sc_chord_step"] <= 2 * factors.size + 4
-    assert _hessians(calls) <= factors.size + 2
-    # Each answer that of a single solve from rest to within 1e-12.
-    for i in (1, 300, 777, 1023):
-        single = solve_equilibrium(chain, [SpatialForce("tip", tuple(factors[i] *
-                                                                     np.array(FORCE)))])
-        assert np.abs(result.q[i] - single.q_vector).max() < 1e-12

@@ -52,7 +52,7 @@ mapaccum's state (``REUSE_FACTOR``, :func:`_predicted`'s ``carry``). Case :math:
 starts with chord steps on it (:func:`~sc_casadi.solve.newton.newton_path`'s
 ``carried``), by the path's own rules: the first chord taken only where it is at most
 ``CHORD_START``, each after it shrinking the step by ``CHORD_CONTRACTION``, settled on a
-chord after a chord leaving at most ``CHORD_ERROR * STEP_TOL``; where a chord is refused
+chord after a chord of at most ``CHORD_FINISH * STEP_TOL``; where a chord is refused
 (a large load step: the factor is far from the answer) Newton's step follows, as without
 the factor. A case that fails (the kernel's checks or the verdict) hands no factor on, so
 the next takes Newton's step first. The spatial n = 4 cantilever swept to

@@ -97,7 +97,7 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
            "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS",
            "STEP_OUTPUTS", "damped", "chord_step", "chord_pays", "CHORD_START",
-           "CHORD_CONTRACTION", "CHORD_FINISH", "CHORD_ERROR", "CHORD_MIN_RATIO"]
+           "CHORD_CONTRACTION", "CHORD_FINISH", "CHORD_MIN_RATIO"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
 # have jumped to another branch: the load path (solve.path) retries it smaller, and the
@@ -189,15 +189,9 @@ FACTOR_FRACTION = 0.1
 # CHORD_MIN_RATIO chord steps (chord_pays: a spatial flexure's exact Hessian, 16 gradients
 # at n = 4; a planar chain's, 3 to 5, keeps Newton alone). Each must shrink the step by
 # CHORD_CONTRACTION at least (else Newton again, from where the chord stood), and the
-# increment has converged at a chord after a chord (whose shrinking measured the rate rho)
-# where the error it leaves is at most CHORD_ERROR * STEP_TOL: a chord converges linearly,
-# so that error is rho / (1 - rho) times its step (Hairer & Wanner's estimate for
-# simplified Newton), not that step's square as Newton's is. The rule before, a chord step
-# of at most CHORD_FINISH * STEP_TOL, bounded the same estimate by 1.1 CHORD_ERROR STEP_TOL
-# but took a third chord where the second had already left far less: the spatial n = 4
-# cantilever's 2,048-case sweep now takes 2.00 chords a case against 2.75 (512 cases: 2.44
-# against 2.97, the answers within 1e-13 of the old rule's), its path from rest at
-# F = EI/L^2 8 chords against 9. A chord costs a
+# increment has converged at a chord step of at most CHORD_FINISH * STEP_TOL after a chord
+# (whose shrinking measured the rate): a chord converges linearly, so the error it leaves is
+# its last step times the rate, not that step's square as Newton's is. A chord costs a
 # sixteenth of a Newton step at n = 4 (14,000 SX instructions against 218,000), so chords
 # pay from far out: the spatial n = 4 cantilever's path from rest under 24 tip forces of
 # random direction and size up to 6 EI/L^2 (counted, solve.counting) took 239 exact
@@ -210,7 +204,6 @@ FACTOR_FRACTION = 0.1
 CHORD_START = 0.3
 CHORD_CONTRACTION = 0.1
 CHORD_FINISH = 1e-4
-CHORD_ERROR = CHORD_FINISH * CHORD_CONTRACTION
 CHORD_MIN_RATIO = 8
 # The status word of a solve that Newton answered (IPOPT's words otherwise).
 NEWTON_STATUS = "Newton_Succeeded"
@@ -618,11 +611,9 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     With ``chord`` (:func:`chord_step`, beside a step with a ``factor``: :func:`newton_step`
     where :func:`chord_pays`), a Newton step of at most ``CHORD_START`` is followed by chord
     steps on its factor while each shrinks the step by ``CHORD_CONTRACTION`` (a step that
-    does not is not taken: Newton's follows), an increment converged at a chord after a
-    chord whose error left, :math:`\rho / (1 - \rho)` times its step (:math:`\rho` its
-    step over the one before), is at most ``CHORD_ERROR`` times its tolerance.
-    ``iterations`` counts chord steps as steps; each increment starts with Newton's, and its
-    last step is Newton's.
+    does not is not taken: Newton's follows), an increment converged at a chord step after
+    a chord of at most ``CHORD_FINISH`` times its tolerance. ``iterations`` counts chord
+    steps as steps; each increment starts with Newton's, and its last step is Newton's.
 
     With ``carried`` (and ``chord``), the kernel takes two last inputs, ``carried_factor``
     (an upper factor :math:`R`, :math:`R^T R \approx K`, of a point near ``x0``: a
@@ -631,7 +622,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     with chord steps on it instead of Newton's step, the first of them taken only where it
     is at most ``CHORD_START`` (the bound a Newton step has to pass before chords follow
     it), each after it shrinking the step by ``CHORD_CONTRACTION``, the increment settled
-    as any (a chord after a chord leaving at most ``CHORD_ERROR`` times its tolerance); a
+    as any (a chord after a chord of at most ``CHORD_FINISH`` times its tolerance); a
     chord refused hands over to Newton's step, and the rules go on as without it. Where it
     is 0 the kernel steps as the one without ``carried``. (The increment's last step is
     still Newton's; ``iterations`` counts chord steps as steps.)
@@ -675,10 +666,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
         xc, sc = chord(x, p, lv, r)
         # A chord that does not shrink the step is not taken: Newton's follows.
         shrinks = ca.logic_and(sc == sc, sc <= CHORD_CONTRACTION * last)
-        # The error the chord leaves, rho / (1 - rho) sc with rho = sc / last (shrinking:
-        # last >= sc / CHORD_CONTRACTION > sc); none where the step is zero.
-        left = ca.if_else(sc > 0, sc * sc / (last - sc), 0.0)
-        settled = ca.logic_and(ca.logic_and(shrinks, left <= CHORD_ERROR * tol), again > 1.5)
+        settled = ca.logic_and(ca.logic_and(shrinks, sc <= CHORD_FINISH * tol), again > 1.5)
         chords = ca.Function("sc_chord_work", ins,
                              [ca.if_else(shrinks, xc, x), settled, kind(1.0), kind(1.0), r,
                               ca.if_else(shrinks, sc, last), 2 * shrinks])
