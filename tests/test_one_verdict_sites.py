@@ -131,8 +131,9 @@ SITES = {
     ("sc_casadi.solve.continuation", "Branch.unstable", "np.linalg.eigvalsh"): VERDICT,
     ("sc_casadi.solve.continuation", "Branch.unstable", "unstable_directions"): VERDICT,
     # the reduced Hessian's eigenvalues and modes with closures: the roots a critical
-    # point is found at and the mode it switches along (the count is Branch.unstable)
-    ("sc_casadi.solve.continuation", "Branch.eig", "np.linalg.eigh"): REPORTED,
+    # point is found at and the mode it switches along (the count is Branch.unstable);
+    # Branch.eig reads the load path's, which a stalled path's message reads too
+    ("sc_casadi.solve.path", "LoadPath.modes", "np.linalg.eigh"): REPORTED,
     # -- Newton and KKT steps, guarded in the rule's bands -------------------------------
     ("sc_casadi.solve.newton", "cholesky_step.solve", "ca.solve"): STEP,
     # the chord step: substitution with a Newton step's factor (no stability decision)
