@@ -119,10 +119,10 @@ from .newton import (
     HEAVY_STEP_INSTRUCTIONS,
     MAX_STEP_MOTION,
     Kernel,
-    called,
     code_instructions,
     first_increments,
     newton_path,
+    split_calls,
     with_common_subexpressions,
 )
 from .path import LoadPath, wound_back
@@ -269,22 +269,14 @@ def _shared(problem, carry=False):
     own = problem.step_and_verdict_factor if carry else problem.step_and_verdict
     if own is not None:
         return own
-    nq, nx = problem.nq, inc.nnz_in(0)
+    nq = problem.nq
     x, p, lv = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
     scale = ca.SX.sym("scale", ver.sparsity_in(3))
     outs = ca.cse(list(inc.call([x, p, lv])) + list(ver.call([x[:nq], p, lv, scale])))
     both = ca.Function("sc_step_verdict", [x, p, lv, scale], outs,
                        ["x", "p", "loads", "scale"],
                        [*inc.name_out(), *(f"verdict_{n}" for n in ver.name_out())])
-    xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
-    n = inc.n_out()  # the step's outputs come first
-    step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
-                       inc.name_in(), inc.name_out())
-    q, s = ca.SX.sym("q", nq), ca.SX.sym("scale", ver.sparsity_in(3))
-    full = ca.vertcat(q, ca.SX.zeros(nx - nq)) if nx > nq else q
-    verdict = ca.Function(ver.name(), [q, ps, ls, s], called(both, full, ps, ls, s)[n:],
-                          ver.name_in(), ver.name_out())
-    return step, verdict
+    return split_calls(both, inc, ver)
 
 
 def _predicted(path, nx, secant=True, carry=False):

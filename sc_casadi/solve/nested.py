@@ -51,13 +51,13 @@ from .newton import (
     NEWTON_STATUS,
     Kernel,
     NewtonSolver,
-    called,
     chord_pays,
     chord_step,
     code_instructions,
     newton_affordable,
     newton_step,
     newton_step_outputs,
+    split_calls,
 )
 from .pencil import RestPencil
 from .verify import (
@@ -415,14 +415,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         both = ca.Function("sc_step_verdict", [q, p, lv, scale], outs,
                            ["x", "p", "loads", "scale"],
                            [*inc.name_out(), *(f"verdict_{n}" for n in ver.name_out())])
-        xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
-        n = inc.n_out()  # the step's outputs come first
-        step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
-                           inc.name_in(), inc.name_out())
-        qs, pa, la, sa = (ca.SX.sym(ver.name_in(i), ver.sparsity_in(i)) for i in range(4))
-        verdict = ca.Function(ver.name(), [qs, pa, la, sa], called(both, qs, pa, la, sa)[n:],
-                              ver.name_in(), ver.name_out())
-        return step, verdict
+        return split_calls(both, inc, ver)
 
     @cached_part
     def step_and_answer(self):
@@ -443,15 +436,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
                            newton_step_outputs(q, e["k"], e["grad"]) + self._answer_outputs,
                            ["q", "p", "loads", "scale"],
                            [*self.increment.name_out(), *self._answer_function.name_out()])
-        inc, ans = self.increment, self._answer_function
-        xs, ps, ls = (ca.SX.sym(inc.name_in(i), inc.sparsity_in(i)) for i in range(3))
-        n = inc.n_out()  # the step's outputs come first
-        step = ca.Function(inc.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
-                           inc.name_in(), inc.name_out())
-        qs, pa, la, sa = (ca.SX.sym(ans.name_in(i), ans.sparsity_in(i)) for i in range(4))
-        answer = ca.Function(ans.name(), [qs, pa, la, sa], called(both, qs, pa, la, sa)[n:],
-                             ans.name_in(), ans.name_out())
-        return step, answer
+        return split_calls(both, self.increment, self._answer_function)
 
     @cached_part
     def chord(self):

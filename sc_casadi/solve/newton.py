@@ -96,7 +96,7 @@ __all__ = ["Kernel", "NewtonSolver", "newton_step", "newton_step_outputs", "chol
            "SHARED_ANSWER_FRACTION",
            "common_subexpressions", "with_common_subexpressions", "frame_motion",
            "NEWTON_MAX_NQ", "FACTOR_FRACTION", "newton_affordable", "NEWTON_STATUS",
-           "STEP_OUTPUTS", "damped", "chord_step", "chord_pays", "CHORD_START",
+           "STEP_OUTPUTS", "damped", "chord_step", "split_calls", "chord_pays", "CHORD_START",
            "CHORD_CONTRACTION", "CHORD_FINISH", "CHORD_MIN_RATIO"]
 
 # A load step whose frames move more than this (rad, or fraction of the chain length) may
@@ -521,6 +521,24 @@ def called(f, *args):
     caller's graph calls ``f`` instead of holding its instructions, so a Function called
     from several generated functions is generated once."""
     return f.call(list(args), False, True)
+
+
+def split_calls(both, step, other):
+    """``(step, other)`` again, each with its own signature, as calls (:func:`called`) of
+    ``both: (x, p, loads, scale) -> (step's outputs, other's outputs)``, one function that
+    evaluates what the two share (an exact Hessian) once: the step takes ``both``'s first
+    outputs (its ``scale`` 1), ``other`` (``(q, p, loads, scale) -> ...``) the rest, its
+    ``q`` padded with zeros to ``x`` where ``x`` is longer (a KKT step's multipliers)."""
+    n = step.n_out()  # the step's outputs come first
+    xs, ps, ls = (ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(3))
+    first = ca.Function(step.name(), [xs, ps, ls], called(both, xs, ps, ls, ca.SX(1.0))[:n],
+                        step.name_in(), step.name_out())
+    ins = [ca.SX.sym(other.name_in(i), other.sparsity_in(i)) for i in range(other.n_in())]
+    pad = step.nnz_in(0) - ins[0].numel()
+    x = ca.vertcat(ins[0], ca.SX.zeros(pad)) if pad > 0 else ins[0]
+    second = ca.Function(other.name(), ins, called(both, x, *ins[1:])[n:], other.name_in(),
+                         other.name_out())
+    return first, second
 
 
 def code_instructions(*functions):
