@@ -242,8 +242,7 @@ first_increments`)."""
         verdict = with_common_subexpressions(answer)
     chord = problem.chord and with_common_subexpressions(problem.chord)
     return newton_path(step, problem.nq, frames, length, substeps, iterations, verdict,
-                       shift=shift, chord=chord, carried=carry,
-                       first=first if substeps > first else 0)
+                       shift=shift, chord=chord, carried=carry, first=first)
 
 
 def _shared(problem, carry=False):
@@ -254,7 +253,7 @@ def _shared(problem, carry=False):
     Magnus steps, some 218,000 instructions in each), both as calls (never inlined) of one
     SX function ``sc_step_verdict: (x, p, loads, scale) -> (x_next, step, pivot, ...,
     verdict_relative, verdict_pivot, ...)`` that evaluates the Hessian both read once: the
-    formulation's own (``problem.step_and_verdict``, built from its expressions: 208,960
+    formulation's own (``problem.step_and_verdict``, built from its expressions: 208,900
     instructions for the spatial n = 4 cantilever, against 435,819 apart), else one made
     here from the two Functions' calls, their common subexpressions merged (``casadi.cse``,
     which finds only part of the Hessian twice over: 241,678 for the same cantilever). So

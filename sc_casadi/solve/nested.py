@@ -397,7 +397,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         exact Hessian once. What a compiled sweep kernel of a large step calls
         (solve.batch); the same values as the two apart, bit for bit. (Built from the two
         Functions' calls instead, the merge kept part of the Hessian twice: 241,678
-        instructions for the spatial n = 4 cantilever's, 208,960 so.)"""
+        instructions for the spatial n = 4 cantilever's, 208,900 so.)"""
         return self._merged_step(False)
 
     @cached_part

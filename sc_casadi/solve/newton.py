@@ -592,8 +592,7 @@ def first_increments(step, frames):
     ``FIRST_INCREMENTS`` for a step above ``HEAVY_STEP_INSTRUCTIONS`` of a spatial structure
     (``frames`` gives SE(3) poses, 12 rows), whose Hessian costs more than the kernel call;
     0 (the ``substeps`` increments alone) elsewhere. The one rule of the single solve's
-    path kernel (:class:`NewtonSolver`) and a batch's cold starts (solve.batch); a kernel of
-    at most ``first`` substeps walks them alone."""
+    path kernel (:class:`NewtonSolver`) and a batch's cold starts (solve.batch)."""
     heavy = code_instructions(step) > HEAVY_STEP_INSTRUCTIONS
     return FIRST_INCREMENTS if heavy and frames.size1_out(0) == 12 else 0
 
@@ -624,7 +623,8 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
     increments, each passing the test every increment passes (converged, positive pivots,
     the frames moved by at most ``MAX_STEP_MOTION``), and keeps that answer; only where it
     fails do the ``substeps`` increments run, from ``x0`` as without it (their steps and
-    motion checks skipped otherwise). ``iterations`` counts the steps of both.
+    motion checks skipped otherwise). ``iterations`` counts the steps of both. A kernel of
+    at most ``first`` substeps walks them alone.
 
     With ``chord`` (:func:`chord_step`, beside a step with a ``factor``: :func:`newton_step`
     where :func:`chord_pays`), a Newton step of at most ``CHORD_START`` is followed by chord
@@ -747,7 +747,7 @@ def newton_path(step, nq, frames, length, substeps=SUBSTEPS, iterations=ITERATIO
             ok = ca.logic_and(ok, ca.logic_and(converged, moved_j <= MAX_STEP_MOTION))
         return x_now, ok, count, worst
 
-    if not first:
+    if not first or substeps <= first:
         x_now, ok, count, worst = increments(ca.MX(0.0), substeps, ca.MX(1.0),
                                              lambda ok, f, q: motion(f, q, mp))
     else:
@@ -839,8 +839,7 @@ class NewtonSolver:
 
     def _kernel(self, substeps, iterations):
         step, nq, frames, length, answer, chord = self._parts
-
-        first = self.first if substeps > self.first else 0  # (first_increments)
+        first = self.first
 
         def optimise():  # the path of the step with its common subexpressions merged
             fast, measures, fast_chord, size = self._merged
