@@ -272,8 +272,10 @@ def machine_flags(compiler: Sequence[str]) -> tuple:
     found = re.findall(r"(\d+)\.\d+", line or "")
     if not found:
         return ()
-    major = int(found[-1]) if "clang" not in line.lower() else int(found[0])
-    return V3_FLAGS if major >= (12 if "clang" in line.lower() else 11) else ()
+    # gcc's line ends on its version ("gcc (Debian 12.2.0-14) 12.2.0"), clang's begins so
+    clang = "clang" in line.lower()
+    major = int(found[0] if clang else found[-1])
+    return V3_FLAGS if major >= (12 if clang else 11) else ()
 
 
 def compiler_note() -> str:
