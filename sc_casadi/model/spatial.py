@@ -194,21 +194,19 @@ def _series(q, n, xi, length):
     return total / length
 
 
-def magnus_step(u1, u2, u3, h, coefficients=None):
-    r"""One sixth-order Magnus step of :math:`g' = g\hat\xi`, :math:`\xi = (u, e_1)`, over a
-    sub-interval of length ``h`` whose curvature at the three Gauss points
-    :math:`c = 1/2 \mp \sqrt{15}/10, 1/2` is ``u1``, ``u2``, ``u3`` (3 x 1 SX each): the
-    step's pose ``(R, p)`` (the module docstring's :math:`\exp(\hat\Omega)`);
-    ``coefficients`` as :func:`~sc_casadi.model.se3.exp_se3`'s.
+def magnus_twist(u1, u2, u3, h):
+    r"""The sixth-order Magnus twist :math:`\Omega = (\omega, v)` of one step of
+    :math:`g' = g\hat\xi`, :math:`\xi = (u, e_1)`, over a sub-interval of length ``h``
+    whose curvature at the three Gauss points :math:`c = 1/2 \mp \sqrt{15}/10, 1/2` is
+    ``u1``, ``u2``, ``u3`` (3 x 1 SX each): the step is :math:`\exp(\hat\Omega)` (the
+    module docstring's formula; :func:`magnus_step`).
 
     Examples
     --------
     >>> import casadi as ca
-    >>> u = ca.SX.sym("u", 3)
-    >>> tip = ca.Function("tip", [u], [magnus_step(u, u, u, 1.0)[1]])
-    >>> # constant curvature: the step is exact, an arc of 1 rad (sin 1, 1 - cos 1, 0)
-    >>> [round(float(x), 12) for x in tip([0.0, 0.0, 1.0]).full().ravel()]
-    [0.841470984808, 0.459697694132, 0.0]
+    >>> w, v = magnus_twist(*[ca.DM([0.0, 0.0, 1.0])] * 3, 1.0)  # constant: h u and h e_1
+    >>> [float(x) + 0.0 for x in ca.vertcat(w, v).full().ravel()]
+    [0.0, 0.0, 1.0, 1.0, 0.0, 0.0]
     """
     e1 = ca.DM([1.0, 0.0, 0.0])
     r15 = math.sqrt(15)
@@ -222,8 +220,26 @@ def magnus_step(u1, u2, u3, h, coefficients=None):
     c2 = (-inner[0] / 60, -inner[1] / 60)
     last = bracket((-20 * al1[0] - al3[0] + c1[0], -20 * al1[1] - al3[1] + c1[1]),
                    (al2[0] + c2[0], al2[1] + c2[1]))
-    om = [-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2)]
-    return exp_se3(om[0], om[1], coefficients)
+    return tuple(-(al1[j] + al3[j] / 12 + last[j] / 240) for j in range(2))
+
+
+def magnus_step(u1, u2, u3, h, coefficients=None):
+    r"""One sixth-order Magnus step of :math:`g' = g\hat\xi`, :math:`\xi = (u, e_1)`, over a
+    sub-interval of length ``h`` whose curvature at the three Gauss points
+    :math:`c = 1/2 \mp \sqrt{15}/10, 1/2` is ``u1``, ``u2``, ``u3`` (3 x 1 SX each): the
+    step's pose ``(R, p)`` (the module docstring's :math:`\exp(\hat\Omega)`, the twist
+    :func:`magnus_twist`); ``coefficients`` as :func:`~sc_casadi.model.se3.exp_se3`'s.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> u = ca.SX.sym("u", 3)
+    >>> tip = ca.Function("tip", [u], [magnus_step(u, u, u, 1.0)[1]])
+    >>> # constant curvature: the step is exact, an arc of 1 rad (sin 1, 1 - cos 1, 0)
+    >>> [round(float(x), 12) for x in tip([0.0, 0.0, 1.0]).full().ravel()]
+    [0.841470984808, 0.459697694132, 0.0]
+    """
+    return exp_se3(*magnus_twist(u1, u2, u3, h), coefficients)
 
 
 def magnus_pose(curvature, s0, s1, steps, step=magnus_step, nodes=MAGNUS_NODES):
@@ -609,6 +625,32 @@ class SpatialFlexure(SpatialElement):
             return self.called_stations(q, p, s)[-1]
         return magnus_pose(lambda t: self.curvature(q, p, t), 0.0, s, self.steps)[0]
 
+    def twists(self, q, p, s=None, stretch=None):
+        r"""The Magnus twists :math:`\Omega_k` (:func:`magnus_twist`, ``(omega, v)`` SX) whose
+        exponentials, in order, multiply to the pose over :math:`[0, s]` (default the whole
+        strip): :meth:`stations`' steps, or :meth:`pose_at`'s at ``s`` (in ``stretch`` of a
+        split strip). None where the pose is not such a product in the graph: steps called
+        as Functions (:meth:`called_steps`), a symbolic ``s`` on a split strip without its
+        stretch. What the chain rule through the steps differentiates
+        (:mod:`~sc_casadi.model.spatial_derivatives`)."""
+        if self.called_steps:
+            return None
+        if self.splits:
+            if stretch is None and s is not None:
+                if isinstance(s, (ca.SX, ca.MX)) and not s.is_constant():
+                    return None
+                stretch = self.stretch_of(float(s))
+            plain, pieces, out = self._plain(), self._pieces(q, p), []
+            last = self.stretches - 1 if stretch is None else stretch
+            for qk, _, pk in pieces[:last]:
+                out += plain.twists(qk, pk)
+            qk, start, pk = pieces[last]
+            return out + plain.twists(qk, pk, None if s is None else s - start)
+        s = p[0] if s is None else s
+        h = s / self.steps
+        return [magnus_twist(*(self.curvature(q, p, (i + c) * h) for c in MAGNUS_NODES), h)
+                for i in range(self.steps)]
+
     def _pose_anywhere(self, q, p, s):
         """:meth:`pose_at` of a symbolic ``s`` on a split strip: each stretch's pose at
         ``s`` (clamped into it), the one that holds ``s`` selected."""
@@ -845,6 +887,10 @@ class SpatialLink(SpatialElement):
     def transform(self, q, p):
         return dh_transform(p[0], p[1], p[2], p[3])
 
+    def twists(self, q, p, s=None, stretch=None):
+        """None: the link's transform does not move with ``q``."""
+        return []
+
     def energy(self, q, p):
         return 0.0
 
@@ -899,6 +945,10 @@ class SpatialPin(SpatialElement):
 
     def transform(self, q, p):
         return rotation_axis([p[0], p[1], p[2]], q[0]), ca.DM.zeros(3)
+
+    def twists(self, q, p, s=None, stretch=None):
+        """``[(axis angle, 0)]``: the transform is its exponential (Rodrigues)."""
+        return [(ca.vertcat(*[p[i] * q[0] for i in range(3)]), ca.DM.zeros(3))]
 
     def energy(self, q, p):
         return 0.5 * p[3] * (q[0] - p[4]) ** 2
@@ -980,6 +1030,24 @@ class SpatialChain(SerialChain):
         return cached("model.spatial", self.structure(), lambda: SpatialModel(self))
 
 
+def _product(upstream, twists, before, after, start=None):
+    """``upstream`` (a frame's :attr:`SpatialModel.products`) extended by an element's
+    factors: ``(Omega, pose before, pose after)`` for each twist of ``twists``, the world
+    poses ``before`` and ``after`` each exponential; where those are None, composed from
+    ``start`` (a point inside a flexure: poses only the chain rule reads). None where
+    ``upstream`` or ``twists`` is (no product of exponentials in the graph)."""
+    if upstream is None or twists is None:
+        return None
+    if before is None:
+        before, after, pose = [], [], start
+        for w, v in twists:
+            before.append(pose)
+            pose = compose3(pose, exp_se3(w, v))
+            after.append(pose)
+    return upstream + tuple((ca.vertcat(w, v), b, a)
+                            for (w, v), b, a in zip(twists, before, after))
+
+
 def _stack(poses, names):
     if not names:
         return ca.SX(POSE_ROWS, 0)
@@ -1019,16 +1087,20 @@ class SpatialModel:
             ip, iq = ip + e.n_parameters, iq + e.nq
             bodies.append((e, pose, pe, qe))
             along[e.name] = (e, prox, qe, pe)
+            before = pose
             if isinstance(e, SpatialFlexure):
                 lengths.append(pe[0])
-                steps = e.stations(qe, pe)
-                rots = rots + [compose3(pose, st)[0] for st in steps]
-                pose = compose3(pose, steps[-1])
+                world = [compose3(pose, st) for st in e.stations(qe, pe)]
+                rots = rots + [w[0] for w in world]
+                pose = world[-1]
             else:
                 if isinstance(e, SpatialLink):
                     lengths.append(ca.fabs(pe[0]) + ca.fabs(pe[2]))
                 pose = compose3(pose, e.transform(qe, pe))
                 rots = rots + [pose[0]]
+                world = [pose]
+            self.products[e.name] = _product(self.products[prox], e.twists(qe, pe),
+                                             [before] + world[:-1], world)
             self.frames[e.name] = pose
             self.stations[e.name] = rots
             energy = energy + e.energy(qe, pe)
@@ -1046,10 +1118,14 @@ class SpatialModel:
         if pt.s is None:
             frame = self.frames[pt.frame]
             self.stations[name] = self.stations[pt.frame]
+            self.products[name] = self.products.get(pt.frame)
         else:
             e, prox, qe, pe = along[pt.frame]
             frame = compose3(self.frames[prox], e.pose_at(qe, pe, pp[3], stretch))
             self.stations[name] = self.stations[prox] + [frame[0]]
+            self.products[name] = _product(self.products.get(prox),
+                                           e.twists(qe, pe, pp[3], stretch), None, None,
+                                           self.frames[prox])
         at = ca.vertcat(pp[0], pp[1], pp[2])
         self.points[name] = (frame[0], frame[1] + ca.mtimes(frame[0], at))
 
@@ -1060,6 +1136,7 @@ class SpatialModel:
         base = (rotation_rpy(p[3], p[4], p[5]), ca.vertcat(p[0], p[1], p[2]))
         self.frames = {"base": base}
         self.stations = {"base": [base[0]]}
+        self.products = {"base": ()}
         return q, p, base
 
     def _finish(self, energy, bodies, lengths):
