@@ -215,7 +215,7 @@ def test_a_large_compiled_sweep_kernel_holds_the_hessian_of_its_step_and_verdict
     import sc_casadi.solve.batch as batch
     from sc_casadi.solve.formulation import problem_for
 
-    chain, loads = _small_spatial(n=2)  # n = 2: a chord pays, so the verdict has a factor
+    chain, loads = _small_spatial(n=4)  # n = 4: a chord pays, so the verdict has a factor
     problem = problem_for(chain, loads, hessian=True)
     assert problem.verdict_factor is not None
     hessian = problem.hessian.n_instructions()

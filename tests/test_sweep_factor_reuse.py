@@ -202,14 +202,15 @@ def test_a_planar_sweeps_kernel_is_unchanged_by_the_factor_reuse(predictor, monk
 def test_a_compiled_carrying_sweep_gives_the_virtual_machines_answers(shared, empty_cache,
                                                                       monkeypatch):
     # A chain small enough to compile at once whose Newton step still costs CHORD_MIN_RATIO
-    # chords (n = 2, two Magnus steps); ``shared``: its step and verdict with the factor as
+    # chords (n = 4, two Magnus steps: at n = 2 the Hessian by the chain rule through the
+    # steps is too light beside a chord); ``shared``: its step and verdict with the factor as
     # calls of one merged function, as the n = 4 cantilever's compiled sweep is.
     from sc_casadi import SpatialChain, SpatialFlexure, SpatialPoint
 
     if shared:
         monkeypatch.setattr(batch, "COMPILE_MAX_INSTRUCTIONS", 1)
     sc_casadi.clear_caches()  # kernels of this sharing (the process cache's key has none)
-    chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=2, steps=2)],
+    chain = SpatialChain([SpatialFlexure("beam", 1.0, 1.0, 1.0, 1.0, n=4, steps=2)],
                          points={"tip": SpatialPoint("beam")})
     loads = [SpatialForce("tip", (0.0, 0.8, 0.3))]
     assert problem_for(chain, loads, hessian=True).chord is not None

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..errors import LoadError
 from .checks import check_finite, check_pair, point_or_frame
+from .spatial_derivatives import force_work_derivatives
 
 __all__ = [
     "Force",
@@ -39,6 +40,7 @@ __all__ = [
     "Gravity",
     "load_structure",
     "load_values",
+    "load_derivatives",
     "load_potential",
     "with_values",
     "free_pin_moments",
@@ -270,6 +272,32 @@ def load_potential(loads, model, v):
         total = total + load.potential(model, v[i:i + load.size])
         i += load.size
     return total
+
+
+def load_derivatives(loads, model, v):
+    """``(Hessian, gradient)`` in ``model.q`` of :func:`load_potential`: the gradient by
+    reverse mode (``casadi.hessian``'s), the Hessian of the loads that are point forces on a
+    spatial flexure's Magnus product (their ``point_forces(model, v)``, not None) by the
+    chain rule through the steps, all in one pass
+    (:func:`~sc_casadi.model.spatial_derivatives.force_work_derivatives`), the other loads'
+    by ``casadi.hessian`` of their sum. The one place a load's derivatives are picked."""
+    q = model.q
+    forces, rest, total, i = [], 0, 0, 0
+    for load in loads:
+        part = v[i:i + load.size]
+        potential = load.potential(model, part)
+        total = total + potential
+        pairs = getattr(load, "point_forces", None)
+        pairs = pairs and pairs(model, part)
+        if pairs is None:
+            rest = rest + potential
+        else:
+            forces += pairs
+        i += load.size
+    if not forces:
+        return ca.hessian(total, q)
+    own = force_work_derivatives(model, forces)[1]
+    return own + ca.hessian(ca.SX(rest), q)[0], ca.gradient(total, q)
 
 
 def with_values(loads, values):

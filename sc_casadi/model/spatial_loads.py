@@ -58,6 +58,7 @@ import numpy as np
 
 from ..errors import LoadError
 from .checks import check_components, check_finite
+from .spatial_derivatives import has_product
 
 __all__ = ["SpatialForce", "SpatialMoment", "SpatialTendon", "SpatialGravity",
            "SPATIAL_LOAD_TYPES", "turn_angle"]
@@ -106,6 +107,13 @@ class SpatialForce:
 
     def potential(self, model, v):
         return -ca.dot(v[0:3], model.points[self.at][1])
+
+    def point_forces(self, model, v):
+        r"""``[(point, F)]`` with :meth:`potential` :math:`= -\sum F\cdot p`, for the
+        Hessian by the chain rule through the point's product of exponentials
+        (:func:`~sc_casadi.model.spatial_derivatives.force_work_derivatives`); None where
+        ``casadi.hessian`` is the cheaper (no flexure's steps on the point's path)."""
+        return [(self.at, -v[0:3])] if has_product(model, self.at) else None
 
 
 def turn_angle(rotations, a_body, n):

@@ -43,7 +43,13 @@ import casadi as ca
 import numpy as np
 
 from ..cache import cached, cached_part
-from ..model.loads import check_loads, load_potential, load_structure, load_values
+from ..model.loads import (
+    check_loads,
+    load_derivatives,
+    load_potential,
+    load_structure,
+    load_values,
+)
 from .interrupt import check as check_interrupt
 from .interrupt import deferred
 from .newton import (
@@ -227,7 +233,7 @@ class EquilibriumProblem(CachedProblem):
         # ca.hessian gives the gradient with the Hessian: one pass per part.
         k_el, g_el = ca.hessian(model.energy, q)
         if nl:
-            k_load, gw = ca.hessian(work, q)
+            k_load, gw = load_derivatives(loads, model, lv)
         else:
             k_load, gw = ca.SX(chain.nq, chain.nq), ca.SX(chain.nq, 1)
         grad, k = g_el + gw, k_el + k_load
@@ -395,9 +401,9 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         verdict_relative, verdict_pivot)`` built, as :attr:`step_and_answer` is, from the
         very expressions of both, their common subexpressions merged (``casadi.cse``): the
         exact Hessian once. What a compiled sweep kernel of a large step calls
-        (solve.batch); the same values as the two apart, bit for bit. (Built from the two
-        Functions' calls instead, the merge kept part of the Hessian twice: 241,678
-        instructions for the spatial n = 4 cantilever's, 208,900 so.)"""
+        (solve.batch); the same values as the two apart, bit for bit: 124,972 instructions
+        for the spatial n = 4 cantilever's, against 282,313 apart. (Built from the two
+        Functions' calls instead, the merge kept part of the Hessian twice.)"""
         return self._merged_step(False)
 
     @cached_part
@@ -425,7 +431,7 @@ newton_path`: the single solve's kernels, the batch path's ``map``, the C export
         measures)`` built from the very expressions of both, so it evaluates the exact
         Hessian they share once. The same values as the two apart, bit for bit; a step
         evaluates the answer's few other instructions too, unread (some 2,400 beside the
-        spatial n = 4 cantilever's 218,000). Where the increment is above
+        spatial n = 4 cantilever's 141,000). Where the increment is above
         ``HEAVY_STEP_INSTRUCTIONS`` (its Hessian is most of either), the Newton path carries
         the answer this way: its C holds the Hessian once and a solve calls it once more at
         its answer, where apart the answer was a second library of the same size (and its
