@@ -478,14 +478,21 @@ def _spatial_model(steps=None):
     return f, chain, chain.model()
 
 
-def _tip_hessian(model):
-    """``(pose, gradient, Hessian)`` Functions of the tip force's work ``-F . p_tip``."""
+def _tip_hessian(model, plain=False):
+    """``(pose, gradient, Hessian)`` Functions of the tip force's work ``-F . p_tip``: the
+    Hessian as built (the chain rule through the Magnus steps,
+    ``model.spatial_derivatives``), or with ``plain`` ``casadi.hessian`` of the whole pose
+    (the earlier build), each with the reverse-mode gradient."""
     import casadi as ca
+
+    from sc_casadi.model.spatial_derivatives import force_work_derivatives
 
     rot, pos = model.points["tip"]
     force = ca.SX.sym("F", 3)
     work = -ca.dot(force, pos)
     hess, grad = ca.hessian(work, model.q)
+    if not plain:
+        hess = -force_work_derivatives(model, [("tip", force)])[1]
     ins = [model.q, model.p, force]
     return (ca.Function("pose", [model.q, model.p], [pos, rot]),
             ca.Function("gradient", ins, [grad]), ca.Function("hessian", ins, [hess, grad]))
@@ -514,8 +521,10 @@ def _instruction_rows():
         {"what": f"tip pose ({DEFAULT_STEPS} steps, Legendre series, products)",
          "instructions": pose.n_instructions()},
         {"what": "gradient of the tip force's work", "instructions": grad.n_instructions()},
-        {"what": "exact Hessian (and gradient) of that work", "instructions":
-         hess.n_instructions()},
+        {"what": "exact Hessian (and gradient) of that work, as built: the chain rule "
+                 "through the steps", "instructions": hess.n_instructions()},
+        {"what": "the same by casadi.hessian of the whole pose (the earlier build)",
+         "instructions": _tip_hessian(model, plain=True)[2].n_instructions()},
         {"what": "Newton increment (Hessian, Cholesky, step)", "instructions":
          inc_s.n_instructions()},
         {"what": "compiled verdict (relative gradient, definiteness pivot)",
@@ -709,16 +718,22 @@ def _option_rows():
     from sc_casadi.solve.formulation import problem_for
 
     f, chain, model = _spatial_model()
-    _, _, hess = _tip_hessian(model)
+    built = _tip_hessian(model)[2]
+    rows = [{"option": "as built: the chain rule through the Magnus steps "
+                       "(model.spatial_derivatives: each step's own 6 x 6 Hessian in its "
+                       "twist, Lie-bracket cross terms between steps)",
+             "instructions": built.n_instructions(), "call": _call_time(built),
+             "note": "the same Hessian to rounding (tests/test_spatial_derivatives.py)"}]
+    _, _, hess = _tip_hessian(model, plain=True)
     base = hess.n_instructions()
     vm = _call_time(hess)
-    rows = [{"option": "as built: SX, casadi.hessian of the whole pose", "instructions": base,
-             "call": vm, "note": "the reference"}]
+    rows.append({"option": "SX, casadi.hessian of the whole pose (the earlier build)",
+                 "instructions": base, "call": vm, "note": "the reference of the rows below"})
     # common subexpressions
     outs = hess.call(hess.sx_in())
     took, merged = timed(ca.cse, outs)
     cse = ca.Function("hessian_cse", hess.sx_in(), merged)
-    rows.append({"option": "casadi.cse of the Hessian", "instructions": cse.n_instructions(),
+    rows.append({"option": "casadi.cse of that Hessian", "instructions": cse.n_instructions(),
                  "call": _call_time(cse), "note": f"cse itself takes {took:.1f} s"})
     # fewer intermediate nodes: the work's graph merged before it is differentiated, and
     # the Hessian as the Jacobian of the reverse-mode gradient
@@ -757,16 +772,6 @@ def _option_rows():
                  "instructions": expanded.n_instructions(), "call": _call_time(mx),
                  "note": f"{mx.n_instructions():,} MX nodes; expanded to SX in {took:.1f} s "
                          "(the instructions column), as slow per call as the whole SX"})
-    # the chain rule through the step poses: its per-step local Hessians alone
-    c, r = ca.SX.sym("c", 3), ca.SX.sym("r", 3)
-    rot, pos = magnus_step(*u, h)
-    local_h, local_g = ca.hessian(ca.dot(c, pos + ca.mtimes(rot, r)), ca.vertcat(*u))
-    local = ca.Function("local", [*u, h, c, r], [local_h, local_g])
-    rows.append({"option": "chain rule through the step poses (Lie-group cross terms are "
-                           "cheap): its per-step local 9 x 9 Hessians alone",
-                 "instructions": f.steps * local.n_instructions(), "call": None,
-                 "note": f"{local.n_instructions():,} a step x {f.steps} steps: a lower "
-                         "bound, before the cross terms and the projection onto q"})
     # fewer Magnus steps: instructions against the in-plane error the tests bound
     qz = np.zeros(12)
     for steps in (6, 8, 10, 12):
@@ -920,9 +925,9 @@ def run(quick=False, out=None):
     first = _first_increment_rows(3 if quick else 7)
     compiled = [] if quick else _compiled_solve_rows(30)
     counts = _instruction_rows()
-    bound = _bound_rows(batch, {"increment": counts[4]["instructions"],
-                                "verdict": counts[5]["instructions"],
-                                "chord": counts[6]["instructions"],
+    bound = _bound_rows(batch, {"increment": counts[5]["instructions"],
+                                "verdict": counts[6]["instructions"],
+                                "chord": counts[7]["instructions"],
                                 "shared": counts[-1]["instructions"]})
     options, options_run = ([], None) if quick else _options_or_last_run()
     robot = _robot_rows(3 if quick else 7)
@@ -1068,11 +1073,14 @@ def run(quick=False, out=None):
                     ["expression", "SX instructions"])
     for row in counts:
         c.add(row["what"], f"{row['instructions']:,}")
-    hess = counts[3]["instructions"]
+    hess, plain = counts[3]["instructions"], counts[4]["instructions"]
     c.notes.append(f"The Hessian is {hess / counts[1]['instructions']:.0f} times the pose "
-                   f"it differentiates: CasADi's Hessian is forward-over-reverse, one forward "
-                   f"sweep over the gradient's graph per coordinate (12), and every coordinate "
-                   f"reaches every Magnus step.")
+                   f"it differentiates. casadi.hessian's ({plain / counts[1]['instructions']:.0f}"
+                   f" times) is forward-over-reverse, one forward sweep over the gradient's "
+                   f"graph per coordinate (12), and every coordinate reaches every Magnus "
+                   f"step; the chain rule through the steps (model.spatial_derivatives) "
+                   f"differentiates each step once in its own six-component twist and joins "
+                   f"the steps by Lie brackets, {plain / hess:.2f}x fewer.")
     if options:
         o = study.table("Options for a smaller exact Hessian, each measured",
                         ["option", "SX instructions", "call (virtual machine or C)",
@@ -1151,7 +1159,8 @@ def run(quick=False, out=None):
                       for r in first) + "."
           for _ in [0] if first),
         f"The spatial exact Hessian is {hess:,} SX instructions, "
-        f"{hess / counts[7]['instructions']:.0f}x the planar SC-4's whole Newton increment.",
+        f"{hess / counts[8]['instructions']:.0f}x the planar SC-4's whole Newton increment "
+        f"(casadi.hessian of the whole pose, the earlier build: {counts[4]['instructions']:,}).",
         *(f"Continuum robot (three tendons) at equal accuracy ({row['error']:.1e} L "
           f"against {row['shooting']['error']:.1e} L): spatial SC {fmt_time(row['time'])}, "
           f"scipy shooting {fmt_time(row['shooting']['time'])}, ratio shooting / SC "

@@ -48,7 +48,8 @@ def _kernels(pr):
 def test_a_spatial_flexure_takes_the_chord_and_a_planar_chain_does_not(problem):
     _, pr = problem
     assert pr.chord is not None and pr.chord.name() == "sc_chord_step"
-    # 218,000 instructions against 13,400: 16 chord steps a Newton step.
+    # 140,691 instructions against 13,846 (the Hessian by the chain rule through the steps,
+    # model.spatial_derivatives): 10 chord steps a Newton step.
     assert newton.code_instructions(pr.increment) > 10 * newton.code_instructions(pr.chord)
     planar = problem_for(cantilever(n=4), [Force("tip", (0.0, 1.0))])
     assert planar.chord is None  # 3,000 against 1,100: Newton alone

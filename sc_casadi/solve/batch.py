@@ -43,9 +43,9 @@ back as the single solve winds them (:func:`~sc_casadi.solve.path.wound_back`).
 
 A sweep's case costs one exact Hessian where the formulation takes chord steps
 (``problem.chord``, :func:`~sc_casadi.solve.newton.chord_pays`: a spatial flexure's
-Hessian through its Magnus steps, some 218,000 SX instructions at n = 4 against a chord's
-13,400). The verdict at case :math:`i`'s answer factors the Hessian there anyway (its
-definiteness test, :math:`\tilde R^T \tilde R = D^{-1/2} K D^{-1/2} - \epsilon I`), and
+Hessian through its Magnus steps, some 141,000 SX instructions at n = 4 with the step
+against a chord's 13,800). The verdict at case :math:`i`'s answer factors the Hessian there
+anyway (its definiteness test, :math:`\tilde R^T \tilde R = D^{-1/2} K D^{-1/2} - \epsilon I`), and
 ``problem.verdict_factor`` hands that factor on as one of the stiffness,
 :math:`R = \tilde R D^{1/2}` (:math:`R^T R = K - \epsilon D`, no other Hessian), in the
 mapaccum's state (``REUSE_FACTOR``, :func:`_predicted`'s ``carry``). Case :math:`i + 1`
@@ -250,13 +250,13 @@ def _shared(problem, carry=False):
     ``problem.verdict_factor``), each merged
     (:func:`~sc_casadi.solve.newton.with_common_subexpressions`) or, where the two together
     exceed ``COMPILE_MAX_INSTRUCTIONS`` (a spatial flexure's exact Hessian through its
-    Magnus steps, some 218,000 instructions in each), both as calls (never inlined) of one
+    Magnus steps, some 141,000 instructions in each), both as calls (never inlined) of one
     SX function ``sc_step_verdict: (x, p, loads, scale) -> (x_next, step, pivot, ...,
     verdict_relative, verdict_pivot, ...)`` that evaluates the Hessian both read once: the
-    formulation's own (``problem.step_and_verdict``, built from its expressions: 208,900
-    instructions for the spatial n = 4 cantilever, against 435,819 apart), else one made
+    formulation's own (``problem.step_and_verdict``, built from its expressions: 124,972
+    instructions for the spatial n = 4 cantilever, against 282,313 apart), else one made
     here from the two Functions' calls, their common subexpressions merged (``casadi.cse``,
-    which finds only part of the Hessian twice over: 241,678 for the same cantilever). So
+    which finds only part of the Hessian twice over). So
     the C is about half the size and compiles at ``solve.compile.LARGE_FLAGS`` instead of
     the largest sources' ``HUGE_FLAGS``. The same values, bit for bit: a step evaluates the
     verdict's few extra instructions too, unread. (The merge takes some seconds: it is

@@ -87,7 +87,8 @@ LAYOUT = "v2"
 DEFAULT_FLAGS = ("-O2",)
 # C source above this many characters is compiled with LARGE_FLAGS, above HUGE_SOURCE with
 # HUGE_FLAGS: gcc's optimising passes grow faster than the code. The spatial n = 4 Newton
-# increment (218,000 SX instructions, 5 MB of C) compiles in 54 s of CPU at -O1 (about 40 s
+# increment as it was (218,000 SX instructions by casadi.hessian, 5 MB of C; the chain rule
+# through the steps has since cut it to 141,000) compiled in 54 s of CPU at -O1 (about 40 s
 # at -O0; the spatial sweep kernel of 10 MB had not compiled at -O2 in ten minutes), and
 # -O1 runs it twice as fast as -O0 (153 against 325 us, benchmarks/spatial.py). The
 # largest planar kernels are under 1 MB.

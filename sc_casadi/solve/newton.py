@@ -154,7 +154,7 @@ OPTIMISE_AFTER = 64
 # 1.5 s) the build would cost more than the calls it speeds up.
 CSE_MAX_NODES = 25_000
 # A step of more SX instructions than this (an exact Hessian through a spatial flexure's
-# Magnus steps: 218,000 at n = 4, against 3,000 for a planar SC-4) costs more than a kernel
+# Magnus steps: 141,000 at n = 4, against 3,000 for a planar SC-4) costs more than a kernel
 # call (some 80 us compiled, 2.4 ms in the VM, where the planar SC-4's costs 3 us), so the
 # path kernel of such a step walks the span in FIRST_INCREMENTS increments first, the
 # SUBSTEPS ones only where those fail (newton_path's ``first``): a spatial n = 4 cantilever
@@ -200,7 +200,10 @@ FACTOR_FRACTION = 0.1
 # up to GJ/L too, 1.91 M at 0.05 against 1.71 M at 0.3; at F = EI/L^2, 3 Hessians and 5
 # chords against 2 and 9. The answers are the same to 4e-15 (each is settled by the same
 # rule), every chord still has to shrink the step by CHORD_CONTRACTION, and an increment's
-# iterations are few (ITERATIONS, the C export's 4).
+# iterations are few (ITERATIONS, the C export's 4). Those counts were taken with the
+# Hessian by casadi.hessian (218,000); by the chain rule through the steps
+# (model.spatial_derivatives: 141,000, a chord a tenth of it) they cost 1.46, 1.31, 1.26
+# and 1.25 M instructions a solve, so 0.3 stays.
 CHORD_START = 0.3
 CHORD_CONTRACTION = 0.1
 CHORD_FINISH = 1e-4
@@ -463,8 +466,8 @@ def chord_step(q, p, loads, gradient):
         \delta = (R^T R)^{-1} \nabla V(q), \qquad q \leftarrow q - \alpha\,\delta,
 
     damped as Newton's is. It costs the gradient (and two triangular solves) where
-    Newton's costs the exact Hessian too: for a spatial flexure 13,400 SX instructions
-    against 218,000 at n = 4. Near the answer it converges linearly at a rate of about
+    Newton's costs the exact Hessian too: for a spatial flexure 13,800 SX instructions
+    against 141,000 at n = 4. Near the answer it converges linearly at a rate of about
     the distance the Hessian was factored at, times its change with ``q``: the path kernel
     (:func:`newton_path`) takes it once a Newton step is at most ``CHORD_START`` and while
     each step shrinks by ``CHORD_CONTRACTION`` at least.
