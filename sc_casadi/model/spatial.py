@@ -94,7 +94,7 @@ from .symbolic import name_symbols
 
 __all__ = ["SpatialFlexure", "SpatialLink", "SpatialPin", "SpatialPoint", "SpatialChain",
            "SpatialModel", "SpatialBase", "DEFAULT_STEPS", "FIELDS", "torsion_constant",
-           "torsion_stress_factor", "magnus_pose", "magnus_step", "twist_jacobian",
+           "torsion_stress_factor", "magnus_pose", "magnus_step", "magnus_twist", "twist_jacobian",
            "twist_jacobian_function", "SPATIAL_AXES", "MAGNUS_NODES", "steps_for",
            "STEPS_PER_TERM", "magnus_advance", "CALLED_STEPS_ABOVE", "FINER_STEPS"]
 
