@@ -897,6 +897,12 @@ def _options_or_last_run():
     return last["data"]["options"], last["data"].get("options_run") or last["machine"]["date"]
 
 
+def _compile_after():
+    from sc_casadi.solve.newton import COMPILE_AFTER
+
+    return COMPILE_AFTER
+
+
 def _cores():
     """The cores this process may use (the batch path's threads: solve.batch's own count)."""
     try:
@@ -1102,7 +1108,9 @@ def run(quick=False, out=None):
                    "(DOP853's few steps per 0.025 m stretch already resolve it), so at "
                    "n = 1/2/2 the shooting is the more accurate of the two.")
     study.headlines += [
-        f"Spatial n = 4 cantilever, verified solve: {fmt_time(solve[1]['time'])} against the "
+        f"Spatial n = 4 cantilever, verified solve in CasADi's virtual machine (a process's "
+        f"first {_compile_after():,} solves, before its kernels are compiled; the compiled "
+        f"default after them: below): {fmt_time(solve[1]['time'])} against the "
         f"planar SC-4's {fmt_time(solve[0]['time'])}, {ratio:.1f}x (target <= "
         f"{SOLVE_RATIO_TARGET:g}x {'MET' if ratio <= SOLVE_RATIO_TARGET else 'MISSED'}).",
         f"Spatial batch sweep ({batch['backend']}): {batch['eq_per_s']:,.0f} equilibria/s "
