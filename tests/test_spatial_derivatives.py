@@ -17,7 +17,12 @@ from sc_casadi.model.spatial import (
     SpatialPoint,
 )
 from sc_casadi.model.spatial_derivatives import force_work_derivatives, has_product
-from sc_casadi.model.spatial_loads import SpatialForce, SpatialGravity, SpatialMoment
+from sc_casadi.model.spatial_loads import (
+    SpatialForce,
+    SpatialGravity,
+    SpatialMoment,
+    SpatialTendon,
+)
 
 
 def _flex(name, n=(2, 3, 2), **kw):
@@ -71,24 +76,55 @@ def test_chain_rule_hessian_of_a_force_equals_casadi_hessian(name):
             np.testing.assert_allclose(g, rg, rtol=0, atol=2e-14 * np.abs(rg).max())
 
 
-def test_load_derivatives_sum_own_hessians_and_the_rest_by_casadi():
+MIXES = {
+    "forces alone": [SpatialForce("tip", (0.1, 1.0, 0.3)), SpatialForce("mid", (0.0, -0.4, 0.2))],
+    "forces, a moment and gravity": [
+        SpatialForce("tip", (0.1, 1.0, 0.3)), SpatialMoment("tip", (0.2, 0.0, 0.5)),
+        SpatialForce("mid", (0.0, -0.4, 0.2)), SpatialGravity((0.0, 0.0, -9.8))],
+    "a force and a moment": [SpatialForce("tip", (0.1, 1.0, 0.3)),
+                             SpatialMoment("tip", (0.2, 0.0, 0.5))],
+    "a force and a tendon": [SpatialForce("tip", (0.1, 1.0, 0.3)),
+                             SpatialTendon(2.0, ("mid", "tip"))],
+}
+
+
+def _count(*exprs):
+    return ca.Function("n", ca.symvar(ca.veccat(*exprs)), list(exprs)).n_instructions()
+
+
+@pytest.mark.parametrize("mix", MIXES)
+def test_load_derivatives_are_casadis_and_the_cheaper_of_the_chain_rule_and_casadi(mix):
+    # The values are casadi.hessian's of the same potential whichever way they are taken;
+    # the way is the one of fewer instructions (the chain rule for forces alone; beside a
+    # moment or a tendon over the same steps, casadi.hessian of the whole can be cheaper).
     chain = SpatialChain([SpatialLink("l", length=0.3, mass=0.2), _flex("f", n=(3, 3, 3))],
                          points={"tip": SpatialPoint("f"), "mid": SpatialPoint("f", s=0.5)})
-    loads = [SpatialForce("tip", (0.1, 1.0, 0.3)), SpatialMoment("tip", (0.2, 0.0, 0.5)),
-             SpatialForce("mid", (0.0, -0.4, 0.2)), SpatialGravity((0.0, 0.0, -9.8))]
+    loads = MIXES[mix]
     model, p = chain.model(), chain.parameters()
-    sizes = [ld.size for ld in loads]
-    v = ca.SX.sym("v", sum(sizes))
-    hess, grad = load_derivatives(loads, model, v)
-    work, i = 0, 0
+    v = ca.SX.sym("v", sum(ld.size for ld in loads))
+    potential, hess, grad = load_derivatives(loads, model, v)
+    work, i, forces, rest = 0, 0, [], 0
     for ld in loads:
-        work, i = work + ld.potential(model, v[i:i + ld.size]), i + ld.size
+        part = v[i:i + ld.size]
+        work, i = work + ld.potential(model, part), i + ld.size
+        if isinstance(ld, SpatialForce):
+            forces.append((ld.at, -part))
+        else:
+            rest = rest + ld.potential(model, part)
     ref_hess, ref_grad = ca.hessian(work, model.q)
-    f = ca.Function("f", [model.q, model.p, v], [hess, grad, ref_hess, ref_grad])
+    f = ca.Function("f", [model.q, model.p, v],
+                    [potential, hess, grad, work, ref_hess, ref_grad])
     values = np.concatenate([ld.values() for ld in loads])
-    h, g, rh, rg = (np.array(x) for x in f(_random_q(chain, 4), p, values))
+    u, h, g, ru, rh, rg = (np.array(x) for x in f(_random_q(chain, 4), p, values))
+    np.testing.assert_array_equal(u, ru)
     np.testing.assert_allclose(h, rh, rtol=0, atol=2e-14 * np.abs(rh).max())
     np.testing.assert_array_equal(g, rg)  # the gradient is casadi's own reverse mode
+    chain_rule = (force_work_derivatives(model, forces)[1] + ca.hessian(ca.SX(rest), model.q)[0],
+                  ca.gradient(work, model.q))
+    taken = _count(hess, grad)
+    assert taken <= min(_count(ref_hess, ref_grad), _count(*chain_rule)), taken
+    if mix == "forces alone":
+        assert taken < _count(ref_hess, ref_grad)
 
 
 def test_chain_rule_hessian_costs_at_most_two_thirds_of_casadi_hessian_on_a_flexure():

@@ -275,14 +275,17 @@ def load_potential(loads, model, v):
 
 
 def load_derivatives(loads, model, v):
-    """``(Hessian, gradient)`` in ``model.q`` of :func:`load_potential`: the gradient by
-    reverse mode (``casadi.hessian``'s), the Hessian of the loads that are point forces on a
-    spatial flexure's Magnus product (their ``point_forces(model, v)``, not None) by the
-    chain rule through the steps, all in one pass
-    (:func:`~sc_casadi.model.spatial_derivatives.force_work_derivatives`), the other loads'
-    by ``casadi.hessian`` of their sum. The one place a load's derivatives are picked."""
+    """``(potential, Hessian, gradient)`` in ``model.q`` of :func:`load_potential`'s sum,
+    the derivatives taken of that very ``potential`` (one graph for all three). The loads
+    that are point forces on a spatial flexure's Magnus product (their
+    ``point_forces(model, v)``, not None) may take the chain rule through the steps, all in
+    one pass (:func:`~sc_casadi.model.spatial_derivatives.force_work_derivatives`), the
+    others ``casadi.hessian`` of their sum, the gradient reverse mode; beside other loads
+    that reach the same steps (a moment's angle, a tendon, self weight) that split can cost
+    more than one ``casadi.hessian`` of the whole, so the one of fewer SX instructions is
+    taken. The one place a load's derivatives are picked."""
     q = model.q
-    forces, rest, total, i = [], 0, 0, 0
+    forces, rest, others, total, i = [], 0, False, 0, 0
     for load in loads:
         part = v[i:i + load.size]
         potential = load.potential(model, part)
@@ -290,14 +293,23 @@ def load_derivatives(loads, model, v):
         pairs = getattr(load, "point_forces", None)
         pairs = pairs and pairs(model, part)
         if pairs is None:
-            rest = rest + potential
+            rest, others = rest + potential, True
         else:
             forces += pairs
         i += load.size
     if not forces:
-        return ca.hessian(total, q)
-    own = force_work_derivatives(model, forces)[1]
-    return own + ca.hessian(ca.SX(rest), q)[0], ca.gradient(total, q)
+        return (total, *ca.hessian(total, q))
+    split = (force_work_derivatives(model, forces)[1] + ca.hessian(ca.SX(rest), q)[0],
+             ca.gradient(total, q))
+    if not others:  # forces alone: nothing else reaches the steps
+        return (total, *split)
+    whole = ca.hessian(total, q)
+    return (total, *min(whole, split, key=_instructions))
+
+
+def _instructions(exprs):
+    """The SX instructions a Function of ``exprs`` evaluates."""
+    return ca.Function("count", ca.symvar(ca.veccat(*exprs)), list(exprs)).n_instructions()
 
 
 def with_values(loads, values):

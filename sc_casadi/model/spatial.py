@@ -888,7 +888,7 @@ class SpatialLink(SpatialElement):
         return dh_transform(p[0], p[1], p[2], p[3])
 
     def twists(self, q, p, s=None, stretch=None):
-        """None: the link's transform does not move with ``q``."""
+        """No twists: the link's transform does not move with ``q``."""
         return []
 
     def energy(self, q, p):

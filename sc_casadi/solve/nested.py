@@ -46,7 +46,6 @@ from ..cache import cached, cached_part
 from ..model.loads import (
     check_loads,
     load_derivatives,
-    load_potential,
     load_structure,
     load_values,
 )
@@ -228,14 +227,13 @@ class EquilibriumProblem(CachedProblem):
         q, p = model.q, model.p
         lv = ca.SX.sym("loads", nl)
         scale = ca.SX.sym("scale")
-        work = load_potential(loads, model, lv)
-        v = model.energy + work
         # ca.hessian gives the gradient with the Hessian: one pass per part.
         k_el, g_el = ca.hessian(model.energy, q)
         if nl:
-            k_load, gw = load_derivatives(loads, model, lv)
+            work, k_load, gw = load_derivatives(loads, model, lv)
         else:
-            k_load, gw = ca.SX(chain.nq, chain.nq), ca.SX(chain.nq, 1)
+            work, k_load, gw = 0, ca.SX(chain.nq, chain.nq), ca.SX(chain.nq, 1)
+        v = model.energy + work
         grad, k = g_el + gw, k_el + k_load
         # Each coordinate's own stiffness d_i (coordinate_stiffness): its elastic stiffness
         # K_el[i, i], or for a free or soft coordinate the load it carries. The yardstick of
